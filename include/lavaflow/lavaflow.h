@@ -1,0 +1,288 @@
+/*
+ * lavaflow: real-time lava-flow simulation on Vulkan compute.
+ *
+ * The one public header. Every public name starts with lf_ / LF_.
+ * Units are SI everywhere (m, s, kg, K, Pa s). Horizontal positions are metres
+ * in terrain-local coordinates: origin at the terrain's south-west corner,
+ * x east, y north.
+ *
+ * Conventions (libplacebo / sokol style):
+ *  - Functions return lf_result; on failure a message goes to the log callback
+ *    (and, for the scene/terrain loaders, into the caller's error buffer).
+ *  - The library never prints on its own and never exits or aborts on bad input.
+ *  - Desc structs are filled with designated initialisers; a zero field means
+ *    "default" unless the comment says otherwise.
+ *  - lf_*_destroy(&handle) accepts NULL and a NULL handle, and sets it to NULL.
+ */
+#ifndef LAVAFLOW_H
+#define LAVAFLOW_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdbool.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LF_VERSION_MAJOR 0
+#define LF_VERSION_MINOR 1
+#define LF_VERSION_PATCH 0
+
+#if defined(_WIN32)
+#define LF_API
+#else
+#define LF_API __attribute__((visibility("default")))
+#endif
+
+/* ---------------------------------------------------------------- results */
+
+typedef enum lf_result {
+    LF_SUCCESS = 0,
+    LF_ERROR_INVALID_ARGUMENT, /* NULL handle, bad parameter value, API misuse */
+    LF_ERROR_PARSE,            /* malformed scene file or key */
+    LF_ERROR_IO,               /* file missing, unreadable, unwritable */
+    LF_ERROR_FORMAT,           /* corrupt or unsupported heightmap */
+    LF_ERROR_NO_DEVICE,        /* no Vulkan device, or none matches LAVAFLOW_DEVICE */
+    LF_ERROR_VULKAN,           /* a Vulkan call failed */
+    LF_ERROR_LIMIT,            /* request exceeds a device or library limit */
+    LF_ERROR_OUT_OF_MEMORY,
+} lf_result;
+
+LF_API const char *lf_result_string(lf_result r);
+
+typedef enum lf_log_level {
+    LF_LOG_ERROR = 0,
+    LF_LOG_WARN,
+    LF_LOG_INFO,
+    LF_LOG_DEBUG,
+} lf_log_level;
+
+/* Called from the thread that called into the library. msg has no newline. */
+typedef void (*lf_log_fn)(void *user, lf_log_level level, const char *msg);
+
+/* ---------------------------------------------------------------- scene */
+
+#define LF_MAX_VENTS 16
+#define LF_MAX_RATE_POINTS 32
+#define LF_MAX_OUTPUT_TIMES 256
+#define LF_PATH_MAX 1024
+
+typedef enum lf_terrain_source {
+    LF_TERRAIN_DEFAULT = 0, /* = LF_TERRAIN_VOLCANO */
+    LF_TERRAIN_FLAT,
+    LF_TERRAIN_PLANE,
+    LF_TERRAIN_VOLCANO,
+    LF_TERRAIN_FILE, /* .png (8/16-bit grey) or .asc (ESRI ASCII grid) */
+} lf_terrain_source;
+
+typedef struct lf_terrain_desc {
+    lf_terrain_source source;
+    char path[LF_PATH_MAX];      /* LF_TERRAIN_FILE */
+    double size_m[2];            /* extent in x, y for flat / plane / volcano */
+    double cell_m;               /* grid spacing; PNG: metres per pixel */
+    double slope_deg;            /* plane */
+    double downhill_azimuth_deg; /* plane: 0 = +x (east), 90 = +y (north) */
+    double elevation_unit_m;     /* PNG: metres per grey level */
+    double elevation_offset_m;   /* PNG: elevation of grey level 0 */
+} lf_terrain_desc;
+
+typedef struct lf_vent_desc {
+    char name[64]; /* "" for a plain [vent] section, else the section's second word */
+    double x_m, y_m, radius_m;
+    double volume_m3; /* > 0: released at t = 0 as a uniform cylinder */
+    double rate_m3s;  /* constant effusion rate between start_s and stop_s */
+    int n_rate_points; /* > 0: piecewise-linear table replaces rate_m3s */
+    double rate_t_s[LF_MAX_RATE_POINTS];
+    double rate_q_m3s[LF_MAX_RATE_POINTS];
+    double start_s, stop_s; /* stop_s may be INFINITY */
+    double temperature_k;
+} lf_vent_desc;
+
+typedef enum lf_viscosity_model {
+    LF_VISCOSITY_DEFAULT = 0, /* = constant */
+    LF_VISCOSITY_CONSTANT,
+    LF_VISCOSITY_EXPONENTIAL,
+    LF_VISCOSITY_VFT,
+} lf_viscosity_model;
+
+typedef struct lf_lava_desc {
+    double density_kgm3;
+    lf_viscosity_model viscosity_model;
+    double viscosity_pas;     /* constant value, or value at the eruption temperature */
+    double viscosity_b_per_k; /* exponential */
+    double vft_a, vft_b, vft_c;
+    double viscosity_max_pas;
+    double yield_strength_pa;
+} lf_lava_desc;
+
+typedef struct lf_thermal_desc {
+    double ambient_k, ground_k;
+    double specific_heat_jkgk;
+    double emissivity;
+    double convection_wm2k;
+    double ground_conductivity_wmk;
+    double solidus_k;
+} lf_thermal_desc;
+
+typedef enum lf_velocity_model {
+    LF_VELOCITY_DEFAULT = 0, /* = green */
+    LF_VELOCITY_LOCAL,        /* lubrication: u = -(rho g h^2 / 3 mu) grad S */
+    LF_VELOCITY_GREEN,        /* Shepard-normalised K0 Green's kernel, full K0 */
+    LF_VELOCITY_GREEN_SERIES, /* the slides' two-term K0 series ("W_new") */
+    LF_VELOCITY_EXPLICIT,     /* inertial shallow water with explicit viscosity */
+} lf_velocity_model;
+
+typedef struct lf_numerics_desc {
+    double particle_spacing_m;   /* sets particle volume and the reference kernel radius */
+    double particle_height_m;    /* effusion: particle volume = spacing^2 * this (default 1 m) */
+    double kernel_radius_factor; /* eta: l_i = eta * sqrt(V_i / h_i) */
+    double kernel_growth_max;    /* cap: l_i <= this * eta * spacing (default 4) */
+    lf_velocity_model velocity_model;
+    double shape_factor; /* beta, default 5/2 */
+    double cfl;          /* fraction of the advective and diffusive step bounds */
+    double max_dt_s;     /* upper bound on a step (default 10 s) */
+    uint32_t max_particles;
+} lf_numerics_desc;
+
+typedef struct lf_effects_desc {
+    bool thermal;
+    bool solidify; /* needs thermal */
+} lf_effects_desc;
+
+typedef struct lf_run_desc {
+    double end_s;
+    int n_output_times; /* explicit list, sorted ascending */
+    double output_times_s[LF_MAX_OUTPUT_TIMES];
+    double output_every_s; /* > 0: replaces the list */
+} lf_run_desc;
+
+typedef struct lf_scene {
+    lf_terrain_desc terrain;
+    int n_vents;
+    lf_vent_desc vents[LF_MAX_VENTS];
+    lf_lava_desc lava;
+    lf_thermal_desc thermal;
+    lf_numerics_desc numerics;
+    lf_effects_desc effects;
+    lf_run_desc run;
+} lf_scene;
+
+/* Fills *scene with the defaults of docs/FORMATS.md (no vents). */
+LF_API void lf_scene_defaults(lf_scene *scene);
+
+/*
+ * Parses an INI scene file, then applies overrides ("section.key=value", as
+ * the CLI's --set). path may be NULL to start from defaults plus overrides.
+ * On failure writes one line (no newline) such as
+ *   "scene.ini:12: [lava] viscosity_pas: not a number: 'abc'" into err.
+ */
+LF_API lf_result lf_scene_load(lf_scene *scene, const char *path,
+                               const char *const *overrides, int n_overrides,
+                               char *err, size_t err_len);
+
+/* Checks physical sanity (positive viscosity, vents inside the terrain...). */
+LF_API lf_result lf_scene_validate(const lf_scene *scene, const char *scene_name,
+                                   char *err, size_t err_len);
+
+/* ---------------------------------------------------------------- terrain */
+
+/* A heightfield with heights at cell centres. Row 0 is the SOUTH edge:
+ * z[j * nx + i] is the height at x = (i + 0.5) cell_m, y = (j + 0.5) cell_m.
+ * (File formats store north first; the loaders and writers flip.) */
+typedef struct lf_heightmap {
+    int nx, ny;
+    double cell_m;
+    double xll, yll; /* georeference of the south-west corner, kept for output only */
+    float *z;        /* nx * ny, owned; NAN marks NODATA */
+} lf_heightmap;
+
+/* Builds the scene's terrain (procedural or from file). */
+LF_API lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out,
+                                  char *err, size_t err_len);
+LF_API void lf_heightmap_free(lf_heightmap *hm);
+
+/* ---------------------------------------------------------------- context */
+
+typedef struct lf_context lf_context;
+
+/* Host-owned Vulkan objects for the drop-in path. The host keeps ownership;
+ * lf_context_destroy never destroys them. The queue family must support compute. */
+typedef struct lf_vulkan_import {
+    void *instance;        /* VkInstance */
+    void *physical_device; /* VkPhysicalDevice */
+    void *device;          /* VkDevice */
+    uint32_t queue_family;
+    uint32_t queue_index;
+    void *get_instance_proc_addr; /* PFN_vkGetInstanceProcAddr */
+} lf_vulkan_import;
+
+typedef struct lf_context_desc {
+    lf_log_fn log;   /* NULL: silent */
+    void *log_user;
+    lf_log_level log_level; /* messages up to this level reach log (0 = errors only) */
+    bool validation; /* enable VK_LAYER_KHRONOS_validation; also LAVAFLOW_VALIDATION=1 */
+    const char *device; /* index or name substring; NULL: LAVAFLOW_DEVICE, else discrete > integrated > CPU */
+    const lf_vulkan_import *import; /* NULL: create our own instance and device */
+} lf_context_desc;
+
+LF_API lf_result lf_context_create(const lf_context_desc *desc, lf_context **out);
+LF_API void lf_context_destroy(lf_context **ctx);
+/* Name of the selected device, valid while ctx lives. */
+LF_API const char *lf_context_device_name(const lf_context *ctx);
+/* Number of validation-layer errors and warnings reported so far. */
+LF_API uint32_t lf_context_validation_messages(const lf_context *ctx);
+
+/* ---------------------------------------------------------------- simulation */
+
+typedef struct lf_sim lf_sim;
+
+typedef struct lf_sim_desc {
+    const lf_scene *scene;         /* copied */
+    const lf_heightmap *terrain;   /* copied to the device */
+} lf_sim_desc;
+
+typedef struct lf_particle {
+    float x_m, y_m, volume_m3, thickness_m, temperature_k, u_ms, v_ms, kernel_m;
+    uint32_t id, vent;
+} lf_particle;
+
+typedef struct lf_stats {
+    double t_s;
+    uint64_t steps;
+    uint32_t particles;
+    double lava_m3;       /* sum of live particle volumes */
+    double emitted_m3;
+    double solidified_m3;
+    double outflow_m3;
+    double capped_m3;     /* volume not emitted because max_particles was reached */
+    double max_thickness_m;
+    double max_speed_ms;
+    double min_dt_s, last_dt_s;
+} lf_stats;
+
+LF_API lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out);
+LF_API void lf_sim_destroy(lf_sim **sim);
+
+/* Advances the simulation to time t_s (seconds since the start). Submits
+ * batches of sub-steps; dt is chosen and applied on the GPU, and the CPU only
+ * reads the clock back once per batch. Blocks until done. */
+LF_API lf_result lf_sim_advance_to(lf_sim *sim, double t_s);
+
+/* Reads the state back (blocking). particles may be NULL; *n_particles gets the
+ * live count; at most max_particles are written. */
+LF_API lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles,
+                             uint32_t max_particles, uint32_t *n_particles);
+
+/* Lava thickness on the terrain grid (nx * ny floats, row 0 south), built on
+ * the GPU by a gather over the neighbour grid. */
+LF_API lf_result lf_sim_read_thickness(lf_sim *sim, float *out);
+
+/* Current simulated time and step count without a device round trip (as of the
+ * last batch). */
+LF_API double lf_sim_time(const lf_sim *sim);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

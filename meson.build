@@ -1,0 +1,54 @@
+project('lavaflow', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>= 0.63',
+  default_options : ['c_std=c11', 'warning_level=2', 'buildtype=debugoptimized', 'b_ndebug=if-release'])
+
+cc = meson.get_compiler('c')
+add_project_arguments(cc.get_supported_arguments([
+  '-Werror=vla', '-Werror=missing-prototypes', '-Werror=implicit-function-declaration',
+  '-Werror=incompatible-pointer-types', '-Wno-unused-parameter', '-Wno-missing-field-initializers',
+  '-D_POSIX_C_SOURCE=200809L', '-D_DEFAULT_SOURCE']), language : 'c')
+
+m_dep = cc.find_library('m')
+dl_dep = cc.find_library('dl', required : false)
+thread_dep = dependency('threads')
+vulkan_headers = dependency('vulkan')   # headers only: volk loads the entry points
+sdl2_dep = dependency('sdl2', required : get_option('viewer'))
+
+stb_inc = include_directories('/usr/include/stb')
+if not cc.has_header('stb_image.h', include_directories : stb_inc)
+  error('stb_image.h not found: install libstb-dev')
+endif
+volk_src = '/usr/include/volk.c'
+
+glslang = find_program('glslangValidator')
+
+inc = include_directories('include', 'src', 'shaders/common')
+
+subdir('shaders')
+
+lf_sources = files(
+  'src/util.c',
+  'src/vk/context.c',
+  'src/vk/resources.c',
+  'src/sim/passes.c',
+  'src/sim/sim.c',
+  'src/io/scene.c',
+  'src/io/terrain.c',
+  'src/io/output.c',
+  'src/ref/ref.c',
+)
+
+lf_core = static_library('lavaflow', lf_sources, volk_src, shader_headers,
+  include_directories : [inc, stb_inc],
+  c_args : ['-DVK_NO_PROTOTYPES', '-fvisibility=hidden'],
+  dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep])
+
+lavaflow_dep = declare_dependency(link_with : lf_core,
+  include_directories : [inc, stb_inc],
+  compile_args : ['-DVK_NO_PROTOTYPES'],
+  dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep])
+
+subdir('tools')
+subdir('tests')

@@ -1,0 +1,25 @@
+/* Small helpers shared by every part of the library: error strings and logging. */
+#ifndef LF_UTIL_H
+#define LF_UTIL_H
+
+#include <stdarg.h>
+#include <stddef.h>
+#include "lavaflow/lavaflow.h"
+
+#define LF_ARRAY_LEN(a) (sizeof(a) / sizeof((a)[0]))
+
+/* snprintf into err (if non-NULL) and return r, so callers can write
+ * `return lf_fail(err, len, LF_ERROR_PARSE, "%s:%d: ...", ...);` */
+lf_result lf_fail(char *err, size_t err_len, lf_result r, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+
+typedef struct lf_logger {
+    lf_log_fn fn;
+    void *user;
+    lf_log_level level;
+} lf_logger;
+
+void lf_log(const lf_logger *log, lf_log_level level, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+#endif

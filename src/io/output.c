@@ -1,0 +1,252 @@
+/*
+ * Output files: the staged output directory and the ASC / CSV writers.
+ * Files are written into DIR/.lavaflow-partial-PID and renamed into DIR only
+ * when the whole run has succeeded (rename is atomic within one filesystem).
+ */
+#include <dirent.h>
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "io/output.h"
+#include "util.h"
+
+static char *dup_string(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+/* mkdir -p, remembering what it created so that abort can undo it. */
+static lf_result make_dirs(lf_outdir *od, const char *dir, char *err, size_t err_len)
+{
+    char path[LF_PATH_MAX];
+    size_t n = strlen(dir);
+    if (n == 0 || n >= sizeof path)
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: bad output directory name",
+                       dir);
+    memcpy(path, dir, n + 1);
+    for (size_t i = 1; i <= n; i++) {
+        if (path[i] != '/' && path[i] != '\0')
+            continue;
+        char save = path[i];
+        path[i] = '\0';
+        if (mkdir(path, 0777) == 0) {
+            if (od->n_created < LF_OUTDIR_MAX_CREATED)
+                od->created[od->n_created++] = dup_string(path);
+        } else if (errno != EEXIST) {
+            return lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create directory: %s", path,
+                           strerror(errno));
+        }
+        path[i] = save;
+    }
+    struct stat st;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
+        return lf_fail(err, err_len, LF_ERROR_IO, "%s: not a directory", dir);
+    return LF_SUCCESS;
+}
+
+/* Empties and removes a stale staging directory (same PID as a crashed run). */
+static void remove_tree_flat(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return;
+    struct dirent *e;
+    char path[LF_PATH_MAX + 320];
+    while ((e = readdir(d))) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+            continue;
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        unlink(path);
+    }
+    closedir(d);
+    rmdir(dir);
+}
+
+static void outdir_free(lf_outdir *od)
+{
+    for (int i = 0; i < od->n_files; i++)
+        free(od->files[i]);
+    free(od->files);
+    for (int i = 0; i < od->n_created; i++)
+        free(od->created[i]);
+    memset(od, 0, sizeof *od);
+}
+
+lf_result lf_outdir_open(lf_outdir *od, const char *dir, char *err, size_t err_len)
+{
+    memset(od, 0, sizeof *od);
+    if (!dir || strlen(dir) >= sizeof od->dir)
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "output directory name too long");
+    strcpy(od->dir, dir);
+    lf_result r = make_dirs(od, dir, err, err_len);
+    if (r) {
+        lf_outdir_abort(od);
+        return r;
+    }
+    snprintf(od->stage, sizeof od->stage, "%s/.lavaflow-partial-%ld", dir, (long)getpid());
+    remove_tree_flat(od->stage);
+    if (mkdir(od->stage, 0777) != 0) {
+        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create directory: %s", od->stage,
+                    strerror(errno));
+        od->stage[0] = '\0';
+        lf_outdir_abort(od);
+        return r;
+    }
+    return LF_SUCCESS;
+}
+
+FILE *lf_outdir_create(lf_outdir *od, const char *name, char *err, size_t err_len)
+{
+    if (!od->stage[0] || !name[0] || strchr(name, '/')) {
+        lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: bad output file name", name);
+        return NULL;
+    }
+    for (int i = 0; i < od->n_files; i++)
+        if (!strcmp(od->files[i], name)) {
+            lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
+                    "%s/%s: written twice (output times too close to tell apart with %%g?)",
+                    od->dir, name);
+            return NULL;
+        }
+    if (od->n_files == od->cap_files) {
+        int cap = od->cap_files ? 2 * od->cap_files : 16;
+        char **nf = realloc(od->files, (size_t)cap * sizeof *nf);
+        if (!nf) {
+            lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "out of memory");
+            return NULL;
+        }
+        od->files = nf;
+        od->cap_files = cap;
+    }
+    char path[LF_PATH_MAX + 384];
+    int w = snprintf(path, sizeof path, "%s/%s", od->stage, name);
+    char *copy = dup_string(name);
+    if (w < 0 || (size_t)w >= sizeof path || !copy) {
+        free(copy);
+        lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: output path too long", name);
+        return NULL;
+    }
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        free(copy);
+        lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create: %s", path, strerror(errno));
+        return NULL;
+    }
+    od->files[od->n_files++] = copy;
+    return f;
+}
+
+lf_result lf_outdir_close(lf_outdir *od, FILE *f, const char *name, char *err, size_t err_len)
+{
+    bool bad = ferror(f) != 0;
+    int e = errno;
+    if (fclose(f) != 0 && !bad) {
+        bad = true;
+        e = errno;
+    }
+    if (bad)
+        return lf_fail(err, err_len, LF_ERROR_IO, "%s/%s: write error: %s", od->dir, name,
+                       strerror(e));
+    return LF_SUCCESS;
+}
+
+lf_result lf_outdir_commit(lf_outdir *od, int *n_files, char *err, size_t err_len)
+{
+    char from[LF_PATH_MAX + 384], to[LF_PATH_MAX + 384];
+    for (int i = 0; i < od->n_files; i++) {
+        snprintf(from, sizeof from, "%s/%s", od->stage, od->files[i]);
+        snprintf(to, sizeof to, "%s/%s", od->dir, od->files[i]);
+        if (rename(from, to) != 0) {
+            lf_result r = lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot move into place: %s",
+                                  to, strerror(errno));
+            lf_outdir_abort(od);
+            return r;
+        }
+    }
+    if (n_files)
+        *n_files = od->n_files;
+    rmdir(od->stage);
+    outdir_free(od);
+    return LF_SUCCESS;
+}
+
+void lf_outdir_abort(lf_outdir *od)
+{
+    if (!od)
+        return;
+    if (od->stage[0]) {
+        char path[LF_PATH_MAX + 384];
+        for (int i = 0; i < od->n_files; i++) {
+            snprintf(path, sizeof path, "%s/%s", od->stage, od->files[i]);
+            unlink(path);
+        }
+        rmdir(od->stage);
+    }
+    /* Only the directories we made, newest first; rmdir fails harmlessly if not empty. */
+    for (int i = od->n_created - 1; i >= 0; i--)
+        rmdir(od->created[i]);
+    outdir_free(od);
+}
+
+/* ---------------------------------------------------------------- writers */
+
+static lf_result stream_result(FILE *f)
+{
+    return ferror(f) ? LF_ERROR_IO : LF_SUCCESS;
+}
+
+lf_result lf_write_asc(FILE *f, const float *grid, int nx, int ny, double cell, double xll,
+                       double yll, double nodata)
+{
+    fprintf(f, "ncols         %d\n", nx);
+    fprintf(f, "nrows         %d\n", ny);
+    fprintf(f, "xllcorner     %.10g\n", xll);
+    fprintf(f, "yllcorner     %.10g\n", yll);
+    fprintf(f, "cellsize      %.10g\n", cell);
+    fprintf(f, "NODATA_value  %.10g\n", nodata);
+    for (int j = ny - 1; j >= 0 && !ferror(f); j--) {
+        const float *row = grid + (size_t)j * (size_t)nx;
+        for (int i = 0; i < nx; i++) {
+            double v = isfinite(row[i]) ? (double)row[i] : nodata;
+            fprintf(f, i ? " %.6g" : "%.6g", v);
+        }
+        fputc('\n', f);
+    }
+    return stream_result(f);
+}
+
+lf_result lf_write_stats_header(FILE *f)
+{
+    fputs("t_s,steps,particles,lava_m3,emitted_m3,solidified_m3,outflow_m3,max_thickness_m,"
+          "max_speed_ms,wall_s,capped_m3,min_dt_s\n", f);
+    return stream_result(f);
+}
+
+lf_result lf_write_stats_row(FILE *f, const lf_stats *s, double wall_s)
+{
+    fprintf(f, "%.9g,%" PRIu64 ",%" PRIu32 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+            s->t_s, s->steps, s->particles, s->lava_m3, s->emitted_m3, s->solidified_m3,
+            s->outflow_m3, s->max_thickness_m, s->max_speed_ms, wall_s, s->capped_m3,
+            s->min_dt_s);
+    return stream_result(f);
+}
+
+lf_result lf_write_particles_csv(FILE *f, const lf_particle *p, uint32_t n)
+{
+    fputs("x_m,y_m,volume_m3,thickness_m,temperature_k,u_ms,v_ms,id,vent\n", f);
+    for (uint32_t i = 0; i < n && !ferror(f); i++)
+        fprintf(f, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%" PRIu32 ",%" PRIu32 "\n",
+                (double)p[i].x_m, (double)p[i].y_m, (double)p[i].volume_m3,
+                (double)p[i].thickness_m, (double)p[i].temperature_k, (double)p[i].u_ms,
+                (double)p[i].v_ms, p[i].id, p[i].vent);
+    return stream_result(f);
+}

@@ -1,0 +1,465 @@
+/*
+ * lavaflow: the headless command-line runner.
+ *
+ *   lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet]
+ *
+ * The interface is fixed by CLI_CONTRACT.md and documented in docs/FORMATS.md.
+ * Errors end in exactly one line "lavaflow: <message>" on stderr, exit status 1
+ * (2 for usage errors), and no new files in DIR.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "lavaflow/lavaflow.h"
+#include "io/output.h"
+
+#define EXIT_USAGE 2
+#define PROGRESS_CHUNKS 20  /* long segments are advanced in end_s/20 pieces */
+#define PROGRESS_EVERY_S 2.0
+
+static const char usage_text[] =
+    "usage: lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet]\n"
+    "       lavaflow --help | --version\n"
+    "\n"
+    "Runs the scene and writes stats.csv, thickness_T.asc and particles_T.csv for each\n"
+    "output time T into DIR (default: out/<scene name>).\n"
+    "\n"
+    "  --out DIR              output directory (created if needed)\n"
+    "  --set SECTION.KEY=VAL  override one scene key, e.g. --set vent.rate_m3s=2,\n"
+    "                         --set vent.NAME.x_m=120, --set terrain.source=dem.png\n"
+    "  --quiet                no progress lines\n"
+    "\n"
+    "Environment: LAVAFLOW_DEVICE (device index or name substring),\n"
+    "             LAVAFLOW_VALIDATION=1 (Vulkan validation layers).\n"
+    "Scene keys and file formats: docs/FORMATS.md\n";
+
+static int usage_error(const char *fmt, const char *arg)
+{
+    fputs("lavaflow: ", stderr);
+    fprintf(stderr, fmt, arg);
+    fputs(" (see lavaflow --help)\n", stderr);
+    return EXIT_USAGE;
+}
+
+/* ---------------------------------------------------------------- logging */
+
+/* The library's error messages are held back: if the call then fails, the
+ * message becomes the one error line; if it succeeds, it is shown as a warning. */
+typedef struct log_state {
+    char pending[1024];
+    bool silent; /* after a failure: the error line must stay the last line */
+} log_state;
+
+static void flush_pending(log_state *ls)
+{
+    if (ls->pending[0])
+        fprintf(stderr, "lavaflow: warning: %s\n", ls->pending);
+    ls->pending[0] = '\0';
+}
+
+static void log_cb(void *user, lf_log_level level, const char *msg)
+{
+    log_state *ls = user;
+    if (ls->silent)
+        return;
+    if (level == LF_LOG_ERROR) {
+        flush_pending(ls);
+        snprintf(ls->pending, sizeof ls->pending, "%s", msg);
+    } else if (level == LF_LOG_WARN) {
+        fprintf(stderr, "lavaflow: warning: %s\n", msg);
+    }
+}
+
+/* ---------------------------------------------------------------- helpers */
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The sorted output times: the explicit list, or every k * output_every_s below
+ * end_s plus end_s itself. */
+static double *output_times(const lf_run_desc *run, int *n_out)
+{
+    if (run->output_every_s <= 0) {
+        double *t = malloc((size_t)(run->n_output_times ? run->n_output_times : 1) * sizeof *t);
+        if (t)
+            memcpy(t, run->output_times_s, (size_t)run->n_output_times * sizeof *t);
+        *n_out = run->n_output_times;
+        return t;
+    }
+    /* Validation bounds end_s / every, so this count is small. */
+    size_t cap = (size_t)(run->end_s / run->output_every_s) + 2;
+    double *t = malloc(cap * sizeof *t);
+    if (!t)
+        return NULL;
+    int n = 0;
+    for (size_t k = 1; (size_t)n + 1 < cap; k++) {
+        double tk = (double)k * run->output_every_s;
+        if (tk >= run->end_s * (1 - 1e-12))
+            break;
+        t[n++] = tk;
+    }
+    t[n++] = run->end_s;
+    *n_out = n;
+    return t;
+}
+
+static void default_out_dir(const char *scene_path, char *buf, size_t len)
+{
+    const char *base = strrchr(scene_path, '/');
+    base = base ? base + 1 : scene_path;
+    size_t n = strlen(base);
+    if (n > 4 && !strcmp(base + n - 4, ".ini"))
+        n -= 4;
+    snprintf(buf, len, "out/%.*s", (int)n, base);
+}
+
+/* ---------------------------------------------------------------- the run */
+
+typedef struct run_state {
+    const char *scene_path;
+    const char *out_dir;
+    const char **sets;
+    int n_sets;
+    bool quiet;
+
+    char err[2048];
+    log_state log;
+    lf_scene scene;
+    lf_heightmap terrain;
+    lf_outdir out;
+    lf_context *ctx;
+    lf_sim *sim;
+    FILE *stats_file;
+    double *times;
+    int n_times;
+    lf_particle *particles;
+    uint32_t particle_cap;
+    float *grid;
+    int n_written;
+    bool warned_cap;
+    double wall0;
+    double t_cur; /* the last target handed to lf_sim_advance_to */
+} run_state;
+
+/* Turns a failed library call into the error message. */
+static int lib_fail(run_state *rs, lf_result r, const char *what)
+{
+    if (rs->log.pending[0])
+        snprintf(rs->err, sizeof rs->err, "%s: %s", what, rs->log.pending);
+    else
+        snprintf(rs->err, sizeof rs->err, "%s: %s", what, lf_result_string(r));
+    rs->log.pending[0] = '\0';
+    return 1;
+}
+
+static void progress(run_state *rs, const lf_stats *st)
+{
+    if (rs->quiet)
+        return;
+    fprintf(stderr, "lavaflow: t=%g/%g s  steps=%llu  particles=%u  lava=%.3g m3  wall=%.1f s\n",
+            st->t_s, rs->scene.run.end_s, (unsigned long long)st->steps, st->particles,
+            st->lava_m3, now_s() - rs->wall0);
+}
+
+static int write_grid(run_state *rs, const char *prefix, double t)
+{
+    char name[128];
+    snprintf(name, sizeof name, "%s_%g.asc", prefix, t);
+    FILE *f = lf_outdir_create(&rs->out, name, rs->err, sizeof rs->err);
+    if (!f)
+        return 1;
+    const lf_heightmap *hm = &rs->terrain;
+    lf_write_asc(f, rs->grid, hm->nx, hm->ny, hm->cell_m, hm->xll, hm->yll, LF_NODATA_VALUE);
+    return lf_outdir_close(&rs->out, f, name, rs->err, sizeof rs->err) ? 1 : 0;
+}
+
+static int write_output(run_state *rs, double t)
+{
+    lf_stats st;
+    uint32_t n = 0;
+    lf_result r = lf_sim_read(rs->sim, &st, NULL, 0, &n);
+    if (r)
+        return lib_fail(rs, r, "reading the simulation state");
+    if (st.particles > rs->particle_cap) {
+        free(rs->particles);
+        rs->particle_cap = st.particles;
+        rs->particles = malloc((size_t)rs->particle_cap * sizeof *rs->particles);
+        if (!rs->particles) {
+            rs->particle_cap = 0;
+            snprintf(rs->err, sizeof rs->err, "out of memory for %u particles", st.particles);
+            return 1;
+        }
+    }
+    r = lf_sim_read(rs->sim, &st, rs->particles, rs->particle_cap, &n);
+    if (r)
+        return lib_fail(rs, r, "reading the particles");
+    if (n > rs->particle_cap)
+        n = rs->particle_cap;
+    double wall = now_s() - rs->wall0;
+    flush_pending(&rs->log);
+
+    if (st.capped_m3 > 0 && !rs->warned_cap) {
+        fprintf(stderr, "lavaflow: warning: particle cap reached (numerics.max_particles = %u): "
+                        "%.3g m3 not emitted by t=%g s\n",
+                rs->scene.numerics.max_particles, st.capped_m3, t);
+        rs->warned_cap = true;
+    }
+
+    if (lf_write_stats_row(rs->stats_file, &st, wall)) {
+        snprintf(rs->err, sizeof rs->err, "%s/stats.csv: write error: %s", rs->out_dir,
+                 strerror(errno));
+        return 1;
+    }
+    fflush(rs->stats_file);
+
+    r = lf_sim_read_thickness(rs->sim, rs->grid);
+    if (r)
+        return lib_fail(rs, r, "reading the thickness grid");
+    /* Where the terrain has no data, neither does the lava. */
+    size_t cells = (size_t)rs->terrain.nx * (size_t)rs->terrain.ny;
+    for (size_t k = 0; k < cells; k++)
+        if (isnan(rs->terrain.z[k]))
+            rs->grid[k] = NAN;
+    if (write_grid(rs, "thickness", t))
+        return 1;
+
+    char name[128];
+    snprintf(name, sizeof name, "particles_%g.csv", t);
+    FILE *f = lf_outdir_create(&rs->out, name, rs->err, sizeof rs->err);
+    if (!f)
+        return 1;
+    lf_write_particles_csv(f, rs->particles, n);
+    if (lf_outdir_close(&rs->out, f, name, rs->err, sizeof rs->err))
+        return 1;
+
+    progress(rs, &st);
+    return 0;
+}
+
+/* Advances to t, in fixed pieces of end_s / PROGRESS_CHUNKS so that long runs
+ * show progress. The pieces do not depend on timing, so runs stay reproducible. */
+static int advance(run_state *rs, double t, double *last_print)
+{
+    double chunk = rs->scene.run.end_s / PROGRESS_CHUNKS;
+    double cur = rs->t_cur;
+    while (cur < t) {
+        double next = t;
+        if (chunk > 0) {
+            double b = (floor(cur / chunk * (1 + 1e-12)) + 1) * chunk;
+            if (b < t * (1 - 1e-12))
+                next = b;
+        }
+        lf_result r = lf_sim_advance_to(rs->sim, next);
+        if (r)
+            return lib_fail(rs, r, "simulation");
+        flush_pending(&rs->log);
+        if (next < t && !rs->quiet && now_s() - *last_print > PROGRESS_EVERY_S) {
+            lf_stats st;
+            uint32_t n;
+            r = lf_sim_read(rs->sim, &st, NULL, 0, &n);
+            if (r)
+                return lib_fail(rs, r, "reading the simulation state");
+            progress(rs, &st);
+            *last_print = now_s();
+        }
+        cur = next; /* not lf_sim_time(): a clock kept in float may stop just short */
+    }
+    rs->t_cur = cur;
+    return 0;
+}
+
+/* Vents outside a file terrain can only be caught once its extent is known. */
+static int check_vents(run_state *rs)
+{
+    const lf_heightmap *hm = &rs->terrain;
+    double w = hm->nx * hm->cell_m, h = hm->ny * hm->cell_m;
+    for (int i = 0; i < rs->scene.n_vents; i++) {
+        const lf_vent_desc *v = &rs->scene.vents[i];
+        if (v->x_m < 0 || v->x_m > w || v->y_m < 0 || v->y_m > h) {
+            snprintf(rs->err, sizeof rs->err,
+                     "%s: [vent%s%s] x_m, y_m: (%g, %g) is outside the terrain "
+                     "[0, %g] x [0, %g] m",
+                     rs->scene_path, v->name[0] ? " " : "", v->name, v->x_m, v->y_m, w, h);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int run(run_state *rs)
+{
+    lf_result r = lf_scene_load(&rs->scene, rs->scene_path, rs->sets, rs->n_sets, rs->err,
+                                sizeof rs->err);
+    if (!r)
+        r = lf_scene_validate(&rs->scene, rs->scene_path, rs->err, sizeof rs->err);
+    if (!r)
+        r = lf_terrain_build(&rs->scene.terrain, &rs->terrain, rs->err, sizeof rs->err);
+    if (r)
+        return 1;
+    if (check_vents(rs))
+        return 1;
+    rs->times = output_times(&rs->scene.run, &rs->n_times);
+    size_t cells = (size_t)rs->terrain.nx * (size_t)rs->terrain.ny;
+    rs->grid = malloc(cells * sizeof *rs->grid);
+    if (!rs->times || !rs->grid) {
+        snprintf(rs->err, sizeof rs->err, "out of memory");
+        return 1;
+    }
+
+    if (lf_outdir_open(&rs->out, rs->out_dir, rs->err, sizeof rs->err))
+        return 1;
+
+    lf_context_desc cd = {.log = log_cb, .log_user = &rs->log, .log_level = LF_LOG_WARN};
+    r = lf_context_create(&cd, &rs->ctx);
+    if (r)
+        return lib_fail(rs, r, "Vulkan");
+    flush_pending(&rs->log);
+    r = lf_sim_create(rs->ctx, &(lf_sim_desc){.scene = &rs->scene, .terrain = &rs->terrain},
+                      &rs->sim);
+    if (r)
+        return lib_fail(rs, r, "creating the simulation");
+    flush_pending(&rs->log);
+    if (!rs->quiet)
+        fprintf(stderr, "lavaflow: %s on %s, terrain %d x %d cells of %g m, %d vent%s\n",
+                rs->scene_path, lf_context_device_name(rs->ctx), rs->terrain.nx, rs->terrain.ny,
+                rs->terrain.cell_m, rs->scene.n_vents, rs->scene.n_vents == 1 ? "" : "s");
+    if (rs->scene.effects.thermal)
+        fprintf(stderr, "lavaflow: warning: this build writes no temperature_T.asc / "
+                        "deposit_T.asc / terrain_final.asc yet (no read-back in the API)\n");
+
+    rs->stats_file = lf_outdir_create(&rs->out, "stats.csv", rs->err, sizeof rs->err);
+    if (!rs->stats_file)
+        return 1;
+    lf_write_stats_header(rs->stats_file);
+
+    rs->wall0 = now_s();
+    double last_print = rs->wall0;
+    for (int i = 0; i < rs->n_times; i++) {
+        if (advance(rs, rs->times[i], &last_print) || write_output(rs, rs->times[i]))
+            return 1;
+        last_print = now_s();
+    }
+
+    FILE *sf = rs->stats_file;
+    rs->stats_file = NULL;
+    if (lf_outdir_close(&rs->out, sf, "stats.csv", rs->err, sizeof rs->err))
+        return 1;
+    uint32_t vmsgs = lf_context_validation_messages(rs->ctx);
+    if (vmsgs)
+        fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
+    if (lf_outdir_commit(&rs->out, &rs->n_written, rs->err, sizeof rs->err))
+        return 1;
+    if (!rs->quiet) {
+        char *full = realpath(rs->out_dir, NULL);
+        fprintf(stderr, "lavaflow: wrote %d files to %s\n", rs->n_written,
+                full ? full : rs->out_dir);
+        free(full);
+    }
+    return 0;
+}
+
+static void run_cleanup(run_state *rs)
+{
+    if (rs->stats_file)
+        fclose(rs->stats_file);
+    lf_outdir_abort(&rs->out); /* no-op after a commit */
+    lf_sim_destroy(&rs->sim);
+    lf_context_destroy(&rs->ctx);
+    lf_heightmap_free(&rs->terrain);
+    free(rs->times);
+    free(rs->particles);
+    free(rs->grid);
+}
+
+/* ---------------------------------------------------------------- main */
+
+/* Matches "--name VALUE" and "--name=VALUE"; *i advances past what it used. */
+static int option_value(int argc, char **argv, int *i, const char *name, const char **value)
+{
+    size_t n = strlen(name);
+    const char *a = argv[*i];
+    if (strncmp(a, name, n))
+        return 0;
+    if (a[n] == '=') {
+        *value = a + n + 1;
+        return 1;
+    }
+    if (a[n] != '\0')
+        return 0;
+    if (*i + 1 >= argc)
+        return -1;
+    *value = argv[++*i];
+    return 1;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2)
+        return usage_error("%s", "missing command");
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        fputs(usage_text, stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        printf("lavaflow %d.%d.%d\n", LF_VERSION_MAJOR, LF_VERSION_MINOR, LF_VERSION_PATCH);
+        return 0;
+    }
+    if (strcmp(argv[1], "run"))
+        return usage_error("unknown command '%s'", argv[1]);
+
+    static run_state rs; /* large (the scene); static keeps it off the stack */
+    rs.sets = calloc((size_t)argc, sizeof *rs.sets);
+    if (!rs.sets) {
+        fputs("lavaflow: out of memory\n", stderr);
+        return 1;
+    }
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i], *v;
+        int m;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(usage_text, stdout);
+            free(rs.sets);
+            return 0;
+        } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+            rs.quiet = true;
+        } else if ((m = option_value(argc, argv, &i, "--out", &v)) != 0) {
+            if (m < 0 || !v[0])
+                return usage_error("%s needs a directory", "--out");
+            rs.out_dir = v;
+        } else if ((m = option_value(argc, argv, &i, "--set", &v)) != 0) {
+            if (m < 0 || !v[0])
+                return usage_error("%s needs SECTION.KEY=VALUE", "--set");
+            rs.sets[rs.n_sets++] = v;
+        } else if (a[0] == '-' && a[1]) {
+            return usage_error("unknown option '%s'", a);
+        } else if (!rs.scene_path) {
+            rs.scene_path = a;
+        } else {
+            return usage_error("unexpected argument '%s'", a);
+        }
+    }
+    if (!rs.scene_path)
+        return usage_error("%s", "run: missing SCENE.ini");
+
+    char out_buf[LF_PATH_MAX];
+    if (!rs.out_dir) {
+        default_out_dir(rs.scene_path, out_buf, sizeof out_buf);
+        rs.out_dir = out_buf;
+    }
+
+    int status = run(&rs);
+    rs.log.silent = status != 0;
+    run_cleanup(&rs);
+    if (status)
+        fprintf(stderr, "lavaflow: %s\n", rs.err[0] ? rs.err : "failed");
+    free(rs.sets);
+    return status;
+}

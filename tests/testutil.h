@@ -1,0 +1,55 @@
+/*
+ * Minimal test macros shared by every test executable: each failed check
+ * prints file:line, the expression and the values, and is counted;
+ * TEST_SUMMARY() prints the tally and gives main's exit code.
+ * Exit code 77 (TEST_SKIP) tells meson the test was skipped.
+ */
+#ifndef LF_TESTUTIL_H
+#define LF_TESTUTIL_H
+
+#include <math.h>
+#include <stdio.h>
+
+#define TEST_SKIP 77
+
+static int lf_test_failures;
+static int lf_test_checks;
+
+#define REQUIRE(cond)                                                                  \
+    do {                                                                               \
+        lf_test_checks++;                                                              \
+        if (!(cond)) {                                                                 \
+            lf_test_failures++;                                                        \
+            fprintf(stderr, "%s:%d: FAILED: %s\n", __FILE__, __LINE__, #cond);         \
+        }                                                                              \
+    } while (0)
+
+/* |a - b| <= eps */
+#define REQUIRE_FEQ(a, b, eps)                                                         \
+    do {                                                                               \
+        double lf_a_ = (double)(a), lf_b_ = (double)(b), lf_e_ = (double)(eps);        \
+        lf_test_checks++;                                                              \
+        if (!(fabs(lf_a_ - lf_b_) <= lf_e_)) {                                         \
+            lf_test_failures++;                                                        \
+            fprintf(stderr, "%s:%d: FAILED: %s == %s (+- %g): %.9g vs %.9g\n",         \
+                    __FILE__, __LINE__, #a, #b, lf_e_, lf_a_, lf_b_);                  \
+        }                                                                              \
+    } while (0)
+
+/* |a - b| <= rel * max(|a|, |b|) */
+#define REQUIRE_REL(a, b, rel)                                                         \
+    do {                                                                               \
+        double lf_a_ = (double)(a), lf_b_ = (double)(b), lf_r_ = (double)(rel);        \
+        lf_test_checks++;                                                              \
+        if (!(fabs(lf_a_ - lf_b_) <= lf_r_ * fmax(fabs(lf_a_), fabs(lf_b_)))) {        \
+            lf_test_failures++;                                                        \
+            fprintf(stderr, "%s:%d: FAILED: %s == %s (rel %g): %.9g vs %.9g\n",        \
+                    __FILE__, __LINE__, #a, #b, lf_r_, lf_a_, lf_b_);                  \
+        }                                                                              \
+    } while (0)
+
+#define TEST_SUMMARY()                                                                 \
+    (fprintf(stderr, "%d checks, %d failed\n", lf_test_checks, lf_test_failures),     \
+     lf_test_failures ? 1 : 0)
+
+#endif

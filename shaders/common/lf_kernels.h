@@ -1,0 +1,154 @@
+/*
+ * Kernel math shared by the GLSL passes and the plain-C reference (src/ref),
+ * so the reference checks the pass logic, not a second copy of the formulas.
+ * Scalar functions only; METHOD.md sections 2-4.
+ */
+#ifndef LF_KERNELS_H
+#define LF_KERNELS_H
+
+#ifdef VULKAN
+#define LF_FN
+#define LF_LOG log
+#define LF_EXP exp
+#define LF_SQRT sqrt
+#define LF_POW pow
+#define LF_MAX max
+#define LF_MIN min
+#define LF_ABS abs
+#define LF_F(x) float(x)
+#else
+#include <math.h>
+#define LF_FN static inline
+#define LF_LOG logf
+#define LF_EXP expf
+#define LF_SQRT sqrtf
+#define LF_POW powf
+#define LF_MAX fmaxf
+#define LF_MIN fminf
+#define LF_ABS fabsf
+#define LF_F(x) ((float)(x))
+#endif
+
+#define LF_PI 3.14159265358979
+#define LF_EULER_GAMMA 0.5772156649015329
+
+/* Wendland C2 in 2D, support l: W = 7/(pi l^2) (1-q)^4 (1+4q). Positive
+ * definite, so it resists pairing (Dehnen & Aly 2012); integrates to 1. */
+LF_FN float lf_wendland(float r, float l)
+{
+    float q = r / l;
+    if (q >= 1.0)
+        return 0.0;
+    float a = 1.0 - q;
+    float a2 = a * a;
+    return LF_F(7.0 / LF_PI) / (l * l) * a2 * a2 * (1.0 + 4.0 * q);
+}
+
+/* dW/dr / r of the Wendland C2 kernel: finite at r = 0, used by the SPH
+ * Laplacian (Brookshaw form). */
+LF_FN float lf_wendland_dr_over_r(float r, float l)
+{
+    float q = r / l;
+    if (q >= 1.0)
+        return 0.0;
+    float a = 1.0 - q;
+    return LF_F(-140.0 / LF_PI) / (l * l * l * l) * a * a * a;
+}
+
+/* dW/dr of the 2D spiky kernel W = 10/(pi l^5) (l-r)^3: its gradient does not
+ * vanish at r -> 0, which the thickness gradient needs (METHOD.md 2). */
+LF_FN float lf_spiky_dr(float r, float l)
+{
+    if (r >= l)
+        return 0.0;
+    float a = l - r;
+    float l2 = l * l;
+    return LF_F(-30.0 / LF_PI) / (l2 * l2 * l) * a * a;
+}
+
+/* Modified Bessel I0, I1 for |x| <= 3.75 (Abramowitz & Stegun 9.8.1, 9.8.3). */
+LF_FN float lf_i0_small(float x)
+{
+    float u = x / 3.75;
+    float u2 = u * u;
+    return 1.0 + u2 * (3.5156229 + u2 * (3.0899424 + u2 * (1.2067492 + u2 * (0.2659732 + u2 * (0.0360768 + u2 * 0.0045813)))));
+}
+
+LF_FN float lf_i1_small(float x)
+{
+    float u = x / 3.75;
+    float u2 = u * u;
+    return x * (0.5 + u2 * (0.87890594 + u2 * (0.51498869 + u2 * (0.15084934 + u2 * (0.02658733 + u2 * (0.00301532 + u2 * 0.00032411))))));
+}
+
+/* K0 (A&S 9.8.5 for x <= 2, 9.8.6 above; |error| < 1e-7 relative-ish). */
+LF_FN float lf_k0(float x)
+{
+    if (x <= 2.0) {
+        float t = x * 0.5;
+        float t2 = t * t;
+        return -LF_LOG(t) * lf_i0_small(x) - 0.57721566 +
+               t2 * (0.42278420 + t2 * (0.23069756 + t2 * (0.03488590 + t2 * (0.00262698 + t2 * (0.00010750 + t2 * 0.00000740)))));
+    }
+    float y = 2.0 / x;
+    float p = 1.25331414 + y * (-0.07832358 + y * (0.02189568 + y * (-0.01062446 + y * (0.00587872 + y * (-0.00251540 + y * 0.00053208)))));
+    return p * LF_EXP(-x) / LF_SQRT(x);
+}
+
+/* K1 (A&S 9.8.7 for x <= 2, 9.8.8 above). */
+LF_FN float lf_k1(float x)
+{
+    if (x <= 2.0) {
+        float t = x * 0.5;
+        float t2 = t * t;
+        float xk1 = x * LF_LOG(t) * lf_i1_small(x) + 1.0 +
+                    t2 * (0.15443144 + t2 * (-0.67278579 + t2 * (-0.18156897 + t2 * (-0.01919402 + t2 * (-0.00110404 + t2 * (-0.00004686))))));
+        return xk1 / x;
+    }
+    float y = 2.0 / x;
+    float p = 1.25331414 + y * (0.23498619 + y * (-0.03655620 + y * (0.01504268 + y * (-0.00780353 + y * (0.00325614 + y * (-0.00068245))))));
+    return p * LF_EXP(-x) / LF_SQRT(x);
+}
+
+/* The slides' "W_new": the two-term small-argument series of K0. Accurate for
+ * x <~ 1 only and negative beyond x ~ 1.72, where it is clamped to 0. */
+LF_FN float lf_k0_series(float x)
+{
+    float a = -LF_LOG(x * 0.5) - LF_F(LF_EULER_GAMMA);
+    return LF_MAX(a + 0.25 * x * x * (a + 1.0), 0.0);
+}
+
+/* Mean of K0(k r) over a disc of radius a, X = k a: 2 (1 - X K1(X)) / X^2.
+ * Below X = 0.5 the difference cancels in float, so use its series
+ * -L + 1/2 + (X^2/8)(5/4 - L), L = ln(X/2) + gamma. This replaces the
+ * prototype's r >= 1e-3 clamp of the singular self term (METHOD.md 3). */
+LF_FN float lf_k0_disc_mean(float X)
+{
+    if (X < 0.5) {
+        float L = LF_LOG(X * 0.5) + LF_F(LF_EULER_GAMMA);
+        return -L + 0.5 + 0.125 * X * X * (1.25 - L);
+    }
+    return 2.0 * (1.0 - X * lf_k1(X)) / (X * X);
+}
+
+/* Disc mean of the series kernel: the same second-order series, exactly (it is
+ * the integral of lf_k0_series), clamped where the series goes negative. */
+LF_FN float lf_k0_series_disc_mean(float X)
+{
+    float L = LF_LOG(X * 0.5) + LF_F(LF_EULER_GAMMA);
+    return LF_MAX(-L + 0.5 + 0.125 * X * X * (1.25 - L), 1e-6);
+}
+
+/* One viscosity law mu(T), clamped above (METHOD.md 4). */
+LF_FN float lf_viscosity(lf_uint model, float mu0, float b, float t0, float va, float vb, float vc,
+                         float mu_max, float T)
+{
+    float mu = mu0;
+    if (model == LF_VISC_EXPONENTIAL)
+        mu = mu0 * LF_EXP(LF_MIN(b * (t0 - T), 80.0));
+    else if (model == LF_VISC_VFT)
+        mu = (T > vc + 1.0) ? LF_POW(10.0, LF_MIN(va + vb / (T - vc), 30.0)) : mu_max;
+    return LF_MIN(mu, mu_max);
+}
+
+#endif

@@ -1,0 +1,157 @@
+/*
+ * One header shared by C and GLSL: workgroup sizes, binding indices and the
+ * layouts of every buffer the simulation passes share. Structs hold scalars
+ * only, so std430 and C agree on offsets without padding rules; the C side
+ * checks sizes with _Static_assert.
+ */
+#ifndef LF_SHARED_H
+#define LF_SHARED_H
+
+#ifdef VULKAN /* GLSL (glslangValidator -V defines VULKAN) */
+#define LF_STRUCT(name) struct name
+#define LF_END(name) ;
+#define lf_uint uint
+#define lf_float float
+#else
+#include <stdint.h>
+#define LF_STRUCT(name) typedef struct name
+#define LF_END(name) name;
+#define lf_uint uint32_t
+#define lf_float float
+#endif
+
+#define LF_WG 64          /* particle and cell passes */
+#define LF_SCAN_WG 256    /* prefix scan: threads per workgroup */
+#define LF_SCAN_PER_THREAD 4
+#define LF_SCAN_BLOCK (LF_SCAN_WG * LF_SCAN_PER_THREAD) /* elements per scan block */
+#define LF_TEX_WG 8       /* 8x8 texel passes */
+#define LF_MAX_GPU_VENTS 16
+#define LF_MAX_GPU_RATE_POINTS 32
+
+/* Particle.meta bits */
+#define LF_META_VENT_MASK 0xffffu
+#define LF_META_DEAD 0x80000000u
+
+/* velocity models (match lf_velocity_model) */
+#define LF_VM_LOCAL 1
+#define LF_VM_GREEN 2
+#define LF_VM_GREEN_SERIES 3
+#define LF_VM_EXPLICIT 4
+
+/* viscosity laws (match lf_viscosity_model) */
+#define LF_VISC_CONSTANT 1
+#define LF_VISC_EXPONENTIAL 2
+#define LF_VISC_VFT 3
+
+/* Descriptor bindings: one set shared by all simulation passes; a pass uses
+ * the subset it needs. P_IN / P_OUT swap every step (sort ping-pong). */
+#define LF_B_PARAMS 0     /* SimParams, read-only */
+#define LF_B_STATE 1      /* SimState, the GPU-side clock and counters */
+#define LF_B_DISPATCH 2   /* indirect dispatch arguments */
+#define LF_B_P_IN 3       /* particles before the sort */
+#define LF_B_P_OUT 4      /* particles in sorted order (the working set) */
+#define LF_B_KEYS 5       /* cell key per unsorted particle */
+#define LF_B_CELL_COUNT 6 /* per-cell histogram (ncells + 1: last bin holds the dead) */
+#define LF_B_CELL_START 7 /* exclusive scan of cell_count (ncells + 2) */
+#define LF_B_BLOCK_SUMS 8 /* scan block totals */
+#define LF_B_SORTED_IDX 9 /* sorted slot -> unsorted index */
+#define LF_B_AUX 10       /* per sorted particle: thickness iterate (h, l) */
+#define LF_B_GRAD 11      /* per sorted particle: grad S (xy), b (zw) */
+#define LF_B_VEL 12       /* per sorted particle: velocity, dt bound */
+#define LF_B_TERRAIN 13   /* terrain heights at cell centres */
+#define LF_B_TGRAD 14     /* terrain gradient at cell corners ((nx+1)(ny+1) x 2) */
+#define LF_B_FIELD 15     /* gridded lava thickness (output / render) */
+#define LF_NUM_BINDINGS 16
+
+/* dispatch slots in the indirect buffer (3 uints each) */
+#define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */
+#define LF_DISPATCH_CELLS 1     /* over ncells + 1 */
+#define LF_DISPATCH_SCAN 2      /* over scan blocks */
+#define LF_DISPATCH_ONE 3       /* one workgroup, or zero when the step is idle */
+#define LF_DISPATCH_EMIT 4      /* over particles emitted this step */
+#define LF_DISPATCH_TEXELS 5    /* over terrain texels (8x8 groups) */
+#define LF_DISPATCH_COPY 6      /* over count_all even when idle: the reorder always swaps buffers */
+#define LF_NUM_DISPATCH 7
+
+LF_STRUCT(LfVent) {
+    lf_float x, y, radius, temperature;
+    lf_float v0;          /* volume per particle */
+    lf_float start, stop; /* active window for rate emission */
+    lf_float rate;        /* constant rate when n_points == 0 */
+    lf_uint n_points;     /* piecewise-linear table length */
+    lf_uint release_n;    /* particles released at t = 0 (volume vents; rate = 0 then) */
+    lf_uint pad0, pad1;
+    lf_float table_t[LF_MAX_GPU_RATE_POINTS];
+    lf_float table_q[LF_MAX_GPU_RATE_POINTS];
+} LF_END(LfVent)
+
+LF_STRUCT(SimParams) {
+    /* terrain */
+    lf_uint tnx, tny;     /* terrain cells */
+    lf_float tcell;       /* terrain cell size */
+    lf_float width, height; /* domain extent = tnx*tcell, tny*tcell */
+    /* neighbour grid */
+    lf_uint gnx_max, gny_max; /* allocated grid (for the smallest cell size) */
+    lf_uint ncells_max;       /* gnx_max * gny_max */
+    lf_uint nblocks_max;      /* scan blocks over ncells_max + 1 */
+    lf_float l_ref;           /* eta * spacing: smallest grid cell */
+    lf_float l_cap;           /* largest kernel radius */
+    lf_float l_min;           /* smallest kernel radius */
+    lf_float eta;             /* kernel_radius_factor */
+    /* physics */
+    lf_float rho, g, beta;
+    lf_uint velocity_model;
+    lf_uint visc_model;
+    lf_float mu0, visc_b, visc_t0, vft_a, vft_b, vft_c, mu_max, yield;
+    /* time stepping */
+    lf_float cfl, max_dt;
+    lf_uint max_particles;
+    lf_uint n_vents;
+    lf_uint pad0, pad1;
+    LfVent vents[LF_MAX_GPU_VENTS];
+} LF_END(SimParams)
+
+/* The GPU-side clock and counters. dt is chosen here, never on the CPU. */
+LF_STRUCT(SimState) {
+    lf_uint count;      /* live particles after this step's sort */
+    lf_uint count_all;  /* particles in P_IN at the start of the step (live + dead + new) */
+    lf_float t;         /* simulated time */
+    lf_float dt;        /* this step's dt (0 when idle) */
+    lf_float t_target;  /* the CPU's requested time for this batch */
+    lf_uint dt_bits;    /* atomicMin of per-particle dt bound (float bits, positive) */
+    lf_uint lmax_bits;  /* atomicMax of the desired kernel radius */
+    lf_float cell;      /* neighbour-grid cell size for this step */
+    lf_uint gnx, gny;   /* neighbour-grid cells for this step */
+    lf_uint steps;      /* steps taken (non-idle) */
+    lf_uint next_id;    /* next particle id */
+    lf_uint n_new;      /* particles emitted this step */
+    lf_uint is_active;    /* 1 while t < t_target */
+    lf_float min_dt;    /* smallest dt taken */
+    lf_float t_comp;    /* compensation term of t (Kahan summation) */
+    lf_uint emitted[LF_MAX_GPU_VENTS];   /* particles emitted per vent */
+    lf_uint outflow[LF_MAX_GPU_VENTS];   /* particles that left the domain per vent */
+    lf_uint capped[LF_MAX_GPU_VENTS];    /* particles not emitted: cap reached */
+    lf_float emit_frac[LF_MAX_GPU_VENTS]; /* fractional particle carried to the next step */
+    lf_uint emit_n[LF_MAX_GPU_VENTS];     /* this step's emission per vent */
+    lf_uint emit_off[LF_MAX_GPU_VENTS];   /* this step's offset per vent */
+} LF_END(SimState)
+
+LF_STRUCT(Particle) {
+    lf_float x, y;   /* position, m */
+    lf_float V;      /* volume, m^3 */
+    lf_float T;      /* temperature, K */
+    lf_float h;      /* thickness at the particle */
+    lf_float l;      /* kernel radius */
+    lf_uint id;      /* emission order: the tie-break of the in-cell sort */
+    lf_uint meta;    /* vent index, dead flag */
+    lf_float ux, uy; /* depth-averaged velocity */
+    lf_float pad0, pad1;
+} LF_END(Particle)
+
+#ifndef VULKAN
+_Static_assert(sizeof(Particle) == 48, "Particle layout");
+_Static_assert(sizeof(LfVent) == 48 + 8 * LF_MAX_GPU_RATE_POINTS, "LfVent layout");
+_Static_assert(sizeof(SimState) % 4 == 0, "SimState layout");
+#endif
+
+#endif

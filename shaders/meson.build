@@ -1,0 +1,18 @@
+# Every pass is one .comp; glslangValidator turns it into a C header holding
+# `static const uint32_t lf_spv_<name>[]`, with a depfile so editing an
+# included header rebuilds only its users.
+sim_shaders = [
+  'step_begin', 'grid_key', 'scan_reduce', 'scan_top', 'scan_down', 'grid_scatter',
+  'grid_cell_sort', 'grid_reorder', 'thickness', 'gradient', 'velocity', 'step_end',
+  'advect', 'emit', 'field', 'terrain_gradient',
+]
+shader_headers = []
+foreach s : sim_shaders
+  shader_headers += custom_target('spv_' + s,
+    input : 'sim' / s + '.comp',
+    output : s + '.spv.h',
+    depfile : s + '.spv.h.d',
+    command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet',
+               '-I' + meson.current_source_dir() / 'common',
+               '--vn', 'lf_spv_' + s, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
+endforeach

@@ -1,0 +1,28 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Move particles by u dt (explicit model: symplectic Euler on du/dt), and
+// retire those that leave the terrain, counted per vent as outflow.
+#include "sim_common.glsl"
+layout(local_size_x = LF_WG) in;
+
+void main()
+{
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= st.count)
+        return;
+    Particle p = p_out[i];
+    float dt = st.dt;
+    vec2 u = vel[i].xy;
+    if (prm.velocity_model == LF_VM_EXPLICIT)
+        u = vec2(p.ux, p.uy) + dt * u;
+    vec2 x = vec2(p.x, p.y) + dt * u;
+    p.x = x.x;
+    p.y = x.y;
+    p.ux = u.x;
+    p.uy = u.y;
+    if (!(x.x >= 0.0 && x.y >= 0.0 && x.x < prm.width && x.y < prm.height)) {
+        p.meta |= LF_META_DEAD;
+        atomicAdd(st.outflow[p.meta & LF_META_VENT_MASK], 1u);
+    }
+    p_out[i] = p;
+}

@@ -1,0 +1,46 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Spawn this step's particles after the live ones, at deterministic positions:
+// a Vogel spiral for t = 0 releases (a uniform cylinder), the R2
+// low-discrepancy sequence in the vent disc for effusion. Fixed-point
+// arithmetic keeps the sequence exact for any particle count.
+#include "sim_common.glsl"
+layout(local_size_x = LF_WG) in;
+
+void main()
+{
+    uint k = gl_GlobalInvocationID.x;
+    if (k >= st.n_new)
+        return;
+    uint v = 0u;
+    while (v + 1u < prm.n_vents && k >= st.emit_off[v] + st.emit_n[v])
+        ++v;
+    LfVent vt = prm.vents[v];
+    uint local = k - st.emit_off[v];
+    uint seq = st.emitted[v] - st.emit_n[v] + local; // index in this vent's sequence
+    vec2 d;
+    if (vt.release_n > 0u) {
+        float r = vt.radius * sqrt((float(seq) + 0.5) / float(vt.release_n));
+        float a = float(seq) * 2.39996322972865332; // golden angle
+        d = r * vec2(cos(a), sin(a));
+    } else {
+        // R2: alpha = (1/g, 1/g^2), g the plastic number, in 0.32 fixed point
+        float u1 = float(seq * 3242174889u + 2147483648u) * (1.0 / 4294967296.0);
+        float u2 = float(seq * 2447445413u + 2147483648u) * (1.0 / 4294967296.0);
+        d = vt.radius * sqrt(u1) * vec2(cos(6.28318530718 * u2), sin(6.28318530718 * u2));
+    }
+    Particle p;
+    p.x = clamp(vt.x + d.x, 0.0, prm.width * 0.99999);
+    p.y = clamp(vt.y + d.y, 0.0, prm.height * 0.99999);
+    p.V = vt.v0;
+    p.T = vt.temperature;
+    p.h = 0.0;
+    p.l = prm.l_ref;
+    p.id = st.next_id - st.n_new + k;
+    p.meta = v;
+    p.ux = 0.0;
+    p.uy = 0.0;
+    p.pad0 = 0.0;
+    p.pad1 = 0.0;
+    p_out[st.count + k] = p;
+}

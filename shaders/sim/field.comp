@@ -1,0 +1,31 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Lava thickness on the terrain grid, gathered per texel through the sorted
+// neighbour grid (no float atomics). Shepard-normalised, sum V W / sum A W,
+// where the particles cover the texel (sum A W >= 1/2): the field then ends
+// at the flow's edge instead of smearing a kernel radius beyond it.
+// Reads (h, l) from grad.xy as written by the output refresh.
+#include "sim_common.glsl"
+layout(local_size_x = LF_TEX_WG, local_size_y = LF_TEX_WG) in;
+
+void main()
+{
+    uvec2 t = gl_GlobalInvocationID.xy;
+    if (t.x >= prm.tnx || t.y >= prm.tny)
+        return;
+    vec2 x = (vec2(t) + 0.5) * prm.tcell;
+    float num = 0.0, cov = 0.0;
+    if (st.count > 0u) {
+        ivec2 c = grid_cell(x);
+        for (int dy = -1; dy <= 1; ++dy) {
+            uvec2 r = grid_row_range(c, dy);
+            for (uint j = r.x; j < r.y; ++j) {
+                vec2 hl = grad[j].xy;
+                float w = lf_wendland(length(x - vec2(p_out[j].x, p_out[j].y)), hl.y);
+                num += p_out[j].V * w;
+                cov += (p_out[j].V / hl.x) * w;
+            }
+        }
+    }
+    field[t.y * prm.tnx + t.x] = cov >= 0.5 ? num / cov : 0.0;
+}

@@ -1,0 +1,36 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Surface gradient grad S = grad B + grad h at each particle, and the Green's
+// source b = beta h^3 rho g grad S / (3 mu) (METHOD.md 2-3).
+//   grad h_i = sum_j A_j (h_j - h_i) grad W_ij, A_j = V_j / h_j, spiky kernel
+//   (the difference form vanishes for uniform h).
+//   grad B: corner-staggered terrain gradient, bilinear to the particle.
+#include "sim_common.glsl"
+layout(local_size_x = LF_WG) in;
+
+void main()
+{
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= st.count)
+        return;
+    Particle pi = p_out[i];
+    vec2 xi = vec2(pi.x, pi.y);
+    ivec2 c = grid_cell(xi);
+    vec2 gh = vec2(0.0);
+    for (int dy = -1; dy <= 1; ++dy) {
+        uvec2 r = grid_row_range(c, dy);
+        for (uint j = r.x; j < r.y; ++j) {
+            vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
+            float rr = length(d);
+            if (j == i || rr <= 0.0)
+                continue;
+            float lij = 0.5 * (pi.l + p_out[j].l);
+            float hj = p_out[j].h;
+            gh += (p_out[j].V / hj) * (hj - pi.h) * lf_spiky_dr(rr, lij) * (d / rr);
+        }
+    }
+    vec2 gs = terrain_gradient(xi) + gh;
+    float mu = viscosity_at(pi.T);
+    vec2 b = prm.beta * pi.h * pi.h * pi.h * prm.rho * prm.g * gs / (3.0 * mu);
+    grad[i] = vec4(gs, b);
+}

@@ -1,0 +1,25 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Sort, step 5: gather particle data into sorted order; the live count is the
+// first slot of the dead bin. Dispatched over LF_DISPATCH_COPY.
+#include "sim_common.glsl"
+layout(local_size_x = LF_WG) in;
+
+void main()
+{
+    uint k = gl_GlobalInvocationID.x;
+    if (st.is_active == 0u) {
+        // Idle step: copy in place of the sort, so the P_IN/P_OUT swap the
+        // CPU recorded still holds without it knowing which steps were idle.
+        if (k < st.count_all)
+            p_out[k] = p_in[k];
+        return;
+    }
+    uint count = cell_start[prm.ncells_max];
+    if (k == 0u) { // later passes of the step use the exact count
+        st.count = count;
+        st.count_all = count;
+    }
+    if (k < count)
+        p_out[k] = p_in[sorted_idx[k]];
+}

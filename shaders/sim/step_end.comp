@@ -1,0 +1,82 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// End of a step's physics (one thread): picks dt from the reduced bound,
+// plans this step's emission (fractional remainders carried, the particle cap
+// enforced and counted) and advances the clock. mode 2 plans the t = 0 release
+// of volume vents instead.
+#include "sim_common.glsl"
+layout(local_size_x = 1) in;
+
+// Integral of a vent's effusion rate over [a, b] (piecewise linear, exact).
+float rate_integral(uint v, float a, float b)
+{
+    LfVent vt = prm.vents[v];
+    a = max(a, vt.start);
+    b = min(b, vt.stop);
+    if (b <= a)
+        return 0.0;
+    if (vt.n_points == 0u)
+        return vt.rate * (b - a);
+    float sum = 0.0;
+    // before the first and after the last point the rate is held constant
+    float t0 = vt.table_t[0], tn = vt.table_t[vt.n_points - 1u];
+    if (a < t0)
+        sum += vt.table_q[0] * (min(b, t0) - a);
+    if (b > tn)
+        sum += vt.table_q[vt.n_points - 1u] * (b - max(a, tn));
+    for (uint s = 0u; s + 1u < vt.n_points; ++s) {
+        float s0 = vt.table_t[s], s1 = vt.table_t[s + 1u];
+        float lo = max(a, s0), hi = min(b, s1);
+        if (hi <= lo)
+            continue;
+        float q0 = vt.table_q[s], dq = (vt.table_q[s + 1u] - q0) / (s1 - s0);
+        sum += (q0 + dq * (0.5 * (lo + hi) - s0)) * (hi - lo);
+    }
+    return sum;
+}
+
+void main()
+{
+    bool release = pc.mode == 2u;
+    float dt = 0.0;
+    if (!release) {
+        float bound = uintBitsToFloat(st.dt_bits);
+        float rem = st.t_target - st.t;
+        // Avoid a sliver of a last step: split the last two bounds evenly.
+        dt = rem <= bound ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);
+        st.dt = dt;
+    }
+
+    uint total = 0u;
+    for (uint v = 0u; v < prm.n_vents; ++v) {
+        LfVent vt = prm.vents[v];
+        uint n = 0u;
+        if (release) {
+            n = vt.release_n;
+        } else if (vt.release_n == 0u) {
+            float want = st.emit_frac[v] + rate_integral(v, st.t, st.t + dt) / vt.v0;
+            n = uint(floor(want));
+            st.emit_frac[v] = want - float(n);
+        }
+        uint room = prm.max_particles - min(prm.max_particles, st.count + total);
+        uint ok = min(n, room);
+        st.capped[v] += n - ok;
+        st.emit_off[v] = total;
+        st.emit_n[v] = ok;
+        st.emitted[v] += ok;
+        total += ok;
+    }
+    st.n_new = total;
+    st.count_all = st.count + total; // new particles follow the live ones
+    st.next_id += total;
+    dispatch_args[LF_DISPATCH_EMIT * 3u + 0u] = (total + LF_WG - 1u) / LF_WG;
+
+    if (!release) {
+        float y = dt - st.t_comp; // Kahan: t stays exact to float over long runs
+        float tt = st.t + y;
+        st.t_comp = (tt - st.t) - y;
+        st.t = tt;
+        st.steps += 1u;
+        st.min_dt = min(st.min_dt, dt);
+    }
+}

@@ -1,0 +1,41 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Thickness h_i = sum_j V_j W(r_ij, l_ij) with the Wendland C2 kernel and the
+// variable smoothing length l_i = eta sqrt(V_i / h_i), solved by two
+// fixed-point passes from last step's l (METHOD.md 2):
+//   arg 0: reads p_out.l, writes aux = (h, l)
+//   arg 1: reads aux.y,   writes p_out.h/l (step) or grad.xy (output refresh)
+#include "sim_common.glsl"
+layout(local_size_x = LF_WG) in;
+
+float l_of(uint j) { return pc.arg == 0u ? p_out[j].l : aux[j].y; }
+
+void main()
+{
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= st.count)
+        return;
+    vec2 xi = vec2(p_out[i].x, p_out[i].y);
+    float li = l_of(i);
+    ivec2 c = grid_cell(xi);
+    float h = 0.0;
+    for (int dy = -1; dy <= 1; ++dy) {
+        uvec2 r = grid_row_range(c, dy);
+        for (uint j = r.x; j < r.y; ++j) {
+            vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
+            float lij = 0.5 * (li + l_of(j));
+            h += p_out[j].V * lf_wendland(length(d), lij);
+        }
+    }
+    float want = clamp(prm.eta * sqrt(p_out[i].V / h), prm.l_min, prm.l_cap);
+    float lnew = min(want, st.cell);
+    if (pc.arg == 0u) {
+        aux[i] = vec2(h, lnew);
+    } else if (pc.mode == 1u) {
+        grad[i] = vec4(h, lnew, 0.0, 0.0);
+    } else {
+        p_out[i].h = h;
+        p_out[i].l = lnew;
+        atomicMax(st.lmax_bits, floatBitsToUint(want));
+    }
+}

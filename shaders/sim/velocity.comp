@@ -1,0 +1,104 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Depth-averaged velocity (METHOD.md 3) and each particle's step bound
+// (METHOD.md 7), reduced to a minimum with an integer atomic on the float bits
+// (positive floats order like their bits; min is order-independent, so the
+// result is deterministic).
+//   local:        u = -(rho g h^2 / 3 mu) grad S
+//   green(_series): Shepard-normalised K0 kernel, windowed by Wendland C2
+//                 u_i = -(1 / (beta h_i)) sum_j A_j w_ij b_j / sum_j A_j w_ij
+//                 w_ij = K0(k_i r_ij) W(r_ij, l_ij), k_i = sqrt(beta) / h_i,
+//                 self term: the mean of K0 over the particle's own disc.
+//   explicit:     vel.xy = du/dt = -g grad S + nu lap u - 3 nu u / h^2
+//                 (advect integrates it; the baseline the Green's model beats)
+#include "sim_common.glsl"
+layout(local_size_x = LF_WG) in;
+
+// Bingham plug-flow factor for xi = tau_y / tau_b (no flow for xi >= 1).
+float yield_factor(float h, vec2 gs)
+{
+    if (prm.yield <= 0.0)
+        return 1.0;
+    float tb = prm.rho * prm.g * h * length(gs);
+    float xi = tb > 0.0 ? prm.yield / tb : 1.0;
+    return xi >= 1.0 ? 0.0 : 1.0 - 1.5 * xi + 0.5 * xi * xi * xi;
+}
+
+void main()
+{
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= st.count)
+        return;
+    Particle pi = p_out[i];
+    vec2 xi = vec2(pi.x, pi.y);
+    vec2 gs = grad[i].xy;
+    float h = pi.h;
+    float mu = viscosity_at(pi.T);
+    float D = prm.rho * prm.g * h * h * h / (3.0 * mu); // lubrication diffusivity
+    float f = yield_factor(h, gs);
+    vec2 u;
+    float dt_diff;
+    uint model = prm.velocity_model;
+
+    if (model == LF_VM_LOCAL) {
+        u = -(prm.rho * prm.g * h * h / (3.0 * mu)) * gs * f;
+        dt_diff = pi.l * pi.l / D;
+    } else if (model == LF_VM_EXPLICIT) {
+        float nu = mu / prm.rho;
+        vec2 ui = vec2(pi.ux, pi.uy);
+        ivec2 c = grid_cell(xi);
+        vec2 lap = vec2(0.0);
+        for (int dy = -1; dy <= 1; ++dy) {
+            uvec2 r = grid_row_range(c, dy);
+            for (uint j = r.x; j < r.y; ++j) {
+                vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
+                float lij = 0.5 * (pi.l + p_out[j].l);
+                lap += 2.0 * (p_out[j].V / p_out[j].h) * (ui - vec2(p_out[j].ux, p_out[j].uy)) *
+                       lf_wendland_dr_over_r(length(d), lij);
+            }
+        }
+        u = -prm.g * gs * f + nu * lap - 3.0 * nu * ui / (h * h);
+        // drag stiffness 3 nu / h^2, viscous diffusion nu / l^2, gravity waves
+        dt_diff = min(min(2.0 * h * h / (3.0 * nu), pi.l * pi.l / nu), pi.l / sqrt(prm.g * h));
+        float sp = length(ui);
+        if (sp > 0.0)
+            dt_diff = min(dt_diff, pi.l / sp);
+    } else {
+        float k = sqrt(prm.beta) / h;
+        float Ai = pi.V / h;
+        float X = k * sqrt(Ai / LF_PI);
+        bool series = model == LF_VM_GREEN_SERIES;
+        float w_self = Ai * (series ? lf_k0_series_disc_mean(X) : lf_k0_disc_mean(X)) * lf_wendland(0.0, pi.l);
+        vec2 num = w_self * grad[i].zw;
+        float den = w_self;
+        ivec2 c = grid_cell(xi);
+        for (int dy = -1; dy <= 1; ++dy) {
+            uvec2 r = grid_row_range(c, dy);
+            for (uint j = r.x; j < r.y; ++j) {
+                if (j == i)
+                    continue;
+                float rr = length(xi - vec2(p_out[j].x, p_out[j].y));
+                float lij = 0.5 * (pi.l + p_out[j].l);
+                if (rr >= lij)
+                    continue;
+                float kr = max(k * rr, 1e-6);
+                float w = (p_out[j].V / p_out[j].h) * (series ? lf_k0_series(kr) : lf_k0(kr)) * lf_wendland(rr, lij);
+                num += w * grad[j].zw;
+                den += w;
+            }
+        }
+        u = -(num / den) / (prm.beta * h) * f;
+        // Thick flows (k l < 1) relax at D k^2; thin ones inherit l^2 / D.
+        dt_diff = max(pi.l * pi.l, h * h / prm.beta) / D;
+    }
+
+    float dt = dt_diff;
+    if (model != LF_VM_EXPLICIT) {
+        float sp = length(u);
+        if (sp > 0.0)
+            dt = min(dt, pi.l / sp);
+    }
+    dt = max(prm.cfl * dt, 1e-9);
+    vel[i] = vec4(u, dt, 0.0);
+    atomicMin(st.dt_bits, floatBitsToUint(dt));
+}

@@ -1,0 +1,296 @@
+/* Plain-C reference of the simulation passes (see ref.h). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "ref/ref.h"
+#include "lf_kernels.h"
+
+static float clampf(float v, float a, float b) { return v < a ? a : v > b ? b : v; }
+
+void lf_ref_grid_size(const SimParams *prm, float lmax, SimState *st)
+{
+    float cell = clampf(lmax > 0 ? lmax : prm->l_ref, prm->l_ref, prm->l_cap);
+    cell = fmaxf(cell, fmaxf(prm->width / (float)prm->gnx_max, prm->height / (float)prm->gny_max));
+    st->cell = cell;
+    st->gnx = (uint32_t)ceilf(prm->width / cell);
+    st->gny = (uint32_t)ceilf(prm->height / cell);
+    if (st->gnx > prm->gnx_max)
+        st->gnx = prm->gnx_max;
+    if (st->gny > prm->gny_max)
+        st->gny = prm->gny_max;
+}
+
+static void cell_of(const SimState *st, float x, float y, int *cx, int *cy)
+{
+    *cx = (int)clampf(floorf(x / st->cell), 0, (float)st->gnx - 1);
+    *cy = (int)clampf(floorf(y / st->cell), 0, (float)st->gny - 1);
+}
+
+uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *in, uint32_t n_all,
+                     Particle *out, uint32_t *cell_start, uint32_t *sorted_idx)
+{
+    uint32_t nb = prm->ncells_max + 1;
+    uint32_t *fill = calloc(nb, sizeof *fill);
+    uint32_t *key = malloc((n_all ? n_all : 1) * sizeof *key);
+    memset(cell_start, 0, (nb + 1) * sizeof *cell_start);
+    for (uint32_t i = 0; i < n_all; i++) {
+        int cx, cy;
+        cell_of(st, in[i].x, in[i].y, &cx, &cy);
+        key[i] = (in[i].meta & LF_META_DEAD) ? prm->ncells_max : (uint32_t)cy * st->gnx + (uint32_t)cx;
+        cell_start[key[i] + 1]++;
+    }
+    for (uint32_t c = 0; c < nb; c++)
+        cell_start[c + 1] += cell_start[c];
+    for (uint32_t i = 0; i < n_all; i++) /* in index order: stable */
+        sorted_idx[cell_start[key[i]] + fill[key[i]]++] = i;
+    uint32_t count = cell_start[prm->ncells_max];
+    for (uint32_t k = 0; k < count; k++)
+        out[k] = in[sorted_idx[k]];
+    free(fill);
+    free(key);
+    return count;
+}
+
+void lf_ref_terrain_gradient(const SimParams *prm, const float *z, float *tg)
+{
+    int nx = (int)prm->tnx, ny = (int)prm->tny;
+#define Z(i, j) z[(size_t)(j) * nx + (i)]
+    for (int j = 0; j <= ny; j++)
+        for (int i = 0; i <= nx; i++) {
+            int i0 = i - 1 < 0 ? 0 : (i - 1 > nx - 2 ? nx - 2 : i - 1);
+            int j0 = j - 1 < 0 ? 0 : (j - 1 > ny - 2 ? ny - 2 : j - 1);
+            int ja = j - 1 < 0 ? 0 : j - 1, jb = j > ny - 1 ? ny - 1 : j;
+            int ia = i - 1 < 0 ? 0 : i - 1, ib = i > nx - 1 ? nx - 1 : i;
+            size_t k = ((size_t)j * (nx + 1) + i) * 2;
+            tg[k] = 0.5f * ((Z(i0 + 1, ja) - Z(i0, ja)) + (Z(i0 + 1, jb) - Z(i0, jb))) / prm->tcell;
+            tg[k + 1] = 0.5f * ((Z(ia, j0 + 1) - Z(ia, j0)) + (Z(ib, j0 + 1) - Z(ib, j0))) / prm->tcell;
+        }
+#undef Z
+}
+
+/* Calls fn for every sorted particle j in the 3x3 cells around x. The GPU
+ * walks the same cells as three contiguous row ranges. */
+#define FOR_NEIGHBOURS(r, xx, yy, j)                                                        \
+    for (int cx_, cy_, dy_ = (cell_of(&(r)->st, xx, yy, &cx_, &cy_), -1); dy_ <= 1; dy_++)   \
+        for (int dx_ = -1; dx_ <= 1; dx_++)                                                 \
+            if (cx_ + dx_ >= 0 && cy_ + dy_ >= 0 && cx_ + dx_ < (int)(r)->st.gnx && cy_ + dy_ < (int)(r)->st.gny) \
+                for (uint32_t c_ = (uint32_t)(cy_ + dy_) * (r)->st.gnx + (uint32_t)(cx_ + dx_), \
+                              j = (r)->cell_start[c_]; j < (r)->cell_start[c_ + 1]; j++)
+
+float lf_ref_thickness(lf_ref *r, uint32_t arg)
+{
+    const SimParams *prm = r->prm;
+    float *hl = malloc((r->count ? r->count : 1) * 2 * sizeof(float));
+    float lmax = 0;
+    for (uint32_t i = 0; i < r->count; i++) {
+        const Particle *pi = &r->p[i];
+        float li = arg == 0 ? pi->l : r->aux[2 * i + 1];
+        double h = 0;
+        FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+            float lj = arg == 0 ? r->p[j].l : r->aux[2 * j + 1];
+            h += r->p[j].V * lf_wendland(hypotf(pi->x - r->p[j].x, pi->y - r->p[j].y), 0.5f * (li + lj));
+        }
+        float want = clampf(prm->eta * sqrtf(pi->V / (float)h), prm->l_min, prm->l_cap);
+        hl[2 * i] = (float)h;
+        hl[2 * i + 1] = fminf(want, r->st.cell);
+        lmax = fmaxf(lmax, want);
+    }
+    for (uint32_t i = 0; i < r->count; i++) {
+        if (arg == 0) {
+            r->aux[2 * i] = hl[2 * i];
+            r->aux[2 * i + 1] = hl[2 * i + 1];
+        } else {
+            r->p[i].h = hl[2 * i];
+            r->p[i].l = hl[2 * i + 1];
+        }
+    }
+    free(hl);
+    return lmax;
+}
+
+static void terrain_grad_at(const lf_ref *r, float x, float y, float g[2])
+{
+    const SimParams *prm = r->prm;
+    float gx = clampf(x / prm->tcell, 0, (float)prm->tnx - 1e-4f), gy = clampf(y / prm->tcell, 0, (float)prm->tny - 1e-4f);
+    int i = (int)floorf(gx), j = (int)floorf(gy);
+    float fx = gx - i, fy = gy - j;
+    size_t w = prm->tnx + 1, k = (size_t)j * w + i;
+    for (int c = 0; c < 2; c++) {
+        float a = r->tgrad[2 * k + c] * (1 - fx) + r->tgrad[2 * (k + 1) + c] * fx;
+        float b = r->tgrad[2 * (k + w) + c] * (1 - fx) + r->tgrad[2 * (k + w + 1) + c] * fx;
+        g[c] = a * (1 - fy) + b * fy;
+    }
+}
+
+static float visc(const SimParams *prm, float T)
+{
+    return lf_viscosity(prm->visc_model, prm->mu0, prm->visc_b, prm->visc_t0, prm->vft_a, prm->vft_b, prm->vft_c, prm->mu_max, T);
+}
+
+void lf_ref_gradient(lf_ref *r)
+{
+    const SimParams *prm = r->prm;
+    for (uint32_t i = 0; i < r->count; i++) {
+        const Particle *pi = &r->p[i];
+        double gh[2] = { 0, 0 };
+        FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+            float dx = pi->x - r->p[j].x, dy = pi->y - r->p[j].y, rr = hypotf(dx, dy);
+            if (j == i || rr <= 0)
+                continue;
+            float hj = r->p[j].h;
+            float s = (r->p[j].V / hj) * (hj - pi->h) * lf_spiky_dr(rr, 0.5f * (pi->l + r->p[j].l)) / rr;
+            gh[0] += s * dx;
+            gh[1] += s * dy;
+        }
+        float gb[2];
+        terrain_grad_at(r, pi->x, pi->y, gb);
+        float gs[2] = { gb[0] + (float)gh[0], gb[1] + (float)gh[1] };
+        float c = prm->beta * pi->h * pi->h * pi->h * prm->rho * prm->g / (3 * visc(prm, pi->T));
+        float *g = &r->grad[4 * i];
+        g[0] = gs[0];
+        g[1] = gs[1];
+        g[2] = c * gs[0];
+        g[3] = c * gs[1];
+    }
+}
+
+static float yield_factor(const SimParams *prm, float h, const float gs[2])
+{
+    if (prm->yield <= 0)
+        return 1;
+    float tb = prm->rho * prm->g * h * hypotf(gs[0], gs[1]);
+    float xi = tb > 0 ? prm->yield / tb : 1;
+    return xi >= 1 ? 0 : 1 - 1.5f * xi + 0.5f * xi * xi * xi;
+}
+
+float lf_ref_velocity(lf_ref *r)
+{
+    const SimParams *prm = r->prm;
+    float dt_min = prm->max_dt;
+    for (uint32_t i = 0; i < r->count; i++) {
+        const Particle *pi = &r->p[i];
+        const float *gs = &r->grad[4 * i];
+        float h = pi->h, mu = visc(prm, pi->T);
+        float D = prm->rho * prm->g * h * h * h / (3 * mu);
+        float f = yield_factor(prm, h, gs);
+        float u[2], dt_diff;
+        if (prm->velocity_model == LF_VM_LOCAL) {
+            float c = -(prm->rho * prm->g * h * h / (3 * mu)) * f;
+            u[0] = c * gs[0];
+            u[1] = c * gs[1];
+            dt_diff = pi->l * pi->l / D;
+        } else if (prm->velocity_model == LF_VM_EXPLICIT) {
+            float nu = mu / prm->rho;
+            double lap[2] = { 0, 0 };
+            FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+                const Particle *pj = &r->p[j];
+                float w = 2 * (pj->V / pj->h) * lf_wendland_dr_over_r(hypotf(pi->x - pj->x, pi->y - pj->y), 0.5f * (pi->l + pj->l));
+                lap[0] += w * (pi->ux - pj->ux);
+                lap[1] += w * (pi->uy - pj->uy);
+            }
+            u[0] = -prm->g * gs[0] * f + nu * (float)lap[0] - 3 * nu * pi->ux / (h * h);
+            u[1] = -prm->g * gs[1] * f + nu * (float)lap[1] - 3 * nu * pi->uy / (h * h);
+            dt_diff = fminf(fminf(2 * h * h / (3 * nu), pi->l * pi->l / nu), pi->l / sqrtf(prm->g * h));
+            float sp = hypotf(pi->ux, pi->uy);
+            if (sp > 0)
+                dt_diff = fminf(dt_diff, pi->l / sp);
+        } else {
+            int series = prm->velocity_model == LF_VM_GREEN_SERIES;
+            float k = sqrtf(prm->beta) / h, Ai = pi->V / h, X = k * sqrtf(Ai / (float)LF_PI);
+            double ws = Ai * (series ? lf_k0_series_disc_mean(X) : lf_k0_disc_mean(X)) * lf_wendland(0, pi->l);
+            double num[2] = { ws * r->grad[4 * i + 2], ws * r->grad[4 * i + 3] }, den = ws;
+            FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+                if (j == i)
+                    continue;
+                const Particle *pj = &r->p[j];
+                float rr = hypotf(pi->x - pj->x, pi->y - pj->y), lij = 0.5f * (pi->l + pj->l);
+                if (rr >= lij)
+                    continue;
+                float kr = fmaxf(k * rr, 1e-6f);
+                double w = (pj->V / pj->h) * (series ? lf_k0_series(kr) : lf_k0(kr)) * lf_wendland(rr, lij);
+                num[0] += w * r->grad[4 * j + 2];
+                num[1] += w * r->grad[4 * j + 3];
+                den += w;
+            }
+            u[0] = (float)(-(num[0] / den) / (prm->beta * h)) * f;
+            u[1] = (float)(-(num[1] / den) / (prm->beta * h)) * f;
+            dt_diff = fmaxf(pi->l * pi->l, h * h / prm->beta) / D;
+        }
+        float dt = dt_diff;
+        if (prm->velocity_model != LF_VM_EXPLICIT) {
+            float sp = hypotf(u[0], u[1]);
+            if (sp > 0)
+                dt = fminf(dt, pi->l / sp);
+        }
+        dt = fmaxf(prm->cfl * dt, 1e-9f);
+        float *v = &r->vel[4 * i];
+        v[0] = u[0];
+        v[1] = u[1];
+        v[2] = dt;
+        v[3] = 0;
+        dt_min = fminf(dt_min, dt);
+    }
+    return dt_min;
+}
+
+void lf_ref_advect(lf_ref *r, float dt)
+{
+    const SimParams *prm = r->prm;
+    for (uint32_t i = 0; i < r->count; i++) {
+        Particle *p = &r->p[i];
+        float u = r->vel[4 * i], v = r->vel[4 * i + 1];
+        if (prm->velocity_model == LF_VM_EXPLICIT) {
+            u = p->ux + dt * u;
+            v = p->uy + dt * v;
+        }
+        p->x += dt * u;
+        p->y += dt * v;
+        p->ux = u;
+        p->uy = v;
+        if (!(p->x >= 0 && p->y >= 0 && p->x < prm->width && p->y < prm->height)) {
+            p->meta |= LF_META_DEAD;
+            r->st.outflow[p->meta & LF_META_VENT_MASK]++;
+        }
+    }
+}
+
+void lf_ref_field(const lf_ref *r, const float *hl, float *field)
+{
+    const SimParams *prm = r->prm;
+    for (uint32_t ty = 0; ty < prm->tny; ty++)
+        for (uint32_t tx = 0; tx < prm->tnx; tx++) {
+            float x = (tx + 0.5f) * prm->tcell, y = (ty + 0.5f) * prm->tcell;
+            double num = 0, cov = 0;
+            if (r->count)
+                FOR_NEIGHBOURS(r, x, y, j) {
+                    float w = lf_wendland(hypotf(x - r->p[j].x, y - r->p[j].y), hl[4 * j + 1]);
+                    num += r->p[j].V * w;
+                    cov += (r->p[j].V / hl[4 * j]) * w;
+                }
+            field[ty * prm->tnx + tx] = cov >= 0.5 ? (float)(num / cov) : 0.0f;
+        }
+}
+
+float lf_ref_rate_integral(const LfVent *vt, float a, float b)
+{
+    a = fmaxf(a, vt->start);
+    b = fminf(b, vt->stop);
+    if (b <= a)
+        return 0;
+    if (vt->n_points == 0)
+        return vt->rate * (b - a);
+    double sum = 0;
+    float t0 = vt->table_t[0], tn = vt->table_t[vt->n_points - 1];
+    if (a < t0)
+        sum += vt->table_q[0] * (fminf(b, t0) - a);
+    if (b > tn)
+        sum += vt->table_q[vt->n_points - 1] * (b - fmaxf(a, tn));
+    for (uint32_t s = 0; s + 1 < vt->n_points; s++) {
+        float s0 = vt->table_t[s], s1 = vt->table_t[s + 1], lo = fmaxf(a, s0), hi = fminf(b, s1);
+        if (hi <= lo)
+            continue;
+        float q0 = vt->table_q[s], dq = (vt->table_q[s + 1] - q0) / (s1 - s0);
+        sum += (q0 + dq * (0.5f * (lo + hi) - s0)) * (hi - lo);
+    }
+    return (float)sum;
+}

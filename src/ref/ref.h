@@ -1,0 +1,41 @@
+/* Plain-C reference of every simulation pass, written for clarity: the GPU
+ * passes are tested against it on small inputs, and the benchmark times it as
+ * the single-threaded baseline. Kernel formulas come from the same header
+ * as the shaders (lf_kernels.h); the loops here are independent. */
+#ifndef LF_REF_H
+#define LF_REF_H
+
+#include <stdint.h>
+#include "lf_shared.h"
+
+typedef struct lf_ref {
+    const SimParams *prm;
+    SimState st;          /* cell, gnx, gny, t, dt, counters */
+    const float *terrain; /* tnx * tny */
+    float *tgrad;         /* (tnx+1)(tny+1) x 2 */
+    Particle *p;          /* sorted particles, count */
+    uint32_t count;
+    uint32_t *cell_start; /* ncells_max + 2 */
+    float *aux;           /* 2 per particle */
+    float *grad;          /* 4 per particle */
+    float *vel;           /* 4 per particle */
+} lf_ref;
+
+/* Grid sizing as step_begin does it, from lmax (0 = none yet). */
+void lf_ref_grid_size(const SimParams *prm, float lmax, SimState *st);
+/* Stable counting sort by cell: out[k] = in[idx[k]], dead particles dropped.
+ * Fills cell_start (ncells_max + 2) and sorted_idx (n_all). Returns live count. */
+uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *in, uint32_t n_all,
+                     Particle *out, uint32_t *cell_start, uint32_t *sorted_idx);
+void lf_ref_terrain_gradient(const SimParams *prm, const float *terrain, float *tgrad);
+/* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes p.h/p.l
+ * and returns the largest desired l. */
+float lf_ref_thickness(lf_ref *r, uint32_t arg);
+void lf_ref_gradient(lf_ref *r);
+/* Returns the minimum dt bound. */
+float lf_ref_velocity(lf_ref *r);
+void lf_ref_advect(lf_ref *r, float dt);
+void lf_ref_field(const lf_ref *r, const float *hl, float *field);
+float lf_ref_rate_integral(const LfVent *v, float a, float b);
+
+#endif

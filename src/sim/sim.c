@@ -1,0 +1,607 @@
+/* lf_sim: owns the device buffers and pipelines, records batches of steps
+ * and reads results back. The step itself is data: lf_step_calls below. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "sim/sim_internal.h"
+
+/* One step (METHOD.md 7): sort (counting sort by cell, stable), thickness
+ * (two fixed-point passes for h and l), surface gradient, velocity + dt
+ * bound, dt and emission plan, advection, emission. */
+const lf_pass_call lf_step_calls[] = {
+    { LF_PASS_STEP_BEGIN, 0 },   { LF_PASS_GRID_KEY, 0 },       { LF_PASS_SCAN_REDUCE, 0 },
+    { LF_PASS_SCAN_TOP, 0 },     { LF_PASS_SCAN_DOWN, 0 },      { LF_PASS_GRID_SCATTER, 0 },
+    { LF_PASS_GRID_CELL_SORT, 0 }, { LF_PASS_GRID_REORDER, 0 }, { LF_PASS_THICKNESS, 0 },
+    { LF_PASS_THICKNESS, 1 },    { LF_PASS_GRADIENT, 0 },       { LF_PASS_VELOCITY, 0 },
+    { LF_PASS_STEP_END, 0 },     { LF_PASS_ADVECT, 0 },         { LF_PASS_EMIT, 0 },
+};
+const int lf_step_ncalls = (int)LF_ARRAY_LEN(lf_step_calls);
+const lf_pass_call lf_sort_calls[] = {
+    { LF_PASS_STEP_BEGIN, 0 },   { LF_PASS_GRID_KEY, 0 },       { LF_PASS_SCAN_REDUCE, 0 },
+    { LF_PASS_SCAN_TOP, 0 },     { LF_PASS_SCAN_DOWN, 0 },      { LF_PASS_GRID_SCATTER, 0 },
+    { LF_PASS_GRID_CELL_SORT, 0 }, { LF_PASS_GRID_REORDER, 0 },
+};
+const int lf_sort_ncalls = (int)LF_ARRAY_LEN(lf_sort_calls);
+
+/* Output refresh (mode 1): re-sort and re-evaluate thickness into scratch,
+ * then grid it; leaves the trajectory untouched. */
+static const lf_pass_call refresh_calls[] = {
+    { LF_PASS_STEP_BEGIN, 0 },   { LF_PASS_GRID_KEY, 0 },       { LF_PASS_SCAN_REDUCE, 0 },
+    { LF_PASS_SCAN_TOP, 0 },     { LF_PASS_SCAN_DOWN, 0 },      { LF_PASS_GRID_SCATTER, 0 },
+    { LF_PASS_GRID_CELL_SORT, 0 }, { LF_PASS_GRID_REORDER, 0 }, { LF_PASS_THICKNESS, 0 },
+    { LF_PASS_THICKNESS, 1 },    { LF_PASS_FIELD, 0 },
+};
+
+#define BATCH_STEPS 16 /* even, so a batch leaves the set parity unchanged */
+
+lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s)
+{
+    if (binding == LF_B_P_IN)
+        return &sim->buf[s == 0 ? LF_B_P_IN : LF_B_P_OUT];
+    if (binding == LF_B_P_OUT)
+        return &sim->buf[s == 0 ? LF_B_P_OUT : LF_B_P_IN];
+    return &sim->buf[binding];
+}
+
+void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode)
+{
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 0, 1, &sim->set[s], 0, NULL);
+    for (int k = 0; k < n; k++) {
+        const lf_pass_info *pi = &lf_pass_table[calls[k].id];
+        uint32_t pc[2] = { mode, calls[k].arg };
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->pipe[calls[k].id]);
+        vkCmdPushConstants(cmd, sim->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, pc);
+        if (pi->dispatch == LF_DISPATCH_DIRECT_ONE)
+            vkCmdDispatch(cmd, 1, 1, 1);
+        else if (pi->dispatch == LF_DISPATCH_DIRECT_CORNERS)
+            vkCmdDispatch(cmd, (sim->params.tnx + 1 + LF_TEX_WG - 1) / LF_TEX_WG,
+                          (sim->params.tny + 1 + LF_TEX_WG - 1) / LF_TEX_WG, 1);
+        else
+            vkCmdDispatchIndirect(cmd, sim->buf[LF_B_DISPATCH].buf, (VkDeviceSize)pi->dispatch * 3 * sizeof(uint32_t));
+        lf_cmd_barrier(cmd);
+    }
+}
+
+void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s)
+{
+    lf_sim_record(sim, cmd, s, lf_step_calls, lf_step_ncalls, 0);
+}
+
+lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mode)
+{
+    VkCommandBuffer cmd;
+    lf_result r = lf_cmd_begin(sim->ctx, &cmd);
+    if (r != LF_SUCCESS)
+        return r;
+    lf_sim_record(sim, cmd, sim->parity, calls, n, mode);
+    return lf_cmd_submit_wait(sim->ctx, cmd);
+}
+
+static lf_result copy_buffer(lf_sim *sim, VkBuffer src, VkDeviceSize so, VkBuffer dst, VkDeviceSize dof, VkDeviceSize size)
+{
+    VkCommandBuffer cmd;
+    lf_result r = lf_cmd_begin(sim->ctx, &cmd);
+    if (r != LF_SUCCESS)
+        return r;
+    VkBufferCopy c = { so, dof, size };
+    vkCmdCopyBuffer(cmd, src, dst, 1, &c);
+    lf_cmd_barrier(cmd);
+    return lf_cmd_submit_wait(sim->ctx, cmd);
+}
+
+lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src)
+{
+    lf_buffer *b = lf_sim_binding_buffer(sim, binding, sim->parity);
+    if (offset + size > b->size)
+        return LF_ERROR_INVALID_ARGUMENT;
+    if (b->map) {
+        memcpy((char *)b->map + offset, src, size);
+        return LF_SUCCESS;
+    }
+    for (VkDeviceSize done = 0; done < size;) {
+        VkDeviceSize n = size - done < sim->staging.size ? size - done : sim->staging.size;
+        memcpy(sim->staging.map, (const char *)src + done, n);
+        lf_result r = copy_buffer(sim, sim->staging.buf, 0, b->buf, offset + done, n);
+        if (r != LF_SUCCESS)
+            return r;
+        done += n;
+    }
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst)
+{
+    lf_buffer *b = lf_sim_binding_buffer(sim, binding, sim->parity);
+    if (offset + size > b->size)
+        return LF_ERROR_INVALID_ARGUMENT;
+    if (b->map) {
+        memcpy(dst, (const char *)b->map + offset, size);
+        return LF_SUCCESS;
+    }
+    for (VkDeviceSize done = 0; done < size;) {
+        VkDeviceSize n = size - done < sim->staging.size ? size - done : sim->staging.size;
+        lf_result r = copy_buffer(sim, b->buf, offset + done, sim->staging.buf, 0, n);
+        if (r != LF_SUCCESS)
+            return r;
+        memcpy((char *)dst + done, sim->staging.map, n);
+        done += n;
+    }
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_read_state(lf_sim *sim)
+{
+    return lf_sim_download(sim, LF_B_STATE, 0, sizeof(SimState), &sim->state);
+}
+
+/* NODATA holes are filled by repeated averaging of valid neighbours, so the
+ * terrain under them is smooth and the gradient finite. */
+static lf_result fill_nodata(lf_heightmap *hm)
+{
+    size_t n = (size_t)hm->nx * hm->ny, missing = 0;
+    for (size_t i = 0; i < n; i++)
+        missing += !isfinite(hm->z[i]);
+    if (missing == n)
+        return LF_ERROR_FORMAT;
+    while (missing) {
+        size_t before = missing;
+        for (int j = 0; j < hm->ny; j++)
+            for (int i = 0; i < hm->nx; i++) {
+                float *z = &hm->z[(size_t)j * hm->nx + i];
+                if (isfinite(*z))
+                    continue;
+                double s = 0;
+                int c = 0;
+                static const int d[4][2] = { { 1, 0 }, { -1, 0 }, { 0, 1 }, { 0, -1 } };
+                for (int k = 0; k < 4; k++) {
+                    int a = i + d[k][0], b = j + d[k][1];
+                    if (a < 0 || b < 0 || a >= hm->nx || b >= hm->ny)
+                        continue;
+                    float v = hm->z[(size_t)b * hm->nx + a];
+                    if (isfinite(v)) {
+                        s += v;
+                        c++;
+                    }
+                }
+                if (c) {
+                    *z = (float)(s / c);
+                    missing--;
+                }
+            }
+        if (missing == before)
+            return LF_ERROR_FORMAT;
+    }
+    return LF_SUCCESS;
+}
+
+static lf_result setup_params(lf_sim *sim)
+{
+    const lf_scene *sc = &sim->scene;
+    SimParams *p = &sim->params;
+    memset(p, 0, sizeof *p);
+    double s = sc->numerics.particle_spacing_m;
+    double eta = sc->numerics.kernel_radius_factor;
+    p->tnx = (uint32_t)sim->terrain.nx;
+    p->tny = (uint32_t)sim->terrain.ny;
+    p->tcell = (float)sim->terrain.cell_m;
+    p->width = (float)(sim->terrain.nx * sim->terrain.cell_m);
+    p->height = (float)(sim->terrain.ny * sim->terrain.cell_m);
+    p->eta = (float)eta;
+    p->l_ref = (float)(eta * s);
+    double growth = sc->numerics.kernel_growth_max > 1 ? sc->numerics.kernel_growth_max : 4.0;
+    p->l_cap = (float)(growth * eta * s);
+    p->l_min = (float)(0.1 * eta * s);
+    p->gnx_max = (uint32_t)ceil(p->width / p->l_ref);
+    p->gny_max = (uint32_t)ceil(p->height / p->l_ref);
+    if ((double)p->gnx_max * p->gny_max > 64.0 * 1024 * 1024) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "[numerics] particle_spacing_m: %g m gives a %ux%u neighbour grid, more than 64M cells",
+               s, p->gnx_max, p->gny_max);
+        return LF_ERROR_LIMIT;
+    }
+    p->ncells_max = p->gnx_max * p->gny_max;
+    p->nblocks_max = (p->ncells_max + 1 + LF_SCAN_BLOCK - 1) / LF_SCAN_BLOCK;
+    p->rho = (float)sc->lava.density_kgm3;
+    p->g = 9.81f;
+    p->beta = (float)(sc->numerics.shape_factor > 0 ? sc->numerics.shape_factor : 2.5);
+    p->velocity_model = sc->numerics.velocity_model ? (uint32_t)sc->numerics.velocity_model : LF_VM_GREEN;
+    p->visc_model = sc->lava.viscosity_model ? (uint32_t)sc->lava.viscosity_model : LF_VISC_CONSTANT;
+    p->mu0 = (float)sc->lava.viscosity_pas;
+    p->visc_b = (float)sc->lava.viscosity_b_per_k;
+    p->visc_t0 = (float)(sc->n_vents > 0 ? sc->vents[0].temperature_k : 1420.0);
+    p->vft_a = (float)sc->lava.vft_a;
+    p->vft_b = (float)sc->lava.vft_b;
+    p->vft_c = (float)sc->lava.vft_c;
+    p->mu_max = (float)sc->lava.viscosity_max_pas;
+    p->yield = (float)sc->lava.yield_strength_pa;
+    p->cfl = (float)sc->numerics.cfl;
+    p->max_dt = (float)(sc->numerics.max_dt_s > 0 ? sc->numerics.max_dt_s : 10.0);
+    p->max_particles = sc->numerics.max_particles;
+
+    /* A scene vent becomes up to two GPU vents: a t = 0 release and an
+     * effusion, each with a single particle volume, so the ledger can count
+     * particles exactly. */
+    uint32_t nv = 0;
+    double v_eff = s * s * (sc->numerics.particle_height_m > 0 ? sc->numerics.particle_height_m : 1.0);
+    for (int i = 0; i < sc->n_vents; i++) {
+        const lf_vent_desc *v = &sc->vents[i];
+        bool has_rate = v->rate_m3s > 0 || v->n_rate_points > 0;
+        for (int kind = 0; kind < 2; kind++) {
+            if ((kind == 0 && !(v->volume_m3 > 0)) || (kind == 1 && !has_rate))
+                continue;
+            if (nv >= LF_MAX_GPU_VENTS) {
+                lf_log(&sim->ctx->log, LF_LOG_ERROR, "[vent] too many vents: at most %d releases and effusions together", LF_MAX_GPU_VENTS);
+                return LF_ERROR_LIMIT;
+            }
+            LfVent *g = &p->vents[nv];
+            g->x = (float)v->x_m;
+            g->y = (float)v->y_m;
+            g->radius = (float)v->radius_m;
+            g->temperature = (float)v->temperature_k;
+            g->start = (float)v->start_s;
+            g->stop = isinf(v->stop_s) ? 3.0e38f : (float)v->stop_s;
+            if (kind == 0) {
+                double n = round(M_PI * v->radius_m * v->radius_m / (s * s));
+                if (n < 1)
+                    n = 1;
+                if (n > sc->numerics.max_particles)
+                    n = sc->numerics.max_particles;
+                g->release_n = (uint32_t)n;
+                g->v0 = (float)(v->volume_m3 / n);
+            } else {
+                g->v0 = (float)v_eff;
+                g->rate = (float)v->rate_m3s;
+                g->n_points = (uint32_t)(v->n_rate_points < LF_MAX_GPU_RATE_POINTS ? v->n_rate_points : LF_MAX_GPU_RATE_POINTS);
+                for (uint32_t k = 0; k < g->n_points; k++) {
+                    g->table_t[k] = (float)v->rate_t_s[k];
+                    g->table_q[k] = (float)v->rate_q_m3s[k];
+                }
+            }
+            sim->gpu_vent_scene[nv] = i;
+            nv++;
+        }
+    }
+    p->n_vents = nv;
+    sim->n_gpu_vents = nv;
+    return LF_SUCCESS;
+}
+
+static lf_result create_buffers(lf_sim *sim)
+{
+    lf_context *ctx = sim->ctx;
+    const SimParams *p = &sim->params;
+    VkDeviceSize np = p->max_particles;
+    VkDeviceSize sizes[LF_NUM_BINDINGS] = {
+        [LF_B_PARAMS] = sizeof(SimParams),
+        [LF_B_STATE] = sizeof(SimState),
+        [LF_B_DISPATCH] = LF_NUM_DISPATCH * 3 * sizeof(uint32_t),
+        [LF_B_P_IN] = np * sizeof(Particle),
+        [LF_B_P_OUT] = np * sizeof(Particle),
+        [LF_B_KEYS] = np * 4,
+        [LF_B_CELL_COUNT] = ((VkDeviceSize)p->ncells_max + 1) * 4,
+        [LF_B_CELL_START] = ((VkDeviceSize)p->ncells_max + 2) * 4,
+        [LF_B_BLOCK_SUMS] = (VkDeviceSize)p->nblocks_max * 4,
+        [LF_B_SORTED_IDX] = np * 4,
+        [LF_B_AUX] = np * 8,
+        [LF_B_GRAD] = np * 16,
+        [LF_B_VEL] = np * 16,
+        [LF_B_TERRAIN] = (VkDeviceSize)p->tnx * p->tny * 4,
+        [LF_B_TGRAD] = ((VkDeviceSize)p->tnx + 1) * (p->tny + 1) * 8,
+        [LF_B_FIELD] = (VkDeviceSize)p->tnx * p->tny * 4,
+    };
+    VkDeviceSize limit = ctx->props.limits.maxStorageBufferRange;
+    for (int b = 0; b < LF_NUM_BINDINGS; b++) {
+        if (sizes[b] > limit) {
+            lf_log(&ctx->log, LF_LOG_ERROR,
+                   "[numerics] max_particles / terrain size: a %llu-byte buffer exceeds this device's maxStorageBufferRange (%llu bytes)",
+                   (unsigned long long)sizes[b], (unsigned long long)limit);
+            return LF_ERROR_LIMIT;
+        }
+        VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+        if (b == LF_B_DISPATCH)
+            usage |= VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
+        lf_result r = lf_buffer_create(ctx, sizes[b], usage, b == LF_B_STATE, &sim->buf[b]);
+        if (r != LF_SUCCESS)
+            return r;
+    }
+    VkDeviceSize st = np * sizeof(Particle);
+    if (sizes[LF_B_FIELD] > st)
+        st = sizes[LF_B_FIELD];
+    if (st > 64u << 20)
+        st = 64u << 20; /* transfers are chunked */
+    return lf_buffer_create(ctx, st, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, &sim->staging);
+}
+
+static lf_result create_pipelines(lf_sim *sim)
+{
+    lf_context *ctx = sim->ctx;
+    lf_result res = LF_SUCCESS;
+    VkDescriptorSetLayoutBinding b[LF_NUM_BINDINGS];
+    for (int i = 0; i < LF_NUM_BINDINGS; i++)
+        b[i] = (VkDescriptorSetLayoutBinding){ .binding = (uint32_t)i, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                               .descriptorCount = 1, .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT };
+    VkDescriptorSetLayoutCreateInfo dli = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+                                            .bindingCount = LF_NUM_BINDINGS, .pBindings = b };
+    VK_CHECK(ctx, vkCreateDescriptorSetLayout(ctx->device, &dli, NULL, &sim->dsl));
+    VkPushConstantRange pcr = { VK_SHADER_STAGE_COMPUTE_BIT, 0, 8 };
+    VkPipelineLayoutCreateInfo pli = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
+                                       .pSetLayouts = &sim->dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
+    VK_CHECK(ctx, vkCreatePipelineLayout(ctx->device, &pli, NULL, &sim->layout));
+    VkDescriptorPoolSize ps = { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * LF_NUM_BINDINGS };
+    VkDescriptorPoolCreateInfo dpi = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 2,
+                                       .poolSizeCount = 1, .pPoolSizes = &ps };
+    VK_CHECK(ctx, vkCreateDescriptorPool(ctx->device, &dpi, NULL, &sim->dpool));
+    VkDescriptorSetLayout layouts[2] = { sim->dsl, sim->dsl };
+    VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = sim->dpool,
+                                        .descriptorSetCount = 2, .pSetLayouts = layouts };
+    VK_CHECK(ctx, vkAllocateDescriptorSets(ctx->device, &dai, sim->set));
+    for (int s = 0; s < 2; s++) {
+        VkDescriptorBufferInfo bi[LF_NUM_BINDINGS];
+        VkWriteDescriptorSet w[LF_NUM_BINDINGS];
+        for (int i = 0; i < LF_NUM_BINDINGS; i++) {
+            bi[i] = (VkDescriptorBufferInfo){ lf_sim_binding_buffer(sim, i, s)->buf, 0, VK_WHOLE_SIZE };
+            w[i] = (VkWriteDescriptorSet){ .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = sim->set[s],
+                                           .dstBinding = (uint32_t)i, .descriptorCount = 1,
+                                           .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &bi[i] };
+        }
+        vkUpdateDescriptorSets(ctx->device, LF_NUM_BINDINGS, w, 0, NULL);
+    }
+    for (int i = 0; i < LF_PASS_COUNT; i++) {
+        const lf_pass_info *pi = &lf_pass_table[i];
+        VkShaderModuleCreateInfo smi = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = pi->spv_size, .pCode = pi->spv };
+        VkShaderModule mod;
+        VK_CHECK(ctx, vkCreateShaderModule(ctx->device, &smi, NULL, &mod));
+        VkComputePipelineCreateInfo cpi = {
+            .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
+            .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
+                       .module = mod, .pName = "main" },
+            .layout = sim->layout,
+        };
+        VkResult vr = vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpi, NULL, &sim->pipe[i]);
+        vkDestroyShaderModule(ctx->device, mod, NULL);
+        VK_CHECK(ctx, vr);
+    }
+fail:
+    return res;
+}
+
+static lf_result record_batches(lf_sim *sim)
+{
+    lf_context *ctx = sim->ctx;
+    lf_result res = LF_SUCCESS;
+    VkCommandBufferAllocateInfo ai = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, .commandPool = ctx->pool,
+                                       .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 2 };
+    VK_CHECK(ctx, vkAllocateCommandBuffers(ctx->device, &ai, sim->batch));
+    sim->batch_steps = BATCH_STEPS;
+    for (int s = 0; s < 2; s++) {
+        VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO };
+        VK_CHECK(ctx, vkBeginCommandBuffer(sim->batch[s], &bi));
+        for (uint32_t k = 0; k < sim->batch_steps; k++)
+            lf_sim_record_step(sim, sim->batch[s], (s + (int)k) & 1);
+        VK_CHECK(ctx, vkEndCommandBuffer(sim->batch[s]));
+    }
+fail:
+    return res;
+}
+
+static lf_result init_device_state(lf_sim *sim)
+{
+    lf_result r;
+    SimState st;
+    memset(&st, 0, sizeof st);
+    st.min_dt = 3.0e38f;
+    st.cell = sim->params.l_ref;
+    st.gnx = sim->params.gnx_max;
+    st.gny = sim->params.gny_max;
+    uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 };
+    if ((r = lf_sim_upload(sim, LF_B_PARAMS, 0, sizeof sim->params, &sim->params)) ||
+        (r = lf_sim_upload(sim, LF_B_STATE, 0, sizeof st, &st)) ||
+        (r = lf_sim_upload(sim, LF_B_DISPATCH, 0, sizeof disp, disp)) ||
+        (r = lf_sim_upload(sim, LF_B_TERRAIN, 0, (VkDeviceSize)sim->params.tnx * sim->params.tny * 4, sim->terrain.z)))
+        return r;
+    VkCommandBuffer cmd;
+    if ((r = lf_cmd_begin(sim->ctx, &cmd)))
+        return r;
+    /* the histogram starts at zero; the scatter returns it to zero each step */
+    vkCmdFillBuffer(cmd, sim->buf[LF_B_CELL_COUNT].buf, 0, VK_WHOLE_SIZE, 0);
+    lf_cmd_barrier(cmd);
+    static const lf_pass_call tg[] = { { LF_PASS_TERRAIN_GRADIENT, 0 } };
+    lf_sim_record(sim, cmd, sim->parity, tg, 1, 0);
+    /* t = 0 releases: written as the P_OUT of the other set, which is the
+     * P_IN of the first step. */
+    static const lf_pass_call rel[] = { { LF_PASS_STEP_END, 0 }, { LF_PASS_EMIT, 0 } };
+    lf_sim_record(sim, cmd, 1 - sim->parity, rel, 2, 2);
+    if ((r = lf_cmd_submit_wait(sim->ctx, cmd)))
+        return r;
+    return lf_sim_read_state(sim);
+}
+
+lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
+{
+    if (!ctx || !desc || !desc->scene || !desc->terrain || !out || !desc->terrain->z || desc->terrain->nx < 2 || desc->terrain->ny < 2)
+        return LF_ERROR_INVALID_ARGUMENT;
+    *out = NULL;
+    lf_sim *sim = calloc(1, sizeof *sim);
+    if (!sim)
+        return LF_ERROR_OUT_OF_MEMORY;
+    sim->ctx = ctx;
+    sim->scene = *desc->scene;
+    sim->terrain = *desc->terrain;
+    size_t n = (size_t)sim->terrain.nx * sim->terrain.ny;
+    sim->terrain.z = malloc(n * sizeof(float));
+    lf_result r = LF_ERROR_OUT_OF_MEMORY;
+    if (!sim->terrain.z)
+        goto fail;
+    memcpy(sim->terrain.z, desc->terrain->z, n * sizeof(float));
+    if ((r = fill_nodata(&sim->terrain))) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "terrain: every cell is NODATA");
+        goto fail;
+    }
+    if ((r = setup_params(sim)) || (r = create_buffers(sim)) || (r = create_pipelines(sim)) || (r = record_batches(sim)) ||
+        (r = init_device_state(sim)))
+        goto fail;
+    *out = sim;
+    return LF_SUCCESS;
+fail:
+    lf_sim_destroy(&sim);
+    return r;
+}
+
+void lf_sim_destroy(lf_sim **psim)
+{
+    if (!psim || !*psim)
+        return;
+    lf_sim *sim = *psim;
+    lf_context *ctx = sim->ctx;
+    if (ctx && ctx->device) {
+        vkDeviceWaitIdle(ctx->device);
+        if (sim->batch[0])
+            vkFreeCommandBuffers(ctx->device, ctx->pool, 2, sim->batch);
+        for (int i = 0; i < LF_PASS_COUNT; i++)
+            if (sim->pipe[i])
+                vkDestroyPipeline(ctx->device, sim->pipe[i], NULL);
+        if (sim->dpool)
+            vkDestroyDescriptorPool(ctx->device, sim->dpool, NULL);
+        if (sim->layout)
+            vkDestroyPipelineLayout(ctx->device, sim->layout, NULL);
+        if (sim->dsl)
+            vkDestroyDescriptorSetLayout(ctx->device, sim->dsl, NULL);
+        for (int b = 0; b < LF_NUM_BINDINGS; b++)
+            lf_buffer_destroy(ctx, &sim->buf[b]);
+        lf_buffer_destroy(ctx, &sim->staging);
+    }
+    free(sim->terrain.z);
+    free(sim->host_p);
+    free(sim->host_hl);
+    free(sim->host_field);
+    free(sim);
+    *psim = NULL;
+}
+
+lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
+{
+    if (!sim || !(t_s >= 0) || !isfinite(t_s))
+        return LF_ERROR_INVALID_ARGUMENT;
+    SimState *st = sim->buf[LF_B_STATE].map;
+    if (t_s <= st->t)
+        return LF_SUCCESS;
+    st->t_target = (float)t_s;
+    sim->refreshed = false;
+    VkFence fence;
+    VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
+    lf_result res = LF_SUCCESS;
+    lf_context *ctx = sim->ctx;
+    VK_CHECK(ctx, vkCreateFence(ctx->device, &fci, NULL, &fence));
+    for (;;) {
+        uint32_t steps_before = st->steps;
+        VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &sim->batch[sim->parity] };
+        VK_CHECK(ctx, vkResetFences(ctx->device, 1, &fence));
+        VK_CHECK(ctx, vkQueueSubmit(ctx->queue, 1, &si, fence));
+        VK_CHECK(ctx, vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
+        if (st->is_active == 0 || st->t >= st->t_target)
+            break;
+        if (st->steps == steps_before) {
+            lf_log(&ctx->log, LF_LOG_ERROR, "simulation stalled at t = %g s", (double)st->t);
+            res = LF_ERROR_VULKAN;
+            break;
+        }
+        if (!isfinite(st->t)) {
+            lf_log(&ctx->log, LF_LOG_ERROR, "simulation clock is not finite");
+            res = LF_ERROR_LIMIT;
+            break;
+        }
+    }
+    sim->state = *st;
+    vkDestroyFence(ctx->device, fence, NULL);
+fail:
+    return res;
+}
+
+double lf_sim_time(const lf_sim *sim)
+{
+    return sim ? sim->state.t : 0.0;
+}
+
+/* The output refresh: sort, thickness into scratch, field; then read back
+ * the particles, their (h, l) and the field. */
+static lf_result refresh(lf_sim *sim)
+{
+    if (sim->refreshed)
+        return LF_SUCCESS;
+    lf_result r = lf_sim_run(sim, refresh_calls, (int)LF_ARRAY_LEN(refresh_calls), 1);
+    if (r)
+        return r;
+    sim->parity ^= 1;
+    if ((r = lf_sim_read_state(sim)))
+        return r;
+    uint32_t n = sim->state.count;
+    size_t nt = (size_t)sim->params.tnx * sim->params.tny;
+    free(sim->host_p);
+    free(sim->host_hl);
+    sim->host_p = malloc((n ? n : 1) * sizeof(Particle));
+    sim->host_hl = malloc((n ? n : 1) * 4 * sizeof(float));
+    if (!sim->host_field)
+        sim->host_field = malloc(nt * sizeof(float));
+    if (!sim->host_p || !sim->host_hl || !sim->host_field)
+        return LF_ERROR_OUT_OF_MEMORY;
+    if (n && ((r = lf_sim_download(sim, LF_B_P_IN, 0, (VkDeviceSize)n * sizeof(Particle), sim->host_p)) ||
+              (r = lf_sim_download(sim, LF_B_GRAD, 0, (VkDeviceSize)n * 16, sim->host_hl))))
+        return r;
+    if ((r = lf_sim_download(sim, LF_B_FIELD, 0, nt * sizeof(float), sim->host_field)))
+        return r;
+    sim->refreshed = true;
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles, uint32_t max_particles, uint32_t *n_particles)
+{
+    if (!sim)
+        return LF_ERROR_INVALID_ARGUMENT;
+    lf_result r = refresh(sim);
+    if (r)
+        return r;
+    const SimState *st = &sim->state;
+    uint32_t n = st->count;
+    if (n_particles)
+        *n_particles = n;
+    if (particles)
+        for (uint32_t i = 0; i < n && i < max_particles; i++) {
+            const Particle *p = &sim->host_p[i];
+            particles[i] = (lf_particle){ p->x, p->y, p->V, sim->host_hl[4 * i], p->T, p->ux, p->uy, sim->host_hl[4 * i + 1],
+                                          p->id, (uint32_t)sim->gpu_vent_scene[p->meta & LF_META_VENT_MASK] };
+        }
+    if (stats) {
+        memset(stats, 0, sizeof *stats);
+        stats->t_s = st->t;
+        stats->steps = st->steps;
+        stats->particles = n;
+        for (uint32_t i = 0; i < n; i++) {
+            const Particle *p = &sim->host_p[i];
+            stats->lava_m3 += p->V;
+            double h = sim->host_hl[4 * i], sp = hypot(p->ux, p->uy);
+            if (h > stats->max_thickness_m)
+                stats->max_thickness_m = h;
+            if (sp > stats->max_speed_ms)
+                stats->max_speed_ms = sp;
+        }
+        for (uint32_t v = 0; v < sim->n_gpu_vents; v++) {
+            double v0 = sim->params.vents[v].v0;
+            stats->emitted_m3 += st->emitted[v] * v0;
+            stats->outflow_m3 += st->outflow[v] * v0;
+            stats->capped_m3 += st->capped[v] * v0;
+        }
+        stats->min_dt_s = st->steps ? st->min_dt : 0;
+        stats->last_dt_s = st->dt;
+    }
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_read_thickness(lf_sim *sim, float *out)
+{
+    if (!sim || !out)
+        return LF_ERROR_INVALID_ARGUMENT;
+    lf_result r = refresh(sim);
+    if (r)
+        return r;
+    memcpy(out, sim->host_field, (size_t)sim->params.tnx * sim->params.tny * sizeof(float));
+    return LF_SUCCESS;
+}

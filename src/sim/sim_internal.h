@@ -1,0 +1,60 @@
+/* Internals of lf_sim shared with the tests (GPU pass vs CPU reference) and
+ * the benchmark: run any list of passes on uploaded inputs, read any buffer. */
+#ifndef LF_SIM_INTERNAL_H
+#define LF_SIM_INTERNAL_H
+
+#include "vk/vk.h"
+#include "sim/passes.h"
+
+struct lf_sim {
+    lf_context *ctx;
+    lf_scene scene;
+    lf_heightmap terrain; /* owned copy; NODATA filled */
+    SimParams params;
+    uint32_t n_gpu_vents;
+    int gpu_vent_scene[LF_MAX_GPU_VENTS]; /* GPU vent -> scene vent */
+
+    lf_buffer buf[LF_NUM_BINDINGS]; /* buf[LF_B_P_IN] and buf[LF_B_P_OUT] are particle buffers A and B */
+    lf_buffer staging;
+    VkDescriptorSetLayout dsl;
+    VkPipelineLayout layout;
+    VkPipeline pipe[LF_PASS_COUNT];
+    VkDescriptorPool dpool;
+    VkDescriptorSet set[2];   /* set[s]: P_IN = buffer s, P_OUT = buffer 1 - s */
+    VkCommandBuffer batch[2]; /* pre-recorded batches starting on set[s] */
+    uint32_t batch_steps;
+    int parity;               /* the set the next step uses */
+
+    SimState state;           /* as of the last read-back */
+    bool refreshed;           /* particles/field below match the state */
+    Particle *host_p;
+    float *host_hl;           /* (h, l) per particle from the refresh */
+    float *host_field;
+};
+
+/* One dispatch of a pass, with its push-constant argument. */
+typedef struct lf_pass_call {
+    lf_pass_id id;
+    uint32_t arg;
+} lf_pass_call;
+
+/* Records calls[0..n) into cmd with a barrier after each, on set s. */
+void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode);
+/* Records one full simulation step on set s. */
+void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s);
+/* One-shot: runs the passes on set[parity] and waits. */
+lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mode);
+
+/* The pass sequences. */
+extern const lf_pass_call lf_step_calls[];
+extern const int lf_step_ncalls;
+extern const lf_pass_call lf_sort_calls[]; /* the sort alone (first lf_sort_ncalls of a step) */
+extern const int lf_sort_ncalls;
+lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src);
+lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst);
+/* Reads SimState into sim->state. */
+lf_result lf_sim_read_state(lf_sim *sim);
+/* The buffer bound at `binding` for set s (P_IN/P_OUT depend on s). */
+lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s);
+
+#endif

@@ -1,0 +1,283 @@
+/* The Vulkan context: created headless (own instance and device, device
+ * chosen by LAVAFLOW_DEVICE) or imported from a host engine's VkDevice. */
+#include <ctype.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "vk/vk.h"
+
+static VKAPI_ATTR VkBool32 VKAPI_CALL debug_cb(VkDebugUtilsMessageSeverityFlagBitsEXT sev,
+                                               VkDebugUtilsMessageTypeFlagsEXT type,
+                                               const VkDebugUtilsMessengerCallbackDataEXT *data,
+                                               void *user)
+{
+    lf_context *ctx = user;
+    if (sev & (VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT)) {
+        ctx->validation_messages++;
+        lf_log(&ctx->log, LF_LOG_ERROR, "validation: %s", data->pMessage);
+    }
+    return VK_FALSE;
+}
+
+static bool env_true(const char *name)
+{
+    const char *v = getenv(name);
+    return v && *v && strcmp(v, "0") != 0;
+}
+
+static bool has_layer(const char *name)
+{
+    uint32_t n = 0;
+    vkEnumerateInstanceLayerProperties(&n, NULL);
+    VkLayerProperties *p = calloc(n ? n : 1, sizeof *p);
+    bool found = false;
+    if (p && vkEnumerateInstanceLayerProperties(&n, p) >= 0)
+        for (uint32_t i = 0; i < n; i++)
+            found |= strcmp(p[i].layerName, name) == 0;
+    free(p);
+    return found;
+}
+
+static bool contains_ci(const char *hay, const char *needle)
+{
+    size_t n = strlen(needle);
+    for (; *hay; hay++) {
+        size_t k = 0;
+        while (k < n && hay[k] && tolower((unsigned char)hay[k]) == tolower((unsigned char)needle[k]))
+            k++;
+        if (k == n)
+            return true;
+    }
+    return n == 0;
+}
+
+static int compute_family(VkPhysicalDevice pd)
+{
+    uint32_t n = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, NULL);
+    VkQueueFamilyProperties q[16];
+    if (n > 16)
+        n = 16;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, q);
+    int best = -1;
+    for (uint32_t i = 0; i < n; i++) {
+        if (!(q[i].queueFlags & VK_QUEUE_COMPUTE_BIT))
+            continue;
+        /* prefer a graphics+compute family so the renderer can share it */
+        if (best < 0 || (q[i].queueFlags & VK_QUEUE_GRAPHICS_BIT))
+            best = (int)i;
+        if (q[i].queueFlags & VK_QUEUE_GRAPHICS_BIT)
+            break;
+    }
+    return best;
+}
+
+static int type_rank(VkPhysicalDeviceType t)
+{
+    switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
+    default: return 0;
+    }
+}
+
+static lf_result pick_device(lf_context *ctx, const char *want)
+{
+    uint32_t n = 0;
+    if (vkEnumeratePhysicalDevices(ctx->instance, &n, NULL) != VK_SUCCESS || n == 0) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "no Vulkan device found (is mesa-vulkan-drivers installed?)");
+        return LF_ERROR_NO_DEVICE;
+    }
+    VkPhysicalDevice pds[16];
+    if (n > 16)
+        n = 16;
+    vkEnumeratePhysicalDevices(ctx->instance, &n, pds);
+    int chosen = -1, best_rank = -1;
+    char *end = NULL;
+    long idx = want && *want ? strtol(want, &end, 10) : -1;
+    bool by_index = want && *want && end && *end == '\0';
+    for (uint32_t i = 0; i < n; i++) {
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(pds[i], &p);
+        if (compute_family(pds[i]) < 0 || p.apiVersion < VK_API_VERSION_1_1)
+            continue;
+        if (want && *want) {
+            if ((by_index && idx == (long)i) || (!by_index && contains_ci(p.deviceName, want))) {
+                chosen = (int)i;
+                break;
+            }
+            continue;
+        }
+        if (type_rank(p.deviceType) > best_rank) {
+            best_rank = type_rank(p.deviceType);
+            chosen = (int)i;
+        }
+    }
+    if (chosen < 0) {
+        lf_log(&ctx->log, LF_LOG_ERROR, want && *want ? "LAVAFLOW_DEVICE=%s matches no Vulkan 1.1 compute device"
+                                                       : "no Vulkan 1.1 device with a compute queue%s", want ? want : "");
+        return LF_ERROR_NO_DEVICE;
+    }
+    ctx->phys = pds[chosen];
+    ctx->queue_family = (uint32_t)compute_family(ctx->phys);
+    return LF_SUCCESS;
+}
+
+static lf_result finish_setup(lf_context *ctx)
+{
+    lf_result res = LF_SUCCESS;
+    vkGetPhysicalDeviceProperties(ctx->phys, &ctx->props);
+    vkGetPhysicalDeviceMemoryProperties(ctx->phys, &ctx->mem);
+    uint32_t n = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx->phys, &n, NULL);
+    VkQueueFamilyProperties q[16];
+    if (n > 16)
+        n = 16;
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx->phys, &n, q);
+    ctx->timestamps = ctx->queue_family < n && q[ctx->queue_family].timestampValidBits > 0;
+    VkCommandPoolCreateInfo pci = {
+        .sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO,
+        .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
+        .queueFamilyIndex = ctx->queue_family,
+    };
+    VK_CHECK(ctx, vkCreateCommandPool(ctx->device, &pci, NULL, &ctx->pool));
+    lf_log(&ctx->log, LF_LOG_INFO, "device: %s", ctx->props.deviceName);
+fail:
+    return res;
+}
+
+lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
+{
+    if (!desc || !out)
+        return LF_ERROR_INVALID_ARGUMENT;
+    *out = NULL;
+    lf_result res = LF_SUCCESS;
+    lf_context *ctx = calloc(1, sizeof *ctx);
+    if (!ctx)
+        return LF_ERROR_OUT_OF_MEMORY;
+    ctx->log = (lf_logger){ desc->log, desc->log_user, desc->log_level };
+
+    if (desc->import) {
+        const lf_vulkan_import *im = desc->import;
+        if (!im->instance || !im->physical_device || !im->device || !im->get_instance_proc_addr) {
+            lf_log(&ctx->log, LF_LOG_ERROR, "lf_vulkan_import: instance, physical_device, device and get_instance_proc_addr are required");
+            free(ctx);
+            return LF_ERROR_INVALID_ARGUMENT;
+        }
+        volkInitializeCustom((PFN_vkGetInstanceProcAddr)im->get_instance_proc_addr);
+        ctx->instance = (VkInstance)im->instance;
+        ctx->phys = (VkPhysicalDevice)im->physical_device;
+        ctx->device = (VkDevice)im->device;
+        ctx->queue_family = im->queue_family;
+        volkLoadInstanceOnly(ctx->instance);
+        volkLoadDevice(ctx->device);
+        vkGetDeviceQueue(ctx->device, im->queue_family, im->queue_index, &ctx->queue);
+        res = finish_setup(ctx);
+        if (res != LF_SUCCESS)
+            goto fail;
+        *out = ctx;
+        return LF_SUCCESS;
+    }
+
+    ctx->own = true;
+    if (volkInitialize() != VK_SUCCESS) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "cannot load the Vulkan loader (libvulkan.so.1)");
+        free(ctx);
+        return LF_ERROR_NO_DEVICE;
+    }
+    bool validation = desc->validation || env_true("LAVAFLOW_VALIDATION");
+    const char *layer = "VK_LAYER_KHRONOS_validation";
+    if (validation && !has_layer(layer)) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "validation requested but %s is not installed (vulkan-validationlayers)", layer);
+        free(ctx);
+        return LF_ERROR_NO_DEVICE;
+    }
+    const char *exts[] = { VK_EXT_DEBUG_UTILS_EXTENSION_NAME };
+    VkApplicationInfo app = {
+        .sType = VK_STRUCTURE_TYPE_APPLICATION_INFO,
+        .pApplicationName = "lavaflow",
+        .pEngineName = "lavaflow",
+        .apiVersion = VK_API_VERSION_1_1,
+    };
+    VkInstanceCreateInfo ici = {
+        .sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO,
+        .pApplicationInfo = &app,
+        .enabledLayerCount = validation ? 1 : 0,
+        .ppEnabledLayerNames = &layer,
+        .enabledExtensionCount = validation ? 1 : 0,
+        .ppEnabledExtensionNames = exts,
+    };
+    VK_CHECK(ctx, vkCreateInstance(&ici, NULL, &ctx->instance));
+    volkLoadInstanceOnly(ctx->instance);
+    if (validation) {
+        VkDebugUtilsMessengerCreateInfoEXT mci = {
+            .sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT,
+            .messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT,
+            .messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT,
+            .pfnUserCallback = debug_cb,
+            .pUserData = ctx,
+        };
+        VK_CHECK(ctx, vkCreateDebugUtilsMessengerEXT(ctx->instance, &mci, NULL, &ctx->messenger));
+    }
+    const char *want = desc->device ? desc->device : getenv("LAVAFLOW_DEVICE");
+    res = pick_device(ctx, want);
+    if (res != LF_SUCCESS)
+        goto fail;
+    float prio = 1.0f;
+    VkDeviceQueueCreateInfo qci = {
+        .sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO,
+        .queueFamilyIndex = ctx->queue_family,
+        .queueCount = 1,
+        .pQueuePriorities = &prio,
+    };
+    VkDeviceCreateInfo dci = {
+        .sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO,
+        .queueCreateInfoCount = 1,
+        .pQueueCreateInfos = &qci,
+    };
+    VK_CHECK(ctx, vkCreateDevice(ctx->phys, &dci, NULL, &ctx->device));
+    volkLoadDevice(ctx->device);
+    vkGetDeviceQueue(ctx->device, ctx->queue_family, 0, &ctx->queue);
+    res = finish_setup(ctx);
+    if (res != LF_SUCCESS)
+        goto fail;
+    *out = ctx;
+    return LF_SUCCESS;
+fail:
+    lf_context_destroy(&ctx);
+    return res;
+}
+
+void lf_context_destroy(lf_context **pctx)
+{
+    if (!pctx || !*pctx)
+        return;
+    lf_context *ctx = *pctx;
+    if (ctx->device) {
+        vkDeviceWaitIdle(ctx->device);
+        if (ctx->pool)
+            vkDestroyCommandPool(ctx->device, ctx->pool, NULL);
+    }
+    if (ctx->own) {
+        if (ctx->device)
+            vkDestroyDevice(ctx->device, NULL);
+        if (ctx->messenger)
+            vkDestroyDebugUtilsMessengerEXT(ctx->instance, ctx->messenger, NULL);
+        if (ctx->instance)
+            vkDestroyInstance(ctx->instance, NULL);
+    }
+    free(ctx);
+    *pctx = NULL;
+}
+
+const char *lf_context_device_name(const lf_context *ctx)
+{
+    return ctx ? ctx->props.deviceName : "";
+}
+
+uint32_t lf_context_validation_messages(const lf_context *ctx)
+{
+    return ctx ? ctx->validation_messages : 0;
+}

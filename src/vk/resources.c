@@ -1,0 +1,117 @@
+/* Buffers, one-shot submissions and barriers. Each buffer owns its memory:
+ * the simulation has a couple of dozen, so a sub-allocator would buy nothing. */
+#include <string.h>
+#include "vk/vk.h"
+
+static int find_memory(const lf_context *ctx, uint32_t bits, VkMemoryPropertyFlags want)
+{
+    for (uint32_t i = 0; i < ctx->mem.memoryTypeCount; i++)
+        if ((bits & (1u << i)) && (ctx->mem.memoryTypes[i].propertyFlags & want) == want)
+            return (int)i;
+    return -1;
+}
+
+lf_result lf_buffer_create(lf_context *ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool host,
+                           lf_buffer *out)
+{
+    lf_result res = LF_SUCCESS;
+    memset(out, 0, sizeof *out);
+    if (size == 0)
+        size = 16;
+    size = (size + 15) & ~(VkDeviceSize)15;
+    VkBufferCreateInfo bci = {
+        .sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO,
+        .size = size,
+        .usage = usage,
+        .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
+    };
+    VK_CHECK(ctx, vkCreateBuffer(ctx->device, &bci, NULL, &out->buf));
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(ctx->device, out->buf, &req);
+    int type = host ? find_memory(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
+                    : find_memory(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    if (type < 0 && !host)
+        type = find_memory(ctx, req.memoryTypeBits, 0);
+    if (type < 0) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "no suitable memory type for a %llu-byte buffer", (unsigned long long)size);
+        res = LF_ERROR_OUT_OF_MEMORY;
+        goto fail;
+    }
+    VkMemoryAllocateInfo mai = {
+        .sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO,
+        .allocationSize = req.size,
+        .memoryTypeIndex = (uint32_t)type,
+    };
+    VK_CHECK(ctx, vkAllocateMemory(ctx->device, &mai, NULL, &out->mem));
+    VK_CHECK(ctx, vkBindBufferMemory(ctx->device, out->buf, out->mem, 0));
+    if (host)
+        VK_CHECK(ctx, vkMapMemory(ctx->device, out->mem, 0, VK_WHOLE_SIZE, 0, &out->map));
+    out->size = size;
+    return LF_SUCCESS;
+fail:
+    lf_buffer_destroy(ctx, out);
+    return res;
+}
+
+void lf_buffer_destroy(lf_context *ctx, lf_buffer *b)
+{
+    if (b->buf)
+        vkDestroyBuffer(ctx->device, b->buf, NULL);
+    if (b->mem)
+        vkFreeMemory(ctx->device, b->mem, NULL);
+    memset(b, 0, sizeof *b);
+}
+
+lf_result lf_cmd_begin(lf_context *ctx, VkCommandBuffer *cmd)
+{
+    lf_result res = LF_SUCCESS;
+    VkCommandBufferAllocateInfo ai = {
+        .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO,
+        .commandPool = ctx->pool,
+        .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY,
+        .commandBufferCount = 1,
+    };
+    VK_CHECK(ctx, vkAllocateCommandBuffers(ctx->device, &ai, cmd));
+    VkCommandBufferBeginInfo bi = {
+        .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
+        .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT,
+    };
+    VK_CHECK(ctx, vkBeginCommandBuffer(*cmd, &bi));
+fail:
+    return res;
+}
+
+lf_result lf_cmd_submit_wait(lf_context *ctx, VkCommandBuffer cmd)
+{
+    lf_result res = LF_SUCCESS;
+    VkFence fence = VK_NULL_HANDLE;
+    VK_CHECK(ctx, vkEndCommandBuffer(cmd));
+    VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
+    VK_CHECK(ctx, vkCreateFence(ctx->device, &fci, NULL, &fence));
+    VkSubmitInfo si = {
+        .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO,
+        .commandBufferCount = 1,
+        .pCommandBuffers = &cmd,
+    };
+    VK_CHECK(ctx, vkQueueSubmit(ctx->queue, 1, &si, fence));
+    VK_CHECK(ctx, vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
+fail:
+    if (fence)
+        vkDestroyFence(ctx->device, fence, NULL);
+    vkFreeCommandBuffers(ctx->device, ctx->pool, 1, &cmd);
+    return res;
+}
+
+void lf_cmd_barrier(VkCommandBuffer cmd)
+{
+    VkMemoryBarrier mb = {
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+        .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+        .dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT |
+                         VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_HOST_READ_BIT,
+    };
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT |
+                             VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
+                         0, 1, &mb, 0, NULL, 0, NULL);
+}

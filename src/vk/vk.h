@@ -1,0 +1,58 @@
+/* Thin Vulkan helpers (niagara style): the context, buffers, one-shot
+ * submissions and the VK_CHECK macro. Not an abstraction layer. */
+#ifndef LF_VK_H
+#define LF_VK_H
+
+#include <volk.h>
+#include "util.h"
+
+struct lf_context {
+    lf_logger log;
+    bool own;            /* we created instance and device */
+    VkInstance instance;
+    VkPhysicalDevice phys;
+    VkDevice device;
+    VkQueue queue;
+    uint32_t queue_family;
+    VkDebugUtilsMessengerEXT messenger;
+    uint32_t validation_messages;
+    VkPhysicalDeviceProperties props;
+    VkPhysicalDeviceMemoryProperties mem;
+    VkCommandPool pool;
+    bool timestamps;     /* the queue family has timestamp bits */
+};
+
+/* Logs the failing call with file and line and jumps to the function's
+ * single `fail:` label with `res` set; the function declares lf_result res. */
+#define VK_CHECK(ctx, call)                                                              \
+    do {                                                                                 \
+        VkResult vkr_ = (call);                                                          \
+        if (vkr_ != VK_SUCCESS) {                                                        \
+            lf_log(&(ctx)->log, LF_LOG_ERROR, "%s:%d: %s failed: VkResult %d", __FILE__, \
+                   __LINE__, #call, (int)vkr_);                                          \
+            res = vkr_ == VK_ERROR_OUT_OF_DEVICE_MEMORY || vkr_ == VK_ERROR_OUT_OF_HOST_MEMORY \
+                      ? LF_ERROR_OUT_OF_MEMORY : LF_ERROR_VULKAN;                        \
+            goto fail;                                                                   \
+        }                                                                                \
+    } while (0)
+
+typedef struct lf_buffer {
+    VkBuffer buf;
+    VkDeviceMemory mem;
+    VkDeviceSize size;
+    void *map; /* non-NULL for host-visible buffers */
+} lf_buffer;
+
+/* host: HOST_VISIBLE | HOST_COHERENT and mapped; else DEVICE_LOCAL preferred. */
+lf_result lf_buffer_create(lf_context *ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool host,
+                           lf_buffer *out);
+void lf_buffer_destroy(lf_context *ctx, lf_buffer *b);
+
+/* One-shot command buffers for set-up and read-back. */
+lf_result lf_cmd_begin(lf_context *ctx, VkCommandBuffer *cmd);
+lf_result lf_cmd_submit_wait(lf_context *ctx, VkCommandBuffer cmd);
+
+/* A full compute/transfer -> compute/transfer/indirect/host memory barrier. */
+void lf_cmd_barrier(VkCommandBuffer cmd);
+
+#endif

@@ -1,0 +1,202 @@
+/* Every GPU pass against the plain-C reference (src/ref) on a small random
+ * input: the sort must give the same cells in the same order, the SPH passes
+ * the same values to float tolerance. Runs on lavapipe with validation on;
+ * a validation message is a failure. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "sim/sim_internal.h"
+#include "ref/ref.h"
+#include "testutil.h"
+
+static uint32_t rng = 12345;
+static float frand(void)
+{
+    rng = rng * 1664525u + 1013904223u;
+    return (float)(rng >> 8) / 16777216.0f;
+}
+
+static void log_cb(void *u, lf_log_level l, const char *m) { fprintf(stderr, "lavaflow: %s\n", m); }
+
+/* max |a - b| relative to max |b| over n values */
+static double max_rel_diff(const float *a, const float *b, size_t n, size_t stride, size_t off)
+{
+    double dmax = 0, bmax = 1e-30;
+    for (size_t i = 0; i < n; i++) {
+        double d = fabs((double)a[i * stride + off] - b[i * stride + off]);
+        dmax = fmax(dmax, d);
+        bmax = fmax(bmax, fabs(b[i * stride + off]));
+    }
+    return dmax / bmax;
+}
+
+int main(void)
+{
+    lf_context *ctx = NULL;
+    lf_result r = lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx);
+    REQUIRE(r == LF_SUCCESS);
+    if (r)
+        return TEST_SUMMARY();
+    printf("device: %s\n", lf_context_device_name(ctx));
+
+    lf_scene sc;
+    lf_scene_defaults(&sc);
+    sc.numerics.max_particles = 4096;
+    sc.numerics.particle_spacing_m = 1.0;
+    sc.numerics.kernel_radius_factor = 2.0;
+    int nx = 48, ny = 40;
+    lf_heightmap hm = { .nx = nx, .ny = ny, .cell_m = 1.0 };
+    hm.z = malloc(sizeof(float) * nx * ny);
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++)
+            hm.z[j * nx + i] = 0.1f * i + 0.05f * j + 0.5f * sinf(0.3f * i) * cosf(0.2f * j);
+    lf_sim *sim = NULL;
+    r = lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim);
+    REQUIRE(r == LF_SUCCESS);
+    if (r)
+        return TEST_SUMMARY();
+    SimParams prm = sim->params;
+
+    /* terrain gradient (computed at create) */
+    size_t ncorner = (size_t)(nx + 1) * (ny + 1);
+    float *tg_gpu = malloc(ncorner * 8), *tg_ref = malloc(ncorner * 8);
+    lf_sim_download(sim, LF_B_TGRAD, 0, ncorner * 8, tg_gpu);
+    lf_ref_terrain_gradient(&prm, hm.z, tg_ref);
+    REQUIRE(max_rel_diff(tg_gpu, tg_ref, ncorner * 2, 1, 0) < 1e-5);
+
+    /* random particles, clustered so cells hold many, some dead */
+    uint32_t N = 1500;
+    Particle *in = calloc(N, sizeof *in);
+    for (uint32_t i = 0; i < N; i++) {
+        float a = 6.283f * frand(), rr = 12.0f * sqrtf(frand());
+        in[i] = (Particle){ .x = 24 + rr * cosf(a), .y = 20 + rr * sinf(a), .V = 0.5f + frand(), .T = 1400 + 20 * frand(),
+                            .l = 2.0f + frand(), .id = i, .meta = (i % 97 == 5) ? LF_META_DEAD : 0,
+                            .ux = frand() - 0.5f, .uy = frand() - 0.5f };
+    }
+    float lmax = 3.1f;
+    SimState *st = sim->buf[LF_B_STATE].map;
+    st->count_all = N;
+    st->t = 0;
+    st->t_target = 100;
+    st->lmax_bits = 0;
+    memcpy(&st->lmax_bits, &lmax, 4);
+    lf_sim_upload(sim, LF_B_P_IN, 0, N * sizeof(Particle), in);
+
+    /* --- sort --- */
+    REQUIRE(lf_sim_run(sim, lf_sort_calls, lf_sort_ncalls, 0) == LF_SUCCESS);
+    lf_ref ref = { .prm = &prm, .terrain = hm.z, .tgrad = tg_ref };
+    lf_ref_grid_size(&prm, lmax, &ref.st);
+    REQUIRE_FEQ(st->cell, ref.st.cell, 0);
+    REQUIRE(st->gnx == ref.st.gnx && st->gny == ref.st.gny);
+    size_t ncs = prm.ncells_max + 2;
+    uint32_t *cs_gpu = malloc(ncs * 4), *idx_gpu = malloc(N * 4), *idx_ref = malloc(N * 4);
+    ref.cell_start = malloc(ncs * 4);
+    ref.p = calloc(N, sizeof(Particle));
+    ref.count = lf_ref_sort(&prm, &ref.st, in, N, ref.p, ref.cell_start, idx_ref);
+    lf_sim_download(sim, LF_B_CELL_START, 0, ncs * 4, cs_gpu);
+    lf_sim_download(sim, LF_B_SORTED_IDX, 0, N * 4, idx_gpu);
+    REQUIRE(st->count == ref.count);
+    REQUIRE(ref.count == N - (N + 91) / 97);
+    REQUIRE(memcmp(cs_gpu, ref.cell_start, (prm.ncells_max + 1) * 4) == 0);
+    REQUIRE(memcmp(idx_gpu, idx_ref, ref.count * 4) == 0);
+    Particle *p_gpu = calloc(N, sizeof(Particle));
+    lf_sim_download(sim, LF_B_P_OUT, 0, ref.count * sizeof(Particle), p_gpu);
+    REQUIRE(memcmp(p_gpu, ref.p, ref.count * sizeof(Particle)) == 0);
+    uint32_t n = ref.count;
+
+    /* --- thickness, two fixed-point passes --- */
+    ref.aux = calloc(n, 8);
+    ref.grad = calloc(n, 16);
+    ref.vel = calloc(n, 16);
+    float *aux_gpu = calloc(n, 8), *grad_gpu = calloc(n, 16), *vel_gpu = calloc(n, 16);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 0 } }, 1, 0);
+    lf_ref_thickness(&ref, 0);
+    lf_sim_download(sim, LF_B_AUX, 0, n * 8, aux_gpu);
+    REQUIRE(max_rel_diff(aux_gpu, ref.aux, n, 2, 0) < 1e-4);
+    REQUIRE(max_rel_diff(aux_gpu, ref.aux, n, 2, 1) < 1e-4);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 1 } }, 1, 0);
+    float want_lmax = lf_ref_thickness(&ref, 1);
+    lf_sim_download(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
+    REQUIRE(max_rel_diff(&p_gpu[0].h, &ref.p[0].h, n, 12, 0) < 1e-4);
+    REQUIRE(max_rel_diff(&p_gpu[0].l, &ref.p[0].l, n, 12, 0) < 1e-4);
+    float lmax_gpu;
+    memcpy(&lmax_gpu, &st->lmax_bits, 4);
+    REQUIRE_REL(lmax_gpu, want_lmax, 1e-4);
+    memcpy(ref.p, p_gpu, n * sizeof(Particle)); /* continue from identical inputs */
+
+    /* --- surface gradient --- */
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_GRADIENT, 0 } }, 1, 0);
+    lf_ref_gradient(&ref);
+    lf_sim_download(sim, LF_B_GRAD, 0, n * 16, grad_gpu);
+    for (int c = 0; c < 4; c++)
+        REQUIRE(max_rel_diff(grad_gpu, ref.grad, n, 4, c) < 1e-3);
+    memcpy(ref.grad, grad_gpu, n * 16);
+
+    /* --- velocity, every model --- */
+    for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_EXPLICIT; model++) {
+        prm.velocity_model = model;
+        lf_sim_upload(sim, LF_B_PARAMS, 0, sizeof prm, &prm);
+        st->dt_bits = 0x7f7fffffu;
+        lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_VELOCITY, 0 } }, 1, 0);
+        float dt_ref = lf_ref_velocity(&ref);
+        lf_sim_download(sim, LF_B_VEL, 0, n * 16, vel_gpu);
+        for (int c = 0; c < 3; c++) {
+            double d = max_rel_diff(vel_gpu, ref.vel, n, 4, c);
+            if (!(d < 2e-3))
+                fprintf(stderr, "velocity model %u component %d: rel diff %g\n", model, c, d);
+            REQUIRE(d < 2e-3);
+        }
+        float dt_gpu;
+        memcpy(&dt_gpu, &st->dt_bits, 4);
+        REQUIRE_REL(dt_gpu, fminf(dt_ref, prm.max_dt), 1e-3);
+    }
+    memcpy(ref.vel, vel_gpu, n * 16);
+
+    /* --- dt choice and advection (explicit model still selected) --- */
+    float bound;
+    memcpy(&bound, &st->dt_bits, 4);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_STEP_END, 0 }, { LF_PASS_ADVECT, 0 } }, 2, 0);
+    REQUIRE_REL(st->dt, bound, 1e-6);
+    REQUIRE_REL(st->t, bound, 1e-6);
+    lf_ref_advect(&ref, st->dt);
+    lf_sim_download(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
+    REQUIRE(max_rel_diff(&p_gpu[0].x, &ref.p[0].x, n, 12, 0) < 1e-5);
+    REQUIRE(max_rel_diff(&p_gpu[0].y, &ref.p[0].y, n, 12, 0) < 1e-5);
+    REQUIRE(max_rel_diff(&p_gpu[0].ux, &ref.p[0].ux, n, 12, 0) < 1e-4);
+    uint32_t dead_gpu = 0, dead_ref = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        dead_gpu += !!(p_gpu[i].meta & LF_META_DEAD);
+        dead_ref += !!(ref.p[i].meta & LF_META_DEAD);
+    }
+    REQUIRE(dead_gpu == dead_ref);
+    REQUIRE(st->outflow[0] == ref.st.outflow[0]);
+
+    /* --- gridded thickness (field) --- */
+    memcpy(ref.p, p_gpu, n * sizeof(Particle));
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_FIELD, 0 } }, 3, 1);
+    /* mode 1 wrote (h, l) to grad; the field used the current grid, which the
+     * reference rebuilds from the same (unsorted-since) particles */
+    float *hl = calloc(n, 16), *f_gpu = calloc((size_t)nx * ny, 4), *f_ref = calloc((size_t)nx * ny, 4);
+    lf_sim_download(sim, LF_B_GRAD, 0, n * 16, hl);
+    lf_sim_download(sim, LF_B_FIELD, 0, (size_t)nx * ny * 4, f_gpu);
+    lf_ref_field(&ref, hl, f_ref);
+    REQUIRE(max_rel_diff(f_gpu, f_ref, (size_t)nx * ny, 1, 0) < 1e-4);
+    double covered = 0;
+    for (int i = 0; i < nx * ny; i++)
+        covered += f_ref[i] > 0;
+    REQUIRE(covered > 100); /* the comparison saw lava */
+
+    /* rate integral of a piecewise-linear table against the trapezoid rule */
+    LfVent v = { .start = 0, .stop = 3e38f, .n_points = 3, .table_t = { 0, 10, 30 }, .table_q = { 2, 4, 0 } };
+    REQUIRE_FEQ(lf_ref_rate_integral(&v, 0, 30), 0.5 * (2 + 4) * 10 + 0.5 * 4 * 20, 1e-4);
+    REQUIRE_FEQ(lf_ref_rate_integral(&v, 5, 15), 0.5 * (3 + 4) * 5 + 0.5 * (4 + 3) * 5, 1e-4);
+    REQUIRE_FEQ(lf_ref_rate_integral(&v, 40, 50), 0, 1e-6);
+
+    REQUIRE(lf_context_validation_messages(ctx) == 0);
+    lf_sim_destroy(&sim);
+    lf_sim_destroy(&sim); /* twice is harmless */
+    lf_context_destroy(&ctx);
+    free(hm.z);
+    return TEST_SUMMARY();
+}

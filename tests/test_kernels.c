@@ -1,0 +1,79 @@
+/* Kernel math against independent expectations: K0/K1 against numerical
+ * quadrature of their integral representations, kernel normalisation by
+ * 2D quadrature, the disc mean of K0 by quadrature, viscosity reference
+ * values from METHOD.md / issue 3. */
+#include <math.h>
+#include <stdio.h>
+#include "lf_shared.h"
+#include "lf_kernels.h"
+#include "testutil.h"
+
+/* K_nu(x) = int_0^inf exp(-x cosh t) cosh(nu t) dt, trapezoid on [0, 20]. */
+static double bessel_k_quad(int nu, double x)
+{
+    double s = 0, h = 1e-4;
+    for (double t = 0; t < 20; t += h) {
+        double f0 = exp(-x * cosh(t)) * cosh(nu * t), f1 = exp(-x * cosh(t + h)) * cosh(nu * (t + h));
+        s += 0.5 * h * (f0 + f1);
+    }
+    return s;
+}
+
+static double radial_integral(float (*w)(float, float), float l)
+{
+    double s = 0;
+    int n = 20000;
+    for (int i = 0; i < n; i++) {
+        double r = (i + 0.5) * l / n;
+        s += w((float)r, l) * 2 * M_PI * r * (l / n);
+    }
+    return s;
+}
+
+static float spiky(float r, float l) { return r < l ? (float)(10.0 / M_PI) / powf(l, 5) * powf(l - r, 3) : 0; }
+
+int main(void)
+{
+    const double xs[] = { 0.05, 0.2, 0.5, 1.0, 1.5, 1.99, 2.01, 3.0, 5.0, 10.0 };
+    for (unsigned i = 0; i < sizeof xs / sizeof xs[0]; i++) {
+        REQUIRE_REL(lf_k0((float)xs[i]), bessel_k_quad(0, xs[i]), 2e-5);
+        REQUIRE_REL(lf_k1((float)xs[i]), bessel_k_quad(1, xs[i]), 2e-5);
+    }
+    /* METHOD.md 3: the series reads 0.395 at x = 1 (K0 = 0.421), 0.110 at 1.5 (K0 = 0.214) */
+    REQUIRE_FEQ(lf_k0_series(1.0f), 0.395, 1e-3);
+    REQUIRE_FEQ(lf_k0(1.0f), 0.421, 1e-3);
+    REQUIRE_FEQ(lf_k0_series(1.5f), 0.110, 1e-3);
+    REQUIRE_FEQ(lf_k0(1.5f), 0.214, 1e-3);
+    REQUIRE(lf_k0_series(1.8f) == 0.0f); /* clamped where the series goes negative */
+
+    /* 2D kernels integrate to 1 */
+    REQUIRE_FEQ(radial_integral(lf_wendland, 2.0f), 1.0, 1e-4);
+    REQUIRE_FEQ(radial_integral(spiky, 1.5f), 1.0, 1e-4);
+    /* spiky derivative matches a finite difference */
+    for (float r = 0.1f; r < 1.4f; r += 0.3f)
+        REQUIRE_REL(lf_spiky_dr(r, 1.5f), (spiky(r + 1e-3f, 1.5f) - spiky(r - 1e-3f, 1.5f)) / 2e-3, 2e-3);
+    for (float r = 0.1f; r < 1.9f; r += 0.3f)
+        REQUIRE_REL(lf_wendland_dr_over_r(r, 2.0f) * r, (lf_wendland(r + 1e-3f, 2.0f) - lf_wendland(r - 1e-3f, 2.0f)) / 2e-3, 3e-3);
+
+    /* disc mean of K0 over radius a (X = k a), by quadrature of K0 itself */
+    const double Xs[] = { 0.01, 0.1, 0.3, 0.49, 0.51, 1.0, 2.0, 5.0 };
+    for (unsigned i = 0; i < sizeof Xs / sizeof Xs[0]; i++) {
+        double X = Xs[i], s = 0;
+        int n = 4000;
+        for (int k = 0; k < n; k++) {
+            double x = (k + 0.5) * X / n;
+            s += bessel_k_quad(0, x) * x * (X / n);
+        }
+        double mean = 2 * s / (X * X);
+        REQUIRE_REL(lf_k0_disc_mean((float)X), mean, 2e-3);
+        if (X <= 1.0)
+            REQUIRE_REL(lf_k0_series_disc_mean((float)X), mean, X < 0.5 ? 1e-3 : 0.05);
+    }
+
+    /* viscosity laws (issue 3 reference points) */
+    REQUIRE_REL(lf_viscosity(LF_VISC_VFT, 0, 0, 0, -4.7f, 5429.7f, 595.5f, 1e12f, 1200.0f), 19148.47, 1e-4);
+    REQUIRE_REL(lf_viscosity(LF_VISC_EXPONENTIAL, 100.0f, 0.04f, 1273.15f, 0, 0, 0, 1e12f, 1200.0f), 1865.29, 1e-4);
+    REQUIRE(lf_viscosity(LF_VISC_CONSTANT, 1000.0f, 0, 0, 0, 0, 0, 1e9f, 500.0f) == 1000.0f);
+    REQUIRE(lf_viscosity(LF_VISC_EXPONENTIAL, 100.0f, 0.04f, 1400.0f, 0, 0, 0, 1e6f, 300.0f) == 1e6f);
+    return TEST_SUMMARY();
+}

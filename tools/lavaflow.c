@@ -9,10 +9,12 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "lavaflow/lavaflow.h"
 #include "io/output.h"
@@ -119,6 +121,44 @@ static void default_out_dir(const char *scene_path, char *buf, size_t len)
     if (n > 4 && !strcmp(base + n - 4, ".ini"))
         n -= 4;
     snprintf(buf, len, "out/%.*s", (int)n, base);
+}
+
+/* ---------------------------------------------------------------- signals */
+
+/* Ctrl-C or a job timeout arrives while the GPU works, so the handler itself
+ * deletes the staged files (unlink, rmdir and write are async-signal-safe) and
+ * re-raises the signal, keeping the promise that DIR gets nothing partial. */
+static lf_outdir *volatile signal_outdir;
+
+static void append(char *dst, size_t cap, const char *src)
+{
+    size_t n = strlen(dst), m = strlen(src);
+    if (n + m < cap)
+        memcpy(dst + n, src, m + 1);
+}
+
+static void on_signal(int sig)
+{
+    lf_outdir *od = signal_outdir;
+    if (od && od->stage[0]) {
+        char path[LF_PATH_MAX + 384];
+        for (int i = 0; i < od->n_files; i++) {
+            path[0] = '\0';
+            append(path, sizeof path, od->stage);
+            append(path, sizeof path, "/");
+            append(path, sizeof path, od->files[i]);
+            unlink(path);
+        }
+        rmdir(od->stage);
+        for (int i = od->n_created - 1; i >= 0; i--)
+            rmdir(od->created[i]);
+    }
+    static const char msg[] = "lavaflow: interrupted\n";
+    if (write(STDERR_FILENO, msg, sizeof msg - 1) < 0) {
+        /* nothing more to do */
+    }
+    signal(sig, SIG_DFL);
+    raise(sig);
 }
 
 /* ---------------------------------------------------------------- the run */
@@ -316,6 +356,10 @@ static int run(run_state *rs)
 
     if (lf_outdir_open(&rs->out, rs->out_dir, rs->err, sizeof rs->err))
         return 1;
+    signal_outdir = &rs->out;
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    signal(SIGHUP, on_signal);
 
     lf_context_desc cd = {.log = log_cb, .log_user = &rs->log, .log_level = LF_LOG_WARN};
     r = lf_context_create(&cd, &rs->ctx);
@@ -355,6 +399,11 @@ static int run(run_state *rs)
     uint32_t vmsgs = lf_context_validation_messages(rs->ctx);
     if (vmsgs)
         fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
+    /* Renaming into DIR is quick and must not be cut in half by the handler. */
+    signal(SIGINT, SIG_IGN);
+    signal(SIGTERM, SIG_IGN);
+    signal(SIGHUP, SIG_IGN);
+    signal_outdir = NULL;
     if (lf_outdir_commit(&rs->out, &rs->n_written, rs->err, sizeof rs->err))
         return 1;
     if (!rs->quiet) {
@@ -368,6 +417,7 @@ static int run(run_state *rs)
 
 static void run_cleanup(run_state *rs)
 {
+    signal_outdir = NULL;
     if (rs->stats_file)
         fclose(rs->stats_file);
     lf_outdir_abort(&rs->out); /* no-op after a commit */

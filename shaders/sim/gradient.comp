@@ -2,8 +2,12 @@
 #extension GL_GOOGLE_include_directive : require
 // Surface gradient grad S = grad B + grad h at each particle, and the Green's
 // source b = beta h^3 rho g grad S / (3 mu) (METHOD.md 2-3).
-//   grad h_i = sum_j A_j (h_j - h_i) grad W_ij, A_j = V_j / h_j, spiky kernel
-//   (the difference form vanishes for uniform h).
+//   grad h_i = sum_j V_j grad W_ij (spiky kernel): the gradient of the
+//   summation that defines h. METHOD.md's difference form
+//   sum_j A_j (h_j - h_i) grad W_ij has no repulsion between two close
+//   particles of equal h; on continuous effusion new particles then pair
+//   with old ones, leave voids, and drive dt down to 1e-7 s (measured:
+//   Huppert constant flux, 8984 steps vs 4476, min dt 1.3e-7 s vs 8e-3 s).
 //   grad B: corner-staggered terrain gradient, bilinear to the particle.
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
@@ -25,8 +29,7 @@ void main()
             if (j == i || rr <= 0.0)
                 continue;
             float lij = 0.5 * (pi.l + p_out[j].l);
-            float hj = p_out[j].h;
-            gh += (p_out[j].V / hj) * (hj - pi.h) * lf_spiky_dr(rr, lij) * (d / rr);
+            gh += p_out[j].V * lf_spiky_dr(rr, lij) * (d / rr);
         }
     }
     vec2 gs = terrain_gradient(xi) + gh;

@@ -137,8 +137,7 @@ void lf_ref_gradient(lf_ref *r)
             float dx = pi->x - r->p[j].x, dy = pi->y - r->p[j].y, rr = hypotf(dx, dy);
             if (j == i || rr <= 0)
                 continue;
-            float hj = r->p[j].h;
-            float s = (r->p[j].V / hj) * (hj - pi->h) * lf_spiky_dr(rr, 0.5f * (pi->l + r->p[j].l)) / rr;
+            float s = r->p[j].V * lf_spiky_dr(rr, 0.5f * (pi->l + r->p[j].l)) / rr;
             gh[0] += s * dx;
             gh[1] += s * dy;
         }

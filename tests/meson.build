@@ -2,3 +2,11 @@ test_env = ['LAVAFLOW_VALIDATION=1']
 test('kernels', executable('test_kernels', 'test_kernels.c', dependencies : lavaflow_dep), suite : 'unit')
 test('gpu_passes', executable('test_gpu_passes', 'test_gpu_passes.c', dependencies : lavaflow_dep),
   suite : 'gpu', env : test_env, timeout : 300)
+test('io', executable('test_io', 'test_io.c', dependencies : lavaflow_dep), suite : 'unit')
+validation_exe = executable('test_validation', 'test_validation.c', dependencies : lavaflow_dep)
+foreach c : ['sheet', 'flux', 'volume', 'planar']
+  foreach m : ['local', 'green']
+    test('validation_' + c + '_' + m, validation_exe, args : [c, m], suite : 'validation', env : test_env, timeout : 900)
+  endforeach
+endforeach
+test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)

@@ -1,0 +1,227 @@
+/* Validation against the closed forms of METHOD.md section 9, for the local
+ * and the Green's velocity models. Each case prints its error over time;
+ * fronts are read from the gridded thickness the CLI writes as
+ * thickness_T.asc, so this checks what a user sees.
+ *   usage: test_validation [sheet|flux|volume|planar] [local|green]   */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "lavaflow/lavaflow.h"
+#include "testutil.h"
+
+static void log_cb(void *u, lf_log_level l, const char *m) { fprintf(stderr, "lavaflow: %s\n", m); }
+
+typedef struct run {
+    lf_context *ctx;
+    lf_sim *sim;
+    lf_heightmap hm;
+    lf_scene sc;
+    float *field;
+    lf_particle *p;
+} run;
+
+static int run_start(run *R, lf_context *ctx, lf_velocity_model model)
+{
+    R->ctx = ctx;
+    R->sc.numerics.velocity_model = model;
+    R->field = malloc(sizeof(float) * R->hm.nx * R->hm.ny);
+    R->p = malloc(sizeof(lf_particle) * R->sc.numerics.max_particles);
+    return lf_sim_create(ctx, &(lf_sim_desc){ .scene = &R->sc, .terrain = &R->hm }, &R->sim) == LF_SUCCESS;
+}
+
+static void run_end(run *R)
+{
+    lf_sim_destroy(&R->sim);
+    free(R->hm.z);
+    free(R->field);
+    free(R->p);
+}
+
+static void flat(run *R, int nx, int ny, double cell)
+{
+    lf_scene_defaults(&R->sc);
+    R->hm = (lf_heightmap){ .nx = nx, .ny = ny, .cell_m = cell };
+    R->hm.z = calloc((size_t)nx * ny, sizeof(float));
+    R->sc.numerics.max_particles = 20000;
+    R->sc.lava.viscosity_pas = 1000;
+    R->sc.n_vents = 1;
+    R->sc.vents[0] = (lf_vent_desc){ .x_m = nx * cell / 2, .y_m = ny * cell / 2, .radius_m = 3, .stop_s = INFINITY, .temperature_k = 1420 };
+}
+
+/* Largest distance from (x0, y0) of a texel with lava, measured along axis
+ * (0: radial, 1: |x - x0| only). */
+static double front(const run *R, double x0, double y0, int axis)
+{
+    double rmax = 0, c = R->hm.cell_m;
+    for (int j = 0; j < R->hm.ny; j++)
+        for (int i = 0; i < R->hm.nx; i++)
+            if (R->field[j * R->hm.nx + i] > 0) {
+                double dx = (i + 0.5) * c - x0, dy = (j + 0.5) * c - y0;
+                double r = axis ? fabs(dx) : hypot(dx, dy);
+                if (r > rmax)
+                    rmax = r;
+            }
+    return rmax;
+}
+
+static double betap(const run *R) { return R->sc.lava.density_kgm3 * 9.81 / (3 * R->sc.lava.viscosity_pas); }
+
+/* Front error at times a decade apart; returns the worst |error|. */
+static double front_case(run *R, const double *times, int n, double (*closed)(const run *, double), int axis)
+{
+    double worst = 0;
+    const lf_vent_desc *v = &R->sc.vents[0];
+    for (int k = 0; k < n; k++) {
+        REQUIRE(lf_sim_advance_to(R->sim, times[k]) == LF_SUCCESS);
+        lf_stats s;
+        uint32_t np = 0;
+        REQUIRE(lf_sim_read(R->sim, &s, NULL, 0, &np) == LF_SUCCESS);
+        REQUIRE(lf_sim_read_thickness(R->sim, R->field) == LF_SUCCESS);
+        double f = front(R, v->x_m, v->y_m, axis), want = closed(R, times[k]);
+        double err = f / want - 1;
+        printf("  t = %7.1f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n",
+               times[k], f, want, 100 * err, np, (unsigned long long)s.steps);
+        REQUIRE_REL(s.emitted_m3, s.lava_m3 + s.outflow_m3, 1e-4);
+        worst = fmax(worst, fabs(err));
+    }
+    return worst;
+}
+
+static double flux_closed(const run *R, double t)
+{
+    double Q = R->sc.vents[0].rate_m3s;
+    return 0.715 * pow(betap(R) * Q * Q * Q, 0.125) * sqrt(t);
+}
+
+static double volume_closed(const run *R, double t)
+{
+    double V = R->sc.vents[0].volume_m3;
+    return 0.894 * pow(betap(R) * V * V * V * t, 0.125);
+}
+
+static double planar_area; /* area per unit width of the half-current */
+static double planar_closed(const run *R, double t)
+{
+    return 1.411 * pow(betap(R) * planar_area * planar_area * planar_area * t, 0.2);
+}
+
+static void case_flux(lf_context *ctx, lf_velocity_model m)
+{
+    run R;
+    flat(&R, 100, 100, 1.0);
+    R.sc.vents[0].rate_m3s = 1.0;
+    R.sc.lava.viscosity_pas = 1500;
+    REQUIRE(run_start(&R, ctx, m));
+    static const double t[] = { 100, 200, 400, 700, 1000 };
+    double worst = front_case(&R, t, 5, flux_closed, 0);
+    printf("constant flux: worst front error %.2f %%\n", 100 * worst);
+    REQUIRE(worst < 0.05);
+    run_end(&R);
+}
+
+static void case_volume(lf_context *ctx, lf_velocity_model m)
+{
+    run R;
+    flat(&R, 80, 80, 1.0);
+    R.sc.vents[0].volume_m3 = 400;
+    R.sc.vents[0].radius_m = 7;
+    R.sc.numerics.particle_spacing_m = 0.5;
+    REQUIRE(run_start(&R, ctx, m));
+    static const double t[] = { 50, 100, 200, 500 };
+    double worst = front_case(&R, t, 4, volume_closed, 0);
+    printf("constant volume: worst front error %.2f %%\n", 100 * worst);
+    REQUIRE(worst < 0.05);
+    run_end(&R);
+}
+
+/* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
+static void case_planar(lf_context *ctx, lf_velocity_model m)
+{
+    run R;
+    flat(&R, 160, 24, 1.0);
+    double w = 10, yc = 12;
+    for (int j = 0; j < R.hm.ny; j++)
+        for (int i = 0; i < R.hm.nx; i++) {
+            double d = fabs((j + 0.5) - yc) - w / 2;
+            R.hm.z[j * R.hm.nx + i] = d > 0 ? (float)(3 * d) : 0;
+        }
+    R.sc.vents[0] = (lf_vent_desc){ .x_m = 80, .y_m = yc, .radius_m = 4.5, .volume_m3 = 300, .stop_s = INFINITY, .temperature_k = 1420 };
+    planar_area = 300 / (2 * w);
+    R.sc.numerics.particle_spacing_m = 0.5;
+    REQUIRE(run_start(&R, ctx, m));
+    static const double t[] = { 100, 200, 500, 1000 };
+    double worst = front_case(&R, t, 4, planar_closed, 1);
+    printf("planar constant volume: worst front error %.2f %%\n", 100 * worst);
+    REQUIRE(worst < 0.06);
+    run_end(&R);
+}
+
+/* A wide sheet on a 6 degree plane: interior particles move at
+ * rho g h^2 sin(theta) / (3 mu), evaluated at each particle's own h. */
+static void case_sheet(lf_context *ctx, lf_velocity_model m)
+{
+    run R;
+    flat(&R, 120, 120, 1.0);
+    double slope = 6 * M_PI / 180;
+    for (int j = 0; j < R.hm.ny; j++)
+        for (int i = 0; i < R.hm.nx; i++)
+            R.hm.z[j * R.hm.nx + i] = (float)(tan(slope) * (120 - (i + 0.5)));
+    R.sc.vents[0] = (lf_vent_desc){ .x_m = 40, .y_m = 60, .radius_m = 25, .volume_m3 = M_PI * 625 * 2.0, .stop_s = INFINITY, .temperature_k = 1420 };
+    R.sc.lava.viscosity_pas = 1e4;
+    REQUIRE(run_start(&R, ctx, m));
+    static const double t[] = { 1, 2, 5 };
+    double worst = 0;
+    for (int k = 0; k < 3; k++) {
+        REQUIRE(lf_sim_advance_to(R.sim, t[k]) == LF_SUCCESS);
+        uint32_t np = 0;
+        REQUIRE(lf_sim_read(R.sim, NULL, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+        double cx = 0, cy = 0;
+        for (uint32_t i = 0; i < np; i++) {
+            cx += R.p[i].x_m / np;
+            cy += R.p[i].y_m / np;
+        }
+        double ratio = 0, vy = 0;
+        int n = 0;
+        for (uint32_t i = 0; i < np; i++) {
+            const lf_particle *p = &R.p[i];
+            if (hypot(p->x_m - cx, p->y_m - cy) > 8)
+                continue;
+            double want = R.sc.lava.density_kgm3 * 9.81 * p->thickness_m * p->thickness_m * sin(slope) / (3 * R.sc.lava.viscosity_pas);
+            ratio += p->u_ms;
+            vy += want;
+            n++;
+        }
+        ratio /= vy;
+        printf("  t = %5.1f s  interior mean u / closed form = %.4f (%d particles)\n", t[k], ratio, n);
+        REQUIRE(n > 50);
+        worst = fmax(worst, fabs(ratio - 1));
+    }
+    printf("slope sheet: worst velocity error %.2f %%\n", 100 * worst);
+    REQUIRE(worst < 0.05);
+    run_end(&R);
+}
+
+int main(int argc, char **argv)
+{
+    const char *which = argc > 1 ? argv[1] : "flux";
+    lf_velocity_model m = argc > 2 && strcmp(argv[2], "local") == 0 ? LF_VELOCITY_LOCAL : LF_VELOCITY_GREEN;
+    lf_context *ctx = NULL;
+    REQUIRE(lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx) == LF_SUCCESS);
+    if (!ctx)
+        return TEST_SUMMARY();
+    printf("%s, model %s\n", which, m == LF_VELOCITY_LOCAL ? "local" : "green");
+    if (strcmp(which, "flux") == 0)
+        case_flux(ctx, m);
+    else if (strcmp(which, "volume") == 0)
+        case_volume(ctx, m);
+    else if (strcmp(which, "planar") == 0)
+        case_planar(ctx, m);
+    else if (strcmp(which, "sheet") == 0)
+        case_sheet(ctx, m);
+    else
+        REQUIRE(!"unknown case");
+    REQUIRE(lf_context_validation_messages(ctx) == 0);
+    lf_context_destroy(&ctx);
+    return TEST_SUMMARY();
+}

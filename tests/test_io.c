@@ -281,7 +281,7 @@ static void test_defaults(void)
     REQUIRE_FEQ(s.numerics.particle_spacing_m, 1, 0);
     REQUIRE_FEQ(s.numerics.particle_height_m, 1, 0);
     REQUIRE_FEQ(s.numerics.kernel_radius_factor, 2, 0);
-    REQUIRE_FEQ(s.numerics.kernel_growth_max, 4, 0);
+    REQUIRE_FEQ(s.numerics.kernel_growth_max, 8, 0);
     REQUIRE(s.numerics.velocity_model == LF_VELOCITY_GREEN);
     REQUIRE_FEQ(s.numerics.shape_factor, 2.5, 0);
     REQUIRE_FEQ(s.numerics.cfl, 0.25, 0);

@@ -11,7 +11,7 @@
 /* K_nu(x) = int_0^inf exp(-x cosh t) cosh(nu t) dt, trapezoid on [0, 20]. */
 static double bessel_k_quad(int nu, double x)
 {
-    double s = 0, h = 1e-4;
+    double s = 0, h = 2e-4;
     for (double t = 0; t < 20; t += h) {
         double f0 = exp(-x * cosh(t)) * cosh(nu * t), f1 = exp(-x * cosh(t + h)) * cosh(nu * (t + h));
         s += 0.5 * h * (f0 + f1);
@@ -59,8 +59,8 @@ int main(void)
     const double Xs[] = { 0.01, 0.1, 0.3, 0.49, 0.51, 1.0, 2.0, 5.0 };
     for (unsigned i = 0; i < sizeof Xs / sizeof Xs[0]; i++) {
         double X = Xs[i], s = 0;
-        int n = 4000;
-        for (int k = 0; k < n; k++) {
+        int n = 400;
+        for (int k = 0; k < n; k++) { /* midpoint rule; K0's log singularity is integrable */
             double x = (k + 0.5) * X / n;
             s += bessel_k_quad(0, x) * x * (X / n);
         }

@@ -137,7 +137,7 @@ typedef struct lf_numerics_desc {
     double particle_spacing_m;   /* sets particle volume and the reference kernel radius */
     double particle_height_m;    /* effusion: particle volume = spacing^2 * this (default 1 m) */
     double kernel_radius_factor; /* eta: l_i = eta * sqrt(V_i / h_i) */
-    double kernel_growth_max;    /* cap: l_i <= this * eta * spacing (default 4) */
+    double kernel_growth_max;    /* cap: l_i <= this * eta * spacing (default 8) */
     lf_velocity_model velocity_model;
     double shape_factor; /* beta, default 5/2 */
     double cfl;          /* fraction of the advective and diffusive step bounds */

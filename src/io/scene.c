@@ -60,7 +60,7 @@ void lf_scene_defaults(lf_scene *s)
     s->numerics.particle_spacing_m = 1.0;
     s->numerics.particle_height_m = 1.0;
     s->numerics.kernel_radius_factor = 2.0;
-    s->numerics.kernel_growth_max = 4.0;
+    s->numerics.kernel_growth_max = 8.0;
     s->numerics.velocity_model = LF_VELOCITY_GREEN;
     s->numerics.shape_factor = 2.5;
     s->numerics.cfl = 0.25;

@@ -188,7 +188,7 @@ static lf_result setup_params(lf_sim *sim)
     p->height = (float)(sim->terrain.ny * sim->terrain.cell_m);
     p->eta = (float)eta;
     p->l_ref = (float)(eta * s);
-    double growth = sc->numerics.kernel_growth_max > 1 ? sc->numerics.kernel_growth_max : 4.0;
+    double growth = sc->numerics.kernel_growth_max > 1 ? sc->numerics.kernel_growth_max : 8.0;
     p->l_cap = (float)(growth * eta * s);
     p->l_min = (float)(0.1 * eta * s);
     p->gnx_max = (uint32_t)ceil(p->width / p->l_ref);
@@ -393,6 +393,9 @@ static lf_result init_device_state(lf_sim *sim)
     st.gnx = sim->params.gnx_max;
     st.gny = sim->params.gny_max;
     uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 };
+    for (int k = 0; k < LF_NUM_DISPATCH; k++) /* step_end writes only x of the emit slot */
+        disp[3 * k + 1] = disp[3 * k + 2] = 1;
+    disp[LF_DISPATCH_ONE * 3] = 1; /* the release's step_end */
     if ((r = lf_sim_upload(sim, LF_B_PARAMS, 0, sizeof sim->params, &sim->params)) ||
         (r = lf_sim_upload(sim, LF_B_STATE, 0, sizeof st, &st)) ||
         (r = lf_sim_upload(sim, LF_B_DISPATCH, 0, sizeof disp, disp)) ||

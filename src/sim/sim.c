@@ -16,20 +16,14 @@ const lf_pass_call lf_step_calls[] = {
     { LF_PASS_STEP_END, 0 },     { LF_PASS_ADVECT, 0 },         { LF_PASS_EMIT, 0 },
 };
 const int lf_step_ncalls = (int)LF_ARRAY_LEN(lf_step_calls);
-const lf_pass_call lf_sort_calls[] = {
-    { LF_PASS_STEP_BEGIN, 0 },   { LF_PASS_GRID_KEY, 0 },       { LF_PASS_SCAN_REDUCE, 0 },
-    { LF_PASS_SCAN_TOP, 0 },     { LF_PASS_SCAN_DOWN, 0 },      { LF_PASS_GRID_SCATTER, 0 },
-    { LF_PASS_GRID_CELL_SORT, 0 }, { LF_PASS_GRID_REORDER, 0 },
-};
-const int lf_sort_ncalls = (int)LF_ARRAY_LEN(lf_sort_calls);
+/* The sort is the first part of every step. */
+const lf_pass_call *const lf_sort_calls = lf_step_calls;
+const int lf_sort_ncalls = 8;
 
-/* Output refresh (mode 1): re-sort and re-evaluate thickness into scratch,
- * then grid it; leaves the trajectory untouched. */
+/* Output refresh (mode 1, after the sort): re-evaluate thickness into
+ * scratch, then grid it; leaves the trajectory untouched. */
 static const lf_pass_call refresh_calls[] = {
-    { LF_PASS_STEP_BEGIN, 0 },   { LF_PASS_GRID_KEY, 0 },       { LF_PASS_SCAN_REDUCE, 0 },
-    { LF_PASS_SCAN_TOP, 0 },     { LF_PASS_SCAN_DOWN, 0 },      { LF_PASS_GRID_SCATTER, 0 },
-    { LF_PASS_GRID_CELL_SORT, 0 }, { LF_PASS_GRID_REORDER, 0 }, { LF_PASS_THICKNESS, 0 },
-    { LF_PASS_THICKNESS, 1 },    { LF_PASS_FIELD, 0 },
+    { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_FIELD, 0 },
 };
 
 #define BATCH_STEPS 16 /* even, so a batch leaves the set parity unchanged */
@@ -530,8 +524,13 @@ static lf_result refresh(lf_sim *sim)
 {
     if (sim->refreshed)
         return LF_SUCCESS;
-    lf_result r = lf_sim_run(sim, refresh_calls, (int)LF_ARRAY_LEN(refresh_calls), 1);
+    VkCommandBuffer cmd;
+    lf_result r = lf_cmd_begin(sim->ctx, &cmd);
     if (r)
+        return r;
+    lf_sim_record(sim, cmd, sim->parity, lf_sort_calls, lf_sort_ncalls, 1);
+    lf_sim_record(sim, cmd, sim->parity, refresh_calls, (int)LF_ARRAY_LEN(refresh_calls), 1);
+    if ((r = lf_cmd_submit_wait(sim->ctx, cmd)))
         return r;
     sim->parity ^= 1;
     if ((r = lf_sim_read_state(sim)))

@@ -48,7 +48,7 @@ lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mod
 /* The pass sequences. */
 extern const lf_pass_call lf_step_calls[];
 extern const int lf_step_ncalls;
-extern const lf_pass_call lf_sort_calls[]; /* the sort alone (first lf_sort_ncalls of a step) */
+extern const lf_pass_call *const lf_sort_calls; /* the sort alone: the first lf_sort_ncalls calls of a step */
 extern const int lf_sort_ncalls;
 lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src);
 lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst);

@@ -83,44 +83,44 @@ static lf_result copy_buffer(lf_sim *sim, VkBuffer src, VkDeviceSize so, VkBuffe
     return lf_cmd_submit_wait(sim->ctx, cmd);
 }
 
-lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src)
+/* Host <-> buffer copy: direct for mapped buffers, else chunked through the
+ * staging buffer. */
+static lf_result transfer(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *host, bool up)
 {
     lf_buffer *b = lf_sim_binding_buffer(sim, binding, sim->parity);
     if (offset + size > b->size)
         return LF_ERROR_INVALID_ARGUMENT;
     if (b->map) {
-        memcpy((char *)b->map + offset, src, size);
+        if (up)
+            memcpy((char *)b->map + offset, host, size);
+        else
+            memcpy(host, (const char *)b->map + offset, size);
         return LF_SUCCESS;
     }
     for (VkDeviceSize done = 0; done < size;) {
         VkDeviceSize n = size - done < sim->staging.size ? size - done : sim->staging.size;
-        memcpy(sim->staging.map, (const char *)src + done, n);
-        lf_result r = copy_buffer(sim, sim->staging.buf, 0, b->buf, offset + done, n);
+        char *h = (char *)host + done;
+        if (up)
+            memcpy(sim->staging.map, h, n);
+        lf_result r = up ? copy_buffer(sim, sim->staging.buf, 0, b->buf, offset + done, n)
+                         : copy_buffer(sim, b->buf, offset + done, sim->staging.buf, 0, n);
         if (r != LF_SUCCESS)
             return r;
+        if (!up)
+            memcpy(h, sim->staging.map, n);
         done += n;
     }
     return LF_SUCCESS;
 }
 
+lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src)
+{
+    return transfer(sim, binding, offset, size, (void *)src, true);
+}
+
 lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst)
 {
-    lf_buffer *b = lf_sim_binding_buffer(sim, binding, sim->parity);
-    if (offset + size > b->size)
-        return LF_ERROR_INVALID_ARGUMENT;
-    if (b->map) {
-        memcpy(dst, (const char *)b->map + offset, size);
-        return LF_SUCCESS;
-    }
-    for (VkDeviceSize done = 0; done < size;) {
-        VkDeviceSize n = size - done < sim->staging.size ? size - done : sim->staging.size;
-        lf_result r = copy_buffer(sim, b->buf, offset + done, sim->staging.buf, 0, n);
-        if (r != LF_SUCCESS)
-            return r;
-        memcpy((char *)dst + done, sim->staging.map, n);
-        done += n;
-    }
-    return LF_SUCCESS;
+    return transfer(sim, binding, offset, size, dst, false);
 }
 
 lf_result lf_sim_read_state(lf_sim *sim)

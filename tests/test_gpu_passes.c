@@ -45,6 +45,9 @@ int main(void)
     sc.numerics.max_particles = 4096;
     sc.numerics.particle_spacing_m = 1.0;
     sc.numerics.kernel_radius_factor = 2.0;
+    sc.effects.thermal = sc.effects.solidify = true;
+    sc.thermal.solidus_k = 1410;            /* about half the particles freeze */
+    sc.thermal.lava_conductivity_wmk = 1e4; /* make lateral conduction visible */
     int nx = 48, ny = 40;
     lf_heightmap hm = { .nx = nx, .ny = ny, .cell_m = 1.0 };
     hm.z = malloc(sizeof(float) * nx * ny);
@@ -153,38 +156,100 @@ int main(void)
     }
     memcpy(ref.vel, vel_gpu, n * 16);
 
-    /* --- dt choice and advection (explicit model still selected) --- */
+    /* --- dt choice (explicit model still selected) --- */
     float bound;
     memcpy(&bound, &st->dt_bits, 4);
-    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_STEP_END, 0 }, { LF_PASS_ADVECT, 0 } }, 2, 0);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_STEP_END, 0 } }, 1, 0);
     REQUIRE_REL(st->dt, bound, 1e-6);
     REQUIRE_REL(st->t, bound, 1e-6);
+    ref.st.dt = st->dt;
+
+    /* --- heat: compare the temperature change, not T itself --- */
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_HEAT, 0 } }, 1, 0);
+    uint32_t n_solid = lf_ref_heat(&ref);
+    lf_sim_download(sim, LF_B_VEL, 0, n * 16, vel_gpu);
+    lf_sim_download(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
+    float *dT_gpu = calloc(n, 4), *dT_ref = calloc(n, 4);
+    uint32_t solid_gpu = 0, solid_same = 0;
+    double dT_max = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        /* T + T_lo before and after; ref.p[i].T_lo is the new low part, p_gpu's the GPU's */
+        dT_gpu[i] = (float)(((double)vel_gpu[4 * i + 3] + p_gpu[i].T_lo) - p_gpu[i].T);
+        dT_ref[i] = (float)(((double)ref.vel[4 * i + 3] + ref.p[i].T_lo) - ref.p[i].T);
+        dT_max = fmax(dT_max, fabs(dT_ref[i]));
+        solid_gpu += !!(p_gpu[i].meta & LF_META_SOLID);
+        solid_same += (p_gpu[i].meta & LF_META_SOLID) == (ref.p[i].meta & LF_META_SOLID);
+    }
+    printf("heat: largest change %g K, GPU vs reference %g\n", dT_max, max_rel_diff(dT_gpu, dT_ref, n, 1, 0));
+    REQUIRE(dT_max > 1e-3); /* the comparison saw cooling */
+    REQUIRE(max_rel_diff(dT_gpu, dT_ref, n, 1, 0) < 1e-4);
+    REQUIRE(st->n_solid == n_solid && solid_gpu == n_solid);
+    REQUIRE(solid_same == n);
+    REQUIRE(n_solid > n / 4 && n_solid < 3 * n / 4);
+    memcpy(ref.vel, vel_gpu, n * 16);
+    memcpy(ref.p, p_gpu, n * sizeof(Particle));
+
+    /* --- write-back: the GPU gather over the deposit box against a CPU
+     * scatter over the whole grid; then the terrain gradient where it changed */
+    size_t nt = (size_t)nx * ny;
+    float *z_ref = malloc(nt * 4), *dep_ref = calloc(nt, 4), *z_gpu = malloc(nt * 4), *dep_gpu = malloc(nt * 4);
+    memcpy(z_ref, hm.z, nt * 4);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_SOLIDIFY_PLAN, 0 }, { LF_PASS_DEPOSIT, 0 }, { LF_PASS_TERRAIN_GRADIENT, 0 } }, 3, 0);
+    lf_ref_deposit(&ref, z_ref, dep_ref);
+    lf_sim_download(sim, LF_B_TERRAIN, 0, nt * 4, z_gpu);
+    lf_sim_download(sim, LF_B_DEPOSIT, 0, nt * 4, dep_gpu);
+    REQUIRE(max_rel_diff(dep_gpu, dep_ref, nt, 1, 0) < 1e-4);
+    REQUIRE(max_rel_diff(z_gpu, z_ref, nt, 1, 0) < 1e-5);
+    double v_solid = 0, v_dep = 0;
+    for (uint32_t i = 0; i < n; i++)
+        v_solid += (p_gpu[i].meta & LF_META_SOLID) ? p_gpu[i].V : 0;
+    for (size_t k = 0; k < nt; k++)
+        v_dep += dep_gpu[k] * prm.tcell * prm.tcell;
+    REQUIRE(v_solid > 100);
+    REQUIRE_REL(v_dep, v_solid, 1e-5); /* volume conserved */
+    lf_ref_terrain_gradient(&prm, z_ref, tg_ref);
+    lf_sim_download(sim, LF_B_TGRAD, 0, ncorner * 8, tg_gpu);
+    REQUIRE(max_rel_diff(tg_gpu, tg_ref, ncorner * 2, 1, 0) < 1e-4);
+
+    /* --- advection: moves the liquid, retires the solid --- */
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_ADVECT, 0 } }, 1, 0);
     lf_ref_advect(&ref, st->dt);
     lf_sim_download(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
     REQUIRE(max_rel_diff(&p_gpu[0].x, &ref.p[0].x, n, 12, 0) < 1e-5);
     REQUIRE(max_rel_diff(&p_gpu[0].y, &ref.p[0].y, n, 12, 0) < 1e-5);
     REQUIRE(max_rel_diff(&p_gpu[0].ux, &ref.p[0].ux, n, 12, 0) < 1e-4);
+    REQUIRE(max_rel_diff(&p_gpu[0].T, &ref.p[0].T, n, 12, 0) < 1e-6);
     uint32_t dead_gpu = 0, dead_ref = 0;
     for (uint32_t i = 0; i < n; i++) {
         dead_gpu += !!(p_gpu[i].meta & LF_META_DEAD);
         dead_ref += !!(ref.p[i].meta & LF_META_DEAD);
     }
     REQUIRE(dead_gpu == dead_ref);
+    REQUIRE(dead_gpu >= n_solid);
     REQUIRE(st->outflow[0] == ref.st.outflow[0]);
+    REQUIRE(st->solidified[0] == ref.st.solidified[0] && st->solidified[0] == n_solid);
+    /* the field below needs live particles: revive the retired ones */
+    for (uint32_t i = 0; i < n; i++)
+        p_gpu[i].meta &= ~(LF_META_DEAD | LF_META_SOLID);
+    lf_sim_upload(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
 
     /* --- gridded thickness (field) --- */
     memcpy(ref.p, p_gpu, n * sizeof(Particle));
+    for (uint32_t i = 0; i < n; i++)
+        ref.p[i].T = 1200 + 0.1f * i; /* a temperature that varies for the field's average */
+    lf_sim_upload(sim, LF_B_P_OUT, 0, n * sizeof(Particle), ref.p);
     lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_FIELD, 0 } }, 3, 1);
     /* mode 1 wrote (h, l) to grad; the field used the current grid, which the
      * reference rebuilds from the same (unsorted-since) particles */
-    float *hl = calloc(n, 16), *f_gpu = calloc((size_t)nx * ny, 4), *f_ref = calloc((size_t)nx * ny, 4);
+    float *hl = calloc(n, 16), *f_gpu = calloc(nt, 8), *f_ref = calloc(nt, 8);
     lf_sim_download(sim, LF_B_GRAD, 0, n * 16, hl);
-    lf_sim_download(sim, LF_B_FIELD, 0, (size_t)nx * ny * 4, f_gpu);
+    lf_sim_download(sim, LF_B_FIELD, 0, nt * 8, f_gpu);
     lf_ref_field(&ref, hl, f_ref);
-    REQUIRE(max_rel_diff(f_gpu, f_ref, (size_t)nx * ny, 1, 0) < 1e-4);
+    REQUIRE(max_rel_diff(f_gpu, f_ref, nt, 2, 0) < 1e-4);
+    REQUIRE(max_rel_diff(f_gpu, f_ref, nt, 2, 1) < 1e-5);
     double covered = 0;
-    for (int i = 0; i < nx * ny; i++)
-        covered += f_ref[i] > 0;
+    for (size_t i = 0; i < nt; i++)
+        covered += f_ref[2 * i] > 0;
     REQUIRE(covered > 100); /* the comparison saw lava */
 
     /* rate integral of a piecewise-linear table against the trapezoid rule */

@@ -649,7 +649,7 @@ static void test_validate(void)
         {"vent.temperature_k=0", "[vent] temperature_k: must be > 0"},
         {"vent.stop_s=-1", "[vent] stop_s: must be >= start_s"},
         {"thermal.emissivity=2", "[thermal] emissivity: must be in [0, 1]"},
-        {"thermal.ambient_k=-3", "[thermal] ambient_k: must be > 0"},
+        {"thermal.ambient_k=-3", "[thermal] ambient_k: must be >= 0"},
         {"effects.solidify=on", "[effects] solidify: needs thermal = on"},
         {"run.end_s=-1", "[run] end_s: must be >= 0"},
         {"run.output_times_s=10,4000", "[run] output_times_s: must lie in [0, end_s] (got 4000)"},

@@ -111,6 +111,7 @@ typedef struct lf_lava_desc {
     lf_viscosity_model viscosity_model;
     double viscosity_pas;     /* constant value, or value at the eruption temperature */
     double viscosity_b_per_k; /* exponential */
+    double viscosity_ref_k;   /* exponential: temperature of viscosity_pas (0 = the first vent's) */
     double vft_a, vft_b, vft_c;
     double viscosity_max_pas;
     double yield_strength_pa;
@@ -121,8 +122,9 @@ typedef struct lf_thermal_desc {
     double specific_heat_jkgk;
     double emissivity;
     double convection_wm2k;
-    double ground_conductivity_wmk;
-    double solidus_k;
+    double ground_conductivity_wmk; /* conduction to the ground across the lava thickness */
+    double lava_conductivity_wmk;   /* lateral conduction between particles (SPH Laplacian) */
+    double solidus_k;               /* with solidify on, lava below this joins the terrain */
 } lf_thermal_desc;
 
 typedef enum lf_velocity_model {
@@ -274,8 +276,16 @@ LF_API lf_result lf_sim_advance_to(lf_sim *sim, double t_s);
 LF_API lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles,
                              uint32_t max_particles, uint32_t *n_particles);
 
-/* Lava thickness on the terrain grid (nx * ny floats, row 0 south), built on
- * the GPU by a gather over the neighbour grid. */
+/* Gridded fields on the terrain grid (nx * ny floats, row 0 south), built on
+ * the GPU by gathers over the neighbour grid. */
+typedef enum lf_field {
+    LF_FIELD_THICKNESS = 0, /* lava thickness, m (0 where there is no lava) */
+    LF_FIELD_TEMPERATURE,   /* lava temperature, K (NAN where there is no lava) */
+    LF_FIELD_TERRAIN,       /* current terrain height, m (input + deposit) */
+    LF_FIELD_DEPOSIT,       /* solidified lava added to the terrain, m */
+} lf_field;
+LF_API lf_result lf_sim_read_field(lf_sim *sim, lf_field field, float *out);
+/* = lf_sim_read_field(sim, LF_FIELD_THICKNESS, out) */
 LF_API lf_result lf_sim_read_thickness(lf_sim *sim, float *out);
 
 /* Current simulated time and step count without a device round trip (as of the

@@ -151,4 +151,56 @@ LF_FN float lf_viscosity(lf_uint model, float mu0, float b, float t0, float va, 
     return LF_MIN(mu, mu_max);
 }
 
+/* 1 - (1 + x)^(-1/3) and 1 - exp(-y) without cancellation for small
+ * arguments (GLSL has no log1p / expm1). */
+LF_FN float lf_one_minus_cbrt_inv(float x)
+{
+    if (x < 1e-3)
+        return x * (LF_F(1.0 / 3.0) - x * (LF_F(2.0 / 9.0) - x * LF_F(14.0 / 81.0)));
+    return 1.0 - 1.0 / LF_POW(1.0 + x, LF_F(1.0 / 3.0));
+}
+
+LF_FN float lf_one_minus_exp_neg(float y)
+{
+    if (y < 1e-3)
+        return y * (1.0 - y * (0.5 - y * LF_F(1.0 / 6.0)));
+    return 1.0 - LF_EXP(-y);
+}
+
+/* The temperature change over one step of the lumped heat balance of a lava
+ * column of thickness h (METHOD.md 5):
+ *   rho c_p h dT/dt = -eps sigma (T^4 - Ta^4) - lam (T - Ta) - kg (T - Tg) / h + q
+ * with q the lateral conduction (W/m^2), held over the step. Split in two
+ * exact solves: the T^4 loss, T (1 + 3 k T^3 dt)^(-1/3) with
+ * k = eps sigma / (rho c_p h); then the linear terms and the sources
+ * eps sigma Ta^4 + q, an exponential relaxation. No step size makes it
+ * unstable, thin margins included (h -> 0 relaxes straight to the ground and
+ * air temperature), and the result is clamped so that T + dT stays in
+ * [lo, hi] (the neighbourhood's range and the ambient temperatures): it never
+ * overshoots. Exact for radiation alone into 0 K, the closed form of
+ * METHOD.md 5. Returned as a change, computed without cancellation, because
+ * a step's change is often below a float ulp of T: the caller accumulates it
+ * in a compensated sum. */
+LF_FN float lf_heat_step(float T, float h, float dt, float rho_cp, float eps_sigma, float lam,
+                         float kg, float Ta, float Tg, float q, float lo, float hi)
+{
+    float hh = LF_MAX(h, 1e-6);
+    float hc = rho_cp * hh;
+    float d1 = -T * lf_one_minus_cbrt_inv(3.0 * (eps_sigma / hc) * T * T * T * dt);
+    float a = lam + kg / hh;
+    float Ta2 = Ta * Ta;
+    float src = eps_sigma * Ta2 * Ta2 + lam * Ta + (kg / hh) * Tg + q;
+    float d2 = dt * src / hc;
+    if (a > 0.0)
+        d2 = (src / a - (T + d1)) * lf_one_minus_exp_neg(a * dt / hc);
+    return LF_MIN(LF_MAX(d1 + d2, lo - T), hi - T);
+}
+
+/* Radius of a solidified particle's deposit footprint on a grid of cell tc:
+ * its kernel radius, but never so small that it misses every texel centre. */
+LF_FN float lf_deposit_radius(float l, float tc)
+{
+    return LF_MAX(l, 1.5 * tc);
+}
+
 #endif

@@ -31,6 +31,7 @@
 /* Particle.meta bits */
 #define LF_META_VENT_MASK 0xffffu
 #define LF_META_DEAD 0x80000000u
+#define LF_META_SOLID 0x40000000u /* below the solidus: joins the terrain this step */
 
 /* velocity models (match lf_velocity_model) */
 #define LF_VM_LOCAL 1
@@ -60,8 +61,9 @@
 #define LF_B_VEL 12       /* per sorted particle: velocity, dt bound */
 #define LF_B_TERRAIN 13   /* terrain heights at cell centres */
 #define LF_B_TGRAD 14     /* terrain gradient at cell corners ((nx+1)(ny+1) x 2) */
-#define LF_B_FIELD 15     /* gridded lava thickness (output / render) */
-#define LF_NUM_BINDINGS 16
+#define LF_B_FIELD 15     /* gridded lava (thickness, temperature) per texel (output / render) */
+#define LF_B_DEPOSIT 16   /* solidified thickness added to the terrain per texel */
+#define LF_NUM_BINDINGS 17
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */
@@ -71,7 +73,9 @@
 #define LF_DISPATCH_EMIT 4      /* over particles emitted this step */
 #define LF_DISPATCH_TEXELS 5    /* over terrain texels (8x8 groups) */
 #define LF_DISPATCH_COPY 6      /* over count_all even when idle: the reorder always swaps buffers */
-#define LF_NUM_DISPATCH 7
+#define LF_DISPATCH_DEPOSIT 7   /* over the texels of this step's deposit box */
+#define LF_DISPATCH_CORNERS 8   /* over the terrain-gradient corners that box changed */
+#define LF_NUM_DISPATCH 9
 
 LF_STRUCT(LfVent) {
     lf_float x, y, radius, temperature;
@@ -103,6 +107,14 @@ LF_STRUCT(SimParams) {
     lf_uint velocity_model;
     lf_uint visc_model;
     lf_float mu0, visc_b, visc_t0, vft_a, vft_b, vft_c, mu_max, yield;
+    /* heat (METHOD.md 5) and solidification (METHOD.md 6) */
+    lf_uint thermal, solidify;
+    lf_float t_air, t_ground;  /* ambient air and ground temperatures */
+    lf_float rho_cp;           /* rho * c_p */
+    lf_float eps_sigma;        /* emissivity * Stefan-Boltzmann */
+    lf_float convection;       /* W m^-2 K^-1 */
+    lf_float k_ground, k_lava; /* W m^-1 K^-1 */
+    lf_float solidus;
     /* time stepping */
     lf_float cfl, max_dt;
     lf_uint max_particles;
@@ -128,8 +140,13 @@ LF_STRUCT(SimState) {
     lf_uint is_active;    /* 1 while t < t_target */
     lf_float min_dt;    /* smallest dt taken */
     lf_float t_comp;    /* compensation term of t (Kahan summation) */
+    lf_uint n_solid;    /* particles that reached the solidus this step */
+    lf_uint box[4];     /* this step's deposit box in texels: x0, y0, x1, y1 (inclusive; atomics) */
+    lf_uint corner0[2]; /* origin of the LF_DISPATCH_CORNERS region */
+    lf_uint pad_s;
     lf_uint emitted[LF_MAX_GPU_VENTS];   /* particles emitted per vent */
     lf_uint outflow[LF_MAX_GPU_VENTS];   /* particles that left the domain per vent */
+    lf_uint solidified[LF_MAX_GPU_VENTS]; /* particles that joined the terrain per vent */
     lf_uint capped[LF_MAX_GPU_VENTS];    /* particles not emitted: cap reached */
     lf_float emit_frac[LF_MAX_GPU_VENTS]; /* fractional particle carried to the next step */
     lf_uint emit_n[LF_MAX_GPU_VENTS];     /* this step's emission per vent */
@@ -145,7 +162,8 @@ LF_STRUCT(Particle) {
     lf_uint id;      /* emission order: the tie-break of the in-cell sort */
     lf_uint meta;    /* vent index, dead flag */
     lf_float ux, uy; /* depth-averaged velocity */
-    lf_float pad0, pad1;
+    lf_float T_lo;   /* low part of the temperature: T + T_lo is a compensated sum */
+    lf_float pad0;
 } LF_END(Particle)
 
 #ifndef VULKAN

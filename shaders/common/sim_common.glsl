@@ -18,7 +18,8 @@ layout(std430, binding = LF_B_GRAD) buffer GradBuf { vec4 grad[]; };
 layout(std430, binding = LF_B_VEL) buffer VelBuf { vec4 vel[]; };
 layout(std430, binding = LF_B_TERRAIN) buffer TerrainBuf { float terrain[]; };
 layout(std430, binding = LF_B_TGRAD) buffer TGradBuf { vec2 tgrad[]; };
-layout(std430, binding = LF_B_FIELD) buffer FieldBuf { float field[]; };
+layout(std430, binding = LF_B_FIELD) buffer FieldBuf { vec2 field[]; };
+layout(std430, binding = LF_B_DEPOSIT) buffer DepositBuf { float deposit[]; };
 
 // mode: 0 = a simulation step; 1 = an output refresh (writes only scratch).
 layout(push_constant) uniform Push { uint mode; uint arg; } pc;
@@ -28,16 +29,27 @@ ivec2 grid_cell(vec2 x)
     return clamp(ivec2(floor(x / st.cell)), ivec2(0), ivec2(int(st.gnx) - 1, int(st.gny) - 1));
 }
 
-// The three contiguous sorted ranges (rows cy-1..cy+1, columns cx-1..cx+1)
-// that hold every particle within one cell size of cell c.
-uvec2 grid_row_range(ivec2 c, int dy)
+// The contiguous sorted range of row cy = c.y + dy, columns c.x-R..c.x+R.
+// Rows dy = -R..R hold every particle within R cell sizes of cell c.
+uvec2 grid_row_span(ivec2 c, int dy, int R)
 {
     int cy = c.y + dy;
     if (cy < 0 || cy >= int(st.gny))
         return uvec2(0u);
-    int x0 = max(c.x - 1, 0), x1 = min(c.x + 1, int(st.gnx) - 1);
+    int x0 = max(c.x - R, 0), x1 = min(c.x + R, int(st.gnx) - 1);
     uint base = uint(cy) * st.gnx;
     return uvec2(cell_start[base + uint(x0)], cell_start[base + uint(x1) + 1u]);
+}
+
+// The three rows that hold every particle within one cell size (the largest
+// kernel radius) of cell c.
+uvec2 grid_row_range(ivec2 c, int dy) { return grid_row_span(c, dy, 1); }
+
+// Texels whose centres may lie within r of x: [lo, hi], clamped to the grid.
+void texel_range(vec2 x, float r, out ivec2 lo, out ivec2 hi)
+{
+    lo = max(ivec2(floor((x - r) / prm.tcell - 0.5)), ivec2(0));
+    hi = min(ivec2(floor((x + r) / prm.tcell - 0.5)) + 1, ivec2(int(prm.tnx), int(prm.tny)) - 1);
 }
 
 float viscosity_at(float T)

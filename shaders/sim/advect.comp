@@ -1,7 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Move particles by u dt (explicit model: symplectic Euler on du/dt), and
-// retire those that leave the terrain, counted per vent as outflow.
+// Move particles by u dt (explicit model: symplectic Euler on du/dt), apply
+// the step's temperature, and retire particles that left the terrain
+// (outflow) or solidified into it (the deposit pass already added their
+// volume to the heightmap), both counted per vent for the volume ledger.
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
 
@@ -11,6 +13,13 @@ void main()
     if (i >= st.count)
         return;
     Particle p = p_out[i];
+    p.T = vel[i].w;
+    if ((p.meta & LF_META_SOLID) != 0u) {
+        p.meta |= LF_META_DEAD;
+        atomicAdd(st.solidified[p.meta & LF_META_VENT_MASK], 1u);
+        p_out[i] = p;
+        return;
+    }
     float dt = st.dt;
     vec2 u = vel[i].xy;
     if (prm.velocity_model == LF_VM_EXPLICIT)

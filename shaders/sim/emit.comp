@@ -40,7 +40,7 @@ void main()
     p.meta = v;
     p.ux = 0.0;
     p.uy = 0.0;
+    p.T_lo = 0.0;
     p.pad0 = 0.0;
-    p.pad1 = 0.0;
     p_out[st.count + k] = p;
 }

@@ -1,9 +1,10 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Lava thickness on the terrain grid, gathered per texel through the sorted
-// neighbour grid (no float atomics). Shepard-normalised, sum V W / sum A W,
-// where the particles cover the texel (sum A W >= 1/2): the field then ends
-// at the flow's edge instead of smearing a kernel radius beyond it.
+// Lava thickness and temperature on the terrain grid, gathered per texel
+// through the sorted neighbour grid (no float atomics). Shepard-normalised,
+// h = sum V W / sum A W and T = sum A T W / sum A W, where the particles cover
+// the texel (sum A W >= 1/2): the field then ends at the flow's edge instead
+// of smearing a kernel radius beyond it. (0, 0) where there is no lava.
 // Reads (h, l) from grad.xy as written by the output refresh.
 #include "sim_common.glsl"
 layout(local_size_x = LF_TEX_WG, local_size_y = LF_TEX_WG) in;
@@ -14,7 +15,7 @@ void main()
     if (t.x >= prm.tnx || t.y >= prm.tny)
         return;
     vec2 x = (vec2(t) + 0.5) * prm.tcell;
-    float num = 0.0, cov = 0.0;
+    float num = 0.0, cov = 0.0, heat = 0.0;
     if (st.count > 0u) {
         ivec2 c = grid_cell(x);
         for (int dy = -1; dy <= 1; ++dy) {
@@ -22,10 +23,12 @@ void main()
             for (uint j = r.x; j < r.y; ++j) {
                 vec2 hl = grad[j].xy;
                 float w = lf_wendland(length(x - vec2(p_out[j].x, p_out[j].y)), hl.y);
+                float aw = (p_out[j].V / hl.x) * w;
                 num += p_out[j].V * w;
-                cov += (p_out[j].V / hl.x) * w;
+                cov += aw;
+                heat += aw * p_out[j].T;
             }
         }
     }
-    field[t.y * prm.tnx + t.x] = cov >= 0.5 ? num / cov : 0.0;
+    field[t.y * prm.tnx + t.x] = cov >= 0.5 ? vec2(num, heat) / cov : vec2(0.0);
 }

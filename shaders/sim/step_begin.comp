@@ -34,6 +34,12 @@ void main()
         st.lmax_bits = 0u;
         st.dt_bits = floatBitsToUint(prm.max_dt);
     }
+    // empty deposit box: heat.comp grows it, solidify_plan.comp sizes its passes
+    st.n_solid = 0u;
+    st.box[0] = 0xffffffffu;
+    st.box[1] = 0xffffffffu;
+    st.box[2] = 0u;
+    st.box[3] = 0u;
 
     uint a = on ? 1u : 0u;
     set_dispatch(LF_DISPATCH_PARTICLES, a * ((st.count_all + LF_WG - 1u) / LF_WG), 1u);
@@ -42,5 +48,7 @@ void main()
     set_dispatch(LF_DISPATCH_ONE, a, 1u);
     set_dispatch(LF_DISPATCH_EMIT, 0u, 1u);
     set_dispatch(LF_DISPATCH_COPY, (st.count_all + LF_WG - 1u) / LF_WG, 1u);
+    set_dispatch(LF_DISPATCH_DEPOSIT, 0u, 0u);
+    set_dispatch(LF_DISPATCH_CORNERS, 0u, 0u);
     set_dispatch(LF_DISPATCH_TEXELS, (prm.tnx + LF_TEX_WG - 1u) / LF_TEX_WG, (prm.tny + LF_TEX_WG - 1u) / LF_TEX_WG);
 }

@@ -72,9 +72,11 @@ void main()
     dispatch_args[LF_DISPATCH_EMIT * 3u + 0u] = (total + LF_WG - 1u) / LF_WG;
 
     if (!release) {
-        float y = dt - st.t_comp; // Kahan: t stays exact to float over long runs
-        float tt = st.t + y;
-        st.t_comp = (tt - st.t) - y;
+        // Kahan: t stays exact to float over long runs (precise: no reassociation)
+        precise float y = dt - st.t_comp;
+        precise float tt = st.t + y;
+        precise float c = (tt - st.t) - y;
+        st.t_comp = c;
         st.t = tt;
         st.steps += 1u;
         st.min_dt = min(st.min_dt, dt);

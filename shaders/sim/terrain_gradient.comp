@@ -2,6 +2,8 @@
 #extension GL_GOOGLE_include_directive : require
 // Terrain gradient on cell corners from the four surrounding cell-centre
 // heights (the staggered grid of METHOD.md 2); one-sided at the edges.
+// Dispatched over a region from corner0: the whole grid at creation, the
+// corners a deposit changed during a step (solidify_plan.comp).
 #include "sim_common.glsl"
 layout(local_size_x = LF_TEX_WG, local_size_y = LF_TEX_WG) in;
 
@@ -9,7 +11,7 @@ float zc(int i, int j) { return terrain[uint(j) * prm.tnx + uint(i)]; }
 
 void main()
 {
-    ivec2 c = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 c = ivec2(gl_GlobalInvocationID.xy) + ivec2(st.corner0[0], st.corner0[1]);
     int nx = int(prm.tnx), ny = int(prm.tny);
     if (c.x > nx || c.y > ny)
         return;

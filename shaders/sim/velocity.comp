@@ -92,6 +92,10 @@ void main()
         dt_diff = max(pi.l * pi.l, h * h / prm.beta) / D;
     }
 
+    // Lateral conduction (heat.comp) is explicit: keep it well inside its bound.
+    if (prm.thermal != 0u && prm.k_lava > 0.0)
+        dt_diff = min(dt_diff, 0.1 * pi.l * pi.l * prm.rho_cp / prm.k_lava);
+
     float dt = dt_diff;
     if (model != LF_VM_EXPLICIT) {
         float sp = length(u);
@@ -99,6 +103,6 @@ void main()
             dt = min(dt, pi.l / sp);
     }
     dt = max(prm.cfl * dt, 1e-9);
-    vel[i] = vec4(u, dt, 0.0);
+    vel[i] = vec4(u, dt, pi.T); // w: the temperature advect applies (heat.comp overwrites it)
     atomicMin(st.dt_bits, floatBitsToUint(dt));
 }

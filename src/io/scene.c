@@ -55,6 +55,7 @@ void lf_scene_defaults(lf_scene *s)
     s->thermal.emissivity = 0.95;
     s->thermal.convection_wm2k = 20.0;
     s->thermal.ground_conductivity_wmk = 2.0;
+    s->thermal.lava_conductivity_wmk = 1.5;
     s->thermal.solidus_k = 1270.0;
 
     s->numerics.particle_spacing_m = 1.0;
@@ -132,6 +133,7 @@ static const keydef keys[] = {
     KL(viscosity_model, V_VISC),
     KL(viscosity_pas, V_NUM),
     KL(viscosity_b_per_k, V_NUM),
+    KL(viscosity_ref_k, V_NUM),
     KL(vft_a, V_NUM),
     KL(vft_b, V_NUM),
     KL(vft_c, V_NUM),
@@ -144,6 +146,7 @@ static const keydef keys[] = {
     KH(emissivity, V_NUM),
     KH(convection_wm2k, V_NUM),
     KH(ground_conductivity_wmk, V_NUM),
+    KH(lava_conductivity_wmk, V_NUM),
     KH(solidus_k, V_NUM),
 
     KN(particle_spacing_m, V_NUM),
@@ -859,6 +862,8 @@ lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err
     AT_MOST(c, "lava", "viscosity_pas", l->viscosity_pas, 1e15);
     NONNEG(c, "lava", "viscosity_b_per_k", l->viscosity_b_per_k);
     AT_MOST(c, "lava", "viscosity_b_per_k", l->viscosity_b_per_k, 10);
+    NONNEG(c, "lava", "viscosity_ref_k", l->viscosity_ref_k);
+    AT_MOST(c, "lava", "viscosity_ref_k", l->viscosity_ref_k, 5000);
     FINITE(c, "lava", "vft_a", l->vft_a);
     FINITE(c, "lava", "vft_b", l->vft_b);
     NONNEG(c, "lava", "vft_c", l->vft_c);
@@ -872,13 +877,19 @@ lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err
 
     /* thermal */
     const lf_thermal_desc *h = &s->thermal;
-    POS(c, "thermal", "ambient_k", h->ambient_k);
-    POS(c, "thermal", "ground_k", h->ground_k);
+    NONNEG(c, "thermal", "ambient_k", h->ambient_k); /* 0 K: the radiative closed form */
+    AT_MOST(c, "thermal", "ambient_k", h->ambient_k, 5000);
+    NONNEG(c, "thermal", "ground_k", h->ground_k);
+    AT_MOST(c, "thermal", "ground_k", h->ground_k, 5000);
     POS(c, "thermal", "specific_heat_jkgk", h->specific_heat_jkgk);
     check(c, h->emissivity >= 0 && h->emissivity <= 1, "thermal", "emissivity",
           "must be in [0, 1]", h->emissivity);
     NONNEG(c, "thermal", "convection_wm2k", h->convection_wm2k);
+    AT_MOST(c, "thermal", "convection_wm2k", h->convection_wm2k, 1e6);
     NONNEG(c, "thermal", "ground_conductivity_wmk", h->ground_conductivity_wmk);
+    AT_MOST(c, "thermal", "ground_conductivity_wmk", h->ground_conductivity_wmk, 1e4);
+    NONNEG(c, "thermal", "lava_conductivity_wmk", h->lava_conductivity_wmk);
+    AT_MOST(c, "thermal", "lava_conductivity_wmk", h->lava_conductivity_wmk, 1e4);
     POS(c, "thermal", "solidus_k", h->solidus_k);
     AT_MOST(c, "thermal", "solidus_k", h->solidus_k, 5000);
 

@@ -215,6 +215,8 @@ float lf_ref_velocity(lf_ref *r)
             u[1] = (float)(-(num[1] / den) / (prm->beta * h)) * f;
             dt_diff = fmaxf(pi->l * pi->l, h * h / prm->beta) / D;
         }
+        if (prm->thermal && prm->k_lava > 0)
+            dt_diff = fminf(dt_diff, 0.1f * pi->l * pi->l * prm->rho_cp / prm->k_lava);
         float dt = dt_diff;
         if (prm->velocity_model != LF_VM_EXPLICIT) {
             float sp = hypotf(u[0], u[1]);
@@ -226,7 +228,7 @@ float lf_ref_velocity(lf_ref *r)
         v[0] = u[0];
         v[1] = u[1];
         v[2] = dt;
-        v[3] = 0;
+        v[3] = pi->T;
         dt_min = fminf(dt_min, dt);
     }
     return dt_min;
@@ -237,6 +239,12 @@ void lf_ref_advect(lf_ref *r, float dt)
     const SimParams *prm = r->prm;
     for (uint32_t i = 0; i < r->count; i++) {
         Particle *p = &r->p[i];
+        p->T = r->vel[4 * i + 3];
+        if (p->meta & LF_META_SOLID) {
+            p->meta |= LF_META_DEAD;
+            r->st.solidified[p->meta & LF_META_VENT_MASK]++;
+            continue;
+        }
         float u = r->vel[4 * i], v = r->vel[4 * i + 1];
         if (prm->velocity_model == LF_VM_EXPLICIT) {
             u = p->ux + dt * u;
@@ -259,15 +267,80 @@ void lf_ref_field(const lf_ref *r, const float *hl, float *field)
     for (uint32_t ty = 0; ty < prm->tny; ty++)
         for (uint32_t tx = 0; tx < prm->tnx; tx++) {
             float x = (tx + 0.5f) * prm->tcell, y = (ty + 0.5f) * prm->tcell;
-            double num = 0, cov = 0;
+            double num = 0, cov = 0, heat = 0;
             if (r->count)
                 FOR_NEIGHBOURS(r, x, y, j) {
                     float w = lf_wendland(hypotf(x - r->p[j].x, y - r->p[j].y), hl[4 * j + 1]);
+                    double aw = (r->p[j].V / hl[4 * j]) * w;
                     num += r->p[j].V * w;
-                    cov += (r->p[j].V / hl[4 * j]) * w;
+                    cov += aw;
+                    heat += aw * r->p[j].T;
                 }
-            field[ty * prm->tnx + tx] = cov >= 0.5 ? (float)(num / cov) : 0.0f;
+            size_t k = (size_t)ty * prm->tnx + tx;
+            field[2 * k] = cov >= 0.5 ? (float)(num / cov) : 0.0f;
+            field[2 * k + 1] = cov >= 0.5 ? (float)(heat / cov) : 0.0f;
         }
+}
+
+uint32_t lf_ref_heat(lf_ref *r)
+{
+    const SimParams *prm = r->prm;
+    float dt = r->st.dt;
+    uint32_t n_solid = 0;
+    for (uint32_t i = 0; i < r->count; i++) {
+        Particle *pi = &r->p[i];
+        double q = 0;
+        float lo = pi->T, hi = pi->T;
+        FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+            const Particle *pj = &r->p[j];
+            float rr = hypotf(pi->x - pj->x, pi->y - pj->y), lij = 0.5f * (pi->l + pj->l);
+            if (j == i || rr >= lij)
+                continue;
+            q += (pj->V / pj->h) * fminf(pi->h, pj->h) * (pi->T - pj->T) * 2 * lf_wendland_dr_over_r(rr, lij);
+            lo = fminf(lo, pj->T);
+            hi = fmaxf(hi, pj->T);
+        }
+        lo = fminf(lo, fminf(prm->t_air, prm->t_ground));
+        hi = fmaxf(hi, fmaxf(prm->t_air, prm->t_ground));
+        float d = lf_heat_step(pi->T, pi->h, dt, prm->rho_cp, prm->eps_sigma, prm->convection, prm->k_ground,
+                               prm->t_air, prm->t_ground, prm->k_lava * (float)q, lo, hi) + pi->T_lo;
+        volatile float T = pi->T + d; /* the two-sum must round as the GPU's does */
+        r->vel[4 * i + 3] = T;
+        pi->T_lo = d - (T - pi->T);
+        if (prm->solidify && T < prm->solidus) {
+            pi->meta |= LF_META_SOLID;
+            n_solid++;
+        }
+    }
+    return n_solid;
+}
+
+/* A scatter, deliberately unlike the GPU's gather: each solid particle spreads
+ * V over the texels of its footprint with weights normalised on the grid. */
+void lf_ref_deposit(const lf_ref *r, float *terrain, float *deposit)
+{
+    const SimParams *prm = r->prm;
+    float tc = prm->tcell;
+    for (uint32_t i = 0; i < r->count; i++) {
+        const Particle *p = &r->p[i];
+        if (!(p->meta & LF_META_SOLID))
+            continue;
+        float rd = lf_deposit_radius(p->l, tc);
+        double S = 0;
+        for (uint32_t ty = 0; ty < prm->tny; ty++)
+            for (uint32_t tx = 0; tx < prm->tnx; tx++)
+                S += lf_wendland(hypotf((tx + 0.5f) * tc - p->x, (ty + 0.5f) * tc - p->y), rd);
+        S *= (double)tc * tc;
+        for (uint32_t ty = 0; ty < prm->tny; ty++)
+            for (uint32_t tx = 0; tx < prm->tnx; tx++) {
+                double w = lf_wendland(hypotf((tx + 0.5f) * tc - p->x, (ty + 0.5f) * tc - p->y), rd);
+                if (w > 0) {
+                    size_t k = (size_t)ty * prm->tnx + tx;
+                    terrain[k] += (float)(p->V * w / S);
+                    deposit[k] += (float)(p->V * w / S);
+                }
+            }
+    }
 }
 
 float lf_ref_rate_integral(const LfVent *vt, float a, float b)

@@ -18,7 +18,7 @@ typedef struct lf_ref {
     uint32_t *cell_start; /* ncells_max + 2 */
     float *aux;           /* 2 per particle */
     float *grad;          /* 4 per particle */
-    float *vel;           /* 4 per particle */
+    float *vel;           /* 4 per particle: u, v, dt bound, new temperature */
 } lf_ref;
 
 /* Grid sizing as step_begin does it, from lmax (0 = none yet). */
@@ -35,6 +35,12 @@ void lf_ref_gradient(lf_ref *r);
 /* Returns the minimum dt bound. */
 float lf_ref_velocity(lf_ref *r);
 void lf_ref_advect(lf_ref *r, float dt);
+/* Heat over r->st.dt: new temperatures into vel[4i+3], solid particles
+ * flagged (with solidify on). Returns the number flagged. */
+uint32_t lf_ref_heat(lf_ref *r);
+/* Adds the solid particles' volumes to terrain and deposit (tnx * tny). */
+void lf_ref_deposit(const lf_ref *r, float *terrain, float *deposit);
+/* Thickness and temperature per texel (2 floats). */
 void lf_ref_field(const lf_ref *r, const float *hl, float *field);
 float lf_ref_rate_integral(const LfVent *v, float a, float b);
 

@@ -18,6 +18,9 @@
 #include "emit.spv.h"
 #include "field.spv.h"
 #include "terrain_gradient.spv.h"
+#include "heat.spv.h"
+#include "solidify_plan.spv.h"
+#include "deposit.spv.h"
 
 #define PASS(id, name, slot) [id] = { #name, lf_spv_##name, sizeof(lf_spv_##name), slot }
 
@@ -37,5 +40,8 @@ const lf_pass_info lf_pass_table[LF_PASS_COUNT] = {
     PASS(LF_PASS_ADVECT, advect, LF_DISPATCH_PARTICLES),
     PASS(LF_PASS_EMIT, emit, LF_DISPATCH_EMIT),
     PASS(LF_PASS_FIELD, field, LF_DISPATCH_TEXELS),
-    PASS(LF_PASS_TERRAIN_GRADIENT, terrain_gradient, LF_DISPATCH_DIRECT_CORNERS),
+    PASS(LF_PASS_TERRAIN_GRADIENT, terrain_gradient, LF_DISPATCH_CORNERS),
+    PASS(LF_PASS_HEAT, heat, LF_DISPATCH_PARTICLES),
+    PASS(LF_PASS_SOLIDIFY_PLAN, solidify_plan, LF_DISPATCH_ONE),
+    PASS(LF_PASS_DEPOSIT, deposit, LF_DISPATCH_DEPOSIT),
 };

@@ -26,11 +26,13 @@ typedef enum lf_pass_id {
     LF_PASS_EMIT,
     LF_PASS_FIELD,
     LF_PASS_TERRAIN_GRADIENT,
+    LF_PASS_HEAT,
+    LF_PASS_SOLIDIFY_PLAN,
+    LF_PASS_DEPOSIT,
     LF_PASS_COUNT
 } lf_pass_id;
 
-#define LF_DISPATCH_DIRECT_ONE (-1)     /* vkCmdDispatch(1, 1, 1) */
-#define LF_DISPATCH_DIRECT_CORNERS (-2) /* terrain corners, 8x8 groups */
+#define LF_DISPATCH_DIRECT_ONE (-1) /* vkCmdDispatch(1, 1, 1) */
 
 typedef struct lf_pass_info {
     const char *name;

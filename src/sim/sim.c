@@ -5,20 +5,42 @@
 #include <string.h>
 #include "sim/sim_internal.h"
 
-/* One step (METHOD.md 7): sort (counting sort by cell, stable), thickness
- * (two fixed-point passes for h and l), surface gradient, velocity + dt
- * bound, dt and emission plan, advection, emission. */
-const lf_pass_call lf_step_calls[] = {
-    { LF_PASS_STEP_BEGIN, 0 },   { LF_PASS_GRID_KEY, 0 },       { LF_PASS_SCAN_REDUCE, 0 },
-    { LF_PASS_SCAN_TOP, 0 },     { LF_PASS_SCAN_DOWN, 0 },      { LF_PASS_GRID_SCATTER, 0 },
-    { LF_PASS_GRID_CELL_SORT, 0 }, { LF_PASS_GRID_REORDER, 0 }, { LF_PASS_THICKNESS, 0 },
-    { LF_PASS_THICKNESS, 1 },    { LF_PASS_GRADIENT, 0 },       { LF_PASS_VELOCITY, 0 },
-    { LF_PASS_STEP_END, 0 },     { LF_PASS_ADVECT, 0 },         { LF_PASS_EMIT, 0 },
+/* The sort (METHOD.md 7): a counting sort by cell, made stable by an in-cell
+ * sort, then the particle data reordered. Every step and every output
+ * refresh starts with it. */
+const lf_pass_call lf_sort_calls[] = {
+    { LF_PASS_STEP_BEGIN, 0 },  { LF_PASS_GRID_KEY, 0 },       { LF_PASS_SCAN_REDUCE, 0 },  { LF_PASS_SCAN_TOP, 0 },
+    { LF_PASS_SCAN_DOWN, 0 },   { LF_PASS_GRID_SCATTER, 0 },   { LF_PASS_GRID_CELL_SORT, 0 }, { LF_PASS_GRID_REORDER, 0 },
 };
-const int lf_step_ncalls = (int)LF_ARRAY_LEN(lf_step_calls);
-/* The sort is the first part of every step. */
-const lf_pass_call *const lf_sort_calls = lf_step_calls;
-const int lf_sort_ncalls = 8;
+const int lf_sort_ncalls = (int)LF_ARRAY_LEN(lf_sort_calls);
+
+/* One step, built from the scene's effects: the sort; thickness (two
+ * fixed-point passes for h and l); surface gradient; velocity and dt bound;
+ * dt and emission plan; [heat]; [solidify: plan, deposit gather, terrain
+ * gradient where it changed]; advection; emission. A disabled effect is not
+ * in the list, so it costs no dispatch. */
+int lf_sim_build_step(const SimParams *p, lf_pass_call *out)
+{
+    int n = 0;
+    for (int k = 0; k < lf_sort_ncalls; k++)
+        out[n++] = lf_sort_calls[k];
+    static const lf_pass_call core[] = {
+        { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_GRADIENT, 0 },
+        { LF_PASS_VELOCITY, 0 },  { LF_PASS_STEP_END, 0 },
+    };
+    for (size_t k = 0; k < LF_ARRAY_LEN(core); k++)
+        out[n++] = core[k];
+    if (p->thermal)
+        out[n++] = (lf_pass_call){ LF_PASS_HEAT, 0 };
+    if (p->solidify) {
+        out[n++] = (lf_pass_call){ LF_PASS_SOLIDIFY_PLAN, 0 };
+        out[n++] = (lf_pass_call){ LF_PASS_DEPOSIT, 0 };
+        out[n++] = (lf_pass_call){ LF_PASS_TERRAIN_GRADIENT, 0 };
+    }
+    out[n++] = (lf_pass_call){ LF_PASS_ADVECT, 0 };
+    out[n++] = (lf_pass_call){ LF_PASS_EMIT, 0 };
+    return n;
+}
 
 /* Output refresh (mode 1, after the sort): re-evaluate thickness into
  * scratch, then grid it; leaves the trajectory untouched. */
@@ -47,9 +69,6 @@ void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *
         vkCmdPushConstants(cmd, sim->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, pc);
         if (pi->dispatch == LF_DISPATCH_DIRECT_ONE)
             vkCmdDispatch(cmd, 1, 1, 1);
-        else if (pi->dispatch == LF_DISPATCH_DIRECT_CORNERS)
-            vkCmdDispatch(cmd, (sim->params.tnx + 1 + LF_TEX_WG - 1) / LF_TEX_WG,
-                          (sim->params.tny + 1 + LF_TEX_WG - 1) / LF_TEX_WG, 1);
         else
             vkCmdDispatchIndirect(cmd, sim->buf[LF_B_DISPATCH].buf, (VkDeviceSize)pi->dispatch * 3 * sizeof(uint32_t));
         lf_cmd_barrier(cmd);
@@ -58,7 +77,7 @@ void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *
 
 void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s)
 {
-    lf_sim_record(sim, cmd, s, lf_step_calls, lf_step_ncalls, 0);
+    lf_sim_record(sim, cmd, s, sim->step, sim->n_step, 0);
 }
 
 lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mode)
@@ -207,6 +226,19 @@ static lf_result setup_params(lf_sim *sim)
     p->vft_c = (float)sc->lava.vft_c;
     p->mu_max = (float)sc->lava.viscosity_max_pas;
     p->yield = (float)sc->lava.yield_strength_pa;
+    if (sc->lava.viscosity_ref_k > 0)
+        p->visc_t0 = (float)sc->lava.viscosity_ref_k;
+    const lf_thermal_desc *th = &sc->thermal;
+    p->thermal = sc->effects.thermal;
+    p->solidify = sc->effects.thermal && sc->effects.solidify;
+    p->t_air = (float)th->ambient_k;
+    p->t_ground = (float)th->ground_k;
+    p->rho_cp = (float)(sc->lava.density_kgm3 * th->specific_heat_jkgk);
+    p->eps_sigma = (float)(th->emissivity * 5.670374419e-8);
+    p->convection = (float)th->convection_wm2k;
+    p->k_ground = (float)th->ground_conductivity_wmk;
+    p->k_lava = (float)th->lava_conductivity_wmk;
+    p->solidus = (float)th->solidus_k;
     p->cfl = (float)sc->numerics.cfl;
     p->max_dt = (float)(sc->numerics.max_dt_s > 0 ? sc->numerics.max_dt_s : 10.0);
     p->max_particles = sc->numerics.max_particles;
@@ -280,7 +312,8 @@ static lf_result create_buffers(lf_sim *sim)
         [LF_B_VEL] = np * 16,
         [LF_B_TERRAIN] = (VkDeviceSize)p->tnx * p->tny * 4,
         [LF_B_TGRAD] = ((VkDeviceSize)p->tnx + 1) * (p->tny + 1) * 8,
-        [LF_B_FIELD] = (VkDeviceSize)p->tnx * p->tny * 4,
+        [LF_B_FIELD] = (VkDeviceSize)p->tnx * p->tny * 8,
+        [LF_B_DEPOSIT] = p->solidify ? (VkDeviceSize)p->tnx * p->tny * 4 : 16, /* unused without solidify */
     };
     VkDeviceSize limit = ctx->props.limits.maxStorageBufferRange;
     for (int b = 0; b < LF_NUM_BINDINGS; b++) {
@@ -390,6 +423,8 @@ static lf_result init_device_state(lf_sim *sim)
     for (int k = 0; k < LF_NUM_DISPATCH; k++) /* step_end writes only x of the emit slot */
         disp[3 * k + 1] = disp[3 * k + 2] = 1;
     disp[LF_DISPATCH_ONE * 3] = 1; /* the release's step_end */
+    disp[LF_DISPATCH_CORNERS * 3] = (sim->params.tnx + 1 + LF_TEX_WG - 1) / LF_TEX_WG; /* every corner, from 0 */
+    disp[LF_DISPATCH_CORNERS * 3 + 1] = (sim->params.tny + 1 + LF_TEX_WG - 1) / LF_TEX_WG;
     if ((r = lf_sim_upload(sim, LF_B_PARAMS, 0, sizeof sim->params, &sim->params)) ||
         (r = lf_sim_upload(sim, LF_B_STATE, 0, sizeof st, &st)) ||
         (r = lf_sim_upload(sim, LF_B_DISPATCH, 0, sizeof disp, disp)) ||
@@ -400,6 +435,7 @@ static lf_result init_device_state(lf_sim *sim)
         return r;
     /* the histogram starts at zero; the scatter returns it to zero each step */
     vkCmdFillBuffer(cmd, sim->buf[LF_B_CELL_COUNT].buf, 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, sim->buf[LF_B_DEPOSIT].buf, 0, VK_WHOLE_SIZE, 0);
     lf_cmd_barrier(cmd);
     static const lf_pass_call tg[] = { { LF_PASS_TERRAIN_GRADIENT, 0 } };
     lf_sim_record(sim, cmd, sim->parity, tg, 1, 0);
@@ -433,7 +469,10 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
         lf_log(&ctx->log, LF_LOG_ERROR, "terrain: every cell is NODATA");
         goto fail;
     }
-    if ((r = setup_params(sim)) || (r = create_buffers(sim)) || (r = create_pipelines(sim)) || (r = record_batches(sim)) ||
+    if ((r = setup_params(sim)))
+        goto fail;
+    sim->n_step = lf_sim_build_step(&sim->params, sim->step);
+    if ((r = create_buffers(sim)) || (r = create_pipelines(sim)) || (r = record_batches(sim)) ||
         (r = init_device_state(sim)))
         goto fail;
     *out = sim;
@@ -542,13 +581,13 @@ static lf_result refresh(lf_sim *sim)
     sim->host_p = malloc((n ? n : 1) * sizeof(Particle));
     sim->host_hl = malloc((n ? n : 1) * 4 * sizeof(float));
     if (!sim->host_field)
-        sim->host_field = malloc(nt * sizeof(float));
+        sim->host_field = malloc(nt * 2 * sizeof(float));
     if (!sim->host_p || !sim->host_hl || !sim->host_field)
         return LF_ERROR_OUT_OF_MEMORY;
     if (n && ((r = lf_sim_download(sim, LF_B_P_IN, 0, (VkDeviceSize)n * sizeof(Particle), sim->host_p)) ||
               (r = lf_sim_download(sim, LF_B_GRAD, 0, (VkDeviceSize)n * 16, sim->host_hl))))
         return r;
-    if ((r = lf_sim_download(sim, LF_B_FIELD, 0, nt * sizeof(float), sim->host_field)))
+    if ((r = lf_sim_download(sim, LF_B_FIELD, 0, nt * 2 * sizeof(float), sim->host_field)))
         return r;
     sim->refreshed = true;
     return LF_SUCCESS;
@@ -589,6 +628,7 @@ lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles, uint
             double v0 = sim->params.vents[v].v0;
             stats->emitted_m3 += st->emitted[v] * v0;
             stats->outflow_m3 += st->outflow[v] * v0;
+            stats->solidified_m3 += st->solidified[v] * v0;
             stats->capped_m3 += st->capped[v] * v0;
         }
         stats->min_dt_s = st->steps ? st->min_dt : 0;
@@ -597,13 +637,31 @@ lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles, uint
     return LF_SUCCESS;
 }
 
-lf_result lf_sim_read_thickness(lf_sim *sim, float *out)
+lf_result lf_sim_read_field(lf_sim *sim, lf_field field, float *out)
 {
-    if (!sim || !out)
+    if (!sim || !out || field < LF_FIELD_THICKNESS || field > LF_FIELD_DEPOSIT)
         return LF_ERROR_INVALID_ARGUMENT;
+    size_t nt = (size_t)sim->params.tnx * sim->params.tny;
+    if (field == LF_FIELD_TERRAIN)
+        return lf_sim_download(sim, LF_B_TERRAIN, 0, nt * sizeof(float), out);
+    if (field == LF_FIELD_DEPOSIT) {
+        if (!sim->params.solidify) {
+            memset(out, 0, nt * sizeof(float));
+            return LF_SUCCESS;
+        }
+        return lf_sim_download(sim, LF_B_DEPOSIT, 0, nt * sizeof(float), out);
+    }
     lf_result r = refresh(sim);
     if (r)
         return r;
-    memcpy(out, sim->host_field, (size_t)sim->params.tnx * sim->params.tny * sizeof(float));
+    for (size_t k = 0; k < nt; k++) {
+        float h = sim->host_field[2 * k];
+        out[k] = field == LF_FIELD_THICKNESS ? h : (h > 0 ? sim->host_field[2 * k + 1] : NAN);
+    }
     return LF_SUCCESS;
+}
+
+lf_result lf_sim_read_thickness(lf_sim *sim, float *out)
+{
+    return lf_sim_read_field(sim, LF_FIELD_THICKNESS, out);
 }

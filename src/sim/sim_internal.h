@@ -6,6 +6,12 @@
 #include "vk/vk.h"
 #include "sim/passes.h"
 
+/* One dispatch of a pass, with its push-constant argument. */
+typedef struct lf_pass_call {
+    lf_pass_id id;
+    uint32_t arg;
+} lf_pass_call;
+
 struct lf_sim {
     lf_context *ctx;
     lf_scene scene;
@@ -21,6 +27,8 @@ struct lf_sim {
     VkPipeline pipe[LF_PASS_COUNT];
     VkDescriptorPool dpool;
     VkDescriptorSet set[2];   /* set[s]: P_IN = buffer s, P_OUT = buffer 1 - s */
+    lf_pass_call step[32];    /* one step, built from the effects (lf_sim_build_step) */
+    int n_step;
     VkCommandBuffer batch[2]; /* pre-recorded batches starting on set[s] */
     uint32_t batch_steps;
     int parity;               /* the set the next step uses */
@@ -32,11 +40,6 @@ struct lf_sim {
     float *host_field;
 };
 
-/* One dispatch of a pass, with its push-constant argument. */
-typedef struct lf_pass_call {
-    lf_pass_id id;
-    uint32_t arg;
-} lf_pass_call;
 
 /* Records calls[0..n) into cmd with a barrier after each, on set s. */
 void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode);
@@ -45,11 +48,11 @@ void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s);
 /* One-shot: runs the passes on set[parity] and waits. */
 lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mode);
 
-/* The pass sequences. */
-extern const lf_pass_call lf_step_calls[];
-extern const int lf_step_ncalls;
-extern const lf_pass_call *const lf_sort_calls; /* the sort alone: the first lf_sort_ncalls calls of a step */
+/* The pass sequences: the sort, which starts every step, and a whole step
+ * for the effects in p (returns the number of calls, at most 32). */
+extern const lf_pass_call lf_sort_calls[];
 extern const int lf_sort_ncalls;
+int lf_sim_build_step(const SimParams *p, lf_pass_call *out);
 lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src);
 lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst);
 /* Reads SimState into sim->state. */

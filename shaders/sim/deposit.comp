@@ -1,0 +1,36 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Terrain write-back (METHOD.md 6): each texel of the deposit box gathers the
+// solid particles whose footprint covers it through the sorted neighbour grid,
+// dz = sum_j V_j W(x_t - x_j, r_j) / S_j, and adds dz to the terrain and to the
+// deposit. A gather in sorted order: portable and bit-reproducible, no float
+// atomics. S_j (heat.comp) normalises each footprint on this grid, so the
+// volume added is V_j exactly, up to rounding.
+#include "sim_common.glsl"
+layout(local_size_x = LF_TEX_WG, local_size_y = LF_TEX_WG) in;
+
+void main()
+{
+    uvec2 t = uvec2(st.box[0], st.box[1]) + gl_GlobalInvocationID.xy;
+    if (t.x > st.box[2] || t.y > st.box[3])
+        return;
+    vec2 x = (vec2(t) + 0.5) * prm.tcell;
+    // footprints reach lf_deposit_radius(l <= cell, tcell): R cells around
+    int R = int(ceil(lf_deposit_radius(st.cell, prm.tcell) / st.cell));
+    ivec2 c = grid_cell(x);
+    float dz = 0.0;
+    for (int dy = -R; dy <= R; ++dy) {
+        uvec2 r = grid_row_span(c, dy, R);
+        for (uint j = r.x; j < r.y; ++j) {
+            if ((p_out[j].meta & LF_META_SOLID) == 0u)
+                continue;
+            float rd = lf_deposit_radius(p_out[j].l, prm.tcell);
+            dz += p_out[j].V * lf_wendland(length(x - vec2(p_out[j].x, p_out[j].y)), rd) / aux[j].x;
+        }
+    }
+    if (dz > 0.0) {
+        uint k = t.y * prm.tnx + t.x;
+        terrain[k] += dz;
+        deposit[k] += dz;
+    }
+}

@@ -32,6 +32,8 @@ static const double default_output_times[] = {600.0, 1800.0, 3600.0};
 
 void lf_scene_defaults(lf_scene *s)
 {
+    if (!s)
+        return; /* the library never crashes on a NULL argument */
     memset(s, 0, sizeof *s);
     s->terrain.source = LF_TERRAIN_VOLCANO;
     s->terrain.size_m[0] = 400.0;

@@ -5,6 +5,7 @@
  */
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -286,6 +287,16 @@ static lf_result load_png(const lf_terrain_desc *d, lf_heightmap *hm, char *err,
         return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a valid PNG: no PNG signature",
                        path);
     }
+    /* stb_image silently widens 1/2/4-bit samples to 0..255: a heightmap that
+     * coarse is surely a mistake. IHDR must be the first chunk; byte 24 is the
+     * bit depth. (A file with no IHDR there is left to stb_image to reject.) */
+    if (len >= 33 && !memcmp(data + 12, "IHDR", 4) && data[24] != 8 && data[24] != 16) {
+        r = lf_fail(err, err_len, LF_ERROR_FORMAT,
+                    "%s: unsupported PNG bit depth %d (a heightmap must be 8 or 16-bit)", path,
+                    data[24]);
+        free(data);
+        return r;
+    }
     if (!stbi_info_from_memory(data, (int)len, &w, &h, &comp)) {
         r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a valid PNG: %s", path,
                     stbi_failure_reason());
@@ -488,9 +499,14 @@ static lf_result load_asc(const char *path, lf_heightmap *hm, char *err, size_t 
                         t.line, t.tok, t.too_long ? "..." : "");
             goto fail;
         }
+        bool nodata = have[H_NODATA] && v == hv[H_NODATA];
+        if (!nodata && fabs(v) > FLT_MAX) { /* would be an infinite height */
+            r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s:%d: %s: outside the float range",
+                        path, t.line, t.tok);
+            goto fail;
+        }
         size_t row = k / (size_t)nx, col = k % (size_t)nx; /* file row 0 is north */
-        hm->z[((size_t)ny - 1 - row) * (size_t)nx + col] =
-            have[H_NODATA] && v == hv[H_NODATA] ? NAN : (float)v;
+        hm->z[((size_t)ny - 1 - row) * (size_t)nx + col] = nodata ? NAN : (float)v;
     }
     if (next_token(&t)) {
         r = lf_fail(err, err_len, LF_ERROR_FORMAT,

@@ -150,9 +150,10 @@ fail:
 
 lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
 {
+    if (out)
+        *out = NULL; /* on every failure, so that lf_context_destroy(out) is safe */
     if (!desc || !out)
         return LF_ERROR_INVALID_ARGUMENT;
-    *out = NULL;
     lf_result res = LF_SUCCESS;
     lf_context *ctx = calloc(1, sizeof *ctx);
     if (!ctx)

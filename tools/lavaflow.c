@@ -28,7 +28,8 @@ static const char usage_text[] =
     "       lavaflow --help | --version\n"
     "\n"
     "Runs the scene and writes stats.csv, thickness_T.asc and particles_T.csv for each\n"
-    "output time T into DIR (default: out/<scene name>).\n"
+    "output time T into DIR (default: out/<scene name>); with [effects] thermal = on also\n"
+    "temperature_T.asc, with solidify = on deposit_T.asc and terrain_final.asc/.png/.json.\n"
     "\n"
     "  --out DIR              output directory (created if needed)\n"
     "  --set SECTION.KEY=VAL  override one scene key, e.g. --set vent.rate_m3s=2,\n"
@@ -209,16 +210,72 @@ static void progress(run_state *rs, const lf_stats *st)
             st->lava_m3, now_s() - rs->wall0);
 }
 
+/* Reads a field into rs->grid; where the terrain has no data, neither does the field. */
+static int read_grid(run_state *rs, lf_field field, const char *what)
+{
+    lf_result r = lf_sim_read_field(rs->sim, field, rs->grid);
+    if (r)
+        return lib_fail(rs, r, what);
+    size_t cells = (size_t)rs->terrain.nx * (size_t)rs->terrain.ny;
+    for (size_t k = 0; k < cells; k++)
+        if (isnan(rs->terrain.z[k]))
+            rs->grid[k] = NAN;
+    return 0;
+}
+
+/* rs->grid as NAME.asc, or PREFIX_T.asc when t >= 0. */
 static int write_grid(run_state *rs, const char *prefix, double t)
 {
     char name[128];
-    snprintf(name, sizeof name, "%s_%g.asc", prefix, t);
+    if (t >= 0)
+        snprintf(name, sizeof name, "%s_%g.asc", prefix, t);
+    else
+        snprintf(name, sizeof name, "%s.asc", prefix);
     FILE *f = lf_outdir_create(&rs->out, name, rs->err, sizeof rs->err);
     if (!f)
         return 1;
     const lf_heightmap *hm = &rs->terrain;
     lf_write_asc(f, rs->grid, hm->nx, hm->ny, hm->cell_m, hm->xll, hm->yll, LF_NODATA_VALUE);
     return lf_outdir_close(&rs->out, f, name, rs->err, sizeof rs->err) ? 1 : 0;
+}
+
+/* The final terrain as terrain_final.asc and as a 16-bit PNG with a .json
+ * sidecar that lf_terrain_build reads back: a PNG source's grey scale, else
+ * 1 cm steps from the lowest cell (coarser if the relief needs it). */
+static int write_final_terrain(run_state *rs)
+{
+    if (read_grid(rs, LF_FIELD_TERRAIN, "reading the terrain") || write_grid(rs, "terrain_final", -1))
+        return 1;
+    const lf_heightmap *hm = &rs->terrain;
+    size_t cells = (size_t)hm->nx * (size_t)hm->ny;
+    double unit = hm->png_unit_m, offset = hm->png_offset_m;
+    if (!(unit > 0)) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t k = 0; k < cells; k++)
+            if (!isnan(rs->grid[k])) {
+                lo = fmin(lo, rs->grid[k]);
+                hi = fmax(hi, rs->grid[k]);
+            }
+        offset = isfinite(lo) ? floor(lo) : 0;
+        unit = fmax(0.01, (hi - offset) / 65535.0);
+    }
+    FILE *f = lf_outdir_create(&rs->out, "terrain_final.png", rs->err, sizeof rs->err);
+    if (!f)
+        return 1;
+    lf_result r = lf_write_png16(f, rs->grid, hm->nx, hm->ny, unit, offset);
+    if (lf_outdir_close(&rs->out, f, "terrain_final.png", rs->err, sizeof rs->err))
+        return 1;
+    if (r)
+        return lib_fail(rs, r, "writing terrain_final.png");
+    f = lf_outdir_create(&rs->out, "terrain_final.json", rs->err, sizeof rs->err);
+    if (!f)
+        return 1;
+    fprintf(f,
+            "{\n \"width\": %d,\n \"height\": %d,\n \"cell_size_m\": %.17g,\n \"height_unit_m\": %.17g,\n"
+            " \"elevation_offset_m\": %.17g,\n \"west_easting_m\": %.17g,\n \"south_northing_m\": %.17g,\n"
+            " \"row0\": \"north\",\n \"source\": \"lavaflow terrain_final: elevation = elevation_offset_m + height_unit_m * grey\"\n}\n",
+            hm->nx, hm->ny, hm->cell_m, unit, offset, hm->xll, hm->yll);
+    return lf_outdir_close(&rs->out, f, "terrain_final.json", rs->err, sizeof rs->err) ? 1 : 0;
 }
 
 static int write_output(run_state *rs, double t)
@@ -260,15 +317,13 @@ static int write_output(run_state *rs, double t)
     }
     fflush(rs->stats_file);
 
-    r = lf_sim_read_thickness(rs->sim, rs->grid);
-    if (r)
-        return lib_fail(rs, r, "reading the thickness grid");
-    /* Where the terrain has no data, neither does the lava. */
-    size_t cells = (size_t)rs->terrain.nx * (size_t)rs->terrain.ny;
-    for (size_t k = 0; k < cells; k++)
-        if (isnan(rs->terrain.z[k]))
-            rs->grid[k] = NAN;
-    if (write_grid(rs, "thickness", t))
+    if (read_grid(rs, LF_FIELD_THICKNESS, "reading the thickness grid") || write_grid(rs, "thickness", t))
+        return 1;
+    if (rs->scene.effects.thermal &&
+        (read_grid(rs, LF_FIELD_TEMPERATURE, "reading the temperature grid") || write_grid(rs, "temperature", t)))
+        return 1;
+    if (rs->scene.effects.solidify &&
+        (read_grid(rs, LF_FIELD_DEPOSIT, "reading the deposit grid") || write_grid(rs, "deposit", t)))
         return 1;
 
     char name[128];
@@ -375,9 +430,6 @@ static int run(run_state *rs)
         fprintf(stderr, "lavaflow: %s on %s, terrain %d x %d cells of %g m, %d vent%s\n",
                 rs->scene_path, lf_context_device_name(rs->ctx), rs->terrain.nx, rs->terrain.ny,
                 rs->terrain.cell_m, rs->scene.n_vents, rs->scene.n_vents == 1 ? "" : "s");
-    if (rs->scene.effects.thermal)
-        fprintf(stderr, "lavaflow: warning: this build writes no temperature_T.asc / "
-                        "deposit_T.asc / terrain_final.asc yet (no read-back in the API)\n");
 
     rs->stats_file = lf_outdir_create(&rs->out, "stats.csv", rs->err, sizeof rs->err);
     if (!rs->stats_file)
@@ -391,6 +443,8 @@ static int run(run_state *rs)
             return 1;
         last_print = now_s();
     }
+    if (rs->scene.effects.solidify && write_final_terrain(rs))
+        return 1;
 
     FILE *sf = rs->stats_file;
     rs->stats_file = NULL;

@@ -196,6 +196,7 @@ typedef struct lf_heightmap {
     int nx, ny;
     double cell_m;
     double xll, yll; /* georeference of the south-west corner, kept for output only */
+    double png_unit_m, png_offset_m; /* a PNG source's grey-level scale (0: not a PNG), for output */
     float *z;        /* nx * ny, owned; NAN marks NODATA */
 } lf_heightmap;
 

@@ -15,6 +15,17 @@
 #include "io/output.h"
 #include "util.h"
 
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#pragma GCC diagnostic ignored "-Wmissing-prototypes"
+#endif
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include "stb_image_write.h"
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
 static char *dup_string(const char *s)
 {
     size_t n = strlen(s) + 1;
@@ -221,6 +232,80 @@ lf_result lf_write_asc(FILE *f, const float *grid, int nx, int ny, double cell, 
         }
         fputc('\n', f);
     }
+    return stream_result(f);
+}
+
+static uint32_t crc32_update(uint32_t crc, const unsigned char *p, size_t n)
+{
+    static uint32_t table[256];
+    if (!table[1])
+        for (uint32_t i = 0; i < 256; i++) {
+            uint32_t c = i;
+            for (int k = 0; k < 8; k++)
+                c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+            table[i] = c;
+        }
+    for (size_t i = 0; i < n; i++)
+        crc = table[(crc ^ p[i]) & 0xff] ^ (crc >> 8);
+    return crc;
+}
+
+static void put_be32(unsigned char *p, uint32_t v)
+{
+    p[0] = (unsigned char)(v >> 24), p[1] = (unsigned char)(v >> 16), p[2] = (unsigned char)(v >> 8), p[3] = (unsigned char)v;
+}
+
+static void png_chunk(FILE *f, const char *type, const unsigned char *data, uint32_t len)
+{
+    unsigned char b[8];
+    put_be32(b, len);
+    memcpy(b + 4, type, 4);
+    fwrite(b, 1, 8, f);
+    if (len)
+        fwrite(data, 1, len, f);
+    uint32_t crc = crc32_update(0xffffffffu, (const unsigned char *)type, 4);
+    crc = crc32_update(crc, data, len) ^ 0xffffffffu;
+    put_be32(b, crc);
+    fwrite(b, 1, 4, f);
+}
+
+/* stb_image_write only writes 8-bit PNGs; its zlib stream is reused here. */
+lf_result lf_write_png16(FILE *f, const float *grid, int nx, int ny, double unit_m, double offset_m)
+{
+    size_t row = 1 + 2 * (size_t)nx, n = row * (size_t)ny;
+    if (!(unit_m > 0) || n > INT32_MAX)
+        return LF_ERROR_INVALID_ARGUMENT;
+    unsigned char *raw = malloc(n);
+    if (!raw)
+        return LF_ERROR_OUT_OF_MEMORY;
+    for (int j = 0; j < ny; j++) {
+        unsigned char *r = raw + (size_t)j * row;
+        const float *src = grid + (size_t)(ny - 1 - j) * nx; /* PNG row 0 is north */
+        r[0] = 0; /* filter: none */
+        for (int i = 0; i < nx; i++) {
+            double g = isnan(src[i]) ? 0 : floor((src[i] - offset_m) / unit_m + 0.5);
+            unsigned v = g < 0 ? 0 : g > 65535 ? 65535 : (unsigned)g;
+            r[1 + 2 * i] = (unsigned char)(v >> 8);
+            r[2 + 2 * i] = (unsigned char)v;
+        }
+    }
+    int zlen = 0;
+    unsigned char *z = stbi_zlib_compress(raw, (int)n, &zlen, 6);
+    free(raw);
+    if (!z)
+        return LF_ERROR_OUT_OF_MEMORY;
+    static const unsigned char sig[8] = { 0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n' };
+    unsigned char ihdr[13];
+    put_be32(ihdr, (uint32_t)nx);
+    put_be32(ihdr + 4, (uint32_t)ny);
+    ihdr[8] = 16; /* bit depth */
+    ihdr[9] = 0;  /* greyscale */
+    ihdr[10] = ihdr[11] = ihdr[12] = 0;
+    fwrite(sig, 1, 8, f);
+    png_chunk(f, "IHDR", ihdr, 13);
+    png_chunk(f, "IDAT", z, (uint32_t)zlen);
+    png_chunk(f, "IEND", NULL, 0);
+    STBIW_FREE(z);
     return stream_result(f);
 }
 

@@ -45,6 +45,11 @@ void lf_outdir_abort(lf_outdir *od);
 lf_result lf_write_asc(FILE *f, const float *grid, int nx, int ny, double cell, double xll,
                        double yll, double nodata);
 
+/* A heightfield as a 16-bit greyscale PNG with the loader's conventions:
+ * row 0 north, elevation = offset_m + unit_m * grey; values are rounded and
+ * clamped to 0..65535, NAN cells are written as grey 0. */
+lf_result lf_write_png16(FILE *f, const float *grid, int nx, int ny, double unit_m, double offset_m);
+
 /* stats.csv: the header line, and one row per output time (%.9g). */
 lf_result lf_write_stats_header(FILE *f);
 lf_result lf_write_stats_row(FILE *f, const lf_stats *s, double wall_s);

@@ -219,8 +219,8 @@ static bool json_number(const char *text, const char *key, double *out)
 
 typedef struct sidecar {
     bool found;
-    double cell_m, unit_m, west, south, width, height;
-    bool has_cell, has_unit, has_west, has_south, has_width, has_height;
+    double cell_m, unit_m, offset_m, west, south, width, height;
+    bool has_cell, has_unit, has_offset, has_west, has_south, has_width, has_height;
 } sidecar;
 
 /* foo.png -> foo.json, if it exists. A sidecar that exists but cannot be read is an error. */
@@ -254,6 +254,7 @@ static lf_result read_sidecar(const char *png_path, sidecar *sc, char *err, size
     sc->found = true;
     sc->has_cell = json_number(text, "cell_size_m", &sc->cell_m);
     sc->has_unit = json_number(text, "height_unit_m", &sc->unit_m);
+    sc->has_offset = json_number(text, "elevation_offset_m", &sc->offset_m);
     sc->has_west = json_number(text, "west_easting_m", &sc->west);
     sc->has_south = json_number(text, "south_northing_m", &sc->south);
     sc->has_width = json_number(text, "width", &sc->width);
@@ -347,6 +348,7 @@ static lf_result load_png(const lf_terrain_desc *d, lf_heightmap *hm, char *err,
 
     double cell = d->cell_m > 0 ? d->cell_m : sc.has_cell ? sc.cell_m : 1.0;
     double unit = d->elevation_unit_m > 0 ? d->elevation_unit_m : sc.has_unit ? sc.unit_m : 1.0;
+    double offset = d->elevation_offset_m != 0 ? d->elevation_offset_m : sc.has_offset ? sc.offset_m : 0.0;
     r = alloc_grid(hm, w, h, cell, path, err, err_len);
     if (r) {
         stbi_image_free(pix);
@@ -357,12 +359,14 @@ static lf_result load_png(const lf_terrain_desc *d, lf_heightmap *hm, char *err,
         for (int i = 0; i < w; i++) {
             size_t k = (src_row + (size_t)i) * (size_t)comp;
             double g = is16 ? ((const stbi_us *)pix)[k] : ((const stbi_uc *)pix)[k];
-            hm->z[(size_t)j * w + i] = (float)(d->elevation_offset_m + unit * g);
+            hm->z[(size_t)j * w + i] = (float)(offset + unit * g);
         }
     }
     stbi_image_free(pix);
     hm->xll = sc.has_west ? sc.west : 0.0;
     hm->yll = sc.has_south ? sc.south : 0.0;
+    hm->png_unit_m = unit;
+    hm->png_offset_m = offset;
     return LF_SUCCESS;
 }
 

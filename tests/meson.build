@@ -10,3 +10,8 @@ foreach c : ['sheet', 'flux', 'volume', 'planar']
   endforeach
 endforeach
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+subdir('fuzz')
+api_exe = executable('test_api', 'test_api.c', dependencies : lavaflow_dep)
+test('api', api_exe, suite : 'unit')
+test('api_gpu', api_exe, args : ['--gpu'], suite : 'gpu', env : test_env, timeout : 300)
+test('bad_input', find_program('test_bad_input.sh'), args : [lavaflow_exe, mkpng_exe], suite : 'unit', timeout : 300)

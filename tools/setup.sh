@@ -1,20 +1,32 @@
 #!/usr/bin/env bash
 # Installs the Debian packages lavaflow needs (only those missing), then
 # configures and builds into ./build. Used by run_default.sh, test.sh and CI.
+# clang-14 and libclang-rt-14-dev (its ASan/UBSan runtimes and libFuzzer,
+# libclang_rt.fuzzer) are for the sanitizer and fuzz build that test.sh makes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PKGS="meson ninja-build pkg-config gcc libvulkan-dev libvulkan1 vulkan-validationlayers glslang-tools
       libvulkan-volk-dev libsdl2-dev libstb-dev mesa-vulkan-drivers"
-missing=""
-for p in $PKGS; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
-done
-if [ -n "$missing" ]; then
-    echo "setup: installing$missing"
+SAN_PKGS="clang-14 libclang-rt-14-dev"
+missing() {
+    local p out=""
+    for p in "$@"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || out="$out $p"
+    done
+    echo "$out"
+}
+missing_main=$(missing $PKGS)
+missing_san=$(missing $SAN_PKGS)
+if [ -n "$missing_main$missing_san" ]; then
+    echo "setup: installing$missing_main$missing_san"
     SUDO=""
     [ "$(id -u)" -ne 0 ] && SUDO=sudo
     $SUDO apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $missing >/dev/null
+    [ -z "$missing_main" ] ||
+        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $missing_main >/dev/null
+    # Without the recommended llvm-14-dev (hundreds of MB the build does not use).
+    [ -z "$missing_san" ] ||
+        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing_san >/dev/null
 fi
 [ -f build/build.ninja ] || meson setup build --buildtype=debugoptimized >/dev/null
 ninja -C build >/dev/null

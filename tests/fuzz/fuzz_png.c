@@ -1,0 +1,12 @@
+/* libFuzzer harness for the PNG heightmap loader, through lf_terrain_build. */
+#define _GNU_SOURCE
+#include <stdbool.h>
+#include "fuzz_heightmap.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    fuzz_heightmap(data, size, "in.png", false); /* a PNG has no NODATA */
+    return 0;
+}

@@ -1,0 +1,230 @@
+/*
+ * Public-API misuse: every lf_ function that takes a handle or a pointer
+ * rejects NULL with LF_ERROR_INVALID_ARGUMENT (or does nothing, for the
+ * destroys and getters), destroys are safe twice and set the handle to NULL,
+ * and the loaders cope with NULL error buffers.
+ *
+ *   test_api          no device needed (suite unit)
+ *   test_api --gpu    also with a real context and simulation (suite gpu)
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lavaflow/lavaflow.h"
+#include "testutil.h"
+
+#define INVALID LF_ERROR_INVALID_ARGUMENT
+
+static char err[1024];
+
+/* err must hold a message naming `what`. */
+static int err_has(const char *what)
+{
+    return err[0] && strstr(err, what) && !strchr(err, '\n');
+}
+
+static void test_results(void)
+{
+    for (int r = LF_SUCCESS; r <= LF_ERROR_OUT_OF_MEMORY; r++)
+        REQUIRE(strcmp(lf_result_string((lf_result)r), "unknown result") != 0);
+    REQUIRE(strcmp(lf_result_string((lf_result)-1), "unknown result") == 0);
+    REQUIRE(strcmp(lf_result_string((lf_result)1000), "unknown result") == 0);
+}
+
+static void test_scene_misuse(void)
+{
+    static lf_scene s;
+    const char *ov[] = {"lava.viscosity_pas=50"};
+
+    lf_scene_defaults(NULL); /* a no-op, not a crash */
+
+    REQUIRE(lf_scene_load(NULL, NULL, NULL, 0, err, sizeof err) == INVALID);
+    REQUIRE(err_has("lf_scene_load"));
+    REQUIRE(lf_scene_load(NULL, "x.ini", ov, 1, NULL, 0) == INVALID);
+    REQUIRE(lf_scene_load(&s, NULL, NULL, 1, err, sizeof err) == INVALID); /* n > 0, no array */
+    REQUIRE(lf_scene_load(&s, NULL, ov, -1, err, sizeof err) == INVALID);
+    const char *null_ov[] = {NULL};
+    REQUIRE(lf_scene_load(&s, NULL, null_ov, 1, err, sizeof err) == LF_ERROR_PARSE);
+    REQUIRE(err_has("NULL override"));
+
+    /* No path: the defaults plus the overrides. */
+    REQUIRE(lf_scene_load(&s, NULL, NULL, 0, err, sizeof err) == LF_SUCCESS);
+    REQUIRE(err[0] == '\0');
+    REQUIRE(lf_scene_load(&s, NULL, ov, 1, err, sizeof err) == LF_SUCCESS);
+    REQUIRE_FEQ(s.lava.viscosity_pas, 50, 0);
+
+    /* A NULL or empty error buffer is never written. */
+    REQUIRE(lf_scene_load(&s, "/nonexistent/scene.ini", NULL, 0, NULL, 0) == LF_ERROR_IO);
+    err[0] = 'x';
+    REQUIRE(lf_scene_load(&s, "/nonexistent/scene.ini", NULL, 0, err, 0) == LF_ERROR_IO);
+    REQUIRE(err[0] == 'x');
+    /* A tiny buffer gets a truncated, terminated message. */
+    char small[8];
+    memset(small, 'x', sizeof small);
+    REQUIRE(lf_scene_load(&s, "/nonexistent/scene.ini", NULL, 0, small, sizeof small) == LF_ERROR_IO);
+    REQUIRE(memchr(small, '\0', sizeof small) != NULL);
+
+    REQUIRE(lf_scene_validate(NULL, "s.ini", err, sizeof err) == INVALID);
+    REQUIRE(lf_scene_validate(NULL, NULL, NULL, 0) == INVALID);
+    lf_scene_defaults(&s);
+    REQUIRE(lf_scene_validate(&s, NULL, NULL, 0) == LF_SUCCESS); /* NULL name and buffer */
+    s.lava.viscosity_pas = -1;
+    REQUIRE(lf_scene_validate(&s, NULL, err, sizeof err) == INVALID);
+    REQUIRE(err_has("scene: [lava] viscosity_pas"));
+    /* Out-of-range enums (a caller filling the struct by hand). */
+    lf_scene_defaults(&s);
+    s.numerics.velocity_model = (lf_velocity_model)99;
+    REQUIRE(lf_scene_validate(&s, "s", err, sizeof err) == INVALID);
+    REQUIRE(err_has("velocity_model"));
+    lf_scene_defaults(&s);
+    s.n_vents = LF_MAX_VENTS + 1;
+    REQUIRE(lf_scene_validate(&s, "s", err, sizeof err) == INVALID);
+    lf_scene_defaults(&s);
+    s.n_vents = -1;
+    REQUIRE(lf_scene_validate(&s, "s", err, sizeof err) == INVALID);
+}
+
+static void test_terrain_misuse(void)
+{
+    static lf_terrain_desc d;
+    lf_heightmap hm;
+    memset(&hm, 0x5a, sizeof hm);
+    REQUIRE(lf_terrain_build(NULL, &hm, err, sizeof err) == INVALID);
+    REQUIRE(lf_terrain_build(&d, NULL, err, sizeof err) == INVALID);
+    REQUIRE(lf_terrain_build(NULL, NULL, NULL, 0) == INVALID);
+
+    d.source = (lf_terrain_source)99;
+    REQUIRE(lf_terrain_build(&d, &hm, err, sizeof err) == INVALID);
+    REQUIRE(hm.z == NULL);
+    d.source = LF_TERRAIN_FILE; /* empty path */
+    REQUIRE(lf_terrain_build(&d, &hm, err, sizeof err) == LF_ERROR_FORMAT);
+    REQUIRE(hm.z == NULL);
+    d.source = LF_TERRAIN_FLAT; /* zero size and cell */
+    REQUIRE(lf_terrain_build(&d, &hm, err, sizeof err) == INVALID);
+    REQUIRE(hm.z == NULL);
+    d.size_m[0] = d.size_m[1] = 10;
+    d.cell_m = NAN;
+    REQUIRE(lf_terrain_build(&d, &hm, err, sizeof err) == INVALID);
+    d.cell_m = 1;
+    REQUIRE(lf_terrain_build(&d, &hm, NULL, 0) == LF_SUCCESS);
+    REQUIRE(hm.z != NULL && hm.nx == 10 && hm.ny == 10);
+
+    /* Freeing twice, and freeing NULL, are safe. */
+    lf_heightmap_free(&hm);
+    REQUIRE(hm.z == NULL && hm.nx == 0);
+    lf_heightmap_free(&hm);
+    lf_heightmap_free(NULL);
+}
+
+static void test_handles_without_device(void)
+{
+    lf_context *ctx = (lf_context *)&ctx; /* garbage the calls must overwrite */
+    REQUIRE(lf_context_create(NULL, &ctx) == INVALID);
+    REQUIRE(ctx == NULL); /* a failed create leaves a handle destroy accepts */
+    REQUIRE(lf_context_create(&(lf_context_desc){0}, NULL) == INVALID);
+    /* A drop-in import with missing objects is refused before touching Vulkan. */
+    lf_vulkan_import im = {0};
+    ctx = (lf_context *)&ctx;
+    REQUIRE(lf_context_create(&(lf_context_desc){.import = &im}, &ctx) == INVALID);
+    REQUIRE(ctx == NULL);
+
+    lf_context_destroy(NULL);
+    lf_context_destroy(&ctx); /* ctx == NULL */
+    REQUIRE(ctx == NULL);
+    REQUIRE(lf_context_device_name(NULL) != NULL);
+    REQUIRE(lf_context_validation_messages(NULL) == 0);
+
+    lf_sim *sim = NULL;
+    static lf_scene scene;
+    lf_scene_defaults(&scene);
+    float z[4] = {0};
+    lf_heightmap hm = {.nx = 2, .ny = 2, .cell_m = 1, .z = z};
+    REQUIRE(lf_sim_create(NULL, &(lf_sim_desc){.scene = &scene, .terrain = &hm}, &sim) == INVALID);
+    REQUIRE(sim == NULL);
+    lf_sim_destroy(NULL);
+    lf_sim_destroy(&sim);
+    REQUIRE(sim == NULL);
+    REQUIRE(lf_sim_advance_to(NULL, 1.0) == INVALID);
+    lf_stats st;
+    lf_particle p[1];
+    uint32_t n = 7;
+    REQUIRE(lf_sim_read(NULL, &st, p, 1, &n) == INVALID);
+    REQUIRE(n == 7);
+    float grid[4];
+    REQUIRE(lf_sim_read_thickness(NULL, grid) == INVALID);
+    REQUIRE(lf_sim_time(NULL) == 0.0);
+}
+
+/* With a device: bad arguments next to real handles, and double destroys. */
+static void test_with_device(void)
+{
+    lf_context *ctx = NULL;
+    lf_result r = lf_context_create(&(lf_context_desc){.validation = true}, &ctx);
+    REQUIRE(r == LF_SUCCESS && ctx != NULL);
+    if (r)
+        return;
+    REQUIRE(lf_context_device_name(ctx)[0] != '\0');
+
+    static lf_scene scene;
+    const char *ov[] = {"terrain.source=flat", "terrain.size_m=32", "vent.x_m=16",
+                        "vent.y_m=16", "vent.radius_m=2", "vent.volume_m3=20",
+                        "numerics.max_particles=2000"};
+    REQUIRE(lf_scene_load(&scene, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) ==
+            LF_SUCCESS);
+    REQUIRE(lf_scene_validate(&scene, "api", err, sizeof err) == LF_SUCCESS);
+    lf_heightmap hm;
+    REQUIRE(lf_terrain_build(&scene.terrain, &hm, err, sizeof err) == LF_SUCCESS);
+
+    lf_sim *sim = NULL;
+    REQUIRE(lf_sim_create(ctx, NULL, &sim) == INVALID);
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){.scene = &scene}, &sim) == INVALID);
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){.terrain = &hm}, &sim) == INVALID);
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){.scene = &scene, .terrain = &hm}, NULL) == INVALID);
+    lf_heightmap no_z = hm;
+    no_z.z = NULL;
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){.scene = &scene, .terrain = &no_z}, &sim) == INVALID);
+    lf_heightmap thin = hm;
+    thin.ny = 1;
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){.scene = &scene, .terrain = &thin}, &sim) == INVALID);
+    REQUIRE(sim == NULL);
+
+    r = lf_sim_create(ctx, &(lf_sim_desc){.scene = &scene, .terrain = &hm}, &sim);
+    REQUIRE(r == LF_SUCCESS && sim != NULL);
+    lf_heightmap_free(&hm); /* the simulation keeps its own copy */
+    if (!r) {
+        REQUIRE(lf_sim_advance_to(sim, -1.0) == INVALID);
+        REQUIRE(lf_sim_advance_to(sim, NAN) == INVALID);
+        REQUIRE(lf_sim_advance_to(sim, INFINITY) == INVALID);
+        REQUIRE(lf_sim_advance_to(sim, 1.0) == LF_SUCCESS);
+        REQUIRE(lf_sim_advance_to(sim, 0.5) == LF_SUCCESS); /* the past: nothing to do */
+        REQUIRE(lf_sim_time(sim) >= 1.0 - 1e-4);
+        REQUIRE(lf_sim_read_thickness(sim, NULL) == INVALID);
+        uint32_t n = 0;
+        REQUIRE(lf_sim_read(sim, NULL, NULL, 0, &n) == LF_SUCCESS); /* count only */
+        REQUIRE(n > 0);
+        lf_stats st;
+        REQUIRE(lf_sim_read(sim, &st, NULL, 0, NULL) == LF_SUCCESS);
+        REQUIRE(st.particles == n);
+    }
+    lf_sim_destroy(&sim);
+    REQUIRE(sim == NULL);
+    lf_sim_destroy(&sim);
+    REQUIRE(lf_context_validation_messages(ctx) == 0);
+    lf_context_destroy(&ctx);
+    REQUIRE(ctx == NULL);
+    lf_context_destroy(&ctx);
+}
+
+int main(int argc, char **argv)
+{
+    int gpu = argc > 1 && !strcmp(argv[1], "--gpu");
+    test_results();
+    test_scene_misuse();
+    test_terrain_misuse();
+    test_handles_without_device();
+    if (gpu)
+        test_with_device();
+    return TEST_SUMMARY();
+}

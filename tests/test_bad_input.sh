@@ -1,0 +1,203 @@
+#!/usr/bin/env bash
+# Bad input through the CLI (issue 5, part 3): each case must give exactly one
+# line on stderr ("lavaflow: ...") naming the file, line or key at fault, exit
+# status 1, and leave nothing in the --out folder. No case reaches the GPU.
+#   test_bad_input.sh LAVAFLOW MKPNG
+set -u
+LAVAFLOW="$1"
+MKPNG="$2"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+unset LAVAFLOW_VALIDATION
+# No case may reach the GPU: one that passed every check by mistake fails here
+# on the device instead of running a simulation.
+export LAVAFLOW_DEVICE=no-such-device
+n_ok=0
+n_fail=0
+case_no=0
+
+fail_case() {
+    echo "FAILED: $1: $2"
+    sed 's/^/    stderr: /' "$T/err" | head -n 8
+    n_fail=$((n_fail + 1))
+}
+
+# expect_error NAME 'PATTERN[|PATTERN...]' ARGS...: runs `lavaflow run ARGS
+# --out DIR`; every |-separated PATTERN (fixed strings) must be in the line.
+expect_error() {
+    local name="$1" patterns="$2"
+    shift 2
+    case_no=$((case_no + 1))
+    local out="$T/out$case_no"
+    "$LAVAFLOW" run "$@" --out "$out" >"$T/stdout" 2>"$T/err"
+    local rc=$?
+    if [ "$rc" -ne 1 ]; then fail_case "$name" "exit status $rc, expected 1"; return; fi
+    if [ "$(wc -l <"$T/err")" -ne 1 ]; then fail_case "$name" "expected one line on stderr"; return; fi
+    if ! grep -q '^lavaflow: ' "$T/err"; then fail_case "$name" "line does not start 'lavaflow: '"; return; fi
+    if [ -s "$T/stdout" ]; then fail_case "$name" "wrote to stdout"; return; fi
+    local IFS='|' p
+    for p in $patterns; do
+        if ! grep -qF -- "$p" "$T/err"; then fail_case "$name" "message lacks '$p'"; return; fi
+    done
+    if [ -e "$out" ]; then fail_case "$name" "left $out behind"; return; fi
+    echo "ok: $name: $(cut -c1-150 "$T/err")"
+    n_ok=$((n_ok + 1))
+}
+
+check() {
+    if eval "$2"; then echo "ok: $1"; n_ok=$((n_ok + 1)); else echo "FAILED: $1"; n_fail=$((n_fail + 1)); fi
+}
+
+# ------------------------------------------------------------------ scene files
+S="$T/s.ini"
+cat >"$S" <<'INI'
+[terrain]
+source = flat
+size_m = 40
+[vent]
+x_m = 20
+y_m = 20
+INI
+# scene_error NAME FILE PATTERNS CONTENT: CONTENT (a printf format) as $T/FILE.
+scene_error() {
+    printf "$4" >"$T/$2"
+    expect_error "$1" "$3" "$T/$2"
+}
+
+scene_error "unknown key" unknown_key.ini "unknown_key.ini:3|[lava] no_such_key|unknown key" '[lava]\nviscosity_pas = 10\nno_such_key = 1\n'
+scene_error "bad number" bad_number.ini "bad_number.ini:2|viscosity_pas|not a number: '1e3x'" '[lava]\nviscosity_pas = 1e3x\n'
+scene_error "NaN in the file" nan_number.ini "nan_number.ini:3|viscosity_pas|finite" '[lava]\n\nviscosity_pas = nan\n'
+scene_error "infinity in the file" inf_number.ini "inf_number.ini:2|cfl|finite" '[numerics]\ncfl = inf\n'
+scene_error "duplicate section" dup_section.ini "dup_section.ini:5|[lava]|duplicate section (first at line 1)" '[lava]\nviscosity_pas = 10\n[run]\nend_s = 5\n[lava]\ndensity_kgm3 = 2600\n'
+scene_error "duplicate [terrain]" dup_terrain.ini "dup_terrain.ini:3|[terrain]|duplicate section" '[terrain]\nsource = flat\n[terrain]\n'
+scene_error "duplicate key" dup_key.ini "dup_key.ini:3|end_s|duplicate key (first at line 2)" '[run]\nend_s = 5\nend_s = 6\n'
+scene_error "duplicate vent name" dup_vent.ini "dup_vent.ini:3|[vent a]|duplicate vent name" '[vent a]\nx_m = 1\n[vent a]\nx_m = 2\n'
+# [vent] is repeatable: two plain [vent] sections parse, and the error is the
+# bad key after them (line 7), not the second [vent] (line 4).
+scene_error "a second [vent] is accepted" two_vents.ini "two_vents.ini:7|z_m|unknown key" '[vent]\nx_m = 1\ny_m = 1\n[vent]\nx_m = 2\ny_m = 2\nz_m = 3\n'
+scene_error "unknown section" unknown_section.ini "unknown_section.ini:1|[magma]|unknown section" '[magma]\nx = 1\n'
+scene_error "unclosed section header" unclosed.ini "unclosed.ini:1|expected ']'" '[lava\n'
+scene_error "key outside a section" no_section.ini "no_section.ini:1|viscosity_pas|outside any section" 'viscosity_pas = 10\n'
+scene_error "line without =" no_equals.ini "no_equals.ini:2|key = value" '[lava]\nviscosity_pas 10\n'
+scene_error "empty value" empty_value.ini "empty_value.ini:2|viscosity_pas|missing value" '[lava]\nviscosity_pas =\n'
+scene_error "unknown model name" bad_enum.ini "bad_enum.ini:2|velocity_model|'fast'" '[numerics]\nvelocity_model = fast\n'
+scene_error "unknown terrain source" bad_source.ini "bad_source.ini:2|source|dem.tif" '[terrain]\nsource = dem.tif\n'
+scene_error "rate table too long" too_many_points.ini "too_many_points.ini:2|rate_table|more than 32" "[vent]\nrate_table = $(seq -s, 0 40 | sed 's/\([0-9]*\)/\1:1/g')\n"
+scene_error "rate table times decrease" bad_table.ini "bad_table.ini:2|rate_table|times must increase" '[vent]\nrate_table = 0:1, 10:2, 5:0\n'
+head -c 5000 /dev/zero | tr '\0' 'x' | sed 's/^/[lava]\nviscosity_pas = /' >"$T/long_line.ini"
+expect_error "line too long" "long_line.ini:2|longer than" "$T/long_line.ini"
+expect_error "missing scene file" "missing.ini|cannot open" "$T/missing.ini"
+expect_error "scene path is a directory" "$T" "$T"
+printf '\x89PNG\r\n\x1a\n\0\0\0\rIHDR' >"$T/binary.ini"
+expect_error "binary scene file" "binary.ini:1" "$T/binary.ini"
+
+# ------------------------------------------------------------------ heightmaps
+"$MKPNG" "$T/good16.png" 12 7 grey 16 && "$MKPNG" "$T/good8.png" 16 9 grey 8 &&
+"$MKPNG" "$T/rgb_grey.png" 6 5 rgb 8 && "$MKPNG" "$T/colour.png" 6 5 rgb-colour 8 &&
+"$MKPNG" "$T/bits1.png" 16 9 grey 1 && "$MKPNG" "$T/bits4.png" 16 9 grey 4 ||
+    { echo "FAILED: mkpng could not write the test PNGs"; exit 1; }
+F="$T/file.ini"
+printf '[terrain]\nsource = good16.png\n[vent]\nx_m = 3\ny_m = 3\n' >"$F"
+on() { echo "terrain.source=$T/$1"; }
+size=$(wc -c <"$T/good8.png")
+
+# The controls: valid files load (the CLI then rejects a vent placed outside
+# them, which it can only do once it knows their size).
+expect_error "control: 16-bit grey PNG loads (12 x 7 m)" "[vent] x_m, y_m: (100, 3) is outside the terrain [0, 12] x [0, 7] m" \
+    "$F" --set vent.x_m=100
+expect_error "control: 8-bit grey PNG loads" "outside the terrain [0, 16] x [0, 9] m" "$F" --set "$(on good8.png)" --set vent.x_m=100
+expect_error "control: grey RGB PNG loads" "outside the terrain [0, 6] x [0, 5] m" "$F" --set "$(on rgb_grey.png)" --set vent.x_m=100
+
+head -c $((size / 2)) "$T/good8.png" >"$T/trunc.png"
+expect_error "truncated PNG" "trunc.png: not a valid PNG" "$F" --set "$(on trunc.png)"
+head -c 40 "$T/good8.png" >"$T/trunc_hdr.png"
+expect_error "PNG cut inside the header" "trunc_hdr.png: not a valid PNG" "$F" --set "$(on trunc_hdr.png)"
+{ head -c 41 "$T/good8.png"; head -c $((size - 53)) /dev/zero | tr '\0' 'Z'; tail -c 12 "$T/good8.png"; } >"$T/corrupt.png"
+expect_error "corrupt PNG data" "corrupt.png: not a valid PNG" "$F" --set "$(on corrupt.png)"
+printf 'P5\n4 4\n255\n' >"$T/notpng.png"
+expect_error "not a PNG" "notpng.png: not a valid PNG: no PNG signature" "$F" --set "$(on notpng.png)"
+: >"$T/empty.png"
+expect_error "empty PNG" "empty.png: not a valid PNG" "$F" --set "$(on empty.png)"
+expect_error "colour PNG" "colour.png: colour image" "$F" --set "$(on colour.png)"
+expect_error "1-bit PNG" "bits1.png: unsupported PNG bit depth 1" "$F" --set "$(on bits1.png)"
+expect_error "4-bit PNG" "bits4.png: unsupported PNG bit depth 4" "$F" --set "$(on bits4.png)"
+expect_error "missing PNG" "nosuch.png: cannot open" "$F" --set "$(on nosuch.png)"
+"$MKPNG" "$T/one.png" 1 1 grey 8
+expect_error "1 x 1 PNG" "one.png: grid 1 x 1" "$F" --set "$(on one.png)"
+cp "$T/good8.png" "$T/side.png"
+printf '{"cell_size_m": -2}' >"$T/side.json"
+expect_error "bad PNG sidecar" "side.json|cell_size_m" "$F" --set "$(on side.png)"
+
+# asc_error NAME FILE PATTERNS CONTENT: CONTENT (a printf format) as $T/FILE.
+asc_error() {
+    printf "$4" >"$T/$2"
+    expect_error "$1" "$3" "$F" --set "$(on "$2")"
+}
+H='ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\n'
+A="$T/ok.asc"
+printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n1 2 3\n4 5 6\n' >"$A"
+expect_error "control: ASC loads (30 x 20 m)" "outside the terrain [0, 30] x [0, 20] m" "$F" --set "$(on ok.asc)" --set vent.x_m=100
+head -c $(($(wc -c <"$A") - 3)) "$A" >"$T/short.asc"
+expect_error "truncated ASC (too few values)" "short.asc:8: truncated: expected 6 values, got 5" "$F" --set "$(on short.asc)"
+asc_error "ASC header only" nodata.asc "nodata.asc|truncated: expected 6 values, got 0" "$H"
+asc_error "ASC with too many values" long.asc "long.asc:7|more than ncols x nrows" "${H}1 2 3\n4 5 6 7\n"
+asc_error "ASC bad value" word.asc "word.asc:7: not a number: 'five'" "${H}1 2 3\n4 five 6\n"
+asc_error "ASC value beyond float range" huge.asc "huge.asc:7: 1e39: outside the float range" "${H}1 2 3\n4 1e39 6\n"
+asc_error "ASC unknown header key" hdr.asc "hdr.asc:2: unknown header key 'rows'" 'ncols 3\nrows 2\n'
+asc_error "ASC bad header number" hdr2.asc "hdr2.asc:2: nrows: expected a number" 'ncols 3\nnrows two\n'
+asc_error "ASC missing ncols" hdr3.asc "hdr3.asc|missing header key ncols" 'nrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\n1 2 3 4 5 6\n'
+asc_error "ASC zero cellsize" cell0.asc "cell0.asc: cellsize must be > 0" 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 0\n1 2 3\n4 5 6\n'
+asc_error "ASC grid too large" wide.asc "wide.asc: grid 100000 x 2" 'ncols 100000\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1\n'
+: >"$T/empty.asc"
+expect_error "empty ASC" "empty.asc|missing header key ncols" "$F" --set "$(on empty.asc)"
+expect_error "missing ASC" "nosuch.asc: cannot open" "$F" --set "$(on nosuch.asc)"
+
+# ------------------------------------------------------------------ physical parameters
+for kv in lava.viscosity_pas=-1 lava.viscosity_pas=0 lava.viscosity_pas=1e300 \
+          lava.density_kgm3=0 lava.density_kgm3=-2700 lava.yield_strength_pa=-1 \
+          lava.viscosity_max_pas=1 lava.viscosity_b_per_k=-0.1 \
+          thermal.emissivity=2 thermal.emissivity=-0.5 thermal.ambient_k=-1 \
+          thermal.specific_heat_jkgk=0 thermal.solidus_k=-1 \
+          numerics.cfl=0 numerics.cfl=1.5 numerics.cfl=-1 numerics.particle_spacing_m=0 \
+          numerics.particle_spacing_m=-1 numerics.particle_spacing_m=1e6 \
+          numerics.kernel_radius_factor=0 numerics.kernel_growth_max=0.5 \
+          numerics.max_dt_s=0 numerics.max_particles=0 numerics.shape_factor=1e9 \
+          vent.radius_m=0 vent.radius_m=-3 vent.rate_m3s=-2 vent.volume_m3=-1 \
+          vent.temperature_k=-10 vent.temperature_k=1e6 vent.x_m=-1 vent.stop_s=-1 \
+          terrain.cell_m=0 terrain.cell_m=-1 terrain.size_m=0 terrain.size_m=1e9 \
+          run.end_s=-5 run.output_every_s=-1 run.output_every_s=1e-9; do
+    key=${kv%%=*}
+    expect_error "--set $kv" "s.ini|${key##*.}" "$S" --set "$kv"
+done
+# Values the parser itself refuses: it names the --set key.
+for kv in lava.viscosity_pas=nan lava.viscosity_pas=inf lava.viscosity_pas=-inf \
+          numerics.cfl=NaN numerics.max_particles=1.5 numerics.max_particles=-1 \
+          numerics.max_particles=1e10 effects.thermal=maybe lava.viscosity_pas= \
+          lava.no_such_key=1 nosection.x=1 lava.viscosity_pas; do
+    key=${kv%%=*}
+    expect_error "--set $kv (parser)" "--set $key" "$S" --set "$kv"
+done
+expect_error "solidify without thermal" "s.ini|solidify|thermal" "$S" --set effects.solidify=on
+expect_error "plane slope of 90 degrees" "s.ini|slope_deg" "$S" --set terrain.source=plane --set terrain.slope_deg=90
+
+# ------------------------------------------------------------------ the output folder
+# A folder that already holds files keeps exactly those.
+mkdir -p "$T/keep"
+echo precious >"$T/keep/notes.txt"
+"$LAVAFLOW" run "$T/bad_number.ini" --out "$T/keep" 2>"$T/err"
+check "failed run leaves an existing --out folder as it was" \
+    "[ \"\$(ls -A '$T/keep')\" = notes.txt ] && grep -qx precious '$T/keep/notes.txt'"
+# --out naming a file: refused, and the file is untouched.
+echo data >"$T/a_file"
+"$LAVAFLOW" run "$S" --out "$T/a_file" --quiet 2>"$T/err"; rc=$?
+check "--out naming a file is refused in one line" \
+    "[ $rc -eq 1 ] && [ \$(wc -l <'$T/err') -eq 1 ] && grep -q 'a_file: not a directory' '$T/err' && grep -qx data '$T/a_file'"
+# A failure after the output folder was made (no Vulkan device by that name):
+# the staged folder and the parents it created are removed again.
+"$LAVAFLOW" run "$S" --out "$T/new/deep/out" --quiet 2>"$T/err"; rc=$?
+check "a failure after staging leaves no folders behind" \
+    "[ $rc -eq 1 ] && [ \$(wc -l <'$T/err') -eq 1 ] && [ ! -e '$T/new' ]"
+[ "$rc" -eq 1 ] || sed 's/^/    stderr: /' "$T/err" | head -n 8
+
+echo "bad input: $n_ok passed, $n_fail failed"
+[ "$n_fail" -eq 0 ] && [ "$n_ok" -gt 0 ]

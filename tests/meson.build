@@ -15,3 +15,7 @@ api_exe = executable('test_api', 'test_api.c', dependencies : lavaflow_dep)
 test('api', api_exe, suite : 'unit')
 test('api_gpu', api_exe, args : ['--gpu'], suite : 'gpu', env : test_env, timeout : 300)
 test('bad_input', find_program('test_bad_input.sh'), args : [lavaflow_exe, mkpng_exe], suite : 'unit', timeout : 300)
+thermal_exe = executable('test_thermal', 'test_thermal.c', dependencies : lavaflow_dep)
+foreach c : ['slab', 'cooling', 'pit', 'divert']
+  test('thermal_' + c, thermal_exe, args : [c], suite : 'thermal', env : test_env, timeout : 900)
+endforeach

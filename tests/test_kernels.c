@@ -75,5 +75,38 @@ int main(void)
     REQUIRE_REL(lf_viscosity(LF_VISC_EXPONENTIAL, 100.0f, 0.04f, 1273.15f, 0, 0, 0, 1e12f, 1200.0f), 1865.29, 1e-4);
     REQUIRE(lf_viscosity(LF_VISC_CONSTANT, 1000.0f, 0, 0, 0, 0, 0, 1e9f, 500.0f) == 1000.0f);
     REQUIRE(lf_viscosity(LF_VISC_EXPONENTIAL, 100.0f, 0.04f, 1400.0f, 0, 0, 0, 1e6f, 300.0f) == 1e6f);
+
+    /* heat integrator: radiation alone into 0 K against theta0 (1 + 3 k theta0^3 t)^(-1/3),
+     * with steps from 0.01 s (changes far below a float ulp of T) to 100 s */
+    const double rho_cp = 2700.0 * 1150.0, es = 0.95 * 5.670374419e-8;
+    const double dts[] = { 0.01, 1.0, 10.0, 100.0 };
+    for (unsigned i = 0; i < sizeof dts / sizeof dts[0]; i++) {
+        double h = 0.5, T0 = 1400, T = T0, t_end = dts[i] < 1 ? 100 : 20000, k = es / (rho_cp * h);
+        for (double t = 0; t < t_end - 1e-9; t += dts[i])
+            T += lf_heat_step((float)T, (float)h, (float)dts[i], (float)rho_cp, (float)es, 0, 0, 0, 0, 0, 0, 1e4f);
+        REQUIRE_REL(T, T0 * pow(1 + 3 * k * T0 * T0 * T0 * t_end, -1.0 / 3), 2e-5);
+    }
+    /* the linear terms alone relax exponentially to the air / ground mix */
+    {
+        double h = 2, T0 = 1400, T = T0, lam = 50, kg = 2, Tinf = (lam * 300 + kg / h * 280) / (lam + kg / h);
+        for (int n = 0; n < 100; n++)
+            T += lf_heat_step((float)T, (float)h, 50.0f, (float)rho_cp, 0, (float)lam, (float)kg, 300, 280, 0, 0, 1e4f);
+        REQUIRE_REL(T - Tinf, (T0 - Tinf) * exp(-(lam + kg / h) * 5000 / (rho_cp * h)), 1e-4);
+    }
+    /* thin margins and huge steps stay bounded: never below ambient, never above the start */
+    {
+        float T = 1400, lo = 1e9f, hi = 0;
+        for (int n = 0; n < 1000; n++) {
+            T += lf_heat_step(T, 1e-5f, 1000.0f, (float)rho_cp, (float)es, 20, 2, 300, 300, 0, 300, 1400);
+            lo = fminf(lo, T), hi = fmaxf(hi, T);
+        }
+        REQUIRE(lo >= 300.0f && hi <= 1400.0f && isfinite(T));
+        REQUIRE_FEQ(T, 300, 0.01);
+        /* lava colder than the air warms towards it, without overshoot */
+        float Tc = 250;
+        for (int n = 0; n < 100; n++)
+            Tc += lf_heat_step(Tc, 0.1f, 1000.0f, (float)rho_cp, (float)es, 20, 2, 300, 300, 0, 250, 300);
+        REQUIRE(Tc <= 300.0f && Tc > 299.0f);
+    }
     return TEST_SUMMARY();
 }

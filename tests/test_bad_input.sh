@@ -34,6 +34,7 @@ expect_error() {
     if [ "$rc" -ne 1 ]; then fail_case "$name" "exit status $rc, expected 1"; return; fi
     if [ "$(wc -l <"$T/err")" -ne 1 ]; then fail_case "$name" "expected one line on stderr"; return; fi
     if ! grep -q '^lavaflow: ' "$T/err"; then fail_case "$name" "line does not start 'lavaflow: '"; return; fi
+    if grep -qF '(null)' "$T/err"; then fail_case "$name" "a NULL string in the message"; return; fi
     if [ -s "$T/stdout" ]; then fail_case "$name" "wrote to stdout"; return; fi
     local IFS='|' p
     for p in $patterns; do
@@ -122,6 +123,11 @@ expect_error "colour PNG" "colour.png: colour image" "$F" --set "$(on colour.png
 expect_error "1-bit PNG" "bits1.png: unsupported PNG bit depth 1" "$F" --set "$(on bits1.png)"
 expect_error "4-bit PNG" "bits4.png: unsupported PNG bit depth 4" "$F" --set "$(on bits4.png)"
 expect_error "missing PNG" "nosuch.png: cannot open" "$F" --set "$(on nosuch.png)"
+# IHDR claiming 16384 x 16384 RGBA at 16 bits (stb_image does not check CRCs):
+# 2 GiB of scanlines, more than stb_image can size in an int.
+cp "$T/good8.png" "$T/huge.png"
+printf '\0\0\100\0\0\0\100\0\020\006' | dd of="$T/huge.png" bs=1 seek=16 conv=notrunc 2>/dev/null
+expect_error "PNG too large to decode" "huge.png: 16384 x 16384 pixels of 4 channels at 16 bits: too large" "$F" --set "$(on huge.png)"
 "$MKPNG" "$T/one.png" 1 1 grey 8
 expect_error "1 x 1 PNG" "one.png: grid 1 x 1" "$F" --set "$(on one.png)"
 cp "$T/good8.png" "$T/side.png"

@@ -50,7 +50,7 @@ if [ "${LAVAFLOW_SANITIZE:-1}" != 0 ]; then
         export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1}"
         export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
         t0=$(date +%s)
-        meson test -C build-san --print-errorlogs --num-processes 2 --suite unit --suite fuzz \
+        meson test -C build-san --no-rebuild --print-errorlogs --num-processes 2 --suite unit --suite fuzz \
             | tee build-san/test-summary.txt
         [ "${PIPESTATUS[0]}" -eq 0 ] || rc_all=1
         grep -h '^fuzz_[a-z]*: .* inputs run' build-san/meson-logs/testlog.txt

@@ -6,6 +6,7 @@
 #include <ctype.h>
 #include <errno.h>
 #include <float.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -268,6 +269,14 @@ static lf_result read_sidecar(const char *png_path, sidecar *sc, char *err, size
 
 /* ---------------------------------------------------------------- PNG */
 
+/* stb_image fails some paths without a reason (NULL): those where its int
+ * size arithmetic overflows. glibc would print "(null)", and %s of NULL is UB. */
+static const char *png_failure_reason(void)
+{
+    const char *s = stbi_failure_reason();
+    return s ? s : "too large to decode";
+}
+
 static lf_result load_png(const lf_terrain_desc *d, lf_heightmap *hm, char *err, size_t err_len)
 {
     const char *path = d->path;
@@ -300,7 +309,7 @@ static lf_result load_png(const lf_terrain_desc *d, lf_heightmap *hm, char *err,
     }
     if (!stbi_info_from_memory(data, (int)len, &w, &h, &comp)) {
         r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a valid PNG: %s", path,
-                    stbi_failure_reason());
+                    png_failure_reason());
         free(data);
         return r;
     }
@@ -318,12 +327,20 @@ static lf_result load_png(const lf_terrain_desc *d, lf_heightmap *hm, char *err,
     }
 
     bool is16 = stbi_is_16_bit_from_memory(data, (int)len);
+    /* stb_image sizes its scanline buffer in an int: past 2 GiB (16384 x 16384
+     * RGBA at 16 bits) it would pass a negative size to malloc. */
+    if ((double)w * h * comp * (is16 ? 2 : 1) + h > (double)INT_MAX) {
+        free(data);
+        return lf_fail(err, err_len, LF_ERROR_LIMIT,
+                       "%s: %d x %d pixels of %d channels at %d bits: too large to decode", path,
+                       w, h, comp, is16 ? 16 : 8);
+    }
     void *pix = is16 ? (void *)stbi_load_16_from_memory(data, (int)len, &w, &h, &comp, 0)
                      : (void *)stbi_load_from_memory(data, (int)len, &w, &h, &comp, 0);
     free(data);
     if (!pix)
         return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a valid PNG: %s", path,
-                       stbi_failure_reason());
+                       png_failure_reason());
 
     /* Grey (+alpha) is used as is; RGB(A) only if every pixel is grey, as some
      * tools save greyscale DEMs that way. Alpha is ignored. */

@@ -24,7 +24,7 @@ static void fuzz_heightmap(const uint8_t *data, size_t size, const char *name, b
     char err[2048];
     lf_result r = lf_terrain_build(&desc, &hm, err, sizeof err);
     if (r != LF_SUCCESS) {
-        fuzz_check_error_line(err);
+        fuzz_check_error_line(err, data, size);
         if (hm.z) {
             fprintf(stderr, "fuzz: failed load left a grid allocated\n");
             abort();

@@ -58,10 +58,13 @@ static void fuzz_input_write(const uint8_t *data, size_t size)
     }
 }
 
-/* An error message must be one non-empty line: the CLI prints it as its last line. */
-static void fuzz_check_error_line(const char *err)
+/* An error message must be one non-empty line: the CLI prints it as its last line.
+ * "(null)" not copied from the input is glibc printing a NULL %s argument, which
+ * is undefined behaviour. */
+static void fuzz_check_error_line(const char *err, const uint8_t *data, size_t size)
 {
-    if (!err[0] || strchr(err, '\n')) {
+    if (!err[0] || strchr(err, '\n') ||
+        (strstr(err, "(null)") && !memmem(data, size, "(null)", 6))) {
         fprintf(stderr, "fuzz: error message is not one line: '%s'\n", err);
         abort();
     }

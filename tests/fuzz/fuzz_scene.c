@@ -64,10 +64,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     abort();
                 }
         } else {
-            fuzz_check_error_line(err);
+            fuzz_check_error_line(err, data, size);
         }
     } else {
-        fuzz_check_error_line(err);
+        fuzz_check_error_line(err, data, size);
     }
     free(copy);
     return 0;

@@ -8,6 +8,9 @@ set -u
 FUZZER="$1" SEEDS="$2" WORK="$3" DICT="${4:-}"
 SECS="${LAVAFLOW_FUZZ_SECONDS:-20}"
 name=$(basename "$FUZZER")
+case "$SECS" in
+'' | *[!0-9]* | 0) echo "$name: LAVAFLOW_FUZZ_SECONDS must be a positive whole number"; exit 1 ;;
+esac
 n_seeds=$(find "$SEEDS" -type f | wc -l)
 if [ "$n_seeds" -eq 0 ]; then
     echo "$name: no seed inputs in $SEEDS"

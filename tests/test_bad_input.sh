@@ -85,6 +85,7 @@ scene_error "unknown model name" bad_enum.ini "bad_enum.ini:2|velocity_model|'fa
 scene_error "unknown terrain source" bad_source.ini "bad_source.ini:2|source|dem.tif" '[terrain]\nsource = dem.tif\n'
 scene_error "rate table too long" too_many_points.ini "too_many_points.ini:2|rate_table|more than 32" "[vent]\nrate_table = $(seq -s, 0 40 | sed 's/\([0-9]*\)/\1:1/g')\n"
 scene_error "rate table times decrease" bad_table.ini "bad_table.ini:2|rate_table|times must increase" '[vent]\nrate_table = 0:1, 10:2, 5:0\n'
+scene_error "NUL byte in a line" nul.ini "nul.ini:2|NUL byte" '[lava]\nviscosity_pas = 5\0junk\n[run]\n'
 head -c 5000 /dev/zero | tr '\0' 'x' | sed 's/^/[lava]\nviscosity_pas = /' >"$T/long_line.ini"
 expect_error "line too long" "long_line.ini:2|longer than" "$T/long_line.ini"
 expect_error "missing scene file" "missing.ini|cannot open" "$T/missing.ini"

@@ -616,6 +616,12 @@ static lf_result parse_file(parser *p, const char *path)
             r = FAIL(p, "%s:%d: line longer than %d bytes", p->file, p->line, LINE_MAX_LEN - 2);
             break;
         }
+        /* fgets stopped short of a newline, and not at the end: a NUL byte, which
+         * would hide the rest of the line (and split a long one in two). */
+        if (n < sizeof buf - 1 && (n == 0 || buf[n - 1] != '\n') && !feof(f)) {
+            r = FAIL(p, "%s:%d: NUL byte in the line (not a text file?)", p->file, p->line);
+            break;
+        }
         char *line = buf;
         if (p->line == 1 && !memcmp(line, "\xEF\xBB\xBF", 3))
             line += 3; /* UTF-8 byte-order mark */

@@ -35,14 +35,16 @@ tally build/test-summary.txt
 
 if [ "${LAVAFLOW_SANITIZE:-1}" != 0 ]; then
     t0=$(date +%s)
-    # The UBSan ignore list goes in by absolute path: a build-san made in another
-    # checkout is made again.
-    [ "$(cat build-san/source-dir 2>/dev/null)" = "$PWD" ] || rm -rf build-san
+    # -fno-sanitize-recover: any UB report fails the test. The UBSan ignore list
+    # goes in by absolute path, so a build-san made in another checkout, or with
+    # other options, is made again.
+    san_opts=(--buildtype=debugoptimized -Db_sanitize=address,undefined -Db_lundef=false
+              -Dfuzz=true -Dviewer=disabled
+              "-Dc_args=-fno-sanitize-recover=all -fno-omit-frame-pointer -fsanitize-ignorelist=$PWD/tests/fuzz/ubsan-stb.ignore")
+    [ "$(cat build-san/setup-options 2>/dev/null)" = "${san_opts[*]}" ] || rm -rf build-san
     if [ ! -f build-san/build.ninja ]; then
-        CC=clang-14 meson setup build-san --buildtype=debugoptimized \
-            -Db_sanitize=address,undefined -Db_lundef=false -Dfuzz=true -Dviewer=disabled \
-            "-Dc_args=-fno-sanitize-recover=all -fno-omit-frame-pointer -fsanitize-ignorelist=$PWD/tests/fuzz/ubsan-stb.ignore" \
-            >build/build-san.log 2>&1 && echo "$PWD" >build-san/source-dir ||
+        CC=clang-14 meson setup build-san "${san_opts[@]}" >build/build-san.log 2>&1 &&
+            echo "${san_opts[*]}" >build-san/setup-options ||
             { cat build/build-san.log; rm -rf build-san; }
     fi
     if [ -f build-san/build.ninja ] && ninja -C build-san >build/build-san.log 2>&1; then

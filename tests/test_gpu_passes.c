@@ -262,6 +262,9 @@ int main(void)
     lf_sim_destroy(&sim);
     lf_sim_destroy(&sim); /* twice is harmless */
     lf_context_destroy(&ctx);
-    free(hm.z);
+    void *bufs[] = { hm.z, tg_gpu, tg_ref, in, cs_gpu, idx_gpu, idx_ref, ref.cell_start, ref.p, p_gpu, ref.aux, ref.grad,
+                     ref.vel, aux_gpu, grad_gpu, vel_gpu, dT_gpu, dT_ref, z_ref, dep_ref, z_gpu, dep_gpu, hl, f_gpu, f_ref };
+    for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
+        free(bufs[i]);
     return TEST_SUMMARY();
 }

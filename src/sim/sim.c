@@ -450,9 +450,17 @@ static lf_result init_device_state(lf_sim *sim)
 
 lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
 {
+    if (out)
+        *out = NULL;
     if (!ctx || !desc || !desc->scene || !desc->terrain || !out || !desc->terrain->z || desc->terrain->nx < 2 || desc->terrain->ny < 2)
         return LF_ERROR_INVALID_ARGUMENT;
-    *out = NULL;
+    /* The library never trusts a scene it did not check (vent count, spacing...). */
+    char err[512];
+    lf_result vr = lf_scene_validate(desc->scene, "scene", err, sizeof err);
+    if (vr) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "%s", err);
+        return vr;
+    }
     lf_sim *sim = calloc(1, sizeof *sim);
     if (!sim)
         return LF_ERROR_OUT_OF_MEMORY;

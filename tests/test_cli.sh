@@ -39,6 +39,24 @@ check "particles were simulated" "[ \$(wc -l < $T/a/particles_60.csv) -gt 100 ]"
 check "stats.csv balances" "awk -F, 'NR>1 { if ((\$5 - \$4 - \$6 - \$7) > 1e-4 * \$5 || (\$4 + \$6 + \$7 - \$5) > 1e-4 * \$5 || \$5 <= 0) bad=1 } END { exit bad }' $T/a/stats.csv"
 check "lava_m3 equals the particle volumes" "[ \"\$(awk -F, 'NR>1 {s+=\$3} END {printf \"%.0f\", s}' $T/a/particles_60.csv)\" = \"\$(awk -F, 'END {printf \"%.0f\", \$4}' $T/a/stats.csv)\" ]"
 
+# thermal outputs: the grids exist, the deposit sums to solidified_m3, the
+# ledger closes with solidification, and terrain_final.png loads back as
+# terrain_final.asc to within half a grey level
+TH="--set effects.thermal=on --set effects.solidify=on --set lava.viscosity_model=exponential --set thermal.solidus_k=1405 --set thermal.convection_wm2k=200"
+"$LAVAFLOW" run "$T/s.ini" --out "$T/th" --quiet $TH 2>"$T/th.err"; rc=$?
+check "thermal run succeeds" "[ $rc -eq 0 ]"
+for f in temperature_20.asc temperature_60.asc deposit_60.asc terrain_final.asc terrain_final.png terrain_final.json; do
+    check "thermal output $f written" "[ -s $T/th/$f ]"
+done
+check "lava solidified" "awk -F, 'END { exit !(\$6 > 1) }' $T/th/stats.csv"
+check "ledger with solidification" "awk -F, 'NR>1 { d = \$5 - \$4 - \$6 - \$7; if (d > 1e-4 * \$5 || -d > 1e-4 * \$5) bad=1 } END { exit bad }' $T/th/stats.csv"
+check "deposit_60.asc sums to solidified_m3" "awk -v s=\$(awk -F, 'END {print \$6}' $T/th/stats.csv) 'NR>6 { for (i = 1; i <= NF; i++) d += \$i } END { exit !(d - s < 1e-3 * s && s - d < 1e-3 * s) }' $T/th/deposit_60.asc"
+check "temperature is NODATA off the lava and cooled on it" "awk 'NR>6 { for (i = 1; i <= NF; i++) if (\$i != -9999) { n++; if (\$i > 1420.01 || \$i < 300) bad=1 } } END { exit bad || n < 10 }' $T/th/temperature_60.asc"
+"$LAVAFLOW" run "$T/s.ini" --out "$T/rt" --quiet $TH --set terrain.source="$T/th/terrain_final.png" \
+    --set run.end_s=0 --set run.output_times_s=0 --set vent.rate_m3s=0 2>"$T/rt.err"; rc=$?
+check "terrain_final.png loads back" "[ $rc -eq 0 ]"
+check "terrain_final.png matches terrain_final.asc" "paste -d' ' <(tail -n +7 $T/th/terrain_final.asc | tr ' ' '\n') <(tail -n +7 $T/rt/terrain_final.asc | tr ' ' '\n') | awk 'NF == 2 { n++; d = \$1 - \$2; if (d > 0.0051 || -d > 0.0051) bad=1 } END { exit bad || n != 4800 }'"
+
 # bad input: one line, non-zero, nothing left in the output folder
 printf '[lava]\nviscosity_pas = abc\n' > "$T/bad.ini"
 "$LAVAFLOW" run "$T/bad.ini" --out "$T/c" 2>"$T/c.err"; rc=$?

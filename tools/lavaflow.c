@@ -24,7 +24,7 @@
 #define PROGRESS_EVERY_S 2.0
 
 static const char usage_text[] =
-    "usage: lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet]\n"
+    "usage: lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet] [--profile]\n"
     "       lavaflow --help | --version\n"
     "\n"
     "Runs the scene and writes stats.csv, thickness_T.asc and particles_T.csv for each\n"
@@ -35,6 +35,8 @@ static const char usage_text[] =
     "  --set SECTION.KEY=VAL  override one scene key, e.g. --set vent.rate_m3s=2,\n"
     "                         --set vent.NAME.x_m=120, --set terrain.source=dem.png\n"
     "  --quiet                no progress lines\n"
+    "  --profile              print GPU time and dispatches per pass (timestamp queries)\n"
+    "                         and the device memory per buffer at the end\n"
     "\n"
     "Environment: LAVAFLOW_DEVICE (device index or name substring),\n"
     "             LAVAFLOW_VALIDATION=1 (Vulkan validation layers).\n"
@@ -170,6 +172,7 @@ typedef struct run_state {
     const char **sets;
     int n_sets;
     bool quiet;
+    bool profile;
 
     char err[2048];
     log_state log;
@@ -371,6 +374,39 @@ static int advance(run_state *rs, double t, double *last_print)
     return 0;
 }
 
+/* --profile: the pass table with GPU time per pass, then memory per buffer. */
+static void print_profile(run_state *rs)
+{
+    lf_pass_report p[32];
+    uint32_t n = lf_sim_passes(rs->sim, p, 32);
+    if (n > 32)
+        n = 32;
+    double total = 0;
+    uint64_t steps = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        total += p[i].gpu_ms;
+        if (p[i].per_step)
+            steps = p[i].dispatches / p[i].per_step;
+    }
+    printf("profile: %llu steps on %s%s\n", (unsigned long long)steps, lf_context_device_name(rs->ctx),
+           lf_sim_profiling(rs->sim) ? "" : " (no timestamp support: dispatch counts only)");
+    printf("%-18s %9s %12s %12s %10s %7s\n", "pass", "per_step", "dispatches", "gpu_ms", "us/step", "share");
+    for (uint32_t i = 0; i < n; i++)
+        printf("%-18s %9u %12llu %12.3f %10.2f %6.1f%%\n", p[i].name, p[i].per_step,
+               (unsigned long long)p[i].dispatches, p[i].gpu_ms, steps ? 1e3 * p[i].gpu_ms / (double)steps : 0,
+               total > 0 ? 100 * p[i].gpu_ms / total : 0);
+    printf("%-18s %9s %12s %12.3f %10.2f\n", "total", "", "", total, steps ? 1e3 * total / (double)steps : 0);
+    lf_buffer_report b[32];
+    uint32_t nb = lf_sim_buffers(rs->sim, b, 32);
+    uint64_t bytes = 0;
+    printf("%-18s %14s\n", "buffer", "bytes");
+    for (uint32_t i = 0; i < nb && i < 32; i++) {
+        printf("%-18s %14llu\n", b[i].name, (unsigned long long)b[i].bytes);
+        bytes += b[i].bytes;
+    }
+    printf("%-18s %14llu\n", "total", (unsigned long long)bytes);
+}
+
 /* Vents outside a file terrain can only be caught once its extent is known. */
 static int check_vents(run_state *rs)
 {
@@ -421,7 +457,8 @@ static int run(run_state *rs)
     if (r)
         return lib_fail(rs, r, "Vulkan");
     flush_pending(&rs->log);
-    r = lf_sim_create(rs->ctx, &(lf_sim_desc){.scene = &rs->scene, .terrain = &rs->terrain},
+    r = lf_sim_create(rs->ctx,
+                      &(lf_sim_desc){.scene = &rs->scene, .terrain = &rs->terrain, .profile = rs->profile},
                       &rs->sim);
     if (r)
         return lib_fail(rs, r, "creating the simulation");
@@ -445,6 +482,8 @@ static int run(run_state *rs)
     }
     if (rs->scene.effects.solidify && write_final_terrain(rs))
         return 1;
+    if (rs->profile)
+        print_profile(rs);
 
     FILE *sf = rs->stats_file;
     rs->stats_file = NULL;
@@ -534,6 +573,8 @@ int main(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
             rs.quiet = true;
+        } else if (!strcmp(a, "--profile")) {
+            rs.profile = true;
         } else if ((m = option_value(argc, argv, &i, "--out", &v)) != 0) {
             if (m < 0 || !v[0])
                 return usage_error("%s needs a directory", "--out");

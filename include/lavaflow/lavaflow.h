@@ -243,6 +243,7 @@ typedef struct lf_sim lf_sim;
 typedef struct lf_sim_desc {
     const lf_scene *scene;         /* copied */
     const lf_heightmap *terrain;   /* copied to the device */
+    bool profile; /* time every pass with GPU timestamp queries (lf_sim_passes); ignored where the queue has none */
 } lf_sim_desc;
 
 typedef struct lf_particle {
@@ -288,6 +289,29 @@ typedef enum lf_field {
 LF_API lf_result lf_sim_read_field(lf_sim *sim, lf_field field, float *out);
 /* = lf_sim_read_field(sim, LF_FIELD_THICKNESS, out) */
 LF_API lf_result lf_sim_read_thickness(lf_sim *sim, float *out);
+
+/* The passes of one step, in order of first dispatch; a pass dispatched
+ * twice per step is one entry. With lf_sim_desc.profile, gpu_ms is the GPU
+ * time spent in it (timestamp queries around each dispatch, summed over the
+ * active steps since creation or lf_sim_profile_reset). Returns the number of
+ * passes and fills at most max entries. */
+typedef struct lf_pass_report {
+    const char *name;    /* the shader, e.g. "velocity" */
+    uint32_t per_step;   /* dispatches of it in one step */
+    uint64_t dispatches; /* dispatches recorded in active steps so far */
+    double gpu_ms;
+} lf_pass_report;
+LF_API uint32_t lf_sim_passes(const lf_sim *sim, lf_pass_report *out, uint32_t max);
+/* True when the simulation records timestamps (profile requested and supported). */
+LF_API bool lf_sim_profiling(const lf_sim *sim);
+LF_API void lf_sim_profile_reset(lf_sim *sim);
+
+/* Device memory the simulation holds, one entry per buffer. Returns the count. */
+typedef struct lf_buffer_report {
+    const char *name;
+    uint64_t bytes;
+} lf_buffer_report;
+LF_API uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_t max);
 
 /* Current simulated time and step count without a device round trip (as of the
  * last batch). */

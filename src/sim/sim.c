@@ -59,9 +59,12 @@ lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s)
     return &sim->buf[binding];
 }
 
-void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode)
+/* query0 >= 0: a timestamp before the first call and after each one. */
+static void record_calls(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode, int query0)
 {
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 0, 1, &sim->set[s], 0, NULL);
+    if (query0 >= 0)
+        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, sim->queries, (uint32_t)query0);
     for (int k = 0; k < n; k++) {
         const lf_pass_info *pi = &lf_pass_table[calls[k].id];
         uint32_t pc[2] = { mode, calls[k].arg };
@@ -72,7 +75,14 @@ void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *
         else
             vkCmdDispatchIndirect(cmd, sim->buf[LF_B_DISPATCH].buf, (VkDeviceSize)pi->dispatch * 3 * sizeof(uint32_t));
         lf_cmd_barrier(cmd);
+        if (query0 >= 0)
+            vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, sim->queries, (uint32_t)(query0 + k + 1));
     }
+}
+
+void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode)
+{
+    record_calls(sim, cmd, s, calls, n, mode, -1);
 }
 
 void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s)
@@ -399,11 +409,20 @@ static lf_result record_batches(lf_sim *sim)
                                        .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 2 };
     VK_CHECK(ctx, vkAllocateCommandBuffers(ctx->device, &ai, sim->batch));
     sim->batch_steps = BATCH_STEPS;
+    uint32_t nq = sim->batch_steps * (uint32_t)(sim->n_step + 1);
+    if (sim->profile) {
+        VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
+                                     .queryCount = nq };
+        VK_CHECK(ctx, vkCreateQueryPool(ctx->device, &qi, NULL, &sim->queries));
+    }
     for (int s = 0; s < 2; s++) {
         VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO };
         VK_CHECK(ctx, vkBeginCommandBuffer(sim->batch[s], &bi));
+        if (sim->profile)
+            vkCmdResetQueryPool(sim->batch[s], sim->queries, 0, nq);
         for (uint32_t k = 0; k < sim->batch_steps; k++)
-            lf_sim_record_step(sim, sim->batch[s], (s + (int)k) & 1);
+            record_calls(sim, sim->batch[s], (s + (int)k) & 1, sim->step, sim->n_step, 0,
+                         sim->profile ? (int)(k * (uint32_t)(sim->n_step + 1)) : -1);
         VK_CHECK(ctx, vkEndCommandBuffer(sim->batch[s]));
     }
 fail:
@@ -480,6 +499,7 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
     if ((r = setup_params(sim)))
         goto fail;
     sim->n_step = lf_sim_build_step(&sim->params, sim->step);
+    sim->profile = desc->profile && ctx->timestamps;
     if ((r = create_buffers(sim)) || (r = create_pipelines(sim)) || (r = record_batches(sim)) ||
         (r = init_device_state(sim)))
         goto fail;
@@ -500,6 +520,8 @@ void lf_sim_destroy(lf_sim **psim)
         vkDeviceWaitIdle(ctx->device);
         if (sim->batch[0])
             vkFreeCommandBuffers(ctx->device, ctx->pool, 2, sim->batch);
+        if (sim->queries)
+            vkDestroyQueryPool(ctx->device, sim->queries, NULL);
         for (int i = 0; i < LF_PASS_COUNT; i++)
             if (sim->pipe[i])
                 vkDestroyPipeline(ctx->device, sim->pipe[i], NULL);
@@ -519,6 +541,22 @@ void lf_sim_destroy(lf_sim **psim)
     free(sim->host_field);
     free(sim);
     *psim = NULL;
+}
+
+/* Adds the first `active` steps of the last batch (the rest were idle). */
+static void accumulate_profile(lf_sim *sim, uint32_t active)
+{
+    uint32_t per = (uint32_t)sim->n_step + 1, nq = sim->batch_steps * per;
+    uint64_t ts[BATCH_STEPS * 33];
+    if (active == 0 || nq > LF_ARRAY_LEN(ts) ||
+        vkGetQueryPoolResults(sim->ctx->device, sim->queries, 0, nq, sizeof ts, ts, sizeof ts[0],
+                              VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT) != VK_SUCCESS)
+        return;
+    double period = sim->ctx->props.limits.timestampPeriod;
+    for (uint32_t k = 0; k < active && k < sim->batch_steps; k++)
+        for (int j = 0; j < sim->n_step; j++)
+            sim->prof_ns[j] += (double)(ts[k * per + j + 1] - ts[k * per + j]) * period;
+    sim->prof_steps += active;
 }
 
 lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
@@ -541,6 +579,8 @@ lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
         VK_CHECK(ctx, vkResetFences(ctx->device, 1, &fence));
         VK_CHECK(ctx, vkQueueSubmit(ctx->queue, 1, &si, fence));
         VK_CHECK(ctx, vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
+        if (sim->profile)
+            accumulate_profile(sim, st->steps - steps_before);
         if (st->is_active == 0 || st->t >= st->t_target)
             break;
         if (st->steps == steps_before) {
@@ -672,4 +712,59 @@ lf_result lf_sim_read_field(lf_sim *sim, lf_field field, float *out)
 lf_result lf_sim_read_thickness(lf_sim *sim, float *out)
 {
     return lf_sim_read_field(sim, LF_FIELD_THICKNESS, out);
+}
+
+bool lf_sim_profiling(const lf_sim *sim)
+{
+    return sim && sim->profile;
+}
+
+void lf_sim_profile_reset(lf_sim *sim)
+{
+    if (!sim)
+        return;
+    memset(sim->prof_ns, 0, sizeof sim->prof_ns);
+    sim->prof_steps = 0;
+}
+
+uint32_t lf_sim_passes(const lf_sim *sim, lf_pass_report *out, uint32_t max)
+{
+    if (!sim)
+        return 0;
+    lf_pass_report tmp[32];
+    uint32_t n = 0;
+    for (int j = 0; j < sim->n_step; j++) {
+        const char *name = lf_pass_table[sim->step[j].id].name;
+        uint32_t k = 0;
+        while (k < n && strcmp(tmp[k].name, name))
+            k++;
+        if (k == n)
+            tmp[n++] = (lf_pass_report){ .name = name };
+        tmp[k].per_step++;
+        tmp[k].dispatches += sim->prof_steps ? sim->prof_steps : sim->state.steps;
+        tmp[k].gpu_ms += 1e-6 * sim->prof_ns[j];
+    }
+    for (uint32_t k = 0; out && k < n && k < max; k++)
+        out[k] = tmp[k];
+    return n;
+}
+
+uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_t max)
+{
+    static const char *const names[LF_NUM_BINDINGS] = {
+        [LF_B_PARAMS] = "params", [LF_B_STATE] = "state", [LF_B_DISPATCH] = "dispatch", [LF_B_P_IN] = "particles_a",
+        [LF_B_P_OUT] = "particles_b", [LF_B_KEYS] = "cell_keys", [LF_B_CELL_COUNT] = "cell_count",
+        [LF_B_CELL_START] = "cell_start", [LF_B_BLOCK_SUMS] = "scan_blocks", [LF_B_SORTED_IDX] = "sorted_index",
+        [LF_B_AUX] = "thickness_iterate", [LF_B_GRAD] = "surface_gradient", [LF_B_VEL] = "velocity",
+        [LF_B_TERRAIN] = "terrain", [LF_B_TGRAD] = "terrain_gradient", [LF_B_FIELD] = "field", [LF_B_DEPOSIT] = "deposit",
+    };
+    if (!sim)
+        return 0;
+    uint32_t n = 0;
+    for (int b = 0; b < LF_NUM_BINDINGS; b++, n++)
+        if (out && n < max)
+            out[n] = (lf_buffer_report){ names[b], sim->buf[b].size };
+    if (out && n < max)
+        out[n] = (lf_buffer_report){ "staging", sim->staging.size };
+    return n + 1;
 }

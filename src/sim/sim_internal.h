@@ -29,6 +29,10 @@ struct lf_sim {
     VkDescriptorSet set[2];   /* set[s]: P_IN = buffer s, P_OUT = buffer 1 - s */
     lf_pass_call step[32];    /* one step, built from the effects (lf_sim_build_step) */
     int n_step;
+    bool profile;             /* batches write a timestamp before the step and after each pass */
+    VkQueryPool queries;      /* batch_steps * (n_step + 1) timestamps */
+    double prof_ns[32];       /* GPU time per call of the step, summed over active steps */
+    uint64_t prof_steps;      /* active steps profiled */
     VkCommandBuffer batch[2]; /* pre-recorded batches starting on set[s] */
     uint32_t batch_steps;
     int parity;               /* the set the next step uses */

@@ -144,6 +144,7 @@ typedef struct lf_numerics_desc {
     double shape_factor; /* beta, default 5/2 */
     double cfl;          /* fraction of the advective and diffusive step bounds */
     double max_dt_s;     /* upper bound on a step (default 10 s) */
+    double fixed_dt_s;   /* > 0: every step takes this dt, ignoring the bounds (stability studies) */
     uint32_t max_particles;
 } lf_numerics_desc;
 

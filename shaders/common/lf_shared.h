@@ -117,6 +117,7 @@ LF_STRUCT(SimParams) {
     lf_float solidus;
     /* time stepping */
     lf_float cfl, max_dt;
+    lf_float fixed_dt; /* > 0: the step ignores the bounds (stability map) */
     lf_uint max_particles;
     lf_uint n_vents;
     lf_uint pad0, pad1;

@@ -40,7 +40,7 @@ void main()
     bool release = pc.mode == 2u;
     float dt = 0.0;
     if (!release) {
-        float bound = uintBitsToFloat(st.dt_bits);
+        float bound = prm.fixed_dt > 0.0 ? prm.fixed_dt : uintBitsToFloat(st.dt_bits);
         float rem = st.t_target - st.t;
         // Avoid a sliver of a last step: split the last two bounds evenly.
         dt = rem <= bound ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);

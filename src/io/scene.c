@@ -159,6 +159,7 @@ static const keydef keys[] = {
     KN(shape_factor, V_NUM),
     KN(cfl, V_NUM),
     KN(max_dt_s, V_NUM),
+    KN(fixed_dt_s, V_NUM),
     KN(max_particles, V_COUNT),
 
     KE(thermal, V_BOOL),
@@ -921,6 +922,7 @@ lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err
     check(c, isfinite(n->cfl) && n->cfl > 0 && n->cfl <= 1, "numerics", "cfl",
           "must be in (0, 1]", n->cfl);
     POS(c, "numerics", "max_dt_s", n->max_dt_s);
+    NONNEG(c, "numerics", "fixed_dt_s", n->fixed_dt_s);
     check(c, n->max_particles >= 1, "numerics", "max_particles", "must be >= 1",
           (double)n->max_particles);
 

@@ -251,6 +251,7 @@ static lf_result setup_params(lf_sim *sim)
     p->solidus = (float)th->solidus_k;
     p->cfl = (float)sc->numerics.cfl;
     p->max_dt = (float)(sc->numerics.max_dt_s > 0 ? sc->numerics.max_dt_s : 10.0);
+    p->fixed_dt = (float)sc->numerics.fixed_dt_s;
     p->max_particles = sc->numerics.max_particles;
 
     /* A scene vent becomes up to two GPU vents: a t = 0 release and an

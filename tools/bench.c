@@ -1,0 +1,537 @@
+/*
+ * lavaflow-bench: what accuracy costs in time (issue 6).
+ *
+ *   lavaflow-bench [--quick] [--out DIR] [--no-stability]
+ *
+ * Sweeps reference cases that have closed forms (METHOD.md 9) over the
+ * velocity model, particle spacing, kernel radius factor and CFL factor, and
+ * records for every point the error against the closed form, the GPU time
+ * per simulated second (timestamp queries, split per pass), the wall time,
+ * the particle count and the steps. Then a stability map: the largest fixed
+ * dt that stays stable, per model, over viscosities 10..1e6 Pa s at two
+ * thicknesses. Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv and
+ * DIR/error_vs_cost.svg, and prints the tables as Markdown.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include "lavaflow/lavaflow.h"
+
+static const char *const model_name[] = { "", "local", "green", "green_series", "explicit" };
+static const char *const model_colour[] = { "", "#1f77b4", "#d62728", "#ff7f0e", "#2ca02c" };
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void log_cb(void *u, lf_log_level l, const char *m)
+{
+    if (l == LF_LOG_ERROR)
+        fprintf(stderr, "lavaflow-bench: %s\n", m);
+}
+
+/* ---------------------------------------------------------------- cases */
+
+typedef enum { CASE_FLUX, CASE_SHEET, CASE_THICK, CASE_COUNT } case_id;
+static const char *const case_name[] = { "flux", "sheet", "thick" };
+
+typedef struct point {
+    case_id c;
+    lf_velocity_model model;
+    double spacing, kernel, cfl;
+    /* results */
+    uint32_t particles;
+    uint64_t steps;
+    double sim_s, gpu_ms, wall_s, front_err, thick_err;
+    bool ok;
+} point;
+
+typedef struct bench {
+    lf_context *ctx;
+    FILE *passes;
+    int n_points;
+} bench;
+
+typedef struct setup {
+    lf_scene sc;
+    lf_heightmap hm;
+    double times[8];
+    int n_times;
+} setup;
+
+static void base_scene(setup *S, int nx, int ny, const point *pt)
+{
+    lf_scene_defaults(&S->sc);
+    S->hm = (lf_heightmap){ .nx = nx, .ny = ny, .cell_m = 1.0 };
+    S->hm.z = calloc((size_t)nx * ny, sizeof(float));
+    S->sc.terrain.size_m[0] = nx;
+    S->sc.terrain.size_m[1] = ny;
+    S->sc.numerics.velocity_model = pt->model;
+    S->sc.numerics.particle_spacing_m = pt->spacing;
+    S->sc.numerics.kernel_radius_factor = pt->kernel;
+    S->sc.numerics.cfl = pt->cfl;
+    S->sc.numerics.max_particles = 200000;
+    S->sc.n_vents = 1;
+    S->sc.vents[0] = (lf_vent_desc){ .x_m = nx / 2.0, .y_m = ny / 2.0, .radius_m = 3, .stop_s = INFINITY, .temperature_k = 1420 };
+}
+
+static double betap(const lf_scene *sc) { return sc->lava.density_kgm3 * 9.81 / (3 * sc->lava.viscosity_pas); }
+
+/* Huppert (1982) constant flux: front and the similarity profile F. */
+static double flux_front(const lf_scene *sc, double t)
+{
+    double Q = sc->vents[0].rate_m3s;
+    return 0.715 * pow(betap(sc) * Q * Q * Q, 0.125) * sqrt(t);
+}
+/* F(xi) of METHOD.md 9; xi < 0.3 lies inside the finite vent and is left out. */
+static const double flux_xi[] = { 0.3, 0.5, 0.7 };
+static const double flux_F[] = { 1.133, 0.966, 0.790 };
+
+static double volume_front(const lf_scene *sc, double t)
+{
+    double V = sc->vents[0].volume_m3;
+    return 0.894 * pow(betap(sc) * V * V * V * t, 0.125);
+}
+
+/* The front of an axisymmetric current: along 180 rays from (x0, y0), the
+ * farthest point whose texel holds lava, averaged over the rays. One ray is
+ * quantised to the texels it crosses; the mean over directions is not, so
+ * sub-cell errors stay visible. */
+static double field_front(const lf_heightmap *hm, const float *f, double x0, double y0)
+{
+    double sum = 0, step = 0.1 * hm->cell_m;
+    for (int a = 0; a < 180; a++) {
+        double c = cos(2 * M_PI * a / 180), s = sin(2 * M_PI * a / 180), last = 0;
+        for (double r = 0; r < hm->nx * hm->cell_m; r += step) {
+            int i = (int)floor((x0 + r * c) / hm->cell_m), j = (int)floor((y0 + r * s) / hm->cell_m);
+            if (i < 0 || j < 0 || i >= hm->nx || j >= hm->ny)
+                break;
+            if (f[(size_t)j * hm->nx + i] > 0)
+                last = r;
+        }
+        sum += last;
+    }
+    return sum / 180;
+}
+
+/* Mean thickness in a ring r in [r0, r1). */
+static double ring_mean(const lf_heightmap *hm, const float *f, double x0, double y0, double r0, double r1)
+{
+    double s = 0;
+    int n = 0;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            double r = hypot(i + 0.5 - x0, j + 0.5 - y0);
+            if (r >= r0 && r < r1) {
+                s += f[(size_t)j * hm->nx + i];
+                n++;
+            }
+        }
+    return n ? s / n : 0;
+}
+
+static void record_passes(bench *B, const point *pt, lf_sim *sim)
+{
+    lf_pass_report p[32];
+    uint32_t n = lf_sim_passes(sim, p, 32);
+    for (uint32_t i = 0; i < n && i < 32; i++)
+        fprintf(B->passes, "%d,%s,%s,%g,%g,%g,%s,%llu,%.6g,%.6g\n", B->n_points, case_name[pt->c], model_name[pt->model],
+                pt->spacing, pt->kernel, pt->cfl, p[i].name, (unsigned long long)p[i].dispatches, p[i].gpu_ms,
+                pt->sim_s > 0 ? p[i].gpu_ms / pt->sim_s : 0);
+}
+
+static void run_point(bench *B, point *pt)
+{
+    setup S;
+    memset(&S, 0, sizeof S);
+    double x0, y0;
+    if (pt->c == CASE_FLUX) {
+        base_scene(&S, 64, 64, pt);
+        S.sc.vents[0].rate_m3s = 1.0;
+        S.sc.vents[0].radius_m = 1.5;
+        S.sc.lava.viscosity_pas = 1500;
+        static const double t[] = { 20, 40, 80, 140, 200 };
+        memcpy(S.times, t, sizeof t);
+        S.n_times = 5;
+    } else if (pt->c == CASE_THICK) {
+        /* a column 8 m deep on a 2 m kernel: thick (k l < 1), where the
+         * Green's kernel departs from the local law and from Huppert */
+        base_scene(&S, 96, 96, pt);
+        S.sc.vents[0].radius_m = 8;
+        S.sc.vents[0].volume_m3 = M_PI * 64 * 8;
+        S.sc.lava.viscosity_pas = 1000;
+        static const double t[] = { 20, 40, 80, 140, 200 };
+        memcpy(S.times, t, sizeof t);
+        S.n_times = 5;
+    } else {
+        base_scene(&S, 100, 100, pt);
+        for (int j = 0; j < S.hm.ny; j++)
+            for (int i = 0; i < S.hm.nx; i++)
+                S.hm.z[(size_t)j * S.hm.nx + i] = (float)(tan(6 * M_PI / 180) * (100 - (i + 0.5)));
+        S.sc.vents[0] = (lf_vent_desc){ .x_m = 35, .y_m = 50, .radius_m = 22, .volume_m3 = M_PI * 484 * 2.0, .stop_s = INFINITY, .temperature_k = 1420 };
+        S.sc.lava.viscosity_pas = 1e4;
+        static const double t[] = { 1, 2, 5 };
+        memcpy(S.times, t, sizeof t);
+        S.n_times = 3;
+    }
+    x0 = S.sc.vents[0].x_m;
+    y0 = S.sc.vents[0].y_m;
+    size_t nt = (size_t)S.hm.nx * S.hm.ny;
+    float *field = malloc(nt * sizeof(float));
+    lf_particle *pp = malloc(sizeof(lf_particle) * S.sc.numerics.max_particles);
+    lf_sim *sim = NULL;
+    pt->ok = field && pp &&
+             lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &S.sc, .terrain = &S.hm, .profile = true }, &sim) == LF_SUCCESS;
+    double t0 = now_s(), e2 = 0;
+    int ne = 0;
+    for (int k = 0; pt->ok && k < S.n_times; k++) {
+        double t = S.times[k];
+        uint32_t np = 0;
+        lf_stats st;
+        pt->ok = lf_sim_advance_to(sim, t) == LF_SUCCESS && lf_sim_read(sim, &st, pp, S.sc.numerics.max_particles, &np) == LF_SUCCESS &&
+                 lf_sim_read_thickness(sim, field) == LF_SUCCESS;
+        if (!pt->ok)
+            break;
+        pt->particles = np;
+        pt->steps = st.steps;
+        double err;
+        if (pt->c == CASE_SHEET) {
+            /* interior mean u against rho g h^2 sin(theta) / (3 mu) at each particle's h */
+            double cx = 0, cy = 0, got = 0, want = 0, s = sin(6 * M_PI / 180);
+            for (uint32_t i = 0; i < np; i++)
+                cx += pp[i].x_m / np, cy += pp[i].y_m / np;
+            for (uint32_t i = 0; i < np; i++)
+                if (hypot(pp[i].x_m - cx, pp[i].y_m - cy) < 8) {
+                    got += pp[i].u_ms;
+                    want += S.sc.lava.density_kgm3 * 9.81 * pp[i].thickness_m * pp[i].thickness_m * s / (3 * S.sc.lava.viscosity_pas);
+                }
+            err = want > 0 ? got / want - 1 : 1;
+        } else {
+            double want = pt->c == CASE_FLUX ? flux_front(&S.sc, t) : volume_front(&S.sc, t);
+            err = field_front(&S.hm, field, x0, y0) / want - 1;
+        }
+        if (getenv("LAVAFLOW_BENCH_DEBUG"))
+            fprintf(stderr, "  %s %s t=%g err %+.4f\n", case_name[pt->c], model_name[pt->model], t, err);
+        e2 += err * err;
+        ne++;
+    }
+    pt->wall_s = now_s() - t0;
+    pt->sim_s = S.times[S.n_times - 1];
+    pt->front_err = ne ? sqrt(e2 / ne) : NAN;
+    pt->thick_err = NAN;
+    if (pt->ok && pt->c != CASE_SHEET) {
+        /* thickness profile at the last time, ring means against the closed form */
+        double t = pt->sim_s, d2 = 0;
+        int n = 0;
+        double rN = pt->c == CASE_FLUX ? flux_front(&S.sc, t) : volume_front(&S.sc, t);
+        for (int k = 0; k < (pt->c == CASE_FLUX ? 3 : 6); k++) {
+            double xi = pt->c == CASE_FLUX ? flux_xi[k] : 0.1 + 0.15 * k, want;
+            if (pt->c == CASE_FLUX)
+                want = pow(rN * rN / (betap(&S.sc) * t), 1.0 / 3) * flux_F[k];
+            else
+                want = pow(3 * rN * rN / (16 * betap(&S.sc) * t), 1.0 / 3) * pow(1 - xi * xi, 1.0 / 3);
+            double got = ring_mean(&S.hm, field, x0, y0, (xi - 0.05) * rN, (xi + 0.05) * rN);
+            d2 += (got / want - 1) * (got / want - 1);
+            n++;
+        }
+        pt->thick_err = sqrt(d2 / n);
+    }
+    pt->gpu_ms = 0;
+    if (pt->ok) {
+        lf_pass_report p[32];
+        uint32_t n = lf_sim_passes(sim, p, 32);
+        for (uint32_t i = 0; i < n && i < 32; i++)
+            pt->gpu_ms += p[i].gpu_ms;
+        record_passes(B, pt, sim);
+    }
+    B->n_points++;
+    lf_sim_destroy(&sim);
+    free(S.hm.z);
+    free(field);
+    free(pp);
+}
+
+/* ---------------------------------------------------------------- stability map */
+
+/* Particle-scale roughness of the interior (r < 10 m): the RMS relative
+ * deviation of particle thickness from its mean; and the interior count. */
+static double roughness(const lf_particle *p, uint32_t n, int *count)
+{
+    double s = 0, s2 = 0;
+    int k = 0;
+    for (uint32_t i = 0; i < n; i++)
+        if (hypot(p[i].x_m - 24, p[i].y_m - 24) < 10) {
+            double h = p[i].thickness_m;
+            if (!isfinite(h) || !isfinite(p[i].u_ms))
+                return INFINITY;
+            s += h, s2 += h * h, k++;
+        }
+    *count = k;
+    if (!k)
+        return INFINITY;
+    double m = s / k;
+    return sqrt(fmax(s2 / k - m * m, 0)) / m;
+}
+
+/* A uniform layer of thickness H and radius 18 m on flat ground, run for 40
+ * steps at a fixed dt. Stable when the interior (10 m around the centre,
+ * where the layer is flat and at rest) keeps its particles and its thickness
+ * roughness does not grow beyond twice the initial one plus 5 %: an unstable
+ * step turns particle-scale noise into spikes and scatters the particles;
+ * the edge slumps either way and is not judged. */
+static bool stable_at(bench *B, lf_velocity_model m, double mu, double H, double dt)
+{
+    lf_scene sc;
+    lf_scene_defaults(&sc);
+    lf_heightmap hm = { .nx = 48, .ny = 48, .cell_m = 1.0 };
+    hm.z = calloc(48 * 48, sizeof(float));
+    sc.terrain.size_m[0] = sc.terrain.size_m[1] = 48;
+    sc.numerics.velocity_model = m;
+    sc.numerics.fixed_dt_s = dt;
+    sc.numerics.max_particles = 4000;
+    sc.lava.viscosity_pas = mu;
+    sc.lava.viscosity_max_pas = fmax(mu, 1e9);
+    sc.n_vents = 1;
+    sc.vents[0] = (lf_vent_desc){ .x_m = 24, .y_m = 24, .radius_m = 18, .volume_m3 = M_PI * 324 * H, .stop_s = INFINITY, .temperature_k = 1420 };
+    lf_sim *sim = NULL;
+    lf_particle *p = malloc(sizeof *p * 4000);
+    bool ok = p && lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS;
+    uint32_t np = 0;
+    int n0 = 0, n1 = 0;
+    double r0 = INFINITY, r1 = INFINITY;
+    if (ok && lf_sim_advance_to(sim, dt) == LF_SUCCESS && lf_sim_read(sim, NULL, p, 4000, &np) == LF_SUCCESS)
+        r0 = roughness(p, np, &n0);
+    if (ok && lf_sim_advance_to(sim, 40 * dt) == LF_SUCCESS && lf_sim_read(sim, NULL, p, 4000, &np) == LF_SUCCESS)
+        r1 = roughness(p, np, &n1);
+    bool stable = isfinite(r0) && isfinite(r1) && r1 <= 2 * r0 + 0.05 && n1 >= 0.8 * n0;
+    lf_sim_destroy(&sim);
+    free(hm.z);
+    free(p);
+    return stable;
+}
+
+/* Bisection in log dt over [1e-4, 1e4] s. */
+static double largest_stable_dt(bench *B, lf_velocity_model m, double mu, double H, int iters)
+{
+    double lo = log10(1e-4), hi = log10(1e4);
+    if (stable_at(B, m, mu, H, pow(10, hi)))
+        return pow(10, hi);
+    if (!stable_at(B, m, mu, H, pow(10, lo)))
+        return 0;
+    for (int k = 0; k < iters; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (stable_at(B, m, mu, H, pow(10, mid)))
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return pow(10, lo);
+}
+
+/* ---------------------------------------------------------------- outputs */
+
+/* Error against cost, one panel per case, log-log, the Pareto front drawn. */
+static void write_svg(const char *path, const point *pts, int n)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return;
+    const int W = 360, H = 300, ml = 60, mb = 45, mt = 30;
+    fprintf(f, "<svg xmlns='http://www.w3.org/2000/svg' width='%d' height='%d' font-family='sans-serif' font-size='11'>\n",
+            W * CASE_COUNT, H + 40);
+    fprintf(f, "<rect width='100%%' height='100%%' fill='white'/>\n");
+    for (int c = 0; c < CASE_COUNT; c++) {
+        double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
+        for (int i = 0; i < n; i++)
+            if (pts[i].c == (case_id)c && pts[i].ok && pts[i].gpu_ms > 0 && pts[i].front_err > 0) {
+                double x = log10(pts[i].gpu_ms / pts[i].sim_s), y = log10(pts[i].front_err);
+                x0 = fmin(x0, x), x1 = fmax(x1, x), y0 = fmin(y0, y), y1 = fmax(y1, y);
+            }
+        if (x0 > x1)
+            continue;
+        x0 = floor(x0 * 2) / 2, x1 = ceil(x1 * 2) / 2 + (x1 - x0 < 0.5 ? 0.5 : 0);
+        y0 = floor(y0 * 2) / 2, y1 = ceil(y1 * 2) / 2 + (y1 - y0 < 0.5 ? 0.5 : 0);
+        int ox = c * W;
+#define PX(x) (ox + ml + ((x) - x0) / (x1 - x0) * (W - ml - 15))
+#define PY(y) (mt + (1 - ((y) - y0) / (y1 - y0)) * (H - mt - mb))
+        fprintf(f, "<text x='%d' y='18' font-size='13' font-weight='bold'>%s</text>\n", ox + ml, case_name[c]);
+        fprintf(f, "<rect x='%d' y='%d' width='%d' height='%d' fill='none' stroke='#888'/>\n", ox + ml, mt, W - ml - 15, H - mt - mb);
+        for (double x = x0; x <= x1 + 1e-9; x += 0.5)
+            fprintf(f, "<text x='%.1f' y='%d' text-anchor='middle'>%.3g</text>\n", PX(x), H - mb + 14, pow(10, x));
+        for (double y = y0; y <= y1 + 1e-9; y += 0.5)
+            fprintf(f, "<text x='%d' y='%.1f' text-anchor='end'>%.2g</text>\n", ox + ml - 4, PY(y) + 4, pow(10, y));
+        fprintf(f, "<text x='%d' y='%d' text-anchor='middle'>GPU ms per simulated s</text>\n", ox + ml + (W - ml) / 2, H - 8);
+        fprintf(f, "<text transform='translate(%d,%d) rotate(-90)' text-anchor='middle'>rel. error (RMS over t)</text>\n", ox + 14,
+                mt + (H - mt - mb) / 2);
+        /* Pareto front: no other point is both cheaper and more accurate */
+        int order[256], m = 0;
+        for (int i = 0; i < n && m < 256; i++)
+            if (pts[i].c == (case_id)c && pts[i].ok && pts[i].gpu_ms > 0 && pts[i].front_err > 0) {
+                bool dominated = false;
+                for (int j = 0; j < n; j++)
+                    if (j != i && pts[j].c == (case_id)c && pts[j].ok && pts[j].gpu_ms > 0 &&
+                        pts[j].gpu_ms / pts[j].sim_s <= pts[i].gpu_ms / pts[i].sim_s && pts[j].front_err < pts[i].front_err)
+                        dominated = true;
+                if (!dominated)
+                    order[m++] = i;
+            }
+        for (int a = 0; a < m; a++) /* sort by cost */
+            for (int b = a + 1; b < m; b++)
+                if (pts[order[b]].gpu_ms / pts[order[b]].sim_s < pts[order[a]].gpu_ms / pts[order[a]].sim_s) {
+                    int t = order[a];
+                    order[a] = order[b];
+                    order[b] = t;
+                }
+        fprintf(f, "<polyline fill='none' stroke='black' stroke-dasharray='4,3' points='");
+        for (int a = 0; a < m; a++)
+            fprintf(f, "%.1f,%.1f ", PX(log10(pts[order[a]].gpu_ms / pts[order[a]].sim_s)), PY(log10(pts[order[a]].front_err)));
+        fprintf(f, "'/>\n");
+        for (int i = 0; i < n; i++)
+            if (pts[i].c == (case_id)c && pts[i].ok && pts[i].gpu_ms > 0 && pts[i].front_err > 0)
+                fprintf(f, "<circle cx='%.1f' cy='%.1f' r='%.1f' fill='%s' fill-opacity='0.8'><title>%s s=%g eta=%g cfl=%g</title></circle>\n",
+                        PX(log10(pts[i].gpu_ms / pts[i].sim_s)), PY(log10(pts[i].front_err)), 2 + 4 / pts[i].spacing / 2,
+                        model_colour[pts[i].model], model_name[pts[i].model], pts[i].spacing, pts[i].kernel, pts[i].cfl);
+#undef PX
+#undef PY
+    }
+    for (int m = 1; m <= 4; m++)
+        fprintf(f, "<circle cx='%d' cy='%d' r='5' fill='%s'/><text x='%d' y='%d'>%s</text>\n", 70 + 110 * (m - 1), H + 25,
+                model_colour[m], 78 + 110 * (m - 1), H + 29, model_name[m]);
+    fprintf(f, "<text x='%d' y='%d'>dashed: Pareto front; larger dots: finer spacing</text>\n", 70 + 440, H + 29);
+    fprintf(f, "</svg>\n");
+    fclose(f);
+}
+
+int main(int argc, char **argv)
+{
+    bool quick = false, stability = true;
+    const char *out = "out/bench";
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--quick"))
+            quick = true;
+        else if (!strcmp(argv[i], "--no-stability"))
+            stability = false;
+        else if (!strcmp(argv[i], "--out") && i + 1 < argc)
+            out = argv[++i];
+        else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability]\n"
+                 "Error against cost over models, spacing, kernel factor and CFL, and a stability map.\n"
+                 "Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv, DIR/error_vs_cost.svg.");
+            return 0;
+        } else {
+            fprintf(stderr, "lavaflow-bench: unknown argument '%s' (see --help)\n", argv[i]);
+            return 2;
+        }
+    }
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "%s", out);
+    for (char *p = cmd + 1; *p; p++) /* mkdir -p */
+        if (*p == '/') {
+            *p = '\0';
+            mkdir(cmd, 0777);
+            *p = '/';
+        }
+    mkdir(cmd, 0777);
+    bench B = { 0 };
+    if (lf_context_create(&(lf_context_desc){ .log = log_cb }, &B.ctx) != LF_SUCCESS) {
+        fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
+        return 1;
+    }
+    char path[1300];
+    snprintf(path, sizeof path, "%s/passes.csv", out);
+    B.passes = fopen(path, "w");
+    snprintf(path, sizeof path, "%s/bench.csv", out);
+    FILE *csv = fopen(path, "w");
+    if (!B.passes || !csv) {
+        fprintf(stderr, "lavaflow-bench: %s: cannot write\n", out);
+        return 1;
+    }
+    fprintf(B.passes, "point,case,model,spacing_m,kernel_factor,cfl,pass,dispatches,gpu_ms,gpu_ms_per_sim_s\n");
+    fprintf(csv, "case,model,spacing_m,kernel_factor,cfl,particles,steps,sim_s,gpu_ms_per_sim_s,wall_s,front_err_rel,thickness_err_rel\n");
+
+    /* the sweep: every model on every case; spacing on the flux case; kernel
+     * factor and CFL around the defaults (2, 0.25) */
+    point pts[256];
+    int n = 0;
+    static const double sp_full[] = { 1.0, 0.7, 0.5 }, sp_quick[] = { 1.0, 0.7 };
+    static const double k_full[] = { 1.5, 2.5 }, cfl_full[] = { 0.1, 0.5 };
+    for (int m = LF_VELOCITY_LOCAL; m <= LF_VELOCITY_EXPLICIT; m++) {
+        int nsp = quick && m == LF_VELOCITY_EXPLICIT ? 1 : quick ? 2 : 3; /* explicit: 20x the steps */
+        for (int k = 0; k < nsp; k++)
+            pts[n++] = (point){ CASE_FLUX, (lf_velocity_model)m, quick ? sp_quick[k] : sp_full[k], 2.0, 0.25 };
+        pts[n++] = (point){ CASE_THICK, (lf_velocity_model)m, 1.0, 2.0, 0.25 };
+        pts[n++] = (point){ CASE_SHEET, (lf_velocity_model)m, 1.0, 2.0, 0.25 };
+        if (!quick) {
+            pts[n++] = (point){ CASE_THICK, (lf_velocity_model)m, 0.7, 2.0, 0.25 };
+            for (int k = 0; k < 2; k++) {
+                pts[n++] = (point){ CASE_FLUX, (lf_velocity_model)m, 1.0, k_full[k], 0.25 };
+                pts[n++] = (point){ CASE_FLUX, (lf_velocity_model)m, 1.0, 2.0, cfl_full[k] };
+            }
+        }
+    }
+    double t_all = now_s();
+    printf("lavaflow-bench on %s, %d points%s\n\n", lf_context_device_name(B.ctx), n, quick ? " (--quick)" : "");
+    printf("| case | model | spacing m | kernel | cfl | particles | steps | GPU ms / sim s | wall s | front err | thickness err |\n");
+    printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int i = 0; i < n; i++) {
+        point *p = &pts[i];
+        run_point(&B, p);
+        fprintf(csv, "%s,%s,%g,%g,%g,%u,%llu,%g,%.6g,%.4f,%.6g,%.6g\n", case_name[p->c], model_name[p->model], p->spacing, p->kernel,
+                p->cfl, p->particles, (unsigned long long)p->steps, p->sim_s, p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s,
+                p->front_err, p->thick_err);
+        fflush(csv);
+        printf("| %s | %s | %g | %g | %g | %u | %llu | %.1f | %.2f | %.2f %% | %s%.2f %% |\n", case_name[p->c], model_name[p->model],
+               p->spacing, p->kernel, p->cfl, p->particles, (unsigned long long)p->steps, p->ok ? p->gpu_ms / p->sim_s : NAN,
+               p->wall_s, 100 * p->front_err, p->c == CASE_SHEET ? "(u) " : "", p->c == CASE_SHEET ? NAN : 100 * p->thick_err);
+        fflush(stdout);
+    }
+    fclose(csv);
+    fclose(B.passes);
+    snprintf(path, sizeof path, "%s/error_vs_cost.svg", out);
+    write_svg(path, pts, n);
+
+    if (stability) {
+        snprintf(path, sizeof path, "%s/stability.csv", out);
+        FILE *sf = fopen(path, "w");
+        fprintf(sf, "model,viscosity_pas,thickness_m,largest_stable_dt_s,diffusive_bound_s,ratio\n");
+        static const double mu_full[] = { 10, 1e2, 1e3, 1e4, 1e5, 1e6 }, mu_quick[] = { 10, 1e3, 1e6 };
+        static const double Hs[] = { 0.5, 5.0 };
+        const double *mus = quick ? mu_quick : mu_full;
+        int nmu = quick ? 3 : 6;
+        printf("\nStability map: largest stable fixed dt (s) over 40 steps of a uniform layer (bisection in log dt,\n"
+               "1e-4..1e4 s); in brackets dt / (l^2 / D), the explicit diffusive bound, D = rho g H^3 / 3 mu, l = 2 m\n\n");
+        printf("| model | H m |");
+        for (int k = 0; k < nmu; k++)
+            printf(" mu = %g |", mus[k]);
+        printf("\n|---|---|");
+        for (int k = 0; k < nmu; k++)
+            printf("---|");
+        printf("\n");
+        for (int m = LF_VELOCITY_LOCAL; m <= LF_VELOCITY_EXPLICIT; m++)
+            for (int h = 0; h < 2; h++) {
+                printf("| %s | %g |", model_name[m], Hs[h]);
+                for (int k = 0; k < nmu; k++) {
+                    double dt = largest_stable_dt(&B, (lf_velocity_model)m, mus[k], Hs[h], quick ? 5 : 8);
+                    double D = 2700 * 9.81 * pow(Hs[h], 3) / (3 * mus[k]), bound = 4.0 / D;
+                    fprintf(sf, "%s,%g,%g,%.4g,%.4g,%.4g\n", model_name[m], mus[k], Hs[h], dt, bound, dt / bound);
+                    if (dt > 0)
+                        printf(" %.3g (%.2g) |", dt, dt / bound);
+                    else
+                        printf(" < 1e-4 |");
+                    fflush(stdout);
+                }
+                printf("\n");
+            }
+        fclose(sf);
+    }
+    printf("\ntotal wall time %.1f s; outputs in %s\n", now_s() - t_all, out);
+    lf_context_destroy(&B.ctx);
+    return 0;
+}

@@ -19,3 +19,10 @@ thermal_exe = executable('test_thermal', 'test_thermal.c', dependencies : lavafl
 foreach c : ['slab', 'cooling', 'pit', 'divert']
   test('thermal_' + c, thermal_exe, args : [c], suite : 'thermal', env : test_env, timeout : 900)
 endforeach
+stability_exe = executable('test_stability', 'test_stability.c', dependencies : lavaflow_dep)
+foreach m : ['local', 'green', 'green_series', 'explicit']
+  foreach e : ['isothermal', 'thermal', 'solidify']
+    test('stability_' + m + '_' + e, stability_exe, args : [m, e], suite : 'stability', env : test_env, timeout : 600)
+  endforeach
+endforeach
+test('effects', executable('test_effects', 'test_effects.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)

@@ -310,7 +310,8 @@ static bool stable_at(bench *B, lf_velocity_model m, double mu, double H, double
         r0 = roughness(p, np, &n0);
     if (ok && lf_sim_advance_to(sim, 40 * dt) == LF_SUCCESS && lf_sim_read(sim, NULL, p, 4000, &np) == LF_SUCCESS)
         r1 = roughness(p, np, &n1);
-    bool stable = isfinite(r0) && isfinite(r1) && r1 <= 2 * r0 + 0.05 && n1 >= 0.8 * n0;
+    int n_expected = (int)(M_PI * 100); /* particles within 10 m at unit spacing */
+    bool stable = isfinite(r0) && isfinite(r1) && r1 <= 2 * r0 + 0.05 && n0 >= 0.8 * n_expected && n1 >= 0.8 * n_expected;
     lf_sim_destroy(&sim);
     free(hm.z);
     free(p);

@@ -67,6 +67,8 @@ static void record_calls(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_
         vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, sim->queries, (uint32_t)query0);
     for (int k = 0; k < n; k++) {
         const lf_pass_info *pi = &lf_pass_table[calls[k].id];
+        if (!sim->pipe[calls[k].id])
+            continue; /* a pass of a disabled effect: it has no pipeline (internal callers only) */
         uint32_t pc[2] = { mode, calls[k].arg };
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->pipe[calls[k].id]);
         vkCmdPushConstants(cmd, sim->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, pc);
@@ -383,8 +385,17 @@ static lf_result create_pipelines(lf_sim *sim)
         }
         vkUpdateDescriptorSets(ctx->device, LF_NUM_BINDINGS, w, 0, NULL);
     }
+    /* Only the passes this scene dispatches get a pipeline: the step's, the
+     * output refresh's, and the terrain gradient and release at creation. */
+    bool used[LF_PASS_COUNT] = { [LF_PASS_TERRAIN_GRADIENT] = true, [LF_PASS_STEP_END] = true, [LF_PASS_EMIT] = true };
+    for (int k = 0; k < sim->n_step; k++)
+        used[sim->step[k].id] = true;
+    for (size_t k = 0; k < LF_ARRAY_LEN(refresh_calls); k++)
+        used[refresh_calls[k].id] = true;
     for (int i = 0; i < LF_PASS_COUNT; i++) {
         const lf_pass_info *pi = &lf_pass_table[i];
+        if (!used[i])
+            continue;
         VkShaderModuleCreateInfo smi = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = pi->spv_size, .pCode = pi->spv };
         VkShaderModule mod;
         VK_CHECK(ctx, vkCreateShaderModule(ctx->device, &smi, NULL, &mod));

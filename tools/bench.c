@@ -20,6 +20,8 @@
 #include <time.h>
 
 #include "lavaflow/lavaflow.h"
+#include "ref/ref.h"
+#include "sim/sim_internal.h"
 
 static const char *const model_name[] = { "", "local", "green", "green_series", "explicit" };
 static const char *const model_colour[] = { "", "#1f77b4", "#d62728", "#ff7f0e", "#2ca02c" };
@@ -336,6 +338,95 @@ static double largest_stable_dt(bench *B, lf_velocity_model m, double mu, double
     return pow(10, lo);
 }
 
+/* ---------------------------------------------------------------- throughput */
+
+/* --perf N: a uniform 1 m layer of N particles (spacing 1 m) on a flat
+ * terrain, isothermal, green; `steps` GPU steps at a fixed dt, timed by
+ * wall clock and per pass; then the project's C reference of the same step
+ * (sort, thickness x2, gradient, velocity, advect), single-threaded, on the
+ * same particles. Prints one Markdown row. */
+static void perf(bench *B, uint32_t n, int steps, bool header)
+{
+    double r = sqrt(n / M_PI);
+    int side = (int)ceil(2 * r + 12);
+    lf_scene sc;
+    lf_scene_defaults(&sc);
+    lf_heightmap hm = { .nx = side, .ny = side, .cell_m = 1.0 };
+    hm.z = calloc((size_t)side * side, sizeof(float));
+    sc.terrain.size_m[0] = sc.terrain.size_m[1] = side;
+    sc.lava.viscosity_pas = 1e4;
+    sc.numerics.max_particles = n + 16;
+    sc.numerics.fixed_dt_s = 0.01;
+    sc.n_vents = 1;
+    sc.vents[0] = (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = r, .volume_m3 = n, .stop_s = INFINITY, .temperature_k = 1420 };
+    lf_sim *sim = NULL;
+    if (lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true }, &sim) != LF_SUCCESS) {
+        fprintf(stderr, "lavaflow-bench: --perf %u: cannot create the simulation\n", n);
+        free(hm.z);
+        return;
+    }
+    lf_sim_advance_to(sim, 0.16); /* warm up: 16 steps, then measure */
+    lf_sim_profile_reset(sim);
+    double t0 = now_s();
+    lf_sim_advance_to(sim, 0.16 + steps * 0.01);
+    double wall = now_s() - t0;
+    lf_stats st;
+    uint32_t np = 0;
+    lf_sim_read(sim, &st, NULL, 0, &np);
+    lf_pass_report pr[32];
+    uint32_t npass = lf_sim_passes(sim, pr, 32);
+    double gpu = 0, sort = 0, thick = 0, vel = 0;
+    for (uint32_t i = 0; i < npass && i < 32; i++) {
+        gpu += pr[i].gpu_ms;
+        if (i < 8)
+            sort += pr[i].gpu_ms;
+        if (!strcmp(pr[i].name, "thickness") || !strcmp(pr[i].name, "gradient"))
+            thick += pr[i].gpu_ms;
+        if (!strcmp(pr[i].name, "velocity"))
+            vel += pr[i].gpu_ms;
+    }
+    uint64_t measured = pr[0].dispatches; /* step_begin: one per active step */
+
+    /* the C reference of the same step, on the particles the GPU holds now */
+    SimParams prm = sim->params;
+    Particle *in = malloc(sizeof(Particle) * np), *out = malloc(sizeof(Particle) * np);
+    lf_sim_download(sim, LF_B_P_IN, 0, (VkDeviceSize)np * sizeof(Particle), in);
+    lf_ref ref = { .prm = &prm, .terrain = hm.z };
+    ref.tgrad = malloc(sizeof(float) * 2 * (side + 1) * (side + 1));
+    ref.cell_start = malloc(sizeof(uint32_t) * (prm.ncells_max + 2));
+    uint32_t *idx = malloc(sizeof(uint32_t) * np);
+    ref.aux = malloc(8 * (size_t)np), ref.grad = malloc(16 * (size_t)np), ref.vel = malloc(16 * (size_t)np);
+    lf_ref_terrain_gradient(&prm, hm.z, ref.tgrad);
+    float lmax = sim->state.cell;
+    int ref_steps = n > 100000 ? 1 : 3;
+    double c0 = now_s();
+    for (int k = 0; k < ref_steps; k++) {
+        lf_ref_grid_size(&prm, lmax, &ref.st);
+        ref.count = lf_ref_sort(&prm, &ref.st, in, np, out, ref.cell_start, idx);
+        ref.p = out;
+        lf_ref_thickness(&ref, 0);
+        lmax = lf_ref_thickness(&ref, 1);
+        lf_ref_gradient(&ref);
+        lf_ref_velocity(&ref);
+        lf_ref_advect(&ref, 0.01f);
+        Particle *t = in;
+        in = out;
+        out = t;
+    }
+    double cpu = (now_s() - c0) / ref_steps;
+    double per_step = wall / (double)measured;
+    if (header) {
+        printf("| particles | steps/s | particle-steps/s | ms/step (wall) | GPU ms/step | sort | thickness+gradient | velocity | CPU reference ms/step | GPU speed-up |\n");
+        printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    }
+    printf("| %u | %.1f | %.3g | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f | %.2fx |\n", np, 1 / per_step, np / per_step, 1e3 * per_step,
+           gpu / measured, sort / measured, thick / measured, vel / measured, 1e3 * cpu, cpu / per_step);
+    fflush(stdout);
+    free(in), free(out), free(ref.tgrad), free(ref.cell_start), free(idx), free(ref.aux), free(ref.grad), free(ref.vel);
+    lf_sim_destroy(&sim);
+    free(hm.z);
+}
+
 /* ---------------------------------------------------------------- outputs */
 
 /* Error against cost, one panel per case, log-log, the Pareto front drawn. */
@@ -413,6 +504,8 @@ static void write_svg(const char *path, const point *pts, int n)
 int main(int argc, char **argv)
 {
     bool quick = false, stability = true;
+    long perf_n = 0;
+    bool scaling = false;
     const char *out = "out/bench";
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--quick"))
@@ -421,8 +514,20 @@ int main(int argc, char **argv)
             stability = false;
         else if (!strcmp(argv[i], "--out") && i + 1 < argc)
             out = argv[++i];
+        else if (!strcmp(argv[i], "--perf") && i + 1 < argc) {
+            char *end;
+            perf_n = strtol(argv[++i], &end, 10);
+            if (*end || perf_n < 1 || perf_n > 16000000) {
+                fprintf(stderr, "lavaflow-bench: --perf: expected a particle count in 1..16000000, got '%s'\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--scaling"))
+            scaling = true;
         else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability]\n"
+                 "       lavaflow-bench --perf N | --scaling\n"
+                 "--perf N: particle-steps per second and ms per pass for N particles, and the\n"
+                 "single-threaded C reference of the same step; --scaling: 8k..512k.\n"
                  "Error against cost over models, spacing, kernel factor and CFL, and a stability map.\n"
                  "Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv, DIR/error_vs_cost.svg.");
             return 0;
@@ -430,6 +535,21 @@ int main(int argc, char **argv)
             fprintf(stderr, "lavaflow-bench: unknown argument '%s' (see --help)\n", argv[i]);
             return 2;
         }
+    }
+    if (perf_n || scaling) {
+        bench P = { 0 };
+        if (lf_context_create(&(lf_context_desc){ .log = log_cb }, &P.ctx) != LF_SUCCESS) {
+            fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
+            return 1;
+        }
+        printf("lavaflow-bench --perf on %s: isothermal, green, 1 m spacing, 1 m layer\n\n", lf_context_device_name(P.ctx));
+        if (perf_n)
+            perf(&P, (uint32_t)perf_n, 32, true);
+        else
+            for (uint32_t n = 8192, k = 0; n <= 524288; n *= 2, k++)
+                perf(&P, n, n > 200000 ? 8 : 32, k == 0);
+        lf_context_destroy(&P.ctx);
+        return 0;
     }
     char cmd[1200];
     snprintf(cmd, sizeof cmd, "%s", out);

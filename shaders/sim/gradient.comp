@@ -25,10 +25,11 @@ void main()
         uvec2 r = grid_row_range(c, dy);
         for (uint j = r.x; j < r.y; ++j) {
             vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
-            float rr = length(d);
-            if (j == i || rr <= 0.0)
-                continue;
             float lij = 0.5 * (pi.l + p_out[j].l);
+            float r2 = dot(d, d);
+            if (j == i || r2 <= 0.0 || r2 >= lij * lij)
+                continue;
+            float rr = sqrt(r2);
             gh += p_out[j].V * lf_spiky_dr(rr, lij) * (d / rr);
         }
     }

@@ -24,6 +24,8 @@ void main()
         for (uint j = r.x; j < r.y; ++j) {
             vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
             float lij = 0.5 * (li + l_of(j));
+            if (dot(d, d) >= lij * lij)
+                continue; // outside the support: skip the sqrt and the divide
             h += p_out[j].V * lf_wendland(length(d), lij);
         }
     }

@@ -77,10 +77,12 @@ void main()
             for (uint j = r.x; j < r.y; ++j) {
                 if (j == i)
                     continue;
-                float rr = length(xi - vec2(p_out[j].x, p_out[j].y));
+                vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
                 float lij = 0.5 * (pi.l + p_out[j].l);
-                if (rr >= lij)
+                float r2 = dot(d, d);
+                if (r2 >= lij * lij)
                     continue;
+                float rr = sqrt(r2);
                 float kr = max(k * rr, 1e-6);
                 float w = (p_out[j].V / p_out[j].h) * (series ? lf_k0_series(kr) : lf_k0(kr)) * lf_wendland(rr, lij);
                 num += w * grad[j].zw;

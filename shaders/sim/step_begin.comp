@@ -30,7 +30,10 @@ void main()
     st.cell = cell;
     st.gnx = min(uint(ceil(prm.width / cell)), prm.gnx_max);
     st.gny = min(uint(ceil(prm.height / cell)), prm.gny_max);
-    if (!refresh) {
+    // Reset the reductions only for a step that will refill them: an idle
+    // step runs no thickness pass, and a reset there would size the next
+    // active step's grid for l_ref instead of the largest kernel radius.
+    if (!refresh && on) {
         st.lmax_bits = 0u;
         st.dt_bits = floatBitsToUint(prm.max_dt);
     }

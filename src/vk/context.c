@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "vk/vk.h"
 
 static VKAPI_ATTR VkBool32 VKAPI_CALL debug_cb(VkDebugUtilsMessageSeverityFlagBitsEXT sev,
@@ -183,6 +184,16 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
     }
 
     ctx->own = true;
+    /* lavapipe runs compute on LP_NUM_THREADS threads and, on this project's
+     * 2-core CI machines, defaulted to one (measured: 32k particles, 85 ms
+     * per step with 1, 47 ms with 2). Use every online core unless the user
+     * chose; other drivers ignore the variable. */
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (!getenv("LP_NUM_THREADS") && ncpu > 1) {
+        char v[16];
+        snprintf(v, sizeof v, "%ld", ncpu > 32 ? 32 : ncpu);
+        setenv("LP_NUM_THREADS", v, 0);
+    }
     if (volkInitialize() != VK_SUCCESS) {
         lf_log(&ctx->log, LF_LOG_ERROR, "cannot load the Vulkan loader (libvulkan.so.1)");
         free(ctx);

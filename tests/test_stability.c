@@ -4,27 +4,30 @@
  *   - no NaN or Inf in any particle field or any gridded field;
  *   - the ledger closes: emitted = lava + solidified + outflow (1e-4 rel.),
  *     and every particle lies on the terrain (the ones that left are outflow);
- *   - thickness under the volume bound, speed under the lubrication bound,
- *     temperature inside the vents' / ambient range (see bounds() below);
- *   - the step never collapses: min dt >= MIN_DT_FLOOR, and never exceeds
- *     numerics.max_dt_s;
- *   - no validation-layer message.
+ *   - thickness under the volume bound (or a tighter one the case argues),
+ *     speed under the lubrication bound (and, explicit model, the dam-break
+ *     bound), temperature inside the vents' / ambient range, kernel radius
+ *     inside [l_min, l_cap] (make_bounds, speed_bound below);
+ *   - the step never collapses: min dt >= MIN_DT_FLOOR, never exceeds
+ *     numerics.max_dt_s, and a case takes at most STEP_BUDGET steps;
+ *   - no validation-layer message; lf_sim_create refuses what the device
+ *     cannot hold with LF_ERROR_LIMIT and one log line (case "limits").
+ * Every model x effect runs every case; where the explicit model cannot
+ * finish one in CI time it runs it shorter or refuses it, and says why.
  * docs/STABILITY.md lists the cases, the bounds and the measured minimum dt.
  *   usage: test_stability local|green|green_series|explicit
  *                         isothermal|thermal|solidify [CASE...]   */
 #include <stdint.h>
 #include <string.h>
 #include <time.h>
+#include "ref/ref.h"
 #include "testsim.h"
 
 #define MIN_DT_FLOOR 1e-6 /* s; the solver's own floor is 1e-9 s (velocity.comp) */
-/* Steps a case may take. The local and Green's models need at most ~5000 on
- * any case, so more is a time-step regression and fails. The explicit model
- * is stiff where lava is thin or viscous (drag 3 nu / h^2: dt <= 2 h^2 / (3 nu),
- * gravity waves: dt <= l / sqrt(g h)); there a case stops at the budget, says
- * so, and is checked at the time it reached. */
+/* Steps a case may take: every case needs at most ~5000 (the explicit model
+ * runs its stiff cases to shorter times, see spec), so more is a time-step
+ * regression and fails. */
 #define STEP_BUDGET 8000
-#define EXPLICIT_BUDGET 4000
 #define G_ACC 9.81
 
 /* Expectations a case adds to the common checks. */
@@ -33,9 +36,12 @@ enum {
     E_CAPPED = 2,   /* the particle cap stopped emission */
     E_EMPTY = 4,    /* no particle is ever emitted */
     E_ONE = 8,      /* exactly one particle is emitted */
-    E_LONG = 16,    /* many steps of max_dt: the clock lands exactly on each target */
+    E_LONG = 16,    /* an end time 300 x max_dt away: no step exceeds max_dt */
     E_NO_OUT = 32,  /* nothing may leave the domain */
 };
+
+static lf_velocity_model model; /* the run's velocity model and effects (argv) */
+static int effect;              /* 0 isothermal, 1 thermal, 2 thermal + solidify */
 
 typedef struct spec spec;
 struct spec {
@@ -46,6 +52,13 @@ struct spec {
     const char *h_why; /* its argument, printed */
     void (*post)(spec *, const lf_stats *, uint32_t n); /* case-specific checks at the end */
     bool cut; /* for post: the run stopped before t_end */
+    /* The explicit model integrates the drag 3 nu u / h^2 explicitly, so its
+     * step is bound by 2 h^2 / (3 nu) (and l / sqrt(g h)): on thin or viscous
+     * lava that is micro- to milliseconds. Where a case would take far more
+     * than ~4000 explicit steps it runs to t_explicit instead (> 0), or is
+     * refused (< 0); why says which bound, with the dt measured. */
+    double t_explicit;
+    const char *why_explicit;
 };
 
 /* ---------------------------------------------------------------- logging */
@@ -111,7 +124,7 @@ static void spread_out(spec *S, const lf_stats *s, uint32_t n)
 {
     (void)n;
     double f = front(&S->R, 30, 30, 0);
-    printf("  %-9s front %.2f m from the centre (released within 8 m), %.3g m3 solidified\n", "", f, s->solidified_m3);
+    printf("    front %.2f m from the centre (released within 8 m), %.3g m3 solidified\n", f, s->solidified_m3);
     if (!S->R.sc.effects.thermal && !S->cut)
         REQUIRE(f > 9);
 }
@@ -126,6 +139,9 @@ static void c_thin_film(spec *S)
     S->R.sc.lava.viscosity_pas = 10;
     vents1(&S->R, release(30, 30, 8, 10)); /* h0 = 5 cm */
     S->t_end = 1000;
+    S->t_explicit = effect ? 10 : 100;
+    S->why_explicit = effect ? "dt 0.01 s falling to 4e-4 s by 33 s: the drag bound, as cooling raises mu"
+                             : "dt 0.01-0.03 s: the drag bound on the 5 cm film";
     S->post = spread_out;
     S->h_phys = 1.5 * 10 / (M_PI * 64);
     S->h_why = "1.5 x the release height V / (pi R^2)";
@@ -153,6 +169,8 @@ static void c_visc_1e8(spec *S)
     S->R.sc.lava.viscosity_pas = 1e8;
     vents1(&S->R, release(20, 20, 6, 200)); /* h0 = 1.8 m */
     S->t_end = 600;
+    S->t_explicit = 0.01;
+    S->why_explicit = "dt 3e-6 s: drag bound 2 h^2 / (3 nu), nu = 3.7e4 m2/s";
     S->h_phys = 1.5 * 200 / (M_PI * 36);
     S->h_why = "1.5 x the release height";
     S->expect = E_NO_OUT;
@@ -164,7 +182,7 @@ static void fell(spec *S, const lf_stats *s, uint32_t n)
     double below = 0;
     for (uint32_t i = 0; i < n; i++)
         below += S->R.p[i].x_m > 40.5 ? S->R.p[i].volume_m3 : 0;
-    printf("  %-9s %.3g m3 below the cliff, %.3g m3 solidified\n", "", below, s->solidified_m3);
+    printf("    %.3g m3 below the cliff, %.3g m3 solidified\n", below, s->solidified_m3);
     REQUIRE(below + s->solidified_m3 > 0);
 }
 
@@ -180,6 +198,8 @@ static void c_cliff(spec *S)
     R->sc.lava.viscosity_pas = 1e3;
     vents1(R, release(37.5, 15, 2.5, 20));
     S->t_end = 40;
+    S->t_explicit = 20;
+    S->why_explicit = "dt 5e-4 s: the drag bound on the thin sheet left on the shelf";
     S->post = fell;
 }
 
@@ -197,6 +217,8 @@ static void c_v_channel(spec *S)
     R->sc.lava.viscosity_pas = 1000;
     vents1(R, effusion(10, 10.5, 1.5, 1));
     S->t_end = 60;
+    S->t_explicit = 0.8;
+    S->why_explicit = "dt 3e-5-2e-3 s: drag bound on the fresh effusion particles";
 }
 
 /* Effusion into a closed conical pit (10 m radius, 4 m deep; holds 419 m3):
@@ -216,6 +238,8 @@ static void c_pit(spec *S)
     v.stop_s = 40;
     vents1(R, v);
     S->t_end = 120;
+    S->t_explicit = -1;
+    S->why_explicit = "a lone fresh effusion particle (h = V W(0, l_cap) = 8.7 mm, mu = 1e4 Pa s) has dt 3.4e-6 s, the first is born at 0.25 s: the 120 s fill would be ~3e7 steps";
     S->h_phys = 4.0;
     S->h_why = "the pit depth: 40 m3 fill the pit to 1.8 m, a pile over the vent stays below the rim";
     S->expect = E_NO_OUT;
@@ -229,6 +253,8 @@ static void c_vent_edge(spec *S)
     S->R.sc.lava.viscosity_pas = 1000;
     vents1(&S->R, effusion(0, 30, 4, 1));
     S->t_end = 60;
+    S->t_explicit = 1.1;
+    S->why_explicit = "dt 3.4e-5 s: drag bound on lone 8.7 mm particles, the first born at 1 s";
 }
 
 /* A flow down a 10 degree plane that runs off the east edge. */
@@ -250,6 +276,8 @@ static void c_long_end(spec *S)
     S->R.sc.lava.viscosity_pas = 1e6;
     vents1(&S->R, release(15, 15, 3, 10));
     S->t_end = 3000;
+    S->t_explicit = -1;
+    S->why_explicit = "the case is steps capped at max_dt = 10 s; explicit steps are bound by l / sqrt(g h) < 0.3 s and, at 1e6 Pa s, by the drag to 1.4e-5 s: 3000 s would be ~2e8 steps";
     S->h_phys = 1.5 * 10 / (M_PI * 9);
     S->h_why = "1.5 x the release height";
     S->expect = E_LONG | E_NO_OUT;
@@ -263,6 +291,8 @@ static void c_cap(spec *S)
     S->R.sc.numerics.max_particles = 300;
     vents1(&S->R, effusion(30, 30, 4, 5));
     S->t_end = 100;
+    S->t_explicit = 70;
+    S->why_explicit = "dt 0.01-0.03 s; the cap is reached at 60 s";
     S->expect = E_CAPPED;
 }
 
@@ -280,6 +310,8 @@ static void c_nodata(spec *S)
     R->sc.lava.viscosity_pas = 300;
     vents1(R, effusion(12, 20, 3, 1));
     S->t_end = 80;
+    S->t_explicit = 1.5;
+    S->why_explicit = "dt 1e-4-3e-4 s: drag bound on the lone fresh particles, the first born at 1 s";
 }
 
 /* One vent at 2200 K and one at 200 K (below the 300 K ambient). The hot
@@ -295,9 +327,15 @@ static void c_temps(spec *S)
     R->sc.vents[1] = release(40, 20, 4, 20);
     R->sc.vents[1].temperature_k = 200;
     S->t_end = 100;
+    S->t_explicit = effect ? 1e-4 : 40;
+    S->why_explicit = effect ? "the 200 K lava sits at the viscosity cap (1e9 Pa s), so the drag bound 2 h^2 / (3 nu) "
+                               "gives dt ~ 2e-7 s, below the floor: a step collapse, left failing"
+                             : "dt 0.004-0.01 s: drag bound on the thinning releases";
 }
 
-/* A lone particle's kernel grows to the cap: each thickness pass with no
+/* A lone particle's kernel grows to the cap (until 18c3cfb the idle steps
+ * that end a batch reset the grid cell to l_ref, so every read-back and the
+ * first step after each lf_sim_advance_to clamped l to l_ref): each thickness pass with no
  * neighbour gives h = V W(0, l) = 7 h / (4 pi) for l = eta sqrt(V / h), so l
  * grows by sqrt(4 pi / 7) = 1.34 a pass, and the grid cell follows the
  * largest radius in use (ARCHITECTURE.md), until l_cap. */
@@ -306,7 +344,7 @@ static void alone(spec *S, const lf_stats *s, uint32_t n)
     double l_cap = S->R.sc.numerics.kernel_growth_max * S->R.sc.numerics.kernel_radius_factor * S->R.sc.numerics.particle_spacing_m;
     if (n != 1)
         return;
-    printf("  %-9s lone particle: kernel %.3g m (cap %.3g m), h %.3g m after %llu steps\n", "", S->R.p[0].kernel_m, l_cap,
+    printf("    lone particle: kernel %.3g m (cap %.3g m), h %.3g m after %llu steps\n", S->R.p[0].kernel_m, l_cap,
            S->R.p[0].thickness_m, (unsigned long long)s->steps);
     REQUIRE_REL(S->R.p[0].kernel_m, l_cap, 1e-5);
 }
@@ -318,6 +356,8 @@ static void c_single(spec *S)
     tilt(&S->R, 5);
     vents1(&S->R, release(10, 15, 0.3, 1));
     S->t_end = 100;
+    S->t_explicit = 0.1;
+    S->why_explicit = "dt 2e-5 s: drag bound on a lone particle at the kernel cap (h = 8.7 mm)";
     S->expect = E_ONE;
     S->post = alone;
 }
@@ -357,6 +397,9 @@ static void c_one_cell(spec *S)
     R->sc.vents[0] = release(20.5, 20.5, 0.45, 10);
     R->sc.vents[1] = effusion(20.5, 20.5, 0.01, 0.05);
     S->t_end = 20;
+    S->t_explicit = 0.15;
+    S->why_explicit = "dt 1e-4 s while the cluster bursts, then 2e-6 s once the 1 cm vent emits (0.2 s); the burst "
+                      "breaks the dam-break speed bound: a defect, left failing";
     S->expect = E_NO_OUT;
 }
 
@@ -379,26 +422,31 @@ typedef struct bounds {
     double T_lo, T_hi;   /* temperature range */
     double mu_min;       /* smallest viscosity any particle can have */
     double slope_max;    /* steepest |grad B| on the corner-staggered grid */
+    double relief;       /* highest minus lowest terrain */
+    double h_run;        /* largest thickness read so far, from t = 0 */
     double max_dt;
 } bounds;
 
-/* |grad B| at every cell corner, as terrain_gradient.comp computes it. */
+/* |grad B| at every cell corner, by the C reference of terrain_gradient.comp. */
 static double steepest(const float *z, int nx, int ny, double cell)
 {
+    SimParams prm = { .tnx = (uint32_t)nx, .tny = (uint32_t)ny, .tcell = (float)cell };
+    size_t nc = (size_t)(nx + 1) * (ny + 1);
+    float *tg = malloc(nc * 2 * sizeof(float));
+    lf_ref_terrain_gradient(&prm, z, tg);
     double worst = 0;
-    for (int cy = 0; cy <= ny; cy++)
-        for (int cxx = 0; cxx <= nx; cxx++) {
-            int i0 = cxx - 1 < 0 ? 0 : (cxx - 1 > nx - 2 ? nx - 2 : cxx - 1);
-            int j0 = cy - 1 < 0 ? 0 : (cy - 1 > ny - 2 ? ny - 2 : cy - 1);
-            int ja = cy - 1 < 0 ? 0 : cy - 1, jb = cy > ny - 1 ? ny - 1 : cy;
-            int ia = cxx - 1 < 0 ? 0 : cxx - 1, ib = cxx > nx - 1 ? nx - 1 : cxx;
-#define Z(i, j) ((double)z[(size_t)(j) * nx + (i)])
-            double gx = 0.5 * ((Z(i0 + 1, ja) - Z(i0, ja)) + (Z(i0 + 1, jb) - Z(i0, jb))) / cell;
-            double gy = 0.5 * ((Z(ia, j0 + 1) - Z(ia, j0)) + (Z(ib, j0 + 1) - Z(ib, j0))) / cell;
-#undef Z
-            worst = fmax(worst, hypot(gx, gy));
-        }
+    for (size_t k = 0; k < nc; k++)
+        worst = fmax(worst, hypot(tg[2 * k], tg[2 * k + 1]));
+    free(tg);
     return worst;
+}
+
+static double relief(const float *z, int n)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < n; k++)
+        lo = fmin(lo, z[k]), hi = fmax(hi, z[k]);
+    return hi - lo;
 }
 
 static double visc_at(const lf_scene *sc, double T)
@@ -454,12 +502,20 @@ static bounds make_bounds(const lf_scene *sc, const float *terrain, int nx, int 
  * by the read-back's two thickness passes. Where the kernel is still
  * growing (an isolated particle: h = V W(0, l) with l = eta sqrt(V / h)
  * gives h' = 7 h / (4 pi) a pass) h falls by up to (4 pi / 7)^2 = 3.2
- * between the two, so h^2 by up to 10.4; the margin is 10.4 x 1.25. */
+ * between the two, so h^2 by up to 10.4; the margin is 10.4 x 1.25.
+ * The explicit model is inertial as well: started from rest, shallow water
+ * accelerates no parcel beyond the dam-break front speed 2 sqrt(g H) (Ritter,
+ * H the thickest lava so far) plus the free fall sqrt(2 g dB) down the
+ * terrain's relief dB; margin 2 on that one. */
 #define U_MARGIN 13.0
+#define U_MARGIN_INERTIAL 2.0
 static double speed_bound(const lf_scene *sc, const bounds *b, double h_max, double l_lo)
 {
     double grad = b->slope_max + 5 * h_max / l_lo;
-    return U_MARGIN * sc->lava.density_kgm3 * G_ACC * h_max * h_max * grad / (3 * b->mu_min);
+    double u = U_MARGIN * sc->lava.density_kgm3 * G_ACC * h_max * h_max * grad / (3 * b->mu_min);
+    if (sc->numerics.velocity_model == LF_VELOCITY_EXPLICIT)
+        u = fmin(u, U_MARGIN_INERTIAL * (2 * sqrt(G_ACC * b->h_run) + sqrt(2 * G_ACC * b->relief)));
+    return u;
 }
 
 /* ---------------------------------------------------------------- checks */
@@ -486,7 +542,7 @@ static bool finite_particle(const lf_particle *p)
 }
 
 /* Every check at one time; returns the number of failed checks. */
-static int check_now(spec *S, const bounds *b, double t, summary *sum)
+static int check_now(spec *S, bounds *b, double t, summary *sum)
 {
     run *R = &S->R;
     const lf_scene *sc = &R->sc;
@@ -552,13 +608,14 @@ static int check_now(spec *S, const bounds *b, double t, summary *sum)
     if (S->h_phys > 0)
         h_bound = fmin(h_bound, S->h_phys);
     REQUIRE(h_max <= h_bound);
+    b->h_run = fmax(b->h_run, h_max);
     double u_bound = np ? speed_bound(sc, b, h_max, l_lo) : 0;
     REQUIRE(u_max <= u_bound || np == 0);
     REQUIRE_FEQ(s.max_thickness_m, h_max, 1e-6 * h_max);
 
     /* time step */
-    REQUIRE(s.t_s <= t * (1 + 1e-6));
-    REQUIRE(s.t_s >= t * (1 - 1e-6));
+    /* step_begin.comp stops within 1e-6 max(t, 1) s of the target; t is a float */
+    REQUIRE(fabs(s.t_s - t) <= 1e-6 * fmax(t, 1) + 2.4e-7 * t);
     REQUIRE(s.steps > 0);
     REQUIRE(s.min_dt_s >= MIN_DT_FLOOR);
     REQUIRE(s.min_dt_s <= b->max_dt * (1 + 1e-6));
@@ -598,9 +655,8 @@ static int check_now(spec *S, const bounds *b, double t, summary *sum)
     free(z);
     free(dep);
 
-    printf("  %-9s t=%7.1f s  n=%5u  steps=%6llu  min dt %.3g s  h %.3g m (bound %.3g)  u %.3g m/s (bound %.3g)  "
-           "emitted %.4g = lava %.4g + solid %.4g + out %.4g m3, capped %.4g\n",
-           "", t, np, (unsigned long long)s.steps, s.min_dt_s, h_max, h_bound, u_max, u_bound, s.emitted_m3, s.lava_m3,
+    printf("    t=%8.4g s  n=%5u  steps=%6llu  min dt %.3g s  h %.3g m (bound %.3g)  u %.3g m/s (bound %.3g)  "
+           "emitted %.4g = lava %.4g + solid %.4g + out %.4g m3, capped %.4g\n", t, np, (unsigned long long)s.steps, s.min_dt_s, h_max, h_bound, u_max, u_bound, s.emitted_m3, s.lava_m3,
            s.solidified_m3, s.outflow_m3, s.capped_m3);
     sum->min_dt = s.steps ? s.min_dt_s : sum->min_dt;
     sum->h_max = fmax(sum->h_max, h_max);
@@ -614,9 +670,6 @@ static int check_now(spec *S, const bounds *b, double t, summary *sum)
 }
 
 /* ---------------------------------------------------------------- driver */
-
-static lf_velocity_model model;
-static int effect; /* 0 isothermal, 1 thermal, 2 thermal + solidify */
 
 static void apply_effect(lf_scene *sc)
 {
@@ -648,7 +701,17 @@ static void run_case(lf_context *ctx, const scase *c)
     double t0 = now_s();
     printf("%s:\n", c->name);
     if (S.h_phys > 0)
-        printf("  %-9s thickness bound %.3g m: %s\n", "", S.h_phys, S.h_why);
+        printf("    thickness bound %.3g m: %s\n", S.h_phys, S.h_why);
+    double t_run = S.t_end;
+    if (model == LF_VELOCITY_EXPLICIT && S.t_explicit < 0) {
+        printf("  %s: REFUSED for the explicit model: %s\n", c->name, S.why_explicit);
+        run_end(R);
+        return;
+    }
+    if (model == LF_VELOCITY_EXPLICIT && S.t_explicit > 0) {
+        t_run = S.t_explicit;
+        printf("    explicit model: to %.4g s, not %.4g s: %s\n", t_run, S.t_end, S.why_explicit);
+    }
     bool ok = run_start(R, ctx, model);
     REQUIRE(ok);
     summary sum = { .min_dt = INFINITY };
@@ -659,6 +722,7 @@ static void run_case(lf_context *ctx, const scase *c)
         float *z = malloc(sizeof(float) * R->hm.nx * R->hm.ny);
         REQUIRE(lf_sim_read_field(R->sim, LF_FIELD_TERRAIN, z) == LF_SUCCESS);
         b.slope_max = steepest(z, R->hm.nx, R->hm.ny, R->hm.cell_m);
+        b.relief = relief(z, R->hm.nx * R->hm.ny);
         if (c->setup == c_nodata) {
             /* filling by neighbour averaging stays inside the valid range */
             double lo = INFINITY, hi = -INFINITY, flo = INFINITY, fhi = -INFINITY;
@@ -670,42 +734,32 @@ static void run_case(lf_context *ctx, const scase *c)
             REQUIRE(flo >= lo && fhi <= hi);
         }
         free(z);
-        /* checks at t_end / 3, 2 t_end / 3, t_end; the explicit model advances
-         * in pieces of t_end / 30 and stops when its step budget is spent */
-        bool expl = model == LF_VELOCITY_EXPLICIT;
-        int pieces = expl ? 30 : 3;
-        for (int k = 1; k <= pieces; k++) {
-            double t = S.t_end * k / pieces;
+        /* the thickest lava is often the initial release: the explicit
+         * model's inertial bound needs it */
+        lf_stats s0;
+        REQUIRE(lf_sim_read(R->sim, &s0, NULL, 0, NULL) == LF_SUCCESS);
+        b.h_run = s0.max_thickness_m;
+        /* checks at t_run / 3, 2 t_run / 3 and t_run */
+        for (int ck = 1; ck <= 3; ck++) {
+            double t = t_run * ck / 3;
             lf_result r = lf_sim_advance_to(R->sim, t);
             REQUIRE(r == LF_SUCCESS);
             if (r != LF_SUCCESS)
                 break;
-            bool cut = false;
-            if (expl) {
-                lf_stats st;
-                REQUIRE(lf_sim_read(R->sim, &st, NULL, 0, NULL) == LF_SUCCESS);
-                cut = st.steps >= EXPLICIT_BUDGET && k < pieces;
-                if (cut)
-                    printf("  %-9s explicit model: stopped at t = %.4g s of %.4g s, %llu steps >= the %d-step budget "
-                           "(last dt %.3g s: explicit drag / gravity-wave bound)\n",
-                           "", t, S.t_end, (unsigned long long)st.steps, EXPLICIT_BUDGET, st.last_dt_s);
-                if (!cut && k % (pieces / 3))
-                    continue;
-            }
             /* slope of the current terrain (a deposit changes it) */
             if (R->sc.effects.solidify) {
                 float *zz = malloc(sizeof(float) * R->hm.nx * R->hm.ny);
                 REQUIRE(lf_sim_read_field(R->sim, LF_FIELD_TERRAIN, zz) == LF_SUCCESS);
                 b.slope_max = fmax(b.slope_max, steepest(zz, R->hm.nx, R->hm.ny, R->hm.cell_m));
+                b.relief = fmax(b.relief, relief(zz, R->hm.nx * R->hm.ny));
                 free(zz);
             }
             sum.t = t;
-            if (check_now(&S, &b, t, &sum) || cut)
+            if (check_now(&S, &b, t, &sum))
                 break;
         }
-        sum.cut = sum.t < S.t_end;
-        if (!expl)
-            REQUIRE(sum.steps <= STEP_BUDGET);
+        sum.cut = t_run < S.t_end;
+        REQUIRE(sum.steps <= STEP_BUDGET);
         const lf_stats *s = &sum.last;
         if (S.expect & E_OUTFLOW)
             REQUIRE(s->outflow_m3 > 0);
@@ -726,7 +780,7 @@ static void run_case(lf_context *ctx, const scase *c)
     }
     run_end(R);
     REQUIRE(lf_context_validation_messages(ctx) == vmsg);
-    printf("  %-9s %s%s  min dt %.3g s  max h %.3g m  max u %.3g m/s  %llu steps to t = %.4g s  %.2f s wall\n", "",
+    printf("  %s: %s%s  min dt %.3g s  max h %.3g m  max u %.3g m/s  %llu steps to t = %.4g s  %.2f s wall\n", c->name,
            lf_test_failures == fails ? "ok" : "FAILED", sum.cut ? " (cut short)" : "", sum.min_dt, sum.h_max, sum.u_max,
            (unsigned long long)sum.steps, sum.t, now_s() - t0);
 }
@@ -739,7 +793,7 @@ static void expect_refused(lf_context *ctx, const lf_scene *sc, const lf_heightm
     lf_sim *sim = (lf_sim *)&sim; /* must come back NULL */
     last_error[0] = 0;
     lf_result r = lf_sim_create(ctx, &(lf_sim_desc){ .scene = sc, .terrain = hm }, &sim);
-    printf("  %-9s %s: %s, \"%s\"\n", "", what, lf_result_string(r), last_error);
+    printf("    %s: %s, \"%s\"\n", what, lf_result_string(r), last_error);
     REQUIRE(r == want);
     REQUIRE(sim == NULL);
     REQUIRE(strstr(last_error, needle) != NULL);

@@ -567,8 +567,10 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
         }
         bad_pos += !(p->x_m >= 0 && p->x_m < w && p->y_m >= 0 && p->y_m < hgt);
         bad_T += !(p->temperature_k >= b->T_lo * (1 - 1e-6) && p->temperature_k <= b->T_hi * (1 + 1e-6));
-        bad_l += !(p->kernel_m >= b->l_min * (1 - 1e-6) && p->kernel_m <= b->l_cap * (1 + 1e-6) && p->thickness_m > 0 &&
-                   p->volume_m3 > 0);
+        /* h includes the particle's own V W(0, l) >= 7 V / (pi l_cap^2): a thin
+         * film's h never reaches 0 (l = eta sqrt(V / h) stays finite) */
+        bad_l += !(p->kernel_m >= b->l_min * (1 - 1e-6) && p->kernel_m <= b->l_cap * (1 + 1e-6) && p->volume_m3 > 0 &&
+                   p->thickness_m >= 7 * p->volume_m3 / (M_PI * b->l_cap * b->l_cap) * (1 - 1e-5));
         bad_vent += !(p->vent < (uint32_t)sc->n_vents);
         h_max = fmax(h_max, p->thickness_m);
         u_max = fmax(u_max, hypot(p->u_ms, p->v_ms));

@@ -239,7 +239,8 @@ static void c_pit(spec *S)
     vents1(R, v);
     S->t_end = 120;
     S->t_explicit = -1;
-    S->why_explicit = "a lone fresh effusion particle (h = V W(0, l_cap) = 8.7 mm, mu = 1e4 Pa s) has dt 3.4e-6 s, the first is born at 0.25 s: the 120 s fill would be ~3e7 steps";
+    S->why_explicit = "a lone fresh effusion particle (h = V W(0, l_cap) = 8.7 mm, mu = 1e4 Pa s) has dt 3.4e-6 s, "
+                      "the first is born at 0.25 s: the 120 s fill would be ~3e7 steps";
     S->h_phys = 4.0;
     S->h_why = "the pit depth: 40 m3 fill the pit to 1.8 m, a pile over the vent stays below the rim";
     S->expect = E_NO_OUT;
@@ -277,7 +278,8 @@ static void c_long_end(spec *S)
     vents1(&S->R, release(15, 15, 3, 10));
     S->t_end = 3000;
     S->t_explicit = -1;
-    S->why_explicit = "the case is steps capped at max_dt = 10 s; explicit steps are bound by l / sqrt(g h) < 0.3 s and, at 1e6 Pa s, by the drag to 1.4e-5 s: 3000 s would be ~2e8 steps";
+    S->why_explicit = "the case is steps capped at max_dt = 10 s; explicit steps are bound by l / sqrt(g h) < 0.3 s "
+                      "and, at 1e6 Pa s, by the drag to 1.4e-5 s: 3000 s would be ~2e8 steps";
     S->h_phys = 1.5 * 10 / (M_PI * 9);
     S->h_why = "1.5 x the release height";
     S->expect = E_LONG | E_NO_OUT;
@@ -341,7 +343,8 @@ static void c_temps(spec *S)
  * largest radius in use (ARCHITECTURE.md), until l_cap. */
 static void alone(spec *S, const lf_stats *s, uint32_t n)
 {
-    double l_cap = S->R.sc.numerics.kernel_growth_max * S->R.sc.numerics.kernel_radius_factor * S->R.sc.numerics.particle_spacing_m;
+    const lf_numerics_desc *nu = &S->R.sc.numerics;
+    double l_cap = nu->kernel_growth_max * nu->kernel_radius_factor * nu->particle_spacing_m;
     if (n != 1)
         return;
     printf("    lone particle: kernel %.3g m (cap %.3g m), h %.3g m after %llu steps\n", S->R.p[0].kernel_m, l_cap,
@@ -523,7 +526,7 @@ static double speed_bound(const lf_scene *sc, const bounds *b, double h_max, dou
 typedef struct summary {
     double t;   /* time of the last check */
     bool cut;   /* stopped before t_end (explicit step budget) */
-    double min_dt, h_max, h_bound, u_max, u_bound, wall;
+    double min_dt, h_max, u_max;
     uint32_t n;
     uint64_t steps;
     lf_stats last;
@@ -633,7 +636,7 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
     REQUIRE(lf_sim_read_field(R->sim, LF_FIELD_TERRAIN, z) == LF_SUCCESS);
     REQUIRE(lf_sim_read_field(R->sim, LF_FIELD_DEPOSIT, dep) == LF_SUCCESS);
     int bad_h = 0, bad_fT = 0, bad_z = 0, bad_d = 0;
-    double dsum = 0, fh_max = 0;
+    double dsum = 0;
     for (size_t k = 0; k < nt; k++) {
         float h = R->field[k];
         bad_h += !(isfinite(h) && h >= 0 && h <= h_bound);
@@ -642,7 +645,6 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
         bad_z += !isfinite(z[k]);
         bad_d += !(isfinite(dep[k]) && dep[k] >= 0);
         dsum += dep[k];
-        fh_max = fmax(fh_max, h);
     }
     dsum *= R->hm.cell_m * R->hm.cell_m;
     REQUIRE(bad_h == 0);
@@ -658,13 +660,12 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
     free(dep);
 
     printf("    t=%8.4g s  n=%5u  steps=%6llu  min dt %.3g s  h %.3g m (bound %.3g)  u %.3g m/s (bound %.3g)  "
-           "emitted %.4g = lava %.4g + solid %.4g + out %.4g m3, capped %.4g\n", t, np, (unsigned long long)s.steps, s.min_dt_s, h_max, h_bound, u_max, u_bound, s.emitted_m3, s.lava_m3,
+           "emitted %.4g = lava %.4g + solid %.4g + out %.4g m3, capped %.4g\n",
+           t, np, (unsigned long long)s.steps, s.min_dt_s, h_max, h_bound, u_max, u_bound, s.emitted_m3, s.lava_m3,
            s.solidified_m3, s.outflow_m3, s.capped_m3);
     sum->min_dt = s.steps ? s.min_dt_s : sum->min_dt;
     sum->h_max = fmax(sum->h_max, h_max);
     sum->u_max = fmax(sum->u_max, u_max);
-    sum->h_bound = h_bound;
-    sum->u_bound = fmax(sum->u_bound, u_bound);
     sum->n = np;
     sum->steps = s.steps;
     sum->last = s;
@@ -768,7 +769,8 @@ static void run_case(lf_context *ctx, const scase *c)
         if (S.expect & E_CAPPED) {
             /* what the vent asked for is either emitted or capped, to within
              * the fractional particle carried to the next step */
-            double asked = R->sc.vents[0].rate_m3s * sum.t, v0 = R->sc.numerics.particle_spacing_m * R->sc.numerics.particle_spacing_m;
+            double sp = R->sc.numerics.particle_spacing_m;
+            double asked = R->sc.vents[0].rate_m3s * sum.t, v0 = sp * sp * R->sc.numerics.particle_height_m;
             REQUIRE(s->capped_m3 > 0);
             REQUIRE_FEQ(s->emitted_m3 + s->capped_m3, asked, v0);
         }

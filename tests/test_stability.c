@@ -329,10 +329,11 @@ static void c_temps(spec *S)
     R->sc.vents[1] = release(40, 20, 4, 20);
     R->sc.vents[1].temperature_k = 200;
     S->t_end = 100;
-    S->t_explicit = effect ? 1e-4 : 40;
-    S->why_explicit = effect ? "the 200 K lava sits at the viscosity cap (1e9 Pa s), so the drag bound 2 h^2 / (3 nu) "
-                               "gives dt ~ 2e-7 s, below the floor: a step collapse, left failing"
-                             : "dt 0.004-0.01 s: drag bound on the thinning releases";
+    S->t_explicit = effect ? -1 : 40;
+    S->why_explicit = effect ? "the 200 K lava sits at the viscosity cap (1e9 Pa s): the explicit viscous bound "
+                               "0.15 l^2 / nu (x cfl) is 4e-7 s, below the floor; the drag is implicit, the lateral "
+                               "viscosity is not"
+                             : "dt 0.004-0.01 s on the thinning releases";
 }
 
 /* A lone particle's kernel grows to the cap (until 18c3cfb the idle steps
@@ -359,8 +360,8 @@ static void c_single(spec *S)
     tilt(&S->R, 5);
     vents1(&S->R, release(10, 15, 0.3, 1));
     S->t_end = 100;
-    S->t_explicit = 0.1;
-    S->why_explicit = "dt 2e-5 s: drag bound on a lone particle at the kernel cap (h = 8.7 mm)";
+    S->t_explicit = 30;
+    S->why_explicit = "dt 0.03-0.5 s, the gravity-wave bound l / sqrt(g h), growing with the kernel";
     S->expect = E_ONE;
     S->post = alone;
 }

@@ -13,6 +13,7 @@ void main()
     if (i >= st.count)
         return;
     Particle p = p_out[i];
+    float nu = viscosity_at(p.T) / prm.rho; // this step's viscosity (before the heat update)
     p.T = vel[i].w;
     if ((p.meta & LF_META_SOLID) != 0u) {
         p.meta |= LF_META_DEAD;
@@ -22,8 +23,8 @@ void main()
     }
     float dt = st.dt;
     vec2 u = vel[i].xy;
-    if (prm.velocity_model == LF_VM_EXPLICIT)
-        u = vec2(p.ux, p.uy) + dt * u;
+    if (prm.velocity_model == LF_VM_EXPLICIT) // basal drag implicit: stable at any dt
+        u = (vec2(p.ux, p.uy) + dt * u) / (1.0 + 3.0 * nu * dt / (p.h * p.h));
     vec2 x = vec2(p.x, p.y) + dt * u;
     p.x = x.x;
     p.y = x.y;

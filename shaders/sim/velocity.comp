@@ -9,7 +9,9 @@
 //                 u_i = -(1 / (beta h_i)) sum_j A_j w_ij b_j / sum_j A_j w_ij
 //                 w_ij = K0(k_i r_ij) W(r_ij, l_ij), k_i = sqrt(beta) / h_i,
 //                 self term: the mean of K0 over the particle's own disc.
-//   explicit:     vel.xy = du/dt = -g grad S + nu lap u - 3 nu u / h^2
+//   explicit:     vel.xy = -g grad S + nu lap u; advect adds the basal drag
+//                 -3 nu u / h^2 implicitly (it is stiff: 2 h^2 / 3 nu is
+//                 microseconds on thin or cold lava)
 //                 (advect integrates it; the baseline the Green's model beats)
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
@@ -48,18 +50,27 @@ void main()
         vec2 ui = vec2(pi.ux, pi.uy);
         ivec2 c = grid_cell(xi);
         vec2 lap = vec2(0.0);
+        float diag = 0.0; // |diagonal| of the Laplacian row: the Gershgorin bound
         for (int dy = -1; dy <= 1; ++dy) {
             uvec2 r = grid_row_range(c, dy);
             for (uint j = r.x; j < r.y; ++j) {
+                if (j == i)
+                    continue; // no self term in the Laplacian
                 vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
                 float lij = 0.5 * (pi.l + p_out[j].l);
-                lap += 2.0 * (p_out[j].V / p_out[j].h) * (ui - vec2(p_out[j].ux, p_out[j].uy)) *
-                       lf_wendland_dr_over_r(length(d), lij);
+                float w = 2.0 * (p_out[j].V / p_out[j].h) * lf_wendland_dr_over_r(length(d), lij);
+                lap += w * (ui - vec2(p_out[j].ux, p_out[j].uy));
+                diag -= w;
             }
         }
-        u = -prm.g * gs * f + nu * lap - 3.0 * nu * ui / (h * h);
-        // drag stiffness 3 nu / h^2, viscous diffusion nu / l^2, gravity waves
-        dt_diff = min(min(2.0 * h * h / (3.0 * nu), pi.l * pi.l / nu), pi.l / sqrt(prm.g * h));
+        u = -prm.g * gs * f + nu * lap;
+        // Explicit Euler on this SPH Laplacian is stable below ~0.036 l^2 / nu
+        // (Gershgorin, regular neighbourhood); with cfl = 0.25, 0.15 gives 0.0375.
+        // A particle without neighbours (diag = 0) has no viscous stiffness.
+        // Gravity waves: l / sqrt(g h).
+        dt_diff = pi.l / sqrt(prm.g * h);
+        if (diag > 0.0)
+            dt_diff = min(dt_diff, 0.15 * pi.l * pi.l / nu);
         float sp = length(ui);
         if (sp > 0.0)
             dt_diff = min(dt_diff, pi.l / sp);

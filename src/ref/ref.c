@@ -180,16 +180,21 @@ float lf_ref_velocity(lf_ref *r)
             dt_diff = pi->l * pi->l / D;
         } else if (prm->velocity_model == LF_VM_EXPLICIT) {
             float nu = mu / prm->rho;
-            double lap[2] = { 0, 0 };
+            double lap[2] = { 0, 0 }, diag = 0;
             FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+                if (j == i)
+                    continue;
                 const Particle *pj = &r->p[j];
                 float w = 2 * (pj->V / pj->h) * lf_wendland_dr_over_r(hypotf(pi->x - pj->x, pi->y - pj->y), 0.5f * (pi->l + pj->l));
                 lap[0] += w * (pi->ux - pj->ux);
                 lap[1] += w * (pi->uy - pj->uy);
+                diag -= w;
             }
-            u[0] = -prm->g * gs[0] * f + nu * (float)lap[0] - 3 * nu * pi->ux / (h * h);
-            u[1] = -prm->g * gs[1] * f + nu * (float)lap[1] - 3 * nu * pi->uy / (h * h);
-            dt_diff = fminf(fminf(2 * h * h / (3 * nu), pi->l * pi->l / nu), pi->l / sqrtf(prm->g * h));
+            u[0] = -prm->g * gs[0] * f + nu * (float)lap[0];
+            u[1] = -prm->g * gs[1] * f + nu * (float)lap[1];
+            dt_diff = pi->l / sqrtf(prm->g * h);
+            if (diag > 0)
+                dt_diff = fminf(dt_diff, 0.15f * pi->l * pi->l / nu);
             float sp = hypotf(pi->ux, pi->uy);
             if (sp > 0)
                 dt_diff = fminf(dt_diff, pi->l / sp);
@@ -239,6 +244,7 @@ void lf_ref_advect(lf_ref *r, float dt)
     const SimParams *prm = r->prm;
     for (uint32_t i = 0; i < r->count; i++) {
         Particle *p = &r->p[i];
+        float nu = visc(prm, p->T) / prm->rho;
         p->T = r->vel[4 * i + 3];
         if (p->meta & LF_META_SOLID) {
             p->meta |= LF_META_DEAD;
@@ -246,9 +252,10 @@ void lf_ref_advect(lf_ref *r, float dt)
             continue;
         }
         float u = r->vel[4 * i], v = r->vel[4 * i + 1];
-        if (prm->velocity_model == LF_VM_EXPLICIT) {
-            u = p->ux + dt * u;
-            v = p->uy + dt * v;
+        if (prm->velocity_model == LF_VM_EXPLICIT) { /* basal drag implicit */
+            float damp = 1 + 3 * nu * dt / (p->h * p->h);
+            u = (p->ux + dt * u) / damp;
+            v = (p->uy + dt * v) / damp;
         }
         p->x += dt * u;
         p->y += dt * v;

@@ -139,14 +139,19 @@ static double ring_mean(const lf_heightmap *hm, const float *f, double x0, doubl
     return n ? s / n : 0;
 }
 
-static void record_passes(bench *B, const point *pt, lf_sim *sim)
+/* Writes the point's per-pass rows to passes.csv; returns the total GPU ms. */
+static double record_passes(bench *B, const point *pt, lf_sim *sim)
 {
     lf_pass_report p[32];
     uint32_t n = lf_sim_passes(sim, p, 32);
-    for (uint32_t i = 0; i < n && i < 32; i++)
+    double total = 0;
+    for (uint32_t i = 0; i < n && i < 32; i++) {
+        total += p[i].gpu_ms;
         fprintf(B->passes, "%d,%s,%s,%g,%g,%g,%s,%llu,%.6g,%.6g\n", B->n_points, case_name[pt->c], model_name[pt->model],
                 pt->spacing, pt->kernel, pt->cfl, p[i].name, (unsigned long long)p[i].dispatches, p[i].gpu_ms,
                 pt->sim_s > 0 ? p[i].gpu_ms / pt->sim_s : 0);
+    }
+    return total;
 }
 
 static void run_point(bench *B, point *pt)
@@ -245,14 +250,7 @@ static void run_point(bench *B, point *pt)
         }
         pt->thick_err = sqrt(d2 / n);
     }
-    pt->gpu_ms = 0;
-    if (pt->ok) {
-        lf_pass_report p[32];
-        uint32_t n = lf_sim_passes(sim, p, 32);
-        for (uint32_t i = 0; i < n && i < 32; i++)
-            pt->gpu_ms += p[i].gpu_ms;
-        record_passes(B, pt, sim);
-    }
+    pt->gpu_ms = pt->ok ? record_passes(B, pt, sim) : 0;
     B->n_points++;
     lf_sim_destroy(&sim);
     free(S.hm.z);

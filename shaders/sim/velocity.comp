@@ -50,7 +50,7 @@ void main()
         vec2 ui = vec2(pi.ux, pi.uy);
         ivec2 c = grid_cell(xi);
         vec2 lap = vec2(0.0);
-        float diag = 0.0; // |diagonal| of the Laplacian row: the Gershgorin bound
+        bool coupled = false; // any neighbour inside the support
         for (int dy = -1; dy <= 1; ++dy) {
             uvec2 r = grid_row_range(c, dy);
             for (uint j = r.x; j < r.y; ++j) {
@@ -60,16 +60,16 @@ void main()
                 float lij = 0.5 * (pi.l + p_out[j].l);
                 float w = 2.0 * (p_out[j].V / p_out[j].h) * lf_wendland_dr_over_r(length(d), lij);
                 lap += w * (ui - vec2(p_out[j].ux, p_out[j].uy));
-                diag -= w;
+                coupled = coupled || w != 0.0;
             }
         }
         u = -prm.g * gs * f + nu * lap;
         // Explicit Euler on this SPH Laplacian is stable below ~0.036 l^2 / nu
         // (Gershgorin, regular neighbourhood); with cfl = 0.25, 0.15 gives 0.0375.
-        // A particle without neighbours (diag = 0) has no viscous stiffness.
+        // A particle without neighbours has no viscous stiffness.
         // Gravity waves: l / sqrt(g h).
         dt_diff = pi.l / sqrt(prm.g * h);
-        if (diag > 0.0)
+        if (coupled)
             dt_diff = min(dt_diff, 0.15 * pi.l * pi.l / nu);
         float sp = length(ui);
         if (sp > 0.0)

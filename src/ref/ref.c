@@ -1,5 +1,6 @@
 /* Plain-C reference of the simulation passes (see ref.h). */
 #include <math.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 #include "ref/ref.h"
@@ -180,7 +181,8 @@ float lf_ref_velocity(lf_ref *r)
             dt_diff = pi->l * pi->l / D;
         } else if (prm->velocity_model == LF_VM_EXPLICIT) {
             float nu = mu / prm->rho;
-            double lap[2] = { 0, 0 }, diag = 0;
+            double lap[2] = { 0, 0 };
+            bool coupled = false;
             FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
                 if (j == i)
                     continue;
@@ -188,12 +190,12 @@ float lf_ref_velocity(lf_ref *r)
                 float w = 2 * (pj->V / pj->h) * lf_wendland_dr_over_r(hypotf(pi->x - pj->x, pi->y - pj->y), 0.5f * (pi->l + pj->l));
                 lap[0] += w * (pi->ux - pj->ux);
                 lap[1] += w * (pi->uy - pj->uy);
-                diag -= w;
+                coupled = coupled || w != 0;
             }
             u[0] = -prm->g * gs[0] * f + nu * (float)lap[0];
             u[1] = -prm->g * gs[1] * f + nu * (float)lap[1];
             dt_diff = pi->l / sqrtf(prm->g * h);
-            if (diag > 0)
+            if (coupled)
                 dt_diff = fminf(dt_diff, 0.15f * pi->l * pi->l / nu);
             float sp = hypotf(pi->ux, pi->uy);
             if (sp > 0)

@@ -568,7 +568,6 @@ static void accumulate_profile(lf_sim *sim, uint32_t active)
     for (uint32_t k = 0; k < active && k < sim->batch_steps; k++)
         for (int j = 0; j < sim->n_step; j++)
             sim->prof_ns[j] += (double)(ts[k * per + j + 1] - ts[k * per + j]) * period;
-    sim->prof_steps += active;
 }
 
 lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
@@ -736,7 +735,7 @@ void lf_sim_profile_reset(lf_sim *sim)
     if (!sim)
         return;
     memset(sim->prof_ns, 0, sizeof sim->prof_ns);
-    sim->prof_steps = 0;
+    sim->prof_step0 = sim->state.steps;
 }
 
 uint32_t lf_sim_passes(const lf_sim *sim, lf_pass_report *out, uint32_t max)
@@ -753,7 +752,7 @@ uint32_t lf_sim_passes(const lf_sim *sim, lf_pass_report *out, uint32_t max)
         if (k == n)
             tmp[n++] = (lf_pass_report){ .name = name };
         tmp[k].per_step++;
-        tmp[k].dispatches += sim->prof_steps ? sim->prof_steps : sim->state.steps;
+        tmp[k].dispatches += sim->state.steps - sim->prof_step0;
         tmp[k].gpu_ms += 1e-6 * sim->prof_ns[j];
     }
     for (uint32_t k = 0; out && k < n && k < max; k++)

@@ -32,7 +32,7 @@ struct lf_sim {
     bool profile;             /* batches write a timestamp before the step and after each pass */
     VkQueryPool queries;      /* batch_steps * (n_step + 1) timestamps */
     double prof_ns[32];       /* GPU time per call of the step, summed over active steps */
-    uint64_t prof_steps;      /* active steps profiled */
+    uint32_t prof_step0;      /* state.steps at creation or lf_sim_profile_reset */
     VkCommandBuffer batch[2]; /* pre-recorded batches starting on set[s] */
     uint32_t batch_steps;
     int parity;               /* the set the next step uses */

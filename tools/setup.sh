@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PKGS="meson ninja-build pkg-config gcc libvulkan-dev libvulkan1 vulkan-validationlayers glslang-tools
-      libvulkan-volk-dev libsdl2-dev libstb-dev mesa-vulkan-drivers"
+      libvulkan-volk-dev libsdl2-dev libstb-dev mesa-vulkan-drivers xvfb xauth"
 SAN_PKGS="clang-14 libclang-rt-14-dev"
 missing() {
     local p out=""

@@ -219,6 +219,7 @@ typedef struct lf_vulkan_import {
     uint32_t queue_family;
     uint32_t queue_index;
     void *get_instance_proc_addr; /* PFN_vkGetInstanceProcAddr */
+    bool dynamic_rendering; /* the host enabled dynamicRendering (needed only by lf_renderer) */
 } lf_vulkan_import;
 
 typedef struct lf_context_desc {
@@ -228,12 +229,20 @@ typedef struct lf_context_desc {
     bool validation; /* enable VK_LAYER_KHRONOS_validation; also LAVAFLOW_VALIDATION=1 */
     const char *device; /* index or name substring; NULL: LAVAFLOW_DEVICE, else discrete > integrated > CPU */
     const lf_vulkan_import *import; /* NULL: create our own instance and device */
+    /* Own instance only: extra instance extensions (e.g. from
+     * SDL_Vulkan_GetInstanceExtensions), and VK_KHR_swapchain on the device. */
+    const char *const *instance_extensions;
+    uint32_t n_instance_extensions; /* at most 16 */
+    bool present;
 } lf_context_desc;
 
 LF_API lf_result lf_context_create(const lf_context_desc *desc, lf_context **out);
 LF_API void lf_context_destroy(lf_context **ctx);
 /* Name of the selected device, valid while ctx lives. */
 LF_API const char *lf_context_device_name(const lf_context *ctx);
+/* The Vulkan objects in use (created or imported), for a host that draws
+ * or presents with the same device. The queue is the one lavaflow submits to. */
+LF_API void lf_context_vulkan(const lf_context *ctx, lf_vulkan_import *out);
 /* Number of validation-layer errors and warnings reported so far. */
 LF_API uint32_t lf_context_validation_messages(const lf_context *ctx);
 
@@ -317,6 +326,119 @@ LF_API uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_
 /* Current simulated time and step count without a device round trip (as of the
  * last batch). */
 LF_API double lf_sim_time(const lf_sim *sim);
+
+/* Moves vent `vent` (scene order) to (x_m, y_m), terrain-local metres. Takes
+ * effect from the next step; emission already under way continues there. */
+LF_API lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m);
+
+/* ---------------------------------------------------------------- drop-in (game engines)
+ *
+ * The host owns the device, the queue, the command buffers, submission and
+ * presentation. lavaflow records compute work into the host's command buffer
+ * and exposes one image the host samples. docs/INTEGRATION.md walks through it.
+ *
+ * The surface image: one texel per terrain cell, width = nx, height = ny,
+ * texel (i, j) at x = (i + 0.5) cell_m, y = (j + 0.5) cell_m (row 0 south).
+ *   format VK_FORMAT_R32G32B32A32_SFLOAT,
+ *   R = terrain height (m, input + solidified lava), G = lava thickness (m),
+ *   B = lava temperature (K; 0 where there is no lava), A = solidified deposit (m).
+ *   Layout: always VK_IMAGE_LAYOUT_GENERAL. Usage: STORAGE | SAMPLED | TRANSFER_SRC.
+ * It is created on first use (a scene that is never drawn allocates none).
+ *
+ * Synchronisation, all recorded by lavaflow into the host's command buffer:
+ *  - before its first dispatch: a barrier from ALL_COMMANDS (the host's earlier
+ *    reads of the image, any access) to COMPUTE_SHADER;
+ *  - after its last dispatch: a barrier from COMPUTE_SHADER writes to
+ *    VERTEX_SHADER | FRAGMENT_SHADER | TRANSFER reads of the image.
+ * The host needs no barrier of its own to sample the image after
+ * lf_sim_record_frame / lf_sim_record_surface in the same queue. The recorded
+ * commands leave compute pipeline and descriptor bindings changed: rebind yours.
+ * Recorded frames must be submitted in the order they were recorded, on the
+ * queue family given to lf_context_create, and lf_sim_advance_to / lf_sim_read*
+ * must not run while one is pending. */
+typedef struct lf_surface_info {
+    uint64_t image;       /* VkImage */
+    uint64_t view;        /* VkImageView, 2D, colour aspect */
+    uint32_t format;      /* VkFormat: VK_FORMAT_R32G32B32A32_SFLOAT */
+    uint32_t layout;      /* VkImageLayout: VK_IMAGE_LAYOUT_GENERAL */
+    uint32_t width, height;
+    double cell_m;        /* texel size in metres */
+} lf_surface_info;
+LF_API lf_result lf_sim_surface(lf_sim *sim, lf_surface_info *out);
+
+typedef struct lf_frame_desc {
+    double advance_s;    /* simulated seconds this frame (the GPU stops at t + advance_s) */
+    uint32_t max_steps;  /* sub-steps recorded; steps past the target are idle (0: 16) */
+    bool skip_surface;   /* do not rebuild the surface image after the steps */
+} lf_frame_desc;
+/* Records one frame into cmd (a VkCommandBuffer in the recording state): up
+ * to max_steps sub-steps, then the surface image. No CPU round trip: the target
+ * time is set on the GPU. */
+LF_API lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc);
+/* Records only the surface rebuild (for hosts that step with lf_sim_advance_to). */
+LF_API lf_result lf_sim_record_surface(lf_sim *sim, void *cmd);
+/* Counters as of the last frame the host has seen complete (its fence): reads
+ * the GPU-written state without waiting. particles, t_s, steps, volumes, dt. */
+LF_API lf_result lf_sim_poll(lf_sim *sim, lf_stats *stats);
+
+/* ---------------------------------------------------------------- rendering
+ *
+ * The built-in renderer (the viewer, --frames and the README screenshot use
+ * it). It samples the surface image and the particle buffer directly: no CPU
+ * copy. Needs dynamic rendering (Vulkan 1.3, or VK_KHR_dynamic_rendering
+ * enabled on an imported device) and a graphics-capable queue family. */
+typedef enum lf_view {
+    LF_VIEW_AUTO = 0,     /* temperature with effects.thermal, else thickness */
+    LF_VIEW_TEMPERATURE,  /* incandescent when hot, dark crust when cool */
+    LF_VIEW_THICKNESS,
+    LF_VIEW_PARTICLES,    /* debug: particles as discs over the terrain */
+} lf_view;
+
+typedef struct lf_camera {
+    double target_m[3];  /* orbit centre: x, y terrain-local, z elevation */
+    double yaw_deg;      /* direction from target to eye: 0 = east, 90 = north */
+    double pitch_deg;    /* eye elevation above the horizontal, (0, 90) */
+    double distance_m;   /* eye to target */
+    double fov_y_deg;    /* vertical field of view (0: 45) */
+} lf_camera;
+/* A camera that frames the whole terrain from the south-east at 35 degrees. */
+LF_API void lf_camera_frame_terrain(const lf_sim *sim, lf_camera *cam);
+/* Column-major view-projection for Vulkan clip space (y down, depth 0..1),
+ * mapping terrain-local (x, y, z) metres. */
+LF_API void lf_camera_matrix(const lf_camera *cam, double aspect, float out[16]);
+
+typedef struct lf_renderer lf_renderer;
+typedef struct lf_renderer_desc {
+    lf_sim *sim;
+    uint32_t color_format; /* VkFormat of the targets (0: VK_FORMAT_R8G8B8A8_UNORM) */
+} lf_renderer_desc;
+LF_API lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out);
+LF_API void lf_renderer_destroy(lf_renderer **r);
+
+typedef struct lf_render_target {
+    uint64_t image;      /* VkImage, colour attachment usage */
+    uint64_t view;       /* VkImageView of it */
+    uint32_t width, height;
+    uint32_t old_layout; /* VkImageLayout it is in (UNDEFINED: contents discarded) */
+    uint32_t new_layout; /* VkImageLayout to leave it in (e.g. PRESENT_SRC_KHR) */
+} lf_render_target;
+
+typedef struct lf_render_desc {
+    lf_camera camera;
+    lf_view view;
+    const char *hud; /* NULL, or ASCII text drawn top-left ('\n' between lines) */
+} lf_render_desc;
+/* Records the surface rebuild, then the terrain, lava and (LF_VIEW_PARTICLES)
+ * particle passes into cmd, with the layout transitions of target. */
+LF_API lf_result lf_renderer_record(lf_renderer *r, void *cmd, const lf_render_target *target,
+                                    const lf_render_desc *desc);
+/* Headless: renders into an offscreen image and reads back width * height
+ * RGBA8 pixels, row 0 at the top. Blocks. */
+LF_API lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint32_t width,
+                                      uint32_t height, uint8_t *rgba);
+/* The terrain point under pixel (px, py) of a width x height view (false on a miss). */
+LF_API bool lf_renderer_pick(const lf_renderer *r, const lf_camera *cam, uint32_t width, uint32_t height,
+                             double px, double py, double *x_m, double *y_m);
 
 #ifdef __cplusplus
 }

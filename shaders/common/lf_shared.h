@@ -145,6 +145,7 @@ LF_STRUCT(SimState) {
     lf_uint box[4];     /* this step's deposit box in texels: x0, y0, x1, y1 (inclusive; atomics) */
     lf_uint corner0[2]; /* origin of the LF_DISPATCH_CORNERS region */
     lf_uint pad_s;
+    lf_uint draw[4];    /* VkDrawIndirectCommand for the renderer's particle pass: {6, count, 0, 0} (surface pass) */
     lf_uint emitted[LF_MAX_GPU_VENTS];   /* particles emitted per vent */
     lf_uint outflow[LF_MAX_GPU_VENTS];   /* particles that left the domain per vent */
     lf_uint solidified[LF_MAX_GPU_VENTS]; /* particles that joined the terrain per vent */

@@ -337,7 +337,7 @@ static lf_result create_buffers(lf_sim *sim)
             return LF_ERROR_LIMIT;
         }
         VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-        if (b == LF_B_DISPATCH)
+        if (b == LF_B_DISPATCH || b == LF_B_STATE) /* the state holds the renderer's draw arguments */
             usage |= VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
         lf_result r = lf_buffer_create(ctx, sizes[b], usage, b == LF_B_STATE, &sim->buf[b]);
         if (r != LF_SUCCESS)

@@ -176,6 +176,8 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
         volkLoadInstanceOnly(ctx->instance);
         volkLoadDevice(ctx->device);
         vkGetDeviceQueue(ctx->device, im->queue_family, im->queue_index, &ctx->queue);
+        ctx->queue_index = im->queue_index;
+        ctx->rendering = im->dynamic_rendering;
         res = finish_setup(ctx);
         if (res != LF_SUCCESS)
             goto fail;
@@ -206,19 +208,32 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
         free(ctx);
         return LF_ERROR_NO_DEVICE;
     }
-    const char *exts[] = { VK_EXT_DEBUG_UTILS_EXTENSION_NAME };
+    const char *exts[17];
+    uint32_t n_exts = 0;
+    if (desc->n_instance_extensions > 16) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "lf_context_desc: at most 16 instance_extensions");
+        free(ctx);
+        return LF_ERROR_INVALID_ARGUMENT;
+    }
+    for (uint32_t i = 0; i < desc->n_instance_extensions; i++)
+        exts[n_exts++] = desc->instance_extensions[i];
+    if (validation)
+        exts[n_exts++] = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
+    uint32_t loader_version = VK_API_VERSION_1_1;
+    if (vkEnumerateInstanceVersion)
+        vkEnumerateInstanceVersion(&loader_version);
     VkApplicationInfo app = {
         .sType = VK_STRUCTURE_TYPE_APPLICATION_INFO,
         .pApplicationName = "lavaflow",
         .pEngineName = "lavaflow",
-        .apiVersion = VK_API_VERSION_1_1,
+        .apiVersion = loader_version >= VK_API_VERSION_1_3 ? VK_API_VERSION_1_3 : VK_API_VERSION_1_1,
     };
     VkInstanceCreateInfo ici = {
         .sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO,
         .pApplicationInfo = &app,
         .enabledLayerCount = validation ? 1 : 0,
         .ppEnabledLayerNames = &layer,
-        .enabledExtensionCount = validation ? 1 : 0,
+        .enabledExtensionCount = n_exts,
         .ppEnabledExtensionNames = exts,
     };
     VK_CHECK(ctx, vkCreateInstance(&ici, NULL, &ctx->instance));
@@ -244,10 +259,25 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
         .queueCount = 1,
         .pQueuePriorities = &prio,
     };
+    /* Dynamic rendering (core in 1.3) for the built-in renderer; compute
+     * alone needs nothing beyond 1.1. */
+    VkPhysicalDeviceProperties pp;
+    vkGetPhysicalDeviceProperties(ctx->phys, &pp);
+    VkPhysicalDeviceVulkan13Features f13 = { .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES };
+    VkPhysicalDeviceFeatures2 f2 = { .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, .pNext = &f13 };
+    if (pp.apiVersion >= VK_API_VERSION_1_3 && app.apiVersion >= VK_API_VERSION_1_3)
+        vkGetPhysicalDeviceFeatures2(ctx->phys, &f2);
+    VkPhysicalDeviceVulkan13Features want13 = { .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
+                                                .dynamicRendering = f13.dynamicRendering };
+    ctx->rendering = f13.dynamicRendering == VK_TRUE;
+    const char *dev_exts[] = { VK_KHR_SWAPCHAIN_EXTENSION_NAME };
     VkDeviceCreateInfo dci = {
         .sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO,
+        .pNext = ctx->rendering ? &want13 : NULL,
         .queueCreateInfoCount = 1,
         .pQueueCreateInfos = &qci,
+        .enabledExtensionCount = desc->present ? 1 : 0,
+        .ppEnabledExtensionNames = dev_exts,
     };
     VK_CHECK(ctx, vkCreateDevice(ctx->phys, &dci, NULL, &ctx->device));
     volkLoadDevice(ctx->device);
@@ -292,4 +322,22 @@ const char *lf_context_device_name(const lf_context *ctx)
 uint32_t lf_context_validation_messages(const lf_context *ctx)
 {
     return ctx ? ctx->validation_messages : 0;
+}
+
+void lf_context_vulkan(const lf_context *ctx, lf_vulkan_import *out)
+{
+    if (!out)
+        return;
+    memset(out, 0, sizeof *out);
+    if (!ctx)
+        return;
+    *out = (lf_vulkan_import){
+        .instance = ctx->instance,
+        .physical_device = ctx->phys,
+        .device = ctx->device,
+        .queue_family = ctx->queue_family,
+        .queue_index = ctx->queue_index,
+        .get_instance_proc_addr = (void *)vkGetInstanceProcAddr,
+        .dynamic_rendering = ctx->rendering,
+    };
 }

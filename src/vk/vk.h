@@ -13,7 +13,8 @@ struct lf_context {
     VkPhysicalDevice phys;
     VkDevice device;
     VkQueue queue;
-    uint32_t queue_family;
+    uint32_t queue_family, queue_index;
+    bool rendering;      /* dynamicRendering is enabled (the built-in renderer can run) */
     VkDebugUtilsMessengerEXT messenger;
     uint32_t validation_messages;
     VkPhysicalDeviceProperties props;

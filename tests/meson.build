@@ -26,3 +26,6 @@ foreach m : ['local', 'green', 'green_series', 'explicit']
   endforeach
 endforeach
 test('effects', executable('test_effects', 'test_effects.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+if sdl2_dep.found()
+  test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
+endif

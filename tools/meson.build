@@ -1,2 +1,6 @@
 lavaflow_exe = executable('lavaflow', 'lavaflow.c', dependencies : lavaflow_dep, install : true)
 bench_exe = executable('lavaflow-bench', 'bench.c', dependencies : lavaflow_dep, install : true)
+if sdl2_dep.found()
+  # Links the static library, whose volk function pointers it then shares.
+  view_exe = executable('lavaflow-view', 'view.c', dependencies : [lavaflow_dep, sdl2_dep], install : true)
+endif

@@ -5,6 +5,7 @@ sim_shaders = [
   'step_begin', 'grid_key', 'scan_reduce', 'scan_top', 'scan_down', 'grid_scatter',
   'grid_cell_sort', 'grid_reorder', 'thickness', 'gradient', 'velocity', 'step_end',
   'advect', 'emit', 'field', 'terrain_gradient', 'heat', 'solidify_plan', 'deposit',
+  'frame_begin', 'surface',
 ]
 shader_headers = []
 foreach s : sim_shaders
@@ -15,4 +16,18 @@ foreach s : sim_shaders
     command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet',
                '-I' + meson.current_source_dir() / 'common',
                '--vn', 'lf_spv_' + s, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
+endforeach
+
+# The renderer's stages (shaders/render/*.vert, *.frag): lf_spv_render_<name>_<stage>.
+render_shaders = ['terrain.vert', 'terrain.frag', 'lava.frag', 'particles.vert', 'particles.frag',
+                  'hud.vert', 'hud.frag']
+foreach s : render_shaders
+  n = 'render_' + s.replace('.', '_')
+  shader_headers += custom_target('spv_' + n,
+    input : 'render' / s,
+    output : n + '.spv.h',
+    depfile : n + '.spv.h.d',
+    command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet',
+               '-I' + meson.current_source_dir() / 'common',
+               '--vn', 'lf_spv_' + n, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
 endforeach

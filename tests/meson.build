@@ -26,6 +26,9 @@ foreach m : ['local', 'green', 'green_series', 'explicit']
   endforeach
 endforeach
 test('effects', executable('test_effects', 'test_effects.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+# The drop-in path as a game uses it: its own device and render loop; checks
+# its frame against the thickness grid and the validation layers.
+test('example_host', example_host_exe, args : ['--frames', '40'], suite : 'gpu', env : test_env, timeout : 300)
 if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif

@@ -4,3 +4,4 @@ if sdl2_dep.found()
   # Links the static library, whose volk function pointers it then shares.
   view_exe = executable('lavaflow-view', 'view.c', dependencies : [lavaflow_dep, sdl2_dep], install : true)
 endif
+subdir('example_host')

@@ -21,6 +21,8 @@
 #include "heat.spv.h"
 #include "solidify_plan.spv.h"
 #include "deposit.spv.h"
+#include "frame_begin.spv.h"
+#include "surface.spv.h"
 
 #define PASS(id, name, slot) [id] = { #name, lf_spv_##name, sizeof(lf_spv_##name), slot }
 
@@ -44,4 +46,6 @@ const lf_pass_info lf_pass_table[LF_PASS_COUNT] = {
     PASS(LF_PASS_HEAT, heat, LF_DISPATCH_PARTICLES),
     PASS(LF_PASS_SOLIDIFY_PLAN, solidify_plan, LF_DISPATCH_ONE),
     PASS(LF_PASS_DEPOSIT, deposit, LF_DISPATCH_DEPOSIT),
+    PASS(LF_PASS_FRAME_BEGIN, frame_begin, LF_DISPATCH_DIRECT_ONE),
+    PASS(LF_PASS_SURFACE, surface, LF_DISPATCH_TEXELS),
 };

@@ -29,6 +29,8 @@ typedef enum lf_pass_id {
     LF_PASS_HEAT,
     LF_PASS_SOLIDIFY_PLAN,
     LF_PASS_DEPOSIT,
+    LF_PASS_FRAME_BEGIN,
+    LF_PASS_SURFACE,
     LF_PASS_COUNT
 } lf_pass_id;
 

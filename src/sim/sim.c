@@ -44,9 +44,10 @@ int lf_sim_build_step(const SimParams *p, lf_pass_call *out)
 
 /* Output refresh (mode 1, after the sort): re-evaluate thickness into
  * scratch, then grid it; leaves the trajectory untouched. */
-static const lf_pass_call refresh_calls[] = {
+const lf_pass_call lf_refresh_calls[] = {
     { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_FIELD, 0 },
 };
+const int lf_refresh_ncalls = (int)LF_ARRAY_LEN(lf_refresh_calls);
 
 #define BATCH_STEPS 16 /* even, so a batch leaves the set parity unchanged */
 
@@ -351,6 +352,29 @@ static lf_result create_buffers(lf_sim *sim)
     return lf_buffer_create(ctx, st, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, &sim->staging);
 }
 
+lf_result lf_sim_create_pipeline(lf_sim *sim, lf_pass_id id)
+{
+    lf_context *ctx = sim->ctx;
+    lf_result res = LF_SUCCESS;
+    const lf_pass_info *pi = &lf_pass_table[id];
+    if (sim->pipe[id])
+        return LF_SUCCESS;
+    VkShaderModuleCreateInfo smi = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = pi->spv_size, .pCode = pi->spv };
+    VkShaderModule mod;
+    VK_CHECK(ctx, vkCreateShaderModule(ctx->device, &smi, NULL, &mod));
+    VkComputePipelineCreateInfo cpi = {
+        .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
+        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
+                   .module = mod, .pName = "main" },
+        .layout = sim->layout,
+    };
+    VkResult vr = vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpi, NULL, &sim->pipe[id]);
+    vkDestroyShaderModule(ctx->device, mod, NULL);
+    VK_CHECK(ctx, vr);
+fail:
+    return res;
+}
+
 static lf_result create_pipelines(lf_sim *sim)
 {
     lf_context *ctx = sim->ctx;
@@ -362,13 +386,20 @@ static lf_result create_pipelines(lf_sim *sim)
     VkDescriptorSetLayoutCreateInfo dli = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                             .bindingCount = LF_NUM_BINDINGS, .pBindings = b };
     VK_CHECK(ctx, vkCreateDescriptorSetLayout(ctx->device, &dli, NULL, &sim->dsl));
+    /* set 1: the surface image, bound only by the surface pass (src/sim/frame.c) */
+    VkDescriptorSetLayoutBinding sb = { .binding = 0, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+                                        .descriptorCount = 1, .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT };
+    VkDescriptorSetLayoutCreateInfo sli = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+                                            .bindingCount = 1, .pBindings = &sb };
+    VK_CHECK(ctx, vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &sim->surface_dsl));
+    VkDescriptorSetLayout set_layouts[2] = { sim->dsl, sim->surface_dsl };
     VkPushConstantRange pcr = { VK_SHADER_STAGE_COMPUTE_BIT, 0, 8 };
-    VkPipelineLayoutCreateInfo pli = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
-                                       .pSetLayouts = &sim->dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
+    VkPipelineLayoutCreateInfo pli = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 2,
+                                       .pSetLayouts = set_layouts, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
     VK_CHECK(ctx, vkCreatePipelineLayout(ctx->device, &pli, NULL, &sim->layout));
-    VkDescriptorPoolSize ps = { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * LF_NUM_BINDINGS };
-    VkDescriptorPoolCreateInfo dpi = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 2,
-                                       .poolSizeCount = 1, .pPoolSizes = &ps };
+    VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * LF_NUM_BINDINGS }, { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1 } };
+    VkDescriptorPoolCreateInfo dpi = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
+                                       .poolSizeCount = 2, .pPoolSizes = ps };
     VK_CHECK(ctx, vkCreateDescriptorPool(ctx->device, &dpi, NULL, &sim->dpool));
     VkDescriptorSetLayout layouts[2] = { sim->dsl, sim->dsl };
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = sim->dpool,
@@ -390,25 +421,11 @@ static lf_result create_pipelines(lf_sim *sim)
     bool used[LF_PASS_COUNT] = { [LF_PASS_TERRAIN_GRADIENT] = true, [LF_PASS_STEP_END] = true, [LF_PASS_EMIT] = true };
     for (int k = 0; k < sim->n_step; k++)
         used[sim->step[k].id] = true;
-    for (size_t k = 0; k < LF_ARRAY_LEN(refresh_calls); k++)
-        used[refresh_calls[k].id] = true;
-    for (int i = 0; i < LF_PASS_COUNT; i++) {
-        const lf_pass_info *pi = &lf_pass_table[i];
-        if (!used[i])
-            continue;
-        VkShaderModuleCreateInfo smi = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = pi->spv_size, .pCode = pi->spv };
-        VkShaderModule mod;
-        VK_CHECK(ctx, vkCreateShaderModule(ctx->device, &smi, NULL, &mod));
-        VkComputePipelineCreateInfo cpi = {
-            .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
-            .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
-                       .module = mod, .pName = "main" },
-            .layout = sim->layout,
-        };
-        VkResult vr = vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpi, NULL, &sim->pipe[i]);
-        vkDestroyShaderModule(ctx->device, mod, NULL);
-        VK_CHECK(ctx, vr);
-    }
+    for (int k = 0; k < lf_refresh_ncalls; k++)
+        used[lf_refresh_calls[k].id] = true;
+    for (int i = 0; i < LF_PASS_COUNT; i++)
+        if (used[i] && (res = lf_sim_create_pipeline(sim, (lf_pass_id)i)))
+            return res;
 fail:
     return res;
 }
@@ -543,6 +560,9 @@ void lf_sim_destroy(lf_sim **psim)
             vkDestroyPipelineLayout(ctx->device, sim->layout, NULL);
         if (sim->dsl)
             vkDestroyDescriptorSetLayout(ctx->device, sim->dsl, NULL);
+        if (sim->surface_dsl)
+            vkDestroyDescriptorSetLayout(ctx->device, sim->surface_dsl, NULL);
+        lf_image_destroy(ctx, &sim->surface);
         for (int b = 0; b < LF_NUM_BINDINGS; b++)
             lf_buffer_destroy(ctx, &sim->buf[b]);
         lf_buffer_destroy(ctx, &sim->staging);
@@ -627,7 +647,7 @@ static lf_result refresh(lf_sim *sim)
     if (r)
         return r;
     lf_sim_record(sim, cmd, sim->parity, lf_sort_calls, lf_sort_ncalls, 1);
-    lf_sim_record(sim, cmd, sim->parity, refresh_calls, (int)LF_ARRAY_LEN(refresh_calls), 1);
+    lf_sim_record(sim, cmd, sim->parity, lf_refresh_calls, lf_refresh_ncalls, 1);
     if ((r = lf_cmd_submit_wait(sim->ctx, cmd)))
         return r;
     sim->parity ^= 1;
@@ -650,6 +670,20 @@ static lf_result refresh(lf_sim *sim)
         return r;
     sim->refreshed = true;
     return LF_SUCCESS;
+}
+
+/* Volumes per ledger entry: particle counts per GPU vent times its particle volume. */
+static void fill_ledger(const lf_sim *sim, const SimState *st, lf_stats *stats)
+{
+    for (uint32_t v = 0; v < sim->n_gpu_vents; v++) {
+        double v0 = sim->params.vents[v].v0;
+        stats->emitted_m3 += st->emitted[v] * v0;
+        stats->outflow_m3 += st->outflow[v] * v0;
+        stats->solidified_m3 += st->solidified[v] * v0;
+        stats->capped_m3 += st->capped[v] * v0;
+    }
+    stats->min_dt_s = st->steps ? st->min_dt : 0;
+    stats->last_dt_s = st->dt;
 }
 
 lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles, uint32_t max_particles, uint32_t *n_particles)
@@ -683,17 +717,44 @@ lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles, uint
             if (sp > stats->max_speed_ms)
                 stats->max_speed_ms = sp;
         }
-        for (uint32_t v = 0; v < sim->n_gpu_vents; v++) {
-            double v0 = sim->params.vents[v].v0;
-            stats->emitted_m3 += st->emitted[v] * v0;
-            stats->outflow_m3 += st->outflow[v] * v0;
-            stats->solidified_m3 += st->solidified[v] * v0;
-            stats->capped_m3 += st->capped[v] * v0;
-        }
-        stats->min_dt_s = st->steps ? st->min_dt : 0;
-        stats->last_dt_s = st->dt;
+        fill_ledger(sim, st, stats);
     }
     return LF_SUCCESS;
+}
+
+lf_result lf_sim_poll(lf_sim *sim, lf_stats *stats)
+{
+    if (!sim || !stats)
+        return LF_ERROR_INVALID_ARGUMENT;
+    sim->state = *(const SimState *)sim->buf[LF_B_STATE].map;
+    memset(stats, 0, sizeof *stats);
+    stats->t_s = sim->state.t;
+    stats->steps = sim->state.steps;
+    stats->particles = sim->state.count;
+    fill_ledger(sim, &sim->state, stats);
+    /* the live volume from the ledger; thickness and speed need a read-back */
+    stats->lava_m3 = stats->emitted_m3 - stats->outflow_m3 - stats->solidified_m3;
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m)
+{
+    if (!sim)
+        return LF_ERROR_INVALID_ARGUMENT;
+    if (vent < 0 || vent >= sim->scene.n_vents || !(x_m >= 0 && x_m <= sim->params.width) ||
+        !(y_m >= 0 && y_m <= sim->params.height)) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "lf_sim_set_vent_position: vent %d at (%g, %g) m: %s", vent, x_m, y_m,
+               vent < 0 || vent >= sim->scene.n_vents ? "no such vent" : "outside the terrain");
+        return LF_ERROR_INVALID_ARGUMENT;
+    }
+    sim->scene.vents[vent].x_m = x_m;
+    sim->scene.vents[vent].y_m = y_m;
+    for (uint32_t g = 0; g < sim->n_gpu_vents; g++)
+        if (sim->gpu_vent_scene[g] == vent) {
+            sim->params.vents[g].x = (float)x_m;
+            sim->params.vents[g].y = (float)y_m;
+        }
+    return lf_sim_upload(sim, LF_B_PARAMS, 0, sizeof sim->params, &sim->params);
 }
 
 lf_result lf_sim_read_field(lf_sim *sim, lf_field field, float *out)
@@ -777,5 +838,11 @@ uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_t max)
             out[n] = (lf_buffer_report){ names[b], sim->buf[b].size };
     if (out && n < max)
         out[n] = (lf_buffer_report){ "staging", sim->staging.size };
-    return n + 1;
+    n++;
+    if (sim->surface.image) { /* only once the scene is drawn */
+        if (out && n < max)
+            out[n] = (lf_buffer_report){ "surface_image", (uint64_t)sim->params.tnx * sim->params.tny * 16 };
+        n++;
+    }
+    return n;
 }

@@ -27,6 +27,9 @@ struct lf_sim {
     VkPipeline pipe[LF_PASS_COUNT];
     VkDescriptorPool dpool;
     VkDescriptorSet set[2];   /* set[s]: P_IN = buffer s, P_OUT = buffer 1 - s */
+    VkDescriptorSetLayout surface_dsl; /* set 1: the surface image (surface pass only) */
+    VkDescriptorSet surface_set;
+    lf_image surface;         /* created on first use (src/sim/frame.c) */
     lf_pass_call step[32];    /* one step, built from the effects (lf_sim_build_step) */
     int n_step;
     bool profile;             /* batches write a timestamp before the step and after each pass */
@@ -56,6 +59,11 @@ lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mod
  * for the effects in p (returns the number of calls, at most 32). */
 extern const lf_pass_call lf_sort_calls[];
 extern const int lf_sort_ncalls;
+/* The output refresh (mode 1, after the sort): thickness into scratch, then the field. */
+extern const lf_pass_call lf_refresh_calls[];
+extern const int lf_refresh_ncalls;
+/* Creates the pass's pipeline if it has none (passes of unused effects have none). */
+lf_result lf_sim_create_pipeline(lf_sim *sim, lf_pass_id id);
 int lf_sim_build_step(const SimParams *p, lf_pass_call *out);
 lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src);
 lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst);

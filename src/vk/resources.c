@@ -115,3 +115,91 @@ void lf_cmd_barrier(VkCommandBuffer cmd)
                              VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
                          0, 1, &mb, 0, NULL, 0, NULL);
 }
+
+lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                          VkImageLayout layout, lf_image *out)
+{
+    lf_result res = LF_SUCCESS;
+    memset(out, 0, sizeof *out);
+    bool depth = format == VK_FORMAT_D32_SFLOAT || format == VK_FORMAT_D16_UNORM || format == VK_FORMAT_D24_UNORM_S8_UINT ||
+                 format == VK_FORMAT_D32_SFLOAT_S8_UINT;
+    VkImageAspectFlags aspect = depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+    if (width == 0 || height == 0 || width > ctx->props.limits.maxImageDimension2D ||
+        height > ctx->props.limits.maxImageDimension2D) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "a %ux%u image exceeds this device's maxImageDimension2D (%u)", width, height,
+               ctx->props.limits.maxImageDimension2D);
+        return LF_ERROR_LIMIT;
+    }
+    VkImageCreateInfo ici = {
+        .sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO,
+        .imageType = VK_IMAGE_TYPE_2D,
+        .format = format,
+        .extent = { width, height, 1 },
+        .mipLevels = 1,
+        .arrayLayers = 1,
+        .samples = VK_SAMPLE_COUNT_1_BIT,
+        .tiling = VK_IMAGE_TILING_OPTIMAL,
+        .usage = usage,
+        .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
+        .initialLayout = VK_IMAGE_LAYOUT_UNDEFINED,
+    };
+    VK_CHECK(ctx, vkCreateImage(ctx->device, &ici, NULL, &out->image));
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(ctx->device, out->image, &req);
+    int type = find_memory(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    if (type < 0)
+        type = find_memory(ctx, req.memoryTypeBits, 0);
+    if (type < 0) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "no suitable memory type for a %ux%u image", width, height);
+        res = LF_ERROR_OUT_OF_MEMORY;
+        goto fail;
+    }
+    VkMemoryAllocateInfo mai = { .sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, .allocationSize = req.size,
+                                 .memoryTypeIndex = (uint32_t)type };
+    VK_CHECK(ctx, vkAllocateMemory(ctx->device, &mai, NULL, &out->mem));
+    VK_CHECK(ctx, vkBindImageMemory(ctx->device, out->image, out->mem, 0));
+    VkImageViewCreateInfo vci = {
+        .sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO,
+        .image = out->image,
+        .viewType = VK_IMAGE_VIEW_TYPE_2D,
+        .format = format,
+        .subresourceRange = { aspect, 0, 1, 0, 1 },
+    };
+    VK_CHECK(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->view));
+    out->format = format;
+    out->width = width;
+    out->height = height;
+    if (layout != VK_IMAGE_LAYOUT_UNDEFINED) {
+        VkCommandBuffer cmd;
+        if ((res = lf_cmd_begin(ctx, &cmd)))
+            goto fail;
+        VkImageMemoryBarrier ib = {
+            .sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER,
+            .dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT,
+            .oldLayout = VK_IMAGE_LAYOUT_UNDEFINED,
+            .newLayout = layout,
+            .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+            .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+            .image = out->image,
+            .subresourceRange = { aspect, 0, 1, 0, 1 },
+        };
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, NULL, 0, NULL, 1, &ib);
+        if ((res = lf_cmd_submit_wait(ctx, cmd)))
+            goto fail;
+    }
+    return LF_SUCCESS;
+fail:
+    lf_image_destroy(ctx, out);
+    return res;
+}
+
+void lf_image_destroy(lf_context *ctx, lf_image *img)
+{
+    if (img->view)
+        vkDestroyImageView(ctx->device, img->view, NULL);
+    if (img->image)
+        vkDestroyImage(ctx->device, img->image, NULL);
+    if (img->mem)
+        vkFreeMemory(ctx->device, img->mem, NULL);
+    memset(img, 0, sizeof *img);
+}

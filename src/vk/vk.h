@@ -49,6 +49,19 @@ lf_result lf_buffer_create(lf_context *ctx, VkDeviceSize size, VkBufferUsageFlag
                            lf_buffer *out);
 void lf_buffer_destroy(lf_context *ctx, lf_buffer *b);
 
+/* A 2D image with its own memory and a view (colour or depth aspect from the
+ * format), left in `layout` (UNDEFINED: no transition). */
+typedef struct lf_image {
+    VkImage image;
+    VkDeviceMemory mem;
+    VkImageView view;
+    VkFormat format;
+    uint32_t width, height;
+} lf_image;
+lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                          VkImageLayout layout, lf_image *out);
+void lf_image_destroy(lf_context *ctx, lf_image *img);
+
 /* One-shot command buffers for set-up and read-back. */
 lf_result lf_cmd_begin(lf_context *ctx, VkCommandBuffer *cmd);
 lf_result lf_cmd_submit_wait(lf_context *ctx, VkCommandBuffer cmd);

@@ -1,0 +1,134 @@
+/* The drop-in path (lavaflow.h, "drop-in"): lavaflow records its compute
+ * work into a host's command buffer and exposes the surface image. Nothing
+ * here waits on the device except the first-use set-up of the image. */
+#include <string.h>
+#include "sim/sim_internal.h"
+
+#define FRAME_STEPS_DEFAULT 16
+
+/* Creates the surface image, its descriptor set and the two pipelines only a
+ * drawn scene needs (the "rendering" effect costs nothing until used). */
+static lf_result ensure_surface(lf_sim *sim)
+{
+    if (sim->surface.image)
+        return LF_SUCCESS;
+    lf_context *ctx = sim->ctx;
+    lf_result res = lf_image_create(ctx, sim->params.tnx, sim->params.tny, VK_FORMAT_R32G32B32A32_SFLOAT,
+                                    VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                    VK_IMAGE_LAYOUT_GENERAL, &sim->surface);
+    if (res)
+        return res;
+    if ((res = lf_sim_create_pipeline(sim, LF_PASS_SURFACE)) || (res = lf_sim_create_pipeline(sim, LF_PASS_FRAME_BEGIN)))
+        goto fail;
+    VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = sim->dpool,
+                                        .descriptorSetCount = 1, .pSetLayouts = &sim->surface_dsl };
+    VK_CHECK(ctx, vkAllocateDescriptorSets(ctx->device, &dai, &sim->surface_set));
+    VkDescriptorImageInfo ii = { .imageView = sim->surface.view, .imageLayout = VK_IMAGE_LAYOUT_GENERAL };
+    VkWriteDescriptorSet w = { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = sim->surface_set, .dstBinding = 0,
+                               .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii };
+    vkUpdateDescriptorSets(ctx->device, 1, &w, 0, NULL);
+    return LF_SUCCESS;
+fail:
+    lf_image_destroy(ctx, &sim->surface);
+    return res;
+}
+
+static void global_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
+                           VkAccessFlags dst_access)
+{
+    VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = src_access, .dstAccessMask = dst_access };
+    vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, NULL, 0, NULL);
+}
+
+/* Before lavaflow's first dispatch in a host command buffer: the host's
+ * earlier work (any stage) is done with our buffers and the image. */
+static void barrier_in(VkCommandBuffer cmd)
+{
+    global_barrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_WRITE_BIT,
+                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                   VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT |
+                       VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
+}
+
+static void record_surface(lf_sim *sim, VkCommandBuffer cmd)
+{
+    static const lf_pass_call surface = { LF_PASS_SURFACE, 0 };
+    lf_sim_record(sim, cmd, sim->parity, lf_sort_calls, lf_sort_ncalls, 1);
+    lf_sim_record(sim, cmd, sim->parity, lf_refresh_calls, lf_refresh_ncalls, 1);
+    sim->parity ^= 1; /* the sort wrote the particles, sorted, to the other buffer */
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 1, 1, &sim->surface_set, 0, NULL);
+    lf_sim_record(sim, cmd, sim->parity, &surface, 1, 1);
+    /* the image, the sorted particles and the draw arguments, for the host's draws */
+    global_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                   VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                       VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                   VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+    sim->refreshed = false;
+}
+
+lf_result lf_sim_surface(lf_sim *sim, lf_surface_info *out)
+{
+    if (out)
+        memset(out, 0, sizeof *out);
+    if (!sim || !out)
+        return LF_ERROR_INVALID_ARGUMENT;
+    lf_result r = ensure_surface(sim);
+    if (r)
+        return r;
+    *out = (lf_surface_info){
+        .image = (uint64_t)(uintptr_t)sim->surface.image,
+        .view = (uint64_t)(uintptr_t)sim->surface.view,
+        .format = VK_FORMAT_R32G32B32A32_SFLOAT,
+        .layout = VK_IMAGE_LAYOUT_GENERAL,
+        .width = sim->params.tnx,
+        .height = sim->params.tny,
+        .cell_m = sim->terrain.cell_m,
+    };
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_record_surface(lf_sim *sim, void *cmd)
+{
+    if (!sim || !cmd)
+        return LF_ERROR_INVALID_ARGUMENT;
+    lf_result r = ensure_surface(sim);
+    if (r)
+        return r;
+    barrier_in((VkCommandBuffer)cmd);
+    record_surface(sim, (VkCommandBuffer)cmd);
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc)
+{
+    if (!sim || !cmd || !desc || !(desc->advance_s >= 0) || !(desc->advance_s < 1e30)) {
+        if (sim)
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "lf_sim_record_frame: %s", !cmd || !desc ? "NULL command buffer or desc"
+                                                                                          : "advance_s must be finite and >= 0");
+        return LF_ERROR_INVALID_ARGUMENT;
+    }
+    lf_result r = ensure_surface(sim);
+    if (r)
+        return r;
+    VkCommandBuffer cb = (VkCommandBuffer)cmd;
+    uint32_t steps = desc->max_steps ? desc->max_steps : FRAME_STEPS_DEFAULT;
+    float adv = (float)desc->advance_s;
+    uint32_t adv_bits;
+    memcpy(&adv_bits, &adv, sizeof adv_bits);
+    lf_pass_call begin = { LF_PASS_FRAME_BEGIN, adv_bits };
+    barrier_in(cb);
+    lf_sim_record(sim, cb, sim->parity, &begin, 1, 0);
+    /* Each step alternates the particle buffers (the reorder always swaps,
+     * even when idle), so the parity after the frame is known here. */
+    for (uint32_t k = 0; k < steps; k++) {
+        lf_sim_record_step(sim, cb, sim->parity);
+        sim->parity ^= 1;
+    }
+    if (!desc->skip_surface)
+        record_surface(sim, cb);
+    else
+        global_barrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
+                       VK_ACCESS_MEMORY_READ_BIT);
+    sim->refreshed = false;
+    return LF_SUCCESS;
+}

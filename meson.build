@@ -34,6 +34,7 @@ lf_sources = files(
   'src/vk/resources.c',
   'src/sim/passes.c',
   'src/sim/sim.c',
+  'src/sim/frame.c',
   'src/io/scene.c',
   'src/io/terrain.c',
   'src/io/output.c',

@@ -52,7 +52,7 @@ check "frames skipped while minimised" "echo \"\$line\" | grep -q ' [1-9][0-9]* 
 xy=$(echo "$line" | sed -n 's/.*vent moved to (\([-0-9.]*\), \([-0-9.]*\)).*/\1 \2/p')
 check "vent moved inside the 80 x 60 m terrain (${xy:-none})" \
     "[ -n \"\$xy\" ] && echo \$xy | awk '{ exit !(\$1 > 0 && \$1 < 80 && \$2 > 0 && \$2 < 60) }'"
-check "the click reported where the vent went" "grep -q '^vent 0 moved to (' $T/out"
+check "the click reported where the vent went" "grep -q '^vent 0 .*moved to (' $T/out"
 
 # bad input: exit 1 and exactly one line on stderr naming the culprit
 expect_error() {

@@ -29,104 +29,10 @@
 
 #include "lavaflow/lavaflow.h"
 
-/* Temporary, while the renderer (src/render) and lf_sim_poll /
- * lf_sim_set_vent_position are being written: 0 builds stand-ins. */
-#ifndef VIEW_HAVE_RENDERER
-#define VIEW_HAVE_RENDERER 0
-#endif
-#ifndef VIEW_HAVE_POLL
-#define VIEW_HAVE_POLL 1
-#endif
-
 #define MAX_IMAGES 8
 #define MAX_SETS 256
 #define HUD_PASSES 4
 #define MAX_PASSES 64
-
-#if !VIEW_HAVE_RENDERER
-/* Stand-ins: clear the image, pick on the plane through the camera target. */
-static const lf_heightmap *standin_terrain;
-typedef struct standin_renderer { int unused; } standin_renderer;
-static standin_renderer standin;
-static lf_result standin_create(const lf_renderer_desc *d, lf_renderer **out)
-{
-    *out = (lf_renderer *)&standin;
-    return LF_SUCCESS;
-}
-static void standin_destroy(lf_renderer **r) { *r = NULL; }
-static void standin_frame(const lf_sim *sim, lf_camera *cam)
-{
-    const lf_heightmap *hm = standin_terrain;
-    double w = hm->nx * hm->cell_m, h = hm->ny * hm->cell_m;
-    *cam = (lf_camera){ .target_m = { 0.5 * w, 0.5 * h, hm->z[(hm->ny / 2) * hm->nx + hm->nx / 2] },
-                        .yaw_deg = -45, .pitch_deg = 35, .distance_m = 1.2 * fmax(w, h), .fov_y_deg = 45 };
-}
-static lf_result standin_record(lf_renderer *r, void *cmdp, const lf_render_target *t, const lf_render_desc *d)
-{
-    VkCommandBuffer cmd = cmdp;
-    VkImage img = (VkImage)(uintptr_t)t->image;
-    VkImageSubresourceRange range = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1 };
-    VkImageMemoryBarrier b = {
-        .sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER,
-        .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
-        .oldLayout = VK_IMAGE_LAYOUT_UNDEFINED,
-        .newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-        .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
-        .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
-        .image = img,
-        .subresourceRange = range,
-    };
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, NULL, 0, NULL,
-                         1, &b);
-    static const float colors[4][3] = { { 0.5f, 0.2f, 0.1f }, { 0.8f, 0.3f, 0.0f }, { 0.1f, 0.3f, 0.6f },
-                                        { 0.2f, 0.5f, 0.2f } };
-    VkClearColorValue c = { .float32 = { colors[d->view][0], colors[d->view][1], colors[d->view][2], 1.0f } };
-    vkCmdClearColorImage(cmd, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &c, 1, &range);
-    b.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    b.dstAccessMask = 0;
-    b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    b.newLayout = (VkImageLayout)t->new_layout;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, NULL, 0,
-                         NULL, 1, &b);
-    return LF_SUCCESS;
-}
-static bool standin_pick(const lf_renderer *r, const lf_camera *cam, uint32_t w, uint32_t h, double px, double py,
-                         double *x, double *y)
-{
-    double cy = cos(cam->yaw_deg * M_PI / 180), sy = sin(cam->yaw_deg * M_PI / 180);
-    double cp = cos(cam->pitch_deg * M_PI / 180), sp = sin(cam->pitch_deg * M_PI / 180);
-    double eye[3] = { cam->target_m[0] + cam->distance_m * cp * cy, cam->target_m[1] + cam->distance_m * cp * sy,
-                      cam->target_m[2] + cam->distance_m * sp };
-    double f[3] = { -cp * cy, -cp * sy, -sp }, rt[3] = { -sy, cy, 0 };
-    double u[3] = { rt[1] * f[2] - rt[2] * f[1], rt[2] * f[0] - rt[0] * f[2], rt[0] * f[1] - rt[1] * f[0] };
-    double th = tan(0.5 * (cam->fov_y_deg > 0 ? cam->fov_y_deg : 45) * M_PI / 180);
-    double nx = (2 * px / w - 1) * th * w / h, ny = (1 - 2 * py / h) * th, d[3];
-    for (int i = 0; i < 3; i++)
-        d[i] = f[i] + rt[i] * nx + u[i] * ny;
-    if (d[2] >= 0)
-        return false;
-    double s = (cam->target_m[2] - eye[2]) / d[2];
-    *x = eye[0] + s * d[0];
-    *y = eye[1] + s * d[1];
-    const lf_heightmap *hm = standin_terrain;
-    return *x >= 0 && *y >= 0 && *x <= hm->nx * hm->cell_m && *y <= hm->ny * hm->cell_m;
-}
-#define lf_renderer_create standin_create
-#define lf_renderer_destroy standin_destroy
-#define lf_renderer_record standin_record
-#define lf_renderer_pick standin_pick
-#define lf_camera_frame_terrain standin_frame
-#endif
-#if !VIEW_HAVE_POLL
-static lf_result standin_poll(lf_sim *sim, lf_stats *st)
-{
-    uint32_t n;
-    return lf_sim_read(sim, st, NULL, 0, &n);
-}
-static lf_result standin_set_vent(lf_sim *sim, int vent, double x, double y) { return LF_SUCCESS; }
-#define lf_sim_poll standin_poll
-#define lf_sim_set_vent_position standin_set_vent
-#endif
 
 static const char usage_text[] =
     "usage: lavaflow-view SCENE.ini [--set SECTION.KEY=VALUE]... [--validation] [--size WxH]\n"
@@ -235,6 +141,8 @@ typedef struct viewer {
     bool vent_moved;
     double vent_x, vent_y;
     bool seen_minimised;
+    bool camera_moved;        /* autotest: the drags and the wheel moved the camera */
+    uint32_t clicks;          /* clicks handled */
     bool used_hide;           /* autotest: hid the window because nothing minimised it */
     uint32_t frames_skipped;  /* loop iterations with nothing to draw into */
     bool failed;
@@ -470,9 +378,6 @@ static bool init_vulkan(viewer *v)
 
 static bool init_sim(viewer *v)
 {
-#if !VIEW_HAVE_RENDERER
-    standin_terrain = &v->terrain;
-#endif
     lf_sim_desc sd = { .scene = &v->scene, .terrain = &v->terrain, .profile = true };
     v->log.pending[0] = '\0';
     lf_result r = lf_sim_create(v->ctx, &sd, &v->sim);
@@ -657,6 +562,7 @@ static void to_pixels(viewer *v, int x, int y, double *px, double *py)
 static void click(viewer *v, int x, int y)
 {
     double px, py, wx, wy;
+    v->clicks++;
     to_pixels(v, x, y, &px, &py);
     if (!lf_renderer_pick(v->renderer, &v->camera, v->sc.extent.width, v->sc.extent.height, px, py, &wx, &wy)) {
         printf("click at (%d, %d): not on the terrain\n", x, y);
@@ -676,7 +582,10 @@ static void click(viewer *v, int x, int y)
     v->vent_moved = true;
     v->vent_x = wx;
     v->vent_y = wy;
-    printf("vent %s moved to (%.1f, %.1f) m\n", v->scene.vents[0].name[0] ? v->scene.vents[0].name : "0", wx, wy);
+    if (v->scene.vents[0].name[0])
+        printf("vent 0 (%s) moved to (%.1f, %.1f) m\n", v->scene.vents[0].name, wx, wy);
+    else
+        printf("vent 0 moved to (%.1f, %.1f) m\n", wx, wy);
     fflush(stdout);
 }
 
@@ -783,6 +692,38 @@ static void push_key(SDL_Keycode k)
     SDL_PushEvent(&e);
 }
 
+/* A drag with button b from (x, y) by (dx, dy) in four moves. */
+static void push_drag(int b, int x, int y, int dx, int dy)
+{
+    SDL_Event e = { .type = SDL_MOUSEBUTTONDOWN };
+    e.button.button = (Uint8)b;
+    e.button.state = SDL_PRESSED;
+    e.button.x = x;
+    e.button.y = y;
+    SDL_PushEvent(&e);
+    for (int i = 1; i <= 4; i++) {
+        SDL_Event m = { .type = SDL_MOUSEMOTION };
+        m.motion.state = SDL_BUTTON(b);
+        m.motion.x = x + dx * i / 4;
+        m.motion.y = y + dy * i / 4;
+        m.motion.xrel = dx / 4;
+        m.motion.yrel = dy / 4;
+        SDL_PushEvent(&m);
+    }
+    e.type = SDL_MOUSEBUTTONUP;
+    e.button.state = SDL_RELEASED;
+    e.button.x = x + dx;
+    e.button.y = y + dy;
+    SDL_PushEvent(&e);
+}
+
+static void push_wheel(int y)
+{
+    SDL_Event e = { .type = SDL_MOUSEWHEEL };
+    e.wheel.y = y;
+    SDL_PushEvent(&e);
+}
+
 static void push_click(int x, int y)
 {
     SDL_Event e = { .type = SDL_MOUSEBUTTONDOWN };
@@ -839,8 +780,18 @@ static void autotest_step(viewer *v, int frame)
         push_key(SDLK_SPACE);
     } else if (frame == at[10]) {
         push_key(SDLK_1);
-        push_key(SDLK_r);
         SDL_SetWindowSize(v->window, v->width, v->height);
+    } else if (frame == at[11]) {
+        /* drags must move the camera and never the vent */
+        push_drag(SDL_BUTTON_LEFT, 40, 40, 60, 20);
+        push_drag(SDL_BUTTON_RIGHT, 40, 40, -30, 30);
+        push_drag(SDL_BUTTON_MIDDLE, 40, 40, 10, -10);
+        push_wheel(2);
+    } else if (frame == at[11] + 1) {
+        lf_camera c = v->camera, h = v->home;
+        v->camera_moved = c.yaw_deg != h.yaw_deg && c.pitch_deg != h.pitch_deg && c.distance_m != h.distance_m &&
+                          (c.target_m[0] != h.target_m[0] || c.target_m[1] != h.target_m[1]);
+        push_key(SDLK_r);
     }
 }
 
@@ -1057,9 +1008,11 @@ done:;
             fprintf(stderr, "lavaflow-view: autotest: %u validation messages\n", vmsgs);
             return 1;
         }
-        if (!v->vent_moved || v->recreations < 2 || frames == 0 || v->frames_skipped == 0) {
-            fprintf(stderr, "lavaflow-view: autotest: incomplete (vent %s, %u recreations, %llu frames drawn, "
-                    "%u while minimised)\n", v->vent_moved ? "moved" : "not moved", v->recreations,
+        if (!v->vent_moved || v->clicks != 1 || !v->camera_moved || v->recreations < 2 || frames == 0 ||
+            v->frames_skipped == 0) {
+            fprintf(stderr, "lavaflow-view: autotest: incomplete (vent %s, %u clicks for 1, camera %s, "
+                    "%u recreations, %llu frames drawn, %u while minimised)\n", v->vent_moved ? "moved" : "not moved",
+                    v->clicks, v->camera_moved ? "moved" : "not moved", v->recreations,
                     (unsigned long long)frames, v->frames_skipped);
             return 1;
         }

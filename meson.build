@@ -35,6 +35,8 @@ lf_sources = files(
   'src/sim/passes.c',
   'src/sim/sim.c',
   'src/sim/frame.c',
+  'src/render/render.c',
+  'src/render/camera.c',
   'src/io/scene.c',
   'src/io/terrain.c',
   'src/io/output.c',

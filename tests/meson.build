@@ -32,3 +32,4 @@ test('example_host', example_host_exe, args : ['--frames', '40'], suite : 'gpu',
 if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif
+test('render', executable('test_render', 'test_render.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)

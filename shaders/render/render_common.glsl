@@ -1,0 +1,41 @@
+/* Shared by the renderer's shaders (never by the simulation's): bindings,
+ * push constants and the colour maps. The layouts match src/render/render.c. */
+
+/* the simulation's surface image: R terrain, G lava thickness, B temperature, A deposit */
+layout(set = 0, binding = 0, rgba32f) uniform readonly image2D surf;
+
+layout(push_constant) uniform PC {
+    mat4 mvp;    /* terrain-local metres -> Vulkan clip space */
+    vec4 grid;   /* cell (m), lava threshold (m), thickness ramp scale (m), view */
+    uvec4 dims;  /* texels nx, ny; mesh vertices gx, gy */
+    vec4 temps;  /* solidus (K), ambient (K), lowest and highest terrain (m) */
+    vec4 hud;    /* target width, height (px); HUD columns, rows */
+} pc;
+
+#define VIEW_TEMPERATURE 1
+#define VIEW_THICKNESS 2
+#define VIEW_PARTICLES 3
+
+vec4 surf_at(ivec2 t)
+{
+    return imageLoad(surf, clamp(t, ivec2(0), ivec2(pc.dims.xy) - 1));
+}
+
+/* Hill shading (the cartographic convention: sun from the north-west, 45 degrees up). */
+float hill_shade(vec3 n)
+{
+    const vec3 sun = normalize(vec3(-0.5, 0.5, 0.7071));
+    return 0.3 + 0.7 * max(dot(normalize(n), sun), 0.0);
+}
+
+/* Elevation palette: green lowlands, olive, grey rock, pale summits. Red never
+ * exceeds green, so no terrain pixel reads as lava (tests/test_render.c relies on it). */
+vec3 terrain_colour(float z, float deposit)
+{
+    float t = clamp((z - pc.temps.z) / max(pc.temps.w - pc.temps.z, 1e-3), 0.0, 1.0);
+    vec3 c = mix(vec3(0.30, 0.42, 0.24), vec3(0.42, 0.43, 0.32), smoothstep(0.0, 0.45, t));
+    c = mix(c, vec3(0.50, 0.50, 0.48), smoothstep(0.4, 0.8, t));
+    c = mix(c, vec3(0.74, 0.74, 0.73), smoothstep(0.85, 1.0, t));
+    /* solidified lava: dark basalt, a little more of it as the deposit thickens */
+    return mix(c, vec3(0.17, 0.17, 0.18), clamp(deposit * 4.0, 0.0, 0.85));
+}

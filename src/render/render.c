@@ -1,0 +1,647 @@
+/*
+ * The built-in renderer: terrain, lava and debug-particle raster passes and a
+ * bitmap-font HUD, all with dynamic rendering into the caller's image (or an
+ * offscreen one for snapshots). Every pass reads the simulation's surface
+ * image (and the particle buffer) on the device: no CPU copy. Picking marches
+ * a ray over the CPU copy of the terrain.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "render/camera.h"
+#include "sim/sim_internal.h"
+
+#include "render_terrain_vert.spv.h"
+#include "render_terrain_frag.spv.h"
+#include "render_lava_frag.spv.h"
+#include "render_particles_vert.spv.h"
+#include "render_particles_frag.spv.h"
+#include "render_hud_vert.spv.h"
+#include "render_hud_frag.spv.h"
+
+#define MESH_MAX 512          /* mesh vertices per side: terrains above are decimated */
+#define HUD_COLS 120
+#define HUD_ROWS 24
+#define LAVA_THRESHOLD_M 0.01 /* thinner lava is not drawn */
+#define THICKNESS_RAMP_M 4.0  /* the thickness ramp saturates here */
+#define DEPTH_FORMAT VK_FORMAT_D32_SFLOAT
+
+/* Matches the push-constant block of shaders/render/render_common.glsl. */
+typedef struct PushConsts {
+    float mvp[16];
+    float grid[4];   /* cell, lava threshold, thickness ramp, view */
+    uint32_t dims[4]; /* nx, ny, gx, gy */
+    float temps[4];  /* solidus (0: isothermal), ambient, zmin, zmax */
+    float hud[4];    /* target width, height, HUD cols, rows */
+} PushConsts;
+_Static_assert(sizeof(PushConsts) == 128, "push constants: at most the guaranteed 128 bytes");
+
+enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH_HUD_F, SH_COUNT };
+
+/* One set of pipelines per colour format (the target's, and RGBA8 for snapshots). */
+typedef struct pipeset {
+    VkFormat format;
+    VkPipeline terrain, lava, particles, hud;
+} pipeset;
+
+struct lf_renderer {
+    lf_sim *sim;
+    lf_context *ctx;
+    VkFormat color_format;
+    lf_surface_info surf;
+    VkShaderModule mod[SH_COUNT];
+    VkDescriptorSetLayout dsl;
+    VkPipelineLayout layout;
+    VkDescriptorPool dpool;
+    VkDescriptorSet set[2]; /* set[s]: the particles of lf_sim_binding_buffer(P_IN, s) */
+    pipeset pipes[2];
+    lf_buffer index;        /* the grid mesh's triangles */
+    uint32_t gx, gy, n_index;
+    lf_buffer hud;          /* HUD_ROWS * HUD_COLS character codes */
+    uint32_t hud_text[HUD_ROWS * HUD_COLS];
+    lf_image depth;
+    lf_image snap;          /* snapshot target, RGBA8 */
+    lf_buffer readback;
+    float zmin, zmax;
+    PFN_vkCmdBeginRendering begin_rendering; /* core 1.3, or the KHR alias on an imported device */
+    PFN_vkCmdEndRendering end_rendering;
+};
+
+static lf_result fail_log(lf_context *ctx, lf_result r, const char *msg)
+{
+    lf_log(&ctx->log, LF_LOG_ERROR, "lf_renderer: %s", msg);
+    return r;
+}
+
+/* ---------------------------------------------------------------- pipelines */
+
+static lf_result make_pipeline(lf_renderer *r, VkFormat format, VkShaderModule vs, VkShaderModule fs, int lava,
+                               bool depth_test, bool blend, VkPipeline *out)
+{
+    lf_result res = LF_SUCCESS;
+    lf_context *ctx = r->ctx;
+    VkSpecializationMapEntry me = { 0, 0, sizeof(int32_t) };
+    int32_t spec = lava;
+    VkSpecializationInfo si = { 1, &me, sizeof spec, &spec };
+    VkPipelineShaderStageCreateInfo st[2] = {
+        { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_VERTEX_BIT,
+          .module = vs, .pName = "main", .pSpecializationInfo = &si },
+        { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_FRAGMENT_BIT,
+          .module = fs, .pName = "main" },
+    };
+    VkPipelineVertexInputStateCreateInfo vi = { .sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO };
+    VkPipelineInputAssemblyStateCreateInfo ia = { .sType = VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO,
+                                                  .topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST };
+    VkPipelineViewportStateCreateInfo vp = { .sType = VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO,
+                                             .viewportCount = 1, .scissorCount = 1 };
+    VkPipelineRasterizationStateCreateInfo rs = { .sType = VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO,
+                                                  .polygonMode = VK_POLYGON_MODE_FILL, .cullMode = VK_CULL_MODE_NONE,
+                                                  .frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE, .lineWidth = 1.0f };
+    VkPipelineMultisampleStateCreateInfo ms = { .sType = VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO,
+                                                .rasterizationSamples = VK_SAMPLE_COUNT_1_BIT };
+    /* reverse Z: nearer is larger; the lava lies on or above the terrain it covers */
+    VkPipelineDepthStencilStateCreateInfo ds = { .sType = VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO,
+                                                 .depthTestEnable = depth_test, .depthWriteEnable = depth_test,
+                                                 .depthCompareOp = VK_COMPARE_OP_GREATER_OR_EQUAL };
+    VkPipelineColorBlendAttachmentState ba = {
+        .blendEnable = blend,
+        .srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA, .dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
+        .colorBlendOp = VK_BLEND_OP_ADD,
+        .srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO, .dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE,
+        .alphaBlendOp = VK_BLEND_OP_ADD,
+        .colorWriteMask = 0xf,
+    };
+    VkPipelineColorBlendStateCreateInfo cb = { .sType = VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO,
+                                               .attachmentCount = 1, .pAttachments = &ba };
+    VkDynamicState dyn[2] = { VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR };
+    VkPipelineDynamicStateCreateInfo dy = { .sType = VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO,
+                                            .dynamicStateCount = 2, .pDynamicStates = dyn };
+    VkPipelineRenderingCreateInfo rci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO,
+                                          .colorAttachmentCount = 1, .pColorAttachmentFormats = &format,
+                                          .depthAttachmentFormat = DEPTH_FORMAT };
+    VkGraphicsPipelineCreateInfo pci = {
+        .sType = VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO,
+        .pNext = &rci,
+        .stageCount = 2, .pStages = st,
+        .pVertexInputState = &vi, .pInputAssemblyState = &ia, .pViewportState = &vp,
+        .pRasterizationState = &rs, .pMultisampleState = &ms, .pDepthStencilState = &ds,
+        .pColorBlendState = &cb, .pDynamicState = &dy,
+        .layout = r->layout,
+    };
+    VK_CHECK(ctx, vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &pci, NULL, out));
+fail:
+    return res;
+}
+
+static void pipeset_destroy(lf_renderer *r, pipeset *p)
+{
+    VkPipeline *all[4] = { &p->terrain, &p->lava, &p->particles, &p->hud };
+    for (int k = 0; k < 4; k++)
+        if (*all[k]) {
+            vkDestroyPipeline(r->ctx->device, *all[k], NULL);
+            *all[k] = VK_NULL_HANDLE;
+        }
+    p->format = VK_FORMAT_UNDEFINED;
+}
+
+/* The pipelines for format, built on first use (at most two formats). */
+static lf_result get_pipes(lf_renderer *r, VkFormat format, pipeset **out)
+{
+    for (int k = 0; k < 2; k++)
+        if (r->pipes[k].terrain && r->pipes[k].format == format) {
+            *out = &r->pipes[k];
+            return LF_SUCCESS;
+        }
+    pipeset *p = !r->pipes[0].terrain ? &r->pipes[0] : &r->pipes[1];
+    pipeset_destroy(r, p);
+    lf_result res;
+    if ((res = make_pipeline(r, format, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
+        (res = make_pipeline(r, format, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, false, &p->lava)) ||
+        (res = make_pipeline(r, format, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, false, &p->particles)) ||
+        (res = make_pipeline(r, format, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, true, &p->hud))) {
+        pipeset_destroy(r, p);
+        return res;
+    }
+    p->format = format;
+    *out = p;
+    return LF_SUCCESS;
+}
+
+/* ---------------------------------------------------------------- create / destroy */
+
+static lf_result make_mesh(lf_renderer *r)
+{
+    uint32_t nx = r->sim->params.tnx, ny = r->sim->params.tny;
+    r->gx = nx < MESH_MAX ? nx : MESH_MAX;
+    r->gy = ny < MESH_MAX ? ny : MESH_MAX;
+    if (r->gx < 2 || r->gy < 2)
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "the terrain needs at least 2 x 2 cells to draw");
+    r->n_index = (r->gx - 1) * (r->gy - 1) * 6;
+    /* host-visible: written once, and small next to the simulation's buffers */
+    lf_result res = lf_buffer_create(r->ctx, (VkDeviceSize)r->n_index * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, true, &r->index);
+    if (res)
+        return res;
+    uint32_t *ix = r->index.map;
+    for (uint32_t j = 0; j + 1 < r->gy; j++)
+        for (uint32_t i = 0; i + 1 < r->gx; i++) {
+            uint32_t a = j * r->gx + i, b = a + 1, c = a + r->gx, d = c + 1;
+            uint32_t q[6] = { a, b, d, a, d, c };
+            memcpy(ix, q, sizeof q);
+            ix += 6;
+        }
+    return LF_SUCCESS;
+}
+
+lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
+{
+    if (out)
+        *out = NULL;
+    if (!desc || !desc->sim || !out)
+        return LF_ERROR_INVALID_ARGUMENT;
+    lf_sim *sim = desc->sim;
+    lf_context *ctx = sim->ctx;
+    PFN_vkCmdBeginRendering begin = vkCmdBeginRendering ? vkCmdBeginRendering : vkCmdBeginRenderingKHR;
+    PFN_vkCmdEndRendering end = vkCmdEndRendering ? vkCmdEndRendering : vkCmdEndRenderingKHR;
+    if (!ctx->rendering || !begin || !end)
+        return fail_log(ctx, LF_ERROR_NO_DEVICE,
+                        "the device has no dynamic rendering (Vulkan 1.3 dynamicRendering, or "
+                        "VK_KHR_dynamic_rendering on an imported device); the built-in renderer needs it");
+    lf_result res = LF_SUCCESS;
+    lf_renderer *r = calloc(1, sizeof *r);
+    if (!r)
+        return LF_ERROR_OUT_OF_MEMORY;
+    r->sim = sim;
+    r->ctx = ctx;
+    r->begin_rendering = begin;
+    r->end_rendering = end;
+    r->color_format = desc->color_format ? (VkFormat)desc->color_format : VK_FORMAT_R8G8B8A8_UNORM;
+    if ((res = lf_sim_surface(sim, &r->surf)))
+        goto fail;
+
+    r->zmin = INFINITY, r->zmax = -INFINITY;
+    for (size_t k = 0; k < (size_t)sim->terrain.nx * (size_t)sim->terrain.ny; k++)
+        if (isfinite(sim->terrain.z[k])) {
+            r->zmin = fminf(r->zmin, sim->terrain.z[k]);
+            r->zmax = fmaxf(r->zmax, sim->terrain.z[k]);
+        }
+    if (!isfinite(r->zmin))
+        r->zmin = r->zmax = 0;
+
+    static const struct { const uint32_t *code; size_t size; } spv[SH_COUNT] = {
+        { lf_spv_render_terrain_vert, sizeof lf_spv_render_terrain_vert },
+        { lf_spv_render_terrain_frag, sizeof lf_spv_render_terrain_frag },
+        { lf_spv_render_lava_frag, sizeof lf_spv_render_lava_frag },
+        { lf_spv_render_particles_vert, sizeof lf_spv_render_particles_vert },
+        { lf_spv_render_particles_frag, sizeof lf_spv_render_particles_frag },
+        { lf_spv_render_hud_vert, sizeof lf_spv_render_hud_vert },
+        { lf_spv_render_hud_frag, sizeof lf_spv_render_hud_frag },
+    };
+    for (int k = 0; k < SH_COUNT; k++) {
+        VkShaderModuleCreateInfo mci = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
+                                         .codeSize = spv[k].size, .pCode = spv[k].code };
+        VK_CHECK(ctx, vkCreateShaderModule(ctx->device, &mci, NULL, &r->mod[k]));
+    }
+
+    VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+    VkDescriptorSetLayoutBinding b[3] = {
+        { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, vf, NULL },
+        { 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, NULL },
+        { 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+    };
+    VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+                                            .bindingCount = 3, .pBindings = b };
+    VK_CHECK(ctx, vkCreateDescriptorSetLayout(ctx->device, &dci, NULL, &r->dsl));
+    VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
+    VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
+                                       .pSetLayouts = &r->dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
+    VK_CHECK(ctx, vkCreatePipelineLayout(ctx->device, &lci, NULL, &r->layout));
+    VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 } };
+    VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 2,
+                                       .poolSizeCount = 2, .pPoolSizes = ps };
+    VK_CHECK(ctx, vkCreateDescriptorPool(ctx->device, &pci, NULL, &r->dpool));
+    VkDescriptorSetLayout dsls[2] = { r->dsl, r->dsl };
+    VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
+                                        .descriptorPool = r->dpool, .descriptorSetCount = 2, .pSetLayouts = dsls };
+    VK_CHECK(ctx, vkAllocateDescriptorSets(ctx->device, &dai, r->set));
+
+    if ((res = lf_buffer_create(ctx, sizeof r->hud_text, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                false, &r->hud)))
+        goto fail;
+    if ((res = make_mesh(r)))
+        goto fail;
+
+    for (int s = 0; s < 2; s++) {
+        VkDescriptorImageInfo ii = { VK_NULL_HANDLE, (VkImageView)(uintptr_t)r->surf.view, VK_IMAGE_LAYOUT_GENERAL };
+        VkDescriptorBufferInfo pb = { lf_sim_binding_buffer(sim, LF_B_P_IN, s)->buf, 0, VK_WHOLE_SIZE };
+        VkDescriptorBufferInfo hb = { r->hud.buf, 0, VK_WHOLE_SIZE };
+        VkWriteDescriptorSet w[3] = {
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 1, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &pb },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 2, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &hb },
+        };
+        vkUpdateDescriptorSets(ctx->device, 3, w, 0, NULL);
+    }
+    pipeset *p;
+    if ((res = get_pipes(r, r->color_format, &p)))
+        goto fail;
+    *out = r;
+    return LF_SUCCESS;
+fail:
+    lf_renderer_destroy(&r);
+    return res;
+}
+
+void lf_renderer_destroy(lf_renderer **pr)
+{
+    if (!pr || !*pr)
+        return;
+    lf_renderer *r = *pr;
+    VkDevice dev = r->ctx->device;
+    vkDeviceWaitIdle(dev);
+    for (int k = 0; k < 2; k++)
+        pipeset_destroy(r, &r->pipes[k]);
+    for (int k = 0; k < SH_COUNT; k++)
+        if (r->mod[k])
+            vkDestroyShaderModule(dev, r->mod[k], NULL);
+    if (r->dpool)
+        vkDestroyDescriptorPool(dev, r->dpool, NULL);
+    if (r->layout)
+        vkDestroyPipelineLayout(dev, r->layout, NULL);
+    if (r->dsl)
+        vkDestroyDescriptorSetLayout(dev, r->dsl, NULL);
+    lf_buffer_destroy(r->ctx, &r->index);
+    lf_buffer_destroy(r->ctx, &r->hud);
+    lf_buffer_destroy(r->ctx, &r->readback);
+    lf_image_destroy(r->ctx, &r->depth);
+    lf_image_destroy(r->ctx, &r->snap);
+    free(r);
+    *pr = NULL;
+}
+
+/* ---------------------------------------------------------------- recording */
+
+/* Lays the HUD text out in cells; returns the rows and sets *cols (0 rows: no HUD). */
+static uint32_t hud_layout(lf_renderer *r, const char *text, uint32_t *cols)
+{
+    memset(r->hud_text, 0, sizeof r->hud_text);
+    *cols = 0;
+    if (!text || !text[0])
+        return 0;
+    uint32_t row = 0, col = 0, widest = 0;
+    for (const char *c = text; *c && row < HUD_ROWS; c++) {
+        if (*c == '\n') {
+            row++, col = 0;
+            continue;
+        }
+        if (col < HUD_COLS) {
+            unsigned char ch = (unsigned char)*c;
+            r->hud_text[row * HUD_COLS + col] = ch >= 32 && ch <= 126 ? ch : '?';
+            col++;
+            if (col > widest)
+                widest = col;
+        }
+    }
+    uint32_t rows = row + (col > 0 && row < HUD_ROWS ? 1 : 0);
+    if (rows > HUD_ROWS)
+        rows = HUD_ROWS;
+    /* repack with the used width as the row stride (what the shader reads) */
+    if (widest == 0)
+        return 0;
+    for (uint32_t j = 0; j < rows; j++)
+        memmove(&r->hud_text[j * widest], &r->hud_text[j * HUD_COLS], widest * sizeof(uint32_t));
+    *cols = widest;
+    return rows;
+}
+
+static lf_result ensure_depth(lf_renderer *r, uint32_t w, uint32_t h)
+{
+    if (r->depth.image && r->depth.width == w && r->depth.height == h)
+        return LF_SUCCESS;
+    if (r->depth.image) {
+        vkDeviceWaitIdle(r->ctx->device); /* frames in flight may still use it */
+        lf_image_destroy(r->ctx, &r->depth);
+    }
+    return lf_image_create(r->ctx, w, h, DEPTH_FORMAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                           VK_IMAGE_LAYOUT_UNDEFINED, &r->depth);
+}
+
+static void image_barrier(VkCommandBuffer cmd, VkImage img, VkImageAspectFlags aspect, VkImageLayout from,
+                          VkImageLayout to, VkPipelineStageFlags src_stage, VkAccessFlags src,
+                          VkPipelineStageFlags dst_stage, VkAccessFlags dst)
+{
+    VkImageMemoryBarrier b = {
+        .sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER,
+        .srcAccessMask = src, .dstAccessMask = dst,
+        .oldLayout = from, .newLayout = to,
+        .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+        .image = img,
+        .subresourceRange = { aspect, 0, 1, 0, 1 },
+    };
+    vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
+}
+
+static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_target *t, const lf_render_desc *desc,
+                        VkFormat format)
+{
+    lf_result res;
+    lf_sim *sim = r->sim;
+    pipeset *p;
+    if ((res = get_pipes(r, format, &p)) || (res = ensure_depth(r, t->width, t->height)))
+        return res;
+    /* the surface image, the sorted particles and the draw count, with a
+     * barrier to vertex/fragment/indirect reads (recorded by the simulation) */
+    if ((res = lf_sim_record_surface(sim, cmd)))
+        return res;
+
+    uint32_t cols = 0, rows = hud_layout(r, desc->hud, &cols);
+    if (rows) {
+        /* the previous frame's HUD reads come before this write (same queue) */
+        VkBufferMemoryBarrier hb = { .sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER,
+                                     .srcAccessMask = VK_ACCESS_SHADER_READ_BIT, .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+                                     .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+                                     .buffer = r->hud.buf, .size = VK_WHOLE_SIZE };
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, NULL, 1, &hb, 0, NULL);
+        vkCmdUpdateBuffer(cmd, r->hud.buf, 0, (VkDeviceSize)rows * cols * sizeof(uint32_t), r->hud_text);
+        hb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        hb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, NULL, 1, &hb, 0, NULL);
+    }
+
+    VkImage target = (VkImage)(uintptr_t)t->image;
+    VkImageLayout old = (VkImageLayout)t->old_layout;
+    /* whatever last touched the target (a present, a copy, the acquire's
+     * semaphore wait at COLOR_ATTACHMENT_OUTPUT) before the clear */
+    image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, old, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                  VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, old == VK_IMAGE_LAYOUT_UNDEFINED ? 0 : VK_ACCESS_MEMORY_WRITE_BIT,
+                  VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                  VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+    /* the depth image's contents are discarded each frame; the barrier orders
+     * this frame's depth writes after the previous frame's */
+    image_barrier(cmd, r->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                  VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                  VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                  VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                  VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                  VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+
+    VkRenderingAttachmentInfo ca = {
+        .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
+        .imageView = (VkImageView)(uintptr_t)t->view,
+        .imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+        .loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR, .storeOp = VK_ATTACHMENT_STORE_OP_STORE,
+        .clearValue.color.float32 = { 0.53f, 0.66f, 0.80f, 1.0f }, /* sky */
+    };
+    VkRenderingAttachmentInfo da = {
+        .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
+        .imageView = r->depth.view,
+        .imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+        .loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR, .storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE,
+        .clearValue.depthStencil = { 0.0f, 0 }, /* reverse Z: 0 is infinitely far */
+    };
+    VkRenderingInfo ri = {
+        .sType = VK_STRUCTURE_TYPE_RENDERING_INFO,
+        .renderArea = { { 0, 0 }, { t->width, t->height } },
+        .layerCount = 1,
+        .colorAttachmentCount = 1, .pColorAttachments = &ca,
+        .pDepthAttachment = &da,
+    };
+    r->begin_rendering(cmd, &ri);
+    VkViewport vp = { 0, 0, (float)t->width, (float)t->height, 0, 1 };
+    VkRect2D sc = { { 0, 0 }, { t->width, t->height } };
+    vkCmdSetViewport(cmd, 0, 1, &vp);
+    vkCmdSetScissor(cmd, 0, 1, &sc);
+
+    lf_view view = desc->view;
+    if (view == LF_VIEW_AUTO)
+        view = sim->scene.effects.thermal ? LF_VIEW_TEMPERATURE : LF_VIEW_THICKNESS;
+    PushConsts pc = {
+        .grid = { (float)sim->terrain.cell_m, (float)LAVA_THRESHOLD_M, (float)THICKNESS_RAMP_M, (float)view },
+        .dims = { sim->params.tnx, sim->params.tny, r->gx, r->gy },
+        .temps = { sim->scene.effects.thermal ? (float)sim->scene.thermal.solidus_k : 0.0f,
+                   (float)sim->scene.thermal.ambient_k, r->zmin, r->zmax },
+        .hud = { (float)t->width, (float)t->height, (float)cols, (float)rows },
+    };
+    lf_camera_matrix(&desc->camera, (double)t->width / t->height, pc.mvp);
+    VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->layout, 0, 1, &r->set[sim->parity & 1], 0, NULL);
+    vkCmdPushConstants(cmd, r->layout, vf, 0, sizeof pc, &pc);
+    vkCmdBindIndexBuffer(cmd, r->index.buf, 0, VK_INDEX_TYPE_UINT32);
+
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->terrain);
+    vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
+    if (view == LF_VIEW_PARTICLES) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->particles);
+        vkCmdDrawIndirect(cmd, sim->buf[LF_B_STATE].buf, offsetof(SimState, draw), 1, sizeof(VkDrawIndirectCommand));
+    } else {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->lava);
+        vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
+    }
+    if (rows) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->hud);
+        vkCmdDraw(cmd, 6, 1, 0, 0);
+    }
+    r->end_rendering(cmd);
+
+    VkImageLayout to = (VkImageLayout)t->new_layout;
+    if (to == VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)
+        /* presentation waits on a semaphore: no access to make visible */
+        image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
+                      VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                      VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
+    else
+        image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
+                      VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                      VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT);
+    return LF_SUCCESS;
+}
+
+static lf_result check_args(lf_renderer *r, const lf_render_desc *desc, uint32_t w, uint32_t h)
+{
+    if (!r)
+        return LF_ERROR_INVALID_ARGUMENT;
+    if (!desc || w == 0 || h == 0)
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "NULL render desc or a zero-sized target");
+    if ((unsigned)desc->view > LF_VIEW_PARTICLES)
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "unknown lf_view");
+    uint32_t maxd = r->ctx->props.limits.maxImageDimension2D;
+    if (w > maxd || h > maxd)
+        return fail_log(r->ctx, LF_ERROR_LIMIT, "the target exceeds this device's maxImageDimension2D");
+    return LF_SUCCESS;
+}
+
+lf_result lf_renderer_record(lf_renderer *r, void *cmd, const lf_render_target *target, const lf_render_desc *desc)
+{
+    lf_result res = check_args(r, desc, target ? target->width : 0, target ? target->height : 0);
+    if (res)
+        return res;
+    if (!cmd || !target->image || !target->view)
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_renderer_record: NULL command buffer or target");
+    return record(r, (VkCommandBuffer)cmd, target, desc, r->color_format);
+}
+
+lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint32_t width, uint32_t height, uint8_t *rgba)
+{
+    lf_result res = check_args(r, desc, width, height);
+    if (res)
+        return res;
+    if (!rgba)
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_renderer_snapshot: NULL pixel buffer");
+    lf_context *ctx = r->ctx;
+    VkDeviceSize bytes = (VkDeviceSize)width * height * 4;
+    if (!r->snap.image || r->snap.width != width || r->snap.height != height) {
+        lf_image_destroy(ctx, &r->snap);
+        lf_buffer_destroy(ctx, &r->readback);
+        if ((res = lf_image_create(ctx, width, height, VK_FORMAT_R8G8B8A8_UNORM,
+                                   VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                   VK_IMAGE_LAYOUT_UNDEFINED, &r->snap)) ||
+            (res = lf_buffer_create(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, &r->readback))) {
+            lf_image_destroy(ctx, &r->snap);
+            return res;
+        }
+    }
+    VkCommandBuffer cmd;
+    if ((res = lf_cmd_begin(ctx, &cmd)))
+        return res;
+    lf_render_target t = {
+        .image = (uint64_t)(uintptr_t)r->snap.image, .view = (uint64_t)(uintptr_t)r->snap.view,
+        .width = width, .height = height,
+        .old_layout = VK_IMAGE_LAYOUT_UNDEFINED, .new_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+    };
+    if ((res = record(r, cmd, &t, desc, VK_FORMAT_R8G8B8A8_UNORM))) {
+        vkEndCommandBuffer(cmd);
+        vkFreeCommandBuffers(ctx->device, ctx->pool, 1, &cmd);
+        return res;
+    }
+    VkBufferImageCopy copy = { .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
+                               .imageExtent = { width, height, 1 } };
+    vkCmdCopyImageToBuffer(cmd, r->snap.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, r->readback.buf, 1, &copy);
+    VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+                           .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
+    if ((res = lf_cmd_submit_wait(ctx, cmd)))
+        return res;
+    memcpy(rgba, r->readback.map, (size_t)bytes); /* image row 0 is the top of the view */
+    return LF_SUCCESS;
+}
+
+/* ---------------------------------------------------------------- picking */
+
+/* Bilinear terrain height at (x, y) metres, clamped to the texel centres. */
+static double terrain_at(const lf_heightmap *hm, double x, double y)
+{
+    double fx = x / hm->cell_m - 0.5, fy = y / hm->cell_m - 0.5;
+    fx = fx < 0 ? 0 : fx > hm->nx - 1 ? hm->nx - 1 : fx;
+    fy = fy < 0 ? 0 : fy > hm->ny - 1 ? hm->ny - 1 : fy;
+    int i = (int)fx, j = (int)fy;
+    int i1 = i + 1 < hm->nx ? i + 1 : i, j1 = j + 1 < hm->ny ? j + 1 : j;
+    double u = fx - i, v = fy - j;
+    const float *z = hm->z;
+    double a = z[j * hm->nx + i], b = z[j * hm->nx + i1], c = z[j1 * hm->nx + i], d = z[j1 * hm->nx + i1];
+    return (1 - v) * ((1 - u) * a + u * b) + v * ((1 - u) * c + u * d);
+}
+
+bool lf_renderer_pick(const lf_renderer *r, const lf_camera *cam, uint32_t width, uint32_t height, double px, double py,
+                      double *x_m, double *y_m)
+{
+    if (!r || !cam || width == 0 || height == 0 || !isfinite(px) || !isfinite(py))
+        return false;
+    const lf_heightmap *hm = &r->sim->terrain;
+    lf_cam_frame f;
+    lf_camera_frame(cam, &f);
+    double aspect = (double)width / height;
+    double nx = 2.0 * px / width - 1.0, ny = 2.0 * py / height - 1.0;
+    double dir[3];
+    for (int k = 0; k < 3; k++)
+        dir[k] = f.fwd[k] + nx * f.tan_half_fov * aspect * f.right[k] - ny * f.tan_half_fov * f.up[k];
+    double len = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    for (int k = 0; k < 3; k++)
+        dir[k] /= len;
+    /* clip the ray to the terrain's box (slabs), then march in half cells */
+    double lo[3] = { 0, 0, r->zmin - 1 }, hi[3] = { hm->nx * hm->cell_m, hm->ny * hm->cell_m, r->zmax + 1 };
+    double t0 = 0, t1 = f.far_m;
+    for (int k = 0; k < 3; k++) {
+        if (fabs(dir[k]) < 1e-12) {
+            if (f.eye[k] < lo[k] || f.eye[k] > hi[k])
+                return false;
+            continue;
+        }
+        double a = (lo[k] - f.eye[k]) / dir[k], b = (hi[k] - f.eye[k]) / dir[k];
+        if (a > b) {
+            double s = a;
+            a = b, b = s;
+        }
+        t0 = fmax(t0, a);
+        t1 = fmin(t1, b);
+    }
+    if (t0 > t1)
+        return false;
+    double step = 0.5 * hm->cell_m, prev = t0;
+    for (double t = t0; t <= t1 + step; t += step) {
+        double tt = fmin(t, t1);
+        double x = f.eye[0] + tt * dir[0], y = f.eye[1] + tt * dir[1], z = f.eye[2] + tt * dir[2];
+        if (z <= terrain_at(hm, x, y)) {
+            double a = prev, b = tt; /* the crossing lies in [a, b]: bisect */
+            for (int it = 0; it < 30; it++) {
+                double m = 0.5 * (a + b);
+                double mx = f.eye[0] + m * dir[0], my = f.eye[1] + m * dir[1], mz = f.eye[2] + m * dir[2];
+                if (mz <= terrain_at(hm, mx, my))
+                    b = m;
+                else
+                    a = m;
+            }
+            if (x_m)
+                *x_m = f.eye[0] + b * dir[0];
+            if (y_m)
+                *y_m = f.eye[1] + b * dir[1];
+            return true;
+        }
+        prev = tt;
+        if (tt >= t1)
+            break;
+    }
+    return false;
+}

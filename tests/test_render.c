@@ -1,0 +1,270 @@
+/*
+ * The built-in renderer, headless on lavapipe with validation on: a frame
+ * shows lava-coloured pixels where the thickness grid has lava and none
+ * elsewhere. The expectation is the grid itself projected through
+ * lf_camera_matrix with the same camera (not a golden image): pixels at the
+ * projected centres of texels well inside the lava must be lava-coloured, and
+ * no pixel farther than a projected cell (plus a few pixels) from every lava
+ * texel may be. The particle view is checked the same way against the
+ * particles read back, the HUD by its pixels, picking by a round trip.
+ */
+#include <stdint.h>
+#include <string.h>
+#include "testsim.h"
+
+#define W 320
+#define H 240
+
+/* Lava colours are red-dominant; the terrain palette never has red above green. */
+static bool is_lava(const uint8_t *p) { return p[0] > 60 && p[0] >= p[1] + 20 && p[0] >= p[2] + 50; }
+/* Particle discs are saturated blue (the sky is paler, b = 204). */
+static bool is_particle(const uint8_t *p) { return p[2] >= 230 && p[0] < 160; }
+
+static bool project(const float m[16], double x, double y, double z, double *px, double *py)
+{
+    double cx = m[0] * x + m[4] * y + m[8] * z + m[12];
+    double cy = m[1] * x + m[5] * y + m[9] * z + m[13];
+    double cw = m[3] * x + m[7] * y + m[11] * z + m[15];
+    if (cw <= 0)
+        return false;
+    *px = (cx / cw + 1) * 0.5 * W;
+    *py = (cy / cw + 1) * 0.5 * H;
+    return true;
+}
+
+/* Marks pixels within radius of (px, py). */
+static void stamp(uint8_t *mask, double px, double py, double radius)
+{
+    int x0 = (int)floor(px - radius), x1 = (int)ceil(px + radius);
+    int y0 = (int)floor(py - radius), y1 = (int)ceil(py + radius);
+    for (int y = y0 < 0 ? 0 : y0; y <= y1 && y < H; y++)
+        for (int x = x0 < 0 ? 0 : x0; x <= x1 && x < W; x++)
+            if ((x + 0.5 - px) * (x + 0.5 - px) + (y + 0.5 - py) * (y + 0.5 - py) <= radius * radius)
+                mask[y * W + x] = 1;
+}
+
+static const uint8_t *pixel(const uint8_t *img, double px, double py)
+{
+    int x = (int)floor(px), y = (int)floor(py);
+    if (x < 0 || y < 0 || x >= W || y >= H)
+        return NULL;
+    return img + 4 * ((size_t)y * W + x);
+}
+
+static void write_ppm(const char *path, const uint8_t *img)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return;
+    fprintf(f, "P6\n%d %d\n255\n", W, H);
+    for (int k = 0; k < W * H; k++)
+        fwrite(img + 4 * k, 1, 3, f);
+    fclose(f);
+}
+
+/* The lava check for one view: returns the number of misplaced pixels. */
+static void check_lava(lf_renderer *r, const lf_camera *cam, lf_view view, const float *thick, const float *terr,
+                       int nx, int ny, double cell, const char *name)
+{
+    static uint8_t img[W * H * 4], near[W * H];
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = *cam, .view = view }, W, H, img) == LF_SUCCESS);
+    float m[16];
+    lf_camera_matrix(cam, (double)W / H, m);
+    /* the projected size of a cell, for the margin */
+    double cell_px = 0;
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++)
+            if (thick[j * nx + i] > 0) {
+                double x = (i + 0.5) * cell, y = (j + 0.5) * cell, z = terr[j * nx + i] + thick[j * nx + i];
+                double ax, ay, bx, by, cx, cy;
+                if (project(m, x, y, z, &ax, &ay) && project(m, x + cell, y, z, &bx, &by) &&
+                    project(m, x, y + cell, z, &cx, &cy))
+                    cell_px = fmax(cell_px, fmax(hypot(bx - ax, by - ay), hypot(cx - ax, cy - ay)));
+            }
+    double margin = cell_px + 3;
+    memset(near, 0, sizeof near);
+    int inside = 0, inside_ok = 0, lava_texels = 0;
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            float h = thick[j * nx + i];
+            if (!(h > 0))
+                continue;
+            lava_texels++;
+            double px, py;
+            if (!project(m, (i + 0.5) * cell, (j + 0.5) * cell, terr[j * nx + i] + h, &px, &py))
+                continue;
+            stamp(near, px, py, margin);
+            /* well inside: every texel within two cells carries more than the draw threshold */
+            bool deep = i >= 2 && j >= 2 && i < nx - 2 && j < ny - 2;
+            for (int dj = -2; deep && dj <= 2; dj++)
+                for (int di = -2; deep && di <= 2; di++)
+                    deep = thick[(j + dj) * nx + i + di] > 0.03f;
+            const uint8_t *p = pixel(img, px, py);
+            if (deep && p) {
+                inside++;
+                inside_ok += is_lava(p);
+            }
+        }
+    int lava_px = 0, stray = 0, stray_far = 0;
+    for (int k = 0; k < W * H; k++)
+        if (is_lava(img + 4 * k)) {
+            lava_px++;
+            if (!near[k])
+                stray++;
+        }
+    (void)stray_far;
+    fprintf(stderr, "%s: %d lava texels, cell %.1f px, margin %.1f px: %d/%d pixels inside the lava are lava-coloured, "
+                    "%d lava-coloured pixels, %d of them away from every lava texel\n",
+            name, lava_texels, cell_px, margin, inside_ok, inside, lava_px, stray);
+    REQUIRE(lava_texels > 100);
+    REQUIRE(inside > 50);
+    REQUIRE(inside_ok == inside);
+    REQUIRE(stray == 0);
+    if (getenv("LF_TEST_PPM")) {
+        char path[256];
+        snprintf(path, sizeof path, "%s/%s.ppm", getenv("LF_TEST_PPM"), name);
+        write_ppm(path, img);
+    }
+}
+
+int main(void)
+{
+    lf_context *ctx = NULL;
+    lf_result res = lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx);
+    if (res == LF_ERROR_NO_DEVICE) {
+        fprintf(stderr, "no Vulkan device: skipped\n");
+        return TEST_SKIP;
+    }
+    REQUIRE(res == LF_SUCCESS);
+    if (res)
+        return TEST_SUMMARY();
+
+    REQUIRE(lf_renderer_create(NULL, NULL) == LF_ERROR_INVALID_ARGUMENT);
+
+    /* an effusion on a gentle east-facing slope, off centre: the frame is not
+     * symmetric, so a flipped or mirrored projection fails */
+    static lf_scene sc;
+    char err[512];
+    const char *ov[] = { "terrain.source=plane", "terrain.size_m=80 60", "terrain.cell_m=1", "terrain.slope_deg=3",
+                         "vent.x_m=22", "vent.y_m=34", "vent.radius_m=3", "vent.rate_m3s=3",
+                         "lava.viscosity_pas=1000", "numerics.max_particles=20000" };
+    REQUIRE(lf_scene_load(&sc, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) == LF_SUCCESS);
+    REQUIRE(lf_scene_validate(&sc, "render", err, sizeof err) == LF_SUCCESS);
+    lf_heightmap hm;
+    REQUIRE(lf_terrain_build(&sc.terrain, &hm, err, sizeof err) == LF_SUCCESS);
+    lf_sim *sim = NULL;
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS);
+    if (!sim) {
+        lf_context_destroy(&ctx);
+        return TEST_SUMMARY();
+    }
+    lf_renderer *r = NULL;
+    REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = sim }, &r) == LF_SUCCESS);
+    REQUIRE(lf_sim_advance_to(sim, 40.0) == LF_SUCCESS);
+
+    int nx = hm.nx, ny = hm.ny;
+    double cell = hm.cell_m;
+    float *thick = malloc(sizeof(float) * nx * ny), *terr = malloc(sizeof(float) * nx * ny);
+    REQUIRE(lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick) == LF_SUCCESS);
+    REQUIRE(lf_sim_read_field(sim, LF_FIELD_TERRAIN, terr) == LF_SUCCESS);
+
+    lf_camera cam;
+    lf_camera_frame_terrain(sim, &cam);
+    cam.pitch_deg = 62;
+    cam.yaw_deg = -70;
+    if (r) {
+        check_lava(r, &cam, LF_VIEW_AUTO, thick, terr, nx, ny, cell, "thickness");
+        check_lava(r, &cam, LF_VIEW_TEMPERATURE, thick, terr, nx, ny, cell, "temperature");
+        lf_camera low = cam;
+        low.pitch_deg = 35;
+        low.yaw_deg = 150;
+        low.distance_m *= 0.8;
+        check_lava(r, &low, LF_VIEW_THICKNESS, thick, terr, nx, ny, cell, "thickness_low");
+
+        /* particles: a disc at every particle, nothing blue far from them */
+        static uint8_t img[W * H * 4], near[W * H];
+        REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_PARTICLES }, W, H, img) ==
+                LF_SUCCESS);
+        uint32_t n = 0;
+        lf_particle *p = malloc(sizeof(lf_particle) * sc.numerics.max_particles);
+        REQUIRE(lf_sim_read(sim, NULL, p, sc.numerics.max_particles, &n) == LF_SUCCESS);
+        float m[16];
+        lf_camera_matrix(&cam, (double)W / H, m);
+        double rad_px = 0;
+        for (uint32_t k = 0; k < n; k++) {
+            double rad = fmax(0.3 * p[k].kernel_m, 0.5 * cell), ax, ay, bx, by;
+            int i = (int)(p[k].x_m / cell), j = (int)(p[k].y_m / cell);
+            double z = terr[(j < ny ? j : ny - 1) * nx + (i < nx ? i : nx - 1)] + p[k].thickness_m;
+            if (project(m, p[k].x_m, p[k].y_m, z, &ax, &ay) && project(m, p[k].x_m + rad, p[k].y_m, z, &bx, &by))
+                rad_px = fmax(rad_px, hypot(bx - ax, by - ay));
+        }
+        memset(near, 0, sizeof near);
+        int hit = 0;
+        for (uint32_t k = 0; k < n; k++) {
+            int i = (int)(p[k].x_m / cell), j = (int)(p[k].y_m / cell);
+            double z = terr[(j < ny ? j : ny - 1) * nx + (i < nx ? i : nx - 1)] + p[k].thickness_m, px, py;
+            if (!project(m, p[k].x_m, p[k].y_m, z, &px, &py))
+                continue;
+            stamp(near, px, py, rad_px + 3);
+            const uint8_t *q = pixel(img, px, py);
+            hit += q && is_particle(q);
+        }
+        int blue = 0, stray = 0;
+        for (int k = 0; k < W * H; k++)
+            if (is_particle(img + 4 * k)) {
+                blue++;
+                stray += !near[k];
+            }
+        fprintf(stderr, "particles: %u particles, disc %.1f px: %d centres particle-coloured, %d particle pixels, "
+                        "%d away from every particle\n", n, rad_px, hit, blue, stray);
+        REQUIRE(n > 100);
+        REQUIRE(hit >= 0.8 * n);
+        REQUIRE(stray == 0);
+        free(p);
+        if (getenv("LF_TEST_PPM")) {
+            char path[256];
+            snprintf(path, sizeof path, "%s/particles.ppm", getenv("LF_TEST_PPM"));
+            write_ppm(path, img);
+        }
+
+        /* the HUD: white glyph pixels and the dark box in the top-left corner, none outside it */
+        REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .hud = "t = 40 s\nHUD test" }, W, H, img) ==
+                LF_SUCCESS);
+        int white = 0, dark = 0, white_out = 0;
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                const uint8_t *q = img + 4 * (y * W + x);
+                bool in_box = x >= 8 && x < 8 + 6 * 8 + 8 && y >= 8 && y < 8 + 2 * 10 + 8;
+                if (q[0] > 230 && q[1] > 230 && q[2] > 200)
+                    in_box ? white++ : white_out++;
+                if (in_box && q[0] < 90 && q[1] < 90 && q[2] < 110)
+                    dark++;
+            }
+        fprintf(stderr, "hud: %d glyph pixels, %d box pixels, %d white pixels outside the box\n", white, dark, white_out);
+        REQUIRE(white > 40);
+        REQUIRE(dark > 200);
+        REQUIRE(white_out == 0);
+
+        /* picking: the pixel of a known terrain point maps back to it */
+        double px, py, x, y;
+        int ti = 60, tj = 20;
+        REQUIRE(project(m, (ti + 0.5) * cell, (tj + 0.5) * cell, hm.z[tj * nx + ti], &px, &py));
+        REQUIRE(lf_renderer_pick(r, &cam, W, H, px, py, &x, &y));
+        REQUIRE_FEQ(x, (ti + 0.5) * cell, 0.05 * cell);
+        REQUIRE_FEQ(y, (tj + 0.5) * cell, 0.05 * cell);
+        REQUIRE(!lf_renderer_pick(r, &cam, W, H, W / 2.0, -10.0 * H, &x, &y)); /* far above the horizon */
+        REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam }, 0, H, img) == LF_ERROR_INVALID_ARGUMENT);
+    }
+    lf_renderer_destroy(&r);
+    REQUIRE(r == NULL);
+    lf_renderer_destroy(&r);
+    free(thick);
+    free(terr);
+    lf_sim_destroy(&sim);
+    lf_heightmap_free(&hm);
+    uint32_t msgs = lf_context_validation_messages(ctx);
+    fprintf(stderr, "validation messages: %u\n", msgs);
+    REQUIRE(msgs == 0);
+    lf_context_destroy(&ctx);
+    return TEST_SUMMARY();
+}

@@ -47,6 +47,9 @@ check "autotest exits 0" "[ $rc -eq 0 ]"
 check "summary line printed" "[ -n \"\$line\" ]"
 rec=$(echo "$line" | sed -n 's/.* \([0-9][0-9]*\) swapchain recreations.*/\1/p')
 check "swapchain recreated at least twice (${rec:-?})" "[ \"\${rec:-0}\" -ge 2 ]"
+# --size 320x240: the script resizes to 3/4 of that and to 64 x 48 more
+check "the swapchain followed the resizes (240x180, 384x288)" \
+    "grep -q '^swapchain recreated: 240x180' $T/out && grep -q '^swapchain recreated: 384x288' $T/out"
 check "0 validation messages" "echo \"\$line\" | grep -q ', 0 validation messages' && ! grep -qi 'validation:' $T/err"
 check "frames skipped while minimised" "echo \"\$line\" | grep -q ' [1-9][0-9]* frames not drawn'"
 xy=$(echo "$line" | sed -n 's/.*vent moved to (\([-0-9.]*\), \([-0-9.]*\)).*/\1 \2/p')

@@ -301,6 +301,8 @@ static bool recreate_swapchain(viewer *v, bool *empty)
     if (!*empty) {
         v->recreations++;
         v->need_recreate = false;
+        if (v->autotest)
+            printf("swapchain recreated: %ux%u\n", v->sc.extent.width, v->sc.extent.height);
     }
     return true;
 }

@@ -33,3 +33,4 @@ if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif
 test('render', executable('test_render', 'test_render.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)

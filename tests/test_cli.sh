@@ -68,4 +68,27 @@ printf '[lava]\nno_such_key = 1\n' > "$T/bad2.ini"
 check "unknown key rejected with its name" "[ $rc -ne 0 ] && grep -q no_such_key $T/d.err"
 "$LAVAFLOW" run "$T/missing.ini" --out "$T/e" 2>"$T/e.err"; rc=$?
 check "missing scene file rejected" "[ $rc -ne 0 ] && [ \$(wc -l < $T/e.err) -eq 1 ]"
+# headless frames (--frames): PNGs every --frame-every seconds that decode, a
+# bad --size refused before anything is written, --video through ffmpeg
+"$LAVAFLOW" run "$T/s.ini" --out "$T/fo" --quiet --frames "$T/fr" --frame-every 30 --size 64x48 2>"$T/fr.err"; rc=$?
+check "--frames run succeeds" "[ $rc -eq 0 ]"
+check "--frames writes frames at 0, 30, 60 s" "[ \$(ls $T/fr | grep -c '^frame_0000[0-2].png$') -eq 3 ] && [ \$(ls -A $T/fr | wc -l) -eq 3 ]"
+check "frames are 64x48 PNGs" "(for f in $T/fr/*.png; do [ \"\$(od -An -tx1 -j12 -N13 \$f | tr -d ' \n')\" = 49484452000000400000003008 ] || exit 1; done)"
+command -v python3 >/dev/null && check "frames decode" "python3 -c 'import sys, zlib, struct
+for p in sys.argv[1:]:
+    d = open(p, \"rb\").read(); i = 8; z = b\"\"
+    while i < len(d):
+        n, t = struct.unpack(\">I4s\", d[i:i + 8]); z += d[i + 8:i + 8 + n] if t == b\"IDAT\" else b\"\"; i += 12 + n
+    assert len(zlib.decompress(z)) == 48 * (1 + 64 * 3)' $T/fr/*.png"
+check "--frames leaves the outputs as they were" "[ -s $T/fo/thickness_60.asc ] && [ -s $T/fo/stats.csv ]"
+"$LAVAFLOW" run "$T/s.ini" --out "$T/fb" --frames "$T/fb" --size 0x5 2>"$T/fb.err"; rc=$?
+check "--size 0x5 refused in one line naming the flag" "[ $rc -ne 0 ] && [ \$(wc -l < $T/fb.err) -eq 1 ] && grep -q -- --size $T/fb.err"
+check "--size 0x5: nothing written" "[ ! -e $T/fb ]"
+"$LAVAFLOW" run "$T/s.ini" --out "$T/fc" --frames "$T/fc/f" --frame-every -1 2>"$T/fc.err"; rc=$?
+check "--frame-every -1 refused" "[ $rc -ne 0 ] && [ \$(wc -l < $T/fc.err) -eq 1 ] && grep -q -- --frame-every $T/fc.err && [ ! -e $T/fc ]"
+mkdir -p "$T/bin"; printf '#!/bin/sh\nfor a; do last="$a"; done\necho fake > "$last"\n' > "$T/bin/ffmpeg"; chmod +x "$T/bin/ffmpeg"
+PATH="$T/bin:$PATH" "$LAVAFLOW" run "$T/s.ini" --out "$T/fv" --quiet --frames "$T/fv" --frame-every 60 --size 32x32 --video "$T/fv.mp4" 2>"$T/fv.err"; rc=$?
+check "--video hands the frames to ffmpeg" "[ $rc -eq 0 ] && [ -s $T/fv.mp4 ] && [ ! -e $T/fv.mp4.partial ] && [ -s $T/fv/frame_00001.png ] && [ -s $T/fv/stats.csv ]"
+PATH=/nonexistent "$LAVAFLOW" run "$T/s.ini" --out "$T/fw" --frames "$T/fw" --video "$T/fw.mp4" 2>"$T/fw.err"; rc=$?
+check "--video without ffmpeg: one line, exit 1, nothing written" "[ $rc -eq 1 ] && [ \$(wc -l < $T/fw.err) -eq 1 ] && grep -q ffmpeg $T/fw.err && [ ! -e $T/fw ]"
 exit $fail

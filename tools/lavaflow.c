@@ -2,6 +2,7 @@
  * lavaflow: the headless command-line runner.
  *
  *   lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet]
+ *                [--frames DIR [--frame-every S] [--size WxH] [--view V] [--video FILE.mp4]]
  *
  * The interface is fixed by CLI_CONTRACT.md and documented in docs/FORMATS.md.
  * Errors end in exactly one line "lavaflow: <message>" on stderr, exit status 1
@@ -10,6 +11,8 @@
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,10 +21,14 @@
 
 #include "lavaflow/lavaflow.h"
 #include "io/output.h"
+#include "stb_image_write.h" /* the implementation is compiled into src/io/output.c */
 
 #define EXIT_USAGE 2
 #define PROGRESS_CHUNKS 20  /* long segments are advanced in end_s/20 pieces */
 #define PROGRESS_EVERY_S 2.0
+#define FRAMES_DEFAULT 100   /* --frame-every default: end_s / 100 */
+#define FRAME_MAX_SIDE 16384
+#define VIDEO_FPS "25"
 
 static const char usage_text[] =
     "usage: lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet] [--profile]\n"
@@ -37,6 +44,11 @@ static const char usage_text[] =
     "  --quiet                no progress lines\n"
     "  --profile              print GPU time and dispatches per pass (timestamp queries)\n"
     "                         and the device memory per buffer at the end\n"
+    "  --frames DIR           render PNG frames DIR/frame_00000.png ... (headless)\n"
+    "  --frame-every S        simulated seconds between frames (default end_s/100)\n"
+    "  --size WxH             frame size in pixels (default 960x540)\n"
+    "  --view V               auto | temperature | thickness | particles (default auto)\n"
+    "  --video FILE.mp4       also encode the frames with ffmpeg (needs --frames)\n"
     "\n"
     "Environment: LAVAFLOW_DEVICE (device index or name substring),\n"
     "             LAVAFLOW_VALIDATION=1 (Vulkan validation layers).\n"
@@ -132,6 +144,7 @@ static void default_out_dir(const char *scene_path, char *buf, size_t len)
  * deletes the staged files (unlink, rmdir and write are async-signal-safe) and
  * re-raises the signal, keeping the promise that DIR gets nothing partial. */
 static lf_outdir *volatile signal_outdir;
+static lf_outdir *volatile signal_framedir; /* --frames DIR, when it is not DIR itself */
 
 static void append(char *dst, size_t cap, const char *src)
 {
@@ -140,9 +153,8 @@ static void append(char *dst, size_t cap, const char *src)
         memcpy(dst + n, src, m + 1);
 }
 
-static void on_signal(int sig)
+static void remove_staged(lf_outdir *od)
 {
-    lf_outdir *od = signal_outdir;
     if (od && od->stage[0]) {
         char path[LF_PATH_MAX + 384];
         for (int i = 0; i < od->n_files; i++) {
@@ -156,6 +168,12 @@ static void on_signal(int sig)
         for (int i = od->n_created - 1; i >= 0; i--)
             rmdir(od->created[i]);
     }
+}
+
+static void on_signal(int sig)
+{
+    remove_staged(signal_framedir);
+    remove_staged(signal_outdir);
     static const char msg[] = "lavaflow: interrupted\n";
     if (write(STDERR_FILENO, msg, sizeof msg - 1) < 0) {
         /* nothing more to do */
@@ -173,6 +191,11 @@ typedef struct run_state {
     int n_sets;
     bool quiet;
     bool profile;
+    const char *frames_dir; /* NULL: no frames */
+    const char *video;      /* NULL: no video */
+    double frame_every;     /* 0: end_s / FRAMES_DEFAULT */
+    uint32_t frame_w, frame_h;
+    lf_view view;
 
     char err[2048];
     log_state log;
@@ -191,6 +214,11 @@ typedef struct run_state {
     bool warned_cap;
     double wall0;
     double t_cur; /* the last target handed to lf_sim_advance_to */
+    lf_renderer *renderer;
+    lf_outdir frames_out;
+    lf_outdir *frames;      /* &frames_out, or &out when both name one directory */
+    uint8_t *rgba;
+    int n_frames;
 } run_state;
 
 /* Turns a failed library call into the error message. */
@@ -407,6 +435,153 @@ static void print_profile(run_state *rs)
     printf("%-18s %14llu\n", "total", (unsigned long long)bytes);
 }
 
+/* ---------------------------------------------------------------- frames */
+
+/* Frame k's time: 0, S, 2S, ... up to end_s, and end_s itself last. */
+static int frame_count(const run_state *rs)
+{
+    double end = rs->scene.run.end_s;
+    int n = (int)floor(end / rs->frame_every * (1 + 1e-12)) + 1;
+    if ((n - 1) * rs->frame_every < end * (1 - 1e-12))
+        n++;
+    return n;
+}
+
+static double frame_time(const run_state *rs, int k)
+{
+    double t = k * rs->frame_every;
+    return t < rs->scene.run.end_s ? t : rs->scene.run.end_s;
+}
+
+static void png_write(void *ctx, void *data, int size)
+{
+    fwrite(data, 1, (size_t)size, (FILE *)ctx); /* errors surface in lf_outdir_close */
+}
+
+/* Renders the simulation as it stands into DIR/frame_NNNNN.png, with a HUD line. */
+static int write_frame(run_state *rs)
+{
+    lf_stats st;
+    lf_result r = lf_sim_read(rs->sim, &st, NULL, 0, NULL);
+    if (r)
+        return lib_fail(rs, r, "reading the simulation state");
+    const char *base = strrchr(rs->scene_path, '/');
+    base = base ? base + 1 : rs->scene_path;
+    char hud[512];
+    snprintf(hud, sizeof hud, "%.200s\nt = %.1f s   particles = %u   lava = %.4g m3", base, st.t_s, st.particles,
+             st.lava_m3);
+    lf_camera cam;
+    lf_camera_frame_terrain(rs->sim, &cam);
+    r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud },
+                             rs->frame_w, rs->frame_h, rs->rgba);
+    if (r)
+        return lib_fail(rs, r, "rendering a frame");
+    flush_pending(&rs->log);
+    size_t px = (size_t)rs->frame_w * rs->frame_h;
+    for (size_t k = 0; k < px; k++) /* RGBA -> RGB in place: the frames are opaque */
+        memmove(rs->rgba + 3 * k, rs->rgba + 4 * k, 3);
+    char name[64];
+    snprintf(name, sizeof name, "frame_%05d.png", rs->n_frames);
+    FILE *f = lf_outdir_create(rs->frames, name, rs->err, sizeof rs->err);
+    if (!f)
+        return 1;
+    int ok = stbi_write_png_to_func(png_write, f, (int)rs->frame_w, (int)rs->frame_h, 3, rs->rgba,
+                                    (int)rs->frame_w * 3);
+    if (lf_outdir_close(rs->frames, f, name, rs->err, sizeof rs->err))
+        return 1;
+    if (!ok) {
+        snprintf(rs->err, sizeof rs->err, "%s/%s: PNG encoding failed", rs->frames_dir, name);
+        return 1;
+    }
+    rs->n_frames++;
+    return 0;
+}
+
+/* True when an executable NAME is on PATH. */
+static bool on_path(const char *name)
+{
+    const char *path = getenv("PATH");
+    if (!path)
+        return false;
+    char buf[LF_PATH_MAX + 64];
+    while (*path) {
+        size_t n = strcspn(path, ":");
+        if (n > 0 && n < LF_PATH_MAX) {
+            snprintf(buf, sizeof buf, "%.*s/%s", (int)n, path, name);
+            if (access(buf, X_OK) == 0)
+                return true;
+        }
+        path += n;
+        if (*path == ':')
+            path++;
+    }
+    return false;
+}
+
+/* --video: ffmpeg encodes the committed frames into FILE.partial, renamed to
+ * FILE only when it succeeded. */
+static int encode_video(run_state *rs)
+{
+    char pattern[LF_PATH_MAX + 32], partial[LF_PATH_MAX + 16];
+    snprintf(pattern, sizeof pattern, "%s/frame_%%05d.png", rs->frames_dir);
+    snprintf(partial, sizeof partial, "%s.partial", rs->video);
+    char *argv[] = { "ffmpeg", "-y", "-loglevel", "error", "-framerate", VIDEO_FPS, "-i", pattern,
+                     "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+                     "-f", "mp4", partial, NULL };
+    fflush(stdout);
+    fflush(stderr);
+    pid_t pid = fork();
+    if (pid < 0) {
+        snprintf(rs->err, sizeof rs->err, "--video: cannot start ffmpeg: %s", strerror(errno));
+        return 1;
+    }
+    if (pid == 0) {
+        execvp("ffmpeg", argv);
+        _exit(127);
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        unlink(partial);
+        snprintf(rs->err, sizeof rs->err, "--video: ffmpeg failed (status %d) encoding %s", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                 pattern);
+        return 1;
+    }
+    if (rename(partial, rs->video) != 0) {
+        unlink(partial);
+        snprintf(rs->err, sizeof rs->err, "%s: cannot write: %s", rs->video, strerror(errno));
+        return 1;
+    }
+    if (!rs->quiet)
+        fprintf(stderr, "lavaflow: encoded %d frames into %s\n", rs->n_frames, rs->video);
+    return 0;
+}
+
+/* Opens the frame directory (sharing the output's staging when both are one). */
+static int open_frames(run_state *rs)
+{
+    if (rs->scene.run.end_s > 0 && rs->frame_every <= 0)
+        rs->frame_every = rs->scene.run.end_s / FRAMES_DEFAULT;
+    if (rs->frame_every <= 0)
+        rs->frame_every = 1; /* end_s = 0: one frame */
+    if (rs->scene.run.end_s / rs->frame_every > 100000) {
+        snprintf(rs->err, sizeof rs->err, "--frame-every %g: more than 100000 frames for end_s = %g",
+                 rs->frame_every, rs->scene.run.end_s);
+        return 1;
+    }
+    struct stat a, b;
+    if (stat(rs->out_dir, &a) == 0 && stat(rs->frames_dir, &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino) {
+        rs->frames = &rs->out;
+        return 0;
+    }
+    if (lf_outdir_open(&rs->frames_out, rs->frames_dir, rs->err, sizeof rs->err))
+        return 1;
+    rs->frames = &rs->frames_out;
+    signal_framedir = rs->frames;
+    return 0;
+}
+
 /* Vents outside a file terrain can only be caught once its extent is known. */
 static int check_vents(run_state *rs)
 {
@@ -448,6 +623,8 @@ static int run(run_state *rs)
     if (lf_outdir_open(&rs->out, rs->out_dir, rs->err, sizeof rs->err))
         return 1;
     signal_outdir = &rs->out;
+    if (rs->frames_dir && open_frames(rs))
+        return 1;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     signal(SIGHUP, on_signal);
@@ -468,6 +645,18 @@ static int run(run_state *rs)
                 rs->scene_path, lf_context_device_name(rs->ctx), rs->terrain.nx, rs->terrain.ny,
                 rs->terrain.cell_m, rs->scene.n_vents, rs->scene.n_vents == 1 ? "" : "s");
 
+    if (rs->frames_dir) {
+        r = lf_renderer_create(&(lf_renderer_desc){ .sim = rs->sim }, &rs->renderer);
+        if (r)
+            return lib_fail(rs, r, "--frames: creating the renderer");
+        rs->rgba = malloc((size_t)rs->frame_w * rs->frame_h * 4);
+        if (!rs->rgba) {
+            snprintf(rs->err, sizeof rs->err, "--size %ux%u: out of memory", rs->frame_w, rs->frame_h);
+            return 1;
+        }
+        flush_pending(&rs->log);
+    }
+
     rs->stats_file = lf_outdir_create(&rs->out, "stats.csv", rs->err, sizeof rs->err);
     if (!rs->stats_file)
         return 1;
@@ -475,10 +664,25 @@ static int run(run_state *rs)
 
     rs->wall0 = now_s();
     double last_print = rs->wall0;
-    for (int i = 0; i < rs->n_times; i++) {
-        if (advance(rs, rs->times[i], &last_print) || write_output(rs, rs->times[i]))
+    /* output times and frame times, in order; a time that is both does both */
+    int n_frames = rs->frames_dir ? frame_count(rs) : 0;
+    for (int i = 0, k = 0; i < rs->n_times || k < n_frames;) {
+        double to = i < rs->n_times ? rs->times[i] : INFINITY;
+        double tf = k < n_frames ? frame_time(rs, k) : INFINITY;
+        double t = fmin(to, tf);
+        if (advance(rs, t, &last_print))
             return 1;
-        last_print = now_s();
+        if (to == t) {
+            if (write_output(rs, t))
+                return 1;
+            last_print = now_s();
+            i++;
+        }
+        if (tf == t) {
+            if (write_frame(rs))
+                return 1;
+            k++;
+        }
     }
     if (rs->scene.effects.solidify && write_final_terrain(rs))
         return 1;
@@ -499,21 +703,38 @@ static int run(run_state *rs)
     signal_outdir = NULL;
     if (lf_outdir_commit(&rs->out, &rs->n_written, rs->err, sizeof rs->err))
         return 1;
+    if (rs->frames == &rs->frames_out) {
+        signal_framedir = NULL;
+        if (lf_outdir_commit(&rs->frames_out, NULL, rs->err, sizeof rs->err))
+            return 1;
+    }
     if (!rs->quiet) {
         char *full = realpath(rs->out_dir, NULL);
         fprintf(stderr, "lavaflow: wrote %d files to %s\n", rs->n_written,
                 full ? full : rs->out_dir);
         free(full);
+        if (rs->frames_dir) {
+            full = realpath(rs->frames_dir, NULL);
+            fprintf(stderr, "lavaflow: wrote %d frames (%ux%u, every %g s) to %s\n", rs->n_frames, rs->frame_w,
+                    rs->frame_h, rs->frame_every, full ? full : rs->frames_dir);
+            free(full);
+        }
     }
+    if (rs->video)
+        return encode_video(rs);
     return 0;
 }
 
 static void run_cleanup(run_state *rs)
 {
     signal_outdir = NULL;
+    signal_framedir = NULL;
     if (rs->stats_file)
         fclose(rs->stats_file);
+    lf_outdir_abort(&rs->frames_out); /* no-op after a commit, or when never opened */
     lf_outdir_abort(&rs->out); /* no-op after a commit */
+    lf_renderer_destroy(&rs->renderer);
+    free(rs->rgba);
     lf_sim_destroy(&rs->sim);
     lf_context_destroy(&rs->ctx);
     lf_heightmap_free(&rs->terrain);
@@ -523,6 +744,23 @@ static void run_cleanup(run_state *rs)
 }
 
 /* ---------------------------------------------------------------- main */
+
+/* "WxH", each 1..FRAME_MAX_SIDE, nothing else. */
+static bool parse_size(const char *v, uint32_t *w, uint32_t *h)
+{
+    char *end = NULL;
+    if (!(v[0] >= '0' && v[0] <= '9'))
+        return false;
+    unsigned long a = strtoul(v, &end, 10);
+    if (*end != 'x' || !(end[1] >= '0' && end[1] <= '9'))
+        return false;
+    unsigned long b = strtoul(end + 1, &end, 10);
+    if (*end || a < 1 || b < 1 || a > FRAME_MAX_SIDE || b > FRAME_MAX_SIDE)
+        return false;
+    *w = (uint32_t)a;
+    *h = (uint32_t)b;
+    return true;
+}
 
 /* Matches "--name VALUE" and "--name=VALUE"; *i advances past what it used. */
 static int option_value(int argc, char **argv, int *i, const char *name, const char **value)
@@ -583,6 +821,32 @@ int main(int argc, char **argv)
             if (m < 0 || !v[0])
                 return usage_error("%s needs SECTION.KEY=VALUE", "--set");
             rs.sets[rs.n_sets++] = v;
+        } else if ((m = option_value(argc, argv, &i, "--frames", &v)) != 0) {
+            if (m < 0 || !v[0])
+                return usage_error("%s needs a directory", "--frames");
+            rs.frames_dir = v;
+        } else if ((m = option_value(argc, argv, &i, "--frame-every", &v)) != 0) {
+            char *end = NULL;
+            double s = m < 0 ? 0 : strtod(v, &end);
+            if (m < 0 || end == v || *end || !(s > 0) || !isfinite(s))
+                return usage_error("--frame-every needs a positive number of seconds, not '%s'", m < 0 ? "" : v);
+            rs.frame_every = s;
+        } else if ((m = option_value(argc, argv, &i, "--size", &v)) != 0) {
+            if (m < 0 || !parse_size(v, &rs.frame_w, &rs.frame_h))
+                return usage_error("--size needs WxH, each 1..16384 pixels, not '%s'", m < 0 ? "" : v);
+        } else if ((m = option_value(argc, argv, &i, "--view", &v)) != 0) {
+            static const char *views[] = { "auto", "temperature", "thickness", "particles" };
+            int found = -1;
+            for (int k = 0; k < 4 && m > 0; k++)
+                if (!strcmp(v, views[k]))
+                    found = k;
+            if (found < 0)
+                return usage_error("--view needs auto, temperature, thickness or particles, not '%s'", m < 0 ? "" : v);
+            rs.view = (lf_view)found;
+        } else if ((m = option_value(argc, argv, &i, "--video", &v)) != 0) {
+            if (m < 0 || !v[0])
+                return usage_error("%s needs a file name", "--video");
+            rs.video = v;
         } else if (a[0] == '-' && a[1]) {
             return usage_error("unknown option '%s'", a);
         } else if (!rs.scene_path) {
@@ -593,6 +857,17 @@ int main(int argc, char **argv)
     }
     if (!rs.scene_path)
         return usage_error("%s", "run: missing SCENE.ini");
+    if (!rs.frames_dir && (rs.video || rs.frame_every > 0 || rs.frame_w || rs.view))
+        return usage_error("%s", "--video, --frame-every, --size and --view need --frames DIR");
+    if (!rs.frame_w) {
+        rs.frame_w = 960;
+        rs.frame_h = 540;
+    }
+    if (rs.video && !on_path("ffmpeg")) {
+        fputs("lavaflow: --video: ffmpeg not found on PATH (install ffmpeg, or leave out --video)\n", stderr);
+        free(rs.sets);
+        return 1;
+    }
 
     char out_buf[LF_PATH_MAX];
     if (!rs.out_dir) {

@@ -2,7 +2,8 @@
  * lavaflow: the headless command-line runner.
  *
  *   lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet]
- *                [--frames DIR [--frame-every S] [--size WxH] [--view V] [--video FILE.mp4]]
+ *                [--frames DIR [--frame-every S] [--size WxH] [--view V] [--camera Y,P[,Z]]
+ *                 [--video FILE.mp4]]
  *
  * The interface is fixed by CLI_CONTRACT.md and documented in docs/FORMATS.md.
  * Errors end in exactly one line "lavaflow: <message>" on stderr, exit status 1
@@ -48,6 +49,8 @@ static const char usage_text[] =
     "  --frame-every S        simulated seconds between frames (default end_s/100)\n"
     "  --size WxH             frame size in pixels (default 960x540)\n"
     "  --view V               auto | temperature | thickness | particles (default auto)\n"
+    "  --camera YAW,PITCH[,ZOOM]  orbit angles in degrees (default: from the first vent's side,\n"
+    "                         35 degrees up) and ZOOM x closer, towards the first vent\n"
     "  --video FILE.mp4       also encode the frames with ffmpeg (needs --frames)\n"
     "\n"
     "Environment: LAVAFLOW_DEVICE (device index or name substring),\n"
@@ -196,6 +199,8 @@ typedef struct run_state {
     double frame_every;     /* 0: end_s / FRAMES_DEFAULT */
     uint32_t frame_w, frame_h;
     lf_view view;
+    bool camera_set;        /* --camera given */
+    double cam_yaw, cam_pitch, cam_zoom;
 
     char err[2048];
     log_state log;
@@ -453,6 +458,34 @@ static double frame_time(const run_state *rs, int k)
     return t < rs->scene.run.end_s ? t : rs->scene.run.end_s;
 }
 
+/* The whole terrain, seen from the side of the first vent (the flow runs
+ * away from the centre, so it faces the camera); --camera YAW,PITCH,ZOOM
+ * overrides the angles and moves in ZOOM times closer, towards that vent. */
+static void frame_camera(const run_state *rs, lf_camera *cam)
+{
+    lf_camera_frame_terrain(rs->sim, cam);
+    const lf_heightmap *hm = &rs->terrain;
+    double cx = cam->target_m[0], cy = cam->target_m[1];
+    double vx = cx, vy = cy;
+    if (rs->scene.n_vents > 0) {
+        vx = rs->scene.vents[0].x_m;
+        vy = rs->scene.vents[0].y_m;
+        if (hypot(vx - cx, vy - cy) > 0.02 * hypot(hm->nx, hm->ny) * hm->cell_m)
+            cam->yaw_deg = atan2(vy - cy, vx - cx) * 180 / 3.14159265358979323846;
+    }
+    if (!rs->camera_set)
+        return;
+    cam->yaw_deg = rs->cam_yaw;
+    cam->pitch_deg = rs->cam_pitch;
+    double f = 1 - 1 / rs->cam_zoom;
+    cam->distance_m /= rs->cam_zoom;
+    cam->target_m[0] = cx + f * (vx - cx);
+    cam->target_m[1] = cy + f * (vy - cy);
+    int i = (int)(cam->target_m[0] / hm->cell_m), j = (int)(cam->target_m[1] / hm->cell_m);
+    if (i >= 0 && j >= 0 && i < hm->nx && j < hm->ny && isfinite(hm->z[(size_t)j * hm->nx + i]))
+        cam->target_m[2] += f * (hm->z[(size_t)j * hm->nx + i] - cam->target_m[2]);
+}
+
 static void png_write(void *ctx, void *data, int size)
 {
     fwrite(data, 1, (size_t)size, (FILE *)ctx); /* errors surface in lf_outdir_close */
@@ -471,7 +504,7 @@ static int write_frame(run_state *rs)
     snprintf(hud, sizeof hud, "%.200s\nt = %.1f s   particles = %u   lava = %.4g m3", base, st.t_s, st.particles,
              st.lava_m3);
     lf_camera cam;
-    lf_camera_frame_terrain(rs->sim, &cam);
+    frame_camera(rs, &cam);
     r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud },
                              rs->frame_w, rs->frame_h, rs->rgba);
     if (r)
@@ -843,6 +876,29 @@ int main(int argc, char **argv)
             if (found < 0)
                 return usage_error("--view needs auto, temperature, thickness or particles, not '%s'", m < 0 ? "" : v);
             rs.view = (lf_view)found;
+        } else if ((m = option_value(argc, argv, &i, "--camera", &v)) != 0) {
+            char *end = NULL;
+            double y = 0, p = 0, z = 1;
+            bool ok = m > 0;
+            if (ok) {
+                y = strtod(v, &end);
+                ok = end != v && *end == ',';
+            }
+            if (ok) {
+                const char *q = end + 1;
+                p = strtod(q, &end);
+                ok = end != q && (*end == ',' || !*end);
+            }
+            if (ok && *end == ',') {
+                const char *q = end + 1;
+                z = strtod(q, &end);
+                ok = end != q && !*end;
+            }
+            if (!ok || !isfinite(y) || !(p > 0 && p < 90) || !(z >= 1 && z <= 1000))
+                return usage_error("--camera needs YAW,PITCH[,ZOOM] (degrees; 0 < PITCH < 90; ZOOM 1..1000), not '%s'",
+                                   m < 0 ? "" : v);
+            rs.camera_set = true;
+            rs.cam_yaw = y, rs.cam_pitch = p, rs.cam_zoom = z;
         } else if ((m = option_value(argc, argv, &i, "--video", &v)) != 0) {
             if (m < 0 || !v[0])
                 return usage_error("%s needs a file name", "--video");
@@ -857,8 +913,8 @@ int main(int argc, char **argv)
     }
     if (!rs.scene_path)
         return usage_error("%s", "run: missing SCENE.ini");
-    if (!rs.frames_dir && (rs.video || rs.frame_every > 0 || rs.frame_w || rs.view))
-        return usage_error("%s", "--video, --frame-every, --size and --view need --frames DIR");
+    if (!rs.frames_dir && (rs.video || rs.frame_every > 0 || rs.frame_w || rs.view || rs.camera_set))
+        return usage_error("%s", "--video, --frame-every, --size, --view and --camera need --frames DIR");
     if (!rs.frame_w) {
         rs.frame_w = 960;
         rs.frame_h = 540;

@@ -21,11 +21,11 @@ vec4 surf_at(ivec2 t)
     return imageLoad(surf, clamp(t, ivec2(0), ivec2(pc.dims.xy) - 1));
 }
 
-/* Hill shading (the cartographic convention: sun from the north-west, 45 degrees up). */
+/* Hill shading: the cartographic sun from the north-west, but high. */
 float hill_shade(vec3 n)
 {
-    const vec3 sun = normalize(vec3(-0.5, 0.5, 0.7071));
-    return 0.3 + 0.7 * max(dot(normalize(n), sun), 0.0);
+    const vec3 sun = normalize(vec3(-0.3536, 0.3536, 0.866)); /* 60 degrees up: flanks facing away stay readable */
+    return 0.35 + 0.65 * max(dot(normalize(n), sun), 0.0);
 }
 
 /* Elevation palette: green lowlands, olive, grey rock, pale summits. Red never

@@ -5,7 +5,7 @@ sim_shaders = [
   'step_begin', 'grid_key', 'scan_reduce', 'scan_top', 'scan_down', 'grid_scatter',
   'grid_cell_sort', 'grid_reorder', 'thickness', 'gradient', 'velocity', 'step_end',
   'advect', 'emit', 'field', 'terrain_gradient', 'heat', 'solidify_plan', 'deposit',
-  'frame_begin', 'surface',
+  'frame_begin', 'surface', 'tile_mark', 'tile_list',
 ]
 shader_headers = []
 foreach s : sim_shaders

@@ -1,7 +1,9 @@
 /* The pass graph follows the scene's effects (issue 7): for isothermal,
  * thermal and thermal + solidify scenes the step's pass list, the dispatch
  * counts and the pipelines are exactly the expected ones, and a disabled
- * effect allocates no memory beyond a 16-byte placeholder binding. */
+ * effect allocates no memory beyond a 16-byte placeholder binding. The
+ * active tiles of an output refresh are exactly the tiles within one kernel
+ * radius of a particle, and the neighbour grid spans the lava, not the terrain. */
 #include <string.h>
 #include "sim/sim_internal.h"
 #include "testsim.h"
@@ -46,12 +48,14 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
         REQUIRE(p[i].per_step == per);
         REQUIRE(p[i].dispatches == per * s.steps);
     }
-    /* pipelines: the step's passes plus field (outputs); terrain_gradient
-     * (creation) and nothing else */
+    /* pipelines: the step's passes plus tile_mark, tile_list and field
+     * (outputs); terrain_gradient (creation) and nothing else: no surface or
+     * frame_begin until the scene is drawn */
     int pipes = 0;
     for (int i = 0; i < LF_PASS_COUNT; i++)
         pipes += R.sim->pipe[i] != VK_NULL_HANDLE;
-    REQUIRE(pipes == n + 1 + !solidify);
+    REQUIRE(pipes == n + 3 + !solidify);
+    REQUIRE(!R.sim->pipe[LF_PASS_SURFACE] && !R.sim->pipe[LF_PASS_FRAME_BEGIN] && !R.sim->surface.image);
     REQUIRE((R.sim->pipe[LF_PASS_HEAT] != VK_NULL_HANDLE) == thermal);
     REQUIRE((R.sim->pipe[LF_PASS_DEPOSIT] != VK_NULL_HANDLE) == solidify);
     /* memory: the deposit grid exists only with solidify */
@@ -69,6 +73,68 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
     run_end(&R);
 }
 
+static int tile_of(const SimParams *p, int tx, int ty) { return ty * (int)((p->tnx + LF_TILE - 1) / LF_TILE) + tx; }
+
+/* Two flows 100 m apart on a 200 x 64 m plane: after two refreshes of the
+ * same state, the active-tile list is exactly the set of tiles holding a
+ * texel centre within a kernel radius of some particle (texel_range), which
+ * leaves the gap between the flows out. */
+static void check_tiles(lf_context *ctx)
+{
+    run R;
+    flat(&R, 200, 64, 1.0);
+    R.sc.n_vents = 2;
+    R.sc.vents[0].x_m = 40;
+    R.sc.vents[0].rate_m3s = 1;
+    R.sc.vents[1] = R.sc.vents[0];
+    R.sc.vents[1].x_m = 150;
+    REQUIRE(run_start(&R, ctx, LF_VELOCITY_GREEN));
+    REQUIRE(lf_sim_advance_to(R.sim, 30) == LF_SUCCESS);
+    uint32_t np = 0;
+    REQUIRE(lf_sim_read(R.sim, NULL, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+    R.sim->refreshed = false; /* refresh again: the same particles, so "was active" = active */
+    REQUIRE(lf_sim_read(R.sim, NULL, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+    const SimParams *p = &R.sim->params;
+    uint32_t nt = lf_sim_tiles(p);
+    char *want = calloc(nt, 1), *got = calloc(nt, 1);
+    for (uint32_t i = 0; i < np; i++) {
+        double x = R.p[i].x_m, y = R.p[i].y_m, l = R.p[i].kernel_m, c = p->tcell;
+        int x0 = (int)fmax(floor((x - l) / c - 0.5), 0), x1 = (int)fmin(floor((x + l) / c - 0.5) + 1, p->tnx - 1);
+        int y0 = (int)fmax(floor((y - l) / c - 0.5), 0), y1 = (int)fmin(floor((y + l) / c - 0.5) + 1, p->tny - 1);
+        for (int ty = y0 / LF_TILE; ty <= y1 / LF_TILE; ty++)
+            for (int tx = x0 / LF_TILE; tx <= x1 / LF_TILE; tx++)
+                want[tile_of(p, tx, ty)] = 1;
+    }
+    uint32_t disp[3], n_list = 0, *list = malloc(nt * 4);
+    REQUIRE(lf_sim_download(R.sim, LF_B_DISPATCH, LF_DISPATCH_TILES * 12, 12, disp) == LF_SUCCESS);
+    REQUIRE(lf_sim_download(R.sim, LF_B_TILE_LIST, 0, nt * 4, list) == LF_SUCCESS);
+    n_list = disp[0];
+    bool in_range = n_list <= nt;
+    REQUIRE(in_range);
+    for (uint32_t k = 0; in_range && k < n_list; k++) {
+        REQUIRE(list[k] < nt && !got[list[k]]); /* each tile once */
+        if (list[k] < nt)
+            got[list[k]] = 1;
+    }
+    uint32_t n_want = 0, differ = 0, gap = 0;
+    for (uint32_t t = 0; t < nt; t++) {
+        n_want += want[t];
+        differ += want[t] != got[t];
+    }
+    for (int ty = 0; ty < (int)((p->tny + LF_TILE - 1) / LF_TILE); ty++) /* x = 88..104 m: between the flows */
+        gap += got[tile_of(p, 11, ty)] + got[tile_of(p, 12, ty)];
+    printf("active tiles: %u listed, %u expected, %u differ, %u of %u terrain tiles; %u in the gap\n", n_list, n_want, differ,
+           n_list, nt, gap);
+    REQUIRE(n_want > 0 && differ == 0 && gap == 0 && n_list < nt / 2);
+    /* the neighbour grid of the last refresh spans the two flows' box, not the terrain */
+    SimState st;
+    REQUIRE(lf_sim_download(R.sim, LF_B_STATE, 0, sizeof st, &st) == LF_SUCCESS);
+    REQUIRE(st.gx0 > 0 && st.gx0 + st.gnx * st.cell < p->width);
+    printf("neighbour grid: %ux%u cells of %.2f m from x = %.1f m (terrain %.0f m)\n", st.gnx, st.gny, st.cell, st.gx0, p->width);
+    free(want), free(got), free(list);
+    run_end(&R);
+}
+
 int main(void)
 {
     lf_context *ctx = NULL;
@@ -78,6 +144,7 @@ int main(void)
     check_effects(ctx, false, false);
     check_effects(ctx, true, false);
     check_effects(ctx, true, true);
+    check_tiles(ctx);
     REQUIRE(lf_context_validation_messages(ctx) == 0);
     lf_context_destroy(&ctx);
     return TEST_SUMMARY();

@@ -84,14 +84,20 @@ int main(void)
     st->t_target = 100;
     st->lmax_bits = 0;
     memcpy(&st->lmax_bits, &lmax, 4);
+    float box[4]; /* the grid spans the live particles' box, as advect and emit leave it */
+    lf_ref_box(in, N, box);
+    memcpy(st->bbox, box, sizeof box);
     lf_sim_upload(sim, LF_B_P_IN, 0, N * sizeof(Particle), in);
 
     /* --- sort --- */
     REQUIRE(lf_sim_run(sim, lf_sort_calls, lf_sort_ncalls, 0) == LF_SUCCESS);
     lf_ref ref = { .prm = &prm, .terrain = hm.z, .tgrad = tg_ref };
-    lf_ref_grid_size(&prm, lmax, &ref.st);
+    lf_ref_grid_size(&prm, lmax, box, &ref.st);
     REQUIRE_FEQ(st->cell, ref.st.cell, 0);
-    REQUIRE(st->gnx == ref.st.gnx && st->gny == ref.st.gny);
+    REQUIRE(st->gnx == ref.st.gnx && st->gny == ref.st.gny && st->ncells == ref.st.ncells);
+    REQUIRE_FEQ(st->gx0, ref.st.gx0, 0);
+    REQUIRE_FEQ(st->gy0, ref.st.gy0, 0);
+    REQUIRE(st->ncells < prm.ncells_max); /* the box, not the terrain */
     size_t ncs = prm.ncells_max + 2;
     uint32_t *cs_gpu = malloc(ncs * 4), *idx_gpu = malloc(N * 4), *idx_ref = malloc(N * 4);
     ref.cell_start = malloc(ncs * 4);
@@ -101,7 +107,7 @@ int main(void)
     lf_sim_download(sim, LF_B_SORTED_IDX, 0, N * 4, idx_gpu);
     REQUIRE(st->count == ref.count);
     REQUIRE(ref.count == N - (N + 91) / 97);
-    REQUIRE(memcmp(cs_gpu, ref.cell_start, (prm.ncells_max + 1) * 4) == 0);
+    REQUIRE(memcmp(cs_gpu, ref.cell_start, (ref.st.ncells + 1) * 4) == 0);
     REQUIRE(memcmp(idx_gpu, idx_ref, ref.count * 4) == 0);
     Particle *p_gpu = calloc(N, sizeof(Particle));
     lf_sim_download(sim, LF_B_P_OUT, 0, ref.count * sizeof(Particle), p_gpu);
@@ -238,7 +244,21 @@ int main(void)
     for (uint32_t i = 0; i < n; i++)
         ref.p[i].T = 1200 + 0.1f * i; /* a temperature that varies for the field's average */
     lf_sim_upload(sim, LF_B_P_OUT, 0, n * sizeof(Particle), ref.p);
-    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_FIELD, 0 } }, 3, 1);
+    /* every tile listed once, as the first surface rebuild does, so the
+     * field covers the whole terrain (test_effects checks the active list) */
+    uint32_t ntile = lf_sim_tiles(&prm), *flags = malloc(ntile * 4);
+    for (uint32_t k = 0; k < ntile; k++)
+        flags[k] = LF_TILE_WAS_ACTIVE;
+    lf_sim_upload(sim, LF_B_TILE_FLAG, 0, ntile * 4, flags);
+    free(flags);
+    uint32_t all[4] = { 0, 0, (prm.tnx - 1) / LF_TILE, (prm.tny - 1) / LF_TILE };
+    memcpy(st->tile_scan, all, sizeof all);
+    uint32_t d_tiles[3] = { 0, 1, 1 }, d_scan[3] = { (ntile + LF_WG - 1) / LF_WG, 1, 1 };
+    lf_sim_upload(sim, LF_B_DISPATCH, LF_DISPATCH_TILES * 12, 12, d_tiles);
+    lf_sim_upload(sim, LF_B_DISPATCH, LF_DISPATCH_TILE_SCAN * 12, 12, d_scan);
+    lf_sim_run(sim, lf_refresh_calls, lf_refresh_ncalls, 1);
+    lf_sim_download(sim, LF_B_DISPATCH, LF_DISPATCH_TILES * 12, 12, d_tiles);
+    REQUIRE(d_tiles[0] == ntile);
     /* mode 1 wrote (h, l) to grad; the field used the current grid, which the
      * reference rebuilds from the same (unsorted-since) particles */
     float *hl = calloc(n, 16), *f_gpu = calloc(nt, 8), *f_ref = calloc(nt, 8);

@@ -25,8 +25,14 @@
 #define LF_SCAN_PER_THREAD 4
 #define LF_SCAN_BLOCK (LF_SCAN_WG * LF_SCAN_PER_THREAD) /* elements per scan block */
 #define LF_TEX_WG 8       /* 8x8 texel passes */
+#define LF_TILE LF_TEX_WG /* active tiles: LF_TILE x LF_TILE texels, one workgroup each */
+#define LF_TILE_ACTIVE 1u     /* tile_flag: lava reaches it now (tile_mark) or the write-back changed it */
+#define LF_TILE_WAS_ACTIVE 2u /* tile_flag: listed by the last refresh */
 #define LF_MAX_GPU_VENTS 16
 #define LF_MAX_GPU_RATE_POINTS 32
+
+#define LF_BOX_EMPTY_MIN 0x7f7fffffu /* SimState.bbox min of an empty box: FLT_MAX's bits */
+#define LF_BOX_NONE 0xffffffffu      /* min of an empty integer box (texels, tiles) */
 
 /* Particle.meta bits */
 #define LF_META_VENT_MASK 0xffffu
@@ -63,7 +69,9 @@
 #define LF_B_TGRAD 14     /* terrain gradient at cell corners ((nx+1)(ny+1) x 2) */
 #define LF_B_FIELD 15     /* gridded lava (thickness, temperature) per texel (output / render) */
 #define LF_B_DEPOSIT 16   /* solidified thickness added to the terrain per texel */
-#define LF_NUM_BINDINGS 17
+#define LF_B_TILE_FLAG 17 /* per tile: LF_TILE_* bits */
+#define LF_B_TILE_LIST 18 /* active tiles of the last refresh (tile index ty * ntx + tx) */
+#define LF_NUM_BINDINGS 19
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */
@@ -71,11 +79,12 @@
 #define LF_DISPATCH_SCAN 2      /* over scan blocks */
 #define LF_DISPATCH_ONE 3       /* one workgroup, or zero when the step is idle */
 #define LF_DISPATCH_EMIT 4      /* over particles emitted this step */
-#define LF_DISPATCH_TEXELS 5    /* over terrain texels (8x8 groups) */
+#define LF_DISPATCH_TILES 5     /* one 8x8 group per active tile (x counted by tile_list) */
 #define LF_DISPATCH_COPY 6      /* over count_all even when idle: the reorder always swaps buffers */
 #define LF_DISPATCH_DEPOSIT 7   /* over the texels of this step's deposit box */
 #define LF_DISPATCH_CORNERS 8   /* over the terrain-gradient corners that box changed */
-#define LF_NUM_DISPATCH 9
+#define LF_DISPATCH_TILE_SCAN 9 /* over the tiles of the refresh's scan region (at least one group) */
+#define LF_NUM_DISPATCH 10
 
 LF_STRUCT(LfVent) {
     lf_float x, y, radius, temperature;
@@ -145,7 +154,14 @@ LF_STRUCT(SimState) {
     lf_uint box[4];     /* this step's deposit box in texels: x0, y0, x1, y1 (inclusive; atomics) */
     lf_uint corner0[2]; /* origin of the LF_DISPATCH_CORNERS region */
     lf_uint pad_s;
-    lf_uint draw[4];    /* VkDrawIndirectCommand for the renderer's particle pass: {6, count, 0, 0} (surface pass) */
+    lf_float gx0, gy0;  /* neighbour-grid origin: the grid covers the lava's bounding box, not the terrain */
+    lf_uint ncells;     /* gnx * gny: cells this step; key ncells is the dead bin */
+    lf_uint nblocks;    /* scan blocks over ncells + 1 */
+    lf_uint bbox[4];    /* live particles' box as float bits (x0, y0, x1, y1; positions >= 0, atomics); x0 > x1: empty */
+    lf_uint draw[4];    /* VkDrawIndirectCommand for the renderer's particle pass: {6, count, 0, 0} (tile_list) */
+    lf_uint tile_region[4]; /* tiles (x0, y0, x1, y1) the last refresh's lava box reached; x0 > x1: empty */
+    lf_uint tile_scan[4];   /* this refresh's scan region: tile_region, the new lava box and dirty */
+    lf_uint dirty[4];       /* tiles the write-back changed since the last refresh */
     lf_uint emitted[LF_MAX_GPU_VENTS];   /* particles emitted per vent */
     lf_uint outflow[LF_MAX_GPU_VENTS];   /* particles that left the domain per vent */
     lf_uint solidified[LF_MAX_GPU_VENTS]; /* particles that joined the terrain per vent */

@@ -20,13 +20,22 @@ layout(std430, binding = LF_B_TERRAIN) buffer TerrainBuf { float terrain[]; };
 layout(std430, binding = LF_B_TGRAD) buffer TGradBuf { vec2 tgrad[]; };
 layout(std430, binding = LF_B_FIELD) buffer FieldBuf { vec2 field[]; };
 layout(std430, binding = LF_B_DEPOSIT) buffer DepositBuf { float deposit[]; };
+layout(std430, binding = LF_B_TILE_FLAG) buffer TileFlagBuf { uint tile_flag[]; };
+layout(std430, binding = LF_B_TILE_LIST) buffer TileListBuf { uint tile_list[]; };
+
+// Texel of this invocation in a pass dispatched over the active tiles.
+uvec2 tile_texel()
+{
+    uint tile = tile_list[gl_WorkGroupID.x], ntx = (prm.tnx + LF_TILE - 1u) / LF_TILE;
+    return uvec2(tile % ntx, tile / ntx) * LF_TILE + gl_LocalInvocationID.xy;
+}
 
 // mode: 0 = a simulation step; 1 = an output refresh (writes only scratch).
 layout(push_constant) uniform Push { uint mode; uint arg; } pc;
 
 ivec2 grid_cell(vec2 x)
 {
-    return clamp(ivec2(floor(x / st.cell)), ivec2(0), ivec2(int(st.gnx) - 1, int(st.gny) - 1));
+    return clamp(ivec2(floor((x - vec2(st.gx0, st.gy0)) / st.cell)), ivec2(0), ivec2(int(st.gnx) - 1, int(st.gny) - 1));
 }
 
 // The contiguous sorted range of row cy = c.y + dy, columns c.x-R..c.x+R.

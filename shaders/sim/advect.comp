@@ -3,36 +3,41 @@
 // Move particles by u dt (explicit model: symplectic Euler on du/dt), apply
 // the step's temperature, and retire particles that left the terrain
 // (outflow) or solidified into it (the deposit pass already added their
-// volume to the heightmap), both counted per vent for the volume ledger.
+// volume to the heightmap), both counted per vent for the volume ledger;
+// grow the box of the live ones for the next step's neighbour grid.
 #include "sim_common.glsl"
+#include "bbox.glsl"
 layout(local_size_x = LF_WG) in;
 
 void main()
 {
     uint i = gl_GlobalInvocationID.x;
-    if (i >= st.count)
-        return;
-    Particle p = p_out[i];
-    float nu = viscosity_at(p.T) / prm.rho; // this step's viscosity (before the heat update)
-    p.T = vel[i].w;
-    if ((p.meta & LF_META_SOLID) != 0u) {
-        p.meta |= LF_META_DEAD;
-        atomicAdd(st.solidified[p.meta & LF_META_VENT_MASK], 1u);
+    bool live = false;
+    vec2 x = vec2(0.0);
+    if (i < st.count) {
+        Particle p = p_out[i];
+        float nu = viscosity_at(p.T) / prm.rho; // this step's viscosity (before the heat update)
+        p.T = vel[i].w;
+        if ((p.meta & LF_META_SOLID) != 0u) {
+            p.meta |= LF_META_DEAD;
+            atomicAdd(st.solidified[p.meta & LF_META_VENT_MASK], 1u);
+        } else {
+            float dt = st.dt;
+            vec2 u = vel[i].xy;
+            if (prm.velocity_model == LF_VM_EXPLICIT) // basal drag implicit: stable at any dt
+                u = (vec2(p.ux, p.uy) + dt * u) / (1.0 + 3.0 * nu * dt / (p.h * p.h));
+            x = vec2(p.x, p.y) + dt * u;
+            p.x = x.x;
+            p.y = x.y;
+            p.ux = u.x;
+            p.uy = u.y;
+            live = x.x >= 0.0 && x.y >= 0.0 && x.x < prm.width && x.y < prm.height;
+            if (!live) {
+                p.meta |= LF_META_DEAD;
+                atomicAdd(st.outflow[p.meta & LF_META_VENT_MASK], 1u);
+            }
+        }
         p_out[i] = p;
-        return;
     }
-    float dt = st.dt;
-    vec2 u = vel[i].xy;
-    if (prm.velocity_model == LF_VM_EXPLICIT) // basal drag implicit: stable at any dt
-        u = (vec2(p.ux, p.uy) + dt * u) / (1.0 + 3.0 * nu * dt / (p.h * p.h));
-    vec2 x = vec2(p.x, p.y) + dt * u;
-    p.x = x.x;
-    p.y = x.y;
-    p.ux = u.x;
-    p.uy = u.y;
-    if (!(x.x >= 0.0 && x.y >= 0.0 && x.x < prm.width && x.y < prm.height)) {
-        p.meta |= LF_META_DEAD;
-        atomicAdd(st.outflow[p.meta & LF_META_VENT_MASK], 1u);
-    }
-    p_out[i] = p;
+    bbox_grow(live, x); // the next step's neighbour grid
 }

@@ -5,13 +5,13 @@
 // low-discrepancy sequence in the vent disc for effusion. Fixed-point
 // arithmetic keeps the sequence exact for any particle count.
 #include "sim_common.glsl"
+#include "bbox.glsl"
 layout(local_size_x = LF_WG) in;
 
-void main()
+vec2 emitted_at;
+
+void emit(uint k)
 {
-    uint k = gl_GlobalInvocationID.x;
-    if (k >= st.n_new)
-        return;
     uint v = 0u;
     while (v + 1u < prm.n_vents && k >= st.emit_off[v] + st.emit_n[v])
         ++v;
@@ -43,4 +43,13 @@ void main()
     p.T_lo = 0.0;
     p.pad0 = 0.0;
     p_out[st.count + k] = p;
+    emitted_at = vec2(p.x, p.y);
+}
+
+void main()
+{
+    uint k = gl_GlobalInvocationID.x;
+    if (k < st.n_new)
+        emit(k);
+    bbox_grow(k < st.n_new, emitted_at);
 }

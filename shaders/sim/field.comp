@@ -11,7 +11,7 @@ layout(local_size_x = LF_TEX_WG, local_size_y = LF_TEX_WG) in;
 
 void main()
 {
-    uvec2 t = gl_GlobalInvocationID.xy;
+    uvec2 t = tile_texel(); // over the active tiles only; the rest stays zero
     if (t.x >= prm.tnx || t.y >= prm.tny)
         return;
     vec2 x = (vec2(t) + 0.5) * prm.tcell;

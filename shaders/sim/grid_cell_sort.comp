@@ -9,7 +9,7 @@ layout(local_size_x = LF_WG) in;
 void main()
 {
     uint c = gl_GlobalInvocationID.x;
-    if (c >= prm.ncells_max) // the dead bin needs no order
+    if (c >= st.ncells) // the dead bin needs no order
         return;
     uint s = cell_start[c], e = cell_start[c + 1u];
     for (uint a = s + 1u; a < e; ++a) {

@@ -15,7 +15,7 @@ void main()
             p_out[k] = p_in[k];
         return;
     }
-    uint count = cell_start[prm.ncells_max];
+    uint count = cell_start[st.ncells];
     if (k == 0u) { // later passes of the step use the exact count
         st.count = count;
         st.count_all = count;

@@ -8,7 +8,7 @@ shared uint tmp[LF_SCAN_WG];
 
 void main()
 {
-    uint n = prm.ncells_max + 1u;
+    uint n = st.ncells + 1u;
     uint lid = gl_LocalInvocationID.x;
     uint base = gl_WorkGroupID.x * LF_SCAN_BLOCK + lid * LF_SCAN_PER_THREAD;
     uint v[LF_SCAN_PER_THREAD];

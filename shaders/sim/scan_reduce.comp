@@ -9,7 +9,7 @@ shared uint partial[LF_SCAN_WG];
 
 void main()
 {
-    uint n = prm.ncells_max + 1u;
+    uint n = st.ncells + 1u;
     uint base = gl_WorkGroupID.x * LF_SCAN_BLOCK + gl_LocalInvocationID.x * LF_SCAN_PER_THREAD;
     uint s = 0u;
     for (uint k = 0u; k < LF_SCAN_PER_THREAD; ++k)

@@ -10,9 +10,9 @@ void main()
 {
     uint lid = gl_LocalInvocationID.x;
     uint carry = 0u;
-    for (uint base = 0u; base < prm.nblocks_max; base += LF_SCAN_WG) {
+    for (uint base = 0u; base < st.nblocks; base += LF_SCAN_WG) {
         uint i = base + lid;
-        uint v = i < prm.nblocks_max ? block_sums[i] : 0u;
+        uint v = i < st.nblocks ? block_sums[i] : 0u;
         tmp[lid] = v;
         barrier();
         // Hillis-Steele inclusive scan in shared memory.
@@ -22,12 +22,12 @@ void main()
             tmp[lid] += add;
             barrier();
         }
-        if (i < prm.nblocks_max)
+        if (i < st.nblocks)
             block_sums[i] = carry + tmp[lid] - v;
         uint total = tmp[LF_SCAN_WG - 1u];
         barrier();
         carry += total;
     }
     if (lid == 0u)
-        cell_start[prm.ncells_max + 1u] = carry;
+        cell_start[st.ncells + 1u] = carry;
 }

@@ -12,6 +12,9 @@ void main()
     if (st.n_solid == 0u)
         return;
     uvec2 b0 = uvec2(st.box[0], st.box[1]), b1 = uvec2(st.box[2], st.box[3]);
+    // the next refresh scans these tiles (the deposit pass marks them)
+    st.dirty = uint[4](min(st.dirty[0], b0.x / LF_TILE), min(st.dirty[1], b0.y / LF_TILE),
+                       max(st.dirty[2], b1.x / LF_TILE), max(st.dirty[3], b1.y / LF_TILE));
     uvec2 n = b1 - b0 + 1u;
     uint w = LF_TEX_WG;
     dispatch_args[LF_DISPATCH_DEPOSIT * 3u + 0u] = (n.x + w - 1u) / w;

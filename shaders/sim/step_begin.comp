@@ -23,35 +23,69 @@ void main()
     st.is_active = on ? 1u : 0u;
 
     // Grid cell = the largest kernel radius in use (METHOD.md 7), at least
-    // l_ref so the allocated grid always suffices.
+    // l_ref so the allocated grid always suffices. The grid spans the box of
+    // the live particles (grown by advect and emit), snapped to whole cells,
+    // so the sort's cell passes cost what the lava covers, not the terrain.
     float lmax = st.lmax_bits == 0u ? prm.l_ref : uintBitsToFloat(st.lmax_bits);
     float cell = clamp(lmax, prm.l_ref, prm.l_cap);
     cell = max(cell, max(prm.width / float(prm.gnx_max), prm.height / float(prm.gny_max)));
+    vec2 lo = vec2(0.0), hi = vec2(prm.width, prm.height);
+    bool has_box = st.bbox[0] <= st.bbox[2] && st.bbox[1] <= st.bbox[3];
+    if (has_box) {
+        lo = uintBitsToFloat(uvec2(st.bbox[0], st.bbox[1]));
+        hi = uintBitsToFloat(uvec2(st.bbox[2], st.bbox[3]));
+    }
+    vec2 g0 = floor(lo / cell) * cell;
     st.cell = cell;
-    st.gnx = min(uint(ceil(prm.width / cell)), prm.gnx_max);
-    st.gny = min(uint(ceil(prm.height / cell)), prm.gny_max);
+    st.gx0 = g0.x;
+    st.gy0 = g0.y;
+    st.gnx = min(uint(floor((hi.x - g0.x) / cell)) + 1u, prm.gnx_max);
+    st.gny = min(uint(floor((hi.y - g0.y) / cell)) + 1u, prm.gny_max);
+    st.ncells = st.gnx * st.gny;
+    st.nblocks = (st.ncells + 1u + LF_SCAN_BLOCK - 1u) / LF_SCAN_BLOCK;
     // Reset the reductions only for a step that will refill them: an idle
     // step runs no thickness pass, and a reset there would size the next
     // active step's grid for l_ref instead of the largest kernel radius.
     if (!refresh && on) {
         st.lmax_bits = 0u;
         st.dt_bits = floatBitsToUint(prm.max_dt);
+        st.bbox = uint[4](LF_BOX_EMPTY_MIN, LF_BOX_EMPTY_MIN, 0u, 0u);
+    }
+    // Output refresh: the tiles to scan for the active-tile list, from the
+    // lava box grown by the largest kernel radius (tile_mark), the last
+    // refresh's region (to clear what the lava left) and the write-back's.
+    if (refresh) {
+        uvec4 now = uvec4(LF_BOX_NONE, LF_BOX_NONE, 0u, 0u);
+        if (has_box) {
+            ivec2 a0, a1, b0, b1;
+            texel_range(lo, cell, a0, a1);
+            texel_range(hi, cell, b0, b1);
+            now = uvec4(uvec2(a0) / LF_TILE, uvec2(b1) / LF_TILE);
+        }
+        uvec4 prev = uvec4(st.tile_region[0], st.tile_region[1], st.tile_region[2], st.tile_region[3]);
+        uvec4 dirty = uvec4(st.dirty[0], st.dirty[1], st.dirty[2], st.dirty[3]);
+        uvec4 scan = uvec4(min(min(now.xy, prev.xy), dirty.xy), max(max(now.zw, prev.zw), dirty.zw));
+        st.tile_scan = uint[4](scan.x, scan.y, scan.z, scan.w);
+        st.tile_region = uint[4](now.x, now.y, now.z, now.w);
+        st.dirty = uint[4](LF_BOX_NONE, LF_BOX_NONE, 0u, 0u);
+        uint area = scan.x <= scan.z && scan.y <= scan.w ? (scan.z - scan.x + 1u) * (scan.w - scan.y + 1u) : 0u;
+        set_dispatch(LF_DISPATCH_TILE_SCAN, max((area + LF_WG - 1u) / LF_WG, 1u), 1u);
+        set_dispatch(LF_DISPATCH_TILES, 0u, 1u);
     }
     // empty deposit box: heat.comp grows it, solidify_plan.comp sizes its passes
     st.n_solid = 0u;
-    st.box[0] = 0xffffffffu;
-    st.box[1] = 0xffffffffu;
+    st.box[0] = LF_BOX_NONE;
+    st.box[1] = LF_BOX_NONE;
     st.box[2] = 0u;
     st.box[3] = 0u;
 
     uint a = on ? 1u : 0u;
     set_dispatch(LF_DISPATCH_PARTICLES, a * ((st.count_all + LF_WG - 1u) / LF_WG), 1u);
-    set_dispatch(LF_DISPATCH_CELLS, a * ((prm.ncells_max + 1u + LF_WG - 1u) / LF_WG), 1u);
-    set_dispatch(LF_DISPATCH_SCAN, a * prm.nblocks_max, 1u);
+    set_dispatch(LF_DISPATCH_CELLS, a * ((st.ncells + 1u + LF_WG - 1u) / LF_WG), 1u);
+    set_dispatch(LF_DISPATCH_SCAN, a * st.nblocks, 1u);
     set_dispatch(LF_DISPATCH_ONE, a, 1u);
     set_dispatch(LF_DISPATCH_EMIT, 0u, 1u);
     set_dispatch(LF_DISPATCH_COPY, (st.count_all + LF_WG - 1u) / LF_WG, 1u);
     set_dispatch(LF_DISPATCH_DEPOSIT, 0u, 0u);
     set_dispatch(LF_DISPATCH_CORNERS, 0u, 0u);
-    set_dispatch(LF_DISPATCH_TEXELS, (prm.tnx + LF_TEX_WG - 1u) / LF_TEX_WG, (prm.tny + LF_TEX_WG - 1u) / LF_TEX_WG);
 }

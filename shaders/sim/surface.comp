@@ -3,20 +3,13 @@
 // The surface image the renderer and game hosts sample (lavaflow.h,
 // "drop-in"): per terrain texel (terrain height, lava thickness, lava
 // temperature or 0, deposit), after the field pass has gathered the lava.
-// Thread 0 also writes the particle pass's indirect draw {6, count, 0, 0}.
 #include "sim_common.glsl"
 layout(local_size_x = LF_TEX_WG, local_size_y = LF_TEX_WG) in;
 layout(set = 1, binding = 0, rgba32f) uniform writeonly image2D surface_img;
 
 void main()
 {
-    uvec2 t = gl_GlobalInvocationID.xy;
-    if (t.x == 0u && t.y == 0u) {
-        st.draw[0] = 6u;
-        st.draw[1] = st.count;
-        st.draw[2] = 0u;
-        st.draw[3] = 0u;
-    }
+    uvec2 t = tile_texel(); // the active tiles of the refresh (the rest is unchanged)
     if (t.x >= prm.tnx || t.y >= prm.tny)
         return;
     uint k = t.y * prm.tnx + t.x;

@@ -8,43 +8,64 @@
 
 static float clampf(float v, float a, float b) { return v < a ? a : v > b ? b : v; }
 
-void lf_ref_grid_size(const SimParams *prm, float lmax, SimState *st)
+void lf_ref_box(const Particle *p, uint32_t n, float box[4])
+{
+    box[0] = box[1] = 3.4028235e38f;
+    box[2] = box[3] = 0;
+    for (uint32_t i = 0; i < n; i++)
+        if (!(p[i].meta & LF_META_DEAD)) {
+            box[0] = fminf(box[0], fmaxf(p[i].x, 0));
+            box[1] = fminf(box[1], fmaxf(p[i].y, 0));
+            box[2] = fmaxf(box[2], fmaxf(p[i].x, 0));
+            box[3] = fmaxf(box[3], fmaxf(p[i].y, 0));
+        }
+}
+
+void lf_ref_grid_size(const SimParams *prm, float lmax, const float box[4], SimState *st)
 {
     float cell = clampf(lmax > 0 ? lmax : prm->l_ref, prm->l_ref, prm->l_cap);
     cell = fmaxf(cell, fmaxf(prm->width / (float)prm->gnx_max, prm->height / (float)prm->gny_max));
+    float lo[2] = { 0, 0 }, hi[2] = { prm->width, prm->height };
+    if (box && box[0] <= box[2] && box[1] <= box[3]) {
+        lo[0] = box[0], lo[1] = box[1], hi[0] = box[2], hi[1] = box[3];
+    }
     st->cell = cell;
-    st->gnx = (uint32_t)ceilf(prm->width / cell);
-    st->gny = (uint32_t)ceilf(prm->height / cell);
+    st->gx0 = floorf(lo[0] / cell) * cell;
+    st->gy0 = floorf(lo[1] / cell) * cell;
+    st->gnx = (uint32_t)floorf((hi[0] - st->gx0) / cell) + 1;
+    st->gny = (uint32_t)floorf((hi[1] - st->gy0) / cell) + 1;
     if (st->gnx > prm->gnx_max)
         st->gnx = prm->gnx_max;
     if (st->gny > prm->gny_max)
         st->gny = prm->gny_max;
+    st->ncells = st->gnx * st->gny;
+    st->nblocks = (st->ncells + 1 + LF_SCAN_BLOCK - 1) / LF_SCAN_BLOCK;
 }
 
 static void cell_of(const SimState *st, float x, float y, int *cx, int *cy)
 {
-    *cx = (int)clampf(floorf(x / st->cell), 0, (float)st->gnx - 1);
-    *cy = (int)clampf(floorf(y / st->cell), 0, (float)st->gny - 1);
+    *cx = (int)clampf(floorf((x - st->gx0) / st->cell), 0, (float)st->gnx - 1);
+    *cy = (int)clampf(floorf((y - st->gy0) / st->cell), 0, (float)st->gny - 1);
 }
 
 uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *in, uint32_t n_all,
                      Particle *out, uint32_t *cell_start, uint32_t *sorted_idx)
 {
-    uint32_t nb = prm->ncells_max + 1;
+    uint32_t nb = st->ncells + 1;
     uint32_t *fill = calloc(nb, sizeof *fill);
     uint32_t *key = malloc((n_all ? n_all : 1) * sizeof *key);
     memset(cell_start, 0, (nb + 1) * sizeof *cell_start);
     for (uint32_t i = 0; i < n_all; i++) {
         int cx, cy;
         cell_of(st, in[i].x, in[i].y, &cx, &cy);
-        key[i] = (in[i].meta & LF_META_DEAD) ? prm->ncells_max : (uint32_t)cy * st->gnx + (uint32_t)cx;
+        key[i] = (in[i].meta & LF_META_DEAD) ? st->ncells : (uint32_t)cy * st->gnx + (uint32_t)cx;
         cell_start[key[i] + 1]++;
     }
     for (uint32_t c = 0; c < nb; c++)
         cell_start[c + 1] += cell_start[c];
     for (uint32_t i = 0; i < n_all; i++) /* in index order: stable */
         sorted_idx[cell_start[key[i]] + fill[key[i]]++] = i;
-    uint32_t count = cell_start[prm->ncells_max];
+    uint32_t count = cell_start[st->ncells];
     for (uint32_t k = 0; k < count; k++)
         out[k] = in[sorted_idx[k]];
     free(fill);

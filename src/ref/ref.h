@@ -21,10 +21,14 @@ typedef struct lf_ref {
     float *vel;           /* 4 per particle: u, v, dt bound, new temperature */
 } lf_ref;
 
-/* Grid sizing as step_begin does it, from lmax (0 = none yet). */
-void lf_ref_grid_size(const SimParams *prm, float lmax, SimState *st);
+/* The box of the live particles (x0, y0, x1, y1), as advect and emit grow it;
+ * x0 > x1 when there are none. */
+void lf_ref_box(const Particle *p, uint32_t n, float box[4]);
+/* Grid sizing as step_begin does it, from lmax (0 = none yet) and the live
+ * particles' box (NULL or empty: the whole terrain). */
+void lf_ref_grid_size(const SimParams *prm, float lmax, const float box[4], SimState *st);
 /* Stable counting sort by cell: out[k] = in[idx[k]], dead particles dropped.
- * Fills cell_start (ncells_max + 2) and sorted_idx (n_all). Returns live count. */
+ * Fills cell_start (st->ncells + 2) and sorted_idx (n_all). Returns live count. */
 uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *in, uint32_t n_all,
                      Particle *out, uint32_t *cell_start, uint32_t *sorted_idx);
 void lf_ref_terrain_gradient(const SimParams *prm, const float *terrain, float *tgrad);

@@ -27,6 +27,16 @@ static lf_result ensure_surface(lf_sim *sim)
     VkWriteDescriptorSet w = { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = sim->surface_set, .dstBinding = 0,
                                .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii };
     vkUpdateDescriptorSets(ctx->device, 1, &w, 0, NULL);
+    /* The image starts undefined: list every tile once (as "was active") so
+     * the first rebuild writes it all; later ones touch the lava's tiles. */
+    VkCommandBuffer cmd;
+    if ((res = lf_cmd_begin(ctx, &cmd)))
+        goto fail;
+    vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, LF_TILE_WAS_ACTIVE);
+    uint32_t all[4] = { 0, 0, (sim->params.tnx - 1) / LF_TILE, (sim->params.tny - 1) / LF_TILE };
+    vkCmdUpdateBuffer(cmd, sim->buf[LF_B_STATE].buf, offsetof(SimState, tile_region), sizeof all, all);
+    if ((res = lf_cmd_submit_wait(ctx, cmd)))
+        goto fail;
     return LF_SUCCESS;
 fail:
     lf_image_destroy(ctx, &sim->surface);
@@ -52,12 +62,7 @@ static void barrier_in(VkCommandBuffer cmd)
 
 static void record_surface(lf_sim *sim, VkCommandBuffer cmd)
 {
-    static const lf_pass_call surface = { LF_PASS_SURFACE, 0 };
-    lf_sim_record(sim, cmd, sim->parity, lf_sort_calls, lf_sort_ncalls, 1);
-    lf_sim_record(sim, cmd, sim->parity, lf_refresh_calls, lf_refresh_ncalls, 1);
-    sim->parity ^= 1; /* the sort wrote the particles, sorted, to the other buffer */
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 1, 1, &sim->surface_set, 0, NULL);
-    lf_sim_record(sim, cmd, sim->parity, &surface, 1, 1);
+    lf_sim_record_refresh(sim, cmd);
     /* the image, the sorted particles and the draw arguments, for the host's draws */
     global_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                    VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |

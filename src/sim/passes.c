@@ -23,6 +23,8 @@
 #include "deposit.spv.h"
 #include "frame_begin.spv.h"
 #include "surface.spv.h"
+#include "tile_mark.spv.h"
+#include "tile_list.spv.h"
 
 #define PASS(id, name, slot) [id] = { #name, lf_spv_##name, sizeof(lf_spv_##name), slot }
 
@@ -41,11 +43,13 @@ const lf_pass_info lf_pass_table[LF_PASS_COUNT] = {
     PASS(LF_PASS_STEP_END, step_end, LF_DISPATCH_ONE),
     PASS(LF_PASS_ADVECT, advect, LF_DISPATCH_PARTICLES),
     PASS(LF_PASS_EMIT, emit, LF_DISPATCH_EMIT),
-    PASS(LF_PASS_FIELD, field, LF_DISPATCH_TEXELS),
+    PASS(LF_PASS_FIELD, field, LF_DISPATCH_TILES),
     PASS(LF_PASS_TERRAIN_GRADIENT, terrain_gradient, LF_DISPATCH_CORNERS),
     PASS(LF_PASS_HEAT, heat, LF_DISPATCH_PARTICLES),
     PASS(LF_PASS_SOLIDIFY_PLAN, solidify_plan, LF_DISPATCH_ONE),
     PASS(LF_PASS_DEPOSIT, deposit, LF_DISPATCH_DEPOSIT),
     PASS(LF_PASS_FRAME_BEGIN, frame_begin, LF_DISPATCH_DIRECT_ONE),
-    PASS(LF_PASS_SURFACE, surface, LF_DISPATCH_TEXELS),
+    PASS(LF_PASS_SURFACE, surface, LF_DISPATCH_TILES),
+    PASS(LF_PASS_TILE_MARK, tile_mark, LF_DISPATCH_PARTICLES),
+    PASS(LF_PASS_TILE_LIST, tile_list, LF_DISPATCH_TILE_SCAN),
 };

@@ -31,6 +31,8 @@ typedef enum lf_pass_id {
     LF_PASS_DEPOSIT,
     LF_PASS_FRAME_BEGIN,
     LF_PASS_SURFACE,
+    LF_PASS_TILE_MARK,
+    LF_PASS_TILE_LIST,
     LF_PASS_COUNT
 } lf_pass_id;
 

@@ -45,11 +45,31 @@ int lf_sim_build_step(const SimParams *p, lf_pass_call *out)
 /* Output refresh (mode 1, after the sort): re-evaluate thickness into
  * scratch, then grid it; leaves the trajectory untouched. */
 const lf_pass_call lf_refresh_calls[] = {
-    { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_FIELD, 0 },
+    { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_TILE_MARK, 0 }, { LF_PASS_TILE_LIST, 0 }, { LF_PASS_FIELD, 0 },
 };
 const int lf_refresh_ncalls = (int)LF_ARRAY_LEN(lf_refresh_calls);
 
 #define BATCH_STEPS 16 /* even, so a batch leaves the set parity unchanged */
+
+uint32_t lf_sim_tiles(const SimParams *p)
+{
+    return ((p->tnx + LF_TILE - 1) / LF_TILE) * ((p->tny + LF_TILE - 1) / LF_TILE);
+}
+
+void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd)
+{
+    static const lf_pass_call surface = { LF_PASS_SURFACE, 0 };
+    lf_sim_record(sim, cmd, sim->parity, lf_sort_calls, lf_sort_ncalls, 1);
+    lf_sim_record(sim, cmd, sim->parity, lf_refresh_calls, lf_refresh_ncalls, 1);
+    sim->parity ^= 1; /* the sort wrote the particles, sorted, to the other buffer */
+    /* Once the scene is drawn, every refresh also updates the surface image
+     * on the same tiles: the list clears a tile only once. */
+    if (sim->surface.image) {
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 1, 1, &sim->surface_set, 0, NULL);
+        lf_sim_record(sim, cmd, sim->parity, &surface, 1, 1);
+    }
+    sim->refreshed = false;
+}
 
 lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s)
 {
@@ -328,6 +348,8 @@ static lf_result create_buffers(lf_sim *sim)
         [LF_B_TGRAD] = ((VkDeviceSize)p->tnx + 1) * (p->tny + 1) * 8,
         [LF_B_FIELD] = (VkDeviceSize)p->tnx * p->tny * 8,
         [LF_B_DEPOSIT] = p->solidify ? (VkDeviceSize)p->tnx * p->tny * 4 : 16, /* unused without solidify */
+        [LF_B_TILE_FLAG] = lf_sim_tiles(p) * 4,
+        [LF_B_TILE_LIST] = lf_sim_tiles(p) * 4,
     };
     VkDeviceSize limit = ctx->props.limits.maxStorageBufferRange;
     for (int b = 0; b < LF_NUM_BINDINGS; b++) {
@@ -465,6 +487,9 @@ static lf_result init_device_state(lf_sim *sim)
     memset(&st, 0, sizeof st);
     st.min_dt = 3.0e38f;
     st.cell = sim->params.l_ref;
+    st.ncells = sim->params.ncells_max;
+    st.bbox[0] = st.bbox[1] = LF_BOX_EMPTY_MIN; /* empty: the release grows it */
+    st.tile_region[0] = st.tile_region[1] = st.dirty[0] = st.dirty[1] = LF_BOX_NONE;
     st.gnx = sim->params.gnx_max;
     st.gny = sim->params.gny_max;
     uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 };
@@ -484,6 +509,9 @@ static lf_result init_device_state(lf_sim *sim)
     /* the histogram starts at zero; the scatter returns it to zero each step */
     vkCmdFillBuffer(cmd, sim->buf[LF_B_CELL_COUNT].buf, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, sim->buf[LF_B_DEPOSIT].buf, 0, VK_WHOLE_SIZE, 0);
+    /* the field is written on active tiles only: zero elsewhere from the start */
+    vkCmdFillBuffer(cmd, sim->buf[LF_B_FIELD].buf, 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, 0);
     lf_cmd_barrier(cmd);
     static const lf_pass_call tg[] = { { LF_PASS_TERRAIN_GRADIENT, 0 } };
     lf_sim_record(sim, cmd, sim->parity, tg, 1, 0);
@@ -646,11 +674,9 @@ static lf_result refresh(lf_sim *sim)
     lf_result r = lf_cmd_begin(sim->ctx, &cmd);
     if (r)
         return r;
-    lf_sim_record(sim, cmd, sim->parity, lf_sort_calls, lf_sort_ncalls, 1);
-    lf_sim_record(sim, cmd, sim->parity, lf_refresh_calls, lf_refresh_ncalls, 1);
+    lf_sim_record_refresh(sim, cmd);
     if ((r = lf_cmd_submit_wait(sim->ctx, cmd)))
         return r;
-    sim->parity ^= 1;
     if ((r = lf_sim_read_state(sim)))
         return r;
     uint32_t n = sim->state.count;
@@ -829,6 +855,7 @@ uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_t max)
         [LF_B_CELL_START] = "cell_start", [LF_B_BLOCK_SUMS] = "scan_blocks", [LF_B_SORTED_IDX] = "sorted_index",
         [LF_B_AUX] = "thickness_iterate", [LF_B_GRAD] = "surface_gradient", [LF_B_VEL] = "velocity",
         [LF_B_TERRAIN] = "terrain", [LF_B_TGRAD] = "terrain_gradient", [LF_B_FIELD] = "field", [LF_B_DEPOSIT] = "deposit",
+        [LF_B_TILE_FLAG] = "tile_flag", [LF_B_TILE_LIST] = "tile_list",
     };
     if (!sim)
         return 0;

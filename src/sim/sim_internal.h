@@ -62,6 +62,11 @@ extern const int lf_sort_ncalls;
 /* The output refresh (mode 1, after the sort): thickness into scratch, then the field. */
 extern const lf_pass_call lf_refresh_calls[];
 extern const int lf_refresh_ncalls;
+/* Records the output refresh (sort, the refresh calls, and the surface pass
+ * once the image exists) and flips the parity. */
+void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd);
+/* Active-tile grid size (LF_TILE x LF_TILE texels per tile). */
+uint32_t lf_sim_tiles(const SimParams *p);
 /* Creates the pass's pipeline if it has none (passes of unused effects have none). */
 lf_result lf_sim_create_pipeline(lf_sim *sim, lf_pass_id id);
 int lf_sim_build_step(const SimParams *p, lf_pass_call *out);

@@ -1,0 +1,21 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Active tiles, step 1 (output refresh, after the thickness pass): every live
+// particle marks the 8x8-texel tiles its kernel support reaches (bit 0).
+// Only those tiles can have lava, so the field and surface passes run on
+// them alone (METHOD.md 7; issue "cost follows the lava").
+#include "sim_common.glsl"
+layout(local_size_x = LF_WG) in;
+
+void main()
+{
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= st.count)
+        return;
+    ivec2 lo, hi;
+    texel_range(vec2(p_out[i].x, p_out[i].y), grad[i].y, lo, hi); // (h, l) of the refresh
+    uint ntx = (prm.tnx + LF_TILE - 1u) / LF_TILE;
+    for (int ty = lo.y / int(LF_TILE); ty <= hi.y / int(LF_TILE); ++ty)
+        for (int tx = lo.x / int(LF_TILE); tx <= hi.x / int(LF_TILE); ++tx)
+            atomicOr(tile_flag[uint(ty) * ntx + uint(tx)], LF_TILE_ACTIVE);
+}

@@ -73,6 +73,27 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
     run_end(&R);
 }
 
+/* Emitters: a scene with only a t = 0 release (emitted at creation) steps
+ * without the emit pass. */
+static void check_release_only(lf_context *ctx)
+{
+    run R;
+    flat(&R, 40, 40, 1.0);
+    R.sc.vents[0].volume_m3 = 30;
+    REQUIRE(run_start(&R, ctx, LF_VELOCITY_GREEN));
+    REQUIRE(lf_sim_advance_to(R.sim, 5) == LF_SUCCESS);
+    lf_pass_report p[32];
+    uint32_t n = lf_sim_passes(R.sim, p, 32), emit = 0;
+    for (uint32_t i = 0; i < n && i < 32; i++)
+        emit += !strcmp(p[i].name, "emit");
+    lf_stats s;
+    REQUIRE(lf_sim_read(R.sim, &s, NULL, 0, NULL) == LF_SUCCESS);
+    printf("release only: %u passes, emit %s; %u particles, %.1f m3\n", n, emit ? "present" : "absent", s.particles, s.lava_m3);
+    REQUIRE(emit == 0 && n == 13 && s.particles > 0);
+    REQUIRE_FEQ(s.lava_m3, 30, 1e-3);
+    run_end(&R);
+}
+
 static int tile_of(const SimParams *p, int tx, int ty) { return ty * (int)((p->tnx + LF_TILE - 1) / LF_TILE) + tx; }
 
 /* Two flows 100 m apart on a 200 x 64 m plane: after two refreshes of the
@@ -145,6 +166,7 @@ int main(void)
     check_effects(ctx, true, false);
     check_effects(ctx, true, true);
     check_tiles(ctx);
+    check_release_only(ctx);
     REQUIRE(lf_context_validation_messages(ctx) == 0);
     lf_context_destroy(&ctx);
     return TEST_SUMMARY();

@@ -399,7 +399,9 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     int ref_steps = n > 100000 ? 1 : 3;
     double c0 = now_s();
     for (int k = 0; k < ref_steps; k++) {
-        lf_ref_grid_size(&prm, lmax, &ref.st);
+        float box[4];
+        lf_ref_box(in, np, box);
+        lf_ref_grid_size(&prm, lmax, box, &ref.st);
         ref.count = lf_ref_sort(&prm, &ref.st, in, np, out, ref.cell_start, idx);
         ref.p = out;
         lf_ref_thickness(&ref, 0);
@@ -423,6 +425,95 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     free(in), free(out), free(ref.tgrad), free(ref.cell_start), free(idx), free(ref.aux), free(ref.grad), free(ref.vel);
     lf_sim_destroy(&sim);
     free(hm.z);
+}
+
+/* ---------------------------------------------------------------- effects */
+
+/* --effects: what a scene pays for (issue 7), in one run. The same small
+ * flow (a 10 m3/s vent at (40, 40) m, 1000 Pa s, green, 1 m spacing) on flat
+ * terrains of 128, 256 and 512 m (1x, 4x and 16x the area), isothermal; then
+ * the 128 m flow with thermal and with thermal + solidify. GPU ms per step
+ * from the timestamp profile over the steps from 30 to 60 s. */
+typedef struct effects_row {
+    lf_pass_report pr[32];
+    uint32_t npass, particles;
+    uint64_t steps;
+    double gpu_ms, wall_ms; /* per step */
+} effects_row;
+
+static bool effects_point(bench *B, int side, bool thermal, bool solidify, effects_row *r)
+{
+    lf_scene sc;
+    lf_scene_defaults(&sc);
+    lf_heightmap hm = { .nx = side, .ny = side, .cell_m = 1.0 };
+    hm.z = calloc((size_t)side * side, sizeof(float));
+    sc.terrain.size_m[0] = sc.terrain.size_m[1] = side;
+    sc.lava.viscosity_pas = 1000;
+    sc.numerics.max_particles = 20000;
+    sc.effects.thermal = thermal;
+    sc.effects.solidify = solidify;
+    sc.thermal.solidus_k = 1410; /* some of it freezes within the minute */
+    sc.n_vents = 1;
+    sc.vents[0] = (lf_vent_desc){ .x_m = 40, .y_m = 40, .radius_m = 4, .rate_m3s = 10, .stop_s = INFINITY, .temperature_k = 1420 };
+    lf_sim *sim = NULL;
+    bool ok = lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true }, &sim) == LF_SUCCESS &&
+              lf_sim_profiling(sim) && lf_sim_advance_to(sim, 30) == LF_SUCCESS;
+    if (ok) {
+        lf_sim_profile_reset(sim);
+        double t0 = now_s();
+        ok = lf_sim_advance_to(sim, 60) == LF_SUCCESS;
+        double wall = now_s() - t0;
+        r->npass = lf_sim_passes(sim, r->pr, 32);
+        r->steps = r->pr[0].dispatches; /* step_begin: one per active step */
+        r->gpu_ms = 0;
+        for (uint32_t i = 0; i < r->npass && i < 32; i++)
+            r->gpu_ms += r->pr[i].gpu_ms;
+        r->gpu_ms /= (double)r->steps;
+        r->wall_ms = 1e3 * wall / (double)r->steps;
+        lf_sim_read(sim, NULL, NULL, 0, &r->particles);
+    }
+    if (!ok)
+        fprintf(stderr, "lavaflow-bench --effects: the %d m point failed (no timestamps on this device?)\n", side);
+    lf_sim_destroy(&sim);
+    free(hm.z);
+    return ok;
+}
+
+static double pass_ms(const effects_row *r, const char *name)
+{
+    for (uint32_t i = 0; i < r->npass && i < 32; i++)
+        if (!strcmp(r->pr[i].name, name))
+            return r->pr[i].gpu_ms / (double)r->steps;
+    return 0;
+}
+
+static int effects(bench *B)
+{
+    static effects_row t[3], e[3];
+    static const int sides[3] = { 128, 256, 512 };
+    printf("Terrain size (isothermal, the same flow):\n\n");
+    printf("| terrain | area | particles | steps | GPU ms/step | vs 128 m | wall ms/step |\n|---|---|---|---|---|---|---|\n");
+    for (int k = 0; k < 3; k++) {
+        if (!effects_point(B, sides[k], false, false, &t[k]))
+            return 1;
+        printf("| %d m | %dx | %u | %llu | %.3f | %.2fx | %.3f |\n", sides[k], 1 << (2 * k), t[k].particles,
+               (unsigned long long)t[k].steps, t[k].gpu_ms, t[k].gpu_ms / t[0].gpu_ms, t[k].wall_ms);
+        fflush(stdout);
+    }
+    e[0] = t[0];
+    if (!effects_point(B, 128, true, false, &e[1]) || !effects_point(B, 128, true, true, &e[2]))
+        return 1;
+    printf("\nEffects (128 m terrain, GPU ms per step by pass):\n\n");
+    printf("| pass | isothermal | thermal | thermal + solidify |\n|---|---|---|---|\n");
+    const effects_row *all = &e[2]; /* its pass list holds every pass of the others */
+    for (uint32_t i = 0; i < all->npass && i < 32; i++) {
+        const char *n = all->pr[i].name;
+        printf("| %s | %.4f | %.4f | %.4f |\n", n, pass_ms(&e[0], n), pass_ms(&e[1], n), pass_ms(&e[2], n));
+    }
+    printf("| **total** | **%.3f** | **%.3f** | **%.3f** |\n", e[0].gpu_ms, e[1].gpu_ms, e[2].gpu_ms);
+    printf("| steps, particles | %llu, %u | %llu, %u | %llu, %u |\n", (unsigned long long)e[0].steps, e[0].particles,
+           (unsigned long long)e[1].steps, e[1].particles, (unsigned long long)e[2].steps, e[2].particles);
+    return 0;
 }
 
 /* ---------------------------------------------------------------- outputs */
@@ -503,7 +594,7 @@ int main(int argc, char **argv)
 {
     bool quick = false, stability = true;
     long perf_n = 0;
-    bool scaling = false;
+    bool scaling = false, effects_only = false;
     const char *out = "out/bench";
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--quick"))
@@ -521,11 +612,14 @@ int main(int argc, char **argv)
             }
         } else if (!strcmp(argv[i], "--scaling"))
             scaling = true;
+        else if (!strcmp(argv[i], "--effects"))
+            effects_only = true;
         else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability]\n"
-                 "       lavaflow-bench --perf N | --scaling\n"
+                 "       lavaflow-bench --perf N | --scaling | --effects\n"
                  "--perf N: particle-steps per second and ms per pass for N particles, and the\n"
                  "single-threaded C reference of the same step; --scaling: 8k..512k.\n"
+                 "--effects: per-step GPU cost of one flow on 1x/4x/16x terrains and with each effect.\n"
                  "Error against cost over models, spacing, kernel factor and CFL, and a stability map.\n"
                  "Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv, DIR/error_vs_cost.svg.");
             return 0;
@@ -533,6 +627,17 @@ int main(int argc, char **argv)
             fprintf(stderr, "lavaflow-bench: unknown argument '%s' (see --help)\n", argv[i]);
             return 2;
         }
+    }
+    if (effects_only) {
+        bench P = { 0 };
+        if (lf_context_create(&(lf_context_desc){ .log = log_cb }, &P.ctx) != LF_SUCCESS) {
+            fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
+            return 1;
+        }
+        printf("lavaflow-bench --effects on %s\n\n", lf_context_device_name(P.ctx));
+        int rc = effects(&P);
+        lf_context_destroy(&P.ctx);
+        return rc;
     }
     if (perf_n || scaling) {
         bench P = { 0 };

@@ -17,8 +17,8 @@ const int lf_sort_ncalls = (int)LF_ARRAY_LEN(lf_sort_calls);
 /* One step, built from the scene's effects: the sort; thickness (two
  * fixed-point passes for h and l); surface gradient; velocity and dt bound;
  * dt and emission plan; [heat]; [solidify: plan, deposit gather, terrain
- * gradient where it changed]; advection; emission. A disabled effect is not
- * in the list, so it costs no dispatch. */
+ * gradient where it changed]; advection; [emission, with effusive vents]. A
+ * disabled effect is not in the list, so it costs no dispatch. */
 int lf_sim_build_step(const SimParams *p, lf_pass_call *out)
 {
     int n = 0;
@@ -38,7 +38,12 @@ int lf_sim_build_step(const SimParams *p, lf_pass_call *out)
         out[n++] = (lf_pass_call){ LF_PASS_TERRAIN_GRADIENT, 0 };
     }
     out[n++] = (lf_pass_call){ LF_PASS_ADVECT, 0 };
-    out[n++] = (lf_pass_call){ LF_PASS_EMIT, 0 };
+    /* emitters: a scene of t = 0 releases only (emitted at creation) has no emit pass */
+    bool effusion = false;
+    for (uint32_t v = 0; v < p->n_vents; v++)
+        effusion |= p->vents[v].release_n == 0;
+    if (effusion)
+        out[n++] = (lf_pass_call){ LF_PASS_EMIT, 0 };
     return n;
 }
 

@@ -31,6 +31,12 @@ static double max_rel_diff(const float *a, const float *b, size_t n, size_t stri
     return dmax / bmax;
 }
 
+static int cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
 int main(void)
 {
     lf_context *ctx = NULL;
@@ -141,6 +147,32 @@ int main(void)
     for (int c = 0; c < 4; c++)
         REQUIRE(max_rel_diff(grad_gpu, ref.grad, n, 4, c) < 1e-3);
     memcpy(ref.grad, grad_gpu, n * 16);
+
+    /* --- velocity with a yield strength at the median basal stress: half the
+     * particles are held at rest (green skips their neighbour sum) --- */
+    float *tb = malloc(n * sizeof(float));
+    for (uint32_t i = 0; i < n; i++)
+        tb[i] = prm.rho * prm.g * ref.p[i].h * hypotf(ref.grad[4 * i], ref.grad[4 * i + 1]);
+    qsort(tb, n, sizeof(float), cmp_float);
+    prm.yield = tb[n / 2];
+    free(tb);
+    for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_GREEN; model++) {
+        prm.velocity_model = model;
+        lf_sim_upload(sim, LF_B_PARAMS, 0, sizeof prm, &prm);
+        lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_VELOCITY, 0 } }, 1, 0);
+        lf_ref_velocity(&ref);
+        lf_sim_download(sim, LF_B_VEL, 0, n * 16, vel_gpu);
+        uint32_t rest_gpu = 0, rest_ref = 0;
+        for (uint32_t i = 0; i < n; i++) {
+            rest_gpu += vel_gpu[4 * i] == 0 && vel_gpu[4 * i + 1] == 0;
+            rest_ref += ref.vel[4 * i] == 0 && ref.vel[4 * i + 1] == 0;
+        }
+        printf("yield %.1f Pa, model %u: %u of %u particles at rest (reference %u)\n", prm.yield, model, rest_gpu, n, rest_ref);
+        REQUIRE(rest_gpu == rest_ref && rest_gpu >= n / 3 && rest_gpu < n);
+        for (int c = 0; c < 2; c++)
+            REQUIRE(max_rel_diff(vel_gpu, ref.vel, n, 4, c) < 2e-3);
+    }
+    prm.yield = 0;
 
     /* --- velocity, every model --- */
     for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_EXPLICIT; model++) {

@@ -83,7 +83,9 @@ void main()
         vec2 num = w_self * grad[i].zw;
         float den = w_self;
         ivec2 c = grid_cell(xi);
-        for (int dy = -1; dy <= 1; ++dy) {
+        // A particle held by its yield strength (f = 0) is at rest whatever
+        // its neighbours do: it skips the neighbour sum.
+        for (int dy = f > 0.0 ? -1 : 2; dy <= 1; ++dy) {
             uvec2 r = grid_row_range(c, dy);
             for (uint j = r.x; j < r.y; ++j) {
                 if (j == i)

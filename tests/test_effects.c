@@ -150,8 +150,9 @@ static void check_tiles(lf_context *ctx)
     /* the neighbour grid of the last refresh spans the two flows' box, not the terrain */
     SimState st;
     REQUIRE(lf_sim_download(R.sim, LF_B_STATE, 0, sizeof st, &st) == LF_SUCCESS);
-    REQUIRE(st.gx0 > 0 && st.gx0 + st.gnx * st.cell < p->width);
-    printf("neighbour grid: %ux%u cells of %.2f m from x = %.1f m (terrain %.0f m)\n", st.gnx, st.gny, st.cell, st.gx0, p->width);
+    REQUIRE(st.lv_x0[0] > 0 && st.lv_x0[0] + st.lv_gnx[0] * st.lv_cell[0] < p->width);
+    printf("neighbour grid: %u levels, the finest %ux%u cells of %.2f m from x = %.1f m (terrain %.0f m)\n", st.nlevels,
+           st.lv_gnx[0], st.lv_gny[0], st.lv_cell[0], st.lv_x0[0], p->width);
     free(want), free(got), free(list);
     run_end(&R);
 }

@@ -8,6 +8,7 @@
 #include <string.h>
 #include "sim/sim_internal.h"
 #include "ref/ref.h"
+#include "lf_kernels.h"
 #include "testutil.h"
 
 static uint32_t rng = 12345;
@@ -80,29 +81,44 @@ int main(void)
     for (uint32_t i = 0; i < N; i++) {
         float a = 6.283f * frand(), rr = 12.0f * sqrtf(frand());
         in[i] = (Particle){ .x = 24 + rr * cosf(a), .y = 20 + rr * sinf(a), .V = 0.5f + frand(), .T = 1400 + 20 * frand(),
-                            .l = 2.0f + frand(), .id = i, .meta = (i % 97 == 5) ? LF_META_DEAD : 0,
+                            .l = i % 40 == 0 ? 4.0f + 7.0f * frand() : 1.5f + frand(), .l_want = i % 7 == 0 ? 1.0f + 2.0f * frand() : 0, .id = i, .meta = (i % 97 == 5) ? LF_META_DEAD : 0,
                             .ux = frand() - 0.5f, .uy = frand() - 0.5f };
     }
-    float lmax = 3.1f;
     SimState *st = sim->buf[LF_B_STATE].map;
     st->count_all = N;
     st->t = 0;
     st->t_target = 100;
-    st->lmax_bits = 0;
-    memcpy(&st->lmax_bits, &lmax, 4);
     float box[4]; /* the grid spans the live particles' box, as advect and emit leave it */
     lf_ref_box(in, N, box);
     memcpy(st->bbox, box, sizeof box);
+    /* the kernel-radius histogram and maximum a thickness pass would leave:
+     * one in five particles has a large kernel, so the grid takes two levels */
+    uint32_t lhist[LF_LHIST_BINS] = { 0 }, lmax_bits = 0;
+    for (uint32_t i = 0; i < N; i++)
+        if (!(in[i].meta & LF_META_DEAD)) {
+            float lk = fmaxf(in[i].l, in[i].l_want);
+            uint32_t bits;
+            memcpy(&bits, &lk, 4);
+            lmax_bits = bits > lmax_bits ? bits : lmax_bits;
+            lhist[lf_lhist_bin(lk, prm.l_min)]++;
+        }
+    memcpy(st->lhist, lhist, sizeof lhist);
+    st->lmax_bits = lmax_bits;
     lf_sim_upload(sim, LF_B_P_IN, 0, N * sizeof(Particle), in);
 
     /* --- sort --- */
     REQUIRE(lf_sim_run(sim, lf_sort_calls, lf_sort_ncalls, 0) == LF_SUCCESS);
     lf_ref ref = { .prm = &prm, .terrain = hm.z, .tgrad = tg_ref };
-    lf_ref_grid_size(&prm, lmax, box, &ref.st);
-    REQUIRE_FEQ(st->cell, ref.st.cell, 0);
-    REQUIRE(st->gnx == ref.st.gnx && st->gny == ref.st.gny && st->ncells == ref.st.ncells);
-    REQUIRE_FEQ(st->gx0, ref.st.gx0, 0);
-    REQUIRE_FEQ(st->gy0, ref.st.gy0, 0);
+    memcpy(ref.st.lhist, lhist, sizeof lhist);
+    ref.st.lmax_bits = lmax_bits;
+    lf_ref_grid_size(&prm, box, &ref.st);
+    REQUIRE(st->nlevels == ref.st.nlevels && st->nlevels == 2 && st->ncells == ref.st.ncells);
+    for (uint32_t k = 0; k < st->nlevels && k < LF_MAX_LEVELS; k++) {
+        REQUIRE_FEQ(st->lv_cell[k], ref.st.lv_cell[k], 0);
+        REQUIRE_FEQ(st->lv_x0[k], ref.st.lv_x0[k], 0);
+        REQUIRE_FEQ(st->lv_y0[k], ref.st.lv_y0[k], 0);
+        REQUIRE(st->lv_gnx[k] == ref.st.lv_gnx[k] && st->lv_gny[k] == ref.st.lv_gny[k] && st->lv_base[k] == ref.st.lv_base[k]);
+    }
     REQUIRE(st->ncells < prm.ncells_max); /* the box, not the terrain */
     size_t ncs = prm.ncells_max + 2;
     uint32_t *cs_gpu = malloc(ncs * 4), *idx_gpu = malloc(N * 4), *idx_ref = malloc(N * 4);
@@ -131,13 +147,21 @@ int main(void)
     REQUIRE(max_rel_diff(aux_gpu, ref.aux, n, 2, 0) < 1e-4);
     REQUIRE(max_rel_diff(aux_gpu, ref.aux, n, 2, 1) < 1e-4);
     lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 1 } }, 1, 0);
-    float want_lmax = lf_ref_thickness(&ref, 1);
+    lf_ref_thickness(&ref, 1);
     lf_sim_download(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
     REQUIRE(max_rel_diff(&p_gpu[0].h, &ref.p[0].h, n, 12, 0) < 1e-4);
     REQUIRE(max_rel_diff(&p_gpu[0].l, &ref.p[0].l, n, 12, 0) < 1e-4);
-    float lmax_gpu;
-    memcpy(&lmax_gpu, &st->lmax_bits, 4);
-    REQUIRE_REL(lmax_gpu, want_lmax, 1e-4);
+    REQUIRE(max_rel_diff(&p_gpu[0].l_want, &ref.p[0].l_want, n, 12, 0) < 1e-4);
+    /* the particles span several levels, and each kernel fits its level's cell */
+    uint32_t levels_used = 0, misfit = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t k = (p_gpu[i].meta & LF_META_LEVEL_BITS) >> LF_META_LEVEL_SHIFT;
+        levels_used |= 1u << k;
+        misfit += !(p_gpu[i].l <= st->lv_cell[k]);
+    }
+    printf("sort: %u levels, used mask 0x%x, %u cells over the box (%u allocated)\n", st->nlevels, levels_used, st->ncells,
+           prm.ncells_max);
+    REQUIRE(misfit == 0 && levels_used == 3);
     memcpy(ref.p, p_gpu, n * sizeof(Particle)); /* continue from identical inputs */
 
     /* --- surface gradient --- */
@@ -154,7 +178,7 @@ int main(void)
     for (uint32_t i = 0; i < n; i++)
         tb[i] = prm.rho * prm.g * ref.p[i].h * hypotf(ref.grad[4 * i], ref.grad[4 * i + 1]);
     qsort(tb, n, sizeof(float), cmp_float);
-    prm.yield = tb[n / 2];
+    prm.yield = 0.5f * (tb[n / 2] + tb[n / 2 + 1]); /* between two particles' stresses */
     free(tb);
     for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_GREEN; model++) {
         prm.velocity_model = model;

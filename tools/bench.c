@@ -395,17 +395,16 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     uint32_t *idx = malloc(sizeof(uint32_t) * np);
     ref.aux = malloc(8 * (size_t)np), ref.grad = malloc(16 * (size_t)np), ref.vel = malloc(16 * (size_t)np);
     lf_ref_terrain_gradient(&prm, hm.z, ref.tgrad);
-    float lmax = sim->state.cell;
     int ref_steps = n > 100000 ? 1 : 3;
     double c0 = now_s();
     for (int k = 0; k < ref_steps; k++) {
         float box[4];
         lf_ref_box(in, np, box);
-        lf_ref_grid_size(&prm, lmax, box, &ref.st);
+        lf_ref_grid_size(&prm, box, &ref.st);
         ref.count = lf_ref_sort(&prm, &ref.st, in, np, out, ref.cell_start, idx);
         ref.p = out;
         lf_ref_thickness(&ref, 0);
-        lmax = lf_ref_thickness(&ref, 1);
+        lf_ref_thickness(&ref, 1);
         lf_ref_gradient(&ref);
         lf_ref_velocity(&ref);
         lf_ref_advect(&ref, 0.01f);

@@ -16,8 +16,16 @@
 #define LF_MIN min
 #define LF_ABS abs
 #define LF_F(x) float(x)
+#define LF_LDEXP ldexp
+#define LF_LOG2 log2
+#define LF_CEIL ceil
+#define LF_UINT uint
+#define LF_INT(x) int(x)
+#define LF_U(x) uint(x)
 #else
 #include <math.h>
+#include <stdint.h>
+#include "lf_shared.h"
 #define LF_FN static inline
 #define LF_LOG logf
 #define LF_EXP expf
@@ -27,6 +35,12 @@
 #define LF_MIN fminf
 #define LF_ABS fabsf
 #define LF_F(x) ((float)(x))
+#define LF_LDEXP ldexpf
+#define LF_LOG2 log2f
+#define LF_CEIL ceilf
+#define LF_UINT uint32_t
+#define LF_INT(x) ((int)(x))
+#define LF_U(x) ((uint32_t)(x))
 #endif
 
 #define LF_PI 3.14159265358979
@@ -201,6 +215,24 @@ LF_FN float lf_heat_step(float T, float h, float dt, float rho_cp, float eps_sig
 LF_FN float lf_deposit_radius(float l, float tc)
 {
     return LF_MAX(l, 1.5 * tc);
+}
+
+/* The kernel-radius histogram that sizes the neighbour grid's levels
+ * (step_begin): bin b holds l <= lf_lhist_edge(b), edges a quarter octave
+ * apart from l_min; the last bin takes the rest. */
+LF_FN float lf_lhist_edge(LF_UINT b, float l_min)
+{
+    /* l_min 2^((b + 1) / 4), exact in GLSL and C alike: one rounded product
+     * and a power-of-two scale */
+    LF_UINT q = b + 1u, f = q % 4u;
+    float frac = f == 0u ? LF_F(1.0) : (f == 1u ? LF_F(1.18920712) : (f == 2u ? LF_F(1.41421356) : LF_F(1.68179283)));
+    return LF_LDEXP(l_min * frac, LF_INT(q / 4u));
+}
+
+LF_FN LF_UINT lf_lhist_bin(float l, float l_min)
+{
+    int b = LF_INT(LF_CEIL(LF_F(4.0) * LF_LOG2(LF_MAX(l, l_min) / l_min))) - 1;
+    return LF_U(b < 0 ? 0 : (b > LF_LHIST_BINS - 1 ? LF_LHIST_BINS - 1 : b));
 }
 
 #endif

@@ -38,6 +38,13 @@
 #define LF_META_VENT_MASK 0xffffu
 #define LF_META_DEAD 0x80000000u
 #define LF_META_SOLID 0x40000000u /* below the solidus: joins the terrain this step */
+#define LF_META_LEVEL_SHIFT 16u   /* bits 16..19: the neighbour-grid level of this step (grid_key) */
+#define LF_META_LEVEL_BITS 0xf0000u
+
+#define LF_MAX_LEVELS 2    /* neighbour-grid levels: most particles, and the few with the largest kernels */
+#define LF_LHIST_BINS 32   /* kernel-radius histogram: bin b holds l <= l_min 2^((b + 1) / 4) */
+#define LF_LEVEL0_SHARE 0.95 /* level 0's cell holds this share of the particles' kernels */
+#define LF_LEVEL_SPLIT 1.5   /* two levels only when the largest kernel exceeds level 0's cell by this */
 
 /* velocity models (match lf_velocity_model) */
 #define LF_VM_LOCAL 1
@@ -104,10 +111,10 @@ LF_STRUCT(SimParams) {
     lf_float tcell;       /* terrain cell size */
     lf_float width, height; /* domain extent = tnx*tcell, tny*tcell */
     /* neighbour grid */
-    lf_uint gnx_max, gny_max; /* allocated grid (for the smallest cell size) */
-    lf_uint ncells_max;       /* gnx_max * gny_max */
+    lf_uint pad_g0, pad_g1;
+    lf_uint ncells_max;       /* cells allocated over all levels (each over the whole terrain) */
     lf_uint nblocks_max;      /* scan blocks over ncells_max + 1 */
-    lf_float l_ref;           /* eta * spacing: smallest grid cell */
+    lf_float l_ref;           /* eta * spacing: the finest level's cell */
     lf_float l_cap;           /* largest kernel radius */
     lf_float l_min;           /* smallest kernel radius */
     lf_float eta;             /* kernel_radius_factor */
@@ -141,9 +148,8 @@ LF_STRUCT(SimState) {
     lf_float dt;        /* this step's dt (0 when idle) */
     lf_float t_target;  /* the CPU's requested time for this batch */
     lf_uint dt_bits;    /* atomicMin of per-particle dt bound (float bits, positive) */
-    lf_uint lmax_bits;  /* atomicMax of the desired kernel radius */
-    lf_float cell;      /* neighbour-grid cell size for this step */
-    lf_uint gnx, gny;   /* neighbour-grid cells for this step */
+    lf_uint nlevels;    /* neighbour-grid levels this step: 1, or 2 when a few kernels are much larger */
+    lf_uint lmax_bits;  /* atomicMax of max(l, l_want) over the step's particles (float bits) */
     lf_uint steps;      /* steps taken (non-idle) */
     lf_uint next_id;    /* next particle id */
     lf_uint n_new;      /* particles emitted this step */
@@ -154,14 +160,20 @@ LF_STRUCT(SimState) {
     lf_uint box[4];     /* this step's deposit box in texels: x0, y0, x1, y1 (inclusive; atomics) */
     lf_uint corner0[2]; /* origin of the LF_DISPATCH_CORNERS region */
     lf_uint pad_s;
-    lf_float gx0, gy0;  /* neighbour-grid origin: the grid covers the lava's bounding box, not the terrain */
-    lf_uint ncells;     /* gnx * gny: cells this step; key ncells is the dead bin */
+    lf_uint ncells;     /* cells of every level this step; key ncells is the dead bin */
     lf_uint nblocks;    /* scan blocks over ncells + 1 */
     lf_uint bbox[4];    /* live particles' box as float bits (x0, y0, x1, y1; positions >= 0, atomics); x0 > x1: empty */
     lf_uint draw[4];    /* VkDrawIndirectCommand for the renderer's particle pass: {6, count, 0, 0} (tile_list) */
     lf_uint tile_region[4]; /* tiles (x0, y0, x1, y1) the last refresh's lava box reached; x0 > x1: empty */
     lf_uint tile_scan[4];   /* this refresh's scan region: tile_region, the new lava box and dirty */
     lf_uint dirty[4];       /* tiles the write-back changed since the last refresh */
+    /* The neighbour grid, one level per cell size (step_begin): level k has
+     * cells of lv_cell[k] laid over the lava's box from
+     * (lv_x0, lv_y0), lv_gnx x lv_gny of them from key lv_base. */
+    lf_float lv_cell[LF_MAX_LEVELS];
+    lf_float lv_x0[LF_MAX_LEVELS], lv_y0[LF_MAX_LEVELS];
+    lf_uint lv_gnx[LF_MAX_LEVELS], lv_gny[LF_MAX_LEVELS], lv_base[LF_MAX_LEVELS];
+    lf_uint lhist[LF_LHIST_BINS];        /* particles per kernel-radius bin, for the next step's levels */
     lf_uint emitted[LF_MAX_GPU_VENTS];   /* particles emitted per vent */
     lf_uint outflow[LF_MAX_GPU_VENTS];   /* particles that left the domain per vent */
     lf_uint solidified[LF_MAX_GPU_VENTS]; /* particles that joined the terrain per vent */
@@ -181,7 +193,7 @@ LF_STRUCT(Particle) {
     lf_uint meta;    /* vent index, dead flag */
     lf_float ux, uy; /* depth-averaged velocity */
     lf_float T_lo;   /* low part of the temperature: T + T_lo is a compensated sum */
-    lf_float pad0;
+    lf_float l_want; /* the kernel radius the thickness pass wanted (l is clamped to the level's cell) */
 } LF_END(Particle)
 
 #ifndef VULKAN

@@ -33,26 +33,65 @@ uvec2 tile_texel()
 // mode: 0 = a simulation step; 1 = an output refresh (writes only scratch).
 layout(push_constant) uniform Push { uint mode; uint arg; } pc;
 
-ivec2 grid_cell(vec2 x)
+// The neighbour grid (METHOD.md 7, in levels). Level k has cells of
+// lv_cell[k] = cell0 2^k and holds the particles whose kernel radius is at
+// most that, so a thin edge particle with a large kernel does not coarsen
+// every particle's search. A query of radius rho reads, on each level, the
+// cells within ceil(rho / cell) of its own: one contiguous range per row.
+uint level_of(float l)
 {
-    return clamp(ivec2(floor((x - vec2(st.gx0, st.gy0)) / st.cell)), ivec2(0), ivec2(int(st.gnx) - 1, int(st.gny) - 1));
+    uint k = 0u;
+    while (k + 1u < st.nlevels && l > st.lv_cell[k])
+        ++k;
+    return k;
 }
 
-// The contiguous sorted range of row cy = c.y + dy, columns c.x-R..c.x+R.
-// Rows dy = -R..R hold every particle within R cell sizes of cell c.
-uvec2 grid_row_span(ivec2 c, int dy, int R)
+uint particle_level(uint meta) { return (meta & LF_META_LEVEL_BITS) >> LF_META_LEVEL_SHIFT; }
+
+// Cell of x on level k, clamped to the grid (a point outside the lava's box
+// lands in a border cell, which keeps every neighbour search complete).
+ivec2 lv_cell_of(uint k, vec2 x)
+{
+    return clamp(ivec2(floor((x - vec2(st.lv_x0[k], st.lv_y0[k])) / st.lv_cell[k])), ivec2(0),
+                 ivec2(int(st.lv_gnx[k]) - 1, int(st.lv_gny[k]) - 1));
+}
+
+// No particle sits on level k this step (the same answer in every
+// invocation, so the skip does not diverge).
+bool lv_empty(uint k)
+{
+    uint first = st.lv_base[k], end = first + st.lv_gnx[k] * st.lv_gny[k];
+    return cell_start[first] == cell_start[end];
+}
+
+// The sorted range of row c.y + dy of level k, columns c.x-R..c.x+R.
+uvec2 lv_row_span(uint k, ivec2 c, int dy, int R)
 {
     int cy = c.y + dy;
-    if (cy < 0 || cy >= int(st.gny))
+    if (cy < 0 || cy >= int(st.lv_gny[k]))
         return uvec2(0u);
-    int x0 = max(c.x - R, 0), x1 = min(c.x + R, int(st.gnx) - 1);
-    uint base = uint(cy) * st.gnx;
+    int x0 = max(c.x - R, 0), x1 = min(c.x + R, int(st.lv_gnx[k]) - 1);
+    uint base = st.lv_base[k] + uint(cy) * st.lv_gnx[k];
     return uvec2(cell_start[base + uint(x0)], cell_start[base + uint(x1) + 1u]);
 }
 
-// The three rows that hold every particle within one cell size (the largest
-// kernel radius) of cell c.
-uvec2 grid_row_range(ivec2 c, int dy) { return grid_row_span(c, dy, 1); }
+// FOR_NEIGHBOURS(x, rho, j) { ... } END_NEIGHBOURS: every sorted particle j
+// that may lie within rho of x. rho may use lv_, the level, e.g.
+// 0.5 * (l_i + st.lv_cell[lv_]) for a pair support l_ij = (l_i + l_j) / 2
+// (particles of level lv_ have l_j <= its cell). The search is the
+// (2R + 1)^2 cells around x's own cell, R = ceil(rho / cell): the same cells
+// for every particle of a cell, so neighbouring invocations (the sort keeps
+// them in one cell) walk the same ranges and load the same particles.
+#define FOR_NEIGHBOURS(POS_, RHO_, J_)                                                        \
+    for (uint lv_ = 0u; lv_ < st.nlevels; ++lv_) {                                            \
+        if (lv_empty(lv_))                                                                     \
+            continue;                                                                          \
+        int R_ = int(ceil((RHO_) / st.lv_cell[lv_]));                                          \
+        ivec2 c_ = lv_cell_of(lv_, POS_);                                                      \
+        for (int dy_ = -R_; dy_ <= R_; ++dy_) {                                                \
+            uvec2 r_ = lv_row_span(lv_, c_, dy_, R_);                                          \
+            for (uint J_ = r_.x; J_ < r_.y; ++J_)
+#define END_NEIGHBOURS }}
 
 // Texels whose centres may lie within r of x: [lo, hi], clamped to the grid.
 void texel_range(vec2 x, float r, out ivec2 lo, out ivec2 hi)

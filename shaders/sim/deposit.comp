@@ -15,19 +15,14 @@ void main()
     if (t.x > st.box[2] || t.y > st.box[3])
         return;
     vec2 x = (vec2(t) + 0.5) * prm.tcell;
-    // footprints reach lf_deposit_radius(l <= cell, tcell): R cells around
-    int R = int(ceil(lf_deposit_radius(st.cell, prm.tcell) / st.cell));
-    ivec2 c = grid_cell(x);
+    // footprints reach lf_deposit_radius(l, tcell), l at most the level's cell
     float dz = 0.0;
-    for (int dy = -R; dy <= R; ++dy) {
-        uvec2 r = grid_row_span(c, dy, R);
-        for (uint j = r.x; j < r.y; ++j) {
-            if ((p_out[j].meta & LF_META_SOLID) == 0u)
-                continue;
-            float rd = lf_deposit_radius(p_out[j].l, prm.tcell);
-            dz += p_out[j].V * lf_wendland(length(x - vec2(p_out[j].x, p_out[j].y)), rd) / aux[j].x;
-        }
-    }
+    FOR_NEIGHBOURS(x, lf_deposit_radius(st.lv_cell[lv_], prm.tcell), j) {
+        if ((p_out[j].meta & LF_META_SOLID) == 0u)
+            continue;
+        float rd = lf_deposit_radius(p_out[j].l, prm.tcell);
+        dz += p_out[j].V * lf_wendland(length(x - vec2(p_out[j].x, p_out[j].y)), rd) / aux[j].x;
+    } END_NEIGHBOURS
     if (dz > 0.0) {
         uint k = t.y * prm.tnx + t.x;
         terrain[k] += dz;

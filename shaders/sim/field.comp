@@ -17,18 +17,14 @@ void main()
     vec2 x = (vec2(t) + 0.5) * prm.tcell;
     float num = 0.0, cov = 0.0, heat = 0.0;
     if (st.count > 0u) {
-        ivec2 c = grid_cell(x);
-        for (int dy = -1; dy <= 1; ++dy) {
-            uvec2 r = grid_row_range(c, dy);
-            for (uint j = r.x; j < r.y; ++j) {
-                vec2 hl = grad[j].xy;
-                float w = lf_wendland(length(x - vec2(p_out[j].x, p_out[j].y)), hl.y);
-                float aw = (p_out[j].V / hl.x) * w;
-                num += p_out[j].V * w;
-                cov += aw;
-                heat += aw * p_out[j].T;
-            }
-        }
+        FOR_NEIGHBOURS(x, st.lv_cell[lv_], j) {
+            vec2 hl = grad[j].xy;
+            float w = lf_wendland(length(x - vec2(p_out[j].x, p_out[j].y)), hl.y);
+            float aw = (p_out[j].V / hl.x) * w;
+            num += p_out[j].V * w;
+            cov += aw;
+            heat += aw * p_out[j].T;
+        } END_NEIGHBOURS
     }
     field[t.y * prm.tnx + t.x] = cov >= 0.5 ? vec2(num, heat) / cov : vec2(0.0);
 }

@@ -19,20 +19,16 @@ void main()
         return;
     Particle pi = p_out[i];
     vec2 xi = vec2(pi.x, pi.y);
-    ivec2 c = grid_cell(xi);
     vec2 gh = vec2(0.0);
-    for (int dy = -1; dy <= 1; ++dy) {
-        uvec2 r = grid_row_range(c, dy);
-        for (uint j = r.x; j < r.y; ++j) {
-            vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
-            float lij = 0.5 * (pi.l + p_out[j].l);
-            float r2 = dot(d, d);
-            if (j == i || r2 <= 0.0 || r2 >= lij * lij)
-                continue;
-            float rr = sqrt(r2);
-            gh += p_out[j].V * lf_spiky_dr(rr, lij) * (d / rr);
-        }
-    }
+    FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
+        vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
+        float lij = 0.5 * (pi.l + p_out[j].l);
+        float r2 = dot(d, d);
+        if (j == i || r2 <= 0.0 || r2 >= lij * lij)
+            continue;
+        float rr = sqrt(r2);
+        gh += p_out[j].V * lf_spiky_dr(rr, lij) * (d / rr);
+    } END_NEIGHBOURS
     vec2 gs = terrain_gradient(xi) + gh;
     float mu = viscosity_at(pi.T);
     vec2 b = prm.beta * pi.h * pi.h * pi.h * prm.rho * prm.g * gs / (3.0 * mu);

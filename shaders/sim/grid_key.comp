@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Sort, step 1: the cell key of every particle and an integer-atomic
+// Sort, step 1: the level and cell key of every particle and an integer-atomic
 // histogram. Dead particles go to the last bin (ncells), so the sort also
 // compacts them away.
 #include "sim_common.glsl"
@@ -14,8 +14,11 @@ void main()
     Particle p = p_in[i];
     uint key = st.ncells;
     if ((p.meta & LF_META_DEAD) == 0u) {
-        ivec2 c = grid_cell(vec2(p.x, p.y));
-        key = uint(c.y) * st.gnx + uint(c.x);
+        // the level holding the kernel it has and the one it wants
+        uint k = level_of(max(p.l, p.l_want));
+        ivec2 c = lv_cell_of(k, vec2(p.x, p.y));
+        key = st.lv_base[k] + uint(c.y) * st.lv_gnx[k] + uint(c.x);
+        p_in[i].meta = (p.meta & ~LF_META_LEVEL_BITS) | (k << LF_META_LEVEL_SHIFT);
     }
     keys[i] = key;
     atomicAdd(cell_count[key], 1u);

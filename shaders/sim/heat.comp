@@ -23,20 +23,16 @@ void main()
     Particle pi = p_out[i];
     vec2 xi = vec2(pi.x, pi.y);
     float q = 0.0, lo = pi.T, hi = pi.T;
-    ivec2 c = grid_cell(xi);
-    for (int dy = -1; dy <= 1; ++dy) {
-        uvec2 r = grid_row_range(c, dy);
-        for (uint j = r.x; j < r.y; ++j) {
-            float rr = length(xi - vec2(p_out[j].x, p_out[j].y));
-            float lij = 0.5 * (pi.l + p_out[j].l);
-            if (j == i || rr >= lij)
-                continue;
-            float hj = p_out[j].h, Tj = p_out[j].T;
-            q += (p_out[j].V / hj) * min(pi.h, hj) * (pi.T - Tj) * 2.0 * lf_wendland_dr_over_r(rr, lij);
-            lo = min(lo, Tj);
-            hi = max(hi, Tj);
-        }
-    }
+    FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
+        float rr = length(xi - vec2(p_out[j].x, p_out[j].y));
+        float lij = 0.5 * (pi.l + p_out[j].l);
+        if (j == i || rr >= lij)
+            continue;
+        float hj = p_out[j].h, Tj = p_out[j].T;
+        q += (p_out[j].V / hj) * min(pi.h, hj) * (pi.T - Tj) * 2.0 * lf_wendland_dr_over_r(rr, lij);
+        lo = min(lo, Tj);
+        hi = max(hi, Tj);
+    } END_NEIGHBOURS
     q *= prm.k_lava;
     lo = min(lo, min(prm.t_air, prm.t_ground));
     hi = max(hi, max(prm.t_air, prm.t_ground));

@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Start of a step (one thread): decides whether the step is active, sizes the
-// neighbour grid from last step's largest kernel radius, resets the GPU
+// Start of a step (one thread): decides whether the step is active, lays out
+// the neighbour grid's levels over the lava's box, resets the GPU
 // reductions and writes the indirect dispatch sizes of every later pass.
 // Idle steps (t already at the target) dispatch nothing, so the CPU can record
 // a batch of steps without reading the clock back between them.
@@ -22,33 +22,56 @@ void main()
     bool on = refresh || (rem > 1e-6 * max(st.t_target, 1.0));
     st.is_active = on ? 1u : 0u;
 
-    // Grid cell = the largest kernel radius in use (METHOD.md 7), at least
-    // l_ref so the allocated grid always suffices. The grid spans the box of
-    // the live particles (grown by advect and emit), snapped to whole cells,
-    // so the sort's cell passes cost what the lava covers, not the terrain.
-    float lmax = st.lmax_bits == 0u ? prm.l_ref : uintBitsToFloat(st.lmax_bits);
-    float cell = clamp(lmax, prm.l_ref, prm.l_cap);
-    cell = max(cell, max(prm.width / float(prm.gnx_max), prm.height / float(prm.gny_max)));
+    // The neighbour grid's levels (sim_common.glsl), each laid over the box of the live particles (grown by
+    // advect and emit) snapped to whole cells, so the sort's cell passes cost
+    // what the lava covers, not the terrain.
     vec2 lo = vec2(0.0), hi = vec2(prm.width, prm.height);
     bool has_box = st.bbox[0] <= st.bbox[2] && st.bbox[1] <= st.bbox[3];
     if (has_box) {
         lo = uintBitsToFloat(uvec2(st.bbox[0], st.bbox[1]));
         hi = uintBitsToFloat(uvec2(st.bbox[2], st.bbox[3]));
     }
-    vec2 g0 = floor(lo / cell) * cell;
-    st.cell = cell;
-    st.gx0 = g0.x;
-    st.gy0 = g0.y;
-    st.gnx = min(uint(floor((hi.x - g0.x) / cell)) + 1u, prm.gnx_max);
-    st.gny = min(uint(floor((hi.y - g0.y) / cell)) + 1u, prm.gny_max);
-    st.ncells = st.gnx * st.gny;
+    // Two levels when a few kernels are much larger than most (thin edges):
+    // level 0's cell holds LF_LEVEL0_SHARE of last step's kernels (from their
+    // histogram), level 1's the largest; else one level of the largest. New
+    // particles start at l_ref, so no cell is below it.
+    float lmax = max(uintBitsToFloat(st.lmax_bits), prm.l_ref);
+    float c0 = lmax;
+    uint total = 0u;
+    for (uint b = 0u; b < LF_LHIST_BINS; ++b)
+        total += st.lhist[b];
+    uint need = uint(ceil(LF_LEVEL0_SHARE * float(total))), acc = 0u;
+    for (uint b = 0u; b < LF_LHIST_BINS && total > 0u; ++b) {
+        acc += st.lhist[b];
+        if (acc >= need) {
+            c0 = clamp(lf_lhist_edge(b, prm.l_min), prm.l_ref, lmax);
+            break;
+        }
+    }
+    st.nlevels = c0 * LF_LEVEL_SPLIT < lmax ? 2u : 1u;
+    uint base = 0u;
+    for (uint k = 0u; k < st.nlevels; ++k) {
+        float c = k + 1u == st.nlevels ? lmax : c0;
+        vec2 g0 = floor(lo / c) * c;
+        uvec2 n = min(uvec2(floor((hi - g0) / c)) + 1u, uvec2(ceil(vec2(prm.width, prm.height) / c)) + 1u);
+        st.lv_cell[k] = c;
+        st.lv_x0[k] = g0.x;
+        st.lv_y0[k] = g0.y;
+        st.lv_gnx[k] = n.x;
+        st.lv_gny[k] = n.y;
+        st.lv_base[k] = base;
+        base += n.x * n.y;
+    }
+    st.ncells = base;
     st.nblocks = (st.ncells + 1u + LF_SCAN_BLOCK - 1u) / LF_SCAN_BLOCK;
     // Reset the reductions only for a step that will refill them: an idle
     // step runs no thickness pass, and a reset there would size the next
     // active step's grid for l_ref instead of the largest kernel radius.
     if (!refresh && on) {
-        st.lmax_bits = 0u;
         st.dt_bits = floatBitsToUint(prm.max_dt);
+        st.lmax_bits = 0u;
+        for (uint b = 0u; b < LF_LHIST_BINS; ++b)
+            st.lhist[b] = 0u;
         st.bbox = uint[4](LF_BOX_EMPTY_MIN, LF_BOX_EMPTY_MIN, 0u, 0u);
     }
     // Output refresh: the tiles to scan for the active-tile list, from the
@@ -58,8 +81,9 @@ void main()
         uvec4 now = uvec4(LF_BOX_NONE, LF_BOX_NONE, 0u, 0u);
         if (has_box) {
             ivec2 a0, a1, b0, b1;
-            texel_range(lo, cell, a0, a1);
-            texel_range(hi, cell, b0, b1);
+            float reach = st.lv_cell[st.nlevels - 1u]; // every kernel radius in use
+            texel_range(lo, reach, a0, a1);
+            texel_range(hi, reach, b0, b1);
             now = uvec4(uvec2(a0) / LF_TILE, uvec2(b1) / LF_TILE);
         }
         uvec4 prev = uvec4(st.tile_region[0], st.tile_region[1], st.tile_region[2], st.tile_region[3]);

@@ -17,20 +17,18 @@ void main()
         return;
     vec2 xi = vec2(p_out[i].x, p_out[i].y);
     float li = l_of(i);
-    ivec2 c = grid_cell(xi);
     float h = 0.0;
-    for (int dy = -1; dy <= 1; ++dy) {
-        uvec2 r = grid_row_range(c, dy);
-        for (uint j = r.x; j < r.y; ++j) {
-            vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
-            float lij = 0.5 * (li + l_of(j));
-            if (dot(d, d) >= lij * lij)
-                continue; // outside the support: skip the sqrt and the divide
-            h += p_out[j].V * lf_wendland(length(d), lij);
-        }
-    }
+    FOR_NEIGHBOURS(xi, 0.5 * (li + st.lv_cell[lv_]), j) {
+        vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
+        float lij = 0.5 * (li + l_of(j));
+        if (dot(d, d) >= lij * lij)
+            continue; // outside the support: skip the sqrt and the divide
+        h += p_out[j].V * lf_wendland(length(d), lij);
+    } END_NEIGHBOURS
+    // l grows at most to its level's cell this step; l_want lets the next
+    // step's sort put the particle on the level it wants.
     float want = clamp(prm.eta * sqrt(p_out[i].V / h), prm.l_min, prm.l_cap);
-    float lnew = min(want, st.cell);
+    float lnew = min(want, st.lv_cell[particle_level(p_out[i].meta)]);
     if (pc.arg == 0u) {
         aux[i] = vec2(h, lnew);
     } else if (pc.mode == 1u) {
@@ -38,6 +36,9 @@ void main()
     } else {
         p_out[i].h = h;
         p_out[i].l = lnew;
-        atomicMax(st.lmax_bits, floatBitsToUint(want));
+        p_out[i].l_want = want;
+        float lk = max(lnew, want); // what the next sort places it by
+        atomicMax(st.lmax_bits, floatBitsToUint(lk));
+        atomicAdd(st.lhist[lf_lhist_bin(lk, prm.l_min)], 1u);
     }
 }

@@ -48,21 +48,17 @@ void main()
     } else if (model == LF_VM_EXPLICIT) {
         float nu = mu / prm.rho;
         vec2 ui = vec2(pi.ux, pi.uy);
-        ivec2 c = grid_cell(xi);
         vec2 lap = vec2(0.0);
         bool coupled = false; // any neighbour inside the support
-        for (int dy = -1; dy <= 1; ++dy) {
-            uvec2 r = grid_row_range(c, dy);
-            for (uint j = r.x; j < r.y; ++j) {
-                if (j == i)
-                    continue; // no self term in the Laplacian
-                vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
-                float lij = 0.5 * (pi.l + p_out[j].l);
-                float w = 2.0 * (p_out[j].V / p_out[j].h) * lf_wendland_dr_over_r(length(d), lij);
-                lap += w * (ui - vec2(p_out[j].ux, p_out[j].uy));
-                coupled = coupled || w != 0.0;
-            }
-        }
+        FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
+            if (j == i)
+                continue; // no self term in the Laplacian
+            vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
+            float lij = 0.5 * (pi.l + p_out[j].l);
+            float w = 2.0 * (p_out[j].V / p_out[j].h) * lf_wendland_dr_over_r(length(d), lij);
+            lap += w * (ui - vec2(p_out[j].ux, p_out[j].uy));
+            coupled = coupled || w != 0.0;
+        } END_NEIGHBOURS
         u = -prm.g * gs * f + nu * lap;
         // Explicit Euler on this SPH Laplacian is stable below ~0.036 l^2 / nu
         // (Gershgorin, regular neighbourhood); with cfl = 0.25, 0.15 gives 0.0375.
@@ -82,12 +78,10 @@ void main()
         float w_self = Ai * (series ? lf_k0_series_disc_mean(X) : lf_k0_disc_mean(X)) * lf_wendland(0.0, pi.l);
         vec2 num = w_self * grad[i].zw;
         float den = w_self;
-        ivec2 c = grid_cell(xi);
         // A particle held by its yield strength (f = 0) is at rest whatever
         // its neighbours do: it skips the neighbour sum.
-        for (int dy = f > 0.0 ? -1 : 2; dy <= 1; ++dy) {
-            uvec2 r = grid_row_range(c, dy);
-            for (uint j = r.x; j < r.y; ++j) {
+        if (f > 0.0) {
+            FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
                 if (j == i)
                     continue;
                 vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
@@ -100,7 +94,7 @@ void main()
                 float w = (p_out[j].V / p_out[j].h) * (series ? lf_k0_series(kr) : lf_k0(kr)) * lf_wendland(rr, lij);
                 num += w * grad[j].zw;
                 den += w;
-            }
+            } END_NEIGHBOURS
         }
         u = -(num / den) / (prm.beta * h) * f;
         // Thick flows (k l < 1) relax at D k^2; thin ones inherit l^2 / D.

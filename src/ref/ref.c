@@ -21,31 +21,63 @@ void lf_ref_box(const Particle *p, uint32_t n, float box[4])
         }
 }
 
-void lf_ref_grid_size(const SimParams *prm, float lmax, const float box[4], SimState *st)
+void lf_ref_grid_size(const SimParams *prm, const float box[4], SimState *st)
 {
-    float cell = clampf(lmax > 0 ? lmax : prm->l_ref, prm->l_ref, prm->l_cap);
-    cell = fmaxf(cell, fmaxf(prm->width / (float)prm->gnx_max, prm->height / (float)prm->gny_max));
     float lo[2] = { 0, 0 }, hi[2] = { prm->width, prm->height };
     if (box && box[0] <= box[2] && box[1] <= box[3]) {
         lo[0] = box[0], lo[1] = box[1], hi[0] = box[2], hi[1] = box[3];
     }
-    st->cell = cell;
-    st->gx0 = floorf(lo[0] / cell) * cell;
-    st->gy0 = floorf(lo[1] / cell) * cell;
-    st->gnx = (uint32_t)floorf((hi[0] - st->gx0) / cell) + 1;
-    st->gny = (uint32_t)floorf((hi[1] - st->gy0) / cell) + 1;
-    if (st->gnx > prm->gnx_max)
-        st->gnx = prm->gnx_max;
-    if (st->gny > prm->gny_max)
-        st->gny = prm->gny_max;
-    st->ncells = st->gnx * st->gny;
+    float lmax;
+    memcpy(&lmax, &st->lmax_bits, sizeof lmax);
+    lmax = fmaxf(lmax, prm->l_ref);
+    float c0 = lmax;
+    uint32_t total = 0, acc = 0;
+    for (uint32_t b = 0; b < LF_LHIST_BINS; b++)
+        total += st->lhist[b];
+    uint32_t need = (uint32_t)ceilf((float)LF_LEVEL0_SHARE * (float)total);
+    for (uint32_t b = 0; b < LF_LHIST_BINS && total > 0; b++) {
+        acc += st->lhist[b];
+        if (acc >= need) {
+            c0 = clampf(lf_lhist_edge(b, prm->l_min), prm->l_ref, lmax);
+            break;
+        }
+    }
+    st->nlevels = c0 * (float)LF_LEVEL_SPLIT < lmax ? 2 : 1;
+    uint32_t base = 0;
+    for (uint32_t k = 0; k < st->nlevels; k++) {
+        float c = k + 1 == st->nlevels ? lmax : c0;
+        float x0 = floorf(lo[0] / c) * c, y0 = floorf(lo[1] / c) * c;
+        uint32_t nx = (uint32_t)floorf((hi[0] - x0) / c) + 1, ny = (uint32_t)floorf((hi[1] - y0) / c) + 1;
+        uint32_t mx = (uint32_t)ceilf(prm->width / c) + 1, my = (uint32_t)ceilf(prm->height / c) + 1;
+        st->lv_cell[k] = c;
+        st->lv_x0[k] = x0;
+        st->lv_y0[k] = y0;
+        st->lv_gnx[k] = nx < mx ? nx : mx;
+        st->lv_gny[k] = ny < my ? ny : my;
+        st->lv_base[k] = base;
+        base += st->lv_gnx[k] * st->lv_gny[k];
+    }
+    st->ncells = base;
     st->nblocks = (st->ncells + 1 + LF_SCAN_BLOCK - 1) / LF_SCAN_BLOCK;
+    /* as step_begin: the step's thickness pass refills them */
+    st->lmax_bits = 0;
+    memset(st->lhist, 0, sizeof st->lhist);
 }
 
-static void cell_of(const SimState *st, float x, float y, int *cx, int *cy)
+static uint32_t level_of(const SimState *st, float l)
 {
-    *cx = (int)clampf(floorf((x - st->gx0) / st->cell), 0, (float)st->gnx - 1);
-    *cy = (int)clampf(floorf((y - st->gy0) / st->cell), 0, (float)st->gny - 1);
+    uint32_t k = 0;
+    while (k + 1 < st->nlevels && l > st->lv_cell[k])
+        k++;
+    return k;
+}
+
+static uint32_t particle_level(const Particle *p) { return (p->meta & LF_META_LEVEL_BITS) >> LF_META_LEVEL_SHIFT; }
+
+static void cell_of(const SimState *st, uint32_t k, float x, float y, int *cx, int *cy)
+{
+    *cx = (int)clampf(floorf((x - st->lv_x0[k]) / st->lv_cell[k]), 0, (float)st->lv_gnx[k] - 1);
+    *cy = (int)clampf(floorf((y - st->lv_y0[k]) / st->lv_cell[k]), 0, (float)st->lv_gny[k] - 1);
 }
 
 uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *in, uint32_t n_all,
@@ -54,11 +86,14 @@ uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *i
     uint32_t nb = st->ncells + 1;
     uint32_t *fill = calloc(nb, sizeof *fill);
     uint32_t *key = malloc((n_all ? n_all : 1) * sizeof *key);
+    uint32_t *level = malloc((n_all ? n_all : 1) * sizeof *level);
     memset(cell_start, 0, (nb + 1) * sizeof *cell_start);
     for (uint32_t i = 0; i < n_all; i++) {
         int cx, cy;
-        cell_of(st, in[i].x, in[i].y, &cx, &cy);
-        key[i] = (in[i].meta & LF_META_DEAD) ? st->ncells : (uint32_t)cy * st->gnx + (uint32_t)cx;
+        uint32_t k = level_of(st, fmaxf(in[i].l, in[i].l_want));
+        cell_of(st, k, in[i].x, in[i].y, &cx, &cy);
+        level[i] = k;
+        key[i] = (in[i].meta & LF_META_DEAD) ? st->ncells : st->lv_base[k] + (uint32_t)cy * st->lv_gnx[k] + (uint32_t)cx;
         cell_start[key[i] + 1]++;
     }
     for (uint32_t c = 0; c < nb; c++)
@@ -66,10 +101,13 @@ uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *i
     for (uint32_t i = 0; i < n_all; i++) /* in index order: stable */
         sorted_idx[cell_start[key[i]] + fill[key[i]]++] = i;
     uint32_t count = cell_start[st->ncells];
-    for (uint32_t k = 0; k < count; k++)
+    for (uint32_t k = 0; k < count; k++) {
         out[k] = in[sorted_idx[k]];
+        out[k].meta = (out[k].meta & ~LF_META_LEVEL_BITS) | (level[sorted_idx[k]] << LF_META_LEVEL_SHIFT);
+    }
     free(fill);
     free(key);
+    free(level);
     return count;
 }
 
@@ -90,31 +128,54 @@ void lf_ref_terrain_gradient(const SimParams *prm, const float *z, float *tg)
 #undef Z
 }
 
-/* Calls fn for every sorted particle j in the 3x3 cells around x. The GPU
- * walks the same cells as three contiguous row ranges. */
-#define FOR_NEIGHBOURS(r, xx, yy, j)                                                        \
-    for (int cx_, cy_, dy_ = (cell_of(&(r)->st, xx, yy, &cx_, &cy_), -1); dy_ <= 1; dy_++)   \
-        for (int dx_ = -1; dx_ <= 1; dx_++)                                                 \
-            if (cx_ + dx_ >= 0 && cy_ + dy_ >= 0 && cx_ + dx_ < (int)(r)->st.gnx && cy_ + dy_ < (int)(r)->st.gny) \
-                for (uint32_t c_ = (uint32_t)(cy_ + dy_) * (r)->st.gnx + (uint32_t)(cx_ + dx_), \
-                              j = (r)->cell_start[c_]; j < (r)->cell_start[c_ + 1]; j++)
+/* Every sorted particle j that may lie within rho of (xx, yy): on each level
+ * lv_ that holds particles, the cells within R = ceil(rho / cell) of the
+ * point's own, in the order the GPU walks them (rows of contiguous ranges).
+ * rho may use LV_CELL. */
+#define LV_CELL ((r)->st.lv_cell[lv_])
+#define FOR_NEIGHBOURS(r, xx, yy, rho, j)                                                               \
+    for (uint32_t lv_ = 0; lv_ < (r)->st.nlevels; lv_++)                                               \
+        if (!level_empty(r, lv_))                                                                       \
+            for (int cx_, cy_, R_ = reach(&(r)->st, lv_, xx, yy, (rho), &cx_, &cy_), dy_ = -R_; dy_ <= R_; dy_++) \
+                for (int dx_ = -R_; dx_ <= R_; dx_++)                                                   \
+                    if (cx_ + dx_ >= 0 && cy_ + dy_ >= 0 && cx_ + dx_ < (int)(r)->st.lv_gnx[lv_] &&        \
+                        cy_ + dy_ < (int)(r)->st.lv_gny[lv_])                                              \
+                        for (uint32_t c_ = (r)->st.lv_base[lv_] + (uint32_t)(cy_ + dy_) * (r)->st.lv_gnx[lv_] + \
+                                           (uint32_t)(cx_ + dx_),                                          \
+                                      j = (r)->cell_start[c_];                                             \
+                             j < (r)->cell_start[c_ + 1]; j++)
+
+/* Level k's cell of (x, y) and the reach in cells of a query of radius rho. */
+static int reach(const SimState *st, uint32_t k, float x, float y, float rho, int *cx, int *cy)
+{
+    cell_of(st, k, x, y, cx, cy);
+    return (int)ceilf(rho / st->lv_cell[k]);
+}
+
+static bool level_empty(const lf_ref *r, uint32_t k)
+{
+    uint32_t first = r->st.lv_base[k];
+    return r->cell_start[first] == r->cell_start[first + r->st.lv_gnx[k] * r->st.lv_gny[k]];
+}
 
 float lf_ref_thickness(lf_ref *r, uint32_t arg)
 {
     const SimParams *prm = r->prm;
     float *hl = malloc((r->count ? r->count : 1) * 2 * sizeof(float));
+    float *wants = malloc((r->count ? r->count : 1) * sizeof(float));
     float lmax = 0;
     for (uint32_t i = 0; i < r->count; i++) {
         const Particle *pi = &r->p[i];
         float li = arg == 0 ? pi->l : r->aux[2 * i + 1];
         double h = 0;
-        FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+        FOR_NEIGHBOURS(r, pi->x, pi->y, 0.5f * (li + LV_CELL), j) {
             float lj = arg == 0 ? r->p[j].l : r->aux[2 * j + 1];
             h += r->p[j].V * lf_wendland(hypotf(pi->x - r->p[j].x, pi->y - r->p[j].y), 0.5f * (li + lj));
         }
         float want = clampf(prm->eta * sqrtf(pi->V / (float)h), prm->l_min, prm->l_cap);
         hl[2 * i] = (float)h;
-        hl[2 * i + 1] = fminf(want, r->st.cell);
+        hl[2 * i + 1] = fminf(want, r->st.lv_cell[particle_level(pi)]);
+        wants[i] = want;
         lmax = fmaxf(lmax, want);
     }
     for (uint32_t i = 0; i < r->count; i++) {
@@ -124,9 +185,17 @@ float lf_ref_thickness(lf_ref *r, uint32_t arg)
         } else {
             r->p[i].h = hl[2 * i];
             r->p[i].l = hl[2 * i + 1];
+            r->p[i].l_want = wants[i];
+            float lk = fmaxf(r->p[i].l, wants[i]);
+            uint32_t bits;
+            memcpy(&bits, &lk, sizeof bits);
+            if (bits > r->st.lmax_bits)
+                r->st.lmax_bits = bits;
+            r->st.lhist[lf_lhist_bin(lk, prm->l_min)]++;
         }
     }
     free(hl);
+    free(wants);
     return lmax;
 }
 
@@ -155,7 +224,7 @@ void lf_ref_gradient(lf_ref *r)
     for (uint32_t i = 0; i < r->count; i++) {
         const Particle *pi = &r->p[i];
         double gh[2] = { 0, 0 };
-        FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+        FOR_NEIGHBOURS(r, pi->x, pi->y, 0.5f * (pi->l + LV_CELL), j) {
             float dx = pi->x - r->p[j].x, dy = pi->y - r->p[j].y, rr = hypotf(dx, dy);
             if (j == i || rr <= 0)
                 continue;
@@ -204,7 +273,7 @@ float lf_ref_velocity(lf_ref *r)
             float nu = mu / prm->rho;
             double lap[2] = { 0, 0 };
             bool coupled = false;
-            FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+            FOR_NEIGHBOURS(r, pi->x, pi->y, 0.5f * (pi->l + LV_CELL), j) {
                 if (j == i)
                     continue;
                 const Particle *pj = &r->p[j];
@@ -226,7 +295,7 @@ float lf_ref_velocity(lf_ref *r)
             float k = sqrtf(prm->beta) / h, Ai = pi->V / h, X = k * sqrtf(Ai / (float)LF_PI);
             double ws = Ai * (series ? lf_k0_series_disc_mean(X) : lf_k0_disc_mean(X)) * lf_wendland(0, pi->l);
             double num[2] = { ws * r->grad[4 * i + 2], ws * r->grad[4 * i + 3] }, den = ws;
-            FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+            FOR_NEIGHBOURS(r, pi->x, pi->y, 0.5f * (pi->l + LV_CELL), j) {
                 if (j == i)
                     continue;
                 const Particle *pj = &r->p[j];
@@ -299,7 +368,7 @@ void lf_ref_field(const lf_ref *r, const float *hl, float *field)
             float x = (tx + 0.5f) * prm->tcell, y = (ty + 0.5f) * prm->tcell;
             double num = 0, cov = 0, heat = 0;
             if (r->count)
-                FOR_NEIGHBOURS(r, x, y, j) {
+                FOR_NEIGHBOURS(r, x, y, LV_CELL, j) {
                     float w = lf_wendland(hypotf(x - r->p[j].x, y - r->p[j].y), hl[4 * j + 1]);
                     double aw = (r->p[j].V / hl[4 * j]) * w;
                     num += r->p[j].V * w;
@@ -321,7 +390,7 @@ uint32_t lf_ref_heat(lf_ref *r)
         Particle *pi = &r->p[i];
         double q = 0;
         float lo = pi->T, hi = pi->T;
-        FOR_NEIGHBOURS(r, pi->x, pi->y, j) {
+        FOR_NEIGHBOURS(r, pi->x, pi->y, 0.5f * (pi->l + LV_CELL), j) {
             const Particle *pj = &r->p[j];
             float rr = hypotf(pi->x - pj->x, pi->y - pj->y), lij = 0.5f * (pi->l + pj->l);
             if (j == i || rr >= lij)

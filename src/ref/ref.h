@@ -10,7 +10,7 @@
 
 typedef struct lf_ref {
     const SimParams *prm;
-    SimState st;          /* cell, gnx, gny, t, dt, counters */
+    SimState st;          /* grid levels, t, dt, counters */
     const float *terrain; /* tnx * tny */
     float *tgrad;         /* (tnx+1)(tny+1) x 2 */
     Particle *p;          /* sorted particles, count */
@@ -24,16 +24,17 @@ typedef struct lf_ref {
 /* The box of the live particles (x0, y0, x1, y1), as advect and emit grow it;
  * x0 > x1 when there are none. */
 void lf_ref_box(const Particle *p, uint32_t n, float box[4]);
-/* Grid sizing as step_begin does it, from lmax (0 = none yet) and the live
- * particles' box (NULL or empty: the whole terrain). */
-void lf_ref_grid_size(const SimParams *prm, float lmax, const float box[4], SimState *st);
+/* The neighbour grid's levels as step_begin lays them over the live
+ * particles' box (NULL or empty: the whole terrain), from st->lhist and
+ * st->lmax_bits (as the last thickness pass left them; then reset). */
+void lf_ref_grid_size(const SimParams *prm, const float box[4], SimState *st);
 /* Stable counting sort by cell: out[k] = in[idx[k]], dead particles dropped.
  * Fills cell_start (st->ncells + 2) and sorted_idx (n_all). Returns live count. */
 uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *in, uint32_t n_all,
                      Particle *out, uint32_t *cell_start, uint32_t *sorted_idx);
 void lf_ref_terrain_gradient(const SimParams *prm, const float *terrain, float *tgrad);
-/* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes p.h/p.l
- * and returns the largest desired l. */
+/* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes
+ * p.h, p.l and p.l_want. Returns the largest desired l. */
 float lf_ref_thickness(lf_ref *r, uint32_t arg);
 void lf_ref_gradient(lf_ref *r);
 /* Returns the minimum dt bound. */

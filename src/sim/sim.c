@@ -242,14 +242,15 @@ static lf_result setup_params(lf_sim *sim)
     double growth = sc->numerics.kernel_growth_max > 1 ? sc->numerics.kernel_growth_max : 8.0;
     p->l_cap = (float)(growth * eta * s);
     p->l_min = (float)(0.1 * eta * s);
-    p->gnx_max = (uint32_t)ceil(p->width / p->l_ref);
-    p->gny_max = (uint32_t)ceil(p->height / p->l_ref);
-    if ((double)p->gnx_max * p->gny_max > 64.0 * 1024 * 1024) {
-        lf_log(&sim->ctx->log, LF_LOG_ERROR, "[numerics] particle_spacing_m: %g m gives a %ux%u neighbour grid, more than 64M cells",
-               s, p->gnx_max, p->gny_max);
+    /* Up to LF_MAX_LEVELS levels of cells >= l_ref, each allocated over the
+     * whole terrain (+2 cells for the box's snapping and rounding). */
+    double cells = LF_MAX_LEVELS * (ceil(p->width / p->l_ref) + 2) * (ceil(p->height / p->l_ref) + 2);
+    if (cells > 64.0 * 1024 * 1024) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "[numerics] particle_spacing_m: %g m gives a neighbour grid of %.0f cells on this terrain, more than 64M cells",
+               s, cells);
         return LF_ERROR_LIMIT;
     }
-    p->ncells_max = p->gnx_max * p->gny_max;
+    p->ncells_max = (uint32_t)cells;
     p->nblocks_max = (p->ncells_max + 1 + LF_SCAN_BLOCK - 1) / LF_SCAN_BLOCK;
     p->rho = (float)sc->lava.density_kgm3;
     p->g = 9.81f;
@@ -491,12 +492,9 @@ static lf_result init_device_state(lf_sim *sim)
     SimState st;
     memset(&st, 0, sizeof st);
     st.min_dt = 3.0e38f;
-    st.cell = sim->params.l_ref;
     st.ncells = sim->params.ncells_max;
     st.bbox[0] = st.bbox[1] = LF_BOX_EMPTY_MIN; /* empty: the release grows it */
     st.tile_region[0] = st.tile_region[1] = st.dirty[0] = st.dirty[1] = LF_BOX_NONE;
-    st.gnx = sim->params.gnx_max;
-    st.gny = sim->params.gny_max;
     uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 };
     for (int k = 0; k < LF_NUM_DISPATCH; k++) /* step_end writes only x of the emit slot */
         disp[3 * k + 1] = disp[3 * k + 2] = 1;

@@ -9,6 +9,7 @@ add_project_arguments(cc.get_supported_arguments([
   '-Werror=vla', '-Werror=missing-prototypes', '-Werror=implicit-function-declaration',
   '-Werror=incompatible-pointer-types', '-Wno-unused-parameter', '-Wno-missing-field-initializers',
   '-D_POSIX_C_SOURCE=200809L', '-D_DEFAULT_SOURCE']), language : 'c')
+add_project_arguments('-DLF_WG=' + get_option('workgroup_size'), language : 'c')
 
 m_dep = cc.find_library('m')
 dl_dep = cc.find_library('dl', required : false)

@@ -13,7 +13,7 @@ foreach s : sim_shaders
     input : 'sim' / s + '.comp',
     output : s + '.spv.h',
     depfile : s + '.spv.h.d',
-    command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet',
+    command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet', '-DLF_WG=' + get_option('workgroup_size'),
                '-I' + meson.current_source_dir() / 'common',
                '--vn', 'lf_spv_' + s, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
 endforeach
@@ -27,7 +27,7 @@ foreach s : render_shaders
     input : 'render' / s,
     output : n + '.spv.h',
     depfile : n + '.spv.h.d',
-    command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet',
+    command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet', '-DLF_WG=' + get_option('workgroup_size'),
                '-I' + meson.current_source_dir() / 'common',
                '--vn', 'lf_spv_' + n, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
 endforeach

@@ -20,7 +20,9 @@
 #define lf_float float
 #endif
 
-#define LF_WG 64          /* particle and cell passes */
+#ifndef LF_WG
+#define LF_WG 64          /* particle and cell passes (meson -Dworkgroup_size) */
+#endif
 #define LF_SCAN_WG 256    /* prefix scan: threads per workgroup */
 #define LF_SCAN_PER_THREAD 4
 #define LF_SCAN_BLOCK (LF_SCAN_WG * LF_SCAN_PER_THREAD) /* elements per scan block */

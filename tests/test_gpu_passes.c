@@ -32,6 +32,19 @@ static double max_rel_diff(const float *a, const float *b, size_t n, size_t stri
     return dmax / bmax;
 }
 
+/* Sorted particles as grid_reorder leaves them: P_OUT and the packed
+ * neighbour data (x, y, V, l). */
+static void upload_sorted(lf_sim *sim, const Particle *p, uint32_t n)
+{
+    float *nb = malloc((n ? n : 1) * 16);
+    for (uint32_t i = 0; i < n; i++) {
+        nb[4 * i] = p[i].x, nb[4 * i + 1] = p[i].y, nb[4 * i + 2] = p[i].V, nb[4 * i + 3] = p[i].l;
+    }
+    lf_sim_upload(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p);
+    lf_sim_upload(sim, LF_B_NBR, 0, (VkDeviceSize)n * 16, nb);
+    free(nb);
+}
+
 static int cmp_float(const void *a, const void *b)
 {
     float x = *(const float *)a, y = *(const float *)b;
@@ -293,13 +306,13 @@ int main(void)
     /* the field below needs live particles: revive the retired ones */
     for (uint32_t i = 0; i < n; i++)
         p_gpu[i].meta &= ~(LF_META_DEAD | LF_META_SOLID);
-    lf_sim_upload(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
+    upload_sorted(sim, p_gpu, n);
 
     /* --- gridded thickness (field) --- */
     memcpy(ref.p, p_gpu, n * sizeof(Particle));
     for (uint32_t i = 0; i < n; i++)
         ref.p[i].T = 1200 + 0.1f * i; /* a temperature that varies for the field's average */
-    lf_sim_upload(sim, LF_B_P_OUT, 0, n * sizeof(Particle), ref.p);
+    upload_sorted(sim, ref.p, n);
     /* every tile listed once, as the first surface rebuild does, so the
      * field covers the whole terrain (test_effects checks the active list) */
     uint32_t ntile = lf_sim_tiles(&prm), *flags = malloc(ntile * 4);

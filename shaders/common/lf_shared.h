@@ -80,7 +80,8 @@
 #define LF_B_DEPOSIT 16   /* solidified thickness added to the terrain per texel */
 #define LF_B_TILE_FLAG 17 /* per tile: LF_TILE_* bits */
 #define LF_B_TILE_LIST 18 /* active tiles of the last refresh (tile index ty * ntx + tx) */
-#define LF_NUM_BINDINGS 19
+#define LF_B_NBR 19       /* per sorted particle: (x, y, V, l), what neighbour loops read, packed (grid_reorder, thickness) */
+#define LF_NUM_BINDINGS 20
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */

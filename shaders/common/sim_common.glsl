@@ -22,6 +22,7 @@ layout(std430, binding = LF_B_FIELD) buffer FieldBuf { vec2 field[]; };
 layout(std430, binding = LF_B_DEPOSIT) buffer DepositBuf { float deposit[]; };
 layout(std430, binding = LF_B_TILE_FLAG) buffer TileFlagBuf { uint tile_flag[]; };
 layout(std430, binding = LF_B_TILE_LIST) buffer TileListBuf { uint tile_list[]; };
+layout(std430, binding = LF_B_NBR) buffer NbrBuf { vec4 nbr[]; };
 
 // Texel of this invocation in a pass dispatched over the active tiles.
 uvec2 tile_texel()

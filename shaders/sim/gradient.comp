@@ -21,13 +21,14 @@ void main()
     vec2 xi = vec2(pi.x, pi.y);
     vec2 gh = vec2(0.0);
     FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
-        vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
-        float lij = 0.5 * (pi.l + p_out[j].l);
+        vec4 q = nbr[j]; // x, y, V, l
+        vec2 d = xi - q.xy;
+        float lij = 0.5 * (pi.l + q.w);
         float r2 = dot(d, d);
         if (j == i || r2 <= 0.0 || r2 >= lij * lij)
             continue;
         float rr = sqrt(r2);
-        gh += p_out[j].V * lf_spiky_dr(rr, lij) * (d / rr);
+        gh += q.z * lf_spiky_dr(rr, lij) * (d / rr);
     } END_NEIGHBOURS
     vec2 gs = terrain_gradient(xi) + gh;
     float mu = viscosity_at(pi.T);

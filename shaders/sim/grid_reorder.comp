@@ -20,6 +20,9 @@ void main()
         st.count = count;
         st.count_all = count;
     }
-    if (k < count)
-        p_out[k] = p_in[sorted_idx[k]];
+    if (k < count) {
+        Particle p = p_in[sorted_idx[k]];
+        p_out[k] = p;
+        nbr[k] = vec4(p.x, p.y, p.V, p.l); // one 16-byte load per neighbour candidate
+    }
 }

@@ -24,12 +24,13 @@ void main()
     vec2 xi = vec2(pi.x, pi.y);
     float q = 0.0, lo = pi.T, hi = pi.T;
     FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
-        float rr = length(xi - vec2(p_out[j].x, p_out[j].y));
-        float lij = 0.5 * (pi.l + p_out[j].l);
+        vec4 n = nbr[j]; // x, y, V, l
+        float rr = length(xi - n.xy);
+        float lij = 0.5 * (pi.l + n.w);
         if (j == i || rr >= lij)
             continue;
         float hj = p_out[j].h, Tj = p_out[j].T;
-        q += (p_out[j].V / hj) * min(pi.h, hj) * (pi.T - Tj) * 2.0 * lf_wendland_dr_over_r(rr, lij);
+        q += (n.z / hj) * min(pi.h, hj) * (pi.T - Tj) * 2.0 * lf_wendland_dr_over_r(rr, lij);
         lo = min(lo, Tj);
         hi = max(hi, Tj);
     } END_NEIGHBOURS

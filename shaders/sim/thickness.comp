@@ -8,7 +8,7 @@
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
 
-float l_of(uint j) { return pc.arg == 0u ? p_out[j].l : aux[j].y; }
+float l_of(uint j) { return pc.arg == 0u ? nbr[j].w : aux[j].y; }
 
 void main()
 {
@@ -19,11 +19,12 @@ void main()
     float li = l_of(i);
     float h = 0.0;
     FOR_NEIGHBOURS(xi, 0.5 * (li + st.lv_cell[lv_]), j) {
-        vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
-        float lij = 0.5 * (li + l_of(j));
-        if (dot(d, d) >= lij * lij)
-            continue; // outside the support: skip the sqrt and the divide
-        h += p_out[j].V * lf_wendland(length(d), lij);
+        vec4 q = nbr[j]; // x, y, V, l: loaded before any branch
+        vec2 d = xi - q.xy;
+        float lij = 0.5 * (li + (pc.arg == 0u ? q.w : aux[j].y));
+        float r2 = dot(d, d);
+        if (r2 < lij * lij) // outside the support: skip the sqrt and the divide
+            h += q.z * lf_wendland(sqrt(r2), lij);
     } END_NEIGHBOURS
     // l grows at most to its level's cell this step; l_want lets the next
     // step's sort put the particle on the level it wants.
@@ -36,6 +37,7 @@ void main()
     } else {
         p_out[i].h = h;
         p_out[i].l = lnew;
+        nbr[i].w = lnew;
         p_out[i].l_want = want;
         float lk = max(lnew, want); // what the next sort places it by
         atomicMax(st.lmax_bits, floatBitsToUint(lk));

@@ -84,14 +84,15 @@ void main()
             FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
                 if (j == i)
                     continue;
-                vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
-                float lij = 0.5 * (pi.l + p_out[j].l);
+                vec4 q = nbr[j]; // x, y, V, l
+                vec2 d = xi - q.xy;
+                float lij = 0.5 * (pi.l + q.w);
                 float r2 = dot(d, d);
                 if (r2 >= lij * lij)
                     continue;
                 float rr = sqrt(r2);
                 float kr = max(k * rr, 1e-6);
-                float w = (p_out[j].V / p_out[j].h) * (series ? lf_k0_series(kr) : lf_k0(kr)) * lf_wendland(rr, lij);
+                float w = (q.z / p_out[j].h) * (series ? lf_k0_series(kr) : lf_k0(kr)) * lf_wendland(rr, lij);
                 num += w * grad[j].zw;
                 den += w;
             } END_NEIGHBOURS

@@ -356,6 +356,7 @@ static lf_result create_buffers(lf_sim *sim)
         [LF_B_DEPOSIT] = p->solidify ? (VkDeviceSize)p->tnx * p->tny * 4 : 16, /* unused without solidify */
         [LF_B_TILE_FLAG] = lf_sim_tiles(p) * 4,
         [LF_B_TILE_LIST] = lf_sim_tiles(p) * 4,
+        [LF_B_NBR] = np * 16,
     };
     VkDeviceSize limit = ctx->props.limits.maxStorageBufferRange;
     for (int b = 0; b < LF_NUM_BINDINGS; b++) {
@@ -858,7 +859,7 @@ uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_t max)
         [LF_B_CELL_START] = "cell_start", [LF_B_BLOCK_SUMS] = "scan_blocks", [LF_B_SORTED_IDX] = "sorted_index",
         [LF_B_AUX] = "thickness_iterate", [LF_B_GRAD] = "surface_gradient", [LF_B_VEL] = "velocity",
         [LF_B_TERRAIN] = "terrain", [LF_B_TGRAD] = "terrain_gradient", [LF_B_FIELD] = "field", [LF_B_DEPOSIT] = "deposit",
-        [LF_B_TILE_FLAG] = "tile_flag", [LF_B_TILE_LIST] = "tile_list",
+        [LF_B_TILE_FLAG] = "tile_flag", [LF_B_TILE_LIST] = "tile_list", [LF_B_NBR] = "neighbour_data",
     };
     if (!sim)
         return 0;

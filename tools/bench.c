@@ -371,6 +371,9 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     lf_stats st;
     uint32_t np = 0;
     lf_sim_read(sim, &st, NULL, 0, &np);
+    if (getenv("LAVAFLOW_BENCH_GRID"))
+        fprintf(stderr, "grid: %u levels, cells %.3f / %.3f m\n", sim->state.nlevels, sim->state.lv_cell[0],
+                sim->state.lv_cell[sim->state.nlevels - 1]);
     lf_pass_report pr[32];
     uint32_t npass = lf_sim_passes(sim, pr, 32);
     double gpu = 0, sort = 0, thick = 0, vel = 0;

@@ -46,7 +46,7 @@
 #define LF_MAX_LEVELS 2    /* neighbour-grid levels: most particles, and the few with the largest kernels */
 #define LF_LHIST_BINS 32   /* kernel-radius histogram: bin b holds l <= l_min 2^((b + 1) / 4) */
 #define LF_LEVEL0_SHARE 0.95 /* level 0's cell holds this share of the particles' kernels */
-#define LF_LEVEL_SPLIT 1.5   /* two levels only when the largest kernel exceeds level 0's cell by this */
+#define LF_LEVEL_SPLIT 1.15  /* two levels only when the largest kernel exceeds level 0's cell by this */
 
 /* velocity models (match lf_velocity_model) */
 #define LF_VM_LOCAL 1

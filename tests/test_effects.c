@@ -1,7 +1,7 @@
 /* The pass graph follows the scene's effects (issue 7): for isothermal,
  * thermal and thermal + solidify scenes the step's pass list, the dispatch
  * counts and the pipelines are exactly the expected ones, and a disabled
- * effect allocates no memory beyond a 16-byte placeholder binding. The
+ * effect allocates no memory (its binding aliases another buffer). The
  * active tiles of an output refresh are exactly the tiles within one kernel
  * radius of a particle, and the neighbour grid spans the lava, not the terrain. */
 #include <string.h>
@@ -58,16 +58,19 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
     REQUIRE(!R.sim->pipe[LF_PASS_SURFACE] && !R.sim->pipe[LF_PASS_FRAME_BEGIN] && !R.sim->surface.image);
     REQUIRE((R.sim->pipe[LF_PASS_HEAT] != VK_NULL_HANDLE) == thermal);
     REQUIRE((R.sim->pipe[LF_PASS_DEPOSIT] != VK_NULL_HANDLE) == solidify);
-    /* memory: the deposit grid exists only with solidify */
+    /* memory: the deposit grid exists only with solidify, and nothing of the
+     * renderer before the scene is drawn */
     lf_buffer_report b[32];
     uint32_t nb = lf_sim_buffers(R.sim, b, 32);
-    bool found = false;
-    for (uint32_t i = 0; i < nb && i < 32; i++)
+    bool found = false, surface = false;
+    for (uint32_t i = 0; i < nb && i < 32; i++) {
         if (!strcmp(b[i].name, "deposit")) {
             found = true;
-            REQUIRE(b[i].bytes == (solidify ? 60u * 60u * 4u : 16u));
+            REQUIRE(b[i].bytes == 60u * 60u * 4u);
         }
-    REQUIRE(found);
+        surface |= !strcmp(b[i].name, "surface_image");
+    }
+    REQUIRE(found == solidify && !surface);
     printf("thermal %s, solidify %s: %d passes, %d pipelines, %llu steps\n", thermal ? "on" : "off", solidify ? "on" : "off", n,
            pipes, (unsigned long long)s.steps);
     run_end(&R);

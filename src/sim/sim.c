@@ -82,6 +82,10 @@ lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s)
         return &sim->buf[s == 0 ? LF_B_P_IN : LF_B_P_OUT];
     if (binding == LF_B_P_OUT)
         return &sim->buf[s == 0 ? LF_B_P_OUT : LF_B_P_IN];
+    /* Without solidify no pass reads the deposit: its binding points at the
+     * terrain, so the disabled effect allocates nothing. */
+    if (binding == LF_B_DEPOSIT && !sim->params.solidify)
+        return &sim->buf[LF_B_TERRAIN];
     return &sim->buf[binding];
 }
 
@@ -353,13 +357,15 @@ static lf_result create_buffers(lf_sim *sim)
         [LF_B_TERRAIN] = (VkDeviceSize)p->tnx * p->tny * 4,
         [LF_B_TGRAD] = ((VkDeviceSize)p->tnx + 1) * (p->tny + 1) * 8,
         [LF_B_FIELD] = (VkDeviceSize)p->tnx * p->tny * 8,
-        [LF_B_DEPOSIT] = p->solidify ? (VkDeviceSize)p->tnx * p->tny * 4 : 16, /* unused without solidify */
+        [LF_B_DEPOSIT] = p->solidify ? (VkDeviceSize)p->tnx * p->tny * 4 : 0, /* none without solidify */
         [LF_B_TILE_FLAG] = lf_sim_tiles(p) * 4,
         [LF_B_TILE_LIST] = lf_sim_tiles(p) * 4,
         [LF_B_NBR] = np * 16,
     };
     VkDeviceSize limit = ctx->props.limits.maxStorageBufferRange;
     for (int b = 0; b < LF_NUM_BINDINGS; b++) {
+        if (sizes[b] == 0)
+            continue; /* a disabled effect's buffer: its binding aliases another (lf_sim_binding_buffer) */
         if (sizes[b] > limit) {
             lf_log(&ctx->log, LF_LOG_ERROR,
                    "[numerics] max_particles / terrain size: a %llu-byte buffer exceeds this device's maxStorageBufferRange (%llu bytes)",
@@ -512,7 +518,8 @@ static lf_result init_device_state(lf_sim *sim)
         return r;
     /* the histogram starts at zero; the scatter returns it to zero each step */
     vkCmdFillBuffer(cmd, sim->buf[LF_B_CELL_COUNT].buf, 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd, sim->buf[LF_B_DEPOSIT].buf, 0, VK_WHOLE_SIZE, 0);
+    if (sim->params.solidify)
+        vkCmdFillBuffer(cmd, sim->buf[LF_B_DEPOSIT].buf, 0, VK_WHOLE_SIZE, 0);
     /* the field is written on active tiles only: zero elsewhere from the start */
     vkCmdFillBuffer(cmd, sim->buf[LF_B_FIELD].buf, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, 0);
@@ -864,9 +871,13 @@ uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_t max)
     if (!sim)
         return 0;
     uint32_t n = 0;
-    for (int b = 0; b < LF_NUM_BINDINGS; b++, n++)
+    for (int b = 0; b < LF_NUM_BINDINGS; b++) {
+        if (!sim->buf[b].buf)
+            continue; /* a disabled effect's: not allocated */
         if (out && n < max)
             out[n] = (lf_buffer_report){ names[b], sim->buf[b].size };
+        n++;
+    }
     if (out && n < max)
         out[n] = (lf_buffer_report){ "staging", sim->staging.size };
     n++;

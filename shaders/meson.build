@@ -7,24 +7,24 @@ sim_shaders = [
   'advect', 'emit', 'field', 'terrain_gradient', 'heat', 'solidify_plan', 'deposit',
   'frame_begin', 'surface', 'tile_mark', 'tile_list',
 ]
-shader_headers = []
-foreach s : sim_shaders
-  shader_headers += custom_target('spv_' + s,
-    input : 'sim' / s + '.comp',
-    output : s + '.spv.h',
-    depfile : s + '.spv.h.d',
-    command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet', '-DLF_WG=' + get_option('workgroup_size'),
-               '-I' + meson.current_source_dir() / 'common',
-               '--vn', 'lf_spv_' + s, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
-endforeach
-
 # The renderer's stages (shaders/render/*.vert, *.frag): lf_spv_render_<name>_<stage>.
 render_shaders = ['terrain.vert', 'terrain.frag', 'lava.frag', 'particles.vert', 'particles.frag',
                   'hud.vert', 'hud.frag']
+
+# [input file, header name] for every stage
+stages = []
+foreach s : sim_shaders
+  stages += [['sim' / s + '.comp', s]]
+endforeach
 foreach s : render_shaders
-  n = 'render_' + s.replace('.', '_')
+  stages += [['render' / s, 'render_' + s.replace('.', '_')]]
+endforeach
+
+shader_headers = []
+foreach st : stages
+  n = st[1]
   shader_headers += custom_target('spv_' + n,
-    input : 'render' / s,
+    input : st[0],
     output : n + '.spv.h',
     depfile : n + '.spv.h.d',
     command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet', '-DLF_WG=' + get_option('workgroup_size'),

@@ -338,6 +338,19 @@ static double largest_stable_dt(bench *B, lf_velocity_model m, double mu, double
 
 /* ---------------------------------------------------------------- throughput */
 
+/* Defaults, one vent and a flat side x side terrain of 1 m cells (hm->z to free). */
+static void flat_scene(int side, double viscosity, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
+{
+    lf_scene_defaults(sc);
+    *hm = (lf_heightmap){ .nx = side, .ny = side, .cell_m = 1.0 };
+    hm->z = calloc((size_t)side * side, sizeof(float));
+    sc->terrain.size_m[0] = sc->terrain.size_m[1] = side;
+    sc->lava.viscosity_pas = viscosity;
+    sc->numerics.max_particles = max_particles;
+    sc->n_vents = 1;
+    sc->vents[0] = vent;
+}
+
 /* --perf N: a uniform 1 m layer of N particles (spacing 1 m) on a flat
  * terrain, isothermal, green; `steps` GPU steps at a fixed dt, timed by
  * wall clock and per pass; then the project's C reference of the same step
@@ -348,15 +361,11 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     double r = sqrt(n / M_PI);
     int side = (int)ceil(2 * r + 12);
     lf_scene sc;
-    lf_scene_defaults(&sc);
-    lf_heightmap hm = { .nx = side, .ny = side, .cell_m = 1.0 };
-    hm.z = calloc((size_t)side * side, sizeof(float));
-    sc.terrain.size_m[0] = sc.terrain.size_m[1] = side;
-    sc.lava.viscosity_pas = 1e4;
-    sc.numerics.max_particles = n + 16;
+    lf_heightmap hm;
+    flat_scene(side, 1e4, n + 16,
+               (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = r, .volume_m3 = n, .stop_s = INFINITY, .temperature_k = 1420 },
+               &sc, &hm);
     sc.numerics.fixed_dt_s = 0.01;
-    sc.n_vents = 1;
-    sc.vents[0] = (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = r, .volume_m3 = n, .stop_s = INFINITY, .temperature_k = 1420 };
     lf_sim *sim = NULL;
     if (lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true }, &sim) != LF_SUCCESS) {
         fprintf(stderr, "lavaflow-bench: --perf %u: cannot create the simulation\n", n);
@@ -446,17 +455,13 @@ typedef struct effects_row {
 static bool effects_point(bench *B, int side, bool thermal, bool solidify, effects_row *r)
 {
     lf_scene sc;
-    lf_scene_defaults(&sc);
-    lf_heightmap hm = { .nx = side, .ny = side, .cell_m = 1.0 };
-    hm.z = calloc((size_t)side * side, sizeof(float));
-    sc.terrain.size_m[0] = sc.terrain.size_m[1] = side;
-    sc.lava.viscosity_pas = 1000;
-    sc.numerics.max_particles = 20000;
+    lf_heightmap hm;
+    flat_scene(side, 1000, 20000,
+               (lf_vent_desc){ .x_m = 40, .y_m = 40, .radius_m = 4, .rate_m3s = 10, .stop_s = INFINITY, .temperature_k = 1420 }, &sc,
+               &hm);
     sc.effects.thermal = thermal;
     sc.effects.solidify = solidify;
     sc.thermal.solidus_k = 1410; /* some of it freezes within the minute */
-    sc.n_vents = 1;
-    sc.vents[0] = (lf_vent_desc){ .x_m = 40, .y_m = 40, .radius_m = 4, .rate_m3s = 10, .stop_s = INFINITY, .temperature_k = 1420 };
     lf_sim *sim = NULL;
     bool ok = lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true }, &sim) == LF_SUCCESS &&
               lf_sim_profiling(sim) && lf_sim_advance_to(sim, 30) == LF_SUCCESS;

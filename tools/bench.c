@@ -496,17 +496,25 @@ static double pass_ms(const effects_row *r, const char *name)
 
 static int effects(bench *B)
 {
-    static effects_row t[3], e[3];
+    static effects_row t[3], again[3], e[3];
     static const int sides[3] = { 128, 256, 512 };
-    printf("Terrain size (isothermal, the same flow):\n\n");
-    printf("| terrain | area | particles | steps | GPU ms/step | vs 128 m | wall ms/step |\n|---|---|---|---|---|---|---|\n");
-    for (int k = 0; k < 3; k++) {
-        if (!effects_point(B, sides[k], false, false, &t[k]))
+    /* in the order 128, 256, 512, 512, 256, 128 and averaged, so a drift of
+     * the shared machine's speed during the run does not favour any size */
+    for (int k = 0; k < 6; k++) {
+        int i = k < 3 ? k : 5 - k;
+        if (!effects_point(B, sides[i], false, false, k < 3 ? &t[i] : &again[i]))
             return 1;
-        printf("| %d m | %dx | %u | %llu | %.3f | %.2fx | %.3f |\n", sides[k], 1 << (2 * k), t[k].particles,
-               (unsigned long long)t[k].steps, t[k].gpu_ms, t[k].gpu_ms / t[0].gpu_ms, t[k].wall_ms);
-        fflush(stdout);
     }
+    printf("Terrain size (isothermal, the same flow; each the mean of two runs in the order 128, 256, 512, 512, 256, 128):\n\n");
+    printf("| terrain | area | particles | steps | GPU ms/step (runs) | mean | vs 128 m | wall ms/step |\n|---|---|---|---|---|---|---|---|\n");
+    double base = 0.5 * (t[0].gpu_ms + again[0].gpu_ms);
+    for (int k = 0; k < 3; k++) {
+        double mean = 0.5 * (t[k].gpu_ms + again[k].gpu_ms);
+        printf("| %d m | %dx | %u | %llu | %.3f, %.3f | %.3f | %.2fx | %.3f |\n", sides[k], 1 << (2 * k), t[k].particles,
+               (unsigned long long)t[k].steps, t[k].gpu_ms, again[k].gpu_ms, mean, mean / base,
+               0.5 * (t[k].wall_ms + again[k].wall_ms));
+    }
+    fflush(stdout);
     e[0] = t[0];
     if (!effects_point(B, 128, true, false, &e[1]) || !effects_point(B, 128, true, true, &e[2]))
         return 1;

@@ -17,12 +17,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "lavaflow/lavaflow.h"
 #include "io/output.h"
 #include "stb_image_write.h" /* the implementation is compiled into src/io/output.c */
+#include "tool_common.h"
 
 #define EXIT_USAGE 2
 #define PROGRESS_CHUNKS 20  /* long segments are advanced in end_s/20 pieces */
@@ -65,43 +65,7 @@ static int usage_error(const char *fmt, const char *arg)
     return EXIT_USAGE;
 }
 
-/* ---------------------------------------------------------------- logging */
-
-/* The library's error messages are held back: if the call then fails, the
- * message becomes the one error line; if it succeeds, it is shown as a warning. */
-typedef struct log_state {
-    char pending[1024];
-    bool silent; /* after a failure: the error line must stay the last line */
-} log_state;
-
-static void flush_pending(log_state *ls)
-{
-    if (ls->pending[0])
-        fprintf(stderr, "lavaflow: warning: %s\n", ls->pending);
-    ls->pending[0] = '\0';
-}
-
-static void log_cb(void *user, lf_log_level level, const char *msg)
-{
-    log_state *ls = user;
-    if (ls->silent)
-        return;
-    if (level == LF_LOG_ERROR) {
-        flush_pending(ls);
-        snprintf(ls->pending, sizeof ls->pending, "%s", msg);
-    } else if (level == LF_LOG_WARN) {
-        fprintf(stderr, "lavaflow: warning: %s\n", msg);
-    }
-}
-
 /* ---------------------------------------------------------------- helpers */
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* The sorted output times: the explicit list, or every k * output_every_s below
  * end_s plus end_s itself. */
@@ -199,11 +163,12 @@ typedef struct run_state {
     double frame_every;     /* 0: end_s / FRAMES_DEFAULT */
     uint32_t frame_w, frame_h;
     lf_view view;
+    bool view_set;          /* --view given */
     bool camera_set;        /* --camera given */
     double cam_yaw, cam_pitch, cam_zoom;
 
     char err[2048];
-    log_state log;
+    tool_log log;
     lf_scene scene;
     lf_heightmap terrain;
     lf_outdir out;
@@ -224,16 +189,13 @@ typedef struct run_state {
     lf_outdir *frames;      /* &frames_out, or &out when both name one directory */
     uint8_t *rgba;
     int n_frames;
+    lf_camera camera;       /* the frames' camera: the terrain does not move, so set once */
 } run_state;
 
 /* Turns a failed library call into the error message. */
 static int lib_fail(run_state *rs, lf_result r, const char *what)
 {
-    if (rs->log.pending[0])
-        snprintf(rs->err, sizeof rs->err, "%s: %s", what, rs->log.pending);
-    else
-        snprintf(rs->err, sizeof rs->err, "%s: %s", what, lf_result_string(r));
-    rs->log.pending[0] = '\0';
+    tool_lib_error(&rs->log, r, what, rs->err, sizeof rs->err);
     return 1;
 }
 
@@ -243,7 +205,7 @@ static void progress(run_state *rs, const lf_stats *st)
         return;
     fprintf(stderr, "lavaflow: t=%g/%g s  steps=%llu  particles=%u  lava=%.3g m3  wall=%.1f s\n",
             st->t_s, rs->scene.run.end_s, (unsigned long long)st->steps, st->particles,
-            st->lava_m3, now_s() - rs->wall0);
+            st->lava_m3, tool_now_s() - rs->wall0);
 }
 
 /* Reads a field into rs->grid; where the terrain has no data, neither does the field. */
@@ -336,8 +298,8 @@ static int write_output(run_state *rs, double t)
         return lib_fail(rs, r, "reading the particles");
     if (n > rs->particle_cap)
         n = rs->particle_cap;
-    double wall = now_s() - rs->wall0;
-    flush_pending(&rs->log);
+    double wall = tool_now_s() - rs->wall0;
+    tool_flush_pending(&rs->log);
 
     if (st.capped_m3 > 0 && !rs->warned_cap) {
         fprintf(stderr, "lavaflow: warning: particle cap reached (numerics.max_particles = %u): "
@@ -391,15 +353,15 @@ static int advance(run_state *rs, double t, double *last_print)
         lf_result r = lf_sim_advance_to(rs->sim, next);
         if (r)
             return lib_fail(rs, r, "simulation");
-        flush_pending(&rs->log);
-        if (next < t && !rs->quiet && now_s() - *last_print > PROGRESS_EVERY_S) {
+        tool_flush_pending(&rs->log);
+        if (next < t && !rs->quiet && tool_now_s() - *last_print > PROGRESS_EVERY_S) {
             lf_stats st;
             uint32_t n;
             r = lf_sim_read(rs->sim, &st, NULL, 0, &n);
             if (r)
                 return lib_fail(rs, r, "reading the simulation state");
             progress(rs, &st);
-            *last_print = now_s();
+            *last_print = tool_now_s();
         }
         cur = next; /* not lf_sim_time(): a clock kept in float may stop just short */
     }
@@ -491,11 +453,14 @@ static void png_write(void *ctx, void *data, int size)
     fwrite(data, 1, (size_t)size, (FILE *)ctx); /* errors surface in lf_outdir_close */
 }
 
-/* Renders the simulation as it stands into DIR/frame_NNNNN.png, with a HUD line. */
+/* Renders the simulation as it stands into DIR/frame_NNNNN.png, with two HUD
+ * lines: the scene, then t / particles / lava. The counters come from
+ * lf_sim_poll (lava from the volume ledger): lf_sim_read would force a full
+ * refresh and read-back of the particles for every frame. */
 static int write_frame(run_state *rs)
 {
     lf_stats st;
-    lf_result r = lf_sim_read(rs->sim, &st, NULL, 0, NULL);
+    lf_result r = lf_sim_poll(rs->sim, &st);
     if (r)
         return lib_fail(rs, r, "reading the simulation state");
     const char *base = strrchr(rs->scene_path, '/');
@@ -503,13 +468,11 @@ static int write_frame(run_state *rs)
     char hud[512];
     snprintf(hud, sizeof hud, "%.200s\nt = %.1f s   particles = %u   lava = %.4g m3", base, st.t_s, st.particles,
              st.lava_m3);
-    lf_camera cam;
-    frame_camera(rs, &cam);
-    r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud },
+    r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = rs->camera, .view = rs->view, .hud = hud },
                              rs->frame_w, rs->frame_h, rs->rgba);
     if (r)
         return lib_fail(rs, r, "rendering a frame");
-    flush_pending(&rs->log);
+    tool_flush_pending(&rs->log);
     size_t px = (size_t)rs->frame_w * rs->frame_h;
     for (size_t k = 0; k < px; k++) /* RGBA -> RGB in place: the frames are opaque */
         memmove(rs->rgba + 3 * k, rs->rgba + 4 * k, 3);
@@ -615,35 +578,9 @@ static int open_frames(run_state *rs)
     return 0;
 }
 
-/* Vents outside a file terrain can only be caught once its extent is known. */
-static int check_vents(run_state *rs)
-{
-    const lf_heightmap *hm = &rs->terrain;
-    double w = hm->nx * hm->cell_m, h = hm->ny * hm->cell_m;
-    for (int i = 0; i < rs->scene.n_vents; i++) {
-        const lf_vent_desc *v = &rs->scene.vents[i];
-        if (v->x_m < 0 || v->x_m > w || v->y_m < 0 || v->y_m > h) {
-            snprintf(rs->err, sizeof rs->err,
-                     "%s: [vent%s%s] x_m, y_m: (%g, %g) is outside the terrain "
-                     "[0, %g] x [0, %g] m",
-                     rs->scene_path, v->name[0] ? " " : "", v->name, v->x_m, v->y_m, w, h);
-            return 1;
-        }
-    }
-    return 0;
-}
-
 static int run(run_state *rs)
 {
-    lf_result r = lf_scene_load(&rs->scene, rs->scene_path, rs->sets, rs->n_sets, rs->err,
-                                sizeof rs->err);
-    if (!r)
-        r = lf_scene_validate(&rs->scene, rs->scene_path, rs->err, sizeof rs->err);
-    if (!r)
-        r = lf_terrain_build(&rs->scene.terrain, &rs->terrain, rs->err, sizeof rs->err);
-    if (r)
-        return 1;
-    if (check_vents(rs))
+    if (tool_load_scene(rs->scene_path, rs->sets, rs->n_sets, &rs->scene, &rs->terrain, rs->err, sizeof rs->err))
         return 1;
     rs->times = output_times(&rs->scene.run, &rs->n_times);
     size_t cells = (size_t)rs->terrain.nx * (size_t)rs->terrain.ny;
@@ -662,17 +599,17 @@ static int run(run_state *rs)
     signal(SIGTERM, on_signal);
     signal(SIGHUP, on_signal);
 
-    lf_context_desc cd = {.log = log_cb, .log_user = &rs->log, .log_level = LF_LOG_WARN};
-    r = lf_context_create(&cd, &rs->ctx);
+    lf_context_desc cd = {.log = tool_log_cb, .log_user = &rs->log, .log_level = LF_LOG_WARN};
+    lf_result r = lf_context_create(&cd, &rs->ctx);
     if (r)
         return lib_fail(rs, r, "Vulkan");
-    flush_pending(&rs->log);
+    tool_flush_pending(&rs->log);
     r = lf_sim_create(rs->ctx,
                       &(lf_sim_desc){.scene = &rs->scene, .terrain = &rs->terrain, .profile = rs->profile},
                       &rs->sim);
     if (r)
         return lib_fail(rs, r, "creating the simulation");
-    flush_pending(&rs->log);
+    tool_flush_pending(&rs->log);
     if (!rs->quiet)
         fprintf(stderr, "lavaflow: %s on %s, terrain %d x %d cells of %g m, %d vent%s\n",
                 rs->scene_path, lf_context_device_name(rs->ctx), rs->terrain.nx, rs->terrain.ny,
@@ -682,12 +619,13 @@ static int run(run_state *rs)
         r = lf_renderer_create(&(lf_renderer_desc){ .sim = rs->sim }, &rs->renderer);
         if (r)
             return lib_fail(rs, r, "--frames: creating the renderer");
+        frame_camera(rs, &rs->camera);
         rs->rgba = malloc((size_t)rs->frame_w * rs->frame_h * 4);
         if (!rs->rgba) {
             snprintf(rs->err, sizeof rs->err, "--size %ux%u: out of memory", rs->frame_w, rs->frame_h);
             return 1;
         }
-        flush_pending(&rs->log);
+        tool_flush_pending(&rs->log);
     }
 
     rs->stats_file = lf_outdir_create(&rs->out, "stats.csv", rs->err, sizeof rs->err);
@@ -695,7 +633,7 @@ static int run(run_state *rs)
         return 1;
     lf_write_stats_header(rs->stats_file);
 
-    rs->wall0 = now_s();
+    rs->wall0 = tool_now_s();
     double last_print = rs->wall0;
     /* output times and frame times, in order; a time that is both does both */
     int n_frames = rs->frames_dir ? frame_count(rs) : 0;
@@ -708,7 +646,7 @@ static int run(run_state *rs)
         if (to == t) {
             if (write_output(rs, t))
                 return 1;
-            last_print = now_s();
+            last_print = tool_now_s();
             i++;
         }
         if (tf == t) {
@@ -778,23 +716,6 @@ static void run_cleanup(run_state *rs)
 
 /* ---------------------------------------------------------------- main */
 
-/* "WxH", each 1..FRAME_MAX_SIDE, nothing else. */
-static bool parse_size(const char *v, uint32_t *w, uint32_t *h)
-{
-    char *end = NULL;
-    if (!(v[0] >= '0' && v[0] <= '9'))
-        return false;
-    unsigned long a = strtoul(v, &end, 10);
-    if (*end != 'x' || !(end[1] >= '0' && end[1] <= '9'))
-        return false;
-    unsigned long b = strtoul(end + 1, &end, 10);
-    if (*end || a < 1 || b < 1 || a > FRAME_MAX_SIDE || b > FRAME_MAX_SIDE)
-        return false;
-    *w = (uint32_t)a;
-    *h = (uint32_t)b;
-    return true;
-}
-
 /* Matches "--name VALUE" and "--name=VALUE"; *i advances past what it used. */
 static int option_value(int argc, char **argv, int *i, const char *name, const char **value)
 {
@@ -830,6 +751,7 @@ int main(int argc, char **argv)
         return usage_error("unknown command '%s'", argv[1]);
 
     static run_state rs; /* large (the scene); static keeps it off the stack */
+    rs.log.prefix = "lavaflow";
     rs.sets = calloc((size_t)argc, sizeof *rs.sets);
     if (!rs.sets) {
         fputs("lavaflow: out of memory\n", stderr);
@@ -865,7 +787,7 @@ int main(int argc, char **argv)
                 return usage_error("--frame-every needs a positive number of seconds, not '%s'", m < 0 ? "" : v);
             rs.frame_every = s;
         } else if ((m = option_value(argc, argv, &i, "--size", &v)) != 0) {
-            if (m < 0 || !parse_size(v, &rs.frame_w, &rs.frame_h))
+            if (m < 0 || !tool_parse_size(v, 1, FRAME_MAX_SIDE, &rs.frame_w, &rs.frame_h))
                 return usage_error("--size needs WxH, each 1..16384 pixels, not '%s'", m < 0 ? "" : v);
         } else if ((m = option_value(argc, argv, &i, "--view", &v)) != 0) {
             static const char *views[] = { "auto", "temperature", "thickness", "particles" };
@@ -876,6 +798,7 @@ int main(int argc, char **argv)
             if (found < 0)
                 return usage_error("--view needs auto, temperature, thickness or particles, not '%s'", m < 0 ? "" : v);
             rs.view = (lf_view)found;
+            rs.view_set = true;
         } else if ((m = option_value(argc, argv, &i, "--camera", &v)) != 0) {
             char *end = NULL;
             double y = 0, p = 0, z = 1;
@@ -913,7 +836,7 @@ int main(int argc, char **argv)
     }
     if (!rs.scene_path)
         return usage_error("%s", "run: missing SCENE.ini");
-    if (!rs.frames_dir && (rs.video || rs.frame_every > 0 || rs.frame_w || rs.view || rs.camera_set))
+    if (!rs.frames_dir && (rs.video || rs.frame_every > 0 || rs.frame_w || rs.view_set || rs.camera_set))
         return usage_error("%s", "--video, --frame-every, --size, --view and --camera need --frames DIR");
     if (!rs.frame_w) {
         rs.frame_w = 960;

@@ -21,13 +21,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include <volk.h>
 #include <SDL.h>
 #include <SDL_vulkan.h>
 
 #include "lavaflow/lavaflow.h"
+#include "tool_common.h"
 
 #define MAX_IMAGES 8
 #define MAX_SETS 256
@@ -47,37 +47,6 @@ static const char controls_text[] =
     "controls: left-drag orbit | right/middle-drag pan | wheel zoom | left click: move vent 0 here\n"
     "          Space pause | S or Right: one step (paused) | +/- time scale x2 / x0.5\n"
     "          1 auto  2 temperature  3 thickness  4 particles | R reset camera | Esc or Q quit\n";
-
-/* ---------------------------------------------------------------- logging */
-
-/* As in the CLI: a library error is held back and becomes the one error line
- * if the call then fails; validation messages are shown at once. */
-typedef struct log_state {
-    char pending[1024];
-    uint32_t validation; /* validation messages seen, including those at shutdown */
-} log_state;
-
-static void log_cb(void *user, lf_log_level level, const char *msg)
-{
-    log_state *ls = user;
-    if (!strncmp(msg, "validation", 10)) {
-        ls->validation++;
-        fprintf(stderr, "lavaflow-view: %s\n", msg);
-    } else if (level == LF_LOG_ERROR) {
-        if (ls->pending[0])
-            fprintf(stderr, "lavaflow-view: warning: %s\n", ls->pending);
-        snprintf(ls->pending, sizeof ls->pending, "%s", msg);
-    } else if (level == LF_LOG_WARN) {
-        fprintf(stderr, "lavaflow-view: warning: %s\n", msg);
-    }
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* ---------------------------------------------------------------- state */
 
@@ -102,7 +71,7 @@ typedef struct viewer {
     int autotest; /* frames; 0: interactive */
 
     char err[1024];
-    log_state log;
+    tool_log log; /* as in the CLI, but validation messages are shown (and counted) at once */
     lf_scene scene;
     lf_heightmap terrain;
 
@@ -163,6 +132,14 @@ static bool fail(viewer *v, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(v->err, sizeof v->err, fmt, ap);
     va_end(ap);
+    v->failed = true;
+    return false;
+}
+
+/* A failed library call: "WHAT: <held library message or the result's name>". */
+static bool lib_fail(viewer *v, lf_result r, const char *what)
+{
+    tool_lib_error(&v->log, r, what, v->err, sizeof v->err);
     v->failed = true;
     return false;
 }
@@ -320,7 +297,7 @@ static bool init_vulkan(viewer *v)
     if (!SDL_Vulkan_GetInstanceExtensions(v->window, &n_ext, exts))
         return fail(v, "SDL_Vulkan_GetInstanceExtensions: %s", SDL_GetError());
     lf_context_desc cd = {
-        .log = log_cb,
+        .log = tool_log_cb,
         .log_user = &v->log,
         .log_level = LF_LOG_WARN,
         .validation = v->validation,
@@ -330,7 +307,8 @@ static bool init_vulkan(viewer *v)
     };
     lf_result r = lf_context_create(&cd, &v->ctx);
     if (r != LF_SUCCESS)
-        return fail(v, "%s", v->log.pending[0] ? v->log.pending : lf_result_string(r));
+        return lib_fail(v, r, NULL);
+    tool_flush_pending(&v->log);
     lf_vulkan_import imp;
     lf_context_vulkan(v->ctx, &imp);
     v->instance = imp.instance;
@@ -338,9 +316,7 @@ static bool init_vulkan(viewer *v)
     v->device = imp.device;
     v->queue_family = imp.queue_family;
     vkGetDeviceQueue(v->device, imp.queue_family, imp.queue_index, &v->queue);
-    if (!imp.dynamic_rendering)
-        return fail(v, "device '%s' has no dynamic rendering (Vulkan 1.3): the renderer needs it",
-                    lf_context_device_name(v->ctx));
+    /* dynamic rendering: lf_renderer_create (init_sim) checks it */
 
     if (!SDL_Vulkan_CreateSurface(v->window, v->instance, &v->surface))
         return fail(v, "SDL_Vulkan_CreateSurface: %s", SDL_GetError());
@@ -381,14 +357,15 @@ static bool init_vulkan(viewer *v)
 static bool init_sim(viewer *v)
 {
     lf_sim_desc sd = { .scene = &v->scene, .terrain = &v->terrain, .profile = true };
-    v->log.pending[0] = '\0';
     lf_result r = lf_sim_create(v->ctx, &sd, &v->sim);
     if (r != LF_SUCCESS)
-        return fail(v, "%s: %s", v->scene_path, v->log.pending[0] ? v->log.pending : lf_result_string(r));
+        return lib_fail(v, r, v->scene_path);
+    tool_flush_pending(&v->log);
     lf_renderer_desc rd = { .sim = v->sim, .color_format = (uint32_t)v->sc.format };
     r = lf_renderer_create(&rd, &v->renderer);
     if (r != LF_SUCCESS)
-        return fail(v, "renderer: %s", v->log.pending[0] ? v->log.pending : lf_result_string(r));
+        return lib_fail(v, r, "renderer");
+    tool_flush_pending(&v->log);
     lf_camera_frame_terrain(v->sim, &v->home);
     v->camera = v->home;
     return true;
@@ -448,10 +425,10 @@ static bool record_frame(viewer *v, uint32_t image)
         .new_layout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
     };
     lf_render_desc rd = { .camera = v->camera, .view = v->view, .hud = v->hud };
-    v->log.pending[0] = '\0';
     lf_result r = lf_renderer_record(v->renderer, v->cmd, &t, &rd);
     if (r != LF_SUCCESS)
-        return fail(v, "lf_renderer_record: %s", v->log.pending[0] ? v->log.pending : lf_result_string(r));
+        return lib_fail(v, r, "lf_renderer_record");
+    tool_flush_pending(&v->log);
     VKV(v, vkEndCommandBuffer(v->cmd));
     return true;
 }
@@ -515,7 +492,7 @@ static int cmp_pass(const void *a, const void *b)
 static void update_hud(viewer *v)
 {
     lf_sim_poll(v->sim, &v->stats);
-    double t = now_s();
+    double t = tool_now_s();
     v->rate_frames++;
     if (t - v->rate_t0 >= 1.0) {
         double span = t - v->rate_t0;
@@ -574,13 +551,14 @@ static void click(viewer *v, int x, int y)
         printf("click at (%.1f, %.1f) m: the scene has no vent to move\n", wx, wy);
         return;
     }
-    v->log.pending[0] = '\0';
     lf_result r = lf_sim_set_vent_position(v->sim, 0, wx, wy);
     if (r != LF_SUCCESS) {
-        fprintf(stderr, "lavaflow-view: cannot move the vent: %s\n",
-                v->log.pending[0] ? v->log.pending : lf_result_string(r));
+        char msg[1100];
+        tool_lib_error(&v->log, r, "cannot move the vent", msg, sizeof msg);
+        fprintf(stderr, "lavaflow-view: %s\n", msg);
         return;
     }
+    tool_flush_pending(&v->log);
     v->vent_moved = true;
     v->vent_x = wx;
     v->vent_y = wy;
@@ -808,11 +786,10 @@ static bool minimised(viewer *v)
 static bool run(viewer *v)
 {
     const double step_dt = 1.0 / 30.0; /* real seconds per S-key step */
-    double last = now_s();
+    double last = tool_now_s();
     v->rate_t0 = last;
-    lf_sim_poll(v->sim, &v->stats);
+    update_hud(v); /* polls the counters */
     v->rate_steps0 = v->stats.steps;
-    update_hud(v);
     for (int frame = 0; !v->quit; frame++) {
         if (v->autotest && frame >= v->autotest)
             break;
@@ -834,7 +811,7 @@ static bool run(viewer *v)
                 v->seen_minimised = true;
             if (SDL_WaitEventTimeout(&e, v->autotest ? 20 : 500))
                 on_event(v, &e);
-            last = now_s();
+            last = tool_now_s();
             continue;
         }
         /* One frame in flight: the last one must be done before the sim runs. */
@@ -843,16 +820,16 @@ static bool run(viewer *v)
             click(v, v->click_x, v->click_y);
             v->click_pending = false;
         }
-        double t = now_s();
+        double t = tool_now_s();
         double dt = fmin(fmax(t - last, 0.0), 0.1); /* a slow frame does not snowball */
         last = t;
         double advance = v->paused ? (v->step_pending ? step_dt * v->time_scale : 0.0) : dt * v->time_scale;
         v->step_pending = false;
         if (advance > 0) {
-            v->log.pending[0] = '\0';
             lf_result r = lf_sim_advance_to(v->sim, lf_sim_time(v->sim) + advance);
             if (r != LF_SUCCESS)
-                return fail(v, "simulation: %s", v->log.pending[0] ? v->log.pending : lf_result_string(r));
+                return lib_fail(v, r, "simulation");
+            tool_flush_pending(&v->log);
         }
         update_hud(v);
         if (!draw_frame(v))
@@ -871,25 +848,12 @@ static int usage_error(const char *fmt, const char *arg)
     return 1;
 }
 
-static bool parse_size(const char *s, int *w, int *h)
-{
-    char *end;
-    long a = strtol(s, &end, 10);
-    if (end == s || (*end != 'x' && *end != 'X'))
-        return false;
-    const char *p = end + 1;
-    long b = strtol(p, &end, 10);
-    if (end == p || *end || a < 64 || b < 64 || a > 16384 || b > 16384)
-        return false;
-    *w = (int)a;
-    *h = (int)b;
-    return true;
-}
-
 int main(int argc, char **argv)
 {
     static viewer vs; /* large (the scene); static keeps it off the stack */
     viewer *v = &vs;
+    v->log.prefix = "lavaflow-view";
+    v->log.validation_at_once = true;
     v->width = 1280;
     v->height = 720;
     v->time_scale = 1.0;
@@ -909,8 +873,11 @@ int main(int argc, char **argv)
                 return usage_error("too many %s options", a);
             v->sets[v->n_sets++] = argv[++i];
         } else if (!strcmp(a, "--size")) {
-            if (!has_next || !parse_size(argv[i + 1], &v->width, &v->height))
+            uint32_t w, h;
+            if (!has_next || !tool_parse_size(argv[i + 1], 64, 16384, &w, &h))
                 return usage_error("%s needs WxH, 64 to 16384 each, e.g. 1280x720", a);
+            v->width = (int)w;
+            v->height = (int)h;
             i++;
         } else if (!strcmp(a, "--time-scale")) {
             char *end = NULL;
@@ -938,9 +905,7 @@ int main(int argc, char **argv)
         return usage_error("%s", "missing SCENE.ini");
 
     /* The scene first: bad input is reported without needing a display. */
-    if (lf_scene_load(&v->scene, v->scene_path, v->sets, v->n_sets, v->err, sizeof v->err) != LF_SUCCESS ||
-        lf_scene_validate(&v->scene, v->scene_path, v->err, sizeof v->err) != LF_SUCCESS ||
-        lf_terrain_build(&v->scene.terrain, &v->terrain, v->err, sizeof v->err) != LF_SUCCESS) {
+    if (tool_load_scene(v->scene_path, v->sets, v->n_sets, &v->scene, &v->terrain, v->err, sizeof v->err)) {
         fprintf(stderr, "lavaflow-view: %s\n", v->err);
         lf_heightmap_free(&v->terrain);
         return 1;
@@ -975,8 +940,6 @@ int main(int argc, char **argv)
     fputs(controls_text, stdout);
     fflush(stdout);
     ok = run(v);
-    if (v->device)
-        vkDeviceWaitIdle(v->device);
 done:;
     /* Shut down before the summary, so messages raised while destroying
      * (leaked objects) are counted too. */

@@ -1,0 +1,132 @@
+/*
+ * What the command-line runner (lavaflow.c) and the viewer (view.c) share:
+ * the clock, the library log callback with its held-back error line, the
+ * --size parser and the scene chain (load, validate, terrain, vent check).
+ * Header-only (static inline), so each executable gets its own copy and no
+ * build rule changes.
+ */
+#ifndef LAVAFLOW_TOOL_COMMON_H
+#define LAVAFLOW_TOOL_COMMON_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "lavaflow/lavaflow.h"
+
+static inline double tool_now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---------------------------------------------------------------- logging */
+
+/* The library's error messages are held back: if the call then fails, the
+ * message becomes the one error line (tool_lib_error); if it succeeds,
+ * tool_flush_pending shows it as a warning. Warnings are shown at once. */
+typedef struct tool_log {
+    const char *prefix;      /* "lavaflow" or "lavaflow-view": each line starts "PREFIX: " */
+    char pending[1024];
+    bool silent;             /* after a failure: the error line must stay the last line */
+    bool validation_at_once; /* "validation..." messages are counted and shown at once, not held */
+    uint32_t validation;     /* those messages seen, including any at shutdown */
+} tool_log;
+
+static inline void tool_flush_pending(tool_log *ls)
+{
+    if (ls->pending[0])
+        fprintf(stderr, "%s: warning: %s\n", ls->prefix, ls->pending);
+    ls->pending[0] = '\0';
+}
+
+/* The lf_log_fn for lf_context_desc.log, with a tool_log as its user pointer. */
+static inline void tool_log_cb(void *user, lf_log_level level, const char *msg)
+{
+    tool_log *ls = user;
+    if (ls->silent)
+        return;
+    if (ls->validation_at_once && !strncmp(msg, "validation", 10)) {
+        ls->validation++;
+        fprintf(stderr, "%s: %s\n", ls->prefix, msg);
+    } else if (level == LF_LOG_ERROR) {
+        tool_flush_pending(ls);
+        snprintf(ls->pending, sizeof ls->pending, "%s", msg);
+    } else if (level == LF_LOG_WARN) {
+        fprintf(stderr, "%s: warning: %s\n", ls->prefix, msg);
+    }
+}
+
+/* A failed library call as the error message "WHAT: <held message or the
+ * result's name>" (just the message when what is NULL) into err; the held
+ * message is used up. */
+static inline void tool_lib_error(tool_log *ls, lf_result r, const char *what, char *err, size_t err_len)
+{
+    const char *msg = ls->pending[0] ? ls->pending : lf_result_string(r);
+    if (what)
+        snprintf(err, err_len, "%s: %s", what, msg);
+    else
+        snprintf(err, err_len, "%s", msg);
+    ls->pending[0] = '\0';
+}
+
+/* ---------------------------------------------------------------- options */
+
+/* "WxH" (or "WXH"), decimal digits only, each in [lo, hi]. */
+static inline bool tool_parse_size(const char *v, unsigned long lo, unsigned long hi, uint32_t *w, uint32_t *h)
+{
+    char *end = NULL;
+    if (!(v[0] >= '0' && v[0] <= '9'))
+        return false;
+    unsigned long a = strtoul(v, &end, 10);
+    if ((*end != 'x' && *end != 'X') || !(end[1] >= '0' && end[1] <= '9'))
+        return false;
+    unsigned long b = strtoul(end + 1, &end, 10);
+    if (*end || a < lo || b < lo || a > hi || b > hi)
+        return false;
+    *w = (uint32_t)a;
+    *h = (uint32_t)b;
+    return true;
+}
+
+/* ---------------------------------------------------------------- the scene */
+
+/* Vents outside a file terrain can only be caught once its extent is known. */
+static inline int tool_check_vents(const lf_scene *scene, const lf_heightmap *hm, const char *scene_path, char *err,
+                                   size_t err_len)
+{
+    double w = hm->nx * hm->cell_m, h = hm->ny * hm->cell_m;
+    for (int i = 0; i < scene->n_vents; i++) {
+        const lf_vent_desc *v = &scene->vents[i];
+        if (v->x_m < 0 || v->x_m > w || v->y_m < 0 || v->y_m > h) {
+            snprintf(err, err_len,
+                     "%s: [vent%s%s] x_m, y_m: (%g, %g) is outside the terrain "
+                     "[0, %g] x [0, %g] m",
+                     scene_path, v->name[0] ? " " : "", v->name, v->x_m, v->y_m, w, h);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Loads SCENE.ini with the --set overrides, validates it, builds its terrain
+ * and checks the vents against it. 0, or 1 with the one-line message in err
+ * (terrain may then hold a grid: lf_heightmap_free it either way). */
+static inline int tool_load_scene(const char *scene_path, const char *const *sets, int n_sets, lf_scene *scene,
+                                  lf_heightmap *terrain, char *err, size_t err_len)
+{
+    lf_result r = lf_scene_load(scene, scene_path, sets, n_sets, err, err_len);
+    if (!r)
+        r = lf_scene_validate(scene, scene_path, err, err_len);
+    if (!r)
+        r = lf_terrain_build(&scene->terrain, terrain, err, err_len);
+    if (r)
+        return 1;
+    return tool_check_vents(scene, terrain, scene_path, err, err_len);
+}
+
+#endif

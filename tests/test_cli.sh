@@ -9,26 +9,12 @@ trap 'rm -rf "$T"' EXIT
 fail=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
 
-cat > "$T/s.ini" <<'INI'
-[terrain]
-source = plane
-size_m = 80 60
-cell_m = 1.0
-slope_deg = 8
-[vent]
-x_m = 15
-y_m = 30
-radius_m = 3
-rate_m3s = 2
-[lava]
-viscosity_pas = 3000
-[run]
-end_s = 60
-output_times_s = 20, 60
-INI
+# the shared test scene (80 m x 60 m plane, one vent, end_s = 60) with outputs at 20 and 60 s
+S="$(cd "$(dirname "$0")" && pwd)/data/plane.ini"
+OT="--set run.output_times_s=20,60"
 export LAVAFLOW_VALIDATION=1
-"$LAVAFLOW" run "$T/s.ini" --out "$T/a" --quiet 2>"$T/a.err"; rc1=$?
-"$LAVAFLOW" run "$T/s.ini" --out "$T/b" --quiet 2>"$T/b.err"; rc2=$?
+"$LAVAFLOW" run "$S" $OT --out "$T/a" --quiet 2>"$T/a.err"; rc1=$?
+"$LAVAFLOW" run "$S" $OT --out "$T/b" --quiet 2>"$T/b.err"; rc2=$?
 check "runs succeed" "[ $rc1 -eq 0 ] && [ $rc2 -eq 0 ]"
 check "no validation messages" "! grep -qi validation $T/a.err"
 for f in thickness_20.asc thickness_60.asc particles_20.csv particles_60.csv; do
@@ -43,7 +29,7 @@ check "lava_m3 equals the particle volumes" "[ \"\$(awk -F, 'NR>1 {s+=\$3} END {
 # ledger closes with solidification, and terrain_final.png loads back as
 # terrain_final.asc to within half a grey level
 TH="--set effects.thermal=on --set effects.solidify=on --set lava.viscosity_model=exponential --set thermal.solidus_k=1405 --set thermal.convection_wm2k=200"
-"$LAVAFLOW" run "$T/s.ini" --out "$T/th" --quiet $TH 2>"$T/th.err"; rc=$?
+"$LAVAFLOW" run "$S" $OT --out "$T/th" --quiet $TH 2>"$T/th.err"; rc=$?
 check "thermal run succeeds" "[ $rc -eq 0 ]"
 for f in temperature_20.asc temperature_60.asc deposit_60.asc terrain_final.asc terrain_final.png terrain_final.json; do
     check "thermal output $f written" "[ -s $T/th/$f ]"
@@ -52,7 +38,7 @@ check "lava solidified" "awk -F, 'END { exit !(\$6 > 1) }' $T/th/stats.csv"
 check "ledger with solidification" "awk -F, 'NR>1 { d = \$5 - \$4 - \$6 - \$7; if (d > 1e-4 * \$5 || -d > 1e-4 * \$5) bad=1 } END { exit bad }' $T/th/stats.csv"
 check "deposit_60.asc sums to solidified_m3" "awk -v s=\$(awk -F, 'END {print \$6}' $T/th/stats.csv) 'NR>6 { for (i = 1; i <= NF; i++) d += \$i } END { exit !(d - s < 1e-3 * s && s - d < 1e-3 * s) }' $T/th/deposit_60.asc"
 check "temperature is NODATA off the lava and cooled on it" "awk 'NR>6 { for (i = 1; i <= NF; i++) if (\$i != -9999) { n++; if (\$i > 1420.01 || \$i < 300) bad=1 } } END { exit bad || n < 10 }' $T/th/temperature_60.asc"
-"$LAVAFLOW" run "$T/s.ini" --out "$T/rt" --quiet $TH --set terrain.source="$T/th/terrain_final.png" \
+"$LAVAFLOW" run "$S" $OT --out "$T/rt" --quiet $TH --set terrain.source="$T/th/terrain_final.png" \
     --set run.end_s=0 --set run.output_times_s=0 --set vent.rate_m3s=0 2>"$T/rt.err"; rc=$?
 check "terrain_final.png loads back" "[ $rc -eq 0 ]"
 check "terrain_final.png matches terrain_final.asc" "paste -d' ' <(tail -n +7 $T/th/terrain_final.asc | tr ' ' '\n') <(tail -n +7 $T/rt/terrain_final.asc | tr ' ' '\n') | awk 'NF == 2 { n++; d = \$1 - \$2; if (d > 0.0051 || -d > 0.0051) bad=1 } END { exit bad || n != 4800 }'"
@@ -70,7 +56,7 @@ check "unknown key rejected with its name" "[ $rc -ne 0 ] && grep -q no_such_key
 check "missing scene file rejected" "[ $rc -ne 0 ] && [ \$(wc -l < $T/e.err) -eq 1 ]"
 # headless frames (--frames): PNGs every --frame-every seconds that decode, a
 # bad --size refused before anything is written, --video through ffmpeg
-"$LAVAFLOW" run "$T/s.ini" --out "$T/fo" --quiet --frames "$T/fr" --frame-every 30 --size 64x48 2>"$T/fr.err"; rc=$?
+"$LAVAFLOW" run "$S" $OT --out "$T/fo" --quiet --frames "$T/fr" --frame-every 30 --size 64x48 2>"$T/fr.err"; rc=$?
 check "--frames run succeeds" "[ $rc -eq 0 ]"
 check "--frames writes frames at 0, 30, 60 s" "[ \$(ls $T/fr | grep -c '^frame_0000[0-2].png$') -eq 3 ] && [ \$(ls -A $T/fr | wc -l) -eq 3 ]"
 check "frames are 64x48 PNGs" "(for f in $T/fr/*.png; do [ \"\$(od -An -tx1 -j12 -N13 \$f | tr -d ' \n')\" = 49484452000000400000003008 ] || exit 1; done)"
@@ -81,14 +67,14 @@ for p in sys.argv[1:]:
         n, t = struct.unpack(\">I4s\", d[i:i + 8]); z += d[i + 8:i + 8 + n] if t == b\"IDAT\" else b\"\"; i += 12 + n
     assert len(zlib.decompress(z)) == 48 * (1 + 64 * 3)' $T/fr/*.png"
 check "--frames leaves the outputs as they were" "[ -s $T/fo/thickness_60.asc ] && [ -s $T/fo/stats.csv ]"
-"$LAVAFLOW" run "$T/s.ini" --out "$T/fb" --frames "$T/fb" --size 0x5 2>"$T/fb.err"; rc=$?
+"$LAVAFLOW" run "$S" $OT --out "$T/fb" --frames "$T/fb" --size 0x5 2>"$T/fb.err"; rc=$?
 check "--size 0x5 refused in one line naming the flag" "[ $rc -ne 0 ] && [ \$(wc -l < $T/fb.err) -eq 1 ] && grep -q -- --size $T/fb.err"
 check "--size 0x5: nothing written" "[ ! -e $T/fb ]"
-"$LAVAFLOW" run "$T/s.ini" --out "$T/fc" --frames "$T/fc/f" --frame-every -1 2>"$T/fc.err"; rc=$?
+"$LAVAFLOW" run "$S" $OT --out "$T/fc" --frames "$T/fc/f" --frame-every -1 2>"$T/fc.err"; rc=$?
 check "--frame-every -1 refused" "[ $rc -ne 0 ] && [ \$(wc -l < $T/fc.err) -eq 1 ] && grep -q -- --frame-every $T/fc.err && [ ! -e $T/fc ]"
 mkdir -p "$T/bin"; printf '#!/bin/sh\nfor a; do last="$a"; done\necho fake > "$last"\n' > "$T/bin/ffmpeg"; chmod +x "$T/bin/ffmpeg"
-PATH="$T/bin:$PATH" "$LAVAFLOW" run "$T/s.ini" --out "$T/fv" --quiet --frames "$T/fv" --frame-every 60 --size 32x32 --video "$T/fv.mp4" 2>"$T/fv.err"; rc=$?
+PATH="$T/bin:$PATH" "$LAVAFLOW" run "$S" $OT --out "$T/fv" --quiet --frames "$T/fv" --frame-every 60 --size 32x32 --video "$T/fv.mp4" 2>"$T/fv.err"; rc=$?
 check "--video hands the frames to ffmpeg" "[ $rc -eq 0 ] && [ -s $T/fv.mp4 ] && [ ! -e $T/fv.mp4.partial ] && [ -s $T/fv/frame_00001.png ] && [ -s $T/fv/stats.csv ]"
-PATH=/nonexistent "$LAVAFLOW" run "$T/s.ini" --out "$T/fw" --frames "$T/fw" --video "$T/fw.mp4" 2>"$T/fw.err"; rc=$?
+PATH=/nonexistent "$LAVAFLOW" run "$S" $OT --out "$T/fw" --frames "$T/fw" --video "$T/fw.mp4" 2>"$T/fw.err"; rc=$?
 check "--video without ffmpeg: one line, exit 1, nothing written" "[ $rc -eq 1 ] && [ \$(wc -l < $T/fw.err) -eq 1 ] && grep -q ffmpeg $T/fw.err && [ ! -e $T/fw ]"
 exit $fail

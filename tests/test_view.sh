@@ -13,23 +13,8 @@ fail=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
 show() { sed "s/^/    $1: /" "$2" | head -n 20; }
 
-# 80 m x 60 m plane: the summary's vent must land inside it
-cat > "$T/s.ini" <<'INI'
-[terrain]
-source = plane
-size_m = 80 60
-cell_m = 1.0
-slope_deg = 8
-[vent]
-x_m = 15
-y_m = 30
-radius_m = 3
-rate_m3s = 2
-[lava]
-viscosity_pas = 3000
-[run]
-end_s = 60
-INI
+# the shared test scene, an 80 m x 60 m plane: the summary's vent must land inside it
+S="$(cd "$(dirname "$0")" && pwd)/data/plane.ini"
 
 command -v xvfb-run >/dev/null || { echo "FAILED: xvfb-run not installed (tools/setup.sh installs xvfb and xauth)"; exit 1; }
 export LAVAFLOW_VALIDATION=1
@@ -37,7 +22,7 @@ export LAVAFLOW_VALIDATION=1
 unset WAYLAND_DISPLAY
 export SDL_VIDEODRIVER=x11
 start=$(date +%s)
-timeout 120 xvfb-run -a -s "-screen 0 1280x720x24" "$VIEW" "$T/s.ini" --autotest 40 --validation --size 320x240 \
+timeout 120 xvfb-run -a -s "-screen 0 1280x720x24" "$VIEW" "$S" --autotest 40 --validation --size 320x240 \
     >"$T/out" 2>"$T/err"; rc=$?
 echo "autotest: exit $rc in $(( $(date +%s) - start )) s"
 show stdout "$T/out"
@@ -71,9 +56,9 @@ expect_error() {
     fi
 }
 expect_error "missing scene file" "$T/nope.ini" "$VIEW" "$T/nope.ini"
-expect_error "unknown option" "--bogus" "$VIEW" "$T/s.ini" --bogus
-expect_error "bad --size" "--size" "$VIEW" "$T/s.ini" --size 12
-expect_error "bad --set key" "no_such_key" "$VIEW" "$T/s.ini" --set lava.no_such_key=1
-expect_error "no display" "cannot open a window" env -u DISPLAY "$VIEW" "$T/s.ini"
-expect_error "no display, no driver chosen" "no display" env -u DISPLAY -u SDL_VIDEODRIVER "$VIEW" "$T/s.ini"
+expect_error "unknown option" "--bogus" "$VIEW" "$S" --bogus
+expect_error "bad --size" "--size" "$VIEW" "$S" --size 12
+expect_error "bad --set key" "no_such_key" "$VIEW" "$S" --set lava.no_such_key=1
+expect_error "no display" "cannot open a window" env -u DISPLAY "$VIEW" "$S"
+expect_error "no display, no driver chosen" "no display" env -u DISPLAY -u SDL_VIDEODRIVER "$VIEW" "$S"
 exit $fail

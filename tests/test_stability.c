@@ -52,11 +52,14 @@ struct spec {
     const char *h_why; /* its argument, printed */
     void (*post)(spec *, const lf_stats *, uint32_t n); /* case-specific checks at the end */
     bool cut; /* for post: the run stopped before t_end */
-    /* The explicit model integrates the drag 3 nu u / h^2 explicitly, so its
-     * step is bound by 2 h^2 / (3 nu) (and l / sqrt(g h)): on thin or viscous
-     * lava that is micro- to milliseconds. Where a case would take far more
+    /* The explicit model's step is bound by l / sqrt(g h) and, where a
+     * particle has neighbours, by its explicit lateral viscosity 0.15 l^2 / nu
+     * (x cfl); its basal drag 3 nu u / h^2 is integrated implicitly in advect
+     * (until the stability suite's defect 3 it was explicit, bound by
+     * 2 h^2 / (3 nu): docs/STABILITY.md). Where a case would take far more
      * than ~4000 explicit steps it runs to t_explicit instead (> 0), or is
-     * refused (< 0); why says which bound, with the dt measured. */
+     * refused (< 0); why says which bound, with the dt measured (the dt
+     * figures date from the explicit drag, see docs/STABILITY.md). */
     double t_explicit;
     const char *why_explicit;
 };
@@ -115,6 +118,15 @@ static void vents1(run *R, lf_vent_desc v)
     R->sc.vents[0] = v;
 }
 
+/* 1.5 x the height V / (pi r^2) of the first vent's release cylinder: the
+ * largest thickness a spreading release reaches (the lubrication equation
+ * keeps its maximum), with 1.5 for the SPH estimate. */
+static double release_bound(const run *R)
+{
+    const lf_vent_desc *v = &R->sc.vents[0];
+    return 1.5 * v->volume_m3 / (M_PI * v->radius_m * v->radius_m);
+}
+
 /* ---------------------------------------------------------------- cases */
 
 /* The thin film spread: isothermal, lava goes beyond the release radius
@@ -129,9 +141,8 @@ static void spread_out(spec *S, const lf_stats *s, uint32_t n)
         REQUIRE(f > 9);
 }
 
-/* A thin release spreading on flat ground: h -> 0 at the front. Its initial
- * cylinder height is the largest thickness of a spreading release (the
- * lubrication equation has a maximum principle); 1.5x for the SPH estimate. */
+/* A thin release spreading on flat ground: h -> 0 at the front; h stays
+ * under release_bound. */
 static void c_thin_film(spec *S)
 {
     grid(S, 60, 60, 1.0);
@@ -140,10 +151,10 @@ static void c_thin_film(spec *S)
     vents1(&S->R, release(30, 30, 8, 10)); /* h0 = 5 cm */
     S->t_end = 1000;
     S->t_explicit = effect ? 10 : 100;
-    S->why_explicit = effect ? "dt 0.01 s falling to 4e-4 s by 33 s: the drag bound, as cooling raises mu"
-                             : "dt 0.01-0.03 s: the drag bound on the 5 cm film";
+    S->why_explicit = effect ? "dt 0.01 s falling to 4e-4 s by 33 s as cooling raised mu (measured with the explicit drag)"
+                             : "dt 0.01-0.03 s on the 5 cm film (measured with the explicit drag)";
     S->post = spread_out;
-    S->h_phys = 1.5 * 10 / (M_PI * 64);
+    S->h_phys = release_bound(&S->R);
     S->h_why = "1.5 x the release height V / (pi R^2)";
     S->expect = E_NO_OUT;
 }
@@ -157,7 +168,7 @@ static void c_visc_1(spec *S)
     S->R.sc.lava.viscosity_pas = 1;
     vents1(&S->R, release(15, 20, 4, 2.5)); /* h0 = 5 cm */
     S->t_end = 4;
-    S->h_phys = 1.5 * 2.5 / (M_PI * 16);
+    S->h_phys = release_bound(&S->R);
     S->h_why = "1.5 x the release height (a plane keeps the maximum principle)";
 }
 
@@ -170,8 +181,8 @@ static void c_visc_1e8(spec *S)
     vents1(&S->R, release(20, 20, 6, 200)); /* h0 = 1.8 m */
     S->t_end = 600;
     S->t_explicit = 0.01;
-    S->why_explicit = "dt 3e-6 s: drag bound 2 h^2 / (3 nu), nu = 3.7e4 m2/s";
-    S->h_phys = 1.5 * 200 / (M_PI * 36);
+    S->why_explicit = "dt 3e-6 s, nu = 3.7e4 m2/s (measured with the explicit drag bound 2 h^2 / (3 nu))";
+    S->h_phys = release_bound(&S->R);
     S->h_why = "1.5 x the release height";
     S->expect = E_NO_OUT;
 }
@@ -199,7 +210,7 @@ static void c_cliff(spec *S)
     vents1(R, release(37.5, 15, 2.5, 20));
     S->t_end = 40;
     S->t_explicit = 20;
-    S->why_explicit = "dt 5e-4 s: the drag bound on the thin sheet left on the shelf";
+    S->why_explicit = "dt 5e-4 s on the thin sheet left on the shelf (measured with the explicit drag)";
     S->post = fell;
 }
 
@@ -218,7 +229,7 @@ static void c_v_channel(spec *S)
     vents1(R, effusion(10, 10.5, 1.5, 1));
     S->t_end = 60;
     S->t_explicit = 0.8;
-    S->why_explicit = "dt 3e-5-2e-3 s: drag bound on the fresh effusion particles";
+    S->why_explicit = "dt 3e-5-2e-3 s on the fresh effusion particles (measured with the explicit drag)";
 }
 
 /* Effusion into a closed conical pit (10 m radius, 4 m deep; holds 419 m3):
@@ -239,8 +250,8 @@ static void c_pit(spec *S)
     vents1(R, v);
     S->t_end = 120;
     S->t_explicit = -1;
-    S->why_explicit = "a lone fresh effusion particle (h = V W(0, l_cap) = 8.7 mm, mu = 1e4 Pa s) has dt 3.4e-6 s, "
-                      "the first is born at 0.25 s: the 120 s fill would be ~3e7 steps";
+    S->why_explicit = "with the explicit drag a lone fresh effusion particle (h = V W(0, l_cap) = 8.7 mm, mu = 1e4 Pa s) "
+                      "had dt 3.4e-6 s, the first born at 0.25 s: the 120 s fill would be ~3e7 steps";
     S->h_phys = 4.0;
     S->h_why = "the pit depth: 40 m3 fill the pit to 1.8 m, a pile over the vent stays below the rim";
     S->expect = E_NO_OUT;
@@ -255,7 +266,7 @@ static void c_vent_edge(spec *S)
     vents1(&S->R, effusion(0, 30, 4, 1));
     S->t_end = 60;
     S->t_explicit = 1.1;
-    S->why_explicit = "dt 3.4e-5 s: drag bound on lone 8.7 mm particles, the first born at 1 s";
+    S->why_explicit = "dt 3.4e-5 s on lone 8.7 mm particles, the first born at 1 s (measured with the explicit drag)";
 }
 
 /* A flow down a 10 degree plane that runs off the east edge. */
@@ -279,8 +290,8 @@ static void c_long_end(spec *S)
     S->t_end = 3000;
     S->t_explicit = -1;
     S->why_explicit = "the case is steps capped at max_dt = 10 s; explicit steps are bound by l / sqrt(g h) < 0.3 s "
-                      "and, at 1e6 Pa s, by the drag to 1.4e-5 s: 3000 s would be ~2e8 steps";
-    S->h_phys = 1.5 * 10 / (M_PI * 9);
+                      "and, at 1e6 Pa s, were bound by the explicit drag to 1.4e-5 s: 3000 s would be ~2e8 steps";
+    S->h_phys = release_bound(&S->R);
     S->h_why = "1.5 x the release height";
     S->expect = E_LONG | E_NO_OUT;
 }
@@ -313,7 +324,7 @@ static void c_nodata(spec *S)
     vents1(R, effusion(12, 20, 3, 1));
     S->t_end = 80;
     S->t_explicit = 1.5;
-    S->why_explicit = "dt 1e-4-3e-4 s: drag bound on the lone fresh particles, the first born at 1 s";
+    S->why_explicit = "dt 1e-4-3e-4 s on the lone fresh particles, the first born at 1 s (measured with the explicit drag)";
 }
 
 /* One vent at 2200 K and one at 200 K (below the 300 K ambient). The hot
@@ -338,14 +349,23 @@ static void c_temps(spec *S)
 
 /* A lone particle's kernel grows to the cap (until 18c3cfb the idle steps
  * that end a batch reset the grid cell to l_ref, so every read-back and the
- * first step after each lf_sim_advance_to clamped l to l_ref): each thickness pass with no
- * neighbour gives h = V W(0, l) = 7 h / (4 pi) for l = eta sqrt(V / h), so l
- * grows by sqrt(4 pi / 7) = 1.34 a pass, and the grid cell follows the
- * largest radius in use (ARCHITECTURE.md), until l_cap. */
+ * first step after each lf_sim_advance_to clamped l to l_ref): each thickness
+ * pass with no neighbour gives h = V W(0, l) = 7 h / (4 pi) for
+ * l = eta sqrt(V / h), so l grows by sqrt(4 pi / 7) = 1.34 a pass, and the
+ * neighbour grid's top level is the largest radius wanted (ARCHITECTURE.md,
+ * "The neighbour grid's levels"), until l_cap. With solidify the particle
+ * freezes (before 2 t_end / 3) and there is no kernel left to check: then
+ * all of it must be deposit. */
 static void alone(spec *S, const lf_stats *s, uint32_t n)
 {
     const lf_numerics_desc *nu = &S->R.sc.numerics;
     double l_cap = nu->kernel_growth_max * nu->kernel_radius_factor * nu->particle_spacing_m;
+    if (S->R.sc.effects.solidify && n == 0) {
+        printf("    lone particle: solidified (%.3g of %.3g m3), no kernel to check\n", s->solidified_m3, s->emitted_m3);
+        REQUIRE_REL(s->solidified_m3, s->emitted_m3, 1e-4);
+        return;
+    }
+    REQUIRE(n == 1);
     if (n != 1)
         return;
     printf("    lone particle: kernel %.3g m (cap %.3g m), h %.3g m after %llu steps\n", S->R.p[0].kernel_m, l_cap,
@@ -402,8 +422,8 @@ static void c_one_cell(spec *S)
     R->sc.vents[1] = effusion(20.5, 20.5, 0.01, 0.05);
     S->t_end = 20;
     S->t_explicit = 0.15;
-    S->why_explicit = "dt 1e-4 s while the cluster bursts, then 2e-6 s once the 1 cm vent emits (0.2 s); the burst "
-                      "breaks the dam-break speed bound: a defect, left failing";
+    S->why_explicit = "dt 1e-4 s while the cluster bursts, then 2e-6 s once the 1 cm vent emits (0.2 s), measured "
+                      "with the explicit drag; the burst broke the dam-break speed bound until defect 2 was fixed";
     S->expect = E_NO_OUT;
 }
 
@@ -425,8 +445,8 @@ typedef struct bounds {
     double l_min, l_cap; /* kernel radius clamps (sim.c setup_params) */
     double T_lo, T_hi;   /* temperature range */
     double mu_min;       /* smallest viscosity any particle can have */
-    double slope_max;    /* steepest |grad B| on the corner-staggered grid */
-    double relief;       /* highest minus lowest terrain */
+    double slope_max;    /* steepest |grad B| on the corner-staggered grid (terrain_bounds) */
+    double relief;       /* highest minus lowest terrain (terrain_bounds) */
     double h_run;        /* largest thickness read so far, from t = 0 */
     double max_dt;
 } bounds;
@@ -464,9 +484,11 @@ static double visc_at(const lf_scene *sc, double T)
     return fmin(mu, lv->viscosity_max_pas);
 }
 
-static bounds make_bounds(const lf_scene *sc, const float *terrain, int nx, int ny, double cell)
+/* The bounds that follow from the scene; the terrain's come from
+ * terrain_bounds, h_run from the first read-back. */
+static bounds make_bounds(const lf_scene *sc)
 {
-    bounds b;
+    bounds b = { 0 };
     double eta = sc->numerics.kernel_radius_factor, s = sc->numerics.particle_spacing_m;
     b.l_min = 0.1 * eta * s;
     b.l_cap = sc->numerics.kernel_growth_max * eta * s;
@@ -485,14 +507,32 @@ static bounds make_bounds(const lf_scene *sc, const float *terrain, int nx, int 
     }
     /* mu(T) falls with T (or is constant): its minimum is at T_hi. */
     b.mu_min = visc_at(sc, b.T_hi);
-    b.slope_max = steepest(terrain, nx, ny, cell);
     b.max_dt = sc->numerics.max_dt_s;
     return b;
 }
 
+/* Reads the simulation's terrain (NODATA filled, deposit added) and raises
+ * b's slope and relief to cover it; returns the heights (the caller frees). */
+static float *terrain_bounds(run *R, bounds *b)
+{
+    int nx = R->hm.nx, ny = R->hm.ny;
+    float *z = malloc(sizeof(float) * nx * ny);
+    REQUIRE(lf_sim_read_field(R->sim, LF_FIELD_TERRAIN, z) == LF_SUCCESS);
+    b->slope_max = fmax(b->slope_max, steepest(z, nx, ny, R->hm.cell_m));
+    b->relief = fmax(b->relief, relief(z, nx * ny));
+    return z;
+}
+
+/* Inside the temperature range, to float rounding. */
+static bool in_T(const bounds *b, double T)
+{
+    return T >= b->T_lo * (1 - 1e-6) && T <= b->T_hi * (1 + 1e-6);
+}
+
 /* Speed bound. For the lubrication law u = rho g h^2 |grad S| / (3 mu)
  * (local; the terminal velocity of the explicit model's drag balance, which
- * an explicit drag-dominated update never overshoots; and the Green's
+ * its implicit drag update u <- (u + dt a) / (1 + 3 nu dt / h^2) approaches
+ * without overshooting; and the Green's
  * model's Shepard-weighted mean of b_j = beta h_j^3 rho g grad S_j / (3 mu),
  * divided by beta h_i, at the thickest particle) with:
  *   h       the largest thickness read back,
@@ -528,7 +568,7 @@ typedef struct summary {
     double t;   /* time of the last check */
     bool cut;   /* stopped before t_end (explicit step budget) */
     double min_dt, h_max, u_max;
-    uint32_t n;
+    uint32_t n, n_max; /* particles at the last check, and the most at any */
     uint64_t steps;
     lf_stats last;
 } summary;
@@ -570,7 +610,7 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
             continue;
         }
         bad_pos += !(p->x_m >= 0 && p->x_m < w && p->y_m >= 0 && p->y_m < hgt);
-        bad_T += !(p->temperature_k >= b->T_lo * (1 - 1e-6) && p->temperature_k <= b->T_hi * (1 + 1e-6));
+        bad_T += !in_T(b, p->temperature_k);
         /* h includes the particle's own V W(0, l) >= 7 V / (pi l_cap^2): a thin
          * film's h never reaches 0 (l = eta sqrt(V / h) stays finite) */
         bad_l += !(p->kernel_m >= b->l_min * (1 - 1e-6) && p->kernel_m <= b->l_cap * (1 + 1e-6) && p->volume_m3 > 0 &&
@@ -642,7 +682,7 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
         float h = R->field[k];
         bad_h += !(isfinite(h) && h >= 0 && h <= h_bound);
         if (h > 0)
-            bad_fT += !(isfinite(T[k]) && T[k] >= b->T_lo * (1 - 1e-6) && T[k] <= b->T_hi * (1 + 1e-6));
+            bad_fT += !(isfinite(T[k]) && in_T(b, T[k]));
         bad_z += !isfinite(z[k]);
         bad_d += !(isfinite(dep[k]) && dep[k] >= 0);
         dsum += dep[k];
@@ -668,6 +708,7 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
     sum->h_max = fmax(sum->h_max, h_max);
     sum->u_max = fmax(sum->u_max, u_max);
     sum->n = np;
+    sum->n_max = np > sum->n_max ? np : sum->n_max;
     sum->steps = s.steps;
     sum->last = s;
     return lf_test_failures - before;
@@ -720,13 +761,10 @@ static void run_case(lf_context *ctx, const scase *c)
     REQUIRE(ok);
     summary sum = { .min_dt = INFINITY };
     if (ok) {
-        bounds b = make_bounds(&R->sc, R->hm.z, R->hm.nx, R->hm.ny, R->hm.cell_m);
+        bounds b = make_bounds(&R->sc);
         /* NODATA cells are not heights: the slope comes from the filled
          * terrain the simulation uses */
-        float *z = malloc(sizeof(float) * R->hm.nx * R->hm.ny);
-        REQUIRE(lf_sim_read_field(R->sim, LF_FIELD_TERRAIN, z) == LF_SUCCESS);
-        b.slope_max = steepest(z, R->hm.nx, R->hm.ny, R->hm.cell_m);
-        b.relief = relief(z, R->hm.nx * R->hm.ny);
+        float *z = terrain_bounds(R, &b);
         if (c->setup == c_nodata) {
             /* filling by neighbour averaging stays inside the valid range */
             double lo = INFINITY, hi = -INFINITY, flo = INFINITY, fhi = -INFINITY;
@@ -751,13 +789,8 @@ static void run_case(lf_context *ctx, const scase *c)
             if (r != LF_SUCCESS)
                 break;
             /* slope of the current terrain (a deposit changes it) */
-            if (R->sc.effects.solidify) {
-                float *zz = malloc(sizeof(float) * R->hm.nx * R->hm.ny);
-                REQUIRE(lf_sim_read_field(R->sim, LF_FIELD_TERRAIN, zz) == LF_SUCCESS);
-                b.slope_max = fmax(b.slope_max, steepest(zz, R->hm.nx, R->hm.ny, R->hm.cell_m));
-                b.relief = fmax(b.relief, relief(zz, R->hm.nx * R->hm.ny));
-                free(zz);
-            }
+            if (R->sc.effects.solidify)
+                free(terrain_bounds(R, &b));
             sum.t = t;
             if (check_now(&S, &b, t, &sum))
                 break;
@@ -777,8 +810,13 @@ static void run_case(lf_context *ctx, const scase *c)
         }
         if (S.expect & E_EMPTY)
             REQUIRE(s->emitted_m3 == 0 && sum.n == 0);
-        if (S.expect & E_ONE)
+        if (S.expect & E_ONE) {
             REQUIRE_REL(s->emitted_m3, R->sc.vents[0].volume_m3, 1e-6);
+            /* one particle, at every check that has lava; with solidify it
+             * may have frozen since, leaving none */
+            REQUIRE(sum.n_max == 1);
+            REQUIRE(sum.n == 1 || (R->sc.effects.solidify && sum.n == 0));
+        }
         S.cut = sum.cut;
         if (S.post)
             S.post(&S, s, sum.n);

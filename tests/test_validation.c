@@ -1,7 +1,8 @@
 /* Validation against the closed forms of METHOD.md section 9, for the local
  * and the Green's velocity models. Each case prints its error over time;
- * fronts are read from the gridded thickness the CLI writes as
- * thickness_T.asc, so this checks what a user sees.
+ * fronts are read from the gridded thickness lf_sim_read_thickness returns
+ * (the same grid the CLI writes as thickness_T.asc), so this checks the
+ * field a user sees, not the particles alone.
  *   usage: test_validation [sheet|flux|volume|planar] [local|green]   */
 #include <math.h>
 #include <stdio.h>
@@ -13,8 +14,18 @@
 
 static double betap(const run *R) { return R->sc.lava.density_kgm3 * 9.81 / (3 * R->sc.lava.viscosity_pas); }
 
-/* Front error at times a decade apart; returns the worst |error|. */
-static double front_case(run *R, const double *times, int n, double (*closed)(const run *, double), int axis)
+/* The larger of worst and |err|, where a NaN, once in, stays: fmax would
+ * drop it and let a broken case pass. */
+static double worse(double worst, double err)
+{
+    double e = fabs(err);
+    return isnan(worst) || e <= worst ? worst : e; /* a NaN e compares false: taken */
+}
+
+/* Front error at the given times: prints each, then the worst |error|, which
+ * must be finite and under tol; ends the run. */
+static void front_case(run *R, const char *name, const double *times, int n, double (*closed)(const run *, double),
+                       int axis, double tol)
 {
     double worst = 0;
     const lf_vent_desc *v = &R->sc.vents[0];
@@ -29,9 +40,11 @@ static double front_case(run *R, const double *times, int n, double (*closed)(co
         printf("  t = %7.1f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n",
                times[k], f, want, 100 * err, np, (unsigned long long)s.steps);
         REQUIRE_REL(s.emitted_m3, s.lava_m3 + s.outflow_m3, 1e-4);
-        worst = fmax(worst, fabs(err));
+        worst = worse(worst, err);
     }
-    return worst;
+    printf("%s: worst front error %.2f %%\n", name, 100 * worst);
+    REQUIRE(worst < tol); /* false for NaN too */
+    run_end(R);
 }
 
 static double flux_closed(const run *R, double t)
@@ -60,10 +73,7 @@ static void case_flux(lf_context *ctx, lf_velocity_model m)
     R.sc.lava.viscosity_pas = 1500;
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 100, 200, 400, 700, 1000 };
-    double worst = front_case(&R, t, 5, flux_closed, 0);
-    printf("constant flux: worst front error %.2f %%\n", 100 * worst);
-    REQUIRE(worst < 0.05);
-    run_end(&R);
+    front_case(&R, "constant flux", t, 5, flux_closed, 0, 0.05);
 }
 
 static void case_volume(lf_context *ctx, lf_velocity_model m)
@@ -75,10 +85,7 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
     R.sc.numerics.particle_spacing_m = 0.5;
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 50, 100, 200, 500 };
-    double worst = front_case(&R, t, 4, volume_closed, 0);
-    printf("constant volume: worst front error %.2f %%\n", 100 * worst);
-    REQUIRE(worst < 0.05);
-    run_end(&R);
+    front_case(&R, "constant volume", t, 4, volume_closed, 0, 0.05);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -97,10 +104,7 @@ static void case_planar(lf_context *ctx, lf_velocity_model m)
     R.sc.numerics.particle_spacing_m = 0.5;
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 100, 200, 500, 1000 };
-    double worst = front_case(&R, t, 4, planar_closed, 1);
-    printf("planar constant volume: worst front error %.2f %%\n", 100 * worst);
-    REQUIRE(worst < 0.06);
-    run_end(&R);
+    front_case(&R, "planar constant volume", t, 4, planar_closed, 1, 0.06);
 }
 
 /* A wide sheet on a 6 degree plane: interior particles move at
@@ -141,10 +145,11 @@ static void case_sheet(lf_context *ctx, lf_velocity_model m)
         ratio /= vy;
         printf("  t = %5.1f s  interior mean u / closed form = %.4f (%d particles)\n", t[k], ratio, n);
         REQUIRE(n > 50);
-        worst = fmax(worst, fabs(ratio - 1));
+        REQUIRE(isfinite(ratio));
+        worst = worse(worst, ratio - 1);
     }
     printf("slope sheet: worst velocity error %.2f %%\n", 100 * worst);
-    REQUIRE(worst < 0.05);
+    REQUIRE(worst < 0.05); /* false for NaN too */
     run_end(&R);
 }
 

@@ -78,19 +78,25 @@ void lf_camera_frame_terrain(const lf_sim *sim, lf_camera *cam)
     if (!sim || !sim->terrain.z)
         return;
     const lf_heightmap *hm = &sim->terrain;
-    double lo = INFINITY, hi = -INFINITY;
-    for (size_t k = 0; k < (size_t)hm->nx * (size_t)hm->ny; k++)
-        if (isfinite(hm->z[k])) {
-            lo = fmin(lo, hm->z[k]);
-            hi = fmax(hi, hm->z[k]);
-        }
-    if (!isfinite(lo))
-        lo = hi = 0;
+    float lo, hi;
+    lf_terrain_range(hm, &lo, &hi);
     double w = hm->nx * hm->cell_m, h = hm->ny * hm->cell_m;
     cam->target_m[0] = 0.5 * w;
     cam->target_m[1] = 0.5 * h;
     cam->target_m[2] = lo + 0.3 * (hi - lo);
     /* the bounding sphere of the terrain box, a little tighter than fully inside */
     double radius = 0.5 * sqrt(w * w + h * h + (hi - lo) * (hi - lo));
-    cam->distance_m = 0.9 * radius / sin(0.5 * 45.0 * DEG);
+    cam->distance_m = 0.9 * radius / sin(0.5 * cam->fov_y_deg * DEG);
+}
+
+void lf_terrain_range(const lf_heightmap *hm, float *lo, float *hi)
+{
+    *lo = INFINITY, *hi = -INFINITY;
+    for (size_t k = 0; k < (size_t)hm->nx * (size_t)hm->ny; k++)
+        if (isfinite(hm->z[k])) {
+            *lo = fminf(*lo, hm->z[k]);
+            *hi = fmaxf(*hi, hm->z[k]);
+        }
+    if (!isfinite(*lo))
+        *lo = *hi = 0;
 }

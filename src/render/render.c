@@ -219,14 +219,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     if ((res = lf_sim_surface(sim, &r->surf)))
         goto fail;
 
-    r->zmin = INFINITY, r->zmax = -INFINITY;
-    for (size_t k = 0; k < (size_t)sim->terrain.nx * (size_t)sim->terrain.ny; k++)
-        if (isfinite(sim->terrain.z[k])) {
-            r->zmin = fminf(r->zmin, sim->terrain.z[k]);
-            r->zmax = fmaxf(r->zmax, sim->terrain.z[k]);
-        }
-    if (!isfinite(r->zmin))
-        r->zmin = r->zmax = 0;
+    lf_terrain_range(&sim->terrain, &r->zmin, &r->zmax);
 
     static const struct { const uint32_t *code; size_t size; } spv[SH_COUNT] = {
         { lf_spv_render_terrain_vert, sizeof lf_spv_render_terrain_vert },
@@ -369,21 +362,6 @@ static lf_result ensure_depth(lf_renderer *r, uint32_t w, uint32_t h)
                            VK_IMAGE_LAYOUT_UNDEFINED, &r->depth);
 }
 
-static void image_barrier(VkCommandBuffer cmd, VkImage img, VkImageAspectFlags aspect, VkImageLayout from,
-                          VkImageLayout to, VkPipelineStageFlags src_stage, VkAccessFlags src,
-                          VkPipelineStageFlags dst_stage, VkAccessFlags dst)
-{
-    VkImageMemoryBarrier b = {
-        .sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER,
-        .srcAccessMask = src, .dstAccessMask = dst,
-        .oldLayout = from, .newLayout = to,
-        .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
-        .image = img,
-        .subresourceRange = { aspect, 0, 1, 0, 1 },
-    };
-    vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
-}
-
 static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_target *t, const lf_render_desc *desc,
                         VkFormat format)
 {
@@ -415,18 +393,18 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     VkImageLayout old = (VkImageLayout)t->old_layout;
     /* whatever last touched the target (a present, a copy, the acquire's
      * semaphore wait at COLOR_ATTACHMENT_OUTPUT) before the clear */
-    image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, old, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                  VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, old == VK_IMAGE_LAYOUT_UNDEFINED ? 0 : VK_ACCESS_MEMORY_WRITE_BIT,
-                  VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
-                  VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+    lf_cmd_image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, old, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                         VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, old == VK_IMAGE_LAYOUT_UNDEFINED ? 0 : VK_ACCESS_MEMORY_WRITE_BIT,
+                         VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                         VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
     /* the depth image's contents are discarded each frame; the barrier orders
      * this frame's depth writes after the previous frame's */
-    image_barrier(cmd, r->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                  VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
-                  VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
-                  VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
-                  VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
-                  VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+    lf_cmd_image_barrier(cmd, r->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                         VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                         VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                         VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                         VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
 
     VkRenderingAttachmentInfo ca = {
         .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
@@ -489,13 +467,13 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     VkImageLayout to = (VkImageLayout)t->new_layout;
     if (to == VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)
         /* presentation waits on a semaphore: no access to make visible */
-        image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
-                      VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
-                      VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
+        lf_cmd_image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
+                             VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                             VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
     else
-        image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
-                      VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
-                      VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT);
+        lf_cmd_image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
+                             VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                             VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT);
     return LF_SUCCESS;
 }
 
@@ -559,9 +537,8 @@ lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint3
     VkBufferImageCopy copy = { .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
                                .imageExtent = { width, height, 1 } };
     vkCmdCopyImageToBuffer(cmd, r->snap.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, r->readback.buf, 1, &copy);
-    VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
-                           .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
+    lf_cmd_memory_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                          VK_ACCESS_HOST_READ_BIT);
     if ((res = lf_cmd_submit_wait(ctx, cmd)))
         return res;
     memcpy(rgba, r->readback.map, (size_t)bytes); /* image row 0 is the top of the view */

@@ -1,5 +1,6 @@
 /* lf_sim: owns the device buffers and pipelines, records batches of steps
- * and reads results back. The step itself is data: lf_step_calls below. */
+ * and reads results back. The step itself is data: lf_sim_build_step lists
+ * its passes from the scene's effects. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -72,6 +73,7 @@ void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd)
     if (sim->surface.image) {
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 1, 1, &sim->surface_set, 0, NULL);
         lf_sim_record(sim, cmd, sim->parity, &surface, 1, 1);
+        sim->surface_fresh = true;
     }
     sim->refreshed = false;
 }
@@ -499,8 +501,7 @@ static lf_result init_device_state(lf_sim *sim)
     SimState st;
     memset(&st, 0, sizeof st);
     st.min_dt = 3.0e38f;
-    st.ncells = sim->params.ncells_max;
-    st.bbox[0] = st.bbox[1] = LF_BOX_EMPTY_MIN; /* empty: the release grows it */
+    st.bbox[0] = st.bbox[1] = LF_BOX_NONE; /* empty: the release grows it */
     st.tile_region[0] = st.tile_region[1] = st.dirty[0] = st.dirty[1] = LF_BOX_NONE;
     uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 };
     for (int k = 0; k < LF_NUM_DISPATCH; k++) /* step_end writes only x of the emit slot */
@@ -618,7 +619,7 @@ void lf_sim_destroy(lf_sim **psim)
 static void accumulate_profile(lf_sim *sim, uint32_t active)
 {
     uint32_t per = (uint32_t)sim->n_step + 1, nq = sim->batch_steps * per;
-    uint64_t ts[BATCH_STEPS * 33];
+    uint64_t ts[BATCH_STEPS * (LF_MAX_STEP_CALLS + 1)];
     if (active == 0 || nq > LF_ARRAY_LEN(ts) ||
         vkGetQueryPoolResults(sim->ctx->device, sim->queries, 0, nq, sizeof ts, ts, sizeof ts[0],
                               VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT) != VK_SUCCESS)
@@ -638,6 +639,7 @@ lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
         return LF_SUCCESS;
     st->t_target = (float)t_s;
     sim->refreshed = false;
+    sim->surface_fresh = false;
     VkFence fence;
     VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
     lf_result res = LF_SUCCESS;
@@ -675,8 +677,9 @@ double lf_sim_time(const lf_sim *sim)
     return sim ? sim->state.t : 0.0;
 }
 
-/* The output refresh: sort, thickness into scratch, field; then read back
- * the particles, their (h, l) and the field. */
+/* The output refresh (lf_sim_record_refresh: sort, thickness into scratch,
+ * active tiles, field, and the surface once drawn); then read back the
+ * particles, their (h, l) and the field. */
 static lf_result refresh(lf_sim *sim)
 {
     if (sim->refreshed)
@@ -763,7 +766,7 @@ lf_result lf_sim_poll(lf_sim *sim, lf_stats *stats)
 {
     if (!sim || !stats)
         return LF_ERROR_INVALID_ARGUMENT;
-    sim->state = *(const SimState *)sim->buf[LF_B_STATE].map;
+    lf_sim_read_state(sim); /* the state buffer is mapped: a copy, no submission */
     memset(stats, 0, sizeof *stats);
     stats->t_s = sim->state.t;
     stats->steps = sim->state.steps;
@@ -786,12 +789,15 @@ lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m
     }
     sim->scene.vents[vent].x_m = x_m;
     sim->scene.vents[vent].y_m = y_m;
-    for (uint32_t g = 0; g < sim->n_gpu_vents; g++)
+    lf_result r = LF_SUCCESS;
+    for (uint32_t g = 0; g < sim->n_gpu_vents && !r; g++)
         if (sim->gpu_vent_scene[g] == vent) {
             sim->params.vents[g].x = (float)x_m;
             sim->params.vents[g].y = (float)y_m;
+            r = lf_sim_upload(sim, LF_B_PARAMS, offsetof(SimParams, vents) + g * sizeof(LfVent), 2 * sizeof(float),
+                              &sim->params.vents[g].x); /* x, y lead LfVent */
         }
-    return lf_sim_upload(sim, LF_B_PARAMS, 0, sizeof sim->params, &sim->params);
+    return r;
 }
 
 lf_result lf_sim_read_field(lf_sim *sim, lf_field field, float *out)
@@ -840,7 +846,7 @@ uint32_t lf_sim_passes(const lf_sim *sim, lf_pass_report *out, uint32_t max)
 {
     if (!sim)
         return 0;
-    lf_pass_report tmp[32];
+    lf_pass_report tmp[LF_MAX_STEP_CALLS];
     uint32_t n = 0;
     for (int j = 0; j < sim->n_step; j++) {
         const char *name = lf_pass_table[sim->step[j].id].name;

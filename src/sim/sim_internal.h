@@ -6,6 +6,8 @@
 #include "vk/vk.h"
 #include "sim/passes.h"
 
+#define LF_MAX_STEP_CALLS 32 /* dispatches in one step, every effect on */
+
 /* One dispatch of a pass, with its push-constant argument. */
 typedef struct lf_pass_call {
     lf_pass_id id;
@@ -30,11 +32,11 @@ struct lf_sim {
     VkDescriptorSetLayout surface_dsl; /* set 1: the surface image (surface pass only) */
     VkDescriptorSet surface_set;
     lf_image surface;         /* created on first use (src/sim/frame.c) */
-    lf_pass_call step[32];    /* one step, built from the effects (lf_sim_build_step) */
+    lf_pass_call step[LF_MAX_STEP_CALLS]; /* one step, built from the effects (lf_sim_build_step) */
     int n_step;
     bool profile;             /* batches write a timestamp before the step and after each pass */
     VkQueryPool queries;      /* batch_steps * (n_step + 1) timestamps */
-    double prof_ns[32];       /* GPU time per call of the step, summed over active steps */
+    double prof_ns[LF_MAX_STEP_CALLS]; /* GPU time per call of the step, summed over active steps */
     uint32_t prof_step0;      /* state.steps at creation or lf_sim_profile_reset */
     VkCommandBuffer batch[2]; /* pre-recorded batches starting on set[s] */
     uint32_t batch_steps;
@@ -42,6 +44,7 @@ struct lf_sim {
 
     SimState state;           /* as of the last read-back */
     bool refreshed;           /* particles/field below match the state */
+    bool surface_fresh;       /* as recorded: the surface image and sorted particles match the state */
     Particle *host_p;
     float *host_hl;           /* (h, l) per particle from the refresh */
     float *host_field;
@@ -56,7 +59,7 @@ void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s);
 lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mode);
 
 /* The pass sequences: the sort, which starts every step, and a whole step
- * for the effects in p (returns the number of calls, at most 32). */
+ * for the effects in p (returns the number of calls, at most LF_MAX_STEP_CALLS). */
 extern const lf_pass_call lf_sort_calls[];
 extern const int lf_sort_ncalls;
 /* The output refresh (mode 1, after the sort): thickness into scratch, then the field. */

@@ -55,7 +55,6 @@ typedef struct lf_image {
     VkImage image;
     VkDeviceMemory mem;
     VkImageView view;
-    VkFormat format;
     uint32_t width, height;
 } lf_image;
 lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
@@ -66,6 +65,12 @@ void lf_image_destroy(lf_context *ctx, lf_image *img);
 lf_result lf_cmd_begin(lf_context *ctx, VkCommandBuffer *cmd);
 lf_result lf_cmd_submit_wait(lf_context *ctx, VkCommandBuffer cmd);
 
+/* A global memory barrier. */
+void lf_cmd_memory_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
+                           VkAccessFlags dst_access);
+/* A layout transition (and memory barrier) of a whole one-level image. */
+void lf_cmd_image_barrier(VkCommandBuffer cmd, VkImage img, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                          VkPipelineStageFlags src_stage, VkAccessFlags src, VkPipelineStageFlags dst_stage, VkAccessFlags dst);
 /* A full compute/transfer -> compute/transfer/indirect/host memory barrier. */
 void lf_cmd_barrier(VkCommandBuffer cmd);
 

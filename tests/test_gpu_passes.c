@@ -94,9 +94,11 @@ int main(void)
     for (uint32_t i = 0; i < N; i++) {
         float a = 6.283f * frand(), rr = 12.0f * sqrtf(frand());
         in[i] = (Particle){ .x = 24 + rr * cosf(a), .y = 20 + rr * sinf(a), .V = 0.5f + frand(), .T = 1400 + 20 * frand(),
-                            .l = i % 40 == 0 ? 4.0f + 7.0f * frand() : 1.5f + frand(), .l_want = i % 7 == 0 ? 1.0f + 2.0f * frand() : 0, .id = i, .meta = (i % 97 == 5) ? LF_META_DEAD : 0,
+                            .l = i % 40 == 0 ? 4.0f + 7.0f * frand() : 1.5f + frand(), .id = i, .meta = (i % 97 == 5) ? LF_META_DEAD : 0,
                             .ux = frand() - 0.5f, .uy = frand() - 0.5f };
     }
+    for (uint32_t i = 0; i < N; i++) /* l_want >= l, as a thickness pass leaves it; some want more */
+        in[i].l_want = i % 7 == 0 ? in[i].l + 2.0f * frand() : in[i].l;
     SimState *st = sim->buf[LF_B_STATE].map;
     st->count_all = N;
     st->t = 0;
@@ -109,7 +111,7 @@ int main(void)
     uint32_t lhist[LF_LHIST_BINS] = { 0 }, lmax_bits = 0;
     for (uint32_t i = 0; i < N; i++)
         if (!(in[i].meta & LF_META_DEAD)) {
-            float lk = fmaxf(in[i].l, in[i].l_want);
+            float lk = in[i].l_want;
             uint32_t bits;
             memcpy(&bits, &lk, 4);
             lmax_bits = bits > lmax_bits ? bits : lmax_bits;

@@ -9,7 +9,7 @@ void bbox_grow(bool live, vec2 x)
 {
     uint l = gl_LocalInvocationID.x;
     uvec2 b = floatBitsToUint(max(x, vec2(0.0)));
-    bbox_sh[l] = live ? uvec4(b, b) : uvec4(LF_BOX_EMPTY_MIN, LF_BOX_EMPTY_MIN, 0u, 0u);
+    bbox_sh[l] = live ? uvec4(b, b) : uvec4(LF_BOX_NONE, LF_BOX_NONE, 0u, 0u);
     barrier();
     for (uint off = LF_WG / 2u; off > 0u; off >>= 1u) {
         if (l < off) {

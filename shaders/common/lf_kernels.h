@@ -19,7 +19,6 @@
 #define LF_LDEXP ldexp
 #define LF_LOG2 log2
 #define LF_CEIL ceil
-#define LF_UINT uint
 #define LF_INT(x) int(x)
 #define LF_U(x) uint(x)
 #else
@@ -38,7 +37,6 @@
 #define LF_LDEXP ldexpf
 #define LF_LOG2 log2f
 #define LF_CEIL ceilf
-#define LF_UINT uint32_t
 #define LF_INT(x) ((int)(x))
 #define LF_U(x) ((uint32_t)(x))
 #endif
@@ -220,16 +218,16 @@ LF_FN float lf_deposit_radius(float l, float tc)
 /* The kernel-radius histogram that sizes the neighbour grid's levels
  * (step_begin): bin b holds l <= lf_lhist_edge(b), edges a quarter octave
  * apart from l_min; the last bin takes the rest. */
-LF_FN float lf_lhist_edge(LF_UINT b, float l_min)
+LF_FN float lf_lhist_edge(lf_uint b, float l_min)
 {
     /* l_min 2^((b + 1) / 4), exact in GLSL and C alike: one rounded product
      * and a power-of-two scale */
-    LF_UINT q = b + 1u, f = q % 4u;
+    lf_uint q = b + 1u, f = q % 4u;
     float frac = f == 0u ? LF_F(1.0) : (f == 1u ? LF_F(1.18920712) : (f == 2u ? LF_F(1.41421356) : LF_F(1.68179283)));
     return LF_LDEXP(l_min * frac, LF_INT(q / 4u));
 }
 
-LF_FN LF_UINT lf_lhist_bin(float l, float l_min)
+LF_FN lf_uint lf_lhist_bin(float l, float l_min)
 {
     int b = LF_INT(LF_CEIL(LF_F(4.0) * LF_LOG2(LF_MAX(l, l_min) / l_min))) - 1;
     return LF_U(b < 0 ? 0 : (b > LF_LHIST_BINS - 1 ? LF_LHIST_BINS - 1 : b));

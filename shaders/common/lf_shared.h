@@ -33,8 +33,7 @@
 #define LF_MAX_GPU_VENTS 16
 #define LF_MAX_GPU_RATE_POINTS 32
 
-#define LF_BOX_EMPTY_MIN 0x7f7fffffu /* SimState.bbox min of an empty box: FLT_MAX's bits */
-#define LF_BOX_NONE 0xffffffffu      /* min of an empty integer box (texels, tiles) */
+#define LF_BOX_NONE 0xffffffffu /* min of an empty box (texels, tiles, and bbox's float bits: positions are >= 0) */
 
 /* Particle.meta bits */
 #define LF_META_VENT_MASK 0xffffu
@@ -114,10 +113,9 @@ LF_STRUCT(SimParams) {
     lf_float tcell;       /* terrain cell size */
     lf_float width, height; /* domain extent = tnx*tcell, tny*tcell */
     /* neighbour grid */
-    lf_uint pad_g0, pad_g1;
     lf_uint ncells_max;       /* cells allocated over all levels (each over the whole terrain) */
     lf_uint nblocks_max;      /* scan blocks over ncells_max + 1 */
-    lf_float l_ref;           /* eta * spacing: the finest level's cell */
+    lf_float l_ref;           /* eta * spacing: new particles' kernel, and the smallest grid cell */
     lf_float l_cap;           /* largest kernel radius */
     lf_float l_min;           /* smallest kernel radius */
     lf_float eta;             /* kernel_radius_factor */
@@ -149,10 +147,10 @@ LF_STRUCT(SimState) {
     lf_uint count_all;  /* particles in P_IN at the start of the step (live + dead + new) */
     lf_float t;         /* simulated time */
     lf_float dt;        /* this step's dt (0 when idle) */
-    lf_float t_target;  /* the CPU's requested time for this batch */
+    lf_float t_target;  /* the time steps run to: set by lf_sim_advance_to, or on the GPU by frame_begin */
     lf_uint dt_bits;    /* atomicMin of per-particle dt bound (float bits, positive) */
     lf_uint nlevels;    /* neighbour-grid levels this step: 1, or 2 when a few kernels are much larger */
-    lf_uint lmax_bits;  /* atomicMax of max(l, l_want) over the step's particles (float bits) */
+    lf_uint lmax_bits;  /* atomicMax of l_want over the step's particles (float bits) */
     lf_uint steps;      /* steps taken (non-idle) */
     lf_uint next_id;    /* next particle id */
     lf_uint n_new;      /* particles emitted this step */
@@ -162,7 +160,6 @@ LF_STRUCT(SimState) {
     lf_uint n_solid;    /* particles that reached the solidus this step */
     lf_uint box[4];     /* this step's deposit box in texels: x0, y0, x1, y1 (inclusive; atomics) */
     lf_uint corner0[2]; /* origin of the LF_DISPATCH_CORNERS region */
-    lf_uint pad_s;
     lf_uint ncells;     /* cells of every level this step; key ncells is the dead bin */
     lf_uint nblocks;    /* scan blocks over ncells + 1 */
     lf_uint bbox[4];    /* live particles' box as float bits (x0, y0, x1, y1; positions >= 0, atomics); x0 > x1: empty */
@@ -196,7 +193,7 @@ LF_STRUCT(Particle) {
     lf_uint meta;    /* vent index, dead flag */
     lf_float ux, uy; /* depth-averaged velocity */
     lf_float T_lo;   /* low part of the temperature: T + T_lo is a compensated sum */
-    lf_float l_want; /* the kernel radius the thickness pass wanted (l is clamped to the level's cell) */
+    lf_float l_want; /* the kernel radius the thickness pass wanted, >= l (l is clamped to the level's cell); sets the level */
 } LF_END(Particle)
 
 #ifndef VULKAN

@@ -24,20 +24,25 @@ layout(std430, binding = LF_B_TILE_FLAG) buffer TileFlagBuf { uint tile_flag[]; 
 layout(std430, binding = LF_B_TILE_LIST) buffer TileListBuf { uint tile_list[]; };
 layout(std430, binding = LF_B_NBR) buffer NbrBuf { vec4 nbr[]; };
 
-// Texel of this invocation in a pass dispatched over the active tiles.
+// Active tiles: tiles per terrain row, the tile of a texel, and the texel of
+// this invocation in a pass dispatched over the tile list.
+uint tile_ntx() { return (prm.tnx + LF_TILE - 1u) / LF_TILE; }
+
+uint tile_of(uvec2 texel) { return (texel.y / LF_TILE) * tile_ntx() + texel.x / LF_TILE; }
+
 uvec2 tile_texel()
 {
-    uint tile = tile_list[gl_WorkGroupID.x], ntx = (prm.tnx + LF_TILE - 1u) / LF_TILE;
+    uint tile = tile_list[gl_WorkGroupID.x], ntx = tile_ntx();
     return uvec2(tile % ntx, tile / ntx) * LF_TILE + gl_LocalInvocationID.xy;
 }
 
 // mode: 0 = a simulation step; 1 = an output refresh (writes only scratch).
 layout(push_constant) uniform Push { uint mode; uint arg; } pc;
 
-// The neighbour grid (METHOD.md 7, in levels). Level k has cells of
-// lv_cell[k] = cell0 2^k and holds the particles whose kernel radius is at
-// most that, so a thin edge particle with a large kernel does not coarsen
-// every particle's search. A query of radius rho reads, on each level, the
+// The neighbour grid (METHOD.md 7, in one or two levels, step_begin):
+// level 0's cell holds 95 % of the kernels, level 1's the largest; a particle
+// sits on the first level whose cell holds its l_want, so a thin edge
+// particle with a large kernel does not coarsen every particle's search. A query of radius rho reads, on each level, the
 // cells within ceil(rho / cell) of its own: one contiguous range per row.
 uint level_of(float l)
 {

@@ -16,7 +16,7 @@ void main()
     vec2 x = vec2(0.0);
     if (i < st.count) {
         Particle p = p_out[i];
-        float nu = viscosity_at(p.T) / prm.rho; // this step's viscosity (before the heat update)
+        float T_step = p.T; // this step's viscosity is at the temperature before the heat update
         p.T = vel[i].w;
         if ((p.meta & LF_META_SOLID) != 0u) {
             p.meta |= LF_META_DEAD;
@@ -24,8 +24,10 @@ void main()
         } else {
             float dt = st.dt;
             vec2 u = vel[i].xy;
-            if (prm.velocity_model == LF_VM_EXPLICIT) // basal drag implicit: stable at any dt
+            if (prm.velocity_model == LF_VM_EXPLICIT) { // basal drag implicit: stable at any dt
+                float nu = viscosity_at(T_step) / prm.rho;
                 u = (vec2(p.ux, p.uy) + dt * u) / (1.0 + 3.0 * nu * dt / (p.h * p.h));
+            }
             x = vec2(p.x, p.y) + dt * u;
             p.x = x.x;
             p.y = x.y;

@@ -27,6 +27,6 @@ void main()
         uint k = t.y * prm.tnx + t.x;
         terrain[k] += dz;
         deposit[k] += dz;
-        atomicOr(tile_flag[(t.y / LF_TILE) * ((prm.tnx + LF_TILE - 1u) / LF_TILE) + t.x / LF_TILE], LF_TILE_ACTIVE);
+        atomicOr(tile_flag[tile_of(t)], LF_TILE_ACTIVE);
     }
 }

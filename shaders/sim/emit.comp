@@ -41,7 +41,7 @@ void emit(uint k)
     p.ux = 0.0;
     p.uy = 0.0;
     p.T_lo = 0.0;
-    p.l_want = 0.0;
+    p.l_want = prm.l_ref;
     p_out[st.count + k] = p;
     emitted_at = vec2(p.x, p.y);
 }

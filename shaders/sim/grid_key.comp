@@ -14,8 +14,8 @@ void main()
     Particle p = p_in[i];
     uint key = st.ncells;
     if ((p.meta & LF_META_DEAD) == 0u) {
-        // the level holding the kernel it has and the one it wants
-        uint k = level_of(max(p.l, p.l_want));
+        // the level of the kernel it wants (l <= l_want: thickness clamps l to it)
+        uint k = level_of(p.l_want);
         ivec2 c = lv_cell_of(k, vec2(p.x, p.y));
         key = st.lv_base[k] + uint(c.y) * st.lv_gnx[k] + uint(c.x);
         p_in[i].meta = (p.meta & ~LF_META_LEVEL_BITS) | (k << LF_META_LEVEL_SHIFT);

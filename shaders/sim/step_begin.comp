@@ -72,7 +72,7 @@ void main()
         st.lmax_bits = 0u;
         for (uint b = 0u; b < LF_LHIST_BINS; ++b)
             st.lhist[b] = 0u;
-        st.bbox = uint[4](LF_BOX_EMPTY_MIN, LF_BOX_EMPTY_MIN, 0u, 0u);
+        st.bbox = uint[4](LF_BOX_NONE, LF_BOX_NONE, 0u, 0u);
     }
     // Output refresh: the tiles to scan for the active-tile list, from the
     // lava box grown by the largest kernel radius (tile_mark), the last

@@ -3,7 +3,7 @@
 // Thickness h_i = sum_j V_j W(r_ij, l_ij) with the Wendland C2 kernel and the
 // variable smoothing length l_i = eta sqrt(V_i / h_i), solved by two
 // fixed-point passes from last step's l (METHOD.md 2):
-//   arg 0: reads p_out.l, writes aux = (h, l)
+//   arg 0: reads nbr.w (l), writes aux = (h, l)
 //   arg 1: reads aux.y,   writes p_out.h/l (step) or grad.xy (output refresh)
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
@@ -38,9 +38,8 @@ void main()
         p_out[i].h = h;
         p_out[i].l = lnew;
         nbr[i].w = lnew;
-        p_out[i].l_want = want;
-        float lk = max(lnew, want); // what the next sort places it by
-        atomicMax(st.lmax_bits, floatBitsToUint(lk));
-        atomicAdd(st.lhist[lf_lhist_bin(lk, prm.l_min)], 1u);
+        p_out[i].l_want = want; // what the next sort places it by (lnew <= want)
+        atomicMax(st.lmax_bits, floatBitsToUint(want));
+        atomicAdd(st.lhist[lf_lhist_bin(want, prm.l_min)], 1u);
     }
 }

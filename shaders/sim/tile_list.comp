@@ -20,8 +20,7 @@ void main()
     uint w = b.x - a.x + 1u;
     if (k >= w * (b.y - a.y + 1u))
         return;
-    uint ntx = (prm.tnx + LF_TILE - 1u) / LF_TILE;
-    uint t = (a.y + k / w) * ntx + a.x + k % w;
+    uint t = (a.y + k / w) * tile_ntx() + a.x + k % w;
     uint f = tile_flag[t];
     if (f == 0u)
         return;

@@ -14,8 +14,7 @@ void main()
         return;
     ivec2 lo, hi;
     texel_range(vec2(p_out[i].x, p_out[i].y), grad[i].y, lo, hi); // (h, l) of the refresh
-    uint ntx = (prm.tnx + LF_TILE - 1u) / LF_TILE;
-    for (int ty = lo.y / int(LF_TILE); ty <= hi.y / int(LF_TILE); ++ty)
-        for (int tx = lo.x / int(LF_TILE); tx <= hi.x / int(LF_TILE); ++tx)
-            atomicOr(tile_flag[uint(ty) * ntx + uint(tx)], LF_TILE_ACTIVE);
+    for (uint ty = uint(lo.y) / LF_TILE; ty <= uint(hi.y) / LF_TILE; ++ty)
+        for (uint tx = uint(lo.x) / LF_TILE; tx <= uint(hi.x) / LF_TILE; ++tx)
+            atomicOr(tile_flag[ty * tile_ntx() + tx], LF_TILE_ACTIVE);
 }

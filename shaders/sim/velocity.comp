@@ -53,9 +53,9 @@ void main()
         FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
             if (j == i)
                 continue; // no self term in the Laplacian
-            vec2 d = xi - vec2(p_out[j].x, p_out[j].y);
-            float lij = 0.5 * (pi.l + p_out[j].l);
-            float w = 2.0 * (p_out[j].V / p_out[j].h) * lf_wendland_dr_over_r(length(d), lij);
+            vec4 q = nbr[j]; // x, y, V, l
+            float lij = 0.5 * (pi.l + q.w);
+            float w = 2.0 * (q.z / p_out[j].h) * lf_wendland_dr_over_r(length(xi - q.xy), lij);
             lap += w * (ui - vec2(p_out[j].ux, p_out[j].uy));
             coupled = coupled || w != 0.0;
         } END_NEIGHBOURS

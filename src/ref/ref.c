@@ -90,7 +90,7 @@ uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *i
     memset(cell_start, 0, (nb + 1) * sizeof *cell_start);
     for (uint32_t i = 0; i < n_all; i++) {
         int cx, cy;
-        uint32_t k = level_of(st, fmaxf(in[i].l, in[i].l_want));
+        uint32_t k = level_of(st, in[i].l_want);
         cell_of(st, k, in[i].x, in[i].y, &cx, &cy);
         level[i] = k;
         key[i] = (in[i].meta & LF_META_DEAD) ? st->ncells : st->lv_base[k] + (uint32_t)cy * st->lv_gnx[k] + (uint32_t)cx;
@@ -158,12 +158,11 @@ static bool level_empty(const lf_ref *r, uint32_t k)
     return r->cell_start[first] == r->cell_start[first + r->st.lv_gnx[k] * r->st.lv_gny[k]];
 }
 
-float lf_ref_thickness(lf_ref *r, uint32_t arg)
+void lf_ref_thickness(lf_ref *r, uint32_t arg)
 {
     const SimParams *prm = r->prm;
     float *hl = malloc((r->count ? r->count : 1) * 2 * sizeof(float));
     float *wants = malloc((r->count ? r->count : 1) * sizeof(float));
-    float lmax = 0;
     for (uint32_t i = 0; i < r->count; i++) {
         const Particle *pi = &r->p[i];
         float li = arg == 0 ? pi->l : r->aux[2 * i + 1];
@@ -176,7 +175,6 @@ float lf_ref_thickness(lf_ref *r, uint32_t arg)
         hl[2 * i] = (float)h;
         hl[2 * i + 1] = fminf(want, r->st.lv_cell[particle_level(pi)]);
         wants[i] = want;
-        lmax = fmaxf(lmax, want);
     }
     for (uint32_t i = 0; i < r->count; i++) {
         if (arg == 0) {
@@ -186,17 +184,15 @@ float lf_ref_thickness(lf_ref *r, uint32_t arg)
             r->p[i].h = hl[2 * i];
             r->p[i].l = hl[2 * i + 1];
             r->p[i].l_want = wants[i];
-            float lk = fmaxf(r->p[i].l, wants[i]);
             uint32_t bits;
-            memcpy(&bits, &lk, sizeof bits);
+            memcpy(&bits, &wants[i], sizeof bits);
             if (bits > r->st.lmax_bits)
                 r->st.lmax_bits = bits;
-            r->st.lhist[lf_lhist_bin(lk, prm->l_min)]++;
+            r->st.lhist[lf_lhist_bin(wants[i], prm->l_min)]++;
         }
     }
     free(hl);
     free(wants);
-    return lmax;
 }
 
 static void terrain_grad_at(const lf_ref *r, float x, float y, float g[2])
@@ -336,7 +332,7 @@ void lf_ref_advect(lf_ref *r, float dt)
     const SimParams *prm = r->prm;
     for (uint32_t i = 0; i < r->count; i++) {
         Particle *p = &r->p[i];
-        float nu = visc(prm, p->T) / prm->rho;
+        float T_step = p->T; /* this step's viscosity is at the temperature before the heat update */
         p->T = r->vel[4 * i + 3];
         if (p->meta & LF_META_SOLID) {
             p->meta |= LF_META_DEAD;
@@ -345,7 +341,7 @@ void lf_ref_advect(lf_ref *r, float dt)
         }
         float u = r->vel[4 * i], v = r->vel[4 * i + 1];
         if (prm->velocity_model == LF_VM_EXPLICIT) { /* basal drag implicit */
-            float damp = 1 + 3 * nu * dt / (p->h * p->h);
+            float damp = 1 + 3 * (visc(prm, T_step) / prm->rho) * dt / (p->h * p->h);
             u = (p->ux + dt * u) / damp;
             v = (p->uy + dt * v) / damp;
         }

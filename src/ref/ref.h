@@ -15,7 +15,7 @@ typedef struct lf_ref {
     float *tgrad;         /* (tnx+1)(tny+1) x 2 */
     Particle *p;          /* sorted particles, count */
     uint32_t count;
-    uint32_t *cell_start; /* ncells_max + 2 */
+    uint32_t *cell_start; /* st.ncells + 2 */
     float *aux;           /* 2 per particle */
     float *grad;          /* 4 per particle */
     float *vel;           /* 4 per particle: u, v, dt bound, new temperature */
@@ -34,8 +34,8 @@ uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *i
                      Particle *out, uint32_t *cell_start, uint32_t *sorted_idx);
 void lf_ref_terrain_gradient(const SimParams *prm, const float *terrain, float *tgrad);
 /* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes
- * p.h, p.l and p.l_want. Returns the largest desired l. */
-float lf_ref_thickness(lf_ref *r, uint32_t arg);
+ * p.h, p.l and p.l_want and fills st.lhist / st.lmax_bits for the next grid. */
+void lf_ref_thickness(lf_ref *r, uint32_t arg);
 void lf_ref_gradient(lf_ref *r);
 /* Returns the minimum dt bound. */
 float lf_ref_velocity(lf_ref *r);

@@ -317,7 +317,8 @@ static void host_destroy(host *h)
     vkDestroyInstance(h->instance, NULL);
 }
 
-/* A scene built in code, as a game would: a 2 m3/s vent on a 4-degree plane. */
+/* A scene built in code, as a game would: a 2 m3/s vent on a 4-degree plane,
+ * south of the centre line, so a north-south flip of the image would show. */
 static void builtin_scene(lf_scene *sc)
 {
     lf_scene_defaults(sc);
@@ -329,7 +330,7 @@ static void builtin_scene(lf_scene *sc)
     sc->lava.viscosity_pas = 2000;
     sc->effects.thermal = true;
     sc->n_vents = 1;
-    sc->vents[0] = (lf_vent_desc){ .x_m = 40, .y_m = 60, .radius_m = 3, .rate_m3s = 2, .stop_s = INFINITY, .temperature_k = 1420 };
+    sc->vents[0] = (lf_vent_desc){ .x_m = 40, .y_m = 35, .radius_m = 3, .rate_m3s = 2, .stop_s = INFINITY, .temperature_k = 1420 };
 }
 
 int main(int argc, char **argv)

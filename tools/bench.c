@@ -68,20 +68,27 @@ typedef struct setup {
     int n_times;
 } setup;
 
-static void base_scene(setup *S, int nx, int ny, const point *pt)
+/* Defaults, one vent and a flat side x side terrain of 1 m cells (hm->z to free). */
+static void flat_scene(int side, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
 {
-    lf_scene_defaults(&S->sc);
-    S->hm = (lf_heightmap){ .nx = nx, .ny = ny, .cell_m = 1.0 };
-    S->hm.z = calloc((size_t)nx * ny, sizeof(float));
-    S->sc.terrain.size_m[0] = nx;
-    S->sc.terrain.size_m[1] = ny;
+    lf_scene_defaults(sc);
+    *hm = (lf_heightmap){ .nx = side, .ny = side, .cell_m = 1.0 };
+    hm->z = calloc((size_t)side * side, sizeof(float));
+    sc->terrain.size_m[0] = sc->terrain.size_m[1] = side;
+    sc->numerics.max_particles = max_particles;
+    sc->n_vents = 1;
+    sc->vents[0] = vent;
+}
+
+static void base_scene(setup *S, int side, const point *pt)
+{
+    flat_scene(side, 200000,
+               (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = 3, .stop_s = INFINITY, .temperature_k = 1420 },
+               &S->sc, &S->hm);
     S->sc.numerics.velocity_model = pt->model;
     S->sc.numerics.particle_spacing_m = pt->spacing;
     S->sc.numerics.kernel_radius_factor = pt->kernel;
     S->sc.numerics.cfl = pt->cfl;
-    S->sc.numerics.max_particles = 200000;
-    S->sc.n_vents = 1;
-    S->sc.vents[0] = (lf_vent_desc){ .x_m = nx / 2.0, .y_m = ny / 2.0, .radius_m = 3, .stop_s = INFINITY, .temperature_k = 1420 };
 }
 
 static double betap(const lf_scene *sc) { return sc->lava.density_kgm3 * 9.81 / (3 * sc->lava.viscosity_pas); }
@@ -160,7 +167,7 @@ static void run_point(bench *B, point *pt)
     memset(&S, 0, sizeof S);
     double x0, y0;
     if (pt->c == CASE_FLUX) {
-        base_scene(&S, 64, 64, pt);
+        base_scene(&S, 64, pt);
         S.sc.vents[0].rate_m3s = 1.0;
         S.sc.vents[0].radius_m = 1.5;
         S.sc.lava.viscosity_pas = 1500;
@@ -170,7 +177,7 @@ static void run_point(bench *B, point *pt)
     } else if (pt->c == CASE_THICK) {
         /* a column 8 m deep on a 2 m kernel: thick (k l < 1), where the
          * Green's kernel departs from the local law and from Huppert */
-        base_scene(&S, 96, 96, pt);
+        base_scene(&S, 96, pt);
         S.sc.vents[0].radius_m = 8;
         S.sc.vents[0].volume_m3 = M_PI * 64 * 8;
         S.sc.lava.viscosity_pas = 1000;
@@ -178,7 +185,7 @@ static void run_point(bench *B, point *pt)
         memcpy(S.times, t, sizeof t);
         S.n_times = 5;
     } else {
-        base_scene(&S, 100, 100, pt);
+        base_scene(&S, 100, pt);
         for (int j = 0; j < S.hm.ny; j++)
             for (int i = 0; i < S.hm.nx; i++)
                 S.hm.z[(size_t)j * S.hm.nx + i] = (float)(tan(6 * M_PI / 180) * (100 - (i + 0.5)));
@@ -289,17 +296,14 @@ static double roughness(const lf_particle *p, uint32_t n, int *count)
 static bool stable_at(bench *B, lf_velocity_model m, double mu, double H, double dt)
 {
     lf_scene sc;
-    lf_scene_defaults(&sc);
-    lf_heightmap hm = { .nx = 48, .ny = 48, .cell_m = 1.0 };
-    hm.z = calloc(48 * 48, sizeof(float));
-    sc.terrain.size_m[0] = sc.terrain.size_m[1] = 48;
+    lf_heightmap hm;
+    flat_scene(48, 4000,
+               (lf_vent_desc){ .x_m = 24, .y_m = 24, .radius_m = 18, .volume_m3 = M_PI * 324 * H, .stop_s = INFINITY, .temperature_k = 1420 },
+               &sc, &hm);
     sc.numerics.velocity_model = m;
     sc.numerics.fixed_dt_s = dt;
-    sc.numerics.max_particles = 4000;
     sc.lava.viscosity_pas = mu;
     sc.lava.viscosity_max_pas = fmax(mu, 1e9);
-    sc.n_vents = 1;
-    sc.vents[0] = (lf_vent_desc){ .x_m = 24, .y_m = 24, .radius_m = 18, .volume_m3 = M_PI * 324 * H, .stop_s = INFINITY, .temperature_k = 1420 };
     lf_sim *sim = NULL;
     lf_particle *p = malloc(sizeof *p * 4000);
     bool ok = p && lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS;
@@ -338,19 +342,6 @@ static double largest_stable_dt(bench *B, lf_velocity_model m, double mu, double
 
 /* ---------------------------------------------------------------- throughput */
 
-/* Defaults, one vent and a flat side x side terrain of 1 m cells (hm->z to free). */
-static void flat_scene(int side, double viscosity, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
-{
-    lf_scene_defaults(sc);
-    *hm = (lf_heightmap){ .nx = side, .ny = side, .cell_m = 1.0 };
-    hm->z = calloc((size_t)side * side, sizeof(float));
-    sc->terrain.size_m[0] = sc->terrain.size_m[1] = side;
-    sc->lava.viscosity_pas = viscosity;
-    sc->numerics.max_particles = max_particles;
-    sc->n_vents = 1;
-    sc->vents[0] = vent;
-}
-
 /* --perf N: a uniform 1 m layer of N particles (spacing 1 m) on a flat
  * terrain, isothermal, green; `steps` GPU steps at a fixed dt, timed by
  * wall clock and per pass; then the project's C reference of the same step
@@ -362,10 +353,11 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     int side = (int)ceil(2 * r + 12);
     lf_scene sc;
     lf_heightmap hm;
-    flat_scene(side, 1e4, n + 16,
+    flat_scene(side, n + 16,
                (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = r, .volume_m3 = n, .stop_s = INFINITY, .temperature_k = 1420 },
                &sc, &hm);
     sc.numerics.fixed_dt_s = 0.01;
+    sc.lava.viscosity_pas = 1e4;
     lf_sim *sim = NULL;
     if (lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true }, &sim) != LF_SUCCESS) {
         fprintf(stderr, "lavaflow-bench: --perf %u: cannot create the simulation\n", n);
@@ -380,15 +372,12 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     lf_stats st;
     uint32_t np = 0;
     lf_sim_read(sim, &st, NULL, 0, &np);
-    if (getenv("LAVAFLOW_BENCH_GRID"))
-        fprintf(stderr, "grid: %u levels, cells %.3f / %.3f m\n", sim->state.nlevels, sim->state.lv_cell[0],
-                sim->state.lv_cell[sim->state.nlevels - 1]);
     lf_pass_report pr[32];
     uint32_t npass = lf_sim_passes(sim, pr, 32);
     double gpu = 0, sort = 0, thick = 0, vel = 0;
     for (uint32_t i = 0; i < npass && i < 32; i++) {
         gpu += pr[i].gpu_ms;
-        if (i < 8)
+        if (i < (uint32_t)lf_sort_ncalls)
             sort += pr[i].gpu_ms;
         if (!strcmp(pr[i].name, "thickness") || !strcmp(pr[i].name, "gradient"))
             thick += pr[i].gpu_ms;
@@ -402,6 +391,10 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     Particle *in = malloc(sizeof(Particle) * np), *out = malloc(sizeof(Particle) * np);
     lf_sim_download(sim, LF_B_P_IN, 0, (VkDeviceSize)np * sizeof(Particle), in);
     lf_ref ref = { .prm = &prm, .terrain = hm.z };
+    /* the kernel-radius histogram the GPU's last step left, so the
+     * reference lays out the same grid levels from its first step */
+    memcpy(ref.st.lhist, sim->state.lhist, sizeof ref.st.lhist);
+    ref.st.lmax_bits = sim->state.lmax_bits;
     ref.tgrad = malloc(sizeof(float) * 2 * (side + 1) * (side + 1));
     ref.cell_start = malloc(sizeof(uint32_t) * (prm.ncells_max + 2));
     uint32_t *idx = malloc(sizeof(uint32_t) * np);
@@ -456,9 +449,10 @@ static bool effects_point(bench *B, int side, bool thermal, bool solidify, effec
 {
     lf_scene sc;
     lf_heightmap hm;
-    flat_scene(side, 1000, 20000,
+    flat_scene(side, 20000,
                (lf_vent_desc){ .x_m = 40, .y_m = 40, .radius_m = 4, .rate_m3s = 10, .stop_s = INFINITY, .temperature_k = 1420 }, &sc,
                &hm);
+    sc.lava.viscosity_pas = 1000;
     sc.effects.thermal = thermal;
     sc.effects.solidify = solidify;
     sc.thermal.solidus_k = 1410; /* some of it freezes within the minute */

@@ -720,9 +720,12 @@ int main(int argc, char **argv)
                 p->cfl, p->particles, (unsigned long long)p->steps, p->sim_s, p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s,
                 p->front_err, p->thick_err);
         fflush(csv);
-        printf("| %s | %s | %g | %g | %g | %u | %llu | %.1f | %.2f | %.2f %% | %s%.2f %% |\n", case_name[p->c], model_name[p->model],
+        char thick[32] = "n/a"; /* the sheet has no thickness profile to compare */
+        if (p->c != CASE_SHEET)
+            snprintf(thick, sizeof thick, "%.2f %%", 100 * p->thick_err);
+        printf("| %s | %s | %g | %g | %g | %u | %llu | %.1f | %.2f | %.2f %% | %s |\n", case_name[p->c], model_name[p->model],
                p->spacing, p->kernel, p->cfl, p->particles, (unsigned long long)p->steps, p->ok ? p->gpu_ms / p->sim_s : NAN,
-               p->wall_s, 100 * p->front_err, p->c == CASE_SHEET ? "(u) " : "", p->c == CASE_SHEET ? NAN : 100 * p->thick_err);
+               p->wall_s, 100 * p->front_err, thick);
         fflush(stdout);
     }
     fclose(csv);

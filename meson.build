@@ -25,6 +25,10 @@ volk_src = '/usr/include/volk.c'
 
 glslang = find_program('glslangValidator')
 
+# The public include path is include/ alone; `inc` adds the library's own
+# sources and the shader-shared headers, for the library, its CPU reference
+# and the tools and tests that check internals on purpose.
+public_inc = include_directories('include')
 inc = include_directories('include', 'src', 'shaders/common')
 
 subdir('shaders')
@@ -41,7 +45,6 @@ lf_sources = files(
   'src/io/scene.c',
   'src/io/terrain.c',
   'src/io/output.c',
-  'src/ref/ref.c',
 )
 
 lf_core = static_library('lavaflow', lf_sources, volk_src, shader_headers,
@@ -49,10 +52,24 @@ lf_core = static_library('lavaflow', lf_sources, volk_src, shader_headers,
   c_args : ['-DVK_NO_PROTOTYPES', '-fvisibility=hidden'],
   dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep])
 
+# What a host links: the library and include/lavaflow/lavaflow.h, nothing of src/.
 lavaflow_dep = declare_dependency(link_with : lf_core,
+  include_directories : public_inc,
+  dependencies : [m_dep, dl_dep, thread_dep])
+
+# Internal, on purpose: the library plus src/ and shaders/common headers
+# (struct lf_sim, the output writers, stb), for tools and tests that reach
+# past the public API. Not a dependency for hosts.
+lavaflow_internal_dep = declare_dependency(link_with : lf_core,
   include_directories : [inc, stb_inc],
   compile_args : ['-DVK_NO_PROTOTYPES'],
   dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep])
+
+# The CPU reference of the passes, for tests and the bench only: it is not
+# part of the shipped library.
+lf_ref = static_library('lf_ref', 'src/ref/ref.c', shader_headers,
+  include_directories : [inc])
+lavaflow_ref_dep = declare_dependency(link_with : lf_ref, dependencies : lavaflow_internal_dep)
 
 subdir('tools')
 subdir('tests')

@@ -1,8 +1,12 @@
 test_env = ['LAVAFLOW_VALIDATION=1']
-test('kernels', executable('test_kernels', 'test_kernels.c', dependencies : lavaflow_dep), suite : 'unit', timeout : 120)
-test('gpu_passes', executable('test_gpu_passes', 'test_gpu_passes.c', dependencies : lavaflow_dep),
+# Build-time check: the public header compiles alone, with the public
+# dependency's include path (no src/) and strict warnings.
+static_library('lf_public_header', 'public_header.c', dependencies : lavaflow_dep,
+  c_args : cc.get_supported_arguments(['-Werror', '-Wall', '-Wextra', '-Wpedantic', '-Wstrict-prototypes']))
+test('kernels', executable('test_kernels', 'test_kernels.c', dependencies : lavaflow_internal_dep), suite : 'unit', timeout : 120)
+test('gpu_passes', executable('test_gpu_passes', 'test_gpu_passes.c', dependencies : lavaflow_ref_dep),
   suite : 'gpu', env : test_env, timeout : 300)
-test('io', executable('test_io', 'test_io.c', dependencies : lavaflow_dep), suite : 'unit')
+test('io', executable('test_io', 'test_io.c', dependencies : lavaflow_internal_dep), suite : 'unit')
 validation_exe = executable('test_validation', 'test_validation.c', dependencies : lavaflow_dep)
 foreach c : ['sheet', 'flux', 'volume', 'planar']
   foreach m : ['local', 'green']
@@ -19,13 +23,13 @@ thermal_exe = executable('test_thermal', 'test_thermal.c', dependencies : lavafl
 foreach c : ['slab', 'cooling', 'pit', 'divert']
   test('thermal_' + c, thermal_exe, args : [c], suite : 'thermal', env : test_env, timeout : 900)
 endforeach
-stability_exe = executable('test_stability', 'test_stability.c', dependencies : lavaflow_dep)
+stability_exe = executable('test_stability', 'test_stability.c', dependencies : lavaflow_ref_dep)
 foreach m : ['local', 'green', 'green_series', 'explicit']
   foreach e : ['isothermal', 'thermal', 'solidify']
     test('stability_' + m + '_' + e, stability_exe, args : [m, e], suite : 'stability', env : test_env, timeout : 600)
   endforeach
 endforeach
-test('effects', executable('test_effects', 'test_effects.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('effects', executable('test_effects', 'test_effects.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The drop-in path as a game uses it: its own device and render loop; checks
 # its frame against the thickness grid and the validation layers.
 test('example_host', example_host_exe, args : ['--frames', '40'], suite : 'gpu', env : test_env, timeout : 300)
@@ -33,4 +37,4 @@ if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif
 test('render', executable('test_render', 'test_render.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
-test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)

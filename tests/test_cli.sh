@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end checks of the headless CLI (CLI_CONTRACT.md): two identical runs
+# End-to-end checks of the headless CLI (docs/FORMATS.md): two identical runs
 # write byte-identical outputs, stats.csv balances (emitted = lava + outflow),
 # and bad input gives one line on stderr, a non-zero exit and no debris.
 set -u

@@ -1,7 +1,7 @@
 /* Kernel math against independent expectations: K0/K1 against numerical
  * quadrature of their integral representations, kernel normalisation by
  * 2D quadrature, the disc mean of K0 by quadrature, viscosity reference
- * values from METHOD.md / issue 3. */
+ * reference values (docs/METHOD.md §3-§5). */
 #include <math.h>
 #include <stdio.h>
 #include "lf_shared.h"
@@ -39,7 +39,7 @@ int main(void)
         REQUIRE_REL(lf_k0((float)xs[i]), bessel_k_quad(0, xs[i]), 2e-5);
         REQUIRE_REL(lf_k1((float)xs[i]), bessel_k_quad(1, xs[i]), 2e-5);
     }
-    /* METHOD.md 3: the series reads 0.395 at x = 1 (K0 = 0.421), 0.110 at 1.5 (K0 = 0.214) */
+    /* docs/METHOD.md §3: the series reads 0.395 at x = 1 (K0 = 0.421), 0.110 at 1.5 (K0 = 0.214) */
     REQUIRE_FEQ(lf_k0_series(1.0f), 0.395, 1e-3);
     REQUIRE_FEQ(lf_k0(1.0f), 0.421, 1e-3);
     REQUIRE_FEQ(lf_k0_series(1.5f), 0.110, 1e-3);
@@ -70,7 +70,7 @@ int main(void)
             REQUIRE_REL(lf_k0_series_disc_mean((float)X), mean, X < 0.5 ? 1e-3 : 0.05);
     }
 
-    /* viscosity laws (issue 3 reference points) */
+    /* viscosity laws at their reference points (docs/METHOD.md §4) */
     REQUIRE_REL(lf_viscosity(LF_VISC_VFT, 0, 0, 0, -4.7f, 5429.7f, 595.5f, 1e12f, 1200.0f), 19148.47, 1e-4);
     REQUIRE_REL(lf_viscosity(LF_VISC_EXPONENTIAL, 100.0f, 0.04f, 1273.15f, 0, 0, 0, 1e12f, 1200.0f), 1865.29, 1e-4);
     REQUIRE(lf_viscosity(LF_VISC_CONSTANT, 1000.0f, 0, 0, 0, 0, 0, 1e9f, 500.0f) == 1000.0f);

@@ -1,4 +1,4 @@
-/* Validation against the closed forms of METHOD.md section 9, for the local
+/* Validation against the closed forms of docs/METHOD.md §9, for the local
  * and the Green's velocity models. Each case prints its error over time;
  * fronts are read from the gridded thickness lf_sim_read_thickness returns
  * (the same grid the CLI writes as thickness_T.asc), so this checks the

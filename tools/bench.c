@@ -3,7 +3,7 @@
  *
  *   lavaflow-bench [--quick] [--out DIR] [--no-stability]
  *
- * Sweeps reference cases that have closed forms (METHOD.md 9) over the
+ * Sweeps reference cases that have closed forms (docs/METHOD.md §9) over the
  * velocity model, particle spacing, kernel radius factor and CFL factor, and
  * records for every point the error against the closed form, the GPU time
  * per simulated second (timestamp queries, split per pass), the wall time,
@@ -99,7 +99,7 @@ static double flux_front(const lf_scene *sc, double t)
     double Q = sc->vents[0].rate_m3s;
     return 0.715 * pow(betap(sc) * Q * Q * Q, 0.125) * sqrt(t);
 }
-/* F(xi) of METHOD.md 9; xi < 0.3 lies inside the finite vent and is left out. */
+/* F(xi) of docs/METHOD.md §9; xi < 0.3 lies inside the finite vent and is left out. */
 static const double flux_xi[] = { 0.3, 0.5, 0.7 };
 static const double flux_F[] = { 1.133, 0.966, 0.790 };
 

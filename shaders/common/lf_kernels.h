@@ -1,7 +1,7 @@
 /*
  * Kernel math shared by the GLSL passes and the plain-C reference (src/ref),
  * so the reference checks the pass logic, not a second copy of the formulas.
- * Scalar functions only; METHOD.md sections 2-4.
+ * Scalar functions only; docs/METHOD.md §2-§5.
  */
 #ifndef LF_KERNELS_H
 #define LF_KERNELS_H
@@ -68,7 +68,7 @@ LF_FN float lf_wendland_dr_over_r(float r, float l)
 }
 
 /* dW/dr of the 2D spiky kernel W = 10/(pi l^5) (l-r)^3: its gradient does not
- * vanish at r -> 0, which the thickness gradient needs (METHOD.md 2). */
+ * vanish at r -> 0, which the thickness gradient needs (docs/METHOD.md §2). */
 LF_FN float lf_spiky_dr(float r, float l)
 {
     if (r >= l)
@@ -133,7 +133,7 @@ LF_FN float lf_k0_series(float x)
 /* Mean of K0(k r) over a disc of radius a, X = k a: 2 (1 - X K1(X)) / X^2.
  * Below X = 0.5 the difference cancels in float, so use its series
  * -L + 1/2 + (X^2/8)(5/4 - L), L = ln(X/2) + gamma. This replaces the
- * prototype's r >= 1e-3 clamp of the singular self term (METHOD.md 3). */
+ * prototype's r >= 1e-3 clamp of the singular self term (docs/METHOD.md §3). */
 LF_FN float lf_k0_disc_mean(float X)
 {
     if (X < 0.5) {
@@ -151,7 +151,7 @@ LF_FN float lf_k0_series_disc_mean(float X)
     return LF_MAX(-L + 0.5 + 0.125 * X * X * (1.25 - L), 1e-6);
 }
 
-/* One viscosity law mu(T), clamped above (METHOD.md 4). */
+/* One viscosity law mu(T), clamped above (docs/METHOD.md §4). */
 LF_FN float lf_viscosity(lf_uint model, float mu0, float b, float t0, float va, float vb, float vc,
                          float mu_max, float T)
 {
@@ -180,7 +180,7 @@ LF_FN float lf_one_minus_exp_neg(float y)
 }
 
 /* The temperature change over one step of the lumped heat balance of a lava
- * column of thickness h (METHOD.md 5):
+ * column of thickness h (docs/METHOD.md §5):
  *   rho c_p h dT/dt = -eps sigma (T^4 - Ta^4) - lam (T - Ta) - kg (T - Tg) / h + q
  * with q the lateral conduction (W/m^2), held over the step. Split in two
  * exact solves: the T^4 loss, T (1 + 3 k T^3 dt)^(-1/3) with
@@ -190,7 +190,7 @@ LF_FN float lf_one_minus_exp_neg(float y)
  * air temperature), and the result is clamped so that T + dT stays in
  * [lo, hi] (the neighbourhood's range and the ambient temperatures): it never
  * overshoots. Exact for radiation alone into 0 K, the closed form of
- * METHOD.md 5. Returned as a change, computed without cancellation, because
+ * docs/METHOD.md §5. Returned as a change, computed without cancellation, because
  * a step's change is often below a float ulp of T: the caller accumulates it
  * in a compensated sum. */
 LF_FN float lf_heat_step(float T, float h, float dt, float rho_cp, float eps_sigma, float lam,

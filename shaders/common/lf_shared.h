@@ -124,7 +124,7 @@ LF_STRUCT(SimParams) {
     lf_uint velocity_model;
     lf_uint visc_model;
     lf_float mu0, visc_b, visc_t0, vft_a, vft_b, vft_c, mu_max, yield;
-    /* heat (METHOD.md 5) and solidification (METHOD.md 6) */
+    /* heat (docs/METHOD.md §5) and solidification (§6) */
     lf_uint thermal, solidify;
     lf_float t_air, t_ground;  /* ambient air and ground temperatures */
     lf_float rho_cp;           /* rho * c_p */

@@ -39,7 +39,7 @@ uvec2 tile_texel()
 // mode: 0 = a simulation step; 1 = an output refresh (writes only scratch).
 layout(push_constant) uniform Push { uint mode; uint arg; } pc;
 
-// The neighbour grid (METHOD.md 7, in one or two levels, step_begin):
+// The neighbour grid (docs/METHOD.md §7, in one or two levels, step_begin):
 // level 0's cell holds 95 % of the kernels, level 1's the largest; a particle
 // sits on the first level whose cell holds its l_want, so a thin edge
 // particle with a large kernel does not coarsen every particle's search. A query of radius rho reads, on each level, the
@@ -112,7 +112,7 @@ float viscosity_at(float T)
                         prm.vft_c, prm.mu_max, T);
 }
 
-// Terrain gradient, bilinear from the corner-staggered grid (METHOD.md 2).
+// Terrain gradient, bilinear from the corner-staggered grid (docs/METHOD.md §2).
 vec2 terrain_gradient(vec2 x)
 {
     vec2 g = clamp(x / prm.tcell, vec2(0.0), vec2(float(prm.tnx), float(prm.tny)) - 1e-4);

@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Terrain write-back (METHOD.md 6): each texel of the deposit box gathers the
+// Terrain write-back (docs/METHOD.md §6): each texel of the deposit box gathers the
 // solid particles whose footprint covers it through the sorted neighbour grid,
 // dz = sum_j V_j W(x_t - x_j, r_j) / S_j, and adds dz to the terrain and to the
 // deposit. A gather in sorted order: portable and bit-reproducible, no float

@@ -1,9 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Surface gradient grad S = grad B + grad h at each particle, and the Green's
-// source b = beta h^3 rho g grad S / (3 mu) (METHOD.md 2-3).
+// source b = beta h^3 rho g grad S / (3 mu) (docs/METHOD.md §2-§3).
 //   grad h_i = sum_j V_j grad W_ij (spiky kernel): the gradient of the
-//   summation that defines h. METHOD.md's difference form
+//   summation that defines h. The difference form
 //   sum_j A_j (h_j - h_i) grad W_ij has no repulsion between two close
 //   particles of equal h; on continuous effusion new particles then pair
 //   with old ones, leave voids, and drive dt down to 1e-7 s (measured:

@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Heat (METHOD.md 5), after step_end has chosen dt. Per particle, lumped over
+// Heat (docs/METHOD.md §5), after step_end has chosen dt. Per particle, lumped over
 // its thickness: radiation, convection and conduction to the ground
 // (lf_heat_step), plus lateral conduction between particles as a
 // conservative SPH Laplacian (Brookshaw form, with min(h_i, h_j) as the

@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Terrain gradient on cell corners from the four surrounding cell-centre
-// heights (the staggered grid of METHOD.md 2); one-sided at the edges.
+// heights (the staggered grid of docs/METHOD.md §2); one-sided at the edges.
 // Dispatched over a region from corner0: the whole grid at creation, the
 // corners a deposit changed during a step (solidify_plan.comp).
 #include "sim_common.glsl"

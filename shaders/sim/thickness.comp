@@ -2,7 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 // Thickness h_i = sum_j V_j W(r_ij, l_ij) with the Wendland C2 kernel and the
 // variable smoothing length l_i = eta sqrt(V_i / h_i), solved by two
-// fixed-point passes from last step's l (METHOD.md 2):
+// fixed-point passes from last step's l (docs/METHOD.md §2):
 //   arg 0: reads nbr.w (l), writes aux = (h, l)
 //   arg 1: reads aux.y,   writes p_out.h/l (step) or grad.xy (output refresh)
 #include "sim_common.glsl"

@@ -3,7 +3,7 @@
 // Active tiles, step 1 (output refresh, after the thickness pass): every live
 // particle marks the 8x8-texel tiles its kernel support reaches (bit 0).
 // Only those tiles can have lava, so the field and surface passes run on
-// them alone (METHOD.md 7; issue "cost follows the lava").
+// them alone (docs/ARCHITECTURE.md, "Cost follows the lava").
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
 

@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Depth-averaged velocity (METHOD.md 3) and each particle's step bound
-// (METHOD.md 7), reduced to a minimum with an integer atomic on the float bits
+// Depth-averaged velocity (docs/METHOD.md §3) and each particle's step bound
+// (docs/METHOD.md §7), reduced to a minimum with an integer atomic on the float bits
 // (positive floats order like their bits; min is order-independent, so the
 // result is deterministic).
 //   local:        u = -(rho g h^2 / 3 mu) grad S

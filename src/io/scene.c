@@ -1,7 +1,7 @@
 /*
  * Scene files: the INI parser, --set overrides, defaults and the sanity checks.
- * The key set, defaults and error format are fixed by CLI_CONTRACT.md and
- * documented in docs/FORMATS.md; the key table below is the one source of truth.
+ * The key set, defaults and error format are fixed, and documented, in
+ * docs/FORMATS.md; the key table below is the one source of truth.
  */
 #include <ctype.h>
 #include <errno.h>

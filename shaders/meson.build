@@ -1,12 +1,15 @@
 # Every pass is one .comp; glslangValidator turns it into a C header holding
 # `static const uint32_t lf_spv_<name>[]`, with a depfile so editing an
 # included header rebuilds only its users.
-sim_shaders = [
-  'step_begin', 'grid_key', 'scan_reduce', 'scan_top', 'scan_down', 'grid_scatter',
-  'grid_cell_sort', 'grid_reorder', 'thickness', 'gradient', 'velocity', 'step_end',
-  'advect', 'emit', 'field', 'terrain_gradient', 'heat', 'solidify_plan', 'deposit',
-  'frame_begin', 'surface', 'tile_mark', 'tile_list',
-]
+# The simulation passes are the rows of src/sim/passes.def (one per pass,
+# each starting "LF_PASS(ID, name,"): the table is the only list of them.
+fs = import('fs')
+sim_shaders = []
+foreach line : fs.read('../src/sim/passes.def').split('\n')
+  if line.startswith('LF_PASS(')
+    sim_shaders += line.split(',')[1].strip()
+  endif
+endforeach
 # The renderer's stages (shaders/render/*.vert, *.frag): lf_spv_render_<name>_<stage>.
 render_shaders = ['terrain.vert', 'terrain.frag', 'lava.frag', 'particles.vert', 'particles.frag',
                   'hud.vert', 'hud.frag']
@@ -31,3 +34,12 @@ foreach st : stages
                '-I' + meson.current_source_dir() / 'common',
                '--vn', 'lf_spv_' + n, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
 endforeach
+
+# One header including every pass's SPIR-V, for the table in src/sim/passes.c.
+spv_includes = []
+foreach s : sim_shaders
+  spv_includes += '#include "' + s + '.spv.h"'
+endforeach
+spv_conf = configuration_data()
+spv_conf.set('INCLUDES', '\n'.join(spv_includes))
+shader_headers += configure_file(input : 'lf_sim_spv.h.in', output : 'lf_sim_spv.h', configuration : spv_conf)

@@ -122,7 +122,8 @@ int main(void)
     lf_sim_upload(sim, LF_B_P_IN, 0, N * sizeof(Particle), in);
 
     /* --- sort --- */
-    REQUIRE(lf_sim_run(sim, lf_sort_calls, lf_sort_ncalls, 0) == LF_SUCCESS);
+    lf_pass_call sort[LF_MAX_STEP_CALLS];
+    REQUIRE(lf_sim_run(sim, sort, lf_sim_build_sort(&prm, sort), 0) == LF_SUCCESS);
     lf_ref ref = { .prm = &prm, .terrain = hm.z, .tgrad = tg_ref };
     memcpy(ref.st.lhist, lhist, sizeof lhist);
     ref.st.lmax_bits = lmax_bits;
@@ -327,7 +328,8 @@ int main(void)
     uint32_t d_tiles[3] = { 0, 1, 1 }, d_scan[3] = { (ntile + LF_WG - 1) / LF_WG, 1, 1 };
     lf_sim_upload(sim, LF_B_DISPATCH, LF_DISPATCH_TILES * 12, 12, d_tiles);
     lf_sim_upload(sim, LF_B_DISPATCH, LF_DISPATCH_TILE_SCAN * 12, 12, d_scan);
-    lf_sim_run(sim, lf_refresh_calls, lf_refresh_ncalls, 1);
+    lf_pass_call refresh[LF_MAX_STEP_CALLS];
+    lf_sim_run(sim, refresh, lf_sim_build_refresh(&prm, false, refresh), 1);
     lf_sim_download(sim, LF_B_DISPATCH, LF_DISPATCH_TILES * 12, 12, d_tiles);
     REQUIRE(d_tiles[0] == ntile);
     /* mode 1 wrote (h, l) to grad; the field used the current grid, which the

@@ -22,6 +22,7 @@
 #include "lavaflow/lavaflow.h"
 #include "ref/ref.h"
 #include "sim/sim_internal.h"
+#include "tool_common.h"
 
 static const char *const model_name[] = { "", "local", "green", "green_series", "explicit" };
 static const char *const model_colour[] = { "", "#1f77b4", "#d62728", "#ff7f0e", "#2ca02c" };
@@ -347,6 +348,15 @@ static double largest_stable_dt(bench *B, lf_velocity_model m, double mu, double
  * wall clock and per pass; then the project's C reference of the same step
  * (sort, thickness x2, gradient, velocity, advect), single-threaded, on the
  * same particles. Prints one Markdown row. */
+/* Whether the reported pass is one of the sort's (src/sim/passes.def). */
+static bool is_sort_pass(const char *name)
+{
+    for (int id = 0; id < LF_PASS_COUNT; id++)
+        if (!strcmp(lf_pass_table[id].name, name))
+            return (lf_pass_table[id].seq & LF_SEQ_SORT) != 0;
+    return false;
+}
+
 static void perf(bench *B, uint32_t n, int steps, bool header)
 {
     double r = sqrt(n / M_PI);
@@ -377,7 +387,7 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     double gpu = 0, sort = 0, thick = 0, vel = 0;
     for (uint32_t i = 0; i < npass && i < 32; i++) {
         gpu += pr[i].gpu_ms;
-        if (i < (uint32_t)lf_sort_ncalls)
+        if (is_sort_pass(pr[i].name))
             sort += pr[i].gpu_ms;
         if (!strcmp(pr[i].name, "thickness") || !strcmp(pr[i].name, "gradient"))
             thick += pr[i].gpu_ms;
@@ -601,6 +611,7 @@ static void write_svg(const char *path, const point *pts, int n)
 
 int main(int argc, char **argv)
 {
+    tool_lavapipe_threads(); /* before any lf_context_create */
     bool quick = false, stability = true;
     long perf_n = 0;
     bool scaling = false, effects_only = false;

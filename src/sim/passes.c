@@ -1,55 +1,36 @@
-/* The pass table (see passes.h). The SPIR-V arrays are generated at build
- * time by glslangValidator --vn from shaders/sim/<name>.comp. */
+/* The pass table (src/sim/passes.def). The SPIR-V arrays are generated at
+ * build time by glslangValidator --vn from shaders/sim/<name>.comp;
+ * lf_sim_spv.h, generated from the same table, includes them all. */
 #include "sim/passes.h"
 
-#include "step_begin.spv.h"
-#include "grid_key.spv.h"
-#include "scan_reduce.spv.h"
-#include "scan_top.spv.h"
-#include "scan_down.spv.h"
-#include "grid_scatter.spv.h"
-#include "grid_cell_sort.spv.h"
-#include "grid_reorder.spv.h"
-#include "thickness.spv.h"
-#include "gradient.spv.h"
-#include "velocity.spv.h"
-#include "step_end.spv.h"
-#include "advect.spv.h"
-#include "emit.spv.h"
-#include "field.spv.h"
-#include "terrain_gradient.spv.h"
-#include "heat.spv.h"
-#include "solidify_plan.spv.h"
-#include "deposit.spv.h"
-#include "frame_begin.spv.h"
-#include "surface.spv.h"
-#include "tile_mark.spv.h"
-#include "tile_list.spv.h"
-
-#define PASS(id, name, slot) [id] = { #name, lf_spv_##name, sizeof(lf_spv_##name), slot }
+#include "lf_sim_spv.h"
 
 const lf_pass_info lf_pass_table[LF_PASS_COUNT] = {
-    PASS(LF_PASS_STEP_BEGIN, step_begin, LF_DISPATCH_DIRECT_ONE),
-    PASS(LF_PASS_GRID_KEY, grid_key, LF_DISPATCH_PARTICLES),
-    PASS(LF_PASS_SCAN_REDUCE, scan_reduce, LF_DISPATCH_SCAN),
-    PASS(LF_PASS_SCAN_TOP, scan_top, LF_DISPATCH_ONE),
-    PASS(LF_PASS_SCAN_DOWN, scan_down, LF_DISPATCH_SCAN),
-    PASS(LF_PASS_GRID_SCATTER, grid_scatter, LF_DISPATCH_PARTICLES),
-    PASS(LF_PASS_GRID_CELL_SORT, grid_cell_sort, LF_DISPATCH_CELLS),
-    PASS(LF_PASS_GRID_REORDER, grid_reorder, LF_DISPATCH_COPY),
-    PASS(LF_PASS_THICKNESS, thickness, LF_DISPATCH_PARTICLES),
-    PASS(LF_PASS_GRADIENT, gradient, LF_DISPATCH_PARTICLES),
-    PASS(LF_PASS_VELOCITY, velocity, LF_DISPATCH_PARTICLES),
-    PASS(LF_PASS_STEP_END, step_end, LF_DISPATCH_ONE),
-    PASS(LF_PASS_ADVECT, advect, LF_DISPATCH_PARTICLES),
-    PASS(LF_PASS_EMIT, emit, LF_DISPATCH_EMIT),
-    PASS(LF_PASS_FIELD, field, LF_DISPATCH_TILES),
-    PASS(LF_PASS_TERRAIN_GRADIENT, terrain_gradient, LF_DISPATCH_CORNERS),
-    PASS(LF_PASS_HEAT, heat, LF_DISPATCH_PARTICLES),
-    PASS(LF_PASS_SOLIDIFY_PLAN, solidify_plan, LF_DISPATCH_ONE),
-    PASS(LF_PASS_DEPOSIT, deposit, LF_DISPATCH_DEPOSIT),
-    PASS(LF_PASS_FRAME_BEGIN, frame_begin, LF_DISPATCH_DIRECT_ONE),
-    PASS(LF_PASS_SURFACE, surface, LF_DISPATCH_TILES),
-    PASS(LF_PASS_TILE_MARK, tile_mark, LF_DISPATCH_PARTICLES),
-    PASS(LF_PASS_TILE_LIST, tile_list, LF_DISPATCH_TILE_SCAN),
+#define LF_PASS(ID, name_, dispatch_, enable_, seq_, calls_, reads_, writes_)                                       \
+    [LF_PASS_##ID] = { .name = #name_, .spv = lf_spv_##name_, .spv_size = sizeof(lf_spv_##name_),                      \
+                       .dispatch = LF_DISPATCH_##dispatch_, .enable = LF_ON_##enable_, .seq = (seq_), .calls = (calls_), \
+                       .reads = (reads_), .writes = (writes_) },
+#include "sim/passes.def"
+#undef LF_PASS
 };
+
+bool lf_pass_enabled(lf_pass_id id, const SimParams *p, bool drawn)
+{
+    switch (lf_pass_table[id].enable) {
+    case LF_ON_ALWAYS:
+        return true;
+    case LF_ON_THERMAL:
+        return p->thermal != 0;
+    case LF_ON_SOLIDIFY:
+        return p->solidify != 0;
+    case LF_ON_EFFUSION:
+        /* a scene of t = 0 releases only (emitted at creation) has no emit pass */
+        for (uint32_t v = 0; v < p->n_vents; v++)
+            if (p->vents[v].release_n == 0)
+                return true;
+        return false;
+    case LF_ON_DRAWN:
+        return drawn;
+    }
+    return false;
+}

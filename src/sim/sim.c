@@ -6,54 +6,39 @@
 #include <string.h>
 #include "sim/sim_internal.h"
 
-/* The sort (METHOD.md 7): a counting sort by cell, made stable by an in-cell
- * sort, then the particle data reordered. Every step and every output
- * refresh starts with it. */
-const lf_pass_call lf_sort_calls[] = {
-    { LF_PASS_STEP_BEGIN, 0 },  { LF_PASS_GRID_KEY, 0 },       { LF_PASS_SCAN_REDUCE, 0 },  { LF_PASS_SCAN_TOP, 0 },
-    { LF_PASS_SCAN_DOWN, 0 },   { LF_PASS_GRID_SCATTER, 0 },   { LF_PASS_GRID_CELL_SORT, 0 }, { LF_PASS_GRID_REORDER, 0 },
-};
-const int lf_sort_ncalls = (int)LF_ARRAY_LEN(lf_sort_calls);
-
-/* One step, built from the scene's effects: the sort; thickness (two
- * fixed-point passes for h and l); surface gradient; velocity and dt bound;
- * dt and emission plan; [heat]; [solidify: plan, deposit gather, terrain
- * gradient where it changed]; advection; [emission, with effusive vents]. A
- * disabled effect is not in the list, so it costs no dispatch. */
-int lf_sim_build_step(const SimParams *p, lf_pass_call *out)
+/* Appends the calls of every pass of `seq` that is enabled, in table order. */
+static int build_sequence(const SimParams *p, uint32_t seq, bool drawn, lf_pass_call *out, int n)
 {
-    int n = 0;
-    for (int k = 0; k < lf_sort_ncalls; k++)
-        out[n++] = lf_sort_calls[k];
-    static const lf_pass_call core[] = {
-        { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_GRADIENT, 0 },
-        { LF_PASS_VELOCITY, 0 },  { LF_PASS_STEP_END, 0 },
-    };
-    for (size_t k = 0; k < LF_ARRAY_LEN(core); k++)
-        out[n++] = core[k];
-    if (p->thermal)
-        out[n++] = (lf_pass_call){ LF_PASS_HEAT, 0 };
-    if (p->solidify) {
-        out[n++] = (lf_pass_call){ LF_PASS_SOLIDIFY_PLAN, 0 };
-        out[n++] = (lf_pass_call){ LF_PASS_DEPOSIT, 0 };
-        out[n++] = (lf_pass_call){ LF_PASS_TERRAIN_GRADIENT, 0 };
+    for (int id = 0; id < LF_PASS_COUNT; id++) {
+        const lf_pass_info *pi = &lf_pass_table[id];
+        if (!(pi->seq & seq) || !lf_pass_enabled((lf_pass_id)id, p, drawn))
+            continue;
+        for (uint32_t a = 0; a < pi->calls && n < LF_MAX_STEP_CALLS; a++)
+            out[n++] = (lf_pass_call){ (lf_pass_id)id, a };
     }
-    out[n++] = (lf_pass_call){ LF_PASS_ADVECT, 0 };
-    /* emitters: a scene of t = 0 releases only (emitted at creation) has no emit pass */
-    bool effusion = false;
-    for (uint32_t v = 0; v < p->n_vents; v++)
-        effusion |= p->vents[v].release_n == 0;
-    if (effusion)
-        out[n++] = (lf_pass_call){ LF_PASS_EMIT, 0 };
     return n;
 }
 
-/* Output refresh (mode 1, after the sort): re-evaluate thickness into
- * scratch, then grid it; leaves the trajectory untouched. */
-const lf_pass_call lf_refresh_calls[] = {
-    { LF_PASS_THICKNESS, 0 }, { LF_PASS_THICKNESS, 1 }, { LF_PASS_TILE_MARK, 0 }, { LF_PASS_TILE_LIST, 0 }, { LF_PASS_FIELD, 0 },
-};
-const int lf_refresh_ncalls = (int)LF_ARRAY_LEN(lf_refresh_calls);
+/* A step is the sort and then the step's passes, each where its effect is on
+ * (src/sim/passes.def): a disabled effect is not in the list, so it costs no
+ * dispatch. */
+int lf_sim_build_step(const SimParams *p, lf_pass_call *out)
+{
+    return build_sequence(p, LF_SEQ_STEP, false, out, build_sequence(p, LF_SEQ_SORT, false, out, 0));
+}
+
+int lf_sim_build_sort(const SimParams *p, lf_pass_call *out)
+{
+    return build_sequence(p, LF_SEQ_SORT, false, out, 0);
+}
+
+/* The output refresh (mode LF_MODE_REFRESH, after the sort): thickness into
+ * scratch, active tiles, the field; and the surface image once drawn. It
+ * leaves the trajectory untouched. */
+int lf_sim_build_refresh(const SimParams *p, bool drawn, lf_pass_call *out)
+{
+    return build_sequence(p, LF_SEQ_REFRESH, drawn, out, 0);
+}
 
 #define BATCH_STEPS 16 /* even, so a batch leaves the set parity unchanged */
 
@@ -64,17 +49,17 @@ uint32_t lf_sim_tiles(const SimParams *p)
 
 void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd)
 {
-    static const lf_pass_call surface = { LF_PASS_SURFACE, 0 };
-    lf_sim_record(sim, cmd, sim->parity, lf_sort_calls, lf_sort_ncalls, 1);
-    lf_sim_record(sim, cmd, sim->parity, lf_refresh_calls, lf_refresh_ncalls, 1);
-    sim->parity ^= 1; /* the sort wrote the particles, sorted, to the other buffer */
+    lf_pass_call calls[LF_MAX_STEP_CALLS];
+    bool drawn = sim->surface.image != VK_NULL_HANDLE;
+    int n = lf_sim_build_sort(&sim->params, calls);
+    n = lf_sim_build_refresh(&sim->params, drawn, calls + n) + n;
     /* Once the scene is drawn, every refresh also updates the surface image
-     * on the same tiles: the list clears a tile only once. */
-    if (sim->surface.image) {
+     * on the same tiles (set 1): the list clears a tile only once. */
+    if (drawn)
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 1, 1, &sim->surface_set, 0, NULL);
-        lf_sim_record(sim, cmd, sim->parity, &surface, 1, 1);
-        sim->surface_fresh = true;
-    }
+    lf_sim_record(sim, cmd, sim->parity, calls, n, 1);
+    sim->parity ^= 1; /* the sort wrote the particles, sorted, to the other buffer */
+    sim->surface_fresh = drawn;
     sim->refreshed = false;
 }
 
@@ -91,16 +76,49 @@ lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s)
     return &sim->buf[binding];
 }
 
+/* The barrier before a dispatch, from the table's read and write lists:
+ * none where the dispatch touches nothing that an unbarriered earlier one
+ * wrote (and writes nothing one read); else compute to compute, plus the
+ * indirect-argument read where an earlier pass wrote the dispatch sizes. A
+ * list ends with the full lf_cmd_barrier, since anything may follow it. */
+typedef struct barrier_state {
+    uint32_t written, read; /* LF_RW bits since the last barrier */
+} barrier_state;
+
+static void barrier_before(VkCommandBuffer cmd, barrier_state *b, const lf_pass_info *pi, bool narrow)
+{
+    uint32_t reads = pi->reads | (pi->dispatch != LF_DISPATCH_DIRECT_ONE ? LF_RW(DISPATCH) : 0u);
+    if (!narrow) {
+        if (b->written | b->read)
+            lf_cmd_barrier(cmd);
+    } else if (((reads | pi->writes) & b->written) || (pi->writes & b->read)) {
+        bool indirect = (b->written & LF_RW(DISPATCH)) != 0;
+        lf_cmd_memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                              VK_ACCESS_SHADER_WRITE_BIT,
+                              VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | (indirect ? VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT : 0),
+                              VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
+                                  (indirect ? VK_ACCESS_INDIRECT_COMMAND_READ_BIT : 0));
+    } else {
+        b->written |= pi->writes;
+        b->read |= reads;
+        return;
+    }
+    b->written = pi->writes;
+    b->read = reads;
+}
+
 /* query0 >= 0: a timestamp before the first call and after each one. */
 static void record_calls(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode, int query0)
 {
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 0, 1, &sim->set[s], 0, NULL);
     if (query0 >= 0)
         vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, sim->queries, (uint32_t)query0);
+    barrier_state bs = { 0, 0 };
     for (int k = 0; k < n; k++) {
         const lf_pass_info *pi = &lf_pass_table[calls[k].id];
         if (!sim->pipe[calls[k].id])
             continue; /* a pass of a disabled effect: it has no pipeline (internal callers only) */
+        barrier_before(cmd, &bs, pi, sim->narrow_barriers);
         uint32_t pc[2] = { mode, calls[k].arg };
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->pipe[calls[k].id]);
         vkCmdPushConstants(cmd, sim->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, pc);
@@ -108,10 +126,10 @@ static void record_calls(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_
             vkCmdDispatch(cmd, 1, 1, 1);
         else
             vkCmdDispatchIndirect(cmd, sim->buf[LF_B_DISPATCH].buf, (VkDeviceSize)pi->dispatch * 3 * sizeof(uint32_t));
-        lf_cmd_barrier(cmd);
         if (query0 >= 0)
             vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, sim->queries, (uint32_t)(query0 + k + 1));
     }
+    lf_cmd_barrier(cmd);
 }
 
 void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode)
@@ -453,13 +471,15 @@ static lf_result create_pipelines(lf_sim *sim)
         }
         vkUpdateDescriptorSets(ctx->device, LF_NUM_BINDINGS, w, 0, NULL);
     }
-    /* Only the passes this scene dispatches get a pipeline: the step's, the
-     * output refresh's, and the terrain gradient and release at creation. */
-    bool used[LF_PASS_COUNT] = { [LF_PASS_TERRAIN_GRADIENT] = true, [LF_PASS_STEP_END] = true, [LF_PASS_EMIT] = true };
-    for (int k = 0; k < sim->n_step; k++)
-        used[sim->step[k].id] = true;
-    for (int k = 0; k < lf_refresh_ncalls; k++)
-        used[lf_refresh_calls[k].id] = true;
+    /* Only the passes this scene dispatches get a pipeline: those of its
+     * sort, step and refresh, and those run at creation. The passes of a
+     * drawn scene get theirs on first use (src/sim/frame.c). */
+    bool used[LF_PASS_COUNT];
+    for (int i = 0; i < LF_PASS_COUNT; i++) {
+        const lf_pass_info *pi = &lf_pass_table[i];
+        used[i] = (pi->seq & LF_SEQ_INIT) ||
+                  ((pi->seq & (LF_SEQ_SORT | LF_SEQ_STEP | LF_SEQ_REFRESH)) && lf_pass_enabled((lf_pass_id)i, &sim->params, false));
+    }
     for (int i = 0; i < LF_PASS_COUNT; i++)
         if (used[i] && (res = lf_sim_create_pipeline(sim, (lf_pass_id)i)))
             return res;
@@ -568,6 +588,10 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
     if ((r = setup_params(sim)))
         goto fail;
     sim->n_step = lf_sim_build_step(&sim->params, sim->step);
+    /* LAVAFLOW_FULL_BARRIERS=1: a full barrier after every dispatch, to
+     * measure what the narrow ones save (docs/BENCHMARKS.md) */
+    const char *fb = getenv("LAVAFLOW_FULL_BARRIERS");
+    sim->narrow_barriers = !(fb && fb[0] == '1');
     sim->profile = desc->profile && ctx->timestamps;
     if ((r = create_buffers(sim)) || (r = create_pipelines(sim)) || (r = record_batches(sim)) ||
         (r = init_device_state(sim)))
@@ -640,7 +664,8 @@ lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
     st->t_target = (float)t_s;
     sim->refreshed = false;
     sim->surface_fresh = false;
-    VkFence fence;
+    VkFence fence = VK_NULL_HANDLE;
+    bool pending = false; /* submitted, and the wait for it has not returned VK_SUCCESS */
     VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
     lf_result res = LF_SUCCESS;
     lf_context *ctx = sim->ctx;
@@ -650,7 +675,9 @@ lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
         VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &sim->batch[sim->parity] };
         VK_CHECK(ctx, vkResetFences(ctx->device, 1, &fence));
         VK_CHECK(ctx, vkQueueSubmit(ctx->queue, 1, &si, fence));
+        pending = true;
         VK_CHECK(ctx, vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
+        pending = false;
         if (sim->profile)
             accumulate_profile(sim, st->steps - steps_before);
         if (st->is_active == 0 || st->t >= st->t_target)
@@ -667,8 +694,12 @@ lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
         }
     }
     sim->state = *st;
-    vkDestroyFence(ctx->device, fence, NULL);
 fail:
+    /* A failed wait may leave the submission pending, and a fence must not be
+     * destroyed in use: wait once more (a lost device returns at once). */
+    if (pending)
+        vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX);
+    vkDestroyFence(ctx->device, fence, NULL);
     return res;
 }
 
@@ -766,7 +797,9 @@ lf_result lf_sim_poll(lf_sim *sim, lf_stats *stats)
 {
     if (!sim || !stats)
         return LF_ERROR_INVALID_ARGUMENT;
-    lf_sim_read_state(sim); /* the state buffer is mapped: a copy, no submission */
+    lf_result r = lf_sim_read_state(sim); /* the state buffer is mapped: a copy, no submission */
+    if (r)
+        return r;
     memset(stats, 0, sizeof *stats);
     stats->t_s = sim->state.t;
     stats->steps = sim->state.steps;

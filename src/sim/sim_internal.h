@@ -34,6 +34,7 @@ struct lf_sim {
     lf_image surface;         /* created on first use (src/sim/frame.c) */
     lf_pass_call step[LF_MAX_STEP_CALLS]; /* one step, built from the effects (lf_sim_build_step) */
     int n_step;
+    bool narrow_barriers;     /* barriers from the table's read/write lists (else one after every dispatch) */
     bool profile;             /* batches write a timestamp before the step and after each pass */
     VkQueryPool queries;      /* batch_steps * (n_step + 1) timestamps */
     double prof_ns[LF_MAX_STEP_CALLS]; /* GPU time per call of the step, summed over active steps */
@@ -58,13 +59,15 @@ void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s);
 /* One-shot: runs the passes on set[parity] and waits. */
 lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mode);
 
-/* The pass sequences: the sort, which starts every step, and a whole step
- * for the effects in p (returns the number of calls, at most LF_MAX_STEP_CALLS). */
-extern const lf_pass_call lf_sort_calls[];
-extern const int lf_sort_ncalls;
-/* The output refresh (mode 1, after the sort): thickness into scratch, then the field. */
-extern const lf_pass_call lf_refresh_calls[];
-extern const int lf_refresh_ncalls;
+/* The pass sequences, built from the pass table (src/sim/passes.def) for the
+ * effects in p; each returns its number of calls (at most
+ * LF_MAX_STEP_CALLS). The sort starts every step and refresh; a step is the
+ * sort and the step's passes; the refresh (mode 1, after the sort) writes
+ * thickness into scratch, the active tiles, the field and, when `drawn`, the
+ * surface image. */
+int lf_sim_build_sort(const SimParams *p, lf_pass_call *out);
+int lf_sim_build_step(const SimParams *p, lf_pass_call *out);
+int lf_sim_build_refresh(const SimParams *p, bool drawn, lf_pass_call *out);
 /* Records the output refresh (sort, the refresh calls, and the surface pass
  * once the image exists) and flips the parity. */
 void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd);
@@ -72,7 +75,6 @@ void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd);
 uint32_t lf_sim_tiles(const SimParams *p);
 /* Creates the pass's pipeline if it has none (passes of unused effects have none). */
 lf_result lf_sim_create_pipeline(lf_sim *sim, lf_pass_id id);
-int lf_sim_build_step(const SimParams *p, lf_pass_call *out);
 lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src);
 lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst);
 /* Reads SimState into sim->state. */

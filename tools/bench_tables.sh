@@ -1,0 +1,130 @@
+#!/bin/sh
+# Regenerates the result tables of the docs from the CSV files the tools
+# write, so no number in them is copied by hand. Each table lives between a
+# pair of marker comments in its document:
+#
+#   <!-- table:NAME begin -->
+#   ... (rewritten by this script) ...
+#   <!-- table:NAME end -->
+#
+# Tables and their sources (CSV_DIR defaults to docs/bench):
+#
+#   bench           docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --out DIR)
+#   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
+#   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
+#                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability; the
+#                   suite's runs append to FILE in parallel, so it may repeat its header)
+#
+# Usage: tools/bench_tables.sh [CSV_DIR]
+# A table whose CSV is missing is left as it is. POSIX sh and awk only.
+set -eu
+cd "$(dirname "$0")/.."
+csv_dir=${1:-docs/bench}
+tmp=${TMPDIR:-/tmp}/bench_tables.$$
+trap 'rm -f "$tmp" "$tmp.md"' EXIT INT TERM
+
+# splice DOC NAME: replace the lines between NAME's markers in DOC with $tmp.
+splice() {
+    awk -v name="$2" -v body="$tmp" '
+        $0 == "<!-- table:" name " begin -->" {
+            print; while ((getline line < body) > 0) print line; skip = 1; found = 1; next
+        }
+        $0 == "<!-- table:" name " end -->" { skip = 0; ended = 1 }
+        !skip { print }
+        END {
+            if (!found || !ended) {
+                printf "bench_tables: %s: no <!-- table:%s begin/end --> markers\n", FILENAME, name > "/dev/stderr"
+                exit 1
+            }
+        }' "$1" > "$tmp.md"
+    cat "$tmp.md" > "$1"
+}
+
+# The error-against-cost sweep, as lavaflow-bench prints it.
+if [ -f "$csv_dir/bench.csv" ]; then
+    awk -F, '
+        function isnum(s) { return s !~ /[nN][aA][nN]/ && s != "" }
+        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        NR == 2 {
+            print "| case | model | spacing m | kernel | cfl | particles | steps | GPU ms / sim s | wall s | front err | thickness err |"
+            print "|---|---|---|---|---|---|---|---|---|---|---|"
+        }
+        {
+            gpu = $c["gpu_ms_per_sim_s"]; gpu = isnum(gpu) ? sprintf("%.1f", gpu) : "n/a"
+            fe = $c["front_err_rel"]; fe = isnum(fe) ? sprintf("%.2f %%", 100 * fe) : "n/a"
+            te = $c["thickness_err_rel"]
+            te = ($c["case"] != "sheet" && isnum(te)) ? sprintf("%.2f %%", 100 * te) : "n/a"
+            printf "| %s | %s | %s | %s | %s | %s | %s | %s | %.2f | %s | %s |\n", $c["case"], $c["model"],
+                   $c["spacing_m"], $c["kernel_factor"], $c["cfl"], $c["particles"], $c["steps"], gpu,
+                   $c["wall_s"], fe, te
+        }' "$csv_dir/bench.csv" > "$tmp"
+    splice docs/BENCHMARKS.md bench
+fi
+
+# The stability map: one row per model and layer thickness, one column per
+# viscosity, in the order of the CSV; dt (dt / diffusive bound), or < 1e-4
+# where no dt in the bisection range was stable.
+if [ -f "$csv_dir/stability.csv" ]; then
+    awk -F, '
+        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        {
+            row = $c["model"] SUBSEP $c["thickness_m"]; mu = $c["viscosity_pas"]
+            if (!(row in seen_row)) { seen_row[row] = 1; rows[++nr] = row; rm[nr] = $c["model"]; rh[nr] = $c["thickness_m"] }
+            if (!(mu in seen_mu)) { seen_mu[mu] = 1; mus[++nm] = mu }
+            dt = $c["largest_stable_dt_s"] + 0
+            cell[row, mu] = dt > 0 ? sprintf("%.3g (%.2g)", dt, $c["ratio"]) : "< 1e-4"
+        }
+        END {
+            printf "| model | H m |"; for (k = 1; k <= nm; k++) printf " mu = %s |", mus[k]
+            printf "\n|---|---|"; for (k = 1; k <= nm; k++) printf "---|"
+            printf "\n"
+            for (r = 1; r <= nr; r++) {
+                printf "| %s | %s |", rm[r], rh[r]
+                for (k = 1; k <= nm; k++) printf " %s |", cell[rows[r], mus[k]]
+                printf "\n"
+            }
+        }' "$csv_dir/stability.csv" > "$tmp"
+    splice docs/BENCHMARKS.md stability-map
+fi
+
+# The stability suite's outcome matrix: one row per case, one column per
+# velocity model and effect set; the run's minimum dt (s), * where the
+# explicit model ran the case to a shorter end time, "refused" where it does
+# not run it, FAIL where a check failed.
+if [ -f "$csv_dir/stability_suite.csv" ]; then
+    awk -F, '
+        $1 == "model" { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        {
+            k = $c["model"] SUBSEP $c["effect"] SUBSEP $c["case"]
+            if (!($c["case"] in seen)) { seen[$c["case"]] = 1; cases[++nc] = $c["case"] }
+            out[k] = $c["outcome"]; dt[k] = $c["min_dt_s"]; t[k] = $c["t_s"]; te[k] = $c["t_end_s"]
+        }
+        END {
+            nmod = split("local green green_series explicit", mods, " ")
+            split("local green series explicit", mlab, " ")
+            neff = split("isothermal thermal solidify", effs, " ")
+            split("iso th sol", elab, " ")
+            printf "| case |"
+            for (m = 1; m <= nmod; m++) for (e = 1; e <= neff; e++) printf " %s %s |", mlab[m], elab[e]
+            printf "\n|---|"
+            for (m = 1; m <= nmod * neff; m++) printf "---|"
+            printf "\n"
+            for (r = 1; r <= nc; r++) {
+                printf "| %s |", cases[r]
+                for (m = 1; m <= nmod; m++) for (e = 1; e <= neff; e++) {
+                    k = mods[m] SUBSEP effs[e] SUBSEP cases[r]
+                    if (!(k in out)) cell = "—"
+                    else if (out[k] == "refused") cell = "refused"
+                    else {
+                        cell = (dt[k] ~ /[nN][aA][nN]|inf/) ? "" : sprintf("%.2g", dt[k])
+                        if (te[k] > 0 && t[k] < te[k] * (1 - 1e-6)) cell = cell "*"
+                        if (cell == "") cell = out[k]
+                        if (out[k] != "ok") cell = "**FAIL** " cell
+                    }
+                    printf " %s |", cell
+                }
+                printf "\n"
+            }
+        }' "$csv_dir/stability_suite.csv" > "$tmp"
+    splice docs/STABILITY.md stability-suite
+fi

@@ -4,7 +4,7 @@
  * depth bias) for Vulkan clip space (y down). */
 #include <math.h>
 #include "render/camera.h"
-#include "sim/sim_internal.h"
+#include "sim/sim_view.h"
 
 #define DEG (3.14159265358979323846 / 180.0)
 
@@ -75,9 +75,9 @@ void lf_camera_frame_terrain(const lf_sim *sim, lf_camera *cam)
     if (!cam)
         return;
     *cam = (lf_camera){ .yaw_deg = -45, .pitch_deg = 35, .distance_m = 100, .fov_y_deg = 45 };
-    if (!sim || !sim->terrain.z)
+    if (!sim || !lf_sim_terrain(sim)->z)
         return;
-    const lf_heightmap *hm = &sim->terrain;
+    const lf_heightmap *hm = lf_sim_terrain(sim);
     float lo, hi;
     lf_terrain_range(hm, &lo, &hi);
     double w = hm->nx * hm->cell_m, h = hm->ny * hm->cell_m;

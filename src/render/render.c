@@ -10,7 +10,7 @@
 #include <string.h>
 
 #include "render/camera.h"
-#include "sim/sim_internal.h"
+#include "sim/sim_view.h"
 
 #include "render_terrain_vert.spv.h"
 #include "render_terrain_frag.spv.h"
@@ -47,14 +47,14 @@ typedef struct pipeset {
 
 struct lf_renderer {
     lf_sim *sim;
+    lf_sim_view sv; /* what the simulation exposes to the renderer */
     lf_context *ctx;
     VkFormat color_format;
-    lf_surface_info surf;
     VkShaderModule mod[SH_COUNT];
     VkDescriptorSetLayout dsl;
     VkPipelineLayout layout;
     VkDescriptorPool dpool;
-    VkDescriptorSet set[2]; /* set[s]: the particles of lf_sim_binding_buffer(P_IN, s) */
+    VkDescriptorSet set[2]; /* set[s]: the particles of sv.particles[s] */
     pipeset pipes[2];
     lf_buffer index;        /* the grid mesh's triangles */
     uint32_t gx, gy, n_index;
@@ -172,7 +172,7 @@ static lf_result get_pipes(lf_renderer *r, VkFormat format, pipeset **out)
 
 static lf_result make_mesh(lf_renderer *r)
 {
-    uint32_t nx = r->sim->params.tnx, ny = r->sim->params.tny;
+    uint32_t nx = r->sv.nx, ny = r->sv.ny;
     r->gx = nx < MESH_MAX ? nx : MESH_MAX;
     r->gy = ny < MESH_MAX ? ny : MESH_MAX;
     if (r->gx < 2 || r->gy < 2)
@@ -200,7 +200,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     if (!desc || !desc->sim || !out)
         return LF_ERROR_INVALID_ARGUMENT;
     lf_sim *sim = desc->sim;
-    lf_context *ctx = sim->ctx;
+    lf_context *ctx = lf_sim_context(sim);
     PFN_vkCmdBeginRendering begin = vkCmdBeginRendering ? vkCmdBeginRendering : vkCmdBeginRenderingKHR;
     PFN_vkCmdEndRendering end = vkCmdEndRendering ? vkCmdEndRendering : vkCmdEndRenderingKHR;
     if (!ctx->rendering || !begin || !end)
@@ -216,10 +216,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     r->begin_rendering = begin;
     r->end_rendering = end;
     r->color_format = desc->color_format ? (VkFormat)desc->color_format : VK_FORMAT_R8G8B8A8_UNORM;
-    if ((res = lf_sim_surface(sim, &r->surf)))
+    if ((res = lf_sim_view_get(sim, &r->sv)))
         goto fail;
 
-    lf_terrain_range(&sim->terrain, &r->zmin, &r->zmax);
+    lf_terrain_range(r->sv.terrain, &r->zmin, &r->zmax);
 
     static const struct { const uint32_t *code; size_t size; } spv[SH_COUNT] = {
         { lf_spv_render_terrain_vert, sizeof lf_spv_render_terrain_vert },
@@ -265,8 +265,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         goto fail;
 
     for (int s = 0; s < 2; s++) {
-        VkDescriptorImageInfo ii = { VK_NULL_HANDLE, (VkImageView)(uintptr_t)r->surf.view, VK_IMAGE_LAYOUT_GENERAL };
-        VkDescriptorBufferInfo pb = { lf_sim_binding_buffer(sim, LF_B_P_IN, s)->buf, 0, VK_WHOLE_SIZE };
+        VkDescriptorImageInfo ii = { VK_NULL_HANDLE, r->sv.surface, VK_IMAGE_LAYOUT_GENERAL };
+        VkDescriptorBufferInfo pb = { r->sv.particles[s], 0, VK_WHOLE_SIZE };
         VkDescriptorBufferInfo hb = { r->hud.buf, 0, VK_WHOLE_SIZE };
         VkWriteDescriptorSet w[3] = {
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
@@ -366,13 +366,14 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
                         VkFormat format)
 {
     lf_result res;
-    lf_sim *sim = r->sim;
+    const lf_sim_view *sv = &r->sv;
+    uint32_t current;
     pipeset *p;
     if ((res = get_pipes(r, format, &p)) || (res = ensure_depth(r, t->width, t->height)))
         return res;
     /* the surface image, the sorted particles and the draw count, with a
      * barrier to vertex/fragment/indirect reads (recorded by the simulation) */
-    if ((res = lf_sim_record_surface(sim, cmd)))
+    if ((res = lf_sim_view_record(r->sim, cmd, &current)))
         return res;
 
     uint32_t cols = 0, rows = hud_layout(r, desc->hud, &cols);
@@ -435,17 +436,16 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
 
     lf_view view = desc->view;
     if (view == LF_VIEW_AUTO)
-        view = sim->scene.effects.thermal ? LF_VIEW_TEMPERATURE : LF_VIEW_THICKNESS;
+        view = sv->thermal ? LF_VIEW_TEMPERATURE : LF_VIEW_THICKNESS;
     PushConsts pc = {
-        .grid = { (float)sim->terrain.cell_m, (float)LAVA_THRESHOLD_M, (float)THICKNESS_RAMP_M, (float)view },
-        .dims = { sim->params.tnx, sim->params.tny, r->gx, r->gy },
-        .temps = { sim->scene.effects.thermal ? (float)sim->scene.thermal.solidus_k : 0.0f,
-                   (float)sim->scene.thermal.ambient_k, r->zmin, r->zmax },
+        .grid = { (float)sv->terrain->cell_m, (float)LAVA_THRESHOLD_M, (float)THICKNESS_RAMP_M, (float)view },
+        .dims = { sv->nx, sv->ny, r->gx, r->gy },
+        .temps = { sv->thermal ? sv->solidus_k : 0.0f, sv->ambient_k, r->zmin, r->zmax },
         .hud = { (float)t->width, (float)t->height, (float)cols, (float)rows },
     };
     lf_camera_matrix(&desc->camera, (double)t->width / t->height, pc.mvp);
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->layout, 0, 1, &r->set[sim->parity & 1], 0, NULL);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->layout, 0, 1, &r->set[current], 0, NULL);
     vkCmdPushConstants(cmd, r->layout, vf, 0, sizeof pc, &pc);
     vkCmdBindIndexBuffer(cmd, r->index.buf, 0, VK_INDEX_TYPE_UINT32);
 
@@ -453,7 +453,7 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
     if (view == LF_VIEW_PARTICLES) {
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->particles);
-        vkCmdDrawIndirect(cmd, sim->buf[LF_B_STATE].buf, offsetof(SimState, draw), 1, sizeof(VkDrawIndirectCommand));
+        vkCmdDrawIndirect(cmd, sv->draw, sv->draw_offset, 1, sizeof(VkDrawIndirectCommand));
     } else {
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->lava);
         vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
@@ -566,7 +566,7 @@ bool lf_renderer_pick(const lf_renderer *r, const lf_camera *cam, uint32_t width
 {
     if (!r || !cam || width == 0 || height == 0 || !isfinite(px) || !isfinite(py))
         return false;
-    const lf_heightmap *hm = &r->sim->terrain;
+    const lf_heightmap *hm = r->sv.terrain;
     lf_cam_frame f;
     lf_camera_frame(cam, &f);
     double aspect = (double)width / height;

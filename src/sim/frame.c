@@ -3,6 +3,7 @@
  * here waits on the device except the first-use set-up of the image. */
 #include <string.h>
 #include "sim/sim_internal.h"
+#include "sim/sim_view.h"
 
 #define FRAME_STEPS_DEFAULT 16
 
@@ -98,6 +99,39 @@ lf_result lf_sim_record_surface(lf_sim *sim, void *cmd)
     barrier_in((VkCommandBuffer)cmd);
     record_surface(sim, (VkCommandBuffer)cmd);
     return LF_SUCCESS;
+}
+
+lf_context *lf_sim_context(const lf_sim *sim) { return sim->ctx; }
+const lf_heightmap *lf_sim_terrain(const lf_sim *sim) { return &sim->terrain; }
+
+lf_result lf_sim_view_get(lf_sim *sim, lf_sim_view *out)
+{
+    memset(out, 0, sizeof *out);
+    lf_result r = ensure_surface(sim);
+    if (r)
+        return r;
+    *out = (lf_sim_view){
+        .ctx = sim->ctx,
+        .terrain = &sim->terrain,
+        .nx = sim->params.tnx,
+        .ny = sim->params.tny,
+        .surface = sim->surface.view,
+        .particles = { lf_sim_binding_buffer(sim, LF_B_P_IN, 0)->buf, lf_sim_binding_buffer(sim, LF_B_P_IN, 1)->buf },
+        .draw = sim->buf[LF_B_STATE].buf,
+        .draw_offset = offsetof(SimState, draw),
+        .thermal = sim->scene.effects.thermal,
+        .solidus_k = (float)sim->scene.thermal.solidus_k,
+        .ambient_k = (float)sim->scene.thermal.ambient_k,
+    };
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_view_record(lf_sim *sim, VkCommandBuffer cmd, uint32_t *current)
+{
+    lf_result r = lf_sim_record_surface(sim, cmd);
+    /* the set the next step would read from holds the refreshed particles in P_IN */
+    *current = (uint32_t)(sim->parity & 1);
+    return r;
 }
 
 lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc)

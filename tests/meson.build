@@ -40,3 +40,6 @@ if sdl2_dep.found()
 endif
 test('render', executable('test_render', 'test_render.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
 test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
+# The pass table's read/write lists against the shaders' source.
+test('passes', executable('test_passes', 'test_passes.c', dependencies : lavaflow_internal_dep),
+  args : [meson.project_source_root()], suite : 'unit')

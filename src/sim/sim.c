@@ -360,28 +360,18 @@ static lf_result create_buffers(lf_sim *sim)
     lf_context *ctx = sim->ctx;
     const SimParams *p = &sim->params;
     VkDeviceSize np = p->max_particles;
-    VkDeviceSize sizes[LF_NUM_BINDINGS] = {
-        [LF_B_PARAMS] = sizeof(SimParams),
-        [LF_B_STATE] = sizeof(SimState),
-        [LF_B_DISPATCH] = LF_NUM_DISPATCH * 3 * sizeof(uint32_t),
-        [LF_B_P_IN] = np * sizeof(Particle),
-        [LF_B_P_OUT] = np * sizeof(Particle),
-        [LF_B_KEYS] = np * 4,
-        [LF_B_CELL_COUNT] = ((VkDeviceSize)p->ncells_max + 1) * 4,
-        [LF_B_CELL_START] = ((VkDeviceSize)p->ncells_max + 2) * 4,
-        [LF_B_BLOCK_SUMS] = (VkDeviceSize)p->nblocks_max * 4,
-        [LF_B_SORTED_IDX] = np * 4,
-        [LF_B_AUX] = np * 8,
-        [LF_B_GRAD] = np * 16,
-        [LF_B_VEL] = np * 16,
-        [LF_B_TERRAIN] = (VkDeviceSize)p->tnx * p->tny * 4,
-        [LF_B_TGRAD] = ((VkDeviceSize)p->tnx + 1) * (p->tny + 1) * 8,
-        [LF_B_FIELD] = (VkDeviceSize)p->tnx * p->tny * 8,
-        [LF_B_DEPOSIT] = p->solidify ? (VkDeviceSize)p->tnx * p->tny * 4 : 0, /* none without solidify */
-        [LF_B_TILE_FLAG] = lf_sim_tiles(p) * 4,
-        [LF_B_TILE_LIST] = lf_sim_tiles(p) * 4,
-        [LF_B_NBR] = np * 16,
-    };
+    VkDeviceSize tiles = lf_sim_tiles(p), sizes[LF_NUM_BINDINGS];
+    uint32_t flags[LF_NUM_BINDINGS];
+    int nb = 0;
+#define LF_BUFFER(ID, name, bytes, flags_)                                                       \
+    _Static_assert(LF_B_##ID < LF_NUM_BINDINGS, "binding " #ID);                                  \
+    sizes[LF_B_##ID] = ((flags_) & LF_BUF_SOLIDIFY) && !p->solidify ? 0 : (VkDeviceSize)(bytes); \
+    flags[LF_B_##ID] = (flags_);                                                                   \
+    nb++;
+#include "sim/buffers.def"
+#undef LF_BUFFER
+    if (nb != LF_NUM_BINDINGS) /* a binding without a row in src/sim/buffers.def */
+        return LF_ERROR_INVALID_ARGUMENT;
     VkDeviceSize limit = ctx->props.limits.maxStorageBufferRange;
     for (int b = 0; b < LF_NUM_BINDINGS; b++) {
         if (sizes[b] == 0)
@@ -393,9 +383,9 @@ static lf_result create_buffers(lf_sim *sim)
             return LF_ERROR_LIMIT;
         }
         VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-        if (b == LF_B_DISPATCH || b == LF_B_STATE) /* the state holds the renderer's draw arguments */
+        if (flags[b] & LF_BUF_INDIRECT)
             usage |= VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
-        lf_result r = lf_buffer_create(ctx, sizes[b], usage, b == LF_B_STATE, &sim->buf[b]);
+        lf_result r = lf_buffer_create(ctx, sizes[b], usage, (flags[b] & LF_BUF_HOST) != 0, &sim->buf[b]);
         if (r != LF_SUCCESS)
             return r;
     }
@@ -900,12 +890,9 @@ uint32_t lf_sim_passes(const lf_sim *sim, lf_pass_report *out, uint32_t max)
 uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_t max)
 {
     static const char *const names[LF_NUM_BINDINGS] = {
-        [LF_B_PARAMS] = "params", [LF_B_STATE] = "state", [LF_B_DISPATCH] = "dispatch", [LF_B_P_IN] = "particles_a",
-        [LF_B_P_OUT] = "particles_b", [LF_B_KEYS] = "cell_keys", [LF_B_CELL_COUNT] = "cell_count",
-        [LF_B_CELL_START] = "cell_start", [LF_B_BLOCK_SUMS] = "scan_blocks", [LF_B_SORTED_IDX] = "sorted_index",
-        [LF_B_AUX] = "thickness_iterate", [LF_B_GRAD] = "surface_gradient", [LF_B_VEL] = "velocity",
-        [LF_B_TERRAIN] = "terrain", [LF_B_TGRAD] = "terrain_gradient", [LF_B_FIELD] = "field", [LF_B_DEPOSIT] = "deposit",
-        [LF_B_TILE_FLAG] = "tile_flag", [LF_B_TILE_LIST] = "tile_list", [LF_B_NBR] = "neighbour_data",
+#define LF_BUFFER(ID, name, bytes, flags) [LF_B_##ID] = #name,
+#include "sim/buffers.def"
+#undef LF_BUFFER
     };
     if (!sim)
         return 0;

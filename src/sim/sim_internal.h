@@ -8,6 +8,11 @@
 
 #define LF_MAX_STEP_CALLS 32 /* dispatches in one step, every effect on */
 
+/* src/sim/buffers.def flags */
+#define LF_BUF_INDIRECT 1u /* indirect arguments */
+#define LF_BUF_HOST 2u     /* host-mapped */
+#define LF_BUF_SOLIDIFY 4u /* allocated only with the solidify effect */
+
 /* One dispatch of a pass, with its push-constant argument. */
 typedef struct lf_pass_call {
     lf_pass_id id;

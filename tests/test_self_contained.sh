@@ -74,36 +74,33 @@ grep_rule "the interface contract outside the repository (see docs/FORMATS.md)" 
 grep_rule "a user's or a machine's own folder" "${w}/${machine}(/|[[:space:]\"'\`)]|$)"
 grep_rule "a home-relative path" "${w}~/"
 
-# rule 3: absolute paths outside the allowed roots
+# rules 3 and 4: one grep over every file, then the rare hits get their text
+nogit=()
 for f in "${files[@]}"; do
-    case "$f" in .gitignore | */.gitignore) continue ;; esac
-    grep -InoE -- "${w}/[A-Za-z0-9][A-Za-z0-9_.+-]*/" "$f" 2>/dev/null | while IFS= read -r m; do
-        line=${m%%:*}
-        comp=${m#*:}
-        comp=${comp#*/}
-        comp=${comp%/}
-        case "$allowed" in *" $comp "*) continue ;; esac
-        echo "$f:$line: an absolute path outside the system folders (/$comp/): $(sed -n "${line}p" "$f")" >>"$hits"
-    done
+    case "$f" in .gitignore | */.gitignore) ;; *) nogit+=("$f") ;; esac
+done
+{
+    grep -InoHE -- "${w}/[A-Za-z0-9][A-Za-z0-9_.+-]*/" "${nogit[@]}" 2>/dev/null |
+        awk -v allowed="$allowed" '{
+            n = split($0, a, ":"); f = a[1]; ln = a[2]
+            m = substr($0, length(f) + length(ln) + 3)
+            sub(/^[^\/]*\//, "", m); sub(/\/$/, "", m)
+            if (index(allowed, " " m " ") == 0)
+                print f "\t" ln "\tan absolute path outside the system folders (/" m "/)" }'
+    grep -InoHE -- "(${up}/)+" "${files[@]}" 2>/dev/null |
+        awk '{
+            n = split($0, a, ":"); f = a[1]; ln = a[2]
+            ups = length(substr($0, length(f) + length(ln) + 3)) / 3
+            depth = gsub(/\//, "/", f)
+            if (ups > depth)
+                print f "\t" ln "\ta relative path that climbs out of the repository (" ups " levels up from depth " depth ")" }'
+} | while IFS=$'\t' read -r f line rule; do
+    echo "$f:$line: $rule: $(sed -n "${line}p" "$f")" >>"$hits"
 done
 
-# rule 4: relative paths that climb above the root
-for f in "${files[@]}"; do
-    slashes=${f//[^\/]/}
-    depth=${#slashes}
-    grep -InoE -- "(${up}/)+" "$f" 2>/dev/null | while IFS= read -r m; do
-        line=${m%%:*}
-        ups=${m#*:}
-        n=$((${#ups} / 3))
-        if [ "$n" -gt "$depth" ]; then
-            echo "$f:$line: a relative path that climbs out of the repository ($n levels up from depth $depth): $(sed -n "${line}p" "$f")" >>"$hits"
-        fi
-    done
-done
-
-n=$(sort -u "$hits" | wc -l)
-if [ "$n" -gt 0 ]; then
-    sort -t: -k1,1 -k2,2n -u "$hits"
+if [ -s "$hits" ]; then
+    sort -t: -k1,1 -k2,2n -k3 "$hits" | uniq
+    n=$(cut -d: -f1,2 "$hits" | sort -u | wc -l)
     echo "test_self_contained: $n line(s) refer to paths outside the repository" >&2
     exit 1
 fi

@@ -5,7 +5,7 @@
  *                [--frames DIR [--frame-every S] [--size WxH] [--view V] [--camera Y,P[,Z]]
  *                 [--video FILE.mp4]]
  *
- * The interface is fixed by CLI_CONTRACT.md and documented in docs/FORMATS.md.
+ * The interface is fixed, and documented, in docs/FORMATS.md.
  * Errors end in exactly one line "lavaflow: <message>" on stderr, exit status 1
  * (2 for usage errors), and no new files in DIR.
  */

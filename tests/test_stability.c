@@ -1,4 +1,4 @@
-/* Hard cases stay numerically stable (issue 5, parts 1 and 2): each case is a
+/* Hard cases stay numerically stable: each case is a
  * small scene run on lavapipe with the public API, checked at a few times
  * against bounds that hold whatever the velocity model or effects:
  *   - no NaN or Inf in any particle field or any gridded field;
@@ -42,6 +42,18 @@ enum {
 
 static lf_velocity_model model; /* the run's velocity model and effects (argv) */
 static int effect;              /* 0 isothermal, 1 thermal, 2 thermal + solidify */
+static FILE *csv;               /* LAVAFLOW_STABILITY_CSV: one row per case, for tools/bench_tables.sh */
+static const char *csv_model, *csv_effect;
+
+/* Appends one case's row. The twelve runs of the suite may share the file:
+ * each row is one line-buffered write to a file opened for appending. */
+static void csv_row(const char *name, const char *outcome, double min_dt, unsigned long long steps, double t, double t_end,
+                    double wall)
+{
+    if (csv)
+        fprintf(csv, "%s,%s,%s,%s,%.4g,%llu,%.6g,%.6g,%.2f\n", csv_model, csv_effect, name, outcome, min_dt, steps, t, t_end,
+                wall);
+}
 
 typedef struct spec spec;
 struct spec {
@@ -54,12 +66,12 @@ struct spec {
     bool cut; /* for post: the run stopped before t_end */
     /* The explicit model's step is bound by l / sqrt(g h) and, where a
      * particle has neighbours, by its explicit lateral viscosity 0.15 l^2 / nu
-     * (x cfl); its basal drag 3 nu u / h^2 is integrated implicitly in advect
-     * (until the stability suite's defect 3 it was explicit, bound by
-     * 2 h^2 / (3 nu): docs/STABILITY.md). Where a case would take far more
-     * than ~4000 explicit steps it runs to t_explicit instead (> 0), or is
-     * refused (< 0); why says which bound, with the dt measured (the dt
-     * figures date from the explicit drag, see docs/STABILITY.md). */
+     * (x cfl); its basal drag 3 nu u / h^2 is integrated implicitly in advect,
+     * so no drag bound 2 h^2 / (3 nu) applies (docs/STABILITY.md). Where a
+     * case would take far more than ~4000 explicit steps it runs to
+     * t_explicit instead (> 0), or is refused (< 0); why says which bound,
+     * with the dt measured (figures "measured with the explicit drag" are of
+     * that drag bound, which the end times were chosen with). */
     double t_explicit;
     const char *why_explicit;
 };
@@ -347,9 +359,9 @@ static void c_temps(spec *S)
                              : "dt 0.004-0.01 s on the thinning releases";
 }
 
-/* A lone particle's kernel grows to the cap (until 18c3cfb the idle steps
- * that end a batch reset the grid cell to l_ref, so every read-back and the
- * first step after each lf_sim_advance_to clamped l to l_ref): each thickness
+/* A lone particle's kernel grows to the cap (the idle steps that end a batch
+ * keep the kernel-radius reduction; a reset there would clamp every read-back
+ * and the first step after each lf_sim_advance_to to l_ref): each thickness
  * pass with no neighbour gives h = V W(0, l) = 7 h / (4 pi) for
  * l = eta sqrt(V / h), so l grows by sqrt(4 pi / 7) = 1.34 a pass, and the
  * neighbour grid's top level is the largest radius wanted (ARCHITECTURE.md,
@@ -423,7 +435,7 @@ static void c_one_cell(spec *S)
     S->t_end = 20;
     S->t_explicit = 0.15;
     S->why_explicit = "dt 1e-4 s while the cluster bursts, then 2e-6 s once the 1 cm vent emits (0.2 s), measured "
-                      "with the explicit drag; the burst broke the dam-break speed bound until defect 2 was fixed";
+                      "with the explicit drag; a viscous bound above 0.036 l^2 / nu breaks the dam-break speed bound here";
     S->expect = E_NO_OUT;
 }
 
@@ -750,6 +762,7 @@ static void run_case(lf_context *ctx, const scase *c)
     double t_run = S.t_end;
     if (model == LF_VELOCITY_EXPLICIT && S.t_explicit < 0) {
         printf("  %s: REFUSED for the explicit model: %s\n", c->name, S.why_explicit);
+        csv_row(c->name, "refused", NAN, 0, 0, S.t_end, 0);
         run_end(R);
         return;
     }
@@ -826,6 +839,8 @@ static void run_case(lf_context *ctx, const scase *c)
     printf("  %s: %s%s  min dt %.3g s  max h %.3g m  max u %.3g m/s  %llu steps to t = %.4g s  %.2f s wall\n", c->name,
            lf_test_failures == fails ? "ok" : "FAILED", sum.cut ? " (cut short)" : "", sum.min_dt, sum.h_max, sum.u_max,
            (unsigned long long)sum.steps, sum.t, now_s() - t0);
+    csv_row(c->name, lf_test_failures == fails ? "ok" : "FAILED", sum.min_dt, (unsigned long long)sum.steps, sum.t, S.t_end,
+            now_s() - t0);
 }
 
 /* Requests the device cannot hold fail in lf_sim_create with LF_ERROR_LIMIT
@@ -846,6 +861,7 @@ static void expect_refused(lf_context *ctx, const lf_scene *sc, const lf_heightm
 static void case_limits(lf_context *ctx)
 {
     printf("limits:\n");
+    int fails = lf_test_failures;
     uint32_t vmsg = lf_context_validation_messages(ctx);
     spec S;
     grid(&S, 40, 40, 1.0);
@@ -884,6 +900,7 @@ static void case_limits(lf_context *ctx)
     expect_refused(ctx, sc, &S.R.hm, LF_ERROR_FORMAT, "all-NODATA terrain", "NODATA");
     free(S.R.hm.z);
     REQUIRE(lf_context_validation_messages(ctx) == vmsg);
+    csv_row("limits", lf_test_failures == fails ? "ok" : "FAILED", NAN, 0, 0, 0, 0);
 }
 
 static const char *model_names[] = { "local", "green", "green_series", "explicit" };
@@ -907,6 +924,18 @@ int main(int argc, char **argv)
         return 2;
     }
     model = model_ids[mi];
+    csv_model = model_names[mi], csv_effect = effect_names[effect];
+    const char *csv_path = getenv("LAVAFLOW_STABILITY_CSV");
+    if (csv_path && *csv_path) {
+        csv = fopen(csv_path, "a");
+        if (!csv) {
+            fprintf(stderr, "test_stability: %s: cannot open for appending\n", csv_path);
+            return 2;
+        }
+        setvbuf(csv, NULL, _IOLBF, 0);
+        if (fseek(csv, 0, SEEK_END) == 0 && ftell(csv) == 0) /* a header per run that finds the file empty; readers skip repeats */
+            fprintf(csv, "model,effect,case,outcome,min_dt_s,steps,t_s,t_end_s,wall_s\n");
+    }
     lf_context *ctx = NULL;
     REQUIRE(lf_context_create(&(lf_context_desc){ .log = stab_log, .validation = true }, &ctx) == LF_SUCCESS);
     if (!ctx)
@@ -929,5 +958,7 @@ int main(int argc, char **argv)
     printf("stability %s %s: %.1f s wall\n", model_names[mi], effect_names[effect], now_s() - t0);
     REQUIRE(lf_context_validation_messages(ctx) == 0);
     lf_context_destroy(&ctx);
+    if (csv)
+        fclose(csv);
     return TEST_SUMMARY();
 }

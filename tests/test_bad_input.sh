@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad input through the CLI (issue 5, part 3): each case must give exactly one
+# Bad input through the CLI: each case must give exactly one
 # line on stderr ("lavaflow: ...") naming the file, line or key at fault, exit
 # status 1, and leave nothing in the --out folder. No case reaches the GPU.
 #   test_bad_input.sh LAVAFLOW MKPNG

@@ -1,4 +1,4 @@
-/* The pass graph follows the scene's effects (issue 7): for isothermal,
+/* The pass graph follows the scene's effects: for isothermal,
  * thermal and thermal + solidify scenes the step's pass list, the dispatch
  * counts and the pipelines are exactly the expected ones, and a disabled
  * effect allocates no memory (its binding aliases another buffer). The

@@ -1,4 +1,4 @@
-/* Heat, rheology and solidification (issue 3) on lavapipe, each case against
+/* Heat, rheology and solidification on lavapipe, each case against
  * an independent expectation:
  *   slab    a static slab cooling by radiation alone into 0 K follows
  *           theta0 (1 + 3 k theta0^3 t)^(-1/3), k = eps sigma / (rho c_p h)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The SDL2 viewer (issue 4) under Xvfb: a scripted --autotest run resizes the
+# The SDL2 viewer under Xvfb: a scripted --autotest run resizes the
 # window twice, minimises and restores it, clicks the centre (moving the vent),
 # toggles every view, pause and step, and must exit 0 with the swapchain
 # recreated at least twice, the vent inside the terrain and no validation

@@ -1,5 +1,5 @@
 /*
- * lavaflow-bench: what accuracy costs in time (issue 6).
+ * lavaflow-bench: what accuracy costs in time.
  *
  *   lavaflow-bench [--quick] [--out DIR] [--no-stability]
  *
@@ -443,7 +443,7 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
 
 /* ---------------------------------------------------------------- effects */
 
-/* --effects: what a scene pays for (issue 7), in one run. The same small
+/* --effects: what a scene pays for, in one run. The same small
  * flow (a 10 m3/s vent at (40, 40) m, 1000 Pa s, green, 1 m spacing) on flat
  * terrains of 128, 256 and 512 m (1x, 4x and 16x the area), isothermal; then
  * the 128 m flow with thermal and with thermal + solidify. GPU ms per step

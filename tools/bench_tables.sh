@@ -16,7 +16,7 @@
 #                   suite's runs append to FILE in parallel, so it may repeat its header)
 #
 # Usage: tools/bench_tables.sh [CSV_DIR]
-# A table whose CSV is missing is left as it is. POSIX sh and awk only.
+# A table whose CSV is missing or empty is left as it is. POSIX sh and awk only.
 set -eu
 cd "$(dirname "$0")/.."
 csv_dir=${1:-docs/bench}
@@ -40,8 +40,13 @@ splice() {
     cat "$tmp.md" > "$1"
 }
 
+# has_rows CSV: the file exists and holds a line that is not its header.
+has_rows() {
+    [ -f "$1" ] && awk 'NR == 1 { h = $0; next } $0 != h { found = 1; exit } END { exit !found }' "$1"
+}
+
 # The error-against-cost sweep, as lavaflow-bench prints it.
-if [ -f "$csv_dir/bench.csv" ]; then
+if has_rows "$csv_dir/bench.csv"; then
     awk -F, '
         function isnum(s) { return s !~ /[nN][aA][nN]/ && s != "" }
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -64,7 +69,7 @@ fi
 # The stability map: one row per model and layer thickness, one column per
 # viscosity, in the order of the CSV; dt (dt / diffusive bound), or < 1e-4
 # where no dt in the bisection range was stable.
-if [ -f "$csv_dir/stability.csv" ]; then
+if has_rows "$csv_dir/stability.csv"; then
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
         {
@@ -91,7 +96,7 @@ fi
 # velocity model and effect set; the run's minimum dt (s), * where the
 # explicit model ran the case to a shorter end time, "refused" where it does
 # not run it, FAIL where a check failed.
-if [ -f "$csv_dir/stability_suite.csv" ]; then
+if has_rows "$csv_dir/stability_suite.csv"; then
     awk -F, '
         $1 == "model" { for (i = 1; i <= NF; i++) c[$i] = i; next }
         {

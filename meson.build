@@ -14,13 +14,15 @@ add_project_arguments('-DLF_WG=' + get_option('workgroup_size'), language : 'c')
 m_dep = cc.find_library('m')
 dl_dep = cc.find_library('dl', required : false)
 thread_dep = dependency('threads')
-vulkan_headers = dependency('vulkan')   # headers only: volk loads the entry points
+vulkan_headers = dependency('vulkan')   # headers only: each lf_context loads its own entry points
 sdl2_dep = dependency('sdl2', required : get_option('viewer'))
 
 stb_inc = include_directories('/usr/include/stb')
 if not cc.has_header('stb_image.h', include_directories : stb_inc)
   error('stb_image.h not found: install libstb-dev')
 endif
+# For the tools that are Vulkan hosts themselves (viewer, example host); the
+# library does not use volk and defines no vk* or volk* symbol.
 volk_src = '/usr/include/volk.c'
 
 glslang = find_program('glslangValidator')
@@ -47,7 +49,7 @@ lf_sources = files(
   'src/io/output.c',
 )
 
-lf_core = static_library('lavaflow', lf_sources, volk_src, shader_headers,
+lf_core = static_library('lavaflow', lf_sources, shader_headers,
   include_directories : [inc, stb_inc],
   c_args : ['-DVK_NO_PROTOTYPES', '-fvisibility=hidden'],
   dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep])

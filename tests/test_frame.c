@@ -38,19 +38,19 @@ static VkCommandBuffer begin(void)
     VkCommandBuffer cmd;
     VkCommandBufferAllocateInfo ai = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, .commandPool = pool,
                                        .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 1 };
-    vkAllocateCommandBuffers(ctx->device, &ai, &cmd);
+    ctx->vk.vkAllocateCommandBuffers(ctx->device, &ai, &cmd);
     VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO };
-    vkBeginCommandBuffer(cmd, &bi);
+    ctx->vk.vkBeginCommandBuffer(cmd, &bi);
     return cmd;
 }
 
 static void submit(VkCommandBuffer cmd)
 {
-    vkEndCommandBuffer(cmd);
+    ctx->vk.vkEndCommandBuffer(cmd);
     VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &cmd };
-    REQUIRE(vkQueueSubmit(ctx->queue, 1, &si, VK_NULL_HANDLE) == VK_SUCCESS);
-    REQUIRE(vkQueueWaitIdle(ctx->queue) == VK_SUCCESS);
-    vkFreeCommandBuffers(ctx->device, pool, 1, &cmd);
+    REQUIRE(ctx->vk.vkQueueSubmit(ctx->queue, 1, &si, VK_NULL_HANDLE) == VK_SUCCESS);
+    REQUIRE(ctx->vk.vkQueueWaitIdle(ctx->queue) == VK_SUCCESS);
+    ctx->vk.vkFreeCommandBuffers(ctx->device, pool, 1, &cmd);
 }
 
 static bool has_surface_buffer(const lf_sim *sim)
@@ -68,7 +68,7 @@ int main(void)
     if (lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx) != LF_SUCCESS)
         return 1;
     VkCommandPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO, .queueFamilyIndex = ctx->queue_family };
-    REQUIRE(vkCreateCommandPool(ctx->device, &pci, NULL, &pool) == VK_SUCCESS);
+    REQUIRE(ctx->vk.vkCreateCommandPool(ctx->device, &pci, NULL, &pool) == VK_SUCCESS);
 
     run A = { 0 }, B = { 0 };
     scene(&A);
@@ -131,10 +131,10 @@ int main(void)
     VkCommandBuffer cmd = begin();
     REQUIRE(lf_sim_record_surface(B.sim, cmd) == LF_SUCCESS);
     VkBufferImageCopy region = { .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .imageExtent = { s.width, s.height, 1 } };
-    vkCmdCopyImageToBuffer(cmd, (VkImage)(uintptr_t)s.image, VK_IMAGE_LAYOUT_GENERAL, rb.buf, 1, &region);
+    ctx->vk.vkCmdCopyImageToBuffer(cmd, (VkImage)(uintptr_t)s.image, VK_IMAGE_LAYOUT_GENERAL, rb.buf, 1, &region);
     VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
                            .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
+    ctx->vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
     submit(cmd);
     float *img = rb.map;
     float *f[4];
@@ -200,7 +200,7 @@ int main(void)
 
     run_end(&A);
     run_end(&B);
-    vkDestroyCommandPool(ctx->device, pool, NULL);
+    ctx->vk.vkDestroyCommandPool(ctx->device, pool, NULL);
     uint32_t vm = lf_context_validation_messages(ctx);
     printf("validation messages: %u\n", vm);
     REQUIRE(vm == 0);

@@ -12,9 +12,9 @@
  * waits for the previous one's fence before stepping. docs/VIEWER.md lists
  * the controls.
  *
- * Vulkan entry points: the library is linked statically (tools/meson.build)
- * and carries volk, so its global function pointers, loaded by
- * lf_context_create for our instance and device, are the ones used here.
+ * Vulkan entry points: the viewer's own calls go through volk (compiled in,
+ * tools/meson.build), loaded here for the instance and device the library
+ * created; the library calls through its own per-context table.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -311,6 +311,9 @@ static bool init_vulkan(viewer *v)
     tool_flush_pending(&v->log);
     lf_vulkan_import imp;
     lf_context_vulkan(v->ctx, &imp);
+    volkInitializeCustom((PFN_vkGetInstanceProcAddr)imp.get_instance_proc_addr);
+    volkLoadInstance((VkInstance)imp.instance);
+    volkLoadDevice((VkDevice)imp.device);
     v->instance = imp.instance;
     v->phys = imp.physical_device;
     v->device = imp.device;

@@ -129,7 +129,7 @@ static lf_result make_pipeline(lf_renderer *r, VkFormat format, VkShaderModule v
         .pColorBlendState = &cb, .pDynamicState = &dy,
         .layout = r->layout,
     };
-    VK_CHECK(ctx, vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &pci, NULL, out));
+    VK_CHECK(ctx, ctx->vk.vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &pci, NULL, out));
 fail:
     return res;
 }
@@ -139,7 +139,7 @@ static void pipeset_destroy(lf_renderer *r, pipeset *p)
     VkPipeline *all[4] = { &p->terrain, &p->lava, &p->particles, &p->hud };
     for (int k = 0; k < 4; k++)
         if (*all[k]) {
-            vkDestroyPipeline(r->ctx->device, *all[k], NULL);
+            r->ctx->vk.vkDestroyPipeline(r->ctx->device, *all[k], NULL);
             *all[k] = VK_NULL_HANDLE;
         }
     p->format = VK_FORMAT_UNDEFINED;
@@ -201,8 +201,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         return LF_ERROR_INVALID_ARGUMENT;
     lf_sim *sim = desc->sim;
     lf_context *ctx = lf_sim_context(sim);
-    PFN_vkCmdBeginRendering begin = vkCmdBeginRendering ? vkCmdBeginRendering : vkCmdBeginRenderingKHR;
-    PFN_vkCmdEndRendering end = vkCmdEndRendering ? vkCmdEndRendering : vkCmdEndRenderingKHR;
+    PFN_vkCmdBeginRendering begin = ctx->vk.vkCmdBeginRendering ? ctx->vk.vkCmdBeginRendering : ctx->vk.vkCmdBeginRenderingKHR;
+    PFN_vkCmdEndRendering end = ctx->vk.vkCmdEndRendering ? ctx->vk.vkCmdEndRendering : ctx->vk.vkCmdEndRenderingKHR;
     if (!ctx->rendering || !begin || !end)
         return fail_log(ctx, LF_ERROR_NO_DEVICE,
                         "the device has no dynamic rendering (Vulkan 1.3 dynamicRendering, or "
@@ -233,7 +233,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     for (int k = 0; k < SH_COUNT; k++) {
         VkShaderModuleCreateInfo mci = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
                                          .codeSize = spv[k].size, .pCode = spv[k].code };
-        VK_CHECK(ctx, vkCreateShaderModule(ctx->device, &mci, NULL, &r->mod[k]));
+        VK_CHECK(ctx, ctx->vk.vkCreateShaderModule(ctx->device, &mci, NULL, &r->mod[k]));
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
@@ -244,19 +244,19 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                             .bindingCount = 3, .pBindings = b };
-    VK_CHECK(ctx, vkCreateDescriptorSetLayout(ctx->device, &dci, NULL, &r->dsl));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, NULL, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
                                        .pSetLayouts = &r->dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
-    VK_CHECK(ctx, vkCreatePipelineLayout(ctx->device, &lci, NULL, &r->layout));
+    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &lci, NULL, &r->layout));
     VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 } };
     VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 2,
                                        .poolSizeCount = 2, .pPoolSizes = ps };
-    VK_CHECK(ctx, vkCreateDescriptorPool(ctx->device, &pci, NULL, &r->dpool));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &pci, NULL, &r->dpool));
     VkDescriptorSetLayout dsls[2] = { r->dsl, r->dsl };
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
                                         .descriptorPool = r->dpool, .descriptorSetCount = 2, .pSetLayouts = dsls };
-    VK_CHECK(ctx, vkAllocateDescriptorSets(ctx->device, &dai, r->set));
+    VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &dai, r->set));
 
     if ((res = lf_buffer_create(ctx, sizeof r->hud_text, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                 false, &r->hud)))
@@ -276,7 +276,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 2, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &hb },
         };
-        vkUpdateDescriptorSets(ctx->device, 3, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 3, w, 0, NULL);
     }
     pipeset *p;
     if ((res = get_pipes(r, r->color_format, &p)))
@@ -294,18 +294,18 @@ void lf_renderer_destroy(lf_renderer **pr)
         return;
     lf_renderer *r = *pr;
     VkDevice dev = r->ctx->device;
-    vkDeviceWaitIdle(dev);
+    r->ctx->vk.vkDeviceWaitIdle(dev);
     for (int k = 0; k < 2; k++)
         pipeset_destroy(r, &r->pipes[k]);
     for (int k = 0; k < SH_COUNT; k++)
         if (r->mod[k])
-            vkDestroyShaderModule(dev, r->mod[k], NULL);
+            r->ctx->vk.vkDestroyShaderModule(dev, r->mod[k], NULL);
     if (r->dpool)
-        vkDestroyDescriptorPool(dev, r->dpool, NULL);
+        r->ctx->vk.vkDestroyDescriptorPool(dev, r->dpool, NULL);
     if (r->layout)
-        vkDestroyPipelineLayout(dev, r->layout, NULL);
+        r->ctx->vk.vkDestroyPipelineLayout(dev, r->layout, NULL);
     if (r->dsl)
-        vkDestroyDescriptorSetLayout(dev, r->dsl, NULL);
+        r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->dsl, NULL);
     lf_buffer_destroy(r->ctx, &r->index);
     lf_buffer_destroy(r->ctx, &r->hud);
     lf_buffer_destroy(r->ctx, &r->readback);
@@ -355,7 +355,7 @@ static lf_result ensure_depth(lf_renderer *r, uint32_t w, uint32_t h)
     if (r->depth.image && r->depth.width == w && r->depth.height == h)
         return LF_SUCCESS;
     if (r->depth.image) {
-        vkDeviceWaitIdle(r->ctx->device); /* frames in flight may still use it */
+        r->ctx->vk.vkDeviceWaitIdle(r->ctx->device); /* frames in flight may still use it */
         lf_image_destroy(r->ctx, &r->depth);
     }
     return lf_image_create(r->ctx, w, h, DEPTH_FORMAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
@@ -383,24 +383,24 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
                                      .srcAccessMask = VK_ACCESS_SHADER_READ_BIT, .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
                                      .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
                                      .buffer = r->hud.buf, .size = VK_WHOLE_SIZE };
-        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, NULL, 1, &hb, 0, NULL);
-        vkCmdUpdateBuffer(cmd, r->hud.buf, 0, (VkDeviceSize)rows * cols * sizeof(uint32_t), r->hud_text);
+        r->ctx->vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, NULL, 1, &hb, 0, NULL);
+        r->ctx->vk.vkCmdUpdateBuffer(cmd, r->hud.buf, 0, (VkDeviceSize)rows * cols * sizeof(uint32_t), r->hud_text);
         hb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
         hb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, NULL, 1, &hb, 0, NULL);
+        r->ctx->vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, NULL, 1, &hb, 0, NULL);
     }
 
     VkImage target = (VkImage)(uintptr_t)t->image;
     VkImageLayout old = (VkImageLayout)t->old_layout;
     /* whatever last touched the target (a present, a copy, the acquire's
      * semaphore wait at COLOR_ATTACHMENT_OUTPUT) before the clear */
-    lf_cmd_image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, old, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+    lf_cmd_image_barrier(r->ctx, cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, old, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                          VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, old == VK_IMAGE_LAYOUT_UNDEFINED ? 0 : VK_ACCESS_MEMORY_WRITE_BIT,
                          VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
                          VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
     /* the depth image's contents are discarded each frame; the barrier orders
      * this frame's depth writes after the previous frame's */
-    lf_cmd_image_barrier(cmd, r->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+    lf_cmd_image_barrier(r->ctx, cmd, r->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                          VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
                          VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
@@ -431,8 +431,8 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     r->begin_rendering(cmd, &ri);
     VkViewport vp = { 0, 0, (float)t->width, (float)t->height, 0, 1 };
     VkRect2D sc = { { 0, 0 }, { t->width, t->height } };
-    vkCmdSetViewport(cmd, 0, 1, &vp);
-    vkCmdSetScissor(cmd, 0, 1, &sc);
+    r->ctx->vk.vkCmdSetViewport(cmd, 0, 1, &vp);
+    r->ctx->vk.vkCmdSetScissor(cmd, 0, 1, &sc);
 
     lf_view view = desc->view;
     if (view == LF_VIEW_AUTO)
@@ -445,33 +445,33 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     };
     lf_camera_matrix(&desc->camera, (double)t->width / t->height, pc.mvp);
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->layout, 0, 1, &r->set[current], 0, NULL);
-    vkCmdPushConstants(cmd, r->layout, vf, 0, sizeof pc, &pc);
-    vkCmdBindIndexBuffer(cmd, r->index.buf, 0, VK_INDEX_TYPE_UINT32);
+    r->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->layout, 0, 1, &r->set[current], 0, NULL);
+    r->ctx->vk.vkCmdPushConstants(cmd, r->layout, vf, 0, sizeof pc, &pc);
+    r->ctx->vk.vkCmdBindIndexBuffer(cmd, r->index.buf, 0, VK_INDEX_TYPE_UINT32);
 
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->terrain);
-    vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
+    r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->terrain);
+    r->ctx->vk.vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
     if (view == LF_VIEW_PARTICLES) {
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->particles);
-        vkCmdDrawIndirect(cmd, sv->draw, sv->draw_offset, 1, sizeof(VkDrawIndirectCommand));
+        r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->particles);
+        r->ctx->vk.vkCmdDrawIndirect(cmd, sv->draw, sv->draw_offset, 1, sizeof(VkDrawIndirectCommand));
     } else {
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->lava);
-        vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
+        r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->lava);
+        r->ctx->vk.vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
     }
     if (rows) {
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->hud);
-        vkCmdDraw(cmd, 6, 1, 0, 0);
+        r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->hud);
+        r->ctx->vk.vkCmdDraw(cmd, 6, 1, 0, 0);
     }
     r->end_rendering(cmd);
 
     VkImageLayout to = (VkImageLayout)t->new_layout;
     if (to == VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)
         /* presentation waits on a semaphore: no access to make visible */
-        lf_cmd_image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
+        lf_cmd_image_barrier(r->ctx, cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
                              VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
                              VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
     else
-        lf_cmd_image_barrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
+        lf_cmd_image_barrier(r->ctx, cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, to,
                              VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
                              VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT);
     return LF_SUCCESS;
@@ -530,14 +530,14 @@ lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint3
         .old_layout = VK_IMAGE_LAYOUT_UNDEFINED, .new_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
     };
     if ((res = record(r, cmd, &t, desc, VK_FORMAT_R8G8B8A8_UNORM))) {
-        vkEndCommandBuffer(cmd);
-        vkFreeCommandBuffers(ctx->device, ctx->pool, 1, &cmd);
+        ctx->vk.vkEndCommandBuffer(cmd);
+        ctx->vk.vkFreeCommandBuffers(ctx->device, ctx->pool, 1, &cmd);
         return res;
     }
     VkBufferImageCopy copy = { .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
                                .imageExtent = { width, height, 1 } };
-    vkCmdCopyImageToBuffer(cmd, r->snap.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, r->readback.buf, 1, &copy);
-    lf_cmd_memory_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+    ctx->vk.vkCmdCopyImageToBuffer(cmd, r->snap.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, r->readback.buf, 1, &copy);
+    lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                           VK_ACCESS_HOST_READ_BIT);
     if ((res = lf_cmd_submit_wait(ctx, cmd)))
         return res;

@@ -23,19 +23,19 @@ static lf_result ensure_surface(lf_sim *sim)
         goto fail;
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = sim->dpool,
                                         .descriptorSetCount = 1, .pSetLayouts = &sim->surface_dsl };
-    VK_CHECK(ctx, vkAllocateDescriptorSets(ctx->device, &dai, &sim->surface_set));
+    VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &dai, &sim->surface_set));
     VkDescriptorImageInfo ii = { .imageView = sim->surface.view, .imageLayout = VK_IMAGE_LAYOUT_GENERAL };
     VkWriteDescriptorSet w = { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = sim->surface_set, .dstBinding = 0,
                                .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii };
-    vkUpdateDescriptorSets(ctx->device, 1, &w, 0, NULL);
+    ctx->vk.vkUpdateDescriptorSets(ctx->device, 1, &w, 0, NULL);
     /* The image starts undefined: list every tile once (as "was active") so
      * the first rebuild writes it all; later ones touch the lava's tiles. */
     VkCommandBuffer cmd;
     if ((res = lf_cmd_begin(ctx, &cmd)))
         goto fail;
-    vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, LF_TILE_WAS_ACTIVE);
+    ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, LF_TILE_WAS_ACTIVE);
     uint32_t all[4] = { 0, 0, (sim->params.tnx - 1) / LF_TILE, (sim->params.tny - 1) / LF_TILE };
-    vkCmdUpdateBuffer(cmd, sim->buf[LF_B_STATE].buf, offsetof(SimState, tile_region), sizeof all, all);
+    ctx->vk.vkCmdUpdateBuffer(cmd, sim->buf[LF_B_STATE].buf, offsetof(SimState, tile_region), sizeof all, all);
     if ((res = lf_cmd_submit_wait(ctx, cmd)))
         goto fail;
     return LF_SUCCESS;
@@ -46,9 +46,9 @@ fail:
 
 /* Before lavaflow's first dispatch in a host command buffer: the host's
  * earlier work (any stage) is done with our buffers and the image. */
-static void barrier_in(VkCommandBuffer cmd)
+static void barrier_in(const lf_context *ctx, VkCommandBuffer cmd)
 {
-    lf_cmd_memory_barrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_WRITE_BIT,
+    lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_WRITE_BIT,
                           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                           VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT |
                               VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
@@ -62,7 +62,7 @@ static void record_surface(lf_sim *sim, VkCommandBuffer cmd)
     if (!sim->surface_fresh)
         lf_sim_record_refresh(sim, cmd);
     /* the image, the sorted particles and the draw arguments, for the host's draws */
-    lf_cmd_memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+    lf_cmd_memory_barrier(sim->ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                           VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT |
                               VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
                           VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
@@ -96,7 +96,7 @@ lf_result lf_sim_record_surface(lf_sim *sim, void *cmd)
     lf_result r = ensure_surface(sim);
     if (r)
         return r;
-    barrier_in((VkCommandBuffer)cmd);
+    barrier_in(sim->ctx, (VkCommandBuffer)cmd);
     record_surface(sim, (VkCommandBuffer)cmd);
     return LF_SUCCESS;
 }
@@ -151,7 +151,7 @@ lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc)
     uint32_t adv_bits;
     memcpy(&adv_bits, &adv, sizeof adv_bits);
     lf_pass_call begin = { LF_PASS_FRAME_BEGIN, adv_bits };
-    barrier_in(cb);
+    barrier_in(sim->ctx, cb);
     lf_sim_record(sim, cb, sim->parity, &begin, 1, 0);
     /* Each step alternates the particle buffers (the reorder always swaps,
      * even when idle), so the parity after the frame is known here. */
@@ -164,7 +164,7 @@ lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc)
     if (!desc->skip_surface)
         record_surface(sim, cb);
     else
-        lf_cmd_memory_barrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
+        lf_cmd_memory_barrier(sim->ctx, cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
                               VK_ACCESS_MEMORY_READ_BIT);
     return LF_SUCCESS;
 }

@@ -56,7 +56,7 @@ void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd)
     /* Once the scene is drawn, every refresh also updates the surface image
      * on the same tiles (set 1): the list clears a tile only once. */
     if (drawn)
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 1, 1, &sim->surface_set, 0, NULL);
+        sim->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 1, 1, &sim->surface_set, 0, NULL);
     lf_sim_record(sim, cmd, sim->parity, calls, n, 1);
     sim->parity ^= 1; /* the sort wrote the particles, sorted, to the other buffer */
     sim->surface_fresh = drawn;
@@ -85,15 +85,15 @@ typedef struct barrier_state {
     uint32_t written, read; /* LF_RW bits since the last barrier */
 } barrier_state;
 
-static void barrier_before(VkCommandBuffer cmd, barrier_state *b, const lf_pass_info *pi, bool narrow)
+static void barrier_before(const lf_context *ctx, VkCommandBuffer cmd, barrier_state *b, const lf_pass_info *pi, bool narrow)
 {
     uint32_t reads = pi->reads | (pi->dispatch != LF_DISPATCH_DIRECT_ONE ? LF_RW(DISPATCH) : 0u);
     if (!narrow) {
         if (b->written | b->read)
-            lf_cmd_barrier(cmd);
+            lf_cmd_barrier(ctx, cmd);
     } else if (((reads | pi->writes) & b->written) || (pi->writes & b->read)) {
         bool indirect = (b->written & LF_RW(DISPATCH)) != 0;
-        lf_cmd_memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+        lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                               VK_ACCESS_SHADER_WRITE_BIT,
                               VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | (indirect ? VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT : 0),
                               VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
@@ -110,26 +110,26 @@ static void barrier_before(VkCommandBuffer cmd, barrier_state *b, const lf_pass_
 /* query0 >= 0: a timestamp before the first call and after each one. */
 static void record_calls(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode, int query0)
 {
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 0, 1, &sim->set[s], 0, NULL);
+    sim->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 0, 1, &sim->set[s], 0, NULL);
     if (query0 >= 0)
-        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, sim->queries, (uint32_t)query0);
+        sim->ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, sim->queries, (uint32_t)query0);
     barrier_state bs = { 0, 0 };
     for (int k = 0; k < n; k++) {
         const lf_pass_info *pi = &lf_pass_table[calls[k].id];
         if (!sim->pipe[calls[k].id])
             continue; /* a pass of a disabled effect: it has no pipeline (internal callers only) */
-        barrier_before(cmd, &bs, pi, sim->narrow_barriers);
+        barrier_before(sim->ctx, cmd, &bs, pi, sim->narrow_barriers);
         uint32_t pc[2] = { mode, calls[k].arg };
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->pipe[calls[k].id]);
-        vkCmdPushConstants(cmd, sim->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, pc);
+        sim->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->pipe[calls[k].id]);
+        sim->ctx->vk.vkCmdPushConstants(cmd, sim->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof pc, pc);
         if (pi->dispatch == LF_DISPATCH_DIRECT_ONE)
-            vkCmdDispatch(cmd, 1, 1, 1);
+            sim->ctx->vk.vkCmdDispatch(cmd, 1, 1, 1);
         else
-            vkCmdDispatchIndirect(cmd, sim->buf[LF_B_DISPATCH].buf, (VkDeviceSize)pi->dispatch * 3 * sizeof(uint32_t));
+            sim->ctx->vk.vkCmdDispatchIndirect(cmd, sim->buf[LF_B_DISPATCH].buf, (VkDeviceSize)pi->dispatch * 3 * sizeof(uint32_t));
         if (query0 >= 0)
-            vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, sim->queries, (uint32_t)(query0 + k + 1));
+            sim->ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, sim->queries, (uint32_t)(query0 + k + 1));
     }
-    lf_cmd_barrier(cmd);
+    lf_cmd_barrier(sim->ctx, cmd);
 }
 
 void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode)
@@ -159,8 +159,8 @@ static lf_result copy_buffer(lf_sim *sim, VkBuffer src, VkDeviceSize so, VkBuffe
     if (r != LF_SUCCESS)
         return r;
     VkBufferCopy c = { so, dof, size };
-    vkCmdCopyBuffer(cmd, src, dst, 1, &c);
-    lf_cmd_barrier(cmd);
+    sim->ctx->vk.vkCmdCopyBuffer(cmd, src, dst, 1, &c);
+    lf_cmd_barrier(sim->ctx, cmd);
     return lf_cmd_submit_wait(sim->ctx, cmd);
 }
 
@@ -406,15 +406,15 @@ lf_result lf_sim_create_pipeline(lf_sim *sim, lf_pass_id id)
         return LF_SUCCESS;
     VkShaderModuleCreateInfo smi = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = pi->spv_size, .pCode = pi->spv };
     VkShaderModule mod;
-    VK_CHECK(ctx, vkCreateShaderModule(ctx->device, &smi, NULL, &mod));
+    VK_CHECK(ctx, ctx->vk.vkCreateShaderModule(ctx->device, &smi, NULL, &mod));
     VkComputePipelineCreateInfo cpi = {
         .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
         .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
                    .module = mod, .pName = "main" },
         .layout = sim->layout,
     };
-    VkResult vr = vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpi, NULL, &sim->pipe[id]);
-    vkDestroyShaderModule(ctx->device, mod, NULL);
+    VkResult vr = ctx->vk.vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpi, NULL, &sim->pipe[id]);
+    ctx->vk.vkDestroyShaderModule(ctx->device, mod, NULL);
     VK_CHECK(ctx, vr);
 fail:
     return res;
@@ -430,26 +430,26 @@ static lf_result create_pipelines(lf_sim *sim)
                                                .descriptorCount = 1, .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT };
     VkDescriptorSetLayoutCreateInfo dli = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                             .bindingCount = LF_NUM_BINDINGS, .pBindings = b };
-    VK_CHECK(ctx, vkCreateDescriptorSetLayout(ctx->device, &dli, NULL, &sim->dsl));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dli, NULL, &sim->dsl));
     /* set 1: the surface image, bound only by the surface pass (src/sim/frame.c) */
     VkDescriptorSetLayoutBinding sb = { .binding = 0, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
                                         .descriptorCount = 1, .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT };
     VkDescriptorSetLayoutCreateInfo sli = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                             .bindingCount = 1, .pBindings = &sb };
-    VK_CHECK(ctx, vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &sim->surface_dsl));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &sim->surface_dsl));
     VkDescriptorSetLayout set_layouts[2] = { sim->dsl, sim->surface_dsl };
     VkPushConstantRange pcr = { VK_SHADER_STAGE_COMPUTE_BIT, 0, 8 };
     VkPipelineLayoutCreateInfo pli = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 2,
                                        .pSetLayouts = set_layouts, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
-    VK_CHECK(ctx, vkCreatePipelineLayout(ctx->device, &pli, NULL, &sim->layout));
+    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &pli, NULL, &sim->layout));
     VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * LF_NUM_BINDINGS }, { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1 } };
     VkDescriptorPoolCreateInfo dpi = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
                                        .poolSizeCount = 2, .pPoolSizes = ps };
-    VK_CHECK(ctx, vkCreateDescriptorPool(ctx->device, &dpi, NULL, &sim->dpool));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &dpi, NULL, &sim->dpool));
     VkDescriptorSetLayout layouts[2] = { sim->dsl, sim->dsl };
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = sim->dpool,
                                         .descriptorSetCount = 2, .pSetLayouts = layouts };
-    VK_CHECK(ctx, vkAllocateDescriptorSets(ctx->device, &dai, sim->set));
+    VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &dai, sim->set));
     for (int s = 0; s < 2; s++) {
         VkDescriptorBufferInfo bi[LF_NUM_BINDINGS];
         VkWriteDescriptorSet w[LF_NUM_BINDINGS];
@@ -459,7 +459,7 @@ static lf_result create_pipelines(lf_sim *sim)
                                            .dstBinding = (uint32_t)i, .descriptorCount = 1,
                                            .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &bi[i] };
         }
-        vkUpdateDescriptorSets(ctx->device, LF_NUM_BINDINGS, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, LF_NUM_BINDINGS, w, 0, NULL);
     }
     /* Only the passes this scene dispatches get a pipeline: those of its
      * sort, step and refresh, and those run at creation. The passes of a
@@ -483,23 +483,23 @@ static lf_result record_batches(lf_sim *sim)
     lf_result res = LF_SUCCESS;
     VkCommandBufferAllocateInfo ai = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, .commandPool = ctx->pool,
                                        .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 2 };
-    VK_CHECK(ctx, vkAllocateCommandBuffers(ctx->device, &ai, sim->batch));
+    VK_CHECK(ctx, ctx->vk.vkAllocateCommandBuffers(ctx->device, &ai, sim->batch));
     sim->batch_steps = BATCH_STEPS;
     uint32_t nq = sim->batch_steps * (uint32_t)(sim->n_step + 1);
     if (sim->profile) {
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
                                      .queryCount = nq };
-        VK_CHECK(ctx, vkCreateQueryPool(ctx->device, &qi, NULL, &sim->queries));
+        VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &sim->queries));
     }
     for (int s = 0; s < 2; s++) {
         VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO };
-        VK_CHECK(ctx, vkBeginCommandBuffer(sim->batch[s], &bi));
+        VK_CHECK(ctx, ctx->vk.vkBeginCommandBuffer(sim->batch[s], &bi));
         if (sim->profile)
-            vkCmdResetQueryPool(sim->batch[s], sim->queries, 0, nq);
+            ctx->vk.vkCmdResetQueryPool(sim->batch[s], sim->queries, 0, nq);
         for (uint32_t k = 0; k < sim->batch_steps; k++)
             record_calls(sim, sim->batch[s], (s + (int)k) & 1, sim->step, sim->n_step, 0,
                          sim->profile ? (int)(k * (uint32_t)(sim->n_step + 1)) : -1);
-        VK_CHECK(ctx, vkEndCommandBuffer(sim->batch[s]));
+        VK_CHECK(ctx, ctx->vk.vkEndCommandBuffer(sim->batch[s]));
     }
 fail:
     return res;
@@ -528,13 +528,13 @@ static lf_result init_device_state(lf_sim *sim)
     if ((r = lf_cmd_begin(sim->ctx, &cmd)))
         return r;
     /* the histogram starts at zero; the scatter returns it to zero each step */
-    vkCmdFillBuffer(cmd, sim->buf[LF_B_CELL_COUNT].buf, 0, VK_WHOLE_SIZE, 0);
+    sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_CELL_COUNT].buf, 0, VK_WHOLE_SIZE, 0);
     if (sim->params.solidify)
-        vkCmdFillBuffer(cmd, sim->buf[LF_B_DEPOSIT].buf, 0, VK_WHOLE_SIZE, 0);
+        sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_DEPOSIT].buf, 0, VK_WHOLE_SIZE, 0);
     /* the field is written on active tiles only: zero elsewhere from the start */
-    vkCmdFillBuffer(cmd, sim->buf[LF_B_FIELD].buf, 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, 0);
-    lf_cmd_barrier(cmd);
+    sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_FIELD].buf, 0, VK_WHOLE_SIZE, 0);
+    sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, 0);
+    lf_cmd_barrier(sim->ctx, cmd);
     static const lf_pass_call tg[] = { { LF_PASS_TERRAIN_GRADIENT, 0 } };
     lf_sim_record(sim, cmd, sim->parity, tg, 1, 0);
     /* t = 0 releases: written as the P_OUT of the other set, which is the
@@ -600,22 +600,22 @@ void lf_sim_destroy(lf_sim **psim)
     lf_sim *sim = *psim;
     lf_context *ctx = sim->ctx;
     if (ctx && ctx->device) {
-        vkDeviceWaitIdle(ctx->device);
+        ctx->vk.vkDeviceWaitIdle(ctx->device);
         if (sim->batch[0])
-            vkFreeCommandBuffers(ctx->device, ctx->pool, 2, sim->batch);
+            ctx->vk.vkFreeCommandBuffers(ctx->device, ctx->pool, 2, sim->batch);
         if (sim->queries)
-            vkDestroyQueryPool(ctx->device, sim->queries, NULL);
+            ctx->vk.vkDestroyQueryPool(ctx->device, sim->queries, NULL);
         for (int i = 0; i < LF_PASS_COUNT; i++)
             if (sim->pipe[i])
-                vkDestroyPipeline(ctx->device, sim->pipe[i], NULL);
+                ctx->vk.vkDestroyPipeline(ctx->device, sim->pipe[i], NULL);
         if (sim->dpool)
-            vkDestroyDescriptorPool(ctx->device, sim->dpool, NULL);
+            ctx->vk.vkDestroyDescriptorPool(ctx->device, sim->dpool, NULL);
         if (sim->layout)
-            vkDestroyPipelineLayout(ctx->device, sim->layout, NULL);
+            ctx->vk.vkDestroyPipelineLayout(ctx->device, sim->layout, NULL);
         if (sim->dsl)
-            vkDestroyDescriptorSetLayout(ctx->device, sim->dsl, NULL);
+            ctx->vk.vkDestroyDescriptorSetLayout(ctx->device, sim->dsl, NULL);
         if (sim->surface_dsl)
-            vkDestroyDescriptorSetLayout(ctx->device, sim->surface_dsl, NULL);
+            ctx->vk.vkDestroyDescriptorSetLayout(ctx->device, sim->surface_dsl, NULL);
         lf_image_destroy(ctx, &sim->surface);
         for (int b = 0; b < LF_NUM_BINDINGS; b++)
             lf_buffer_destroy(ctx, &sim->buf[b]);
@@ -635,7 +635,7 @@ static void accumulate_profile(lf_sim *sim, uint32_t active)
     uint32_t per = (uint32_t)sim->n_step + 1, nq = sim->batch_steps * per;
     uint64_t ts[BATCH_STEPS * (LF_MAX_STEP_CALLS + 1)];
     if (active == 0 || nq > LF_ARRAY_LEN(ts) ||
-        vkGetQueryPoolResults(sim->ctx->device, sim->queries, 0, nq, sizeof ts, ts, sizeof ts[0],
+        sim->ctx->vk.vkGetQueryPoolResults(sim->ctx->device, sim->queries, 0, nq, sizeof ts, ts, sizeof ts[0],
                               VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT) != VK_SUCCESS)
         return;
     double period = sim->ctx->props.limits.timestampPeriod;
@@ -659,14 +659,14 @@ lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
     VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
     lf_result res = LF_SUCCESS;
     lf_context *ctx = sim->ctx;
-    VK_CHECK(ctx, vkCreateFence(ctx->device, &fci, NULL, &fence));
+    VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, NULL, &fence));
     for (;;) {
         uint32_t steps_before = st->steps;
         VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &sim->batch[sim->parity] };
-        VK_CHECK(ctx, vkResetFences(ctx->device, 1, &fence));
-        VK_CHECK(ctx, vkQueueSubmit(ctx->queue, 1, &si, fence));
+        VK_CHECK(ctx, ctx->vk.vkResetFences(ctx->device, 1, &fence));
+        VK_CHECK(ctx, ctx->vk.vkQueueSubmit(ctx->queue, 1, &si, fence));
         pending = true;
-        VK_CHECK(ctx, vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
+        VK_CHECK(ctx, ctx->vk.vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
         pending = false;
         if (sim->profile)
             accumulate_profile(sim, st->steps - steps_before);
@@ -688,8 +688,8 @@ fail:
     /* A failed wait may leave the submission pending, and a fence must not be
      * destroyed in use: wait once more (a lost device returns at once). */
     if (pending)
-        vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX);
-    vkDestroyFence(ctx->device, fence, NULL);
+        ctx->vk.vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX);
+    ctx->vk.vkDestroyFence(ctx->device, fence, NULL);
     return res;
 }
 

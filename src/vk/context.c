@@ -1,6 +1,7 @@
 /* The Vulkan context: created headless (own instance and device, device
  * chosen by LAVAFLOW_DEVICE) or imported from a host engine's VkDevice. */
 #include <ctype.h>
+#include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,13 +27,13 @@ static bool env_true(const char *name)
     return v && *v && strcmp(v, "0") != 0;
 }
 
-static bool has_layer(const char *name)
+static bool has_layer(lf_context *ctx, const char *name)
 {
     uint32_t n = 0;
-    vkEnumerateInstanceLayerProperties(&n, NULL);
+    ctx->vk.vkEnumerateInstanceLayerProperties(&n, NULL);
     VkLayerProperties *p = calloc(n ? n : 1, sizeof *p);
     bool found = false;
-    if (p && vkEnumerateInstanceLayerProperties(&n, p) >= 0)
+    if (p && ctx->vk.vkEnumerateInstanceLayerProperties(&n, p) >= 0)
         for (uint32_t i = 0; i < n; i++)
             found |= strcmp(p[i].layerName, name) == 0;
     free(p);
@@ -52,14 +53,14 @@ static bool contains_ci(const char *hay, const char *needle)
     return n == 0;
 }
 
-static int compute_family(VkPhysicalDevice pd)
+static int compute_family(lf_context *ctx, VkPhysicalDevice pd)
 {
     uint32_t n = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, NULL);
+    ctx->vk.vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, NULL);
     VkQueueFamilyProperties q[16];
     if (n > 16)
         n = 16;
-    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, q);
+    ctx->vk.vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, q);
     int best = -1;
     for (uint32_t i = 0; i < n; i++) {
         if (!(q[i].queueFlags & VK_QUEUE_COMPUTE_BIT))
@@ -87,22 +88,22 @@ static int type_rank(VkPhysicalDeviceType t)
 static lf_result pick_device(lf_context *ctx, const char *want)
 {
     uint32_t n = 0;
-    if (vkEnumeratePhysicalDevices(ctx->instance, &n, NULL) != VK_SUCCESS || n == 0) {
+    if (ctx->vk.vkEnumeratePhysicalDevices(ctx->instance, &n, NULL) != VK_SUCCESS || n == 0) {
         lf_log(&ctx->log, LF_LOG_ERROR, "no Vulkan device found (is mesa-vulkan-drivers installed?)");
         return LF_ERROR_NO_DEVICE;
     }
     VkPhysicalDevice pds[16];
     if (n > 16)
         n = 16;
-    vkEnumeratePhysicalDevices(ctx->instance, &n, pds);
+    ctx->vk.vkEnumeratePhysicalDevices(ctx->instance, &n, pds);
     int chosen = -1, best_rank = -1;
     char *end = NULL;
     long idx = want && *want ? strtol(want, &end, 10) : -1;
     bool by_index = want && *want && end && *end == '\0';
     for (uint32_t i = 0; i < n; i++) {
         VkPhysicalDeviceProperties p;
-        vkGetPhysicalDeviceProperties(pds[i], &p);
-        if (compute_family(pds[i]) < 0 || p.apiVersion < VK_API_VERSION_1_1)
+        ctx->vk.vkGetPhysicalDeviceProperties(pds[i], &p);
+        if (compute_family(ctx, pds[i]) < 0 || p.apiVersion < VK_API_VERSION_1_1)
             continue;
         if (want && *want) {
             if ((by_index && idx == (long)i) || (!by_index && contains_ci(p.deviceName, want))) {
@@ -122,28 +123,61 @@ static lf_result pick_device(lf_context *ctx, const char *want)
         return LF_ERROR_NO_DEVICE;
     }
     ctx->phys = pds[chosen];
-    ctx->queue_family = (uint32_t)compute_family(ctx->phys);
+    ctx->queue_family = (uint32_t)compute_family(ctx, ctx->phys);
     return LF_SUCCESS;
+}
+
+/* Opens this context's own handle on the Vulkan loader. */
+static bool open_loader(lf_context *ctx)
+{
+    ctx->loader = dlopen("libvulkan.so.1", RTLD_NOW | RTLD_LOCAL);
+    if (!ctx->loader)
+        ctx->loader = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
+    if (!ctx->loader)
+        return false;
+    ctx->vk.vkGetInstanceProcAddr = (PFN_vkGetInstanceProcAddr)dlsym(ctx->loader, "vkGetInstanceProcAddr");
+    if (!ctx->vk.vkGetInstanceProcAddr)
+        return false;
+#define LF_VK_LOAD(name) ctx->vk.name = (PFN_##name)ctx->vk.vkGetInstanceProcAddr(NULL, #name);
+    LF_VK_LOADER_FNS(LF_VK_LOAD)
+#undef LF_VK_LOAD
+    return ctx->vk.vkCreateInstance != NULL;
+}
+
+static void load_instance(lf_context *ctx)
+{
+#define LF_VK_LOAD(name) ctx->vk.name = (PFN_##name)ctx->vk.vkGetInstanceProcAddr(ctx->instance, #name);
+    LF_VK_INSTANCE_FNS(LF_VK_LOAD)
+#undef LF_VK_LOAD
+}
+
+/* Device-level entry points come from vkGetDeviceProcAddr, so they dispatch
+ * straight to this device's driver (and layers), whatever else the process loads. */
+static void load_device(lf_context *ctx)
+{
+#define LF_VK_LOAD(name) ctx->vk.name = (PFN_##name)ctx->vk.vkGetDeviceProcAddr(ctx->device, #name);
+    LF_VK_DEVICE_FNS(LF_VK_LOAD)
+#undef LF_VK_LOAD
 }
 
 static lf_result finish_setup(lf_context *ctx)
 {
     lf_result res = LF_SUCCESS;
-    vkGetPhysicalDeviceProperties(ctx->phys, &ctx->props);
-    vkGetPhysicalDeviceMemoryProperties(ctx->phys, &ctx->mem);
+    ctx->vk.vkGetPhysicalDeviceProperties(ctx->phys, &ctx->props);
+    ctx->vk.vkGetPhysicalDeviceMemoryProperties(ctx->phys, &ctx->mem);
     uint32_t n = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(ctx->phys, &n, NULL);
+    ctx->vk.vkGetPhysicalDeviceQueueFamilyProperties(ctx->phys, &n, NULL);
     VkQueueFamilyProperties q[16];
     if (n > 16)
         n = 16;
-    vkGetPhysicalDeviceQueueFamilyProperties(ctx->phys, &n, q);
+    ctx->vk.vkGetPhysicalDeviceQueueFamilyProperties(ctx->phys, &n, q);
     ctx->timestamps = ctx->queue_family < n && q[ctx->queue_family].timestampValidBits > 0;
     VkCommandPoolCreateInfo pci = {
         .sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO,
         .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
         .queueFamilyIndex = ctx->queue_family,
     };
-    VK_CHECK(ctx, vkCreateCommandPool(ctx->device, &pci, NULL, &ctx->pool));
+    VK_CHECK(ctx, ctx->vk.vkCreateCommandPool(ctx->device, &pci, NULL, &ctx->pool));
     lf_log(&ctx->log, LF_LOG_INFO, "device: %s", ctx->props.deviceName);
 fail:
     return res;
@@ -168,14 +202,14 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
             free(ctx);
             return LF_ERROR_INVALID_ARGUMENT;
         }
-        volkInitializeCustom((PFN_vkGetInstanceProcAddr)im->get_instance_proc_addr);
+        ctx->vk.vkGetInstanceProcAddr = (PFN_vkGetInstanceProcAddr)im->get_instance_proc_addr;
         ctx->instance = (VkInstance)im->instance;
         ctx->phys = (VkPhysicalDevice)im->physical_device;
         ctx->device = (VkDevice)im->device;
         ctx->queue_family = im->queue_family;
-        volkLoadInstanceOnly(ctx->instance);
-        volkLoadDevice(ctx->device);
-        vkGetDeviceQueue(ctx->device, im->queue_family, im->queue_index, &ctx->queue);
+        load_instance(ctx);
+        load_device(ctx);
+        ctx->vk.vkGetDeviceQueue(ctx->device, im->queue_family, im->queue_index, &ctx->queue);
         ctx->queue_index = im->queue_index;
         ctx->rendering = im->dynamic_rendering;
         res = finish_setup(ctx);
@@ -196,23 +230,23 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
         snprintf(v, sizeof v, "%ld", ncpu > 32 ? 32 : ncpu);
         setenv("LP_NUM_THREADS", v, 0);
     }
-    if (volkInitialize() != VK_SUCCESS) {
+    if (!open_loader(ctx)) {
         lf_log(&ctx->log, LF_LOG_ERROR, "cannot load the Vulkan loader (libvulkan.so.1)");
-        free(ctx);
+        lf_context_destroy(&ctx);
         return LF_ERROR_NO_DEVICE;
     }
     bool validation = desc->validation || env_true("LAVAFLOW_VALIDATION");
     const char *layer = "VK_LAYER_KHRONOS_validation";
-    if (validation && !has_layer(layer)) {
+    if (validation && !has_layer(ctx, layer)) {
         lf_log(&ctx->log, LF_LOG_ERROR, "validation requested but %s is not installed (vulkan-validationlayers)", layer);
-        free(ctx);
+        lf_context_destroy(&ctx);
         return LF_ERROR_NO_DEVICE;
     }
     const char *exts[17];
     uint32_t n_exts = 0;
     if (desc->n_instance_extensions > 16) {
         lf_log(&ctx->log, LF_LOG_ERROR, "lf_context_desc: at most 16 instance_extensions");
-        free(ctx);
+        lf_context_destroy(&ctx);
         return LF_ERROR_INVALID_ARGUMENT;
     }
     for (uint32_t i = 0; i < desc->n_instance_extensions; i++)
@@ -220,8 +254,8 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
     if (validation)
         exts[n_exts++] = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
     uint32_t loader_version = VK_API_VERSION_1_1;
-    if (vkEnumerateInstanceVersion)
-        vkEnumerateInstanceVersion(&loader_version);
+    if (ctx->vk.vkEnumerateInstanceVersion)
+        ctx->vk.vkEnumerateInstanceVersion(&loader_version);
     VkApplicationInfo app = {
         .sType = VK_STRUCTURE_TYPE_APPLICATION_INFO,
         .pApplicationName = "lavaflow",
@@ -236,8 +270,8 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
         .enabledExtensionCount = n_exts,
         .ppEnabledExtensionNames = exts,
     };
-    VK_CHECK(ctx, vkCreateInstance(&ici, NULL, &ctx->instance));
-    volkLoadInstanceOnly(ctx->instance);
+    VK_CHECK(ctx, ctx->vk.vkCreateInstance(&ici, NULL, &ctx->instance));
+    load_instance(ctx);
     if (validation) {
         VkDebugUtilsMessengerCreateInfoEXT mci = {
             .sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT,
@@ -246,7 +280,7 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
             .pfnUserCallback = debug_cb,
             .pUserData = ctx,
         };
-        VK_CHECK(ctx, vkCreateDebugUtilsMessengerEXT(ctx->instance, &mci, NULL, &ctx->messenger));
+        VK_CHECK(ctx, ctx->vk.vkCreateDebugUtilsMessengerEXT(ctx->instance, &mci, NULL, &ctx->messenger));
     }
     const char *want = desc->device ? desc->device : getenv("LAVAFLOW_DEVICE");
     res = pick_device(ctx, want);
@@ -262,11 +296,11 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
     /* Dynamic rendering (core in 1.3) for the built-in renderer; compute
      * alone needs nothing beyond 1.1. */
     VkPhysicalDeviceProperties pp;
-    vkGetPhysicalDeviceProperties(ctx->phys, &pp);
+    ctx->vk.vkGetPhysicalDeviceProperties(ctx->phys, &pp);
     VkPhysicalDeviceVulkan13Features f13 = { .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES };
     VkPhysicalDeviceFeatures2 f2 = { .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, .pNext = &f13 };
     if (pp.apiVersion >= VK_API_VERSION_1_3 && app.apiVersion >= VK_API_VERSION_1_3)
-        vkGetPhysicalDeviceFeatures2(ctx->phys, &f2);
+        ctx->vk.vkGetPhysicalDeviceFeatures2(ctx->phys, &f2);
     VkPhysicalDeviceVulkan13Features want13 = { .sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
                                                 .dynamicRendering = f13.dynamicRendering };
     ctx->rendering = f13.dynamicRendering == VK_TRUE;
@@ -279,9 +313,9 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
         .enabledExtensionCount = desc->present ? 1 : 0,
         .ppEnabledExtensionNames = dev_exts,
     };
-    VK_CHECK(ctx, vkCreateDevice(ctx->phys, &dci, NULL, &ctx->device));
-    volkLoadDevice(ctx->device);
-    vkGetDeviceQueue(ctx->device, ctx->queue_family, 0, &ctx->queue);
+    VK_CHECK(ctx, ctx->vk.vkCreateDevice(ctx->phys, &dci, NULL, &ctx->device));
+    load_device(ctx);
+    ctx->vk.vkGetDeviceQueue(ctx->device, ctx->queue_family, 0, &ctx->queue);
     res = finish_setup(ctx);
     if (res != LF_SUCCESS)
         goto fail;
@@ -298,18 +332,20 @@ void lf_context_destroy(lf_context **pctx)
         return;
     lf_context *ctx = *pctx;
     if (ctx->device) {
-        vkDeviceWaitIdle(ctx->device);
+        ctx->vk.vkDeviceWaitIdle(ctx->device);
         if (ctx->pool)
-            vkDestroyCommandPool(ctx->device, ctx->pool, NULL);
+            ctx->vk.vkDestroyCommandPool(ctx->device, ctx->pool, NULL);
     }
     if (ctx->own) {
         if (ctx->device)
-            vkDestroyDevice(ctx->device, NULL);
+            ctx->vk.vkDestroyDevice(ctx->device, NULL);
         if (ctx->messenger)
-            vkDestroyDebugUtilsMessengerEXT(ctx->instance, ctx->messenger, NULL);
+            ctx->vk.vkDestroyDebugUtilsMessengerEXT(ctx->instance, ctx->messenger, NULL);
         if (ctx->instance)
-            vkDestroyInstance(ctx->instance, NULL);
+            ctx->vk.vkDestroyInstance(ctx->instance, NULL);
     }
+    if (ctx->loader)
+        dlclose(ctx->loader);
     free(ctx);
     *pctx = NULL;
 }
@@ -337,7 +373,7 @@ void lf_context_vulkan(const lf_context *ctx, lf_vulkan_import *out)
         .device = ctx->device,
         .queue_family = ctx->queue_family,
         .queue_index = ctx->queue_index,
-        .get_instance_proc_addr = (void *)vkGetInstanceProcAddr,
+        .get_instance_proc_addr = (void *)ctx->vk.vkGetInstanceProcAddr,
         .dynamic_rendering = ctx->rendering,
     };
 }

@@ -25,9 +25,9 @@ lf_result lf_buffer_create(lf_context *ctx, VkDeviceSize size, VkBufferUsageFlag
         .usage = usage,
         .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
     };
-    VK_CHECK(ctx, vkCreateBuffer(ctx->device, &bci, NULL, &out->buf));
+    VK_CHECK(ctx, ctx->vk.vkCreateBuffer(ctx->device, &bci, NULL, &out->buf));
     VkMemoryRequirements req;
-    vkGetBufferMemoryRequirements(ctx->device, out->buf, &req);
+    ctx->vk.vkGetBufferMemoryRequirements(ctx->device, out->buf, &req);
     int type = host ? find_memory(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
                     : find_memory(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     if (type < 0 && !host)
@@ -42,10 +42,10 @@ lf_result lf_buffer_create(lf_context *ctx, VkDeviceSize size, VkBufferUsageFlag
         .allocationSize = req.size,
         .memoryTypeIndex = (uint32_t)type,
     };
-    VK_CHECK(ctx, vkAllocateMemory(ctx->device, &mai, NULL, &out->mem));
-    VK_CHECK(ctx, vkBindBufferMemory(ctx->device, out->buf, out->mem, 0));
+    VK_CHECK(ctx, ctx->vk.vkAllocateMemory(ctx->device, &mai, NULL, &out->mem));
+    VK_CHECK(ctx, ctx->vk.vkBindBufferMemory(ctx->device, out->buf, out->mem, 0));
     if (host)
-        VK_CHECK(ctx, vkMapMemory(ctx->device, out->mem, 0, VK_WHOLE_SIZE, 0, &out->map));
+        VK_CHECK(ctx, ctx->vk.vkMapMemory(ctx->device, out->mem, 0, VK_WHOLE_SIZE, 0, &out->map));
     out->size = size;
     return LF_SUCCESS;
 fail:
@@ -56,9 +56,9 @@ fail:
 void lf_buffer_destroy(lf_context *ctx, lf_buffer *b)
 {
     if (b->buf)
-        vkDestroyBuffer(ctx->device, b->buf, NULL);
+        ctx->vk.vkDestroyBuffer(ctx->device, b->buf, NULL);
     if (b->mem)
-        vkFreeMemory(ctx->device, b->mem, NULL);
+        ctx->vk.vkFreeMemory(ctx->device, b->mem, NULL);
     memset(b, 0, sizeof *b);
 }
 
@@ -71,12 +71,12 @@ lf_result lf_cmd_begin(lf_context *ctx, VkCommandBuffer *cmd)
         .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY,
         .commandBufferCount = 1,
     };
-    VK_CHECK(ctx, vkAllocateCommandBuffers(ctx->device, &ai, cmd));
+    VK_CHECK(ctx, ctx->vk.vkAllocateCommandBuffers(ctx->device, &ai, cmd));
     VkCommandBufferBeginInfo bi = {
         .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
         .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT,
     };
-    VK_CHECK(ctx, vkBeginCommandBuffer(*cmd, &bi));
+    VK_CHECK(ctx, ctx->vk.vkBeginCommandBuffer(*cmd, &bi));
 fail:
     return res;
 }
@@ -85,31 +85,31 @@ lf_result lf_cmd_submit_wait(lf_context *ctx, VkCommandBuffer cmd)
 {
     lf_result res = LF_SUCCESS;
     VkFence fence = VK_NULL_HANDLE;
-    VK_CHECK(ctx, vkEndCommandBuffer(cmd));
+    VK_CHECK(ctx, ctx->vk.vkEndCommandBuffer(cmd));
     VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
-    VK_CHECK(ctx, vkCreateFence(ctx->device, &fci, NULL, &fence));
+    VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, NULL, &fence));
     VkSubmitInfo si = {
         .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO,
         .commandBufferCount = 1,
         .pCommandBuffers = &cmd,
     };
-    VK_CHECK(ctx, vkQueueSubmit(ctx->queue, 1, &si, fence));
-    VK_CHECK(ctx, vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
+    VK_CHECK(ctx, ctx->vk.vkQueueSubmit(ctx->queue, 1, &si, fence));
+    VK_CHECK(ctx, ctx->vk.vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
 fail:
     if (fence)
-        vkDestroyFence(ctx->device, fence, NULL);
-    vkFreeCommandBuffers(ctx->device, ctx->pool, 1, &cmd);
+        ctx->vk.vkDestroyFence(ctx->device, fence, NULL);
+    ctx->vk.vkFreeCommandBuffers(ctx->device, ctx->pool, 1, &cmd);
     return res;
 }
 
-void lf_cmd_memory_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
+void lf_cmd_memory_barrier(const lf_context *ctx, VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
                            VkAccessFlags dst_access)
 {
     VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = src_access, .dstAccessMask = dst_access };
-    vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, NULL, 0, NULL);
+    ctx->vk.vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, NULL, 0, NULL);
 }
 
-void lf_cmd_image_barrier(VkCommandBuffer cmd, VkImage img, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+void lf_cmd_image_barrier(const lf_context *ctx, VkCommandBuffer cmd, VkImage img, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
                           VkPipelineStageFlags src_stage, VkAccessFlags src, VkPipelineStageFlags dst_stage, VkAccessFlags dst)
 {
     VkImageMemoryBarrier b = {
@@ -123,12 +123,12 @@ void lf_cmd_image_barrier(VkCommandBuffer cmd, VkImage img, VkImageAspectFlags a
         .image = img,
         .subresourceRange = { aspect, 0, 1, 0, 1 },
     };
-    vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
+    ctx->vk.vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
 }
 
-void lf_cmd_barrier(VkCommandBuffer cmd)
+void lf_cmd_barrier(const lf_context *ctx, VkCommandBuffer cmd)
 {
-    lf_cmd_memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+    lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                           VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT |
                               VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
@@ -163,9 +163,9 @@ lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFo
         .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
         .initialLayout = VK_IMAGE_LAYOUT_UNDEFINED,
     };
-    VK_CHECK(ctx, vkCreateImage(ctx->device, &ici, NULL, &out->image));
+    VK_CHECK(ctx, ctx->vk.vkCreateImage(ctx->device, &ici, NULL, &out->image));
     VkMemoryRequirements req;
-    vkGetImageMemoryRequirements(ctx->device, out->image, &req);
+    ctx->vk.vkGetImageMemoryRequirements(ctx->device, out->image, &req);
     int type = find_memory(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     if (type < 0)
         type = find_memory(ctx, req.memoryTypeBits, 0);
@@ -176,8 +176,8 @@ lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFo
     }
     VkMemoryAllocateInfo mai = { .sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, .allocationSize = req.size,
                                  .memoryTypeIndex = (uint32_t)type };
-    VK_CHECK(ctx, vkAllocateMemory(ctx->device, &mai, NULL, &out->mem));
-    VK_CHECK(ctx, vkBindImageMemory(ctx->device, out->image, out->mem, 0));
+    VK_CHECK(ctx, ctx->vk.vkAllocateMemory(ctx->device, &mai, NULL, &out->mem));
+    VK_CHECK(ctx, ctx->vk.vkBindImageMemory(ctx->device, out->image, out->mem, 0));
     VkImageViewCreateInfo vci = {
         .sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO,
         .image = out->image,
@@ -185,14 +185,14 @@ lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFo
         .format = format,
         .subresourceRange = { aspect, 0, 1, 0, 1 },
     };
-    VK_CHECK(ctx, vkCreateImageView(ctx->device, &vci, NULL, &out->view));
+    VK_CHECK(ctx, ctx->vk.vkCreateImageView(ctx->device, &vci, NULL, &out->view));
     out->width = width;
     out->height = height;
     if (layout != VK_IMAGE_LAYOUT_UNDEFINED) {
         VkCommandBuffer cmd;
         if ((res = lf_cmd_begin(ctx, &cmd)))
             goto fail;
-        lf_cmd_image_barrier(cmd, out->image, aspect, VK_IMAGE_LAYOUT_UNDEFINED, layout, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0,
+        lf_cmd_image_barrier(ctx, cmd, out->image, aspect, VK_IMAGE_LAYOUT_UNDEFINED, layout, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0,
                              VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT);
         if ((res = lf_cmd_submit_wait(ctx, cmd)))
             goto fail;
@@ -206,10 +206,10 @@ fail:
 void lf_image_destroy(lf_context *ctx, lf_image *img)
 {
     if (img->view)
-        vkDestroyImageView(ctx->device, img->view, NULL);
+        ctx->vk.vkDestroyImageView(ctx->device, img->view, NULL);
     if (img->image)
-        vkDestroyImage(ctx->device, img->image, NULL);
+        ctx->vk.vkDestroyImage(ctx->device, img->image, NULL);
     if (img->mem)
-        vkFreeMemory(ctx->device, img->mem, NULL);
+        ctx->vk.vkFreeMemory(ctx->device, img->mem, NULL);
     memset(img, 0, sizeof *img);
 }

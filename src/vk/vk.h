@@ -3,11 +3,57 @@
 #ifndef LF_VK_H
 #define LF_VK_H
 
-#include <volk.h>
+/* Built with VK_NO_PROTOTYPES and without volk: no vk* function is
+ * declared here, so every Vulkan call goes through a context's table
+ * (ctx->vk.vkFoo) and a bare vkFoo( does not compile. */
+#ifndef VK_NO_PROTOTYPES
+#define VK_NO_PROTOTYPES
+#endif
+#include <vulkan/vulkan.h>
 #include "util.h"
+
+/* The entry points lavaflow calls, loaded per context by src/vk/context.c:
+ * through vkGetInstanceProcAddr(NULL, ...) (loader), (instance, ...) and
+ * vkGetDeviceProcAddr(device, ...). Nothing is process-global. */
+#define LF_VK_LOADER_FNS(X) X(vkCreateInstance) X(vkEnumerateInstanceLayerProperties) X(vkEnumerateInstanceVersion)
+#define LF_VK_INSTANCE_FNS(X)                                                                         \
+    X(vkDestroyInstance) X(vkEnumeratePhysicalDevices) X(vkGetPhysicalDeviceProperties)               \
+    X(vkGetPhysicalDeviceMemoryProperties) X(vkGetPhysicalDeviceQueueFamilyProperties)                \
+    X(vkGetPhysicalDeviceFeatures2) X(vkCreateDevice) X(vkGetDeviceProcAddr)                          \
+    X(vkCreateDebugUtilsMessengerEXT) X(vkDestroyDebugUtilsMessengerEXT)
+#define LF_VK_DEVICE_FNS(X)                                                                           \
+    X(vkGetDeviceQueue) X(vkDestroyDevice) X(vkDeviceWaitIdle) X(vkQueueSubmit) X(vkQueueWaitIdle)    \
+    X(vkCreateCommandPool) X(vkDestroyCommandPool) X(vkAllocateCommandBuffers) X(vkFreeCommandBuffers) \
+    X(vkBeginCommandBuffer) X(vkEndCommandBuffer) X(vkCreateFence) X(vkDestroyFence) X(vkResetFences)  \
+    X(vkWaitForFences) X(vkCreateBuffer) X(vkDestroyBuffer) X(vkGetBufferMemoryRequirements)          \
+    X(vkAllocateMemory) X(vkFreeMemory) X(vkBindBufferMemory) X(vkMapMemory) X(vkCreateImage)         \
+    X(vkDestroyImage) X(vkGetImageMemoryRequirements) X(vkBindImageMemory) X(vkCreateImageView)       \
+    X(vkDestroyImageView) X(vkCreateShaderModule) X(vkDestroyShaderModule)                            \
+    X(vkCreateComputePipelines) X(vkCreateGraphicsPipelines) X(vkDestroyPipeline)                     \
+    X(vkCreateDescriptorSetLayout) X(vkDestroyDescriptorSetLayout) X(vkCreatePipelineLayout)          \
+    X(vkDestroyPipelineLayout) X(vkCreateDescriptorPool) X(vkDestroyDescriptorPool)                   \
+    X(vkAllocateDescriptorSets) X(vkUpdateDescriptorSets) X(vkCreateQueryPool) X(vkDestroyQueryPool)  \
+    X(vkGetQueryPoolResults) X(vkCmdResetQueryPool) X(vkCmdWriteTimestamp) X(vkCmdPipelineBarrier)    \
+    X(vkCmdBindDescriptorSets) X(vkCmdBindPipeline) X(vkCmdPushConstants) X(vkCmdDispatch)            \
+    X(vkCmdDispatchIndirect) X(vkCmdCopyBuffer) X(vkCmdFillBuffer) X(vkCmdUpdateBuffer)               \
+    X(vkCmdCopyImageToBuffer) X(vkCmdSetViewport) X(vkCmdSetScissor) X(vkCmdBindIndexBuffer)          \
+    X(vkCmdDraw) X(vkCmdDrawIndexed) X(vkCmdDrawIndirect) X(vkCmdBeginRendering)                      \
+    X(vkCmdEndRendering) X(vkCmdBeginRenderingKHR) X(vkCmdEndRenderingKHR)
+
+/* An entry point the driver lacks (an extension, a 1.3 function) is NULL. */
+typedef struct lf_vk_table {
+    PFN_vkGetInstanceProcAddr vkGetInstanceProcAddr;
+#define LF_VK_MEMBER(name) PFN_##name name;
+    LF_VK_LOADER_FNS(LF_VK_MEMBER)
+    LF_VK_INSTANCE_FNS(LF_VK_MEMBER)
+    LF_VK_DEVICE_FNS(LF_VK_MEMBER)
+#undef LF_VK_MEMBER
+} lf_vk_table;
 
 struct lf_context {
     lf_logger log;
+    lf_vk_table vk;      /* this context's entry points */
+    void *loader;        /* dlopen handle of libvulkan (own instance only) */
     bool own;            /* we created instance and device */
     VkInstance instance;
     VkPhysicalDevice phys;
@@ -66,12 +112,12 @@ lf_result lf_cmd_begin(lf_context *ctx, VkCommandBuffer *cmd);
 lf_result lf_cmd_submit_wait(lf_context *ctx, VkCommandBuffer cmd);
 
 /* A global memory barrier. */
-void lf_cmd_memory_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
+void lf_cmd_memory_barrier(const lf_context *ctx, VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
                            VkAccessFlags dst_access);
 /* A layout transition (and memory barrier) of a whole one-level image. */
-void lf_cmd_image_barrier(VkCommandBuffer cmd, VkImage img, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+void lf_cmd_image_barrier(const lf_context *ctx, VkCommandBuffer cmd, VkImage img, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
                           VkPipelineStageFlags src_stage, VkAccessFlags src, VkPipelineStageFlags dst_stage, VkAccessFlags dst);
 /* A full compute/transfer -> compute/transfer/indirect/host memory barrier. */
-void lf_cmd_barrier(VkCommandBuffer cmd);
+void lf_cmd_barrier(const lf_context *ctx, VkCommandBuffer cmd);
 
 #endif

@@ -9,6 +9,8 @@
 #
 # Tables and their sources (CSV_DIR defaults to docs/bench):
 #
+#   default-scene   docs/BENCHMARKS.md  CSV_DIR/default_stats.csv
+#                   (out/default/stats.csv of tools/run_default.sh)
 #   bench           docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --out DIR)
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
@@ -44,6 +46,21 @@ splice() {
 has_rows() {
     [ -f "$1" ] && awk 'NR == 1 { h = $0; next } $0 != h { found = 1; exit } END { exit !found }' "$1"
 }
+
+# The default scene's ledger and wall clock at each output time.
+if has_rows "$csv_dir/default_stats.csv"; then
+    awk -F, '
+        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        NR == 2 {
+            print "| t (s) | steps | particles | lava (m³) | solidified (m³) | outflow (m³) | simulation wall (s) |"
+            print "|---|---|---|---|---|---|---|"
+        }
+        {
+            printf "| %g | %s | %s | %.0f | %.0f | %.0f | %.2f |\n", $c["t_s"], $c["steps"], $c["particles"],
+                   $c["lava_m3"], $c["solidified_m3"], $c["outflow_m3"], $c["wall_s"]
+        }' "$csv_dir/default_stats.csv" > "$tmp"
+    splice docs/BENCHMARKS.md default-scene
+fi
 
 # The error-against-cost sweep, as lavaflow-bench prints it.
 if has_rows "$csv_dir/bench.csv"; then

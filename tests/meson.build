@@ -43,3 +43,9 @@ test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_i
 # The pass table's read/write lists against the shaders' source.
 test('passes', executable('test_passes', 'test_passes.c', dependencies : lavaflow_internal_dep),
   args : [meson.project_source_root()], suite : 'unit')
+# docs/FORMATS.md's key tables against the scene key table; `ninja -C build
+# formats-keys` rewrites them from it.
+scene_keys_exe = executable('scene_keys', 'scene_keys.c', dependencies : lavaflow_internal_dep)
+formats_md = meson.project_source_root() / 'docs' / 'FORMATS.md'
+test('formats_keys', scene_keys_exe, args : ['--check', formats_md], suite : 'unit')
+run_target('formats-keys', command : [scene_keys_exe, '--write', formats_md])

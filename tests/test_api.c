@@ -157,11 +157,84 @@ static void test_handles_without_device(void)
     REQUIRE(lf_sim_time(NULL) == 0.0);
 }
 
+static char last_error[1024];
+static void keep_error(void *user, lf_log_level level, const char *msg)
+{
+    if (level == LF_LOG_ERROR)
+        snprintf(last_error, sizeof last_error, "%s", msg);
+}
+
+/* Largest kernel radius of the particles after a volume release has spread
+ * for 20 s on flat ground, with numerics.kernel_growth_max = growth. */
+static double max_kernel_after_spread(lf_context *ctx, const char *growth)
+{
+    static lf_scene scene;
+    const char *ov[] = {"terrain.source=flat", "terrain.size_m=40", "vent.x_m=20", "vent.y_m=20",
+                        "vent.radius_m=4", "vent.volume_m3=20", "lava.viscosity_pas=100",
+                        "numerics.max_particles=4000", growth};
+    REQUIRE(lf_scene_load(&scene, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) ==
+            LF_SUCCESS);
+    lf_heightmap hm;
+    REQUIRE(lf_terrain_build(&scene.terrain, &hm, err, sizeof err) == LF_SUCCESS);
+    lf_sim *sim = NULL;
+    double lmax = -1;
+    static lf_particle p[4000];
+    uint32_t n = 0;
+    if (lf_sim_create(ctx, &(lf_sim_desc){.scene = &scene, .terrain = &hm}, &sim) == LF_SUCCESS &&
+        lf_sim_advance_to(sim, 20.0) == LF_SUCCESS &&
+        lf_sim_read(sim, NULL, p, 4000, &n) == LF_SUCCESS) {
+        for (uint32_t i = 0; i < n && i < 4000; i++)
+            lmax = fmax(lmax, p[i].kernel_m);
+    }
+    REQUIRE(n > 0);
+    lf_sim_destroy(&sim);
+    lf_heightmap_free(&hm);
+    return lmax;
+}
+
+/* kernel_growth_max is used as given: 1 caps every kernel at eta * spacing
+ * (2 m here), where 8 lets a spreading release's kernels grow past it. */
+static void test_kernel_growth_max(lf_context *ctx)
+{
+    double l8 = max_kernel_after_spread(ctx, "numerics.kernel_growth_max=8");
+    double l1 = max_kernel_after_spread(ctx, "numerics.kernel_growth_max=1");
+    printf("kernel_growth_max: largest kernel %.4f m with 8, %.4f m with 1 (eta * spacing = 2 m)\n",
+           l8, l1);
+    REQUIRE(l8 > 2.1);
+    REQUIRE(l1 > 0 && l1 <= 2.0 * (1 + 1e-5));
+}
+
+/* The vents are checked against the heightmap the simulation gets, not the
+ * scene's terrain.size_m: a vent inside size_m but outside the grid fails
+ * with one line naming the key. */
+static void test_vent_outside_heightmap(lf_context *ctx)
+{
+    static lf_scene scene;
+    const char *ov[] = {"terrain.source=flat", "terrain.size_m=400", "vent.x_m=200",
+                        "vent.y_m=50", "vent.rate_m3s=1", "numerics.max_particles=2000"};
+    REQUIRE(lf_scene_load(&scene, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) ==
+            LF_SUCCESS);
+    REQUIRE(lf_scene_validate(&scene, "api", err, sizeof err) == LF_SUCCESS);
+    lf_terrain_desc small = scene.terrain;
+    small.size_m[0] = small.size_m[1] = 100;
+    lf_heightmap hm;
+    REQUIRE(lf_terrain_build(&small, &hm, err, sizeof err) == LF_SUCCESS);
+    lf_sim *sim = NULL;
+    last_error[0] = '\0';
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){.scene = &scene, .terrain = &hm}, &sim) == INVALID);
+    REQUIRE(sim == NULL);
+    REQUIRE(strstr(last_error, "[vent] x_m") && strstr(last_error, "100") &&
+            !strchr(last_error, '\n'));
+    if (sim)
+        lf_sim_destroy(&sim);
+    lf_heightmap_free(&hm);
+}
+
 /* With a device: bad arguments next to real handles, and double destroys. */
 static void test_with_device(void)
 {
     lf_context *ctx = NULL;
-    lf_result r = lf_context_create(&(lf_context_desc){.validation = true}, &ctx);
+    lf_result r = lf_context_create(&(lf_context_desc){.validation = true, .log = keep_error}, &ctx);
     REQUIRE(r == LF_SUCCESS && ctx != NULL);
     if (r)
         return;
@@ -211,6 +284,8 @@ static void test_with_device(void)
     lf_sim_destroy(&sim);
     REQUIRE(sim == NULL);
     lf_sim_destroy(&sim);
+    test_kernel_growth_max(ctx);
+    test_vent_outside_heightmap(ctx);
     REQUIRE(lf_context_validation_messages(ctx) == 0);
     lf_context_destroy(&ctx);
     REQUIRE(ctx == NULL);

@@ -123,7 +123,7 @@ int main(void)
 
     /* --- sort --- */
     lf_pass_call sort[LF_MAX_STEP_CALLS];
-    REQUIRE(lf_sim_run(sim, sort, lf_sim_build_sort(&prm, sort), 0) == LF_SUCCESS);
+    REQUIRE(lf_sim_run(sim, sort, lf_sim_build_sort(&prm, sort), LF_MODE_STEP) == LF_SUCCESS);
     lf_ref ref = { .prm = &prm, .terrain = hm.z, .tgrad = tg_ref };
     memcpy(ref.st.lhist, lhist, sizeof lhist);
     ref.st.lmax_bits = lmax_bits;
@@ -157,12 +157,12 @@ int main(void)
     ref.grad = calloc(n, 16);
     ref.vel = calloc(n, 16);
     float *aux_gpu = calloc(n, 8), *grad_gpu = calloc(n, 16), *vel_gpu = calloc(n, 16);
-    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 0 } }, 1, 0);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 0 } }, 1, LF_MODE_STEP);
     lf_ref_thickness(&ref, 0);
     lf_sim_download(sim, LF_B_AUX, 0, n * 8, aux_gpu);
     REQUIRE(max_rel_diff(aux_gpu, ref.aux, n, 2, 0) < 1e-4);
     REQUIRE(max_rel_diff(aux_gpu, ref.aux, n, 2, 1) < 1e-4);
-    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 1 } }, 1, 0);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_THICKNESS, 1 } }, 1, LF_MODE_STEP);
     lf_ref_thickness(&ref, 1);
     lf_sim_download(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
     REQUIRE(max_rel_diff(&p_gpu[0].h, &ref.p[0].h, n, 12, 0) < 1e-4);
@@ -181,7 +181,7 @@ int main(void)
     memcpy(ref.p, p_gpu, n * sizeof(Particle)); /* continue from identical inputs */
 
     /* --- surface gradient --- */
-    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_GRADIENT, 0 } }, 1, 0);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_GRADIENT, 0 } }, 1, LF_MODE_STEP);
     lf_ref_gradient(&ref);
     lf_sim_download(sim, LF_B_GRAD, 0, n * 16, grad_gpu);
     for (int c = 0; c < 4; c++)
@@ -199,7 +199,7 @@ int main(void)
     for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_GREEN; model++) {
         prm.velocity_model = model;
         lf_sim_upload(sim, LF_B_PARAMS, 0, sizeof prm, &prm);
-        lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_VELOCITY, 0 } }, 1, 0);
+        lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_VELOCITY, 0 } }, 1, LF_MODE_STEP);
         lf_ref_velocity(&ref);
         lf_sim_download(sim, LF_B_VEL, 0, n * 16, vel_gpu);
         uint32_t rest_gpu = 0, rest_ref = 0;
@@ -219,7 +219,7 @@ int main(void)
         prm.velocity_model = model;
         lf_sim_upload(sim, LF_B_PARAMS, 0, sizeof prm, &prm);
         st->dt_bits = 0x7f7fffffu;
-        lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_VELOCITY, 0 } }, 1, 0);
+        lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_VELOCITY, 0 } }, 1, LF_MODE_STEP);
         float dt_ref = lf_ref_velocity(&ref);
         lf_sim_download(sim, LF_B_VEL, 0, n * 16, vel_gpu);
         for (int c = 0; c < 3; c++) {
@@ -237,13 +237,13 @@ int main(void)
     /* --- dt choice (explicit model still selected) --- */
     float bound;
     memcpy(&bound, &st->dt_bits, 4);
-    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_STEP_END, 0 } }, 1, 0);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_STEP_END, 0 } }, 1, LF_MODE_STEP);
     REQUIRE_REL(st->dt, bound, 1e-6);
     REQUIRE_REL(st->t, bound, 1e-6);
     ref.st.dt = st->dt;
 
     /* --- heat: compare the temperature change, not T itself --- */
-    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_HEAT, 0 } }, 1, 0);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_HEAT, 0 } }, 1, LF_MODE_STEP);
     uint32_t n_solid = lf_ref_heat(&ref);
     lf_sim_download(sim, LF_B_VEL, 0, n * 16, vel_gpu);
     lf_sim_download(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
@@ -272,7 +272,7 @@ int main(void)
     size_t nt = (size_t)nx * ny;
     float *z_ref = malloc(nt * 4), *dep_ref = calloc(nt, 4), *z_gpu = malloc(nt * 4), *dep_gpu = malloc(nt * 4);
     memcpy(z_ref, hm.z, nt * 4);
-    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_SOLIDIFY_PLAN, 0 }, { LF_PASS_DEPOSIT, 0 }, { LF_PASS_TERRAIN_GRADIENT, 0 } }, 3, 0);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_SOLIDIFY_PLAN, 0 }, { LF_PASS_DEPOSIT, 0 }, { LF_PASS_TERRAIN_GRADIENT, 0 } }, 3, LF_MODE_STEP);
     lf_ref_deposit(&ref, z_ref, dep_ref);
     lf_sim_download(sim, LF_B_TERRAIN, 0, nt * 4, z_gpu);
     lf_sim_download(sim, LF_B_DEPOSIT, 0, nt * 4, dep_gpu);
@@ -290,7 +290,7 @@ int main(void)
     REQUIRE(max_rel_diff(tg_gpu, tg_ref, ncorner * 2, 1, 0) < 1e-4);
 
     /* --- advection: moves the liquid, retires the solid --- */
-    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_ADVECT, 0 } }, 1, 0);
+    lf_sim_run(sim, (lf_pass_call[]){ { LF_PASS_ADVECT, 0 } }, 1, LF_MODE_STEP);
     lf_ref_advect(&ref, st->dt);
     lf_sim_download(sim, LF_B_P_OUT, 0, n * sizeof(Particle), p_gpu);
     REQUIRE(max_rel_diff(&p_gpu[0].x, &ref.p[0].x, n, 12, 0) < 1e-5);
@@ -329,7 +329,7 @@ int main(void)
     lf_sim_upload(sim, LF_B_DISPATCH, LF_DISPATCH_TILES * 12, 12, d_tiles);
     lf_sim_upload(sim, LF_B_DISPATCH, LF_DISPATCH_TILE_SCAN * 12, 12, d_scan);
     lf_pass_call refresh[LF_MAX_STEP_CALLS];
-    lf_sim_run(sim, refresh, lf_sim_build_refresh(&prm, false, refresh), 1);
+    lf_sim_run(sim, refresh, lf_sim_build_refresh(&prm, false, refresh), LF_MODE_REFRESH);
     lf_sim_download(sim, LF_B_DISPATCH, LF_DISPATCH_TILES * 12, 12, d_tiles);
     REQUIRE(d_tiles[0] == ntile);
     /* mode 1 wrote (h, l) to grad; the field used the current grid, which the

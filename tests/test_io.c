@@ -15,6 +15,7 @@
 
 #include "lavaflow/lavaflow.h"
 #include "io/output.h"
+#include "io/scene.h"
 #include "testutil.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
@@ -685,6 +686,55 @@ static void test_validate(void)
     REQUIRE(lf_scene_validate(&s, NULL, err, sizeof err) == LF_SUCCESS);
 }
 
+/* The vents are checked against the heightmap given, whatever size_m says;
+ * lf_scene_resolve turns the zero-means-default values into what they mean. */
+static void test_validate_terrain_and_resolve(void)
+{
+    lf_scene s;
+    const char *ov[] = {"terrain.source=flat", "vent.x_m=200", "vent.y_m=50", "vent.rate_m3s=1"};
+    REQUIRE(load_text(&s, NULL, ov, 4) == LF_SUCCESS);
+    REQUIRE(lf_scene_validate(&s, "x.ini", err, sizeof err) == LF_SUCCESS);
+    float z[100 * 100] = {0};
+    lf_heightmap small = {.nx = 100, .ny = 100, .cell_m = 1, .z = z};
+    REQUIRE_ERR(lf_scene_validate_terrain(&s, &small, "x.ini", err, sizeof err),
+                LF_ERROR_INVALID_ARGUMENT,
+                "x.ini: [vent] x_m: must be inside the terrain [0, 100] m of the heightmap (got 200)");
+    lf_heightmap big = {.nx = 400, .ny = 400, .cell_m = 1, .z = NULL};
+    REQUIRE(lf_scene_validate_terrain(&s, &big, "x.ini", err, sizeof err) == LF_SUCCESS);
+    REQUIRE(lf_scene_validate_terrain(&s, NULL, "x.ini", err, sizeof err) ==
+            LF_ERROR_INVALID_ARGUMENT);
+    /* A file terrain's vents are checked only once its grid is known. */
+    const char *ovf[] = {"terrain.source=dem.asc", "vent.x_m=5000", "vent.rate_m3s=1"};
+    REQUIRE(load_text(&s, NULL, ovf, 3) == LF_SUCCESS);
+    REQUIRE(lf_scene_validate(&s, "x.ini", err, sizeof err) == LF_SUCCESS);
+    REQUIRE_ERR(lf_scene_validate_terrain(&s, &big, "x.ini", err, sizeof err),
+                LF_ERROR_INVALID_ARGUMENT, "[vent] x_m: must be inside the terrain [0, 400] m");
+    /* kernel_growth_max = 1 is valid and kept (no growth). */
+    const char *ov1[] = {"numerics.kernel_growth_max=1"};
+    REQUIRE(load_text(&s, NULL, ov1, 1) == LF_SUCCESS);
+    REQUIRE(lf_scene_validate(&s, "x.ini", err, sizeof err) == LF_SUCCESS);
+    lf_scene_resolve(&s);
+    REQUIRE_FEQ(s.numerics.kernel_growth_max, 1, 0);
+
+    lf_scene_defaults(&s);
+    s.numerics.velocity_model = LF_VELOCITY_DEFAULT;
+    s.lava.viscosity_model = LF_VISCOSITY_DEFAULT;
+    s.terrain.source = LF_TERRAIN_DEFAULT;
+    lf_scene_resolve(&s);
+    REQUIRE(s.numerics.velocity_model == LF_VELOCITY_GREEN);
+    REQUIRE(s.lava.viscosity_model == LF_VISCOSITY_CONSTANT);
+    REQUIRE(s.terrain.source == LF_TERRAIN_VOLCANO);
+    REQUIRE_FEQ(s.lava.viscosity_ref_k, 1420, 0); /* no vent: the vent default */
+    const char *ovt[] = {"vent.temperature_k=1350"};
+    REQUIRE(load_text(&s, NULL, ovt, 1) == LF_SUCCESS);
+    lf_scene_resolve(&s);
+    REQUIRE_FEQ(s.lava.viscosity_ref_k, 1350, 0); /* 0: the first vent's */
+    const char *ovr[] = {"vent.temperature_k=1350", "lava.viscosity_ref_k=1300"};
+    REQUIRE(load_text(&s, NULL, ovr, 2) == LF_SUCCESS);
+    lf_scene_resolve(&s);
+    REQUIRE_FEQ(s.lava.viscosity_ref_k, 1300, 0);
+}
+
 /* ---------------------------------------------------------------- terrain tests */
 
 static float zat(const lf_heightmap *hm, int i, int j)
@@ -1061,6 +1111,7 @@ int main(void)
     test_overrides();
     test_parse_errors();
     test_validate();
+    test_validate_terrain_and_resolve();
     test_procedural();
     test_volcano();
     test_png();

@@ -12,6 +12,23 @@
 
 #define TEST_SKIP 77
 
+/* lavapipe's thread count is the host's choice (the library leaves the
+ * environment alone): the tests take every online core, at most 32, as the
+ * tools do (tools/tool_common.h), before main creates a context. */
+#if defined(__GNUC__)
+#include <stdlib.h>
+#include <unistd.h>
+__attribute__((constructor)) static void lf_test_lavapipe_threads(void)
+{
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (!getenv("LP_NUM_THREADS") && ncpu > 1) {
+        char v[16];
+        snprintf(v, sizeof v, "%ld", ncpu > 32 ? 32 : ncpu);
+        setenv("LP_NUM_THREADS", v, 0);
+    }
+}
+#endif
+
 static int lf_test_failures;
 static int lf_test_checks;
 

@@ -5,9 +5,13 @@
  *                [--frames DIR [--frame-every S] [--size WxH] [--view V] [--camera Y,P[,Z]]
  *                 [--video FILE.mp4]]
  *
- * The interface is fixed, and documented, in docs/FORMATS.md.
- * Errors end in exactly one line "lavaflow: <message>" on stderr, exit status 1
- * (2 for usage errors), and no new files in DIR.
+ * The interface is documented in docs/FORMATS.md. Errors end in exactly one
+ * line "lavaflow: <message>" on stderr, exit status 1 (2 for usage errors).
+ * Each output time's files are written as soon as that time is reached, each
+ * under a temporary name renamed into place when complete; bad input is found
+ * before anything is written. SIGINT, SIGTERM and SIGHUP stop the run after
+ * the current lf_sim_advance_to, keeping the output times completed, with one
+ * line naming the last of them and exit status 128 + the signal number.
  */
 #include <errno.h>
 #include <math.h>
@@ -107,46 +111,55 @@ static void default_out_dir(const char *scene_path, char *buf, size_t len)
 
 /* ---------------------------------------------------------------- signals */
 
-/* Ctrl-C or a job timeout arrives while the GPU works, so the handler itself
- * deletes the staged files (unlink, rmdir and write are async-signal-safe) and
- * re-raises the signal, keeping the promise that DIR gets nothing partial. */
+/* The first SIGINT, SIGTERM or SIGHUP only sets got_signal: the run stops at
+ * the next piece boundary (advance), after the output time in progress is
+ * written. The same signal can arrive twice at once (timeout(1) and some
+ * batch systems signal both the process and its group), so a repeat within
+ * REPEAT_S of the first is ignored; a later one ends the process at once. The
+ * handler then removes the file being written (clock_gettime, unlink and
+ * write are async-signal-safe), so what is in DIR is still whole. */
+#define REPEAT_S 1.0
+static volatile sig_atomic_t got_signal;
+static struct timespec first_signal;
 static lf_outdir *volatile signal_outdir;
 static lf_outdir *volatile signal_framedir; /* --frames DIR, when it is not DIR itself */
 
-static void append(char *dst, size_t cap, const char *src)
-{
-    size_t n = strlen(dst), m = strlen(src);
-    if (n + m < cap)
-        memcpy(dst + n, src, m + 1);
-}
-
-static void remove_staged(lf_outdir *od)
-{
-    if (od && od->stage[0]) {
-        char path[LF_PATH_MAX + 384];
-        for (int i = 0; i < od->n_files; i++) {
-            path[0] = '\0';
-            append(path, sizeof path, od->stage);
-            append(path, sizeof path, "/");
-            append(path, sizeof path, od->files[i]);
-            unlink(path);
-        }
-        rmdir(od->stage);
-        for (int i = od->n_created - 1; i >= 0; i--)
-            rmdir(od->created[i]);
-    }
-}
-
 static void on_signal(int sig)
 {
-    remove_staged(signal_framedir);
-    remove_staged(signal_outdir);
-    static const char msg[] = "lavaflow: interrupted\n";
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (!got_signal) {
+        first_signal = now;
+        got_signal = sig;
+        return;
+    }
+    if ((double)(now.tv_sec - first_signal.tv_sec) + 1e-9 * (double)(now.tv_nsec - first_signal.tv_nsec) < REPEAT_S)
+        return;
+    lf_outdir_unlink_tmp(signal_framedir);
+    lf_outdir_unlink_tmp(signal_outdir);
+    static const char msg[] = "lavaflow: interrupted again: stopped at once\n";
     if (write(STDERR_FILENO, msg, sizeof msg - 1) < 0) {
         /* nothing more to do */
     }
     signal(sig, SIG_DFL);
     raise(sig);
+}
+
+static void catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sa.sa_flags = SA_RESTART; /* file writes and GPU waits carry on; the flag is polled */
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+}
+
+static const char *signal_name(int sig)
+{
+    return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "a signal";
 }
 
 /* ---------------------------------------------------------------- the run */
@@ -174,7 +187,10 @@ typedef struct run_state {
     lf_outdir out;
     lf_context *ctx;
     lf_sim *sim;
-    FILE *stats_file;
+    char *stats_text;       /* stats.csv as written so far: header and one row per output time */
+    size_t stats_len, stats_cap;
+    double last_out;        /* the last output time whose files are all in DIR; < 0: none yet */
+    int interrupted;        /* the signal that stopped the run, or 0 */
     double *times;
     int n_times;
     lf_particle *particles;
@@ -229,7 +245,7 @@ static int write_grid(run_state *rs, const char *prefix, double t)
         snprintf(name, sizeof name, "%s_%g.asc", prefix, t);
     else
         snprintf(name, sizeof name, "%s.asc", prefix);
-    FILE *f = lf_outdir_create(&rs->out, name, rs->err, sizeof rs->err);
+    FILE *f = lf_outdir_create(&rs->out, name, false, rs->err, sizeof rs->err);
     if (!f)
         return 1;
     const lf_heightmap *hm = &rs->terrain;
@@ -257,7 +273,7 @@ static int write_final_terrain(run_state *rs)
         offset = isfinite(lo) ? floor(lo) : 0;
         unit = fmax(0.01, (hi - offset) / 65535.0);
     }
-    FILE *f = lf_outdir_create(&rs->out, "terrain_final.png", rs->err, sizeof rs->err);
+    FILE *f = lf_outdir_create(&rs->out, "terrain_final.png", false, rs->err, sizeof rs->err);
     if (!f)
         return 1;
     lf_result r = lf_write_png16(f, rs->grid, hm->nx, hm->ny, unit, offset);
@@ -265,7 +281,7 @@ static int write_final_terrain(run_state *rs)
         return 1;
     if (r)
         return lib_fail(rs, r, "writing terrain_final.png");
-    f = lf_outdir_create(&rs->out, "terrain_final.json", rs->err, sizeof rs->err);
+    f = lf_outdir_create(&rs->out, "terrain_final.json", false, rs->err, sizeof rs->err);
     if (!f)
         return 1;
     fprintf(f,
@@ -274,6 +290,47 @@ static int write_final_terrain(run_state *rs)
             " \"row0\": \"north\",\n \"source\": \"lavaflow terrain_final: elevation = elevation_offset_m + height_unit_m * grey\"\n}\n",
             hm->nx, hm->ny, hm->cell_m, unit, offset, hm->xll, hm->yll);
     return lf_outdir_close(&rs->out, f, "terrain_final.json", rs->err, sizeof rs->err) ? 1 : 0;
+}
+
+/* Appends the row for st to rs->stats_text and writes the whole of stats.csv
+ * again under a temporary name, renamed over the last one: a reader never
+ * sees a partial row. */
+static int write_stats(run_state *rs, const lf_stats *st, double wall)
+{
+    char *row = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&row, &len);
+    if (!m) {
+        snprintf(rs->err, sizeof rs->err, "out of memory");
+        return 1;
+    }
+    if (!rs->stats_len)
+        lf_write_stats_header(m);
+    lf_write_stats_row(m, st, wall);
+    if (fclose(m) != 0 || !row) {
+        free(row);
+        snprintf(rs->err, sizeof rs->err, "out of memory");
+        return 1;
+    }
+    if (rs->stats_len + len + 1 > rs->stats_cap) {
+        size_t cap = 2 * (rs->stats_len + len + 1);
+        char *p = realloc(rs->stats_text, cap);
+        if (!p) {
+            free(row);
+            snprintf(rs->err, sizeof rs->err, "out of memory");
+            return 1;
+        }
+        rs->stats_text = p;
+        rs->stats_cap = cap;
+    }
+    memcpy(rs->stats_text + rs->stats_len, row, len + 1);
+    rs->stats_len += len;
+    free(row);
+    FILE *f = lf_outdir_create(&rs->out, "stats.csv", true, rs->err, sizeof rs->err);
+    if (!f)
+        return 1;
+    fwrite(rs->stats_text, 1, rs->stats_len, f);
+    return lf_outdir_close(&rs->out, f, "stats.csv", rs->err, sizeof rs->err) ? 1 : 0;
 }
 
 static int write_output(run_state *rs, double t)
@@ -308,13 +365,6 @@ static int write_output(run_state *rs, double t)
         rs->warned_cap = true;
     }
 
-    if (lf_write_stats_row(rs->stats_file, &st, wall)) {
-        snprintf(rs->err, sizeof rs->err, "%s/stats.csv: write error: %s", rs->out_dir,
-                 strerror(errno));
-        return 1;
-    }
-    fflush(rs->stats_file);
-
     if (read_grid(rs, LF_FIELD_THICKNESS, "reading the thickness grid") || write_grid(rs, "thickness", t))
         return 1;
     if (rs->scene.effects.thermal &&
@@ -326,24 +376,34 @@ static int write_output(run_state *rs, double t)
 
     char name[128];
     snprintf(name, sizeof name, "particles_%g.csv", t);
-    FILE *f = lf_outdir_create(&rs->out, name, rs->err, sizeof rs->err);
+    FILE *f = lf_outdir_create(&rs->out, name, false, rs->err, sizeof rs->err);
     if (!f)
         return 1;
     lf_write_particles_csv(f, rs->particles, n);
     if (lf_outdir_close(&rs->out, f, name, rs->err, sizeof rs->err))
         return 1;
 
+    /* stats.csv last: a row in it means that time's files are all in place. */
+    if (write_stats(rs, &st, wall))
+        return 1;
+    rs->last_out = t;
     progress(rs, &st);
     return 0;
 }
 
 /* Advances to t, in fixed pieces of end_s / PROGRESS_CHUNKS so that long runs
- * show progress. The pieces do not depend on timing, so runs stay reproducible. */
+ * show progress. The pieces do not depend on timing, so runs stay reproducible.
+ * 0, 1 on an error, or -1 when a signal stopped the run at a piece boundary
+ * (rs->t_cur then holds the time reached). */
 static int advance(run_state *rs, double t, double *last_print)
 {
     double chunk = rs->scene.run.end_s / PROGRESS_CHUNKS;
     double cur = rs->t_cur;
     while (cur < t) {
+        if (got_signal) {
+            rs->t_cur = cur;
+            return -1;
+        }
         double next = t;
         if (chunk > 0) {
             double b = (floor(cur / chunk * (1 + 1e-12)) + 1) * chunk;
@@ -478,7 +538,7 @@ static int write_frame(run_state *rs)
         memmove(rs->rgba + 3 * k, rs->rgba + 4 * k, 3);
     char name[64];
     snprintf(name, sizeof name, "frame_%05d.png", rs->n_frames);
-    FILE *f = lf_outdir_create(rs->frames, name, rs->err, sizeof rs->err);
+    FILE *f = lf_outdir_create(rs->frames, name, false, rs->err, sizeof rs->err);
     if (!f)
         return 1;
     int ok = stbi_write_png_to_func(png_write, f, (int)rs->frame_w, (int)rs->frame_h, 3, rs->rgba,
@@ -578,8 +638,31 @@ static int open_frames(run_state *rs)
     return 0;
 }
 
+/* A signal stopped the run at rs->t_cur, before output time `next`: the one
+ * line that says what DIR holds, and exit status 128 + the signal number. */
+static int interrupted(run_state *rs, double next)
+{
+    int sig = got_signal;
+    int n = snprintf(rs->err, sizeof rs->err, "interrupted by %s at t = %g s; ", signal_name(sig), rs->t_cur);
+    if (n < 0 || (size_t)n >= sizeof rs->err)
+        n = 0;
+    if (rs->last_out >= 0)
+        snprintf(rs->err + n, sizeof rs->err - (size_t)n, "outputs up to t = %g s are complete in %s", rs->last_out,
+                 rs->out_dir);
+    else
+        snprintf(rs->err + n, sizeof rs->err - (size_t)n, "no output time reached (the first is t = %g s), none written to %s",
+                 next, rs->out_dir);
+    if (rs->frames_dir) {
+        size_t m = strlen(rs->err);
+        snprintf(rs->err + m, sizeof rs->err - m, "; %d frame%s in %s", rs->n_frames, rs->n_frames == 1 ? "" : "s",
+                 rs->frames_dir);
+    }
+    return 128 + sig;
+}
+
 static int run(run_state *rs)
 {
+    catch_signals();
     if (tool_load_scene(rs->scene_path, rs->sets, rs->n_sets, &rs->scene, &rs->terrain, rs->err, sizeof rs->err))
         return 1;
     rs->times = output_times(&rs->scene.run, &rs->n_times);
@@ -595,11 +678,9 @@ static int run(run_state *rs)
     signal_outdir = &rs->out;
     if (rs->frames_dir && open_frames(rs))
         return 1;
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
-    signal(SIGHUP, on_signal);
 
     lf_context_desc cd = {.log = tool_log_cb, .log_user = &rs->log, .log_level = LF_LOG_WARN};
+    tool_lavapipe_threads();
     lf_result r = lf_context_create(&cd, &rs->ctx);
     if (r)
         return lib_fail(rs, r, "Vulkan");
@@ -628,11 +709,7 @@ static int run(run_state *rs)
         tool_flush_pending(&rs->log);
     }
 
-    rs->stats_file = lf_outdir_create(&rs->out, "stats.csv", rs->err, sizeof rs->err);
-    if (!rs->stats_file)
-        return 1;
-    lf_write_stats_header(rs->stats_file);
-
+    rs->last_out = -1;
     rs->wall0 = tool_now_s();
     double last_print = rs->wall0;
     /* output times and frame times, in order; a time that is both does both */
@@ -641,7 +718,10 @@ static int run(run_state *rs)
         double to = i < rs->n_times ? rs->times[i] : INFINITY;
         double tf = k < n_frames ? frame_time(rs, k) : INFINITY;
         double t = fmin(to, tf);
-        if (advance(rs, t, &last_print))
+        int a = advance(rs, t, &last_print);
+        if (a < 0)
+            return interrupted(rs, i < rs->n_times ? rs->times[i] : rs->scene.run.end_s);
+        if (a)
             return 1;
         if (to == t) {
             if (write_output(rs, t))
@@ -660,24 +740,14 @@ static int run(run_state *rs)
     if (rs->profile)
         print_profile(rs);
 
-    FILE *sf = rs->stats_file;
-    rs->stats_file = NULL;
-    if (lf_outdir_close(&rs->out, sf, "stats.csv", rs->err, sizeof rs->err))
-        return 1;
     uint32_t vmsgs = lf_context_validation_messages(rs->ctx);
     if (vmsgs)
         fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
-    /* Renaming into DIR is quick and must not be cut in half by the handler. */
-    signal(SIGINT, SIG_IGN);
-    signal(SIGTERM, SIG_IGN);
-    signal(SIGHUP, SIG_IGN);
     signal_outdir = NULL;
-    if (lf_outdir_commit(&rs->out, &rs->n_written, rs->err, sizeof rs->err))
-        return 1;
+    lf_outdir_finish(&rs->out, &rs->n_written);
     if (rs->frames == &rs->frames_out) {
         signal_framedir = NULL;
-        if (lf_outdir_commit(&rs->frames_out, NULL, rs->err, sizeof rs->err))
-            return 1;
+        lf_outdir_finish(&rs->frames_out, NULL);
     }
     if (!rs->quiet) {
         char *full = realpath(rs->out_dir, NULL);
@@ -700,10 +770,8 @@ static void run_cleanup(run_state *rs)
 {
     signal_outdir = NULL;
     signal_framedir = NULL;
-    if (rs->stats_file)
-        fclose(rs->stats_file);
-    lf_outdir_abort(&rs->frames_out); /* no-op after a commit, or when never opened */
-    lf_outdir_abort(&rs->out); /* no-op after a commit */
+    lf_outdir_abort(&rs->frames_out); /* no-op after lf_outdir_finish, or when never opened */
+    lf_outdir_abort(&rs->out);        /* keeps the files written; removes DIR only if empty and ours */
     lf_renderer_destroy(&rs->renderer);
     free(rs->rgba);
     lf_sim_destroy(&rs->sim);
@@ -712,6 +780,7 @@ static void run_cleanup(run_state *rs)
     free(rs->times);
     free(rs->particles);
     free(rs->grid);
+    free(rs->stats_text);
 }
 
 /* ---------------------------------------------------------------- main */

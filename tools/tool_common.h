@@ -1,7 +1,8 @@
 /*
  * What the command-line runner (lavaflow.c) and the viewer (view.c) share:
  * the clock, the library log callback with its held-back error line, the
- * --size parser and the scene chain (load, validate, terrain, vent check).
+ * --size parser, the scene chain (load, validate, terrain, vent check) and
+ * lavapipe's thread count. The bench uses the last.
  * Header-only (static inline), so each executable gets its own copy and no
  * build rule changes.
  */
@@ -14,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "lavaflow/lavaflow.h"
 
@@ -22,6 +24,21 @@ static inline double tool_now_s(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* lavapipe runs compute on LP_NUM_THREADS threads and defaults to one on a
+ * 2-core machine (measured: 32k particles, 85 ms per step with 1, 47 ms with
+ * 2). Unless the user chose, use every online core, at most 32; other
+ * drivers ignore the variable. The library leaves the environment alone, so
+ * this is the tool's call, made before lavapipe starts (lf_context_create). */
+static inline void tool_lavapipe_threads(void)
+{
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (!getenv("LP_NUM_THREADS") && ncpu > 1) {
+        char v[16];
+        snprintf(v, sizeof v, "%ld", ncpu > 32 ? 32 : ncpu);
+        setenv("LP_NUM_THREADS", v, 0);
+    }
 }
 
 /* ---------------------------------------------------------------- logging */

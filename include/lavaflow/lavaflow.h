@@ -206,6 +206,12 @@ LF_API lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out
                                   char *err, size_t err_len);
 LF_API void lf_heightmap_free(lf_heightmap *hm);
 
+/* lf_scene_validate, with the vents and the particle spacing checked against
+ * the heightmap the simulation gets (nx * cell_m by ny * cell_m), whatever the
+ * terrain source. lf_sim_create runs it. */
+LF_API lf_result lf_scene_validate_terrain(const lf_scene *scene, const lf_heightmap *terrain,
+                                           const char *scene_name, char *err, size_t err_len);
+
 /* ---------------------------------------------------------------- context */
 
 typedef struct lf_context lf_context;

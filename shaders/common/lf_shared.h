@@ -58,6 +58,16 @@
 #define LF_VISC_EXPONENTIAL 2
 #define LF_VISC_VFT 3
 
+/* renderer views (match lf_view; render_common.glsl) */
+#define LF_RV_TEMPERATURE 1
+#define LF_RV_THICKNESS 2
+#define LF_RV_PARTICLES 3
+
+/* The simulation passes' push-constant mode (Push.mode in sim_common.glsl). */
+#define LF_MODE_STEP 0u    /* a simulation step */
+#define LF_MODE_REFRESH 1u /* an output refresh: step_begin runs even when idle, thickness writes only scratch */
+#define LF_MODE_RELEASE 2u /* step_end plans the t = 0 release of volume vents, not a step's emission */
+
 /* Descriptor bindings: one set shared by all simulation passes; a pass uses
  * the subset it needs. P_IN / P_OUT swap every step (sort ping-pong). */
 #define LF_B_PARAMS 0     /* SimParams, read-only */

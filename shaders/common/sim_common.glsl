@@ -36,7 +36,7 @@ uvec2 tile_texel()
     return uvec2(tile % ntx, tile / ntx) * LF_TILE + gl_LocalInvocationID.xy;
 }
 
-// mode: 0 = a simulation step; 1 = an output refresh (writes only scratch).
+// mode: LF_MODE_STEP, LF_MODE_REFRESH or LF_MODE_RELEASE (lf_shared.h).
 layout(push_constant) uniform Push { uint mode; uint arg; } pc;
 
 // The neighbour grid (docs/METHOD.md §7, in one or two levels, step_begin):

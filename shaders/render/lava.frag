@@ -28,7 +28,7 @@ void main()
     float shade = hill_shade(v_normal);
     int view = int(pc.grid.w);
     vec3 c;
-    if (view == VIEW_TEMPERATURE) {
+    if (view == LF_RV_TEMPERATURE) {
         /* thickness-weighted, so the rim does not blend with the T = 0 of bare texels */
         float T = v_gT / max(v_surf.g, 1e-6);
         vec4 e = incandescence(T);

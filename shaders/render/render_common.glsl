@@ -12,9 +12,7 @@ layout(push_constant) uniform PC {
     vec4 hud;    /* target width, height (px); HUD columns, rows */
 } pc;
 
-#define VIEW_TEMPERATURE 1
-#define VIEW_THICKNESS 2
-#define VIEW_PARTICLES 3
+#include "lf_shared.h" /* LF_RV_*: the view, numbered as lf_view */
 
 vec4 surf_at(ivec2 t)
 {

@@ -17,7 +17,7 @@ void set_dispatch(uint slot, uint x, uint y)
 
 void main()
 {
-    bool refresh = pc.mode == 1u;
+    bool refresh = pc.mode == LF_MODE_REFRESH;
     float rem = st.t_target - st.t;
     bool on = refresh || (rem > 1e-6 * max(st.t_target, 1.0));
     st.is_active = on ? 1u : 0u;

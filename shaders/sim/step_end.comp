@@ -2,7 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 // End of a step's physics (one thread): picks dt from the reduced bound,
 // plans this step's emission (fractional remainders carried, the particle cap
-// enforced and counted) and advances the clock. mode 2 plans the t = 0 release
+// enforced and counted) and advances the clock. LF_MODE_RELEASE plans the t = 0 release
 // of volume vents instead.
 #include "sim_common.glsl"
 layout(local_size_x = 1) in;
@@ -37,7 +37,7 @@ float rate_integral(uint v, float a, float b)
 
 void main()
 {
-    bool release = pc.mode == 2u;
+    bool release = pc.mode == LF_MODE_RELEASE;
     float dt = 0.0;
     if (!release) {
         float bound = prm.fixed_dt > 0.0 ? prm.fixed_dt : uintBitsToFloat(st.dt_bits);

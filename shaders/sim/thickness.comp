@@ -32,7 +32,7 @@ void main()
     float lnew = min(want, st.lv_cell[particle_level(p_out[i].meta)]);
     if (pc.arg == 0u) {
         aux[i] = vec2(h, lnew);
-    } else if (pc.mode == 1u) {
+    } else if (pc.mode == LF_MODE_REFRESH) {
         grad[i] = vec4(h, lnew, 0.0, 0.0);
     } else {
         p_out[i].h = h;

@@ -1,9 +1,8 @@
 /*
- * Output files: the staged output directory and the ASC / CSV writers.
- * Files are written into DIR/.lavaflow-partial-PID and renamed into DIR only
- * when the whole run has succeeded (rename is atomic within one filesystem).
+ * Output files: the output directory, whose files are each written under a
+ * temporary name and renamed into place when complete, and the ASC / CSV
+ * writers.
  */
-#include <dirent.h>
 #include <errno.h>
 #include <inttypes.h>
 #include <math.h>
@@ -64,24 +63,6 @@ static lf_result make_dirs(lf_outdir *od, const char *dir, char *err, size_t err
     return LF_SUCCESS;
 }
 
-/* Empties and removes a stale staging directory (same PID as a crashed run). */
-static void remove_tree_flat(const char *dir)
-{
-    DIR *d = opendir(dir);
-    if (!d)
-        return;
-    struct dirent *e;
-    char path[LF_PATH_MAX + 320];
-    while ((e = readdir(d))) {
-        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
-            continue;
-        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
-        unlink(path);
-    }
-    closedir(d);
-    rmdir(dir);
-}
-
 static void outdir_free(lf_outdir *od)
 {
     for (int i = 0; i < od->n_files; i++)
@@ -99,108 +80,126 @@ lf_result lf_outdir_open(lf_outdir *od, const char *dir, char *err, size_t err_l
         return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "output directory name too long");
     strcpy(od->dir, dir);
     lf_result r = make_dirs(od, dir, err, err_len);
-    if (r) {
+    if (r)
         lf_outdir_abort(od);
-        return r;
-    }
-    snprintf(od->stage, sizeof od->stage, "%s/.lavaflow-partial-%ld", dir, (long)getpid());
-    remove_tree_flat(od->stage);
-    if (mkdir(od->stage, 0777) != 0) {
-        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create directory: %s", od->stage,
-                    strerror(errno));
-        od->stage[0] = '\0';
-        lf_outdir_abort(od);
-        return r;
-    }
-    return LF_SUCCESS;
+    return r;
 }
 
-FILE *lf_outdir_create(lf_outdir *od, const char *name, char *err, size_t err_len)
+static int find_file(const lf_outdir *od, const char *name)
 {
-    if (!od->stage[0] || !name[0] || strchr(name, '/')) {
+    for (int i = 0; i < od->n_files; i++)
+        if (!strcmp(od->files[i], name))
+            return i;
+    return -1;
+}
+
+FILE *lf_outdir_create(lf_outdir *od, const char *name, bool rewrite, char *err, size_t err_len)
+{
+    if (!od->dir[0] || !name[0] || strchr(name, '/') || name[0] == '.') {
         lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: bad output file name", name);
         return NULL;
     }
-    for (int i = 0; i < od->n_files; i++)
-        if (!strcmp(od->files[i], name)) {
-            lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
-                    "%s/%s: written twice (output times too close to tell apart with %%g?)",
-                    od->dir, name);
-            return NULL;
-        }
-    if (od->n_files == od->cap_files) {
-        int cap = od->cap_files ? 2 * od->cap_files : 16;
-        char **nf = realloc(od->files, (size_t)cap * sizeof *nf);
-        if (!nf) {
-            lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "out of memory");
-            return NULL;
-        }
-        od->files = nf;
-        od->cap_files = cap;
+    if (od->open) {
+        lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s/%s: another output file is still open", od->dir, name);
+        return NULL;
     }
-    char path[LF_PATH_MAX + 384];
-    int w = snprintf(path, sizeof path, "%s/%s", od->stage, name);
-    char *copy = dup_string(name);
-    if (w < 0 || (size_t)w >= sizeof path || !copy) {
-        free(copy);
+    if (!rewrite && find_file(od, name) >= 0) {
+        lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
+                "%s/%s: written twice (output times too close to tell apart with %%g?)", od->dir, name);
+        return NULL;
+    }
+    int w = snprintf(od->tmp, sizeof od->tmp, "%s/.%s.tmp.%ld", od->dir, name, (long)getpid());
+    if (w < 0 || (size_t)w >= sizeof od->tmp) {
         lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: output path too long", name);
         return NULL;
     }
-    FILE *f = fopen(path, "w");
+    FILE *f = fopen(od->tmp, "w");
     if (!f) {
-        free(copy);
-        lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create: %s", path, strerror(errno));
+        lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create: %s", od->tmp, strerror(errno));
         return NULL;
     }
-    od->files[od->n_files++] = copy;
+    od->open = f;
+    od->tmp_open = 1;
     return f;
 }
 
 lf_result lf_outdir_close(lf_outdir *od, FILE *f, const char *name, char *err, size_t err_len)
 {
+    if (!f || f != od->open)
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s/%s: not the open output file", od->dir, name);
     bool bad = ferror(f) != 0;
     int e = errno;
     if (fclose(f) != 0 && !bad) {
         bad = true;
         e = errno;
     }
-    if (bad)
-        return lf_fail(err, err_len, LF_ERROR_IO, "%s/%s: write error: %s", od->dir, name,
-                       strerror(e));
+    od->open = NULL;
+    if (bad) {
+        od->tmp_open = 0;
+        unlink(od->tmp);
+        return lf_fail(err, err_len, LF_ERROR_IO, "%s/%s: write error: %s", od->dir, name, strerror(e));
+    }
+    char to[LF_PATH_MAX + 320];
+    snprintf(to, sizeof to, "%s/%s", od->dir, name);
+    int i = find_file(od, name);
+    char *copy = i < 0 ? dup_string(name) : NULL;
+    if (i < 0 && od->n_files == od->cap_files && copy) {
+        int cap = od->cap_files ? 2 * od->cap_files : 16;
+        char **nf = realloc(od->files, (size_t)cap * sizeof *nf);
+        if (nf) {
+            od->files = nf;
+            od->cap_files = cap;
+        } else {
+            free(copy);
+            copy = NULL;
+        }
+    }
+    if (i < 0 && !copy) {
+        od->tmp_open = 0;
+        unlink(od->tmp);
+        return lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "out of memory");
+    }
+    if (rename(od->tmp, to) != 0) {
+        e = errno;
+        od->tmp_open = 0;
+        unlink(od->tmp);
+        free(copy);
+        return lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot move into place: %s", to, strerror(e));
+    }
+    od->tmp_open = 0;
+    if (copy)
+        od->files[od->n_files++] = copy;
     return LF_SUCCESS;
 }
 
-lf_result lf_outdir_commit(lf_outdir *od, int *n_files, char *err, size_t err_len)
+void lf_outdir_unlink_tmp(lf_outdir *od)
 {
-    char from[LF_PATH_MAX + 384], to[LF_PATH_MAX + 384];
-    for (int i = 0; i < od->n_files; i++) {
-        snprintf(from, sizeof from, "%s/%s", od->stage, od->files[i]);
-        snprintf(to, sizeof to, "%s/%s", od->dir, od->files[i]);
-        if (rename(from, to) != 0) {
-            lf_result r = lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot move into place: %s",
-                                  to, strerror(errno));
-            lf_outdir_abort(od);
-            return r;
-        }
-    }
+    if (od && od->tmp_open)
+        unlink(od->tmp);
+}
+
+void lf_outdir_finish(lf_outdir *od, int *n_files)
+{
     if (n_files)
         *n_files = od->n_files;
-    rmdir(od->stage);
+    if (od->open) { /* a caller's bug: never leave the temporary file behind */
+        fclose(od->open);
+        od->open = NULL;
+        od->tmp_open = 0;
+        unlink(od->tmp);
+    }
     outdir_free(od);
-    return LF_SUCCESS;
 }
 
 void lf_outdir_abort(lf_outdir *od)
 {
     if (!od)
         return;
-    if (od->stage[0]) {
-        char path[LF_PATH_MAX + 384];
-        for (int i = 0; i < od->n_files; i++) {
-            snprintf(path, sizeof path, "%s/%s", od->stage, od->files[i]);
-            unlink(path);
-        }
-        rmdir(od->stage);
+    if (od->open) {
+        fclose(od->open);
+        od->open = NULL;
+        od->tmp_open = 0;
+        unlink(od->tmp);
     }
     /* Only the directories we made, newest first; rmdir fails harmlessly if not empty. */
     for (int i = od->n_created - 1; i >= 0; i--)

@@ -1,42 +1,55 @@
 /*
- * Output files (internal to the library and its tools): a staged output
- * directory, so a failed run leaves nothing half-written in DIR, and the
- * writers for the ESRI ASCII grids and CSV tables of docs/FORMATS.md.
+ * Output files (internal to the library and its tools): an output directory
+ * whose every file appears whole or not at all, and the writers for the ESRI
+ * ASCII grids and CSV tables of docs/FORMATS.md.
  */
 #ifndef LF_IO_OUTPUT_H
 #define LF_IO_OUTPUT_H
 
+#include <signal.h>
 #include <stdio.h>
 #include "lavaflow/lavaflow.h"
 
 #define LF_NODATA_VALUE (-9999.0)
 #define LF_OUTDIR_MAX_CREATED 32
 
+/* Each file is written to DIR/.NAME.tmp.PID and renamed to DIR/NAME when it
+ * is closed (rename is atomic within one filesystem), so a reader, or a run
+ * cut short, never sees half a file. One file is open at a time. */
 typedef struct lf_outdir {
     char dir[LF_PATH_MAX];
-    char stage[LF_PATH_MAX + 64];  /* DIR/.lavaflow-partial-PID */
+    FILE *open;                     /* the file from lf_outdir_create not yet closed, or NULL */
+    char tmp[LF_PATH_MAX + 320];    /* its temporary path */
+    volatile sig_atomic_t tmp_open; /* tmp names a file that exists: a signal handler may unlink it */
     int n_files, cap_files;
-    char **files;                   /* names (no directory) of the staged files */
+    char **files;                   /* names (no directory) of the files written so far */
     int n_created;                  /* directories lf_outdir_open created, for abort */
     char *created[LF_OUTDIR_MAX_CREATED];
 } lf_outdir;
 
-/* Creates DIR (and parents) if needed, and an empty staging directory inside it. */
+/* Creates DIR (and parents) if needed. */
 lf_result lf_outdir_open(lf_outdir *od, const char *dir, char *err, size_t err_len);
 
-/* Creates NAME (a plain file name) in the staging directory, opened for writing.
- * Returns NULL with err filled on failure, including a name already staged. */
-FILE *lf_outdir_create(lf_outdir *od, const char *name, char *err, size_t err_len);
+/* Opens NAME (a plain file name) for writing, as a temporary file in DIR.
+ * Returns NULL with err filled on failure, including a name already written
+ * in this run unless `rewrite` is set, or another file still open. */
+FILE *lf_outdir_create(lf_outdir *od, const char *name, bool rewrite, char *err, size_t err_len);
 
-/* Closes a file from lf_outdir_create, reporting write errors (e.g. a full disk). */
+/* Closes a file from lf_outdir_create and renames it into place, replacing a
+ * file of that name; on a write error (e.g. a full disk) the temporary file
+ * is removed and DIR/NAME is left as it was. */
 lf_result lf_outdir_close(lf_outdir *od, FILE *f, const char *name, char *err, size_t err_len);
 
-/* Moves every staged file into DIR (replacing files of the same name), removes
- * the staging directory and frees od. *n_files (may be NULL) gets the count. */
-lf_result lf_outdir_commit(lf_outdir *od, int *n_files, char *err, size_t err_len);
+/* Async-signal-safe: removes the open file's temporary file, if any. */
+void lf_outdir_unlink_tmp(lf_outdir *od);
 
-/* Deletes the staged files, the staging directory and any directory that
- * lf_outdir_open created, and frees od. Safe on a zeroed or committed od. */
+/* Frees od after a run; *n_files (may be NULL) gets the number of distinct
+ * files written. */
+void lf_outdir_finish(lf_outdir *od, int *n_files);
+
+/* After a failure: closes and removes an open temporary file, removes the
+ * directories that lf_outdir_open created if they are still empty, and frees
+ * od. Files already renamed into place stay. Safe on a zeroed or finished od. */
 void lf_outdir_abort(lf_outdir *od);
 
 /* ESRI ASCII grid: ncols, nrows, xllcorner, yllcorner, cellsize, NODATA_value,

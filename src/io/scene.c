@@ -10,74 +10,18 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/scene.h"
 #include "util.h"
 
 #define LINE_MAX_LEN 4096
 
-/* ---------------------------------------------------------------- defaults */
-
-static void vent_defaults(lf_vent_desc *v, const char *name)
-{
-    memset(v, 0, sizeof *v);
-    snprintf(v->name, sizeof v->name, "%s", name ? name : "");
-    v->x_m = 200.0;
-    v->y_m = 200.0;
-    v->radius_m = 5.0;
-    v->start_s = 0.0;
-    v->stop_s = INFINITY;
-    v->temperature_k = 1420.0;
-}
-
-static const double default_output_times[] = {600.0, 1800.0, 3600.0};
-
-void lf_scene_defaults(lf_scene *s)
-{
-    if (!s)
-        return; /* the library never crashes on a NULL argument */
-    memset(s, 0, sizeof *s);
-    s->terrain.source = LF_TERRAIN_VOLCANO;
-    s->terrain.size_m[0] = 400.0;
-    s->terrain.size_m[1] = 400.0;
-    s->terrain.cell_m = 1.0;
-    s->terrain.elevation_unit_m = 1.0;
-
-    s->lava.density_kgm3 = 2700.0;
-    s->lava.viscosity_model = LF_VISCOSITY_CONSTANT;
-    s->lava.viscosity_pas = 1000.0;
-    s->lava.viscosity_b_per_k = 0.04;
-    s->lava.vft_a = -4.7;
-    s->lava.vft_b = 5429.7;
-    s->lava.vft_c = 595.5;
-    s->lava.viscosity_max_pas = 1e9;
-    s->lava.yield_strength_pa = 0.0;
-
-    s->thermal.ambient_k = 300.0;
-    s->thermal.ground_k = 300.0;
-    s->thermal.specific_heat_jkgk = 1150.0;
-    s->thermal.emissivity = 0.95;
-    s->thermal.convection_wm2k = 20.0;
-    s->thermal.ground_conductivity_wmk = 2.0;
-    s->thermal.lava_conductivity_wmk = 1.5;
-    s->thermal.solidus_k = 1270.0;
-
-    s->numerics.particle_spacing_m = 1.0;
-    s->numerics.particle_height_m = 1.0;
-    s->numerics.kernel_radius_factor = 2.0;
-    s->numerics.kernel_growth_max = 8.0;
-    s->numerics.velocity_model = LF_VELOCITY_GREEN;
-    s->numerics.shape_factor = 2.5;
-    s->numerics.cfl = 0.25;
-    s->numerics.max_dt_s = 10.0;
-    s->numerics.max_particles = 1000000;
-
-    s->run.end_s = 3600.0;
-    s->run.n_output_times = (int)LF_ARRAY_LEN(default_output_times);
-    for (int i = 0; i < s->run.n_output_times; i++)
-        s->run.output_times_s[i] = default_output_times[i];
-    s->run.output_every_s = 0.0;
-}
-
-/* ---------------------------------------------------------------- key table */
+/* ---------------------------------------------------------------- key table
+ *
+ * Every scene key, once: its type, default, valid range, unit and a line of
+ * description. lf_scene_defaults, lf_scene_validate and the key tables of
+ * docs/FORMATS.md (lf_scene_write_key_tables) all read it. Checks that involve
+ * two keys or the terrain stay in lf_scene_validate; `also` states them for
+ * the docs. */
 
 enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_COUNT };
 static const char *const section_names[S_COUNT] = {
@@ -97,79 +41,243 @@ enum vtype {
     V_TIMES,      /* run.output_times_s */
 };
 
+/* The names of the enum values, indexed by value; [0] is the DEFAULT alias. */
+static const char *const source_names[] = {NULL, "flat", "plane", "volcano"};
+static const char *const visc_names[] = {NULL, "constant", "exponential", "vft"};
+static const char *const vel_names[] = {NULL, "local", "green", "green_series", "explicit"};
+
+/* Which terrains a key's range check applies to. */
+enum when { W_ALWAYS, W_PROCEDURAL, W_PLANE, W_FILE };
+
+/* Range flags: an open end, and CAP (hi is a sanity cap: its own message). */
+enum { LO_OPEN = 1, HI_OPEN = 2, CAP = 4 };
+
 typedef struct keydef {
     enum section sec;
     const char *key;
     enum vtype type;
-    size_t off; /* offset into the section's struct */
+    size_t off;      /* offset into the section's struct */
+    double def;      /* default: the number, count, bool (0/1) or enum value; V_SIZE2: both */
+    double lo, hi;   /* valid range of numbers and counts (+-INFINITY: open-ended) */
+    unsigned fl;     /* LO_OPEN, HI_OPEN, CAP */
+    enum when when;
+    const char *unit;
+    const char *doc;  /* one line, Markdown */
+    const char *also; /* constraints checked across keys, for the docs */
 } keydef;
 
-#define KT(f, t) {S_TERRAIN, #f, t, offsetof(lf_terrain_desc, f)}
-#define KV(f, t) {S_VENT, #f, t, offsetof(lf_vent_desc, f)}
-#define KL(f, t) {S_LAVA, #f, t, offsetof(lf_lava_desc, f)}
-#define KH(f, t) {S_THERMAL, #f, t, offsetof(lf_thermal_desc, f)}
-#define KN(f, t) {S_NUMERICS, #f, t, offsetof(lf_numerics_desc, f)}
-#define KE(f, t) {S_EFFECTS, #f, t, offsetof(lf_effects_desc, f)}
-#define KR(f, t) {S_RUN, #f, t, offsetof(lf_run_desc, f)}
+#define ANY .lo = -INFINITY, .hi = INFINITY
+#define GT(a) .lo = (a), .hi = INFINITY, .fl = LO_OPEN
+#define GE(a) .lo = (a), .hi = INFINITY
+#define IN(a, b) .lo = (a), .hi = (b)                     /* [a, b] */
+#define IN_OC(a, b) .lo = (a), .hi = (b), .fl = LO_OPEN  /* (a, b] */
+#define IN_CO(a, b) .lo = (a), .hi = (b), .fl = HI_OPEN  /* [a, b) */
+#define GT_CAP(a, b) .lo = (a), .hi = (b), .fl = LO_OPEN | CAP
+#define GE_CAP(a, b) .lo = (a), .hi = (b), .fl = CAP
+
+#define KT(f, t, ...) {S_TERRAIN, #f, t, offsetof(lf_terrain_desc, f), __VA_ARGS__}
+#define KV(f, t, ...) {S_VENT, #f, t, offsetof(lf_vent_desc, f), __VA_ARGS__}
+#define KL(f, t, ...) {S_LAVA, #f, t, offsetof(lf_lava_desc, f), __VA_ARGS__}
+#define KH(f, t, ...) {S_THERMAL, #f, t, offsetof(lf_thermal_desc, f), __VA_ARGS__}
+#define KN(f, t, ...) {S_NUMERICS, #f, t, offsetof(lf_numerics_desc, f), __VA_ARGS__}
+#define KE(f, t, ...) {S_EFFECTS, #f, t, offsetof(lf_effects_desc, f), __VA_ARGS__}
+#define KR(f, t, ...) {S_RUN, #f, t, offsetof(lf_run_desc, f), __VA_ARGS__}
+
+static const double default_output_times[] = {600.0, 1800.0, 3600.0};
 
 static const keydef keys[] = {
-    {S_TERRAIN, "source", V_SOURCE, offsetof(lf_terrain_desc, source)},
-    KT(size_m, V_SIZE2),
-    KT(cell_m, V_NUM),
-    KT(slope_deg, V_NUM),
-    KT(downhill_azimuth_deg, V_NUM),
-    KT(elevation_unit_m, V_NUM),
-    KT(elevation_offset_m, V_NUM),
+    KT(source, V_SOURCE, .def = LF_TERRAIN_VOLCANO,
+       .doc = "`flat`, `plane`, `volcano` (built in, see [Terrains](#terrains)), or a path to a "
+              "`.png` or `.asc` file (case-insensitive extension). In a scene file a relative "
+              "path is relative to the scene file's directory; in `--set` it is relative to the "
+              "current directory. A path may be written in double quotes."),
+    KT(size_m, V_SIZE2, .def = 400, GT(0), .when = W_PROCEDURAL, .unit = "m",
+       .doc = "extent in x and y, for flat / plane / volcano. The grid has "
+              "`round(size / cell_m)` cells per side.",
+       .also = "2 to 16384 cells per side"),
+    KT(cell_m, V_NUM, .def = 1, GT(0), .when = W_PROCEDURAL, .unit = "m",
+       .doc = "grid spacing of flat / plane / volcano; for a PNG, metres per pixel. An `.asc` "
+              "file has its own `cellsize`. For a file terrain, if the key is not given (or is "
+              "0), the PNG's sidecar `cell_size_m` is used, else 1.",
+       .also = "a file terrain: ≥ 0"),
+    KT(slope_deg, V_NUM, .def = 0, IN_CO(0, 90), .when = W_PLANE, .unit = "°",
+       .doc = "plane: inclination."),
+    KT(downhill_azimuth_deg, V_NUM, .def = 0, ANY, .when = W_PLANE, .unit = "°",
+       .doc = "plane: direction of steepest descent, counter-clockwise from east: 0 = +x "
+              "(east), 90 = +y (north)."),
+    KT(elevation_unit_m, V_NUM, .def = 1, GE(0), .when = W_FILE, .unit = "m",
+       .doc = "PNG: metres per grey level. If not given (or 0), the sidecar's `height_unit_m`, "
+              "else 1."),
+    KT(elevation_offset_m, V_NUM, .def = 0, ANY, .when = W_FILE, .unit = "m",
+       .doc = "PNG: elevation of grey level 0."),
 
-    KV(x_m, V_NUM),
-    KV(y_m, V_NUM),
-    KV(radius_m, V_NUM),
-    KV(volume_m3, V_NUM),
-    KV(rate_m3s, V_NUM),
-    {S_VENT, "rate_table", V_RATE_TABLE, 0},
-    KV(start_s, V_NUM),
-    KV(stop_s, V_NUM_INF),
-    KV(temperature_k, V_NUM),
+    KV(x_m, V_NUM, .def = 200, ANY, .unit = "m", .doc = "vent centre, x (east), terrain-local.",
+       .also = "inside the terrain"),
+    KV(y_m, V_NUM, .def = 200, ANY, .unit = "m", .doc = "vent centre, y (north), terrain-local.",
+       .also = "inside the terrain"),
+    KV(radius_m, V_NUM, .def = 5, GT(0), .unit = "m", .doc = "vent radius.",
+       .also = "not larger than the terrain"),
+    KV(volume_m3, V_NUM, .def = 0, GE(0), .unit = "m³",
+       .doc = "if > 0: this volume is released at t = 0 as a uniform cylinder of radius "
+              "`radius_m`."),
+    KV(rate_m3s, V_NUM, .def = 0, GE(0), .unit = "m³/s",
+       .doc = "constant effusion rate between `start_s` and `stop_s`."),
+    {S_VENT, "rate_table", V_RATE_TABLE, 0, .unit = "s : m³/s",
+     .doc = "piecewise-linear effusion rate `t_s:rate_m3s, ...`; when given it replaces "
+            "`rate_m3s`.",
+     .also = "t ≥ 0 increasing, rate ≥ 0, at most 32 points"},
+    KV(start_s, V_NUM, .def = 0, GE(0), .unit = "s", .doc = "effusion starts."),
+    KV(stop_s, V_NUM_INF, .def = INFINITY, ANY, .unit = "s", .doc = "effusion stops.",
+       .also = "≥ `start_s`"),
+    KV(temperature_k, V_NUM, .def = 1420, GT_CAP(0, 5000), .unit = "K",
+       .doc = "eruption temperature.", .also = "> `vft_c` with the vft model"),
 
-    KL(density_kgm3, V_NUM),
-    KL(viscosity_model, V_VISC),
-    KL(viscosity_pas, V_NUM),
-    KL(viscosity_b_per_k, V_NUM),
-    KL(viscosity_ref_k, V_NUM),
-    KL(vft_a, V_NUM),
-    KL(vft_b, V_NUM),
-    KL(vft_c, V_NUM),
-    KL(viscosity_max_pas, V_NUM),
-    KL(yield_strength_pa, V_NUM),
+    KL(density_kgm3, V_NUM, .def = 2700, GT_CAP(0, 1e5), .unit = "kg/m³", .doc = "lava density."),
+    KL(viscosity_model, V_VISC, .def = LF_VISCOSITY_CONSTANT,
+       .doc = "`constant`, `exponential` (μ = μ₀ exp(−b (T − T_ref)), Dragoni 1989), or `vft` "
+              "(log10 μ = a + b / (T − c), Giordano et al. 2008). The temperature only changes "
+              "with `thermal = on`."),
+    KL(viscosity_pas, V_NUM, .def = 1000, GT_CAP(0, 1e15), .unit = "Pa s",
+       .doc = "the constant viscosity, or μ₀ at the eruption temperature (exponential)."),
+    KL(viscosity_b_per_k, V_NUM, .def = 0.04, GE_CAP(0, 10), .unit = "1/K",
+       .doc = "exponential: b."),
+    KL(viscosity_ref_k, V_NUM, .def = 0, GE_CAP(0, 5000), .unit = "K",
+       .doc = "exponential: the temperature at which μ = `viscosity_pas`; 0 means the first "
+              "vent's `temperature_k`."),
+    KL(vft_a, V_NUM, .def = -4.7, ANY, .doc = "vft: a (μ in Pa s)."),
+    KL(vft_b, V_NUM, .def = 5429.7, ANY, .unit = "K", .doc = "vft: b."),
+    KL(vft_c, V_NUM, .def = 595.5, GE(0), .unit = "K", .doc = "vft: c."),
+    KL(viscosity_max_pas, V_NUM, .def = 1e9, GT_CAP(0, 1e20), .unit = "Pa s",
+       .doc = "upper cap on the viscosity.", .also = "≥ `viscosity_pas` unless vft"),
+    KL(yield_strength_pa, V_NUM, .def = 0, GE_CAP(0, 1e9), .unit = "Pa",
+       .doc = "Bingham yield strength τ_y: no flow where the basal stress ρ g h \\|∇S\\| ≤ τ_y, "
+              "and the plug-flow factor 1 − 3ξ/2 + ξ³/2 (ξ = τ_y / stress) above it, in every "
+              "velocity model."),
 
-    KH(ambient_k, V_NUM),
-    KH(ground_k, V_NUM),
-    KH(specific_heat_jkgk, V_NUM),
-    KH(emissivity, V_NUM),
-    KH(convection_wm2k, V_NUM),
-    KH(ground_conductivity_wmk, V_NUM),
-    KH(lava_conductivity_wmk, V_NUM),
-    KH(solidus_k, V_NUM),
+    KH(ambient_k, V_NUM, .def = 300, GE_CAP(0, 5000), .unit = "K",
+       .doc = "air temperature (radiation and convection sink); 0 K gives the radiative "
+              "closed form."),
+    KH(ground_k, V_NUM, .def = 300, GE_CAP(0, 5000), .unit = "K", .doc = "ground temperature."),
+    KH(specific_heat_jkgk, V_NUM, .def = 1150, GT(0), .unit = "J/(kg K)",
+       .doc = "lava specific heat."),
+    KH(emissivity, V_NUM, .def = 0.95, IN(0, 1),
+       .doc = "radiative emissivity of the lava surface."),
+    KH(convection_wm2k, V_NUM, .def = 20, GE_CAP(0, 1e6), .unit = "W/(m² K)",
+       .doc = "air convection coefficient."),
+    KH(ground_conductivity_wmk, V_NUM, .def = 2, GE_CAP(0, 1e4), .unit = "W/(m K)",
+       .doc = "conduction to the ground, across the lava thickness: flux k (T − T_ground) / h."),
+    KH(lava_conductivity_wmk, V_NUM, .def = 1.5, GE_CAP(0, 1e4), .unit = "W/(m K)",
+       .doc = "lateral conduction between particles (an SPH Laplacian)."),
+    KH(solidus_k, V_NUM, .def = 1270, GT_CAP(0, 5000), .unit = "K",
+       .doc = "with `solidify = on`, a particle that cools below this joins the terrain."),
 
-    KN(particle_spacing_m, V_NUM),
-    KN(particle_height_m, V_NUM),
-    KN(kernel_radius_factor, V_NUM),
-    KN(kernel_growth_max, V_NUM),
-    KN(velocity_model, V_VEL),
-    KN(shape_factor, V_NUM),
-    KN(cfl, V_NUM),
-    KN(max_dt_s, V_NUM),
-    KN(fixed_dt_s, V_NUM),
-    KN(max_particles, V_COUNT),
+    KN(particle_spacing_m, V_NUM, .def = 1, GT(0), .unit = "m",
+       .doc = "particle spacing: sets the particle volume and the reference kernel radius.",
+       .also = "≤ the smaller terrain side"),
+    KN(particle_height_m, V_NUM, .def = 1, GT_CAP(0, 1000), .unit = "m",
+       .doc = "effusion: each new particle has volume `spacing² × particle_height_m`."),
+    KN(kernel_radius_factor, V_NUM, .def = 2, GT_CAP(0, 100),
+       .doc = "η: kernel radius `l_i = η √(V_i / h_i)`."),
+    KN(kernel_growth_max, V_NUM, .def = 8, GE_CAP(1, 100),
+       .doc = "cap: `l_i ≤ kernel_growth_max × η × spacing`; 1 keeps every kernel at "
+              "`η × spacing` or below."),
+    KN(velocity_model, V_VEL, .def = LF_VELOCITY_GREEN,
+       .doc = "`local` (lubrication, u = −ρ g h² ∇S / 3μ), `green` (Shepard-normalised K0 "
+              "Green's kernel), `green_series` (the two-term K0 series), `explicit` (inertial "
+              "shallow water with explicit viscosity)."),
+    KN(shape_factor, V_NUM, .def = 2.5, GT_CAP(0, 100),
+       .doc = "β, the velocity profile's shape factor ([METHOD.md](METHOD.md) §3)."),
+    KN(cfl, V_NUM, .def = 0.25, IN_OC(0, 1),
+       .doc = "fraction of the advective and diffusive time-step bounds."),
+    KN(max_dt_s, V_NUM, .def = 10, GT(0), .unit = "s", .doc = "upper bound on one time step."),
+    KN(fixed_dt_s, V_NUM, .def = 0, GE(0), .unit = "s",
+       .doc = "if > 0, every step takes this dt and the adaptive bounds are ignored: for "
+              "stability studies (`lavaflow-bench`), not for production runs. 0: off."),
+    KN(max_particles, V_COUNT, .def = 1000000, GE(1),
+       .doc = "particle cap; volume that cannot be emitted is counted in `capped_m3`."),
 
-    KE(thermal, V_BOOL),
-    KE(solidify, V_BOOL),
+    KE(thermal, V_BOOL, .def = 0,
+       .doc = "cooling by radiation, convection, conduction to the ground and between "
+              "particles; with it the viscosity follows the temperature. Off: the temperature "
+              "stays at the vent's."),
+    KE(solidify, V_BOOL, .def = 0,
+       .doc = "lava below `solidus_k` joins the terrain: its volume is added to the heightmap "
+              "over its footprint and later lava flows over it.",
+       .also = "needs `thermal = on`"),
 
-    KR(end_s, V_NUM),
-    {S_RUN, "output_times_s", V_TIMES, 0},
-    KR(output_every_s, V_NUM),
+    KR(end_s, V_NUM, .def = 3600, GE(0), .unit = "s", .doc = "simulated duration."),
+    {S_RUN, "output_times_s", V_TIMES, 0, .unit = "s",
+     .doc = "times at which outputs are written.",
+     .also = "increasing, each in [0, `end_s`], 1 to 256"},
+    KR(output_every_s, V_NUM, .def = 0, GE(0), .unit = "s",
+       .doc = "if > 0, replaces the list: outputs at every multiple of it below `end_s`, and "
+              "at `end_s`. 0: off.",
+       .also = "at most 100000 outputs"),
 };
 #define N_KEYS ((int)LF_ARRAY_LEN(keys))
+
+static const char *const *enum_names(enum vtype t, int *n)
+{
+    switch (t) {
+    case V_SOURCE: *n = (int)LF_ARRAY_LEN(source_names); return source_names;
+    case V_VISC: *n = (int)LF_ARRAY_LEN(visc_names); return visc_names;
+    case V_VEL: *n = (int)LF_ARRAY_LEN(vel_names); return vel_names;
+    default: *n = 0; return NULL;
+    }
+}
+
+/* Writes key kd's default into base, the section's struct. */
+static void set_default(const keydef *kd, void *base)
+{
+    void *field = (char *)base + kd->off;
+    switch (kd->type) {
+    case V_NUM:
+    case V_NUM_INF: *(double *)field = kd->def; break;
+    case V_BOOL: *(bool *)field = kd->def != 0; break;
+    case V_COUNT: *(uint32_t *)field = (uint32_t)kd->def; break;
+    case V_SIZE2: ((double *)field)[0] = ((double *)field)[1] = kd->def; break;
+    case V_SOURCE: *(lf_terrain_source *)field = (lf_terrain_source)kd->def; break;
+    case V_VISC: *(lf_viscosity_model *)field = (lf_viscosity_model)kd->def; break;
+    case V_VEL: *(lf_velocity_model *)field = (lf_velocity_model)kd->def; break;
+    case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
+    case V_TIMES: {
+        lf_run_desc *run = base;
+        run->n_output_times = (int)LF_ARRAY_LEN(default_output_times);
+        for (int i = 0; i < run->n_output_times; i++)
+            run->output_times_s[i] = default_output_times[i];
+        break;
+    }
+    }
+}
+
+static void section_defaults(enum section sec, void *base)
+{
+    for (int k = 0; k < N_KEYS; k++)
+        if (keys[k].sec == sec)
+            set_default(&keys[k], base);
+}
+
+/* ---------------------------------------------------------------- defaults */
+
+static void vent_defaults(lf_vent_desc *v, const char *name)
+{
+    memset(v, 0, sizeof *v);
+    snprintf(v->name, sizeof v->name, "%s", name ? name : "");
+    section_defaults(S_VENT, v);
+}
+
+void lf_scene_defaults(lf_scene *s)
+{
+    if (!s)
+        return; /* the library never crashes on a NULL argument */
+    memset(s, 0, sizeof *s);
+    section_defaults(S_TERRAIN, &s->terrain);
+    section_defaults(S_LAVA, &s->lava);
+    section_defaults(S_THERMAL, &s->thermal);
+    section_defaults(S_NUMERICS, &s->numerics);
+    section_defaults(S_EFFECTS, &s->effects);
+    section_defaults(S_RUN, &s->run);
+}
 
 static int find_section(const char *name)
 {
@@ -232,6 +340,20 @@ static bool ends_with_ci(const char *s, const char *suffix)
 {
     size_t n = strlen(s), m = strlen(suffix);
     return n >= m && ieq(s + n - m, suffix);
+}
+
+/* "a, b or c" from names[1..n-1] (names[0] is the DEFAULT alias). */
+static void join_names(const char *const *names, int n, const char *last, char *buf, size_t len)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int i = 1; i < n && used < len; i++) {
+        const char *sep = i == 1 ? "" : i == n - 1 ? last : ", ";
+        int w = snprintf(buf + used, len - used, "%s%s", sep, names[i]);
+        if (w < 0)
+            break;
+        used += (size_t)w;
+    }
 }
 
 /* 0: ok, 1: not a number, 2: not finite (or NaN). */
@@ -304,17 +426,11 @@ static lf_result parse_bool(parser *p, const char *where, const char *v, bool *o
 static lf_result parse_source(parser *p, const char *where, char *v, bool from_file,
                               lf_terrain_desc *t)
 {
-    if (ieq(v, "flat")) {
-        t->source = LF_TERRAIN_FLAT;
-        return LF_SUCCESS;
-    }
-    if (ieq(v, "plane")) {
-        t->source = LF_TERRAIN_PLANE;
-        return LF_SUCCESS;
-    }
-    if (ieq(v, "volcano")) {
-        t->source = LF_TERRAIN_VOLCANO;
-        return LF_SUCCESS;
+    for (int i = 1; i < (int)LF_ARRAY_LEN(source_names); i++) {
+        if (ieq(v, source_names[i])) {
+            t->source = (lf_terrain_source)i;
+            return LF_SUCCESS;
+        }
     }
     /* Allow a quoted path, e.g. one with spaces. */
     size_t n = strlen(v);
@@ -444,32 +560,22 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
     }
     case V_SOURCE:
         return parse_source(p, where, v, from_file, (lf_terrain_desc *)base);
-    case V_VISC: {
-        lf_viscosity_model *m = field;
-        if (ieq(v, "constant"))
-            *m = LF_VISCOSITY_CONSTANT;
-        else if (ieq(v, "exponential"))
-            *m = LF_VISCOSITY_EXPONENTIAL;
-        else if (ieq(v, "vft"))
-            *m = LF_VISCOSITY_VFT;
-        else
-            return FAIL(p, "%s: expected constant, exponential or vft, got '%s'", where, v);
-        return LF_SUCCESS;
-    }
+    case V_VISC:
     case V_VEL: {
-        lf_velocity_model *m = field;
-        if (ieq(v, "local"))
-            *m = LF_VELOCITY_LOCAL;
-        else if (ieq(v, "green"))
-            *m = LF_VELOCITY_GREEN;
-        else if (ieq(v, "green_series"))
-            *m = LF_VELOCITY_GREEN_SERIES;
-        else if (ieq(v, "explicit"))
-            *m = LF_VELOCITY_EXPLICIT;
-        else
-            return FAIL(p, "%s: expected local, green, green_series or explicit, got '%s'",
-                        where, v);
-        return LF_SUCCESS;
+        int n;
+        const char *const *names = enum_names(kd->type, &n);
+        for (int i = 1; i < n; i++) {
+            if (ieq(v, names[i])) {
+                if (kd->type == V_VISC)
+                    *(lf_viscosity_model *)field = (lf_viscosity_model)i;
+                else
+                    *(lf_velocity_model *)field = (lf_velocity_model)i;
+                return LF_SUCCESS;
+            }
+        }
+        char list[256];
+        join_names(names, n, " or ", list, sizeof list);
+        return FAIL(p, "%s: expected %s, got '%s'", where, list, v);
     }
     case V_RATE_TABLE:
         return parse_rate_table(p, where, v, (lf_vent_desc *)base);
@@ -769,17 +875,129 @@ static bool check(checker *c, bool ok, const char *sec, const char *key, const c
 
 #define POS(c, sec, key, v) check(c, isfinite(v) && (v) > 0, sec, key, "must be > 0", v)
 #define NONNEG(c, sec, key, v) check(c, isfinite(v) && (v) >= 0, sec, key, "must be >= 0", v)
-#define FINITE(c, sec, key, v) check(c, isfinite(v), sec, key, "must be finite", v)
-#define AT_MOST(c, sec, key, v, max) \
-    check(c, (v) <= (max), sec, key, "must be at most " #max, v)
 
 /* Largest grid side lf_terrain_build accepts; see terrain.c. */
 #define GRID_MAX 16384
 /* More outputs than this is surely a typo in output_every_s. */
 #define MAX_PERIODIC_OUTPUTS 100000
 
-lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err,
-                            size_t err_len)
+/* A number as it reads best and back exactly: 0.25, 5000, 16384, 1e5, 1e15. */
+static void fmt_num(double v, char *buf, size_t len)
+{
+    char g[32], e[32];
+    snprintf(g, sizeof g, "%g", v);
+    for (int prec = 0; prec < 17; prec++) {
+        snprintf(e, sizeof e, "%.*e", prec, v);
+        if (strtod(e, NULL) == v)
+            break;
+    }
+    /* 1e+15 -> 1e15, 1e-08 -> 1e-8 */
+    char *x = strchr(e, 'e');
+    if (x)
+        snprintf(x + 1, sizeof e - (size_t)(x + 1 - e), "%d", atoi(x + 1));
+    char *xg = strchr(g, 'e');
+    if (xg)
+        snprintf(xg + 1, sizeof g - (size_t)(xg + 1 - g), "%d", atoi(xg + 1));
+    snprintf(buf, len, "%s", strlen(e) + 1 < strlen(g) ? e : g);
+}
+
+static bool range_ok(const keydef *kd, double v)
+{
+    if (isnan(v) || (kd->type != V_NUM_INF && isinf(v)))
+        return false;
+    bool lo = kd->fl & LO_OPEN ? v > kd->lo : v >= kd->lo;
+    bool hi = kd->fl & HI_OPEN ? v < kd->hi : v <= kd->hi;
+    return lo && hi;
+}
+
+/* The valid range of kd as words: for an error about value v (doc = false,
+ * "must be > 0"), or for the docs (doc = true, "> 0, ≤ 1e15"). */
+static void range_text(const keydef *kd, double v, bool doc, char *buf, size_t len)
+{
+    char a[32], b[32];
+    fmt_num(kd->lo, a, sizeof a);
+    fmt_num(kd->hi, b, sizeof b);
+    bool has_lo = isfinite(kd->lo), has_hi = isfinite(kd->hi);
+    const char *gt = kd->fl & LO_OPEN ? ">" : doc ? "≥" : ">=";
+    const char *lt = kd->fl & HI_OPEN ? "<" : doc ? "≤" : "at most";
+    char lower[48], upper[48];
+    snprintf(lower, sizeof lower, "%s %s", gt, a);
+    snprintf(upper, sizeof upper, "%s %s", lt, b);
+    if (!doc && kd->type != V_NUM_INF && (isinf(v) || (!has_lo && !has_hi))) {
+        snprintf(buf, len, "must be finite");
+    } else if (!has_lo && !has_hi) {
+        snprintf(buf, len, "%s", doc && kd->type == V_NUM ? "finite" : "");
+    } else if (has_lo && has_hi && !(kd->fl & CAP)) {
+        snprintf(buf, len, "%sin %c%s, %s%c", doc ? "" : "must be ",
+                 kd->fl & LO_OPEN ? '(' : '[', a, b, kd->fl & HI_OPEN ? ')' : ']');
+    } else if (doc) {
+        if (has_lo && has_hi)
+            snprintf(buf, len, "%s, %s", lower, upper);
+        else
+            snprintf(buf, len, "%s", has_lo ? lower : upper);
+    } else {
+        bool low = has_lo && !(kd->fl & LO_OPEN ? v > kd->lo : v >= kd->lo);
+        snprintf(buf, len, "must be %s", low || !has_hi ? lower : upper);
+    }
+}
+
+static bool applies(const keydef *kd, lf_terrain_source source)
+{
+    switch (kd->when) {
+    case W_ALWAYS: return true;
+    case W_PROCEDURAL: return source != LF_TERRAIN_FILE;
+    case W_PLANE: return source == LF_TERRAIN_PLANE;
+    case W_FILE: return source == LF_TERRAIN_FILE;
+    }
+    return true;
+}
+
+/* The table's checks of one section: ranges and enum values. */
+static void check_section(checker *c, enum section sec, const void *base, const char *label,
+                          lf_terrain_source source)
+{
+    for (int k = 0; !c->r && k < N_KEYS; k++) {
+        const keydef *kd = &keys[k];
+        if (kd->sec != sec || !applies(kd, source))
+            continue;
+        const void *field = (const char *)base + kd->off;
+        double v[2];
+        int nv = 1;
+        switch (kd->type) {
+        case V_NUM:
+        case V_NUM_INF: v[0] = *(const double *)field; break;
+        case V_COUNT: v[0] = *(const uint32_t *)field; break;
+        case V_SIZE2: v[0] = ((const double *)field)[0]; v[1] = ((const double *)field)[1]; nv = 2; break;
+        case V_SOURCE:
+        case V_VISC:
+        case V_VEL: {
+            int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
+                     : kd->type == V_VISC ? (int)*(const lf_viscosity_model *)field
+                                          : (int)*(const lf_velocity_model *)field;
+            enum_names(kd->type, &n);
+            if (kd->type == V_SOURCE)
+                n = LF_TERRAIN_FILE + 1;
+            check(c, e >= 0 && e < n, label, kd->key,
+                  kd->type == V_SOURCE ? "unknown terrain source" : "unknown model", e);
+            continue;
+        }
+        default: continue; /* bools; lists are checked in lf_scene_validate */
+        }
+        for (int i = 0; i < nv; i++) {
+            if (!range_ok(kd, v[i])) {
+                char what[128];
+                range_text(kd, v[i], false, what, sizeof what);
+                check(c, false, label, kd->key, what, v[i]);
+                break;
+            }
+        }
+    }
+}
+
+/* The scene's checks; with hm, also against the heightmap the simulation
+ * gets (its nx * cell_m by ny * cell_m), whatever the terrain source. */
+static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char *scene_name,
+                          char *err, size_t err_len)
 {
     if (!s)
         return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "lf_scene_validate: NULL scene");
@@ -788,33 +1006,31 @@ lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err
     /* terrain */
     const lf_terrain_desc *t = &s->terrain;
     bool procedural = t->source != LF_TERRAIN_FILE;
-    check(c, t->source >= LF_TERRAIN_DEFAULT && t->source <= LF_TERRAIN_FILE, "terrain",
-          "source", "unknown terrain source", (double)t->source);
-    if (procedural) {
-        POS(c, "terrain", "size_m", t->size_m[0]);
-        POS(c, "terrain", "size_m", t->size_m[1]);
-        POS(c, "terrain", "cell_m", t->cell_m);
-        if (!c->r) {
-            for (int a = 0; a < 2; a++) {
-                double n = floor(t->size_m[a] / t->cell_m + 0.5);
-                check(c, n >= 2, "terrain", "size_m", "must be at least 2 cells (cell_m)",
-                      t->size_m[a]);
-                check(c, n <= GRID_MAX, "terrain", "size_m",
-                      "must be at most 16384 cells (cell_m)", t->size_m[a]);
-            }
+    check_section(c, S_TERRAIN, t, "terrain", t->source);
+    if (procedural && !c->r) {
+        for (int a = 0; a < 2; a++) {
+            double n = floor(t->size_m[a] / t->cell_m + 0.5);
+            check(c, n >= 2, "terrain", "size_m", "must be at least 2 cells (cell_m)",
+                  t->size_m[a]);
+            check(c, n <= GRID_MAX, "terrain", "size_m",
+                  "must be at most 16384 cells (cell_m)", t->size_m[a]);
         }
-        if (t->source == LF_TERRAIN_PLANE) {
-            check(c, isfinite(t->slope_deg) && t->slope_deg >= 0 && t->slope_deg < 90,
-                  "terrain", "slope_deg", "must be in [0, 90)", t->slope_deg);
-            FINITE(c, "terrain", "downhill_azimuth_deg", t->downhill_azimuth_deg);
-        }
-    } else {
+    }
+    if (!procedural) {
         check(c, t->path[0] != '\0', "terrain", "source", "empty path", 0);
         /* 0 means "from the sidecar, else 1" (see lf_scene_load). */
         NONNEG(c, "terrain", "cell_m", t->cell_m);
-        check(c, isfinite(t->elevation_unit_m) && t->elevation_unit_m >= 0, "terrain",
-              "elevation_unit_m", "must be >= 0", t->elevation_unit_m);
-        FINITE(c, "terrain", "elevation_offset_m", t->elevation_offset_m);
+    }
+    /* The extent vents and spacing must fit: the heightmap's when given, else
+     * the procedural terrain's; a file terrain's is known only with hm. */
+    bool have_extent = hm || procedural;
+    double ext[2] = {0, 0};
+    if (hm) {
+        ext[0] = hm->nx * hm->cell_m;
+        ext[1] = hm->ny * hm->cell_m;
+    } else if (procedural) {
+        ext[0] = t->size_m[0];
+        ext[1] = t->size_m[1];
     }
 
     /* vents */
@@ -829,19 +1045,17 @@ lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err
             snprintf(sec, sizeof sec, "vent #%d", i + 1);
         else
             snprintf(sec, sizeof sec, "vent");
-        FINITE(c, sec, "x_m", v->x_m);
-        FINITE(c, sec, "y_m", v->y_m);
-        if (procedural) {
-            check(c, v->x_m >= 0 && v->x_m <= t->size_m[0], sec, "x_m",
-                  "must be inside the terrain [0, size_m x]", v->x_m);
-            check(c, v->y_m >= 0 && v->y_m <= t->size_m[1], sec, "y_m",
-                  "must be inside the terrain [0, size_m y]", v->y_m);
-            check(c, v->radius_m <= fmax(t->size_m[0], t->size_m[1]), sec, "radius_m",
+        check_section(c, S_VENT, v, sec, t->source);
+        if (have_extent) {
+            const char *whose = hm ? "of the heightmap" : "of [terrain] size_m";
+            char what[128];
+            snprintf(what, sizeof what, "must be inside the terrain [0, %g] m %s", ext[0], whose);
+            check(c, v->x_m >= 0 && v->x_m <= ext[0], sec, "x_m", what, v->x_m);
+            snprintf(what, sizeof what, "must be inside the terrain [0, %g] m %s", ext[1], whose);
+            check(c, v->y_m >= 0 && v->y_m <= ext[1], sec, "y_m", what, v->y_m);
+            check(c, v->radius_m <= fmax(ext[0], ext[1]), sec, "radius_m",
                   "must not exceed the terrain size", v->radius_m);
         }
-        POS(c, sec, "radius_m", v->radius_m);
-        NONNEG(c, sec, "volume_m3", v->volume_m3);
-        NONNEG(c, sec, "rate_m3s", v->rate_m3s);
         check(c, v->n_rate_points >= 0 && v->n_rate_points <= LF_MAX_RATE_POINTS, sec,
               "rate_table", "too many points", v->n_rate_points);
         for (int j = 0; !c->r && j < v->n_rate_points; j++) {
@@ -851,11 +1065,8 @@ lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err
                 check(c, v->rate_t_s[j] > v->rate_t_s[j - 1], sec, "rate_table",
                       "times must increase", v->rate_t_s[j]);
         }
-        NONNEG(c, sec, "start_s", v->start_s);
         check(c, !isnan(v->stop_s) && v->stop_s >= v->start_s, sec, "stop_s",
               "must be >= start_s", v->stop_s);
-        POS(c, sec, "temperature_k", v->temperature_k);
-        AT_MOST(c, sec, "temperature_k", v->temperature_k, 5000);
         if (s->lava.viscosity_model == LF_VISCOSITY_VFT)
             check(c, v->temperature_k > s->lava.vft_c, sec, "temperature_k",
                   "must be above [lava] vft_c for the vft model", v->temperature_k);
@@ -863,77 +1074,29 @@ lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err
 
     /* lava */
     const lf_lava_desc *l = &s->lava;
-    check(c, l->viscosity_model >= LF_VISCOSITY_DEFAULT && l->viscosity_model <= LF_VISCOSITY_VFT,
-          "lava", "viscosity_model", "unknown model", (double)l->viscosity_model);
-    POS(c, "lava", "density_kgm3", l->density_kgm3);
-    AT_MOST(c, "lava", "density_kgm3", l->density_kgm3, 1e5);
-    POS(c, "lava", "viscosity_pas", l->viscosity_pas);
-    AT_MOST(c, "lava", "viscosity_pas", l->viscosity_pas, 1e15);
-    NONNEG(c, "lava", "viscosity_b_per_k", l->viscosity_b_per_k);
-    AT_MOST(c, "lava", "viscosity_b_per_k", l->viscosity_b_per_k, 10);
-    NONNEG(c, "lava", "viscosity_ref_k", l->viscosity_ref_k);
-    AT_MOST(c, "lava", "viscosity_ref_k", l->viscosity_ref_k, 5000);
-    FINITE(c, "lava", "vft_a", l->vft_a);
-    FINITE(c, "lava", "vft_b", l->vft_b);
-    NONNEG(c, "lava", "vft_c", l->vft_c);
-    POS(c, "lava", "viscosity_max_pas", l->viscosity_max_pas);
-    AT_MOST(c, "lava", "viscosity_max_pas", l->viscosity_max_pas, 1e20);
+    check_section(c, S_LAVA, l, "lava", t->source);
     if (l->viscosity_model != LF_VISCOSITY_VFT)
         check(c, l->viscosity_max_pas >= l->viscosity_pas, "lava", "viscosity_max_pas",
               "must be >= viscosity_pas", l->viscosity_max_pas);
-    NONNEG(c, "lava", "yield_strength_pa", l->yield_strength_pa);
-    AT_MOST(c, "lava", "yield_strength_pa", l->yield_strength_pa, 1e9);
 
     /* thermal */
-    const lf_thermal_desc *h = &s->thermal;
-    NONNEG(c, "thermal", "ambient_k", h->ambient_k); /* 0 K: the radiative closed form */
-    AT_MOST(c, "thermal", "ambient_k", h->ambient_k, 5000);
-    NONNEG(c, "thermal", "ground_k", h->ground_k);
-    AT_MOST(c, "thermal", "ground_k", h->ground_k, 5000);
-    POS(c, "thermal", "specific_heat_jkgk", h->specific_heat_jkgk);
-    check(c, h->emissivity >= 0 && h->emissivity <= 1, "thermal", "emissivity",
-          "must be in [0, 1]", h->emissivity);
-    NONNEG(c, "thermal", "convection_wm2k", h->convection_wm2k);
-    AT_MOST(c, "thermal", "convection_wm2k", h->convection_wm2k, 1e6);
-    NONNEG(c, "thermal", "ground_conductivity_wmk", h->ground_conductivity_wmk);
-    AT_MOST(c, "thermal", "ground_conductivity_wmk", h->ground_conductivity_wmk, 1e4);
-    NONNEG(c, "thermal", "lava_conductivity_wmk", h->lava_conductivity_wmk);
-    AT_MOST(c, "thermal", "lava_conductivity_wmk", h->lava_conductivity_wmk, 1e4);
-    POS(c, "thermal", "solidus_k", h->solidus_k);
-    AT_MOST(c, "thermal", "solidus_k", h->solidus_k, 5000);
+    check_section(c, S_THERMAL, &s->thermal, "thermal", t->source);
 
     /* numerics */
     const lf_numerics_desc *n = &s->numerics;
-    POS(c, "numerics", "particle_spacing_m", n->particle_spacing_m);
-    if (procedural)
-        check(c, n->particle_spacing_m <= fmin(t->size_m[0], t->size_m[1]), "numerics",
+    check_section(c, S_NUMERICS, n, "numerics", t->source);
+    if (have_extent)
+        check(c, n->particle_spacing_m <= fmin(ext[0], ext[1]), "numerics",
               "particle_spacing_m", "must not exceed the terrain size", n->particle_spacing_m);
-    POS(c, "numerics", "particle_height_m", n->particle_height_m);
-    AT_MOST(c, "numerics", "particle_height_m", n->particle_height_m, 1000);
-    POS(c, "numerics", "kernel_radius_factor", n->kernel_radius_factor);
-    AT_MOST(c, "numerics", "kernel_radius_factor", n->kernel_radius_factor, 100);
-    check(c, isfinite(n->kernel_growth_max) && n->kernel_growth_max >= 1, "numerics",
-          "kernel_growth_max", "must be >= 1", n->kernel_growth_max);
-    AT_MOST(c, "numerics", "kernel_growth_max", n->kernel_growth_max, 100);
-    check(c, n->velocity_model >= LF_VELOCITY_DEFAULT && n->velocity_model <= LF_VELOCITY_EXPLICIT,
-          "numerics", "velocity_model", "unknown model", (double)n->velocity_model);
-    POS(c, "numerics", "shape_factor", n->shape_factor);
-    AT_MOST(c, "numerics", "shape_factor", n->shape_factor, 100);
-    check(c, isfinite(n->cfl) && n->cfl > 0 && n->cfl <= 1, "numerics", "cfl",
-          "must be in (0, 1]", n->cfl);
-    POS(c, "numerics", "max_dt_s", n->max_dt_s);
-    NONNEG(c, "numerics", "fixed_dt_s", n->fixed_dt_s);
-    check(c, n->max_particles >= 1, "numerics", "max_particles", "must be >= 1",
-          (double)n->max_particles);
 
     /* effects */
+    check_section(c, S_EFFECTS, &s->effects, "effects", t->source);
     check(c, !s->effects.solidify || s->effects.thermal, "effects", "solidify",
           "needs thermal = on", 1);
 
     /* run */
     const lf_run_desc *run = &s->run;
-    NONNEG(c, "run", "end_s", run->end_s);
-    NONNEG(c, "run", "output_every_s", run->output_every_s);
+    check_section(c, S_RUN, run, "run", t->source);
     if (run->output_every_s > 0) {
         check(c, run->end_s / run->output_every_s <= MAX_PERIODIC_OUTPUTS, "run",
               "output_every_s", "gives more than 100000 outputs", run->output_every_s);
@@ -951,4 +1114,183 @@ lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err
         }
     }
     return c->r;
+}
+
+lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err,
+                            size_t err_len)
+{
+    return validate(s, NULL, scene_name, err, err_len);
+}
+
+lf_result lf_scene_validate_terrain(const lf_scene *s, const lf_heightmap *hm,
+                                    const char *scene_name, char *err, size_t err_len)
+{
+    if (!hm || hm->nx < 1 || hm->ny < 1 || !(hm->cell_m > 0))
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
+                       "lf_scene_validate_terrain: bad heightmap");
+    return validate(s, hm, scene_name, err, err_len);
+}
+
+/* ---------------------------------------------------------------- resolve */
+
+void lf_scene_resolve(lf_scene *s)
+{
+    lf_lava_desc *l = &s->lava;
+    lf_numerics_desc *n = &s->numerics;
+    if (s->terrain.source == LF_TERRAIN_DEFAULT)
+        s->terrain.source = (lf_terrain_source)keys[key_index(S_TERRAIN, "source")].def;
+    if (l->viscosity_model == LF_VISCOSITY_DEFAULT)
+        l->viscosity_model = (lf_viscosity_model)keys[key_index(S_LAVA, "viscosity_model")].def;
+    if (n->velocity_model == LF_VELOCITY_DEFAULT)
+        n->velocity_model = (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def;
+    if (l->viscosity_ref_k == 0)
+        l->viscosity_ref_k = s->n_vents > 0 ? s->vents[0].temperature_k
+                                            : keys[key_index(S_VENT, "temperature_k")].def;
+}
+
+/* ---------------------------------------------------------------- docs */
+
+static void type_text(const keydef *kd, char *buf, size_t len)
+{
+    int n;
+    const char *const *names = enum_names(kd->type, &n);
+    switch (kd->type) {
+    case V_NUM: snprintf(buf, len, "number"); break;
+    case V_NUM_INF: snprintf(buf, len, "number or `inf`"); break;
+    case V_BOOL: snprintf(buf, len, "bool"); break;
+    case V_COUNT: snprintf(buf, len, "count"); break;
+    case V_SIZE2: snprintf(buf, len, "pair"); break;
+    case V_RATE_TABLE: snprintf(buf, len, "table"); break;
+    case V_TIMES: snprintf(buf, len, "list"); break;
+    case V_SOURCE:
+    case V_VISC:
+    case V_VEL: {
+        size_t used = 0;
+        for (int i = 1; i < n && used < len; i++) {
+            int w = snprintf(buf + used, len - used, "%s`%s`", i > 1 ? " \\| " : "", names[i]);
+            used += w > 0 ? (size_t)w : 0;
+        }
+        if (kd->type == V_SOURCE && used < len)
+            snprintf(buf + used, len - used, " \\| path");
+        break;
+    }
+    }
+}
+
+static void default_text(const keydef *kd, char *buf, size_t len)
+{
+    int n;
+    const char *const *names = enum_names(kd->type, &n);
+    char a[32];
+    fmt_num(kd->def, a, sizeof a);
+    switch (kd->type) {
+    case V_NUM: snprintf(buf, len, "`%s`", a); break;
+    case V_COUNT: snprintf(buf, len, "`%.0f`", kd->def); break;
+    case V_NUM_INF: snprintf(buf, len, "`%s`", isinf(kd->def) ? "inf" : a); break;
+    case V_BOOL: snprintf(buf, len, "`%s`", kd->def ? "on" : "off"); break;
+    case V_SIZE2: snprintf(buf, len, "`%s %s`", a, a); break;
+    case V_SOURCE:
+    case V_VISC:
+    case V_VEL: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
+    case V_RATE_TABLE: snprintf(buf, len, "none"); break;
+    case V_TIMES: {
+        size_t used = snprintf(buf, len, "`");
+        for (size_t i = 0; i < LF_ARRAY_LEN(default_output_times) && used < len; i++) {
+            fmt_num(default_output_times[i], a, sizeof a);
+            int w = snprintf(buf + used, len - used, "%s%s", i ? ", " : "", a);
+            used += w > 0 ? (size_t)w : 0;
+        }
+        if (used < len)
+            snprintf(buf + used, len - used, "`");
+        break;
+    }
+    }
+}
+
+static const char *const when_text[] = {
+    [W_ALWAYS] = "", [W_PROCEDURAL] = "flat / plane / volcano: ", [W_PLANE] = "plane: ",
+    [W_FILE] = "a file terrain: ",
+};
+
+static const char *const section_headings[S_COUNT] = {
+    [S_TERRAIN] = "`[terrain]`",
+    [S_VENT] = "`[vent]`, `[vent NAME]`",
+    [S_LAVA] = "`[lava]`",
+    [S_THERMAL] = "`[thermal]`",
+    [S_NUMERICS] = "`[numerics]`",
+    [S_EFFECTS] = "`[effects]`",
+    [S_RUN] = "`[run]`",
+};
+
+static const char *const section_notes[S_COUNT] = {
+    [S_THERMAL] = "Used when `[effects] thermal = on`; checked always.",
+};
+
+void lf_scene_write_key_tables(FILE *f)
+{
+    for (int sec = 0; sec < S_COUNT; sec++) {
+        fprintf(f, "#### %s\n\n", section_headings[sec]);
+        if (section_notes[sec])
+            fprintf(f, "%s\n\n", section_notes[sec]);
+        fprintf(f, "| key | type | default | unit | meaning | valid |\n");
+        fprintf(f, "|---|---|---|---|---|---|\n");
+        for (int k = 0; k < N_KEYS; k++) {
+            const keydef *kd = &keys[k];
+            if ((int)kd->sec != sec)
+                continue;
+            char type[128], def[96], range[128], valid[512];
+            type_text(kd, type, sizeof type);
+            default_text(kd, def, sizeof def);
+            range[0] = '\0';
+            if (kd->type == V_NUM || kd->type == V_NUM_INF || kd->type == V_COUNT ||
+                kd->type == V_SIZE2)
+                range_text(kd, 0, true, range, sizeof range);
+            snprintf(valid, sizeof valid, "%s%s%s%s", range[0] ? when_text[kd->when] : "", range,
+                     range[0] && kd->also ? "; " : "", kd->also ? kd->also : "");
+            fprintf(f, "| `%s` | %s | %s | %s | %s | %s |\n", kd->key, type, def,
+                    kd->unit ? kd->unit : "", kd->doc, valid);
+        }
+        fprintf(f, "\n");
+    }
+}
+
+/* The value of key kd's default as a scene file spells it. */
+static void ini_value(const keydef *kd, char *buf, size_t len)
+{
+    default_text(kd, buf, len);
+    size_t n = strlen(buf);
+    if (n >= 2 && buf[0] == '`' && buf[n - 1] == '`') {
+        memmove(buf, buf + 1, n - 2);
+        buf[n - 2] = '\0';
+    }
+}
+
+void lf_scene_write_example(FILE *f)
+{
+    fprintf(f, "```ini\n");
+    for (int sec = 0; sec < S_COUNT; sec++) {
+        if (sec)
+            fprintf(f, "\n");
+        if (sec == S_VENT)
+            fprintf(f, "%-28s; repeatable: [vent], [vent crater], [vent flank] ...\n", "[vent]");
+        else
+            fprintf(f, "[%s]\n", section_names[sec]);
+        for (int k = 0; k < N_KEYS; k++) {
+            const keydef *kd = &keys[k];
+            if ((int)kd->sec != sec)
+                continue;
+            if (kd->type == V_RATE_TABLE) {
+                fprintf(f, "; %s = 0:5, 3600:2\n", kd->key);
+                continue;
+            }
+            char v[128], line[192];
+            ini_value(kd, v, sizeof v);
+            snprintf(line, sizeof line, "%s = %s", kd->key, v);
+            if (kd->type == V_SOURCE)
+                fprintf(f, "%-28s; flat | plane | volcano | PATH.png | PATH.asc\n", line);
+            else
+                fprintf(f, "%s\n", line);
+        }
+    }
+    fprintf(f, "```\n");
 }

@@ -152,7 +152,7 @@ lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc)
     memcpy(&adv_bits, &adv, sizeof adv_bits);
     lf_pass_call begin = { LF_PASS_FRAME_BEGIN, adv_bits };
     barrier_in(sim->ctx, cb);
-    lf_sim_record(sim, cb, sim->parity, &begin, 1, 0);
+    lf_sim_record(sim, cb, sim->parity, &begin, 1, LF_MODE_STEP);
     /* Each step alternates the particle buffers (the reorder always swaps,
      * even when idle), so the parity after the frame is known here. */
     for (uint32_t k = 0; k < steps; k++) {

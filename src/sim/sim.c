@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "io/scene.h"
 #include "sim/sim_internal.h"
 
 /* Appends the calls of every pass of `seq` that is enabled, in table order. */
@@ -57,7 +58,7 @@ void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd)
      * on the same tiles (set 1): the list clears a tile only once. */
     if (drawn)
         sim->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sim->layout, 1, 1, &sim->surface_set, 0, NULL);
-    lf_sim_record(sim, cmd, sim->parity, calls, n, 1);
+    lf_sim_record(sim, cmd, sim->parity, calls, n, LF_MODE_REFRESH);
     sim->parity ^= 1; /* the sort wrote the particles, sorted, to the other buffer */
     sim->surface_fresh = drawn;
     sim->refreshed = false;
@@ -139,7 +140,7 @@ void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *
 
 void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s)
 {
-    lf_sim_record(sim, cmd, s, sim->step, sim->n_step, 0);
+    lf_sim_record(sim, cmd, s, sim->step, sim->n_step, LF_MODE_STEP);
 }
 
 lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mode)
@@ -249,6 +250,18 @@ static lf_result fill_nodata(lf_heightmap *hm)
     return LF_SUCCESS;
 }
 
+/* The GPU's mirrors of the public enums (lf_shared.h): setup_params and the
+ * renderer pass the public values across as they are. */
+_Static_assert(LF_VM_LOCAL == LF_VELOCITY_LOCAL && LF_VM_GREEN == LF_VELOCITY_GREEN &&
+                   LF_VM_GREEN_SERIES == LF_VELOCITY_GREEN_SERIES && LF_VM_EXPLICIT == LF_VELOCITY_EXPLICIT,
+               "LF_VM_* must match lf_velocity_model");
+_Static_assert(LF_VISC_CONSTANT == LF_VISCOSITY_CONSTANT && LF_VISC_EXPONENTIAL == LF_VISCOSITY_EXPONENTIAL &&
+                   LF_VISC_VFT == LF_VISCOSITY_VFT,
+               "LF_VISC_* must match lf_viscosity_model");
+_Static_assert(LF_RV_TEMPERATURE == LF_VIEW_TEMPERATURE && LF_RV_THICKNESS == LF_VIEW_THICKNESS &&
+                   LF_RV_PARTICLES == LF_VIEW_PARTICLES,
+               "LF_RV_* must match lf_view");
+
 static lf_result setup_params(lf_sim *sim)
 {
     const lf_scene *sc = &sim->scene;
@@ -263,8 +276,7 @@ static lf_result setup_params(lf_sim *sim)
     p->height = (float)(sim->terrain.ny * sim->terrain.cell_m);
     p->eta = (float)eta;
     p->l_ref = (float)(eta * s);
-    double growth = sc->numerics.kernel_growth_max > 1 ? sc->numerics.kernel_growth_max : 8.0;
-    p->l_cap = (float)(growth * eta * s);
+    p->l_cap = (float)(sc->numerics.kernel_growth_max * eta * s);
     p->l_min = (float)(0.1 * eta * s);
     /* Up to LF_MAX_LEVELS levels of cells >= l_ref, each allocated over the
      * whole terrain (+2 cells for the box's snapping and rounding). */
@@ -278,19 +290,17 @@ static lf_result setup_params(lf_sim *sim)
     p->nblocks_max = (p->ncells_max + 1 + LF_SCAN_BLOCK - 1) / LF_SCAN_BLOCK;
     p->rho = (float)sc->lava.density_kgm3;
     p->g = 9.81f;
-    p->beta = (float)(sc->numerics.shape_factor > 0 ? sc->numerics.shape_factor : 2.5);
-    p->velocity_model = sc->numerics.velocity_model ? (uint32_t)sc->numerics.velocity_model : LF_VM_GREEN;
-    p->visc_model = sc->lava.viscosity_model ? (uint32_t)sc->lava.viscosity_model : LF_VISC_CONSTANT;
+    p->beta = (float)sc->numerics.shape_factor;
+    p->velocity_model = (uint32_t)sc->numerics.velocity_model; /* LF_VM_*: the same values */
+    p->visc_model = (uint32_t)sc->lava.viscosity_model;        /* LF_VISC_*: the same values */
     p->mu0 = (float)sc->lava.viscosity_pas;
     p->visc_b = (float)sc->lava.viscosity_b_per_k;
-    p->visc_t0 = (float)(sc->n_vents > 0 ? sc->vents[0].temperature_k : 1420.0);
+    p->visc_t0 = (float)sc->lava.viscosity_ref_k;
     p->vft_a = (float)sc->lava.vft_a;
     p->vft_b = (float)sc->lava.vft_b;
     p->vft_c = (float)sc->lava.vft_c;
     p->mu_max = (float)sc->lava.viscosity_max_pas;
     p->yield = (float)sc->lava.yield_strength_pa;
-    if (sc->lava.viscosity_ref_k > 0)
-        p->visc_t0 = (float)sc->lava.viscosity_ref_k;
     const lf_thermal_desc *th = &sc->thermal;
     p->thermal = sc->effects.thermal;
     p->solidify = sc->effects.thermal && sc->effects.solidify;
@@ -303,7 +313,7 @@ static lf_result setup_params(lf_sim *sim)
     p->k_lava = (float)th->lava_conductivity_wmk;
     p->solidus = (float)th->solidus_k;
     p->cfl = (float)sc->numerics.cfl;
-    p->max_dt = (float)(sc->numerics.max_dt_s > 0 ? sc->numerics.max_dt_s : 10.0);
+    p->max_dt = (float)sc->numerics.max_dt_s;
     p->fixed_dt = (float)sc->numerics.fixed_dt_s;
     p->max_particles = sc->numerics.max_particles;
 
@@ -311,7 +321,7 @@ static lf_result setup_params(lf_sim *sim)
      * effusion, each with a single particle volume, so the ledger can count
      * particles exactly. */
     uint32_t nv = 0;
-    double v_eff = s * s * (sc->numerics.particle_height_m > 0 ? sc->numerics.particle_height_m : 1.0);
+    double v_eff = s * s * sc->numerics.particle_height_m;
     for (int i = 0; i < sc->n_vents; i++) {
         const lf_vent_desc *v = &sc->vents[i];
         bool has_rate = v->rate_m3s > 0 || v->n_rate_points > 0;
@@ -497,7 +507,7 @@ static lf_result record_batches(lf_sim *sim)
         if (sim->profile)
             ctx->vk.vkCmdResetQueryPool(sim->batch[s], sim->queries, 0, nq);
         for (uint32_t k = 0; k < sim->batch_steps; k++)
-            record_calls(sim, sim->batch[s], (s + (int)k) & 1, sim->step, sim->n_step, 0,
+            record_calls(sim, sim->batch[s], (s + (int)k) & 1, sim->step, sim->n_step, LF_MODE_STEP,
                          sim->profile ? (int)(k * (uint32_t)(sim->n_step + 1)) : -1);
         VK_CHECK(ctx, ctx->vk.vkEndCommandBuffer(sim->batch[s]));
     }
@@ -536,11 +546,11 @@ static lf_result init_device_state(lf_sim *sim)
     sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, 0);
     lf_cmd_barrier(sim->ctx, cmd);
     static const lf_pass_call tg[] = { { LF_PASS_TERRAIN_GRADIENT, 0 } };
-    lf_sim_record(sim, cmd, sim->parity, tg, 1, 0);
+    lf_sim_record(sim, cmd, sim->parity, tg, 1, LF_MODE_STEP);
     /* t = 0 releases: written as the P_OUT of the other set, which is the
      * P_IN of the first step. */
     static const lf_pass_call rel[] = { { LF_PASS_STEP_END, 0 }, { LF_PASS_EMIT, 0 } };
-    lf_sim_record(sim, cmd, 1 - sim->parity, rel, 2, 2);
+    lf_sim_record(sim, cmd, 1 - sim->parity, rel, 2, LF_MODE_RELEASE);
     if ((r = lf_cmd_submit_wait(sim->ctx, cmd)))
         return r;
     return lf_sim_read_state(sim);
@@ -554,7 +564,7 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
         return LF_ERROR_INVALID_ARGUMENT;
     /* The library never trusts a scene it did not check (vent count, spacing...). */
     char err[512];
-    lf_result vr = lf_scene_validate(desc->scene, "scene", err, sizeof err);
+    lf_result vr = lf_scene_validate_terrain(desc->scene, desc->terrain, "scene", err, sizeof err);
     if (vr) {
         lf_log(&ctx->log, LF_LOG_ERROR, "%s", err);
         return vr;
@@ -564,6 +574,7 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
         return LF_ERROR_OUT_OF_MEMORY;
     sim->ctx = ctx;
     sim->scene = *desc->scene;
+    lf_scene_resolve(&sim->scene); /* the scene's zero-means-default values, as setup_params reads them */
     sim->terrain = *desc->terrain;
     size_t n = (size_t)sim->terrain.nx * sim->terrain.ny;
     sim->terrain.z = malloc(n * sizeof(float));

@@ -57,7 +57,8 @@ struct lf_sim {
 };
 
 
-/* Records calls[0..n) into cmd with a barrier after each, on set s. */
+/* Records calls[0..n) into cmd with a barrier after each, on set s; mode is
+ * the push constant's LF_MODE_* (lf_shared.h). */
 void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode);
 /* Records one full simulation step on set s. */
 void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s);
@@ -67,7 +68,7 @@ lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mod
 /* The pass sequences, built from the pass table (src/sim/passes.def) for the
  * effects in p; each returns its number of calls (at most
  * LF_MAX_STEP_CALLS). The sort starts every step and refresh; a step is the
- * sort and the step's passes; the refresh (mode 1, after the sort) writes
+ * sort and the step's passes; the refresh (LF_MODE_REFRESH, after the sort) writes
  * thickness into scratch, the active tiles, the field and, when `drawn`, the
  * surface image. */
 int lf_sim_build_sort(const SimParams *p, lf_pass_call *out);

@@ -5,8 +5,50 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 #include "vk/vk.h"
+
+const char *lf_vk_result_string(VkResult r)
+{
+    switch (r) {
+#define LF_VKR(name) \
+    case name:       \
+        return #name;
+        LF_VKR(VK_SUCCESS)
+        LF_VKR(VK_NOT_READY)
+        LF_VKR(VK_TIMEOUT)
+        LF_VKR(VK_EVENT_SET)
+        LF_VKR(VK_EVENT_RESET)
+        LF_VKR(VK_INCOMPLETE)
+        LF_VKR(VK_ERROR_OUT_OF_HOST_MEMORY)
+        LF_VKR(VK_ERROR_OUT_OF_DEVICE_MEMORY)
+        LF_VKR(VK_ERROR_INITIALIZATION_FAILED)
+        LF_VKR(VK_ERROR_DEVICE_LOST)
+        LF_VKR(VK_ERROR_MEMORY_MAP_FAILED)
+        LF_VKR(VK_ERROR_LAYER_NOT_PRESENT)
+        LF_VKR(VK_ERROR_EXTENSION_NOT_PRESENT)
+        LF_VKR(VK_ERROR_FEATURE_NOT_PRESENT)
+        LF_VKR(VK_ERROR_INCOMPATIBLE_DRIVER)
+        LF_VKR(VK_ERROR_TOO_MANY_OBJECTS)
+        LF_VKR(VK_ERROR_FORMAT_NOT_SUPPORTED)
+        LF_VKR(VK_ERROR_FRAGMENTED_POOL)
+        LF_VKR(VK_ERROR_UNKNOWN)
+        LF_VKR(VK_ERROR_OUT_OF_POOL_MEMORY)
+        LF_VKR(VK_ERROR_INVALID_EXTERNAL_HANDLE)
+        LF_VKR(VK_ERROR_FRAGMENTATION)
+        LF_VKR(VK_ERROR_INVALID_OPAQUE_CAPTURE_ADDRESS)
+        LF_VKR(VK_ERROR_SURFACE_LOST_KHR)
+        LF_VKR(VK_ERROR_NATIVE_WINDOW_IN_USE_KHR)
+        LF_VKR(VK_SUBOPTIMAL_KHR)
+        LF_VKR(VK_ERROR_OUT_OF_DATE_KHR)
+        LF_VKR(VK_ERROR_VALIDATION_FAILED_EXT)
+#undef LF_VKR
+    default:
+        break;
+    }
+    static _Thread_local char buf[32];
+    snprintf(buf, sizeof buf, "VkResult %d", (int)r);
+    return buf;
+}
 
 static VKAPI_ATTR VkBool32 VKAPI_CALL debug_cb(VkDebugUtilsMessageSeverityFlagBitsEXT sev,
                                                VkDebugUtilsMessageTypeFlagsEXT type,
@@ -220,16 +262,6 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
     }
 
     ctx->own = true;
-    /* lavapipe runs compute on LP_NUM_THREADS threads and, on this project's
-     * 2-core CI machines, defaulted to one (measured: 32k particles, 85 ms
-     * per step with 1, 47 ms with 2). Use every online core unless the user
-     * chose; other drivers ignore the variable. */
-    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    if (!getenv("LP_NUM_THREADS") && ncpu > 1) {
-        char v[16];
-        snprintf(v, sizeof v, "%ld", ncpu > 32 ? 32 : ncpu);
-        setenv("LP_NUM_THREADS", v, 0);
-    }
     if (!open_loader(ctx)) {
         lf_log(&ctx->log, LF_LOG_ERROR, "cannot load the Vulkan loader (libvulkan.so.1)");
         lf_context_destroy(&ctx);

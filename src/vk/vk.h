@@ -69,14 +69,19 @@ struct lf_context {
     bool timestamps;     /* the queue family has timestamp bits */
 };
 
-/* Logs the failing call with file and line and jumps to the function's
- * single `fail:` label with `res` set; the function declares lf_result res. */
+/* The VkResult's name ("VK_ERROR_DEVICE_LOST"), or "VkResult N" (in a
+ * thread-local buffer) for a code it does not know. */
+const char *lf_vk_result_string(VkResult r);
+
+/* Logs the failing call with file, line and the VkResult's name, and jumps to
+ * the function's single `fail:` label with `res` set; the function declares
+ * lf_result res. */
 #define VK_CHECK(ctx, call)                                                              \
     do {                                                                                 \
         VkResult vkr_ = (call);                                                          \
         if (vkr_ != VK_SUCCESS) {                                                        \
-            lf_log(&(ctx)->log, LF_LOG_ERROR, "%s:%d: %s failed: VkResult %d", __FILE__, \
-                   __LINE__, #call, (int)vkr_);                                          \
+            lf_log(&(ctx)->log, LF_LOG_ERROR, "%s:%d: %s failed: %s", __FILE__, __LINE__, \
+                   #call, lf_vk_result_string(vkr_));                                    \
             res = vkr_ == VK_ERROR_OUT_OF_DEVICE_MEMORY || vkr_ == VK_ERROR_OUT_OF_HOST_MEMORY \
                       ? LF_ERROR_OUT_OF_MEMORY : LF_ERROR_VULKAN;                        \
             goto fail;                                                                   \

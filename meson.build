@@ -69,7 +69,7 @@ lavaflow_internal_dep = declare_dependency(link_with : lf_core,
 
 # The CPU reference of the passes, for tests and the bench only: it is not
 # part of the shipped library.
-lf_ref = static_library('lf_ref', 'src/ref/ref.c', shader_headers,
+lf_ref = static_library('lf_ref', 'src/ref/ref.c', 'src/ref/ref_implicit.c', shader_headers,
   include_directories : [inc])
 lavaflow_ref_dep = declare_dependency(link_with : lf_ref, dependencies : lavaflow_internal_dep)
 

@@ -17,6 +17,7 @@ foreach c : ['sheet', 'flux', 'volume', 'planar']
   endforeach
 endforeach
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 subdir('fuzz')
 api_exe = executable('test_api', 'test_api.c', dependencies : lavaflow_dep)
 test('api', api_exe, suite : 'unit')

@@ -1,6 +1,7 @@
 /*
  * Unit tests of src/io: the scene parser and validator, the terrain builders
- * and loaders (PNG, ESRI ASCII grid), and the staged output directory.
+ * and loaders (PNG, ESRI ASCII grid), the output directory, and the names
+ * that VK_CHECK gives VkResults.
  * Needs no GPU. Every file it writes lives in a fresh mkdtemp directory.
  */
 #include <dirent.h>
@@ -15,6 +16,7 @@
 
 #include "lavaflow/lavaflow.h"
 #include "io/output.h"
+#include "vk/vk.h"
 #include "io/scene.h"
 #include "testutil.h"
 
@@ -1012,60 +1014,109 @@ static void test_asc(void)
 
 /* ---------------------------------------------------------------- output tests */
 
+/* Each file appears whole under its name, with no temporary file left; a
+ * failed run keeps the files already in place and removes only the empty
+ * directories it made. */
 static void test_outdir(void)
 {
-    /* Abort: nothing left, not even the directories it created. */
     char dir[600];
     snprintf(dir, sizeof dir, "%s/out/a/b", tmp);
     lf_outdir od;
     REQUIRE(lf_outdir_open(&od, dir, err, sizeof err) == LF_SUCCESS);
-    FILE *f = lf_outdir_create(&od, "stats.csv", err, sizeof err);
+    REQUIRE(count_entries(dir) == 0);
+    FILE *f = lf_outdir_create(&od, "stats.csv", false, err, sizeof err);
     REQUIRE(f != NULL);
     if (f) {
+        REQUIRE(count_entries(dir) == 1); /* the temporary file */
+        REQUIRE(!exists(tpath("out/a/b/stats.csv")));
+        REQUIRE(lf_outdir_create(&od, "other.csv", false, err, sizeof err) == NULL); /* one at a time */
+        REQUIRE(strstr(err, "still open") != NULL);
         lf_write_stats_header(f);
         REQUIRE(lf_outdir_close(&od, f, "stats.csv", err, sizeof err) == LF_SUCCESS);
     }
-    REQUIRE(count_entries(dir) == 1); /* just the staging directory */
-    REQUIRE(lf_outdir_create(&od, "stats.csv", err, sizeof err) == NULL);
+    REQUIRE(exists(tpath("out/a/b/stats.csv")));
+    REQUIRE(count_entries(dir) == 1); /* just stats.csv */
+    REQUIRE(lf_outdir_create(&od, "stats.csv", false, err, sizeof err) == NULL);
     REQUIRE(strstr(err, "written twice") != NULL);
-    REQUIRE(lf_outdir_create(&od, "a/b", err, sizeof err) == NULL);
+    REQUIRE(lf_outdir_create(&od, "a/b", false, err, sizeof err) == NULL);
+    REQUIRE(lf_outdir_create(&od, ".hidden", false, err, sizeof err) == NULL);
+    /* A rewrite replaces the file in one step and counts once. */
+    f = lf_outdir_create(&od, "stats.csv", true, err, sizeof err);
+    REQUIRE(f != NULL);
+    if (f) {
+        fputs("new\n", f);
+        REQUIRE(lf_outdir_close(&od, f, "stats.csv", err, sizeof err) == LF_SUCCESS);
+    }
+    size_t n = 0;
+    char *text = (char *)slurp(tpath("out/a/b/stats.csv"), &n);
+    REQUIRE(text && n == 4 && !strncmp(text, "new\n", 4));
+    free(text);
+    /* Abort with a file open: the temporary file goes, the finished one stays. */
+    f = lf_outdir_create(&od, "particles_1.csv", false, err, sizeof err);
+    REQUIRE(f != NULL);
+    REQUIRE(count_entries(dir) == 2);
     lf_outdir_abort(&od);
-    REQUIRE(!exists(tpath("out")));
+    REQUIRE(count_entries(dir) == 1);
+    REQUIRE(exists(tpath("out/a/b/stats.csv")));
     lf_outdir_abort(&od); /* twice is harmless */
 
-    /* Commit into an existing directory: old files stay, new ones appear. */
+    /* Abort with nothing written removes the directories it created. */
+    snprintf(dir, sizeof dir, "%s/empty/c", tmp);
+    REQUIRE(lf_outdir_open(&od, dir, err, sizeof err) == LF_SUCCESS);
+    f = lf_outdir_create(&od, "stats.csv", false, err, sizeof err);
+    REQUIRE(f != NULL);
+    lf_outdir_abort(&od);
+    REQUIRE(!exists(tpath("empty")));
+
+    /* An existing directory: old files stay, new ones appear, the count is of this run's. */
     snprintf(dir, sizeof dir, "%s/keep", tmp);
     mkdir(dir, 0777);
     write_text(tpath("keep/old.txt"), "old");
     REQUIRE(lf_outdir_open(&od, dir, err, sizeof err) == LF_SUCCESS);
     const char *names[] = {"stats.csv", "particles_600.csv"};
     for (int i = 0; i < 2; i++) {
-        f = lf_outdir_create(&od, names[i], err, sizeof err);
+        f = lf_outdir_create(&od, names[i], false, err, sizeof err);
         REQUIRE(f != NULL);
         if (f) {
             fputs("x\n", f);
             REQUIRE(lf_outdir_close(&od, f, names[i], err, sizeof err) == LF_SUCCESS);
         }
-        REQUIRE(!exists(i ? tpath("keep/particles_600.csv") : tpath("keep/stats.csv")));
     }
     int nf = 0;
-    REQUIRE(lf_outdir_commit(&od, &nf, err, sizeof err) == LF_SUCCESS);
+    lf_outdir_finish(&od, &nf);
     REQUIRE(nf == 2);
     REQUIRE(exists(tpath("keep/stats.csv")));
     REQUIRE(exists(tpath("keep/particles_600.csv")));
     REQUIRE(exists(tpath("keep/old.txt")));
-    REQUIRE(count_entries(dir) == 3); /* staging directory gone */
-    lf_outdir_abort(&od);             /* after commit: a no-op */
-    REQUIRE(exists(tpath("keep/stats.csv")));
-
-    /* Abort in an existing directory keeps the directory and its files. */
-    REQUIRE(lf_outdir_open(&od, dir, err, sizeof err) == LF_SUCCESS);
-    f = lf_outdir_create(&od, "stats.csv", err, sizeof err);
-    REQUIRE(f != NULL);
-    if (f)
-        lf_outdir_close(&od, f, "stats.csv", err, sizeof err);
-    lf_outdir_abort(&od);
     REQUIRE(count_entries(dir) == 3);
+    lf_outdir_abort(&od); /* after finish: a no-op */
+    REQUIRE(count_entries(dir) == 3);
+
+    /* A write error leaves the old file as it was and no temporary file. */
+    if (exists("/dev/full")) {
+        REQUIRE(lf_outdir_open(&od, dir, err, sizeof err) == LF_SUCCESS);
+        f = lf_outdir_create(&od, "stats.csv", false, err, sizeof err);
+        REQUIRE(f != NULL);
+        if (f) {
+            FILE *full = fopen("/dev/full", "w");
+            if (full) { /* swap the stream's descriptor for one that fails on write */
+                fflush(f);
+                dup2(fileno(full), fileno(f));
+                fclose(full);
+                fputs("y\n", f);
+                fflush(f);
+                REQUIRE(lf_outdir_close(&od, f, "stats.csv", err, sizeof err) != LF_SUCCESS);
+                REQUIRE(strstr(err, "write error") != NULL);
+            } else {
+                lf_outdir_close(&od, f, "stats.csv", err, sizeof err);
+            }
+        }
+        lf_outdir_finish(&od, NULL);
+        REQUIRE(count_entries(dir) == 3);
+        text = (char *)slurp(tpath("keep/stats.csv"), &n);
+        REQUIRE(text && n == 2 && !strncmp(text, "x\n", 2));
+        free(text);
+    }
 
     /* A file where the directory should be. */
     write_text(tpath("afile"), "x");
@@ -1098,6 +1149,15 @@ static void test_csv(void)
     free(text);
 }
 
+/* VK_CHECK's messages name the VkResult. */
+static void test_vk_result_names(void)
+{
+    REQUIRE(!strcmp(lf_vk_result_string(VK_ERROR_DEVICE_LOST), "VK_ERROR_DEVICE_LOST"));
+    REQUIRE(!strcmp(lf_vk_result_string(VK_ERROR_OUT_OF_DEVICE_MEMORY), "VK_ERROR_OUT_OF_DEVICE_MEMORY"));
+    REQUIRE(!strcmp(lf_vk_result_string(VK_TIMEOUT), "VK_TIMEOUT"));
+    REQUIRE(!strcmp(lf_vk_result_string((VkResult)-424242), "VkResult -424242"));
+}
+
 int main(void)
 {
     snprintf(tmp, sizeof tmp, "/tmp/lavaflow-test-io-XXXXXX");
@@ -1118,6 +1178,7 @@ int main(void)
     test_asc();
     test_outdir();
     test_csv();
+    test_vk_result_names();
     remove_tree(tmp);
     return TEST_SUMMARY();
 }

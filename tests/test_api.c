@@ -292,6 +292,52 @@ static void test_with_device(void)
     lf_context_destroy(&ctx);
 }
 
+/* Two contexts at once, each with its own instance, device and entry-point
+ * table: both simulations run interleaved, the first context is destroyed
+ * while the second lives on, and each conserves the released volume (20 m3). */
+static void test_two_contexts(void)
+{
+    static lf_scene scene;
+    const char *ov[] = {"terrain.source=flat", "terrain.size_m=32", "vent.x_m=16",
+                        "vent.y_m=16", "vent.radius_m=2", "vent.volume_m3=20",
+                        "numerics.max_particles=2000"};
+    REQUIRE(lf_scene_load(&scene, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) ==
+            LF_SUCCESS);
+    lf_heightmap hm;
+    REQUIRE(lf_terrain_build(&scene.terrain, &hm, err, sizeof err) == LF_SUCCESS);
+    lf_context *ctx[2] = {NULL, NULL};
+    lf_sim *sim[2] = {NULL, NULL};
+    for (int k = 0; k < 2; k++) {
+        REQUIRE(lf_context_create(&(lf_context_desc){.validation = true, .log = keep_error},
+                                  &ctx[k]) == LF_SUCCESS);
+        if (ctx[k])
+            REQUIRE(lf_sim_create(ctx[k], &(lf_sim_desc){.scene = &scene, .terrain = &hm},
+                                  &sim[k]) == LF_SUCCESS);
+    }
+    lf_heightmap_free(&hm);
+    if (!sim[0] || !sim[1])
+        goto done;
+    lf_stats st[2];
+    for (int k = 0; k < 2; k++)
+        REQUIRE(lf_sim_advance_to(sim[k], 1.0) == LF_SUCCESS);
+    for (int k = 0; k < 2; k++) {
+        REQUIRE(lf_sim_read(sim[k], &st[k], NULL, 0, NULL) == LF_SUCCESS);
+        REQUIRE(st[k].particles > 0 && fabs(st[k].lava_m3 - 20.0) < 20.0 * 1e-4);
+    }
+    REQUIRE(lf_context_validation_messages(ctx[0]) == 0);
+    lf_sim_destroy(&sim[0]);
+    lf_context_destroy(&ctx[0]);
+    REQUIRE(lf_sim_advance_to(sim[1], 2.0) == LF_SUCCESS);
+    REQUIRE(lf_sim_read(sim[1], &st[1], NULL, 0, NULL) == LF_SUCCESS);
+    REQUIRE(st[1].t_s >= 2.0 - 1e-4 && fabs(st[1].lava_m3 - 20.0) < 20.0 * 1e-4);
+    REQUIRE(lf_context_validation_messages(ctx[1]) == 0);
+done:
+    for (int k = 0; k < 2; k++) {
+        lf_sim_destroy(&sim[k]);
+        lf_context_destroy(&ctx[k]);
+    }
+}
+
 int main(int argc, char **argv)
 {
     int gpu = argc > 1 && !strcmp(argv[1], "--gpu");
@@ -299,7 +345,9 @@ int main(int argc, char **argv)
     test_scene_misuse();
     test_terrain_misuse();
     test_handles_without_device();
-    if (gpu)
+    if (gpu) {
         test_with_device();
+        test_two_contexts();
+    }
     return TEST_SUMMARY();
 }

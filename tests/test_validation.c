@@ -12,6 +12,20 @@
 #include "testutil.h"
 #include "testsim.h"
 
+static FILE *csv; /* LAVAFLOW_VALIDATION_CSV: one row per check time, for tools/bench_tables.sh */
+static const char *csv_case, *csv_model;
+
+/* Appends one check time's row: the measured value (front in m, or the
+ * sheet's velocity ratio), its closed form, and the relative error. The
+ * suite's runs may share the file: each row is one line-buffered write to a
+ * file opened for appending. */
+static void csv_row(double t, double value, double closed, uint32_t particles, unsigned long long steps)
+{
+    if (csv)
+        fprintf(csv, "%s,%s,%g,%.6g,%.6g,%.6g,%u,%llu\n", csv_case, csv_model, t, value, closed, value / closed - 1, particles,
+                steps);
+}
+
 static double betap(const run *R) { return R->sc.lava.density_kgm3 * 9.81 / (3 * R->sc.lava.viscosity_pas); }
 
 /* The larger of worst and |err|, where a NaN, once in, stays: fmax would
@@ -39,6 +53,7 @@ static void front_case(run *R, const char *name, const double *times, int n, dou
         double err = f / want - 1;
         printf("  t = %7.1f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n",
                times[k], f, want, 100 * err, np, (unsigned long long)s.steps);
+        csv_row(times[k], f, want, np, (unsigned long long)s.steps);
         REQUIRE_REL(s.emitted_m3, s.lava_m3 + s.outflow_m3, 1e-4);
         worst = worse(worst, err);
     }
@@ -125,7 +140,8 @@ static void case_sheet(lf_context *ctx, lf_velocity_model m)
     for (int k = 0; k < 3; k++) {
         REQUIRE(lf_sim_advance_to(R.sim, t[k]) == LF_SUCCESS);
         uint32_t np = 0;
-        REQUIRE(lf_sim_read(R.sim, NULL, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+        lf_stats st = { 0 };
+        REQUIRE(lf_sim_read(R.sim, &st, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
         double cx = 0, cy = 0;
         for (uint32_t i = 0; i < np; i++) {
             cx += R.p[i].x_m / np;
@@ -144,6 +160,7 @@ static void case_sheet(lf_context *ctx, lf_velocity_model m)
         }
         ratio /= vy;
         printf("  t = %5.1f s  interior mean u / closed form = %.4f (%d particles)\n", t[k], ratio, n);
+        csv_row(t[k], ratio, 1, (uint32_t)n, (unsigned long long)st.steps);
         REQUIRE(n > 50);
         REQUIRE(isfinite(ratio));
         worst = worse(worst, ratio - 1);
@@ -162,6 +179,18 @@ int main(int argc, char **argv)
     if (!ctx)
         return TEST_SUMMARY();
     printf("%s, model %s\n", which, m == LF_VELOCITY_LOCAL ? "local" : "green");
+    csv_case = which, csv_model = m == LF_VELOCITY_LOCAL ? "local" : "green";
+    const char *csv_path = getenv("LAVAFLOW_VALIDATION_CSV");
+    if (csv_path && *csv_path) {
+        csv = fopen(csv_path, "a");
+        if (!csv) {
+            fprintf(stderr, "test_validation: %s: cannot open for appending\n", csv_path);
+            return 2;
+        }
+        setvbuf(csv, NULL, _IOLBF, 0);
+        if (fseek(csv, 0, SEEK_END) == 0 && ftell(csv) == 0) /* a header per run that finds the file empty; readers skip repeats */
+            fprintf(csv, "case,model,t_s,value,closed_form,error_rel,particles,steps\n");
+    }
     if (strcmp(which, "flux") == 0)
         case_flux(ctx, m);
     else if (strcmp(which, "volume") == 0)
@@ -174,5 +203,7 @@ int main(int argc, char **argv)
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);
     lf_context_destroy(&ctx);
+    if (csv)
+        fclose(csv);
     return TEST_SUMMARY();
 }

@@ -11,11 +11,16 @@
 #
 #   default-scene   docs/BENCHMARKS.md  CSV_DIR/default_stats.csv
 #                   (out/default/stats.csv of tools/run_default.sh)
+#   validation-flux, validation-volume, validation-sheet, validation-worst
+#                   docs/BENCHMARKS.md  CSV_DIR/validation.csv
+#                   (LAVAFLOW_VALIDATION_CSV=FILE meson test --suite validation)
 #   bench           docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --out DIR)
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
-#                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability; the
-#                   suite's runs append to FILE in parallel, so it may repeat its header)
+#                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability)
+#
+# The test suites' runs append to their CSV in parallel, so it may repeat its
+# header line; remove the file before a run.
 #
 # Usage: tools/bench_tables.sh [CSV_DIR]
 # A table whose CSV is missing or empty is left as it is. POSIX sh and awk only.
@@ -60,6 +65,60 @@ if has_rows "$csv_dir/default_stats.csv"; then
                    $c["lava_m3"], $c["solidified_m3"], $c["outflow_m3"], $c["wall_s"]
         }' "$csv_dir/default_stats.csv" > "$tmp"
     splice docs/BENCHMARKS.md default-scene
+fi
+
+# The validation suite: front errors over time (flux; volume and planar),
+# the sheet's velocity ratio, and each case's worst error, per model.
+validation() {
+    awk -F, -v which="$1" '
+        function pct(e,  s) { s = sprintf("%.2f %%", 100 * e); sub(/^-/, "−", s); return s }
+        $1 == "case" { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        {
+            cs = $c["case"]; m = $c["model"]; t = $c["t_s"]; k = cs SUBSEP m SUBSEP t
+            if (!((cs, t) in seen)) { seen[cs, t] = 1; nt[cs]++; ts[cs, nt[cs]] = t }
+            err[k] = $c["error_rel"]; val[k] = $c["value"]; steps[k] = $c["steps"]
+            e = err[k] < 0 ? -err[k] : err[k]
+            if (!((cs, m) in worst) || e > worst[cs, m]) worst[cs, m] = e
+        }
+        function cell(k) { return (k in err) ? pct(err[k]) : "—" }
+        END {
+            if (which == "flux") {
+                print "| t (s) | local | green |"; print "|---|---|---|"
+                for (r = 1; r <= nt["flux"]; r++) {
+                    t = ts["flux", r]
+                    printf "| %s | %s | %s |\n", t, cell("flux" SUBSEP "local" SUBSEP t), cell("flux" SUBSEP "green" SUBSEP t)
+                }
+                printf "| steps to %s s | %s | %s |\n", t, steps["flux", "local", t], steps["flux", "green", t]
+            } else if (which == "volume") {
+                print "| case | t (s) | error | steps (local, green) |"; print "|---|---|---|---|"
+                n = split("volume planar", cases, " ")
+                for (q = 1; q <= n; q++) {
+                    cs = cases[q]
+                    for (r = 1; r <= nt[cs]; r++) {
+                        t = ts[cs, r]; l = cell(cs SUBSEP "local" SUBSEP t); g = cell(cs SUBSEP "green" SUBSEP t)
+                        printf "| %s | %s | %s | %s, %s |\n", cs, t, l == g ? l : l " (local), " g " (green)",
+                               steps[cs, "local", t], steps[cs, "green", t]
+                    }
+                }
+            } else if (which == "sheet") {
+                print "| t (s) | local | green |"; print "|---|---|---|"
+                for (r = 1; r <= nt["sheet"]; r++) {
+                    t = ts["sheet", r]
+                    printf "| %s | %.4f | %.4f |\n", t, val["sheet", "local", t], val["sheet", "green", t]
+                }
+                printf "| worst error | %s | %s |\n", pct(worst["sheet", "local"]), pct(worst["sheet", "green"])
+            } else {
+                print "| case | local | green |"; print "|---|---|---|"
+                n = split("flux volume planar sheet", cases, " ")
+                for (q = 1; q <= n; q++)
+                    if (nt[cases[q]])
+                        printf "| %s | %s | %s |\n", cases[q], pct(worst[cases[q], "local"]), pct(worst[cases[q], "green"])
+            }
+        }' "$csv_dir/validation.csv" > "$tmp"
+    splice docs/BENCHMARKS.md "validation-$1"
+}
+if has_rows "$csv_dir/validation.csv"; then
+    for v in flux volume sheet worst; do validation "$v"; done
 fi
 
 # The error-against-cost sweep, as lavaflow-bench prints it.

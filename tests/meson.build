@@ -9,6 +9,7 @@ test('gpu_passes', executable('test_gpu_passes', 'test_gpu_passes.c', dependenci
 test('io', executable('test_io', 'test_io.c', dependencies : lavaflow_internal_dep), suite : 'unit')
 # No tracked file refers to a path outside the repository (needs git and .git).
 test('self_contained', find_program('test_self_contained.sh'), args : [meson.project_source_root()], suite : 'unit', timeout : 120)
+test('doc_tables', find_program('test_doc_tables.sh'), args : [meson.project_source_root()], suite : 'unit')
 test('implicit_ref', executable('test_implicit_ref', 'test_implicit_ref.c', dependencies : lavaflow_ref_dep), suite : 'unit', timeout : 120)
 validation_exe = executable('test_validation', 'test_validation.c', dependencies : lavaflow_dep)
 foreach c : ['sheet', 'flux', 'volume', 'planar']

@@ -105,10 +105,10 @@ size=$(wc -c <"$T/good8.png")
 
 # The controls: valid files load (the CLI then rejects a vent placed outside
 # them, which it can only do once it knows their size).
-expect_error "control: 16-bit grey PNG loads (12 x 7 m)" "[vent] x_m, y_m: (100, 3) is outside the terrain [0, 12] x [0, 7] m" \
+expect_error "control: 16-bit grey PNG loads (12 x 7 m)" "[vent] x_m: must be inside the terrain [0, 12] m of the heightmap (got 100)" \
     "$F" --set vent.x_m=100
-expect_error "control: 8-bit grey PNG loads" "outside the terrain [0, 16] x [0, 9] m" "$F" --set "$(on good8.png)" --set vent.x_m=100
-expect_error "control: grey RGB PNG loads" "outside the terrain [0, 6] x [0, 5] m" "$F" --set "$(on rgb_grey.png)" --set vent.x_m=100
+expect_error "control: 8-bit grey PNG loads" "[vent] x_m: must be inside the terrain [0, 16] m of the heightmap" "$F" --set "$(on good8.png)" --set vent.x_m=100
+expect_error "control: grey RGB PNG loads" "[vent] x_m: must be inside the terrain [0, 6] m of the heightmap" "$F" --set "$(on rgb_grey.png)" --set vent.x_m=100
 
 head -c $((size / 2)) "$T/good8.png" >"$T/trunc.png"
 expect_error "truncated PNG" "trunc.png: not a valid PNG" "$F" --set "$(on trunc.png)"
@@ -143,7 +143,7 @@ asc_error() {
 H='ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\n'
 A="$T/ok.asc"
 printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n1 2 3\n4 5 6\n' >"$A"
-expect_error "control: ASC loads (30 x 20 m)" "outside the terrain [0, 30] x [0, 20] m" "$F" --set "$(on ok.asc)" --set vent.x_m=100
+expect_error "control: ASC loads (30 x 20 m)" "[vent] x_m: must be inside the terrain [0, 30] m of the heightmap" "$F" --set "$(on ok.asc)" --set vent.x_m=100
 head -c $(($(wc -c <"$A") - 3)) "$A" >"$T/short.asc"
 expect_error "truncated ASC (too few values)" "short.asc:8: truncated: expected 6 values, got 5" "$F" --set "$(on short.asc)"
 asc_error "ASC header only" nodata.asc "nodata.asc|truncated: expected 6 values, got 0" "$H"

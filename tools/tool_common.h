@@ -112,22 +112,12 @@ static inline bool tool_parse_size(const char *v, unsigned long lo, unsigned lon
 
 /* ---------------------------------------------------------------- the scene */
 
-/* Vents outside a file terrain can only be caught once its extent is known. */
+/* Vents outside a file terrain can only be caught once its extent is known:
+ * the library's check against the grid built (lf_sim_create runs it too). */
 static inline int tool_check_vents(const lf_scene *scene, const lf_heightmap *hm, const char *scene_path, char *err,
                                    size_t err_len)
 {
-    double w = hm->nx * hm->cell_m, h = hm->ny * hm->cell_m;
-    for (int i = 0; i < scene->n_vents; i++) {
-        const lf_vent_desc *v = &scene->vents[i];
-        if (v->x_m < 0 || v->x_m > w || v->y_m < 0 || v->y_m > h) {
-            snprintf(err, err_len,
-                     "%s: [vent%s%s] x_m, y_m: (%g, %g) is outside the terrain "
-                     "[0, %g] x [0, %g] m",
-                     scene_path, v->name[0] ? " " : "", v->name, v->x_m, v->y_m, w, h);
-            return 1;
-        }
-    }
-    return 0;
+    return lf_scene_validate_terrain(scene, hm, scene_path, err, err_len) != LF_SUCCESS;
 }
 
 /* Loads SCENE.ini with the --set overrides, validates it, builds its terrain

@@ -13,7 +13,7 @@ cp "$root/tools/bench_tables.sh" "$work/tools/"
 cp -R "$root/docs/." "$work/docs/"
 sh "$work/tools/bench_tables.sh"
 status=0
-for f in "$root"/docs/*.md; do
+for f in "$root/docs/"*.md; do
     if ! cmp -s "$f" "$work/docs/$(basename "$f")"; then
         echo "test_doc_tables: docs/$(basename "$f") differs from what tools/bench_tables.sh generates:"
         diff -u "$f" "$work/docs/$(basename "$f")" | head -40

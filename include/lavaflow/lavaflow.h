@@ -171,7 +171,11 @@ typedef struct lf_scene {
     lf_run_desc run;
 } lf_scene;
 
-/* Fills *scene with the defaults of docs/FORMATS.md (no vents). */
+/* Fills *scene with the defaults of the scene key table (docs/FORMATS.md; no
+ * vents). Start every scene from it: in lf_scene a zero is a value, checked
+ * as such, except the *_DEFAULT enum values, lava.viscosity_ref_k (the first
+ * vent's temperature) and a file terrain's cell_m and elevation_unit_m (the
+ * sidecar's, else 1). */
 LF_API void lf_scene_defaults(lf_scene *scene);
 
 /*

@@ -11,6 +11,11 @@
  * dt that stays stable, per model, over viscosities 10..1e6 Pa s at two
  * thicknesses. Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv and
  * DIR/error_vs_cost.svg, and prints the tables as Markdown.
+ *
+ *   lavaflow-bench --perf N | --scaling [--out DIR]
+ *
+ * Throughput of a uniform layer against the C reference of the same step;
+ * with --out, also DIR/scaling.csv (tools/bench_tables.sh reads it).
  */
 #include <math.h>
 #include <stdio.h>
@@ -59,6 +64,7 @@ typedef struct point {
 typedef struct bench {
     lf_context *ctx;
     FILE *passes;
+    FILE *perf_csv; /* --perf / --scaling with --out: DIR/scaling.csv, a row per size */
     int n_points;
 } bench;
 
@@ -435,6 +441,11 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     }
     printf("| %u | %.1f | %.3g | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f | %.2fx |\n", np, 1 / per_step, np / per_step, 1e3 * per_step,
            gpu / measured, sort / measured, thick / measured, vel / measured, 1e3 * cpu, cpu / per_step);
+    if (B->perf_csv) {
+        fprintf(B->perf_csv, "%u,%llu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", np, (unsigned long long)measured, 1e3 * per_step,
+                gpu / measured, sort / measured, thick / measured, vel / measured, 1e3 * cpu, cpu / per_step);
+        fflush(B->perf_csv);
+    }
     fflush(stdout);
     free(in), free(out), free(ref.tgrad), free(ref.cell_start), free(idx), free(ref.aux), free(ref.grad), free(ref.vel);
     lf_sim_destroy(&sim);
@@ -609,6 +620,20 @@ static void write_svg(const char *path, const point *pts, int n)
     fclose(f);
 }
 
+/* mkdir -p DIR; the writes that follow report what went wrong. */
+static void make_dirs(const char *dir)
+{
+    char p[1200];
+    snprintf(p, sizeof p, "%s", dir);
+    for (char *c = p + 1; *c; c++)
+        if (*c == '/') {
+            *c = '\0';
+            mkdir(p, 0777);
+            *c = '/';
+        }
+    mkdir(p, 0777);
+}
+
 int main(int argc, char **argv)
 {
     tool_lavapipe_threads(); /* before any lf_context_create */
@@ -616,13 +641,14 @@ int main(int argc, char **argv)
     long perf_n = 0;
     bool scaling = false, effects_only = false;
     const char *out = "out/bench";
+    bool out_given = false;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--quick"))
             quick = true;
         else if (!strcmp(argv[i], "--no-stability"))
             stability = false;
         else if (!strcmp(argv[i], "--out") && i + 1 < argc)
-            out = argv[++i];
+            out = argv[++i], out_given = true;
         else if (!strcmp(argv[i], "--perf") && i + 1 < argc) {
             char *end;
             perf_n = strtol(argv[++i], &end, 10);
@@ -641,7 +667,8 @@ int main(int argc, char **argv)
                  "single-threaded C reference of the same step; --scaling: 8k..512k.\n"
                  "--effects: per-step GPU cost of one flow on 1x/4x/16x terrains and with each effect.\n"
                  "Error against cost over models, spacing, kernel factor and CFL, and a stability map.\n"
-                 "Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv, DIR/error_vs_cost.svg.");
+                 "Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv, DIR/error_vs_cost.svg;\n"
+                 "--perf and --scaling write DIR/scaling.csv when --out is given.");
             return 0;
         } else {
             fprintf(stderr, "lavaflow-bench: unknown argument '%s' (see --help)\n", argv[i]);
@@ -665,24 +692,31 @@ int main(int argc, char **argv)
             fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
             return 1;
         }
+        if (out_given) {
+            char path[1300];
+            make_dirs(out);
+            snprintf(path, sizeof path, "%s/scaling.csv", out);
+            P.perf_csv = fopen(path, "w");
+            if (!P.perf_csv) {
+                fprintf(stderr, "lavaflow-bench: %s: cannot write\n", path);
+                lf_context_destroy(&P.ctx);
+                return 1;
+            }
+            fprintf(P.perf_csv, "particles,steps,ms_per_step_wall,gpu_ms_per_step,sort_ms,thickness_gradient_ms,velocity_ms,"
+                                "cpu_ref_ms_per_step,speedup\n");
+        }
         printf("lavaflow-bench --perf on %s: isothermal, green, 1 m spacing, 1 m layer\n\n", lf_context_device_name(P.ctx));
         if (perf_n)
             perf(&P, (uint32_t)perf_n, 32, true);
         else
             for (uint32_t n = 8192, k = 0; n <= 524288; n *= 2, k++)
                 perf(&P, n, n > 200000 ? 8 : 32, k == 0);
+        if (P.perf_csv)
+            fclose(P.perf_csv);
         lf_context_destroy(&P.ctx);
         return 0;
     }
-    char cmd[1200];
-    snprintf(cmd, sizeof cmd, "%s", out);
-    for (char *p = cmd + 1; *p; p++) /* mkdir -p */
-        if (*p == '/') {
-            *p = '\0';
-            mkdir(cmd, 0777);
-            *p = '/';
-        }
-    mkdir(cmd, 0777);
+    make_dirs(out);
     bench B = { 0 };
     if (lf_context_create(&(lf_context_desc){ .log = log_cb }, &B.ctx) != LF_SUCCESS) {
         fprintf(stderr, "lavaflow-bench: no Vulkan device\n");

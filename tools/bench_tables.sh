@@ -14,6 +14,8 @@
 #   validation-flux, validation-volume, validation-sheet, validation-worst
 #                   docs/BENCHMARKS.md  CSV_DIR/validation.csv
 #                   (LAVAFLOW_VALIDATION_CSV=FILE meson test --suite validation)
+#   scaling         docs/BENCHMARKS.md  CSV_DIR/scaling.csv
+#                   (lavaflow-bench --scaling --out DIR)
 #   bench           docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --out DIR)
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
@@ -119,6 +121,23 @@ validation() {
 }
 if has_rows "$csv_dir/validation.csv"; then
     for v in flux volume sheet worst; do validation "$v"; done
+fi
+
+# Throughput against the particle count, as lavaflow-bench --scaling prints it.
+if has_rows "$csv_dir/scaling.csv"; then
+    awk -F, '
+        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        NR == 2 {
+            print "| particles | steps/s | particle-steps/s | ms/step (wall) | GPU ms/step | sort | thickness+gradient | velocity | CPU reference ms/step | GPU speed-up |"
+            print "|---|---|---|---|---|---|---|---|---|---|"
+        }
+        {
+            ms = $c["ms_per_step_wall"]
+            printf "| %s | %.1f | %.3g | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f | %.2fx |\n", $c["particles"], 1e3 / ms,
+                   $c["particles"] * 1e3 / ms, ms, $c["gpu_ms_per_step"], $c["sort_ms"], $c["thickness_gradient_ms"],
+                   $c["velocity_ms"], $c["cpu_ref_ms_per_step"], $c["speedup"]
+        }' "$csv_dir/scaling.csv" > "$tmp"
+    splice docs/BENCHMARKS.md scaling
 fi
 
 # The error-against-cost sweep, as lavaflow-bench prints it.

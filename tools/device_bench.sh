@@ -9,7 +9,8 @@
 #                 tools/setup.sh          # builds build/
 #   device run:   command "tools/device_bench.sh", carry [".gl", "build"], timeout_s 480
 #
-# Writes $OUT/device.txt (the GPU), $OUT/scaling.md (8k..512k) and
+# Writes $OUT/device.txt (the GPU), $OUT/scaling.md and $OUT/scaling.csv
+# (8k..512k; tools/bench_tables.sh reads the CSV) and
 # $OUT/perf_1m.md (one million particles), each with the command that made it.
 set -uo pipefail
 : "${OUT:?run this through the device tool: it sets OUT}"
@@ -21,6 +22,6 @@ fi
 export LAVAFLOW_DEVICE=NVIDIA
 { date -u; nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv 2>&1; } > "$OUT/device.txt"
 run() { local name=$1; shift; { echo "\$ $*"; timeout 200 "$@"; echo "exit $?"; } > "$OUT/$name" 2>&1; }
-run scaling.md build/tools/lavaflow-bench --scaling
+run scaling.md build/tools/lavaflow-bench --scaling --out "$OUT"
 run perf_1m.md build/tools/lavaflow-bench --perf 1000000
 cat "$OUT"/*.md

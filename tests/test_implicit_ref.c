@@ -2,18 +2,18 @@
  * each part against an expectation it does not compute itself:
  *   operator: the corrected gradient is exact on a linear field; the
  *     diagonal equals a probe of the residual; u'(h) equals the reference's
- *     explicit velocity pass on the same gradient; for small dt the solved h'
- *     is the thickness the particles really have after moving by the
- *     explicit velocities (a brute-force sum), to O(dt^2);
+ *     gradient and velocity passes; for small dt the solved h' is the
+ *     thickness the particles really have after moving by the explicit
+ *     velocities (a brute-force sum), to O(dt^2);
  *   solvers: relaxed Jacobi and BiCGStab, iterations to 1e-6 printed;
  *   step: volume unchanged, positions finite; Huppert's constant-volume
  *     front (METHOD.md 9) at dt up to 5 s, against the explicit steps;
- *   a thick column at 100x the explicit diffusive bound: the largest
- *     thickness never rises, no NaN.
+ *   a smooth 5 m mound at a fixed dt of 100x the explicit diffusive bound:
+ *     every solve converges, the largest thickness never rises, no NaN.
  * CPU only: no device.
- *   usage: test_implicit_ref [difference|summation|corrected_sum [max_move]]
- *   (the gradient form, default difference, and the Huppert runs' motion
- *   limit per step in kernel radii, default 0.5) */
+ *   usage: test_implicit_ref [positions|difference|summation|corrected_sum [max_move [mound_move]]]
+ *   (the gradient form, default positions; the Huppert runs' motion limit
+ *   per step in kernel radii, default 0.5; the mound's, default a fixed dt) */
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -184,6 +184,7 @@ static void explicit_velocity(world *w, const lf_ref_imp *s, const float *h)
     free(gs);
 }
 
+static float mound_move = -1; /* the mound's motion limit per step, kernel radii; < 0: a fixed dt of 100x the bound */
 static lf_ref_solve krylov = { .solver = LF_REF_SOLVE_BICGSTAB, .max_iter = 500, .tol = 1e-6f, .precondition = 1, .max_move = 0.5f };
 
 /* ---------------------------------------------------------------- operator */
@@ -234,20 +235,26 @@ static void check_operator(uint32_t model, const char *name)
 
     s = lf_ref_imp_create(&w.r, 1.0f, &krylov);
 
-    /* the diagonal against a probe of the residual (R is affine in h') */
-    lf_ref_imp_diagonal(s, dg);
-    lf_ref_imp_residual(s, h, res);
-    double worst_diag = 0;
-    for (uint32_t i = 0; i < n; i += 7) {
-        memcpy(hp, h, 4 * n);
-        hp[i] += 1.0f;
+    /* the diagonal against a probe of the residual (R is affine in h'), for
+     * the corrected difference form and the summation form */
+    for (int form = 0; form < 2; form++) {
+        lin.gradient = form ? LF_REF_GRAD_SUMMATION : LF_REF_GRAD_DIFFERENCE;
+        lf_ref_imp *sd = lf_ref_imp_create(&w.r, 1.0f, &lin);
+        lf_ref_imp_diagonal(sd, dg);
+        lf_ref_imp_residual(sd, h, res);
+        double worst_diag = 0;
         float *r1 = malloc(4 * n);
-        lf_ref_imp_residual(s, hp, r1);
-        worst_diag = fmax(worst_diag, fabs((r1[i] - res[i]) - dg[i]) / fabs(dg[i]));
+        for (uint32_t i = 0; i < n; i += 7) {
+            memcpy(hp, h, 4 * n);
+            hp[i] += 1.0f;
+            lf_ref_imp_residual(sd, hp, r1);
+            worst_diag = fmax(worst_diag, fabs((r1[i] - res[i]) - dg[i]) / fabs(dg[i]));
+        }
         free(r1);
+        lf_ref_imp_destroy(sd);
+        printf("%s: %s form: diagonal vs probe: worst relative difference %.2e\n", name, form ? "summation" : "difference", worst_diag);
+        REQUIRE(worst_diag < 1e-4);
     }
-    printf("%s: diagonal vs probe: worst relative difference %.2e\n", name, worst_diag);
-    REQUIRE(worst_diag < 1e-4);
 
     /* u'(h) against the reference's explicit velocity pass on the operator's gradient */
     explicit_velocity(&w, s, h);
@@ -293,7 +300,7 @@ static void check_operator(uint32_t model, const char *name)
     }
     printf("%s: consistency error ratios per halving of dt: %.2f, %.2f (O(dt^2): 4)\n", name, err[0] / err[1], err[1] / err[2]);
     REQUIRE(err[0] / err[1] > 3 && err[1] / err[2] > 3);
-    REQUIRE(err[0] < 0.1 * dmax[0]);
+    REQUIRE(err[2] < 0.05 * dmax[2]);
     free(x), free(y), free(hr), free(hb);
     free(h), free(hp), free(res), free(dg), free(u), free(gs);
     world_free(&w);
@@ -319,6 +326,8 @@ static void compare_solvers(world *w, float dt, const char *name)
     printf("%s, dt = %g s, %u particles:", name, dt, n);
     bool have = false;
     for (size_t k = 0; k < sizeof solvers / sizeof solvers[0]; k++) {
+        if (solvers[k].c.precondition && krylov.gradient == LF_REF_GRAD_POSITIONS)
+            continue; /* preconditioning is for the h' forms */
         for (uint32_t i = 0; i < n; i++)
             hp[i] = w->r.p[i].h;
         lf_ref_solve_info info;
@@ -436,9 +445,9 @@ static double huppert_run(uint32_t model, bool implicit, float dt_max, const dou
     return worst;
 }
 
-/* ---------------------------------------------------------------- column */
+/* ---------------------------------------------------------------- mound */
 
-static void column(uint32_t model, const char *name)
+static void mound(uint32_t model, const char *name)
 {
     world w;
     /* a smooth 5 m mound of radius R */
@@ -457,11 +466,13 @@ static void column(uint32_t model, const char *name)
     }
     compare_solvers(&w, (float)(100 * bound), "solvers on the 5 m mound at 100x the diffusive bound");
     world_swap(&w);
-    /* dt = 100x the diffusive bound, unless the advective bound (the step's
-     * own, a step moving a particle further than l / 2 being refused) is smaller */
+    /* dt = 100x the diffusive bound, fixed; or (mound_move >= 0) capped by
+     * the advective bound, a step moving a particle further than mound_move l
+     * being refused */
     float dt_want = (float)(100 * bound), dt = dt_want;
     lf_ref_solve mc = krylov;
-    mc.max_move = 0.1f;
+    bool fixed = mound_move < 0;
+    mc.max_move = fixed ? 0 : mound_move;
     int ok = 1, all_ok = 1;
     double h0 = 0, hprev = 0, rise = 0, t = 0;
     uint32_t iters = 0, steps = 40, fails = 0, refused = 0, capped = 0;
@@ -486,7 +497,7 @@ static void column(uint32_t model, const char *name)
         capped += d < dt_want;
         t += d;
         iters += info.iterations;
-        dt = fminf(dt_want, fminf(2 * d, info.dt_adv));
+        dt = fixed ? dt_want : fminf(dt_want, fminf(2 * d, info.dt_adv));
         world_swap(&w);
     }
     world_prepare(&w);
@@ -496,6 +507,7 @@ static void column(uint32_t model, const char *name)
            "max h %.3f -> %.3f m, largest rise %.2e m, %.1f BiCGStab iterations per step, %u refused (motion > %.2f l), %u failed solves\n",
            name, w.r.count, bound, steps, t, t / steps / bound, capped, h0, hm, rise, (double)iters / steps, refused, mc.max_move, fails);
     REQUIRE(all_ok); /* every step taken, after halving where a solve failed */
+    REQUIRE(!fixed || (fails == 0 && capped == 0)); /* at 100x the bound throughout */
     REQUIRE(rise <= 1e-4 * h0); /* false for NaN */
     REQUIRE(hm < h0);
     world_free(&w);
@@ -504,17 +516,19 @@ static void column(uint32_t model, const char *name)
 int main(int argc, char **argv)
 {
     if (argc > 1) {
-        static const char *forms[] = { "difference", "summation", "corrected_sum" };
+        static const char *forms[] = { "positions", "difference", "summation", "corrected_sum" };
         int k = 0;
-        while (k < 3 && strcmp(argv[1], forms[k]))
+        while (k < 4 && strcmp(argv[1], forms[k]))
             k++;
-        if (k == 3) {
-            fprintf(stderr, "test_implicit_ref: unknown gradient form '%s' (difference, summation, corrected_sum)\n", argv[1]);
+        if (k == 4) {
+            fprintf(stderr, "test_implicit_ref: unknown gradient form '%s' (positions, difference, summation, corrected_sum)\n", argv[1]);
             return 2;
         }
         krylov.gradient = (uint32_t)k;
         if (argc > 2)
             krylov.max_move = (float)atof(argv[2]);
+        if (argc > 3)
+            mound_move = (float)atof(argv[3]);
     }
     printf("gradient form %u, motion limit %.2f l per step\n", krylov.gradient, krylov.max_move);
     check_operator(LF_VM_LOCAL, "local");
@@ -526,7 +540,7 @@ int main(int argc, char **argv)
     REQUIRE(e_exp < 0.05);
     double e_green = huppert_run(LF_VM_GREEN, true, 5.0f, times, 3, "implicit green, dt <= 5 s");
     REQUIRE(e_green < 0.05);
-    column(LF_VM_LOCAL, "local");
-    column(LF_VM_GREEN, "green");
+    mound(LF_VM_LOCAL, "local");
+    mound(LF_VM_GREEN, "green");
     return TEST_SUMMARY();
 }

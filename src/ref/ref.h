@@ -50,37 +50,44 @@ void lf_ref_field(const lf_ref *r, const float *hl, float *field);
 float lf_ref_rate_integral(const LfVent *v, float a, float b);
 
 /* ---- Implicit thickness step (ref_implicit.c) ----
- * With h_i, mu_i, positions, volumes and kernel radii frozen at the start of
- * the step (after the two thickness passes), the new thickness h' solves
- *   R_i(h') = h'_i - h_i - dt sum_j V_j (u'_i - u'_j) . gradW_ij = 0
- *   u'_i    = -f_i sum_k w_ik grad S'_k,   grad S'_k = grad b_k + grad h'_k
- * W the thickness kernel (Wendland C2), f_i the Bingham factor at the
- * step's start, w_ik the velocity model's weights: the lubrication mobility
- * rho g h_i^2 / (3 mu_i) on the diagonal (local), or the Shepard-normalised
- * K0 kernel of velocity.comp (green, green_series). grad h' is a spiky SPH
- * gradient of the unknowns (LF_REF_GRAD_*), l_ij = (l_i + l_j) / 2, A_j =
- * V_j / h_j, by default the difference form with the kernel-gradient
- * correction L_i^-1 (Bonet & Lok 1999) where L_i is well conditioned.
- * The sum is the rate of change of the thickness the
- * particles have after moving by dt u', so h' is what they realise (to first
- * order, kernel radii held). The system is linear in h'. */
+ * With h_i, mu_i, volumes and kernel radii frozen at the start of the step
+ * (after the two thickness passes), the step's velocity u' and the new
+ * thickness h' satisfy
+ *   h'_i = h_i + dt D_i(u'),  D_i(u) = sum_j V_j (u_i - u_j) . gradW_ij
+ *   u'_i = -f_i sum_k w_ik grad S'_k
+ * D the rate of change of the thickness the particles have when they move
+ * by dt u' (W the thickness kernel, Wendland C2, l_ij = (l_i + l_j) / 2), so
+ * h' is what they realise, to first order. f_i is the Bingham factor at the
+ * step's start (0: the particle stays), w_ik the velocity model's weights:
+ * the lubrication mobility rho g h_i^2 / (3 mu_i) on the diagonal (local),
+ * or the Shepard-normalised K0 kernel of velocity.comp (green,
+ * green_series). grad S' = grad b + grad h', the spiky SPH gradient, in one
+ * of these forms (LF_REF_GRAD_*, A_j = V_j / h_j):
+ *   POSITIONS (default): the gradient pass, sum_j V_j gradW_ij, at the
+ *       positions x + dt u', linearised:
+ *         grad h'_i = sum_j V_j gradW_ij + dt sum_j V_j H_ij (u'_i - u'_j)
+ *       H_ij the radial part of the kernel's Hessian (W'' r^ r^). The
+ *       unknown is u' (2 per particle); h' follows. At dt -> 0 this is the
+ *       explicit step; the close-pair repulsion of the summation is implicit.
+ *   DIFFERENCE: L_i^-1 sum_j A_j (h'_j - h'_i) gradW_ij, exact on linear
+ *       fields, with the kernel-gradient correction L_i^-1 (Bonet & Lok 1999)
+ *       where det L_i >= det_min, else the plain sum. No repulsion between
+ *       close particles of equal h: particles pair.
+ *   SUMMATION: sum_j A_j h'_j gradW_ij, the gradient pass at h' = h; its
+ *       repulsion is explicit in the positions.
+ *   CORRECTED_SUM: DIFFERENCE + h'_i sum_j A_j gradW_ij.
+ * The h' forms solve R_i(h') = h'_i - h_i - dt D_i(u'(h')) = 0, linear in h'. */
 typedef struct lf_ref_imp lf_ref_imp;
 
 enum { LF_REF_SOLVE_JACOBI = 0, LF_REF_SOLVE_BICGSTAB = 1 };
-/* grad h'_i:
- *   DIFFERENCE: L_i^-1 sum_j A_j (h'_j - h'_i) gradW_ij, exact on linear fields
- *   SUMMATION:  sum_j A_j h'_j gradW_ij, gradient.comp's sum_j V_j gradW_ij at
- *               h' = h (u'(h) is the explicit velocity); repels close pairs
- *   CORRECTED_SUM: DIFFERENCE + h'_i sum_j A_j gradW_ij: exact on linear
- *               fields on a regular neighbourhood, and repels close pairs */
-enum { LF_REF_GRAD_DIFFERENCE = 0, LF_REF_GRAD_SUMMATION = 1, LF_REF_GRAD_CORRECTED_SUM = 2 };
+enum { LF_REF_GRAD_POSITIONS = 0, LF_REF_GRAD_DIFFERENCE = 1, LF_REF_GRAD_SUMMATION = 2, LF_REF_GRAD_CORRECTED_SUM = 3 };
 
 typedef struct lf_ref_solve {
     uint32_t solver;   /* LF_REF_SOLVE_* */
     uint32_t max_iter; /* iterations (Jacobi: one operator each; BiCGStab: two) */
-    float tol;         /* on ||R(h')||_2 / ||h + dt D(u'(0))||_2 */
+    float tol;         /* relative residual: h' forms ||R(h')|| / ||R(0)||; POSITIONS ||A u' - u(x)|| / ||u(x)|| */
     float omega;       /* Jacobi relaxation */
-    int precondition;  /* BiCGStab: right-preconditioned by the diagonal */
+    int precondition;  /* BiCGStab of the h' forms: right-preconditioned by the diagonal */
     float max_move;    /* lf_ref_implicit_step: a step that moves a particle more than max_move l is refused (0: any) */
     uint32_t gradient; /* LF_REF_GRAD_* */
     float det_min;     /* det(L_i) below this fraction of its regular-lattice value (1): the plain sum; 0: LF_REF_IMP_DET_MIN */
@@ -106,7 +113,8 @@ void lf_ref_imp_destroy(lf_ref_imp *s);
 uint32_t lf_ref_imp_count(const lf_ref_imp *s);
 /* The particles whose L_i fell back to the plain sum. */
 uint32_t lf_ref_imp_uncorrected(const lf_ref_imp *s);
-/* grad S'_i = grad b_i + grad h'_i into gs (2 per particle). */
+/* The h' operator (for POSITIONS: SUMMATION's, so u'(h) is the explicit
+ * velocity). grad S'_i = grad b_i + grad h'_i into gs (2 per particle). */
 void lf_ref_imp_grad(const lf_ref_imp *s, const float *hp, float *gs);
 /* u'_i (2 per particle). */
 void lf_ref_imp_velocity(const lf_ref_imp *s, const float *hp, float *u);
@@ -114,7 +122,8 @@ void lf_ref_imp_velocity(const lf_ref_imp *s, const float *hp, float *u);
 void lf_ref_imp_residual(const lf_ref_imp *s, const float *hp, float *res);
 /* dR_i / dh'_i, exactly. */
 void lf_ref_imp_diagonal(const lf_ref_imp *s, float *diag);
-/* Solves R(h') = 0 from the h' given (e.g. the frozen h). Returns converged. */
+/* Solves R(h') = 0 from the h' given (e.g. the frozen h); POSITIONS: solves
+ * for u' (from 0) and returns h' = h + dt D(u'). Returns converged. */
 int lf_ref_imp_solve(const lf_ref_imp *s, const lf_ref_solve *cfg, float *hp, lf_ref_solve_info *info);
 
 /* One implicit step of dt on r (sorted, thickness passes done): solves for

@@ -32,6 +32,8 @@ struct lf_ref_imp {
     float *gb;       /* particle: 2, terrain gradient */
     float *f;        /* particle: yield factor */
     float *z;        /* particle: 2, self weight of the gradient */
+    float *hs;       /* pair: 3 (xx, xy, yy), V_j times the radial Hessian of W (POSITIONS only) */
+    bool positions;
     float *wself;    /* particle: w_ii */
 };
 
@@ -110,7 +112,7 @@ void lf_ref_imp_destroy(lf_ref_imp *s)
     if (!s)
         return;
     free(s->start), free(s->nb), free(s->rev), free(s->e), free(s->d), free(s->w);
-    free(s->h), free(s->gb), free(s->f), free(s->wself), free(s->z);
+    free(s->h), free(s->gb), free(s->f), free(s->wself), free(s->z), free(s->hs);
     free(s);
 }
 
@@ -202,7 +204,9 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
     s->e = malloc(np1 * 2 * sizeof(float));
     s->d = malloc(np1 * 2 * sizeof(float));
     s->w = malloc(np1 * sizeof(float));
-    if (!s->rev || !s->e || !s->d || !s->w)
+    s->positions = cfg->gradient == LF_REF_GRAD_POSITIONS;
+    s->hs = s->positions ? malloc(np1 * 3 * sizeof(float)) : NULL;
+    if (!s->rev || !s->e || !s->d || !s->w || (s->positions && !s->hs))
         goto fail;
 
     for (uint32_t i = 0; i < n; i++) {
@@ -217,6 +221,14 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
             float gk = rr > 0 ? (pj->V / pj->h) * lf_spiky_dr(rr, lij) / rr : 0; /* A_j gradW_ij = gk (x_i - x_j) */
             s->e[2 * p] = gk * dx;
             s->e[2 * p + 1] = gk * dy;
+            if (s->positions) {
+                /* d(gradW_ij)/dx_i, radial part: W'' r^ r^, W'' = 60 (l - r) / (pi l^5) (spiky) */
+                float l2 = lij * lij, w2 = rr < lij ? pj->V * 60.0f / (float)LF_PI * (lij - rr) / (l2 * l2 * lij) : 0;
+                float nx = rr > 0 ? dx / rr : 0, ny = rr > 0 ? dy / rr : 0;
+                s->hs[3 * p] = w2 * nx * nx;
+                s->hs[3 * p + 1] = w2 * nx * ny;
+                s->hs[3 * p + 2] = w2 * ny * ny;
+            }
             float wd = pj->V * lf_wendland_dr_over_r(rr, lij);
             s->d[2 * p] = wd * dx;
             s->d[2 * p + 1] = wd * dy;
@@ -232,21 +244,22 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
                 }
         }
         L[2] = L[1];
-        if (cfg->gradient != LF_REF_GRAD_DIFFERENCE) {
+        if (cfg->gradient != LF_REF_GRAD_DIFFERENCE) { /* summation forms */
             double zz[2] = { 0, 0 };
             for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++)
                 zz[0] += s->e[2 * p], zz[1] += s->e[2 * p + 1];
             s->z[2 * i] = (float)zz[0], s->z[2 * i + 1] = (float)zz[1];
         }
         double det = L[0] * L[3] - L[1] * L[2];
-        if (cfg->gradient != LF_REF_GRAD_SUMMATION && det >= (cfg->det_min > 0 ? cfg->det_min : LF_REF_IMP_DET_MIN)) {
+        bool plain = cfg->gradient == LF_REF_GRAD_SUMMATION || s->positions;
+        if (!plain && det >= (cfg->det_min > 0 ? cfg->det_min : LF_REF_IMP_DET_MIN)) {
             double M[4] = { L[3] / det, -L[1] / det, -L[2] / det, L[0] / det };
             for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++) {
                 float ex = s->e[2 * p], ey = s->e[2 * p + 1];
                 s->e[2 * p] = (float)(M[0] * ex + M[1] * ey);
                 s->e[2 * p + 1] = (float)(M[2] * ex + M[3] * ey);
             }
-        } else if (cfg->gradient != LF_REF_GRAD_SUMMATION) {
+        } else if (!plain) {
             s->uncorrected++;
         }
     }
@@ -398,8 +411,147 @@ static double dot(const double *a, const double *b, uint32_t n)
     return s;
 }
 
+/* POSITIONS: y = A u = u + dt f_i (w_ii (K u)_i + sum_j w_ij (K u)_j),
+ * (K u)_i = sum_j hs_ij (u_i - u_j). Scratch: 2 doubles per particle. */
+static void apply_positions(const lf_ref_imp *s, const double *u, double *y, double *ku)
+{
+    for (uint32_t i = 0; i < s->n; i++) {
+        double k[2] = { 0, 0 };
+        for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++) {
+            uint32_t j = s->nb[p];
+            double ux = u[2 * i] - u[2 * j], uy = u[2 * i + 1] - u[2 * j + 1];
+            k[0] += s->hs[3 * p] * ux + s->hs[3 * p + 1] * uy;
+            k[1] += s->hs[3 * p + 1] * ux + s->hs[3 * p + 2] * uy;
+        }
+        ku[2 * i] = k[0], ku[2 * i + 1] = k[1];
+    }
+    velocity(s, ku, y); /* -f w K u */
+    for (uint32_t i = 0; i < 2 * s->n; i++)
+        y[i] = u[i] - s->dt * y[i];
+}
+
+/* POSITIONS: BiCGStab on A u' = u(h) (the explicit velocity); then
+ * h' = h + dt D(u'). u (2 per particle) in: a start; out: u'. */
+static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double *u, double *hp, lf_ref_solve_info *out)
+{
+    uint32_t n = 2 * s->n;
+    size_t n1 = n ? n : 1;
+    double *buf = calloc(n1 * 10, sizeof(double));
+    if (!buf)
+        return 0;
+    double *b = buf, *r = buf + n1, *rh = buf + 2 * n1, *p = buf + 3 * n1, *v = buf + 4 * n1, *t = buf + 5 * n1, *sc = buf + 6 * n1,
+           *hh = buf + 8 * n1;
+    for (uint32_t i = 0; i < s->n; i++)
+        hh[i] = s->h[i];
+    grad_s(s, hh, true, sc);
+    velocity(s, sc, b);
+    double bnorm = sqrt(dot(b, b, n));
+    if (!(bnorm > 0))
+        bnorm = 1;
+    apply_positions(s, u, r, sc);
+    out->applies = 1;
+    for (uint32_t i = 0; i < n; i++) {
+        r[i] = b[i] - r[i];
+        rh[i] = r[i];
+    }
+    double rel = sqrt(dot(r, r, n)) / bnorm, rho = 1, alpha = 1, om = 1;
+    if (cfg->solver == LF_REF_SOLVE_JACOBI) {
+        /* relaxed block Jacobi: the 2x2 diagonal block of A per particle */
+        double *dg = malloc((s->n ? s->n : 1) * 4 * sizeof *dg);
+        if (!dg) {
+            free(buf);
+            return 0;
+        }
+        for (uint32_t i = 0; i < s->n; i++) {
+            double a[3] = { 0, 0, 0 }, g[3] = { 0, 0, 0 };
+            for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++) {
+                a[0] += s->hs[3 * p], a[1] += s->hs[3 * p + 1], a[2] += s->hs[3 * p + 2];
+                uint32_t q = s->rev[p]; /* (K u)_j's term in u_i, j = nb[p], weighted by w_ij */
+                if (s->green && s->f[i] > 0 && q != UINT32_MAX)
+                    g[0] += s->w[p] * s->hs[3 * q], g[1] += s->w[p] * s->hs[3 * q + 1], g[2] += s->w[p] * s->hs[3 * q + 2];
+            }
+            double c = s->dt * s->f[i];
+            double m00 = 1 + c * (s->wself[i] * a[0] - g[0]), m01 = c * (s->wself[i] * a[1] - g[1]), m11 = 1 + c * (s->wself[i] * a[2] - g[2]);
+            double det = m00 * m11 - m01 * m01;
+            dg[4 * i] = m11 / det, dg[4 * i + 1] = -m01 / det, dg[4 * i + 2] = -m01 / det, dg[4 * i + 3] = m00 / det;
+        }
+        while (rel > cfg->tol && out->iterations < cfg->max_iter) {
+            for (uint32_t i = 0; i < s->n; i++) {
+                double rx = r[2 * i], ry = r[2 * i + 1];
+                u[2 * i] += cfg->omega * (dg[4 * i] * rx + dg[4 * i + 1] * ry);
+                u[2 * i + 1] += cfg->omega * (dg[4 * i + 2] * rx + dg[4 * i + 3] * ry);
+            }
+            apply_positions(s, u, r, sc);
+            for (uint32_t i = 0; i < n; i++)
+                r[i] = b[i] - r[i];
+            out->applies++;
+            out->iterations++;
+            rel = sqrt(dot(r, r, n)) / bnorm;
+        }
+        free(dg);
+    }
+    while (cfg->solver != LF_REF_SOLVE_JACOBI && rel > cfg->tol && out->iterations < cfg->max_iter) {
+        double rho1 = dot(rh, r, n);
+        if (rho1 == 0 || om == 0)
+            break;
+        double beta = (rho1 / rho) * (alpha / om);
+        rho = rho1;
+        for (uint32_t i = 0; i < n; i++)
+            p[i] = r[i] + beta * (p[i] - om * v[i]);
+        apply_positions(s, p, v, sc);
+        double rv = dot(rh, v, n);
+        if (rv == 0)
+            break;
+        alpha = rho / rv;
+        for (uint32_t i = 0; i < n; i++) {
+            r[i] -= alpha * v[i];
+            u[i] += alpha * p[i];
+        }
+        out->applies++;
+        out->iterations++;
+        rel = sqrt(dot(r, r, n)) / bnorm;
+        if (rel <= cfg->tol)
+            break;
+        apply_positions(s, r, t, sc);
+        out->applies++;
+        double tt = dot(t, t, n);
+        om = tt > 0 ? dot(t, r, n) / tt : 0;
+        for (uint32_t i = 0; i < n; i++) {
+            u[i] += om * r[i];
+            r[i] -= om * t[i];
+        }
+        rel = sqrt(dot(r, r, n)) / bnorm;
+    }
+    apply_positions(s, u, r, sc);
+    out->applies++;
+    for (uint32_t i = 0; i < n; i++)
+        r[i] -= b[i];
+    rel = sqrt(dot(r, r, n)) / bnorm;
+    divergence(s, hh, u, true, hp); /* hp = -(dt D(u')) */
+    bool finite = true;
+    for (uint32_t i = 0; i < s->n; i++) {
+        hp[i] = s->h[i] - hp[i];
+        finite = finite && isfinite(hp[i]) && isfinite(u[2 * i]) && isfinite(u[2 * i + 1]);
+    }
+    out->residual = rel;
+    out->converged = finite && rel <= cfg->tol;
+    free(buf);
+    return out->converged;
+}
+
 int lf_ref_imp_solve(const lf_ref_imp *s, const lf_ref_solve *cfg, float *hp, lf_ref_solve_info *info)
 {
+    if (s->positions) {
+        lf_ref_solve_info out = { 0 };
+        double *u = calloc(2 * (size_t)(s->n ? s->n : 1), sizeof(double)), *h2 = calloc(s->n ? s->n : 1, sizeof(double));
+        int ok = u && h2 && solve_positions(s, cfg, u, h2, &out);
+        for (uint32_t i = 0; ok && i < s->n; i++)
+            hp[i] = (float)h2[i];
+        free(u), free(h2);
+        if (info)
+            *info = out;
+        return ok;
+    }
     uint32_t n = s->n;
     size_t n1 = n ? n : 1;
     lf_ref_solve_info out = { 0 };
@@ -512,10 +664,21 @@ int lf_ref_implicit_step(lf_ref *r, float dt, const lf_ref_solve *cfg, float *h_
     if (ok) {
         for (uint32_t i = 0; i < r->count; i++)
             hp[i] = r->p[i].h;
-        ok = lf_ref_imp_solve(s, cfg, hp, &out);
+        if (s->positions) {
+            double *ud = calloc(2 * (size_t)(r->count ? r->count : 1), sizeof(double)), *h2 = calloc(r->count ? r->count : 1, sizeof(double));
+            ok = ud && h2 && solve_positions(s, cfg, ud, h2, &out);
+            for (uint32_t i = 0; ok && i < r->count; i++) {
+                hp[i] = (float)h2[i];
+                u[2 * i] = (float)ud[2 * i], u[2 * i + 1] = (float)ud[2 * i + 1];
+            }
+            free(ud), free(h2);
+        } else {
+            ok = lf_ref_imp_solve(s, cfg, hp, &out);
+            if (ok)
+                lf_ref_imp_velocity(s, hp, u);
+        }
     }
     if (ok) {
-        lf_ref_imp_velocity(s, hp, u);
         out.dt_adv = prm->max_dt;
         for (uint32_t i = 0; i < r->count; i++) {
             float sp = hypotf(u[2 * i], u[2 * i + 1]), b = sp > 0 ? fmaxf(prm->cfl * r->p[i].l / sp, 1e-9f) : prm->max_dt;

@@ -4,7 +4,9 @@ test_env = ['LAVAFLOW_VALIDATION=1']
 static_library('lf_public_header', 'public_header.c', dependencies : lavaflow_dep,
   c_args : cc.get_supported_arguments(['-Werror', '-Wall', '-Wextra', '-Wpedantic', '-Wstrict-prototypes']))
 test('kernels', executable('test_kernels', 'test_kernels.c', dependencies : lavaflow_internal_dep), suite : 'unit', timeout : 120)
-test('gpu_passes', executable('test_gpu_passes', 'test_gpu_passes.c', dependencies : lavaflow_ref_dep),
+# One check per simulation pass against the CPU reference (check_passes
+# --list names them; --test-args='--filter NAME' runs one).
+test('gpu_passes', executable('check_passes', 'check_passes.c', dependencies : lavaflow_ref_dep),
   suite : 'gpu', env : test_env, timeout : 300)
 test('io', executable('test_io', 'test_io.c', dependencies : lavaflow_internal_dep), suite : 'unit')
 # No tracked file refers to a path outside the repository (needs git and .git).

@@ -80,7 +80,7 @@ int main(void)
      * with steps from 0.01 s (a change of about 1.3e-3 K a step, some 11 float
      * ulps of T = 1400 K) to 100 s. T is summed in double here, so this checks
      * the increment lf_heat_step returns, not its float accumulation (heat.comp
-     * keeps the low part in T_lo; test_gpu_passes compares that to ref.c). */
+     * keeps the low part in T_lo; check_passes compares that to ref.c). */
     const double rho_cp = 2700.0 * 1150.0, es = 0.95 * 5.670374419e-8;
     const double dts[] = { 0.01, 1.0, 10.0, 100.0 };
     for (unsigned i = 0; i < sizeof dts / sizeof dts[0]; i++) {

@@ -461,3 +461,262 @@ float lf_ref_rate_integral(const LfVent *vt, float a, float b)
     }
     return (float)sum;
 }
+
+static float bits_float(uint32_t u)
+{
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static uint32_t float_bits(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+static void set_slot(uint32_t *disp, int slot, uint32_t x, uint32_t y)
+{
+    disp[3 * slot] = x;
+    disp[3 * slot + 1] = y;
+    disp[3 * slot + 2] = 1;
+}
+
+void lf_ref_texel_range(const SimParams *prm, float x, float y, float r, int lo[2], int hi[2])
+{
+    float c[2] = { x, y };
+    int n[2] = { (int)prm->tnx, (int)prm->tny };
+    for (int a = 0; a < 2; a++) {
+        int l = (int)floorf((c[a] - r) / prm->tcell - 0.5f), h = (int)floorf((c[a] + r) / prm->tcell - 0.5f) + 1;
+        lo[a] = l < 0 ? 0 : l;
+        hi[a] = h > n[a] - 1 ? n[a] - 1 : h;
+    }
+}
+
+void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp)
+{
+    bool refresh = mode == LF_MODE_REFRESH;
+    float rem = st->t_target - st->t;
+    bool on = refresh || rem > 1e-6f * fmaxf(st->t_target, 1.0f);
+    st->is_active = on ? 1 : 0;
+    bool has_box = st->bbox[0] <= st->bbox[2] && st->bbox[1] <= st->bbox[3];
+    float box[4];
+    for (int k = 0; k < 4; k++)
+        box[k] = bits_float(st->bbox[k]);
+    uint32_t lhist[LF_LHIST_BINS], lmax_bits = st->lmax_bits;
+    memcpy(lhist, st->lhist, sizeof lhist);
+    lf_ref_grid_size(prm, has_box ? box : NULL, st); /* resets the reductions */
+    if (!refresh && on) {
+        st->dt_bits = float_bits(prm->max_dt);
+        st->bbox[0] = st->bbox[1] = LF_BOX_NONE;
+        st->bbox[2] = st->bbox[3] = 0;
+    } else { /* kept: no thickness pass refills them */
+        memcpy(st->lhist, lhist, sizeof lhist);
+        st->lmax_bits = lmax_bits;
+    }
+    if (refresh) {
+        uint32_t now[4] = { LF_BOX_NONE, LF_BOX_NONE, 0, 0 };
+        if (has_box) {
+            int a0[2], a1[2], b0[2], b1[2];
+            float reach = st->lv_cell[st->nlevels - 1];
+            lf_ref_texel_range(prm, box[0], box[1], reach, a0, a1);
+            lf_ref_texel_range(prm, box[2], box[3], reach, b0, b1);
+            now[0] = (uint32_t)a0[0] / LF_TILE, now[1] = (uint32_t)a0[1] / LF_TILE;
+            now[2] = (uint32_t)b1[0] / LF_TILE, now[3] = (uint32_t)b1[1] / LF_TILE;
+        }
+        uint32_t scan[4];
+        for (int k = 0; k < 4; k++) {
+            uint32_t a = now[k], b = st->tile_region[k], c = st->dirty[k];
+            if (k < 2)
+                scan[k] = a < b ? (a < c ? a : c) : (b < c ? b : c);
+            else
+                scan[k] = a > b ? (a > c ? a : c) : (b > c ? b : c);
+        }
+        memcpy(st->tile_scan, scan, sizeof scan);
+        memcpy(st->tile_region, now, sizeof now);
+        st->dirty[0] = st->dirty[1] = LF_BOX_NONE;
+        st->dirty[2] = st->dirty[3] = 0;
+        uint32_t area = scan[0] <= scan[2] && scan[1] <= scan[3] ? (scan[2] - scan[0] + 1) * (scan[3] - scan[1] + 1) : 0;
+        uint32_t groups = (area + LF_WG - 1) / LF_WG;
+        set_slot(disp, LF_DISPATCH_TILE_SCAN, groups > 1 ? groups : 1, 1);
+        set_slot(disp, LF_DISPATCH_TILES, 0, 1);
+    }
+    st->n_solid = 0;
+    st->box[0] = st->box[1] = LF_BOX_NONE;
+    st->box[2] = st->box[3] = 0;
+    uint32_t a = on ? 1 : 0;
+    set_slot(disp, LF_DISPATCH_PARTICLES, a * ((st->count_all + LF_WG - 1) / LF_WG), 1);
+    set_slot(disp, LF_DISPATCH_CELLS, a * ((st->ncells + 1 + LF_WG - 1) / LF_WG), 1);
+    set_slot(disp, LF_DISPATCH_SCAN, a * st->nblocks, 1);
+    set_slot(disp, LF_DISPATCH_ONE, a, 1);
+    set_slot(disp, LF_DISPATCH_EMIT, 0, 1);
+    set_slot(disp, LF_DISPATCH_COPY, (st->count_all + LF_WG - 1) / LF_WG, 1);
+    set_slot(disp, LF_DISPATCH_DEPOSIT, 0, 0);
+    set_slot(disp, LF_DISPATCH_CORNERS, 0, 0);
+}
+
+void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp)
+{
+    bool release = mode == LF_MODE_RELEASE;
+    float dt = 0;
+    if (!release) {
+        float bound = prm->fixed_dt > 0 ? prm->fixed_dt : bits_float(st->dt_bits);
+        float rem = st->t_target - st->t;
+        dt = rem <= bound ? rem : (rem < 2 * bound ? 0.5f * rem : bound);
+        st->dt = dt;
+    }
+    uint32_t total = 0;
+    for (uint32_t v = 0; v < prm->n_vents; v++) {
+        const LfVent *vt = &prm->vents[v];
+        uint32_t n = 0;
+        if (release) {
+            n = vt->release_n;
+        } else if (vt->release_n == 0) {
+            float want = st->emit_frac[v] + lf_ref_rate_integral(vt, st->t, st->t + dt) / vt->v0;
+            n = (uint32_t)floorf(want);
+            st->emit_frac[v] = want - (float)n;
+        }
+        uint32_t used = st->count + total;
+        uint32_t room = prm->max_particles - (used < prm->max_particles ? used : prm->max_particles);
+        uint32_t ok = n < room ? n : room;
+        st->capped[v] += n - ok;
+        st->emit_off[v] = total;
+        st->emit_n[v] = ok;
+        st->emitted[v] += ok;
+        total += ok;
+    }
+    st->n_new = total;
+    st->count_all = st->count + total;
+    st->next_id += total;
+    disp[3 * LF_DISPATCH_EMIT] = (total + LF_WG - 1) / LF_WG;
+    if (!release) { /* Kahan summation of t; volatile keeps each rounding */
+        volatile float y = dt - st->t_comp;
+        volatile float tt = st->t + y;
+        volatile float c = (tt - st->t) - y;
+        st->t_comp = c;
+        st->t = tt;
+        st->steps++;
+        st->min_dt = fminf(st->min_dt, dt);
+    }
+}
+
+void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p)
+{
+    for (uint32_t k = 0; k < st->n_new; k++) {
+        uint32_t v = 0;
+        while (v + 1 < prm->n_vents && k >= st->emit_off[v] + st->emit_n[v])
+            v++;
+        const LfVent *vt = &prm->vents[v];
+        uint32_t seq = st->emitted[v] - st->emit_n[v] + (k - st->emit_off[v]);
+        float dx, dy;
+        if (vt->release_n > 0) { /* Vogel spiral: golden-angle turns, radius for equal areas */
+            float r = vt->radius * sqrtf(((float)seq + 0.5f) / (float)vt->release_n);
+            float a = (float)seq * 2.39996322972865332f;
+            dx = r * cosf(a);
+            dy = r * sinf(a);
+        } else { /* R2 sequence in 0.32 fixed point, mapped to the disc */
+            float u1 = (float)(uint32_t)(seq * 3242174889u + 2147483648u) * (1.0f / 4294967296.0f);
+            float u2 = (float)(uint32_t)(seq * 2447445413u + 2147483648u) * (1.0f / 4294967296.0f);
+            float r = vt->radius * sqrtf(u1);
+            dx = r * cosf(6.28318530718f * u2);
+            dy = r * sinf(6.28318530718f * u2);
+        }
+        Particle *q = &p[st->count + k];
+        *q = (Particle){ .x = clampf(vt->x + dx, 0, prm->width * 0.99999f), .y = clampf(vt->y + dy, 0, prm->height * 0.99999f),
+                         .V = vt->v0, .T = vt->temperature, .l = prm->l_ref, .id = st->next_id - st->n_new + k, .meta = v,
+                         .l_want = prm->l_ref };
+        uint32_t bx = float_bits(q->x), by = float_bits(q->y);
+        st->bbox[0] = bx < st->bbox[0] ? bx : st->bbox[0];
+        st->bbox[1] = by < st->bbox[1] ? by : st->bbox[1];
+        st->bbox[2] = bx > st->bbox[2] ? bx : st->bbox[2];
+        st->bbox[3] = by > st->bbox[3] ? by : st->bbox[3];
+    }
+}
+
+void lf_ref_footprint(const SimParams *prm, const Particle *p, float *S, uint32_t box[4])
+{
+    float rd = lf_deposit_radius(p->l, prm->tcell);
+    int lo[2], hi[2];
+    lf_ref_texel_range(prm, p->x, p->y, rd, lo, hi);
+    double s = 0;
+    for (int ty = lo[1]; ty <= hi[1]; ty++)
+        for (int tx = lo[0]; tx <= hi[0]; tx++)
+            s += lf_wendland(hypotf((tx + 0.5f) * prm->tcell - p->x, (ty + 0.5f) * prm->tcell - p->y), rd);
+    *S = (float)(s * prm->tcell * prm->tcell);
+    uint32_t b[4] = { (uint32_t)lo[0], (uint32_t)lo[1], (uint32_t)hi[0], (uint32_t)hi[1] };
+    for (int k = 0; k < 2; k++) {
+        box[k] = b[k] < box[k] ? b[k] : box[k];
+        box[k + 2] = b[k + 2] > box[k + 2] ? b[k + 2] : box[k + 2];
+    }
+}
+
+void lf_ref_solidify_plan(const SimParams *prm, SimState *st, uint32_t *disp)
+{
+    if (st->n_solid == 0)
+        return;
+    const uint32_t *b = st->box, w = LF_TEX_WG;
+    for (int k = 0; k < 2; k++) {
+        uint32_t t0 = b[k] / LF_TILE, t1 = b[k + 2] / LF_TILE;
+        st->dirty[k] = t0 < st->dirty[k] ? t0 : st->dirty[k];
+        st->dirty[k + 2] = t1 > st->dirty[k + 2] ? t1 : st->dirty[k + 2];
+    }
+    set_slot(disp, LF_DISPATCH_DEPOSIT, (b[2] - b[0] + 1 + w - 1) / w, (b[3] - b[1] + 1 + w - 1) / w);
+    /* corner c's stencil reads texels c-1 and c */
+    uint32_t c0[2], c1[2], n[2] = { prm->tnx, prm->tny };
+    for (int k = 0; k < 2; k++) {
+        c0[k] = b[k] >= 1 ? b[k] - 1 : 0;
+        c1[k] = b[k + 2] + 2 < n[k] ? b[k + 2] + 2 : n[k];
+        st->corner0[k] = c0[k];
+    }
+    set_slot(disp, LF_DISPATCH_CORNERS, (c1[0] - c0[0] + 1 + w - 1) / w, (c1[1] - c0[1] + 1 + w - 1) / w);
+}
+
+void lf_ref_tile_mark(const SimParams *prm, const Particle *p, const float *hl, uint32_t n, uint32_t *flags)
+{
+    uint32_t ntx = (prm->tnx + LF_TILE - 1) / LF_TILE;
+    for (uint32_t i = 0; i < n; i++) {
+        int lo[2], hi[2];
+        lf_ref_texel_range(prm, p[i].x, p[i].y, hl[4 * i + 1], lo, hi);
+        for (int ty = lo[1] / LF_TILE; ty <= hi[1] / LF_TILE; ty++)
+            for (int tx = lo[0] / LF_TILE; tx <= hi[0] / LF_TILE; tx++)
+                flags[(uint32_t)ty * ntx + (uint32_t)tx] |= LF_TILE_ACTIVE;
+    }
+}
+
+uint32_t lf_ref_tile_list(const SimParams *prm, SimState *st, uint32_t *flags, uint32_t *list)
+{
+    uint32_t ntx = (prm->tnx + LF_TILE - 1) / LF_TILE, n = 0;
+    st->draw[0] = 6, st->draw[1] = st->count, st->draw[2] = st->draw[3] = 0;
+    const uint32_t *s = st->tile_scan;
+    if (s[0] > s[2] || s[1] > s[3])
+        return 0;
+    for (uint32_t ty = s[1]; ty <= s[3]; ty++)
+        for (uint32_t tx = s[0]; tx <= s[2]; tx++) {
+            uint32_t t = ty * ntx + tx;
+            if (!flags[t])
+                continue;
+            list[n++] = t;
+            flags[t] = (flags[t] & LF_TILE_ACTIVE) ? LF_TILE_WAS_ACTIVE : 0;
+        }
+    return n;
+}
+
+void lf_ref_surface(const SimParams *prm, const float *terrain, const float *field, const float *deposit, const uint32_t *list,
+                    uint32_t nlist, float *rgba)
+{
+    uint32_t ntx = (prm->tnx + LF_TILE - 1) / LF_TILE;
+    for (uint32_t k = 0; k < nlist; k++)
+        for (uint32_t dy = 0; dy < LF_TILE; dy++)
+            for (uint32_t dx = 0; dx < LF_TILE; dx++) {
+                uint32_t x = list[k] % ntx * LF_TILE + dx, y = list[k] / ntx * LF_TILE + dy;
+                if (x >= prm->tnx || y >= prm->tny)
+                    continue;
+                size_t t = (size_t)y * prm->tnx + x;
+                float *o = &rgba[4 * t];
+                o[0] = terrain[t];
+                o[1] = field[2 * t];
+                o[2] = field[2 * t] > 0 ? field[2 * t + 1] : 0.0f;
+                o[3] = prm->solidify ? deposit[t] : 0.0f;
+            }
+}

@@ -49,6 +49,40 @@ void lf_ref_deposit(const lf_ref *r, float *terrain, float *deposit);
 void lf_ref_field(const lf_ref *r, const float *hl, float *field);
 float lf_ref_rate_integral(const LfVent *v, float a, float b);
 
+/* ---- The one-thread and bookkeeping passes ----
+ * disp: the indirect buffer (LF_NUM_DISPATCH slots of 3 uints); a function
+ * writes the slots its pass writes and leaves the rest. */
+/* Texels whose centres may lie within r of (x, y), clamped to the grid
+ * (texel_range in sim_common.glsl). */
+void lf_ref_texel_range(const SimParams *prm, float x, float y, float r, int lo[2], int hi[2]);
+/* step_begin: whether the step is active, the grid's levels over st->bbox,
+ * the reductions reset (an active step), the refresh's tile scan region
+ * (mode LF_MODE_REFRESH) and every dispatch size. */
+void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp);
+/* step_end: dt from st->dt_bits (or fixed_dt), the emission plan per vent
+ * (LF_MODE_RELEASE: the t = 0 release) against the particle cap, and the
+ * clock. */
+void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp);
+/* emit: the planned particles into p[st->count ..), growing st->bbox. */
+void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p);
+/* A solid particle's deposit footprint, as heat.comp sizes it: the
+ * normalisation S = sum_t W(x_t - x, r_d) cell^2 over its texels, and the
+ * deposit box (texels, inclusive) grown to cover them. */
+void lf_ref_footprint(const SimParams *prm, const Particle *p, float *S, uint32_t box[4]);
+/* solidify_plan: the deposit and corner dispatches, st->corner0 and the
+ * dirty tiles, from st->box (nothing when st->n_solid is 0). */
+void lf_ref_solidify_plan(const SimParams *prm, SimState *st, uint32_t *disp);
+/* tile_mark: LF_TILE_ACTIVE into flags for every tile the kernel support
+ * (hl[4i + 1]) of particles 0..n-1 reaches. */
+void lf_ref_tile_mark(const SimParams *prm, const Particle *p, const float *hl, uint32_t n, uint32_t *flags);
+/* tile_list: the flagged tiles of st->tile_scan into list (row order; the
+ * GPU's order is its atomics'), the flags aged, st->draw. Returns the count. */
+uint32_t lf_ref_tile_list(const SimParams *prm, SimState *st, uint32_t *flags, uint32_t *list);
+/* surface: (terrain, thickness, temperature where there is lava else 0,
+ * deposit) into rgba (4 per texel) on the listed tiles' texels only. */
+void lf_ref_surface(const SimParams *prm, const float *terrain, const float *field, const float *deposit, const uint32_t *list,
+                    uint32_t nlist, float *rgba);
+
 /* ---- Implicit thickness step (ref_implicit.c) ----
  * With h_i, mu_i, volumes and kernel radii frozen at the start of the step
  * (after the two thickness passes), the step's velocity u' and the new

@@ -1,15 +1,24 @@
-/* Plain-C reference of the implicit thickness step (see ref.h): the operator
- * R(h'), its diagonal, two matrix-free solvers and one whole step.
+/* Plain-C reference of the implicit thickness step (see ref.h): the
+ * operators, the h' forms' diagonal, relaxed (block) Jacobi and BiCGStab,
+ * and one whole step.
  *
  * The step's frozen quantities become per-pair weights once, in setup; each
- * operator application is then three sweeps, as the GPU would run them:
+ * operator application is then a few sweeps, as the GPU would run them.
+ * POSITIONS (the default; unknown u', 2 per particle): A u = b with
+ *   b = u(x), the explicit velocity (gradient and velocity passes), and
+ *   1. (K u)_i = sum_j hs_ij (u_i - u_j),  hs_ij = V_j W''(r_ij, l_ij) r^ r^
+ *   2. (A u)_i = u_i + dt f_i (w_ii (K u)_i + sum_j w_ij (K u)_j)
+ *   then h'_i = h_i + dt sum_j d_ij . (u'_i - u'_j).
+ * The h' forms (unknown h'):
  *   1. grad S'_i = grad b_i + z_i h'_i + sum_j e_ij (h'_j - h'_i)
  *        e_ij = M_i A_j gradW_ij (spiky, l_ij), M_i = L_i^-1 or 1;
  *        z_i = sum_j A_j gradW_ij (summation forms) or 0 (difference)
  *   2. u'_i = -f_i (w_ii grad S'_i + sum_j w_ij grad S'_j)
- *        local: w_ii = rho g h_i^2 / (3 mu_i), no pair terms
- *        green: w_ij = K0 W A_j c_j / (beta h_i den_i), c_j = beta h_j^3 rho g / (3 mu_j)
- *   3. R_i = h'_i - h_i - dt sum_j d_ij . (u'_i - u'_j),  d_ij = V_j gradW_ij (Wendland, l_ij)
+ *   3. R_i = h'_i - h_i - dt sum_j d_ij . (u'_i - u'_j)
+ * with, in both,
+ *   local: w_ii = rho g h_i^2 / (3 mu_i), no pair terms
+ *   green: w_ij = K0 W A_j c_j / (beta h_i den_i), c_j = beta h_j^3 rho g / (3 mu_j)
+ *   d_ij = V_j gradW_ij (Wendland, l_ij): the thickness kernel's gradient.
  * Vectors are double here; the weights are float, as on the GPU. */
 #include <math.h>
 #include <stdbool.h>

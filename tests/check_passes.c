@@ -170,6 +170,8 @@ static bool fix_open(fix *F, int nx, int ny)
 static void fix_close(fix *F)
 {
     lf_sim_destroy(&F->sim);
+    lf_sim_destroy(&F->sim); /* twice is harmless */
+    REQUIRE(F->sim == NULL);
     free_owned();
 }
 
@@ -385,6 +387,7 @@ static void check_sort(const size_desc *s)
         REQUIRE(st.lv_gnx[k] == ref->st.lv_gnx[k] && st.lv_gny[k] == ref->st.lv_gny[k] && st.lv_base[k] == ref->st.lv_base[k]);
     }
     REQUIRE(st.ncells < F.prm.ncells_max); /* the box, not the terrain */
+    printf("  sort: %u levels, %u cells over the box (%u allocated)\n", st.nlevels, st.ncells, F.prm.ncells_max);
     size_t ncs = F.prm.ncells_max + 2;
     uint32_t *cs_gpu = alloc(ncs * 4), *idx_gpu = alloc(N * 4);
     lf_sim_download(F.sim, LF_B_CELL_START, 0, ncs * 4, cs_gpu);
@@ -824,14 +827,17 @@ static void check_solidify_plan(const size_desc *s)
         return;
     }
     uint32_t nx = F.prm.tnx, ny = F.prm.tny, ntx = (nx + LF_TILE - 1) / LF_TILE, nty = (ny + LF_TILE - 1) / LF_TILE;
-    /* nothing solid; a box inside; one at the low edges; one at the high edges; the whole terrain */
-    for (int c = 0; c < 5; c++) {
+    /* nothing solid; a box at the low edges; one at the high edges; the
+     * whole terrain; then random boxes (a group count is a rounding of the
+     * box size, so many sizes) */
+    for (int c = 0; c < 40; c++) {
         SimState st;
         empty_state(&st);
         st.n_solid = c == 0 ? 0 : 1 + urand(100);
-        st.box[0] = c == 2 || c == 4 ? 0 : urand(nx), st.box[1] = c == 2 || c == 4 ? 0 : urand(ny);
-        st.box[2] = c == 3 || c == 4 ? nx - 1 : st.box[0] + urand(nx - st.box[0]);
-        st.box[3] = c == 3 || c == 4 ? ny - 1 : st.box[1] + urand(ny - st.box[1]);
+        bool low = c == 1 || c == 3, high = c == 2 || c == 3;
+        st.box[0] = low ? 0 : urand(nx), st.box[1] = low ? 0 : urand(ny);
+        st.box[2] = high ? nx - 1 : st.box[0] + urand(nx - st.box[0]);
+        st.box[3] = high ? ny - 1 : st.box[1] + urand(ny - st.box[1]);
         if (c == 0)
             st.box[0] = st.box[1] = LF_BOX_NONE, st.box[2] = st.box[3] = 0;
         if (c % 2) /* an earlier write-back's tiles since the last refresh */

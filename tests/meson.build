@@ -4,6 +4,9 @@ test_env = ['LAVAFLOW_VALIDATION=1']
 static_library('lf_public_header', 'public_header.c', dependencies : lavaflow_dep,
   c_args : cc.get_supported_arguments(['-Werror', '-Wall', '-Wextra', '-Wpedantic', '-Wstrict-prototypes']))
 test('kernels', executable('test_kernels', 'test_kernels.c', dependencies : lavaflow_internal_dep), suite : 'unit', timeout : 120)
+# The renderer's black-body table and crust fraction (shaders/common/lf_colour.h)
+# against Planck's law integrated over the CIE 1931 colour-matching functions.
+test('colour', executable('test_colour', 'test_colour.c', dependencies : lavaflow_internal_dep), suite : 'unit')
 # One check per simulation pass against the CPU reference (check_passes
 # --list names them; --test-args='--filter NAME' runs one).
 test('gpu_passes', executable('check_passes', 'check_passes.c', dependencies : lavaflow_ref_dep),

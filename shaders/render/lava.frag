@@ -1,44 +1,77 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-/* Lava where the thickness exceeds the threshold: incandescent colours by
- * temperature, or a thickness ramp (isothermal scenes), hill-shaded. */
+/* The lava surface, blended over the terrain. Per pixel, from the surface
+ * image interpolated bilinearly: the edge is the contour where the thickness
+ * crosses the draw threshold, softened over about a pixel (and more where the
+ * lava is thin); `temperature`: black-body emission (lf_colour.h) where the
+ * lava is molten, a crust of dark plates with glowing cracks as it cools
+ * towards the solidus; `thickness`: an orange to deep red ramp, hill-shaded. */
 #include "render_common.glsl"
+#include "lf_colour.h"
 
 layout(location = 0) in vec3 v_normal;
 layout(location = 1) in vec4 v_surf;
 layout(location = 2) in float v_gT;
+layout(location = 3) in vec2 v_xy;
 layout(location = 0) out vec4 o_colour;
 
-/* Approximate incandescence of basalt: yellow-white above ~1350 K through
- * orange and red, no glow below ~900 K. Returns (colour, glow weight). */
-vec4 incandescence(float T)
+vec2 cell_hash(vec2 p)
 {
-    vec3 c = vec3(0.55, 0.06, 0.03);
-    c = mix(c, vec3(0.85, 0.13, 0.03), smoothstep(1000.0, 1150.0, T));
-    c = mix(c, vec3(1.00, 0.45, 0.07), smoothstep(1150.0, 1250.0, T));
-    c = mix(c, vec3(1.00, 0.75, 0.30), smoothstep(1250.0, 1350.0, T));
-    c = mix(c, vec3(1.00, 0.84, 0.55), smoothstep(1350.0, 1450.0, T));
-    return vec4(c, smoothstep(900.0, 1150.0, T));
+    p = vec2(dot(p, vec2(127.1, 311.7)), dot(p, vec2(269.5, 183.3)));
+    return fract(sin(p) * 43758.5453);
+}
+
+/* Cellular (Worley) noise: F2 - F1, 0 on the borders between cells. */
+float plate_border(vec2 p)
+{
+    vec2 i0 = floor(p);
+    float f1 = 8.0, f2 = 8.0;
+    for (int j = -1; j <= 1; j++)
+        for (int i = -1; i <= 1; i++) {
+            vec2 c = i0 + vec2(i, j);
+            float d = length(c + cell_hash(c) - p);
+            if (d < f1) {
+                f2 = f1;
+                f1 = d;
+            } else if (d < f2) {
+                f2 = d;
+            }
+        }
+    return f2 - f1;
 }
 
 void main()
 {
-    if (v_surf.g < pc.grid.y)
+    vec4 s = surf_bilinear(v_xy);
+    float h = s.g, thr = pc.grid.y;
+    /* coverage 0.5 on the contour h = thr, over about a pixel's change of h */
+    float w = max(fwidth(h), 1e-5);
+    float cover = clamp((h - thr) / w + 0.5, 0.0, 1.0);
+    if (cover <= 0.0)
         discard;
+    /* thin lava lets the ground show through */
+    float alpha = cover * (0.6 + 0.4 * smoothstep(thr, thr + 0.05, h));
     float shade = hill_shade(v_normal);
     int view = int(pc.grid.w);
     vec3 c;
     if (view == LF_RV_TEMPERATURE) {
-        /* thickness-weighted, so the rim does not blend with the T = 0 of bare texels */
-        float T = v_gT / max(v_surf.g, 1e-6);
-        vec4 e = incandescence(T);
-        vec3 crust = vec3(0.24, 0.14, 0.11) * shade;
-        /* emission barely depends on the light; the crust is lit */
-        c = mix(crust, e.rgb * (0.8 + 0.2 * shade), e.a);
+        float T = surf_gT_bilinear(v_xy) / max(h, 1e-6);
+        float crust = lf_crust_fraction(T, pc.temps.x);
+        /* plates about 2.5 cells across (at least 1.5 m), fixed in the terrain's frame */
+        float e = plate_border(v_xy / max(2.5 * pc.grid.x, 1.5));
+        /* the cracks close as the crust fraction grows: none where it is 0, thin where it is 1 */
+        float crack_w = mix(1.2, 0.05, crust);
+        float ew = max(fwidth(e), 1e-4);
+        float plate = smoothstep(crack_w - ew, crack_w + ew, e) * smoothstep(0.0, 0.15, crust);
+        vec3 molten = lf_blackbody(T);
+        /* plates: dark lit basalt, their surface a few hundred kelvin cooler than the melt */
+        vec3 rock = vec3(0.035, 0.030, 0.028) * shade * 1.6 + lf_blackbody(T - 250.0);
+        vec3 lin = mix(molten, rock, plate);
+        c = vec3(lf_srgb_encode(lin.r), lf_srgb_encode(lin.g), lf_srgb_encode(lin.b));
     } else {
-        float t = clamp(v_surf.g / max(pc.grid.z, 1e-3), 0.0, 1.0);
+        float t = clamp(h / max(pc.grid.z, 1e-3), 0.0, 1.0);
         vec3 ramp = mix(vec3(1.00, 0.62, 0.12), vec3(0.72, 0.06, 0.03), sqrt(t));
         c = ramp * (0.55 + 0.45 * shade);
     }
-    o_colour = vec4(c, 1.0);
+    o_colour = vec4(c, alpha);
 }

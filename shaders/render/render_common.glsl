@@ -19,6 +19,30 @@ vec4 surf_at(ivec2 t)
     return imageLoad(surf, clamp(t, ivec2(0), ivec2(pc.dims.xy) - 1));
 }
 
+/* The surface image interpolated bilinearly between the texel centres at
+ * xy (terrain-local metres), clamped at the borders: the fragment shaders
+ * sample it per pixel, so edges and colours follow the fields below the
+ * mesh's resolution. */
+vec4 surf_bilinear(vec2 xy)
+{
+    vec2 f = xy / pc.grid.x - 0.5;
+    vec2 i0 = floor(f), w = f - i0;
+    ivec2 t = ivec2(i0);
+    vec4 a = surf_at(t), b = surf_at(t + ivec2(1, 0)), c = surf_at(t + ivec2(0, 1)), d = surf_at(t + ivec2(1, 1));
+    return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+}
+
+/* The same interpolation of G * B (temperature weighted by thickness), so
+ * the rim does not blend with the T = 0 of bare texels. */
+float surf_gT_bilinear(vec2 xy)
+{
+    vec2 f = xy / pc.grid.x - 0.5;
+    vec2 i0 = floor(f), w = f - i0;
+    ivec2 t = ivec2(i0);
+    vec4 a = surf_at(t), b = surf_at(t + ivec2(1, 0)), c = surf_at(t + ivec2(0, 1)), d = surf_at(t + ivec2(1, 1));
+    return mix(mix(a.g * a.b, b.g * b.b, w.x), mix(c.g * c.b, d.g * d.b, w.x), w.y);
+}
+
 /* Hill shading: the cartographic sun from the north-west, but high. */
 float hill_shade(vec3 n)
 {
@@ -35,5 +59,5 @@ vec3 terrain_colour(float z, float deposit)
     c = mix(c, vec3(0.50, 0.50, 0.48), smoothstep(0.4, 0.8, t));
     c = mix(c, vec3(0.74, 0.74, 0.73), smoothstep(0.85, 1.0, t));
     /* solidified lava: dark basalt, a little more of it as the deposit thickens */
-    return mix(c, vec3(0.17, 0.17, 0.18), clamp(deposit * 4.0, 0.0, 0.85));
+    return mix(c, vec3(0.13, 0.125, 0.13), clamp(deposit * 6.0, 0.0, 0.9));
 }

@@ -9,6 +9,7 @@ layout(constant_id = 0) const int LAVA = 0;
 layout(location = 0) out vec3 v_normal;
 layout(location = 1) out vec4 v_surf; /* R, G, B, A at the vertex */
 layout(location = 2) out float v_gT;  /* G * B: temperature weighted by thickness */
+layout(location = 3) out vec2 v_xy;   /* terrain-local metres, for per-pixel sampling */
 
 ivec2 texel_of(uint gi, uint gj)
 {
@@ -37,5 +38,6 @@ void main()
     v_surf = s;
     v_gT = s.g * s.b;
     float z = LAVA != 0 ? s.r + s.g : s.r;
-    gl_Position = pc.mvp * vec4((vec2(t) + 0.5) * cell, z, 1.0);
+    v_xy = (vec2(t) + 0.5) * cell;
+    gl_Position = pc.mvp * vec4(v_xy, z, 1.0);
 }

@@ -157,7 +157,7 @@ static lf_result get_pipes(lf_renderer *r, VkFormat format, pipeset **out)
     pipeset_destroy(r, p);
     lf_result res;
     if ((res = make_pipeline(r, format, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
-        (res = make_pipeline(r, format, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, false, &p->lava)) ||
+        (res = make_pipeline(r, format, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, true, &p->lava)) ||
         (res = make_pipeline(r, format, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, false, &p->particles)) ||
         (res = make_pipeline(r, format, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, true, &p->hud))) {
         pipeset_destroy(r, p);

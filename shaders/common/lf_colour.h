@@ -1,0 +1,133 @@
+/*
+ * Colour science of the built-in renderer, shared by its GLSL shaders and
+ * the C test (tests/test_colour.c), so both evaluate the same table with the
+ * same arithmetic:
+ *
+ * - lf_blackbody(T): the linear-sRGB emission of a black body at T kelvin,
+ *   Planck's law integrated against the CIE 1931 2-degree colour-matching
+ *   functions, XYZ to linear sRGB (D65), with the exposure fixed so that the
+ *   brightest channel at 1400 K is 1 (hotter lava saturates; below ~900 K the
+ *   emission is under 1/1000: dark). Out-of-gamut negatives (the Planckian
+ *   locus below ~1900 K lies outside sRGB's blue side) are clipped to 0.
+ *   Tabulated every 50 K: chromaticity (r, g, b summing to 1) interpolated
+ *   linearly in T, log2(r + g + b) linearly in 1/T (Wien: the brightness is
+ *   close to exp(-a / T)), and extrapolated so beyond both ends.
+ *   `test_colour --table` prints the table from its own integrator.
+ * - lf_crust_fraction(T, solidus): how much of the surface is crust, 1 at
+ *   and below the solidus, 0 from LF_CRUST_RANGE_K above it, never rising
+ *   with T; 0 when the solidus is 0 (an isothermal scene).
+ * - lf_srgb_encode / lf_srgb_decode: the sRGB transfer function.
+ */
+#ifndef LF_COLOUR_H
+#define LF_COLOUR_H
+
+#ifdef VULKAN
+#define LFC_FN
+#define LFC_F(x) float(x)
+#define LFC_CLAMP clamp
+#define LFC_FLOOR floor
+#define LFC_EXP2 exp2
+#define LFC_POW pow
+#define LFC_INT(x) int(x)
+#define LFC_TABLE(name, n) const float name[n] = float[n](
+#define LFC_TABLE_END );
+#else
+#include <math.h>
+#define LFC_FN static inline
+#define LFC_F(x) ((float)(x))
+#define LFC_CLAMP(x, a, b) fminf(fmaxf((x), (a)), (b))
+#define LFC_FLOOR floorf
+#define LFC_EXP2 exp2f
+#define LFC_POW powf
+#define LFC_INT(x) ((int)(x))
+#define LFC_TABLE(name, n) static const float name[n] = {
+#define LFC_TABLE_END };
+#endif
+
+#define LF_BB_T0 700.0 /* K, the first node */
+#define LF_BB_DT 50.0  /* K between nodes */
+#define LF_BB_N 29     /* nodes: 700 K to 2100 K */
+#define LF_CRUST_RANGE_K 120.0 /* crust from this far above the solidus down to it */
+
+LFC_TABLE(lf_bb_table, 116)
+    /* T = LF_BB_T0 + LF_BB_DT * i: r, g, b chromaticity (sum 1), log2 of r + g + b */
+    1.000000, 0.000000, 0.000000, -23.47281, /*  700 K */
+    1.000000, 0.000000, 0.000000, -20.37844, /*  750 K */
+    1.000000, 0.000000, 0.000000, -17.66153, /*  800 K */
+    0.999958, 0.000042, 0.000000, -15.25696, /*  850 K */
+    0.991156, 0.008844, 0.000000, -13.10124, /*  900 K */
+    0.981813, 0.018187, 0.000000, -11.16576, /*  950 K */
+    0.972104, 0.027896, 0.000000, -9.41831, /* 1000 K */
+    0.962160, 0.037840, 0.000000, -7.83268, /* 1050 K */
+    0.952081, 0.047919, 0.000000, -6.38731, /* 1100 K */
+    0.941946, 0.058054, 0.000000, -5.06432, /* 1150 K */
+    0.931816, 0.068184, 0.000000, -3.84878, /* 1200 K */
+    0.921739, 0.078261, 0.000000, -2.72807, /* 1250 K */
+    0.911750, 0.088250, 0.000000, -1.69148, /* 1300 K */
+    0.901880, 0.098120, 0.000000, -0.72986, /* 1350 K */
+    0.892151, 0.107849, 0.000000, 0.16464, /* 1400 K */
+    0.882580, 0.117420, 0.000000, 0.99883, /* 1450 K */
+    0.873180, 0.126820, 0.000000, 1.77862, /* 1500 K */
+    0.863960, 0.136040, 0.000000, 2.50918, /* 1550 K */
+    0.854928, 0.145072, 0.000000, 3.19502, /* 1600 K */
+    0.846089, 0.153911, 0.000000, 3.84013, /* 1650 K */
+    0.837444, 0.162556, 0.000000, 4.44804, /* 1700 K */
+    0.828997, 0.171003, 0.000000, 5.02189, /* 1750 K */
+    0.820745, 0.179255, 0.000000, 5.56445, /* 1800 K */
+    0.812690, 0.187310, 0.000000, 6.07823, /* 1850 K */
+    0.804828, 0.195172, 0.000000, 6.56545, /* 1900 K */
+    0.795015, 0.202296, 0.002688, 7.03201, /* 1950 K */
+    0.784914, 0.209053, 0.006033, 7.47679, /* 2000 K */
+    0.774919, 0.215541, 0.009541, 7.90072, /* 2050 K */
+    0.765035, 0.221763, 0.013202, 8.30528  /* 2100 K */
+LFC_TABLE_END
+
+/* Channel c (0 red, 1 green, 2 blue) of lf_blackbody. */
+LFC_FN float lf_blackbody_channel(float T, int c)
+{
+    T = LFC_CLAMP(T, 1.0, 1e5);
+    float u = (T - LFC_F(LF_BB_T0)) / LFC_F(LF_BB_DT);
+    int i = LFC_INT(LFC_FLOOR(LFC_CLAMP(u, 0.0, LFC_F(LF_BB_N - 2))));
+    float f = u - LFC_F(i);
+    float fc = LFC_CLAMP(f, 0.0, 1.0);
+    /* the brightness goes linearly in 1/T between the nodes (and beyond the ends) */
+    float fi = f * (LFC_F(LF_BB_T0) + LFC_F(LF_BB_DT) * LFC_F(i + 1)) / T;
+    float chroma = lf_bb_table[4 * i + c] + (lf_bb_table[4 * i + 4 + c] - lf_bb_table[4 * i + c]) * fc;
+    float l2 = lf_bb_table[4 * i + 3] + (lf_bb_table[4 * i + 7] - lf_bb_table[4 * i + 3]) * fi;
+    return chroma * LFC_EXP2(LFC_CLAMP(l2, -126.0, 64.0));
+}
+
+LFC_FN float lf_crust_fraction(float T, float solidus)
+{
+    if (solidus <= 0.0)
+        return 0.0;
+    float t = LFC_CLAMP((T - solidus) / LFC_F(LF_CRUST_RANGE_K), 0.0, 1.0);
+    return 1.0 - t * t * (3.0 - 2.0 * t);
+}
+
+LFC_FN float lf_srgb_encode(float v)
+{
+    v = LFC_CLAMP(v, 0.0, 1.0);
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * LFC_POW(v, LFC_F(1.0 / 2.4)) - 0.055;
+}
+
+LFC_FN float lf_srgb_decode(float v)
+{
+    v = LFC_CLAMP(v, 0.0, 1.0);
+    return v <= 0.04045 ? v / 12.92 : LFC_POW((v + 0.055) / 1.055, LFC_F(2.4));
+}
+
+#ifdef VULKAN
+vec3 lf_blackbody(float T)
+{
+    return vec3(lf_blackbody_channel(T, 0), lf_blackbody_channel(T, 1), lf_blackbody_channel(T, 2));
+}
+#else
+static inline void lf_blackbody(float T, float rgb[3])
+{
+    for (int c = 0; c < 3; c++)
+        rgb[c] = lf_blackbody_channel(T, c);
+}
+#endif
+
+#endif

@@ -141,11 +141,19 @@ typedef struct fix {
     uint32_t disp[LF_NUM_DISPATCH * 3];
 } fix;
 
+static bool fix_implicit; /* fix_open: the implicit integrator (its buffers and passes), local model */
+
 static bool fix_open(fix *F, int nx, int ny)
 {
     memset(F, 0, sizeof *F);
     lf_scene sc;
     lf_scene_defaults(&sc);
+    if (fix_implicit) {
+        sc.numerics.integrator = LF_INTEGRATOR_IMPLICIT;
+        sc.numerics.velocity_model = LF_VELOCITY_LOCAL;
+        sc.numerics.implicit_max_iterations = 80;
+        sc.numerics.implicit_tolerance = 1e-6;
+    }
     sc.numerics.max_particles = 4096;
     sc.numerics.particle_spacing_m = 1.0;
     sc.numerics.kernel_radius_factor = 2.0;
@@ -594,6 +602,151 @@ static void check_velocity(const size_desc *s)
         /* the pass reduces the particles' bounds; step_begin starts it at max_dt */
         REQUIRE_REL(fminf(bitsf(st.dt_bits), prm->max_dt), dt_ref, 1e-3);
     }
+    fix_close(&F);
+}
+
+/* The implicit solve's input: the standard state, its gradient and explicit
+ * local velocity b (uploaded), and dt = 100x the smallest explicit
+ * diffusive bound cfl l^2 / D. */
+static float implicit_input(fix *F, uint32_t N)
+{
+    fix_standard(F, N, true);
+    lf_ref *ref = &F->ref;
+    lf_ref_gradient(ref);
+    lf_ref_velocity(ref);
+    fix_upload_sorted(F);
+    uint32_t n = ref->count;
+    lf_sim_upload(F->sim, LF_B_GRAD, 0, n * 16, ref->grad);
+    lf_sim_upload(F->sim, LF_B_VEL, 0, n * 16, ref->vel);
+    double bound = F->prm.max_dt;
+    for (uint32_t i = 0; i < n; i++) {
+        const Particle *p = &ref->p[i];
+        double D = F->prm.rho * F->prm.g * p->h * p->h * p->h / (3 * F->prm.mu0);
+        bound = fmin(bound, F->prm.cfl * p->l * p->l / D);
+    }
+    return (float)(100 * bound);
+}
+
+static lf_ref_solve imp_cfg(const SimParams *prm)
+{
+    return (lf_ref_solve){ .solver = LF_REF_SOLVE_BICGSTAB, .max_iter = prm->imp_max_iter, .tol = prm->imp_tol,
+                           .gradient = LF_REF_GRAD_POSITIONS, .max_move = (float)LF_IMP_MAX_MOVE };
+}
+
+/* imp_iter: phase 0 at beta = 0 is p = r, v = A r, with the workgroups'
+ * partial sums of r^ . v; phase 1 at alpha = 0 is s = r, t = A r. */
+static void check_imp_iter(const size_desc *s)
+{
+    fix F;
+    fix_implicit = true;
+    bool ok = fix_open(&F, s->nx, s->ny);
+    fix_implicit = false;
+    if (!ok) {
+        fix_close(&F);
+        return;
+    }
+    float dt = implicit_input(&F, s->n);
+    uint32_t n = F.ref.count, nwg = (n + LF_WG - 1) / LF_WG;
+    float *ur = alloc(n * 16), *rq = alloc(n * 16), *x = alloc(n * 8), *y = alloc(n * 8), *pv = alloc(n * 16), *part = alloc(nwg * 16 + 16);
+    for (uint32_t i = 0; i < n; i++) {
+        x[2 * i] = frand() - 0.5f, x[2 * i + 1] = frand() - 0.5f;
+        ur[4 * i] = ur[4 * i + 1] = 0, ur[4 * i + 2] = x[2 * i], ur[4 * i + 3] = x[2 * i + 1];
+        rq[4 * i] = frand() - 0.5f, rq[4 * i + 1] = frand() - 0.5f, rq[4 * i + 2] = rq[4 * i + 3] = 0;
+    }
+    lf_sim_upload(F.sim, LF_B_IMP_UR, 0, n * 16, ur);
+    lf_sim_upload(F.sim, LF_B_IMP_RQ, 0, n * 16, rq);
+    lf_sim_upload(F.sim, LF_B_IMP_PV, 0, n * 16, pv); /* v = 0: phase 1's s = r - 0 v */
+    SimState st = F.st;
+    st.dt = dt, st.imp_beta = 0, st.imp_alpha = 0, st.imp_nwg = nwg;
+    lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+    upload_slot(&F, LF_DISPATCH_IMP_ITER, nwg, 1);
+    lf_ref_solve cfg = imp_cfg(&F.prm);
+    lf_ref_imp *imp = lf_ref_imp_create(&F.ref, dt, &cfg);
+    REQUIRE(imp != NULL);
+    lf_ref_imp_apply(imp, x, y);
+    for (uint32_t phase = 0; phase < 2; phase++) {
+        run1(&F, LF_PASS_IMP_ITER, phase, LF_MODE_STEP);
+        lf_sim_download(F.sim, phase ? LF_B_IMP_ST : LF_B_IMP_PV, 0, n * 16, pv);
+        lf_sim_download(F.sim, LF_B_IMP_PART, 0, nwg * 16, part);
+        float *gx = alloc(n * 8), *gy = alloc(n * 8);
+        double dot = 0, gdot = 0, tt = 0, gtt = 0;
+        for (uint32_t i = 0; i < n; i++) {
+            gx[2 * i] = pv[4 * i], gx[2 * i + 1] = pv[4 * i + 1];
+            gy[2 * i] = pv[4 * i + 2], gy[2 * i + 1] = pv[4 * i + 3];
+            dot += (double)rq[4 * i] * y[2 * i] + (double)rq[4 * i + 1] * y[2 * i + 1];
+            tt += (double)y[2 * i] * y[2 * i] + (double)y[2 * i + 1] * y[2 * i + 1];
+        }
+        for (uint32_t k = 0; k < nwg; k++)
+            gdot += part[4 * k], gtt += part[4 * k + 1];
+        DIFF(max_rel_diff(gx, x, n, 1, 0), 1e-7);
+        for (int c = 0; c < 2; c++)
+            DIFF(max_rel_diff(gy, y, n, 2, c), 1e-5);
+        if (phase == 0)
+            DIFF(fabs(gdot - dot) / fmax(fabs(dot), 1e-30) * (fabs(dot) > 1e-3 * tt), 1e-4); /* r^ . v, where not cancelled */
+        else
+            DIFF(fabs(gtt - tt) / fmax(tt, 1e-30), 1e-5); /* t . t */
+    }
+    lf_ref_imp_destroy(imp);
+    fix_close(&F);
+}
+
+/* The whole solve (imp_begin, imp_setup, imp_norm, the iterations of
+ * imp_iter and imp_scalar, imp_final) and step_end's decision, against
+ * lf_ref_implicit_step at the same dt and tolerance: u', h', the
+ * iterations, and the next step's dt. */
+static void check_imp_solve(const size_desc *s)
+{
+    fix F;
+    fix_implicit = true;
+    bool ok = fix_open(&F, s->nx, s->ny);
+    fix_implicit = false;
+    if (!ok) {
+        fix_close(&F);
+        return;
+    }
+    float dt = 0.1f * implicit_input(&F, s->n); /* 10x the diffusive bound */
+    uint32_t n = F.ref.count;
+    F.prm.fixed_dt = dt;
+    lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+    SimState st = F.st;
+    st.t = 0, st.t_target = 1e3f * dt;
+    lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+    upload_slot(&F, LF_DISPATCH_ONE, 1, 1);
+    lf_pass_call *calls = alloc(sizeof(lf_pass_call) * LF_MAX_STEP_CALLS);
+    int nc = 0;
+    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_BEGIN, 0 };
+    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SETUP, 0 };
+    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_NORM, 0 };
+    for (uint32_t k = 0; k < 3 * F.prm.imp_max_iter; k++) {
+        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_ITER, k };
+        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SCALAR, k };
+    }
+    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_FINAL, 0 };
+    calls[nc++] = (lf_pass_call){ LF_PASS_STEP_END, 0 };
+    for (int k = 0; k < nc; k++)
+        need(&F, calls[k].id);
+    REQUIRE(lf_sim_run(F.sim, calls, nc, LF_MODE_STEP) == LF_SUCCESS);
+    float *vel = alloc(n * 16), *hst = alloc(n * 16), *h_ref = alloc(n * 4), *h_gpu = alloc(n * 4);
+    lf_sim_download(F.sim, LF_B_VEL, 0, n * 16, vel);
+    lf_sim_download(F.sim, LF_B_IMP_ST, 0, n * 16, hst);
+    SimState gpu;
+    fix_state(&F, &gpu);
+    lf_ref_solve cfg = imp_cfg(&F.prm);
+    lf_ref_solve_info info;
+    int conv = lf_ref_implicit_step(&F.ref, dt, &cfg, h_ref, &info);
+    for (uint32_t i = 0; i < n; i++)
+        h_gpu[i] = hst[4 * i];
+    printf("  dt %.3g s: %u iterations (reference %u), relative residual %.2e (reference %.2e), %s\n", dt, gpu.imp_last,
+           info.iterations, gpu.imp_rel, info.residual, gpu.dt > 0 ? "taken" : "refused");
+    /* taken or refused alike (converged, and the motion limit) */
+    REQUIRE(conv == (gpu.dt == dt) && gpu.imp_retries == (uint32_t)!conv && info.converged);
+    /* float iterates against double ones */
+    REQUIRE(abs((int)gpu.imp_last - (int)info.iterations) <= 2 + (int)info.iterations / 4);
+    for (int c = 0; c < 2; c++)
+        DIFF(max_rel_diff(vel, F.ref.vel, n, 4, c), 1e-4);
+    DIFF(max_rel_diff(h_gpu, h_ref, n, 1, 0), 1e-5);
+    /* the next attempt's dt: min(max_dt, cfl l / |u'|, 2 dt), or after a refusal min(dt / 2, cfl l / |u'|) */
+    REQUIRE_REL(gpu.imp_dt, conv ? fminf(F.prm.max_dt, fminf(info.dt_adv, 2 * dt)) : fminf(0.5f * dt, info.dt_adv), 1e-3);
     fix_close(&F);
 }
 
@@ -1313,6 +1466,9 @@ static const check checks[] = {
     { "field", check_field, texel_sizes, { P(FIELD), END } },
     { "surface", check_surface, texel_sizes, { P(SURFACE), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
+    { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END } },
+    { "imp_solve", check_imp_solve, particle_sizes,
+      { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_ITER), P(IMP_SCALAR), P(IMP_FINAL), P(STEP_END), END } },
 };
 #define NCHECKS ((int)(sizeof checks / sizeof checks[0]))
 

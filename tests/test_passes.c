@@ -28,6 +28,8 @@ static const buffer_name buffers[] = {
     { "vel", LF_B_VEL },            { "terrain", LF_B_TERRAIN },    { "tgrad", LF_B_TGRAD },
     { "field", LF_B_FIELD },        { "deposit", LF_B_DEPOSIT },    { "tile_flag", LF_B_TILE_FLAG },
     { "tile_list", LF_B_TILE_LIST }, { "nbr", LF_B_NBR },           { "surface_img", LF_RW_IMAGE_BIT },
+    { "imp_ur", LF_B_IMP_UR },      { "imp_rq", LF_B_IMP_RQ },      { "imp_pv", LF_B_IMP_PV },
+    { "imp_st", LF_B_IMP_ST },      { "imp_part", LF_B_IMP_PART },
 };
 
 /* What the shared helpers read and write when a pass calls them. */
@@ -48,6 +50,13 @@ static const helper helpers[] = {
     { "viscosity_at", LF_RW(PARAMS), 0 },
     { "terrain_gradient", LF_RW(PARAMS, TGRAD), 0 },
     { "bbox_grow", 0, LF_RW(STATE) },
+    /* implicit.glsl */
+    { "imp_reduce", 0, LF_RW(IMP_PART) },
+    { "imp_sum_partials", LF_RW(STATE, IMP_PART), 0 },
+    { "imp_stop", 0, LF_RW(STATE, DISPATCH) },
+    { "imp_yield_factor", LF_RW(PARAMS), 0 },
+    { "imp_coef", LF_RW(PARAMS, P_OUT, GRAD), 0 },
+    { "IMP_K", LF_RW(STATE, CELL_START, P_OUT, NBR), 0 },
 };
 
 static char *read_file(const char *path)

@@ -3,7 +3,9 @@
  * fronts are read from the gridded thickness lf_sim_read_thickness returns
  * (the same grid the CLI writes as thickness_T.asc), so this checks the
  * field a user sees, not the particles alone.
- *   usage: test_validation [sheet|flux|volume|planar] [local|green]   */
+ * With `implicit` each case runs the implicit integrator at its own steps,
+ * within the same bounds, and prints its iterations.
+ *   usage: test_validation [sheet|flux|volume|planar] [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +16,7 @@
 
 static FILE *csv; /* LAVAFLOW_VALIDATION_CSV: one row per check time, for tools/bench_tables.sh */
 static const char *csv_case, *csv_model;
+static lf_integrator integrator = LF_INTEGRATOR_EXPLICIT;
 
 /* Appends one check time's row: the measured value (front in m, or the
  * sheet's velocity ratio), its closed form, and the relative error. The
@@ -51,8 +54,11 @@ static void front_case(run *R, const char *name, const double *times, int n, dou
         REQUIRE(lf_sim_read_thickness(R->sim, R->field) == LF_SUCCESS);
         double f = front(R, v->x_m, v->y_m, axis), want = closed(R, times[k]);
         double err = f / want - 1;
-        printf("  t = %7.1f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n",
+        printf("  t = %7.1f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps",
                times[k], f, want, 100 * err, np, (unsigned long long)s.steps);
+        if (integrator == LF_INTEGRATOR_IMPLICIT)
+            printf(", %.1f iterations per step, %u retries", s.steps ? (double)s.implicit_iterations / s.steps : 0.0, s.implicit_retries);
+        printf(")\n");
         csv_row(times[k], f, want, np, (unsigned long long)s.steps);
         REQUIRE_REL(s.emitted_m3, s.lava_m3 + s.outflow_m3, 1e-4);
         worst = worse(worst, err);
@@ -86,6 +92,7 @@ static void case_flux(lf_context *ctx, lf_velocity_model m)
     flat(&R, 100, 100, 1.0);
     R.sc.vents[0].rate_m3s = 1.0;
     R.sc.lava.viscosity_pas = 1500;
+    R.sc.numerics.integrator = integrator;
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 100, 200, 400, 700, 1000 };
     front_case(&R, "constant flux", t, 5, flux_closed, 0, 0.05);
@@ -98,6 +105,7 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
     R.sc.vents[0].volume_m3 = 400;
     R.sc.vents[0].radius_m = 7;
     R.sc.numerics.particle_spacing_m = 0.5;
+    R.sc.numerics.integrator = integrator;
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 50, 100, 200, 500 };
     front_case(&R, "constant volume", t, 4, volume_closed, 0, 0.05);
@@ -117,6 +125,7 @@ static void case_planar(lf_context *ctx, lf_velocity_model m)
     R.sc.vents[0] = (lf_vent_desc){ .x_m = 80, .y_m = yc, .radius_m = 4.5, .volume_m3 = 300, .stop_s = INFINITY, .temperature_k = 1420 };
     planar_area = 300 / (2 * w);
     R.sc.numerics.particle_spacing_m = 0.5;
+    R.sc.numerics.integrator = integrator;
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 100, 200, 500, 1000 };
     front_case(&R, "planar constant volume", t, 4, planar_closed, 1, 0.06);
@@ -134,6 +143,7 @@ static void case_sheet(lf_context *ctx, lf_velocity_model m)
             R.hm.z[j * R.hm.nx + i] = (float)(tan(slope) * (120 - (i + 0.5)));
     R.sc.vents[0] = (lf_vent_desc){ .x_m = 40, .y_m = 60, .radius_m = 25, .volume_m3 = M_PI * 625 * 2.0, .stop_s = INFINITY, .temperature_k = 1420 };
     R.sc.lava.viscosity_pas = 1e4;
+    R.sc.numerics.integrator = integrator;
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 1, 2, 5 };
     double worst = 0;
@@ -174,11 +184,14 @@ int main(int argc, char **argv)
 {
     const char *which = argc > 1 ? argv[1] : "flux";
     lf_velocity_model m = argc > 2 && strcmp(argv[2], "local") == 0 ? LF_VELOCITY_LOCAL : LF_VELOCITY_GREEN;
+    if (argc > 3 && strcmp(argv[3], "implicit") == 0)
+        integrator = LF_INTEGRATOR_IMPLICIT;
     lf_context *ctx = NULL;
     REQUIRE(lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx) == LF_SUCCESS);
     if (!ctx)
         return TEST_SUMMARY();
-    printf("%s, model %s\n", which, m == LF_VELOCITY_LOCAL ? "local" : "green");
+    printf("%s, model %s, %s\n", which, m == LF_VELOCITY_LOCAL ? "local" : "green",
+           integrator == LF_INTEGRATOR_IMPLICIT ? "implicit" : "explicit");
     csv_case = which, csv_model = m == LF_VELOCITY_LOCAL ? "local" : "green";
     const char *csv_path = getenv("LAVAFLOW_VALIDATION_CSV");
     if (csv_path && *csv_path) {

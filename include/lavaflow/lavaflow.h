@@ -135,6 +135,15 @@ typedef enum lf_velocity_model {
     LF_VELOCITY_EXPLICIT,     /* inertial shallow water with explicit viscosity */
 } lf_velocity_model;
 
+#define LF_MAX_IMPLICIT_ITERATIONS 100 /* numerics.implicit_max_iterations at most */
+
+/* How a step advances the thickness (docs/METHOD.md). */
+typedef enum lf_integrator {
+    LF_INTEGRATOR_DEFAULT = 0, /* = explicit */
+    LF_INTEGRATOR_EXPLICIT,     /* explicit Euler: dt bounded by the diffusive limit l^2 / D */
+    LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (BiCGStab on the GPU): dt bounded by the advective CFL only; local only */
+} lf_integrator;
+
 typedef struct lf_numerics_desc {
     double particle_spacing_m;   /* sets particle volume and the reference kernel radius */
     double particle_height_m;    /* effusion: particle volume = spacing^2 * this (default 1 m) */
@@ -146,6 +155,9 @@ typedef struct lf_numerics_desc {
     double max_dt_s;     /* upper bound on a step (default 10 s) */
     double fixed_dt_s;   /* > 0: every step takes this dt, ignoring the bounds (stability studies) */
     uint32_t max_particles;
+    lf_integrator integrator;
+    double implicit_tolerance;         /* implicit: relative residual of the velocity solve */
+    uint32_t implicit_max_iterations;  /* implicit: BiCGStab iterations recorded per step */
 } lf_numerics_desc;
 
 typedef struct lf_effects_desc {
@@ -283,6 +295,12 @@ typedef struct lf_stats {
     double max_thickness_m;
     double max_speed_ms;
     double min_dt_s, last_dt_s;
+    /* implicit integrator (0 with explicit): BiCGStab iterations over all
+     * solves, those of the last solve, and the steps redone at half dt
+     * because a solve did not converge or moved a particle too far */
+    uint64_t implicit_iterations;
+    uint32_t implicit_last_iterations;
+    uint32_t implicit_retries;
 } lf_stats;
 
 LF_API lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out);

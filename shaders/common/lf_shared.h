@@ -53,6 +53,10 @@
 #define LF_VM_GREEN_SERIES 3
 #define LF_VM_EXPLICIT 4
 
+/* integrators (match lf_integrator) */
+#define LF_INT_EXPLICIT 1
+#define LF_INT_IMPLICIT 2
+
 /* viscosity laws (match lf_viscosity_model) */
 #define LF_VISC_CONSTANT 1
 #define LF_VISC_EXPONENTIAL 2
@@ -90,7 +94,14 @@
 #define LF_B_TILE_FLAG 17 /* per tile: LF_TILE_* bits */
 #define LF_B_TILE_LIST 18 /* active tiles of the last refresh (tile index ty * ntx + tx) */
 #define LF_B_NBR 19       /* per sorted particle: (x, y, V, l), what neighbour loops read, packed (grid_reorder, thickness) */
-#define LF_NUM_BINDINGS 20
+/* The implicit integrator's solve (imp_*.comp), per sorted particle two
+ * 2-vectors each; IMP_PART: one vec4 of partial sums per workgroup. */
+#define LF_B_IMP_UR 20    /* (u, r): the iterate u' and its residual */
+#define LF_B_IMP_RQ 21    /* (r^, q): the shadow residual, q = p - omega v */
+#define LF_B_IMP_PV 22    /* (p, v): the search direction and A p */
+#define LF_B_IMP_ST 23    /* (s, t): the half-step residual and A s; after the solve x holds h' */
+#define LF_B_IMP_PART 24  /* per workgroup: partial dot products */
+#define LF_NUM_BINDINGS 25
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */
@@ -103,7 +114,9 @@
 #define LF_DISPATCH_DEPOSIT 7   /* over the texels of this step's deposit box */
 #define LF_DISPATCH_CORNERS 8   /* over the terrain-gradient corners that box changed */
 #define LF_DISPATCH_TILE_SCAN 9 /* over the tiles of the refresh's scan region (at least one group) */
-#define LF_NUM_DISPATCH 10
+#define LF_DISPATCH_IMPLICIT 10 /* over the sorted particles, for the implicit solve (imp_begin) */
+#define LF_DISPATCH_IMP_ITER 11 /* as IMPLICIT while the solve iterates; zero once it has stopped (imp_scalar) */
+#define LF_NUM_DISPATCH 12
 
 LF_STRUCT(LfVent) {
     lf_float x, y, radius, temperature;
@@ -147,7 +160,10 @@ LF_STRUCT(SimParams) {
     lf_float fixed_dt; /* > 0: the step ignores the bounds (stability map) */
     lf_uint max_particles;
     lf_uint n_vents;
-    lf_uint pad0, pad1;
+    lf_uint integrator;    /* LF_INT_* */
+    lf_float imp_tol;      /* implicit: relative residual of the velocity solve */
+    lf_uint imp_max_iter;  /* implicit: iterations recorded per step */
+    lf_uint pad0;
     LfVent vents[LF_MAX_GPU_VENTS];
 } LF_END(SimParams)
 
@@ -191,7 +207,28 @@ LF_STRUCT(SimState) {
     lf_float emit_frac[LF_MAX_GPU_VENTS]; /* fractional particle carried to the next step */
     lf_uint emit_n[LF_MAX_GPU_VENTS];     /* this step's emission per vent */
     lf_uint emit_off[LF_MAX_GPU_VENTS];   /* this step's offset per vent */
+    /* The implicit integrator (imp_*.comp, step_end). */
+    lf_float imp_dt;      /* the next attempt's dt (0: none yet; the explicit velocity's advective bound) */
+    lf_uint imp_retry;    /* the last attempt was refused: the next one takes imp_dt, even under fixed_dt */
+    lf_uint imp_nwg;      /* workgroups of the solve's passes: partial sums in IMP_PART */
+    lf_uint imp_done;     /* 0: iterating; LF_IMP_CONVERGED, LF_IMP_HALF (converged at the half step), LF_IMP_BREAKDOWN */
+    lf_uint imp_iter;     /* iterations of this solve */
+    lf_float imp_bnorm;   /* |u_explicit| */
+    lf_float imp_rel;     /* relative residual: the recurrence's while iterating, then the true one (step_end) */
+    lf_float imp_rho, imp_alpha, imp_omega, imp_beta;
+    lf_uint imp_adv_bits; /* atomicMin of cfl min(l / |u'|, the conduction bound) (float bits) */
+    lf_uint imp_move_bits; /* atomicMin of l / |u'| (float bits) */
+    lf_uint imp_iters;    /* iterations of every solve */
+    lf_uint imp_last;     /* iterations of the last solve */
+    lf_uint imp_retries;  /* attempts refused and redone at a smaller dt */
 } LF_END(SimState)
+
+/* implicit: a step that would move a particle further than this many
+ * kernel radii is refused and redone at a smaller dt */
+#define LF_IMP_MAX_MOVE 0.5
+#define LF_IMP_CONVERGED 1u
+#define LF_IMP_HALF 2u
+#define LF_IMP_BREAKDOWN 3u
 
 LF_STRUCT(Particle) {
     lf_float x, y;   /* position, m */

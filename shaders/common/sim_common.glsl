@@ -23,6 +23,11 @@ layout(std430, binding = LF_B_DEPOSIT) buffer DepositBuf { float deposit[]; };
 layout(std430, binding = LF_B_TILE_FLAG) buffer TileFlagBuf { uint tile_flag[]; };
 layout(std430, binding = LF_B_TILE_LIST) buffer TileListBuf { uint tile_list[]; };
 layout(std430, binding = LF_B_NBR) buffer NbrBuf { vec4 nbr[]; };
+layout(std430, binding = LF_B_IMP_UR) buffer ImpUrBuf { vec4 imp_ur[]; };
+layout(std430, binding = LF_B_IMP_RQ) buffer ImpRqBuf { vec4 imp_rq[]; };
+layout(std430, binding = LF_B_IMP_PV) buffer ImpPvBuf { vec4 imp_pv[]; };
+layout(std430, binding = LF_B_IMP_ST) buffer ImpStBuf { vec4 imp_st[]; };
+layout(std430, binding = LF_B_IMP_PART) buffer ImpPartBuf { vec4 imp_part[]; };
 
 // Active tiles: tiles per terrain row, the tile of a texel, and the texel of
 // this invocation in a pass dispatched over the tile list.

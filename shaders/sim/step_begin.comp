@@ -112,4 +112,6 @@ void main()
     set_dispatch(LF_DISPATCH_COPY, (st.count_all + LF_WG - 1u) / LF_WG, 1u);
     set_dispatch(LF_DISPATCH_DEPOSIT, 0u, 0u);
     set_dispatch(LF_DISPATCH_CORNERS, 0u, 0u);
+    set_dispatch(LF_DISPATCH_IMPLICIT, 0u, 1u); // imp_begin sizes them in an active step
+    set_dispatch(LF_DISPATCH_IMP_ITER, 0u, 1u);
 }

@@ -4,7 +4,14 @@
 // plans this step's emission (fractional remainders carried, the particle cap
 // enforced and counted) and advances the clock. LF_MODE_RELEASE plans the t = 0 release
 // of volume vents instead.
+// Implicit integrator: imp_begin chose dt; the step is taken if the solve's
+// true residual |A u' - b| / |b| (imp_final's partial sums) is within the
+// tolerance and no particle moves more than LF_IMP_MAX_MOVE kernel radii;
+// else it is refused: dt 0 (nothing moves, nothing is emitted, the clock
+// stands), counted in imp_retries, and the next attempt takes half the dt
+// (or less: the advective bound of the refused u').
 #include "sim_common.glsl"
+#include "implicit.glsl"
 layout(local_size_x = 1) in;
 
 // Integral of a vent's effusion rate over [a, b] (piecewise linear, exact).
@@ -39,7 +46,26 @@ void main()
 {
     bool release = pc.mode == LF_MODE_RELEASE;
     float dt = 0.0;
-    if (!release) {
+    bool refused = false;
+    if (!release && prm.integrator == LF_INT_IMPLICIT) {
+        float rel = sqrt(imp_sum_partials().x) / st.imp_bnorm;
+        st.imp_rel = rel;
+        float tried = st.dt, adv = uintBitsToFloat(st.imp_adv_bits);
+        bool moved = tried > float(LF_IMP_MAX_MOVE) * uintBitsToFloat(st.imp_move_bits);
+        refused = !(rel <= prm.imp_tol) || moved;
+        st.imp_iters += st.imp_iter;
+        st.imp_last = st.imp_iter;
+        if (refused) {
+            st.imp_retries += 1u;
+            st.imp_retry = 1u;
+            st.imp_dt = moved ? min(0.5 * tried, adv) : 0.5 * tried;
+            st.dt = 0.0;
+        } else {
+            st.imp_retry = 0u;
+            st.imp_dt = min(prm.max_dt, min(adv, 2.0 * tried));
+            dt = tried;
+        }
+    } else if (!release) {
         float bound = prm.fixed_dt > 0.0 ? prm.fixed_dt : uintBitsToFloat(st.dt_bits);
         float rem = st.t_target - st.t;
         // Avoid a sliver of a last step: split the last two bounds evenly.
@@ -71,7 +97,7 @@ void main()
     st.next_id += total;
     dispatch_args[LF_DISPATCH_EMIT * 3u + 0u] = (total + LF_WG - 1u) / LF_WG;
 
-    if (!release) {
+    if (!release && !refused) {
         // Kahan: t stays exact to float over long runs (precise: no reassociation)
         precise float y = dt - st.t_comp;
         precise float tt = st.t + y;

@@ -44,7 +44,9 @@ void main()
 
     if (model == LF_VM_LOCAL) {
         u = -(prm.rho * prm.g * h * h / (3.0 * mu)) * gs * f;
-        dt_diff = pi.l * pi.l / D;
+        // The implicit integrator's steps are not bounded by l^2 / D
+        // (this bound, advective only, starts its first step: imp_begin).
+        dt_diff = prm.integrator == LF_INT_IMPLICIT ? 3.0e38 : pi.l * pi.l / D;
     } else if (model == LF_VM_EXPLICIT) {
         float nu = mu / prm.rho;
         vec2 ui = vec2(pi.ux, pi.uy);

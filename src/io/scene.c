@@ -37,6 +37,7 @@ enum vtype {
     V_SOURCE,     /* terrain.source */
     V_VISC,       /* lf_viscosity_model */
     V_VEL,        /* lf_velocity_model */
+    V_INTEG,      /* lf_integrator */
     V_RATE_TABLE, /* the vent's rate table */
     V_TIMES,      /* run.output_times_s */
 };
@@ -45,6 +46,7 @@ enum vtype {
 static const char *const source_names[] = {NULL, "flat", "plane", "volcano"};
 static const char *const visc_names[] = {NULL, "constant", "exponential", "vft"};
 static const char *const vel_names[] = {NULL, "local", "green", "green_series", "explicit"};
+static const char *const integ_names[] = {NULL, "explicit", "implicit"};
 
 /* Which terrains a key's range check applies to. */
 enum when { W_ALWAYS, W_PROCEDURAL, W_PLANE, W_FILE };
@@ -195,6 +197,17 @@ static const keydef keys[] = {
               "stability studies (`lavaflow-bench`), not for production runs. 0: off."),
     KN(max_particles, V_COUNT, .def = 1000000, GE(1),
        .doc = "particle cap; volume that cannot be emitted is counted in `capped_m3`."),
+    KN(integrator, V_INTEG, .def = LF_INTEGRATOR_EXPLICIT,
+       .doc = "`explicit` (every step within the diffusive bound l² / D) or `implicit` (the "
+              "velocity solved implicitly by BiCGStab, the step bounded by `cfl` × l / \\|u\\| "
+              "and `max_dt_s` only; a solve that does not converge is redone at half the step).",
+       .also = "`implicit` needs `velocity_model = local`"),
+    KN(implicit_tolerance, V_NUM, .def = 1e-5, IN_OC(0, 1),
+       .doc = "implicit: relative residual \\|A u − u_explicit\\| / \\|u_explicit\\| at which "
+              "the velocity solve stops."),
+    KN(implicit_max_iterations, V_COUNT, .def = 40, IN(1, LF_MAX_IMPLICIT_ITERATIONS),
+       .doc = "implicit: BiCGStab iterations recorded per step (those after convergence "
+              "dispatch nothing); a solve not converged by then is redone at half the step."),
 
     KE(thermal, V_BOOL, .def = 0,
        .doc = "cooling by radiation, convection, conduction to the ground and between "
@@ -222,6 +235,7 @@ static const char *const *enum_names(enum vtype t, int *n)
     case V_SOURCE: *n = (int)LF_ARRAY_LEN(source_names); return source_names;
     case V_VISC: *n = (int)LF_ARRAY_LEN(visc_names); return visc_names;
     case V_VEL: *n = (int)LF_ARRAY_LEN(vel_names); return vel_names;
+    case V_INTEG: *n = (int)LF_ARRAY_LEN(integ_names); return integ_names;
     default: *n = 0; return NULL;
     }
 }
@@ -239,6 +253,7 @@ static void set_default(const keydef *kd, void *base)
     case V_SOURCE: *(lf_terrain_source *)field = (lf_terrain_source)kd->def; break;
     case V_VISC: *(lf_viscosity_model *)field = (lf_viscosity_model)kd->def; break;
     case V_VEL: *(lf_velocity_model *)field = (lf_velocity_model)kd->def; break;
+    case V_INTEG: *(lf_integrator *)field = (lf_integrator)kd->def; break;
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
     case V_TIMES: {
         lf_run_desc *run = base;
@@ -561,13 +576,16 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
     case V_SOURCE:
         return parse_source(p, where, v, from_file, (lf_terrain_desc *)base);
     case V_VISC:
-    case V_VEL: {
+    case V_VEL:
+    case V_INTEG: {
         int n;
         const char *const *names = enum_names(kd->type, &n);
         for (int i = 1; i < n; i++) {
             if (ieq(v, names[i])) {
                 if (kd->type == V_VISC)
                     *(lf_viscosity_model *)field = (lf_viscosity_model)i;
+                else if (kd->type == V_INTEG)
+                    *(lf_integrator *)field = (lf_integrator)i;
                 else
                     *(lf_velocity_model *)field = (lf_velocity_model)i;
                 return LF_SUCCESS;
@@ -970,9 +988,11 @@ static void check_section(checker *c, enum section sec, const void *base, const 
         case V_SIZE2: v[0] = ((const double *)field)[0]; v[1] = ((const double *)field)[1]; nv = 2; break;
         case V_SOURCE:
         case V_VISC:
-        case V_VEL: {
+        case V_VEL:
+        case V_INTEG: {
             int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
                      : kd->type == V_VISC ? (int)*(const lf_viscosity_model *)field
+                     : kd->type == V_INTEG ? (int)*(const lf_integrator *)field
                                           : (int)*(const lf_velocity_model *)field;
             enum_names(kd->type, &n);
             if (kd->type == V_SOURCE)
@@ -1088,6 +1108,13 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     if (have_extent)
         check(c, n->particle_spacing_m <= fmin(ext[0], ext[1]), "numerics",
               "particle_spacing_m", "must not exceed the terrain size", n->particle_spacing_m);
+    {
+        lf_velocity_model vm = n->velocity_model == LF_VELOCITY_DEFAULT
+                                   ? (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def
+                                   : n->velocity_model;
+        check(c, n->integrator != LF_INTEGRATOR_IMPLICIT || vm == LF_VELOCITY_LOCAL, "numerics", "integrator",
+              "implicit needs velocity_model = local", (double)vm);
+    }
 
     /* effects */
     check_section(c, S_EFFECTS, &s->effects, "effects", t->source);
@@ -1143,6 +1170,8 @@ void lf_scene_resolve(lf_scene *s)
         l->viscosity_model = (lf_viscosity_model)keys[key_index(S_LAVA, "viscosity_model")].def;
     if (n->velocity_model == LF_VELOCITY_DEFAULT)
         n->velocity_model = (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def;
+    if (n->integrator == LF_INTEGRATOR_DEFAULT)
+        n->integrator = (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def;
     if (l->viscosity_ref_k == 0)
         l->viscosity_ref_k = s->n_vents > 0 ? s->vents[0].temperature_k
                                             : keys[key_index(S_VENT, "temperature_k")].def;
@@ -1164,7 +1193,8 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_TIMES: snprintf(buf, len, "list"); break;
     case V_SOURCE:
     case V_VISC:
-    case V_VEL: {
+    case V_VEL:
+    case V_INTEG: {
         size_t used = 0;
         for (int i = 1; i < n && used < len; i++) {
             int w = snprintf(buf + used, len - used, "%s`%s`", i > 1 ? " \\| " : "", names[i]);
@@ -1191,7 +1221,8 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_SIZE2: snprintf(buf, len, "`%s %s`", a, a); break;
     case V_SOURCE:
     case V_VISC:
-    case V_VEL: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
+    case V_VEL:
+    case V_INTEG: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
     case V_RATE_TABLE: snprintf(buf, len, "none"); break;
     case V_TIMES: {
         size_t used = snprintf(buf, len, "`");

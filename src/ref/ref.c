@@ -554,6 +554,8 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
     set_slot(disp, LF_DISPATCH_COPY, (st->count_all + LF_WG - 1) / LF_WG, 1);
     set_slot(disp, LF_DISPATCH_DEPOSIT, 0, 0);
     set_slot(disp, LF_DISPATCH_CORNERS, 0, 0);
+    set_slot(disp, LF_DISPATCH_IMPLICIT, 0, 1);
+    set_slot(disp, LF_DISPATCH_IMP_ITER, 0, 1);
 }
 
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp)

@@ -156,6 +156,8 @@ void lf_ref_imp_velocity(const lf_ref_imp *s, const float *hp, float *u);
 void lf_ref_imp_residual(const lf_ref_imp *s, const float *hp, float *res);
 /* dR_i / dh'_i, exactly. */
 void lf_ref_imp_diagonal(const lf_ref_imp *s, float *diag);
+/* POSITIONS: y = A u (2 per particle), the operator BiCGStab solves. */
+void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y);
 /* Solves R(h') = 0 from the h' given (e.g. the frozen h); POSITIONS: solves
  * for u' (from 0) and returns h' = h + dt D(u'). Returns converged. */
 int lf_ref_imp_solve(const lf_ref_imp *s, const lf_ref_solve *cfg, float *hp, lf_ref_solve_info *info);

@@ -439,6 +439,20 @@ static void apply_positions(const lf_ref_imp *s, const double *u, double *y, dou
         y[i] = u[i] - s->dt * y[i];
 }
 
+void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y)
+{
+    size_t n2 = 2 * (size_t)(s->n ? s->n : 1);
+    double *x = malloc(n2 * sizeof *x), *yy = malloc(n2 * sizeof *yy), *ku = malloc(n2 * sizeof *ku);
+    if (x && yy && ku && s->positions) {
+        for (size_t i = 0; i < 2 * (size_t)s->n; i++)
+            x[i] = u[i];
+        apply_positions(s, x, yy, ku);
+        for (size_t i = 0; i < 2 * (size_t)s->n; i++)
+            y[i] = (float)yy[i];
+    }
+    free(x), free(yy), free(ku);
+}
+
 /* POSITIONS: BiCGStab on A u' = u(h) (the explicit velocity); then
  * h' = h + dt D(u'). u (2 per particle) in: a start; out: u'. */
 static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double *u, double *hp, lf_ref_solve_info *out)

@@ -31,6 +31,8 @@ bool lf_pass_enabled(lf_pass_id id, const SimParams *p, bool drawn)
         return false;
     case LF_ON_DRAWN:
         return drawn;
+    case LF_ON_IMPLICIT:
+        return p->integrator == LF_INT_IMPLICIT;
     }
     return false;
 }

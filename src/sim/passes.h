@@ -26,6 +26,7 @@ typedef enum lf_pass_enable {
     LF_ON_SOLIDIFY, /* effects.solidify (with thermal) */
     LF_ON_EFFUSION, /* a vent emits over time, not only at t = 0 */
     LF_ON_DRAWN,    /* the surface image exists: the scene is drawn or a host samples it */
+    LF_ON_IMPLICIT, /* numerics.integrator = implicit */
 } lf_pass_enable;
 
 /* The sequences a pass appears in. */
@@ -34,6 +35,10 @@ typedef enum lf_pass_enable {
 #define LF_SEQ_REFRESH 4u /* an output refresh, after the sort */
 #define LF_SEQ_INIT 8u    /* dispatched at creation (terrain gradient, t = 0 release) */
 #define LF_SEQ_FRAME 16u  /* frame recording (src/sim/frame.c) */
+/* With STEP: the implicit solve's iteration, a loop body at the place of its
+ * first row. It runs calls x numerics.implicit_max_iterations times; run k
+ * dispatches every enabled ITER row in table order with arg k. */
+#define LF_SEQ_ITER 32u
 
 /* Buffer bits of a pass's reads and writes: one per LF_B_* binding, and
  * the surface image (set 1). */
@@ -59,6 +64,11 @@ typedef enum lf_pass_enable {
 #define LF_RW_INDEX_TILE_FLAG LF_B_TILE_FLAG
 #define LF_RW_INDEX_TILE_LIST LF_B_TILE_LIST
 #define LF_RW_INDEX_NBR LF_B_NBR
+#define LF_RW_INDEX_IMP_UR LF_B_IMP_UR
+#define LF_RW_INDEX_IMP_RQ LF_B_IMP_RQ
+#define LF_RW_INDEX_IMP_PV LF_B_IMP_PV
+#define LF_RW_INDEX_IMP_ST LF_B_IMP_ST
+#define LF_RW_INDEX_IMP_PART LF_B_IMP_PART
 #define LF_RW_INDEX_IMAGE LF_RW_IMAGE_BIT
 /* LF_RW(A, B, ...): the bits of up to eight buffers. */
 #define LF_RW_N_(_1, _2, _3, _4, _5, _6, _7, _8, N, ...) N

@@ -7,13 +7,26 @@
 #include "io/scene.h"
 #include "sim/sim_internal.h"
 
-/* Appends the calls of every pass of `seq` that is enabled, in table order. */
+/* Appends the calls of every pass of `seq` that is enabled, in table order;
+ * the ITER rows as their loop (passes.h), where the first of them stands. */
 static int build_sequence(const SimParams *p, uint32_t seq, bool drawn, lf_pass_call *out, int n)
 {
+    bool looped = false;
     for (int id = 0; id < LF_PASS_COUNT; id++) {
         const lf_pass_info *pi = &lf_pass_table[id];
         if (!(pi->seq & seq) || !lf_pass_enabled((lf_pass_id)id, p, drawn))
             continue;
+        if (pi->seq & LF_SEQ_ITER) {
+            if (looped)
+                continue;
+            looped = true;
+            uint32_t runs = pi->calls * p->imp_max_iter;
+            for (uint32_t k = 0; k < runs; k++)
+                for (int it = id; it < LF_PASS_COUNT; it++)
+                    if ((lf_pass_table[it].seq & LF_SEQ_ITER) && lf_pass_enabled((lf_pass_id)it, p, drawn) && n < LF_MAX_STEP_CALLS)
+                        out[n++] = (lf_pass_call){ (lf_pass_id)it, k };
+            continue;
+        }
         for (uint32_t a = 0; a < pi->calls && n < LF_MAX_STEP_CALLS; a++)
             out[n++] = (lf_pass_call){ (lf_pass_id)id, a };
     }
@@ -74,6 +87,9 @@ lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s)
      * terrain, so the disabled effect allocates nothing. */
     if (binding == LF_B_DEPOSIT && !sim->params.solidify)
         return &sim->buf[LF_B_TERRAIN];
+    /* Likewise the implicit solve's buffers without the implicit integrator. */
+    if (binding >= LF_B_IMP_UR && binding <= LF_B_IMP_PART && sim->params.integrator != LF_INT_IMPLICIT)
+        return &sim->buf[LF_B_VEL];
     return &sim->buf[binding];
 }
 
@@ -258,6 +274,8 @@ _Static_assert(LF_VM_LOCAL == LF_VELOCITY_LOCAL && LF_VM_GREEN == LF_VELOCITY_GR
 _Static_assert(LF_VISC_CONSTANT == LF_VISCOSITY_CONSTANT && LF_VISC_EXPONENTIAL == LF_VISCOSITY_EXPONENTIAL &&
                    LF_VISC_VFT == LF_VISCOSITY_VFT,
                "LF_VISC_* must match lf_viscosity_model");
+_Static_assert(LF_INT_EXPLICIT == LF_INTEGRATOR_EXPLICIT && LF_INT_IMPLICIT == LF_INTEGRATOR_IMPLICIT,
+               "LF_INT_* must match lf_integrator");
 _Static_assert(LF_RV_TEMPERATURE == LF_VIEW_TEMPERATURE && LF_RV_THICKNESS == LF_VIEW_THICKNESS &&
                    LF_RV_PARTICLES == LF_VIEW_PARTICLES,
                "LF_RV_* must match lf_view");
@@ -316,6 +334,9 @@ static lf_result setup_params(lf_sim *sim)
     p->max_dt = (float)sc->numerics.max_dt_s;
     p->fixed_dt = (float)sc->numerics.fixed_dt_s;
     p->max_particles = sc->numerics.max_particles;
+    p->integrator = (uint32_t)sc->numerics.integrator; /* LF_INT_*: the same values */
+    p->imp_tol = (float)sc->numerics.implicit_tolerance;
+    p->imp_max_iter = sc->numerics.implicit_max_iterations;
 
     /* A scene vent becomes up to two GPU vents: a t = 0 release and an
      * effusion, each with a single particle volume, so the ledger can count
@@ -375,7 +396,10 @@ static lf_result create_buffers(lf_sim *sim)
     int nb = 0;
 #define LF_BUFFER(ID, name, bytes, flags_)                                                       \
     _Static_assert(LF_B_##ID < LF_NUM_BINDINGS, "binding " #ID);                                  \
-    sizes[LF_B_##ID] = ((flags_) & LF_BUF_SOLIDIFY) && !p->solidify ? 0 : (VkDeviceSize)(bytes); \
+    sizes[LF_B_##ID] = (((flags_) & LF_BUF_SOLIDIFY) && !p->solidify) ||                            \
+                               (((flags_) & LF_BUF_IMPLICIT) && p->integrator != LF_INT_IMPLICIT)        \
+                           ? 0                                                                         \
+                           : (VkDeviceSize)(bytes);                                                    \
     flags[LF_B_##ID] = (flags_);                                                                   \
     nb++;
 #include "sim/buffers.def"
@@ -756,6 +780,9 @@ static void fill_ledger(const lf_sim *sim, const SimState *st, lf_stats *stats)
     }
     stats->min_dt_s = st->steps ? st->min_dt : 0;
     stats->last_dt_s = st->dt;
+    stats->implicit_iterations = st->imp_iters;
+    stats->implicit_last_iterations = st->imp_last;
+    stats->implicit_retries = st->imp_retries;
 }
 
 lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles, uint32_t max_particles, uint32_t *n_particles)

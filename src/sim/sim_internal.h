@@ -6,12 +6,15 @@
 #include "vk/vk.h"
 #include "sim/passes.h"
 
-#define LF_MAX_STEP_CALLS 32 /* dispatches in one step, every effect on */
+/* dispatches in one step, every effect on, the implicit solve's iterations
+ * included (imp_iter and imp_scalar, 3 each per iteration) */
+#define LF_MAX_STEP_CALLS (32 + 6 * LF_MAX_IMPLICIT_ITERATIONS)
 
 /* src/sim/buffers.def flags */
 #define LF_BUF_INDIRECT 1u /* indirect arguments */
 #define LF_BUF_HOST 2u     /* host-mapped */
 #define LF_BUF_SOLIDIFY 4u /* allocated only with the solidify effect */
+#define LF_BUF_IMPLICIT 8u /* allocated only with the implicit integrator */
 
 /* One dispatch of a pass, with its push-constant argument. */
 typedef struct lf_pass_call {

@@ -1,0 +1,85 @@
+// The implicit integrator's velocity solve (docs/METHOD.md §7), included
+// after sim_common.glsl. With h, mu and the kernel radii frozen at the start
+// of the step, the gradient pass evaluated at the moved positions x + dt u',
+// linearised in u', gives
+//   A u' = u_explicit,  (A u)_i = u_i + dt c_i (K u)_i
+//   (K u)_i = sum_j V_j W''(r_ij, l_ij) (r^ r^) . (u_i - u_j)   (spiky kernel)
+//   c_i = f_i rho g h_i^2 / (3 mu_i)   (local; f_i the Bingham factor)
+// solved by BiCGStab; then h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j)
+// (Wendland), the thickness the particles have after moving by dt u'.
+// Vector passes reduce their dot products per workgroup into imp_part with a
+// fixed tree, and one-thread passes add those up in order: no float atomics,
+// the same sums on every run.
+
+shared vec4 imp_red[LF_WG];
+
+// Every invocation of the workgroup must call it (it has barriers): thread 0
+// writes the workgroup's sum of v into imp_part.
+void imp_reduce(vec4 v)
+{
+    uint l = gl_LocalInvocationID.x;
+    imp_red[l] = v;
+    barrier();
+    for (uint s = 1u; s < uint(LF_WG); s <<= 1u) {
+        if ((l & (2u * s - 1u)) == 0u && l + s < uint(LF_WG))
+            imp_red[l] += imp_red[l + s];
+        barrier();
+    }
+    if (l == 0u)
+        imp_part[gl_WorkGroupID.x] = imp_red[0];
+}
+
+// The partial sums of the last vector pass, in workgroup order.
+vec4 imp_sum_partials()
+{
+    vec4 s = vec4(0.0);
+    for (uint k = 0u; k < st.imp_nwg; ++k)
+        s += imp_part[k];
+    return s;
+}
+
+// Zero dispatch for the iterations left once the solve has stopped.
+void imp_stop(uint why)
+{
+    st.imp_done = why;
+    dispatch_args[LF_DISPATCH_IMP_ITER * 3u + 0u] = 0u;
+}
+
+// Bingham plug-flow factor, as velocity.comp.
+float imp_yield_factor(float h, vec2 gs)
+{
+    if (prm.yield <= 0.0)
+        return 1.0;
+    float tb = prm.rho * prm.g * h * length(gs);
+    float xi = tb > 0.0 ? prm.yield / tb : 1.0;
+    return xi >= 1.0 ? 0.0 : 1.0 - 1.5 * xi + 0.5 * xi * xi * xi;
+}
+
+// c_i: the yield factor from the step's gradient pass, times the mobility.
+float imp_coef(uint i)
+{
+    Particle p = p_out[i];
+    float mu = viscosity_at(p.T);
+    return imp_yield_factor(p.h, grad[i].xy) * (prm.rho * prm.g * p.h * p.h / (3.0 * mu));
+}
+
+// OUT_ = (K x)_i for particle I_, with x_i = XI_ and x_j the expression X_ of
+// the neighbour index j_.
+#define IMP_K(I_, XI_, X_, OUT_)                                                             \
+    {                                                                                        \
+        Particle pk_ = p_out[I_];                                                            \
+        vec2 xk_ = vec2(pk_.x, pk_.y);                                                       \
+        OUT_ = vec2(0.0);                                                                    \
+        FOR_NEIGHBOURS(xk_, 0.5 * (pk_.l + st.lv_cell[lv_]), j_) {                           \
+            vec4 q_ = nbr[j_];                                                               \
+            vec2 d_ = xk_ - q_.xy;                                                           \
+            float lij_ = 0.5 * (pk_.l + q_.w);                                               \
+            float r2_ = dot(d_, d_);                                                         \
+            if (j_ == I_ || r2_ <= 0.0 || r2_ >= lij_ * lij_)                                \
+                continue;                                                                    \
+            float rr_ = sqrt(r2_), l2_ = lij_ * lij_;                                        \
+            float w2_ = q_.z * 60.0 / float(LF_PI) * (lij_ - rr_) / (l2_ * l2_ * lij_);      \
+            vec2 n_ = d_ / rr_;                                                              \
+            OUT_ += w2_ * dot(n_, (XI_) - (X_)) * n_;                                        \
+        } END_NEIGHBOURS                                                                     \
+    }

@@ -1,0 +1,34 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Start of the implicit solve (one thread): this attempt's dt, the solve's
+// counters, and the dispatch sizes of its vector passes. dt: fixed_dt, or
+// the bound the last step left (min(max_dt, cfl l / |u'|, twice its dt);
+// halved after a refused attempt), or on the first step the explicit
+// velocity's advective bound (velocity.comp, never l^2 / D); the last two
+// steps before the target split what remains evenly, as step_end does.
+#include "sim_common.glsl"
+layout(local_size_x = 1) in;
+
+void main()
+{
+    float bound;
+    if (prm.fixed_dt > 0.0 && st.imp_retry == 0u)
+        bound = prm.fixed_dt;
+    else if (st.imp_dt > 0.0)
+        bound = st.imp_dt;
+    else
+        bound = uintBitsToFloat(st.dt_bits);
+    float rem = st.t_target - st.t;
+    st.dt = rem <= bound ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);
+    uint nwg = (st.count + LF_WG - 1u) / LF_WG;
+    st.imp_nwg = nwg;
+    st.imp_done = 0u;
+    st.imp_iter = 0u;
+    st.imp_adv_bits = floatBitsToUint(prm.max_dt);
+    st.imp_move_bits = 0x7f800000u; // +inf
+    for (uint s = LF_DISPATCH_IMPLICIT; s <= LF_DISPATCH_IMP_ITER; ++s) {
+        dispatch_args[s * 3u + 0u] = nwg;
+        dispatch_args[s * 3u + 1u] = 1u;
+        dispatch_args[s * 3u + 2u] = 1u;
+    }
+}

@@ -1,0 +1,45 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// End of the implicit solve: u' into vel (advect moves by it), the partial
+// sums of the true residual |A u' - b|^2 (step_end decides on it), h' =
+// h + dt D(u') into imp_st.x, and the bounds the next attempt takes:
+// cfl min(l / |u'|, the conduction bound) and l / |u'| (the motion limit).
+#include "sim_common.glsl"
+#include "implicit.glsl"
+layout(local_size_x = LF_WG) in;
+
+void main()
+{
+    uint i = gl_GlobalInvocationID.x;
+    vec4 part = vec4(0.0);
+    if (i < st.count) {
+        Particle pi = p_out[i];
+        vec2 xi = vec2(pi.x, pi.y), u = imp_ur[i].xy, k = vec2(0.0);
+        float div = 0.0;
+        FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
+            vec4 q = nbr[j];
+            vec2 d = xi - q.xy;
+            float lij = 0.5 * (pi.l + q.w);
+            float r2 = dot(d, d);
+            if (j == i || r2 <= 0.0 || r2 >= lij * lij)
+                continue;
+            float rr = sqrt(r2), l2 = lij * lij;
+            vec2 du = u - imp_ur[j].xy, n = d / rr;
+            k += q.z * 60.0 / float(LF_PI) * (lij - rr) / (l2 * l2 * lij) * dot(n, du) * n;
+            div += q.z * lf_wendland_dr_over_r(rr, lij) * dot(d, du);
+        } END_NEIGHBOURS
+        vec4 b = vel[i];
+        vec2 res = u + st.dt * imp_coef(i) * k - b.xy;
+        part.x = dot(res, res);
+        imp_st[i] = vec4(pi.h + st.dt * div, 0.0, 0.0, 0.0);
+        float sp = length(u), adv = sp > 0.0 ? pi.l / sp : prm.max_dt / prm.cfl;
+        if (prm.thermal != 0u && prm.k_lava > 0.0)
+            adv = min(adv, 0.1 * pi.l * pi.l * prm.rho_cp / prm.k_lava);
+        float bound = max(prm.cfl * adv, 1e-9);
+        vel[i] = vec4(u, bound, b.w);
+        atomicMin(st.imp_adv_bits, floatBitsToUint(bound));
+        if (sp > 0.0)
+            atomicMin(st.imp_move_bits, floatBitsToUint(pi.l / sp));
+    }
+    imp_reduce(part);
+}

@@ -1,0 +1,20 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// |b| (1 where b = 0), the starting residual, and BiCGStab's first scalars
+// (rho = r^ . r, alpha = omega = 1; the first direction is r itself).
+#include "sim_common.glsl"
+#include "implicit.glsl"
+layout(local_size_x = 1) in;
+
+void main()
+{
+    float bb = imp_sum_partials().x, bn = sqrt(bb);
+    st.imp_bnorm = bn > 0.0 ? bn : 1.0;
+    st.imp_rel = bn / st.imp_bnorm;
+    st.imp_rho = bb;
+    st.imp_alpha = 1.0;
+    st.imp_omega = 1.0;
+    st.imp_beta = 0.0;
+    if (!(st.imp_rel > prm.imp_tol))
+        imp_stop(LF_IMP_CONVERGED);
+}

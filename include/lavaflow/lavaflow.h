@@ -146,13 +146,13 @@ typedef enum lf_integrator {
 
 typedef struct lf_numerics_desc {
     double particle_spacing_m;   /* sets particle volume and the reference kernel radius */
-    double particle_height_m;    /* effusion: particle volume = spacing^2 * this (default 1 m) */
+    double particle_height_m;    /* effusion: particle volume = spacing^2 * this */
     double kernel_radius_factor; /* eta: l_i = eta * sqrt(V_i / h_i) */
-    double kernel_growth_max;    /* cap: l_i <= this * eta * spacing (default 8) */
+    double kernel_growth_max;    /* cap: l_i <= this * eta * spacing */
     lf_velocity_model velocity_model;
-    double shape_factor; /* beta, default 5/2 */
+    double shape_factor; /* beta */
     double cfl;          /* fraction of the advective and diffusive step bounds */
-    double max_dt_s;     /* upper bound on a step (default 10 s) */
+    double max_dt_s;     /* upper bound on a step */
     double fixed_dt_s;   /* > 0: every step takes this dt, ignoring the bounds (stability studies) */
     uint32_t max_particles;
     lf_integrator integrator;

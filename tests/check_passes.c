@@ -706,10 +706,9 @@ static void check_imp_solve(const size_desc *s)
     }
     float dt = 0.1f * implicit_input(&F, s->n); /* 10x the diffusive bound */
     uint32_t n = F.ref.count;
-    F.prm.fixed_dt = dt;
-    lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
     SimState st = F.st;
     st.t = 0, st.t_target = 1e3f * dt;
+    st.imp_dt = dt; /* the attempt's dt, as the last step left it */
     lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
     upload_slot(&F, LF_DISPATCH_ONE, 1, 1);
     lf_pass_call *calls = alloc(sizeof(lf_pass_call) * LF_MAX_STEP_CALLS);

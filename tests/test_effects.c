@@ -71,8 +71,48 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
         surface |= !strcmp(b[i].name, "surface_image");
     }
     REQUIRE(found == solidify && !surface);
+    for (uint32_t i = 0; i < nb && i < 32; i++) /* the implicit solve's buffers only with it */
+        REQUIRE(strncmp(b[i].name, "implicit", 8) != 0);
     printf("thermal %s, solidify %s: %d passes, %d pipelines, %llu steps\n", thermal ? "on" : "off", solidify ? "on" : "off", n,
            pipes, (unsigned long long)s.steps);
+    run_end(&R);
+}
+
+/* The implicit integrator (local): the core step with the solve between
+ * velocity and step_end, its iteration passes recorded
+ * implicit_max_iterations times (3 dispatches each), and its buffers. */
+static void check_implicit(lf_context *ctx)
+{
+    run R;
+    flat(&R, 60, 60, 1.0);
+    R.sc.vents[0].rate_m3s = 1;
+    R.sc.numerics.integrator = LF_INTEGRATOR_IMPLICIT;
+    R.sc.numerics.implicit_max_iterations = 7;
+    REQUIRE(run_start(&R, ctx, LF_VELOCITY_LOCAL));
+    REQUIRE(lf_sim_advance_to(R.sim, 20) == LF_SUCCESS);
+    lf_stats s;
+    REQUIRE(lf_sim_read(R.sim, &s, NULL, 0, NULL) == LF_SUCCESS);
+    REQUIRE(s.steps > 0 && s.implicit_iterations > 0);
+    static const char *const want[] = { "step_begin", "grid_key", "scan_reduce", "scan_top", "scan_down", "grid_scatter",
+                                        "grid_cell_sort", "grid_reorder", "thickness", "gradient", "velocity", "imp_begin",
+                                        "imp_setup", "imp_norm", "imp_iter", "imp_scalar", "imp_final", "step_end",
+                                        "advect", "emit" };
+    int n = (int)(sizeof want / sizeof want[0]);
+    lf_pass_report p[32];
+    uint32_t got = lf_sim_passes(R.sim, p, 32);
+    REQUIRE(got == (uint32_t)n);
+    for (int i = 0; i < n && i < (int)got; i++) {
+        REQUIRE(!strcmp(p[i].name, want[i]));
+        uint32_t per = !strcmp(want[i], "thickness") ? 2 : !strncmp(want[i], "imp_iter", 8) || !strcmp(want[i], "imp_scalar") ? 21 : 1;
+        REQUIRE(p[i].per_step == per);
+    }
+    lf_buffer_report b[32];
+    uint32_t nb = lf_sim_buffers(R.sim, b, 32), imp = 0;
+    for (uint32_t i = 0; i < nb && i < 32; i++)
+        imp += !strncmp(b[i].name, "implicit", 8);
+    REQUIRE(imp == 5);
+    printf("implicit: %d passes, %llu steps, %llu iterations, %u retries\n", n, (unsigned long long)s.steps,
+           (unsigned long long)s.implicit_iterations, s.implicit_retries);
     run_end(&R);
 }
 
@@ -169,6 +209,7 @@ int main(void)
     check_effects(ctx, false, false);
     check_effects(ctx, true, false);
     check_effects(ctx, true, true);
+    check_implicit(ctx);
     check_tiles(ctx);
     check_release_only(ctx);
     REQUIRE(lf_context_validation_messages(ctx) == 0);

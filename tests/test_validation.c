@@ -5,7 +5,8 @@
  * field a user sees, not the particles alone.
  * With `implicit` each case runs the implicit integrator at its own steps,
  * within the same bounds, and prints its iterations.
- *   usage: test_validation [sheet|flux|volume|planar] [local|green] [explicit|implicit]   */
+ * `column`: a thick column's collapse at 100x the diffusive bound (implicit).
+ *   usage: test_validation [sheet|flux|volume|planar|column] [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -180,6 +181,50 @@ static void case_sheet(lf_context *ctx, lf_velocity_model m)
     run_end(&R);
 }
 
+/* A 5 m column of radius 6 m collapsing at a fixed dt of 100x the explicit
+ * diffusive bound cfl l^2 / D (D = rho g h^3 / 3 mu at the column's
+ * thickness): the steps are taken at that dt (a solve that does not converge
+ * at the sharp edge at the start is redone at half of it), the largest
+ * thickness never rises, and the volume stays. The implicit integrator's
+ * case (the explicit one cannot take such a step). */
+static void case_column(lf_context *ctx, lf_velocity_model m)
+{
+    run R;
+    flat(&R, 60, 60, 1.0);
+    double H = 5, r0 = 6;
+    R.sc.vents[0].radius_m = r0;
+    R.sc.vents[0].volume_m3 = M_PI * r0 * r0 * H;
+    R.sc.numerics.particle_spacing_m = 0.5;
+    R.sc.lava.viscosity_pas = 1e4;
+    double l = R.sc.numerics.kernel_radius_factor * R.sc.numerics.particle_spacing_m;
+    double D = R.sc.lava.density_kgm3 * 9.81 * H * H * H / (3 * R.sc.lava.viscosity_pas);
+    double bound = R.sc.numerics.cfl * l * l / D, dt = 100 * bound;
+    R.sc.numerics.fixed_dt_s = dt;
+    R.sc.numerics.implicit_max_iterations = LF_MAX_IMPLICIT_ITERATIONS; /* the column's sharp edge, at the start */
+    R.sc.numerics.integrator = integrator;
+    REQUIRE(run_start(&R, ctx, m));
+    lf_stats s;
+    REQUIRE(lf_sim_read(R.sim, &s, NULL, 0, NULL) == LF_SUCCESS);
+    double h0 = s.max_thickness_m, hprev = h0, rise = 0, vol0 = s.lava_m3;
+    for (int k = 1; k <= 8; k++) {
+        REQUIRE(lf_sim_advance_to(R.sim, 5 * k * dt) == LF_SUCCESS);
+        REQUIRE(lf_sim_read(R.sim, &s, NULL, 0, NULL) == LF_SUCCESS);
+        rise = isnan(s.max_thickness_m) ? NAN : fmax(rise, s.max_thickness_m - hprev);
+        hprev = s.max_thickness_m;
+    }
+    printf("column: H %.1f m, diffusive bound %.3g s, dt %.3g s: %llu steps to %.2f s, %u refused, %.1f iterations per step, "
+           "max h %.3f -> %.3f m, largest rise %.2e m, volume %.6g -> %.6g m3\n",
+           H, bound, dt, (unsigned long long)s.steps, s.t_s, s.implicit_retries,
+           s.steps ? (double)s.implicit_iterations / s.steps : 0.0, h0, s.max_thickness_m, rise, vol0, s.lava_m3);
+    /* at 100x the bound but for the few solves that did not converge at the
+     * column's sharp edge (each redone at half the step) */
+    REQUIRE(s.implicit_retries <= 3 && s.steps <= 40 + 3 * s.implicit_retries); /* a half step, and the split of the rest up to the next sample */
+    REQUIRE(rise <= 1e-4 * h0);                         /* false for NaN */
+    REQUIRE(s.max_thickness_m < h0);
+    REQUIRE_REL(s.lava_m3, vol0, 1e-6);
+    run_end(&R);
+}
+
 int main(int argc, char **argv)
 {
     const char *which = argc > 1 ? argv[1] : "flux";
@@ -212,6 +257,8 @@ int main(int argc, char **argv)
         case_planar(ctx, m);
     else if (strcmp(which, "sheet") == 0)
         case_sheet(ctx, m);
+    else if (strcmp(which, "column") == 0)
+        case_column(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -6,7 +6,8 @@
 // of volume vents instead.
 // Implicit integrator: imp_begin chose dt; the step is taken if the solve's
 // true residual |A u' - b| / |b| (imp_final's partial sums) is within the
-// tolerance and no particle moves more than LF_IMP_MAX_MOVE kernel radii;
+// tolerance and no particle moves more than LF_IMP_MAX_MOVE kernel radii
+// (without fixed_dt);
 // else it is refused: dt 0 (nothing moves, nothing is emitted, the clock
 // stands), counted in imp_retries, and the next attempt takes half the dt
 // (or less: the advective bound of the refused u').
@@ -51,7 +52,8 @@ void main()
         float rel = sqrt(imp_sum_partials().x) / st.imp_bnorm;
         st.imp_rel = rel;
         float tried = st.dt, adv = uintBitsToFloat(st.imp_adv_bits);
-        bool moved = tried > float(LF_IMP_MAX_MOVE) * uintBitsToFloat(st.imp_move_bits);
+        // fixed_dt (stability studies) ignores the motion limit, as it does the bounds
+        bool moved = prm.fixed_dt <= 0.0 && tried > float(LF_IMP_MAX_MOVE) * uintBitsToFloat(st.imp_move_bits);
         refused = !(rel <= prm.imp_tol) || moved;
         st.imp_iters += st.imp_iter;
         st.imp_last = st.imp_iter;

@@ -47,6 +47,9 @@ if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif
 test('render', executable('test_render', 'test_render.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+# The lava's edge against the bilinear coverage contour, cooled rock against the
+# terrain before the flow.
+test('look', executable('test_look', 'test_look.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
 test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The pass table's read/write lists against the shaders' source.
 test('passes', executable('test_passes', 'test_passes.c', dependencies : lavaflow_internal_dep),

@@ -1,9 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 /* The lava surface, blended over the terrain. Per pixel, from the surface
- * image interpolated bilinearly: the edge is the contour where the thickness
- * crosses the draw threshold, softened over about a pixel (and more where the
- * lava is thin); `temperature`: black-body emission (lf_colour.h) where the
+ * image interpolated bilinearly: the edge is the 0.5 contour of the lava
+ * coverage (render_common.glsl), antialiased over about a pixel, and thin
+ * lava is translucent; `temperature`: black-body emission (lf_colour.h) where the
  * lava is molten, a crust of dark plates with glowing cracks as it cools
  * towards the solidus; `thickness`: an orange to deep red ramp, hill-shaded. */
 #include "render_common.glsl"
@@ -42,20 +42,20 @@ float plate_border(vec2 p)
 
 void main()
 {
-    vec4 s = surf_bilinear(v_xy);
-    float h = s.g, thr = pc.grid.y;
-    /* coverage 0.5 on the contour h = thr, over about a pixel's change of h */
-    float w = max(fwidth(h), 1e-5);
-    float cover = clamp((h - thr) / w + 0.5, 0.0, 1.0);
-    if (cover <= 0.0)
+    vec3 l = lava_bilinear(v_xy);
+    float h = l.x;
+    /* the edge: the coverage's 0.5 contour, antialiased over about a pixel */
+    float w = max(fwidth(l.z), 1e-4);
+    float edge = clamp((l.z - 0.5) / w + 0.5, 0.0, 1.0);
+    if (edge <= 0.0)
         discard;
     /* thin lava lets the ground show through */
-    float alpha = cover * (0.6 + 0.4 * smoothstep(thr, thr + 0.05, h));
+    float alpha = edge * (0.6 + 0.4 * l.z);
     float shade = hill_shade(v_normal);
     int view = int(pc.grid.w);
     vec3 c;
     if (view == LF_RV_TEMPERATURE) {
-        float T = surf_gT_bilinear(v_xy) / max(h, 1e-6);
+        float T = l.y / max(h, 1e-6);
         float crust = lf_crust_fraction(T, pc.temps.x);
         /* plates about 2.5 cells across (at least 1.5 m), fixed in the terrain's frame */
         float e = plate_border(v_xy / max(2.5 * pc.grid.x, 1.5));

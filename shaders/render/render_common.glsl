@@ -32,15 +32,28 @@ vec4 surf_bilinear(vec2 xy)
     return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
 }
 
-/* The same interpolation of G * B (temperature weighted by thickness), so
- * the rim does not blend with the T = 0 of bare texels. */
-float surf_gT_bilinear(vec2 xy)
+/* Lava coverage of a texel: 0 below the draw threshold, rising to 1 at
+ * LAVA_FULL_M. Interpolated bilinearly, its 0.5 contour is the lava's edge:
+ * half-way between covered and bare texel centres, so a staircase of texels
+ * gives a straight edge. */
+#define LAVA_FULL_M 0.03
+float lava_cover(float h)
+{
+    return clamp((h - pc.grid.y) / (LAVA_FULL_M - pc.grid.y), 0.0, 1.0);
+}
+
+/* The lava at xy, bilinear: x thickness, y thickness-weighted temperature
+ * (G * B, so the rim does not blend with the T = 0 of bare texels),
+ * z coverage. */
+vec3 lava_bilinear(vec2 xy)
 {
     vec2 f = xy / pc.grid.x - 0.5;
     vec2 i0 = floor(f), w = f - i0;
     ivec2 t = ivec2(i0);
     vec4 a = surf_at(t), b = surf_at(t + ivec2(1, 0)), c = surf_at(t + ivec2(0, 1)), d = surf_at(t + ivec2(1, 1));
-    return mix(mix(a.g * a.b, b.g * b.b, w.x), mix(c.g * c.b, d.g * d.b, w.x), w.y);
+    vec3 la = vec3(a.g, a.g * a.b, lava_cover(a.g)), lb = vec3(b.g, b.g * b.b, lava_cover(b.g));
+    vec3 lc = vec3(c.g, c.g * c.b, lava_cover(c.g)), ld = vec3(d.g, d.g * d.b, lava_cover(d.g));
+    return mix(mix(la, lb, w.x), mix(lc, ld, w.x), w.y);
 }
 
 /* Hill shading: the cartographic sun from the north-west, but high. */
@@ -59,5 +72,5 @@ vec3 terrain_colour(float z, float deposit)
     c = mix(c, vec3(0.50, 0.50, 0.48), smoothstep(0.4, 0.8, t));
     c = mix(c, vec3(0.74, 0.74, 0.73), smoothstep(0.85, 1.0, t));
     /* solidified lava: dark basalt, a little more of it as the deposit thickens */
-    return mix(c, vec3(0.13, 0.125, 0.13), clamp(deposit * 6.0, 0.0, 0.9));
+    return mix(c, vec3(0.13, 0.125, 0.13), 0.92 * smoothstep(0.002, 0.03, deposit));
 }

@@ -1,0 +1,233 @@
+/*
+ * The lava's look in the built-in renderer, headless on lavapipe with
+ * validation on, on a thermal + solidify effusion flowing down a plane
+ * whose downhill direction is the diagonal (azimuth 45 degrees):
+ *
+ * - Edge: seen from straight above, every lava-coloured pixel next to a
+ *   non-lava one lies within half a cell of the 0.5 contour of the lava
+ *   coverage (per texel: 0 up to the 1 cm draw threshold, 1 from 3 cm, linear
+ *   between, from the thickness lf_sim_read_field reads back), interpolated
+ *   bilinearly between the texel centres: the edge passes half-way between
+ *   covered and bare texels, no stair of one cell.
+ * - Cooled rock: after the vent stops and the margins freeze, the pixels at
+ *   texels with a deposit and no lava on them are darker than the same
+ *   pixels rendered before the flow (mean luminance below 75% of it) and
+ *   not lava-coloured.
+ */
+#include <stdint.h>
+#include <string.h>
+#include "testsim.h"
+
+#define W 320
+#define H 240
+#define THRESHOLD_M 0.01 /* the renderer's draw threshold (src/render/render.c) */
+#define FULL_M 0.03      /* the lava covers its texel fully from here (shaders/render/render_common.glsl) */
+
+/* As tests/test_render.c: lava colours are red-dominant, the terrain never is. */
+static bool is_lava(const uint8_t *p) { return p[0] > 60 && p[0] >= p[1] + 20 && p[0] >= p[2] + 50; }
+
+static double luminance(const uint8_t *p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+
+static bool project(const float m[16], double x, double y, double z, double *px, double *py)
+{
+    double cx = m[0] * x + m[4] * y + m[8] * z + m[12];
+    double cy = m[1] * x + m[5] * y + m[9] * z + m[13];
+    double cw = m[3] * x + m[7] * y + m[11] * z + m[15];
+    if (cw <= 0)
+        return false;
+    *px = (cx / cw + 1) * 0.5 * W;
+    *py = (cy / cw + 1) * 0.5 * H;
+    return true;
+}
+
+/* A texel's lava coverage: 0 up to the draw threshold, 1 from FULL_M. */
+static double cover(float h) { return h <= THRESHOLD_M ? 0 : h >= FULL_M ? 1 : (h - THRESHOLD_M) / (FULL_M - THRESHOLD_M); }
+
+/* The coverage between the texel centres, bilinear, clamped at the borders. */
+static double cover_at(const float *t, int nx, int ny, double cell, double x, double y)
+{
+    double fx = x / cell - 0.5, fy = y / cell - 0.5;
+    int i = (int)floor(fx), j = (int)floor(fy);
+    double u = fx - i, v = fy - j;
+#define T_(a, b) cover(t[((b) < 0 ? 0 : (b) >= ny ? ny - 1 : (b)) * nx + ((a) < 0 ? 0 : (a) >= nx ? nx - 1 : (a))])
+    double r = (1 - v) * ((1 - u) * T_(i, j) + u * T_(i + 1, j)) + v * ((1 - u) * T_(i, j + 1) + u * T_(i + 1, j + 1));
+#undef T_
+    return r;
+}
+
+/* Distance from (x, y) to the coverage's 0.5 contour, searched on a
+ * grid of cell / 32 within 1.5 cells (crossings located linearly along the
+ * grid lines); 1.5 cells when none is that close. */
+static double contour_distance(const float *t, int nx, int ny, double cell, double x, double y)
+{
+    const int n = 96;
+    const double s = 3.0 * cell / n;
+    static double g[97][97];
+    for (int b = 0; b <= n; b++)
+        for (int a = 0; a <= n; a++)
+            g[b][a] = cover_at(t, nx, ny, cell, x - 1.5 * cell + a * s, y - 1.5 * cell + b * s) - 0.5;
+    double best = 1.5 * cell;
+    for (int b = 0; b <= n; b++)
+        for (int a = 0; a <= n; a++) {
+            double px = x - 1.5 * cell + a * s, py = y - 1.5 * cell + b * s;
+            if (a < n && (g[b][a] > 0) != (g[b][a + 1] > 0)) {
+                double f = g[b][a] / (g[b][a] - g[b][a + 1]);
+                best = fmin(best, hypot(px + f * s - x, py - y));
+            }
+            if (b < n && (g[b][a] > 0) != (g[b + 1][a] > 0)) {
+                double f = g[b][a] / (g[b][a] - g[b + 1][a]);
+                best = fmin(best, hypot(px - x, py + f * s - y));
+            }
+        }
+    return best;
+}
+
+static void write_ppm(const char *name, const uint8_t *img)
+{
+    if (!getenv("LF_TEST_PPM"))
+        return;
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s.ppm", getenv("LF_TEST_PPM"), name);
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return;
+    fprintf(f, "P6\n%d %d\n255\n", W, H);
+    for (int k = 0; k < W * H; k++)
+        fwrite(img + 4 * k, 1, 3, f);
+    fclose(f);
+}
+
+int main(void)
+{
+    lf_context *ctx = NULL;
+    lf_result res = lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx);
+    if (res == LF_ERROR_NO_DEVICE) {
+        fprintf(stderr, "no Vulkan device: skipped\n");
+        return TEST_SKIP;
+    }
+    REQUIRE(res == LF_SUCCESS);
+    if (res)
+        return TEST_SUMMARY();
+
+    static lf_scene sc;
+    char err[512];
+    const char *ov[] = { "terrain.source=plane", "terrain.size_m=48 48", "terrain.cell_m=1", "terrain.slope_deg=6",
+                         "terrain.downhill_azimuth_deg=45", "vent.x_m=16", "vent.y_m=16", "vent.radius_m=2.5",
+                         "vent.rate_m3s=2", "vent.stop_s=15", "lava.viscosity_pas=1000", "effects.thermal=on",
+                         "effects.solidify=on", "thermal.solidus_k=1405", "numerics.max_particles=6000" };
+    REQUIRE(lf_scene_load(&sc, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) == LF_SUCCESS);
+    REQUIRE(lf_scene_validate(&sc, "look", err, sizeof err) == LF_SUCCESS);
+    lf_heightmap hm;
+    REQUIRE(lf_terrain_build(&sc.terrain, &hm, err, sizeof err) == LF_SUCCESS);
+    lf_sim *sim = NULL;
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS);
+    lf_renderer *r = NULL;
+    if (sim)
+        REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = sim }, &r) == LF_SUCCESS);
+    if (!r) {
+        lf_sim_destroy(&sim);
+        lf_context_destroy(&ctx);
+        return TEST_SUMMARY();
+    }
+    int nx = hm.nx, ny = hm.ny;
+    double cell = hm.cell_m;
+    float *thick = malloc(sizeof(float) * nx * ny), *dep = malloc(sizeof(float) * nx * ny);
+    float *terr = malloc(sizeof(float) * nx * ny);
+    static uint8_t before[W * H * 4], img[W * H * 4];
+
+    /* straight down over the lava's side of the plane, about 7 pixels a cell */
+    lf_camera cam = { .target_m = { 22, 22, 0 }, .yaw_deg = -90, .pitch_deg = 89.9, .distance_m = 42, .fov_y_deg = 45 };
+    cam.target_m[2] = hm.z[22 * nx + 22];
+    float m[16];
+    lf_camera_matrix(&cam, (double)W / H, m);
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE }, W, H, before) ==
+            LF_SUCCESS);
+    write_ppm("look_before", before);
+
+    /* the edge, while the vent still feeds the flow */
+    REQUIRE(lf_sim_advance_to(sim, 12.0) == LF_SUCCESS);
+    REQUIRE(lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick) == LF_SUCCESS);
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_THICKNESS }, W, H, img) ==
+            LF_SUCCESS);
+    write_ppm("look_edge", img);
+    int edge = 0, far_edge = 0;
+    double worst = 0, sum = 0;
+    for (int y = 1; y + 1 < H; y++)
+        for (int x = 1; x + 1 < W; x++) {
+            const uint8_t *p = img + 4 * (y * W + x);
+            if (!is_lava(p))
+                continue;
+            bool border = !is_lava(p - 4) || !is_lava(p + 4) || !is_lava(p - 4 * W) || !is_lava(p + 4 * W);
+            if (!border)
+                continue;
+            double wx, wy;
+            if (!lf_renderer_pick(r, &cam, W, H, x + 0.5, y + 0.5, &wx, &wy))
+                continue;
+            double d = contour_distance(thick, nx, ny, cell, wx, wy) / cell;
+            edge++;
+            sum += d;
+            worst = fmax(worst, d);
+            far_edge += d >= 0.5;
+        }
+    fprintf(stderr, "edge: %d edge pixels, distance to the coverage's 0.5 contour: mean %.3f, worst %.3f cells; %d at half "
+                    "a cell or more\n", edge, edge ? sum / edge : 0.0, worst, far_edge);
+    REQUIRE(edge > 100);
+    REQUIRE(far_edge == 0);
+
+    /* cooled rock: the vent has stopped, the margins have frozen */
+    REQUIRE(lf_sim_advance_to(sim, 60.0) == LF_SUCCESS);
+    REQUIRE(lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick) == LF_SUCCESS);
+    REQUIRE(lf_sim_read_field(sim, LF_FIELD_DEPOSIT, dep) == LF_SUCCESS);
+    REQUIRE(lf_sim_read_field(sim, LF_FIELD_TERRAIN, terr) == LF_SUCCESS);
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE }, W, H, img) ==
+            LF_SUCCESS);
+    write_ppm("look_deposit", img);
+    int n = 0, red = 0;
+    double lum_before = 0, lum_after = 0, rgb_b[3] = { 0 }, rgb_a[3] = { 0 };
+    for (int j = 1; j + 1 < ny; j++)
+        for (int i = 1; i + 1 < nx; i++) {
+            /* a deposit of at least 2 cm here and around, and no lava within a cell */
+            bool ok = true;
+            for (int dj = -1; ok && dj <= 1; dj++)
+                for (int di = -1; ok && di <= 1; di++) {
+                    int k = (j + dj) * nx + i + di;
+                    ok = dep[k] >= 0.02f && !(thick[k] > 0);
+                }
+            double px, py;
+            if (!ok || !project(m, (i + 0.5) * cell, (j + 0.5) * cell, terr[j * nx + i], &px, &py))
+                continue;
+            int x = (int)floor(px), y = (int)floor(py);
+            if (x < 0 || y < 0 || x >= W || y >= H)
+                continue;
+            const uint8_t *a = img + 4 * (y * W + x), *b = before + 4 * (y * W + x);
+            n++;
+            red += is_lava(a);
+            lum_after += luminance(a);
+            lum_before += luminance(b);
+            for (int c = 0; c < 3; c++)
+                rgb_a[c] += a[c], rgb_b[c] += b[c];
+        }
+    if (n) {
+        lum_after /= n, lum_before /= n;
+        for (int c = 0; c < 3; c++)
+            rgb_a[c] /= n, rgb_b[c] /= n;
+    }
+    fprintf(stderr, "deposit: %d texels with cooled rock and no lava: mean colour before the flow %.0f %.0f %.0f "
+                    "(luminance %.1f), after %.0f %.0f %.0f (luminance %.1f); %d lava-coloured\n",
+            n, rgb_b[0], rgb_b[1], rgb_b[2], lum_before, rgb_a[0], rgb_a[1], rgb_a[2], lum_after, red);
+    REQUIRE(n >= 20);
+    REQUIRE(lum_after < 0.75 * lum_before);
+    REQUIRE(red == 0);
+
+    free(thick);
+    free(dep);
+    free(terr);
+    lf_renderer_destroy(&r);
+    lf_sim_destroy(&sim);
+    lf_heightmap_free(&hm);
+    uint32_t msgs = lf_context_validation_messages(ctx);
+    fprintf(stderr, "validation messages: %u\n", msgs);
+    REQUIRE(msgs == 0);
+    lf_context_destroy(&ctx);
+    return TEST_SUMMARY();
+}

@@ -15,7 +15,8 @@
  * Every model x effect runs every case; where the explicit model cannot
  * finish one in CI time it runs it shorter or refuses it, and says why.
  * docs/STABILITY.md lists the cases, the bounds and the measured minimum dt.
- *   usage: test_stability local|green|green_series|explicit
+ * local_implicit is local with numerics.integrator = implicit.
+ *   usage: test_stability local|green|green_series|explicit|local_implicit
  *                         isothermal|thermal|solidify [CASE...]   */
 #include <stdint.h>
 #include <string.h>
@@ -41,6 +42,7 @@ enum {
 };
 
 static lf_velocity_model model; /* the run's velocity model and effects (argv) */
+static bool implicit;           /* model local_implicit: local with numerics.integrator = implicit */
 static int effect;              /* 0 isothermal, 1 thermal, 2 thermal + solidify */
 static FILE *csv;               /* LAVAFLOW_STABILITY_CSV: one row per case, for tools/bench_tables.sh */
 static const char *csv_model, *csv_effect;
@@ -74,6 +76,7 @@ struct spec {
      * that drag bound, which the end times were chosen with). */
     double t_explicit;
     const char *why_explicit;
+    const char *why_implicit; /* set: local_implicit refuses the case, for this reason */
 };
 
 /* ---------------------------------------------------------------- logging */
@@ -436,6 +439,8 @@ static void c_one_cell(spec *S)
     S->t_explicit = 0.15;
     S->why_explicit = "dt 1e-4 s while the cluster bursts, then 2e-6 s once the 1 cm vent emits (0.2 s), measured "
                       "with the explicit drag; a viscous bound above 0.036 l^2 / nu breaks the dam-break speed bound here";
+    S->why_implicit = "the velocity solve does not converge while the one cell's particles burst apart: dt halves to 2e-7 s "
+                      "by 13 s and the largest thickness reaches 6.2 m (local explicit: 2.2 m); measured";
     S->expect = E_NO_OUT;
 }
 
@@ -730,6 +735,8 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
 
 static void apply_effect(lf_scene *sc)
 {
+    if (implicit)
+        sc->numerics.integrator = LF_INTEGRATOR_IMPLICIT;
     if (effect >= 1) {
         sc->effects.thermal = true;
         /* heat changes the flow only through a temperature-dependent viscosity */
@@ -762,6 +769,12 @@ static void run_case(lf_context *ctx, const scase *c)
     double t_run = S.t_end;
     if (model == LF_VELOCITY_EXPLICIT && S.t_explicit < 0) {
         printf("  %s: REFUSED for the explicit model: %s\n", c->name, S.why_explicit);
+        csv_row(c->name, "refused", NAN, 0, 0, S.t_end, 0);
+        run_end(R);
+        return;
+    }
+    if (implicit && S.why_implicit) {
+        printf("  %s: REFUSED for local_implicit: %s\n", c->name, S.why_implicit);
         csv_row(c->name, "refused", NAN, 0, 0, S.t_end, 0);
         run_end(R);
         return;
@@ -903,9 +916,9 @@ static void case_limits(lf_context *ctx)
     csv_row("limits", lf_test_failures == fails ? "ok" : "FAILED", NAN, 0, 0, 0, 0);
 }
 
-static const char *model_names[] = { "local", "green", "green_series", "explicit" };
+static const char *model_names[] = { "local", "green", "green_series", "explicit", "local_implicit" };
 static const lf_velocity_model model_ids[] = { LF_VELOCITY_LOCAL, LF_VELOCITY_GREEN, LF_VELOCITY_GREEN_SERIES,
-                                               LF_VELOCITY_EXPLICIT };
+                                               LF_VELOCITY_EXPLICIT, LF_VELOCITY_LOCAL };
 static const char *effect_names[] = { "isothermal", "thermal", "solidify" };
 
 int main(int argc, char **argv)
@@ -913,17 +926,18 @@ int main(int argc, char **argv)
     setvbuf(stdout, NULL, _IOLBF, 0);
     int mi = -1;
     effect = -1;
-    for (int k = 0; k < 4; k++)
+    for (int k = 0; k < 5; k++)
         if (argc > 1 && !strcmp(argv[1], model_names[k]))
             mi = k;
     for (int k = 0; k < 3; k++)
         if (argc > 2 && !strcmp(argv[2], effect_names[k]))
             effect = k;
     if (mi < 0 || effect < 0) {
-        fprintf(stderr, "usage: test_stability local|green|green_series|explicit isothermal|thermal|solidify [CASE...]\n");
+        fprintf(stderr, "usage: test_stability local|green|green_series|explicit|local_implicit isothermal|thermal|solidify [CASE...]\n");
         return 2;
     }
     model = model_ids[mi];
+    implicit = mi == 4;
     csv_model = model_names[mi], csv_effect = effect_names[effect];
     const char *csv_path = getenv("LAVAFLOW_STABILITY_CSV");
     if (csv_path && *csv_path) {

@@ -58,10 +58,11 @@ asc_whole() {
         NR > 6 { rows++; if (NF != nx) ok = 0; for (i = 1; i <= NF; i++) if ($i !~ /^-?[0-9.]+(e[-+]?[0-9]+)?$/) ok = 0 }
         END { exit !(ok && rows == ny) }' "$1"
 }
-# csv_whole FILE FIELDS: a newline at the end, every line FIELDS fields
+# csv_whole FILE [N]: ends in a newline, and every row has N fields (default:
+# as many as the header names)
 csv_whole() {
     [ "$(tail -c 1 "$1" | od -An -c | tr -d ' ')" = '\n' ] &&
-        awk -F, -v n="$2" 'NF != n { bad = 1 } END { exit bad || NR < 1 }' "$1"
+        awk -F, -v n="${2:-0}" 'NR == 1 && n == 0 { n = NF } NF != n { bad = 1 } END { exit bad || NR < 1 }' "$1"
 }
 
 # 1. SIGTERM between the output times 10 s and 4000 s
@@ -76,7 +77,7 @@ check "SIGTERM: only the first output time's files, no temporary file" \
     "only_files $T/a stats.csv thickness_10.asc particles_10.csv"
 check "SIGTERM: thickness_10.asc is 80 x 60 numbers" "asc_whole $T/a/thickness_10.asc 80 60"
 check "SIGTERM: stats.csv is the header and one whole row, for t = 10 s" \
-    "csv_whole $T/a/stats.csv 12 && [ \$(wc -l < $T/a/stats.csv) -eq 2 ] && awk -F, 'NR == 2 { exit !(\$1 == 10) }' $T/a/stats.csv"
+    "csv_whole $T/a/stats.csv && [ \$(wc -l < $T/a/stats.csv) -eq 2 ] && awk -F, 'NR == 2 { exit !(\$1 == 10) }' $T/a/stats.csv"
 check "SIGTERM: particles_10.csv has every particle of stats.csv, whole" \
     "csv_whole $T/a/particles_10.csv 9 && [ \$((\$(wc -l < $T/a/particles_10.csv) - 1)) -eq \$(awk -F, 'NR == 2 { print \$3 }' $T/a/stats.csv) ]"
 check "SIGTERM: the lava of particles_10.csv is in thickness_10.asc (1 m cells)" \

@@ -158,6 +158,7 @@ static bool fix_open(fix *F, int nx, int ny)
     sc.numerics.particle_spacing_m = 1.0;
     sc.numerics.kernel_radius_factor = 2.0;
     sc.effects.thermal = sc.effects.solidify = true;
+    sc.hazard.outputs = true;
     sc.thermal.solidus_k = 1410;            /* about half the particles freeze */
     sc.thermal.lava_conductivity_wmk = 1e4; /* make lateral conduction visible */
     F->hm = (lf_heightmap){ .nx = nx, .ny = ny, .cell_m = 1.0 };
@@ -1406,6 +1407,54 @@ static void check_surface(const size_desc *s)
     fix_close(&F);
 }
 
+/* Three samples of the hazard pass over random fields and tile lists (the
+ * last ones subsets): the maximum and the arrival only grow from their -1
+ * start, and an unlisted tile keeps what it holds. */
+static void check_hazard(const size_desc *s)
+{
+    fix F;
+    if (!fix_open(&F, s->nx, s->ny)) {
+        fix_close(&F);
+        return;
+    }
+    REQUIRE(need(&F, LF_PASS_HAZARD));
+    size_t nt = (size_t)s->nx * s->ny;
+    uint32_t ntile = lf_sim_tiles(&F.prm), *list = alloc(ntile * 4);
+    float *field = alloc(nt * 8), *want = alloc(nt * 8), *got = alloc(nt * 8);
+    for (size_t k = 0; k < 2 * nt; k++)
+        want[k] = -1.0f;
+    lf_sim_upload(F.sim, LF_B_HAZARD, 0, nt * 8, want);
+    size_t arrived = 0;
+    for (int c = 0; c < 3; c++) {
+        SimState st;
+        empty_state(&st);
+        st.t = 10.0f * (float)(c + 1) + frand();
+        for (size_t k = 0; k < nt; k++)
+            field[2 * k] = k % 3 == 0 ? 0 : 2 * F.prm.hazard_threshold * frand(), field[2 * k + 1] = 1300;
+        uint32_t nl = 0;
+        for (uint32_t k = 0; k < ntile; k++)
+            if (c == 0 || frand() < 0.5f)
+                list[nl++] = k;
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        lf_sim_upload(F.sim, LF_B_FIELD, 0, nt * 8, field);
+        lf_sim_upload(F.sim, LF_B_TILE_LIST, 0, ntile * 4, list);
+        upload_slot(&F, LF_DISPATCH_TILES, nl, 1);
+        run1(&F, LF_PASS_HAZARD, 0, LF_MODE_REFRESH);
+        lf_ref_hazard(&F.prm, field, list, nl, st.t, want);
+        lf_sim_download(F.sim, LF_B_HAZARD, 0, nt * 8, got);
+        size_t bad = 0;
+        for (size_t k = 0; k < 2 * nt; k++)
+            bad += got[k] != want[k];
+        if (bad)
+            fprintf(stderr, "hazard sample %d: %zu of %zu values differ\n", c, bad, 2 * nt);
+        REQUIRE(bad == 0);
+    }
+    for (size_t k = 0; k < nt; k++)
+        arrived += want[2 * k + 1] > 10.0f && want[2 * k + 1] < 11.0f;
+    REQUIRE(arrived > 0 && arrived < nt); /* the first sample set some arrivals, not all */
+    fix_close(&F);
+}
+
 static void check_frame_begin(const size_desc *s)
 {
     fix F;
@@ -1464,6 +1513,7 @@ static const check checks[] = {
     { "tile_list", check_tile_list, texel_sizes, { P(TILE_LIST), END } },
     { "field", check_field, texel_sizes, { P(FIELD), END } },
     { "surface", check_surface, texel_sizes, { P(SURFACE), END } },
+    { "hazard", check_hazard, texel_sizes, { P(HAZARD), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
     { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END } },
     { "imp_solve", check_imp_solve, particle_sizes,

@@ -29,6 +29,7 @@ foreach c : ['flux', 'volume', 'column']
 endforeach
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+test('ensemble', find_program('test_ensemble.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 subdir('fuzz')
 api_exe = executable('test_api', 'test_api.c', dependencies : lavaflow_dep)
 test('api', api_exe, suite : 'unit')

@@ -71,8 +71,9 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
         surface |= !strcmp(b[i].name, "surface_image");
     }
     REQUIRE(found == solidify && !surface);
-    for (uint32_t i = 0; i < nb && i < 32; i++) /* the implicit solve's buffers only with it */
-        REQUIRE(strncmp(b[i].name, "implicit", 8) != 0);
+    for (uint32_t i = 0; i < nb && i < 32; i++) /* the implicit solve's buffers only with it, the hazard fields likewise */
+        REQUIRE(strncmp(b[i].name, "implicit", 8) != 0 && strcmp(b[i].name, "hazard") != 0);
+    REQUIRE(!R.sim->pipe[LF_PASS_HAZARD]);
     printf("thermal %s, solidify %s: %d passes, %d pipelines, %llu steps\n", thermal ? "on" : "off", solidify ? "on" : "off", n,
            pipes, (unsigned long long)s.steps);
     run_end(&R);
@@ -113,6 +114,59 @@ static void check_implicit(lf_context *ctx)
     REQUIRE(imp == 5);
     printf("implicit: %d passes, %llu steps, %llu iterations, %u retries\n", n, (unsigned long long)s.steps,
            (unsigned long long)s.implicit_iterations, s.implicit_retries);
+    run_end(&R);
+}
+
+/* Hazard outputs: the same step, the hazard pass's pipeline for the
+ * refresh, its buffer (two floats per texel), and the fields read back
+ * consistent with each other; without them a hazard field is refused. */
+static void check_hazard(lf_context *ctx)
+{
+    run R;
+    flat(&R, 60, 60, 1.0);
+    R.sc.vents[0].rate_m3s = 1;
+    R.sc.hazard.outputs = true;
+    R.sc.hazard.interval_s = 4;
+    REQUIRE(run_start(&R, ctx, LF_VELOCITY_GREEN));
+    REQUIRE(lf_sim_advance_to(R.sim, 20) == LF_SUCCESS);
+    lf_pass_report p[32];
+    uint32_t got = lf_sim_passes(R.sim, p, 32);
+    REQUIRE(got == sizeof core / sizeof core[0] + 2); /* the core, advect and emit */
+    REQUIRE(R.sim->pipe[LF_PASS_HAZARD] != VK_NULL_HANDLE);
+    lf_buffer_report b[32];
+    uint32_t nb = lf_sim_buffers(R.sim, b, 32);
+    bool found = false;
+    for (uint32_t i = 0; i < nb && i < 32; i++)
+        if (!strcmp(b[i].name, "hazard")) {
+            found = true;
+            REQUIRE(b[i].bytes == 60u * 60u * 8u);
+        }
+    REQUIRE(found);
+    float *a = calloc(3600, sizeof *a), *h = calloc(3600, sizeof *h), *in = calloc(3600, sizeof *in);
+    REQUIRE(a && h && in);
+    if (a && h && in) {
+        REQUIRE(lf_sim_read_field(R.sim, LF_FIELD_ARRIVAL, a) == LF_SUCCESS);
+        REQUIRE(lf_sim_read_field(R.sim, LF_FIELD_MAX_THICKNESS, h) == LF_SUCCESS);
+        REQUIRE(lf_sim_read_field(R.sim, LF_FIELD_INUNDATED, in) == LF_SUCCESS);
+        int covered = 0, bad = 0;
+        for (int k = 0; k < 3600; k++) {
+            bool arrived = !isnan(a[k]);
+            covered += arrived;
+            /* arrived: inundated, thicker than the threshold once, at a sample time */
+            bad += arrived != (in[k] == 1.0f) || arrived != (h[k] > R.sc.hazard.threshold_m) ||
+                   (arrived && (a[k] < 0 || a[k] > 20 || fmodf(a[k], 4.0f) != 0));
+        }
+        REQUIRE(covered > 0 && bad == 0);
+        printf("hazard: %d cells inundated by t = 20 s\n", covered);
+    }
+    free(a);
+    free(h);
+    free(in);
+    run_end(&R);
+    flat(&R, 60, 60, 1.0);
+    REQUIRE(run_start(&R, ctx, LF_VELOCITY_GREEN));
+    float one[3600];
+    REQUIRE(lf_sim_read_field(R.sim, LF_FIELD_ARRIVAL, one) == LF_ERROR_INVALID_ARGUMENT);
     run_end(&R);
 }
 
@@ -210,6 +264,7 @@ int main(void)
     check_effects(ctx, true, false);
     check_effects(ctx, true, true);
     check_implicit(ctx);
+    check_hazard(ctx);
     check_tiles(ctx);
     check_release_only(ctx);
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -29,7 +29,7 @@ static const buffer_name buffers[] = {
     { "field", LF_B_FIELD },        { "deposit", LF_B_DEPOSIT },    { "tile_flag", LF_B_TILE_FLAG },
     { "tile_list", LF_B_TILE_LIST }, { "nbr", LF_B_NBR },           { "surface_img", LF_RW_IMAGE_BIT },
     { "imp_ur", LF_B_IMP_UR },      { "imp_rq", LF_B_IMP_RQ },      { "imp_pv", LF_B_IMP_PV },
-    { "imp_st", LF_B_IMP_ST },      { "imp_part", LF_B_IMP_PART },
+    { "imp_st", LF_B_IMP_ST },      { "imp_part", LF_B_IMP_PART },  { "hazard", LF_B_HAZARD },
 };
 
 /* What the shared helpers read and write when a pass calls them. */

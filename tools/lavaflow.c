@@ -27,6 +27,7 @@
 #include "io/output.h"
 #include "stb_image_write.h" /* the implementation is compiled into src/io/output.c */
 #include "tool_common.h"
+#include "ensemble.h"
 
 #define EXIT_USAGE 2
 #define PROGRESS_CHUNKS 20  /* long segments are advanced in end_s/20 pieces */
@@ -37,11 +38,13 @@
 
 static const char usage_text[] =
     "usage: lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet] [--profile]\n"
+    "       lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--set ...]  (lavaflow ensemble --help)\n"
     "       lavaflow --help | --version\n"
     "\n"
     "Runs the scene and writes stats.csv, thickness_T.asc and particles_T.csv for each\n"
     "output time T into DIR (default: out/<scene name>); with [effects] thermal = on also\n"
-    "temperature_T.asc, with solidify = on deposit_T.asc and terrain_final.asc/.png/.json.\n"
+    "temperature_T.asc, with solidify = on deposit_T.asc and terrain_final.asc/.png/.json,\n"
+    "with [hazard] outputs = on arrival_s.asc, max_thickness_m.asc and inundated.asc.\n"
     "\n"
     "  --out DIR              output directory (created if needed)\n"
     "  --set SECTION.KEY=VAL  override one scene key, e.g. --set vent.rate_m3s=2,\n"
@@ -290,6 +293,15 @@ static int write_final_terrain(run_state *rs)
             " \"row0\": \"north\",\n \"source\": \"lavaflow terrain_final: elevation = elevation_offset_m + height_unit_m * grey\"\n}\n",
             hm->nx, hm->ny, hm->cell_m, unit, offset, hm->xll, hm->yll);
     return lf_outdir_close(&rs->out, f, "terrain_final.json", rs->err, sizeof rs->err) ? 1 : 0;
+}
+
+/* [hazard] outputs = on: the per-run hazard fields as of the end of the run. */
+static int write_hazard(run_state *rs)
+{
+    return read_grid(rs, LF_FIELD_ARRIVAL, "reading the arrival times") || write_grid(rs, "arrival_s", -1) ||
+           read_grid(rs, LF_FIELD_MAX_THICKNESS, "reading the maximum thickness") ||
+           write_grid(rs, "max_thickness_m", -1) || read_grid(rs, LF_FIELD_INUNDATED, "reading the inundation") ||
+           write_grid(rs, "inundated", -1);
 }
 
 /* Appends the row for st to rs->stats_text and writes the whole of stats.csv
@@ -737,6 +749,8 @@ static int run(run_state *rs)
     }
     if (rs->scene.effects.solidify && write_final_terrain(rs))
         return 1;
+    if (rs->scene.hazard.outputs && write_hazard(rs))
+        return 1;
     if (rs->profile)
         print_profile(rs);
 
@@ -816,6 +830,8 @@ int main(int argc, char **argv)
         printf("lavaflow %d.%d.%d\n", LF_VERSION_MAJOR, LF_VERSION_MINOR, LF_VERSION_PATCH);
         return 0;
     }
+    if (!strcmp(argv[1], "ensemble"))
+        return lavaflow_ensemble(argc, argv);
     if (strcmp(argv[1], "run"))
         return usage_error("unknown command '%s'", argv[1]);
 

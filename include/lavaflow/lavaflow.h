@@ -172,6 +172,43 @@ typedef struct lf_run_desc {
     double output_every_s; /* > 0: replaces the list */
 } lf_run_desc;
 
+/* Per-run hazard fields (docs/FORMATS.md, "Hazard outputs"): sampled at
+ * every multiple of interval_s and at every read, so an arrival time is the
+ * first sample at which the lava was thicker than threshold_m (resolution:
+ * interval_s). */
+typedef struct lf_hazard_desc {
+    bool outputs;       /* the hazard pass and fields (LF_FIELD_ARRIVAL ...); off: none allocated */
+    double threshold_m; /* lava thicker than this has arrived */
+    double interval_s;  /* sampling period while advancing */
+} lf_hazard_desc;
+
+#define LF_MAX_ENSEMBLE_VENTS 256
+
+/* A sampled ensemble parameter. FIXED keeps the base scene's value. */
+typedef enum lf_distribution_kind {
+    LF_DIST_FIXED = 0,
+    LF_DIST_UNIFORM,   /* in [a, b] */
+    LF_DIST_LOGNORMAL, /* median a, standard deviation b of the natural log */
+} lf_distribution_kind;
+
+typedef struct lf_distribution {
+    lf_distribution_kind kind;
+    double a, b;
+} lf_distribution;
+
+/* `lavaflow ensemble` (docs/FORMATS.md, "Ensembles"): each member moves the
+ * scene's first vent to a candidate position and samples its rate, its
+ * duration and the lava viscosity. Ignored by lf_sim. */
+typedef struct lf_ensemble_desc {
+    uint32_t members;
+    uint32_t seed;
+    int n_vents;                                 /* listed candidate vent positions */
+    double vents_m[LF_MAX_ENSEMBLE_VENTS][2];
+    double grid_min_m[2], grid_max_m[2];         /* a grid of candidates from min to max ... */
+    double grid_n[2];                            /* ... with this many points per axis (0: no grid) */
+    lf_distribution rate_m3s, duration_s, viscosity_pas;
+} lf_ensemble_desc;
+
 typedef struct lf_scene {
     lf_terrain_desc terrain;
     int n_vents;
@@ -181,6 +218,8 @@ typedef struct lf_scene {
     lf_numerics_desc numerics;
     lf_effects_desc effects;
     lf_run_desc run;
+    lf_hazard_desc hazard;
+    lf_ensemble_desc ensemble;
 } lf_scene;
 
 /* Fills *scene with the defaults of the scene key table (docs/FORMATS.md; no
@@ -323,6 +362,10 @@ typedef enum lf_field {
     LF_FIELD_TEMPERATURE,   /* lava temperature, K (NAN where there is no lava) */
     LF_FIELD_TERRAIN,       /* current terrain height, m (input + deposit) */
     LF_FIELD_DEPOSIT,       /* solidified lava added to the terrain, m */
+    /* hazard.outputs only (LF_ERROR_INVALID_ARGUMENT without), sampled as of now: */
+    LF_FIELD_MAX_THICKNESS, /* largest thickness sampled so far, m */
+    LF_FIELD_ARRIVAL,       /* first sample time with thickness > hazard.threshold_m, s (NAN: none yet) */
+    LF_FIELD_INUNDATED,     /* 1 where the lava has arrived, else 0 */
 } lf_field;
 LF_API lf_result lf_sim_read_field(lf_sim *sim, lf_field field, float *out);
 /* = lf_sim_read_field(sim, LF_FIELD_THICKNESS, out) */

@@ -101,7 +101,8 @@
 #define LF_B_IMP_PV 22    /* (p, v): the search direction and A p */
 #define LF_B_IMP_ST 23    /* (s, t): the half-step residual and A s; after the solve x holds h' */
 #define LF_B_IMP_PART 24  /* per workgroup: partial dot products */
-#define LF_NUM_BINDINGS 25
+#define LF_B_HAZARD 25    /* per texel: (max thickness, arrival time) over the run; -1: never reached (hazard.comp) */
+#define LF_NUM_BINDINGS 26
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */
@@ -164,6 +165,8 @@ LF_STRUCT(SimParams) {
     lf_float imp_tol;      /* implicit: relative residual of the velocity solve */
     lf_uint imp_max_iter;  /* implicit: iterations recorded per step */
     lf_uint pad0;
+    lf_uint hazard;           /* per-run hazard fields (hazard.outputs): the hazard pass and buffer */
+    lf_float hazard_threshold; /* lava thicker than this counts as arrived (hazard.threshold_m) */
     LfVent vents[LF_MAX_GPU_VENTS];
 } LF_END(SimParams)
 

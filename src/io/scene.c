@@ -23,9 +23,9 @@
  * two keys or the terrain stay in lf_scene_validate; `also` states them for
  * the docs. */
 
-enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_COUNT };
+enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_COUNT };
 static const char *const section_names[S_COUNT] = {
-    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run",
+    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble",
 };
 
 enum vtype {
@@ -40,6 +40,8 @@ enum vtype {
     V_INTEG,      /* lf_integrator */
     V_RATE_TABLE, /* the vent's rate table */
     V_TIMES,      /* run.output_times_s */
+    V_POINTS,     /* ensemble.vents: x:y, ... */
+    V_DIST,       /* lf_distribution: a number, uniform A B or lognormal MEDIAN SIGMA */
 };
 
 /* The names of the enum values, indexed by value; [0] is the DEFAULT alias. */
@@ -84,6 +86,8 @@ typedef struct keydef {
 #define KN(f, t, ...) {S_NUMERICS, #f, t, offsetof(lf_numerics_desc, f), __VA_ARGS__}
 #define KE(f, t, ...) {S_EFFECTS, #f, t, offsetof(lf_effects_desc, f), __VA_ARGS__}
 #define KR(f, t, ...) {S_RUN, #f, t, offsetof(lf_run_desc, f), __VA_ARGS__}
+#define KZ(f, t, ...) {S_HAZARD, #f, t, offsetof(lf_hazard_desc, f), __VA_ARGS__}
+#define KS(f, t, ...) {S_ENSEMBLE, #f, t, offsetof(lf_ensemble_desc, f), __VA_ARGS__}
 
 static const double default_output_times[] = {600.0, 1800.0, 3600.0};
 
@@ -226,6 +230,47 @@ static const keydef keys[] = {
        .doc = "if > 0, replaces the list: outputs at every multiple of it below `end_s`, and "
               "at `end_s`. 0: off.",
        .also = "at most 100000 outputs"),
+    KZ(outputs, V_BOOL, .def = 0,
+       .doc = "per-run hazard fields: `arrival_s.asc`, `max_thickness_m.asc` and `inundated.asc` "
+              "at the end of the run ([Hazard outputs](#hazard-outputs)). Off: no hazard pass runs "
+              "and no hazard buffer is allocated."),
+    KZ(threshold_m, V_NUM, .def = 0.1, GT(0), .unit = "m",
+       .doc = "lava thicker than this has arrived at a cell (arrival and inundation)."),
+    KZ(interval_s, V_NUM, .def = 60, GT(0), .unit = "s",
+       .doc = "hazard sampling period: the fields are sampled at every multiple of it and at "
+              "every output time, so an arrival time is late by less than this.",
+       .also = "at most 1000000 samples up to `end_s`"),
+
+    KS(members, V_COUNT, .def = 20, IN(1, 100000),
+       .doc = "ensemble members (`lavaflow ensemble --members` overrides it)."),
+    KS(seed, V_COUNT, .def = 1, ANY,
+       .doc = "seed of the members' random streams (`--seed` overrides it): the same seed gives "
+              "the same members and maps."),
+    {S_ENSEMBLE, "vents", V_POINTS, 0, .unit = "m",
+     .doc = "candidate vent positions `x_m:y_m, ...`; each member moves the first vent to one "
+            "of the candidates (this list and `grid_*`), drawn uniformly. No candidates: the "
+            "vent stays where the scene puts it.",
+     .also = "at most 256, inside the terrain"},
+    KS(grid_min_m, V_SIZE2, .def = 0, ANY, .unit = "m",
+       .doc = "a grid of candidate vents: its south-west point (x y)."),
+    KS(grid_max_m, V_SIZE2, .def = 0, ANY, .unit = "m",
+       .doc = "the grid's north-east point (x y)."),
+    KS(grid_n, V_SIZE2, .def = 0, IN(0, 1000),
+       .doc = "points per axis of the grid (x y, whole numbers); 0: no grid. One point on an "
+              "axis sits at its minimum.",
+       .also = "whole numbers; the grid inside the terrain"),
+    {S_ENSEMBLE, "rate_m3s", V_DIST, offsetof(lf_ensemble_desc, rate_m3s), .unit = "m³/s",
+     .doc = "the first vent's effusion rate (replaces its `rate_table`): a number, `uniform A B` "
+            "or `lognormal MEDIAN SIGMA` (σ of the natural log). Not given: the vent's own.",
+     .also = "values ≥ 0; lognormal median > 0"},
+    {S_ENSEMBLE, "duration_s", V_DIST, offsetof(lf_ensemble_desc, duration_s), .unit = "s",
+     .doc = "the first vent's effusion duration: `stop_s = start_s + duration`. Same forms.",
+     .also = "values ≥ 0"},
+    {S_ENSEMBLE, "viscosity_pas", V_DIST, offsetof(lf_ensemble_desc, viscosity_pas),
+     .unit = "Pa s",
+     .doc = "`[lava] viscosity_pas` (`viscosity_max_pas` is raised to it where lower). Same "
+            "forms.",
+     .also = "values > 0"},
 };
 #define N_KEYS ((int)LF_ARRAY_LEN(keys))
 
@@ -255,6 +300,8 @@ static void set_default(const keydef *kd, void *base)
     case V_VEL: *(lf_velocity_model *)field = (lf_velocity_model)kd->def; break;
     case V_INTEG: *(lf_integrator *)field = (lf_integrator)kd->def; break;
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
+    case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
+    case V_DIST: *(lf_distribution *)field = (lf_distribution){LF_DIST_FIXED, 0, 0}; break;
     case V_TIMES: {
         lf_run_desc *run = base;
         run->n_output_times = (int)LF_ARRAY_LEN(default_output_times);
@@ -292,6 +339,8 @@ void lf_scene_defaults(lf_scene *s)
     section_defaults(S_NUMERICS, &s->numerics);
     section_defaults(S_EFFECTS, &s->effects);
     section_defaults(S_RUN, &s->run);
+    section_defaults(S_HAZARD, &s->hazard);
+    section_defaults(S_ENSEMBLE, &s->ensemble);
 }
 
 static int find_section(const char *name)
@@ -497,6 +546,60 @@ static lf_result parse_rate_table(parser *p, const char *where, char *v, lf_vent
     return LF_SUCCESS;
 }
 
+static lf_result parse_points(parser *p, const char *where, char *v, lf_ensemble_desc *e)
+{
+    char *items[LF_MAX_ENSEMBLE_VENTS];
+    int n = split_commas(v, items, LF_MAX_ENSEMBLE_VENTS);
+    if (n == -1)
+        return FAIL(p, "%s: more than %d vents", where, LF_MAX_ENSEMBLE_VENTS);
+    if (n < 0)
+        return FAIL(p, "%s: empty entry (expected x_m:y_m, ...)", where);
+    for (int i = 0; i < n; i++) {
+        char *colon = strchr(items[i], ':');
+        if (!colon)
+            return FAIL(p, "%s: expected x_m:y_m, got '%s'", where, items[i]);
+        *colon = '\0';
+        lf_result r = number_or_fail(p, where, trim(items[i]), false, &e->vents_m[i][0]);
+        if (!r)
+            r = number_or_fail(p, where, trim(colon + 1), false, &e->vents_m[i][1]);
+        if (r)
+            return r;
+    }
+    e->n_vents = n;
+    return LF_SUCCESS;
+}
+
+/* "2.5", "uniform 1 5" or "lognormal 3 0.5" (spaces or commas between). */
+static lf_result parse_dist(parser *p, const char *where, char *v, lf_distribution *d)
+{
+    char *tok[4];
+    int n = 0;
+    for (char *t = strtok(v, " \t,"); t; t = strtok(NULL, " \t,")) {
+        if (n == 3)
+            return FAIL(p, "%s: expected a number, uniform A B or lognormal MEDIAN SIGMA", where);
+        tok[n++] = t;
+    }
+    lf_distribution out = {LF_DIST_UNIFORM, 0, 0};
+    if (n == 1) {
+        lf_result r = number_or_fail(p, where, tok[0], false, &out.a);
+        if (r)
+            return r;
+        out.b = out.a; /* a fixed value: uniform over one point */
+    } else if (n == 3 && (ieq(tok[0], "uniform") || ieq(tok[0], "lognormal"))) {
+        out.kind = ieq(tok[0], "uniform") ? LF_DIST_UNIFORM : LF_DIST_LOGNORMAL;
+        lf_result r = number_or_fail(p, where, tok[1], false, &out.a);
+        if (!r)
+            r = number_or_fail(p, where, tok[2], false, &out.b);
+        if (r)
+            return r;
+    } else {
+        return FAIL(p, "%s: expected a number, uniform A B or lognormal MEDIAN SIGMA, got '%s'", where,
+                    n ? tok[0] : "");
+    }
+    *d = out;
+    return LF_SUCCESS;
+}
+
 static lf_result parse_times(parser *p, const char *where, char *v, lf_run_desc *run)
 {
     char *items[LF_MAX_OUTPUT_TIMES];
@@ -599,6 +702,10 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
         return parse_rate_table(p, where, v, (lf_vent_desc *)base);
     case V_TIMES:
         return parse_times(p, where, v, (lf_run_desc *)base);
+    case V_POINTS:
+        return parse_points(p, where, v, (lf_ensemble_desc *)base);
+    case V_DIST:
+        return parse_dist(p, where, v, (lf_distribution *)field);
     }
     return FAIL(p, "%s: internal error: bad key type", where);
 }
@@ -613,6 +720,8 @@ static void *section_base(lf_scene *s, int sec, int vent)
     case S_NUMERICS: return &s->numerics;
     case S_EFFECTS: return &s->effects;
     case S_RUN: return &s->run;
+    case S_HAZARD: return &s->hazard;
+    case S_ENSEMBLE: return &s->ensemble;
     }
     return NULL;
 }
@@ -1140,6 +1249,57 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
                       "times must increase", ti);
         }
     }
+
+    /* hazard */
+    check_section(c, S_HAZARD, &s->hazard, "hazard", t->source);
+    if (s->hazard.outputs)
+        check(c, run->end_s / s->hazard.interval_s <= 1e6, "hazard", "interval_s",
+              "gives more than 1000000 samples up to end_s", s->hazard.interval_s);
+
+    /* ensemble */
+    const lf_ensemble_desc *e = &s->ensemble;
+    check_section(c, S_ENSEMBLE, e, "ensemble", t->source);
+    check(c, e->n_vents >= 0 && e->n_vents <= LF_MAX_ENSEMBLE_VENTS, "ensemble", "vents",
+          "too many vents", e->n_vents);
+    for (int a = 0; a < 2; a++) {
+        check(c, e->grid_n[a] == floor(e->grid_n[a]), "ensemble", "grid_n", "must be whole numbers",
+              e->grid_n[a]);
+        if (e->grid_n[0] > 0 && e->grid_n[1] > 0)
+            check(c, e->grid_max_m[a] >= e->grid_min_m[a], "ensemble", "grid_max_m",
+                  "must be >= grid_min_m", e->grid_max_m[a]);
+    }
+    check(c, (e->grid_n[0] > 0) == (e->grid_n[1] > 0), "ensemble", "grid_n",
+          "needs points on both axes (or 0 0)", e->grid_n[0] > 0 ? e->grid_n[1] : e->grid_n[0]);
+    if (have_extent) {
+        for (int i = 0; !c->r && i < e->n_vents; i++)
+            for (int a = 0; a < 2; a++)
+                check(c, e->vents_m[i][a] >= 0 && e->vents_m[i][a] <= ext[a], "ensemble", "vents",
+                      "must be inside the terrain", e->vents_m[i][a]);
+        if (e->grid_n[0] > 0)
+            for (int a = 0; a < 2; a++) {
+                check(c, e->grid_min_m[a] >= 0 && e->grid_min_m[a] <= ext[a], "ensemble",
+                      "grid_min_m", "must be inside the terrain", e->grid_min_m[a]);
+                check(c, e->grid_max_m[a] >= 0 && e->grid_max_m[a] <= ext[a], "ensemble",
+                      "grid_max_m", "must be inside the terrain", e->grid_max_m[a]);
+            }
+    }
+    {
+        static const char *const names[3] = {"rate_m3s", "duration_s", "viscosity_pas"};
+        const lf_distribution *d[3] = {&e->rate_m3s, &e->duration_s, &e->viscosity_pas};
+        for (int i = 0; i < 3; i++) {
+            bool positive = i == 2;
+            if (d[i]->kind == LF_DIST_UNIFORM) {
+                check(c, positive ? d[i]->a > 0 : d[i]->a >= 0, "ensemble", names[i],
+                      positive ? "values must be > 0" : "values must be >= 0", d[i]->a);
+                check(c, d[i]->b >= d[i]->a, "ensemble", names[i], "uniform A B needs B >= A",
+                      d[i]->b);
+            } else if (d[i]->kind == LF_DIST_LOGNORMAL) {
+                check(c, d[i]->a > 0, "ensemble", names[i], "lognormal median must be > 0", d[i]->a);
+                check(c, d[i]->b >= 0 && d[i]->b <= 10, "ensemble", names[i],
+                      "lognormal sigma must be in [0, 10]", d[i]->b);
+            }
+        }
+    }
     return c->r;
 }
 
@@ -1191,6 +1351,8 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_SIZE2: snprintf(buf, len, "pair"); break;
     case V_RATE_TABLE: snprintf(buf, len, "table"); break;
     case V_TIMES: snprintf(buf, len, "list"); break;
+    case V_POINTS: snprintf(buf, len, "list"); break;
+    case V_DIST: snprintf(buf, len, "distribution"); break;
     case V_SOURCE:
     case V_VISC:
     case V_VEL:
@@ -1223,7 +1385,9 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_VISC:
     case V_VEL:
     case V_INTEG: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
-    case V_RATE_TABLE: snprintf(buf, len, "none"); break;
+    case V_RATE_TABLE:
+    case V_POINTS:
+    case V_DIST: snprintf(buf, len, "none"); break;
     case V_TIMES: {
         size_t used = snprintf(buf, len, "`");
         for (size_t i = 0; i < LF_ARRAY_LEN(default_output_times) && used < len; i++) {
@@ -1251,10 +1415,13 @@ static const char *const section_headings[S_COUNT] = {
     [S_NUMERICS] = "`[numerics]`",
     [S_EFFECTS] = "`[effects]`",
     [S_RUN] = "`[run]`",
+    [S_HAZARD] = "`[hazard]`",
+    [S_ENSEMBLE] = "`[ensemble]`",
 };
 
 static const char *const section_notes[S_COUNT] = {
     [S_THERMAL] = "Used when `[effects] thermal = on`; checked always.",
+    [S_ENSEMBLE] = "Read by `lavaflow ensemble` only ([Ensembles](#ensembles)); checked always.",
 };
 
 void lf_scene_write_key_tables(FILE *f)
@@ -1312,6 +1479,14 @@ void lf_scene_write_example(FILE *f)
                 continue;
             if (kd->type == V_RATE_TABLE) {
                 fprintf(f, "; %s = 0:5, 3600:2\n", kd->key);
+                continue;
+            }
+            if (kd->type == V_POINTS) {
+                fprintf(f, "; %s = 150:200, 250:200\n", kd->key);
+                continue;
+            }
+            if (kd->type == V_DIST) {
+                fprintf(f, "; %s = uniform 1 5\n", kd->key);
                 continue;
             }
             char v[128], line[192];

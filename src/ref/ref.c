@@ -722,3 +722,22 @@ void lf_ref_surface(const SimParams *prm, const float *terrain, const float *fie
                 o[3] = prm->solidify ? deposit[t] : 0.0f;
             }
 }
+
+void lf_ref_hazard(const SimParams *prm, const float *field, const uint32_t *list, uint32_t nlist, float t,
+                   float *hazard)
+{
+    uint32_t ntx = (prm->tnx + LF_TILE - 1) / LF_TILE;
+    for (uint32_t k = 0; k < nlist; k++)
+        for (uint32_t dy = 0; dy < LF_TILE; dy++)
+            for (uint32_t dx = 0; dx < LF_TILE; dx++) {
+                uint32_t x = list[k] % ntx * LF_TILE + dx, y = list[k] / ntx * LF_TILE + dy;
+                if (x >= prm->tnx || y >= prm->tny)
+                    continue;
+                size_t i = (size_t)y * prm->tnx + x;
+                float h = field[2 * i];
+                if (h > hazard[2 * i])
+                    hazard[2 * i] = h;
+                if (hazard[2 * i + 1] < 0 && h > prm->hazard_threshold)
+                    hazard[2 * i + 1] = t;
+            }
+}

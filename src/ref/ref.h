@@ -82,6 +82,11 @@ uint32_t lf_ref_tile_list(const SimParams *prm, SimState *st, uint32_t *flags, u
  * deposit) into rgba (4 per texel) on the listed tiles' texels only. */
 void lf_ref_surface(const SimParams *prm, const float *terrain, const float *field, const float *deposit, const uint32_t *list,
                     uint32_t nlist, float *rgba);
+/* The hazard pass on the listed tiles: hazard (max thickness, arrival) per
+ * texel, -1 for never reached; a thickness above prm->hazard_threshold sets
+ * an unset arrival to t. */
+void lf_ref_hazard(const SimParams *prm, const float *field, const uint32_t *list, uint32_t nlist, float t,
+                   float *hazard);
 
 /* ---- Implicit thickness step (ref_implicit.c) ----
  * With h_i, mu_i, volumes and kernel radii frozen at the start of the step

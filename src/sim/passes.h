@@ -27,6 +27,7 @@ typedef enum lf_pass_enable {
     LF_ON_EFFUSION, /* a vent emits over time, not only at t = 0 */
     LF_ON_DRAWN,    /* the surface image exists: the scene is drawn or a host samples it */
     LF_ON_IMPLICIT, /* numerics.integrator = implicit */
+    LF_ON_HAZARD,   /* hazard.outputs: per-run hazard fields */
 } lf_pass_enable;
 
 /* The sequences a pass appears in. */
@@ -69,6 +70,7 @@ typedef enum lf_pass_enable {
 #define LF_RW_INDEX_IMP_PV LF_B_IMP_PV
 #define LF_RW_INDEX_IMP_ST LF_B_IMP_ST
 #define LF_RW_INDEX_IMP_PART LF_B_IMP_PART
+#define LF_RW_INDEX_HAZARD LF_B_HAZARD
 #define LF_RW_INDEX_IMAGE LF_RW_IMAGE_BIT
 /* LF_RW(A, B, ...): the bits of up to eight buffers. */
 #define LF_RW_N_(_1, _2, _3, _4, _5, _6, _7, _8, N, ...) N

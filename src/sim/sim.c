@@ -90,6 +90,9 @@ lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s)
     /* Likewise the implicit solve's buffers without the implicit integrator. */
     if (binding >= LF_B_IMP_UR && binding <= LF_B_IMP_PART && sim->params.integrator != LF_INT_IMPLICIT)
         return &sim->buf[LF_B_VEL];
+    /* And the hazard fields without hazard outputs. */
+    if (binding == LF_B_HAZARD && !sim->params.hazard)
+        return &sim->buf[LF_B_FIELD];
     return &sim->buf[binding];
 }
 
@@ -337,6 +340,8 @@ static lf_result setup_params(lf_sim *sim)
     p->integrator = (uint32_t)sc->numerics.integrator; /* LF_INT_*: the same values */
     p->imp_tol = (float)sc->numerics.implicit_tolerance;
     p->imp_max_iter = sc->numerics.implicit_max_iterations;
+    p->hazard = sc->hazard.outputs;
+    p->hazard_threshold = (float)sc->hazard.threshold_m;
 
     /* A scene vent becomes up to two GPU vents: a t = 0 release and an
      * effusion, each with a single particle volume, so the ledger can count
@@ -397,7 +402,8 @@ static lf_result create_buffers(lf_sim *sim)
 #define LF_BUFFER(ID, name, bytes, flags_)                                                       \
     _Static_assert(LF_B_##ID < LF_NUM_BINDINGS, "binding " #ID);                                  \
     sizes[LF_B_##ID] = (((flags_) & LF_BUF_SOLIDIFY) && !p->solidify) ||                            \
-                               (((flags_) & LF_BUF_IMPLICIT) && p->integrator != LF_INT_IMPLICIT)        \
+                               (((flags_) & LF_BUF_IMPLICIT) && p->integrator != LF_INT_IMPLICIT) ||     \
+                               (((flags_) & LF_BUF_HAZARD) && !p->hazard)                                \
                            ? 0                                                                         \
                            : (VkDeviceSize)(bytes);                                                    \
     flags[LF_B_##ID] = (flags_);                                                                   \
@@ -567,6 +573,9 @@ static lf_result init_device_state(lf_sim *sim)
         sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_DEPOSIT].buf, 0, VK_WHOLE_SIZE, 0);
     /* the field is written on active tiles only: zero elsewhere from the start */
     sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_FIELD].buf, 0, VK_WHOLE_SIZE, 0);
+    /* hazard fields: -1.0f (never reached) in both the maximum and the arrival */
+    if (sim->params.hazard)
+        sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_HAZARD].buf, 0, VK_WHOLE_SIZE, 0xbf800000u);
     sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, 0);
     lf_cmd_barrier(sim->ctx, cmd);
     static const lf_pass_call tg[] = { { LF_PASS_TERRAIN_GRADIENT, 0 } };
@@ -679,10 +688,9 @@ static void accumulate_profile(lf_sim *sim, uint32_t active)
             sim->prof_ns[j] += (double)(ts[k * per + j + 1] - ts[k * per + j]) * period;
 }
 
-lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
+/* Submits batches until the clock reaches t_s. */
+static lf_result advance_batches(lf_sim *sim, double t_s)
 {
-    if (!sim || !(t_s >= 0) || !isfinite(t_s))
-        return LF_ERROR_INVALID_ARGUMENT;
     SimState *st = sim->buf[LF_B_STATE].map;
     if (t_s <= st->t)
         return LF_SUCCESS;
@@ -726,6 +734,35 @@ fail:
         ctx->vk.vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX);
     ctx->vk.vkDestroyFence(ctx->device, fence, NULL);
     return res;
+}
+
+/* One hazard sample: an output refresh without the read-back (its hazard
+ * pass updates the maximum and the arrival at the clock's time). */
+static lf_result hazard_sample(lf_sim *sim)
+{
+    VkCommandBuffer cmd;
+    lf_result r = lf_cmd_begin(sim->ctx, &cmd);
+    if (r)
+        return r;
+    lf_sim_record_refresh(sim, cmd);
+    return lf_cmd_submit_wait(sim->ctx, cmd);
+}
+
+/* With hazard outputs the clock stops at every multiple of hazard.interval_s
+ * on the way, for a hazard sample there. */
+lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
+{
+    if (!sim || !(t_s >= 0) || !isfinite(t_s))
+        return LF_ERROR_INVALID_ARGUMENT;
+    lf_result r = LF_SUCCESS;
+    double every = sim->scene.hazard.interval_s;
+    if (sim->params.hazard && every > 0) {
+        for (double tk; !r && (tk = (double)sim->hazard_k * every) <= t_s; sim->hazard_k++) {
+            if ((r = advance_batches(sim, tk)) || (r = hazard_sample(sim)))
+                return r;
+        }
+    }
+    return advance_batches(sim, t_s);
 }
 
 double lf_sim_time(const lf_sim *sim)
@@ -863,9 +900,30 @@ lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m
 
 lf_result lf_sim_read_field(lf_sim *sim, lf_field field, float *out)
 {
-    if (!sim || !out || field < LF_FIELD_THICKNESS || field > LF_FIELD_DEPOSIT)
+    if (!sim || !out || field < LF_FIELD_THICKNESS || field > LF_FIELD_INUNDATED)
         return LF_ERROR_INVALID_ARGUMENT;
     size_t nt = (size_t)sim->params.tnx * sim->params.tny;
+    if (field >= LF_FIELD_MAX_THICKNESS) {
+        if (!sim->params.hazard) {
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "lf_sim_read_field: hazard fields need [hazard] outputs = on");
+            return LF_ERROR_INVALID_ARGUMENT;
+        }
+        /* the refresh samples the hazard fields at the current time */
+        lf_result r = refresh(sim);
+        float *hz = r ? NULL : malloc(nt * 2 * sizeof(float));
+        if (!r && !hz)
+            r = LF_ERROR_OUT_OF_MEMORY;
+        if (!r)
+            r = lf_sim_download(sim, LF_B_HAZARD, 0, nt * 2 * sizeof(float), hz);
+        for (size_t k = 0; !r && k < nt; k++) {
+            float a = hz[2 * k + 1];
+            out[k] = field == LF_FIELD_MAX_THICKNESS ? fmaxf(hz[2 * k], 0.0f)
+                     : field == LF_FIELD_ARRIVAL     ? (a >= 0 ? a : NAN)
+                                                     : (a >= 0 ? 1.0f : 0.0f);
+        }
+        free(hz);
+        return r;
+    }
     if (field == LF_FIELD_TERRAIN)
         return lf_sim_download(sim, LF_B_TERRAIN, 0, nt * sizeof(float), out);
     if (field == LF_FIELD_DEPOSIT) {

@@ -15,6 +15,7 @@
 #define LF_BUF_HOST 2u     /* host-mapped */
 #define LF_BUF_SOLIDIFY 4u /* allocated only with the solidify effect */
 #define LF_BUF_IMPLICIT 8u /* allocated only with the implicit integrator */
+#define LF_BUF_HAZARD 16u  /* allocated only with hazard outputs */
 
 /* One dispatch of a pass, with its push-constant argument. */
 typedef struct lf_pass_call {
@@ -53,6 +54,7 @@ struct lf_sim {
 
     SimState state;           /* as of the last read-back */
     bool refreshed;           /* particles/field below match the state */
+    uint64_t hazard_k;        /* hazard outputs: the next sample is at hazard_k * hazard.interval_s */
     bool surface_fresh;       /* as recorded: the surface image and sorted particles match the state */
     Particle *host_p;
     float *host_hl;           /* (h, l) per particle from the refresh */

@@ -1,0 +1,156 @@
+#!/usr/bin/env bash
+# lavaflow ensemble (docs/FORMATS.md, "Ensembles") on a 40 m x 100 m V
+# channel sloping south, the vents sampled near its top: 20 members.
+#  - probability.asc equals (members whose inundated.asc is 1) / 20, recounted
+#    here from the member rasters, cell by cell, and lies in [0, 1];
+#  - arrival_p50.asc is the median over the arriving members' arrival_s.asc,
+#    and along the channel axis it does not decrease downhill by more than
+#    the arrival resolution (hazard.interval_s);
+#  - an ensemble stopped by SIGTERM part-way exits 143 with one line, leaves
+#    no map and no temporary file, and run again resumes: its maps are
+#    byte-identical to those of an uninterrupted ensemble with the same seed;
+#  - --merge rebuilds the same maps; a resumed DIR made with another seed is
+#    refused with one line; bad ensemble keys are refused before any run.
+#   test_ensemble.sh LAVAFLOW
+set -u
+LAVAFLOW="$1"
+T=$(mktemp -d)
+pid=
+trap '[ -n "$pid" ] && kill -KILL "$pid" 2>/dev/null; rm -rf "$T"' EXIT
+fail=0
+check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+export LAVAFLOW_VALIDATION=1
+
+# The channel: z = 0.15 y + 0.3 |x - 20|, 2 m cells, its axis at x = 20 m
+# (between columns 9 and 10).
+python3 - "$T/channel.asc" <<'EOF'
+import sys
+nx, ny, c = 20, 50, 2.0
+rows = [' '.join('%.4f' % (0.15 * (j + 0.5) * c + 0.3 * abs((i + 0.5) * c - nx * c / 2)) for i in range(nx))
+        for j in range(ny - 1, -1, -1)]
+open(sys.argv[1], 'w').write('ncols %d\nnrows %d\nxllcorner 0\nyllcorner 0\ncellsize %g\nNODATA_value -9999\n'
+                             % (nx, ny, c) + '\n'.join(rows) + '\n')
+EOF
+cat >"$T/ens.ini" <<'EOF'
+[terrain]
+source = channel.asc
+[vent]
+x_m = 20
+y_m = 92
+radius_m = 3
+rate_m3s = 1
+[numerics]
+particle_spacing_m = 2
+[run]
+end_s = 160
+output_times_s = 160
+[hazard]
+threshold_m = 0.05
+interval_s = 10
+[ensemble]
+members = 20
+seed = 7
+grid_min_m = 16 90
+grid_max_m = 24 94
+grid_n = 3 2
+rate_m3s = uniform 1 3
+viscosity_pas = lognormal 300 0.3
+EOF
+S="$T/ens.ini"
+
+# A: uninterrupted
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/A" 2>"$T/A.err"
+rc=$?
+check "ensemble exits 0 (rc $rc)" '[ $rc = 0 ]'
+check "a progress line per member, with the rate and the ETA" \
+    '[ "$(grep -c "members [0-9]*/20 done.*members/min, ETA" "$T/A.err")" = 20 ]'
+check "20 member folders, each complete" '[ "$(ls "$T/A/members"/*/member.csv | wc -l)" = 20 ]'
+check "members.csv: a header and 20 rows in member order" \
+    '[ "$(tail -n +2 "$T/A/members.csv" | cut -d, -f1 | tr "\n" " ")" = "$(seq 0 19 | tr "\n" " ")" ]'
+
+python3 - "$T/A" 20 10 <<'EOF' || fail=1
+import os, sys
+d, n, res = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+def grid(p):
+    return [l.split() for l in open(p).read().splitlines()[6:]]
+prob, p50 = grid(d + '/probability.asc'), grid(d + '/arrival_p50.asc')
+members = sorted(os.listdir(d + '/members'))
+inund = [grid('%s/members/%s/inundated.asc' % (d, m)) for m in members]
+arr = [grid('%s/members/%s/arrival_s.asc' % (d, m)) for m in members]
+bad = inside = some = 0
+for j in range(len(prob)):
+    for i in range(len(prob[0])):
+        count = sum(g[j][i] == '1' for g in inund)
+        p = float(prob[j][i])
+        inside += 0 <= p <= 1
+        bad += prob[j][i] != '%.6g' % (count / n)
+        some += 0 < count < n
+        a = sorted(float(g[j][i]) for g in arr if g[j][i] != '-9999')
+        want = (a[len(a) // 2] if len(a) % 2 else (a[len(a) // 2 - 1] + a[len(a) // 2]) / 2) if a else -9999
+        bad += abs(float(p50[j][i]) - want) > 1e-6 * max(1, abs(want))
+cells = len(prob) * len(prob[0])
+print('%s: probability = inundating members / %d and arrival_p50 = their median, %d of %d cells differ'
+      % ('ok' if bad == 0 else 'FAILED', n, bad, cells))
+print('%s: probabilities in [0, 1]; %d cells strictly between 0 and 1' % ('ok' if inside == cells and some > 0 else 'FAILED', some))
+# the axis, from below the lowest vent (y = 90 m: row 5 from the north) to the channel's foot
+axis = [max(float(p50[j][9]), float(p50[j][10])) for j in range(8, len(p50))]
+drops = [(j, axis[j], axis[j + 1]) for j in range(len(axis) - 1) if axis[j + 1] < axis[j] - res or axis[j + 1] < 0]
+print('%s: arrival_p50 along the axis does not decrease downhill by more than %g s (%g s to %g s), drops %s'
+      % ('ok' if not drops and axis[-1] > axis[0] + 3 * res else 'FAILED', res, axis[0], axis[-1], drops))
+sys.exit(1 if bad or inside != cells or some == 0 or drops or not axis[-1] > axis[0] + 3 * res else 0)
+EOF
+
+# --merge rebuilds the same maps
+cp "$T/A/probability.asc" "$T/p.asc"
+cp "$T/A/arrival_p50.asc" "$T/a.asc"
+timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" --quiet
+rc=$?
+check "--merge exits 0 and rebuilds the same maps" \
+    '[ $rc = 0 ] && cmp -s "$T/p.asc" "$T/A/probability.asc" && cmp -s "$T/a.asc" "$T/A/arrival_p50.asc"'
+
+# B: SIGTERM once five members are complete, then resumed
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/B" 2>"$T/B1.err" &
+pid=$!
+for _ in $(seq 1200); do
+    [ -f "$T/B/members/0004/member.csv" ] && break
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.05
+done
+kill -TERM "$pid"
+wait "$pid"
+rc=$?
+pid=
+check "SIGTERM: exit 143 (rc $rc)" '[ $rc = 143 ]'
+check "SIGTERM: one line naming the signal and the complete members" \
+    'tail -n 1 "$T/B1.err" | grep -q "^lavaflow: interrupted by SIGTERM .* members complete in"'
+check "SIGTERM: no map written, no temporary file" \
+    '[ ! -e "$T/B/probability.asc" ] && [ -z "$(find "$T/B" -name ".*.tmp.*")" ]'
+done_before=$(ls "$T/B/members"/*/member.csv | wc -l)
+check "SIGTERM: stopped part-way ($done_before of 20 complete)" '[ "$done_before" -ge 5 ] && [ "$done_before" -lt 20 ]'
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/B" 2>"$T/B2.err"
+rc=$?
+check "resumed: exit 0, the complete members skipped" \
+    '[ $rc = 0 ] && grep -q "members 20/20 done ($done_before resumed)" "$T/B2.err"'
+check "resumed: maps byte-identical to the uninterrupted ensemble's (same seed)" \
+    'cmp -s "$T/A/probability.asc" "$T/B/probability.asc" && cmp -s "$T/A/arrival_p50.asc" "$T/B/arrival_p50.asc"'
+check "resumed: members.csv equal but for the wall time" \
+    'cmp -s <(cut -d, -f1-8 "$T/A/members.csv") <(cut -d, -f1-8 "$T/B/members.csv")'
+
+# refusals: one line, exit 1
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --seed 8 2>"$T/seed.err"
+rc=$?
+check "another seed over a finished DIR: refused (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/seed.err")" = 1 ] && grep -q "made with other parameters" "$T/seed.err"'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --members 0 2>"$T/m.err"
+rc=$?
+check "--members 0: refused naming the key (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/m.err")" = 1 ] && grep -q "\[ensemble\] members" "$T/m.err" && [ ! -e "$T/C" ]'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.rate_m3s=gamma 1 2" 2>"$T/d.err"
+rc=$?
+check "an unknown distribution: refused naming the file, line and key (rc $rc)" \
+    '[ $rc = 1 ] && grep -q "ensemble.rate_m3s.*uniform A B or lognormal" "$T/d.err" && [ ! -e "$T/C" ]'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.vents=500:10" 2>"$T/v.err"
+rc=$?
+check "a vent outside the terrain: refused (rc $rc)" \
+    '[ $rc = 1 ] && grep -q "\[ensemble\] vents: must be inside the terrain" "$T/v.err" && [ ! -e "$T/C" ]'
+exit $fail

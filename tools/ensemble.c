@@ -1,0 +1,734 @@
+/*
+ * lavaflow ensemble: many runs of one scene over sampled vents, rates,
+ * durations and viscosities, merged into hazard maps.
+ *
+ *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--set SECTION.KEY=VALUE]... [--quiet]
+ *   lavaflow ensemble --merge DIR [--quiet]
+ *
+ * Member k (from 0) runs the base scene with its first vent moved and its
+ * parameters drawn from the [ensemble] section (docs/FORMATS.md,
+ * "Ensembles") by a random stream of its own, splitmix64 seeded from the
+ * seed and k, so a member's parameters depend on nothing else. Its hazard
+ * rasters go to DIR/members/NNNN/, each written under a temporary name and
+ * renamed into place; its member.csv row is written last and marks the
+ * folder complete. A second run over DIR skips the complete members (after
+ * checking that their parameters are the ones this scene and seed give), so
+ * an interrupted ensemble resumes. The maps are then merged from the
+ * complete members' rasters, in member order: probability.asc (members
+ * inundating / members), arrival_p50.asc (the median arrival over the
+ * members that arrive, NODATA where none does) and members.csv. Signals stop
+ * the ensemble as they stop `lavaflow run`: at the next piece boundary, with
+ * one line and exit status 128 + the signal number; the member in progress
+ * is redone on resume.
+ */
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "lavaflow/lavaflow.h"
+#include "io/output.h"
+#include "ensemble.h"
+#include "tool_common.h"
+
+#define EXIT_USAGE 2
+#define PIECES 20 /* a member advances in end_s / PIECES pieces: the signal check points */
+#define MARKER "member.csv"
+#define CSV_HEADER "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,volume_m3,inundated_m2,wall_s\n"
+
+static const char ensemble_usage[] =
+    "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--set SECTION.KEY=VALUE]... [--quiet]\n"
+    "       lavaflow ensemble --merge DIR [--quiet]\n"
+    "\n"
+    "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
+    "in DIR/members/NNNN/), skipping members a previous run over DIR completed, then merges\n"
+    "them into DIR/probability.asc, DIR/arrival_p50.asc and DIR/members.csv. --merge rebuilds\n"
+    "the maps from whatever members are complete in DIR.\n"
+    "\n"
+    "  --out DIR              ensemble directory (created if needed)\n"
+    "  --members N            = --set ensemble.members=N\n"
+    "  --seed S               = --set ensemble.seed=S\n"
+    "  --set SECTION.KEY=VAL  override one scene key\n"
+    "  --quiet                no progress lines\n"
+    "\n"
+    "Scene keys and file formats: docs/FORMATS.md\n";
+
+/* ---------------------------------------------------------------- signals */
+
+/* As in `lavaflow run`: the first SIGINT, SIGTERM or SIGHUP sets got_signal
+ * and the ensemble stops at the next piece boundary; a repeat within
+ * REPEAT_S is the same signal delivered twice (to the process and its
+ * group) and ignored; a later one removes the file being written and ends
+ * the process at once. */
+#define REPEAT_S 1.0
+static volatile sig_atomic_t got_signal;
+static struct timespec first_signal;
+static lf_outdir *volatile signal_outdir[2];
+
+static void on_signal(int sig)
+{
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (!got_signal) {
+        first_signal = now;
+        got_signal = sig;
+        return;
+    }
+    if ((double)(now.tv_sec - first_signal.tv_sec) + 1e-9 * (double)(now.tv_nsec - first_signal.tv_nsec) < REPEAT_S)
+        return;
+    lf_outdir_unlink_tmp(signal_outdir[0]);
+    lf_outdir_unlink_tmp(signal_outdir[1]);
+    static const char msg[] = "lavaflow: interrupted again: stopped at once\n";
+    if (write(STDERR_FILENO, msg, sizeof msg - 1) < 0) {
+        /* nothing more to do */
+    }
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+static void catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sa.sa_flags = SA_RESTART;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+}
+
+static const char *signal_name(int sig)
+{
+    return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "a signal";
+}
+
+/* ---------------------------------------------------------------- sampling */
+
+static uint64_t splitmix64(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+/* Uniform in [0, 1), 53 bits. */
+static double uniform01(uint64_t *s)
+{
+    return (double)(splitmix64(s) >> 11) * 0x1.0p-53;
+}
+
+/* One draw of d from two uniforms (always both, so that every parameter
+ * takes the same place in the stream whatever the distributions); FIXED
+ * returns base. */
+static double draw(const lf_distribution *d, double base, uint64_t *s)
+{
+    double u1 = uniform01(s), u2 = uniform01(s);
+    switch (d->kind) {
+    case LF_DIST_FIXED: return base;
+    case LF_DIST_UNIFORM: return d->a + (d->b - d->a) * u1;
+    case LF_DIST_LOGNORMAL: {
+        double n = sqrt(-2.0 * log(1.0 - u1)) * cos(2.0 * 3.14159265358979323846 * u2); /* Box-Muller */
+        return d->a * exp(d->b * n);
+    }
+    }
+    return base;
+}
+
+typedef struct member_params {
+    double x, y, rate, duration, viscosity;
+} member_params;
+
+static uint32_t n_candidates(const lf_ensemble_desc *e)
+{
+    uint32_t grid = e->grid_n[0] > 0 ? (uint32_t)e->grid_n[0] * (uint32_t)e->grid_n[1] : 0;
+    return (uint32_t)e->n_vents + grid;
+}
+
+static void candidate(const lf_ensemble_desc *e, uint32_t c, double *x, double *y)
+{
+    if (c < (uint32_t)e->n_vents) {
+        *x = e->vents_m[c][0], *y = e->vents_m[c][1];
+        return;
+    }
+    c -= (uint32_t)e->n_vents;
+    uint32_t nx = (uint32_t)e->grid_n[0], ny = (uint32_t)e->grid_n[1], i = c % nx, j = c / nx;
+    *x = nx > 1 ? e->grid_min_m[0] + (e->grid_max_m[0] - e->grid_min_m[0]) * i / (nx - 1) : e->grid_min_m[0];
+    *y = ny > 1 ? e->grid_min_m[1] + (e->grid_max_m[1] - e->grid_min_m[1]) * j / (ny - 1) : e->grid_min_m[1];
+}
+
+/* Member k's parameters: the draws of its own stream, in a fixed order
+ * (vent, rate, duration, viscosity). */
+static member_params sample_member(const lf_scene *base, uint32_t k)
+{
+    const lf_ensemble_desc *e = &base->ensemble;
+    const lf_vent_desc *v = &base->vents[0];
+    uint64_t s = ((uint64_t)e->seed << 32) | k;
+    s = splitmix64(&s); /* decorrelates the streams of neighbouring members */
+    member_params m = { v->x_m, v->y_m, v->rate_m3s, v->stop_s - v->start_s, base->lava.viscosity_pas };
+    double u = uniform01(&s);
+    uint32_t nc = n_candidates(e);
+    if (nc) {
+        uint32_t c = (uint32_t)(u * nc);
+        candidate(e, c < nc ? c : nc - 1, &m.x, &m.y);
+    }
+    m.rate = draw(&e->rate_m3s, m.rate, &s);
+    m.duration = draw(&e->duration_s, m.duration, &s);
+    m.viscosity = draw(&e->viscosity_pas, m.viscosity, &s);
+    return m;
+}
+
+static void member_scene(const lf_scene *base, const member_params *m, lf_scene *out)
+{
+    *out = *base;
+    lf_vent_desc *v = &out->vents[0];
+    v->x_m = m->x, v->y_m = m->y;
+    if (base->ensemble.rate_m3s.kind != LF_DIST_FIXED) {
+        v->rate_m3s = m->rate;
+        v->n_rate_points = 0;
+    }
+    if (base->ensemble.duration_s.kind != LF_DIST_FIXED)
+        v->stop_s = v->start_s + m->duration;
+    if (base->ensemble.viscosity_pas.kind != LF_DIST_FIXED) {
+        out->lava.viscosity_pas = m->viscosity;
+        if (out->lava.viscosity_max_pas < m->viscosity)
+            out->lava.viscosity_max_pas = m->viscosity;
+    }
+    out->hazard.outputs = true;
+}
+
+/* The parameter part of a member.csv row: what a resumed ensemble compares. */
+static void params_text(uint32_t k, const member_params *m, char *buf, size_t len)
+{
+    snprintf(buf, len, "%u,%.9g,%.9g,%.9g,%.9g,%.9g", k, m->x, m->y, m->rate, m->duration, m->viscosity);
+}
+
+/* ---------------------------------------------------------------- state */
+
+typedef struct ens {
+    const char *scene_path;
+    const char *dir;
+    const char **sets;
+    int n_sets;
+    bool quiet;
+    char err[2048];
+    tool_log log;
+    lf_scene scene;
+    lf_heightmap terrain;
+    lf_outdir out;    /* DIR */
+    lf_outdir member; /* DIR/members/NNNN */
+    lf_context *ctx;
+    lf_sim *sim;
+    float *grid;
+    size_t cells;
+} ens;
+
+static int lib_fail(ens *E, lf_result r, const char *what)
+{
+    tool_lib_error(&E->log, r, what, E->err, sizeof E->err);
+    return 1;
+}
+
+static void member_dir(const ens *E, uint32_t k, char *buf, size_t len)
+{
+    snprintf(buf, len, "%s/members/%04u", E->dir, k);
+}
+
+/* The marker's row (without its newline) into row, or false when the member
+ * is not complete. */
+static bool read_marker(const char *mdir, char *row, size_t len)
+{
+    char path[LF_PATH_MAX + 64];
+    snprintf(path, sizeof path, "%s/" MARKER, mdir);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return false;
+    char line[1024];
+    bool ok = fgets(line, sizeof line, f) && !strcmp(line, CSV_HEADER) && fgets(row, (int)len, f);
+    fclose(f);
+    if (ok) {
+        size_t n = strlen(row);
+        ok = n > 0 && row[n - 1] == '\n';
+        if (ok)
+            row[n - 1] = '\0';
+    }
+    return ok;
+}
+
+static int write_member_grid(ens *E, const char *name)
+{
+    FILE *f = lf_outdir_create(&E->member, name, false, E->err, sizeof E->err);
+    if (!f)
+        return 1;
+    const lf_heightmap *hm = &E->terrain;
+    lf_write_asc(f, E->grid, hm->nx, hm->ny, hm->cell_m, hm->xll, hm->yll, LF_NODATA_VALUE);
+    return lf_outdir_close(&E->member, f, name, E->err, sizeof E->err) ? 1 : 0;
+}
+
+static int read_member_field(ens *E, lf_field field, const char *what)
+{
+    lf_result r = lf_sim_read_field(E->sim, field, E->grid);
+    if (r)
+        return lib_fail(E, r, what);
+    for (size_t k = 0; k < E->cells; k++)
+        if (isnan(E->terrain.z[k]))
+            E->grid[k] = NAN;
+    return 0;
+}
+
+/* Runs member k into its folder. 0, 1 on an error, -1 when a signal stopped it. */
+static int run_member(ens *E, uint32_t k, const member_params *m, const char *mdir)
+{
+    double wall0 = tool_now_s();
+    lf_scene sc;
+    member_scene(&E->scene, m, &sc);
+    char name[64];
+    snprintf(name, sizeof name, "%s: member %u", E->scene_path, k);
+    if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
+        return 1;
+    lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &E->terrain }, &E->sim);
+    if (r)
+        return lib_fail(E, r, "creating a member's simulation");
+    tool_flush_pending(&E->log);
+    double end = sc.run.end_s;
+    for (int p = 1; p <= PIECES; p++) {
+        if (got_signal)
+            return -1;
+        r = lf_sim_advance_to(E->sim, p == PIECES ? end : end * p / PIECES);
+        if (r)
+            return lib_fail(E, r, "simulation");
+        tool_flush_pending(&E->log);
+    }
+    lf_stats st;
+    if ((r = lf_sim_read(E->sim, &st, NULL, 0, NULL)))
+        return lib_fail(E, r, "reading the simulation state");
+    if (lf_outdir_open(&E->member, mdir, E->err, sizeof E->err))
+        return 1;
+    signal_outdir[1] = &E->member;
+    if (read_member_field(E, LF_FIELD_ARRIVAL, "reading the arrival times") || write_member_grid(E, "arrival_s.asc") ||
+        read_member_field(E, LF_FIELD_MAX_THICKNESS, "reading the maximum thickness") ||
+        write_member_grid(E, "max_thickness_m.asc") ||
+        read_member_field(E, LF_FIELD_INUNDATED, "reading the inundation") || write_member_grid(E, "inundated.asc"))
+        return 1;
+    double area = 0;
+    for (size_t c = 0; c < E->cells; c++)
+        area += E->grid[c] == 1.0f;
+    area *= E->terrain.cell_m * E->terrain.cell_m;
+    lf_sim_destroy(&E->sim);
+    char params[512];
+    params_text(k, m, params, sizeof params);
+    FILE *f = lf_outdir_create(&E->member, MARKER, false, E->err, sizeof E->err);
+    if (!f)
+        return 1;
+    fprintf(f, CSV_HEADER "%s,%.9g,%.9g,%.3f\n", params, st.emitted_m3, area, tool_now_s() - wall0);
+    if (lf_outdir_close(&E->member, f, MARKER, E->err, sizeof E->err))
+        return 1;
+    signal_outdir[1] = NULL;
+    lf_outdir_finish(&E->member, NULL);
+    return 0;
+}
+
+/* ---------------------------------------------------------------- merge */
+
+typedef struct done_member {
+    uint32_t k;
+    char row[1024];
+} done_member;
+
+static int cmp_done(const void *a, const void *b)
+{
+    uint32_t x = ((const done_member *)a)->k, y = ((const done_member *)b)->k;
+    return (x > y) - (x < y);
+}
+
+static int cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+/* A member raster: an ESRI ASCII grid of nx x ny cells (NODATA as NAN). */
+static int read_raster(ens *E, const char *mdir, const char *name, int nx, int ny, lf_heightmap *hm)
+{
+    lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
+    snprintf(d.path, sizeof d.path, "%s/%s", mdir, name);
+    if (lf_terrain_build(&d, hm, E->err, sizeof E->err))
+        return 1;
+    if (nx && (hm->nx != nx || hm->ny != ny)) {
+        snprintf(E->err, sizeof E->err, "%s: %d x %d cells, not the %d x %d of the other members", d.path, hm->nx,
+                 hm->ny, nx, ny);
+        return 1;
+    }
+    return 0;
+}
+
+static int write_map(ens *E, const char *name, const float *grid, const lf_heightmap *geo)
+{
+    FILE *f = lf_outdir_create(&E->out, name, true, E->err, sizeof E->err);
+    if (!f)
+        return 1;
+    lf_write_asc(f, grid, geo->nx, geo->ny, geo->cell_m, geo->xll, geo->yll, LF_NODATA_VALUE);
+    return lf_outdir_close(&E->out, f, name, E->err, sizeof E->err) ? 1 : 0;
+}
+
+/* Merges the complete members of DIR/members into the maps and members.csv. */
+static int merge(ens *E, uint32_t *n_merged)
+{
+    char mroot[LF_PATH_MAX + 16];
+    snprintf(mroot, sizeof mroot, "%s/members", E->dir);
+    DIR *d = opendir(mroot);
+    if (!d) {
+        snprintf(E->err, sizeof E->err, "%s: cannot open: %s", mroot, strerror(errno));
+        return 1;
+    }
+    done_member *done = NULL;
+    size_t n = 0, cap = 0;
+    int rc = 0;
+    for (struct dirent *de; (de = readdir(d));) {
+        char *end;
+        unsigned long k = strtoul(de->d_name, &end, 10);
+        if (de->d_name[0] < '0' || de->d_name[0] > '9' || *end || k > 0xffffffffu)
+            continue;
+        if (n == cap) {
+            cap = cap ? 2 * cap : 64;
+            done_member *nd = realloc(done, cap * sizeof *done);
+            if (!nd) {
+                snprintf(E->err, sizeof E->err, "out of memory");
+                rc = 1;
+                break;
+            }
+            done = nd;
+        }
+        char mdir[LF_PATH_MAX + 300];
+        snprintf(mdir, sizeof mdir, "%s/%s", mroot, de->d_name);
+        if (read_marker(mdir, done[n].row, sizeof done[n].row)) {
+            done[n].k = (uint32_t)k;
+            n++;
+        }
+    }
+    closedir(d);
+    if (rc) {
+        free(done);
+        return rc;
+    }
+    if (n == 0) {
+        free(done);
+        snprintf(E->err, sizeof E->err, "%s: no complete member to merge", mroot);
+        return 1;
+    }
+    qsort(done, n, sizeof *done, cmp_done);
+
+    lf_heightmap geo = { 0 }, a = { 0 }, in = { 0 };
+    uint32_t *count = NULL;
+    float *arr = NULL, *prob = NULL, *p50 = NULL, *vals = NULL;
+    size_t cells = 0;
+    for (size_t i = 0; i < n && !rc; i++) {
+        char mdir[LF_PATH_MAX + 32];
+        member_dir(E, done[i].k, mdir, sizeof mdir);
+        rc = read_raster(E, mdir, "inundated.asc", geo.nx, geo.ny, &in) ||
+             read_raster(E, mdir, "arrival_s.asc", in.nx, in.ny, &a);
+        if (!rc && i == 0) {
+            geo = in;
+            in.z = NULL;
+            cells = (size_t)geo.nx * geo.ny;
+            count = calloc(cells, sizeof *count);
+            arr = malloc(cells * n * sizeof *arr); /* arrival of member i at cell c: arr[c * n + i] */
+            prob = malloc(cells * sizeof *prob);
+            p50 = malloc(cells * sizeof *p50);
+            vals = malloc(n * sizeof *vals);
+            if (!count || !arr || !prob || !p50 || !vals) {
+                snprintf(E->err, sizeof E->err, "out of memory merging %zu members", n);
+                rc = 1;
+            }
+        }
+        const float *inz = i == 0 ? geo.z : in.z;
+        for (size_t c = 0; !rc && c < cells; c++) {
+            count[c] += inz[c] == 1.0f;
+            arr[c * n + i] = a.z[c];
+        }
+        lf_heightmap_free(&in);
+        lf_heightmap_free(&a);
+    }
+    for (size_t c = 0; !rc && c < cells; c++) {
+        bool nodata = isnan(geo.z[c]); /* outside the terrain's data */
+        prob[c] = nodata ? NAN : (float)((double)count[c] / (double)n);
+        size_t m = 0;
+        for (size_t i = 0; i < n; i++)
+            if (!isnan(arr[c * n + i]))
+                vals[m++] = arr[c * n + i];
+        if (nodata || m == 0) {
+            p50[c] = NAN;
+            continue;
+        }
+        qsort(vals, m, sizeof *vals, cmp_float);
+        p50[c] = m % 2 ? vals[m / 2] : (float)(0.5 * ((double)vals[m / 2 - 1] + (double)vals[m / 2]));
+    }
+    if (!rc)
+        rc = write_map(E, "probability.asc", prob, &geo) || write_map(E, "arrival_p50.asc", p50, &geo);
+    if (!rc) {
+        FILE *f = lf_outdir_create(&E->out, "members.csv", true, E->err, sizeof E->err);
+        rc = !f;
+        if (f) {
+            fputs(CSV_HEADER, f);
+            for (size_t i = 0; i < n; i++)
+                fprintf(f, "%s\n", done[i].row);
+            rc = lf_outdir_close(&E->out, f, "members.csv", E->err, sizeof E->err) != LF_SUCCESS;
+        }
+    }
+    lf_heightmap_free(&geo);
+    free(count);
+    free(arr);
+    free(prob);
+    free(p50);
+    free(vals);
+    free(done);
+    *n_merged = (uint32_t)n;
+    return rc;
+}
+
+/* ---------------------------------------------------------------- the ensemble */
+
+static int run_ensemble(ens *E)
+{
+    catch_signals();
+    if (tool_load_scene(E->scene_path, E->sets, E->n_sets, &E->scene, &E->terrain, E->err, sizeof E->err))
+        return 1;
+    if (E->scene.n_vents < 1) {
+        snprintf(E->err, sizeof E->err, "%s: [ensemble] needs a [vent] to move and sample", E->scene_path);
+        return 1;
+    }
+    E->scene.hazard.outputs = true;
+    uint32_t N = E->scene.ensemble.members;
+    /* every member's scene is checked before anything runs */
+    for (uint32_t k = 0; k < N; k++) {
+        member_params m = sample_member(&E->scene, k);
+        lf_scene sc;
+        member_scene(&E->scene, &m, &sc);
+        char name[LF_PATH_MAX + 32];
+        snprintf(name, sizeof name, "%s: member %u", E->scene_path, k);
+        if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
+            return 1;
+    }
+    E->cells = (size_t)E->terrain.nx * E->terrain.ny;
+    E->grid = malloc(E->cells * sizeof *E->grid);
+    if (!E->grid) {
+        snprintf(E->err, sizeof E->err, "out of memory");
+        return 1;
+    }
+    char mroot[LF_PATH_MAX + 16];
+    snprintf(mroot, sizeof mroot, "%s/members", E->dir);
+    if (lf_outdir_open(&E->out, mroot, E->err, sizeof E->err))
+        return 1;
+    lf_outdir_finish(&E->out, NULL);
+    if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
+        return 1;
+    signal_outdir[0] = &E->out;
+
+    uint32_t skipped = 0, ran = 0;
+    double wall0 = tool_now_s();
+    for (uint32_t k = 0; k < N; k++) {
+        member_params m = sample_member(&E->scene, k);
+        char mdir[LF_PATH_MAX + 32], row[1024], params[512];
+        member_dir(E, k, mdir, sizeof mdir);
+        params_text(k, &m, params, sizeof params);
+        if (read_marker(mdir, row, sizeof row)) {
+            size_t pl = strlen(params);
+            if (strncmp(row, params, pl) || row[pl] != ',') {
+                snprintf(E->err, sizeof E->err,
+                         "%s/" MARKER ": made with other parameters (%s) than this scene and seed give (%s)", mdir,
+                         row, params);
+                return 1;
+            }
+            skipped++;
+            continue;
+        }
+        if (!E->ctx) {
+            lf_context_desc cd = { .log = tool_log_cb, .log_user = &E->log, .log_level = LF_LOG_WARN };
+            tool_lavapipe_threads();
+            lf_result r = lf_context_create(&cd, &E->ctx);
+            if (r)
+                return lib_fail(E, r, "Vulkan");
+            tool_flush_pending(&E->log);
+        }
+        int s = run_member(E, k, &m, mdir);
+        if (s < 0 || (s == 0 && got_signal)) {
+            uint32_t done = skipped + ran + (s == 0);
+            snprintf(E->err, sizeof E->err,
+                     "interrupted by %s %s member %u; %u of %u members complete in %s (run it again to resume, "
+                     "or lavaflow ensemble --merge %s)",
+                     signal_name(got_signal), s < 0 ? "during" : "after", k, done, N, E->dir, E->dir);
+            return 128 + got_signal;
+        }
+        if (s)
+            return 1;
+        ran++;
+        if (!E->quiet) {
+            double el = tool_now_s() - wall0, rate = el > 0 ? 60.0 * ran / el : 0;
+            uint32_t left = N - skipped - ran;
+            fprintf(stderr, "lavaflow: members %u/%u done (%u resumed), %.1f members/min, ETA %.0f s\n",
+                    skipped + ran, N, skipped, rate, rate > 0 ? 60.0 * left / rate : 0.0);
+        }
+    }
+    uint32_t merged = 0;
+    if (merge(E, &merged))
+        return 1;
+    uint32_t vmsgs = E->ctx ? lf_context_validation_messages(E->ctx) : 0;
+    if (vmsgs)
+        fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
+    signal_outdir[0] = NULL;
+    lf_outdir_finish(&E->out, NULL);
+    if (!E->quiet)
+        fprintf(stderr, "lavaflow: merged %u members into %s\n", merged, E->dir);
+    return 0;
+}
+
+static int merge_only(ens *E)
+{
+    catch_signals();
+    if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
+        return 1;
+    signal_outdir[0] = &E->out;
+    uint32_t merged = 0;
+    if (merge(E, &merged))
+        return 1;
+    signal_outdir[0] = NULL;
+    lf_outdir_finish(&E->out, NULL);
+    if (!E->quiet)
+        fprintf(stderr, "lavaflow: merged %u members into %s\n", merged, E->dir);
+    return 0;
+}
+
+static int usage_error(const char *fmt, const char *arg)
+{
+    fputs("lavaflow: ", stderr);
+    fprintf(stderr, fmt, arg);
+    fputs(" (see lavaflow ensemble --help)\n", stderr);
+    return EXIT_USAGE;
+}
+
+/* "--name VALUE" or "--name=VALUE". */
+static int opt(int argc, char **argv, int *i, const char *name, const char **value)
+{
+    size_t n = strlen(name);
+    const char *a = argv[*i];
+    if (strncmp(a, name, n))
+        return 0;
+    if (a[n] == '=') {
+        *value = a + n + 1;
+        return 1;
+    }
+    if (a[n] != '\0')
+        return 0;
+    if (*i + 1 >= argc)
+        return -1;
+    *value = argv[++*i];
+    return 1;
+}
+
+static bool whole_number(const char *v)
+{
+    if (!*v)
+        return false;
+    for (const char *c = v; *c; c++)
+        if (*c < '0' || *c > '9')
+            return false;
+    return strlen(v) <= 10;
+}
+
+int lavaflow_ensemble(int argc, char **argv)
+{
+    static ens E; /* large (the scene): off the stack */
+    E.log.prefix = "lavaflow";
+    const char *merge_dir = NULL;
+    /* --members and --seed become --set overrides after the user's own */
+    E.sets = calloc((size_t)argc + 2, sizeof *E.sets);
+    if (!E.sets) {
+        fputs("lavaflow: out of memory\n", stderr);
+        return 1;
+    }
+    const char *members = NULL, *seed = NULL;
+    int status = 0;
+    for (int i = 2; i < argc && !status; i++) {
+        const char *a = argv[i], *v;
+        int m;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(ensemble_usage, stdout);
+            free(E.sets);
+            return 0;
+        } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+            E.quiet = true;
+        } else if ((m = opt(argc, argv, &i, "--out", &v)) != 0) {
+            if (m < 0 || !v[0])
+                status = usage_error("%s needs a directory", "--out");
+            E.dir = v;
+        } else if ((m = opt(argc, argv, &i, "--merge", &v)) != 0) {
+            if (m < 0 || !v[0])
+                status = usage_error("%s needs a directory", "--merge");
+            merge_dir = v;
+        } else if ((m = opt(argc, argv, &i, "--set", &v)) != 0) {
+            if (m < 0 || !v[0])
+                status = usage_error("%s needs SECTION.KEY=VALUE", "--set");
+            else
+                E.sets[E.n_sets++] = v;
+        } else if ((m = opt(argc, argv, &i, "--members", &v)) != 0) {
+            if (m < 0 || !whole_number(v))
+                status = usage_error("--members needs a whole number, not '%s'", m < 0 ? "" : v);
+            members = v;
+        } else if ((m = opt(argc, argv, &i, "--seed", &v)) != 0) {
+            if (m < 0 || !whole_number(v))
+                status = usage_error("--seed needs a whole number, not '%s'", m < 0 ? "" : v);
+            seed = v;
+        } else if (a[0] == '-' && a[1]) {
+            status = usage_error("unknown option '%s'", a);
+        } else if (!E.scene_path) {
+            E.scene_path = a;
+        } else {
+            status = usage_error("unexpected argument '%s'", a);
+        }
+    }
+    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets))
+        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed or --set");
+    if (!status && !merge_dir && !E.scene_path)
+        status = usage_error("%s", "ensemble: missing SCENE.ini");
+    if (!status && !merge_dir && !E.dir)
+        status = usage_error("%s", "ensemble: missing --out DIR");
+    if (status) {
+        free(E.sets);
+        return status;
+    }
+    static char set_members[48], set_seed[48];
+    if (members) {
+        snprintf(set_members, sizeof set_members, "ensemble.members=%s", members);
+        E.sets[E.n_sets++] = set_members;
+    }
+    if (seed) {
+        snprintf(set_seed, sizeof set_seed, "ensemble.seed=%s", seed);
+        E.sets[E.n_sets++] = set_seed;
+    }
+
+    if (merge_dir) {
+        E.dir = merge_dir;
+        status = merge_only(&E);
+    } else {
+        status = run_ensemble(&E);
+    }
+    E.log.silent = status != 0;
+    signal_outdir[0] = signal_outdir[1] = NULL;
+    lf_outdir_abort(&E.member);
+    lf_outdir_abort(&E.out);
+    lf_sim_destroy(&E.sim);
+    lf_context_destroy(&E.ctx);
+    lf_heightmap_free(&E.terrain);
+    free(E.grid);
+    if (status)
+        fprintf(stderr, "lavaflow: %s\n", E.err[0] ? E.err : "failed");
+    free(E.sets);
+    return status;
+}

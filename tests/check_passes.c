@@ -141,7 +141,8 @@ typedef struct fix {
     uint32_t disp[LF_NUM_DISPATCH * 3];
 } fix;
 
-static bool fix_implicit; /* fix_open: the implicit integrator (its buffers and passes), local model */
+static bool fix_implicit; /* fix_open: the implicit integrator (its buffers and passes), model imp_model */
+static lf_velocity_model imp_model = LF_VELOCITY_LOCAL;
 
 static bool fix_open(fix *F, int nx, int ny)
 {
@@ -150,7 +151,7 @@ static bool fix_open(fix *F, int nx, int ny)
     lf_scene_defaults(&sc);
     if (fix_implicit) {
         sc.numerics.integrator = LF_INTEGRATOR_IMPLICIT;
-        sc.numerics.velocity_model = LF_VELOCITY_LOCAL;
+        sc.numerics.velocity_model = LF_VELOCITY_LOCAL; /* the checks set imp_model in the parameters */
         sc.numerics.implicit_max_iterations = 80;
         sc.numerics.implicit_tolerance = 1e-6;
     }
@@ -171,6 +172,10 @@ static bool fix_open(fix *F, int nx, int ny)
     if (r)
         return false;
     F->prm = F->sim->params;
+    if (fix_implicit) {
+        F->prm.velocity_model = (uint32_t)imp_model;
+        lf_sim_upload(F->sim, LF_B_PARAMS, 0, sizeof F->prm, &F->prm);
+    }
     F->tg = alloc((size_t)(nx + 1) * (ny + 1) * 8);
     lf_ref_terrain_gradient(&F->prm, F->hm.z, F->tg);
     return true;
@@ -634,9 +639,10 @@ static lf_ref_solve imp_cfg(const SimParams *prm)
                            .gradient = LF_REF_GRAD_POSITIONS, .max_move = (float)LF_IMP_MAX_MOVE };
 }
 
-/* imp_iter: phase 0 at beta = 0 is p = r, v = A r, with the workgroups'
- * partial sums of r^ . v; phase 1 at alpha = 0 is s = r, t = A r. */
-static void check_imp_iter(const size_desc *s)
+/* imp_iter (and for green imp_kpass before it): phase 0 at beta = 0 is
+ * p = r, v = A r, with the workgroups' partial sums of r^ . v; phase 1 at
+ * alpha = 0 is s = r, t = A r; for local and green. */
+static void check_imp_iter_model(const size_desc *s)
 {
     fix F;
     fix_implicit = true;
@@ -665,9 +671,18 @@ static void check_imp_iter(const size_desc *s)
     lf_ref_imp *imp = lf_ref_imp_create(&F.ref, dt, &cfg);
     REQUIRE(imp != NULL);
     lf_ref_imp_apply(imp, x, y);
+    bool green = imp_model == LF_VELOCITY_GREEN;
     for (uint32_t phase = 0; phase < 2; phase++) {
+        if (green)
+            run1(&F, LF_PASS_IMP_KPASS, phase, LF_MODE_STEP);
         run1(&F, LF_PASS_IMP_ITER, phase, LF_MODE_STEP);
         lf_sim_download(F.sim, phase ? LF_B_IMP_ST : LF_B_IMP_PV, 0, n * 16, pv);
+        if (green && phase == 1) { /* t in imp_ur.zw */
+            float *t = alloc(n * 16);
+            lf_sim_download(F.sim, LF_B_IMP_UR, 0, n * 16, t);
+            for (uint32_t i = 0; i < n; i++)
+                pv[4 * i + 2] = t[4 * i + 2], pv[4 * i + 3] = t[4 * i + 3];
+        }
         lf_sim_download(F.sim, LF_B_IMP_PART, 0, nwg * 16, part);
         float *gx = alloc(n * 8), *gy = alloc(n * 8);
         double dot = 0, gdot = 0, tt = 0, gtt = 0;
@@ -691,11 +706,21 @@ static void check_imp_iter(const size_desc *s)
     fix_close(&F);
 }
 
+static void check_imp_iter(const size_desc *s)
+{
+    for (imp_model = LF_VELOCITY_LOCAL; imp_model <= LF_VELOCITY_GREEN; imp_model++) {
+        uint32_t seed = rng;
+        check_imp_iter_model(s);
+        rng = seed;
+    }
+    imp_model = LF_VELOCITY_LOCAL;
+}
+
 /* The whole solve (imp_begin, imp_setup, imp_norm, the iterations of
  * imp_iter and imp_scalar, imp_final) and step_end's decision, against
  * lf_ref_implicit_step at the same dt and tolerance: u', h', the
  * iterations, and the next step's dt. */
-static void check_imp_solve(const size_desc *s)
+static void check_imp_solve_model(const size_desc *s)
 {
     fix F;
     fix_implicit = true;
@@ -717,10 +742,15 @@ static void check_imp_solve(const size_desc *s)
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_BEGIN, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SETUP, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_NORM, 0 };
+    bool green = imp_model == LF_VELOCITY_GREEN;
     for (uint32_t k = 0; k < 3 * F.prm.imp_max_iter; k++) {
+        if (green)
+            calls[nc++] = (lf_pass_call){ LF_PASS_IMP_KPASS, k };
         calls[nc++] = (lf_pass_call){ LF_PASS_IMP_ITER, k };
         calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SCALAR, k };
     }
+    if (green)
+        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_KU, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_FINAL, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_STEP_END, 0 };
     for (int k = 0; k < nc; k++)
@@ -736,7 +766,7 @@ static void check_imp_solve(const size_desc *s)
     int conv = lf_ref_implicit_step(&F.ref, dt, &cfg, h_ref, &info);
     for (uint32_t i = 0; i < n; i++)
         h_gpu[i] = hst[4 * i];
-    printf("  dt %.3g s: %u iterations (reference %u), relative residual %.2e (reference %.2e), %s\n", dt, gpu.imp_last,
+    printf("  %s, dt %.3g s: %u iterations (reference %u), relative residual %.2e (reference %.2e), %s\n", imp_model == LF_VELOCITY_GREEN ? "green" : "local", dt, gpu.imp_last,
            info.iterations, gpu.imp_rel, info.residual, gpu.dt > 0 ? "taken" : "refused");
     /* taken or refused alike (converged, and the motion limit) */
     REQUIRE(conv == (gpu.dt == dt) && gpu.imp_retries == (uint32_t)!conv && info.converged);
@@ -748,6 +778,16 @@ static void check_imp_solve(const size_desc *s)
     /* the next attempt's dt: min(max_dt, cfl l / |u'|, 2 dt), or after a refusal min(dt / 2, cfl l / |u'|) */
     REQUIRE_REL(gpu.imp_dt, conv ? fminf(F.prm.max_dt, fminf(info.dt_adv, 2 * dt)) : fminf(0.5f * dt, info.dt_adv), 1e-3);
     fix_close(&F);
+}
+
+static void check_imp_solve(const size_desc *s)
+{
+    for (imp_model = LF_VELOCITY_LOCAL; imp_model <= LF_VELOCITY_GREEN; imp_model++) {
+        uint32_t seed = rng;
+        check_imp_solve_model(s);
+        rng = seed;
+    }
+    imp_model = LF_VELOCITY_LOCAL;
 }
 
 /* Vents for the emission plan: a constant rate, a rate table, a t = 0
@@ -1515,9 +1555,9 @@ static const check checks[] = {
     { "surface", check_surface, texel_sizes, { P(SURFACE), END } },
     { "hazard", check_hazard, texel_sizes, { P(HAZARD), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
-    { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END } },
+    { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_KPASS), P(IMP_ITER), END } },
     { "imp_solve", check_imp_solve, particle_sizes,
-      { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_ITER), P(IMP_SCALAR), P(IMP_FINAL), P(STEP_END), END } },
+      { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_KU), P(IMP_FINAL), END } },
 };
 #define NCHECKS ((int)(sizeof checks / sizeof checks[0]))
 

@@ -57,6 +57,8 @@ static const helper helpers[] = {
     { "imp_yield_factor", LF_RW(PARAMS), 0 },
     { "imp_coef", LF_RW(PARAMS, P_OUT, GRAD), 0 },
     { "IMP_K", LF_RW(STATE, CELL_START, P_OUT, NBR), 0 },
+    { "imp_green_m", LF_RW(PARAMS, P_OUT), 0 },
+    { "IMP_GREEN", LF_RW(PARAMS, STATE, CELL_START, P_OUT, NBR, GRAD), 0 },
 };
 
 static char *read_file(const char *path)

@@ -83,3 +83,41 @@ float imp_coef(uint i)
             OUT_ += w2_ * dot(n_, (XI_) - (X_)) * n_;                                        \
         } END_NEIGHBOURS                                                                     \
     }
+
+// Green's model: m_j = beta h_j^3 rho g / (3 mu_j), the source factor of
+// velocity.comp's b_j.
+float imp_green_m(uint j)
+{
+    Particle p = p_out[j];
+    return prm.beta * p.h * p.h * p.h * prm.rho * prm.g / (3.0 * viscosity_at(p.T));
+}
+
+// Green's model: OUT_ = x_i + dt f_i (w_ii k_i + sum_j w_ij k_j), the
+// Shepard-normalised K0 weights of velocity.comp times m_j / (beta h_i),
+// with x_i = XI_, k_i = KI_ and k_j the expression K_ of the neighbour j_.
+#define IMP_GREEN(I_, XI_, KI_, K_, OUT_)                                                     \
+    {                                                                                         \
+        Particle pg_ = p_out[I_];                                                             \
+        float hg_ = pg_.h, fg_ = imp_yield_factor(hg_, grad[I_].xy);                          \
+        vec2 xg_ = vec2(pg_.x, pg_.y);                                                        \
+        float kg_ = sqrt(prm.beta) / hg_, Ag_ = pg_.V / hg_, Xg_ = kg_ * sqrt(Ag_ / float(LF_PI)); \
+        float wsg_ = Ag_ * lf_k0_disc_mean(Xg_) * lf_wendland(0.0, pg_.l);                    \
+        vec2 num_ = wsg_ * imp_green_m(I_) * (KI_);                                           \
+        float den_ = wsg_;                                                                    \
+        if (fg_ > 0.0) {                                                                      \
+            FOR_NEIGHBOURS(xg_, 0.5 * (pg_.l + st.lv_cell[lv_]), j_) {                        \
+                if (j_ == I_)                                                                 \
+                    continue;                                                                 \
+                vec4 q_ = nbr[j_];                                                            \
+                vec2 d_ = xg_ - q_.xy;                                                        \
+                float lij_ = 0.5 * (pg_.l + q_.w), r2_ = dot(d_, d_);                         \
+                if (r2_ >= lij_ * lij_)                                                       \
+                    continue;                                                                 \
+                float rr_ = sqrt(r2_);                                                        \
+                float w_ = (q_.z / p_out[j_].h) * lf_k0(max(kg_ * rr_, 1e-6)) * lf_wendland(rr_, lij_); \
+                num_ += w_ * imp_green_m(j_) * (K_);                                          \
+                den_ += w_;                                                                   \
+            } END_NEIGHBOURS                                                                  \
+        }                                                                                     \
+        OUT_ = (XI_) + st.dt * fg_ * num_ / (prm.beta * hg_ * den_);                          \
+    }

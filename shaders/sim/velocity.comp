@@ -101,7 +101,7 @@ void main()
         }
         u = -(num / den) / (prm.beta * h) * f;
         // Thick flows (k l < 1) relax at D k^2; thin ones inherit l^2 / D.
-        dt_diff = max(pi.l * pi.l, h * h / prm.beta) / D;
+        dt_diff = prm.integrator == LF_INT_IMPLICIT ? 3.0e38 : max(pi.l * pi.l, h * h / prm.beta) / D;
     }
 
     // Lateral conduction (heat.comp) is explicit: keep it well inside its bound.

@@ -10,7 +10,9 @@
 #    no map and no temporary file, and run again resumes: its maps are
 #    byte-identical to those of an uninterrupted ensemble with the same seed;
 #  - --merge rebuilds the same maps; a resumed DIR made with another seed is
-#    refused with one line; bad ensemble keys are refused before any run.
+#    refused with one line; bad ensemble keys are refused before any run;
+#  - with a vent-probability raster every member's vent lies in a cell of
+#    non-zero weight; a raster of another size is refused.
 #   test_ensemble.sh LAVAFLOW
 set -u
 LAVAFLOW="$1"
@@ -153,4 +155,27 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.vents=
 rc=$?
 check "a vent outside the terrain: refused (rc $rc)" \
     '[ $rc = 1 ] && grep -q "\[ensemble\] vents: must be inside the terrain" "$T/v.err" && [ ! -e "$T/C" ]'
+# a vent raster: weight in two cells only, (9, 44) and (10, 44): x 18..22 m, y 88..90 m
+python3 - "$T/vents.asc" <<'EOF'
+import sys
+rows = [' '.join('3' if (i, j) == (10, 44) else '1' if (i, j) == (9, 44) else '0' for i in range(20))
+        for j in range(49, -1, -1)]
+open(sys.argv[1], 'w').write('ncols 20\nnrows 50\nxllcorner 0\nyllcorner 0\ncellsize 2\nNODATA_value -9999\n'
+                             + '\n'.join(rows) + '\n')
+EOF
+R="--set ensemble.grid_n=0 --set ensemble.vent_raster=$T/vents.asc --set run.end_s=20 --set run.output_times_s=20"
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/R" --members 6 --quiet $R 2>"$T/r.err"
+rc=$?
+check "vent raster: exit 0 (rc $rc)" '[ $rc = 0 ]'
+check "vent raster: every vent in a cell of non-zero weight" \
+    '[ "$(awk -F, "NR > 1 && \$2 >= 18 && \$2 <= 22 && \$3 >= 88 && \$3 <= 90" "$T/R/members.csv" | wc -l)" = 6 ]'
+sed -e 's/ncols 20/ncols 19/' -e 's/^0 //' "$T/vents.asc" >"$T/small.asc"
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" 2>"$T/s.err"
+rc=$?
+check "a vent raster of another size: refused naming it (rc $rc)" \
+    '[ $rc = 1 ] && grep -q "small.asc: \[ensemble\] vent_raster: 19 x 50 cells" "$T/s.err" && [ ! -e "$T/C" ]'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.vent_raster=$T/vents.asc" 2>"$T/g.err"
+rc=$?
+check "a vent raster with grid candidates: refused (rc $rc)" \
+    '[ $rc = 1 ] && grep -q "\[ensemble\] vent_raster: replaces vents and grid_n" "$T/g.err" && [ ! -e "$T/C" ]'
 exit $fail

@@ -164,9 +164,32 @@ static void candidate(const lf_ensemble_desc *e, uint32_t c, double *x, double *
     *y = ny > 1 ? e->grid_min_m[1] + (e->grid_max_m[1] - e->grid_min_m[1]) * j / (ny - 1) : e->grid_min_m[1];
 }
 
+/* [ensemble] vent_raster: the cumulative weights of its cells, row 0 south. */
+typedef struct vent_cdf {
+    int nx, ny;
+    double cell;
+    double *cum; /* cum[c]: the weights of cells 0..c */
+} vent_cdf;
+
+/* The cell whose share of the weights holds u in [0, 1). */
+static size_t cdf_cell(const vent_cdf *v, double u)
+{
+    size_t n = (size_t)v->nx * v->ny, lo = 0, hi = n - 1;
+    double target = u * v->cum[n - 1];
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (v->cum[mid] > target)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    return lo;
+}
+
 /* Member k's parameters: the draws of its own stream, in a fixed order
- * (vent, rate, duration, viscosity). */
-static member_params sample_member(const lf_scene *base, uint32_t k)
+ * (vent, rate, duration, viscosity, and with a vent raster the vent's place
+ * in its cell). */
+static member_params sample_member(const lf_scene *base, const vent_cdf *raster, uint32_t k)
 {
     const lf_ensemble_desc *e = &base->ensemble;
     const lf_vent_desc *v = &base->vents[0];
@@ -182,6 +205,12 @@ static member_params sample_member(const lf_scene *base, uint32_t k)
     m.rate = draw(&e->rate_m3s, m.rate, &s);
     m.duration = draw(&e->duration_s, m.duration, &s);
     m.viscosity = draw(&e->viscosity_pas, m.viscosity, &s);
+    if (raster && raster->cum) {
+        size_t c = cdf_cell(raster, u);
+        double jx = uniform01(&s), jy = uniform01(&s);
+        m.x = ((double)(c % (size_t)raster->nx) + jx) * raster->cell;
+        m.y = ((double)(c / (size_t)raster->nx) + jy) * raster->cell;
+    }
     return m;
 }
 
@@ -224,6 +253,7 @@ typedef struct ens {
     lf_heightmap terrain;
     lf_outdir out;    /* DIR */
     lf_outdir member; /* DIR/members/NNNN */
+    vent_cdf raster;  /* [ensemble] vent_raster, or cum = NULL */
     lf_context *ctx;
     lf_sim *sim;
     float *grid;
@@ -495,6 +525,51 @@ static int merge(ens *E, uint32_t *n_merged)
 
 /* ---------------------------------------------------------------- the ensemble */
 
+/* [ensemble] vent_raster: a grid of the terrain's size and cell, weights >= 0
+ * (NODATA counts as 0), not all 0. */
+static int load_vent_raster(ens *E)
+{
+    const char *path = E->scene.ensemble.vent_raster;
+    lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
+    snprintf(d.path, sizeof d.path, "%s", path);
+    lf_heightmap hm = { 0 };
+    if (lf_terrain_build(&d, &hm, E->err, sizeof E->err)) {
+        lf_heightmap_free(&hm);
+        return 1;
+    }
+    const lf_heightmap *t = &E->terrain;
+    int rc = 0;
+    if (hm.nx != t->nx || hm.ny != t->ny || fabs(hm.cell_m - t->cell_m) > 1e-9 * t->cell_m) {
+        snprintf(E->err, sizeof E->err,
+                 "%s: [ensemble] vent_raster: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m", path,
+                 hm.nx, hm.ny, hm.cell_m, t->nx, t->ny, t->cell_m);
+        rc = 1;
+    }
+    size_t n = (size_t)t->nx * t->ny;
+    E->raster = (vent_cdf){ t->nx, t->ny, t->cell_m, rc ? NULL : malloc(n * sizeof(double)) };
+    if (!rc && !E->raster.cum) {
+        snprintf(E->err, sizeof E->err, "out of memory");
+        rc = 1;
+    }
+    double sum = 0;
+    for (size_t c = 0; !rc && c < n; c++) {
+        float w = hm.z[c];
+        if (!isnan(w) && !(w >= 0 && isfinite(w))) {
+            snprintf(E->err, sizeof E->err, "%s: [ensemble] vent_raster: weight %g at cell (%zu, %zu) is not >= 0", path,
+                     (double)w, c % (size_t)t->nx, c / (size_t)t->nx);
+            rc = 1;
+        }
+        sum += isnan(w) ? 0 : w;
+        E->raster.cum[c] = sum;
+    }
+    if (!rc && !(sum > 0)) {
+        snprintf(E->err, sizeof E->err, "%s: [ensemble] vent_raster: every weight is 0", path);
+        rc = 1;
+    }
+    lf_heightmap_free(&hm);
+    return rc;
+}
+
 static int run_ensemble(ens *E)
 {
     catch_signals();
@@ -505,10 +580,12 @@ static int run_ensemble(ens *E)
         return 1;
     }
     E->scene.hazard.outputs = true;
+    if (E->scene.ensemble.vent_raster[0] && load_vent_raster(E))
+        return 1;
     uint32_t N = E->scene.ensemble.members;
     /* every member's scene is checked before anything runs */
     for (uint32_t k = 0; k < N; k++) {
-        member_params m = sample_member(&E->scene, k);
+        member_params m = sample_member(&E->scene, &E->raster, k);
         lf_scene sc;
         member_scene(&E->scene, &m, &sc);
         char name[LF_PATH_MAX + 32];
@@ -534,7 +611,7 @@ static int run_ensemble(ens *E)
     uint32_t skipped = 0, ran = 0;
     double wall0 = tool_now_s();
     for (uint32_t k = 0; k < N; k++) {
-        member_params m = sample_member(&E->scene, k);
+        member_params m = sample_member(&E->scene, &E->raster, k);
         char mdir[LF_PATH_MAX + 32], row[1024], params[512];
         member_dir(E, k, mdir, sizeof mdir);
         params_text(k, &m, params, sizeof params);
@@ -727,6 +804,7 @@ int lavaflow_ensemble(int argc, char **argv)
     lf_context_destroy(&E.ctx);
     lf_heightmap_free(&E.terrain);
     free(E.grid);
+    free(E.raster.cum);
     if (status)
         fprintf(stderr, "lavaflow: %s\n", E.err[0] ? E.err : "failed");
     free(E.sets);

@@ -207,6 +207,7 @@ typedef struct lf_ensemble_desc {
     double grid_min_m[2], grid_max_m[2];         /* a grid of candidates from min to max ... */
     double grid_n[2];                            /* ... with this many points per axis (0: no grid) */
     lf_distribution rate_m3s, duration_s, viscosity_pas;
+    char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
 } lf_ensemble_desc;
 
 typedef struct lf_scene {

@@ -42,6 +42,7 @@ enum vtype {
     V_TIMES,      /* run.output_times_s */
     V_POINTS,     /* ensemble.vents: x:y, ... */
     V_DIST,       /* lf_distribution: a number, uniform A B or lognormal MEDIAN SIGMA */
+    V_PATH,       /* a file path (char[LF_PATH_MAX]), relative to the scene file */
 };
 
 /* The names of the enum values, indexed by value; [0] is the DEFAULT alias. */
@@ -251,6 +252,12 @@ static const keydef keys[] = {
             "of the candidates (this list and `grid_*`), drawn uniformly. No candidates: the "
             "vent stays where the scene puts it.",
      .also = "at most 256, inside the terrain"},
+    {S_ENSEMBLE, "vent_raster", V_PATH, offsetof(lf_ensemble_desc, vent_raster),
+     .doc = "a vent-probability raster instead of the candidates: a grid of the terrain's size "
+            "and cell (`.asc`, `.png`, or what GDAL reads) of weights ≥ 0 (NODATA: 0); each "
+            "member's vent lies in a cell drawn with probability proportional to its weight, "
+            "uniformly within it. A relative path is relative to the scene file.",
+     .also = "not with `vents` or `grid_n`; the terrain's size; weights ≥ 0, not all 0"},
     KS(grid_min_m, V_SIZE2, .def = 0, ANY, .unit = "m",
        .doc = "a grid of candidate vents: its south-west point (x y)."),
     KS(grid_max_m, V_SIZE2, .def = 0, ANY, .unit = "m",
@@ -302,6 +309,7 @@ static void set_default(const keydef *kd, void *base)
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
     case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
     case V_DIST: *(lf_distribution *)field = (lf_distribution){LF_DIST_FIXED, 0, 0}; break;
+    case V_PATH: ((char *)field)[0] = '\0'; break;
     case V_TIMES: {
         lf_run_desc *run = base;
         run->n_output_times = (int)LF_ARRAY_LEN(default_output_times);
@@ -706,6 +714,18 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
         return parse_points(p, where, v, (lf_ensemble_desc *)base);
     case V_DIST:
         return parse_dist(p, where, v, (lf_distribution *)field);
+    case V_PATH: {
+        size_t n = strlen(v);
+        if (n >= 2 && v[0] == '"' && v[n - 1] == '"') {
+            v[n - 1] = '\0';
+            v++;
+        }
+        int w = from_file && v[0] != '/' && p->dir[0] ? snprintf((char *)field, LF_PATH_MAX, "%s/%s", p->dir, v)
+                                                      : snprintf((char *)field, LF_PATH_MAX, "%s", v);
+        if (w < 0 || w >= LF_PATH_MAX)
+            return FAIL(p, "%s: path too long (limit %d bytes)", where, LF_PATH_MAX - 1);
+        return LF_SUCCESS;
+    }
     }
     return FAIL(p, "%s: internal error: bad key type", where);
 }
@@ -1270,6 +1290,8 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     }
     check(c, (e->grid_n[0] > 0) == (e->grid_n[1] > 0), "ensemble", "grid_n",
           "needs points on both axes (or 0 0)", e->grid_n[0] > 0 ? e->grid_n[1] : e->grid_n[0]);
+    check(c, !e->vent_raster[0] || (e->n_vents == 0 && e->grid_n[0] == 0), "ensemble", "vent_raster",
+          "replaces vents and grid_n: give one or the other", e->n_vents);
     if (have_extent) {
         for (int i = 0; !c->r && i < e->n_vents; i++)
             for (int a = 0; a < 2; a++)
@@ -1352,6 +1374,7 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_RATE_TABLE: snprintf(buf, len, "table"); break;
     case V_TIMES: snprintf(buf, len, "list"); break;
     case V_POINTS: snprintf(buf, len, "list"); break;
+    case V_PATH: snprintf(buf, len, "path"); break;
     case V_DIST: snprintf(buf, len, "distribution"); break;
     case V_SOURCE:
     case V_VISC:
@@ -1387,6 +1410,7 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_INTEG: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
     case V_RATE_TABLE:
     case V_POINTS:
+    case V_PATH:
     case V_DIST: snprintf(buf, len, "none"); break;
     case V_TIMES: {
         size_t used = snprintf(buf, len, "`");
@@ -1483,6 +1507,10 @@ void lf_scene_write_example(FILE *f)
             }
             if (kd->type == V_POINTS) {
                 fprintf(f, "; %s = 150:200, 250:200\n", kd->key);
+                continue;
+            }
+            if (kd->type == V_PATH) {
+                fprintf(f, "; %s = vents.asc\n", kd->key);
                 continue;
             }
             if (kd->type == V_DIST) {

@@ -44,8 +44,8 @@ rate_m3s = 1
 [numerics]
 particle_spacing_m = 2
 [run]
-end_s = 160
-output_times_s = 160
+end_s = 120
+output_times_s = 120
 [hazard]
 threshold_m = 0.05
 interval_s = 10

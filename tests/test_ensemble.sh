@@ -11,6 +11,9 @@
 #    byte-identical to those of an uninterrupted ensemble with the same seed;
 #  - --merge rebuilds the same maps; a resumed DIR made with another seed is
 #    refused with one line; bad ensemble keys are refused before any run;
+#  - a single `lavaflow run` with hazard outputs writes arrival_s, whose
+#    cells with a time are those of inundated = 1 and of max_thickness_m above
+#    the threshold, at sample times;
 #  - with a vent-probability raster every member's vent lies in a cell of
 #    non-zero weight; a raster of another size is refused.
 #   test_ensemble.sh LAVAFLOW
@@ -59,6 +62,30 @@ rate_m3s = uniform 1 3
 viscosity_pas = lognormal 300 0.3
 EOF
 S="$T/ens.ini"
+
+# lavaflow run with [hazard] outputs = on: the three fields, consistent with each other
+timeout -s KILL 60 "$LAVAFLOW" run "$S" --out "$T/run" --quiet --set hazard.outputs=on 2>"$T/run.err"
+rc=$?
+check "run with hazard outputs: exit 0 and the three hazard grids (rc $rc)" \
+    '[ $rc = 0 ] && [ -f "$T/run/arrival_s.asc" ] && [ -f "$T/run/max_thickness_m.asc" ] && [ -f "$T/run/inundated.asc" ]'
+python3 - "$T/run" 0.05 10 120 <<'EOF' || fail=1
+import sys
+d, thr, res, end = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
+g = lambda n: [l.split() for l in open('%s/%s.asc' % (d, n)).read().splitlines()[6:]]
+a, h, i = g('arrival_s'), g('max_thickness_m'), g('inundated')
+bad = n = 0
+for r in range(len(a)):
+    for c in range(len(a[0])):
+        arrived = a[r][c] != '-9999'
+        n += arrived
+        t = float(a[r][c])
+        # (the grids hold %.6g: a thickness at the threshold may print as it)
+        bad += (i[r][c] == '1') != arrived or (float(h[r][c]) >= thr if arrived else float(h[r][c]) <= thr) is False
+        bad += arrived and not (0 <= t <= end and (t % res == 0 or t == end))
+print('%s: run: inundated = arrived = max thickness above %g m, arrivals on the %g s samples; %d cells arrived, %d bad'
+      % ('ok' if bad == 0 and n > 0 else 'FAILED', thr, res, n, bad))
+sys.exit(bad != 0 or n == 0)
+EOF
 
 # A: uninterrupted
 timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/A" 2>"$T/A.err"

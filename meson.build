@@ -16,6 +16,8 @@ dl_dep = cc.find_library('dl', required : false)
 thread_dep = dependency('threads')
 vulkan_headers = dependency('vulkan')   # headers only: each lf_context loads its own entry points
 sdl2_dep = dependency('sdl2', required : get_option('viewer'))
+# GeoTIFF in and out (src/io/geotiff.c, the only file that includes GDAL).
+gdal_dep = dependency('gdal', required : get_option('gdal'))
 
 stb_inc = include_directories('/usr/include/stb')
 if not cc.has_header('stb_image.h', include_directories : stb_inc)
@@ -48,16 +50,21 @@ lf_sources = files(
   'src/io/terrain.c',
   'src/io/output.c',
 )
+lf_c_args = []
+if gdal_dep.found()
+  lf_sources += files('src/io/geotiff.c')
+  lf_c_args += '-DLF_HAVE_GDAL=1'
+endif
 
 lf_core = static_library('lavaflow', lf_sources, shader_headers,
   include_directories : [inc, stb_inc],
-  c_args : ['-DVK_NO_PROTOTYPES', '-fvisibility=hidden'],
-  dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep])
+  c_args : ['-DVK_NO_PROTOTYPES', '-fvisibility=hidden'] + lf_c_args,
+  dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep, gdal_dep])
 
 # What a host links: the library and include/lavaflow/lavaflow.h, nothing of src/.
 lavaflow_dep = declare_dependency(link_with : lf_core,
   include_directories : public_inc,
-  dependencies : [m_dep, dl_dep, thread_dep])
+  dependencies : [m_dep, dl_dep, thread_dep, gdal_dep.partial_dependency(links : true)])
 
 # Internal, on purpose: the library plus src/ and shaders/common headers
 # (struct lf_sim, the output writers, stb), for tools and tests that reach
@@ -65,7 +72,7 @@ lavaflow_dep = declare_dependency(link_with : lf_core,
 lavaflow_internal_dep = declare_dependency(link_with : lf_core,
   include_directories : [inc, stb_inc],
   compile_args : ['-DVK_NO_PROTOTYPES'],
-  dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep])
+  dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep, gdal_dep])
 
 # The CPU reference of the passes, for tests and the bench only: it is not
 # part of the shipped library.

@@ -3,10 +3,11 @@
 # configures and builds into ./build. Used by run_default.sh, test.sh and CI.
 # clang-14 and libclang-rt-14-dev (its ASan/UBSan runtimes and libFuzzer,
 # libclang_rt.fuzzer) are for the sanitizer and fuzz build that test.sh makes.
+# libgdal-dev: GeoTIFF terrains and outputs (meson's gdal feature finds it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PKGS="meson ninja-build pkg-config gcc libvulkan-dev libvulkan1 vulkan-validationlayers glslang-tools
-      libvulkan-volk-dev libsdl2-dev libstb-dev mesa-vulkan-drivers xvfb xauth"
+      libvulkan-volk-dev libsdl2-dev libstb-dev mesa-vulkan-drivers xvfb xauth libgdal-dev"
 SAN_PKGS="clang-14 libclang-rt-14-dev"
 missing() {
     local p out=""
@@ -28,5 +29,5 @@ if [ -n "$missing_main$missing_san" ]; then
     [ -z "$missing_san" ] ||
         DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing_san >/dev/null
 fi
-[ -f build/build.ninja ] || meson setup build --buildtype=debugoptimized >/dev/null
+[ -f build/build.ninja ] || meson setup build --buildtype=debugoptimized -Dgdal=enabled >/dev/null
 ninja -C build >/dev/null

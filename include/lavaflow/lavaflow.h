@@ -73,7 +73,8 @@ typedef enum lf_terrain_source {
     LF_TERRAIN_FLAT,
     LF_TERRAIN_PLANE,
     LF_TERRAIN_VOLCANO,
-    LF_TERRAIN_FILE, /* .png (8/16-bit grey) or .asc (ESRI ASCII grid) */
+    LF_TERRAIN_FILE, /* .png (8/16-bit grey), .asc (ESRI ASCII grid), or with GDAL a GeoTIFF
+                        or any single-band raster GDAL reads */
 } lf_terrain_source;
 
 typedef struct lf_terrain_desc {
@@ -141,7 +142,7 @@ typedef enum lf_velocity_model {
 typedef enum lf_integrator {
     LF_INTEGRATOR_DEFAULT = 0, /* = explicit */
     LF_INTEGRATOR_EXPLICIT,     /* explicit Euler: dt bounded by the diffusive limit l^2 / D */
-    LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (BiCGStab on the GPU): dt bounded by the advective CFL only; local only */
+    LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (BiCGStab on the GPU): dt bounded by the advective CFL only; local and green */
 } lf_integrator;
 
 typedef struct lf_numerics_desc {
@@ -165,11 +166,19 @@ typedef struct lf_effects_desc {
     bool solidify; /* needs thermal */
 } lf_effects_desc;
 
+/* The file format of the grid outputs (docs/FORMATS.md, "Outputs"). */
+typedef enum lf_grid_format {
+    LF_GRID_FORMAT_DEFAULT = 0, /* = asc */
+    LF_GRID_FORMAT_ASC,         /* ESRI ASCII grid, NAME.asc */
+    LF_GRID_FORMAT_TIF,         /* Float32 GeoTIFF with the terrain's CRS, NAME.tif; needs GDAL */
+} lf_grid_format;
+
 typedef struct lf_run_desc {
     double end_s;
     int n_output_times; /* explicit list, sorted ascending */
     double output_times_s[LF_MAX_OUTPUT_TIMES];
     double output_every_s; /* > 0: replaces the list */
+    lf_grid_format grid_format;
 } lf_run_desc;
 
 /* Per-run hazard fields (docs/FORMATS.md, "Hazard outputs"): sampled at
@@ -255,12 +264,18 @@ typedef struct lf_heightmap {
     double xll, yll; /* georeference of the south-west corner, kept for output only */
     double png_unit_m, png_offset_m; /* a PNG source's grey-level scale (0: not a PNG), for output */
     float *z;        /* nx * ny, owned; NAN marks NODATA */
+    char *crs;       /* owned, or NULL (unknown): the CRS of xll, yll, for output only, as OGC
+                        WKT (a DEM read through GDAL) or "EPSG:n" (a PNG sidecar's "epsg") */
 } lf_heightmap;
 
 /* Builds the scene's terrain (procedural or from file). */
 LF_API lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out,
                                   char *err, size_t err_len);
 LF_API void lf_heightmap_free(lf_heightmap *hm);
+
+/* Whether this build reads and writes rasters through GDAL (GeoTIFF and the
+ * other formats GDAL reads as terrain; GeoTIFF grid outputs). */
+LF_API bool lf_have_gdal(void);
 
 /* lf_scene_validate, with the vents and the particle spacing checked against
  * the heightmap the simulation gets (nx * cell_m by ny * cell_m), whatever the

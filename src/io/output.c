@@ -3,6 +3,7 @@
  * temporary name and renamed into place when complete, and the ASC / CSV
  * writers.
  */
+#include <ctype.h>
 #include <errno.h>
 #include <inttypes.h>
 #include <math.h>
@@ -11,6 +12,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "io/geotiff.h"
 #include "io/output.h"
 #include "util.h"
 
@@ -93,13 +95,14 @@ static int find_file(const lf_outdir *od, const char *name)
     return -1;
 }
 
-FILE *lf_outdir_create(lf_outdir *od, const char *name, bool rewrite, char *err, size_t err_len)
+const char *lf_outdir_reserve(lf_outdir *od, const char *name, bool rewrite, char *err,
+                              size_t err_len)
 {
     if (!od->dir[0] || !name[0] || strchr(name, '/') || name[0] == '.') {
         lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: bad output file name", name);
         return NULL;
     }
-    if (od->open) {
+    if (od->open || od->tmp_open) {
         lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s/%s: another output file is still open", od->dir, name);
         return NULL;
     }
@@ -113,13 +116,21 @@ FILE *lf_outdir_create(lf_outdir *od, const char *name, bool rewrite, char *err,
         lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: output path too long", name);
         return NULL;
     }
+    od->tmp_open = 1; /* from here a signal may unlink it, whoever creates it */
+    return od->tmp;
+}
+
+FILE *lf_outdir_create(lf_outdir *od, const char *name, bool rewrite, char *err, size_t err_len)
+{
+    if (!lf_outdir_reserve(od, name, rewrite, err, err_len))
+        return NULL;
     FILE *f = fopen(od->tmp, "w");
     if (!f) {
+        od->tmp_open = 0;
         lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create: %s", od->tmp, strerror(errno));
         return NULL;
     }
     od->open = f;
-    od->tmp_open = 1;
     return f;
 }
 
@@ -139,6 +150,19 @@ lf_result lf_outdir_close(lf_outdir *od, FILE *f, const char *name, char *err, s
         unlink(od->tmp);
         return lf_fail(err, err_len, LF_ERROR_IO, "%s/%s: write error: %s", od->dir, name, strerror(e));
     }
+    return lf_outdir_commit(od, name, true, err, err_len);
+}
+
+lf_result lf_outdir_commit(lf_outdir *od, const char *name, bool ok, char *err, size_t err_len)
+{
+    if (!od->tmp_open || od->open)
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s/%s: not the reserved output file", od->dir, name);
+    if (!ok) {
+        od->tmp_open = 0;
+        unlink(od->tmp);
+        return LF_SUCCESS;
+    }
+    int e;
     char to[LF_PATH_MAX + 320];
     snprintf(to, sizeof to, "%s/%s", od->dir, name);
     int i = find_file(od, name);
@@ -185,6 +209,8 @@ void lf_outdir_finish(lf_outdir *od, int *n_files)
     if (od->open) { /* a caller's bug: never leave the temporary file behind */
         fclose(od->open);
         od->open = NULL;
+    }
+    if (od->tmp_open) {
         od->tmp_open = 0;
         unlink(od->tmp);
     }
@@ -198,6 +224,8 @@ void lf_outdir_abort(lf_outdir *od)
     if (od->open) {
         fclose(od->open);
         od->open = NULL;
+    }
+    if (od->tmp_open) {
         od->tmp_open = 0;
         unlink(od->tmp);
     }
@@ -208,6 +236,54 @@ void lf_outdir_abort(lf_outdir *od)
 }
 
 /* ---------------------------------------------------------------- writers */
+
+lf_georef lf_heightmap_georef(const lf_heightmap *hm)
+{
+    return (lf_georef){.xll = hm->xll, .yll = hm->yll, .cell_m = hm->cell_m, .crs = hm->crs};
+}
+
+static bool ends_with_ci(const char *s, const char *ext)
+{
+    size_t n = strlen(s), m = strlen(ext);
+    if (n < m)
+        return false;
+    for (size_t i = 0; i < m; i++)
+        if (tolower((unsigned char)s[n - m + i]) != ext[i])
+            return false;
+    return true;
+}
+
+bool lf_grid_name_is_tif(const char *name)
+{
+    return ends_with_ci(name, ".tif") || ends_with_ci(name, ".tiff");
+}
+
+lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx, int ny,
+                        const lf_georef *g, char *err, size_t err_len)
+{
+    if (!lf_grid_name_is_tif(name)) {
+        FILE *f = lf_outdir_create(od, name, false, err, err_len);
+        if (!f)
+            return LF_ERROR_IO;
+        lf_write_asc(f, z, nx, ny, g->cell_m, g->xll, g->yll, LF_NODATA_VALUE);
+        return lf_outdir_close(od, f, name, err, err_len);
+    }
+#ifdef LF_HAVE_GDAL
+    const char *tmp = lf_outdir_reserve(od, name, false, err, err_len);
+    if (!tmp)
+        return LF_ERROR_INVALID_ARGUMENT;
+    char what[LF_PATH_MAX + 320];
+    snprintf(what, sizeof what, "%s/%s", od->dir, name);
+    lf_result r = lf_gdal_write_tif(tmp, what, z, nx, ny, g->cell_m, g->xll, g->yll,
+                                    LF_NODATA_VALUE, g->crs, err, err_len);
+    lf_result c = lf_outdir_commit(od, name, r == LF_SUCCESS, r ? NULL : err, r ? 0 : err_len);
+    return r ? r : c;
+#else
+    (void)z, (void)nx, (void)ny, (void)g;
+    return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                   "%s/%s: GeoTIFF needs a build with GDAL (meson -Dgdal=enabled)", od->dir, name);
+#endif
+}
 
 static lf_result stream_result(FILE *f)
 {

@@ -1,7 +1,7 @@
 /*
  * Output files (internal to the library and its tools): an output directory
- * whose every file appears whole or not at all, and the writers for the ESRI
- * ASCII grids and CSV tables of docs/FORMATS.md.
+ * whose every file appears whole or not at all, and the writers for the grids
+ * (ESRI ASCII, GeoTIFF through GDAL) and CSV tables of docs/FORMATS.md.
  */
 #ifndef LF_IO_OUTPUT_H
 #define LF_IO_OUTPUT_H
@@ -40,6 +40,16 @@ FILE *lf_outdir_create(lf_outdir *od, const char *name, bool rewrite, char *err,
  * is removed and DIR/NAME is left as it was. */
 lf_result lf_outdir_close(lf_outdir *od, FILE *f, const char *name, char *err, size_t err_len);
 
+/* For writers that open files by name themselves (GDAL): returns the
+ * temporary path for NAME, to be written and then passed to lf_outdir_commit,
+ * with lf_outdir_create's checks; NULL with err filled on failure. */
+const char *lf_outdir_reserve(lf_outdir *od, const char *name, bool rewrite, char *err,
+                              size_t err_len);
+
+/* Renames the reserved temporary file into place as NAME when ok, else (or if
+ * that fails) removes it. */
+lf_result lf_outdir_commit(lf_outdir *od, const char *name, bool ok, char *err, size_t err_len);
+
 /* Async-signal-safe: removes the open file's temporary file, if any. */
 void lf_outdir_unlink_tmp(lf_outdir *od);
 
@@ -51,6 +61,27 @@ void lf_outdir_finish(lf_outdir *od, int *n_files);
  * directories that lf_outdir_open created if they are still empty, and frees
  * od. Files already renamed into place stay. Safe on a zeroed or finished od. */
 void lf_outdir_abort(lf_outdir *od);
+
+/* Where a grid output lies: its south-west corner and square cell (the
+ * terrain's), and its CRS (lf_heightmap.crs: WKT, "EPSG:n", or NULL). */
+typedef struct lf_georef {
+    double xll, yll, cell_m;
+    const char *crs;
+} lf_georef;
+
+/* The georeference of grids on hm's cells. */
+lf_georef lf_heightmap_georef(const lf_heightmap *hm);
+
+/* Whether NAME is written as a GeoTIFF (it ends in .tif or .tiff). */
+bool lf_grid_name_is_tif(const char *name);
+
+/* Writes a grid (row 0 south, NAN = NODATA, written as LF_NODATA_VALUE) to
+ * DIR/NAME, whole or not at all: a Float32 GeoTIFF with g's geotransform and
+ * CRS when NAME ends in .tif or .tiff (a build without GDAL refuses it), else
+ * an ESRI ASCII grid (lf_write_asc; no CRS). NAME must not have been written
+ * before in this run. */
+lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx, int ny,
+                        const lf_georef *g, char *err, size_t err_len);
 
 /* ESRI ASCII grid: ncols, nrows, xllcorner, yllcorner, cellsize, NODATA_value,
  * then ny rows north to south, values %.6g; NAN cells are written as nodata.

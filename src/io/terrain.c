@@ -1,7 +1,8 @@
 /*
  * Terrain heightmaps: the procedural ones (flat, plane, volcano) and the file
  * loaders (PNG 8/16-bit grey via stb_image, with an optional JSON sidecar; ESRI
- * ASCII grid). Every loader returns row 0 = SOUTH (files store north first).
+ * ASCII grid; with GDAL, GeoTIFF and any single-band raster GDAL reads, in
+ * geotiff.c). Every loader returns row 0 = SOUTH (files store north first).
  */
 #include <ctype.h>
 #include <errno.h>
@@ -12,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/geotiff.h"
 #include "util.h"
 
 #define STBI_ONLY_PNG
@@ -45,7 +47,17 @@ void lf_heightmap_free(lf_heightmap *hm)
     if (!hm)
         return;
     free(hm->z);
+    free(hm->crs);
     memset(hm, 0, sizeof *hm);
+}
+
+bool lf_have_gdal(void)
+{
+#ifdef LF_HAVE_GDAL
+    return true;
+#else
+    return false;
+#endif
 }
 
 static lf_result alloc_grid(lf_heightmap *hm, int nx, int ny, double cell, const char *what,
@@ -220,8 +232,8 @@ static bool json_number(const char *text, const char *key, double *out)
 
 typedef struct sidecar {
     bool found;
-    double cell_m, unit_m, offset_m, west, south, width, height;
-    bool has_cell, has_unit, has_offset, has_west, has_south, has_width, has_height;
+    double cell_m, unit_m, offset_m, west, south, width, height, epsg;
+    bool has_cell, has_unit, has_offset, has_west, has_south, has_width, has_height, has_epsg;
 } sidecar;
 
 /* foo.png -> foo.json, if it exists. A sidecar that exists but cannot be read is an error. */
@@ -260,7 +272,11 @@ static lf_result read_sidecar(const char *png_path, sidecar *sc, char *err, size
     sc->has_south = json_number(text, "south_northing_m", &sc->south);
     sc->has_width = json_number(text, "width", &sc->width);
     sc->has_height = json_number(text, "height", &sc->height);
+    sc->has_epsg = json_number(text, "epsg", &sc->epsg);
     free(text);
+    if (sc->has_epsg && !(sc->epsg == floor(sc->epsg) && sc->epsg >= 1 && sc->epsg < 1e9))
+        return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                       "%s: epsg must be a whole EPSG code (got %g)", path, sc->epsg);
     if ((sc->has_cell && !(sc->cell_m > 0)) || (sc->has_unit && !(sc->unit_m > 0)))
         return lf_fail(err, err_len, LF_ERROR_FORMAT,
                        "%s: cell_size_m and height_unit_m must be > 0", path);
@@ -382,6 +398,14 @@ static lf_result load_png(const lf_terrain_desc *d, lf_heightmap *hm, char *err,
     stbi_image_free(pix);
     hm->xll = sc.has_west ? sc.west : 0.0;
     hm->yll = sc.has_south ? sc.south : 0.0;
+    if (sc.has_epsg) {
+        hm->crs = malloc(24);
+        if (!hm->crs) {
+            lf_heightmap_free(hm);
+            return lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "%s: out of memory", path);
+        }
+        snprintf(hm->crs, 24, "EPSG:%.0f", sc.epsg);
+    }
     hm->png_unit_m = unit;
     hm->png_offset_m = offset;
     return LF_SUCCESS;
@@ -559,6 +583,16 @@ static bool has_ext(const char *path, const char *ext)
     return true;
 }
 
+#ifdef LF_HAVE_GDAL
+/* Whether the file name (after the last '/') has an extension. */
+static bool has_extension(const char *path)
+{
+    const char *base = strrchr(path, '/');
+    const char *dot = strrchr(base ? base + 1 : path, '.');
+    return dot && dot[1];
+}
+#endif
+
 lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out, char *err,
                            size_t err_len)
 {
@@ -591,8 +625,21 @@ lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out, char 
             return load_png(desc, out, err, err_len);
         if (has_ext(desc->path, ".asc"))
             return load_asc(desc->path, out, err, err_len);
+#ifdef LF_HAVE_GDAL
+        if (has_extension(desc->path))
+            return lf_gdal_read_dem(desc->path, desc->cell_m > 0 ? desc->cell_m : 1.0, GRID_MIN,
+                                    GRID_MAX, out, err, err_len);
         return lf_fail(err, err_len, LF_ERROR_FORMAT,
-                       "%s: unknown terrain file type (expected .png or .asc)", desc->path);
+                       "%s: unknown terrain file type (no extension)", desc->path);
+#else
+        if (has_ext(desc->path, ".tif") || has_ext(desc->path, ".tiff"))
+            return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                           "%s: GeoTIFF needs a build with GDAL (meson -Dgdal=enabled)",
+                           desc->path);
+        return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                       "%s: unknown terrain file type (expected .png or .asc; other rasters "
+                       "need a build with GDAL)", desc->path);
+#endif
     }
     return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "terrain: unknown source %d",
                    (int)desc->source);

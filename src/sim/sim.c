@@ -609,6 +609,7 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
     sim->scene = *desc->scene;
     lf_scene_resolve(&sim->scene); /* the scene's zero-means-default values, as setup_params reads them */
     sim->terrain = *desc->terrain;
+    sim->terrain.crs = NULL; /* the host's; the simulation needs no CRS */
     size_t n = (size_t)sim->terrain.nx * sim->terrain.ny;
     sim->terrain.z = malloc(n * sizeof(float));
     lf_result r = LF_ERROR_OUT_OF_MEMORY;

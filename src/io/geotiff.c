@@ -1,0 +1,258 @@
+/*
+ * Rasters through GDAL's C API: DEMs in, Float32 GeoTIFF grids out. The only
+ * file of the library that includes GDAL. GDAL's messages are caught by an
+ * error handler pushed for the duration of each call (GDAL keeps handlers
+ * per thread) and returned as the one-line error; GDAL itself prints nothing.
+ */
+#include <errno.h>
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <cpl_string.h>
+#include <gdal.h>
+#include <ogr_srs_api.h>
+
+#include "io/geotiff.h"
+#include "util.h"
+
+typedef struct gdal_errors {
+    bool failed;
+    char msg[256]; /* the first failure's message, on one line */
+} gdal_errors;
+
+static void CPL_STDCALL catch_error(CPLErr cls, CPLErrorNum num, const char *msg)
+{
+    (void)num;
+    gdal_errors *e = CPLGetErrorHandlerUserData();
+    if (!e || cls < CE_Failure || e->failed)
+        return;
+    e->failed = true;
+    snprintf(e->msg, sizeof e->msg, "%s", msg ? msg : "unknown GDAL error");
+    for (char *p = e->msg; *p; p++)
+        if (*p == '\n' || *p == '\r')
+            *p = ' ';
+}
+
+static void gdal_begin(gdal_errors *e)
+{
+    static bool registered; /* GDALAllRegister is idempotent; this only skips the work */
+    memset(e, 0, sizeof *e);
+    if (!registered) {
+        GDALAllRegister();
+        registered = true;
+    }
+    CPLPushErrorHandlerEx(catch_error, e);
+    /* No .aux.xml beside the files read or written. */
+    CPLSetThreadLocalConfigOption("GDAL_PAM_ENABLED", "NO");
+}
+
+static void gdal_end(void)
+{
+    CPLSetThreadLocalConfigOption("GDAL_PAM_ENABLED", NULL);
+    CPLPopErrorHandler();
+}
+
+static const char *reason(const gdal_errors *e, const char *fallback)
+{
+    return e->failed && e->msg[0] ? e->msg : fallback;
+}
+
+/* The dataset's CRS as WKT2, malloc'd; NULL if it has none. */
+static char *crs_wkt(GDALDatasetH ds)
+{
+    OGRSpatialReferenceH srs = GDALGetSpatialRef(ds);
+    if (!srs)
+        return NULL;
+    char *wkt = NULL;
+    const char *const opts[] = {"FORMAT=WKT2_2019", NULL};
+    if (OSRExportToWktEx(srs, &wkt, opts) != OGRERR_NONE || !wkt) {
+        CPLFree(wkt);
+        return NULL;
+    }
+    size_t n = strlen(wkt) + 1;
+    char *copy = malloc(n);
+    if (copy)
+        memcpy(copy, wkt, n);
+    CPLFree(wkt);
+    return copy;
+}
+
+lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int grid_max,
+                           lf_heightmap *hm, char *err, size_t err_len)
+{
+    memset(hm, 0, sizeof *hm);
+    FILE *probe = fopen(path, "rb");
+    if (!probe)
+        return lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    fclose(probe);
+
+    gdal_errors e;
+    gdal_begin(&e);
+    lf_result r = LF_SUCCESS;
+    double *row = NULL;
+    GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_RASTER | GDAL_OF_READONLY, NULL, NULL, NULL);
+    if (!ds) {
+        r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a raster GDAL can read: %s", path,
+                    reason(&e, "format not recognised"));
+        goto done;
+    }
+    int bands = GDALGetRasterCount(ds);
+    if (bands != 1) {
+        r = lf_fail(err, err_len, LF_ERROR_FORMAT,
+                    "%s: %d bands: a DEM must have exactly one band", path, bands);
+        goto done;
+    }
+    int nx = GDALGetRasterXSize(ds), ny = GDALGetRasterYSize(ds);
+    if (nx < grid_min || ny < grid_min || nx > grid_max || ny > grid_max) {
+        r = lf_fail(err, err_len, LF_ERROR_LIMIT,
+                    "%s: grid %d x %d outside the supported %d..%d cells per side", path, nx,
+                    ny, grid_min, grid_max);
+        goto done;
+    }
+    double gt[6];
+    double cell = cell_m, xll = 0, yll = 0;
+    if (GDALGetGeoTransform(ds, gt) == CE_None) {
+        if (gt[2] != 0 || gt[4] != 0 || !(gt[5] < 0) || !(gt[1] > 0)) {
+            r = lf_fail(err, err_len, LF_ERROR_FORMAT,
+                        "%s: geotransform (%g, %g, %g, %g, %g, %g) is not north-up: rotated, "
+                        "sheared or flipped rasters are not supported", path, gt[0], gt[1],
+                        gt[2], gt[3], gt[4], gt[5]);
+            goto done;
+        }
+        if (fabs(gt[1] + gt[5]) > 1e-9 * gt[1]) {
+            r = lf_fail(err, err_len, LF_ERROR_FORMAT,
+                        "%s: cells of %g x %g: lavaflow needs square cells", path, gt[1],
+                        -gt[5]);
+            goto done;
+        }
+        cell = gt[1];
+        xll = gt[0];
+        yll = gt[3] + ny * gt[5];
+    }
+    e.failed = false; /* a missing geotransform is not an error */
+
+    GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+    int has_nodata = 0, has_scale = 0, has_offset = 0;
+    double nodata = GDALGetRasterNoDataValue(band, &has_nodata);
+    double scale = GDALGetRasterScale(band, &has_scale);
+    double offset = GDALGetRasterOffset(band, &has_offset);
+    if (!has_scale || !(scale != 0) || !isfinite(scale))
+        scale = 1;
+    if (!has_offset || !isfinite(offset))
+        offset = 0;
+    hm->z = malloc((size_t)nx * (size_t)ny * sizeof *hm->z);
+    row = malloc((size_t)nx * sizeof *row);
+    if (!hm->z || !row) {
+        r = lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "%s: out of memory for %d x %d grid",
+                    path, nx, ny);
+        goto done;
+    }
+    for (int j = 0; j < ny; j++) { /* file row 0 is north */
+        if (GDALRasterIO(band, GF_Read, 0, j, nx, 1, row, nx, 1, GDT_Float64, 0, 0) != CE_None ||
+            e.failed) {
+            r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: cannot read row %d: %s", path, j,
+                        reason(&e, "read error"));
+            goto done;
+        }
+        float *dst = hm->z + (size_t)(ny - 1 - j) * (size_t)nx;
+        for (int i = 0; i < nx; i++) {
+            double v = row[i];
+            if (isnan(v) || (has_nodata && v == nodata)) {
+                dst[i] = NAN;
+                continue;
+            }
+            v = offset + scale * v;
+            if (!(fabs(v) <= FLT_MAX)) {
+                r = lf_fail(err, err_len, LF_ERROR_FORMAT,
+                            "%s: row %d column %d: %g is outside the float range", path, j, i, v);
+                goto done;
+            }
+            dst[i] = (float)v;
+        }
+    }
+    hm->nx = nx;
+    hm->ny = ny;
+    hm->cell_m = cell;
+    hm->xll = xll;
+    hm->yll = yll;
+    hm->crs = crs_wkt(ds);
+done:
+    free(row);
+    if (ds)
+        GDALClose(ds);
+    gdal_end();
+    if (r)
+        lf_heightmap_free(hm);
+    return r;
+}
+
+lf_result lf_gdal_write_tif(const char *path, const char *what, const float *grid, int nx,
+                            int ny, double cell_m, double xll, double yll, double nodata,
+                            const char *crs, char *err, size_t err_len)
+{
+    gdal_errors e;
+    gdal_begin(&e);
+    lf_result r = LF_SUCCESS;
+    float *row = NULL;
+    char **opts = NULL;
+    GDALDatasetH ds = NULL;
+    OGRSpatialReferenceH srs = NULL;
+    GDALDriverH drv = GDALGetDriverByName("GTiff");
+    if (!drv) {
+        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: this GDAL has no GTiff driver", what);
+        goto done;
+    }
+    if (crs && crs[0]) {
+        srs = OSRNewSpatialReference(NULL);
+        if (!srs || OSRSetFromUserInput(srs, crs) != OGRERR_NONE) {
+            r = lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: CRS not understood: %s",
+                        what, reason(&e, "bad definition"));
+            goto done;
+        }
+    }
+    opts = CSLSetNameValue(opts, "COMPRESS", "DEFLATE");
+    opts = CSLSetNameValue(opts, "PREDICTOR", "3"); /* floating-point predictor */
+    ds = GDALCreate(drv, path, nx, ny, 1, GDT_Float32, opts);
+    if (!ds) {
+        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create: %s", what,
+                    reason(&e, "GDALCreate failed"));
+        goto done;
+    }
+    double gt[6] = {xll, cell_m, 0, yll + ny * cell_m, 0, -cell_m};
+    GDALSetGeoTransform(ds, gt);
+    if (srs)
+        GDALSetSpatialRef(ds, srs);
+    GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+    GDALSetRasterNoDataValue(band, nodata);
+    row = malloc((size_t)nx * sizeof *row);
+    if (!row) {
+        r = lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "%s: out of memory", what);
+        goto done;
+    }
+    for (int j = 0; j < ny && !e.failed; j++) { /* file row 0 is north */
+        const float *src = grid + (size_t)(ny - 1 - j) * (size_t)nx;
+        for (int i = 0; i < nx; i++)
+            row[i] = isfinite(src[i]) ? src[i] : (float)nodata;
+        if (GDALRasterIO(band, GF_Write, 0, j, nx, 1, row, nx, 1, GDT_Float32, 0, 0) != CE_None)
+            break;
+    }
+    GDALClose(ds); /* flushes: a full disk shows up here */
+    ds = NULL;
+    if (e.failed)
+        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: write error: %s", what,
+                    reason(&e, "GDAL failed"));
+done:
+    if (ds)
+        GDALClose(ds);
+    if (srs)
+        OSRDestroySpatialReference(srs);
+    CSLDestroy(opts);
+    free(row);
+    gdal_end();
+    return r;
+}

@@ -9,6 +9,7 @@
 #  - an ensemble stopped by SIGTERM part-way exits 143 with one line, leaves
 #    no map and no temporary file, and run again resumes: its maps are
 #    byte-identical to those of an uninterrupted ensemble with the same seed;
+#  - --jobs 2 (two worker processes) gives the same maps;
 #  - --merge rebuilds the same maps; a resumed DIR made with another seed is
 #    refused with one line; bad ensemble keys are refused before any run;
 #  - a single `lavaflow run` with hazard outputs writes arrival_s, whose
@@ -164,6 +165,14 @@ check "resumed: maps byte-identical to the uninterrupted ensemble's (same seed)"
     'cmp -s "$T/A/probability.asc" "$T/B/probability.asc" && cmp -s "$T/A/arrival_p50.asc" "$T/B/arrival_p50.asc"'
 check "resumed: members.csv equal but for the wall time" \
     'cmp -s <(cut -d, -f1-8 "$T/A/members.csv") <(cut -d, -f1-8 "$T/B/members.csv")'
+
+# --jobs 2: the members in two worker processes give the same maps
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/J" --jobs 2 2>"$T/J.err"
+rc=$?
+check "--jobs 2: exit 0, a progress line per member (rc $rc)" \
+    '[ $rc = 0 ] && [ "$(grep -c "members [0-9]*/20 done" "$T/J.err")" = 20 ]'
+check "--jobs 2: maps byte-identical to one process's" \
+    'cmp -s "$T/A/probability.asc" "$T/J/probability.asc" && cmp -s "$T/A/arrival_p50.asc" "$T/J/arrival_p50.asc"'
 
 # refusals: one line, exit 1
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --seed 8 2>"$T/seed.err"

@@ -29,6 +29,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -43,7 +44,8 @@
 #define CSV_HEADER "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,volume_m3,inundated_m2,wall_s\n"
 
 static const char ensemble_usage[] =
-    "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--set SECTION.KEY=VALUE]... [--quiet]\n"
+    "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--set SECTION.KEY=VALUE]...\n"
+    "                         [--quiet]\n"
     "       lavaflow ensemble --merge DIR [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
@@ -54,6 +56,7 @@ static const char ensemble_usage[] =
     "  --out DIR              ensemble directory (created if needed)\n"
     "  --members N            = --set ensemble.members=N\n"
     "  --seed S               = --set ensemble.seed=S\n"
+    "  --jobs J               run the members in J worker processes (default 1)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
     "  --quiet                no progress lines\n"
     "\n"
@@ -254,6 +257,8 @@ typedef struct ens {
     lf_outdir out;    /* DIR */
     lf_outdir member; /* DIR/members/NNNN */
     vent_cdf raster;  /* [ensemble] vent_raster, or cum = NULL */
+    uint32_t jobs;    /* --jobs: worker processes */
+    bool quiet_fail;  /* a worker printed the error line */
     lf_context *ctx;
     lf_sim *sim;
     float *grid;
@@ -292,8 +297,11 @@ static bool read_marker(const char *mdir, char *row, size_t len)
     return ok;
 }
 
-static int write_member_grid(ens *E, const char *name)
+/* A member raster BASE.asc. */
+static int write_member_grid(ens *E, const char *base)
 {
+    char name[64];
+    snprintf(name, sizeof name, "%s.asc", base);
     FILE *f = lf_outdir_create(&E->member, name, false, E->err, sizeof E->err);
     if (!f)
         return 1;
@@ -342,10 +350,10 @@ static int run_member(ens *E, uint32_t k, const member_params *m, const char *md
     if (lf_outdir_open(&E->member, mdir, E->err, sizeof E->err))
         return 1;
     signal_outdir[1] = &E->member;
-    if (read_member_field(E, LF_FIELD_ARRIVAL, "reading the arrival times") || write_member_grid(E, "arrival_s.asc") ||
+    if (read_member_field(E, LF_FIELD_ARRIVAL, "reading the arrival times") || write_member_grid(E, "arrival_s") ||
         read_member_field(E, LF_FIELD_MAX_THICKNESS, "reading the maximum thickness") ||
-        write_member_grid(E, "max_thickness_m.asc") ||
-        read_member_field(E, LF_FIELD_INUNDATED, "reading the inundation") || write_member_grid(E, "inundated.asc"))
+        write_member_grid(E, "max_thickness_m") ||
+        read_member_field(E, LF_FIELD_INUNDATED, "reading the inundation") || write_member_grid(E, "inundated"))
         return 1;
     double area = 0;
     for (size_t c = 0; c < E->cells; c++)
@@ -384,11 +392,11 @@ static int cmp_float(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* A member raster: an ESRI ASCII grid of nx x ny cells (NODATA as NAN). */
-static int read_raster(ens *E, const char *mdir, const char *name, int nx, int ny, lf_heightmap *hm)
+/* A member raster BASE.EXT of nx x ny cells (NODATA as NAN). */
+static int read_raster(ens *E, const char *mdir, const char *base, const char *ext, int nx, int ny, lf_heightmap *hm)
 {
     lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
-    snprintf(d.path, sizeof d.path, "%s/%s", mdir, name);
+    snprintf(d.path, sizeof d.path, "%s/%s.%s", mdir, base, ext);
     if (lf_terrain_build(&d, hm, E->err, sizeof E->err))
         return 1;
     if (nx && (hm->nx != nx || hm->ny != ny)) {
@@ -399,8 +407,11 @@ static int read_raster(ens *E, const char *mdir, const char *name, int nx, int n
     return 0;
 }
 
-static int write_map(ens *E, const char *name, const float *grid, const lf_heightmap *geo)
+/* A map BASE.EXT on the members' grid, with their georeference. */
+static int write_map(ens *E, const char *base, const char *ext, const float *grid, const lf_heightmap *geo)
 {
+    char name[64];
+    snprintf(name, sizeof name, "%s.%s", base, ext);
     FILE *f = lf_outdir_create(&E->out, name, true, E->err, sizeof E->err);
     if (!f)
         return 1;
@@ -456,14 +467,18 @@ static int merge(ens *E, uint32_t *n_merged)
     qsort(done, n, sizeof *done, cmp_done);
 
     lf_heightmap geo = { 0 }, a = { 0 }, in = { 0 };
+    const char *ext = "asc"; /* the maps' format: the first member's */
     uint32_t *count = NULL;
     float *arr = NULL, *prob = NULL, *p50 = NULL, *vals = NULL;
     size_t cells = 0;
     for (size_t i = 0; i < n && !rc; i++) {
         char mdir[LF_PATH_MAX + 32];
         member_dir(E, done[i].k, mdir, sizeof mdir);
-        rc = read_raster(E, mdir, "inundated.asc", geo.nx, geo.ny, &in) ||
-             read_raster(E, mdir, "arrival_s.asc", in.nx, in.ny, &a);
+        const char *mext = "asc";
+        if (i == 0)
+            ext = mext;
+        rc = read_raster(E, mdir, "inundated", mext, geo.nx, geo.ny, &in) ||
+             read_raster(E, mdir, "arrival_s", mext, in.nx, in.ny, &a);
         if (!rc && i == 0) {
             geo = in;
             in.z = NULL;
@@ -501,7 +516,7 @@ static int merge(ens *E, uint32_t *n_merged)
         p50[c] = m % 2 ? vals[m / 2] : (float)(0.5 * ((double)vals[m / 2 - 1] + (double)vals[m / 2]));
     }
     if (!rc)
-        rc = write_map(E, "probability.asc", prob, &geo) || write_map(E, "arrival_p50.asc", p50, &geo);
+        rc = write_map(E, "probability", ext, prob, &geo) || write_map(E, "arrival_p50", ext, p50, &geo);
     if (!rc) {
         FILE *f = lf_outdir_create(&E->out, "members.csv", true, E->err, sizeof E->err);
         rc = !f;
@@ -570,6 +585,193 @@ static int load_vent_raster(ens *E)
     return rc;
 }
 
+/* Marks the members already complete in DIR, after checking that their
+ * parameters are the ones this scene and seed give. */
+static int check_complete(ens *E, uint32_t N, bool *done, uint32_t *n_done)
+{
+    for (uint32_t k = 0; k < N; k++) {
+        member_params m = sample_member(&E->scene, &E->raster, k);
+        char mdir[LF_PATH_MAX + 32], row[1024], params[512];
+        member_dir(E, k, mdir, sizeof mdir);
+        params_text(k, &m, params, sizeof params);
+        if (!read_marker(mdir, row, sizeof row))
+            continue;
+        size_t pl = strlen(params);
+        if (strncmp(row, params, pl) || row[pl] != ',') {
+            snprintf(E->err, sizeof E->err,
+                     "%s/" MARKER ": made with other parameters (%s) than this scene and seed give (%s)", mdir, row,
+                     params);
+            return 1;
+        }
+        done[k] = true;
+        ++*n_done;
+    }
+    return 0;
+}
+
+static void progress_line(uint32_t n_done, uint32_t N, uint32_t skipped, double wall0)
+{
+    uint32_t ran = n_done - skipped;
+    double el = tool_now_s() - wall0, rate = el > 0 ? 60.0 * ran / el : 0;
+    fprintf(stderr, "lavaflow: members %u/%u done (%u resumed), %.1f members/min, ETA %.0f s\n", n_done, N, skipped,
+            rate, rate > 0 ? 60.0 * (N - n_done) / rate : 0.0);
+}
+
+static void interrupted_line(ens *E, const char *when, uint32_t k, uint32_t n_done, uint32_t N)
+{
+    char what[64] = "";
+    if (when)
+        snprintf(what, sizeof what, " %s member %u", when, k);
+    snprintf(E->err, sizeof E->err,
+             "interrupted by %s%s; %u of %u members complete in %s (run it again to resume, or lavaflow ensemble "
+             "--merge %s)",
+             signal_name(got_signal), what, n_done, N, E->dir, E->dir);
+}
+
+/* Runs the incomplete members first, first + stride, ... in this process,
+ * on one Vulkan context. 0, 1 on an error, 128 + the signal number when one
+ * stopped it (E->err then holds the line). */
+static int run_members(ens *E, uint32_t N, const bool *done, uint32_t first, uint32_t stride, uint32_t skipped,
+                       bool progress)
+{
+    uint32_t ran = 0;
+    double wall0 = tool_now_s();
+    for (uint32_t k = first; k < N; k += stride) {
+        if (done[k])
+            continue;
+        member_params m = sample_member(&E->scene, &E->raster, k);
+        char mdir[LF_PATH_MAX + 32];
+        member_dir(E, k, mdir, sizeof mdir);
+        if (!E->ctx) {
+            lf_context_desc cd = { .log = tool_log_cb, .log_user = &E->log, .log_level = LF_LOG_WARN };
+            tool_lavapipe_threads();
+            lf_result r = lf_context_create(&cd, &E->ctx);
+            if (r)
+                return lib_fail(E, r, "Vulkan");
+            tool_flush_pending(&E->log);
+        }
+        int s = run_member(E, k, &m, mdir);
+        if (s < 0 || (s == 0 && got_signal)) {
+            interrupted_line(E, s < 0 ? "during" : "after", k, skipped + ran + (s == 0), N);
+            return 128 + got_signal;
+        }
+        if (s)
+            return 1;
+        ran++;
+        if (progress)
+            progress_line(skipped + ran, N, skipped, wall0);
+    }
+    return 0;
+}
+
+/* --jobs J: J worker processes, worker j running members j, j + J, ...,
+ * each on a Vulkan context of its own (one device shared in time, or
+ * lavapipe's threads). The parent prints the progress from the markers,
+ * passes a signal on to the workers and waits for them. 0, or the status
+ * to exit with: a worker that failed has printed its one line. */
+static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
+{
+    uint32_t J = E->jobs;
+    pid_t *pid = calloc(J, sizeof *pid);
+    if (!pid) {
+        snprintf(E->err, sizeof E->err, "out of memory");
+        return 1;
+    }
+    fflush(stdout);
+    fflush(stderr);
+    for (uint32_t j = 0; j < J; j++) {
+        pid[j] = fork();
+        if (pid[j] < 0) {
+            snprintf(E->err, sizeof E->err, "--jobs: cannot start a worker: %s", strerror(errno));
+            for (uint32_t i = 0; i < j; i++)
+                kill(pid[i], SIGTERM);
+            while (wait(NULL) > 0) {
+            }
+            free(pid);
+            return 1;
+        }
+        if (pid[j] == 0) {
+            signal_outdir[0] = NULL; /* DIR is the parent's */
+            int st = run_members(E, N, done, j, J, 0, false);
+            if (st && st < 128)
+                fprintf(stderr, "lavaflow: %s\n", E->err[0] ? E->err : "failed");
+            uint32_t vmsgs = E->ctx ? lf_context_validation_messages(E->ctx) : 0;
+            if (vmsgs)
+                fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
+            fflush(stderr);
+            lf_outdir_abort(&E->member);
+            lf_sim_destroy(&E->sim);
+            lf_context_destroy(&E->ctx);
+            _exit(st > 255 ? 1 : st);
+        }
+    }
+    uint32_t n_done = skipped, live = J;
+    int status = 0;
+    bool forwarded = false;
+    double wall0 = tool_now_s();
+    for (bool last = false; !last;) {
+        last = live == 0; /* one more look at the markers after the last worker ended */
+        int ws;
+        pid_t w = last ? 0 : waitpid(-1, &ws, WNOHANG);
+        if (w < 0 && errno == ECHILD)
+            live = 0;
+        if (w > 0) {
+            live--;
+            int code = WIFEXITED(ws) ? WEXITSTATUS(ws) : 128 + WTERMSIG(ws);
+            if (code && !status) {
+                status = code;
+                for (uint32_t j = 0; j < J && code < 128; j++) /* an error stops the other workers */
+                    if (pid[j] != w)
+                        kill(pid[j], SIGTERM);
+            }
+            continue;
+        }
+        if (got_signal && !forwarded) {
+            for (uint32_t j = 0; j < J; j++)
+                kill(pid[j], got_signal);
+            forwarded = true;
+        }
+        uint32_t before = n_done;
+        for (uint32_t k = 0; k < N; k++) {
+            char mdir[LF_PATH_MAX + 32], path[LF_PATH_MAX + 64];
+            if (done[k])
+                continue;
+            member_dir(E, k, mdir, sizeof mdir);
+            snprintf(path, sizeof path, "%s/" MARKER, mdir);
+            if (access(path, F_OK) == 0) {
+                done[k] = true;
+                n_done++;
+            }
+        }
+        if (!E->quiet)
+            for (uint32_t d = before + 1; d <= n_done; d++)
+                progress_line(d, N, skipped, wall0);
+        struct timespec ts = { 0, 100000000 };
+        if (!last && live)
+            nanosleep(&ts, NULL);
+    }
+    free(pid);
+    n_done = 0;
+    for (uint32_t k = 0; k < N; k++) {
+        char mdir[LF_PATH_MAX + 32], row[1024];
+        member_dir(E, k, mdir, sizeof mdir);
+        n_done += read_marker(mdir, row, sizeof row);
+    }
+    if (got_signal) {
+        interrupted_line(E, NULL, 0, n_done, N);
+        return 128 + got_signal;
+    }
+    if (status) {
+        E->quiet_fail = true;
+        return status;
+    }
+    if (n_done != N) {
+        snprintf(E->err, sizeof E->err, "--jobs: %u of %u members complete after the workers ended", n_done, N);
+        return 1;
+    }
+    return 0;
+}
+
 static int run_ensemble(ens *E)
 {
     catch_signals();
@@ -608,51 +810,18 @@ static int run_ensemble(ens *E)
         return 1;
     signal_outdir[0] = &E->out;
 
-    uint32_t skipped = 0, ran = 0;
-    double wall0 = tool_now_s();
-    for (uint32_t k = 0; k < N; k++) {
-        member_params m = sample_member(&E->scene, &E->raster, k);
-        char mdir[LF_PATH_MAX + 32], row[1024], params[512];
-        member_dir(E, k, mdir, sizeof mdir);
-        params_text(k, &m, params, sizeof params);
-        if (read_marker(mdir, row, sizeof row)) {
-            size_t pl = strlen(params);
-            if (strncmp(row, params, pl) || row[pl] != ',') {
-                snprintf(E->err, sizeof E->err,
-                         "%s/" MARKER ": made with other parameters (%s) than this scene and seed give (%s)", mdir,
-                         row, params);
-                return 1;
-            }
-            skipped++;
-            continue;
-        }
-        if (!E->ctx) {
-            lf_context_desc cd = { .log = tool_log_cb, .log_user = &E->log, .log_level = LF_LOG_WARN };
-            tool_lavapipe_threads();
-            lf_result r = lf_context_create(&cd, &E->ctx);
-            if (r)
-                return lib_fail(E, r, "Vulkan");
-            tool_flush_pending(&E->log);
-        }
-        int s = run_member(E, k, &m, mdir);
-        if (s < 0 || (s == 0 && got_signal)) {
-            uint32_t done = skipped + ran + (s == 0);
-            snprintf(E->err, sizeof E->err,
-                     "interrupted by %s %s member %u; %u of %u members complete in %s (run it again to resume, "
-                     "or lavaflow ensemble --merge %s)",
-                     signal_name(got_signal), s < 0 ? "during" : "after", k, done, N, E->dir, E->dir);
-            return 128 + got_signal;
-        }
-        if (s)
-            return 1;
-        ran++;
-        if (!E->quiet) {
-            double el = tool_now_s() - wall0, rate = el > 0 ? 60.0 * ran / el : 0;
-            uint32_t left = N - skipped - ran;
-            fprintf(stderr, "lavaflow: members %u/%u done (%u resumed), %.1f members/min, ETA %.0f s\n",
-                    skipped + ran, N, skipped, rate, rate > 0 ? 60.0 * left / rate : 0.0);
-        }
+    bool *done = calloc(N, sizeof *done);
+    if (!done) {
+        snprintf(E->err, sizeof E->err, "out of memory");
+        return 1;
     }
+    uint32_t skipped = 0;
+    int st = check_complete(E, N, done, &skipped);
+    if (!st)
+        st = E->jobs > 1 ? run_workers(E, N, done, skipped) : run_members(E, N, done, 0, 1, skipped, !E->quiet);
+    free(done);
+    if (st)
+        return st;
     uint32_t merged = 0;
     if (merge(E, &merged))
         return 1;
@@ -758,6 +927,11 @@ int lavaflow_ensemble(int argc, char **argv)
             if (m < 0 || !whole_number(v))
                 status = usage_error("--members needs a whole number, not '%s'", m < 0 ? "" : v);
             members = v;
+        } else if ((m = opt(argc, argv, &i, "--jobs", &v)) != 0) {
+            if (m < 0 || !whole_number(v) || atol(v) < 1 || atol(v) > 64)
+                status = usage_error("--jobs needs a whole number of workers, 1 to 64, not '%s'", m < 0 ? "" : v);
+            else
+                E.jobs = (uint32_t)atol(v);
         } else if ((m = opt(argc, argv, &i, "--seed", &v)) != 0) {
             if (m < 0 || !whole_number(v))
                 status = usage_error("--seed needs a whole number, not '%s'", m < 0 ? "" : v);
@@ -770,8 +944,8 @@ int lavaflow_ensemble(int argc, char **argv)
             status = usage_error("unexpected argument '%s'", a);
         }
     }
-    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets))
-        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed or --set");
+    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets || E.jobs))
+        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed, --set or --jobs");
     if (!status && !merge_dir && !E.scene_path)
         status = usage_error("%s", "ensemble: missing SCENE.ini");
     if (!status && !merge_dir && !E.dir)
@@ -805,7 +979,7 @@ int lavaflow_ensemble(int argc, char **argv)
     lf_heightmap_free(&E.terrain);
     free(E.grid);
     free(E.raster.cum);
-    if (status)
+    if (status && !E.quiet_fail)
         fprintf(stderr, "lavaflow: %s\n", E.err[0] ? E.err : "failed");
     free(E.sets);
     return status;

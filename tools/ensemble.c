@@ -297,17 +297,14 @@ static bool read_marker(const char *mdir, char *row, size_t len)
     return ok;
 }
 
-/* A member raster BASE.asc. */
+/* A member raster BASE.asc, or BASE.tif with [run] grid_format = tif. */
 static int write_member_grid(ens *E, const char *base)
 {
     char name[64];
-    snprintf(name, sizeof name, "%s.asc", base);
-    FILE *f = lf_outdir_create(&E->member, name, false, E->err, sizeof E->err);
-    if (!f)
-        return 1;
+    snprintf(name, sizeof name, "%s.%s", base, E->scene.run.grid_format == LF_GRID_FORMAT_TIF ? "tif" : "asc");
     const lf_heightmap *hm = &E->terrain;
-    lf_write_asc(f, E->grid, hm->nx, hm->ny, hm->cell_m, hm->xll, hm->yll, LF_NODATA_VALUE);
-    return lf_outdir_close(&E->member, f, name, E->err, sizeof E->err) ? 1 : 0;
+    lf_georef g = lf_heightmap_georef(hm);
+    return lf_grid_write(&E->member, name, E->grid, hm->nx, hm->ny, &g, E->err, sizeof E->err) ? 1 : 0;
 }
 
 static int read_member_field(ens *E, lf_field field, const char *what)
@@ -407,16 +404,13 @@ static int read_raster(ens *E, const char *mdir, const char *base, const char *e
     return 0;
 }
 
-/* A map BASE.EXT on the members' grid, with their georeference. */
+/* A map BASE.EXT on the members' grid, with their georeference and CRS. */
 static int write_map(ens *E, const char *base, const char *ext, const float *grid, const lf_heightmap *geo)
 {
     char name[64];
     snprintf(name, sizeof name, "%s.%s", base, ext);
-    FILE *f = lf_outdir_create(&E->out, name, true, E->err, sizeof E->err);
-    if (!f)
-        return 1;
-    lf_write_asc(f, grid, geo->nx, geo->ny, geo->cell_m, geo->xll, geo->yll, LF_NODATA_VALUE);
-    return lf_outdir_close(&E->out, f, name, E->err, sizeof E->err) ? 1 : 0;
+    lf_georef g = lf_heightmap_georef(geo);
+    return lf_grid_write(&E->out, name, grid, geo->nx, geo->ny, &g, E->err, sizeof E->err) ? 1 : 0;
 }
 
 /* Merges the complete members of DIR/members into the maps and members.csv. */
@@ -474,7 +468,9 @@ static int merge(ens *E, uint32_t *n_merged)
     for (size_t i = 0; i < n && !rc; i++) {
         char mdir[LF_PATH_MAX + 32];
         member_dir(E, done[i].k, mdir, sizeof mdir);
-        const char *mext = "asc";
+        char probe[LF_PATH_MAX + 64];
+        snprintf(probe, sizeof probe, "%s/inundated.tif", mdir);
+        const char *mext = access(probe, F_OK) == 0 ? "tif" : "asc"; /* as grid_format wrote it */
         if (i == 0)
             ext = mext;
         rc = read_raster(E, mdir, "inundated", mext, geo.nx, geo.ny, &in) ||

@@ -47,7 +47,7 @@
 #define LF_BB_T0 700.0 /* K, the first node */
 #define LF_BB_DT 50.0  /* K between nodes */
 #define LF_BB_N 29     /* nodes: 700 K to 2100 K */
-#define LF_CRUST_RANGE_K 120.0 /* crust from this far above the solidus down to it */
+#define LF_CRUST_RANGE_K 200.0 /* crust from this far above the solidus down to it */
 
 LFC_TABLE(lf_bb_table, 116)
     /* T = LF_BB_T0 + LF_BB_DT * i: r, g, b chromaticity (sum 1), log2 of r + g + b */

@@ -57,10 +57,10 @@ void main()
     if (view == LF_RV_TEMPERATURE) {
         float T = l.y / max(h, 1e-6);
         float crust = lf_crust_fraction(T, pc.temps.x);
-        /* plates about 2.5 cells across (at least 1.5 m), fixed in the terrain's frame */
-        float e = plate_border(v_xy / max(2.5 * pc.grid.x, 1.5));
+        /* plates about 6 cells across (at least 3 m), fixed in the terrain's frame */
+        float e = plate_border(v_xy / max(6.0 * pc.grid.x, 3.0));
         /* the cracks close as the crust fraction grows: none where it is 0, thin where it is 1 */
-        float crack_w = mix(1.2, 0.05, crust);
+        float crack_w = mix(0.6, 0.04, crust);
         float ew = max(fwidth(e), 1e-4);
         float plate = smoothstep(crack_w - ew, crack_w + ew, e) * smoothstep(0.0, 0.15, crust);
         vec3 molten = lf_blackbody(T);

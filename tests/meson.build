@@ -28,11 +28,14 @@ foreach c : ['flux', 'volume', 'column']
   test('validation_' + c + '_local_implicit', validation_exe, args : [c, 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 endforeach
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
-# GeoTIFF in and out through GDAL: the writer and loader against GDAL's own API.
+# GeoTIFF in and out through GDAL: the writer and loader against GDAL's own
+# API, then a GeoTIFF DEM through the CLI with run.grid_format = tif.
 if gdal_dep.found()
   geotiff_exe = executable('test_geotiff', 'test_geotiff.c', dependencies : lavaflow_internal_dep)
   test('geotiff', geotiff_exe, args : [meson.project_source_root() / 'assets' / 'st_helens_30m.png'],
     suite : 'unit')
+  test('geotiff_cli', find_program('test_geotiff_cli.sh'), args : [lavaflow_exe, geotiff_exe],
+    suite : 'gpu', timeout : 300)
 endif
 test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 test('ensemble', find_program('test_ensemble.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)

@@ -82,7 +82,7 @@ scene_error "key outside a section" no_section.ini "no_section.ini:1|viscosity_p
 scene_error "line without =" no_equals.ini "no_equals.ini:2|key = value" '[lava]\nviscosity_pas 10\n'
 scene_error "empty value" empty_value.ini "empty_value.ini:2|viscosity_pas|missing value" '[lava]\nviscosity_pas =\n'
 scene_error "unknown model name" bad_enum.ini "bad_enum.ini:2|velocity_model|'fast'" '[numerics]\nvelocity_model = fast\n'
-scene_error "unknown terrain source" bad_source.ini "bad_source.ini:2|source|dem.tif" '[terrain]\nsource = dem.tif\n'
+scene_error "unknown terrain source" bad_source.ini "bad_source.ini:2|source|vulcano" '[terrain]\nsource = vulcano\n'
 scene_error "rate table too long" too_many_points.ini "too_many_points.ini:2|rate_table|more than 32" "[vent]\nrate_table = $(seq -s, 0 40 | sed 's/\([0-9]*\)/\1:1/g')\n"
 scene_error "rate table times decrease" bad_table.ini "bad_table.ini:2|rate_table|times must increase" '[vent]\nrate_table = 0:1, 10:2, 5:0\n'
 scene_error "NUL byte in a line" nul.ini "nul.ini:2|NUL byte" '[lava]\nviscosity_pas = 5\0junk\n[run]\n'
@@ -155,6 +155,19 @@ asc_error "ASC bad header number" hdr2.asc "hdr2.asc:2: nrows: expected a number
 asc_error "ASC missing ncols" hdr3.asc "hdr3.asc|missing header key ncols" 'nrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\n1 2 3 4 5 6\n'
 asc_error "ASC zero cellsize" cell0.asc "cell0.asc: cellsize must be > 0" 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 0\n1 2 3\n4 5 6\n'
 asc_error "ASC grid too large" wide.asc "wide.asc: grid 100000 x 2" 'ncols 100000\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1\n'
+# GeoTIFF: read through GDAL where the build has it, else refused by name.
+# (test_geotiff and test_geotiff_cli check the GDAL side in full.)
+printf 'II*\0not a tiff' >"$T/bad.tif"
+if "$LAVAFLOW" --version | grep -qx 'gdal: yes'; then
+    expect_error "unreadable GeoTIFF" "bad.tif: not a raster GDAL can read" "$F" --set "$(on bad.tif)"
+    printf 'not a raster' >"$T/dem.img"
+    expect_error "another GDAL extension goes to GDAL" "dem.img: not a raster GDAL can read" "$F" --set "$(on dem.img)"
+else
+    expect_error "GeoTIFF without GDAL" "bad.tif: GeoTIFF needs a build with GDAL (meson -Dgdal=enabled)" "$F" --set "$(on bad.tif)"
+    expect_error "grid_format = tif without GDAL" "[run] grid_format: tif needs a build with GDAL" "$F" --set run.grid_format=tif
+    expect_error "another extension without GDAL" "unknown terrain source" "$F" --set "$(on dem.img)"
+fi
+expect_error "bad grid_format" "grid_format|expected asc or tif, got 'png'" "$F" --set run.grid_format=png
 : >"$T/empty.asc"
 expect_error "empty ASC" "empty.asc|missing header key ncols" "$F" --set "$(on empty.asc)"
 expect_error "missing ASC" "nosuch.asc: cannot open" "$F" --set "$(on nosuch.asc)"

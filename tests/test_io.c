@@ -576,8 +576,8 @@ static void test_parse_errors(void)
                 "[numerics] velocity_model: expected local");
     REQUIRE_ERR(load_text(&s, "[numerics]\nmax_particles = 1.5\n", NULL, 0), LF_ERROR_PARSE,
                 "[numerics] max_particles: expected a whole number");
-    REQUIRE_ERR(load_text(&s, "[terrain]\nsource = dem.tif\n", NULL, 0), LF_ERROR_PARSE,
-                "[terrain] source: unknown terrain source 'dem.tif'");
+    REQUIRE_ERR(load_text(&s, "[terrain]\nsource = vulcano\n", NULL, 0), LF_ERROR_PARSE,
+                "[terrain] source: unknown terrain source 'vulcano'");
     REQUIRE_ERR(load_text(&s, "[terrain]\nsize_m = 1 2 3\n", NULL, 0), LF_ERROR_PARSE,
                 "[terrain] size_m: expected two numbers");
     REQUIRE_ERR(load_text(&s, "[vent]\nrate_table = 0:1, 10:2, 5:3\n", NULL, 0), LF_ERROR_PARSE,

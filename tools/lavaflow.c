@@ -45,6 +45,7 @@ static const char usage_text[] =
     "output time T into DIR (default: out/<scene name>); with [effects] thermal = on also\n"
     "temperature_T.asc, with solidify = on deposit_T.asc and terrain_final.asc/.png/.json,\n"
     "with [hazard] outputs = on arrival_s.asc, max_thickness_m.asc and inundated.asc.\n"
+    "With [run] grid_format = tif the grids are GeoTIFFs (.tif) with the terrain's CRS.\n"
     "\n"
     "  --out DIR              output directory (created if needed)\n"
     "  --set SECTION.KEY=VAL  override one scene key, e.g. --set vent.rate_m3s=2,\n"
@@ -240,20 +241,18 @@ static int read_grid(run_state *rs, lf_field field, const char *what)
     return 0;
 }
 
-/* rs->grid as NAME.asc, or PREFIX_T.asc when t >= 0. */
+/* rs->grid as PREFIX.EXT, or PREFIX_T.EXT when t >= 0, EXT from run.grid_format. */
 static int write_grid(run_state *rs, const char *prefix, double t)
 {
+    const char *ext = rs->scene.run.grid_format == LF_GRID_FORMAT_TIF ? "tif" : "asc";
     char name[128];
     if (t >= 0)
-        snprintf(name, sizeof name, "%s_%g.asc", prefix, t);
+        snprintf(name, sizeof name, "%s_%g.%s", prefix, t, ext);
     else
-        snprintf(name, sizeof name, "%s.asc", prefix);
-    FILE *f = lf_outdir_create(&rs->out, name, false, rs->err, sizeof rs->err);
-    if (!f)
-        return 1;
+        snprintf(name, sizeof name, "%s.%s", prefix, ext);
     const lf_heightmap *hm = &rs->terrain;
-    lf_write_asc(f, rs->grid, hm->nx, hm->ny, hm->cell_m, hm->xll, hm->yll, LF_NODATA_VALUE);
-    return lf_outdir_close(&rs->out, f, name, rs->err, sizeof rs->err) ? 1 : 0;
+    lf_georef g = lf_heightmap_georef(hm);
+    return lf_grid_write(&rs->out, name, rs->grid, hm->nx, hm->ny, &g, rs->err, sizeof rs->err) ? 1 : 0;
 }
 
 /* The final terrain as terrain_final.asc and as a 16-bit PNG with a .json
@@ -290,8 +289,11 @@ static int write_final_terrain(run_state *rs)
     fprintf(f,
             "{\n \"width\": %d,\n \"height\": %d,\n \"cell_size_m\": %.17g,\n \"height_unit_m\": %.17g,\n"
             " \"elevation_offset_m\": %.17g,\n \"west_easting_m\": %.17g,\n \"south_northing_m\": %.17g,\n"
-            " \"row0\": \"north\",\n \"source\": \"lavaflow terrain_final: elevation = elevation_offset_m + height_unit_m * grey\"\n}\n",
+            " \"row0\": \"north\",\n",
             hm->nx, hm->ny, hm->cell_m, unit, offset, hm->xll, hm->yll);
+    if (hm->crs && !strncmp(hm->crs, "EPSG:", 5)) /* a sidecar's epsg, carried through */
+        fprintf(f, " \"epsg\": %s,\n", hm->crs + 5);
+    fputs(" \"source\": \"lavaflow terrain_final: elevation = elevation_offset_m + height_unit_m * grey\"\n}\n", f);
     return lf_outdir_close(&rs->out, f, "terrain_final.json", rs->err, sizeof rs->err) ? 1 : 0;
 }
 
@@ -828,6 +830,7 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "--version")) {
         printf("lavaflow %d.%d.%d\n", LF_VERSION_MAJOR, LF_VERSION_MINOR, LF_VERSION_PATCH);
+        printf("gdal: %s\n", lf_have_gdal() ? "yes" : "no");
         return 0;
     }
     if (!strcmp(argv[1], "ensemble"))

@@ -38,6 +38,7 @@ enum vtype {
     V_VISC,       /* lf_viscosity_model */
     V_VEL,        /* lf_velocity_model */
     V_INTEG,      /* lf_integrator */
+    V_GRIDFMT,    /* lf_grid_format */
     V_RATE_TABLE, /* the vent's rate table */
     V_TIMES,      /* run.output_times_s */
     V_POINTS,     /* ensemble.vents: x:y, ... */
@@ -50,6 +51,7 @@ static const char *const source_names[] = {NULL, "flat", "plane", "volcano"};
 static const char *const visc_names[] = {NULL, "constant", "exponential", "vft"};
 static const char *const vel_names[] = {NULL, "local", "green", "green_series", "explicit"};
 static const char *const integ_names[] = {NULL, "explicit", "implicit"};
+static const char *const gridfmt_names[] = {NULL, "asc", "tif"};
 
 /* Which terrains a key's range check applies to. */
 enum when { W_ALWAYS, W_PROCEDURAL, W_PLANE, W_FILE };
@@ -95,7 +97,9 @@ static const double default_output_times[] = {600.0, 1800.0, 3600.0};
 static const keydef keys[] = {
     KT(source, V_SOURCE, .def = LF_TERRAIN_VOLCANO,
        .doc = "`flat`, `plane`, `volcano` (built in, see [Terrains](#terrains)), or a path to a "
-              "`.png` or `.asc` file (case-insensitive extension). In a scene file a relative "
+              "`.png` or `.asc` file (case-insensitive extension), or with GDAL a GeoTIFF or any "
+              "single-band raster GDAL reads ([GeoTIFF](#geotiff-and-other-gdal-rasters)). In a "
+              "scene file a relative "
               "path is relative to the scene file's directory; in `--set` it is relative to the "
               "current directory. A path may be written in double quotes."),
     KT(size_m, V_SIZE2, .def = 400, GT(0), .when = W_PROCEDURAL, .unit = "m",
@@ -104,8 +108,9 @@ static const keydef keys[] = {
        .also = "2 to 16384 cells per side"),
     KT(cell_m, V_NUM, .def = 1, GT(0), .when = W_PROCEDURAL, .unit = "m",
        .doc = "grid spacing of flat / plane / volcano; for a PNG, metres per pixel. An `.asc` "
-              "file has its own `cellsize`. For a file terrain, if the key is not given (or is "
-              "0), the PNG's sidecar `cell_size_m` is used, else 1.",
+              "file has its own `cellsize`, a GeoTIFF its geotransform's (a raster without one "
+              "takes this key). For a file terrain, if the key is not given (or is 0), the "
+              "PNG's sidecar `cell_size_m` is used, else 1.",
        .also = "a file terrain: ≥ 0"),
     KT(slope_deg, V_NUM, .def = 0, IN_CO(0, 90), .when = W_PLANE, .unit = "°",
        .doc = "plane: inclination."),
@@ -231,6 +236,12 @@ static const keydef keys[] = {
        .doc = "if > 0, replaces the list: outputs at every multiple of it below `end_s`, and "
               "at `end_s`. 0: off.",
        .also = "at most 100000 outputs"),
+    KR(grid_format, V_GRIDFMT, .def = LF_GRID_FORMAT_ASC,
+       .doc = "file format of every grid output: `asc` (ESRI ASCII, `NAME.asc`) or `tif` "
+              "(Float32 GeoTIFF, `NAME.tif`, with the terrain's CRS and geotransform; see "
+              "[GeoTIFF outputs](#geotiff-outputs)).",
+       .also = "`tif` needs a build with GDAL"),
+
     KZ(outputs, V_BOOL, .def = 0,
        .doc = "per-run hazard fields: `arrival_s.asc`, `max_thickness_m.asc` and `inundated.asc` "
               "at the end of the run ([Hazard outputs](#hazard-outputs)). Off: no hazard pass runs "
@@ -288,6 +299,7 @@ static const char *const *enum_names(enum vtype t, int *n)
     case V_VISC: *n = (int)LF_ARRAY_LEN(visc_names); return visc_names;
     case V_VEL: *n = (int)LF_ARRAY_LEN(vel_names); return vel_names;
     case V_INTEG: *n = (int)LF_ARRAY_LEN(integ_names); return integ_names;
+    case V_GRIDFMT: *n = (int)LF_ARRAY_LEN(gridfmt_names); return gridfmt_names;
     default: *n = 0; return NULL;
     }
 }
@@ -306,6 +318,7 @@ static void set_default(const keydef *kd, void *base)
     case V_VISC: *(lf_viscosity_model *)field = (lf_viscosity_model)kd->def; break;
     case V_VEL: *(lf_velocity_model *)field = (lf_velocity_model)kd->def; break;
     case V_INTEG: *(lf_integrator *)field = (lf_integrator)kd->def; break;
+    case V_GRIDFMT: *(lf_grid_format *)field = (lf_grid_format)kd->def; break;
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
     case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
     case V_DIST: *(lf_distribution *)field = (lf_distribution){LF_DIST_FIXED, 0, 0}; break;
@@ -510,9 +523,15 @@ static lf_result parse_source(parser *p, const char *where, char *v, bool from_f
         v[n - 1] = '\0';
         v++;
     }
-    if (!ends_with_ci(v, ".png") && !ends_with_ci(v, ".asc"))
+    /* A name without a dot is a misspelt built-in; any file name with an
+     * extension is left to lf_terrain_build, which knows what it reads. */
+    const char *base = strrchr(v, '/');
+    const char *dot = strrchr(base ? base + 1 : v, '.');
+    if (!dot || !dot[1] || (!lf_have_gdal() && !ends_with_ci(v, ".png") &&
+                            !ends_with_ci(v, ".asc") && !ends_with_ci(v, ".tif") &&
+                            !ends_with_ci(v, ".tiff")))
         return FAIL(p, "%s: unknown terrain source '%s' (expected flat, plane, volcano, "
-                       "or a .png or .asc file)", where, v);
+                       "or a .png, .asc or .tif file)", where, v);
     /* Scene-file paths are relative to the scene file; --set paths to the cwd. */
     int w;
     if (from_file && v[0] != '/' && p->dir[0])
@@ -688,7 +707,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
         return parse_source(p, where, v, from_file, (lf_terrain_desc *)base);
     case V_VISC:
     case V_VEL:
-    case V_INTEG: {
+    case V_INTEG:
+    case V_GRIDFMT: {
         int n;
         const char *const *names = enum_names(kd->type, &n);
         for (int i = 1; i < n; i++) {
@@ -697,6 +717,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
                     *(lf_viscosity_model *)field = (lf_viscosity_model)i;
                 else if (kd->type == V_INTEG)
                     *(lf_integrator *)field = (lf_integrator)i;
+                else if (kd->type == V_GRIDFMT)
+                    *(lf_grid_format *)field = (lf_grid_format)i;
                 else
                     *(lf_velocity_model *)field = (lf_velocity_model)i;
                 return LF_SUCCESS;
@@ -1118,10 +1140,12 @@ static void check_section(checker *c, enum section sec, const void *base, const 
         case V_SOURCE:
         case V_VISC:
         case V_VEL:
-        case V_INTEG: {
+        case V_INTEG:
+        case V_GRIDFMT: {
             int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
                      : kd->type == V_VISC ? (int)*(const lf_viscosity_model *)field
                      : kd->type == V_INTEG ? (int)*(const lf_integrator *)field
+                     : kd->type == V_GRIDFMT ? (int)*(const lf_grid_format *)field
                                           : (int)*(const lf_velocity_model *)field;
             enum_names(kd->type, &n);
             if (kd->type == V_SOURCE)
@@ -1253,6 +1277,8 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     /* run */
     const lf_run_desc *run = &s->run;
     check_section(c, S_RUN, run, "run", t->source);
+    check(c, run->grid_format != LF_GRID_FORMAT_TIF || lf_have_gdal(), "run", "grid_format",
+          "tif needs a build with GDAL (meson -Dgdal=enabled)", (double)run->grid_format);
     if (run->output_every_s > 0) {
         check(c, run->end_s / run->output_every_s <= MAX_PERIODIC_OUTPUTS, "run",
               "output_every_s", "gives more than 100000 outputs", run->output_every_s);
@@ -1354,6 +1380,8 @@ void lf_scene_resolve(lf_scene *s)
         n->velocity_model = (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def;
     if (n->integrator == LF_INTEGRATOR_DEFAULT)
         n->integrator = (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def;
+    if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
+        s->run.grid_format = (lf_grid_format)keys[key_index(S_RUN, "grid_format")].def;
     if (l->viscosity_ref_k == 0)
         l->viscosity_ref_k = s->n_vents > 0 ? s->vents[0].temperature_k
                                             : keys[key_index(S_VENT, "temperature_k")].def;
@@ -1379,7 +1407,8 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_SOURCE:
     case V_VISC:
     case V_VEL:
-    case V_INTEG: {
+    case V_INTEG:
+    case V_GRIDFMT: {
         size_t used = 0;
         for (int i = 1; i < n && used < len; i++) {
             int w = snprintf(buf + used, len - used, "%s`%s`", i > 1 ? " \\| " : "", names[i]);
@@ -1407,7 +1436,8 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_SOURCE:
     case V_VISC:
     case V_VEL:
-    case V_INTEG: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
+    case V_INTEG:
+    case V_GRIDFMT: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
     case V_RATE_TABLE:
     case V_POINTS:
     case V_PATH:
@@ -1521,7 +1551,7 @@ void lf_scene_write_example(FILE *f)
             ini_value(kd, v, sizeof v);
             snprintf(line, sizeof line, "%s = %s", kd->key, v);
             if (kd->type == V_SOURCE)
-                fprintf(f, "%-28s; flat | plane | volcano | PATH.png | PATH.asc\n", line);
+                fprintf(f, "%-28s; flat | plane | volcano | PATH.png | PATH.asc | PATH.tif\n", line);
             else
                 fprintf(f, "%s\n", line);
         }

@@ -15,6 +15,8 @@
 #  - a single `lavaflow run` with hazard outputs writes arrival_s, whose
 #    cells with a time are those of inundated = 1 and of max_thickness_m above
 #    the threshold, at sample times;
+#  - with [run] grid_format = tif the member rasters and maps are GeoTIFFs
+#    that --merge reads back (a build without GDAL refuses the scene);
 #  - with a vent-probability raster every member's vent lies in a cell of
 #    non-zero weight; a raster of another size is refused.
 #   test_ensemble.sh LAVAFLOW
@@ -214,4 +216,29 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.vent_r
 rc=$?
 check "a vent raster with grid candidates: refused (rc $rc)" \
     '[ $rc = 1 ] && grep -q "\[ensemble\] vent_raster: replaces vents and grid_n" "$T/g.err" && [ ! -e "$T/C" ]'
+# [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
+# GDAL), or the scene refused in one line (a build without)
+G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30"
+if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" $G 2>"$T/G.err"
+    rc=$?
+    check "grid_format = tif: exit 0, maps and member rasters as .tif (rc $rc)" \
+        '[ $rc = 0 ] && [ "$(head -c 2 "$T/G/probability.tif")" = II ] && [ -f "$T/G/arrival_p50.tif" ] && [ -f "$T/G/members/0003/inundated.tif" ] && [ ! -e "$T/G/probability.asc" ]'
+    if command -v gdalinfo >/dev/null; then
+        check "grid_format = tif: the maps carry the terrain's geotransform (gdalinfo)" \
+            'gdalinfo "$T/G/probability.tif" | grep -q "Origin = (0.0*,100.0*)" && gdalinfo "$T/G/probability.tif" | grep -q "Pixel Size = (2.0*,-2.0*)"'
+    else
+        echo "ok: grid_format = tif: no gdalinfo on PATH, the geotransform is checked by the geotiff test only"
+    fi
+    cp "$T/G/probability.tif" "$T/G.tif"
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/G" --quiet
+    rc=$?
+    check "grid_format = tif: --merge reads the .tif members back, the same map (rc $rc)" \
+        '[ $rc = 0 ] && cmp -s "$T/G.tif" "$T/G/probability.tif"'
+else
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" $G 2>"$T/G.err"
+    rc=$?
+    check "grid_format = tif without GDAL: refused in one line (rc $rc)" \
+        '[ $rc = 1 ] && grep -q "grid_format: tif needs a build with GDAL" "$T/G.err" && [ ! -e "$T/G" ]'
+fi
 exit $fail

@@ -49,7 +49,7 @@ foreach c : ['slab', 'cooling', 'pit', 'divert']
   test('thermal_' + c, thermal_exe, args : [c], suite : 'thermal', env : test_env, timeout : 900)
 endforeach
 stability_exe = executable('test_stability', 'test_stability.c', dependencies : lavaflow_ref_dep)
-foreach m : ['local', 'green', 'green_series', 'explicit']
+foreach m : ['local', 'green', 'green_series', 'explicit', 'local_implicit']
   foreach e : ['isothermal', 'thermal', 'solidify']
     test('stability_' + m + '_' + e, stability_exe, args : [m, e], suite : 'stability', env : test_env, timeout : 600)
   endforeach

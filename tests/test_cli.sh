@@ -66,6 +66,10 @@ for p in sys.argv[1:]:
     while i < len(d):
         n, t = struct.unpack(\">I4s\", d[i:i + 8]); z += d[i + 8:i + 8 + n] if t == b\"IDAT\" else b\"\"; i += 12 + n
     assert len(zlib.decompress(z)) == 48 * (1 + 64 * 3)' $T/fr/*.png"
+"$LAVAFLOW" run "$S" $OT --out "$T/fa" --quiet --frames "$T/fa/f" --frame-every 30 --size 64x48 --camera auto 2>"$T/fa.err"; rc=$?
+check "--camera auto writes the frames" "[ $rc -eq 0 ] && [ \$(ls $T/fa/f | grep -c '^frame_0000[0-2].png$') -eq 3 ]"
+"$LAVAFLOW" run "$S" $OT --out "$T/fd" --frames "$T/fd" --camera automatic 2>"$T/fd.err"; rc=$?
+check "--camera automatic refused in one line naming the flag" "[ $rc -ne 0 ] && [ \$(wc -l < $T/fd.err) -eq 1 ] && grep -q -- --camera $T/fd.err && [ ! -e $T/fd ]"
 check "--frames leaves the outputs as they were" "[ -s $T/fo/thickness_60.asc ] && [ -s $T/fo/stats.csv ]"
 "$LAVAFLOW" run "$S" $OT --out "$T/fb" --frames "$T/fb" --size 0x5 2>"$T/fb.err"; rc=$?
 check "--size 0x5 refused in one line naming the flag" "[ $rc -ne 0 ] && [ \$(wc -l < $T/fb.err) -eq 1 ] && grep -q -- --size $T/fb.err"

@@ -2,7 +2,7 @@
  * lavaflow: the headless command-line runner.
  *
  *   lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet]
- *                [--frames DIR [--frame-every S] [--size WxH] [--view V] [--camera Y,P[,Z]]
+ *                [--frames DIR [--frame-every S] [--size WxH] [--view V] [--camera auto|Y,P[,Z]]
  *                 [--video FILE.mp4]]
  *
  * The interface is documented in docs/FORMATS.md. Errors end in exactly one
@@ -58,7 +58,8 @@ static const char usage_text[] =
     "  --size WxH             frame size in pixels (default 960x540)\n"
     "  --view V               auto | temperature | thickness | particles (default auto)\n"
     "  --camera YAW,PITCH[,ZOOM]  orbit angles in degrees (default: from the first vent's side,\n"
-    "                         35 degrees up) and ZOOM x closer, towards the first vent\n"
+    "                         35 degrees up) and ZOOM x closer, towards the first vent;\n"
+    "                         --camera auto frames the lava's bounding box (it only grows)\n"
     "  --video FILE.mp4       also encode the frames with ffmpeg (needs --frames)\n"
     "\n"
     "Environment: LAVAFLOW_DEVICE (device index or name substring),\n"
@@ -182,6 +183,9 @@ typedef struct run_state {
     lf_view view;
     bool view_set;          /* --view given */
     bool camera_set;        /* --camera given */
+    bool camera_auto;       /* --camera auto: each frame frames the lava seen so far */
+    double lava_box[4];     /* --camera auto: the lava's bounding box so far (x0 > x1: none yet) */
+    float *thick;           /* --camera auto: the thickness read back, nx * ny */
     double cam_yaw, cam_pitch, cam_zoom;
 
     char err[2048];
@@ -542,7 +546,13 @@ static int write_frame(run_state *rs)
     char hud[512];
     snprintf(hud, sizeof hud, "%.200s\nt = %.1f s   particles = %u   lava = %.4g m3", base, st.t_s, st.particles,
              st.lava_m3);
-    r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = rs->camera, .view = rs->view, .hud = hud },
+    lf_camera cam = rs->camera;
+    if (rs->camera_auto) {
+        if ((r = tool_lava_box(rs->sim, &rs->terrain, rs->thick, rs->lava_box)))
+            return lib_fail(rs, r, "reading the lava thickness for --camera auto");
+        tool_camera_frame_box(&rs->scene, &rs->terrain, rs->lava_box, &cam);
+    }
+    r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud },
                              rs->frame_w, rs->frame_h, rs->rgba);
     if (r)
         return lib_fail(rs, r, "rendering a frame");
@@ -716,7 +726,10 @@ static int run(run_state *rs)
             return lib_fail(rs, r, "--frames: creating the renderer");
         frame_camera(rs, &rs->camera);
         rs->rgba = malloc((size_t)rs->frame_w * rs->frame_h * 4);
-        if (!rs->rgba) {
+        rs->lava_box[0] = 1, rs->lava_box[2] = 0; /* empty */
+        if (rs->camera_auto)
+            rs->thick = malloc(sizeof(float) * (size_t)rs->terrain.nx * rs->terrain.ny);
+        if (!rs->rgba || (rs->camera_auto && !rs->thick)) {
             snprintf(rs->err, sizeof rs->err, "--size %ux%u: out of memory", rs->frame_w, rs->frame_h);
             return 1;
         }
@@ -790,6 +803,7 @@ static void run_cleanup(run_state *rs)
     lf_outdir_abort(&rs->out);        /* keeps the files written; removes DIR only if empty and ours */
     lf_renderer_destroy(&rs->renderer);
     free(rs->rgba);
+    free(rs->thick);
     lf_sim_destroy(&rs->sim);
     lf_context_destroy(&rs->ctx);
     lf_heightmap_free(&rs->terrain);
@@ -887,7 +901,9 @@ int main(int argc, char **argv)
                 return usage_error("--view needs auto, temperature, thickness or particles, not '%s'", m < 0 ? "" : v);
             rs.view = (lf_view)found;
             rs.view_set = true;
-        } else if ((m = option_value(argc, argv, &i, "--camera", &v)) != 0) {
+        } else if ((m = option_value(argc, argv, &i, "--camera", &v)) != 0 && m > 0 && !strcmp(v, "auto")) {
+            rs.camera_auto = true;
+        } else if (m != 0) {
             char *end = NULL;
             double y = 0, p = 0, z = 1;
             bool ok = m > 0;
@@ -906,7 +922,8 @@ int main(int argc, char **argv)
                 ok = end != q && !*end;
             }
             if (!ok || !isfinite(y) || !(p > 0 && p < 90) || !(z >= 1 && z <= 1000))
-                return usage_error("--camera needs YAW,PITCH[,ZOOM] (degrees; 0 < PITCH < 90; ZOOM 1..1000), not '%s'",
+                return usage_error("--camera needs auto or YAW,PITCH[,ZOOM] (degrees; 0 < PITCH < 90; ZOOM 1..1000), "
+                                   "not '%s'",
                                    m < 0 ? "" : v);
             rs.camera_set = true;
             rs.cam_yaw = y, rs.cam_pitch = p, rs.cam_zoom = z;
@@ -924,7 +941,7 @@ int main(int argc, char **argv)
     }
     if (!rs.scene_path)
         return usage_error("%s", "run: missing SCENE.ini");
-    if (!rs.frames_dir && (rs.video || rs.frame_every > 0 || rs.frame_w || rs.view_set || rs.camera_set))
+    if (!rs.frames_dir && (rs.video || rs.frame_every > 0 || rs.frame_w || rs.view_set || rs.camera_set || rs.camera_auto))
         return usage_error("%s", "--video, --frame-every, --size, --view and --camera need --frames DIR");
     if (!rs.frame_w) {
         rs.frame_w = 960;

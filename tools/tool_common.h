@@ -1,14 +1,15 @@
 /*
  * What the command-line runner (lavaflow.c) and the viewer (view.c) share:
  * the clock, the library log callback with its held-back error line, the
- * --size parser, the scene chain (load, validate, terrain, vent check) and
- * lavapipe's thread count. The bench uses the last.
+ * --size parser, the scene chain (load, validate, terrain, vent check),
+ * framing the lava's bounding box and lavapipe's thread count. The bench uses the last.
  * Header-only (static inline), so each executable gets its own copy and no
  * build rule changes.
  */
 #ifndef LAVAFLOW_TOOL_COMMON_H
 #define LAVAFLOW_TOOL_COMMON_H
 
+#include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -134,6 +135,71 @@ static inline int tool_load_scene(const char *scene_path, const char *const *set
     if (r)
         return 1;
     return tool_check_vents(scene, terrain, scene_path, err, err_len);
+}
+
+/* ---------------------------------------------------------------- framing the lava */
+
+/* Grows box (x0, y0, x1, y1 in terrain-local metres; x0 > x1 when empty) to
+ * hold every texel with lava, read into thick (nx * ny floats); the read's
+ * result. */
+static inline lf_result tool_lava_box(lf_sim *sim, const lf_heightmap *hm, float *thick, double box[4])
+{
+    lf_result r = lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick);
+    if (r != LF_SUCCESS)
+        return r;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++)
+            if (thick[(size_t)j * hm->nx + i] > 0) {
+                double x = i * hm->cell_m, y = j * hm->cell_m;
+                if (box[0] > box[2]) {
+                    box[0] = x, box[1] = y, box[2] = x + hm->cell_m, box[3] = y + hm->cell_m;
+                    continue;
+                }
+                box[0] = x < box[0] ? x : box[0];
+                box[1] = y < box[1] ? y : box[1];
+                box[2] = x + hm->cell_m > box[2] ? x + hm->cell_m : box[2];
+                box[3] = y + hm->cell_m > box[3] ? y + hm->cell_m : box[3];
+            }
+    return LF_SUCCESS;
+}
+
+/* Points cam (keeping its yaw, pitch and field of view) at box, padded by a
+ * quarter of its size and at least 10 cells, so the box's bounding sphere
+ * fills most of the view; an empty box frames 20 cells around the first
+ * vent. */
+static inline void tool_camera_frame_box(const lf_scene *scene, const lf_heightmap *hm, const double box_in[4],
+                                         lf_camera *cam)
+{
+    double b[4] = { box_in[0], box_in[1], box_in[2], box_in[3] };
+    if (b[0] > b[2]) {
+        double vx = scene->n_vents ? scene->vents[0].x_m : 0.5 * hm->nx * hm->cell_m;
+        double vy = scene->n_vents ? scene->vents[0].y_m : 0.5 * hm->ny * hm->cell_m;
+        b[0] = vx, b[1] = vy, b[2] = vx, b[3] = vy;
+    }
+    double pad_x = 0.25 * (b[2] - b[0]), pad_y = 0.25 * (b[3] - b[1]), pad_min = 10 * hm->cell_m;
+    pad_x = pad_x > pad_min ? pad_x : pad_min;
+    pad_y = pad_y > pad_min ? pad_y : pad_min;
+    b[0] -= pad_x, b[2] += pad_x, b[1] -= pad_y, b[3] += pad_y;
+    double cx = 0.5 * (b[0] + b[2]), cy = 0.5 * (b[1] + b[3]);
+    /* the highest terrain in the box, so a flank in front does not hide the lava */
+    float zmax = -INFINITY, zmin = INFINITY;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            double x = (i + 0.5) * hm->cell_m, y = (j + 0.5) * hm->cell_m;
+            float z = hm->z[(size_t)j * hm->nx + i];
+            if (x < b[0] || x > b[2] || y < b[1] || y > b[3] || !isfinite(z))
+                continue;
+            zmax = z > zmax ? z : zmax;
+            zmin = z < zmin ? z : zmin;
+        }
+    if (!(zmax >= zmin))
+        zmin = zmax = 0;
+    double dx = b[2] - b[0], dy = b[3] - b[1], dz = zmax - zmin;
+    double fov = cam->fov_y_deg > 0 ? cam->fov_y_deg : 45;
+    cam->target_m[0] = cx;
+    cam->target_m[1] = cy;
+    cam->target_m[2] = 0.5 * (zmin + zmax);
+    cam->distance_m = 0.5 * sqrt(dx * dx + dy * dy + dz * dz) / sin(0.5 * fov * 3.14159265358979323846 / 180);
 }
 
 #endif

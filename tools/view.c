@@ -46,7 +46,8 @@ static const char usage_text[] =
 static const char controls_text[] =
     "controls: left-drag orbit | right/middle-drag pan | wheel zoom | left click: move vent 0 here\n"
     "          Space pause | S or Right: one step (paused) | +/- time scale x2 / x0.5\n"
-    "          1 auto  2 temperature  3 thickness  4 particles | R reset camera | Esc or Q quit\n";
+    "          1 auto  2 temperature  3 thickness  4 particles | F frame the lava / the terrain\n"
+    "          R reset camera | Esc or Q quit\n";
 
 /* ---------------------------------------------------------------- state */
 
@@ -111,6 +112,9 @@ typedef struct viewer {
     double vent_x, vent_y;
     bool seen_minimised;
     bool camera_moved;        /* autotest: the drags and the wheel moved the camera */
+    bool frame_pending;       /* F: toggle the framing once the last frame is done */
+    bool framing_lava;        /* the camera frames the lava's bounding box (F), not the terrain */
+    bool lava_framed;         /* autotest: F framed the lava, closer than the whole terrain */
     uint32_t clicks;          /* clicks handled */
     bool used_hide;           /* autotest: hid the window because nothing minimised it */
     uint32_t frames_skipped;  /* loop iterations with nothing to draw into */
@@ -573,6 +577,34 @@ static void click(viewer *v, int x, int y)
     fflush(stdout);
 }
 
+/* F: from the whole terrain to the lava's bounding box (from the home
+ * camera's angles), and back. */
+static void toggle_framing(viewer *v)
+{
+    if (v->framing_lava) {
+        v->camera = v->home;
+        v->framing_lava = false;
+        return;
+    }
+    const lf_heightmap *hm = &v->terrain;
+    float *thick = malloc(sizeof(float) * (size_t)hm->nx * hm->ny);
+    double box[4] = { 1, 1, 0, 0 }; /* empty */
+    lf_result r = thick ? tool_lava_box(v->sim, hm, thick, box) : LF_ERROR_OUT_OF_MEMORY;
+    if (r != LF_SUCCESS) {
+        free(thick);
+        char msg[1100];
+        tool_lib_error(&v->log, r, "cannot read the lava thickness to frame it", msg, sizeof msg);
+        fprintf(stderr, "lavaflow-view: %s\n", msg);
+        return;
+    }
+    free(thick);
+    tool_flush_pending(&v->log);
+    lf_camera c = v->home;
+    tool_camera_frame_box(&v->scene, hm, box, &c);
+    v->camera = c;
+    v->framing_lava = true;
+}
+
 static void set_view(viewer *v, lf_view view)
 {
     v->view = view;
@@ -594,7 +626,8 @@ static void on_key(viewer *v, SDL_Keycode k)
     case SDLK_2: case SDLK_KP_2: set_view(v, LF_VIEW_TEMPERATURE); break;
     case SDLK_3: case SDLK_KP_3: set_view(v, LF_VIEW_THICKNESS); break;
     case SDLK_4: case SDLK_KP_4: set_view(v, LF_VIEW_PARTICLES); break;
-    case SDLK_r: v->camera = v->home; break;
+    case SDLK_r: v->camera = v->home; v->framing_lava = false; break;
+    case SDLK_f: v->frame_pending = true; break;
     default: break;
     }
 }
@@ -776,6 +809,11 @@ static void autotest_step(viewer *v, int frame)
         v->camera_moved = c.yaw_deg != h.yaw_deg && c.pitch_deg != h.pitch_deg && c.distance_m != h.distance_m &&
                           (c.target_m[0] != h.target_m[0] || c.target_m[1] != h.target_m[1]);
         push_key(SDLK_r);
+    } else if (frame == at[11] + 2) {
+        push_key(SDLK_f);
+    } else if (frame == at[11] + 3) {
+        v->lava_framed = v->framing_lava && v->camera.distance_m < v->home.distance_m;
+        push_key(SDLK_f);
     }
 }
 
@@ -823,6 +861,10 @@ static bool run(viewer *v)
         if (v->click_pending) {
             click(v, v->click_x, v->click_y);
             v->click_pending = false;
+        }
+        if (v->frame_pending) {
+            toggle_framing(v);
+            v->frame_pending = false;
         }
         double t = tool_now_s();
         double dt = fmin(fmax(t - last, 0.0), 0.1); /* a slow frame does not snowball */
@@ -977,11 +1019,12 @@ done:;
             fprintf(stderr, "lavaflow-view: autotest: %u validation messages\n", vmsgs);
             return 1;
         }
-        if (!v->vent_moved || v->clicks != 1 || !v->camera_moved || v->recreations < 2 || frames == 0 ||
-            v->frames_skipped == 0) {
-            fprintf(stderr, "lavaflow-view: autotest: incomplete (vent %s, %u clicks for 1, camera %s, "
+        if (!v->vent_moved || v->clicks != 1 || !v->camera_moved || !v->lava_framed || v->recreations < 2 ||
+            frames == 0 || v->frames_skipped == 0) {
+            fprintf(stderr, "lavaflow-view: autotest: incomplete (vent %s, %u clicks for 1, camera %s, lava %s, "
                     "%u recreations, %llu frames drawn, %u while minimised)\n", v->vent_moved ? "moved" : "not moved",
-                    v->clicks, v->camera_moved ? "moved" : "not moved", v->recreations,
+                    v->clicks, v->camera_moved ? "moved" : "not moved", v->lava_framed ? "framed" : "not framed",
+                    v->recreations,
                     (unsigned long long)frames, v->frames_skipped);
             return 1;
         }

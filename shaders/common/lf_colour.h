@@ -82,6 +82,7 @@ LFC_TABLE(lf_bb_table, 116)
     0.765035, 0.221763, 0.013202, 8.30528  /* 2100 K */
 LFC_TABLE_END
 
+#ifndef VULKAN
 /* Channel c (0 red, 1 green, 2 blue) of lf_blackbody. */
 LFC_FN float lf_blackbody_channel(float T, int c)
 {
@@ -96,6 +97,7 @@ LFC_FN float lf_blackbody_channel(float T, int c)
     float l2 = lf_bb_table[4 * i + 3] + (lf_bb_table[4 * i + 7] - lf_bb_table[4 * i + 3]) * fi;
     return chroma * LFC_EXP2(LFC_CLAMP(l2, -126.0, 64.0));
 }
+#endif
 
 LFC_FN float lf_crust_fraction(float T, float solidus)
 {
@@ -118,9 +120,30 @@ LFC_FN float lf_srgb_decode(float v)
 }
 
 #ifdef VULKAN
+/* Node i of the table, read with constant indices only: lavapipe stalls on
+ * a dynamically indexed constant array this size in a fragment shader. */
+vec4 lf_bb_node(int i)
+{
+    vec4 r = vec4(0.0);
+    for (int k = 0; k < LF_BB_N; k++)
+        if (k == i)
+            r = vec4(lf_bb_table[4 * k], lf_bb_table[4 * k + 1], lf_bb_table[4 * k + 2], lf_bb_table[4 * k + 3]);
+    return r;
+}
+
+/* lf_blackbody_channel for the three channels at once, the same arithmetic. */
 vec3 lf_blackbody(float T)
 {
-    return vec3(lf_blackbody_channel(T, 0), lf_blackbody_channel(T, 1), lf_blackbody_channel(T, 2));
+    T = LFC_CLAMP(T, 1.0, 1e5);
+    float u = (T - LFC_F(LF_BB_T0)) / LFC_F(LF_BB_DT);
+    int i = LFC_INT(LFC_FLOOR(LFC_CLAMP(u, 0.0, LFC_F(LF_BB_N - 2))));
+    float f = u - LFC_F(i);
+    float fc = LFC_CLAMP(f, 0.0, 1.0);
+    float fi = f * (LFC_F(LF_BB_T0) + LFC_F(LF_BB_DT) * LFC_F(i + 1)) / T;
+    vec4 a = lf_bb_node(i), b = lf_bb_node(i + 1);
+    vec3 chroma = a.rgb + (b.rgb - a.rgb) * fc;
+    float l2 = a.w + (b.w - a.w) * fi;
+    return chroma * LFC_EXP2(LFC_CLAMP(l2, -126.0, 64.0));
 }
 #else
 static inline void lf_blackbody(float T, float rgb[3])

@@ -22,10 +22,12 @@ foreach c : ['sheet', 'flux', 'volume', 'planar']
     test('validation_' + c + '_' + m, validation_exe, args : [c, m], suite : 'validation', env : test_env, timeout : 900)
   endforeach
 endforeach
-# The implicit integrator (local) at its own steps within the same bounds, and a
+# The implicit integrator (local, green) at its own steps within the same bounds, and a
 # thick column's collapse at 100x the explicit diffusive bound.
 foreach c : ['flux', 'volume', 'column']
-  test('validation_' + c + '_local_implicit', validation_exe, args : [c, 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
+  foreach m : ['local', 'green']
+    test('validation_' + c + '_' + m + '_implicit', validation_exe, args : [c, m, 'implicit'], suite : 'validation', env : test_env, timeout : 900)
+  endforeach
 endforeach
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # GeoTIFF in and out through GDAL: the writer and loader against GDAL's own

@@ -79,32 +79,48 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
     run_end(&R);
 }
 
-/* The implicit integrator (local): the core step with the solve between
- * velocity and step_end, its iteration passes recorded
- * implicit_max_iterations times (3 dispatches each), and its buffers. */
-static void check_implicit(lf_context *ctx)
+/* The implicit integrator (local, green): the core step with the solve
+ * between velocity and step_end, its iteration passes recorded
+ * implicit_max_iterations times (3 dispatches each; green adds imp_kpass to
+ * them and imp_ku before imp_final), and its buffers. */
+static void check_implicit(lf_context *ctx, lf_velocity_model model)
 {
+    bool green = model == LF_VELOCITY_GREEN;
     run R;
     flat(&R, 60, 60, 1.0);
     R.sc.vents[0].rate_m3s = 1;
     R.sc.numerics.integrator = LF_INTEGRATOR_IMPLICIT;
     R.sc.numerics.implicit_max_iterations = 7;
-    REQUIRE(run_start(&R, ctx, LF_VELOCITY_LOCAL));
+    REQUIRE(run_start(&R, ctx, model));
     REQUIRE(lf_sim_advance_to(R.sim, 20) == LF_SUCCESS);
     lf_stats s;
     REQUIRE(lf_sim_read(R.sim, &s, NULL, 0, NULL) == LF_SUCCESS);
     REQUIRE(s.steps > 0 && s.implicit_iterations > 0);
-    static const char *const want[] = { "step_begin", "grid_key", "scan_reduce", "scan_top", "scan_down", "grid_scatter",
+    const char *want[24];
+    int n = 0;
+    static const char *const head[] = { "step_begin", "grid_key", "scan_reduce", "scan_top", "scan_down", "grid_scatter",
                                         "grid_cell_sort", "grid_reorder", "thickness", "gradient", "velocity", "imp_begin",
-                                        "imp_setup", "imp_norm", "imp_iter", "imp_scalar", "imp_final", "step_end",
-                                        "advect", "emit" };
-    int n = (int)(sizeof want / sizeof want[0]);
+                                        "imp_setup", "imp_norm" };
+    for (size_t i = 0; i < sizeof head / sizeof head[0]; i++)
+        want[n++] = head[i];
+    if (green)
+        want[n++] = "imp_kpass";
+    want[n++] = "imp_iter";
+    want[n++] = "imp_scalar";
+    if (green)
+        want[n++] = "imp_ku";
+    want[n++] = "imp_final";
+    want[n++] = "step_end";
+    want[n++] = "advect";
+    want[n++] = "emit";
     lf_pass_report p[32];
     uint32_t got = lf_sim_passes(R.sim, p, 32);
     REQUIRE(got == (uint32_t)n);
     for (int i = 0; i < n && i < (int)got; i++) {
         REQUIRE(!strcmp(p[i].name, want[i]));
-        uint32_t per = !strcmp(want[i], "thickness") ? 2 : !strncmp(want[i], "imp_iter", 8) || !strcmp(want[i], "imp_scalar") ? 21 : 1;
+        uint32_t per = !strcmp(want[i], "thickness")                                                            ? 2
+                       : !strcmp(want[i], "imp_iter") || !strcmp(want[i], "imp_scalar") || !strcmp(want[i], "imp_kpass") ? 21
+                                                                                                                           : 1;
         REQUIRE(p[i].per_step == per);
     }
     lf_buffer_report b[32];
@@ -112,7 +128,7 @@ static void check_implicit(lf_context *ctx)
     for (uint32_t i = 0; i < nb && i < 32; i++)
         imp += !strncmp(b[i].name, "implicit", 8);
     REQUIRE(imp == 5);
-    printf("implicit: %d passes, %llu steps, %llu iterations, %u retries\n", n, (unsigned long long)s.steps,
+    printf("implicit %s: %d passes, %llu steps, %llu iterations, %u retries\n", green ? "green" : "local", n, (unsigned long long)s.steps,
            (unsigned long long)s.implicit_iterations, s.implicit_retries);
     run_end(&R);
 }
@@ -263,7 +279,8 @@ int main(void)
     check_effects(ctx, false, false);
     check_effects(ctx, true, false);
     check_effects(ctx, true, true);
-    check_implicit(ctx);
+    check_implicit(ctx, LF_VELOCITY_LOCAL);
+    check_implicit(ctx, LF_VELOCITY_GREEN);
     check_hazard(ctx);
     check_tiles(ctx);
     check_release_only(ctx);

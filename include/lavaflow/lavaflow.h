@@ -142,7 +142,7 @@ typedef enum lf_velocity_model {
 typedef enum lf_integrator {
     LF_INTEGRATOR_DEFAULT = 0, /* = explicit */
     LF_INTEGRATOR_EXPLICIT,     /* explicit Euler: dt bounded by the diffusive limit l^2 / D */
-    LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (BiCGStab on the GPU): dt bounded by the advective CFL only; local only */
+    LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (BiCGStab on the GPU): dt bounded by the advective CFL only; local and green */
 } lf_integrator;
 
 typedef struct lf_numerics_desc {

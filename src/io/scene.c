@@ -211,7 +211,7 @@ static const keydef keys[] = {
        .doc = "`explicit` (every step within the diffusive bound l² / D) or `implicit` (the "
               "velocity solved implicitly by BiCGStab, the step bounded by `cfl` × l / \\|u\\| "
               "and `max_dt_s` only; a solve that does not converge is redone at half the step).",
-       .also = "`implicit` needs `velocity_model = local`"),
+       .also = "`implicit` needs `velocity_model = local` or `green`"),
     KN(implicit_tolerance, V_NUM, .def = 1e-5, IN_OC(0, 1),
        .doc = "implicit: relative residual \\|A u − u_explicit\\| / \\|u_explicit\\| at which "
               "the velocity solve stops."),
@@ -1265,8 +1265,8 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
         lf_velocity_model vm = n->velocity_model == LF_VELOCITY_DEFAULT
                                    ? (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def
                                    : n->velocity_model;
-        check(c, n->integrator != LF_INTEGRATOR_IMPLICIT || vm == LF_VELOCITY_LOCAL, "numerics", "integrator",
-              "implicit needs velocity_model = local", (double)vm);
+        check(c, n->integrator != LF_INTEGRATOR_IMPLICIT || vm == LF_VELOCITY_LOCAL || vm == LF_VELOCITY_GREEN, "numerics",
+              "integrator", "implicit needs velocity_model = local or green", (double)vm);
     }
 
     /* effects */

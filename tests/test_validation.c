@@ -216,9 +216,10 @@ static void case_column(lf_context *ctx, lf_velocity_model m)
            "max h %.3f -> %.3f m, largest rise %.2e m, volume %.6g -> %.6g m3\n",
            H, bound, dt, (unsigned long long)s.steps, s.t_s, s.implicit_retries,
            s.steps ? (double)s.implicit_iterations / s.steps : 0.0, h0, s.max_thickness_m, rise, vol0, s.lava_m3);
-    /* at 100x the bound but for the few solves that did not converge at the
-     * column's sharp edge (each redone at half the step) */
-    REQUIRE(s.implicit_retries <= 3 && s.steps <= 40 + 3 * s.implicit_retries); /* a half step, and the split of the rest up to the next sample */
+    /* at 100x the bound but for the few solves that do not converge at the
+     * column's sharp edge: each is redone at half the step, and the next
+     * sample is then reached in up to three more, shorter steps */
+    REQUIRE(s.implicit_retries <= 3 && s.steps <= 40 + 4 * s.implicit_retries);
     REQUIRE(rise <= 1e-4 * h0);                         /* false for NaN */
     REQUIRE(s.max_thickness_m < h0);
     REQUIRE_REL(s.lava_m3, vol0, 1e-6);

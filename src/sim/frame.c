@@ -7,8 +7,9 @@
 
 #define FRAME_STEPS_DEFAULT 16
 
-/* Creates the surface image, its descriptor set and the two pipelines only a
- * drawn scene needs (the "rendering" effect costs nothing until used). */
+/* Creates the surface image, its descriptor set and the pipelines only a
+ * drawn scene needs, the LF_ON_DRAWN rows of src/sim/passes.def (the
+ * "rendering" effect costs nothing until used). */
 static lf_result ensure_surface(lf_sim *sim)
 {
     if (sim->surface.image)
@@ -19,8 +20,9 @@ static lf_result ensure_surface(lf_sim *sim)
                                     VK_IMAGE_LAYOUT_GENERAL, &sim->surface);
     if (res)
         return res;
-    if ((res = lf_sim_create_pipeline(sim, LF_PASS_SURFACE)) || (res = lf_sim_create_pipeline(sim, LF_PASS_FRAME_BEGIN)))
-        goto fail;
+    for (int i = 0; i < LF_PASS_COUNT; i++)
+        if (lf_pass_table[i].enable == LF_ON_DRAWN && (res = lf_sim_create_pipeline(sim, (lf_pass_id)i)))
+            goto fail;
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = sim->dpool,
                                         .descriptorSetCount = 1, .pSetLayouts = &sim->surface_dsl };
     VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &dai, &sim->surface_set));

@@ -195,7 +195,7 @@ void lf_ref_thickness(lf_ref *r, uint32_t arg)
     free(wants);
 }
 
-static void terrain_grad_at(const lf_ref *r, float x, float y, float g[2])
+void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2])
 {
     const SimParams *prm = r->prm;
     float gx = clampf(x / prm->tcell, 0, (float)prm->tnx - 1e-4f), gy = clampf(y / prm->tcell, 0, (float)prm->tny - 1e-4f);
@@ -229,7 +229,7 @@ void lf_ref_gradient(lf_ref *r)
             gh[1] += s * dy;
         }
         float gb[2];
-        terrain_grad_at(r, pi->x, pi->y, gb);
+        lf_ref_terrain_grad_at(r, pi->x, pi->y, gb);
         float gs[2] = { gb[0] + (float)gh[0], gb[1] + (float)gh[1] };
         float c = prm->beta * pi->h * pi->h * pi->h * prm->rho * prm->g / (3 * visc(prm, pi->T));
         float *g = &r->grad[4 * i];

@@ -33,6 +33,8 @@ void lf_ref_grid_size(const SimParams *prm, const float box[4], SimState *st);
 uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *in, uint32_t n_all,
                      Particle *out, uint32_t *cell_start, uint32_t *sorted_idx);
 void lf_ref_terrain_gradient(const SimParams *prm, const float *terrain, float *tgrad);
+/* The terrain gradient at (x, y), bilinear from r->tgrad's cell corners. */
+void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2]);
 /* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes
  * p.h, p.l and p.l_want and fills st.lhist / st.lmax_bits for the next grid. */
 void lf_ref_thickness(lf_ref *r, uint32_t arg);

@@ -53,21 +53,6 @@ static float visc(const SimParams *prm, float T)
     return lf_viscosity(prm->visc_model, prm->mu0, prm->visc_b, prm->visc_t0, prm->vft_a, prm->vft_b, prm->vft_c, prm->mu_max, T);
 }
 
-/* as ref.c: the terrain gradient bilinear from the cell corners */
-static void terrain_grad_at(const lf_ref *r, float x, float y, float g[2])
-{
-    const SimParams *prm = r->prm;
-    float gx = clampf(x / prm->tcell, 0, (float)prm->tnx - 1e-4f), gy = clampf(y / prm->tcell, 0, (float)prm->tny - 1e-4f);
-    int i = (int)floorf(gx), j = (int)floorf(gy);
-    float fx = gx - i, fy = gy - j;
-    size_t w = prm->tnx + 1, k = (size_t)j * w + i;
-    for (int c = 0; c < 2; c++) {
-        float a = r->tgrad[2 * k + c] * (1 - fx) + r->tgrad[2 * (k + 1) + c] * fx;
-        float b = r->tgrad[2 * (k + w) + c] * (1 - fx) + r->tgrad[2 * (k + w + 1) + c] * fx;
-        g[c] = a * (1 - fy) + b * fy;
-    }
-}
-
 /* as velocity.comp */
 static float yield_factor(const SimParams *prm, float h, const float gs[2])
 {
@@ -221,7 +206,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
     for (uint32_t i = 0; i < n; i++) {
         const Particle *pi = &r->p[i];
         s->h[i] = pi->h;
-        terrain_grad_at(r, pi->x, pi->y, &s->gb[2 * i]);
+        lf_ref_terrain_grad_at(r, pi->x, pi->y, &s->gb[2 * i]);
         /* L_i = sum_j A_j gradW_ij (x) (x_j - x_i), symmetric for a radial kernel */
         double L[4] = { 0, 0, 0, 0 };
         for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++) {

@@ -855,25 +855,6 @@ static int usage_error(const char *fmt, const char *arg)
     return EXIT_USAGE;
 }
 
-/* "--name VALUE" or "--name=VALUE". */
-static int opt(int argc, char **argv, int *i, const char *name, const char **value)
-{
-    size_t n = strlen(name);
-    const char *a = argv[*i];
-    if (strncmp(a, name, n))
-        return 0;
-    if (a[n] == '=') {
-        *value = a + n + 1;
-        return 1;
-    }
-    if (a[n] != '\0')
-        return 0;
-    if (*i + 1 >= argc)
-        return -1;
-    *value = argv[++*i];
-    return 1;
-}
-
 static bool whole_number(const char *v)
 {
     if (!*v)
@@ -898,7 +879,7 @@ int lavaflow_ensemble(int argc, char **argv)
     const char *members = NULL, *seed = NULL;
     int status = 0;
     for (int i = 2; i < argc && !status; i++) {
-        const char *a = argv[i], *v;
+        const char *a = argv[i], *v = NULL;
         int m;
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             fputs(ensemble_usage, stdout);
@@ -906,29 +887,29 @@ int lavaflow_ensemble(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
             E.quiet = true;
-        } else if ((m = opt(argc, argv, &i, "--out", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--out", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--out");
             E.dir = v;
-        } else if ((m = opt(argc, argv, &i, "--merge", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--merge", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--merge");
             merge_dir = v;
-        } else if ((m = opt(argc, argv, &i, "--set", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--set", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs SECTION.KEY=VALUE", "--set");
             else
                 E.sets[E.n_sets++] = v;
-        } else if ((m = opt(argc, argv, &i, "--members", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--members", &v)) != 0) {
             if (m < 0 || !whole_number(v))
                 status = usage_error("--members needs a whole number, not '%s'", m < 0 ? "" : v);
             members = v;
-        } else if ((m = opt(argc, argv, &i, "--jobs", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--jobs", &v)) != 0) {
             if (m < 0 || !whole_number(v) || atol(v) < 1 || atol(v) > 64)
                 status = usage_error("--jobs needs a whole number of workers, 1 to 64, not '%s'", m < 0 ? "" : v);
             else
                 E.jobs = (uint32_t)atol(v);
-        } else if ((m = opt(argc, argv, &i, "--seed", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--seed", &v)) != 0) {
             if (m < 0 || !whole_number(v))
                 status = usage_error("--seed needs a whole number, not '%s'", m < 0 ? "" : v);
             seed = v;

@@ -815,25 +815,6 @@ static void run_cleanup(run_state *rs)
 
 /* ---------------------------------------------------------------- main */
 
-/* Matches "--name VALUE" and "--name=VALUE"; *i advances past what it used. */
-static int option_value(int argc, char **argv, int *i, const char *name, const char **value)
-{
-    size_t n = strlen(name);
-    const char *a = argv[*i];
-    if (strncmp(a, name, n))
-        return 0;
-    if (a[n] == '=') {
-        *value = a + n + 1;
-        return 1;
-    }
-    if (a[n] != '\0')
-        return 0;
-    if (*i + 1 >= argc)
-        return -1;
-    *value = argv[++*i];
-    return 1;
-}
-
 int main(int argc, char **argv)
 {
     if (argc < 2)
@@ -870,28 +851,28 @@ int main(int argc, char **argv)
             rs.quiet = true;
         } else if (!strcmp(a, "--profile")) {
             rs.profile = true;
-        } else if ((m = option_value(argc, argv, &i, "--out", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--out", &v)) != 0) {
             if (m < 0 || !v[0])
                 return usage_error("%s needs a directory", "--out");
             rs.out_dir = v;
-        } else if ((m = option_value(argc, argv, &i, "--set", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--set", &v)) != 0) {
             if (m < 0 || !v[0])
                 return usage_error("%s needs SECTION.KEY=VALUE", "--set");
             rs.sets[rs.n_sets++] = v;
-        } else if ((m = option_value(argc, argv, &i, "--frames", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--frames", &v)) != 0) {
             if (m < 0 || !v[0])
                 return usage_error("%s needs a directory", "--frames");
             rs.frames_dir = v;
-        } else if ((m = option_value(argc, argv, &i, "--frame-every", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--frame-every", &v)) != 0) {
             char *end = NULL;
             double s = m < 0 ? 0 : strtod(v, &end);
             if (m < 0 || end == v || *end || !(s > 0) || !isfinite(s))
                 return usage_error("--frame-every needs a positive number of seconds, not '%s'", m < 0 ? "" : v);
             rs.frame_every = s;
-        } else if ((m = option_value(argc, argv, &i, "--size", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--size", &v)) != 0) {
             if (m < 0 || !tool_parse_size(v, 1, FRAME_MAX_SIDE, &rs.frame_w, &rs.frame_h))
                 return usage_error("--size needs WxH, each 1..16384 pixels, not '%s'", m < 0 ? "" : v);
-        } else if ((m = option_value(argc, argv, &i, "--view", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--view", &v)) != 0) {
             static const char *views[] = { "auto", "temperature", "thickness", "particles" };
             int found = -1;
             for (int k = 0; k < 4 && m > 0; k++)
@@ -901,7 +882,7 @@ int main(int argc, char **argv)
                 return usage_error("--view needs auto, temperature, thickness or particles, not '%s'", m < 0 ? "" : v);
             rs.view = (lf_view)found;
             rs.view_set = true;
-        } else if ((m = option_value(argc, argv, &i, "--camera", &v)) != 0 && m > 0 && !strcmp(v, "auto")) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--camera", &v)) != 0 && m > 0 && !strcmp(v, "auto")) {
             rs.camera_auto = true;
         } else if (m != 0) {
             char *end = NULL;
@@ -927,7 +908,7 @@ int main(int argc, char **argv)
                                    m < 0 ? "" : v);
             rs.camera_set = true;
             rs.cam_yaw = y, rs.cam_pitch = p, rs.cam_zoom = z;
-        } else if ((m = option_value(argc, argv, &i, "--video", &v)) != 0) {
+        } else if ((m = tool_option_value(argc, argv, &i, "--video", &v)) != 0) {
             if (m < 0 || !v[0])
                 return usage_error("%s needs a file name", "--video");
             rs.video = v;

@@ -95,6 +95,27 @@ static inline void tool_lib_error(tool_log *ls, lf_result r, const char *what, c
 /* ---------------------------------------------------------------- options */
 
 /* "WxH" (or "WXH"), decimal digits only, each in [lo, hi]. */
+/* Matches "--name VALUE" and "--name=VALUE" at argv[*i]: 1 with *value set
+ * (*i advanced past a separate VALUE), 0 for another option, -1 when VALUE
+ * is missing. */
+static inline int tool_option_value(int argc, char **argv, int *i, const char *name, const char **value)
+{
+    size_t n = strlen(name);
+    const char *a = argv[*i];
+    if (strncmp(a, name, n))
+        return 0;
+    if (a[n] == '=') {
+        *value = a + n + 1;
+        return 1;
+    }
+    if (a[n] != '\0')
+        return 0;
+    if (*i + 1 >= argc)
+        return -1;
+    *value = argv[++*i];
+    return 1;
+}
+
 static inline bool tool_parse_size(const char *v, unsigned long lo, unsigned long hi, uint32_t *w, uint32_t *h)
 {
     char *end = NULL;

@@ -37,6 +37,7 @@
 #include "io/output.h"
 #include "ensemble.h"
 #include "tool_common.h"
+#include "tool_signals.h"
 
 #define EXIT_USAGE 2
 #define PIECES 20 /* a member advances in end_s / PIECES pieces: the signal check points */
@@ -61,56 +62,6 @@ static const char ensemble_usage[] =
     "  --quiet                no progress lines\n"
     "\n"
     "Scene keys and file formats: docs/FORMATS.md\n";
-
-/* ---------------------------------------------------------------- signals */
-
-/* As in `lavaflow run`: the first SIGINT, SIGTERM or SIGHUP sets got_signal
- * and the ensemble stops at the next piece boundary; a repeat within
- * REPEAT_S is the same signal delivered twice (to the process and its
- * group) and ignored; a later one removes the file being written and ends
- * the process at once. */
-#define REPEAT_S 1.0
-static volatile sig_atomic_t got_signal;
-static struct timespec first_signal;
-static lf_outdir *volatile signal_outdir[2];
-
-static void on_signal(int sig)
-{
-    struct timespec now;
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    if (!got_signal) {
-        first_signal = now;
-        got_signal = sig;
-        return;
-    }
-    if ((double)(now.tv_sec - first_signal.tv_sec) + 1e-9 * (double)(now.tv_nsec - first_signal.tv_nsec) < REPEAT_S)
-        return;
-    lf_outdir_unlink_tmp(signal_outdir[0]);
-    lf_outdir_unlink_tmp(signal_outdir[1]);
-    static const char msg[] = "lavaflow: interrupted again: stopped at once\n";
-    if (write(STDERR_FILENO, msg, sizeof msg - 1) < 0) {
-        /* nothing more to do */
-    }
-    signal(sig, SIG_DFL);
-    raise(sig);
-}
-
-static void catch_signals(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sa.sa_flags = SA_RESTART;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGHUP, &sa, NULL);
-}
-
-static const char *signal_name(int sig)
-{
-    return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "a signal";
-}
 
 /* ---------------------------------------------------------------- sampling */
 
@@ -334,7 +285,7 @@ static int run_member(ens *E, uint32_t k, const member_params *m, const char *md
     tool_flush_pending(&E->log);
     double end = sc.run.end_s;
     for (int p = 1; p <= PIECES; p++) {
-        if (got_signal)
+        if (tool_got_signal)
             return -1;
         r = lf_sim_advance_to(E->sim, p == PIECES ? end : end * p / PIECES);
         if (r)
@@ -346,7 +297,7 @@ static int run_member(ens *E, uint32_t k, const member_params *m, const char *md
         return lib_fail(E, r, "reading the simulation state");
     if (lf_outdir_open(&E->member, mdir, E->err, sizeof E->err))
         return 1;
-    signal_outdir[1] = &E->member;
+    tool_signal_dirs[1] = &E->member;
     if (read_member_field(E, LF_FIELD_ARRIVAL, "reading the arrival times") || write_member_grid(E, "arrival_s") ||
         read_member_field(E, LF_FIELD_MAX_THICKNESS, "reading the maximum thickness") ||
         write_member_grid(E, "max_thickness_m") ||
@@ -365,7 +316,7 @@ static int run_member(ens *E, uint32_t k, const member_params *m, const char *md
     fprintf(f, CSV_HEADER "%s,%.9g,%.9g,%.3f\n", params, st.emitted_m3, area, tool_now_s() - wall0);
     if (lf_outdir_close(&E->member, f, MARKER, E->err, sizeof E->err))
         return 1;
-    signal_outdir[1] = NULL;
+    tool_signal_dirs[1] = NULL;
     lf_outdir_finish(&E->member, NULL);
     return 0;
 }
@@ -621,7 +572,7 @@ static void interrupted_line(ens *E, const char *when, uint32_t k, uint32_t n_do
     snprintf(E->err, sizeof E->err,
              "interrupted by %s%s; %u of %u members complete in %s (run it again to resume, or lavaflow ensemble "
              "--merge %s)",
-             signal_name(got_signal), what, n_done, N, E->dir, E->dir);
+             tool_signal_name(tool_got_signal), what, n_done, N, E->dir, E->dir);
 }
 
 /* Runs the incomplete members first, first + stride, ... in this process,
@@ -647,9 +598,9 @@ static int run_members(ens *E, uint32_t N, const bool *done, uint32_t first, uin
             tool_flush_pending(&E->log);
         }
         int s = run_member(E, k, &m, mdir);
-        if (s < 0 || (s == 0 && got_signal)) {
+        if (s < 0 || (s == 0 && tool_got_signal)) {
             interrupted_line(E, s < 0 ? "during" : "after", k, skipped + ran + (s == 0), N);
-            return 128 + got_signal;
+            return 128 + tool_got_signal;
         }
         if (s)
             return 1;
@@ -687,7 +638,7 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
             return 1;
         }
         if (pid[j] == 0) {
-            signal_outdir[0] = NULL; /* DIR is the parent's */
+            tool_signal_dirs[0] = NULL; /* DIR is the parent's */
             int st = run_members(E, N, done, j, J, 0, false);
             if (st && st < 128)
                 fprintf(stderr, "lavaflow: %s\n", E->err[0] ? E->err : "failed");
@@ -722,9 +673,9 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
             }
             continue;
         }
-        if (got_signal && !forwarded) {
+        if (tool_got_signal && !forwarded) {
             for (uint32_t j = 0; j < J; j++)
-                kill(pid[j], got_signal);
+                kill(pid[j], tool_got_signal);
             forwarded = true;
         }
         uint32_t before = n_done;
@@ -753,9 +704,9 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
         member_dir(E, k, mdir, sizeof mdir);
         n_done += read_marker(mdir, row, sizeof row);
     }
-    if (got_signal) {
+    if (tool_got_signal) {
         interrupted_line(E, NULL, 0, n_done, N);
-        return 128 + got_signal;
+        return 128 + tool_got_signal;
     }
     if (status) {
         E->quiet_fail = true;
@@ -770,7 +721,7 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
 
 static int run_ensemble(ens *E)
 {
-    catch_signals();
+    tool_catch_signals();
     if (tool_load_scene(E->scene_path, E->sets, E->n_sets, &E->scene, &E->terrain, E->err, sizeof E->err))
         return 1;
     if (E->scene.n_vents < 1) {
@@ -804,7 +755,7 @@ static int run_ensemble(ens *E)
     lf_outdir_finish(&E->out, NULL);
     if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
         return 1;
-    signal_outdir[0] = &E->out;
+    tool_signal_dirs[0] = &E->out;
 
     bool *done = calloc(N, sizeof *done);
     if (!done) {
@@ -824,7 +775,7 @@ static int run_ensemble(ens *E)
     uint32_t vmsgs = E->ctx ? lf_context_validation_messages(E->ctx) : 0;
     if (vmsgs)
         fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
-    signal_outdir[0] = NULL;
+    tool_signal_dirs[0] = NULL;
     lf_outdir_finish(&E->out, NULL);
     if (!E->quiet)
         fprintf(stderr, "lavaflow: merged %u members into %s\n", merged, E->dir);
@@ -833,14 +784,14 @@ static int run_ensemble(ens *E)
 
 static int merge_only(ens *E)
 {
-    catch_signals();
+    tool_catch_signals();
     if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
         return 1;
-    signal_outdir[0] = &E->out;
+    tool_signal_dirs[0] = &E->out;
     uint32_t merged = 0;
     if (merge(E, &merged))
         return 1;
-    signal_outdir[0] = NULL;
+    tool_signal_dirs[0] = NULL;
     lf_outdir_finish(&E->out, NULL);
     if (!E->quiet)
         fprintf(stderr, "lavaflow: merged %u members into %s\n", merged, E->dir);
@@ -948,7 +899,7 @@ int lavaflow_ensemble(int argc, char **argv)
         status = run_ensemble(&E);
     }
     E.log.silent = status != 0;
-    signal_outdir[0] = signal_outdir[1] = NULL;
+    tool_signal_dirs[0] = tool_signal_dirs[1] = NULL;
     lf_outdir_abort(&E.member);
     lf_outdir_abort(&E.out);
     lf_sim_destroy(&E.sim);

@@ -27,6 +27,7 @@
 #include "io/output.h"
 #include "stb_image_write.h" /* the implementation is compiled into src/io/output.c */
 #include "tool_common.h"
+#include "tool_signals.h"
 #include "ensemble.h"
 
 #define EXIT_USAGE 2
@@ -112,59 +113,6 @@ static void default_out_dir(const char *scene_path, char *buf, size_t len)
     if (n > 4 && !strcmp(base + n - 4, ".ini"))
         n -= 4;
     snprintf(buf, len, "out/%.*s", (int)n, base);
-}
-
-/* ---------------------------------------------------------------- signals */
-
-/* The first SIGINT, SIGTERM or SIGHUP only sets got_signal: the run stops at
- * the next piece boundary (advance), after the output time in progress is
- * written. The same signal can arrive twice at once (timeout(1) and some
- * batch systems signal both the process and its group), so a repeat within
- * REPEAT_S of the first is ignored; a later one ends the process at once. The
- * handler then removes the file being written (clock_gettime, unlink and
- * write are async-signal-safe), so what is in DIR is still whole. */
-#define REPEAT_S 1.0
-static volatile sig_atomic_t got_signal;
-static struct timespec first_signal;
-static lf_outdir *volatile signal_outdir;
-static lf_outdir *volatile signal_framedir; /* --frames DIR, when it is not DIR itself */
-
-static void on_signal(int sig)
-{
-    struct timespec now;
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    if (!got_signal) {
-        first_signal = now;
-        got_signal = sig;
-        return;
-    }
-    if ((double)(now.tv_sec - first_signal.tv_sec) + 1e-9 * (double)(now.tv_nsec - first_signal.tv_nsec) < REPEAT_S)
-        return;
-    lf_outdir_unlink_tmp(signal_framedir);
-    lf_outdir_unlink_tmp(signal_outdir);
-    static const char msg[] = "lavaflow: interrupted again: stopped at once\n";
-    if (write(STDERR_FILENO, msg, sizeof msg - 1) < 0) {
-        /* nothing more to do */
-    }
-    signal(sig, SIG_DFL);
-    raise(sig);
-}
-
-static void catch_signals(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sa.sa_flags = SA_RESTART; /* file writes and GPU waits carry on; the flag is polled */
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGHUP, &sa, NULL);
-}
-
-static const char *signal_name(int sig)
-{
-    return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "a signal";
 }
 
 /* ---------------------------------------------------------------- the run */
@@ -418,7 +366,7 @@ static int advance(run_state *rs, double t, double *last_print)
     double chunk = rs->scene.run.end_s / PROGRESS_CHUNKS;
     double cur = rs->t_cur;
     while (cur < t) {
-        if (got_signal) {
+        if (tool_got_signal) {
             rs->t_cur = cur;
             return -1;
         }
@@ -658,7 +606,7 @@ static int open_frames(run_state *rs)
     if (lf_outdir_open(&rs->frames_out, rs->frames_dir, rs->err, sizeof rs->err))
         return 1;
     rs->frames = &rs->frames_out;
-    signal_framedir = rs->frames;
+    tool_signal_dirs[1] = rs->frames;
     return 0;
 }
 
@@ -666,8 +614,8 @@ static int open_frames(run_state *rs)
  * line that says what DIR holds, and exit status 128 + the signal number. */
 static int interrupted(run_state *rs, double next)
 {
-    int sig = got_signal;
-    int n = snprintf(rs->err, sizeof rs->err, "interrupted by %s at t = %g s; ", signal_name(sig), rs->t_cur);
+    int sig = tool_got_signal;
+    int n = snprintf(rs->err, sizeof rs->err, "interrupted by %s at t = %g s; ", tool_signal_name(sig), rs->t_cur);
     if (n < 0 || (size_t)n >= sizeof rs->err)
         n = 0;
     if (rs->last_out >= 0)
@@ -686,7 +634,7 @@ static int interrupted(run_state *rs, double next)
 
 static int run(run_state *rs)
 {
-    catch_signals();
+    tool_catch_signals();
     if (tool_load_scene(rs->scene_path, rs->sets, rs->n_sets, &rs->scene, &rs->terrain, rs->err, sizeof rs->err))
         return 1;
     rs->times = output_times(&rs->scene.run, &rs->n_times);
@@ -699,7 +647,7 @@ static int run(run_state *rs)
 
     if (lf_outdir_open(&rs->out, rs->out_dir, rs->err, sizeof rs->err))
         return 1;
-    signal_outdir = &rs->out;
+    tool_signal_dirs[0] = &rs->out;
     if (rs->frames_dir && open_frames(rs))
         return 1;
 
@@ -772,10 +720,10 @@ static int run(run_state *rs)
     uint32_t vmsgs = lf_context_validation_messages(rs->ctx);
     if (vmsgs)
         fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
-    signal_outdir = NULL;
+    tool_signal_dirs[0] = NULL;
     lf_outdir_finish(&rs->out, &rs->n_written);
     if (rs->frames == &rs->frames_out) {
-        signal_framedir = NULL;
+        tool_signal_dirs[1] = NULL;
         lf_outdir_finish(&rs->frames_out, NULL);
     }
     if (!rs->quiet) {
@@ -797,8 +745,8 @@ static int run(run_state *rs)
 
 static void run_cleanup(run_state *rs)
 {
-    signal_outdir = NULL;
-    signal_framedir = NULL;
+    tool_signal_dirs[0] = NULL;
+    tool_signal_dirs[1] = NULL;
     lf_outdir_abort(&rs->frames_out); /* no-op after lf_outdir_finish, or when never opened */
     lf_outdir_abort(&rs->out);        /* keeps the files written; removes DIR only if empty and ours */
     lf_renderer_destroy(&rs->renderer);

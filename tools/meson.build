@@ -1,4 +1,4 @@
-lavaflow_exe = executable('lavaflow', 'lavaflow.c', 'ensemble.c', dependencies : lavaflow_internal_dep, install : true)
+lavaflow_exe = executable('lavaflow', 'lavaflow.c', 'ensemble.c', 'tool_signals.c', dependencies : lavaflow_internal_dep, install : true)
 bench_exe = executable('lavaflow-bench', 'bench.c', dependencies : lavaflow_ref_dep, install : true)
 if sdl2_dep.found()
   # A Vulkan host itself: its own calls go through volk, compiled in here.

@@ -209,7 +209,7 @@ void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2])
     }
 }
 
-static float visc(const SimParams *prm, float T)
+float lf_ref_viscosity(const SimParams *prm, float T)
 {
     return lf_viscosity(prm->visc_model, prm->mu0, prm->visc_b, prm->visc_t0, prm->vft_a, prm->vft_b, prm->vft_c, prm->mu_max, T);
 }
@@ -231,7 +231,7 @@ void lf_ref_gradient(lf_ref *r)
         float gb[2];
         lf_ref_terrain_grad_at(r, pi->x, pi->y, gb);
         float gs[2] = { gb[0] + (float)gh[0], gb[1] + (float)gh[1] };
-        float c = prm->beta * pi->h * pi->h * pi->h * prm->rho * prm->g / (3 * visc(prm, pi->T));
+        float c = prm->beta * pi->h * pi->h * pi->h * prm->rho * prm->g / (3 * lf_ref_viscosity(prm, pi->T));
         float *g = &r->grad[4 * i];
         g[0] = gs[0];
         g[1] = gs[1];
@@ -240,7 +240,7 @@ void lf_ref_gradient(lf_ref *r)
     }
 }
 
-static float yield_factor(const SimParams *prm, float h, const float gs[2])
+float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2])
 {
     if (prm->yield <= 0)
         return 1;
@@ -256,9 +256,9 @@ float lf_ref_velocity(lf_ref *r)
     for (uint32_t i = 0; i < r->count; i++) {
         const Particle *pi = &r->p[i];
         const float *gs = &r->grad[4 * i];
-        float h = pi->h, mu = visc(prm, pi->T);
+        float h = pi->h, mu = lf_ref_viscosity(prm, pi->T);
         float D = prm->rho * prm->g * h * h * h / (3 * mu);
-        float f = yield_factor(prm, h, gs);
+        float f = lf_ref_yield_factor(prm, h, gs);
         float u[2], dt_diff;
         if (prm->velocity_model == LF_VM_LOCAL) {
             float c = -(prm->rho * prm->g * h * h / (3 * mu)) * f;
@@ -341,7 +341,7 @@ void lf_ref_advect(lf_ref *r, float dt)
         }
         float u = r->vel[4 * i], v = r->vel[4 * i + 1];
         if (prm->velocity_model == LF_VM_EXPLICIT) { /* basal drag implicit */
-            float damp = 1 + 3 * (visc(prm, T_step) / prm->rho) * dt / (p->h * p->h);
+            float damp = 1 + 3 * (lf_ref_viscosity(prm, T_step) / prm->rho) * dt / (p->h * p->h);
             u = (p->ux + dt * u) / damp;
             v = (p->uy + dt * v) / damp;
         }
@@ -704,40 +704,46 @@ uint32_t lf_ref_tile_list(const SimParams *prm, SimState *st, uint32_t *flags, u
     return n;
 }
 
+/* Texel e (0 .. LF_TILE^2 - 1) of a listed tile, as tile_texel() in
+ * sim_common.glsl lays it out; false past the terrain's edge. */
+static bool listed_texel(const SimParams *prm, uint32_t tile, uint32_t e, size_t *t)
+{
+    uint32_t ntx = (prm->tnx + LF_TILE - 1) / LF_TILE;
+    uint32_t x = tile % ntx * LF_TILE + e % LF_TILE, y = tile / ntx * LF_TILE + e / LF_TILE;
+    if (x >= prm->tnx || y >= prm->tny)
+        return false;
+    *t = (size_t)y * prm->tnx + x;
+    return true;
+}
+
 void lf_ref_surface(const SimParams *prm, const float *terrain, const float *field, const float *deposit, const uint32_t *list,
                     uint32_t nlist, float *rgba)
 {
-    uint32_t ntx = (prm->tnx + LF_TILE - 1) / LF_TILE;
     for (uint32_t k = 0; k < nlist; k++)
-        for (uint32_t dy = 0; dy < LF_TILE; dy++)
-            for (uint32_t dx = 0; dx < LF_TILE; dx++) {
-                uint32_t x = list[k] % ntx * LF_TILE + dx, y = list[k] / ntx * LF_TILE + dy;
-                if (x >= prm->tnx || y >= prm->tny)
-                    continue;
-                size_t t = (size_t)y * prm->tnx + x;
-                float *o = &rgba[4 * t];
-                o[0] = terrain[t];
-                o[1] = field[2 * t];
-                o[2] = field[2 * t] > 0 ? field[2 * t + 1] : 0.0f;
-                o[3] = prm->solidify ? deposit[t] : 0.0f;
-            }
+        for (uint32_t e = 0; e < LF_TILE * LF_TILE; e++) {
+            size_t t;
+            if (!listed_texel(prm, list[k], e, &t))
+                continue;
+            float *o = &rgba[4 * t];
+            o[0] = terrain[t];
+            o[1] = field[2 * t];
+            o[2] = field[2 * t] > 0 ? field[2 * t + 1] : 0.0f;
+            o[3] = prm->solidify ? deposit[t] : 0.0f;
+        }
 }
 
 void lf_ref_hazard(const SimParams *prm, const float *field, const uint32_t *list, uint32_t nlist, float t,
                    float *hazard)
 {
-    uint32_t ntx = (prm->tnx + LF_TILE - 1) / LF_TILE;
     for (uint32_t k = 0; k < nlist; k++)
-        for (uint32_t dy = 0; dy < LF_TILE; dy++)
-            for (uint32_t dx = 0; dx < LF_TILE; dx++) {
-                uint32_t x = list[k] % ntx * LF_TILE + dx, y = list[k] / ntx * LF_TILE + dy;
-                if (x >= prm->tnx || y >= prm->tny)
-                    continue;
-                size_t i = (size_t)y * prm->tnx + x;
-                float h = field[2 * i];
-                if (h > hazard[2 * i])
-                    hazard[2 * i] = h;
-                if (hazard[2 * i + 1] < 0 && h > prm->hazard_threshold)
-                    hazard[2 * i + 1] = t;
-            }
+        for (uint32_t e = 0; e < LF_TILE * LF_TILE; e++) {
+            size_t i;
+            if (!listed_texel(prm, list[k], e, &i))
+                continue;
+            float h = field[2 * i];
+            if (h > hazard[2 * i])
+                hazard[2 * i] = h;
+            if (hazard[2 * i + 1] < 0 && h > prm->hazard_threshold)
+                hazard[2 * i + 1] = t;
+        }
 }

@@ -33,6 +33,10 @@ void lf_ref_grid_size(const SimParams *prm, const float box[4], SimState *st);
 uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *in, uint32_t n_all,
                      Particle *out, uint32_t *cell_start, uint32_t *sorted_idx);
 void lf_ref_terrain_gradient(const SimParams *prm, const float *terrain, float *tgrad);
+/* mu(T) as the shaders' viscosity_at, and the Bingham plug-flow factor as
+ * velocity.comp's yield_factor (0 below the yield stress). */
+float lf_ref_viscosity(const SimParams *prm, float T);
+float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2]);
 /* The terrain gradient at (x, y), bilinear from r->tgrad's cell corners. */
 void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2]);
 /* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes

@@ -48,21 +48,6 @@ struct lf_ref_imp {
 
 static float clampf(float v, float a, float b) { return v < a ? a : v > b ? b : v; }
 
-static float visc(const SimParams *prm, float T)
-{
-    return lf_viscosity(prm->visc_model, prm->mu0, prm->visc_b, prm->visc_t0, prm->vft_a, prm->vft_b, prm->vft_c, prm->mu_max, T);
-}
-
-/* as velocity.comp */
-static float yield_factor(const SimParams *prm, float h, const float gs[2])
-{
-    if (prm->yield <= 0)
-        return 1;
-    float tb = prm->rho * prm->g * h * hypotf(gs[0], gs[1]);
-    float xi = tb > 0 ? prm->yield / tb : 1;
-    return xi >= 1 ? 0 : 1 - 1.5f * xi + 0.5f * xi * xi * xi;
-}
-
 /* The pairs (i, j), j != i, r_ij < l_ij, found on the cells the reference's
  * neighbour walk visits: per level, the cells within ceil(rho / cell) of
  * i's own, rho = (l_i + cell) / 2. Appends to *nb (grown as needed). */
@@ -269,13 +254,13 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
     grad_s(s, h0, true, gs);
     for (uint32_t i = 0; i < n; i++) {
         float g[2] = { (float)gs[2 * i], (float)gs[2 * i + 1] };
-        s->f[i] = yield_factor(prm, s->h[i], g);
+        s->f[i] = lf_ref_yield_factor(prm, s->h[i], g);
     }
     free(h0), free(gs);
 
     for (uint32_t i = 0; i < n; i++) {
         const Particle *pi = &r->p[i];
-        float h = pi->h, mu = visc(prm, pi->T);
+        float h = pi->h, mu = lf_ref_viscosity(prm, pi->T);
         if (!s->green) {
             s->wself[i] = prm->rho * prm->g * h * h / (3 * mu);
             continue;
@@ -294,7 +279,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
         s->wself[i] = (float)(ws * scale * prm->beta * h * h * h * prm->rho * prm->g / (3 * mu));
         for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++) {
             const Particle *pj = &r->p[s->nb[p]];
-            s->w[p] = (float)(s->w[p] * scale * prm->beta * pj->h * pj->h * pj->h * prm->rho * prm->g / (3 * visc(prm, pj->T)));
+            s->w[p] = (float)(s->w[p] * scale * prm->beta * pj->h * pj->h * pj->h * prm->rho * prm->g / (3 * lf_ref_viscosity(prm, pj->T)));
         }
     }
     return s;

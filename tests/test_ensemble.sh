@@ -224,12 +224,8 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     rc=$?
     check "grid_format = tif: exit 0, maps and member rasters as .tif (rc $rc)" \
         '[ $rc = 0 ] && [ "$(head -c 2 "$T/G/probability.tif")" = II ] && [ -f "$T/G/arrival_p50.tif" ] && [ -f "$T/G/members/0003/inundated.tif" ] && [ ! -e "$T/G/probability.asc" ]'
-    if command -v gdalinfo >/dev/null; then
-        check "grid_format = tif: the maps carry the terrain's geotransform (gdalinfo)" \
-            'gdalinfo "$T/G/probability.tif" | grep -q "Origin = (0.0*,100.0*)" && gdalinfo "$T/G/probability.tif" | grep -q "Pixel Size = (2.0*,-2.0*)"'
-    else
-        echo "ok: grid_format = tif: no gdalinfo on PATH, the geotransform is checked by the geotiff test only"
-    fi
+    check "grid_format = tif: the maps carry the terrain's geotransform (gdalinfo, from tools/setup.sh's gdal-bin)" \
+        'gdalinfo "$T/G/probability.tif" | grep -q "Origin = (0.0*,100.0*)" && gdalinfo "$T/G/probability.tif" | grep -q "Pixel Size = (2.0*,-2.0*)"'
     cp "$T/G/probability.tif" "$T/G.tif"
     timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/G" --quiet
     rc=$?

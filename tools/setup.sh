@@ -3,11 +3,12 @@
 # configures and builds into ./build. Used by run_default.sh, test.sh and CI.
 # clang-14 and libclang-rt-14-dev (its ASan/UBSan runtimes and libFuzzer,
 # libclang_rt.fuzzer) are for the sanitizer and fuzz build that test.sh makes.
-# libgdal-dev: GeoTIFF terrains and outputs (meson's gdal feature finds it).
+# libgdal-dev: GeoTIFF terrains and outputs (meson's gdal feature finds it);
+# gdal-bin: gdalinfo, with which test_ensemble reads the maps back.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PKGS="meson ninja-build pkg-config gcc libvulkan-dev libvulkan1 vulkan-validationlayers glslang-tools
-      libvulkan-volk-dev libsdl2-dev libstb-dev mesa-vulkan-drivers xvfb xauth libgdal-dev"
+      libvulkan-volk-dev libsdl2-dev libstb-dev mesa-vulkan-drivers xvfb xauth libgdal-dev gdal-bin"
 SAN_PKGS="clang-14 libclang-rt-14-dev"
 missing() {
     local p out=""

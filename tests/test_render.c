@@ -131,10 +131,8 @@ int main(void)
 {
     lf_context *ctx = NULL;
     lf_result res = lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx);
-    if (res == LF_ERROR_NO_DEVICE) {
-        fprintf(stderr, "no Vulkan device: skipped\n");
-        return TEST_SKIP;
-    }
+    if (res == LF_ERROR_NO_DEVICE)
+        fprintf(stderr, "no Vulkan device (lavapipe: mesa-vulkan-drivers): a failure, not a skip\n");
     REQUIRE(res == LF_SUCCESS);
     if (res)
         return TEST_SUMMARY();

@@ -893,13 +893,22 @@ static void check_emit(const size_desc *s)
     lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
     uint32_t cap = F.prm.max_particles;
     Particle *live = alloc(cap * sizeof(Particle)), *gpu = alloc(cap * sizeof(Particle)), *ref = alloc(cap * sizeof(Particle));
-    for (uint32_t i = 0; i < cap; i++) /* the live particles (and, after them, what the emission overwrites) */
-        live[i] = (Particle){ .x = F.prm.width * frand(), .y = F.prm.height * frand(), .V = 1, .T = 1234, .id = i, .meta = 7 };
+    /* The live particles, sorted, with their grid, in a disc that vents
+     * overlap (a step's effusion places its particles clear of them); after
+     * them, what the emission overwrites. */
+    fix_particles(&F, s->n);
+    fix_sort(&F);
+    for (uint32_t i = 0; i < cap; i++)
+        live[i] = i < F.ref.count ? F.ref.p[i]
+                                  : (Particle){ .x = F.prm.width * frand(), .y = F.prm.height * frand(), .V = 1, .T = 1234, .id = i, .meta = 7 };
     for (int c = 0; c < 2; c++) { /* the t = 0 release, a step's emission */
         uint32_t mode = c == 0 ? LF_MODE_RELEASE : LF_MODE_STEP;
         SimState st;
         empty_state(&st);
-        st.count = s->n;
+        if (c == 1) { /* the grid the step's sort left */
+            st = F.st;
+        }
+        st.count = F.ref.count;
         st.t = c == 0 ? 0 : 3 + frand(), st.t_target = st.t + 10;
         st.dt_bits = fbits(dt);
         st.next_id = 5000 + urand(1000);
@@ -910,13 +919,14 @@ static void check_emit(const size_desc *s)
         uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 };
         lf_ref_step_end(&F.prm, &st, mode, disp); /* the plan, as step_end leaves it (checked there) */
         REQUIRE(st.n_new > 0);
+        fix_upload_sorted(&F);
         lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
         lf_sim_upload(F.sim, LF_B_P_OUT, 0, cap * sizeof(Particle), live);
         upload_slot(&F, LF_DISPATCH_EMIT, disp[3 * LF_DISPATCH_EMIT], 1);
         run1(&F, LF_PASS_EMIT, 0, mode);
         SimState st_ref = st, st_gpu;
         memcpy(ref, live, cap * sizeof(Particle));
-        lf_ref_emit(&F.prm, &st_ref, ref);
+        lf_ref_emit(&F.prm, &st_ref, ref, &F.ref);
         lf_sim_download(F.sim, LF_B_P_OUT, 0, cap * sizeof(Particle), gpu);
         fix_state(&F, &st_gpu);
         uint32_t n0 = st.count, n1 = st.count + st.n_new;
@@ -938,6 +948,17 @@ static void check_emit(const size_desc *s)
         REQUIRE(bad == 0 && outside == 0);
         for (uint32_t v = 0; v < F.prm.n_vents; v++)
             REQUIRE(per_vent[v] == st.emit_n[v]);
+        if (c == 1 && s->n >= 500) { /* dense live particles moved new ones off the sequence's first candidates */
+            SimState st_plain = st;
+            st_plain.count = 0;
+            Particle *plain = alloc(cap * sizeof(Particle));
+            memcpy(plain, live, cap * sizeof(Particle));
+            lf_ref_emit(&F.prm, &st_plain, plain, NULL);
+            uint32_t moved = 0;
+            for (uint32_t i = 0; i < st.n_new; i++)
+                moved += plain[i].x != ref[n0 + i].x || plain[i].y != ref[n0 + i].y;
+            REQUIRE(moved > 0);
+        }
         /* positions, to the precision of the GPU's sin and cos */
         DIFF(max_rel_diff(&gpu[n0].x, &ref[n0].x, st.n_new, 12, 0), 1e-5);
         DIFF(max_rel_diff(&gpu[n0].y, &ref[n0].y, st.n_new, 12, 0), 1e-5);

@@ -115,6 +115,12 @@
 #define LF_DISPATCH_DEPOSIT 7   /* over the texels of this step's deposit box */
 #define LF_DISPATCH_CORNERS 8   /* over the terrain-gradient corners that box changed */
 #define LF_DISPATCH_TILE_SCAN 9 /* over the tiles of the refresh's scan region (at least one group) */
+/* Effusion's placement (emit.comp): candidates per new particle, their
+ * stride in the vent's R2 sequence, and the gap to live particles (in l_ref)
+ * that accepts one. */
+#define LF_EMIT_CANDIDATES 8
+#define LF_EMIT_STRIDE 1048576
+#define LF_EMIT_GAP 0.35
 #define LF_DISPATCH_IMPLICIT 10 /* over the sorted particles, for the implicit solve (imp_begin) */
 #define LF_DISPATCH_IMP_ITER 11 /* as IMPLICIT while the solve iterates; zero once it has stopped (imp_scalar) */
 #define LF_NUM_DISPATCH 12

@@ -4,11 +4,36 @@
 // a Vogel spiral for t = 0 releases (a uniform cylinder), the R2
 // low-discrepancy sequence in the vent disc for effusion. Fixed-point
 // arithmetic keeps the sequence exact for any particle count.
+// Effusion into lava already over the vent (a pool, a lake) takes the first
+// of LF_EMIT_CANDIDATES points of the sequence that lies at least
+// LF_EMIT_GAP l_ref from every live particle (their positions at this
+// step's sort, nbr), else the one farthest from them: a new particle dropped
+// onto an old one separates only as fast as the thickness gradient between
+// them pushes, which at an implicit step's dt leaves pairs behind.
 #include "sim_common.glsl"
 #include "bbox.glsl"
 layout(local_size_x = LF_WG) in;
 
 vec2 emitted_at;
+
+vec2 r2_point(uint seq, float radius)
+{
+    // R2: alpha = (1/g, 1/g^2), g the plastic number, in 0.32 fixed point
+    float u1 = float(seq * 3242174889u + 2147483648u) * (1.0 / 4294967296.0);
+    float u2 = float(seq * 2447445413u + 2147483648u) * (1.0 / 4294967296.0);
+    return radius * sqrt(u1) * vec2(cos(6.28318530718 * u2), sin(6.28318530718 * u2));
+}
+
+// Squared distance from x to the nearest live particle, capped at gap^2.
+float nearest2(vec2 x, float gap)
+{
+    float best = gap * gap;
+    FOR_NEIGHBOURS(x, gap, j) {
+        vec2 d = x - nbr[j].xy;
+        best = min(best, dot(d, d));
+    } END_NEIGHBOURS
+    return best;
+}
 
 void emit(uint k)
 {
@@ -24,10 +49,18 @@ void emit(uint k)
         float a = float(seq) * 2.39996322972865332; // golden angle
         d = r * vec2(cos(a), sin(a));
     } else {
-        // R2: alpha = (1/g, 1/g^2), g the plastic number, in 0.32 fixed point
-        float u1 = float(seq * 3242174889u + 2147483648u) * (1.0 / 4294967296.0);
-        float u2 = float(seq * 2447445413u + 2147483648u) * (1.0 / 4294967296.0);
-        d = vt.radius * sqrt(u1) * vec2(cos(6.28318530718 * u2), sin(6.28318530718 * u2));
+        // candidate c is the sequence's point seq + c * LF_EMIT_STRIDE
+        float gap = float(LF_EMIT_GAP) * prm.l_ref, best = -1.0;
+        for (uint c = 0u; c < uint(LF_EMIT_CANDIDATES); ++c) {
+            vec2 dc = r2_point(seq + c * uint(LF_EMIT_STRIDE), vt.radius);
+            float q = st.count > 0u ? nearest2(vec2(vt.x, vt.y) + dc, gap) : gap * gap;
+            if (q > best) {
+                best = q;
+                d = dc;
+            }
+            if (q >= gap * gap)
+                break;
+        }
     }
     Particle p;
     p.x = clamp(vt.x + d.x, 0.0, prm.width * 0.99999);

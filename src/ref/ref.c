@@ -603,7 +603,27 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     }
 }
 
-void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p)
+static void r2_point(uint32_t seq, float radius, float *dx, float *dy)
+{ /* R2 sequence in 0.32 fixed point, mapped to the disc */
+    float u1 = (float)(uint32_t)(seq * 3242174889u + 2147483648u) * (1.0f / 4294967296.0f);
+    float u2 = (float)(uint32_t)(seq * 2447445413u + 2147483648u) * (1.0f / 4294967296.0f);
+    float r = radius * sqrtf(u1);
+    *dx = r * cosf(6.28318530718f * u2);
+    *dy = r * sinf(6.28318530718f * u2);
+}
+
+/* Squared distance from (x, y) to the nearest sorted particle, capped at gap^2. */
+static float nearest2(const lf_ref *r, float x, float y, float gap)
+{
+    float best = gap * gap;
+    FOR_NEIGHBOURS(r, x, y, gap, j) {
+        float dx = x - r->p[j].x, dy = y - r->p[j].y, d2 = dx * dx + dy * dy;
+        best = d2 < best ? d2 : best;
+    }
+    return best;
+}
+
+void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *grid)
 {
     for (uint32_t k = 0; k < st->n_new; k++) {
         uint32_t v = 0;
@@ -611,18 +631,23 @@ void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p)
             v++;
         const LfVent *vt = &prm->vents[v];
         uint32_t seq = st->emitted[v] - st->emit_n[v] + (k - st->emit_off[v]);
-        float dx, dy;
+        float dx = 0, dy = 0;
         if (vt->release_n > 0) { /* Vogel spiral: golden-angle turns, radius for equal areas */
             float r = vt->radius * sqrtf(((float)seq + 0.5f) / (float)vt->release_n);
             float a = (float)seq * 2.39996322972865332f;
             dx = r * cosf(a);
             dy = r * sinf(a);
-        } else { /* R2 sequence in 0.32 fixed point, mapped to the disc */
-            float u1 = (float)(uint32_t)(seq * 3242174889u + 2147483648u) * (1.0f / 4294967296.0f);
-            float u2 = (float)(uint32_t)(seq * 2447445413u + 2147483648u) * (1.0f / 4294967296.0f);
-            float r = vt->radius * sqrtf(u1);
-            dx = r * cosf(6.28318530718f * u2);
-            dy = r * sinf(6.28318530718f * u2);
+        } else { /* the first candidate clear of the live particles, else the farthest */
+            float gap = (float)LF_EMIT_GAP * prm->l_ref, best = -1;
+            for (uint32_t c = 0; c < LF_EMIT_CANDIDATES; c++) {
+                float cx, cy;
+                r2_point(seq + c * (uint32_t)LF_EMIT_STRIDE, vt->radius, &cx, &cy);
+                float q = st->count > 0 && grid ? nearest2(grid, vt->x + cx, vt->y + cy, gap) : gap * gap;
+                if (q > best)
+                    best = q, dx = cx, dy = cy;
+                if (q >= gap * gap)
+                    break;
+            }
         }
         Particle *q = &p[st->count + k];
         *q = (Particle){ .x = clampf(vt->x + dx, 0, prm->width * 0.99999f), .y = clampf(vt->y + dy, 0, prm->height * 0.99999f),

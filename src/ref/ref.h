@@ -69,8 +69,10 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
  * (LF_MODE_RELEASE: the t = 0 release) against the particle cap, and the
  * clock. */
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp);
-/* emit: the planned particles into p[st->count ..), growing st->bbox. */
-void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p);
+/* emit: the planned particles into p[st->count ..), growing st->bbox;
+ * effusion avoids the sorted particles of grid (its positions and cells, as
+ * nbr and cell_start hold them; NULL: none live). */
+void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *grid);
 /* A solid particle's deposit footprint, as heat.comp sizes it: the
  * normalisation S = sum_t W(x_t - x, r_d) cell^2 over its texels, and the
  * deposit box (texels, inclusive) grown to cover them. */

@@ -394,7 +394,9 @@ LF_API lf_result lf_sim_read_thickness(lf_sim *sim, float *out);
  * passes and fills at most max entries. */
 typedef struct lf_pass_report {
     const char *name;    /* the shader, e.g. "velocity" */
-    uint32_t per_step;   /* dispatches of it in one step */
+    uint32_t per_step;   /* dispatches of it in one step (the implicit solve's iterations: as recorded
+                          * now, or with profile the mean over the profiled steps, since the recorded
+                          * iterations follow the solves' needs) */
     uint64_t dispatches; /* dispatches recorded in active steps so far */
     double gpu_ms;
 } lf_pass_report;

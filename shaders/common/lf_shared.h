@@ -230,6 +230,7 @@ LF_STRUCT(SimState) {
     lf_uint imp_iters;    /* iterations of every solve */
     lf_uint imp_last;     /* iterations of the last solve */
     lf_uint imp_retries;  /* attempts refused and redone at a smaller dt */
+    lf_uint imp_peak;     /* most iterations of one solve since the host last zeroed it (it sizes the recorded iterations) */
 } LF_END(SimState)
 
 /* implicit: a step that would move a particle further than this many

@@ -57,6 +57,7 @@ void main()
         refused = !(rel <= prm.imp_tol) || moved;
         st.imp_iters += st.imp_iter;
         st.imp_last = st.imp_iter;
+        st.imp_peak = max(st.imp_peak, st.imp_iter);
         if (refused) {
             st.imp_retries += 1u;
             st.imp_retry = 1u;

@@ -9,7 +9,7 @@
 
 /* Appends the calls of every pass of `seq` that is enabled, in table order;
  * the ITER rows as their loop (passes.h), where the first of them stands. */
-static int build_sequence(const SimParams *p, uint32_t seq, bool drawn, lf_pass_call *out, int n)
+static int build_sequence(const SimParams *p, uint32_t seq, bool drawn, uint32_t iters, lf_pass_call *out, int n)
 {
     bool looped = false;
     for (int id = 0; id < LF_PASS_COUNT; id++) {
@@ -20,7 +20,7 @@ static int build_sequence(const SimParams *p, uint32_t seq, bool drawn, lf_pass_
             if (looped)
                 continue;
             looped = true;
-            uint32_t runs = pi->calls * p->imp_max_iter;
+            uint32_t runs = pi->calls * iters;
             for (uint32_t k = 0; k < runs; k++)
                 for (int it = id; it < LF_PASS_COUNT; it++)
                     if ((lf_pass_table[it].seq & LF_SEQ_ITER) && lf_pass_enabled((lf_pass_id)it, p, drawn) && n < LF_MAX_STEP_CALLS)
@@ -36,14 +36,19 @@ static int build_sequence(const SimParams *p, uint32_t seq, bool drawn, lf_pass_
 /* A step is the sort and then the step's passes, each where its effect is on
  * (src/sim/passes.def): a disabled effect is not in the list, so it costs no
  * dispatch. */
+static int build_step(const SimParams *p, uint32_t iters, lf_pass_call *out)
+{
+    return build_sequence(p, LF_SEQ_STEP, false, iters, out, build_sequence(p, LF_SEQ_SORT, false, iters, out, 0));
+}
+
 int lf_sim_build_step(const SimParams *p, lf_pass_call *out)
 {
-    return build_sequence(p, LF_SEQ_STEP, false, out, build_sequence(p, LF_SEQ_SORT, false, out, 0));
+    return build_step(p, p->imp_max_iter, out);
 }
 
 int lf_sim_build_sort(const SimParams *p, lf_pass_call *out)
 {
-    return build_sequence(p, LF_SEQ_SORT, false, out, 0);
+    return build_sequence(p, LF_SEQ_SORT, false, p->imp_max_iter, out, 0);
 }
 
 /* The output refresh (mode LF_MODE_REFRESH, after the sort): thickness into
@@ -51,7 +56,7 @@ int lf_sim_build_sort(const SimParams *p, lf_pass_call *out)
  * leaves the trajectory untouched. */
 int lf_sim_build_refresh(const SimParams *p, bool drawn, lf_pass_call *out)
 {
-    return build_sequence(p, LF_SEQ_REFRESH, drawn, out, 0);
+    return build_sequence(p, LF_SEQ_REFRESH, drawn, p->imp_max_iter, out, 0);
 }
 
 #define BATCH_STEPS 16 /* even, so a batch leaves the set parity unchanged */
@@ -517,6 +522,44 @@ fail:
     return res;
 }
 
+/* The implicit solve's iterations recorded per step in the batches: twice
+ * the last batch's mean and more, so that an easy solve does not pay for
+ * imp_max_iter recorded (and idle) dispatches. A solve that needs more than
+ * were recorded is refused like an unconverged one (it is retried at half
+ * the dt), and the next batch records half as many again. */
+#define IMP_BUDGET_MIN 8
+
+static uint32_t imp_budget_for(double mean, uint32_t peak, uint32_t budget, uint32_t cap)
+{
+    uint32_t want = ((uint32_t)(2.0 * mean) + 4 + 3) & ~3u;
+    if (peak >= budget) /* a solve ran out */
+        want = want > budget + budget / 2 ? want : budget + budget / 2;
+    want = want < IMP_BUDGET_MIN ? IMP_BUDGET_MIN : want;
+    return want > cap ? cap : want;
+}
+
+/* (Re-)records both batches with the step cut to sim->imp_budget iterations. */
+static lf_result record_batch_steps(lf_sim *sim)
+{
+    lf_context *ctx = sim->ctx;
+    lf_result res = LF_SUCCESS;
+    sim->n_bstep = build_step(&sim->params, sim->imp_budget, sim->bstep);
+    uint32_t nq = sim->batch_steps * (uint32_t)(sim->n_bstep + 1);
+    for (int s = 0; s < 2; s++) {
+        VK_CHECK(ctx, ctx->vk.vkResetCommandBuffer(sim->batch[s], 0));
+        VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO };
+        VK_CHECK(ctx, ctx->vk.vkBeginCommandBuffer(sim->batch[s], &bi));
+        if (sim->profile)
+            ctx->vk.vkCmdResetQueryPool(sim->batch[s], sim->queries, 0, nq);
+        for (uint32_t k = 0; k < sim->batch_steps; k++)
+            record_calls(sim, sim->batch[s], (s + (int)k) & 1, sim->bstep, sim->n_bstep, LF_MODE_STEP,
+                         sim->profile ? (int)(k * (uint32_t)(sim->n_bstep + 1)) : -1);
+        VK_CHECK(ctx, ctx->vk.vkEndCommandBuffer(sim->batch[s]));
+    }
+fail:
+    return res;
+}
+
 static lf_result record_batches(lf_sim *sim)
 {
     lf_context *ctx = sim->ctx;
@@ -525,24 +568,32 @@ static lf_result record_batches(lf_sim *sim)
                                        .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 2 };
     VK_CHECK(ctx, ctx->vk.vkAllocateCommandBuffers(ctx->device, &ai, sim->batch));
     sim->batch_steps = BATCH_STEPS;
-    uint32_t nq = sim->batch_steps * (uint32_t)(sim->n_step + 1);
-    if (sim->profile) {
+    if (sim->profile) { /* room for the longest step: imp_max_iter iterations */
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
-                                     .queryCount = nq };
+                                     .queryCount = sim->batch_steps * (uint32_t)(sim->n_step + 1) };
         VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &sim->queries));
     }
-    for (int s = 0; s < 2; s++) {
-        VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO };
-        VK_CHECK(ctx, ctx->vk.vkBeginCommandBuffer(sim->batch[s], &bi));
-        if (sim->profile)
-            ctx->vk.vkCmdResetQueryPool(sim->batch[s], sim->queries, 0, nq);
-        for (uint32_t k = 0; k < sim->batch_steps; k++)
-            record_calls(sim, sim->batch[s], (s + (int)k) & 1, sim->step, sim->n_step, LF_MODE_STEP,
-                         sim->profile ? (int)(k * (uint32_t)(sim->n_step + 1)) : -1);
-        VK_CHECK(ctx, ctx->vk.vkEndCommandBuffer(sim->batch[s]));
-    }
+    sim->imp_budget = imp_budget_for(0, 0, 2 * IMP_BUDGET_MIN, sim->params.imp_max_iter);
+    res = record_batch_steps(sim);
 fail:
     return res;
+}
+
+/* After a batch: the recorded iterations follow the solves' needs, growing at
+ * once, shrinking only to half or less (so the batches are not re-recorded
+ * every time). */
+static lf_result adapt_imp_budget(lf_sim *sim, SimState *st, uint32_t solves, uint32_t iters)
+{
+    if (sim->params.integrator != LF_INT_IMPLICIT)
+        return LF_SUCCESS;
+    double mean = solves ? (double)iters / solves : 0.0;
+    uint32_t want = imp_budget_for(mean, st->imp_peak, sim->imp_budget, sim->params.imp_max_iter);
+    st->imp_peak = 0;
+    if (want > sim->imp_budget || 2 * want <= sim->imp_budget) {
+        sim->imp_budget = want;
+        return record_batch_steps(sim);
+    }
+    return LF_SUCCESS;
 }
 
 static lf_result init_device_state(lf_sim *sim)
@@ -677,7 +728,7 @@ void lf_sim_destroy(lf_sim **psim)
 /* Adds the first `active` steps of the last batch (the rest were idle). */
 static void accumulate_profile(lf_sim *sim, uint32_t active)
 {
-    uint32_t per = (uint32_t)sim->n_step + 1, nq = sim->batch_steps * per;
+    uint32_t per = (uint32_t)sim->n_bstep + 1, nq = sim->batch_steps * per;
     uint64_t ts[BATCH_STEPS * (LF_MAX_STEP_CALLS + 1)];
     if (active == 0 || nq > LF_ARRAY_LEN(ts) ||
         sim->ctx->vk.vkGetQueryPoolResults(sim->ctx->device, sim->queries, 0, nq, sizeof ts, ts, sizeof ts[0],
@@ -685,8 +736,10 @@ static void accumulate_profile(lf_sim *sim, uint32_t active)
         return;
     double period = sim->ctx->props.limits.timestampPeriod;
     for (uint32_t k = 0; k < active && k < sim->batch_steps; k++)
-        for (int j = 0; j < sim->n_step; j++)
-            sim->prof_ns[j] += (double)(ts[k * per + j + 1] - ts[k * per + j]) * period;
+        for (int j = 0; j < sim->n_bstep; j++) {
+            sim->prof_ns[sim->bstep[j].id] += (double)(ts[k * per + j + 1] - ts[k * per + j]) * period;
+            sim->prof_calls[sim->bstep[j].id]++;
+        }
 }
 
 /* Submits batches until the clock reaches t_s. */
@@ -705,7 +758,7 @@ static lf_result advance_batches(lf_sim *sim, double t_s)
     lf_context *ctx = sim->ctx;
     VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, NULL, &fence));
     for (;;) {
-        uint32_t steps_before = st->steps;
+        uint32_t steps_before = st->steps, iters_before = st->imp_iters, retries_before = st->imp_retries;
         VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &sim->batch[sim->parity] };
         VK_CHECK(ctx, ctx->vk.vkResetFences(ctx->device, 1, &fence));
         VK_CHECK(ctx, ctx->vk.vkQueueSubmit(ctx->queue, 1, &si, fence));
@@ -714,6 +767,10 @@ static lf_result advance_batches(lf_sim *sim, double t_s)
         pending = false;
         if (sim->profile)
             accumulate_profile(sim, st->steps - steps_before);
+        /* solves: the steps taken and the attempts refused */
+        if ((res = adapt_imp_budget(sim, st, st->steps - steps_before + st->imp_retries - retries_before,
+                                    st->imp_iters - iters_before)))
+            break;
         if (st->is_active == 0 || st->t >= st->t_target)
             break;
         if (st->steps == steps_before) {
@@ -959,6 +1016,7 @@ void lf_sim_profile_reset(lf_sim *sim)
     if (!sim)
         return;
     memset(sim->prof_ns, 0, sizeof sim->prof_ns);
+    memset(sim->prof_calls, 0, sizeof sim->prof_calls);
     sim->prof_step0 = sim->state.steps;
 }
 
@@ -966,18 +1024,23 @@ uint32_t lf_sim_passes(const lf_sim *sim, lf_pass_report *out, uint32_t max)
 {
     if (!sim)
         return 0;
-    lf_pass_report tmp[LF_MAX_STEP_CALLS];
-    uint32_t n = 0;
-    for (int j = 0; j < sim->n_step; j++) {
-        const char *name = lf_pass_table[sim->step[j].id].name;
-        uint32_t k = 0;
-        while (k < n && strcmp(tmp[k].name, name))
-            k++;
-        if (k == n)
-            tmp[n++] = (lf_pass_report){ .name = name };
-        tmp[k].per_step++;
-        tmp[k].dispatches += sim->state.steps - sim->prof_step0;
-        tmp[k].gpu_ms += 1e-6 * sim->prof_ns[j];
+    lf_pass_report tmp[LF_PASS_COUNT];
+    uint32_t n = 0, steps = sim->state.steps - sim->prof_step0;
+    bool seen[LF_PASS_COUNT] = { false };
+    for (int j = 0; j < sim->n_step; j++) { /* in the step's order */
+        lf_pass_id id = sim->step[j].id;
+        if (seen[id])
+            continue;
+        seen[id] = true;
+        /* dispatches recorded per step: the iterations' vary with the budget */
+        uint64_t calls = sim->prof_calls[id];
+        uint32_t per = 0;
+        for (int k = 0; k < sim->n_bstep; k++)
+            per += sim->bstep[k].id == id;
+        tmp[n++] = (lf_pass_report){ .name = lf_pass_table[id].name,
+                                     .per_step = steps && calls ? (uint32_t)((calls + steps / 2) / steps) : per,
+                                     .dispatches = steps && calls ? calls : (uint64_t)per * steps,
+                                     .gpu_ms = 1e-6 * sim->prof_ns[id] };
     }
     for (uint32_t k = 0; out && k < n && k < max; k++)
         out[k] = tmp[k];

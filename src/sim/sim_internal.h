@@ -43,10 +43,14 @@ struct lf_sim {
     lf_image surface;         /* created on first use (src/sim/frame.c) */
     lf_pass_call step[LF_MAX_STEP_CALLS]; /* one step, built from the effects (lf_sim_build_step) */
     int n_step;
+    lf_pass_call bstep[LF_MAX_STEP_CALLS]; /* the batches' step: the implicit solve's iterations cut to imp_budget */
+    int n_bstep;
+    uint32_t imp_budget;      /* implicit: iterations recorded per step in the batches (<= imp_max_iter) */
     bool narrow_barriers;     /* barriers from the table's read/write lists (else one after every dispatch) */
     bool profile;             /* batches write a timestamp before the step and after each pass */
-    VkQueryPool queries;      /* batch_steps * (n_step + 1) timestamps */
-    double prof_ns[LF_MAX_STEP_CALLS]; /* GPU time per call of the step, summed over active steps */
+    VkQueryPool queries;      /* batch_steps * (n_step + 1) timestamps (n_bstep <= n_step) */
+    double prof_ns[LF_PASS_COUNT];     /* GPU time per pass, summed over active steps */
+    uint64_t prof_calls[LF_PASS_COUNT]; /* its dispatches recorded in those steps */
     uint32_t prof_step0;      /* state.steps at creation or lf_sim_profile_reset */
     VkCommandBuffer batch[2]; /* pre-recorded batches starting on set[s] */
     uint32_t batch_steps;

@@ -639,9 +639,10 @@ static lf_ref_solve imp_cfg(const SimParams *prm)
                            .gradient = LF_REF_GRAD_POSITIONS, .max_move = (float)LF_IMP_MAX_MOVE };
 }
 
-/* imp_iter (and for green imp_kpass before it): phase 0 at beta = 0 is
- * p = r, v = A r, with the workgroups' partial sums of r^ . v; phase 1 at
- * alpha = 0 is s = r, t = A r; for local and green. */
+/* imp_iter (and for green imp_kpass before it), after imp_setup formed the
+ * preconditioner: phase 0 at beta = 0 is p = r, v = M^-1 A r, with the
+ * workgroups' partial sums of r^ . v; phase 1 at alpha = 0 is s = r,
+ * t = M^-1 A r; for local and green. */
 static void check_imp_iter_model(const size_desc *s)
 {
     fix F;
@@ -655,6 +656,13 @@ static void check_imp_iter_model(const size_desc *s)
     float dt = implicit_input(&F, s->n);
     uint32_t n = F.ref.count, nwg = (n + LF_WG - 1) / LF_WG;
     float *ur = alloc(n * 16), *rq = alloc(n * 16), *x = alloc(n * 8), *y = alloc(n * 8), *pv = alloc(n * 16), *part = alloc(nwg * 16 + 16);
+    {
+        SimState st = F.st;
+        st.dt = dt;
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        upload_slot(&F, LF_DISPATCH_IMPLICIT, nwg, 1);
+        run1(&F, LF_PASS_IMP_SETUP, 0, LF_MODE_STEP); /* its M^-1 */
+    }
     for (uint32_t i = 0; i < n; i++) {
         x[2 * i] = frand() - 0.5f, x[2 * i + 1] = frand() - 0.5f;
         ur[4 * i] = ur[4 * i + 1] = 0, ur[4 * i + 2] = x[2 * i], ur[4 * i + 3] = x[2 * i + 1];
@@ -671,6 +679,7 @@ static void check_imp_iter_model(const size_desc *s)
     lf_ref_imp *imp = lf_ref_imp_create(&F.ref, dt, &cfg);
     REQUIRE(imp != NULL);
     lf_ref_imp_apply(imp, x, y);
+    lf_ref_imp_precondition(imp, y);
     bool green = imp_model == LF_VELOCITY_GREEN;
     for (uint32_t phase = 0; phase < 2; phase++) {
         if (green)
@@ -735,6 +744,7 @@ static void check_imp_solve_model(const size_desc *s)
     SimState st = F.st;
     st.t = 0, st.t_target = 1e3f * dt;
     st.imp_dt = dt; /* the attempt's dt, as the last step left it */
+    st.imp_budget = F.prm.imp_max_iter; /* every iteration recorded, as below */
     lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
     upload_slot(&F, LF_DISPATCH_ONE, 1, 1);
     lf_pass_call *calls = alloc(sizeof(lf_pass_call) * LF_MAX_STEP_CALLS);

@@ -5,7 +5,11 @@
 //   A u' = u_explicit,  (A u)_i = u_i + dt c_i (K u)_i
 //   (K u)_i = sum_j V_j W''(r_ij, l_ij) (r^ r^) . (u_i - u_j)   (spiky kernel)
 //   c_i = f_i rho g h_i^2 / (3 mu_i)   (local; f_i the Bingham factor)
-// solved by BiCGStab; then h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j)
+// solved by BiCGStab, left-preconditioned (local model) by the block diagonal
+// M_i = I + dt c_i sum_j V_j W'' r^ r^ of A (green: M = I): it solves
+// M^-1 A u' = M^-1 u_explicit and measures the preconditioned residual, whose
+// stiff (short-wavelength) components are the error they cause rather than
+// that error times dt D / l^2; then h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j)
 // (Wendland), the thickness the particles have after moving by dt u'.
 // Vector passes reduce their dot products per workgroup into imp_part with a
 // fixed tree, and one-thread passes add those up in order: no float atomics,
@@ -61,6 +65,13 @@ float imp_coef(uint i)
     Particle p = p_out[i];
     float mu = viscosity_at(p.T);
     return imp_yield_factor(p.h, grad[i].xy) * (prm.rho * prm.g * p.h * p.h / (3.0 * mu));
+}
+
+// M_i^-1 (imp_setup) times v.
+vec2 imp_precond(uint i, vec2 v)
+{
+    vec4 m = imp_m[i];
+    return vec2(m.x * v.x + m.y * v.y, m.y * v.x + m.z * v.y);
 }
 
 // OUT_ = (K x)_i for particle I_, with x_i = XI_ and x_j the expression X_ of

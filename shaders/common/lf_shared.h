@@ -102,7 +102,8 @@
 #define LF_B_IMP_ST 23    /* (s, t): the half-step residual and A s; after the solve x holds h' */
 #define LF_B_IMP_PART 24  /* per workgroup: partial dot products */
 #define LF_B_HAZARD 25    /* per texel: (max thickness, arrival time) over the run; -1: never reached (hazard.comp) */
-#define LF_NUM_BINDINGS 26
+#define LF_B_IMP_M 26     /* implicit: the block-Jacobi preconditioner M^-1 (xx, xy, yy) per sorted particle */
+#define LF_NUM_BINDINGS 27
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */
@@ -231,6 +232,8 @@ LF_STRUCT(SimState) {
     lf_uint imp_last;     /* iterations of the last solve */
     lf_uint imp_retries;  /* attempts refused and redone at a smaller dt */
     lf_uint imp_peak;     /* most iterations of one solve since the host last zeroed it (it sizes the recorded iterations) */
+    lf_uint imp_budget;   /* iterations recorded per step (the host's batches; implicit_max_iterations otherwise) */
+    lf_uint imp_short;    /* a solve ran out of recorded iterations: the batch idles until the host records more */
 } LF_END(SimState)
 
 /* implicit: a step that would move a particle further than this many

@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // End of the implicit solve: u' into vel (advect moves by it), the partial
-// sums of the true residual |A u' - b|^2 (step_end decides on it), h' =
+// sums of the true (preconditioned) residual |M^-1 (A u' - b)|^2 (step_end decides on it), h' =
 // h + dt D(u') into imp_st.x, and the bounds the next attempt takes:
 // cfl min(l / |u'|, the conduction bound) and l / |u'| (the motion limit).
 // Green's model: K u' from imp_ku (imp_rq.xy) enters the Green's sum.
@@ -35,7 +35,7 @@ void main()
             IMP_GREEN(i, u, imp_rq[i].xy, imp_rq[j_].xy, au)
         else
             au = u + st.dt * imp_coef(i) * k;
-        vec2 res = au - b.xy;
+        vec2 res = imp_precond(i, au - b.xy);
         part.x = dot(res, res);
         imp_st[i] = vec4(pi.h + st.dt * div, 0.0, 0.0, 0.0);
         float sp = length(u), adv = sp > 0.0 ? pi.l / sp : prm.max_dt / prm.cfl;

@@ -1,9 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// One third of a BiCGStab iteration (arg % 3), with the scalars imp_scalar
-// left in the state:
-//   0: p = r + beta q, v = A p          partial r^ . v
-//   1: s = r - alpha v, t = A s         partial s . s, t . t, t . s
+// One third of a BiCGStab iteration (arg % 3) on M^-1 A (implicit.glsl),
+// with the scalars imp_scalar left in the state:
+//   0: p = r + beta q, v = M^-1 A p     partial r^ . v
+//   1: s = r - alpha v, t = M^-1 A s    partial s . s, t . t, t . s
 //   2: u += alpha p + omega s, r = s - omega t, q = p - omega v
 //                                       partial r . r, r^ . r
 // A neighbour's p (phase 0) or s (phase 1) is formed from what the pass does
@@ -25,25 +25,27 @@ void main()
         if (green && phase == 0u) {
             vec2 p = imp_pv[i].xy, v;
             IMP_GREEN(i, p, imp_st[i].xy, imp_st[j_].xy, v);
+            v = imp_precond(i, v);
             imp_pv[i] = vec4(p, v);
             part.x = dot(imp_rq[i].xy, v);
         } else if (green && phase == 1u) {
             vec2 s = imp_st[i].xy, t;
             IMP_GREEN(i, s, imp_st[i].zw, imp_st[j_].zw, t);
+            t = imp_precond(i, t);
             imp_ur[i] = vec4(imp_ur[i].xy, t);
             part.xyz = vec3(dot(s, s), dot(t, t), dot(t, s));
         } else if (phase == 0u) {
             float beta = st.imp_beta;
             vec2 p = imp_ur[i].zw + beta * imp_rq[i].zw, k;
             IMP_K(i, p, imp_ur[j_].zw + beta * imp_rq[j_].zw, k);
-            vec2 v = p + dtc * k;
+            vec2 v = imp_precond(i, p + dtc * k);
             imp_pv[i] = vec4(p, v);
             part.x = dot(imp_rq[i].xy, v);
         } else if (phase == 1u) {
             float alpha = st.imp_alpha;
             vec2 s = imp_ur[i].zw - alpha * imp_pv[i].zw, k;
             IMP_K(i, s, imp_ur[j_].zw - alpha * imp_pv[j_].zw, k);
-            vec2 t = s + dtc * k;
+            vec2 t = imp_precond(i, s + dtc * k);
             imp_st[i] = vec4(s, t);
             part.xyz = vec3(dot(s, s), dot(t, t), dot(t, s));
         } else {

@@ -1,7 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// BiCGStab's start from u = 0: r = r^ = b = u_explicit (the velocity pass),
-// q = 0; the partial sums of |b|^2.
+// BiCGStab's start from u = 0: the preconditioner M_i^-1 (implicit.glsl) into
+// imp_m, r = r^ = M^-1 b with b = u_explicit (the velocity pass), q = 0; the
+// partial sums of |M^-1 b|^2.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;
@@ -11,7 +12,24 @@ void main()
     uint i = gl_GlobalInvocationID.x;
     vec4 part = vec4(0.0);
     if (i < st.count) {
-        vec2 b = vel[i].xy;
+        Particle pi = p_out[i];
+        vec2 xi = vec2(pi.x, pi.y);
+        vec3 a = vec3(0.0); // sum_j V_j W'' r^ r^: xx, xy, yy
+        FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
+            vec4 q = nbr[j];
+            vec2 d = xi - q.xy;
+            float lij = 0.5 * (pi.l + q.w), r2 = dot(d, d);
+            if (j == i || r2 <= 0.0 || r2 >= lij * lij)
+                continue;
+            float rr = sqrt(r2), l2 = lij * lij;
+            float w2 = q.z * 60.0 / float(LF_PI) * (lij - rr) / (l2 * l2 * lij);
+            vec2 n = d / rr;
+            a += w2 * vec3(n.x * n.x, n.x * n.y, n.y * n.y);
+        } END_NEIGHBOURS
+        float c = prm.velocity_model == LF_VM_LOCAL ? st.dt * imp_coef(i) : 0.0;
+        float m00 = 1.0 + c * a.x, m01 = c * a.y, m11 = 1.0 + c * a.z, det = m00 * m11 - m01 * m01;
+        imp_m[i] = vec4(m11 / det, -m01 / det, m00 / det, 0.0);
+        vec2 b = imp_precond(i, vel[i].xy);
         imp_ur[i] = vec4(0.0, 0.0, b);
         imp_rq[i] = vec4(b, 0.0, 0.0);
         part.x = dot(b, b);

@@ -19,7 +19,8 @@ void main()
 {
     bool refresh = pc.mode == LF_MODE_REFRESH;
     float rem = st.t_target - st.t;
-    bool on = refresh || (rem > 1e-6 * max(st.t_target, 1.0));
+    // a solve that ran out of recorded iterations idles the rest of the batch
+    bool on = refresh || (rem > 1e-6 * max(st.t_target, 1.0) && st.imp_short == 0u);
     st.is_active = on ? 1u : 0u;
 
     // The neighbour grid's levels (sim_common.glsl), each laid over the box of the live particles (grown by

@@ -10,7 +10,9 @@
 // (without fixed_dt);
 // else it is refused: dt 0 (nothing moves, nothing is emitted, the clock
 // stands), counted in imp_retries, and the next attempt takes half the dt
-// (or less: the advective bound of the refused u').
+// (or less: the advective bound of the refused u'); but a solve that only ran
+// out of the iterations the host recorded (imp_budget) is redone at the same
+// dt once the host has recorded more.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = 1) in;
@@ -55,10 +57,18 @@ void main()
         // fixed_dt (stability studies) ignores the motion limit, as it does the bounds
         bool moved = prm.fixed_dt <= 0.0 && tried > float(LF_IMP_MAX_MOVE) * uintBitsToFloat(st.imp_move_bits);
         refused = !(rel <= prm.imp_tol) || moved;
+        // still iterating when the recorded iterations ended, short of
+        // implicit_max_iterations: the same dt again once the host has
+        // recorded more (imp_short idles the batch)
+        bool ran_out = !(rel <= prm.imp_tol) && st.imp_done == 0u && st.imp_budget < prm.imp_max_iter;
         st.imp_iters += st.imp_iter;
         st.imp_last = st.imp_iter;
         st.imp_peak = max(st.imp_peak, st.imp_iter);
-        if (refused) {
+        if (refused && ran_out) {
+            st.imp_short = 1u;
+            st.imp_dt = tried;
+            st.dt = 0.0;
+        } else if (refused) {
             st.imp_retries += 1u;
             st.imp_retry = 1u;
             st.imp_dt = moved ? min(0.5 * tried, adv) : 0.5 * tried;

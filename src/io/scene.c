@@ -212,9 +212,9 @@ static const keydef keys[] = {
               "velocity solved implicitly by BiCGStab, the step bounded by `cfl` × l / \\|u\\| "
               "and `max_dt_s` only; a solve that does not converge is redone at half the step).",
        .also = "`implicit` needs `velocity_model = local` or `green`"),
-    KN(implicit_tolerance, V_NUM, .def = 1e-5, IN_OC(0, 1),
-       .doc = "implicit: relative residual \\|A u − u_explicit\\| / \\|u_explicit\\| at which "
-              "the velocity solve stops."),
+    KN(implicit_tolerance, V_NUM, .def = 1e-3, IN_OC(0, 1),
+       .doc = "implicit: relative preconditioned residual \\|M⁻¹(A u − u_explicit)\\| / \\|M⁻¹u_explicit\\| "
+              "at which the velocity solve stops (docs/METHOD.md §8)."),
     KN(implicit_max_iterations, V_COUNT, .def = 40, IN(1, LF_MAX_IMPLICIT_ITERATIONS),
        .doc = "implicit: BiCGStab iterations recorded per step (those after convergence "
               "dispatch nothing); a solve not converged by then is redone at half the step."),

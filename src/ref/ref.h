@@ -132,7 +132,7 @@ enum { LF_REF_GRAD_POSITIONS = 0, LF_REF_GRAD_DIFFERENCE = 1, LF_REF_GRAD_SUMMAT
 typedef struct lf_ref_solve {
     uint32_t solver;   /* LF_REF_SOLVE_* */
     uint32_t max_iter; /* iterations (Jacobi: one operator each; BiCGStab: two) */
-    float tol;         /* relative residual: h' forms ||R(h')|| / ||R(0)||; POSITIONS ||A u' - u(x)|| / ||u(x)|| */
+    float tol;         /* relative residual: h' forms ||R(h')|| / ||R(0)||; POSITIONS (BiCGStab) ||M^-1 (A u' - u(x))|| / ||M^-1 u(x)||, (Jacobi) ||A u' - u(x)|| / ||u(x)|| */
     float omega;       /* Jacobi relaxation */
     int precondition;  /* BiCGStab of the h' forms: right-preconditioned by the diagonal */
     float max_move;    /* lf_ref_implicit_step: a step that moves a particle more than max_move l is refused (0: any) */
@@ -171,6 +171,10 @@ void lf_ref_imp_residual(const lf_ref_imp *s, const float *hp, float *res);
 void lf_ref_imp_diagonal(const lf_ref_imp *s, float *diag);
 /* POSITIONS: y = A u (2 per particle), the operator BiCGStab solves. */
 void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y);
+/* POSITIONS: v_i = M_i^-1 v_i, BiCGStab's block-Jacobi preconditioner as
+ * imp_setup forms it: local M_i = I + dt f_i (rho g h_i^2 / 3 mu_i) sum_j hs_ij,
+ * green M_i = I. */
+void lf_ref_imp_precondition(const lf_ref_imp *s, float *v);
 /* Solves R(h') = 0 from the h' given (e.g. the frozen h); POSITIONS: solves
  * for u' (from 0) and returns h' = h + dt D(u'). Returns converged. */
 int lf_ref_imp_solve(const lf_ref_imp *s, const lf_ref_solve *cfg, float *hp, lf_ref_solve_info *info);

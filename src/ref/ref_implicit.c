@@ -44,6 +44,7 @@ struct lf_ref_imp {
     float *hs;       /* pair: 3 (xx, xy, yy), V_j times the radial Hessian of W (POSITIONS only) */
     bool positions;
     float *wself;    /* particle: w_ii */
+    float *pc;       /* particle: 3 (xx, xy, yy), M_i^-1 of BiCGStab's preconditioner (POSITIONS only) */
 };
 
 static float clampf(float v, float a, float b) { return v < a ? a : v > b ? b : v; }
@@ -91,7 +92,7 @@ void lf_ref_imp_destroy(lf_ref_imp *s)
     if (!s)
         return;
     free(s->start), free(s->nb), free(s->rev), free(s->e), free(s->d), free(s->w);
-    free(s->h), free(s->gb), free(s->f), free(s->wself), free(s->z), free(s->hs);
+    free(s->h), free(s->gb), free(s->f), free(s->wself), free(s->z), free(s->hs), free(s->pc);
     free(s);
 }
 
@@ -282,6 +283,19 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
             s->w[p] = (float)(s->w[p] * scale * prm->beta * pj->h * pj->h * pj->h * prm->rho * prm->g / (3 * lf_ref_viscosity(prm, pj->T)));
         }
     }
+    /* BiCGStab's preconditioner, as imp_setup: local M_i = I + dt f_i (rho g h_i^2 / 3 mu_i) sum_j hs_ij, green I */
+    if (s->positions) {
+        if (!(s->pc = malloc(n1 * 3 * sizeof(float))))
+            goto fail;
+        for (uint32_t i = 0; i < n; i++) {
+            float a[3] = { 0, 0, 0 };
+            for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++)
+                a[0] += s->hs[3 * p], a[1] += s->hs[3 * p + 1], a[2] += s->hs[3 * p + 2];
+            float h = r->p[i].h, c = s->green ? 0 : dt * s->f[i] * (prm->rho * prm->g * h * h / (3 * lf_ref_viscosity(prm, r->p[i].T)));
+            float m00 = 1 + c * a[0], m01 = c * a[1], m11 = 1 + c * a[2], det = m00 * m11 - m01 * m01;
+            s->pc[3 * i] = m11 / det, s->pc[3 * i + 1] = -m01 / det, s->pc[3 * i + 2] = m00 / det;
+        }
+    }
     return s;
 fail:
     lf_ref_imp_destroy(s);
@@ -409,6 +423,35 @@ static void apply_positions(const lf_ref_imp *s, const double *u, double *y, dou
         y[i] = u[i] - s->dt * y[i];
 }
 
+/* v_i = M_i^-1 v_i. */
+static void precondition(const lf_ref_imp *s, double *v)
+{
+    for (uint32_t i = 0; i < s->n; i++) {
+        const float *m = &s->pc[3 * i];
+        double x = v[2 * i], y = v[2 * i + 1];
+        v[2 * i] = m[0] * x + m[1] * y;
+        v[2 * i + 1] = m[1] * x + m[2] * y;
+    }
+}
+
+/* y = A u, or M^-1 A u with pc. */
+static void apply_pc(const lf_ref_imp *s, bool pc, const double *u, double *y, double *ku)
+{
+    apply_positions(s, u, y, ku);
+    if (pc)
+        precondition(s, y);
+}
+
+void lf_ref_imp_precondition(const lf_ref_imp *s, float *v)
+{
+    for (uint32_t i = 0; s->pc && i < s->n; i++) {
+        const float *m = &s->pc[3 * i];
+        float x = v[2 * i], y = v[2 * i + 1];
+        v[2 * i] = m[0] * x + m[1] * y;
+        v[2 * i + 1] = m[1] * x + m[2] * y;
+    }
+}
+
 void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y)
 {
     size_t n2 = 2 * (size_t)(s->n ? s->n : 1);
@@ -438,10 +481,14 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
         hh[i] = s->h[i];
     grad_s(s, hh, true, sc);
     velocity(s, sc, b);
+    /* BiCGStab solves M^-1 A u' = M^-1 b (imp_setup), Jacobi A u' = b */
+    bool pc = cfg->solver != LF_REF_SOLVE_JACOBI;
+    if (pc)
+        precondition(s, b);
     double bnorm = sqrt(dot(b, b, n));
     if (!(bnorm > 0))
         bnorm = 1;
-    apply_positions(s, u, r, sc);
+    apply_pc(s, pc, u, r, sc);
     out->applies = 1;
     for (uint32_t i = 0; i < n; i++) {
         r[i] = b[i] - r[i];
@@ -491,7 +538,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
         rho = rho1;
         for (uint32_t i = 0; i < n; i++)
             p[i] = r[i] + beta * (p[i] - om * v[i]);
-        apply_positions(s, p, v, sc);
+        apply_pc(s, pc, p, v, sc);
         double rv = dot(rh, v, n);
         if (rv == 0)
             break;
@@ -505,7 +552,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
         rel = sqrt(dot(r, r, n)) / bnorm;
         if (rel <= cfg->tol)
             break;
-        apply_positions(s, r, t, sc);
+        apply_pc(s, pc, r, t, sc);
         out->applies++;
         double tt = dot(t, t, n);
         om = tt > 0 ? dot(t, r, n) / tt : 0;
@@ -515,7 +562,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
         }
         rel = sqrt(dot(r, r, n)) / bnorm;
     }
-    apply_positions(s, u, r, sc);
+    apply_pc(s, pc, u, r, sc);
     out->applies++;
     for (uint32_t i = 0; i < n; i++)
         r[i] -= b[i];

@@ -93,7 +93,7 @@ lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s)
     if (binding == LF_B_DEPOSIT && !sim->params.solidify)
         return &sim->buf[LF_B_TERRAIN];
     /* Likewise the implicit solve's buffers without the implicit integrator. */
-    if (binding >= LF_B_IMP_UR && binding <= LF_B_IMP_PART && sim->params.integrator != LF_INT_IMPLICIT)
+    if (((binding >= LF_B_IMP_UR && binding <= LF_B_IMP_PART) || binding == LF_B_IMP_M) && sim->params.integrator != LF_INT_IMPLICIT)
         return &sim->buf[LF_B_VEL];
     /* And the hazard fields without hazard outputs. */
     if (binding == LF_B_HAZARD && !sim->params.hazard)
@@ -587,8 +587,10 @@ static lf_result adapt_imp_budget(lf_sim *sim, SimState *st, uint32_t solves, ui
     if (sim->params.integrator != LF_INT_IMPLICIT)
         return LF_SUCCESS;
     double mean = solves ? (double)iters / solves : 0.0;
-    uint32_t want = imp_budget_for(mean, st->imp_peak, sim->imp_budget, sim->params.imp_max_iter);
+    uint32_t want = imp_budget_for(mean, st->imp_short ? sim->imp_budget : st->imp_peak, sim->imp_budget,
+                                   sim->params.imp_max_iter);
     st->imp_peak = 0;
+    st->imp_short = 0;
     if (want > sim->imp_budget || 2 * want <= sim->imp_budget) {
         sim->imp_budget = want;
         return record_batch_steps(sim);
@@ -602,6 +604,7 @@ static lf_result init_device_state(lf_sim *sim)
     SimState st;
     memset(&st, 0, sizeof st);
     st.min_dt = 3.0e38f;
+    st.imp_budget = sim->params.imp_max_iter;
     st.bbox[0] = st.bbox[1] = LF_BOX_NONE; /* empty: the release grows it */
     st.tile_region[0] = st.tile_region[1] = st.dirty[0] = st.dirty[1] = LF_BOX_NONE;
     uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 };
@@ -759,6 +762,7 @@ static lf_result advance_batches(lf_sim *sim, double t_s)
     VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, NULL, &fence));
     for (;;) {
         uint32_t steps_before = st->steps, iters_before = st->imp_iters, retries_before = st->imp_retries;
+        st->imp_budget = sim->imp_budget;
         VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &sim->batch[sim->parity] };
         VK_CHECK(ctx, ctx->vk.vkResetFences(ctx->device, 1, &fence));
         VK_CHECK(ctx, ctx->vk.vkQueueSubmit(ctx->queue, 1, &si, fence));
@@ -768,9 +772,12 @@ static lf_result advance_batches(lf_sim *sim, double t_s)
         if (sim->profile)
             accumulate_profile(sim, st->steps - steps_before);
         /* solves: the steps taken and the attempts refused */
-        if ((res = adapt_imp_budget(sim, st, st->steps - steps_before + st->imp_retries - retries_before,
+        bool ran_out = st->imp_short != 0;
+        if ((res = adapt_imp_budget(sim, st, st->steps - steps_before + st->imp_retries - retries_before + ran_out,
                                     st->imp_iters - iters_before)))
             break;
+        if (ran_out)
+            continue;
         if (st->is_active == 0 || st->t >= st->t_target)
             break;
         if (st->steps == steps_before) {
@@ -784,6 +791,7 @@ static lf_result advance_batches(lf_sim *sim, double t_s)
             break;
         }
     }
+    st->imp_budget = sim->params.imp_max_iter; /* what lf_sim_record_step records */
     sim->state = *st;
 fail:
     /* A failed wait may leave the submission pending, and a fence must not be

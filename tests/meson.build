@@ -41,6 +41,11 @@ if gdal_dep.found()
 endif
 test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 test('ensemble', find_program('test_ensemble.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+# tools/slurm/ on a one-node Slurm cluster that the test starts and stops
+# (root, and the Debian packages slurm-wlm and munge, which tools/setup.sh
+# installs; without them the test fails and says why).
+test('slurm', find_program('test_slurm.sh'), args : [lavaflow_exe, meson.project_source_root() / 'tools' / 'slurm'],
+  suite : 'slurm', timeout : 300)
 subdir('fuzz')
 api_exe = executable('test_api', 'test_api.c', dependencies : lavaflow_dep)
 test('api', api_exe, suite : 'unit')

@@ -193,6 +193,13 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.vents=
 rc=$?
 check "a vent outside the terrain: refused (rc $rc)" \
     '[ $rc = 1 ] && grep -q "\[ensemble\] vents: must be inside the terrain" "$T/v.err" && [ ! -e "$T/C" ]'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --chunk 2/2 2>"$T/k.err"
+rc=$?
+check "--chunk 2/2: a usage error (rc $rc)" '[ $rc = 2 ] && grep -q "^lavaflow: --chunk needs K/C" "$T/k.err" && [ ! -e "$T/C" ]'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --members 3 --chunk 0/4 2>"$T/k.err"
+rc=$?
+check "--chunk 0/4 of 3 members: refused before anything is written (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/k.err")" = 1 ] && grep -q "more chunks than the 3 members" "$T/k.err" && [ ! -e "$T/C" ]'
 # a vent raster: weight in two cells only, (9, 44) and (10, 44): x 18..22 m, y 88..90 m
 python3 - "$T/vents.asc" <<'EOF'
 import sys

@@ -5,6 +5,9 @@
  *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--set SECTION.KEY=VALUE]... [--quiet]
  *   lavaflow ensemble --merge DIR [--quiet]
  *
+ * --chunk K/C runs only chunk K of C (the members K*N/C up to (K+1)*N/C,
+ * rounded down) and merges nothing: the part of one array task of a batch
+ * system (tools/slurm/), whose maps a later --merge DIR builds.
  * Member k (from 0) runs the base scene with its first vent moved and its
  * parameters drawn from the [ensemble] section (docs/FORMATS.md,
  * "Ensembles") by a random stream of its own, splitmix64 seeded from the
@@ -45,8 +48,8 @@
 #define CSV_HEADER "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,volume_m3,inundated_m2,wall_s\n"
 
 static const char ensemble_usage[] =
-    "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--set SECTION.KEY=VALUE]...\n"
-    "                         [--quiet]\n"
+    "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--chunk K/C]\n"
+    "                         [--set SECTION.KEY=VALUE]... [--quiet]\n"
     "       lavaflow ensemble --merge DIR [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
@@ -58,6 +61,8 @@ static const char ensemble_usage[] =
     "  --members N            = --set ensemble.members=N\n"
     "  --seed S               = --set ensemble.seed=S\n"
     "  --jobs J               run the members in J worker processes (default 1)\n"
+    "  --chunk K/C            run only chunk K (0 to C-1) of C equal chunks of the members\n"
+    "                         and merge nothing (one task of a batch array; then --merge DIR)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
     "  --quiet                no progress lines\n"
     "\n"
@@ -209,6 +214,7 @@ typedef struct ens {
     lf_outdir member; /* DIR/members/NNNN */
     vent_cdf raster;  /* [ensemble] vent_raster, or cum = NULL */
     uint32_t jobs;    /* --jobs: worker processes */
+    uint32_t chunk, n_chunks; /* --chunk K/C, or 0/0 */
     bool quiet_fail;  /* a worker printed the error line */
     lf_context *ctx;
     lf_sim *sim;
@@ -575,15 +581,16 @@ static void interrupted_line(ens *E, const char *when, uint32_t k, uint32_t n_do
              tool_signal_name(tool_got_signal), what, n_done, N, E->dir, E->dir);
 }
 
-/* Runs the incomplete members first, first + stride, ... in this process,
- * on one Vulkan context. 0, 1 on an error, 128 + the signal number when one
- * stopped it (E->err then holds the line). */
-static int run_members(ens *E, uint32_t N, const bool *done, uint32_t first, uint32_t stride, uint32_t skipped,
-                       bool progress)
+/* Runs the incomplete members first, first + stride, ... below end (of
+ * the n members from lo to end) in this process, on one Vulkan context. 0, 1
+ * on an error, 128 + the signal number when one stopped it (E->err then
+ * holds the line). */
+static int run_members(ens *E, uint32_t lo, uint32_t end, const bool *done, uint32_t first, uint32_t stride,
+                       uint32_t skipped, bool progress)
 {
-    uint32_t ran = 0;
+    uint32_t ran = 0, N = end - lo;
     double wall0 = tool_now_s();
-    for (uint32_t k = first; k < N; k += stride) {
+    for (uint32_t k = first; k < end; k += stride) {
         if (done[k])
             continue;
         member_params m = sample_member(&E->scene, &E->raster, k);
@@ -611,13 +618,14 @@ static int run_members(ens *E, uint32_t N, const bool *done, uint32_t first, uin
     return 0;
 }
 
-/* --jobs J: J worker processes, worker j running members j, j + J, ...,
- * each on a Vulkan context of its own (one device shared in time, or
- * lavapipe's threads). The parent prints the progress from the markers,
- * passes a signal on to the workers and waits for them. 0, or the status
- * to exit with: a worker that failed has printed its one line. */
-static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
+/* --jobs J: J worker processes, worker j running members lo + j,
+ * lo + j + J, ... below end, each on a Vulkan context of its own (one device
+ * shared in time, or lavapipe's threads). The parent prints the progress
+ * from the markers, passes a signal on to the workers and waits for them. 0,
+ * or the status to exit with: a worker that failed has printed its one line. */
+static int run_workers(ens *E, uint32_t lo, uint32_t end, bool *done, uint32_t skipped)
 {
+    uint32_t N = end - lo;
     uint32_t J = E->jobs;
     pid_t *pid = calloc(J, sizeof *pid);
     if (!pid) {
@@ -639,7 +647,7 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
         }
         if (pid[j] == 0) {
             tool_signal_dirs[0] = NULL; /* DIR is the parent's */
-            int st = run_members(E, N, done, j, J, 0, false);
+            int st = run_members(E, lo, end, done, lo + j, J, 0, false);
             if (st && st < 128)
                 fprintf(stderr, "lavaflow: %s\n", E->err[0] ? E->err : "failed");
             uint32_t vmsgs = E->ctx ? lf_context_validation_messages(E->ctx) : 0;
@@ -679,7 +687,7 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
             forwarded = true;
         }
         uint32_t before = n_done;
-        for (uint32_t k = 0; k < N; k++) {
+        for (uint32_t k = lo; k < end; k++) {
             char mdir[LF_PATH_MAX + 32], path[LF_PATH_MAX + 64];
             if (done[k])
                 continue;
@@ -699,7 +707,7 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
     }
     free(pid);
     n_done = 0;
-    for (uint32_t k = 0; k < N; k++) {
+    for (uint32_t k = lo; k < end; k++) {
         char mdir[LF_PATH_MAX + 32], row[1024];
         member_dir(E, k, mdir, sizeof mdir);
         n_done += read_marker(mdir, row, sizeof row);
@@ -731,7 +739,15 @@ static int run_ensemble(ens *E)
     E->scene.hazard.outputs = true;
     if (E->scene.ensemble.vent_raster[0] && load_vent_raster(E))
         return 1;
-    uint32_t N = E->scene.ensemble.members;
+    uint32_t N = E->scene.ensemble.members, lo = 0, end = N;
+    if (E->n_chunks > N) {
+        snprintf(E->err, sizeof E->err, "--chunk %u/%u: more chunks than the %u members", E->chunk, E->n_chunks, N);
+        return 1;
+    }
+    if (E->n_chunks) {
+        lo = (uint32_t)((uint64_t)E->chunk * N / E->n_chunks);
+        end = (uint32_t)((uint64_t)(E->chunk + 1) * N / E->n_chunks);
+    }
     /* every member's scene is checked before anything runs */
     for (uint32_t k = 0; k < N; k++) {
         member_params m = sample_member(&E->scene, &E->raster, k);
@@ -764,11 +780,27 @@ static int run_ensemble(ens *E)
     }
     uint32_t skipped = 0;
     int st = check_complete(E, N, done, &skipped);
-    if (!st)
-        st = E->jobs > 1 ? run_workers(E, N, done, skipped) : run_members(E, N, done, 0, 1, skipped, !E->quiet);
+    if (E->n_chunks) { /* the members complete in this chunk */
+        skipped = 0;
+        for (uint32_t k = lo; k < end; k++)
+            skipped += done[k];
+    }
+    if (!st && E->jobs > 1)
+        st = run_workers(E, lo, end, done, skipped);
+    else if (!st)
+        st = run_members(E, lo, end, done, lo, 1, skipped, !E->quiet);
     free(done);
     if (st)
         return st;
+    if (E->n_chunks) {
+        tool_signal_dirs[0] = NULL;
+        lf_outdir_finish(&E->out, NULL);
+        if (!E->quiet)
+            fprintf(stderr, "lavaflow: chunk %u/%u: members %u to %u of %u complete in %s (lavaflow ensemble --merge %s "
+                            "makes the maps)\n",
+                    E->chunk, E->n_chunks, lo, end - 1, N, E->dir, E->dir);
+        return 0;
+    }
     uint32_t merged = 0;
     if (merge(E, &merged))
         return 1;
@@ -860,6 +892,16 @@ int lavaflow_ensemble(int argc, char **argv)
                 status = usage_error("--jobs needs a whole number of workers, 1 to 64, not '%s'", m < 0 ? "" : v);
             else
                 E.jobs = (uint32_t)atol(v);
+        } else if ((m = tool_option_value(argc, argv, &i, "--chunk", &v)) != 0) {
+            const char *slash = m < 0 ? NULL : strchr(v, '/');
+            char kbuf[16] = "";
+            if (slash && (size_t)(slash - v) < sizeof kbuf)
+                memcpy(kbuf, v, (size_t)(slash - v));
+            if (!slash || !whole_number(kbuf) || !whole_number(slash + 1) || atol(slash + 1) < 1 ||
+                atol(slash + 1) > 100000 || atol(kbuf) >= atol(slash + 1))
+                status = usage_error("--chunk needs K/C, chunk K of C, 0 <= K < C <= 100000, not '%s'", m < 0 ? "" : v);
+            else
+                E.chunk = (uint32_t)atol(kbuf), E.n_chunks = (uint32_t)atol(slash + 1);
         } else if ((m = tool_option_value(argc, argv, &i, "--seed", &v)) != 0) {
             if (m < 0 || !whole_number(v))
                 status = usage_error("--seed needs a whole number, not '%s'", m < 0 ? "" : v);
@@ -872,8 +914,8 @@ int lavaflow_ensemble(int argc, char **argv)
             status = usage_error("unexpected argument '%s'", a);
         }
     }
-    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets || E.jobs))
-        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed, --set or --jobs");
+    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets || E.jobs || E.n_chunks))
+        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed, --set, --jobs or --chunk");
     if (!status && !merge_dir && !E.scene_path)
         status = usage_error("%s", "ensemble: missing SCENE.ini");
     if (!status && !merge_dir && !E.dir)

@@ -5,11 +5,16 @@
 # libclang_rt.fuzzer) are for the sanitizer and fuzz build that test.sh makes.
 # libgdal-dev: GeoTIFF terrains and outputs (meson's gdal feature finds it);
 # gdal-bin: gdalinfo, with which test_ensemble reads the maps back.
+# slurm-wlm and munge: test_slurm starts a one-node Slurm cluster of its own
+# (munged, slurmctld, slurmd, with their own key, config and ports) to run
+# tools/slurm/'s job array for real; the packages' own services stay unused.
+# Without recommends, like the sanitizer packages (slurm-wlm's pull in a mail
+# server and documentation).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PKGS="meson ninja-build pkg-config gcc libvulkan-dev libvulkan1 vulkan-validationlayers glslang-tools
       libvulkan-volk-dev libsdl2-dev libstb-dev mesa-vulkan-drivers xvfb xauth libgdal-dev gdal-bin"
-SAN_PKGS="clang-14 libclang-rt-14-dev"
+NOREC_PKGS="clang-14 libclang-rt-14-dev slurm-wlm munge"
 missing() {
     local p out=""
     for p in "$@"; do
@@ -18,17 +23,18 @@ missing() {
     echo "$out"
 }
 missing_main=$(missing $PKGS)
-missing_san=$(missing $SAN_PKGS)
-if [ -n "$missing_main$missing_san" ]; then
-    echo "setup: installing$missing_main$missing_san"
+missing_norec=$(missing $NOREC_PKGS)
+if [ -n "$missing_main$missing_norec" ]; then
+    echo "setup: installing$missing_main$missing_norec"
     SUDO=""
     [ "$(id -u)" -ne 0 ] && SUDO=sudo
     $SUDO apt-get update -qq
     [ -z "$missing_main" ] ||
         DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $missing_main >/dev/null
-    # Without the recommended llvm-14-dev (hundreds of MB the build does not use).
-    [ -z "$missing_san" ] ||
-        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing_san >/dev/null
+    # Without the recommended llvm-14-dev (hundreds of MB the build does not use)
+    # or slurm-wlm's recommends.
+    [ -z "$missing_norec" ] ||
+        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing_norec >/dev/null
 fi
 [ -f build/build.ninja ] || meson setup build --buildtype=debugoptimized -Dgdal=enabled >/dev/null
 ninja -C build >/dev/null

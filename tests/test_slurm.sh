@@ -1,0 +1,251 @@
+#!/usr/bin/env bash
+# tools/slurm/ on a real one-node Slurm cluster started here, as root: munged
+# with a generated key, slurmctld and slurmd with a generated slurm.conf
+# (proctrack/linuxproc, task/none, select/cons_tres, two CPUs, ports of their
+# own), every socket, key, pid file, state, spool and log in a temporary
+# directory. An 8-member ensemble of the V channel runs as a 4-task array, two
+# tasks at a time:
+#  - task 2 dies after the first of its two members (its lavaflow is killed
+#    with SIGKILL, as on a lost node); the other tasks complete, and the merge
+#    job that follows the array builds maps from the 7 complete members;
+#  - task 2 submitted again skips its complete member (its member.csv,
+#    wall time included, is unchanged) and runs the other;
+#  - the merge then gives probability.asc and arrival_p50.asc byte-identical
+#    to those of the same ensemble run in one process.
+# Every wait is bounded. The daemons are stopped through their pid files when
+# the test ends, failed or not. Not root, or slurm-wlm or munge missing: a
+# failure naming the reason, never a skip.
+#   test_slurm.sh LAVAFLOW TOOLS_SLURM_DIR
+set -u
+LAVAFLOW=$(realpath "$1")
+SLURM_TOOLS=$(realpath "$2")
+fail=0
+check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+die() { echo "FAILED: $*"; exit 1; }
+
+[ "$(id -u)" = 0 ] || die "test_slurm starts munged, slurmctld and slurmd and needs root (uid $(id -u))"
+for p in munged mungekey slurmctld slurmd slurmstepd sbatch squeue scontrol sinfo; do
+    command -v "$p" >/dev/null || PATH=$PATH:/usr/sbin command -v "$p" >/dev/null ||
+        die "no $p: install the Debian packages slurm-wlm and munge (tools/setup.sh does)"
+done
+export PATH=$PATH:/usr/sbin
+
+T=$(mktemp -d /tmp/lf-slurm.XXXXXX)
+chmod 700 "$T"
+stop_daemons() {
+    # jobs first (a daemon stopped under a running job would leave its step)
+    if [ -s "$T/slurmctld.pid" ] && [ -n "${SLURM_CONF:-}" ]; then
+        timeout 10 scancel --full --user=root 2>/dev/null
+        for _ in $(seq 50); do
+            [ -z "$(timeout 5 squeue -h -o %i 2>/dev/null)" ] && break
+            sleep 0.2
+        done
+    fi
+    local f pid
+    for f in slurmd slurmctld munged; do
+        pid=$(cat "$T/$f.pid" 2>/dev/null) || continue
+        [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null || continue
+        kill -TERM "$pid"
+        for _ in $(seq 100); do
+            kill -0 "$pid" 2>/dev/null || break
+            sleep 0.1
+        done
+        kill -0 "$pid" 2>/dev/null && { echo "$f (pid $pid) did not stop on SIGTERM: SIGKILL"; kill -KILL "$pid"; }
+    done
+}
+cleanup() {
+    stop_daemons
+    if [ "$fail" != 0 ]; then
+        local f
+        for f in "$T"/*.log "$T"/ens/slurm/*.out; do
+            [ -f "$f" ] && { echo "--- $f (last 15 lines)"; tail -n 15 "$f"; }
+        done
+    fi
+    rm -rf "$T"
+}
+trap cleanup EXIT
+trap 'exit 1' INT TERM HUP
+
+# munged: its own key, socket, pid, seed and log
+mungekey --create --keyfile="$T/munge.key" 2>"$T/mungekey.log" ||
+    dd if=/dev/urandom of="$T/munge.key" bs=1024 count=1 2>/dev/null || die "cannot make a munge key"
+chmod 400 "$T/munge.key"
+munged --force --key-file="$T/munge.key" --socket="$T/munge.sock" --pid-file="$T/munged.pid" \
+    --seed-file="$T/munge.seed" --log-file="$T/munged.log" 2>>"$T/munged.log" ||
+    { fail=1; die "munged did not start: $(tail -n 1 "$T/munged.log")"; }
+ok=
+for _ in $(seq 100); do
+    munge -S "$T/munge.sock" -n 2>/dev/null | unmunge -S "$T/munge.sock" >/dev/null 2>&1 && { ok=1; break; }
+    sleep 0.1
+done
+[ -n "$ok" ] || { fail=1; die "munged: no credential round trip through $T/munge.sock in 10 s"; }
+
+# ports of our own: three free ones from the kernel
+read -r ctld_port slurmd_port < <(python3 -c '
+import socket
+s = [socket.socket() for _ in range(2)]
+for x in s: x.bind(("127.0.0.1", 0))
+print(*[x.getsockname()[1] for x in s])')
+mkdir -p "$T/state" "$T/spool"
+cat >"$T/slurm.conf" <<EOF
+ClusterName=lftest
+SlurmctldHost=localhost
+SlurmctldPort=$ctld_port
+SlurmdPort=$slurmd_port
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+CredType=cred/munge
+AuthInfo=socket=$T/munge.sock
+StateSaveLocation=$T/state
+SlurmdSpoolDir=$T/spool
+SlurmctldPidFile=$T/slurmctld.pid
+SlurmdPidFile=$T/slurmd.pid
+SlurmctldLogFile=$T/slurmctld.log
+SlurmdLogFile=$T/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU
+SchedulerType=sched/builtin
+SwitchType=switch/none
+MpiDefault=none
+JobCompType=jobcomp/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+SlurmdParameters=config_overrides
+ReturnToService=2
+MinJobAge=600
+KillWait=5
+NodeName=lfnode NodeAddr=127.0.0.1 NodeHostname=localhost CPUs=2 State=UNKNOWN
+PartitionName=lftest Nodes=lfnode Default=YES MaxTime=INFINITE State=UP
+EOF
+export SLURM_CONF=$T/slurm.conf
+slurmctld -f "$SLURM_CONF" 2>>"$T/slurmctld.log" || { fail=1; die "slurmctld did not start: $(tail -n 1 "$T/slurmctld.log")"; }
+slurmd -f "$SLURM_CONF" -N lfnode 2>>"$T/slurmd.log" || { fail=1; die "slurmd did not start: $(tail -n 1 "$T/slurmd.log")"; }
+state=
+for _ in $(seq 300); do
+    state=$(timeout 5 sinfo -h -n lfnode -o %T 2>/dev/null)
+    [ "$state" = idle ] && break
+    sleep 0.2
+done
+[ "$state" = idle ] || { fail=1; die "the node is '$state', not idle, 60 s after slurmd started"; }
+echo "ok: slurmctld and slurmd up (ports $ctld_port, $slurmd_port), node lfnode idle with $(sinfo -h -o %c) CPUs"
+
+# The scene: test_ensemble's V channel, 8 members
+python3 - "$T/channel.asc" <<'EOF'
+import sys
+nx, ny, c = 20, 50, 2.0
+rows = [' '.join('%.4f' % (0.15 * (j + 0.5) * c + 0.3 * abs((i + 0.5) * c - nx * c / 2)) for i in range(nx))
+        for j in range(ny - 1, -1, -1)]
+open(sys.argv[1], 'w').write('ncols %d\nnrows %d\nxllcorner 0\nyllcorner 0\ncellsize %g\nNODATA_value -9999\n'
+                             % (nx, ny, c) + '\n'.join(rows) + '\n')
+EOF
+cat >"$T/ens.ini" <<'EOF'
+[terrain]
+source = channel.asc
+[vent]
+x_m = 20
+y_m = 92
+radius_m = 3
+rate_m3s = 1
+[numerics]
+particle_spacing_m = 2
+[run]
+end_s = 300
+output_times_s = 300
+[hazard]
+threshold_m = 0.05
+interval_s = 10
+[ensemble]
+members = 8
+seed = 11
+grid_min_m = 16 90
+grid_max_m = 24 94
+grid_n = 3 2
+rate_m3s = uniform 1 3
+viscosity_pas = lognormal 300 0.3
+EOF
+export LAVAFLOW_VALIDATION=1
+
+# Waits (at most $2 s) until none of the jobs $1 is in the queue; the most
+# jobs seen running at once in max_running.
+max_running=0
+wait_jobs() {
+    local t0=$SECONDS q n
+    while [ $((SECONDS - t0)) -lt "$2" ]; do
+        q=$(timeout 10 squeue -h -j "$1" -o %T 2>/dev/null) || { sleep 0.5; continue; }
+        [ -z "$q" ] && return 0
+        n=$(grep -c RUNNING <<<"$q")
+        [ "$n" -gt "$max_running" ] && max_running=$n
+        sleep 0.2
+    done
+    echo "jobs $1 still queued after $2 s: $(squeue -h -j "$1" -o '%i %T %R' | tr '\n' ';')"
+    return 1
+}
+# The state and exit code of job $1 ("COMPLETED 0:0").
+job_state() {
+    timeout 10 scontrol -o show job "$1" 2>/dev/null |
+        sed -n 's/.*JobState=\([A-Z_]*\).* ExitCode=\([0-9:]*\).*/\1 \2/p' | head -n 1
+}
+
+# Array 1: task 2 dies after its first member. Its LAVAFLOW runs chunk 2's
+# first member (member 4 = chunk 4 of 8, the members being chunked evenly),
+# then kills itself with SIGKILL.
+cat >"$T/dying.sh" <<EOF
+#!/usr/bin/env bash
+if [ "\$SLURM_ARRAY_TASK_ID" = 2 ]; then
+    args=("\$@")
+    for i in "\${!args[@]}"; do [ "\${args[\$i]}" = 2/4 ] && args[\$i]=4/8; done
+    "$LAVAFLOW" "\${args[@]}" || exit 1
+    kill -KILL \$\$
+fi
+exec "$LAVAFLOW" "\$@"
+EOF
+chmod +x "$T/dying.sh"
+cd "$T"
+ids=$(LAVAFLOW="$T/dying.sh" timeout 30 "$SLURM_TOOLS/submit.sh" --chunks 4 --parallel 2 ens.ini ens)
+rc=$?
+read -r array merge <<<"$ids"
+check "submit.sh: an array and a merge job (rc $rc, ids '$ids')" '[ $rc = 0 ] && [ -n "$array" ] && [ -n "$merge" ]'
+wait_jobs "$array,$merge" 240 || fail=1
+check "at most two tasks ran at once (--parallel 2, 2 CPUs): saw $max_running" '[ "$max_running" -le 2 ]'
+for k in 0 1 3; do
+    s=$(job_state "${array}_$k")
+    check "array 1 task $k: $s" '[ "$s" = "COMPLETED 0:0" ]'
+done
+s=$(job_state "${array}_2")
+check "array 1 task 2 died: $s" '[ "${s%% *}" = FAILED ]'
+s=$(job_state "$merge")
+check "the merge after array 1 ran: $s" '[ "$s" = "COMPLETED 0:0" ]'
+check "it merged the 7 complete members (log: $(tail -n 1 ens/slurm/merge-"$merge".out))" \
+    'grep -q "merged 7 members into ens" ens/slurm/merge-"$merge".out && [ "$(tail -n +2 ens/members.csv | wc -l)" = 7 ]'
+check "task 2 left member 4 complete and member 5 not" \
+    '[ -f ens/members/0004/member.csv ] && [ ! -e ens/members/0005/member.csv ]'
+cp ens/members/0004/member.csv m4.csv
+
+# Task 2 again, then the merge
+ids=$(timeout 30 env LAVAFLOW="$LAVAFLOW" "$SLURM_TOOLS/submit.sh" --chunks 4 --tasks 2 ens.ini ens)
+rc=$?
+read -r array2 merge2 <<<"$ids"
+check "submit.sh --tasks 2 (rc $rc, ids '$ids')" '[ $rc = 0 ] && [ -n "$array2" ] && [ -n "$merge2" ]'
+wait_jobs "$array2,$merge2" 240 || fail=1
+s=$(job_state "${array2}_2")
+check "task 2 again: $s" '[ "$s" = "COMPLETED 0:0" ]'
+check "task 2 again skipped member 4 and ran member 5 ($(grep "members 2/2" ens/slurm/task-"${array2}"_2.out))" \
+    'grep -q "members 2/2 done (1 resumed)" ens/slurm/task-"${array2}"_2.out && cmp -s m4.csv ens/members/0004/member.csv'
+s=$(job_state "$merge2")
+check "the second merge: $s, 8 members" '[ "$s" = "COMPLETED 0:0" ] && grep -q "merged 8 members into ens" ens/slurm/merge-"$merge2".out'
+check "no Vulkan validation message in any task" '! grep -l "validation message" ens/slurm/*.out'
+
+# The same ensemble in one process
+timeout -s KILL 120 "$LAVAFLOW" ensemble ens.ini --out one --quiet
+rc=$?
+check "the single-process ensemble (rc $rc)" '[ $rc = 0 ]'
+check "Slurm's merged maps byte-identical to the single-process ones" \
+    'cmp ens/probability.asc one/probability.asc && cmp ens/arrival_p50.asc one/arrival_p50.asc'
+check "members.csv equal but for the wall time" 'cmp -s <(cut -d, -f1-8 ens/members.csv) <(cut -d, -f1-8 one/members.csv)'
+check "some cells have a probability strictly between 0 and 1" \
+    '[ "$(tail -n +7 one/probability.asc | tr " " "\n" | grep -cvE "^(0|1|-9999)?$")" -gt 0 ]'
+cd /
+exit $fail

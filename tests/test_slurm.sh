@@ -57,7 +57,7 @@ cleanup() {
     stop_daemons
     if [ "$fail" != 0 ]; then
         local f
-        for f in "$T"/*.log "$T"/ens/slurm/*.out; do
+        for f in "$T"/*.log "$T/ens/slurm"/*.out; do
             [ -f "$f" ] && { echo "--- $f (last 15 lines)"; tail -n 15 "$f"; }
         done
     fi

@@ -147,6 +147,8 @@ static void test_handles_without_device(void)
     lf_sim_destroy(&sim);
     REQUIRE(sim == NULL);
     REQUIRE(lf_sim_advance_to(NULL, 1.0) == INVALID);
+    lf_sim *none[1] = {NULL};
+    REQUIRE(lf_sim_advance_many(none, 1, (const double[]){1.0}) == INVALID);
     lf_stats st;
     lf_particle p[1];
     uint32_t n = 7;
@@ -338,6 +340,81 @@ done:
     }
 }
 
+/* lf_sim_advance_many: three different simulations of one context (one
+ * with hazard samples every 0.25 s) advanced together, to different times,
+ * end exactly where each advanced alone does: the same step count, clock and
+ * particles, and bit-identical thickness and arrival grids; then misuse. */
+static void test_advance_many(void)
+{
+    lf_context *ctx = NULL;
+    REQUIRE(lf_context_create(&(lf_context_desc){.validation = true, .log = keep_error}, &ctx) == LF_SUCCESS);
+    if (!ctx)
+        return;
+    static lf_scene scene[3];
+    const char *ov[3][8] = {
+        {"terrain.source=flat", "terrain.size_m=32", "vent.x_m=16", "vent.y_m=16", "vent.radius_m=2",
+         "vent.volume_m3=20", "numerics.max_particles=2000", "hazard.outputs=on"},
+        {"terrain.source=plane", "terrain.size_m=32", "vent.x_m=10", "vent.y_m=12", "vent.radius_m=2",
+         "vent.rate_m3s=8", "numerics.max_particles=2000", "hazard.interval_s=0.25"},
+        {"terrain.source=flat", "terrain.size_m=40", "vent.x_m=20", "vent.y_m=18", "vent.radius_m=3",
+         "vent.volume_m3=40", "numerics.max_particles=4000", "lava.viscosity_pas=500"},
+    };
+    const double t[3] = {1.0, 1.5, 0.75};
+    lf_heightmap hm[3] = {{0}};
+    lf_sim *alone[3] = {NULL}, *many[3] = {NULL};
+    for (int k = 0; k < 3; k++) {
+        REQUIRE(lf_scene_load(&scene[k], NULL, ov[k], 8, err, sizeof err) == LF_SUCCESS);
+        REQUIRE(lf_terrain_build(&scene[k].terrain, &hm[k], err, sizeof err) == LF_SUCCESS);
+        scene[k].hazard.outputs = k < 2;
+        REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){.scene = &scene[k], .terrain = &hm[k]}, &alone[k]) == LF_SUCCESS);
+        REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){.scene = &scene[k], .terrain = &hm[k]}, &many[k]) == LF_SUCCESS);
+    }
+    if (!alone[0] || !alone[1] || !alone[2] || !many[0] || !many[1] || !many[2])
+        goto done;
+    for (int k = 0; k < 3; k++)
+        REQUIRE(lf_sim_advance_to(alone[k], t[k]) == LF_SUCCESS);
+    REQUIRE(lf_sim_advance_many(many, 3, t) == LF_SUCCESS);
+    for (int k = 0; k < 3; k++) {
+        lf_stats a, m;
+        REQUIRE(lf_sim_read(alone[k], &a, NULL, 0, NULL) == LF_SUCCESS);
+        REQUIRE(lf_sim_read(many[k], &m, NULL, 0, NULL) == LF_SUCCESS);
+        REQUIRE(a.steps == m.steps && a.t_s == m.t_s && a.particles == m.particles && a.particles > 0);
+        REQUIRE(a.t_s >= t[k] - 1e-4);
+        size_t cells = (size_t)hm[k].nx * hm[k].ny;
+        float *ga = malloc(cells * sizeof *ga), *gm = malloc(cells * sizeof *gm);
+        REQUIRE(ga && gm);
+        if (ga && gm) {
+            REQUIRE(lf_sim_read_thickness(alone[k], ga) == LF_SUCCESS);
+            REQUIRE(lf_sim_read_thickness(many[k], gm) == LF_SUCCESS);
+            REQUIRE(memcmp(ga, gm, cells * sizeof *ga) == 0);
+            if (k < 2) {
+                REQUIRE(lf_sim_read_field(alone[k], LF_FIELD_ARRIVAL, ga) == LF_SUCCESS);
+                REQUIRE(lf_sim_read_field(many[k], LF_FIELD_ARRIVAL, gm) == LF_SUCCESS);
+                REQUIRE(memcmp(ga, gm, cells * sizeof *ga) == 0);
+            }
+        }
+        free(ga);
+        free(gm);
+    }
+    lf_sim *twice[2] = {many[0], many[0]}, *with_null[2] = {many[0], NULL};
+    const double t2[2] = {2.0, 2.0}, bad[2] = {2.0, NAN};
+    REQUIRE(lf_sim_advance_many(many, 0, t) == INVALID);
+    REQUIRE(lf_sim_advance_many(NULL, 1, t) == INVALID);
+    REQUIRE(lf_sim_advance_many(many, 1, NULL) == INVALID);
+    REQUIRE(lf_sim_advance_many(twice, 2, t2) == INVALID);
+    REQUIRE(lf_sim_advance_many(with_null, 2, t2) == INVALID);
+    REQUIRE(lf_sim_advance_many(many, 2, bad) == INVALID);
+    REQUIRE(lf_sim_advance_many(many, 2, t) == LF_SUCCESS); /* the past: nothing to do */
+    REQUIRE(lf_context_validation_messages(ctx) == 0);
+done:
+    for (int k = 0; k < 3; k++) {
+        lf_sim_destroy(&alone[k]);
+        lf_sim_destroy(&many[k]);
+        lf_heightmap_free(&hm[k]);
+    }
+    lf_context_destroy(&ctx);
+}
+
 int main(int argc, char **argv)
 {
     int gpu = argc > 1 && !strcmp(argv[1], "--gpu");
@@ -348,6 +425,7 @@ int main(int argc, char **argv)
     if (gpu) {
         test_with_device();
         test_two_contexts();
+        test_advance_many();
     }
     return TEST_SUMMARY();
 }

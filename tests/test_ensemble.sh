@@ -9,7 +9,9 @@
 #  - an ensemble stopped by SIGTERM part-way exits 143 with one line, leaves
 #    no map and no temporary file, and run again resumes: its maps are
 #    byte-identical to those of an uninterrupted ensemble with the same seed;
-#  - --jobs 2 (two worker processes) gives the same maps;
+#  - --jobs 2 (two worker processes) gives the same maps; --concurrent 3
+#    (three members at a time on one Vulkan context) the same member rasters;
+#  - --chunk: a bad K/C, or more chunks than members, is refused;
 #  - --merge rebuilds the same maps; a resumed DIR made with another seed is
 #    refused with one line; bad ensemble keys are refused before any run;
 #  - a single `lavaflow run` with hazard outputs writes arrival_s, whose
@@ -175,6 +177,21 @@ check "--jobs 2: exit 0, a progress line per member (rc $rc)" \
     '[ $rc = 0 ] && [ "$(grep -c "members [0-9]*/20 done" "$T/J.err")" = 20 ]'
 check "--jobs 2: maps byte-identical to one process's" \
     'cmp -s "$T/A/probability.asc" "$T/J/probability.asc" && cmp -s "$T/A/arrival_p50.asc" "$T/J/arrival_p50.asc"'
+
+# --concurrent 3: the first 7 members, three at a time in lockstep on one
+# context (groups of 3, 3 and 1), give the same member rasters as A's
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/K" --members 7 --concurrent 3 2>"$T/K.err"
+rc=$?
+check "--concurrent 3: exit 0, a progress line per member (rc $rc)" \
+    '[ $rc = 0 ] && [ "$(grep -c "members [0-9]*/7 done" "$T/K.err")" = 7 ]'
+same=0
+for k in 0000 0001 0002 0003 0004 0005 0006; do
+    for f in arrival_s max_thickness_m inundated; do
+        cmp -s "$T/A/members/$k/$f.asc" "$T/K/members/$k/$f.asc" && same=$((same + 1))
+    done
+done
+check "--concurrent 3: the 7 members' rasters byte-identical to one member at a time ($same of 21 files)" \
+    '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-8) <(cut -d, -f1-8 "$T/K/members.csv")'
 
 # refusals: one line, exit 1
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --seed 8 2>"$T/seed.err"

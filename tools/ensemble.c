@@ -2,12 +2,17 @@
  * lavaflow ensemble: many runs of one scene over sampled vents, rates,
  * durations and viscosities, merged into hazard maps.
  *
- *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--set SECTION.KEY=VALUE]... [--quiet]
+ *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]
+ *                     [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]
  *   lavaflow ensemble --merge DIR [--quiet]
  *
- * --chunk K/C runs only chunk K of C (the members K*N/C up to (K+1)*N/C,
- * rounded down) and merges nothing: the part of one array task of a batch
- * system (tools/slurm/), whose maps a later --merge DIR builds.
+ * --jobs J runs the members in J worker processes; --concurrent K runs them
+ * K at a time on each process's context, in lockstep (lf_sim_advance_many);
+ * neither changes a result. --chunk K/C runs only chunk K of C (the members
+ * from K*N/C up to (K+1)*N/C, rounded down) and merges nothing: one array
+ * task of a batch system (tools/slurm/), whose maps a later --merge DIR
+ * builds.
+ *
  * Member k (from 0) runs the base scene with its first vent moved and its
  * parameters drawn from the [ensemble] section (docs/FORMATS.md,
  * "Ensembles") by a random stream of its own, splitmix64 seeded from the
@@ -21,8 +26,8 @@
  * inundating / members), arrival_p50.asc (the median arrival over the
  * members that arrive, NODATA where none does) and members.csv. Signals stop
  * the ensemble as they stop `lavaflow run`: at the next piece boundary, with
- * one line and exit status 128 + the signal number; the member in progress
- * is redone on resume.
+ * one line and exit status 128 + the signal number; the members in progress
+ * are redone on resume.
  */
 #include <dirent.h>
 #include <errno.h>
@@ -45,11 +50,12 @@
 #define EXIT_USAGE 2
 #define PIECES 20 /* a member advances in end_s / PIECES pieces: the signal check points */
 #define MARKER "member.csv"
+#define MAX_CONCURRENT 16 /* --concurrent's largest K */
 #define CSV_HEADER "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,volume_m3,inundated_m2,wall_s\n"
 
 static const char ensemble_usage[] =
-    "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--chunk K/C]\n"
-    "                         [--set SECTION.KEY=VALUE]... [--quiet]\n"
+    "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
+    "                         [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]\n"
     "       lavaflow ensemble --merge DIR [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
@@ -61,6 +67,7 @@ static const char ensemble_usage[] =
     "  --members N            = --set ensemble.members=N\n"
     "  --seed S               = --set ensemble.seed=S\n"
     "  --jobs J               run the members in J worker processes (default 1)\n"
+    "  --concurrent K         run K members at once on each process's device (1 to 16, default 1)\n"
     "  --chunk K/C            run only chunk K (0 to C-1) of C equal chunks of the members\n"
     "                         and merge nothing (one task of a batch array; then --merge DIR)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
@@ -217,7 +224,8 @@ typedef struct ens {
     uint32_t chunk, n_chunks; /* --chunk K/C, or 0/0 */
     bool quiet_fail;  /* a worker printed the error line */
     lf_context *ctx;
-    lf_sim *sim;
+    uint32_t concurrent;      /* --concurrent: members in flight on the context */
+    lf_sim *sims[MAX_CONCURRENT]; /* theirs */
     float *grid;
     size_t cells;
 } ens;
@@ -264,9 +272,9 @@ static int write_member_grid(ens *E, const char *base)
     return lf_grid_write(&E->member, name, E->grid, hm->nx, hm->ny, &g, E->err, sizeof E->err) ? 1 : 0;
 }
 
-static int read_member_field(ens *E, lf_field field, const char *what)
+static int read_member_field(ens *E, lf_sim *sim, lf_field field, const char *what)
 {
-    lf_result r = lf_sim_read_field(E->sim, field, E->grid);
+    lf_result r = lf_sim_read_field(sim, field, E->grid);
     if (r)
         return lib_fail(E, r, what);
     for (size_t k = 0; k < E->cells; k++)
@@ -275,45 +283,30 @@ static int read_member_field(ens *E, lf_field field, const char *what)
     return 0;
 }
 
-/* Runs member k into its folder. 0, 1 on an error, -1 when a signal stopped it. */
-static int run_member(ens *E, uint32_t k, const member_params *m, const char *mdir)
+/* Writes member k's rasters and then its marker from its finished
+ * simulation, which it destroys. 0, or 1 on an error. */
+static int write_member(ens *E, uint32_t k, const member_params *m, lf_sim **sim, double wall0)
 {
-    double wall0 = tool_now_s();
-    lf_scene sc;
-    member_scene(&E->scene, m, &sc);
-    char name[64];
-    snprintf(name, sizeof name, "%s: member %u", E->scene_path, k);
-    if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
-        return 1;
-    lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &E->terrain }, &E->sim);
-    if (r)
-        return lib_fail(E, r, "creating a member's simulation");
-    tool_flush_pending(&E->log);
-    double end = sc.run.end_s;
-    for (int p = 1; p <= PIECES; p++) {
-        if (tool_got_signal)
-            return -1;
-        r = lf_sim_advance_to(E->sim, p == PIECES ? end : end * p / PIECES);
-        if (r)
-            return lib_fail(E, r, "simulation");
-        tool_flush_pending(&E->log);
-    }
+    char mdir[LF_PATH_MAX + 32];
+    member_dir(E, k, mdir, sizeof mdir);
     lf_stats st;
-    if ((r = lf_sim_read(E->sim, &st, NULL, 0, NULL)))
+    lf_result r = lf_sim_read(*sim, &st, NULL, 0, NULL);
+    if (r)
         return lib_fail(E, r, "reading the simulation state");
     if (lf_outdir_open(&E->member, mdir, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[1] = &E->member;
-    if (read_member_field(E, LF_FIELD_ARRIVAL, "reading the arrival times") || write_member_grid(E, "arrival_s") ||
-        read_member_field(E, LF_FIELD_MAX_THICKNESS, "reading the maximum thickness") ||
+    if (read_member_field(E, *sim, LF_FIELD_ARRIVAL, "reading the arrival times") ||
+        write_member_grid(E, "arrival_s") ||
+        read_member_field(E, *sim, LF_FIELD_MAX_THICKNESS, "reading the maximum thickness") ||
         write_member_grid(E, "max_thickness_m") ||
-        read_member_field(E, LF_FIELD_INUNDATED, "reading the inundation") || write_member_grid(E, "inundated"))
+        read_member_field(E, *sim, LF_FIELD_INUNDATED, "reading the inundation") || write_member_grid(E, "inundated"))
         return 1;
     double area = 0;
     for (size_t c = 0; c < E->cells; c++)
         area += E->grid[c] == 1.0f;
     area *= E->terrain.cell_m * E->terrain.cell_m;
-    lf_sim_destroy(&E->sim);
+    lf_sim_destroy(sim);
     char params[512];
     params_text(k, m, params, sizeof params);
     FILE *f = lf_outdir_create(&E->member, MARKER, false, E->err, sizeof E->err);
@@ -325,6 +318,47 @@ static int run_member(ens *E, uint32_t k, const member_params *m, const char *md
     tool_signal_dirs[1] = NULL;
     lf_outdir_finish(&E->member, NULL);
     return 0;
+}
+
+/* Runs the n members ks[] (n <= --concurrent) together on the context, in
+ * lockstep (lf_sim_advance_many), into their folders, in order. 0, 1 on an
+ * error, -1 when a signal stopped them (all incomplete). */
+static int run_group(ens *E, const uint32_t *ks, const member_params *ms, uint32_t n)
+{
+    double wall0 = tool_now_s(), end = E->scene.run.end_s; /* every member ends at the scene's end_s */
+    for (uint32_t i = 0; i < n; i++) {
+        lf_scene sc;
+        member_scene(&E->scene, &ms[i], &sc);
+        char name[64];
+        snprintf(name, sizeof name, "%s: member %u", E->scene_path, ks[i]);
+        if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
+            return 1;
+        lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &E->terrain }, &E->sims[i]);
+        if (r)
+            return lib_fail(E, r, "creating a member's simulation");
+    }
+    tool_flush_pending(&E->log);
+    double t[MAX_CONCURRENT];
+    for (int p = 1; p <= PIECES; p++) {
+        if (tool_got_signal)
+            return -1;
+        for (uint32_t i = 0; i < n; i++)
+            t[i] = p == PIECES ? end : end * p / PIECES;
+        lf_result r = lf_sim_advance_many(E->sims, n, t);
+        if (r)
+            return lib_fail(E, r, "simulation");
+        tool_flush_pending(&E->log);
+    }
+    for (uint32_t i = 0; i < n; i++)
+        if (write_member(E, ks[i], &ms[i], &E->sims[i], wall0))
+            return 1;
+    return 0;
+}
+
+static void destroy_sims(ens *E)
+{
+    for (uint32_t i = 0; i < MAX_CONCURRENT; i++)
+        lf_sim_destroy(&E->sims[i]);
 }
 
 /* ---------------------------------------------------------------- merge */
@@ -570,11 +604,16 @@ static void progress_line(uint32_t n_done, uint32_t N, uint32_t skipped, double 
             rate, rate > 0 ? 60.0 * (N - n_done) / rate : 0.0);
 }
 
-static void interrupted_line(ens *E, const char *when, uint32_t k, uint32_t n_done, uint32_t N)
+/* The line of an interrupted ensemble; when ("during", "after") names the
+ * members ks[0..n) then in flight. */
+static void interrupted_line(ens *E, const char *when, const uint32_t *ks, uint32_t n, uint32_t n_done, uint32_t N)
 {
-    char what[64] = "";
-    if (when)
-        snprintf(what, sizeof what, " %s member %u", when, k);
+    char what[256] = "";
+    if (when) {
+        int w = snprintf(what, sizeof what, " %s member%s %u", when, n > 1 ? "s" : "", ks[0]);
+        for (uint32_t i = 1; i < n && w > 0 && (size_t)w < sizeof what; i++)
+            w += snprintf(what + w, sizeof what - (size_t)w, i + 1 < n ? ", %u" : " and %u", ks[i]);
+    }
     snprintf(E->err, sizeof E->err,
              "interrupted by %s%s; %u of %u members complete in %s (run it again to resume, or lavaflow ensemble "
              "--merge %s)",
@@ -590,12 +629,17 @@ static int run_members(ens *E, uint32_t lo, uint32_t end, const bool *done, uint
 {
     uint32_t ran = 0, N = end - lo;
     double wall0 = tool_now_s();
-    for (uint32_t k = first; k < end; k += stride) {
-        if (done[k])
-            continue;
-        member_params m = sample_member(&E->scene, &E->raster, k);
-        char mdir[LF_PATH_MAX + 32];
-        member_dir(E, k, mdir, sizeof mdir);
+    uint32_t K = E->concurrent ? E->concurrent : 1, ks[MAX_CONCURRENT];
+    member_params ms[MAX_CONCURRENT];
+    for (uint32_t k = first;;) {
+        uint32_t n = 0; /* the next group: up to K incomplete members */
+        for (; k < end && n < K; k += stride)
+            if (!done[k]) {
+                ms[n] = sample_member(&E->scene, &E->raster, k);
+                ks[n++] = k;
+            }
+        if (n == 0)
+            break;
         if (!E->ctx) {
             lf_context_desc cd = { .log = tool_log_cb, .log_user = &E->log, .log_level = LF_LOG_WARN };
             tool_lavapipe_threads();
@@ -604,16 +648,18 @@ static int run_members(ens *E, uint32_t lo, uint32_t end, const bool *done, uint
                 return lib_fail(E, r, "Vulkan");
             tool_flush_pending(&E->log);
         }
-        int s = run_member(E, k, &m, mdir);
+        int s = run_group(E, ks, ms, n);
         if (s < 0 || (s == 0 && tool_got_signal)) {
-            interrupted_line(E, s < 0 ? "during" : "after", k, skipped + ran + (s == 0), N);
+            interrupted_line(E, s < 0 ? "during" : "after", ks, n, skipped + ran + (s == 0 ? n : 0), N);
             return 128 + tool_got_signal;
         }
         if (s)
             return 1;
-        ran++;
-        if (progress)
-            progress_line(skipped + ran, N, skipped, wall0);
+        for (uint32_t i = 0; i < n; i++) {
+            ran++;
+            if (progress)
+                progress_line(skipped + ran, N, skipped, wall0);
+        }
     }
     return 0;
 }
@@ -655,7 +701,7 @@ static int run_workers(ens *E, uint32_t lo, uint32_t end, bool *done, uint32_t s
                 fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
             fflush(stderr);
             lf_outdir_abort(&E->member);
-            lf_sim_destroy(&E->sim);
+            destroy_sims(E);
             lf_context_destroy(&E->ctx);
             _exit(st > 255 ? 1 : st);
         }
@@ -713,7 +759,7 @@ static int run_workers(ens *E, uint32_t lo, uint32_t end, bool *done, uint32_t s
         n_done += read_marker(mdir, row, sizeof row);
     }
     if (tool_got_signal) {
-        interrupted_line(E, NULL, 0, n_done, N);
+        interrupted_line(E, NULL, NULL, 0, n_done, N);
         return 128 + tool_got_signal;
     }
     if (status) {
@@ -892,6 +938,11 @@ int lavaflow_ensemble(int argc, char **argv)
                 status = usage_error("--jobs needs a whole number of workers, 1 to 64, not '%s'", m < 0 ? "" : v);
             else
                 E.jobs = (uint32_t)atol(v);
+        } else if ((m = tool_option_value(argc, argv, &i, "--concurrent", &v)) != 0) {
+            if (m < 0 || !whole_number(v) || atol(v) < 1 || atol(v) > MAX_CONCURRENT)
+                status = usage_error("--concurrent needs a whole number of members, 1 to 16, not '%s'", m < 0 ? "" : v);
+            else
+                E.concurrent = (uint32_t)atol(v);
         } else if ((m = tool_option_value(argc, argv, &i, "--chunk", &v)) != 0) {
             const char *slash = m < 0 ? NULL : strchr(v, '/');
             char kbuf[16] = "";
@@ -914,8 +965,8 @@ int lavaflow_ensemble(int argc, char **argv)
             status = usage_error("unexpected argument '%s'", a);
         }
     }
-    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets || E.jobs || E.n_chunks))
-        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed, --set, --jobs or --chunk");
+    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets || E.jobs || E.n_chunks || E.concurrent))
+        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed, --set, --jobs, --concurrent or --chunk");
     if (!status && !merge_dir && !E.scene_path)
         status = usage_error("%s", "ensemble: missing SCENE.ini");
     if (!status && !merge_dir && !E.dir)
@@ -944,7 +995,7 @@ int lavaflow_ensemble(int argc, char **argv)
     tool_signal_dirs[0] = tool_signal_dirs[1] = NULL;
     lf_outdir_abort(&E.member);
     lf_outdir_abort(&E.out);
-    lf_sim_destroy(&E.sim);
+    destroy_sims(&E);
     lf_context_destroy(&E.ctx);
     lf_heightmap_free(&E.terrain);
     free(E.grid);

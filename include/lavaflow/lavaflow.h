@@ -365,6 +365,15 @@ LF_API void lf_sim_destroy(lf_sim **sim);
  * batches of sub-steps; dt is chosen and applied on the GPU, and the CPU only
  * reads the clock back once per batch. Blocks until done. */
 LF_API lf_result lf_sim_advance_to(lf_sim *sim, double t_s);
+/* Advances n simulations of one context, sims[i] to t_s[i], together: each
+ * round submits a batch of every simulation not yet at its time, then waits
+ * for them all, so that several small simulations keep one device busy.
+ * Each ends exactly as lf_sim_advance_to(sims[i], t_s[i]) would have left it.
+ * Blocks until all are done or one fails (the others then stop between
+ * batches, short of their times). LF_ERROR_INVALID_ARGUMENT for n = 0, a
+ * NULL or repeated simulation, simulations of different contexts or a bad
+ * time. */
+LF_API lf_result lf_sim_advance_many(lf_sim *const *sims, uint32_t n, const double *t_s);
 
 /* Reads the state back (blocking). particles may be NULL; *n_particles gets the
  * live count; at most max_particles are written. */

@@ -742,58 +742,6 @@ static void accumulate_profile(lf_sim *sim, uint32_t active)
         }
 }
 
-/* Submits batches until the clock reaches t_s. */
-static lf_result advance_batches(lf_sim *sim, double t_s)
-{
-    SimState *st = sim->buf[LF_B_STATE].map;
-    if (t_s <= st->t)
-        return LF_SUCCESS;
-    st->t_target = (float)t_s;
-    sim->refreshed = false;
-    sim->surface_fresh = false;
-    VkFence fence = VK_NULL_HANDLE;
-    bool pending = false; /* submitted, and the wait for it has not returned VK_SUCCESS */
-    VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
-    lf_result res = LF_SUCCESS;
-    lf_context *ctx = sim->ctx;
-    VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, NULL, &fence));
-    for (;;) {
-        uint32_t steps_before = st->steps, iters_before = st->imp_iters, retries_before = st->imp_retries;
-        VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &sim->batch[sim->parity] };
-        VK_CHECK(ctx, ctx->vk.vkResetFences(ctx->device, 1, &fence));
-        VK_CHECK(ctx, ctx->vk.vkQueueSubmit(ctx->queue, 1, &si, fence));
-        pending = true;
-        VK_CHECK(ctx, ctx->vk.vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
-        pending = false;
-        if (sim->profile)
-            accumulate_profile(sim, st->steps - steps_before);
-        /* solves: the steps taken and the attempts refused */
-        if ((res = adapt_imp_budget(sim, st, st->steps - steps_before + st->imp_retries - retries_before,
-                                    st->imp_iters - iters_before)))
-            break;
-        if (st->is_active == 0 || st->t >= st->t_target)
-            break;
-        if (st->steps == steps_before) {
-            lf_log(&ctx->log, LF_LOG_ERROR, "simulation stalled at t = %g s", (double)st->t);
-            res = LF_ERROR_VULKAN;
-            break;
-        }
-        if (!isfinite(st->t)) {
-            lf_log(&ctx->log, LF_LOG_ERROR, "simulation clock is not finite");
-            res = LF_ERROR_LIMIT;
-            break;
-        }
-    }
-    sim->state = *st;
-fail:
-    /* A failed wait may leave the submission pending, and a fence must not be
-     * destroyed in use: wait once more (a lost device returns at once). */
-    if (pending)
-        ctx->vk.vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX);
-    ctx->vk.vkDestroyFence(ctx->device, fence, NULL);
-    return res;
-}
-
 /* One hazard sample: an output refresh without the read-back (its hazard
  * pass updates the maximum and the arrival at the clock's time). */
 static lf_result hazard_sample(lf_sim *sim)
@@ -806,21 +754,172 @@ static lf_result hazard_sample(lf_sim *sim)
     return lf_cmd_submit_wait(sim->ctx, cmd);
 }
 
+/* One simulation's advance to t_s: segments that end at each hazard sample
+ * time on the way (a sample there) and at t_s, each a series of batches. */
+typedef struct advance_run {
+    lf_sim *sim;
+    double t_s;
+    double target;         /* the current segment's end */
+    bool hazard;           /* it ends in a hazard sample */
+    bool running;          /* its batches are under way */
+    bool done;
+    bool pending;          /* submitted, and the wait for it has not returned VK_SUCCESS */
+    uint32_t steps_before; /* before the last batch: the step count, */
+    uint32_t iters_before, retries_before; /* the implicit iterations and retries */
+    VkFence fence;
+} advance_run;
+
+static void next_segment(advance_run *a)
+{
+    lf_sim *sim = a->sim;
+    double every = sim->scene.hazard.interval_s, tk = (double)sim->hazard_k * every;
+    a->hazard = sim->params.hazard && every > 0 && tk <= a->t_s;
+    a->target = a->hazard ? tk : a->t_s;
+}
+
+/* The end of a segment: its hazard sample and the next segment, or done. */
+static lf_result end_segment(advance_run *a)
+{
+    a->running = false;
+    if (!a->hazard) {
+        a->done = true;
+        return LF_SUCCESS;
+    }
+    lf_result r = hazard_sample(a->sim);
+    a->sim->hazard_k++;
+    next_segment(a);
+    return r;
+}
+
+/* The state after a batch: the segment goes on, ends, or failed. */
+static lf_result after_batch(advance_run *a)
+{
+    lf_sim *sim = a->sim;
+    lf_context *ctx = sim->ctx;
+    SimState *st = sim->buf[LF_B_STATE].map;
+    if (sim->profile)
+        accumulate_profile(sim, st->steps - a->steps_before);
+    /* solves: the steps taken and the attempts refused */
+    lf_result r = adapt_imp_budget(sim, st, st->steps - a->steps_before + st->imp_retries - a->retries_before,
+                                   st->imp_iters - a->iters_before);
+    if (r) {
+        sim->state = *st;
+        return r;
+    }
+    if (st->is_active == 0 || st->t >= st->t_target) {
+        sim->state = *st;
+        return end_segment(a);
+    }
+    sim->state = *st;
+    if (st->steps == a->steps_before) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "simulation stalled at t = %g s", (double)st->t);
+        return LF_ERROR_VULKAN;
+    }
+    if (!isfinite(st->t)) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "simulation clock is not finite");
+        return LF_ERROR_LIMIT;
+    }
+    return LF_SUCCESS;
+}
+
+/* Advances the n runs (simulations of one context) in lockstep: each round
+ * submits one batch of every run whose segment is under way, then waits for
+ * them all, so the device has the next simulation's batch while the host
+ * looks at one's clock. A run's own work, and so its results, are those of
+ * the run alone: each simulation has its buffers, batches and fence, and its
+ * hazard samples are taken between rounds. */
+static lf_result advance_runs(advance_run *a, uint32_t n)
+{
+    lf_context *ctx = a[0].sim->ctx;
+    lf_result res = LF_SUCCESS;
+    VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
+    for (uint32_t i = 0; i < n; i++) {
+        next_segment(&a[i]);
+        VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, NULL, &a[i].fence));
+    }
+    for (;;) {
+        uint32_t live = 0;
+        for (uint32_t i = 0; i < n; i++) {
+            advance_run *r = &a[i];
+            while (!r->done && !r->running) {
+                SimState *st = r->sim->buf[LF_B_STATE].map;
+                if (r->target <= st->t) {
+                    if ((res = end_segment(r)))
+                        goto fail;
+                    continue;
+                }
+                st->t_target = (float)r->target;
+                r->sim->refreshed = false;
+                r->sim->surface_fresh = false;
+                r->running = true;
+            }
+            if (!r->running)
+                continue;
+            lf_sim *sim = r->sim;
+            const SimState *st = sim->buf[LF_B_STATE].map;
+            r->steps_before = st->steps, r->iters_before = st->imp_iters, r->retries_before = st->imp_retries;
+            VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1,
+                                .pCommandBuffers = &sim->batch[sim->parity] };
+            VK_CHECK(ctx, ctx->vk.vkResetFences(ctx->device, 1, &r->fence));
+            VK_CHECK(ctx, ctx->vk.vkQueueSubmit(ctx->queue, 1, &si, r->fence));
+            r->pending = true;
+            live++;
+        }
+        if (!live)
+            break;
+        for (uint32_t i = 0; i < n; i++) {
+            if (!a[i].pending)
+                continue;
+            VK_CHECK(ctx, ctx->vk.vkWaitForFences(ctx->device, 1, &a[i].fence, VK_TRUE, UINT64_MAX));
+            a[i].pending = false;
+        }
+        for (uint32_t i = 0; i < n && !res; i++)
+            if (a[i].running)
+                res = after_batch(&a[i]);
+        if (res)
+            break;
+    }
+fail:
+    /* A failed wait may leave a submission pending, and a fence must not be
+     * destroyed in use: wait once more (a lost device returns at once). */
+    for (uint32_t i = 0; i < n; i++) {
+        if (a[i].pending)
+            ctx->vk.vkWaitForFences(ctx->device, 1, &a[i].fence, VK_TRUE, UINT64_MAX);
+        if (a[i].fence)
+            ctx->vk.vkDestroyFence(ctx->device, a[i].fence, NULL);
+    }
+    return res;
+}
+
 /* With hazard outputs the clock stops at every multiple of hazard.interval_s
  * on the way, for a hazard sample there. */
 lf_result lf_sim_advance_to(lf_sim *sim, double t_s)
 {
     if (!sim || !(t_s >= 0) || !isfinite(t_s))
         return LF_ERROR_INVALID_ARGUMENT;
-    lf_result r = LF_SUCCESS;
-    double every = sim->scene.hazard.interval_s;
-    if (sim->params.hazard && every > 0) {
-        for (double tk; !r && (tk = (double)sim->hazard_k * every) <= t_s; sim->hazard_k++) {
-            if ((r = advance_batches(sim, tk)) || (r = hazard_sample(sim)))
-                return r;
-        }
+    advance_run a = { .sim = sim, .t_s = t_s };
+    return advance_runs(&a, 1);
+}
+
+lf_result lf_sim_advance_many(lf_sim *const *sims, uint32_t n, const double *t_s)
+{
+    if (!sims || !t_s || n == 0)
+        return LF_ERROR_INVALID_ARGUMENT;
+    for (uint32_t i = 0; i < n; i++) {
+        if (!sims[i] || sims[i]->ctx != sims[0]->ctx || !(t_s[i] >= 0) || !isfinite(t_s[i]))
+            return LF_ERROR_INVALID_ARGUMENT;
+        for (uint32_t j = 0; j < i; j++)
+            if (sims[j] == sims[i])
+                return LF_ERROR_INVALID_ARGUMENT;
     }
-    return advance_batches(sim, t_s);
+    advance_run *a = calloc(n, sizeof *a);
+    if (!a)
+        return LF_ERROR_OUT_OF_MEMORY;
+    for (uint32_t i = 0; i < n; i++)
+        a[i] = (advance_run){ .sim = sims[i], .t_s = t_s[i] };
+    lf_result r = advance_runs(a, n);
+    free(a);
+    return r;
 }
 
 double lf_sim_time(const lf_sim *sim)

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Members per minute of lavaflow ensemble, one member at a time against
+# several at once: the 20-member V-channel ensemble of tests/test_ensemble.sh
+# run with each set of options in turn, ROUNDS rounds interleaved (so a
+# change in the machine's load hits every set alike), then the median rate
+# of each set (from its last progress line: members run / wall time of the
+# members, context creation included) and its ratio to the first set's.
+# Also checks that every set gave byte-identical maps.
+#   tools/bench_ensemble.sh [LAVAFLOW] [ROUNDS]     (defaults build/tools/lavaflow, 3)
+#   LAVAFLOW_BENCH_SETS='--concurrent 1;--concurrent 4'   the sets, ';'-separated
+set -euo pipefail
+LAVAFLOW=${1:-build/tools/lavaflow}
+ROUNDS=${2:-3}
+IFS=';' read -r -a sets <<<"${LAVAFLOW_BENCH_SETS:---concurrent 1;--concurrent 2;--concurrent 4;--concurrent 8;--jobs 2;--jobs 2 --concurrent 4}"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+python3 - "$T/channel.asc" <<'EOF'
+import sys
+nx, ny, c = 20, 50, 2.0
+rows = [' '.join('%.4f' % (0.15 * (j + 0.5) * c + 0.3 * abs((i + 0.5) * c - nx * c / 2)) for i in range(nx))
+        for j in range(ny - 1, -1, -1)]
+open(sys.argv[1], 'w').write('ncols %d\nnrows %d\nxllcorner 0\nyllcorner 0\ncellsize %g\nNODATA_value -9999\n'
+                             % (nx, ny, c) + '\n'.join(rows) + '\n')
+EOF
+cat >"$T/ens.ini" <<'EOF'
+[terrain]
+source = channel.asc
+[vent]
+x_m = 20
+y_m = 92
+radius_m = 3
+rate_m3s = 1
+[numerics]
+particle_spacing_m = 2
+[run]
+end_s = 120
+output_times_s = 120
+[hazard]
+threshold_m = 0.05
+interval_s = 10
+[ensemble]
+members = 20
+seed = 7
+grid_min_m = 16 90
+grid_max_m = 24 94
+grid_n = 3 2
+rate_m3s = uniform 1 3
+viscosity_pas = lognormal 300 0.3
+EOF
+for r in $(seq "$ROUNDS"); do
+    for i in "${!sets[@]}"; do
+        rm -rf "$T/out"
+        # shellcheck disable=SC2086
+        "$LAVAFLOW" ensemble "$T/ens.ini" --out "$T/out" ${sets[$i]} 2>"$T/err"
+        rate=$(grep -o '[0-9.]* members/min' "$T/err" | tail -n 1 | cut -d' ' -f1)
+        echo "$rate" >>"$T/rates.$i"
+        if [ "$r" = 1 ]; then
+            cp "$T/out/probability.asc" "$T/p.$i"
+            cmp -s "$T/p.0" "$T/p.$i" || { echo "bench_ensemble: '${sets[$i]}' gave other maps" >&2; exit 1; }
+        fi
+        echo "round $r: ${sets[$i]}: $rate members/min" >&2
+    done
+done
+med0=
+printf '| options | members/min (median of %s) | ratio |\n|---|---|---|\n' "$ROUNDS"
+for i in "${!sets[@]}"; do
+    med=$(sort -g "$T/rates.$i" | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}')
+    [ -z "$med0" ] && med0=$med
+    awk -v o="${sets[$i]}" -v m="$med" -v m0="$med0" 'BEGIN {printf "| `%s` | %s | %.2f |\n", o, m, m / m0}' </dev/null
+done

@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Members per minute of lavaflow ensemble, one member at a time against
-# several at once: the 20-member V-channel ensemble of tests/test_ensemble.sh
-# run with each set of options in turn, ROUNDS rounds interleaved (so a
-# change in the machine's load hits every set alike), then the median rate
+# several at once: the V-channel ensemble of tests/test_ensemble.sh (20
+# members, or LAVAFLOW_BENCH_MEMBERS) run with each set of options in turn,
+# ROUNDS rounds interleaved (so a change in the machine's load hits every
+# set alike), then the median rate
 # of each set (from its last progress line: members run / wall time of the
 # members, context creation included) and its ratio to the first set's.
 # Also checks that every set gave byte-identical maps.
 #   tools/bench_ensemble.sh [LAVAFLOW] [ROUNDS]     (defaults build/tools/lavaflow, 3)
 #   LAVAFLOW_BENCH_SETS='--concurrent 1;--concurrent 4'   the sets, ';'-separated
+#   LAVAFLOW_BENCH_MEMBERS=N                                members (default 20)
 set -euo pipefail
 LAVAFLOW=${1:-build/tools/lavaflow}
 ROUNDS=${2:-3}
@@ -22,7 +24,7 @@ rows = [' '.join('%.4f' % (0.15 * (j + 0.5) * c + 0.3 * abs((i + 0.5) * c - nx *
 open(sys.argv[1], 'w').write('ncols %d\nnrows %d\nxllcorner 0\nyllcorner 0\ncellsize %g\nNODATA_value -9999\n'
                              % (nx, ny, c) + '\n'.join(rows) + '\n')
 EOF
-cat >"$T/ens.ini" <<'EOF'
+cat >"$T/ens.ini" <<EOF
 [terrain]
 source = channel.asc
 [vent]
@@ -39,7 +41,7 @@ output_times_s = 120
 threshold_m = 0.05
 interval_s = 10
 [ensemble]
-members = 20
+members = ${LAVAFLOW_BENCH_MEMBERS:-20}
 seed = 7
 grid_min_m = 16 90
 grid_max_m = 24 94

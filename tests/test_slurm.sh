@@ -80,7 +80,7 @@ for _ in $(seq 100); do
 done
 [ -n "$ok" ] || { fail=1; die "munged: no credential round trip through $T/munge.sock in 10 s"; }
 
-# ports of our own: three free ones from the kernel
+# ports of our own: two free ones from the kernel
 read -r ctld_port slurmd_port < <(python3 -c '
 import socket
 s = [socket.socket() for _ in range(2)]

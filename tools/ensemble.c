@@ -2,8 +2,16 @@
  * lavaflow ensemble: many runs of one scene over sampled vents, rates,
  * durations and viscosities, merged into hazard maps.
  *
- *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--set SECTION.KEY=VALUE]... [--quiet]
+ *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]
+ *                     [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]
  *   lavaflow ensemble --merge DIR [--quiet]
+ *
+ * --jobs J runs the members in J worker processes; --concurrent K runs them
+ * K at a time on each process's context, in lockstep (lf_sim_advance_many);
+ * neither changes a result. --chunk K/C runs only chunk K of C (the members
+ * from K*N/C up to (K+1)*N/C, rounded down) and merges nothing: one array
+ * task of a batch system (tools/slurm/), whose maps a later --merge DIR
+ * builds.
  *
  * Member k (from 0) runs the base scene with its first vent moved and its
  * parameters drawn from the [ensemble] section (docs/FORMATS.md,
@@ -18,8 +26,8 @@
  * inundating / members), arrival_p50.asc (the median arrival over the
  * members that arrive, NODATA where none does) and members.csv. Signals stop
  * the ensemble as they stop `lavaflow run`: at the next piece boundary, with
- * one line and exit status 128 + the signal number; the member in progress
- * is redone on resume.
+ * one line and exit status 128 + the signal number; the members in progress
+ * are redone on resume.
  */
 #include <dirent.h>
 #include <errno.h>
@@ -42,11 +50,12 @@
 #define EXIT_USAGE 2
 #define PIECES 20 /* a member advances in end_s / PIECES pieces: the signal check points */
 #define MARKER "member.csv"
+#define MAX_CONCURRENT 16 /* --concurrent's largest K */
 #define CSV_HEADER "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,volume_m3,inundated_m2,wall_s\n"
 
 static const char ensemble_usage[] =
-    "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--set SECTION.KEY=VALUE]...\n"
-    "                         [--quiet]\n"
+    "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
+    "                         [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]\n"
     "       lavaflow ensemble --merge DIR [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
@@ -58,6 +67,9 @@ static const char ensemble_usage[] =
     "  --members N            = --set ensemble.members=N\n"
     "  --seed S               = --set ensemble.seed=S\n"
     "  --jobs J               run the members in J worker processes (default 1)\n"
+    "  --concurrent K         run K members at once on each process's device (1 to 16, default 1)\n"
+    "  --chunk K/C            run only chunk K (0 to C-1) of C equal chunks of the members\n"
+    "                         and merge nothing (one task of a batch array; then --merge DIR)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
     "  --quiet                no progress lines\n"
     "\n"
@@ -209,9 +221,11 @@ typedef struct ens {
     lf_outdir member; /* DIR/members/NNNN */
     vent_cdf raster;  /* [ensemble] vent_raster, or cum = NULL */
     uint32_t jobs;    /* --jobs: worker processes */
+    uint32_t chunk, n_chunks; /* --chunk K/C, or 0/0 */
     bool quiet_fail;  /* a worker printed the error line */
     lf_context *ctx;
-    lf_sim *sim;
+    uint32_t concurrent;      /* --concurrent: members in flight on the context */
+    lf_sim *sims[MAX_CONCURRENT]; /* theirs */
     float *grid;
     size_t cells;
 } ens;
@@ -258,9 +272,9 @@ static int write_member_grid(ens *E, const char *base)
     return lf_grid_write(&E->member, name, E->grid, hm->nx, hm->ny, &g, E->err, sizeof E->err) ? 1 : 0;
 }
 
-static int read_member_field(ens *E, lf_field field, const char *what)
+static int read_member_field(ens *E, lf_sim *sim, lf_field field, const char *what)
 {
-    lf_result r = lf_sim_read_field(E->sim, field, E->grid);
+    lf_result r = lf_sim_read_field(sim, field, E->grid);
     if (r)
         return lib_fail(E, r, what);
     for (size_t k = 0; k < E->cells; k++)
@@ -269,45 +283,30 @@ static int read_member_field(ens *E, lf_field field, const char *what)
     return 0;
 }
 
-/* Runs member k into its folder. 0, 1 on an error, -1 when a signal stopped it. */
-static int run_member(ens *E, uint32_t k, const member_params *m, const char *mdir)
+/* Writes member k's rasters and then its marker from its finished
+ * simulation, which it destroys. 0, or 1 on an error. */
+static int write_member(ens *E, uint32_t k, const member_params *m, lf_sim **sim, double wall0)
 {
-    double wall0 = tool_now_s();
-    lf_scene sc;
-    member_scene(&E->scene, m, &sc);
-    char name[64];
-    snprintf(name, sizeof name, "%s: member %u", E->scene_path, k);
-    if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
-        return 1;
-    lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &E->terrain }, &E->sim);
-    if (r)
-        return lib_fail(E, r, "creating a member's simulation");
-    tool_flush_pending(&E->log);
-    double end = sc.run.end_s;
-    for (int p = 1; p <= PIECES; p++) {
-        if (tool_got_signal)
-            return -1;
-        r = lf_sim_advance_to(E->sim, p == PIECES ? end : end * p / PIECES);
-        if (r)
-            return lib_fail(E, r, "simulation");
-        tool_flush_pending(&E->log);
-    }
+    char mdir[LF_PATH_MAX + 32];
+    member_dir(E, k, mdir, sizeof mdir);
     lf_stats st;
-    if ((r = lf_sim_read(E->sim, &st, NULL, 0, NULL)))
+    lf_result r = lf_sim_read(*sim, &st, NULL, 0, NULL);
+    if (r)
         return lib_fail(E, r, "reading the simulation state");
     if (lf_outdir_open(&E->member, mdir, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[1] = &E->member;
-    if (read_member_field(E, LF_FIELD_ARRIVAL, "reading the arrival times") || write_member_grid(E, "arrival_s") ||
-        read_member_field(E, LF_FIELD_MAX_THICKNESS, "reading the maximum thickness") ||
+    if (read_member_field(E, *sim, LF_FIELD_ARRIVAL, "reading the arrival times") ||
+        write_member_grid(E, "arrival_s") ||
+        read_member_field(E, *sim, LF_FIELD_MAX_THICKNESS, "reading the maximum thickness") ||
         write_member_grid(E, "max_thickness_m") ||
-        read_member_field(E, LF_FIELD_INUNDATED, "reading the inundation") || write_member_grid(E, "inundated"))
+        read_member_field(E, *sim, LF_FIELD_INUNDATED, "reading the inundation") || write_member_grid(E, "inundated"))
         return 1;
     double area = 0;
     for (size_t c = 0; c < E->cells; c++)
         area += E->grid[c] == 1.0f;
     area *= E->terrain.cell_m * E->terrain.cell_m;
-    lf_sim_destroy(&E->sim);
+    lf_sim_destroy(sim);
     char params[512];
     params_text(k, m, params, sizeof params);
     FILE *f = lf_outdir_create(&E->member, MARKER, false, E->err, sizeof E->err);
@@ -319,6 +318,47 @@ static int run_member(ens *E, uint32_t k, const member_params *m, const char *md
     tool_signal_dirs[1] = NULL;
     lf_outdir_finish(&E->member, NULL);
     return 0;
+}
+
+/* Runs the n members ks[] (n <= --concurrent) together on the context, in
+ * lockstep (lf_sim_advance_many), into their folders, in order. 0, 1 on an
+ * error, -1 when a signal stopped them (all incomplete). */
+static int run_group(ens *E, const uint32_t *ks, const member_params *ms, uint32_t n)
+{
+    double wall0 = tool_now_s(), end = E->scene.run.end_s; /* every member ends at the scene's end_s */
+    for (uint32_t i = 0; i < n; i++) {
+        lf_scene sc;
+        member_scene(&E->scene, &ms[i], &sc);
+        char name[64];
+        snprintf(name, sizeof name, "%s: member %u", E->scene_path, ks[i]);
+        if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
+            return 1;
+        lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &E->terrain }, &E->sims[i]);
+        if (r)
+            return lib_fail(E, r, "creating a member's simulation");
+    }
+    tool_flush_pending(&E->log);
+    double t[MAX_CONCURRENT];
+    for (int p = 1; p <= PIECES; p++) {
+        if (tool_got_signal)
+            return -1;
+        for (uint32_t i = 0; i < n; i++)
+            t[i] = p == PIECES ? end : end * p / PIECES;
+        lf_result r = lf_sim_advance_many(E->sims, n, t);
+        if (r)
+            return lib_fail(E, r, "simulation");
+        tool_flush_pending(&E->log);
+    }
+    for (uint32_t i = 0; i < n; i++)
+        if (write_member(E, ks[i], &ms[i], &E->sims[i], wall0))
+            return 1;
+    return 0;
+}
+
+static void destroy_sims(ens *E)
+{
+    for (uint32_t i = 0; i < MAX_CONCURRENT; i++)
+        lf_sim_destroy(&E->sims[i]);
 }
 
 /* ---------------------------------------------------------------- merge */
@@ -564,31 +604,42 @@ static void progress_line(uint32_t n_done, uint32_t N, uint32_t skipped, double 
             rate, rate > 0 ? 60.0 * (N - n_done) / rate : 0.0);
 }
 
-static void interrupted_line(ens *E, const char *when, uint32_t k, uint32_t n_done, uint32_t N)
+/* The line of an interrupted ensemble; when ("during", "after") names the
+ * members ks[0..n) then in flight. */
+static void interrupted_line(ens *E, const char *when, const uint32_t *ks, uint32_t n, uint32_t n_done, uint32_t N)
 {
-    char what[64] = "";
-    if (when)
-        snprintf(what, sizeof what, " %s member %u", when, k);
+    char what[256] = "";
+    if (when) {
+        int w = snprintf(what, sizeof what, " %s member%s %u", when, n > 1 ? "s" : "", ks[0]);
+        for (uint32_t i = 1; i < n && w > 0 && (size_t)w < sizeof what; i++)
+            w += snprintf(what + w, sizeof what - (size_t)w, i + 1 < n ? ", %u" : " and %u", ks[i]);
+    }
     snprintf(E->err, sizeof E->err,
              "interrupted by %s%s; %u of %u members complete in %s (run it again to resume, or lavaflow ensemble "
              "--merge %s)",
              tool_signal_name(tool_got_signal), what, n_done, N, E->dir, E->dir);
 }
 
-/* Runs the incomplete members first, first + stride, ... in this process,
- * on one Vulkan context. 0, 1 on an error, 128 + the signal number when one
- * stopped it (E->err then holds the line). */
-static int run_members(ens *E, uint32_t N, const bool *done, uint32_t first, uint32_t stride, uint32_t skipped,
-                       bool progress)
+/* Runs the incomplete members first, first + stride, ... below end (of
+ * the n members from lo to end) in this process, on one Vulkan context. 0, 1
+ * on an error, 128 + the signal number when one stopped it (E->err then
+ * holds the line). */
+static int run_members(ens *E, uint32_t lo, uint32_t end, const bool *done, uint32_t first, uint32_t stride,
+                       uint32_t skipped, bool progress)
 {
-    uint32_t ran = 0;
+    uint32_t ran = 0, N = end - lo;
     double wall0 = tool_now_s();
-    for (uint32_t k = first; k < N; k += stride) {
-        if (done[k])
-            continue;
-        member_params m = sample_member(&E->scene, &E->raster, k);
-        char mdir[LF_PATH_MAX + 32];
-        member_dir(E, k, mdir, sizeof mdir);
+    uint32_t K = E->concurrent ? E->concurrent : 1, ks[MAX_CONCURRENT];
+    member_params ms[MAX_CONCURRENT];
+    for (uint32_t k = first;;) {
+        uint32_t n = 0; /* the next group: up to K incomplete members */
+        for (; k < end && n < K; k += stride)
+            if (!done[k]) {
+                ms[n] = sample_member(&E->scene, &E->raster, k);
+                ks[n++] = k;
+            }
+        if (n == 0)
+            break;
         if (!E->ctx) {
             lf_context_desc cd = { .log = tool_log_cb, .log_user = &E->log, .log_level = LF_LOG_WARN };
             tool_lavapipe_threads();
@@ -597,27 +648,30 @@ static int run_members(ens *E, uint32_t N, const bool *done, uint32_t first, uin
                 return lib_fail(E, r, "Vulkan");
             tool_flush_pending(&E->log);
         }
-        int s = run_member(E, k, &m, mdir);
+        int s = run_group(E, ks, ms, n);
         if (s < 0 || (s == 0 && tool_got_signal)) {
-            interrupted_line(E, s < 0 ? "during" : "after", k, skipped + ran + (s == 0), N);
+            interrupted_line(E, s < 0 ? "during" : "after", ks, n, skipped + ran + (s == 0 ? n : 0), N);
             return 128 + tool_got_signal;
         }
         if (s)
             return 1;
-        ran++;
-        if (progress)
-            progress_line(skipped + ran, N, skipped, wall0);
+        for (uint32_t i = 0; i < n; i++) {
+            ran++;
+            if (progress)
+                progress_line(skipped + ran, N, skipped, wall0);
+        }
     }
     return 0;
 }
 
-/* --jobs J: J worker processes, worker j running members j, j + J, ...,
- * each on a Vulkan context of its own (one device shared in time, or
- * lavapipe's threads). The parent prints the progress from the markers,
- * passes a signal on to the workers and waits for them. 0, or the status
- * to exit with: a worker that failed has printed its one line. */
-static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
+/* --jobs J: J worker processes, worker j running members lo + j,
+ * lo + j + J, ... below end, each on a Vulkan context of its own (one device
+ * shared in time, or lavapipe's threads). The parent prints the progress
+ * from the markers, passes a signal on to the workers and waits for them. 0,
+ * or the status to exit with: a worker that failed has printed its one line. */
+static int run_workers(ens *E, uint32_t lo, uint32_t end, bool *done, uint32_t skipped)
 {
+    uint32_t N = end - lo;
     uint32_t J = E->jobs;
     pid_t *pid = calloc(J, sizeof *pid);
     if (!pid) {
@@ -639,7 +693,7 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
         }
         if (pid[j] == 0) {
             tool_signal_dirs[0] = NULL; /* DIR is the parent's */
-            int st = run_members(E, N, done, j, J, 0, false);
+            int st = run_members(E, lo, end, done, lo + j, J, 0, false);
             if (st && st < 128)
                 fprintf(stderr, "lavaflow: %s\n", E->err[0] ? E->err : "failed");
             uint32_t vmsgs = E->ctx ? lf_context_validation_messages(E->ctx) : 0;
@@ -647,7 +701,7 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
                 fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
             fflush(stderr);
             lf_outdir_abort(&E->member);
-            lf_sim_destroy(&E->sim);
+            destroy_sims(E);
             lf_context_destroy(&E->ctx);
             _exit(st > 255 ? 1 : st);
         }
@@ -679,7 +733,7 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
             forwarded = true;
         }
         uint32_t before = n_done;
-        for (uint32_t k = 0; k < N; k++) {
+        for (uint32_t k = lo; k < end; k++) {
             char mdir[LF_PATH_MAX + 32], path[LF_PATH_MAX + 64];
             if (done[k])
                 continue;
@@ -699,13 +753,13 @@ static int run_workers(ens *E, uint32_t N, bool *done, uint32_t skipped)
     }
     free(pid);
     n_done = 0;
-    for (uint32_t k = 0; k < N; k++) {
+    for (uint32_t k = lo; k < end; k++) {
         char mdir[LF_PATH_MAX + 32], row[1024];
         member_dir(E, k, mdir, sizeof mdir);
         n_done += read_marker(mdir, row, sizeof row);
     }
     if (tool_got_signal) {
-        interrupted_line(E, NULL, 0, n_done, N);
+        interrupted_line(E, NULL, NULL, 0, n_done, N);
         return 128 + tool_got_signal;
     }
     if (status) {
@@ -731,7 +785,15 @@ static int run_ensemble(ens *E)
     E->scene.hazard.outputs = true;
     if (E->scene.ensemble.vent_raster[0] && load_vent_raster(E))
         return 1;
-    uint32_t N = E->scene.ensemble.members;
+    uint32_t N = E->scene.ensemble.members, lo = 0, end = N;
+    if (E->n_chunks > N) {
+        snprintf(E->err, sizeof E->err, "--chunk %u/%u: more chunks than the %u members", E->chunk, E->n_chunks, N);
+        return 1;
+    }
+    if (E->n_chunks) {
+        lo = (uint32_t)((uint64_t)E->chunk * N / E->n_chunks);
+        end = (uint32_t)((uint64_t)(E->chunk + 1) * N / E->n_chunks);
+    }
     /* every member's scene is checked before anything runs */
     for (uint32_t k = 0; k < N; k++) {
         member_params m = sample_member(&E->scene, &E->raster, k);
@@ -764,11 +826,27 @@ static int run_ensemble(ens *E)
     }
     uint32_t skipped = 0;
     int st = check_complete(E, N, done, &skipped);
-    if (!st)
-        st = E->jobs > 1 ? run_workers(E, N, done, skipped) : run_members(E, N, done, 0, 1, skipped, !E->quiet);
+    if (E->n_chunks) { /* the members complete in this chunk */
+        skipped = 0;
+        for (uint32_t k = lo; k < end; k++)
+            skipped += done[k];
+    }
+    if (!st && E->jobs > 1)
+        st = run_workers(E, lo, end, done, skipped);
+    else if (!st)
+        st = run_members(E, lo, end, done, lo, 1, skipped, !E->quiet);
     free(done);
     if (st)
         return st;
+    if (E->n_chunks) {
+        tool_signal_dirs[0] = NULL;
+        lf_outdir_finish(&E->out, NULL);
+        if (!E->quiet)
+            fprintf(stderr, "lavaflow: chunk %u/%u: members %u to %u of %u complete in %s (lavaflow ensemble --merge %s "
+                            "makes the maps)\n",
+                    E->chunk, E->n_chunks, lo, end - 1, N, E->dir, E->dir);
+        return 0;
+    }
     uint32_t merged = 0;
     if (merge(E, &merged))
         return 1;
@@ -860,6 +938,21 @@ int lavaflow_ensemble(int argc, char **argv)
                 status = usage_error("--jobs needs a whole number of workers, 1 to 64, not '%s'", m < 0 ? "" : v);
             else
                 E.jobs = (uint32_t)atol(v);
+        } else if ((m = tool_option_value(argc, argv, &i, "--concurrent", &v)) != 0) {
+            if (m < 0 || !whole_number(v) || atol(v) < 1 || atol(v) > MAX_CONCURRENT)
+                status = usage_error("--concurrent needs a whole number of members, 1 to 16, not '%s'", m < 0 ? "" : v);
+            else
+                E.concurrent = (uint32_t)atol(v);
+        } else if ((m = tool_option_value(argc, argv, &i, "--chunk", &v)) != 0) {
+            const char *slash = m < 0 ? NULL : strchr(v, '/');
+            char kbuf[16] = "";
+            if (slash && (size_t)(slash - v) < sizeof kbuf)
+                memcpy(kbuf, v, (size_t)(slash - v));
+            if (!slash || !whole_number(kbuf) || !whole_number(slash + 1) || atol(slash + 1) < 1 ||
+                atol(slash + 1) > 100000 || atol(kbuf) >= atol(slash + 1))
+                status = usage_error("--chunk needs K/C, chunk K of C, 0 <= K < C <= 100000, not '%s'", m < 0 ? "" : v);
+            else
+                E.chunk = (uint32_t)atol(kbuf), E.n_chunks = (uint32_t)atol(slash + 1);
         } else if ((m = tool_option_value(argc, argv, &i, "--seed", &v)) != 0) {
             if (m < 0 || !whole_number(v))
                 status = usage_error("--seed needs a whole number, not '%s'", m < 0 ? "" : v);
@@ -872,8 +965,8 @@ int lavaflow_ensemble(int argc, char **argv)
             status = usage_error("unexpected argument '%s'", a);
         }
     }
-    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets || E.jobs))
-        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed, --set or --jobs");
+    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets || E.jobs || E.n_chunks || E.concurrent))
+        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed, --set, --jobs, --concurrent or --chunk");
     if (!status && !merge_dir && !E.scene_path)
         status = usage_error("%s", "ensemble: missing SCENE.ini");
     if (!status && !merge_dir && !E.dir)
@@ -902,7 +995,7 @@ int lavaflow_ensemble(int argc, char **argv)
     tool_signal_dirs[0] = tool_signal_dirs[1] = NULL;
     lf_outdir_abort(&E.member);
     lf_outdir_abort(&E.out);
-    lf_sim_destroy(&E.sim);
+    destroy_sims(&E);
     lf_context_destroy(&E.ctx);
     lf_heightmap_free(&E.terrain);
     free(E.grid);

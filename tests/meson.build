@@ -15,8 +15,11 @@ test('io', executable('test_io', 'test_io.c', dependencies : lavaflow_internal_d
 # No tracked file refers to a path outside the repository (needs git and .git).
 test('self_contained', find_program('test_self_contained.sh'), args : [meson.project_source_root()], suite : 'unit', timeout : 120)
 test('doc_tables', find_program('test_doc_tables.sh'), args : [meson.project_source_root()], suite : 'unit')
+# The finite-volume lubrication reference of the validation suite's slope case
+# against Huppert's flat-ground law, its ledger and its own grid convergence.
+test('ref_film', executable('test_ref_film', 'test_ref_film.c', 'ref_film.c', dependencies : m_dep), suite : 'unit', timeout : 120)
 test('implicit_ref', executable('test_implicit_ref', 'test_implicit_ref.c', dependencies : lavaflow_ref_dep), suite : 'unit', timeout : 120)
-validation_exe = executable('test_validation', 'test_validation.c', dependencies : lavaflow_dep)
+validation_exe = executable('test_validation', 'test_validation.c', 'ref_film.c', dependencies : lavaflow_dep)
 foreach c : ['sheet', 'flux', 'volume', 'planar']
   foreach m : ['local', 'green']
     test('validation_' + c + '_' + m, validation_exe, args : [c, m], suite : 'validation', env : test_env, timeout : 900)
@@ -29,6 +32,18 @@ foreach c : ['flux', 'volume', 'column']
     test('validation_' + c + '_' + m + '_implicit', validation_exe, args : [c, m, 'implicit'], suite : 'validation', env : test_env, timeout : 900)
   endforeach
 endforeach
+# A point source on a 5 degree plane against the finite-volume lubrication
+# reference (tests/ref_film.c), length and width within 3 %, for both
+# integrators. Suite 'pending': it fails today (the flows run 3-6 % too far
+# and 3-4 % too narrow, docs/BENCHMARKS.md), so a plain `meson test` (CI)
+# leaves it out until the solver passes it; `meson test -C build --suite
+# pending` runs it. Then it moves to suite 'validation'.
+foreach m : ['local', 'green']
+  foreach i : ['explicit', 'implicit']
+    test('validation_slope_' + m + '_' + i, validation_exe, args : ['slope', m, i], suite : 'pending', env : test_env, timeout : 900)
+  endforeach
+endforeach
+add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # GeoTIFF in and out through GDAL: the writer and loader against GDAL's own
 # API, then a GeoTIFF DEM through the CLI with run.grid_format = tif.

@@ -175,8 +175,11 @@ static int interior(const ref_film *f, int i, int j, double thr)
  * lubrication front, so it is extrapolated from the two cells behind (i, j)
  * to thr^3. The cell at the edge is only partly filled (its mean is no point
  * value), so it is not used; both cells behind must be interior, which
- * leaves out lines that graze the edge. Returns the offset from (i, j)'s
- * centre in cells in *o, or 0 where the line gives no edge inside (i, j). */
+ * leaves out lines that graze the edge. The edge found must lie between the
+ * centre of the cell behind and the far side of (i, j): the edge cell's
+ * mean can be above thr while the front is still short of it, by the
+ * scheme's spreading over a cell. Returns 1 and the offset from (i, j)'s
+ * centre in cells in *o, or 0 where the line gives no edge. */
 static int edge(const ref_film *f, int i, int j, int di, int dj, double thr, double *o)
 {
     if (!interior(f, i - di, j - dj, thr) || !interior(f, i - 2 * di, j - 2 * dj, thr))
@@ -186,7 +189,7 @@ static int edge(const ref_film *f, int i, int j, int di, int dj, double thr, dou
         return 0;
     double p3 = p * p * p, q3 = q * q * q, t3 = thr * thr * thr;
     *o = (p3 - t3) / (q3 - p3) - 1;
-    return *o >= -0.5 && *o <= 0.5;
+    return *o >= -1 && *o <= 0.5;
 }
 
 void ref_film_extent(const ref_film *f, double thr, double *x_lo, double *x_hi, double *y_lo, double *y_hi)

@@ -6,7 +6,9 @@
  * With `implicit` each case runs the implicit integrator at its own steps,
  * within the same bounds, and prints its iterations.
  * `column`: a thick column's collapse at 100x the diffusive bound (implicit).
- *   usage: test_validation [sheet|flux|volume|planar|column] [local|green] [explicit|implicit]   */
+ * `slope`: a point source on an inclined plane against the finite-volume
+ *   lubrication reference of tests/ref_film.c.
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope] [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +16,7 @@
 #include "lavaflow/lavaflow.h"
 #include "testutil.h"
 #include "testsim.h"
+#include "ref_film.h"
 
 static FILE *csv; /* LAVAFLOW_VALIDATION_CSV: one row per check time, for tools/bench_tables.sh */
 static const char *csv_case, *csv_model;
@@ -181,6 +184,78 @@ static void case_sheet(lf_context *ctx, lf_velocity_model m)
     run_end(&R);
 }
 
+/* A point source on a 5 degree plane against the finite-volume lubrication
+ * reference of tests/ref_film.c (the local law's equation, solved on a grid
+ * of its own): the downslope length from the vent and the cross-slope width
+ * of the region where h > SLOPE_THR, each within 3 %. The lava's extent is
+ * read from the gridded thickness (0.25 m texels, point values at their
+ * centres: each edge is half a texel beyond the last texel above the
+ * threshold); the reference's inside its last cell (ref_film_extent). */
+#define SLOPE_THR 0.02
+static void case_slope(lf_context *ctx, lf_velocity_model m)
+{
+    const double W = 100, H = 80, cell = 0.25, deg = 5, xv = 30, yv = 40, rv = 3, Q = 1, mu = 1000, dx_ref = 0.25;
+    run R;
+    flat(&R, (int)(W / cell), (int)(H / cell), cell);
+    double tn = tan(deg * M_PI / 180);
+    for (int j = 0; j < R.hm.ny; j++)
+        for (int i = 0; i < R.hm.nx; i++)
+            R.hm.z[j * R.hm.nx + i] = (float)(tn * (W - (i + 0.5) * cell));
+    R.sc.vents[0] = (lf_vent_desc){ .x_m = xv, .y_m = yv, .radius_m = rv, .rate_m3s = Q, .stop_s = INFINITY, .temperature_k = 1420 };
+    R.sc.lava.viscosity_pas = mu;
+    R.sc.numerics.particle_spacing_m = 0.5;
+    R.sc.numerics.integrator = integrator;
+    REQUIRE(run_start(&R, ctx, m));
+    ref_film f;
+    REQUIRE(ref_film_init(&f, &(ref_film_desc){ .nx = (int)(W / dx_ref), .ny = (int)(H / dx_ref), .dx = dx_ref, .tan_slope = tn,
+                                                 .beta = betap(&R), .q = Q, .xs = xv, .ys = yv, .rs = rv, .cfl = 0.9 }) == 0);
+    static const double t[] = { 150, 300 };
+    double worst = 0;
+    for (int k = 0; k < 2; k++) {
+        REQUIRE(ref_film_advance(&f, t[k]) == 0); /* the reference stays inside its domain */
+        double xl, xh, yl, yh;
+        ref_film_extent(&f, SLOPE_THR, &xl, &xh, &yl, &yh);
+        double Lr = xh - xv, Wr = yh - yl;
+        REQUIRE_REL(ref_film_volume(&f), Q * t[k], 1e-12);
+
+        REQUIRE(lf_sim_advance_to(R.sim, t[k]) == LF_SUCCESS);
+        lf_stats s;
+        uint32_t np = 0;
+        REQUIRE(lf_sim_read(R.sim, &s, NULL, 0, &np) == LF_SUCCESS);
+        REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+        /* [0]: h > SLOPE_THR, [1]: any lava (printed only) */
+        double x1[2] = { -INFINITY, -INFINITY }, y0[2] = { INFINITY, INFINITY }, y1[2] = { -INFINITY, -INFINITY };
+        for (int j = 0; j < R.hm.ny; j++)
+            for (int i = 0; i < R.hm.nx; i++)
+                for (int a = 0; a < 2; a++)
+                    if (R.field[j * R.hm.nx + i] > (a ? 0 : SLOPE_THR)) {
+                        double x = (i + 0.5) * cell, y = (j + 0.5) * cell;
+                        x1[a] = fmax(x1[a], x), y0[a] = fmin(y0[a], y), y1[a] = fmax(y1[a], y);
+                    }
+        double L = x1[0] + cell / 2 - xv, Wd = y1[0] - y0[0] + cell;
+        double eL = L / Lr - 1, eW = Wd / Wr - 1;
+        printf("  t = %5.0f s  length %7.3f m  reference %7.3f m  error %+6.2f %%   width %7.3f m  reference %7.3f m  error %+6.2f %%"
+               "  (%u particles, %llu steps",
+               t[k], L, Lr, 100 * eL, Wd, Wr, 100 * eW, np, (unsigned long long)s.steps);
+        if (integrator == LF_INTEGRATOR_IMPLICIT)
+            printf(", %.1f iterations per step, %u retries", s.steps ? (double)s.implicit_iterations / s.steps : 0.0, s.implicit_retries);
+        printf("; reference %llu steps)\n", (unsigned long long)f.steps);
+        printf("             any lava: length %7.3f m, width %7.3f m\n", x1[1] + cell / 2 - xv, y1[1] - y0[1] + cell);
+        csv_case = "slope_length";
+        csv_row(t[k], L, Lr, np, (unsigned long long)s.steps);
+        csv_case = "slope_width";
+        csv_row(t[k], Wd, Wr, np, (unsigned long long)s.steps);
+        csv_case = "slope";
+        REQUIRE_REL(s.emitted_m3, s.lava_m3 + s.outflow_m3, 1e-4);
+        REQUIRE(s.outflow_m3 == 0);
+        worst = worse(worse(worst, eL), eW);
+    }
+    printf("slope point source: worst length or width error %.2f %%\n", 100 * worst);
+    REQUIRE(worst < 0.03); /* false for NaN too */
+    ref_film_free(&f);
+    run_end(&R);
+}
+
 /* A 5 m column of radius 6 m collapsing at a fixed dt of 100x the explicit
  * diffusive bound cfl l^2 / D (D = rho g h^3 / 3 mu at the column's
  * thickness): the steps are taken at that dt (a solve that does not converge
@@ -260,6 +335,8 @@ int main(int argc, char **argv)
         case_sheet(ctx, m);
     else if (strcmp(which, "column") == 0)
         case_column(ctx, m);
+    else if (strcmp(which, "slope") == 0)
+        case_slope(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -192,6 +192,78 @@ static void case_sheet(lf_context *ctx, lf_velocity_model m)
  * centres: each edge is half a texel beyond the last texel above the
  * threshold); the reference's inside its last cell (ref_film_extent). */
 #define SLOPE_THR 0.02
+/* Printed by the slope case, to tell where its error comes from: the mean
+ * outward thickness gradient over three bands of the flow (0: the nose, the
+ * last 3 m within 3 m of the axis; 1: the flanks' outer 1.5 m, between 3 m
+ * below the vent and 8 m above the nose; 2: the interior, 4 m inside the
+ * flanks), of the particles (the spiky summation sum_j V_j gradW_ij that the
+ * solver uses, and the same with the kernel-gradient correction L_i^-1,
+ * L_i = sum_j A_j (x_j - x_i) (x) gradW_ij, Bonet & Lok 1999) and of the
+ * reference's cells (centred differences), each band placed by that flow's
+ * own extent. */
+static int slope_band(double x, double y, double xv, double yv, double x_hi, double half_w)
+{
+    double d = fabs(y - yv);
+    if (x > x_hi - 3 && d < 3)
+        return 0;
+    if (d > half_w - 1.5 && x > xv + 3 && x < x_hi - 8)
+        return 1;
+    if (d < half_w - 4 && x > xv + 5 && x < x_hi - 5)
+        return 2;
+    return -1;
+}
+
+static void slope_gradients(const lf_particle *p, uint32_t n, const ref_film *f, double xv, double yv)
+{
+    double ph[2] = { -INFINITY, 0 }, plo = INFINITY;
+    for (uint32_t i = 0; i < n; i++)
+        ph[0] = fmax(ph[0], p[i].x_m), ph[1] = fmax(ph[1], p[i].y_m), plo = fmin(plo, p[i].y_m);
+    double sum[3][3] = { { 0 } };
+    int cnt[3] = { 0 }, cells[3] = { 0 };
+    for (uint32_t i = 0; i < n; i++) {
+        int b = slope_band(p[i].x_m, p[i].y_m, xv, yv, ph[0], 0.5 * (ph[1] - plo));
+        if (b < 0)
+            continue;
+        double g[2] = { 0, 0 }, L[3] = { 0, 0, 0 };
+        for (uint32_t j = 0; j < n; j++) {
+            double dx = p[i].x_m - p[j].x_m, dy = p[i].y_m - p[j].y_m, r = hypot(dx, dy);
+            double l = 0.5 * (p[i].kernel_m + p[j].kernel_m);
+            if (j == i || r >= l || r == 0)
+                continue;
+            double k = -30 / (M_PI * pow(l, 5)) * (l - r) * (l - r) / r; /* spiky dW/dr / r: gradW_ij = k (x_i - x_j) */
+            double A = p[j].volume_m3 / p[j].thickness_m;
+            g[0] += p[j].volume_m3 * k * dx, g[1] += p[j].volume_m3 * k * dy;
+            L[0] -= A * k * dx * dx, L[1] -= A * k * dx * dy, L[2] -= A * k * dy * dy;
+        }
+        double det = L[0] * L[2] - L[1] * L[1];
+        double c[2] = { g[0], g[1] };
+        if (det >= 0.1) /* else the plain sum */
+            c[0] = (L[2] * g[0] - L[1] * g[1]) / det, c[1] = (L[0] * g[1] - L[1] * g[0]) / det;
+        int ax = b == 0 ? 0 : 1;
+        double sg = b == 0 || p[i].y_m > yv ? 1 : -1;
+        sum[b][0] += sg * g[ax], sum[b][1] += sg * c[ax];
+        cnt[b]++;
+    }
+    double xl, xh, yl, yh, dx = f->d.dx;
+    ref_film_extent(f, SLOPE_THR, &xl, &xh, &yl, &yh);
+    for (int j = 1; j + 1 < f->d.ny; j++)
+        for (int i = 1; i + 1 < f->d.nx; i++) {
+            const double *h = f->h + (size_t)j * f->d.nx + i;
+            double x = (i + 0.5) * dx, y = (j + 0.5) * dx;
+            int b = *h > SLOPE_THR ? slope_band(x, y, xv, yv, xh, 0.5 * (yh - yl)) : -1;
+            if (b >= 0) {
+                sum[b][2] += b == 0 ? (h[1] - h[-1]) / (2 * dx) : (y > yv ? 1 : -1) * (h[f->d.nx] - h[-f->d.nx]) / (2 * dx);
+                cells[b]++;
+            }
+        }
+    static const char *const band[3] = { "nose", "flanks", "interior" };
+    printf("             outward dh/dn, band means (particles, cells): ");
+    for (int b = 0; b < 3; b++)
+        printf("%s%s %+.3f, corrected %+.3f, reference %+.3f (%d, %d)", b ? "; " : "", band[b], sum[b][0] / cnt[b], sum[b][1] / cnt[b],
+               sum[b][2] / cells[b], cnt[b], cells[b]);
+    printf("\n");
+}
+
 static void case_slope(lf_context *ctx, lf_velocity_model m)
 {
     const double W = 100, H = 80, cell = 0.25, deg = 5, xv = 30, yv = 40, rv = 3, Q = 1, mu = 1000, dx_ref = 0.25;
@@ -221,7 +293,7 @@ static void case_slope(lf_context *ctx, lf_velocity_model m)
         REQUIRE(lf_sim_advance_to(R.sim, t[k]) == LF_SUCCESS);
         lf_stats s;
         uint32_t np = 0;
-        REQUIRE(lf_sim_read(R.sim, &s, NULL, 0, &np) == LF_SUCCESS);
+        REQUIRE(lf_sim_read(R.sim, &s, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
         REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
         /* [0]: h > SLOPE_THR, [1]: any lava (printed only) */
         double x1[2] = { -INFINITY, -INFINITY }, y0[2] = { INFINITY, INFINITY }, y1[2] = { -INFINITY, -INFINITY };
@@ -241,6 +313,7 @@ static void case_slope(lf_context *ctx, lf_velocity_model m)
             printf(", %.1f iterations per step, %u retries", s.steps ? (double)s.implicit_iterations / s.steps : 0.0, s.implicit_retries);
         printf("; reference %llu steps)\n", (unsigned long long)f.steps);
         printf("             any lava: length %7.3f m, width %7.3f m\n", x1[1] + cell / 2 - xv, y1[1] - y0[1] + cell);
+        slope_gradients(R.p, np, &f, xv, yv);
         csv_case = "slope_length";
         csv_row(t[k], L, Lr, np, (unsigned long long)s.steps);
         csv_case = "slope_width";

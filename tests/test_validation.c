@@ -197,8 +197,9 @@ static void case_sheet(lf_context *ctx, lf_velocity_model m)
  * last 3 m within 3 m of the axis; 1: the flanks' outer 1.5 m, between 3 m
  * below the vent and 8 m above the nose; 2: the interior, 4 m inside the
  * flanks), of the particles (the spiky summation sum_j V_j gradW_ij that the
- * solver uses, and the same with the kernel-gradient correction L_i^-1,
- * L_i = sum_j A_j (x_j - x_i) (x) gradW_ij, Bonet & Lok 1999) and of the
+ * solver uses; the same with the kernel-gradient correction L_i^-1,
+ * L_i = sum_j A_j (x_j - x_i) (x) gradW_ij, Bonet & Lok 1999; the corrected
+ * difference form L_i^-1 sum_j A_j (h_j - h_i) gradW_ij) and of the
  * reference's cells (centred differences), each band placed by that flow's
  * own extent. */
 static int slope_band(double x, double y, double xv, double yv, double x_hi, double half_w)
@@ -218,13 +219,13 @@ static void slope_gradients(const lf_particle *p, uint32_t n, const ref_film *f,
     double ph[2] = { -INFINITY, 0 }, plo = INFINITY;
     for (uint32_t i = 0; i < n; i++)
         ph[0] = fmax(ph[0], p[i].x_m), ph[1] = fmax(ph[1], p[i].y_m), plo = fmin(plo, p[i].y_m);
-    double sum[3][3] = { { 0 } };
+    double sum[3][4] = { { 0 } };
     int cnt[3] = { 0 }, cells[3] = { 0 };
     for (uint32_t i = 0; i < n; i++) {
         int b = slope_band(p[i].x_m, p[i].y_m, xv, yv, ph[0], 0.5 * (ph[1] - plo));
         if (b < 0)
             continue;
-        double g[2] = { 0, 0 }, L[3] = { 0, 0, 0 };
+        double g[2] = { 0, 0 }, e[2] = { 0, 0 }, L[3] = { 0, 0, 0 };
         for (uint32_t j = 0; j < n; j++) {
             double dx = p[i].x_m - p[j].x_m, dy = p[i].y_m - p[j].y_m, r = hypot(dx, dy);
             double l = 0.5 * (p[i].kernel_m + p[j].kernel_m);
@@ -233,15 +234,18 @@ static void slope_gradients(const lf_particle *p, uint32_t n, const ref_film *f,
             double k = -30 / (M_PI * pow(l, 5)) * (l - r) * (l - r) / r; /* spiky dW/dr / r: gradW_ij = k (x_i - x_j) */
             double A = p[j].volume_m3 / p[j].thickness_m;
             g[0] += p[j].volume_m3 * k * dx, g[1] += p[j].volume_m3 * k * dy;
+            e[0] += A * (p[j].thickness_m - p[i].thickness_m) * k * dx, e[1] += A * (p[j].thickness_m - p[i].thickness_m) * k * dy;
             L[0] -= A * k * dx * dx, L[1] -= A * k * dx * dy, L[2] -= A * k * dy * dy;
         }
         double det = L[0] * L[2] - L[1] * L[1];
-        double c[2] = { g[0], g[1] };
-        if (det >= 0.1) /* else the plain sum */
+        double c[2] = { g[0], g[1] }, d[2] = { e[0], e[1] };
+        if (det >= 0.1) { /* else the plain sums */
             c[0] = (L[2] * g[0] - L[1] * g[1]) / det, c[1] = (L[0] * g[1] - L[1] * g[0]) / det;
+            d[0] = (L[2] * e[0] - L[1] * e[1]) / det, d[1] = (L[0] * e[1] - L[1] * e[0]) / det;
+        }
         int ax = b == 0 ? 0 : 1;
         double sg = b == 0 || p[i].y_m > yv ? 1 : -1;
-        sum[b][0] += sg * g[ax], sum[b][1] += sg * c[ax];
+        sum[b][0] += sg * g[ax], sum[b][1] += sg * c[ax], sum[b][3] += sg * d[ax];
         cnt[b]++;
     }
     double xl, xh, yl, yh, dx = f->d.dx;
@@ -259,8 +263,8 @@ static void slope_gradients(const lf_particle *p, uint32_t n, const ref_film *f,
     static const char *const band[3] = { "nose", "flanks", "interior" };
     printf("             outward dh/dn, band means (particles, cells): ");
     for (int b = 0; b < 3; b++)
-        printf("%s%s %+.3f, corrected %+.3f, reference %+.3f (%d, %d)", b ? "; " : "", band[b], sum[b][0] / cnt[b], sum[b][1] / cnt[b],
-               sum[b][2] / cells[b], cnt[b], cells[b]);
+        printf("%s%s %+.3f, corrected %+.3f, corrected difference %+.3f, reference %+.3f (%d, %d)", b ? "; " : "", band[b],
+               sum[b][0] / cnt[b], sum[b][1] / cnt[b], sum[b][3] / cnt[b], sum[b][2] / cells[b], cnt[b], cells[b]);
     printf("\n");
 }
 

@@ -43,6 +43,14 @@ foreach m : ['local', 'green']
     test('validation_slope_' + m + '_' + i, validation_exe, args : ['slope', m, i], suite : 'pending', env : test_env, timeout : 900)
   endforeach
 endforeach
+# A pool filled in a paraboloid bowl (a release, then effusion into it) at
+# mu = 1000 Pa s with the implicit integrator: level and flatness within 5 %
+# of the volume-implied depth, volume to 1e-4. Pending for the same reason:
+# the plain gradient's shoreline leaves a dome (measured +5.3 % level, 16.5 %
+# spread, docs/BENCHMARKS.md).
+foreach m : ['local', 'green']
+  test('validation_bowl_' + m + '_implicit', validation_exe, args : ['bowl', m, 'implicit'], suite : 'pending', env : test_env, timeout : 900)
+endforeach
 add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # GeoTIFF in and out through GDAL: the writer and loader against GDAL's own

@@ -8,7 +8,7 @@
  * `column`: a thick column's collapse at 100x the diffusive bound (implicit).
  * `slope`: a point source on an inclined plane against the finite-volume
  *   lubrication reference of tests/ref_film.c.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope] [local|green] [explicit|implicit]   */
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl] [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -378,6 +378,57 @@ static void case_column(lf_context *ctx, lf_velocity_model m)
     run_end(&R);
 }
 
+/* A pool: 600 m3 released into a paraboloid bowl (radius 30 m, depth 10 m,
+ * b = D (r / R)^2 - D), then 300 m3 more poured into it through a vent at
+ * the bottom over 100 s, settling to 400 s at mu = 1000 Pa s. The surface
+ * must come to the level the volume implies, V = pi R^2 H^2 / (2 D), be flat
+ * over the pool, conserve the volume, and take a bounded number of steps. */
+static void case_bowl(lf_context *ctx, lf_velocity_model m)
+{
+    const double Rb = 30, Db = 10, V0 = 600, Q = 3, t_pour = 100, t_end = 400;
+    run R;
+    flat(&R, 80, 80, 1.0);
+    double xc = 40, yc = 40;
+    for (int j = 0; j < R.hm.ny; j++)
+        for (int i = 0; i < R.hm.nx; i++) {
+            double r = hypot(i + 0.5 - xc, j + 0.5 - yc);
+            R.hm.z[j * R.hm.nx + i] = (float)(r < Rb ? Db * (r / Rb) * (r / Rb) - Db : 0);
+        }
+    R.sc.n_vents = 2;
+    R.sc.vents[0] = (lf_vent_desc){ .x_m = xc, .y_m = yc, .radius_m = 8, .volume_m3 = V0, .stop_s = INFINITY, .temperature_k = 1420 };
+    R.sc.vents[1] = (lf_vent_desc){ .x_m = xc, .y_m = yc, .radius_m = 3, .rate_m3s = Q, .stop_s = t_pour, .temperature_k = 1420 };
+    R.sc.numerics.integrator = integrator;
+    REQUIRE(run_start(&R, ctx, m));
+    REQUIRE(lf_sim_advance_to(R.sim, t_end) == LF_SUCCESS);
+    lf_stats s;
+    uint32_t n = 0;
+    REQUIRE(lf_sim_read(R.sim, &s, R.p, R.sc.numerics.max_particles, &n) == LF_SUCCESS);
+    REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+    double V = V0 + Q * t_pour, H = sqrt(2 * V * Db / (M_PI * Rb * Rb)), rp = Rb * sqrt(H / Db), level = H - Db;
+    /* the surface b + h over the inner 70 % of the pool's radius */
+    double lo = INFINITY, hi = -INFINITY, sum = 0;
+    int cells = 0;
+    for (int j = 0; j < R.hm.ny; j++)
+        for (int i = 0; i < R.hm.nx; i++) {
+            if (hypot(i + 0.5 - xc, j + 0.5 - yc) > 0.7 * rp)
+                continue;
+            double S = R.hm.z[j * R.hm.nx + i] + R.field[j * R.hm.nx + i];
+            lo = fmin(lo, S), hi = fmax(hi, S), sum += S, cells++;
+        }
+    double mean = sum / cells;
+    printf("bowl: %.0f m3, level %.3f m (volume-implied %.3f m, depth %.3f m): mean %+.1f %% of the depth, spread %.3f m "
+           "(%.1f %%), %llu steps, %u refused, volume %.6g of %.6g m3\n",
+           V, mean, level, H, 100 * (mean - level) / H, hi - lo, 100 * (hi - lo) / H, (unsigned long long)s.steps,
+           s.implicit_retries, s.lava_m3, s.emitted_m3);
+    if (csv)
+        csv_row(t_end, mean - level, H, n, (unsigned long long)s.steps);
+    REQUIRE(fabs(mean - level) <= 0.05 * H);   /* the level the volume implies */
+    REQUIRE(hi - lo <= 0.05 * H);              /* flat */
+    REQUIRE_REL(s.lava_m3, s.emitted_m3, 1e-4); /* nothing lost */
+    REQUIRE_REL(s.emitted_m3, V, 1e-4);
+    run_end(&R);
+}
+
 int main(int argc, char **argv)
 {
     const char *which = argc > 1 ? argv[1] : "flux";
@@ -414,6 +465,8 @@ int main(int argc, char **argv)
         case_column(ctx, m);
     else if (strcmp(which, "slope") == 0)
         case_slope(ctx, m);
+    else if (strcmp(which, "bowl") == 0)
+        case_bowl(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -11,8 +11,8 @@ foreach line : fs.read('../src/sim/passes.def').split('\n')
   endif
 endforeach
 # The renderer's stages (shaders/render/*.vert, *.frag): lf_spv_render_<name>_<stage>.
-render_shaders = ['terrain.vert', 'terrain.frag', 'lava.frag', 'particles.vert', 'particles.frag',
-                  'hud.vert', 'hud.frag']
+render_shaders = ['terrain.vert', 'terrain.frag', 'terrain_hdr.frag', 'lava.frag', 'lava_hdr.frag', 'particles.vert', 'particles.frag',
+                  'hud.vert', 'hud.frag', 'post.vert', 'tonemap.frag', 'bloom.comp']
 
 # [input file, header name] for every stage
 stages = []

@@ -56,6 +56,7 @@ check "unknown key rejected with its name" "[ $rc -ne 0 ] && grep -q no_such_key
 check "missing scene file rejected" "[ $rc -ne 0 ] && [ \$(wc -l < $T/e.err) -eq 1 ]"
 # headless frames (--frames): PNGs every --frame-every seconds that decode, a
 # bad --size refused before anything is written, --video through ffmpeg
+# (encoded for real and read back with ffprobe)
 "$LAVAFLOW" run "$S" $OT --out "$T/fo" --quiet --frames "$T/fr" --frame-every 30 --size 64x48 2>"$T/fr.err"; rc=$?
 check "--frames run succeeds" "[ $rc -eq 0 ]"
 check "--frames writes frames at 0, 30, 60 s" "[ \$(ls $T/fr | grep -c '^frame_0000[0-2].png$') -eq 3 ] && [ \$(ls -A $T/fr | wc -l) -eq 3 ]"
@@ -76,9 +77,12 @@ check "--size 0x5 refused in one line naming the flag" "[ $rc -ne 0 ] && [ \$(wc
 check "--size 0x5: nothing written" "[ ! -e $T/fb ]"
 "$LAVAFLOW" run "$S" $OT --out "$T/fc" --frames "$T/fc/f" --frame-every -1 2>"$T/fc.err"; rc=$?
 check "--frame-every -1 refused" "[ $rc -ne 0 ] && [ \$(wc -l < $T/fc.err) -eq 1 ] && grep -q -- --frame-every $T/fc.err && [ ! -e $T/fc ]"
-mkdir -p "$T/bin"; printf '#!/bin/sh\nfor a; do last="$a"; done\necho fake > "$last"\n' > "$T/bin/ffmpeg"; chmod +x "$T/bin/ffmpeg"
-PATH="$T/bin:$PATH" "$LAVAFLOW" run "$S" $OT --out "$T/fv" --quiet --frames "$T/fv" --frame-every 60 --size 32x32 --video "$T/fv.mp4" 2>"$T/fv.err"; rc=$?
-check "--video hands the frames to ffmpeg" "[ $rc -eq 0 ] && [ -s $T/fv.mp4 ] && [ ! -e $T/fv.mp4.partial ] && [ -s $T/fv/frame_00001.png ] && [ -s $T/fv/stats.csv ]"
+# --video with Debian's ffmpeg (tools/setup.sh installs it): frames at 0, 20,
+# 40 and 60 s, read back with ffprobe as 4 H.264 frames of 64 x 48
+"$LAVAFLOW" run "$S" $OT --out "$T/fv" --quiet --frames "$T/fv" --frame-every 20 --size 64x48 --video "$T/fv.mp4" 2>"$T/fv.err"; rc=$?
+check "--video encodes the frames" "[ $rc -eq 0 ] && [ -s $T/fv.mp4 ] && [ ! -e $T/fv.mp4.partial ] && [ -s $T/fv/frame_00003.png ] && [ -s $T/fv/stats.csv ]"
+probe=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=codec_name,width,height,nb_read_frames -of csv=p=0 "$T/fv.mp4" 2>&1)
+check "--video: ffprobe reads 4 H.264 frames of 64x48 (got '$probe')" "[ \"$probe\" = h264,64,48,4 ]"
 PATH=/nonexistent "$LAVAFLOW" run "$S" $OT --out "$T/fw" --frames "$T/fw" --video "$T/fw.mp4" 2>"$T/fw.err"; rc=$?
 check "--video without ffmpeg: one line, exit 1, nothing written" "[ $rc -eq 1 ] && [ \$(wc -l < $T/fw.err) -eq 1 ] && grep -q ffmpeg $T/fw.err && [ ! -e $T/fw ]"
 exit $fail

@@ -9,6 +9,12 @@
  *   between, from the thickness lf_sim_read_field reads back), interpolated
  *   bilinearly between the texel centres: the edge passes half-way between
  *   covered and bare texels, no stair of one cell.
+ * - Glow: the lava's pixels are those the no_glow frame changed from the
+ *   frame rendered before the flow. With the glow on (the default), the
+ *   terrain 4 to 12 pixels from them is brighter than before the flow, and
+ *   no pixel is darker than with no_glow; over 60 pixels away both frames
+ *   are the terrain as it was before the flow.
+ *   The thickness view has no glow: no_glow changes nothing there.
  * - Cooled rock: after the vent stops and the margins freeze, the pixels at
  *   texels with a deposit and no lava on them are darker than the same
  *   pixels rendered before the flow (mean luminance below 75% of it) and
@@ -172,13 +178,82 @@ int main(void)
     REQUIRE(edge > 100);
     REQUIRE(far_edge == 0);
 
+    /* the glow, on the same frame */
+    static uint8_t off[W * H * 4];
+    static int dist[W * H];
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE }, W, H, img) ==
+            LF_SUCCESS);
+    write_ppm("look_glow", img);
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE, .no_glow = true }, W, H,
+                                 off) == LF_SUCCESS);
+    write_ppm("look_no_glow", off);
+    /* pixel distance (4-neighbour) to the nearest pixel the lava changed in the no-glow frame */
+    int lava_px = 0;
+    for (int k = 0; k < W * H; k++) {
+        const uint8_t *o = off + 4 * k, *b = before + 4 * k;
+        bool changed = abs(o[0] - b[0]) > 1 || abs(o[1] - b[1]) > 1 || abs(o[2] - b[2]) > 1;
+        dist[k] = changed ? 0 : W + H;
+        lava_px += changed;
+    }
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            int k = y * W + x;
+            if (x > 0 && dist[k - 1] + 1 < dist[k])
+                dist[k] = dist[k - 1] + 1;
+            if (y > 0 && dist[k - W] + 1 < dist[k])
+                dist[k] = dist[k - W] + 1;
+        }
+    for (int y = H - 1; y >= 0; y--)
+        for (int x = W - 1; x >= 0; x--) {
+            int k = y * W + x;
+            if (x + 1 < W && dist[k + 1] + 1 < dist[k])
+                dist[k] = dist[k + 1] + 1;
+            if (y + 1 < H && dist[k + W] + 1 < dist[k])
+                dist[k] = dist[k + W] + 1;
+        }
+    int ring = 0, far = 0, far_changed = 0, darker = 0;
+    double glow_sum = 0;
+    for (int k = 0; k < W * H; k++) {
+        const uint8_t *a = img + 4 * k, *o = off + 4 * k, *b = before + 4 * k;
+        for (int c = 0; c < 3; c++)
+            darker += a[c] + 1 < o[c];
+        if (dist[k] >= 4 && dist[k] <= 12) {
+            ring++;
+            glow_sum += (a[0] + a[1] + a[2]) - (b[0] + b[1] + b[2]);
+        } else if (dist[k] > 60) {
+            far++;
+            for (int c = 0; c < 3; c++)
+                if (abs(a[c] - b[c]) > 1 || abs(o[c] - b[c]) > 1) {
+                    far_changed++;
+                    break;
+                }
+        }
+    }
+    double glow = ring ? glow_sum / (3.0 * ring) : 0;
+    fprintf(stderr, "glow: %d lava pixels; the ring 4-12 px around them (%d px) is %.1f levels brighter than before the "
+                    "flow with the glow; %d channel values darker with the glow than without; %d of %d pixels over 60 px "
+                    "away changed\n",
+            lava_px, ring, glow, darker, far_changed, far);
+    REQUIRE(lava_px > 300);
+    REQUIRE(ring > 500);
+    REQUIRE(glow > 1.0);
+    REQUIRE(darker == 0);
+    REQUIRE(far > 1000);
+    REQUIRE(far_changed == 0);
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_THICKNESS, .no_glow = true }, W, H,
+                                 off) == LF_SUCCESS);
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_THICKNESS }, W, H, img) ==
+            LF_SUCCESS);
+    REQUIRE(memcmp(off, img, sizeof img) == 0);
+
     /* cooled rock: the vent has stopped, the margins have frozen */
     REQUIRE(lf_sim_advance_to(sim, 60.0) == LF_SUCCESS);
     REQUIRE(lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick) == LF_SUCCESS);
     REQUIRE(lf_sim_read_field(sim, LF_FIELD_DEPOSIT, dep) == LF_SUCCESS);
     REQUIRE(lf_sim_read_field(sim, LF_FIELD_TERRAIN, terr) == LF_SUCCESS);
-    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE }, W, H, img) ==
-            LF_SUCCESS);
+    /* the colour of the rock itself, without the glow of the lava still around it */
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE, .no_glow = true }, W, H,
+                                 img) == LF_SUCCESS);
     write_ppm("look_deposit", img);
     int n = 0, red = 0;
     double lum_before = 0, lum_after = 0, rgb_b[3] = { 0 }, rgb_a[3] = { 0 };

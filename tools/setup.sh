@@ -10,11 +10,13 @@
 # tools/slurm/'s job array for real; the packages' own services stay unused.
 # Without recommends, like the sanitizer packages (slurm-wlm's pull in a mail
 # server and documentation).
+# ffmpeg (without recommends too): lavaflow run --video encodes with it, and
+# test_cli reads the video back with its ffprobe.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PKGS="meson ninja-build pkg-config gcc libvulkan-dev libvulkan1 vulkan-validationlayers glslang-tools
       libvulkan-volk-dev libsdl2-dev libstb-dev mesa-vulkan-drivers xvfb xauth libgdal-dev gdal-bin"
-NOREC_PKGS="clang-14 libclang-rt-14-dev slurm-wlm munge"
+NOREC_PKGS="clang-14 libclang-rt-14-dev slurm-wlm munge ffmpeg"
 missing() {
     local p out=""
     for p in "$@"; do

@@ -525,9 +525,13 @@ typedef struct lf_render_desc {
     lf_camera camera;
     lf_view view;
     const char *hud; /* NULL, or ASCII text drawn top-left ('\n' between lines) */
+    bool no_glow;    /* true: no glow around hot lava (the temperature view's bloom pass) */
 } lf_render_desc;
 /* Records the surface rebuild, then the terrain, lava and (LF_VIEW_PARTICLES)
- * particle passes into cmd, with the layout transitions of target. */
+ * particle passes into cmd, with the layout transitions of target. In the
+ * temperature view of a thermal scene, unless no_glow: the terrain and lava
+ * into float images (colour, and the lava's emitted light), a bloom of the
+ * emission, and a tone-map pass that adds it to the colour in target. */
 LF_API lf_result lf_renderer_record(lf_renderer *r, void *cmd, const lf_render_target *target,
                                     const lf_render_desc *desc);
 /* Headless: renders into an offscreen image and reads back width * height

@@ -1,15 +1,4 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-#include "render_common.glsl"
-
-layout(location = 0) in vec3 v_normal;
-layout(location = 1) in vec4 v_surf;
-layout(location = 3) in vec2 v_xy;
-layout(location = 0) out vec4 o_colour;
-
-void main()
-{
-    /* the deposit per pixel (bilinear), so cooled rock keeps the flow's outline on a decimated mesh */
-    float deposit = pc.temps.x > 0.0 ? surf_bilinear(v_xy).a : v_surf.a;
-    o_colour = vec4(terrain_colour(v_surf.r, deposit) * hill_shade(v_normal), 1.0);
-}
+#define TERRAIN_EMIT 0
+#include "terrain_body.glsl"

@@ -1,7 +1,11 @@
 /*
  * The built-in renderer: terrain, lava and debug-particle raster passes and a
  * bitmap-font HUD, all with dynamic rendering into the caller's image (or an
- * offscreen one for snapshots). Every pass reads the simulation's surface
+ * offscreen one for snapshots). With the glow (the temperature view, unless
+ * the host turns it off), the terrain and lava render instead into two float
+ * images, the colour and the lava's emitted light; a compute pass blurs the
+ * emission at a quarter of the size (bloom.comp) and a full-screen pass adds
+ * it to the colour, tone-mapped, in the target (tonemap.frag), under the HUD. Every pass reads the simulation's surface
  * image (and the particle buffer) on the device: no CPU copy. Picking marches
  * a ray over the CPU copy of the terrain.
  */
@@ -19,6 +23,11 @@
 #include "render_particles_frag.spv.h"
 #include "render_hud_vert.spv.h"
 #include "render_hud_frag.spv.h"
+#include "render_terrain_hdr_frag.spv.h"
+#include "render_lava_hdr_frag.spv.h"
+#include "render_post_vert.spv.h"
+#include "render_tonemap_frag.spv.h"
+#include "render_bloom_comp.spv.h"
 
 #define MESH_MAX 512          /* mesh vertices per side: terrains above are decimated */
 #define HUD_COLS 120
@@ -26,6 +35,9 @@
 #define LAVA_THRESHOLD_M 0.01 /* thinner lava is not drawn */
 #define THICKNESS_RAMP_M 4.0  /* the thickness ramp saturates here */
 #define DEPTH_FORMAT VK_FORMAT_D32_SFLOAT
+#define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
+#define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
+#define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag */
 
 /* Matches the push-constant block of shaders/render/render_common.glsl. */
 typedef struct PushConsts {
@@ -37,12 +49,22 @@ typedef struct PushConsts {
 } PushConsts;
 _Static_assert(sizeof(PushConsts) == 128, "push constants: at most the guaranteed 128 bytes");
 
-enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH_HUD_F, SH_COUNT };
+/* Matches the push-constant block of shaders/render/post_common.glsl. */
+typedef struct PostConsts {
+    int32_t dims[4]; /* target width, height; bloom width, height */
+    float params[4]; /* bloom pass, glow strength */
+} PostConsts;
 
-/* One set of pipelines per colour format (the target's, and RGBA8 for snapshots). */
+enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH_HUD_F,
+       SH_TERRAIN_HDR_F, SH_LAVA_HDR_F, SH_POST_V, SH_TONEMAP_F, SH_BLOOM_C, SH_COUNT };
+
+/* One set of pipelines per colour format (the target's, and RGBA8 for
+ * snapshots), and one for the glow path's two float images (hdr: terrain
+ * and lava only). */
 typedef struct pipeset {
     VkFormat format;
-    VkPipeline terrain, lava, particles, hud;
+    bool hdr;
+    VkPipeline terrain, lava, particles, hud, tonemap;
 } pipeset;
 
 struct lf_renderer {
@@ -55,7 +77,15 @@ struct lf_renderer {
     VkPipelineLayout layout;
     VkDescriptorPool dpool;
     VkDescriptorSet set[2]; /* set[s]: the particles of sv.particles[s] */
-    pipeset pipes[2];
+    pipeset pipes[3];
+    /* the glow path: its images (hdr colour, emission, two bloom images), at
+     * post_w x post_h, and the set, layout and compute pipeline that read them */
+    VkDescriptorSetLayout post_dsl;
+    VkPipelineLayout post_layout;
+    VkDescriptorSet post_set;
+    VkPipeline bloom;
+    lf_image hdr, emit, bloom_a, bloom_b;
+    uint32_t post_w, post_h;
     lf_buffer index;        /* the grid mesh's triangles */
     uint32_t gx, gy, n_index;
     lf_buffer hud;          /* HUD_ROWS * HUD_COLS character codes */
@@ -76,8 +106,11 @@ static lf_result fail_log(lf_context *ctx, lf_result r, const char *msg)
 
 /* ---------------------------------------------------------------- pipelines */
 
-static lf_result make_pipeline(lf_renderer *r, VkFormat format, VkShaderModule vs, VkShaderModule fs, int lava,
-                               bool depth_test, bool blend, VkPipeline *out)
+/* hdr: the two float attachments of the glow path (colour, and the
+ * emission: 0 from the terrain); layout: r->layout, or r->post_layout
+ * for the tone-map pass. */
+static lf_result make_pipeline(lf_renderer *r, VkFormat format, bool hdr, VkPipelineLayout layout, VkShaderModule vs,
+                               VkShaderModule fs, int lava, bool depth_test, bool blend, VkPipeline *out)
 {
     lf_result res = LF_SUCCESS;
     lf_context *ctx = r->ctx;
@@ -112,13 +145,17 @@ static lf_result make_pipeline(lf_renderer *r, VkFormat format, VkShaderModule v
         .alphaBlendOp = VK_BLEND_OP_ADD,
         .colorWriteMask = 0xf,
     };
+    VkPipelineColorBlendAttachmentState bas[2] = { ba, ba }; /* identical: no independentBlend needed */
+    VkFormat formats[2] = { format, format };
+    if (hdr)
+        formats[0] = formats[1] = HDR_FORMAT;
     VkPipelineColorBlendStateCreateInfo cb = { .sType = VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO,
-                                               .attachmentCount = 1, .pAttachments = &ba };
+                                               .attachmentCount = hdr ? 2 : 1, .pAttachments = bas };
     VkDynamicState dyn[2] = { VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR };
     VkPipelineDynamicStateCreateInfo dy = { .sType = VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO,
                                             .dynamicStateCount = 2, .pDynamicStates = dyn };
     VkPipelineRenderingCreateInfo rci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO,
-                                          .colorAttachmentCount = 1, .pColorAttachmentFormats = &format,
+                                          .colorAttachmentCount = hdr ? 2 : 1, .pColorAttachmentFormats = formats,
                                           .depthAttachmentFormat = DEPTH_FORMAT };
     VkGraphicsPipelineCreateInfo pci = {
         .sType = VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO,
@@ -127,7 +164,7 @@ static lf_result make_pipeline(lf_renderer *r, VkFormat format, VkShaderModule v
         .pVertexInputState = &vi, .pInputAssemblyState = &ia, .pViewportState = &vp,
         .pRasterizationState = &rs, .pMultisampleState = &ms, .pDepthStencilState = &ds,
         .pColorBlendState = &cb, .pDynamicState = &dy,
-        .layout = r->layout,
+        .layout = layout,
     };
     VK_CHECK(ctx, ctx->vk.vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &pci, NULL, out));
 fail:
@@ -136,8 +173,8 @@ fail:
 
 static void pipeset_destroy(lf_renderer *r, pipeset *p)
 {
-    VkPipeline *all[4] = { &p->terrain, &p->lava, &p->particles, &p->hud };
-    for (int k = 0; k < 4; k++)
+    VkPipeline *all[5] = { &p->terrain, &p->lava, &p->particles, &p->hud, &p->tonemap };
+    for (int k = 0; k < 5; k++)
         if (*all[k]) {
             r->ctx->vk.vkDestroyPipeline(r->ctx->device, *all[k], NULL);
             *all[k] = VK_NULL_HANDLE;
@@ -145,25 +182,41 @@ static void pipeset_destroy(lf_renderer *r, pipeset *p)
     p->format = VK_FORMAT_UNDEFINED;
 }
 
-/* The pipelines for format, built on first use (at most two formats). */
-static lf_result get_pipes(lf_renderer *r, VkFormat format, pipeset **out)
+/* The pipelines for format (hdr: the glow path's), built on first use (at
+ * most two target formats and the glow path's). */
+static lf_result get_pipes(lf_renderer *r, VkFormat format, bool hdr, pipeset **out)
 {
-    for (int k = 0; k < 2; k++)
-        if (r->pipes[k].terrain && r->pipes[k].format == format) {
+    for (int k = 0; k < 3; k++)
+        if (r->pipes[k].terrain && r->pipes[k].hdr == hdr && (hdr || r->pipes[k].format == format)) {
             *out = &r->pipes[k];
             return LF_SUCCESS;
         }
-    pipeset *p = !r->pipes[0].terrain ? &r->pipes[0] : &r->pipes[1];
+    pipeset *p = &r->pipes[2];
+    for (int k = 0; k < 3; k++)
+        if (!r->pipes[k].terrain) {
+            p = &r->pipes[k];
+            break;
+        }
     pipeset_destroy(r, p);
     lf_result res;
-    if ((res = make_pipeline(r, format, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
-        (res = make_pipeline(r, format, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, true, &p->lava)) ||
-        (res = make_pipeline(r, format, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, false, &p->particles)) ||
-        (res = make_pipeline(r, format, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, true, &p->hud))) {
+    VkPipelineLayout l = r->layout;
+    if (hdr) {
+        if ((res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_HDR_F], 0, true, false, &p->terrain)) ||
+            (res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_HDR_F], 1, true, true, &p->lava))) {
+            pipeset_destroy(r, p);
+            return res;
+        }
+    } else if ((res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
+               (res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, true, &p->lava)) ||
+               (res = make_pipeline(r, format, false, l, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, false, &p->particles)) ||
+               (res = make_pipeline(r, format, false, l, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, true, &p->hud)) ||
+               (res = make_pipeline(r, format, false, r->post_layout, r->mod[SH_POST_V], r->mod[SH_TONEMAP_F], 0, false, false,
+                                    &p->tonemap))) {
         pipeset_destroy(r, p);
         return res;
     }
     p->format = format;
+    p->hdr = hdr;
     *out = p;
     return LF_SUCCESS;
 }
@@ -229,6 +282,11 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { lf_spv_render_particles_frag, sizeof lf_spv_render_particles_frag },
         { lf_spv_render_hud_vert, sizeof lf_spv_render_hud_vert },
         { lf_spv_render_hud_frag, sizeof lf_spv_render_hud_frag },
+        { lf_spv_render_terrain_hdr_frag, sizeof lf_spv_render_terrain_hdr_frag },
+        { lf_spv_render_lava_hdr_frag, sizeof lf_spv_render_lava_hdr_frag },
+        { lf_spv_render_post_vert, sizeof lf_spv_render_post_vert },
+        { lf_spv_render_tonemap_frag, sizeof lf_spv_render_tonemap_frag },
+        { lf_spv_render_bloom_comp, sizeof lf_spv_render_bloom_comp },
     };
     for (int k = 0; k < SH_COUNT; k++) {
         VkShaderModuleCreateInfo mci = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
@@ -249,14 +307,35 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
                                        .pSetLayouts = &r->dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
     VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &lci, NULL, &r->layout));
-    VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 } };
-    VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 2,
+    VkDescriptorSetLayoutBinding pb4[4];
+    for (uint32_t k = 0; k < 4; k++)
+        pb4[k] = (VkDescriptorSetLayoutBinding){ k, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1,
+                                                 VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, NULL };
+    VkDescriptorSetLayoutCreateInfo pdci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+                                             .bindingCount = 4, .pBindings = pb4 };
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &pdci, NULL, &r->post_dsl));
+    VkPushConstantRange ppcr = { VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(PostConsts) };
+    VkPipelineLayoutCreateInfo plci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
+                                        .pSetLayouts = &r->post_dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &ppcr };
+    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &plci, NULL, &r->post_layout));
+    VkComputePipelineCreateInfo cpci = {
+        .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
+        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
+                   .module = r->mod[SH_BLOOM_C], .pName = "main" },
+        .layout = r->post_layout,
+    };
+    VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpci, NULL, &r->bloom));
+    VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 6 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 } };
+    VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
                                        .poolSizeCount = 2, .pPoolSizes = ps };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &pci, NULL, &r->dpool));
     VkDescriptorSetLayout dsls[2] = { r->dsl, r->dsl };
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
                                         .descriptorPool = r->dpool, .descriptorSetCount = 2, .pSetLayouts = dsls };
     VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &dai, r->set));
+    VkDescriptorSetAllocateInfo pdai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
+                                         .descriptorPool = r->dpool, .descriptorSetCount = 1, .pSetLayouts = &r->post_dsl };
+    VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &pdai, &r->post_set));
 
     if ((res = lf_buffer_create(ctx, sizeof r->hud_text, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                 false, &r->hud)))
@@ -279,7 +358,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         ctx->vk.vkUpdateDescriptorSets(ctx->device, 3, w, 0, NULL);
     }
     pipeset *p;
-    if ((res = get_pipes(r, r->color_format, &p)))
+    if ((res = get_pipes(r, r->color_format, false, &p)))
         goto fail;
     *out = r;
     return LF_SUCCESS;
@@ -295,8 +374,18 @@ void lf_renderer_destroy(lf_renderer **pr)
     lf_renderer *r = *pr;
     VkDevice dev = r->ctx->device;
     r->ctx->vk.vkDeviceWaitIdle(dev);
-    for (int k = 0; k < 2; k++)
+    for (int k = 0; k < 3; k++)
         pipeset_destroy(r, &r->pipes[k]);
+    if (r->bloom)
+        r->ctx->vk.vkDestroyPipeline(dev, r->bloom, NULL);
+    if (r->post_layout)
+        r->ctx->vk.vkDestroyPipelineLayout(dev, r->post_layout, NULL);
+    if (r->post_dsl)
+        r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->post_dsl, NULL);
+    lf_image_destroy(r->ctx, &r->hdr);
+    lf_image_destroy(r->ctx, &r->emit);
+    lf_image_destroy(r->ctx, &r->bloom_a);
+    lf_image_destroy(r->ctx, &r->bloom_b);
     for (int k = 0; k < SH_COUNT; k++)
         if (r->mod[k])
             r->ctx->vk.vkDestroyShaderModule(dev, r->mod[k], NULL);
@@ -362,14 +451,77 @@ static lf_result ensure_depth(lf_renderer *r, uint32_t w, uint32_t h)
                            VK_IMAGE_LAYOUT_UNDEFINED, &r->depth);
 }
 
+/* The glow path's images at w x h (the bloom's at 1 / BLOOM_DOWN), and the set that names them. */
+static lf_result ensure_post(lf_renderer *r, uint32_t w, uint32_t h)
+{
+    if (r->hdr.image && r->post_w == w && r->post_h == h)
+        return LF_SUCCESS;
+    lf_context *ctx = r->ctx;
+    if (r->hdr.image)
+        ctx->vk.vkDeviceWaitIdle(ctx->device); /* frames in flight may still use them */
+    lf_image *all[4] = { &r->hdr, &r->emit, &r->bloom_a, &r->bloom_b };
+    for (int k = 0; k < 4; k++)
+        lf_image_destroy(ctx, all[k]);
+    r->post_w = r->post_h = 0;
+    uint32_t bw = (w + BLOOM_DOWN - 1) / BLOOM_DOWN, bh = (h + BLOOM_DOWN - 1) / BLOOM_DOWN;
+    VkImageUsageFlags att = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT;
+    lf_result res;
+    if ((res = lf_image_create(ctx, w, h, HDR_FORMAT, att, VK_IMAGE_LAYOUT_UNDEFINED, &r->hdr)) ||
+        (res = lf_image_create(ctx, w, h, HDR_FORMAT, att, VK_IMAGE_LAYOUT_UNDEFINED, &r->emit)) ||
+        (res = lf_image_create(ctx, bw, bh, HDR_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_UNDEFINED, &r->bloom_a)) ||
+        (res = lf_image_create(ctx, bw, bh, HDR_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_UNDEFINED, &r->bloom_b))) {
+        for (int k = 0; k < 4; k++)
+            lf_image_destroy(ctx, all[k]);
+        return res;
+    }
+    VkDescriptorImageInfo ii[4];
+    VkWriteDescriptorSet wr[4];
+    for (uint32_t k = 0; k < 4; k++) {
+        ii[k] = (VkDescriptorImageInfo){ VK_NULL_HANDLE, all[k]->view, VK_IMAGE_LAYOUT_GENERAL };
+        wr[k] = (VkWriteDescriptorSet){ .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->post_set, .dstBinding = k,
+                                        .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+                                        .pImageInfo = &ii[k] };
+    }
+    ctx->vk.vkUpdateDescriptorSets(ctx->device, 4, wr, 0, NULL);
+    r->post_w = w, r->post_h = h;
+    return LF_SUCCESS;
+}
+
+/* The glow: the emission reduced, blurred in x, then in y (bloom.comp), for the tone-map pass's fragment reads. */
+static void record_bloom(lf_renderer *r, VkCommandBuffer cmd)
+{
+    const lf_context *ctx = r->ctx;
+    uint32_t bw = r->bloom_a.width, bh = r->bloom_a.height;
+    lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->bloom);
+    ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->post_layout, 0, 1, &r->post_set, 0, NULL);
+    for (int pass = 0; pass < 3; pass++) {
+        PostConsts pc = { { (int32_t)r->post_w, (int32_t)r->post_h, (int32_t)bw, (int32_t)bh }, { (float)pass, GLOW_STRENGTH } };
+        ctx->vk.vkCmdPushConstants(cmd, r->post_layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof pc, &pc);
+        ctx->vk.vkCmdDispatch(cmd, (bw + 7) / 8, (bh + 7) / 8, 1);
+        lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                              pass < 2 ? VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT : VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                              VK_ACCESS_SHADER_READ_BIT);
+    }
+}
+
 static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_target *t, const lf_render_desc *desc,
                         VkFormat format)
 {
     lf_result res;
     const lf_sim_view *sv = &r->sv;
     uint32_t current;
-    pipeset *p;
-    if ((res = get_pipes(r, format, &p)) || (res = ensure_depth(r, t->width, t->height)))
+    pipeset *p, *scene;
+    lf_view view = desc->view;
+    if (view == LF_VIEW_AUTO)
+        view = sv->thermal ? LF_VIEW_TEMPERATURE : LF_VIEW_THICKNESS;
+    /* only hot lava glows: the other views, and a scene without thermal effects, draw straight into the target */
+    bool glow = !desc->no_glow && view == LF_VIEW_TEMPERATURE && sv->thermal;
+    if ((res = get_pipes(r, format, false, &p)) || (res = ensure_depth(r, t->width, t->height)))
+        return res;
+    scene = p;
+    if (glow && ((res = get_pipes(r, format, true, &scene)) || (res = ensure_post(r, t->width, t->height))))
         return res;
     /* the surface image, the sorted particles and the draw count, with a
      * barrier to vertex/fragment/indirect reads (recorded by the simulation) */
@@ -407,13 +559,28 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
                          VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
 
-    VkRenderingAttachmentInfo ca = {
+    VkRenderingAttachmentInfo ca[2] = { {
         .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
         .imageView = (VkImageView)(uintptr_t)t->view,
         .imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
         .loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR, .storeOp = VK_ATTACHMENT_STORE_OP_STORE,
         .clearValue.color.float32 = { 0.53f, 0.66f, 0.80f, 1.0f }, /* sky */
-    };
+    } };
+    if (glow) {
+        /* the float images: the previous frame's reads (bloom, tone map) before this frame's writes; contents discarded */
+        VkImage post[4] = { r->hdr.image, r->emit.image, r->bloom_a.image, r->bloom_b.image };
+        for (int k = 0; k < 4; k++)
+            lf_cmd_image_barrier(r->ctx, cmd, post[k], VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
+                                 VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT,
+                                 k < 2 ? VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                                 k < 2 ? VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT
+                                       : VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+        ca[0].imageView = r->hdr.view;
+        ca[0].imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+        ca[1] = ca[0];
+        ca[1].imageView = r->emit.view;
+        ca[1].clearValue.color = (VkClearColorValue){ { 0, 0, 0, 0 } };
+    }
     VkRenderingAttachmentInfo da = {
         .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
         .imageView = r->depth.view,
@@ -425,7 +592,7 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         .sType = VK_STRUCTURE_TYPE_RENDERING_INFO,
         .renderArea = { { 0, 0 }, { t->width, t->height } },
         .layerCount = 1,
-        .colorAttachmentCount = 1, .pColorAttachments = &ca,
+        .colorAttachmentCount = glow ? 2 : 1, .pColorAttachments = ca,
         .pDepthAttachment = &da,
     };
     r->begin_rendering(cmd, &ri);
@@ -434,9 +601,6 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     r->ctx->vk.vkCmdSetViewport(cmd, 0, 1, &vp);
     r->ctx->vk.vkCmdSetScissor(cmd, 0, 1, &sc);
 
-    lf_view view = desc->view;
-    if (view == LF_VIEW_AUTO)
-        view = sv->thermal ? LF_VIEW_TEMPERATURE : LF_VIEW_THICKNESS;
     PushConsts pc = {
         .grid = { (float)sv->terrain->cell_m, (float)LAVA_THRESHOLD_M, (float)THICKNESS_RAMP_M, (float)view },
         .dims = { sv->nx, sv->ny, r->gx, r->gy },
@@ -449,14 +613,38 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     r->ctx->vk.vkCmdPushConstants(cmd, r->layout, vf, 0, sizeof pc, &pc);
     r->ctx->vk.vkCmdBindIndexBuffer(cmd, r->index.buf, 0, VK_INDEX_TYPE_UINT32);
 
-    r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->terrain);
+    r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, scene->terrain);
     r->ctx->vk.vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
     if (view == LF_VIEW_PARTICLES) {
         r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->particles);
         r->ctx->vk.vkCmdDrawIndirect(cmd, sv->draw, sv->draw_offset, 1, sizeof(VkDrawIndirectCommand));
     } else {
-        r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->lava);
+        r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, scene->lava);
         r->ctx->vk.vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
+    }
+    if (glow) {
+        r->end_rendering(cmd);
+        record_bloom(r, cmd);
+        /* the target, with the depth image attached (the HUD pipeline's rendering format), untested */
+        ca[0].imageView = (VkImageView)(uintptr_t)t->view;
+        ca[0].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        ca[0].loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+        da.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+        ri.colorAttachmentCount = 1;
+        r->begin_rendering(cmd, &ri);
+        r->ctx->vk.vkCmdSetViewport(cmd, 0, 1, &vp);
+        r->ctx->vk.vkCmdSetScissor(cmd, 0, 1, &sc);
+        PostConsts pp = { { (int32_t)r->post_w, (int32_t)r->post_h, (int32_t)r->bloom_a.width, (int32_t)r->bloom_a.height },
+                          { 0, GLOW_STRENGTH } };
+        r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->tonemap);
+        r->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->post_layout, 0, 1, &r->post_set, 0, NULL);
+        r->ctx->vk.vkCmdPushConstants(cmd, r->post_layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                                      sizeof pp, &pp);
+        r->ctx->vk.vkCmdDraw(cmd, 3, 1, 0, 0);
+        if (rows) {
+            r->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->layout, 0, 1, &r->set[current], 0, NULL);
+            r->ctx->vk.vkCmdPushConstants(cmd, r->layout, vf, 0, sizeof pc, &pc);
+        }
     }
     if (rows) {
         r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->hud);

@@ -53,11 +53,13 @@ static const char usage_text[] =
     "                         --set vent.NAME.x_m=120, --set terrain.source=dem.png\n"
     "  --quiet                no progress lines\n"
     "  --profile              print GPU time and dispatches per pass (timestamp queries)\n"
-    "                         and the device memory per buffer at the end\n"
+    "                         and the device memory per buffer at the end; with --frames\n"
+    "                         also GPU time per render pass and frame\n"
     "  --frames DIR           render PNG frames DIR/frame_00000.png ... (headless)\n"
     "  --frame-every S        simulated seconds between frames (default end_s/100)\n"
     "  --size WxH             frame size in pixels (default 960x540)\n"
     "  --view V               auto | temperature | thickness | particles (default auto)\n"
+    "  --no-glow              no glow around hot lava (the temperature view's bloom pass)\n"
     "  --camera YAW,PITCH[,ZOOM]  orbit angles in degrees (default: from the first vent's side,\n"
     "                         35 degrees up) and ZOOM x closer, towards the first vent;\n"
     "                         --camera auto frames the lava's bounding box (it only grows)\n"
@@ -123,6 +125,7 @@ typedef struct run_state {
     const char **sets;
     int n_sets;
     bool quiet;
+    bool no_glow;
     bool profile;
     const char *frames_dir; /* NULL: no frames */
     const char *video;      /* NULL: no video */
@@ -426,6 +429,19 @@ static void print_profile(run_state *rs)
         bytes += b[i].bytes;
     }
     printf("%-18s %14llu\n", "total", (unsigned long long)bytes);
+    if (!rs->renderer)
+        return;
+    lf_render_profile rp;
+    lf_renderer_profile(rs->renderer, &rp);
+    double nf = rp.frames ? (double)rp.frames : 1;
+    printf("render: %llu frames of %ux%u (%llu with the glow)\n", (unsigned long long)rp.frames, rs->frame_w, rs->frame_h,
+           (unsigned long long)rp.glow_frames);
+    printf("%-18s %12s %10s\n", "render pass", "gpu_ms", "ms/frame");
+    const char *names[4] = { "surface", "scene", "bloom", rp.glow_frames ? "tonemap+hud" : "hud" };
+    double v[4] = { rp.surface_ms, rp.scene_ms, rp.bloom_ms, rp.final_ms };
+    for (int k = 0; k < 4; k++)
+        printf("%-18s %12.3f %10.3f\n", names[k], v[k], v[k] / nf);
+    printf("%-18s %12.3f %10.3f\n", "total", v[0] + v[1] + v[2] + v[3], (v[0] + v[1] + v[2] + v[3]) / nf);
 }
 
 /* ---------------------------------------------------------------- frames */
@@ -500,7 +516,7 @@ static int write_frame(run_state *rs)
             return lib_fail(rs, r, "reading the lava thickness for --camera auto");
         tool_camera_frame_box(&rs->scene, &rs->terrain, rs->lava_box, &cam);
     }
-    r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud },
+    r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud, .no_glow = rs->no_glow },
                              rs->frame_w, rs->frame_h, rs->rgba);
     if (r)
         return lib_fail(rs, r, "rendering a frame");
@@ -669,7 +685,7 @@ static int run(run_state *rs)
                 rs->terrain.cell_m, rs->scene.n_vents, rs->scene.n_vents == 1 ? "" : "s");
 
     if (rs->frames_dir) {
-        r = lf_renderer_create(&(lf_renderer_desc){ .sim = rs->sim }, &rs->renderer);
+        r = lf_renderer_create(&(lf_renderer_desc){ .sim = rs->sim, .profile = rs->profile }, &rs->renderer);
         if (r)
             return lib_fail(rs, r, "--frames: creating the renderer");
         frame_camera(rs, &rs->camera);
@@ -799,6 +815,8 @@ int main(int argc, char **argv)
             rs.quiet = true;
         } else if (!strcmp(a, "--profile")) {
             rs.profile = true;
+        } else if (!strcmp(a, "--no-glow")) {
+            rs.no_glow = true;
         } else if ((m = tool_option_value(argc, argv, &i, "--out", &v)) != 0) {
             if (m < 0 || !v[0])
                 return usage_error("%s needs a directory", "--out");

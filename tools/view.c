@@ -47,7 +47,7 @@ static const char controls_text[] =
     "controls: left-drag orbit | right/middle-drag pan | wheel zoom | left click: move vent 0 here\n"
     "          Space pause | S or Right: one step (paused) | +/- time scale x2 / x0.5\n"
     "          1 auto  2 temperature  3 thickness  4 particles | F frame the lava / the terrain\n"
-    "          R reset camera | Esc or Q quit\n";
+    "          G glow on / off | R reset camera | Esc or Q quit\n";
 
 /* ---------------------------------------------------------------- state */
 
@@ -113,6 +113,7 @@ typedef struct viewer {
     bool seen_minimised;
     bool camera_moved;        /* autotest: the drags and the wheel moved the camera */
     bool frame_pending;       /* F: toggle the framing once the last frame is done */
+    bool no_glow;             /* G: no glow around hot lava */
     bool framing_lava;        /* the camera frames the lava's bounding box (F), not the terrain */
     bool lava_framed;         /* autotest: F framed the lava, closer than the whole terrain */
     uint32_t clicks;          /* clicks handled */
@@ -432,7 +433,7 @@ static bool record_frame(viewer *v, uint32_t image)
         .old_layout = VK_IMAGE_LAYOUT_UNDEFINED,
         .new_layout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
     };
-    lf_render_desc rd = { .camera = v->camera, .view = v->view, .hud = v->hud };
+    lf_render_desc rd = { .camera = v->camera, .view = v->view, .hud = v->hud, .no_glow = v->no_glow };
     lf_result r = lf_renderer_record(v->renderer, v->cmd, &t, &rd);
     if (r != LF_SUCCESS)
         return lib_fail(v, r, "lf_renderer_record");
@@ -628,6 +629,7 @@ static void on_key(viewer *v, SDL_Keycode k)
     case SDLK_4: case SDLK_KP_4: set_view(v, LF_VIEW_PARTICLES); break;
     case SDLK_r: v->camera = v->home; v->framing_lava = false; break;
     case SDLK_f: v->frame_pending = true; break;
+    case SDLK_g: v->no_glow = !v->no_glow; break;
     default: break;
     }
 }
@@ -784,7 +786,9 @@ static void autotest_step(viewer *v, int frame)
     } else if (frame == at[5]) {
         push_key(SDLK_2);
         push_key(SDLK_PLUS);
+        push_key(SDLK_g); /* the temperature view without the glow until at[6] */
     } else if (frame == at[6]) {
+        push_key(SDLK_g);
         push_key(SDLK_3);
         push_key(SDLK_MINUS);
     } else if (frame == at[7]) {

@@ -509,6 +509,7 @@ typedef struct lf_renderer lf_renderer;
 typedef struct lf_renderer_desc {
     lf_sim *sim;
     uint32_t color_format; /* VkFormat of the targets (0: VK_FORMAT_R8G8B8A8_UNORM) */
+    bool profile;          /* timestamp each pass of lf_renderer_snapshot (lf_renderer_profile) */
 } lf_renderer_desc;
 LF_API lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out);
 LF_API void lf_renderer_destroy(lf_renderer **r);
@@ -538,6 +539,17 @@ LF_API lf_result lf_renderer_record(lf_renderer *r, void *cmd, const lf_render_t
  * RGBA8 pixels, row 0 at the top. Blocks. */
 LF_API lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint32_t width,
                                       uint32_t height, uint8_t *rgba);
+/* GPU time of the render passes, summed over the snapshots taken with
+ * lf_renderer_desc.profile (all 0 without it, or without timestamp support):
+ * the surface rebuild, the scene (terrain, lava or particles: into the
+ * target, or the glow path's float images), the glow's bloom, and the
+ * tone-map pass with the HUD (or the HUD alone without the glow). */
+typedef struct lf_render_profile {
+    uint64_t frames;      /* snapshots timed */
+    uint64_t glow_frames; /* of which with the glow */
+    double surface_ms, scene_ms, bloom_ms, final_ms;
+} lf_render_profile;
+LF_API void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out);
 /* The terrain point under pixel (px, py) of a width x height view (false on a miss). */
 LF_API bool lf_renderer_pick(const lf_renderer *r, const lf_camera *cam, uint32_t width, uint32_t height,
                              double px, double py, double *x_m, double *y_m);

@@ -120,6 +120,16 @@ LFC_FN float lf_srgb_decode(float v)
 }
 
 #ifdef VULKAN
+#ifdef LF_BB_UBO_BINDING
+/* Node i of the table from a uniform buffer holding lf_bb_table (the
+ * renderer fills it once): one indexed load, where the constant-index
+ * search below costs lavapipe a loop over every node per call. */
+layout(std140, set = 0, binding = LF_BB_UBO_BINDING) uniform LfBlackBody { vec4 node[LF_BB_N]; } lf_bb_ubo;
+vec4 lf_bb_node(int i)
+{
+    return lf_bb_ubo.node[i];
+}
+#else
 /* Node i of the table, read with constant indices only: lavapipe stalls on
  * a dynamically indexed constant array this size in a fragment shader. */
 vec4 lf_bb_node(int i)
@@ -130,6 +140,7 @@ vec4 lf_bb_node(int i)
             r = vec4(lf_bb_table[4 * k], lf_bb_table[4 * k + 1], lf_bb_table[4 * k + 2], lf_bb_table[4 * k + 3]);
     return r;
 }
+#endif
 
 /* lf_blackbody_channel for the three channels at once, the same arithmetic. */
 vec3 lf_blackbody(float T)

@@ -7,6 +7,7 @@
  * With LAVA_EMIT, a second output carries the emitted light in linear sRGB,
  * unclamped (the HDR input of the glow pass: shaders/render/bloom.comp). */
 #include "render_common.glsl"
+#define LF_BB_UBO_BINDING 3 /* the black-body table (src/render/render.c) */
 #include "lf_colour.h"
 
 layout(location = 0) in vec3 v_normal;

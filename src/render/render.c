@@ -15,6 +15,7 @@
 
 #include "render/camera.h"
 #include "sim/sim_view.h"
+#include "lf_colour.h"
 
 #include "render_terrain_vert.spv.h"
 #include "render_terrain_frag.spv.h"
@@ -38,6 +39,7 @@
 #define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
 #define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag */
+#define N_STAMPS 5           /* start, after the surface, the scene, the bloom, the last pass */
 
 /* Matches the push-constant block of shaders/render/render_common.glsl. */
 typedef struct PushConsts {
@@ -86,9 +88,14 @@ struct lf_renderer {
     VkPipeline bloom;
     lf_image hdr, emit, bloom_a, bloom_b;
     uint32_t post_w, post_h;
+    /* lf_renderer_desc.profile: timestamps around each pass of a snapshot */
+    VkQueryPool queries;
+    lf_render_profile prof;
+    bool last_glow; /* the last frame recorded took the glow path */
     lf_buffer index;        /* the grid mesh's triangles */
     uint32_t gx, gy, n_index;
     lf_buffer hud;          /* HUD_ROWS * HUD_COLS character codes */
+    lf_buffer bb;           /* lf_bb_table as LF_BB_N vec4 (the lava shader's uniform buffer) */
     uint32_t hud_text[HUD_ROWS * HUD_COLS];
     lf_image depth;
     lf_image snap;          /* snapshot target, RGBA8 */
@@ -295,13 +302,14 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    VkDescriptorSetLayoutBinding b[3] = {
+    VkDescriptorSetLayoutBinding b[4] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, vf, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+        { 3, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                            .bindingCount = 3, .pBindings = b };
+                                            .bindingCount = 4, .pBindings = b };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, NULL, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -325,9 +333,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         .layout = r->post_layout,
     };
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpci, NULL, &r->bloom));
-    VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 6 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 } };
+    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 6 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 },
+                                   { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 } };
     VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
-                                       .poolSizeCount = 2, .pPoolSizes = ps };
+                                       .poolSizeCount = 3, .pPoolSizes = ps };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &pci, NULL, &r->dpool));
     VkDescriptorSetLayout dsls[2] = { r->dsl, r->dsl };
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
@@ -342,20 +351,32 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         goto fail;
     if ((res = make_mesh(r)))
         goto fail;
+    /* host-visible and written once: std140 puts each node in a vec4 */
+    if ((res = lf_buffer_create(ctx, sizeof lf_bb_table, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true, &r->bb)))
+        goto fail;
+    memcpy(r->bb.map, lf_bb_table, sizeof lf_bb_table);
 
     for (int s = 0; s < 2; s++) {
         VkDescriptorImageInfo ii = { VK_NULL_HANDLE, r->sv.surface, VK_IMAGE_LAYOUT_GENERAL };
         VkDescriptorBufferInfo pb = { r->sv.particles[s], 0, VK_WHOLE_SIZE };
         VkDescriptorBufferInfo hb = { r->hud.buf, 0, VK_WHOLE_SIZE };
-        VkWriteDescriptorSet w[3] = {
+        VkDescriptorBufferInfo bb = { r->bb.buf, 0, VK_WHOLE_SIZE };
+        VkWriteDescriptorSet w[4] = {
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 1, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &pb },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 2, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &hb },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 3, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, .pBufferInfo = &bb },
         };
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 3, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 4, w, 0, NULL);
+    }
+    if (desc->profile && ctx->timestamps) {
+        VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
+                                     .queryCount = N_STAMPS };
+        VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &r->queries));
     }
     pipeset *p;
     if ((res = get_pipes(r, r->color_format, false, &p)))
@@ -378,6 +399,8 @@ void lf_renderer_destroy(lf_renderer **pr)
         pipeset_destroy(r, &r->pipes[k]);
     if (r->bloom)
         r->ctx->vk.vkDestroyPipeline(dev, r->bloom, NULL);
+    if (r->queries)
+        r->ctx->vk.vkDestroyQueryPool(dev, r->queries, NULL);
     if (r->post_layout)
         r->ctx->vk.vkDestroyPipelineLayout(dev, r->post_layout, NULL);
     if (r->post_dsl)
@@ -397,6 +420,7 @@ void lf_renderer_destroy(lf_renderer **pr)
         r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->dsl, NULL);
     lf_buffer_destroy(r->ctx, &r->index);
     lf_buffer_destroy(r->ctx, &r->hud);
+    lf_buffer_destroy(r->ctx, &r->bb);
     lf_buffer_destroy(r->ctx, &r->readback);
     lf_image_destroy(r->ctx, &r->depth);
     lf_image_destroy(r->ctx, &r->snap);
@@ -506,8 +530,15 @@ static void record_bloom(lf_renderer *r, VkCommandBuffer cmd)
     }
 }
 
+/* Timestamp k, when profiling a snapshot (stamp: the caller's flag). */
+static void stamp(lf_renderer *r, VkCommandBuffer cmd, bool on, uint32_t k)
+{
+    if (on)
+        r->ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, r->queries, k);
+}
+
 static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_target *t, const lf_render_desc *desc,
-                        VkFormat format)
+                        VkFormat format, bool timed)
 {
     lf_result res;
     const lf_sim_view *sv = &r->sv;
@@ -521,12 +552,18 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     if ((res = get_pipes(r, format, false, &p)) || (res = ensure_depth(r, t->width, t->height)))
         return res;
     scene = p;
+    r->last_glow = glow;
     if (glow && ((res = get_pipes(r, format, true, &scene)) || (res = ensure_post(r, t->width, t->height))))
         return res;
+    if (timed) {
+        r->ctx->vk.vkCmdResetQueryPool(cmd, r->queries, 0, N_STAMPS);
+        r->ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, r->queries, 0);
+    }
     /* the surface image, the sorted particles and the draw count, with a
      * barrier to vertex/fragment/indirect reads (recorded by the simulation) */
     if ((res = lf_sim_view_record(r->sim, cmd, &current)))
         return res;
+    stamp(r, cmd, timed, 1);
 
     uint32_t cols = 0, rows = hud_layout(r, desc->hud, &cols);
     if (rows) {
@@ -624,7 +661,9 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     }
     if (glow) {
         r->end_rendering(cmd);
+        stamp(r, cmd, timed, 2);
         record_bloom(r, cmd);
+        stamp(r, cmd, timed, 3);
         /* the target, with the depth image attached (the HUD pipeline's rendering format), untested */
         ca[0].imageView = (VkImageView)(uintptr_t)t->view;
         ca[0].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
@@ -650,7 +689,16 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->hud);
         r->ctx->vk.vkCmdDraw(cmd, 6, 1, 0, 0);
     }
-    r->end_rendering(cmd);
+    if (timed && !glow) {
+        /* the scene and the HUD share one rendering: the whole of it is the scene's, the bloom and HUD none */
+        r->end_rendering(cmd);
+        stamp(r, cmd, timed, 2);
+        stamp(r, cmd, timed, 3);
+        stamp(r, cmd, timed, 4);
+    } else {
+        r->end_rendering(cmd);
+        stamp(r, cmd, timed, 4);
+    }
 
     VkImageLayout to = (VkImageLayout)t->new_layout;
     if (to == VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)
@@ -686,7 +734,7 @@ lf_result lf_renderer_record(lf_renderer *r, void *cmd, const lf_render_target *
         return res;
     if (!cmd || !target->image || !target->view)
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_renderer_record: NULL command buffer or target");
-    return record(r, (VkCommandBuffer)cmd, target, desc, r->color_format);
+    return record(r, (VkCommandBuffer)cmd, target, desc, r->color_format, false);
 }
 
 lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint32_t width, uint32_t height, uint8_t *rgba)
@@ -717,7 +765,8 @@ lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint3
         .width = width, .height = height,
         .old_layout = VK_IMAGE_LAYOUT_UNDEFINED, .new_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
     };
-    if ((res = record(r, cmd, &t, desc, VK_FORMAT_R8G8B8A8_UNORM))) {
+    bool timed = r->queries != VK_NULL_HANDLE;
+    if ((res = record(r, cmd, &t, desc, VK_FORMAT_R8G8B8A8_UNORM, timed))) {
         ctx->vk.vkEndCommandBuffer(cmd);
         ctx->vk.vkFreeCommandBuffers(ctx->device, ctx->pool, 1, &cmd);
         return res;
@@ -730,7 +779,27 @@ lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint3
     if ((res = lf_cmd_submit_wait(ctx, cmd)))
         return res;
     memcpy(rgba, r->readback.map, (size_t)bytes); /* image row 0 is the top of the view */
+    uint64_t ts[N_STAMPS];
+    if (timed && ctx->vk.vkGetQueryPoolResults(ctx->device, r->queries, 0, N_STAMPS, sizeof ts, ts, sizeof ts[0],
+                                               VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT) == VK_SUCCESS) {
+        double ms = ctx->props.limits.timestampPeriod * 1e-6;
+        r->prof.frames++;
+        r->prof.glow_frames += r->last_glow;
+        r->prof.surface_ms += (double)(ts[1] - ts[0]) * ms;
+        r->prof.scene_ms += (double)(ts[2] - ts[1]) * ms;
+        r->prof.bloom_ms += (double)(ts[3] - ts[2]) * ms;
+        r->prof.final_ms += (double)(ts[4] - ts[3]) * ms;
+    }
     return LF_SUCCESS;
+}
+
+void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out)
+{
+    if (!out)
+        return;
+    memset(out, 0, sizeof *out);
+    if (r)
+        *out = r->prof;
 }
 
 /* ---------------------------------------------------------------- picking */

@@ -42,6 +42,14 @@ check "vent moved inside the 80 x 60 m terrain (${xy:-none})" \
     "[ -n \"\$xy\" ] && echo \$xy | awk '{ exit !(\$1 > 0 && \$1 < 80 && \$2 > 0 && \$2 < 60) }'"
 check "the click reported where the vent went" "grep -q '^vent 0 .*moved to (' $T/out"
 
+# the same script on a thermal scene: the temperature view with the glow
+# (float images, bloom, tone map into the swapchain image) through the resizes
+timeout 120 xvfb-run -a -s "-screen 0 1280x720x24" "$VIEW" "$S" --autotest 40 --validation --size 320x240 \
+    --set effects.thermal=on --set lava.viscosity_model=exponential --set thermal.solidus_k=1305 >"$T/gout" 2>"$T/gerr"; rc=$?
+gline=$(grep '^autotest: [0-9]* frames' "$T/gout" | tail -n 1)
+check "thermal autotest (the glow) exits 0 with 0 validation messages" \
+    "[ $rc -eq 0 ] && echo \"\$gline\" | grep -q ', 0 validation messages' && ! grep -qi 'validation:' $T/gerr"
+
 # bad input: exit 1 and exactly one line on stderr naming the culprit
 expect_error() {
     local name="$1" pattern="$2"

@@ -32,15 +32,9 @@ check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; 
 export LAVAFLOW_VALIDATION=1
 
 # The channel: z = 0.15 y + 0.3 |x - 20|, 2 m cells, its axis at x = 20 m
-# (between columns 9 and 10).
-python3 - "$T/channel.asc" <<'EOF'
-import sys
-nx, ny, c = 20, 50, 2.0
-rows = [' '.join('%.4f' % (0.15 * (j + 0.5) * c + 0.3 * abs((i + 0.5) * c - nx * c / 2)) for i in range(nx))
-        for j in range(ny - 1, -1, -1)]
-open(sys.argv[1], 'w').write('ncols %d\nnrows %d\nxllcorner 0\nyllcorner 0\ncellsize %g\nNODATA_value -9999\n'
-                             % (nx, ny, c) + '\n'.join(rows) + '\n')
-EOF
+# (between columns 9 and 10): tests/data/channel.asc, shared with test_slurm.sh
+# and tools/bench_ensemble.sh.
+cp "$(dirname "$0")/data/channel.asc" "$T/channel.asc"
 cat >"$T/ens.ini" <<'EOF'
 [terrain]
 source = channel.asc

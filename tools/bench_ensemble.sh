@@ -16,14 +16,7 @@ ROUNDS=${2:-3}
 IFS=';' read -r -a sets <<<"${LAVAFLOW_BENCH_SETS:---concurrent 1;--concurrent 2;--concurrent 4;--concurrent 8;--jobs 2;--jobs 2 --concurrent 4}"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-python3 - "$T/channel.asc" <<'EOF'
-import sys
-nx, ny, c = 20, 50, 2.0
-rows = [' '.join('%.4f' % (0.15 * (j + 0.5) * c + 0.3 * abs((i + 0.5) * c - nx * c / 2)) for i in range(nx))
-        for j in range(ny - 1, -1, -1)]
-open(sys.argv[1], 'w').write('ncols %d\nnrows %d\nxllcorner 0\nyllcorner 0\ncellsize %g\nNODATA_value -9999\n'
-                             % (nx, ny, c) + '\n'.join(rows) + '\n')
-EOF
+cp "$(dirname "$0")/../tests/data/channel.asc" "$T/channel.asc"
 cat >"$T/ens.ini" <<EOF
 [terrain]
 source = channel.asc

@@ -116,6 +116,10 @@
 #define LF_DISPATCH_DEPOSIT 7   /* over the texels of this step's deposit box */
 #define LF_DISPATCH_CORNERS 8   /* over the terrain-gradient corners that box changed */
 #define LF_DISPATCH_TILE_SCAN 9 /* over the tiles of the refresh's scan region (at least one group) */
+/* The last step before a target takes what remains when that is within
+ * this fraction above the bound (the clock's rounding, e.g. fixed_dt steps
+ * landing on their output times), instead of splitting it in two. */
+#define LF_LAND_SLACK 1e-4
 /* Effusion's placement (emit.comp): candidates per new particle, their
  * stride in the vent's R2 sequence, and the gap to live particles (in l_ref)
  * that accepts one. */

@@ -565,7 +565,7 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     if (!release) {
         float bound = prm->fixed_dt > 0 ? prm->fixed_dt : bits_float(st->dt_bits);
         float rem = st->t_target - st->t;
-        dt = rem <= bound ? rem : (rem < 2 * bound ? 0.5f * rem : bound);
+        dt = rem <= bound * (1 + (float)LF_LAND_SLACK) ? rem : (rem < 2 * bound ? 0.5f * rem : bound);
         st->dt = dt;
     }
     uint32_t total = 0;

@@ -1,16 +1,18 @@
 /*
  * lavaflow-bench: what accuracy costs in time.
  *
- *   lavaflow-bench [--quick] [--out DIR] [--no-stability]
+ *   lavaflow-bench [--quick] [--out DIR] [--no-stability] [--only CASE]
  *
  * Sweeps reference cases that have closed forms (docs/METHOD.md §9) over the
- * velocity model, particle spacing, kernel radius factor and CFL factor, and
- * records for every point the error against the closed form, the GPU time
- * per simulated second (timestamp queries, split per pass), the wall time,
- * the particle count and the steps. Then a stability map: the largest fixed
- * dt that stays stable, per model, over viscosities 10..1e6 Pa s at two
- * thicknesses. Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv and
- * DIR/error_vs_cost.svg, and prints the tables as Markdown.
+ * velocity model, integrator, particle spacing, kernel radius factor and
+ * time-step control (CFL factor, or a fixed dt), and records for every point
+ * the error against the closed form over a decade of times, the GPU time per
+ * simulated second (timestamp queries, split per pass), the wall time, the
+ * particle count, the steps and the implicit solver's iterations per step.
+ * Then a stability map: the largest fixed dt that stays stable, per model
+ * and integrator, over viscosities 10..1e6 Pa s at two thicknesses. Writes
+ * DIR/bench.csv, DIR/passes.csv, DIR/stability.csv and DIR/error_vs_cost.svg
+ * (drawn by tools/bench_svg.sh), and prints the tables as Markdown.
  *
  *   lavaflow-bench --perf N | --scaling [--out DIR]
  *
@@ -30,7 +32,7 @@
 #include "tool_common.h"
 
 static const char *const model_name[] = { "", "local", "green", "green_series", "explicit" };
-static const char *const model_colour[] = { "", "#1f77b4", "#d62728", "#ff7f0e", "#2ca02c" };
+static const char *const integ_name[] = { "", "explicit", "implicit" };
 
 static double now_s(void)
 {
@@ -47,17 +49,31 @@ static void log_cb(void *u, lf_log_level l, const char *m)
 
 /* ---------------------------------------------------------------- cases */
 
-typedef enum { CASE_FLUX, CASE_SHEET, CASE_THICK, CASE_COUNT } case_id;
-static const char *const case_name[] = { "flux", "sheet", "thick" };
+/* The accuracy sweep's cases (docs/BENCHMARKS.md, "What accuracy costs"):
+ *   flux    Huppert (1982) axisymmetric constant flux
+ *   volume  Huppert axisymmetric constant volume, from a column
+ *   imex    the same law on the case IMEX_SfloW2D was run on (V = 1e4 m3,
+ *           r0 = 20 m, mu = 1e4 Pa s, rho = 2700 kg/m3, to 1000 s)
+ *   sheet   the steady sheet on a 6 degree slope (interior velocity)
+ *   thick   constant volume from a column thicker than the kernel (k l < 1),
+ *           where green departs from the local law and from Huppert
+ * The front of the axisymmetric cases is one measure throughout: the
+ * equivalent-area radius sqrt(A / pi) of the region thicker than h_c, against
+ * the same radius of the closed form's profile. h_c is 10 % of the
+ * similarity thickness scale H(t) (flux, volume, thick) or 1 cm (imex, as
+ * the IMEX_SfloW2D figures were measured). */
+typedef enum { CASE_FLUX, CASE_VOLUME, CASE_IMEX, CASE_SHEET, CASE_THICK, CASE_COUNT } case_id;
+static const char *const case_name[] = { "flux", "volume", "imex", "sheet", "thick" };
 
 typedef struct point {
     case_id c;
     lf_velocity_model model;
-    double spacing, kernel, cfl;
+    lf_integrator integ;
+    double spacing, kernel, cfl, fixed_dt;
     /* results */
     uint32_t particles;
-    uint64_t steps;
-    double sim_s, gpu_ms, wall_s, front_err, thick_err;
+    uint64_t steps, iters, retries;
+    double sim_s, gpu_ms, wall_s, front_err, front_first, front_last, thick_err, volume_err;
     bool ok;
 } point;
 
@@ -89,81 +105,198 @@ static void flat_scene(int side, uint32_t max_particles, lf_vent_desc vent, lf_s
 
 static void base_scene(setup *S, int side, const point *pt)
 {
-    flat_scene(side, 200000,
+    flat_scene(side, 400000,
                (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = 3, .stop_s = INFINITY, .temperature_k = 1420 },
                &S->sc, &S->hm);
     S->sc.numerics.velocity_model = pt->model;
+    S->sc.numerics.integrator = pt->integ;
     S->sc.numerics.particle_spacing_m = pt->spacing;
     S->sc.numerics.kernel_radius_factor = pt->kernel;
     S->sc.numerics.cfl = pt->cfl;
+    S->sc.numerics.fixed_dt_s = pt->fixed_dt;
 }
 
 static double betap(const lf_scene *sc) { return sc->lava.density_kgm3 * 9.81 / (3 * sc->lava.viscosity_pas); }
 
-/* Huppert (1982) constant flux: front and the similarity profile F. */
-static double flux_front(const lf_scene *sc, double t)
-{
-    double Q = sc->vents[0].rate_m3s;
-    return 0.715 * pow(betap(sc) * Q * Q * Q, 0.125) * sqrt(t);
-}
-/* F(xi) of docs/METHOD.md §9; xi < 0.3 lies inside the finite vent and is left out. */
-static const double flux_xi[] = { 0.3, 0.5, 0.7 };
-static const double flux_F[] = { 1.133, 0.966, 0.790 };
+/* The constant-flux similarity profile: h = H(t) F(xi), xi = r / r_N,
+ * r_N = eta_N (beta' Q^3)^(1/8) t^(1/2), H = (r_N^2 / (beta' t))^(1/3), with
+ * (xi F^3 F')' + (xi^2 / 2) F' = 0, F(1) = 0 and the front condition
+ * F^2 F' = -1/2 there; eta_N follows from the source flux,
+ * 2 pi beta' H^4 (-xi F^3 F')(0) = Q. Integrated inward from the front in
+ * w = (1 - xi)^(1/3), where F and G = xi F^3 F' are smooth (RK4). */
+#define FLUX_N 4000
+static double flux_xi_tab[FLUX_N + 1], flux_F_tab[FLUX_N + 1], flux_eta;
 
-static double volume_front(const lf_scene *sc, double t)
+static void flux_rhs(double w, const double y[2], double d[2])
 {
+    double xi = 1 - w * w * w, F = y[0], G = y[1], F3 = F * F * F;
+    d[0] = -3 * w * w * G / (xi * F3);      /* dF/dw = dF/dxi dxi/dw */
+    d[1] = -3 * w * w * (-xi * G / (2 * F3)); /* dG/dxi = -(xi^2/2) F' = -xi G / (2 F^3) */
+}
+
+static void flux_similarity(void)
+{
+    if (flux_eta > 0)
+        return;
+    double w0 = 1e-3, w1 = cbrt(1 - 1e-5), hw = (w1 - w0) / FLUX_N;
+    double xi0 = 1 - w0 * w0 * w0, F0 = cbrt(1.5 * (1 - xi0));
+    double y[2] = { F0, -xi0 * F0 / 2 }, w = w0;
+    for (int k = 0; k <= FLUX_N; k++) {
+        flux_xi_tab[FLUX_N - k] = 1 - w * w * w;
+        flux_F_tab[FLUX_N - k] = y[0];
+        if (k == FLUX_N)
+            break;
+        double k1[2], k2[2], k3[2], k4[2], t[2];
+        flux_rhs(w, y, k1);
+        for (int i = 0; i < 2; i++)
+            t[i] = y[i] + 0.5 * hw * k1[i];
+        flux_rhs(w + 0.5 * hw, t, k2);
+        for (int i = 0; i < 2; i++)
+            t[i] = y[i] + 0.5 * hw * k2[i];
+        flux_rhs(w + 0.5 * hw, t, k3);
+        for (int i = 0; i < 2; i++)
+            t[i] = y[i] + hw * k3[i];
+        flux_rhs(w + hw, t, k4);
+        for (int i = 0; i < 2; i++)
+            y[i] += hw / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+        w += hw;
+    }
+    flux_eta = pow(1 / (2 * M_PI * -y[1]), 3.0 / 8);
+}
+
+/* F(xi) by linear interpolation (xi in the table's range; 0 beyond the front). */
+static double flux_F(double xi)
+{
+    if (xi >= 1)
+        return 0;
+    if (xi <= flux_xi_tab[0])
+        return flux_F_tab[0];
+    int lo = 0, hi = FLUX_N;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (flux_xi_tab[mid] <= xi)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double a = (xi - flux_xi_tab[lo]) / (flux_xi_tab[hi] - flux_xi_tab[lo]);
+    return flux_F_tab[lo] + a * (flux_F_tab[hi] - flux_F_tab[lo]);
+}
+
+/* The closed form of an axisymmetric case at time t: the front r_N, the
+ * thickness scale H and the profile h(r). */
+static double case_front(const point *pt, const lf_scene *sc, double t)
+{
+    if (pt->c == CASE_FLUX) {
+        double Q = sc->vents[0].rate_m3s;
+        return flux_eta * pow(betap(sc) * Q * Q * Q, 0.125) * sqrt(t);
+    }
     double V = sc->vents[0].volume_m3;
     return 0.894 * pow(betap(sc) * V * V * V * t, 0.125);
 }
 
-/* The front of an axisymmetric current: along 180 rays from (x0, y0), the
- * farthest point whose texel holds lava, averaged over the rays. One ray is
- * quantised to the texels it crosses; the mean over directions is not, so
- * sub-cell errors stay visible. */
-static double field_front(const lf_heightmap *hm, const float *f, double x0, double y0)
+static double case_scale(const point *pt, const lf_scene *sc, double t)
 {
-    double sum = 0, step = 0.1 * hm->cell_m;
-    for (int a = 0; a < 180; a++) {
-        double c = cos(2 * M_PI * a / 180), s = sin(2 * M_PI * a / 180), last = 0;
-        for (double r = 0; r < hm->nx * hm->cell_m; r += step) {
-            int i = (int)floor((x0 + r * c) / hm->cell_m), j = (int)floor((y0 + r * s) / hm->cell_m);
-            if (i < 0 || j < 0 || i >= hm->nx || j >= hm->ny)
-                break;
-            if (f[(size_t)j * hm->nx + i] > 0)
-                last = r;
-        }
-        sum += last;
-    }
-    return sum / 180;
+    double rN = case_front(pt, sc, t);
+    if (pt->c == CASE_FLUX)
+        return cbrt(rN * rN / (betap(sc) * t));
+    return cbrt(3 * rN * rN / (16 * betap(sc) * t));
 }
 
-/* Mean thickness in a ring r in [r0, r1). */
-static double ring_mean(const lf_heightmap *hm, const float *f, double x0, double y0, double r0, double r1)
+static double case_profile(const point *pt, const lf_scene *sc, double t, double r)
 {
-    double s = 0;
-    int n = 0;
-    for (int j = 0; j < hm->ny; j++)
-        for (int i = 0; i < hm->nx; i++) {
-            double r = hypot(i + 0.5 - x0, j + 0.5 - y0);
-            if (r >= r0 && r < r1) {
-                s += f[(size_t)j * hm->nx + i];
-                n++;
-            }
+    double xi = r / case_front(pt, sc, t);
+    if (xi >= 1)
+        return 0;
+    return case_scale(pt, sc, t) * (pt->c == CASE_FLUX ? flux_F(xi) : cbrt(1 - xi * xi));
+}
+
+/* The front threshold h_c. */
+static double case_threshold(const point *pt, const lf_scene *sc, double t)
+{
+    return pt->c == CASE_IMEX ? 0.01 : 0.1 * case_scale(pt, sc, t);
+}
+
+/* The closed form's radius of the region thicker than h: xi_c r_N with
+ * F(xi_c) = h / H (bisection; the profiles fall monotonically). */
+static double case_front_at(const point *pt, const lf_scene *sc, double t, double h)
+{
+    double lo = 0, hi = 1;
+    for (int k = 0; k < 60; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (case_profile(pt, sc, t, mid * case_front(pt, sc, t)) > h)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi) * case_front(pt, sc, t);
+}
+
+/* Bilinear value of the texel-centred field f at (x, y) m. */
+static double field_at(const lf_heightmap *hm, const float *f, double x, double y)
+{
+    double gx = x / hm->cell_m - 0.5, gy = y / hm->cell_m - 0.5;
+    int i = (int)floor(gx), j = (int)floor(gy);
+    double a = gx - i, b = gy - j, v = 0;
+    for (int dj = 0; dj < 2; dj++)
+        for (int di = 0; di < 2; di++) {
+            int ii = i + di, jj = j + dj;
+            if (ii >= 0 && jj >= 0 && ii < hm->nx && jj < hm->ny)
+                v += (di ? a : 1 - a) * (dj ? b : 1 - b) * f[(size_t)jj * hm->nx + ii];
         }
-    return n ? s / n : 0;
+    return v;
+}
+
+/* The equivalent-area radius sqrt(A / pi) of the region where the gridded
+ * thickness exceeds h, the field sampled bilinearly 4 x 4 times per texel so
+ * that the texel size does not quantise the area. */
+static double equivalent_radius(const lf_heightmap *hm, const float *f, double h)
+{
+    const int sub = 4;
+    double d = hm->cell_m / sub;
+    long n = 0;
+    for (int j = 0; j < hm->ny * sub; j++)
+        for (int i = 0; i < hm->nx * sub; i++)
+            if (field_at(hm, f, (i + 0.5) * d, (j + 0.5) * d) > h)
+                n++;
+    return sqrt(n * d * d / M_PI);
+}
+
+/* Interior thickness profile: ring means of the field and of the closed form
+ * over the same texels, rings of width 0.1 r_N centred on xi = 0.3 ... 0.8;
+ * adds the squared relative errors to *d2 and counts them. */
+static void profile_error(const point *pt, const lf_scene *sc, const lf_heightmap *hm, const float *f, double x0, double y0, double t,
+                          double *d2, int *n)
+{
+    double rN = case_front(pt, sc, t);
+    for (int k = 0; k < 6; k++) {
+        double xi = 0.3 + 0.1 * k, got = 0, want = 0;
+        for (int j = 0; j < hm->ny; j++)
+            for (int i = 0; i < hm->nx; i++) {
+                double r = hypot((i + 0.5) * hm->cell_m - x0, (j + 0.5) * hm->cell_m - y0);
+                if (r >= (xi - 0.05) * rN && r < (xi + 0.05) * rN) {
+                    got += f[(size_t)j * hm->nx + i];
+                    want += case_profile(pt, sc, t, r);
+                }
+            }
+        if (want > 0) {
+            *d2 += (got / want - 1) * (got / want - 1);
+            (*n)++;
+        }
+    }
 }
 
 /* Writes the point's per-pass rows to passes.csv; returns the total GPU ms. */
 static double record_passes(bench *B, const point *pt, lf_sim *sim)
 {
-    lf_pass_report p[32];
-    uint32_t n = lf_sim_passes(sim, p, 32);
+    lf_pass_report p[48];
+    uint32_t n = lf_sim_passes(sim, p, 48);
     double total = 0;
-    for (uint32_t i = 0; i < n && i < 32; i++) {
+    for (uint32_t i = 0; i < n && i < 48; i++) {
         total += p[i].gpu_ms;
-        fprintf(B->passes, "%d,%s,%s,%g,%g,%g,%s,%llu,%.6g,%.6g\n", B->n_points, case_name[pt->c], model_name[pt->model],
-                pt->spacing, pt->kernel, pt->cfl, p[i].name, (unsigned long long)p[i].dispatches, p[i].gpu_ms,
-                pt->sim_s > 0 ? p[i].gpu_ms / pt->sim_s : 0);
+        fprintf(B->passes, "%d,%s,%s,%s,%g,%g,%g,%g,%s,%llu,%.6g,%.6g\n", B->n_points, case_name[pt->c], model_name[pt->model],
+                integ_name[pt->integ], pt->spacing, pt->kernel, pt->cfl, pt->fixed_dt, p[i].name, (unsigned long long)p[i].dispatches,
+                p[i].gpu_ms, pt->sim_s > 0 ? p[i].gpu_ms / pt->sim_s : 0);
     }
     return total;
 }
@@ -172,18 +305,37 @@ static void run_point(bench *B, point *pt)
 {
     setup S;
     memset(&S, 0, sizeof S);
-    double x0, y0;
+    flux_similarity();
     if (pt->c == CASE_FLUX) {
-        base_scene(&S, 64, pt);
+        /* r_N = 0.89 t^(1/2) m: 5.6 m (5.6 vent radii) at 40 s, 17.8 m at 400 s */
+        base_scene(&S, 48, pt);
         S.sc.vents[0].rate_m3s = 1.0;
-        S.sc.vents[0].radius_m = 1.5;
+        S.sc.vents[0].radius_m = 1.0;
         S.sc.lava.viscosity_pas = 1500;
-        static const double t[] = { 20, 40, 80, 140, 200 };
+        static const double t[] = { 40, 80, 160, 280, 400 };
+        memcpy(S.times, t, sizeof t);
+        S.n_times = 5;
+    } else if (pt->c == CASE_VOLUME) {
+        /* 400 m3 from a column 7 m in radius (2.6 m deep): r_N = 18.1 m at 50 s, 24.1 m at 500 s */
+        base_scene(&S, 64, pt);
+        S.sc.vents[0].radius_m = 7;
+        S.sc.vents[0].volume_m3 = 400;
+        S.sc.lava.viscosity_pas = 1000;
+        static const double t[] = { 50, 100, 200, 350, 500 };
+        memcpy(S.times, t, sizeof t);
+        S.n_times = 5;
+    } else if (pt->c == CASE_IMEX) {
+        /* r_N = 46 m at 60 s, 66 m at 1000 s */
+        base_scene(&S, 160, pt);
+        S.sc.vents[0].radius_m = 20;
+        S.sc.vents[0].volume_m3 = 1e4;
+        S.sc.lava.viscosity_pas = 1e4;
+        S.sc.lava.density_kgm3 = 2700;
+        static const double t[] = { 60, 120, 250, 500, 1000 };
         memcpy(S.times, t, sizeof t);
         S.n_times = 5;
     } else if (pt->c == CASE_THICK) {
-        /* a column 8 m deep on a 2 m kernel: thick (k l < 1), where the
-         * Green's kernel departs from the local law and from Huppert */
+        /* a column 8 m deep on a 2 m kernel */
         base_scene(&S, 96, pt);
         S.sc.vents[0].radius_m = 8;
         S.sc.vents[0].volume_m3 = M_PI * 64 * 8;
@@ -202,16 +354,16 @@ static void run_point(bench *B, point *pt)
         memcpy(S.times, t, sizeof t);
         S.n_times = 3;
     }
-    x0 = S.sc.vents[0].x_m;
-    y0 = S.sc.vents[0].y_m;
+    S.sc.lava.viscosity_max_pas = fmax(S.sc.lava.viscosity_max_pas, S.sc.lava.viscosity_pas);
+    double x0 = S.sc.vents[0].x_m, y0 = S.sc.vents[0].y_m;
     size_t nt = (size_t)S.hm.nx * S.hm.ny;
     float *field = malloc(nt * sizeof(float));
     lf_particle *pp = malloc(sizeof(lf_particle) * S.sc.numerics.max_particles);
     lf_sim *sim = NULL;
     pt->ok = field && pp &&
              lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &S.sc, .terrain = &S.hm, .profile = true }, &sim) == LF_SUCCESS;
-    double t0 = now_s(), e2 = 0;
-    int ne = 0;
+    double t0 = now_s(), e2 = 0, d2 = 0;
+    int ne = 0, nd = 0;
     for (int k = 0; pt->ok && k < S.n_times; k++) {
         double t = S.times[k];
         uint32_t np = 0;
@@ -222,6 +374,8 @@ static void run_point(bench *B, point *pt)
             break;
         pt->particles = np;
         pt->steps = st.steps;
+        pt->iters = st.implicit_iterations;
+        pt->retries = st.implicit_retries;
         double err;
         if (pt->c == CASE_SHEET) {
             /* interior mean u against rho g h^2 sin(theta) / (3 mu) at each particle's h */
@@ -235,35 +389,30 @@ static void run_point(bench *B, point *pt)
                 }
             err = want > 0 ? got / want - 1 : 1;
         } else {
-            double want = pt->c == CASE_FLUX ? flux_front(&S.sc, t) : volume_front(&S.sc, t);
-            err = field_front(&S.hm, field, x0, y0) / want - 1;
+            double hc = case_threshold(pt, &S.sc, t);
+            err = equivalent_radius(&S.hm, field, hc) / case_front_at(pt, &S.sc, t, hc) - 1;
+            profile_error(pt, &S.sc, &S.hm, field, x0, y0, t, &d2, &nd);
+            /* the gridded field's own volume against the particles' */
+            double fv = 0;
+            for (size_t q = 0; q < nt; q++)
+                fv += field[q] * S.hm.cell_m * S.hm.cell_m;
+            pt->volume_err = st.lava_m3 > 0 ? fv / st.lava_m3 - 1 : NAN;
         }
         if (getenv("LAVAFLOW_BENCH_DEBUG"))
-            fprintf(stderr, "  %s %s t=%g err %+.4f\n", case_name[pt->c], model_name[pt->model], t, err);
+            fprintf(stderr, "  %s %s %s s=%g t=%g steps %llu front err %+.4f\n", case_name[pt->c], model_name[pt->model],
+                    integ_name[pt->integ], pt->spacing, t, (unsigned long long)st.steps, err);
+        if (k == 0)
+            pt->front_first = err;
+        pt->front_last = err;
         e2 += err * err;
         ne++;
     }
     pt->wall_s = now_s() - t0;
     pt->sim_s = S.times[S.n_times - 1];
-    pt->front_err = ne ? sqrt(e2 / ne) : NAN;
-    pt->thick_err = NAN;
-    if (pt->ok && pt->c != CASE_SHEET) {
-        /* thickness profile at the last time, ring means against the closed form */
-        double t = pt->sim_s, d2 = 0;
-        int n = 0;
-        double rN = pt->c == CASE_FLUX ? flux_front(&S.sc, t) : volume_front(&S.sc, t);
-        for (int k = 0; k < (pt->c == CASE_FLUX ? 3 : 6); k++) {
-            double xi = pt->c == CASE_FLUX ? flux_xi[k] : 0.1 + 0.15 * k, want;
-            if (pt->c == CASE_FLUX)
-                want = pow(rN * rN / (betap(&S.sc) * t), 1.0 / 3) * flux_F[k];
-            else
-                want = pow(3 * rN * rN / (16 * betap(&S.sc) * t), 1.0 / 3) * pow(1 - xi * xi, 1.0 / 3);
-            double got = ring_mean(&S.hm, field, x0, y0, (xi - 0.05) * rN, (xi + 0.05) * rN);
-            d2 += (got / want - 1) * (got / want - 1);
-            n++;
-        }
-        pt->thick_err = sqrt(d2 / n);
-    }
+    pt->front_err = pt->ok && ne ? sqrt(e2 / ne) : NAN;
+    pt->thick_err = pt->ok && nd ? sqrt(d2 / nd) : NAN;
+    if (!pt->ok || pt->c == CASE_SHEET)
+        pt->volume_err = NAN;
     pt->gpu_ms = pt->ok ? record_passes(B, pt, sim) : 0;
     B->n_points++;
     lf_sim_destroy(&sim);
@@ -299,8 +448,10 @@ static double roughness(const lf_particle *p, uint32_t n, int *count)
  * where the layer is flat and at rest) keeps its particles and its thickness
  * roughness does not grow beyond twice the initial one plus 5 %: an unstable
  * step turns particle-scale noise into spikes and scatters the particles;
- * the edge slumps either way and is not judged. */
-static bool stable_at(bench *B, lf_velocity_model m, double mu, double H, double dt)
+ * the edge slumps either way and is not judged. With the implicit
+ * integrator a step whose solve was refused (and redone at half dt) also
+ * counts as unstable at that dt. */
+static bool stable_at(bench *B, lf_velocity_model m, lf_integrator g, double mu, double H, double dt)
 {
     lf_scene sc;
     lf_heightmap hm;
@@ -308,6 +459,7 @@ static bool stable_at(bench *B, lf_velocity_model m, double mu, double H, double
                (lf_vent_desc){ .x_m = 24, .y_m = 24, .radius_m = 18, .volume_m3 = M_PI * 324 * H, .stop_s = INFINITY, .temperature_k = 1420 },
                &sc, &hm);
     sc.numerics.velocity_model = m;
+    sc.numerics.integrator = g;
     sc.numerics.fixed_dt_s = dt;
     sc.lava.viscosity_pas = mu;
     sc.lava.viscosity_max_pas = fmax(mu, 1e9);
@@ -319,8 +471,13 @@ static bool stable_at(bench *B, lf_velocity_model m, double mu, double H, double
     double r0 = INFINITY, r1 = INFINITY;
     if (ok && lf_sim_advance_to(sim, dt) == LF_SUCCESS && lf_sim_read(sim, NULL, p, 4000, &np) == LF_SUCCESS)
         r0 = roughness(p, np, &n0);
-    if (ok && lf_sim_advance_to(sim, 40 * dt) == LF_SUCCESS && lf_sim_read(sim, NULL, p, 4000, &np) == LF_SUCCESS)
+    lf_stats st = { 0 };
+    if (ok && lf_sim_advance_to(sim, 40 * dt) == LF_SUCCESS && lf_sim_read(sim, &st, p, 4000, &np) == LF_SUCCESS)
         r1 = roughness(p, np, &n1);
+    /* implicit: a refused solve is redone at half the step, so a dt that
+     * needed one was not the dt that ran */
+    if (st.implicit_retries > 0)
+        r1 = INFINITY;
     int n_expected = (int)(M_PI * 100); /* particles within 10 m at unit spacing */
     bool stable = isfinite(r0) && isfinite(r1) && r1 <= 2 * r0 + 0.05 && n0 >= 0.8 * n_expected && n1 >= 0.8 * n_expected;
     lf_sim_destroy(&sim);
@@ -330,16 +487,16 @@ static bool stable_at(bench *B, lf_velocity_model m, double mu, double H, double
 }
 
 /* Bisection in log dt over [1e-4, 1e4] s. */
-static double largest_stable_dt(bench *B, lf_velocity_model m, double mu, double H, int iters)
+static double largest_stable_dt(bench *B, lf_velocity_model m, lf_integrator g, double mu, double H, int iters)
 {
     double lo = log10(1e-4), hi = log10(1e4);
-    if (stable_at(B, m, mu, H, pow(10, hi)))
+    if (stable_at(B, m, g, mu, H, pow(10, hi)))
         return pow(10, hi);
-    if (!stable_at(B, m, mu, H, pow(10, lo)))
+    if (!stable_at(B, m, g, mu, H, pow(10, lo)))
         return 0;
     for (int k = 0; k < iters; k++) {
         double mid = 0.5 * (lo + hi);
-        if (stable_at(B, m, mu, H, pow(10, mid)))
+        if (stable_at(B, m, g, mu, H, pow(10, mid)))
             lo = mid;
         else
             hi = mid;
@@ -546,78 +703,182 @@ static int effects(bench *B)
     return 0;
 }
 
-/* ---------------------------------------------------------------- outputs */
+/* ---------------------------------------------------------------- sweeps */
 
-/* Error against cost, one panel per case, log-log, the Pareto front drawn. */
-static void write_svg(const char *path, const point *pts, int n)
+#define MAX_POINTS 320
+#define LOC LF_VELOCITY_LOCAL
+#define GRN LF_VELOCITY_GREEN
+#define SER LF_VELOCITY_GREEN_SERIES
+#define EXM LF_VELOCITY_EXPLICIT
+#define EXP LF_INTEGRATOR_EXPLICIT
+#define IMP LF_INTEGRATOR_IMPLICIT
+#define ADD(CS, M, G, S, K, CFL, DT) (pts[n++] = (point){ .c = (CS), .model = (M), .integ = (G), .spacing = (S), .kernel = (K), .cfl = (CFL), .fixed_dt = (DT) })
+
+/* --quick: every model and both integrators; the spacing halved twice or
+ * more on the convergence cases where that is cheap, the floors' checks
+ * (kernel factor, CFL) once, the peer case at three spacings. */
+static int quick_sweep(point *pts)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return;
-    const int W = 360, H = 300, ml = 60, mb = 45, mt = 30;
-    fprintf(f, "<svg xmlns='http://www.w3.org/2000/svg' width='%d' height='%d' font-family='sans-serif' font-size='11'>\n",
-            W * CASE_COUNT, H + 40);
-    fprintf(f, "<rect width='100%%' height='100%%' fill='white'/>\n");
-    for (int c = 0; c < CASE_COUNT; c++) {
-        double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
-        for (int i = 0; i < n; i++)
-            if (pts[i].c == (case_id)c && pts[i].ok && pts[i].gpu_ms > 0 && pts[i].front_err > 0) {
-                double x = log10(pts[i].gpu_ms / pts[i].sim_s), y = log10(pts[i].front_err);
-                x0 = fmin(x0, x), x1 = fmax(x1, x), y0 = fmin(y0, y), y1 = fmax(y1, y);
-            }
-        if (x0 > x1)
-            continue;
-        x0 = floor(x0 * 2) / 2, x1 = ceil(x1 * 2) / 2 + (x1 - x0 < 0.5 ? 0.5 : 0);
-        y0 = floor(y0 * 2) / 2, y1 = ceil(y1 * 2) / 2 + (y1 - y0 < 0.5 ? 0.5 : 0);
-        int ox = c * W;
-#define PX(x) (ox + ml + ((x) - x0) / (x1 - x0) * (W - ml - 15))
-#define PY(y) (mt + (1 - ((y) - y0) / (y1 - y0)) * (H - mt - mb))
-        fprintf(f, "<text x='%d' y='18' font-size='13' font-weight='bold'>%s</text>\n", ox + ml, case_name[c]);
-        fprintf(f, "<rect x='%d' y='%d' width='%d' height='%d' fill='none' stroke='#888'/>\n", ox + ml, mt, W - ml - 15, H - mt - mb);
-        for (double x = x0; x <= x1 + 1e-9; x += 0.5)
-            fprintf(f, "<text x='%.1f' y='%d' text-anchor='middle'>%.3g</text>\n", PX(x), H - mb + 14, pow(10, x));
-        for (double y = y0; y <= y1 + 1e-9; y += 0.5)
-            fprintf(f, "<text x='%d' y='%.1f' text-anchor='end'>%.2g</text>\n", ox + ml - 4, PY(y) + 4, pow(10, y));
-        fprintf(f, "<text x='%d' y='%d' text-anchor='middle'>GPU ms per simulated s</text>\n", ox + ml + (W - ml) / 2, H - 8);
-        fprintf(f, "<text transform='translate(%d,%d) rotate(-90)' text-anchor='middle'>rel. error (RMS over t)</text>\n", ox + 14,
-                mt + (H - mt - mb) / 2);
-        /* Pareto front: no other point is both cheaper and more accurate */
-        int order[256], m = 0;
-        for (int i = 0; i < n && m < 256; i++)
-            if (pts[i].c == (case_id)c && pts[i].ok && pts[i].gpu_ms > 0 && pts[i].front_err > 0) {
-                bool dominated = false;
-                for (int j = 0; j < n; j++)
-                    if (j != i && pts[j].c == (case_id)c && pts[j].ok && pts[j].gpu_ms > 0 &&
-                        pts[j].gpu_ms / pts[j].sim_s <= pts[i].gpu_ms / pts[i].sim_s && pts[j].front_err < pts[i].front_err)
-                        dominated = true;
-                if (!dominated)
-                    order[m++] = i;
-            }
-        for (int a = 0; a < m; a++) /* sort by cost */
-            for (int b = a + 1; b < m; b++)
-                if (pts[order[b]].gpu_ms / pts[order[b]].sim_s < pts[order[a]].gpu_ms / pts[order[a]].sim_s) {
-                    int t = order[a];
-                    order[a] = order[b];
-                    order[b] = t;
-                }
-        fprintf(f, "<polyline fill='none' stroke='black' stroke-dasharray='4,3' points='");
-        for (int a = 0; a < m; a++)
-            fprintf(f, "%.1f,%.1f ", PX(log10(pts[order[a]].gpu_ms / pts[order[a]].sim_s)), PY(log10(pts[order[a]].front_err)));
-        fprintf(f, "'/>\n");
-        for (int i = 0; i < n; i++)
-            if (pts[i].c == (case_id)c && pts[i].ok && pts[i].gpu_ms > 0 && pts[i].front_err > 0)
-                fprintf(f, "<circle cx='%.1f' cy='%.1f' r='%.1f' fill='%s' fill-opacity='0.8'><title>%s s=%g eta=%g cfl=%g</title></circle>\n",
-                        PX(log10(pts[i].gpu_ms / pts[i].sim_s)), PY(log10(pts[i].front_err)), 2 + 4 / pts[i].spacing / 2,
-                        model_colour[pts[i].model], model_name[pts[i].model], pts[i].spacing, pts[i].kernel, pts[i].cfl);
-#undef PX
-#undef PY
+    int n = 0;
+    static const double sp[] = { 2.0, 1.4, 1.0, 0.7, 0.5 };
+    for (int k = 0; k < 4; k++)
+        ADD(CASE_FLUX, LOC, EXP, sp[k], 2, 0.25, 0);
+    for (int k = 0; k < 3; k++)
+        ADD(CASE_FLUX, GRN, EXP, sp[k], 2, 0.25, 0);
+    ADD(CASE_FLUX, SER, EXP, 1.4, 2, 0.25, 0);
+    ADD(CASE_FLUX, EXM, EXP, 1.4, 2, 0.25, 0);
+    for (int k = 0; k < 2; k++)
+        ADD(CASE_FLUX, LOC, IMP, sp[k], 2, 0.25, 0);
+    ADD(CASE_FLUX, GRN, IMP, 2.0, 2, 0.25, 0);
+    ADD(CASE_FLUX, LOC, EXP, 1.0, 2.5, 0.25, 0);
+    ADD(CASE_FLUX, LOC, EXP, 1.0, 2, 0.1, 0);
+    for (int k = 0; k < 5; k++)
+        ADD(CASE_VOLUME, LOC, EXP, sp[k], 2, 0.25, 0);
+    for (int k = 0; k < 5; k += 2)
+        ADD(CASE_VOLUME, GRN, EXP, sp[k], 2, 0.25, 0);
+    for (int k = 0; k < 5; k += 2)
+        ADD(CASE_VOLUME, LOC, IMP, sp[k], 2, 0.25, 0);
+    for (int k = 0; k < 3; k += 2)
+        ADD(CASE_VOLUME, GRN, IMP, sp[k], 2, 0.25, 0);
+    ADD(CASE_VOLUME, SER, EXP, 1.0, 2, 0.25, 0);
+    ADD(CASE_VOLUME, EXM, EXP, 1.0, 2, 0.25, 0);
+    ADD(CASE_VOLUME, LOC, EXP, 0.7, 2.5, 0.25, 0);
+    for (int k = 0; k < 3; k++)
+        ADD(CASE_IMEX, LOC, EXP, sp[k], 2, 0.25, 0);
+    for (int k = 0; k < 2; k++)
+        ADD(CASE_IMEX, LOC, IMP, sp[k], 2, 0.25, 0);
+    ADD(CASE_IMEX, GRN, EXP, 2.0, 2, 0.25, 0);
+    ADD(CASE_SHEET, LOC, EXP, 1.0, 2, 0.25, 0);
+    ADD(CASE_SHEET, LOC, IMP, 1.0, 2, 0.25, 0);
+    return n;
+}
+
+/* The full sweep: model x integrator x spacing on the convergence cases,
+ * kernel factor and time-step control (CFL; a fixed dt for implicit) around
+ * the defaults, the peer case over five spacings, the sheet and the thick
+ * column. */
+static int full_sweep(point *pts)
+{
+    int n = 0;
+    static const double sp[] = { 2.0, 1.4, 1.0, 0.7, 0.5, 0.35 };
+    for (int c = CASE_FLUX; c <= CASE_VOLUME; c++) {
+        int ns = c == CASE_FLUX ? 4 : 6; /* flux: 0.5 m costs a minute per point on llvmpipe */
+        double s1 = c == CASE_FLUX ? 1.4 : 0.7; /* where the other axes are varied */
+        for (int m = LOC; m <= EXM; m++)
+            for (int k = 0; k < (m == EXM ? ns - 1 : ns); k++)
+                ADD(c, m, EXP, sp[k], 2, 0.25, 0);
+        for (int m = LOC; m <= GRN; m++)
+            for (int k = 0; k < ns - 1; k++)
+                ADD(c, m, IMP, sp[k], 2, 0.25, 0);
+        for (int m = LOC; m <= GRN; m++) {
+            ADD(c, m, EXP, s1, 1.5, 0.25, 0);
+            ADD(c, m, EXP, s1, 2.5, 0.25, 0);
+            ADD(c, m, EXP, s1, 3, 0.25, 0);
+            ADD(c, m, EXP, s1, 2, 0.1, 0);
+            ADD(c, m, EXP, s1, 2, 0.5, 0);
+            ADD(c, m, IMP, s1, 2.5, 0.25, 0);
+            ADD(c, m, IMP, s1, 2, 0.1, 0);
+            ADD(c, m, IMP, s1, 2, 0.5, 0);
+            ADD(c, m, IMP, s1, 2, 0.25, 1.0);
+            ADD(c, m, IMP, s1, 2, 0.25, 4.0);
+        }
     }
-    for (int m = 1; m <= 4; m++)
-        fprintf(f, "<circle cx='%d' cy='%d' r='5' fill='%s'/><text x='%d' y='%d'>%s</text>\n", 70 + 110 * (m - 1), H + 25,
-                model_colour[m], 78 + 110 * (m - 1), H + 29, model_name[m]);
-    fprintf(f, "<text x='%d' y='%d'>dashed: Pareto front; larger dots: finer spacing</text>\n", 70 + 440, H + 29);
-    fprintf(f, "</svg>\n");
-    fclose(f);
+    ADD(CASE_FLUX, LOC, EXP, 0.5, 2, 0.25, 0);
+    for (int m = LOC; m <= GRN; m++)
+        for (int k = 0; k < 5; k++) {
+            ADD(CASE_IMEX, m, EXP, sp[k], 2, 0.25, 0);
+            if (k < 4)
+                ADD(CASE_IMEX, m, IMP, sp[k], 2, 0.25, 0);
+        }
+    ADD(CASE_IMEX, LOC, IMP, 1.0, 2, 0.25, 10.0);
+    for (int m = LOC; m <= EXM; m++)
+        ADD(CASE_SHEET, m, EXP, 1.0, 2, 0.25, 0);
+    for (int m = LOC; m <= GRN; m++) {
+        ADD(CASE_SHEET, m, IMP, 1.0, 2, 0.25, 0);
+        for (int k = 2; k < 4; k++) {
+            ADD(CASE_THICK, m, EXP, sp[k], 2, 0.25, 0);
+            ADD(CASE_THICK, m, IMP, sp[k], 2, 0.25, 0);
+        }
+    }
+    return n;
+}
+
+/* The observed order of each model and integrator on the convergence cases:
+ * the least-squares slope of log(front error) against log(spacing) over the
+ * points at the default kernel factor and step control. */
+static void print_orders(const point *pts, int n)
+{
+    printf("\nObserved order (slope of log front error against log spacing, kernel 2, cfl 0.25):\n\n");
+    printf("| case | model | integrator | spacings | front err, coarsest -> finest | order |\n|---|---|---|---|---|---|\n");
+    for (int c = CASE_FLUX; c <= CASE_IMEX; c++)
+        for (int m = LOC; m <= EXM; m++)
+            for (int g = EXP; g <= IMP; g++) {
+                double sx = 0, sy = 0, sxx = 0, sxy = 0, e0 = NAN, e1 = NAN, s0 = 0, s1 = INFINITY;
+                int k = 0;
+                for (int i = 0; i < n; i++) {
+                    const point *p = &pts[i];
+                    if (p->c != (case_id)c || p->model != (lf_velocity_model)m || p->integ != (lf_integrator)g || p->kernel != 2 ||
+                        p->cfl != 0.25 || p->fixed_dt > 0 || !p->ok || !(p->front_err > 0))
+                        continue;
+                    double x = log(p->spacing), y = log(p->front_err);
+                    sx += x, sy += y, sxx += x * x, sxy += x * y, k++;
+                    if (p->spacing > s0)
+                        s0 = p->spacing, e0 = p->front_err;
+                    if (p->spacing < s1)
+                        s1 = p->spacing, e1 = p->front_err;
+                }
+                if (k < 2)
+                    continue;
+                double order = (k * sxy - sx * sy) / (k * sxx - sx * sx);
+                printf("| %s | %s | %s | %d | %.2f %% -> %.2f %% | %.2f |\n", case_name[c], model_name[m], integ_name[g], k, 100 * e0,
+                       100 * e1, order);
+            }
+}
+
+/* The picture: tools/bench_svg.sh draws it from DIR/bench.csv (the same
+ * script that draws docs/bench/error_vs_cost.svg). */
+static void write_picture(const char *out)
+{
+    char cmd[4000];
+    snprintf(cmd, sizeof cmd, "sh '%s/tools/bench_svg.sh' '%s/bench.csv' '%s/error_vs_cost.svg'", LAVAFLOW_SOURCE_ROOT, out, out);
+    if (strchr(out, '\'') || system(cmd) != 0)
+        fprintf(stderr, "lavaflow-bench: %s/error_vs_cost.svg: tools/bench_svg.sh failed\n", out);
+}
+
+/* --point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]: one point of
+ * one's own choosing. */
+static bool parse_point(const char *arg, point *p)
+{
+    char buf[256], *save = NULL;
+    snprintf(buf, sizeof buf, "%s", arg);
+    *p = (point){ .kernel = 2, .cfl = 0.25 };
+    int k = 0;
+    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save), k++) {
+        char *end;
+        bool found = false;
+        if (k == 0)
+            for (int c = 0; c < CASE_COUNT; c++)
+                if (!strcmp(tok, case_name[c]))
+                    p->c = (case_id)c, found = true;
+        if (k == 1)
+            for (int m = LOC; m <= EXM; m++)
+                if (!strcmp(tok, model_name[m]))
+                    p->model = (lf_velocity_model)m, found = true;
+        if (k == 2)
+            for (int g = EXP; g <= IMP; g++)
+                if (!strcmp(tok, integ_name[g]))
+                    p->integ = (lf_integrator)g, found = true;
+        if (k >= 3 && k <= 6) {
+            double v = strtod(tok, &end);
+            if (*end || !(v >= 0) || (k < 6 && !(v > 0)))
+                return false;
+            *(k == 3 ? &p->spacing : k == 4 ? &p->kernel : k == 5 ? &p->cfl : &p->fixed_dt) = v;
+            found = true;
+        }
+        if (!found)
+            return false;
+    }
+    return k >= 4 && k <= 7;
 }
 
 /* mkdir -p DIR; the writes that follow report what went wrong. */
@@ -638,6 +899,9 @@ int main(int argc, char **argv)
 {
     tool_lavapipe_threads(); /* before any lf_context_create */
     bool quick = false, stability = true;
+    const char *only = NULL;
+    static point given[16];
+    int n_given = 0;
     long perf_n = 0;
     bool scaling = false, effects_only = false;
     const char *out = "out/bench";
@@ -647,6 +911,23 @@ int main(int argc, char **argv)
             quick = true;
         else if (!strcmp(argv[i], "--no-stability"))
             stability = false;
+        else if (!strcmp(argv[i], "--point") && i + 1 < argc) {
+            if (n_given == 16 || !parse_point(argv[++i], &given[n_given])) {
+                fprintf(stderr, "lavaflow-bench: --point: expected CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]] "
+                                "(at most 16), got '%s'\n", argv[i]);
+                return 2;
+            }
+            n_given++;
+        } else if (!strcmp(argv[i], "--only") && i + 1 < argc) {
+            only = argv[++i];
+            bool known = false;
+            for (int c = 0; c < CASE_COUNT; c++)
+                known |= !strcmp(case_name[c], only);
+            if (!known) {
+                fprintf(stderr, "lavaflow-bench: --only: no case '%s' (flux, volume, imex, sheet, thick)\n", only);
+                return 2;
+            }
+        }
         else if (!strcmp(argv[i], "--out") && i + 1 < argc)
             out = argv[++i], out_given = true;
         else if (!strcmp(argv[i], "--perf") && i + 1 < argc) {
@@ -661,12 +942,14 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--effects"))
             effects_only = true;
         else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability]\n"
+            puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability] [--only CASE]\n"
+                 "                      [--point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]]...\n"
                  "       lavaflow-bench --perf N | --scaling | --effects\n"
                  "--perf N: particle-steps per second and ms per pass for N particles, and the\n"
                  "single-threaded C reference of the same step; --scaling: 8k..512k.\n"
                  "--effects: per-step GPU cost of one flow on 1x/4x/16x terrains and with each effect.\n"
-                 "Error against cost over models, spacing, kernel factor and CFL, and a stability map.\n"
+                 "Error against cost over models, integrators, spacing, kernel factor and step control,\n"
+                 "and a stability map.\n"
                  "Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv, DIR/error_vs_cost.svg;\n"
                  "--perf and --scaling write DIR/scaling.csv when --out is given.");
             return 0;
@@ -731,77 +1014,94 @@ int main(int argc, char **argv)
         fprintf(stderr, "lavaflow-bench: %s: cannot write\n", out);
         return 1;
     }
-    fprintf(B.passes, "point,case,model,spacing_m,kernel_factor,cfl,pass,dispatches,gpu_ms,gpu_ms_per_sim_s\n");
-    fprintf(csv, "case,model,spacing_m,kernel_factor,cfl,particles,steps,sim_s,gpu_ms_per_sim_s,wall_s,front_err_rel,thickness_err_rel\n");
+    fprintf(B.passes, "point,case,model,integrator,spacing_m,kernel_factor,cfl,dt_s,pass,dispatches,gpu_ms,gpu_ms_per_sim_s\n");
+    fprintf(csv, "case,model,integrator,spacing_m,kernel_factor,cfl,dt_s,particles,steps,sim_s,gpu_ms_per_sim_s,wall_s,front_err_rel,"
+                 "front_err_first,front_err_last,thickness_err_rel,field_volume_err_rel,solver_iters,retries\n");
 
-    /* the sweep: every model on every case; spacing on the flux case; kernel
-     * factor and CFL around the defaults (2, 0.25) */
-    point pts[256];
-    int n = 0;
-    static const double sp_full[] = { 1.0, 0.7, 0.5 }, sp_quick[] = { 1.0, 0.7 };
-    static const double k_full[] = { 1.5, 2.5 }, cfl_full[] = { 0.1, 0.5 };
-    for (int m = LF_VELOCITY_LOCAL; m <= LF_VELOCITY_EXPLICIT; m++) {
-        int nsp = quick && m == LF_VELOCITY_EXPLICIT ? 1 : quick ? 2 : 3; /* explicit: 20x the steps */
-        for (int k = 0; k < nsp; k++)
-            pts[n++] = (point){ CASE_FLUX, (lf_velocity_model)m, quick ? sp_quick[k] : sp_full[k], 2.0, 0.25 };
-        pts[n++] = (point){ CASE_THICK, (lf_velocity_model)m, 1.0, 2.0, 0.25 };
-        pts[n++] = (point){ CASE_SHEET, (lf_velocity_model)m, 1.0, 2.0, 0.25 };
-        if (!quick) {
-            pts[n++] = (point){ CASE_THICK, (lf_velocity_model)m, 0.7, 2.0, 0.25 };
-            for (int k = 0; k < 2; k++) {
-                pts[n++] = (point){ CASE_FLUX, (lf_velocity_model)m, 1.0, k_full[k], 0.25 };
-                pts[n++] = (point){ CASE_FLUX, (lf_velocity_model)m, 1.0, 2.0, cfl_full[k] };
-            }
-        }
+    static point pts[MAX_POINTS];
+    int n = n_given ? n_given : quick ? quick_sweep(pts) : full_sweep(pts);
+    if (n_given)
+        memcpy(pts, given, sizeof(point) * (size_t)n_given);
+    if (only) { /* --only CASE: that case's points of the sweep */
+        int m = 0;
+        for (int i = 0; i < n; i++)
+            if (!strcmp(case_name[pts[i].c], only))
+                pts[m++] = pts[i];
+        n = m;
     }
     double t_all = now_s();
     printf("lavaflow-bench on %s, %d points%s\n\n", lf_context_device_name(B.ctx), n, quick ? " (--quick)" : "");
-    printf("| case | model | spacing m | kernel | cfl | particles | steps | GPU ms / sim s | wall s | front err | thickness err |\n");
-    printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    printf("| case | model | integrator | spacing m | kernel | dt control | particles | steps | iters/step | GPU ms / sim s | wall s | "
+           "front err | thickness err |\n");
+    printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int i = 0; i < n; i++) {
         point *p = &pts[i];
         run_point(&B, p);
-        fprintf(csv, "%s,%s,%g,%g,%g,%u,%llu,%g,%.6g,%.4f,%.6g,%.6g\n", case_name[p->c], model_name[p->model], p->spacing, p->kernel,
-                p->cfl, p->particles, (unsigned long long)p->steps, p->sim_s, p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s,
-                p->front_err, p->thick_err);
+        double iters = p->steps ? (double)p->iters / (double)p->steps : 0;
+        fprintf(csv, "%s,%s,%s,%g,%g,%g,%g,%u,%llu,%g,%.6g,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%llu\n", case_name[p->c],
+                model_name[p->model], integ_name[p->integ], p->spacing, p->kernel, p->cfl, p->fixed_dt, p->particles,
+                (unsigned long long)p->steps, p->sim_s, p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s, p->front_err, p->front_first,
+                p->front_last, p->thick_err, p->volume_err, iters,
+                (unsigned long long)p->retries);
         fflush(csv);
-        char thick[32] = "n/a"; /* the sheet has no thickness profile to compare */
+        char thick[32] = "n/a", ctl[32]; /* the sheet has no thickness profile to compare */
         if (p->c != CASE_SHEET)
             snprintf(thick, sizeof thick, "%.2f %%", 100 * p->thick_err);
-        printf("| %s | %s | %g | %g | %g | %u | %llu | %.1f | %.2f | %.2f %% | %s |\n", case_name[p->c], model_name[p->model],
-               p->spacing, p->kernel, p->cfl, p->particles, (unsigned long long)p->steps, p->ok ? p->gpu_ms / p->sim_s : NAN,
-               p->wall_s, 100 * p->front_err, thick);
+        if (p->fixed_dt > 0)
+            snprintf(ctl, sizeof ctl, "dt = %g s", p->fixed_dt);
+        else
+            snprintf(ctl, sizeof ctl, "cfl %g", p->cfl);
+        printf("| %s | %s | %s | %g | %g | %s | %u | %llu | %.1f | %.1f | %.2f | %.2f %% | %s |\n", case_name[p->c], model_name[p->model],
+               integ_name[p->integ], p->spacing, p->kernel, ctl, p->particles, (unsigned long long)p->steps, iters,
+               p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s, 100 * p->front_err, thick);
         fflush(stdout);
     }
     fclose(csv);
     fclose(B.passes);
-    snprintf(path, sizeof path, "%s/error_vs_cost.svg", out);
-    write_svg(path, pts, n);
+    print_orders(pts, n);
+    double t_sweep = now_s() - t_all;
+    printf("\nsweep wall time %.1f s\n", t_sweep);
+    write_picture(out);
 
     if (stability) {
         snprintf(path, sizeof path, "%s/stability.csv", out);
         FILE *sf = fopen(path, "w");
-        fprintf(sf, "model,viscosity_pas,thickness_m,largest_stable_dt_s,diffusive_bound_s,ratio\n");
+        if (!sf) {
+            fprintf(stderr, "lavaflow-bench: %s: cannot write\n", path);
+            return 1;
+        }
+        fprintf(sf, "model,integrator,viscosity_pas,thickness_m,largest_stable_dt_s,diffusive_bound_s,ratio\n");
         static const double mu_full[] = { 10, 1e2, 1e3, 1e4, 1e5, 1e6 }, mu_quick[] = { 10, 1e3, 1e6 };
         static const double Hs[] = { 0.5, 5.0 };
         const double *mus = quick ? mu_quick : mu_full;
         int nmu = quick ? 3 : 6;
         printf("\nStability map: largest stable fixed dt (s) over 40 steps of a uniform layer (bisection in log dt,\n"
-               "1e-4..1e4 s); in brackets dt / (l^2 / D), the explicit diffusive bound, D = rho g H^3 / 3 mu, l = 2 m\n\n");
-        printf("| model | H m |");
+               "1e-4..1e4 s; implicit: and no refused solve); in brackets dt / (l^2 / D), the explicit diffusive bound,\n"
+               "D = rho g H^3 / 3 mu, l = 2 m\n\n");
+        printf("| model | integrator | H m |");
         for (int k = 0; k < nmu; k++)
             printf(" mu = %g |", mus[k]);
-        printf("\n|---|---|");
+        printf("\n|---|---|---|");
         for (int k = 0; k < nmu; k++)
             printf("---|");
         printf("\n");
-        for (int m = LF_VELOCITY_LOCAL; m <= LF_VELOCITY_EXPLICIT; m++)
+        /* rows: every model explicit, then local and green implicit; --quick: local and green only */
+        static const struct { lf_velocity_model m; lf_integrator g; } rows[] = {
+            { LF_VELOCITY_LOCAL, LF_INTEGRATOR_EXPLICIT },    { LF_VELOCITY_GREEN, LF_INTEGRATOR_EXPLICIT },
+            { LF_VELOCITY_GREEN_SERIES, LF_INTEGRATOR_EXPLICIT }, { LF_VELOCITY_EXPLICIT, LF_INTEGRATOR_EXPLICIT },
+            { LF_VELOCITY_LOCAL, LF_INTEGRATOR_IMPLICIT },    { LF_VELOCITY_GREEN, LF_INTEGRATOR_IMPLICIT },
+        };
+        for (size_t r = 0; r < sizeof rows / sizeof rows[0]; r++) {
+            if (quick && rows[r].m != LF_VELOCITY_LOCAL)
+                continue;
             for (int h = 0; h < 2; h++) {
-                printf("| %s | %g |", model_name[m], Hs[h]);
+                printf("| %s | %s | %g |", model_name[rows[r].m], integ_name[rows[r].g], Hs[h]);
                 for (int k = 0; k < nmu; k++) {
-                    double dt = largest_stable_dt(&B, (lf_velocity_model)m, mus[k], Hs[h], quick ? 5 : 8);
+                    double dt = largest_stable_dt(&B, rows[r].m, rows[r].g, mus[k], Hs[h], quick ? 4 : 8);
                     double D = 2700 * 9.81 * pow(Hs[h], 3) / (3 * mus[k]), bound = 4.0 / D;
-                    fprintf(sf, "%s,%g,%g,%.4g,%.4g,%.4g\n", model_name[m], mus[k], Hs[h], dt, bound, dt / bound);
+                    fprintf(sf, "%s,%s,%g,%g,%.4g,%.4g,%.4g\n", model_name[rows[r].m], integ_name[rows[r].g], mus[k], Hs[h], dt, bound,
+                            dt / bound);
+                    fflush(sf);
                     if (dt > 0)
                         printf(" %.3g (%.2g) |", dt, dt / bound);
                     else
@@ -810,6 +1110,7 @@ int main(int argc, char **argv)
                 }
                 printf("\n");
             }
+        }
         fclose(sf);
     }
     printf("\ntotal wall time %.1f s; outputs in %s\n", now_s() - t_all, out);

@@ -1,7 +1,8 @@
 /*
  * lavaflow-bench: what accuracy costs in time.
  *
- *   lavaflow-bench [--quick] [--out DIR] [--no-stability] [--only CASE]
+ *   lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--only CASE]
+ *                  [--point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]]...
  *
  * Sweeps reference cases that have closed forms (docs/METHOD.md §9) over the
  * velocity model, integrator, particle spacing, kernel radius factor and
@@ -41,9 +42,13 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* Set while the stability map probes a dt: a stalled or refused run there is
+ * an outcome (unstable), not an error to print. */
+static bool probing;
+
 static void log_cb(void *u, lf_log_level l, const char *m)
 {
-    if (l == LF_LOG_ERROR)
+    if (l == LF_LOG_ERROR && !probing)
         fprintf(stderr, "lavaflow-bench: %s\n", m);
 }
 
@@ -465,6 +470,7 @@ static bool stable_at(bench *B, lf_velocity_model m, lf_integrator g, double mu,
     sc.lava.viscosity_max_pas = fmax(mu, 1e9);
     lf_sim *sim = NULL;
     lf_particle *p = malloc(sizeof *p * 4000);
+    probing = true;
     bool ok = p && lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS;
     uint32_t np = 0;
     int n0 = 0, n1 = 0;
@@ -479,6 +485,7 @@ static bool stable_at(bench *B, lf_velocity_model m, lf_integrator g, double mu,
     if (st.implicit_retries > 0)
         r1 = INFINITY;
     int n_expected = (int)(M_PI * 100); /* particles within 10 m at unit spacing */
+    probing = false;
     bool stable = isfinite(r0) && isfinite(r1) && r1 <= 2 * r0 + 0.05 && n0 >= 0.8 * n_expected && n1 >= 0.8 * n_expected;
     lf_sim_destroy(&sim);
     free(hm.z);
@@ -743,6 +750,8 @@ static int quick_sweep(point *pts)
     ADD(CASE_VOLUME, SER, EXP, 1.0, 2, 0.25, 0);
     ADD(CASE_VOLUME, EXM, EXP, 1.0, 2, 0.25, 0);
     ADD(CASE_VOLUME, LOC, EXP, 0.7, 2.5, 0.25, 0);
+    ADD(CASE_VOLUME, LOC, IMP, 1.0, 2, 0.1, 0);
+    ADD(CASE_VOLUME, LOC, IMP, 1.0, 2, 0.25, 4.0);
     for (int k = 0; k < 3; k++)
         ADD(CASE_IMEX, LOC, EXP, sp[k], 2, 0.25, 0);
     for (int k = 0; k < 2; k++)
@@ -771,25 +780,32 @@ static int full_sweep(point *pts)
             for (int k = 0; k < ns - 1; k++)
                 ADD(c, m, IMP, sp[k], 2, 0.25, 0);
         for (int m = LOC; m <= GRN; m++) {
-            ADD(c, m, EXP, s1, 1.5, 0.25, 0);
+            bool all = m == LOC || c == CASE_VOLUME; /* green on flux: the cheaper half */
+            if (all)
+                ADD(c, m, EXP, s1, 1.5, 0.25, 0);
             ADD(c, m, EXP, s1, 2.5, 0.25, 0);
-            ADD(c, m, EXP, s1, 3, 0.25, 0);
-            ADD(c, m, EXP, s1, 2, 0.1, 0);
+            if (all)
+                ADD(c, m, EXP, s1, 3, 0.25, 0);
+            if (all)
+                ADD(c, m, EXP, s1, 2, 0.1, 0);
             ADD(c, m, EXP, s1, 2, 0.5, 0);
-            ADD(c, m, IMP, s1, 2.5, 0.25, 0);
-            ADD(c, m, IMP, s1, 2, 0.1, 0);
+            if (all)
+                ADD(c, m, IMP, s1, 2.5, 0.25, 0);
+            if (all)
+                ADD(c, m, IMP, s1, 2, 0.1, 0);
             ADD(c, m, IMP, s1, 2, 0.5, 0);
             ADD(c, m, IMP, s1, 2, 0.25, 1.0);
-            ADD(c, m, IMP, s1, 2, 0.25, 4.0);
+            if (all)
+                ADD(c, m, IMP, s1, 2, 0.25, 4.0);
         }
     }
     ADD(CASE_FLUX, LOC, EXP, 0.5, 2, 0.25, 0);
     for (int m = LOC; m <= GRN; m++)
-        for (int k = 0; k < 5; k++) {
+        for (int k = 0; k < 4; k++) {
             ADD(CASE_IMEX, m, EXP, sp[k], 2, 0.25, 0);
-            if (k < 4)
-                ADD(CASE_IMEX, m, IMP, sp[k], 2, 0.25, 0);
+            ADD(CASE_IMEX, m, IMP, sp[k], 2, 0.25, 0);
         }
+    ADD(CASE_IMEX, LOC, EXP, 0.5, 2, 0.25, 0);
     ADD(CASE_IMEX, LOC, IMP, 1.0, 2, 0.25, 10.0);
     for (int m = LOC; m <= EXM; m++)
         ADD(CASE_SHEET, m, EXP, 1.0, 2, 0.25, 0);
@@ -898,7 +914,7 @@ static void make_dirs(const char *dir)
 int main(int argc, char **argv)
 {
     tool_lavapipe_threads(); /* before any lf_context_create */
-    bool quick = false, stability = true;
+    bool quick = false, stability = true, sweep = true;
     const char *only = NULL;
     static point given[16];
     int n_given = 0;
@@ -911,6 +927,8 @@ int main(int argc, char **argv)
             quick = true;
         else if (!strcmp(argv[i], "--no-stability"))
             stability = false;
+        else if (!strcmp(argv[i], "--no-sweep"))
+            sweep = false;
         else if (!strcmp(argv[i], "--point") && i + 1 < argc) {
             if (n_given == 16 || !parse_point(argv[++i], &given[n_given])) {
                 fprintf(stderr, "lavaflow-bench: --point: expected CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]] "
@@ -942,7 +960,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--effects"))
             effects_only = true;
         else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability] [--only CASE]\n"
+            puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--only CASE]\n"
                  "                      [--point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]]...\n"
                  "       lavaflow-bench --perf N | --scaling | --effects\n"
                  "--perf N: particle-steps per second and ms per pass for N particles, and the\n"
@@ -1019,7 +1037,7 @@ int main(int argc, char **argv)
                  "front_err_first,front_err_last,thickness_err_rel,field_volume_err_rel,solver_iters,retries\n");
 
     static point pts[MAX_POINTS];
-    int n = n_given ? n_given : quick ? quick_sweep(pts) : full_sweep(pts);
+    int n = !sweep ? 0 : n_given ? n_given : quick ? quick_sweep(pts) : full_sweep(pts);
     if (n_given)
         memcpy(pts, given, sizeof(point) * (size_t)n_given);
     if (only) { /* --only CASE: that case's points of the sweep */
@@ -1058,10 +1076,11 @@ int main(int argc, char **argv)
     }
     fclose(csv);
     fclose(B.passes);
-    print_orders(pts, n);
-    double t_sweep = now_s() - t_all;
-    printf("\nsweep wall time %.1f s\n", t_sweep);
-    write_picture(out);
+    if (n) {
+        print_orders(pts, n);
+        printf("\nsweep wall time %.1f s\n", now_s() - t_all);
+        write_picture(out);
+    }
 
     if (stability) {
         snprintf(path, sizeof path, "%s/stability.csv", out);
@@ -1102,7 +1121,9 @@ int main(int argc, char **argv)
                     fprintf(sf, "%s,%s,%g,%g,%.4g,%.4g,%.4g\n", model_name[rows[r].m], integ_name[rows[r].g], mus[k], Hs[h], dt, bound,
                             dt / bound);
                     fflush(sf);
-                    if (dt > 0)
+                    if (dt >= 1e4)
+                        printf(" >= 1e4 (%.2g) |", dt / bound);
+                    else if (dt > 0)
                         printf(" %.3g (%.2g) |", dt, dt / bound);
                     else
                         printf(" < 1e-4 |");

@@ -16,7 +16,9 @@
 #                   (LAVAFLOW_VALIDATION_CSV=FILE meson test --suite validation)
 #   scaling         docs/BENCHMARKS.md  CSV_DIR/scaling.csv
 #                   (lavaflow-bench --scaling --out DIR)
-#   bench           docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --out DIR)
+#   bench, bench-order, bench-target
+#                   docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --out DIR)
+#                   and docs/bench/error_vs_cost.svg, drawn by tools/bench_svg.sh
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
 #                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability)
@@ -140,46 +142,111 @@ if has_rows "$csv_dir/scaling.csv"; then
     splice docs/BENCHMARKS.md scaling
 fi
 
-# The error-against-cost sweep, as lavaflow-bench prints it.
+# The error-against-cost sweep (lavaflow-bench --out DIR): every point; the
+# observed order per case, model and integrator (the least-squares slope of
+# log front error against log spacing at kernel factor 2, cfl 0.25); the
+# cheapest measured point under each target error; and the picture,
+# docs/bench/error_vs_cost.svg, drawn by tools/bench_svg.sh.
 if has_rows "$csv_dir/bench.csv"; then
     awk -F, '
-        function isnum(s) { return s !~ /[nN][aA][nN]/ && s != "" }
+        function isnum(s) { return s ~ /^[-+0-9.eE]+$/ }
+        function pct(e) { return isnum(e) ? sprintf("%.2f %%", 100 * e) : "n/a" }
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
         NR == 2 {
-            print "| case | model | spacing m | kernel | cfl | particles | steps | GPU ms / sim s | wall s | front err | thickness err |"
-            print "|---|---|---|---|---|---|---|---|---|---|---|"
+            print "| case | model | integrator | spacing m | kernel | dt control | particles | steps | iters/step | GPU ms / sim s | wall s | front err | thickness err | field volume err |"
+            print "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         }
         {
             gpu = $c["gpu_ms_per_sim_s"]; gpu = isnum(gpu) ? sprintf("%.1f", gpu) : "n/a"
-            fe = $c["front_err_rel"]; fe = isnum(fe) ? sprintf("%.2f %%", 100 * fe) : "n/a"
-            te = $c["thickness_err_rel"]
-            te = ($c["case"] != "sheet" && isnum(te)) ? sprintf("%.2f %%", 100 * te) : "n/a"
-            printf "| %s | %s | %s | %s | %s | %s | %s | %s | %.2f | %s | %s |\n", $c["case"], $c["model"],
-                   $c["spacing_m"], $c["kernel_factor"], $c["cfl"], $c["particles"], $c["steps"], gpu,
-                   $c["wall_s"], fe, te
+            ctl = $c["dt_s"] + 0 > 0 ? "dt " $c["dt_s"] " s" : "cfl " $c["cfl"]
+            it = $c["integrator"] == "implicit" ? sprintf("%.1f", $c["solver_iters"]) : "–"
+            printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.2f | %s | %s | %s |\n", $c["case"], $c["model"],
+                   $c["integrator"], $c["spacing_m"], $c["kernel_factor"], ctl, $c["particles"], $c["steps"], it, gpu,
+                   $c["wall_s"], pct($c["front_err_rel"]), pct($c["thickness_err_rel"]), pct($c["field_volume_err_rel"])
         }' "$csv_dir/bench.csv" > "$tmp"
     splice docs/BENCHMARKS.md bench
+
+    awk -F, '
+        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        $c["kernel_factor"] == 2 && $c["cfl"] == 0.25 && $c["dt_s"] + 0 == 0 && $c["front_err_rel"] + 0 > 0 && $c["case"] != "sheet" {
+            k = $c["case"] SUBSEP $c["model"] SUBSEP $c["integrator"]
+            if (!(k in cnt)) { keys[++nk] = k; kc[nk] = $c["case"]; km[nk] = $c["model"]; ki[nk] = $c["integrator"] }
+            x = log($c["spacing_m"]); y = log($c["front_err_rel"]); s = $c["spacing_m"] + 0
+            cnt[k]++; sx[k] += x; sy[k] += y; sxx[k] += x * x; sxy[k] += x * y
+            if (!(k in s0) || s > s0[k]) { s0[k] = s; e0[k] = $c["front_err_rel"] }
+            if (!(k in s1) || s < s1[k]) { s1[k] = s; e1[k] = $c["front_err_rel"] }
+            th[k] = th[k] (th[k] == "" ? "" : ", ") sprintf("%.1f", 100 * $c["thickness_err_rel"])
+            sps[k] = sps[k] (sps[k] == "" ? "" : ", ") $c["spacing_m"]
+            fes[k] = fes[k] (fes[k] == "" ? "" : ", ") sprintf("%.2f", 100 * $c["front_err_rel"])
+        }
+        END {
+            print "| case | model | integrator | spacings (m) | front err (%) | thickness err (%) | coarsest / finest front err | observed order |"
+            print "|---|---|---|---|---|---|---|---|"
+            for (q = 1; q <= nk; q++) {
+                k = keys[q]; n = cnt[k]
+                if (n < 2) continue
+                p = (n * sxy[k] - sx[k] * sy[k]) / (n * sxx[k] - sx[k] * sx[k])
+                printf "| %s | %s | %s | %s | %s | %s | %.1f× | %.2f |\n", kc[q], km[q], ki[q], sps[k], fes[k], th[k], e0[k] / e1[k], p
+            }
+        }' "$csv_dir/bench.csv" > "$tmp"
+    splice docs/BENCHMARKS.md bench-order
+
+    awk -F, '
+        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        $c["front_err_rel"] ~ /^[-+0-9.eE]+$/ && $c["gpu_ms_per_sim_s"] ~ /^[-+0-9.eE]+$/ {
+            n++; cs[n] = $c["case"]; fe[n] = $c["front_err_rel"] + 0; gpu[n] = $c["gpu_ms_per_sim_s"] + 0; wall[n] = $c["wall_s"] + 0
+            ctl = $c["dt_s"] + 0 > 0 ? "dt " $c["dt_s"] " s" : "cfl " $c["cfl"]
+            set[n] = sprintf("%s %s, %s m, kernel %s, %s", $c["model"], $c["integrator"], $c["spacing_m"], $c["kernel_factor"], ctl)
+            sim[n] = $c["sim_s"]
+            if (!(cs[n] in seen)) { seen[cs[n]] = 1; order[++nc] = cs[n] }
+        }
+        END {
+            print "| case | target | cheapest measured setting | its error | GPU ms / sim s | wall s (for the simulated s) |"
+            print "|---|---|---|---|---|---|"
+            nt = split("0.10 0.05 0.02 0.01", tg, " ")
+            for (q = 1; q <= nc; q++) {
+                name = order[q]
+                for (k = 1; k <= nt; k++) {
+                    best = 0
+                    for (i = 1; i <= n; i++)
+                        if (cs[i] == name && fe[i] <= tg[k] && (!best || gpu[i] < gpu[best])) best = i
+                    if (best)
+                        printf "| %s | %d %% | %s | %.2f %% | %.1f | %.2f (%s s) |\n", name, 100 * tg[k], set[best], 100 * fe[best],
+                               gpu[best], wall[best], sim[best]
+                    else
+                        printf "| %s | %d %% | none measured | — | — | — |\n", name, 100 * tg[k]
+                }
+                if (name == "imex") {
+                    print "| imex | peer | IMEX_SfloW2D, 1 m grid (measured elsewhere) | +5.5 % at 60 s, +6.0 % at 1000 s | — (CPU) | 769 s CPU (1000 s), 14 922 steps |"
+                    print "| imex | peer | IMEX_SfloW2D, 0.5 m grid (measured elsewhere) | +2.9 % at 60 s | — (CPU) | 1088 s wall (60 s) |"
+                }
+            }
+        }' "$csv_dir/bench.csv" > "$tmp"
+    splice docs/BENCHMARKS.md bench-target
+
+    sh tools/bench_svg.sh "$csv_dir/bench.csv" docs/bench/error_vs_cost.svg
 fi
 
 # The stability map: one row per model and layer thickness, one column per
-# viscosity, in the order of the CSV; dt (dt / diffusive bound), or < 1e-4
-# where no dt in the bisection range was stable.
+# viscosity, in the order of the CSV; dt (dt / diffusive bound), < 1e-4
+# where no dt in the bisection range was stable, ≥ 1e4 where its largest was.
 if has_rows "$csv_dir/stability.csv"; then
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
         {
-            row = $c["model"] SUBSEP $c["thickness_m"]; mu = $c["viscosity_pas"]
-            if (!(row in seen_row)) { seen_row[row] = 1; rows[++nr] = row; rm[nr] = $c["model"]; rh[nr] = $c["thickness_m"] }
+            ig = ("integrator" in c) ? $c["integrator"] : "explicit"
+            row = $c["model"] SUBSEP ig SUBSEP $c["thickness_m"]; mu = $c["viscosity_pas"]
+            if (!(row in seen_row)) { seen_row[row] = 1; rows[++nr] = row; rm[nr] = $c["model"]; ri[nr] = ig; rh[nr] = $c["thickness_m"] }
             if (!(mu in seen_mu)) { seen_mu[mu] = 1; mus[++nm] = mu }
             dt = $c["largest_stable_dt_s"] + 0
-            cell[row, mu] = dt > 0 ? sprintf("%.3g (%.2g)", dt, $c["ratio"]) : "< 1e-4"
+            cell[row, mu] = dt >= 1e4 ? sprintf("≥ 1e4 (%.2g)", $c["ratio"]) : dt > 0 ? sprintf("%.3g (%.2g)", dt, $c["ratio"]) : "< 1e-4"
         }
         END {
-            printf "| model | H m |"; for (k = 1; k <= nm; k++) printf " mu = %s |", mus[k]
-            printf "\n|---|---|"; for (k = 1; k <= nm; k++) printf "---|"
+            printf "| model | integrator | H m |"; for (k = 1; k <= nm; k++) printf " mu = %s |", mus[k]
+            printf "\n|---|---|---|"; for (k = 1; k <= nm; k++) printf "---|"
             printf "\n"
             for (r = 1; r <= nr; r++) {
-                printf "| %s | %s |", rm[r], rh[r]
+                printf "| %s | %s | %s |", rm[r], ri[r], rh[r]
                 for (k = 1; k <= nm; k++) printf " %s |", cell[rows[r], mus[k]]
                 printf "\n"
             }

@@ -519,8 +519,10 @@ static double largest_stable_dt(bench *B, lf_velocity_model m, lf_integrator g, 
     double lo = log10(1e-4), hi = log10(1e4);
     if (stable_at(B, m, g, mu, H, pow(10, hi), taken, refused))
         return pow(10, hi);
-    if (!stable_at(B, m, g, mu, H, pow(10, lo), taken, refused))
+    if (!stable_at(B, m, g, mu, H, pow(10, lo), taken, refused)) {
+        *taken = 0, *refused = 0;
         return 0;
+    }
     for (int k = 0; k < iters; k++) {
         double mid = 0.5 * (lo + hi);
         if (stable_at(B, m, g, mu, H, pow(10, mid), &t, &r))
@@ -1124,15 +1126,27 @@ int main(int argc, char **argv)
         for (int k = 0; k < nmu; k++)
             printf("---|");
         printf("\n");
-        /* rows: every model explicit, then local and green implicit; --quick: local and green only */
+        /* rows: local and green, explicit then implicit; then the other
+         * models; --quick: local explicit only */
         static const struct { lf_velocity_model m; lf_integrator g; } rows[] = {
-            { LF_VELOCITY_LOCAL, LF_INTEGRATOR_EXPLICIT },    { LF_VELOCITY_GREEN, LF_INTEGRATOR_EXPLICIT },
+            { LF_VELOCITY_LOCAL, LF_INTEGRATOR_EXPLICIT },        { LF_VELOCITY_LOCAL, LF_INTEGRATOR_IMPLICIT },
+            { LF_VELOCITY_GREEN, LF_INTEGRATOR_EXPLICIT },        { LF_VELOCITY_GREEN, LF_INTEGRATOR_IMPLICIT },
             { LF_VELOCITY_GREEN_SERIES, LF_INTEGRATOR_EXPLICIT }, { LF_VELOCITY_EXPLICIT, LF_INTEGRATOR_EXPLICIT },
-            { LF_VELOCITY_LOCAL, LF_INTEGRATOR_IMPLICIT },    { LF_VELOCITY_GREEN, LF_INTEGRATOR_IMPLICIT },
         };
+        const char *rows_env = getenv("LAVAFLOW_BENCH_ROWS"); /* e.g. "1,3": those rows only */
         for (size_t r = 0; r < sizeof rows / sizeof rows[0]; r++) {
             if (quick && (rows[r].m != LF_VELOCITY_LOCAL || rows[r].g == IMP)) /* implicit probes: seconds each */
                 continue;
+            if (rows_env) {
+                char key[8];
+                snprintf(key, sizeof key, "%zu", r);
+                bool listed = false;
+                for (const char *c = rows_env; *c; c++)
+                    if ((c == rows_env || c[-1] == ',') && !strncmp(c, key, strlen(key)) && (c[strlen(key)] == ',' || !c[strlen(key)]))
+                        listed = true;
+                if (!listed)
+                    continue;
+            }
             for (int h = 0; h < 2; h++) {
                 printf("| %s | %s | %g |", model_name[rows[r].m], integ_name[rows[r].g], Hs[h]);
                 for (int k = 0; k < nmu; k++) {

@@ -17,8 +17,10 @@
 #   scaling         docs/BENCHMARKS.md  CSV_DIR/scaling.csv
 #                   (lavaflow-bench --scaling --out DIR)
 #   bench, bench-order, bench-target
-#                   docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --out DIR)
+#                   docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --quick --out DIR)
 #                   and docs/bench/error_vs_cost.svg, drawn by tools/bench_svg.sh
+#   bench-full, bench-order-full, bench-target-full
+#                   docs/BENCHMARKS.md  CSV_DIR/bench_full.csv (lavaflow-bench --out DIR, its bench.csv)
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
 #                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability)
@@ -147,7 +149,9 @@ fi
 # log front error against log spacing at kernel factor 2, cfl 0.25); the
 # cheapest measured point under each target error; and the picture,
 # docs/bench/error_vs_cost.svg, drawn by tools/bench_svg.sh.
-if has_rows "$csv_dir/bench.csv"; then
+# bench_section CSV SUFFIX: the tables bench, bench-order and bench-target
+# (SUFFIX appended to each name) from CSV.
+bench_section() {
     awk -F, '
         function isnum(s) { return s ~ /^[-+0-9.eE]+$/ }
         function pct(e) { return isnum(e) ? sprintf("%.2f %%", 100 * e) : "n/a" }
@@ -163,8 +167,8 @@ if has_rows "$csv_dir/bench.csv"; then
             printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.2f | %s | %s | %s |\n", $c["case"], $c["model"],
                    $c["integrator"], $c["spacing_m"], $c["kernel_factor"], ctl, $c["particles"], $c["steps"], it, gpu,
                    $c["wall_s"], pct($c["front_err_rel"]), pct($c["thickness_err_rel"]), pct($c["field_volume_err_rel"])
-        }' "$csv_dir/bench.csv" > "$tmp"
-    splice docs/BENCHMARKS.md bench
+        }' "$1" > "$tmp"
+    splice docs/BENCHMARKS.md "bench$2"
 
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -188,8 +192,8 @@ if has_rows "$csv_dir/bench.csv"; then
                 p = (n * sxy[k] - sx[k] * sy[k]) / (n * sxx[k] - sx[k] * sx[k])
                 printf "| %s | %s | %s | %s | %s | %s | %.1f× | %.2f |\n", kc[q], km[q], ki[q], sps[k], fes[k], th[k], e0[k] / e1[k], p
             }
-        }' "$csv_dir/bench.csv" > "$tmp"
-    splice docs/BENCHMARKS.md bench-order
+        }' "$1" > "$tmp"
+    splice docs/BENCHMARKS.md "bench-order$2"
 
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -221,15 +225,24 @@ if has_rows "$csv_dir/bench.csv"; then
                     print "| imex | peer | IMEX_SfloW2D, 0.5 m grid (measured elsewhere) | +2.9 % at 60 s | — (CPU) | 1088 s wall (60 s) |"
                 }
             }
-        }' "$csv_dir/bench.csv" > "$tmp"
-    splice docs/BENCHMARKS.md bench-target
+        }' "$1" > "$tmp"
+    splice docs/BENCHMARKS.md "bench-target$2"
 
+}
+if has_rows "$csv_dir/bench.csv"; then
+    bench_section "$csv_dir/bench.csv" ""
     sh tools/bench_svg.sh "$csv_dir/bench.csv" docs/bench/error_vs_cost.svg
 fi
+# The full sweep (lavaflow-bench --out DIR, its bench.csv kept as bench_full.csv).
+if has_rows "$csv_dir/bench_full.csv"; then
+    bench_section "$csv_dir/bench_full.csv" "-full"
+fi
 
-# The stability map: one row per model and layer thickness, one column per
-# viscosity, in the order of the CSV; dt (dt / diffusive bound), < 1e-4
-# where no dt in the bisection range was stable, ≥ 1e4 where its largest was.
+# The stability map: one row per model, integrator and layer thickness, one
+# column per viscosity, in the order of the CSV; the mean step that ran at
+# the largest stable fixed dt (its ratio to the diffusive bound), * where
+# refused solves were redone at half the step, < 1e-4 where no dt in the
+# bisection range was stable, ≥ 1e4 where its largest was.
 if has_rows "$csv_dir/stability.csv"; then
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -238,8 +251,10 @@ if has_rows "$csv_dir/stability.csv"; then
             row = $c["model"] SUBSEP ig SUBSEP $c["thickness_m"]; mu = $c["viscosity_pas"]
             if (!(row in seen_row)) { seen_row[row] = 1; rows[++nr] = row; rm[nr] = $c["model"]; ri[nr] = ig; rh[nr] = $c["thickness_m"] }
             if (!(mu in seen_mu)) { seen_mu[mu] = 1; mus[++nm] = mu }
-            dt = $c["largest_stable_dt_s"] + 0
-            cell[row, mu] = dt >= 1e4 ? sprintf("≥ 1e4 (%.2g)", $c["ratio"]) : dt > 0 ? sprintf("%.3g (%.2g)", dt, $c["ratio"]) : "< 1e-4"
+            req = $c["largest_stable_dt_s"] + 0
+            dt = ("dt_taken_s" in c) ? $c["dt_taken_s"] + 0 : req
+            star = ("refused" in c) && $c["refused"] + 0 > 0 ? "*" : ""
+            cell[row, mu] = req >= 1e4 ? sprintf("≥ 1e4 (%.2g)", $c["ratio"]) : req > 0 ? sprintf("%.3g (%.2g)%s", dt, $c["ratio"], star) : "< 1e-4"
         }
         END {
             printf "| model | integrator | H m |"; for (k = 1; k <= nm; k++) printf " mu = %s |", mus[k]

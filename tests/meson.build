@@ -53,6 +53,8 @@ foreach m : ['local', 'green']
 endforeach
 add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+# lavaflow-bench on two cheap points: its CSV columns, the closed form, the picture, a bad --point.
+test('bench', find_program('test_bench.sh'), args : [bench_exe], suite : 'gpu', timeout : 300)
 # GeoTIFF in and out through GDAL: the writer and loader against GDAL's own
 # API, then a GeoTIFF DEM through the CLI with run.grid_format = tif.
 if gdal_dep.found()

@@ -15,6 +15,12 @@
  * DIR/bench.csv, DIR/passes.csv, DIR/stability.csv and DIR/error_vs_cost.svg
  * (drawn by tools/bench_svg.sh), and prints the tables as Markdown.
  *
+ * LAVAFLOW_BENCH_ROWS=0,1,... runs those rows of the stability map only (0
+ * local explicit, 1 local implicit, 2 green explicit, 3 green implicit,
+ * 4 green_series, 5 explicit); LAVAFLOW_BENCH_PROBE=DT probes that one dt
+ * in each cell instead of bisecting; LAVAFLOW_BENCH_DEBUG=1 prints every
+ * sample and stability probe.
+ *
  *   lavaflow-bench --perf N | --scaling [--out DIR]
  *
  * Throughput of a uniform layer against the C reference of the same step;

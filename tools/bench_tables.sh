@@ -242,7 +242,8 @@ fi
 # column per viscosity, in the order of the CSV; the mean step that ran at
 # the largest stable fixed dt (its ratio to the diffusive bound), * where
 # refused solves were redone at half the step, < 1e-4 where no dt in the
-# bisection range was stable, ≥ 1e4 where its largest was.
+# bisection range was stable, ≥ 1e4 where its largest was, — where the CSV
+# has no such cell.
 if has_rows "$csv_dir/stability.csv"; then
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -262,7 +263,7 @@ if has_rows "$csv_dir/stability.csv"; then
             printf "\n"
             for (r = 1; r <= nr; r++) {
                 printf "| %s | %s | %s |", rm[r], ri[r], rh[r]
-                for (k = 1; k <= nm; k++) printf " %s |", cell[rows[r], mus[k]]
+                for (k = 1; k <= nm; k++) printf " %s |", ((rows[r], mus[k]) in cell) ? cell[rows[r], mus[k]] : "—"
                 printf "\n"
             }
         }' "$csv_dir/stability.csv" > "$tmp"

@@ -71,7 +71,10 @@ void main()
         } else if (refused) {
             st.imp_retries += 1u;
             st.imp_retry = 1u;
-            st.imp_dt = moved ? min(0.5 * tried, adv) : 0.5 * tried;
+            // moved too far: also at most half the dt at which the refused u' would have
+            // stayed within the limit (u' grows as dt falls, towards the explicit velocity)
+            float fit = 0.5 * float(LF_IMP_MAX_MOVE) * uintBitsToFloat(st.imp_move_bits);
+            st.imp_dt = moved ? min(0.5 * tried, min(adv, fit)) : 0.5 * tried;
             st.dt = 0.0;
         } else {
             st.imp_retry = 0u;

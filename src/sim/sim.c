@@ -818,7 +818,9 @@ static lf_result after_batch(advance_run *a)
     }
     sim->state = *st;
     if (st->steps == a->steps_before) {
-        lf_log(&ctx->log, LF_LOG_ERROR, "simulation stalled at t = %g s", (double)st->t);
+        lf_log(&ctx->log, LF_LOG_ERROR, "simulation stalled at t = %g s (a batch took no step; implicit: last attempt dt %g s, "
+                                        "relative residual %g, %u refused in all)",
+               (double)st->t, (double)st->dt, (double)st->imp_rel, st->imp_retries);
         return LF_ERROR_VULKAN;
     }
     if (!isfinite(st->t)) {

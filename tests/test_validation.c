@@ -404,7 +404,8 @@ static void case_bowl(lf_context *ctx, lf_velocity_model m)
     uint32_t n = 0;
     REQUIRE(lf_sim_read(R.sim, &s, R.p, R.sc.numerics.max_particles, &n) == LF_SUCCESS);
     REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
-    double V = V0 + Q * t_pour, H = sqrt(2 * V * Db / (M_PI * Rb * Rb)), rp = Rb * sqrt(H / Db), level = H - Db;
+    /* the volume in: the release and the poured particles (whole ones: the fraction is carried) */
+    double V = s.emitted_m3, H = sqrt(2 * V * Db / (M_PI * Rb * Rb)), rp = Rb * sqrt(H / Db), level = H - Db;
     /* the surface b + h over the inner 70 % of the pool's radius */
     double lo = INFINITY, hi = -INFINITY, sum = 0;
     int cells = 0;
@@ -425,7 +426,8 @@ static void case_bowl(lf_context *ctx, lf_velocity_model m)
     REQUIRE(fabs(mean - level) <= 0.05 * H);   /* the level the volume implies */
     REQUIRE(hi - lo <= 0.05 * H);              /* flat */
     REQUIRE_REL(s.lava_m3, s.emitted_m3, 1e-4); /* nothing lost */
-    REQUIRE_REL(s.emitted_m3, V, 1e-4);
+    double v0 = R.sc.numerics.particle_spacing_m * R.sc.numerics.particle_spacing_m * R.sc.numerics.particle_height_m;
+    REQUIRE(fabs(s.emitted_m3 - (V0 + Q * t_pour)) <= v0 * (1 + 1e-4)); /* all poured, to one particle */
     run_end(&R);
 }
 

@@ -7,9 +7,11 @@
 // Effusion into lava already over the vent (a pool, a lake) takes the first
 // of LF_EMIT_CANDIDATES points of the sequence that lies at least
 // LF_EMIT_GAP l_ref from every live particle (their positions at this
-// step's sort, nbr), else the one farthest from them: a new particle dropped
+// step's sort, nbr), else the sequence's own point: a new particle dropped
 // onto an old one separates only as fast as the thickness gradient between
-// them pushes, which at an implicit step's dt leaves pairs behind.
+// them pushes, which at an implicit step's dt leaves pairs behind. (Not the
+// farthest candidate: the new particles of one step do not see each other,
+// and several would crowd into the same gap.)
 #include "sim_common.glsl"
 #include "bbox.glsl"
 layout(local_size_x = LF_WG) in;
@@ -50,16 +52,14 @@ void emit(uint k)
         d = r * vec2(cos(a), sin(a));
     } else {
         // candidate c is the sequence's point seq + c * LF_EMIT_STRIDE
-        float gap = float(LF_EMIT_GAP) * prm.l_ref, best = -1.0;
-        for (uint c = 0u; c < uint(LF_EMIT_CANDIDATES); ++c) {
-            vec2 dc = r2_point(seq + c * uint(LF_EMIT_STRIDE), vt.radius);
-            float q = st.count > 0u ? nearest2(vec2(vt.x, vt.y) + dc, gap) : gap * gap;
-            if (q > best) {
-                best = q;
+        float gap = float(LF_EMIT_GAP) * prm.l_ref;
+        d = r2_point(seq, vt.radius);
+        for (uint c = 0u; c < uint(LF_EMIT_CANDIDATES) && st.count > 0u; ++c) {
+            vec2 dc = c == 0u ? d : r2_point(seq + c * uint(LF_EMIT_STRIDE), vt.radius);
+            if (nearest2(vec2(vt.x, vt.y) + dc, gap) >= gap * gap) {
                 d = dc;
-            }
-            if (q >= gap * gap)
                 break;
+            }
         }
     }
     Particle p;

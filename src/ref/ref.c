@@ -637,16 +637,17 @@ void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *
             float a = (float)seq * 2.39996322972865332f;
             dx = r * cosf(a);
             dy = r * sinf(a);
-        } else { /* the first candidate clear of the live particles, else the farthest */
-            float gap = (float)LF_EMIT_GAP * prm->l_ref, best = -1;
-            for (uint32_t c = 0; c < LF_EMIT_CANDIDATES; c++) {
-                float cx, cy;
-                r2_point(seq + c * (uint32_t)LF_EMIT_STRIDE, vt->radius, &cx, &cy);
-                float q = st->count > 0 && grid ? nearest2(grid, vt->x + cx, vt->y + cy, gap) : gap * gap;
-                if (q > best)
-                    best = q, dx = cx, dy = cy;
-                if (q >= gap * gap)
+        } else { /* the first candidate clear of the live particles, else the sequence's own point */
+            float gap = (float)LF_EMIT_GAP * prm->l_ref;
+            r2_point(seq, vt->radius, &dx, &dy);
+            for (uint32_t c = 0; c < LF_EMIT_CANDIDATES && st->count > 0 && grid; c++) {
+                float cx = dx, cy = dy;
+                if (c > 0)
+                    r2_point(seq + c * (uint32_t)LF_EMIT_STRIDE, vt->radius, &cx, &cy);
+                if (nearest2(grid, vt->x + cx, vt->y + cy, gap) >= gap * gap) {
+                    dx = cx, dy = cy;
                     break;
+                }
             }
         }
         Particle *q = &p[st->count + k];

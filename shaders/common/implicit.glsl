@@ -67,6 +67,14 @@ float imp_coef(uint i)
     return imp_yield_factor(p.h, grad[i].xy) * (prm.rho * prm.g * p.h * p.h / (3.0 * mu));
 }
 
+// V W''(r, l) of the spiky kernel, W'' = 60 (l - r) / (pi l^5): a pair's
+// weight in K.
+float imp_w2(float V, float r, float l)
+{
+    float l2 = l * l;
+    return V * 60.0 / float(LF_PI) * (l - r) / (l2 * l2 * l);
+}
+
 // M_i^-1 (imp_setup) times v.
 vec2 imp_precond(uint i, vec2 v)
 {
@@ -88,8 +96,8 @@ vec2 imp_precond(uint i, vec2 v)
             float r2_ = dot(d_, d_);                                                         \
             if (j_ == I_ || r2_ <= 0.0 || r2_ >= lij_ * lij_)                                \
                 continue;                                                                    \
-            float rr_ = sqrt(r2_), l2_ = lij_ * lij_;                                        \
-            float w2_ = q_.z * 60.0 / float(LF_PI) * (lij_ - rr_) / (l2_ * l2_ * lij_);      \
+            float rr_ = sqrt(r2_);                                                           \
+            float w2_ = imp_w2(q_.z, rr_, lij_);                                             \
             vec2 n_ = d_ / rr_;                                                              \
             OUT_ += w2_ * dot(n_, (XI_) - (X_)) * n_;                                        \
         } END_NEIGHBOURS                                                                     \

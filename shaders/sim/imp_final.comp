@@ -24,9 +24,9 @@ void main()
             float r2 = dot(d, d);
             if (j == i || r2 <= 0.0 || r2 >= lij * lij)
                 continue;
-            float rr = sqrt(r2), l2 = lij * lij;
+            float rr = sqrt(r2);
             vec2 du = u - imp_ur[j].xy, n = d / rr;
-            k += q.z * 60.0 / float(LF_PI) * (lij - rr) / (l2 * l2 * lij) * dot(n, du) * n;
+            k += imp_w2(q.z, rr, lij) * dot(n, du) * n;
             div += q.z * lf_wendland_dr_over_r(rr, lij) * dot(d, du);
         } END_NEIGHBOURS
         vec4 b = vel[i];

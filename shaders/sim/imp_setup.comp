@@ -21,10 +21,9 @@ void main()
             float lij = 0.5 * (pi.l + q.w), r2 = dot(d, d);
             if (j == i || r2 <= 0.0 || r2 >= lij * lij)
                 continue;
-            float rr = sqrt(r2), l2 = lij * lij;
-            float w2 = q.z * 60.0 / float(LF_PI) * (lij - rr) / (l2 * l2 * lij);
+            float rr = sqrt(r2);
             vec2 n = d / rr;
-            a += w2 * vec3(n.x * n.x, n.x * n.y, n.y * n.y);
+            a += imp_w2(q.z, rr, lij) * vec3(n.x * n.x, n.x * n.y, n.y * n.y);
         } END_NEIGHBOURS
         float c = prm.velocity_model == LF_VM_LOCAL ? st.dt * imp_coef(i) : 0.0;
         float m00 = 1.0 + c * a.x, m01 = c * a.y, m11 = 1.0 + c * a.z, det = m00 * m11 - m01 * m01;

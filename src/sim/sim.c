@@ -524,9 +524,9 @@ fail:
 
 /* The implicit solve's iterations recorded per step in the batches: twice
  * the last batch's mean and more, so that an easy solve does not pay for
- * imp_max_iter recorded (and idle) dispatches. A solve that needs more than
- * were recorded is refused like an unconverged one (it is retried at half
- * the dt), and the next batch records half as many again. */
+ * imp_max_iter recorded (and idle) dispatches. A solve that runs out of them
+ * idles the rest of its batch (step_end), the next batch records half as
+ * many again, and the attempt is redone at the same dt. */
 #define IMP_BUDGET_MIN 8
 
 static uint32_t imp_budget_for(double mean, uint32_t peak, uint32_t budget, uint32_t cap)
@@ -573,7 +573,7 @@ static lf_result record_batches(lf_sim *sim)
                                      .queryCount = sim->batch_steps * (uint32_t)(sim->n_step + 1) };
         VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &sim->queries));
     }
-    sim->imp_budget = imp_budget_for(0, 0, 2 * IMP_BUDGET_MIN, sim->params.imp_max_iter);
+    sim->imp_budget = sim->params.imp_max_iter < IMP_BUDGET_MIN ? sim->params.imp_max_iter : IMP_BUDGET_MIN;
     res = record_batch_steps(sim);
 fail:
     return res;

@@ -31,35 +31,11 @@ fail=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
 export LAVAFLOW_VALIDATION=1
 
-# The channel: z = 0.15 y + 0.3 |x - 20|, 2 m cells, its axis at x = 20 m
+# The channel (tests/data/channel_ensemble.ini): z = 0.15 y + 0.3 |x - 20|, 2 m cells, its axis at x = 20 m
 # (between columns 9 and 10): tests/data/channel.asc, shared with test_slurm.sh
 # and tools/bench_ensemble.sh.
 cp "$(dirname "$0")/data/channel.asc" "$T/channel.asc"
-cat >"$T/ens.ini" <<'EOF'
-[terrain]
-source = channel.asc
-[vent]
-x_m = 20
-y_m = 92
-radius_m = 3
-rate_m3s = 1
-[numerics]
-particle_spacing_m = 2
-[run]
-end_s = 120
-output_times_s = 120
-[hazard]
-threshold_m = 0.05
-interval_s = 10
-[ensemble]
-members = 20
-seed = 7
-grid_min_m = 16 90
-grid_max_m = 24 94
-grid_n = 3 2
-rate_m3s = uniform 1 3
-viscosity_pas = lognormal 300 0.3
-EOF
+cp "$(dirname "$0")/data/channel_ensemble.ini" "$T/ens.ini"
 S="$T/ens.ini"
 
 # lavaflow run with [hazard] outputs = on: the three fields, consistent with each other

@@ -134,31 +134,7 @@ echo "ok: slurmctld and slurmd up (ports $ctld_port, $slurmd_port), node lfnode 
 
 # The scene: test_ensemble's V channel, 8 members
 cp "$(dirname "$0")/data/channel.asc" "$T/channel.asc"
-cat >"$T/ens.ini" <<'EOF'
-[terrain]
-source = channel.asc
-[vent]
-x_m = 20
-y_m = 92
-radius_m = 3
-rate_m3s = 1
-[numerics]
-particle_spacing_m = 2
-[run]
-end_s = 300
-output_times_s = 300
-[hazard]
-threshold_m = 0.05
-interval_s = 10
-[ensemble]
-members = 8
-seed = 11
-grid_min_m = 16 90
-grid_max_m = 24 94
-grid_n = 3 2
-rate_m3s = uniform 1 3
-viscosity_pas = lognormal 300 0.3
-EOF
+sed -e 's/^end_s = 120/end_s = 300/' -e 's/^output_times_s = 120/output_times_s = 300/' -e 's/^members = 20/members = 8/' -e 's/^seed = 7/seed = 11/' "$(dirname "$0")/data/channel_ensemble.ini" >"$T/ens.ini"
 export LAVAFLOW_VALIDATION=1
 
 # Waits (at most $2 s) until none of the jobs $1 is in the queue; the most

@@ -17,31 +17,7 @@ IFS=';' read -r -a sets <<<"${LAVAFLOW_BENCH_SETS:---concurrent 1;--concurrent 2
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 cp "$(dirname "$0")/../tests/data/channel.asc" "$T/channel.asc"
-cat >"$T/ens.ini" <<EOF
-[terrain]
-source = channel.asc
-[vent]
-x_m = 20
-y_m = 92
-radius_m = 3
-rate_m3s = 1
-[numerics]
-particle_spacing_m = 2
-[run]
-end_s = 120
-output_times_s = 120
-[hazard]
-threshold_m = 0.05
-interval_s = 10
-[ensemble]
-members = ${LAVAFLOW_BENCH_MEMBERS:-20}
-seed = 7
-grid_min_m = 16 90
-grid_max_m = 24 94
-grid_n = 3 2
-rate_m3s = uniform 1 3
-viscosity_pas = lognormal 300 0.3
-EOF
+sed -e "s/^members = 20/members = ${LAVAFLOW_BENCH_MEMBERS:-20}/" "$(dirname "$0")/../tests/data/channel_ensemble.ini" >"$T/ens.ini"
 for r in $(seq "$ROUNDS"); do
     for i in "${!sets[@]}"; do
         rm -rf "$T/out"

@@ -444,12 +444,13 @@ static void apply_pc(const lf_ref_imp *s, bool pc, const double *u, double *y, d
 
 void lf_ref_imp_precondition(const lf_ref_imp *s, float *v)
 {
-    for (uint32_t i = 0; s->pc && i < s->n; i++) {
-        const float *m = &s->pc[3 * i];
-        float x = v[2 * i], y = v[2 * i + 1];
-        v[2 * i] = m[0] * x + m[1] * y;
-        v[2 * i + 1] = m[1] * x + m[2] * y;
-    }
+    double *x = s->pc ? to_double(v, 2 * s->n) : NULL;
+    if (!x)
+        return;
+    precondition(s, x);
+    for (uint32_t i = 0; i < 2 * s->n; i++)
+        v[i] = (float)x[i];
+    free(x);
 }
 
 void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y)

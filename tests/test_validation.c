@@ -268,6 +268,29 @@ static void slope_gradients(const lf_particle *p, uint32_t n, const ref_film *f,
     printf("\n");
 }
 
+/* Printed by the slope case: the rms downslope and cross-slope distance from
+ * the vent of the volume, sum V (x - xv)^2 / sum V over the particles and
+ * the integral of h (x - xv)^2 over the reference's cells, which no edge or
+ * threshold definition moves; and the particles' own extents. */
+static void slope_moments(const lf_particle *p, uint32_t n, const ref_film *f, double xv, double yv)
+{
+    double pm[3] = { 0 }, rm[3] = { 0 }, dx = f->d.dx, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (uint32_t i = 0; i < n; i++) {
+        double x = p[i].x_m - xv, y = p[i].y_m - yv;
+        pm[0] += p[i].volume_m3, pm[1] += p[i].volume_m3 * x * x, pm[2] += p[i].volume_m3 * y * y;
+        x1 = fmax(x1, x), y0 = fmin(y0, y), y1 = fmax(y1, y);
+    }
+    for (int j = 0; j < f->d.ny; j++)
+        for (int i = 0; i < f->d.nx; i++) {
+            double v = f->h[(size_t)j * f->d.nx + i] * dx * dx, x = (i + 0.5) * dx - xv, y = (j + 0.5) * dx - yv;
+            rm[0] += v, rm[1] += v * x * x, rm[2] += v * y * y;
+        }
+    double a = sqrt(pm[1] / pm[0]), b = sqrt(rm[1] / rm[0]), c = sqrt(pm[2] / pm[0]), d = sqrt(rm[2] / rm[0]);
+    printf("             rms distance of the volume: downslope %.3f m, reference %.3f m (%+.2f %%); cross-slope %.3f m, "
+           "reference %.3f m (%+.2f %%); particles' extent: length %.3f m, width %.3f m\n",
+           a, b, 100 * (a / b - 1), c, d, 100 * (c / d - 1), x1, y1 - y0);
+}
+
 static void case_slope(lf_context *ctx, lf_velocity_model m)
 {
     const double W = 100, H = 80, cell = 0.25, deg = 5, xv = 30, yv = 40, rv = 3, Q = 1, mu = 1000, dx_ref = 0.25;
@@ -317,6 +340,7 @@ static void case_slope(lf_context *ctx, lf_velocity_model m)
             printf(", %.1f iterations per step, %u retries", s.steps ? (double)s.implicit_iterations / s.steps : 0.0, s.implicit_retries);
         printf("; reference %llu steps)\n", (unsigned long long)f.steps);
         printf("             any lava: length %7.3f m, width %7.3f m\n", x1[1] + cell / 2 - xv, y1[1] - y0[1] + cell);
+        slope_moments(R.p, np, &f, xv, yv);
         slope_gradients(R.p, np, &f, xv, yv);
         csv_case = "slope_length";
         csv_row(t[k], L, Lr, np, (unsigned long long)s.steps);

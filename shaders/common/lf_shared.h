@@ -242,7 +242,7 @@ LF_STRUCT(SimState) {
 
 /* implicit: a step that would move a particle further than this many
  * kernel radii is refused and redone at a smaller dt */
-#define LF_IMP_MAX_MOVE 0.5
+#define LF_IMP_MAX_MOVE 1.0
 #define LF_IMP_CONVERGED 1u
 #define LF_IMP_HALF 2u
 #define LF_IMP_BREAKDOWN 3u

@@ -78,7 +78,8 @@ void main()
             st.dt = 0.0;
         } else {
             st.imp_retry = 0u;
-            st.imp_dt = min(prm.max_dt, min(adv, 2.0 * tried));
+            // a step shortened to land on the target grows from the bound it was cut from
+            st.imp_dt = min(prm.max_dt, min(adv, 2.0 * max(tried, st.imp_dt)));
             dt = tried;
         }
     } else if (!release) {

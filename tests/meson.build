@@ -27,7 +27,7 @@ foreach c : ['sheet', 'flux', 'volume', 'planar']
 endforeach
 # The implicit integrator (local, green) at its own steps within the same bounds, and a
 # thick column's collapse at 100x the explicit diffusive bound.
-foreach c : ['flux', 'volume', 'column']
+foreach c : ['sheet', 'flux', 'volume', 'planar', 'column']
   foreach m : ['local', 'green']
     test('validation_' + c + '_' + m + '_implicit', validation_exe, args : [c, m, 'implicit'], suite : 'validation', env : test_env, timeout : 900)
   endforeach
@@ -35,7 +35,8 @@ endforeach
 # A point source on a 5 degree plane against the finite-volume lubrication
 # reference (tests/ref_film.c), length and width within 3 %, for both
 # integrators. Suite 'pending': it fails today (the flows run 3-6 % too far
-# and 3-4 % too narrow, docs/BENCHMARKS.md), so a plain `meson test` (CI)
+# and 2-4 % too narrow; the particles' thickness, 5 % high in a flow's
+# interior, makes the bed-slope velocity fast, docs/BENCHMARKS.md), so a plain `meson test` (CI)
 # leaves it out until the solver passes it; `meson test -C build --suite
 # pending` runs it. Then it moves to suite 'validation'.
 foreach m : ['local', 'green']
@@ -46,8 +47,8 @@ endforeach
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
 # mu = 1000 Pa s with the implicit integrator: level and flatness within 5 %
 # of the volume-implied depth, volume to 1e-4. Pending for the same reason:
-# the plain gradient's shoreline leaves a dome (measured +5.3 % level, 16.5 %
-# spread, docs/BENCHMARKS.md).
+# the pool stands as high as its thickness is overestimated and leaves a dome
+# (measured +5.3 % level, 15.3 % spread, docs/BENCHMARKS.md).
 foreach m : ['local', 'green']
   test('validation_bowl_' + m + '_implicit', validation_exe, args : ['bowl', m, 'implicit'], suite : 'pending', env : test_env, timeout : 900)
 endforeach

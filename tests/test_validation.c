@@ -29,7 +29,8 @@ static lf_integrator integrator = LF_INTEGRATOR_EXPLICIT;
 static void csv_row(double t, double value, double closed, uint32_t particles, unsigned long long steps)
 {
     if (csv)
-        fprintf(csv, "%s,%s,%g,%.6g,%.6g,%.6g,%u,%llu\n", csv_case, csv_model, t, value, closed, value / closed - 1, particles,
+        fprintf(csv, "%s,%s,%s,%g,%.6g,%.6g,%.6g,%u,%llu\n", csv_case, csv_model,
+                integrator == LF_INTEGRATOR_IMPLICIT ? "implicit" : "explicit", t, value, closed, value / closed - 1, particles,
                 steps);
 }
 
@@ -477,7 +478,7 @@ int main(int argc, char **argv)
         }
         setvbuf(csv, NULL, _IOLBF, 0);
         if (fseek(csv, 0, SEEK_END) == 0 && ftell(csv) == 0) /* a header per run that finds the file empty; readers skip repeats */
-            fprintf(csv, "case,model,t_s,value,closed_form,error_rel,particles,steps\n");
+            fprintf(csv, "case,model,integrator,t_s,value,closed_form,error_rel,particles,steps\n");
     }
     if (strcmp(which, "flux") == 0)
         case_flux(ctx, m);

@@ -74,51 +74,73 @@ if has_rows "$csv_dir/default_stats.csv"; then
 fi
 
 # The validation suite: front errors over time (flux; volume and planar),
-# the sheet's velocity ratio, and each case's worst error, per model.
+# the sheet's velocity ratio, and each case's worst error, per model and
+# integrator (columns local, green, then the implicit ones where the CSV has them).
 validation() {
     awk -F, -v which="$1" '
         function pct(e,  s) { s = sprintf("%.2f %%", 100 * e); sub(/^-/, "−", s); return s }
         $1 == "case" { for (i = 1; i <= NF; i++) c[$i] = i; next }
         {
-            cs = $c["case"]; m = $c["model"]; t = $c["t_s"]; k = cs SUBSEP m SUBSEP t
+            cs = $c["case"]; m = $c["model"]; t = $c["t_s"]
+            if ($c["integrator"] == "implicit") { m = m " implicit"; imp = 1 }
+            k = cs SUBSEP m SUBSEP t
             if (!((cs, t) in seen)) { seen[cs, t] = 1; nt[cs]++; ts[cs, nt[cs]] = t }
             err[k] = $c["error_rel"]; val[k] = $c["value"]; steps[k] = $c["steps"]
             e = err[k] < 0 ? -err[k] : err[k]
             if (!((cs, m) in worst) || e > worst[cs, m]) worst[cs, m] = e
         }
         function cell(k) { return (k in err) ? pct(err[k]) : "—" }
+        function st(k) { return (k in steps) ? steps[k] : "—" }
+        function head(first, nfirst,  q, s, d) {
+            s = "| " first; d = nfirst == 2 ? "|---|---" : "|---"
+            for (q = 1; q <= ncol; q++) { s = s " | " col[q]; d = d "|---" }
+            print s " |"; print d "|"
+        }
         END {
+            ncol = split(imp ? "local,green,local implicit,green implicit" : "local,green", col, ",")
             if (which == "flux") {
-                print "| t (s) | local | green |"; print "|---|---|---|"
+                head("t (s)")
                 for (r = 1; r <= nt["flux"]; r++) {
-                    t = ts["flux", r]
-                    printf "| %s | %s | %s |\n", t, cell("flux" SUBSEP "local" SUBSEP t), cell("flux" SUBSEP "green" SUBSEP t)
+                    t = ts["flux", r]; s = "| " t
+                    for (q = 1; q <= ncol; q++) s = s " | " cell("flux" SUBSEP col[q] SUBSEP t)
+                    print s " |"
                 }
-                printf "| steps to %s s | %s | %s |\n", t, steps["flux", "local", t], steps["flux", "green", t]
+                s = "| steps to " t " s"
+                for (q = 1; q <= ncol; q++) s = s " | " st("flux" SUBSEP col[q] SUBSEP t)
+                print s " |"
             } else if (which == "volume") {
-                print "| case | t (s) | error | steps (local, green) |"; print "|---|---|---|---|"
+                head("case | t (s)", 2)
                 n = split("volume planar", cases, " ")
-                for (q = 1; q <= n; q++) {
-                    cs = cases[q]
+                for (p = 1; p <= n; p++) {
+                    cs = cases[p]
                     for (r = 1; r <= nt[cs]; r++) {
-                        t = ts[cs, r]; l = cell(cs SUBSEP "local" SUBSEP t); g = cell(cs SUBSEP "green" SUBSEP t)
-                        printf "| %s | %s | %s | %s, %s |\n", cs, t, l == g ? l : l " (local), " g " (green)",
-                               steps[cs, "local", t], steps[cs, "green", t]
+                        t = ts[cs, r]; s = "| " cs " | " t
+                        for (q = 1; q <= ncol; q++) s = s " | " cell(cs SUBSEP col[q] SUBSEP t) " (" st(cs SUBSEP col[q] SUBSEP t) ")"
+                        print s " |"
                     }
                 }
             } else if (which == "sheet") {
-                print "| t (s) | local | green |"; print "|---|---|---|"
+                head("t (s)")
                 for (r = 1; r <= nt["sheet"]; r++) {
-                    t = ts["sheet", r]
-                    printf "| %s | %.4f | %.4f |\n", t, val["sheet", "local", t], val["sheet", "green", t]
+                    t = ts["sheet", r]; s = "| " t
+                    for (q = 1; q <= ncol; q++) {
+                        k = "sheet" SUBSEP col[q] SUBSEP t
+                        s = s " | " ((k in val) ? sprintf("%.4f", val[k]) : "—")
+                    }
+                    print s " |"
                 }
-                printf "| worst error | %s | %s |\n", pct(worst["sheet", "local"]), pct(worst["sheet", "green"])
+                s = "| worst error"
+                for (q = 1; q <= ncol; q++) s = s " | " ((("sheet", col[q]) in worst) ? pct(worst["sheet", col[q]]) : "—")
+                print s " |"
             } else {
-                print "| case | local | green |"; print "|---|---|---|"
+                head("case")
                 n = split("flux volume planar sheet", cases, " ")
-                for (q = 1; q <= n; q++)
-                    if (nt[cases[q]])
-                        printf "| %s | %s | %s |\n", cases[q], pct(worst[cases[q], "local"]), pct(worst[cases[q], "green"])
+                for (p = 1; p <= n; p++)
+                    if (nt[cases[p]]) {
+                        s = "| " cases[p]
+                        for (q = 1; q <= ncol; q++) s = s " | " (((cases[p], col[q]) in worst) ? pct(worst[cases[p], col[q]]) : "—")
+                        print s " |"
+                    }
             }
         }' "$csv_dir/validation.csv" > "$tmp"
     splice docs/BENCHMARKS.md "validation-$1"
@@ -271,7 +293,7 @@ if has_rows "$csv_dir/stability.csv"; then
 fi
 
 # The stability suite's outcome matrix: one row per case, one column per
-# velocity model and effect set; the run's minimum dt (s), * where the
+# velocity model (and local with the implicit integrator) and effect set; the run's minimum dt (s), * where the
 # explicit model ran the case to a shorter end time, "refused" where it does
 # not run it, FAIL where a check failed.
 if has_rows "$csv_dir/stability_suite.csv"; then
@@ -283,8 +305,8 @@ if has_rows "$csv_dir/stability_suite.csv"; then
             out[k] = $c["outcome"]; dt[k] = $c["min_dt_s"]; t[k] = $c["t_s"]; te[k] = $c["t_end_s"]
         }
         END {
-            nmod = split("local green green_series explicit", mods, " ")
-            split("local green series explicit", mlab, " ")
+            nmod = split("local green green_series explicit local_implicit", mods, " ")
+            split("local green series explicit implicit", mlab, " ")
             neff = split("isothermal thermal solidify", effs, " ")
             split("iso th sol", elab, " ")
             printf "| case |"

@@ -1295,8 +1295,11 @@ static void check_field(const size_desc *s)
     fix_standard(&F, s->n, true);
     lf_ref *ref = &F.ref;
     uint32_t n = ref->count;
-    for (uint32_t i = 0; i < n; i++)
-        ref->p[i].T = 1200 + 0.1f * i; /* a temperature that varies for the field's average */
+    for (uint32_t i = 0; i < n; i++) {
+        ref->p[i].T = 1200 + 0.1f * i; /* a temperature and a velocity that vary, for the field's averages */
+        ref->p[i].ux = 0.5f + 0.01f * (float)(i % 37);
+        ref->p[i].uy = -0.3f + 0.02f * (float)(i % 23);
+    }
     fix_upload_sorted(&F);
     float *hl = refresh_hl(&F);
     lf_sim_upload(F.sim, LF_B_GRAD, 0, n * 16, hl);
@@ -1309,11 +1312,14 @@ static void check_field(const size_desc *s)
     upload_slot(&F, LF_DISPATCH_TILES, ntile, 1);
     run1(&F, LF_PASS_FIELD, 0, LF_MODE_REFRESH);
     size_t nt = (size_t)s->nx * s->ny;
-    float *f_gpu = alloc(nt * 8), *f_ref = alloc(nt * 8);
+    float *f_gpu = alloc(nt * 8), *f_ref = alloc(nt * 8), *u_gpu = alloc(nt * 8), *u_ref = alloc(nt * 8);
     lf_sim_download(F.sim, LF_B_FIELD, 0, nt * 8, f_gpu);
-    lf_ref_field(ref, hl, f_ref);
+    lf_sim_download(F.sim, LF_B_FLOW, 0, nt * 8, u_gpu);
+    lf_ref_field(ref, hl, f_ref, u_ref);
     DIFF(max_rel_diff(f_gpu, f_ref, nt, 2, 0), 1e-4);
     DIFF(max_rel_diff(f_gpu, f_ref, nt, 2, 1), 1e-5);
+    DIFF(max_rel_diff(u_gpu, u_ref, nt, 2, 0), 1e-4);
+    DIFF(max_rel_diff(u_gpu, u_ref, nt, 2, 1), 1e-4);
     double covered = 0;
     for (size_t i = 0; i < nt; i++)
         covered += f_ref[2 * i] > 0;
@@ -1436,15 +1442,16 @@ static void check_surface(const size_desc *s)
     REQUIRE(lf_sim_surface(F.sim, &si) == LF_SUCCESS && need(&F, LF_PASS_SURFACE));
     size_t nt = (size_t)s->nx * s->ny;
     uint32_t ntile = lf_sim_tiles(&F.prm), *list = alloc(ntile * 4);
-    float *z = alloc(nt * 4), *field = alloc(nt * 8), *dep = alloc(nt * 4), *want = alloc(nt * 16);
+    float *z = alloc(nt * 4), *field = alloc(nt * 8), *flow = alloc(nt * 8), *dep = alloc(nt * 4), *want = alloc(nt * 32);
     lf_buffer rb = { 0 };
-    REQUIRE(lf_buffer_create(ctx, nt * 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, &rb) == LF_SUCCESS);
+    REQUIRE(lf_buffer_create(ctx, nt * 32, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, &rb) == LF_SUCCESS);
     /* 0: every tile; 1: some tiles, the rest must keep what pass 0 wrote */
     for (int c = 0; c < 2 && rb.map; c++) {
         for (size_t k = 0; k < nt; k++) {
             z[k] = 100 * frand();
             field[2 * k] = k % 3 == 0 ? 0 : 5 * frand(), field[2 * k + 1] = 1000 + 400 * frand();
             dep[k] = k % 4 == 0 ? frand() : 0;
+            flow[2 * k] = 4 * frand() - 2, flow[2 * k + 1] = 4 * frand() - 2;
         }
         uint32_t nl = 0;
         for (uint32_t k = 0; k < ntile; k++)
@@ -1452,6 +1459,7 @@ static void check_surface(const size_desc *s)
                 list[nl++] = k;
         lf_sim_upload(F.sim, LF_B_TERRAIN, 0, nt * 4, z);
         lf_sim_upload(F.sim, LF_B_FIELD, 0, nt * 8, field);
+        lf_sim_upload(F.sim, LF_B_FLOW, 0, nt * 8, flow);
         lf_sim_upload(F.sim, LF_B_DEPOSIT, 0, nt * 4, dep);
         lf_sim_upload(F.sim, LF_B_TILE_LIST, 0, ntile * 4, list);
         upload_slot(&F, LF_DISPATCH_TILES, nl, 1);
@@ -1461,17 +1469,19 @@ static void check_surface(const size_desc *s)
         lf_sim_record(F.sim, cmd, F.sim->parity, &(lf_pass_call){ LF_PASS_SURFACE, 0 }, 1, LF_MODE_REFRESH);
         VkBufferImageCopy region = { .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .imageExtent = { si.width, si.height, 1 } };
         ctx->vk.vkCmdCopyImageToBuffer(cmd, F.sim->surface.image, VK_IMAGE_LAYOUT_GENERAL, rb.buf, 1, &region);
+        region.bufferOffset = nt * 16;
+        ctx->vk.vkCmdCopyImageToBuffer(cmd, F.sim->flow.image, VK_IMAGE_LAYOUT_GENERAL, rb.buf, 1, &region);
         VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
                                .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
         ctx->vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
         REQUIRE(lf_cmd_submit_wait(ctx, cmd) == LF_SUCCESS);
-        lf_ref_surface(&F.prm, z, field, dep, list, nl, want);
+        lf_ref_surface(&F.prm, z, field, flow, dep, list, nl, want, want + nt * 4);
         const float *got = rb.map;
         size_t bad = 0;
-        for (size_t k = 0; k < nt * 4; k++)
+        for (size_t k = 0; k < nt * 8; k++)
             bad += got[k] != want[k];
         if (bad)
-            fprintf(stderr, "surface pass %d: %zu of %zu values differ\n", c, bad, nt * 4);
+            fprintf(stderr, "surface pass %d: %zu of %zu values (surface and flow images) differ\n", c, bad, nt * 8);
         REQUIRE(bad == 0);
     }
     lf_buffer_destroy(ctx, &rb);

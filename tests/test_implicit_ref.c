@@ -138,7 +138,7 @@ static double world_front(world *w)
     float *hl = malloc(16 * (size_t)(n ? n : 1)), *field = malloc(8 * (size_t)w->prm.tnx * w->prm.tny);
     for (uint32_t i = 0; i < n; i++)
         hl[4 * i] = w->r.p[i].h, hl[4 * i + 1] = w->r.p[i].l, hl[4 * i + 2] = hl[4 * i + 3] = 0;
-    lf_ref_field(&w->r, hl, field);
+    lf_ref_field(&w->r, hl, field, NULL);
     double rmax = 0, c = w->prm.tcell;
     for (uint32_t j = 0; j < w->prm.tny; j++)
         for (uint32_t i = 0; i < w->prm.tnx; i++)

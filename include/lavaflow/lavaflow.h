@@ -440,8 +440,12 @@ LF_API lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, dou
  *   format VK_FORMAT_R32G32B32A32_SFLOAT,
  *   R = terrain height (m, input + solidified lava), G = lava thickness (m),
  *   B = lava temperature (K; 0 where there is no lava), A = solidified deposit (m).
+ * The flow image, the same size and format, texel for texel: R, G = the lava's
+ *   depth-averaged velocity u, v (m/s, x east, y north; 0 where there is no
+ *   lava), B = A = 0. For a flow map (docs/INTEGRATION.md, "Crust that moves
+ *   with the flow").
  *   Layout: always VK_IMAGE_LAYOUT_GENERAL. Usage: STORAGE | SAMPLED | TRANSFER_SRC.
- * It is created on first use (a scene that is never drawn allocates none).
+ * They are created on first use (a scene that is never drawn allocates none).
  *
  * Synchronisation, all recorded by lavaflow into the host's command buffer:
  *  - before its first dispatch: a barrier from ALL_COMMANDS (the host's earlier
@@ -461,6 +465,8 @@ typedef struct lf_surface_info {
     uint32_t layout;      /* VkImageLayout: VK_IMAGE_LAYOUT_GENERAL */
     uint32_t width, height;
     double cell_m;        /* texel size in metres */
+    uint64_t flow_image;  /* VkImage: the flow image (velocity), same size, format and layout */
+    uint64_t flow_view;   /* VkImageView of it */
 } lf_surface_info;
 LF_API lf_result lf_sim_surface(lf_sim *sim, lf_surface_info *out);
 

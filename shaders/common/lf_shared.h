@@ -103,7 +103,8 @@
 #define LF_B_IMP_PART 24  /* per workgroup: partial dot products */
 #define LF_B_HAZARD 25    /* per texel: (max thickness, arrival time) over the run; -1: never reached (hazard.comp) */
 #define LF_B_IMP_M 26     /* implicit: the block-Jacobi preconditioner M^-1 (xx, xy, yy) per sorted particle */
-#define LF_NUM_BINDINGS 27
+#define LF_B_FLOW 27     /* gridded lava velocity (u, v) per texel, the field's depth-averaged velocity (render) */
+#define LF_NUM_BINDINGS 28
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */

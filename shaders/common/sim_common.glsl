@@ -30,6 +30,7 @@ layout(std430, binding = LF_B_IMP_ST) buffer ImpStBuf { vec4 imp_st[]; };
 layout(std430, binding = LF_B_IMP_M) buffer ImpMBuf { vec4 imp_m[]; };
 layout(std430, binding = LF_B_IMP_PART) buffer ImpPartBuf { vec4 imp_part[]; };
 layout(std430, binding = LF_B_HAZARD) buffer HazardBuf { vec2 hazard[]; };
+layout(std430, binding = LF_B_FLOW) buffer FlowBuf { vec2 flow[]; };
 
 // Active tiles: tiles per terrain row, the tile of a texel, and the texel of
 // this invocation in a pass dispatched over the tile list.

@@ -356,13 +356,13 @@ void lf_ref_advect(lf_ref *r, float dt)
     }
 }
 
-void lf_ref_field(const lf_ref *r, const float *hl, float *field)
+void lf_ref_field(const lf_ref *r, const float *hl, float *field, float *flow)
 {
     const SimParams *prm = r->prm;
     for (uint32_t ty = 0; ty < prm->tny; ty++)
         for (uint32_t tx = 0; tx < prm->tnx; tx++) {
             float x = (tx + 0.5f) * prm->tcell, y = (ty + 0.5f) * prm->tcell;
-            double num = 0, cov = 0, heat = 0;
+            double num = 0, cov = 0, heat = 0, mu = 0, mv = 0;
             if (r->count)
                 FOR_NEIGHBOURS(r, x, y, LV_CELL, j) {
                     float w = lf_wendland(hypotf(x - r->p[j].x, y - r->p[j].y), hl[4 * j + 1]);
@@ -370,10 +370,16 @@ void lf_ref_field(const lf_ref *r, const float *hl, float *field)
                     num += r->p[j].V * w;
                     cov += aw;
                     heat += aw * r->p[j].T;
+                    mu += aw * r->p[j].ux;
+                    mv += aw * r->p[j].uy;
                 }
             size_t k = (size_t)ty * prm->tnx + tx;
             field[2 * k] = cov >= 0.5 ? (float)(num / cov) : 0.0f;
             field[2 * k + 1] = cov >= 0.5 ? (float)(heat / cov) : 0.0f;
+            if (flow) {
+                flow[2 * k] = cov >= 0.5 ? (float)(mu / cov) : 0.0f;
+                flow[2 * k + 1] = cov >= 0.5 ? (float)(mv / cov) : 0.0f;
+            }
         }
 }
 
@@ -742,8 +748,8 @@ static bool listed_texel(const SimParams *prm, uint32_t tile, uint32_t e, size_t
     return true;
 }
 
-void lf_ref_surface(const SimParams *prm, const float *terrain, const float *field, const float *deposit, const uint32_t *list,
-                    uint32_t nlist, float *rgba)
+void lf_ref_surface(const SimParams *prm, const float *terrain, const float *field, const float *flow, const float *deposit,
+                    const uint32_t *list, uint32_t nlist, float *rgba, float *flow_rgba)
 {
     for (uint32_t k = 0; k < nlist; k++)
         for (uint32_t e = 0; e < LF_TILE * LF_TILE; e++) {
@@ -755,6 +761,11 @@ void lf_ref_surface(const SimParams *prm, const float *terrain, const float *fie
             o[1] = field[2 * t];
             o[2] = field[2 * t] > 0 ? field[2 * t + 1] : 0.0f;
             o[3] = prm->solidify ? deposit[t] : 0.0f;
+            float *q = &flow_rgba[4 * t];
+            bool lava = field[2 * t] > 0;
+            q[0] = lava ? flow[2 * t] : 0.0f;
+            q[1] = lava ? flow[2 * t + 1] : 0.0f;
+            q[2] = q[3] = 0.0f;
         }
 }
 

@@ -51,8 +51,9 @@ void lf_ref_advect(lf_ref *r, float dt);
 uint32_t lf_ref_heat(lf_ref *r);
 /* Adds the solid particles' volumes to terrain and deposit (tnx * tny). */
 void lf_ref_deposit(const lf_ref *r, float *terrain, float *deposit);
-/* Thickness and temperature per texel (2 floats). */
-void lf_ref_field(const lf_ref *r, const float *hl, float *field);
+/* Thickness and temperature per texel (2 floats); flow, unless NULL: the
+ * velocity (u, v) averaged as the temperature, per texel (2 floats). */
+void lf_ref_field(const lf_ref *r, const float *hl, float *field, float *flow);
 float lf_ref_rate_integral(const LfVent *v, float a, float b);
 
 /* ---- The one-thread and bookkeeping passes ----
@@ -87,9 +88,10 @@ void lf_ref_tile_mark(const SimParams *prm, const Particle *p, const float *hl, 
  * GPU's order is its atomics'), the flags aged, st->draw. Returns the count. */
 uint32_t lf_ref_tile_list(const SimParams *prm, SimState *st, uint32_t *flags, uint32_t *list);
 /* surface: (terrain, thickness, temperature where there is lava else 0,
- * deposit) into rgba (4 per texel) on the listed tiles' texels only. */
-void lf_ref_surface(const SimParams *prm, const float *terrain, const float *field, const float *deposit, const uint32_t *list,
-                    uint32_t nlist, float *rgba);
+ * deposit) into rgba, and (the flow's u, v where there is lava else 0, 0, 0)
+ * into flow_rgba (4 per texel each), on the listed tiles' texels only. */
+void lf_ref_surface(const SimParams *prm, const float *terrain, const float *field, const float *flow, const float *deposit,
+                    const uint32_t *list, uint32_t nlist, float *rgba, float *flow_rgba);
 /* The hazard pass on the listed tiles: hazard (max thickness, arrival) per
  * texel, -1 for never reached; a thickness above prm->hazard_threshold sets
  * an unset arrival to t. */

@@ -15,21 +15,27 @@ static lf_result ensure_surface(lf_sim *sim)
     if (sim->surface.image)
         return LF_SUCCESS;
     lf_context *ctx = sim->ctx;
-    lf_result res = lf_image_create(ctx, sim->params.tnx, sim->params.tny, VK_FORMAT_R32G32B32A32_SFLOAT,
-                                    VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+    const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    lf_result res = lf_image_create(ctx, sim->params.tnx, sim->params.tny, VK_FORMAT_R32G32B32A32_SFLOAT, usage,
                                     VK_IMAGE_LAYOUT_GENERAL, &sim->surface);
     if (res)
         return res;
+    if ((res = lf_image_create(ctx, sim->params.tnx, sim->params.tny, VK_FORMAT_R32G32B32A32_SFLOAT, usage, VK_IMAGE_LAYOUT_GENERAL,
+                               &sim->flow)))
+        goto fail;
     for (int i = 0; i < LF_PASS_COUNT; i++)
         if (lf_pass_table[i].enable == LF_ON_DRAWN && (res = lf_sim_create_pipeline(sim, (lf_pass_id)i)))
             goto fail;
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = sim->dpool,
                                         .descriptorSetCount = 1, .pSetLayouts = &sim->surface_dsl };
     VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &dai, &sim->surface_set));
-    VkDescriptorImageInfo ii = { .imageView = sim->surface.view, .imageLayout = VK_IMAGE_LAYOUT_GENERAL };
-    VkWriteDescriptorSet w = { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = sim->surface_set, .dstBinding = 0,
-                               .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii };
-    ctx->vk.vkUpdateDescriptorSets(ctx->device, 1, &w, 0, NULL);
+    VkDescriptorImageInfo ii[2] = { { .imageView = sim->surface.view, .imageLayout = VK_IMAGE_LAYOUT_GENERAL },
+                                    { .imageView = sim->flow.view, .imageLayout = VK_IMAGE_LAYOUT_GENERAL } };
+    VkWriteDescriptorSet w[2];
+    for (uint32_t i = 0; i < 2; i++)
+        w[i] = (VkWriteDescriptorSet){ .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = sim->surface_set, .dstBinding = i,
+                                       .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii[i] };
+    ctx->vk.vkUpdateDescriptorSets(ctx->device, 2, w, 0, NULL);
     /* The image starts undefined: list every tile once (as "was active") so
      * the first rebuild writes it all; later ones touch the lava's tiles. */
     VkCommandBuffer cmd;
@@ -42,6 +48,7 @@ static lf_result ensure_surface(lf_sim *sim)
         goto fail;
     return LF_SUCCESS;
 fail:
+    lf_image_destroy(ctx, &sim->flow);
     lf_image_destroy(ctx, &sim->surface);
     return res;
 }
@@ -87,6 +94,8 @@ lf_result lf_sim_surface(lf_sim *sim, lf_surface_info *out)
         .width = sim->params.tnx,
         .height = sim->params.tny,
         .cell_m = sim->terrain.cell_m,
+        .flow_image = (uint64_t)(uintptr_t)sim->flow.image,
+        .flow_view = (uint64_t)(uintptr_t)sim->flow.view,
     };
     return LF_SUCCESS;
 }
@@ -118,6 +127,8 @@ lf_result lf_sim_view_get(lf_sim *sim, lf_sim_view *out)
         .nx = sim->params.tnx,
         .ny = sim->params.tny,
         .surface = sim->surface.view,
+        .flow = sim->flow.view,
+        .clock_offset = offsetof(SimState, t),
         .particles = { lf_sim_binding_buffer(sim, LF_B_P_IN, 0)->buf, lf_sim_binding_buffer(sim, LF_B_P_IN, 1)->buf },
         .draw = sim->buf[LF_B_STATE].buf,
         .draw_offset = offsetof(SimState, draw),

@@ -476,18 +476,20 @@ static lf_result create_pipelines(lf_sim *sim)
     VkDescriptorSetLayoutCreateInfo dli = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                             .bindingCount = LF_NUM_BINDINGS, .pBindings = b };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dli, NULL, &sim->dsl));
-    /* set 1: the surface image, bound only by the surface pass (src/sim/frame.c) */
-    VkDescriptorSetLayoutBinding sb = { .binding = 0, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-                                        .descriptorCount = 1, .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT };
+    /* set 1: the surface and flow images, bound only by the surface pass (src/sim/frame.c) */
+    VkDescriptorSetLayoutBinding sb[2];
+    for (uint32_t i = 0; i < 2; i++)
+        sb[i] = (VkDescriptorSetLayoutBinding){ .binding = i, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+                                                .descriptorCount = 1, .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT };
     VkDescriptorSetLayoutCreateInfo sli = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                            .bindingCount = 1, .pBindings = &sb };
+                                            .bindingCount = 2, .pBindings = sb };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &sim->surface_dsl));
     VkDescriptorSetLayout set_layouts[2] = { sim->dsl, sim->surface_dsl };
     VkPushConstantRange pcr = { VK_SHADER_STAGE_COMPUTE_BIT, 0, 8 };
     VkPipelineLayoutCreateInfo pli = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 2,
                                        .pSetLayouts = set_layouts, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
     VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &pli, NULL, &sim->layout));
-    VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * LF_NUM_BINDINGS }, { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1 } };
+    VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * LF_NUM_BINDINGS }, { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 } };
     VkDescriptorPoolCreateInfo dpi = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
                                        .poolSizeCount = 2, .pPoolSizes = ps };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &dpi, NULL, &sim->dpool));
@@ -627,6 +629,7 @@ static lf_result init_device_state(lf_sim *sim)
         sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_DEPOSIT].buf, 0, VK_WHOLE_SIZE, 0);
     /* the field is written on active tiles only: zero elsewhere from the start */
     sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_FIELD].buf, 0, VK_WHOLE_SIZE, 0);
+    sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_FLOW].buf, 0, VK_WHOLE_SIZE, 0);
     /* hazard fields: -1.0f (never reached) in both the maximum and the arrival */
     if (sim->params.hazard)
         sim->ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_HAZARD].buf, 0, VK_WHOLE_SIZE, 0xbf800000u);
@@ -716,6 +719,7 @@ void lf_sim_destroy(lf_sim **psim)
         if (sim->surface_dsl)
             ctx->vk.vkDestroyDescriptorSetLayout(ctx->device, sim->surface_dsl, NULL);
         lf_image_destroy(ctx, &sim->surface);
+        lf_image_destroy(ctx, &sim->flow);
         for (int b = 0; b < LF_NUM_BINDINGS; b++)
             lf_buffer_destroy(ctx, &sim->buf[b]);
         lf_buffer_destroy(ctx, &sim->staging);
@@ -1178,6 +1182,9 @@ uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_t max)
     if (sim->surface.image) { /* only once the scene is drawn */
         if (out && n < max)
             out[n] = (lf_buffer_report){ "surface_image", (uint64_t)sim->params.tnx * sim->params.tny * 16 };
+        n++;
+        if (out && n < max)
+            out[n] = (lf_buffer_report){ "flow_image", (uint64_t)sim->params.tnx * sim->params.tny * 16 };
         n++;
     }
     return n;

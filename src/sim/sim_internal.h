@@ -38,9 +38,10 @@ struct lf_sim {
     VkPipeline pipe[LF_PASS_COUNT];
     VkDescriptorPool dpool;
     VkDescriptorSet set[2];   /* set[s]: P_IN = buffer s, P_OUT = buffer 1 - s */
-    VkDescriptorSetLayout surface_dsl; /* set 1: the surface image (surface pass only) */
+    VkDescriptorSetLayout surface_dsl; /* set 1: the surface and flow images (surface pass only) */
     VkDescriptorSet surface_set;
     lf_image surface;         /* created on first use (src/sim/frame.c) */
+    lf_image flow;            /* the flow image, created with the surface image */
     lf_pass_call step[LF_MAX_STEP_CALLS]; /* one step, built from the effects (lf_sim_build_step) */
     int n_step;
     lf_pass_call bstep[LF_MAX_STEP_CALLS]; /* the batches' step: the implicit solve's iterations cut to imp_budget */

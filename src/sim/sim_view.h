@@ -12,9 +12,11 @@ typedef struct lf_sim_view {
     const lf_heightmap *terrain; /* the simulated terrain (NODATA filled), valid while the sim lives */
     uint32_t nx, ny;             /* surface image size in texels */
     VkImageView surface;         /* the surface image (lf_sim_surface), GENERAL layout */
+    VkImageView flow;            /* the flow image (lf_surface_info.flow_view), GENERAL layout */
     VkBuffer particles[2];       /* the two particle buffers: one holds the current, sorted particles */
     VkBuffer draw;               /* a VkDrawIndirectCommand, one vertex per particle */
     VkDeviceSize draw_offset;
+    VkDeviceSize clock_offset;   /* in the same buffer (the simulation's state): the simulated time, a float */
     bool thermal;                /* the thermal effect is on */
     float solidus_k, ambient_k;
 } lf_sim_view;

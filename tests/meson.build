@@ -7,6 +7,9 @@ test('kernels', executable('test_kernels', 'test_kernels.c', dependencies : lava
 # The renderer's black-body table and crust fraction (shaders/common/lf_colour.h)
 # against Planck's law integrated over the CIE 1931 colour-matching functions.
 test('colour', executable('test_colour', 'test_colour.c', dependencies : lavaflow_internal_dep), suite : 'unit')
+# The crust's flow map (shaders/common/lf_crust.h): a plate pattern carried by a
+# uniform flow moves by u dt (its cross-correlation peak), and not at all without one.
+test('crust', executable('test_crust', 'test_crust.c', dependencies : lavaflow_internal_dep), suite : 'unit')
 # One check per simulation pass against the CPU reference (check_passes
 # --list names them; --test-args='--filter NAME' runs one).
 test('gpu_passes', executable('check_passes', 'check_passes.c', dependencies : lavaflow_ref_dep),

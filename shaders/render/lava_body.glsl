@@ -3,12 +3,31 @@
  * coverage (render_common.glsl), antialiased over about a pixel, and thin
  * lava is translucent; `temperature`: black-body emission (lf_colour.h) where the
  * lava is molten, a crust of dark plates with glowing cracks as it cools
- * towards the solidus; `thickness`: an orange to deep red ramp, hill-shaded.
+ * towards the solidus, the plates carried by the flow (a flow map over the
+ * flow image's velocity and the simulated time: lf_crust.h);
+ * `thickness`: an orange to deep red ramp, hill-shaded.
  * With LAVA_EMIT, a second output carries the emitted light in linear sRGB,
  * unclamped (the HDR input of the glow pass: shaders/render/bloom.comp). */
 #include "render_common.glsl"
 #define LF_BB_UBO_BINDING 3 /* the black-body table (src/render/render.c) */
 #include "lf_colour.h"
+#include "lf_crust.h"
+
+/* the simulation's flow image: R, G the lava's velocity (m/s) */
+layout(set = 0, binding = 4, rgba32f) uniform readonly image2D flow_img;
+/* the simulation's state: its clock t is the time of the frame's surface */
+layout(std430, set = 0, binding = 5) readonly buffer SimStateBuf { SimState sim_state; };
+
+/* The flow image interpolated bilinearly at xy, as surf_bilinear. */
+vec2 flow_bilinear(vec2 xy)
+{
+    vec2 f = xy / pc.grid.x - 0.5;
+    vec2 i0 = floor(f), w = f - i0;
+    ivec2 t = ivec2(i0), hi = ivec2(pc.dims.xy) - 1;
+    vec2 a = imageLoad(flow_img, clamp(t, ivec2(0), hi)).xy, b = imageLoad(flow_img, clamp(t + ivec2(1, 0), ivec2(0), hi)).xy;
+    vec2 c = imageLoad(flow_img, clamp(t + ivec2(0, 1), ivec2(0), hi)).xy, d = imageLoad(flow_img, clamp(t + ivec2(1, 1), ivec2(0), hi)).xy;
+    return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+}
 
 layout(location = 0) in vec3 v_normal;
 layout(location = 1) in vec4 v_surf;
@@ -18,31 +37,6 @@ layout(location = 0) out vec4 o_colour;
 #if LAVA_EMIT
 layout(location = 1) out vec4 o_emit;
 #endif
-
-vec2 cell_hash(vec2 p)
-{
-    p = vec2(dot(p, vec2(127.1, 311.7)), dot(p, vec2(269.5, 183.3)));
-    return fract(sin(p) * 43758.5453);
-}
-
-/* Cellular (Worley) noise: F2 - F1, 0 on the borders between cells. */
-float plate_border(vec2 p)
-{
-    vec2 i0 = floor(p);
-    float f1 = 8.0, f2 = 8.0;
-    for (int j = -1; j <= 1; j++)
-        for (int i = -1; i <= 1; i++) {
-            vec2 c = i0 + vec2(i, j);
-            float d = length(c + cell_hash(c) - p);
-            if (d < f1) {
-                f2 = f1;
-                f1 = d;
-            } else if (d < f2) {
-                f2 = d;
-            }
-        }
-    return f2 - f1;
-}
 
 void main()
 {
@@ -61,12 +55,17 @@ void main()
     if (view == LF_RV_TEMPERATURE) {
         float T = l.y / max(h, 1e-6);
         float crust = lf_crust_fraction(T, pc.temps.x);
-        /* plates about 6 cells across (at least 3 m), fixed in the terrain's frame */
-        float e = plate_border(v_xy / max(6.0 * pc.grid.x, 3.0));
-        /* the cracks close as the crust fraction grows: none where it is 0, thin where it is 1 */
-        float crack_w = mix(0.6, 0.04, crust);
-        float ew = max(fwidth(e), 1e-4);
-        float plate = smoothstep(crack_w - ew, crack_w + ew, e) * smoothstep(0.0, 0.15, crust);
+        /* plates about 6 cells across (at least 3 m), carried by the flow;
+         * the cracks close as the crust fraction grows: none where it is 0,
+         * thin where it is 1; antialiased over the pixel's footprint in
+         * noise units (F2 - F1 changes by about 1 per unit) */
+        float plate_m = max(LF_CRUST_PLATE_CELLS * pc.grid.x, LF_CRUST_PLATE_MIN_M);
+        float aa = max(length(fwidth(v_xy)) / plate_m, 1e-4);
+        float plate = 0.0;
+        if (crust > 0.0) {
+            vec2 u = flow_bilinear(v_xy);
+            plate = lf_crust_plates(v_xy.x, v_xy.y, u.x, u.y, sim_state.t, plate_m, crust, aa);
+        }
         vec3 molten = lf_blackbody(T);
         /* plates: dark lit basalt, their surface a few hundred kelvin cooler than the melt */
         vec3 rock = vec3(0.035, 0.030, 0.028) * shade * 1.6 + lf_blackbody(T - 250.0);

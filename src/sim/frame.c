@@ -128,7 +128,7 @@ lf_result lf_sim_view_get(lf_sim *sim, lf_sim_view *out)
         .ny = sim->params.tny,
         .surface = sim->surface.view,
         .flow = sim->flow.view,
-        .clock_offset = offsetof(SimState, t),
+        .state = sim->buf[LF_B_STATE].buf,
         .particles = { lf_sim_binding_buffer(sim, LF_B_P_IN, 0)->buf, lf_sim_binding_buffer(sim, LF_B_P_IN, 1)->buf },
         .draw = sim->buf[LF_B_STATE].buf,
         .draw_offset = offsetof(SimState, draw),

@@ -16,7 +16,7 @@ typedef struct lf_sim_view {
     VkBuffer particles[2];       /* the two particle buffers: one holds the current, sorted particles */
     VkBuffer draw;               /* a VkDrawIndirectCommand, one vertex per particle */
     VkDeviceSize draw_offset;
-    VkDeviceSize clock_offset;   /* in the same buffer (the simulation's state): the simulated time, a float */
+    VkBuffer state;              /* the simulation's SimState (its clock t), a storage buffer */
     bool thermal;                /* the thermal effect is on */
     float solidus_k, ambient_k;
 } lf_sim_view;

@@ -1,0 +1,139 @@
+/*
+ * The crust's flow map (shaders/common/lf_crust.h, the function the lava
+ * shader evaluates per pixel), on the CPU, against the closed form of a
+ * pattern carried by a uniform flow:
+ *
+ * 1. the two layers' cross-fade weights sum to 1 at every time, and a
+ *    layer's weight is 0 where its phase wraps;
+ * 2. between two times with no wrap in either layer, each layer of the
+ *    plate pattern under a uniform velocity u is the earlier one shifted
+ *    by u dt: the peak of the two patterns' normalised cross-correlation
+ *    lies within half a texel of u dt (more than a texel from 0, where a
+ *    pattern fixed in the terrain's frame would peak);
+ * 3. with u = 0 the pattern does not change at all;
+ * 4. across a layer's wrap the pattern changes no more than the flow
+ *    moves it anyway (the wrapping layer has weight 0 there): no jump.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "testutil.h"
+#include "lf_crust.h"
+
+#define CELL_M 1.0f     /* the terrain cell the renderer would have */
+#define STEP_M 0.25f    /* sample spacing */
+#define N 256           /* samples per side: a 64 m square */
+#define MAX_SHIFT 20    /* searched shifts, samples each way (5 m) */
+
+static float plate_m(void) { return fmaxf((float)LF_CRUST_PLATE_CELLS * CELL_M, (float)LF_CRUST_PLATE_MIN_M); }
+
+static void pattern(float ux, float uy, float t, float *out)
+{
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < N; i++)
+            out[j * N + i] = lf_crust_plates(100.0f + i * STEP_M, 50.0f + j * STEP_M, ux, uy, t, plate_m(), 0.8f, 0.03f);
+}
+
+/* The shift (in samples) at which b matches a shifted: argmax over s of
+ * the normalised correlation of a(x) with b(x + s). */
+static double best_shift(const float *a, const float *b, int *sx, int *sy)
+{
+    double best = -2;
+    for (int dy = -MAX_SHIFT; dy <= MAX_SHIFT; dy++)
+        for (int dx = -MAX_SHIFT; dx <= MAX_SHIFT; dx++) {
+            double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+            int n = 0;
+            for (int j = MAX_SHIFT; j < N - MAX_SHIFT; j++)
+                for (int i = MAX_SHIFT; i < N - MAX_SHIFT; i++) {
+                    double x = a[j * N + i], y = b[(j + dy) * N + i + dx];
+                    sa += x, sb += y, saa += x * x, sbb += y * y, sab += x * y;
+                    n++;
+                }
+            double cov = sab / n - (sa / n) * (sb / n);
+            double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
+            double c = cov / sqrt(fmax(va * vb, 1e-30));
+            if (c > best) {
+                best = c;
+                *sx = dx;
+                *sy = dy;
+            }
+        }
+    return best;
+}
+
+int main(void)
+{
+    const double T = LF_CRUST_FLOW_PERIOD_S;
+
+    /* 1. the weights */
+    double worst_sum = 0;
+    for (double t = 0; t < 3 * T; t += T / 97) {
+        float w0 = lf_flow_weight(lf_flow_phase((float)t, 0)), w1 = lf_flow_weight(lf_flow_phase((float)t, 1));
+        worst_sum = fmax(worst_sum, fabs(w0 + w1 - 1.0));
+    }
+    REQUIRE(worst_sum < 1e-5);
+    REQUIRE_FEQ(lf_flow_weight(lf_flow_phase((float)T, 0)), 0.0, 1e-6);
+    REQUIRE_FEQ(lf_flow_weight(lf_flow_phase((float)(1.5 * T), 1)), 0.0, 1e-6);
+    REQUIRE_FEQ(lf_flow_weight(lf_flow_phase((float)(1.5 * T), 0)), 1.0, 1e-6);
+
+    float *a = malloc(sizeof(float) * N * N), *b = malloc(sizeof(float) * N * N);
+    REQUIRE(a && b);
+    if (!a || !b)
+        return TEST_SUMMARY();
+
+    /* 2. a uniform flow: t1 and t2 in (0, T/2), where neither layer wraps,
+     * either side of T/4, where the weights are equal: each layer moves by
+     * u dt, and the layers' weights (0.4, 0.6) and (0.6, 0.4) keep the
+     * match of each layer with itself the strongest */
+    const float ux = 1.8f, uy = -1.0f, t1 = (float)(0.2 * T), t2 = (float)(0.3 * T);
+    pattern(ux, uy, t1, a);
+    pattern(ux, uy, t2, b);
+    double on = 0;
+    for (int k = 0; k < N * N; k++)
+        on += a[k] > 0.5f;
+    REQUIRE(on > 0.3 * N * N && on < 0.95 * N * N); /* plates and cracks both there */
+    int sx = 0, sy = 0;
+    double c = best_shift(a, b, &sx, &sy);
+    double want_x = ux * (t2 - t1), want_y = uy * (t2 - t1);
+    double err = hypot(sx * STEP_M - want_x, sy * STEP_M - want_y);
+    printf("uniform flow u = (%.2f, %.2f) m/s, dt = %.2f s: correlation peak at (%.2f, %.2f) m (u dt = (%.2f, %.2f) m), "
+           "error %.3f m, peak %.3f\n", ux, uy, t2 - t1, sx * STEP_M, sy * STEP_M, want_x, want_y, err, c);
+    REQUIRE(err <= 0.5 * CELL_M);
+    REQUIRE(c > 0.8);
+    REQUIRE(hypot(want_x, want_y) > CELL_M); /* a pattern that stayed put would fail */
+
+    /* 3. no flow: nothing moves */
+    pattern(0, 0, t1, a);
+    pattern(0, 0, t2, b);
+    double dmax = 0;
+    for (int k = 0; k < N * N; k++)
+        dmax = fmax(dmax, fabs((double)a[k] - b[k]));
+    c = best_shift(a, b, &sx, &sy);
+    printf("no flow: peak at (%d, %d) samples, largest change %.2g\n", sx, sy, dmax);
+    REQUIRE(sx == 0 && sy == 0);
+    REQUIRE(dmax < 1e-5);
+
+    /* 4. across layer 1's wrap at T/2 and layer 0's at T: no larger a change
+     * than the flow's own over the same 2 ms away from any wrap (a layer
+     * that restarted at full weight would change the cover by up to 1) */
+    const float eps = 1e-3f;
+    pattern(ux, uy, (float)(0.25 * T) - eps, a);
+    pattern(ux, uy, (float)(0.25 * T) + eps, b);
+    double dref = 0;
+    for (int k = 0; k < N * N; k++)
+        dref = fmax(dref, fabs((double)a[k] - b[k]));
+    printf("at t = %.1f s: largest change %.3g over %.0f ms\n", 0.25 * T, dref, 2e3 * eps);
+    for (int w = 1; w <= 2; w++) {
+        float tw = (float)(0.5 * T * w);
+        pattern(ux, uy, tw - eps, a);
+        pattern(ux, uy, tw + eps, b);
+        dmax = 0;
+        for (int k = 0; k < N * N; k++)
+            dmax = fmax(dmax, fabs((double)a[k] - b[k]));
+        printf("across the wrap at t = %.1f s: largest change %.3g over %.0f ms\n", tw, dmax, 2e3 * eps);
+        REQUIRE(dmax <= dref + 0.01);
+    }
+    free(a);
+    free(b);
+    return TEST_SUMMARY();
+}

@@ -94,6 +94,11 @@ test('effects', executable('test_effects', 'test_effects.c', dependencies : lava
 # The drop-in path as a game uses it: its own device and render loop; checks
 # its frame against the thickness grid and the validation layers.
 test('example_host', example_host_exe, args : ['--frames', '40'], suite : 'gpu', env : test_env, timeout : 300)
+# The same host recording lavaflow's own renderer, glow (bloom, tone map) on and
+# switched off by the host: the glow only brightens, and the switch takes effect.
+test('example_host_glow', example_host_exe, args : ['--frames', '40', '--look', 'lavaflow'], suite : 'gpu', env : test_env, timeout : 300)
+test('example_host_no_glow', example_host_exe, args : ['--frames', '40', '--look', 'lavaflow', '--no-glow'], suite : 'gpu',
+     env : test_env, timeout : 300)
 if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif

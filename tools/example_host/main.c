@@ -8,12 +8,20 @@
  * surface image in its own fragment shader, submits and waits on its own
  * fence. Run headless on any Vulkan 1.3 device (lavapipe in CI):
  *
- *   lavaflow-example-host [--frames N] [--validation] [SCENE.ini]
+ *   lavaflow-example-host [--frames N] [--look host|lavaflow] [--no-glow] [--validation] [SCENE.ini]
  *
- * With no scene it builds one in code (a vent on a tilted plane). At the end
- * it checks its own last frame against lavaflow's thickness grid read back
- * through the API, pixel by pixel, and prints one summary line; the exit
- * status is 1 on a mismatch or any validation message.
+ * With no scene it builds one in code (a vent on a tilted plane). With
+ * `--look host` (the default) it checks its own last frame against
+ * lavaflow's thickness grid read back through the API, pixel by pixel.
+ * With `--look lavaflow` each frame is lavaflow's built-in look instead,
+ * recorded by lf_renderer_record into the same command buffer and target:
+ * the black-body lava, its crust and, in a thermal scene, the glow (bloom
+ * and tone map), which the host switches off with `--no-glow`
+ * (lf_render_desc.no_glow). It then renders the last state again with and
+ * without the glow and checks that the glow only brightens, brightens the
+ * lava's surroundings, and that the loop's frames used the chosen setting.
+ * It prints one summary line; the exit status is 1 on a failed check or
+ * any validation message.
  */
 #include <math.h>
 #include <stdio.h>
@@ -246,9 +254,19 @@ static void image_barrier(VkCommandBuffer cmd, VkImage img, VkImageLayout from, 
     vkCmdPipelineBarrier2(cmd, &di);
 }
 
-/* One frame: lavaflow's compute, then the host's pass sampling the surface,
- * then a copy of the frame for the check. */
-static void host_frame(host *h, lf_sim *sim, uint32_t w, uint32_t hgt, const float push[4], double advance_s)
+static void host_pass(host *h, uint32_t w, uint32_t hgt, const float push[4]);
+
+/* lavaflow's own look (--look lavaflow): its renderer and what to draw. */
+typedef struct builtin_look {
+    lf_renderer *renderer;
+    lf_render_desc desc;
+} builtin_look;
+
+/* One frame: lavaflow's compute (unless advance_s < 0: the same state
+ * again), then the host's pass sampling the surface or, with look, lavaflow's
+ * renderer into the same target, then a copy of the frame for the check. */
+static void host_frame(host *h, lf_sim *sim, uint32_t w, uint32_t hgt, const float push[4], double advance_s,
+                       const builtin_look *look)
 {
     CHECK(vkResetCommandBuffer(h->cmd, 0));
     VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
@@ -256,11 +274,45 @@ static void host_frame(host *h, lf_sim *sim, uint32_t w, uint32_t hgt, const flo
     CHECK(vkBeginCommandBuffer(h->cmd, &bi));
     /* 1. lavaflow records its sub-steps and the surface rebuild, with the
      *    barriers that make the image readable by our fragment shader. */
-    if (lf_sim_record_frame(sim, h->cmd, &(lf_frame_desc){ .advance_s = advance_s, .max_steps = 32 }) != LF_SUCCESS) {
+    if (advance_s >= 0 && lf_sim_record_frame(sim, h->cmd, &(lf_frame_desc){ .advance_s = advance_s, .max_steps = 32 }) != LF_SUCCESS) {
         fprintf(stderr, "example-host: lf_sim_record_frame failed\n");
         exit(1);
     }
-    /* 2. the host's own render pass */
+    if (look) {
+        /* 2'. lavaflow's renderer into our target, in our command buffer: the
+         *     surface is fresh (no second rebuild); with the glow, its own
+         *     float images, bloom and tone map, then the target left ready
+         *     for our copy. */
+        lf_render_target t = { .image = (uint64_t)(uintptr_t)h->target, .view = (uint64_t)(uintptr_t)h->target_view,
+                               .width = w, .height = hgt, .old_layout = VK_IMAGE_LAYOUT_UNDEFINED,
+                               .new_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL };
+        if (lf_renderer_record(look->renderer, h->cmd, &t, &look->desc) != LF_SUCCESS) {
+            fprintf(stderr, "example-host: lf_renderer_record failed\n");
+            exit(1);
+        }
+    } else {
+        host_pass(h, w, hgt, push);
+    }
+    /* 3. read the frame back (a game would present it instead) */
+    VkBufferImageCopy region = { .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .imageExtent = { w, hgt, 1 } };
+    vkCmdCopyImageToBuffer(h->cmd, h->target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, h->readback, 1, &region);
+    VkMemoryBarrier2 mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER_2, .srcStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT,
+                            .srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT, .dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT,
+                            .dstAccessMask = VK_ACCESS_2_HOST_READ_BIT };
+    vkCmdPipelineBarrier2(h->cmd, &(VkDependencyInfo){ .sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO, .memoryBarrierCount = 1,
+                                                       .pMemoryBarriers = &mb });
+    CHECK(vkEndCommandBuffer(h->cmd));
+    /* 4. the host submits and synchronises */
+    VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &h->cmd };
+    CHECK(vkResetFences(h->device, 1, &h->fence));
+    CHECK(vkQueueSubmit(h->queue, 1, &si, h->fence));
+    CHECK(vkWaitForFences(h->device, 1, &h->fence, VK_TRUE, UINT64_MAX));
+}
+
+/* 2. the host's own render pass, sampling the surface image; the target is
+ *    left in TRANSFER_SRC_OPTIMAL for the copy. */
+static void host_pass(host *h, uint32_t w, uint32_t hgt, const float push[4])
+{
     image_barrier(h->cmd, h->target, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                   VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                   VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
@@ -277,23 +329,9 @@ static void host_frame(host *h, lf_sim *sim, uint32_t w, uint32_t hgt, const flo
     vkCmdSetScissor(h->cmd, 0, 1, &(VkRect2D){ { 0, 0 }, { w, hgt } });
     vkCmdDraw(h->cmd, 3, 1, 0, 0);
     vkCmdEndRendering(h->cmd);
-    /* 3. read the frame back (a game would present it instead) */
     image_barrier(h->cmd, h->target, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                   VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
                   VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
-    VkBufferImageCopy region = { .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .imageExtent = { w, hgt, 1 } };
-    vkCmdCopyImageToBuffer(h->cmd, h->target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, h->readback, 1, &region);
-    VkMemoryBarrier2 mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER_2, .srcStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT,
-                            .srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT, .dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT,
-                            .dstAccessMask = VK_ACCESS_2_HOST_READ_BIT };
-    vkCmdPipelineBarrier2(h->cmd, &(VkDependencyInfo){ .sType = VK_STRUCTURE_TYPE_DEPENDENCY_INFO, .memoryBarrierCount = 1,
-                                                       .pMemoryBarriers = &mb });
-    CHECK(vkEndCommandBuffer(h->cmd));
-    /* 4. the host submits and synchronises */
-    VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &h->cmd };
-    CHECK(vkResetFences(h->device, 1, &h->fence));
-    CHECK(vkQueueSubmit(h->queue, 1, &si, h->fence));
-    CHECK(vkWaitForFences(h->device, 1, &h->fence, VK_TRUE, UINT64_MAX));
 }
 
 static void host_destroy(host *h)
@@ -333,11 +371,61 @@ static void builtin_scene(lf_scene *sc)
     sc->vents[0] = (lf_vent_desc){ .x_m = 40, .y_m = 35, .radius_m = 3, .rate_m3s = 2, .stop_s = INFINITY, .temperature_k = 1420 };
 }
 
+/* --look lavaflow: the last state again with the glow and without it. The
+ * tone map 1 - (1 - c) e^-g never darkens (a unit of rounding aside: the
+ * glow path keeps the colour in half floats), the glow brightens the pixels
+ * around hot lava, and the loop's last frame is the render with the chosen
+ * setting, byte for byte. Then the shut-down, as in main. */
+static int check_builtin(host *h, lf_sim *sim, lf_heightmap *terrain, lf_context *ctx, builtin_look *look, uint32_t w, uint32_t hgt,
+                         const lf_stats *st, bool clock_ok)
+{
+    size_t n = (size_t)w * hgt * 4;
+    uint8_t *last = malloc(n), *glow = malloc(n), *plain = malloc(n);
+    if (!last || !glow || !plain) {
+        fprintf(stderr, "example-host: out of memory\n");
+        return 1;
+    }
+    memcpy(last, h->readback_map, n);
+    bool chosen = look->desc.no_glow;
+    look->desc.no_glow = false;
+    host_frame(h, sim, w, hgt, NULL, -1, look);
+    memcpy(glow, h->readback_map, n);
+    look->desc.no_glow = true;
+    host_frame(h, sim, w, hgt, NULL, -1, look);
+    memcpy(plain, h->readback_map, n);
+    unsigned darker = 0, brighter = 0, lava = 0;
+    for (size_t p = 0; p < n; p += 4) {
+        for (int c = 0; c < 3; c++)
+            darker += glow[p + c] + 1 < plain[p + c];
+        brighter += glow[p] >= plain[p] + 8;
+        lava += plain[p] > plain[p + 1] + 40; /* orange to red: the lava itself */
+    }
+    bool same = memcmp(last, chosen ? plain : glow, n) == 0;
+    free(last);
+    free(glow);
+    free(plain);
+    lf_renderer_destroy(&look->renderer);
+    printf("example-host: lavaflow's look, %s: t = %.3f s, %u particles, %u lava pixels, %u pixels brighter with the glow, "
+           "%u darker, last frame %s the %s render, %u validation messages\n", chosen ? "no glow" : "glow", st->t_s, st->particles,
+           lava, brighter, darker, same ? "equals" : "differs from", chosen ? "no-glow" : "glow", validation_messages);
+    lf_sim_destroy(&sim);
+    lf_context_destroy(&ctx);
+    lf_heightmap_free(terrain);
+    host_destroy(h);
+    bool ok = lava > 0 && brighter > 0 && darker == 0 && same && clock_ok && validation_messages == 0;
+    if (!ok)
+        fprintf(stderr, "example-host: FAILED (%s)\n", lava == 0 ? "no lava" : brighter == 0 ? "the glow brightened nothing"
+                                                      : darker ? "the glow darkened pixels" : !same ? "the loop ignored --no-glow"
+                                                      : !clock_ok ? "simulated time is off" : "validation messages");
+    return ok ? 0 : 1;
+}
+
 int main(int argc, char **argv)
 {
     int frames = 60;
     bool validation = getenv("LAVAFLOW_VALIDATION") && strcmp(getenv("LAVAFLOW_VALIDATION"), "0") != 0;
     const char *scene_path = NULL;
+    bool builtin = false, no_glow = false;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--frames") && i + 1 < argc) {
             char *end;
@@ -347,10 +435,19 @@ int main(int argc, char **argv)
                 return 1;
             }
             frames = (int)v;
+        } else if (!strcmp(argv[i], "--look") && i + 1 < argc) {
+            i++;
+            if (strcmp(argv[i], "host") && strcmp(argv[i], "lavaflow")) {
+                fprintf(stderr, "example-host: --look: expected host or lavaflow, got '%s'\n", argv[i]);
+                return 1;
+            }
+            builtin = !strcmp(argv[i], "lavaflow");
+        } else if (!strcmp(argv[i], "--no-glow")) {
+            no_glow = true;
         } else if (!strcmp(argv[i], "--validation")) {
             validation = true;
         } else if (argv[i][0] == '-') {
-            fprintf(stderr, "usage: lavaflow-example-host [--frames N] [--validation] [SCENE.ini]\n");
+            fprintf(stderr, "usage: lavaflow-example-host [--frames N] [--look host|lavaflow] [--no-glow] [--validation] [SCENE.ini]\n");
             return 1;
         } else {
             scene_path = argv[i];
@@ -376,7 +473,8 @@ int main(int argc, char **argv)
     host_create_device(&h, validation);
     /* Hand our objects to lavaflow: it creates no instance, device or queue. */
     lf_vulkan_import imp = { .instance = h.instance, .physical_device = h.phys, .device = h.device, .queue_family = h.family,
-                             .queue_index = 0, .get_instance_proc_addr = (void *)vkGetInstanceProcAddr };
+                             .queue_index = 0, .get_instance_proc_addr = (void *)vkGetInstanceProcAddr,
+                             .dynamic_rendering = true /* we enabled it: lavaflow's renderer (--look lavaflow) needs it */ };
     lf_context *ctx = NULL;
     lf_sim *sim = NULL;
     lf_surface_info surf;
@@ -394,11 +492,27 @@ int main(int argc, char **argv)
         zmax = fmaxf(zmax, terrain.z[k]);
     }
     const float push[4] = { zmin, zmax, (float)hgt, 0 };
+    builtin_look look = { .desc = { .view = LF_VIEW_AUTO, .no_glow = no_glow } };
+    if (builtin) {
+        if (lf_renderer_create(&(lf_renderer_desc){ .sim = sim }, &look.renderer)) {
+            fprintf(stderr, "example-host: lf_renderer_create failed\n");
+            return 1;
+        }
+        lf_camera_frame_terrain(sim, &look.desc.camera);
+        if (scene.n_vents > 0) { /* closer: the first vent from the south-east, where the lava is */
+            int i = (int)(scene.vents[0].x_m / terrain.cell_m), j = (int)(scene.vents[0].y_m / terrain.cell_m);
+            i = i < 0 ? 0 : i >= terrain.nx ? terrain.nx - 1 : i;
+            j = j < 0 ? 0 : j >= terrain.ny ? terrain.ny - 1 : j;
+            float z = terrain.z[(size_t)j * terrain.nx + i];
+            look.desc.camera = (lf_camera){ .target_m = { scene.vents[0].x_m, scene.vents[0].y_m, isnan(z) ? zmin : z },
+                                            .yaw_deg = -45, .pitch_deg = 50, .distance_m = 80 };
+        }
+    }
 
     /* The render loop: 60 frames a second of game time, the lava 60x faster. */
     const double advance_s = 60.0 / 60.0;
     for (int f = 0; f < frames; f++) {
-        host_frame(&h, sim, w, hgt, push, advance_s);
+        host_frame(&h, sim, w, hgt, push, advance_s, builtin ? &look : NULL);
         if ((f + 1) % 20 == 0 || f + 1 == frames) {
             lf_stats st;
             lf_sim_poll(sim, &st); /* counters as of the frame our fence just saw */
@@ -406,10 +520,15 @@ int main(int argc, char **argv)
         }
     }
 
-    /* The check: our last frame, pixel by pixel, against the thickness grid
-     * lavaflow reads back through its own API. */
     lf_stats st;
     lf_sim_poll(sim, &st);
+    double expect_t = frames * advance_s;
+    bool clock_ok = fabs(st.t_s - expect_t) <= 1e-3 * expect_t + 1e-3;
+    if (builtin)
+        return check_builtin(&h, sim, &terrain, ctx, &look, w, hgt, &st, clock_ok);
+
+    /* The check: our last frame, pixel by pixel, against the thickness grid
+     * lavaflow reads back through its own API. */
     float *thick = malloc(sizeof(float) * w * hgt);
     if (!thick || lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick)) {
         fprintf(stderr, "example-host: lf_sim_read_field failed\n");
@@ -426,8 +545,6 @@ int main(int argc, char **argv)
             mismatch += red != has;
         }
     free(thick);
-    double expect_t = frames * advance_s;
-    bool clock_ok = fabs(st.t_s - expect_t) <= 1e-3 * expect_t + 1e-3;
     unsigned vmsg = validation_messages;
     printf("example-host: %d frames, t = %.3f s (expected %.3f), %u particles, %u lava texels, %u mismatched pixels, "
            "%u validation messages\n", frames, st.t_s, expect_t, st.particles, lava, mismatch, vmsg);

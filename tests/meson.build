@@ -106,6 +106,10 @@ test('render', executable('test_render', 'test_render.c', dependencies : lavaflo
 # The lava's edge against the bilinear coverage contour, cooled rock against the
 # terrain before the flow.
 test('look', executable('test_look', 'test_look.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+# The crust moves with the flow in a rendered frame: a uniform sheet's two frames,
+# 0.8 s apart, correlate best at u dt; without flow they are identical.
+test('crust_render', executable('test_crust_render', 'test_crust_render.c', dependencies : lavaflow_internal_dep), suite : 'gpu',
+     env : test_env, timeout : 300)
 test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The pass table's read/write lists against the shaders' source.
 test('passes', executable('test_passes', 'test_passes.c', dependencies : lavaflow_internal_dep),

@@ -6,7 +6,11 @@
  * projected centres of texels well inside the lava must be lava-coloured, and
  * no pixel farther than a projected cell (plus a few pixels) from every lava
  * texel may be. The particle view is checked the same way against the
- * particles read back, the HUD by its pixels, picking by a round trip.
+ * particles read back, the HUD by its pixels, picking by a round trip. A map
+ * overlay (left half 1, right half 0, a block without values) over a flat
+ * terrain seen from above is checked pixel by pixel against the colours the
+ * documented ramp, opacity and hill shading give on the CPU, and the HUD's
+ * legend cells against the ramp's end colours.
  */
 #include <stdint.h>
 #include <string.h>
@@ -127,6 +131,101 @@ static void check_lava(lf_renderer *r, const lf_camera *cam, lf_view view, const
     }
 }
 
+/* The documented overlay (docs/FORMATS.md, "render-map"): ramp ends, opacity;
+ * the flat terrain's colour (the lowest palette entry) and its hill shading
+ * (the sun 60 degrees up: 0.35 + 0.65 sin 60). */
+static const double RAMP0[3] = { 1.00, 0.95, 0.60 }, RAMP1[3] = { 0.50, 0.00, 0.15 };
+static const double OPACITY = 0.85, FLAT[3] = { 0.30, 0.42, 0.24 };
+
+static bool near_rgb(const uint8_t *p, const double want[3], double shade)
+{
+    for (int k = 0; k < 3; k++)
+        if (fabs(p[k] - want[k] * shade * 255.0) > 2.0)
+            return false;
+    return true;
+}
+
+static void check_overlay(lf_context *ctx)
+{
+    static lf_scene sc;
+    char err[512];
+    const char *ov[] = { "terrain.source=flat", "terrain.size_m=40 30", "terrain.cell_m=1", "vent.x_m=5", "vent.y_m=5",
+                         "vent.rate_m3s=0" };
+    REQUIRE(lf_scene_load(&sc, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) == LF_SUCCESS);
+    lf_heightmap hm;
+    REQUIRE(lf_terrain_build(&sc.terrain, &hm, err, sizeof err) == LF_SUCCESS);
+    lf_sim *sim = NULL;
+    lf_renderer *r = NULL;
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS);
+    if (sim)
+        REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = sim }, &r) == LF_SUCCESS);
+    if (!r) {
+        lf_sim_destroy(&sim);
+        lf_heightmap_free(&hm);
+        return;
+    }
+    int nx = hm.nx, ny = hm.ny;
+    float *map = malloc(sizeof(float) * nx * ny);
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++)
+            map[j * nx + i] = i < nx / 2 ? (j >= 2 * ny / 3 && i < nx / 4 ? NAN : 1.0f) : 0.0f;
+    /* refused: another size, a value outside [0, 1]; nothing changes */
+    REQUIRE(lf_renderer_set_overlay(r, map, nx - 1, ny) == LF_ERROR_INVALID_ARGUMENT);
+    map[7] = 1.5f;
+    REQUIRE(lf_renderer_set_overlay(r, map, nx, ny) == LF_ERROR_INVALID_ARGUMENT);
+    map[7] = 1.0f;
+    REQUIRE(lf_renderer_set_overlay(r, map, nx, ny) == LF_SUCCESS);
+
+    lf_camera cam = { .target_m = { 20, 15, 0 }, .yaw_deg = -90, .pitch_deg = 89.9, .distance_m = 40, .fov_y_deg = 45 };
+    float m[16];
+    lf_camera_matrix(&cam, (double)W / H, m);
+    static uint8_t img[W * H * 4];
+    const double shade = 0.35 + 0.65 * sin(60.0 * M_PI / 180.0);
+    double lit[3];
+    for (int k = 0; k < 3; k++)
+        lit[k] = (1 - OPACITY) * FLAT[k] + OPACITY * RAMP1[k];
+    for (int pass = 0; pass < 2; pass++) {
+        REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_THICKNESS }, W, H, img) ==
+                LF_SUCCESS);
+        int n_map = 0, n_bare = 0, bad = 0;
+        for (int j = 1; j + 1 < ny; j++)
+            for (int i = 1; i + 1 < nx; i++) {
+                if (abs(2 * i + 1 - nx) < 4 || (i < nx / 2 && abs(3 * j - 2 * ny) < 4) || (j >= 2 * ny / 3 && abs(4 * i + 2 - nx) < 5))
+                    continue; /* within a cell of an edge of the map or of the block without values */
+                double px, py;
+                if (!project(m, i + 0.5, j + 0.5, 0, &px, &py) || !pixel(img, px, py))
+                    continue;
+                float v = map[j * nx + i];
+                bool drawn = pass == 0 && v > 0;
+                const uint8_t *q = pixel(img, px, py);
+                if (!near_rgb(q, drawn ? lit : FLAT, shade)) {
+                    if (bad++ < 5)
+                        fprintf(stderr, "overlay pass %d: cell %d,%d value %g: pixel %d %d %d\n", pass, i, j, v, q[0], q[1], q[2]);
+                }
+                drawn ? n_map++ : n_bare++;
+            }
+        fprintf(stderr, "overlay pass %d: %d map pixels, %d bare pixels, %d wrong\n", pass, n_map, n_bare, bad);
+        REQUIRE(bad == 0);
+        REQUIRE(n_bare > 300);
+        REQUIRE(pass == 1 || n_map > 300);
+        if (pass == 0) {
+            /* the legend: HUD cells 128 and 159 are the ramp's two ends, whole cells of 6 x 10 pixels */
+            REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .hud = "\x80\x9f" }, W, H, img) == LF_SUCCESS);
+            int ends = 0;
+            for (int y = 12; y < 22; y++)
+                for (int x = 12; x < 24; x++)
+                    ends += near_rgb(img + 4 * (y * W + x), x < 18 ? RAMP0 : RAMP1, 1.0);
+            fprintf(stderr, "legend: %d of 120 pixels at the ramp's ends\n", ends);
+            REQUIRE(ends == 120);
+            REQUIRE(lf_renderer_set_overlay(r, NULL, 0, 0) == LF_SUCCESS); /* removed: the terrain everywhere */
+        }
+    }
+    free(map);
+    lf_renderer_destroy(&r);
+    lf_sim_destroy(&sim);
+    lf_heightmap_free(&hm);
+}
+
 int main(void)
 {
     lf_context *ctx = NULL;
@@ -138,6 +237,8 @@ int main(void)
         return TEST_SUMMARY();
 
     REQUIRE(lf_renderer_create(NULL, NULL) == LF_ERROR_INVALID_ARGUMENT);
+    REQUIRE(lf_renderer_set_overlay(NULL, NULL, 0, 0) == LF_ERROR_INVALID_ARGUMENT);
+    check_overlay(ctx);
 
     /* an effusion on a gentle east-facing slope, off centre: the frame is not
      * symmetric, so a flipped or mirrored projection fails */

@@ -556,6 +556,17 @@ typedef struct lf_render_profile {
     double surface_ms, scene_ms, bloom_ms, final_ms;
 } lf_render_profile;
 LF_API void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out);
+/* A map drawn over the terrain: values[j * nx + i] for terrain cell (i, j),
+ * row 0 south like lf_heightmap, each in [0, 1] or NaN (no value). Cells
+ * above 0 are coloured by a ramp (pale yellow at 0, orange, red, dark
+ * crimson at 1; docs/FORMATS.md, "render-map") at 85 % opacity over the
+ * terrain colour, hill-shaded with it; cells at 0 or NaN show the terrain.
+ * The map is uploaded once to a device image the terrain shader samples.
+ * nx x ny must be the terrain's size; a value outside [0, 1] or a size
+ * mismatch is LF_ERROR_INVALID_ARGUMENT (logged, the previous map kept).
+ * values NULL removes the map. In a HUD string, bytes 128..159 are cells
+ * of the ramp at (byte - 128) / 31 instead of glyphs: a legend. Blocks. */
+LF_API lf_result lf_renderer_set_overlay(lf_renderer *r, const float *values, uint32_t nx, uint32_t ny);
 /* The terrain point under pixel (px, py) of a width x height view (false on a miss). */
 LF_API bool lf_renderer_pick(const lf_renderer *r, const lf_camera *cam, uint32_t width, uint32_t height,
                              double px, double py, double *x_m, double *y_m);

@@ -3,6 +3,9 @@
 
 /* the simulation's surface image: R terrain, G lava thickness, B temperature, A deposit */
 layout(set = 0, binding = 0, rgba32f) uniform readonly image2D surf;
+/* the map overlay (lf_renderer_set_overlay): one value in [0, 1] per terrain
+ * texel, -1 where there is none; a 1 x 1 placeholder when no map is set */
+layout(set = 0, binding = 6, r32f) uniform readonly image2D overlay;
 
 layout(push_constant) uniform PC {
     mat4 mvp;    /* terrain-local metres -> Vulkan clip space */
@@ -73,4 +76,40 @@ vec3 terrain_colour(float z, float deposit)
     c = mix(c, vec3(0.74, 0.74, 0.73), smoothstep(0.85, 1.0, t));
     /* solidified lava: dark basalt, a little more of it as the deposit thickens */
     return mix(c, vec3(0.13, 0.125, 0.13), 0.92 * smoothstep(0.002, 0.03, deposit));
+}
+
+/* The map overlay's colour ramp over [0, 1], linear between four stops:
+ * pale yellow, orange, red, dark crimson (docs/FORMATS.md, "render-map";
+ * tests/test_render.c checks the end colours). */
+vec3 overlay_ramp(float v)
+{
+    const vec3 c0 = vec3(1.00, 0.95, 0.60), c1 = vec3(0.99, 0.70, 0.30), c2 = vec3(0.89, 0.26, 0.14),
+               c3 = vec3(0.50, 0.00, 0.15);
+    float t = clamp(v, 0.0, 1.0) * 3.0;
+    return t < 1.0 ? mix(c0, c1, t) : t < 2.0 ? mix(c1, c2, t - 1.0) : mix(c2, c3, t - 2.0);
+}
+#define OVERLAY_OPACITY 0.85
+
+/* The overlay at xy (terrain-local metres) from the four texels around it:
+ * x the mean value of those above 0 (weighted bilinearly), y their bilinear
+ * coverage, whose 0.5 contour is the map's edge (as the lava's). Texels at 0
+ * or without a value are not drawn; y = 0 everywhere without a map. */
+vec2 overlay_bilinear(vec2 xy)
+{
+    ivec2 n = ivec2(pc.dims.xy);
+    if (imageSize(overlay) != n)
+        return vec2(0.0);
+    vec2 f = xy / pc.grid.x - 0.5;
+    vec2 i0 = floor(f), w = f - i0;
+    ivec2 t = ivec2(i0);
+    float v[4], wt[4] = float[4]((1.0 - w.x) * (1.0 - w.y), w.x * (1.0 - w.y), (1.0 - w.x) * w.y, w.x * w.y);
+    ivec2 o[4] = ivec2[4](ivec2(0, 0), ivec2(1, 0), ivec2(0, 1), ivec2(1, 1));
+    float cover = 0.0, sum = 0.0;
+    for (int k = 0; k < 4; k++) {
+        float a = imageLoad(overlay, clamp(t + o[k], ivec2(0), n - 1)).r;
+        float c = a > 0.0 ? wt[k] : 0.0;
+        cover += c;
+        sum += c * a;
+    }
+    return vec2(cover > 0.0 ? sum / cover : 0.0, cover);
 }

@@ -6,7 +6,10 @@
  * images, the colour and the lava's emitted light; a compute pass blurs the
  * emission at a quarter of the size (bloom.comp) and a full-screen pass adds
  * it to the colour, tone-mapped, in the target (tonemap.frag), under the HUD. Every pass reads the simulation's surface
- * image (and the particle buffer) on the device: no CPU copy. Picking marches
+ * image (and the particle buffer) on the device: no CPU copy. A map overlay
+ * (lf_renderer_set_overlay: a [0, 1] raster such as an ensemble's
+ * inundation probability) is uploaded once into an image the terrain shader
+ * samples, and coloured there. Picking marches
  * a ray over the CPU copy of the terrain.
  */
 #include <math.h>
@@ -99,6 +102,7 @@ struct lf_renderer {
     uint32_t hud_text[HUD_ROWS * HUD_COLS];
     lf_image depth;
     lf_image snap;          /* snapshot target, RGBA8 */
+    lf_image overlay;       /* R32F, the terrain's size with a map, else 1 x 1 (none) */
     lf_buffer readback;
     float zmin, zmax;
     PFN_vkCmdBeginRendering begin_rendering; /* core 1.3, or the KHR alias on an imported device */
@@ -302,7 +306,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    VkDescriptorSetLayoutBinding b[6] = {
+    VkDescriptorSetLayoutBinding b[7] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, vf, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
@@ -310,9 +314,11 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         /* the lava's crust flow map: the flow image and the simulation's clock */
         { 4, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
         { 5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+        /* the map overlay (lf_renderer_set_overlay) */
+        { 6, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                            .bindingCount = 6, .pBindings = b };
+                                            .bindingCount = 7, .pBindings = b };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, NULL, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -336,7 +342,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         .layout = r->post_layout,
     };
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpci, NULL, &r->bloom));
-    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 8 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 },
+    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 10 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 },
                                    { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 } };
     VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
                                        .poolSizeCount = 3, .pPoolSizes = ps };
@@ -358,6 +364,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     if ((res = lf_buffer_create(ctx, sizeof lf_bb_table, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true, &r->bb)))
         goto fail;
     memcpy(r->bb.map, lf_bb_table, sizeof lf_bb_table);
+    /* no map: a 1 x 1 placeholder, which the shader tells from a map by its size (never read) */
+    if ((res = lf_image_create(ctx, 1, 1, VK_FORMAT_R32_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL,
+                               &r->overlay)))
+        goto fail;
 
     for (int s = 0; s < 2; s++) {
         VkDescriptorImageInfo ii = { VK_NULL_HANDLE, r->sv.surface, VK_IMAGE_LAYOUT_GENERAL };
@@ -366,7 +376,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         VkDescriptorBufferInfo bb = { r->bb.buf, 0, VK_WHOLE_SIZE };
         VkDescriptorImageInfo fi = { VK_NULL_HANDLE, r->sv.flow, VK_IMAGE_LAYOUT_GENERAL };
         VkDescriptorBufferInfo sb = { r->sv.state, 0, VK_WHOLE_SIZE };
-        VkWriteDescriptorSet w[6] = {
+        VkDescriptorImageInfo oi = { VK_NULL_HANDLE, r->overlay.view, VK_IMAGE_LAYOUT_GENERAL };
+        VkWriteDescriptorSet w[7] = {
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 1, .descriptorCount = 1,
@@ -379,8 +390,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &fi },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 5, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &sb },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 6, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &oi },
         };
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 6, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 7, w, 0, NULL);
     }
     if (desc->profile && ctx->timestamps) {
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
@@ -433,6 +446,7 @@ void lf_renderer_destroy(lf_renderer **pr)
     lf_buffer_destroy(r->ctx, &r->readback);
     lf_image_destroy(r->ctx, &r->depth);
     lf_image_destroy(r->ctx, &r->snap);
+    lf_image_destroy(r->ctx, &r->overlay);
     free(r);
     *pr = NULL;
 }
@@ -454,7 +468,8 @@ static uint32_t hud_layout(lf_renderer *r, const char *text, uint32_t *cols)
         }
         if (col < HUD_COLS) {
             unsigned char ch = (unsigned char)*c;
-            r->hud_text[row * HUD_COLS + col] = ch >= 32 && ch <= 126 ? ch : '?';
+            /* 128..159: a cell of the map overlay's ramp (hud.frag) */
+            r->hud_text[row * HUD_COLS + col] = (ch >= 32 && ch <= 126) || (ch >= 128 && ch < 160) ? ch : '?';
             col++;
             if (col > widest)
                 widest = col;
@@ -809,6 +824,76 @@ void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out)
     memset(out, 0, sizeof *out);
     if (r)
         *out = r->prof;
+}
+
+/* ---------------------------------------------------------------- map overlay */
+
+/* Points both descriptor sets' binding 6 at img. */
+static void bind_overlay(lf_renderer *r, const lf_image *img)
+{
+    VkDescriptorImageInfo oi = { VK_NULL_HANDLE, img->view, VK_IMAGE_LAYOUT_GENERAL };
+    VkWriteDescriptorSet w[2];
+    for (int s = 0; s < 2; s++)
+        w[s] = (VkWriteDescriptorSet){ .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 6,
+                                       .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &oi };
+    r->ctx->vk.vkUpdateDescriptorSets(r->ctx->device, 2, w, 0, NULL);
+}
+
+lf_result lf_renderer_set_overlay(lf_renderer *r, const float *values, uint32_t nx, uint32_t ny)
+{
+    if (!r)
+        return LF_ERROR_INVALID_ARGUMENT;
+    lf_context *ctx = r->ctx;
+    if (values && (nx != r->sv.nx || ny != r->sv.ny)) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "lf_renderer_set_overlay: a %u x %u map over a %u x %u terrain", nx, ny, r->sv.nx,
+               r->sv.ny);
+        return LF_ERROR_INVALID_ARGUMENT;
+    }
+    size_t n = values ? (size_t)nx * ny : 1;
+    for (size_t k = 0; values && k < n; k++)
+        if (!isnan(values[k]) && !(values[k] >= 0.0f && values[k] <= 1.0f)) {
+            lf_log(&ctx->log, LF_LOG_ERROR, "lf_renderer_set_overlay: value %g at column %zu, row %zu is outside [0, 1]",
+                   (double)values[k], k % nx, k / nx);
+            return LF_ERROR_INVALID_ARGUMENT;
+        }
+    lf_image img;
+    lf_buffer staging = { 0 };
+    VkCommandBuffer cmd;
+    lf_result res = lf_image_create(ctx, values ? nx : 1, values ? ny : 1, VK_FORMAT_R32_SFLOAT,
+                                    VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                    values ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_GENERAL, &img);
+    if (res)
+        return res;
+    if (values) {
+        if ((res = lf_buffer_create(ctx, n * sizeof(float), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true, &staging)))
+            goto fail;
+        float *dst = staging.map;
+        for (size_t k = 0; k < n; k++)
+            dst[k] = isnan(values[k]) ? -1.0f : values[k]; /* no value: below 0, never drawn (no NaN in the shader) */
+        if ((res = lf_cmd_begin(ctx, &cmd)))
+            goto fail;
+        lf_cmd_image_barrier(ctx, cmd, img.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                             VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0,
+                             VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+        VkBufferImageCopy copy = { .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .imageExtent = { nx, ny, 1 } };
+        ctx->vk.vkCmdCopyBufferToImage(cmd, staging.buf, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
+        /* row 0 of the image is the south row, as in the surface image */
+        lf_cmd_image_barrier(ctx, cmd, img.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                             VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                             VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+        if ((res = lf_cmd_submit_wait(ctx, cmd)))
+            goto fail;
+        lf_buffer_destroy(ctx, &staging);
+    }
+    ctx->vk.vkDeviceWaitIdle(ctx->device); /* frames in flight may still read the old image */
+    bind_overlay(r, &img);
+    lf_image_destroy(ctx, &r->overlay);
+    r->overlay = img;
+    return LF_SUCCESS;
+fail:
+    lf_buffer_destroy(ctx, &staging);
+    lf_image_destroy(ctx, &img);
+    return res;
 }
 
 /* ---------------------------------------------------------------- picking */

@@ -36,9 +36,9 @@
     X(vkGetQueryPoolResults) X(vkCmdResetQueryPool) X(vkCmdWriteTimestamp) X(vkCmdPipelineBarrier)    \
     X(vkCmdBindDescriptorSets) X(vkCmdBindPipeline) X(vkCmdPushConstants) X(vkCmdDispatch)            \
     X(vkCmdDispatchIndirect) X(vkCmdCopyBuffer) X(vkCmdFillBuffer) X(vkCmdUpdateBuffer)               \
-    X(vkCmdCopyImageToBuffer) X(vkCmdSetViewport) X(vkCmdSetScissor) X(vkCmdBindIndexBuffer)          \
-    X(vkCmdDraw) X(vkCmdDrawIndexed) X(vkCmdDrawIndirect) X(vkCmdBeginRendering)                      \
-    X(vkCmdEndRendering) X(vkCmdBeginRenderingKHR) X(vkCmdEndRenderingKHR)
+    X(vkCmdCopyImageToBuffer) X(vkCmdCopyBufferToImage) X(vkCmdSetViewport) X(vkCmdSetScissor)        \
+    X(vkCmdBindIndexBuffer) X(vkCmdDraw) X(vkCmdDrawIndexed) X(vkCmdDrawIndirect)                    \
+    X(vkCmdBeginRendering) X(vkCmdEndRendering) X(vkCmdBeginRenderingKHR) X(vkCmdEndRenderingKHR)
 
 /* An entry point the driver lacks (an extension, a 1.3 function) is NULL. */
 typedef struct lf_vk_table {

@@ -29,6 +29,7 @@
 #include "tool_common.h"
 #include "tool_signals.h"
 #include "ensemble.h"
+#include "render_map.h"
 
 #define EXIT_USAGE 2
 #define PROGRESS_CHUNKS 20  /* long segments are advanced in end_s/20 pieces */
@@ -40,6 +41,7 @@
 static const char usage_text[] =
     "usage: lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet] [--profile]\n"
     "       lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--set ...]  (lavaflow ensemble --help)\n"
+    "       lavaflow render-map SCENE.ini|DEM --map MAP --out FILE.png [...]  (lavaflow render-map --help)\n"
     "       lavaflow --help | --version\n"
     "\n"
     "Runs the scene and writes stats.csv, thickness_T.asc and particles_T.csv for each\n"
@@ -794,6 +796,8 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "ensemble"))
         return lavaflow_ensemble(argc, argv);
+    if (!strcmp(argv[1], "render-map"))
+        return lavaflow_render_map(argc, argv);
     if (strcmp(argv[1], "run"))
         return usage_error("unknown command '%s'", argv[1]);
 

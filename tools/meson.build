@@ -1,4 +1,4 @@
-lavaflow_exe = executable('lavaflow', 'lavaflow.c', 'ensemble.c', 'tool_signals.c', dependencies : lavaflow_internal_dep, install : true)
+lavaflow_exe = executable('lavaflow', 'lavaflow.c', 'ensemble.c', 'render_map.c', 'tool_signals.c', dependencies : lavaflow_internal_dep, install : true)
 # The bench draws its picture with tools/bench_svg.sh from the source tree.
 bench_exe = executable('lavaflow-bench', 'bench.c', dependencies : lavaflow_ref_dep, install : true,
                        c_args : ['-DLAVAFLOW_SOURCE_ROOT="@0@"'.format(meson.project_source_root())])

@@ -200,6 +200,55 @@ done
 expect_error "solidify without thermal" "s.ini|solidify|thermal" "$S" --set effects.solidify=on
 expect_error "plane slope of 90 degrees" "s.ini|slope_deg" "$S" --set terrain.source=plane --set terrain.slope_deg=90
 
+# ------------------------------------------------------------------ render-map
+# map_error NAME 'PATTERNS' MAP: `lavaflow render-map` of MAP over a 40 x 40
+# flat terrain must fail in one line naming MAP, exit 1, and write no image
+# (nor the folder it would go in).
+M="$T/m.ini"
+printf '[terrain]\nsource = flat\nsize_m = 40\ncell_m = 1\n' >"$M"
+map_error() {
+    local name="$1" patterns="$2" map="$3"
+    case_no=$((case_no + 1))
+    local out="$T/map$case_no"
+    "$LAVAFLOW" render-map "$M" --map "$map" --out "$out/m.png" >"$T/stdout" 2>"$T/err"
+    local rc=$?
+    if [ "$rc" -ne 1 ]; then fail_case "$name" "exit status $rc, expected 1"; return; fi
+    if [ "$(wc -l <"$T/err")" -ne 1 ] || ! grep -q '^lavaflow: ' "$T/err"; then fail_case "$name" "expected one 'lavaflow: ' line"; return; fi
+    local IFS='|' p
+    for p in $patterns; do
+        if ! grep -qF -- "$p" "$T/err"; then fail_case "$name" "message lacks '$p'"; return; fi
+    done
+    if [ -e "$out" ]; then fail_case "$name" "left $out behind"; return; fi
+    echo "ok: $name: $(cut -c1-150 "$T/err")"
+    n_ok=$((n_ok + 1))
+}
+# map_asc FILE NCOLS NROWS V0 V: an ESRI grid of V everywhere but V0 in the first (north-west) cell.
+map_asc() {
+    { printf 'ncols %d\nnrows %d\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value -9999\n' "$2" "$3"
+      awk -v nx="$2" -v ny="$3" -v a="$4" -v v="$5" 'BEGIN { for (j = 0; j < ny; j++) { r = ""; for (i = 0; i < nx; i++) r = r (i || j ? v : a) " "; print r } }'
+    } >"$T/$1"
+}
+map_error "render-map: missing map" "nosuch_map.asc: cannot open" "$T/nosuch_map.asc"
+map_asc small.asc 3 2 0 0.5
+map_error "render-map: map of another size" "small.asc: 3 x 2 cells of 1 m, not the terrain's 40 x 40 cells of 1 m" "$T/small.asc"
+map_asc above.asc 40 40 1.5 0.25
+map_error "render-map: value above 1" "above.asc: value 1.5 in column 0 of row 0|outside [0, 1]" "$T/above.asc"
+map_asc below.asc 40 40 0.5 -0.01
+map_error "render-map: value below 0" "below.asc: value -0.01 in column 1 of row 0|outside [0, 1]" "$T/below.asc"
+map_error "render-map: a broken map file" "word.asc:7: not a number: 'five'" "$T/word.asc"
+# NODATA is no value, not a bad one: that map passes every check and fails only at the missing device.
+map_asc nodata.asc 40 40 -9999 1
+"$LAVAFLOW" render-map "$M" --map "$T/nodata.asc" --out "$T/nd/m.png" >"$T/stdout" 2>"$T/err"; rc=$?
+check "render-map: NODATA cells are accepted (the run gets as far as the device)" \
+    "[ $rc -eq 1 ] && [ \$(wc -l <'$T/err') -eq 1 ] && ! grep -q 'nodata.asc' '$T/err' && [ ! -e '$T/nd' ]"
+for args in "--out $T/u1/m.png" "--map $T/nodata.asc" "--map $T/nodata.asc --out $T/u2/m.jpg" \
+            "--map $T/nodata.asc --out $T/u3/m.png --camera 0,95" "--map $T/nodata.asc --out $T/u4/m.png --size 0x5"; do
+    # shellcheck disable=SC2086
+    "$LAVAFLOW" render-map "$M" $args >"$T/stdout" 2>"$T/err"; rc=$?
+    check "render-map usage error ($args): exit 2, one line, nothing written" \
+        "[ $rc -eq 2 ] && [ \$(wc -l <'$T/err') -eq 1 ] && [ ! -e '$T/u1' ] && [ ! -e '$T/u2' ] && [ ! -e '$T/u3' ] && [ ! -e '$T/u4' ]"
+done
+
 # ------------------------------------------------------------------ the output folder
 # A folder that already holds files keeps exactly those.
 mkdir -p "$T/keep"

@@ -126,15 +126,16 @@ static int load_map(rm_state *S)
                  m->nx, m->ny, m->cell_m, t->nx, t->ny, t->cell_m);
         return 1;
     }
-    for (size_t c = 0; c < (size_t)m->nx * m->ny; c++) {
-        float v = m->z[c];
-        if (!isnan(v) && !(v >= 0.0f && v <= 1.0f)) {
-            /* row 0 of the grid is south: name the file's row (north first) */
-            snprintf(S->err, sizeof S->err, "%s: value %g in column %zu of row %zu (north row 0) is outside [0, 1]",
-                     S->map_path, (double)v, c % (size_t)m->nx, (size_t)m->ny - 1 - c / (size_t)m->nx);
-            return 1;
+    /* in the file's order (north row first), so the first bad value named is the file's */
+    for (int row = 0; row < m->ny; row++)
+        for (int col = 0; col < m->nx; col++) {
+            float v = m->z[(size_t)(m->ny - 1 - row) * m->nx + col];
+            if (!isnan(v) && !(v >= 0.0f && v <= 1.0f)) {
+                snprintf(S->err, sizeof S->err, "%s: value %g in column %d of row %d (north row 0) is outside [0, 1]",
+                         S->map_path, (double)v, col, row);
+                return 1;
+            }
         }
-    }
     return 0;
 }
 

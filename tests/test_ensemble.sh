@@ -12,6 +12,8 @@
 #  - --jobs 2 (two worker processes) gives the same maps; --concurrent 3
 #    (three members at a time on one Vulkan context) the same member rasters;
 #  - --chunk: a bad K/C, or more chunks than members, is refused;
+#  - render-map draws the probability map over the terrain (map-coloured
+#    pixels where cells are above 0, none for an all-zero map, the legend);
 #  - --merge rebuilds the same maps; a resumed DIR made with another seed is
 #    refused with one line; bad ensemble keys are refused before any run;
 #  - a single `lavaflow run` with hazard outputs writes arrival_s, whose
@@ -111,6 +113,57 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" --quiet
 rc=$?
 check "--merge exits 0 and rebuilds the same maps" \
     '[ $rc = 0 ] && cmp -s "$T/p.asc" "$T/A/probability.asc" && cmp -s "$T/a.asc" "$T/A/arrival_p50.asc"'
+
+# render-map: the probability map over the channel, from above, as one PNG;
+# an all-zero map of the same grid draws no map pixel (the ramp's colours
+# have red above green; the terrain and sky never do), both draw the legend
+awk 'NR <= 6 { print; next } { for (i = 1; i <= NF; i++) $i = 0; print }' "$T/A/probability.asc" >"$T/zero.asc"
+timeout -s KILL 60 "$LAVAFLOW" render-map "$S" --map "$T/A/probability.asc" --out "$T/map/p.png" --size 320x240 --camera -90,89.9 --quiet
+rc1=$?
+timeout -s KILL 60 "$LAVAFLOW" render-map "$S" --map "$T/zero.asc" --out "$T/map/z.png" --size 320x240 --camera -90,89.9 --quiet
+rc2=$?
+check "render-map draws both maps (rc $rc1, $rc2)" '[ $rc1 = 0 ] && [ $rc2 = 0 ] && [ -s "$T/map/p.png" ] && [ -s "$T/map/z.png" ]'
+python3 - "$T/map/p.png" "$T/map/z.png" "$T/A/probability.asc" <<'EOF' || fail=1
+import struct, sys, zlib
+def png(path):
+    d = open(path, 'rb').read()
+    w, h = struct.unpack('>II', d[16:24])
+    p, z = 8, b''
+    while p < len(d):
+        n, = struct.unpack('>I', d[p:p + 4])
+        if d[p + 4:p + 8] == b'IDAT':
+            z += d[p + 8:p + 8 + n]
+        p += 12 + n
+    raw, rows, prev, o = zlib.decompress(z), [], bytearray(w * 3), 0
+    for y in range(h):
+        f, line = raw[o], bytearray(raw[o + 1:o + 1 + w * 3])
+        o += 1 + w * 3
+        for i in range(w * 3):
+            a, b, c = (line[i - 3] if i >= 3 else 0), prev[i], (prev[i - 3] if i >= 3 else 0)
+            pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
+            line[i] = (line[i] + [0, a, b, (a + b) >> 1, a if pa <= pb and pa <= pc else (b if pb <= pc else c)][f]) & 255
+        rows.append(line)
+        prev = line
+    return w, h, rows
+def count(path):
+    w, h, rows = png(path)
+    legend = mapped = 0
+    for y in range(h):
+        for x in range(w):
+            r, g = rows[y][3 * x], rows[y][3 * x + 1]
+            if r > g + 8:
+                if x < 240 and y < 40:
+                    legend += 1
+                else:
+                    mapped += 1
+    return legend, mapped
+cells = sum(1 for l in open(sys.argv[3]).read().splitlines()[6:] for v in l.split() if float(v) > 0)
+(lp, mp), (lz, mz) = count(sys.argv[1]), count(sys.argv[2])
+ok = cells > 0 and mp > cells and mz == 0 and lp >= 32 * 60 and lz >= 32 * 60
+print('%s: render-map: %d map pixels over %d cells above 0, %d for the all-zero map; legend %d and %d pixels'
+      % ('ok' if ok else 'FAILED', mp, cells, mz, lp, lz))
+sys.exit(0 if ok else 1)
+EOF
 
 # B: SIGTERM once five members are complete, then resumed
 timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/B" 2>"$T/B1.err" &

@@ -35,7 +35,7 @@ static const char render_map_usage[] =
     "  --map MAP              the raster (.asc, or what the terrain loader reads)\n"
     "  --out FILE.png         the image, written atomically (its folder is created)\n"
     "  --set SECTION.KEY=VAL  override a key of SCENE.ini (e.g. terrain.source)\n"
-    "  --size WxH             image size in pixels (default 1280x960)\n"
+    "  --size WxH             image size in pixels (default 1280x1024)\n"
     "  --camera YAW,PITCH[,ZOOM]  orbit angles in degrees (default -90,60: from the\n"
     "                         south, north up) and ZOOM x closer, towards the centre of\n"
     "                         the cells above 0\n"
@@ -322,7 +322,7 @@ int lavaflow_render_map(int argc, char **argv)
         return status;
     }
     if (!S.w)
-        S.w = 1280, S.h = 960;
+        S.w = 1280, S.h = 1024; /* from 1000 pixels of height the HUD is twice the size */
     status = render_map(&S);
     S.log.silent = status != 0;
     lf_outdir_abort(&S.out); /* no-op after lf_outdir_finish; removes a folder it created if still empty */

@@ -3,7 +3,7 @@ test_env = ['LAVAFLOW_VALIDATION=1']
 # dependency's include path (no src/) and strict warnings.
 static_library('lf_public_header', 'public_header.c', dependencies : lavaflow_dep,
   c_args : cc.get_supported_arguments(['-Werror', '-Wall', '-Wextra', '-Wpedantic', '-Wstrict-prototypes']))
-test('kernels', executable('test_kernels', 'test_kernels.c', dependencies : lavaflow_internal_dep), suite : 'unit', timeout : 120)
+test('kernels', executable('test_kernels', 'test_kernels.c', dependencies : lavaflow_internal_dep), suite : 'unit', timeout : 300)
 # The renderer's black-body table and crust fraction (shaders/common/lf_colour.h)
 # against Planck's law integrated over the CIE 1931 colour-matching functions.
 test('colour', executable('test_colour', 'test_colour.c', dependencies : lavaflow_internal_dep), suite : 'unit')

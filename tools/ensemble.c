@@ -586,7 +586,7 @@ static int check_complete(ens *E, uint32_t N, bool *done, uint32_t *n_done)
         size_t pl = strlen(params);
         if (strncmp(row, params, pl) || row[pl] != ',') {
             snprintf(E->err, sizeof E->err,
-                     "%s/" MARKER ": made with other parameters (%s) than this scene and seed give (%s)", mdir, row,
+                     "%s/" MARKER ": made with other parameters (%.200s) than this scene and seed give (%.200s)", mdir, row,
                      params);
             return 1;
         }

@@ -855,29 +855,11 @@ int main(int argc, char **argv)
         } else if ((m = tool_option_value(argc, argv, &i, "--camera", &v)) != 0 && m > 0 && !strcmp(v, "auto")) {
             rs.camera_auto = true;
         } else if (m != 0) {
-            char *end = NULL;
-            double y = 0, p = 0, z = 1;
-            bool ok = m > 0;
-            if (ok) {
-                y = strtod(v, &end);
-                ok = end != v && *end == ',';
-            }
-            if (ok) {
-                const char *q = end + 1;
-                p = strtod(q, &end);
-                ok = end != q && (*end == ',' || !*end);
-            }
-            if (ok && *end == ',') {
-                const char *q = end + 1;
-                z = strtod(q, &end);
-                ok = end != q && !*end;
-            }
-            if (!ok || !isfinite(y) || !(p > 0 && p < 90) || !(z >= 1 && z <= 1000))
+            if (m < 0 || !tool_parse_camera(v, &rs.cam_yaw, &rs.cam_pitch, &rs.cam_zoom))
                 return usage_error("--camera needs auto or YAW,PITCH[,ZOOM] (degrees; 0 < PITCH < 90; ZOOM 1..1000), "
                                    "not '%s'",
                                    m < 0 ? "" : v);
             rs.camera_set = true;
-            rs.cam_yaw = y, rs.cam_pitch = p, rs.cam_zoom = z;
         } else if ((m = tool_option_value(argc, argv, &i, "--video", &v)) != 0) {
             if (m < 0 || !v[0])
                 return usage_error("%s needs a file name", "--video");

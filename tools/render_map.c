@@ -281,28 +281,10 @@ int lavaflow_render_map(int argc, char **argv)
                 status = usage_error("%s needs a text", "--title");
             S.title = v;
         } else if ((m = tool_option_value(argc, argv, &i, "--camera", &v)) != 0) {
-            char *end = NULL;
-            double y = 0, p = 0, z = 1;
-            bool ok = m > 0;
-            if (ok) {
-                y = strtod(v, &end);
-                ok = end != v && *end == ',';
-            }
-            if (ok) {
-                const char *q = end + 1;
-                p = strtod(q, &end);
-                ok = end != q && (*end == ',' || !*end);
-            }
-            if (ok && *end == ',') {
-                const char *q = end + 1;
-                z = strtod(q, &end);
-                ok = end != q && !*end;
-            }
-            if (!ok || !isfinite(y) || !(p > 0 && p < 90) || !(z >= 1 && z <= 1000))
+            if (m < 0 || !tool_parse_camera(v, &S.yaw, &S.pitch, &S.zoom))
                 status = usage_error("--camera needs YAW,PITCH[,ZOOM] (degrees; 0 < PITCH < 90; ZOOM 1..1000), not '%s'",
                                      m < 0 ? "" : v);
             S.camera_set = true;
-            S.yaw = y, S.pitch = p, S.zoom = z;
         } else if (a[0] == '-' && a[1]) {
             status = usage_error("unknown option '%s'", a);
         } else if (!S.terrain_arg) {

@@ -132,6 +132,29 @@ static inline bool tool_parse_size(const char *v, unsigned long lo, unsigned lon
     return true;
 }
 
+/* "YAW,PITCH[,ZOOM]" (degrees; 0 < PITCH < 90; ZOOM 1..1000, default 1):
+ * the --camera value of the tools that render. */
+static inline bool tool_parse_camera(const char *v, double *yaw, double *pitch, double *zoom)
+{
+    char *end = NULL;
+    double y = strtod(v, &end), p = 0, z = 1;
+    bool ok = end != v && *end == ',';
+    if (ok) {
+        const char *q = end + 1;
+        p = strtod(q, &end);
+        ok = end != q && (*end == ',' || !*end);
+    }
+    if (ok && *end == ',') {
+        const char *q = end + 1;
+        z = strtod(q, &end);
+        ok = end != q && !*end;
+    }
+    if (!ok || !isfinite(y) || !(p > 0 && p < 90) || !(z >= 1 && z <= 1000))
+        return false;
+    *yaw = y, *pitch = p, *zoom = z;
+    return true;
+}
+
 /* ---------------------------------------------------------------- the scene */
 
 /* Vents outside a file terrain can only be caught once its extent is known:

@@ -27,38 +27,11 @@
 
 static float plate_m(void) { return fmaxf((float)LF_CRUST_PLATE_CELLS * CELL_M, (float)LF_CRUST_PLATE_MIN_M); }
 
-static void pattern(float ux, float uy, float t, float *out)
+static void pattern(float ux, float uy, float t, double *out)
 {
     for (int j = 0; j < N; j++)
         for (int i = 0; i < N; i++)
             out[j * N + i] = lf_crust_plates(100.0f + i * STEP_M, 50.0f + j * STEP_M, ux, uy, t, plate_m(), 0.8f, 0.03f);
-}
-
-/* The shift (in samples) at which b matches a shifted: argmax over s of
- * the normalised correlation of a(x) with b(x + s). */
-static double best_shift(const float *a, const float *b, int *sx, int *sy)
-{
-    double best = -2;
-    for (int dy = -MAX_SHIFT; dy <= MAX_SHIFT; dy++)
-        for (int dx = -MAX_SHIFT; dx <= MAX_SHIFT; dx++) {
-            double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
-            int n = 0;
-            for (int j = MAX_SHIFT; j < N - MAX_SHIFT; j++)
-                for (int i = MAX_SHIFT; i < N - MAX_SHIFT; i++) {
-                    double x = a[j * N + i], y = b[(j + dy) * N + i + dx];
-                    sa += x, sb += y, saa += x * x, sbb += y * y, sab += x * y;
-                    n++;
-                }
-            double cov = sab / n - (sa / n) * (sb / n);
-            double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
-            double c = cov / sqrt(fmax(va * vb, 1e-30));
-            if (c > best) {
-                best = c;
-                *sx = dx;
-                *sy = dy;
-            }
-        }
-    return best;
 }
 
 int main(void)
@@ -76,7 +49,7 @@ int main(void)
     REQUIRE_FEQ(lf_flow_weight(lf_flow_phase((float)(1.5 * T), 1)), 0.0, 1e-6);
     REQUIRE_FEQ(lf_flow_weight(lf_flow_phase((float)(1.5 * T), 0)), 1.0, 1e-6);
 
-    float *a = malloc(sizeof(float) * N * N), *b = malloc(sizeof(float) * N * N);
+    double *a = malloc(sizeof(double) * N * N), *b = malloc(sizeof(double) * N * N);
     REQUIRE(a && b);
     if (!a || !b)
         return TEST_SUMMARY();
@@ -90,10 +63,10 @@ int main(void)
     pattern(ux, uy, t2, b);
     double on = 0;
     for (int k = 0; k < N * N; k++)
-        on += a[k] > 0.5f;
+        on += a[k] > 0.5;
     REQUIRE(on > 0.3 * N * N && on < 0.95 * N * N); /* plates and cracks both there */
     int sx = 0, sy = 0;
-    double c = best_shift(a, b, &sx, &sy);
+    double c = test_best_shift(a, b, N, N, MAX_SHIFT, MAX_SHIFT, &sx, &sy);
     double want_x = ux * (t2 - t1), want_y = uy * (t2 - t1);
     double err = hypot(sx * STEP_M - want_x, sy * STEP_M - want_y);
     printf("uniform flow u = (%.2f, %.2f) m/s, dt = %.2f s: correlation peak at (%.2f, %.2f) m (u dt = (%.2f, %.2f) m), "
@@ -108,7 +81,7 @@ int main(void)
     double dmax = 0;
     for (int k = 0; k < N * N; k++)
         dmax = fmax(dmax, fabs((double)a[k] - b[k]));
-    c = best_shift(a, b, &sx, &sy);
+    c = test_best_shift(a, b, N, N, MAX_SHIFT, MAX_SHIFT, &sx, &sy);
     printf("no flow: peak at (%d, %d) samples, largest change %.2g\n", sx, sy, dmax);
     REQUIRE(sx == 0 && sy == 0);
     REQUIRE(dmax < 1e-5);

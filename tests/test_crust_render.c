@@ -71,33 +71,6 @@ static void snapshot_at(lf_sim *sim, lf_renderer *r, const lf_camera *cam, float
                                  rgba) == LF_SUCCESS);
 }
 
-/* argmax over pixel shifts s of the normalised correlation of a(p) and b(p + s). */
-static double best_shift(const double *a, const double *b, int *sx, int *sy)
-{
-    double best = -2;
-    int m = MAX_SHIFT + 40; /* away from the sheet's border and the frame's */
-    for (int dy = -MAX_SHIFT; dy <= MAX_SHIFT; dy++)
-        for (int dx = -MAX_SHIFT; dx <= MAX_SHIFT; dx++) {
-            double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
-            int n = 0;
-            for (int j = m; j < H - m; j++)
-                for (int i = m; i < W - m; i++) {
-                    double x = a[j * W + i], y = b[(j + dy) * W + i + dx];
-                    sa += x, sb += y, saa += x * x, sbb += y * y, sab += x * y;
-                    n++;
-                }
-            double cov = sab / n - (sa / n) * (sb / n);
-            double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
-            double c = cov / sqrt(fmax(va * vb, 1e-30));
-            if (c > best) {
-                best = c;
-                *sx = dx;
-                *sy = dy;
-            }
-        }
-    return best;
-}
-
 static void luminance(const uint8_t *p, double *l)
 {
     for (int k = 0; k < W * H; k++)
@@ -147,7 +120,7 @@ int main(void)
     for (int k = 0; k < W * H; k++)
         var += (la[k] - mean) * (la[k] - mean) / (W * H);
     int sx = 0, sy = 0;
-    double c = best_shift(la, lb, &sx, &sy);
+    double c = test_best_shift(la, lb, W, H, MAX_SHIFT + 40, MAX_SHIFT, &sx, &sy);
     double err = hypot(sx - (x1 - x0), sy - (y1 - y0));
     printf("uniform flow (%.1f, %.1f) m/s over %.2f s: peak at (%d, %d) px, u dt projects to (%.2f, %.2f) px "
            "(a texel: %.2f px), error %.2f px, peak %.3f, luminance sd %.1f\n",

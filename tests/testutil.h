@@ -69,4 +69,34 @@ static int lf_test_checks;
     (fprintf(stderr, "%d checks, %d failed\n", lf_test_checks, lf_test_failures),     \
      lf_test_failures ? 1 : 0)
 
+/* The shift (sx, sy), within max_shift samples each way, at which b best
+ * matches a shifted: argmax over s of the normalised correlation of a(p)
+ * with b(p + s) over the w x h images less a margin on every side (margin
+ * >= max_shift). Returns that correlation. */
+static inline double test_best_shift(const double *a, const double *b, int w, int h, int margin, int max_shift, int *sx,
+                                     int *sy)
+{
+    double best = -2;
+    for (int dy = -max_shift; dy <= max_shift; dy++)
+        for (int dx = -max_shift; dx <= max_shift; dx++) {
+            double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+            int n = 0;
+            for (int j = margin; j < h - margin; j++)
+                for (int i = margin; i < w - margin; i++) {
+                    double x = a[j * w + i], y = b[(j + dy) * w + i + dx];
+                    sa += x, sb += y, saa += x * x, sbb += y * y, sab += x * y;
+                    n++;
+                }
+            double cov = sab / n - (sa / n) * (sb / n);
+            double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
+            double c = cov / sqrt(fmax(va * vb, 1e-30));
+            if (c > best) {
+                best = c;
+                *sx = dx;
+                *sy = dy;
+            }
+        }
+    return best;
+}
+
 #endif

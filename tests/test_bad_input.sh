@@ -22,14 +22,13 @@ fail_case() {
     n_fail=$((n_fail + 1))
 }
 
-# expect_error NAME 'PATTERN[|PATTERN...]' ARGS...: runs `lavaflow run ARGS
-# --out DIR`; every |-separated PATTERN (fixed strings) must be in the line.
-expect_error() {
-    local name="$1" patterns="$2"
-    shift 2
-    case_no=$((case_no + 1))
-    local out="$T/out$case_no"
-    "$LAVAFLOW" run "$@" --out "$out" >"$T/stdout" 2>"$T/err"
+# expect_failure NAME 'PATTERN[|PATTERN...]' OUT ARGS...: runs `lavaflow ARGS`,
+# which must exit 1 with one 'lavaflow: ' line on stderr holding every
+# |-separated PATTERN (fixed strings), print nothing on stdout and leave no OUT.
+expect_failure() {
+    local name="$1" patterns="$2" out="$3"
+    shift 3
+    "$LAVAFLOW" "$@" >"$T/stdout" 2>"$T/err"
     local rc=$?
     if [ "$rc" -ne 1 ]; then fail_case "$name" "exit status $rc, expected 1"; return; fi
     if [ "$(wc -l <"$T/err")" -ne 1 ]; then fail_case "$name" "expected one line on stderr"; return; fi
@@ -43,6 +42,15 @@ expect_error() {
     if [ -e "$out" ]; then fail_case "$name" "left $out behind"; return; fi
     echo "ok: $name: $(cut -c1-150 "$T/err")"
     n_ok=$((n_ok + 1))
+}
+
+# expect_error NAME 'PATTERN[|PATTERN...]' ARGS...: `lavaflow run ARGS --out DIR`
+# as expect_failure.
+expect_error() {
+    local name="$1" patterns="$2"
+    shift 2
+    case_no=$((case_no + 1))
+    expect_failure "$name" "$patterns" "$T/out$case_no" run "$@" --out "$T/out$case_no"
 }
 
 check() {
@@ -207,20 +215,8 @@ expect_error "plane slope of 90 degrees" "s.ini|slope_deg" "$S" --set terrain.so
 M="$T/m.ini"
 printf '[terrain]\nsource = flat\nsize_m = 40\ncell_m = 1\n' >"$M"
 map_error() {
-    local name="$1" patterns="$2" map="$3"
     case_no=$((case_no + 1))
-    local out="$T/map$case_no"
-    "$LAVAFLOW" render-map "$M" --map "$map" --out "$out/m.png" >"$T/stdout" 2>"$T/err"
-    local rc=$?
-    if [ "$rc" -ne 1 ]; then fail_case "$name" "exit status $rc, expected 1"; return; fi
-    if [ "$(wc -l <"$T/err")" -ne 1 ] || ! grep -q '^lavaflow: ' "$T/err"; then fail_case "$name" "expected one 'lavaflow: ' line"; return; fi
-    local IFS='|' p
-    for p in $patterns; do
-        if ! grep -qF -- "$p" "$T/err"; then fail_case "$name" "message lacks '$p'"; return; fi
-    done
-    if [ -e "$out" ]; then fail_case "$name" "left $out behind"; return; fi
-    echo "ok: $name: $(cut -c1-150 "$T/err")"
-    n_ok=$((n_ok + 1))
+    expect_failure "$1" "$2" "$T/map$case_no" render-map "$M" --map "$3" --out "$T/map$case_no/m.png"
 }
 # map_asc FILE NCOLS NROWS V0 V: an ESRI grid of V everywhere but V0 in the first (north-west) cell.
 map_asc() {

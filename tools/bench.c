@@ -68,13 +68,19 @@ static void log_cb(void *u, lf_log_level l, const char *m)
  *   sheet   the steady sheet on a 6 degree slope (interior velocity)
  *   thick   constant volume from a column thicker than the kernel (k l < 1),
  *           where green departs from the local law and from Huppert
+ *   pond    a vent filling a closed paraboloid bowl (radius 30 m, depth
+ *           10 m): the mean surface b + h over the inner pool against the
+ *           level the volume implies, and its spread
+ *   thermal a stationary 1 m slab cooling by radiation alone into 0 K,
+ *           against theta0 (1 + 3 k theta0^3 t)^(-1/3), k = eps sigma / (rho c_p h0)
+ *           at the slab's own thickness h0
  * The front of the axisymmetric cases is one measure throughout: the
  * equivalent-area radius sqrt(A / pi) of the region thicker than h_c, against
  * the same radius of the closed form's profile. h_c is 10 % of the
  * similarity thickness scale H(t) (flux, volume, thick) or 1 cm (imex, as
  * the IMEX_SfloW2D figures were measured). */
-typedef enum { CASE_FLUX, CASE_VOLUME, CASE_IMEX, CASE_SHEET, CASE_THICK, CASE_COUNT } case_id;
-static const char *const case_name[] = { "flux", "volume", "imex", "sheet", "thick" };
+typedef enum { CASE_FLUX, CASE_VOLUME, CASE_IMEX, CASE_SHEET, CASE_THICK, CASE_POND, CASE_THERMAL, CASE_COUNT } case_id;
+static const char *const case_name[] = { "flux", "volume", "imex", "sheet", "thick", "pond", "thermal" };
 
 typedef struct point {
     case_id c;
@@ -101,6 +107,16 @@ typedef struct setup {
     double times[8];
     int n_times;
 } setup;
+
+/* The pond: a closed paraboloid bowl b = D (r / R)^2 - D of radius
+ * POND_R and depth POND_D (tests/test_validation.c case bowl), POND_V m3
+ * poured through a 3 m vent at its bottom over POND_POUR s. */
+#define POND_R 30.0
+#define POND_D 10.0
+#define POND_V 600.0
+#define POND_POUR 60.0
+#define POND_MU 1e4
+#define POND_TIMES { 100, 150, 250, 400, 600 }
 
 /* Defaults, one vent and a flat side x side terrain of 1 m cells (hm->z to free). */
 static void flat_scene(int side, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
@@ -354,6 +370,34 @@ static void run_point(bench *B, point *pt)
         static const double t[] = { 20, 40, 80, 140, 200 };
         memcpy(S.times, t, sizeof t);
         S.n_times = 5;
+    } else if (pt->c == CASE_POND) {
+        /* POND_V m3 poured at the bowl's bottom over POND_POUR s: a pool
+         * about 2 m deep and 14 m in radius; sampled once the pour has stopped */
+        base_scene(&S, 80, pt);
+        for (int j = 0; j < S.hm.ny; j++)
+            for (int i = 0; i < S.hm.nx; i++) {
+                double r = hypot(i + 0.5 - 40, j + 0.5 - 40);
+                S.hm.z[(size_t)j * S.hm.nx + i] = (float)(r < POND_R ? POND_D * (r / POND_R) * (r / POND_R) - POND_D : 0);
+            }
+        S.sc.vents[0].rate_m3s = POND_V / POND_POUR;
+        S.sc.vents[0].stop_s = POND_POUR;
+        S.sc.lava.viscosity_pas = POND_MU;
+        static const double t[] = POND_TIMES;
+        memcpy(S.times, t, sizeof t);
+        S.n_times = (int)(sizeof t / sizeof t[0]);
+    } else if (pt->c == CASE_THERMAL) {
+        /* a 1 m slab 30 m in radius that cannot spread (1e9 Pa s), cooling
+         * by radiation alone into 0 K: 1400 K -> 1120 K over the window */
+        base_scene(&S, 80, pt);
+        S.sc.vents[0].radius_m = 30;
+        S.sc.vents[0].volume_m3 = M_PI * 900 * 1.0;
+        S.sc.vents[0].temperature_k = 1400;
+        S.sc.effects.thermal = true;
+        S.sc.lava.viscosity_pas = 1e9;
+        S.sc.thermal = (lf_thermal_desc){ .ambient_k = 0, .ground_k = 0, .specific_heat_jkgk = 1150, .emissivity = 0.95, .solidus_k = 100 };
+        static const double t[] = { 600, 1000, 2000, 4000, 6000 };
+        memcpy(S.times, t, sizeof t);
+        S.n_times = 5;
     } else {
         base_scene(&S, 100, pt);
         for (int j = 0; j < S.hm.ny; j++)
@@ -399,11 +443,45 @@ static void run_point(bench *B, point *pt)
                     want += S.sc.lava.density_kgm3 * 9.81 * pp[i].thickness_m * pp[i].thickness_m * s / (3 * S.sc.lava.viscosity_pas);
                 }
             err = want > 0 ? got / want - 1 : 1;
+        } else if (pt->c == CASE_POND) {
+            /* the level the volume in implies, V = pi R^2 H^2 / (2 D), against
+             * the mean of b + h over the inner 70 % of the pool's radius;
+             * the spread (max - min) of b + h there is the profile error */
+            double V = st.emitted_m3, H = sqrt(2 * V * POND_D / (M_PI * POND_R * POND_R)), rp = POND_R * sqrt(H / POND_D);
+            double lo = INFINITY, hi = -INFINITY, sum = 0;
+            int cells = 0;
+            for (int j = 0; j < S.hm.ny; j++)
+                for (int i = 0; i < S.hm.nx; i++) {
+                    if (hypot(i + 0.5 - x0, j + 0.5 - y0) > 0.7 * rp)
+                        continue;
+                    double z = S.hm.z[(size_t)j * S.hm.nx + i] + field[(size_t)j * S.hm.nx + i];
+                    lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
+                }
+            err = cells ? (sum / cells - (H - POND_D)) / H : 1;
+            double spread = cells ? (hi - lo) / H : 1;
+            d2 += spread * spread, nd++;
+        } else if (pt->c == CASE_THERMAL) {
+            /* the interior (r < 15 m) mean temperature against the closed
+             * form at the slab's thickness h0 = 1 m: the exact radiation
+             * update (docs/METHOD.md section 5) at the particles' own h,
+             * so what it measures is the SPH thickness that sets k; the
+             * interior mean thickness against h0 is the profile error */
+            const double h0 = 1.0, T0 = 1400, k = 0.95 * 5.670374419e-8 / (S.sc.lava.density_kgm3 * 1150 * h0);
+            double sT = 0, sh = 0;
+            int m = 0;
+            for (uint32_t i = 0; i < np; i++)
+                if (hypot(pp[i].x_m - x0, pp[i].y_m - y0) < 15)
+                    sT += pp[i].temperature_k, sh += pp[i].thickness_m, m++;
+            double want = T0 * pow(1 + 3 * k * T0 * T0 * T0 * t, -1.0 / 3);
+            err = m ? sT / m / want - 1 : 1;
+            double dh = m ? sh / m / h0 - 1 : 1;
+            d2 += dh * dh, nd++;
         } else {
             double hc = case_threshold(pt, &S.sc, t);
             err = equivalent_radius(&S.hm, field, hc) / case_front_at(pt, &S.sc, t, hc) - 1;
             profile_error(pt, &S.sc, &S.hm, field, x0, y0, t, &d2, &nd);
-            /* the gridded field's own volume against the particles' */
+        }
+        if (pt->c != CASE_SHEET) { /* the gridded field's own volume against the particles' */
             double fv = 0;
             for (size_t q = 0; q < nt; q++)
                 fv += field[q] * S.hm.cell_m * S.hm.cell_m;
@@ -751,7 +829,8 @@ static int effects(bench *B)
 
 /* --quick: every model and both integrators; the spacing halved twice or
  * more on the convergence cases where that is cheap, the floors' checks
- * (kernel factor, CFL) once, the peer case at three spacings. */
+ * (kernel factor, CFL) once, the peer case at three spacings, the pond and
+ * the thermal slab at two. */
 static int quick_sweep(point *pts)
 {
     int n = 0;
@@ -787,13 +866,21 @@ static int quick_sweep(point *pts)
     ADD(CASE_IMEX, GRN, EXP, 2.0, 2, 0.25, 0);
     ADD(CASE_SHEET, LOC, EXP, 1.0, 2, 0.25, 0);
     ADD(CASE_SHEET, LOC, IMP, 1.0, 2, 0.25, 0);
+    /* the pond: explicit at 2 m only (5000 steps there; the explicit step
+     * falls as h^-3 in the 2 m pool) */
+    for (int k = 0; k < 3; k += 2)
+        ADD(CASE_POND, LOC, IMP, sp[k], 2, 0.25, 0);
+    ADD(CASE_POND, LOC, EXP, 2.0, 2, 0.25, 0);
+    for (int k = 0; k < 3; k += 2)
+        ADD(CASE_THERMAL, LOC, EXP, sp[k], 2, 0.25, 0);
+    ADD(CASE_THERMAL, GRN, IMP, 2.0, 2, 0.25, 0);
     return n;
 }
 
 /* The full sweep: model x integrator x spacing on the convergence cases,
  * kernel factor and time-step control (CFL; a fixed dt for implicit) around
- * the defaults, the peer case over five spacings, the sheet and the thick
- * column. */
+ * the defaults, the peer case over five spacings, the sheet, the thick
+ * column, the pond and the thermal slab. */
 static int full_sweep(point *pts)
 {
     int n = 0;
@@ -843,6 +930,20 @@ static int full_sweep(point *pts)
             ADD(CASE_THICK, m, EXP, sp[k], 2, 0.25, 0);
             ADD(CASE_THICK, m, IMP, sp[k], 2, 0.25, 0);
         }
+    }
+    /* the pond: implicit over four spacings, explicit at the two coarsest
+     * (its step falls as h^-3 in the pool: 5000 steps at 2 m) */
+    for (int m = LOC; m <= GRN; m++) {
+        for (int k = 0; k < 4; k++)
+            ADD(CASE_POND, m, IMP, sp[k], 2, 0.25, 0);
+        for (int k = 0; k < 2; k++)
+            ADD(CASE_POND, m, EXP, sp[k], 2, 0.25, 0);
+    }
+    for (int m = LOC; m <= GRN; m++) {
+        for (int k = 0; k < 4; k++)
+            ADD(CASE_THERMAL, m, EXP, sp[k], 2, 0.25, 0);
+        for (int k = 0; k < 3; k += 2)
+            ADD(CASE_THERMAL, m, IMP, sp[k], 2, 0.25, 0);
     }
     return n;
 }
@@ -970,7 +1071,7 @@ int main(int argc, char **argv)
             for (int c = 0; c < CASE_COUNT; c++)
                 known |= !strcmp(case_name[c], only);
             if (!known) {
-                fprintf(stderr, "lavaflow-bench: --only: no case '%s' (flux, volume, imex, sheet, thick)\n", only);
+                fprintf(stderr, "lavaflow-bench: --only: no case '%s' (flux, volume, imex, sheet, thick, pond, thermal)\n", only);
                 return 2;
             }
         }

@@ -1,6 +1,7 @@
 #!/bin/sh
 # Draws error against cost from lavaflow-bench's bench.csv as an SVG: one
-# log-log panel per case, the front error (RMS over the case's times) against
+# log-log panel per case, the front error (RMS over the case's times; the
+# sheet's velocity, the pond's level and the thermal slab's temperature error) against
 # wall seconds per simulated second, one colour per velocity model, circles
 # for the explicit integrator and squares for the implicit one, larger marks
 # for finer spacing, the cheapest-for-its-error points (Pareto front) joined
@@ -49,7 +50,7 @@ awk -F, '
         # IMEX_SfloW2D on the imex case: (wall or CPU s per simulated s, front error, label)
         peer_x[1] = lg(769 / 1000); peer_y[1] = lg(0.060); peer_l[1] = "IMEX 1 m (6.0 % at 1000 s)"
         peer_x[2] = lg(1088 / 60); peer_y[2] = lg(0.029); peer_l[2] = "IMEX 0.5 m (2.9 % at 60 s)"
-        np = split("flux volume imex sheet thick", order, " ")
+        np = split("flux volume imex sheet thick pond thermal", order, " ")
         npan = 0
         for (k = 1; k <= np; k++) if (order[k] in has) pan[++npan] = order[k]
         W = 330; H = 300; ml = 55; mb = 45; mt = 28; pw = W - ml - 15; ph = H - mt - mb
@@ -82,7 +83,8 @@ awk -F, '
                 printf "<line x1=\"%.1f\" y1=\"%d\" x2=\"%.1f\" y2=\"%d\" stroke=\"#888\" stroke-dasharray=\"2,2\"/><text x=\"%.1f\" y=\"%d\" fill=\"#666\">real time</text>\n", px(0), mt, px(0), mt + ph, px(0) + 3, mt + 11
             printf "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">wall s per simulated s</text>\n", ox + ml + pw / 2, H - 10
             printf "<text transform=\"translate(%d,%d) rotate(-90)\" text-anchor=\"middle\">%s</text>\n", ox + 12, mt + ph / 2,
-                   name == "sheet" ? "velocity error" : "front error (RMS over t)"
+                   name == "sheet" ? "velocity error" : name == "pond" ? "level error / depth (RMS over t)" :
+                   name == "thermal" ? "temperature error (RMS over t)" : "front error (RMS over t)"
             # the Pareto front: no other point of the panel is both cheaper and more accurate
             m = 0
             for (i = 1; i <= n; i++) if (cs[i] == name) {

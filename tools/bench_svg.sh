@@ -46,6 +46,8 @@ awk -F, '
         if (!(cs[n] in has)) has[cs[n]] = 1
     }
     END {
+        ylab["sheet"] = "velocity error"; ylab["pond"] = "level error / depth (RMS over t)"
+        ylab["thermal"] = "temperature error (RMS over t)"
         colour["local"] = "#1f77b4"; colour["green"] = "#d62728"; colour["green_series"] = "#ff7f0e"; colour["explicit"] = "#2ca02c"
         # IMEX_SfloW2D on the imex case: (wall or CPU s per simulated s, front error, label)
         peer_x[1] = lg(769 / 1000); peer_y[1] = lg(0.060); peer_l[1] = "IMEX 1 m (6.0 % at 1000 s)"
@@ -83,8 +85,7 @@ awk -F, '
                 printf "<line x1=\"%.1f\" y1=\"%d\" x2=\"%.1f\" y2=\"%d\" stroke=\"#888\" stroke-dasharray=\"2,2\"/><text x=\"%.1f\" y=\"%d\" fill=\"#666\">real time</text>\n", px(0), mt, px(0), mt + ph, px(0) + 3, mt + 11
             printf "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">wall s per simulated s</text>\n", ox + ml + pw / 2, H - 10
             printf "<text transform=\"translate(%d,%d) rotate(-90)\" text-anchor=\"middle\">%s</text>\n", ox + 12, mt + ph / 2,
-                   name == "sheet" ? "velocity error" : name == "pond" ? "level error / depth (RMS over t)" :
-                   name == "thermal" ? "temperature error (RMS over t)" : "front error (RMS over t)"
+                   ylab[name] ? ylab[name] : "front error (RMS over t)"
             # the Pareto front: no other point of the panel is both cheaper and more accurate
             m = 0
             for (i = 1; i <= n; i++) if (cs[i] == name) {

@@ -387,7 +387,7 @@ static void run_point(bench *B, point *pt)
         S.n_times = (int)(sizeof t / sizeof t[0]);
     } else if (pt->c == CASE_THERMAL) {
         /* a 1 m slab 30 m in radius that cannot spread (1e9 Pa s), cooling
-         * by radiation alone into 0 K: 1400 K -> 1120 K over the window */
+         * by radiation alone into 0 K: 1400 K -> 1362 K at 600 s, 1139 K at 6000 s */
         base_scene(&S, 80, pt);
         S.sc.vents[0].radius_m = 30;
         S.sc.vents[0].volume_m3 = M_PI * 900 * 1.0;

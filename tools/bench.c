@@ -829,8 +829,8 @@ static int effects(bench *B)
 
 /* --quick: every model and both integrators; the spacing halved twice or
  * more on the convergence cases where that is cheap, the floors' checks
- * (kernel factor, CFL) once, the peer case at three spacings, the pond and
- * the thermal slab at two. */
+ * (kernel factor, CFL) once, the peer case at three spacings, the thick
+ * column at one, the pond and the thermal slab at two. */
 static int quick_sweep(point *pts)
 {
     int n = 0;
@@ -866,6 +866,8 @@ static int quick_sweep(point *pts)
     ADD(CASE_IMEX, GRN, EXP, 2.0, 2, 0.25, 0);
     ADD(CASE_SHEET, LOC, EXP, 1.0, 2, 0.25, 0);
     ADD(CASE_SHEET, LOC, IMP, 1.0, 2, 0.25, 0);
+    ADD(CASE_THICK, LOC, EXP, 1.0, 2, 0.25, 0);
+    ADD(CASE_THICK, GRN, IMP, 1.0, 2, 0.25, 0);
     /* the pond: explicit at 2 m only (5000 steps there; the explicit step
      * falls as h^-3 in the 2 m pool) */
     for (int k = 0; k < 3; k += 2)

@@ -37,7 +37,7 @@ foreach c : ['sheet', 'flux', 'volume', 'planar', 'column']
 endforeach
 # A point source on a 5 degree plane against the finite-volume lubrication
 # reference (tests/ref_film.c), length and width within 3 %, for both
-# integrators. Suite 'pending': it fails today (the flows run 3-6 % too far
+# integrators. Suite 'pending': it fails today (the flows run 3-5 % too far
 # and 2-4 % too narrow; the particles' thickness, 5 % high in a flow's
 # interior, makes the bed-slope velocity fast, docs/BENCHMARKS.md), so a plain `meson test` (CI)
 # leaves it out until the solver passes it; `meson test -C build --suite

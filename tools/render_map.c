@@ -227,13 +227,13 @@ static int render_map(rm_state *S)
     FILE *f = lf_outdir_create(&S->out, name, false, S->err, sizeof S->err);
     if (!f)
         return 1;
-    int ok = stbi_write_png_to_func(png_write, f, (int)S->w, (int)S->h, 3, S->rgba, (int)S->w * 3);
-    if (lf_outdir_close(&S->out, f, name, S->err, sizeof S->err))
-        return 1;
-    if (!ok) {
+    if (!stbi_write_png_to_func(png_write, f, (int)S->w, (int)S->h, 3, S->rgba, (int)S->w * 3)) {
+        /* the caller's lf_outdir_abort removes the temporary file: FILE stays as it was */
         snprintf(S->err, sizeof S->err, "%s: PNG encoding failed", S->out_path);
         return 1;
     }
+    if (lf_outdir_close(&S->out, f, name, S->err, sizeof S->err))
+        return 1;
     lf_outdir_finish(&S->out, NULL);
     if (!S->quiet)
         fprintf(stderr, "lavaflow: drew %s over %d x %d cells of %g m into %s (%ux%u) on %s\n", S->map_path, S->terrain.nx,

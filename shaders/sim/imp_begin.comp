@@ -2,8 +2,9 @@
 #extension GL_GOOGLE_include_directive : require
 // Start of the implicit solve (one thread): this attempt's dt, the solve's
 // counters, and the dispatch sizes of its vector passes. dt: fixed_dt, or
-// the bound the last step left (min(max_dt, cfl l / |u'|, twice its dt);
-// halved after a refused attempt), or on the first step the explicit
+// the bound the last step left (min(max_dt, cfl l / |u'|, twice its dt or
+// twice the bound it was cut from to land on the target); halved after a
+// refused attempt), or on the first step the explicit
 // velocity's advective bound (velocity.comp, never l^2 / D); the last two
 // steps before the target split what remains evenly, as step_end does.
 #include "sim_common.glsl"

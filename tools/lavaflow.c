@@ -509,8 +509,9 @@ static int write_frame(run_state *rs)
         return lib_fail(rs, r, "reading the simulation state");
     const char *base = strrchr(rs->scene_path, '/');
     base = base ? base + 1 : rs->scene_path;
-    char hud[512];
-    snprintf(hud, sizeof hud, "%.200s\nt = %.1f s   particles = %u   lava = %.4g m3", base, st.t_s, st.particles,
+    char hud[512], scene_name[201];
+    tool_hud_text(scene_name, sizeof scene_name, base);
+    snprintf(hud, sizeof hud, "%s\nt = %.1f s   particles = %u   lava = %.4g m3", scene_name, st.t_s, st.particles,
              st.lava_m3);
     lf_camera cam = rs->camera;
     if (rs->camera_auto) {

@@ -200,7 +200,9 @@ static int render_map(rm_state *S)
     const char *base = strrchr(S->map_path, '/');
     base = base ? base + 1 : S->map_path;
     char hud[512];
-    int n = snprintf(hud, sizeof hud, "%.200s\n0 ", S->title ? S->title : base);
+    char title[201];
+    tool_hud_text(title, sizeof title, S->title ? S->title : base);
+    int n = snprintf(hud, sizeof hud, "%s\n0 ", title);
     for (int k = 0; k < LEGEND_CELLS && n + 1 < (int)sizeof hud; k++)
         hud[n++] = (char)(128 + k);
     snprintf(hud + n, sizeof hud - (size_t)n, " 1");

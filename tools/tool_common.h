@@ -132,6 +132,18 @@ static inline bool tool_parse_size(const char *v, unsigned long lo, unsigned lon
     return true;
 }
 
+/* Copies a user's text (a file name, a title) into a HUD string of n bytes,
+ * bytes outside printable ASCII as '?': in a HUD string 128..159 draw the
+ * map ramp's cells (lf_renderer_set_overlay). */
+static inline void tool_hud_text(char *out, size_t n, const char *text)
+{
+    size_t k = 0;
+    for (; text[k] && k + 1 < n; k++)
+        out[k] = text[k] >= 32 && text[k] <= 126 ? text[k] : '?';
+    if (n)
+        out[k] = 0;
+}
+
 /* "YAW,PITCH[,ZOOM]" (degrees; 0 < PITCH < 90; ZOOM 1..1000, default 1):
  * the --camera value of the tools that render. */
 static inline bool tool_parse_camera(const char *v, double *yaw, double *pitch, double *zoom)

@@ -565,7 +565,11 @@ LF_API void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out);
  * nx x ny must be the terrain's size; a value outside [0, 1] or a size
  * mismatch is LF_ERROR_INVALID_ARGUMENT (logged, the previous map kept).
  * values NULL removes the map. In a HUD string, bytes 128..159 are cells
- * of the ramp at (byte - 128) / 31 instead of glyphs: a legend. Blocks. */
+ * of the ramp at (byte - 128) / 31 instead of glyphs: a legend. Blocks
+ * (waits for the device to idle) and replaces the renderer's descriptor
+ * sets: call it while no command buffer recorded by lf_renderer_record is
+ * pending or still to be submitted, and not while another thread uses the
+ * host's queue. */
 LF_API lf_result lf_renderer_set_overlay(lf_renderer *r, const float *values, uint32_t nx, uint32_t ny);
 /* The terrain point under pixel (px, py) of a width x height view (false on a miss). */
 LF_API bool lf_renderer_pick(const lf_renderer *r, const lf_camera *cam, uint32_t width, uint32_t height,

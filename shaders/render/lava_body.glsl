@@ -21,9 +21,9 @@ layout(std430, set = 0, binding = 5) readonly buffer SimStateBuf { SimState sim_
 /* The flow image interpolated bilinearly at xy, as surf_bilinear. */
 vec2 flow_bilinear(vec2 xy)
 {
-    vec2 f = xy / pc.grid.x - 0.5;
-    vec2 i0 = floor(f), w = f - i0;
-    ivec2 t = ivec2(i0), hi = ivec2(pc.dims.xy) - 1;
+    ivec2 t, hi = ivec2(pc.dims.xy) - 1;
+    vec2 w;
+    grid_cell(xy, t, w);
     vec2 a = imageLoad(flow_img, clamp(t, ivec2(0), hi)).xy, b = imageLoad(flow_img, clamp(t + ivec2(1, 0), ivec2(0), hi)).xy;
     vec2 c = imageLoad(flow_img, clamp(t + ivec2(0, 1), ivec2(0), hi)).xy, d = imageLoad(flow_img, clamp(t + ivec2(1, 1), ivec2(0), hi)).xy;
     return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);

@@ -22,15 +22,26 @@ vec4 surf_at(ivec2 t)
     return imageLoad(surf, clamp(t, ivec2(0), ivec2(pc.dims.xy) - 1));
 }
 
+/* The texel whose centre is below and left of xy (terrain-local metres), and
+ * xy's bilinear weights between it and its three neighbours up and right:
+ * every per-pixel fetch of a terrain-grid image interpolates through it. */
+void grid_cell(vec2 xy, out ivec2 t, out vec2 w)
+{
+    vec2 f = xy / pc.grid.x - 0.5;
+    vec2 i0 = floor(f);
+    w = f - i0;
+    t = ivec2(i0);
+}
+
 /* The surface image interpolated bilinearly between the texel centres at
  * xy (terrain-local metres), clamped at the borders: the fragment shaders
  * sample it per pixel, so edges and colours follow the fields below the
  * mesh's resolution. */
 vec4 surf_bilinear(vec2 xy)
 {
-    vec2 f = xy / pc.grid.x - 0.5;
-    vec2 i0 = floor(f), w = f - i0;
-    ivec2 t = ivec2(i0);
+    ivec2 t;
+    vec2 w;
+    grid_cell(xy, t, w);
     vec4 a = surf_at(t), b = surf_at(t + ivec2(1, 0)), c = surf_at(t + ivec2(0, 1)), d = surf_at(t + ivec2(1, 1));
     return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
 }
@@ -50,9 +61,9 @@ float lava_cover(float h)
  * z coverage. */
 vec3 lava_bilinear(vec2 xy)
 {
-    vec2 f = xy / pc.grid.x - 0.5;
-    vec2 i0 = floor(f), w = f - i0;
-    ivec2 t = ivec2(i0);
+    ivec2 t;
+    vec2 w;
+    grid_cell(xy, t, w);
     vec4 a = surf_at(t), b = surf_at(t + ivec2(1, 0)), c = surf_at(t + ivec2(0, 1)), d = surf_at(t + ivec2(1, 1));
     vec3 la = vec3(a.g, a.g * a.b, lava_cover(a.g)), lb = vec3(b.g, b.g * b.b, lava_cover(b.g));
     vec3 lc = vec3(c.g, c.g * c.b, lava_cover(c.g)), ld = vec3(d.g, d.g * d.b, lava_cover(d.g));
@@ -99,10 +110,10 @@ vec2 overlay_bilinear(vec2 xy)
     ivec2 n = ivec2(pc.dims.xy);
     if (imageSize(overlay) != n)
         return vec2(0.0);
-    vec2 f = xy / pc.grid.x - 0.5;
-    vec2 i0 = floor(f), w = f - i0;
-    ivec2 t = ivec2(i0);
-    float v[4], wt[4] = float[4]((1.0 - w.x) * (1.0 - w.y), w.x * (1.0 - w.y), (1.0 - w.x) * w.y, w.x * w.y);
+    ivec2 t;
+    vec2 w;
+    grid_cell(xy, t, w);
+    float wt[4] = float[4]((1.0 - w.x) * (1.0 - w.y), w.x * (1.0 - w.y), (1.0 - w.x) * w.y, w.x * w.y);
     ivec2 o[4] = ivec2[4](ivec2(0, 0), ivec2(1, 0), ivec2(0, 1), ivec2(1, 1));
     float cover = 0.0, sum = 0.0;
     for (int k = 0; k < 4; k++) {

@@ -376,14 +376,19 @@ static void builtin_scene(lf_scene *sc)
  * glow path keeps the colour in half floats), the glow brightens the pixels
  * around hot lava, and the loop's last frame is the render with the chosen
  * setting, byte for byte. Then the shut-down, as in main. */
-static int check_builtin(host *h, lf_sim *sim, lf_heightmap *terrain, lf_context *ctx, builtin_look *look, uint32_t w, uint32_t hgt,
-                         const lf_stats *st, bool clock_ok)
+/* --look lavaflow: renders the last frame again with the glow on and off
+ * and checks that the glow only brightens, that there is lava, and that the
+ * loop's last frame is the render with the chosen setting. Returns why it
+ * failed, or NULL. */
+static const char *check_builtin(host *h, lf_sim *sim, builtin_look *look, uint32_t w, uint32_t hgt, const lf_stats *st)
 {
     size_t n = (size_t)w * hgt * 4;
     uint8_t *last = malloc(n), *glow = malloc(n), *plain = malloc(n);
     if (!last || !glow || !plain) {
-        fprintf(stderr, "example-host: out of memory\n");
-        return 1;
+        free(last);
+        free(glow);
+        free(plain);
+        return "out of memory";
     }
     memcpy(last, h->readback_map, n);
     bool chosen = look->desc.no_glow;
@@ -404,20 +409,38 @@ static int check_builtin(host *h, lf_sim *sim, lf_heightmap *terrain, lf_context
     free(last);
     free(glow);
     free(plain);
-    lf_renderer_destroy(&look->renderer);
     printf("example-host: lavaflow's look, %s: t = %.3f s, %u particles, %u lava pixels, %u pixels brighter with the glow, "
            "%u darker, last frame %s the %s render, %u validation messages\n", chosen ? "no glow" : "glow", st->t_s, st->particles,
            lava, brighter, darker, same ? "equals" : "differs from", chosen ? "no-glow" : "glow", validation_messages);
-    lf_sim_destroy(&sim);
-    lf_context_destroy(&ctx);
-    lf_heightmap_free(terrain);
-    host_destroy(h);
-    bool ok = lava > 0 && brighter > 0 && darker == 0 && same && clock_ok && validation_messages == 0;
-    if (!ok)
-        fprintf(stderr, "example-host: FAILED (%s)\n", lava == 0 ? "no lava" : brighter == 0 ? "the glow brightened nothing"
-                                                      : darker ? "the glow darkened pixels" : !same ? "the loop ignored --no-glow"
-                                                      : !clock_ok ? "simulated time is off" : "validation messages");
-    return ok ? 0 : 1;
+    return lava == 0 ? "no lava" : brighter == 0 ? "the glow brightened nothing" : darker ? "the glow darkened pixels"
+         : !same ? "the loop ignored --no-glow" : NULL;
+}
+
+/* The host's own look: its last frame, pixel by pixel, against the
+ * thickness grid lavaflow reads back through its own API. Returns why it
+ * failed, or NULL. */
+static const char *check_grid(const host *h, lf_sim *sim, uint32_t w, uint32_t hgt, const lf_stats *st, int frames,
+                              double expect_t)
+{
+    float *thick = malloc(sizeof(float) * w * hgt);
+    if (!thick || lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick)) {
+        free(thick);
+        return "lf_sim_read_field failed";
+    }
+    const uint8_t *px = h->readback_map;
+    unsigned lava = 0, mismatch = 0;
+    for (uint32_t y = 0; y < hgt; y++)
+        for (uint32_t x = 0; x < w; x++) {
+            const uint8_t *p = px + 4 * ((size_t)y * w + x);
+            bool red = p[0] > p[1];
+            bool has = thick[(hgt - 1 - y) * w + x] > 0;
+            lava += has;
+            mismatch += red != has;
+        }
+    free(thick);
+    printf("example-host: %d frames, t = %.3f s (expected %.3f), %u particles, %u lava texels, %u mismatched pixels, "
+           "%u validation messages\n", frames, st->t_s, expect_t, st->particles, lava, mismatch, validation_messages);
+    return lava == 0 ? "no lava" : mismatch ? "frame differs from the thickness grid" : NULL;
 }
 
 int main(int argc, char **argv)
@@ -524,38 +547,17 @@ int main(int argc, char **argv)
     lf_sim_poll(sim, &st);
     double expect_t = frames * advance_s;
     bool clock_ok = fabs(st.t_s - expect_t) <= 1e-3 * expect_t + 1e-3;
-    if (builtin)
-        return check_builtin(&h, sim, &terrain, ctx, &look, w, hgt, &st, clock_ok);
-
-    /* The check: our last frame, pixel by pixel, against the thickness grid
-     * lavaflow reads back through its own API. */
-    float *thick = malloc(sizeof(float) * w * hgt);
-    if (!thick || lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick)) {
-        fprintf(stderr, "example-host: lf_sim_read_field failed\n");
-        return 1;
-    }
-    const uint8_t *px = h.readback_map;
-    unsigned lava = 0, mismatch = 0;
-    for (uint32_t y = 0; y < hgt; y++)
-        for (uint32_t x = 0; x < w; x++) {
-            const uint8_t *p = px + 4 * ((size_t)y * w + x);
-            bool red = p[0] > p[1];
-            bool has = thick[(hgt - 1 - y) * w + x] > 0;
-            lava += has;
-            mismatch += red != has;
-        }
-    free(thick);
-    unsigned vmsg = validation_messages;
-    printf("example-host: %d frames, t = %.3f s (expected %.3f), %u particles, %u lava texels, %u mismatched pixels, "
-           "%u validation messages\n", frames, st.t_s, expect_t, st.particles, lava, mismatch, vmsg);
+    const char *failed = builtin ? check_builtin(&h, sim, &look, w, hgt, &st) : check_grid(&h, sim, w, hgt, &st, frames, expect_t);
+    lf_renderer_destroy(&look.renderer);
     lf_sim_destroy(&sim);
     lf_context_destroy(&ctx);
     lf_heightmap_free(&terrain);
     host_destroy(&h);
-    vmsg = validation_messages;
-    bool ok = lava > 0 && mismatch == 0 && clock_ok && vmsg == 0;
-    if (!ok)
-        fprintf(stderr, "example-host: FAILED (%s)\n", lava == 0 ? "no lava" : mismatch ? "frame differs from the thickness grid"
-                                                      : !clock_ok ? "simulated time is off" : "validation messages");
-    return ok ? 0 : 1;
+    if (!failed && !clock_ok)
+        failed = "simulated time is off";
+    if (!failed && validation_messages) /* counted through the teardown too */
+        failed = "validation messages";
+    if (failed)
+        fprintf(stderr, "example-host: FAILED (%s)\n", failed);
+    return failed ? 1 : 0;
 }

@@ -217,9 +217,9 @@ static void check_operator(uint32_t model, const char *name)
     REQUIRE(exact + unc >= n);
     lf_ref_imp_destroy(s);
 
-    /* the summation form at h' = h is the gradient pass: u'(h) must be the
-     * reference's gradient and velocity passes, untouched */
-    lin.gradient = LF_REF_GRAD_SUMMATION;
+    /* the corrected summation at h' = h is the gradient pass: u'(h) must be
+     * the reference's gradient and velocity passes, untouched */
+    lin.gradient = LF_REF_GRAD_CORRECTED_SUM;
     s = lf_ref_imp_create(&w.r, 1.0f, &lin);
     lf_ref_imp_velocity(s, h, u);
     lf_ref_gradient(&w.r);
@@ -229,7 +229,7 @@ static void check_operator(uint32_t model, const char *name)
         du = fmax(du, hypot(u[2 * i] - w.r.vel[4 * i], u[2 * i + 1] - w.r.vel[4 * i + 1]));
         umax = fmax(umax, hypot(w.r.vel[4 * i], w.r.vel[4 * i + 1]));
     }
-    printf("%s: summation form: u'(h) vs the gradient and velocity passes: max |du| / max |u| = %.2e\n", name, du / umax);
+    printf("%s: corrected summation: u'(h) vs the gradient and velocity passes: max |du| / max |u| = %.2e\n", name, du / umax);
     REQUIRE(du / umax < 1e-5);
     lf_ref_imp_destroy(s);
 

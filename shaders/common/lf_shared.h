@@ -241,6 +241,12 @@ LF_STRUCT(SimState) {
     lf_uint imp_short;    /* a solve ran out of recorded iterations: the batch idles until the host records more */
 } LF_END(SimState)
 
+/* The thickness gradient's kernel correction L_i^-1 (docs/METHOD.md §2)
+ * applies where det L_i reaches this fraction of its value on a regular
+ * lattice (1); below it, at a lone particle or a one-sided edge, the plain
+ * sum stands. */
+#define LF_GRAD_DET_MIN 0.4
+
 /* implicit: a step that would move a particle further than this many
  * kernel radii is refused and redone at a smaller dt */
 #define LF_IMP_MAX_MOVE 1.0

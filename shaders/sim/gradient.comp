@@ -2,12 +2,15 @@
 #extension GL_GOOGLE_include_directive : require
 // Surface gradient grad S = grad B + grad h at each particle, and the Green's
 // source b = beta h^3 rho g grad S / (3 mu) (docs/METHOD.md §2-§3).
-//   grad h_i = sum_j V_j grad W_ij (spiky kernel): the gradient of the
-//   summation that defines h. The difference form
-//   sum_j A_j (h_j - h_i) grad W_ij has no repulsion between two close
-//   particles of equal h; on continuous effusion new particles then pair
-//   with old ones, leave voids, and drive dt down to 1e-7 s (measured:
-//   Huppert constant flux, 8984 steps vs 4476, min dt 1.3e-7 s vs 8e-3 s).
+//   grad h_i = L_i^-1 sum_j A_j (h_j - h_i) grad W_ij + h_i sum_j A_j grad W_ij
+//   (spiky kernel, A_j = V_j / h_j): the difference form, exact on a linear
+//   field by the kernel correction L_i = sum_j A_j (x_j - x_i) (x) grad W_ij
+//   (Bonet & Lok 1999), plus the summation's self term h_i sum_j A_j grad W_ij,
+//   which vanishes in a regular interior and pushes two close particles apart.
+//   Without the correction the sum is 17 % short in a flow's interior, where
+//   the particles are not a lattice, and the flow thickens to make up for it.
+//   Without the self term particles pair on continuous effusion. Where
+//   det L_i < LF_GRAD_DET_MIN the plain sum sum_j V_j grad W_ij stands.
 //   grad B: corner-staggered terrain gradient, bilinear to the particle.
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
@@ -19,7 +22,8 @@ void main()
         return;
     Particle pi = p_out[i];
     vec2 xi = vec2(pi.x, pi.y);
-    vec2 gh = vec2(0.0);
+    vec2 gh = vec2(0.0), gA = vec2(0.0); // sum_j V_j grad W_ij, sum_j A_j grad W_ij
+    mat2 L = mat2(0.0);
     FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
         vec4 q = nbr[j]; // x, y, V, l
         vec2 d = xi - q.xy;
@@ -28,8 +32,14 @@ void main()
         if (j == i || r2 <= 0.0 || r2 >= lij * lij)
             continue;
         float rr = sqrt(r2);
-        gh += q.z * lf_spiky_dr(rr, lij) * (d / rr);
+        vec2 gw = lf_spiky_dr(rr, lij) * (d / rr);
+        float Aj = q.z / p_out[j].h;
+        gh += q.z * gw;
+        gA += Aj * gw;
+        L -= Aj * outerProduct(d, gw);
     } END_NEIGHBOURS
+    if (determinant(L) >= LF_GRAD_DET_MIN)
+        gh = inverse(L) * (gh - pi.h * gA) + pi.h * gA;
     vec2 gs = terrain_gradient(xi) + gh;
     float mu = viscosity_at(pi.T);
     vec2 b = prm.beta * pi.h * pi.h * pi.h * prm.rho * prm.g * gs / (3.0 * mu);

@@ -219,14 +219,26 @@ void lf_ref_gradient(lf_ref *r)
     const SimParams *prm = r->prm;
     for (uint32_t i = 0; i < r->count; i++) {
         const Particle *pi = &r->p[i];
-        double gh[2] = { 0, 0 };
+        /* gradient.comp: sum_j V_j gradW_ij, sum_j A_j gradW_ij, L_i = sum_j A_j (x_j - x_i) (x) gradW_ij */
+        double gh[2] = { 0, 0 }, ga[2] = { 0, 0 }, L[3] = { 0, 0, 0 };
         FOR_NEIGHBOURS(r, pi->x, pi->y, 0.5f * (pi->l + LV_CELL), j) {
             float dx = pi->x - r->p[j].x, dy = pi->y - r->p[j].y, rr = hypotf(dx, dy);
             if (j == i || rr <= 0)
                 continue;
-            float s = r->p[j].V * lf_spiky_dr(rr, 0.5f * (pi->l + r->p[j].l)) / rr;
-            gh[0] += s * dx;
-            gh[1] += s * dy;
+            float w = lf_spiky_dr(rr, 0.5f * (pi->l + r->p[j].l)) / rr, A = r->p[j].V / r->p[j].h;
+            gh[0] += r->p[j].V * w * dx;
+            gh[1] += r->p[j].V * w * dy;
+            ga[0] += A * w * dx;
+            ga[1] += A * w * dy;
+            L[0] -= A * w * dx * dx;
+            L[1] -= A * w * dx * dy;
+            L[2] -= A * w * dy * dy;
+        }
+        double det = L[0] * L[2] - L[1] * L[1];
+        if (det >= LF_GRAD_DET_MIN) {
+            double d[2] = { gh[0] - pi->h * ga[0], gh[1] - pi->h * ga[1] };
+            gh[0] = (L[2] * d[0] - L[1] * d[1]) / det + pi->h * ga[0];
+            gh[1] = (L[0] * d[1] - L[1] * d[0]) / det + pi->h * ga[1];
         }
         float gb[2];
         lf_ref_terrain_grad_at(r, pi->x, pi->y, gb);

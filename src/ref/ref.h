@@ -152,7 +152,7 @@ typedef struct lf_ref_solve_info {
     int refused;      /* lf_ref_implicit_step: converged, but a particle would move more than max_move l */
 } lf_ref_solve_info;
 
-#define LF_REF_IMP_DET_MIN 0.1f
+#define LF_REF_IMP_DET_MIN ((float)LF_GRAD_DET_MIN)
 
 /* Freezes the step's operator on r's sorted particles (thickness passes done,
  * tgrad filled), with cfg's gradient and det_min. NULL for the explicit

@@ -1,12 +1,14 @@
 // The implicit integrator's velocity solve (docs/METHOD.md §7), included
 // after sim_common.glsl. With h, mu and the kernel radii frozen at the start
 // of the step, the gradient pass evaluated at the moved positions x + dt u',
-// linearised in u', gives
+// linearised in u' through its sum sum_j V_j grad W_ij (L_i and A_j frozen;
+// where h is uniform that is the corrected gradient's whole motion), gives
 //   A u' = u_explicit,  (A u)_i = u_i + dt c_i (K u)_i
 //   (K u)_i = sum_j V_j W''(r_ij, l_ij) (r^ r^) . (u_i - u_j)   (spiky kernel)
 //   c_i = f_i rho g h_i^2 / (3 mu_i)   (local; f_i the Bingham factor)
-// solved by BiCGStab, left-preconditioned (local model) by the block diagonal
-// M_i = I + dt c_i sum_j V_j W'' r^ r^ of A (green: M = I): it solves
+// solved by BiCGStab, left-preconditioned by the local model's block diagonal
+// M_i = I + dt c_i sum_j V_j W'' r^ r^ (green too: its K0 sum smooths the
+// same stiff particle-scale modes less strongly): it solves
 // M^-1 A u' = M^-1 u_explicit and measures the preconditioned residual, whose
 // stiff (short-wavelength) components are the error they cause rather than
 // that error times dt D / l^2; then h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j)

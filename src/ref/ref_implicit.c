@@ -283,7 +283,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
             s->w[p] = (float)(s->w[p] * scale * prm->beta * pj->h * pj->h * pj->h * prm->rho * prm->g / (3 * lf_ref_viscosity(prm, pj->T)));
         }
     }
-    /* BiCGStab's preconditioner, as imp_setup: local M_i = I + dt f_i (rho g h_i^2 / 3 mu_i) sum_j hs_ij, green I */
+    /* BiCGStab's preconditioner, as imp_setup: M_i = I + dt f_i (rho g h_i^2 / 3 mu_i) sum_j hs_ij, the local model's block diagonal, for green too */
     if (s->positions) {
         if (!(s->pc = malloc(n1 * 3 * sizeof(float))))
             goto fail;
@@ -291,7 +291,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
             float a[3] = { 0, 0, 0 };
             for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++)
                 a[0] += s->hs[3 * p], a[1] += s->hs[3 * p + 1], a[2] += s->hs[3 * p + 2];
-            float h = r->p[i].h, c = s->green ? 0 : dt * s->f[i] * (prm->rho * prm->g * h * h / (3 * lf_ref_viscosity(prm, r->p[i].T)));
+            float h = r->p[i].h, c = dt * s->f[i] * (prm->rho * prm->g * h * h / (3 * lf_ref_viscosity(prm, r->p[i].T)));
             float m00 = 1 + c * a[0], m01 = c * a[1], m11 = 1 + c * a[2], det = m00 * m11 - m01 * m01;
             s->pc[3 * i] = m11 / det, s->pc[3 * i + 1] = -m01 / det, s->pc[3 * i + 2] = m00 / det;
         }

@@ -37,23 +37,18 @@ foreach c : ['sheet', 'flux', 'volume', 'planar', 'column']
 endforeach
 # A point source on a 5 degree plane against the finite-volume lubrication
 # reference (tests/ref_film.c), length and width within 3 %, for both
-# integrators. Suite 'pending': it fails today (the flows run 3-5 % too far
-# and 2-4 % too narrow; the particles' thickness, 5 % high in a flow's
-# interior, makes the bed-slope velocity fast, docs/BENCHMARKS.md), so a plain `meson test` (CI)
-# leaves it out until the solver passes it; `meson test -C build --suite
-# pending` runs it. Then it moves to suite 'validation'.
+# integrators.
 foreach m : ['local', 'green']
   foreach i : ['explicit', 'implicit']
-    test('validation_slope_' + m + '_' + i, validation_exe, args : ['slope', m, i], suite : 'pending', env : test_env, timeout : 900)
+    test('validation_slope_' + m + '_' + i, validation_exe, args : ['slope', m, i], suite : 'validation', env : test_env, timeout : 900)
   endforeach
 endforeach
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
-# mu = 1000 Pa s with the implicit integrator: level and flatness within 5 %
-# of the volume-implied depth, volume to 1e-4. Pending for the same reason:
-# the pool stands as high as its thickness is overestimated and leaves a dome
-# (measured +5.3 % level, 15.3 % spread, docs/BENCHMARKS.md).
+# mu = 1000 Pa s with the implicit integrator: its level within 5 % of the
+# volume-implied depth, flat (rms 2 %, no dome beyond 5 %), volume to 1e-4,
+# and a bounded number of steps.
 foreach m : ['local', 'green']
-  test('validation_bowl_' + m + '_implicit', validation_exe, args : ['bowl', m, 'implicit'], suite : 'pending', env : test_env, timeout : 900)
+  test('validation_bowl_' + m + '_implicit', validation_exe, args : ['bowl', m, 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 endforeach
 add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)

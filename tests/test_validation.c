@@ -431,25 +431,37 @@ static void case_bowl(lf_context *ctx, lf_velocity_model m)
     REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
     /* the volume in: the release and the poured particles (whole ones: the fraction is carried) */
     double V = s.emitted_m3, H = sqrt(2 * V * Db / (M_PI * Rb * Rb)), rp = Rb * sqrt(H / Db), level = H - Db;
-    /* the surface b + h over the inner 70 % of the pool's radius */
-    double lo = INFINITY, hi = -INFINITY, sum = 0;
-    int cells = 0;
+    /* the surface b + h over the inner 70 % of the pool's radius: its mean,
+     * its rms about the mean, the mean of the inner half (r < 0.35 rp) less
+     * that of the ring around it (a dome or a dish), and its range */
+    double lo = INFINITY, hi = -INFINITY, sum = 0, sum2 = 0, in_sum = 0;
+    int cells = 0, in_cells = 0;
     for (int j = 0; j < R.hm.ny; j++)
         for (int i = 0; i < R.hm.nx; i++) {
-            if (hypot(i + 0.5 - xc, j + 0.5 - yc) > 0.7 * rp)
+            double r = hypot(i + 0.5 - xc, j + 0.5 - yc);
+            if (r > 0.7 * rp)
                 continue;
             double S = R.hm.z[j * R.hm.nx + i] + R.field[j * R.hm.nx + i];
-            lo = fmin(lo, S), hi = fmax(hi, S), sum += S, cells++;
+            lo = fmin(lo, S), hi = fmax(hi, S), sum += S, sum2 += S * S, cells++;
+            if (r < 0.35 * rp)
+                in_sum += S, in_cells++;
         }
-    double mean = sum / cells;
-    printf("bowl: %.0f m3, level %.3f m (volume-implied %.3f m, depth %.3f m): mean %+.1f %% of the depth, spread %.3f m "
-           "(%.1f %%), %llu steps, %u refused, volume %.6g of %.6g m3\n",
-           V, mean, level, H, 100 * (mean - level) / H, hi - lo, 100 * (hi - lo) / H, (unsigned long long)s.steps,
-           s.implicit_retries, s.lava_m3, s.emitted_m3);
+    double mean = sum / cells, rms = sqrt(fmax(sum2 / cells - mean * mean, 0));
+    double dome = in_sum / in_cells - (sum - in_sum) / (cells - in_cells);
+    printf("bowl: %.0f m3, level %.3f m (volume-implied %.3f m, depth %.3f m): mean %+.1f %% of the depth, rms %.3f m (%.1f %%), "
+           "inner less outer %+.3f m (%+.1f %%), range %.3f m (%.1f %%), %llu steps, %u refused, volume %.6g of %.6g m3\n",
+           V, mean, level, H, 100 * (mean - level) / H, rms, 100 * rms / H, dome, 100 * dome / H, hi - lo, 100 * (hi - lo) / H,
+           (unsigned long long)s.steps, s.implicit_retries, s.lava_m3, s.emitted_m3);
     if (csv)
         csv_row(t_end, mean - level, H, n, (unsigned long long)s.steps);
-    REQUIRE(fabs(mean - level) <= 0.05 * H);   /* the level the volume implies */
-    REQUIRE(hi - lo <= 0.05 * H);              /* flat */
+    REQUIRE(fabs(mean - level) <= 0.05 * H); /* the level the volume implies */
+    /* flat: the cell-to-cell scatter is the particles' discreteness (they
+     * are about a cell apart, on a bed sloping up to 0.23 there), so the
+     * shape is bounded by its rms and its dome, not by one cell's extreme */
+    REQUIRE(rms <= 0.02 * H);
+    REQUIRE(fabs(dome) <= 0.05 * H);
+    /* bounded: explicit, the same pool takes over 2e5 steps */
+    REQUIRE(s.steps <= 500 && s.implicit_retries <= s.steps / 2);
     REQUIRE_REL(s.lava_m3, s.emitted_m3, 1e-4); /* nothing lost */
     double v0 = R.sc.numerics.particle_spacing_m * R.sc.numerics.particle_spacing_m * R.sc.numerics.particle_height_m;
     REQUIRE(fabs(s.emitted_m3 - (V0 + Q * t_pour)) <= v0 * (1 + 1e-4)); /* all poured, to one particle */

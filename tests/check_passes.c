@@ -154,6 +154,8 @@ static bool fix_open(fix *F, int nx, int ny)
         sc.numerics.velocity_model = LF_VELOCITY_LOCAL; /* the checks set imp_model in the parameters */
         sc.numerics.implicit_max_iterations = 80;
         sc.numerics.implicit_tolerance = 1e-6;
+    } else {
+        sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the explicit step's passes */
     }
     sc.numerics.max_particles = 4096;
     sc.numerics.particle_spacing_m = 1.0;

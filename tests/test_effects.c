@@ -15,6 +15,7 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
 {
     run R;
     flat(&R, 60, 60, 1.0);
+    R.sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the core step; the implicit one's passes: check_implicit */
     R.sc.effects.thermal = thermal;
     R.sc.effects.solidify = solidify;
     R.sc.vents[0].rate_m3s = 1;
@@ -140,6 +141,7 @@ static void check_hazard(lf_context *ctx)
 {
     run R;
     flat(&R, 60, 60, 1.0);
+    R.sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the core step's passes */
     R.sc.vents[0].rate_m3s = 1;
     R.sc.hazard.outputs = true;
     R.sc.hazard.interval_s = 4;
@@ -192,6 +194,7 @@ static void check_release_only(lf_context *ctx)
 {
     run R;
     flat(&R, 40, 40, 1.0);
+    R.sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the core step's passes */
     R.sc.vents[0].volume_m3 = 30;
     REQUIRE(run_start(&R, ctx, LF_VELOCITY_GREEN));
     REQUIRE(lf_sim_advance_to(R.sim, 5) == LF_SUCCESS);

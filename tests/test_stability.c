@@ -735,8 +735,7 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
 
 static void apply_effect(lf_scene *sc)
 {
-    if (implicit)
-        sc->numerics.integrator = LF_INTEGRATOR_IMPLICIT;
+    sc->numerics.integrator = implicit ? LF_INTEGRATOR_IMPLICIT : LF_INTEGRATOR_EXPLICIT;
     if (effect >= 1) {
         sc->effects.thermal = true;
         /* heat changes the flow only through a temperature-dependent viscosity */

@@ -140,7 +140,7 @@ typedef enum lf_velocity_model {
 
 /* How a step advances the thickness (docs/METHOD.md). */
 typedef enum lf_integrator {
-    LF_INTEGRATOR_DEFAULT = 0, /* = explicit */
+    LF_INTEGRATOR_DEFAULT = 0, /* = implicit with the local and green velocity models, else explicit */
     LF_INTEGRATOR_EXPLICIT,     /* explicit Euler: dt bounded by the diffusive limit l^2 / D */
     LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (BiCGStab on the GPU): dt bounded by the advective CFL only; local and green */
 } lf_integrator;

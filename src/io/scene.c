@@ -207,10 +207,11 @@ static const keydef keys[] = {
               "stability studies (`lavaflow-bench`), not for production runs. 0: off."),
     KN(max_particles, V_COUNT, .def = 1000000, GE(1),
        .doc = "particle cap; volume that cannot be emitted is counted in `capped_m3`."),
-    KN(integrator, V_INTEG, .def = LF_INTEGRATOR_EXPLICIT,
-       .doc = "`explicit` (every step within the diffusive bound l² / D) or `implicit` (the "
-              "velocity solved implicitly by BiCGStab, the step bounded by `cfl` × l / \\|u\\| "
-              "and `max_dt_s` only; a solve that does not converge is redone at half the step).",
+    KN(integrator, V_INTEG, .def = LF_INTEGRATOR_IMPLICIT,
+       .doc = "`implicit` (the velocity solved implicitly by BiCGStab, the step bounded by "
+              "`cfl` × l / \\|u\\| and `max_dt_s` only; a solve that does not converge is redone "
+              "at half the step) or `explicit` (every step within the diffusive bound l² / D). "
+              "Unset with `velocity_model = green_series` or `explicit`: `explicit`.",
        .also = "`implicit` needs `velocity_model = local` or `green`"),
     KN(implicit_tolerance, V_NUM, .def = 1e-3, IN_OC(0, 1),
        .doc = "implicit: relative preconditioned residual \\|M⁻¹(A u − u_explicit)\\| / \\|M⁻¹u_explicit\\| "
@@ -317,7 +318,7 @@ static void set_default(const keydef *kd, void *base)
     case V_SOURCE: *(lf_terrain_source *)field = (lf_terrain_source)kd->def; break;
     case V_VISC: *(lf_viscosity_model *)field = (lf_viscosity_model)kd->def; break;
     case V_VEL: *(lf_velocity_model *)field = (lf_velocity_model)kd->def; break;
-    case V_INTEG: *(lf_integrator *)field = (lf_integrator)kd->def; break;
+    case V_INTEG: *(lf_integrator *)field = LF_INTEGRATOR_DEFAULT; break; /* kd->def where the velocity model has it (lf_scene_resolve) */
     case V_GRIDFMT: *(lf_grid_format *)field = (lf_grid_format)kd->def; break;
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
     case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
@@ -1379,7 +1380,9 @@ void lf_scene_resolve(lf_scene *s)
     if (n->velocity_model == LF_VELOCITY_DEFAULT)
         n->velocity_model = (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def;
     if (n->integrator == LF_INTEGRATOR_DEFAULT)
-        n->integrator = (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def;
+        n->integrator = n->velocity_model == LF_VELOCITY_LOCAL || n->velocity_model == LF_VELOCITY_GREEN
+                            ? (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def
+                            : LF_INTEGRATOR_EXPLICIT;
     if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
         s->run.grid_format = (lf_grid_format)keys[key_index(S_RUN, "grid_format")].def;
     if (l->viscosity_ref_k == 0)

@@ -453,7 +453,7 @@ static void case_bowl(lf_context *ctx, lf_velocity_model m)
            V, mean, level, H, 100 * (mean - level) / H, rms, 100 * rms / H, dome, 100 * dome / H, hi - lo, 100 * (hi - lo) / H,
            (unsigned long long)s.steps, s.implicit_retries, s.lava_m3, s.emitted_m3);
     if (csv)
-        csv_row(t_end, mean - level, H, n, (unsigned long long)s.steps);
+        csv_row(t_end, H + mean - level, H, n, (unsigned long long)s.steps); /* the error: level less implied, over the depth */
     REQUIRE(fabs(mean - level) <= 0.05 * H); /* the level the volume implies */
     /* flat: the cell-to-cell scatter is the particles' discreteness (they
      * are about a cell apart, on a bed sloping up to 0.23 there), so the

@@ -11,7 +11,8 @@
 #
 #   default-scene   docs/BENCHMARKS.md  CSV_DIR/default_stats.csv
 #                   (out/default/stats.csv of tools/run_default.sh)
-#   validation-flux, validation-volume, validation-sheet, validation-worst
+#   validation-flux, validation-volume, validation-sheet, validation-slope,
+#   validation-worst
 #                   docs/BENCHMARKS.md  CSV_DIR/validation.csv
 #                   (LAVAFLOW_VALIDATION_CSV=FILE meson test --suite validation)
 #   scaling         docs/BENCHMARKS.md  CSV_DIR/scaling.csv
@@ -74,7 +75,9 @@ if has_rows "$csv_dir/default_stats.csv"; then
 fi
 
 # The validation suite: front errors over time (flux; volume and planar),
-# the sheet's velocity ratio, and each case's worst error, per model and
+# the sheet's velocity ratio, the slope's length and width, and each case's
+# worst error (the bowl's: its level less the volume-implied one, over the
+# depth), per model and
 # integrator (columns local, green, then the implicit ones where the CSV has them).
 validation() {
     awk -F, -v which="$1" '
@@ -108,9 +111,9 @@ validation() {
                 s = "| steps to " t " s"
                 for (q = 1; q <= ncol; q++) s = s " | " st("flux" SUBSEP col[q] SUBSEP t)
                 print s " |"
-            } else if (which == "volume") {
+            } else if (which == "volume" || which == "slope") {
                 head("case | t (s)", 2)
-                n = split("volume planar", cases, " ")
+                n = which == "slope" ? split("slope_length slope_width", cases, " ") : split("volume planar", cases, " ")
                 for (p = 1; p <= n; p++) {
                     cs = cases[p]
                     for (r = 1; r <= nt[cs]; r++) {
@@ -134,7 +137,7 @@ validation() {
                 print s " |"
             } else {
                 head("case")
-                n = split("flux volume planar sheet", cases, " ")
+                n = split("flux volume planar sheet slope_length slope_width bowl", cases, " ")
                 for (p = 1; p <= n; p++)
                     if (nt[cases[p]]) {
                         s = "| " cases[p]
@@ -146,7 +149,7 @@ validation() {
     splice docs/BENCHMARKS.md "validation-$1"
 }
 if has_rows "$csv_dir/validation.csv"; then
-    for v in flux volume sheet worst; do validation "$v"; done
+    for v in flux volume sheet slope worst; do validation "$v"; done
 fi
 
 # Throughput against the particle count, as lavaflow-bench --scaling prints it.

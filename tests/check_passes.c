@@ -153,7 +153,7 @@ static bool fix_open(fix *F, int nx, int ny)
         sc.numerics.integrator = LF_INTEGRATOR_IMPLICIT;
         sc.numerics.velocity_model = LF_VELOCITY_LOCAL; /* the checks set imp_model in the parameters */
         sc.numerics.implicit_max_iterations = 80;
-        sc.numerics.implicit_tolerance = 1e-6;
+        sc.numerics.implicit_tolerance = 2e-6;
     } else {
         sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the explicit step's passes */
     }
@@ -786,11 +786,7 @@ static void check_imp_solve_model(const size_desc *s)
     REQUIRE(abs((int)gpu.imp_last - (int)info.iterations) <= 2 + (int)info.iterations / 4);
     for (int c = 0; c < 2; c++)
         DIFF(max_rel_diff(vel, F.ref.vel, n, 4, c), 1e-4);
-    /* green: the K0 sum couples each particle to its neighbours' stiff
-     * modes, and two solves stopped at the same preconditioned residual
-     * (1e-6, float and double iterates, one iteration apart) leave h' 2.5e-5
-     * apart at 3000 particles; the operator itself matches to 1e-5 */
-    DIFF(max_rel_diff(h_gpu, h_ref, n, 1, 0), green ? 5e-5 : 1e-5);
+    DIFF(max_rel_diff(h_gpu, h_ref, n, 1, 0), 1e-5);
     /* the next attempt's dt: min(max_dt, cfl l / |u'|, 2 dt), or after a refusal min(dt / 2, cfl l / |u'|) */
     REQUIRE_REL(gpu.imp_dt, conv ? fminf(F.prm.max_dt, fminf(info.dt_adv, 2 * dt)) : fminf(0.5f * dt, info.dt_adv), 1e-3);
     fix_close(&F);

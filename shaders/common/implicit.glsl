@@ -6,9 +6,9 @@
 //   A u' = u_explicit,  (A u)_i = u_i + dt c_i (K u)_i
 //   (K u)_i = sum_j V_j W''(r_ij, l_ij) (r^ r^) . (u_i - u_j)   (spiky kernel)
 //   c_i = f_i rho g h_i^2 / (3 mu_i)   (local; f_i the Bingham factor)
-// solved by BiCGStab, left-preconditioned by the local model's block diagonal
-// M_i = I + dt c_i sum_j V_j W'' r^ r^ (green too: its K0 sum smooths the
-// same stiff particle-scale modes less strongly): it solves
+// solved by BiCGStab, left-preconditioned by the part of A's block diagonal
+// that particle i's own K u gives, M_i = I + dt f_i w_ii sum_j V_j W'' r^ r^
+// (imp_self_weight): it solves
 // M^-1 A u' = M^-1 u_explicit and measures the preconditioned residual, whose
 // stiff (short-wavelength) components are the error they cause rather than
 // that error times dt D / l^2; then h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j)
@@ -111,6 +111,34 @@ float imp_green_m(uint j)
 {
     Particle p = p_out[j];
     return prm.beta * p.h * p.h * p.h * prm.rho * prm.g / (3.0 * viscosity_at(p.T));
+}
+
+// The preconditioner's weight of particle i's own K u in (A u)_i / dt f_i:
+// local, the mobility rho g h_i^2 / (3 mu_i); green, w_ii of IMP_GREEN, its
+// own share of the Shepard-normalised K0 sum times that mobility, so a
+// deep flow, whose K0 sum spreads over many neighbours, is not taken for
+// stiffer than it is.
+float imp_self_weight(uint i)
+{
+    Particle p = p_out[i];
+    float c = prm.rho * prm.g * p.h * p.h / (3.0 * viscosity_at(p.T));
+    if (prm.velocity_model != LF_VM_GREEN)
+        return c;
+    vec2 xi = vec2(p.x, p.y);
+    float k = sqrt(prm.beta) / p.h, Ai = p.V / p.h, X = k * sqrt(Ai / float(LF_PI));
+    float ws = Ai * lf_k0_disc_mean(X) * lf_wendland(0.0, p.l), den = ws;
+    FOR_NEIGHBOURS(xi, 0.5 * (p.l + st.lv_cell[lv_]), j) {
+        if (j == i)
+            continue;
+        vec4 q = nbr[j];
+        vec2 d = xi - q.xy;
+        float lij = 0.5 * (p.l + q.w), r2 = dot(d, d);
+        if (r2 >= lij * lij)
+            continue;
+        float rr = sqrt(r2);
+        den += (q.z / p_out[j].h) * lf_k0(max(k * rr, 1e-6)) * lf_wendland(rr, lij);
+    } END_NEIGHBOURS
+    return c * ws / den;
 }
 
 // Green's model: OUT_ = x_i + dt f_i (w_ii k_i + sum_j w_ij k_j), the

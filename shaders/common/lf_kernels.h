@@ -233,4 +233,11 @@ LF_FN lf_uint lf_lhist_bin(float l, float l_min)
     return LF_U(b < 0 ? 0 : (b > LF_LHIST_BINS - 1 ? LF_LHIST_BINS - 1 : b));
 }
 
+/* The implicit solve's |b| floor (lf_shared.h, LF_IMP_U_FLOOR), for n
+ * particles at step dt; 1 without a step. */
+LF_FN float lf_imp_bnorm_floor(lf_uint n, float l_ref, float dt)
+{
+    return dt > LF_F(0.0) ? LF_SQRT(LF_F(n)) * LF_F(LF_IMP_U_FLOOR) * l_ref / dt : LF_F(1.0);
+}
+
 #endif

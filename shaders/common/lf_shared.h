@@ -250,6 +250,13 @@ LF_STRUCT(SimState) {
 /* implicit: a step that would move a particle further than this many
  * kernel radii is refused and redone at a smaller dt */
 #define LF_IMP_MAX_MOVE 1.0
+/* implicit: the residual is measured against max(|M^-1 u_explicit|, this
+ * floor) = sqrt(particles) LF_IMP_U_FLOOR l_ref / dt, a velocity that moves
+ * a particle LF_IMP_U_FLOOR kernel radii per step. In a pool near rest the
+ * bed and thickness gradients cancel and u_explicit tends to 0, so a purely
+ * relative residual would ask ever more of a float solve; the floor keeps
+ * the error at implicit_tolerance x LF_IMP_U_FLOOR kernel radii per step. */
+#define LF_IMP_U_FLOOR 0.1
 #define LF_IMP_CONVERGED 1u
 #define LF_IMP_HALF 2u
 #define LF_IMP_BREAKDOWN 3u

@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// |b| (1 where b = 0), the starting residual, and BiCGStab's first scalars
+// |b| (at least lf_imp_bnorm_floor), the starting residual, and BiCGStab's first scalars
 // (rho = r^ . r, alpha = omega = 1; the first direction is r itself).
 #include "sim_common.glsl"
 #include "implicit.glsl"
@@ -9,7 +9,8 @@ layout(local_size_x = 1) in;
 void main()
 {
     float bb = imp_sum_partials().x, bn = sqrt(bb);
-    st.imp_bnorm = bn > 0.0 ? bn : 1.0;
+    float bnorm = max(bn, lf_imp_bnorm_floor(st.count, prm.l_ref, st.dt));
+    st.imp_bnorm = bnorm > 0.0 ? bnorm : 1.0;
     st.imp_rel = bn / st.imp_bnorm;
     st.imp_rho = bb;
     st.imp_alpha = 1.0;

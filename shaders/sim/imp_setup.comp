@@ -25,7 +25,7 @@ void main()
             vec2 n = d / rr;
             a += imp_w2(q.z, rr, lij) * vec3(n.x * n.x, n.x * n.y, n.y * n.y);
         } END_NEIGHBOURS
-        float c = st.dt * imp_coef(i);
+        float c = st.dt * imp_yield_factor(pi.h, grad[i].xy) * imp_self_weight(i);
         float m00 = 1.0 + c * a.x, m01 = c * a.y, m11 = 1.0 + c * a.z, det = m00 * m11 - m01 * m01;
         imp_m[i] = vec4(m11 / det, -m01 / det, m00 / det, 0.0);
         vec2 b = imp_precond(i, vel[i].xy);

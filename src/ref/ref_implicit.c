@@ -29,7 +29,7 @@
 
 struct lf_ref_imp {
     uint32_t n, npair, uncorrected;
-    float dt;
+    float dt, l_ref;
     bool green;
     uint32_t *start; /* n + 1: particle i's pairs are [start[i], start[i + 1]) */
     uint32_t *nb;    /* pair -> neighbour j */
@@ -162,6 +162,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
         return NULL;
     s->n = n;
     s->dt = dt;
+    s->l_ref = prm->l_ref;
     s->green = prm->velocity_model != LF_VM_LOCAL;
     bool series = prm->velocity_model == LF_VM_GREEN_SERIES;
     size_t n1 = n ? n : 1;
@@ -283,7 +284,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
             s->w[p] = (float)(s->w[p] * scale * prm->beta * pj->h * pj->h * pj->h * prm->rho * prm->g / (3 * lf_ref_viscosity(prm, pj->T)));
         }
     }
-    /* BiCGStab's preconditioner, as imp_setup: M_i = I + dt f_i (rho g h_i^2 / 3 mu_i) sum_j hs_ij, the local model's block diagonal, for green too */
+    /* BiCGStab's preconditioner, as imp_setup: M_i = I + dt f_i w_ii sum_j hs_ij, the part of A's block diagonal that i's own K u gives */
     if (s->positions) {
         if (!(s->pc = malloc(n1 * 3 * sizeof(float))))
             goto fail;
@@ -291,7 +292,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
             float a[3] = { 0, 0, 0 };
             for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++)
                 a[0] += s->hs[3 * p], a[1] += s->hs[3 * p + 1], a[2] += s->hs[3 * p + 2];
-            float h = r->p[i].h, c = dt * s->f[i] * (prm->rho * prm->g * h * h / (3 * lf_ref_viscosity(prm, r->p[i].T)));
+            float c = dt * s->f[i] * s->wself[i];
             float m00 = 1 + c * a[0], m01 = c * a[1], m11 = 1 + c * a[2], det = m00 * m11 - m01 * m01;
             s->pc[3 * i] = m11 / det, s->pc[3 * i + 1] = -m01 / det, s->pc[3 * i + 2] = m00 / det;
         }
@@ -486,7 +487,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
     bool pc = cfg->solver != LF_REF_SOLVE_JACOBI;
     if (pc)
         precondition(s, b);
-    double bnorm = sqrt(dot(b, b, n));
+    double bnorm = fmax(sqrt(dot(b, b, n)), lf_imp_bnorm_floor(s->n, s->l_ref, s->dt)); /* imp_norm */
     if (!(bnorm > 0))
         bnorm = 1;
     apply_pc(s, pc, u, r, sc);

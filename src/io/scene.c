@@ -215,7 +215,8 @@ static const keydef keys[] = {
        .also = "`implicit` needs `velocity_model = local` or `green`"),
     KN(implicit_tolerance, V_NUM, .def = 1e-3, IN_OC(0, 1),
        .doc = "implicit: relative preconditioned residual \\|M⁻¹(A u − u_explicit)\\| / \\|M⁻¹u_explicit\\| "
-              "at which the velocity solve stops (docs/METHOD.md §8)."),
+              "at which the velocity solve stops, the denominator at least √N × 0.1 l / dt "
+              "(docs/METHOD.md §8)."),
     KN(implicit_max_iterations, V_COUNT, .def = 40, IN(1, LF_MAX_IMPLICIT_ITERATIONS),
        .doc = "implicit: BiCGStab iterations recorded per step (those after convergence "
               "dispatch nothing); a solve not converged by then is redone at half the step."),

@@ -643,6 +643,7 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
                (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = r, .volume_m3 = n, .stop_s = INFINITY, .temperature_k = 1420 },
                &sc, &hm);
     sc.numerics.fixed_dt_s = 0.01;
+    sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the step the C reference runs */
     sc.lava.viscosity_pas = 1e4;
     lf_sim *sim = NULL;
     if (lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true }, &sim) != LF_SUCCESS) {
@@ -744,6 +745,7 @@ static bool effects_point(bench *B, int side, bool thermal, bool solidify, effec
                (lf_vent_desc){ .x_m = 40, .y_m = 40, .radius_m = 4, .rate_m3s = 10, .stop_s = INFINITY, .temperature_k = 1420 }, &sc,
                &hm);
     sc.lava.viscosity_pas = 1000;
+    sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the effects' cost on the core step, as in BENCHMARKS.md */
     sc.effects.thermal = thermal;
     sc.effects.solidify = solidify;
     sc.thermal.solidus_k = 1410; /* some of it freezes within the minute */

@@ -257,6 +257,8 @@ static lf_result make_mesh(lf_renderer *r)
     return LF_SUCCESS;
 }
 
+static lf_result overlay_image(lf_context *ctx, uint32_t nx, uint32_t ny, lf_image *img);
+
 lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
 {
     if (out)
@@ -364,9 +366,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     if ((res = lf_buffer_create(ctx, sizeof lf_bb_table, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true, &r->bb)))
         goto fail;
     memcpy(r->bb.map, lf_bb_table, sizeof lf_bb_table);
-    /* no map: a 1 x 1 placeholder, which the shader tells from a map by its size (never read) */
-    if ((res = lf_image_create(ctx, 1, 1, VK_FORMAT_R32_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL,
-                               &r->overlay)))
+    if ((res = overlay_image(ctx, 0, 0, &r->overlay)))
         goto fail;
 
     for (int s = 0; s < 2; s++) {
@@ -828,6 +828,16 @@ void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out)
 
 /* ---------------------------------------------------------------- map overlay */
 
+/* The overlay image of an nx x ny map, to be filled by a copy; nx = 0: no
+ * map, a 1 x 1 placeholder the shader tells from a map by its size (never
+ * read), ready in the general layout. */
+static lf_result overlay_image(lf_context *ctx, uint32_t nx, uint32_t ny, lf_image *img)
+{
+    return lf_image_create(ctx, nx ? nx : 1, nx ? ny : 1, VK_FORMAT_R32_SFLOAT,
+                           VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                           nx ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_GENERAL, img);
+}
+
 /* Points both descriptor sets' binding 6 at img. */
 static void bind_overlay(lf_renderer *r, const lf_image *img)
 {
@@ -859,9 +869,7 @@ lf_result lf_renderer_set_overlay(lf_renderer *r, const float *values, uint32_t 
     lf_image img;
     lf_buffer staging = { 0 };
     VkCommandBuffer cmd;
-    lf_result res = lf_image_create(ctx, values ? nx : 1, values ? ny : 1, VK_FORMAT_R32_SFLOAT,
-                                    VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                                    values ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_GENERAL, &img);
+    lf_result res = overlay_image(ctx, values ? nx : 0, ny, &img);
     if (res)
         return res;
     if (values) {

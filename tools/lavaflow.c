@@ -25,7 +25,6 @@
 
 #include "lavaflow/lavaflow.h"
 #include "io/output.h"
-#include "stb_image_write.h" /* the implementation is compiled into src/io/output.c */
 #include "tool_common.h"
 #include "tool_signals.h"
 #include "ensemble.h"
@@ -492,11 +491,6 @@ static void frame_camera(const run_state *rs, lf_camera *cam)
         cam->target_m[2] += f * (hm->z[(size_t)j * hm->nx + i] - cam->target_m[2]);
 }
 
-static void png_write(void *ctx, void *data, int size)
-{
-    fwrite(data, 1, (size_t)size, (FILE *)ctx); /* errors surface in lf_outdir_close */
-}
-
 /* Renders the simulation as it stands into DIR/frame_NNNNN.png, with two HUD
  * lines: the scene, then t / particles / lava. The counters come from
  * lf_sim_poll (lava from the volume ledger): lf_sim_read would force a full
@@ -524,16 +518,12 @@ static int write_frame(run_state *rs)
     if (r)
         return lib_fail(rs, r, "rendering a frame");
     tool_flush_pending(&rs->log);
-    size_t px = (size_t)rs->frame_w * rs->frame_h;
-    for (size_t k = 0; k < px; k++) /* RGBA -> RGB in place: the frames are opaque */
-        memmove(rs->rgba + 3 * k, rs->rgba + 4 * k, 3);
     char name[64];
     snprintf(name, sizeof name, "frame_%05d.png", rs->n_frames);
     FILE *f = lf_outdir_create(rs->frames, name, false, rs->err, sizeof rs->err);
     if (!f)
         return 1;
-    int ok = stbi_write_png_to_func(png_write, f, (int)rs->frame_w, (int)rs->frame_h, 3, rs->rgba,
-                                    (int)rs->frame_w * 3);
+    int ok = lf_write_png_rgb(f, rs->rgba, (int)rs->frame_w, (int)rs->frame_h) == LF_SUCCESS;
     if (lf_outdir_close(rs->frames, f, name, rs->err, sizeof rs->err))
         return 1;
     if (!ok) {

@@ -14,7 +14,6 @@
 
 #include "lavaflow/lavaflow.h"
 #include "io/output.h"
-#include "stb_image_write.h" /* the implementation is compiled into src/io/output.c */
 #include "tool_common.h"
 #include "render_map.h"
 
@@ -167,11 +166,6 @@ static void map_camera(const rm_state *S, lf_camera *cam)
     }
 }
 
-static void png_write(void *ctx, void *data, int size)
-{
-    fwrite(data, 1, (size_t)size, (FILE *)ctx); /* errors surface in lf_outdir_close */
-}
-
 static int render_map(rm_state *S)
 {
     if (load_terrain(S) || load_map(S))
@@ -212,9 +206,6 @@ static int render_map(rm_state *S)
                                   S->w, S->h, S->rgba)))
         return lib_fail(S, r, "rendering the map");
     tool_flush_pending(&S->log);
-    size_t px = (size_t)S->w * S->h;
-    for (size_t k = 0; k < px; k++) /* RGBA -> RGB in place: the image is opaque */
-        memmove(S->rgba + 3 * k, S->rgba + 4 * k, 3);
 
     /* FILE.png through the output directory of its folder: whole or not at all */
     char dir[LF_PATH_MAX];
@@ -229,7 +220,7 @@ static int render_map(rm_state *S)
     FILE *f = lf_outdir_create(&S->out, name, false, S->err, sizeof S->err);
     if (!f)
         return 1;
-    if (!stbi_write_png_to_func(png_write, f, (int)S->w, (int)S->h, 3, S->rgba, (int)S->w * 3)) {
+    if (lf_write_png_rgb(f, S->rgba, (int)S->w, (int)S->h)) {
         /* the caller's lf_outdir_abort removes the temporary file: FILE stays as it was */
         snprintf(S->err, sizeof S->err, "%s: PNG encoding failed", S->out_path);
         return 1;

@@ -344,6 +344,21 @@ static void png_chunk(FILE *f, const char *type, const unsigned char *data, uint
     fwrite(b, 1, 4, f);
 }
 
+static void png_write(void *ctx, void *data, int size)
+{
+    fwrite(data, 1, (size_t)size, (FILE *)ctx);
+}
+
+lf_result lf_write_png_rgb(FILE *f, uint8_t *rgba, int w, int h)
+{
+    size_t px = (size_t)w * (size_t)h;
+    for (size_t k = 0; k < px; k++) /* RGBA -> RGB in place: the image is opaque */
+        memmove(rgba + 3 * k, rgba + 4 * k, 3);
+    if (!stbi_write_png_to_func(png_write, f, w, h, 3, rgba, w * 3))
+        return LF_ERROR_IO;
+    return stream_result(f);
+}
+
 /* stb_image_write only writes 8-bit PNGs; its zlib stream is reused here. */
 lf_result lf_write_png16(FILE *f, const float *grid, int nx, int ny, double unit_m, double offset_m)
 {

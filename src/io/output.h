@@ -94,6 +94,10 @@ lf_result lf_write_asc(FILE *f, const float *grid, int nx, int ny, double cell, 
  * clamped to 0..65535, NAN cells are written as grey 0. */
 lf_result lf_write_png16(FILE *f, const float *grid, int nx, int ny, double unit_m, double offset_m);
 
+/* An opaque w x h RGBA8 image (a renderer snapshot) as an 8-bit RGB PNG into
+ * f; rgba is packed to RGB in place. LF_ERROR_IO if encoding or writing failed. */
+lf_result lf_write_png_rgb(FILE *f, uint8_t *rgba, int w, int h);
+
 /* stats.csv: the header line, and one row per output time (%.9g). */
 lf_result lf_write_stats_header(FILE *f);
 lf_result lf_write_stats_row(FILE *f, const lf_stats *s, double wall_s);

@@ -1171,6 +1171,9 @@ static void check_section(checker *c, enum section sec, const void *base, const 
 
 /* The scene's checks; with hm, also against the heightmap the simulation
  * gets (its nx * cell_m by ny * cell_m), whatever the terrain source. */
+/* The velocity models the implicit integrator solves. */
+static bool has_implicit(lf_velocity_model vm) { return vm == LF_VELOCITY_LOCAL || vm == LF_VELOCITY_GREEN; }
+
 static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char *scene_name,
                           char *err, size_t err_len)
 {
@@ -1267,7 +1270,7 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
         lf_velocity_model vm = n->velocity_model == LF_VELOCITY_DEFAULT
                                    ? (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def
                                    : n->velocity_model;
-        check(c, n->integrator != LF_INTEGRATOR_IMPLICIT || vm == LF_VELOCITY_LOCAL || vm == LF_VELOCITY_GREEN, "numerics",
+        check(c, n->integrator != LF_INTEGRATOR_IMPLICIT || has_implicit(vm), "numerics",
               "integrator", "implicit needs velocity_model = local or green", (double)vm);
     }
 
@@ -1381,9 +1384,8 @@ void lf_scene_resolve(lf_scene *s)
     if (n->velocity_model == LF_VELOCITY_DEFAULT)
         n->velocity_model = (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def;
     if (n->integrator == LF_INTEGRATOR_DEFAULT)
-        n->integrator = n->velocity_model == LF_VELOCITY_LOCAL || n->velocity_model == LF_VELOCITY_GREEN
-                            ? (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def
-                            : LF_INTEGRATOR_EXPLICIT;
+        n->integrator = has_implicit(n->velocity_model) ? (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def
+                                                        : LF_INTEGRATOR_EXPLICIT;
     if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
         s->run.grid_format = (lf_grid_format)keys[key_index(S_RUN, "grid_format")].def;
     if (l->viscosity_ref_k == 0)

@@ -139,7 +139,7 @@ typedef struct lf_ref_solve {
     int precondition;  /* BiCGStab of the h' forms: right-preconditioned by the diagonal */
     float max_move;    /* lf_ref_implicit_step: a step that moves a particle more than max_move l is refused (0: any) */
     uint32_t gradient; /* LF_REF_GRAD_* */
-    float det_min;     /* det(L_i) below this fraction of its regular-lattice value (1): the plain sum; 0: LF_REF_IMP_DET_MIN */
+    float det_min;     /* det(L_i) below this fraction of its regular-lattice value (1): the plain sum; 0: LF_GRAD_DET_MIN, gradient.comp's */
 } lf_ref_solve;
 
 typedef struct lf_ref_solve_info {
@@ -151,8 +151,6 @@ typedef struct lf_ref_solve_info {
     float dh_rel;     /* lf_ref_implicit_step: max over particles of |h' - h| / h */
     int refused;      /* lf_ref_implicit_step: converged, but a particle would move more than max_move l */
 } lf_ref_solve_info;
-
-#define LF_REF_IMP_DET_MIN ((float)LF_GRAD_DET_MIN)
 
 /* Freezes the step's operator on r's sorted particles (thickness passes done,
  * tgrad filled), with cfg's gradient and det_min. NULL for the explicit

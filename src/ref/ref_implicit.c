@@ -233,7 +233,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
         }
         double det = L[0] * L[3] - L[1] * L[2];
         bool plain = cfg->gradient == LF_REF_GRAD_SUMMATION; /* POSITIONS: the corrected summation of gradient.comp */
-        if (!plain && det >= (cfg->det_min > 0 ? cfg->det_min : LF_REF_IMP_DET_MIN)) {
+        if (!plain && det >= (cfg->det_min > 0 ? cfg->det_min : (float)LF_GRAD_DET_MIN)) {
             double M[4] = { L[3] / det, -L[1] / det, -L[2] / det, L[0] / det };
             for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++) {
                 float ex = s->e[2 * p], ey = s->e[2 * p + 1];

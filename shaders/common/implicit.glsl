@@ -8,7 +8,9 @@
 //   c_i = f_i rho g h_i^2 / (3 mu_i)   (local; f_i the Bingham factor)
 // solved by BiCGStab, left-preconditioned by the part of A's block diagonal
 // that particle i's own K u gives, M_i = I + dt f_i w_ii sum_j V_j W'' r^ r^
-// (imp_self_weight): it solves
+// (imp_setup: w_ii the mobility, for green times the particle's own share
+// of the K0 sum, so a deep flow, whose K0 sum spreads over many neighbours,
+// is not taken for stiffer than it is): it solves
 // M^-1 A u' = M^-1 u_explicit and measures the preconditioned residual, whose
 // stiff (short-wavelength) components are the error they cause rather than
 // that error times dt D / l^2; then h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j)
@@ -61,12 +63,29 @@ float imp_yield_factor(float h, vec2 gs)
     return xi >= 1.0 ? 0.0 : 1.0 - 1.5 * xi + 0.5 * xi * xi * xi;
 }
 
+// The lubrication mobility rho g h^2 / (3 mu).
+float imp_mobility(Particle p)
+{
+    return prm.rho * prm.g * p.h * p.h / (3.0 * viscosity_at(p.T));
+}
+
 // c_i: the yield factor from the step's gradient pass, times the mobility.
 float imp_coef(uint i)
 {
-    Particle p = p_out[i];
-    float mu = viscosity_at(p.T);
-    return imp_yield_factor(p.h, grad[i].xy) * (prm.rho * prm.g * p.h * p.h / (3.0 * mu));
+    return imp_yield_factor(p_out[i].h, grad[i].xy) * imp_mobility(p_out[i]);
+}
+
+// velocity.comp's Green's weights, k = sqrt(beta) / h_i: particle i's own
+// (the mean of K0 over its disc) and neighbour j's at distance r.
+float imp_green_self(Particle p, float k)
+{
+    float A = p.V / p.h;
+    return A * lf_k0_disc_mean(k * sqrt(A / float(LF_PI))) * lf_wendland(0.0, p.l);
+}
+
+float imp_green_pair(uint j, float Vj, float k, float r, float lij)
+{
+    return (Vj / p_out[j].h) * lf_k0(max(k * r, 1e-6)) * lf_wendland(r, lij);
 }
 
 // V W''(r, l) of the spiky kernel, W'' = 60 (l - r) / (pi l^5): a pair's
@@ -113,34 +132,6 @@ float imp_green_m(uint j)
     return prm.beta * p.h * p.h * p.h * prm.rho * prm.g / (3.0 * viscosity_at(p.T));
 }
 
-// The preconditioner's weight of particle i's own K u in (A u)_i / dt f_i:
-// local, the mobility rho g h_i^2 / (3 mu_i); green, w_ii of IMP_GREEN, its
-// own share of the Shepard-normalised K0 sum times that mobility, so a
-// deep flow, whose K0 sum spreads over many neighbours, is not taken for
-// stiffer than it is.
-float imp_self_weight(uint i)
-{
-    Particle p = p_out[i];
-    float c = prm.rho * prm.g * p.h * p.h / (3.0 * viscosity_at(p.T));
-    if (prm.velocity_model != LF_VM_GREEN)
-        return c;
-    vec2 xi = vec2(p.x, p.y);
-    float k = sqrt(prm.beta) / p.h, Ai = p.V / p.h, X = k * sqrt(Ai / float(LF_PI));
-    float ws = Ai * lf_k0_disc_mean(X) * lf_wendland(0.0, p.l), den = ws;
-    FOR_NEIGHBOURS(xi, 0.5 * (p.l + st.lv_cell[lv_]), j) {
-        if (j == i)
-            continue;
-        vec4 q = nbr[j];
-        vec2 d = xi - q.xy;
-        float lij = 0.5 * (p.l + q.w), r2 = dot(d, d);
-        if (r2 >= lij * lij)
-            continue;
-        float rr = sqrt(r2);
-        den += (q.z / p_out[j].h) * lf_k0(max(k * rr, 1e-6)) * lf_wendland(rr, lij);
-    } END_NEIGHBOURS
-    return c * ws / den;
-}
-
 // Green's model: OUT_ = x_i + dt f_i (w_ii k_i + sum_j w_ij k_j), the
 // Shepard-normalised K0 weights of velocity.comp times m_j / (beta h_i),
 // with x_i = XI_, k_i = KI_ and k_j the expression K_ of the neighbour j_.
@@ -149,8 +140,7 @@ float imp_self_weight(uint i)
         Particle pg_ = p_out[I_];                                                             \
         float hg_ = pg_.h, fg_ = imp_yield_factor(hg_, grad[I_].xy);                          \
         vec2 xg_ = vec2(pg_.x, pg_.y);                                                        \
-        float kg_ = sqrt(prm.beta) / hg_, Ag_ = pg_.V / hg_, Xg_ = kg_ * sqrt(Ag_ / float(LF_PI)); \
-        float wsg_ = Ag_ * lf_k0_disc_mean(Xg_) * lf_wendland(0.0, pg_.l);                    \
+        float kg_ = sqrt(prm.beta) / hg_, wsg_ = imp_green_self(pg_, kg_);                    \
         vec2 num_ = wsg_ * imp_green_m(I_) * (KI_);                                           \
         float den_ = wsg_;                                                                    \
         if (fg_ > 0.0) {                                                                      \
@@ -163,7 +153,7 @@ float imp_self_weight(uint i)
                 if (r2_ >= lij_ * lij_)                                                       \
                     continue;                                                                 \
                 float rr_ = sqrt(r2_);                                                        \
-                float w_ = (q_.z / p_out[j_].h) * lf_k0(max(kg_ * rr_, 1e-6)) * lf_wendland(rr_, lij_); \
+                float w_ = imp_green_pair(j_, q_.z, kg_, rr_, lij_);                          \
                 num_ += w_ * imp_green_m(j_) * (K_);                                          \
                 den_ += w_;                                                                   \
             } END_NEIGHBOURS                                                                  \

@@ -15,17 +15,24 @@ void main()
         Particle pi = p_out[i];
         vec2 xi = vec2(pi.x, pi.y);
         vec3 a = vec3(0.0); // sum_j V_j W'' r^ r^: xx, xy, yy
+        bool green = prm.velocity_model == LF_VM_GREEN;
+        float k = sqrt(prm.beta) / pi.h, ws = green ? imp_green_self(pi, k) : 1.0, den = ws;
         FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
             vec4 q = nbr[j];
             vec2 d = xi - q.xy;
             float lij = 0.5 * (pi.l + q.w), r2 = dot(d, d);
-            if (j == i || r2 <= 0.0 || r2 >= lij * lij)
+            if (j == i || r2 >= lij * lij)
                 continue;
             float rr = sqrt(r2);
+            if (green)
+                den += imp_green_pair(j, q.z, k, rr, lij); // IMP_GREEN's denominator
+            if (r2 <= 0.0)
+                continue;
             vec2 n = d / rr;
             a += imp_w2(q.z, rr, lij) * vec3(n.x * n.x, n.x * n.y, n.y * n.y);
         } END_NEIGHBOURS
-        float c = st.dt * imp_yield_factor(pi.h, grad[i].xy) * imp_self_weight(i);
+        // w_ii: the mobility, for green times the particle's own share of the K0 sum
+        float c = st.dt * imp_yield_factor(pi.h, grad[i].xy) * (imp_mobility(pi) * ws / den);
         float m00 = 1.0 + c * a.x, m01 = c * a.y, m11 = 1.0 + c * a.z, det = m00 * m11 - m01 * m01;
         imp_m[i] = vec4(m11 / det, -m01 / det, m00 / det, 0.0);
         vec2 b = imp_precond(i, vel[i].xy);

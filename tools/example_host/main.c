@@ -371,15 +371,12 @@ static void builtin_scene(lf_scene *sc)
     sc->vents[0] = (lf_vent_desc){ .x_m = 40, .y_m = 35, .radius_m = 3, .rate_m3s = 2, .stop_s = INFINITY, .temperature_k = 1420 };
 }
 
-/* --look lavaflow: the last state again with the glow and without it. The
- * tone map 1 - (1 - c) e^-g never darkens (a unit of rounding aside: the
- * glow path keeps the colour in half floats), the glow brightens the pixels
- * around hot lava, and the loop's last frame is the render with the chosen
- * setting, byte for byte. Then the shut-down, as in main. */
 /* --look lavaflow: renders the last frame again with the glow on and off
- * and checks that the glow only brightens, that there is lava, and that the
- * loop's last frame is the render with the chosen setting. Returns why it
- * failed, or NULL. */
+ * and checks that the glow only brightens (the tone map 1 - (1 - c) e^-g
+ * never darkens, a unit of rounding aside: the glow path keeps the colour in
+ * half floats), that there is lava, and that the loop's last frame is the
+ * render with the chosen setting, byte for byte. Returns why it failed, or
+ * NULL. */
 static const char *check_builtin(host *h, lf_sim *sim, builtin_look *look, uint32_t w, uint32_t hgt, const lf_stats *st)
 {
     size_t n = (size_t)w * hgt * 4;

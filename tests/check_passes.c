@@ -971,6 +971,34 @@ static void check_emit(const size_desc *s)
                 moved += plain[i].x != ref[n0 + i].x || plain[i].y != ref[n0 + i].y;
             REQUIRE(moved > 0);
         }
+        if (c == 1) { /* a vent's first new ones: each at the candidate farthest from every particle, brute force */
+            uint32_t wrong = 0, checked = 0;
+            float gap = (float)LF_EMIT_GAP * F.prm.l_ref;
+            for (uint32_t v = 0; v < F.prm.n_vents; v++) {
+                const LfVent *vt = &F.prm.vents[v];
+                if (vt->release_n > 0)
+                    continue;
+                for (uint32_t k = 0; k < st.emit_n[v] && k < LF_EMIT_SEEN; k++) {
+                    uint32_t seq = st.emitted[v] - st.emit_n[v] + k, first = n0 + st.emit_off[v];
+                    double best = -1, bx = 0, by = 0;
+                    for (uint32_t cand = 0; cand < LF_EMIT_CANDIDATES; cand++) {
+                        float dx, dy;
+                        lf_ref_r2_point(seq + cand * (uint32_t)LF_EMIT_STRIDE, vt->radius, &dx, &dy);
+                        double x = vt->x + dx, y = vt->y + dy, d2 = (double)gap * gap;
+                        for (uint32_t j = 0; j < first + k; j++) /* the live ones, the vent's earlier new ones */
+                            if (j < n0 || j >= first)
+                                d2 = fmin(d2, (x - gpu[j].x) * (x - gpu[j].x) + (y - gpu[j].y) * (y - gpu[j].y));
+                        if (d2 > best)
+                            best = d2, bx = fmin(fmax(x, 0), F.prm.width * 0.99999f), by = fmin(fmax(y, 0), F.prm.height * 0.99999f);
+                    }
+                    const Particle *g = &gpu[first + k];
+                    wrong += fabs(g->x - bx) > 1e-4 || fabs(g->y - by) > 1e-4;
+                    checked++;
+                }
+            }
+            printf("  emit: %u of a vent's first new particles placed by the farthest-candidate rule, %u not\n", checked, wrong);
+            REQUIRE(checked > 0 && wrong == 0);
+        }
         /* positions, to the precision of the GPU's sin and cos */
         DIFF(max_rel_diff(&gpu[n0].x, &ref[n0].x, st.n_new, 12, 0), 1e-5);
         DIFF(max_rel_diff(&gpu[n0].y, &ref[n0].y, st.n_new, 12, 0), 1e-5);

@@ -111,7 +111,7 @@
 #define LF_DISPATCH_CELLS 1     /* over ncells + 1 */
 #define LF_DISPATCH_SCAN 2      /* over scan blocks */
 #define LF_DISPATCH_ONE 3       /* one workgroup, or zero when the step is idle */
-#define LF_DISPATCH_EMIT 4      /* over particles emitted this step */
+#define LF_DISPATCH_EMIT 4      /* a workgroup per vent, then over the particles emitted (emit.comp) */
 #define LF_DISPATCH_TILES 5     /* one 8x8 group per active tile (x counted by tile_list) */
 #define LF_DISPATCH_COPY 6      /* over count_all even when idle: the reorder always swaps buffers */
 #define LF_DISPATCH_DEPOSIT 7   /* over the texels of this step's deposit box */
@@ -122,11 +122,13 @@
  * landing on their output times), instead of splitting it in two. */
 #define LF_LAND_SLACK 1e-4
 /* Effusion's placement (emit.comp): candidates per new particle, their
- * stride in the vent's R2 sequence, and the gap to live particles (in l_ref)
- * that accepts one. */
+ * stride in the vent's R2 sequence, the gap to other particles (in l_ref)
+ * that accepts one, and how many of a vent's new particles a step are placed
+ * one after another, each clear of the earlier ones. */
 #define LF_EMIT_CANDIDATES 8
 #define LF_EMIT_STRIDE 1048576
 #define LF_EMIT_GAP 0.35
+#define LF_EMIT_SEEN 64
 #define LF_DISPATCH_IMPLICIT 10 /* over the sorted particles, for the implicit solve (imp_begin) */
 #define LF_DISPATCH_IMP_ITER 11 /* as IMPLICIT while the solve iterates; zero once it has stopped (imp_scalar) */
 #define LF_NUM_DISPATCH 12

@@ -4,19 +4,26 @@
 // a Vogel spiral for t = 0 releases (a uniform cylinder), the R2
 // low-discrepancy sequence in the vent disc for effusion. Fixed-point
 // arithmetic keeps the sequence exact for any particle count.
-// Effusion into lava already over the vent (a pool, a lake) takes the first
-// of LF_EMIT_CANDIDATES points of the sequence that lies at least
-// LF_EMIT_GAP l_ref from every live particle (their positions at this
-// step's sort, nbr), else the sequence's own point: a new particle dropped
-// onto an old one separates only as fast as the thickness gradient between
-// them pushes, which at an implicit step's dt leaves pairs behind. (Not the
-// farthest candidate: the new particles of one step do not see each other,
-// and several would crowd into the same gap.)
+// An effusion particle takes the first of LF_EMIT_CANDIDATES points of the
+// sequence that lies at least LF_EMIT_GAP l_ref from every particle, else the
+// candidate farthest from them: the live particles where this step moved
+// them, and the vent's earlier new ones of this step. A new particle dropped
+// onto another separates only as fast as the thickness gradient between them
+// pushes; at an implicit step's dt several new particles otherwise crowd into
+// one gap, and the motion that pulls them apart, not the flow, then sets the
+// step. So a vent's first LF_EMIT_SEEN new particles of a step are placed one
+// after another by the vent's own workgroup (workgroups [0, n_vents)); the
+// rest, and releases, one per invocation of the workgroups after them, each
+// clear of the live particles only.
+// No invocation loops much: lavapipe ends an invocation's loops after 65535
+// iterations in all.
 #include "sim_common.glsl"
 #include "bbox.glsl"
 layout(local_size_x = LF_WG) in;
 
-vec2 emitted_at;
+shared float live_d[LF_EMIT_SEEN * LF_EMIT_CANDIDATES]; // candidate (k, c)'s distance^2 to the live ones
+shared float cand_d[LF_EMIT_CANDIDATES];
+shared vec2 new_x[LF_EMIT_SEEN];
 
 vec2 r2_point(uint seq, float radius)
 {
@@ -26,42 +33,32 @@ vec2 r2_point(uint seq, float radius)
     return radius * sqrt(u1) * vec2(cos(6.28318530718 * u2), sin(6.28318530718 * u2));
 }
 
-// Squared distance from x to the nearest live particle, capped at gap^2.
-float nearest2(vec2 x, float gap)
+// Candidate c of the vent's sequence index seq, as an offset from the vent.
+vec2 candidate(LfVent vt, uint seq, uint c)
+{
+    return r2_point(seq + c * uint(LF_EMIT_STRIDE), vt.radius);
+}
+
+// Squared distance from x to the nearest live particle where this step left
+// it (p_out: a particle moves less than its kernel radius, at most its level's
+// cell, a step), capped at gap^2.
+float live_nearest2(vec2 x, float gap)
 {
     float best = gap * gap;
-    FOR_NEIGHBOURS(x, gap, j) {
-        vec2 d = x - nbr[j].xy;
-        best = min(best, dot(d, d));
-    } END_NEIGHBOURS
+    if (st.count > 0u) {
+        FOR_NEIGHBOURS(x, gap + st.lv_cell[lv_], j) {
+            vec2 d = x - vec2(p_out[j].x, p_out[j].y);
+            best = min(best, dot(d, d));
+        } END_NEIGHBOURS
+    }
     return best;
 }
 
-void emit(uint k)
+// Writes vent v's new particle number k of this step, at offset d from the
+// vent; returns its position.
+vec2 put(uint v, uint k, vec2 d)
 {
-    uint v = 0u;
-    while (v + 1u < prm.n_vents && k >= st.emit_off[v] + st.emit_n[v])
-        ++v;
     LfVent vt = prm.vents[v];
-    uint local = k - st.emit_off[v];
-    uint seq = st.emitted[v] - st.emit_n[v] + local; // index in this vent's sequence
-    vec2 d;
-    if (vt.release_n > 0u) {
-        float r = vt.radius * sqrt((float(seq) + 0.5) / float(vt.release_n));
-        float a = float(seq) * 2.39996322972865332; // golden angle
-        d = r * vec2(cos(a), sin(a));
-    } else {
-        // candidate c is the sequence's point seq + c * LF_EMIT_STRIDE
-        float gap = float(LF_EMIT_GAP) * prm.l_ref;
-        d = r2_point(seq, vt.radius);
-        for (uint c = 0u; c < uint(LF_EMIT_CANDIDATES) && st.count > 0u; ++c) {
-            vec2 dc = c == 0u ? d : r2_point(seq + c * uint(LF_EMIT_STRIDE), vt.radius);
-            if (nearest2(vec2(vt.x, vt.y) + dc, gap) >= gap * gap) {
-                d = dc;
-                break;
-            }
-        }
-    }
     Particle p;
     p.x = clamp(vt.x + d.x, 0.0, prm.width * 0.99999);
     p.y = clamp(vt.y + d.y, 0.0, prm.height * 0.99999);
@@ -69,20 +66,91 @@ void emit(uint k)
     p.T = vt.temperature;
     p.h = 0.0;
     p.l = prm.l_ref;
-    p.id = st.next_id - st.n_new + k;
+    p.id = st.next_id - st.n_new + st.emit_off[v] + k;
     p.meta = v;
     p.ux = 0.0;
     p.uy = 0.0;
     p.T_lo = 0.0;
     p.l_want = prm.l_ref;
-    p_out[st.count + k] = p;
-    emitted_at = vec2(p.x, p.y);
+    p_out[st.count + st.emit_off[v] + k] = p;
+    return vec2(p.x, p.y);
 }
 
 void main()
 {
-    uint k = gl_GlobalInvocationID.x;
-    if (k < st.n_new)
-        emit(k);
-    bbox_grow(k < st.n_new, emitted_at);
+    uint g = gl_WorkGroupID.x, lid = gl_LocalInvocationID.x;
+    float gap = float(LF_EMIT_GAP) * prm.l_ref;
+    vec2 lo = vec2(3.0e38), hi = vec2(0.0);
+    if (g < prm.n_vents) {
+        // vent g's first new particles, one after another
+        LfVent vt = prm.vents[g];
+        uint n = vt.release_n > 0u ? 0u : min(st.emit_n[g], uint(LF_EMIT_SEEN));
+        uint seq0 = st.emitted[g] - st.emit_n[g]; // this step's first index in the vent's sequence
+        for (uint a = lid; a < n * uint(LF_EMIT_CANDIDATES); a += LF_WG) {
+            uint k = a / uint(LF_EMIT_CANDIDATES), c = a % uint(LF_EMIT_CANDIDATES);
+            live_d[a] = live_nearest2(vec2(vt.x, vt.y) + candidate(vt, seq0 + k, c), gap);
+        }
+        memoryBarrierShared();
+        barrier();
+        for (uint k = 0u; k < n; ++k) {
+            if (lid < uint(LF_EMIT_CANDIDATES)) {
+                vec2 x = vec2(vt.x, vt.y) + candidate(vt, seq0 + k, lid);
+                float best = live_d[k * uint(LF_EMIT_CANDIDATES) + lid];
+                for (uint m = 0u; m < k; ++m) {
+                    vec2 d = x - new_x[m];
+                    best = min(best, dot(d, d));
+                }
+                cand_d[lid] = best;
+            }
+            memoryBarrierShared();
+            barrier();
+            if (lid == 0u) {
+                uint pick = 0u;
+                for (uint c = 1u; c < uint(LF_EMIT_CANDIDATES); ++c)
+                    pick = cand_d[c] > cand_d[pick] ? c : pick;
+                vec2 x = put(g, k, candidate(vt, seq0 + k, pick));
+                new_x[k] = x;
+                lo = min(lo, x);
+                hi = max(hi, x);
+            }
+            memoryBarrierShared();
+            barrier();
+        }
+    } else {
+        // one new particle per invocation: releases, and effusion past a vent's first LF_EMIT_SEEN
+        uint k = (g - prm.n_vents) * LF_WG + lid;
+        if (k < st.n_new) {
+            uint v = 0u;
+            while (v + 1u < prm.n_vents && k >= st.emit_off[v] + st.emit_n[v])
+                ++v;
+            LfVent vt = prm.vents[v];
+            uint local = k - st.emit_off[v];
+            uint seq = st.emitted[v] - st.emit_n[v] + local;
+            bool put_here = true;
+            vec2 d;
+            if (vt.release_n > 0u) {
+                float r = vt.radius * sqrt((float(seq) + 0.5) / float(vt.release_n));
+                float a = float(seq) * 2.39996322972865332; // golden angle
+                d = r * vec2(cos(a), sin(a));
+            } else if (local >= uint(LF_EMIT_SEEN)) {
+                float best = -1.0;
+                for (uint c = 0u; c < uint(LF_EMIT_CANDIDATES); ++c) {
+                    vec2 dc = candidate(vt, seq, c);
+                    float d2 = live_nearest2(vec2(vt.x, vt.y) + dc, gap);
+                    if (d2 > best) {
+                        best = d2;
+                        d = dc;
+                    }
+                }
+            } else {
+                put_here = false; // the vent's workgroup places it
+            }
+            if (put_here) {
+                vec2 x = put(v, local, d);
+                lo = x;
+                hi = x;
+            }
+        }
+    }
+    bbox_grow_box(lo.x <= hi.x, lo, hi);
 }

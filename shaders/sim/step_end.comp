@@ -112,7 +112,7 @@ void main()
     st.n_new = total;
     st.count_all = st.count + total; // new particles follow the live ones
     st.next_id += total;
-    dispatch_args[LF_DISPATCH_EMIT * 3u + 0u] = (total + LF_WG - 1u) / LF_WG;
+    dispatch_args[LF_DISPATCH_EMIT * 3u + 0u] = total > 0u ? prm.n_vents + (total + LF_WG - 1u) / LF_WG : 0u;
 
     if (!release && !refused) {
         // Kahan: t stays exact to float over long runs (precise: no reassociation)

@@ -609,7 +609,7 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     st->n_new = total;
     st->count_all = st->count + total;
     st->next_id += total;
-    disp[3 * LF_DISPATCH_EMIT] = (total + LF_WG - 1) / LF_WG;
+    disp[3 * LF_DISPATCH_EMIT] = total > 0 ? prm->n_vents + (total + LF_WG - 1) / LF_WG : 0;
     if (!release) { /* Kahan summation of t; volatile keeps each rounding */
         volatile float y = dt - st->t_comp;
         volatile float tt = st->t + y;
@@ -621,7 +621,7 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     }
 }
 
-static void r2_point(uint32_t seq, float radius, float *dx, float *dy)
+void lf_ref_r2_point(uint32_t seq, float radius, float *dx, float *dy)
 { /* R2 sequence in 0.32 fixed point, mapped to the disc */
     float u1 = (float)(uint32_t)(seq * 3242174889u + 2147483648u) * (1.0f / 4294967296.0f);
     float u2 = (float)(uint32_t)(seq * 2447445413u + 2147483648u) * (1.0f / 4294967296.0f);
@@ -630,53 +630,68 @@ static void r2_point(uint32_t seq, float radius, float *dx, float *dy)
     *dy = r * sinf(6.28318530718f * u2);
 }
 
-/* Squared distance from (x, y) to the nearest sorted particle, capped at gap^2. */
-static float nearest2(const lf_ref *r, float x, float y, float gap)
+/* Squared distance from (x, y) to the nearest live particle where this step
+ * left it (p, in the grid's sorted order; it moved at most its level's cell;
+ * grid NULL: none), capped at gap^2. */
+static float live_nearest2(const lf_ref *grid, const Particle *p, float x, float y, float gap)
 {
     float best = gap * gap;
-    FOR_NEIGHBOURS(r, x, y, gap, j) {
-        float dx = x - r->p[j].x, dy = y - r->p[j].y, d2 = dx * dx + dy * dy;
-        best = d2 < best ? d2 : best;
+    if (grid) {
+        FOR_NEIGHBOURS(grid, x, y, gap + grid->st.lv_cell[lv_], j) {
+            float dx = x - p[j].x, dy = y - p[j].y, d2 = dx * dx + dy * dy;
+            best = d2 < best ? d2 : best;
+        }
     }
     return best;
 }
 
 void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *grid)
 {
-    for (uint32_t k = 0; k < st->n_new; k++) {
-        uint32_t v = 0;
-        while (v + 1 < prm->n_vents && k >= st->emit_off[v] + st->emit_n[v])
-            v++;
+    float gap = (float)LF_EMIT_GAP * prm->l_ref;
+    for (uint32_t v = 0; v < prm->n_vents; v++) {
         const LfVent *vt = &prm->vents[v];
-        uint32_t seq = st->emitted[v] - st->emit_n[v] + (k - st->emit_off[v]);
-        float dx = 0, dy = 0;
-        if (vt->release_n > 0) { /* Vogel spiral: golden-angle turns, radius for equal areas */
-            float r = vt->radius * sqrtf(((float)seq + 0.5f) / (float)vt->release_n);
-            float a = (float)seq * 2.39996322972865332f;
-            dx = r * cosf(a);
-            dy = r * sinf(a);
-        } else { /* the first candidate clear of the live particles, else the sequence's own point */
-            float gap = (float)LF_EMIT_GAP * prm->l_ref;
-            r2_point(seq, vt->radius, &dx, &dy);
-            for (uint32_t c = 0; c < LF_EMIT_CANDIDATES && st->count > 0 && grid; c++) {
-                float cx = dx, cy = dy;
-                if (c > 0)
-                    r2_point(seq + c * (uint32_t)LF_EMIT_STRIDE, vt->radius, &cx, &cy);
-                if (nearest2(grid, vt->x + cx, vt->y + cy, gap) >= gap * gap) {
-                    dx = cx, dy = cy;
-                    break;
+        uint32_t n = st->emit_n[v], seq0 = st->emitted[v] - n;
+        float seen[LF_EMIT_SEEN][2]; /* the vent's first new positions, which later ones keep clear of */
+        for (uint32_t k = 0; k < n; k++) {
+            uint32_t seq = seq0 + k;
+            float dx = 0, dy = 0;
+            if (vt->release_n > 0) { /* Vogel spiral: golden-angle turns, radius for equal areas */
+                float r = vt->radius * sqrtf(((float)seq + 0.5f) / (float)vt->release_n);
+                float a = (float)seq * 2.39996322972865332f;
+                dx = r * cosf(a);
+                dy = r * sinf(a);
+            } else { /* the first candidate clear of every particle, else the farthest */
+                float best = -1;
+                for (uint32_t c = 0; c < LF_EMIT_CANDIDATES; c++) {
+                    float cx, cy;
+                    lf_ref_r2_point(seq + c * (uint32_t)LF_EMIT_STRIDE, vt->radius, &cx, &cy);
+                    float x = vt->x + cx, y = vt->y + cy;
+                    float d2 = live_nearest2(st->count > 0 ? grid : NULL, p, x, y, gap);
+                    for (uint32_t m = 0; k < LF_EMIT_SEEN && m < k; m++) {
+                        float ex = x - seen[m][0], ey = y - seen[m][1], e2 = ex * ex + ey * ey;
+                        d2 = e2 < d2 ? e2 : d2;
+                    }
+                    if (d2 > best)
+                        best = d2, dx = cx, dy = cy;
                 }
             }
+            Particle *q = &p[st->count + st->emit_off[v] + k];
+            *q = (Particle){ .x = clampf(vt->x + dx, 0, prm->width * 0.99999f),
+                             .y = clampf(vt->y + dy, 0, prm->height * 0.99999f),
+                             .V = vt->v0,
+                             .T = vt->temperature,
+                             .l = prm->l_ref,
+                             .id = st->next_id - st->n_new + st->emit_off[v] + k,
+                             .meta = v,
+                             .l_want = prm->l_ref };
+            if (k < LF_EMIT_SEEN)
+                seen[k][0] = q->x, seen[k][1] = q->y;
+            uint32_t bx = float_bits(q->x), by = float_bits(q->y);
+            st->bbox[0] = bx < st->bbox[0] ? bx : st->bbox[0];
+            st->bbox[1] = by < st->bbox[1] ? by : st->bbox[1];
+            st->bbox[2] = bx > st->bbox[2] ? bx : st->bbox[2];
+            st->bbox[3] = by > st->bbox[3] ? by : st->bbox[3];
         }
-        Particle *q = &p[st->count + k];
-        *q = (Particle){ .x = clampf(vt->x + dx, 0, prm->width * 0.99999f), .y = clampf(vt->y + dy, 0, prm->height * 0.99999f),
-                         .V = vt->v0, .T = vt->temperature, .l = prm->l_ref, .id = st->next_id - st->n_new + k, .meta = v,
-                         .l_want = prm->l_ref };
-        uint32_t bx = float_bits(q->x), by = float_bits(q->y);
-        st->bbox[0] = bx < st->bbox[0] ? bx : st->bbox[0];
-        st->bbox[1] = by < st->bbox[1] ? by : st->bbox[1];
-        st->bbox[2] = bx > st->bbox[2] ? bx : st->bbox[2];
-        st->bbox[3] = by > st->bbox[3] ? by : st->bbox[3];
     }
 }
 

@@ -70,9 +70,13 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
  * (LF_MODE_RELEASE: the t = 0 release) against the particle cap, and the
  * clock. */
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp);
+/* Point seq of the R2 low-discrepancy sequence in the disc of the radius,
+ * as an offset from its centre (emit's effusion candidates). */
+void lf_ref_r2_point(uint32_t seq, float radius, float *dx, float *dy);
 /* emit: the planned particles into p[st->count ..), growing st->bbox;
- * effusion avoids the sorted particles of grid (its positions and cells, as
- * nbr and cell_start hold them; NULL: none live). */
+ * effusion keeps clear of the live particles (grid's cells, their positions
+ * in p: where this step moved them; grid NULL: none live) and a vent's first
+ * LF_EMIT_SEEN new ones of the step of the earlier ones. */
 void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *grid);
 /* A solid particle's deposit footprint, as heat.comp sizes it: the
  * normalisation S = sum_t W(x_t - x, r_d) cell^2 over its texels, and the

@@ -641,7 +641,7 @@ static lf_ref_solve imp_cfg(const SimParams *prm)
                            .gradient = LF_REF_GRAD_POSITIONS, .max_move = (float)LF_IMP_MAX_MOVE };
 }
 
-/* imp_iter (and for green imp_kpass before it), after imp_setup formed the
+/* imp_iter, after imp_setup formed the coefficients and the
  * preconditioner: phase 0 at beta = 0 is p = r, v = M^-1 A r, with the
  * workgroups' partial sums of r^ . v; phase 1 at alpha = 0 is s = r,
  * t = M^-1 A r; for local and green. */
@@ -682,18 +682,9 @@ static void check_imp_iter_model(const size_desc *s)
     REQUIRE(imp != NULL);
     lf_ref_imp_apply(imp, x, y);
     lf_ref_imp_precondition(imp, y);
-    bool green = imp_model == LF_VELOCITY_GREEN;
     for (uint32_t phase = 0; phase < 2; phase++) {
-        if (green)
-            run1(&F, LF_PASS_IMP_KPASS, phase, LF_MODE_STEP);
         run1(&F, LF_PASS_IMP_ITER, phase, LF_MODE_STEP);
         lf_sim_download(F.sim, phase ? LF_B_IMP_ST : LF_B_IMP_PV, 0, n * 16, pv);
-        if (green && phase == 1) { /* t in imp_ur.zw */
-            float *t = alloc(n * 16);
-            lf_sim_download(F.sim, LF_B_IMP_UR, 0, n * 16, t);
-            for (uint32_t i = 0; i < n; i++)
-                pv[4 * i + 2] = t[4 * i + 2], pv[4 * i + 3] = t[4 * i + 3];
-        }
         lf_sim_download(F.sim, LF_B_IMP_PART, 0, nwg * 16, part);
         float *gx = alloc(n * 8), *gy = alloc(n * 8);
         double dot = 0, gdot = 0, tt = 0, gtt = 0;
@@ -754,15 +745,10 @@ static void check_imp_solve_model(const size_desc *s)
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_BEGIN, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SETUP, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_NORM, 0 };
-    bool green = imp_model == LF_VELOCITY_GREEN;
     for (uint32_t k = 0; k < 3 * F.prm.imp_max_iter; k++) {
-        if (green)
-            calls[nc++] = (lf_pass_call){ LF_PASS_IMP_KPASS, k };
         calls[nc++] = (lf_pass_call){ LF_PASS_IMP_ITER, k };
         calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SCALAR, k };
     }
-    if (green)
-        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_KU, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_FINAL, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_STEP_END, 0 };
     for (int k = 0; k < nc; k++)
@@ -1626,9 +1612,9 @@ static const check checks[] = {
     { "surface", check_surface, texel_sizes, { P(SURFACE), END } },
     { "hazard", check_hazard, texel_sizes, { P(HAZARD), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
-    { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_KPASS), P(IMP_ITER), END } },
+    { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END } },
     { "imp_solve", check_imp_solve, particle_sizes,
-      { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_KU), P(IMP_FINAL), END } },
+      { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END } },
 };
 #define NCHECKS ((int)(sizeof checks / sizeof checks[0]))
 

@@ -80,10 +80,10 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
     run_end(&R);
 }
 
-/* The implicit integrator (local, green): the core step with the solve
- * between velocity and step_end, its iteration passes recorded
- * implicit_max_iterations times (3 dispatches each; green adds imp_kpass to
- * them and imp_ku before imp_final), and its buffers. */
+/* The implicit integrator (local, green: the same passes): the core step
+ * with the solve between velocity and step_end, its iteration passes
+ * recorded implicit_max_iterations times (3 dispatches each), and its
+ * buffers. */
 static void check_implicit(lf_context *ctx, lf_velocity_model model)
 {
     bool green = model == LF_VELOCITY_GREEN;
@@ -104,12 +104,8 @@ static void check_implicit(lf_context *ctx, lf_velocity_model model)
                                         "imp_setup", "imp_norm" };
     for (size_t i = 0; i < sizeof head / sizeof head[0]; i++)
         want[n++] = head[i];
-    if (green)
-        want[n++] = "imp_kpass";
     want[n++] = "imp_iter";
     want[n++] = "imp_scalar";
-    if (green)
-        want[n++] = "imp_ku";
     want[n++] = "imp_final";
     want[n++] = "step_end";
     want[n++] = "advect";
@@ -120,8 +116,8 @@ static void check_implicit(lf_context *ctx, lf_velocity_model model)
     for (int i = 0; i < n && i < (int)got; i++) {
         REQUIRE(!strcmp(p[i].name, want[i]));
         uint32_t per = !strcmp(want[i], "thickness")                                                            ? 2
-                       : !strcmp(want[i], "imp_iter") || !strcmp(want[i], "imp_scalar") || !strcmp(want[i], "imp_kpass") ? 21
-                                                                                                                           : 1;
+                       : !strcmp(want[i], "imp_iter") || !strcmp(want[i], "imp_scalar") ? 21
+                                                                                         : 1;
         REQUIRE(p[i].per_step == per);
     }
     lf_buffer_report b[32];

@@ -1,20 +1,26 @@
-// The implicit integrator's velocity solve (docs/METHOD.md §7), included
+// The implicit integrator's velocity solve (docs/METHOD.md §8), included
 // after sim_common.glsl. With h, mu and the kernel radii frozen at the start
 // of the step, the gradient pass evaluated at the moved positions x + dt u',
 // linearised in u' through its sum sum_j V_j grad W_ij (L_i and A_j frozen;
 // where h is uniform that is the corrected gradient's whole motion), gives
 //   A u' = u_explicit,  (A u)_i = u_i + dt c_i (K u)_i
 //   (K u)_i = sum_j V_j W''(r_ij, l_ij) (r^ r^) . (u_i - u_j)   (spiky kernel)
-//   c_i = f_i rho g h_i^2 / (3 mu_i)   (local; f_i the Bingham factor)
-// solved by BiCGStab, left-preconditioned by the part of A's block diagonal
-// that particle i's own K u gives, M_i = I + dt f_i w_ii sum_j V_j W'' r^ r^
-// (imp_setup: w_ii the mobility, for green times the particle's own share
-// of the K0 sum, so a deep flow, whose K0 sum spreads over many neighbours,
-// is not taken for stiffer than it is): it solves
-// M^-1 A u' = M^-1 u_explicit and measures the preconditioned residual, whose
-// stiff (short-wavelength) components are the error they cause rather than
-// that error times dt D / l^2; then h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j)
-// (Wendland), the thickness the particles have after moving by dt u'.
+//   c_i = f_i m_i, f_i the Bingham factor and m_i the mobility:
+//     local  rho g h_i^2 / (3 mu_i)
+//     green  sum_j w_ij beta h_j^3 rho g / (3 mu_j) / (beta h_i sum_j w_ij),
+//            velocity.comp's Shepard-normalised K0 weights w_ij (self
+//            included): the kernel's average of the neighbours' mobility,
+//            applied to particle i's own K u. (The Green's sum of the
+//            neighbours' K u, the exact linearisation, is not positive
+//            where the viscosity varies, a hot pool beside its cold crust:
+//            its solves failed down to dt = 0.007 s; docs/METHOD.md §8.)
+// imp_setup stores c_i in imp_m.w. Solved by BiCGStab, left-preconditioned
+// by A's block diagonal, M_i = I + dt c_i sum_j V_j W'' r^ r^ (imp_setup):
+// it solves M^-1 A u' = M^-1 u_explicit and measures the preconditioned
+// residual, whose stiff (short-wavelength) components are the error they
+// cause rather than that error times dt D / l^2; then
+// h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j) (Wendland), the
+// thickness the particles have after moving by dt u'.
 // Vector passes reduce their dot products per workgroup into imp_part with a
 // fixed tree, and one-thread passes add those up in order: no float atomics,
 // the same sums on every run.
@@ -69,10 +75,10 @@ float imp_mobility(Particle p)
     return prm.rho * prm.g * p.h * p.h / (3.0 * viscosity_at(p.T));
 }
 
-// c_i: the yield factor from the step's gradient pass, times the mobility.
+// c_i, as imp_setup left it.
 float imp_coef(uint i)
 {
-    return imp_yield_factor(p_out[i].h, grad[i].xy) * imp_mobility(p_out[i]);
+    return imp_m[i].w;
 }
 
 // velocity.comp's Green's weights, k = sqrt(beta) / h_i: particle i's own
@@ -131,32 +137,3 @@ float imp_green_m(uint j)
     Particle p = p_out[j];
     return prm.beta * p.h * p.h * p.h * prm.rho * prm.g / (3.0 * viscosity_at(p.T));
 }
-
-// Green's model: OUT_ = x_i + dt f_i (w_ii k_i + sum_j w_ij k_j), the
-// Shepard-normalised K0 weights of velocity.comp times m_j / (beta h_i),
-// with x_i = XI_, k_i = KI_ and k_j the expression K_ of the neighbour j_.
-#define IMP_GREEN(I_, XI_, KI_, K_, OUT_)                                                     \
-    {                                                                                         \
-        Particle pg_ = p_out[I_];                                                             \
-        float hg_ = pg_.h, fg_ = imp_yield_factor(hg_, grad[I_].xy);                          \
-        vec2 xg_ = vec2(pg_.x, pg_.y);                                                        \
-        float kg_ = sqrt(prm.beta) / hg_, wsg_ = imp_green_self(pg_, kg_);                    \
-        vec2 num_ = wsg_ * imp_green_m(I_) * (KI_);                                           \
-        float den_ = wsg_;                                                                    \
-        if (fg_ > 0.0) {                                                                      \
-            FOR_NEIGHBOURS(xg_, 0.5 * (pg_.l + st.lv_cell[lv_]), j_) {                        \
-                if (j_ == I_)                                                                 \
-                    continue;                                                                 \
-                vec4 q_ = nbr[j_];                                                            \
-                vec2 d_ = xg_ - q_.xy;                                                        \
-                float lij_ = 0.5 * (pg_.l + q_.w), r2_ = dot(d_, d_);                         \
-                if (r2_ >= lij_ * lij_)                                                       \
-                    continue;                                                                 \
-                float rr_ = sqrt(r2_);                                                        \
-                float w_ = imp_green_pair(j_, q_.z, kg_, rr_, lij_);                          \
-                num_ += w_ * imp_green_m(j_) * (K_);                                          \
-                den_ += w_;                                                                   \
-            } END_NEIGHBOURS                                                                  \
-        }                                                                                     \
-        OUT_ = (XI_) + st.dt * fg_ * num_ / (prm.beta * hg_ * den_);                          \
-    }

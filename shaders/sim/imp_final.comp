@@ -4,7 +4,6 @@
 // sums of the true (preconditioned) residual |M^-1 (A u' - b)|^2 (step_end decides on it), h' =
 // h + dt D(u') into imp_st.x, and the bounds the next attempt takes:
 // cfl min(l / |u'|, the conduction bound) and l / |u'| (the motion limit).
-// Green's model: K u' from imp_ku (imp_rq.xy) enters the Green's sum.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;
@@ -30,11 +29,7 @@ void main()
             div += q.z * lf_wendland_dr_over_r(rr, lij) * dot(d, du);
         } END_NEIGHBOURS
         vec4 b = vel[i];
-        vec2 au;
-        if (prm.velocity_model == LF_VM_GREEN)
-            IMP_GREEN(i, u, imp_rq[i].xy, imp_rq[j_].xy, au)
-        else
-            au = u + st.dt * imp_coef(i) * k;
+        vec2 au = u + st.dt * imp_coef(i) * k;
         vec2 res = imp_precond(i, au - b.xy);
         part.x = dot(res, res);
         imp_st[i] = vec4(pi.h + st.dt * div, 0.0, 0.0, 0.0);

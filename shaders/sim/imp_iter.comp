@@ -8,9 +8,6 @@
 //                                       partial r . r, r^ . r
 // A neighbour's p (phase 0) or s (phase 1) is formed from what the pass does
 // not write, so no pass reads a value another invocation writes.
-// Green's model: imp_kpass formed p and K p (phase 0: imp_pv.xy, imp_st.xy)
-// or s and K s (phase 1: imp_st), and A applies the Green's sum to those;
-// phase 1 leaves t in imp_ur.zw (r is done with once s is formed).
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;
@@ -20,21 +17,8 @@ void main()
     uint i = gl_GlobalInvocationID.x, phase = pc.arg % 3u;
     vec4 part = vec4(0.0);
     if (i < st.count) {
-        bool green = prm.velocity_model == LF_VM_GREEN;
-        float dtc = green ? 0.0 : st.dt * imp_coef(i);
-        if (green && phase == 0u) {
-            vec2 p = imp_pv[i].xy, v;
-            IMP_GREEN(i, p, imp_st[i].xy, imp_st[j_].xy, v);
-            v = imp_precond(i, v);
-            imp_pv[i] = vec4(p, v);
-            part.x = dot(imp_rq[i].xy, v);
-        } else if (green && phase == 1u) {
-            vec2 s = imp_st[i].xy, t;
-            IMP_GREEN(i, s, imp_st[i].zw, imp_st[j_].zw, t);
-            t = imp_precond(i, t);
-            imp_ur[i] = vec4(imp_ur[i].xy, t);
-            part.xyz = vec3(dot(s, s), dot(t, t), dot(t, s));
-        } else if (phase == 0u) {
+        float dtc = st.dt * imp_coef(i);
+        if (phase == 0u) {
             float beta = st.imp_beta;
             vec2 p = imp_ur[i].zw + beta * imp_rq[i].zw, k;
             IMP_K(i, p, imp_ur[j_].zw + beta * imp_rq[j_].zw, k);
@@ -51,8 +35,6 @@ void main()
         } else {
             float alpha = st.imp_alpha, om = st.imp_omega;
             vec4 ur = imp_ur[i], pv = imp_pv[i], sv = imp_st[i];
-            if (green)
-                sv.zw = ur.zw; // t
             vec2 rh = imp_rq[i].xy;
             vec2 u = ur.xy + alpha * pv.xy + om * sv.xy;
             vec2 r = sv.xy - om * sv.zw;

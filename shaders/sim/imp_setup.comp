@@ -1,8 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// BiCGStab's start from u = 0: the preconditioner M_i^-1 (implicit.glsl) into
-// imp_m, r = r^ = M^-1 b with b = u_explicit (the velocity pass), q = 0; the
-// partial sums of |M^-1 b|^2.
+// BiCGStab's start from u = 0: the coefficient c_i and the preconditioner
+// M_i^-1 (implicit.glsl) into imp_m, r = r^ = M^-1 b with b = u_explicit (the
+// velocity pass), q = 0; the partial sums of |M^-1 b|^2.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;
@@ -17,6 +17,7 @@ void main()
         vec3 a = vec3(0.0); // sum_j V_j W'' r^ r^: xx, xy, yy
         bool green = prm.velocity_model == LF_VM_GREEN;
         float k = sqrt(prm.beta) / pi.h, ws = green ? imp_green_self(pi, k) : 1.0, den = ws;
+        float num = green ? ws * imp_green_m(i) : 0.0;
         FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
             vec4 q = nbr[j];
             vec2 d = xi - q.xy;
@@ -24,17 +25,20 @@ void main()
             if (j == i || r2 >= lij * lij)
                 continue;
             float rr = sqrt(r2);
-            if (green)
-                den += imp_green_pair(j, q.z, k, rr, lij); // IMP_GREEN's denominator
+            if (green) { // velocity.comp's weights, on the neighbours' mobility
+                float w = imp_green_pair(j, q.z, k, rr, lij);
+                num += w * imp_green_m(j);
+                den += w;
+            }
             if (r2 <= 0.0)
                 continue;
             vec2 n = d / rr;
             a += imp_w2(q.z, rr, lij) * vec3(n.x * n.x, n.x * n.y, n.y * n.y);
         } END_NEIGHBOURS
-        // w_ii: the mobility, for green times the particle's own share of the K0 sum
-        float c = st.dt * imp_yield_factor(pi.h, grad[i].xy) * (imp_mobility(pi) * ws / den);
+        float ci = imp_yield_factor(pi.h, grad[i].xy) * (green ? num / (prm.beta * pi.h * den) : imp_mobility(pi));
+        float c = st.dt * ci;
         float m00 = 1.0 + c * a.x, m01 = c * a.y, m11 = 1.0 + c * a.z, det = m00 * m11 - m01 * m01;
-        imp_m[i] = vec4(m11 / det, -m01 / det, m00 / det, 0.0);
+        imp_m[i] = vec4(m11 / det, -m01 / det, m00 / det, ci);
         vec2 b = imp_precond(i, vel[i].xy);
         imp_ur[i] = vec4(0.0, 0.0, b);
         imp_rq[i] = vec4(b, 0.0, 0.0);

@@ -7,7 +7,8 @@
  * POSITIONS (the default; unknown u', 2 per particle): A u = b with
  *   b = u(x), the explicit velocity (gradient and velocity passes), and
  *   1. (K u)_i = sum_j hs_ij (u_i - u_j),  hs_ij = V_j W''(r_ij, l_ij) r^ r^
- *   2. (A u)_i = u_i + dt f_i (w_ii (K u)_i + sum_j w_ij (K u)_j)
+ *   2. (A u)_i = u_i + dt f_i c_i (K u)_i,  c_i = w_ii + sum_j w_ij
+ *      (green: the kernel's average of the neighbours' mobility)
  *   then h'_i = h_i + dt sum_j d_ij . (u'_i - u'_j).
  * The h' forms (unknown h'):
  *   1. grad S'_i = grad b_i + z_i h'_i + sum_j e_ij (h'_j - h'_i)
@@ -44,6 +45,7 @@ struct lf_ref_imp {
     float *hs;       /* pair: 3 (xx, xy, yy), V_j times the radial Hessian of W (POSITIONS only) */
     bool positions;
     float *wself;    /* particle: w_ii */
+    float *cpos;     /* particle: c_i = w_ii + sum_j w_ij, POSITIONS' coefficient */
     float *pc;       /* particle: 3 (xx, xy, yy), M_i^-1 of BiCGStab's preconditioner (POSITIONS only) */
 };
 
@@ -92,7 +94,7 @@ void lf_ref_imp_destroy(lf_ref_imp *s)
     if (!s)
         return;
     free(s->start), free(s->nb), free(s->rev), free(s->e), free(s->d), free(s->w);
-    free(s->h), free(s->gb), free(s->f), free(s->wself), free(s->z), free(s->hs), free(s->pc);
+    free(s->h), free(s->gb), free(s->f), free(s->wself), free(s->cpos), free(s->z), free(s->hs), free(s->pc);
     free(s);
 }
 
@@ -284,16 +286,22 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
             s->w[p] = (float)(s->w[p] * scale * prm->beta * pj->h * pj->h * pj->h * prm->rho * prm->g / (3 * lf_ref_viscosity(prm, pj->T)));
         }
     }
-    /* BiCGStab's preconditioner, as imp_setup: M_i = I + dt f_i w_ii sum_j hs_ij, the part of A's block diagonal that i's own K u gives */
+    /* POSITIONS' coefficient c_i (as imp_setup: the float sum of the weights
+     * before the scale) and BiCGStab's preconditioner, A's block diagonal
+     * M_i = I + dt f_i c_i sum_j hs_ij */
     if (s->positions) {
-        if (!(s->pc = malloc(n1 * 3 * sizeof(float))))
+        if (!(s->pc = malloc(n1 * 3 * sizeof(float))) || !(s->cpos = malloc(n1 * sizeof(float))))
             goto fail;
         for (uint32_t i = 0; i < n; i++) {
+            double c = s->wself[i];
+            for (uint32_t p = s->start[i]; s->green && p < s->start[i + 1]; p++)
+                c += s->w[p];
+            s->cpos[i] = (float)c;
             float a[3] = { 0, 0, 0 };
             for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++)
                 a[0] += s->hs[3 * p], a[1] += s->hs[3 * p + 1], a[2] += s->hs[3 * p + 2];
-            float c = dt * s->f[i] * s->wself[i];
-            float m00 = 1 + c * a[0], m01 = c * a[1], m11 = 1 + c * a[2], det = m00 * m11 - m01 * m01;
+            float cc = dt * s->f[i] * s->cpos[i];
+            float m00 = 1 + cc * a[0], m01 = cc * a[1], m11 = 1 + cc * a[2], det = m00 * m11 - m01 * m01;
             s->pc[3 * i] = m11 / det, s->pc[3 * i + 1] = -m01 / det, s->pc[3 * i + 2] = m00 / det;
         }
     }
@@ -405,9 +413,8 @@ static double dot(const double *a, const double *b, uint32_t n)
     return s;
 }
 
-/* POSITIONS: y = A u = u + dt f_i (w_ii (K u)_i + sum_j w_ij (K u)_j),
- * (K u)_i = sum_j hs_ij (u_i - u_j). Scratch: 2 doubles per particle. */
-static void apply_positions(const lf_ref_imp *s, const double *u, double *y, double *ku)
+/* POSITIONS: y = A u = u + dt f_i c_i (K u)_i, (K u)_i = sum_j hs_ij (u_i - u_j). */
+static void apply_positions(const lf_ref_imp *s, const double *u, double *y)
 {
     for (uint32_t i = 0; i < s->n; i++) {
         double k[2] = { 0, 0 };
@@ -417,11 +424,9 @@ static void apply_positions(const lf_ref_imp *s, const double *u, double *y, dou
             k[0] += s->hs[3 * p] * ux + s->hs[3 * p + 1] * uy;
             k[1] += s->hs[3 * p + 1] * ux + s->hs[3 * p + 2] * uy;
         }
-        ku[2 * i] = k[0], ku[2 * i + 1] = k[1];
+        double c = s->dt * s->f[i] * s->cpos[i];
+        y[2 * i] = u[2 * i] + c * k[0], y[2 * i + 1] = u[2 * i + 1] + c * k[1];
     }
-    velocity(s, ku, y); /* -f w K u */
-    for (uint32_t i = 0; i < 2 * s->n; i++)
-        y[i] = u[i] - s->dt * y[i];
 }
 
 /* v_i = M_i^-1 v_i. */
@@ -436,9 +441,9 @@ static void precondition(const lf_ref_imp *s, double *v)
 }
 
 /* y = A u, or M^-1 A u with pc. */
-static void apply_pc(const lf_ref_imp *s, bool pc, const double *u, double *y, double *ku)
+static void apply_pc(const lf_ref_imp *s, bool pc, const double *u, double *y)
 {
-    apply_positions(s, u, y, ku);
+    apply_positions(s, u, y);
     if (pc)
         precondition(s, y);
 }
@@ -457,15 +462,15 @@ void lf_ref_imp_precondition(const lf_ref_imp *s, float *v)
 void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y)
 {
     size_t n2 = 2 * (size_t)(s->n ? s->n : 1);
-    double *x = malloc(n2 * sizeof *x), *yy = malloc(n2 * sizeof *yy), *ku = malloc(n2 * sizeof *ku);
-    if (x && yy && ku && s->positions) {
+    double *x = malloc(n2 * sizeof *x), *yy = malloc(n2 * sizeof *yy);
+    if (x && yy && s->positions) {
         for (size_t i = 0; i < 2 * (size_t)s->n; i++)
             x[i] = u[i];
-        apply_positions(s, x, yy, ku);
+        apply_positions(s, x, yy);
         for (size_t i = 0; i < 2 * (size_t)s->n; i++)
             y[i] = (float)yy[i];
     }
-    free(x), free(yy), free(ku);
+    free(x), free(yy);
 }
 
 /* POSITIONS: BiCGStab on A u' = u(h) (the explicit velocity); then
@@ -490,7 +495,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
     double bnorm = fmax(sqrt(dot(b, b, n)), lf_imp_bnorm_floor(s->n, s->l_ref, s->dt)); /* imp_norm */
     if (!(bnorm > 0))
         bnorm = 1;
-    apply_pc(s, pc, u, r, sc);
+    apply_pc(s, pc, u, r);
     out->applies = 1;
     for (uint32_t i = 0; i < n; i++) {
         r[i] = b[i] - r[i];
@@ -505,15 +510,11 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
             return 0;
         }
         for (uint32_t i = 0; i < s->n; i++) {
-            double a[3] = { 0, 0, 0 }, g[3] = { 0, 0, 0 };
-            for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++) {
+            double a[3] = { 0, 0, 0 };
+            for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++)
                 a[0] += s->hs[3 * p], a[1] += s->hs[3 * p + 1], a[2] += s->hs[3 * p + 2];
-                uint32_t q = s->rev[p]; /* (K u)_j's term in u_i, j = nb[p], weighted by w_ij */
-                if (s->green && s->f[i] > 0 && q != UINT32_MAX)
-                    g[0] += s->w[p] * s->hs[3 * q], g[1] += s->w[p] * s->hs[3 * q + 1], g[2] += s->w[p] * s->hs[3 * q + 2];
-            }
-            double c = s->dt * s->f[i];
-            double m00 = 1 + c * (s->wself[i] * a[0] - g[0]), m01 = c * (s->wself[i] * a[1] - g[1]), m11 = 1 + c * (s->wself[i] * a[2] - g[2]);
+            double c = s->dt * s->f[i] * s->cpos[i];
+            double m00 = 1 + c * a[0], m01 = c * a[1], m11 = 1 + c * a[2];
             double det = m00 * m11 - m01 * m01;
             dg[4 * i] = m11 / det, dg[4 * i + 1] = -m01 / det, dg[4 * i + 2] = -m01 / det, dg[4 * i + 3] = m00 / det;
         }
@@ -523,7 +524,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
                 u[2 * i] += cfg->omega * (dg[4 * i] * rx + dg[4 * i + 1] * ry);
                 u[2 * i + 1] += cfg->omega * (dg[4 * i + 2] * rx + dg[4 * i + 3] * ry);
             }
-            apply_positions(s, u, r, sc);
+            apply_positions(s, u, r);
             for (uint32_t i = 0; i < n; i++)
                 r[i] = b[i] - r[i];
             out->applies++;
@@ -540,7 +541,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
         rho = rho1;
         for (uint32_t i = 0; i < n; i++)
             p[i] = r[i] + beta * (p[i] - om * v[i]);
-        apply_pc(s, pc, p, v, sc);
+        apply_pc(s, pc, p, v);
         double rv = dot(rh, v, n);
         if (rv == 0)
             break;
@@ -554,7 +555,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
         rel = sqrt(dot(r, r, n)) / bnorm;
         if (rel <= cfg->tol)
             break;
-        apply_pc(s, pc, r, t, sc);
+        apply_pc(s, pc, r, t);
         out->applies++;
         double tt = dot(t, t, n);
         om = tt > 0 ? dot(t, r, n) / tt : 0;
@@ -564,7 +565,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
         }
         rel = sqrt(dot(r, r, n)) / bnorm;
     }
-    apply_pc(s, pc, u, r, sc);
+    apply_pc(s, pc, u, r);
     out->applies++;
     for (uint32_t i = 0; i < n; i++)
         r[i] -= b[i];

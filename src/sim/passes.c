@@ -33,8 +33,6 @@ bool lf_pass_enabled(lf_pass_id id, const SimParams *p, bool drawn)
         return drawn;
     case LF_ON_IMPLICIT:
         return p->integrator == LF_INT_IMPLICIT;
-    case LF_ON_IMPLICIT_GREEN:
-        return p->integrator == LF_INT_IMPLICIT && p->velocity_model == LF_VM_GREEN;
     case LF_ON_HAZARD:
         return p->hazard != 0;
     }

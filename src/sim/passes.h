@@ -27,7 +27,6 @@ typedef enum lf_pass_enable {
     LF_ON_EFFUSION, /* a vent emits over time, not only at t = 0 */
     LF_ON_DRAWN,    /* the surface image exists: the scene is drawn or a host samples it */
     LF_ON_IMPLICIT, /* numerics.integrator = implicit */
-    LF_ON_IMPLICIT_GREEN, /* implicit with velocity_model = green */
     LF_ON_HAZARD,   /* hazard.outputs: per-run hazard fields */
 } lf_pass_enable;
 

@@ -7,8 +7,8 @@
 #include "sim/passes.h"
 
 /* dispatches in one step, every effect on, the implicit solve's iterations
- * included (imp_kpass, imp_iter and imp_scalar, 3 each per iteration) */
-#define LF_MAX_STEP_CALLS (32 + 9 * LF_MAX_IMPLICIT_ITERATIONS)
+ * included (imp_iter and imp_scalar, 3 each per iteration) */
+#define LF_MAX_STEP_CALLS (32 + 6 * LF_MAX_IMPLICIT_ITERATIONS)
 
 /* src/sim/buffers.def flags */
 #define LF_BUF_INDIRECT 1u /* indirect arguments */

@@ -970,12 +970,14 @@ static void check_emit(const size_desc *s)
                     for (uint32_t cand = 0; cand < LF_EMIT_CANDIDATES; cand++) {
                         float dx, dy;
                         lf_ref_r2_point(seq + cand * (uint32_t)LF_EMIT_STRIDE, vt->radius, &dx, &dy);
-                        double x = vt->x + dx, y = vt->y + dy, d2 = (double)gap * gap;
+                        /* where it lands: clamped onto the terrain */
+                        double x = fmin(fmax(vt->x + dx, 0), F.prm.width * 0.99999f), y = fmin(fmax(vt->y + dy, 0), F.prm.height * 0.99999f);
+                        double d2 = (double)gap * gap;
                         for (uint32_t j = 0; j < first + k; j++) /* the live ones, the vent's earlier new ones */
                             if (j < n0 || j >= first)
                                 d2 = fmin(d2, (x - gpu[j].x) * (x - gpu[j].x) + (y - gpu[j].y) * (y - gpu[j].y));
                         if (d2 > best)
-                            best = d2, bx = fmin(fmax(x, 0), F.prm.width * 0.99999f), by = fmin(fmax(y, 0), F.prm.height * 0.99999f);
+                            best = d2, bx = x, by = y;
                     }
                     const Particle *g = &gpu[first + k];
                     wrong += fabs(g->x - bx) > 1e-4 || fabs(g->y - by) > 1e-4;

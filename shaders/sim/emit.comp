@@ -33,10 +33,19 @@ vec2 r2_point(uint seq, float radius)
     return radius * sqrt(u1) * vec2(cos(6.28318530718 * u2), sin(6.28318530718 * u2));
 }
 
-// Candidate c of the vent's sequence index seq, as an offset from the vent.
+// A position on the terrain, as the particle will have it.
+vec2 on_terrain(vec2 x)
+{
+    return clamp(x, vec2(0.0), vec2(prm.width, prm.height) * 0.99999);
+}
+
+// Candidate c of the vent's sequence index seq, where it lands: a candidate
+// off the terrain is clamped onto its edge, and compared with the other
+// particles there (else candidates beyond an edge vent, far from every live
+// particle, would all win and pile up on the edge).
 vec2 candidate(LfVent vt, uint seq, uint c)
 {
-    return r2_point(seq + c * uint(LF_EMIT_STRIDE), vt.radius);
+    return on_terrain(vec2(vt.x, vt.y) + r2_point(seq + c * uint(LF_EMIT_STRIDE), vt.radius));
 }
 
 // Squared distance from x to the nearest live particle where this step left
@@ -54,14 +63,13 @@ float live_nearest2(vec2 x, float gap)
     return best;
 }
 
-// Writes vent v's new particle number k of this step, at offset d from the
-// vent; returns its position.
-vec2 put(uint v, uint k, vec2 d)
+// Writes vent v's new particle number k of this step at x (on the terrain).
+void put(uint v, uint k, vec2 x)
 {
     LfVent vt = prm.vents[v];
     Particle p;
-    p.x = clamp(vt.x + d.x, 0.0, prm.width * 0.99999);
-    p.y = clamp(vt.y + d.y, 0.0, prm.height * 0.99999);
+    p.x = x.x;
+    p.y = x.y;
     p.V = vt.v0;
     p.T = vt.temperature;
     p.h = 0.0;
@@ -73,7 +81,6 @@ vec2 put(uint v, uint k, vec2 d)
     p.T_lo = 0.0;
     p.l_want = prm.l_ref;
     p_out[st.count + st.emit_off[v] + k] = p;
-    return vec2(p.x, p.y);
 }
 
 void main()
@@ -88,13 +95,13 @@ void main()
         uint seq0 = st.emitted[g] - st.emit_n[g]; // this step's first index in the vent's sequence
         for (uint a = lid; a < n * uint(LF_EMIT_CANDIDATES); a += LF_WG) {
             uint k = a / uint(LF_EMIT_CANDIDATES), c = a % uint(LF_EMIT_CANDIDATES);
-            live_d[a] = live_nearest2(vec2(vt.x, vt.y) + candidate(vt, seq0 + k, c), gap);
+            live_d[a] = live_nearest2(candidate(vt, seq0 + k, c), gap);
         }
         memoryBarrierShared();
         barrier();
         for (uint k = 0u; k < n; ++k) {
             if (lid < uint(LF_EMIT_CANDIDATES)) {
-                vec2 x = vec2(vt.x, vt.y) + candidate(vt, seq0 + k, lid);
+                vec2 x = candidate(vt, seq0 + k, lid);
                 float best = live_d[k * uint(LF_EMIT_CANDIDATES) + lid];
                 for (uint m = 0u; m < k; ++m) {
                     vec2 d = x - new_x[m];
@@ -108,7 +115,8 @@ void main()
                 uint pick = 0u;
                 for (uint c = 1u; c < uint(LF_EMIT_CANDIDATES); ++c)
                     pick = cand_d[c] > cand_d[pick] ? c : pick;
-                vec2 x = put(g, k, candidate(vt, seq0 + k, pick));
+                vec2 x = candidate(vt, seq0 + k, pick);
+                put(g, k, x);
                 new_x[k] = x;
                 lo = min(lo, x);
                 hi = max(hi, x);
@@ -127,26 +135,26 @@ void main()
             uint local = k - st.emit_off[v];
             uint seq = st.emitted[v] - st.emit_n[v] + local;
             bool put_here = true;
-            vec2 d;
+            vec2 x;
             if (vt.release_n > 0u) {
                 float r = vt.radius * sqrt((float(seq) + 0.5) / float(vt.release_n));
                 float a = float(seq) * 2.39996322972865332; // golden angle
-                d = r * vec2(cos(a), sin(a));
+                x = on_terrain(vec2(vt.x, vt.y) + r * vec2(cos(a), sin(a)));
             } else if (local >= uint(LF_EMIT_SEEN)) {
                 float best = -1.0;
                 for (uint c = 0u; c < uint(LF_EMIT_CANDIDATES); ++c) {
-                    vec2 dc = candidate(vt, seq, c);
-                    float d2 = live_nearest2(vec2(vt.x, vt.y) + dc, gap);
+                    vec2 xc = candidate(vt, seq, c);
+                    float d2 = live_nearest2(xc, gap);
                     if (d2 > best) {
                         best = d2;
-                        d = dc;
+                        x = xc;
                     }
                 }
             } else {
                 put_here = false; // the vent's workgroup places it
             }
             if (put_here) {
-                vec2 x = put(v, local, d);
+                put(v, local, x);
                 lo = x;
                 hi = x;
             }

@@ -660,12 +660,12 @@ void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *
                 float a = (float)seq * 2.39996322972865332f;
                 dx = r * cosf(a);
                 dy = r * sinf(a);
-            } else { /* the first candidate clear of every particle, else the farthest */
+            } else { /* the first candidate clear of every particle, else the farthest, where it lands */
                 float best = -1;
                 for (uint32_t c = 0; c < LF_EMIT_CANDIDATES; c++) {
                     float cx, cy;
                     lf_ref_r2_point(seq + c * (uint32_t)LF_EMIT_STRIDE, vt->radius, &cx, &cy);
-                    float x = vt->x + cx, y = vt->y + cy;
+                    float x = clampf(vt->x + cx, 0, prm->width * 0.99999f), y = clampf(vt->y + cy, 0, prm->height * 0.99999f);
                     float d2 = live_nearest2(st->count > 0 ? grid : NULL, p, x, y, gap);
                     for (uint32_t m = 0; k < LF_EMIT_SEEN && m < k; m++) {
                         float ex = x - seen[m][0], ey = y - seen[m][1], e2 = ex * ex + ey * ey;

@@ -22,12 +22,11 @@ static void scene(run *R)
     R->sc.effects.thermal = true;
     R->sc.effects.solidify = true;
     R->sc.thermal.solidus_k = 1412; /* some of it freezes within the run */
-    /* explicit: with the implicit integrator lf_sim_advance_to's batches
-     * record fewer iterations than a frame, so a solve can run out and be
-     * redone; the idle step between still advances the kernel radii'
-     * fixed point, the redone solve differs, and the two paths diverge (139
-     * steps against 117 here); not resolved yet */
-    R->sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT;
+    /* the default (implicit) integrator: lf_sim_advance_to's batches record
+     * fewer iterations than a frame, and a solve that runs out of them is
+     * redone after an idle attempt that advanced the kernel radii's fixed
+     * point (docs/METHOD.md §8), so the paths agree only while no solve runs
+     * out; this scene's do not */
     for (int j = 0; j < R->hm.ny; j++)
         for (int i = 0; i < R->hm.nx; i++)
             R->hm.z[j * R->hm.nx + i] = (float)(-0.05 * i); /* 3 degrees down to the east */

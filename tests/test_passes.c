@@ -29,7 +29,8 @@ static const buffer_name buffers[] = {
     { "field", LF_B_FIELD },        { "deposit", LF_B_DEPOSIT },    { "tile_flag", LF_B_TILE_FLAG },
     { "tile_list", LF_B_TILE_LIST }, { "nbr", LF_B_NBR },           { "surface_img", LF_RW_IMAGE_BIT },
     { "imp_ur", LF_B_IMP_UR },      { "imp_rq", LF_B_IMP_RQ },      { "imp_pv", LF_B_IMP_PV },
-    { "imp_st", LF_B_IMP_ST },      { "imp_part", LF_B_IMP_PART },  { "hazard", LF_B_HAZARD },
+    { "imp_st", LF_B_IMP_ST },      { "imp_m", LF_B_IMP_M },        { "imp_part", LF_B_IMP_PART },
+    { "hazard", LF_B_HAZARD },
     { "flow", LF_B_FLOW },          { "flow_img", LF_RW_IMAGE_BIT },
 };
 
@@ -51,15 +52,19 @@ static const helper helpers[] = {
     { "viscosity_at", LF_RW(PARAMS), 0 },
     { "terrain_gradient", LF_RW(PARAMS, TGRAD), 0 },
     { "bbox_grow", 0, LF_RW(STATE) },
+    { "bbox_grow_box", 0, LF_RW(STATE) },
     /* implicit.glsl */
     { "imp_reduce", 0, LF_RW(IMP_PART) },
     { "imp_sum_partials", LF_RW(STATE, IMP_PART), 0 },
     { "imp_stop", 0, LF_RW(STATE, DISPATCH) },
     { "imp_yield_factor", LF_RW(PARAMS), 0 },
-    { "imp_coef", LF_RW(PARAMS, P_OUT, GRAD), 0 },
+    { "imp_mobility", LF_RW(PARAMS), 0 },
+    { "imp_coef", LF_RW(IMP_M), 0 },
+    { "imp_green_self", LF_RW(PARAMS), 0 },
+    { "imp_green_pair", LF_RW(P_OUT), 0 },
+    { "imp_precond", LF_RW(IMP_M), 0 },
     { "IMP_K", LF_RW(STATE, CELL_START, P_OUT, NBR), 0 },
     { "imp_green_m", LF_RW(PARAMS, P_OUT), 0 },
-    { "IMP_GREEN", LF_RW(PARAMS, STATE, CELL_START, P_OUT, NBR, GRAD), 0 },
 };
 
 static char *read_file(const char *path)

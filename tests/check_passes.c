@@ -788,6 +788,85 @@ static void check_imp_solve(const size_desc *s)
     imp_model = LF_VELOCITY_LOCAL;
 }
 
+/* An implicit attempt that runs out of its recorded iterations leaves no
+ * trace: thickness, gradient, velocity, a one-iteration solve, step_end and
+ * advect, with one iteration recorded of implicit_max_iterations, must leave
+ * the particles' kernel radii (l, l_want) and positions, and the kernel-radius
+ * reductions (lmax, lhist), as the last step left them. The same sequence
+ * with every iteration recorded changes them, so the check is not vacuous. */
+static void check_imp_undo(const size_desc *s)
+{
+    if (s->n < 2) /* a lone particle's solve converges in one iteration */
+        return;
+    for (int full = 0; full < 2; full++) {
+        fix F;
+        fix_implicit = true;
+        bool ok = fix_open(&F, s->nx, s->ny);
+        fix_implicit = false;
+        if (!ok) {
+            fix_close(&F);
+            return;
+        }
+        float dt = implicit_input(&F, s->n); /* 100x the diffusive bound: one iteration does not converge */
+        uint32_t n = F.ref.count;
+        for (uint32_t i = 0; i < n; i++) /* off the fixed point, so the thickness passes move them */
+            F.ref.p[i].l *= 1.1f, F.ref.p[i].l_want = 1.2f * F.ref.p[i].l;
+        Particle *before = alloc(n * sizeof(Particle)), *after = alloc(n * sizeof(Particle));
+        memcpy(before, F.ref.p, n * sizeof(Particle));
+        SimState st = F.st;
+        st.t = 0, st.t_target = 1e3f * dt;
+        st.imp_dt = dt;
+        st.imp_budget = full ? F.prm.imp_max_iter : 1;
+        st.lmax_prev = fbits(3.25f), st.lmax_bits = fbits(2.5f); /* as step_begin leaves them */
+        for (uint32_t b = 0; b < LF_LHIST_BINS; b++)
+            st.lhist_prev[b] = 7 + b, st.lhist[b] = 0;
+        F.st = st;
+        fix_upload_sorted(&F);
+        upload_slot(&F, LF_DISPATCH_ONE, 1, 1);
+        lf_pass_call *calls = alloc(sizeof(lf_pass_call) * LF_MAX_STEP_CALLS);
+        int nc = 0;
+        calls[nc++] = (lf_pass_call){ LF_PASS_THICKNESS, 0 };
+        calls[nc++] = (lf_pass_call){ LF_PASS_THICKNESS, 1 };
+        calls[nc++] = (lf_pass_call){ LF_PASS_GRADIENT, 0 };
+        calls[nc++] = (lf_pass_call){ LF_PASS_VELOCITY, 0 };
+        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_BEGIN, 0 };
+        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SETUP, 0 };
+        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_NORM, 0 };
+        for (uint32_t k = 0; k < 3 * st.imp_budget; k++) {
+            calls[nc++] = (lf_pass_call){ LF_PASS_IMP_ITER, k };
+            calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SCALAR, k };
+        }
+        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_FINAL, 0 };
+        calls[nc++] = (lf_pass_call){ LF_PASS_STEP_END, 0 };
+        calls[nc++] = (lf_pass_call){ LF_PASS_ADVECT, 0 };
+        for (int k = 0; k < nc; k++)
+            need(&F, calls[k].id);
+        REQUIRE(lf_sim_run(F.sim, calls, nc, LF_MODE_STEP) == LF_SUCCESS);
+        SimState gpu;
+        fix_state(&F, &gpu);
+        lf_sim_download(F.sim, LF_B_P_OUT, 0, n * sizeof(Particle), after);
+        uint32_t moved_l = 0, moved_x = 0, hist_kept = 0;
+        for (uint32_t i = 0; i < n; i++) {
+            moved_l += after[i].l != before[i].l || after[i].l_want != before[i].l_want;
+            moved_x += after[i].x != before[i].x || after[i].y != before[i].y;
+        }
+        for (uint32_t b = 0; b < LF_LHIST_BINS; b++)
+            hist_kept += gpu.lhist[b] == 7 + b;
+        printf("  %s: %u iterations, %s; %u of %u kernel radii and %u positions changed, lmax %s, %u of %u histogram bins kept\n",
+               full ? "every iteration recorded" : "one iteration recorded", gpu.imp_last,
+               gpu.imp_short ? "ran out" : gpu.dt > 0 ? "taken" : "refused", moved_l, n, moved_x,
+               gpu.lmax_bits == fbits(3.25f) ? "kept" : "refilled", hist_kept, LF_LHIST_BINS);
+        if (!full) {
+            REQUIRE(gpu.imp_short == 1 && gpu.dt == 0 && gpu.t == 0);
+            REQUIRE(moved_l == 0 && moved_x == 0);
+            REQUIRE(gpu.lmax_bits == fbits(3.25f) && hist_kept == LF_LHIST_BINS);
+        } else {
+            REQUIRE(gpu.imp_short == 0 && moved_l > 0 && gpu.lmax_bits != fbits(3.25f) && hist_kept < LF_LHIST_BINS);
+        }
+        fix_close(&F);
+    }
+}
+
 /* Vents for the emission plan: a constant rate, a rate table, a t = 0
  * release and a rate that starts later; rates scaled so the largest size
  * reaches the particle cap. */
@@ -1617,6 +1696,7 @@ static const check checks[] = {
     { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END } },
     { "imp_solve", check_imp_solve, particle_sizes,
       { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END } },
+    { "imp_undo", check_imp_undo, particle_sizes, { END } },
 };
 #define NCHECKS ((int)(sizeof checks / sizeof checks[0]))
 

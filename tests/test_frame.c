@@ -18,15 +18,14 @@ static void scene(run *R)
     flat(R, 96, 64, 1.0);
     R->sc.numerics.max_particles = 4000;
     R->sc.vents[0].x_m = 30;
-    R->sc.vents[0].rate_m3s = 3;
+    R->sc.vents[0].rate_m3s = 10;
     R->sc.effects.thermal = true;
     R->sc.effects.solidify = true;
     R->sc.thermal.solidus_k = 1412; /* some of it freezes within the run */
     /* the default (implicit) integrator: lf_sim_advance_to's batches record
-     * fewer iterations than a frame, and a solve that runs out of them is
-     * redone after an idle attempt that advanced the kernel radii's fixed
-     * point (docs/METHOD.md §8), so the paths agree only while no solve runs
-     * out; this scene's do not */
+     * fewer iterations than a frame, and at this rate a solve runs out of
+     * them and is redone (docs/METHOD.md §8); the attempt that ran out must
+     * leave no trace for the two paths to agree */
     for (int j = 0; j < R->hm.ny; j++)
         for (int i = 0; i < R->hm.nx; i++)
             R->hm.z[j * R->hm.nx + i] = (float)(-0.05 * i); /* 3 degrees down to the east */
@@ -97,14 +96,16 @@ int main(void)
     REQUIRE(lf_sim_poll(B.sim, &pb) == LF_SUCCESS);
     REQUIRE(lf_sim_read(A.sim, &sa, A.p, A.sc.numerics.max_particles, &na) == LF_SUCCESS);
     REQUIRE(lf_sim_read(B.sim, &sb, B.p, B.sc.numerics.max_particles, &nb) == LF_SUCCESS);
-    printf("advance_to: t = %.4f s, %llu steps, %u particles, %.1f m3 solidified\n", sa.t_s, (unsigned long long)sa.steps, na,
-           sa.solidified_m3);
-    printf("frames:     t = %.4f s, %llu steps, %u particles, %.1f m3 solidified\n", sb.t_s, (unsigned long long)sb.steps, nb,
-           sb.solidified_m3);
+    printf("advance_to: t = %.4f s, %llu steps, %u particles, %.1f m3 solidified, %llu solve iterations, %u refused\n", sa.t_s,
+           (unsigned long long)sa.steps, na, sa.solidified_m3, (unsigned long long)sa.implicit_iterations, sa.implicit_retries);
+    printf("frames:     t = %.4f s, %llu steps, %u particles, %.1f m3 solidified, %llu solve iterations, %u refused\n", sb.t_s,
+           (unsigned long long)sb.steps, nb, sb.solidified_m3, (unsigned long long)sb.implicit_iterations, sb.implicit_retries);
     REQUIRE_FEQ(sb.t_s, frames * adv, 1e-3);
     REQUIRE_FEQ(sa.t_s, sb.t_s, 1e-3);
     REQUIRE(na == nb && na > 50);
     REQUIRE(sa.steps == sb.steps);
+    /* the iterations of the attempts that ran out: the redo is what this checks */
+    REQUIRE(sa.implicit_iterations > sb.implicit_iterations);
     REQUIRE_FEQ(sa.emitted_m3, sb.emitted_m3, 1e-3);
     REQUIRE_FEQ(sa.solidified_m3, sb.solidified_m3, 1e-3);
     REQUIRE(sb.solidified_m3 > 0);

@@ -30,7 +30,7 @@ static const buffer_name buffers[] = {
     { "tile_list", LF_B_TILE_LIST }, { "nbr", LF_B_NBR },           { "surface_img", LF_RW_IMAGE_BIT },
     { "imp_ur", LF_B_IMP_UR },      { "imp_rq", LF_B_IMP_RQ },      { "imp_pv", LF_B_IMP_PV },
     { "imp_st", LF_B_IMP_ST },      { "imp_m", LF_B_IMP_M },        { "imp_part", LF_B_IMP_PART },
-    { "hazard", LF_B_HAZARD },
+    { "imp_undo", LF_B_IMP_UNDO },  { "hazard", LF_B_HAZARD },
     { "flow", LF_B_FLOW },          { "flow_img", LF_RW_IMAGE_BIT },
 };
 

@@ -104,7 +104,8 @@
 #define LF_B_HAZARD 25    /* per texel: (max thickness, arrival time) over the run; -1: never reached (hazard.comp) */
 #define LF_B_IMP_M 26     /* implicit: the block-Jacobi preconditioner M^-1 (xx, xy, yy) per sorted particle */
 #define LF_B_FLOW 27     /* gridded lava velocity (u, v) per texel, the field's depth-averaged velocity (render) */
-#define LF_NUM_BINDINGS 28
+#define LF_B_IMP_UNDO 28  /* implicit: (l, l_want) per sorted particle before the step's thickness passes */
+#define LF_NUM_BINDINGS 29
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */
@@ -241,6 +242,8 @@ LF_STRUCT(SimState) {
     lf_uint imp_peak;     /* most iterations of one solve since the host last zeroed it (it sizes the recorded iterations) */
     lf_uint imp_budget;   /* iterations recorded per step (the host's batches; implicit_max_iterations otherwise) */
     lf_uint imp_short;    /* a solve ran out of recorded iterations: the batch idles until the host records more */
+    lf_uint lmax_prev;    /* lmax_bits and lhist as the last step left them (step_begin), */
+    lf_uint lhist_prev[LF_LHIST_BINS]; /* restored after an attempt that ran out (step_end) */
 } LF_END(SimState)
 
 /* The thickness gradient's kernel correction L_i^-1 (docs/METHOD.md §2)

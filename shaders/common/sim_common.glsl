@@ -29,6 +29,7 @@ layout(std430, binding = LF_B_IMP_PV) buffer ImpPvBuf { vec4 imp_pv[]; };
 layout(std430, binding = LF_B_IMP_ST) buffer ImpStBuf { vec4 imp_st[]; };
 layout(std430, binding = LF_B_IMP_M) buffer ImpMBuf { vec4 imp_m[]; };
 layout(std430, binding = LF_B_IMP_PART) buffer ImpPartBuf { vec4 imp_part[]; };
+layout(std430, binding = LF_B_IMP_UNDO) buffer ImpUndoBuf { vec2 imp_undo[]; };
 layout(std430, binding = LF_B_HAZARD) buffer HazardBuf { vec2 hazard[]; };
 layout(std430, binding = LF_B_FLOW) buffer FlowBuf { vec2 flow[]; };
 

@@ -39,6 +39,13 @@ void main()
                 atomicAdd(st.outflow[p.meta & LF_META_VENT_MASK], 1u);
             }
         }
+        if (prm.integrator == LF_INT_IMPLICIT && st.imp_short != 0u) {
+            // the attempt ran out of recorded iterations: the kernel radius
+            // it started from (thickness kept it), so the redone attempt is
+            // the one a batch with more iterations takes
+            p.l = imp_undo[i].x;
+            p.l_want = imp_undo[i].y;
+        }
         p_out[i] = p;
     }
     bbox_grow(live, x); // the next step's neighbour grid

@@ -68,11 +68,16 @@ void main()
     // Reset the reductions only for a step that will refill them: an idle
     // step runs no thickness pass, and a reset there would size the next
     // active step's grid for l_ref instead of the largest kernel radius.
+    // The last step's are kept: an implicit attempt that runs out of its
+    // recorded iterations puts them back (step_end).
     if (!refresh && on) {
         st.dt_bits = floatBitsToUint(prm.max_dt);
+        st.lmax_prev = st.lmax_bits;
         st.lmax_bits = 0u;
-        for (uint b = 0u; b < LF_LHIST_BINS; ++b)
+        for (uint b = 0u; b < LF_LHIST_BINS; ++b) {
+            st.lhist_prev[b] = st.lhist[b];
             st.lhist[b] = 0u;
+        }
         st.bbox = uint[4](LF_BOX_NONE, LF_BOX_NONE, 0u, 0u);
     }
     // Output refresh: the tiles to scan for the active-tile list, from the

@@ -12,7 +12,7 @@
 // stands), counted in imp_retries, and the next attempt takes half the dt
 // (or less: the advective bound of the refused u'); but a solve that only ran
 // out of the iterations the host recorded (imp_budget) is redone at the same
-// dt once the host has recorded more.
+// dt once the host has recorded more, from the kernel radii it started from.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = 1) in;
@@ -65,9 +65,15 @@ void main()
         st.imp_last = st.imp_iter;
         st.imp_peak = max(st.imp_peak, st.imp_iter);
         if (refused && ran_out) {
+            // leave no trace: the kernel radii (advect puts the particles'
+            // back) and their reductions as the last step left them, so the
+            // redone attempt is the one a batch with more iterations takes
             st.imp_short = 1u;
             st.imp_dt = tried;
             st.dt = 0.0;
+            st.lmax_bits = st.lmax_prev;
+            for (uint b = 0u; b < LF_LHIST_BINS; ++b)
+                st.lhist[b] = st.lhist_prev[b];
         } else if (refused) {
             st.imp_retries += 1u;
             st.imp_retry = 1u;

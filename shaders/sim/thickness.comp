@@ -3,7 +3,8 @@
 // Thickness h_i = sum_j V_j W(r_ij, l_ij) with the Wendland C2 kernel and the
 // variable smoothing length l_i = eta sqrt(V_i / h_i), solved by two
 // fixed-point passes from last step's l (docs/METHOD.md §2):
-//   arg 0: reads nbr.w (l), writes aux = (h, l)
+//   arg 0: reads nbr.w (l), writes aux = (h, l); implicit steps keep the
+//          particle's (l, l_want) in imp_undo, for an attempt that runs out
 //   arg 1: reads aux.y,   writes p_out.h/l (step) or grad.xy (output refresh)
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
@@ -32,6 +33,8 @@ void main()
     float lnew = min(want, st.lv_cell[particle_level(p_out[i].meta)]);
     if (pc.arg == 0u) {
         aux[i] = vec2(h, lnew);
+        if (pc.mode != LF_MODE_REFRESH && prm.integrator == LF_INT_IMPLICIT)
+            imp_undo[i] = vec2(p_out[i].l, p_out[i].l_want);
     } else if (pc.mode == LF_MODE_REFRESH) {
         grad[i] = vec4(h, lnew, 0.0, 0.0);
     } else {

@@ -529,6 +529,8 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
         st->dt_bits = float_bits(prm->max_dt);
         st->bbox[0] = st->bbox[1] = LF_BOX_NONE;
         st->bbox[2] = st->bbox[3] = 0;
+        memcpy(st->lhist_prev, lhist, sizeof lhist); /* the last step's, for an attempt that runs out */
+        st->lmax_prev = lmax_bits;
     } else { /* kept: no thickness pass refills them */
         memcpy(st->lhist, lhist, sizeof lhist);
         st->lmax_bits = lmax_bits;

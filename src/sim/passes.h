@@ -73,6 +73,7 @@ typedef enum lf_pass_enable {
 #define LF_RW_INDEX_HAZARD LF_B_HAZARD
 #define LF_RW_INDEX_IMP_M LF_B_IMP_M
 #define LF_RW_INDEX_FLOW LF_B_FLOW
+#define LF_RW_INDEX_IMP_UNDO LF_B_IMP_UNDO
 #define LF_RW_INDEX_IMAGE LF_RW_IMAGE_BIT
 /* LF_RW(A, B, ...): the bits of up to eight buffers. */
 #define LF_RW_N_(_1, _2, _3, _4, _5, _6, _7, _8, N, ...) N

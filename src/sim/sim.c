@@ -82,21 +82,27 @@ void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd)
     sim->refreshed = false;
 }
 
+/* Each binding's LF_BUF_* flags, from src/sim/buffers.def. */
+static const uint32_t binding_flags[LF_NUM_BINDINGS] = {
+#define LF_BUFFER(ID, name, bytes, flags_) [LF_B_##ID] = (flags_),
+#include "sim/buffers.def"
+#undef LF_BUFFER
+};
+
 lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s)
 {
     if (binding == LF_B_P_IN)
         return &sim->buf[s == 0 ? LF_B_P_IN : LF_B_P_OUT];
     if (binding == LF_B_P_OUT)
         return &sim->buf[s == 0 ? LF_B_P_OUT : LF_B_P_IN];
-    /* Without solidify no pass reads the deposit: its binding points at the
-     * terrain, so the disabled effect allocates nothing. */
-    if (binding == LF_B_DEPOSIT && !sim->params.solidify)
+    /* A disabled effect's buffers are not allocated and no pass that runs
+     * touches them: their bindings point at a buffer that exists. */
+    uint32_t f = binding_flags[binding];
+    if ((f & LF_BUF_SOLIDIFY) && !sim->params.solidify)
         return &sim->buf[LF_B_TERRAIN];
-    /* Likewise the implicit solve's buffers without the implicit integrator. */
-    if (((binding >= LF_B_IMP_UR && binding <= LF_B_IMP_PART) || binding == LF_B_IMP_M) && sim->params.integrator != LF_INT_IMPLICIT)
+    if ((f & LF_BUF_IMPLICIT) && sim->params.integrator != LF_INT_IMPLICIT)
         return &sim->buf[LF_B_VEL];
-    /* And the hazard fields without hazard outputs. */
-    if (binding == LF_B_HAZARD && !sim->params.hazard)
+    if ((f & LF_BUF_HAZARD) && !sim->params.hazard)
         return &sim->buf[LF_B_FIELD];
     return &sim->buf[binding];
 }

@@ -616,6 +616,32 @@ static void check_velocity(const size_desc *s)
 /* The implicit solve's input: the standard state, its gradient and explicit
  * local velocity b (uploaded), and dt = 100x the smallest explicit
  * diffusive bound cfl l^2 / D. */
+/* fix_open with the implicit integrator's buffers; false (closed) if it failed. */
+static bool fix_open_implicit(fix *F, const size_desc *s)
+{
+    fix_implicit = true;
+    bool ok = fix_open(F, s->nx, s->ny);
+    fix_implicit = false;
+    if (!ok)
+        fix_close(F);
+    return ok;
+}
+
+/* Appends the implicit solve with ITERS iterations recorded, then step_end. */
+static int solve_calls(lf_pass_call *calls, int nc, uint32_t iters)
+{
+    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_BEGIN, 0 };
+    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SETUP, 0 };
+    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_NORM, 0 };
+    for (uint32_t k = 0; k < 3 * iters; k++) {
+        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_ITER, k };
+        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SCALAR, k };
+    }
+    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_FINAL, 0 };
+    calls[nc++] = (lf_pass_call){ LF_PASS_STEP_END, 0 };
+    return nc;
+}
+
 static float implicit_input(fix *F, uint32_t N)
 {
     fix_standard(F, N, true);
@@ -648,13 +674,8 @@ static lf_ref_solve imp_cfg(const SimParams *prm)
 static void check_imp_iter_model(const size_desc *s)
 {
     fix F;
-    fix_implicit = true;
-    bool ok = fix_open(&F, s->nx, s->ny);
-    fix_implicit = false;
-    if (!ok) {
-        fix_close(&F);
+    if (!fix_open_implicit(&F, s))
         return;
-    }
     float dt = implicit_input(&F, s->n);
     uint32_t n = F.ref.count, nwg = (n + LF_WG - 1) / LF_WG;
     float *ur = alloc(n * 16), *rq = alloc(n * 16), *x = alloc(n * 8), *y = alloc(n * 8), *pv = alloc(n * 16), *part = alloc(nwg * 16 + 16);
@@ -725,13 +746,8 @@ static void check_imp_iter(const size_desc *s)
 static void check_imp_solve_model(const size_desc *s)
 {
     fix F;
-    fix_implicit = true;
-    bool ok = fix_open(&F, s->nx, s->ny);
-    fix_implicit = false;
-    if (!ok) {
-        fix_close(&F);
+    if (!fix_open_implicit(&F, s))
         return;
-    }
     float dt = 0.1f * implicit_input(&F, s->n); /* 10x the diffusive bound */
     uint32_t n = F.ref.count;
     SimState st = F.st;
@@ -741,16 +757,7 @@ static void check_imp_solve_model(const size_desc *s)
     lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
     upload_slot(&F, LF_DISPATCH_ONE, 1, 1);
     lf_pass_call *calls = alloc(sizeof(lf_pass_call) * LF_MAX_STEP_CALLS);
-    int nc = 0;
-    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_BEGIN, 0 };
-    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SETUP, 0 };
-    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_NORM, 0 };
-    for (uint32_t k = 0; k < 3 * F.prm.imp_max_iter; k++) {
-        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_ITER, k };
-        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SCALAR, k };
-    }
-    calls[nc++] = (lf_pass_call){ LF_PASS_IMP_FINAL, 0 };
-    calls[nc++] = (lf_pass_call){ LF_PASS_STEP_END, 0 };
+    int nc = solve_calls(calls, 0, F.prm.imp_max_iter);
     for (int k = 0; k < nc; k++)
         need(&F, calls[k].id);
     REQUIRE(lf_sim_run(F.sim, calls, nc, LF_MODE_STEP) == LF_SUCCESS);
@@ -800,13 +807,8 @@ static void check_imp_undo(const size_desc *s)
         return;
     for (int full = 0; full < 2; full++) {
         fix F;
-        fix_implicit = true;
-        bool ok = fix_open(&F, s->nx, s->ny);
-        fix_implicit = false;
-        if (!ok) {
-            fix_close(&F);
+        if (!fix_open_implicit(&F, s))
             return;
-        }
         float dt = implicit_input(&F, s->n); /* 100x the diffusive bound: one iteration does not converge */
         uint32_t n = F.ref.count;
         for (uint32_t i = 0; i < n; i++) /* off the fixed point, so the thickness passes move them */
@@ -829,15 +831,7 @@ static void check_imp_undo(const size_desc *s)
         calls[nc++] = (lf_pass_call){ LF_PASS_THICKNESS, 1 };
         calls[nc++] = (lf_pass_call){ LF_PASS_GRADIENT, 0 };
         calls[nc++] = (lf_pass_call){ LF_PASS_VELOCITY, 0 };
-        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_BEGIN, 0 };
-        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SETUP, 0 };
-        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_NORM, 0 };
-        for (uint32_t k = 0; k < 3 * st.imp_budget; k++) {
-            calls[nc++] = (lf_pass_call){ LF_PASS_IMP_ITER, k };
-            calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SCALAR, k };
-        }
-        calls[nc++] = (lf_pass_call){ LF_PASS_IMP_FINAL, 0 };
-        calls[nc++] = (lf_pass_call){ LF_PASS_STEP_END, 0 };
+        nc = solve_calls(calls, nc, st.imp_budget);
         calls[nc++] = (lf_pass_call){ LF_PASS_ADVECT, 0 };
         for (int k = 0; k < nc; k++)
             need(&F, calls[k].id);

@@ -503,27 +503,12 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
     }
     double rel = sqrt(dot(r, r, n)) / bnorm, rho = 1, alpha = 1, om = 1;
     if (cfg->solver == LF_REF_SOLVE_JACOBI) {
-        /* relaxed block Jacobi: the 2x2 diagonal block of A per particle */
-        double *dg = malloc((s->n ? s->n : 1) * 4 * sizeof *dg);
-        if (!dg) {
-            free(buf);
-            return 0;
-        }
-        for (uint32_t i = 0; i < s->n; i++) {
-            double a[3] = { 0, 0, 0 };
-            for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++)
-                a[0] += s->hs[3 * p], a[1] += s->hs[3 * p + 1], a[2] += s->hs[3 * p + 2];
-            double c = s->dt * s->f[i] * s->cpos[i];
-            double m00 = 1 + c * a[0], m01 = c * a[1], m11 = 1 + c * a[2];
-            double det = m00 * m11 - m01 * m01;
-            dg[4 * i] = m11 / det, dg[4 * i + 1] = -m01 / det, dg[4 * i + 2] = -m01 / det, dg[4 * i + 3] = m00 / det;
-        }
+        /* relaxed block Jacobi: u += omega M^-1 r, M the 2x2 diagonal block of A (BiCGStab's preconditioner) */
         while (rel > cfg->tol && out->iterations < cfg->max_iter) {
-            for (uint32_t i = 0; i < s->n; i++) {
-                double rx = r[2 * i], ry = r[2 * i + 1];
-                u[2 * i] += cfg->omega * (dg[4 * i] * rx + dg[4 * i + 1] * ry);
-                u[2 * i + 1] += cfg->omega * (dg[4 * i + 2] * rx + dg[4 * i + 3] * ry);
-            }
+            memcpy(v, r, n * sizeof *v);
+            precondition(s, v);
+            for (uint32_t i = 0; i < n; i++)
+                u[i] += cfg->omega * v[i];
             apply_positions(s, u, r);
             for (uint32_t i = 0; i < n; i++)
                 r[i] = b[i] - r[i];
@@ -531,7 +516,6 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
             out->iterations++;
             rel = sqrt(dot(r, r, n)) / bnorm;
         }
-        free(dg);
     }
     while (cfg->solver != LF_REF_SOLVE_JACOBI && rel > cfg->tol && out->iterations < cfg->max_iter) {
         double rho1 = dot(rh, r, n);

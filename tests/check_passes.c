@@ -613,9 +613,6 @@ static void check_velocity(const size_desc *s)
     fix_close(&F);
 }
 
-/* The implicit solve's input: the standard state, its gradient and explicit
- * local velocity b (uploaded), and dt = 100x the smallest explicit
- * diffusive bound cfl l^2 / D. */
 /* fix_open with the implicit integrator's buffers; false (closed) if it failed. */
 static bool fix_open_implicit(fix *F, const size_desc *s)
 {
@@ -642,6 +639,9 @@ static int solve_calls(lf_pass_call *calls, int nc, uint32_t iters)
     return nc;
 }
 
+/* The implicit solve's input: the standard state, its gradient and explicit
+ * local velocity b (uploaded), and dt = 100x the smallest explicit
+ * diffusive bound cfl l^2 / D. */
 static float implicit_input(fix *F, uint32_t N)
 {
     fix_standard(F, N, true);

@@ -453,14 +453,14 @@ static void case_bowl(lf_context *ctx, lf_velocity_model m)
            V, mean, level, H, 100 * (mean - level) / H, rms, 100 * rms / H, dome, 100 * dome / H, hi - lo, 100 * (hi - lo) / H,
            (unsigned long long)s.steps, s.implicit_retries, s.lava_m3, s.emitted_m3);
     if (csv)
-        csv_row(t_end, H + mean - level, H, n, (unsigned long long)s.steps); /* the error: level less implied, over the depth */
+        csv_row(t_end, mean + Db, H, n, (unsigned long long)s.steps); /* the pool's depth (mean surface over the floor) against the implied one */
     REQUIRE(fabs(mean - level) <= 0.05 * H); /* the level the volume implies */
     /* flat: the cell-to-cell scatter is the particles' discreteness (they
      * are about a cell apart, on a bed sloping up to 0.23 there), so the
      * shape is bounded by its rms and its dome, not by one cell's extreme */
     REQUIRE(rms <= 0.02 * H);
     REQUIRE(fabs(dome) <= 0.05 * H);
-    /* bounded: explicit, the same pool takes over 2e5 steps */
+    /* bounded (docs/BENCHMARKS.md: an explicit 2000 m3 fill at 10 m3/s took 38,821 steps for its first 100 s) */
     REQUIRE(s.steps <= 500 && s.implicit_retries <= s.steps / 2);
     REQUIRE_REL(s.lava_m3, s.emitted_m3, 1e-4); /* nothing lost */
     double v0 = R.sc.numerics.particle_spacing_m * R.sc.numerics.particle_spacing_m * R.sc.numerics.particle_height_m;

@@ -1169,11 +1169,11 @@ static void check_section(checker *c, enum section sec, const void *base, const 
     }
 }
 
-/* The scene's checks; with hm, also against the heightmap the simulation
- * gets (its nx * cell_m by ny * cell_m), whatever the terrain source. */
 /* The velocity models the implicit integrator solves. */
 static bool has_implicit(lf_velocity_model vm) { return vm == LF_VELOCITY_LOCAL || vm == LF_VELOCITY_GREEN; }
 
+/* The scene's checks; with hm, also against the heightmap the simulation
+ * gets (its nx * cell_m by ny * cell_m), whatever the terrain source. */
 static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char *scene_name,
                           char *err, size_t err_len)
 {

@@ -11,9 +11,9 @@
 //            velocity.comp's Shepard-normalised K0 weights w_ij (self
 //            included): the kernel's average of the neighbours' mobility,
 //            applied to particle i's own K u. (The Green's sum of the
-//            neighbours' K u, the exact linearisation, failed to solve
-//            where the viscosity varies, a hot pool beside its cold crust,
-//            down to dt = 0.007 s; docs/METHOD.md §8.)
+//            neighbours' K u, the exact linearisation, kept missing the
+//            tolerance where the viscosity varies, a hot pool beside its
+//            cold crust, and dt fell to 0.007 s; docs/METHOD.md §8.)
 // imp_setup stores c_i in imp_m.w. Solved by BiCGStab, left-preconditioned
 // by A's block diagonal, M_i = I + dt c_i sum_j V_j W'' r^ r^ (imp_setup):
 // it solves M^-1 A u' = M^-1 u_explicit and measures the preconditioned

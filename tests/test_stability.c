@@ -459,7 +459,7 @@ static const scase cases[] = {
 /* ---------------------------------------------------------------- bounds */
 
 typedef struct bounds {
-    double l_min, l_cap; /* kernel radius clamps (sim.c setup_params) */
+    double l_min, l_cap; /* kernel radius clamps (params.c lf_sim_setup_params) */
     double T_lo, T_hi;   /* temperature range */
     double mu_min;       /* smallest viscosity any particle can have */
     double slope_max;    /* steepest |grad B| on the corner-staggered grid (terrain_bounds) */

@@ -58,6 +58,19 @@ static void log_cb(void *u, lf_log_level l, const char *m)
         fprintf(stderr, "lavaflow-bench: %s\n", m);
 }
 
+/* The context and simulation settings the environment asks for (tool_context_env). */
+static lf_result bench_context(lf_context **ctx)
+{
+    lf_context_desc cd = { .log = log_cb };
+    tool_context_env(&cd);
+    return lf_context_create(&cd, ctx);
+}
+
+static bool full_barriers(void)
+{
+    return tool_env_true("LAVAFLOW_FULL_BARRIERS");
+}
+
 /* ---------------------------------------------------------------- cases */
 
 /* The accuracy sweep's cases (docs/BENCHMARKS.md, "What accuracy costs"):
@@ -416,7 +429,7 @@ static void run_point(bench *B, point *pt)
     lf_particle *pp = malloc(sizeof(lf_particle) * S.sc.numerics.max_particles);
     lf_sim *sim = NULL;
     pt->ok = field && pp &&
-             lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &S.sc, .terrain = &S.hm, .profile = true }, &sim) == LF_SUCCESS;
+             lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &S.sc, .terrain = &S.hm, .profile = true, .full_barriers = full_barriers() }, &sim) == LF_SUCCESS;
     double t0 = now_s(), e2 = 0, d2 = 0;
     int ne = 0, nd = 0;
     for (int k = 0; pt->ok && k < S.n_times; k++) {
@@ -566,7 +579,7 @@ static bool stable_at(bench *B, lf_velocity_model m, lf_integrator g, double mu,
     lf_sim *sim = NULL;
     lf_particle *p = malloc(sizeof *p * 4000);
     probing = true;
-    bool ok = p && lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS;
+    bool ok = p && lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .full_barriers = full_barriers() }, &sim) == LF_SUCCESS;
     uint32_t np = 0;
     double r0 = INFINITY, r1 = INFINITY, h0 = 0, h1 = INFINITY;
     if (ok && lf_sim_advance_to(sim, dt) == LF_SUCCESS && lf_sim_read(sim, NULL, p, 4000, &np) == LF_SUCCESS)
@@ -646,7 +659,7 @@ static void perf(bench *B, uint32_t n, int steps, bool header)
     sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the step the C reference runs */
     sc.lava.viscosity_pas = 1e4;
     lf_sim *sim = NULL;
-    if (lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true }, &sim) != LF_SUCCESS) {
+    if (lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true, .full_barriers = full_barriers() }, &sim) != LF_SUCCESS) {
         fprintf(stderr, "lavaflow-bench: --perf %u: cannot create the simulation\n", n);
         free(hm.z);
         return;
@@ -750,7 +763,7 @@ static bool effects_point(bench *B, int side, bool thermal, bool solidify, effec
     sc.effects.solidify = solidify;
     sc.thermal.solidus_k = 1410; /* some of it freezes within the minute */
     lf_sim *sim = NULL;
-    bool ok = lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true }, &sim) == LF_SUCCESS &&
+    bool ok = lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm, .profile = true, .full_barriers = full_barriers() }, &sim) == LF_SUCCESS &&
               lf_sim_profiling(sim) && lf_sim_advance_to(sim, 30) == LF_SUCCESS;
     if (ok) {
         lf_sim_profile_reset(sim);
@@ -1111,7 +1124,7 @@ int main(int argc, char **argv)
     }
     if (effects_only) {
         bench P = { 0 };
-        if (lf_context_create(&(lf_context_desc){ .log = log_cb }, &P.ctx) != LF_SUCCESS) {
+        if (bench_context(&P.ctx) != LF_SUCCESS) {
             fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
             return 1;
         }
@@ -1122,7 +1135,7 @@ int main(int argc, char **argv)
     }
     if (perf_n || scaling) {
         bench P = { 0 };
-        if (lf_context_create(&(lf_context_desc){ .log = log_cb }, &P.ctx) != LF_SUCCESS) {
+        if (bench_context(&P.ctx) != LF_SUCCESS) {
             fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
             return 1;
         }
@@ -1152,7 +1165,7 @@ int main(int argc, char **argv)
     }
     make_dirs(out);
     bench B = { 0 };
-    if (lf_context_create(&(lf_context_desc){ .log = log_cb }, &B.ctx) != LF_SUCCESS) {
+    if (bench_context(&B.ctx) != LF_SUCCESS) {
         fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
         return 1;
     }

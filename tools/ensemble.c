@@ -642,6 +642,7 @@ static int run_members(ens *E, uint32_t lo, uint32_t end, const bool *done, uint
             break;
         if (!E->ctx) {
             lf_context_desc cd = { .log = tool_log_cb, .log_user = &E->log, .log_level = LF_LOG_WARN };
+            tool_context_env(&cd);
             tool_lavapipe_threads();
             lf_result r = lf_context_create(&cd, &E->ctx);
             if (r)

@@ -661,13 +661,15 @@ static int run(run_state *rs)
         return 1;
 
     lf_context_desc cd = {.log = tool_log_cb, .log_user = &rs->log, .log_level = LF_LOG_WARN};
+    tool_context_env(&cd);
     tool_lavapipe_threads();
     lf_result r = lf_context_create(&cd, &rs->ctx);
     if (r)
         return lib_fail(rs, r, "Vulkan");
     tool_flush_pending(&rs->log);
     r = lf_sim_create(rs->ctx,
-                      &(lf_sim_desc){.scene = &rs->scene, .terrain = &rs->terrain, .profile = rs->profile},
+                      &(lf_sim_desc){.scene = &rs->scene, .terrain = &rs->terrain, .profile = rs->profile,
+                                     .full_barriers = tool_env_true("LAVAFLOW_FULL_BARRIERS")},
                       &rs->sim);
     if (r)
         return lib_fail(rs, r, "creating the simulation");

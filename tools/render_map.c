@@ -178,7 +178,9 @@ static int render_map(rm_state *S)
     /* the terrain alone: no vent emits, nothing is simulated */
     S->scene.n_vents = 0;
     tool_lavapipe_threads();
-    lf_result r = lf_context_create(&(lf_context_desc){ .log = tool_log_cb, .log_user = &S->log, .log_level = LF_LOG_WARN },
+    lf_context_desc cd = { .log = tool_log_cb, .log_user = &S->log, .log_level = LF_LOG_WARN };
+    tool_context_env(&cd);
+    lf_result r = lf_context_create(&cd,
                                     &S->ctx);
     if (r)
         return lib_fail(S, r, "Vulkan");

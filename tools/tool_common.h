@@ -42,6 +42,23 @@ static inline void tool_lavapipe_threads(void)
     }
 }
 
+/* The library reads no environment variable; the tools map theirs onto its
+ * desc fields: LAVAFLOW_DEVICE (lf_context_desc.device: an index or name
+ * substring), LAVAFLOW_VALIDATION=1 (lf_context_desc.validation) and
+ * LAVAFLOW_FULL_BARRIERS=1 (lf_sim_desc.full_barriers). */
+static inline bool tool_env_true(const char *name)
+{
+    const char *v = getenv(name);
+    return v && *v && strcmp(v, "0") != 0;
+}
+
+static inline void tool_context_env(lf_context_desc *cd)
+{
+    cd->validation = cd->validation || tool_env_true("LAVAFLOW_VALIDATION");
+    if (!cd->device)
+        cd->device = getenv("LAVAFLOW_DEVICE");
+}
+
 /* ---------------------------------------------------------------- logging */
 
 /* The library's error messages are held back: if the call then fails, the

@@ -310,6 +310,7 @@ static bool init_vulkan(viewer *v)
         .n_instance_extensions = n_ext,
         .present = true,
     };
+    tool_context_env(&cd);
     tool_lavapipe_threads();
     lf_result r = lf_context_create(&cd, &v->ctx);
     if (r != LF_SUCCESS)

@@ -43,7 +43,7 @@ typedef enum lf_result {
     LF_ERROR_PARSE,            /* malformed scene file or key */
     LF_ERROR_IO,               /* file missing, unreadable, unwritable */
     LF_ERROR_FORMAT,           /* corrupt or unsupported heightmap */
-    LF_ERROR_NO_DEVICE,        /* no Vulkan device, or none matches LAVAFLOW_DEVICE */
+    LF_ERROR_NO_DEVICE,        /* no Vulkan device, or none matches lf_context_desc.device */
     LF_ERROR_VULKAN,           /* a Vulkan call failed */
     LF_ERROR_LIMIT,            /* request exceeds a device or library limit */
     LF_ERROR_OUT_OF_MEMORY,
@@ -303,8 +303,8 @@ typedef struct lf_context_desc {
     lf_log_fn log;   /* NULL: silent */
     void *log_user;
     lf_log_level log_level; /* messages up to this level reach log (0 = errors only) */
-    bool validation; /* enable VK_LAYER_KHRONOS_validation; also LAVAFLOW_VALIDATION=1 */
-    const char *device; /* index or name substring; NULL: LAVAFLOW_DEVICE, else discrete > integrated > CPU */
+    bool validation; /* enable VK_LAYER_KHRONOS_validation */
+    const char *device; /* index or name substring; NULL: discrete > integrated > CPU */
     const lf_vulkan_import *import; /* NULL: create our own instance and device */
     /* Own instance only: extra instance extensions (e.g. from
      * SDL_Vulkan_GetInstanceExtensions), and VK_KHR_swapchain on the device. */
@@ -331,6 +331,7 @@ typedef struct lf_sim_desc {
     const lf_scene *scene;         /* copied */
     const lf_heightmap *terrain;   /* copied to the device */
     bool profile; /* time every pass with GPU timestamp queries (lf_sim_passes); ignored where the queue has none */
+    bool full_barriers; /* a full barrier after every dispatch instead of the pass table's narrow ones (to measure them) */
 } lf_sim_desc;
 
 typedef struct lf_particle {

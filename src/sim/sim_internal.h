@@ -1,5 +1,14 @@
-/* Internals of lf_sim shared with the tests (GPU pass vs CPU reference) and
- * the benchmark: run any list of passes on uploaded inputs, read any buffer. */
+/* Internals of lf_sim, shared by its parts and with the tests (GPU pass vs
+ * CPU reference) and the benchmark: run any list of passes on uploaded
+ * inputs, read any buffer.
+ *
+ * The parts of lf_sim, one concern each:
+ *   graph.c      the pass sequences, barriers and recording
+ *   params.c     the scene as GPU parameters and vents, the NODATA fill
+ *   resources.c  buffers, pipelines, transfers, creation and destruction
+ *   advance.c    the batches and the advance scheduler
+ *   readback.c   the output refresh, reads and reports
+ *   frame.c      the drop-in path: recording into a host's command buffer */
 #ifndef LF_SIM_INTERNAL_H
 #define LF_SIM_INTERNAL_H
 
@@ -70,6 +79,9 @@ struct lf_sim {
 /* Records calls[0..n) into cmd with a barrier after each, on set s; mode is
  * the push constant's LF_MODE_* (lf_shared.h). */
 void lf_sim_record(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode);
+/* lf_sim_record, with query0 >= 0: a timestamp into sim->queries before the
+ * first call (query0) and after each one (graph.c). */
+void lf_sim_record_timed(lf_sim *sim, VkCommandBuffer cmd, int s, const lf_pass_call *calls, int n, uint32_t mode, int query0);
 /* Records one full simulation step on set s. */
 void lf_sim_record_step(lf_sim *sim, VkCommandBuffer cmd, int s);
 /* One-shot: runs the passes on set[parity] and waits. */
@@ -83,6 +95,8 @@ lf_result lf_sim_run(lf_sim *sim, const lf_pass_call *calls, int n, uint32_t mod
  * surface image. */
 int lf_sim_build_sort(const SimParams *p, lf_pass_call *out);
 int lf_sim_build_step(const SimParams *p, lf_pass_call *out);
+/* lf_sim_build_step with the implicit solve's iterations cut to iters (the batches'). */
+int lf_sim_build_step_iters(const SimParams *p, uint32_t iters, lf_pass_call *out);
 int lf_sim_build_refresh(const SimParams *p, bool drawn, lf_pass_call *out);
 /* Records the output refresh (sort, the refresh calls, and the surface pass
  * once the image exists) and flips the parity. */
@@ -95,6 +109,13 @@ lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceS
 lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst);
 /* Reads SimState into sim->state. */
 lf_result lf_sim_read_state(lf_sim *sim);
+/* params.c: fills sim->params and the GPU vents from sim->scene and sim->terrain. */
+lf_result lf_sim_setup_params(lf_sim *sim);
+/* params.c: fills NODATA holes by repeated averaging of valid neighbours
+ * (LF_ERROR_FORMAT when every cell is NODATA). */
+lf_result lf_sim_fill_nodata(lf_heightmap *hm);
+/* advance.c: allocates and records the two pre-recorded batches of steps. */
+lf_result lf_sim_record_batches(lf_sim *sim);
 /* The buffer bound at `binding` for set s (P_IN/P_OUT depend on s). */
 lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s);
 

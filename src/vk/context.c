@@ -1,5 +1,5 @@
 /* The Vulkan context: created headless (own instance and device, device
- * chosen by LAVAFLOW_DEVICE) or imported from a host engine's VkDevice. */
+ * chosen by lf_context_desc.device) or imported from a host engine's VkDevice. */
 #include <ctype.h>
 #include <dlfcn.h>
 #include <stdio.h>
@@ -61,12 +61,6 @@ static VKAPI_ATTR VkBool32 VKAPI_CALL debug_cb(VkDebugUtilsMessageSeverityFlagBi
         lf_log(&ctx->log, LF_LOG_ERROR, "validation: %s", data->pMessage);
     }
     return VK_FALSE;
-}
-
-static bool env_true(const char *name)
-{
-    const char *v = getenv(name);
-    return v && *v && strcmp(v, "0") != 0;
 }
 
 static bool has_layer(lf_context *ctx, const char *name)
@@ -160,7 +154,7 @@ static lf_result pick_device(lf_context *ctx, const char *want)
         }
     }
     if (chosen < 0) {
-        lf_log(&ctx->log, LF_LOG_ERROR, want && *want ? "LAVAFLOW_DEVICE=%s matches no Vulkan 1.1 compute device"
+        lf_log(&ctx->log, LF_LOG_ERROR, want && *want ? "device '%s' matches no Vulkan 1.1 compute device"
                                                        : "no Vulkan 1.1 device with a compute queue%s", want ? want : "");
         return LF_ERROR_NO_DEVICE;
     }
@@ -267,7 +261,7 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
         lf_context_destroy(&ctx);
         return LF_ERROR_NO_DEVICE;
     }
-    bool validation = desc->validation || env_true("LAVAFLOW_VALIDATION");
+    bool validation = desc->validation;
     const char *layer = "VK_LAYER_KHRONOS_validation";
     if (validation && !has_layer(ctx, layer)) {
         lf_log(&ctx->log, LF_LOG_ERROR, "validation requested but %s is not installed (vulkan-validationlayers)", layer);
@@ -314,8 +308,7 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
         };
         VK_CHECK(ctx, ctx->vk.vkCreateDebugUtilsMessengerEXT(ctx->instance, &mci, NULL, &ctx->messenger));
     }
-    const char *want = desc->device ? desc->device : getenv("LAVAFLOW_DEVICE");
-    res = pick_device(ctx, want);
+    res = pick_device(ctx, desc->device);
     if (res != LF_SUCCESS)
         goto fail;
     float prio = 1.0f;

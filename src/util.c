@@ -40,3 +40,17 @@ void lf_log(const lf_logger *log, lf_log_level level, const char *fmt, ...)
     va_end(ap);
     log->fn(log->user, level, buf);
 }
+
+uint32_t lf_crc32_update(uint32_t crc, const void *data, size_t n)
+{
+    /* a nibble at a time: a 16-entry table, constant, so no lazy set-up races */
+    static const uint32_t t[16] = { 0x00000000u, 0x1db71064u, 0x3b6e20c8u, 0x26d930acu, 0x76dc4190u, 0x6b6b51f4u,
+                                    0x4db26158u, 0x5005713cu, 0xedb88320u, 0xf00f9344u, 0xd6d6a3e8u, 0xcb61b38cu,
+                                    0x9b64c2b0u, 0x86d3d2d4u, 0xa00ae278u, 0xbdbdf21cu };
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) {
+        crc = t[(crc ^ p[i]) & 0xfu] ^ (crc >> 4);
+        crc = t[(crc ^ (p[i] >> 4)) & 0xfu] ^ (crc >> 4);
+    }
+    return crc;
+}

@@ -4,6 +4,7 @@
 
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdint.h>
 #include "lavaflow/lavaflow.h"
 
 #define LF_ARRAY_LEN(a) (sizeof(a) / sizeof((a)[0]))
@@ -21,5 +22,9 @@ typedef struct lf_logger {
 
 void lf_log(const lf_logger *log, lf_log_level level, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+
+/* CRC-32 (ISO 3309, polynomial 0xEDB88320, as PNG and zlib use): start from
+ * 0xffffffff, feed the bytes, and complete the value with ^ 0xffffffff. */
+uint32_t lf_crc32_update(uint32_t crc, const void *data, size_t n);
 
 #endif

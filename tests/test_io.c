@@ -18,6 +18,7 @@
 #include "io/output.h"
 #include "vk/vk.h"
 #include "io/scene.h"
+#include "util.h"
 #include "testutil.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
@@ -136,20 +137,9 @@ static lf_result load_text(lf_scene *s, const char *text, const char *const *ov,
 
 /* stb_image_write has no 16-bit PNG, so this writes one with stored (uncompressed)
  * deflate blocks: enough for a loader test. */
-static uint32_t crc_table[256];
-
 static uint32_t crc32_update(uint32_t c, const unsigned char *p, size_t n)
 {
-    if (!crc_table[1])
-        for (uint32_t i = 0; i < 256; i++) {
-            uint32_t v = i;
-            for (int k = 0; k < 8; k++)
-                v = v & 1 ? 0xEDB88320u ^ (v >> 1) : v >> 1;
-            crc_table[i] = v;
-        }
-    for (size_t i = 0; i < n; i++)
-        c = crc_table[(c ^ p[i]) & 0xff] ^ (c >> 8);
-    return c;
+    return lf_crc32_update(c, p, n); /* checked against the standard's check value in main */
 }
 
 static void put32(unsigned char *p, uint32_t v)
@@ -1167,6 +1157,8 @@ int main(void)
         fprintf(stderr, "mkdtemp: %s\n", strerror(errno));
         return 1;
     }
+    /* the CRC-32 check value of ISO 3309 / the PNG specification */
+    REQUIRE((lf_crc32_update(0xffffffffu, "123456789", 9) ^ 0xffffffffu) == 0xcbf43926u);
     test_defaults();
     test_every_key();
     test_paths_and_derived();

@@ -310,21 +310,6 @@ lf_result lf_write_asc(FILE *f, const float *grid, int nx, int ny, double cell, 
     return stream_result(f);
 }
 
-static uint32_t crc32_update(uint32_t crc, const unsigned char *p, size_t n)
-{
-    static uint32_t table[256];
-    if (!table[1])
-        for (uint32_t i = 0; i < 256; i++) {
-            uint32_t c = i;
-            for (int k = 0; k < 8; k++)
-                c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
-            table[i] = c;
-        }
-    for (size_t i = 0; i < n; i++)
-        crc = table[(crc ^ p[i]) & 0xff] ^ (crc >> 8);
-    return crc;
-}
-
 static void put_be32(unsigned char *p, uint32_t v)
 {
     p[0] = (unsigned char)(v >> 24), p[1] = (unsigned char)(v >> 16), p[2] = (unsigned char)(v >> 8), p[3] = (unsigned char)v;
@@ -338,8 +323,8 @@ static void png_chunk(FILE *f, const char *type, const unsigned char *data, uint
     fwrite(b, 1, 8, f);
     if (len)
         fwrite(data, 1, len, f);
-    uint32_t crc = crc32_update(0xffffffffu, (const unsigned char *)type, 4);
-    crc = crc32_update(crc, data, len) ^ 0xffffffffu;
+    uint32_t crc = lf_crc32_update(0xffffffffu, type, 4);
+    crc = lf_crc32_update(crc, data, len) ^ 0xffffffffu;
     put_be32(b, crc);
     fwrite(b, 1, 4, f);
 }

@@ -17,11 +17,12 @@
 #                   (LAVAFLOW_VALIDATION_CSV=FILE meson test --suite validation)
 #   scaling         docs/BENCHMARKS.md  CSV_DIR/scaling.csv
 #                   (lavaflow-bench --scaling --out DIR)
-#   bench, bench-order, bench-target
+#   bench-order, bench-target
 #                   docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --quick --out DIR)
 #                   and docs/bench/error_vs_cost.svg, drawn by tools/bench_svg.sh
-#   bench-full, bench-order-full, bench-target-full
+#   bench-order-full, bench-target-full
 #                   docs/BENCHMARKS.md  CSV_DIR/bench_full.csv (lavaflow-bench --out DIR, its bench.csv)
+#                   and docs/bench/error_vs_cost_full.svg, drawn by tools/bench_svg.sh
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
 #                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability)
@@ -169,32 +170,15 @@ if has_rows "$csv_dir/scaling.csv"; then
     splice docs/BENCHMARKS.md scaling
 fi
 
-# The error-against-cost sweep (lavaflow-bench --out DIR): every point; the
-# observed order per case, model and integrator (the least-squares slope of
-# log front error against log spacing at kernel factor 2, cfl 0.25); the
-# cheapest measured point under each target error; and the picture,
-# docs/bench/error_vs_cost.svg, drawn by tools/bench_svg.sh.
-# bench_section CSV SUFFIX: the tables bench, bench-order and bench-target
-# (SUFFIX appended to each name) from CSV.
+# The error-against-cost sweep (lavaflow-bench --out DIR): the observed order
+# per case, model and integrator (the least-squares slope of log front error
+# against log spacing at kernel factor 2, cfl 0.25); the cheapest measured
+# point under each target error, one row per setting with the targets it is
+# the cheapest for; and the picture, drawn by tools/bench_svg.sh. Every point
+# stays in the CSV itself (docs/bench/bench.csv, bench_full.csv).
+# bench_section CSV SUFFIX: the tables bench-order and bench-target (SUFFIX
+# appended to each name) from CSV.
 bench_section() {
-    awk -F, '
-        function isnum(s) { return s ~ /^[-+0-9.eE]+$/ }
-        function pct(e) { return isnum(e) ? sprintf("%.2f %%", 100 * e) : "n/a" }
-        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
-        NR == 2 {
-            print "| case | model | integrator | spacing m | kernel | dt control | particles | steps | iters/step | GPU ms / sim s | wall s | front err | thickness err | field volume err |"
-            print "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-        }
-        {
-            gpu = $c["gpu_ms_per_sim_s"]; gpu = isnum(gpu) ? sprintf("%.1f", gpu) : "n/a"
-            ctl = $c["dt_s"] + 0 > 0 ? "dt " $c["dt_s"] " s" : "cfl " $c["cfl"]
-            it = $c["integrator"] == "implicit" ? sprintf("%.1f", $c["solver_iters"]) : "–"
-            printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.2f | %s | %s | %s |\n", $c["case"], $c["model"],
-                   $c["integrator"], $c["spacing_m"], $c["kernel_factor"], ctl, $c["particles"], $c["steps"], it, gpu,
-                   $c["wall_s"], pct($c["front_err_rel"]), pct($c["thickness_err_rel"]), pct($c["field_volume_err_rel"])
-        }' "$1" > "$tmp"
-    splice docs/BENCHMARKS.md "bench$2"
-
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
         $c["kernel_factor"] == 2 && $c["cfl"] == 0.25 && $c["dt_s"] + 0 == 0 && $c["front_err_rel"] + 0 > 0 && $c["case"] != "sheet" {
@@ -230,20 +214,25 @@ bench_section() {
             if (!(cs[n] in seen)) { seen[cs[n]] = 1; order[++nc] = cs[n] }
         }
         END {
-            print "| case | target | cheapest measured setting | its error | GPU ms / sim s | wall s (for the simulated s) |"
+            print "| case | targets | cheapest measured setting | its error | GPU ms / sim s | wall s (for the simulated s) |"
             print "|---|---|---|---|---|---|"
             nt = split("0.10 0.05 0.02 0.01", tg, " ")
             for (q = 1; q <= nc; q++) {
                 name = order[q]
                 for (k = 1; k <= nt; k++) {
-                    best = 0
+                    best[k] = 0
                     for (i = 1; i <= n; i++)
-                        if (cs[i] == name && fe[i] <= tg[k] && (!best || gpu[i] < gpu[best])) best = i
-                    if (best)
-                        printf "| %s | %d %% | %s | %.2f %% | %.1f | %.2f (%s s) |\n", name, 100 * tg[k], set[best], 100 * fe[best],
-                               gpu[best], wall[best], sim[best]
+                        if (cs[i] == name && fe[i] <= tg[k] && (!best[k] || gpu[i] < gpu[best[k]])) best[k] = i
+                }
+                # one row per setting: the consecutive targets it is the cheapest for
+                for (k = 1; k <= nt; k = j) {
+                    b = best[k]; lab = sprintf("%d", 100 * tg[k])
+                    for (j = k + 1; j <= nt && best[j] == b; j++) lab = lab sprintf(", %d", 100 * tg[j])
+                    if (b)
+                        printf "| %s | %s %% | %s | %.2f %% | %.1f | %.2f (%s s) |\n", name, lab, set[b], 100 * fe[b],
+                               gpu[b], wall[b], sim[b]
                     else
-                        printf "| %s | %d %% | none measured | — | — | — |\n", name, 100 * tg[k]
+                        printf "| %s | %s %% | none measured | — | — | — |\n", name, lab
                 }
                 if (name == "imex") {
                     print "| imex | peer | IMEX_SfloW2D, 1 m grid (measured elsewhere) | +5.5 % at 60 s, +6.0 % at 1000 s | — (CPU) | 769 s CPU (1000 s), 14 922 steps |"
@@ -261,6 +250,7 @@ fi
 # The full sweep (lavaflow-bench --out DIR, its bench.csv kept as bench_full.csv).
 if has_rows "$csv_dir/bench_full.csv"; then
     bench_section "$csv_dir/bench_full.csv" "-full"
+    sh tools/bench_svg.sh "$csv_dir/bench_full.csv" docs/bench/error_vs_cost_full.svg
 fi
 
 # The stability map: one row per model, integrator and layer thickness, one

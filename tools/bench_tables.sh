@@ -11,7 +11,6 @@
 #
 #   default-scene   docs/BENCHMARKS.md  CSV_DIR/default_stats.csv
 #                   (out/default/stats.csv of tools/run_default.sh)
-#   validation-flux, validation-volume, validation-sheet, validation-slope,
 #   validation-worst
 #                   docs/BENCHMARKS.md  CSV_DIR/validation.csv
 #                   (LAVAFLOW_VALIDATION_CSV=FILE meson test --suite validation)
@@ -20,9 +19,8 @@
 #   bench-order, bench-target
 #                   docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --quick --out DIR)
 #                   and docs/bench/error_vs_cost.svg, drawn by tools/bench_svg.sh
-#   bench-order-full, bench-target-full
-#                   docs/BENCHMARKS.md  CSV_DIR/bench_full.csv (lavaflow-bench --out DIR, its bench.csv)
-#                   and docs/bench/error_vs_cost_full.svg, drawn by tools/bench_svg.sh
+#   (the full sweep) docs/bench/error_vs_cost_full.svg, drawn by tools/bench_svg.sh
+#                   from CSV_DIR/bench_full.csv (lavaflow-bench --out DIR, its bench.csv)
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
 #                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability)
@@ -75,11 +73,12 @@ if has_rows "$csv_dir/default_stats.csv"; then
     splice docs/BENCHMARKS.md default-scene
 fi
 
-# The validation suite: front errors over time (flux; volume and planar),
-# the sheet's velocity ratio, the slope's length and width, and each case's
-# worst error (the bowl's: its level less the volume-implied one, over the
-# depth), per model and
-# integrator (columns local, green, then the implicit ones where the CSV has them).
+# The validation suite: each case's worst error over its times (the bowl's:
+# its level less the volume-implied one, over the depth) with the steps to its
+# last time, per model and integrator (columns local, green, then the
+# implicit ones where the CSV has them). The awk also formats the per-time
+# tables flux, volume, sheet and slope (validation NAME); BENCHMARKS.md keeps
+# only the summary, the CSV every time.
 validation() {
     awk -F, -v which="$1" '
         function pct(e,  s) { s = sprintf("%.2f %%", 100 * e); sub(/^-/, "−", s); return s }
@@ -137,12 +136,13 @@ validation() {
                 for (q = 1; q <= ncol; q++) s = s " | " ((("sheet", col[q]) in worst) ? pct(worst["sheet", col[q]]) : "—")
                 print s " |"
             } else {
-                head("case")
+                head("case | to (s)", 2)
                 n = split("flux volume planar sheet slope_length slope_width bowl", cases, " ")
                 for (p = 1; p <= n; p++)
                     if (nt[cases[p]]) {
-                        s = "| " cases[p]
-                        for (q = 1; q <= ncol; q++) s = s " | " (((cases[p], col[q]) in worst) ? pct(worst[cases[p], col[q]]) : "—")
+                        cs = cases[p]; t = ts[cs, nt[cs]]; s = "| " cs " | " t
+                        for (q = 1; q <= ncol; q++)
+                            s = s " | " (((cs, col[q]) in worst) ? pct(worst[cs, col[q]]) " (" st(cs SUBSEP col[q] SUBSEP t) ")" : "—")
                         print s " |"
                     }
             }
@@ -150,7 +150,7 @@ validation() {
     splice docs/BENCHMARKS.md "validation-$1"
 }
 if has_rows "$csv_dir/validation.csv"; then
-    for v in flux volume sheet slope worst; do validation "$v"; done
+    validation worst
 fi
 
 # Throughput against the particle count, as lavaflow-bench --scaling prints it.
@@ -176,8 +176,9 @@ fi
 # point under each target error, one row per setting with the targets it is
 # the cheapest for; and the picture, drawn by tools/bench_svg.sh. Every point
 # stays in the CSV itself (docs/bench/bench.csv, bench_full.csv).
-# bench_section CSV SUFFIX: the tables bench-order and bench-target (SUFFIX
-# appended to each name) from CSV.
+# bench_section CSV: the tables bench-order and bench-target from the quick
+# sweep's CSV; the full sweep is summarised in prose and kept as its CSV and
+# picture.
 bench_section() {
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -202,7 +203,7 @@ bench_section() {
                 printf "| %s | %s | %s | %s | %s | %s | %.1f× | %.2f |\n", kc[q], km[q], ki[q], sps[k], fes[k], th[k], e0[k] / e1[k], p
             }
         }' "$1" > "$tmp"
-    splice docs/BENCHMARKS.md "bench-order$2"
+    splice docs/BENCHMARKS.md bench-order
 
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -240,16 +241,15 @@ bench_section() {
                 }
             }
         }' "$1" > "$tmp"
-    splice docs/BENCHMARKS.md "bench-target$2"
+    splice docs/BENCHMARKS.md bench-target
 
 }
 if has_rows "$csv_dir/bench.csv"; then
-    bench_section "$csv_dir/bench.csv" ""
+    bench_section "$csv_dir/bench.csv"
     sh tools/bench_svg.sh "$csv_dir/bench.csv" docs/bench/error_vs_cost.svg
 fi
 # The full sweep (lavaflow-bench --out DIR, its bench.csv kept as bench_full.csv).
 if has_rows "$csv_dir/bench_full.csv"; then
-    bench_section "$csv_dir/bench_full.csv" "-full"
     sh tools/bench_svg.sh "$csv_dir/bench_full.csv" docs/bench/error_vs_cost_full.svg
 fi
 

@@ -11,17 +11,16 @@
 #
 #   default-scene   docs/BENCHMARKS.md  CSV_DIR/default_stats.csv
 #                   (out/default/stats.csv of tools/run_default.sh)
-#   validation-flux, validation-volume, validation-sheet, validation-slope,
 #   validation-worst
 #                   docs/BENCHMARKS.md  CSV_DIR/validation.csv
 #                   (LAVAFLOW_VALIDATION_CSV=FILE meson test --suite validation)
 #   scaling         docs/BENCHMARKS.md  CSV_DIR/scaling.csv
 #                   (lavaflow-bench --scaling --out DIR)
-#   bench, bench-order, bench-target
+#   bench-order, bench-target
 #                   docs/BENCHMARKS.md  CSV_DIR/bench.csv      (lavaflow-bench --quick --out DIR)
 #                   and docs/bench/error_vs_cost.svg, drawn by tools/bench_svg.sh
-#   bench-full, bench-order-full, bench-target-full
-#                   docs/BENCHMARKS.md  CSV_DIR/bench_full.csv (lavaflow-bench --out DIR, its bench.csv)
+#   (the full sweep) docs/bench/error_vs_cost_full.svg, drawn by tools/bench_svg.sh
+#                   from CSV_DIR/bench_full.csv (lavaflow-bench --out DIR, its bench.csv)
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
 #                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability)
@@ -74,11 +73,12 @@ if has_rows "$csv_dir/default_stats.csv"; then
     splice docs/BENCHMARKS.md default-scene
 fi
 
-# The validation suite: front errors over time (flux; volume and planar),
-# the sheet's velocity ratio, the slope's length and width, and each case's
-# worst error (the bowl's: its level less the volume-implied one, over the
-# depth), per model and
-# integrator (columns local, green, then the implicit ones where the CSV has them).
+# The validation suite: each case's worst error over its times (the bowl's:
+# its level less the volume-implied one, over the depth) with the steps to its
+# last time, per model and integrator (columns local, green, then the
+# implicit ones where the CSV has them). The awk also formats the per-time
+# tables flux, volume, sheet and slope (validation NAME); BENCHMARKS.md keeps
+# only the summary, the CSV every time.
 validation() {
     awk -F, -v which="$1" '
         function pct(e,  s) { s = sprintf("%.2f %%", 100 * e); sub(/^-/, "−", s); return s }
@@ -136,12 +136,13 @@ validation() {
                 for (q = 1; q <= ncol; q++) s = s " | " ((("sheet", col[q]) in worst) ? pct(worst["sheet", col[q]]) : "—")
                 print s " |"
             } else {
-                head("case")
+                head("case | to (s)", 2)
                 n = split("flux volume planar sheet slope_length slope_width bowl", cases, " ")
                 for (p = 1; p <= n; p++)
                     if (nt[cases[p]]) {
-                        s = "| " cases[p]
-                        for (q = 1; q <= ncol; q++) s = s " | " (((cases[p], col[q]) in worst) ? pct(worst[cases[p], col[q]]) : "—")
+                        cs = cases[p]; t = ts[cs, nt[cs]]; s = "| " cs " | " t
+                        for (q = 1; q <= ncol; q++)
+                            s = s " | " (((cs, col[q]) in worst) ? pct(worst[cs, col[q]]) " (" st(cs SUBSEP col[q] SUBSEP t) ")" : "—")
                         print s " |"
                     }
             }
@@ -149,7 +150,7 @@ validation() {
     splice docs/BENCHMARKS.md "validation-$1"
 }
 if has_rows "$csv_dir/validation.csv"; then
-    for v in flux volume sheet slope worst; do validation "$v"; done
+    validation worst
 fi
 
 # Throughput against the particle count, as lavaflow-bench --scaling prints it.
@@ -169,32 +170,16 @@ if has_rows "$csv_dir/scaling.csv"; then
     splice docs/BENCHMARKS.md scaling
 fi
 
-# The error-against-cost sweep (lavaflow-bench --out DIR): every point; the
-# observed order per case, model and integrator (the least-squares slope of
-# log front error against log spacing at kernel factor 2, cfl 0.25); the
-# cheapest measured point under each target error; and the picture,
-# docs/bench/error_vs_cost.svg, drawn by tools/bench_svg.sh.
-# bench_section CSV SUFFIX: the tables bench, bench-order and bench-target
-# (SUFFIX appended to each name) from CSV.
+# The error-against-cost sweep (lavaflow-bench --out DIR): the observed order
+# per case, model and integrator (the least-squares slope of log front error
+# against log spacing at kernel factor 2, cfl 0.25); the cheapest measured
+# point under each target error, one row per setting with the targets it is
+# the cheapest for; and the picture, drawn by tools/bench_svg.sh. Every point
+# stays in the CSV itself (docs/bench/bench.csv, bench_full.csv).
+# bench_section CSV: the tables bench-order and bench-target from the quick
+# sweep's CSV; the full sweep is summarised in prose and kept as its CSV and
+# picture.
 bench_section() {
-    awk -F, '
-        function isnum(s) { return s ~ /^[-+0-9.eE]+$/ }
-        function pct(e) { return isnum(e) ? sprintf("%.2f %%", 100 * e) : "n/a" }
-        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
-        NR == 2 {
-            print "| case | model | integrator | spacing m | kernel | dt control | particles | steps | iters/step | GPU ms / sim s | wall s | front err | thickness err | field volume err |"
-            print "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-        }
-        {
-            gpu = $c["gpu_ms_per_sim_s"]; gpu = isnum(gpu) ? sprintf("%.1f", gpu) : "n/a"
-            ctl = $c["dt_s"] + 0 > 0 ? "dt " $c["dt_s"] " s" : "cfl " $c["cfl"]
-            it = $c["integrator"] == "implicit" ? sprintf("%.1f", $c["solver_iters"]) : "–"
-            printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.2f | %s | %s | %s |\n", $c["case"], $c["model"],
-                   $c["integrator"], $c["spacing_m"], $c["kernel_factor"], ctl, $c["particles"], $c["steps"], it, gpu,
-                   $c["wall_s"], pct($c["front_err_rel"]), pct($c["thickness_err_rel"]), pct($c["field_volume_err_rel"])
-        }' "$1" > "$tmp"
-    splice docs/BENCHMARKS.md "bench$2"
-
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
         $c["kernel_factor"] == 2 && $c["cfl"] == 0.25 && $c["dt_s"] + 0 == 0 && $c["front_err_rel"] + 0 > 0 && $c["case"] != "sheet" {
@@ -218,7 +203,7 @@ bench_section() {
                 printf "| %s | %s | %s | %s | %s | %s | %.1f× | %.2f |\n", kc[q], km[q], ki[q], sps[k], fes[k], th[k], e0[k] / e1[k], p
             }
         }' "$1" > "$tmp"
-    splice docs/BENCHMARKS.md "bench-order$2"
+    splice docs/BENCHMARKS.md bench-order
 
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -230,20 +215,25 @@ bench_section() {
             if (!(cs[n] in seen)) { seen[cs[n]] = 1; order[++nc] = cs[n] }
         }
         END {
-            print "| case | target | cheapest measured setting | its error | GPU ms / sim s | wall s (for the simulated s) |"
+            print "| case | targets | cheapest measured setting | its error | GPU ms / sim s | wall s (for the simulated s) |"
             print "|---|---|---|---|---|---|"
             nt = split("0.10 0.05 0.02 0.01", tg, " ")
             for (q = 1; q <= nc; q++) {
                 name = order[q]
                 for (k = 1; k <= nt; k++) {
-                    best = 0
+                    best[k] = 0
                     for (i = 1; i <= n; i++)
-                        if (cs[i] == name && fe[i] <= tg[k] && (!best || gpu[i] < gpu[best])) best = i
-                    if (best)
-                        printf "| %s | %d %% | %s | %.2f %% | %.1f | %.2f (%s s) |\n", name, 100 * tg[k], set[best], 100 * fe[best],
-                               gpu[best], wall[best], sim[best]
+                        if (cs[i] == name && fe[i] <= tg[k] && (!best[k] || gpu[i] < gpu[best[k]])) best[k] = i
+                }
+                # one row per setting: the consecutive targets it is the cheapest for
+                for (k = 1; k <= nt; k = j) {
+                    b = best[k]; lab = sprintf("%d", 100 * tg[k])
+                    for (j = k + 1; j <= nt && best[j] == b; j++) lab = lab sprintf(", %d", 100 * tg[j])
+                    if (b)
+                        printf "| %s | %s %% | %s | %.2f %% | %.1f | %.2f (%s s) |\n", name, lab, set[b], 100 * fe[b],
+                               gpu[b], wall[b], sim[b]
                     else
-                        printf "| %s | %d %% | none measured | — | — | — |\n", name, 100 * tg[k]
+                        printf "| %s | %s %% | none measured | — | — | — |\n", name, lab
                 }
                 if (name == "imex") {
                     print "| imex | peer | IMEX_SfloW2D, 1 m grid (measured elsewhere) | +5.5 % at 60 s, +6.0 % at 1000 s | — (CPU) | 769 s CPU (1000 s), 14 922 steps |"
@@ -251,16 +241,16 @@ bench_section() {
                 }
             }
         }' "$1" > "$tmp"
-    splice docs/BENCHMARKS.md "bench-target$2"
+    splice docs/BENCHMARKS.md bench-target
 
 }
 if has_rows "$csv_dir/bench.csv"; then
-    bench_section "$csv_dir/bench.csv" ""
+    bench_section "$csv_dir/bench.csv"
     sh tools/bench_svg.sh "$csv_dir/bench.csv" docs/bench/error_vs_cost.svg
 fi
 # The full sweep (lavaflow-bench --out DIR, its bench.csv kept as bench_full.csv).
 if has_rows "$csv_dir/bench_full.csv"; then
-    bench_section "$csv_dir/bench_full.csv" "-full"
+    sh tools/bench_svg.sh "$csv_dir/bench_full.csv" docs/bench/error_vs_cost_full.svg
 fi
 
 # The stability map: one row per model, integrator and layer thickness, one

@@ -47,12 +47,14 @@ lf_sources = files(
   'src/sim/resources.c',
   'src/sim/advance.c',
   'src/sim/readback.c',
+  'src/sim/state.c',
   'src/sim/frame.c',
   'src/render/render.c',
   'src/render/camera.c',
   'src/io/scene.c',
   'src/io/terrain.c',
   'src/io/output.c',
+  'src/io/state.c',
 )
 lf_c_args = []
 if gdal_dep.found()

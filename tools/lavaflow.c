@@ -65,9 +65,14 @@ static const char usage_text[] =
     "                         35 degrees up) and ZOOM x closer, towards the first vent;\n"
     "                         --camera auto frames the lava's bounding box (it only grows)\n"
     "  --video FILE.mp4       also encode the frames with ffmpeg (needs --frames)\n"
+    "  --save-at T            save the whole state at simulated time T as DIR/state_T.lfstate\n"
+    "                         (repeatable; T is also a stop of the run, like an output time)\n"
+    "  --resume FILE          continue from a saved state of the same scene: the outputs,\n"
+    "                         frames and saves after its time (stats.csv holds those rows only)\n"
     "\n"
     "Environment: LAVAFLOW_DEVICE (device index or name substring),\n"
-    "             LAVAFLOW_VALIDATION=1 (Vulkan validation layers).\n"
+    "             LAVAFLOW_VALIDATION=1 (Vulkan validation layers),\n"
+    "             LAVAFLOW_FULL_BARRIERS=1 (a full barrier after every dispatch).\n"
     "Scene keys and file formats: docs/FORMATS.md\n";
 
 static int usage_error(const char *fmt, const char *arg)
@@ -106,6 +111,12 @@ static double *output_times(const lf_run_desc *run, int *n_out)
     t[n++] = run->end_s;
     *n_out = n;
     return t;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
 }
 
 static void default_out_dir(const char *scene_path, char *buf, size_t len)
@@ -166,6 +177,9 @@ typedef struct run_state {
     uint8_t *rgba;
     int n_frames;
     lf_camera camera;       /* the frames' camera: the terrain does not move, so set once */
+    double *save_at;        /* --save-at times, sorted */
+    int n_save;
+    const char *resume;     /* --resume FILE, or NULL */
 } run_state;
 
 /* Turns a failed library call into the error message. */
@@ -445,6 +459,33 @@ static void print_profile(run_state *rs)
     printf("%-18s %12.3f %10.3f\n", "total", v[0] + v[1] + v[2] + v[3], (v[0] + v[1] + v[2] + v[3]) / nf);
 }
 
+/* --save-at: the whole state as DIR/state_T.lfstate (docs/FORMATS.md, "Saved states"). */
+static int write_state(run_state *rs, double t)
+{
+    size_t size = 0;
+    lf_result r = lf_sim_save_memory(rs->sim, NULL, 0, &size);
+    void *buf = r ? NULL : malloc(size);
+    if (!r && !buf)
+        r = LF_ERROR_OUT_OF_MEMORY;
+    if (!r)
+        r = lf_sim_save_memory(rs->sim, buf, size, &size);
+    if (r) {
+        free(buf);
+        return lib_fail(rs, r, "saving the state");
+    }
+    char name[128];
+    snprintf(name, sizeof name, "state_%g.lfstate", t);
+    FILE *f = lf_outdir_create(&rs->out, name, false, rs->err, sizeof rs->err);
+    if (f)
+        fwrite(buf, 1, size, f);
+    free(buf);
+    if (!f || lf_outdir_close(&rs->out, f, name, rs->err, sizeof rs->err))
+        return 1;
+    if (!rs->quiet)
+        fprintf(stderr, "lavaflow: t=%g s: saved the state (%zu bytes) as %s\n", t, size, name);
+    return 0;
+}
+
 /* ---------------------------------------------------------------- frames */
 
 /* Frame k's time: 0, S, 2S, ... up to end_s, and end_s itself last. */
@@ -646,6 +687,11 @@ static int run(run_state *rs)
     tool_catch_signals();
     if (tool_load_scene(rs->scene_path, rs->sets, rs->n_sets, &rs->scene, &rs->terrain, rs->err, sizeof rs->err))
         return 1;
+    if (rs->n_save && rs->save_at[rs->n_save - 1] > rs->scene.run.end_s) {
+        snprintf(rs->err, sizeof rs->err, "--save-at %g: after the end of the run (run.end_s = %g)", rs->save_at[rs->n_save - 1],
+                 rs->scene.run.end_s);
+        return 1;
+    }
     rs->times = output_times(&rs->scene.run, &rs->n_times);
     size_t cells = (size_t)rs->terrain.nx * (size_t)rs->terrain.ny;
     rs->grid = malloc(cells * sizeof *rs->grid);
@@ -674,6 +720,13 @@ static int run(run_state *rs)
     if (r)
         return lib_fail(rs, r, "creating the simulation");
     tool_flush_pending(&rs->log);
+    if (rs->resume) {
+        if ((r = lf_sim_load(rs->sim, rs->resume)))
+            return lib_fail(rs, r, "--resume");
+        rs->t_cur = lf_sim_time_reached(rs->sim);
+        if (!rs->quiet)
+            fprintf(stderr, "lavaflow: resumed from %s at t=%g s\n", rs->resume, rs->t_cur);
+    }
     if (!rs->quiet)
         fprintf(stderr, "lavaflow: %s on %s, terrain %d x %d cells of %g m, %d vent%s\n",
                 rs->scene_path, lf_context_device_name(rs->ctx), rs->terrain.nx, rs->terrain.ny,
@@ -698,12 +751,24 @@ static int run(run_state *rs)
     rs->last_out = -1;
     rs->wall0 = tool_now_s();
     double last_print = rs->wall0;
-    /* output times and frame times, in order; a time that is both does both */
+    /* output, frame and save times, in order; a time that is several does
+     * each (output, frame, then save); after --resume, those past its time */
     int n_frames = rs->frames_dir ? frame_count(rs) : 0;
-    for (int i = 0, k = 0; i < rs->n_times || k < n_frames;) {
+    int i = 0, k = 0, s = 0;
+    if (rs->resume) {
+        double t0 = rs->t_cur;
+        while (i < rs->n_times && rs->times[i] <= t0)
+            i++;
+        while (k < n_frames && frame_time(rs, k) <= t0)
+            k++;
+        while (s < rs->n_save && rs->save_at[s] <= t0)
+            s++;
+    }
+    while (i < rs->n_times || k < n_frames || s < rs->n_save) {
         double to = i < rs->n_times ? rs->times[i] : INFINITY;
         double tf = k < n_frames ? frame_time(rs, k) : INFINITY;
-        double t = fmin(to, tf);
+        double ts = s < rs->n_save ? rs->save_at[s] : INFINITY;
+        double t = fmin(fmin(to, tf), ts);
         int a = advance(rs, t, &last_print);
         if (a < 0)
             return interrupted(rs, i < rs->n_times ? rs->times[i] : rs->scene.run.end_s);
@@ -719,6 +784,11 @@ static int run(run_state *rs)
             if (write_frame(rs))
                 return 1;
             k++;
+        }
+        if (ts == t) {
+            if (write_state(rs, t))
+                return 1;
+            s++;
         }
     }
     if (rs->scene.effects.solidify && write_final_terrain(rs))
@@ -797,7 +867,8 @@ int main(int argc, char **argv)
     static run_state rs; /* large (the scene); static keeps it off the stack */
     rs.log.prefix = "lavaflow";
     rs.sets = calloc((size_t)argc, sizeof *rs.sets);
-    if (!rs.sets) {
+    rs.save_at = calloc((size_t)argc, sizeof *rs.save_at);
+    if (!rs.sets || !rs.save_at) {
         fputs("lavaflow: out of memory\n", stderr);
         return 1;
     }
@@ -853,6 +924,16 @@ int main(int argc, char **argv)
                                    "not '%s'",
                                    m < 0 ? "" : v);
             rs.camera_set = true;
+        } else if ((m = tool_option_value(argc, argv, &i, "--save-at", &v)) != 0) {
+            char *end = NULL;
+            double s = m < 0 ? 0 : strtod(v, &end);
+            if (m < 0 || end == v || *end || !(s >= 0) || !isfinite(s))
+                return usage_error("--save-at needs a simulated time in seconds (>= 0), not '%s'", m < 0 ? "" : v);
+            rs.save_at[rs.n_save++] = s;
+        } else if ((m = tool_option_value(argc, argv, &i, "--resume", &v)) != 0) {
+            if (m < 0 || !v[0])
+                return usage_error("%s needs a saved state file", "--resume");
+            rs.resume = v;
         } else if ((m = tool_option_value(argc, argv, &i, "--video", &v)) != 0) {
             if (m < 0 || !v[0])
                 return usage_error("%s needs a file name", "--video");
@@ -885,11 +966,13 @@ int main(int argc, char **argv)
         rs.out_dir = out_buf;
     }
 
+    qsort(rs.save_at, (size_t)rs.n_save, sizeof *rs.save_at, cmp_double);
     int status = run(&rs);
     rs.log.silent = status != 0;
     run_cleanup(&rs);
     if (status)
         fprintf(stderr, "lavaflow: %s\n", rs.err[0] ? rs.err : "failed");
     free(rs.sets);
+    free(rs.save_at);
     return status;
 }

@@ -425,10 +425,34 @@ LF_API uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_
 /* Current simulated time and step count without a device round trip (as of the
  * last batch). */
 LF_API double lf_sim_time(const lf_sim *sim);
+/* The latest time that lf_sim_advance_to / _many was asked for and reached,
+ * exactly as given (lf_sim_time is the GPU's float clock, which may stand a
+ * rounding short of it); 0 before any; after lf_sim_load, the saved one. */
+LF_API double lf_sim_time_reached(const lf_sim *sim);
 
 /* Moves vent `vent` (scene order) to (x_m, y_m), terrain-local metres. Takes
  * effect from the next step; emission already under way continues there. */
 LF_API lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m);
+
+/* ---------------------------------------------------------------- save and restore
+ *
+ * A saved state is the whole simulation: particles, terrain with its edits
+ * and deposits, temperatures, the clock, every counter and the solvers'
+ * state (docs/FORMATS.md, "Saved states": versioned, checksummed). Loading
+ * it into a simulation created from the same scene and terrain (on the same
+ * device and build) continues bit for bit: a run saved at t1, loaded and
+ * advanced to t2 ends byte-identical to the run that went on from t1. The
+ * scene's [run] and [ensemble] sections (end_s, output times) may differ; any
+ * other key, the terrain, another format version or library version, or a
+ * truncated or corrupted state is refused with LF_ERROR_FORMAT and one log
+ * line, and the simulation is left as it was. These calls submit and wait:
+ * no recorded frame may be pending. */
+LF_API lf_result lf_sim_save(lf_sim *sim, const char *path); /* written as PATH.partial, renamed to PATH */
+/* Into memory: with data NULL only *size is set (the bytes the state needs);
+ * with a capacity below that, LF_ERROR_LIMIT and *size set. */
+LF_API lf_result lf_sim_save_memory(lf_sim *sim, void *data, size_t capacity, size_t *size);
+LF_API lf_result lf_sim_load(lf_sim *sim, const char *path);
+LF_API lf_result lf_sim_load_memory(lf_sim *sim, const void *data, size_t size);
 
 /* ---------------------------------------------------------------- drop-in (game engines)
  *

@@ -788,6 +788,86 @@ static bool valid_vent_name(const char *name)
     return true;
 }
 
+/* ---------------------------------------------------------------- hash */
+
+uint64_t lf_fnv1a(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ p[i]) * 0x100000001b3ull;
+    return h;
+}
+
+static uint64_t hash_str(uint64_t h, const char *s)
+{
+    return lf_fnv1a(h, s, strlen(s) + 1);
+}
+
+/* One key's value: its name, then its bytes as the key table types them. */
+static uint64_t hash_key(uint64_t h, const keydef *kd, const void *base)
+{
+    const char *field = (const char *)base + kd->off;
+    h = hash_str(h, kd->key);
+    switch (kd->type) {
+    case V_NUM:
+    case V_NUM_INF: return lf_fnv1a(h, field, sizeof(double));
+    case V_BOOL: { unsigned char b = *(const bool *)field; return lf_fnv1a(h, &b, 1); }
+    case V_COUNT: return lf_fnv1a(h, field, sizeof(uint32_t));
+    case V_SIZE2: return lf_fnv1a(h, field, 2 * sizeof(double));
+    case V_SOURCE: case V_VISC: case V_VEL: case V_INTEG: case V_GRIDFMT: {
+        int32_t e = (int32_t)*(const int *)field; /* every enum of the table is an int-sized C enum */
+        return lf_fnv1a(h, &e, sizeof e);
+    }
+    case V_RATE_TABLE: {
+        const lf_vent_desc *v = base;
+        h = lf_fnv1a(h, &v->n_rate_points, sizeof v->n_rate_points);
+        h = lf_fnv1a(h, v->rate_t_s, (size_t)v->n_rate_points * sizeof(double));
+        return lf_fnv1a(h, v->rate_q_m3s, (size_t)v->n_rate_points * sizeof(double));
+    }
+    case V_TIMES: {
+        const lf_run_desc *r = base;
+        h = lf_fnv1a(h, &r->n_output_times, sizeof r->n_output_times);
+        return lf_fnv1a(h, r->output_times_s, (size_t)r->n_output_times * sizeof(double));
+    }
+    case V_POINTS: {
+        const lf_ensemble_desc *e = base;
+        h = lf_fnv1a(h, &e->n_vents, sizeof e->n_vents);
+        return lf_fnv1a(h, e->vents_m, (size_t)e->n_vents * 2 * sizeof(double));
+    }
+    case V_DIST: {
+        const lf_distribution *d = (const lf_distribution *)field;
+        int32_t k = (int32_t)d->kind;
+        h = lf_fnv1a(h, &k, sizeof k);
+        h = lf_fnv1a(h, &d->a, sizeof d->a);
+        return lf_fnv1a(h, &d->b, sizeof d->b);
+    }
+    case V_PATH: return hash_str(h, field);
+    }
+    return h;
+}
+
+uint64_t lf_scene_hash(const lf_scene *s, unsigned flags)
+{
+    uint64_t h = LF_FNV_OFFSET;
+    lf_scene *m = (lf_scene *)s; /* section_base only computes addresses */
+    for (int sec = 0; sec < S_COUNT; sec++) {
+        if ((flags & LF_SCENE_HASH_SIMULATION) && (sec == S_RUN || sec == S_ENSEMBLE))
+            continue;
+        int copies = sec == S_VENT ? s->n_vents : 1;
+        h = hash_str(h, section_names[sec]);
+        h = lf_fnv1a(h, &copies, sizeof copies);
+        for (int c = 0; c < copies; c++) {
+            const void *base = section_base(m, sec, c);
+            if (sec == S_VENT)
+                h = hash_str(h, s->vents[c].name);
+            for (int k = 0; k < N_KEYS; k++)
+                if (keys[k].sec == (enum section)sec)
+                    h = hash_key(h, &keys[k], base);
+        }
+    }
+    return h;
+}
+
 /* ---------------------------------------------------------------- INI file */
 
 static lf_result parse_section_header(parser *p, char *line)

@@ -2,6 +2,7 @@
 #ifndef LF_SCENE_H
 #define LF_SCENE_H
 
+#include <stdint.h>
 #include <stdio.h>
 #include "lavaflow/lavaflow.h"
 
@@ -9,6 +10,18 @@
  * mean (the key table's defaults; viscosity_ref_k 0: the first vent's
  * temperature_k), so that the simulation reads every value as is. */
 void lf_scene_resolve(lf_scene *scene);
+
+/* A 64-bit FNV-1a hash of the scene's values, read through the key table
+ * (so struct padding never counts): every key of every section, each vent
+ * with its name. LF_SCENE_HASH_SIMULATION leaves out [run] and [ensemble],
+ * which say how long and how often to run, not what is simulated: a saved
+ * state continues under another end_s. */
+#define LF_SCENE_HASH_ALL 0u
+#define LF_SCENE_HASH_SIMULATION 1u
+uint64_t lf_scene_hash(const lf_scene *scene, unsigned flags);
+/* FNV-1a 64 over n bytes, continuing from h (start: LF_FNV_OFFSET). */
+#define LF_FNV_OFFSET 0xcbf29ce484222325ull
+uint64_t lf_fnv1a(uint64_t h, const void *data, size_t n);
 
 /* Writes the Markdown key tables of docs/FORMATS.md, one per section. */
 void lf_scene_write_key_tables(FILE *f);

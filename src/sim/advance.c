@@ -26,7 +26,7 @@ static uint32_t imp_budget_for(double mean, uint32_t peak, uint32_t budget, uint
 }
 
 /* (Re-)records both batches with the step cut to sim->imp_budget iterations. */
-static lf_result record_batch_steps(lf_sim *sim)
+lf_result lf_sim_record_batch_steps(lf_sim *sim)
 {
     lf_context *ctx = sim->ctx;
     lf_result res = LF_SUCCESS;
@@ -61,7 +61,7 @@ lf_result lf_sim_record_batches(lf_sim *sim)
         VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &sim->queries));
     }
     sim->imp_budget = sim->params.imp_max_iter < IMP_BUDGET_MIN ? sim->params.imp_max_iter : IMP_BUDGET_MIN;
-    res = record_batch_steps(sim);
+    res = lf_sim_record_batch_steps(sim);
 fail:
     return res;
 }
@@ -80,7 +80,7 @@ static lf_result adapt_imp_budget(lf_sim *sim, SimState *st, uint32_t solves, ui
     st->imp_short = 0;
     if (want > sim->imp_budget || 2 * want <= sim->imp_budget) {
         sim->imp_budget = want;
-        return record_batch_steps(sim);
+        return lf_sim_record_batch_steps(sim);
     }
     return LF_SUCCESS;
 }
@@ -143,6 +143,8 @@ static lf_result end_segment(advance_run *a)
     a->running = false;
     if (!a->hazard) {
         a->done = true;
+        if (a->t_s > a->sim->t_reached)
+            a->sim->t_reached = a->t_s;
         return LF_SUCCESS;
     }
     lf_result r = hazard_sample(a->sim);
@@ -291,4 +293,9 @@ lf_result lf_sim_advance_many(lf_sim *const *sims, uint32_t n, const double *t_s
 double lf_sim_time(const lf_sim *sim)
 {
     return sim ? sim->state.t : 0.0;
+}
+
+double lf_sim_time_reached(const lf_sim *sim)
+{
+    return sim ? sim->t_reached : 0.0;
 }

@@ -36,21 +36,29 @@ static lf_result ensure_surface(lf_sim *sim)
         w[i] = (VkWriteDescriptorSet){ .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = sim->surface_set, .dstBinding = i,
                                        .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii[i] };
     ctx->vk.vkUpdateDescriptorSets(ctx->device, 2, w, 0, NULL);
-    /* The image starts undefined: list every tile once (as "was active") so
-     * the first rebuild writes it all; later ones touch the lava's tiles. */
-    VkCommandBuffer cmd;
-    if ((res = lf_cmd_begin(ctx, &cmd)))
-        goto fail;
-    ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, LF_TILE_WAS_ACTIVE);
-    uint32_t all[4] = { 0, 0, (sim->params.tnx - 1) / LF_TILE, (sim->params.tny - 1) / LF_TILE };
-    ctx->vk.vkCmdUpdateBuffer(cmd, sim->buf[LF_B_STATE].buf, offsetof(SimState, tile_region), sizeof all, all);
-    if ((res = lf_cmd_submit_wait(ctx, cmd)))
+    /* The image starts undefined: the first rebuild writes it all. */
+    if ((res = lf_sim_surface_reset(sim)))
         goto fail;
     return LF_SUCCESS;
 fail:
     lf_image_destroy(ctx, &sim->flow);
     lf_image_destroy(ctx, &sim->surface);
     return res;
+}
+
+/* Lists every tile once (as "was active"), so that the next rebuild writes
+ * the whole image; later ones touch the lava's tiles. */
+lf_result lf_sim_surface_reset(lf_sim *sim)
+{
+    lf_context *ctx = sim->ctx;
+    VkCommandBuffer cmd;
+    lf_result res = lf_cmd_begin(ctx, &cmd);
+    if (res)
+        return res;
+    ctx->vk.vkCmdFillBuffer(cmd, sim->buf[LF_B_TILE_FLAG].buf, 0, VK_WHOLE_SIZE, LF_TILE_WAS_ACTIVE);
+    uint32_t all[4] = { 0, 0, (sim->params.tnx - 1) / LF_TILE, (sim->params.tny - 1) / LF_TILE };
+    ctx->vk.vkCmdUpdateBuffer(cmd, sim->buf[LF_B_STATE].buf, offsetof(SimState, tile_region), sizeof all, all);
+    return lf_cmd_submit_wait(ctx, cmd);
 }
 
 /* Before lavaflow's first dispatch in a host command buffer: the host's

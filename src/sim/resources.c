@@ -47,9 +47,8 @@ static lf_result copy_buffer(lf_sim *sim, VkBuffer src, VkDeviceSize so, VkBuffe
 
 /* Host <-> buffer copy: direct for mapped buffers, else chunked through the
  * staging buffer. */
-static lf_result transfer(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *host, bool up)
+lf_result lf_sim_transfer(lf_sim *sim, lf_buffer *b, VkDeviceSize offset, VkDeviceSize size, void *host, bool up)
 {
-    lf_buffer *b = lf_sim_binding_buffer(sim, binding, sim->parity);
     if (offset + size > b->size)
         return LF_ERROR_INVALID_ARGUMENT;
     if (b->map) {
@@ -77,12 +76,12 @@ static lf_result transfer(lf_sim *sim, int binding, VkDeviceSize offset, VkDevic
 
 lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src)
 {
-    return transfer(sim, binding, offset, size, (void *)src, true);
+    return lf_sim_transfer(sim, lf_sim_binding_buffer(sim, binding, sim->parity), offset, size, (void *)src, true);
 }
 
 lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst)
 {
-    return transfer(sim, binding, offset, size, dst, false);
+    return lf_sim_transfer(sim, lf_sim_binding_buffer(sim, binding, sim->parity), offset, size, dst, false);
 }
 
 lf_result lf_sim_read_state(lf_sim *sim)
@@ -297,6 +296,8 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
     }
     if ((r = lf_sim_setup_params(sim)))
         goto fail;
+    sim->scene_hash = lf_scene_hash(&sim->scene, LF_SCENE_HASH_SIMULATION);
+    sim->terrain_hash = lf_sim_terrain_hash(&sim->terrain);
     sim->n_step = lf_sim_build_step(&sim->params, sim->step);
     sim->narrow_barriers = !desc->full_barriers;
     sim->profile = desc->profile && ctx->timestamps;

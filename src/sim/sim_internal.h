@@ -73,6 +73,9 @@ struct lf_sim {
     Particle *host_p;
     float *host_hl;           /* (h, l) per particle from the refresh */
     float *host_field;
+    double t_reached;         /* the latest time lf_sim_advance_to reached, as asked (saved with the state) */
+    uint64_t scene_hash;      /* lf_scene_hash (LF_SCENE_HASH_SIMULATION) and */
+    uint64_t terrain_hash;    /* lf_sim_terrain_hash at creation: what a saved state must match */
 };
 
 
@@ -114,8 +117,17 @@ lf_result lf_sim_setup_params(lf_sim *sim);
 /* params.c: fills NODATA holes by repeated averaging of valid neighbours
  * (LF_ERROR_FORMAT when every cell is NODATA). */
 lf_result lf_sim_fill_nodata(lf_heightmap *hm);
-/* advance.c: allocates and records the two pre-recorded batches of steps. */
+/* advance.c: allocates and records the two pre-recorded batches of steps;
+ * _steps records them again with the step cut to sim->imp_budget iterations. */
 lf_result lf_sim_record_batches(lf_sim *sim);
+lf_result lf_sim_record_batch_steps(lf_sim *sim);
+/* resources.c: host <-> buffer copy, direct for mapped buffers, else chunked
+ * through the staging buffer (submits and waits). */
+lf_result lf_sim_transfer(lf_sim *sim, lf_buffer *b, VkDeviceSize offset, VkDeviceSize size, void *host, bool up);
+/* state.c: a hash of the grid and heights of a terrain. */
+uint64_t lf_sim_terrain_hash(const lf_heightmap *t);
+/* frame.c: the next refresh rewrites every tile of the surface image. */
+lf_result lf_sim_surface_reset(lf_sim *sim);
 /* The buffer bound at `binding` for set s (P_IN/P_OUT depend on s). */
 lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s);
 

@@ -64,6 +64,8 @@ if gdal_dep.found()
     suite : 'gpu', timeout : 300)
 endif
 test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+# Saved states: save at t1, resume, byte-identical after t1; bad states refused in one line.
+test('state', find_program('test_state.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 test('ensemble', find_program('test_ensemble.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # tools/slurm/ on a one-node Slurm cluster that the test starts and stops
 # (root, and the Debian packages slurm-wlm and munge, which tools/setup.sh

@@ -1,4 +1,5 @@
-# libFuzzer harnesses for the scene parser and the PNG / ASC loaders.
+# libFuzzer harnesses for the scene parser, the PNG / ASC loaders and the
+# saved-state parser.
 # Built only with -Dfuzz=true and clang, normally together with
 # -Db_sanitize=address,undefined (tools/test.sh: build-san). Suite 'fuzz':
 # each target runs for LAVAFLOW_FUZZ_SECONDS (default 20) from its seeds.
@@ -11,11 +12,11 @@ if get_option('fuzz')
   endif
   # The parser and loaders again, with coverage instrumentation for libFuzzer.
   fuzz_io = static_library('lf_fuzz_io',
-    files('../../src/util.c', '../../src/io/scene.c', '../../src/io/terrain.c'),
+    files('../../src/util.c', '../../src/io/scene.c', '../../src/io/terrain.c', '../../src/io/state.c'),
     include_directories : [inc, stb_inc],
     c_args : ['-fsanitize=fuzzer-no-link'])
   run_fuzz = find_program('run_fuzz.sh')
-  foreach t : ['scene', 'png', 'asc']
+  foreach t : ['scene', 'png', 'asc', 'state']
     fuzz_exe = executable('fuzz_' + t, 'fuzz_' + t + '.c',
       link_with : fuzz_io,
       include_directories : [inc],

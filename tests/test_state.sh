@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Saved states through the CLI (docs/FORMATS.md, "Saved states"): a run with
+# heat and solidification saved at t1 and resumed to t2 writes the same bytes
+# after t1 as the run that went on; a state is refused, in one line naming
+# the file, when it comes from another scene, is truncated, corrupted, of
+# another format version or not a state at all; a state continues under
+# another run.end_s.
+#   test_state.sh LAVAFLOW
+set -u
+LAVAFLOW="$1"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail=0
+ran=0
+check() { ran=$((ran + 1)); if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+export LAVAFLOW_VALIDATION=1
+
+S="$(cd "$(dirname "$0")" && pwd)/data/plane.ini"
+TH="--set effects.thermal=on --set effects.solidify=on --set lava.viscosity_model=exponential --set thermal.solidus_k=1405 --set thermal.convection_wm2k=200"
+OT="--set run.output_times_s=20,40,60"
+"$LAVAFLOW" run "$S" $TH $OT --save-at 30 --out "$T/a" --quiet 2>"$T/a.err"; rc1=$?
+check "the straight run succeeds and saves" "[ $rc1 -eq 0 ] && [ -s $T/a/state_30.lfstate ] && [ ! -s $T/a.err ]"
+"$LAVAFLOW" run "$S" $TH $OT --resume "$T/a/state_30.lfstate" --out "$T/b" --quiet 2>"$T/b.err"; rc2=$?
+check "the resumed run succeeds" "[ $rc2 -eq 0 ] && [ ! -s $T/b.err ]"
+check "lava solidified after the save (the deposit and terrain change)" \
+    "awk -F, 'NR == 2 { s = \$6 } END { exit !(\$6 > s && \$6 > 0) }' $T/a/stats.csv"
+for f in thickness_40.asc thickness_60.asc temperature_60.asc deposit_60.asc particles_40.csv particles_60.csv terrain_final.asc; do
+    check "$f byte-identical after the resume" "cmp -s $T/a/$f $T/b/$f"
+done
+check "the resumed run writes nothing before its time" "[ ! -e $T/b/thickness_20.asc ] && [ ! -e $T/b/state_30.lfstate ]"
+check "stats.csv rows after the save agree but for wall_s" \
+    "diff <(cut -d, -f1-9,11- $T/a/stats.csv | tail -2) <(cut -d, -f1-9,11- $T/b/stats.csv | tail -2) >/dev/null"
+"$LAVAFLOW" run "$S" $TH --set run.end_s=50 --set run.output_times_s=50 --resume "$T/a/state_30.lfstate" --out "$T/c" --quiet 2>"$T/c.err"
+check "a state continues under another run.end_s" "[ $? -eq 0 ] && [ -s $T/c/thickness_50.asc ]"
+
+# refused: exit 1, one line naming the file, no output directory left behind
+refused() { # name, file, expected text, extra args...
+    local name="$1" file="$2" want="$3"
+    shift 3
+    rm -rf "$T/r"
+    "$LAVAFLOW" run "$S" $TH $OT --resume "$file" --out "$T/r" --quiet "$@" 2>"$T/r.err"
+    local rc=$?
+    check "$name: refused in one line naming the file" \
+        "[ $rc -eq 1 ] && [ \$(wc -l < $T/r.err) -eq 1 ] && grep -qF -- '$file' $T/r.err && grep -qF -- '$want' $T/r.err && [ ! -e $T/r ]"
+}
+A="$T/a/state_30.lfstate"
+refused "another scene" "$A" "saved from another scene" --set lava.viscosity_pas=3100
+refused "another vent" "$A" "saved from another scene" --set vent.x_m=16
+head -c 4000 "$A" >"$T/trunc.lfstate"
+refused "a truncated state" "$T/trunc.lfstate" "checksum mismatch"
+cp "$A" "$T/flip.lfstate"
+printf '\x55' | dd of="$T/flip.lfstate" bs=1 seek=5000 conv=notrunc 2>/dev/null
+refused "a corrupted byte" "$T/flip.lfstate" "checksum mismatch"
+cp "$A" "$T/v2.lfstate"
+printf '\x02' | dd of="$T/v2.lfstate" bs=1 seek=8 conv=notrunc 2>/dev/null
+refused "another format version" "$T/v2.lfstate" "format version 2"
+refused "not a state" "$S" "not a lavaflow state"
+refused "a missing file" "$T/none.lfstate" "cannot open"
+"$LAVAFLOW" run "$S" --save-at 61 --out "$T/late" --quiet 2>"$T/late.err"
+check "--save-at after end_s is refused in one line" "[ $? -eq 1 ] && [ \$(wc -l < $T/late.err) -eq 1 ] && grep -q 'save-at 61' $T/late.err"
+"$LAVAFLOW" run "$S" --save-at x --out "$T/bad" --quiet 2>"$T/bad.err"
+check "--save-at x is a usage error" "[ $? -eq 2 ] && [ \$(wc -l < $T/bad.err) -eq 1 ]"
+
+[ "$ran" -gt 0 ] || { echo "FAILED: no check ran"; exit 1; }
+exit $fail

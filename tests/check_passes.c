@@ -1627,6 +1627,62 @@ static void check_hazard(const size_desc *s)
     fix_close(&F);
 }
 
+/* Queries of random points (some off the terrain, some at cell centres) on
+ * random grids, into both ring slots: the results against the bilinear
+ * reference, exactly (the same float operations). */
+static void check_query(const size_desc *s)
+{
+    fix F;
+    if (!fix_open(&F, s->nx, s->ny)) {
+        fix_close(&F);
+        return;
+    }
+    REQUIRE(lf_sim_create_pipeline(F.sim, LF_PASS_QUERY) == LF_SUCCESS);
+    size_t nt = (size_t)s->nx * s->ny;
+    float *field = alloc(nt * 8), *flow = alloc(nt * 8), *terrain = alloc(nt * 4);
+    for (size_t k = 0; k < nt; k++) {
+        bool lava = frand() < 0.6f;
+        field[2 * k] = lava ? 3 * frand() : 0, field[2 * k + 1] = lava ? 1200 + 200 * frand() : 0;
+        flow[2 * k] = lava ? frand() - 0.5f : 0, flow[2 * k + 1] = lava ? frand() - 0.5f : 0;
+        terrain[k] = 100 + 20 * frand();
+    }
+    lf_sim_upload(F.sim, LF_B_FIELD, 0, nt * 8, field);
+    lf_sim_upload(F.sim, LF_B_FLOW, 0, nt * 8, flow);
+    lf_sim_upload(F.sim, LF_B_TERRAIN, 0, nt * 4, terrain);
+    uint32_t n = s->n < LF_MAX_QUERY_POINTS ? s->n : LF_MAX_QUERY_POINTS;
+    float *xy = alloc((size_t)n * 8), *want = alloc((size_t)n * 4 * LF_QUERY_RESULT_FLOATS);
+    float *got = alloc(LF_QUERY_SLOT_BYTES);
+    for (uint32_t q = 0; q < n; q++) {
+        int kind = q % 4;
+        float x = kind == 0 ? ((float)(rand() % s->nx) + 0.5f) * F.prm.tcell : (1.2f * frand() - 0.1f) * F.prm.width;
+        float y = kind == 0 ? ((float)(rand() % s->ny) + 0.5f) * F.prm.tcell : (1.2f * frand() - 0.1f) * F.prm.height;
+        xy[2 * q] = x, xy[2 * q + 1] = y;
+    }
+    for (uint32_t slot = 0; slot < 2; slot++) {
+        lf_sim_upload(F.sim, LF_B_QUERY, slot * LF_QUERY_SLOT_BYTES, (VkDeviceSize)n * 8, xy);
+        run1(&F, LF_PASS_QUERY, slot | (n << 4), LF_MODE_QUERY);
+    }
+    lf_ref_query(&F.prm, field, flow, terrain, NULL, xy, n, want);
+    for (uint32_t slot = 0; slot < 2; slot++) {
+        lf_sim_download(F.sim, LF_B_QUERY, slot * LF_QUERY_SLOT_BYTES, LF_QUERY_SLOT_BYTES, got);
+        size_t bad = 0;
+        for (size_t k = 0; k < (size_t)n * LF_QUERY_RESULT_FLOATS; k++) {
+            float g = got[LF_QUERY_RESULTS_AT + k], w = want[k];
+            bad += !(g == w || (isnan(g) && isnan(w)));
+        }
+        if (bad)
+            fprintf(stderr, "query slot %u: %zu of %u values differ\n", slot, bad, n * LF_QUERY_RESULT_FLOATS);
+        REQUIRE(bad == 0);
+    }
+    /* at a cell centre a result is that cell's value */
+    for (uint32_t q = 0; q < n; q += 4) {
+        size_t k = (size_t)(xy[2 * q + 1] / F.prm.tcell) * s->nx + (size_t)(xy[2 * q] / F.prm.tcell);
+        REQUIRE(want[LF_QUERY_RESULT_FLOATS * q] == field[2 * k]);
+        REQUIRE(want[LF_QUERY_RESULT_FLOATS * q + 6] == terrain[k]);
+    }
+    fix_close(&F);
+}
+
 static void check_frame_begin(const size_desc *s)
 {
     fix F;
@@ -1687,6 +1743,7 @@ static const check checks[] = {
     { "surface", check_surface, texel_sizes, { P(SURFACE), END } },
     { "hazard", check_hazard, texel_sizes, { P(HAZARD), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
+    { "query", check_query, texel_sizes, { P(QUERY), END } },
     { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END } },
     { "imp_solve", check_imp_solve, particle_sizes,
       { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END } },

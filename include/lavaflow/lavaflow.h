@@ -155,6 +155,8 @@ typedef struct lf_numerics_desc {
     double cfl;          /* fraction of the advective and diffusive step bounds */
     double max_dt_s;     /* upper bound on a step */
     double fixed_dt_s;   /* > 0: every step takes this dt, ignoring the bounds (stability studies) */
+    bool fixed_steps;    /* with fixed_dt_s: steps are never shortened to land on a target time, so they
+                          * do not depend on frame or output times (docs/METHOD.md, "Time stepping") */
     uint32_t max_particles;
     lf_integrator integrator;
     double implicit_tolerance;         /* implicit: relative residual of the velocity solve */
@@ -332,6 +334,9 @@ typedef struct lf_sim_desc {
     const lf_heightmap *terrain;   /* copied to the device */
     bool profile; /* time every pass with GPU timestamp queries (lf_sim_passes); ignored where the queue has none */
     bool full_barriers; /* a full barrier after every dispatch instead of the pass table's narrow ones (to measure them) */
+    uint32_t frames_in_flight; /* slots of the query and poll ring (lf_sim_record_query), 1..8 (0: 2) */
+    uint32_t max_vents; /* vents the simulation may have, the scene's and those lf_sim_record_add_vent adds
+                         * (at most LF_MAX_VENTS; 0: the scene's, none added) */
 } lf_sim_desc;
 
 typedef struct lf_particle {
@@ -431,8 +436,31 @@ LF_API double lf_sim_time(const lf_sim *sim);
 LF_API double lf_sim_time_reached(const lf_sim *sim);
 
 /* Moves vent `vent` (scene order) to (x_m, y_m), terrain-local metres. Takes
- * effect from the next step; emission already under way continues there. */
+ * effect from the next step; emission already under way continues there.
+ * Submits and waits; lf_sim_record_vent records the same into a frame. */
 LF_API lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m);
+
+/* A vent's run-time state (lf_sim_vent_state, lf_sim_record_vent). */
+typedef struct lf_vent_state {
+    bool on;              /* off: emits nothing; its emitted lava stays and stays in the ledger */
+    double x_m, y_m;      /* centre, terrain-local metres (inside the terrain) */
+    double radius_m;      /* > 0 */
+    double rate_m3s;      /* constant effusion rate from now on, >= 0; < 0: the vent's own schedule
+                           * (the scene's rate_m3s or rate_table between start_s and stop_s) */
+    double temperature_k; /* > 0 */
+} lf_vent_state;
+/* The state of vent `vent` (scene order, then the added ones) as last set. */
+LF_API lf_result lf_sim_vent_state(const lf_sim *sim, int vent, lf_vent_state *out);
+/* Records the change into cmd (no submit; from the next recorded step). A
+ * vent released at t = 0 that has no effusion of its own gets one, if the
+ * simulation has room for another GPU vent (16 in all, a scene vent with a
+ * release and an effusion taking two) and was created able to emit (an
+ * effusive vent, or max_vents above the scene's count). */
+LF_API lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_state *state);
+/* Records a new effusive vent into cmd; *vent gets its index (after the
+ * scene's). At most lf_sim_desc.max_vents vents in all. A vent is removed by
+ * recording it off. */
+LF_API lf_result lf_sim_record_add_vent(lf_sim *sim, void *cmd, const lf_vent_state *state, int *vent);
 
 /* ---------------------------------------------------------------- save and restore
  *
@@ -499,6 +527,8 @@ typedef struct lf_frame_desc {
     double advance_s;    /* simulated seconds this frame (the GPU stops at t + advance_s) */
     uint32_t max_steps;  /* sub-steps recorded; steps past the target are idle (0: 16) */
     bool skip_surface;   /* do not rebuild the surface image after the steps */
+    uint32_t slot;       /* the host's frame-in-flight index (< frames_in_flight): the frame leaves its
+                          * counters in this slot of the ring, for lf_sim_poll_slot */
 } lf_frame_desc;
 /* Records one frame into cmd (a VkCommandBuffer in the recording state): up
  * to max_steps sub-steps, then the surface image. No CPU round trip: the target
@@ -506,9 +536,40 @@ typedef struct lf_frame_desc {
 LF_API lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc);
 /* Records only the surface rebuild (for hosts that step with lf_sim_advance_to). */
 LF_API lf_result lf_sim_record_surface(lf_sim *sim, void *cmd);
-/* Counters as of the last frame the host has seen complete (its fence): reads
- * the GPU-written state without waiting. particles, t_s, steps, volumes, dt. */
+/* The live counters, read from the GPU-written state without waiting:
+ * particles, t_s, steps, volumes, dt. Only while no recorded frame is pending
+ * (one frame in flight, after its fence); with more, lf_sim_poll_slot. */
 LF_API lf_result lf_sim_poll(lf_sim *sim, lf_stats *stats);
+/* The same counters as the last frame or query recorded with this slot left
+ * them: valid once the host's fence for that frame has signalled, whatever
+ * else is in flight. */
+LF_API lf_result lf_sim_poll_slot(lf_sim *sim, uint32_t slot, lf_stats *stats);
+
+/* Point queries without a stall. lf_sim_record_query records into cmd the
+ * output refresh (unless nothing has stepped since the last one) and a pass
+ * that samples, at each of n points (x, y terrain-local metres: xy_m[2k],
+ * xy_m[2k + 1]; n <= LF_MAX_QUERY_POINTS), the gridded lava and terrain,
+ * bilinearly between the four cell centres around it; the results land in
+ * ring slot `slot` (< lf_sim_desc.frames_in_flight), host-visible. At a cell
+ * centre a result equals lf_sim_read_field there. lf_sim_query_result reads
+ * them once the host's fence for that submission has signalled. A refresh
+ * also takes a hazard sample, as every read does. */
+#define LF_MAX_QUERY_POINTS 4096
+typedef struct lf_query_result {
+    float thickness_m;   /* lava thickness (0: none) */
+    float surface_m;     /* terrain + thickness */
+    float temperature_k; /* the lava's (NAN where there is none) */
+    float u_ms, v_ms;    /* the lava's depth-averaged velocity (0 where there is none) */
+    float deposit_m;     /* solidified lava added to the terrain (0 without solidify) */
+    float terrain_m;     /* terrain height: the input with its edits and deposits */
+    float inside;        /* 1 on the terrain; 0 outside it (then every value is 0, temperature NAN) */
+} lf_query_result;
+LF_API lf_result lf_sim_record_query(lf_sim *sim, void *cmd, const double *xy_m, uint32_t n, uint32_t slot);
+/* Copies the results of the last query recorded with this slot into out (at
+ * most max); *n gets their number and *t_s (may be NULL) the simulated time
+ * they were taken at. */
+LF_API lf_result lf_sim_query_result(lf_sim *sim, uint32_t slot, lf_query_result *out, uint32_t max, uint32_t *n,
+                                     double *t_s);
 
 /* ---------------------------------------------------------------- rendering
  *

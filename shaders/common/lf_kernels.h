@@ -44,6 +44,20 @@
 #define LF_PI 3.14159265358979
 #define LF_EULER_GAMMA 0.5772156649015329
 
+/* Bilinear sampling of a cell-centred grid of n cells of tcell along one
+ * axis (point queries): the continuous index of x, clamped to [0, n - 1],
+ * and the lower cell, at most n - 2, so that the weight of the upper one is
+ * f - lower; at a cell centre the weight is exactly 0 or 1. */
+LF_FN float lf_grid_coord(float x, float tcell, float n)
+{
+    return LF_MIN(LF_MAX(x / tcell - 0.5, 0.0), n - 1.0);
+}
+
+LF_FN int lf_grid_lower(float f, int n)
+{
+    return LF_MIN(LF_INT(f), n - 2);
+}
+
 /* Wendland C2 in 2D, support l: W = 7/(pi l^2) (1-q)^4 (1+4q). Positive
  * definite, so it resists pairing (Dehnen & Aly 2012); integrates to 1. */
 LF_FN float lf_wendland(float r, float l)

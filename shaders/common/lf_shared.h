@@ -71,6 +71,7 @@
 #define LF_MODE_STEP 0u    /* a simulation step */
 #define LF_MODE_REFRESH 1u /* an output refresh: step_begin runs even when idle, thickness writes only scratch */
 #define LF_MODE_RELEASE 2u /* step_end plans the t = 0 release of volume vents, not a step's emission */
+#define LF_MODE_QUERY 3u   /* query.comp: arg = slot | (points << 4) */
 
 /* Descriptor bindings: one set shared by all simulation passes; a pass uses
  * the subset it needs. P_IN / P_OUT swap every step (sort ping-pong). */
@@ -105,7 +106,21 @@
 #define LF_B_IMP_M 26     /* implicit: the block-Jacobi preconditioner M^-1 (xx, xy, yy) per sorted particle */
 #define LF_B_FLOW 27     /* gridded lava velocity (u, v) per texel, the field's depth-averaged velocity (render) */
 #define LF_B_IMP_UNDO 28  /* implicit: (l, l_want) per sorted particle before the step's thickness passes */
-#define LF_NUM_BINDINGS 29
+#define LF_B_QUERY 29     /* host-mapped ring, one slot per frame in flight: query points, their results, a state copy */
+#define LF_NUM_BINDINGS 30
+
+/* Point queries (query.comp, lf_sim_record_query): a slot of LF_B_QUERY
+ * holds LF_MAX_QUERY_POINTS points (x, y), then as many results of
+ * LF_QUERY_RESULT_FLOATS floats (thickness, surface, temperature, u, v,
+ * deposit, terrain, inside), then a copy of SimState (the counters the
+ * frame or query left, for lf_sim_poll_slot). */
+#define LF_MAX_QUERY_POINTS 4096
+#define LF_QUERY_RESULT_FLOATS 8
+#define LF_QUERY_RESULTS_AT (2 * LF_MAX_QUERY_POINTS)                  /* floats into the slot */
+#define LF_QUERY_STATE_AT (LF_QUERY_RESULTS_AT + LF_QUERY_RESULT_FLOATS * LF_MAX_QUERY_POINTS)
+#define LF_QUERY_STATE_FLOATS 1024 /* room for the SimState copy */
+#define LF_QUERY_SLOT_FLOATS (LF_QUERY_STATE_AT + LF_QUERY_STATE_FLOATS)
+#define LF_MAX_QUERY_SLOTS 8
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */
@@ -122,6 +137,8 @@
  * this fraction above the bound (the clock's rounding, e.g. fixed_dt steps
  * landing on their output times), instead of splitting it in two. */
 #define LF_LAND_SLACK 1e-4
+/* fixed_steps: a step runs when it ends by the target within this fraction of a step */
+#define LF_FIXED_SLACK 0.01
 /* Effusion's placement (emit.comp): candidates per new particle, their
  * stride in the vent's R2 sequence, the gap to other particles (in l_ref)
  * that accepts one, and how many of a vent's new particles a step are placed
@@ -174,12 +191,14 @@ LF_STRUCT(SimParams) {
     /* time stepping */
     lf_float cfl, max_dt;
     lf_float fixed_dt; /* > 0: the step ignores the bounds (stability map) */
+    lf_uint fixed_steps; /* with fixed_dt: steps are never shortened to land on t_target */
     lf_uint max_particles;
     lf_uint n_vents;
     lf_uint integrator;    /* LF_INT_* */
     lf_float imp_tol;      /* implicit: relative residual of the velocity solve */
     lf_uint imp_max_iter;  /* implicit: iterations recorded per step */
-    lf_uint pad0;
+    lf_uint query_slots;   /* slots of LF_B_QUERY (lf_sim_desc.frames_in_flight) */
+    lf_uint vents_added;   /* vents may be added at run time (lf_sim_desc.max_vents): the emit pass stays in the step */
     lf_uint hazard;           /* per-run hazard fields (hazard.outputs): the hazard pass and buffer */
     lf_float hazard_threshold; /* lava thicker than this counts as arrived (hazard.threshold_m) */
     LfVent vents[LF_MAX_GPU_VENTS];
@@ -192,6 +211,7 @@ LF_STRUCT(SimState) {
     lf_float t;         /* simulated time */
     lf_float dt;        /* this step's dt (0 when idle) */
     lf_float t_target;  /* the time steps run to: set by lf_sim_advance_to, or on the GPU by frame_begin */
+    lf_float t_target_comp; /* fixed_steps: compensation term of t_target, which frames accumulate (Kahan) */
     lf_uint dt_bits;    /* atomicMin of per-particle dt bound (float bits, positive) */
     lf_uint nlevels;    /* neighbour-grid levels this step: 1, or 2 when a few kernels are much larger */
     lf_uint lmax_bits;  /* atomicMax of l_want over the step's particles (float bits) */
@@ -283,6 +303,7 @@ LF_STRUCT(Particle) {
 _Static_assert(sizeof(Particle) == 48, "Particle layout");
 _Static_assert(sizeof(LfVent) == 48 + 8 * LF_MAX_GPU_RATE_POINTS, "LfVent layout");
 _Static_assert(sizeof(SimState) % 4 == 0, "SimState layout");
+_Static_assert(sizeof(SimState) <= 4 * LF_QUERY_STATE_FLOATS, "the query ring's state copy holds a SimState");
 #endif
 
 #endif

@@ -20,7 +20,7 @@ void main()
     else
         bound = uintBitsToFloat(st.dt_bits);
     float rem = st.t_target - st.t;
-    st.dt = rem <= bound * (1.0 + LF_LAND_SLACK) ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);
+    st.dt = prm.fixed_steps != 0u ? bound : rem <= bound * (1.0 + LF_LAND_SLACK) ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);
     uint nwg = (st.count + LF_WG - 1u) / LF_WG;
     st.imp_nwg = nwg;
     st.imp_done = 0u;

@@ -20,7 +20,9 @@ void main()
     bool refresh = pc.mode == LF_MODE_REFRESH;
     float rem = st.t_target - st.t;
     // a solve that ran out of recorded iterations idles the rest of the batch
-    bool on = refresh || (rem > 1e-6 * max(st.t_target, 1.0) && st.imp_short == 0u);
+    // fixed_steps: only a whole step that ends by the target
+    bool room = prm.fixed_steps != 0u ? rem >= (1.0 - LF_FIXED_SLACK) * prm.fixed_dt : rem > 1e-6 * max(st.t_target, 1.0);
+    bool on = refresh || (room && st.imp_short == 0u);
     st.is_active = on ? 1u : 0u;
 
     // The neighbour grid's levels (sim_common.glsl), each laid over the box of the live particles (grown by

@@ -92,7 +92,7 @@ void main()
         float bound = prm.fixed_dt > 0.0 ? prm.fixed_dt : uintBitsToFloat(st.dt_bits);
         float rem = st.t_target - st.t;
         // Avoid a sliver of a last step: split the last two bounds evenly.
-        dt = rem <= bound * (1.0 + LF_LAND_SLACK) ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);
+        dt = prm.fixed_steps != 0u ? bound : rem <= bound * (1.0 + LF_LAND_SLACK) ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);
         st.dt = dt;
     }
 

@@ -205,6 +205,13 @@ static const keydef keys[] = {
     KN(fixed_dt_s, V_NUM, .def = 0, GE(0), .unit = "s",
        .doc = "if > 0, every step takes this dt and the adaptive bounds are ignored: for "
               "stability studies (`lavaflow-bench`), not for production runs. 0: off."),
+    KN(fixed_steps, V_BOOL, .def = 0,
+       .doc = "with `fixed_dt_s` > 0: every step takes exactly `fixed_dt_s` and none is shortened to "
+              "land on a frame's, output's or `lf_sim_advance_to`'s time; a step runs only when it "
+              "ends by the target (within 1 % of a step), so the run's steps do not depend on frame "
+              "rates or output times (a target between steps is reached at the step before it). "
+              "For games that must agree across machines.",
+       .also = "needs `fixed_dt_s` > 0"),
     KN(max_particles, V_COUNT, .def = 1000000, GE(1),
        .doc = "particle cap; volume that cannot be emitted is counted in `capped_m3`."),
     KN(integrator, V_INTEG, .def = LF_INTEGRATOR_IMPLICIT,
@@ -1353,6 +1360,7 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
         check(c, n->integrator != LF_INTEGRATOR_IMPLICIT || has_implicit(vm), "numerics",
               "integrator", "implicit needs velocity_model = local or green", (double)vm);
     }
+    check(c, !n->fixed_steps || n->fixed_dt_s > 0, "numerics", "fixed_steps", "needs fixed_dt_s > 0", 1);
 
     /* effects */
     check_section(c, S_EFFECTS, &s->effects, "effects", t->source);

@@ -813,3 +813,41 @@ void lf_ref_hazard(const SimParams *prm, const float *field, const uint32_t *lis
                 hazard[2 * i + 1] = t;
         }
 }
+
+void lf_ref_query(const SimParams *prm, const float *field, const float *flow, const float *terrain, const float *deposit,
+                  const float *xy, uint32_t n, float *out)
+{
+    int nx = (int)prm->tnx, ny = (int)prm->tny;
+    for (uint32_t q = 0; q < n; q++) {
+        float x = xy[2 * q], y = xy[2 * q + 1], *o = out + LF_QUERY_RESULT_FLOATS * q;
+        bool inside = x >= 0 && y >= 0 && x <= prm->width && y <= prm->height;
+        float fx = lf_grid_coord(x, prm->tcell, (float)nx), fy = lf_grid_coord(y, prm->tcell, (float)ny);
+        int i0 = lf_grid_lower(fx, nx), j0 = lf_grid_lower(fy, ny);
+        float wx = fx - (float)i0, wy = fy - (float)j0;
+        float h = 0, b = 0, d = 0, wl = 0, ts = 0, ux = 0, uy = 0;
+        for (int c = 0; c < 4; c++) {
+            int di = c & 1, dj = c >> 1;
+            float w = (di ? wx : 1.0f - wx) * (dj ? wy : 1.0f - wy);
+            size_t k = (size_t)(j0 + dj) * prm->tnx + (size_t)(i0 + di);
+            h += w * field[2 * k];
+            b += w * terrain[k];
+            if (deposit)
+                d += w * deposit[k];
+            if (field[2 * k] > 0 && w > 0) {
+                wl += w;
+                ts += w * field[2 * k + 1];
+                ux += w * flow[2 * k];
+                uy += w * flow[2 * k + 1];
+            }
+        }
+        if (!inside) {
+            for (int k = 0; k < LF_QUERY_RESULT_FLOATS; k++)
+                o[k] = 0;
+            o[2] = NAN;
+            continue;
+        }
+        o[0] = h, o[1] = b + h, o[2] = wl > 0 ? ts / wl : NAN;
+        o[3] = wl > 0 ? ux / wl : 0, o[4] = wl > 0 ? uy / wl : 0;
+        o[5] = d, o[6] = b, o[7] = 1;
+    }
+}

@@ -102,6 +102,12 @@ void lf_ref_surface(const SimParams *prm, const float *terrain, const float *fie
 void lf_ref_hazard(const SimParams *prm, const float *field, const uint32_t *list, uint32_t nlist, float t,
                    float *hazard);
 
+/* The query pass: n points xy (x, y pairs) sampled bilinearly between cell
+ * centres from the field, flow, terrain and deposit (deposit NULL: none),
+ * LF_QUERY_RESULT_FLOATS floats a point into out (lavaflow.h, lf_query_result). */
+void lf_ref_query(const SimParams *prm, const float *field, const float *flow, const float *terrain, const float *deposit,
+                  const float *xy, uint32_t n, float *out);
+
 /* ---- Implicit thickness step (ref_implicit.c) ----
  * With h_i, mu_i, volumes and kernel radii frozen at the start of the step
  * (after the two thickness passes), the step's velocity u' and the new

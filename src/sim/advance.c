@@ -216,8 +216,10 @@ static lf_result advance_runs(advance_run *a, uint32_t n)
                     continue;
                 }
                 st->t_target = (float)r->target;
+                st->t_target_comp = 0;
                 r->sim->refreshed = false;
                 r->sim->surface_fresh = false;
+                r->sim->field_fresh = false;
                 r->running = true;
             }
             if (!r->running)

@@ -61,6 +61,16 @@ lf_result lf_sim_surface_reset(lf_sim *sim)
     return lf_cmd_submit_wait(ctx, cmd);
 }
 
+/* After a recorded frame or query: the counters into the ring's slot, for
+ * lf_sim_poll_slot once the host's fence has signalled. */
+static void copy_state(lf_sim *sim, VkCommandBuffer cmd, uint32_t slot)
+{
+    VkBufferCopy c = { 0, slot * LF_QUERY_SLOT_BYTES + LF_QUERY_STATE_AT * 4, sizeof(SimState) };
+    sim->ctx->vk.vkCmdCopyBuffer(cmd, sim->buf[LF_B_STATE].buf, sim->buf[LF_B_QUERY].buf, 1, &c);
+    lf_cmd_memory_barrier(sim->ctx, cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                          VK_ACCESS_HOST_READ_BIT);
+}
+
 /* Before lavaflow's first dispatch in a host command buffer: the host's
  * earlier work (any stage) is done with our buffers and the image. */
 static void barrier_in(const lf_context *ctx, VkCommandBuffer cmd)
@@ -171,6 +181,11 @@ lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc)
     float adv = (float)desc->advance_s;
     uint32_t adv_bits;
     memcpy(&adv_bits, &adv, sizeof adv_bits);
+    if (desc->slot >= sim->query_slots) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "lf_sim_record_frame: slot %u, the ring has %u (lf_sim_desc.frames_in_flight)", desc->slot,
+               sim->query_slots);
+        return LF_ERROR_INVALID_ARGUMENT;
+    }
     lf_pass_call begin = { LF_PASS_FRAME_BEGIN, adv_bits };
     barrier_in(sim->ctx, cb);
     lf_sim_record(sim, cb, sim->parity, &begin, 1, LF_MODE_STEP);
@@ -182,10 +197,73 @@ lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc)
     }
     sim->refreshed = false;
     sim->surface_fresh = false;
+    sim->field_fresh = false;
     if (!desc->skip_surface)
         record_surface(sim, cb);
     else
         lf_cmd_memory_barrier(sim->ctx, cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
                               VK_ACCESS_MEMORY_READ_BIT);
+    copy_state(sim, cb, desc->slot);
     return LF_SUCCESS;
 }
+
+lf_result lf_sim_record_query(lf_sim *sim, void *cmd, const double *xy_m, uint32_t n, uint32_t slot)
+{
+    if (!sim || !cmd || (n && !xy_m) || n > LF_MAX_QUERY_POINTS || slot >= sim->query_slots) {
+        if (sim)
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "lf_sim_record_query: %s",
+                   !cmd || (n && !xy_m)         ? "NULL command buffer or points"
+                   : n > LF_MAX_QUERY_POINTS   ? "more than LF_MAX_QUERY_POINTS points"
+                                               : "slot outside the ring (lf_sim_desc.frames_in_flight)");
+        return LF_ERROR_INVALID_ARGUMENT;
+    }
+    /* the query pass's pipeline on first use: a scene never queried has none */
+    lf_result r = lf_sim_create_pipeline(sim, LF_PASS_QUERY);
+    if (r)
+        return r;
+    VkCommandBuffer cb = (VkCommandBuffer)cmd;
+    const lf_context *ctx = sim->ctx;
+    barrier_in(ctx, cb);
+    if (n) {
+        for (uint32_t k = 0; k < 2 * n; k++)
+            sim->query_xy[k] = (float)xy_m[k];
+        ctx->vk.vkCmdUpdateBuffer(cb, sim->buf[LF_B_QUERY].buf, slot * LF_QUERY_SLOT_BYTES, (VkDeviceSize)n * 8, sim->query_xy);
+        lf_cmd_memory_barrier(ctx, cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                              VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    }
+    if (!sim->field_fresh)
+        lf_sim_record_refresh(sim, cb);
+    lf_pass_call q = { LF_PASS_QUERY, slot | (n << 4) };
+    lf_sim_record(sim, cb, sim->parity, &q, 1, LF_MODE_QUERY);
+    copy_state(sim, cb, slot);
+    sim->query_n[slot] = n;
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_query_result(lf_sim *sim, uint32_t slot, lf_query_result *out, uint32_t max, uint32_t *n, double *t_s)
+{
+    if (!sim || !n || slot >= sim->query_slots || (max && !out))
+        return LF_ERROR_INVALID_ARGUMENT;
+    const float *ring = (const float *)((const char *)sim->buf[LF_B_QUERY].map + slot * LF_QUERY_SLOT_BYTES);
+    _Static_assert(sizeof(lf_query_result) == LF_QUERY_RESULT_FLOATS * sizeof(float), "lf_query_result is a slot's result");
+    *n = sim->query_n[slot];
+    for (uint32_t k = 0; k < *n && k < max; k++)
+        memcpy(&out[k], ring + LF_QUERY_RESULTS_AT + LF_QUERY_RESULT_FLOATS * k, sizeof out[k]);
+    if (t_s) {
+        SimState st;
+        memcpy(&st, ring + LF_QUERY_STATE_AT, sizeof st);
+        *t_s = st.t;
+    }
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_poll_slot(lf_sim *sim, uint32_t slot, lf_stats *stats)
+{
+    if (!sim || !stats || slot >= sim->query_slots)
+        return LF_ERROR_INVALID_ARGUMENT;
+    SimState st;
+    memcpy(&st, (const char *)sim->buf[LF_B_QUERY].map + slot * LF_QUERY_SLOT_BYTES + LF_QUERY_STATE_AT * 4, sizeof st);
+    lf_sim_stats_from_state(sim, &st, stats);
+    return LF_SUCCESS;
+}
+

@@ -74,6 +74,7 @@ void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd)
     lf_sim_record(sim, cmd, sim->parity, calls, n, LF_MODE_REFRESH);
     sim->parity ^= 1; /* the sort wrote the particles, sorted, to the other buffer */
     sim->surface_fresh = drawn;
+    sim->field_fresh = true;
     sim->refreshed = false;
 }
 

@@ -2,6 +2,7 @@
  * read-only parameters) and GPU vents, the terrain's NODATA fill, and vent
  * changes at run time. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "sim/sim_internal.h"
@@ -114,10 +115,13 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->cfl = (float)sc->numerics.cfl;
     p->max_dt = (float)sc->numerics.max_dt_s;
     p->fixed_dt = (float)sc->numerics.fixed_dt_s;
+    p->fixed_steps = sc->numerics.fixed_steps && sc->numerics.fixed_dt_s > 0;
     p->max_particles = sc->numerics.max_particles;
     p->integrator = (uint32_t)sc->numerics.integrator; /* LF_INT_*: the same values */
     p->imp_tol = (float)sc->numerics.implicit_tolerance;
     p->imp_max_iter = sc->numerics.implicit_max_iterations;
+    p->query_slots = sim->query_slots;
+    p->vents_added = sim->max_vents > (uint32_t)sc->n_vents;
     p->hazard = sc->hazard.outputs;
     p->hazard_threshold = (float)sc->hazard.threshold_m;
 
@@ -190,4 +194,175 @@ lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m
                               &sim->params.vents[g].x); /* x, y lead LfVent */
         }
     return r;
+}
+
+/* ---------------------------------------------------------------- vent control */
+
+/* The scene vent's effusion GPU vent, or -1. */
+static int effusion_of(const lf_sim *sim, int vent)
+{
+    for (uint32_t g = 0; g < sim->n_gpu_vents; g++)
+        if (sim->gpu_vent_scene[g] == vent && sim->params.vents[g].release_n == 0)
+            return (int)g;
+    return -1;
+}
+
+lf_result lf_sim_vent_state(const lf_sim *sim, int vent, lf_vent_state *out)
+{
+    if (!sim || !out || vent < 0 || vent >= sim->scene.n_vents)
+        return LF_ERROR_INVALID_ARGUMENT;
+    const lf_vent_desc *v = &sim->scene.vents[vent];
+    *out = (lf_vent_state){ .on = sim->vent_on[vent], .x_m = v->x_m, .y_m = v->y_m, .radius_m = v->radius_m,
+                            .rate_m3s = sim->vent_rate[vent], .temperature_k = v->temperature_k };
+    return LF_SUCCESS;
+}
+
+static bool check_state(const lf_sim *sim, const char *fn, const lf_vent_state *s)
+{
+    const char *bad = !s                                                              ? "NULL state"
+                      : !(s->x_m >= 0 && s->x_m <= sim->params.width && s->y_m >= 0 && s->y_m <= sim->params.height) ? "centre outside the terrain"
+                      : !(s->radius_m > 0 && s->radius_m < 1e6)                       ? "radius_m must be > 0"
+                      : !(s->temperature_k > 0 && s->temperature_k < 1e5)             ? "temperature_k must be > 0"
+                      : !(s->rate_m3s < 1e9)                                          ? "rate_m3s must be finite"
+                                                                                      : NULL;
+    if (bad)
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "%s: %s", fn, bad);
+    return !bad;
+}
+
+/* GPU vent g takes the state (its scene vent's schedule where rate < 0),
+ * recorded as an update of its parameters. */
+static void record_gpu_vent(lf_sim *sim, VkCommandBuffer cmd, uint32_t g, const lf_vent_state *s, const lf_vent_desc *v)
+{
+    LfVent *gv = &sim->params.vents[g];
+    gv->x = (float)s->x_m;
+    gv->y = (float)s->y_m;
+    gv->radius = (float)s->radius_m;
+    gv->temperature = (float)s->temperature_k;
+    if (!s->on) {
+        gv->n_points = 0;
+        gv->rate = 0;
+    } else if (s->rate_m3s >= 0) {
+        gv->n_points = 0;
+        gv->rate = (float)s->rate_m3s;
+        gv->start = 0;
+        gv->stop = 3.0e38f;
+    } else {
+        gv->rate = (float)v->rate_m3s;
+        gv->start = (float)v->start_s;
+        gv->stop = isinf(v->stop_s) ? 3.0e38f : (float)v->stop_s;
+        gv->n_points = (uint32_t)(v->n_rate_points < LF_MAX_GPU_RATE_POINTS ? v->n_rate_points : LF_MAX_GPU_RATE_POINTS);
+        for (uint32_t k = 0; k < gv->n_points; k++) {
+            gv->table_t[k] = (float)v->rate_t_s[k];
+            gv->table_q[k] = (float)v->rate_q_m3s[k];
+        }
+    }
+    sim->ctx->vk.vkCmdUpdateBuffer(cmd, sim->buf[LF_B_PARAMS].buf, offsetof(SimParams, vents) + g * sizeof(LfVent), sizeof(LfVent), gv);
+}
+
+/* Before a parameter update: the host's and our earlier reads are done; after
+ * it: the update is visible to the passes. */
+static void params_barrier(const lf_context *ctx, VkCommandBuffer cmd, bool before)
+{
+    if (before)
+        lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT,
+                              VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+    else
+        lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                              VK_ACCESS_SHADER_READ_BIT);
+}
+
+/* A new effusion GPU vent for scene vent `vent` (its particle volume that of effusion). */
+static lf_result new_effusion(lf_sim *sim, const char *fn, int vent, uint32_t *g)
+{
+    if (sim->n_gpu_vents >= LF_MAX_GPU_VENTS || !lf_pass_enabled(LF_PASS_EMIT, &sim->params, false)) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "%s: vent %d: %s", fn, vent,
+               sim->n_gpu_vents >= LF_MAX_GPU_VENTS ? "no room for another GPU vent (16 in all)"
+                                                    : "this simulation cannot emit (no effusive vent: create it with max_vents above the scene's)");
+        return LF_ERROR_LIMIT;
+    }
+    double s = sim->scene.numerics.particle_spacing_m;
+    *g = sim->n_gpu_vents++;
+    memset(&sim->params.vents[*g], 0, sizeof sim->params.vents[*g]);
+    sim->params.vents[*g].v0 = (float)(s * s * sim->scene.numerics.particle_height_m);
+    sim->gpu_vent_scene[*g] = vent;
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_state *state)
+{
+    static const char fn[] = "lf_sim_record_vent";
+    if (!sim || !cmd || vent < 0 || vent >= sim->scene.n_vents) {
+        if (sim)
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "%s: %s", fn, !cmd ? "NULL command buffer" : "no such vent");
+        return LF_ERROR_INVALID_ARGUMENT;
+    }
+    if (!check_state(sim, fn, state))
+        return LF_ERROR_INVALID_ARGUMENT;
+    VkCommandBuffer cb = (VkCommandBuffer)cmd;
+    int g = effusion_of(sim, vent);
+    bool grow = false;
+    if (g < 0 && state->on && state->rate_m3s > 0) {
+        uint32_t ng;
+        lf_result r = new_effusion(sim, fn, vent, &ng);
+        if (r)
+            return r;
+        g = (int)ng;
+        grow = true;
+    }
+    lf_vent_desc *v = &sim->scene.vents[vent];
+    v->x_m = state->x_m;
+    v->y_m = state->y_m;
+    v->radius_m = state->radius_m;
+    v->temperature_k = state->temperature_k;
+    sim->vent_on[vent] = state->on;
+    sim->vent_rate[vent] = state->rate_m3s;
+    params_barrier(sim->ctx, cb, true);
+    /* a release vent's GPU vent moves with it (its particles are out already) */
+    for (uint32_t k = 0; k < sim->n_gpu_vents; k++)
+        if (sim->gpu_vent_scene[k] == vent && (int)k != g) {
+            sim->params.vents[k].x = (float)state->x_m;
+            sim->params.vents[k].y = (float)state->y_m;
+            sim->ctx->vk.vkCmdUpdateBuffer(cb, sim->buf[LF_B_PARAMS].buf, offsetof(SimParams, vents) + k * sizeof(LfVent),
+                                           sizeof(LfVent), &sim->params.vents[k]);
+        }
+    if (g >= 0)
+        record_gpu_vent(sim, cb, (uint32_t)g, state, v);
+    if (grow) {
+        sim->params.n_vents = sim->n_gpu_vents;
+        sim->ctx->vk.vkCmdUpdateBuffer(cb, sim->buf[LF_B_PARAMS].buf, offsetof(SimParams, n_vents), 4, &sim->params.n_vents);
+    }
+    params_barrier(sim->ctx, cb, false);
+    return LF_SUCCESS;
+}
+
+lf_result lf_sim_record_add_vent(lf_sim *sim, void *cmd, const lf_vent_state *state, int *vent)
+{
+    static const char fn[] = "lf_sim_record_add_vent";
+    if (!sim || !cmd || !vent) {
+        if (sim)
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "%s: NULL command buffer or vent", fn);
+        return LF_ERROR_INVALID_ARGUMENT;
+    }
+    if (!check_state(sim, fn, state))
+        return LF_ERROR_INVALID_ARGUMENT;
+    if ((uint32_t)sim->scene.n_vents >= sim->max_vents) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "%s: the simulation has its %u vents (lf_sim_desc.max_vents)", fn, sim->max_vents);
+        return LF_ERROR_LIMIT;
+    }
+    int v = sim->scene.n_vents;
+    uint32_t g;
+    lf_result r = new_effusion(sim, fn, v, &g);
+    if (r)
+        return r;
+    lf_vent_desc *d = &sim->scene.vents[v];
+    memset(d, 0, sizeof *d);
+    snprintf(d->name, sizeof d->name, "added%d", v);
+    d->stop_s = INFINITY;
+    sim->scene.n_vents++;
+    *vent = v;
+    lf_vent_state s = *state;
+    if (s.rate_m3s < 0)
+        s.rate_m3s = 0; /* an added vent has no schedule of its own */
+    return lf_sim_record_vent(sim, cmd, v, &s);
 }

@@ -24,7 +24,10 @@ bool lf_pass_enabled(lf_pass_id id, const SimParams *p, bool drawn)
     case LF_ON_SOLIDIFY:
         return p->solidify != 0;
     case LF_ON_EFFUSION:
-        /* a scene of t = 0 releases only (emitted at creation) has no emit pass */
+        /* a scene of t = 0 releases only (emitted at creation) has no emit
+         * pass, unless vents may be added */
+        if (p->vents_added)
+            return true;
         for (uint32_t v = 0; v < p->n_vents; v++)
             if (p->vents[v].release_n == 0)
                 return true;

@@ -40,6 +40,7 @@ typedef enum lf_pass_enable {
  * first row. It runs calls x numerics.implicit_max_iterations times; run k
  * dispatches every enabled ITER row in table order with arg k. */
 #define LF_SEQ_ITER 32u
+#define LF_SEQ_QUERY 64u  /* a point query after an output refresh (lf_sim_record_query) */
 
 /* Buffer bits of a pass's reads and writes: one per LF_B_* binding, and
  * the surface image (set 1). */
@@ -74,6 +75,7 @@ typedef enum lf_pass_enable {
 #define LF_RW_INDEX_IMP_M LF_B_IMP_M
 #define LF_RW_INDEX_FLOW LF_B_FLOW
 #define LF_RW_INDEX_IMP_UNDO LF_B_IMP_UNDO
+#define LF_RW_INDEX_QUERY LF_B_QUERY
 #define LF_RW_INDEX_IMAGE LF_RW_IMAGE_BIT
 /* LF_RW(A, B, ...): the bits of up to eight buffers. */
 #define LF_RW_N_(_1, _2, _3, _4, _5, _6, _7, _8, N, ...) N

@@ -96,6 +96,17 @@ lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles, uint
     return LF_SUCCESS;
 }
 
+void lf_sim_stats_from_state(const lf_sim *sim, const SimState *st, lf_stats *stats)
+{
+    memset(stats, 0, sizeof *stats);
+    stats->t_s = st->t;
+    stats->steps = st->steps;
+    stats->particles = st->count;
+    fill_ledger(sim, st, stats);
+    /* the live volume from the ledger; thickness and speed need a read-back */
+    stats->lava_m3 = stats->emitted_m3 - stats->outflow_m3 - stats->solidified_m3;
+}
+
 lf_result lf_sim_poll(lf_sim *sim, lf_stats *stats)
 {
     if (!sim || !stats)
@@ -103,13 +114,7 @@ lf_result lf_sim_poll(lf_sim *sim, lf_stats *stats)
     lf_result r = lf_sim_read_state(sim); /* the state buffer is mapped: a copy, no submission */
     if (r)
         return r;
-    memset(stats, 0, sizeof *stats);
-    stats->t_s = sim->state.t;
-    stats->steps = sim->state.steps;
-    stats->particles = sim->state.count;
-    fill_ledger(sim, &sim->state, stats);
-    /* the live volume from the ledger; thickness and speed need a read-back */
-    stats->lava_m3 = stats->emitted_m3 - stats->outflow_m3 - stats->solidified_m3;
+    lf_sim_stats_from_state(sim, &sim->state, stats);
     return LF_SUCCESS;
 }
 

@@ -294,6 +294,23 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
         lf_log(&ctx->log, LF_LOG_ERROR, "terrain: every cell is NODATA");
         goto fail;
     }
+    sim->query_slots = desc->frames_in_flight ? desc->frames_in_flight : 2;
+    if (sim->query_slots > LF_MAX_QUERY_SLOTS) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "lf_sim_desc.frames_in_flight: %u, at most %d", desc->frames_in_flight, LF_MAX_QUERY_SLOTS);
+        r = LF_ERROR_INVALID_ARGUMENT;
+        goto fail;
+    }
+    sim->max_vents = desc->max_vents ? desc->max_vents : (uint32_t)sim->scene.n_vents;
+    if (sim->max_vents > LF_MAX_VENTS || sim->max_vents < (uint32_t)sim->scene.n_vents) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "lf_sim_desc.max_vents: %u, the scene has %d and at most %d are possible", desc->max_vents,
+               sim->scene.n_vents, LF_MAX_VENTS);
+        r = LF_ERROR_INVALID_ARGUMENT;
+        goto fail;
+    }
+    for (int v = 0; v < LF_MAX_VENTS; v++) {
+        sim->vent_on[v] = true;
+        sim->vent_rate[v] = -1;
+    }
     if ((r = lf_sim_setup_params(sim)))
         goto fail;
     sim->scene_hash = lf_scene_hash(&sim->scene, LF_SCENE_HASH_SIMULATION);

@@ -19,6 +19,9 @@
  * included (imp_iter and imp_scalar, 3 each per iteration) */
 #define LF_MAX_STEP_CALLS (32 + 6 * LF_MAX_IMPLICIT_ITERATIONS)
 
+/* Bytes of one slot of the query ring (lf_shared.h, LF_B_QUERY). */
+#define LF_QUERY_SLOT_BYTES ((VkDeviceSize)LF_QUERY_SLOT_FLOATS * 4)
+
 /* src/sim/buffers.def flags */
 #define LF_BUF_INDIRECT 1u /* indirect arguments */
 #define LF_BUF_HOST 2u     /* host-mapped */
@@ -38,6 +41,10 @@ struct lf_sim {
     lf_heightmap terrain; /* owned copy; NODATA filled */
     SimParams params;
     uint32_t n_gpu_vents;
+    uint32_t query_slots;     /* lf_sim_desc.frames_in_flight */
+    uint32_t max_vents;       /* lf_sim_desc.max_vents, resolved: scene vents and added ones */
+    bool vent_on[LF_MAX_VENTS]; /* lf_vent_state.on, per vent */
+    double vent_rate[LF_MAX_VENTS]; /* lf_vent_state.rate_m3s, per vent (< 0: its schedule) */
     int gpu_vent_scene[LF_MAX_GPU_VENTS]; /* GPU vent -> scene vent */
 
     lf_buffer buf[LF_NUM_BINDINGS]; /* buf[LF_B_P_IN] and buf[LF_B_P_OUT] are particle buffers A and B */
@@ -70,6 +77,9 @@ struct lf_sim {
     bool refreshed;           /* particles/field below match the state */
     uint64_t hazard_k;        /* hazard outputs: the next sample is at hazard_k * hazard.interval_s */
     bool surface_fresh;       /* as recorded: the surface image and sorted particles match the state */
+    bool field_fresh;         /* as recorded: the field (and flow) match the state (the last refresh's) */
+    uint32_t query_n[LF_MAX_QUERY_SLOTS]; /* points of the last query recorded per ring slot */
+    float query_xy[2 * LF_MAX_QUERY_POINTS]; /* the points of the query being recorded, as floats */
     Particle *host_p;
     float *host_hl;           /* (h, l) per particle from the refresh */
     float *host_field;
@@ -124,6 +134,8 @@ lf_result lf_sim_record_batch_steps(lf_sim *sim);
 /* resources.c: host <-> buffer copy, direct for mapped buffers, else chunked
  * through the staging buffer (submits and waits). */
 lf_result lf_sim_transfer(lf_sim *sim, lf_buffer *b, VkDeviceSize offset, VkDeviceSize size, void *host, bool up);
+/* readback.c: the counters of lf_sim_poll from a SimState. */
+void lf_sim_stats_from_state(const lf_sim *sim, const SimState *st, lf_stats *stats);
 /* state.c: a hash of the grid and heights of a terrain. */
 uint64_t lf_sim_terrain_hash(const lf_heightmap *t);
 /* frame.c: the next refresh rewrites every tile of the surface image. */

@@ -248,6 +248,7 @@ static lf_result load(lf_sim *sim, const void *data, size_t size, const char *na
         r = lf_sim_surface_reset(sim);
     sim->refreshed = false;
     sim->surface_fresh = false;
+    sim->field_fresh = false;
     return r;
 }
 

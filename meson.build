@@ -48,6 +48,7 @@ lf_sources = files(
   'src/sim/advance.c',
   'src/sim/readback.c',
   'src/sim/frame.c',
+  'src/sim/edit.c',
   'src/render/render.c',
   'src/render/camera.c',
   'src/io/scene.c',

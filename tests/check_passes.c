@@ -1293,6 +1293,95 @@ static void check_terrain_gradient(const size_desc *s)
     fix_close(&F);
 }
 
+/* A random edit of each shape and op, with a falloff band, over a part of
+ * the terrain (some reaching past its edges): each applied through the
+ * public record call (edit_plan, terrain_edit, terrain_gradient) against the
+ * CPU reference on the whole grid, from the terrain as the GPU left it. */
+static void random_edit(const size_desc *s, lf_edit_shape shape, lf_edit_op op, lf_terrain_edit *e)
+{
+    memset(e, 0, sizeof *e);
+    e->shape = shape;
+    e->op = op;
+    float W = (float)s->nx, H = (float)s->ny;
+    e->n_points = shape == LF_EDIT_LINE ? 2 + (int)urand(4) : 1;
+    for (int k = 0; k < e->n_points; k++) {
+        e->points_m[k][0] = -0.1 * W + 1.2 * W * frand();
+        e->points_m[k][1] = -0.1 * H + 1.2 * H * frand();
+    }
+    float m = fminf(W, H);
+    e->radius_m = 0.05 * m + 0.3 * m * frand();
+    e->width_m = 0.05 * m + 0.2 * m * frand();
+    e->length_m = 0.1 * m + 0.5 * m * frand();
+    e->angle_deg = 360.0 * frand();
+    e->height_m = op <= LF_EDIT_LOWER ? 0.5 + 3 * frand() : 1 + 6 * frand(); /* the terrain spans about 0 .. 8 m */
+    e->falloff_m = frand() < 0.2f ? 0.0 : 0.5 + 0.2 * m * frand();
+}
+
+static void check_terrain_edit(const size_desc *s)
+{
+    fix F;
+    if (!fix_open(&F, s->nx, s->ny)) {
+        fix_close(&F);
+        return;
+    }
+    size_t ncorner = (size_t)(s->nx + 1) * (s->ny + 1), nt = (size_t)s->nx * s->ny;
+    uint32_t ntiles = lf_sim_tiles(&F.prm), ntx = (F.prm.tnx + LF_TILE - 1) / LF_TILE;
+    float *z = alloc(nt * 4), *zr = alloc(nt * 4), *tg_gpu = alloc(ncorner * 8);
+    uint32_t *flags = alloc(ntiles * 4), *rflags = alloc(ntiles * 4), total = 0;
+    for (int shape = LF_EDIT_DISC; shape <= LF_EDIT_LINE; shape++)
+        for (int op = LF_EDIT_RAISE; op <= LF_EDIT_BUILD; op++) {
+            lf_terrain_edit e;
+            random_edit(s, (lf_edit_shape)shape, (lf_edit_op)op, &e);
+            SimState st;
+            empty_state(&st);
+            lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+            memset(rflags, 0, ntiles * 4);
+            lf_sim_upload(F.sim, LF_B_TILE_FLAG, 0, ntiles * 4, rflags);
+            lf_sim_download(F.sim, LF_B_TERRAIN, 0, nt * 4, zr);
+            uint32_t changed = lf_ref_terrain_edit(&F.prm, &e, zr, rflags);
+            total += changed;
+            REQUIRE(lf_sim_terrain_edit(F.sim, &e) == LF_SUCCESS);
+            lf_sim_download(F.sim, LF_B_TERRAIN, 0, nt * 4, z);
+            double dz = 0;
+            for (size_t k = 0; k < nt; k++)
+                dz = fmax(dz, fabs((double)z[k] - zr[k]));
+            DIFF(dz / 10.0, 2e-6); /* heights of 0 .. 10 m: float rounding */
+            /* the gradient everywhere matches the edited terrain */
+            lf_ref_terrain_gradient(&F.prm, z, F.tg);
+            lf_sim_download(F.sim, LF_B_TGRAD, 0, ncorner * 8, tg_gpu);
+            DIFF(max_rel_diff(tg_gpu, F.tg, ncorner * 2, 1, 0), 1e-5);
+            /* every tile the reference changed is marked; a marked one lies in the dirty box */
+            lf_sim_download(F.sim, LF_B_TILE_FLAG, 0, ntiles * 4, flags);
+            fix_state(&F, &st);
+            uint32_t missed = 0, outside = 0;
+            for (uint32_t t = 0; t < ntiles; t++) {
+                missed += (rflags[t] & LF_TILE_ACTIVE) && !(flags[t] & LF_TILE_ACTIVE);
+                uint32_t tx = t % ntx, ty = t / ntx;
+                outside += (flags[t] & LF_TILE_ACTIVE) &&
+                           (tx < st.dirty[0] || tx > st.dirty[2] || ty < st.dirty[1] || ty > st.dirty[3]);
+            }
+            REQUIRE(missed == 0);
+            REQUIRE(outside == 0);
+            if (missed || outside || dz > 2e-5)
+                fprintf(stderr, "edit shape %d op %d: %u texels changed, max |dz| %g, %u tiles unmarked, %u outside the dirty box\n",
+                        shape, op, changed, dz, missed, outside);
+        }
+    REQUIRE(total > nt); /* the edits change a good part of the terrain */
+    /* an edit wholly outside the terrain changes nothing; a bad one is refused */
+    lf_terrain_edit e;
+    random_edit(s, LF_EDIT_DISC, LF_EDIT_RAISE, &e);
+    e.points_m[0][0] = -1000, e.falloff_m = 1;
+    lf_sim_download(F.sim, LF_B_TERRAIN, 0, nt * 4, zr);
+    REQUIRE(lf_sim_terrain_edit(F.sim, &e) == LF_SUCCESS);
+    lf_sim_download(F.sim, LF_B_TERRAIN, 0, nt * 4, z);
+    REQUIRE(memcmp(z, zr, nt * 4) == 0);
+    e.points_m[0][0] = 1, e.radius_m = -1;
+    REQUIRE(lf_sim_terrain_edit(F.sim, &e) == LF_ERROR_INVALID_ARGUMENT);
+    e.radius_m = 1, e.n_points = 2;
+    REQUIRE(lf_sim_terrain_edit(F.sim, &e) == LF_ERROR_INVALID_ARGUMENT);
+    fix_close(&F);
+}
+
 static void check_advect(const size_desc *s)
 {
     fix F;
@@ -1680,6 +1769,7 @@ static const check checks[] = {
     { "solidify_plan", check_solidify_plan, terrain_sizes, { P(SOLIDIFY_PLAN), END } },
     { "deposit", check_deposit, texel_sizes, { P(DEPOSIT), END } },
     { "terrain_gradient", check_terrain_gradient, terrain_sizes, { P(TERRAIN_GRADIENT), END } },
+    { "terrain_edit", check_terrain_edit, terrain_sizes, { P(EDIT_PLAN), P(TERRAIN_EDIT), P(TERRAIN_GRADIENT), END } },
     { "advect", check_advect, particle_sizes, { P(ADVECT), END } },
     { "tile_mark", check_tile_mark, texel_sizes, { P(TILE_MARK), END } },
     { "tile_list", check_tile_list, texel_sizes, { P(TILE_LIST), END } },

@@ -32,6 +32,7 @@ static const buffer_name buffers[] = {
     { "imp_st", LF_B_IMP_ST },      { "imp_m", LF_B_IMP_M },        { "imp_part", LF_B_IMP_PART },
     { "imp_undo", LF_B_IMP_UNDO },  { "hazard", LF_B_HAZARD },
     { "flow", LF_B_FLOW },          { "flow_img", LF_RW_IMAGE_BIT },
+    { "edit_prm", LF_B_EDIT },
 };
 
 /* What the shared helpers read and write when a pass calls them. */

@@ -219,6 +219,34 @@ typedef struct lf_ensemble_desc {
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
 } lf_ensemble_desc;
 
+/* A terrain edit (lf_sim_record_terrain_edit, and the scene's [edit NAME]
+ * sections: docs/FORMATS.md, docs/METHOD.md "Terrain edits"). Declared here
+ * because lf_scene holds the scene's edits. */
+typedef enum lf_edit_shape { LF_EDIT_DISC = 0, LF_EDIT_BOX, LF_EDIT_LINE } lf_edit_shape;
+typedef enum lf_edit_op { LF_EDIT_RAISE = 0, LF_EDIT_LOWER, LF_EDIT_SET, LF_EDIT_CARVE, LF_EDIT_BUILD } lf_edit_op;
+#define LF_MAX_EDIT_POINTS 16
+typedef struct lf_terrain_edit {
+    lf_edit_shape shape;
+    lf_edit_op op;       /* raise/lower by height_m; set to height_m; carve: lower to height_m where above; build: raise to height_m where below */
+    int n_points;        /* line: 2..LF_MAX_EDIT_POINTS vertices; disc and box: 1 (the centre) */
+    double points_m[LF_MAX_EDIT_POINTS][2]; /* terrain-local metres */
+    double radius_m;     /* disc */
+    double width_m;      /* line (full width) and box */
+    double length_m, angle_deg; /* box: along-axis length, axis angle from +x (east), counter-clockwise */
+    double height_m;     /* raise/lower: amount; set/carve/build: absolute elevation, m */
+    double falloff_m;    /* smooth falloff band outside the shape (smoothstep weight 1 -> 0) */
+} lf_terrain_edit;
+
+#define LF_MAX_EDITS 64
+
+/* A scene's [edit NAME] section: the edit, applied when lf_sim_advance_to
+ * (and so every headless run) reaches at_s. Recorded frames apply none. */
+typedef struct lf_scene_edit {
+    double at_s;   /* simulated time of the edit, s */
+    char name[64];
+    lf_terrain_edit edit;
+} lf_scene_edit;
+
 typedef struct lf_scene {
     lf_terrain_desc terrain;
     int n_vents;
@@ -230,6 +258,8 @@ typedef struct lf_scene {
     lf_run_desc run;
     lf_hazard_desc hazard;
     lf_ensemble_desc ensemble;
+    int n_edits;                        /* [edit NAME] sections, in file order */
+    lf_scene_edit edits[LF_MAX_EDITS];
 } lf_scene;
 
 /* Fills *scene with the defaults of the scene key table (docs/FORMATS.md; no
@@ -429,6 +459,20 @@ LF_API double lf_sim_time(const lf_sim *sim);
 /* Moves vent `vent` (scene order) to (x_m, y_m), terrain-local metres. Takes
  * effect from the next step; emission already under way continues there. */
 LF_API lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m);
+
+/* Terrain edits (the types are above lf_scene). */
+/* Records the edit into cmd (no submit): only the edited region is recomputed.
+ * The edit changes the terrain (LF_FIELD_TERRAIN, terrain_final, the surface
+ * image's R from the next surface refresh) and its gradient where the shape
+ * and its falloff band reach; lava stays on the new surface and the deposit
+ * is untouched. An edit wholly outside the terrain records nothing.
+ * LF_ERROR_INVALID_ARGUMENT for a bad shape, op, point count or a negative or
+ * non-finite size. Order it against lavaflow's other recorded work as
+ * recorded: it waits for earlier commands of cmd and later ones wait for it. */
+LF_API lf_result lf_sim_record_terrain_edit(lf_sim *sim, void *cmd, const lf_terrain_edit *edit);
+/* lf_sim_record_terrain_edit into a command buffer of its own, submitted and
+ * waited for: this call SUBMITS (for headless tools, not for a frame loop). */
+LF_API lf_result lf_sim_terrain_edit(lf_sim *sim, const lf_terrain_edit *edit);
 
 /* ---------------------------------------------------------------- drop-in (game engines)
  *

@@ -105,7 +105,8 @@
 #define LF_B_IMP_M 26     /* implicit: the block-Jacobi preconditioner M^-1 (xx, xy, yy) per sorted particle */
 #define LF_B_FLOW 27     /* gridded lava velocity (u, v) per texel, the field's depth-averaged velocity (render) */
 #define LF_B_IMP_UNDO 28  /* implicit: (l, l_want) per sorted particle before the step's thickness passes */
-#define LF_NUM_BINDINGS 29
+#define LF_B_EDIT 29      /* LfEdit: the parameters of the terrain edit being recorded (edit_plan, terrain_edit) */
+#define LF_NUM_BINDINGS 30
 
 /* dispatch slots in the indirect buffer (3 uints each) */
 #define LF_DISPATCH_PARTICLES 0 /* over count_all (pre-sort particles) */
@@ -132,7 +133,8 @@
 #define LF_EMIT_SEEN 64
 #define LF_DISPATCH_IMPLICIT 10 /* over the sorted particles, for the implicit solve (imp_begin) */
 #define LF_DISPATCH_IMP_ITER 11 /* as IMPLICIT while the solve iterates; zero once it has stopped (imp_scalar) */
-#define LF_NUM_DISPATCH 12
+#define LF_DISPATCH_EDIT 12     /* over the texels of a terrain edit's box (edit_plan) */
+#define LF_NUM_DISPATCH 13
 
 LF_STRUCT(LfVent) {
     lf_float x, y, radius, temperature;
@@ -266,6 +268,31 @@ LF_STRUCT(SimState) {
 #define LF_IMP_HALF 2u
 #define LF_IMP_BREAKDOWN 3u
 
+/* A terrain edit as the GPU applies it (edit_plan, terrain_edit; the host
+ * fills it from lf_terrain_edit, src/sim/edit.c). Shapes and ops match
+ * lf_edit_shape and lf_edit_op. */
+#define LF_EDIT_GPU_POINTS 16 /* = LF_MAX_EDIT_POINTS */
+#define LF_ESHAPE_DISC 0u
+#define LF_ESHAPE_BOX 1u
+#define LF_ESHAPE_LINE 2u
+#define LF_EOP_RAISE 0u
+#define LF_EOP_LOWER 1u
+#define LF_EOP_SET 2u
+#define LF_EOP_CARVE 3u
+#define LF_EOP_BUILD 4u
+LF_STRUCT(LfEdit) {
+    lf_uint box[4];       /* texels x0, y0, x1, y1 (inclusive) whose centres the shape and its falloff may reach */
+    lf_uint shape, op, n_points, pad0;
+    lf_float radius;      /* disc */
+    lf_float half_width;  /* line and box */
+    lf_float half_length; /* box, along its axis */
+    lf_float cos_a, sin_a; /* box: the axis direction */
+    lf_float height;      /* raise/lower: amount; set/carve/build: elevation */
+    lf_float falloff;     /* width of the smoothstep band outside the shape (0: a sharp edge) */
+    lf_float pad1;
+    lf_float pts[2 * LF_EDIT_GPU_POINTS]; /* x, y pairs, terrain-local metres; disc and box: the centre */
+} LF_END(LfEdit)
+
 LF_STRUCT(Particle) {
     lf_float x, y;   /* position, m */
     lf_float V;      /* volume, m^3 */
@@ -283,6 +310,7 @@ LF_STRUCT(Particle) {
 _Static_assert(sizeof(Particle) == 48, "Particle layout");
 _Static_assert(sizeof(LfVent) == 48 + 8 * LF_MAX_GPU_RATE_POINTS, "LfVent layout");
 _Static_assert(sizeof(SimState) % 4 == 0, "SimState layout");
+_Static_assert(sizeof(LfEdit) == 64 + 8 * LF_EDIT_GPU_POINTS, "LfEdit layout");
 #endif
 
 #endif

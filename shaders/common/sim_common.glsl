@@ -32,6 +32,7 @@ layout(std430, binding = LF_B_IMP_PART) buffer ImpPartBuf { vec4 imp_part[]; };
 layout(std430, binding = LF_B_IMP_UNDO) buffer ImpUndoBuf { vec2 imp_undo[]; };
 layout(std430, binding = LF_B_HAZARD) buffer HazardBuf { vec2 hazard[]; };
 layout(std430, binding = LF_B_FLOW) buffer FlowBuf { vec2 flow[]; };
+layout(std430, binding = LF_B_EDIT) readonly buffer EditBuf { LfEdit edit_prm; };
 
 // Active tiles: tiles per terrain row, the tile of a texel, and the texel of
 // this invocation in a pass dispatched over the tile list.

@@ -128,6 +128,67 @@ void lf_ref_terrain_gradient(const SimParams *prm, const float *z, float *tg)
 #undef Z
 }
 
+double lf_ref_edit_weight(double d, double f)
+{
+    if (d <= 0)
+        return 1.0;
+    if (!(f > 0) || d >= f)
+        return 0.0;
+    double s = d / f;
+    return 1.0 - s * s * (3.0 - 2.0 * s);
+}
+
+/* Distance from (x, y) to the edit's shape, 0 inside. */
+static double edit_distance(const lf_terrain_edit *e, double x, double y)
+{
+    double cx = e->points_m[0][0], cy = e->points_m[0][1];
+    if (e->shape == LF_EDIT_DISC)
+        return fmax(hypot(x - cx, y - cy) - e->radius_m, 0.0);
+    if (e->shape == LF_EDIT_BOX) {
+        double a = e->angle_deg * (3.14159265358979323846 / 180.0);
+        double u = (x - cx) * cos(a) + (y - cy) * sin(a), v = -(x - cx) * sin(a) + (y - cy) * cos(a);
+        double qu = fmax(fabs(u) - 0.5 * e->length_m, 0.0), qv = fmax(fabs(v) - 0.5 * e->width_m, 0.0);
+        return hypot(qu, qv);
+    }
+    double m = INFINITY;
+    for (int k = 1; k < e->n_points; k++) {
+        double ax = e->points_m[k - 1][0], ay = e->points_m[k - 1][1];
+        double bx = e->points_m[k][0] - ax, by = e->points_m[k][1] - ay, l2 = bx * bx + by * by;
+        double s = l2 > 0 ? ((x - ax) * bx + (y - ay) * by) / l2 : 0.0;
+        s = s < 0 ? 0 : s > 1 ? 1 : s;
+        m = fmin(m, hypot(x - ax - s * bx, y - ay - s * by));
+    }
+    return fmax(m - 0.5 * e->width_m, 0.0);
+}
+
+uint32_t lf_ref_terrain_edit(const SimParams *prm, const lf_terrain_edit *e, float *terrain, uint32_t *flags)
+{
+    uint32_t changed = 0, ntx = (prm->tnx + LF_TILE - 1) / LF_TILE;
+    for (uint32_t j = 0; j < prm->tny; j++)
+        for (uint32_t i = 0; i < prm->tnx; i++) {
+            double w = lf_ref_edit_weight(edit_distance(e, (i + 0.5) * prm->tcell, (j + 0.5) * prm->tcell), e->falloff_m);
+            if (w <= 0)
+                continue;
+            float *z = &terrain[(size_t)j * prm->tnx + i];
+            double h = e->height_m, dz;
+            switch (e->op) {
+            case LF_EDIT_RAISE: dz = h; break;
+            case LF_EDIT_LOWER: dz = -h; break;
+            case LF_EDIT_SET: dz = h - *z; break;
+            case LF_EDIT_CARVE: dz = fmin(h - *z, 0.0); break;
+            default: dz = fmax(h - *z, 0.0); break;
+            }
+            float zn = (float)(*z + w * dz);
+            if (zn != *z) {
+                *z = zn;
+                changed++;
+                if (flags)
+                    flags[(j / LF_TILE) * ntx + i / LF_TILE] |= LF_TILE_ACTIVE;
+            }
+        }
+    return changed;
+}
+
 /* Every sorted particle j that may lie within rho of (xx, yy): on each level
  * lv_ that holds particles, the cells within R = ceil(rho / cell) of the
  * point's own, in the order the GPU walks them (rows of contiguous ranges).

@@ -7,6 +7,7 @@
 
 #include <stdint.h>
 #include "lf_shared.h"
+#include "lavaflow/lavaflow.h"
 
 typedef struct lf_ref {
     const SimParams *prm;
@@ -35,6 +36,14 @@ uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *i
 void lf_ref_terrain_gradient(const SimParams *prm, const float *terrain, float *tgrad);
 /* mu(T) as the shaders' viscosity_at, and the Bingham plug-flow factor as
  * velocity.comp's yield_factor (0 below the yield stress). */
+/* A terrain edit (lavaflow.h lf_terrain_edit; docs/METHOD.md "Terrain
+ * edits") applied to every texel of terrain (tnx x tny), in double from the
+ * public description; flags (NULL, or a tile per LF_TILE x LF_TILE texels)
+ * gets LF_TILE_ACTIVE where a texel changed. Returns the texels changed. */
+uint32_t lf_ref_terrain_edit(const SimParams *prm, const lf_terrain_edit *e, float *terrain, uint32_t *flags);
+/* The edit's weight at distance d outside its shape (1 inside, smoothstep
+ * falloff over falloff_m). */
+double lf_ref_edit_weight(double d, double falloff);
 float lf_ref_viscosity(const SimParams *prm, float T);
 float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2]);
 /* The terrain gradient at (x, y), bilinear from r->tgrad's cell corners. */

@@ -114,13 +114,60 @@ static lf_result hazard_sample(lf_sim *sim)
     return lf_cmd_submit_wait(sim->ctx, cmd);
 }
 
+/* Scheduled scene actions: (time, kind, index), sorted by time, scene order
+ * among equal times. lf_sim_advance_to ends a segment at each action's time
+ * and applies the action there (apply_action), so every headless path (the
+ * CLI's run, ensembles) honours them; recorded frames apply none. */
+static int action_cmp(const void *pa, const void *pb)
+{
+    const lf_action *a = pa, *b = pb;
+    if (a->t_s != b->t_s)
+        return a->t_s < b->t_s ? -1 : 1;
+    if (a->kind != b->kind)
+        return a->kind < b->kind ? -1 : 1;
+    return a->index - b->index;
+}
+
+lf_result lf_sim_build_actions(lf_sim *sim)
+{
+    int n = sim->scene.n_edits > 0 ? sim->scene.n_edits : 0;
+    sim->n_actions = sim->next_action = 0;
+    if (n == 0)
+        return LF_SUCCESS;
+    sim->actions = calloc((size_t)n, sizeof *sim->actions);
+    if (!sim->actions)
+        return LF_ERROR_OUT_OF_MEMORY;
+    for (int i = 0; i < sim->scene.n_edits; i++)
+        sim->actions[sim->n_actions++] = (lf_action){ sim->scene.edits[i].at_s, LF_ACTION_TERRAIN_EDIT, i };
+    qsort(sim->actions, (size_t)sim->n_actions, sizeof *sim->actions, action_cmp);
+    return LF_SUCCESS;
+}
+
+/* Applies one action (a submission of its own: the headless path). */
+static lf_result apply_action(lf_sim *sim, const lf_action *a)
+{
+    switch (a->kind) {
+    case LF_ACTION_TERRAIN_EDIT: {
+        lf_result r = lf_sim_terrain_edit(sim, &sim->scene.edits[a->index].edit);
+        if (r)
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "[edit %s] at %g s: could not apply it", sim->scene.edits[a->index].name,
+                   a->t_s);
+        return r;
+    }
+    }
+    return LF_ERROR_INVALID_ARGUMENT;
+}
+
 /* One simulation's advance to t_s: segments that end at each hazard sample
- * time on the way (a sample there) and at t_s, each a series of batches. */
+ * time and each scheduled action's time on the way (a sample, the actions
+ * there) and at t_s, each a series of batches. An action at t_s itself is
+ * applied at the end of this advance. */
 typedef struct advance_run {
     lf_sim *sim;
     double t_s;
     double target;         /* the current segment's end */
     bool hazard;           /* it ends in a hazard sample */
+    bool action;           /* it ends at the next scheduled action's time */
     bool running;          /* its batches are under way */
     bool done;
     bool pending;          /* submitted, and the wait for it has not returned VK_SUCCESS */
@@ -135,18 +182,33 @@ static void next_segment(advance_run *a)
     double every = sim->scene.hazard.interval_s, tk = (double)sim->hazard_k * every;
     a->hazard = sim->params.hazard && every > 0 && tk <= a->t_s;
     a->target = a->hazard ? tk : a->t_s;
+    a->action = false;
+    if (sim->next_action < sim->n_actions) {
+        double ta = sim->actions[sim->next_action].t_s;
+        if (ta <= a->target) {
+            a->hazard = a->hazard && tk <= ta;
+            a->target = ta;
+            a->action = true;
+        }
+    }
 }
 
 /* The end of a segment: its hazard sample and the next segment, or done. */
 static lf_result end_segment(advance_run *a)
 {
     a->running = false;
-    if (!a->hazard) {
+    if (!a->hazard && !a->action) {
         a->done = true;
         return LF_SUCCESS;
     }
-    lf_result r = hazard_sample(a->sim);
-    a->sim->hazard_k++;
+    lf_sim *sim = a->sim;
+    lf_result r = LF_SUCCESS;
+    if (a->hazard) {
+        r = hazard_sample(sim);
+        sim->hazard_k++;
+    }
+    while (!r && a->action && sim->next_action < sim->n_actions && sim->actions[sim->next_action].t_s <= a->target)
+        r = apply_action(sim, &sim->actions[sim->next_action++]);
     next_segment(a);
     return r;
 }

@@ -5,13 +5,15 @@
 
 
 /* Appends the calls of every pass of `seq` that is enabled, in table order;
- * the ITER rows as their loop (passes.h), where the first of them stands. */
+ * the ITER rows as their loop (passes.h), where the first of them stands.
+ * The EDIT sequence takes its rows in every scene (an edit needs the terrain
+ * gradient with solidification off too). */
 static int build_sequence(const SimParams *p, uint32_t seq, bool drawn, uint32_t iters, lf_pass_call *out, int n)
 {
     bool looped = false;
     for (int id = 0; id < LF_PASS_COUNT; id++) {
         const lf_pass_info *pi = &lf_pass_table[id];
-        if (!(pi->seq & seq) || !lf_pass_enabled((lf_pass_id)id, p, drawn))
+        if (!(pi->seq & seq) || (seq != LF_SEQ_EDIT && !lf_pass_enabled((lf_pass_id)id, p, drawn)))
             continue;
         if (pi->seq & LF_SEQ_ITER) {
             if (looped)
@@ -54,6 +56,13 @@ int lf_sim_build_sort(const SimParams *p, lf_pass_call *out)
 int lf_sim_build_refresh(const SimParams *p, bool drawn, lf_pass_call *out)
 {
     return build_sequence(p, LF_SEQ_REFRESH, drawn, p->imp_max_iter, out, 0);
+}
+
+/* A terrain edit (src/sim/edit.c): its plan, its texels and the terrain
+ * gradient on the corners they changed. */
+int lf_sim_build_edit(const SimParams *p, lf_pass_call *out)
+{
+    return build_sequence(p, LF_SEQ_EDIT, false, p->imp_max_iter, out, 0);
 }
 
 uint32_t lf_sim_tiles(const SimParams *p)

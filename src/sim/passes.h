@@ -40,6 +40,9 @@ typedef enum lf_pass_enable {
  * first row. It runs calls x numerics.implicit_max_iterations times; run k
  * dispatches every enabled ITER row in table order with arg k. */
 #define LF_SEQ_ITER 32u
+/* A terrain edit (lf_sim_record_terrain_edit, src/sim/edit.c), in every
+ * scene whatever the row's effect: never part of a step. */
+#define LF_SEQ_EDIT 64u
 
 /* Buffer bits of a pass's reads and writes: one per LF_B_* binding, and
  * the surface image (set 1). */
@@ -74,6 +77,7 @@ typedef enum lf_pass_enable {
 #define LF_RW_INDEX_IMP_M LF_B_IMP_M
 #define LF_RW_INDEX_FLOW LF_B_FLOW
 #define LF_RW_INDEX_IMP_UNDO LF_B_IMP_UNDO
+#define LF_RW_INDEX_EDIT LF_B_EDIT
 #define LF_RW_INDEX_IMAGE LF_RW_IMAGE_BIT
 /* LF_RW(A, B, ...): the bits of up to eight buffers. */
 #define LF_RW_N_(_1, _2, _3, _4, _5, _6, _7, _8, N, ...) N

@@ -301,7 +301,7 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
     sim->narrow_barriers = !desc->full_barriers;
     sim->profile = desc->profile && ctx->timestamps;
     if ((r = create_buffers(sim)) || (r = create_pipelines(sim)) || (r = lf_sim_record_batches(sim)) ||
-        (r = init_device_state(sim)))
+        (r = init_device_state(sim)) || (r = lf_sim_build_actions(sim)))
         goto fail;
     *out = sim;
     return LF_SUCCESS;
@@ -340,6 +340,7 @@ void lf_sim_destroy(lf_sim **psim)
         lf_buffer_destroy(ctx, &sim->staging);
     }
     free(sim->terrain.z);
+    free(sim->actions);
     free(sim->host_p);
     free(sim->host_hl);
     free(sim->host_field);

@@ -26,6 +26,18 @@
 #define LF_BUF_IMPLICIT 8u /* allocated only with the implicit integrator */
 #define LF_BUF_HAZARD 16u  /* allocated only with hazard outputs */
 
+/* Scheduled scene actions (src/sim/advance.c): lf_sim_advance_to stops at
+ * each one's time and applies it there. */
+typedef enum lf_action_kind {
+    LF_ACTION_TERRAIN_EDIT, /* scene.edits[index] */
+} lf_action_kind;
+
+typedef struct lf_action {
+    double t_s;
+    lf_action_kind kind;
+    int index;
+} lf_action;
+
 /* One dispatch of a pass, with its push-constant argument. */
 typedef struct lf_pass_call {
     lf_pass_id id;
@@ -69,6 +81,9 @@ struct lf_sim {
     SimState state;           /* as of the last read-back */
     bool refreshed;           /* particles/field below match the state */
     uint64_t hazard_k;        /* hazard outputs: the next sample is at hazard_k * hazard.interval_s */
+    lf_action *actions;       /* the scene's timed actions, sorted by time (stable) */
+    int n_actions;
+    int next_action;          /* the first not yet applied */
     bool surface_fresh;       /* as recorded: the surface image and sorted particles match the state */
     Particle *host_p;
     float *host_hl;           /* (h, l) per particle from the refresh */
@@ -98,6 +113,8 @@ int lf_sim_build_step(const SimParams *p, lf_pass_call *out);
 /* lf_sim_build_step with the implicit solve's iterations cut to iters (the batches'). */
 int lf_sim_build_step_iters(const SimParams *p, uint32_t iters, lf_pass_call *out);
 int lf_sim_build_refresh(const SimParams *p, bool drawn, lf_pass_call *out);
+/* A terrain edit's calls (LF_SEQ_EDIT rows, in every scene). */
+int lf_sim_build_edit(const SimParams *p, lf_pass_call *out);
 /* Records the output refresh (sort, the refresh calls, and the surface pass
  * once the image exists) and flips the parity. */
 void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd);
@@ -114,6 +131,11 @@ lf_result lf_sim_setup_params(lf_sim *sim);
 /* params.c: fills NODATA holes by repeated averaging of valid neighbours
  * (LF_ERROR_FORMAT when every cell is NODATA). */
 lf_result lf_sim_fill_nodata(lf_heightmap *hm);
+/* advance.c: the scene's timed actions (its [edit] sections), sorted by time. */
+lf_result lf_sim_build_actions(lf_sim *sim);
+/* edit.c: the GPU form of an edit, its texel box clipped to the terrain;
+ * false when the edit is invalid (*why says so) or its box is empty (*why NULL). */
+bool lf_sim_edit_gpu(const SimParams *p, const lf_terrain_edit *e, LfEdit *out, const char **why);
 /* advance.c: allocates and records the two pre-recorded batches of steps. */
 lf_result lf_sim_record_batches(lf_sim *sim);
 /* The buffer bound at `binding` for set s (P_IN/P_OUT depend on s). */

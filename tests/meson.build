@@ -52,6 +52,13 @@ foreach m : ['local', 'green']
 endforeach
 add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+# Terrain edits (tests/test_edit.c): a wall stops a flow, a trench captures
+# one, terrain raised under a pool, and a scene's [edit] sections through the CLI.
+edit_exe = executable('test_edit', 'test_edit.c', dependencies : lavaflow_ref_dep)
+foreach c : ['wall', 'trench', 'raise']
+  test('edit_' + c, edit_exe, args : [c], suite : 'gpu', env : test_env, timeout : 300)
+endforeach
+test('edit_cli', edit_exe, args : ['cli', lavaflow_exe], suite : 'gpu', env : test_env, timeout : 300)
 # lavaflow-bench on two cheap points: its CSV columns, the closed form, the picture, a bad --point.
 test('bench', find_program('test_bench.sh'), args : [bench_exe], suite : 'gpu', timeout : 300)
 # GeoTIFF in and out through GDAL: the writer and loader against GDAL's own

@@ -45,7 +45,8 @@ static const char usage_text[] =
     "\n"
     "Runs the scene and writes stats.csv, thickness_T.asc and particles_T.csv for each\n"
     "output time T into DIR (default: out/<scene name>); with [effects] thermal = on also\n"
-    "temperature_T.asc, with solidify = on deposit_T.asc and terrain_final.asc/.png/.json,\n"
+    "temperature_T.asc, with solidify = on deposit_T.asc and terrain_final.asc/.png/.json\n"
+    "(terrain_final also with [edit] sections, which the run applies at their at_s),\n"
     "with [hazard] outputs = on arrival_s.asc, max_thickness_m.asc and inundated.asc.\n"
     "With [run] grid_format = tif the grids are GeoTIFFs (.tif) with the terrain's CRS.\n"
     "\n"
@@ -721,7 +722,7 @@ static int run(run_state *rs)
             k++;
         }
     }
-    if (rs->scene.effects.solidify && write_final_terrain(rs))
+    if ((rs->scene.effects.solidify || rs->scene.n_edits > 0) && write_final_terrain(rs))
         return 1;
     if (rs->scene.hazard.outputs && write_hazard(rs))
         return 1;

@@ -23,9 +23,9 @@
  * two keys or the terrain stay in lf_scene_validate; `also` states them for
  * the docs. */
 
-enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_COUNT };
+enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_EDIT, S_COUNT };
 static const char *const section_names[S_COUNT] = {
-    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble",
+    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble", "edit",
 };
 
 enum vtype {
@@ -44,6 +44,9 @@ enum vtype {
     V_POINTS,     /* ensemble.vents: x:y, ... */
     V_DIST,       /* lf_distribution: a number, uniform A B or lognormal MEDIAN SIGMA */
     V_PATH,       /* a file path (char[LF_PATH_MAX]), relative to the scene file */
+    V_ESHAPE,     /* lf_edit_shape (names index = value + 1) */
+    V_EOP,        /* lf_edit_op (names index = value + 1) */
+    V_EPOINTS,    /* edit.points_m: x y, x y, ... */
 };
 
 /* The names of the enum values, indexed by value; [0] is the DEFAULT alias. */
@@ -52,6 +55,9 @@ static const char *const visc_names[] = {NULL, "constant", "exponential", "vft"}
 static const char *const vel_names[] = {NULL, "local", "green", "green_series", "explicit"};
 static const char *const integ_names[] = {NULL, "explicit", "implicit"};
 static const char *const gridfmt_names[] = {NULL, "asc", "tif"};
+/* the edit enums start at 0: name i is value i - 1 */
+static const char *const eshape_names[] = {NULL, "disc", "box", "line"};
+static const char *const eop_names[] = {NULL, "raise", "lower", "set", "carve", "build"};
 
 /* Which terrains a key's range check applies to. */
 enum when { W_ALWAYS, W_PROCEDURAL, W_PLANE, W_FILE };
@@ -91,6 +97,7 @@ typedef struct keydef {
 #define KR(f, t, ...) {S_RUN, #f, t, offsetof(lf_run_desc, f), __VA_ARGS__}
 #define KZ(f, t, ...) {S_HAZARD, #f, t, offsetof(lf_hazard_desc, f), __VA_ARGS__}
 #define KS(f, t, ...) {S_ENSEMBLE, #f, t, offsetof(lf_ensemble_desc, f), __VA_ARGS__}
+#define KD(f, t, ...) {S_EDIT, #f, t, offsetof(lf_scene_edit, edit.f), __VA_ARGS__}
 
 static const double default_output_times[] = {600.0, 1800.0, 3600.0};
 
@@ -291,6 +298,31 @@ static const keydef keys[] = {
      .doc = "`[lava] viscosity_pas` (`viscosity_max_pas` is raised to it where lower). Same "
             "forms.",
      .also = "values > 0"},
+
+    {S_EDIT, "at_s", V_NUM, offsetof(lf_scene_edit, at_s), .def = 0, GE(0), .unit = "s",
+     .doc = "simulated time of the edit: a run stops there and applies it (an edit at an "
+            "output time shows in that output)."},
+    KD(shape, V_ESHAPE, .def = 1 + LF_EDIT_DISC,
+       .doc = "`disc` (centre and `radius_m`), `box` (centre, `length_m` along the axis at "
+              "`angle_deg`, `width_m` across) or `line` (a polyline of `width_m` through "
+              "`points_m`)."),
+    KD(points_m, V_EPOINTS, .unit = "m",
+       .doc = "terrain-local `x y` pairs, comma-separated: the centre of a disc or box, the "
+              "vertices of a line. Parts outside the terrain are clipped.",
+       .also = "disc and box: 1 point; line: 2 to 16"),
+    KD(radius_m, V_NUM, .def = 5, GE(0), .unit = "m", .doc = "disc: radius."),
+    KD(width_m, V_NUM, .def = 4, GE(0), .unit = "m", .doc = "line: full width; box: across its axis."),
+    KD(length_m, V_NUM, .def = 10, GE(0), .unit = "m", .doc = "box: along its axis."),
+    KD(angle_deg, V_NUM, .def = 0, ANY, .unit = "°",
+       .doc = "box: its axis, counter-clockwise from east (+x)."),
+    KD(op, V_EOP, .def = 1 + LF_EDIT_RAISE,
+       .doc = "`raise` or `lower` by `height_m`; `set` to the elevation `height_m`; `carve` "
+              "down to it where higher; `build` up to it where lower."),
+    KD(height_m, V_NUM, .def = 1, ANY, .unit = "m",
+       .doc = "raise / lower: the amount; set / carve / build: the elevation."),
+    KD(falloff_m, V_NUM, .def = 0, GE(0), .unit = "m",
+       .doc = "a band outside the shape over which the change fades out (weight 1 − "
+              "smoothstep(0, falloff_m, d) at distance d); 0: a sharp edge."),
 };
 #define N_KEYS ((int)LF_ARRAY_LEN(keys))
 
@@ -302,6 +334,8 @@ static const char *const *enum_names(enum vtype t, int *n)
     case V_VEL: *n = (int)LF_ARRAY_LEN(vel_names); return vel_names;
     case V_INTEG: *n = (int)LF_ARRAY_LEN(integ_names); return integ_names;
     case V_GRIDFMT: *n = (int)LF_ARRAY_LEN(gridfmt_names); return gridfmt_names;
+    case V_ESHAPE: *n = (int)LF_ARRAY_LEN(eshape_names); return eshape_names;
+    case V_EOP: *n = (int)LF_ARRAY_LEN(eop_names); return eop_names;
     default: *n = 0; return NULL;
     }
 }
@@ -325,6 +359,9 @@ static void set_default(const keydef *kd, void *base)
     case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
     case V_DIST: *(lf_distribution *)field = (lf_distribution){LF_DIST_FIXED, 0, 0}; break;
     case V_PATH: ((char *)field)[0] = '\0'; break;
+    case V_ESHAPE: *(lf_edit_shape *)field = (lf_edit_shape)(kd->def - 1); break;
+    case V_EOP: *(lf_edit_op *)field = (lf_edit_op)(kd->def - 1); break;
+    case V_EPOINTS: ((lf_scene_edit *)base)->edit.n_points = 0; break;
     case V_TIMES: {
         lf_run_desc *run = base;
         run->n_output_times = (int)LF_ARRAY_LEN(default_output_times);
@@ -349,6 +386,13 @@ static void vent_defaults(lf_vent_desc *v, const char *name)
     memset(v, 0, sizeof *v);
     snprintf(v->name, sizeof v->name, "%s", name ? name : "");
     section_defaults(S_VENT, v);
+}
+
+static void edit_defaults(lf_scene_edit *e, const char *name)
+{
+    memset(e, 0, sizeof *e);
+    snprintf(e->name, sizeof e->name, "%s", name ? name : "");
+    section_defaults(S_EDIT, e);
 }
 
 void lf_scene_defaults(lf_scene *s)
@@ -395,8 +439,8 @@ typedef struct parser {
     const char *file;        /* as the user spelled it, for messages */
     char dir[LF_PATH_MAX];   /* directory that relative paths resolve against; "" = cwd */
     int line;
-    int section_line[S_COUNT]; /* first line of each non-vent section, 0 = not seen */
-    int sec, vent;             /* current section and vent index */
+    int section_line[S_COUNT]; /* first line of each non-vent, non-edit section, 0 = not seen */
+    int sec, vent;             /* current section and vent or edit index */
     int key_line[N_KEYS];      /* line of each key in the current section instance */
     bool set[N_KEYS];          /* key given anywhere (file or --set) */
     char *err;
@@ -599,6 +643,37 @@ static lf_result parse_points(parser *p, const char *where, char *v, lf_ensemble
 }
 
 /* "2.5", "uniform 1 5" or "lognormal 3 0.5" (spaces or commas between). */
+/* edit.points_m: "x y, x y, ..." (at most LF_MAX_EDIT_POINTS pairs). */
+static lf_result parse_edit_points(parser *p, const char *where, char *v, lf_scene_edit *e)
+{
+    char *items[LF_MAX_EDIT_POINTS];
+    int n = split_commas(v, items, LF_MAX_EDIT_POINTS);
+    if (n == -1)
+        return FAIL(p, "%s: more than %d points", where, LF_MAX_EDIT_POINTS);
+    if (n < 0)
+        return FAIL(p, "%s: empty entry in the list", where);
+    double pts[LF_MAX_EDIT_POINTS][2];
+    for (int i = 0; i < n; i++) {
+        char *a = items[i], *b = a;
+        while (*b && !isspace((unsigned char)*b))
+            b++;
+        if (!*b)
+            return FAIL(p, "%s: expected 'x y', got '%s'", where, a);
+        *b++ = '\0';
+        b = trim(b);
+        if (strpbrk(b, " \t"))
+            return FAIL(p, "%s: expected 'x y', got '%s %s'", where, a, b);
+        lf_result r = number_or_fail(p, where, a, false, &pts[i][0]);
+        if (!r)
+            r = number_or_fail(p, where, b, false, &pts[i][1]);
+        if (r)
+            return r;
+    }
+    memcpy(e->edit.points_m, pts, (size_t)n * sizeof pts[0]);
+    e->edit.n_points = n;
+    return LF_SUCCESS;
+}
+
 static lf_result parse_dist(parser *p, const char *where, char *v, lf_distribution *d)
 {
     char *tok[4];
@@ -710,12 +785,18 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
     case V_VISC:
     case V_VEL:
     case V_INTEG:
-    case V_GRIDFMT: {
+    case V_GRIDFMT:
+    case V_ESHAPE:
+    case V_EOP: {
         int n;
         const char *const *names = enum_names(kd->type, &n);
         for (int i = 1; i < n; i++) {
             if (ieq(v, names[i])) {
-                if (kd->type == V_VISC)
+                if (kd->type == V_ESHAPE)
+                    *(lf_edit_shape *)field = (lf_edit_shape)(i - 1);
+                else if (kd->type == V_EOP)
+                    *(lf_edit_op *)field = (lf_edit_op)(i - 1);
+                else if (kd->type == V_VISC)
                     *(lf_viscosity_model *)field = (lf_viscosity_model)i;
                 else if (kd->type == V_INTEG)
                     *(lf_integrator *)field = (lf_integrator)i;
@@ -738,6 +819,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
         return parse_points(p, where, v, (lf_ensemble_desc *)base);
     case V_DIST:
         return parse_dist(p, where, v, (lf_distribution *)field);
+    case V_EPOINTS:
+        return parse_edit_points(p, where, v, (lf_scene_edit *)base);
     case V_PATH: {
         size_t n = strlen(v);
         if (n >= 2 && v[0] == '"' && v[n - 1] == '"') {
@@ -766,8 +849,17 @@ static void *section_base(lf_scene *s, int sec, int vent)
     case S_RUN: return &s->run;
     case S_HAZARD: return &s->hazard;
     case S_ENSEMBLE: return &s->ensemble;
+    case S_EDIT: return &s->edits[vent];
     }
     return NULL;
+}
+
+static int find_edit(const lf_scene *s, const char *name)
+{
+    for (int i = 0; i < s->n_edits; i++)
+        if (!strcmp(s->edits[i].name, name))
+            return i;
+    return -1;
 }
 
 static int find_vent(const lf_scene *s, const char *name)
@@ -807,7 +899,7 @@ static lf_result parse_section_header(parser *p, char *line)
     int sec = find_section(inner);
     if (sec < 0)
         return FAIL(p, "%s:%d: [%s]: unknown section (expected terrain, vent, lava, thermal, "
-                       "numerics, effects or run)", p->file, p->line, inner);
+                       "numerics, effects, run, hazard, ensemble or edit)", p->file, p->line, inner);
     if (sec == S_VENT) {
         if (name[0] && !valid_vent_name(name))
             return FAIL(p, "%s:%d: [vent %s]: bad vent name (letters, digits, '_' and '-', "
@@ -819,9 +911,20 @@ static lf_result parse_section_header(parser *p, char *line)
                         name[0] ? " " : "", name, LF_MAX_VENTS);
         p->vent = p->scene->n_vents++;
         vent_defaults(&p->scene->vents[p->vent], name);
+    } else if (sec == S_EDIT) {
+        if (name[0] && !valid_vent_name(name))
+            return FAIL(p, "%s:%d: [edit %s]: bad edit name (letters, digits, '_' and '-', "
+                           "at most 63)", p->file, p->line, name);
+        if (name[0] && find_edit(p->scene, name) >= 0)
+            return FAIL(p, "%s:%d: [edit %s]: duplicate edit name", p->file, p->line, name);
+        if (p->scene->n_edits == LF_MAX_EDITS)
+            return FAIL(p, "%s:%d: [edit%s%s]: too many edits (at most %d)", p->file, p->line,
+                        name[0] ? " " : "", name, LF_MAX_EDITS);
+        p->vent = p->scene->n_edits++;
+        edit_defaults(&p->scene->edits[p->vent], name);
     } else {
         if (name[0])
-            return FAIL(p, "%s:%d: [%s %s]: only [vent] sections take a name", p->file,
+            return FAIL(p, "%s:%d: [%s %s]: only [vent] and [edit] sections take a name", p->file,
                         p->line, inner, name);
         if (p->section_line[sec])
             return FAIL(p, "%s:%d: [%s]: duplicate section (first at line %d)", p->file,
@@ -837,6 +940,8 @@ static void section_label(const parser *p, char *buf, size_t len)
 {
     if (p->sec == S_VENT && p->scene->vents[p->vent].name[0])
         snprintf(buf, len, "vent %s", p->scene->vents[p->vent].name);
+    else if (p->sec == S_EDIT && p->scene->edits[p->vent].name[0])
+        snprintf(buf, len, "edit %s", p->scene->edits[p->vent].name);
     else
         snprintf(buf, len, "%s", section_names[p->sec]);
 }
@@ -942,8 +1047,8 @@ static lf_result apply_override(parser *p, const char *ov)
     if (sec < 0)
         return FAIL(p, "%s: unknown section '%s'", where, sec_name);
     if (dot2) {
-        if (sec != S_VENT)
-            return FAIL(p, "%s: expected SECTION.KEY (only vent.NAME.KEY has three parts)", where);
+        if (sec != S_VENT && sec != S_EDIT)
+            return FAIL(p, "%s: expected SECTION.KEY (only vent.NAME.KEY and edit.NAME.KEY have three parts)", where);
         *dot2 = '\0';
         vent_name = key;
         key = dot2 + 1;
@@ -967,6 +1072,20 @@ static lf_result apply_override(parser *p, const char *ov)
                 return FAIL(p, "%s: too many vents (at most %d)", where, LF_MAX_VENTS);
             vent = p->scene->n_vents++;
             vent_defaults(&p->scene->vents[vent], vent_name);
+        }
+    } else if (sec == S_EDIT) {
+        if (vent_name) {
+            if (!valid_vent_name(vent_name))
+                return FAIL(p, "%s: bad edit name '%s'", where, vent_name);
+            vent = find_edit(p->scene, vent_name);
+        } else {
+            vent = p->scene->n_edits ? 0 : -1;
+        }
+        if (vent < 0) { /* like a new [edit NAME] section */
+            if (p->scene->n_edits == LF_MAX_EDITS)
+                return FAIL(p, "%s: too many edits (at most %d)", where, LF_MAX_EDITS);
+            vent = p->scene->n_edits++;
+            edit_defaults(&p->scene->edits[vent], vent_name);
         }
     }
     return apply_value(p, where, k, value, section_base(p->scene, sec, vent), false);
@@ -1143,8 +1262,12 @@ static void check_section(checker *c, enum section sec, const void *base, const 
         case V_VISC:
         case V_VEL:
         case V_INTEG:
-        case V_GRIDFMT: {
+        case V_GRIDFMT:
+        case V_ESHAPE:
+        case V_EOP: {
             int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
+                     : kd->type == V_ESHAPE ? 1 + (int)*(const lf_edit_shape *)field
+                     : kd->type == V_EOP ? 1 + (int)*(const lf_edit_op *)field
                      : kd->type == V_VISC ? (int)*(const lf_viscosity_model *)field
                      : kd->type == V_INTEG ? (int)*(const lf_integrator *)field
                      : kd->type == V_GRIDFMT ? (int)*(const lf_grid_format *)field
@@ -1152,8 +1275,10 @@ static void check_section(checker *c, enum section sec, const void *base, const 
             enum_names(kd->type, &n);
             if (kd->type == V_SOURCE)
                 n = LF_TERRAIN_FILE + 1;
-            check(c, e >= 0 && e < n, label, kd->key,
-                  kd->type == V_SOURCE ? "unknown terrain source" : "unknown model", e);
+            check(c, e >= (kd->type == V_ESHAPE || kd->type == V_EOP) && e < n, label, kd->key,
+                  kd->type == V_SOURCE ? "unknown terrain source"
+                  : kd->type == V_ESHAPE ? "unknown shape"
+                  : kd->type == V_EOP ? "unknown op" : "unknown model", e);
             continue;
         }
         default: continue; /* bools; lists are checked in lf_scene_validate */
@@ -1353,6 +1478,31 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
             }
         }
     }
+
+    /* edits */
+    check(c, s->n_edits >= 0 && s->n_edits <= LF_MAX_EDITS, "edit", "count", "too many edits",
+          s->n_edits);
+    for (int i = 0; !c->r && i < s->n_edits; i++) {
+        const lf_scene_edit *ed = &s->edits[i];
+        const lf_terrain_edit *te = &ed->edit;
+        char sec[96];
+        if (ed->name[0])
+            snprintf(sec, sizeof sec, "edit %s", ed->name);
+        else
+            snprintf(sec, sizeof sec, "edit #%d", i + 1);
+        check_section(c, S_EDIT, ed, sec, t->source);
+        if (c->r)
+            break;
+        if (te->shape == LF_EDIT_LINE)
+            check(c, te->n_points >= 2 && te->n_points <= LF_MAX_EDIT_POINTS, sec, "points_m",
+                  "a line needs 2 to 16 points", te->n_points);
+        else
+            check(c, te->n_points == 1, sec, "points_m",
+                  "a disc or box needs exactly one point (its centre)", te->n_points);
+        for (int k = 0; !c->r && k < te->n_points && k < LF_MAX_EDIT_POINTS; k++)
+            check(c, isfinite(te->points_m[k][0]) && isfinite(te->points_m[k][1]), sec, "points_m",
+                  "must be finite", te->points_m[k][0]);
+    }
     return c->r;
 }
 
@@ -1410,6 +1560,9 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_POINTS: snprintf(buf, len, "list"); break;
     case V_PATH: snprintf(buf, len, "path"); break;
     case V_DIST: snprintf(buf, len, "distribution"); break;
+    case V_EPOINTS: snprintf(buf, len, "list"); break;
+    case V_ESHAPE:
+    case V_EOP:
     case V_SOURCE:
     case V_VISC:
     case V_VEL:
@@ -1443,7 +1596,10 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_VISC:
     case V_VEL:
     case V_INTEG:
-    case V_GRIDFMT: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
+    case V_GRIDFMT:
+    case V_ESHAPE:
+    case V_EOP: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
+    case V_EPOINTS:
     case V_RATE_TABLE:
     case V_POINTS:
     case V_PATH:
@@ -1477,11 +1633,14 @@ static const char *const section_headings[S_COUNT] = {
     [S_RUN] = "`[run]`",
     [S_HAZARD] = "`[hazard]`",
     [S_ENSEMBLE] = "`[ensemble]`",
+    [S_EDIT] = "`[edit]`, `[edit NAME]`",
 };
 
 static const char *const section_notes[S_COUNT] = {
     [S_THERMAL] = "Used when `[effects] thermal = on`; checked always.",
     [S_ENSEMBLE] = "Read by `lavaflow ensemble` only ([Ensembles](#ensembles)); checked always.",
+    [S_EDIT] = "Repeatable, at most 64: a terrain edit applied when a run reaches `at_s` "
+               "([Terrain edits](#terrain-edits)).",
 };
 
 void lf_scene_write_key_tables(FILE *f)
@@ -1529,6 +1688,12 @@ void lf_scene_write_example(FILE *f)
     for (int sec = 0; sec < S_COUNT; sec++) {
         if (sec)
             fprintf(f, "\n");
+        if (sec == S_EDIT) { /* none by default: the example shows one, commented out */
+            fprintf(f, "; [edit wall]                ; repeatable: [edit], [edit wall], [edit trench] ...\n"
+                       "; at_s = 120\n; shape = line\n; points_m = 40 10, 40 50\n; width_m = 4\n"
+                       "; op = raise\n; height_m = 6\n; falloff_m = 1\n");
+            continue;
+        }
         if (sec == S_VENT)
             fprintf(f, "%-28s; repeatable: [vent], [vent crater], [vent flank] ...\n", "[vent]");
         else

@@ -93,6 +93,18 @@ scene_error "unknown model name" bad_enum.ini "bad_enum.ini:2|velocity_model|'fa
 scene_error "unknown terrain source" bad_source.ini "bad_source.ini:2|source|vulcano" '[terrain]\nsource = vulcano\n'
 scene_error "rate table too long" too_many_points.ini "too_many_points.ini:2|rate_table|more than 32" "[vent]\nrate_table = $(seq -s, 0 40 | sed 's/\([0-9]*\)/\1:1/g')\n"
 scene_error "rate table times decrease" bad_table.ini "bad_table.ini:2|rate_table|times must increase" '[vent]\nrate_table = 0:1, 10:2, 5:0\n'
+# [edit NAME] sections (terrain edits)
+scene_error "edit: unknown shape" edit_shape.ini "edit_shape.ini:3|[edit w] shape|'star'" '[edit w]\nat_s = 1\nshape = star\n'
+scene_error "edit: unknown op" edit_op.ini "edit_op.ini:2|[edit w] op|'dig'" '[edit w]\nop = dig\n'
+scene_error "edit: a point is not x y" edit_pt.ini "edit_pt.ini:2|points_m|expected 'x y'" '[edit w]\npoints_m = 1 2 3\n'
+scene_error "edit: a bad coordinate" edit_num.ini "edit_num.ini:2|points_m|not a number: '2q'" '[edit w]\npoints_m = 1 2q\n'
+scene_error "edit: too many points" edit_many.ini "edit_many.ini:2|points_m|more than 16" "[edit w]\npoints_m = $(seq -s, 0 20 | sed 's/\([0-9]*\)/\1 1/g')\n"
+scene_error "edit: a line of one point" edit_line.ini "[edit w]|points_m|a line needs 2 to 16 points" '[terrain]\nsource = flat\nsize_m = 40\n[vent]\nx_m = 20\ny_m = 20\n[edit w]\nshape = line\npoints_m = 1 1\n'
+scene_error "edit: a disc without its centre" edit_disc.ini "[edit w]|points_m|exactly one point" '[terrain]\nsource = flat\nsize_m = 40\n[vent]\nx_m = 20\ny_m = 20\n[edit w]\nshape = disc\n'
+scene_error "edit: negative radius" edit_radius.ini "[edit w]|radius_m|-1" '[terrain]\nsource = flat\nsize_m = 40\n[vent]\nx_m = 20\ny_m = 20\n[edit w]\npoints_m = 3 3\nradius_m = -1\n'
+scene_error "edit: negative time" edit_time.ini "[edit w]|at_s|-5" '[terrain]\nsource = flat\nsize_m = 40\n[vent]\nx_m = 20\ny_m = 20\n[edit w]\npoints_m = 3 3\nat_s = -5\n'
+scene_error "edit: duplicate name" edit_dup.ini "edit_dup.ini:3|[edit a]|duplicate edit name" '[edit a]\nat_s = 1\n[edit a]\n'
+scene_error "edit: a vent key" edit_key.ini "edit_key.ini:2|[edit a] rate_m3s|unknown key" '[edit a]\nrate_m3s = 1\n'
 scene_error "NUL byte in a line" nul.ini "nul.ini:2|NUL byte" '[lava]\nviscosity_pas = 5\0junk\n[run]\n'
 head -c 5000 /dev/zero | tr '\0' 'x' | sed 's/^/[lava]\nviscosity_pas = /' >"$T/long_line.ini"
 expect_error "line too long" "long_line.ini:2|longer than" "$T/long_line.ini"

@@ -21,7 +21,7 @@
  * in each cell instead of bisecting; LAVAFLOW_BENCH_DEBUG=1 prints every
  * sample and stability probe.
  *
- *   lavaflow-bench --perf N | --scaling [--out DIR]
+ *   lavaflow-bench --perf N | --scaling [--out DIR] | --edits
  *
  * Throughput of a uniform layer against the C reference of the same step;
  * with --out, also DIR/scaling.csv (tools/bench_tables.sh reads it).
@@ -831,6 +831,84 @@ static int effects(bench *B)
     return 0;
 }
 
+/* ---------------------------------------------------------------- edits */
+
+/* --edits: the GPU time of a terrain edit (lf_sim_record_terrain_edit:
+ * edit_plan, terrain_edit, terrain_gradient) against its area, a timestamp
+ * pair around each recorded edit, the median of `reps`, on two map sizes. */
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static int edits(bench *B)
+{
+    lf_context *ctx = B->ctx;
+    if (!ctx->timestamps) {
+        fprintf(stderr, "lavaflow-bench --edits: this device has no timestamps\n");
+        return 1;
+    }
+    enum { REPS = 15 };
+    static const int sides[] = { 256, 2048 };
+    static const double radii[] = { 2, 8, 32, 128, 512 };
+    printf("| map (texels) | disc radius (m) | edited box (texels) | GPU ms per edit (median of %d) | ns per box texel |\n", REPS);
+    printf("|---|---|---|---|---|\n");
+    for (size_t m = 0; m < LF_ARRAY_LEN(sides); m++) {
+        int side = sides[m];
+        lf_scene sc;
+        lf_heightmap hm;
+        flat_scene(side, 1024, (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = 2, .volume_m3 = 4,
+                                               .stop_s = INFINITY, .temperature_k = 1420 },
+                   &sc, &hm);
+        sc.numerics.particle_spacing_m = 1.0;
+        lf_sim *sim = NULL;
+        if (lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) != LF_SUCCESS) {
+            fprintf(stderr, "lavaflow-bench --edits: cannot create the %d m map\n", side);
+            free(hm.z);
+            return 1;
+        }
+        VkQueryPool qp;
+        VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
+                                     .queryCount = 2 * REPS };
+        ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &qp);
+        for (size_t k = 0; k < LF_ARRAY_LEN(radii); k++) {
+            double r = radii[k];
+            if (2 * r > side)
+                continue;
+            lf_terrain_edit e = { .shape = LF_EDIT_DISC, .op = LF_EDIT_RAISE, .n_points = 1,
+                                  .points_m = { { side / 2.0, side / 2.0 } }, .radius_m = r, .height_m = 0.01, .falloff_m = 0 };
+            LfEdit g;
+            const char *why;
+            lf_sim_edit_gpu(&sim->params, &e, &g, &why);
+            double texels = (double)(g.box[2] - g.box[0] + 1) * (g.box[3] - g.box[1] + 1);
+            VkCommandBuffer cmd;
+            if (lf_cmd_begin(ctx, &cmd))
+                break;
+            ctx->vk.vkCmdResetQueryPool(cmd, qp, 0, 2 * REPS);
+            for (int i = 0; i < REPS; i++) {
+                ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i));
+                lf_sim_record_terrain_edit(sim, cmd, &e);
+                ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i + 1));
+            }
+            if (lf_cmd_submit_wait(ctx, cmd))
+                break;
+            uint64_t ts[2 * REPS];
+            double ms[REPS];
+            ctx->vk.vkGetQueryPoolResults(ctx->device, qp, 0, 2 * REPS, sizeof ts, ts, sizeof ts[0],
+                                          VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
+            for (int i = 0; i < REPS; i++)
+                ms[i] = 1e-6 * (double)(ts[2 * i + 1] - ts[2 * i]) * ctx->props.limits.timestampPeriod;
+            qsort(ms, REPS, sizeof ms[0], cmp_double);
+            printf("| %d x %d | %g | %.0f | %.3f | %.2f |\n", side, side, r, texels, ms[REPS / 2], 1e6 * ms[REPS / 2] / texels);
+        }
+        ctx->vk.vkDestroyQueryPool(ctx->device, qp, NULL);
+        lf_sim_destroy(&sim);
+        free(hm.z);
+    }
+    return 0;
+}
+
 /* ---------------------------------------------------------------- sweeps */
 
 #define MAX_POINTS 320
@@ -1065,7 +1143,7 @@ int main(int argc, char **argv)
     static point given[16];
     int n_given = 0;
     long perf_n = 0;
-    bool scaling = false, effects_only = false;
+    bool scaling = false, effects_only = false, edits_only = false;
     const char *out = "out/bench";
     bool out_given = false;
     for (int i = 1; i < argc; i++) {
@@ -1105,13 +1183,16 @@ int main(int argc, char **argv)
             scaling = true;
         else if (!strcmp(argv[i], "--effects"))
             effects_only = true;
+        else if (!strcmp(argv[i], "--edits"))
+            edits_only = true;
         else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--only CASE]\n"
                  "                      [--point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]]...\n"
-                 "       lavaflow-bench --perf N | --scaling | --effects\n"
+                 "       lavaflow-bench --perf N | --scaling | --effects | --edits\n"
                  "--perf N: particle-steps per second and ms per pass for N particles, and the\n"
                  "single-threaded C reference of the same step; --scaling: 8k..512k.\n"
                  "--effects: per-step GPU cost of one flow on 1x/4x/16x terrains and with each effect.\n"
+                 "--edits: GPU time of a terrain edit against its area, on two map sizes.\n"
                  "Error against cost over models, integrators, spacing, kernel factor and step control,\n"
                  "and a stability map.\n"
                  "Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv, DIR/error_vs_cost.svg;\n"
@@ -1121,6 +1202,17 @@ int main(int argc, char **argv)
             fprintf(stderr, "lavaflow-bench: unknown argument '%s' (see --help)\n", argv[i]);
             return 2;
         }
+    }
+    if (edits_only) {
+        bench P = { 0 };
+        if (bench_context(&P.ctx) != LF_SUCCESS) {
+            fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
+            return 1;
+        }
+        printf("lavaflow-bench --edits on %s\n\n", lf_context_device_name(P.ctx));
+        int rc = edits(&P);
+        lf_context_destroy(&P.ctx);
+        return rc;
     }
     if (effects_only) {
         bench P = { 0 };

@@ -8,7 +8,8 @@
  *   resources.c  buffers, pipelines, transfers, creation and destruction
  *   advance.c    the batches and the advance scheduler
  *   readback.c   the output refresh, reads and reports
- *   frame.c      the drop-in path: recording into a host's command buffer */
+ *   frame.c      the drop-in path: recording into a host's command buffer
+ *   edit.c       terrain edits, recorded into a host's command buffer */
 #ifndef LF_SIM_INTERNAL_H
 #define LF_SIM_INTERNAL_H
 

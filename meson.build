@@ -47,6 +47,7 @@ lf_sources = files(
   'src/sim/resources.c',
   'src/sim/advance.c',
   'src/sim/readback.c',
+  'src/sim/state.c',
   'src/sim/frame.c',
   'src/sim/edit.c',
   'src/render/render.c',
@@ -54,6 +55,7 @@ lf_sources = files(
   'src/io/scene.c',
   'src/io/terrain.c',
   'src/io/output.c',
+  'src/io/state.c',
 )
 lf_c_args = []
 if gdal_dep.found()

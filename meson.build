@@ -49,6 +49,7 @@ lf_sources = files(
   'src/sim/readback.c',
   'src/sim/state.c',
   'src/sim/frame.c',
+  'src/sim/edit.c',
   'src/render/render.c',
   'src/render/camera.c',
   'src/io/scene.c',

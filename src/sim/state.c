@@ -1,7 +1,8 @@
 /* lf_sim's save and restore (lavaflow.h, "save and restore"; the format in
  * src/io/state.h and docs/FORMATS.md). A state is every device buffer the
  * simulation holds (the per-particle ones up to the particles in use) plus
- * the host's part: the set parity, the hazard sample clock, the implicit
+ * the host's part: the set parity, the hazard sample clock, the next
+ * scheduled scene action (the edits before it are in the terrain), the implicit
  * solve's recorded iterations, the GPU vents and the scene vents' positions.
  * Loading it into a simulation created from the same scene and terrain puts
  * every byte the steps read back where it was, so the run continues bit for
@@ -14,7 +15,7 @@
 #include "io/state.h"
 #include "sim/sim_internal.h"
 
-#define HOST_SECTION_VERSION 1u
+#define HOST_SECTION_VERSION 2u /* 2: the next scheduled scene action (terrain edits) */
 
 /* Bytes of binding b's buffer for a particle capacity np (src/sim/buffers.def). */
 static VkDeviceSize buffer_bytes(const lf_sim *sim, int b, VkDeviceSize np)
@@ -63,6 +64,7 @@ static void put_host(lf_sim *sim, lf_state_writer *w)
         lf_state_put_f64(w, sim->scene.vents[v].x_m);
         lf_state_put_f64(w, sim->scene.vents[v].y_m);
     }
+    lf_state_put_u32(w, (uint32_t)sim->next_action); /* the actions before it are applied (in the terrain buffer) */
     lf_state_section_end(w);
 }
 
@@ -198,11 +200,13 @@ static lf_result read_host(lf_sim *sim, const lf_state_section *sec, char *err, 
         xy[v][0] = lf_state_get_f64(&r);
         xy[v][1] = lf_state_get_f64(&r);
     }
-    if (!r.ok || r.at != r.n)
+    uint32_t next_action = lf_state_get_u32(&r);
+    if (!r.ok || r.at != r.n || next_action > (uint32_t)sim->n_actions)
         return lf_fail(err, len, LF_ERROR_FORMAT, "the host section is malformed");
     sim->parity = (int)parity;
     sim->t_reached = t_reached;
     sim->hazard_k = hazard_k;
+    sim->next_action = (int)next_action;
     sim->imp_budget = budget;
     sim->n_gpu_vents = n_gpu;
     memcpy(sim->gpu_vent_scene, gpu_scene, sizeof gpu_scene);

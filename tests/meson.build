@@ -115,6 +115,12 @@ test('look', executable('test_look', 'test_look.c', dependencies : lavaflow_dep)
 test('crust_render', executable('test_crust_render', 'test_crust_render.c', dependencies : lavaflow_internal_dep), suite : 'gpu',
      env : test_env, timeout : 300)
 test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
+# A game's frame loop, two frames in flight: no submit of the library's own over
+# 1000 frames with edits, vent changes and queries; queries against
+# lf_sim_read_field; vents switched, moved and added; fixed steps at 30, 60 and
+# 144 Hz byte-identical at 10 s.
+test('interact', executable('test_interact', 'test_interact.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env,
+     timeout : 300)
 # The pass table's read/write lists against the shaders' source.
 test('passes', executable('test_passes', 'test_passes.c', dependencies : lavaflow_internal_dep),
   args : [meson.project_source_root()], suite : 'unit')

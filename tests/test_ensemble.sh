@@ -278,6 +278,18 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     rc=$?
     check "grid_format = tif: --merge reads the .tif members back, the same map (rc $rc)" \
         '[ $rc = 0 ] && cmp -s "$T/G.tif" "$T/G/probability.tif"'
+    # the channel as a GeoTIFF in WGS 84 / UTM 10N (GDAL's own writer): the maps
+    # carry its CRS and corner (the merge once freed the CRS twice and aborted)
+    gdal_translate -q -a_srs EPSG:32610 -a_ullr 560000 5120100 560040 5120000 "$T/channel.asc" "$T/channel_utm.tif"
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/U" $G --members 2 --set "terrain.source=$T/channel_utm.tif" 2>"$T/U.err"
+    rc=$?
+    check "a DEM with a CRS and grid_format = tif: exit 0, nothing on stderr (rc $rc)" \
+        '[ $rc = 0 ] && [ ! -s "$T/U.err" ] && [ -f "$T/U/probability.tif" ]'
+    check "a DEM with a CRS: the maps carry its CRS and corner (gdalinfo)" \
+        'gdalinfo "$T/U/probability.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/arrival_p50.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/probability.tif" | grep -q "Origin = (560000.0*,5120100.0*)"'
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/U" --quiet 2>"$T/U2.err"
+    rc=$?
+    check "a DEM with a CRS: --merge of its .tif members exits 0 (rc $rc)" '[ $rc = 0 ] && [ ! -s "$T/U2.err" ]'
 else
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" $G 2>"$T/G.err"
     rc=$?

@@ -467,8 +467,9 @@ static int merge(ens *E, uint32_t *n_merged)
         rc = read_raster(E, mdir, "inundated", mext, geo.nx, geo.ny, &in) ||
              read_raster(E, mdir, "arrival_s", mext, in.nx, in.ny, &a);
         if (!rc && i == 0) {
-            geo = in;
+            geo = in; /* geo takes the first member's grid and CRS: in owns neither now */
             in.z = NULL;
+            in.crs = NULL;
             cells = (size_t)geo.nx * geo.ny;
             count = calloc(cells, sizeof *count);
             arr = malloc(cells * n * sizeof *arr); /* arrival of member i at cell c: arr[c * n + i] */

@@ -16,6 +16,12 @@
 #    pixels where cells are above 0, none for an all-zero map, the legend);
 #  - --merge rebuilds the same maps; a resumed DIR made with another seed is
 #    refused with one line; bad ensemble keys are refused before any run;
+#  - --members 4 over 20 complete members merges members 0 to 3 only, and so
+#    does a later --merge (DIR/ensemble.txt), unless given --members 20;
+#  - resumed with another end_s or threshold_m, every member is recomputed
+#    (its scene.hash differs), with one line, giving a fresh ensemble's maps;
+#  - a DEM with a CRS (a UTM GeoTIFF) and grid_format = tif: the maps carry
+#    its CRS (the merge once freed it twice);
 #  - a single `lavaflow run` with hazard outputs writes arrival_s, whose
 #    cells with a time are those of inundated = 1 and of max_thickness_m above
 #    the threshold, at sample times;
@@ -165,6 +171,37 @@ print('%s: render-map: %d map pixels over %d cells above 0, %d for the all-zero 
 sys.exit(0 if ok else 1)
 EOF
 
+# --members 4 over A's 20 complete members: the merge takes members 0 to 3
+# only (it once took every complete folder), recounted here from their
+# rasters; --merge A then merges the 4 that A/ensemble.txt records, and
+# --merge A --members 20 gives back the 20-member maps
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --members 4 2>"$T/A4.err"
+rc=$?
+check "--members 4 over 20 complete members: exit 0, merged 4 (rc $rc)" \
+    '[ $rc = 0 ] && grep -q "merged 4 members into" "$T/A4.err" && [ "$(cat "$T/A/ensemble.txt")" = "members 4" ]'
+check "--members 4: members.csv holds members 0 to 3" \
+    '[ "$(tail -n +2 "$T/A/members.csv" | cut -d, -f1 | tr "\n" " ")" = "0 1 2 3 " ]'
+python3 - "$T/A" 4 <<'EOF' || fail=1
+import sys
+d, n = sys.argv[1], int(sys.argv[2])
+grid = lambda p: [l.split() for l in open(p).read().splitlines()[6:]]
+prob = grid(d + '/probability.asc')
+inund = [grid('%s/members/%04d/inundated.asc' % (d, k)) for k in range(n)]
+bad = sum(prob[j][i] != '%.6g' % (sum(g[j][i] == '1' for g in inund) / n)
+          for j in range(len(prob)) for i in range(len(prob[0])))
+print('%s: --members %d: probability = inundating members 0 to %d / %d, %d cells differ'
+      % ('ok' if bad == 0 else 'FAILED', n, n - 1, n, bad))
+sys.exit(bad != 0)
+EOF
+timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" 2>"$T/A4m.err"
+rc=$?
+check "--merge after --members 4: the 4 members that ensemble.txt records (rc $rc)" \
+    '[ $rc = 0 ] && grep -q "merged 4 members into" "$T/A4m.err" && [ "$(tail -n +2 "$T/A/members.csv" | wc -l)" = 4 ]'
+timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" --members 20 --quiet
+rc=$?
+check "--merge --members 20: the 20-member maps again, byte for byte (rc $rc)" \
+    '[ $rc = 0 ] && cmp -s "$T/p.asc" "$T/A/probability.asc" && cmp -s "$T/a.asc" "$T/A/arrival_p50.asc"'
+
 # B: SIGTERM once five members are complete, then resumed
 timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/B" 2>"$T/B1.err" &
 pid=$!
@@ -215,6 +252,30 @@ for k in 0000 0001 0002 0003 0004 0005 0006; do
 done
 check "--concurrent 3: the 7 members' rasters byte-identical to one member at a time ($same of 21 files)" \
     '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-8) <(cut -d, -f1-8 "$T/K/members.csv")'
+
+# Resumed with another end_s: every member of K was computed with another
+# scene (scene.hash), so all 7 are recomputed, with one line saying so, and
+# the maps are those of a fresh ensemble with the new end_s (not K's old ones)
+cp "$T/K/probability.asc" "$T/K_old.asc"
+E60="--members 7 --set run.end_s=60 --set run.output_times_s=60"
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/K" $E60 2>"$T/K60.err"
+rc=$?
+check "resumed with another end_s: exit 0, one line naming the 7 stale members (rc $rc)" \
+    '[ $rc = 0 ] && [ "$(grep -c "computed with another scene" "$T/K60.err")" = 1 ] && grep -q "^lavaflow: 7 members in .* (members 0, 1, 2, 3, 4, 5, 6): recomputing$" "$T/K60.err"'
+check "resumed with another end_s: all 7 members run again (none resumed)" \
+    'grep -q "members 7/7 done (0 resumed)" "$T/K60.err"'
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/F" $E60 --quiet 2>"$T/F.err"
+rc=$?
+check "resumed with another end_s: the maps of a fresh ensemble with it, not the old ones (rc $rc)" \
+    '[ $rc = 0 ] && cmp -s "$T/F/probability.asc" "$T/K/probability.asc" && cmp -s "$T/F/arrival_p50.asc" "$T/K/arrival_p50.asc" && ! cmp -s "$T/K_old.asc" "$T/K/probability.asc"'
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/K" $E60 --set hazard.threshold_m=0.2 --quiet 2>"$T/K02.err"
+rc=$?
+check "resumed with another threshold_m: the 7 members recomputed (rc $rc)" \
+    '[ $rc = 0 ] && grep -q "^lavaflow: 7 members in .*: recomputing$" "$T/K02.err"'
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/K" $E60 --set hazard.threshold_m=0.2 2>"$T/K02b.err"
+rc=$?
+check "resumed with the same scene: nothing recomputed, nothing run (rc $rc)" \
+    '[ $rc = 0 ] && ! grep -q "recomputing\|members [0-9]*/7 done" "$T/K02b.err" && grep -q "merged 7 members" "$T/K02b.err"'
 
 # refusals: one line, exit 1
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --seed 8 2>"$T/seed.err"

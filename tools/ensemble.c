@@ -4,7 +4,7 @@
  *
  *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]
  *                     [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]
- *   lavaflow ensemble --merge DIR [--quiet]
+ *   lavaflow ensemble --merge DIR [--members N] [--quiet]
  *
  * --jobs J runs the members in J worker processes; --concurrent K runs them
  * K at a time on each process's context, in lockstep (lf_sim_advance_many);
@@ -18,18 +18,19 @@
  * "Ensembles") by a random stream of its own, splitmix64 seeded from the
  * seed and k, so a member's parameters depend on nothing else. Its hazard
  * rasters go to DIR/members/NNNN/, each written under a temporary name and
- * renamed into place; its member.csv row is written last and marks the
+ * renamed into place; then scene.hash (the hash of its resolved scene and
+ * of lavaflow's version); its member.csv row is written last and marks the
  * folder complete. A second run over DIR skips the complete members (after
- * checking that their parameters are the ones this scene and seed give), so
- * an interrupted ensemble resumes. The maps are then merged from the
- * complete members' rasters, in member order: probability.asc (members
+ * checking that their parameters are the ones this scene and seed give, and
+ * recomputing those whose scene.hash is another's), so an interrupted
+ * ensemble resumes. The maps are then merged from members 0 to N-1's
+ * rasters, in member order: probability.asc (members
  * inundating / members), arrival_p50.asc (the median arrival over the
  * members that arrive, NODATA where none does) and members.csv. Signals stop
  * the ensemble as they stop `lavaflow run`: at the next piece boundary, with
  * one line and exit status 128 + the signal number; the members in progress
  * are redone on resume.
  */
-#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -43,6 +44,7 @@
 
 #include "lavaflow/lavaflow.h"
 #include "io/output.h"
+#include "io/scene.h"
 #include "ensemble.h"
 #include "tool_common.h"
 #include "tool_signals.h"
@@ -50,21 +52,24 @@
 #define EXIT_USAGE 2
 #define PIECES 20 /* a member advances in end_s / PIECES pieces: the signal check points */
 #define MARKER "member.csv"
+#define HASH_FILE "scene.hash" /* the hash of the member's resolved scene, written before the marker */
+#define COUNT_FILE "ensemble.txt" /* DIR's member count, for --merge */
 #define MAX_CONCURRENT 16 /* --concurrent's largest K */
 #define CSV_HEADER "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,volume_m3,inundated_m2,wall_s\n"
 
 static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
     "                         [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]\n"
-    "       lavaflow ensemble --merge DIR [--quiet]\n"
+    "       lavaflow ensemble --merge DIR [--members N] [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
     "in DIR/members/NNNN/), skipping members a previous run over DIR completed, then merges\n"
     "them into DIR/probability.asc, DIR/arrival_p50.asc and DIR/members.csv. --merge rebuilds\n"
-    "the maps from whatever members are complete in DIR.\n"
+    "the maps from the complete members among the ensemble's members 0 to N-1 (N: the last\n"
+    "run's --members, kept in DIR/ensemble.txt, or --members N).\n"
     "\n"
     "  --out DIR              ensemble directory (created if needed)\n"
-    "  --members N            = --set ensemble.members=N\n"
+    "  --members N            = --set ensemble.members=N (with --merge: merge members 0 to N-1)\n"
     "  --seed S               = --set ensemble.seed=S\n"
     "  --jobs J               run the members in J worker processes (default 1)\n"
     "  --concurrent K         run K members at once on each process's device (1 to 16, default 1)\n"
@@ -205,6 +210,56 @@ static void params_text(uint32_t k, const member_params *m, char *buf, size_t le
     snprintf(buf, len, "%u,%.9g,%.9g,%.9g,%.9g,%.9g", k, m->x, m->y, m->rate, m->duration, m->viscosity);
 }
 
+/* FNV-1a, 64 bits. */
+static uint64_t fnv1a(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ b[i]) * 0x100000001b3ull;
+    return h;
+}
+
+#define FNV_BASIS 0xcbf29ce484222325ull
+
+/* The terrain's part of a member's hash: its grid and heights, bit for bit. */
+static uint64_t terrain_hash(const lf_heightmap *t)
+{
+    uint64_t h = fnv1a(FNV_BASIS, &t->nx, sizeof t->nx);
+    h = fnv1a(h, &t->ny, sizeof t->ny);
+    h = fnv1a(h, &t->cell_m, sizeof t->cell_m);
+    return fnv1a(h, t->z, (size_t)t->nx * (size_t)t->ny * sizeof *t->z);
+}
+
+/* A member's scene.hash line (no newline): FNV-1a over this lavaflow's
+ * version, the canonical text of the member's resolved scene
+ * (lf_scene_write_canonical; the [ensemble] section left out: it only chose
+ * the member's vent and parameters, which the scene holds) and the terrain's
+ * hash, then the version. 0, or 1 when out of memory. */
+static int member_hash(const lf_scene *base, const member_params *m, uint64_t terrain, char *buf, size_t len)
+{
+    static lf_scene sc; /* large: off the stack */
+    member_scene(base, m, &sc);
+    memset(&sc.ensemble, 0, sizeof sc.ensemble);
+    char *text = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&text, &n);
+    if (!f)
+        return 1;
+    fprintf(f, "lavaflow %d.%d.%d\n", LF_VERSION_MAJOR, LF_VERSION_MINOR, LF_VERSION_PATCH);
+    lf_scene_write_canonical(f, &sc);
+    bool bad = ferror(f) != 0;
+    if (fclose(f) || bad || !text) {
+        free(text);
+        return 1;
+    }
+    uint64_t h = fnv1a(FNV_BASIS, text, n);
+    h = fnv1a(h, &terrain, sizeof terrain);
+    free(text);
+    snprintf(buf, len, "%016llx lavaflow %d.%d.%d", (unsigned long long)h, LF_VERSION_MAJOR, LF_VERSION_MINOR,
+             LF_VERSION_PATCH);
+    return 0;
+}
+
 /* ---------------------------------------------------------------- state */
 
 typedef struct ens {
@@ -228,6 +283,7 @@ typedef struct ens {
     lf_sim *sims[MAX_CONCURRENT]; /* theirs */
     float *grid;
     size_t cells;
+    uint64_t terrain_hash; /* terrain_hash(&terrain) */
 } ens;
 
 static int lib_fail(ens *E, lf_result r, const char *what)
@@ -307,9 +363,19 @@ static int write_member(ens *E, uint32_t k, const member_params *m, lf_sim **sim
         area += E->grid[c] == 1.0f;
     area *= E->terrain.cell_m * E->terrain.cell_m;
     lf_sim_destroy(sim);
-    char params[512];
+    char params[512], hash[128];
     params_text(k, m, params, sizeof params);
-    FILE *f = lf_outdir_create(&E->member, MARKER, false, E->err, sizeof E->err);
+    if (member_hash(&E->scene, m, E->terrain_hash, hash, sizeof hash)) {
+        snprintf(E->err, sizeof E->err, "out of memory");
+        return 1;
+    }
+    FILE *f = lf_outdir_create(&E->member, HASH_FILE, false, E->err, sizeof E->err);
+    if (!f)
+        return 1;
+    fprintf(f, "%s\n", hash);
+    if (lf_outdir_close(&E->member, f, HASH_FILE, E->err, sizeof E->err))
+        return 1;
+    f = lf_outdir_create(&E->member, MARKER, false, E->err, sizeof E->err);
     if (!f)
         return 1;
     fprintf(f, CSV_HEADER "%s,%.9g,%.9g,%.3f\n", params, st.emitted_m3, area, tool_now_s() - wall0);
@@ -368,12 +434,6 @@ typedef struct done_member {
     char row[1024];
 } done_member;
 
-static int cmp_done(const void *a, const void *b)
-{
-    uint32_t x = ((const done_member *)a)->k, y = ((const done_member *)b)->k;
-    return (x > y) - (x < y);
-}
-
 static int cmp_float(const void *a, const void *b)
 {
     float x = *(const float *)a, y = *(const float *)b;
@@ -404,52 +464,30 @@ static int write_map(ens *E, const char *base, const char *ext, const float *gri
     return lf_grid_write(&E->out, name, grid, geo->nx, geo->ny, &g, E->err, sizeof E->err) ? 1 : 0;
 }
 
-/* Merges the complete members of DIR/members into the maps and members.csv. */
-static int merge(ens *E, uint32_t *n_merged)
+/* Merges the complete members among 0..N-1 of DIR/members into the maps and
+ * members.csv. */
+static int merge(ens *E, uint32_t N, uint32_t *n_merged)
 {
     char mroot[LF_PATH_MAX + 16];
     snprintf(mroot, sizeof mroot, "%s/members", E->dir);
-    DIR *d = opendir(mroot);
-    if (!d) {
-        snprintf(E->err, sizeof E->err, "%s: cannot open: %s", mroot, strerror(errno));
+    done_member *done = malloc((size_t)N * sizeof *done);
+    if (!done) {
+        snprintf(E->err, sizeof E->err, "out of memory");
         return 1;
     }
-    done_member *done = NULL;
-    size_t n = 0, cap = 0;
+    size_t n = 0;
     int rc = 0;
-    for (struct dirent *de; (de = readdir(d));) {
-        char *end;
-        unsigned long k = strtoul(de->d_name, &end, 10);
-        if (de->d_name[0] < '0' || de->d_name[0] > '9' || *end || k > 0xffffffffu)
-            continue;
-        if (n == cap) {
-            cap = cap ? 2 * cap : 64;
-            done_member *nd = realloc(done, cap * sizeof *done);
-            if (!nd) {
-                snprintf(E->err, sizeof E->err, "out of memory");
-                rc = 1;
-                break;
-            }
-            done = nd;
-        }
-        char mdir[LF_PATH_MAX + 300];
-        snprintf(mdir, sizeof mdir, "%s/%s", mroot, de->d_name);
-        if (read_marker(mdir, done[n].row, sizeof done[n].row)) {
-            done[n].k = (uint32_t)k;
-            n++;
-        }
-    }
-    closedir(d);
-    if (rc) {
-        free(done);
-        return rc;
+    for (uint32_t k = 0; k < N; k++) {
+        char mdir[LF_PATH_MAX + 32];
+        member_dir(E, k, mdir, sizeof mdir);
+        if (read_marker(mdir, done[n].row, sizeof done[n].row))
+            done[n++].k = k;
     }
     if (n == 0) {
         free(done);
-        snprintf(E->err, sizeof E->err, "%s: no complete member to merge", mroot);
+        snprintf(E->err, sizeof E->err, "%s: no complete member among members 0 to %u to merge", mroot, N - 1);
         return 1;
     }
-    qsort(done, n, sizeof *done, cmp_done);
 
     lf_heightmap geo = { 0 }, a = { 0 }, in = { 0 };
     const char *ext = "asc"; /* the maps' format: the first member's */
@@ -573,13 +611,35 @@ static int load_vent_raster(ens *E)
     return rc;
 }
 
-/* Marks the members already complete in DIR, after checking that their
- * parameters are the ones this scene and seed give. */
-static int check_complete(ens *E, uint32_t N, bool *done, uint32_t *n_done)
+/* The first line of DIR/members/NNNN/scene.hash (no newline) into buf, or
+ * false when there is none. */
+static bool read_hash(const char *mdir, char *buf, size_t len)
 {
+    char path[LF_PATH_MAX + 64];
+    snprintf(path, sizeof path, "%s/" HASH_FILE, mdir);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return false;
+    bool ok = fgets(buf, (int)len, f) != NULL;
+    fclose(f);
+    size_t n = ok ? strlen(buf) : 0;
+    if (n && buf[n - 1] == '\n')
+        buf[n - 1] = '\0';
+    return ok;
+}
+
+/* Marks the members already complete in DIR, after checking that their
+ * parameters are the ones this scene and seed give (a mismatch is an error)
+ * and that their scene.hash is this scene's and this lavaflow's. A member of
+ * lo..end-1 computed with another scene or version loses its marker, to be
+ * recomputed, and one line names those members. */
+static int check_complete(ens *E, uint32_t N, uint32_t lo, uint32_t end, bool *done, uint32_t *n_done)
+{
+    uint32_t n_stale = 0;
+    char stale[200] = "";
     for (uint32_t k = 0; k < N; k++) {
         member_params m = sample_member(&E->scene, &E->raster, k);
-        char mdir[LF_PATH_MAX + 32], row[1024], params[512];
+        char mdir[LF_PATH_MAX + 32], row[1024], params[512], want[128], have[128];
         member_dir(E, k, mdir, sizeof mdir);
         params_text(k, &m, params, sizeof params);
         if (!read_marker(mdir, row, sizeof row))
@@ -591,9 +651,68 @@ static int check_complete(ens *E, uint32_t N, bool *done, uint32_t *n_done)
                      params);
             return 1;
         }
+        if (member_hash(&E->scene, &m, E->terrain_hash, want, sizeof want)) {
+            snprintf(E->err, sizeof E->err, "out of memory");
+            return 1;
+        }
+        if (!read_hash(mdir, have, sizeof have) || strcmp(have, want)) {
+            if (k < lo || k >= end)
+                continue; /* another chunk's: that chunk recomputes it */
+            char path[LF_PATH_MAX + 64];
+            snprintf(path, sizeof path, "%s/" MARKER, mdir);
+            if (unlink(path) && errno != ENOENT) {
+                snprintf(E->err, sizeof E->err, "%s: cannot remove the stale marker: %s", path, strerror(errno));
+                return 1;
+            }
+            size_t sl = strlen(stale);
+            if (n_stale < 8)
+                snprintf(stale + sl, sizeof stale - sl, "%s%u", n_stale ? ", " : "", k);
+            else if (n_stale == 8)
+                snprintf(stale + sl, sizeof stale - sl, ", ...");
+            n_stale++;
+            continue;
+        }
         done[k] = true;
         ++*n_done;
     }
+    if (n_stale) {
+        fprintf(stderr,
+                "lavaflow: %u member%s in %s/members computed with another scene or lavaflow version (member%s %s): "
+                "recomputing\n",
+                n_stale, n_stale > 1 ? "s" : "", E->dir, n_stale > 1 ? "s" : "", stale);
+    }
+    return 0;
+}
+
+/* DIR/ensemble.txt: "members N", the member count --merge DIR merges. */
+static int write_count(ens *E, uint32_t N)
+{
+    FILE *f = lf_outdir_create(&E->out, COUNT_FILE, true, E->err, sizeof E->err);
+    if (!f)
+        return 1;
+    fprintf(f, "members %u\n", N);
+    return lf_outdir_close(&E->out, f, COUNT_FILE, E->err, sizeof E->err) ? 1 : 0;
+}
+
+static int read_count(ens *E, uint32_t *N)
+{
+    char path[LF_PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/" COUNT_FILE, E->dir);
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        snprintf(E->err, sizeof E->err, "%s: cannot open: %s (an ensemble run writes it; or give --members N)", path,
+                 strerror(errno));
+        return 1;
+    }
+    unsigned long n = 0;
+    char c = 0;
+    int got = fscanf(f, "members %lu%c", &n, &c);
+    fclose(f);
+    if (got != 2 || c != '\n' || n < 1 || n > 0xffffffffu) {
+        snprintf(E->err, sizeof E->err, "%s: not a line 'members N' with N >= 1", path);
+        return 1;
+    }
+    *N = (uint32_t)n;
     return 0;
 }
 
@@ -806,6 +925,7 @@ static int run_ensemble(ens *E)
             return 1;
     }
     E->cells = (size_t)E->terrain.nx * E->terrain.ny;
+    E->terrain_hash = terrain_hash(&E->terrain);
     E->grid = malloc(E->cells * sizeof *E->grid);
     if (!E->grid) {
         snprintf(E->err, sizeof E->err, "out of memory");
@@ -826,7 +946,9 @@ static int run_ensemble(ens *E)
         return 1;
     }
     uint32_t skipped = 0;
-    int st = check_complete(E, N, done, &skipped);
+    int st = check_complete(E, N, lo, end, done, &skipped);
+    if (!st)
+        st = write_count(E, N);
     if (E->n_chunks) { /* the members complete in this chunk */
         skipped = 0;
         for (uint32_t k = lo; k < end; k++)
@@ -849,7 +971,7 @@ static int run_ensemble(ens *E)
         return 0;
     }
     uint32_t merged = 0;
-    if (merge(E, &merged))
+    if (merge(E, N, &merged))
         return 1;
     uint32_t vmsgs = E->ctx ? lf_context_validation_messages(E->ctx) : 0;
     if (vmsgs)
@@ -861,14 +983,25 @@ static int run_ensemble(ens *E)
     return 0;
 }
 
-static int merge_only(ens *E)
+/* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless given. */
+static int merge_only(ens *E, const char *members)
 {
     tool_catch_signals();
+    uint32_t N = 0;
+    if (members) {
+        if (atol(members) < 1) {
+            snprintf(E->err, sizeof E->err, "--members %s: must be at least 1", members);
+            return 1;
+        }
+        N = (uint32_t)atol(members);
+    } else if (read_count(E, &N)) {
+        return 1;
+    }
     if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[0] = &E->out;
     uint32_t merged = 0;
-    if (merge(E, &merged))
+    if (merge(E, N, &merged))
         return 1;
     tool_signal_dirs[0] = NULL;
     lf_outdir_finish(&E->out, NULL);
@@ -966,8 +1099,8 @@ int lavaflow_ensemble(int argc, char **argv)
             status = usage_error("unexpected argument '%s'", a);
         }
     }
-    if (!status && merge_dir && (E.scene_path || E.dir || members || seed || E.n_sets || E.jobs || E.n_chunks || E.concurrent))
-        status = usage_error("%s", "--merge DIR takes no scene, --out, --members, --seed, --set, --jobs, --concurrent or --chunk");
+    if (!status && merge_dir && (E.scene_path || E.dir || seed || E.n_sets || E.jobs || E.n_chunks || E.concurrent))
+        status = usage_error("%s", "--merge DIR takes no scene, --out, --seed, --set, --jobs, --concurrent or --chunk");
     if (!status && !merge_dir && !E.scene_path)
         status = usage_error("%s", "ensemble: missing SCENE.ini");
     if (!status && !merge_dir && !E.dir)
@@ -988,7 +1121,7 @@ int lavaflow_ensemble(int argc, char **argv)
 
     if (merge_dir) {
         E.dir = merge_dir;
-        status = merge_only(&E);
+        status = merge_only(&E, members);
     } else {
         status = run_ensemble(&E);
     }

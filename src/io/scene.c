@@ -1393,6 +1393,92 @@ void lf_scene_resolve(lf_scene *s)
                                             : keys[key_index(S_VENT, "temperature_k")].def;
 }
 
+/* ---------------------------------------------------------------- canonical text */
+
+/* One key's value as lf_scene_write_canonical writes it. */
+static void canonical_value(FILE *f, const keydef *kd, const void *base)
+{
+    const void *field = (const char *)base + kd->off;
+    switch (kd->type) {
+    case V_NUM:
+    case V_NUM_INF: fprintf(f, "%.17g", *(const double *)field); return;
+    case V_BOOL: fputs(*(const bool *)field ? "on" : "off", f); return;
+    case V_COUNT: fprintf(f, "%u", *(const uint32_t *)field); return;
+    case V_SIZE2: fprintf(f, "%.17g %.17g", ((const double *)field)[0], ((const double *)field)[1]); return;
+    case V_SOURCE:
+    case V_VISC:
+    case V_VEL:
+    case V_INTEG:
+    case V_GRIDFMT: {
+        int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
+                 : kd->type == V_VISC ? (int)*(const lf_viscosity_model *)field
+                 : kd->type == V_INTEG ? (int)*(const lf_integrator *)field
+                 : kd->type == V_GRIDFMT ? (int)*(const lf_grid_format *)field
+                                      : (int)*(const lf_velocity_model *)field;
+        const char *const *names = enum_names(kd->type, &n);
+        if (kd->type == V_SOURCE && e == LF_TERRAIN_FILE)
+            fprintf(f, "\"%s\"", ((const lf_terrain_desc *)base)->path);
+        else if (e > 0 && e < n)
+            fputs(names[e], f);
+        else
+            fprintf(f, "%d", e);
+        return;
+    }
+    case V_RATE_TABLE: {
+        const lf_vent_desc *v = base;
+        for (int i = 0; i < v->n_rate_points; i++)
+            fprintf(f, i ? ", %.17g:%.17g" : "%.17g:%.17g", v->rate_t_s[i], v->rate_q_m3s[i]);
+        return;
+    }
+    case V_TIMES: {
+        const lf_run_desc *r = base;
+        for (int i = 0; i < r->n_output_times; i++)
+            fprintf(f, i ? ", %.17g" : "%.17g", r->output_times_s[i]);
+        return;
+    }
+    case V_POINTS: {
+        const lf_ensemble_desc *e = base;
+        for (int i = 0; i < e->n_vents; i++)
+            fprintf(f, i ? ", %.17g:%.17g" : "%.17g:%.17g", e->vents_m[i][0], e->vents_m[i][1]);
+        return;
+    }
+    case V_DIST: {
+        const lf_distribution *d = field;
+        if (d->kind == LF_DIST_UNIFORM)
+            fprintf(f, "uniform %.17g %.17g", d->a, d->b);
+        else if (d->kind == LF_DIST_LOGNORMAL)
+            fprintf(f, "lognormal %.17g %.17g", d->a, d->b);
+        else
+            fputs("fixed", f);
+        return;
+    }
+    case V_PATH: fprintf(f, "\"%s\"", (const char *)field); return;
+    }
+}
+
+void lf_scene_write_canonical(FILE *f, const lf_scene *scene)
+{
+    lf_scene s = *scene;
+    lf_scene_resolve(&s);
+    for (int sec = 0; sec < S_COUNT; sec++) {
+        int n = sec == S_VENT ? s.n_vents : 1;
+        for (int v = 0; v < n; v++) {
+            if (sec == S_VENT)
+                fprintf(f, "[vent%s%s]\n", s.vents[v].name[0] ? " " : "", s.vents[v].name);
+            else
+                fprintf(f, "[%s]\n", section_names[sec]);
+            const void *base = section_base(&s, sec, v);
+            for (int k = 0; k < N_KEYS; k++) {
+                if ((int)keys[k].sec != sec)
+                    continue;
+                fprintf(f, "%s = ", keys[k].key);
+                canonical_value(f, &keys[k], base);
+                fputc('\n', f);
+            }
+        }
+    }
+}
+
 /* ---------------------------------------------------------------- docs */
 
 static void type_text(const keydef *kd, char *buf, size_t len)

@@ -10,6 +10,13 @@
  * temperature_k), so that the simulation reads every value as is. */
 void lf_scene_resolve(lf_scene *scene);
 
+/* Writes the resolved scene (lf_scene_resolve) as INI text: every key of
+ * every section, in the key table's order, each vent as its own section,
+ * numbers with %.17g (exact), enum values by name, paths quoted. Two scenes
+ * that simulate alike write the same text, so it is what an ensemble's
+ * resume compares (by hash). */
+void lf_scene_write_canonical(FILE *f, const lf_scene *scene);
+
 /* Writes the Markdown key tables of docs/FORMATS.md, one per section. */
 void lf_scene_write_key_tables(FILE *f);
 /* Writes docs/FORMATS.md's example scene: every key at its default, one vent. */

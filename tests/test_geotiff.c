@@ -130,8 +130,26 @@ static void test_write(const char *dir)
         fprintf(stderr, "(expected) %s\n", err);
     int n_files = 0;
     lf_outdir_finish(&od, &n_files);
-    REQUIRE(n_files == 4);
-    REQUIRE(count_entries(dir) == 4); /* no temporary file, no .aux.xml, no bad.tif */
+    REQUIRE(n_files == 5);
+    REQUIRE(count_entries(dir) == 5); /* a.prj too; no temporary file, no .aux.xml, no bad.tif */
+
+    /* a.asc's CRS in a.prj, as ESRI WKT that GDAL reads back beside the .asc */
+    {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/a.asc", dir);
+        GDALDatasetH ds = GDALOpen(path, GA_ReadOnly);
+        REQUIRE(ds != NULL);
+        if (ds) {
+            REQUIRE(same_crs(GDALGetSpatialRef(ds), utm10));
+            GDALClose(ds);
+        }
+        snprintf(path, sizeof path, "%s/a.prj", dir);
+        FILE *f = fopen(path, "r");
+        char head[8] = "";
+        REQUIRE(f && fread(head, 1, 7, f) == 7 && !strcmp(head, "PROJCS["));
+        if (f)
+            fclose(f);
+    }
 
     const char *names[] = {"g.tif", "e.TIFF", "n.tif"};
     for (int f = 0; f < 3; f++) {

@@ -4,6 +4,9 @@
 # GDAL opens with the DEM's CRS, geotransform and NODATA cells, holding the
 # values of the same run's ESRI ASCII grids; a truncated or non-square DEM
 # gives one line on stderr, exit status 1 and no output folder.
+# The .asc grids have a .prj (ESRI WKT) GDAL reads as the DEM's CRS, and an
+# .asc DEM's .prj is read. A geographic DEM is refused naming its CRS, or
+# with reproject = utm warped onto the grid gdalwarp gives.
 #   test_geotiff_cli.sh LAVAFLOW TEST_GEOTIFF
 set -u
 LAVAFLOW="$1"
@@ -53,6 +56,46 @@ done
 check "thickness_20.tif holds thickness_20.asc's values" "'$GT' --same-values $T/tif/thickness_20.tif $T/asc/thickness_20.asc 1e-5"
 check "terrain_final.tif holds terrain_final.asc's values" "'$GT' --same-values $T/tif/terrain_final.tif $T/asc/terrain_final.asc 1e-4"
 check "temperature_20.tif holds temperature_20.asc's values" "'$GT' --same-values $T/tif/temperature_20.tif $T/asc/temperature_20.asc 0.01"
+
+# .prj beside every .asc of a DEM with a CRS: ESRI WKT that GDAL reads back
+# as the DEM's CRS (gdalinfo on the .asc); an .asc DEM with its .prj carries
+# that CRS into GeoTIFF outputs
+n_asc=$(ls "$T"/asc/*.asc | wc -l)
+n_prj=0
+for a in "$T"/asc/*.asc; do [ -s "${a%.asc}.prj" ] && n_prj=$((n_prj + 1)); done
+check ".prj beside each of the $n_asc .asc grids ($n_prj)" '[ "$n_asc" -gt 0 ] && [ "$n_prj" = "$n_asc" ]'
+check ".prj: ESRI WKT (PROJCS, GEOGCS)" 'grep -q "^PROJCS\[.*GEOGCS\[" "$T/asc/thickness_20.prj"'
+check "gdalinfo reads thickness_20.asc with the DEM's CRS (UTM zone 10N, WGS 84)" \
+    'gdalinfo "$T/asc/thickness_20.asc" | grep -q "UTM zone 10N" && gdalinfo "$T/asc/thickness_20.asc" | grep -q "WGS.84"'
+cp "$T/asc/terrain_final.asc" "$T/prjdem.asc" && cp "$T/asc/terrain_final.prj" "$T/prjdem.prj"
+"$LAVAFLOW" run "$T/s.ini" --set terrain.source="$T/prjdem.asc" --set run.grid_format=tif --out "$T/prjrun" --quiet 2>"$T/prj.err"; rc=$?
+check "an .asc DEM with its .prj: run succeeds (rc $rc)" "[ $rc -eq 0 ]"
+check "an .asc DEM with its .prj: GeoTIFF outputs with its CRS" \
+    "'$GT' --check-grid $T/prjrun/thickness_20.tif $T/dem.tif"
+
+# A geographic DEM (the test DEM's heights on 2e-5 degree cells in WGS 84) is
+# refused naming the file and the CRS; with reproject = utm it is warped to
+# UTM zone 10N: the grid, geotransform, CRS and heights that gdalwarp gives
+size=$(gdalinfo "$T/dem.tif" | sed -n 's/^Size is \([0-9]*\), \([0-9]*\)/\1 \2/p')
+read -r nx ny <<<"$size"
+gdal_translate -q -a_srs EPSG:4326 -a_ullr -122.2 46.2 "$(python3 -c "print(-122.2 + $nx * 2e-5)")" \
+    "$(python3 -c "print(46.2 - $ny * 2e-5)")" "$T/dem.tif" "$T/geo.tif"
+gdalwarp -q -t_srs EPSG:32610 -r bilinear -dstnodata -9999 -ot Float32 "$T/geo.tif" "$T/geo_utm.tif"
+"$LAVAFLOW" run "$T/s.ini" --set terrain.source="$T/geo.tif" --out "$T/geo" --quiet 2>"$T/geo.err"; rc=$?
+check "geographic DEM: refused, one line naming the file, the CRS and reproject (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/geo.err")" = 1 ] && grep -q "geo.tif: CRS .WGS 84. is geographic.*reproject = utm.*UTM zone 10N" "$T/geo.err" && [ ! -e "$T/geo" ]'
+echo "    $(cat "$T/geo.err")"
+"$LAVAFLOW" run "$T/s.ini" --set terrain.source="$T/geo.tif" --set terrain.reproject=utm --set vent.rate_m3s=0 \
+    --set run.grid_format=tif --out "$T/geou" --quiet 2>"$T/geou.err"; rc=$?
+check "geographic DEM, reproject = utm: run succeeds (rc $rc)" "[ $rc -eq 0 ]"
+check "reproject = utm: outputs on gdalwarp's UTM 10N grid (size, geotransform, CRS, nodata)" \
+    "'$GT' --check-grid $T/geou/terrain_final.tif $T/geo_utm.tif"
+check "reproject = utm: the terrain's heights (no lava: terrain_final) are gdalwarp's (bilinear)" \
+    "'$GT' --same-values $T/geou/terrain_final.tif $T/geo_utm.tif 1e-3"
+gdal_translate -q -of AAIGrid "$T/geo.tif" "$T/geo.asc"
+"$LAVAFLOW" run "$T/s.ini" --set terrain.source="$T/geo.asc" --out "$T/geoa" --quiet 2>"$T/geoa.err"; rc=$?
+check "a geographic .asc DEM (its .prj): refused in one line (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/geoa.err")" = 1 ] && grep -q "geo.asc: CRS .WGS 84. is geographic" "$T/geoa.err" && [ ! -e "$T/geoa" ]'
 
 # expect_error NAME PATTERN ARGS...: one line, exit status 1, no output folder
 expect_error() {

@@ -77,6 +77,14 @@ typedef enum lf_terrain_source {
                         or any single-band raster GDAL reads */
 } lf_terrain_source;
 
+/* What a file terrain in a geographic (degree) CRS becomes (docs/FORMATS.md,
+ * [terrain] reproject). */
+typedef enum lf_reproject {
+    LF_REPROJECT_DEFAULT = 0, /* = none */
+    LF_REPROJECT_NONE,        /* refused: its cells are not metres */
+    LF_REPROJECT_UTM,         /* warped through GDAL to the UTM zone of its centre (needs GDAL) */
+} lf_reproject;
+
 typedef struct lf_terrain_desc {
     lf_terrain_source source;
     char path[LF_PATH_MAX];      /* LF_TERRAIN_FILE */
@@ -86,6 +94,7 @@ typedef struct lf_terrain_desc {
     double downhill_azimuth_deg; /* plane: 0 = +x (east), 90 = +y (north) */
     double elevation_unit_m;     /* PNG: metres per grey level */
     double elevation_offset_m;   /* PNG: elevation of grey level 0 */
+    lf_reproject reproject;      /* a DEM in a geographic (degree) CRS: refused, or warped to UTM */
 } lf_terrain_desc;
 
 typedef struct lf_vent_desc {

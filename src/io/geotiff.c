@@ -15,6 +15,7 @@
 #include <cpl_error.h>
 #include <cpl_string.h>
 #include <gdal.h>
+#include <gdal_utils.h>
 #include <ogr_srs_api.h>
 
 #include "io/geotiff.h"
@@ -62,10 +63,22 @@ static const char *reason(const gdal_errors *e, const char *fallback)
     return e->failed && e->msg[0] ? e->msg : fallback;
 }
 
-/* The dataset's CRS as WKT2, malloc'd; NULL if it has none. */
-static char *crs_wkt(GDALDatasetH ds)
+/* A copy of a CPL-allocated string, malloc'd (NULL stays NULL); frees s. */
+static char *cpl_to_malloc(char *s)
 {
-    OGRSpatialReferenceH srs = GDALGetSpatialRef(ds);
+    if (!s)
+        return NULL;
+    size_t n = strlen(s) + 1;
+    char *copy = malloc(n);
+    if (copy)
+        memcpy(copy, s, n);
+    CPLFree(s);
+    return copy;
+}
+
+/* srs as WKT2, malloc'd; NULL if srs is NULL or on failure. */
+static char *srs_wkt(OGRSpatialReferenceH srs)
+{
     if (!srs)
         return NULL;
     char *wkt = NULL;
@@ -74,16 +87,163 @@ static char *crs_wkt(GDALDatasetH ds)
         CPLFree(wkt);
         return NULL;
     }
-    size_t n = strlen(wkt) + 1;
-    char *copy = malloc(n);
-    if (copy)
-        memcpy(copy, wkt, n);
-    CPLFree(wkt);
-    return copy;
+    return cpl_to_malloc(wkt);
+}
+
+/* The dataset's CRS as WKT2, malloc'd; NULL if it has none. */
+static char *crs_wkt(GDALDatasetH ds)
+{
+    return srs_wkt(GDALGetSpatialRef(ds));
+}
+
+/* The error for a DEM in a geographic CRS, with the UTM zone of its centre. */
+static lf_result geographic_error(const char *path, OGRSpatialReferenceH srs, int zone, bool north,
+                                  char *err, size_t err_len)
+{
+    const char *name = OSRGetName(srs);
+    return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                   "%s: CRS '%s' is geographic (cells in degrees, not metres): set [terrain] "
+                   "reproject = utm to warp it to UTM zone %d%s, or reproject the DEM (e.g. "
+                   "gdalwarp -t_srs EPSG:%d)", path, name ? name : "unnamed", zone, north ? "N" : "S",
+                   (north ? 32600 : 32700) + zone);
+}
+
+/* The UTM zone (1..60) and hemisphere of the centre of ds, in its geographic CRS. */
+static void utm_zone(GDALDatasetH ds, OGRSpatialReferenceH srs, int *zone, bool *north)
+{
+    double gt[6] = {0, 1, 0, 0, 0, -1};
+    GDALGetGeoTransform(ds, gt);
+    double x = gt[0] + 0.5 * GDALGetRasterXSize(ds) * gt[1];
+    double y = gt[3] + 0.5 * GDALGetRasterYSize(ds) * gt[5];
+    /* the axis order of the file's geotransform is longitude, latitude */
+    OGRSpatialReferenceH wgs = OSRNewSpatialReference(NULL);
+    OGRCoordinateTransformationH ct = NULL;
+    if (wgs && OSRCopyGeogCSFrom(wgs, srs) == OGRERR_NONE) {
+        OSRSetAxisMappingStrategy(wgs, OAMS_TRADITIONAL_GIS_ORDER);
+        OGRSpatialReferenceH src = OSRClone(srs);
+        OSRSetAxisMappingStrategy(src, OAMS_TRADITIONAL_GIS_ORDER);
+        ct = OCTNewCoordinateTransformation(src, wgs);
+        if (ct)
+            OCTTransform(ct, 1, &x, &y, NULL);
+        OSRDestroySpatialReference(src);
+    }
+    if (ct)
+        OCTDestroyCoordinateTransformation(ct);
+    if (wgs)
+        OSRDestroySpatialReference(wgs);
+    double lon = fmod(fmod(x + 180.0, 360.0) + 360.0, 360.0);
+    int z = (int)floor(lon / 6.0) + 1;
+    *zone = z < 1 ? 1 : z > 60 ? 60 : z;
+    *north = y >= 0;
+}
+
+/* ds warped (bilinear) to the UTM zone of its centre on its own datum, as an
+ * in-memory dataset, NODATA -9999 outside the source; NULL on failure. */
+static GDALDatasetH warp_utm(GDALDatasetH ds, OGRSpatialReferenceH srs, int zone, bool north,
+                             gdal_errors *e)
+{
+    OGRSpatialReferenceH utm = OSRNewSpatialReference(NULL);
+    char *wkt = NULL;
+    GDALDatasetH out = NULL;
+    if (utm && OSRCopyGeogCSFrom(utm, srs) == OGRERR_NONE &&
+        OSRSetUTM(utm, zone, north) == OGRERR_NONE) {
+        char name[160];
+        const char *geog = OSRGetAttrValue(utm, "GEOGCS", 0);
+        snprintf(name, sizeof name, "%s / UTM zone %d%s", geog ? geog : "unnamed", zone,
+                 north ? "N" : "S");
+        OSRSetProjCS(utm, name);
+        wkt = srs_wkt(utm);
+    }
+    if (wkt) {
+        char *argv[] = {"-of", "MEM", "-r", "bilinear", "-t_srs", wkt, "-dstnodata", "-9999", NULL};
+        GDALWarpAppOptions *o = GDALWarpAppOptionsNew(argv, NULL);
+        int usage_error = 0;
+        if (o)
+            out = GDALWarp("", NULL, 1, &ds, o, &usage_error);
+        GDALWarpAppOptionsFree(o);
+        if (!out && !e->failed) {
+            e->failed = true;
+            snprintf(e->msg, sizeof e->msg, "GDALWarp failed");
+        }
+    }
+    free(wkt);
+    if (utm)
+        OSRDestroySpatialReference(utm);
+    return out;
+}
+
+int lf_gdal_crs_is_geographic(const char *crs)
+{
+    if (!crs || !crs[0])
+        return 0;
+    gdal_errors e;
+    gdal_begin(&e);
+    OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
+    int r = -1;
+    if (srs && OSRSetFromUserInput(srs, crs) == OGRERR_NONE)
+        r = OSRIsGeographic(srs) ? 1 : 0;
+    if (srs)
+        OSRDestroySpatialReference(srs);
+    gdal_end();
+    return r;
+}
+
+lf_result lf_gdal_esri_wkt(const char *crs, const char *what, char **out, char *err, size_t err_len)
+{
+    *out = NULL;
+    gdal_errors e;
+    gdal_begin(&e);
+    lf_result r = LF_SUCCESS;
+    char *wkt = NULL;
+    OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
+    if (!srs || OSRSetFromUserInput(srs, crs) != OGRERR_NONE || OSRMorphToESRI(srs) != OGRERR_NONE ||
+        OSRExportToWkt(srs, &wkt) != OGRERR_NONE || !wkt) {
+        r = lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: CRS not expressible as ESRI WKT: %s",
+                    what, reason(&e, "bad definition"));
+        CPLFree(wkt);
+        wkt = NULL;
+    }
+    if (srs)
+        OSRDestroySpatialReference(srs);
+    gdal_end();
+    if (!r) {
+        *out = cpl_to_malloc(wkt);
+        if (!*out)
+            r = lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "%s: out of memory", what);
+    }
+    return r;
+}
+
+lf_result lf_gdal_read_prj(const char *path, char **wkt, char *err, size_t err_len)
+{
+    *wkt = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    char text[65536];
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    bool bad = ferror(f) || !feof(f);
+    fclose(f);
+    if (bad)
+        return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: unreadable, or over 64 KiB", path);
+    text[n] = '\0';
+    gdal_errors e;
+    gdal_begin(&e);
+    lf_result r = LF_SUCCESS;
+    OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
+    if (!srs || OSRSetFromUserInput(srs, text) != OGRERR_NONE)
+        r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: CRS not understood: %s", path,
+                    reason(&e, "not a WKT CRS"));
+    else if (!(*wkt = srs_wkt(srs)))
+        r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: CRS cannot be written as WKT", path);
+    if (srs)
+        OSRDestroySpatialReference(srs);
+    gdal_end();
+    return r;
 }
 
 lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int grid_max,
-                           lf_heightmap *hm, char *err, size_t err_len)
+                           lf_reproject reproject, lf_heightmap *hm, char *err, size_t err_len)
 {
     memset(hm, 0, sizeof *hm);
     FILE *probe = fopen(path, "rb");
@@ -101,6 +261,26 @@ lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int gr
                     reason(&e, "format not recognised"));
         goto done;
     }
+    OGRSpatialReferenceH srs = GDALGetSpatialRef(ds);
+    if (srs && OSRIsGeographic(srs)) {
+        int zone;
+        bool north;
+        utm_zone(ds, srs, &zone, &north);
+        if (reproject != LF_REPROJECT_UTM) {
+            r = geographic_error(path, srs, zone, north, err, err_len);
+            goto done;
+        }
+        GDALDatasetH warped = warp_utm(ds, srs, zone, north, &e);
+        if (!warped) {
+            r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: [terrain] reproject = utm: cannot "
+                        "warp to UTM zone %d%s: %s", path, zone, north ? "N" : "S",
+                        reason(&e, "GDALWarp failed"));
+            goto done;
+        }
+        GDALClose(ds);
+        ds = warped;
+    }
+    e.failed = false;
     int bands = GDALGetRasterCount(ds);
     if (bands != 1) {
         r = lf_fail(err, err_len, LF_ERROR_FORMAT,

@@ -13,9 +13,23 @@
  * with the geotransform's corner and cell (north-up with square cells, else
  * an error naming the file) and the CRS as WKT in hm->crs (NULL if none). A
  * file without a geotransform gets cell_m (> 0) and the corner 0, 0. Grids
- * outside grid_min..grid_max cells per side are refused. */
+ * outside grid_min..grid_max cells per side are refused. A geographic CRS
+ * (OSRIsGeographic) is refused naming it, unless reproject is
+ * LF_REPROJECT_UTM: then the raster is warped (bilinear, in memory) to the
+ * UTM zone of its centre on its own datum and that is read. */
 lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int grid_max,
-                           lf_heightmap *hm, char *err, size_t err_len);
+                           lf_reproject reproject, lf_heightmap *hm, char *err, size_t err_len);
+
+/* Whether crs (WKT, "EPSG:n", anything OSRSetFromUserInput takes) is
+ * geographic: 1, 0 (projected, or NULL / ""), -1 if GDAL cannot parse it. */
+int lf_gdal_crs_is_geographic(const char *crs);
+
+/* crs as ESRI WKT (OSRMorphToESRI, OSRExportToWkt), the text of a .prj, into
+ * *out (malloc'd); errors name `what`. */
+lf_result lf_gdal_esri_wkt(const char *crs, const char *what, char **out, char *err, size_t err_len);
+
+/* A .prj (ESRI or OGC WKT) as WKT2 into *wkt (malloc'd); errors name path. */
+lf_result lf_gdal_read_prj(const char *path, char **wkt, char *err, size_t err_len);
 
 /* Writes grid (row 0 south, NAN = nodata) to path as a Float32 GeoTIFF,
  * DEFLATE-compressed, north-up with the corner xll, yll and square cells of

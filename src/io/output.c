@@ -262,6 +262,29 @@ lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx,
                         const lf_georef *g, char *err, size_t err_len)
 {
     if (!lf_grid_name_is_tif(name)) {
+#ifdef LF_HAVE_GDAL
+        /* NAME.prj first (ESRI WKT, as GIS software reads beside an .asc): the
+         * grid is never there without its CRS */
+        if (g->crs && g->crs[0]) {
+            char prj[300], what[LF_PATH_MAX + 320], *wkt = NULL;
+            const char *dot = strrchr(name, '.');
+            size_t stem = dot ? (size_t)(dot - name) : strlen(name);
+            snprintf(prj, sizeof prj, "%.*s.prj", (int)(stem < 200 ? stem : 200), name);
+            snprintf(what, sizeof what, "%s/%s", od->dir, prj);
+            lf_result r = lf_gdal_esri_wkt(g->crs, what, &wkt, err, err_len);
+            FILE *f = r ? NULL : lf_outdir_create(od, prj, false, err, err_len);
+            if (f) {
+                fputs(wkt, f);
+                fputc('\n', f);
+                r = lf_outdir_close(od, f, prj, err, err_len);
+            } else if (!r) {
+                r = LF_ERROR_IO;
+            }
+            free(wkt);
+            if (r)
+                return r;
+        }
+#endif
         FILE *f = lf_outdir_create(od, name, false, err, err_len);
         if (!f)
             return LF_ERROR_IO;

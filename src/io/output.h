@@ -78,8 +78,9 @@ bool lf_grid_name_is_tif(const char *name);
 /* Writes a grid (row 0 south, NAN = NODATA, written as LF_NODATA_VALUE) to
  * DIR/NAME, whole or not at all: a Float32 GeoTIFF with g's geotransform and
  * CRS when NAME ends in .tif or .tiff (a build without GDAL refuses it), else
- * an ESRI ASCII grid (lf_write_asc; no CRS). NAME must not have been written
- * before in this run. */
+ * an ESRI ASCII grid (lf_write_asc), with g's CRS, where it has one and the
+ * build has GDAL, in NAME.prj (ESRI WKT) beside it, written first. NAME must
+ * not have been written before in this run. */
 lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx, int ny,
                         const lf_georef *g, char *err, size_t err_len);
 

@@ -39,6 +39,7 @@ enum vtype {
     V_VEL,        /* lf_velocity_model */
     V_INTEG,      /* lf_integrator */
     V_GRIDFMT,    /* lf_grid_format */
+    V_REPROJ,     /* lf_reproject */
     V_RATE_TABLE, /* the vent's rate table */
     V_TIMES,      /* run.output_times_s */
     V_POINTS,     /* ensemble.vents: x:y, ... */
@@ -52,6 +53,7 @@ static const char *const visc_names[] = {NULL, "constant", "exponential", "vft"}
 static const char *const vel_names[] = {NULL, "local", "green", "green_series", "explicit"};
 static const char *const integ_names[] = {NULL, "explicit", "implicit"};
 static const char *const gridfmt_names[] = {NULL, "asc", "tif"};
+static const char *const reproj_names[] = {NULL, "none", "utm"};
 
 /* Which terrains a key's range check applies to. */
 enum when { W_ALWAYS, W_PROCEDURAL, W_PLANE, W_FILE };
@@ -122,6 +124,12 @@ static const keydef keys[] = {
               "else 1."),
     KT(elevation_offset_m, V_NUM, .def = 0, ANY, .when = W_FILE, .unit = "m",
        .doc = "PNG: elevation of grey level 0."),
+    KT(reproject, V_REPROJ, .def = LF_REPROJECT_NONE, .when = W_FILE,
+       .doc = "a DEM whose CRS is geographic (degrees, e.g. WGS 84): `none` refuses it (its "
+              "cells are not metres); `utm` warps it through GDAL (bilinear) to the UTM zone of "
+              "its centre, on its own datum, with square cells. A projected DEM, or one without "
+              "a CRS, is read as is. See [Geographic DEMs](#geographic-dems).",
+       .also = "`utm` needs a build with GDAL and a DEM GDAL reads (not a PNG)"),
 
     KV(x_m, V_NUM, .def = 200, ANY, .unit = "m", .doc = "vent centre, x (east), terrain-local.",
        .also = "inside the terrain"),
@@ -302,6 +310,7 @@ static const char *const *enum_names(enum vtype t, int *n)
     case V_VEL: *n = (int)LF_ARRAY_LEN(vel_names); return vel_names;
     case V_INTEG: *n = (int)LF_ARRAY_LEN(integ_names); return integ_names;
     case V_GRIDFMT: *n = (int)LF_ARRAY_LEN(gridfmt_names); return gridfmt_names;
+    case V_REPROJ: *n = (int)LF_ARRAY_LEN(reproj_names); return reproj_names;
     default: *n = 0; return NULL;
     }
 }
@@ -321,6 +330,7 @@ static void set_default(const keydef *kd, void *base)
     case V_VEL: *(lf_velocity_model *)field = (lf_velocity_model)kd->def; break;
     case V_INTEG: *(lf_integrator *)field = LF_INTEGRATOR_DEFAULT; break; /* kd->def where the velocity model has it (lf_scene_resolve) */
     case V_GRIDFMT: *(lf_grid_format *)field = (lf_grid_format)kd->def; break;
+    case V_REPROJ: *(lf_reproject *)field = (lf_reproject)kd->def; break;
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
     case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
     case V_DIST: *(lf_distribution *)field = (lf_distribution){LF_DIST_FIXED, 0, 0}; break;
@@ -710,7 +720,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
     case V_VISC:
     case V_VEL:
     case V_INTEG:
-    case V_GRIDFMT: {
+    case V_GRIDFMT:
+    case V_REPROJ: {
         int n;
         const char *const *names = enum_names(kd->type, &n);
         for (int i = 1; i < n; i++) {
@@ -721,6 +732,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
                     *(lf_integrator *)field = (lf_integrator)i;
                 else if (kd->type == V_GRIDFMT)
                     *(lf_grid_format *)field = (lf_grid_format)i;
+                else if (kd->type == V_REPROJ)
+                    *(lf_reproject *)field = (lf_reproject)i;
                 else
                     *(lf_velocity_model *)field = (lf_velocity_model)i;
                 return LF_SUCCESS;
@@ -1143,11 +1156,13 @@ static void check_section(checker *c, enum section sec, const void *base, const 
         case V_VISC:
         case V_VEL:
         case V_INTEG:
-        case V_GRIDFMT: {
+        case V_GRIDFMT:
+        case V_REPROJ: {
             int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
                      : kd->type == V_VISC ? (int)*(const lf_viscosity_model *)field
                      : kd->type == V_INTEG ? (int)*(const lf_integrator *)field
                      : kd->type == V_GRIDFMT ? (int)*(const lf_grid_format *)field
+                     : kd->type == V_REPROJ ? (int)*(const lf_reproject *)field
                                           : (int)*(const lf_velocity_model *)field;
             enum_names(kd->type, &n);
             if (kd->type == V_SOURCE)
@@ -1274,6 +1289,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
               "integrator", "implicit needs velocity_model = local or green", (double)vm);
     }
 
+    check(c, t->reproject != LF_REPROJECT_UTM || lf_have_gdal(), "terrain", "reproject",
+          "utm needs a build with GDAL (meson -Dgdal=enabled)", (double)t->reproject);
+
     /* effects */
     check_section(c, S_EFFECTS, &s->effects, "effects", t->source);
     check(c, !s->effects.solidify || s->effects.thermal, "effects", "solidify",
@@ -1386,6 +1404,8 @@ void lf_scene_resolve(lf_scene *s)
     if (n->integrator == LF_INTEGRATOR_DEFAULT)
         n->integrator = has_implicit(n->velocity_model) ? (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def
                                                         : LF_INTEGRATOR_EXPLICIT;
+    if (s->terrain.reproject == LF_REPROJECT_DEFAULT)
+        s->terrain.reproject = (lf_reproject)keys[key_index(S_TERRAIN, "reproject")].def;
     if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
         s->run.grid_format = (lf_grid_format)keys[key_index(S_RUN, "grid_format")].def;
     if (l->viscosity_ref_k == 0)
@@ -1409,11 +1429,13 @@ static void canonical_value(FILE *f, const keydef *kd, const void *base)
     case V_VISC:
     case V_VEL:
     case V_INTEG:
-    case V_GRIDFMT: {
+    case V_GRIDFMT:
+    case V_REPROJ: {
         int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
                  : kd->type == V_VISC ? (int)*(const lf_viscosity_model *)field
                  : kd->type == V_INTEG ? (int)*(const lf_integrator *)field
                  : kd->type == V_GRIDFMT ? (int)*(const lf_grid_format *)field
+                 : kd->type == V_REPROJ ? (int)*(const lf_reproject *)field
                                       : (int)*(const lf_velocity_model *)field;
         const char *const *names = enum_names(kd->type, &n);
         if (kd->type == V_SOURCE && e == LF_TERRAIN_FILE)
@@ -1500,7 +1522,8 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_VISC:
     case V_VEL:
     case V_INTEG:
-    case V_GRIDFMT: {
+    case V_GRIDFMT:
+    case V_REPROJ: {
         size_t used = 0;
         for (int i = 1; i < n && used < len; i++) {
             int w = snprintf(buf + used, len - used, "%s`%s`", i > 1 ? " \\| " : "", names[i]);
@@ -1529,7 +1552,8 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_VISC:
     case V_VEL:
     case V_INTEG:
-    case V_GRIDFMT: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
+    case V_GRIDFMT:
+    case V_REPROJ: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
     case V_RATE_TABLE:
     case V_POINTS:
     case V_PATH:

@@ -584,6 +584,48 @@ static bool has_ext(const char *path, const char *ext)
 }
 
 #ifdef LF_HAVE_GDAL
+/* An .asc DEM's CRS from the .prj beside it (PATH with .asc replaced, in
+ * either case), when there is one. */
+static lf_result asc_prj(const char *path, lf_heightmap *hm, char *err, size_t err_len)
+{
+    char prj[LF_PATH_MAX + 8];
+    size_t n = strlen(path);
+    if (n < 4 || n >= sizeof prj)
+        return LF_SUCCESS;
+    memcpy(prj, path, n - 4);
+    const char *const exts[] = {".prj", ".PRJ"};
+    for (int i = 0; i < 2; i++) {
+        snprintf(prj + n - 4, sizeof prj - (n - 4), "%s", exts[i]);
+        FILE *f = fopen(prj, "rb");
+        if (!f)
+            continue;
+        fclose(f);
+        return lf_gdal_read_prj(prj, &hm->crs, err, err_len);
+    }
+    return LF_SUCCESS;
+}
+
+/* A file DEM in a geographic CRS: refused naming it, or with reproject = utm
+ * read again through GDAL, warped. A PNG can only be refused. */
+static lf_result check_geographic(const lf_terrain_desc *desc, lf_heightmap *hm, char *err,
+                                  size_t err_len)
+{
+    int geo = lf_gdal_crs_is_geographic(hm->crs);
+    if (geo == 0)
+        return LF_SUCCESS;
+    if (geo < 0)
+        return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: CRS '%s' not understood", desc->path,
+                       hm->crs);
+    if (has_ext(desc->path, ".png"))
+        return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                       "%s: CRS %s (the sidecar's epsg) is geographic (cells in degrees, not "
+                       "metres): give the DEM in a projected CRS (reproject = utm needs a DEM "
+                       "GDAL reads with its CRS, e.g. a GeoTIFF)", desc->path, hm->crs);
+    lf_heightmap_free(hm);
+    return lf_gdal_read_dem(desc->path, desc->cell_m > 0 ? desc->cell_m : 1.0, GRID_MIN,
+                            GRID_MAX, desc->reproject, hm, err, err_len);
+}
+
 /* Whether the file name (after the last '/') has an extension. */
 static bool has_extension(const char *path)
 {
@@ -621,17 +663,28 @@ lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out, char 
             build_volcano(out);
         return r;
     case LF_TERRAIN_FILE:
+#ifdef LF_HAVE_GDAL
+        if (has_ext(desc->path, ".png") || has_ext(desc->path, ".asc")) {
+            bool png = has_ext(desc->path, ".png");
+            r = png ? load_png(desc, out, err, err_len) : load_asc(desc->path, out, err, err_len);
+            if (!r && !png)
+                r = asc_prj(desc->path, out, err, err_len);
+            if (!r)
+                r = check_geographic(desc, out, err, err_len);
+            if (r)
+                lf_heightmap_free(out);
+            return r;
+        }
+        if (has_extension(desc->path))
+            return lf_gdal_read_dem(desc->path, desc->cell_m > 0 ? desc->cell_m : 1.0, GRID_MIN,
+                                    GRID_MAX, desc->reproject, out, err, err_len);
+        return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                       "%s: unknown terrain file type (no extension)", desc->path);
+#else
         if (has_ext(desc->path, ".png"))
             return load_png(desc, out, err, err_len);
         if (has_ext(desc->path, ".asc"))
             return load_asc(desc->path, out, err, err_len);
-#ifdef LF_HAVE_GDAL
-        if (has_extension(desc->path))
-            return lf_gdal_read_dem(desc->path, desc->cell_m > 0 ? desc->cell_m : 1.0, GRID_MIN,
-                                    GRID_MAX, out, err, err_len);
-        return lf_fail(err, err_len, LF_ERROR_FORMAT,
-                       "%s: unknown terrain file type (no extension)", desc->path);
-#else
         if (has_ext(desc->path, ".tif") || has_ext(desc->path, ".tiff"))
             return lf_fail(err, err_len, LF_ERROR_FORMAT,
                            "%s: GeoTIFF needs a build with GDAL (meson -Dgdal=enabled)",

@@ -61,10 +61,12 @@ if gdal_dep.found()
   test('geotiff', geotiff_exe, args : [meson.project_source_root() / 'assets' / 'st_helens_30m.png'],
     suite : 'unit')
   test('geotiff_cli', find_program('test_geotiff_cli.sh'), args : [lavaflow_exe, geotiff_exe],
-    suite : 'gpu', timeout : 300)
+    suite : ['gpu', 'san'], timeout : 300)
 endif
 test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
-test('ensemble', find_program('test_ensemble.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+# suite 'san' also: tools/test.sh runs it in build-san (ASan + UBSan), as the
+# unit suite (which holds io and bad_input), for the ensemble's merge and resume.
+test('ensemble', find_program('test_ensemble.sh'), args : [lavaflow_exe], suite : ['gpu', 'san'], timeout : 300)
 # tools/slurm/ on a one-node Slurm cluster that the test starts and stops
 # (root, and the Debian packages slurm-wlm and munge, which tools/setup.sh
 # installs; without them the test fails and says why).

@@ -60,9 +60,9 @@ check "temperature_20.tif holds temperature_20.asc's values" "'$GT' --same-value
 # .prj beside every .asc of a DEM with a CRS: ESRI WKT that GDAL reads back
 # as the DEM's CRS (gdalinfo on the .asc); an .asc DEM with its .prj carries
 # that CRS into GeoTIFF outputs
-n_asc=$(ls "$T"/asc/*.asc | wc -l)
+n_asc=$(ls "$T/asc/"*.asc | wc -l)
 n_prj=0
-for a in "$T"/asc/*.asc; do [ -s "${a%.asc}.prj" ] && n_prj=$((n_prj + 1)); done
+for a in "$T/asc/"*.asc; do [ -s "${a%.asc}.prj" ] && n_prj=$((n_prj + 1)); done
 check ".prj beside each of the $n_asc .asc grids ($n_prj)" '[ "$n_asc" -gt 0 ] && [ "$n_prj" = "$n_asc" ]'
 check ".prj: ESRI WKT (PROJCS, GEOGCS)" 'grep -q "^PROJCS\[.*GEOGCS\[" "$T/asc/thickness_20.prj"'
 check "gdalinfo reads thickness_20.asc with the DEM's CRS (UTM zone 10N, WGS 84)" \

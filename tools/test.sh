@@ -2,9 +2,10 @@
 # The test command: set up, build, run every test suite (unit, gpu,
 # validation) on the available Vulkan device (lavapipe on CI) with the
 # validation layers on; then build ./build-san (clang, AddressSanitizer +
-# UndefinedBehaviorSanitizer, libFuzzer) and run the 'unit' suite and the
-# bounded fuzz runs (suite 'fuzz', LAVAFLOW_FUZZ_SECONDS each, default 20)
-# there. Prints "N passed, N failed, N skipped" over both builds.
+# UndefinedBehaviorSanitizer, libFuzzer) and run the 'unit' suite (io and
+# bad_input among it), the 'san' suite (the ensemble and GeoTIFF CLI tests)
+# and the bounded fuzz runs (suite 'fuzz', LAVAFLOW_FUZZ_SECONDS each,
+# default 20) there. Prints "N passed, N failed, N skipped" over both builds.
 #   tools/test.sh [MESON TEST ARGS]   the arguments go to the ./build run only
 #   LAVAFLOW_SANITIZE=0               skips the build-san part
 set -uo pipefail
@@ -52,11 +53,12 @@ if [ "${LAVAFLOW_SANITIZE:-1}" != 0 ]; then
         export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1}"
         export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
         t0=$(date +%s)
-        meson test -C build-san --no-rebuild --print-errorlogs --num-processes 2 --suite unit --suite fuzz \
+        meson test -C build-san --no-rebuild --print-errorlogs --num-processes 2 --timeout-multiplier 3 \
+            --suite unit --suite fuzz --suite san \
             | tee build-san/test-summary.txt
         [ "${PIPESTATUS[0]}" -eq 0 ] || rc_all=1
         grep -h '^fuzz_[a-z]*: .* inputs run' build-san/meson-logs/testlog.txt
-        echo "build-san: unit and fuzz suites ran in $(($(date +%s) - t0)) s"
+        echo "build-san: unit, san and fuzz suites ran in $(($(date +%s) - t0)) s"
         before=$ok
         tally build-san/test-summary.txt
         [ $((ok - before)) -eq 0 ] && { echo "build-san: no test ran"; fail=$((fail + 1)); rc_all=1; }

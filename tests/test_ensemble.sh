@@ -124,10 +124,16 @@ check "--merge exits 0 and rebuilds the same maps" \
 # an all-zero map of the same grid draws no map pixel (the ramp's colours
 # have red above green; the terrain and sky never do), both draw the legend
 awk 'NR <= 6 { print; next } { for (i = 1; i <= NF; i++) $i = 0; print }' "$T/A/probability.asc" >"$T/zero.asc"
+# In the sanitizer build (tools/test.sh) render-map's exit reports 112 bytes
+# that lavapipe (an unloaded module, not lavaflow's code) leaves allocated:
+# leak checks off for these two runs only; ASan's other checks stay on.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 timeout -s KILL 60 "$LAVAFLOW" render-map "$S" --map "$T/A/probability.asc" --out "$T/map/p.png" --size 320x240 --camera -90,89.9 --quiet
 rc1=$?
 timeout -s KILL 60 "$LAVAFLOW" render-map "$S" --map "$T/zero.asc" --out "$T/map/z.png" --size 320x240 --camera -90,89.9 --quiet
 rc2=$?
+export ASAN_OPTIONS="${ASAN_OPTIONS%:detect_leaks=0}"
+[ -n "$ASAN_OPTIONS" ] && [ "$ASAN_OPTIONS" != detect_leaks=0 ] || unset ASAN_OPTIONS
 check "render-map draws both maps (rc $rc1, $rc2)" '[ $rc1 = 0 ] && [ $rc2 = 0 ] && [ -s "$T/map/p.png" ] && [ -s "$T/map/z.png" ]'
 python3 - "$T/map/p.png" "$T/map/z.png" "$T/A/probability.asc" <<'EOF' || fail=1
 import struct, sys, zlib

@@ -16,6 +16,12 @@
 #    pixels where cells are above 0, none for an all-zero map, the legend);
 #  - --merge rebuilds the same maps; a resumed DIR made with another seed is
 #    refused with one line; bad ensemble keys are refused before any run;
+#  - --members 4 over 20 complete members merges members 0 to 3 only, and so
+#    does a later --merge (DIR/ensemble.txt), unless given --members 20;
+#  - resumed with another end_s or threshold_m, every member is recomputed
+#    (its scene.hash differs), with one line, giving a fresh ensemble's maps;
+#  - a DEM with a CRS (a UTM GeoTIFF) and grid_format = tif: the maps carry
+#    its CRS (the merge once freed it twice);
 #  - a single `lavaflow run` with hazard outputs writes arrival_s, whose
 #    cells with a time are those of inundated = 1 and of max_thickness_m above
 #    the threshold, at sample times;
@@ -118,10 +124,16 @@ check "--merge exits 0 and rebuilds the same maps" \
 # an all-zero map of the same grid draws no map pixel (the ramp's colours
 # have red above green; the terrain and sky never do), both draw the legend
 awk 'NR <= 6 { print; next } { for (i = 1; i <= NF; i++) $i = 0; print }' "$T/A/probability.asc" >"$T/zero.asc"
+# In the sanitizer build (tools/test.sh) render-map's exit reports 112 bytes
+# that lavapipe (an unloaded module, not lavaflow's code) leaves allocated:
+# leak checks off for these two runs only; ASan's other checks stay on.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 timeout -s KILL 60 "$LAVAFLOW" render-map "$S" --map "$T/A/probability.asc" --out "$T/map/p.png" --size 320x240 --camera -90,89.9 --quiet
 rc1=$?
 timeout -s KILL 60 "$LAVAFLOW" render-map "$S" --map "$T/zero.asc" --out "$T/map/z.png" --size 320x240 --camera -90,89.9 --quiet
 rc2=$?
+export ASAN_OPTIONS="${ASAN_OPTIONS%:detect_leaks=0}"
+[ -n "$ASAN_OPTIONS" ] && [ "$ASAN_OPTIONS" != detect_leaks=0 ] || unset ASAN_OPTIONS
 check "render-map draws both maps (rc $rc1, $rc2)" '[ $rc1 = 0 ] && [ $rc2 = 0 ] && [ -s "$T/map/p.png" ] && [ -s "$T/map/z.png" ]'
 python3 - "$T/map/p.png" "$T/map/z.png" "$T/A/probability.asc" <<'EOF' || fail=1
 import struct, sys, zlib
@@ -164,6 +176,37 @@ print('%s: render-map: %d map pixels over %d cells above 0, %d for the all-zero 
       % ('ok' if ok else 'FAILED', mp, cells, mz, lp, lz))
 sys.exit(0 if ok else 1)
 EOF
+
+# --members 4 over A's 20 complete members: the merge takes members 0 to 3
+# only (it once took every complete folder), recounted here from their
+# rasters; --merge A then merges the 4 that A/ensemble.txt records, and
+# --merge A --members 20 gives back the 20-member maps
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --members 4 2>"$T/A4.err"
+rc=$?
+check "--members 4 over 20 complete members: exit 0, merged 4 (rc $rc)" \
+    '[ $rc = 0 ] && grep -q "merged 4 members into" "$T/A4.err" && [ "$(cat "$T/A/ensemble.txt")" = "members 4" ]'
+check "--members 4: members.csv holds members 0 to 3" \
+    '[ "$(tail -n +2 "$T/A/members.csv" | cut -d, -f1 | tr "\n" " ")" = "0 1 2 3 " ]'
+python3 - "$T/A" 4 <<'EOF' || fail=1
+import sys
+d, n = sys.argv[1], int(sys.argv[2])
+grid = lambda p: [l.split() for l in open(p).read().splitlines()[6:]]
+prob = grid(d + '/probability.asc')
+inund = [grid('%s/members/%04d/inundated.asc' % (d, k)) for k in range(n)]
+bad = sum(prob[j][i] != '%.6g' % (sum(g[j][i] == '1' for g in inund) / n)
+          for j in range(len(prob)) for i in range(len(prob[0])))
+print('%s: --members %d: probability = inundating members 0 to %d / %d, %d cells differ'
+      % ('ok' if bad == 0 else 'FAILED', n, n - 1, n, bad))
+sys.exit(bad != 0)
+EOF
+timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" 2>"$T/A4m.err"
+rc=$?
+check "--merge after --members 4: the 4 members that ensemble.txt records (rc $rc)" \
+    '[ $rc = 0 ] && grep -q "merged 4 members into" "$T/A4m.err" && [ "$(tail -n +2 "$T/A/members.csv" | wc -l)" = 4 ]'
+timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" --members 20 --quiet
+rc=$?
+check "--merge --members 20: the 20-member maps again, byte for byte (rc $rc)" \
+    '[ $rc = 0 ] && cmp -s "$T/p.asc" "$T/A/probability.asc" && cmp -s "$T/a.asc" "$T/A/arrival_p50.asc"'
 
 # B: SIGTERM once five members are complete, then resumed
 timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/B" 2>"$T/B1.err" &
@@ -215,6 +258,30 @@ for k in 0000 0001 0002 0003 0004 0005 0006; do
 done
 check "--concurrent 3: the 7 members' rasters byte-identical to one member at a time ($same of 21 files)" \
     '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-8) <(cut -d, -f1-8 "$T/K/members.csv")'
+
+# Resumed with another end_s: every member of K was computed with another
+# scene (scene.hash), so all 7 are recomputed, with one line saying so, and
+# the maps are those of a fresh ensemble with the new end_s (not K's old ones)
+cp "$T/K/probability.asc" "$T/K_old.asc"
+E60="--members 7 --set run.end_s=60 --set run.output_times_s=60"
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/K" $E60 2>"$T/K60.err"
+rc=$?
+check "resumed with another end_s: exit 0, one line naming the 7 stale members (rc $rc)" \
+    '[ $rc = 0 ] && [ "$(grep -c "computed with another scene" "$T/K60.err")" = 1 ] && grep -q "^lavaflow: 7 members in .* (members 0, 1, 2, 3, 4, 5, 6): recomputing$" "$T/K60.err"'
+check "resumed with another end_s: all 7 members run again (none resumed)" \
+    'grep -q "members 7/7 done (0 resumed)" "$T/K60.err"'
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/F" $E60 --quiet 2>"$T/F.err"
+rc=$?
+check "resumed with another end_s: the maps of a fresh ensemble with it, not the old ones (rc $rc)" \
+    '[ $rc = 0 ] && cmp -s "$T/F/probability.asc" "$T/K/probability.asc" && cmp -s "$T/F/arrival_p50.asc" "$T/K/arrival_p50.asc" && ! cmp -s "$T/K_old.asc" "$T/K/probability.asc"'
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/K" $E60 --set hazard.threshold_m=0.2 --quiet 2>"$T/K02.err"
+rc=$?
+check "resumed with another threshold_m: the 7 members recomputed (rc $rc)" \
+    '[ $rc = 0 ] && grep -q "^lavaflow: 7 members in .*: recomputing$" "$T/K02.err"'
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/K" $E60 --set hazard.threshold_m=0.2 2>"$T/K02b.err"
+rc=$?
+check "resumed with the same scene: nothing recomputed, nothing run (rc $rc)" \
+    '[ $rc = 0 ] && ! grep -q "recomputing\|members [0-9]*/7 done" "$T/K02b.err" && grep -q "merged 7 members" "$T/K02b.err"'
 
 # refusals: one line, exit 1
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --seed 8 2>"$T/seed.err"
@@ -278,6 +345,18 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     rc=$?
     check "grid_format = tif: --merge reads the .tif members back, the same map (rc $rc)" \
         '[ $rc = 0 ] && cmp -s "$T/G.tif" "$T/G/probability.tif"'
+    # the channel as a GeoTIFF in WGS 84 / UTM 10N (GDAL's own writer): the maps
+    # carry its CRS and corner (the merge once freed the CRS twice and aborted)
+    gdal_translate -q -a_srs EPSG:32610 -a_ullr 560000 5120100 560040 5120000 "$T/channel.asc" "$T/channel_utm.tif"
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/U" $G --members 2 --set "terrain.source=$T/channel_utm.tif" 2>"$T/U.err"
+    rc=$?
+    check "a DEM with a CRS and grid_format = tif: exit 0, nothing on stderr (rc $rc)" \
+        '[ $rc = 0 ] && [ ! -s "$T/U.err" ] && [ -f "$T/U/probability.tif" ]'
+    check "a DEM with a CRS: the maps carry its CRS and corner (gdalinfo)" \
+        'gdalinfo "$T/U/probability.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/arrival_p50.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/probability.tif" | grep -q "Origin = (560000.0*,5120100.0*)"'
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/U" --quiet 2>"$T/U2.err"
+    rc=$?
+    check "a DEM with a CRS: --merge of its .tif members exits 0 (rc $rc)" '[ $rc = 0 ] && [ ! -s "$T/U2.err" ]'
 else
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" $G 2>"$T/G.err"
     rc=$?

@@ -314,7 +314,7 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
     if ((r = lf_sim_setup_params(sim)))
         goto fail;
     sim->scene_hash = lf_scene_hash(&sim->scene, LF_SCENE_HASH_SIMULATION);
-    sim->terrain_hash = lf_sim_terrain_hash(&sim->terrain);
+    sim->terrain_hash = lf_heightmap_hash(&sim->terrain);
     sim->n_step = lf_sim_build_step(&sim->params, sim->step);
     sim->narrow_barriers = !desc->full_barriers;
     sim->profile = desc->profile && ctx->timestamps;

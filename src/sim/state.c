@@ -40,14 +40,6 @@ static VkDeviceSize saved_bytes(const lf_sim *sim, int b, uint32_t count_all)
     return part < full ? part : full;
 }
 
-uint64_t lf_sim_terrain_hash(const lf_heightmap *t)
-{
-    uint64_t h = lf_fnv1a(LF_FNV_OFFSET, &t->nx, sizeof t->nx);
-    h = lf_fnv1a(h, &t->ny, sizeof t->ny);
-    h = lf_fnv1a(h, &t->cell_m, sizeof t->cell_m);
-    return lf_fnv1a(h, t->z, (size_t)t->nx * (size_t)t->ny * sizeof(float));
-}
-
 static void put_host(lf_sim *sim, lf_state_writer *w)
 {
     lf_state_section_begin(w, LF_STATE_SECTION_HOST);

@@ -23,6 +23,10 @@ foreach s : render_shaders
   stages += [['render' / s, 'render_' + s.replace('.', '_')]]
 endforeach
 
+# The glslang command of every stage; tests/meson.build compiles its
+# test-only passes with it too: [glslang_cmd, '--vn', NAME, ...].
+glslang_cmd = [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet', '-DLF_WG=' + get_option('workgroup_size'),
+               '-I' + meson.current_source_dir() / 'common']
 shader_headers = []
 foreach st : stages
   n = st[1]
@@ -30,9 +34,7 @@ foreach st : stages
     input : st[0],
     output : n + '.spv.h',
     depfile : n + '.spv.h.d',
-    command : [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet', '-DLF_WG=' + get_option('workgroup_size'),
-               '-I' + meson.current_source_dir() / 'common',
-               '--vn', 'lf_spv_' + n, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
+    command : glslang_cmd + ['--vn', 'lf_spv_' + n, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
 endforeach
 
 # One header including every pass's SPIR-V, for the table in src/sim/passes.c.

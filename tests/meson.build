@@ -115,9 +115,22 @@ test('look', executable('test_look', 'test_look.c', dependencies : lavaflow_dep)
 test('crust_render', executable('test_crust_render', 'test_crust_render.c', dependencies : lavaflow_internal_dep), suite : 'gpu',
      env : test_env, timeout : 300)
 test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
-# The pass table's read/write lists against the shaders' source.
-test('passes', executable('test_passes', 'test_passes.c', dependencies : lavaflow_internal_dep),
-  args : [meson.project_source_root()], suite : 'unit')
+# The pass table's read/write lists against the SPIR-V the library embeds
+# (tests/spirv_access.c reflects it), and every shader of shaders/sim/ has a row.
+# The guard's own test pass, compiled as the simulation's are.
+helper_write_spv = custom_target('spv_test_helper_write', input : 'data/helper_write.comp',
+  output : 'helper_write.spv.h', depfile : 'helper_write.spv.h.d',
+  command : glslang_cmd + ['--vn', 'lf_spv_test_helper_write', '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
+passes_exe = executable('test_passes', 'test_passes.c', 'spirv_access.c', helper_write_spv,
+  dependencies : lavaflow_internal_dep)
+test('passes', passes_exe, args : [meson.project_source_root()], suite : 'unit')
+# The guard fed wrong rows must fail: the table with thickness's write of the
+# thickness iterate dropped, and the test pass (which writes aux in a helper
+# function) against a row without aux.
+test('passes_planted_row', passes_exe, args : [meson.project_source_root(), '--plant-missing-write', 'thickness:AUX'],
+  suite : 'unit', should_fail : true)
+test('passes_helper_write', passes_exe, args : [meson.project_source_root(), '--helper-write-row'],
+  suite : 'unit', should_fail : true)
 # docs/FORMATS.md's key tables against the scene key table; `ninja -C build
 # formats-keys` rewrites them from it.
 scene_keys_exe = executable('scene_keys', 'scene_keys.c', dependencies : lavaflow_internal_dep)

@@ -10,6 +10,11 @@ add_project_arguments(cc.get_supported_arguments([
   '-Werror=incompatible-pointer-types', '-Wno-unused-parameter', '-Wno-missing-field-initializers',
   '-D_POSIX_C_SOURCE=200809L', '-D_DEFAULT_SOURCE']), language : 'c')
 add_project_arguments('-DLF_WG=' + get_option('workgroup_size'), language : 'c')
+# Every target here (the library, its reference, the tools and tests) builds
+# with -Werror on warning_level 2: a warning is a defect to fix, not to read
+# past (a test's `return TEST_SUMMARY();` left out is one). Per target rather
+# than the werror option, so that a build directory set up before holds it too.
+werror_args = ['-Werror']
 
 m_dep = cc.find_library('m')
 dl_dep = cc.find_library('dl', required : false)
@@ -65,7 +70,7 @@ endif
 
 lf_core = static_library('lavaflow', lf_sources, shader_headers,
   include_directories : [inc, stb_inc],
-  c_args : ['-DVK_NO_PROTOTYPES', '-fvisibility=hidden'] + lf_c_args,
+  c_args : werror_args + ['-DVK_NO_PROTOTYPES', '-fvisibility=hidden'] + lf_c_args,
   dependencies : [vulkan_headers, m_dep, dl_dep, thread_dep, gdal_dep])
 
 # What a host links: the library and include/lavaflow/lavaflow.h, nothing of src/.
@@ -84,7 +89,7 @@ lavaflow_internal_dep = declare_dependency(link_with : lf_core,
 # The CPU reference of the passes, for tests and the bench only: it is not
 # part of the shipped library.
 lf_ref = static_library('lf_ref', 'src/ref/ref.c', 'src/ref/ref_implicit.c', shader_headers,
-  include_directories : [inc])
+  include_directories : [inc], c_args : werror_args)
 lavaflow_ref_dep = declare_dependency(link_with : lf_ref, dependencies : lavaflow_internal_dep)
 
 subdir('tools')

@@ -1,28 +1,40 @@
 test_env = ['LAVAFLOW_VALIDATION=1']
+# A test's main must return TEST_SUMMARY() (tests/testutil.h): with -Werror a
+# main that calls it and drops the result does not compile. Checked here, with
+# the right form as the control, so the guard itself cannot quietly go.
+summary_ok = '#include "testutil.h"\nint main(void) { REQUIRE(1); return TEST_SUMMARY(); }\n'
+summary_dropped = '#include "testutil.h"\nint main(void) { REQUIRE(1); TEST_SUMMARY(); return 0; }\n'
+summary_args = werror_args + ['-Wall', '-Wextra', '-D_POSIX_C_SOURCE=200809L', '-D_DEFAULT_SOURCE']
+if not cc.compiles(summary_ok, args : summary_args, include_directories : include_directories('.'),
+                   name : 'return TEST_SUMMARY()') or \
+   cc.compiles(summary_dropped, args : summary_args, include_directories : include_directories('.'),
+               name : 'TEST_SUMMARY() dropped (must not compile)')
+  error('tests/testutil.h: a main that drops TEST_SUMMARY()\'s result must fail to compile, and one that returns it must compile')
+endif
 # Build-time check: the public header compiles alone, with the public
 # dependency's include path (no src/) and strict warnings.
 static_library('lf_public_header', 'public_header.c', dependencies : lavaflow_dep,
   c_args : cc.get_supported_arguments(['-Werror', '-Wall', '-Wextra', '-Wpedantic', '-Wstrict-prototypes']))
-test('kernels', executable('test_kernels', 'test_kernels.c', dependencies : lavaflow_internal_dep), suite : 'unit', timeout : 300)
+test('kernels', executable('test_kernels', 'test_kernels.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'unit', timeout : 300)
 # The renderer's black-body table and crust fraction (shaders/common/lf_colour.h)
 # against Planck's law integrated over the CIE 1931 colour-matching functions.
-test('colour', executable('test_colour', 'test_colour.c', dependencies : lavaflow_internal_dep), suite : 'unit')
+test('colour', executable('test_colour', 'test_colour.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'unit')
 # The crust's flow map (shaders/common/lf_crust.h): a plate pattern carried by a
 # uniform flow moves by u dt (its cross-correlation peak), and not at all without one.
-test('crust', executable('test_crust', 'test_crust.c', dependencies : lavaflow_internal_dep), suite : 'unit')
+test('crust', executable('test_crust', 'test_crust.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'unit')
 # One check per simulation pass against the CPU reference (check_passes
 # --list names them; --test-args='--filter NAME' runs one).
-test('gpu_passes', executable('check_passes', 'check_passes.c', dependencies : lavaflow_ref_dep),
+test('gpu_passes', executable('check_passes', 'check_passes.c', c_args : werror_args, dependencies : lavaflow_ref_dep),
   suite : 'gpu', env : test_env, timeout : 300)
-test('io', executable('test_io', 'test_io.c', dependencies : lavaflow_internal_dep), suite : 'unit')
+test('io', executable('test_io', 'test_io.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'unit')
 # No tracked file refers to a path outside the repository (needs git and .git).
 test('self_contained', find_program('test_self_contained.sh'), args : [meson.project_source_root()], suite : 'unit', timeout : 120)
 test('doc_tables', find_program('test_doc_tables.sh'), args : [meson.project_source_root()], suite : 'unit')
 # The finite-volume lubrication reference of the validation suite's slope case
 # against Huppert's flat-ground law, its ledger and its own grid convergence.
-test('ref_film', executable('test_ref_film', 'test_ref_film.c', 'ref_film.c', dependencies : m_dep), suite : 'unit', timeout : 120)
-test('implicit_ref', executable('test_implicit_ref', 'test_implicit_ref.c', dependencies : lavaflow_ref_dep), suite : 'unit', timeout : 120)
-validation_exe = executable('test_validation', 'test_validation.c', 'ref_film.c', dependencies : lavaflow_dep)
+test('ref_film', executable('test_ref_film', 'test_ref_film.c', 'ref_film.c', c_args : werror_args, dependencies : m_dep), suite : 'unit', timeout : 120)
+test('implicit_ref', executable('test_implicit_ref', 'test_implicit_ref.c', c_args : werror_args, dependencies : lavaflow_ref_dep), suite : 'unit', timeout : 120)
+validation_exe = executable('test_validation', 'test_validation.c', 'ref_film.c', c_args : werror_args, dependencies : lavaflow_dep)
 foreach c : ['sheet', 'flux', 'volume', 'planar']
   foreach m : ['local', 'green']
     test('validation_' + c + '_' + m, validation_exe, args : [c, m], suite : 'validation', env : test_env, timeout : 900)
@@ -64,7 +76,7 @@ test('bench', find_program('test_bench.sh'), args : [bench_exe], suite : 'gpu', 
 # GeoTIFF in and out through GDAL: the writer and loader against GDAL's own
 # API, then a GeoTIFF DEM through the CLI with run.grid_format = tif.
 if gdal_dep.found()
-  geotiff_exe = executable('test_geotiff', 'test_geotiff.c', dependencies : lavaflow_internal_dep)
+  geotiff_exe = executable('test_geotiff', 'test_geotiff.c', c_args : werror_args, dependencies : lavaflow_internal_dep)
   test('geotiff', geotiff_exe, args : [meson.project_source_root() / 'assets' / 'st_helens_30m.png'],
     suite : 'unit')
   test('geotiff_cli', find_program('test_geotiff_cli.sh'), args : [lavaflow_exe, geotiff_exe],
@@ -80,21 +92,21 @@ test('ensemble', find_program('test_ensemble.sh'), args : [lavaflow_exe], suite 
 test('slurm', find_program('test_slurm.sh'), args : [lavaflow_exe, meson.project_source_root() / 'tools' / 'slurm'],
   suite : 'slurm', timeout : 300)
 subdir('fuzz')
-api_exe = executable('test_api', 'test_api.c', dependencies : lavaflow_dep)
+api_exe = executable('test_api', 'test_api.c', c_args : werror_args, dependencies : lavaflow_dep)
 test('api', api_exe, suite : 'unit')
 test('api_gpu', api_exe, args : ['--gpu'], suite : 'gpu', env : test_env, timeout : 300)
 test('bad_input', find_program('test_bad_input.sh'), args : [lavaflow_exe, mkpng_exe], suite : 'unit', timeout : 300)
-thermal_exe = executable('test_thermal', 'test_thermal.c', dependencies : lavaflow_dep)
+thermal_exe = executable('test_thermal', 'test_thermal.c', c_args : werror_args, dependencies : lavaflow_dep)
 foreach c : ['slab', 'cooling', 'pit', 'divert']
   test('thermal_' + c, thermal_exe, args : [c], suite : 'thermal', env : test_env, timeout : 900)
 endforeach
-stability_exe = executable('test_stability', 'test_stability.c', dependencies : lavaflow_ref_dep)
+stability_exe = executable('test_stability', 'test_stability.c', c_args : werror_args, dependencies : lavaflow_ref_dep)
 foreach m : ['local', 'green', 'green_series', 'explicit', 'local_implicit']
   foreach e : ['isothermal', 'thermal', 'solidify']
     test('stability_' + m + '_' + e, stability_exe, args : [m, e], suite : 'stability', env : test_env, timeout : 600)
   endforeach
 endforeach
-test('effects', executable('test_effects', 'test_effects.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('effects', executable('test_effects', 'test_effects.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The drop-in path as a game uses it: its own device and render loop; checks
 # its frame against the thickness grid and the validation layers.
 test('example_host', example_host_exe, args : ['--frames', '40'], suite : 'gpu', env : test_env, timeout : 300)
@@ -106,15 +118,15 @@ test('example_host_no_glow', example_host_exe, args : ['--frames', '40', '--look
 if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif
-test('render', executable('test_render', 'test_render.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('render', executable('test_render', 'test_render.c', c_args : werror_args, dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The lava's edge against the bilinear coverage contour, cooled rock against the
 # terrain before the flow.
-test('look', executable('test_look', 'test_look.c', dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('look', executable('test_look', 'test_look.c', c_args : werror_args, dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The crust moves with the flow in a rendered frame: a uniform sheet's two frames,
 # 0.8 s apart, correlate best at u dt; without flow they are identical.
-test('crust_render', executable('test_crust_render', 'test_crust_render.c', dependencies : lavaflow_internal_dep), suite : 'gpu',
+test('crust_render', executable('test_crust_render', 'test_crust_render.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu',
      env : test_env, timeout : 300)
-test('frame', executable('test_frame', 'test_frame.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('frame', executable('test_frame', 'test_frame.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The pass table's read/write lists against the SPIR-V the library embeds
 # (tests/spirv_access.c reflects it), and every shader of shaders/sim/ has a row.
 # The guard's own test pass, compiled as the simulation's are.
@@ -122,7 +134,7 @@ helper_write_spv = custom_target('spv_test_helper_write', input : 'data/helper_w
   output : 'helper_write.spv.h', depfile : 'helper_write.spv.h.d',
   command : glslang_cmd + ['--vn', 'lf_spv_test_helper_write', '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
 passes_exe = executable('test_passes', 'test_passes.c', 'spirv_access.c', helper_write_spv,
-  dependencies : lavaflow_internal_dep)
+  c_args : werror_args, dependencies : lavaflow_internal_dep)
 test('passes', passes_exe, args : [meson.project_source_root()], suite : 'unit')
 # The guard fed wrong rows must fail: the table with thickness's write of the
 # thickness iterate dropped, and the test pass (which writes aux in a helper
@@ -133,7 +145,7 @@ test('passes_helper_write', passes_exe, args : [meson.project_source_root(), '--
   suite : 'unit', should_fail : true)
 # docs/FORMATS.md's key tables against the scene key table; `ninja -C build
 # formats-keys` rewrites them from it.
-scene_keys_exe = executable('scene_keys', 'scene_keys.c', dependencies : lavaflow_internal_dep)
+scene_keys_exe = executable('scene_keys', 'scene_keys.c', c_args : werror_args, dependencies : lavaflow_internal_dep)
 formats_md = meson.project_source_root() / 'docs' / 'FORMATS.md'
 test('formats_keys', scene_keys_exe, args : ['--check', formats_md], suite : 'unit')
 run_target('formats-keys', command : [scene_keys_exe, '--write', formats_md])

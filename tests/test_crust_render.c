@@ -146,6 +146,7 @@ int main(void)
     free(lb);
     lf_renderer_destroy(&r);
     run_end(&R);
+    REQUIRE(lf_context_validation_messages(ctx) == 0);
     lf_context_destroy(&ctx);
     return TEST_SUMMARY();
 }

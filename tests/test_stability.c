@@ -931,6 +931,16 @@ int main(int argc, char **argv)
     for (int k = 0; k < 3; k++)
         if (argc > 2 && !strcmp(argv[2], effect_names[k]))
             effect = k;
+    /* every CASE named must exist: a misspelt one would run nothing and pass */
+    for (int a = 3; a < argc && mi >= 0 && effect >= 0; a++) {
+        bool known = !strcmp(argv[a], "limits");
+        for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++)
+            known |= !strcmp(argv[a], cases[k].name);
+        if (!known) {
+            fprintf(stderr, "test_stability: no case '%s'\n", argv[a]);
+            mi = -1;
+        }
+    }
     if (mi < 0 || effect < 0) {
         fprintf(stderr, "usage: test_stability local|green|green_series|explicit|local_implicit isothermal|thermal|solidify [CASE...]\n");
         return 2;

@@ -474,6 +474,12 @@ int main(int argc, char **argv)
     lf_velocity_model m = argc > 2 && strcmp(argv[2], "local") == 0 ? LF_VELOCITY_LOCAL : LF_VELOCITY_GREEN;
     if (argc > 3 && strcmp(argv[3], "implicit") == 0)
         integrator = LF_INTEGRATOR_IMPLICIT;
+    /* a misspelt model or integrator would run green or explicit and pass as the one named */
+    if (argc > 4 || (argc > 2 && strcmp(argv[2], "local") && strcmp(argv[2], "green")) ||
+        (argc > 3 && strcmp(argv[3], "implicit") && strcmp(argv[3], "explicit"))) {
+        fprintf(stderr, "usage: test_validation [CASE [local|green [explicit|implicit]]]\n");
+        return 2;
+    }
     lf_context *ctx = NULL;
     REQUIRE(lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx) == LF_SUCCESS);
     if (!ctx)

@@ -1,7 +1,8 @@
 /*
  * Minimal test macros shared by every test executable: each failed check
  * prints file:line, the expression and the values, and is counted;
- * TEST_SUMMARY() prints the tally and gives main's exit code.
+ * TEST_SUMMARY() prints the tally and gives main's exit code, which main
+ * must return (the compiler warns otherwise, and tests build with -Werror).
  * Exit code 77 (TEST_SKIP) tells meson the test was skipped.
  */
 #ifndef LF_TESTUTIL_H
@@ -65,9 +66,17 @@ static int lf_test_checks;
         }                                                                              \
     } while (0)
 
-#define TEST_SUMMARY()                                                                 \
-    (fprintf(stderr, "%d checks, %d failed\n", lf_test_checks, lf_test_failures),     \
-     lf_test_failures ? 1 : 0)
+/* The tally, and main's exit code: 1 if a check failed or none ran (a test
+ * that checked nothing has shown nothing), else 0. Its result must be used:
+ * `return TEST_SUMMARY();`. */
+__attribute__((warn_unused_result)) static inline int lf_test_summary(void)
+{
+    fprintf(stderr, "%d checks, %d failed\n", lf_test_checks, lf_test_failures);
+    if (lf_test_checks == 0)
+        fprintf(stderr, "FAILED: no check ran\n");
+    return lf_test_failures || lf_test_checks == 0 ? 1 : 0;
+}
+#define TEST_SUMMARY() lf_test_summary()
 
 /* The shift (sx, sy), within max_shift samples each way, at which b best
  * matches a shifted: argmax over s of the normalised correlation of a(p)

@@ -462,7 +462,8 @@ void lf_ref_imp_precondition(const lf_ref_imp *s, float *v)
 void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y)
 {
     size_t n2 = 2 * (size_t)(s->n ? s->n : 1);
-    double *x = malloc(n2 * sizeof *x), *yy = malloc(n2 * sizeof *yy);
+    /* calloc: with n = 0 nothing is read, but the compiler cannot see it */
+    double *x = calloc(n2, sizeof *x), *yy = malloc(n2 * sizeof *yy);
     if (x && yy && s->positions) {
         for (size_t i = 0; i < 2 * (size_t)s->n; i++)
             x[i] = u[i];

@@ -4,7 +4,7 @@
 # -Db_sanitize=address,undefined (tools/test.sh: build-san). Suite 'fuzz':
 # each target runs for LAVAFLOW_FUZZ_SECONDS (default 20) from its seeds.
 # The PNG writer for the seed corpus and tests/test_bad_input.sh: any bit depth.
-mkpng_exe = executable('mkpng', 'mkpng.c', include_directories : stb_inc)
+mkpng_exe = executable('mkpng', 'mkpng.c', include_directories : stb_inc, c_args : werror_args)
 
 if get_option('fuzz')
   if cc.get_id() != 'clang'
@@ -14,13 +14,13 @@ if get_option('fuzz')
   fuzz_io = static_library('lf_fuzz_io',
     files('../../src/util.c', '../../src/io/scene.c', '../../src/io/terrain.c', '../../src/io/state.c'),
     include_directories : [inc, stb_inc],
-    c_args : ['-fsanitize=fuzzer-no-link'])
+    c_args : werror_args + ['-fsanitize=fuzzer-no-link'])
   run_fuzz = find_program('run_fuzz.sh')
   foreach t : ['scene', 'png', 'asc', 'state']
     fuzz_exe = executable('fuzz_' + t, 'fuzz_' + t + '.c',
       link_with : fuzz_io,
       include_directories : [inc],
-      c_args : ['-fsanitize=fuzzer'],
+      c_args : werror_args + ['-fsanitize=fuzzer'],
       link_args : ['-fsanitize=fuzzer'],
       dependencies : [m_dep])
     fuzz_args = [fuzz_exe, meson.current_source_dir() / 'corpus' / t,

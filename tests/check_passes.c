@@ -670,8 +670,8 @@ static lf_ref_solve imp_cfg(const SimParams *prm)
 /* imp_iter, after imp_setup formed the coefficients and the
  * preconditioner: phase 0 at beta = 0 is p = r, v = M^-1 A r, with the
  * workgroups' partial sums of r^ . v; phase 1 at alpha = 0 is s = r,
- * t = M^-1 A r; for local and green. */
-static void check_imp_iter_model(const size_desc *s)
+ * t = M^-1 A r; for imp_model (its row runs it for local and green). */
+static void check_imp_iter(const size_desc *s)
 {
     fix F;
     if (!fix_open_implicit(&F, s))
@@ -729,21 +729,11 @@ static void check_imp_iter_model(const size_desc *s)
     fix_close(&F);
 }
 
-static void check_imp_iter(const size_desc *s)
-{
-    for (imp_model = LF_VELOCITY_LOCAL; imp_model <= LF_VELOCITY_GREEN; imp_model++) {
-        uint32_t seed = rng;
-        check_imp_iter_model(s);
-        rng = seed;
-    }
-    imp_model = LF_VELOCITY_LOCAL;
-}
-
 /* The whole solve (imp_begin, imp_setup, imp_norm, the iterations of
  * imp_iter and imp_scalar, imp_final) and step_end's decision, against
  * lf_ref_implicit_step at the same dt and tolerance: u', h', the
- * iterations, and the next step's dt. */
-static void check_imp_solve_model(const size_desc *s)
+ * iterations, and the next step's dt; for imp_model, as imp_iter. */
+static void check_imp_solve(const size_desc *s)
 {
     fix F;
     if (!fix_open_implicit(&F, s))
@@ -783,16 +773,6 @@ static void check_imp_solve_model(const size_desc *s)
     /* the next attempt's dt: min(max_dt, cfl l / |u'|, 2 dt), or after a refusal min(dt / 2, cfl l / |u'|) */
     REQUIRE_REL(gpu.imp_dt, conv ? fminf(F.prm.max_dt, fminf(info.dt_adv, 2 * dt)) : fminf(0.5f * dt, info.dt_adv), 1e-3);
     fix_close(&F);
-}
-
-static void check_imp_solve(const size_desc *s)
-{
-    for (imp_model = LF_VELOCITY_LOCAL; imp_model <= LF_VELOCITY_GREEN; imp_model++) {
-        uint32_t seed = rng;
-        check_imp_solve_model(s);
-        rng = seed;
-    }
-    imp_model = LF_VELOCITY_LOCAL;
 }
 
 /* An implicit attempt that runs out of its recorded iterations leaves no
@@ -1809,6 +1789,7 @@ typedef struct check {
     void (*fn)(const size_desc *s);
     const size_desc *sizes;
     int passes[8]; /* the pass ids it covers, END-terminated */
+    bool each_model; /* run once per implicit velocity model (imp_model: local, then green), from the same random state */
 } check;
 
 static const check checks[] = {
@@ -1834,9 +1815,9 @@ static const check checks[] = {
     { "hazard", check_hazard, texel_sizes, { P(HAZARD), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
     { "query", check_query, texel_sizes, { P(QUERY), END } },
-    { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END } },
+    { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END }, .each_model = true },
     { "imp_solve", check_imp_solve, particle_sizes,
-      { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END } },
+      { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END }, .each_model = true },
     { "imp_undo", check_imp_undo, particle_sizes, { END } },
 };
 #define NCHECKS ((int)(sizeof checks / sizeof checks[0]))
@@ -1849,6 +1830,21 @@ static void size_label(const check *c, const size_desc *s, char *buf, size_t n)
         snprintf(buf, n, "%ux%u:%u", s->nx, s->ny, s->n);
     else
         snprintf(buf, n, "%ux%u", s->nx, s->ny);
+}
+
+/* One check at one size: once, or once per implicit model. */
+static void run_check(const check *c, const size_desc *s)
+{
+    if (!c->each_model) {
+        c->fn(s);
+        return;
+    }
+    for (imp_model = LF_VELOCITY_LOCAL; imp_model <= LF_VELOCITY_GREEN; imp_model++) {
+        uint32_t seed = rng;
+        c->fn(s);
+        rng = seed;
+    }
+    imp_model = LF_VELOCITY_LOCAL;
 }
 
 static uint32_t hash_name(const char *s)
@@ -1935,7 +1931,7 @@ int main(int argc, char **argv)
             uint32_t v0 = lf_context_validation_messages(ctx);
             worst = 0;
             rng = seed ^ hash_name(checks[c].name) ^ (s->n * 2654435761u) ^ ((uint32_t)s->nx << 20);
-            checks[c].fn(s);
+            run_check(&checks[c], s);
             uint32_t vmsg = lf_context_validation_messages(ctx) - v0;
             if (vmsg)
                 fprintf(stderr, "check %s: %u validation messages\n", checks[c].name, vmsg);

@@ -22,29 +22,12 @@
  */
 #include <stdint.h>
 #include <string.h>
-#include "testsim.h"
+#include "render_test.h"
 
-#define W 320
-#define H 240
 #define THRESHOLD_M 0.01 /* the renderer's draw threshold (src/render/render.c) */
 #define FULL_M 0.03      /* the lava covers its texel fully from here (shaders/render/render_common.glsl) */
 
-/* As tests/test_render.c: lava colours are red-dominant, the terrain never is. */
-static bool is_lava(const uint8_t *p) { return p[0] > 60 && p[0] >= p[1] + 20 && p[0] >= p[2] + 50; }
-
 static double luminance(const uint8_t *p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
-
-static bool project(const float m[16], double x, double y, double z, double *px, double *py)
-{
-    double cx = m[0] * x + m[4] * y + m[8] * z + m[12];
-    double cy = m[1] * x + m[5] * y + m[9] * z + m[13];
-    double cw = m[3] * x + m[7] * y + m[11] * z + m[15];
-    if (cw <= 0)
-        return false;
-    *px = (cx / cw + 1) * 0.5 * W;
-    *py = (cy / cw + 1) * 0.5 * H;
-    return true;
-}
 
 /* A texel's lava coverage: 0 up to the draw threshold, 1 from FULL_M. */
 static double cover(float h) { return h <= THRESHOLD_M ? 0 : h >= FULL_M ? 1 : (h - THRESHOLD_M) / (FULL_M - THRESHOLD_M); }
@@ -88,43 +71,19 @@ static double contour_distance(const float *t, int nx, int ny, double cell, doub
     return best;
 }
 
-static void write_ppm(const char *name, const uint8_t *img)
-{
-    if (!getenv("LF_TEST_PPM"))
-        return;
-    char path[512];
-    snprintf(path, sizeof path, "%s/%s.ppm", getenv("LF_TEST_PPM"), name);
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return;
-    fprintf(f, "P6\n%d %d\n255\n", W, H);
-    for (int k = 0; k < W * H; k++)
-        fwrite(img + 4 * k, 1, 3, f);
-    fclose(f);
-}
-
 int main(void)
 {
-    lf_context *ctx = NULL;
-    lf_result res = lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx);
-    if (res == LF_ERROR_NO_DEVICE)
-        fprintf(stderr, "no Vulkan device (lavapipe: mesa-vulkan-drivers): a failure, not a skip\n");
-    REQUIRE(res == LF_SUCCESS);
-    if (res)
+    lf_context *ctx = render_test_context();
+    if (!ctx)
         return TEST_SUMMARY();
 
     static lf_scene sc;
-    char err[512];
     const char *ov[] = { "terrain.source=plane", "terrain.size_m=48 48", "terrain.cell_m=1", "terrain.slope_deg=6",
                          "terrain.downhill_azimuth_deg=45", "vent.x_m=16", "vent.y_m=16", "vent.radius_m=2.5",
                          "vent.rate_m3s=2", "vent.stop_s=15", "lava.viscosity_pas=1000", "effects.thermal=on",
                          "effects.solidify=on", "thermal.solidus_k=1405", "numerics.max_particles=6000" };
-    REQUIRE(lf_scene_load(&sc, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) == LF_SUCCESS);
-    REQUIRE(lf_scene_validate(&sc, "look", err, sizeof err) == LF_SUCCESS);
     lf_heightmap hm;
-    REQUIRE(lf_terrain_build(&sc.terrain, &hm, err, sizeof err) == LF_SUCCESS);
-    lf_sim *sim = NULL;
-    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS);
+    lf_sim *sim = render_test_sim(ctx, &sc, &hm, ov, (int)(sizeof ov / sizeof ov[0]), "look");
     lf_renderer *r = NULL;
     if (sim)
         REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = sim }, &r) == LF_SUCCESS);
@@ -269,10 +228,9 @@ int main(void)
             double px, py;
             if (!ok || !project(m, (i + 0.5) * cell, (j + 0.5) * cell, terr[j * nx + i], &px, &py))
                 continue;
-            int x = (int)floor(px), y = (int)floor(py);
-            if (x < 0 || y < 0 || x >= W || y >= H)
+            const uint8_t *a = pixel(img, px, py), *b = pixel(before, px, py);
+            if (!a)
                 continue;
-            const uint8_t *a = img + 4 * (y * W + x), *b = before + 4 * (y * W + x);
             n++;
             red += is_lava(a);
             lum_after += luminance(a);
@@ -298,9 +256,6 @@ int main(void)
     lf_renderer_destroy(&r);
     lf_sim_destroy(&sim);
     lf_heightmap_free(&hm);
-    uint32_t msgs = lf_context_validation_messages(ctx);
-    fprintf(stderr, "validation messages: %u\n", msgs);
-    REQUIRE(msgs == 0);
-    lf_context_destroy(&ctx);
+    render_test_end(&ctx);
     return TEST_SUMMARY();
 }

@@ -14,27 +14,10 @@
  */
 #include <stdint.h>
 #include <string.h>
-#include "testsim.h"
+#include "render_test.h"
 
-#define W 320
-#define H 240
-
-/* Lava colours are red-dominant; the terrain palette never has red above green. */
-static bool is_lava(const uint8_t *p) { return p[0] > 60 && p[0] >= p[1] + 20 && p[0] >= p[2] + 50; }
 /* Particle discs are saturated blue (the sky is paler, b = 204). */
 static bool is_particle(const uint8_t *p) { return p[2] >= 230 && p[0] < 160; }
-
-static bool project(const float m[16], double x, double y, double z, double *px, double *py)
-{
-    double cx = m[0] * x + m[4] * y + m[8] * z + m[12];
-    double cy = m[1] * x + m[5] * y + m[9] * z + m[13];
-    double cw = m[3] * x + m[7] * y + m[11] * z + m[15];
-    if (cw <= 0)
-        return false;
-    *px = (cx / cw + 1) * 0.5 * W;
-    *py = (cy / cw + 1) * 0.5 * H;
-    return true;
-}
 
 /* Marks pixels within radius of (px, py). */
 static void stamp(uint8_t *mask, double px, double py, double radius)
@@ -45,25 +28,6 @@ static void stamp(uint8_t *mask, double px, double py, double radius)
         for (int x = x0 < 0 ? 0 : x0; x <= x1 && x < W; x++)
             if ((x + 0.5 - px) * (x + 0.5 - px) + (y + 0.5 - py) * (y + 0.5 - py) <= radius * radius)
                 mask[y * W + x] = 1;
-}
-
-static const uint8_t *pixel(const uint8_t *img, double px, double py)
-{
-    int x = (int)floor(px), y = (int)floor(py);
-    if (x < 0 || y < 0 || x >= W || y >= H)
-        return NULL;
-    return img + 4 * ((size_t)y * W + x);
-}
-
-static void write_ppm(const char *path, const uint8_t *img)
-{
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return;
-    fprintf(f, "P6\n%d %d\n255\n", W, H);
-    for (int k = 0; k < W * H; k++)
-        fwrite(img + 4 * k, 1, 3, f);
-    fclose(f);
 }
 
 /* The lava check for one view: returns the number of misplaced pixels. */
@@ -124,11 +88,7 @@ static void check_lava(lf_renderer *r, const lf_camera *cam, lf_view view, const
     REQUIRE(inside > 50);
     REQUIRE(inside_ok == inside);
     REQUIRE(stray == 0);
-    if (getenv("LF_TEST_PPM")) {
-        char path[256];
-        snprintf(path, sizeof path, "%s/%s.ppm", getenv("LF_TEST_PPM"), name);
-        write_ppm(path, img);
-    }
+    write_ppm(name, img);
 }
 
 /* The documented overlay (docs/FORMATS.md, "render-map"): ramp ends, opacity;
@@ -148,15 +108,11 @@ static bool near_rgb(const uint8_t *p, const double want[3], double shade)
 static void check_overlay(lf_context *ctx)
 {
     static lf_scene sc;
-    char err[512];
     const char *ov[] = { "terrain.source=flat", "terrain.size_m=40 30", "terrain.cell_m=1", "vent.x_m=5", "vent.y_m=5",
                          "vent.rate_m3s=0" };
-    REQUIRE(lf_scene_load(&sc, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) == LF_SUCCESS);
     lf_heightmap hm;
-    REQUIRE(lf_terrain_build(&sc.terrain, &hm, err, sizeof err) == LF_SUCCESS);
-    lf_sim *sim = NULL;
+    lf_sim *sim = render_test_sim(ctx, &sc, &hm, ov, (int)(sizeof ov / sizeof ov[0]), NULL);
     lf_renderer *r = NULL;
-    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS);
     if (sim)
         REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = sim }, &r) == LF_SUCCESS);
     if (!r) {
@@ -228,12 +184,8 @@ static void check_overlay(lf_context *ctx)
 
 int main(void)
 {
-    lf_context *ctx = NULL;
-    lf_result res = lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx);
-    if (res == LF_ERROR_NO_DEVICE)
-        fprintf(stderr, "no Vulkan device (lavapipe: mesa-vulkan-drivers): a failure, not a skip\n");
-    REQUIRE(res == LF_SUCCESS);
-    if (res)
+    lf_context *ctx = render_test_context();
+    if (!ctx)
         return TEST_SUMMARY();
 
     REQUIRE(lf_renderer_create(NULL, NULL) == LF_ERROR_INVALID_ARGUMENT);
@@ -243,16 +195,11 @@ int main(void)
     /* an effusion on a gentle east-facing slope, off centre: the frame is not
      * symmetric, so a flipped or mirrored projection fails */
     static lf_scene sc;
-    char err[512];
     const char *ov[] = { "terrain.source=plane", "terrain.size_m=80 60", "terrain.cell_m=1", "terrain.slope_deg=3",
                          "vent.x_m=22", "vent.y_m=34", "vent.radius_m=3", "vent.rate_m3s=3",
                          "lava.viscosity_pas=1000", "numerics.max_particles=20000" };
-    REQUIRE(lf_scene_load(&sc, NULL, ov, (int)(sizeof ov / sizeof ov[0]), err, sizeof err) == LF_SUCCESS);
-    REQUIRE(lf_scene_validate(&sc, "render", err, sizeof err) == LF_SUCCESS);
     lf_heightmap hm;
-    REQUIRE(lf_terrain_build(&sc.terrain, &hm, err, sizeof err) == LF_SUCCESS);
-    lf_sim *sim = NULL;
-    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS);
+    lf_sim *sim = render_test_sim(ctx, &sc, &hm, ov, (int)(sizeof ov / sizeof ov[0]), "render");
     if (!sim) {
         lf_context_destroy(&ctx);
         return TEST_SUMMARY();
@@ -320,11 +267,7 @@ int main(void)
         REQUIRE(hit >= 0.8 * n);
         REQUIRE(stray == 0);
         free(p);
-        if (getenv("LF_TEST_PPM")) {
-            char path[256];
-            snprintf(path, sizeof path, "%s/particles.ppm", getenv("LF_TEST_PPM"));
-            write_ppm(path, img);
-        }
+        write_ppm("particles", img);
 
         /* the HUD: white glyph pixels and the dark box in the top-left corner, none outside it */
         REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .hud = "t = 40 s\nHUD test" }, W, H, img) ==
@@ -361,9 +304,6 @@ int main(void)
     free(terr);
     lf_sim_destroy(&sim);
     lf_heightmap_free(&hm);
-    uint32_t msgs = lf_context_validation_messages(ctx);
-    fprintf(stderr, "validation messages: %u\n", msgs);
-    REQUIRE(msgs == 0);
-    lf_context_destroy(&ctx);
+    render_test_end(&ctx);
     return TEST_SUMMARY();
 }

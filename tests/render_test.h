@@ -1,0 +1,91 @@
+/* Helpers shared by the built-in renderer's frame tests (test_render.c,
+ * test_look.c): the frame they render, the lava colour, projection through
+ * lf_camera_matrix, pixel look-up, frame dumps, and the context and scene
+ * set-up and teardown with the validation layers on. */
+#ifndef LF_RENDER_TEST_H
+#define LF_RENDER_TEST_H
+
+#include <stdint.h>
+#include "testsim.h"
+
+#define W 320
+#define H 240
+
+/* Lava colours are red-dominant; the terrain palette never has red above green. */
+static inline bool is_lava(const uint8_t *p) { return p[0] > 60 && p[0] >= p[1] + 20 && p[0] >= p[2] + 50; }
+
+/* World (x, y, z) to pixel (px, py) through the camera matrix m; false behind the camera. */
+static inline bool project(const float m[16], double x, double y, double z, double *px, double *py)
+{
+    double cx = m[0] * x + m[4] * y + m[8] * z + m[12];
+    double cy = m[1] * x + m[5] * y + m[9] * z + m[13];
+    double cw = m[3] * x + m[7] * y + m[11] * z + m[15];
+    if (cw <= 0)
+        return false;
+    *px = (cx / cw + 1) * 0.5 * W;
+    *py = (cy / cw + 1) * 0.5 * H;
+    return true;
+}
+
+/* The RGBA pixel holding (px, py), or NULL off the frame. */
+static inline const uint8_t *pixel(const uint8_t *img, double px, double py)
+{
+    int x = (int)floor(px), y = (int)floor(py);
+    if (x < 0 || y < 0 || x >= W || y >= H)
+        return NULL;
+    return img + 4 * ((size_t)y * W + x);
+}
+
+/* With LF_TEST_PPM=DIR set, writes the frame to DIR/NAME.ppm (to look at). */
+static inline void write_ppm(const char *name, const uint8_t *img)
+{
+    if (!getenv("LF_TEST_PPM"))
+        return;
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s.ppm", getenv("LF_TEST_PPM"), name);
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return;
+    fprintf(f, "P6\n%d %d\n255\n", W, H);
+    for (int k = 0; k < W * H; k++)
+        fwrite(img + 4 * k, 1, 3, f);
+    fclose(f);
+}
+
+/* A context with the validation layers on, or NULL after a failed check
+ * (no device is a failure, not a skip). */
+static inline lf_context *render_test_context(void)
+{
+    lf_context *ctx = NULL;
+    lf_result res = lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx);
+    if (res == LF_ERROR_NO_DEVICE)
+        fprintf(stderr, "no Vulkan device (lavapipe: mesa-vulkan-drivers): a failure, not a skip\n");
+    REQUIRE(res == LF_SUCCESS);
+    return res == LF_SUCCESS ? ctx : NULL;
+}
+
+/* The scene of the n --set overrides ov (validated as `name` unless NULL),
+ * its terrain in *hm, and a simulation of it (NULL after a failed check). */
+static inline lf_sim *render_test_sim(lf_context *ctx, lf_scene *sc, lf_heightmap *hm, const char *const *ov, int n,
+                                      const char *name)
+{
+    char err[512];
+    REQUIRE(lf_scene_load(sc, NULL, ov, n, err, sizeof err) == LF_SUCCESS);
+    if (name)
+        REQUIRE(lf_scene_validate(sc, name, err, sizeof err) == LF_SUCCESS);
+    REQUIRE(lf_terrain_build(&sc->terrain, hm, err, sizeof err) == LF_SUCCESS);
+    lf_sim *sim = NULL;
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = sc, .terrain = hm }, &sim) == LF_SUCCESS);
+    return sim;
+}
+
+/* The test's last check: no validation message over its whole run. Destroys *ctx. */
+static inline void render_test_end(lf_context **ctx)
+{
+    uint32_t msgs = lf_context_validation_messages(*ctx);
+    fprintf(stderr, "validation messages: %u\n", msgs);
+    REQUIRE(msgs == 0);
+    lf_context_destroy(ctx);
+}
+
+#endif

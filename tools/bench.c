@@ -341,87 +341,188 @@ static double record_passes(bench *B, const point *pt, lf_sim *sim)
     return total;
 }
 
+/* ---------------------------------------------------------------- the cases' set-ups and measures */
+
+/* What a case's measure reads at one sample time t. */
+typedef struct sample {
+    const point *pt;
+    const setup *S;
+    const float *field;     /* the gridded thickness */
+    const lf_particle *pp;  /* the particles, np of them */
+    uint32_t np;
+    const lf_stats *st;
+    double x0, y0, t;       /* the vent's centre, the time */
+} sample;
+
+/* r_N = 0.89 t^(1/2) m: 5.6 m (5.6 vent radii) at 40 s, 17.8 m at 400 s */
+static void scene_flux(setup *S)
+{
+    S->sc.vents[0].rate_m3s = 1.0;
+    S->sc.vents[0].radius_m = 1.0;
+    S->sc.lava.viscosity_pas = 1500;
+}
+
+/* 400 m3 from a column 7 m in radius (2.6 m deep): r_N = 18.1 m at 50 s, 24.1 m at 500 s */
+static void scene_volume(setup *S)
+{
+    S->sc.vents[0].radius_m = 7;
+    S->sc.vents[0].volume_m3 = 400;
+    S->sc.lava.viscosity_pas = 1000;
+}
+
+/* r_N = 46 m at 60 s, 66 m at 1000 s */
+static void scene_imex(setup *S)
+{
+    S->sc.vents[0].radius_m = 20;
+    S->sc.vents[0].volume_m3 = 1e4;
+    S->sc.lava.viscosity_pas = 1e4;
+    S->sc.lava.density_kgm3 = 2700;
+}
+
+/* a 2 m sheet 22 m in radius on a 6 degree slope falling towards +x */
+static void scene_sheet(setup *S)
+{
+    for (int j = 0; j < S->hm.ny; j++)
+        for (int i = 0; i < S->hm.nx; i++)
+            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(tan(6 * M_PI / 180) * (100 - (i + 0.5)));
+    S->sc.vents[0] = (lf_vent_desc){ .x_m = 35, .y_m = 50, .radius_m = 22, .volume_m3 = M_PI * 484 * 2.0, .stop_s = INFINITY, .temperature_k = 1420 };
+    S->sc.lava.viscosity_pas = 1e4;
+}
+
+/* a column 8 m deep on a 2 m kernel */
+static void scene_thick(setup *S)
+{
+    S->sc.vents[0].radius_m = 8;
+    S->sc.vents[0].volume_m3 = M_PI * 64 * 8;
+    S->sc.lava.viscosity_pas = 1000;
+}
+
+/* POND_V m3 poured at the bowl's bottom over POND_POUR s: a pool about 2 m
+ * deep and 14 m in radius; sampled once the pour has stopped */
+static void scene_pond(setup *S)
+{
+    for (int j = 0; j < S->hm.ny; j++)
+        for (int i = 0; i < S->hm.nx; i++) {
+            double r = hypot(i + 0.5 - 40, j + 0.5 - 40);
+            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(r < POND_R ? POND_D * (r / POND_R) * (r / POND_R) - POND_D : 0);
+        }
+    S->sc.vents[0].rate_m3s = POND_V / POND_POUR;
+    S->sc.vents[0].stop_s = POND_POUR;
+    S->sc.lava.viscosity_pas = POND_MU;
+}
+
+/* a 1 m slab 30 m in radius that cannot spread (1e9 Pa s), cooling by
+ * radiation alone into 0 K: 1400 K -> 1362 K at 600 s, 1139 K at 6000 s */
+static void scene_thermal(setup *S)
+{
+    S->sc.vents[0].radius_m = 30;
+    S->sc.vents[0].volume_m3 = M_PI * 900 * 1.0;
+    S->sc.vents[0].temperature_k = 1400;
+    S->sc.effects.thermal = true;
+    S->sc.lava.viscosity_pas = 1e9;
+    S->sc.thermal = (lf_thermal_desc){ .ambient_k = 0, .ground_k = 0, .specific_heat_jkgk = 1150, .emissivity = 0.95, .solidus_k = 100 };
+}
+
+/* The axisymmetric cases: the equivalent-area radius of the region thicker
+ * than h_c against the closed form's; the ring profile as the thickness error. */
+static double measure_front(const sample *m, double *d2, int *nd)
+{
+    double hc = case_threshold(m->pt, &m->S->sc, m->t);
+    double err = equivalent_radius(&m->S->hm, m->field, hc) / case_front_at(m->pt, &m->S->sc, m->t, hc) - 1;
+    profile_error(m->pt, &m->S->sc, &m->S->hm, m->field, m->x0, m->y0, m->t, d2, nd);
+    return err;
+}
+
+/* interior mean u against rho g h^2 sin(theta) / (3 mu) at each particle's h */
+static double measure_sheet(const sample *m, double *d2, int *nd)
+{
+    const lf_particle *pp = m->pp;
+    uint32_t np = m->np;
+    double cx = 0, cy = 0, got = 0, want = 0, s = sin(6 * M_PI / 180);
+    for (uint32_t i = 0; i < np; i++)
+        cx += pp[i].x_m / np, cy += pp[i].y_m / np;
+    for (uint32_t i = 0; i < np; i++)
+        if (hypot(pp[i].x_m - cx, pp[i].y_m - cy) < 8) {
+            got += pp[i].u_ms;
+            want += m->S->sc.lava.density_kgm3 * 9.81 * pp[i].thickness_m * pp[i].thickness_m * s / (3 * m->S->sc.lava.viscosity_pas);
+        }
+    return want > 0 ? got / want - 1 : 1;
+}
+
+/* the level the volume in implies, V = pi R^2 H^2 / (2 D), against the mean
+ * of b + h over the inner 70 % of the pool's radius; the spread (max - min)
+ * of b + h there is the profile error */
+static double measure_pond(const sample *m, double *d2, int *nd)
+{
+    const lf_heightmap *hm = &m->S->hm;
+    double V = m->st->emitted_m3, H = sqrt(2 * V * POND_D / (M_PI * POND_R * POND_R)), rp = POND_R * sqrt(H / POND_D);
+    double lo = INFINITY, hi = -INFINITY, sum = 0;
+    int cells = 0;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            if (hypot(i + 0.5 - m->x0, j + 0.5 - m->y0) > 0.7 * rp)
+                continue;
+            double z = hm->z[(size_t)j * hm->nx + i] + m->field[(size_t)j * hm->nx + i];
+            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
+        }
+    double err = cells ? (sum / cells - (H - POND_D)) / H : 1;
+    double spread = cells ? (hi - lo) / H : 1;
+    *d2 += spread * spread, (*nd)++;
+    return err;
+}
+
+/* the interior (r < 15 m) mean temperature against the closed form at the
+ * slab's thickness h0 = 1 m: the exact radiation update (docs/METHOD.md
+ * section 5) at the particles' own h, so what it measures is the SPH
+ * thickness that sets k; the interior mean thickness against h0 is the
+ * profile error */
+static double measure_thermal(const sample *m, double *d2, int *nd)
+{
+    const double h0 = 1.0, T0 = 1400, k = 0.95 * 5.670374419e-8 / (m->S->sc.lava.density_kgm3 * 1150 * h0);
+    double sT = 0, sh = 0;
+    int n = 0;
+    for (uint32_t i = 0; i < m->np; i++)
+        if (hypot(m->pp[i].x_m - m->x0, m->pp[i].y_m - m->y0) < 15)
+            sT += m->pp[i].temperature_k, sh += m->pp[i].thickness_m, n++;
+    double want = T0 * pow(1 + 3 * k * T0 * T0 * T0 * m->t, -1.0 / 3);
+    double err = n ? sT / n / want - 1 : 1;
+    double dh = n ? sh / n / h0 - 1 : 1;
+    *d2 += dh * dh, (*nd)++;
+    return err;
+}
+
+/* A case of the sweep: base_scene's flat side x side terrain of 1 m cells
+ * and its vent, changed by `scene`; sampled at `times`; `measure` gives the
+ * front (or the case's own) error at a sample and adds the thickness
+ * error's squares to *d2, counted in *nd. */
+typedef struct case_desc {
+    int side;
+    double times[8]; /* to the first 0 */
+    void (*scene)(setup *S);
+    double (*measure)(const sample *m, double *d2, int *nd);
+    bool field_volume; /* the gridded field's own volume against the particles' (field_volume_err_rel) */
+} case_desc;
+
+static const case_desc cases[CASE_COUNT] = {
+    [CASE_FLUX] = { 48, { 40, 80, 160, 280, 400 }, scene_flux, measure_front, true },
+    [CASE_VOLUME] = { 64, { 50, 100, 200, 350, 500 }, scene_volume, measure_front, true },
+    [CASE_IMEX] = { 160, { 60, 120, 250, 500, 1000 }, scene_imex, measure_front, true },
+    [CASE_SHEET] = { 100, { 1, 2, 5 }, scene_sheet, measure_sheet, false },
+    [CASE_THICK] = { 96, { 20, 40, 80, 140, 200 }, scene_thick, measure_front, true },
+    [CASE_POND] = { 80, POND_TIMES, scene_pond, measure_pond, true },
+    [CASE_THERMAL] = { 80, { 600, 1000, 2000, 4000, 6000 }, scene_thermal, measure_thermal, true },
+};
+
 static void run_point(bench *B, point *pt)
 {
+    const case_desc *cd = &cases[pt->c];
     setup S;
     memset(&S, 0, sizeof S);
     flux_similarity();
-    if (pt->c == CASE_FLUX) {
-        /* r_N = 0.89 t^(1/2) m: 5.6 m (5.6 vent radii) at 40 s, 17.8 m at 400 s */
-        base_scene(&S, 48, pt);
-        S.sc.vents[0].rate_m3s = 1.0;
-        S.sc.vents[0].radius_m = 1.0;
-        S.sc.lava.viscosity_pas = 1500;
-        static const double t[] = { 40, 80, 160, 280, 400 };
-        memcpy(S.times, t, sizeof t);
-        S.n_times = 5;
-    } else if (pt->c == CASE_VOLUME) {
-        /* 400 m3 from a column 7 m in radius (2.6 m deep): r_N = 18.1 m at 50 s, 24.1 m at 500 s */
-        base_scene(&S, 64, pt);
-        S.sc.vents[0].radius_m = 7;
-        S.sc.vents[0].volume_m3 = 400;
-        S.sc.lava.viscosity_pas = 1000;
-        static const double t[] = { 50, 100, 200, 350, 500 };
-        memcpy(S.times, t, sizeof t);
-        S.n_times = 5;
-    } else if (pt->c == CASE_IMEX) {
-        /* r_N = 46 m at 60 s, 66 m at 1000 s */
-        base_scene(&S, 160, pt);
-        S.sc.vents[0].radius_m = 20;
-        S.sc.vents[0].volume_m3 = 1e4;
-        S.sc.lava.viscosity_pas = 1e4;
-        S.sc.lava.density_kgm3 = 2700;
-        static const double t[] = { 60, 120, 250, 500, 1000 };
-        memcpy(S.times, t, sizeof t);
-        S.n_times = 5;
-    } else if (pt->c == CASE_THICK) {
-        /* a column 8 m deep on a 2 m kernel */
-        base_scene(&S, 96, pt);
-        S.sc.vents[0].radius_m = 8;
-        S.sc.vents[0].volume_m3 = M_PI * 64 * 8;
-        S.sc.lava.viscosity_pas = 1000;
-        static const double t[] = { 20, 40, 80, 140, 200 };
-        memcpy(S.times, t, sizeof t);
-        S.n_times = 5;
-    } else if (pt->c == CASE_POND) {
-        /* POND_V m3 poured at the bowl's bottom over POND_POUR s: a pool
-         * about 2 m deep and 14 m in radius; sampled once the pour has stopped */
-        base_scene(&S, 80, pt);
-        for (int j = 0; j < S.hm.ny; j++)
-            for (int i = 0; i < S.hm.nx; i++) {
-                double r = hypot(i + 0.5 - 40, j + 0.5 - 40);
-                S.hm.z[(size_t)j * S.hm.nx + i] = (float)(r < POND_R ? POND_D * (r / POND_R) * (r / POND_R) - POND_D : 0);
-            }
-        S.sc.vents[0].rate_m3s = POND_V / POND_POUR;
-        S.sc.vents[0].stop_s = POND_POUR;
-        S.sc.lava.viscosity_pas = POND_MU;
-        static const double t[] = POND_TIMES;
-        memcpy(S.times, t, sizeof t);
-        S.n_times = (int)(sizeof t / sizeof t[0]);
-    } else if (pt->c == CASE_THERMAL) {
-        /* a 1 m slab 30 m in radius that cannot spread (1e9 Pa s), cooling
-         * by radiation alone into 0 K: 1400 K -> 1362 K at 600 s, 1139 K at 6000 s */
-        base_scene(&S, 80, pt);
-        S.sc.vents[0].radius_m = 30;
-        S.sc.vents[0].volume_m3 = M_PI * 900 * 1.0;
-        S.sc.vents[0].temperature_k = 1400;
-        S.sc.effects.thermal = true;
-        S.sc.lava.viscosity_pas = 1e9;
-        S.sc.thermal = (lf_thermal_desc){ .ambient_k = 0, .ground_k = 0, .specific_heat_jkgk = 1150, .emissivity = 0.95, .solidus_k = 100 };
-        static const double t[] = { 600, 1000, 2000, 4000, 6000 };
-        memcpy(S.times, t, sizeof t);
-        S.n_times = 5;
-    } else {
-        base_scene(&S, 100, pt);
-        for (int j = 0; j < S.hm.ny; j++)
-            for (int i = 0; i < S.hm.nx; i++)
-                S.hm.z[(size_t)j * S.hm.nx + i] = (float)(tan(6 * M_PI / 180) * (100 - (i + 0.5)));
-        S.sc.vents[0] = (lf_vent_desc){ .x_m = 35, .y_m = 50, .radius_m = 22, .volume_m3 = M_PI * 484 * 2.0, .stop_s = INFINITY, .temperature_k = 1420 };
-        S.sc.lava.viscosity_pas = 1e4;
-        static const double t[] = { 1, 2, 5 };
-        memcpy(S.times, t, sizeof t);
-        S.n_times = 3;
-    }
+    base_scene(&S, cd->side, pt);
+    cd->scene(&S);
+    while (S.n_times < (int)LF_ARRAY_LEN(cd->times) && cd->times[S.n_times] > 0)
+        S.times[S.n_times] = cd->times[S.n_times], S.n_times++;
     S.sc.lava.viscosity_max_pas = fmax(S.sc.lava.viscosity_max_pas, S.sc.lava.viscosity_pas);
     double x0 = S.sc.vents[0].x_m, y0 = S.sc.vents[0].y_m;
     size_t nt = (size_t)S.hm.nx * S.hm.ny;
@@ -444,57 +545,9 @@ static void run_point(bench *B, point *pt)
         pt->steps = st.steps;
         pt->iters = st.implicit_iterations;
         pt->retries = st.implicit_retries;
-        double err;
-        if (pt->c == CASE_SHEET) {
-            /* interior mean u against rho g h^2 sin(theta) / (3 mu) at each particle's h */
-            double cx = 0, cy = 0, got = 0, want = 0, s = sin(6 * M_PI / 180);
-            for (uint32_t i = 0; i < np; i++)
-                cx += pp[i].x_m / np, cy += pp[i].y_m / np;
-            for (uint32_t i = 0; i < np; i++)
-                if (hypot(pp[i].x_m - cx, pp[i].y_m - cy) < 8) {
-                    got += pp[i].u_ms;
-                    want += S.sc.lava.density_kgm3 * 9.81 * pp[i].thickness_m * pp[i].thickness_m * s / (3 * S.sc.lava.viscosity_pas);
-                }
-            err = want > 0 ? got / want - 1 : 1;
-        } else if (pt->c == CASE_POND) {
-            /* the level the volume in implies, V = pi R^2 H^2 / (2 D), against
-             * the mean of b + h over the inner 70 % of the pool's radius;
-             * the spread (max - min) of b + h there is the profile error */
-            double V = st.emitted_m3, H = sqrt(2 * V * POND_D / (M_PI * POND_R * POND_R)), rp = POND_R * sqrt(H / POND_D);
-            double lo = INFINITY, hi = -INFINITY, sum = 0;
-            int cells = 0;
-            for (int j = 0; j < S.hm.ny; j++)
-                for (int i = 0; i < S.hm.nx; i++) {
-                    if (hypot(i + 0.5 - x0, j + 0.5 - y0) > 0.7 * rp)
-                        continue;
-                    double z = S.hm.z[(size_t)j * S.hm.nx + i] + field[(size_t)j * S.hm.nx + i];
-                    lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
-                }
-            err = cells ? (sum / cells - (H - POND_D)) / H : 1;
-            double spread = cells ? (hi - lo) / H : 1;
-            d2 += spread * spread, nd++;
-        } else if (pt->c == CASE_THERMAL) {
-            /* the interior (r < 15 m) mean temperature against the closed
-             * form at the slab's thickness h0 = 1 m: the exact radiation
-             * update (docs/METHOD.md section 5) at the particles' own h,
-             * so what it measures is the SPH thickness that sets k; the
-             * interior mean thickness against h0 is the profile error */
-            const double h0 = 1.0, T0 = 1400, k = 0.95 * 5.670374419e-8 / (S.sc.lava.density_kgm3 * 1150 * h0);
-            double sT = 0, sh = 0;
-            int m = 0;
-            for (uint32_t i = 0; i < np; i++)
-                if (hypot(pp[i].x_m - x0, pp[i].y_m - y0) < 15)
-                    sT += pp[i].temperature_k, sh += pp[i].thickness_m, m++;
-            double want = T0 * pow(1 + 3 * k * T0 * T0 * T0 * t, -1.0 / 3);
-            err = m ? sT / m / want - 1 : 1;
-            double dh = m ? sh / m / h0 - 1 : 1;
-            d2 += dh * dh, nd++;
-        } else {
-            double hc = case_threshold(pt, &S.sc, t);
-            err = equivalent_radius(&S.hm, field, hc) / case_front_at(pt, &S.sc, t, hc) - 1;
-            profile_error(pt, &S.sc, &S.hm, field, x0, y0, t, &d2, &nd);
-        }
-        if (pt->c != CASE_SHEET) { /* the gridded field's own volume against the particles' */
+        sample m = { .pt = pt, .S = &S, .field = field, .pp = pp, .np = np, .st = &st, .x0 = x0, .y0 = y0, .t = t };
+        double err = cd->measure(&m, &d2, &nd);
+        if (cd->field_volume) {
             double fv = 0;
             for (size_t q = 0; q < nt; q++)
                 fv += field[q] * S.hm.cell_m * S.hm.cell_m;
@@ -513,7 +566,7 @@ static void run_point(bench *B, point *pt)
     pt->sim_s = S.times[S.n_times - 1];
     pt->front_err = pt->ok && ne ? sqrt(e2 / ne) : NAN;
     pt->thick_err = pt->ok && nd ? sqrt(d2 / nd) : NAN;
-    if (!pt->ok || pt->c == CASE_SHEET)
+    if (!pt->ok || !cd->field_volume)
         pt->volume_err = NAN;
     pt->gpu_ms = pt->ok ? record_passes(B, pt, sim) : 0;
     B->n_points++;

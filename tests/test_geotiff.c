@@ -409,7 +409,7 @@ static int check_grid(const char *out, const char *ref)
     GDALClose(a);
     GDALClose(b);
     fprintf(stderr, "%s: %s\n", out, lf_test_failures ? "differs" : "CRS, geotransform and nodata as the DEM's");
-    return lf_test_failures ? 1 : 0;
+    return TEST_SUMMARY();
 }
 
 static int same_values(const char *pa, const char *pb, double tol)
@@ -446,7 +446,7 @@ static int same_values(const char *pa, const char *pb, double tol)
     GDALClose(a);
     GDALClose(b);
     fprintf(stderr, "%s vs %s: largest difference %g (sum of |values| %g)\n", pa, pb, worst, sum);
-    return lf_test_failures ? 1 : 0;
+    return TEST_SUMMARY();
 }
 
 int main(int argc, char **argv)

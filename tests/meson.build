@@ -129,11 +129,14 @@ test('crust_render', executable('test_crust_render', 'test_crust_render.c', c_ar
 test('frame', executable('test_frame', 'test_frame.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The pass table's read/write lists against the SPIR-V the library embeds
 # (tests/spirv_access.c reflects it), and every shader of shaders/sim/ has a row.
-# The guard's own test pass, compiled as the simulation's are.
-helper_write_spv = custom_target('spv_test_helper_write', input : 'data/helper_write.comp',
-  output : 'helper_write.spv.h', depfile : 'helper_write.spv.h.d',
-  command : glslang_cmd + ['--vn', 'lf_spv_test_helper_write', '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
-passes_exe = executable('test_passes', 'test_passes.c', 'spirv_access.c', helper_write_spv,
+# The guard's own test passes (tests/data/*.comp), compiled as the simulation's are.
+test_pass_spv = []
+foreach n : ['helper_write', 'access_kinds']
+  test_pass_spv += custom_target('spv_test_' + n, input : 'data' / n + '.comp',
+    output : n + '.spv.h', depfile : n + '.spv.h.d',
+    command : glslang_cmd + ['--vn', 'lf_spv_test_' + n, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
+endforeach
+passes_exe = executable('test_passes', 'test_passes.c', 'spirv_access.c', test_pass_spv,
   c_args : werror_args, dependencies : lavaflow_internal_dep)
 test('passes', passes_exe, args : [meson.project_source_root()], suite : 'unit')
 # The guard fed wrong rows must fail: the table with thickness's write of the

@@ -29,7 +29,8 @@
 #include "spirv_access.h"
 #include "util.h"
 #include "testutil.h"
-#include "helper_write.spv.h" /* lf_spv_test_helper_write, built from tests/data/helper_write.comp */
+#include "access_kinds.spv.h" /* lf_spv_test_<name>, built from tests/data/<name>.comp */
+#include "helper_write.spv.h"
 
 typedef struct buffer_name {
     const char *id; /* as LF_RW names it */
@@ -220,22 +221,45 @@ static int helper_write_wrong_row(void)
     return planted_verdict("--helper-write-row", &d, LF_RW(AUX));
 }
 
-/* The reflector and the guard on the test-only pass, whose expectation is
- * its source: reads state, writes aux and the image and nothing else. */
+/* The reflector and the guard on the test-only passes, whose expectations
+ * are their sources: helper_write reads state, writes aux and the image and
+ * nothing else; access_kinds as its comment lists. */
 static void check_reflector(void)
 {
     uint32_t r, w;
     REQUIRE(reflect_bits("helper_write", lf_spv_test_helper_write, sizeof lf_spv_test_helper_write, &r, &w));
     REQUIRE((r | w) == LF_RW(STATE, AUX, IMAGE));
     REQUIRE(w == LF_RW(AUX, IMAGE));
-    REQUIRE((r & LF_RW(STATE)) != 0);
+    REQUIRE(r == LF_RW(STATE));
     lf_pass_info row = helper_write_row(LF_RW(STATE), LF_RW(AUX, IMAGE));
     row_diff d;
     REQUIRE(check_row(&row, &d));
     REQUIRE(diff_clean(&d)); /* the right row passes */
-    /* a malformed module is refused, not read as touching nothing */
+    /* each kind of access, as tests/data/access_kinds.comp's comment lists them */
     spv_access a;
     char err[256];
+    REQUIRE(spv_access_reflect(lf_spv_test_access_kinds, sizeof lf_spv_test_access_kinds / 4, &a, err, sizeof err) == 0);
+    static const struct { unsigned binding, access; } kinds[] = {
+        { LF_B_BLOCK_SUMS, 0 },
+        { LF_B_KEYS, SPV_ACCESS_READ },
+        { LF_B_TILE_FLAG, SPV_ACCESS_WRITE },
+        { LF_B_CELL_COUNT, SPV_ACCESS_READ | SPV_ACCESS_WRITE },
+        { LF_B_SORTED_IDX, SPV_ACCESS_READ | SPV_ACCESS_WRITE },
+        { LF_B_STATE, SPV_ACCESS_READ },
+    };
+    for (size_t k = 0; k < LF_ARRAY_LEN(kinds); k++) {
+        int found = -1;
+        for (int b = 0; b < a.n; b++)
+            if (a.b[b].set == 0 && a.b[b].binding == kinds[k].binding)
+                found = b;
+        REQUIRE(found >= 0 && a.b[found].access == kinds[k].access);
+        if (found < 0 || a.b[found].access != kinds[k].access)
+            fprintf(stderr, "access_kinds: binding %s: access %u, want %u\n", bit_name(kinds[k].binding),
+                    found < 0 ? 99u : a.b[found].access, kinds[k].access);
+    }
+    REQUIRE(reflect_bits("access_kinds", lf_spv_test_access_kinds, sizeof lf_spv_test_access_kinds, &r, &w));
+    REQUIRE((r | w) == LF_RW(STATE, KEYS, TILE_FLAG, CELL_COUNT, SORTED_IDX)); /* nothing else */
+    /* a malformed module is refused, not read as touching nothing */
     REQUIRE(spv_access_reflect(lf_spv_test_helper_write, 4, &a, err, sizeof err) != 0);
     static uint32_t bad[sizeof lf_spv_test_helper_write / 4];
     memcpy(bad, lf_spv_test_helper_write, sizeof bad);

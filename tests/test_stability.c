@@ -948,17 +948,9 @@ int main(int argc, char **argv)
     model = model_ids[mi];
     implicit = mi == 4;
     csv_model = model_names[mi], csv_effect = effect_names[effect];
-    const char *csv_path = getenv("LAVAFLOW_STABILITY_CSV");
-    if (csv_path && *csv_path) {
-        csv = fopen(csv_path, "a");
-        if (!csv) {
-            fprintf(stderr, "test_stability: %s: cannot open for appending\n", csv_path);
-            return 2;
-        }
-        setvbuf(csv, NULL, _IOLBF, 0);
-        if (fseek(csv, 0, SEEK_END) == 0 && ftell(csv) == 0) /* a header per run that finds the file empty; readers skip repeats */
-            fprintf(csv, "model,effect,case,outcome,min_dt_s,steps,t_s,t_end_s,wall_s\n");
-    }
+    if (!test_csv_open("LAVAFLOW_STABILITY_CSV", "test_stability",
+                       "model,effect,case,outcome,min_dt_s,steps,t_s,t_end_s,wall_s", &csv))
+        return 2;
     lf_context *ctx = NULL;
     REQUIRE(lf_context_create(&(lf_context_desc){ .log = stab_log, .validation = true }, &ctx) == LF_SUCCESS);
     if (!ctx)

@@ -487,17 +487,9 @@ int main(int argc, char **argv)
     printf("%s, model %s, %s\n", which, m == LF_VELOCITY_LOCAL ? "local" : "green",
            integrator == LF_INTEGRATOR_IMPLICIT ? "implicit" : "explicit");
     csv_case = which, csv_model = m == LF_VELOCITY_LOCAL ? "local" : "green";
-    const char *csv_path = getenv("LAVAFLOW_VALIDATION_CSV");
-    if (csv_path && *csv_path) {
-        csv = fopen(csv_path, "a");
-        if (!csv) {
-            fprintf(stderr, "test_validation: %s: cannot open for appending\n", csv_path);
-            return 2;
-        }
-        setvbuf(csv, NULL, _IOLBF, 0);
-        if (fseek(csv, 0, SEEK_END) == 0 && ftell(csv) == 0) /* a header per run that finds the file empty; readers skip repeats */
-            fprintf(csv, "case,model,integrator,t_s,value,closed_form,error_rel,particles,steps\n");
-    }
+    if (!test_csv_open("LAVAFLOW_VALIDATION_CSV", "test_validation",
+                       "case,model,integrator,t_s,value,closed_form,error_rel,particles,steps", &csv))
+        return 2;
     if (strcmp(which, "flux") == 0)
         case_flux(ctx, m);
     else if (strcmp(which, "volume") == 0)

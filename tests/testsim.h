@@ -64,4 +64,26 @@ static inline double front(const run *R, double x0, double y0, int axis)
     return rmax;
 }
 
+/* The CSV that environment variable `env` names, opened for appending and
+ * line buffered, with `header` (one line, no newline) written first when the
+ * file is empty: a header per run that finds it so, readers skip repeats.
+ * *csv is NULL where the variable is unset or empty. Returns false, saying
+ * so as `who`, where the file cannot be opened. */
+static inline bool test_csv_open(const char *env, const char *who, const char *header, FILE **csv)
+{
+    const char *path = getenv(env);
+    *csv = NULL;
+    if (!path || !*path)
+        return true;
+    *csv = fopen(path, "a");
+    if (!*csv) {
+        fprintf(stderr, "%s: %s: cannot open for appending\n", who, path);
+        return false;
+    }
+    setvbuf(*csv, NULL, _IOLBF, 0);
+    if (fseek(*csv, 0, SEEK_END) == 0 && ftell(*csv) == 0)
+        fprintf(*csv, "%s\n", header);
+    return true;
+}
+
 #endif

@@ -66,7 +66,7 @@ add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # Terrain edits (tests/test_edit.c): a wall stops a flow, a trench captures
 # one, terrain raised under a pool, and a scene's [edit] sections through the CLI.
-edit_exe = executable('test_edit', 'test_edit.c', dependencies : lavaflow_ref_dep)
+edit_exe = executable('test_edit', 'test_edit.c', c_args : werror_args, dependencies : lavaflow_ref_dep)
 foreach c : ['wall', 'trench', 'raise']
   test('edit_' + c, edit_exe, args : [c], suite : 'gpu', env : test_env, timeout : 300)
 endforeach

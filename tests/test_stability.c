@@ -931,6 +931,16 @@ int main(int argc, char **argv)
     for (int k = 0; k < 3; k++)
         if (argc > 2 && !strcmp(argv[2], effect_names[k]))
             effect = k;
+    /* every CASE named must exist: a misspelt one would run nothing and pass */
+    for (int a = 3; a < argc && mi >= 0 && effect >= 0; a++) {
+        bool known = !strcmp(argv[a], "limits");
+        for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++)
+            known |= !strcmp(argv[a], cases[k].name);
+        if (!known) {
+            fprintf(stderr, "test_stability: no case '%s'\n", argv[a]);
+            mi = -1;
+        }
+    }
     if (mi < 0 || effect < 0) {
         fprintf(stderr, "usage: test_stability local|green|green_series|explicit|local_implicit isothermal|thermal|solidify [CASE...]\n");
         return 2;
@@ -938,17 +948,9 @@ int main(int argc, char **argv)
     model = model_ids[mi];
     implicit = mi == 4;
     csv_model = model_names[mi], csv_effect = effect_names[effect];
-    const char *csv_path = getenv("LAVAFLOW_STABILITY_CSV");
-    if (csv_path && *csv_path) {
-        csv = fopen(csv_path, "a");
-        if (!csv) {
-            fprintf(stderr, "test_stability: %s: cannot open for appending\n", csv_path);
-            return 2;
-        }
-        setvbuf(csv, NULL, _IOLBF, 0);
-        if (fseek(csv, 0, SEEK_END) == 0 && ftell(csv) == 0) /* a header per run that finds the file empty; readers skip repeats */
-            fprintf(csv, "model,effect,case,outcome,min_dt_s,steps,t_s,t_end_s,wall_s\n");
-    }
+    if (!test_csv_open("LAVAFLOW_STABILITY_CSV", "test_stability",
+                       "model,effect,case,outcome,min_dt_s,steps,t_s,t_end_s,wall_s", &csv))
+        return 2;
     lf_context *ctx = NULL;
     REQUIRE(lf_context_create(&(lf_context_desc){ .log = stab_log, .validation = true }, &ctx) == LF_SUCCESS);
     if (!ctx)

@@ -1083,7 +1083,9 @@ static float heat_input(fix *F)
     return dt;
 }
 
-static void check_heat(const size_desc *s)
+/* crust: the crust model (lf_crust_step), at ages from 0 to 2 h, one in 9
+ * particles emitted at the step's end (age dt) */
+static void check_heat_one(const size_desc *s, bool crust)
 {
     fix F;
     if (!fix_open(&F, s->nx, s->ny)) {
@@ -1092,10 +1094,17 @@ static void check_heat(const size_desc *s)
     }
     fix_standard(&F, s->n, true);
     heat_input(&F);
-    lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
-    fix_upload_sorted(&F);
     lf_ref *ref = &F.ref;
     uint32_t n = ref->count;
+    F.prm.crust = crust;
+    if (crust) { /* a lava conductivity of basalt: 1e4 would let every crust relax to the air in one step */
+        F.prm.k_lava = 1.5f;
+        F.st.t = ref->st.t = 7200;
+        for (uint32_t i = 0; i < n; i++)
+            ref->p[i].t_birth = i % 9 == 0 ? 7200 - F.st.dt : 7200 * frand();
+    }
+    lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+    fix_upload_sorted(&F);
     lf_sim_upload(F.sim, LF_B_VEL, 0, n * 16, ref->vel);
     run1(&F, LF_PASS_HEAT, 0, LF_MODE_STEP);
     uint32_t n_solid = lf_ref_heat(ref);
@@ -1120,7 +1129,8 @@ static void check_heat(const size_desc *s)
             S_gpu[i] = aux_gpu[2 * i];
         }
     }
-    printf("  heat: largest change %g K, GPU vs reference %g\n", dT_max, max_rel_diff(dT_gpu, dT_ref, n, 1, 0));
+    printf("  heat%s: largest change %g K, GPU vs reference %g\n", crust ? " (crust)" : "", dT_max,
+           max_rel_diff(dT_gpu, dT_ref, n, 1, 0));
     REQUIRE(dT_max > 1e-3); /* the comparison saw cooling */
     DIFF(max_rel_diff(dT_gpu, dT_ref, n, 1, 0), 1e-4);
     SimState st;
@@ -1132,6 +1142,12 @@ static void check_heat(const size_desc *s)
     DIFF(max_rel_diff(S_gpu, S_ref, n, 1, 0), 1e-5);
     REQUIRE(memcmp(st.box, box, sizeof box) == 0);
     fix_close(&F);
+}
+
+static void check_heat(const size_desc *s)
+{
+    check_heat_one(s, false);
+    check_heat_one(s, true);
 }
 
 static void check_solidify_plan(const size_desc *s)

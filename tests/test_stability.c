@@ -881,7 +881,7 @@ static void case_limits(lf_context *ctx)
     apply_effect(sc);
     sc->numerics.velocity_model = model;
     vents1(&S.R, effusion(20, 20, 3, 1));
-    /* particle buffers: 48 bytes a particle, past any maxStorageBufferRange
+    /* particle buffers: 52 bytes a particle, past any maxStorageBufferRange
      * (a 32-bit range); nothing is allocated on the host */
     static const uint32_t huge[] = { 100000000u, 1000000000u, 4294967295u };
     for (int k = 0; k < 3; k++) {

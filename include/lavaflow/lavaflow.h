@@ -123,9 +123,11 @@ typedef struct lf_thermal_desc {
     double specific_heat_jkgk;
     double emissivity;
     double convection_wm2k;
-    double ground_conductivity_wmk; /* conduction to the ground across the lava thickness */
-    double lava_conductivity_wmk;   /* lateral conduction between particles (SPH Laplacian) */
+    double ground_conductivity_wmk; /* conduction to the ground */
+    double lava_conductivity_wmk;   /* lateral conduction between particles (SPH Laplacian), and the crust's */
     double solidus_k;               /* with solidify on, lava below this joins the terrain */
+    bool crust; /* heat leaves the core through conductive boundary layers growing with the lava's age
+                   (docs/METHOD.md §5); false: from the depth-averaged temperature, across the whole thickness */
 } lf_thermal_desc;
 
 typedef enum lf_velocity_model {

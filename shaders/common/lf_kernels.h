@@ -208,6 +208,86 @@ LF_FN float lf_heat_step(float T, float h, float dt, float rho_cp, float eps_sig
     return LF_MIN(LF_MAX(d1 + d2, lo - T), hi - T);
 }
 
+/* The crust ([thermal] crust = on, docs/METHOD.md §5). A column of well-mixed
+ * core at T loses heat through two conductive boundary layers that grow from
+ * its emission as in a half-space suddenly cooled (Carslaw & Jaeger 1959
+ * §2.4; Turcotte & Schubert 2002 §4.15): the flux k dT / sqrt(pi kappa tau)
+ * is that of a layer of thickness delta = sqrt(pi kappa tau). Over a step
+ * from age tau0 to tau1 the layer whose conductance k / delta is the step's
+ * mean of that flux is sqrt(pi kappa) (sqrt(tau0) + sqrt(tau1)) / 2. */
+LF_FN float lf_crust_delta(float kappa, float tau0, float tau1)
+{
+    return LF_SQRT(LF_F(LF_PI) * kappa) * 0.5 * (LF_SQRT(LF_MAX(tau0, 0.0)) + LF_SQRT(LF_MAX(tau1, 0.0)));
+}
+
+/* The crust's surface temperature s: the root of the surface balance
+ *   eps sigma (s^4 - Ta^4) + lam (s - Ta) = G (T - s),
+ * G = k / delta the crust's conductance. The left side minus the right is
+ * increasing and convex in s, so Newton from s = T (where it is >= 0 for
+ * T >= Ta) falls monotonically onto the root; a fixed count keeps the GPU
+ * and the reference on the same arithmetic. */
+LF_FN float lf_crust_surface(float T, float G, float eps_sigma, float lam, float Ta)
+{
+    float s = T, Ta2 = Ta * Ta, Ta4 = Ta2 * Ta2;
+    for (int k = 0; k < 16; k++) {
+        float s2 = s * s;
+        float f = eps_sigma * (s2 * s2 - Ta4) + lam * (s - Ta) - G * (T - s);
+        s -= f / (4.0 * eps_sigma * s2 * s + lam + G);
+    }
+    return s;
+}
+
+/* The conductances (W m^-2 K^-1) of the crust model for a column of
+ * thickness h between ages tau0 and tau1: U, from the core at T to the air
+ * at Ta through the upper crust and its surface (1/U = 1/G + 1/h_r, h_r
+ * the surface's radiative and convective conductance at s; exact:
+ * U (T - Ta) = G (T - s)), and Gb, from the core to the ground at Tg
+ * through the basal layer in series with the ground's own, the contact of
+ * two half-spaces (the ground taken with the lava's rho c_p and its own
+ * conductivity kg). Each layer in the lava is at most h / 2: where the two
+ * meet, the column conducts across its whole thickness. */
+LF_FN float lf_crust_top(float T, float h, float tau0, float tau1, float rho_cp, float eps_sigma, float lam,
+                         float kl, float Ta)
+{
+    float d = LF_MAX(LF_MIN(lf_crust_delta(kl / rho_cp, tau0, tau1), 0.5 * h), 1e-6);
+    float G = kl / d;
+    float s = lf_crust_surface(T, G, eps_sigma, lam, Ta);
+    float hr = eps_sigma * (s * s + Ta * Ta) * (s + Ta) + lam;
+    return G + hr > 0.0 ? G * hr / (G + hr) : 0.0;
+}
+
+LF_FN float lf_crust_base(float h, float tau0, float tau1, float rho_cp, float kl, float kg)
+{
+    if (!(kl > 0.0 && kg > 0.0))
+        return 0.0;
+    float db = LF_MAX(LF_MIN(lf_crust_delta(kl / rho_cp, tau0, tau1), 0.5 * h), 1e-6);
+    float dg = lf_crust_delta(kg / rho_cp, tau0, tau1);
+    return 1.0 / (db / kl + dg / kg);
+}
+
+/* The temperature change over one step of the core of a column of
+ * thickness h with a crust (docs/METHOD.md §5):
+ *   rho c_p h dT/dt = -U (T - Ta) - Gb (T - Tg) + q
+ * with U and Gb (lf_crust_top, lf_crust_base) at the step's start T and
+ * ages tau0..tau1, held over the step: an exact exponential relaxation,
+ * stable at any step and clamped to [lo, hi] as lf_heat_step. The column's
+ * whole thickness holds the heat (the crust's own share is neglected, as
+ * FLOWGO does). */
+LF_FN float lf_crust_step(float T, float h, float dt, float tau0, float tau1, float rho_cp, float eps_sigma,
+                          float lam, float kl, float kg, float Ta, float Tg, float q, float lo, float hi)
+{
+    float hh = LF_MAX(h, 1e-6);
+    float hc = rho_cp * hh;
+    float U = lf_crust_top(T, hh, tau0, tau1, rho_cp, eps_sigma, lam, kl, Ta);
+    float Gb = lf_crust_base(hh, tau0, tau1, rho_cp, kl, kg);
+    float a = U + Gb;
+    float src = U * Ta + Gb * Tg + q;
+    float d = dt * src / hc;
+    if (a > 0.0)
+        d = (src / a - T) * lf_one_minus_exp_neg(a * dt / hc);
+    return LF_MIN(LF_MAX(d, lo - T), hi - T);
+}
+
 /* Radius of a solidified particle's deposit footprint on a grid of cell tc:
  * its kernel radius, but never so small that it misses every texel centre. */
 LF_FN float lf_deposit_radius(float l, float tc)

@@ -179,7 +179,7 @@ LF_STRUCT(SimParams) {
     lf_uint integrator;    /* LF_INT_* */
     lf_float imp_tol;      /* implicit: relative residual of the velocity solve */
     lf_uint imp_max_iter;  /* implicit: iterations recorded per step */
-    lf_uint pad0;
+    lf_uint crust;         /* heat leaves through a conductive crust (lf_crust_step, docs/METHOD.md §5) */
     lf_uint hazard;           /* per-run hazard fields (hazard.outputs): the hazard pass and buffer */
     lf_float hazard_threshold; /* lava thicker than this counts as arrived (hazard.threshold_m) */
     LfVent vents[LF_MAX_GPU_VENTS];
@@ -277,10 +277,11 @@ LF_STRUCT(Particle) {
     lf_float ux, uy; /* depth-averaged velocity */
     lf_float T_lo;   /* low part of the temperature: T + T_lo is a compensated sum */
     lf_float l_want; /* the kernel radius the thickness pass wanted, >= l (l is clamped to the level's cell); sets the level */
+    lf_float t_birth; /* simulated time of emission: the crust's age is t - t_birth (heat, docs/METHOD.md §5) */
 } LF_END(Particle)
 
 #ifndef VULKAN
-_Static_assert(sizeof(Particle) == 48, "Particle layout");
+_Static_assert(sizeof(Particle) == 52, "Particle layout");
 _Static_assert(sizeof(LfVent) == 48 + 8 * LF_MAX_GPU_RATE_POINTS, "LfVent layout");
 _Static_assert(sizeof(SimState) % 4 == 0, "SimState layout");
 #endif

@@ -80,6 +80,7 @@ void put(uint v, uint k, vec2 x)
     p.uy = 0.0;
     p.T_lo = 0.0;
     p.l_want = prm.l_ref;
+    p.t_birth = st.t; // step_end has advanced the clock: emitted at the step's end
     p_out[st.count + st.emit_off[v] + k] = p;
 }
 

@@ -1,8 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Heat (docs/METHOD.md §5), after step_end has chosen dt. Per particle, lumped over
-// its thickness: radiation, convection and conduction to the ground
-// (lf_heat_step), plus lateral conduction between particles as a
+// its thickness: radiation, convection and conduction to the ground, from the
+// column's temperature (lf_heat_step) or, with crust on, from its core through
+// conductive boundary layers that grow with the particle's age (lf_crust_step); plus lateral conduction between particles as a
 // conservative SPH Laplacian (Brookshaw form, with min(h_i, h_j) as the
 // conducting thickness so thin margins stay bounded):
 //   q_i = k_lava sum_j A_j min(h_i, h_j) (T_i - T_j) 2 W'(r_ij) / r_ij
@@ -37,8 +38,16 @@ void main()
     q *= prm.k_lava;
     lo = min(lo, min(prm.t_air, prm.t_ground));
     hi = max(hi, max(prm.t_air, prm.t_ground));
-    float d = lf_heat_step(pi.T, pi.h, st.dt, prm.rho_cp, prm.eps_sigma, prm.convection, prm.k_ground,
-                           prm.t_air, prm.t_ground, q, lo, hi) + pi.T_lo;
+    float d;
+    if (prm.crust != 0u) { // the crust's age over the step (step_end has advanced st.t to its end)
+        float tau1 = st.t - pi.t_birth;
+        d = lf_crust_step(pi.T, pi.h, st.dt, tau1 - st.dt, tau1, prm.rho_cp, prm.eps_sigma, prm.convection, prm.k_lava,
+                          prm.k_ground, prm.t_air, prm.t_ground, q, lo, hi);
+    } else {
+        d = lf_heat_step(pi.T, pi.h, st.dt, prm.rho_cp, prm.eps_sigma, prm.convection, prm.k_ground, prm.t_air,
+                         prm.t_ground, q, lo, hi);
+    }
+    d += pi.T_lo;
     precise float T = pi.T + d; // Fast2Sum (|d| << T); precise: no reassociation
     precise float T_lo = d - (T - pi.T);
     vel[i].w = T;

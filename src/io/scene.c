@@ -177,9 +177,17 @@ static const keydef keys[] = {
     KH(convection_wm2k, V_NUM, .def = 20, GE_CAP(0, 1e6), .unit = "W/(m² K)",
        .doc = "air convection coefficient."),
     KH(ground_conductivity_wmk, V_NUM, .def = 2, GE_CAP(0, 1e4), .unit = "W/(m K)",
-       .doc = "conduction to the ground, across the lava thickness: flux k (T − T_ground) / h."),
+       .doc = "conduction to the ground: with `crust = on` through the lava's basal boundary "
+              "layer and the ground's own, otherwise across the lava thickness, k (T − T_ground) / h."),
     KH(lava_conductivity_wmk, V_NUM, .def = 1.5, GE_CAP(0, 1e4), .unit = "W/(m K)",
-       .doc = "lateral conduction between particles (an SPH Laplacian)."),
+       .doc = "lateral conduction between particles (an SPH Laplacian), and with `crust = on` "
+              "the crust's conductivity (κ = k / ρ c_p sets its growth)."),
+    KH(crust, V_BOOL, .def = 1,
+       .doc = "`on`: radiation and convection leave from the surface of a conductive crust, and "
+              "conduction to the ground crosses a basal layer, both growing as √(π κ t) with the "
+              "lava's age t since emission, while the core's temperature sets the viscosity "
+              "([METHOD.md](METHOD.md) §5). `off`: every loss leaves from the depth-averaged "
+              "temperature (a 2 m layer at 1360 K radiates 1.75·10⁵ W/m²)."),
     KH(solidus_k, V_NUM, .def = 1270, GT_CAP(0, 5000), .unit = "K",
        .doc = "with `solidify = on`, a particle that cools below this joins the terrain."),
 

@@ -415,8 +415,16 @@ uint32_t lf_ref_heat(lf_ref *r)
         }
         lo = fminf(lo, fminf(prm->t_air, prm->t_ground));
         hi = fmaxf(hi, fmaxf(prm->t_air, prm->t_ground));
-        float d = lf_heat_step(pi->T, pi->h, dt, prm->rho_cp, prm->eps_sigma, prm->convection, prm->k_ground,
-                               prm->t_air, prm->t_ground, prm->k_lava * (float)q, lo, hi) + pi->T_lo;
+        float d;
+        if (prm->crust) {
+            float tau1 = r->st.t - pi->t_birth; /* the age at the step's end, as heat.comp */
+            d = lf_crust_step(pi->T, pi->h, dt, tau1 - dt, tau1, prm->rho_cp, prm->eps_sigma, prm->convection,
+                              prm->k_lava, prm->k_ground, prm->t_air, prm->t_ground, prm->k_lava * (float)q, lo, hi);
+        } else {
+            d = lf_heat_step(pi->T, pi->h, dt, prm->rho_cp, prm->eps_sigma, prm->convection, prm->k_ground,
+                             prm->t_air, prm->t_ground, prm->k_lava * (float)q, lo, hi);
+        }
+        d += pi->T_lo;
         volatile float T = pi->T + d; /* the two-sum must round as the GPU's does */
         r->vel[4 * i + 3] = T;
         pi->T_lo = d - (T - pi->T);
@@ -685,7 +693,8 @@ void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *
                              .l = prm->l_ref,
                              .id = st->next_id - st->n_new + st->emit_off[v] + k,
                              .meta = v,
-                             .l_want = prm->l_ref };
+                             .l_want = prm->l_ref,
+                             .t_birth = st->t };
             if (k < LF_EMIT_SEEN)
                 seen[k][0] = q->x, seen[k][1] = q->y;
             uint32_t bx = float_bits(q->x), by = float_bits(q->y);

@@ -111,6 +111,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->k_ground = (float)th->ground_conductivity_wmk;
     p->k_lava = (float)th->lava_conductivity_wmk;
     p->solidus = (float)th->solidus_k;
+    p->crust = sc->effects.thermal && th->crust;
     p->cfl = (float)sc->numerics.cfl;
     p->max_dt = (float)sc->numerics.max_dt_s;
     p->fixed_dt = (float)sc->numerics.fixed_dt_s;

@@ -76,7 +76,7 @@ test('api', api_exe, suite : 'unit')
 test('api_gpu', api_exe, args : ['--gpu'], suite : 'gpu', env : test_env, timeout : 300)
 test('bad_input', find_program('test_bad_input.sh'), args : [lavaflow_exe, mkpng_exe], suite : 'unit', timeout : 300)
 thermal_exe = executable('test_thermal', 'test_thermal.c', dependencies : lavaflow_dep)
-foreach c : ['slab', 'cooling', 'pit', 'divert']
+foreach c : ['slab', 'cooling', 'pit', 'divert', 'channel']
   test('thermal_' + c, thermal_exe, args : [c], suite : 'thermal', env : test_env, timeout : 900)
 endforeach
 stability_exe = executable('test_stability', 'test_stability.c', dependencies : lavaflow_ref_dep)

@@ -157,6 +157,8 @@ typedef struct lf_numerics_desc {
     double cfl;          /* fraction of the advective and diffusive step bounds */
     double max_dt_s;     /* upper bound on a step */
     double fixed_dt_s;   /* > 0: every step takes this dt, ignoring the bounds (stability studies) */
+    bool fixed_steps;    /* with fixed_dt_s: steps are never shortened to land on a target time, so they
+                          * do not depend on frame or output times (docs/METHOD.md, "Time stepping") */
     uint32_t max_particles;
     lf_integrator integrator;
     double implicit_tolerance;         /* implicit: relative residual of the velocity solve */
@@ -221,6 +223,34 @@ typedef struct lf_ensemble_desc {
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
 } lf_ensemble_desc;
 
+/* A terrain edit (lf_sim_record_terrain_edit, and the scene's [edit NAME]
+ * sections: docs/FORMATS.md, docs/METHOD.md "Terrain edits"). Declared here
+ * because lf_scene holds the scene's edits. */
+typedef enum lf_edit_shape { LF_EDIT_DISC = 0, LF_EDIT_BOX, LF_EDIT_LINE } lf_edit_shape;
+typedef enum lf_edit_op { LF_EDIT_RAISE = 0, LF_EDIT_LOWER, LF_EDIT_SET, LF_EDIT_CARVE, LF_EDIT_BUILD } lf_edit_op;
+#define LF_MAX_EDIT_POINTS 16
+typedef struct lf_terrain_edit {
+    lf_edit_shape shape;
+    lf_edit_op op;       /* raise/lower by height_m; set to height_m; carve: lower to height_m where above; build: raise to height_m where below */
+    int n_points;        /* line: 2..LF_MAX_EDIT_POINTS vertices; disc and box: 1 (the centre) */
+    double points_m[LF_MAX_EDIT_POINTS][2]; /* terrain-local metres */
+    double radius_m;     /* disc */
+    double width_m;      /* line (full width) and box */
+    double length_m, angle_deg; /* box: along-axis length, axis angle from +x (east), counter-clockwise */
+    double height_m;     /* raise/lower: amount; set/carve/build: absolute elevation, m */
+    double falloff_m;    /* smooth falloff band outside the shape (smoothstep weight 1 -> 0) */
+} lf_terrain_edit;
+
+#define LF_MAX_EDITS 64
+
+/* A scene's [edit NAME] section: the edit, applied when lf_sim_advance_to
+ * (and so every headless run) reaches at_s. Recorded frames apply none. */
+typedef struct lf_scene_edit {
+    double at_s;   /* simulated time of the edit, s */
+    char name[64];
+    lf_terrain_edit edit;
+} lf_scene_edit;
+
 typedef struct lf_scene {
     lf_terrain_desc terrain;
     int n_vents;
@@ -232,6 +262,8 @@ typedef struct lf_scene {
     lf_run_desc run;
     lf_hazard_desc hazard;
     lf_ensemble_desc ensemble;
+    int n_edits;                        /* [edit NAME] sections, in file order */
+    lf_scene_edit edits[LF_MAX_EDITS];
 } lf_scene;
 
 /* Fills *scene with the defaults of the scene key table (docs/FORMATS.md; no
@@ -334,6 +366,9 @@ typedef struct lf_sim_desc {
     const lf_heightmap *terrain;   /* copied to the device */
     bool profile; /* time every pass with GPU timestamp queries (lf_sim_passes); ignored where the queue has none */
     bool full_barriers; /* a full barrier after every dispatch instead of the pass table's narrow ones (to measure them) */
+    uint32_t frames_in_flight; /* slots of the query and poll ring (lf_sim_record_query), 1..8 (0: 2) */
+    uint32_t max_vents; /* vents the simulation may have, the scene's and those lf_sim_record_add_vent adds
+                         * (at most LF_MAX_VENTS; 0: the scene's, none added) */
 } lf_sim_desc;
 
 typedef struct lf_particle {
@@ -427,10 +462,71 @@ LF_API uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_
 /* Current simulated time and step count without a device round trip (as of the
  * last batch). */
 LF_API double lf_sim_time(const lf_sim *sim);
+/* The latest time that lf_sim_advance_to / _many was asked for and reached,
+ * exactly as given (lf_sim_time is the GPU's float clock, which may stand a
+ * rounding short of it); 0 before any; after lf_sim_load, the saved one. */
+LF_API double lf_sim_time_reached(const lf_sim *sim);
 
 /* Moves vent `vent` (scene order) to (x_m, y_m), terrain-local metres. Takes
- * effect from the next step; emission already under way continues there. */
+ * effect from the next step; emission already under way continues there.
+ * Submits and waits; lf_sim_record_vent records the same into a frame. */
 LF_API lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m);
+
+/* Terrain edits (the types are above lf_scene). */
+/* Records the edit into cmd (no submit): only the edited region is recomputed.
+ * The edit changes the terrain (LF_FIELD_TERRAIN, terrain_final, the surface
+ * image's R from the next surface refresh) and its gradient where the shape
+ * and its falloff band reach; lava stays on the new surface and the deposit
+ * is untouched. An edit wholly outside the terrain records nothing.
+ * LF_ERROR_INVALID_ARGUMENT for a bad shape, op, point count or a negative or
+ * non-finite size. Order it against lavaflow's other recorded work as
+ * recorded: it waits for earlier commands of cmd and later ones wait for it. */
+LF_API lf_result lf_sim_record_terrain_edit(lf_sim *sim, void *cmd, const lf_terrain_edit *edit);
+/* lf_sim_record_terrain_edit into a command buffer of its own, submitted and
+ * waited for: this call SUBMITS (for headless tools, not for a frame loop). */
+LF_API lf_result lf_sim_terrain_edit(lf_sim *sim, const lf_terrain_edit *edit);
+
+/* A vent's run-time state (lf_sim_vent_state, lf_sim_record_vent). */
+typedef struct lf_vent_state {
+    bool on;              /* off: emits nothing; its emitted lava stays and stays in the ledger */
+    double x_m, y_m;      /* centre, terrain-local metres (inside the terrain) */
+    double radius_m;      /* > 0 */
+    double rate_m3s;      /* constant effusion rate from now on, >= 0; < 0: the vent's own schedule
+                           * (the scene's rate_m3s or rate_table between start_s and stop_s) */
+    double temperature_k; /* > 0 */
+} lf_vent_state;
+/* The state of vent `vent` (scene order, then the added ones) as last set. */
+LF_API lf_result lf_sim_vent_state(const lf_sim *sim, int vent, lf_vent_state *out);
+/* Records the change into cmd (no submit; from the next recorded step). A
+ * vent released at t = 0 that has no effusion of its own gets one, if the
+ * simulation has room for another GPU vent (16 in all, a scene vent with a
+ * release and an effusion taking two) and was created able to emit (an
+ * effusive vent, or max_vents above the scene's count). */
+LF_API lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_state *state);
+/* Records a new effusive vent into cmd; *vent gets its index (after the
+ * scene's). At most lf_sim_desc.max_vents vents in all. A vent is removed by
+ * recording it off. */
+LF_API lf_result lf_sim_record_add_vent(lf_sim *sim, void *cmd, const lf_vent_state *state, int *vent);
+
+/* ---------------------------------------------------------------- save and restore
+ *
+ * A saved state is the whole simulation: particles, terrain with its edits
+ * and deposits, temperatures, the clock, every counter and the solvers'
+ * state (docs/FORMATS.md, "Saved states": versioned, checksummed). Loading
+ * it into a simulation created from the same scene and terrain (on the same
+ * device and build) continues bit for bit: a run saved at t1, loaded and
+ * advanced to t2 ends byte-identical to the run that went on from t1. The
+ * scene's [run] and [ensemble] sections (end_s, output times) may differ; any
+ * other key, the terrain, another format version or library version, or a
+ * truncated or corrupted state is refused with LF_ERROR_FORMAT and one log
+ * line, and the simulation is left as it was. These calls submit and wait:
+ * no recorded frame may be pending. */
+LF_API lf_result lf_sim_save(lf_sim *sim, const char *path); /* written as PATH.partial, renamed to PATH */
+/* Into memory: with data NULL only *size is set (the bytes the state needs);
+ * with a capacity below that, LF_ERROR_LIMIT and *size set. */
+LF_API lf_result lf_sim_save_memory(lf_sim *sim, void *data, size_t capacity, size_t *size);
+LF_API lf_result lf_sim_load(lf_sim *sim, const char *path);
+LF_API lf_result lf_sim_load_memory(lf_sim *sim, const void *data, size_t size);
 
 /* ---------------------------------------------------------------- drop-in (game engines)
  *
@@ -477,6 +573,8 @@ typedef struct lf_frame_desc {
     double advance_s;    /* simulated seconds this frame (the GPU stops at t + advance_s) */
     uint32_t max_steps;  /* sub-steps recorded; steps past the target are idle (0: 16) */
     bool skip_surface;   /* do not rebuild the surface image after the steps */
+    uint32_t slot;       /* the host's frame-in-flight index (< frames_in_flight): the frame leaves its
+                          * counters in this slot of the ring, for lf_sim_poll_slot */
 } lf_frame_desc;
 /* Records one frame into cmd (a VkCommandBuffer in the recording state): up
  * to max_steps sub-steps, then the surface image. No CPU round trip: the target
@@ -484,9 +582,40 @@ typedef struct lf_frame_desc {
 LF_API lf_result lf_sim_record_frame(lf_sim *sim, void *cmd, const lf_frame_desc *desc);
 /* Records only the surface rebuild (for hosts that step with lf_sim_advance_to). */
 LF_API lf_result lf_sim_record_surface(lf_sim *sim, void *cmd);
-/* Counters as of the last frame the host has seen complete (its fence): reads
- * the GPU-written state without waiting. particles, t_s, steps, volumes, dt. */
+/* The live counters, read from the GPU-written state without waiting:
+ * particles, t_s, steps, volumes, dt. Only while no recorded frame is pending
+ * (one frame in flight, after its fence); with more, lf_sim_poll_slot. */
 LF_API lf_result lf_sim_poll(lf_sim *sim, lf_stats *stats);
+/* The same counters as the last frame or query recorded with this slot left
+ * them: valid once the host's fence for that frame has signalled, whatever
+ * else is in flight. */
+LF_API lf_result lf_sim_poll_slot(lf_sim *sim, uint32_t slot, lf_stats *stats);
+
+/* Point queries without a stall. lf_sim_record_query records into cmd the
+ * output refresh (unless nothing has stepped since the last one) and a pass
+ * that samples, at each of n points (x, y terrain-local metres: xy_m[2k],
+ * xy_m[2k + 1]; n <= LF_MAX_QUERY_POINTS), the gridded lava and terrain,
+ * bilinearly between the four cell centres around it; the results land in
+ * ring slot `slot` (< lf_sim_desc.frames_in_flight), host-visible. At a cell
+ * centre a result equals lf_sim_read_field there. lf_sim_query_result reads
+ * them once the host's fence for that submission has signalled. A refresh
+ * also takes a hazard sample, as every read does. */
+#define LF_MAX_QUERY_POINTS 4096
+typedef struct lf_query_result {
+    float thickness_m;   /* lava thickness (0: none) */
+    float surface_m;     /* terrain + thickness */
+    float temperature_k; /* the lava's (NAN where there is none) */
+    float u_ms, v_ms;    /* the lava's depth-averaged velocity (0 where there is none) */
+    float deposit_m;     /* solidified lava added to the terrain (0 without solidify) */
+    float terrain_m;     /* terrain height: the input with its edits and deposits */
+    float inside;        /* 1 on the terrain; 0 outside it (then every value is 0, temperature NAN) */
+} lf_query_result;
+LF_API lf_result lf_sim_record_query(lf_sim *sim, void *cmd, const double *xy_m, uint32_t n, uint32_t slot);
+/* Copies the results of the last query recorded with this slot into out (at
+ * most max); *n gets their number and *t_s (may be NULL) the simulated time
+ * they were taken at. */
+LF_API lf_result lf_sim_query_result(lf_sim *sim, uint32_t slot, lf_query_result *out, uint32_t max, uint32_t *n,
+                                     double *t_s);
 
 /* ---------------------------------------------------------------- rendering
  *

@@ -7,6 +7,7 @@
 
 #include <stdint.h>
 #include "lf_shared.h"
+#include "lavaflow/lavaflow.h"
 
 typedef struct lf_ref {
     const SimParams *prm;
@@ -35,6 +36,14 @@ uint32_t lf_ref_sort(const SimParams *prm, const SimState *st, const Particle *i
 void lf_ref_terrain_gradient(const SimParams *prm, const float *terrain, float *tgrad);
 /* mu(T) as the shaders' viscosity_at, and the Bingham plug-flow factor as
  * velocity.comp's yield_factor (0 below the yield stress). */
+/* A terrain edit (lavaflow.h lf_terrain_edit; docs/METHOD.md "Terrain
+ * edits") applied to every texel of terrain (tnx x tny), in double from the
+ * public description; flags (NULL, or a tile per LF_TILE x LF_TILE texels)
+ * gets LF_TILE_ACTIVE where a texel changed. Returns the texels changed. */
+uint32_t lf_ref_terrain_edit(const SimParams *prm, const lf_terrain_edit *e, float *terrain, uint32_t *flags);
+/* The edit's weight at distance d outside its shape (1 inside, smoothstep
+ * falloff over falloff_m). */
+double lf_ref_edit_weight(double d, double falloff);
 float lf_ref_viscosity(const SimParams *prm, float T);
 float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2]);
 /* The terrain gradient at (x, y), bilinear from r->tgrad's cell corners. */
@@ -101,6 +110,12 @@ void lf_ref_surface(const SimParams *prm, const float *terrain, const float *fie
  * an unset arrival to t. */
 void lf_ref_hazard(const SimParams *prm, const float *field, const uint32_t *list, uint32_t nlist, float t,
                    float *hazard);
+
+/* The query pass: n points xy (x, y pairs) sampled bilinearly between cell
+ * centres from the field, flow, terrain and deposit (deposit NULL: none),
+ * LF_QUERY_RESULT_FLOATS floats a point into out (lavaflow.h, lf_query_result). */
+void lf_ref_query(const SimParams *prm, const float *field, const float *flow, const float *terrain, const float *deposit,
+                  const float *xy, uint32_t n, float *out);
 
 /* ---- Implicit thickness step (ref_implicit.c) ----
  * With h_i, mu_i, volumes and kernel radii frozen at the start of the step

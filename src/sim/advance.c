@@ -26,7 +26,7 @@ static uint32_t imp_budget_for(double mean, uint32_t peak, uint32_t budget, uint
 }
 
 /* (Re-)records both batches with the step cut to sim->imp_budget iterations. */
-static lf_result record_batch_steps(lf_sim *sim)
+lf_result lf_sim_record_batch_steps(lf_sim *sim)
 {
     lf_context *ctx = sim->ctx;
     lf_result res = LF_SUCCESS;
@@ -61,7 +61,7 @@ lf_result lf_sim_record_batches(lf_sim *sim)
         VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &sim->queries));
     }
     sim->imp_budget = sim->params.imp_max_iter < IMP_BUDGET_MIN ? sim->params.imp_max_iter : IMP_BUDGET_MIN;
-    res = record_batch_steps(sim);
+    res = lf_sim_record_batch_steps(sim);
 fail:
     return res;
 }
@@ -80,7 +80,7 @@ static lf_result adapt_imp_budget(lf_sim *sim, SimState *st, uint32_t solves, ui
     st->imp_short = 0;
     if (want > sim->imp_budget || 2 * want <= sim->imp_budget) {
         sim->imp_budget = want;
-        return record_batch_steps(sim);
+        return lf_sim_record_batch_steps(sim);
     }
     return LF_SUCCESS;
 }
@@ -114,13 +114,60 @@ static lf_result hazard_sample(lf_sim *sim)
     return lf_cmd_submit_wait(sim->ctx, cmd);
 }
 
+/* Scheduled scene actions: (time, kind, index), sorted by time, scene order
+ * among equal times. lf_sim_advance_to ends a segment at each action's time
+ * and applies the action there (apply_action), so every headless path (the
+ * CLI's run, ensembles) honours them; recorded frames apply none. */
+static int action_cmp(const void *pa, const void *pb)
+{
+    const lf_action *a = pa, *b = pb;
+    if (a->t_s != b->t_s)
+        return a->t_s < b->t_s ? -1 : 1;
+    if (a->kind != b->kind)
+        return a->kind < b->kind ? -1 : 1;
+    return a->index - b->index;
+}
+
+lf_result lf_sim_build_actions(lf_sim *sim)
+{
+    int n = sim->scene.n_edits > 0 ? sim->scene.n_edits : 0;
+    sim->n_actions = sim->next_action = 0;
+    if (n == 0)
+        return LF_SUCCESS;
+    sim->actions = calloc((size_t)n, sizeof *sim->actions);
+    if (!sim->actions)
+        return LF_ERROR_OUT_OF_MEMORY;
+    for (int i = 0; i < sim->scene.n_edits; i++)
+        sim->actions[sim->n_actions++] = (lf_action){ sim->scene.edits[i].at_s, LF_ACTION_TERRAIN_EDIT, i };
+    qsort(sim->actions, (size_t)sim->n_actions, sizeof *sim->actions, action_cmp);
+    return LF_SUCCESS;
+}
+
+/* Applies one action (a submission of its own: the headless path). */
+static lf_result apply_action(lf_sim *sim, const lf_action *a)
+{
+    switch (a->kind) {
+    case LF_ACTION_TERRAIN_EDIT: {
+        lf_result r = lf_sim_terrain_edit(sim, &sim->scene.edits[a->index].edit);
+        if (r)
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "[edit %s] at %g s: could not apply it", sim->scene.edits[a->index].name,
+                   a->t_s);
+        return r;
+    }
+    }
+    return LF_ERROR_INVALID_ARGUMENT;
+}
+
 /* One simulation's advance to t_s: segments that end at each hazard sample
- * time on the way (a sample there) and at t_s, each a series of batches. */
+ * time and each scheduled action's time on the way (a sample, the actions
+ * there) and at t_s, each a series of batches. An action at t_s itself is
+ * applied at the end of this advance. */
 typedef struct advance_run {
     lf_sim *sim;
     double t_s;
     double target;         /* the current segment's end */
     bool hazard;           /* it ends in a hazard sample */
+    bool action;           /* it ends at the next scheduled action's time */
     bool running;          /* its batches are under way */
     bool done;
     bool pending;          /* submitted, and the wait for it has not returned VK_SUCCESS */
@@ -135,18 +182,35 @@ static void next_segment(advance_run *a)
     double every = sim->scene.hazard.interval_s, tk = (double)sim->hazard_k * every;
     a->hazard = sim->params.hazard && every > 0 && tk <= a->t_s;
     a->target = a->hazard ? tk : a->t_s;
+    a->action = false;
+    if (sim->next_action < sim->n_actions) {
+        double ta = sim->actions[sim->next_action].t_s;
+        if (ta <= a->target) {
+            a->hazard = a->hazard && tk <= ta;
+            a->target = ta;
+            a->action = true;
+        }
+    }
 }
 
 /* The end of a segment: its hazard sample and the next segment, or done. */
 static lf_result end_segment(advance_run *a)
 {
     a->running = false;
-    if (!a->hazard) {
+    if (!a->hazard && !a->action) {
         a->done = true;
+        if (a->t_s > a->sim->t_reached)
+            a->sim->t_reached = a->t_s;
         return LF_SUCCESS;
     }
-    lf_result r = hazard_sample(a->sim);
-    a->sim->hazard_k++;
+    lf_sim *sim = a->sim;
+    lf_result r = LF_SUCCESS;
+    if (a->hazard) {
+        r = hazard_sample(sim);
+        sim->hazard_k++;
+    }
+    while (!r && a->action && sim->next_action < sim->n_actions && sim->actions[sim->next_action].t_s <= a->target)
+        r = apply_action(sim, &sim->actions[sim->next_action++]);
     next_segment(a);
     return r;
 }
@@ -214,8 +278,10 @@ static lf_result advance_runs(advance_run *a, uint32_t n)
                     continue;
                 }
                 st->t_target = (float)r->target;
+                st->t_target_comp = 0;
                 r->sim->refreshed = false;
                 r->sim->surface_fresh = false;
+                r->sim->field_fresh = false;
                 r->running = true;
             }
             if (!r->running)
@@ -291,4 +357,9 @@ lf_result lf_sim_advance_many(lf_sim *const *sims, uint32_t n, const double *t_s
 double lf_sim_time(const lf_sim *sim)
 {
     return sim ? sim->state.t : 0.0;
+}
+
+double lf_sim_time_reached(const lf_sim *sim)
+{
+    return sim ? sim->t_reached : 0.0;
 }

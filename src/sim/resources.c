@@ -47,9 +47,8 @@ static lf_result copy_buffer(lf_sim *sim, VkBuffer src, VkDeviceSize so, VkBuffe
 
 /* Host <-> buffer copy: direct for mapped buffers, else chunked through the
  * staging buffer. */
-static lf_result transfer(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *host, bool up)
+lf_result lf_sim_transfer(lf_sim *sim, lf_buffer *b, VkDeviceSize offset, VkDeviceSize size, void *host, bool up)
 {
-    lf_buffer *b = lf_sim_binding_buffer(sim, binding, sim->parity);
     if (offset + size > b->size)
         return LF_ERROR_INVALID_ARGUMENT;
     if (b->map) {
@@ -77,12 +76,12 @@ static lf_result transfer(lf_sim *sim, int binding, VkDeviceSize offset, VkDevic
 
 lf_result lf_sim_upload(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, const void *src)
 {
-    return transfer(sim, binding, offset, size, (void *)src, true);
+    return lf_sim_transfer(sim, lf_sim_binding_buffer(sim, binding, sim->parity), offset, size, (void *)src, true);
 }
 
 lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDeviceSize size, void *dst)
 {
-    return transfer(sim, binding, offset, size, dst, false);
+    return lf_sim_transfer(sim, lf_sim_binding_buffer(sim, binding, sim->parity), offset, size, dst, false);
 }
 
 lf_result lf_sim_read_state(lf_sim *sim)
@@ -295,13 +294,32 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
         lf_log(&ctx->log, LF_LOG_ERROR, "terrain: every cell is NODATA");
         goto fail;
     }
+    sim->query_slots = desc->frames_in_flight ? desc->frames_in_flight : 2;
+    if (sim->query_slots > LF_MAX_QUERY_SLOTS) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "lf_sim_desc.frames_in_flight: %u, at most %d", desc->frames_in_flight, LF_MAX_QUERY_SLOTS);
+        r = LF_ERROR_INVALID_ARGUMENT;
+        goto fail;
+    }
+    sim->max_vents = desc->max_vents ? desc->max_vents : (uint32_t)sim->scene.n_vents;
+    if (sim->max_vents > LF_MAX_VENTS || sim->max_vents < (uint32_t)sim->scene.n_vents) {
+        lf_log(&ctx->log, LF_LOG_ERROR, "lf_sim_desc.max_vents: %u, the scene has %d and at most %d are possible", desc->max_vents,
+               sim->scene.n_vents, LF_MAX_VENTS);
+        r = LF_ERROR_INVALID_ARGUMENT;
+        goto fail;
+    }
+    for (int v = 0; v < LF_MAX_VENTS; v++) {
+        sim->vent_on[v] = true;
+        sim->vent_rate[v] = -1;
+    }
     if ((r = lf_sim_setup_params(sim)))
         goto fail;
+    sim->scene_hash = lf_scene_hash(&sim->scene, LF_SCENE_HASH_SIMULATION);
+    sim->terrain_hash = lf_sim_terrain_hash(&sim->terrain);
     sim->n_step = lf_sim_build_step(&sim->params, sim->step);
     sim->narrow_barriers = !desc->full_barriers;
     sim->profile = desc->profile && ctx->timestamps;
     if ((r = create_buffers(sim)) || (r = create_pipelines(sim)) || (r = lf_sim_record_batches(sim)) ||
-        (r = init_device_state(sim)))
+        (r = init_device_state(sim)) || (r = lf_sim_build_actions(sim)))
         goto fail;
     *out = sim;
     return LF_SUCCESS;
@@ -340,6 +358,7 @@ void lf_sim_destroy(lf_sim **psim)
         lf_buffer_destroy(ctx, &sim->staging);
     }
     free(sim->terrain.z);
+    free(sim->actions);
     free(sim->host_p);
     free(sim->host_hl);
     free(sim->host_field);

@@ -8,7 +8,8 @@
  *   resources.c  buffers, pipelines, transfers, creation and destruction
  *   advance.c    the batches and the advance scheduler
  *   readback.c   the output refresh, reads and reports
- *   frame.c      the drop-in path: recording into a host's command buffer */
+ *   frame.c      the drop-in path: recording into a host's command buffer
+ *   edit.c       terrain edits, recorded into a host's command buffer */
 #ifndef LF_SIM_INTERNAL_H
 #define LF_SIM_INTERNAL_H
 
@@ -19,12 +20,27 @@
  * included (imp_iter and imp_scalar, 3 each per iteration) */
 #define LF_MAX_STEP_CALLS (32 + 6 * LF_MAX_IMPLICIT_ITERATIONS)
 
+/* Bytes of one slot of the query ring (lf_shared.h, LF_B_QUERY). */
+#define LF_QUERY_SLOT_BYTES ((VkDeviceSize)LF_QUERY_SLOT_FLOATS * 4)
+
 /* src/sim/buffers.def flags */
 #define LF_BUF_INDIRECT 1u /* indirect arguments */
 #define LF_BUF_HOST 2u     /* host-mapped */
 #define LF_BUF_SOLIDIFY 4u /* allocated only with the solidify effect */
 #define LF_BUF_IMPLICIT 8u /* allocated only with the implicit integrator */
 #define LF_BUF_HAZARD 16u  /* allocated only with hazard outputs */
+
+/* Scheduled scene actions (src/sim/advance.c): lf_sim_advance_to stops at
+ * each one's time and applies it there. */
+typedef enum lf_action_kind {
+    LF_ACTION_TERRAIN_EDIT, /* scene.edits[index] */
+} lf_action_kind;
+
+typedef struct lf_action {
+    double t_s;
+    lf_action_kind kind;
+    int index;
+} lf_action;
 
 /* One dispatch of a pass, with its push-constant argument. */
 typedef struct lf_pass_call {
@@ -38,6 +54,10 @@ struct lf_sim {
     lf_heightmap terrain; /* owned copy; NODATA filled */
     SimParams params;
     uint32_t n_gpu_vents;
+    uint32_t query_slots;     /* lf_sim_desc.frames_in_flight */
+    uint32_t max_vents;       /* lf_sim_desc.max_vents, resolved: scene vents and added ones */
+    bool vent_on[LF_MAX_VENTS]; /* lf_vent_state.on, per vent */
+    double vent_rate[LF_MAX_VENTS]; /* lf_vent_state.rate_m3s, per vent (< 0: its schedule) */
     int gpu_vent_scene[LF_MAX_GPU_VENTS]; /* GPU vent -> scene vent */
 
     lf_buffer buf[LF_NUM_BINDINGS]; /* buf[LF_B_P_IN] and buf[LF_B_P_OUT] are particle buffers A and B */
@@ -69,10 +89,19 @@ struct lf_sim {
     SimState state;           /* as of the last read-back */
     bool refreshed;           /* particles/field below match the state */
     uint64_t hazard_k;        /* hazard outputs: the next sample is at hazard_k * hazard.interval_s */
+    lf_action *actions;       /* the scene's timed actions, sorted by time (stable) */
+    int n_actions;
+    int next_action;          /* the first not yet applied */
     bool surface_fresh;       /* as recorded: the surface image and sorted particles match the state */
+    bool field_fresh;         /* as recorded: the field (and flow) match the state (the last refresh's) */
+    uint32_t query_n[LF_MAX_QUERY_SLOTS]; /* points of the last query recorded per ring slot */
+    float query_xy[2 * LF_MAX_QUERY_POINTS]; /* the points of the query being recorded, as floats */
     Particle *host_p;
     float *host_hl;           /* (h, l) per particle from the refresh */
     float *host_field;
+    double t_reached;         /* the latest time lf_sim_advance_to reached, as asked (saved with the state) */
+    uint64_t scene_hash;      /* lf_scene_hash (LF_SCENE_HASH_SIMULATION) and */
+    uint64_t terrain_hash;    /* lf_sim_terrain_hash at creation: what a saved state must match */
 };
 
 
@@ -98,6 +127,8 @@ int lf_sim_build_step(const SimParams *p, lf_pass_call *out);
 /* lf_sim_build_step with the implicit solve's iterations cut to iters (the batches'). */
 int lf_sim_build_step_iters(const SimParams *p, uint32_t iters, lf_pass_call *out);
 int lf_sim_build_refresh(const SimParams *p, bool drawn, lf_pass_call *out);
+/* A terrain edit's calls (LF_SEQ_EDIT rows, in every scene). */
+int lf_sim_build_edit(const SimParams *p, lf_pass_call *out);
 /* Records the output refresh (sort, the refresh calls, and the surface pass
  * once the image exists) and flips the parity. */
 void lf_sim_record_refresh(lf_sim *sim, VkCommandBuffer cmd);
@@ -114,8 +145,24 @@ lf_result lf_sim_setup_params(lf_sim *sim);
 /* params.c: fills NODATA holes by repeated averaging of valid neighbours
  * (LF_ERROR_FORMAT when every cell is NODATA). */
 lf_result lf_sim_fill_nodata(lf_heightmap *hm);
-/* advance.c: allocates and records the two pre-recorded batches of steps. */
+/* advance.c: the scene's timed actions (its [edit] sections), sorted by time. */
+lf_result lf_sim_build_actions(lf_sim *sim);
+/* edit.c: the GPU form of an edit, its texel box clipped to the terrain;
+ * false when the edit is invalid (*why says so) or its box is empty (*why NULL). */
+bool lf_sim_edit_gpu(const SimParams *p, const lf_terrain_edit *e, LfEdit *out, const char **why);
+/* advance.c: allocates and records the two pre-recorded batches of steps;
+ * _steps records them again with the step cut to sim->imp_budget iterations. */
 lf_result lf_sim_record_batches(lf_sim *sim);
+lf_result lf_sim_record_batch_steps(lf_sim *sim);
+/* resources.c: host <-> buffer copy, direct for mapped buffers, else chunked
+ * through the staging buffer (submits and waits). */
+lf_result lf_sim_transfer(lf_sim *sim, lf_buffer *b, VkDeviceSize offset, VkDeviceSize size, void *host, bool up);
+/* readback.c: the counters of lf_sim_poll from a SimState. */
+void lf_sim_stats_from_state(const lf_sim *sim, const SimState *st, lf_stats *stats);
+/* state.c: a hash of the grid and heights of a terrain. */
+uint64_t lf_sim_terrain_hash(const lf_heightmap *t);
+/* frame.c: the next refresh rewrites every tile of the surface image. */
+lf_result lf_sim_surface_reset(lf_sim *sim);
 /* The buffer bound at `binding` for set s (P_IN/P_OUT depend on s). */
 lf_buffer *lf_sim_binding_buffer(lf_sim *sim, int binding, int s);
 

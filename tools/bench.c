@@ -21,7 +21,7 @@
  * in each cell instead of bisecting; LAVAFLOW_BENCH_DEBUG=1 prints every
  * sample and stability probe.
  *
- *   lavaflow-bench --perf N | --scaling [--out DIR] | --edits
+ *   lavaflow-bench --perf N | --scaling [--out DIR] | --edits | --interact
  *
  * Throughput of a uniform layer against the C reference of the same step;
  * with --out, also DIR/scaling.csv (tools/bench_tables.sh reads it).
@@ -962,6 +962,106 @@ static int edits(bench *B)
     return 0;
 }
 
+/* ---------------------------------------------------------------- interaction */
+
+/* --interact: at about 20,000 particles (a 20,000 m3 release at 1 m spacing
+ * on a flat 256 m map, advanced 5 s), the GPU time of a point query batch of
+ * 1, 64 and 4096 points (timestamps around lf_sim_record_query; the median
+ * of `reps`), alone (the field already refreshed) and with the output
+ * refresh it records after a step; then the size of a saved state and the
+ * wall time of lf_sim_save_memory and lf_sim_load_memory (medians). */
+static double median_ms(uint64_t *ts, int reps, double period)
+{
+    double ms[64];
+    for (int i = 0; i < reps; i++)
+        ms[i] = 1e-6 * (double)(ts[2 * i + 1] - ts[2 * i]) * period;
+    qsort(ms, (size_t)reps, sizeof ms[0], cmp_double);
+    return ms[reps / 2];
+}
+
+static int interact(bench *B)
+{
+    lf_context *ctx = B->ctx;
+    if (!ctx->timestamps) {
+        fprintf(stderr, "lavaflow-bench --interact: this device has no timestamps\n");
+        return 1;
+    }
+    enum { REPS = 15 };
+    lf_scene sc;
+    lf_heightmap hm;
+    flat_scene(256, 40000, (lf_vent_desc){ .x_m = 128, .y_m = 128, .radius_m = 80, .volume_m3 = 20000, .stop_s = INFINITY,
+                                           .temperature_k = 1420 },
+               &sc, &hm);
+    sc.numerics.particle_spacing_m = 1.0;
+    lf_sim *sim = NULL, *other = NULL;
+    lf_stats st;
+    if (lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) != LF_SUCCESS ||
+        lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &other) != LF_SUCCESS ||
+        lf_sim_advance_to(sim, 5.0) != LF_SUCCESS || lf_sim_read(sim, &st, NULL, 0, NULL) != LF_SUCCESS) {
+        fprintf(stderr, "lavaflow-bench --interact: the scene failed\n");
+        lf_sim_destroy(&sim);
+        lf_sim_destroy(&other);
+        free(hm.z);
+        return 1;
+    }
+    printf("%u particles at t = %g s\n\n", st.particles, st.t_s);
+    VkQueryPool qp;
+    VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
+                                 .queryCount = 2 * REPS };
+    ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &qp);
+    static double xy[2 * LF_MAX_QUERY_POINTS];
+    for (int q = 0; q < LF_MAX_QUERY_POINTS; q++)
+        xy[2 * q] = 28 + 200.0 * (q % 64) / 64, xy[2 * q + 1] = 28 + 200.0 * (q / 64) / 64;
+    static const uint32_t counts[] = { 1, 64, LF_MAX_QUERY_POINTS };
+    printf("| points | GPU ms, the field already refreshed | GPU ms, with the output refresh (after a step) |\n|---|---|---|\n");
+    for (size_t c = 0; c < LF_ARRAY_LEN(counts); c++) {
+        double ms[2];
+        for (int with_refresh = 0; with_refresh < 2; with_refresh++) {
+            VkCommandBuffer cmd;
+            if (lf_cmd_begin(ctx, &cmd))
+                break;
+            ctx->vk.vkCmdResetQueryPool(cmd, qp, 0, 2 * REPS);
+            for (int i = 0; i < REPS; i++) {
+                sim->field_fresh = sim->field_fresh && !with_refresh; /* as after a recorded step */
+                ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i));
+                lf_sim_record_query(sim, cmd, xy, counts[c], 0);
+                ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i + 1));
+            }
+            if (lf_cmd_submit_wait(ctx, cmd))
+                break;
+            uint64_t ts[2 * REPS];
+            ctx->vk.vkGetQueryPoolResults(ctx->device, qp, 0, 2 * REPS, sizeof ts, ts, sizeof ts[0],
+                                          VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
+            ms[with_refresh] = median_ms(ts, REPS, ctx->props.limits.timestampPeriod);
+        }
+        printf("| %u | %.3f | %.3f |\n", counts[c], ms[0], ms[1]);
+    }
+    ctx->vk.vkDestroyQueryPool(ctx->device, qp, NULL);
+    size_t size = 0;
+    lf_sim_save_memory(sim, NULL, 0, &size);
+    void *buf = malloc(size);
+    double save[REPS], load[REPS];
+    int ok = buf != NULL;
+    for (int i = 0; ok && i < REPS; i++) {
+        double t0 = now_s();
+        ok = lf_sim_save_memory(sim, buf, size, &size) == LF_SUCCESS;
+        double t1 = now_s();
+        ok = ok && lf_sim_load_memory(other, buf, size) == LF_SUCCESS;
+        save[i] = 1e3 * (t1 - t0), load[i] = 1e3 * (now_s() - t1);
+    }
+    qsort(save, REPS, sizeof save[0], cmp_double);
+    qsort(load, REPS, sizeof load[0], cmp_double);
+    if (ok)
+        printf("\n| particles | state bytes | bytes per particle | save ms (wall) | load ms (wall) |\n|---|---|---|---|---|\n"
+               "| %u | %zu | %.0f | %.1f | %.1f |\n",
+               st.particles, size, (double)size / st.particles, save[REPS / 2], load[REPS / 2]);
+    free(buf);
+    lf_sim_destroy(&sim);
+    lf_sim_destroy(&other);
+    free(hm.z);
+    return ok ? 0 : 1;
+}
+
 /* ---------------------------------------------------------------- sweeps */
 
 #define MAX_POINTS 320
@@ -1196,7 +1296,7 @@ int main(int argc, char **argv)
     static point given[16];
     int n_given = 0;
     long perf_n = 0;
-    bool scaling = false, effects_only = false, edits_only = false;
+    bool scaling = false, effects_only = false, edits_only = false, interact_only = false;
     const char *out = "out/bench";
     bool out_given = false;
     for (int i = 1; i < argc; i++) {
@@ -1238,14 +1338,18 @@ int main(int argc, char **argv)
             effects_only = true;
         else if (!strcmp(argv[i], "--edits"))
             edits_only = true;
+        else if (!strcmp(argv[i], "--interact"))
+            interact_only = true;
         else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--only CASE]\n"
                  "                      [--point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]]...\n"
-                 "       lavaflow-bench --perf N | --scaling | --effects | --edits\n"
+                 "       lavaflow-bench --perf N | --scaling | --effects | --edits | --interact\n"
                  "--perf N: particle-steps per second and ms per pass for N particles, and the\n"
                  "single-threaded C reference of the same step; --scaling: 8k..512k.\n"
                  "--effects: per-step GPU cost of one flow on 1x/4x/16x terrains and with each effect.\n"
                  "--edits: GPU time of a terrain edit against its area, on two map sizes.\n"
+                 "--interact: GPU time of a point query of 1, 64 and 4096 points; a saved state's size and\n"
+                 "its save and load times, at 20k particles.\n"
                  "Error against cost over models, integrators, spacing, kernel factor and step control,\n"
                  "and a stability map.\n"
                  "Writes DIR/bench.csv, DIR/passes.csv, DIR/stability.csv, DIR/error_vs_cost.svg;\n"
@@ -1256,14 +1360,14 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    if (edits_only) {
+    if (edits_only || interact_only) {
         bench P = { 0 };
         if (bench_context(&P.ctx) != LF_SUCCESS) {
             fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
             return 1;
         }
-        printf("lavaflow-bench --edits on %s\n\n", lf_context_device_name(P.ctx));
-        int rc = edits(&P);
+        printf("lavaflow-bench %s on %s\n\n", edits_only ? "--edits" : "--interact", lf_context_device_name(P.ctx));
+        int rc = edits_only ? edits(&P) : interact(&P);
         lf_context_destroy(&P.ctx);
         return rc;
     }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Saved states through the CLI (docs/FORMATS.md, "Saved states"): a run with
-# heat and solidification saved at t1 and resumed to t2 writes the same bytes
-# after t1 as the run that went on; a state is refused, in one line naming
+# heat and solidification and a terrain edit before t1 and another after it,
+# saved at t1 and resumed to t2, writes the same bytes after t1 as the run
+# that went on; a state is refused, in one line naming
 # the file, when it comes from another scene, is truncated, corrupted, of
 # another format version or not a state at all; a state continues under
 # another run.end_s.
@@ -15,7 +16,11 @@ ran=0
 check() { ran=$((ran + 1)); if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
 export LAVAFLOW_VALIDATION=1
 
-S="$(cd "$(dirname "$0")" && pwd)/data/plane.ini"
+P="$(cd "$(dirname "$0")" && pwd)/data/plane.ini"
+S="$T/plane_edits.ini"
+{ cat "$P"; printf '%s\n' '[edit wall]' 'at_s = 25' 'shape = line' 'points_m = 45 10, 45 50' 'width_m = 3' \
+    'op = raise' 'height_m = 1.5' 'falloff_m = 1' '[edit pit]' 'at_s = 45' 'shape = disc' 'points_m = 30 6' \
+    'radius_m = 3' 'op = lower' 'height_m = 1' 'falloff_m = 1'; } >"$S"
 TH="--set effects.thermal=on --set effects.solidify=on --set lava.viscosity_model=exponential --set thermal.solidus_k=1405 --set thermal.convection_wm2k=200"
 OT="--set run.output_times_s=20,40,60"
 "$LAVAFLOW" run "$S" $TH $OT --save-at 30 --out "$T/a" --quiet 2>"$T/a.err"; rc1=$?
@@ -24,6 +29,14 @@ check "the straight run succeeds and saves" "[ $rc1 -eq 0 ] && [ -s $T/a/state_3
 check "the resumed run succeeds" "[ $rc2 -eq 0 ] && [ ! -s $T/b.err ]"
 check "lava solidified after the save (the deposit and terrain change)" \
     "awk -F, 'NR == 2 { s = \$6 } END { exit !(\$6 > s && \$6 > 0) }' $T/a/stats.csv"
+# the edits against the unedited terrain (a 1 s run writes it): the wall's
+# crest (45, 30) 1.5 m up (and what froze on it), the pit (30, 6), off the flow, 1 m down
+"$LAVAFLOW" run "$P" $TH --set run.end_s=1 --set run.output_times_s=1 --out "$T/plain" --quiet
+cell() { awk -v i="$2" -v j="$3" 'NR == 2 { ny = $2 } NR == 7 + (ny - 1 - j) { print $(i + 1) }' "$1"; }
+check "the edit before the save and the one after are in the final terrain" \
+    "awk -v w=\$(cell $T/a/terrain_final.asc 45 30) -v w0=\$(cell $T/plain/terrain_final.asc 45 30) \
+         -v p=\$(cell $T/a/terrain_final.asc 30 6) -v p0=\$(cell $T/plain/terrain_final.asc 30 6) \
+         'BEGIN { exit !(w - w0 > 1.45 && p0 - p > 0.99 && p0 - p < 1.01) }'"
 for f in thickness_40.asc thickness_60.asc temperature_60.asc deposit_60.asc particles_40.csv particles_60.csv terrain_final.asc; do
     check "$f byte-identical after the resume" "cmp -s $T/a/$f $T/b/$f"
 done
@@ -45,6 +58,7 @@ refused() { # name, file, expected text, extra args...
 }
 A="$T/a/state_30.lfstate"
 refused "another scene" "$A" "saved from another scene" --set lava.viscosity_pas=3100
+refused "another edit" "$A" "saved from another scene" --set edit.pit.height_m=2
 refused "another vent" "$A" "saved from another scene" --set vent.x_m=16
 head -c 4000 "$A" >"$T/trunc.lfstate"
 refused "a truncated state" "$T/trunc.lfstate" "checksum mismatch"
@@ -54,7 +68,7 @@ refused "a corrupted byte" "$T/flip.lfstate" "checksum mismatch"
 cp "$A" "$T/v2.lfstate"
 printf '\x02' | dd of="$T/v2.lfstate" bs=1 seek=8 conv=notrunc 2>/dev/null
 refused "another format version" "$T/v2.lfstate" "format version 2"
-refused "not a state" "$S" "not a lavaflow state"
+refused "not a state" "$P" "not a lavaflow state"
 refused "a missing file" "$T/none.lfstate" "cannot open"
 "$LAVAFLOW" run "$S" --save-at 61 --out "$T/late" --quiet 2>"$T/late.err"
 check "--save-at after end_s is refused in one line" "[ $? -eq 1 ] && [ \$(wc -l < $T/late.err) -eq 1 ] && grep -q 'save-at 61' $T/late.err"

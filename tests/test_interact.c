@@ -233,6 +233,31 @@ static void test_frame_loop(void)
     /* after 702 only vent 1 emits: 3 m3/s for the rest of the run */
     REQUIRE_FEQ(end.emitted_m3 - emitted_off, 3.0 * (tq - 702 * adv), 3.0 * 0.25);
     require_ledger(R.sim);
+    /* the state with the added vent, through memory into a fresh simulation:
+     * its vents as they were, and 1 s more on both gives the same particles */
+    size_t size = 0;
+    REQUIRE(lf_sim_save_memory(R.sim, NULL, 0, &size) == LF_SUCCESS);
+    void *blob = malloc(size);
+    REQUIRE(lf_sim_save_memory(R.sim, blob, size, &size) == LF_SUCCESS);
+    run R2 = { 0 };
+    scene(&R2, true);
+    REQUIRE(start(&R2, 3));
+    REQUIRE(lf_sim_load_memory(R2.sim, blob, size) == LF_SUCCESS);
+    for (int v = 0; v < 2; v++) {
+        lf_vent_state a, b;
+        REQUIRE(lf_sim_vent_state(R.sim, v, &a) == LF_SUCCESS && lf_sim_vent_state(R2.sim, v, &b) == LF_SUCCESS);
+        REQUIRE(a.on == b.on && a.x_m == b.x_m && a.y_m == b.y_m && a.rate_m3s == b.rate_m3s);
+    }
+    double t1 = lf_sim_time_reached(R.sim) + 1.0;
+    REQUIRE(lf_sim_advance_to(R.sim, t1) == LF_SUCCESS && lf_sim_advance_to(R2.sim, t1) == LF_SUCCESS);
+    uint32_t n1 = 0, n2 = 0;
+    REQUIRE(lf_sim_read(R.sim, NULL, R.p, R.sc.numerics.max_particles, &n1) == LF_SUCCESS);
+    REQUIRE(lf_sim_read(R2.sim, NULL, R2.p, R2.sc.numerics.max_particles, &n2) == LF_SUCCESS);
+    REQUIRE(n1 == n2 && n1 > 0 && memcmp(R.p, R2.p, n1 * sizeof *R.p) == 0);
+    printf("saved (%zu bytes) and loaded with an added vent: %u particles 1 s later, %s\n", size, n1,
+           n1 == n2 && memcmp(R.p, R2.p, n1 * sizeof *R.p) == 0 ? "identical" : "DIFFERENT");
+    free(blob);
+    run_end(&R2);
     frames_free(&F);
     free(th), free(te), free(tr);
     run_end(&R);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Saved states through the CLI (docs/FORMATS.md, "Saved states"): a run with
-# heat and solidification and a terrain edit before t1 and another after it,
+# heat and solidification, a terrain edit and a vent change before t1 and
+# another of each after it,
 # saved at t1 and resumed to t2, writes the same bytes after t1 as the run
 # that went on; a state is refused, in one line naming
 # the file, when it comes from another scene, is truncated, corrupted, of
@@ -20,7 +21,8 @@ P="$(cd "$(dirname "$0")" && pwd)/data/plane.ini"
 S="$T/plane_edits.ini"
 { cat "$P"; printf '%s\n' '[edit wall]' 'at_s = 25' 'shape = line' 'points_m = 45 10, 45 50' 'width_m = 3' \
     'op = raise' 'height_m = 1.5' 'falloff_m = 1' '[edit pit]' 'at_s = 45' 'shape = disc' 'points_m = 30 6' \
-    'radius_m = 3' 'op = lower' 'height_m = 1' 'falloff_m = 1'; } >"$S"
+    'radius_m = 3' 'op = lower' 'height_m = 1' 'falloff_m = 1' \
+    '[vent_change north]' 'at_s = 10' 'vent = 0' 'y_m = 33' '[vent_change stop]' 'at_s = 35' 'vent = 0' 'on = off'; } >"$S"
 TH="--set effects.thermal=on --set effects.solidify=on --set lava.viscosity_model=exponential --set thermal.solidus_k=1405 --set thermal.convection_wm2k=200"
 OT="--set run.output_times_s=20,40,60"
 "$LAVAFLOW" run "$S" $TH $OT --save-at 30 --out "$T/a" --quiet 2>"$T/a.err"; rc1=$?
@@ -37,6 +39,8 @@ check "the edit before the save and the one after are in the final terrain" \
     "awk -v w=\$(cell $T/a/terrain_final.asc 45 30) -v w0=\$(cell $T/plain/terrain_final.asc 45 30) \
          -v p=\$(cell $T/a/terrain_final.asc 30 6) -v p0=\$(cell $T/plain/terrain_final.asc 30 6) \
          'BEGIN { exit !(w - w0 > 1.45 && p0 - p > 0.99 && p0 - p < 1.01) }'"
+check "the vent went off at 35 s: 2 m3/s for 35 s emitted, nothing after" \
+    "awk -F, 'NR == 3 { e40 = \$5 } NR == 4 { e60 = \$5 } END { exit !(e40 == e60 && e60 > 68.5 && e60 < 71.5) }' $T/a/stats.csv"
 for f in thickness_40.asc thickness_60.asc temperature_60.asc deposit_60.asc particles_40.csv particles_60.csv terrain_final.asc; do
     check "$f byte-identical after the resume" "cmp -s $T/a/$f $T/b/$f"
 done
@@ -59,6 +63,7 @@ refused() { # name, file, expected text, extra args...
 A="$T/a/state_30.lfstate"
 refused "another scene" "$A" "saved from another scene" --set lava.viscosity_pas=3100
 refused "another edit" "$A" "saved from another scene" --set edit.pit.height_m=2
+refused "another vent change" "$A" "saved from another scene" --set vent_change.stop.at_s=36
 refused "another vent" "$A" "saved from another scene" --set vent.x_m=16
 head -c 4000 "$A" >"$T/trunc.lfstate"
 refused "a truncated state" "$T/trunc.lfstate" "checksum mismatch"

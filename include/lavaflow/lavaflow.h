@@ -260,6 +260,20 @@ typedef struct lf_scene_edit {
     lf_terrain_edit edit;
 } lf_scene_edit;
 
+#define LF_MAX_VENT_CHANGES 64
+
+/* A scene's [vent_change NAME] section: vent `vent` (scene order) takes a
+ * new state when lf_sim_advance_to (and so every headless run) reaches at_s,
+ * as lf_sim_record_vent gives it. Values below 0 keep the vent's own
+ * (rate_m3s: its current rate or schedule). Recorded frames apply none. */
+typedef struct lf_scene_vent_change {
+    double at_s;
+    char name[64];
+    uint32_t vent;
+    bool on;
+    double x_m, y_m, radius_m, rate_m3s, temperature_k;
+} lf_scene_vent_change;
+
 typedef struct lf_scene {
     lf_terrain_desc terrain;
     int n_vents;
@@ -273,6 +287,8 @@ typedef struct lf_scene {
     lf_ensemble_desc ensemble;
     int n_edits;                        /* [edit NAME] sections, in file order */
     lf_scene_edit edits[LF_MAX_EDITS];
+    int n_vent_changes;
+    lf_scene_vent_change vent_changes[LF_MAX_VENT_CHANGES];
 } lf_scene;
 
 /* Fills *scene with the defaults of the scene key table (docs/FORMATS.md; no

@@ -23,9 +23,9 @@
  * two keys or the terrain stay in lf_scene_validate; `also` states them for
  * the docs. */
 
-enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_EDIT, S_COUNT };
+enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_EDIT, S_VCHANGE, S_COUNT };
 static const char *const section_names[S_COUNT] = {
-    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble", "edit",
+    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble", "edit", "vent_change",
 };
 
 enum vtype {
@@ -100,6 +100,7 @@ typedef struct keydef {
 #define KZ(f, t, ...) {S_HAZARD, #f, t, offsetof(lf_hazard_desc, f), __VA_ARGS__}
 #define KS(f, t, ...) {S_ENSEMBLE, #f, t, offsetof(lf_ensemble_desc, f), __VA_ARGS__}
 #define KD(f, t, ...) {S_EDIT, #f, t, offsetof(lf_scene_edit, edit.f), __VA_ARGS__}
+#define KC(f, t, ...) {S_VCHANGE, #f, t, offsetof(lf_scene_vent_change, f), __VA_ARGS__}
 
 static const double default_output_times[] = {600.0, 1800.0, 3600.0};
 
@@ -346,6 +347,20 @@ static const keydef keys[] = {
     KD(falloff_m, V_NUM, .def = 0, GE(0), .unit = "m",
        .doc = "a band outside the shape over which the change fades out (weight 1 − "
               "smoothstep(0, falloff_m, d) at distance d); 0: a sharp edge."),
+
+    KC(at_s, V_NUM, .def = 0, GE(0), .unit = "s",
+       .doc = "simulated time of the change: a run stops there and applies it."),
+    KC(vent, V_COUNT, .def = 0, GE(0),
+       .doc = "the vent it changes: its index in scene order, 0 for the first `[vent]`.",
+       .also = "less than the number of vents"),
+    KC(on, V_BOOL, .def = 1, .doc = "`off`: the vent emits nothing more (its lava stays, and in the ledger)."),
+    KC(x_m, V_NUM, .def = -1, ANY, .unit = "m", .doc = "the vent's new centre; below 0: it stays."),
+    KC(y_m, V_NUM, .def = -1, ANY, .unit = "m", .doc = "the vent's new centre; below 0: it stays."),
+    KC(radius_m, V_NUM, .def = -1, ANY, .unit = "m", .doc = "its new radius; below 0: it stays."),
+    KC(rate_m3s, V_NUM, .def = -1, ANY, .unit = "m³/s",
+       .doc = "a constant effusion rate from `at_s` on (replacing its `rate_m3s` or `rate_table`); "
+              "below 0: the rate or schedule it has."),
+    KC(temperature_k, V_NUM, .def = -1, ANY, .unit = "K", .doc = "its new eruption temperature; below 0: it stays."),
 };
 #define N_KEYS ((int)LF_ARRAY_LEN(keys))
 
@@ -413,11 +428,40 @@ static void vent_defaults(lf_vent_desc *v, const char *name)
     section_defaults(S_VENT, v);
 }
 
-static void edit_defaults(lf_scene_edit *e, const char *name)
+/* The repeatable named sections besides [vent]: [edit NAME] and
+ * [vent_change NAME], each an array in lf_scene with a count and a name. */
+typedef struct named {
+    char *items;
+    size_t stride, name_off;
+    int *count, max;
+} named;
+
+static bool named_of(lf_scene *s, int sec, named *out)
 {
-    memset(e, 0, sizeof *e);
-    snprintf(e->name, sizeof e->name, "%s", name ? name : "");
-    section_defaults(S_EDIT, e);
+    if (sec == S_EDIT)
+        *out = (named){ (char *)s->edits, sizeof s->edits[0], offsetof(lf_scene_edit, name), &s->n_edits, LF_MAX_EDITS };
+    else if (sec == S_VCHANGE)
+        *out = (named){ (char *)s->vent_changes, sizeof s->vent_changes[0], offsetof(lf_scene_vent_change, name),
+                        &s->n_vent_changes, LF_MAX_VENT_CHANGES };
+    else
+        return false;
+    return true;
+}
+
+static char *named_name(const named *n, int i)
+{
+    return n->items + (size_t)i * n->stride + n->name_off;
+}
+
+/* A new item of a named section, at its defaults. */
+static int named_add(const named *n, int sec, const char *name)
+{
+    int i = (*n->count)++;
+    void *item = n->items + (size_t)i * n->stride;
+    memset(item, 0, n->stride);
+    snprintf(named_name(n, i), 64, "%s", name ? name : "");
+    section_defaults((enum section)sec, item);
+    return i;
 }
 
 void lf_scene_defaults(lf_scene *s)
@@ -878,14 +922,15 @@ static void *section_base(lf_scene *s, int sec, int vent)
     case S_HAZARD: return &s->hazard;
     case S_ENSEMBLE: return &s->ensemble;
     case S_EDIT: return &s->edits[vent];
+    case S_VCHANGE: return &s->vent_changes[vent];
     }
     return NULL;
 }
 
-static int find_edit(const lf_scene *s, const char *name)
+static int find_named(const named *n, const char *name)
 {
-    for (int i = 0; i < s->n_edits; i++)
-        if (!strcmp(s->edits[i].name, name))
+    for (int i = 0; i < *n->count; i++)
+        if (!strcmp(named_name(n, i), name))
             return i;
     return -1;
 }
@@ -986,15 +1031,17 @@ uint64_t lf_scene_hash(const lf_scene *s, unsigned flags)
     for (int sec = 0; sec < S_COUNT; sec++) {
         if (((flags & LF_SCENE_HASH_NO_RUN) && sec == S_RUN) || ((flags & LF_SCENE_HASH_NO_ENSEMBLE) && sec == S_ENSEMBLE))
             continue;
-        int copies = sec == S_VENT ? s->n_vents : sec == S_EDIT ? s->n_edits : 1;
+        named nm = { 0 };
+        bool is_named = named_of(m, sec, &nm);
+        int copies = sec == S_VENT ? s->n_vents : is_named ? *nm.count : 1;
         h = hash_str(h, section_names[sec]);
         h = lf_fnv1a(h, &copies, sizeof copies);
         for (int c = 0; c < copies; c++) {
             const void *base = section_base(m, sec, c);
             if (sec == S_VENT)
                 h = hash_str(h, s->vents[c].name);
-            if (sec == S_EDIT)
-                h = hash_str(h, s->edits[c].name);
+            if (is_named)
+                h = hash_str(h, named_name(&nm, c));
             for (int k = 0; k < N_KEYS; k++)
                 if (keys[k].sec == (enum section)sec)
                     h = hash_key(h, &keys[k], base);
@@ -1007,6 +1054,7 @@ uint64_t lf_scene_hash(const lf_scene *s, unsigned flags)
 
 static lf_result parse_section_header(parser *p, char *line)
 {
+    named nm = { 0 };
     size_t n = strlen(line);
     if (line[n - 1] != ']')
         return FAIL(p, "%s:%d: expected ']' at the end of '%s'", p->file, p->line, line);
@@ -1034,20 +1082,20 @@ static lf_result parse_section_header(parser *p, char *line)
                         name[0] ? " " : "", name, LF_MAX_VENTS);
         p->vent = p->scene->n_vents++;
         vent_defaults(&p->scene->vents[p->vent], name);
-    } else if (sec == S_EDIT) {
+    } else if (named_of(p->scene, sec, &nm)) {
+        const char *what = section_names[sec];
         if (name[0] && !valid_vent_name(name))
-            return FAIL(p, "%s:%d: [edit %s]: bad edit name (letters, digits, '_' and '-', "
-                           "at most 63)", p->file, p->line, name);
-        if (name[0] && find_edit(p->scene, name) >= 0)
-            return FAIL(p, "%s:%d: [edit %s]: duplicate edit name", p->file, p->line, name);
-        if (p->scene->n_edits == LF_MAX_EDITS)
-            return FAIL(p, "%s:%d: [edit%s%s]: too many edits (at most %d)", p->file, p->line,
-                        name[0] ? " " : "", name, LF_MAX_EDITS);
-        p->vent = p->scene->n_edits++;
-        edit_defaults(&p->scene->edits[p->vent], name);
+            return FAIL(p, "%s:%d: [%s %s]: bad %s name (letters, digits, '_' and '-', "
+                           "at most 63)", p->file, p->line, what, name, what);
+        if (name[0] && find_named(&nm, name) >= 0)
+            return FAIL(p, "%s:%d: [%s %s]: duplicate %s name", p->file, p->line, what, name, what);
+        if (*nm.count == nm.max)
+            return FAIL(p, "%s:%d: [%s%s%s]: too many %s sections (at most %d)", p->file, p->line, what,
+                        name[0] ? " " : "", name, what, nm.max);
+        p->vent = named_add(&nm, sec, name);
     } else {
         if (name[0])
-            return FAIL(p, "%s:%d: [%s %s]: only [vent] and [edit] sections take a name", p->file,
+            return FAIL(p, "%s:%d: [%s %s]: only [vent], [edit] and [vent_change] sections take a name", p->file,
                         p->line, inner, name);
         if (p->section_line[sec])
             return FAIL(p, "%s:%d: [%s]: duplicate section (first at line %d)", p->file,
@@ -1061,10 +1109,11 @@ static lf_result parse_section_header(parser *p, char *line)
 
 static void section_label(const parser *p, char *buf, size_t len)
 {
+    named nm = { 0 };
     if (p->sec == S_VENT && p->scene->vents[p->vent].name[0])
         snprintf(buf, len, "vent %s", p->scene->vents[p->vent].name);
-    else if (p->sec == S_EDIT && p->scene->edits[p->vent].name[0])
-        snprintf(buf, len, "edit %s", p->scene->edits[p->vent].name);
+    else if (named_of(p->scene, p->sec, &nm) && named_name(&nm, p->vent)[0])
+        snprintf(buf, len, "%s %s", section_names[p->sec], named_name(&nm, p->vent));
     else
         snprintf(buf, len, "%s", section_names[p->sec]);
 }
@@ -1148,6 +1197,7 @@ static lf_result parse_file(parser *p, const char *path)
 
 static lf_result apply_override(parser *p, const char *ov)
 {
+    named nm = { 0 };
     char buf[LINE_MAX_LEN];
     if (strlen(ov) >= sizeof buf)
         return FAIL(p, "--set: override longer than %d bytes", LINE_MAX_LEN - 1);
@@ -1170,8 +1220,9 @@ static lf_result apply_override(parser *p, const char *ov)
     if (sec < 0)
         return FAIL(p, "%s: unknown section '%s'", where, sec_name);
     if (dot2) {
-        if (sec != S_VENT && sec != S_EDIT)
-            return FAIL(p, "%s: expected SECTION.KEY (only vent.NAME.KEY and edit.NAME.KEY have three parts)", where);
+        if (sec != S_VENT && sec != S_EDIT && sec != S_VCHANGE)
+            return FAIL(p, "%s: expected SECTION.KEY (only vent.NAME.KEY, edit.NAME.KEY and vent_change.NAME.KEY have three "
+                           "parts)", where);
         *dot2 = '\0';
         vent_name = key;
         key = dot2 + 1;
@@ -1196,19 +1247,18 @@ static lf_result apply_override(parser *p, const char *ov)
             vent = p->scene->n_vents++;
             vent_defaults(&p->scene->vents[vent], vent_name);
         }
-    } else if (sec == S_EDIT) {
+    } else if (named_of(p->scene, sec, &nm)) {
         if (vent_name) {
             if (!valid_vent_name(vent_name))
-                return FAIL(p, "%s: bad edit name '%s'", where, vent_name);
-            vent = find_edit(p->scene, vent_name);
+                return FAIL(p, "%s: bad %s name '%s'", where, section_names[sec], vent_name);
+            vent = find_named(&nm, vent_name);
         } else {
-            vent = p->scene->n_edits ? 0 : -1;
+            vent = *nm.count ? 0 : -1;
         }
-        if (vent < 0) { /* like a new [edit NAME] section */
-            if (p->scene->n_edits == LF_MAX_EDITS)
-                return FAIL(p, "%s: too many edits (at most %d)", where, LF_MAX_EDITS);
-            vent = p->scene->n_edits++;
-            edit_defaults(&p->scene->edits[vent], vent_name);
+        if (vent < 0) { /* like a new [edit NAME] or [vent_change NAME] section */
+            if (*nm.count == nm.max)
+                return FAIL(p, "%s: too many %s sections (at most %d)", where, section_names[sec], nm.max);
+            vent = named_add(&nm, sec, vent_name);
         }
     }
     return apply_value(p, where, k, value, section_base(p->scene, sec, vent), false);
@@ -1632,6 +1682,27 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
             check(c, isfinite(te->points_m[k][0]) && isfinite(te->points_m[k][1]), sec, "points_m",
                   "must be finite", te->points_m[k][0]);
     }
+
+    /* vent changes */
+    check(c, s->n_vent_changes >= 0 && s->n_vent_changes <= LF_MAX_VENT_CHANGES, "vent_change", "count",
+          "too many vent changes", s->n_vent_changes);
+    for (int i = 0; !c->r && i < s->n_vent_changes; i++) {
+        const lf_scene_vent_change *vc = &s->vent_changes[i];
+        char sec[96];
+        if (vc->name[0])
+            snprintf(sec, sizeof sec, "vent_change %s", vc->name);
+        else
+            snprintf(sec, sizeof sec, "vent_change #%d", i + 1);
+        check_section(c, S_VCHANGE, vc, sec, t->source);
+        check(c, vc->vent < (uint32_t)s->n_vents, sec, "vent", "no such vent (0 is the first)", vc->vent);
+        check(c, vc->radius_m < 0 || vc->radius_m > 0, sec, "radius_m", "must be > 0 (or below 0: it stays)", vc->radius_m);
+        check(c, vc->temperature_k < 0 || vc->temperature_k > 0, sec, "temperature_k", "must be > 0 (or below 0: it stays)",
+              vc->temperature_k);
+        if (have_extent) {
+            check(c, vc->x_m < 0 || vc->x_m <= ext[0], sec, "x_m", "outside the terrain", vc->x_m);
+            check(c, vc->y_m < 0 || vc->y_m <= ext[1], sec, "y_m", "outside the terrain", vc->y_m);
+        }
+    }
     return c->r;
 }
 
@@ -1767,6 +1838,7 @@ static const char *const section_headings[S_COUNT] = {
     [S_HAZARD] = "`[hazard]`",
     [S_ENSEMBLE] = "`[ensemble]`",
     [S_EDIT] = "`[edit]`, `[edit NAME]`",
+    [S_VCHANGE] = "`[vent_change]`, `[vent_change NAME]`",
 };
 
 static const char *const section_notes[S_COUNT] = {
@@ -1774,6 +1846,9 @@ static const char *const section_notes[S_COUNT] = {
     [S_ENSEMBLE] = "Read by `lavaflow ensemble` only ([Ensembles](#ensembles)); checked always.",
     [S_EDIT] = "Repeatable, at most 64: a terrain edit applied when a run reaches `at_s` "
                "([Terrain edits](#terrain-edits)).",
+    [S_VCHANGE] = "Repeatable, at most 64: a vent's new state from `at_s` on, as `lf_sim_record_vent` "
+                  "sets it (a vent's `rate_table` gives its rate over time; this moves it, switches it "
+                  "off or on, or replaces its rate). Recorded frames apply none.",
 };
 
 void lf_scene_write_key_tables(FILE *f)
@@ -1821,6 +1896,11 @@ void lf_scene_write_example(FILE *f)
     for (int sec = 0; sec < S_COUNT; sec++) {
         if (sec)
             fprintf(f, "\n");
+        if (sec == S_VCHANGE) { /* none by default: the example shows one, commented out */
+            fprintf(f, "; [vent_change stop]         ; repeatable: the first vent off at 600 s\n"
+                       "; at_s = 600\n; vent = 0\n; on = off\n");
+            continue;
+        }
         if (sec == S_EDIT) { /* none by default: the example shows one, commented out */
             fprintf(f, "; [edit wall]                ; repeatable: [edit], [edit wall], [edit trench] ...\n"
                        "; at_s = 120\n; shape = line\n; points_m = 40 10, 40 50\n; width_m = 4\n"

@@ -130,7 +130,7 @@ static int action_cmp(const void *pa, const void *pb)
 
 lf_result lf_sim_build_actions(lf_sim *sim)
 {
-    int n = sim->scene.n_edits > 0 ? sim->scene.n_edits : 0;
+    int n = sim->scene.n_edits + sim->scene.n_vent_changes;
     sim->n_actions = sim->next_action = 0;
     if (n == 0)
         return LF_SUCCESS;
@@ -139,6 +139,8 @@ lf_result lf_sim_build_actions(lf_sim *sim)
         return LF_ERROR_OUT_OF_MEMORY;
     for (int i = 0; i < sim->scene.n_edits; i++)
         sim->actions[sim->n_actions++] = (lf_action){ sim->scene.edits[i].at_s, LF_ACTION_TERRAIN_EDIT, i };
+    for (int i = 0; i < sim->scene.n_vent_changes; i++)
+        sim->actions[sim->n_actions++] = (lf_action){ sim->scene.vent_changes[i].at_s, LF_ACTION_VENT_CHANGE, i };
     qsort(sim->actions, (size_t)sim->n_actions, sizeof *sim->actions, action_cmp);
     return LF_SUCCESS;
 }
@@ -152,6 +154,28 @@ static lf_result apply_action(lf_sim *sim, const lf_action *a)
         if (r)
             lf_log(&sim->ctx->log, LF_LOG_ERROR, "[edit %s] at %g s: could not apply it", sim->scene.edits[a->index].name,
                    a->t_s);
+        return r;
+    }
+    case LF_ACTION_VENT_CHANGE: {
+        const lf_scene_vent_change *vc = &sim->scene.vent_changes[a->index];
+        lf_vent_state s;
+        lf_result r = lf_sim_vent_state(sim, (int)vc->vent, &s);
+        if (!r) {
+            s.on = vc->on;
+            s.x_m = vc->x_m >= 0 ? vc->x_m : s.x_m;
+            s.y_m = vc->y_m >= 0 ? vc->y_m : s.y_m;
+            s.radius_m = vc->radius_m >= 0 ? vc->radius_m : s.radius_m;
+            s.rate_m3s = vc->rate_m3s >= 0 ? vc->rate_m3s : s.rate_m3s;
+            s.temperature_k = vc->temperature_k >= 0 ? vc->temperature_k : s.temperature_k;
+            VkCommandBuffer cmd;
+            if (!(r = lf_cmd_begin(sim->ctx, &cmd))) {
+                r = lf_sim_record_vent(sim, cmd, (int)vc->vent, &s);
+                lf_result w = lf_cmd_submit_wait(sim->ctx, cmd);
+                r = r ? r : w;
+            }
+        }
+        if (r)
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "[vent_change %s] at %g s: could not apply it", vc->name, a->t_s);
         return r;
     }
     }

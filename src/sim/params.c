@@ -335,6 +335,14 @@ lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_sta
     return LF_SUCCESS;
 }
 
+void lf_sim_init_added_vent(lf_sim *sim, int v)
+{
+    lf_vent_desc *d = &sim->scene.vents[v];
+    memset(d, 0, sizeof *d);
+    snprintf(d->name, sizeof d->name, "added%d", v);
+    d->stop_s = INFINITY;
+}
+
 lf_result lf_sim_record_add_vent(lf_sim *sim, void *cmd, const lf_vent_state *state, int *vent)
 {
     static const char fn[] = "lf_sim_record_add_vent";
@@ -354,10 +362,7 @@ lf_result lf_sim_record_add_vent(lf_sim *sim, void *cmd, const lf_vent_state *st
     lf_result r = new_effusion(sim, fn, v, &g);
     if (r)
         return r;
-    lf_vent_desc *d = &sim->scene.vents[v];
-    memset(d, 0, sizeof *d);
-    snprintf(d->name, sizeof d->name, "added%d", v);
-    d->stop_s = INFINITY;
+    lf_sim_init_added_vent(sim, v);
     sim->scene.n_vents++;
     *vent = v;
     lf_vent_state s = *state;

@@ -34,6 +34,7 @@
  * each one's time and applies it there. */
 typedef enum lf_action_kind {
     LF_ACTION_TERRAIN_EDIT, /* scene.edits[index] */
+    LF_ACTION_VENT_CHANGE,  /* scene.vent_changes[index] */
 } lf_action_kind;
 
 typedef struct lf_action {
@@ -145,7 +146,7 @@ lf_result lf_sim_setup_params(lf_sim *sim);
 /* params.c: fills NODATA holes by repeated averaging of valid neighbours
  * (LF_ERROR_FORMAT when every cell is NODATA). */
 lf_result lf_sim_fill_nodata(lf_heightmap *hm);
-/* advance.c: the scene's timed actions (its [edit] sections), sorted by time. */
+/* advance.c: the scene's timed actions (its [edit] and [vent_change] sections), sorted by time. */
 lf_result lf_sim_build_actions(lf_sim *sim);
 /* edit.c: the GPU form of an edit, its texel box clipped to the terrain;
  * false when the edit is invalid (*why says so) or its box is empty (*why NULL). */
@@ -157,6 +158,8 @@ lf_result lf_sim_record_batch_steps(lf_sim *sim);
 /* resources.c: host <-> buffer copy, direct for mapped buffers, else chunked
  * through the staging buffer (submits and waits). */
 lf_result lf_sim_transfer(lf_sim *sim, lf_buffer *b, VkDeviceSize offset, VkDeviceSize size, void *host, bool up);
+/* params.c: scene vent v as lf_sim_record_add_vent adds it (no schedule of its own). */
+void lf_sim_init_added_vent(lf_sim *sim, int v);
 /* readback.c: the counters of lf_sim_poll from a SimState. */
 void lf_sim_stats_from_state(const lf_sim *sim, const SimState *st, lf_stats *stats);
 /* frame.c: the next refresh rewrites every tile of the surface image. */

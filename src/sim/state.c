@@ -15,7 +15,7 @@
 #include "io/state.h"
 #include "sim/sim_internal.h"
 
-#define HOST_SECTION_VERSION 2u /* 2: the next scheduled scene action (terrain edits) */
+#define HOST_SECTION_VERSION 3u /* 2: the next scheduled scene action (terrain edits) */
 
 /* Bytes of binding b's buffer for a particle capacity np (src/sim/buffers.def). */
 static VkDeviceSize buffer_bytes(const lf_sim *sim, int b, VkDeviceSize np)
@@ -51,10 +51,16 @@ static void put_host(lf_sim *sim, lf_state_writer *w)
     lf_state_put_u32(w, sim->n_gpu_vents);
     for (int g = 0; g < LF_MAX_GPU_VENTS; g++)
         lf_state_put_u32(w, (uint32_t)sim->gpu_vent_scene[g]);
+    /* the vents as lf_sim_vent_state reports them, the added ones included */
     lf_state_put_u32(w, (uint32_t)sim->scene.n_vents);
     for (int v = 0; v < sim->scene.n_vents; v++) {
-        lf_state_put_f64(w, sim->scene.vents[v].x_m);
-        lf_state_put_f64(w, sim->scene.vents[v].y_m);
+        const lf_vent_desc *d = &sim->scene.vents[v];
+        lf_state_put_f64(w, d->x_m);
+        lf_state_put_f64(w, d->y_m);
+        lf_state_put_f64(w, d->radius_m);
+        lf_state_put_f64(w, d->temperature_k);
+        lf_state_put_f64(w, sim->vent_rate[v]);
+        lf_state_put_u32(w, sim->vent_on[v]);
     }
     lf_state_put_u32(w, (uint32_t)sim->next_action); /* the actions before it are applied (in the terrain buffer) */
     lf_state_section_end(w);
@@ -184,13 +190,18 @@ static lf_result read_host(lf_sim *sim, const lf_state_section *sec, char *err, 
     for (int g = 0; g < LF_MAX_GPU_VENTS; g++)
         gpu_scene[g] = (int)lf_state_get_u32(&r);
     uint32_t n_vents = lf_state_get_u32(&r);
-    if (!r.ok || version != HOST_SECTION_VERSION || parity > 1 || n_gpu > LF_MAX_GPU_VENTS || n_vents != (uint32_t)sim->scene.n_vents ||
-        budget < 1 || budget > sim->params.imp_max_iter)
+    if (!r.ok || version != HOST_SECTION_VERSION || parity > 1 || n_gpu > LF_MAX_GPU_VENTS || budget < 1 ||
+        budget > sim->params.imp_max_iter)
         return lf_fail(err, len, LF_ERROR_FORMAT, "the host section is malformed");
-    double xy[LF_MAX_VENTS][2];
+    if (n_vents < (uint32_t)sim->scene.n_vents || n_vents > sim->max_vents)
+        return lf_fail(err, len, LF_ERROR_FORMAT, "%u vents; this simulation has %d and room for %u (lf_sim_desc.max_vents)", n_vents,
+                       sim->scene.n_vents, sim->max_vents);
+    double vent[LF_MAX_VENTS][5];
+    uint32_t on[LF_MAX_VENTS];
     for (uint32_t v = 0; v < n_vents; v++) {
-        xy[v][0] = lf_state_get_f64(&r);
-        xy[v][1] = lf_state_get_f64(&r);
+        for (int k = 0; k < 5; k++)
+            vent[v][k] = lf_state_get_f64(&r);
+        on[v] = lf_state_get_u32(&r);
     }
     uint32_t next_action = lf_state_get_u32(&r);
     if (!r.ok || r.at != r.n || next_action > (uint32_t)sim->n_actions)
@@ -202,9 +213,14 @@ static lf_result read_host(lf_sim *sim, const lf_state_section *sec, char *err, 
     sim->imp_budget = budget;
     sim->n_gpu_vents = n_gpu;
     memcpy(sim->gpu_vent_scene, gpu_scene, sizeof gpu_scene);
+    for (uint32_t v = (uint32_t)sim->scene.n_vents; v < n_vents; v++)
+        lf_sim_init_added_vent(sim, (int)v);
+    sim->scene.n_vents = (int)n_vents;
     for (uint32_t v = 0; v < n_vents; v++) {
-        sim->scene.vents[v].x_m = xy[v][0];
-        sim->scene.vents[v].y_m = xy[v][1];
+        lf_vent_desc *d = &sim->scene.vents[v];
+        d->x_m = vent[v][0], d->y_m = vent[v][1], d->radius_m = vent[v][2], d->temperature_k = vent[v][3];
+        sim->vent_rate[v] = vent[v][4];
+        sim->vent_on[v] = on[v] != 0;
     }
     return LF_SUCCESS;
 }

@@ -301,14 +301,12 @@ lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_sta
         return LF_ERROR_INVALID_ARGUMENT;
     VkCommandBuffer cb = (VkCommandBuffer)cmd;
     int g = effusion_of(sim, vent);
-    bool grow = false;
     if (g < 0 && state->on && state->rate_m3s > 0) {
         uint32_t ng;
         lf_result r = new_effusion(sim, fn, vent, &ng);
         if (r)
             return r;
         g = (int)ng;
-        grow = true;
     }
     lf_vent_desc *v = &sim->scene.vents[vent];
     v->x_m = state->x_m;
@@ -328,7 +326,7 @@ lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_sta
         }
     if (g >= 0)
         record_gpu_vent(sim, cb, (uint32_t)g, state, v);
-    if (grow) {
+    if (sim->params.n_vents != sim->n_gpu_vents) { /* a GPU vent new here or in lf_sim_record_add_vent */
         sim->params.n_vents = sim->n_gpu_vents;
         sim->ctx->vk.vkCmdUpdateBuffer(cb, sim->buf[LF_B_PARAMS].buf, offsetof(SimParams, n_vents), 4, &sim->params.n_vents);
     }

@@ -95,8 +95,10 @@ foreach m : ['local', 'green', 'green_series', 'explicit', 'local_implicit']
   endforeach
 endforeach
 test('effects', executable('test_effects', 'test_effects.c', dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
-# The drop-in path as a game uses it: its own device and render loop; checks
-# its frame against the thickness grid and the validation layers.
+# The drop-in path as a game uses it: its own device and render loop, two frames
+# in flight; checks its frame against the thickness grid, its recorded edits,
+# vent changes and queries (against lf_sim_read_field and the ledger) and the
+# validation layers.
 test('example_host', example_host_exe, args : ['--frames', '40'], suite : 'gpu', env : test_env, timeout : 300)
 # The same host recording lavaflow's own renderer, glow (bloom, tone map) on and
 # switched off by the host: the glow only brightens, and the switch takes effect.

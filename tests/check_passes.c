@@ -670,8 +670,8 @@ static lf_ref_solve imp_cfg(const SimParams *prm)
 /* imp_iter, after imp_setup formed the coefficients and the
  * preconditioner: phase 0 at beta = 0 is p = r, v = M^-1 A r, with the
  * workgroups' partial sums of r^ . v; phase 1 at alpha = 0 is s = r,
- * t = M^-1 A r; for local and green. */
-static void check_imp_iter_model(const size_desc *s)
+ * t = M^-1 A r; for imp_model (its row runs it for local and green). */
+static void check_imp_iter(const size_desc *s)
 {
     fix F;
     if (!fix_open_implicit(&F, s))
@@ -729,21 +729,11 @@ static void check_imp_iter_model(const size_desc *s)
     fix_close(&F);
 }
 
-static void check_imp_iter(const size_desc *s)
-{
-    for (imp_model = LF_VELOCITY_LOCAL; imp_model <= LF_VELOCITY_GREEN; imp_model++) {
-        uint32_t seed = rng;
-        check_imp_iter_model(s);
-        rng = seed;
-    }
-    imp_model = LF_VELOCITY_LOCAL;
-}
-
 /* The whole solve (imp_begin, imp_setup, imp_norm, the iterations of
  * imp_iter and imp_scalar, imp_final) and step_end's decision, against
  * lf_ref_implicit_step at the same dt and tolerance: u', h', the
- * iterations, and the next step's dt. */
-static void check_imp_solve_model(const size_desc *s)
+ * iterations, and the next step's dt; for imp_model, as imp_iter. */
+static void check_imp_solve(const size_desc *s)
 {
     fix F;
     if (!fix_open_implicit(&F, s))
@@ -783,16 +773,6 @@ static void check_imp_solve_model(const size_desc *s)
     /* the next attempt's dt: min(max_dt, cfl l / |u'|, 2 dt), or after a refusal min(dt / 2, cfl l / |u'|) */
     REQUIRE_REL(gpu.imp_dt, conv ? fminf(F.prm.max_dt, fminf(info.dt_adv, 2 * dt)) : fminf(0.5f * dt, info.dt_adv), 1e-3);
     fix_close(&F);
-}
-
-static void check_imp_solve(const size_desc *s)
-{
-    for (imp_model = LF_VELOCITY_LOCAL; imp_model <= LF_VELOCITY_GREEN; imp_model++) {
-        uint32_t seed = rng;
-        check_imp_solve_model(s);
-        rng = seed;
-    }
-    imp_model = LF_VELOCITY_LOCAL;
 }
 
 /* An implicit attempt that runs out of its recorded iterations leaves no
@@ -1083,7 +1063,9 @@ static float heat_input(fix *F)
     return dt;
 }
 
-static void check_heat(const size_desc *s)
+/* crust: the crust model (lf_crust_step), at ages from 0 to 2 h, one in 9
+ * particles emitted at the step's end (age dt) */
+static void check_heat_one(const size_desc *s, bool crust)
 {
     fix F;
     if (!fix_open(&F, s->nx, s->ny)) {
@@ -1092,10 +1074,17 @@ static void check_heat(const size_desc *s)
     }
     fix_standard(&F, s->n, true);
     heat_input(&F);
-    lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
-    fix_upload_sorted(&F);
     lf_ref *ref = &F.ref;
     uint32_t n = ref->count;
+    F.prm.crust = crust;
+    if (crust) { /* a lava conductivity of basalt: 1e4 would let every crust relax to the air in one step */
+        F.prm.k_lava = 1.5f;
+        F.st.t = ref->st.t = 7200;
+        for (uint32_t i = 0; i < n; i++)
+            ref->p[i].t_birth = i % 9 == 0 ? 7200 - F.st.dt : 7200 * frand();
+    }
+    lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+    fix_upload_sorted(&F);
     lf_sim_upload(F.sim, LF_B_VEL, 0, n * 16, ref->vel);
     run1(&F, LF_PASS_HEAT, 0, LF_MODE_STEP);
     uint32_t n_solid = lf_ref_heat(ref);
@@ -1120,7 +1109,8 @@ static void check_heat(const size_desc *s)
             S_gpu[i] = aux_gpu[2 * i];
         }
     }
-    printf("  heat: largest change %g K, GPU vs reference %g\n", dT_max, max_rel_diff(dT_gpu, dT_ref, n, 1, 0));
+    printf("  heat%s: largest change %g K, GPU vs reference %g\n", crust ? " (crust)" : "", dT_max,
+           max_rel_diff(dT_gpu, dT_ref, n, 1, 0));
     REQUIRE(dT_max > 1e-3); /* the comparison saw cooling */
     DIFF(max_rel_diff(dT_gpu, dT_ref, n, 1, 0), 1e-4);
     SimState st;
@@ -1132,6 +1122,12 @@ static void check_heat(const size_desc *s)
     DIFF(max_rel_diff(S_gpu, S_ref, n, 1, 0), 1e-5);
     REQUIRE(memcmp(st.box, box, sizeof box) == 0);
     fix_close(&F);
+}
+
+static void check_heat(const size_desc *s)
+{
+    check_heat_one(s, false);
+    check_heat_one(s, true);
 }
 
 static void check_solidify_plan(const size_desc *s)
@@ -1809,6 +1805,7 @@ typedef struct check {
     void (*fn)(const size_desc *s);
     const size_desc *sizes;
     int passes[8]; /* the pass ids it covers, END-terminated */
+    bool each_model; /* run once per implicit velocity model (imp_model: local, then green), from the same random state */
 } check;
 
 static const check checks[] = {
@@ -1834,9 +1831,9 @@ static const check checks[] = {
     { "hazard", check_hazard, texel_sizes, { P(HAZARD), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
     { "query", check_query, texel_sizes, { P(QUERY), END } },
-    { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END } },
+    { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END }, .each_model = true },
     { "imp_solve", check_imp_solve, particle_sizes,
-      { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END } },
+      { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END }, .each_model = true },
     { "imp_undo", check_imp_undo, particle_sizes, { END } },
 };
 #define NCHECKS ((int)(sizeof checks / sizeof checks[0]))
@@ -1849,6 +1846,21 @@ static void size_label(const check *c, const size_desc *s, char *buf, size_t n)
         snprintf(buf, n, "%ux%u:%u", s->nx, s->ny, s->n);
     else
         snprintf(buf, n, "%ux%u", s->nx, s->ny);
+}
+
+/* One check at one size: once, or once per implicit model. */
+static void run_check(const check *c, const size_desc *s)
+{
+    if (!c->each_model) {
+        c->fn(s);
+        return;
+    }
+    for (imp_model = LF_VELOCITY_LOCAL; imp_model <= LF_VELOCITY_GREEN; imp_model++) {
+        uint32_t seed = rng;
+        c->fn(s);
+        rng = seed;
+    }
+    imp_model = LF_VELOCITY_LOCAL;
 }
 
 static uint32_t hash_name(const char *s)
@@ -1935,7 +1947,7 @@ int main(int argc, char **argv)
             uint32_t v0 = lf_context_validation_messages(ctx);
             worst = 0;
             rng = seed ^ hash_name(checks[c].name) ^ (s->n * 2654435761u) ^ ((uint32_t)s->nx << 20);
-            checks[c].fn(s);
+            run_check(&checks[c], s);
             uint32_t vmsg = lf_context_validation_messages(ctx) - v0;
             if (vmsg)
                 fprintf(stderr, "check %s: %u validation messages\n", checks[c].name, vmsg);

@@ -130,8 +130,26 @@ static void test_write(const char *dir)
         fprintf(stderr, "(expected) %s\n", err);
     int n_files = 0;
     lf_outdir_finish(&od, &n_files);
-    REQUIRE(n_files == 4);
-    REQUIRE(count_entries(dir) == 4); /* no temporary file, no .aux.xml, no bad.tif */
+    REQUIRE(n_files == 5);
+    REQUIRE(count_entries(dir) == 5); /* a.prj too; no temporary file, no .aux.xml, no bad.tif */
+
+    /* a.asc's CRS in a.prj, as ESRI WKT that GDAL reads back beside the .asc */
+    {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/a.asc", dir);
+        GDALDatasetH ds = GDALOpen(path, GA_ReadOnly);
+        REQUIRE(ds != NULL);
+        if (ds) {
+            REQUIRE(same_crs(GDALGetSpatialRef(ds), utm10));
+            GDALClose(ds);
+        }
+        snprintf(path, sizeof path, "%s/a.prj", dir);
+        FILE *f = fopen(path, "r");
+        char head[8] = "";
+        REQUIRE(f && fread(head, 1, 7, f) == 7 && !strcmp(head, "PROJCS["));
+        if (f)
+            fclose(f);
+    }
 
     const char *names[] = {"g.tif", "e.TIFF", "n.tif"};
     for (int f = 0; f < 3; f++) {
@@ -409,7 +427,7 @@ static int check_grid(const char *out, const char *ref)
     GDALClose(a);
     GDALClose(b);
     fprintf(stderr, "%s: %s\n", out, lf_test_failures ? "differs" : "CRS, geotransform and nodata as the DEM's");
-    return lf_test_failures ? 1 : 0;
+    return TEST_SUMMARY();
 }
 
 static int same_values(const char *pa, const char *pb, double tol)
@@ -446,7 +464,7 @@ static int same_values(const char *pa, const char *pb, double tol)
     GDALClose(a);
     GDALClose(b);
     fprintf(stderr, "%s vs %s: largest difference %g (sum of |values| %g)\n", pa, pb, worst, sum);
-    return lf_test_failures ? 1 : 0;
+    return TEST_SUMMARY();
 }
 
 int main(int argc, char **argv)

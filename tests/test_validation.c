@@ -474,6 +474,12 @@ int main(int argc, char **argv)
     lf_velocity_model m = argc > 2 && strcmp(argv[2], "local") == 0 ? LF_VELOCITY_LOCAL : LF_VELOCITY_GREEN;
     if (argc > 3 && strcmp(argv[3], "implicit") == 0)
         integrator = LF_INTEGRATOR_IMPLICIT;
+    /* a misspelt model or integrator would run green or explicit and pass as the one named */
+    if (argc > 4 || (argc > 2 && strcmp(argv[2], "local") && strcmp(argv[2], "green")) ||
+        (argc > 3 && strcmp(argv[3], "implicit") && strcmp(argv[3], "explicit"))) {
+        fprintf(stderr, "usage: test_validation [CASE [local|green [explicit|implicit]]]\n");
+        return 2;
+    }
     lf_context *ctx = NULL;
     REQUIRE(lf_context_create(&(lf_context_desc){ .log = log_cb, .validation = true }, &ctx) == LF_SUCCESS);
     if (!ctx)
@@ -481,17 +487,9 @@ int main(int argc, char **argv)
     printf("%s, model %s, %s\n", which, m == LF_VELOCITY_LOCAL ? "local" : "green",
            integrator == LF_INTEGRATOR_IMPLICIT ? "implicit" : "explicit");
     csv_case = which, csv_model = m == LF_VELOCITY_LOCAL ? "local" : "green";
-    const char *csv_path = getenv("LAVAFLOW_VALIDATION_CSV");
-    if (csv_path && *csv_path) {
-        csv = fopen(csv_path, "a");
-        if (!csv) {
-            fprintf(stderr, "test_validation: %s: cannot open for appending\n", csv_path);
-            return 2;
-        }
-        setvbuf(csv, NULL, _IOLBF, 0);
-        if (fseek(csv, 0, SEEK_END) == 0 && ftell(csv) == 0) /* a header per run that finds the file empty; readers skip repeats */
-            fprintf(csv, "case,model,integrator,t_s,value,closed_form,error_rel,particles,steps\n");
-    }
+    if (!test_csv_open("LAVAFLOW_VALIDATION_CSV", "test_validation",
+                       "case,model,integrator,t_s,value,closed_form,error_rel,particles,steps", &csv))
+        return 2;
     if (strcmp(which, "flux") == 0)
         case_flux(ctx, m);
     else if (strcmp(which, "volume") == 0)

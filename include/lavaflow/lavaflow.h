@@ -77,6 +77,14 @@ typedef enum lf_terrain_source {
                         or any single-band raster GDAL reads */
 } lf_terrain_source;
 
+/* What a file terrain in a geographic (degree) CRS becomes (docs/FORMATS.md,
+ * [terrain] reproject). */
+typedef enum lf_reproject {
+    LF_REPROJECT_DEFAULT = 0, /* = none */
+    LF_REPROJECT_NONE,        /* refused: its cells are not metres */
+    LF_REPROJECT_UTM,         /* warped through GDAL to the UTM zone of its centre (needs GDAL) */
+} lf_reproject;
+
 typedef struct lf_terrain_desc {
     lf_terrain_source source;
     char path[LF_PATH_MAX];      /* LF_TERRAIN_FILE */
@@ -86,6 +94,7 @@ typedef struct lf_terrain_desc {
     double downhill_azimuth_deg; /* plane: 0 = +x (east), 90 = +y (north) */
     double elevation_unit_m;     /* PNG: metres per grey level */
     double elevation_offset_m;   /* PNG: elevation of grey level 0 */
+    lf_reproject reproject;      /* a DEM in a geographic (degree) CRS: refused, or warped to UTM */
 } lf_terrain_desc;
 
 typedef struct lf_vent_desc {
@@ -123,9 +132,11 @@ typedef struct lf_thermal_desc {
     double specific_heat_jkgk;
     double emissivity;
     double convection_wm2k;
-    double ground_conductivity_wmk; /* conduction to the ground across the lava thickness */
-    double lava_conductivity_wmk;   /* lateral conduction between particles (SPH Laplacian) */
+    double ground_conductivity_wmk; /* conduction to the ground */
+    double lava_conductivity_wmk;   /* lateral conduction between particles (SPH Laplacian), and the crust's */
     double solidus_k;               /* with solidify on, lava below this joins the terrain */
+    bool crust; /* heat leaves the core through conductive boundary layers growing with the lava's age
+                   (docs/METHOD.md §5); false: from the depth-averaged temperature, across the whole thickness */
 } lf_thermal_desc;
 
 typedef enum lf_velocity_model {

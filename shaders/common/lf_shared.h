@@ -201,6 +201,7 @@ LF_STRUCT(SimParams) {
     lf_uint imp_max_iter;  /* implicit: iterations recorded per step */
     lf_uint query_slots;   /* slots of LF_B_QUERY (lf_sim_desc.frames_in_flight) */
     lf_uint vents_added;   /* vents may be added at run time (lf_sim_desc.max_vents): the emit pass stays in the step */
+    lf_uint crust;         /* heat leaves through a conductive crust (lf_crust_step, docs/METHOD.md §5) */
     lf_uint hazard;           /* per-run hazard fields (hazard.outputs): the hazard pass and buffer */
     lf_float hazard_threshold; /* lava thicker than this counts as arrived (hazard.threshold_m) */
     LfVent vents[LF_MAX_GPU_VENTS];
@@ -324,10 +325,11 @@ LF_STRUCT(Particle) {
     lf_float ux, uy; /* depth-averaged velocity */
     lf_float T_lo;   /* low part of the temperature: T + T_lo is a compensated sum */
     lf_float l_want; /* the kernel radius the thickness pass wanted, >= l (l is clamped to the level's cell); sets the level */
+    lf_float t_birth; /* simulated time of emission: the crust's age is t - t_birth (heat, docs/METHOD.md §5) */
 } LF_END(Particle)
 
 #ifndef VULKAN
-_Static_assert(sizeof(Particle) == 48, "Particle layout");
+_Static_assert(sizeof(Particle) == 52, "Particle layout");
 _Static_assert(sizeof(LfVent) == 48 + 8 * LF_MAX_GPU_RATE_POINTS, "LfVent layout");
 _Static_assert(sizeof(SimState) % 4 == 0, "SimState layout");
 _Static_assert(sizeof(LfEdit) == 64 + 8 * LF_EDIT_GPU_POINTS, "LfEdit layout");

@@ -39,6 +39,7 @@ enum vtype {
     V_VEL,        /* lf_velocity_model */
     V_INTEG,      /* lf_integrator */
     V_GRIDFMT,    /* lf_grid_format */
+    V_REPROJ,     /* lf_reproject */
     V_RATE_TABLE, /* the vent's rate table */
     V_TIMES,      /* run.output_times_s */
     V_POINTS,     /* ensemble.vents: x:y, ... */
@@ -58,6 +59,7 @@ static const char *const gridfmt_names[] = {NULL, "asc", "tif"};
 /* the edit enums start at 0: name i is value i - 1 */
 static const char *const eshape_names[] = {NULL, "disc", "box", "line"};
 static const char *const eop_names[] = {NULL, "raise", "lower", "set", "carve", "build"};
+static const char *const reproj_names[] = {NULL, "none", "utm"};
 
 /* Which terrains a key's range check applies to. */
 enum when { W_ALWAYS, W_PROCEDURAL, W_PLANE, W_FILE };
@@ -129,6 +131,12 @@ static const keydef keys[] = {
               "else 1."),
     KT(elevation_offset_m, V_NUM, .def = 0, ANY, .when = W_FILE, .unit = "m",
        .doc = "PNG: elevation of grey level 0."),
+    KT(reproject, V_REPROJ, .def = LF_REPROJECT_NONE, .when = W_FILE,
+       .doc = "a DEM whose CRS is geographic (degrees, e.g. WGS 84): `none` refuses it (its "
+              "cells are not metres); `utm` warps it through GDAL (bilinear) to the UTM zone of "
+              "its centre, on its own datum, with square cells. A projected DEM, or one without "
+              "a CRS, is read as is. See [Geographic DEMs](#geographic-dems).",
+       .also = "`utm` needs a build with GDAL and a DEM GDAL reads (not a PNG)"),
 
     KV(x_m, V_NUM, .def = 200, ANY, .unit = "m", .doc = "vent centre, x (east), terrain-local.",
        .also = "inside the terrain"),
@@ -184,9 +192,17 @@ static const keydef keys[] = {
     KH(convection_wm2k, V_NUM, .def = 20, GE_CAP(0, 1e6), .unit = "W/(m² K)",
        .doc = "air convection coefficient."),
     KH(ground_conductivity_wmk, V_NUM, .def = 2, GE_CAP(0, 1e4), .unit = "W/(m K)",
-       .doc = "conduction to the ground, across the lava thickness: flux k (T − T_ground) / h."),
+       .doc = "conduction to the ground: with `crust = on` through the lava's basal boundary "
+              "layer and the ground's own, otherwise across the lava thickness, k (T − T_ground) / h."),
     KH(lava_conductivity_wmk, V_NUM, .def = 1.5, GE_CAP(0, 1e4), .unit = "W/(m K)",
-       .doc = "lateral conduction between particles (an SPH Laplacian)."),
+       .doc = "lateral conduction between particles (an SPH Laplacian), and with `crust = on` "
+              "the crust's conductivity (κ = k / ρ c_p sets its growth)."),
+    KH(crust, V_BOOL, .def = 1,
+       .doc = "`on`: radiation and convection leave from the surface of a conductive crust, and "
+              "conduction to the ground crosses a basal layer, both growing as √(π κ t) with the "
+              "lava's age t since emission, while the core's temperature sets the viscosity "
+              "([METHOD.md](METHOD.md) §5). `off`: every loss leaves from the depth-averaged "
+              "temperature (a 2 m layer at 1360 K radiates 1.75·10⁵ W/m²)."),
     KH(solidus_k, V_NUM, .def = 1270, GT_CAP(0, 5000), .unit = "K",
        .doc = "with `solidify = on`, a particle that cools below this joins the terrain."),
 
@@ -343,6 +359,7 @@ static const char *const *enum_names(enum vtype t, int *n)
     case V_GRIDFMT: *n = (int)LF_ARRAY_LEN(gridfmt_names); return gridfmt_names;
     case V_ESHAPE: *n = (int)LF_ARRAY_LEN(eshape_names); return eshape_names;
     case V_EOP: *n = (int)LF_ARRAY_LEN(eop_names); return eop_names;
+    case V_REPROJ: *n = (int)LF_ARRAY_LEN(reproj_names); return reproj_names;
     default: *n = 0; return NULL;
     }
 }
@@ -362,6 +379,7 @@ static void set_default(const keydef *kd, void *base)
     case V_VEL: *(lf_velocity_model *)field = (lf_velocity_model)kd->def; break;
     case V_INTEG: *(lf_integrator *)field = LF_INTEGRATOR_DEFAULT; break; /* kd->def where the velocity model has it (lf_scene_resolve) */
     case V_GRIDFMT: *(lf_grid_format *)field = (lf_grid_format)kd->def; break;
+    case V_REPROJ: *(lf_reproject *)field = (lf_reproject)kd->def; break;
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
     case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
     case V_DIST: *(lf_distribution *)field = (lf_distribution){LF_DIST_FIXED, 0, 0}; break;
@@ -794,7 +812,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
     case V_INTEG:
     case V_GRIDFMT:
     case V_ESHAPE:
-    case V_EOP: {
+    case V_EOP:
+    case V_REPROJ: {
         int n;
         const char *const *names = enum_names(kd->type, &n);
         for (int i = 1; i < n; i++) {
@@ -809,6 +828,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
                     *(lf_integrator *)field = (lf_integrator)i;
                 else if (kd->type == V_GRIDFMT)
                     *(lf_grid_format *)field = (lf_grid_format)i;
+                else if (kd->type == V_REPROJ)
+                    *(lf_reproject *)field = (lf_reproject)i;
                 else
                     *(lf_velocity_model *)field = (lf_velocity_model)i;
                 return LF_SUCCESS;
@@ -897,6 +918,14 @@ uint64_t lf_fnv1a(uint64_t h, const void *data, size_t n)
     return h;
 }
 
+uint64_t lf_heightmap_hash(const lf_heightmap *t)
+{
+    uint64_t h = lf_fnv1a(LF_FNV_OFFSET, &t->nx, sizeof t->nx);
+    h = lf_fnv1a(h, &t->ny, sizeof t->ny);
+    h = lf_fnv1a(h, &t->cell_m, sizeof t->cell_m);
+    return lf_fnv1a(h, t->z, (size_t)t->nx * (size_t)t->ny * sizeof(float));
+}
+
 static uint64_t hash_str(uint64_t h, const char *s)
 {
     return lf_fnv1a(h, s, strlen(s) + 1);
@@ -913,7 +942,7 @@ static uint64_t hash_key(uint64_t h, const keydef *kd, const void *base)
     case V_BOOL: { unsigned char b = *(const bool *)field; return lf_fnv1a(h, &b, 1); }
     case V_COUNT: return lf_fnv1a(h, field, sizeof(uint32_t));
     case V_SIZE2: return lf_fnv1a(h, field, 2 * sizeof(double));
-    case V_SOURCE: case V_VISC: case V_VEL: case V_INTEG: case V_GRIDFMT: case V_ESHAPE: case V_EOP: {
+    case V_SOURCE: case V_VISC: case V_VEL: case V_INTEG: case V_GRIDFMT: case V_ESHAPE: case V_EOP: case V_REPROJ: {
         int32_t e = (int32_t)*(const int *)field; /* every enum of the table is an int-sized C enum */
         return lf_fnv1a(h, &e, sizeof e);
     }
@@ -955,7 +984,7 @@ uint64_t lf_scene_hash(const lf_scene *s, unsigned flags)
     uint64_t h = LF_FNV_OFFSET;
     lf_scene *m = (lf_scene *)s; /* section_base only computes addresses */
     for (int sec = 0; sec < S_COUNT; sec++) {
-        if ((flags & LF_SCENE_HASH_SIMULATION) && (sec == S_RUN || sec == S_ENSEMBLE))
+        if (((flags & LF_SCENE_HASH_NO_RUN) && sec == S_RUN) || ((flags & LF_SCENE_HASH_NO_ENSEMBLE) && sec == S_ENSEMBLE))
             continue;
         int copies = sec == S_VENT ? s->n_vents : sec == S_EDIT ? s->n_edits : 1;
         h = hash_str(h, section_names[sec]);
@@ -1358,13 +1387,15 @@ static void check_section(checker *c, enum section sec, const void *base, const 
         case V_INTEG:
         case V_GRIDFMT:
         case V_ESHAPE:
-        case V_EOP: {
+        case V_EOP:
+        case V_REPROJ: {
             int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
                      : kd->type == V_ESHAPE ? 1 + (int)*(const lf_edit_shape *)field
                      : kd->type == V_EOP ? 1 + (int)*(const lf_edit_op *)field
                      : kd->type == V_VISC ? (int)*(const lf_viscosity_model *)field
                      : kd->type == V_INTEG ? (int)*(const lf_integrator *)field
                      : kd->type == V_GRIDFMT ? (int)*(const lf_grid_format *)field
+                     : kd->type == V_REPROJ ? (int)*(const lf_reproject *)field
                                           : (int)*(const lf_velocity_model *)field;
             enum_names(kd->type, &n);
             if (kd->type == V_SOURCE)
@@ -1493,6 +1524,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
               "integrator", "implicit needs velocity_model = local or green", (double)vm);
     }
     check(c, !n->fixed_steps || n->fixed_dt_s > 0, "numerics", "fixed_steps", "needs fixed_dt_s > 0", 1);
+
+    check(c, t->reproject != LF_REPROJECT_UTM || lf_have_gdal(), "terrain", "reproject",
+          "utm needs a build with GDAL (meson -Dgdal=enabled)", (double)t->reproject);
 
     /* effects */
     check_section(c, S_EFFECTS, &s->effects, "effects", t->source);
@@ -1631,6 +1665,8 @@ void lf_scene_resolve(lf_scene *s)
     if (n->integrator == LF_INTEGRATOR_DEFAULT)
         n->integrator = has_implicit(n->velocity_model) ? (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def
                                                         : LF_INTEGRATOR_EXPLICIT;
+    if (s->terrain.reproject == LF_REPROJECT_DEFAULT)
+        s->terrain.reproject = (lf_reproject)keys[key_index(S_TERRAIN, "reproject")].def;
     if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
         s->run.grid_format = (lf_grid_format)keys[key_index(S_RUN, "grid_format")].def;
     if (l->viscosity_ref_k == 0)
@@ -1662,7 +1698,8 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_VISC:
     case V_VEL:
     case V_INTEG:
-    case V_GRIDFMT: {
+    case V_GRIDFMT:
+    case V_REPROJ: {
         size_t used = 0;
         for (int i = 1; i < n && used < len; i++) {
             int w = snprintf(buf + used, len - used, "%s`%s`", i > 1 ? " \\| " : "", names[i]);
@@ -1693,7 +1730,8 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_INTEG:
     case V_GRIDFMT:
     case V_ESHAPE:
-    case V_EOP: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
+    case V_EOP:
+    case V_REPROJ: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
     case V_EPOINTS:
     case V_RATE_TABLE:
     case V_POINTS:

@@ -13,15 +13,21 @@ void lf_scene_resolve(lf_scene *scene);
 
 /* A 64-bit FNV-1a hash of the scene's values, read through the key table
  * (so struct padding never counts): every key of every section, each vent
- * with its name. LF_SCENE_HASH_SIMULATION leaves out [run] and [ensemble],
- * which say how long and how often to run, not what is simulated: a saved
- * state continues under another end_s. */
+ * and edit with its name. Flags leave sections out: [run] says how long
+ * and how often to run, not what is simulated (a saved state continues
+ * under another end_s); [ensemble] only chose a member's parameters, which
+ * its scene holds. Hash a resolved scene (lf_scene_resolve), so that a
+ * default and the value it means hash alike. */
 #define LF_SCENE_HASH_ALL 0u
-#define LF_SCENE_HASH_SIMULATION 1u
+#define LF_SCENE_HASH_NO_RUN 1u
+#define LF_SCENE_HASH_NO_ENSEMBLE 2u
+#define LF_SCENE_HASH_SIMULATION (LF_SCENE_HASH_NO_RUN | LF_SCENE_HASH_NO_ENSEMBLE)
 uint64_t lf_scene_hash(const lf_scene *scene, unsigned flags);
 /* FNV-1a 64 over n bytes, continuing from h (start: LF_FNV_OFFSET). */
 #define LF_FNV_OFFSET 0xcbf29ce484222325ull
 uint64_t lf_fnv1a(uint64_t h, const void *data, size_t n);
+/* FNV-1a 64 over a heightmap's grid size, cell size and heights, bit for bit. */
+uint64_t lf_heightmap_hash(const lf_heightmap *hm);
 
 /* Writes the Markdown key tables of docs/FORMATS.md, one per section. */
 void lf_scene_write_key_tables(FILE *f);

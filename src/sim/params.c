@@ -112,6 +112,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->k_ground = (float)th->ground_conductivity_wmk;
     p->k_lava = (float)th->lava_conductivity_wmk;
     p->solidus = (float)th->solidus_k;
+    p->crust = sc->effects.thermal && th->crust;
     p->cfl = (float)sc->numerics.cfl;
     p->max_dt = (float)sc->numerics.max_dt_s;
     p->fixed_dt = (float)sc->numerics.fixed_dt_s;
@@ -326,7 +327,7 @@ lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_sta
         }
     if (g >= 0)
         record_gpu_vent(sim, cb, (uint32_t)g, state, v);
-    if (sim->params.n_vents != sim->n_gpu_vents) { /* a GPU vent new here or in lf_sim_record_add_vent */
+    if (sim->params.n_vents != sim->n_gpu_vents) { /* a GPU vent was added for this vent */
         sim->params.n_vents = sim->n_gpu_vents;
         sim->ctx->vk.vkCmdUpdateBuffer(cb, sim->buf[LF_B_PARAMS].buf, offsetof(SimParams, n_vents), 4, &sim->params.n_vents);
     }

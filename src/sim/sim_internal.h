@@ -101,7 +101,7 @@ struct lf_sim {
     float *host_field;
     double t_reached;         /* the latest time lf_sim_advance_to reached, as asked (saved with the state) */
     uint64_t scene_hash;      /* lf_scene_hash (LF_SCENE_HASH_SIMULATION) and */
-    uint64_t terrain_hash;    /* lf_sim_terrain_hash at creation: what a saved state must match */
+    uint64_t terrain_hash;    /* lf_heightmap_hash at creation: what a saved state must match */
 };
 
 
@@ -159,8 +159,6 @@ lf_result lf_sim_record_batch_steps(lf_sim *sim);
 lf_result lf_sim_transfer(lf_sim *sim, lf_buffer *b, VkDeviceSize offset, VkDeviceSize size, void *host, bool up);
 /* readback.c: the counters of lf_sim_poll from a SimState. */
 void lf_sim_stats_from_state(const lf_sim *sim, const SimState *st, lf_stats *stats);
-/* state.c: a hash of the grid and heights of a terrain. */
-uint64_t lf_sim_terrain_hash(const lf_heightmap *t);
 /* frame.c: the next refresh rewrites every tile of the surface image. */
 lf_result lf_sim_surface_reset(lf_sim *sim);
 /* The buffer bound at `binding` for set s (P_IN/P_OUT depend on s). */

@@ -2,20 +2,26 @@
  * lavaflow-view: the standalone SDL2 viewer.
  *
  *   lavaflow-view SCENE.ini [--set SECTION.KEY=VALUE]... [--validation] [--size WxH]
- *                 [--time-scale X] [--autotest N]
+ *                 [--time-scale X] [--autotest N] [--script FILE]
  *
  * Owns the window, the swapchain, the per-frame acquire / record / submit /
  * present loop and the input; the library owns the simulation and the
- * rendering (lf_renderer_record into our command buffer). One frame in
- * flight: lf_sim_advance_to submits to the same queue and must not run while
- * a recorded frame that rebuilds the surface image is pending, so each frame
- * waits for the previous one's fence before stepping. docs/VIEWER.md lists
- * the controls.
+ * rendering. Two frames in flight, as a game host: each frame records into
+ * its slot's command buffer the sandbox's queued actions (terrain edits,
+ * vent changes), the steps (lf_sim_record_frame), a point query under the
+ * cursor (lf_sim_record_query) and the renderer, and nothing in the loop
+ * submits but the frame itself. When the slot's fence has signalled, its
+ * counters (lf_sim_poll_slot) and query (lf_sim_query_result) feed the HUD.
+ * The calls that submit and wait (lf_sim_save / lf_sim_load, the grid reads
+ * of F and a script's dump) first wait for both frames. --script replays
+ * timed actions through the same functions as the mouse tools.
+ * docs/VIEWER.md lists the controls and the script format.
  *
  * Vulkan entry points: the viewer's own calls go through volk (compiled in,
  * tools/meson.build), loaded here for the instance and device the library
  * created; the library calls through its own per-context table.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -33,21 +39,27 @@
 #define MAX_SETS 256
 #define HUD_PASSES 4
 #define MAX_PASSES 64
+#define FIF 2            /* frames in flight: command buffers, fences, acquire semaphores, lavaflow's ring slots */
+#define MAX_QUEUED 64    /* recorded actions (edits, vent changes) waiting for the next frame */
+#define STEPS_PER_FRAME 64
 
 static const char usage_text[] =
     "usage: lavaflow-view SCENE.ini [--set SECTION.KEY=VALUE]... [--validation] [--size WxH]\n"
-    "                     [--time-scale X] [--autotest N]\n"
+    "                     [--time-scale X] [--autotest N] [--script FILE]\n"
     "  --set SECTION.KEY=VAL  override one scene key, as for 'lavaflow run'\n"
     "  --validation           enable the Vulkan validation layers (also LAVAFLOW_VALIDATION=1)\n"
     "  --size WxH             initial window size in pixels (default 1280x720)\n"
     "  --time-scale X         simulated seconds per real second at start (default 1)\n"
-    "  --autotest N           scripted run of N frames (resizes, minimise, click, every key), then exit\n";
+    "  --autotest N           scripted run of N frames (resizes, minimise, click, every key), then exit\n"
+    "  --script FILE          replay timed sandbox actions (docs/VIEWER.md), 1/30 s x time scale a frame\n";
 
 static const char controls_text[] =
-    "controls: left-drag orbit | right/middle-drag pan | wheel zoom | left click: move vent 0 here\n"
-    "          Space pause | S or Right: one step (paused) | +/- time scale x2 / x0.5\n"
-    "          1 auto  2 temperature  3 thickness  4 particles | F frame the lava / the terrain\n"
-    "          G glow on / off | R reset camera | Esc or Q quit\n";
+    "controls: left-drag orbit | right/middle-drag pan | wheel zoom | left click: the tool\n"
+    "          tools: V move vent (click) | W wall, T trench (left-drag a line) | N new vent (click)\n"
+    "          Tab next vent | O vent on / off | [ ] wall height / trench depth x0.5 / x2\n"
+    "          F5 save the state | F9 load it | Space pause | S or Right: one step (paused)\n"
+    "          +/- time scale x2 / x0.5 | 1 auto  2 temperature  3 thickness  4 particles\n"
+    "          F frame the lava / the terrain | G glow on / off | R reset camera | Esc or Q quit\n";
 
 /* ---------------------------------------------------------------- state */
 
@@ -90,10 +102,35 @@ typedef struct viewer {
     VkSurfaceKHR surface;
     swapchain sc;
     VkCommandPool pool;
-    VkCommandBuffer cmd;
-    VkSemaphore acquired;
+    VkCommandBuffer cmd[FIF];
+    VkSemaphore acquired[FIF];
     VkSemaphore rendered[MAX_IMAGES]; /* per swapchain image: a present may still wait on it */
-    VkFence fence;
+    VkFence fence[FIF];               /* created signalled */
+    uint32_t slot;                    /* the slot the next frame records into */
+    bool slot_pending[FIF];           /* submitted, not yet retired */
+    bool query_sent[FIF];             /* the slot's frame recorded the cursor query */
+    double query_at[FIF][2];
+
+    /* the sandbox */
+    int tool;                 /* TOOL_* */
+    double edit_height_m;     /* wall height, trench depth */
+    int vent_sel;             /* the vent the vent tool moves and O toggles */
+    int mouse_x, mouse_y;
+    bool mouse_in;
+    bool cursor_valid;        /* cursor_q holds the query under the cursor */
+    double cursor_xy[2];
+    lf_query_result cursor_q;
+    struct queued { int kind; lf_terrain_edit edit; int vent; lf_vent_state state; } queued[MAX_QUEUED];
+    int n_queued, vents_queued; /* vents_queued: Q_ADD_VENT entries in the queue */
+    bool save_pending, load_pending;
+    char state_path[LF_PATH_MAX];
+    int next_scene_edit;      /* the scene's [edit] sections, recorded at their at_s */
+    double t_known;           /* simulated time of the last retired frame */
+    uint32_t edits, vents_added, saves, loads;
+    /* --script */
+    const char *script_path;
+    struct script_action *script;
+    int n_script, next_script;
 
     /* interaction */
     lf_camera camera, home;
@@ -348,15 +385,17 @@ static bool init_vulkan(viewer *v)
         .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO,
         .commandPool = v->pool,
         .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY,
-        .commandBufferCount = 1,
+        .commandBufferCount = FIF,
     };
-    VKV(v, vkAllocateCommandBuffers(v->device, &ai, &v->cmd));
+    VKV(v, vkAllocateCommandBuffers(v->device, &ai, v->cmd));
     VkSemaphoreCreateInfo si = { .sType = VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO };
-    VKV(v, vkCreateSemaphore(v->device, &si, NULL, &v->acquired));
+    for (int i = 0; i < FIF; i++)
+        VKV(v, vkCreateSemaphore(v->device, &si, NULL, &v->acquired[i]));
     for (int i = 0; i < MAX_IMAGES; i++)
         VKV(v, vkCreateSemaphore(v->device, &si, NULL, &v->rendered[i]));
     VkFenceCreateInfo fi = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO, .flags = VK_FENCE_CREATE_SIGNALED_BIT };
-    VKV(v, vkCreateFence(v->device, &fi, NULL, &v->fence));
+    for (int i = 0; i < FIF; i++)
+        VKV(v, vkCreateFence(v->device, &fi, NULL, &v->fence[i]));
     bool empty;
     if (!create_swapchain(v, &empty))
         return false;
@@ -366,7 +405,9 @@ static bool init_vulkan(viewer *v)
 
 static bool init_sim(viewer *v)
 {
-    lf_sim_desc sd = { .scene = &v->scene, .terrain = &v->terrain, .profile = true };
+    /* a ring slot per frame in flight; room for vents the N tool or a script adds */
+    lf_sim_desc sd = { .scene = &v->scene, .terrain = &v->terrain, .profile = true, .frames_in_flight = FIF,
+                       .max_vents = (uint32_t)(v->scene.n_vents + 4 < LF_MAX_VENTS ? v->scene.n_vents + 4 : LF_MAX_VENTS) };
     lf_result r = lf_sim_create(v->ctx, &sd, &v->sim);
     if (r != LF_SUCCESS)
         return lib_fail(v, r, v->scene_path);
@@ -391,13 +432,15 @@ static void shutdown_all(viewer *v)
         if (v->sc.handle)
             vkDestroySwapchainKHR(v->device, v->sc.handle, NULL);
         v->sc.handle = VK_NULL_HANDLE;
-        if (v->fence)
-            vkDestroyFence(v->device, v->fence, NULL);
+        for (int i = 0; i < FIF; i++) {
+            if (v->fence[i])
+                vkDestroyFence(v->device, v->fence[i], NULL);
+            if (v->acquired[i])
+                vkDestroySemaphore(v->device, v->acquired[i], NULL);
+        }
         for (int i = 0; i < MAX_IMAGES; i++)
             if (v->rendered[i])
                 vkDestroySemaphore(v->device, v->rendered[i], NULL);
-        if (v->acquired)
-            vkDestroySemaphore(v->device, v->acquired, NULL);
         if (v->pool)
             vkDestroyCommandPool(v->device, v->pool, NULL);
     }
@@ -418,14 +461,77 @@ static void shutdown_all(viewer *v)
 
 /* ---------------------------------------------------------------- frame */
 
-static bool record_frame(viewer *v, uint32_t image)
+static void to_pixels(viewer *v, int x, int y, double *px, double *py);
+
+enum { TOOL_VENT, TOOL_WALL, TOOL_TRENCH, TOOL_NEW_VENT };
+static const char *const tool_names[] = { "move vent (V)", "wall (W)", "trench (T)", "new vent (N)" };
+
+/* The queued actions (edits, vent changes: the mouse tools, the script, the
+ * scene's [edit] sections), recorded before the frame's steps: they act from
+ * its first step. No submit. */
+enum { Q_EDIT, Q_VENT, Q_ADD_VENT };
+static bool record_actions(viewer *v, VkCommandBuffer cmd)
 {
+    for (int k = 0; k < v->n_queued; k++) {
+        struct queued *a = &v->queued[k];
+        lf_result r = a->kind == Q_EDIT ? lf_sim_record_terrain_edit(v->sim, cmd, &a->edit)
+                    : a->kind == Q_VENT ? lf_sim_record_vent(v->sim, cmd, a->vent, &a->state)
+                                        : lf_sim_record_add_vent(v->sim, cmd, &a->state, &a->vent);
+        if (r != LF_SUCCESS) {
+            char msg[1100];
+            tool_lib_error(&v->log, r, a->kind == Q_EDIT ? "terrain edit" : a->kind == Q_VENT ? "vent change" : "new vent",
+                           msg, sizeof msg);
+            fprintf(stderr, "lavaflow-view: %s\n", msg);
+            continue;
+        }
+        tool_flush_pending(&v->log);
+        if (a->kind == Q_EDIT)
+            v->edits++;
+        if (a->kind == Q_ADD_VENT) {
+            v->vents_added++;
+            v->vent_sel = a->vent;
+            printf("vent %d added at (%.1f, %.1f) m\n", a->vent, a->state.x_m, a->state.y_m);
+            fflush(stdout);
+        }
+    }
+    v->n_queued = 0;
+    v->vents_queued = 0;
+    return true;
+}
+
+/* One frame into the slot's command buffer: the queued actions, the steps
+ * (advance > 0), the query under the cursor, then the renderer into the
+ * swapchain image. Everything is recorded: nothing here submits. */
+static bool record_frame(viewer *v, uint32_t image, double advance)
+{
+    VkCommandBuffer cmd = v->cmd[v->slot];
     VkCommandBufferBeginInfo bi = {
         .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
         .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT,
     };
-    VKV(v, vkResetCommandBuffer(v->cmd, 0));
-    VKV(v, vkBeginCommandBuffer(v->cmd, &bi));
+    VKV(v, vkResetCommandBuffer(cmd, 0));
+    VKV(v, vkBeginCommandBuffer(cmd, &bi));
+    record_actions(v, cmd);
+    lf_result r;
+    if (advance > 0) {
+        lf_frame_desc fd = { .advance_s = advance, .max_steps = STEPS_PER_FRAME, .slot = v->slot };
+        if ((r = lf_sim_record_frame(v->sim, cmd, &fd)) != LF_SUCCESS)
+            return lib_fail(v, r, "simulation");
+    }
+    /* the point under the cursor, answered when this frame's fence signals */
+    double px, py, wx, wy;
+    v->query_sent[v->slot] = false;
+    if (v->mouse_in) {
+        to_pixels(v, v->mouse_x, v->mouse_y, &px, &py);
+        if (lf_renderer_pick(v->renderer, &v->camera, v->sc.extent.width, v->sc.extent.height, px, py, &wx, &wy)) {
+            double xy[2] = { wx, wy };
+            if ((r = lf_sim_record_query(v->sim, cmd, xy, 1, v->slot)) != LF_SUCCESS)
+                return lib_fail(v, r, "point query");
+            v->query_sent[v->slot] = true;
+            v->query_at[v->slot][0] = wx;
+            v->query_at[v->slot][1] = wy;
+        }
+    }
     lf_render_target t = {
         .image = (uint64_t)(uintptr_t)v->sc.images[image],
         .view = (uint64_t)(uintptr_t)v->sc.views[image],
@@ -435,20 +541,57 @@ static bool record_frame(viewer *v, uint32_t image)
         .new_layout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
     };
     lf_render_desc rd = { .camera = v->camera, .view = v->view, .hud = v->hud, .no_glow = v->no_glow };
-    lf_result r = lf_renderer_record(v->renderer, v->cmd, &t, &rd);
+    r = lf_renderer_record(v->renderer, cmd, &t, &rd); /* rebuilds the surface the steps left stale */
     if (r != LF_SUCCESS)
         return lib_fail(v, r, "lf_renderer_record");
     tool_flush_pending(&v->log);
-    VKV(v, vkEndCommandBuffer(v->cmd));
+    VKV(v, vkEndCommandBuffer(cmd));
+    return true;
+}
+
+/* The frame in slot s is done: its counters and its cursor query. */
+static bool retire(viewer *v, uint32_t s)
+{
+    VKV(v, vkWaitForFences(v->device, 1, &v->fence[s], VK_TRUE, UINT64_MAX));
+    if (!v->slot_pending[s])
+        return true;
+    v->slot_pending[s] = false;
+    lf_stats st;
+    if (lf_sim_poll_slot(v->sim, s, &st) == LF_SUCCESS && st.steps >= v->stats.steps) {
+        v->stats = st;
+        v->t_known = st.t_s;
+    }
+    if (v->query_sent[s]) {
+        uint32_t n = 0;
+        if (lf_sim_query_result(v->sim, s, &v->cursor_q, 1, &n, NULL) == LF_SUCCESS && n == 1) {
+            v->cursor_valid = true;
+            v->cursor_xy[0] = v->query_at[s][0];
+            v->cursor_xy[1] = v->query_at[s][1];
+        }
+    } else {
+        v->cursor_valid = false;
+    }
+    return true;
+}
+
+/* Both frames done (oldest first): before the calls that submit and wait
+ * (save, load, the grid reads of F and dump), which need none pending. */
+static bool retire_all(viewer *v)
+{
+    for (uint32_t k = 0; k < FIF; k++)
+        if (!retire(v, (v->slot + k) % FIF))
+            return false;
     return true;
 }
 
 /* Acquire, record, submit, present. Returns false on a hard error only; an
- * out-of-date swapchain just sets need_recreate. */
-static bool draw_frame(viewer *v)
+ * out-of-date swapchain just sets need_recreate. The caller has retired the
+ * slot. */
+static bool draw_frame(viewer *v, double advance)
 {
     uint32_t image = 0;
-    VkResult r = vkAcquireNextImageKHR(v->device, v->sc.handle, UINT64_MAX, v->acquired, VK_NULL_HANDLE, &image);
+    VkSemaphore acquired = v->acquired[v->slot];
+    VkResult r = vkAcquireNextImageKHR(v->device, v->sc.handle, UINT64_MAX, acquired, VK_NULL_HANDLE, &image);
     if (r == VK_ERROR_OUT_OF_DATE_KHR) {
         v->need_recreate = true;
         return true; /* the semaphore was not signalled */
@@ -457,7 +600,7 @@ static bool draw_frame(viewer *v)
         v->need_recreate = true; /* draw this one (the semaphore is signalled), then recreate */
     else if (r != VK_SUCCESS)
         return fail(v, "vkAcquireNextImageKHR: VkResult %d", (int)r);
-    if (!record_frame(v, image))
+    if (!record_frame(v, image, advance))
         return false;
     /* The renderer's first write to the image is a colour attachment write
      * (or, for a clear, a transfer): wait for the acquire before both. */
@@ -465,15 +608,17 @@ static bool draw_frame(viewer *v)
     VkSubmitInfo si = {
         .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO,
         .waitSemaphoreCount = 1,
-        .pWaitSemaphores = &v->acquired,
+        .pWaitSemaphores = &acquired,
         .pWaitDstStageMask = &wait,
         .commandBufferCount = 1,
-        .pCommandBuffers = &v->cmd,
+        .pCommandBuffers = &v->cmd[v->slot],
         .signalSemaphoreCount = 1,
         .pSignalSemaphores = &v->rendered[image],
     };
-    VKV(v, vkResetFences(v->device, 1, &v->fence));
-    VKV(v, vkQueueSubmit(v->queue, 1, &si, v->fence));
+    VKV(v, vkResetFences(v->device, 1, &v->fence[v->slot]));
+    VKV(v, vkQueueSubmit(v->queue, 1, &si, v->fence[v->slot]));
+    v->slot_pending[v->slot] = true;
+    v->slot = (v->slot + 1) % FIF;
     VkPresentInfoKHR pi = {
         .sType = VK_STRUCTURE_TYPE_PRESENT_INFO_KHR,
         .waitSemaphoreCount = 1,
@@ -501,7 +646,7 @@ static int cmp_pass(const void *a, const void *b)
 
 static void update_hud(viewer *v)
 {
-    lf_sim_poll(v->sim, &v->stats);
+    /* v->stats: the counters of the last retired frame (lf_sim_poll_slot) */
     double t = tool_now_s();
     v->rate_frames++;
     if (t - v->rate_t0 >= 1.0) {
@@ -529,12 +674,28 @@ static void update_hud(viewer *v)
         v->rate_steps0 = v->stats.steps;
         v->rate_frames = 0;
     }
+    char cursor[160] = "cursor: off the terrain";
+    if (v->cursor_valid) {
+        const lf_query_result *q = &v->cursor_q;
+        if (q->thickness_m > 0)
+            snprintf(cursor, sizeof cursor, "cursor %.1f %.1f m: lava %.2f m  %.0f K  %.2f m/s", v->cursor_xy[0],
+                     v->cursor_xy[1], q->thickness_m, isnan(q->temperature_k) ? 0.0 : q->temperature_k,
+                     hypot(q->u_ms, q->v_ms));
+        else
+            snprintf(cursor, sizeof cursor, "cursor %.1f %.1f m: no lava  ground %.1f m", v->cursor_xy[0], v->cursor_xy[1],
+                     q->terrain_m);
+    }
+    lf_vent_state vs;
+    bool has_vent = lf_sim_vent_state(v->sim, v->vent_sel, &vs) == LF_SUCCESS;
     snprintf(v->hud, sizeof v->hud,
              "t %.1f s  particles %u  steps/s %.0f\n"
              "time x%g%s  view %s\n"
+             "%s\n"
+             "tool %s  height %g m  vent %d %s\n"
              "%s",
              v->stats.t_s, v->stats.particles, v->steps_per_s, v->time_scale, v->paused ? "  PAUSED" : "",
-             (const char *[]){ "auto", "temperature", "thickness", "particles" }[v->view], v->pass_text);
+             (const char *[]){ "auto", "temperature", "thickness", "particles" }[v->view], cursor, tool_names[v->tool],
+             v->edit_height_m, v->vent_sel, has_vent ? (vs.on ? "on" : "off") : "none", v->pass_text);
 }
 
 /* ---------------------------------------------------------------- input */
@@ -548,6 +709,77 @@ static void to_pixels(viewer *v, int x, int y, double *px, double *py)
     *py = wh > 0 ? (y + 0.5) * v->sc.extent.height / wh : y;
 }
 
+static bool queue_action(viewer *v, const struct queued *a)
+{
+    if (v->n_queued == MAX_QUEUED) {
+        fprintf(stderr, "lavaflow-view: too many actions in one frame (at most %d): dropped\n", MAX_QUEUED);
+        return false;
+    }
+    v->queued[v->n_queued++] = *a;
+    return true;
+}
+
+/* Vent `vent` to (x, y) and on; vent == the vent count adds one there (the
+ * first vent's radius, rate and temperature, else 3 m, 1 m3/s, 1400 K).
+ * Recorded into the next frame. Returns false with a message in msg. */
+static bool vent_to(viewer *v, int vent, double x, double y, char *msg, size_t len)
+{
+    lf_vent_state s;
+    int n = 0;
+    while (lf_sim_vent_state(v->sim, n, &s) == LF_SUCCESS)
+        n++;
+    n += v->vents_queued;
+    if (vent < 0 || vent > n) {
+        snprintf(msg, len, "no vent %d (the simulation has %d; %d adds one)", vent, n, n);
+        return false;
+    }
+    if (!(x >= 0 && y >= 0 && x <= v->terrain.nx * v->terrain.cell_m && y <= v->terrain.ny * v->terrain.cell_m)) {
+        snprintf(msg, len, "(%g, %g) m is outside the terrain", x, y);
+        return false;
+    }
+    struct queued a = { .kind = vent == n ? Q_ADD_VENT : Q_VENT, .vent = vent };
+    if (vent == n) {
+        lf_vent_state first;
+        bool has = lf_sim_vent_state(v->sim, 0, &first) == LF_SUCCESS;
+        a.state = (lf_vent_state){ .on = true, .x_m = x, .y_m = y, .radius_m = has ? first.radius_m : 3.0,
+                                   .rate_m3s = has && first.rate_m3s > 0 ? first.rate_m3s
+                                             : v->scene.n_vents > 0 && v->scene.vents[0].rate_m3s > 0 ? v->scene.vents[0].rate_m3s : 1.0,
+                                   .temperature_k = has ? first.temperature_k : 1400.0 };
+        v->vents_queued++;
+    } else if (vent >= n - v->vents_queued) {
+        snprintf(msg, len, "vent %d is added in this frame: move it in a later one", vent);
+        return false;
+    } else {
+        lf_sim_vent_state(v->sim, vent, &a.state);
+        a.state.on = true;
+        a.state.x_m = x;
+        a.state.y_m = y;
+    }
+    return queue_action(v, &a);
+}
+
+static bool vent_switch(viewer *v, int vent, bool on, char *msg, size_t len)
+{
+    struct queued a = { .kind = Q_VENT, .vent = vent };
+    if (lf_sim_vent_state(v->sim, vent, &a.state) != LF_SUCCESS) {
+        snprintf(msg, len, "no vent %d", vent);
+        return false;
+    }
+    a.state.on = on;
+    return queue_action(v, &a);
+}
+
+/* A wall (raise) or trench (lower) along (x0, y0)-(x1, y1), width 0: two cells. */
+static bool line_edit(viewer *v, bool wall, double x0, double y0, double x1, double y1, double height, double width)
+{
+    double c = v->terrain.cell_m;
+    struct queued a = { .kind = Q_EDIT };
+    a.edit = (lf_terrain_edit){ .shape = LF_EDIT_LINE, .op = wall ? LF_EDIT_RAISE : LF_EDIT_LOWER, .n_points = 2,
+                                .points_m = { { x0, y0 }, { x1, y1 } }, .width_m = width > 0 ? width : 2 * c,
+                                .height_m = height, .falloff_m = c };
+    return queue_action(v, &a);
+}
+
 static void click(viewer *v, int x, int y)
 {
     double px, py, wx, wy;
@@ -557,26 +789,51 @@ static void click(viewer *v, int x, int y)
         printf("click at (%d, %d): not on the terrain\n", x, y);
         return;
     }
-    if (v->scene.n_vents == 0) {
-        printf("click at (%.1f, %.1f) m: the scene has no vent to move\n", wx, wy);
+    if (v->tool == TOOL_WALL || v->tool == TOOL_TRENCH)
+        return; /* they draw with a drag */
+    char msg[256];
+    int n = 0;
+    lf_vent_state s;
+    while (lf_sim_vent_state(v->sim, n, &s) == LF_SUCCESS)
+        n++;
+    if (v->tool == TOOL_VENT && n == 0) {
+        printf("click at (%.1f, %.1f) m: the scene has no vent to move (N places one)\n", wx, wy);
         return;
     }
-    lf_result r = lf_sim_set_vent_position(v->sim, 0, wx, wy);
-    if (r != LF_SUCCESS) {
-        char msg[1100];
-        tool_lib_error(&v->log, r, "cannot move the vent", msg, sizeof msg);
-        fprintf(stderr, "lavaflow-view: %s\n", msg);
+    int vent = v->tool == TOOL_NEW_VENT ? n + v->vents_queued : v->vent_sel;
+    if (!vent_to(v, vent, wx, wy, msg, sizeof msg)) {
+        fprintf(stderr, "lavaflow-view: cannot place the vent: %s\n", msg);
         return;
     }
-    tool_flush_pending(&v->log);
+    if (v->tool == TOOL_NEW_VENT)
+        return; /* record_actions says where it went */
     v->vent_moved = true;
     v->vent_x = wx;
     v->vent_y = wy;
-    if (v->scene.vents[0].name[0])
-        printf("vent 0 (%s) moved to (%.1f, %.1f) m\n", v->scene.vents[0].name, wx, wy);
+    if (vent < v->scene.n_vents && v->scene.vents[vent].name[0])
+        printf("vent %d (%s) moved to (%.1f, %.1f) m\n", vent, v->scene.vents[vent].name, wx, wy);
     else
-        printf("vent 0 moved to (%.1f, %.1f) m\n", wx, wy);
+        printf("vent %d moved to (%.1f, %.1f) m\n", vent, wx, wy);
     fflush(stdout);
+}
+
+/* The left drag of the wall and trench tools, from press to release. */
+static void drag_edit(viewer *v, int x0, int y0, int x1, int y1)
+{
+    double p[4], w[4];
+    to_pixels(v, x0, y0, &p[0], &p[1]);
+    to_pixels(v, x1, y1, &p[2], &p[3]);
+    uint32_t ww = v->sc.extent.width, wh = v->sc.extent.height;
+    if (!lf_renderer_pick(v->renderer, &v->camera, ww, wh, p[0], p[1], &w[0], &w[1]) ||
+        !lf_renderer_pick(v->renderer, &v->camera, ww, wh, p[2], p[3], &w[2], &w[3])) {
+        printf("%s: both ends must be on the terrain\n", v->tool == TOOL_WALL ? "wall" : "trench");
+        return;
+    }
+    if (line_edit(v, v->tool == TOOL_WALL, w[0], w[1], w[2], w[3], v->edit_height_m, 0)) {
+        printf("%s from (%.1f, %.1f) to (%.1f, %.1f) m, %g m\n", v->tool == TOOL_WALL ? "wall" : "trench", w[0], w[1], w[2], w[3],
+               v->edit_height_m);
+        fflush(stdout);
+    }
 }
 
 /* F: from the whole terrain to the lava's bounding box (from the home
@@ -631,6 +888,33 @@ static void on_key(viewer *v, SDL_Keycode k)
     case SDLK_r: v->camera = v->home; v->framing_lava = false; break;
     case SDLK_f: v->frame_pending = true; break;
     case SDLK_g: v->no_glow = !v->no_glow; break;
+    case SDLK_v: v->tool = TOOL_VENT; break;
+    case SDLK_w: v->tool = TOOL_WALL; break;
+    case SDLK_t: v->tool = TOOL_TRENCH; break;
+    case SDLK_n: v->tool = TOOL_NEW_VENT; break;
+    case SDLK_TAB: {
+        lf_vent_state st;
+        int n = 0;
+        while (lf_sim_vent_state(v->sim, n, &st) == LF_SUCCESS)
+            n++;
+        v->vent_sel = n > 0 ? (v->vent_sel + 1) % n : 0;
+        break;
+    }
+    case SDLK_o: {
+        lf_vent_state st;
+        char msg[128];
+        if (lf_sim_vent_state(v->sim, v->vent_sel, &st) != LF_SUCCESS)
+            break;
+        if (vent_switch(v, v->vent_sel, !st.on, msg, sizeof msg)) {
+            printf("vent %d %s\n", v->vent_sel, st.on ? "off" : "on");
+            fflush(stdout);
+        }
+        break;
+    }
+    case SDLK_LEFTBRACKET: if (v->edit_height_m > 0.25) v->edit_height_m *= 0.5; break;
+    case SDLK_RIGHTBRACKET: if (v->edit_height_m < 1000) v->edit_height_m *= 2; break;
+    case SDLK_F5: v->save_pending = true; break;
+    case SDLK_F9: v->load_pending = true; break;
     default: break;
     }
 }
@@ -644,6 +928,8 @@ static void on_motion(viewer *v, const SDL_MouseMotionEvent *m)
         if (!v->dragged && dx * dx + dy * dy < 16)
             return; /* still a click */
         v->dragged = true;
+        if (v->tool == TOOL_WALL || v->tool == TOOL_TRENCH)
+            return; /* the drag draws the line (on release), the camera stays */
         v->camera.yaw_deg = fmod(v->camera.yaw_deg - 0.3 * m->xrel + 360.0, 360.0);
         v->camera.pitch_deg = fmin(89.0, fmax(3.0, v->camera.pitch_deg + 0.3 * m->yrel));
         return;
@@ -677,6 +963,8 @@ static void on_event(viewer *v, const SDL_Event *e)
         break;
     case SDL_MOUSEBUTTONUP:
         if (e->button.button == v->drag_button) {
+            if (v->drag_button == SDL_BUTTON_LEFT && v->dragged && (v->tool == TOOL_WALL || v->tool == TOOL_TRENCH))
+                drag_edit(v, v->press_x, v->press_y, e->button.x, e->button.y);
             if (v->drag_button == SDL_BUTTON_LEFT && !v->dragged) {
                 /* handled after the fence wait: moving the vent writes a
                  * buffer the pending frame may read */
@@ -687,7 +975,12 @@ static void on_event(viewer *v, const SDL_Event *e)
             v->drag_button = 0;
         }
         break;
-    case SDL_MOUSEMOTION: on_motion(v, &e->motion); break;
+    case SDL_MOUSEMOTION:
+        v->mouse_x = e->motion.x;
+        v->mouse_y = e->motion.y;
+        v->mouse_in = true;
+        on_motion(v, &e->motion);
+        break;
     case SDL_MOUSEWHEEL:
         v->camera.distance_m = fmin(1e7, fmax(1.0, v->camera.distance_m * pow(0.88, e->wheel.y)));
         break;
@@ -697,6 +990,8 @@ static void on_event(viewer *v, const SDL_Event *e)
         if (e->window.event == SDL_WINDOWEVENT_SIZE_CHANGED || e->window.event == SDL_WINDOWEVENT_RESTORED ||
             e->window.event == SDL_WINDOWEVENT_SHOWN)
             v->need_recreate = true;
+        if (e->window.event == SDL_WINDOWEVENT_LEAVE)
+            v->mouse_in = false;
         break;
     default: break;
     }
@@ -822,6 +1117,263 @@ static void autotest_step(viewer *v, int frame)
     }
 }
 
+/* ---------------------------------------------------------------- save, load, dump */
+
+/* lf_sim_save / lf_sim_load submit and wait: no frame may be pending. */
+static bool save_state(viewer *v, const char *path, char *msg, size_t len)
+{
+    if (!retire_all(v))
+        return false;
+    lf_result r = lf_sim_save(v->sim, path);
+    if (r != LF_SUCCESS) {
+        tool_lib_error(&v->log, r, path, msg, len);
+        return false;
+    }
+    tool_flush_pending(&v->log);
+    v->saves++;
+    printf("saved the state at t = %.2f s to %s\n", v->stats.t_s, path);
+    fflush(stdout);
+    return true;
+}
+
+static bool load_state(viewer *v, const char *path, char *msg, size_t len)
+{
+    if (!retire_all(v))
+        return false;
+    lf_result r = lf_sim_load(v->sim, path);
+    if (r != LF_SUCCESS) {
+        tool_lib_error(&v->log, r, path, msg, len);
+        return false;
+    }
+    tool_flush_pending(&v->log);
+    lf_sim_poll(v->sim, &v->stats); /* none pending */
+    v->t_known = v->stats.t_s;
+    v->rate_steps0 = v->stats.steps;
+    v->cursor_valid = false;
+    /* the scene's edits up to the loaded time are in its terrain */
+    v->next_scene_edit = 0;
+    while (v->next_scene_edit < v->scene.n_edits && v->scene.edits[v->next_scene_edit].at_s <= v->t_known)
+        v->next_scene_edit++;
+    v->loads++;
+    printf("loaded the state at t = %.2f s from %s\n", v->stats.t_s, path);
+    fflush(stdout);
+    return true;
+}
+
+/* The lava thickness grid as an ESRI ASCII grid (docs/FORMATS.md), north row
+ * first, terrain-local coordinates (the corner at 0, 0). Blocking. */
+static bool dump_thickness(viewer *v, const char *path, char *msg, size_t len)
+{
+    if (!retire_all(v))
+        return false;
+    const lf_heightmap *hm = &v->terrain;
+    float *h = malloc(sizeof(float) * (size_t)hm->nx * hm->ny);
+    lf_result r = h ? lf_sim_read_field(v->sim, LF_FIELD_THICKNESS, h) : LF_ERROR_OUT_OF_MEMORY;
+    if (r != LF_SUCCESS) {
+        free(h);
+        tool_lib_error(&v->log, r, "reading the thickness", msg, len);
+        return false;
+    }
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        free(h);
+        snprintf(msg, len, "%s: cannot write: %s", path, strerror(errno));
+        return false;
+    }
+    fprintf(f, "ncols %d\nnrows %d\nxllcorner 0\nyllcorner 0\ncellsize %.17g\nNODATA_value -9999\n", hm->nx, hm->ny, hm->cell_m);
+    for (int j = hm->ny - 1; j >= 0; j--)
+        for (int i = 0; i < hm->nx; i++)
+            fprintf(f, "%.9g%c", h[(size_t)j * hm->nx + i], i + 1 < hm->nx ? ' ' : '\n');
+    free(h);
+    if (fclose(f) != 0) {
+        snprintf(msg, len, "%s: cannot write: %s", path, strerror(errno));
+        return false;
+    }
+    printf("wrote the thickness at t = %.2f s to %s\n", v->stats.t_s, path);
+    fflush(stdout);
+    return true;
+}
+
+/* ---------------------------------------------------------------- --script */
+
+enum { S_WALL, S_TRENCH, S_VENT, S_VENT_OFF, S_VENT_ON, S_SAVE, S_LOAD, S_DUMP, S_QUIT };
+static const char *const script_words[] = { "wall", "trench", "vent", "vent_off", "vent_on", "save", "load", "dump", "quit" };
+static const int script_nums[] = { 5, 5, 3, 1, 1, 0, 0, 0, 0 };  /* numbers after the word (wall, trench: + optional width) */
+
+typedef struct script_action {
+    double t_s;
+    int kind, line;
+    double a[6];
+    int n;             /* numbers given */
+    char file[LF_PATH_MAX];
+} script_action;
+
+static void free_script(viewer *v)
+{
+    free(v->script);
+    v->script = NULL;
+    v->n_script = 0;
+}
+
+/* Reads the whole script before the window opens: a bad line is one error
+ * "FILE:LINE: ..." (err) and exit 1. Format in docs/VIEWER.md. */
+static bool load_script(viewer *v, char *err, size_t len)
+{
+    FILE *f = fopen(v->script_path, "r");
+    if (!f) {
+        snprintf(err, len, "%s: cannot open: %s", v->script_path, strerror(errno));
+        return false;
+    }
+    char buf[LF_PATH_MAX + 256];
+    int line = 0, cap = 0;
+    double last_t = 0;
+    double W = v->terrain.nx * v->terrain.cell_m, H = v->terrain.ny * v->terrain.cell_m;
+    bool ok = true;
+    while (ok && fgets(buf, sizeof buf, f)) {
+        line++;
+        size_t l = strlen(buf);
+        if (l == sizeof buf - 1 && buf[l - 1] != '\n') {
+            snprintf(err, len, "%s:%d: line too long", v->script_path, line);
+            ok = false;
+            break;
+        }
+        char *hash = strchr(buf, '#');
+        if (hash)
+            *hash = '\0';
+        char *tok[10];
+        int nt = 0;
+        for (char *p = strtok(buf, " \t\r\n"); p; p = strtok(NULL, " \t\r\n"))
+            if (nt < 10)
+                tok[nt++] = p;
+            else
+                nt = 11;
+        if (nt == 0)
+            continue;
+        script_action a = { .line = line };
+        char *end;
+        a.t_s = strtod(tok[0], &end);
+        int kind = -1;
+        for (int k = 0; nt >= 2 && k < (int)(sizeof script_words / sizeof *script_words); k++)
+            if (!strcmp(tok[1], script_words[k]))
+                kind = k;
+        const char *bad = NULL;
+        char why[160] = "";
+        if (*end || end == tok[0] || !(a.t_s >= 0 && a.t_s < 1e12))
+            bad = "expected a simulated time in seconds (>= 0) first";
+        else if (a.t_s < last_t)
+            bad = "times must not decrease";
+        else if (nt < 2)
+            bad = "expected an action after the time";
+        else if (kind < 0)
+            snprintf(why, sizeof why, "unknown action '%s' (wall, trench, vent, vent_off, vent_on, save, load, dump, quit)", tok[1]);
+        if (!bad && !why[0]) {
+            a.kind = kind;
+            int want = script_nums[kind], given = nt - 2;
+            bool file = kind == S_SAVE || kind == S_LOAD || kind == S_DUMP;
+            int maxn = kind == S_WALL || kind == S_TRENCH ? want + 1 : want;
+            if (file && given != 1)
+                snprintf(why, sizeof why, "%s needs one FILE", tok[1]);
+            else if (!file && (given < want || given > maxn))
+                snprintf(why, sizeof why, "%s needs %s", tok[1],
+                         kind == S_WALL     ? "x0 y0 x1 y1 height [width] (m)"
+                         : kind == S_TRENCH ? "x0 y0 x1 y1 depth [width] (m)"
+                         : kind == S_VENT   ? "N x y (m)"
+                         : kind == S_QUIT   ? "nothing more"
+                                            : "a vent number N");
+            else if (file && snprintf(a.file, sizeof a.file, "%s", tok[2]) >= (int)sizeof a.file)
+                snprintf(why, sizeof why, "file name too long");
+            for (int k = 0; !file && !why[0] && k < given; k++) {
+                a.a[k] = strtod(tok[2 + k], &end);
+                if (*end || end == tok[2 + k] || !isfinite(a.a[k]))
+                    snprintf(why, sizeof why, "%s: not a number: '%s'", tok[1], tok[2 + k]);
+            }
+            a.n = file ? 0 : given;
+            if (!why[0] && (kind == S_VENT || kind == S_VENT_OFF || kind == S_VENT_ON) &&
+                (a.a[0] != floor(a.a[0]) || a.a[0] < 0 || a.a[0] >= LF_MAX_VENTS))
+                snprintf(why, sizeof why, "%s: vent number must be an integer in 0..%d", tok[1], LF_MAX_VENTS - 1);
+            if (!why[0] && (kind == S_WALL || kind == S_TRENCH)) {
+                if (!(a.a[0] >= 0 && a.a[0] <= W && a.a[2] >= 0 && a.a[2] <= W && a.a[1] >= 0 && a.a[1] <= H && a.a[3] >= 0 &&
+                      a.a[3] <= H))
+                    snprintf(why, sizeof why, "%s: the ends must be inside the %g x %g m terrain", tok[1], W, H);
+                else if (!(a.a[4] > 0))
+                    snprintf(why, sizeof why, "%s: the %s must be > 0 m", tok[1], kind == S_WALL ? "height" : "depth");
+                else if (given == 6 && !(a.a[5] > 0))
+                    snprintf(why, sizeof why, "%s: the width must be > 0 m", tok[1]);
+            }
+            if (!why[0] && kind == S_VENT && !(a.a[1] >= 0 && a.a[1] <= W && a.a[2] >= 0 && a.a[2] <= H))
+                snprintf(why, sizeof why, "vent: (%g, %g) m is outside the %g x %g m terrain", a.a[1], a.a[2], W, H);
+        }
+        if (bad || why[0]) {
+            snprintf(err, len, "%s:%d: %s", v->script_path, line, bad ? bad : why);
+            ok = false;
+            break;
+        }
+        if (v->n_script == cap) {
+            cap = cap ? 2 * cap : 16;
+            script_action *n = realloc(v->script, (size_t)cap * sizeof *n);
+            if (!n) {
+                snprintf(err, len, "%s: out of memory", v->script_path);
+                ok = false;
+                break;
+            }
+            v->script = n;
+        }
+        v->script[v->n_script++] = a;
+        last_t = a.t_s;
+    }
+    if (ok && ferror(f)) {
+        snprintf(err, len, "%s: read error", v->script_path);
+        ok = false;
+    }
+    fclose(f);
+    return ok;
+}
+
+/* The script's actions due by the simulated time of the last retired frame.
+ * A failure is the run's error, "FILE:LINE: ...". */
+static bool run_script(viewer *v)
+{
+    while (v->next_script < v->n_script && v->script[v->next_script].t_s <= v->t_known) {
+        const script_action *a = &v->script[v->next_script++];
+        char msg[1100] = "";
+        bool ok = true;
+        switch (a->kind) {
+        case S_WALL:
+        case S_TRENCH:
+            ok = line_edit(v, a->kind == S_WALL, a->a[0], a->a[1], a->a[2], a->a[3], a->a[4], a->n > 5 ? a->a[5] : 0);
+            if (!ok)
+                snprintf(msg, sizeof msg, "too many actions at once");
+            else
+                printf("script: t = %.2f s: %s from (%g, %g) to (%g, %g) m, %g m\n", v->t_known, script_words[a->kind],
+                       a->a[0], a->a[1], a->a[2], a->a[3], a->a[4]);
+            break;
+        case S_VENT:
+            ok = vent_to(v, (int)a->a[0], a->a[1], a->a[2], msg, sizeof msg);
+            if (ok)
+                printf("script: t = %.2f s: vent %d to (%g, %g) m\n", v->t_known, (int)a->a[0], a->a[1], a->a[2]);
+            break;
+        case S_VENT_OFF:
+        case S_VENT_ON:
+            ok = vent_switch(v, (int)a->a[0], a->kind == S_VENT_ON, msg, sizeof msg);
+            if (ok)
+                printf("script: t = %.2f s: vent %d %s\n", v->t_known, (int)a->a[0], a->kind == S_VENT_ON ? "on" : "off");
+            break;
+        case S_SAVE: ok = save_state(v, a->file, msg, sizeof msg); break;
+        case S_LOAD: ok = load_state(v, a->file, msg, sizeof msg); break;
+        case S_DUMP: ok = dump_thickness(v, a->file, msg, sizeof msg); break;
+        case S_QUIT: v->quit = true; break;
+        }
+        fflush(stdout);
+        if (v->failed)
+            return false;
+        if (!ok)
+            return fail(v, "%s:%d: %s", v->script_path, a->line, msg);
+        if (v->quit)
+            break;
+    }
+    return true;
+}
+
 /* ---------------------------------------------------------------- main loop */
 
 /* Minimised or hidden (unmapped): nothing on screen to draw into. */
@@ -835,7 +1387,9 @@ static bool run(viewer *v)
     const double step_dt = 1.0 / 30.0; /* real seconds per S-key step */
     double last = tool_now_s();
     v->rate_t0 = last;
-    update_hud(v); /* polls the counters */
+    lf_sim_poll(v->sim, &v->stats); /* nothing in flight yet; then each retired frame's slot */
+    v->t_known = v->stats.t_s;
+    update_hud(v);
     v->rate_steps0 = v->stats.steps;
     for (int frame = 0; !v->quit; frame++) {
         if (v->autotest && frame >= v->autotest)
@@ -861,32 +1415,53 @@ static bool run(viewer *v)
             last = tool_now_s();
             continue;
         }
-        /* One frame in flight: the last one must be done before the sim runs. */
-        VKV(v, vkWaitForFences(v->device, 1, &v->fence, VK_TRUE, UINT64_MAX));
+        /* Two frames in flight: the one that last used this slot must be
+         * done before we record into it again. */
+        if (!retire(v, v->slot))
+            return false;
         if (v->click_pending) {
             click(v, v->click_x, v->click_y);
             v->click_pending = false;
         }
-        if (v->frame_pending) {
+        if (v->frame_pending) { /* F reads the thickness back: nothing may be pending */
+            if (!retire_all(v))
+                return false;
             toggle_framing(v);
             v->frame_pending = false;
         }
+        if (v->save_pending || v->load_pending) {
+            char msg[1100];
+            bool save = v->save_pending;
+            v->save_pending = v->load_pending = false;
+            if (!(save ? save_state(v, v->state_path, msg, sizeof msg) : load_state(v, v->state_path, msg, sizeof msg))) {
+                if (v->failed)
+                    return false;
+                fprintf(stderr, "lavaflow-view: cannot %s the state: %s\n", save ? "save" : "load", msg);
+            }
+        }
+        /* the scene's [edit] sections at their at_s: recorded frames apply none */
+        while (v->next_scene_edit < v->scene.n_edits && v->scene.edits[v->next_scene_edit].at_s <= v->t_known) {
+            const lf_scene_edit *e = &v->scene.edits[v->next_scene_edit++];
+            struct queued a = { .kind = Q_EDIT, .edit = e->edit };
+            if (queue_action(v, &a))
+                printf("edit %s at t = %.2f s (at_s = %g)\n", e->name, v->t_known, e->at_s);
+        }
+        if (v->script && !run_script(v))
+            return false;
+        if (v->quit)
+            break;
         double t = tool_now_s();
         double dt = fmin(fmax(t - last, 0.0), 0.1); /* a slow frame does not snowball */
         last = t;
+        if (v->script)
+            dt = step_dt; /* a script replays the same on any machine: 1/30 s a frame */
         double advance = v->paused ? (v->step_pending ? step_dt * v->time_scale : 0.0) : dt * v->time_scale;
         v->step_pending = false;
-        if (advance > 0) {
-            lf_result r = lf_sim_advance_to(v->sim, lf_sim_time(v->sim) + advance);
-            if (r != LF_SUCCESS)
-                return lib_fail(v, r, "simulation");
-            tool_flush_pending(&v->log);
-        }
         update_hud(v);
-        if (!draw_frame(v))
+        if (!draw_frame(v, advance))
             return false;
     }
-    return true;
+    return retire_all(v);
 }
 
 /* ---------------------------------------------------------------- main */
@@ -944,6 +1519,10 @@ int main(int argc, char **argv)
                 return usage_error("%s needs a frame count, at least 20", a);
             v->autotest = (int)n;
             i++;
+        } else if (!strcmp(a, "--script")) {
+            if (!has_next)
+                return usage_error("%s needs a FILE", a);
+            v->script_path = argv[++i];
         } else if (a[0] == '-' && a[1]) {
             return usage_error("unknown option '%s'", a);
         } else if (!v->scene_path) {
@@ -954,11 +1533,31 @@ int main(int argc, char **argv)
     }
     if (!v->scene_path)
         return usage_error("%s", "missing SCENE.ini");
+    if (v->script_path && v->autotest)
+        return usage_error("%s", "--script and --autotest do not combine");
+    v->edit_height_m = 3;
+    {
+        /* F5 / F9: SCENE.lfstate (the scene's name) in the current directory */
+        const char *base = strrchr(v->scene_path, '/');
+        base = base ? base + 1 : v->scene_path;
+        size_t n = strlen(base);
+        if (n > 4 && !strcmp(base + n - 4, ".ini"))
+            n -= 4;
+        if (n > sizeof v->state_path - 16)
+            n = sizeof v->state_path - 16;
+        snprintf(v->state_path, sizeof v->state_path, "%.*s.lfstate", (int)n, base);
+    }
 
     /* The scene first: bad input is reported without needing a display. */
     if (tool_load_scene(v->scene_path, v->sets, v->n_sets, &v->scene, &v->terrain, v->err, sizeof v->err)) {
         fprintf(stderr, "lavaflow-view: %s\n", v->err);
         lf_heightmap_free(&v->terrain);
+        return 1;
+    }
+    if (v->script_path && !load_script(v, v->err, sizeof v->err)) {
+        fprintf(stderr, "lavaflow-view: %s\n", v->err);
+        lf_heightmap_free(&v->terrain);
+        free_script(v);
         return 1;
     }
 
@@ -1015,8 +1614,20 @@ done:;
         putchar('\n');
         fflush(stdout);
     }
+    if (ok && v->script) {
+        printf("script: %d of %d actions, %u edits, %u vents added, %u saves, %u loads, t = %.2f s, %llu frames drawn, "
+               "%u validation messages\n", v->next_script, v->n_script, v->edits, v->vents_added, v->saves, v->loads,
+               v->stats.t_s, (unsigned long long)frames, vmsgs);
+        fflush(stdout);
+    }
+    bool scripted = v->script != NULL;
+    free_script(v);
     if (!ok) {
         fprintf(stderr, "lavaflow-view: %s\n", v->err[0] ? v->err : "failed");
+        return 1;
+    }
+    if (scripted && vmsgs) {
+        fprintf(stderr, "lavaflow-view: script: %u validation messages\n", vmsgs);
         return 1;
     }
     if (v->autotest) {

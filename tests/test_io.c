@@ -546,7 +546,7 @@ static void test_parse_errors(void)
     REQUIRE_ERR(load_text(&s, "x_m = 1\n", NULL, 0), LF_ERROR_PARSE, ":1: x_m: key outside any section");
     REQUIRE_ERR(load_text(&s, "[lava]\njunk\n", NULL, 0), LF_ERROR_PARSE, ":2: expected 'key = value'");
     REQUIRE_ERR(load_text(&s, "[lava\n", NULL, 0), LF_ERROR_PARSE, ":1: expected ']'");
-    REQUIRE_ERR(load_text(&s, "[lava x]\n", NULL, 0), LF_ERROR_PARSE, "only [vent] and [edit] sections take a name");
+    REQUIRE_ERR(load_text(&s, "[lava x]\n", NULL, 0), LF_ERROR_PARSE, "only [vent], [edit] and [vent_change] sections take a name");
     REQUIRE_ERR(load_text(&s, "[vent a.b]\n", NULL, 0), LF_ERROR_PARSE, "bad vent name");
     REQUIRE_ERR(load_text(&s, "[lava]\nviscosity_pas =\n", NULL, 0), LF_ERROR_PARSE,
                 "[lava] viscosity_pas: missing value");

@@ -227,9 +227,6 @@ static void test_frame_loop(void)
     REQUIRE(moved > 10);
     lf_stats end;
     REQUIRE(lf_sim_poll_slot(R.sim, 1, &end) == LF_SUCCESS);
-    double vent1 = 0;
-    for (uint32_t i = 0; i < n; i++)
-        vent1 += R.p[i].vent == 1 ? R.p[i].volume_m3 : 0;
     /* after 702 only vent 1 emits: 3 m3/s for the rest of the run */
     REQUIRE_FEQ(end.emitted_m3 - emitted_off, 3.0 * (tq - 702 * adv), 3.0 * 0.25);
     require_ledger(R.sim);

@@ -5,13 +5,17 @@
  * and the loaders cope with NULL error buffers.
  *
  *   test_api          no device needed (suite unit)
- *   test_api --gpu    also with a real context and simulation (suite gpu)
+ *   test_api --gpu    also with a real context and simulation (suite gpu), and
+ *                     the host integration: the host's allocation callbacks
+ *                     serve every object (all freed by the destroys) and the
+ *                     pipeline cache's data seeds a second context
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include <vulkan/vulkan.h> /* VkAllocationCallbacks only: the test calls no Vulkan function */
 #include "lavaflow/lavaflow.h"
 #include "testutil.h"
 
@@ -415,6 +419,106 @@ done:
     lf_context_destroy(&ctx);
 }
 
+/* The host's allocator: each block has a header of `align` bytes holding its
+ * size, so reallocation can copy; counts of live and total allocations. */
+typedef struct host_alloc {
+    long live, total;
+} host_alloc;
+
+static void *VKAPI_CALL ha_alloc(void *user, size_t size, size_t align, VkSystemAllocationScope scope)
+{
+    host_alloc *h = user;
+    size_t a = align < 16 ? 16 : align;
+    void *p = NULL;
+    if (size == 0 || posix_memalign(&p, a, a + size))
+        return NULL;
+    ((size_t *)((char *)p + a))[-1] = size;
+    ((size_t *)((char *)p + a))[-2] = a;
+    h->live++, h->total++;
+    return (char *)p + a;
+}
+
+static void VKAPI_CALL ha_free(void *user, void *mem)
+{
+    if (!mem)
+        return;
+    host_alloc *h = user;
+    size_t a = ((size_t *)mem)[-2];
+    h->live--;
+    free((char *)mem - a);
+}
+
+static void *VKAPI_CALL ha_realloc(void *user, void *old, size_t size, size_t align, VkSystemAllocationScope scope)
+{
+    if (!old)
+        return ha_alloc(user, size, align, scope);
+    if (size == 0) {
+        ha_free(user, old);
+        return NULL;
+    }
+    void *p = ha_alloc(user, size, align, scope);
+    if (p) {
+        size_t was = ((size_t *)old)[-1];
+        memcpy(p, old, was < size ? was : size);
+        ha_free(user, old);
+    }
+    return p;
+}
+
+static void test_host_integration(void)
+{
+    host_alloc h = { 0, 0 };
+    VkAllocationCallbacks cb = { .pUserData = &h, .pfnAllocation = ha_alloc, .pfnReallocation = ha_realloc, .pfnFree = ha_free };
+    lf_context *ctx = NULL;
+    REQUIRE(lf_context_create(&(lf_context_desc){ .validation = true, .log = keep_error, .allocator = &cb }, &ctx) == LF_SUCCESS);
+    if (!ctx)
+        return;
+    const char *ov[] = { "terrain.source=flat", "terrain.size_m=32", "vent.x_m=16", "vent.y_m=16", "vent.radius_m=2",
+                         "vent.volume_m3=20", "numerics.max_particles=2000" };
+    static lf_scene sc;
+    lf_heightmap hm = { 0 };
+    REQUIRE(lf_scene_load(&sc, NULL, ov, 7, err, sizeof err) == LF_SUCCESS);
+    REQUIRE(lf_terrain_build(&sc.terrain, &hm, err, sizeof err) == LF_SUCCESS);
+    lf_sim *sim = NULL;
+    REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS);
+    REQUIRE(lf_sim_advance_to(sim, 0.5) == LF_SUCCESS);
+    lf_stats s1;
+    REQUIRE(lf_sim_read(sim, &s1, NULL, 0, NULL) == LF_SUCCESS);
+    long during = h.live;
+    size_t size = 0;
+    REQUIRE(lf_context_pipeline_cache_data(ctx, NULL, &size) == LF_SUCCESS);
+    void *data = size ? malloc(size) : NULL;
+    REQUIRE(size > 0 && data);
+    REQUIRE(lf_context_pipeline_cache_data(ctx, data, &size) == LF_SUCCESS);
+    size_t small = size / 2;
+    if (size > 1)
+        REQUIRE(lf_context_pipeline_cache_data(ctx, data, &small) == LF_ERROR_LIMIT);
+    REQUIRE(lf_context_validation_messages(ctx) == 0);
+    lf_sim_destroy(&sim);
+    lf_context_destroy(&ctx);
+    printf("host allocator: %ld allocations, %ld live with a simulation, %ld after the destroys; pipeline cache %zu bytes\n",
+           h.total, during, h.live, size);
+    REQUIRE(h.total > 0 && during > 0);
+    REQUIRE(h.live == 0);
+    /* a second context seeded with the first one's cache runs the same simulation alike */
+    REQUIRE(lf_context_create(&(lf_context_desc){ .validation = true, .log = keep_error, .pipeline_cache_data = data,
+                                                 .pipeline_cache_size = size },
+                              &ctx) == LF_SUCCESS);
+    lf_stats s2 = { 0 };
+    if (ctx) {
+        REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &hm }, &sim) == LF_SUCCESS);
+        REQUIRE(lf_sim_advance_to(sim, 0.5) == LF_SUCCESS);
+        REQUIRE(lf_sim_read(sim, &s2, NULL, 0, NULL) == LF_SUCCESS);
+        REQUIRE(lf_context_validation_messages(ctx) == 0);
+    }
+    REQUIRE(s2.steps == s1.steps && s2.particles == s1.particles && s2.max_thickness_m == s1.max_thickness_m);
+    REQUIRE(lf_context_pipeline_cache_data(NULL, NULL, &size) == INVALID);
+    lf_sim_destroy(&sim);
+    lf_context_destroy(&ctx);
+    free(data);
+    lf_heightmap_free(&hm);
+}
+
 int main(int argc, char **argv)
 {
     int gpu = argc > 1 && !strcmp(argv[1], "--gpu");
@@ -426,6 +530,7 @@ int main(int argc, char **argv)
         test_with_device();
         test_two_contexts();
         test_advance_many();
+        test_host_integration();
     }
     return TEST_SUMMARY();
 }

@@ -370,6 +370,21 @@ typedef struct lf_context_desc {
     const char *const *instance_extensions;
     uint32_t n_instance_extensions; /* at most 16 */
     bool present;
+    /* Host integration. allocator: a VkAllocationCallbacks * (copied), used
+     * for every Vulkan object lavaflow creates on the device and destroys
+     * (buffers, memory, images, pipelines, layouts, pools of descriptors and
+     * queries, fences, the pipeline cache; NULL: the driver's). Not for an own
+     * instance, device and command pool: drivers allocate command memory
+     * from those, and Mesa's lavapipe 22 frees some of it with free() (a crash
+     * with any host allocator). pipeline_cache: a VkPipelineCache the host owns, used for
+     * every pipeline lavaflow creates (NULL: one of lavaflow's own, seeded with
+     * pipeline_cache_data / pipeline_cache_size, e.g. what
+     * lf_context_pipeline_cache_data gave an earlier run; a driver ignores
+     * data it did not write). */
+    const void *allocator;
+    void *pipeline_cache;
+    const void *pipeline_cache_data;
+    size_t pipeline_cache_size;
 } lf_context_desc;
 
 LF_API lf_result lf_context_create(const lf_context_desc *desc, lf_context **out);
@@ -379,6 +394,11 @@ LF_API const char *lf_context_device_name(const lf_context *ctx);
 /* The Vulkan objects in use (created or imported), for a host that draws
  * or presents with the same device. The queue is the one lavaflow submits to. */
 LF_API void lf_context_vulkan(const lf_context *ctx, lf_vulkan_import *out);
+/* The pipeline cache's data (vkGetPipelineCacheData), to seed a later
+ * context with: data NULL sets *size to the bytes needed; otherwise at most
+ * *size bytes are written and *size set (LF_ERROR_LIMIT when they do not all
+ * fit). The cache holds the pipelines created so far. */
+LF_API lf_result lf_context_pipeline_cache_data(const lf_context *ctx, void *data, size_t *size);
 /* Number of validation-layer errors and warnings reported so far. */
 LF_API uint32_t lf_context_validation_messages(const lf_context *ctx);
 

@@ -177,7 +177,7 @@ static lf_result make_pipeline(lf_renderer *r, VkFormat format, bool hdr, VkPipe
         .pColorBlendState = &cb, .pDynamicState = &dy,
         .layout = layout,
     };
-    VK_CHECK(ctx, ctx->vk.vkCreateGraphicsPipelines(ctx->device, VK_NULL_HANDLE, 1, &pci, NULL, out));
+    VK_CHECK(ctx, ctx->vk.vkCreateGraphicsPipelines(ctx->device, ctx->pipeline_cache, 1, &pci, ctx->alloc, out));
 fail:
     return res;
 }
@@ -187,7 +187,7 @@ static void pipeset_destroy(lf_renderer *r, pipeset *p)
     VkPipeline *all[5] = { &p->terrain, &p->lava, &p->particles, &p->hud, &p->tonemap };
     for (int k = 0; k < 5; k++)
         if (*all[k]) {
-            r->ctx->vk.vkDestroyPipeline(r->ctx->device, *all[k], NULL);
+            r->ctx->vk.vkDestroyPipeline(r->ctx->device, *all[k], r->ctx->alloc);
             *all[k] = VK_NULL_HANDLE;
         }
     p->format = VK_FORMAT_UNDEFINED;
@@ -304,7 +304,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     for (int k = 0; k < SH_COUNT; k++) {
         VkShaderModuleCreateInfo mci = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
                                          .codeSize = spv[k].size, .pCode = spv[k].code };
-        VK_CHECK(ctx, ctx->vk.vkCreateShaderModule(ctx->device, &mci, NULL, &r->mod[k]));
+        VK_CHECK(ctx, ctx->vk.vkCreateShaderModule(ctx->device, &mci, ctx->alloc, &r->mod[k]));
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
@@ -321,34 +321,34 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                             .bindingCount = 7, .pBindings = b };
-    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, NULL, &r->dsl));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, ctx->alloc, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
                                        .pSetLayouts = &r->dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
-    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &lci, NULL, &r->layout));
+    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &lci, ctx->alloc, &r->layout));
     VkDescriptorSetLayoutBinding pb4[4];
     for (uint32_t k = 0; k < 4; k++)
         pb4[k] = (VkDescriptorSetLayoutBinding){ k, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1,
                                                  VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, NULL };
     VkDescriptorSetLayoutCreateInfo pdci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                              .bindingCount = 4, .pBindings = pb4 };
-    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &pdci, NULL, &r->post_dsl));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &pdci, ctx->alloc, &r->post_dsl));
     VkPushConstantRange ppcr = { VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(PostConsts) };
     VkPipelineLayoutCreateInfo plci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
                                         .pSetLayouts = &r->post_dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &ppcr };
-    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &plci, NULL, &r->post_layout));
+    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &plci, ctx->alloc, &r->post_layout));
     VkComputePipelineCreateInfo cpci = {
         .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
         .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
                    .module = r->mod[SH_BLOOM_C], .pName = "main" },
         .layout = r->post_layout,
     };
-    VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpci, NULL, &r->bloom));
+    VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->bloom));
     VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 10 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 },
                                    { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 } };
     VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
                                        .poolSizeCount = 3, .pPoolSizes = ps };
-    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &pci, NULL, &r->dpool));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &pci, ctx->alloc, &r->dpool));
     VkDescriptorSetLayout dsls[2] = { r->dsl, r->dsl };
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
                                         .descriptorPool = r->dpool, .descriptorSetCount = 2, .pSetLayouts = dsls };
@@ -398,7 +398,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     if (desc->profile && ctx->timestamps) {
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
                                      .queryCount = N_STAMPS };
-        VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &r->queries));
+        VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, ctx->alloc, &r->queries));
     }
     pipeset *p;
     if ((res = get_pipes(r, r->color_format, false, &p)))
@@ -420,26 +420,26 @@ void lf_renderer_destroy(lf_renderer **pr)
     for (int k = 0; k < 3; k++)
         pipeset_destroy(r, &r->pipes[k]);
     if (r->bloom)
-        r->ctx->vk.vkDestroyPipeline(dev, r->bloom, NULL);
+        r->ctx->vk.vkDestroyPipeline(dev, r->bloom, r->ctx->alloc);
     if (r->queries)
-        r->ctx->vk.vkDestroyQueryPool(dev, r->queries, NULL);
+        r->ctx->vk.vkDestroyQueryPool(dev, r->queries, r->ctx->alloc);
     if (r->post_layout)
-        r->ctx->vk.vkDestroyPipelineLayout(dev, r->post_layout, NULL);
+        r->ctx->vk.vkDestroyPipelineLayout(dev, r->post_layout, r->ctx->alloc);
     if (r->post_dsl)
-        r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->post_dsl, NULL);
+        r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->post_dsl, r->ctx->alloc);
     lf_image_destroy(r->ctx, &r->hdr);
     lf_image_destroy(r->ctx, &r->emit);
     lf_image_destroy(r->ctx, &r->bloom_a);
     lf_image_destroy(r->ctx, &r->bloom_b);
     for (int k = 0; k < SH_COUNT; k++)
         if (r->mod[k])
-            r->ctx->vk.vkDestroyShaderModule(dev, r->mod[k], NULL);
+            r->ctx->vk.vkDestroyShaderModule(dev, r->mod[k], r->ctx->alloc);
     if (r->dpool)
-        r->ctx->vk.vkDestroyDescriptorPool(dev, r->dpool, NULL);
+        r->ctx->vk.vkDestroyDescriptorPool(dev, r->dpool, r->ctx->alloc);
     if (r->layout)
-        r->ctx->vk.vkDestroyPipelineLayout(dev, r->layout, NULL);
+        r->ctx->vk.vkDestroyPipelineLayout(dev, r->layout, r->ctx->alloc);
     if (r->dsl)
-        r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->dsl, NULL);
+        r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->dsl, r->ctx->alloc);
     lf_buffer_destroy(r->ctx, &r->index);
     lf_buffer_destroy(r->ctx, &r->hud);
     lf_buffer_destroy(r->ctx, &r->bb);

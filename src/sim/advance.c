@@ -58,7 +58,7 @@ lf_result lf_sim_record_batches(lf_sim *sim)
     if (sim->profile) { /* room for the longest step: imp_max_iter iterations */
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
                                      .queryCount = sim->batch_steps * (uint32_t)(sim->n_step + 1) };
-        VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &sim->queries));
+        VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, ctx->alloc, &sim->queries));
     }
     sim->imp_budget = sim->params.imp_max_iter < IMP_BUDGET_MIN ? sim->params.imp_max_iter : IMP_BUDGET_MIN;
     res = lf_sim_record_batch_steps(sim);
@@ -288,7 +288,7 @@ static lf_result advance_runs(advance_run *a, uint32_t n)
     VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
     for (uint32_t i = 0; i < n; i++) {
         next_segment(&a[i]);
-        VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, NULL, &a[i].fence));
+        VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, ctx->alloc, &a[i].fence));
     }
     for (;;) {
         uint32_t live = 0;
@@ -342,7 +342,7 @@ fail:
         if (a[i].pending)
             ctx->vk.vkWaitForFences(ctx->device, 1, &a[i].fence, VK_TRUE, UINT64_MAX);
         if (a[i].fence)
-            ctx->vk.vkDestroyFence(ctx->device, a[i].fence, NULL);
+            ctx->vk.vkDestroyFence(ctx->device, a[i].fence, ctx->alloc);
     }
     return res;
 }

@@ -144,15 +144,15 @@ lf_result lf_sim_create_pipeline(lf_sim *sim, lf_pass_id id)
         return LF_SUCCESS;
     VkShaderModuleCreateInfo smi = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = pi->spv_size, .pCode = pi->spv };
     VkShaderModule mod;
-    VK_CHECK(ctx, ctx->vk.vkCreateShaderModule(ctx->device, &smi, NULL, &mod));
+    VK_CHECK(ctx, ctx->vk.vkCreateShaderModule(ctx->device, &smi, ctx->alloc, &mod));
     VkComputePipelineCreateInfo cpi = {
         .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
         .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
                    .module = mod, .pName = "main" },
         .layout = sim->layout,
     };
-    VkResult vr = ctx->vk.vkCreateComputePipelines(ctx->device, VK_NULL_HANDLE, 1, &cpi, NULL, &sim->pipe[id]);
-    ctx->vk.vkDestroyShaderModule(ctx->device, mod, NULL);
+    VkResult vr = ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpi, ctx->alloc, &sim->pipe[id]);
+    ctx->vk.vkDestroyShaderModule(ctx->device, mod, ctx->alloc);
     VK_CHECK(ctx, vr);
 fail:
     return res;
@@ -168,7 +168,7 @@ static lf_result create_pipelines(lf_sim *sim)
                                                .descriptorCount = 1, .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT };
     VkDescriptorSetLayoutCreateInfo dli = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                             .bindingCount = LF_NUM_BINDINGS, .pBindings = b };
-    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dli, NULL, &sim->dsl));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dli, ctx->alloc, &sim->dsl));
     /* set 1: the surface and flow images, bound only by the surface pass (src/sim/frame.c) */
     VkDescriptorSetLayoutBinding sb[2];
     for (uint32_t i = 0; i < 2; i++)
@@ -176,16 +176,16 @@ static lf_result create_pipelines(lf_sim *sim)
                                                 .descriptorCount = 1, .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT };
     VkDescriptorSetLayoutCreateInfo sli = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                             .bindingCount = 2, .pBindings = sb };
-    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &sli, NULL, &sim->surface_dsl));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &sli, ctx->alloc, &sim->surface_dsl));
     VkDescriptorSetLayout set_layouts[2] = { sim->dsl, sim->surface_dsl };
     VkPushConstantRange pcr = { VK_SHADER_STAGE_COMPUTE_BIT, 0, 8 };
     VkPipelineLayoutCreateInfo pli = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 2,
                                        .pSetLayouts = set_layouts, .pushConstantRangeCount = 1, .pPushConstantRanges = &pcr };
-    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &pli, NULL, &sim->layout));
+    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &pli, ctx->alloc, &sim->layout));
     VkDescriptorPoolSize ps[2] = { { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * LF_NUM_BINDINGS }, { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 } };
     VkDescriptorPoolCreateInfo dpi = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
                                        .poolSizeCount = 2, .pPoolSizes = ps };
-    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &dpi, NULL, &sim->dpool));
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &dpi, ctx->alloc, &sim->dpool));
     VkDescriptorSetLayout layouts[2] = { sim->dsl, sim->dsl };
     VkDescriptorSetAllocateInfo dai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = sim->dpool,
                                         .descriptorSetCount = 2, .pSetLayouts = layouts };
@@ -339,18 +339,18 @@ void lf_sim_destroy(lf_sim **psim)
         if (sim->batch[0])
             ctx->vk.vkFreeCommandBuffers(ctx->device, ctx->pool, 2, sim->batch);
         if (sim->queries)
-            ctx->vk.vkDestroyQueryPool(ctx->device, sim->queries, NULL);
+            ctx->vk.vkDestroyQueryPool(ctx->device, sim->queries, ctx->alloc);
         for (int i = 0; i < LF_PASS_COUNT; i++)
             if (sim->pipe[i])
-                ctx->vk.vkDestroyPipeline(ctx->device, sim->pipe[i], NULL);
+                ctx->vk.vkDestroyPipeline(ctx->device, sim->pipe[i], ctx->alloc);
         if (sim->dpool)
-            ctx->vk.vkDestroyDescriptorPool(ctx->device, sim->dpool, NULL);
+            ctx->vk.vkDestroyDescriptorPool(ctx->device, sim->dpool, ctx->alloc);
         if (sim->layout)
-            ctx->vk.vkDestroyPipelineLayout(ctx->device, sim->layout, NULL);
+            ctx->vk.vkDestroyPipelineLayout(ctx->device, sim->layout, ctx->alloc);
         if (sim->dsl)
-            ctx->vk.vkDestroyDescriptorSetLayout(ctx->device, sim->dsl, NULL);
+            ctx->vk.vkDestroyDescriptorSetLayout(ctx->device, sim->dsl, ctx->alloc);
         if (sim->surface_dsl)
-            ctx->vk.vkDestroyDescriptorSetLayout(ctx->device, sim->surface_dsl, NULL);
+            ctx->vk.vkDestroyDescriptorSetLayout(ctx->device, sim->surface_dsl, ctx->alloc);
         lf_image_destroy(ctx, &sim->surface);
         lf_image_destroy(ctx, &sim->flow);
         for (int b = 0; b < LF_NUM_BINDINGS; b++)

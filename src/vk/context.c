@@ -213,7 +213,16 @@ static lf_result finish_setup(lf_context *ctx)
         .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
         .queueFamilyIndex = ctx->queue_family,
     };
+    /* the command pool, like an own instance and device, with the driver's
+     * allocator (lf_context_desc.allocator: lavapipe frees command memory of
+     * the callbacks it was given with free()) */
     VK_CHECK(ctx, ctx->vk.vkCreateCommandPool(ctx->device, &pci, NULL, &ctx->pool));
+    if (!ctx->pipeline_cache) {
+        VkPipelineCacheCreateInfo cci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO,
+                                          .initialDataSize = ctx->cache_seed_size, .pInitialData = ctx->cache_seed };
+        VK_CHECK(ctx, ctx->vk.vkCreatePipelineCache(ctx->device, &cci, ctx->alloc, &ctx->pipeline_cache));
+        ctx->own_cache = true;
+    }
     lf_log(&ctx->log, LF_LOG_INFO, "device: %s", ctx->props.deviceName);
 fail:
     return res;
@@ -230,6 +239,14 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
     if (!ctx)
         return LF_ERROR_OUT_OF_MEMORY;
     ctx->log = (lf_logger){ desc->log, desc->log_user, desc->log_level };
+    if (desc->allocator) {
+        ctx->alloc_copy = *(const VkAllocationCallbacks *)desc->allocator;
+        ctx->alloc = &ctx->alloc_copy;
+    }
+    ctx->pipeline_cache = (VkPipelineCache)desc->pipeline_cache;
+    /* a cache's data is only a seed: a driver ignores data it did not write */
+    ctx->cache_seed = desc->pipeline_cache_data;
+    ctx->cache_seed_size = desc->pipeline_cache_data ? desc->pipeline_cache_size : 0;
 
     if (desc->import) {
         const lf_vulkan_import *im = desc->import;
@@ -306,7 +323,7 @@ lf_result lf_context_create(const lf_context_desc *desc, lf_context **out)
             .pfnUserCallback = debug_cb,
             .pUserData = ctx,
         };
-        VK_CHECK(ctx, ctx->vk.vkCreateDebugUtilsMessengerEXT(ctx->instance, &mci, NULL, &ctx->messenger));
+        VK_CHECK(ctx, ctx->vk.vkCreateDebugUtilsMessengerEXT(ctx->instance, &mci, ctx->alloc, &ctx->messenger));
     }
     res = pick_device(ctx, desc->device);
     if (res != LF_SUCCESS)
@@ -360,12 +377,14 @@ void lf_context_destroy(lf_context **pctx)
         ctx->vk.vkDeviceWaitIdle(ctx->device);
         if (ctx->pool)
             ctx->vk.vkDestroyCommandPool(ctx->device, ctx->pool, NULL);
+        if (ctx->own_cache)
+            ctx->vk.vkDestroyPipelineCache(ctx->device, ctx->pipeline_cache, ctx->alloc);
     }
     if (ctx->own) {
         if (ctx->device)
             ctx->vk.vkDestroyDevice(ctx->device, NULL);
         if (ctx->messenger)
-            ctx->vk.vkDestroyDebugUtilsMessengerEXT(ctx->instance, ctx->messenger, NULL);
+            ctx->vk.vkDestroyDebugUtilsMessengerEXT(ctx->instance, ctx->messenger, ctx->alloc);
         if (ctx->instance)
             ctx->vk.vkDestroyInstance(ctx->instance, NULL);
     }
@@ -378,6 +397,16 @@ void lf_context_destroy(lf_context **pctx)
 const char *lf_context_device_name(const lf_context *ctx)
 {
     return ctx ? ctx->props.deviceName : "";
+}
+
+lf_result lf_context_pipeline_cache_data(const lf_context *ctx, void *data, size_t *size)
+{
+    if (!ctx || !size || !ctx->pipeline_cache)
+        return LF_ERROR_INVALID_ARGUMENT;
+    VkResult r = ctx->vk.vkGetPipelineCacheData(ctx->device, ctx->pipeline_cache, size, data);
+    if (r == VK_INCOMPLETE)
+        return LF_ERROR_LIMIT; /* *size bytes were written: the buffer was too small */
+    return r == VK_SUCCESS ? LF_SUCCESS : LF_ERROR_VULKAN;
 }
 
 uint32_t lf_context_validation_messages(const lf_context *ctx)

@@ -25,7 +25,7 @@ lf_result lf_buffer_create(lf_context *ctx, VkDeviceSize size, VkBufferUsageFlag
         .usage = usage,
         .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
     };
-    VK_CHECK(ctx, ctx->vk.vkCreateBuffer(ctx->device, &bci, NULL, &out->buf));
+    VK_CHECK(ctx, ctx->vk.vkCreateBuffer(ctx->device, &bci, ctx->alloc, &out->buf));
     VkMemoryRequirements req;
     ctx->vk.vkGetBufferMemoryRequirements(ctx->device, out->buf, &req);
     int type = host ? find_memory(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
@@ -42,7 +42,7 @@ lf_result lf_buffer_create(lf_context *ctx, VkDeviceSize size, VkBufferUsageFlag
         .allocationSize = req.size,
         .memoryTypeIndex = (uint32_t)type,
     };
-    VK_CHECK(ctx, ctx->vk.vkAllocateMemory(ctx->device, &mai, NULL, &out->mem));
+    VK_CHECK(ctx, ctx->vk.vkAllocateMemory(ctx->device, &mai, ctx->alloc, &out->mem));
     VK_CHECK(ctx, ctx->vk.vkBindBufferMemory(ctx->device, out->buf, out->mem, 0));
     if (host)
         VK_CHECK(ctx, ctx->vk.vkMapMemory(ctx->device, out->mem, 0, VK_WHOLE_SIZE, 0, &out->map));
@@ -56,9 +56,9 @@ fail:
 void lf_buffer_destroy(lf_context *ctx, lf_buffer *b)
 {
     if (b->buf)
-        ctx->vk.vkDestroyBuffer(ctx->device, b->buf, NULL);
+        ctx->vk.vkDestroyBuffer(ctx->device, b->buf, ctx->alloc);
     if (b->mem)
-        ctx->vk.vkFreeMemory(ctx->device, b->mem, NULL);
+        ctx->vk.vkFreeMemory(ctx->device, b->mem, ctx->alloc);
     memset(b, 0, sizeof *b);
 }
 
@@ -87,7 +87,7 @@ lf_result lf_cmd_submit_wait(lf_context *ctx, VkCommandBuffer cmd)
     VkFence fence = VK_NULL_HANDLE;
     VK_CHECK(ctx, ctx->vk.vkEndCommandBuffer(cmd));
     VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
-    VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, NULL, &fence));
+    VK_CHECK(ctx, ctx->vk.vkCreateFence(ctx->device, &fci, ctx->alloc, &fence));
     VkSubmitInfo si = {
         .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO,
         .commandBufferCount = 1,
@@ -97,7 +97,7 @@ lf_result lf_cmd_submit_wait(lf_context *ctx, VkCommandBuffer cmd)
     VK_CHECK(ctx, ctx->vk.vkWaitForFences(ctx->device, 1, &fence, VK_TRUE, UINT64_MAX));
 fail:
     if (fence)
-        ctx->vk.vkDestroyFence(ctx->device, fence, NULL);
+        ctx->vk.vkDestroyFence(ctx->device, fence, ctx->alloc);
     ctx->vk.vkFreeCommandBuffers(ctx->device, ctx->pool, 1, &cmd);
     return res;
 }
@@ -163,7 +163,7 @@ lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFo
         .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
         .initialLayout = VK_IMAGE_LAYOUT_UNDEFINED,
     };
-    VK_CHECK(ctx, ctx->vk.vkCreateImage(ctx->device, &ici, NULL, &out->image));
+    VK_CHECK(ctx, ctx->vk.vkCreateImage(ctx->device, &ici, ctx->alloc, &out->image));
     VkMemoryRequirements req;
     ctx->vk.vkGetImageMemoryRequirements(ctx->device, out->image, &req);
     int type = find_memory(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
@@ -176,7 +176,7 @@ lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFo
     }
     VkMemoryAllocateInfo mai = { .sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, .allocationSize = req.size,
                                  .memoryTypeIndex = (uint32_t)type };
-    VK_CHECK(ctx, ctx->vk.vkAllocateMemory(ctx->device, &mai, NULL, &out->mem));
+    VK_CHECK(ctx, ctx->vk.vkAllocateMemory(ctx->device, &mai, ctx->alloc, &out->mem));
     VK_CHECK(ctx, ctx->vk.vkBindImageMemory(ctx->device, out->image, out->mem, 0));
     VkImageViewCreateInfo vci = {
         .sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO,
@@ -185,7 +185,7 @@ lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFo
         .format = format,
         .subresourceRange = { aspect, 0, 1, 0, 1 },
     };
-    VK_CHECK(ctx, ctx->vk.vkCreateImageView(ctx->device, &vci, NULL, &out->view));
+    VK_CHECK(ctx, ctx->vk.vkCreateImageView(ctx->device, &vci, ctx->alloc, &out->view));
     out->width = width;
     out->height = height;
     if (layout != VK_IMAGE_LAYOUT_UNDEFINED) {
@@ -206,10 +206,10 @@ fail:
 void lf_image_destroy(lf_context *ctx, lf_image *img)
 {
     if (img->view)
-        ctx->vk.vkDestroyImageView(ctx->device, img->view, NULL);
+        ctx->vk.vkDestroyImageView(ctx->device, img->view, ctx->alloc);
     if (img->image)
-        ctx->vk.vkDestroyImage(ctx->device, img->image, NULL);
+        ctx->vk.vkDestroyImage(ctx->device, img->image, ctx->alloc);
     if (img->mem)
-        ctx->vk.vkFreeMemory(ctx->device, img->mem, NULL);
+        ctx->vk.vkFreeMemory(ctx->device, img->mem, ctx->alloc);
     memset(img, 0, sizeof *img);
 }

@@ -29,7 +29,8 @@
     X(vkAllocateMemory) X(vkFreeMemory) X(vkBindBufferMemory) X(vkMapMemory) X(vkCreateImage)         \
     X(vkDestroyImage) X(vkGetImageMemoryRequirements) X(vkBindImageMemory) X(vkCreateImageView)       \
     X(vkDestroyImageView) X(vkCreateShaderModule) X(vkDestroyShaderModule)                            \
-    X(vkCreateComputePipelines) X(vkCreateGraphicsPipelines) X(vkDestroyPipeline)                     \
+    X(vkCreateComputePipelines) X(vkCreateGraphicsPipelines) X(vkDestroyPipeline) X(vkCreatePipelineCache) \
+    X(vkDestroyPipelineCache) X(vkGetPipelineCacheData)                                               \
     X(vkCreateDescriptorSetLayout) X(vkDestroyDescriptorSetLayout) X(vkCreatePipelineLayout)          \
     X(vkDestroyPipelineLayout) X(vkCreateDescriptorPool) X(vkDestroyDescriptorPool)                   \
     X(vkAllocateDescriptorSets) X(vkUpdateDescriptorSets) X(vkCreateQueryPool) X(vkDestroyQueryPool)  \
@@ -67,6 +68,12 @@ struct lf_context {
     VkPhysicalDeviceMemoryProperties mem;
     VkCommandPool pool;
     bool timestamps;     /* the queue family has timestamp bits */
+    const VkAllocationCallbacks *alloc; /* the host's (lf_context_desc.allocator) or NULL: every object lavaflow creates */
+    VkAllocationCallbacks alloc_copy;   /* what alloc points at */
+    VkPipelineCache pipeline_cache;     /* every pipeline's: the host's, or lavaflow's own */
+    bool own_cache;                     /* we created pipeline_cache */
+    const void *cache_seed;             /* lf_context_desc.pipeline_cache_data, during creation only */
+    size_t cache_seed_size;
 };
 
 /* The VkResult's name ("VK_ERROR_DEVICE_LOST"), or "VkResult N" (in a

@@ -83,6 +83,8 @@ if gdal_dep.found()
     suite : ['gpu', 'san'], timeout : 300)
 endif
 test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+# lavaflow compare against hand-computed overlaps (no device needed).
+test('compare', find_program('test_compare.sh'), args : [lavaflow_exe], suite : 'unit', timeout : 60)
 # Saved states: save at t1, resume, byte-identical after t1; bad states refused in one line.
 test('state', find_program('test_state.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # suite 'san' also: tools/test.sh runs it in build-san (ASan + UBSan), as the

@@ -29,6 +29,7 @@
 #include "tool_signals.h"
 #include "ensemble.h"
 #include "render_map.h"
+#include "compare.h"
 
 #define EXIT_USAGE 2
 #define PROGRESS_CHUNKS 20  /* long segments are advanced in end_s/20 pieces */
@@ -41,6 +42,7 @@ static const char usage_text[] =
     "usage: lavaflow run SCENE.ini [--out DIR] [--set SECTION.KEY=VALUE]... [--quiet] [--profile]\n"
     "       lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--set ...]  (lavaflow ensemble --help)\n"
     "       lavaflow render-map SCENE.ini|DEM --map MAP --out FILE.png [...]  (lavaflow render-map --help)\n"
+    "       lavaflow compare A B [--threshold M]  (lavaflow compare --help)\n"
     "       lavaflow --help | --version\n"
     "\n"
     "Runs the scene and writes stats.csv, thickness_T.asc and particles_T.csv for each\n"
@@ -862,6 +864,8 @@ int main(int argc, char **argv)
         return lavaflow_ensemble(argc, argv);
     if (!strcmp(argv[1], "render-map"))
         return lavaflow_render_map(argc, argv);
+    if (!strcmp(argv[1], "compare"))
+        return lavaflow_compare(argc, argv);
     if (strcmp(argv[1], "run"))
         return usage_error("unknown command '%s'", argv[1]);
 

@@ -1,4 +1,4 @@
-lavaflow_exe = executable('lavaflow', 'lavaflow.c', 'ensemble.c', 'render_map.c', 'tool_signals.c', c_args : werror_args,
+lavaflow_exe = executable('lavaflow', 'lavaflow.c', 'ensemble.c', 'render_map.c', 'compare.c', 'tool_signals.c', c_args : werror_args,
                           dependencies : lavaflow_internal_dep, install : true)
 # The bench draws its picture with tools/bench_svg.sh from the source tree.
 bench_exe = executable('lavaflow-bench', 'bench.c', dependencies : lavaflow_ref_dep, install : true,

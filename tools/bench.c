@@ -886,15 +886,25 @@ static int effects(bench *B)
 
 /* ---------------------------------------------------------------- edits */
 
-/* --edits: the GPU time of a terrain edit (lf_sim_record_terrain_edit:
- * edit_plan, terrain_edit, terrain_gradient) against its area, a timestamp
- * pair around each recorded edit, the median of `reps`, on two map sizes. */
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
 }
 
+/* The median of `reps` timestamp pairs (ts[2i], ts[2i + 1]), in ms. */
+static double median_ms(uint64_t *ts, int reps, double period)
+{
+    double ms[64];
+    for (int i = 0; i < reps; i++)
+        ms[i] = 1e-6 * (double)(ts[2 * i + 1] - ts[2 * i]) * period;
+    qsort(ms, (size_t)reps, sizeof ms[0], cmp_double);
+    return ms[reps / 2];
+}
+
+/* --edits: the GPU time of a terrain edit (lf_sim_record_terrain_edit:
+ * edit_plan, terrain_edit, terrain_gradient) against its area, a timestamp
+ * pair around each recorded edit, the median of `reps`, on two map sizes. */
 static int edits(bench *B)
 {
     lf_context *ctx = B->ctx;
@@ -947,13 +957,10 @@ static int edits(bench *B)
             if (lf_cmd_submit_wait(ctx, cmd))
                 break;
             uint64_t ts[2 * REPS];
-            double ms[REPS];
             ctx->vk.vkGetQueryPoolResults(ctx->device, qp, 0, 2 * REPS, sizeof ts, ts, sizeof ts[0],
                                           VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
-            for (int i = 0; i < REPS; i++)
-                ms[i] = 1e-6 * (double)(ts[2 * i + 1] - ts[2 * i]) * ctx->props.limits.timestampPeriod;
-            qsort(ms, REPS, sizeof ms[0], cmp_double);
-            printf("| %d x %d | %g | %.0f | %.3f | %.2f |\n", side, side, r, texels, ms[REPS / 2], 1e6 * ms[REPS / 2] / texels);
+            double ms = median_ms(ts, REPS, ctx->props.limits.timestampPeriod);
+            printf("| %d x %d | %g | %.0f | %.3f | %.2f |\n", side, side, r, texels, ms, 1e6 * ms / texels);
         }
         ctx->vk.vkDestroyQueryPool(ctx->device, qp, NULL);
         lf_sim_destroy(&sim);
@@ -970,15 +977,6 @@ static int edits(bench *B)
  * of `reps`), alone (the field already refreshed) and with the output
  * refresh it records after a step; then the size of a saved state and the
  * wall time of lf_sim_save_memory and lf_sim_load_memory (medians). */
-static double median_ms(uint64_t *ts, int reps, double period)
-{
-    double ms[64];
-    for (int i = 0; i < reps; i++)
-        ms[i] = 1e-6 * (double)(ts[2 * i + 1] - ts[2 * i]) * period;
-    qsort(ms, (size_t)reps, sizeof ms[0], cmp_double);
-    return ms[reps / 2];
-}
-
 static int interact(bench *B)
 {
     lf_context *ctx = B->ctx;

@@ -1,7 +1,8 @@
 /* Kernel math against independent expectations: K0/K1 against numerical
  * quadrature of their integral representations, kernel normalisation by
  * 2D quadrature, the disc mean of K0 by quadrature, viscosity reference
- * reference values (docs/METHOD.md §3-§5). */
+ * reference values, the lubrication mobility and the Bingham factor against
+ * the film's own velocity profile (docs/METHOD.md §3-§5). */
 #include <math.h>
 #include <stdio.h>
 #include "lf_shared.h"
@@ -110,6 +111,59 @@ int main(void)
         for (int n = 0; n < 100; n++)
             Tc += lf_heat_step(Tc, 0.1f, 1000.0f, (float)rho_cp, (float)es, 20, 2, 300, 300, 0, 250, 300);
         REQUIRE(Tc <= 300.0f && Tc > 299.0f);
+    }
+
+    /* the lubrication flow: a Newtonian film's flux q = -(rho g h^3 / 3 mu)
+     * grad S from its parabolic profile u(z) = (rho g |grad S| / mu)(h z - z^2 / 2),
+     * integrated here by the midpoint rule: the mobility is q / h, the
+     * diffusivity q / |grad S|, the Green's source factor beta times the
+     * diffusivity. Then each in float as the shaders write it, to the bit:
+     * the order of the products is part of the contract (lf_kernels.h). */
+    {
+        const float rho = 2700, g = 9.81f, beta = 0.3f, hs[] = { 0.01f, 0.5f, 3, 40 }, mus[] = { 1, 1e3f, 1e7f };
+        for (unsigned a = 0; a < sizeof hs / sizeof hs[0]; a++)
+            for (unsigned b = 0; b < sizeof mus / sizeof mus[0]; b++) {
+                double h = hs[a], mu = mus[b], q = 0;
+                int nz = 4000;
+                for (int k = 0; k < nz; k++) {
+                    double z = (k + 0.5) * h / nz;
+                    q += rho * g / mu * (h * z - 0.5 * z * z) * (h / nz);
+                }
+                REQUIRE_REL(lf_mobility(rho, g, hs[a], mus[b]), q / h, 1e-6);
+                REQUIRE_REL(lf_diffusivity(rho, g, hs[a], mus[b]), q, 1e-6);
+                REQUIRE_REL(lf_green_source(beta, hs[a], rho, g, mus[b]), beta * q, 1e-6);
+                float h3 = hs[a], mu3 = 3 * mus[b];
+                REQUIRE(lf_mobility(rho, g, h3, mus[b]) == rho * g * h3 * h3 / mu3);
+                REQUIRE(lf_diffusivity(rho, g, h3, mus[b]) == rho * g * h3 * h3 * h3 / mu3);
+                REQUIRE(lf_green_source_num(beta, h3, rho, g) == beta * h3 * h3 * h3 * rho * g);
+                REQUIRE(lf_green_source(beta, h3, rho, g, mus[b]) == beta * h3 * h3 * h3 * rho * g / mu3);
+            }
+    }
+    /* the Bingham factor against the flux of the Bingham film itself: below
+     * the plug, z < Y = h (1 - xi), u = (tau_b / (mu h)) (Y z - z^2 / 2); the
+     * plug moves at u(Y); the factor is that flux over the Newtonian one */
+    {
+        const float rho = 2500, g = 9.81f, h = 2, mu = 1e4f, slope = 0.05f, tb = rho * g * h * slope;
+        const double xis[] = { 0.0, 1e-3, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99 };
+        for (unsigned a = 0; a < sizeof xis / sizeof xis[0]; a++) {
+            double xi = xis[a], Y = h * (1 - xi), q = 0;
+            int nz = 20000;
+            for (int k = 0; k < nz; k++) {
+                double z = (k + 0.5) * h / nz, zz = fmin(z, Y);
+                q += tb / (mu * h) * (Y * zz - 0.5 * zz * zz) * ((double)h / nz);
+            }
+            double qn = tb / (mu * h) * h * h * h / 3;
+            float yield = (float)(xi * tb);
+            REQUIRE_REL(lf_yield_factor(yield, rho, g, h, slope), q / qn, xi < 0.95 ? 1e-5 : 1e-3);
+        }
+        REQUIRE(lf_yield_factor(0, rho, g, h, slope) == 1.0f);      /* Newtonian */
+        REQUIRE(lf_yield_factor(-1, rho, g, h, 0) == 1.0f);         /* no yield strength, even at rest */
+        REQUIRE(lf_yield_factor(tb, rho, g, h, slope) == 0.0f);     /* xi = 1: at rest */
+        REQUIRE(lf_yield_factor(2 * tb, rho, g, h, slope) == 0.0f); /* held */
+        REQUIRE(lf_yield_factor(1, rho, g, h, 0) == 0.0f);          /* flat: no stress, at rest */
+        float xi = 0.25f;
+        REQUIRE(lf_yield_factor(xi * tb, rho, g, h, slope) == 1 - 1.5f * ((xi * tb) / tb) +
+                                                                   0.5f * ((xi * tb) / tb) * ((xi * tb) / tb) * ((xi * tb) / tb));
     }
     return TEST_SUMMARY();
 }

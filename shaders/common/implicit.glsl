@@ -59,20 +59,16 @@ void imp_stop(uint why)
     dispatch_args[LF_DISPATCH_IMP_ITER * 3u + 0u] = 0u;
 }
 
-// Bingham plug-flow factor, as velocity.comp.
+// Bingham plug-flow factor, as velocity.comp (lf_kernels.h).
 float imp_yield_factor(float h, vec2 gs)
 {
-    if (prm.yield <= 0.0)
-        return 1.0;
-    float tb = prm.rho * prm.g * h * length(gs);
-    float xi = tb > 0.0 ? prm.yield / tb : 1.0;
-    return xi >= 1.0 ? 0.0 : 1.0 - 1.5 * xi + 0.5 * xi * xi * xi;
+    return lf_yield_factor(prm.yield, prm.rho, prm.g, h, length(gs));
 }
 
-// The lubrication mobility rho g h^2 / (3 mu).
+// The lubrication mobility rho g h^2 / (3 mu) (lf_kernels.h).
 float imp_mobility(Particle p)
 {
-    return prm.rho * prm.g * p.h * p.h / (3.0 * viscosity_at(p.T));
+    return lf_mobility(prm.rho, prm.g, p.h, viscosity_at(p.T));
 }
 
 // c_i, as imp_setup left it.
@@ -135,5 +131,5 @@ vec2 imp_precond(uint i, vec2 v)
 float imp_green_m(uint j)
 {
     Particle p = p_out[j];
-    return prm.beta * p.h * p.h * p.h * prm.rho * prm.g / (3.0 * viscosity_at(p.T));
+    return lf_green_source(prm.beta, p.h, prm.rho, prm.g, viscosity_at(p.T));
 }

@@ -193,6 +193,53 @@ LF_FN float lf_one_minus_exp_neg(float y)
     return 1.0 - LF_EXP(-y);
 }
 
+/* The lubrication flow of a column of thickness h and viscosity mu
+ * (docs/METHOD.md §3), in float arithmetic in GLSL and C alike (the constants
+ * through LF_F, so C does not widen to double): the shaders and the
+ * reference evaluate each in the same order, and their results stay the same
+ * to the bit. Three quantities, each its own product, not one derived from
+ * another (that would round differently):
+ *   mobility      rho g h^2 / (3 mu), the local model's u = -m grad S;
+ *   diffusivity   rho g h^3 / (3 mu), the explicit step bound l^2 / D;
+ *   Green's source factor beta h^3 rho g / (3 mu), b = it times grad S. */
+LF_FN float lf_mobility(float rho, float g, float h, float mu)
+{
+    return rho * g * h * h / (LF_F(3.0) * mu);
+}
+
+LF_FN float lf_diffusivity(float rho, float g, float h, float mu)
+{
+    return rho * g * h * h * h / (LF_F(3.0) * mu);
+}
+
+/* beta h^3 rho g, the Green's source factor's numerator: gradient.comp
+ * multiplies it into grad S before it divides by 3 mu, and the reference
+ * and the implicit solve divide first (lf_green_source); two orders, kept
+ * each as it was. */
+LF_FN float lf_green_source_num(float beta, float h, float rho, float g)
+{
+    return beta * h * h * h * rho * g;
+}
+
+LF_FN float lf_green_source(float beta, float h, float rho, float g, float mu)
+{
+    return lf_green_source_num(beta, h, rho, g) / (LF_F(3.0) * mu);
+}
+
+/* The Bingham plug-flow factor 1 - 3/2 xi + 1/2 xi^3 of a column of
+ * thickness h under the surface slope |grad S| = gnorm, xi = tau_y / tau_b
+ * with the basal stress tau_b = rho g h |grad S|: 0 (at rest) for xi >= 1,
+ * 1 without a yield strength (docs/METHOD.md §3). The caller gives the norm
+ * (GLSL's length, C's hypotf round differently). */
+LF_FN float lf_yield_factor(float yield, float rho, float g, float h, float gnorm)
+{
+    if (yield <= LF_F(0.0))
+        return LF_F(1.0);
+    float tb = rho * g * h * gnorm;
+    float xi = tb > LF_F(0.0) ? yield / tb : LF_F(1.0);
+    return xi >= LF_F(1.0) ? LF_F(0.0) : LF_F(1.0) - LF_F(1.5) * xi + LF_F(0.5) * xi * xi * xi;
+}
+
 /* The temperature change over one step of the lumped heat balance of a lava
  * column of thickness h (docs/METHOD.md §5):
  *   rho c_p h dT/dt = -eps sigma (T^4 - Ta^4) - lam (T - Ta) - kg (T - Tg) / h + q

@@ -42,6 +42,6 @@ void main()
         gh = inverse(L) * (gh - pi.h * gA) + pi.h * gA;
     vec2 gs = terrain_gradient(xi) + gh;
     float mu = viscosity_at(pi.T);
-    vec2 b = prm.beta * pi.h * pi.h * pi.h * prm.rho * prm.g * gs / (3.0 * mu);
+    vec2 b = lf_green_source_num(prm.beta, pi.h, prm.rho, prm.g) * gs / (3.0 * mu);
     grad[i] = vec4(gs, b);
 }

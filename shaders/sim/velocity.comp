@@ -16,16 +16,6 @@
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
 
-// Bingham plug-flow factor for xi = tau_y / tau_b (no flow for xi >= 1).
-float yield_factor(float h, vec2 gs)
-{
-    if (prm.yield <= 0.0)
-        return 1.0;
-    float tb = prm.rho * prm.g * h * length(gs);
-    float xi = tb > 0.0 ? prm.yield / tb : 1.0;
-    return xi >= 1.0 ? 0.0 : 1.0 - 1.5 * xi + 0.5 * xi * xi * xi;
-}
-
 void main()
 {
     uint i = gl_GlobalInvocationID.x;
@@ -36,14 +26,14 @@ void main()
     vec2 gs = grad[i].xy;
     float h = pi.h;
     float mu = viscosity_at(pi.T);
-    float D = prm.rho * prm.g * h * h * h / (3.0 * mu); // lubrication diffusivity
-    float f = yield_factor(h, gs);
+    float D = lf_diffusivity(prm.rho, prm.g, h, mu); // lubrication diffusivity
+    float f = lf_yield_factor(prm.yield, prm.rho, prm.g, h, length(gs)); // Bingham
     vec2 u;
     float dt_diff;
     uint model = prm.velocity_model;
 
     if (model == LF_VM_LOCAL) {
-        u = -(prm.rho * prm.g * h * h / (3.0 * mu)) * gs * f;
+        u = -lf_mobility(prm.rho, prm.g, h, mu) * gs * f;
         // The implicit integrator's steps are not bounded by l^2 / D
         // (this bound, advective only, starts its first step: imp_begin).
         dt_diff = prm.integrator == LF_INT_IMPLICIT ? 3.0e38 : pi.l * pi.l / D;

@@ -304,7 +304,7 @@ void lf_ref_gradient(lf_ref *r)
         float gb[2];
         lf_ref_terrain_grad_at(r, pi->x, pi->y, gb);
         float gs[2] = { gb[0] + (float)gh[0], gb[1] + (float)gh[1] };
-        float c = prm->beta * pi->h * pi->h * pi->h * prm->rho * prm->g / (3 * lf_ref_viscosity(prm, pi->T));
+        float c = lf_green_source(prm->beta, pi->h, prm->rho, prm->g, lf_ref_viscosity(prm, pi->T));
         float *g = &r->grad[4 * i];
         g[0] = gs[0];
         g[1] = gs[1];
@@ -315,11 +315,7 @@ void lf_ref_gradient(lf_ref *r)
 
 float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2])
 {
-    if (prm->yield <= 0)
-        return 1;
-    float tb = prm->rho * prm->g * h * hypotf(gs[0], gs[1]);
-    float xi = tb > 0 ? prm->yield / tb : 1;
-    return xi >= 1 ? 0 : 1 - 1.5f * xi + 0.5f * xi * xi * xi;
+    return lf_yield_factor(prm->yield, prm->rho, prm->g, h, hypotf(gs[0], gs[1]));
 }
 
 float lf_ref_velocity(lf_ref *r)
@@ -330,11 +326,11 @@ float lf_ref_velocity(lf_ref *r)
         const Particle *pi = &r->p[i];
         const float *gs = &r->grad[4 * i];
         float h = pi->h, mu = lf_ref_viscosity(prm, pi->T);
-        float D = prm->rho * prm->g * h * h * h / (3 * mu);
+        float D = lf_diffusivity(prm->rho, prm->g, h, mu);
         float f = lf_ref_yield_factor(prm, h, gs);
         float u[2], dt_diff;
         if (prm->velocity_model == LF_VM_LOCAL) {
-            float c = -(prm->rho * prm->g * h * h / (3 * mu)) * f;
+            float c = -lf_mobility(prm->rho, prm->g, h, mu) * f;
             u[0] = c * gs[0];
             u[1] = c * gs[1];
             dt_diff = pi->l * pi->l / D;

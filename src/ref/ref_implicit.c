@@ -266,7 +266,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
         const Particle *pi = &r->p[i];
         float h = pi->h, mu = lf_ref_viscosity(prm, pi->T);
         if (!s->green) {
-            s->wself[i] = prm->rho * prm->g * h * h / (3 * mu);
+            s->wself[i] = lf_mobility(prm->rho, prm->g, h, mu);
             continue;
         }
         /* velocity.comp's Green's weights, times the source factor c_j */
@@ -280,6 +280,9 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
             den += w;
         }
         double scale = 1 / (prm->beta * h * den);
+        /* the Green's source factor (lf_green_source) folded into the double
+         * product with the weight and the scale, in this order: not the
+         * float function, which would round differently */
         s->wself[i] = (float)(ws * scale * prm->beta * h * h * h * prm->rho * prm->g / (3 * mu));
         for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++) {
             const Particle *pj = &r->p[s->nb[p]];

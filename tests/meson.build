@@ -15,7 +15,7 @@ endif
 # dependency's include path (no src/) and strict warnings.
 static_library('lf_public_header', 'public_header.c', dependencies : lavaflow_dep,
   c_args : cc.get_supported_arguments(['-Werror', '-Wall', '-Wextra', '-Wpedantic', '-Wstrict-prototypes']))
-test('kernels', executable('test_kernels', 'test_kernels.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'unit', timeout : 300)
+test('kernels', executable('test_kernels', 'test_kernels.c', c_args : werror_args, dependencies : [lavaflow_internal_dep, cases_dep]), suite : 'unit', timeout : 300)
 # The renderer's black-body table and crust fraction (shaders/common/lf_colour.h)
 # against Planck's law integrated over the CIE 1931 colour-matching functions.
 test('colour', executable('test_colour', 'test_colour.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'unit')
@@ -32,9 +32,9 @@ test('self_contained', find_program('test_self_contained.sh'), args : [meson.pro
 test('doc_tables', find_program('test_doc_tables.sh'), args : [meson.project_source_root()], suite : 'unit')
 # The finite-volume lubrication reference of the validation suite's slope case
 # against Huppert's flat-ground law, its ledger and its own grid convergence.
-test('ref_film', executable('test_ref_film', 'test_ref_film.c', 'ref_film.c', c_args : werror_args, dependencies : m_dep), suite : 'unit', timeout : 120)
-test('implicit_ref', executable('test_implicit_ref', 'test_implicit_ref.c', c_args : werror_args, dependencies : lavaflow_ref_dep), suite : 'unit', timeout : 120)
-validation_exe = executable('test_validation', 'test_validation.c', 'ref_film.c', c_args : werror_args, dependencies : lavaflow_dep)
+test('ref_film', executable('test_ref_film', 'test_ref_film.c', 'ref_film.c', c_args : werror_args, dependencies : cases_dep), suite : 'unit', timeout : 120)
+test('implicit_ref', executable('test_implicit_ref', 'test_implicit_ref.c', c_args : werror_args, dependencies : [lavaflow_ref_dep, cases_dep]), suite : 'unit', timeout : 120)
+validation_exe = executable('test_validation', 'test_validation.c', 'ref_film.c', c_args : werror_args, dependencies : [lavaflow_dep, cases_dep])
 foreach c : ['sheet', 'flux', 'volume', 'planar']
   foreach m : ['local', 'green']
     test('validation_' + c + '_' + m, validation_exe, args : [c, m], suite : 'validation', env : test_env, timeout : 900)
@@ -98,7 +98,7 @@ api_exe = executable('test_api', 'test_api.c', c_args : werror_args, dependencie
 test('api', api_exe, suite : 'unit')
 test('api_gpu', api_exe, args : ['--gpu'], suite : 'gpu', env : test_env, timeout : 300)
 test('bad_input', find_program('test_bad_input.sh'), args : [lavaflow_exe, mkpng_exe], suite : 'unit', timeout : 300)
-thermal_exe = executable('test_thermal', 'test_thermal.c', c_args : werror_args, dependencies : lavaflow_dep)
+thermal_exe = executable('test_thermal', 'test_thermal.c', c_args : werror_args, dependencies : [lavaflow_dep, cases_dep])
 foreach c : ['slab', 'cooling', 'pit', 'divert', 'channel']
   test('thermal_' + c, thermal_exe, args : [c], suite : 'thermal', env : test_env, timeout : 900)
 endforeach

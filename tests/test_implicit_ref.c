@@ -22,6 +22,7 @@
 #include "ref/ref.h"
 #include "lf_kernels.h"
 #include "testutil.h"
+#include "cases.h"
 
 typedef struct world {
     SimParams prm;
@@ -352,8 +353,7 @@ static void compare_solvers(world *w, float dt, const char *name)
 
 static double huppert_front(double V, double mu, double t)
 {
-    double bp = 2750 * 9.81 / (3 * mu);
-    return 0.894 * pow(bp * V * V * V * t, 0.125);
+    return case_huppert_volume_front(case_betap(2750, mu), V, t);
 }
 
 /* Runs to each of `times`; implicit: dt = min(dt_max, the advective bound,

@@ -8,6 +8,7 @@
 #include "lf_shared.h"
 #include "lf_kernels.h"
 #include "testutil.h"
+#include "cases.h"
 
 /* K_nu(x) = int_0^inf exp(-x cosh t) cosh(nu t) dt, trapezoid on [0, 20]. */
 static double bessel_k_quad(int nu, double x)
@@ -88,7 +89,7 @@ int main(void)
         double h = 0.5, T0 = 1400, T = T0, t_end = dts[i] < 1 ? 100 : 20000, k = es / (rho_cp * h);
         for (double t = 0; t < t_end - 1e-9; t += dts[i])
             T += lf_heat_step((float)T, (float)h, (float)dts[i], (float)rho_cp, (float)es, 0, 0, 0, 0, 0, 0, 1e4f);
-        REQUIRE_REL(T, T0 * pow(1 + 3 * k * T0 * T0 * T0 * t_end, -1.0 / 3), 2e-5);
+        REQUIRE_REL(T, case_slab_temperature(T0, k, t_end), 2e-5);
     }
     /* the linear terms alone relax exponentially to the air / ground mix */
     {

@@ -15,6 +15,7 @@
 #include <string.h>
 #include "ref_film.h"
 #include "testutil.h"
+#include "cases.h"
 
 /* The slope case of tests/test_validation.c: rho = 2700 kg/m^3 (the scene
  * default), mu = 1000 Pa s, Q = 1 m^3/s from a disc of radius 3 m at (30, 40)
@@ -52,7 +53,7 @@ static void slope_extent(ref_film *f, double t, double *L, double *W)
 
 static void huppert(void)
 {
-    const double dx = 0.5, beta = 2700 * 9.81 / (3 * 1000.0), q = 1;
+    const double dx = 0.5, beta = case_betap(2700, 1000.0), q = 1;
     ref_film f;
     REQUIRE(ref_film_init(&f, &(ref_film_desc){ .nx = 64, .ny = 64, .dx = dx, .beta = beta, .q = q, .xs = 16, .ys = 16, .rs = 1, .cfl = 0.9 }) == 0);
     static const double t[] = { 50, 100 };
@@ -60,7 +61,7 @@ static void huppert(void)
         REQUIRE(ref_film_advance(&f, t[k]) == 0);
         double xl, xh, yl, yh;
         ref_film_extent(&f, 1e-3, &xl, &xh, &yl, &yh);
-        double r = 0.25 * (xh - xl + yh - yl), want = 0.715 * pow(beta * q * q * q, 0.125) * sqrt(t[k]);
+        double r = 0.25 * (xh - xl + yh - yl), want = case_huppert_flux_front(CASE_HUPPERT_FLUX_ETA, beta, q, t[k]);
         printf("flat, constant flux: t = %4.0f s  front %.3f m  Huppert %.3f m  error %+.2f %%  (dx %.2f m, %llu steps)\n", t[k], r, want,
                100 * (r / want - 1), dx, (unsigned long long)f.steps);
         REQUIRE_REL(r, want, 0.01);

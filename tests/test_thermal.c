@@ -14,6 +14,7 @@
  *   usage: test_thermal slab|cooling|pit|divert|channel */
 #include <string.h>
 #include "testsim.h"
+#include "cases.h"
 
 static void ledger(const lf_stats *s)
 {
@@ -30,14 +31,9 @@ static void case_slab(lf_context *ctx)
 {
     run R;
     flat(&R, 80, 80, 1.0);
-    R.sc.effects.thermal = true;
-    R.sc.lava.viscosity_pas = 1e9; /* it must not spread */
-    R.sc.thermal = (lf_thermal_desc){ .ambient_k = 0, .ground_k = 0, .specific_heat_jkgk = 1150, .emissivity = 0.95, .solidus_k = 100 };
-    R.sc.vents[0].radius_m = 30;
-    R.sc.vents[0].volume_m3 = M_PI * 900 * 1.0;
-    R.sc.vents[0].temperature_k = 1400;
+    case_slab_scene(&R.sc); /* 1e9 Pa s: it must not spread */
     REQUIRE(run_start(&R, ctx, LF_VELOCITY_GREEN));
-    const double rho_cp = R.sc.lava.density_kgm3 * 1150, es = 0.95 * 5.670374419e-8, T0 = 1400;
+    const double T0 = 1400;
     static const double t[] = { 500, 2000, 6000 };
     for (int k = 0; k < 3; k++) {
         REQUIRE(lf_sim_advance_to(R.sim, t[k]) == LF_SUCCESS);
@@ -50,8 +46,8 @@ static void case_slab(lf_context *ctx)
             const lf_particle *p = &R.p[i];
             if (hypot(p->x_m - 40, p->y_m - 40) > 15)
                 continue;
-            double kk = es / (rho_cp * p->thickness_m);
-            double want = T0 * pow(1 + 3 * kk * T0 * T0 * T0 * t[k], -1.0 / 3);
+            double kk = case_slab_k(R.sc.lava.density_kgm3, 1150, 0.95, p->thickness_m);
+            double want = case_slab_temperature(T0, kk, t[k]);
             worst = fmax(worst, fabs(p->temperature_k / want - 1));
             mean_T += p->temperature_k;
             n++;
@@ -71,8 +67,7 @@ static void volume_run(lf_context *ctx, int mode, const double *t, int nt, doubl
 {
     run R;
     flat(&R, 80, 80, 1.0);
-    R.sc.vents[0].volume_m3 = 400;
-    R.sc.vents[0].radius_m = 7;
+    case_volume_scene(&R.sc);
     R.sc.numerics.particle_spacing_m = 0.5;
     if (mode > 0) {
         thermal_on(&R.sc);
@@ -98,9 +93,9 @@ static void case_cooling(lf_context *ctx)
     volume_run(ctx, 0, t, 4, iso);
     volume_run(ctx, 1, t, 4, flat_law);
     volume_run(ctx, 2, t, 4, cool);
-    double betap = 2700 * 9.81 / (3 * 1000.0);
+    double betap = case_betap(2700, 1000.0);
     for (int k = 0; k < 4; k++) {
-        double huppert = 0.894 * pow(betap * 400.0 * 400 * 400 * t[k], 0.125);
+        double huppert = case_huppert_volume_front(betap, 400.0, t[k]);
         printf("  t = %4.0f s  Huppert %.3f m  isothermal %.3f  thermal, b -> 0: %.3f  cooling: %.3f (ratio %.4f)\n", t[k],
                huppert, iso[k], flat_law[k], cool[k], cool[k] / iso[k]);
         REQUIRE_REL(flat_law[k], huppert, 0.05);

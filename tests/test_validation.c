@@ -17,6 +17,7 @@
 #include "testutil.h"
 #include "testsim.h"
 #include "ref_film.h"
+#include "cases.h"
 
 static FILE *csv; /* LAVAFLOW_VALIDATION_CSV: one row per check time, for tools/bench_tables.sh */
 static const char *csv_case, *csv_model;
@@ -34,7 +35,7 @@ static void csv_row(double t, double value, double closed, uint32_t particles, u
                 steps);
 }
 
-static double betap(const run *R) { return R->sc.lava.density_kgm3 * 9.81 / (3 * R->sc.lava.viscosity_pas); }
+static double betap(const run *R) { return case_betap(R->sc.lava.density_kgm3, R->sc.lava.viscosity_pas); }
 
 /* The larger of worst and |err|, where a NaN, once in, stays: fmax would
  * drop it and let a broken case pass. */
@@ -76,27 +77,26 @@ static void front_case(run *R, const char *name, const double *times, int n, dou
 static double flux_closed(const run *R, double t)
 {
     double Q = R->sc.vents[0].rate_m3s;
-    return 0.715 * pow(betap(R) * Q * Q * Q, 0.125) * sqrt(t);
+    return case_huppert_flux_front(CASE_HUPPERT_FLUX_ETA, betap(R), Q, t);
 }
 
 static double volume_closed(const run *R, double t)
 {
     double V = R->sc.vents[0].volume_m3;
-    return 0.894 * pow(betap(R) * V * V * V * t, 0.125);
+    return case_huppert_volume_front(betap(R), V, t);
 }
 
 static double planar_area; /* area per unit width of the half-current */
 static double planar_closed(const run *R, double t)
 {
-    return 1.411 * pow(betap(R) * planar_area * planar_area * planar_area * t, 0.2);
+    return case_planar_front(betap(R), planar_area, t);
 }
 
 static void case_flux(lf_context *ctx, lf_velocity_model m)
 {
     run R;
     flat(&R, 100, 100, 1.0);
-    R.sc.vents[0].rate_m3s = 1.0;
-    R.sc.lava.viscosity_pas = 1500;
+    case_flux_scene(&R.sc);
     R.sc.numerics.integrator = integrator;
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 100, 200, 400, 700, 1000 };
@@ -107,8 +107,7 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
 {
     run R;
     flat(&R, 80, 80, 1.0);
-    R.sc.vents[0].volume_m3 = 400;
-    R.sc.vents[0].radius_m = 7;
+    case_volume_scene(&R.sc);
     R.sc.numerics.particle_spacing_m = 0.5;
     R.sc.numerics.integrator = integrator;
     REQUIRE(run_start(&R, ctx, m));
@@ -168,7 +167,7 @@ static void case_sheet(lf_context *ctx, lf_velocity_model m)
             const lf_particle *p = &R.p[i];
             if (hypot(p->x_m - cx, p->y_m - cy) > 8)
                 continue;
-            double want = R.sc.lava.density_kgm3 * 9.81 * p->thickness_m * p->thickness_m * sin(slope) / (3 * R.sc.lava.viscosity_pas);
+            double want = case_sheet_speed(R.sc.lava.density_kgm3, R.sc.lava.viscosity_pas, p->thickness_m, sin(slope));
             ratio += p->u_ms;
             vy += want;
             n++;

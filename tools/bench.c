@@ -37,6 +37,7 @@
 #include "ref/ref.h"
 #include "sim/sim_internal.h"
 #include "tool_common.h"
+#include "cases.h"
 
 static const char *const model_name[] = { "", "local", "green", "green_series", "explicit" };
 static const char *const integ_name[] = { "", "explicit", "implicit" };
@@ -156,91 +157,24 @@ static void base_scene(setup *S, int side, const point *pt)
     S->sc.numerics.fixed_dt_s = pt->fixed_dt;
 }
 
-static double betap(const lf_scene *sc) { return sc->lava.density_kgm3 * 9.81 / (3 * sc->lava.viscosity_pas); }
-
-/* The constant-flux similarity profile: h = H(t) F(xi), xi = r / r_N,
- * r_N = eta_N (beta' Q^3)^(1/8) t^(1/2), H = (r_N^2 / (beta' t))^(1/3), with
- * (xi F^3 F')' + (xi^2 / 2) F' = 0, F(1) = 0 and the front condition
- * F^2 F' = -1/2 there; eta_N follows from the source flux,
- * 2 pi beta' H^4 (-xi F^3 F')(0) = Q. Integrated inward from the front in
- * w = (1 - xi)^(1/3), where F and G = xi F^3 F' are smooth (RK4). */
-#define FLUX_N 4000
-static double flux_xi_tab[FLUX_N + 1], flux_F_tab[FLUX_N + 1], flux_eta;
-
-static void flux_rhs(double w, const double y[2], double d[2])
-{
-    double xi = 1 - w * w * w, F = y[0], G = y[1], F3 = F * F * F;
-    d[0] = -3 * w * w * G / (xi * F3);      /* dF/dw = dF/dxi dxi/dw */
-    d[1] = -3 * w * w * (-xi * G / (2 * F3)); /* dG/dxi = -(xi^2/2) F' = -xi G / (2 F^3) */
-}
-
-static void flux_similarity(void)
-{
-    if (flux_eta > 0)
-        return;
-    double w0 = 1e-3, w1 = cbrt(1 - 1e-5), hw = (w1 - w0) / FLUX_N;
-    double xi0 = 1 - w0 * w0 * w0, F0 = cbrt(1.5 * (1 - xi0));
-    double y[2] = { F0, -xi0 * F0 / 2 }, w = w0;
-    for (int k = 0; k <= FLUX_N; k++) {
-        flux_xi_tab[FLUX_N - k] = 1 - w * w * w;
-        flux_F_tab[FLUX_N - k] = y[0];
-        if (k == FLUX_N)
-            break;
-        double k1[2], k2[2], k3[2], k4[2], t[2];
-        flux_rhs(w, y, k1);
-        for (int i = 0; i < 2; i++)
-            t[i] = y[i] + 0.5 * hw * k1[i];
-        flux_rhs(w + 0.5 * hw, t, k2);
-        for (int i = 0; i < 2; i++)
-            t[i] = y[i] + 0.5 * hw * k2[i];
-        flux_rhs(w + 0.5 * hw, t, k3);
-        for (int i = 0; i < 2; i++)
-            t[i] = y[i] + hw * k3[i];
-        flux_rhs(w + hw, t, k4);
-        for (int i = 0; i < 2; i++)
-            y[i] += hw / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-        w += hw;
-    }
-    flux_eta = pow(1 / (2 * M_PI * -y[1]), 3.0 / 8);
-}
-
-/* F(xi) by linear interpolation (xi in the table's range; 0 beyond the front). */
-static double flux_F(double xi)
-{
-    if (xi >= 1)
-        return 0;
-    if (xi <= flux_xi_tab[0])
-        return flux_F_tab[0];
-    int lo = 0, hi = FLUX_N;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (flux_xi_tab[mid] <= xi)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    double a = (xi - flux_xi_tab[lo]) / (flux_xi_tab[hi] - flux_xi_tab[lo]);
-    return flux_F_tab[lo] + a * (flux_F_tab[hi] - flux_F_tab[lo]);
-}
+static double betap(const lf_scene *sc) { return case_betap(sc->lava.density_kgm3, sc->lava.viscosity_pas); }
 
 /* The closed form of an axisymmetric case at time t: the front r_N, the
  * thickness scale H and the profile h(r). */
 static double case_front(const point *pt, const lf_scene *sc, double t)
 {
     if (pt->c == CASE_FLUX) {
-        double Q = sc->vents[0].rate_m3s;
-        return flux_eta * pow(betap(sc) * Q * Q * Q, 0.125) * sqrt(t);
+        return case_huppert_flux_front(case_flux_eta(), betap(sc), sc->vents[0].rate_m3s, t);
     }
-    double V = sc->vents[0].volume_m3;
-    return 0.894 * pow(betap(sc) * V * V * V * t, 0.125);
+    return case_huppert_volume_front(betap(sc), sc->vents[0].volume_m3, t);
 }
 
 static double case_scale(const point *pt, const lf_scene *sc, double t)
 {
     double rN = case_front(pt, sc, t);
     if (pt->c == CASE_FLUX)
-        return cbrt(rN * rN / (betap(sc) * t));
-    return cbrt(3 * rN * rN / (16 * betap(sc) * t));
+        return case_huppert_flux_scale(rN, betap(sc), t);
+    return case_huppert_volume_scale(rN, betap(sc), t);
 }
 
 static double case_profile(const point *pt, const lf_scene *sc, double t, double r)
@@ -248,7 +182,7 @@ static double case_profile(const point *pt, const lf_scene *sc, double t, double
     double xi = r / case_front(pt, sc, t);
     if (xi >= 1)
         return 0;
-    return case_scale(pt, sc, t) * (pt->c == CASE_FLUX ? flux_F(xi) : cbrt(1 - xi * xi));
+    return case_scale(pt, sc, t) * (pt->c == CASE_FLUX ? case_flux_F(xi) : case_huppert_volume_profile(xi));
 }
 
 /* The front threshold h_c. */
@@ -357,17 +291,14 @@ typedef struct sample {
 /* r_N = 0.89 t^(1/2) m: 5.6 m (5.6 vent radii) at 40 s, 17.8 m at 400 s */
 static void scene_flux(setup *S)
 {
-    S->sc.vents[0].rate_m3s = 1.0;
+    case_flux_scene(&S->sc);
     S->sc.vents[0].radius_m = 1.0;
-    S->sc.lava.viscosity_pas = 1500;
 }
 
 /* 400 m3 from a column 7 m in radius (2.6 m deep): r_N = 18.1 m at 50 s, 24.1 m at 500 s */
 static void scene_volume(setup *S)
 {
-    S->sc.vents[0].radius_m = 7;
-    S->sc.vents[0].volume_m3 = 400;
-    S->sc.lava.viscosity_pas = 1000;
+    case_volume_scene(&S->sc);
 }
 
 /* r_N = 46 m at 60 s, 66 m at 1000 s */
@@ -415,12 +346,7 @@ static void scene_pond(setup *S)
  * radiation alone into 0 K: 1400 K -> 1362 K at 600 s, 1139 K at 6000 s */
 static void scene_thermal(setup *S)
 {
-    S->sc.vents[0].radius_m = 30;
-    S->sc.vents[0].volume_m3 = M_PI * 900 * 1.0;
-    S->sc.vents[0].temperature_k = 1400;
-    S->sc.effects.thermal = true;
-    S->sc.lava.viscosity_pas = 1e9;
-    S->sc.thermal = (lf_thermal_desc){ .ambient_k = 0, .ground_k = 0, .specific_heat_jkgk = 1150, .emissivity = 0.95, .solidus_k = 100 };
+    case_slab_scene(&S->sc);
 }
 
 /* The axisymmetric cases: the equivalent-area radius of the region thicker
@@ -444,7 +370,7 @@ static double measure_sheet(const sample *m, double *d2, int *nd)
     for (uint32_t i = 0; i < np; i++)
         if (hypot(pp[i].x_m - cx, pp[i].y_m - cy) < 8) {
             got += pp[i].u_ms;
-            want += m->S->sc.lava.density_kgm3 * 9.81 * pp[i].thickness_m * pp[i].thickness_m * s / (3 * m->S->sc.lava.viscosity_pas);
+            want += case_sheet_speed(m->S->sc.lava.density_kgm3, m->S->sc.lava.viscosity_pas, pp[i].thickness_m, s);
         }
     return want > 0 ? got / want - 1 : 1;
 }
@@ -478,13 +404,13 @@ static double measure_pond(const sample *m, double *d2, int *nd)
  * profile error */
 static double measure_thermal(const sample *m, double *d2, int *nd)
 {
-    const double h0 = 1.0, T0 = 1400, k = 0.95 * 5.670374419e-8 / (m->S->sc.lava.density_kgm3 * 1150 * h0);
+    const double h0 = 1.0, T0 = 1400, k = case_slab_k(m->S->sc.lava.density_kgm3, 1150, 0.95, h0);
     double sT = 0, sh = 0;
     int n = 0;
     for (uint32_t i = 0; i < m->np; i++)
         if (hypot(m->pp[i].x_m - m->x0, m->pp[i].y_m - m->y0) < 15)
             sT += m->pp[i].temperature_k, sh += m->pp[i].thickness_m, n++;
-    double want = T0 * pow(1 + 3 * k * T0 * T0 * T0 * m->t, -1.0 / 3);
+    double want = case_slab_temperature(T0, k, m->t);
     double err = n ? sT / n / want - 1 : 1;
     double dh = n ? sh / n / h0 - 1 : 1;
     *d2 += dh * dh, (*nd)++;
@@ -518,7 +444,6 @@ static void run_point(bench *B, point *pt)
     const case_desc *cd = &cases[pt->c];
     setup S;
     memset(&S, 0, sizeof S);
-    flux_similarity();
     base_scene(&S, cd->side, pt);
     cd->scene(&S);
     while (S.n_times < (int)LF_ARRAY_LEN(cd->times) && cd->times[S.n_times] > 0)

@@ -1,0 +1,127 @@
+/* The closed forms and case scenes of tests/cases.h. */
+#include <math.h>
+#include "cases.h"
+
+double case_betap(double rho, double mu) { return rho * 9.81 / (3 * mu); }
+
+double case_huppert_flux_front(double eta, double betap, double Q, double t)
+{
+    return eta * pow(betap * Q * Q * Q, 0.125) * sqrt(t);
+}
+
+double case_huppert_flux_scale(double rN, double betap, double t) { return cbrt(rN * rN / (betap * t)); }
+
+double case_huppert_volume_front(double betap, double V, double t) { return 0.894 * pow(betap * V * V * V * t, 0.125); }
+
+double case_huppert_volume_scale(double rN, double betap, double t) { return cbrt(3 * rN * rN / (16 * betap * t)); }
+
+double case_huppert_volume_profile(double xi) { return xi >= 1 ? 0 : cbrt(1 - xi * xi); }
+
+/* The constant-flux similarity profile: h = H(t) F(xi), xi = r / r_N,
+ * r_N = eta_N (beta' Q^3)^(1/8) t^(1/2), H = (r_N^2 / (beta' t))^(1/3), with
+ * (xi F^3 F')' + (xi^2 / 2) F' = 0, F(1) = 0 and the front condition
+ * F^2 F' = -1/2 there; eta_N follows from the source flux,
+ * 2 pi beta' H^4 (-xi F^3 F')(0) = Q. Integrated inward from the front in
+ * w = (1 - xi)^(1/3), where F and G = xi F^3 F' are smooth (RK4). */
+#define FLUX_N 4000
+static double flux_xi_tab[FLUX_N + 1], flux_F_tab[FLUX_N + 1], flux_eta;
+
+static void flux_rhs(double w, const double y[2], double d[2])
+{
+    double xi = 1 - w * w * w, F = y[0], G = y[1], F3 = F * F * F;
+    d[0] = -3 * w * w * G / (xi * F3);      /* dF/dw = dF/dxi dxi/dw */
+    d[1] = -3 * w * w * (-xi * G / (2 * F3)); /* dG/dxi = -(xi^2/2) F' = -xi G / (2 F^3) */
+}
+
+static void flux_similarity(void)
+{
+    if (flux_eta > 0)
+        return;
+    double w0 = 1e-3, w1 = cbrt(1 - 1e-5), hw = (w1 - w0) / FLUX_N;
+    double xi0 = 1 - w0 * w0 * w0, F0 = cbrt(1.5 * (1 - xi0));
+    double y[2] = { F0, -xi0 * F0 / 2 }, w = w0;
+    for (int k = 0; k <= FLUX_N; k++) {
+        flux_xi_tab[FLUX_N - k] = 1 - w * w * w;
+        flux_F_tab[FLUX_N - k] = y[0];
+        if (k == FLUX_N)
+            break;
+        double k1[2], k2[2], k3[2], k4[2], t[2];
+        flux_rhs(w, y, k1);
+        for (int i = 0; i < 2; i++)
+            t[i] = y[i] + 0.5 * hw * k1[i];
+        flux_rhs(w + 0.5 * hw, t, k2);
+        for (int i = 0; i < 2; i++)
+            t[i] = y[i] + 0.5 * hw * k2[i];
+        flux_rhs(w + 0.5 * hw, t, k3);
+        for (int i = 0; i < 2; i++)
+            t[i] = y[i] + hw * k3[i];
+        flux_rhs(w + hw, t, k4);
+        for (int i = 0; i < 2; i++)
+            y[i] += hw / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+        w += hw;
+    }
+    flux_eta = pow(1 / (2 * M_PI * -y[1]), 3.0 / 8);
+}
+
+double case_flux_eta(void)
+{
+    flux_similarity();
+    return flux_eta;
+}
+
+/* F(xi) by linear interpolation (xi in the table's range; 0 beyond the front). */
+double case_flux_F(double xi)
+{
+    flux_similarity();
+    if (xi >= 1)
+        return 0;
+    if (xi <= flux_xi_tab[0])
+        return flux_F_tab[0];
+    int lo = 0, hi = FLUX_N;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (flux_xi_tab[mid] <= xi)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double a = (xi - flux_xi_tab[lo]) / (flux_xi_tab[hi] - flux_xi_tab[lo]);
+    return flux_F_tab[lo] + a * (flux_F_tab[hi] - flux_F_tab[lo]);
+}
+
+double case_planar_front(double betap, double A, double t) { return 1.411 * pow(betap * A * A * A * t, 0.2); }
+
+double case_sheet_speed(double rho, double mu, double h, double sin_theta)
+{
+    return rho * 9.81 * h * h * sin_theta / (3 * mu);
+}
+
+double case_slab_k(double rho, double cp, double emissivity, double h)
+{
+    return emissivity * 5.670374419e-8 / (rho * cp * h);
+}
+
+double case_slab_temperature(double T0, double k, double t) { return T0 * pow(1 + 3 * k * T0 * T0 * T0 * t, -1.0 / 3); }
+
+void case_flux_scene(lf_scene *sc)
+{
+    sc->vents[0].rate_m3s = 1.0;
+    sc->lava.viscosity_pas = 1500;
+}
+
+void case_volume_scene(lf_scene *sc)
+{
+    sc->vents[0].volume_m3 = 400;
+    sc->vents[0].radius_m = 7;
+    sc->lava.viscosity_pas = 1000;
+}
+
+void case_slab_scene(lf_scene *sc)
+{
+    sc->effects.thermal = true;
+    sc->lava.viscosity_pas = 1e9;
+    sc->thermal = (lf_thermal_desc){ .ambient_k = 0, .ground_k = 0, .specific_heat_jkgk = 1150, .emissivity = 0.95, .solidus_k = 100 };
+    sc->vents[0].radius_m = 30;
+    sc->vents[0].volume_m3 = M_PI * 900 * 1.0;
+    sc->vents[0].temperature_k = 1400;
+}

@@ -1,0 +1,58 @@
+/* The closed forms the validation tests and lavaflow-bench measure against,
+ * and the case scenes they share (docs/METHOD.md §5, §9): one copy, so a
+ * test and the bench cannot drift apart on a constant or a vent. Double
+ * precision, each written in the one order its callers had. */
+#ifndef LF_CASES_H
+#define LF_CASES_H
+
+#include "lavaflow/lavaflow.h"
+
+/* Huppert's (1982) published constant of the constant-flux front; the bench
+ * uses case_flux_eta(), the same constant from its own similarity profile. */
+#define CASE_HUPPERT_FLUX_ETA 0.715
+
+/* beta' = rho g / (3 mu), the lubrication spreading rate of a viscous
+ * gravity current (g = 9.81 m/s^2). */
+double case_betap(double rho, double mu);
+
+/* Axisymmetric gravity currents on flat ground (Huppert 1982):
+ * constant flux Q, r_N = eta (beta' Q^3)^(1/8) t^(1/2), h = H F(r / r_N)
+ * with H = (r_N^2 / (beta' t))^(1/3); constant volume V,
+ * r_N = 0.894 (beta' V^3 t)^(1/8), h = H (1 - (r / r_N)^2)^(1/3) with
+ * H = (3 r_N^2 / (16 beta' t))^(1/3). */
+double case_huppert_flux_front(double eta, double betap, double Q, double t);
+double case_huppert_flux_scale(double rN, double betap, double t);
+double case_huppert_volume_front(double betap, double V, double t);
+double case_huppert_volume_scale(double rN, double betap, double t);
+double case_huppert_volume_profile(double xi);
+
+/* The constant-flux similarity profile F(xi) (0 beyond the front) and its
+ * front constant eta_N from the source flux, integrated once on first use. */
+double case_flux_eta(void);
+double case_flux_F(double xi);
+
+/* A constant-volume current of area A per unit width in a straight channel,
+ * its half-current's front 1.411 (beta' A^3 t)^(1/5) (Huppert 1982). */
+double case_planar_front(double betap, double A, double t);
+
+/* A wide sheet on a plane inclined at theta: rho g h^2 sin(theta) / (3 mu). */
+double case_sheet_speed(double rho, double mu, double h, double sin_theta);
+
+/* A slab of thickness h cooling by radiation alone into 0 K
+ * (docs/METHOD.md §5): T = T0 (1 + 3 k T0^3 t)^(-1/3),
+ * k = eps sigma / (rho c_p h). */
+double case_slab_k(double rho, double cp, double emissivity, double h);
+double case_slab_temperature(double T0, double k, double t);
+
+/* The case scenes, applied to a scene whose terrain and vents[0] the caller
+ * has set up (its size, its vent's position); the caller adds its own
+ * numerics. */
+/* Constant flux: 1 m^3/s at mu = 1500 Pa s. */
+void case_flux_scene(lf_scene *sc);
+/* Constant volume: 400 m^3 released from a column 7 m in radius, mu = 1000 Pa s. */
+void case_volume_scene(lf_scene *sc);
+/* The slab: 1 m thick, 30 m in radius, at 1400 K, that cannot spread (1e9 Pa s),
+ * radiating (emissivity 0.95, c_p 1150 J/kg/K) into 0 K air and ground. */
+void case_slab_scene(lf_scene *sc);
+
+#endif

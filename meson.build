@@ -21,7 +21,8 @@ dl_dep = cc.find_library('dl', required : false)
 thread_dep = dependency('threads')
 vulkan_headers = dependency('vulkan')   # headers only: each lf_context loads its own entry points
 sdl2_dep = dependency('sdl2', required : get_option('viewer'))
-# GeoTIFF in and out (src/io/geotiff.c, the only file that includes GDAL).
+# GeoTIFF in (src/io/geotiff.c, the library's only file that includes GDAL)
+# and out (tools/geotiff_write.c, the tools' output).
 gdal_dep = dependency('gdal', required : get_option('gdal'))
 
 stb_inc = include_directories('/usr/include/stb')
@@ -59,7 +60,6 @@ lf_sources = files(
   'src/render/camera.c',
   'src/io/scene.c',
   'src/io/terrain.c',
-  'src/io/output.c',
   'src/io/state.c',
 )
 lf_c_args = []
@@ -79,8 +79,8 @@ lavaflow_dep = declare_dependency(link_with : lf_core,
   dependencies : [m_dep, dl_dep, thread_dep, gdal_dep.partial_dependency(links : true)])
 
 # Internal, on purpose: the library plus src/ and shaders/common headers
-# (struct lf_sim, the output writers, stb), for tools and tests that reach
-# past the public API. Not a dependency for hosts.
+# (struct lf_sim, stb), for tools and tests that reach past the public API.
+# Not a dependency for hosts.
 lavaflow_internal_dep = declare_dependency(link_with : lf_core,
   include_directories : [inc, stb_inc],
   compile_args : ['-DVK_NO_PROTOTYPES'],

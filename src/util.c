@@ -1,5 +1,7 @@
 /* Error strings and the log callback plumbing. */
+#include <ctype.h>
 #include <stdio.h>
+#include <string.h>
 #include "util.h"
 
 const char *lf_result_string(lf_result r)
@@ -53,4 +55,15 @@ uint32_t lf_crc32_update(uint32_t crc, const void *data, size_t n)
         crc = t[(crc ^ (p[i] >> 4)) & 0xfu] ^ (crc >> 4);
     }
     return crc;
+}
+
+bool lf_ends_with_ci(const char *s, const char *suffix)
+{
+    size_t n = strlen(s), m = strlen(suffix);
+    if (n < m)
+        return false;
+    for (size_t i = 0; i < m; i++)
+        if (tolower((unsigned char)s[n - m + i]) != suffix[i])
+            return false;
+    return true;
 }

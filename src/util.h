@@ -3,6 +3,7 @@
 #define LF_UTIL_H
 
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 #include "lavaflow/lavaflow.h"
@@ -26,5 +27,9 @@ void lf_log(const lf_logger *log, lf_log_level level, const char *fmt, ...)
 /* CRC-32 (ISO 3309, polynomial 0xEDB88320, as PNG and zlib use): start from
  * 0xffffffff, feed the bytes, and complete the value with ^ 0xffffffff. */
 uint32_t lf_crc32_update(uint32_t crc, const void *data, size_t n);
+
+/* Whether s ends in suffix (lower case), ignoring the case of s: file
+ * extensions. */
+bool lf_ends_with_ci(const char *s, const char *suffix);
 
 #endif

@@ -26,7 +26,7 @@ test('crust', executable('test_crust', 'test_crust.c', c_args : werror_args, dep
 # --list names them; --test-args='--filter NAME' runs one).
 test('gpu_passes', executable('check_passes', 'check_passes.c', c_args : werror_args, dependencies : lavaflow_ref_dep),
   suite : 'gpu', env : test_env, timeout : 300)
-test('io', executable('test_io', 'test_io.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'unit')
+test('io', executable('test_io', 'test_io.c', c_args : werror_args, dependencies : lavaflow_tools_dep), suite : 'unit')
 # No tracked file refers to a path outside the repository (needs git and .git).
 test('self_contained', find_program('test_self_contained.sh'), args : [meson.project_source_root()], suite : 'unit', timeout : 120)
 test('doc_tables', find_program('test_doc_tables.sh'), args : [meson.project_source_root()], suite : 'unit')
@@ -76,7 +76,7 @@ test('bench', find_program('test_bench.sh'), args : [bench_exe], suite : 'gpu', 
 # GeoTIFF in and out through GDAL: the writer and loader against GDAL's own
 # API, then a GeoTIFF DEM through the CLI with run.grid_format = tif.
 if gdal_dep.found()
-  geotiff_exe = executable('test_geotiff', 'test_geotiff.c', c_args : werror_args, dependencies : lavaflow_internal_dep)
+  geotiff_exe = executable('test_geotiff', 'test_geotiff.c', c_args : werror_args, dependencies : lavaflow_tools_dep)
   test('geotiff', geotiff_exe, args : [meson.project_source_root() / 'assets' / 'st_helens_30m.png'],
     suite : 'unit')
   test('geotiff_cli', find_program('test_geotiff_cli.sh'), args : [lavaflow_exe, geotiff_exe],

@@ -27,7 +27,7 @@
 #include <gdal.h>
 #include <ogr_srs_api.h>
 
-#include "io/output.h"
+#include "output.h"
 #include "lavaflow/lavaflow.h"
 #include "testutil.h"
 

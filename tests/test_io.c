@@ -15,7 +15,7 @@
 #include <unistd.h>
 
 #include "lavaflow/lavaflow.h"
-#include "io/output.h"
+#include "output.h"
 #include "vk/vk.h"
 #include "io/scene.h"
 #include "util.h"
@@ -137,11 +137,6 @@ static lf_result load_text(lf_scene *s, const char *text, const char *const *ov,
 
 /* stb_image_write has no 16-bit PNG, so this writes one with stored (uncompressed)
  * deflate blocks: enough for a loader test. */
-static uint32_t crc32_update(uint32_t c, const unsigned char *p, size_t n)
-{
-    return lf_crc32_update(c, p, n); /* checked against the standard's check value in main */
-}
-
 static void put32(unsigned char *p, uint32_t v)
 {
     p[0] = (unsigned char)(v >> 24);
@@ -150,20 +145,8 @@ static void put32(unsigned char *p, uint32_t v)
     p[3] = (unsigned char)v;
 }
 
-static void chunk(FILE *f, const char *type, const unsigned char *data, uint32_t n)
-{
-    unsigned char hdr[8];
-    put32(hdr, n);
-    memcpy(hdr + 4, type, 4);
-    fwrite(hdr, 1, 8, f);
-    if (n)
-        fwrite(data, 1, n, f);
-    uint32_t c = crc32_update(0xffffffffu, hdr + 4, 4);
-    c = crc32_update(c, data, n) ^ 0xffffffffu;
-    unsigned char crc[4];
-    put32(crc, c);
-    fwrite(crc, 1, 4, f);
-}
+/* the chunks through tools/output.c's writer (its CRC-32 is checked against
+ * the standard's check value in main) */
 
 /* channels 1 (grey) or 3 (RGB); bits 8 or 16; samples row 0 first (north). */
 static void write_png(const char *path, int w, int h, int channels, int bits,
@@ -180,7 +163,7 @@ static void write_png(const char *path, int w, int h, int channels, int bits,
     ihdr[8] = (unsigned char)bits;
     ihdr[9] = channels == 1 ? 0 : 2;
     ihdr[10] = ihdr[11] = ihdr[12] = 0;
-    chunk(f, "IHDR", ihdr, 13);
+    lf_png_chunk(f, "IHDR", ihdr, 13);
 
     size_t bps = (size_t)bits / 8, row = 1 + (size_t)w * channels * bps;
     size_t raw_n = row * (size_t)h;
@@ -222,8 +205,8 @@ static void write_png(const char *path, int w, int h, int channels, int bits,
     }
     put32(q, (b << 16) | a);
     q += 4;
-    chunk(f, "IDAT", z, (uint32_t)(q - z));
-    chunk(f, "IEND", NULL, 0);
+    lf_png_chunk(f, "IDAT", z, (uint32_t)(q - z));
+    lf_png_chunk(f, "IEND", NULL, 0);
     fclose(f);
     free(raw);
     free(z);

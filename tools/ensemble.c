@@ -43,7 +43,7 @@
 #include <unistd.h>
 
 #include "lavaflow/lavaflow.h"
-#include "io/output.h"
+#include "output.h"
 #include "io/scene.h"
 #include "ensemble.h"
 #include "tool_common.h"

@@ -24,7 +24,7 @@
 #include <unistd.h>
 
 #include "lavaflow/lavaflow.h"
-#include "io/output.h"
+#include "output.h"
 #include "tool_common.h"
 #include "tool_signals.h"
 #include "ensemble.h"

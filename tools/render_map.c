@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "lavaflow/lavaflow.h"
-#include "io/output.h"
+#include "output.h"
 #include "tool_common.h"
 #include "render_map.h"
 

@@ -11,7 +11,7 @@
 #define LF_TOOL_SIGNALS_H
 
 #include <signal.h>
-#include "io/output.h"
+#include "output.h"
 
 extern volatile sig_atomic_t tool_got_signal; /* the first signal's number, or 0 */
 extern lf_outdir *volatile tool_signal_dirs[2]; /* folders being written, or NULL */

@@ -1,8 +1,10 @@
 /*
- * Rasters through GDAL's C API: DEMs in, Float32 GeoTIFF grids out. The only
- * file of the library that includes GDAL. GDAL's messages are caught by an
- * error handler pushed for the duration of each call (GDAL keeps handlers
- * per thread) and returned as the one-line error; GDAL itself prints nothing.
+ * Rasters through GDAL's C API: DEMs and .prj files in. The only file of the
+ * library that includes GDAL; writing GeoTIFF grids is the tools' part
+ * (tools/geotiff_write.c), on the error handling here. GDAL's messages are
+ * caught by an error handler pushed for the duration of each call (GDAL
+ * keeps handlers per thread) and returned as the one-line error; GDAL itself
+ * prints nothing.
  */
 #include <errno.h>
 #include <float.h>
@@ -21,15 +23,10 @@
 #include "io/geotiff.h"
 #include "util.h"
 
-typedef struct gdal_errors {
-    bool failed;
-    char msg[256]; /* the first failure's message, on one line */
-} gdal_errors;
-
 static void CPL_STDCALL catch_error(CPLErr cls, CPLErrorNum num, const char *msg)
 {
     (void)num;
-    gdal_errors *e = CPLGetErrorHandlerUserData();
+    lf_gdal_errors *e = CPLGetErrorHandlerUserData();
     if (!e || cls < CE_Failure || e->failed)
         return;
     e->failed = true;
@@ -39,7 +36,7 @@ static void CPL_STDCALL catch_error(CPLErr cls, CPLErrorNum num, const char *msg
             *p = ' ';
 }
 
-static void gdal_begin(gdal_errors *e)
+void lf_gdal_begin(lf_gdal_errors *e)
 {
     static bool registered; /* GDALAllRegister is idempotent; this only skips the work */
     memset(e, 0, sizeof *e);
@@ -52,19 +49,18 @@ static void gdal_begin(gdal_errors *e)
     CPLSetThreadLocalConfigOption("GDAL_PAM_ENABLED", "NO");
 }
 
-static void gdal_end(void)
+void lf_gdal_end(void)
 {
     CPLSetThreadLocalConfigOption("GDAL_PAM_ENABLED", NULL);
     CPLPopErrorHandler();
 }
 
-static const char *reason(const gdal_errors *e, const char *fallback)
+const char *lf_gdal_reason(const lf_gdal_errors *e, const char *fallback)
 {
     return e->failed && e->msg[0] ? e->msg : fallback;
 }
 
-/* A copy of a CPL-allocated string, malloc'd (NULL stays NULL); frees s. */
-static char *cpl_to_malloc(char *s)
+char *lf_gdal_to_malloc(char *s)
 {
     if (!s)
         return NULL;
@@ -87,7 +83,7 @@ static char *srs_wkt(OGRSpatialReferenceH srs)
         CPLFree(wkt);
         return NULL;
     }
-    return cpl_to_malloc(wkt);
+    return lf_gdal_to_malloc(wkt);
 }
 
 /* The dataset's CRS as WKT2, malloc'd; NULL if it has none. */
@@ -140,7 +136,7 @@ static void utm_zone(GDALDatasetH ds, OGRSpatialReferenceH srs, int *zone, bool 
 /* ds warped (bilinear) to the UTM zone of its centre on its own datum, as an
  * in-memory dataset, NODATA -9999 outside the source; NULL on failure. */
 static GDALDatasetH warp_utm(GDALDatasetH ds, OGRSpatialReferenceH srs, int zone, bool north,
-                             gdal_errors *e)
+                             lf_gdal_errors *e)
 {
     OGRSpatialReferenceH utm = OSRNewSpatialReference(NULL);
     char *wkt = NULL;
@@ -176,41 +172,15 @@ int lf_gdal_crs_is_geographic(const char *crs)
 {
     if (!crs || !crs[0])
         return 0;
-    gdal_errors e;
-    gdal_begin(&e);
+    lf_gdal_errors e;
+    lf_gdal_begin(&e);
     OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
     int r = -1;
     if (srs && OSRSetFromUserInput(srs, crs) == OGRERR_NONE)
         r = OSRIsGeographic(srs) ? 1 : 0;
     if (srs)
         OSRDestroySpatialReference(srs);
-    gdal_end();
-    return r;
-}
-
-lf_result lf_gdal_esri_wkt(const char *crs, const char *what, char **out, char *err, size_t err_len)
-{
-    *out = NULL;
-    gdal_errors e;
-    gdal_begin(&e);
-    lf_result r = LF_SUCCESS;
-    char *wkt = NULL;
-    OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
-    if (!srs || OSRSetFromUserInput(srs, crs) != OGRERR_NONE || OSRMorphToESRI(srs) != OGRERR_NONE ||
-        OSRExportToWkt(srs, &wkt) != OGRERR_NONE || !wkt) {
-        r = lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: CRS not expressible as ESRI WKT: %s",
-                    what, reason(&e, "bad definition"));
-        CPLFree(wkt);
-        wkt = NULL;
-    }
-    if (srs)
-        OSRDestroySpatialReference(srs);
-    gdal_end();
-    if (!r) {
-        *out = cpl_to_malloc(wkt);
-        if (!*out)
-            r = lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "%s: out of memory", what);
-    }
+    lf_gdal_end();
     return r;
 }
 
@@ -227,18 +197,18 @@ lf_result lf_gdal_read_prj(const char *path, char **wkt, char *err, size_t err_l
     if (bad)
         return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: unreadable, or over 64 KiB", path);
     text[n] = '\0';
-    gdal_errors e;
-    gdal_begin(&e);
+    lf_gdal_errors e;
+    lf_gdal_begin(&e);
     lf_result r = LF_SUCCESS;
     OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
     if (!srs || OSRSetFromUserInput(srs, text) != OGRERR_NONE)
         r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: CRS not understood: %s", path,
-                    reason(&e, "not a WKT CRS"));
+                    lf_gdal_reason(&e, "not a WKT CRS"));
     else if (!(*wkt = srs_wkt(srs)))
         r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: CRS cannot be written as WKT", path);
     if (srs)
         OSRDestroySpatialReference(srs);
-    gdal_end();
+    lf_gdal_end();
     return r;
 }
 
@@ -251,14 +221,14 @@ lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int gr
         return lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
     fclose(probe);
 
-    gdal_errors e;
-    gdal_begin(&e);
+    lf_gdal_errors e;
+    lf_gdal_begin(&e);
     lf_result r = LF_SUCCESS;
     double *row = NULL;
     GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_RASTER | GDAL_OF_READONLY, NULL, NULL, NULL);
     if (!ds) {
         r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a raster GDAL can read: %s", path,
-                    reason(&e, "format not recognised"));
+                    lf_gdal_reason(&e, "format not recognised"));
         goto done;
     }
     OGRSpatialReferenceH srs = GDALGetSpatialRef(ds);
@@ -274,7 +244,7 @@ lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int gr
         if (!warped) {
             r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: [terrain] reproject = utm: cannot "
                         "warp to UTM zone %d%s: %s", path, zone, north ? "N" : "S",
-                        reason(&e, "GDALWarp failed"));
+                        lf_gdal_reason(&e, "GDALWarp failed"));
             goto done;
         }
         GDALClose(ds);
@@ -336,7 +306,7 @@ lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int gr
         if (GDALRasterIO(band, GF_Read, 0, j, nx, 1, row, nx, 1, GDT_Float64, 0, 0) != CE_None ||
             e.failed) {
             r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: cannot read row %d: %s", path, j,
-                        reason(&e, "read error"));
+                        lf_gdal_reason(&e, "read error"));
             goto done;
         }
         float *dst = hm->z + (size_t)(ny - 1 - j) * (size_t)nx;
@@ -365,74 +335,8 @@ done:
     free(row);
     if (ds)
         GDALClose(ds);
-    gdal_end();
+    lf_gdal_end();
     if (r)
         lf_heightmap_free(hm);
-    return r;
-}
-
-lf_result lf_gdal_write_tif(const char *path, const char *what, const float *grid, int nx,
-                            int ny, double cell_m, double xll, double yll, double nodata,
-                            const char *crs, char *err, size_t err_len)
-{
-    gdal_errors e;
-    gdal_begin(&e);
-    lf_result r = LF_SUCCESS;
-    float *row = NULL;
-    char **opts = NULL;
-    GDALDatasetH ds = NULL;
-    OGRSpatialReferenceH srs = NULL;
-    GDALDriverH drv = GDALGetDriverByName("GTiff");
-    if (!drv) {
-        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: this GDAL has no GTiff driver", what);
-        goto done;
-    }
-    if (crs && crs[0]) {
-        srs = OSRNewSpatialReference(NULL);
-        if (!srs || OSRSetFromUserInput(srs, crs) != OGRERR_NONE) {
-            r = lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: CRS not understood: %s",
-                        what, reason(&e, "bad definition"));
-            goto done;
-        }
-    }
-    opts = CSLSetNameValue(opts, "COMPRESS", "DEFLATE");
-    opts = CSLSetNameValue(opts, "PREDICTOR", "3"); /* floating-point predictor */
-    ds = GDALCreate(drv, path, nx, ny, 1, GDT_Float32, opts);
-    if (!ds) {
-        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create: %s", what,
-                    reason(&e, "GDALCreate failed"));
-        goto done;
-    }
-    double gt[6] = {xll, cell_m, 0, yll + ny * cell_m, 0, -cell_m};
-    GDALSetGeoTransform(ds, gt);
-    if (srs)
-        GDALSetSpatialRef(ds, srs);
-    GDALRasterBandH band = GDALGetRasterBand(ds, 1);
-    GDALSetRasterNoDataValue(band, nodata);
-    row = malloc((size_t)nx * sizeof *row);
-    if (!row) {
-        r = lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "%s: out of memory", what);
-        goto done;
-    }
-    for (int j = 0; j < ny && !e.failed; j++) { /* file row 0 is north */
-        const float *src = grid + (size_t)(ny - 1 - j) * (size_t)nx;
-        for (int i = 0; i < nx; i++)
-            row[i] = isfinite(src[i]) ? src[i] : (float)nodata;
-        if (GDALRasterIO(band, GF_Write, 0, j, nx, 1, row, nx, 1, GDT_Float32, 0, 0) != CE_None)
-            break;
-    }
-    GDALClose(ds); /* flushes: a full disk shows up here */
-    ds = NULL;
-    if (e.failed)
-        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: write error: %s", what,
-                    reason(&e, "GDAL failed"));
-done:
-    if (ds)
-        GDALClose(ds);
-    if (srs)
-        OSRDestroySpatialReference(srs);
-    CSLDestroy(opts);
-    free(row);
-    gdal_end();
     return r;
 }

@@ -1,13 +1,31 @@
 /*
  * Rasters through GDAL (internal): a single-band DEM of any format GDAL
- * reads, and Float32 GeoTIFF grids with their CRS and geotransform. Built
- * only with GDAL (LF_HAVE_GDAL); terrain.c and output.c call these.
+ * reads, a .prj's CRS, and the error handling that the tools' GeoTIFF
+ * writer (tools/geotiff_write.h) shares. Built only with GDAL
+ * (LF_HAVE_GDAL); terrain.c calls these.
  */
 #ifndef LF_IO_GEOTIFF_H
 #define LF_IO_GEOTIFF_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include "lavaflow/lavaflow.h"
+
+/* GDAL's messages during one call: lf_gdal_begin (registers the drivers
+ * once, pushes a handler that keeps the first failure on one line, no
+ * .aux.xml files) and lf_gdal_end around it; lf_gdal_reason gives that
+ * message, or fallback without one. */
+typedef struct lf_gdal_errors {
+    bool failed;
+    char msg[256]; /* the first failure's message, on one line */
+} lf_gdal_errors;
+
+void lf_gdal_begin(lf_gdal_errors *e);
+void lf_gdal_end(void);
+const char *lf_gdal_reason(const lf_gdal_errors *e, const char *fallback);
+
+/* A copy of a CPL-allocated string, malloc'd (NULL stays NULL); frees s. */
+char *lf_gdal_to_malloc(char *s);
 
 /* Reads band 1 of path into *hm (row 0 south; NODATA and NaN cells as NAN),
  * with the geotransform's corner and cell (north-up with square cells, else
@@ -24,20 +42,7 @@ lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int gr
  * geographic: 1, 0 (projected, or NULL / ""), -1 if GDAL cannot parse it. */
 int lf_gdal_crs_is_geographic(const char *crs);
 
-/* crs as ESRI WKT (OSRMorphToESRI, OSRExportToWkt), the text of a .prj, into
- * *out (malloc'd); errors name `what`. */
-lf_result lf_gdal_esri_wkt(const char *crs, const char *what, char **out, char *err, size_t err_len);
-
 /* A .prj (ESRI or OGC WKT) as WKT2 into *wkt (malloc'd); errors name path. */
 lf_result lf_gdal_read_prj(const char *path, char **wkt, char *err, size_t err_len);
-
-/* Writes grid (row 0 south, NAN = nodata) to path as a Float32 GeoTIFF,
- * DEFLATE-compressed, north-up with the corner xll, yll and square cells of
- * cell_m, NODATA_value nodata, and the CRS crs (WKT or anything GDAL's
- * OSRSetFromUserInput takes, e.g. "EPSG:32610"; NULL or "" for none). Writes
- * only path (the caller renames it into place); errors name `what`. */
-lf_result lf_gdal_write_tif(const char *path, const char *what, const float *grid, int nx,
-                            int ny, double cell_m, double xll, double yll, double nodata,
-                            const char *crs, char *err, size_t err_len);
 
 #endif

@@ -536,12 +536,6 @@ static bool ieq(const char *a, const char *b)
     return *a == *b;
 }
 
-static bool ends_with_ci(const char *s, const char *suffix)
-{
-    size_t n = strlen(s), m = strlen(suffix);
-    return n >= m && ieq(s + n - m, suffix);
-}
-
 /* "a, b or c" from names[1..n-1] (names[0] is the DEFAULT alias). */
 static void join_names(const char *const *names, int n, const char *last, char *buf, size_t len)
 {
@@ -642,9 +636,9 @@ static lf_result parse_source(parser *p, const char *where, char *v, bool from_f
      * extension is left to lf_terrain_build, which knows what it reads. */
     const char *base = strrchr(v, '/');
     const char *dot = strrchr(base ? base + 1 : v, '.');
-    if (!dot || !dot[1] || (!lf_have_gdal() && !ends_with_ci(v, ".png") &&
-                            !ends_with_ci(v, ".asc") && !ends_with_ci(v, ".tif") &&
-                            !ends_with_ci(v, ".tiff")))
+    if (!dot || !dot[1] || (!lf_have_gdal() && !lf_ends_with_ci(v, ".png") &&
+                            !lf_ends_with_ci(v, ".asc") && !lf_ends_with_ci(v, ".tif") &&
+                            !lf_ends_with_ci(v, ".tiff")))
         return FAIL(p, "%s: unknown terrain source '%s' (expected flat, plane, volcano, "
                        "or a .png, .asc or .tif file)", where, v);
     /* Scene-file paths are relative to the scene file; --set paths to the cwd. */

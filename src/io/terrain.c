@@ -572,17 +572,6 @@ done:
 
 /* ---------------------------------------------------------------- entry point */
 
-static bool has_ext(const char *path, const char *ext)
-{
-    size_t n = strlen(path), m = strlen(ext);
-    if (n < m)
-        return false;
-    for (size_t i = 0; i < m; i++)
-        if (tolower((unsigned char)path[n - m + i]) != ext[i])
-            return false;
-    return true;
-}
-
 #ifdef LF_HAVE_GDAL
 /* An .asc DEM's CRS from the .prj beside it (PATH with .asc replaced, in
  * either case), when there is one. */
@@ -616,7 +605,7 @@ static lf_result check_geographic(const lf_terrain_desc *desc, lf_heightmap *hm,
     if (geo < 0)
         return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: CRS '%s' not understood", desc->path,
                        hm->crs);
-    if (has_ext(desc->path, ".png"))
+    if (lf_ends_with_ci(desc->path, ".png"))
         return lf_fail(err, err_len, LF_ERROR_FORMAT,
                        "%s: CRS %s (the sidecar's epsg) is geographic (cells in degrees, not "
                        "metres): give the DEM in a projected CRS (reproject = utm needs a DEM "
@@ -664,8 +653,8 @@ lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out, char 
         return r;
     case LF_TERRAIN_FILE:
 #ifdef LF_HAVE_GDAL
-        if (has_ext(desc->path, ".png") || has_ext(desc->path, ".asc")) {
-            bool png = has_ext(desc->path, ".png");
+        if (lf_ends_with_ci(desc->path, ".png") || lf_ends_with_ci(desc->path, ".asc")) {
+            bool png = lf_ends_with_ci(desc->path, ".png");
             r = png ? load_png(desc, out, err, err_len) : load_asc(desc->path, out, err, err_len);
             if (!r && !png)
                 r = asc_prj(desc->path, out, err, err_len);
@@ -681,11 +670,11 @@ lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out, char 
         return lf_fail(err, err_len, LF_ERROR_FORMAT,
                        "%s: unknown terrain file type (no extension)", desc->path);
 #else
-        if (has_ext(desc->path, ".png"))
+        if (lf_ends_with_ci(desc->path, ".png"))
             return load_png(desc, out, err, err_len);
-        if (has_ext(desc->path, ".asc"))
+        if (lf_ends_with_ci(desc->path, ".asc"))
             return load_asc(desc->path, out, err, err_len);
-        if (has_ext(desc->path, ".tif") || has_ext(desc->path, ".tiff"))
+        if (lf_ends_with_ci(desc->path, ".tif") || lf_ends_with_ci(desc->path, ".tiff"))
             return lf_fail(err, err_len, LF_ERROR_FORMAT,
                            "%s: GeoTIFF needs a build with GDAL (meson -Dgdal=enabled)",
                            desc->path);

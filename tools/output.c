@@ -12,8 +12,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "io/geotiff.h"
-#include "io/output.h"
+#include "geotiff_write.h"
+#include "output.h"
 #include "util.h"
 
 #if defined(__GNUC__)
@@ -242,20 +242,9 @@ lf_georef lf_heightmap_georef(const lf_heightmap *hm)
     return (lf_georef){.xll = hm->xll, .yll = hm->yll, .cell_m = hm->cell_m, .crs = hm->crs};
 }
 
-static bool ends_with_ci(const char *s, const char *ext)
-{
-    size_t n = strlen(s), m = strlen(ext);
-    if (n < m)
-        return false;
-    for (size_t i = 0; i < m; i++)
-        if (tolower((unsigned char)s[n - m + i]) != ext[i])
-            return false;
-    return true;
-}
-
 bool lf_grid_name_is_tif(const char *name)
 {
-    return ends_with_ci(name, ".tif") || ends_with_ci(name, ".tiff");
+    return lf_ends_with_ci(name, ".tif") || lf_ends_with_ci(name, ".tiff");
 }
 
 lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx, int ny,
@@ -338,7 +327,7 @@ static void put_be32(unsigned char *p, uint32_t v)
     p[0] = (unsigned char)(v >> 24), p[1] = (unsigned char)(v >> 16), p[2] = (unsigned char)(v >> 8), p[3] = (unsigned char)v;
 }
 
-static void png_chunk(FILE *f, const char *type, const unsigned char *data, uint32_t len)
+void lf_png_chunk(FILE *f, const char *type, const unsigned char *data, uint32_t len)
 {
     unsigned char b[8];
     put_be32(b, len);
@@ -400,9 +389,9 @@ lf_result lf_write_png16(FILE *f, const float *grid, int nx, int ny, double unit
     ihdr[9] = 0;  /* greyscale */
     ihdr[10] = ihdr[11] = ihdr[12] = 0;
     fwrite(sig, 1, 8, f);
-    png_chunk(f, "IHDR", ihdr, 13);
-    png_chunk(f, "IDAT", z, (uint32_t)zlen);
-    png_chunk(f, "IEND", NULL, 0);
+    lf_png_chunk(f, "IHDR", ihdr, 13);
+    lf_png_chunk(f, "IDAT", z, (uint32_t)zlen);
+    lf_png_chunk(f, "IEND", NULL, 0);
     STBIW_FREE(z);
     return stream_result(f);
 }

@@ -1,5 +1,5 @@
 /*
- * Output files (internal to the library and its tools): an output directory
+ * Output files (the tools', tools/meson.build's lf_tools): an output directory
  * whose every file appears whole or not at all, and the writers for the grids
  * (ESRI ASCII, GeoTIFF through GDAL) and CSV tables of docs/FORMATS.md.
  */
@@ -94,6 +94,9 @@ lf_result lf_write_asc(FILE *f, const float *grid, int nx, int ny, double cell, 
  * row 0 north, elevation = offset_m + unit_m * grey; values are rounded and
  * clamped to 0..65535, NAN cells are written as grey 0. */
 lf_result lf_write_png16(FILE *f, const float *grid, int nx, int ny, double unit_m, double offset_m);
+
+/* One PNG chunk: its length, type, data (len bytes, NULL for none) and CRC. */
+void lf_png_chunk(FILE *f, const char *type, const unsigned char *data, uint32_t len);
 
 /* An opaque w x h RGBA8 image (a renderer snapshot) as an 8-bit RGB PNG into
  * f; rgba is packed to RGB in place. LF_ERROR_IO if encoding or writing failed. */

@@ -1,0 +1,108 @@
+/*
+ * GeoTIFF grids and the ESRI WKT of .prj files, written through GDAL's C API
+ * with the library's GDAL error handling (src/io/geotiff.h): the tools'
+ * output, not the library's.
+ */
+#include <math.h>
+#include <stdlib.h>
+
+#include <cpl_conv.h>
+#include <cpl_string.h>
+#include <gdal.h>
+#include <ogr_srs_api.h>
+
+#include "geotiff_write.h"
+#include "io/geotiff.h"
+#include "util.h"
+
+lf_result lf_gdal_esri_wkt(const char *crs, const char *what, char **out, char *err, size_t err_len)
+{
+    *out = NULL;
+    lf_gdal_errors e;
+    lf_gdal_begin(&e);
+    lf_result r = LF_SUCCESS;
+    char *wkt = NULL;
+    OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
+    if (!srs || OSRSetFromUserInput(srs, crs) != OGRERR_NONE || OSRMorphToESRI(srs) != OGRERR_NONE ||
+        OSRExportToWkt(srs, &wkt) != OGRERR_NONE || !wkt) {
+        r = lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: CRS not expressible as ESRI WKT: %s",
+                    what, lf_gdal_reason(&e, "bad definition"));
+        CPLFree(wkt);
+        wkt = NULL;
+    }
+    if (srs)
+        OSRDestroySpatialReference(srs);
+    lf_gdal_end();
+    if (!r) {
+        *out = lf_gdal_to_malloc(wkt);
+        if (!*out)
+            r = lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "%s: out of memory", what);
+    }
+    return r;
+}
+
+lf_result lf_gdal_write_tif(const char *path, const char *what, const float *grid, int nx,
+                            int ny, double cell_m, double xll, double yll, double nodata,
+                            const char *crs, char *err, size_t err_len)
+{
+    lf_gdal_errors e;
+    lf_gdal_begin(&e);
+    lf_result r = LF_SUCCESS;
+    float *row = NULL;
+    char **opts = NULL;
+    GDALDatasetH ds = NULL;
+    OGRSpatialReferenceH srs = NULL;
+    GDALDriverH drv = GDALGetDriverByName("GTiff");
+    if (!drv) {
+        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: this GDAL has no GTiff driver", what);
+        goto done;
+    }
+    if (crs && crs[0]) {
+        srs = OSRNewSpatialReference(NULL);
+        if (!srs || OSRSetFromUserInput(srs, crs) != OGRERR_NONE) {
+            r = lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: CRS not understood: %s",
+                        what, lf_gdal_reason(&e, "bad definition"));
+            goto done;
+        }
+    }
+    opts = CSLSetNameValue(opts, "COMPRESS", "DEFLATE");
+    opts = CSLSetNameValue(opts, "PREDICTOR", "3"); /* floating-point predictor */
+    ds = GDALCreate(drv, path, nx, ny, 1, GDT_Float32, opts);
+    if (!ds) {
+        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot create: %s", what,
+                    lf_gdal_reason(&e, "GDALCreate failed"));
+        goto done;
+    }
+    double gt[6] = {xll, cell_m, 0, yll + ny * cell_m, 0, -cell_m};
+    GDALSetGeoTransform(ds, gt);
+    if (srs)
+        GDALSetSpatialRef(ds, srs);
+    GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+    GDALSetRasterNoDataValue(band, nodata);
+    row = malloc((size_t)nx * sizeof *row);
+    if (!row) {
+        r = lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "%s: out of memory", what);
+        goto done;
+    }
+    for (int j = 0; j < ny && !e.failed; j++) { /* file row 0 is north */
+        const float *src = grid + (size_t)(ny - 1 - j) * (size_t)nx;
+        for (int i = 0; i < nx; i++)
+            row[i] = isfinite(src[i]) ? src[i] : (float)nodata;
+        if (GDALRasterIO(band, GF_Write, 0, j, nx, 1, row, nx, 1, GDT_Float32, 0, 0) != CE_None)
+            break;
+    }
+    GDALClose(ds); /* flushes: a full disk shows up here */
+    ds = NULL;
+    if (e.failed)
+        r = lf_fail(err, err_len, LF_ERROR_IO, "%s: write error: %s", what,
+                    lf_gdal_reason(&e, "GDAL failed"));
+done:
+    if (ds)
+        GDALClose(ds);
+    if (srs)
+        OSRDestroySpatialReference(srs);
+    CSLDestroy(opts);
+    free(row);
+    lf_gdal_end();
+    return r;
+}

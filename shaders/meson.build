@@ -23,10 +23,23 @@ foreach s : render_shaders
   stages += [['render' / s, 'render_' + s.replace('.', '_')]]
 endforeach
 
+# The simulation's buffers as GLSL, lf_buffers.glsl (their LF_B_* bindings
+# and blocks), from the rows of src/sim/buffers.def: gen_buffers, built for
+# the build machine, compiles the rows in, so editing one rebuilds the tool,
+# then the header, then the shaders that include it (their depfiles).
+gen_buffers = executable('gen_buffers', 'gen_buffers.c',
+  include_directories : inc, c_args : werror_args, native : true, build_by_default : false)
+lf_buffers_glsl = custom_target('lf_buffers_glsl',
+  output : 'lf_buffers.glsl',
+  command : [gen_buffers, '@OUTPUT@'])
+
 # The glslang command of every stage; tests/meson.build compiles its
-# test-only passes with it too: [glslang_cmd, '--vn', NAME, ...].
+# test-only passes with it too: [glslang_cmd, '--vn', NAME, ...], with
+# depends : glslang_depends (the generated header, for a clean build's order;
+# its edits reach a stage through the depfile).
 glslang_cmd = [glslang, '-V', '--target-env', 'vulkan1.1', '--quiet', '-DLF_WG=' + get_option('workgroup_size'),
-               '-I' + meson.current_source_dir() / 'common']
+               '-I' + meson.current_source_dir() / 'common', '-I' + meson.current_build_dir()]
+glslang_depends = [lf_buffers_glsl]
 shader_headers = []
 foreach st : stages
   n = st[1]
@@ -34,6 +47,7 @@ foreach st : stages
     input : st[0],
     output : n + '.spv.h',
     depfile : n + '.spv.h.d',
+    depends : glslang_depends,
     command : glslang_cmd + ['--vn', 'lf_spv_' + n, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
 endforeach
 

@@ -143,7 +143,7 @@ test('interact', executable('test_interact', 'test_interact.c', c_args : werror_
 test_pass_spv = []
 foreach n : ['helper_write', 'access_kinds']
   test_pass_spv += custom_target('spv_test_' + n, input : 'data' / n + '.comp',
-    output : n + '.spv.h', depfile : n + '.spv.h.d',
+    output : n + '.spv.h', depfile : n + '.spv.h.d', depends : glslang_depends,
     command : glslang_cmd + ['--vn', 'lf_spv_test_' + n, '--depfile', '@DEPFILE@', '-o', '@OUTPUT@', '@INPUT@'])
 endforeach
 passes_exe = executable('test_passes', 'test_passes.c', 'spirv_access.c', test_pass_spv,

@@ -39,7 +39,7 @@ typedef struct buffer_name {
 
 /* From src/sim/buffers.def, one row per binding of set 0, and the surface image (set 1). */
 static const buffer_name buffers[] = {
-#define LF_BUFFER(ID, name, bytes, flags) { #ID, LF_B_##ID },
+#define LF_BUFFER(ID, name, bytes, flags, type, member, qualifiers) { #ID, LF_B_##ID },
 #include "sim/buffers.def"
 #undef LF_BUFFER
     { "IMAGE", LF_RW_IMAGE_BIT },

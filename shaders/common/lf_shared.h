@@ -73,42 +73,18 @@
 #define LF_MODE_RELEASE 2u /* step_end plans the t = 0 release of volume vents, not a step's emission */
 #define LF_MODE_QUERY 3u   /* query.comp: arg = slot | (points << 4) */
 
-/* Descriptor bindings: one set shared by all simulation passes; a pass uses
- * the subset it needs. P_IN / P_OUT swap every step (sort ping-pong). */
-#define LF_B_PARAMS 0     /* SimParams, read-only */
-#define LF_B_STATE 1      /* SimState, the GPU-side clock and counters */
-#define LF_B_DISPATCH 2   /* indirect dispatch arguments */
-#define LF_B_P_IN 3       /* particles before the sort */
-#define LF_B_P_OUT 4      /* particles in sorted order (the working set) */
-#define LF_B_KEYS 5       /* cell key per unsorted particle */
-#define LF_B_CELL_COUNT 6 /* per-cell histogram (ncells + 1: last bin holds the dead) */
-#define LF_B_CELL_START 7 /* exclusive scan of cell_count (ncells + 2) */
-#define LF_B_BLOCK_SUMS 8 /* scan block totals */
-#define LF_B_SORTED_IDX 9 /* sorted slot -> unsorted index */
-#define LF_B_AUX 10       /* per sorted particle: thickness iterate (h, l) */
-#define LF_B_GRAD 11      /* per sorted particle: grad S (xy), b (zw) */
-#define LF_B_VEL 12       /* per sorted particle: velocity, dt bound */
-#define LF_B_TERRAIN 13   /* terrain heights at cell centres */
-#define LF_B_TGRAD 14     /* terrain gradient at cell corners ((nx+1)(ny+1) x 2) */
-#define LF_B_FIELD 15     /* gridded lava (thickness, temperature) per texel (output / render) */
-#define LF_B_DEPOSIT 16   /* solidified thickness added to the terrain per texel */
-#define LF_B_TILE_FLAG 17 /* per tile: LF_TILE_* bits */
-#define LF_B_TILE_LIST 18 /* active tiles of the last refresh (tile index ty * ntx + tx) */
-#define LF_B_NBR 19       /* per sorted particle: (x, y, V, l), what neighbour loops read, packed (grid_reorder, thickness) */
-/* The implicit integrator's solve (imp_*.comp), per sorted particle two
- * 2-vectors each; IMP_PART: one vec4 of partial sums per workgroup. */
-#define LF_B_IMP_UR 20    /* (u, r): the iterate u' and its residual */
-#define LF_B_IMP_RQ 21    /* (r^, q): the shadow residual, q = p - omega v */
-#define LF_B_IMP_PV 22    /* (p, v): the search direction and A p */
-#define LF_B_IMP_ST 23    /* (s, t): the half-step residual and A s; after the solve x holds h' */
-#define LF_B_IMP_PART 24  /* per workgroup: partial dot products */
-#define LF_B_HAZARD 25    /* per texel: (max thickness, arrival time) over the run; -1: never reached (hazard.comp) */
-#define LF_B_IMP_M 26     /* implicit: the block-Jacobi preconditioner M^-1 (xx, xy, yy) per sorted particle */
-#define LF_B_FLOW 27     /* gridded lava velocity (u, v) per texel, the field's depth-averaged velocity (render) */
-#define LF_B_IMP_UNDO 28  /* implicit: (l, l_want) per sorted particle before the step's thickness passes */
-#define LF_B_EDIT 29      /* LfEdit: the parameters of the terrain edit being recorded (edit_plan, terrain_edit) */
-#define LF_B_QUERY 30     /* host-mapped ring, one slot per frame in flight: query points, their results, a state copy */
-#define LF_NUM_BINDINGS 31
+/* Descriptor bindings: one set shared by all simulation passes, one binding
+ * per row of src/sim/buffers.def, numbered in row order. GLSL has them from
+ * the generated lf_buffers.glsl (sim_common.glsl includes it), C from this
+ * enum over the same rows. */
+#ifndef VULKAN
+enum lf_binding {
+#define LF_BUFFER(ID, name, bytes, flags, type, member, qualifiers) LF_B_##ID,
+#include "sim/buffers.def"
+#undef LF_BUFFER
+    LF_NUM_BINDINGS
+};
+#endif
 
 /* Point queries (query.comp, lf_sim_record_query): a slot of LF_B_QUERY
  * holds LF_MAX_QUERY_POINTS points (x, y), then as many results of

@@ -3,37 +3,9 @@
 #include "lf_shared.h"
 #include "lf_kernels.h"
 
-layout(std430, binding = LF_B_PARAMS) readonly buffer ParamsBuf { SimParams prm; };
-layout(std430, binding = LF_B_STATE) coherent buffer StateBuf { SimState st; };
-layout(std430, binding = LF_B_DISPATCH) buffer DispatchBuf { uint dispatch_args[]; };
-layout(std430, binding = LF_B_P_IN) buffer PInBuf { Particle p_in[]; };
-layout(std430, binding = LF_B_P_OUT) buffer POutBuf { Particle p_out[]; };
-layout(std430, binding = LF_B_KEYS) buffer KeysBuf { uint keys[]; };
-layout(std430, binding = LF_B_CELL_COUNT) buffer CellCountBuf { uint cell_count[]; };
-layout(std430, binding = LF_B_CELL_START) buffer CellStartBuf { uint cell_start[]; };
-layout(std430, binding = LF_B_BLOCK_SUMS) buffer BlockSumsBuf { uint block_sums[]; };
-layout(std430, binding = LF_B_SORTED_IDX) buffer SortedIdxBuf { uint sorted_idx[]; };
-layout(std430, binding = LF_B_AUX) buffer AuxBuf { vec2 aux[]; };
-layout(std430, binding = LF_B_GRAD) buffer GradBuf { vec4 grad[]; };
-layout(std430, binding = LF_B_VEL) buffer VelBuf { vec4 vel[]; };
-layout(std430, binding = LF_B_TERRAIN) buffer TerrainBuf { float terrain[]; };
-layout(std430, binding = LF_B_TGRAD) buffer TGradBuf { vec2 tgrad[]; };
-layout(std430, binding = LF_B_FIELD) buffer FieldBuf { vec2 field[]; };
-layout(std430, binding = LF_B_DEPOSIT) buffer DepositBuf { float deposit[]; };
-layout(std430, binding = LF_B_TILE_FLAG) buffer TileFlagBuf { uint tile_flag[]; };
-layout(std430, binding = LF_B_TILE_LIST) buffer TileListBuf { uint tile_list[]; };
-layout(std430, binding = LF_B_NBR) buffer NbrBuf { vec4 nbr[]; };
-layout(std430, binding = LF_B_IMP_UR) buffer ImpUrBuf { vec4 imp_ur[]; };
-layout(std430, binding = LF_B_IMP_RQ) buffer ImpRqBuf { vec4 imp_rq[]; };
-layout(std430, binding = LF_B_IMP_PV) buffer ImpPvBuf { vec4 imp_pv[]; };
-layout(std430, binding = LF_B_IMP_ST) buffer ImpStBuf { vec4 imp_st[]; };
-layout(std430, binding = LF_B_IMP_M) buffer ImpMBuf { vec4 imp_m[]; };
-layout(std430, binding = LF_B_IMP_PART) buffer ImpPartBuf { vec4 imp_part[]; };
-layout(std430, binding = LF_B_IMP_UNDO) buffer ImpUndoBuf { vec2 imp_undo[]; };
-layout(std430, binding = LF_B_HAZARD) buffer HazardBuf { vec2 hazard[]; };
-layout(std430, binding = LF_B_FLOW) buffer FlowBuf { vec2 flow[]; };
-layout(std430, binding = LF_B_EDIT) readonly buffer EditBuf { LfEdit edit_prm; };
-layout(std430, binding = LF_B_QUERY) buffer QueryBuf { float query[]; };
+// The buffers, one block per row of src/sim/buffers.def, and their LF_B_*
+// binding numbers: generated at build time by shaders/gen_buffers.c.
+#include "lf_buffers.glsl"
 
 // Active tiles: tiles per terrain row, the tile of a texel, and the texel of
 // this invocation in a pass dispatched over the tile list.

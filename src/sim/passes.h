@@ -49,38 +49,14 @@ typedef enum lf_pass_enable {
  * the surface image (set 1). */
 #define LF_RW_IMAGE_BIT 31u
 #define LF_RW_BIT_(b) (1u << LF_RW_INDEX_##b)
-#define LF_RW_INDEX_PARAMS LF_B_PARAMS
-#define LF_RW_INDEX_STATE LF_B_STATE
-#define LF_RW_INDEX_DISPATCH LF_B_DISPATCH
-#define LF_RW_INDEX_P_IN LF_B_P_IN
-#define LF_RW_INDEX_P_OUT LF_B_P_OUT
-#define LF_RW_INDEX_KEYS LF_B_KEYS
-#define LF_RW_INDEX_CELL_COUNT LF_B_CELL_COUNT
-#define LF_RW_INDEX_CELL_START LF_B_CELL_START
-#define LF_RW_INDEX_BLOCK_SUMS LF_B_BLOCK_SUMS
-#define LF_RW_INDEX_SORTED_IDX LF_B_SORTED_IDX
-#define LF_RW_INDEX_AUX LF_B_AUX
-#define LF_RW_INDEX_GRAD LF_B_GRAD
-#define LF_RW_INDEX_VEL LF_B_VEL
-#define LF_RW_INDEX_TERRAIN LF_B_TERRAIN
-#define LF_RW_INDEX_TGRAD LF_B_TGRAD
-#define LF_RW_INDEX_FIELD LF_B_FIELD
-#define LF_RW_INDEX_DEPOSIT LF_B_DEPOSIT
-#define LF_RW_INDEX_TILE_FLAG LF_B_TILE_FLAG
-#define LF_RW_INDEX_TILE_LIST LF_B_TILE_LIST
-#define LF_RW_INDEX_NBR LF_B_NBR
-#define LF_RW_INDEX_IMP_UR LF_B_IMP_UR
-#define LF_RW_INDEX_IMP_RQ LF_B_IMP_RQ
-#define LF_RW_INDEX_IMP_PV LF_B_IMP_PV
-#define LF_RW_INDEX_IMP_ST LF_B_IMP_ST
-#define LF_RW_INDEX_IMP_PART LF_B_IMP_PART
-#define LF_RW_INDEX_HAZARD LF_B_HAZARD
-#define LF_RW_INDEX_IMP_M LF_B_IMP_M
-#define LF_RW_INDEX_FLOW LF_B_FLOW
-#define LF_RW_INDEX_IMP_UNDO LF_B_IMP_UNDO
-#define LF_RW_INDEX_EDIT LF_B_EDIT
-#define LF_RW_INDEX_QUERY LF_B_QUERY
-#define LF_RW_INDEX_IMAGE LF_RW_IMAGE_BIT
+/* LF_RW's names: each row of src/sim/buffers.def by its ID, and IMAGE. */
+enum lf_rw_index {
+#define LF_BUFFER(ID, name, bytes, flags, type, member, qualifiers) LF_RW_INDEX_##ID = LF_B_##ID,
+#include "sim/buffers.def"
+#undef LF_BUFFER
+    LF_RW_INDEX_IMAGE = LF_RW_IMAGE_BIT
+};
+_Static_assert(LF_NUM_BINDINGS <= LF_RW_IMAGE_BIT, "a buffer bit would collide with the image's");
 /* LF_RW(A, B, ...): the bits of up to eight buffers. */
 #define LF_RW_N_(_1, _2, _3, _4, _5, _6, _7, _8, N, ...) N
 #define LF_RW_1(a) LF_RW_BIT_(a)

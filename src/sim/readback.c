@@ -212,7 +212,7 @@ uint32_t lf_sim_passes(const lf_sim *sim, lf_pass_report *out, uint32_t max)
 uint32_t lf_sim_buffers(const lf_sim *sim, lf_buffer_report *out, uint32_t max)
 {
     static const char *const names[LF_NUM_BINDINGS] = {
-#define LF_BUFFER(ID, name, bytes, flags) [LF_B_##ID] = #name,
+#define LF_BUFFER(ID, name, bytes, flags, type, member, qualifiers) [LF_B_##ID] = #name,
 #include "sim/buffers.def"
 #undef LF_BUFFER
     };

@@ -10,7 +10,7 @@
 
 /* Each binding's LF_BUF_* flags, from src/sim/buffers.def. */
 static const uint32_t binding_flags[LF_NUM_BINDINGS] = {
-#define LF_BUFFER(ID, name, bytes, flags_) [LF_B_##ID] = (flags_),
+#define LF_BUFFER(ID, name, bytes, flags_, type, member, qualifiers) [LF_B_##ID] = (flags_),
 #include "sim/buffers.def"
 #undef LF_BUFFER
 };
@@ -96,20 +96,16 @@ static lf_result create_buffers(lf_sim *sim)
     VkDeviceSize np = p->max_particles;
     VkDeviceSize tiles = lf_sim_tiles(p), sizes[LF_NUM_BINDINGS];
     uint32_t flags[LF_NUM_BINDINGS];
-    int nb = 0;
-#define LF_BUFFER(ID, name, bytes, flags_)                                                       \
-    _Static_assert(LF_B_##ID < LF_NUM_BINDINGS, "binding " #ID);                                  \
-    sizes[LF_B_##ID] = (((flags_) & LF_BUF_SOLIDIFY) && !p->solidify) ||                            \
+    /* Every binding has its row: LF_B_* are the rows' numbers. */
+#define LF_BUFFER(ID, name, bytes, flags_, type, member, qualifiers)                             \
+    sizes[LF_B_##ID] = (((flags_) & LF_BUF_SOLIDIFY) && !p->solidify) ||                          \
                                (((flags_) & LF_BUF_IMPLICIT) && p->integrator != LF_INT_IMPLICIT) ||     \
                                (((flags_) & LF_BUF_HAZARD) && !p->hazard)                                \
                            ? 0                                                                         \
                            : (VkDeviceSize)(bytes);                                                    \
-    flags[LF_B_##ID] = (flags_);                                                                   \
-    nb++;
+    flags[LF_B_##ID] = (flags_);
 #include "sim/buffers.def"
 #undef LF_BUFFER
-    if (nb != LF_NUM_BINDINGS) /* a binding without a row in src/sim/buffers.def */
-        return LF_ERROR_INVALID_ARGUMENT;
     VkDeviceSize limit = ctx->props.limits.maxStorageBufferRange;
     for (int b = 0; b < LF_NUM_BINDINGS; b++) {
         if (sizes[b] == 0)

@@ -23,7 +23,7 @@ static VkDeviceSize buffer_bytes(const lf_sim *sim, int b, VkDeviceSize np)
     const SimParams *p = &sim->params;
     VkDeviceSize tiles = lf_sim_tiles(p);
     switch (b) {
-#define LF_BUFFER(ID, name, bytes, flags) \
+#define LF_BUFFER(ID, name, bytes, flags, type, member, qualifiers) \
     case LF_B_##ID: return (VkDeviceSize)(bytes);
 #include "sim/buffers.def"
 #undef LF_BUFFER

@@ -827,16 +827,21 @@ static double median_ms(uint64_t *ts, int reps, double period)
     return ms[reps / 2];
 }
 
+static bool have_timestamps(const lf_context *ctx, const char *mode)
+{
+    if (!ctx->timestamps)
+        fprintf(stderr, "lavaflow-bench %s: this device has no timestamps\n", mode);
+    return ctx->timestamps;
+}
+
 /* --edits: the GPU time of a terrain edit (lf_sim_record_terrain_edit:
  * edit_plan, terrain_edit, terrain_gradient) against its area, a timestamp
  * pair around each recorded edit, the median of `reps`, on two map sizes. */
 static int edits(bench *B)
 {
     lf_context *ctx = B->ctx;
-    if (!ctx->timestamps) {
-        fprintf(stderr, "lavaflow-bench --edits: this device has no timestamps\n");
+    if (!have_timestamps(ctx, "--edits"))
         return 1;
-    }
     enum { REPS = 15 };
     static const int sides[] = { 256, 2048 };
     static const double radii[] = { 2, 8, 32, 128, 512 };
@@ -905,10 +910,8 @@ static int edits(bench *B)
 static int interact(bench *B)
 {
     lf_context *ctx = B->ctx;
-    if (!ctx->timestamps) {
-        fprintf(stderr, "lavaflow-bench --interact: this device has no timestamps\n");
+    if (!have_timestamps(ctx, "--interact"))
         return 1;
-    }
     enum { REPS = 15 };
     lf_scene sc;
     lf_heightmap hm;

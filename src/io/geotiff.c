@@ -373,7 +373,8 @@ done:
 
 lf_result lf_gdal_write_tif(const char *path, const char *what, const float *grid, int nx,
                             int ny, double cell_m, double xll, double yll, double nodata,
-                            const char *crs, char *err, size_t err_len)
+                            const char *crs, const char *const *metadata, char *err,
+                            size_t err_len)
 {
     gdal_errors e;
     gdal_begin(&e);
@@ -407,6 +408,18 @@ lf_result lf_gdal_write_tif(const char *path, const char *what, const float *gri
     GDALSetGeoTransform(ds, gt);
     if (srs)
         GDALSetSpatialRef(ds, srs);
+    for (size_t m = 0; metadata && metadata[m]; m++) {
+        const char *eq = strchr(metadata[m], '=');
+        char key[128];
+        if (!eq || eq == metadata[m] || (size_t)(eq - metadata[m]) >= sizeof key) {
+            r = lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: bad metadata item '%s'", what,
+                        metadata[m]);
+            goto done;
+        }
+        memcpy(key, metadata[m], (size_t)(eq - metadata[m]));
+        key[eq - metadata[m]] = '\0';
+        GDALSetMetadataItem(ds, key, eq + 1, NULL);
+    }
     GDALRasterBandH band = GDALGetRasterBand(ds, 1);
     GDALSetRasterNoDataValue(band, nodata);
     row = malloc((size_t)nx * sizeof *row);

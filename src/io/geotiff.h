@@ -35,9 +35,13 @@ lf_result lf_gdal_read_prj(const char *path, char **wkt, char *err, size_t err_l
  * DEFLATE-compressed, north-up with the corner xll, yll and square cells of
  * cell_m, NODATA_value nodata, and the CRS crs (WKT or anything GDAL's
  * OSRSetFromUserInput takes, e.g. "EPSG:32610"; NULL or "" for none). Writes
- * only path (the caller renames it into place); errors name `what`. */
+ * only path (the caller renames it into place); errors name `what`. metadata
+ * (NULL, or a NULL-terminated list of "KEY=VALUE" strings) become metadata
+ * items of the dataset's default domain (GDALSetMetadataItem; gdalinfo lists
+ * them under "Metadata:"). */
 lf_result lf_gdal_write_tif(const char *path, const char *what, const float *grid, int nx,
                             int ny, double cell_m, double xll, double yll, double nodata,
-                            const char *crs, char *err, size_t err_len);
+                            const char *crs, const char *const *metadata, char *err,
+                            size_t err_len);
 
 #endif

@@ -298,7 +298,7 @@ lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx,
     char what[LF_PATH_MAX + 320];
     snprintf(what, sizeof what, "%s/%s", od->dir, name);
     lf_result r = lf_gdal_write_tif(tmp, what, z, nx, ny, g->cell_m, g->xll, g->yll,
-                                    LF_NODATA_VALUE, g->crs, err, err_len);
+                                    LF_NODATA_VALUE, g->crs, g->metadata, err, err_len);
     lf_result c = lf_outdir_commit(od, name, r == LF_SUCCESS, r ? NULL : err, r ? 0 : err_len);
     return r ? r : c;
 #else

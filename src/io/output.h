@@ -63,10 +63,13 @@ void lf_outdir_finish(lf_outdir *od, int *n_files);
 void lf_outdir_abort(lf_outdir *od);
 
 /* Where a grid output lies: its south-west corner and square cell (the
- * terrain's), and its CRS (lf_heightmap.crs: WKT, "EPSG:n", or NULL). */
+ * terrain's), and its CRS (lf_heightmap.crs: WKT, "EPSG:n", or NULL); and
+ * metadata, NULL or a NULL-terminated list of "KEY=VALUE" strings that a
+ * GeoTIFF records as metadata items (an .asc has no place for them). */
 typedef struct lf_georef {
     double xll, yll, cell_m;
     const char *crs;
+    const char *const *metadata;
 } lf_georef;
 
 /* The georeference of grids on hm's cells. */

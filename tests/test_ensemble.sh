@@ -14,6 +14,13 @@
 #  - --chunk: a bad K/C, or more chunks than members, is refused;
 #  - render-map draws the probability map over the terrain (map-coloured
 #    pixels where cells are above 0, none for an all-zero map, the legend);
+#  - the streaming merge equals the in-memory one (--merge-reference, the
+#    merge before it streamed) byte for byte, every map; p_thickness_gt_X and
+#    p_arrival_le_T equal (members beyond the level) / 20, recounted here by
+#    awk from the member rasters; probability_stderr is sqrt(p (1 - p) / 20);
+#    maps.txt records the members merged and requested, the seed and hash;
+#  - a partial --merge (a member's marker removed) says so on its line and in
+#    maps.txt, and (GeoTIFF) in the maps' metadata, read back by gdalinfo;
 #  - --merge rebuilds the same maps; a resumed DIR made with another seed is
 #    refused with one line; bad ensemble keys are refused before any run;
 #  - --members 4 over 20 complete members merges members 0 to 3 only, and so
@@ -70,8 +77,10 @@ print('%s: run: inundated = arrived = max thickness above %g m, arrivals on the 
 sys.exit(bad != 0 or n == 0)
 EOF
 
-# A: uninterrupted
-timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/A" 2>"$T/A.err"
+# A: uninterrupted, with exceedance and arrival levels (the [ensemble] keys
+# choose maps only: the members, and so B's and J's below, are the same)
+LEVELS=(--set "ensemble.exceed_thickness_m=0.05, 0.3, 0.6" --set "ensemble.arrival_within_s=30, 60")
+timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/A" "${LEVELS[@]}" 2>"$T/A.err"
 rc=$?
 check "ensemble exits 0 (rc $rc)" '[ $rc = 0 ]'
 check "a progress line per member, with the rate and the ETA" \
@@ -111,6 +120,49 @@ print('%s: arrival_p50 along the axis does not decrease downhill by more than %g
       % ('ok' if not drops and axis[-1] > axis[0] + 3 * res else 'FAILED', res, axis[0], axis[-1], drops))
 sys.exit(1 if bad or inside != cells or some == 0 or drops or not axis[-1] > axis[0] + 3 * res else 0)
 EOF
+
+# the streaming merge against the in-memory reference, every map byte for byte
+MAPS="probability probability_stderr arrival_p50 p_thickness_gt_0.05 p_thickness_gt_0.3 p_thickness_gt_0.6 p_arrival_le_30 p_arrival_le_60"
+mkdir -p "$T/stream"
+for m in $MAPS; do cp "$T/A/$m.asc" "$T/stream/" 2>/dev/null; done
+timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" --merge-reference --quiet
+rc=$?
+same=0
+for m in $MAPS; do cmp -s "$T/stream/$m.asc" "$T/A/$m.asc" && same=$((same + 1)); done
+check "the streaming merge equals the in-memory merge, byte for byte ($same of 8 maps; rc $rc)" '[ $rc = 0 ] && [ $same = 8 ]'
+# the level maps against a brute-force count over the 20 members' rasters
+# (awk compares the text values as numbers, the merge their 32-bit floats:
+# the same order for the 6 digits an .asc holds)
+brute() { # MAP OP X RASTER...: "BAD CELLS SOME": cells differing from count(OP X) / n with %.6g, cells, cells in (0, 1)
+    local map=$1 op=$2 x=$3
+    shift 3
+    awk -v op="$op" -v x="$x" -v n="$#" '
+        FNR <= 6 { next }
+        FILENAME == ARGV[ARGC - 1] {
+            for (i = 1; i <= NF; i++) { bad += $i != sprintf("%.6g", c[FNR, i] / n); some += $i > 0 && $i < 1 }
+            cells += NF; next }
+        { for (i = 1; i <= NF; i++) c[FNR, i] += op == "gt" ? $i + 0 > x + 0 : ($i != "-9999" && $i + 0 <= x + 0) }
+        END { print bad + 0, cells + 0, some + 0 }' "$@" "$map"
+}
+lv_ok=1 lv_text=
+for x in 0.05 0.3 0.6; do
+    read -r bad cells some < <(brute "$T/A/p_thickness_gt_$x.asc" gt $x "$T/A/members"/*/max_thickness_m.asc)
+    lv_text="$lv_text thickness > $x: $bad of $cells differ, $some in (0, 1);"
+    [ "$bad" = 0 ] && [ "$cells" = 1000 ] && [ "$some" -gt 0 ] || lv_ok=0
+done
+for t in 30 60; do
+    read -r bad cells some < <(brute "$T/A/p_arrival_le_$t.asc" le $t "$T/A/members"/*/arrival_s.asc)
+    lv_text="$lv_text arrival <= $t: $bad of $cells differ, $some in (0, 1);"
+    [ "$bad" = 0 ] && [ "$cells" = 1000 ] && [ "$some" -gt 0 ] || lv_ok=0
+done
+check "the exceedance and arrival maps = members beyond the level / 20, recounted by awk:$lv_text" '[ $lv_ok = 1 ]'
+se_bad=$(awk -v n=20 'FNR <= 6 { next }
+    FILENAME == ARGV[ARGC - 1] { for (i = 1; i <= NF; i++) { p = c[FNR, i] / n; d = $i - sqrt(p * (1 - p) / n); bad += d > 1e-6 || d < -1e-6 }; next }
+    { for (i = 1; i <= NF; i++) c[FNR, i] += $i == "1" }
+    END { print bad + 0 }' "$T/A/members"/*/inundated.asc "$T/A/probability_stderr.asc")
+check "probability_stderr = sqrt(p (1 - p) / 20) from the members' inundated rasters ($se_bad cells differ)" '[ "$se_bad" = 0 ]'
+check "maps.txt: 20 of 20 members, the seed and the scene hash of ensemble.txt" \
+    '[ "$(head -n 4 "$T/A/maps.txt")" = "$(printf "members_merged 20\nmembers_requested 20\nseed 7\n%s" "$(grep scene_hash "$T/A/ensemble.txt")")" ]'
 
 # --merge rebuilds the same maps
 cp "$T/A/probability.asc" "$T/p.asc"
@@ -184,7 +236,7 @@ EOF
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --members 4 2>"$T/A4.err"
 rc=$?
 check "--members 4 over 20 complete members: exit 0, merged 4 (rc $rc)" \
-    '[ $rc = 0 ] && grep -q "merged 4 members into" "$T/A4.err" && [ "$(cat "$T/A/ensemble.txt")" = "members 4" ]'
+    '[ $rc = 0 ] && grep -q "merged 4 members into" "$T/A4.err" && [ "$(head -n 1 "$T/A/ensemble.txt")" = "members 4" ]'
 check "--members 4: members.csv holds members 0 to 3" \
     '[ "$(tail -n +2 "$T/A/members.csv" | cut -d, -f1 | tr "\n" " ")" = "0 1 2 3 " ]'
 python3 - "$T/A" 4 <<'EOF' || fail=1
@@ -307,6 +359,23 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --members 3 --chunk 0/
 rc=$?
 check "--chunk 0/4 of 3 members: refused before anything is written (rc $rc)" \
     '[ $rc = 1 ] && [ "$(wc -l <"$T/k.err")" = 1 ] && grep -q "more chunks than the 3 members" "$T/k.err" && [ ! -e "$T/C" ]'
+# a partial merge: member 5's marker gone, --merge takes the other 19 and says so
+cp -R "$T/A" "$T/P"
+rm "$T/P/members/0005/member.csv"
+timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/P" --members 20 --quiet 2>"$T/P.err"
+rc=$?
+check "a partial merge: exit 0, one line '19 of the 20 requested (incomplete: 5)' even with --quiet (rc $rc)" \
+    '[ $rc = 0 ] && [ "$(wc -l <"$T/P.err")" = 1 ] && grep -q "^lavaflow: merged 19 members into .*: a partial map, 19 of the 20 requested (incomplete: 5)$" "$T/P.err"'
+check "a partial merge: maps.txt records 19 of 20 and the incomplete member" \
+    'grep -qx "members_merged 19" "$T/P/maps.txt" && grep -qx "members_requested 20" "$T/P/maps.txt" && grep -qx "incomplete 5" "$T/P/maps.txt"'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.exceed_thickness_m=1, 0.5" 2>"$T/l.err"
+rc=$?
+check "exceed_thickness_m decreasing: refused naming the key (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/l.err")" = 1 ] && grep -q "ensemble.exceed_thickness_m.*must increase" "$T/l.err" && [ ! -e "$T/C" ]'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.arrival_within_s=-5" 2>"$T/l.err"
+rc=$?
+check "arrival_within_s negative: refused naming the key (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/l.err")" = 1 ] && grep -q "\[ensemble\] arrival_within_s: must be >= 0" "$T/l.err" && [ ! -e "$T/C" ]'
 # a vent raster: weight in two cells only, (9, 44) and (10, 44): x 18..22 m, y 88..90 m
 python3 - "$T/vents.asc" <<'EOF'
 import sys
@@ -332,7 +401,7 @@ check "a vent raster with grid candidates: refused (rc $rc)" \
     '[ $rc = 1 ] && grep -q "\[ensemble\] vent_raster: replaces vents and grid_n" "$T/g.err" && [ ! -e "$T/C" ]'
 # [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
 # GDAL), or the scene refused in one line (a build without)
-G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30"
+G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30 --set ensemble.exceed_thickness_m=0.1"
 if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" $G 2>"$T/G.err"
     rc=$?
@@ -345,6 +414,15 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     rc=$?
     check "grid_format = tif: --merge reads the .tif members back, the same map (rc $rc)" \
         '[ $rc = 0 ] && cmp -s "$T/G.tif" "$T/G/probability.tif"'
+    ghash=$(sed -n 's/^scene_hash //p' "$T/G/ensemble.txt")
+    meta() { gdalinfo "$1" | grep -c "^  LAVAFLOW_\(MEMBERS_MERGED=$2\|MEMBERS_REQUESTED=4\|SEED=7\|SCENE_HASH=$ghash\)$"; }
+    check "grid_format = tif: every map's metadata holds 4 of 4 members, the seed and the scene hash $ghash (gdalinfo)" \
+        '[ ${#ghash} = 16 ] && [ "$(meta "$T/G/probability.tif" 4)" = 4 ] && [ "$(meta "$T/G/probability_stderr.tif" 4)" = 4 ] && [ "$(meta "$T/G/p_thickness_gt_0.1.tif" 4)" = 4 ] && gdalinfo "$T/G/p_thickness_gt_0.1.tif" | grep -q "LAVAFLOW_MAP=p_thickness_gt_0.1"'
+    rm "$T/G/members/0001/member.csv"
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/G" --quiet 2>"$T/G2.err"
+    rc=$?
+    check "grid_format = tif, a partial merge: 3 of 4 in the line and the maps' metadata (rc $rc)" \
+        '[ $rc = 0 ] && grep -q "3 of the 4 requested (incomplete: 1)" "$T/G2.err" && [ "$(meta "$T/G/probability.tif" 3)" = 4 ] && [ "$(meta "$T/G/arrival_p50.tif" 3)" = 4 ]'
     # the channel as a GeoTIFF in WGS 84 / UTM 10N (GDAL's own writer): the maps
     # carry its CRS and corner (the merge once freed the CRS twice and aborted)
     gdal_translate -q -a_srs EPSG:32610 -a_ullr 560000 5120100 560040 5120000 "$T/channel.asc" "$T/channel_utm.tif"

@@ -24,13 +24,22 @@
  * checking that their parameters are the ones this scene and seed give, and
  * recomputing those whose scene.hash is another's), so an interrupted
  * ensemble resumes. The maps are then merged from members 0 to N-1's
- * rasters, in member order: probability.asc (members
- * inundating / members), arrival_p50.asc (the median arrival over the
- * members that arrive, NODATA where none does) and members.csv. Signals stop
+ * rasters, read one member at a time in member order (memory O(cells): per
+ * cell counters, and a histogram of the arrival times with a bin per
+ * distinct time, exact for the median): probability.asc (members
+ * inundating / members), probability_stderr.asc (its binomial standard
+ * error), arrival_p50.asc (the median arrival over the members that arrive,
+ * NODATA where none does), p_thickness_gt_X.asc and p_arrival_le_T.asc for
+ * the [ensemble] levels, members.csv and maps.txt (members merged of
+ * requested, seed, scene hash; a GeoTIFF map holds them as metadata). The
+ * undocumented --merge-reference merges in memory instead, every member's
+ * rasters at once (the merge before it streamed): the test's reference for
+ * the streaming merge, which must give the same bytes. Signals stop
  * the ensemble as they stop `lavaflow run`: at the next piece boundary, with
  * one line and exit status 128 + the signal number; the members in progress
  * are redone on resume.
  */
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -64,9 +73,10 @@ static const char ensemble_usage[] =
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
     "in DIR/members/NNNN/), skipping members a previous run over DIR completed, then merges\n"
-    "them into DIR/probability.asc, DIR/arrival_p50.asc and DIR/members.csv. --merge rebuilds\n"
+    "them into DIR/probability.asc, probability_stderr.asc, arrival_p50.asc, the [ensemble]\n"
+    "exceed_thickness_m and arrival_within_s maps, members.csv and maps.txt. --merge rebuilds\n"
     "the maps from the complete members among the ensemble's members 0 to N-1 (N: the last\n"
-    "run's --members, kept in DIR/ensemble.txt, or --members N).\n"
+    "run's --members, kept in DIR/ensemble.txt, or --members N); a partial merge says so.\n"
     "\n"
     "  --out DIR              ensemble directory (created if needed)\n"
     "  --members N            = --set ensemble.members=N (with --merge: merge members 0 to N-1)\n"
@@ -255,6 +265,7 @@ typedef struct ens {
     float *grid;
     size_t cells;
     uint64_t terrain_hash; /* lf_heightmap_hash(&terrain) */
+    bool merge_reference;  /* --merge-reference: the in-memory merge (the test's reference) */
 } ens;
 
 static int lib_fail(ens *E, lf_result r, const char *what)
@@ -400,6 +411,35 @@ static void destroy_sims(ens *E)
 
 /* ---------------------------------------------------------------- merge */
 
+/* What a merge needs beside the members' folders, and what the maps record:
+ * from the scene in a run, from DIR/ensemble.txt with --merge. */
+typedef struct merge_info {
+    uint32_t N;        /* members requested: 0 to N-1 */
+    bool known;        /* seed and hash known (an ensemble.txt of an older lavaflow has neither) */
+    uint32_t seed;
+    char hash[20];     /* the ensemble's scene hash, 16 hex digits */
+    lf_level_list thick, arrival; /* [ensemble] exceed_thickness_m, arrival_within_s */
+} merge_info;
+
+/* The ensemble's scene hash (16 hex digits, into buf): FNV-1a over the line
+ * `lavaflow VERSION`, the hash of the resolved base scene (every section,
+ * [ensemble] included, its `members` left out: the maps record it apart) and
+ * the terrain's hash, as a member's scene.hash is built. */
+static void ensemble_hash(const ens *E, char *buf, size_t len)
+{
+    static lf_scene sc; /* large: off the stack */
+    sc = E->scene;
+    sc.ensemble.members = 0;
+    lf_scene_resolve(&sc);
+    char version[64];
+    int n = snprintf(version, sizeof version, "lavaflow %d.%d.%d\n", LF_VERSION_MAJOR, LF_VERSION_MINOR, LF_VERSION_PATCH);
+    uint64_t scene = lf_scene_hash(&sc, 0);
+    uint64_t h = lf_fnv1a(LF_FNV_OFFSET, version, (size_t)n);
+    h = lf_fnv1a(h, &scene, sizeof scene);
+    h = lf_fnv1a(h, &E->terrain_hash, sizeof E->terrain_hash);
+    snprintf(buf, len, "%016llx", (unsigned long long)h);
+}
+
 typedef struct done_member {
     uint32_t k;
     char row[1024];
@@ -426,19 +466,278 @@ static int read_raster(ens *E, const char *mdir, const char *base, const char *e
     return 0;
 }
 
-/* A map BASE.EXT on the members' grid, with their georeference and CRS. */
-static int write_map(ens *E, const char *base, const char *ext, const float *grid, const lf_heightmap *geo)
+/* The metadata of every map: the map's name, the members merged and
+ * requested, and where known the seed and the scene hash. */
+typedef struct map_meta {
+    char item[7][96];
+    const char *list[8];
+} map_meta;
+
+static void fill_meta(map_meta *mm, const char *map, const merge_info *info, uint32_t merged)
 {
-    char name[64];
+    int n = 0;
+    snprintf(mm->item[n++], sizeof mm->item[0], "LAVAFLOW_MAP=%s", map);
+    snprintf(mm->item[n++], sizeof mm->item[0], "LAVAFLOW_MEMBERS_MERGED=%u", merged);
+    snprintf(mm->item[n++], sizeof mm->item[0], "LAVAFLOW_MEMBERS_REQUESTED=%u", info->N);
+    if (info->known) {
+        snprintf(mm->item[n++], sizeof mm->item[0], "LAVAFLOW_SEED=%u", info->seed);
+        snprintf(mm->item[n++], sizeof mm->item[0], "LAVAFLOW_SCENE_HASH=%s", info->hash);
+    }
+    snprintf(mm->item[n++], sizeof mm->item[0], "LAVAFLOW_VERSION=%d.%d.%d", LF_VERSION_MAJOR, LF_VERSION_MINOR,
+             LF_VERSION_PATCH);
+    for (int i = 0; i < n; i++)
+        mm->list[i] = mm->item[i];
+    mm->list[n] = NULL;
+}
+
+/* A map BASE.EXT on the members' grid, with their georeference and CRS and
+ * (a GeoTIFF) the merge's metadata. */
+static int write_map(ens *E, const char *base, const char *ext, const float *grid, const lf_heightmap *geo,
+                     const merge_info *info, uint32_t merged)
+{
+    char name[96];
     snprintf(name, sizeof name, "%s.%s", base, ext);
+    map_meta mm;
+    fill_meta(&mm, base, info, merged);
     lf_georef g = lf_heightmap_georef(geo);
+    g.metadata = mm.list;
     return lf_grid_write(&E->out, name, grid, geo->nx, geo->ny, &g, E->err, sizeof E->err) ? 1 : 0;
 }
 
-/* Merges the complete members among 0..N-1 of DIR/members into the maps and
- * members.csv. */
-static int merge(ens *E, uint32_t N, uint32_t *n_merged)
+/* The streaming merge's per-cell histogram of the arrival times: one bin per
+ * distinct arrival value met (the hazard's sample times: a member's arrival
+ * is the time of the sample that first saw the lava), each bin a cells-sized
+ * array of counters (16-bit when the members fit), made when its value is
+ * first met. The bins are kept sorted by value. */
+typedef struct arrival_hist {
+    size_t cells;
+    bool wide;       /* 32-bit counters (more than 65535 members) */
+    uint32_t n_bins, cap;
+    float *value;    /* value[b], sorted ascending */
+    void **count;    /* count[b][c] */
+    uint32_t last;   /* the bin of the last value looked up */
+} arrival_hist;
+
+static void hist_free(arrival_hist *h)
 {
+    for (uint32_t b = 0; b < h->n_bins; b++)
+        free(h->count[b]);
+    free(h->value);
+    free(h->count);
+    *h = (arrival_hist){ 0 };
+}
+
+/* The bin of value v, made if new; UINT32_MAX when out of memory. */
+static uint32_t hist_bin(arrival_hist *h, float v)
+{
+    if (h->last < h->n_bins && h->value[h->last] == v)
+        return h->last;
+    uint32_t lo = 0, hi = h->n_bins;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2;
+        if (h->value[mid] < v)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (lo < h->n_bins && h->value[lo] == v)
+        return h->last = lo;
+    if (h->n_bins == h->cap) {
+        uint32_t cap = h->cap ? 2 * h->cap : 64;
+        float *nv = realloc(h->value, cap * sizeof *nv);
+        if (nv)
+            h->value = nv;
+        void **nc = nv ? realloc(h->count, cap * sizeof *nc) : NULL;
+        if (!nc)
+            return UINT32_MAX;
+        h->count = nc;
+        h->cap = cap;
+    }
+    void *slab = calloc(h->cells, h->wide ? sizeof(uint32_t) : sizeof(uint16_t));
+    if (!slab)
+        return UINT32_MAX;
+    memmove(h->value + lo + 1, h->value + lo, (h->n_bins - lo) * sizeof *h->value);
+    memmove(h->count + lo + 1, h->count + lo, (h->n_bins - lo) * sizeof *h->count);
+    h->value[lo] = v;
+    h->count[lo] = slab;
+    h->n_bins++;
+    return h->last = lo;
+}
+
+static uint32_t hist_get(const arrival_hist *h, uint32_t b, size_t c)
+{
+    return h->wide ? ((const uint32_t *)h->count[b])[c] : ((const uint16_t *)h->count[b])[c];
+}
+
+/* What both merges give: per cell, the inundating members, the arriving
+ * members and the median arrival, and per level the members beyond it. */
+typedef struct merge_acc {
+    size_t cells;
+    uint32_t n;                 /* members merged */
+    uint32_t *inundated;        /* [c] */
+    uint32_t *arrived;          /* [c] (streaming only) */
+    uint32_t *thick[LF_MAX_ENSEMBLE_LEVELS], *within[LF_MAX_ENSEMBLE_LEVELS]; /* [c] */
+    float *p50;                 /* [c] */
+    /* the streaming merge */
+    arrival_hist hist;
+    /* the in-memory reference: every member's rasters */
+    float *arr, *thk;           /* [c * n + i] */
+} merge_acc;
+
+static void acc_free(merge_acc *a)
+{
+    free(a->inundated);
+    free(a->arrived);
+    for (int l = 0; l < LF_MAX_ENSEMBLE_LEVELS; l++)
+        free(a->thick[l]), free(a->within[l]);
+    free(a->p50);
+    hist_free(&a->hist);
+    free(a->arr);
+    free(a->thk);
+    *a = (merge_acc){ 0 };
+}
+
+static bool acc_alloc(merge_acc *a, const merge_info *info, size_t cells, uint32_t n, bool reference)
+{
+    a->cells = cells, a->n = n;
+    bool ok = (a->inundated = calloc(cells, sizeof(uint32_t))) && (a->p50 = malloc(cells * sizeof(float)));
+    for (int l = 0; ok && l < info->thick.n; l++)
+        ok = (a->thick[l] = calloc(cells, sizeof(uint32_t))) != NULL;
+    for (int l = 0; ok && l < info->arrival.n; l++)
+        ok = (a->within[l] = calloc(cells, sizeof(uint32_t))) != NULL;
+    if (ok && reference) {
+        ok = (a->arr = malloc(cells * n * sizeof(float))) != NULL;
+        if (ok && info->thick.n)
+            ok = (a->thk = malloc(cells * n * sizeof(float))) != NULL;
+    } else if (ok) {
+        ok = (a->arrived = calloc(cells, sizeof(uint32_t))) != NULL;
+        a->hist = (arrival_hist){ .cells = cells, .wide = n > 65535 };
+    }
+    return ok;
+}
+
+/* Adds member i's rasters to the streaming accumulators. 0, or 1 when out
+ * of memory. */
+static int acc_stream(merge_acc *a, const merge_info *info, const float *in, const float *arr, const float *thk)
+{
+    for (size_t c = 0; c < a->cells; c++) {
+        a->inundated[c] += in[c] == 1.0f;
+        for (int l = 0; l < info->thick.n; l++)
+            a->thick[l][c] += thk[c] > (float)info->thick.v[l];
+        if (isnan(arr[c]))
+            continue;
+        for (int l = 0; l < info->arrival.n; l++)
+            a->within[l][c] += arr[c] <= (float)info->arrival.v[l];
+        a->arrived[c]++;
+        uint32_t b = hist_bin(&a->hist, arr[c]);
+        if (b == UINT32_MAX)
+            return 1;
+        if (a->hist.wide)
+            ((uint32_t *)a->hist.count[b])[c]++;
+        else
+            ((uint16_t *)a->hist.count[b])[c]++;
+    }
+    return 0;
+}
+
+/* The median from the histogram: walking the bins up in value, the
+ * arriving members' values of rank (m - 1) / 2 and m / 2 (from 0) at each
+ * cell are the first bins where the cumulative count exceeds those ranks;
+ * their mean for an even m, as the reference's sorted list gives. */
+static int stream_median(merge_acc *a)
+{
+    size_t cells = a->cells;
+    uint32_t *cum = calloc(cells, sizeof *cum);
+    float *hi = malloc(cells * sizeof *hi);
+    if (!cum || !hi) {
+        free(cum);
+        free(hi);
+        return 1;
+    }
+    for (size_t c = 0; c < cells; c++)
+        a->p50[c] = hi[c] = NAN;
+    for (uint32_t b = 0; b < a->hist.n_bins; b++) {
+        float v = a->hist.value[b];
+        for (size_t c = 0; c < cells; c++) {
+            uint32_t m = a->arrived[c];
+            if (!m || !isnan(hi[c]))
+                continue;
+            cum[c] += hist_get(&a->hist, b, c);
+            if (isnan(a->p50[c]) && cum[c] > (m - 1) / 2)
+                a->p50[c] = v;
+            if (cum[c] > m / 2)
+                hi[c] = v;
+        }
+    }
+    for (size_t c = 0; c < cells; c++)
+        if (a->arrived[c] && a->arrived[c] % 2 == 0)
+            a->p50[c] = (float)(0.5 * ((double)a->p50[c] + (double)hi[c]));
+    free(cum);
+    free(hi);
+    return 0;
+}
+
+/* The in-memory reference (--merge-reference, for the test that the
+ * streaming merge gives the same maps): every member's arrival and thickness
+ * kept, counted and sorted per cell, as the merge did before it streamed. */
+static int reference_finish(merge_acc *a, const merge_info *info)
+{
+    uint32_t n = a->n;
+    float *vals = malloc((size_t)n * sizeof *vals);
+    if (!vals)
+        return 1;
+    for (size_t c = 0; c < a->cells; c++) {
+        const float *ac = a->arr + c * n, *tc = a->thk ? a->thk + c * n : NULL;
+        size_t m = 0;
+        for (uint32_t i = 0; i < n; i++) {
+            for (int l = 0; l < info->thick.n; l++)
+                a->thick[l][c] += tc[i] > (float)info->thick.v[l];
+            for (int l = 0; l < info->arrival.n; l++)
+                a->within[l][c] += !isnan(ac[i]) && ac[i] <= (float)info->arrival.v[l];
+            if (!isnan(ac[i]))
+                vals[m++] = ac[i];
+        }
+        if (m == 0) {
+            a->p50[c] = NAN;
+            continue;
+        }
+        qsort(vals, m, sizeof *vals, cmp_float);
+        a->p50[c] = m % 2 ? vals[m / 2] : (float)(0.5 * ((double)vals[m / 2 - 1] + (double)vals[m / 2]));
+    }
+    free(vals);
+    return 0;
+}
+
+/* A map's name with its level: p_thickness_gt_0.5, p_arrival_le_3600. */
+static void level_name(char *buf, size_t len, const char *stem, double v)
+{
+    snprintf(buf, len, "%s%g", stem, v);
+}
+
+/* DIR/maps.txt: the maps' metadata as lines (an .asc map has no place for
+ * them), the incomplete members named. */
+static int write_maps_txt(ens *E, const merge_info *info, uint32_t merged, const char *missing)
+{
+    FILE *f = lf_outdir_create(&E->out, "maps.txt", true, E->err, sizeof E->err);
+    if (!f)
+        return 1;
+    fprintf(f, "members_merged %u\nmembers_requested %u\n", merged, info->N);
+    if (info->known)
+        fprintf(f, "seed %u\nscene_hash %s\n", info->seed, info->hash);
+    fprintf(f, "lavaflow %d.%d.%d\n", LF_VERSION_MAJOR, LF_VERSION_MINOR, LF_VERSION_PATCH);
+    if (missing[0])
+        fprintf(f, "incomplete %s\n", missing);
+    return lf_outdir_close(&E->out, f, "maps.txt", E->err, sizeof E->err) ? 1 : 0;
+}
+
+/* Merges the complete members among 0..N-1 of DIR/members into the maps,
+ * members.csv and maps.txt, reading one member at a time (memory: a few
+ * cells-sized arrays per map, and the arrival histogram's one per distinct
+ * arrival time), or with reference every member's rasters at once. missing
+ * gets the incomplete members' numbers (the first 8). */
+static int merge(ens *E, const merge_info *info, bool reference, uint32_t *n_merged, char *missing, size_t mlen)
+{
+    uint32_t N = info->N;
     char mroot[LF_PATH_MAX + 16];
     snprintf(mroot, sizeof mroot, "%s/members", E->dir);
     done_member *done = malloc((size_t)N * sizeof *done);
@@ -446,13 +745,21 @@ static int merge(ens *E, uint32_t N, uint32_t *n_merged)
         snprintf(E->err, sizeof E->err, "out of memory");
         return 1;
     }
-    size_t n = 0;
-    int rc = 0;
+    uint32_t n = 0, n_missing = 0;
+    missing[0] = '\0';
     for (uint32_t k = 0; k < N; k++) {
         char mdir[LF_PATH_MAX + 32];
         member_dir(E, k, mdir, sizeof mdir);
-        if (read_marker(mdir, done[n].row, sizeof done[n].row))
+        if (read_marker(mdir, done[n].row, sizeof done[n].row)) {
             done[n++].k = k;
+            continue;
+        }
+        size_t ml = strlen(missing);
+        if (n_missing < 8)
+            snprintf(missing + ml, mlen - ml, "%s%u", n_missing ? ", " : "", k);
+        else if (n_missing == 8)
+            snprintf(missing + ml, mlen - ml, ", ...");
+        n_missing++;
     }
     if (n == 0) {
         free(done);
@@ -460,12 +767,14 @@ static int merge(ens *E, uint32_t N, uint32_t *n_merged)
         return 1;
     }
 
-    lf_heightmap geo = { 0 }, a = { 0 }, in = { 0 };
+    lf_heightmap geo = { 0 }, a = { 0 }, in = { 0 }, th = { 0 };
     const char *ext = "asc"; /* the maps' format: the first member's */
-    uint32_t *count = NULL;
-    float *arr = NULL, *prob = NULL, *p50 = NULL, *vals = NULL;
+    merge_acc acc = { 0 };
+    float *out = NULL;
     size_t cells = 0;
-    for (size_t i = 0; i < n && !rc; i++) {
+    int rc = 0;
+    bool oom = false;
+    for (uint32_t i = 0; i < n && !rc; i++) {
         char mdir[LF_PATH_MAX + 32];
         member_dir(E, done[i].k, mdir, sizeof mdir);
         char probe[LF_PATH_MAX + 64];
@@ -474,46 +783,58 @@ static int merge(ens *E, uint32_t N, uint32_t *n_merged)
         if (i == 0)
             ext = mext;
         rc = read_raster(E, mdir, "inundated", mext, geo.nx, geo.ny, &in) ||
-             read_raster(E, mdir, "arrival_s", mext, in.nx, in.ny, &a);
+             read_raster(E, mdir, "arrival_s", mext, in.nx, in.ny, &a) ||
+             (info->thick.n && read_raster(E, mdir, "max_thickness_m", mext, in.nx, in.ny, &th));
         if (!rc && i == 0) {
             geo = in; /* geo takes the first member's grid and CRS: in owns neither now */
             in.z = NULL;
             in.crs = NULL;
             cells = (size_t)geo.nx * geo.ny;
-            count = calloc(cells, sizeof *count);
-            arr = malloc(cells * n * sizeof *arr); /* arrival of member i at cell c: arr[c * n + i] */
-            prob = malloc(cells * sizeof *prob);
-            p50 = malloc(cells * sizeof *p50);
-            vals = malloc(n * sizeof *vals);
-            if (!count || !arr || !prob || !p50 || !vals) {
-                snprintf(E->err, sizeof E->err, "out of memory merging %zu members", n);
-                rc = 1;
-            }
+            out = malloc(cells * sizeof *out);
+            rc = oom = !out || !acc_alloc(&acc, info, cells, n, reference);
         }
         const float *inz = i == 0 ? geo.z : in.z;
-        for (size_t c = 0; !rc && c < cells; c++) {
-            count[c] += inz[c] == 1.0f;
-            arr[c * n + i] = a.z[c];
+        if (!rc && !reference) {
+            rc = oom = acc_stream(&acc, info, inz, a.z, th.z) != 0;
+        } else if (!rc) {
+            for (size_t c = 0; c < cells; c++) {
+                acc.inundated[c] += inz[c] == 1.0f;
+                acc.arr[c * n + i] = a.z[c];
+                if (acc.thk)
+                    acc.thk[c * n + i] = th.z[c];
+            }
         }
         lf_heightmap_free(&in);
         lf_heightmap_free(&a);
-    }
-    for (size_t c = 0; !rc && c < cells; c++) {
-        bool nodata = isnan(geo.z[c]); /* outside the terrain's data */
-        prob[c] = nodata ? NAN : (float)((double)count[c] / (double)n);
-        size_t m = 0;
-        for (size_t i = 0; i < n; i++)
-            if (!isnan(arr[c * n + i]))
-                vals[m++] = arr[c * n + i];
-        if (nodata || m == 0) {
-            p50[c] = NAN;
-            continue;
-        }
-        qsort(vals, m, sizeof *vals, cmp_float);
-        p50[c] = m % 2 ? vals[m / 2] : (float)(0.5 * ((double)vals[m / 2 - 1] + (double)vals[m / 2]));
+        lf_heightmap_free(&th);
     }
     if (!rc)
-        rc = write_map(E, "probability", ext, prob, &geo) || write_map(E, "arrival_p50", ext, p50, &geo);
+        rc = oom = reference ? reference_finish(&acc, info) != 0 : stream_median(&acc) != 0;
+    if (oom)
+        snprintf(E->err, sizeof E->err, "out of memory merging %u members of %zu cells%s", n, cells,
+                 reference ? " in memory" : "");
+    /* the maps, one at a time through out: NODATA outside the terrain's data */
+    int n_maps = 3 + info->thick.n + info->arrival.n;
+    for (int m = 0; m < n_maps && !rc; m++) {
+        char name[64];
+        const uint32_t *count = acc.inundated;
+        if (m == 2) {
+            snprintf(name, sizeof name, "arrival_p50");
+        } else if (m < 2) {
+            snprintf(name, sizeof name, m ? "probability_stderr" : "probability");
+        } else if (m - 3 < info->thick.n) {
+            level_name(name, sizeof name, "p_thickness_gt_", info->thick.v[m - 3]);
+            count = acc.thick[m - 3];
+        } else {
+            level_name(name, sizeof name, "p_arrival_le_", info->arrival.v[m - 3 - info->thick.n]);
+            count = acc.within[m - 3 - info->thick.n];
+        }
+        for (size_t c = 0; c < cells; c++) {
+            double p = (double)count[c] / (double)n;
+            out[c] = isnan(geo.z[c]) ? NAN : m == 2 ? acc.p50[c] : m == 1 ? (float)sqrt(p * (1.0 - p) / n) : (float)p;
+        }
+        rc = write_map(E, name, ext, out, &geo, info, n);
+    }
     if (!rc) {
         FILE *f = lf_outdir_create(&E->out, "members.csv", true, E->err, sizeof E->err);
         rc = !f;
@@ -524,15 +845,26 @@ static int merge(ens *E, uint32_t N, uint32_t *n_merged)
             rc = lf_outdir_close(&E->out, f, "members.csv", E->err, sizeof E->err) != LF_SUCCESS;
         }
     }
+    if (!rc)
+        rc = write_maps_txt(E, info, n, missing);
     lf_heightmap_free(&geo);
-    free(count);
-    free(arr);
-    free(prob);
-    free(p50);
-    free(vals);
+    acc_free(&acc);
+    free(out);
     free(done);
-    *n_merged = (uint32_t)n;
+    *n_merged = n;
     return rc;
+}
+
+/* The merge's last line: a partial merge names the members it lacks (they
+ * are often the expensive ones, high rate or deep ponding, so the map then
+ * understates the hazard). Printed with --quiet too when partial. */
+static void merged_line(const ens *E, uint32_t merged, uint32_t N, const char *missing)
+{
+    if (merged < N)
+        fprintf(stderr, "lavaflow: merged %u members into %s: a partial map, %u of the %u requested (incomplete: %s)\n",
+                merged, E->dir, merged, N, missing);
+    else if (!E->quiet)
+        fprintf(stderr, "lavaflow: merged %u members into %s\n", merged, E->dir);
 }
 
 /* ---------------------------------------------------------------- the ensemble */
@@ -655,35 +987,124 @@ static int check_complete(ens *E, uint32_t N, uint32_t lo, uint32_t end, bool *d
     return 0;
 }
 
-/* DIR/ensemble.txt: "members N", the member count --merge DIR merges. */
-static int write_count(ens *E, uint32_t N)
+/* A level list as ensemble.txt holds it: "x, x, ...", each the shortest of
+ * %.15g, %.16g and %.17g that reads back exactly. */
+static void levels_text(const lf_level_list *l, char *buf, size_t len)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < l->n && used < len; i++) {
+        char num[40];
+        for (int prec = 15; prec <= 17; prec++) {
+            snprintf(num, sizeof num, "%.*g", prec, l->v[i]);
+            if (strtod(num, NULL) == l->v[i])
+                break;
+        }
+        int w = snprintf(buf + used, len - used, "%s%s", i ? ", " : "", num);
+        used += w > 0 ? (size_t)w : 0;
+    }
+}
+
+/* DIR/ensemble.txt: "members N", the member count --merge DIR merges, then
+ * what the merge needs and the maps record: "seed S", "scene_hash H" and,
+ * where given, "exceed_thickness_m x, ..." and "arrival_within_s T, ...". */
+static int write_count(ens *E, const merge_info *info)
 {
     FILE *f = lf_outdir_create(&E->out, COUNT_FILE, true, E->err, sizeof E->err);
     if (!f)
         return 1;
-    fprintf(f, "members %u\n", N);
+    fprintf(f, "members %u\nseed %u\nscene_hash %s\n", info->N, info->seed, info->hash);
+    char buf[LF_MAX_ENSEMBLE_LEVELS * 32];
+    if (info->thick.n) {
+        levels_text(&info->thick, buf, sizeof buf);
+        fprintf(f, "exceed_thickness_m %s\n", buf);
+    }
+    if (info->arrival.n) {
+        levels_text(&info->arrival, buf, sizeof buf);
+        fprintf(f, "arrival_within_s %s\n", buf);
+    }
     return lf_outdir_close(&E->out, f, COUNT_FILE, E->err, sizeof E->err) ? 1 : 0;
 }
 
-static int read_count(ens *E, uint32_t *N)
+/* "x, x, ..." into l: increasing numbers, at most LF_MAX_ENSEMBLE_LEVELS. */
+static bool parse_levels_line(const char *s, lf_level_list *l)
+{
+    l->n = 0;
+    for (;;) {
+        char *end;
+        errno = 0;
+        double v = strtod(s, &end);
+        if (end == s || errno || !isfinite(v) || l->n == LF_MAX_ENSEMBLE_LEVELS || (l->n && !(v > l->v[l->n - 1])))
+            return false;
+        l->v[l->n++] = v;
+        s = end;
+        if (*s == '\0')
+            return true;
+        if (s[0] != ',' || s[1] != ' ')
+            return false;
+        s += 2;
+    }
+}
+
+/* DIR/ensemble.txt into info (its first line alone is an older lavaflow's:
+ * no seed, hash or levels). want_count: the file must exist (no --members). */
+static int read_count(ens *E, merge_info *info, bool want_count)
 {
     char path[LF_PATH_MAX + 32];
     snprintf(path, sizeof path, "%s/" COUNT_FILE, E->dir);
     FILE *f = fopen(path, "r");
     if (!f) {
+        if (!want_count && errno == ENOENT)
+            return 0;
         snprintf(E->err, sizeof E->err, "%s: cannot open: %s (an ensemble run writes it; or give --members N)", path,
                  strerror(errno));
         return 1;
     }
-    unsigned long n = 0;
-    char c = 0;
-    int got = fscanf(f, "members %lu%c", &n, &c);
+    char line[LF_MAX_ENSEMBLE_LEVELS * 40];
+    int rc = 0, ln = 0;
+    bool seed = false, hash = false;
+    while (!rc && fgets(line, sizeof line, f)) {
+        ln++;
+        size_t len = strlen(line);
+        char *sp = strchr(line, ' ');
+        unsigned long long v = 0;
+        char *end = NULL;
+        if (!len || line[len - 1] != '\n' || !sp) {
+            rc = 1;
+            break;
+        }
+        line[len - 1] = '\0';
+        *sp++ = '\0';
+        if (ln == 1) {
+            v = strtoull(sp, &end, 10);
+            rc = strcmp(line, "members") || *end || !isdigit((unsigned char)sp[0]) || v < 1 || v > 0xffffffffu;
+            if (!rc && want_count)
+                info->N = (uint32_t)v;
+        } else if (!strcmp(line, "seed")) {
+            v = strtoull(sp, &end, 10);
+            rc = *end || !isdigit((unsigned char)sp[0]) || v > 0xffffffffu;
+            info->seed = (uint32_t)v, seed = true;
+        } else if (!strcmp(line, "scene_hash")) {
+            rc = strlen(sp) != 16 || strspn(sp, "0123456789abcdef") != 16;
+            if (!rc)
+                memcpy(info->hash, sp, 17), hash = true;
+        } else if (!strcmp(line, "exceed_thickness_m")) {
+            rc = !parse_levels_line(sp, &info->thick);
+        } else if (!strcmp(line, "arrival_within_s")) {
+            rc = !parse_levels_line(sp, &info->arrival);
+        } else {
+            rc = 1;
+        }
+    }
     fclose(f);
-    if (got != 2 || c != '\n' || n < 1 || n > 0xffffffffu) {
-        snprintf(E->err, sizeof E->err, "%s: not a line 'members N' with N >= 1", path);
+    if (rc || ln == 0) {
+        snprintf(E->err, sizeof E->err,
+                 "%s: line %d: not 'members N' then 'seed S', 'scene_hash H', 'exceed_thickness_m X, ...' or "
+                 "'arrival_within_s T, ...'",
+                 path, ln ? ln : 1);
         return 1;
     }
-    *N = (uint32_t)n;
+    info->known = seed && hash;
     return 0;
 }
 
@@ -918,9 +1339,12 @@ static int run_ensemble(ens *E)
         return 1;
     }
     uint32_t skipped = 0;
+    merge_info info = { .N = N, .known = true, .seed = E->scene.ensemble.seed,
+                        .thick = E->scene.ensemble.exceed_thickness_m, .arrival = E->scene.ensemble.arrival_within_s };
+    ensemble_hash(E, info.hash, sizeof info.hash);
     int st = check_complete(E, N, lo, end, done, &skipped);
     if (!st)
-        st = write_count(E, N);
+        st = write_count(E, &info);
     if (E->n_chunks) { /* the members complete in this chunk */
         skipped = 0;
         for (uint32_t k = lo; k < end; k++)
@@ -943,42 +1367,43 @@ static int run_ensemble(ens *E)
         return 0;
     }
     uint32_t merged = 0;
-    if (merge(E, N, &merged))
+    char missing[128];
+    if (merge(E, &info, E->merge_reference, &merged, missing, sizeof missing))
         return 1;
     uint32_t vmsgs = E->ctx ? lf_context_validation_messages(E->ctx) : 0;
     if (vmsgs)
         fprintf(stderr, "lavaflow: warning: %u Vulkan validation messages\n", vmsgs);
     tool_signal_dirs[0] = NULL;
     lf_outdir_finish(&E->out, NULL);
-    if (!E->quiet)
-        fprintf(stderr, "lavaflow: merged %u members into %s\n", merged, E->dir);
+    merged_line(E, merged, N, missing);
     return 0;
 }
 
-/* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless given. */
+/* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless
+ * given; the seed, scene hash and map levels from DIR/ensemble.txt, where
+ * there is one. */
 static int merge_only(ens *E, const char *members)
 {
     tool_catch_signals();
-    uint32_t N = 0;
-    if (members) {
-        if (atol(members) < 1) {
-            snprintf(E->err, sizeof E->err, "--members %s: must be at least 1", members);
-            return 1;
-        }
-        N = (uint32_t)atol(members);
-    } else if (read_count(E, &N)) {
+    merge_info info = { 0 };
+    if (members && atol(members) < 1) {
+        snprintf(E->err, sizeof E->err, "--members %s: must be at least 1", members);
         return 1;
     }
+    if (read_count(E, &info, !members))
+        return 1;
+    if (members)
+        info.N = (uint32_t)atol(members);
     if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[0] = &E->out;
     uint32_t merged = 0;
-    if (merge(E, N, &merged))
+    char missing[128];
+    if (merge(E, &info, E->merge_reference, &merged, missing, sizeof missing))
         return 1;
     tool_signal_dirs[0] = NULL;
     lf_outdir_finish(&E->out, NULL);
-    if (!E->quiet)
-        fprintf(stderr, "lavaflow: merged %u members into %s\n", merged, E->dir);
+    merged_line(E, merged, info.N, missing);
     return 0;
 }
 
@@ -1022,6 +1447,8 @@ int lavaflow_ensemble(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
             E.quiet = true;
+        } else if (!strcmp(a, "--merge-reference")) { /* undocumented: the in-memory merge, the test's reference */
+            E.merge_reference = true;
         } else if ((m = tool_option_value(argc, argv, &i, "--out", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--out");

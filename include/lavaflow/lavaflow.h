@@ -205,6 +205,14 @@ typedef struct lf_hazard_desc {
 } lf_hazard_desc;
 
 #define LF_MAX_ENSEMBLE_VENTS 256
+#define LF_MAX_ENSEMBLE_LEVELS 16
+
+/* A list of map levels ([ensemble] exceed_thickness_m, arrival_within_s):
+ * n values, strictly increasing. */
+typedef struct lf_level_list {
+    int n;
+    double v[LF_MAX_ENSEMBLE_LEVELS];
+} lf_level_list;
 
 /* A sampled ensemble parameter. FIXED keeps the base scene's value. */
 typedef enum lf_distribution_kind {
@@ -230,6 +238,8 @@ typedef struct lf_ensemble_desc {
     double grid_n[2];                            /* ... with this many points per axis (0: no grid) */
     lf_distribution rate_m3s, duration_s, viscosity_pas;
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
+    lf_level_list exceed_thickness_m;            /* P(max thickness > x) maps, one per x */
+    lf_level_list arrival_within_s;              /* P(arrival <= T) maps, one per T */
 } lf_ensemble_desc;
 
 /* A terrain edit (lf_sim_record_terrain_edit, and the scene's [edit NAME]

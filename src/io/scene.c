@@ -48,6 +48,7 @@ enum vtype {
     V_ESHAPE,     /* lf_edit_shape (names index = value + 1) */
     V_EOP,        /* lf_edit_op (names index = value + 1) */
     V_EPOINTS,    /* edit.points_m: x y, x y, ... */
+    V_LEVELS,     /* lf_level_list: x, x, ... (ensemble map levels) */
 };
 
 /* The names of the enum values, indexed by value; [0] is the DEFAULT alias. */
@@ -322,6 +323,16 @@ static const keydef keys[] = {
      .doc = "`[lava] viscosity_pas` (`viscosity_max_pas` is raised to it where lower). Same "
             "forms.",
      .also = "values > 0"},
+    {S_ENSEMBLE, "exceed_thickness_m", V_LEVELS, offsetof(lf_ensemble_desc, exceed_thickness_m),
+     .unit = "m",
+     .doc = "thicknesses x, `x, x, ...`: for each, the map `p_thickness_gt_X` of the fraction of "
+            "members whose maximum thickness at the cell exceeds x ([Ensembles](#ensembles)).",
+     .also = "at most 16, ≥ 0, increasing"},
+    {S_ENSEMBLE, "arrival_within_s", V_LEVELS, offsetof(lf_ensemble_desc, arrival_within_s),
+     .unit = "s",
+     .doc = "times T, `T, T, ...`: for each, the map `p_arrival_le_T` of the fraction of members "
+            "whose lava arrives at the cell by T.",
+     .also = "at most 16, ≥ 0, increasing"},
 
     {S_EDIT, "at_s", V_NUM, offsetof(lf_scene_edit, at_s), .def = 0, GE(0), .unit = "s",
      .doc = "simulated time of the edit: a run stops there and applies it (an edit at an "
@@ -402,6 +413,7 @@ static void set_default(const keydef *kd, void *base)
     case V_ESHAPE: *(lf_edit_shape *)field = (lf_edit_shape)(kd->def - 1); break;
     case V_EOP: *(lf_edit_op *)field = (lf_edit_op)(kd->def - 1); break;
     case V_EPOINTS: ((lf_scene_edit *)base)->edit.n_points = 0; break;
+    case V_LEVELS: ((lf_level_list *)field)->n = 0; break;
     case V_TIMES: {
         lf_run_desc *run = base;
         run->n_output_times = (int)LF_ARRAY_LEN(default_output_times);
@@ -711,6 +723,28 @@ static lf_result parse_points(parser *p, const char *where, char *v, lf_ensemble
     return LF_SUCCESS;
 }
 
+/* Map levels "x, x, ...": at most LF_MAX_ENSEMBLE_LEVELS numbers, strictly
+ * increasing (the range is lf_scene_validate's). */
+static lf_result parse_levels(parser *p, const char *where, char *v, lf_level_list *l)
+{
+    char *items[LF_MAX_ENSEMBLE_LEVELS];
+    int n = split_commas(v, items, LF_MAX_ENSEMBLE_LEVELS);
+    if (n == -1)
+        return FAIL(p, "%s: more than %d values", where, LF_MAX_ENSEMBLE_LEVELS);
+    if (n < 0)
+        return FAIL(p, "%s: empty entry in the list", where);
+    lf_level_list out = { n, { 0 } };
+    for (int i = 0; i < n; i++) {
+        lf_result r = number_or_fail(p, where, items[i], false, &out.v[i]);
+        if (r)
+            return r;
+        if (i > 0 && !(out.v[i] > out.v[i - 1]))
+            return FAIL(p, "%s: values must increase (%g after %g)", where, out.v[i], out.v[i - 1]);
+    }
+    *l = out;
+    return LF_SUCCESS;
+}
+
 /* "2.5", "uniform 1 5" or "lognormal 3 0.5" (spaces or commas between). */
 /* edit.points_m: "x y, x y, ..." (at most LF_MAX_EDIT_POINTS pairs). */
 static lf_result parse_edit_points(parser *p, const char *where, char *v, lf_scene_edit *e)
@@ -891,6 +925,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
         return parse_points(p, where, v, (lf_ensemble_desc *)base);
     case V_DIST:
         return parse_dist(p, where, v, (lf_distribution *)field);
+    case V_LEVELS:
+        return parse_levels(p, where, v, (lf_level_list *)field);
     case V_EPOINTS:
         return parse_edit_points(p, where, v, (lf_scene_edit *)base);
     case V_PATH: {
@@ -1015,6 +1051,11 @@ static uint64_t hash_key(uint64_t h, const keydef *kd, const void *base)
         return lf_fnv1a(h, &d->b, sizeof d->b);
     }
     case V_PATH: return hash_str(h, field);
+    case V_LEVELS: {
+        const lf_level_list *l = (const lf_level_list *)field;
+        h = lf_fnv1a(h, &l->n, sizeof l->n);
+        return lf_fnv1a(h, l->v, (size_t)l->n * sizeof(double));
+    }
     case V_EPOINTS: {
         const lf_scene_edit *e = base;
         h = lf_fnv1a(h, &e->edit.n_points, sizeof e->edit.n_points);
@@ -1657,6 +1698,25 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
             }
         }
     }
+    {
+        static const char *const names[2] = {"exceed_thickness_m", "arrival_within_s"};
+        const lf_level_list *l[2] = {&e->exceed_thickness_m, &e->arrival_within_s};
+        for (int i = 0; i < 2; i++) {
+            check(c, l[i]->n >= 0 && l[i]->n <= LF_MAX_ENSEMBLE_LEVELS, "ensemble", names[i],
+                  "at most 16 values", l[i]->n);
+            for (int j = 0; !c->r && j < l[i]->n; j++) {
+                NONNEG(c, "ensemble", names[i], l[i]->v[j]);
+                if (j > 0) { /* the maps are named with %g: two values must not share a name */
+                    char a[32], b[32];
+                    snprintf(a, sizeof a, "%g", l[i]->v[j - 1]);
+                    snprintf(b, sizeof b, "%g", l[i]->v[j]);
+                    check(c, l[i]->v[j] > l[i]->v[j - 1] && strcmp(a, b), "ensemble", names[i],
+                          "values must increase and differ in their first 6 digits (the maps' names)",
+                          l[i]->v[j]);
+                }
+            }
+        }
+    }
 
     /* edits */
     check(c, s->n_edits >= 0 && s->n_edits <= LF_MAX_EDITS, "edit", "count", "too many edits",
@@ -1763,6 +1823,7 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_PATH: snprintf(buf, len, "path"); break;
     case V_DIST: snprintf(buf, len, "distribution"); break;
     case V_EPOINTS: snprintf(buf, len, "list"); break;
+    case V_LEVELS: snprintf(buf, len, "list"); break;
     case V_ESHAPE:
     case V_EOP:
     case V_SOURCE:
@@ -1807,6 +1868,7 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_RATE_TABLE:
     case V_POINTS:
     case V_PATH:
+    case V_LEVELS:
     case V_DIST: snprintf(buf, len, "none"); break;
     case V_TIMES: {
         size_t used = snprintf(buf, len, "`");
@@ -1929,6 +1991,10 @@ void lf_scene_write_example(FILE *f)
             }
             if (kd->type == V_DIST) {
                 fprintf(f, "; %s = uniform 1 5\n", kd->key);
+                continue;
+            }
+            if (kd->type == V_LEVELS) {
+                fprintf(f, "; %s = %s\n", kd->key, strstr(kd->key, "thickness") ? "0.5, 2, 5" : "3600, 86400");
                 continue;
             }
             char v[128], line[192];

@@ -11,6 +11,20 @@
  * fall), the crust fraction never rises with temperature, and the sRGB
  * transfer function matches its definition.
  *
+ * The display transform (lf_tonemap, docs/METHOD.md "Colour pipeline")
+ * against its definitions written out again here in double: the ACES fit
+ * of Narkowicz (2015) and the luminance-preserving inset. It is monotone:
+ * the curve strictly increasing up to its white point, each output channel
+ * and the output luminance never falling (the luminance strictly rising
+ * until every channel is white) as the exposure of any colour rises over
+ * 20 stops, nor when any one input channel rises; its inverse round-trips
+ * and adding light through it (the glow) never darkens. Melt is ordered by
+ * temperature: the luminance of the tonemapped radiance, from this test's
+ * own Planck integral, rises strictly with T from the solidus to 1700 K at
+ * every exposure tried, and the header's colour follows it; at the default
+ * exposure 1250 K is deep red, 1420 K orange, 1600 K yellow-white and
+ * 1100 K near black.
+ *
  * `test_colour --table` prints the header's table from this integrator.
  */
 #include <stdio.h>
@@ -67,6 +81,36 @@ static void planck_rgb(double T, double k, double rgb[3])
     planck_rgb_raw(T, rgb);
     for (int c = 0; c < 3; c++)
         rgb[c] = fmax(rgb[c] * k, 0.0);
+}
+
+/* The display transform's definitions, in double. */
+static double ref_curve(double x)
+{
+    x = fmax(x, 0.0);
+    return fmin(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 1.0);
+}
+
+static double ref_lum(const double c[3]) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
+
+static void ref_tonemap(const double x[3], double out[3])
+{
+    double p[3] = { fmax(x[0], 0), fmax(x[1], 0), fmax(x[2], 0) }, y = ref_lum(p);
+    for (int c = 0; c < 3; c++)
+        out[c] = ref_curve(0.85 * p[c] + 0.15 * y);
+}
+
+static double lum_f(const float c[3]) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
+
+/* 8-bit sRGB of the header's display colour of a black body at T, exposure e. */
+static void melt_srgb8(double T, double e, int out[3])
+{
+    float L[3], x[3], o[3];
+    lf_blackbody((float)T, L);
+    for (int c = 0; c < 3; c++)
+        x[c] = (float)e * L[c];
+    lf_tonemap(x, o);
+    for (int c = 0; c < 3; c++)
+        out[c] = (int)lrint(255.0 * lf_srgb_encode(o[c]));
 }
 
 static void print_table(void)
@@ -176,5 +220,152 @@ int main(int argc, char **argv)
         REQUIRE_FEQ(lf_srgb_encode((float)(v)), want, 1e-5);
         REQUIRE_FEQ(lf_srgb_decode((float)(want)), v, 1e-5);
     }
+
+    /* 6. the tone curve: the fit as written, 0 at 0, 1 from the white point
+     * on (the fit crosses 1 there), strictly increasing before it */
+    REQUIRE(lf_tonemap_curve(0.0f) == 0.0f);
+    REQUIRE(lf_tonemap_curve(-1.0f) == 0.0f);
+    REQUIRE(fabs(ref_curve(LF_TONEMAP_WHITE) - 1.0) < 1e-4 && ref_curve(LF_TONEMAP_WHITE - 0.01) < 1.0);
+    int curve_ok = 1, curve_strict = 1;
+    double curve_err = 0;
+    float prev_y = -1.0f;
+    for (int i = 0; i <= 200000; i++) {
+        float x = (float)(i * (LF_TONEMAP_WHITE / 200000.0));
+        float y = lf_tonemap_curve(x);
+        curve_err = fmax(curve_err, fabs(y - ref_curve(x)));
+        curve_ok &= y >= prev_y && y >= 0.0f && y <= 1.0f;
+        prev_y = y;
+    }
+    for (double x = 0; x + 1e-3 <= LF_TONEMAP_WHITE - 1e-3; x += 1e-3)
+        curve_strict &= lf_tonemap_curve((float)(x + 1e-3)) > lf_tonemap_curve((float)x);
+    for (double x = LF_TONEMAP_WHITE + 1e-3; x < 1e6; x *= 1.5)
+        curve_ok &= lf_tonemap_curve((float)x) == 1.0f;
+    fprintf(stderr, "tone curve: worst error %.2e against the fit; 0.18 -> %.4f, 1 -> %.4f\n", curve_err,
+            lf_tonemap_curve(0.18f), lf_tonemap_curve(1.0f));
+    REQUIRE(curve_ok);
+    REQUIRE(curve_strict);
+    REQUIRE(curve_err < 1e-6);
+    /* its inverse, and light added through it (tonemap.frag's glow) never darkens */
+    int inv_ok = 1;
+    float prev_x = -1.0f;
+    for (int i = 0; i <= 10000; i++) {
+        float y = (float)(i / 10000.0), x = lf_tonemap_curve_inverse(y);
+        inv_ok &= x >= prev_x && fabsf(lf_tonemap_curve(x) - y) < 2e-6f;
+        for (float g = 1e-4f; g < 100.0f; g *= 4.0f)
+            inv_ok &= lf_tonemap_curve(x + g) >= y - 2e-6f;
+        prev_x = x;
+    }
+    REQUIRE(inv_ok);
+
+    /* 7. the tonemap of colours: 125 colours (each channel 0, 0.05, 0.2, 0.5
+     * or 1) and black-body chromaticities every 100 K from 700 K to 2100 K,
+     * each exposed by 2^-12 to 2^8 in 1/32 stops: every channel and the
+     * luminance never fall, the luminance rises strictly until every channel
+     * is white, [0, 1]; within 1e-5 of the double reference; raising one input
+     * channel by a tenth never lowers an output channel */
+    float cols[125 + 15][3];
+    int nc = 0;
+    const float lv[5] = { 0.0f, 0.05f, 0.2f, 0.5f, 1.0f };
+    for (int a = 0; a < 5; a++)
+        for (int b = 0; b < 5; b++)
+            for (int c = 0; c < 5; c++)
+                cols[nc][0] = lv[a], cols[nc][1] = lv[b], cols[nc][2] = lv[c], nc++;
+    for (int i = 0; i < 15; i++) {
+        float bb[3];
+        lf_blackbody(700.0f + 100.0f * i, bb);
+        float s = bb[0] + bb[1] + bb[2];
+        for (int c = 0; c < 3; c++)
+            cols[nc][c] = bb[c] / s;
+        nc++;
+    }
+    int tm_mono = 1, tm_strict = 1, tm_range = 1, tm_partial = 1;
+    double tm_err = 0;
+    for (int k = 0; k < nc; k++) {
+        float prev[3] = { -1, -1, -1 };
+        double prev_l = -1;
+        int dark = cols[k][0] + cols[k][1] + cols[k][2] == 0.0f;
+        for (int s = -12 * 32; s <= 8 * 32; s++) {
+            float e = exp2f(s / 32.0f), x[3], o[3];
+            double xd[3], od[3];
+            for (int c = 0; c < 3; c++)
+                x[c] = e * cols[k][c], xd[c] = x[c];
+            lf_tonemap(x, o);
+            ref_tonemap(xd, od);
+            double l = lum_f(o);
+            int white = o[0] == 1.0f && o[1] == 1.0f && o[2] == 1.0f;
+            for (int c = 0; c < 3; c++) {
+                tm_mono &= o[c] >= prev[c];
+                tm_range &= o[c] >= 0.0f && o[c] <= 1.0f;
+                tm_err = fmax(tm_err, fabs(o[c] - od[c]));
+            }
+            tm_mono &= l >= prev_l;
+            if (!dark && !white && s > -12 * 32)
+                tm_strict &= l > prev_l;
+            for (int c = 0; c < 3; c++) {
+                float x2[3] = { x[0], x[1], x[2] }, o2[3];
+                x2[c] += 0.1f * fmaxf(e, 1e-3f);
+                lf_tonemap(x2, o2);
+                for (int d = 0; d < 3; d++)
+                    tm_partial &= o2[d] >= o[d];
+            }
+            memcpy(prev, o, sizeof prev);
+            prev_l = l;
+        }
+    }
+    fprintf(stderr, "tonemap: %d colours x 641 exposures, worst error %.2e against the reference\n", nc, tm_err);
+    REQUIRE(tm_mono);
+    REQUIRE(tm_strict);
+    REQUIRE(tm_range);
+    REQUIRE(tm_partial);
+    REQUIRE(tm_err < 1e-5);
+    /* the inset keeps the luminance: a grey stays grey, the fit's own value */
+    float grey[3] = { 0.18f, 0.18f, 0.18f }, og[3];
+    lf_tonemap(grey, og);
+    REQUIRE(og[0] == og[1] && og[1] == og[2]);
+    REQUIRE_FEQ(og[0], ref_curve(0.18), 1e-6);
+
+    /* 8. melt ordered by temperature: from the default scene's solidus
+     * (1270 K) to 1700 K every 1 K, at exposures 1/4 to 4, the luminance of
+     * the tonemapped radiance rises strictly, from this test's Planck
+     * integral and the reference tonemap, and from the header's (to within
+     * 0.005 of it) */
+    int melt_ref = 1, melt_hdr = 1;
+    double melt_err = 0;
+    const double exps[5] = { 0.25, 0.5, 1.0, 2.0, 4.0 };
+    for (int q = 0; q < 5; q++) {
+        double pr = -1, ph = -1;
+        for (double T = 1270; T <= 1700; T += 1) {
+            double ref[3], od[3];
+            planck_rgb(T, k * exps[q], ref);
+            ref_tonemap(ref, od);
+            float L[3], x[3], o[3];
+            lf_blackbody((float)T, L);
+            for (int c = 0; c < 3; c++)
+                x[c] = (float)exps[q] * L[c];
+            lf_tonemap(x, o);
+            double lr = ref_lum(od), lh = lum_f(o);
+            melt_ref &= lr > pr;
+            melt_hdr &= lh > ph;
+            melt_err = fmax(melt_err, fabs(lh - lr));
+            pr = lr, ph = lh;
+        }
+    }
+    fprintf(stderr, "melt: luminance of the tonemapped radiance, 1270-1700 K, header against the integral: worst %.4f\n",
+            melt_err);
+    REQUIRE(melt_ref);
+    REQUIRE(melt_hdr);
+    REQUIRE(melt_err < 0.005);
+    /* the look at the default exposure, in 8-bit sRGB */
+    int c1100[3], c1250[3], c1420[3], c1600[3];
+    melt_srgb8(1100, LF_EXPOSURE_DEFAULT, c1100);
+    melt_srgb8(1250, LF_EXPOSURE_DEFAULT, c1250);
+    melt_srgb8(1420, LF_EXPOSURE_DEFAULT, c1420);
+    melt_srgb8(1600, LF_EXPOSURE_DEFAULT, c1600);
+    fprintf(stderr, "default exposure: 1100 K %d %d %d, 1250 K %d %d %d, 1420 K %d %d %d, 1600 K %d %d %d\n", c1100[0],
+            c1100[1], c1100[2], c1250[0], c1250[1], c1250[2], c1420[0], c1420[1], c1420[2], c1600[0], c1600[1], c1600[2]);
+    REQUIRE(c1100[0] < 40 && c1100[1] < 10);                                    /* near black */
+    REQUIRE(c1250[0] >= 80 && c1250[0] >= 4 * c1250[1] && c1250[1] >= c1250[2]); /* deep red */
+    REQUIRE(c1420[0] > 200 && c1420[0] >= c1420[1] + 60 && c1420[1] >= c1420[2] + 40); /* orange */
+    REQUIRE(c1600[0] > 245 && c1600[1] >= 0.9 * c1600[0] && c1600[2] >= 0.7 * c1600[0]); /* yellow-white */
     return TEST_SUMMARY();
 }

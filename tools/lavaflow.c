@@ -64,6 +64,7 @@ static const char usage_text[] =
     "  --size WxH             frame size in pixels (default 960x540)\n"
     "  --view V               auto | temperature | thickness | particles (default auto)\n"
     "  --no-glow              no glow around hot lava (the temperature view's bloom pass)\n"
+    "  --exposure X           scale on the lava's radiance before the tone map (default 1)\n"
     "  --camera YAW,PITCH[,ZOOM]  orbit angles in degrees (default: from the first vent's side,\n"
     "                         35 degrees up) and ZOOM x closer, towards the first vent;\n"
     "                         --camera auto frames the lava's bounding box (it only grows)\n"
@@ -141,6 +142,7 @@ typedef struct run_state {
     int n_sets;
     bool quiet;
     bool no_glow;
+    float exposure; /* lf_render_desc.exposure, 0: the default */
     bool profile;
     const char *frames_dir; /* NULL: no frames */
     const char *video;      /* NULL: no video */
@@ -560,7 +562,8 @@ static int write_frame(run_state *rs)
             return lib_fail(rs, r, "reading the lava thickness for --camera auto");
         tool_camera_frame_box(&rs->scene, &rs->terrain, rs->lava_box, &cam);
     }
-    r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud, .no_glow = rs->no_glow },
+    r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud, .no_glow = rs->no_glow,
+                                                                 .exposure = rs->exposure },
                              rs->frame_w, rs->frame_h, rs->rgba);
     if (r)
         return lib_fail(rs, r, "rendering a frame");
@@ -911,6 +914,12 @@ int main(int argc, char **argv)
             if (m < 0 || end == v || *end || !(s > 0) || !isfinite(s))
                 return usage_error("--frame-every needs a positive number of seconds, not '%s'", m < 0 ? "" : v);
             rs.frame_every = s;
+        } else if ((m = tool_option_value(argc, argv, &i, "--exposure", &v)) != 0) {
+            char *end = NULL;
+            double s = m < 0 ? 0 : strtod(v, &end);
+            if (m < 0 || end == v || *end || !(s > 0) || !isfinite(s) || s > 1e6)
+                return usage_error("--exposure needs a positive number, not '%s'", m < 0 ? "" : v);
+            rs.exposure = (float)s;
         } else if ((m = tool_option_value(argc, argv, &i, "--size", &v)) != 0) {
             if (m < 0 || !tool_parse_size(v, 1, FRAME_MAX_SIDE, &rs.frame_w, &rs.frame_h))
                 return usage_error("--size needs WxH, each 1..16384 pixels, not '%s'", m < 0 ? "" : v);

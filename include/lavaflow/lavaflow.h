@@ -710,12 +710,23 @@ typedef struct lf_render_desc {
     lf_view view;
     const char *hud; /* NULL, or ASCII text drawn top-left ('\n' between lines) */
     bool no_glow;    /* true: no glow around hot lava (the temperature view's bloom pass) */
+    /* A scale on the lava's emitted radiance before the filmic tone map
+     * (the temperature view; docs/METHOD.md, "Colour pipeline"): in units
+     * where the brightest channel of a 1400 K black body is 1, times this,
+     * gives the value the tone map takes. 0: LF_EXPOSURE_DEFAULT (1, set in
+     * shaders/common/lf_colour.h: 1420 K melt bright orange, from about
+     * 1550 K yellow-white, 1250 K deep red, under 1150 K near black); 2
+     * shows everything a stop brighter. Negative or not finite:
+     * LF_ERROR_INVALID_ARGUMENT. */
+    float exposure;
 } lf_render_desc;
 /* Records the surface rebuild, then the terrain, lava and (LF_VIEW_PARTICLES)
  * particle passes into cmd, with the layout transitions of target. In the
  * temperature view of a thermal scene, unless no_glow: the terrain and lava
- * into float images (colour, and the lava's emitted light), a bloom of the
- * emission, and a tone-map pass that adds it to the colour in target. */
+ * into float images (colour, and the lava's emitted radiance, exposed and
+ * unclamped), a bloom of the emission, and a tone-map pass that adds it as
+ * light to the colour in target through the same filmic curve. The lava's
+ * colour is its radiance tone mapped either way, so the glow only adds light. */
 LF_API lf_result lf_renderer_record(lf_renderer *r, void *cmd, const lf_render_target *target,
                                     const lf_render_desc *desc);
 /* Headless: renders into an offscreen image and reads back width * height

@@ -17,6 +17,20 @@
  *   and below the solidus, 0 from LF_CRUST_RANGE_K above it, never rising
  *   with T; 0 when the solidus is 0 (an isothermal scene).
  * - lf_srgb_encode / lf_srgb_decode: the sRGB transfer function.
+ * - The display transform of emitted light (docs/METHOD.md, "Colour
+ *   pipeline"): the scene's radiance x (linear sRGB, lf_blackbody units)
+ *   times the exposure, then lf_tonemap: a luminance-preserving inset
+ *   x' = (1 - s) x + s Y(x) (Y the Rec. 709 luminance, s = LF_TONEMAP_INSET:
+ *   every channel gets a share of the others' light, so a saturated red
+ *   that keeps brightening turns orange, yellow, then white, as film and
+ *   eyes do; all its weights are non-negative, so no output falls when an
+ *   input rises), then the ACES filmic curve fitted by Narkowicz (2015,
+ *   "ACES Filmic Tone Mapping Curve") per channel, clipped to 1:
+ *   lf_tonemap_curve, strictly increasing from 0 to 1 over
+ *   [0, LF_TONEMAP_WHITE], 1 beyond. The result is display-linear (sRGB
+ *   encode it for an 8-bit target). lf_tonemap_curve_inverse is its exact
+ *   inverse on [0, 1], used to add light to an already tonemapped colour
+ *   (the glow: shaders/render/tonemap.frag).
  */
 #ifndef LF_COLOUR_H
 #define LF_COLOUR_H
@@ -28,6 +42,7 @@
 #define LFC_FLOOR floor
 #define LFC_EXP2 exp2
 #define LFC_POW pow
+#define LFC_SQRT sqrt
 #define LFC_INT(x) int(x)
 #define LFC_TABLE(name, n) const float name[n] = float[n](
 #define LFC_TABLE_END );
@@ -39,6 +54,7 @@
 #define LFC_FLOOR floorf
 #define LFC_EXP2 exp2f
 #define LFC_POW powf
+#define LFC_SQRT sqrtf
 #define LFC_INT(x) ((int)(x))
 #define LFC_TABLE(name, n) static const float name[n] = {
 #define LFC_TABLE_END };
@@ -48,6 +64,9 @@
 #define LF_BB_DT 50.0  /* K between nodes */
 #define LF_BB_N 29     /* nodes: 700 K to 2100 K */
 #define LF_CRUST_RANGE_K 200.0 /* crust from this far above the solidus down to it */
+#define LF_EXPOSURE_DEFAULT 1.0 /* lf_render_desc.exposure 0 means this */
+#define LF_TONEMAP_INSET 0.15   /* s of the inset towards the luminance */
+#define LF_TONEMAP_WHITE 7.2417 /* lf_tonemap_curve reaches 1 here */
 
 LFC_TABLE(lf_bb_table, 116)
     /* T = LF_BB_T0 + LF_BB_DT * i: r, g, b chromaticity (sum 1), log2 of r + g + b */
@@ -118,6 +137,66 @@ LFC_FN float lf_srgb_decode(float v)
     v = LFC_CLAMP(v, 0.0, 1.0);
     return v <= 0.04045 ? v / 12.92 : LFC_POW((v + 0.055) / 1.055, LFC_F(2.4));
 }
+
+/* The ACES fit: x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), whose
+ * derivative's numerator, 1.408 x^2 + 0.7028 x + 0.0042, is positive for
+ * x >= 0 (so strictly increasing), clipped to [0, 1] (it crosses 1 at
+ * LF_TONEMAP_WHITE, approaching 2.51 / 2.43 above). Negative x gives 0. */
+LFC_FN float lf_tonemap_curve(float x)
+{
+    x = LFC_CLAMP(x, 0.0, LFC_F(LF_TONEMAP_WHITE));
+    return LFC_CLAMP(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
+}
+
+/* The x >= 0 with lf_tonemap_curve(x) = y, for y in [0, 1] (clamped): the
+ * positive root of (2.51 - 2.43 y) x^2 + (0.03 - 0.59 y) x - 0.14 y = 0. */
+LFC_FN float lf_tonemap_curve_inverse(float y)
+{
+    y = LFC_CLAMP(y, 0.0, 1.0);
+    float a = 2.51 - 2.43 * y, b = 0.03 - 0.59 * y, c = -0.14 * y;
+    return LFC_CLAMP((-b + LFC_SQRT(b * b - 4.0 * a * c)) / (2.0 * a), 0.0, LFC_F(LF_TONEMAP_WHITE));
+}
+
+/* Channel v of the inset, given the colour's luminance lum. */
+LFC_FN float lf_tonemap_inset(float v, float lum)
+{
+    return (1.0 - LFC_F(LF_TONEMAP_INSET)) * v + LFC_F(LF_TONEMAP_INSET) * lum;
+}
+
+#ifdef VULKAN
+float lf_luminance(vec3 c)
+{
+    return dot(c, vec3(0.2126, 0.7152, 0.0722));
+}
+
+/* The inset alone (linear: the glow's light is inset before it is added to a tonemapped colour). */
+vec3 lf_tonemap_inset3(vec3 x)
+{
+    x = max(x, vec3(0.0));
+    float y = lf_luminance(x);
+    return vec3(lf_tonemap_inset(x.r, y), lf_tonemap_inset(x.g, y), lf_tonemap_inset(x.b, y));
+}
+
+/* Scene radiance (already exposed) to display-linear sRGB in [0, 1]. */
+vec3 lf_tonemap(vec3 x)
+{
+    vec3 i = lf_tonemap_inset3(x);
+    return vec3(lf_tonemap_curve(i.r), lf_tonemap_curve(i.g), lf_tonemap_curve(i.b));
+}
+#else
+static inline float lf_luminance(const float c[3])
+{
+    return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
+}
+
+static inline void lf_tonemap(const float x[3], float out[3])
+{
+    float p[3] = { fmaxf(x[0], 0.0f), fmaxf(x[1], 0.0f), fmaxf(x[2], 0.0f) };
+    float y = lf_luminance(p);
+    for (int c = 0; c < 3; c++)
+        out[c] = lf_tonemap_curve(lf_tonemap_inset(p[c], y));
+}
+#endif
 
 #ifdef VULKAN
 #ifdef LF_BB_UBO_BINDING

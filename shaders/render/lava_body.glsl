@@ -1,13 +1,14 @@
 /* The lava surface, blended over the terrain. Per pixel, from the surface
  * image interpolated bilinearly: the edge is the 0.5 contour of the lava
  * coverage (render_common.glsl), antialiased over about a pixel, and thin
- * lava is translucent; `temperature`: black-body emission (lf_colour.h) where the
- * lava is molten, a crust of dark plates with glowing cracks as it cools
+ * lava is translucent; `temperature`: black-body radiance (lf_colour.h),
+ * exposed (pc.grid.z) and tone mapped (lf_tonemap), where the lava is molten, a crust of dark plates with glowing cracks as it cools
  * towards the solidus, the plates carried by the flow (a flow map over the
  * flow image's velocity and the simulated time: lf_crust.h);
  * `thickness`: an orange to deep red ramp, hill-shaded.
- * With LAVA_EMIT, a second output carries the emitted light in linear sRGB,
- * unclamped (the HDR input of the glow pass: shaders/render/bloom.comp). */
+ * With LAVA_EMIT, a second output carries the exposed emitted radiance in
+ * linear sRGB, unclamped, before the tone map (the HDR input of the glow
+ * pass: shaders/render/bloom.comp, tonemap.frag). */
 #include "render_common.glsl"
 #define LF_BB_UBO_BINDING 3 /* the black-body table (src/render/render.c) */
 #include "lf_colour.h"
@@ -66,14 +67,15 @@ void main()
             vec2 u = flow_bilinear(v_xy);
             plate = lf_crust_plates(v_xy.x, v_xy.y, u.x, u.y, sim_state.t, plate_m, crust, aa);
         }
-        vec3 molten = lf_blackbody(T);
-        /* plates: dark lit basalt, their surface a few hundred kelvin cooler than the melt */
-        vec3 rock = vec3(0.035, 0.030, 0.028) * shade * 1.6 + lf_blackbody(T - 250.0);
-        vec3 lin = mix(molten, rock, plate);
-        emit = mix(molten, lf_blackbody(T - 250.0), plate);
+        /* the emitted radiance, exposed: the melt's, and the plates' (their
+         * surface a few hundred kelvin cooler than the melt), unclamped */
+        float exposure = pc.grid.z;
+        emit = exposure * mix(lf_blackbody(T), lf_blackbody(T - 250.0), plate);
+        /* tone mapped to the display, plus the light the plates' dark basalt reflects */
+        vec3 lin = lf_tonemap(emit) + plate * vec3(0.035, 0.030, 0.028) * shade * 1.6;
         c = vec3(lf_srgb_encode(lin.r), lf_srgb_encode(lin.g), lf_srgb_encode(lin.b));
     } else {
-        float t = clamp(h / max(pc.grid.z, 1e-3), 0.0, 1.0);
+        float t = clamp(h / LF_THICKNESS_RAMP_M, 0.0, 1.0);
         vec3 ramp = mix(vec3(1.00, 0.62, 0.12), vec3(0.72, 0.06, 0.03), sqrt(t));
         c = ramp * (0.55 + 0.45 * shade);
     }

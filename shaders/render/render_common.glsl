@@ -9,13 +9,15 @@ layout(set = 0, binding = 6, r32f) uniform readonly image2D overlay;
 
 layout(push_constant) uniform PC {
     mat4 mvp;    /* terrain-local metres -> Vulkan clip space */
-    vec4 grid;   /* cell (m), lava threshold (m), thickness ramp scale (m), view */
+    vec4 grid;   /* cell (m), lava threshold (m), exposure (lf_colour.h), view */
     uvec4 dims;  /* texels nx, ny; mesh vertices gx, gy */
     vec4 temps;  /* solidus (K), ambient (K), lowest and highest terrain (m) */
     vec4 hud;    /* target width, height (px); HUD columns, rows */
 } pc;
 
 #include "lf_shared.h" /* LF_RV_*: the view, numbered as lf_view */
+
+#define LF_THICKNESS_RAMP_M 4.0 /* the thickness view's ramp saturates here */
 
 vec4 surf_at(ivec2 t)
 {

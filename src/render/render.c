@@ -37,17 +37,16 @@
 #define HUD_COLS 120
 #define HUD_ROWS 24
 #define LAVA_THRESHOLD_M 0.01 /* thinner lava is not drawn */
-#define THICKNESS_RAMP_M 4.0  /* the thickness ramp saturates here */
 #define DEPTH_FORMAT VK_FORMAT_D32_SFLOAT
 #define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
-#define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag */
+#define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag: the share of the blurred radiance added as light */
 #define N_STAMPS 5           /* start, after the surface, the scene, the bloom, the last pass */
 
 /* Matches the push-constant block of shaders/render/render_common.glsl. */
 typedef struct PushConsts {
     float mvp[16];
-    float grid[4];   /* cell, lava threshold, thickness ramp, view */
+    float grid[4];   /* cell, lava threshold, exposure, view */
     uint32_t dims[4]; /* nx, ny, gx, gy */
     float temps[4];  /* solidus (0: isothermal), ambient, zmin, zmax */
     float hud[4];    /* target width, height, HUD cols, rows */
@@ -663,7 +662,8 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     r->ctx->vk.vkCmdSetScissor(cmd, 0, 1, &sc);
 
     PushConsts pc = {
-        .grid = { (float)sv->terrain->cell_m, (float)LAVA_THRESHOLD_M, (float)THICKNESS_RAMP_M, (float)view },
+        .grid = { (float)sv->terrain->cell_m, (float)LAVA_THRESHOLD_M,
+                  desc->exposure > 0.0f ? desc->exposure : (float)LF_EXPOSURE_DEFAULT, (float)view },
         .dims = { sv->nx, sv->ny, r->gx, r->gy },
         .temps = { sv->thermal ? sv->solidus_k : 0.0f, sv->ambient_k, r->zmin, r->zmax },
         .hud = { (float)t->width, (float)t->height, (float)cols, (float)rows },
@@ -745,6 +745,8 @@ static lf_result check_args(lf_renderer *r, const lf_render_desc *desc, uint32_t
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "NULL render desc or a zero-sized target");
     if ((unsigned)desc->view > LF_VIEW_PARTICLES)
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "unknown lf_view");
+    if (!(desc->exposure >= 0.0f) || !isfinite(desc->exposure))
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_render_desc.exposure: negative or not finite");
     uint32_t maxd = r->ctx->props.limits.maxImageDimension2D;
     if (w > maxd || h > maxd)
         return fail_log(r->ctx, LF_ERROR_LIMIT, "the target exceeds this device's maxImageDimension2D");

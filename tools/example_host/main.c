@@ -717,9 +717,9 @@ static void builtin_scene(lf_scene *sc)
 }
 
 /* --look lavaflow: renders the last frame again with the glow on and off
- * and checks that the glow only brightens (the tone map 1 - (1 - c) e^-g
- * never darkens, a unit of rounding aside: the glow path keeps the colour in
- * half floats), that there is lava, and that the loop's last frame is the
+ * and checks that the glow only brightens (the filmic curve of
+ * shaders/common/lf_colour.h is increasing, so adding light never darkens,
+ * a unit of rounding aside: the glow path keeps the colour in half floats), that there is lava, and that the loop's last frame is the
  * render with the chosen setting, byte for byte. Returns why it failed, or
  * NULL. */
 static const char *check_builtin(host *h, int last_slot, lf_sim *sim, builtin_look *look, uint32_t w, uint32_t hgt,

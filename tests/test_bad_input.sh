@@ -192,6 +192,28 @@ expect_error "bad grid_format" "grid_format|expected asc or tif, got 'png'" "$F"
 expect_error "empty ASC" "empty.asc|missing header key ncols" "$F" --set "$(on empty.asc)"
 expect_error "missing ASC" "nosuch.asc: cannot open" "$F" --set "$(on nosuch.asc)"
 
+# ------------------------------------------------------------------ vents in the terrain's CRS
+# easting_m / northing_m and [ensemble] coordinates = crs: one pair or the
+# other, both of the pair, a terrain with a georeference (geo.asc: its
+# south-west corner at 1000 E, 2000 N, 30 x 20 m), and inside it.
+scene_error "vent: x_m and easting_m" vent_both.ini "vent_both.ini:3|[vent] easting_m|the vent also has x_m|not both" '[vent]\nx_m = 1\neasting_m = 5\nnorthing_m = 5\n'
+scene_error "vent: easting_m without northing_m" vent_half.ini "vent_half.ini|[vent] northing_m: missing" '[vent]\neasting_m = 5\n'
+expect_error "--set vent.easting_m on a vent with x_m" "--set vent.easting_m|the vent also has x_m" "$S" --set vent.easting_m=5 --set vent.northing_m=5
+scene_error "vent: easting_m on a flat terrain" vent_flat.ini "vent_flat.ini|[vent] easting_m|flat, plane or volcano terrain has no georeference" '[terrain]\nsource = flat\nsize_m = 40\n[vent]\neasting_m = 10\nnorthing_m = 10\n'
+printf 'ncols 3\nnrows 2\nxllcorner 1000\nyllcorner 2000\ncellsize 10\n1 2 3\n4 5 6\n' >"$T/geo.asc"
+G="$T/geo.ini"
+printf '[terrain]\nsource = geo.asc\n[vent]\neasting_m = 1010\nnorthing_m = 2010\n' >"$G"
+expect_error "vent: easting_m outside the terrain" "geo.ini|[vent] easting_m|must be inside the terrain, easting [1000, 1030] m in its CRS (got 1100)" "$G" --set vent.easting_m=1100
+expect_error "vent: northing_m outside the terrain" "geo.ini|[vent] northing_m|northing [2000, 2020] m in its CRS (got 1990)" "$G" --set vent.northing_m=1990
+expect_error "vent: easting_m on an .asc at 0 0 without a .prj" "geo.ini|[vent] easting_m|the terrain has no georeference" "$G" --set "$(on ok.asc)"
+expect_failure "ensemble: a candidate outside the terrain in its CRS" "geo.ini|[ensemble] vents|candidate 2|easting [1000, 1030]" "$T/ens_crs" \
+    ensemble "$G" --set ensemble.coordinates=crs --set "ensemble.vents=1010:2010, 1050:2010" --out "$T/ens_crs"
+expect_failure "ensemble: a grid outside the terrain in its CRS" "geo.ini|[ensemble] grid_min_m|northing [2000, 2020]" "$T/ens_crs" \
+    ensemble "$G" --set ensemble.coordinates=crs --set "ensemble.grid_min_m=1000 1000" --set "ensemble.grid_max_m=1020 2020" --set "ensemble.grid_n=2 2" --out "$T/ens_crs"
+expect_failure "ensemble: coordinates = crs without a georeference" "[ensemble] coordinates|no georeference" "$T/ens_crs" \
+    ensemble "$F" --set "$(on ok.asc)" --set ensemble.coordinates=crs --out "$T/ens_crs"
+expect_error "ensemble: unknown coordinates" "--set ensemble.coordinates|expected local or crs, got 'utm'" "$G" --set ensemble.coordinates=utm
+
 # ------------------------------------------------------------------ physical parameters
 for kv in lava.viscosity_pas=-1 lava.viscosity_pas=0 lava.viscosity_pas=1e300 \
           lava.density_kgm3=0 lava.density_kgm3=-2700 lava.yield_strength_pa=-1 \

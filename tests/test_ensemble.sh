@@ -28,7 +28,10 @@
 #  - with [run] grid_format = tif the member rasters and maps are GeoTIFFs
 #    that --merge reads back (a build without GDAL refuses the scene);
 #  - with a vent-probability raster every member's vent lies in a cell of
-#    non-zero weight; a raster of another size is refused.
+#    non-zero weight; a raster of another size is refused;
+#  - [ensemble] coordinates = crs: the grid, or its points listed, in the
+#    DEM's CRS (the channel moved to 1000 E, 5000 N) give the local form's
+#    members: resumed over them, none is run or recomputed.
 #   test_ensemble.sh LAVAFLOW
 set -u
 LAVAFLOW="$1"
@@ -363,4 +366,30 @@ else
     check "grid_format = tif without GDAL: refused in one line (rc $rc)" \
         '[ $rc = 1 ] && grep -q "grid_format: tif needs a build with GDAL" "$T/G.err" && [ ! -e "$T/G" ]'
 fi
+
+# [ensemble] coordinates = crs: candidates in the DEM's CRS give the members
+# of the terrain-local form. channel.asc moved to 1000 E, 5000 N (the same
+# heights, so the same terrain hash and member scene hashes): over A's 20
+# complete members the grid, and its six points as a list, in the CRS find
+# every member complete with the same parameters and scene, and run none; the
+# grid 4 m off is refused as other parameters (the check can fail).
+cp "$T/channel.asc" "$T/channel0.asc"
+sed -i -e 's/^xllcorner 0$/xllcorner 1000/' -e 's/^yllcorner 0$/yllcorner 5000/' "$T/channel.asc"
+cp "$T/A/members.csv" "$T/A_members.csv"
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --set ensemble.coordinates=crs \
+    --set "ensemble.grid_min_m=1016 5090" --set "ensemble.grid_max_m=1024 5094" 2>"$T/crs.err"
+rc=$?
+check "coordinates = crs, the grid: A's 20 members resumed as they are, none run or recomputed (rc $rc)" \
+    '[ $rc = 0 ] && ! grep -q "recomputing\|members [0-9]*/20 done" "$T/crs.err" && grep -q "merged 20 members" "$T/crs.err" && cmp -s "$T/A_members.csv" "$T/A/members.csv"'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --set ensemble.coordinates=crs --set "ensemble.grid_n=0 0" \
+    --set "ensemble.vents=1016:5090, 1020:5090, 1024:5090, 1016:5094, 1020:5094, 1024:5094" 2>"$T/crsl.err"
+rc=$?
+check "coordinates = crs, the grid's points as a list: the same 20 members, none run or recomputed (rc $rc)" \
+    '[ $rc = 0 ] && ! grep -q "recomputing\|members [0-9]*/20 done" "$T/crsl.err" && grep -q "merged 20 members" "$T/crsl.err" && cmp -s "$T/A_members.csv" "$T/A/members.csv"'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/A" --set ensemble.coordinates=crs \
+    --set "ensemble.grid_min_m=1020 5090" --set "ensemble.grid_max_m=1028 5094" 2>"$T/crso.err"
+rc=$?
+check "coordinates = crs, the grid 4 m east: other members, refused over A (rc $rc)" \
+    '[ $rc = 1 ] && grep -q "made with other parameters" "$T/crso.err"'
+mv "$T/channel0.asc" "$T/channel.asc"
 exit $fail

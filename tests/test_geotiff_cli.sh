@@ -6,7 +6,8 @@
 # gives one line on stderr, exit status 1 and no output folder.
 # The .asc grids have a .prj (ESRI WKT) GDAL reads as the DEM's CRS, and an
 # .asc DEM's .prj is read. A geographic DEM is refused naming its CRS, or
-# with reproject = utm warped onto the grid gdalwarp gives.
+# with reproject = utm warped onto the grid gdalwarp gives. A vent given by
+# easting and northing in the DEM's CRS gives the run its x_m, y_m give.
 #   test_geotiff_cli.sh LAVAFLOW TEST_GEOTIFF
 set -u
 LAVAFLOW="$1"
@@ -56,6 +57,17 @@ done
 check "thickness_20.tif holds thickness_20.asc's values" "'$GT' --same-values $T/tif/thickness_20.tif $T/asc/thickness_20.asc 1e-5"
 check "terrain_final.tif holds terrain_final.asc's values" "'$GT' --same-values $T/tif/terrain_final.tif $T/asc/terrain_final.asc 1e-4"
 check "temperature_20.tif holds temperature_20.asc's values" "'$GT' --same-values $T/tif/temperature_20.tif $T/asc/temperature_20.asc 0.01"
+
+# A vent given in the DEM's CRS (easting_m / northing_m; the DEM's south-west
+# corner is at 500000 E, 4100000 N) lands where x_m = easting - xll, y_m =
+# northing - yll put it: the same run, every output byte for byte but
+# stats.csv's wall_s column
+sed -e 's/^x_m = 16$/easting_m = 500016/' -e 's/^y_m = 30$/northing_m = 4100030/' "$T/s.ini" >"$T/s_en.ini"
+"$LAVAFLOW" run "$T/s_en.ini" --out "$T/en" --quiet 2>"$T/en.err"; rc=$?
+nowall() { cut -d, -f1-9,11- "$1"; }
+check "vent by easting_m / northing_m: run succeeds (rc $rc)" "[ $rc -eq 0 ] && grep -q '^easting_m = 500016' $T/s_en.ini"
+check "vent by easting_m / northing_m: the x_m / y_m run's outputs, byte for byte" \
+    'diff -r -x stats.csv "$T/asc" "$T/en" >/dev/null && cmp -s <(nowall "$T/asc/stats.csv") <(nowall "$T/en/stats.csv")'
 
 # .prj beside every .asc of a DEM with a CRS: ESRI WKT that GDAL reads back
 # as the DEM's CRS (gdalinfo on the .asc); an .asc DEM with its .prj carries

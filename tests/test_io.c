@@ -710,6 +710,67 @@ static void test_validate_terrain_and_resolve(void)
     REQUIRE_FEQ(s.lava.viscosity_ref_k, 1300, 0);
 }
 
+/* Vents in the terrain's CRS (easting_m / northing_m, [ensemble] coordinates =
+ * crs) become terrain-local by the terrain's corner: the resolved scene, and so
+ * its hash, is the one the terrain-local form gives. */
+static void test_georeference(void)
+{
+    static lf_scene crs, local; /* large: off the stack */
+    const char *ov_crs[] = {"terrain.source=dem.asc", "vent.easting_m=1016", "vent.northing_m=2030", "vent.rate_m3s=1",
+                            "ensemble.coordinates=crs", "ensemble.vents=1016:2030, 1020:2040",
+                            "ensemble.grid_min_m=1010 2010", "ensemble.grid_max_m=1030 2040", "ensemble.grid_n=2 2"};
+    const char *ov_local[] = {"terrain.source=dem.asc", "vent.x_m=16", "vent.y_m=30", "vent.rate_m3s=1",
+                              "ensemble.vents=16:30, 20:40", "ensemble.grid_min_m=10 10", "ensemble.grid_max_m=30 40",
+                              "ensemble.grid_n=2 2"};
+    REQUIRE(load_text(&crs, NULL, ov_crs, 9) == LF_SUCCESS);
+    REQUIRE(load_text(&local, NULL, ov_local, 8) == LF_SUCCESS);
+    REQUIRE(crs.vents[0].crs_position && crs.ensemble.coordinates == LF_COORDINATES_CRS);
+    REQUIRE(lf_scene_validate(&crs, "x.ini", err, sizeof err) == LF_SUCCESS);
+    lf_heightmap hm = {.nx = 40, .ny = 30, .cell_m = 2, .xll = 1000, .yll = 2000};
+    REQUIRE(lf_scene_validate_terrain(&crs, &hm, "x.ini", err, sizeof err) == LF_SUCCESS);
+    REQUIRE(crs.vents[0].crs_position); /* validation checked a copy */
+    REQUIRE(lf_scene_georeference(&crs, &hm, "x.ini", err, sizeof err) == LF_SUCCESS);
+    REQUIRE(!crs.vents[0].crs_position && crs.vents[0].x_m == 16 && crs.vents[0].y_m == 30);
+    REQUIRE(crs.ensemble.coordinates == LF_COORDINATES_LOCAL && crs.ensemble.vents_m[1][0] == 20 &&
+            crs.ensemble.vents_m[1][1] == 40 && crs.ensemble.grid_min_m[0] == 10 && crs.ensemble.grid_max_m[1] == 40);
+    REQUIRE(lf_scene_georeference(&crs, &hm, "x.ini", err, sizeof err) == LF_SUCCESS); /* nothing left to do */
+    REQUIRE(crs.vents[0].x_m == 16 && crs.ensemble.vents_m[0][0] == 16);
+    lf_scene_resolve(&crs);
+    lf_scene_resolve(&local);
+    REQUIRE(lf_scene_hash(&crs, LF_SCENE_HASH_ALL) == lf_scene_hash(&local, LF_SCENE_HASH_ALL));
+
+    /* one pair or the other, and both of the pair */
+    const char *both[] = {"vent.x_m=16", "vent.easting_m=1016", "vent.northing_m=2030"};
+    REQUIRE_ERR(load_text(&crs, NULL, both, 3), LF_ERROR_PARSE,
+                "--set vent.easting_m: the vent also has x_m: give x_m / y_m (terrain-local) or easting_m / northing_m");
+    REQUIRE_ERR(load_text(&crs, "[vent a]\nnorthing_m = 2030\ny_m = 30\n", NULL, 0), LF_ERROR_PARSE,
+                "scene.ini:3: [vent a] y_m: the vent also has northing_m");
+    const char *half[] = {"vent.easting_m=1016"};
+    REQUIRE_ERR(load_text(&crs, NULL, half, 1), LF_ERROR_PARSE,
+                "--set: [vent] northing_m: missing: easting_m and northing_m go together");
+    /* where they land: on the terrain, which must have a georeference */
+    const char *out[] = {"terrain.source=dem.asc", "vent.easting_m=1100", "vent.northing_m=2030"};
+    REQUIRE(load_text(&crs, NULL, out, 3) == LF_SUCCESS);
+    REQUIRE_ERR(lf_scene_validate_terrain(&crs, &hm, "x.ini", err, sizeof err), LF_ERROR_INVALID_ARGUMENT,
+                "x.ini: [vent] easting_m: must be inside the terrain, easting [1000, 1080] m in its CRS (got 1100)");
+    lf_heightmap plain = {.nx = 40, .ny = 30, .cell_m = 2};
+    REQUIRE(load_text(&crs, NULL, ov_crs, 9) == LF_SUCCESS);
+    REQUIRE_ERR(lf_scene_georeference(&crs, &plain, "x.ini", err, sizeof err), LF_ERROR_INVALID_ARGUMENT,
+                "x.ini: [vent] easting_m: the terrain has no georeference");
+    crs.vents[0].crs_position = false;
+    REQUIRE_ERR(lf_scene_georeference(&crs, &plain, "x.ini", err, sizeof err), LF_ERROR_INVALID_ARGUMENT,
+                "x.ini: [ensemble] coordinates: crs, but the terrain has no georeference");
+    const char *grid_out[] = {"terrain.source=dem.asc", "ensemble.coordinates=crs", "ensemble.grid_min_m=1010 2010",
+                              "ensemble.grid_max_m=1090 2040", "ensemble.grid_n=2 2"};
+    REQUIRE(load_text(&crs, NULL, grid_out, 5) == LF_SUCCESS);
+    REQUIRE_ERR(lf_scene_validate_terrain(&crs, &hm, "x.ini", err, sizeof err), LF_ERROR_INVALID_ARGUMENT,
+                "[ensemble] grid_max_m: must be inside the terrain, easting [1000, 1080] m in its CRS (got 1090)");
+    const char *flat[] = {"terrain.source=flat", "vent.easting_m=10", "vent.northing_m=10"};
+    REQUIRE(load_text(&crs, NULL, flat, 3) == LF_SUCCESS);
+    REQUIRE_ERR(lf_scene_validate(&crs, "x.ini", err, sizeof err), LF_ERROR_INVALID_ARGUMENT,
+                "x.ini: [vent] easting_m: a flat, plane or volcano terrain has no georeference: give x_m and y_m");
+}
+
 /* ---------------------------------------------------------------- terrain tests */
 
 static float zat(const lf_heightmap *hm, int i, int j)
@@ -1149,6 +1210,7 @@ int main(void)
     test_parse_errors();
     test_validate();
     test_validate_terrain_and_resolve();
+    test_georeference();
     test_procedural();
     test_volcano();
     test_png();

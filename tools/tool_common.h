@@ -194,7 +194,8 @@ static inline int tool_check_vents(const lf_scene *scene, const lf_heightmap *hm
     return lf_scene_validate_terrain(scene, hm, scene_path, err, err_len) != LF_SUCCESS;
 }
 
-/* Loads SCENE.ini with the --set overrides, validates it, builds its terrain
+/* Loads SCENE.ini with the --set overrides, validates it, builds its terrain,
+ * makes the positions given in its CRS terrain-local (lf_scene_georeference)
  * and checks the vents against it. 0, or 1 with the one-line message in err
  * (terrain may then hold a grid: lf_heightmap_free it either way). */
 static inline int tool_load_scene(const char *scene_path, const char *const *sets, int n_sets, lf_scene *scene,
@@ -205,6 +206,9 @@ static inline int tool_load_scene(const char *scene_path, const char *const *set
         r = lf_scene_validate(scene, scene_path, err, err_len);
     if (!r)
         r = lf_terrain_build(&scene->terrain, terrain, err, err_len);
+    /* vents given in the DEM's CRS become terrain-local once its corner is known */
+    if (!r)
+        r = lf_scene_georeference(scene, terrain, scene_path, err, err_len);
     if (r)
         return 1;
     return tool_check_vents(scene, terrain, scene_path, err, err_len);

@@ -99,7 +99,13 @@ typedef struct lf_terrain_desc {
 
 typedef struct lf_vent_desc {
     char name[64]; /* "" for a plain [vent] section, else the section's second word */
-    double x_m, y_m, radius_m;
+    double x_m, y_m, radius_m; /* x_m, y_m: terrain-local centre */
+    /* With crs_position, the centre is (easting_m, northing_m) in the terrain's CRS
+     * and x_m, y_m are not yet known: lf_scene_georeference sets them (x_m =
+     * easting_m - xll, y_m = northing_m - yll) and clears crs_position and these
+     * two (to 0), so a resolved scene is the one x_m, y_m would have given. */
+    bool crs_position;
+    double easting_m, northing_m;
     double volume_m3; /* > 0: released at t = 0 as a uniform cylinder */
     double rate_m3s;  /* constant effusion rate between start_s and stop_s */
     int n_rate_points; /* > 0: piecewise-linear table replaces rate_m3s */
@@ -218,6 +224,13 @@ typedef struct lf_distribution {
     double a, b;
 } lf_distribution;
 
+/* How [ensemble] vents, grid_min_m and grid_max_m are read. */
+typedef enum lf_coordinates {
+    LF_COORDINATES_DEFAULT = 0, /* = local */
+    LF_COORDINATES_LOCAL,       /* terrain-local metres from the south-west corner */
+    LF_COORDINATES_CRS,         /* easting, northing in the terrain's CRS (lf_scene_georeference makes them local) */
+} lf_coordinates;
+
 /* `lavaflow ensemble` (docs/FORMATS.md, "Ensembles"): each member moves the
  * scene's first vent to a candidate position and samples its rate, its
  * duration and the lava viscosity. Ignored by lf_sim. */
@@ -228,6 +241,7 @@ typedef struct lf_ensemble_desc {
     double vents_m[LF_MAX_ENSEMBLE_VENTS][2];
     double grid_min_m[2], grid_max_m[2];         /* a grid of candidates from min to max ... */
     double grid_n[2];                            /* ... with this many points per axis (0: no grid) */
+    lf_coordinates coordinates;                  /* of vents_m, grid_min_m and grid_max_m */
     lf_distribution rate_m3s, duration_s, viscosity_pas;
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
 } lf_ensemble_desc;
@@ -341,6 +355,17 @@ LF_API bool lf_have_gdal(void);
  * terrain source. lf_sim_create runs it. */
 LF_API lf_result lf_scene_validate_terrain(const lf_scene *scene, const lf_heightmap *terrain,
                                            const char *scene_name, char *err, size_t err_len);
+
+/* Turns the positions a scene gives in the terrain's CRS (a vent's easting_m /
+ * northing_m, [ensemble] coordinates = crs) into terrain-local metres, x =
+ * easting - xll and y = northing - yll, each checked to lie on the terrain; a
+ * terrain without a georeference (xll = yll = 0 and no CRS, e.g. flat / plane /
+ * volcano) refuses them. Run it once the terrain is built, before
+ * lf_scene_validate_terrain and lf_scene_hash; a scene without such positions is
+ * left as it is, so a second call changes nothing. lf_sim_create and
+ * lf_scene_validate_terrain apply it to their own copy of the scene. */
+LF_API lf_result lf_scene_georeference(lf_scene *scene, const lf_heightmap *terrain, const char *scene_name,
+                                       char *err, size_t err_len);
 
 /* ---------------------------------------------------------------- context */
 

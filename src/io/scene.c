@@ -48,6 +48,7 @@ enum vtype {
     V_ESHAPE,     /* lf_edit_shape (names index = value + 1) */
     V_EOP,        /* lf_edit_op (names index = value + 1) */
     V_EPOINTS,    /* edit.points_m: x y, x y, ... */
+    V_COORD,      /* lf_coordinates */
 };
 
 /* The names of the enum values, indexed by value; [0] is the DEFAULT alias. */
@@ -60,12 +61,14 @@ static const char *const gridfmt_names[] = {NULL, "asc", "tif"};
 static const char *const eshape_names[] = {NULL, "disc", "box", "line"};
 static const char *const eop_names[] = {NULL, "raise", "lower", "set", "carve", "build"};
 static const char *const reproj_names[] = {NULL, "none", "utm"};
+static const char *const coord_names[] = {NULL, "local", "crs"};
 
 /* Which terrains a key's range check applies to. */
 enum when { W_ALWAYS, W_PROCEDURAL, W_PLANE, W_FILE };
 
-/* Range flags: an open end, and CAP (hi is a sanity cap: its own message). */
-enum { LO_OPEN = 1, HI_OPEN = 2, CAP = 4 };
+/* Range flags: an open end, and CAP (hi is a sanity cap: its own message);
+ * NO_DEF: the key has no default (not given: not used), the docs say "none". */
+enum { LO_OPEN = 1, HI_OPEN = 2, CAP = 4, NO_DEF = 8 };
 
 typedef struct keydef {
     enum section sec;
@@ -143,6 +146,14 @@ static const keydef keys[] = {
        .also = "inside the terrain"),
     KV(y_m, V_NUM, .def = 200, ANY, .unit = "m", .doc = "vent centre, y (north), terrain-local.",
        .also = "inside the terrain"),
+    KV(easting_m, V_NUM, .def = 0, ANY, .fl = NO_DEF, .unit = "m",
+       .doc = "vent centre, easting in the terrain's CRS (after `reproject = utm`, its UTM zone's), "
+              "instead of `x_m`: `x_m = easting_m − xll`, the terrain's south-west corner "
+              "([Vents in the DEM's coordinates](#vents-in-the-dems-coordinates)).",
+       .also = "with `northing_m`, not with `x_m` or `y_m`; a georeferenced terrain; inside it"),
+    KV(northing_m, V_NUM, .def = 0, ANY, .fl = NO_DEF, .unit = "m",
+       .doc = "vent centre, northing in the terrain's CRS, instead of `y_m`: `y_m = northing_m − yll`.",
+       .also = "with `easting_m`, not with `x_m` or `y_m`; a georeferenced terrain; inside it"),
     KV(radius_m, V_NUM, .def = 5, GT(0), .unit = "m", .doc = "vent radius.",
        .also = "not larger than the terrain"),
     KV(volume_m3, V_NUM, .def = 0, GE(0), .unit = "m³",
@@ -292,7 +303,7 @@ static const keydef keys[] = {
        .doc = "seed of the members' random streams (`--seed` overrides it): the same seed gives "
               "the same members and maps."),
     {S_ENSEMBLE, "vents", V_POINTS, 0, .unit = "m",
-     .doc = "candidate vent positions `x_m:y_m, ...`; each member moves the first vent to one "
+     .doc = "candidate vent positions `x:y, ...` (as `coordinates` says); each member moves the first vent to one "
             "of the candidates (this list and `grid_*`), drawn uniformly. No candidates: the "
             "vent stays where the scene puts it.",
      .also = "at most 256, inside the terrain"},
@@ -302,10 +313,16 @@ static const keydef keys[] = {
             "member's vent lies in a cell drawn with probability proportional to its weight, "
             "uniformly within it. A relative path is relative to the scene file.",
      .also = "not with `vents` or `grid_n`; the terrain's size; weights ≥ 0, not all 0"},
+    KS(coordinates, V_COORD, .def = LF_COORDINATES_LOCAL,
+       .doc = "how `vents`, `grid_min_m` and `grid_max_m` are read: `local`, terrain-local x y (metres "
+              "from the terrain's south-west corner); `crs`, easting northing in the terrain's CRS, "
+              "made terrain-local by subtracting its corner `xll yll` "
+              "([Vents in the DEM's coordinates](#vents-in-the-dems-coordinates)).",
+       .also = "`crs` needs a georeferenced terrain"),
     KS(grid_min_m, V_SIZE2, .def = 0, ANY, .unit = "m",
-       .doc = "a grid of candidate vents: its south-west point (x y)."),
+       .doc = "a grid of candidate vents: its south-west point (x y, or easting northing)."),
     KS(grid_max_m, V_SIZE2, .def = 0, ANY, .unit = "m",
-       .doc = "the grid's north-east point (x y)."),
+       .doc = "the grid's north-east point (x y, or easting northing)."),
     KS(grid_n, V_SIZE2, .def = 0, IN(0, 1000),
        .doc = "points per axis of the grid (x y, whole numbers); 0: no grid. One point on an "
               "axis sits at its minimum.",
@@ -375,6 +392,7 @@ static const char *const *enum_names(enum vtype t, int *n)
     case V_ESHAPE: *n = (int)LF_ARRAY_LEN(eshape_names); return eshape_names;
     case V_EOP: *n = (int)LF_ARRAY_LEN(eop_names); return eop_names;
     case V_REPROJ: *n = (int)LF_ARRAY_LEN(reproj_names); return reproj_names;
+    case V_COORD: *n = (int)LF_ARRAY_LEN(coord_names); return coord_names;
     default: *n = 0; return NULL;
     }
 }
@@ -395,6 +413,7 @@ static void set_default(const keydef *kd, void *base)
     case V_INTEG: *(lf_integrator *)field = LF_INTEGRATOR_DEFAULT; break; /* kd->def where the velocity model has it (lf_scene_resolve) */
     case V_GRIDFMT: *(lf_grid_format *)field = (lf_grid_format)kd->def; break;
     case V_REPROJ: *(lf_reproject *)field = (lf_reproject)kd->def; break;
+    case V_COORD: *(lf_coordinates *)field = (lf_coordinates)kd->def; break;
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
     case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
     case V_DIST: *(lf_distribution *)field = (lf_distribution){LF_DIST_FIXED, 0, 0}; break;
@@ -512,6 +531,7 @@ typedef struct parser {
     int sec, vent;             /* current section and vent or edit index */
     int key_line[N_KEYS];      /* line of each key in the current section instance */
     bool set[N_KEYS];          /* key given anywhere (file or --set) */
+    unsigned char vent_pos[LF_MAX_VENTS]; /* each vent's POS_* keys given (file or --set) */
     char *err;
     size_t err_len;
 } parser;
@@ -790,6 +810,38 @@ static lf_result parse_times(parser *p, const char *where, char *v, lf_run_desc 
     return LF_SUCCESS;
 }
 
+/* A vent's centre: x_m / y_m (terrain-local) or easting_m / northing_m (the
+ * terrain's CRS), one pair or the other. */
+enum { POS_X = 1, POS_Y = 2, POS_E = 4, POS_N = 8, POS_LOCAL = POS_X | POS_Y, POS_CRS = POS_E | POS_N };
+
+static unsigned pos_bit(const char *key)
+{
+    return !strcmp(key, "x_m") ? POS_X : !strcmp(key, "y_m") ? POS_Y : !strcmp(key, "easting_m") ? POS_E
+         : !strcmp(key, "northing_m") ? POS_N : 0;
+}
+
+static const char *pos_key(unsigned bits)
+{
+    return bits & POS_X ? "x_m" : bits & POS_Y ? "y_m" : bits & POS_E ? "easting_m" : "northing_m";
+}
+
+/* Records that key kd of vent base was given; refuses the other pair. */
+static lf_result vent_position_key(parser *p, const char *where, const keydef *kd, lf_vent_desc *v)
+{
+    unsigned bit = pos_bit(kd->key);
+    if (!bit)
+        return LF_SUCCESS;
+    unsigned char *given = &p->vent_pos[v - p->scene->vents]; /* base of an S_VENT key: a vent of the scene */
+    unsigned other = *given & (bit & POS_LOCAL ? POS_CRS : POS_LOCAL);
+    if (other)
+        return FAIL(p, "%s: the vent also has %s: give x_m / y_m (terrain-local) or easting_m / northing_m "
+                       "(the terrain's CRS), not both", where, pos_key(other));
+    *given |= (unsigned char)bit;
+    if (bit & POS_CRS)
+        v->crs_position = true;
+    return LF_SUCCESS;
+}
+
 /* Applies one key=value to base (the section's struct). */
 static lf_result apply_value(parser *p, const char *where, int k, char *v, void *base,
                              bool from_file)
@@ -799,6 +851,11 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
     if (!v[0])
         return FAIL(p, "%s: missing value", where);
     p->set[k] = true;
+    if (kd->sec == S_VENT) {
+        lf_result r = vent_position_key(p, where, kd, (lf_vent_desc *)base);
+        if (r)
+            return r;
+    }
 
     switch (kd->type) {
     case V_NUM:
@@ -851,7 +908,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
     case V_GRIDFMT:
     case V_ESHAPE:
     case V_EOP:
-    case V_REPROJ: {
+    case V_REPROJ:
+    case V_COORD: {
         int n;
         const char *const *names = enum_names(kd->type, &n);
         for (int i = 1; i < n; i++) {
@@ -868,6 +926,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
                     *(lf_grid_format *)field = (lf_grid_format)i;
                 else if (kd->type == V_REPROJ)
                     *(lf_reproject *)field = (lf_reproject)i;
+                else if (kd->type == V_COORD)
+                    *(lf_coordinates *)field = (lf_coordinates)i;
                 else
                     *(lf_velocity_model *)field = (lf_velocity_model)i;
                 return LF_SUCCESS;
@@ -981,7 +1041,7 @@ static uint64_t hash_key(uint64_t h, const keydef *kd, const void *base)
     case V_BOOL: { unsigned char b = *(const bool *)field; return lf_fnv1a(h, &b, 1); }
     case V_COUNT: return lf_fnv1a(h, field, sizeof(uint32_t));
     case V_SIZE2: return lf_fnv1a(h, field, 2 * sizeof(double));
-    case V_SOURCE: case V_VISC: case V_VEL: case V_INTEG: case V_GRIDFMT: case V_ESHAPE: case V_EOP: case V_REPROJ: {
+    case V_SOURCE: case V_VISC: case V_VEL: case V_INTEG: case V_GRIDFMT: case V_ESHAPE: case V_EOP: case V_REPROJ: case V_COORD: {
         int32_t e = (int32_t)*(const int *)field; /* every enum of the table is an int-sized C enum */
         return lf_fnv1a(h, &e, sizeof e);
     }
@@ -1260,6 +1320,8 @@ static lf_result apply_override(parser *p, const char *ov)
 
 /* ---------------------------------------------------------------- load */
 
+static void vent_label(const lf_scene *s, int i, char *buf, size_t len);
+
 lf_result lf_scene_load(lf_scene *scene, const char *path, const char *const *overrides,
                         int n_overrides, char *err, size_t err_len)
 {
@@ -1284,6 +1346,16 @@ lf_result lf_scene_load(lf_scene *scene, const char *path, const char *const *ov
         r = overrides[i] ? apply_override(p, overrides[i])
                          : FAIL(p, "--set: NULL override");
 
+    /* easting_m and northing_m go together (x_m and y_m each have a default) */
+    for (int i = 0; !r && i < scene->n_vents; i++) {
+        unsigned crs = p->vent_pos[i] & POS_CRS;
+        if (crs && crs != POS_CRS) {
+            char sec[96];
+            vent_label(scene, i, sec, sizeof sec);
+            r = FAIL(p, "%s: [%s] %s: missing: easting_m and northing_m go together", path ? path : "--set", sec,
+                     crs == POS_E ? "northing_m" : "easting_m");
+        }
+    }
     if (!r) {
         /* A file terrain with no explicit cell_m / elevation_unit_m takes them from the
          * PNG's JSON sidecar (0 = "not given", see lf_terrain_build), else 1. */
@@ -1432,7 +1504,8 @@ static void check_section(checker *c, enum section sec, const void *base, const 
         case V_GRIDFMT:
         case V_ESHAPE:
         case V_EOP:
-        case V_REPROJ: {
+        case V_REPROJ:
+        case V_COORD: {
             int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
                      : kd->type == V_ESHAPE ? 1 + (int)*(const lf_edit_shape *)field
                      : kd->type == V_EOP ? 1 + (int)*(const lf_edit_op *)field
@@ -1440,6 +1513,7 @@ static void check_section(checker *c, enum section sec, const void *base, const 
                      : kd->type == V_INTEG ? (int)*(const lf_integrator *)field
                      : kd->type == V_GRIDFMT ? (int)*(const lf_grid_format *)field
                      : kd->type == V_REPROJ ? (int)*(const lf_reproject *)field
+                     : kd->type == V_COORD ? (int)*(const lf_coordinates *)field
                                           : (int)*(const lf_velocity_model *)field;
             enum_names(kd->type, &n);
             if (kd->type == V_SOURCE)
@@ -1463,6 +1537,33 @@ static void check_section(checker *c, enum section sec, const void *base, const 
     }
 }
 
+/* "vent", "vent NAME" or "vent #N": the section of vent i in messages. */
+static void vent_label(const lf_scene *s, int i, char *buf, size_t len)
+{
+    const lf_vent_desc *v = &s->vents[i];
+    if (v->name[0])
+        snprintf(buf, len, "vent %s", v->name);
+    else if (s->n_vents > 1)
+        snprintf(buf, len, "vent #%d", i + 1);
+    else
+        snprintf(buf, len, "vent");
+}
+
+static int vent_count(const lf_scene *s)
+{
+    return s->n_vents < 0 ? 0 : s->n_vents > LF_MAX_VENTS ? LF_MAX_VENTS : s->n_vents;
+}
+
+/* Whether the scene gives positions in the terrain's CRS not yet made
+ * terrain-local (lf_scene_georeference). */
+static bool has_crs_positions(const lf_scene *s)
+{
+    for (int i = 0; i < vent_count(s); i++)
+        if (s->vents[i].crs_position)
+            return true;
+    return s->ensemble.coordinates == LF_COORDINATES_CRS;
+}
+
 /* The velocity models the implicit integrator solves. */
 static bool has_implicit(lf_velocity_model vm) { return vm == LF_VELOCITY_LOCAL || vm == LF_VELOCITY_GREEN; }
 
@@ -1473,6 +1574,19 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
 {
     if (!s)
         return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "lf_scene_validate: NULL scene");
+    /* Against a heightmap, positions in its CRS are checked where they land:
+     * on a copy, made terrain-local as lf_sim_create makes its own. */
+    if (hm && has_crs_positions(s)) {
+        lf_scene *g = malloc(sizeof *g);
+        if (!g)
+            return lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "out of memory");
+        *g = *s;
+        lf_result r = lf_scene_georeference(g, hm, scene_name, err, err_len);
+        if (!r)
+            r = validate(g, hm, scene_name, err, err_len);
+        free(g);
+        return r;
+    }
     checker cc = {scene_name ? scene_name : "scene", err, err_len, LF_SUCCESS}, *c = &cc;
 
     /* terrain */
@@ -1511,14 +1625,12 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     for (int i = 0; !c->r && i < s->n_vents; i++) {
         const lf_vent_desc *v = &s->vents[i];
         char sec[96];
-        if (v->name[0])
-            snprintf(sec, sizeof sec, "vent %s", v->name);
-        else if (s->n_vents > 1)
-            snprintf(sec, sizeof sec, "vent #%d", i + 1);
-        else
-            snprintf(sec, sizeof sec, "vent");
+        vent_label(s, i, sec, sizeof sec);
         check_section(c, S_VENT, v, sec, t->source);
-        if (have_extent) {
+        /* flat / plane / volcano have no georeference; a file terrain's is known with hm */
+        check(c, !v->crs_position || !procedural, sec, "easting_m",
+              "a flat, plane or volcano terrain has no georeference: give x_m and y_m", v->easting_m);
+        if (have_extent && !v->crs_position) {
             const char *whose = hm ? "of the heightmap" : "of [terrain] size_m";
             char what[128];
             snprintf(what, sizeof what, "must be inside the terrain [0, %g] m %s", ext[0], whose);
@@ -1621,7 +1733,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
           "needs points on both axes (or 0 0)", e->grid_n[0] > 0 ? e->grid_n[1] : e->grid_n[0]);
     check(c, !e->vent_raster[0] || (e->n_vents == 0 && e->grid_n[0] == 0), "ensemble", "vent_raster",
           "replaces vents and grid_n: give one or the other", e->n_vents);
-    if (have_extent) {
+    check(c, e->coordinates != LF_COORDINATES_CRS || !procedural, "ensemble", "coordinates",
+          "crs: a flat, plane or volcano terrain has no georeference", (double)e->coordinates);
+    if (have_extent && e->coordinates != LF_COORDINATES_CRS) {
         for (int i = 0; !c->r && i < e->n_vents; i++)
             for (int a = 0; a < 2; a++)
                 check(c, e->vents_m[i][a] >= 0 && e->vents_m[i][a] <= ext[a], "ensemble", "vents",
@@ -1700,6 +1814,79 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     return c->r;
 }
 
+/* The terrain's [lo, lo + extent] on one axis, in its CRS, holds v? (Checked
+ * terrain-local, as lf_scene_validate_terrain checks x_m and y_m.) */
+static bool crs_inside(double v, double lo, double extent)
+{
+    double local = v - lo;
+    return isfinite(local) && local >= 0 && local <= extent;
+}
+
+lf_result lf_scene_georeference(lf_scene *s, const lf_heightmap *hm, const char *scene_name, char *err,
+                                size_t err_len)
+{
+    if (!s || !hm || hm->nx < 1 || hm->ny < 1 || !(hm->cell_m > 0))
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "lf_scene_georeference: bad arguments");
+    if (!has_crs_positions(s))
+        return LF_SUCCESS;
+    const char *name = scene_name ? scene_name : "scene";
+    /* A corner of 0 0 and no CRS: a procedural terrain, or a file that says
+     * nothing of where it lies. Its "easting" would only be x_m renamed. */
+    bool georef = hm->xll != 0 || hm->yll != 0 || hm->crs;
+    const char *none = "the terrain has no georeference (its south-west corner is 0 0 and it has no CRS)";
+    double lo[2] = { hm->xll, hm->yll }, ext[2] = { hm->nx * hm->cell_m, hm->ny * hm->cell_m };
+    static const char *const axis[2] = { "easting", "northing" };
+    for (int i = 0; i < vent_count(s); i++) {
+        lf_vent_desc *v = &s->vents[i];
+        if (!v->crs_position)
+            continue;
+        char sec[96];
+        vent_label(s, i, sec, sizeof sec);
+        if (!georef)
+            return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: [%s] easting_m: %s: give x_m and y_m, "
+                           "metres from its south-west corner", name, sec, none);
+        double en[2] = { v->easting_m, v->northing_m };
+        for (int a = 0; a < 2; a++)
+            if (!crs_inside(en[a], lo[a], ext[a]))
+                return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
+                               "%s: [%s] %s_m: must be inside the terrain, %s [%.10g, %.10g] m in its CRS (got %.10g)",
+                               name, sec, axis[a], axis[a], lo[a], lo[a] + ext[a], en[a]);
+        v->x_m = en[0] - lo[0];
+        v->y_m = en[1] - lo[1];
+        v->crs_position = false;
+        v->easting_m = v->northing_m = 0;
+    }
+    lf_ensemble_desc *e = &s->ensemble;
+    if (e->coordinates == LF_COORDINATES_CRS) {
+        if (!georef)
+            return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
+                           "%s: [ensemble] coordinates: crs, but %s: give the candidates terrain-local (local)", name, none);
+        int nv = e->n_vents < 0 ? 0 : e->n_vents > LF_MAX_ENSEMBLE_VENTS ? LF_MAX_ENSEMBLE_VENTS : e->n_vents;
+        for (int i = 0; i < nv; i++)
+            for (int a = 0; a < 2; a++) {
+                if (!crs_inside(e->vents_m[i][a], lo[a], ext[a]))
+                    return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
+                                   "%s: [ensemble] vents: candidate %d must be inside the terrain, %s [%.10g, %.10g] m "
+                                   "in its CRS (got %.10g)", name, i + 1, axis[a], lo[a], lo[a] + ext[a], e->vents_m[i][a]);
+                e->vents_m[i][a] -= lo[a];
+            }
+        if (e->grid_n[0] > 0 || e->grid_n[1] > 0) {
+            double *corner[2] = { e->grid_min_m, e->grid_max_m };
+            static const char *const key[2] = { "grid_min_m", "grid_max_m" };
+            for (int k = 0; k < 2; k++)
+                for (int a = 0; a < 2; a++) {
+                    if (!crs_inside(corner[k][a], lo[a], ext[a]))
+                        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
+                                       "%s: [ensemble] %s: must be inside the terrain, %s [%.10g, %.10g] m in its CRS "
+                                       "(got %.10g)", name, key[k], axis[a], lo[a], lo[a] + ext[a], corner[k][a]);
+                    corner[k][a] -= lo[a];
+                }
+        }
+        e->coordinates = LF_COORDINATES_LOCAL;
+    }
+    return LF_SUCCESS;
+}
+
 lf_result lf_scene_validate(const lf_scene *s, const char *scene_name, char *err,
                             size_t err_len)
 {
@@ -1732,6 +1919,8 @@ void lf_scene_resolve(lf_scene *s)
                                                         : LF_INTEGRATOR_EXPLICIT;
     if (s->terrain.reproject == LF_REPROJECT_DEFAULT)
         s->terrain.reproject = (lf_reproject)keys[key_index(S_TERRAIN, "reproject")].def;
+    if (s->ensemble.coordinates == LF_COORDINATES_DEFAULT)
+        s->ensemble.coordinates = (lf_coordinates)keys[key_index(S_ENSEMBLE, "coordinates")].def;
     if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
         s->run.grid_format = (lf_grid_format)keys[key_index(S_RUN, "grid_format")].def;
     if (l->viscosity_ref_k == 0)
@@ -1764,7 +1953,8 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_VEL:
     case V_INTEG:
     case V_GRIDFMT:
-    case V_REPROJ: {
+    case V_REPROJ:
+    case V_COORD: {
         size_t used = 0;
         for (int i = 1; i < n && used < len; i++) {
             int w = snprintf(buf + used, len - used, "%s`%s`", i > 1 ? " \\| " : "", names[i]);
@@ -1783,6 +1973,10 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     const char *const *names = enum_names(kd->type, &n);
     char a[32];
     fmt_num(kd->def, a, sizeof a);
+    if (kd->fl & NO_DEF) {
+        snprintf(buf, len, "none");
+        return;
+    }
     switch (kd->type) {
     case V_NUM: snprintf(buf, len, "`%s`", a); break;
     case V_COUNT: snprintf(buf, len, "`%.0f`", kd->def); break;
@@ -1796,7 +1990,8 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_GRIDFMT:
     case V_ESHAPE:
     case V_EOP:
-    case V_REPROJ: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
+    case V_REPROJ:
+    case V_COORD: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
     case V_EPOINTS:
     case V_RATE_TABLE:
     case V_POINTS:
@@ -1923,6 +2118,10 @@ void lf_scene_write_example(FILE *f)
             }
             if (kd->type == V_DIST) {
                 fprintf(f, "; %s = uniform 1 5\n", kd->key);
+                continue;
+            }
+            if (kd->fl & NO_DEF) { /* instead of x_m, y_m: a vent gives one pair */
+                fprintf(f, "; %s = %s\n", kd->key, strcmp(kd->key, "easting_m") ? "5108200" : "557900");
                 continue;
             }
             char v[128], line[192];

@@ -277,6 +277,7 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
         return LF_ERROR_OUT_OF_MEMORY;
     sim->ctx = ctx;
     sim->scene = *desc->scene;
+    lf_scene_georeference(&sim->scene, desc->terrain, "scene", NULL, 0); /* eastings to x_m, y_m: checked above */
     lf_scene_resolve(&sim->scene); /* the scene's zero-means-default values, as lf_sim_setup_params reads them */
     sim->terrain = *desc->terrain;
     sim->terrain.crs = NULL; /* the host's; the simulation needs no CRS */

@@ -832,7 +832,8 @@ int main(int argc, char **argv)
         builtin_scene(&scene);
     }
     lf_heightmap terrain;
-    if (lf_terrain_build(&scene.terrain, &terrain, err, sizeof err)) {
+    if (lf_terrain_build(&scene.terrain, &terrain, err, sizeof err) ||
+        lf_scene_georeference(&scene, &terrain, scene_path ? scene_path : "scene", err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         return 1;
     }

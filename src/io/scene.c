@@ -759,7 +759,6 @@ static lf_result parse_levels(parser *p, const char *where, char *v, lf_level_li
     return LF_SUCCESS;
 }
 
-/* "2.5", "uniform 1 5" or "lognormal 3 0.5" (spaces or commas between). */
 /* edit.points_m: "x y, x y, ..." (at most LF_MAX_EDIT_POINTS pairs). */
 static lf_result parse_edit_points(parser *p, const char *where, char *v, lf_scene_edit *e)
 {
@@ -791,6 +790,7 @@ static lf_result parse_edit_points(parser *p, const char *where, char *v, lf_sce
     return LF_SUCCESS;
 }
 
+/* "2.5", "uniform 1 5" or "lognormal 3 0.5" (spaces or commas between). */
 static lf_result parse_dist(parser *p, const char *where, char *v, lf_distribution *d)
 {
     char *tok[4];

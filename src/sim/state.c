@@ -1,9 +1,10 @@
 /* lf_sim's save and restore (lavaflow.h, "save and restore"; the format in
  * src/io/state.h and docs/FORMATS.md). A state is every device buffer the
  * simulation holds (the per-particle ones up to the particles in use) plus
- * the host's part: the set parity, the hazard sample clock, the next
- * scheduled scene action (the edits before it are in the terrain), the implicit
- * solve's recorded iterations, the GPU vents and the scene vents' positions.
+ * the host's part: the set parity, the time reached, the hazard sample
+ * clock, the next scheduled scene action (those before it are applied), the
+ * implicit solve's recorded iterations, the GPU vents and every vent's state
+ * (the added ones included).
  * Loading it into a simulation created from the same scene and terrain puts
  * every byte the steps read back where it was, so the run continues bit for
  * bit. Both directions submit and wait. */
@@ -15,7 +16,7 @@
 #include "io/state.h"
 #include "sim/sim_internal.h"
 
-#define HOST_SECTION_VERSION 3u /* 2: the next scheduled scene action (terrain edits) */
+#define HOST_SECTION_VERSION 3u /* the layout of put_host, docs/FORMATS.md "Saved states" */
 
 /* Bytes of binding b's buffer for a particle capacity np (src/sim/buffers.def). */
 static VkDeviceSize buffer_bytes(const lf_sim *sim, int b, VkDeviceSize np)

@@ -64,6 +64,17 @@ foreach m : ['local', 'green']
 endforeach
 add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
+# The thickness rasters hold the lava (tests/test_raster.c): the thickness
+# field, the surface image's thickness and the hazard maximum integrate to the
+# particles' volume within 0.1 % on the default scene (to 300 s), a flat
+# volume release and a flow over the map's edge; a release at rest has its
+# exact footprint at a 1 cm threshold.
+raster_exe = executable('test_raster', 'test_raster.c', c_args : werror_args, dependencies : lavaflow_ref_dep)
+test('raster_default', raster_exe, args : ['default', meson.project_source_root() / 'assets' / 'default.ini'],
+  suite : 'gpu', env : test_env, timeout : 600)
+foreach c : ['volume', 'edge', 'footprint']
+  test('raster_' + c, raster_exe, args : [c], suite : 'gpu', env : test_env, timeout : 300)
+endforeach
 # Terrain edits (tests/test_edit.c): a wall stops a flow, a trench captures
 # one, terrain raised under a pool, and a scene's [edit] sections through the CLI.
 edit_exe = executable('test_edit', 'test_edit.c', c_args : werror_args, dependencies : lavaflow_ref_dep)

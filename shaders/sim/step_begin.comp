@@ -89,7 +89,7 @@ void main()
         uvec4 now = uvec4(LF_BOX_NONE, LF_BOX_NONE, 0u, 0u);
         if (has_box) {
             ivec2 a0, a1, b0, b1;
-            float reach = st.lv_cell[st.nlevels - 1u]; // every kernel radius in use
+            float reach = lf_deposit_radius(st.lv_cell[st.nlevels - 1u], prm.tcell); // every field footprint (tile_mark)
             texel_range(lo, reach, a0, a1);
             texel_range(hi, reach, b0, b1);
             now = uvec4(uvec2(a0) / LF_TILE, uvec2(b1) / LF_TILE);

@@ -425,31 +425,81 @@ void lf_ref_advect(lf_ref *r, float dt)
     }
 }
 
-void lf_ref_field(const lf_ref *r, const float *hl, float *field, float *flow)
+void lf_ref_field(const lf_ref *r, float *hl, float *field, float *flow)
 {
     const SimParams *prm = r->prm;
+    size_t nt = (size_t)prm->tnx * prm->tny;
+    float c2 = prm->tcell * prm->tcell;
+    double *cov = calloc(nt ? nt : 1, sizeof *cov);
+    /* field_cover: c_t = sum A W */
     for (uint32_t ty = 0; ty < prm->tny; ty++)
         for (uint32_t tx = 0; tx < prm->tnx; tx++) {
             float x = (tx + 0.5f) * prm->tcell, y = (ty + 0.5f) * prm->tcell;
-            double num = 0, cov = 0, heat = 0, mu = 0, mv = 0;
+            double c = 0;
             if (r->count)
-                FOR_NEIGHBOURS(r, x, y, LV_CELL, j) {
-                    float w = lf_wendland(hypotf(x - r->p[j].x, y - r->p[j].y), hl[4 * j + 1]);
-                    double aw = (r->p[j].V / hl[4 * j]) * w;
-                    num += r->p[j].V * w;
-                    cov += aw;
-                    heat += aw * r->p[j].T;
-                    mu += aw * r->p[j].ux;
-                    mv += aw * r->p[j].uy;
-                }
+                FOR_NEIGHBOURS(r, x, y, LV_CELL, j)
+                    c += (r->p[j].V / hl[4 * j]) * lf_wendland(hypotf(x - r->p[j].x, y - r->p[j].y), hl[4 * j + 1]);
+            cov[(size_t)ty * prm->tnx + tx] = c;
+        }
+    /* footprint: S_j over the covered texels, else over the plain footprint (-S_j) */
+    for (uint32_t j = 0; j < r->count; j++) {
+        const Particle *pj = &r->p[j];
+        float l = hl[4 * j + 1];
+        int lo[2], hi[2];
+        lf_ref_texel_range(prm, pj->x, pj->y, l, lo, hi);
+        double S = 0;
+        for (int ty = lo[1]; ty <= hi[1]; ty++)
+            for (int tx = lo[0]; tx <= hi[0]; tx++) {
+                double c = cov[(size_t)ty * prm->tnx + (size_t)tx];
+                if (c >= 0.5)
+                    S += lf_wendland(hypotf((tx + 0.5f) * prm->tcell - pj->x, (ty + 0.5f) * prm->tcell - pj->y), l) / c;
+            }
+        if (S > 0) {
+            hl[4 * j + 2] = (float)(S * c2);
+            continue;
+        }
+        float rd = lf_deposit_radius(l, prm->tcell);
+        lf_ref_texel_range(prm, pj->x, pj->y, rd, lo, hi);
+        for (int ty = lo[1]; ty <= hi[1]; ty++)
+            for (int tx = lo[0]; tx <= hi[0]; tx++)
+                S += lf_wendland(hypotf((tx + 0.5f) * prm->tcell - pj->x, (ty + 0.5f) * prm->tcell - pj->y), rd);
+        hl[4 * j + 2] = (float)(-S * c2);
+    }
+    /* field: h = (1 / c_t) sum V W / S, the averages T and u */
+    for (uint32_t ty = 0; ty < prm->tny; ty++)
+        for (uint32_t tx = 0; tx < prm->tnx; tx++) {
+            float x = (tx + 0.5f) * prm->tcell, y = (ty + 0.5f) * prm->tcell;
             size_t k = (size_t)ty * prm->tnx + tx;
-            field[2 * k] = cov >= 0.5 ? (float)(num / cov) : 0.0f;
-            field[2 * k + 1] = cov >= 0.5 ? (float)(heat / cov) : 0.0f;
+            double c = cov[k], num = 0, heat = 0, mu = 0, mv = 0, lone = 0, lheat = 0, lu = 0, lv = 0;
+            if (r->count)
+                FOR_NEIGHBOURS(r, x, y, lf_deposit_radius(LV_CELL, prm->tcell), j) {
+                    const Particle *pj = &r->p[j];
+                    float rr = hypotf(x - pj->x, y - pj->y), S = hl[4 * j + 2];
+                    float w = lf_wendland(rr, hl[4 * j + 1]);
+                    double aw = (pj->V / hl[4 * j]) * w;
+                    if (S > 0)
+                        num += (double)pj->V * w / S;
+                    heat += aw * pj->T, mu += aw * pj->ux, mv += aw * pj->uy;
+                    if (S < 0) {
+                        double q = (double)pj->V * lf_wendland(rr, lf_deposit_radius(hl[4 * j + 1], prm->tcell)) / -S;
+                        lone += q, lheat += q * pj->T, lu += q * pj->ux, lv += q * pj->uy;
+                    }
+                }
+            double h = (c >= 0.5 ? num / c : 0) + lone, f[3] = { 0, 0, 0 };
+            if (c >= 0.5)
+                f[0] = heat / c, f[1] = mu / c, f[2] = mv / c;
+            else if (lone > 0)
+                f[0] = lheat / lone, f[1] = lu / lone, f[2] = lv / lone;
+            else
+                h = 0;
+            field[2 * k] = (float)h;
+            field[2 * k + 1] = (float)f[0];
             if (flow) {
-                flow[2 * k] = cov >= 0.5 ? (float)(mu / cov) : 0.0f;
-                flow[2 * k + 1] = cov >= 0.5 ? (float)(mv / cov) : 0.0f;
+                flow[2 * k] = (float)f[1];
+                flow[2 * k + 1] = (float)f[2];
             }
         }
+    free(cov);
 }
 
 uint32_t lf_ref_heat(lf_ref *r)
@@ -604,7 +654,7 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
         uint32_t now[4] = { LF_BOX_NONE, LF_BOX_NONE, 0, 0 };
         if (has_box) {
             int a0[2], a1[2], b0[2], b1[2];
-            float reach = st->lv_cell[st->nlevels - 1];
+            float reach = lf_deposit_radius(st->lv_cell[st->nlevels - 1], prm->tcell);
             lf_ref_texel_range(prm, box[0], box[1], reach, a0, a1);
             lf_ref_texel_range(prm, box[2], box[3], reach, b0, b1);
             now[0] = (uint32_t)a0[0] / LF_TILE, now[1] = (uint32_t)a0[1] / LF_TILE;
@@ -806,7 +856,7 @@ void lf_ref_tile_mark(const SimParams *prm, const Particle *p, const float *hl, 
     uint32_t ntx = (prm->tnx + LF_TILE - 1) / LF_TILE;
     for (uint32_t i = 0; i < n; i++) {
         int lo[2], hi[2];
-        lf_ref_texel_range(prm, p[i].x, p[i].y, hl[4 * i + 1], lo, hi);
+        lf_ref_texel_range(prm, p[i].x, p[i].y, lf_deposit_radius(hl[4 * i + 1], prm->tcell), lo, hi);
         for (int ty = lo[1] / LF_TILE; ty <= hi[1] / LF_TILE; ty++)
             for (int tx = lo[0] / LF_TILE; tx <= hi[0] / LF_TILE; tx++)
                 flags[(uint32_t)ty * ntx + (uint32_t)tx] |= LF_TILE_ACTIVE;

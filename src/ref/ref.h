@@ -60,9 +60,11 @@ void lf_ref_advect(lf_ref *r, float dt);
 uint32_t lf_ref_heat(lf_ref *r);
 /* Adds the solid particles' volumes to terrain and deposit (tnx * tny). */
 void lf_ref_deposit(const lf_ref *r, float *terrain, float *deposit);
-/* Thickness and temperature per texel (2 floats); flow, unless NULL: the
- * velocity (u, v) averaged as the temperature, per texel (2 floats). */
-void lf_ref_field(const lf_ref *r, const float *hl, float *field, float *flow);
+/* The output refresh's field_cover, footprint and field passes: thickness
+ * and temperature per texel (2 floats); flow, unless NULL: the velocity
+ * (u, v) averaged as the temperature, per texel (2 floats). hl: per particle
+ * (h, l, S, -) as the refresh's GRAD; S is written (footprint.comp). */
+void lf_ref_field(const lf_ref *r, float *hl, float *field, float *flow);
 float lf_ref_rate_integral(const LfVent *v, float a, float b);
 
 /* ---- The one-thread and bookkeeping passes ----

@@ -203,15 +203,18 @@ static void progress(run_state *rs, const lf_stats *st)
             st->lava_m3, tool_now_s() - rs->wall0);
 }
 
-/* Reads a field into rs->grid; where the terrain has no data, neither does the field. */
+/* Reads a field into rs->grid; where the terrain has no data, neither does
+ * the field, except lava: a thickness over a NODATA cell (the simulation runs
+ * on the filled terrain) is written, so the raster holds the lava's volume. */
 static int read_grid(run_state *rs, lf_field field, const char *what)
 {
     lf_result r = lf_sim_read_field(rs->sim, field, rs->grid);
     if (r)
         return lib_fail(rs, r, what);
+    bool volume = field == LF_FIELD_THICKNESS || field == LF_FIELD_MAX_THICKNESS;
     size_t cells = (size_t)rs->terrain.nx * (size_t)rs->terrain.ny;
     for (size_t k = 0; k < cells; k++)
-        if (isnan(rs->terrain.z[k]))
+        if (isnan(rs->terrain.z[k]) && !(volume && rs->grid[k] > 0))
             rs->grid[k] = NAN;
     return 0;
 }

@@ -1488,6 +1488,8 @@ static void check_field(const size_desc *s)
     upload_slot(&F, LF_DISPATCH_TILES, ntile, 1);
     run1(&F, LF_PASS_FIELD_COVER, 0, LF_MODE_REFRESH);
     run1(&F, LF_PASS_FOOTPRINT, 0, LF_MODE_REFRESH);
+    run1(&F, LF_PASS_FOOTPRINT_SUM, 0, LF_MODE_REFRESH);
+    run1(&F, LF_PASS_FOOTPRINT_SMOOTH, 0, LF_MODE_REFRESH);
     run1(&F, LF_PASS_FIELD, 0, LF_MODE_REFRESH);
     size_t nt = (size_t)s->nx * s->ny;
     float *f_gpu = alloc(nt * 8), *f_ref = alloc(nt * 8), *u_gpu = alloc(nt * 8), *u_ref = alloc(nt * 8);
@@ -1496,7 +1498,8 @@ static void check_field(const size_desc *s)
     lf_sim_download(F.sim, LF_B_FLOW, 0, nt * 8, u_gpu);
     lf_sim_download(F.sim, LF_B_GRAD, 0, n * 16, hl_gpu);
     lf_ref_field(ref, hl, f_ref, u_ref);
-    DIFF(max_rel_diff(hl_gpu, hl, n, 4, 2), 1e-4); /* the footprints' S */
+    DIFF(max_rel_diff(hl_gpu, hl, n, 4, 2), 1e-4); /* the footprints' effective S */
+    DIFF(max_rel_diff(hl_gpu, hl, n, 4, 3), 1e-4); /* the footprint sums D */
     DIFF(max_rel_diff(f_gpu, f_ref, nt, 2, 0), 1e-4);
     DIFF(max_rel_diff(f_gpu, f_ref, nt, 2, 1), 1e-5);
     DIFF(max_rel_diff(u_gpu, u_ref, nt, 2, 0), 1e-4);
@@ -1841,7 +1844,7 @@ static const check checks[] = {
     { "advect", check_advect, particle_sizes, { P(ADVECT), END } },
     { "tile_mark", check_tile_mark, texel_sizes, { P(TILE_MARK), END } },
     { "tile_list", check_tile_list, texel_sizes, { P(TILE_LIST), END } },
-    { "field", check_field, texel_sizes, { P(FIELD_COVER), P(FOOTPRINT), P(FIELD), END } },
+    { "field", check_field, texel_sizes, { P(FIELD_COVER), P(FOOTPRINT), P(FOOTPRINT_SUM), P(FOOTPRINT_SMOOTH), P(FIELD), END } },
     { "surface", check_surface, texel_sizes, { P(SURFACE), END } },
     { "hazard", check_hazard, texel_sizes, { P(HAZARD), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },

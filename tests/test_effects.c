@@ -49,13 +49,14 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
         REQUIRE(p[i].per_step == per);
         REQUIRE(p[i].dispatches == per * s.steps);
     }
-    /* pipelines: the step's passes plus tile_mark, tile_list and field
-     * (outputs); terrain_gradient (creation) and nothing else: no surface or
-     * frame_begin until the scene is drawn */
+    /* pipelines: the step's passes plus tile_mark, tile_list, field_cover,
+     * footprint, footprint_sum, footprint_smooth and field (outputs);
+     * terrain_gradient (creation) and nothing else: no surface or frame_begin
+     * until the scene is drawn */
     int pipes = 0;
     for (int i = 0; i < LF_PASS_COUNT; i++)
         pipes += R.sim->pipe[i] != VK_NULL_HANDLE;
-    REQUIRE(pipes == n + 3 + !solidify);
+    REQUIRE(pipes == n + 7 + !solidify);
     REQUIRE(!R.sim->pipe[LF_PASS_SURFACE] && !R.sim->pipe[LF_PASS_FRAME_BEGIN] && !R.sim->surface.image);
     REQUIRE((R.sim->pipe[LF_PASS_HEAT] != VK_NULL_HANDLE) == thermal);
     REQUIRE((R.sim->pipe[LF_PASS_DEPOSIT] != VK_NULL_HANDLE) == solidify);

@@ -20,29 +20,14 @@
 #include <string.h>
 #include "sim/sim_internal.h"
 #include "testsim.h"
+#include "testcmd.h"
 
 static lf_context *ctx;
 static VkCommandPool pool;
 
-static VkCommandBuffer begin(void)
-{
-    VkCommandBuffer cmd;
-    VkCommandBufferAllocateInfo ai = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, .commandPool = pool,
-                                       .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 1 };
-    ctx->vk.vkAllocateCommandBuffers(ctx->device, &ai, &cmd);
-    VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO };
-    ctx->vk.vkBeginCommandBuffer(cmd, &bi);
-    return cmd;
-}
+static VkCommandBuffer begin(void) { return test_cmd_begin(ctx, pool); }
 
-static void submit(VkCommandBuffer cmd)
-{
-    ctx->vk.vkEndCommandBuffer(cmd);
-    VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &cmd };
-    REQUIRE(ctx->vk.vkQueueSubmit(ctx->queue, 1, &si, VK_NULL_HANDLE) == VK_SUCCESS);
-    REQUIRE(ctx->vk.vkQueueWaitIdle(ctx->queue) == VK_SUCCESS);
-    ctx->vk.vkFreeCommandBuffers(ctx->device, pool, 1, &cmd);
-}
+static void submit(VkCommandBuffer cmd) { test_cmd_submit(ctx, pool, cmd); }
 
 static double grid_sum(const float *g, size_t n, size_t stride, double cell)
 {

@@ -1,10 +1,11 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// The gridded thickness, step 3 of 3 (output refresh, over the active tiles),
+// The gridded thickness, step 5 of 5 (output refresh, over the active tiles),
 // with temperature and velocity, gathered per texel through the sorted
 // neighbour grid (no float atomics: portable and bit-reproducible). Where the
 // particles cover the texel (c_t >= 1/2, field_cover's c_t in field.y):
-//   h = (1 / c_t) sum_j V_j W_j / S_j      (footprint's S_j in grad.z)
+//   h = (1 / c_t) sum_j V_j W_j / S_j      (S_j in grad.z: footprint_smooth's
+//                                           effective footprint 1 / f_j)
 // a Shepard-normalised field whose particle shares are each normalised on the
 // grid, so that sum_t h_t cell^2 is the lava's volume (docs/METHOD.md §8),
 // and T = sum A T W / c_t, u = sum A u W / c_t (A = V/h), the averages of

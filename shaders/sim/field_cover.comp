@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// The gridded thickness, step 1 of 3 (output refresh, over the active tiles;
-// field_cover, footprint, field): each texel's particle coverage
+// The gridded thickness, step 1 of 5 (output refresh, over the active tiles;
+// field_cover, footprint, footprint_sum, footprint_smooth, field): each texel's particle coverage
 //   c_t = sum_j A_j W(x_t - x_j, l_j),  A_j = V_j / h_j,
 // a partition of unity inside the lava that falls to 0 across its edge. The
 // texels with c_t >= 1/2 carry lava (docs/METHOD.md §8). Written to field.y

@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// The gridded thickness, step 2 of 3 (output refresh, per particle): the
+// The gridded thickness, step 2 of 5 (output refresh, per particle): the
 // particle's footprint on the grid, normalised so that it carries V_i
 // (docs/METHOD.md §8). Its share of texel t is W(x_t - x_i, l_i) / c_t over
 // the texels that carry lava (c_t >= 1/2, field_cover), and

@@ -465,6 +465,31 @@ void lf_ref_field(const lf_ref *r, float *hl, float *field, float *flow)
                 S += lf_wendland(hypotf((tx + 0.5f) * prm->tcell - pj->x, (ty + 0.5f) * prm->tcell - pj->y), rd);
         hl[4 * j + 2] = (float)(-S * c2);
     }
+    /* footprint_sum: D_k = sum_i psi_ik V_i S_i over the S_i > 0 (0 for a lone particle) */
+    for (uint32_t k = 0; k < r->count; k++) {
+        const Particle *pk = &r->p[k];
+        float l = hl[4 * k + 1];
+        double D = 0;
+        if (hl[4 * k + 2] > 0)
+            FOR_NEIGHBOURS(r, pk->x, pk->y, fmaxf(LV_CELL, l), i)
+                if (hl[4 * i + 2] > 0)
+                    D += lf_wendland(hypotf(pk->x - r->p[i].x, pk->y - r->p[i].y), 0.5f * (hl[4 * i + 1] + l)) *
+                         (double)r->p[i].V * hl[4 * i + 2];
+        hl[4 * k + 3] = (float)D;
+    }
+    /* footprint_smooth: f_j = sum_k psi_jk V_k / D_k, written as 1 / f_j over S_j */
+    for (uint32_t j = 0; j < r->count; j++) {
+        const Particle *pj = &r->p[j];
+        float l = hl[4 * j + 1];
+        if (!(hl[4 * j + 2] > 0))
+            continue;
+        double f = 0;
+        FOR_NEIGHBOURS(r, pj->x, pj->y, fmaxf(LV_CELL, l), k)
+            if (hl[4 * k + 3] > 0)
+                f += lf_wendland(hypotf(pj->x - r->p[k].x, pj->y - r->p[k].y), 0.5f * (hl[4 * k + 1] + l)) *
+                     (double)r->p[k].V / hl[4 * k + 3];
+        hl[4 * j + 2] = (float)(1.0 / f);
+    }
     /* field: h = (1 / c_t) sum V W / S, the averages T and u */
     for (uint32_t ty = 0; ty < prm->tny; ty++)
         for (uint32_t tx = 0; tx < prm->tnx; tx++) {

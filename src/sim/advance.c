@@ -167,12 +167,7 @@ static lf_result apply_action(lf_sim *sim, const lf_action *a)
             s.radius_m = vc->radius_m >= 0 ? vc->radius_m : s.radius_m;
             s.rate_m3s = vc->rate_m3s >= 0 ? vc->rate_m3s : s.rate_m3s;
             s.temperature_k = vc->temperature_k >= 0 ? vc->temperature_k : s.temperature_k;
-            VkCommandBuffer cmd;
-            if (!(r = lf_cmd_begin(sim->ctx, &cmd))) {
-                r = lf_sim_record_vent(sim, cmd, (int)vc->vent, &s);
-                lf_result w = lf_cmd_submit_wait(sim->ctx, cmd);
-                r = r ? r : w;
-            }
+            r = lf_sim_vent_change(sim, (int)vc->vent, &s);
         }
         if (r)
             lf_log(&sim->ctx->log, LF_LOG_ERROR, "[vent_change %s] at %g s: could not apply it", vc->name, a->t_s);

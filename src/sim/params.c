@@ -184,17 +184,11 @@ lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m
                vent < 0 || vent >= sim->scene.n_vents ? "no such vent" : "outside the terrain");
         return LF_ERROR_INVALID_ARGUMENT;
     }
-    sim->scene.vents[vent].x_m = x_m;
-    sim->scene.vents[vent].y_m = y_m;
-    lf_result r = LF_SUCCESS;
-    for (uint32_t g = 0; g < sim->n_gpu_vents && !r; g++)
-        if (sim->gpu_vent_scene[g] == vent) {
-            sim->params.vents[g].x = (float)x_m;
-            sim->params.vents[g].y = (float)y_m;
-            r = lf_sim_upload(sim, LF_B_PARAMS, offsetof(SimParams, vents) + g * sizeof(LfVent), 2 * sizeof(float),
-                              &sim->params.vents[g].x); /* x, y lead LfVent */
-        }
-    return r;
+    lf_vent_state s;
+    lf_sim_vent_state(sim, vent, &s);
+    s.x_m = x_m;
+    s.y_m = y_m;
+    return lf_sim_vent_change(sim, vent, &s);
 }
 
 /* ---------------------------------------------------------------- vent control */
@@ -341,6 +335,17 @@ void lf_sim_init_added_vent(lf_sim *sim, int v)
     memset(d, 0, sizeof *d);
     snprintf(d->name, sizeof d->name, "added%d", v);
     d->stop_s = INFINITY;
+}
+
+lf_result lf_sim_vent_change(lf_sim *sim, int vent, const lf_vent_state *state)
+{
+    VkCommandBuffer cmd;
+    lf_result r = lf_cmd_begin(sim->ctx, &cmd);
+    if (r)
+        return r;
+    r = lf_sim_record_vent(sim, cmd, vent, state);
+    lf_result w = lf_cmd_submit_wait(sim->ctx, cmd);
+    return r ? r : w;
 }
 
 lf_result lf_sim_record_add_vent(lf_sim *sim, void *cmd, const lf_vent_state *state, int *vent)

@@ -158,6 +158,9 @@ lf_result lf_sim_record_batch_steps(lf_sim *sim);
 /* resources.c: host <-> buffer copy, direct for mapped buffers, else chunked
  * through the staging buffer (submits and waits). */
 lf_result lf_sim_transfer(lf_sim *sim, lf_buffer *b, VkDeviceSize offset, VkDeviceSize size, void *host, bool up);
+/* params.c: lf_sim_record_vent into a command buffer of its own, submitted
+ * and waited for (lf_sim_set_vent_position, the scene's [vent_change]s). */
+lf_result lf_sim_vent_change(lf_sim *sim, int vent, const lf_vent_state *state);
 /* params.c: scene vent v as lf_sim_record_add_vent adds it (no schedule of its own). */
 void lf_sim_init_added_vent(lf_sim *sim, int v);
 /* readback.c: the counters of lf_sim_poll from a SimState. */

@@ -817,14 +817,44 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* The median of `reps` timestamp pairs (ts[2i], ts[2i + 1]), in ms. */
-static double median_ms(uint64_t *ts, int reps, double period)
+/* The GPU time of one recorded call (--edits, --interact): a timestamp pair
+ * around each of TIMED_REPS recordings in one command buffer, submitted and
+ * waited for; the median in ms, or -1 if the submission failed. qp holds
+ * 2 TIMED_REPS timestamps (timestamp_pool). */
+enum { TIMED_REPS = 15 };
+typedef void (*record_fn)(lf_sim *sim, VkCommandBuffer cmd, const void *arg);
+
+static VkQueryPool timestamp_pool(lf_context *ctx)
 {
-    double ms[64];
-    for (int i = 0; i < reps; i++)
-        ms[i] = 1e-6 * (double)(ts[2 * i + 1] - ts[2 * i]) * period;
-    qsort(ms, (size_t)reps, sizeof ms[0], cmp_double);
-    return ms[reps / 2];
+    VkQueryPool qp = VK_NULL_HANDLE;
+    VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
+                                 .queryCount = 2 * TIMED_REPS };
+    ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &qp);
+    return qp;
+}
+
+static double timed_median_ms(lf_sim *sim, VkQueryPool qp, record_fn record, const void *arg)
+{
+    lf_context *ctx = sim->ctx;
+    VkCommandBuffer cmd;
+    if (lf_cmd_begin(ctx, &cmd))
+        return -1;
+    ctx->vk.vkCmdResetQueryPool(cmd, qp, 0, 2 * TIMED_REPS);
+    for (int i = 0; i < TIMED_REPS; i++) {
+        ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i));
+        record(sim, cmd, arg);
+        ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i + 1));
+    }
+    if (lf_cmd_submit_wait(ctx, cmd))
+        return -1;
+    uint64_t ts[2 * TIMED_REPS];
+    ctx->vk.vkGetQueryPoolResults(ctx->device, qp, 0, 2 * TIMED_REPS, sizeof ts, ts, sizeof ts[0],
+                                  VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
+    double ms[TIMED_REPS];
+    for (int i = 0; i < TIMED_REPS; i++)
+        ms[i] = 1e-6 * (double)(ts[2 * i + 1] - ts[2 * i]) * ctx->props.limits.timestampPeriod;
+    qsort(ms, TIMED_REPS, sizeof ms[0], cmp_double);
+    return ms[TIMED_REPS / 2];
 }
 
 static bool have_timestamps(const lf_context *ctx, const char *mode)
@@ -832,6 +862,26 @@ static bool have_timestamps(const lf_context *ctx, const char *mode)
     if (!ctx->timestamps)
         fprintf(stderr, "lavaflow-bench %s: this device has no timestamps\n", mode);
     return ctx->timestamps;
+}
+
+static void record_edit(lf_sim *sim, VkCommandBuffer cmd, const void *edit)
+{
+    lf_sim_record_terrain_edit(sim, cmd, edit);
+}
+
+/* A query batch; after_step: as after a recorded step (the query records the refresh). */
+typedef struct query_arg {
+    const double *xy;
+    uint32_t n;
+    bool after_step;
+} query_arg;
+
+static void record_query(lf_sim *sim, VkCommandBuffer cmd, const void *arg)
+{
+    const query_arg *q = arg;
+    if (q->after_step)
+        sim->field_fresh = false;
+    lf_sim_record_query(sim, cmd, q->xy, q->n, 0);
 }
 
 /* --edits: the GPU time of a terrain edit (lf_sim_record_terrain_edit:
@@ -842,10 +892,9 @@ static int edits(bench *B)
     lf_context *ctx = B->ctx;
     if (!have_timestamps(ctx, "--edits"))
         return 1;
-    enum { REPS = 15 };
     static const int sides[] = { 256, 2048 };
     static const double radii[] = { 2, 8, 32, 128, 512 };
-    printf("| map (texels) | disc radius (m) | edited box (texels) | GPU ms per edit (median of %d) | ns per box texel |\n", REPS);
+    printf("| map (texels) | disc radius (m) | edited box (texels) | GPU ms per edit (median of %d) | ns per box texel |\n", TIMED_REPS);
     printf("|---|---|---|---|---|\n");
     for (size_t m = 0; m < LF_ARRAY_LEN(sides); m++) {
         int side = sides[m];
@@ -861,10 +910,7 @@ static int edits(bench *B)
             free(hm.z);
             return 1;
         }
-        VkQueryPool qp;
-        VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
-                                     .queryCount = 2 * REPS };
-        ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &qp);
+        VkQueryPool qp = timestamp_pool(ctx);
         for (size_t k = 0; k < LF_ARRAY_LEN(radii); k++) {
             double r = radii[k];
             if (2 * r > side)
@@ -875,21 +921,9 @@ static int edits(bench *B)
             const char *why;
             lf_sim_edit_gpu(&sim->params, &e, &g, &why);
             double texels = (double)(g.box[2] - g.box[0] + 1) * (g.box[3] - g.box[1] + 1);
-            VkCommandBuffer cmd;
-            if (lf_cmd_begin(ctx, &cmd))
+            double ms = timed_median_ms(sim, qp, record_edit, &e);
+            if (ms < 0)
                 break;
-            ctx->vk.vkCmdResetQueryPool(cmd, qp, 0, 2 * REPS);
-            for (int i = 0; i < REPS; i++) {
-                ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i));
-                lf_sim_record_terrain_edit(sim, cmd, &e);
-                ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i + 1));
-            }
-            if (lf_cmd_submit_wait(ctx, cmd))
-                break;
-            uint64_t ts[2 * REPS];
-            ctx->vk.vkGetQueryPoolResults(ctx->device, qp, 0, 2 * REPS, sizeof ts, ts, sizeof ts[0],
-                                          VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
-            double ms = median_ms(ts, REPS, ctx->props.limits.timestampPeriod);
             printf("| %d x %d | %g | %.0f | %.3f | %.2f |\n", side, side, r, texels, ms, 1e6 * ms / texels);
         }
         ctx->vk.vkDestroyQueryPool(ctx->device, qp, NULL);
@@ -912,7 +946,6 @@ static int interact(bench *B)
     lf_context *ctx = B->ctx;
     if (!have_timestamps(ctx, "--interact"))
         return 1;
-    enum { REPS = 15 };
     lf_scene sc;
     lf_heightmap hm;
     flat_scene(256, 40000, (lf_vent_desc){ .x_m = 128, .y_m = 128, .radius_m = 80, .volume_m3 = 20000, .stop_s = INFINITY,
@@ -931,10 +964,7 @@ static int interact(bench *B)
         return 1;
     }
     printf("%u particles at t = %g s\n\n", st.particles, st.t_s);
-    VkQueryPool qp;
-    VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
-                                 .queryCount = 2 * REPS };
-    ctx->vk.vkCreateQueryPool(ctx->device, &qi, NULL, &qp);
+    VkQueryPool qp = timestamp_pool(ctx);
     static double xy[2 * LF_MAX_QUERY_POINTS];
     for (int q = 0; q < LF_MAX_QUERY_POINTS; q++)
         xy[2 * q] = 28 + 200.0 * (q % 64) / 64, xy[2 * q + 1] = 28 + 200.0 * (q / 64) / 64;
@@ -942,45 +972,29 @@ static int interact(bench *B)
     printf("| points | GPU ms, the field already refreshed | GPU ms, with the output refresh (after a step) |\n|---|---|---|\n");
     for (size_t c = 0; c < LF_ARRAY_LEN(counts); c++) {
         double ms[2];
-        for (int with_refresh = 0; with_refresh < 2; with_refresh++) {
-            VkCommandBuffer cmd;
-            if (lf_cmd_begin(ctx, &cmd))
-                break;
-            ctx->vk.vkCmdResetQueryPool(cmd, qp, 0, 2 * REPS);
-            for (int i = 0; i < REPS; i++) {
-                sim->field_fresh = sim->field_fresh && !with_refresh; /* as after a recorded step */
-                ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i));
-                lf_sim_record_query(sim, cmd, xy, counts[c], 0);
-                ctx->vk.vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, qp, (uint32_t)(2 * i + 1));
-            }
-            if (lf_cmd_submit_wait(ctx, cmd))
-                break;
-            uint64_t ts[2 * REPS];
-            ctx->vk.vkGetQueryPoolResults(ctx->device, qp, 0, 2 * REPS, sizeof ts, ts, sizeof ts[0],
-                                          VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
-            ms[with_refresh] = median_ms(ts, REPS, ctx->props.limits.timestampPeriod);
-        }
+        for (int with_refresh = 0; with_refresh < 2; with_refresh++)
+            ms[with_refresh] = timed_median_ms(sim, qp, record_query, &(query_arg){ xy, counts[c], with_refresh != 0 });
         printf("| %u | %.3f | %.3f |\n", counts[c], ms[0], ms[1]);
     }
     ctx->vk.vkDestroyQueryPool(ctx->device, qp, NULL);
     size_t size = 0;
     lf_sim_save_memory(sim, NULL, 0, &size);
     void *buf = malloc(size);
-    double save[REPS], load[REPS];
+    double save[TIMED_REPS], load[TIMED_REPS];
     int ok = buf != NULL;
-    for (int i = 0; ok && i < REPS; i++) {
+    for (int i = 0; ok && i < TIMED_REPS; i++) {
         double t0 = now_s();
         ok = lf_sim_save_memory(sim, buf, size, &size) == LF_SUCCESS;
         double t1 = now_s();
         ok = ok && lf_sim_load_memory(other, buf, size) == LF_SUCCESS;
         save[i] = 1e3 * (t1 - t0), load[i] = 1e3 * (now_s() - t1);
     }
-    qsort(save, REPS, sizeof save[0], cmp_double);
-    qsort(load, REPS, sizeof load[0], cmp_double);
+    qsort(save, TIMED_REPS, sizeof save[0], cmp_double);
+    qsort(load, TIMED_REPS, sizeof load[0], cmp_double);
     if (ok)
         printf("\n| particles | state bytes | bytes per particle | save ms (wall) | load ms (wall) |\n|---|---|---|---|---|\n"
                "| %u | %zu | %.0f | %.1f | %.1f |\n",
-               st.particles, size, (double)size / st.particles, save[REPS / 2], load[REPS / 2]);
+               st.particles, size, (double)size / st.particles, save[TIMED_REPS / 2], load[TIMED_REPS / 2]);
     free(buf);
     lf_sim_destroy(&sim);
     lf_sim_destroy(&other);

@@ -19,7 +19,6 @@
 #include "tool_common.h"
 #include "compare.h"
 
-#define EXIT_USAGE 2
 
 static const char compare_usage[] =
     "usage: lavaflow compare A B [--threshold M]\n"
@@ -33,10 +32,7 @@ static const char compare_usage[] =
 
 static int usage(const char *fmt, const char *arg)
 {
-    fputs("lavaflow: compare: ", stderr);
-    fprintf(stderr, fmt, arg);
-    fputs(" (see lavaflow compare --help)\n", stderr);
-    return EXIT_USAGE;
+    return tool_usage_error("lavaflow: compare", "lavaflow compare --help", fmt, arg);
 }
 
 static int load(const char *path, lf_heightmap *hm, char *err, size_t len)

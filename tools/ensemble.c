@@ -58,7 +58,6 @@
 #include "tool_common.h"
 #include "tool_signals.h"
 
-#define EXIT_USAGE 2
 #define PIECES 20 /* a member advances in end_s / PIECES pieces: the signal check points */
 #define MARKER "member.csv"
 #define HASH_FILE "scene.hash" /* the hash of the member's resolved scene, written before the marker */
@@ -1409,10 +1408,7 @@ static int merge_only(ens *E, const char *members)
 
 static int usage_error(const char *fmt, const char *arg)
 {
-    fputs("lavaflow: ", stderr);
-    fprintf(stderr, fmt, arg);
-    fputs(" (see lavaflow ensemble --help)\n", stderr);
-    return EXIT_USAGE;
+    return tool_usage_error("lavaflow", "lavaflow ensemble --help", fmt, arg);
 }
 
 static bool whole_number(const char *v)

@@ -31,7 +31,6 @@
 #include "render_map.h"
 #include "compare.h"
 
-#define EXIT_USAGE 2
 #define PROGRESS_CHUNKS 20  /* long segments are advanced in end_s/20 pieces */
 #define PROGRESS_EVERY_S 2.0
 #define FRAMES_DEFAULT 100   /* --frame-every default: end_s / 100 */
@@ -81,10 +80,7 @@ static const char usage_text[] =
 
 static int usage_error(const char *fmt, const char *arg)
 {
-    fputs("lavaflow: ", stderr);
-    fprintf(stderr, fmt, arg);
-    fputs(" (see lavaflow --help)\n", stderr);
-    return EXIT_USAGE;
+    return tool_usage_error("lavaflow", "lavaflow --help", fmt, arg);
 }
 
 /* ---------------------------------------------------------------- helpers */

@@ -17,7 +17,6 @@
 #include "tool_common.h"
 #include "render_map.h"
 
-#define EXIT_USAGE 2
 #define MAP_MAX_SIDE 16384
 #define LEGEND_CELLS 32 /* HUD bytes 128..159: the ramp from 0 to 1 */
 
@@ -62,10 +61,7 @@ typedef struct rm_state {
 
 static int usage_error(const char *fmt, const char *arg)
 {
-    fputs("lavaflow: ", stderr);
-    fprintf(stderr, fmt, arg);
-    fputs(" (see lavaflow render-map --help)\n", stderr);
-    return EXIT_USAGE;
+    return tool_usage_error("lavaflow", "lavaflow render-map --help", fmt, arg);
 }
 
 static int lib_fail(rm_state *S, lf_result r, const char *what)

@@ -59,6 +59,16 @@ static inline void tool_context_env(lf_context_desc *cd)
         cd->device = getenv("LAVAFLOW_DEVICE");
 }
 
+/* A usage error of a lavaflow subcommand: "PREFIX: MESSAGE (see HELP)" on
+ * one line of stderr; returns the usage exit status, 2. */
+static inline int tool_usage_error(const char *prefix, const char *help, const char *fmt, const char *arg)
+{
+    fprintf(stderr, "%s: ", prefix);
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, " (see %s)\n", help);
+    return 2;
+}
+
 /* ---------------------------------------------------------------- logging */
 
 /* The library's error messages are held back: if the call then fails, the

@@ -41,6 +41,11 @@ static void le(uint8_t *p, uint64_t v, int bytes)
         p[i] = (uint8_t)(v >> (8 * i));
 }
 
+uint8_t *lf_state_reserve(lf_state_writer *w, size_t n)
+{
+    return grow(w, n);
+}
+
 void lf_state_put(lf_state_writer *w, const void *data, size_t n)
 {
     uint8_t *p = grow(w, n);

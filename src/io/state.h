@@ -72,6 +72,9 @@ void lf_state_begin(lf_state_writer *w, const lf_state_header *h);
 void lf_state_section_begin(lf_state_writer *w, uint32_t id); /* then lf_state_put_*, then _end */
 void lf_state_section_end(lf_state_writer *w);
 void lf_state_put(lf_state_writer *w, const void *data, size_t n);
+/* Room for n bytes at the end, for the caller to fill before the next put
+ * (NULL when the growth failed). */
+uint8_t *lf_state_reserve(lf_state_writer *w, size_t n);
 void lf_state_put_u32(lf_state_writer *w, uint32_t v);
 void lf_state_put_u64(lf_state_writer *w, uint64_t v);
 void lf_state_put_f64(lf_state_writer *w, double v);

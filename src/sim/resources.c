@@ -89,23 +89,36 @@ lf_result lf_sim_read_state(lf_sim *sim)
     return lf_sim_download(sim, LF_B_STATE, 0, sizeof(SimState), &sim->state);
 }
 
+VkDeviceSize lf_sim_buffer_bytes(const SimParams *p, int b, VkDeviceSize np)
+{
+    VkDeviceSize tiles = lf_sim_tiles(p);
+    switch (b) {
+#define LF_BUFFER(ID, name, bytes, flags, type, member, qualifiers) \
+    case LF_B_##ID: return (VkDeviceSize)(bytes);
+#include "sim/buffers.def"
+#undef LF_BUFFER
+    }
+    return 0;
+}
+
+uint32_t lf_sim_buffer_flags(int b)
+{
+    return b >= 0 && b < LF_NUM_BINDINGS ? binding_flags[b] : 0;
+}
+
 static lf_result create_buffers(lf_sim *sim)
 {
     lf_context *ctx = sim->ctx;
     const SimParams *p = &sim->params;
     VkDeviceSize np = p->max_particles;
-    VkDeviceSize tiles = lf_sim_tiles(p), sizes[LF_NUM_BINDINGS];
+    VkDeviceSize sizes[LF_NUM_BINDINGS];
     uint32_t flags[LF_NUM_BINDINGS];
-    /* Every binding has its row: LF_B_* are the rows' numbers. */
-#define LF_BUFFER(ID, name, bytes, flags_, type, member, qualifiers)                             \
-    sizes[LF_B_##ID] = (((flags_) & LF_BUF_SOLIDIFY) && !p->solidify) ||                          \
-                               (((flags_) & LF_BUF_IMPLICIT) && p->integrator != LF_INT_IMPLICIT) ||     \
-                               (((flags_) & LF_BUF_HAZARD) && !p->hazard)                                \
-                           ? 0                                                                         \
-                           : (VkDeviceSize)(bytes);                                                    \
-    flags[LF_B_##ID] = (flags_);
-#include "sim/buffers.def"
-#undef LF_BUFFER
+    for (int b = 0; b < LF_NUM_BINDINGS; b++) {
+        uint32_t f = flags[b] = lf_sim_buffer_flags(b);
+        bool off = ((f & LF_BUF_SOLIDIFY) && !p->solidify) || ((f & LF_BUF_IMPLICIT) && p->integrator != LF_INT_IMPLICIT) ||
+                   ((f & LF_BUF_HAZARD) && !p->hazard);
+        sizes[b] = off ? 0 : lf_sim_buffer_bytes(p, b, np);
+    }
     VkDeviceSize limit = ctx->props.limits.maxStorageBufferRange;
     for (int b = 0; b < LF_NUM_BINDINGS; b++) {
         if (sizes[b] == 0)

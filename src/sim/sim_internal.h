@@ -29,6 +29,7 @@
 #define LF_BUF_SOLIDIFY 4u /* allocated only with the solidify effect */
 #define LF_BUF_IMPLICIT 8u /* allocated only with the implicit integrator */
 #define LF_BUF_HAZARD 16u  /* allocated only with hazard outputs */
+#define LF_BUF_TRANSIENT 32u /* a recording's parameters or results, read by no step: not in saved states */
 
 /* Scheduled scene actions (src/sim/advance.c): lf_sim_advance_to stops at
  * each one's time and applies it there. */
@@ -155,6 +156,11 @@ bool lf_sim_edit_gpu(const SimParams *p, const lf_terrain_edit *e, LfEdit *out, 
  * _steps records them again with the step cut to sim->imp_budget iterations. */
 lf_result lf_sim_record_batches(lf_sim *sim);
 lf_result lf_sim_record_batch_steps(lf_sim *sim);
+/* resources.c: the bytes of binding b's buffer (src/sim/buffers.def) for a
+ * particle capacity np, whether or not its effect allocates it, and its
+ * LF_BUF_* flags. */
+VkDeviceSize lf_sim_buffer_bytes(const SimParams *p, int b, VkDeviceSize np);
+uint32_t lf_sim_buffer_flags(int b);
 /* resources.c: host <-> buffer copy, direct for mapped buffers, else chunked
  * through the staging buffer (submits and waits). */
 lf_result lf_sim_transfer(lf_sim *sim, lf_buffer *b, VkDeviceSize offset, VkDeviceSize size, void *host, bool up);

@@ -18,18 +18,11 @@
 
 #define HOST_SECTION_VERSION 3u /* the layout of put_host, docs/FORMATS.md "Saved states" */
 
-/* Bytes of binding b's buffer for a particle capacity np (src/sim/buffers.def). */
-static VkDeviceSize buffer_bytes(const lf_sim *sim, int b, VkDeviceSize np)
+/* Whether a state holds buffer b: every allocated one but the transient
+ * (LF_BUF_TRANSIENT: the edit parameters, the query ring). */
+static bool saved(const lf_sim *sim, int b)
 {
-    const SimParams *p = &sim->params;
-    VkDeviceSize tiles = lf_sim_tiles(p);
-    switch (b) {
-#define LF_BUFFER(ID, name, bytes, flags, type, member, qualifiers) \
-    case LF_B_##ID: return (VkDeviceSize)(bytes);
-#include "sim/buffers.def"
-#undef LF_BUFFER
-    }
-    return 0;
+    return sim->buf[b].buf && !(lf_sim_buffer_flags(b) & LF_BUF_TRANSIENT);
 }
 
 /* What a state holds of buffer b: all of it, but of a per-particle buffer
@@ -37,7 +30,8 @@ static VkDeviceSize buffer_bytes(const lf_sim *sim, int b, VkDeviceSize np)
  * the rest is never read before a step writes it. */
 static VkDeviceSize saved_bytes(const lf_sim *sim, int b, uint32_t count_all)
 {
-    VkDeviceSize full = buffer_bytes(sim, b, sim->params.max_particles), part = buffer_bytes(sim, b, count_all);
+    VkDeviceSize full = lf_sim_buffer_bytes(&sim->params, b, sim->params.max_particles);
+    VkDeviceSize part = lf_sim_buffer_bytes(&sim->params, b, count_all);
     return part < full ? part : full;
 }
 
@@ -67,26 +61,38 @@ static void put_host(lf_sim *sim, lf_state_writer *w)
     lf_state_section_end(w);
 }
 
-/* The state as bytes in w (malloc'd; the caller frees w->p). */
+/* The bytes of the state: the header, the host section, a section per saved
+ * buffer and the checksum (lf_sim_read_state first: count_all). */
+static size_t state_bytes(lf_sim *sim)
+{
+    lf_state_writer host;
+    lf_state_begin(&host, &(lf_state_header){ 0 });
+    put_host(sim, &host);
+    size_t n = host.n + 4;
+    free(host.p);
+    for (int b = 0; b < LF_NUM_BINDINGS; b++)
+        if (saved(sim, b))
+            n += 16 + (size_t)saved_bytes(sim, b, sim->state.count_all);
+    return n;
+}
+
+/* The state as bytes in w (malloc'd; the caller frees w->p); each buffer's
+ * bytes go from the device straight into the writer's room for them. */
 static lf_result build(lf_sim *sim, lf_state_writer *w)
 {
-    lf_result r = lf_sim_read_state(sim);
-    if (r)
-        return r;
     lf_state_begin(w, &(lf_state_header){ .scene_hash = sim->scene_hash, .terrain_hash = sim->terrain_hash, .t_s = sim->t_reached });
     put_host(sim, w);
+    lf_result r = LF_SUCCESS;
     for (int b = 0; b < LF_NUM_BINDINGS && !r; b++) {
-        if (!sim->buf[b].buf)
-            continue; /* a disabled effect's: not allocated */
+        if (!saved(sim, b))
+            continue;
         VkDeviceSize n = saved_bytes(sim, b, sim->state.count_all);
-        uint8_t *tmp = malloc(n ? (size_t)n : 1);
-        if (!tmp)
-            return LF_ERROR_OUT_OF_MEMORY;
-        r = lf_sim_transfer(sim, &sim->buf[b], 0, n, tmp, false);
         lf_state_section_begin(w, LF_STATE_SECTION_BUFFER + (uint32_t)b);
-        lf_state_put(w, tmp, (size_t)n);
+        uint8_t *room = lf_state_reserve(w, (size_t)n);
+        if (!room)
+            return LF_ERROR_OUT_OF_MEMORY;
+        r = lf_sim_transfer(sim, &sim->buf[b], 0, n, room, false);
         lf_state_section_end(w);
-        free(tmp);
     }
     if (r)
         return r;
@@ -97,17 +103,20 @@ lf_result lf_sim_save_memory(lf_sim *sim, void *data, size_t capacity, size_t *s
 {
     if (!sim || !size)
         return LF_ERROR_INVALID_ARGUMENT;
-    lf_state_writer w;
-    lf_result r = build(sim, &w);
-    if (!r) {
-        *size = w.n;
-        if (data && capacity < w.n) {
-            lf_log(&sim->ctx->log, LF_LOG_ERROR, "lf_sim_save_memory: the state needs %zu bytes, the buffer has %zu", w.n, capacity);
-            r = LF_ERROR_LIMIT;
-        } else if (data) {
-            memcpy(data, w.p, w.n);
-        }
+    lf_result r = lf_sim_read_state(sim);
+    if (r)
+        return r;
+    /* the size needs no read-back of the buffers */
+    *size = state_bytes(sim);
+    if (!data)
+        return LF_SUCCESS;
+    if (capacity < *size) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "lf_sim_save_memory: the state needs %zu bytes, the buffer has %zu", *size, capacity);
+        return LF_ERROR_LIMIT;
     }
+    lf_state_writer w;
+    if (!(r = build(sim, &w)))
+        memcpy(data, w.p, w.n);
     free(w.p);
     return r;
 }
@@ -117,9 +126,10 @@ lf_result lf_sim_save(lf_sim *sim, const char *path)
     if (!sim || !path)
         return LF_ERROR_INVALID_ARGUMENT;
     lf_state_writer w;
-    lf_result r = build(sim, &w);
-    if (r) {
-        free(w.p);
+    lf_result r = lf_sim_read_state(sim);
+    if (r || (r = build(sim, &w))) {
+        if (!r)
+            free(w.p);
         return r;
     }
     /* written under a temporary name and renamed: never a half-written state */
@@ -160,9 +170,9 @@ static lf_result check(lf_sim *sim, const lf_state_view *v, uint32_t *count_all,
     uint32_t n_buffers = 0;
     for (int b = 0; b < LF_NUM_BINDINGS; b++) {
         const lf_state_section *sec = lf_state_find(v, LF_STATE_SECTION_BUFFER + (uint32_t)b);
-        if (!sim->buf[b].buf) {
+        if (!saved(sim, b)) {
             if (sec)
-                return lf_fail(err, len, LF_ERROR_FORMAT, "holds buffer %d, which this simulation does not allocate", b);
+                return lf_fail(err, len, LF_ERROR_FORMAT, "holds buffer %d, which this simulation does not save", b);
             continue;
         }
         VkDeviceSize want = saved_bytes(sim, b, s.count_all);
@@ -249,10 +259,10 @@ static lf_result load(lf_sim *sim, const void *data, size_t size, const char *na
         const lf_state_section *sec = lf_state_find(v, LF_STATE_SECTION_BUFFER + (uint32_t)b);
         if (sec && sec->size)
             r = lf_sim_transfer(sim, &sim->buf[b], 0, sec->size, (void *)sec->data, true);
+        if (b == LF_B_PARAMS) /* the host's copy: check() saw the section is one SimParams */
+            memcpy(&sim->params, sec->data, sizeof sim->params);
     }
     free(v);
-    if (!r)
-        r = lf_sim_download(sim, LF_B_PARAMS, 0, sizeof sim->params, &sim->params);
     if (!r)
         r = lf_sim_read_state(sim);
     if (!r)

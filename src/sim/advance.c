@@ -114,8 +114,8 @@ static lf_result hazard_sample(lf_sim *sim)
     return lf_cmd_submit_wait(sim->ctx, cmd);
 }
 
-/* Scheduled scene actions: (time, kind, index), sorted by time, scene order
- * among equal times. lf_sim_advance_to ends a segment at each action's time
+/* Scheduled scene actions: (time, kind, index), sorted by time, then kind
+ * (edits before vent changes), then scene order. lf_sim_advance_to ends a segment at each action's time
  * and applies the action there (apply_action), so every headless path (the
  * CLI's run, ensembles) honours them; recorded frames apply none. */
 static int action_cmp(const void *pa, const void *pb)

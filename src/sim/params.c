@@ -62,6 +62,20 @@ _Static_assert(LF_RV_TEMPERATURE == LF_VIEW_TEMPERATURE && LF_RV_THICKNESS == LF
                    LF_RV_PARTICLES == LF_VIEW_PARTICLES,
                "LF_RV_* must match lf_view");
 
+/* A GPU effusion vent's schedule from its scene vent: the window, the
+ * constant rate and the rate table (at most LF_MAX_GPU_RATE_POINTS). */
+static void gpu_vent_schedule(LfVent *g, const lf_vent_desc *v)
+{
+    g->start = (float)v->start_s;
+    g->stop = isinf(v->stop_s) ? 3.0e38f : (float)v->stop_s;
+    g->rate = (float)v->rate_m3s;
+    g->n_points = (uint32_t)(v->n_rate_points < LF_MAX_GPU_RATE_POINTS ? v->n_rate_points : LF_MAX_GPU_RATE_POINTS);
+    for (uint32_t k = 0; k < g->n_points; k++) {
+        g->table_t[k] = (float)v->rate_t_s[k];
+        g->table_q[k] = (float)v->rate_q_m3s[k];
+    }
+}
+
 lf_result lf_sim_setup_params(lf_sim *sim)
 {
     const lf_scene *sc = &sim->scene;
@@ -158,12 +172,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
                 g->v0 = (float)(v->volume_m3 / n);
             } else {
                 g->v0 = (float)v_eff;
-                g->rate = (float)v->rate_m3s;
-                g->n_points = (uint32_t)(v->n_rate_points < LF_MAX_GPU_RATE_POINTS ? v->n_rate_points : LF_MAX_GPU_RATE_POINTS);
-                for (uint32_t k = 0; k < g->n_points; k++) {
-                    g->table_t[k] = (float)v->rate_t_s[k];
-                    g->table_q[k] = (float)v->rate_q_m3s[k];
-                }
+                gpu_vent_schedule(g, v);
             }
             sim->gpu_vent_scene[nv] = i;
             nv++;
@@ -243,14 +252,7 @@ static void record_gpu_vent(lf_sim *sim, VkCommandBuffer cmd, uint32_t g, const 
         gv->start = 0;
         gv->stop = 3.0e38f;
     } else {
-        gv->rate = (float)v->rate_m3s;
-        gv->start = (float)v->start_s;
-        gv->stop = isinf(v->stop_s) ? 3.0e38f : (float)v->stop_s;
-        gv->n_points = (uint32_t)(v->n_rate_points < LF_MAX_GPU_RATE_POINTS ? v->n_rate_points : LF_MAX_GPU_RATE_POINTS);
-        for (uint32_t k = 0; k < gv->n_points; k++) {
-            gv->table_t[k] = (float)v->rate_t_s[k];
-            gv->table_q[k] = (float)v->rate_q_m3s[k];
-        }
+        gpu_vent_schedule(gv, v);
     }
     sim->ctx->vk.vkCmdUpdateBuffer(cmd, sim->buf[LF_B_PARAMS].buf, offsetof(SimParams, vents) + g * sizeof(LfVent), sizeof(LfVent), gv);
 }

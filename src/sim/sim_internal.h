@@ -8,6 +8,7 @@
  *   resources.c  buffers, pipelines, transfers, creation and destruction
  *   advance.c    the batches and the advance scheduler
  *   readback.c   the output refresh, reads and reports
+ *   state.c      save and restore
  *   frame.c      the drop-in path: recording into a host's command buffer
  *   edit.c       terrain edits, recorded into a host's command buffer */
 #ifndef LF_SIM_INTERNAL_H
@@ -91,7 +92,7 @@ struct lf_sim {
     SimState state;           /* as of the last read-back */
     bool refreshed;           /* particles/field below match the state */
     uint64_t hazard_k;        /* hazard outputs: the next sample is at hazard_k * hazard.interval_s */
-    lf_action *actions;       /* the scene's timed actions, sorted by time (stable) */
+    lf_action *actions;       /* the scene's timed actions, sorted by time, then kind, then index */
     int n_actions;
     int next_action;          /* the first not yet applied */
     bool surface_fresh;       /* as recorded: the surface image and sorted particles match the state */

@@ -1731,8 +1731,9 @@ static void check_hazard(const size_desc *s)
 }
 
 /* Queries of random points (some off the terrain, some at cell centres) on
- * random grids, into both ring slots: the results against the bilinear
- * reference, exactly (the same float operations). */
+ * random grids (deposit included), each ring slot its own points: the
+ * results against the bilinear reference, exactly (the same float
+ * operations). */
 static void check_query(const size_desc *s)
 {
     fix F;
@@ -1742,31 +1743,36 @@ static void check_query(const size_desc *s)
     }
     REQUIRE(lf_sim_create_pipeline(F.sim, LF_PASS_QUERY) == LF_SUCCESS);
     size_t nt = (size_t)s->nx * s->ny;
-    float *field = alloc(nt * 8), *flow = alloc(nt * 8), *terrain = alloc(nt * 4);
+    float *field = alloc(nt * 8), *flow = alloc(nt * 8), *terrain = alloc(nt * 4), *deposit = alloc(nt * 4);
     for (size_t k = 0; k < nt; k++) {
         bool lava = frand() < 0.6f;
         field[2 * k] = lava ? 3 * frand() : 0, field[2 * k + 1] = lava ? 1200 + 200 * frand() : 0;
         flow[2 * k] = lava ? frand() - 0.5f : 0, flow[2 * k + 1] = lava ? frand() - 0.5f : 0;
         terrain[k] = 100 + 20 * frand();
+        deposit[k] = frand() < 0.3f ? 2 * frand() : 0;
     }
     lf_sim_upload(F.sim, LF_B_FIELD, 0, nt * 8, field);
     lf_sim_upload(F.sim, LF_B_FLOW, 0, nt * 8, flow);
     lf_sim_upload(F.sim, LF_B_TERRAIN, 0, nt * 4, terrain);
+    REQUIRE(F.prm.solidify); /* the fixture's deposit grid: the query reads it */
+    lf_sim_upload(F.sim, LF_B_DEPOSIT, 0, nt * 4, deposit);
     uint32_t n = s->n < LF_MAX_QUERY_POINTS ? s->n : LF_MAX_QUERY_POINTS;
-    float *xy = alloc((size_t)n * 8), *want = alloc((size_t)n * 4 * LF_QUERY_RESULT_FLOATS);
+    /* each slot its own points: a slot's results come from its own */
+    float *xy[2] = { alloc((size_t)n * 8), alloc((size_t)n * 8) }, *want = alloc((size_t)n * 4 * LF_QUERY_RESULT_FLOATS);
     float *got = alloc(LF_QUERY_SLOT_BYTES);
-    for (uint32_t q = 0; q < n; q++) {
-        int kind = q % 4;
-        float x = kind == 0 ? ((float)(rand() % s->nx) + 0.5f) * F.prm.tcell : (1.2f * frand() - 0.1f) * F.prm.width;
-        float y = kind == 0 ? ((float)(rand() % s->ny) + 0.5f) * F.prm.tcell : (1.2f * frand() - 0.1f) * F.prm.height;
-        xy[2 * q] = x, xy[2 * q + 1] = y;
-    }
+    for (uint32_t slot = 0; slot < 2; slot++)
+        for (uint32_t q = 0; q < n; q++) {
+            int kind = q % 4;
+            float x = kind == 0 ? ((float)urand((uint32_t)s->nx) + 0.5f) * F.prm.tcell : (1.2f * frand() - 0.1f) * F.prm.width;
+            float y = kind == 0 ? ((float)urand((uint32_t)s->ny) + 0.5f) * F.prm.tcell : (1.2f * frand() - 0.1f) * F.prm.height;
+            xy[slot][2 * q] = x, xy[slot][2 * q + 1] = y;
+        }
     for (uint32_t slot = 0; slot < 2; slot++) {
-        lf_sim_upload(F.sim, LF_B_QUERY, slot * LF_QUERY_SLOT_BYTES, (VkDeviceSize)n * 8, xy);
+        lf_sim_upload(F.sim, LF_B_QUERY, slot * LF_QUERY_SLOT_BYTES, (VkDeviceSize)n * 8, xy[slot]);
         run1(&F, LF_PASS_QUERY, slot | (n << 4), LF_MODE_QUERY);
     }
-    lf_ref_query(&F.prm, field, flow, terrain, NULL, xy, n, want);
     for (uint32_t slot = 0; slot < 2; slot++) {
+        lf_ref_query(&F.prm, field, flow, terrain, deposit, xy[slot], n, want);
         lf_sim_download(F.sim, LF_B_QUERY, slot * LF_QUERY_SLOT_BYTES, LF_QUERY_SLOT_BYTES, got);
         size_t bad = 0;
         for (size_t k = 0; k < (size_t)n * LF_QUERY_RESULT_FLOATS; k++) {
@@ -1777,10 +1783,11 @@ static void check_query(const size_desc *s)
             fprintf(stderr, "query slot %u: %zu of %u values differ\n", slot, bad, n * LF_QUERY_RESULT_FLOATS);
         REQUIRE(bad == 0);
     }
-    /* at a cell centre a result is that cell's value */
+    /* at a cell centre a result is that cell's value (want: slot 1's) */
     for (uint32_t q = 0; q < n; q += 4) {
-        size_t k = (size_t)(xy[2 * q + 1] / F.prm.tcell) * s->nx + (size_t)(xy[2 * q] / F.prm.tcell);
+        size_t k = (size_t)(xy[1][2 * q + 1] / F.prm.tcell) * s->nx + (size_t)(xy[1][2 * q] / F.prm.tcell);
         REQUIRE(want[LF_QUERY_RESULT_FLOATS * q] == field[2 * k]);
+        REQUIRE(want[LF_QUERY_RESULT_FLOATS * q + 5] == deposit[k]);
         REQUIRE(want[LF_QUERY_RESULT_FLOATS * q + 6] == terrain[k]);
     }
     fix_close(&F);

@@ -7,8 +7,10 @@
  *   test_api          no device needed (suite unit)
  *   test_api --gpu    also with a real context and simulation (suite gpu), and
  *                     the host integration: the host's allocation callbacks
- *                     serve every object (all freed by the destroys) and the
- *                     pipeline cache's data seeds a second context
+ *                     serve the objects lavaflow creates on the device (the
+ *                     simulation's among them, all freed by the destroys) and
+ *                     a second context accepts the pipeline cache's data as
+ *                     its seed (lavapipe's cache holds only its header)
  */
 #include <math.h>
 #include <stdio.h>
@@ -473,6 +475,7 @@ static void test_host_integration(void)
     REQUIRE(lf_context_create(&(lf_context_desc){ .validation = true, .log = keep_error, .allocator = &cb }, &ctx) == LF_SUCCESS);
     if (!ctx)
         return;
+    long with_context = h.live; /* the context's own: its pipeline cache, the debug messenger */
     const char *ov[] = { "terrain.source=flat", "terrain.size_m=32", "vent.x_m=16", "vent.y_m=16", "vent.radius_m=2",
                          "vent.volume_m3=20", "numerics.max_particles=2000" };
     static lf_scene sc;
@@ -498,9 +501,9 @@ static void test_host_integration(void)
     lf_context_destroy(&ctx);
     printf("host allocator: %ld allocations, %ld live with a simulation, %ld after the destroys; pipeline cache %zu bytes\n",
            h.total, during, h.live, size);
-    REQUIRE(h.total > 0 && during > 0);
+    REQUIRE(during > with_context); /* the simulation's objects came through the callbacks too */
     REQUIRE(h.live == 0);
-    /* a second context seeded with the first one's cache runs the same simulation alike */
+    /* a second context seeded with the first one's cache data is created and runs the simulation alike */
     REQUIRE(lf_context_create(&(lf_context_desc){ .validation = true, .log = keep_error, .pipeline_cache_data = data,
                                                  .pipeline_cache_size = size },
                               &ctx) == LF_SUCCESS);

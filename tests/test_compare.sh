@@ -3,7 +3,8 @@
 # A 4 cells, B 4 cells sharing 2 (one B cell NODATA): Jaccard 2/6, fitness 4/8;
 # the same B at half the cell size gives the same; a B shifted 2 m east and
 # reaching past A: 12 m2, 2 shared, Jaccard 2/14, fitness 4/16; a threshold
-# that only one of A's values passes; bad input is one line and exit 1 or 2.
+# that only one of A's values passes; NODATA not inundated at any threshold; bad input
+# is one line and exit 1 or 2.
 #   test_compare.sh LAVAFLOW
 set -u
 LAVAFLOW="$1"
@@ -33,8 +34,12 @@ check "B at half the cell size: the same" "[ \"\$(value $T/out jaccard)\" = 0.33
 run "$T/a.asc" "$T/c.asc"
 check "B shifted and past A's edge: 12 m2, Jaccard 1/7, fitness 1/4" \
     "grep -q '^B: .*12 m2 inundated' $T/out && [ \"\$(value $T/out jaccard)\" = 0.142857 ] && [ \"\$(value $T/out fitness)\" = 0.250000 ]"
-run "$T/a.asc" "$T/a.asc" --threshold 1.5
-check "--threshold 1.5: one cell each, identical" "grep -q '^A: .*: 1 m2 inundated' $T/out && [ \"\$(value $T/out jaccard)\" = 1.000000 ]"
+run "$T/a.asc" "$T/b.asc" --threshold 1.5
+check "--threshold 1.5: A's one cell above it, none of B's: Jaccard 0" \
+    "grep -q '^A: .*: 1 m2 inundated' $T/out && grep -q '^B: .*: 0 m2 inundated' $T/out && [ \"\$(value $T/out jaccard)\" = 0.000000 ]"
+run "$T/a.asc" "$T/b.asc" --threshold -10000
+check "--threshold -10000: every cell but B's NODATA one: 12 and 11 m2, Jaccard 11/12" \
+    "grep -q '^A: .*: 12 m2 inundated' $T/out && grep -q '^B: .*: 11 m2 inundated' $T/out && [ \"\$(value $T/out jaccard)\" = 0.916667 ]"
 one_line() { [ "$(wc -l <"$T/err")" -eq 1 ] && [ ! -s "$T/out" ]; }
 run "$T/a.asc"
 check "one raster: usage error" "[ $? -eq 2 ] && one_line"

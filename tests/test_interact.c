@@ -5,7 +5,7 @@
  *    no vkQueueSubmit of the library's own (counted through the context's
  *    function table);
  *  - a query equals lf_sim_read_field at the same simulated time;
- *  - the poll ring gives each frame's counters, the query its time;
+ *  - each slot of the poll ring holds its own last frame's counters;
  *  - a vent switched off emits nothing more; one added emits where it is put;
  *    the ledger stays exact;
  *  - with numerics.fixed_steps, frames at 30, 60 and 144 Hz reach the same
@@ -187,8 +187,10 @@ static void test_frame_loop(void)
     lf_stats p0, p1;
     REQUIRE(lf_sim_poll_slot(R.sim, 0, &p0) == LF_SUCCESS);
     REQUIRE(lf_sim_poll_slot(R.sim, 1, &p1) == LF_SUCCESS);
-    REQUIRE_FEQ(p1.t_s, tq, 0);      /* the query's counters are its frame's */
-    REQUIRE(p0.t_s <= p1.t_s && p1.t_s - p0.t_s < 0.051); /* slot 0 holds the frame before */
+    /* each slot holds its last frame's counters: frame f ends after the whole
+     * 0.05 s steps that end by (f + 1) / 60 s, floor((f + 1) / 3) of them */
+    REQUIRE(p0.steps == (uint64_t)((n_frames - 1) / 3) && p1.steps == (uint64_t)(n_frames / 3));
+    REQUIRE_FEQ(p1.t_s, 0.05 * (double)p1.steps, 1e-4);
     REQUIRE_FEQ(tq, n_frames * adv, 0.051); /* whole 0.05 s steps up to the frames' time */
     size_t nt = (size_t)R.hm.nx * R.hm.ny;
     float *th = malloc(nt * 4), *te = malloc(nt * 4), *tr = malloc(nt * 4);
@@ -215,21 +217,40 @@ static void test_frame_loop(void)
     lf_stats s;
     uint32_t n = 0;
     REQUIRE(lf_sim_read(R.sim, &s, R.p, R.sc.numerics.max_particles, &n) == LF_SUCCESS);
-    double v0 = 0, near_new = 0, moved = 0;
+    /* mean y of vent 1's particles, and of vent 0's emitted before its move
+     * (ids below 20: 4 m3/s of 1 m3 particles for the first 5 s) and after it
+     * (ids from 30: after 7.5 s; the move was at 6.67 s): the plane runs east,
+     * so a particle keeps about the y it was emitted at */
+    double y1 = 0, y_early = 0, y_late = 0;
+    int n_new = 0, n_early = 0, n_late = 0;
     for (uint32_t i = 0; i < n; i++) {
-        if (R.p[i].vent == 1)
-            near_new += hypot(R.p[i].x_m - 15, R.p[i].y_m - 10) < 25;
-        v0 += R.p[i].vent == 0;
-        moved += R.p[i].vent == 0 && R.p[i].y_m > 27;
+        const lf_particle *q = &R.p[i];
+        if (q->vent == 1)
+            y1 += q->y_m, n_new++;
+        else if (q->id < 20)
+            y_early += q->y_m, n_early++;
+        else if (q->id >= 30)
+            y_late += q->y_m, n_late++;
     }
-    printf("vent 0: %.0f particles (%.0f north of the old centre); vent 1: %.0f near its centre\n", v0, moved, near_new);
-    REQUIRE(near_new > 15);
-    REQUIRE(moved > 10);
+    y1 /= n_new ? n_new : 1, y_early /= n_early ? n_early : 1, y_late /= n_late ? n_late : 1;
+    printf("vent 0: mean y %.1f m before its move to y = 30, %.1f m after; vent 1 (at y = 10): %d particles, mean y %.1f m\n",
+           y_early, y_late, n_new, y1);
+    REQUIRE(n_new > 15 && y1 < 14);
+    REQUIRE(n_early > 10 && y_early < 26.5);
+    REQUIRE(n_late > 10 && y_late > 27.5);
     lf_stats end;
     REQUIRE(lf_sim_poll_slot(R.sim, 1, &end) == LF_SUCCESS);
     /* after 702 only vent 1 emits: 3 m3/s for the rest of the run */
     REQUIRE_FEQ(end.emitted_m3 - emitted_off, 3.0 * (tq - 702 * adv), 3.0 * 0.25);
     require_ledger(R.sim);
+    /* one more frame into slot 0 (two steps): slot 0 gets its counters, slot 1 keeps its own */
+    VkCommandBuffer extra = frame_begin(&F, 0);
+    REQUIRE(lf_sim_record_frame(R.sim, extra, &(lf_frame_desc){ .advance_s = 0.1, .max_steps = 4, .slot = 0 }) == LF_SUCCESS);
+    frame_submit(&F, 0);
+    frame_wait(&F, 0);
+    lf_stats q0, q1;
+    REQUIRE(lf_sim_poll_slot(R.sim, 0, &q0) == LF_SUCCESS && lf_sim_poll_slot(R.sim, 1, &q1) == LF_SUCCESS);
+    REQUIRE(q0.steps == p1.steps + 2 && q1.steps == p1.steps && q1.t_s == p1.t_s);
     /* the state with the added vent, through memory into a fresh simulation:
      * its vents as they were, and 1 s more on both gives the same particles */
     size_t size = 0;

@@ -76,7 +76,7 @@ static double check_times(run *R, const double *t, int n, bool hazard)
         live = 0;
         for (uint32_t i = 0; i < np; i++)
             live += R->p[i].volume_m3;
-        REQUIRE_REL(live, s.lava_m3, 1e-6);
+        REQUIRE_REL(live, s.emitted_m3 - s.outflow_m3 - s.solidified_m3, 1e-6); /* the particles against the GPU ledger */
         REQUIRE(lf_sim_read_field(R->sim, LF_FIELD_THICKNESS, R->field) == LF_SUCCESS);
         double grid = grid_sum(R->field, nt, 1, c);
         surface_thickness(R, img);

@@ -24,13 +24,16 @@ S="$T/plane_edits.ini"
     'radius_m = 3' 'op = lower' 'height_m = 1' 'falloff_m = 1' \
     '[vent_change north]' 'at_s = 10' 'vent = 0' 'y_m = 33' '[vent_change stop]' 'at_s = 35' 'vent = 0' 'on = off'; } >"$S"
 TH="--set effects.thermal=on --set effects.solidify=on --set lava.viscosity_model=exponential --set thermal.solidus_k=1405 --set thermal.convection_wm2k=200"
-OT="--set run.output_times_s=20,40,60"
+OT="--set run.output_times_s=20,30,40,60"
 "$LAVAFLOW" run "$S" $TH $OT --save-at 30 --out "$T/a" --quiet 2>"$T/a.err"; rc1=$?
 check "the straight run succeeds and saves" "[ $rc1 -eq 0 ] && [ -s $T/a/state_30.lfstate ] && [ ! -s $T/a.err ]"
+"$LAVAFLOW" run "$S" $TH $OT --out "$T/n" --quiet 2>"$T/n.err"
+check "saving does not change the run: its outputs equal a run without --save-at" \
+    "[ $? -eq 0 ] && cmp -s $T/a/thickness_60.asc $T/n/thickness_60.asc && cmp -s $T/a/particles_60.csv $T/n/particles_60.csv && cmp -s $T/a/terrain_final.asc $T/n/terrain_final.asc"
 "$LAVAFLOW" run "$S" $TH $OT --resume "$T/a/state_30.lfstate" --out "$T/b" --quiet 2>"$T/b.err"; rc2=$?
 check "the resumed run succeeds" "[ $rc2 -eq 0 ] && [ ! -s $T/b.err ]"
 check "lava solidified after the save (the deposit and terrain change)" \
-    "awk -F, 'NR == 2 { s = \$6 } END { exit !(\$6 > s && \$6 > 0) }' $T/a/stats.csv"
+    "awk -F, 'NR == 3 { s = \$6 } END { exit !(\$6 > s && \$6 > 0) }' $T/a/stats.csv"
 # the edits against the unedited terrain (a 1 s run writes it): the wall's
 # crest (45, 30) 1.5 m up (and what froze on it), the pit (30, 6), off the flow, 1 m down
 "$LAVAFLOW" run "$P" $TH --set run.end_s=1 --set run.output_times_s=1 --out "$T/plain" --quiet
@@ -40,11 +43,11 @@ check "the edit before the save and the one after are in the final terrain" \
          -v p=\$(cell $T/a/terrain_final.asc 30 6) -v p0=\$(cell $T/plain/terrain_final.asc 30 6) \
          'BEGIN { exit !(w - w0 > 1.45 && p0 - p > 0.99 && p0 - p < 1.01) }'"
 check "the vent went off at 35 s: 2 m3/s for 35 s emitted, nothing after" \
-    "awk -F, 'NR == 3 { e40 = \$5 } NR == 4 { e60 = \$5 } END { exit !(e40 == e60 && e60 > 68.5 && e60 < 71.5) }' $T/a/stats.csv"
+    "awk -F, 'NR == 4 { e40 = \$5 } NR == 5 { e60 = \$5 } END { exit !(e40 == e60 && e60 > 68.5 && e60 < 71.5) }' $T/a/stats.csv"
 for f in thickness_40.asc thickness_60.asc temperature_60.asc deposit_60.asc particles_40.csv particles_60.csv terrain_final.asc; do
     check "$f byte-identical after the resume" "cmp -s $T/a/$f $T/b/$f"
 done
-check "the resumed run writes nothing before its time" "[ ! -e $T/b/thickness_20.asc ] && [ ! -e $T/b/state_30.lfstate ]"
+check "the resumed run writes nothing up to its time" "[ ! -e $T/b/thickness_20.asc ] && [ ! -e $T/b/thickness_30.asc ] && [ ! -e $T/b/state_30.lfstate ]"
 check "stats.csv rows after the save agree but for wall_s" \
     "diff <(cut -d, -f1-9,11- $T/a/stats.csv | tail -2) <(cut -d, -f1-9,11- $T/b/stats.csv | tail -2) >/dev/null"
 "$LAVAFLOW" run "$S" $TH --set run.end_s=50 --set run.output_times_s=50 --resume "$T/a/state_30.lfstate" --out "$T/c" --quiet 2>"$T/c.err"

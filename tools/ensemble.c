@@ -224,7 +224,7 @@ static void params_text(uint32_t k, const member_params *m, char *buf, size_t le
  * [ensemble] section left out: it only chose the member's vent and
  * parameters, which the scene holds) and the terrain's hash, then the
  * version. */
-static int member_hash(const lf_scene *base, const member_params *m, uint64_t terrain, char *buf, size_t len)
+static void member_hash(const lf_scene *base, const member_params *m, uint64_t terrain, char *buf, size_t len)
 {
     static lf_scene sc; /* large: off the stack */
     member_scene(base, m, &sc);
@@ -237,7 +237,6 @@ static int member_hash(const lf_scene *base, const member_params *m, uint64_t te
     h = lf_fnv1a(h, &terrain, sizeof terrain);
     snprintf(buf, len, "%016llx lavaflow %d.%d.%d", (unsigned long long)h, LF_VERSION_MAJOR, LF_VERSION_MINOR,
              LF_VERSION_PATCH);
-    return 0;
 }
 
 /* ---------------------------------------------------------------- state */
@@ -346,10 +345,7 @@ static int write_member(ens *E, uint32_t k, const member_params *m, lf_sim **sim
     lf_sim_destroy(sim);
     char params[512], hash[128];
     params_text(k, m, params, sizeof params);
-    if (member_hash(&E->scene, m, E->terrain_hash, hash, sizeof hash)) {
-        snprintf(E->err, sizeof E->err, "out of memory");
-        return 1;
-    }
+    member_hash(&E->scene, m, E->terrain_hash, hash, sizeof hash);
     FILE *f = lf_outdir_create(&E->member, HASH_FILE, false, E->err, sizeof E->err);
     if (!f)
         return 1;
@@ -953,10 +949,7 @@ static int check_complete(ens *E, uint32_t N, uint32_t lo, uint32_t end, bool *d
                      params);
             return 1;
         }
-        if (member_hash(&E->scene, &m, E->terrain_hash, want, sizeof want)) {
-            snprintf(E->err, sizeof E->err, "out of memory");
-            return 1;
-        }
+        member_hash(&E->scene, &m, E->terrain_hash, want, sizeof want);
         if (!read_hash(mdir, have, sizeof have) || strcmp(have, want)) {
             if (k < lo || k >= end)
                 continue; /* another chunk's: that chunk recomputes it */

@@ -43,9 +43,10 @@ static inline void tool_lavapipe_threads(void)
 }
 
 /* The library reads no environment variable; the tools map theirs onto its
- * desc fields: LAVAFLOW_DEVICE (lf_context_desc.device: an index or name
- * substring), LAVAFLOW_VALIDATION=1 (lf_context_desc.validation) and
- * LAVAFLOW_FULL_BARRIERS=1 (lf_sim_desc.full_barriers). */
+ * desc fields: tool_context_env sets LAVAFLOW_DEVICE (lf_context_desc.device:
+ * an index or name substring) and LAVAFLOW_VALIDATION=1
+ * (lf_context_desc.validation); the run command and the bench, whose tables
+ * measure it, map LAVAFLOW_FULL_BARRIERS=1 onto lf_sim_desc.full_barriers. */
 static inline bool tool_env_true(const char *name)
 {
     const char *v = getenv(name);

@@ -610,6 +610,89 @@ static void check_velocity(const size_desc *s)
         /* the pass reduces the particles' bounds; step_begin starts it at max_dt */
         REQUIRE_REL(fminf(bitsf(st.dt_bits), prm->max_dt), dt_ref, 1e-3);
     }
+    /* with the implicit passes (implicit, auto): also the advective part
+     * alone, which the diffusive bound of the explicit one does not bound */
+    for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_GREEN; model++) {
+        prm->velocity_model = model;
+        prm->integrator = LF_INT_IMPLICIT;
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof *prm, prm);
+        uint32_t start[2] = { fbits(prm->max_dt), fbits(prm->max_dt) };
+        lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, dt_bits), 4, &start[0]);
+        lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, adv_bits), 4, &start[1]);
+        run1(&F, LF_PASS_VELOCITY, 0, LF_MODE_STEP);
+        float dt_ref = lf_ref_velocity(ref);
+        SimState st;
+        fix_state(&F, &st);
+        printf("  model %u: explicit bound %.3g s, advective %.3g s (reference %.3g, %.3g)\n", model, bitsf(st.dt_bits),
+               bitsf(st.adv_bits), dt_ref, bitsf(ref->st.adv_bits));
+        REQUIRE_REL(bitsf(st.dt_bits), dt_ref, 1e-3);
+        REQUIRE_REL(bitsf(st.adv_bits), bitsf(ref->st.adv_bits), 1e-3);
+        REQUIRE(bitsf(st.adv_bits) >= bitsf(st.dt_bits));
+        prm->integrator = LF_INT_EXPLICIT;
+    }
+    fix_close(&F);
+}
+
+/* imp_begin: the attempt's dt and auto's switch rule against
+ * lf_ref_imp_begin, state and dispatch words alike, on hand-set bounds whose
+ * outcome is known: explicit bound E (dt_bits), implicit candidate I
+ * (imp_dt, or adv_bits after an explicit step), ratio 0.25. */
+static void check_imp_begin(const size_desc *s)
+{
+    fix F;
+    if (!fix_open(&F, s->nx, s->ny)) {
+        fix_close(&F);
+        return;
+    }
+    need(&F, LF_PASS_IMP_BEGIN);
+    static const struct {
+        float ratio, fixed_dt, E, I, adv;
+        uint32_t redo, retry;
+        int expl; /* the outcome the rule gives */
+    } cases[] = {
+        { 0, 0, 0.01f, 2, 1, 0, 0, 0 },       /* implicit: always solved, dt = imp_dt */
+        { 0.25f, 0, 0.5f, 0, 0.5f, 0, 0, 1 },  /* auto's first step on a thin sheet: E = adv */
+        { 0.25f, 0, 0.1f, 0, 1, 0, 0, 0 },     /* the diffusive bound 10x below adv (a pond) */
+        { 0.25f, 0, 0.3f, 1, 5, 0, 0, 1 },     /* after an implicit step: E = 0.3 I */
+        { 0.25f, 0, 0.2f, 1, 5, 0, 0, 0 },     /* E = 0.2 I */
+        { 0.25f, 0, 0.5f, 0, 0.5f, 1, 0, 0 },  /* the redo of an attempt that ran out stays implicit */
+        { 0.25f, 0.1f, 0.2f, 0, 1, 0, 0, 1 },  /* fixed_dt within E */
+        { 0.25f, 0.3f, 0.2f, 0, 1, 0, 0, 0 },  /* fixed_dt beyond E */
+        { 0.25f, 0.3f, 0.01f, 0.05f, 1, 0, 1, 0 }, /* fixed_dt, a refused attempt: imp_dt */
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        F.prm.integrator = LF_INT_IMPLICIT;
+        F.prm.auto_ratio = cases[c].ratio;
+        F.prm.fixed_dt = cases[c].fixed_dt;
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        SimState st;
+        empty_state(&st);
+        st.count = s->n;
+        st.t = 10 * frand();
+        st.t_target = st.t + (c % 2 ? 100 : 1.5f * fmaxf(cases[c].I, cases[c].adv)); /* far, or the last two steps */
+        st.dt_bits = fbits(cases[c].E), st.adv_bits = fbits(cases[c].adv), st.imp_dt = cases[c].I;
+        st.imp_redo = cases[c].redo, st.imp_retry = cases[c].retry;
+        st.imp_done = 3, st.imp_iter = 9, st.dt = 123;
+        uint32_t disp[LF_NUM_DISPATCH * 3], disp_ref[LF_NUM_DISPATCH * 3], disp_gpu[LF_NUM_DISPATCH * 3];
+        for (int k = 0; k < LF_NUM_DISPATCH * 3; k++) /* one workgroup, as step_begin sizes it; the rest arbitrary */
+            disp[k] = disp_ref[k] = k / 3 == LF_DISPATCH_ONE ? 1 : 1000 + urand(1000);
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        lf_sim_upload(F.sim, LF_B_DISPATCH, 0, sizeof disp, disp);
+        run1(&F, LF_PASS_IMP_BEGIN, 0, LF_MODE_STEP);
+        SimState ref = st, gpu;
+        int expl = lf_ref_imp_begin(&F.prm, &ref, disp_ref);
+        fix_state(&F, &gpu);
+        lf_sim_download(F.sim, LF_B_DISPATCH, 0, sizeof disp_gpu, disp_gpu);
+        REQUIRE(same_words("imp_begin state", (const uint32_t *)&gpu, (const uint32_t *)&ref, sizeof ref / 4));
+        REQUIRE(same_words("imp_begin dispatch", disp_gpu, disp_ref, LF_NUM_DISPATCH * 3));
+        REQUIRE(expl == cases[c].expl);
+        REQUIRE((gpu.imp_done == LF_IMP_SKIPPED) == (cases[c].expl != 0) && gpu.imp_redo == 0);
+        uint32_t nwg = cases[c].expl ? 0 : (s->n + LF_WG - 1) / LF_WG;
+        REQUIRE(disp_gpu[3 * LF_DISPATCH_IMPLICIT] == nwg && disp_gpu[3 * LF_DISPATCH_IMP_ITER] == nwg &&
+                disp_gpu[3 * LF_DISPATCH_IMP_ONE] == (cases[c].expl ? 0u : 1u));
+        if (!cases[c].expl && c % 2) /* far from the target: the candidate itself */
+            REQUIRE(gpu.dt == (cases[c].fixed_dt > 0 && !cases[c].retry ? cases[c].fixed_dt : cases[c].I > 0 ? cases[c].I : cases[c].adv));
+    }
     fix_close(&F);
 }
 
@@ -879,12 +962,18 @@ static void check_step_end(const size_desc *s)
     float bound = 0.5f;
     random_vents(&F, s->n, bound);
     /* 0: the first step (dt is the bound); 1: the last two bounds split;
-     * 2: the last sliver; 3: the t = 0 release; 4: a fixed dt */
-    for (int c = 0; c < 5; c++) {
+     * 2: the last sliver; 3: the t = 0 release; 4: a fixed dt; 5: a step
+     * auto chose explicit (imp_begin): the explicit step, no solve read, and
+     * the next implicit attempt starts afresh */
+    for (int c = 0; c < 6; c++) {
         F.prm.fixed_dt = c == 4 ? 0.25f : 0;
+        F.prm.integrator = c == 5 ? LF_INT_IMPLICIT : LF_INT_EXPLICIT;
+        F.prm.auto_ratio = c == 5 ? 0.25f : 0;
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
         SimState st;
         empty_state(&st);
+        if (c == 5)
+            st.imp_done = LF_IMP_SKIPPED, st.imp_dt = 7 * bound, st.imp_retry = 1, st.imp_steps = 11, st.imp_iters = 40;
         st.count = s->n;
         st.next_id = 1000 + urand(1000);
         st.t = c == 0 ? 0 : 5 + 10 * frand();
@@ -923,6 +1012,8 @@ static void check_step_end(const size_desc *s)
         DIFF(dfrac, 1e-4);
         REQUIRE(same_words("step_end state", (const uint32_t *)&gpu, (const uint32_t *)&ref, sizeof ref / 4));
         REQUIRE(same_words("step_end dispatch", disp_gpu, disp_ref, LF_NUM_DISPATCH * 3));
+        if (c == 5) /* the bound taken, nothing counted as implicit */
+            REQUIRE(gpu.dt == bound && gpu.imp_dt == 0 && gpu.imp_retry == 0 && gpu.imp_steps == 11 && gpu.imp_iters == 40);
     }
     /* the reference's rate integral of a piecewise-linear table against the trapezoid rule */
     LfVent v = { .start = 0, .stop = 3e38f, .n_points = 3, .table_t = { 0, 10, 30 }, .table_q = { 2, 4, 0 } };
@@ -1856,6 +1947,7 @@ static const check checks[] = {
     { "hazard", check_hazard, texel_sizes, { P(HAZARD), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
     { "query", check_query, texel_sizes, { P(QUERY), END } },
+    { "imp_begin", check_imp_begin, particle_sizes, { P(IMP_BEGIN), END } },
     { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END }, .each_model = true },
     { "imp_solve", check_imp_solve, particle_sizes,
       { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END }, .each_model = true },

@@ -1170,7 +1170,7 @@ static void test_csv(void)
     REQUIRE(lf_write_particles_csv(f, p, 2) == LF_SUCCESS);
     lf_stats st = {.t_s = 600, .steps = 12345678901ull, .particles = 2, .lava_m3 = 1.25,
                    .emitted_m3 = 1.5, .min_dt_s = 0.01, .implicit_iterations = 5000000000ull,
-                   .implicit_last_iterations = 17, .implicit_retries = 3};
+                   .implicit_last_iterations = 17, .implicit_retries = 3, .implicit_steps = 4000000000ull};
     REQUIRE(lf_write_stats_header(f) == LF_SUCCESS);
     REQUIRE(lf_write_stats_row(f, &st, 3.5) == LF_SUCCESS);
     fclose(f);
@@ -1180,8 +1180,8 @@ static void test_csv(void)
                                    "1.5,2,0.25,1,1400,-0.5,0.125,7,1\n3,0,0,0,0,0,0,0,0\n", 100));
     REQUIRE(text && strstr(text, "t_s,steps,particles,lava_m3,emitted_m3,solidified_m3,outflow_m3,"
                                  "max_thickness_m,max_speed_ms,wall_s,capped_m3,min_dt_s,implicit_iterations,"
-                                 "implicit_last_iterations,implicit_retries\n"
-                                 "600,12345678901,2,1.25,1.5,0,0,0,0,3.5,0,0.01,5000000000,17,3\n"));
+                                 "implicit_last_iterations,implicit_retries,implicit_steps\n"
+                                 "600,12345678901,2,1.25,1.5,0,0,0,0,3.5,0,0.01,5000000000,17,3,4000000000\n"));
     free(text);
 }
 

@@ -194,9 +194,9 @@ static void progress(run_state *rs, const lf_stats *st)
 {
     if (rs->quiet)
         return;
-    fprintf(stderr, "lavaflow: t=%g/%g s  steps=%llu  particles=%u  lava=%.3g m3  wall=%.1f s\n",
-            st->t_s, rs->scene.run.end_s, (unsigned long long)st->steps, st->particles,
-            st->lava_m3, tool_now_s() - rs->wall0);
+    fprintf(stderr, "lavaflow: t=%g/%g s  steps=%llu (implicit %llu)  particles=%u  lava=%.3g m3  wall=%.1f s\n",
+            st->t_s, rs->scene.run.end_s, (unsigned long long)st->steps, (unsigned long long)st->implicit_steps,
+            st->particles, st->lava_m3, tool_now_s() - rs->wall0);
 }
 
 /* Reads a field into rs->grid; where the terrain has no data, neither does

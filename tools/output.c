@@ -400,16 +400,18 @@ lf_result lf_write_stats_header(FILE *f)
 {
     fputs("t_s,steps,particles,lava_m3,emitted_m3,solidified_m3,outflow_m3,max_thickness_m,"
           "max_speed_ms,wall_s,capped_m3,min_dt_s,implicit_iterations,implicit_last_iterations,"
-          "implicit_retries\n", f);
+          "implicit_retries,implicit_steps\n", f);
     return stream_result(f);
 }
 
 lf_result lf_write_stats_row(FILE *f, const lf_stats *s, double wall_s)
 {
-    fprintf(f, "%.9g,%" PRIu64 ",%" PRIu32 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%" PRIu64 ",%" PRIu32 ",%" PRIu32 "\n",
+    fprintf(f, "%.9g,%" PRIu64 ",%" PRIu32 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%" PRIu64 ",%" PRIu32 ",%" PRIu32
+               ",%" PRIu64 "\n",
             s->t_s, s->steps, s->particles, s->lava_m3, s->emitted_m3, s->solidified_m3,
             s->outflow_m3, s->max_thickness_m, s->max_speed_ms, wall_s, s->capped_m3,
-            s->min_dt_s, s->implicit_iterations, s->implicit_last_iterations, s->implicit_retries);
+            s->min_dt_s, s->implicit_iterations, s->implicit_last_iterations, s->implicit_retries,
+            s->implicit_steps);
     return stream_result(f);
 }
 

@@ -157,9 +157,10 @@ typedef enum lf_velocity_model {
 
 /* How a step advances the thickness (docs/METHOD.md). */
 typedef enum lf_integrator {
-    LF_INTEGRATOR_DEFAULT = 0, /* = implicit with the local and green velocity models, else explicit */
+    LF_INTEGRATOR_DEFAULT = 0, /* = auto with the local and green velocity models, else explicit */
     LF_INTEGRATOR_EXPLICIT,     /* explicit Euler: dt bounded by the diffusive limit l^2 / D */
     LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (BiCGStab on the GPU): dt bounded by the advective CFL only; local and green */
+    LF_INTEGRATOR_AUTO,         /* each step explicit or implicit, whichever its bounds make cheaper (chosen on the GPU); local and green */
 } lf_integrator;
 
 typedef struct lf_numerics_desc {
@@ -178,6 +179,7 @@ typedef struct lf_numerics_desc {
     lf_integrator integrator;
     double implicit_tolerance;         /* implicit: relative residual of the velocity solve */
     uint32_t implicit_max_iterations;  /* implicit: BiCGStab iterations recorded per step */
+    double auto_switch_ratio;          /* auto: a step is explicit when its bound is at least this fraction of the implicit step's */
 } lf_numerics_desc;
 
 typedef struct lf_effects_desc {
@@ -474,6 +476,9 @@ typedef struct lf_stats {
     uint64_t implicit_iterations;
     uint32_t implicit_last_iterations;
     uint32_t implicit_retries;
+    /* the steps taken implicitly (implicit: all; auto: those it chose
+     * implicit; steps - implicit_steps went explicitly) */
+    uint64_t implicit_steps;
 } lf_stats;
 
 LF_API lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out);

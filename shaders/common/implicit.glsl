@@ -52,11 +52,13 @@ vec4 imp_sum_partials()
     return s;
 }
 
-// Zero dispatch for the iterations left once the solve has stopped.
+// Zero dispatch for the iterations left once the solve has stopped (their
+// vector and one-thread passes alike).
 void imp_stop(uint why)
 {
     st.imp_done = why;
     dispatch_args[LF_DISPATCH_IMP_ITER * 3u + 0u] = 0u;
+    dispatch_args[LF_DISPATCH_IMP_ONE * 3u + 0u] = 0u;
 }
 
 // Bingham plug-flow factor, as velocity.comp (lf_kernels.h).

@@ -55,7 +55,8 @@
 
 /* integrators (match lf_integrator) */
 #define LF_INT_EXPLICIT 1
-#define LF_INT_IMPLICIT 2
+#define LF_INT_IMPLICIT 2 /* also numerics.integrator = auto: the implicit passes are in the step, and
+                           * SimParams.auto_ratio > 0 lets imp_begin choose explicit steps */
 
 /* viscosity laws (match lf_viscosity_model) */
 #define LF_VISC_CONSTANT 1
@@ -127,7 +128,8 @@ enum lf_binding {
 #define LF_DISPATCH_IMPLICIT 10 /* over the sorted particles, for the implicit solve (imp_begin) */
 #define LF_DISPATCH_IMP_ITER 11 /* as IMPLICIT while the solve iterates; zero once it has stopped (imp_scalar) */
 #define LF_DISPATCH_EDIT 12     /* over the texels of a terrain edit's box (edit_plan) */
-#define LF_NUM_DISPATCH 13
+#define LF_DISPATCH_IMP_ONE 13  /* one workgroup while the solve iterates (imp_scalar); zero once it has stopped or was skipped */
+#define LF_NUM_DISPATCH 14
 
 LF_STRUCT(LfVent) {
     lf_float x, y, radius, temperature;
@@ -175,6 +177,8 @@ LF_STRUCT(SimParams) {
     lf_uint integrator;    /* LF_INT_* */
     lf_float imp_tol;      /* implicit: relative residual of the velocity solve */
     lf_uint imp_max_iter;  /* implicit: iterations recorded per step */
+    lf_float auto_ratio;   /* auto (numerics.auto_switch_ratio; 0: implicit, every step): a step is explicit when
+                            * the explicit bound is at least this fraction of the implicit candidate dt (imp_begin) */
     lf_uint query_slots;   /* slots of LF_B_QUERY (lf_sim_desc.frames_in_flight) */
     lf_uint vents_added;   /* vents may be added at run time (lf_sim_desc.max_vents): the emit pass stays in the step */
     lf_uint crust;         /* heat leaves through a conductive crust (lf_crust_step, docs/METHOD.md §5) */
@@ -243,6 +247,10 @@ LF_STRUCT(SimState) {
     lf_uint imp_short;    /* a solve ran out of recorded iterations: the batch idles until the host records more */
     lf_uint lmax_prev;    /* lmax_bits and lhist as the last step left them (step_begin), */
     lf_uint lhist_prev[LF_LHIST_BINS]; /* restored after an attempt that ran out (step_end) */
+    lf_uint adv_bits;     /* atomicMin of the explicit velocity's cfl min(l / |u|, the conduction bound): the
+                           * bound an implicit step starts from (velocity.comp; dt_bits adds the diffusive bound) */
+    lf_uint imp_steps;    /* steps taken implicitly (auto: the rest went explicitly) */
+    lf_uint imp_redo;     /* the last attempt ran out of recorded iterations: the redo is implicit again (auto) */
 } LF_END(SimState)
 
 /* The thickness gradient's kernel correction L_i^-1 (docs/METHOD.md §2)
@@ -264,6 +272,7 @@ LF_STRUCT(SimState) {
 #define LF_IMP_CONVERGED 1u
 #define LF_IMP_HALF 2u
 #define LF_IMP_BREAKDOWN 3u
+#define LF_IMP_SKIPPED 4u /* auto: imp_begin chose an explicit step; no solve runs */
 
 /* A terrain edit as the GPU applies it (edit_plan, terrain_edit; the host
  * fills it from lf_terrain_edit, src/sim/edit.c). Shapes and ops match

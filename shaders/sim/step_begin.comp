@@ -74,6 +74,7 @@ void main()
     // recorded iterations puts them back (step_end).
     if (!refresh && on) {
         st.dt_bits = floatBitsToUint(prm.max_dt);
+        st.adv_bits = st.dt_bits;
         st.lmax_prev = st.lmax_bits;
         st.lmax_bits = 0u;
         for (uint b = 0u; b < LF_LHIST_BINS; ++b) {
@@ -122,4 +123,5 @@ void main()
     set_dispatch(LF_DISPATCH_CORNERS, 0u, 0u);
     set_dispatch(LF_DISPATCH_IMPLICIT, 0u, 1u); // imp_begin sizes them in an active step
     set_dispatch(LF_DISPATCH_IMP_ITER, 0u, 1u);
+    set_dispatch(LF_DISPATCH_IMP_ONE, 0u, 1u);
 }

@@ -13,6 +13,9 @@
 // (or less: the advective bound of the refused u'); but a solve that only ran
 // out of the iterations the host recorded (imp_budget) is redone at the same
 // dt once the host has recorded more, from the kernel radii it started from.
+// auto: a step imp_begin chose explicit (LF_IMP_SKIPPED) is the explicit
+// integrator's, and the next implicit attempt starts afresh from the
+// explicit velocity's advective bound.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = 1) in;
@@ -50,7 +53,8 @@ void main()
     bool release = pc.mode == LF_MODE_RELEASE;
     float dt = 0.0;
     bool refused = false;
-    if (!release && prm.integrator == LF_INT_IMPLICIT) {
+    bool solved = prm.integrator == LF_INT_IMPLICIT && st.imp_done != LF_IMP_SKIPPED;
+    if (!release && solved) {
         float rel = sqrt(imp_sum_partials().x) / st.imp_bnorm;
         st.imp_rel = rel;
         float tried = st.dt, adv = uintBitsToFloat(st.imp_adv_bits);
@@ -69,6 +73,7 @@ void main()
             // back) and their reductions as the last step left them, so the
             // redone attempt is the one a batch with more iterations takes
             st.imp_short = 1u;
+            st.imp_redo = 1u;
             st.imp_dt = tried;
             st.dt = 0.0;
             st.lmax_bits = st.lmax_prev;
@@ -86,6 +91,7 @@ void main()
             st.imp_retry = 0u;
             // a step shortened to land on the target grows from the bound it was cut from
             st.imp_dt = min(prm.max_dt, min(adv, 2.0 * max(tried, st.imp_dt)));
+            st.imp_steps += 1u;
             dt = tried;
         }
     } else if (!release) {
@@ -94,6 +100,10 @@ void main()
         // Avoid a sliver of a last step: split the last two bounds evenly.
         dt = prm.fixed_steps != 0u ? bound : rem <= bound * (1.0 + LF_LAND_SLACK) ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);
         st.dt = dt;
+        if (prm.integrator == LF_INT_IMPLICIT) { // auto's explicit step
+            st.imp_dt = 0.0;
+            st.imp_retry = 0u;
+        }
     }
 
     uint total = 0u;

@@ -1,7 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Depth-averaged velocity (docs/METHOD.md §3) and each particle's step bound
-// (docs/METHOD.md §7), reduced to a minimum with an integer atomic on the float bits
+// (docs/METHOD.md §7; with the implicit passes also its advective part alone,
+// adv_bits), reduced to a minimum with an integer atomic on the float bits
 // (positive floats order like their bits; min is order-independent, so the
 // result is deterministic).
 //   local:        u = -(rho g h^2 / 3 mu) grad S
@@ -34,9 +35,7 @@ void main()
 
     if (model == LF_VM_LOCAL) {
         u = -lf_mobility(prm.rho, prm.g, h, mu) * gs * f;
-        // The implicit integrator's steps are not bounded by l^2 / D
-        // (this bound, advective only, starts its first step: imp_begin).
-        dt_diff = prm.integrator == LF_INT_IMPLICIT ? 3.0e38 : pi.l * pi.l / D;
+        dt_diff = pi.l * pi.l / D;
     } else if (model == LF_VM_EXPLICIT) {
         float nu = mu / prm.rho;
         vec2 ui = vec2(pi.ux, pi.uy);
@@ -91,20 +90,26 @@ void main()
         }
         u = -(num / den) / (prm.beta * h) * f;
         // Thick flows (k l < 1) relax at D k^2; thin ones inherit l^2 / D.
-        dt_diff = prm.integrator == LF_INT_IMPLICIT ? 3.0e38 : max(pi.l * pi.l, h * h / prm.beta) / D;
+        dt_diff = max(pi.l * pi.l, h * h / prm.beta) / D;
     }
 
     // Lateral conduction (heat.comp) is explicit: keep it well inside its bound.
-    if (prm.thermal != 0u && prm.k_lava > 0.0)
-        dt_diff = min(dt_diff, 0.1 * pi.l * pi.l * prm.rho_cp / prm.k_lava);
+    float dt_cond = prm.thermal != 0u && prm.k_lava > 0.0 ? 0.1 * pi.l * pi.l * prm.rho_cp / prm.k_lava : 3.0e38;
+    dt_diff = min(dt_diff, dt_cond);
 
     float dt = dt_diff;
     if (model != LF_VM_EXPLICIT) {
         float sp = length(u);
-        if (sp > 0.0)
+        if (sp > 0.0) {
             dt = min(dt, pi.l / sp);
+            dt_cond = min(dt_cond, pi.l / sp);
+        }
     }
     dt = max(prm.cfl * dt, 1e-9);
     vel[i] = vec4(u, dt, pi.T); // w: the temperature advect applies (heat.comp overwrites it)
     atomicMin(st.dt_bits, floatBitsToUint(dt));
+    // The implicit step is not bounded by l^2 / D: its first attempt, and
+    // auto's comparison, take the advective (and conduction) bound alone.
+    if (prm.integrator == LF_INT_IMPLICIT)
+        atomicMin(st.adv_bits, floatBitsToUint(max(prm.cfl * dt_cond, 1e-9)));
 }

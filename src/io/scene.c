@@ -56,7 +56,7 @@ enum vtype {
 static const char *const source_names[] = {NULL, "flat", "plane", "volcano"};
 static const char *const visc_names[] = {NULL, "constant", "exponential", "vft"};
 static const char *const vel_names[] = {NULL, "local", "green", "green_series", "explicit"};
-static const char *const integ_names[] = {NULL, "explicit", "implicit"};
+static const char *const integ_names[] = {NULL, "explicit", "implicit", "auto"};
 static const char *const gridfmt_names[] = {NULL, "asc", "tif"};
 /* the edit enums start at 0: name i is value i - 1 */
 static const char *const eshape_names[] = {NULL, "disc", "box", "line"};
@@ -250,11 +250,13 @@ static const keydef keys[] = {
        .also = "needs `fixed_dt_s` > 0"),
     KN(max_particles, V_COUNT, .def = 1000000, GE(1),
        .doc = "particle cap; volume that cannot be emitted is counted in `capped_m3`."),
-    KN(integrator, V_INTEG, .def = LF_INTEGRATOR_IMPLICIT,
-       .doc = "`implicit` (the velocity solved implicitly by BiCGStab, the step bounded by "
+    KN(integrator, V_INTEG, .def = LF_INTEGRATOR_AUTO,
+       .doc = "`auto` (each step explicit while the explicit bound is at least `auto_switch_ratio` "
+              "of the implicit step's, else implicit; chosen on the GPU from the step's bounds), "
+              "`implicit` (the velocity solved implicitly by BiCGStab, the step bounded by "
               "`cfl` × l / \\|u\\| and `max_dt_s` only; a solve that does not converge is redone "
               "at half the step) or `explicit` (every step within the diffusive bound l² / D). "
-              "Unset with `velocity_model = green_series` or `explicit`: `explicit`.",
+              "With `velocity_model = green_series` or `explicit`, unset or `auto`: `explicit`.",
        .also = "`implicit` needs `velocity_model = local` or `green`"),
     KN(implicit_tolerance, V_NUM, .def = 1e-3, IN_OC(0, 1),
        .doc = "implicit: relative preconditioned residual \\|M⁻¹(A u − u_explicit)\\| / \\|M⁻¹u_explicit\\| "
@@ -263,6 +265,11 @@ static const keydef keys[] = {
     KN(implicit_max_iterations, V_COUNT, .def = 40, IN(1, LF_MAX_IMPLICIT_ITERATIONS),
        .doc = "implicit: BiCGStab iterations recorded per step (those after convergence "
               "dispatch nothing); a solve not converged by then is redone at half the step."),
+    KN(auto_switch_ratio, V_NUM, .def = 0.25, IN_OC(0, 1),
+       .doc = "auto: a step is explicit when the explicit bound (advective and diffusive) is at "
+              "least this fraction of the dt the implicit step would take (the last implicit "
+              "step's bound, or the advective bound after an explicit one); an implicit step costs "
+              "about 1 / this many explicit ones ([BENCHMARKS.md](BENCHMARKS.md#explicit-against-implicit))."),
 
     KE(thermal, V_BOOL, .def = 0,
        .doc = "cooling by radiation, convection, conduction to the ground and between "
@@ -1974,7 +1981,7 @@ void lf_scene_resolve(lf_scene *s)
         l->viscosity_model = (lf_viscosity_model)keys[key_index(S_LAVA, "viscosity_model")].def;
     if (n->velocity_model == LF_VELOCITY_DEFAULT)
         n->velocity_model = (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def;
-    if (n->integrator == LF_INTEGRATOR_DEFAULT)
+    if (n->integrator == LF_INTEGRATOR_DEFAULT || (n->integrator == LF_INTEGRATOR_AUTO && !has_implicit(n->velocity_model)))
         n->integrator = has_implicit(n->velocity_model) ? (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def
                                                         : LF_INTEGRATOR_EXPLICIT;
     if (s->terrain.reproject == LF_REPROJECT_DEFAULT)

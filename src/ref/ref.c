@@ -8,6 +8,20 @@
 
 static float clampf(float v, float a, float b) { return v < a ? a : v > b ? b : v; }
 
+static float bits_float(uint32_t u)
+{
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static uint32_t float_bits(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
 void lf_ref_box(const Particle *p, uint32_t n, float box[4])
 {
     box[0] = box[1] = 3.4028235e38f;
@@ -321,7 +335,7 @@ float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2])
 float lf_ref_velocity(lf_ref *r)
 {
     const SimParams *prm = r->prm;
-    float dt_min = prm->max_dt;
+    float dt_min = prm->max_dt, adv_min = prm->max_dt;
     for (uint32_t i = 0; i < r->count; i++) {
         const Particle *pi = &r->p[i];
         const float *gs = &r->grad[4 * i];
@@ -379,13 +393,16 @@ float lf_ref_velocity(lf_ref *r)
         }
         if (prm->thermal && prm->k_lava > 0)
             dt_diff = fminf(dt_diff, 0.1f * pi->l * pi->l * prm->rho_cp / prm->k_lava);
-        float dt = dt_diff;
+        float dt = dt_diff, dt_adv = prm->thermal && prm->k_lava > 0 ? 0.1f * pi->l * pi->l * prm->rho_cp / prm->k_lava : 3.0e38f;
         if (prm->velocity_model != LF_VM_EXPLICIT) {
             float sp = hypotf(u[0], u[1]);
-            if (sp > 0)
+            if (sp > 0) {
                 dt = fminf(dt, pi->l / sp);
+                dt_adv = fminf(dt_adv, pi->l / sp);
+            }
         }
         dt = fmaxf(prm->cfl * dt, 1e-9f);
+        adv_min = fminf(adv_min, fmaxf(prm->cfl * dt_adv, 1e-9f));
         float *v = &r->vel[4 * i];
         v[0] = u[0];
         v[1] = u[1];
@@ -393,6 +410,8 @@ float lf_ref_velocity(lf_ref *r)
         v[3] = pi->T;
         dt_min = fminf(dt_min, dt);
     }
+    if (prm->integrator == LF_INT_IMPLICIT)
+        r->st.adv_bits = float_bits(adv_min);
     return dt_min;
 }
 
@@ -620,20 +639,6 @@ float lf_ref_rate_integral(const LfVent *vt, float a, float b)
     return (float)sum;
 }
 
-static float bits_float(uint32_t u)
-{
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return f;
-}
-
-static uint32_t float_bits(float f)
-{
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    return u;
-}
-
 static void set_slot(uint32_t *disp, int slot, uint32_t x, uint32_t y)
 {
     disp[3 * slot] = x;
@@ -667,6 +672,7 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
     lf_ref_grid_size(prm, has_box ? box : NULL, st); /* resets the reductions */
     if (!refresh && on) {
         st->dt_bits = float_bits(prm->max_dt);
+        st->adv_bits = st->dt_bits;
         st->bbox[0] = st->bbox[1] = LF_BOX_NONE;
         st->bbox[2] = st->bbox[3] = 0;
         memcpy(st->lhist_prev, lhist, sizeof lhist); /* the last step's, for an attempt that runs out */
@@ -716,6 +722,38 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
     set_slot(disp, LF_DISPATCH_CORNERS, 0, 0);
     set_slot(disp, LF_DISPATCH_IMPLICIT, 0, 1);
     set_slot(disp, LF_DISPATCH_IMP_ITER, 0, 1);
+    set_slot(disp, LF_DISPATCH_IMP_ONE, 0, 1);
+}
+
+int lf_ref_imp_begin(const SimParams *prm, SimState *st, uint32_t *disp)
+{
+    float bound = prm->fixed_dt > 0 && st->imp_retry == 0 ? prm->fixed_dt
+                  : st->imp_dt > 0                        ? st->imp_dt
+                                                          : bits_float(st->adv_bits);
+    float expl = bits_float(st->dt_bits);
+    int explicit_step = prm->auto_ratio > 0 && st->imp_redo == 0 &&
+                        (prm->fixed_dt > 0 ? prm->fixed_dt <= expl : expl >= prm->auto_ratio * bound);
+    st->imp_redo = 0;
+    uint32_t nwg = (st->count + LF_WG - 1) / LF_WG;
+    st->imp_nwg = nwg;
+    st->imp_iter = 0;
+    st->imp_adv_bits = float_bits(prm->max_dt);
+    st->imp_move_bits = 0x7f800000u;
+    if (explicit_step) {
+        st->imp_done = LF_IMP_SKIPPED;
+        nwg = 0;
+    } else {
+        float rem = st->t_target - st->t;
+        st->dt = prm->fixed_steps ? bound
+                 : rem <= bound * (1 + (float)LF_LAND_SLACK) ? rem
+                 : rem < 2 * bound                          ? 0.5f * rem
+                                                            : bound;
+        st->imp_done = 0;
+    }
+    set_slot(disp, LF_DISPATCH_IMPLICIT, nwg, 1);
+    set_slot(disp, LF_DISPATCH_IMP_ITER, nwg, 1);
+    set_slot(disp, LF_DISPATCH_IMP_ONE, explicit_step ? 0 : 1, 1);
+    return explicit_step;
 }
 
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp)
@@ -725,8 +763,12 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     if (!release) {
         float bound = prm->fixed_dt > 0 ? prm->fixed_dt : bits_float(st->dt_bits);
         float rem = st->t_target - st->t;
-        dt = rem <= bound * (1 + (float)LF_LAND_SLACK) ? rem : (rem < 2 * bound ? 0.5f * rem : bound);
+        dt = prm->fixed_steps ? bound : rem <= bound * (1 + (float)LF_LAND_SLACK) ? rem : (rem < 2 * bound ? 0.5f * rem : bound);
         st->dt = dt;
+        if (prm->integrator == LF_INT_IMPLICIT) { /* auto's explicit step: the next implicit attempt starts afresh */
+            st->imp_dt = 0;
+            st->imp_retry = 0;
+        }
     }
     uint32_t total = 0;
     for (uint32_t v = 0; v < prm->n_vents; v++) {

@@ -52,7 +52,9 @@ void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2]);
  * p.h, p.l and p.l_want and fills st.lhist / st.lmax_bits for the next grid. */
 void lf_ref_thickness(lf_ref *r, uint32_t arg);
 void lf_ref_gradient(lf_ref *r);
-/* Returns the minimum dt bound. */
+/* Returns the minimum dt bound; with the implicit passes
+ * (prm->integrator LF_INT_IMPLICIT, also auto) sets st.adv_bits to the
+ * minimum of its advective part alone (max_dt at most). */
 float lf_ref_velocity(lf_ref *r);
 void lf_ref_advect(lf_ref *r, float dt);
 /* Heat over r->st.dt: new temperatures into vel[4i+3], solid particles
@@ -77,9 +79,20 @@ void lf_ref_texel_range(const SimParams *prm, float x, float y, float r, int lo[
  * the reductions reset (an active step), the refresh's tile scan region
  * (mode LF_MODE_REFRESH) and every dispatch size. */
 void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp);
-/* step_end: dt from st->dt_bits (or fixed_dt), the emission plan per vent
- * (LF_MODE_RELEASE: the t = 0 release) against the particle cap, and the
- * clock. */
+/* imp_begin: the implicit attempt's dt into st->dt, the solve's counters and
+ * the dispatch sizes of its passes; with prm->auto_ratio > 0 (auto) the
+ * switch rule: returns 1 when the step goes explicit (st->imp_done =
+ * LF_IMP_SKIPPED, every solve pass dispatched zero), which it does when
+ * the explicit bound st->dt_bits is at least auto_ratio times the implicit
+ * candidate dt (fixed_dt; else st->imp_dt, the last implicit step's bound;
+ * else st->adv_bits, the explicit velocity's advective bound), with fixed_dt
+ * when it allows fixed_dt, and never to redo an attempt that ran out
+ * (st->imp_redo). */
+int lf_ref_imp_begin(const SimParams *prm, SimState *st, uint32_t *disp);
+/* step_end of an explicit step (explicit, or a step lf_ref_imp_begin chose
+ * explicit; an implicit step's decision is lf_ref_implicit_step's): dt from
+ * st->dt_bits (or fixed_dt), the emission plan per vent (LF_MODE_RELEASE:
+ * the t = 0 release) against the particle cap, and the clock. */
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp);
 /* Point seq of the R2 low-discrepancy sequence in the disc of the radius,
  * as an offset from its centre (emit's effusion candidates). */

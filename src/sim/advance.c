@@ -191,7 +191,8 @@ typedef struct advance_run {
     bool done;
     bool pending;          /* submitted, and the wait for it has not returned VK_SUCCESS */
     uint32_t steps_before; /* before the last batch: the step count, */
-    uint32_t iters_before, retries_before; /* the implicit iterations and retries */
+    uint32_t iters_before, retries_before; /* the implicit iterations and retries, */
+    uint32_t imp_steps_before;             /* and the steps taken implicitly */
     VkFence fence;
 } advance_run;
 
@@ -243,10 +244,11 @@ static lf_result after_batch(advance_run *a)
     if (sim->profile)
         accumulate_profile(sim, st->steps - a->steps_before);
     st->imp_budget = sim->params.imp_max_iter; /* what lf_sim_record_step records */
-    /* solves: the steps taken, the attempts refused and one that ran out of
-     * the recorded iterations (the batch then idled: it goes on) */
+    /* solves: the steps taken implicitly (auto's explicit ones solve
+     * nothing), the attempts refused and one that ran out of the recorded
+     * iterations (the batch then idled: it goes on) */
     bool ran_out = st->imp_short != 0;
-    lf_result r = adapt_imp_budget(sim, st, st->steps - a->steps_before + st->imp_retries - a->retries_before + ran_out,
+    lf_result r = adapt_imp_budget(sim, st, st->imp_steps - a->imp_steps_before + st->imp_retries - a->retries_before + ran_out,
                                    st->imp_iters - a->iters_before);
     if (r || ran_out) {
         sim->state = *st;
@@ -308,6 +310,7 @@ static lf_result advance_runs(advance_run *a, uint32_t n)
             lf_sim *sim = r->sim;
             SimState *st = sim->buf[LF_B_STATE].map;
             r->steps_before = st->steps, r->iters_before = st->imp_iters, r->retries_before = st->imp_retries;
+            r->imp_steps_before = st->imp_steps;
             st->imp_budget = sim->imp_budget;
             VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1,
                                 .pCommandBuffers = &sim->batch[sim->parity] };

@@ -132,7 +132,10 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->fixed_dt = (float)sc->numerics.fixed_dt_s;
     p->fixed_steps = sc->numerics.fixed_steps && sc->numerics.fixed_dt_s > 0;
     p->max_particles = sc->numerics.max_particles;
-    p->integrator = (uint32_t)sc->numerics.integrator; /* LF_INT_*: the same values */
+    /* auto runs the implicit integrator's passes, and imp_begin chooses each step (lf_shared.h) */
+    bool auto_int = sc->numerics.integrator == LF_INTEGRATOR_AUTO;
+    p->integrator = auto_int ? LF_INT_IMPLICIT : (uint32_t)sc->numerics.integrator; /* LF_INT_*: the same values */
+    p->auto_ratio = auto_int ? (float)sc->numerics.auto_switch_ratio : 0.0f;
     p->imp_tol = (float)sc->numerics.implicit_tolerance;
     p->imp_max_iter = sc->numerics.implicit_max_iterations;
     p->query_slots = sim->query_slots;

@@ -1,7 +1,7 @@
 /*
  * lavaflow-bench: what accuracy costs in time.
  *
- *   lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--only CASE]
+ *   lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--no-profile] [--only CASE]
  *                  [--point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]]...
  *
  * Sweeps reference cases that have closed forms (docs/METHOD.md §9) over the
@@ -40,12 +40,21 @@
 #include "cases.h"
 
 static const char *const model_name[] = { "", "local", "green", "green_series", "explicit" };
-static const char *const integ_name[] = { "", "explicit", "implicit" };
+static const char *const integ_name[] = { "", "explicit", "implicit", "auto" };
 
 static double now_s(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The process's CPU time, every thread's (lavapipe's included): on a shared
+ * machine it moves less with the other users' load than the wall clock. */
+static double cpu_now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -103,8 +112,8 @@ typedef struct point {
     double spacing, kernel, cfl, fixed_dt;
     /* results */
     uint32_t particles;
-    uint64_t steps, iters, retries;
-    double sim_s, gpu_ms, wall_s, front_err, front_first, front_last, thick_err, volume_err;
+    uint64_t steps, iters, retries, imp_steps;
+    double sim_s, gpu_ms, wall_s, cpu_s, front_err, front_first, front_last, thick_err, volume_err;
     bool ok;
 } point;
 
@@ -112,6 +121,7 @@ typedef struct bench {
     lf_context *ctx;
     FILE *passes;
     FILE *perf_csv; /* --perf / --scaling with --out: DIR/scaling.csv, a row per size */
+    bool no_profile; /* --no-profile: points without timestamp queries (no GPU ms), for wall and CPU times */
     int n_points;
 } bench;
 
@@ -155,6 +165,9 @@ static void base_scene(setup *S, int side, const point *pt)
     S->sc.numerics.kernel_radius_factor = pt->kernel;
     S->sc.numerics.cfl = pt->cfl;
     S->sc.numerics.fixed_dt_s = pt->fixed_dt;
+    const char *ratio = getenv("LAVAFLOW_BENCH_AUTO_RATIO"); /* auto's switch point, for measuring it */
+    if (ratio && *ratio)
+        S->sc.numerics.auto_switch_ratio = atof(ratio);
 }
 
 static double betap(const lf_scene *sc) { return case_betap(sc->lava.density_kgm3, sc->lava.viscosity_pas); }
@@ -455,8 +468,9 @@ static void run_point(bench *B, point *pt)
     lf_particle *pp = malloc(sizeof(lf_particle) * S.sc.numerics.max_particles);
     lf_sim *sim = NULL;
     pt->ok = field && pp &&
-             lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &S.sc, .terrain = &S.hm, .profile = true, .full_barriers = full_barriers() }, &sim) == LF_SUCCESS;
-    double t0 = now_s(), e2 = 0, d2 = 0;
+             lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &S.sc, .terrain = &S.hm, .profile = !B->no_profile, .full_barriers = full_barriers() },
+                           &sim) == LF_SUCCESS;
+    double t0 = now_s(), c0 = cpu_now_s(), e2 = 0, d2 = 0;
     int ne = 0, nd = 0;
     for (int k = 0; pt->ok && k < S.n_times; k++) {
         double t = S.times[k];
@@ -470,6 +484,7 @@ static void run_point(bench *B, point *pt)
         pt->steps = st.steps;
         pt->iters = st.implicit_iterations;
         pt->retries = st.implicit_retries;
+        pt->imp_steps = st.implicit_steps;
         sample m = { .pt = pt, .S = &S, .field = field, .pp = pp, .np = np, .st = &st, .x0 = x0, .y0 = y0, .t = t };
         double err = cd->measure(&m, &d2, &nd);
         if (cd->field_volume) {
@@ -488,12 +503,13 @@ static void run_point(bench *B, point *pt)
         ne++;
     }
     pt->wall_s = now_s() - t0;
+    pt->cpu_s = cpu_now_s() - c0;
     pt->sim_s = S.times[S.n_times - 1];
     pt->front_err = pt->ok && ne ? sqrt(e2 / ne) : NAN;
     pt->thick_err = pt->ok && nd ? sqrt(d2 / nd) : NAN;
     if (!pt->ok || !cd->field_volume)
         pt->volume_err = NAN;
-    pt->gpu_ms = pt->ok ? record_passes(B, pt, sim) : 0;
+    pt->gpu_ms = pt->ok && !B->no_profile ? record_passes(B, pt, sim) : NAN;
     B->n_points++;
     lf_sim_destroy(&sim);
     free(S.hm.z);
@@ -1198,7 +1214,7 @@ static bool parse_point(const char *arg, point *p)
                 if (!strcmp(tok, model_name[m]))
                     p->model = (lf_velocity_model)m, found = true;
         if (k == 2)
-            for (int g = EXP; g <= IMP; g++)
+            for (int g = EXP; g <= LF_INTEGRATOR_AUTO; g++)
                 if (!strcmp(tok, integ_name[g]))
                     p->integ = (lf_integrator)g, found = true;
         if (k >= 3 && k <= 6) {
@@ -1231,7 +1247,7 @@ static void make_dirs(const char *dir)
 int main(int argc, char **argv)
 {
     tool_lavapipe_threads(); /* before any lf_context_create */
-    bool quick = false, stability = true, sweep = true;
+    bool quick = false, stability = true, sweep = true, no_profile = false;
     const char *only = NULL;
     static point given[16];
     int n_given = 0;
@@ -1246,6 +1262,8 @@ int main(int argc, char **argv)
             stability = false;
         else if (!strcmp(argv[i], "--no-sweep"))
             sweep = false;
+        else if (!strcmp(argv[i], "--no-profile"))
+            no_profile = true;
         else if (!strcmp(argv[i], "--point") && i + 1 < argc) {
             if (n_given == 16 || !parse_point(argv[++i], &given[n_given])) {
                 fprintf(stderr, "lavaflow-bench: --point: expected CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]] "
@@ -1281,7 +1299,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--interact"))
             interact_only = true;
         else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--only CASE]\n"
+            puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--no-profile] [--only CASE]\n"
                  "                      [--point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]]...\n"
                  "       lavaflow-bench --perf N | --scaling | --effects | --edits | --interact\n"
                  "--perf N: particle-steps per second and ms per pass for N particles, and the\n"
@@ -1353,7 +1371,7 @@ int main(int argc, char **argv)
         return 0;
     }
     make_dirs(out);
-    bench B = { 0 };
+    bench B = { .no_profile = no_profile };
     if (bench_context(&B.ctx) != LF_SUCCESS) {
         fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
         return 1;
@@ -1369,7 +1387,7 @@ int main(int argc, char **argv)
     }
     fprintf(B.passes, "point,case,model,integrator,spacing_m,kernel_factor,cfl,dt_s,pass,dispatches,gpu_ms,gpu_ms_per_sim_s\n");
     fprintf(csv, "case,model,integrator,spacing_m,kernel_factor,cfl,dt_s,particles,steps,sim_s,gpu_ms_per_sim_s,wall_s,front_err_rel,"
-                 "front_err_first,front_err_last,thickness_err_rel,field_volume_err_rel,solver_iters,retries\n");
+                 "front_err_first,front_err_last,thickness_err_rel,field_volume_err_rel,solver_iters,retries,implicit_steps,cpu_s\n");
 
     static point pts[MAX_POINTS];
     int n = !sweep ? 0 : n_given ? n_given : quick ? quick_sweep(pts) : full_sweep(pts);
@@ -1384,18 +1402,18 @@ int main(int argc, char **argv)
     }
     double t_all = now_s();
     printf("lavaflow-bench on %s, %d points%s\n\n", lf_context_device_name(B.ctx), n, quick ? " (--quick)" : "");
-    printf("| case | model | integrator | spacing m | kernel | dt control | particles | steps | iters/step | GPU ms / sim s | wall s | "
-           "front err | thickness err |\n");
-    printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    printf("| case | model | integrator | spacing m | kernel | dt control | particles | steps | implicit steps | iters/step | GPU ms / sim s | "
+           "wall s | CPU s | front err | thickness err |\n");
+    printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int i = 0; i < n; i++) {
         point *p = &pts[i];
         run_point(&B, p);
         double iters = p->steps ? (double)p->iters / (double)p->steps : 0;
-        fprintf(csv, "%s,%s,%s,%g,%g,%g,%g,%u,%llu,%g,%.6g,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%llu\n", case_name[p->c],
+        fprintf(csv, "%s,%s,%s,%g,%g,%g,%g,%u,%llu,%g,%.6g,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%llu,%llu,%.4f\n", case_name[p->c],
                 model_name[p->model], integ_name[p->integ], p->spacing, p->kernel, p->cfl, p->fixed_dt, p->particles,
                 (unsigned long long)p->steps, p->sim_s, p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s, p->front_err, p->front_first,
                 p->front_last, p->thick_err, p->volume_err, iters,
-                (unsigned long long)p->retries);
+                (unsigned long long)p->retries, (unsigned long long)p->imp_steps, p->cpu_s);
         fflush(csv);
         char thick[32] = "n/a", ctl[32]; /* the sheet has no thickness profile to compare */
         if (p->c != CASE_SHEET)
@@ -1404,9 +1422,9 @@ int main(int argc, char **argv)
             snprintf(ctl, sizeof ctl, "dt = %g s", p->fixed_dt);
         else
             snprintf(ctl, sizeof ctl, "cfl %g", p->cfl);
-        printf("| %s | %s | %s | %g | %g | %s | %u | %llu | %.1f | %.1f | %.2f | %.2f %% | %s |\n", case_name[p->c], model_name[p->model],
-               integ_name[p->integ], p->spacing, p->kernel, ctl, p->particles, (unsigned long long)p->steps, iters,
-               p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s, 100 * p->front_err, thick);
+        printf("| %s | %s | %s | %g | %g | %s | %u | %llu | %llu | %.1f | %.1f | %.2f | %.2f | %.2f %% | %s |\n", case_name[p->c],
+               model_name[p->model], integ_name[p->integ], p->spacing, p->kernel, ctl, p->particles, (unsigned long long)p->steps,
+               (unsigned long long)p->imp_steps, iters, p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s, p->cpu_s, 100 * p->front_err, thick);
         fflush(stdout);
     }
     fclose(csv);

@@ -13,7 +13,9 @@
  * the last batch's mean and more, so that an easy solve does not pay for
  * imp_max_iter recorded (and idle) dispatches. A solve that runs out of them
  * idles the rest of its batch (step_end), the next batch records half as
- * many again, and the attempt is redone at the same dt. */
+ * many again, and the attempt is redone at the same dt. With auto, a batch
+ * that solved nothing is followed by one with a single iteration recorded
+ * (adapt_imp_budget). */
 #define IMP_BUDGET_MIN 8
 
 static uint32_t imp_budget_for(double mean, uint32_t peak, uint32_t budget, uint32_t cap)
@@ -76,6 +78,11 @@ static lf_result adapt_imp_budget(lf_sim *sim, SimState *st, uint32_t solves, ui
     double mean = solves ? (double)iters / solves : 0.0;
     uint32_t want = imp_budget_for(mean, st->imp_short ? sim->imp_budget : st->imp_peak, sim->imp_budget,
                                    sim->params.imp_max_iter);
+    /* auto, a batch of explicit steps only: one iteration recorded, so the
+     * skipped solve costs few (empty) dispatches; a step that then goes
+     * implicit runs out, and is redone with the budget above */
+    if (sim->params.auto_ratio > 0 && solves == 0)
+        want = 1;
     st->imp_peak = 0;
     st->imp_short = 0;
     if (want > sim->imp_budget || 2 * want <= sim->imp_budget) {

@@ -731,6 +731,10 @@ static float implicit_input(fix *F, uint32_t N)
     lf_ref *ref = &F->ref;
     lf_ref_gradient(ref);
     lf_ref_velocity(ref);
+    /* the velocity the particles last moved by, which the solve starts
+     * from: near this step's explicit one, as after a step of a smooth flow */
+    for (uint32_t i = 0; i < ref->count; i++)
+        ref->p[i].ux = 0.9f * ref->vel[4 * i] - 0.1f * ref->vel[4 * i + 1], ref->p[i].uy = 0.9f * ref->vel[4 * i + 1];
     fix_upload_sorted(F);
     uint32_t n = ref->count;
     lf_sim_upload(F->sim, LF_B_GRAD, 0, n * 16, ref->grad);

@@ -31,8 +31,10 @@ void main()
             x = vec2(p.x, p.y) + dt * u;
             p.x = x.x;
             p.y = x.y;
-            p.ux = u.x;
-            p.uy = u.y;
+            if (!(prm.integrator == LF_INT_IMPLICIT && st.imp_short != 0u)) { // the redo warm-starts as the first try did
+                p.ux = u.x;
+                p.uy = u.y;
+            }
             live = x.x >= 0.0 && x.y >= 0.0 && x.x < prm.width && x.y < prm.height;
             if (!live) {
                 p.meta |= LF_META_DEAD;

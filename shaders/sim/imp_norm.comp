@@ -1,18 +1,19 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// |b| (at least lf_imp_bnorm_floor), the starting residual, and BiCGStab's first scalars
-// (rho = r^ . r, alpha = omega = 1; the first direction is r itself).
+// |b| (at least lf_imp_bnorm_floor), the starting residual r of the warm
+// start (imp_setup), and BiCGStab's first scalars (rho = r^ . r = |r|^2,
+// alpha = omega = 1; the first direction is r itself).
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = 1) in;
 
 void main()
 {
-    float bb = imp_sum_partials().x, bn = sqrt(bb);
-    float bnorm = max(bn, lf_imp_bnorm_floor(st.count, prm.l_ref, st.dt));
+    vec4 s = imp_sum_partials();
+    float bnorm = max(sqrt(s.x), lf_imp_bnorm_floor(st.count, prm.l_ref, st.dt));
     st.imp_bnorm = bnorm > 0.0 ? bnorm : 1.0;
-    st.imp_rel = bn / st.imp_bnorm;
-    st.imp_rho = bb;
+    st.imp_rel = sqrt(s.y) / st.imp_bnorm;
+    st.imp_rho = s.y;
     st.imp_alpha = 1.0;
     st.imp_omega = 1.0;
     st.imp_beta = 0.0;

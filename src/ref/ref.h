@@ -214,7 +214,8 @@ void lf_ref_imp_precondition(const lf_ref_imp *s, float *v);
 int lf_ref_imp_solve(const lf_ref_imp *s, const lf_ref_solve *cfg, float *hp, lf_ref_solve_info *info);
 
 /* One implicit step of dt on r (sorted, thickness passes done): solves for
- * h' (into h_new if not NULL), writes u' into vel (x, y; z: the advective
+ * h' (into h_new if not NULL; POSITIONS: BiCGStab from the particles' own
+ * velocity (ux, uy), the one they last moved by, as imp_setup starts it), writes u' into vel (x, y; z: the advective
  * bound cfl l / |u'|; w: the temperature, as velocity.comp), and moves the
  * particles by dt u' with lf_ref_advect. A solve that does not converge, or
  * a step refused by max_move, leaves the particles as they were and returns

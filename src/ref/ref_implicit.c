@@ -697,6 +697,8 @@ int lf_ref_implicit_step(lf_ref *r, float dt, const lf_ref_solve *cfg, float *h_
             hp[i] = r->p[i].h;
         if (s->positions) {
             double *ud = calloc(2 * (size_t)(r->count ? r->count : 1), sizeof(double)), *h2 = calloc(r->count ? r->count : 1, sizeof(double));
+            for (uint32_t i = 0; ud && i < r->count; i++) /* warm: the velocity the particles last moved by (imp_setup) */
+                ud[2 * i] = r->p[i].ux, ud[2 * i + 1] = r->p[i].uy;
             ok = ud && h2 && solve_positions(s, cfg, ud, h2, &out);
             for (uint32_t i = 0; ok && i < r->count; i++) {
                 hp[i] = (float)h2[i];

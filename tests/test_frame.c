@@ -23,10 +23,12 @@ static void scene(run *R)
     R->sc.effects.thermal = true;
     R->sc.effects.solidify = true;
     R->sc.thermal.solidus_k = 1412; /* some of it freezes within the run */
-    /* the default (implicit) integrator: lf_sim_advance_to's batches record
+    /* the implicit integrator: lf_sim_advance_to's batches record
      * fewer iterations than a frame, and at this rate a solve runs out of
      * them and is redone (docs/METHOD.md §8); the attempt that ran out must
-     * leave no trace for the two paths to agree */
+     * leave no trace for the two paths to agree. (auto would take more than
+     * the frames' 64 steps in a frame here.) */
+    R->sc.numerics.integrator = LF_INTEGRATOR_IMPLICIT;
     for (int j = 0; j < R->hm.ny; j++)
         for (int i = 0; i < R->hm.nx; i++)
             R->hm.z[j * R->hm.nx + i] = (float)(-0.05 * i); /* 3 degrees down to the east */

@@ -635,8 +635,8 @@ static void check_velocity(const size_desc *s)
 
 /* imp_begin: the attempt's dt and auto's switch rule against
  * lf_ref_imp_begin, state and dispatch words alike, on hand-set bounds whose
- * outcome is known: explicit bound E (dt_bits), the last implicit step's
- * bound I (imp_dt), ratio 0.25, explicit steps in a row (auto_run). */
+ * outcome is known: explicit bound E (dt_bits), implicit candidate I
+ * (imp_dt, or adv_bits after an explicit step), ratio 0.25. */
 static void check_imp_begin(const size_desc *s)
 {
     fix F;
@@ -647,21 +647,18 @@ static void check_imp_begin(const size_desc *s)
     need(&F, LF_PASS_IMP_BEGIN);
     static const struct {
         float ratio, fixed_dt, E, I, adv;
-        uint32_t redo, retry, run;
+        uint32_t redo, retry;
         int expl; /* the outcome the rule gives */
     } cases[] = {
-        { 0, 0, 0.01f, 2, 1, 0, 0, 0, 0 },           /* implicit: always solved, dt = imp_dt */
-        { 0.25f, 0, 0.5f, 0, 0.5f, 0, 0, 0, 0 },     /* auto's first step: no implicit bound yet, so implicit */
-        { 0.25f, 0, 0.5f, 1, 0.5f, 0, 0, 3, 1 },     /* a thin sheet: E = 0.5 I */
-        { 0.25f, 0, 0.1f, 1, 1, 0, 0, 0, 0 },        /* the diffusive bound 10x below I (a pond) */
-        { 0.25f, 0, 0.3f, 1, 5, 0, 0, 0, 1 },        /* E = 0.3 I */
-        { 0.25f, 0, 0.2f, 1, 5, 0, 0, 0, 0 },        /* E = 0.2 I */
-        { 0.25f, 0, 0.5f, 1, 0.5f, 0, 0, LF_AUTO_PROBE - 1, 1 }, /* the last explicit step before a probe */
-        { 0.25f, 0, 0.5f, 1, 0.5f, 0, 0, LF_AUTO_PROBE, 0 },     /* the probe: implicit */
-        { 0.25f, 0, 0.5f, 1, 0.5f, 1, 0, 0, 0 },     /* the redo of an attempt that ran out stays implicit */
-        { 0.25f, 0.1f, 0.2f, 0, 1, 0, 0, 0, 1 },     /* fixed_dt within E */
-        { 0.25f, 0.3f, 0.2f, 0, 1, 0, 0, 0, 0 },     /* fixed_dt beyond E */
-        { 0.25f, 0.3f, 0.01f, 0.05f, 1, 0, 1, 0, 0 }, /* fixed_dt, a refused attempt: imp_dt */
+        { 0, 0, 0.01f, 2, 1, 0, 0, 0 },       /* implicit: always solved, dt = imp_dt */
+        { 0.25f, 0, 0.5f, 0, 0.5f, 0, 0, 1 },  /* auto's first step on a thin sheet: E = adv */
+        { 0.25f, 0, 0.1f, 0, 1, 0, 0, 0 },     /* the diffusive bound 10x below adv (a pond) */
+        { 0.25f, 0, 0.3f, 1, 5, 0, 0, 1 },     /* after an implicit step: E = 0.3 I */
+        { 0.25f, 0, 0.2f, 1, 5, 0, 0, 0 },     /* E = 0.2 I */
+        { 0.25f, 0, 0.5f, 0, 0.5f, 1, 0, 0 },  /* the redo of an attempt that ran out stays implicit */
+        { 0.25f, 0.1f, 0.2f, 0, 1, 0, 0, 1 },  /* fixed_dt within E */
+        { 0.25f, 0.3f, 0.2f, 0, 1, 0, 0, 0 },  /* fixed_dt beyond E */
+        { 0.25f, 0.3f, 0.01f, 0.05f, 1, 0, 1, 0 }, /* fixed_dt, a refused attempt: imp_dt */
     };
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         F.prm.integrator = LF_INT_IMPLICIT;
@@ -674,7 +671,7 @@ static void check_imp_begin(const size_desc *s)
         st.t = 10 * frand();
         st.t_target = st.t + (c % 2 ? 100 : 1.5f * fmaxf(cases[c].I, cases[c].adv)); /* far, or the last two steps */
         st.dt_bits = fbits(cases[c].E), st.adv_bits = fbits(cases[c].adv), st.imp_dt = cases[c].I;
-        st.imp_redo = cases[c].redo, st.imp_retry = cases[c].retry, st.auto_run = cases[c].run;
+        st.imp_redo = cases[c].redo, st.imp_retry = cases[c].retry;
         st.imp_done = 3, st.imp_iter = 9, st.dt = 123;
         uint32_t disp[LF_NUM_DISPATCH * 3], disp_ref[LF_NUM_DISPATCH * 3], disp_gpu[LF_NUM_DISPATCH * 3];
         for (int k = 0; k < LF_NUM_DISPATCH * 3; k++) /* one workgroup, as step_begin sizes it; the rest arbitrary */
@@ -980,7 +977,7 @@ static void check_step_end(const size_desc *s)
         SimState st;
         empty_state(&st);
         if (c == 5)
-            st.imp_done = LF_IMP_SKIPPED, st.imp_dt = 7 * bound, st.imp_retry = 1, st.imp_steps = 11, st.imp_iters = 40, st.auto_run = 5;
+            st.imp_done = LF_IMP_SKIPPED, st.imp_dt = 7 * bound, st.imp_retry = 1, st.imp_steps = 11, st.imp_iters = 40;
         st.count = s->n;
         st.next_id = 1000 + urand(1000);
         st.t = c == 0 ? 0 : 5 + 10 * frand();
@@ -1019,9 +1016,8 @@ static void check_step_end(const size_desc *s)
         DIFF(dfrac, 1e-4);
         REQUIRE(same_words("step_end state", (const uint32_t *)&gpu, (const uint32_t *)&ref, sizeof ref / 4));
         REQUIRE(same_words("step_end dispatch", disp_gpu, disp_ref, LF_NUM_DISPATCH * 3));
-        if (c == 5) /* the bound taken, nothing counted as implicit, the implicit bound kept */
-            REQUIRE(gpu.dt == bound && gpu.imp_dt == 7 * bound && gpu.imp_retry == 0 && gpu.imp_steps == 11 && gpu.imp_iters == 40 &&
-                    gpu.auto_run == 6);
+        if (c == 5) /* the bound taken, nothing counted as implicit */
+            REQUIRE(gpu.dt == bound && gpu.imp_dt == 0 && gpu.imp_retry == 0 && gpu.imp_steps == 11 && gpu.imp_iters == 40);
     }
     /* the reference's rate integral of a piecewise-linear table against the trapezoid rule */
     LfVent v = { .start = 0, .stop = 3e38f, .n_points = 3, .table_t = { 0, 10, 30 }, .table_q = { 2, 4, 0 } };

@@ -121,7 +121,7 @@ foreach m : ['local', 'green', 'green_series', 'explicit', 'local_implicit']
     test('stability_' + m + '_' + e, stability_exe, args : [m, e], suite : 'stability', env : test_env, timeout : 600)
   endforeach
 endforeach
-auto_exe = executable('test_auto', 'test_auto.c', c_args : werror_args, dependencies : lavaflow_ref_dep)
+auto_exe = executable('test_auto', 'test_auto.c', c_args : werror_args, dependencies : lavaflow_dep)
 foreach c : ['sheet', 'pond', 'fill']
   test('auto_' + c, auto_exe, args : [c], suite : 'gpu', env : test_env, timeout : 300)
 endforeach

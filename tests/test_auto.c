@@ -5,22 +5,16 @@
  * candidate I (after an explicit step, the advective bound cfl l / |u|), so
  * E / I = min(1, l |grad S| / h) (u = D grad S / h) for the local model:
  *   sheet  a thin flow on a 0.3 slope, l |grad S| / h of order 1 everywhere:
- *          every step explicit but the probes (the first, and one after
- *          each LF_AUTO_PROBE explicit steps) and the start, and as many
- *          steps as the explicit integrator takes, within 10 %;
+ *          every step explicit, and the run is the explicit integrator's,
+ *          step for step (same steps, same particles);
  *   pond   a release into a bowl: once it has slumped into a pool whose
  *          surface is flat (l |grad S| / h -> 0), every step implicit;
  *   fill   the bowl's case poured from its rim: a thin stream down the side
- *          first (explicit but the probes), a pool after (mostly implicit).
+ *          first (explicit), a pool after (implicit): both counts non-zero,
+ *          the stream's steps explicit, and the pool's implicit.
  *   usage: test_auto [sheet|pond|fill] */
 #include <string.h>
 #include "testsim.h"
-#include "lf_shared.h" /* LF_AUTO_PROBE */
-
-/* The implicit steps of a run whose every step the rule makes explicit:
- * the probes, the first step (no implicit bound yet) and every
- * LF_AUTO_PROBE + 1-th after it. */
-static uint64_t probes(uint64_t steps) { return steps ? 1 + (steps - 1) / (LF_AUTO_PROBE + 1) : 0; }
 
 static void bowl(run *R, double xc, double yc, double Rb, double Db)
 {
@@ -71,7 +65,7 @@ static void print(const char *what, const lf_stats *s)
            (unsigned long long)s->implicit_steps, s->particles, (unsigned long long)s->implicit_iterations, s->implicit_retries);
 }
 
-/* auto against the explicit integrator, which the bounds imply for every step but the probes. */
+/* auto against the explicit integrator, which the bounds imply for every step. */
 static void sheet(lf_context *ctx)
 {
     lf_stats a, f;
@@ -83,10 +77,13 @@ static void sheet(lf_context *ctx)
     print("auto", &a);
     print("explicit", &f);
     REQUIRE(a.steps >= 20 && na >= 100); /* something ran */
-    /* the first probe runs before there is lava (imp_dt then max_dt), so the
-     * step after it may go implicit as well */
-    REQUIRE(a.implicit_steps >= probes(a.steps) && a.implicit_steps <= probes(a.steps) + 1);
-    REQUIRE(fabs((double)a.steps / (double)f.steps - 1) <= 0.1 && na == nf);
+    REQUIRE(a.implicit_steps == 0 && a.implicit_iterations == 0);
+    REQUIRE(a.steps == f.steps && na == nf);
+    uint32_t differ = 0;
+    for (uint32_t i = 0; i < na && i < nf; i++)
+        differ += pa[i].x_m != pf[i].x_m || pa[i].y_m != pf[i].y_m || pa[i].thickness_m != pf[i].thickness_m;
+    printf("  %u of %u particles differ\n", differ, na);
+    REQUIRE(differ == 0);
 done:
     free(pa), free(pf);
 }
@@ -124,8 +121,8 @@ static void fill(lf_context *ctx)
         snprintf(what, sizeof what, "t=%g s", times[k]);
         print(what, &s[k]);
     }
-    /* the stream: explicit but the probes; the pool's last minute: mostly implicit */
-    REQUIRE(s[1].steps > 20 && s[1].implicit_steps <= probes(s[1].steps) + 2); /* and the start, as the sheet's */
+    /* the stream: explicit; the pool's last two minutes: mostly implicit */
+    REQUIRE(s[0].steps > 0 && s[0].implicit_steps == 0);
     uint64_t late = s[4].steps - s[3].steps, late_imp = s[4].implicit_steps - s[3].implicit_steps;
     REQUIRE(late > 0 && 2 * late_imp > late);
     REQUIRE(s[4].implicit_steps < s[4].steps); /* both ways */

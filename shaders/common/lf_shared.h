@@ -251,7 +251,6 @@ LF_STRUCT(SimState) {
                            * bound an implicit step starts from (velocity.comp; dt_bits adds the diffusive bound) */
     lf_uint imp_steps;    /* steps taken implicitly (auto: the rest went explicitly) */
     lf_uint imp_redo;     /* the last attempt ran out of recorded iterations: the redo is implicit again (auto) */
-    lf_uint auto_run;     /* auto: explicit steps since the last implicit one (LF_AUTO_PROBE: the next is implicit) */
 } LF_END(SimState)
 
 /* The thickness gradient's kernel correction L_i^-1 (docs/METHOD.md §2)
@@ -274,9 +273,6 @@ LF_STRUCT(SimState) {
 #define LF_IMP_HALF 2u
 #define LF_IMP_BREAKDOWN 3u
 #define LF_IMP_SKIPPED 4u /* auto: imp_begin chose an explicit step; no solve runs */
-/* auto: after this many explicit steps in a row the next step is implicit,
- * so the implicit bound the rule compares with (imp_dt) is never staler */
-#define LF_AUTO_PROBE 64u
 
 /* A terrain edit as the GPU applies it (edit_plan, terrain_edit; the host
  * fills it from lf_terrain_edit, src/sim/edit.c). Shapes and ops match

@@ -4,16 +4,13 @@
 // counters, and the dispatch sizes of its passes. dt: fixed_dt, or the bound
 // the last implicit step left (min(max_dt, cfl l / |u'|, twice its dt or
 // twice the bound it was cut from to land on the target); halved after a
-// refused attempt), or on the first step the explicit velocity's advective
-// bound (adv_bits, velocity.comp); the last
+// refused attempt), or on the first step and after an explicit one the
+// explicit velocity's advective bound (adv_bits, velocity.comp); the last
 // two steps before the target split what remains evenly, as step_end does.
 // auto (auto_ratio > 0): the step goes explicit, and no solve runs, when the
 // explicit bound (dt_bits: advective and diffusive) is at least auto_ratio
-// times the last implicit step's bound imp_dt (with fixed_dt: when it allows
-// fixed_dt), unless it redoes an implicit attempt that ran out of recorded
-// iterations, no implicit step has set imp_dt yet, or LF_AUTO_PROBE explicit
-// steps ran in a row. (The explicit velocity's advective bound is no estimate
-// of the implicit one: in a pool its noise makes it far smaller.)
+// times that dt (with fixed_dt: when it allows fixed_dt), unless it redoes
+// an implicit attempt that ran out of recorded iterations.
 #include "sim_common.glsl"
 layout(local_size_x = 1) in;
 
@@ -28,8 +25,7 @@ void main()
         bound = uintBitsToFloat(st.adv_bits);
     float expl = uintBitsToFloat(st.dt_bits);
     bool explicit_step = prm.auto_ratio > 0.0 && st.imp_redo == 0u &&
-                         (prm.fixed_dt > 0.0 ? prm.fixed_dt <= expl
-                                             : st.imp_dt > 0.0 && st.auto_run < LF_AUTO_PROBE && expl >= prm.auto_ratio * bound);
+                         (prm.fixed_dt > 0.0 ? prm.fixed_dt <= expl : expl >= prm.auto_ratio * bound);
     st.imp_redo = 0u;
     uint nwg = (st.count + LF_WG - 1u) / LF_WG;
     st.imp_nwg = nwg;

@@ -14,8 +14,8 @@
 // out of the iterations the host recorded (imp_budget) is redone at the same
 // dt once the host has recorded more, from the kernel radii it started from.
 // auto: a step imp_begin chose explicit (LF_IMP_SKIPPED) is the explicit
-// integrator's, counted in auto_run; imp_dt keeps the last implicit step's
-// bound for the next comparison.
+// integrator's, and the next implicit attempt starts afresh from the
+// explicit velocity's advective bound.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = 1) in;
@@ -92,7 +92,6 @@ void main()
             // a step shortened to land on the target grows from the bound it was cut from
             st.imp_dt = min(prm.max_dt, min(adv, 2.0 * max(tried, st.imp_dt)));
             st.imp_steps += 1u;
-            st.auto_run = 0u;
             dt = tried;
         }
     } else if (!release) {
@@ -101,9 +100,9 @@ void main()
         // Avoid a sliver of a last step: split the last two bounds evenly.
         dt = prm.fixed_steps != 0u ? bound : rem <= bound * (1.0 + LF_LAND_SLACK) ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);
         st.dt = dt;
-        if (prm.integrator == LF_INT_IMPLICIT) { // auto's explicit step: imp_dt stays the last implicit step's bound
+        if (prm.integrator == LF_INT_IMPLICIT) { // auto's explicit step
+            st.imp_dt = 0.0;
             st.imp_retry = 0u;
-            st.auto_run += 1u;
         }
     }
 

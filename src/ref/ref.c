@@ -732,8 +732,7 @@ int lf_ref_imp_begin(const SimParams *prm, SimState *st, uint32_t *disp)
                                                           : bits_float(st->adv_bits);
     float expl = bits_float(st->dt_bits);
     int explicit_step = prm->auto_ratio > 0 && st->imp_redo == 0 &&
-                        (prm->fixed_dt > 0 ? prm->fixed_dt <= expl
-                                           : st->imp_dt > 0 && st->auto_run < LF_AUTO_PROBE && expl >= prm->auto_ratio * bound);
+                        (prm->fixed_dt > 0 ? prm->fixed_dt <= expl : expl >= prm->auto_ratio * bound);
     st->imp_redo = 0;
     uint32_t nwg = (st->count + LF_WG - 1) / LF_WG;
     st->imp_nwg = nwg;
@@ -766,9 +765,9 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
         float rem = st->t_target - st->t;
         dt = prm->fixed_steps ? bound : rem <= bound * (1 + (float)LF_LAND_SLACK) ? rem : (rem < 2 * bound ? 0.5f * rem : bound);
         st->dt = dt;
-        if (prm->integrator == LF_INT_IMPLICIT) { /* auto's explicit step; imp_dt stays the last implicit bound */
+        if (prm->integrator == LF_INT_IMPLICIT) { /* auto's explicit step: the next implicit attempt starts afresh */
+            st->imp_dt = 0;
             st->imp_retry = 0;
-            st->auto_run++;
         }
     }
     uint32_t total = 0;

@@ -83,11 +83,11 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
  * the dispatch sizes of its passes; with prm->auto_ratio > 0 (auto) the
  * switch rule: returns 1 when the step goes explicit (st->imp_done =
  * LF_IMP_SKIPPED, every solve pass dispatched zero), which it does when
- * the explicit bound st->dt_bits is at least auto_ratio times st->imp_dt,
- * the last implicit step's bound (with fixed_dt: when it allows fixed_dt);
- * never to redo an attempt that ran out (st->imp_redo), before an implicit
- * step has set imp_dt, or after LF_AUTO_PROBE explicit steps in a row
- * (st->auto_run). */
+ * the explicit bound st->dt_bits is at least auto_ratio times the implicit
+ * candidate dt (fixed_dt; else st->imp_dt, the last implicit step's bound;
+ * else st->adv_bits, the explicit velocity's advective bound), with fixed_dt
+ * when it allows fixed_dt, and never to redo an attempt that ran out
+ * (st->imp_redo). */
 int lf_ref_imp_begin(const SimParams *prm, SimState *st, uint32_t *disp);
 /* step_end of an explicit step (explicit, or a step lf_ref_imp_begin chose
  * explicit; an implicit step's decision is lf_ref_implicit_step's): dt from

@@ -13,11 +13,10 @@
  * the last batch's mean and more, so that an easy solve does not pay for
  * imp_max_iter recorded (and idle) dispatches. A solve that runs out of them
  * idles the rest of its batch (step_end), the next batch records half as
- * many again, and the attempt is redone at the same dt. With auto, batches
- * that solved nothing are followed by ones with a single iteration recorded
+ * many again, and the attempt is redone at the same dt. With auto, a batch
+ * that solved nothing is followed by one with a single iteration recorded
  * (adapt_imp_budget). */
 #define IMP_BUDGET_MIN 8
-#define AUTO_QUIET 4
 
 static uint32_t imp_budget_for(double mean, uint32_t peak, uint32_t budget, uint32_t cap)
 {
@@ -79,13 +78,10 @@ static lf_result adapt_imp_budget(lf_sim *sim, SimState *st, uint32_t solves, ui
     double mean = solves ? (double)iters / solves : 0.0;
     uint32_t want = imp_budget_for(mean, st->imp_short ? sim->imp_budget : st->imp_peak, sim->imp_budget,
                                    sim->params.imp_max_iter);
-    /* auto, AUTO_QUIET batches in a row of explicit steps only: one
-     * iteration recorded, so the skipped solve costs few (empty) dispatches;
-     * a step that then goes implicit runs out, and is redone with the budget
-     * above. (Not after one such batch: where the steps alternate, each run
-     * out would idle the rest of a batch.) */
-    sim->auto_quiet = solves == 0 ? sim->auto_quiet + 1 : 0;
-    if (sim->params.auto_ratio > 0 && sim->auto_quiet >= AUTO_QUIET)
+    /* auto, a batch of explicit steps only: one iteration recorded, so the
+     * skipped solve costs few (empty) dispatches; a step that then goes
+     * implicit runs out, and is redone with the budget above */
+    if (sim->params.auto_ratio > 0 && solves == 0)
         want = 1;
     st->imp_peak = 0;
     st->imp_short = 0;

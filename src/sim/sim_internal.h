@@ -79,7 +79,6 @@ struct lf_sim {
     lf_pass_call bstep[LF_MAX_STEP_CALLS]; /* the batches' step: the implicit solve's iterations cut to imp_budget */
     int n_bstep;
     uint32_t imp_budget;      /* implicit: iterations recorded per step in the batches (<= imp_max_iter) */
-    uint32_t auto_quiet;      /* auto: batches in a row that solved nothing (adapt_imp_budget) */
     bool narrow_barriers;     /* barriers from the table's read/write lists (else one after every dispatch) */
     bool profile;             /* batches write a timestamp before the step and after each pass */
     VkQueryPool queries;      /* batch_steps * (n_step + 1) timestamps (n_bstep <= n_step) */

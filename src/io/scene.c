@@ -268,8 +268,8 @@ static const keydef keys[] = {
     KN(auto_switch_ratio, V_NUM, .def = 0.25, IN_OC(0, 1),
        .doc = "auto: a step is explicit when the explicit bound (advective and diffusive) is at "
               "least this fraction of the dt the implicit step would take (the last implicit "
-              "step's bound, or the advective bound after an explicit one); an implicit step costs "
-              "about 1 / this many explicit ones ([BENCHMARKS.md](BENCHMARKS.md#explicit-against-implicit))."),
+              "step's bound, or the explicit velocity's advective bound after an explicit one); 0.25 "
+              "measured on lavapipe ([BENCHMARKS.md](BENCHMARKS.md#explicit-against-implicit))."),
 
     KE(thermal, V_BOOL, .def = 0,
        .doc = "cooling by radiation, convection, conduction to the ground and between "

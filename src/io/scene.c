@@ -237,7 +237,11 @@ static const keydef keys[] = {
        .doc = "β, the velocity profile's shape factor ([METHOD.md](METHOD.md) §3)."),
     KN(cfl, V_NUM, .def = 0.25, IN_OC(0, 1),
        .doc = "fraction of the advective and diffusive time-step bounds."),
-    KN(max_dt_s, V_NUM, .def = 10, GT(0), .unit = "s", .doc = "upper bound on one time step."),
+    KN(max_dt_s, V_NUM, .def = 10, GT(0), .unit = "s",
+       .doc = "upper bound on one time step. On slow, very viscous lava the step (explicit, implicit "
+              "or `auto`) is this cap, not its bounds: a pile of 10⁸ Pa s took 8640 steps for a day at 10 s, "
+              "185 at 600 s with its thickness within 0.7 % "
+              "([BENCHMARKS.md](BENCHMARKS.md#a-slow-pile-and-max_dt_s)); effusion emits Q dt of lava in one step."),
     KN(fixed_dt_s, V_NUM, .def = 0, GE(0), .unit = "s",
        .doc = "if > 0, every step takes this dt and the adaptive bounds are ignored: for "
               "stability studies (`lavaflow-bench`), not for production runs. 0: off."),

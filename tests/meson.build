@@ -96,6 +96,11 @@ endif
 test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # lavaflow compare against hand-computed overlaps (no device needed).
 test('compare', find_program('test_compare.sh'), args : [lavaflow_exe], suite : 'unit', timeout : 60)
+# render-map --plan read back with stb_image at its layout's places: frame,
+# scale bar, legend ramp against the published viridis, north arrow, ticks,
+# vents (drawn on the CPU: no device needed).
+test('plan_map', executable('test_plan_map', 'test_plan_map.c', c_args : werror_args, dependencies : lavaflow_internal_dep),
+  args : [lavaflow_exe], suite : 'unit', timeout : 60)
 # Saved states: save at t1, resume, byte-identical after t1; bad states refused in one line.
 test('state', find_program('test_state.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # suite 'san' also: tools/test.sh runs it in build-san (ASan + UBSan), as the

@@ -271,8 +271,18 @@ map_asc nodata.asc 40 40 -9999 1
 "$LAVAFLOW" render-map "$M" --map "$T/nodata.asc" --out "$T/nd/m.png" >"$T/stdout" 2>"$T/err"; rc=$?
 check "render-map: NODATA cells are accepted (the run gets as far as the device)" \
     "[ $rc -eq 1 ] && [ \$(wc -l <'$T/err') -eq 1 ] && ! grep -q 'nodata.asc' '$T/err' && [ ! -e '$T/nd' ]"
+# --plan draws on the CPU: its errors come before any output, with no device needed.
+printf 'member,vent_x,vent_y\n0,1,2\n' >"$T/novents.csv"
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: --vents without its columns" "novents.csv:1: no vent_x_m and vent_y_m columns" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --vents "$T/novents.csv"
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: an image too small" "--size 120x90: too small for the plan map" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --size 120x90
 for args in "--out $T/u1/m.png" "--map $T/nodata.asc" "--map $T/nodata.asc --out $T/u2/m.jpg" \
-            "--map $T/nodata.asc --out $T/u3/m.png --camera 0,95" "--map $T/nodata.asc --out $T/u4/m.png --size 0x5"; do
+            "--map $T/nodata.asc --out $T/u3/m.png --camera 0,95" "--map $T/nodata.asc --out $T/u4/m.png --size 0x5" \
+            "--map $T/nodata.asc --out $T/u1/m.png --range 0,1" "--map $T/nodata.asc --out $T/u2/m.png --plan --range 1,0" \
+            "--map $T/nodata.asc --out $T/u3/m.png --plan --camera 0,45"; do
     # shellcheck disable=SC2086
     "$LAVAFLOW" render-map "$M" $args >"$T/stdout" 2>"$T/err"; rc=$?
     check "render-map usage error ($args): exit 2, one line, nothing written" \

@@ -11,7 +11,7 @@ lf_tools = static_library('lf_tools', lf_tools_sources, c_args : werror_args + l
   dependencies : lavaflow_internal_dep)
 lavaflow_tools_dep = declare_dependency(link_with : lf_tools, include_directories : include_directories('.'),
   dependencies : lavaflow_internal_dep)
-lavaflow_exe = executable('lavaflow', 'lavaflow.c', 'ensemble.c', 'render_map.c', 'compare.c', 'tool_signals.c', c_args : werror_args,
+lavaflow_exe = executable('lavaflow', 'lavaflow.c', 'ensemble.c', 'render_map.c', 'plan_map.c', 'compare.c', 'tool_signals.c', c_args : werror_args,
                           dependencies : lavaflow_tools_dep, install : true)
 # The bench draws its picture with tools/bench_svg.sh from the source tree.
 bench_exe = executable('lavaflow-bench', 'bench.c', dependencies : [lavaflow_ref_dep, cases_dep], install : true,

@@ -1,12 +1,15 @@
 /*
- * lavaflow render-map: a [0, 1] raster (an ensemble's probability.asc/.tif,
- * or any map on the terrain's grid) drawn by the built-in renderer over the
- * hill-shaded terrain, with a legend, into one PNG. The raster goes to the
- * GPU as the renderer's overlay image (lf_renderer_set_overlay) and is
- * coloured by the terrain shader. Documented in docs/FORMATS.md,
- * "render-map"; bad input is one line and a non-zero exit before anything is
- * written.
+ * lavaflow render-map: a raster on the terrain's grid (an ensemble's
+ * probability, exceedance or arrival map) over the hill-shaded terrain, with
+ * a legend, into one PNG. By default a perspective view by the built-in
+ * renderer: the [0, 1] raster goes to the GPU as the renderer's overlay image
+ * (lf_renderer_set_overlay) and is coloured by the terrain shader. With
+ * --plan a north-up plan map drawn on the CPU (tools/plan_map.c), with
+ * coordinates, scale bar, north arrow, legend and vents; no Vulkan device is
+ * used. Documented in docs/FORMATS.md, "render-map"; bad input is one line
+ * and a non-zero exit before anything is written.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,6 +18,7 @@
 #include "lavaflow/lavaflow.h"
 #include "output.h"
 #include "tool_common.h"
+#include "plan_map.h"
 #include "render_map.h"
 
 #define MAP_MAX_SIDE 16384
@@ -23,6 +27,9 @@
 static const char render_map_usage[] =
     "usage: lavaflow render-map SCENE.ini|DEM --map MAP --out FILE.png [--set SECTION.KEY=VALUE]...\n"
     "                           [--size WxH] [--camera YAW,PITCH[,ZOOM]] [--title TEXT] [--quiet]\n"
+    "       lavaflow render-map SCENE.ini|DEM --map MAP --out FILE.png --plan [--range LO,HI]\n"
+    "                           [--legend TEXT] [--vents FILE.csv] [--layout FILE.txt] [--set ...]\n"
+    "                           [--size WxH] [--title TEXT] [--quiet]\n"
     "\n"
     "Draws MAP (a raster on the terrain's grid, values in [0, 1] or NODATA, e.g. an\n"
     "ensemble's probability.asc or .tif) over the scene's terrain (or the DEM file's),\n"
@@ -38,10 +45,27 @@ static const char render_map_usage[] =
     "                         south, north up) and ZOOM x closer, towards the centre of\n"
     "                         the cells above 0\n"
     "  --title TEXT           the HUD's first line (default: MAP's file name)\n"
-    "  --quiet                no progress line\n";
+    "  --quiet                no progress line\n"
+    "\n"
+    "--plan draws a north-up plan map on the CPU instead (no Vulkan device): the terrain\n"
+    "hill-shaded in grey, MAP's cells coloured by the viridis ramp, the DEM's coordinates (or\n"
+    "terrain-local metres) on the frame, a north arrow, a scale bar, a legend with ticks and\n"
+    "the vents. MAP may then hold any values (e.g. arrival_p50's seconds).\n"
+    "  --range LO,HI          the legend's range (default 0,1 for a map within [0, 1], whose\n"
+    "                         cells at 0 show the terrain; else MAP's smallest to largest)\n"
+    "  --legend TEXT          the legend's caption (default 'probability', or 'value')\n"
+    "  --vents FILE.csv       mark the vents of an ensemble's members.csv (vent_x_m, vent_y_m)\n"
+    "                         instead of SCENE.ini's\n"
+    "  --layout FILE.txt      also write where the frame, legend, scale bar, north arrow,\n"
+    "                         ticks and vents were drawn, in pixels\n";
 
 typedef struct rm_state {
     const char *terrain_arg, *map_path, *out_path, *title;
+    bool plan, range_set;
+    double lo, hi;
+    const char *legend, *vents_path, *layout_path;
+    double *vents; /* the plan's vents: n_vents (x, y) pairs */
+    int n_vents;
     const char **sets;
     int n_sets;
     bool quiet;
@@ -52,7 +76,7 @@ typedef struct rm_state {
     tool_log log;
     lf_scene scene;
     lf_heightmap terrain, map;
-    lf_outdir out;
+    lf_outdir out, layout_out;
     lf_context *ctx;
     lf_sim *sim;
     lf_renderer *renderer;
@@ -100,11 +124,15 @@ static int load_terrain(rm_state *S)
         r = lf_scene_validate(&S->scene, path ? path : S->terrain_arg, S->err, sizeof S->err);
     if (!r)
         r = lf_terrain_build(&S->scene.terrain, &S->terrain, S->err, sizeof S->err);
+    /* vents given in the DEM's CRS become terrain-local (the plan marks them) */
+    if (!r && scene_file)
+        r = lf_scene_georeference(&S->scene, &S->terrain, path, S->err, sizeof S->err);
     free(sets);
     return r ? 1 : 0;
 }
 
-/* The map on the terrain's grid, every value in [0, 1] or NODATA. */
+/* The map on the terrain's grid, every value in [0, 1] or NODATA (a plan
+ * map: any finite value or NODATA). */
 static int load_map(rm_state *S)
 {
     lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
@@ -125,7 +153,12 @@ static int load_map(rm_state *S)
     for (int row = 0; row < m->ny; row++)
         for (int col = 0; col < m->nx; col++) {
             float v = m->z[(size_t)(m->ny - 1 - row) * m->nx + col];
-            if (!isnan(v) && !(v >= 0.0f && v <= 1.0f)) {
+            if (S->plan && !isnan(v) && !isfinite(v)) {
+                snprintf(S->err, sizeof S->err, "%s: value %g in column %d of row %d (north row 0) is not finite",
+                         S->map_path, (double)v, col, row);
+                return 1;
+            }
+            if (!S->plan && !isnan(v) && !(v >= 0.0f && v <= 1.0f)) {
                 snprintf(S->err, sizeof S->err, "%s: value %g in column %d of row %d (north row 0) is outside [0, 1]",
                          S->map_path, (double)v, col, row);
                 return 1;
@@ -162,6 +195,178 @@ static void map_camera(const rm_state *S, lf_camera *cam)
     }
 }
 
+/* Opens PATH through the output directory of its folder (od): whole or not
+ * at all; *name gets its file name. */
+static FILE *open_output(rm_state *S, lf_outdir *od, const char *path, const char **name)
+{
+    char dir[LF_PATH_MAX];
+    const char *slash = strrchr(path, '/');
+    *name = slash ? slash + 1 : path;
+    if (slash)
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path) > 0 ? (int)(slash - path) : 1, path);
+    else
+        snprintf(dir, sizeof dir, ".");
+    if (lf_outdir_open(od, dir, S->err, sizeof S->err))
+        return NULL;
+    return lf_outdir_create(od, *name, false, S->err, sizeof S->err);
+}
+
+/* FILE.png from S->rgba. */
+static int write_png(rm_state *S)
+{
+    const char *name;
+    FILE *f = open_output(S, &S->out, S->out_path, &name);
+    if (!f)
+        return 1;
+    if (lf_write_png_rgb(f, S->rgba, (int)S->w, (int)S->h)) {
+        /* the caller's lf_outdir_abort removes the temporary file: FILE stays as it was */
+        snprintf(S->err, sizeof S->err, "%s: PNG encoding failed", S->out_path);
+        return 1;
+    }
+    if (lf_outdir_close(&S->out, f, name, S->err, sizeof S->err))
+        return 1;
+    lf_outdir_finish(&S->out, NULL);
+    return 0;
+}
+
+/* --vents FILE.csv: the (vent_x_m, vent_y_m) of each row, each distinct
+ * position once, in the order first met. */
+static int load_vents_csv(rm_state *S)
+{
+    FILE *f = fopen(S->vents_path, "r");
+    if (!f) {
+        snprintf(S->err, sizeof S->err, "%s: cannot open: %s", S->vents_path, strerror(errno));
+        return 1;
+    }
+    char line[4096];
+    int ix = -1, iy = -1, ln = 0, rc = 0, cap = 0;
+    while (!rc && fgets(line, sizeof line, f)) {
+        ln++;
+        line[strcspn(line, "\r\n")] = '\0';
+        if (!line[0])
+            continue;
+        double x = NAN, y = NAN;
+        int col = 0;
+        for (char *tok = line, *next; tok; tok = next, col++) {
+            next = strchr(tok, ',');
+            if (next)
+                *next++ = '\0';
+            if (ln == 1) {
+                ix = !strcmp(tok, "vent_x_m") ? col : ix;
+                iy = !strcmp(tok, "vent_y_m") ? col : iy;
+            } else if (col == ix || col == iy) {
+                char *end;
+                double v = strtod(tok, &end);
+                if (end == tok || *end || !isfinite(v)) {
+                    snprintf(S->err, sizeof S->err, "%s:%d: column %d: not a number: '%.40s'", S->vents_path, ln,
+                             col + 1, tok);
+                    rc = 1;
+                    break;
+                }
+                *(col == ix ? &x : &y) = v;
+            }
+        }
+        if (rc)
+            break;
+        if (ln == 1) {
+            if (ix < 0 || iy < 0) {
+                snprintf(S->err, sizeof S->err, "%s:1: no vent_x_m and vent_y_m columns (an ensemble's members.csv has them)",
+                         S->vents_path);
+                rc = 1;
+            }
+            continue;
+        }
+        if (isnan(x) || isnan(y)) {
+            snprintf(S->err, sizeof S->err, "%s:%d: fewer columns than the header's", S->vents_path, ln);
+            rc = 1;
+            break;
+        }
+        bool seen = false;
+        for (int k = 0; k < S->n_vents && !seen; k++)
+            seen = S->vents[2 * k] == x && S->vents[2 * k + 1] == y;
+        if (seen)
+            continue;
+        if (S->n_vents == cap) {
+            cap = cap ? 2 * cap : 64;
+            double *nv = realloc(S->vents, (size_t)cap * 2 * sizeof *nv);
+            if (!nv) {
+                snprintf(S->err, sizeof S->err, "out of memory");
+                rc = 1;
+                break;
+            }
+            S->vents = nv;
+        }
+        S->vents[2 * S->n_vents] = x, S->vents[2 * S->n_vents + 1] = y;
+        S->n_vents++;
+    }
+    fclose(f);
+    if (!rc && ln == 0) {
+        snprintf(S->err, sizeof S->err, "%s: empty (an ensemble's members.csv has a header and a row per member)",
+                 S->vents_path);
+        rc = 1;
+    }
+    return rc;
+}
+
+/* --plan: the plan map on the CPU, and with --layout its layout. */
+static int render_plan(rm_state *S)
+{
+    const lf_heightmap *t = &S->terrain, *m = &S->map;
+    double lo = S->lo, hi = S->hi;
+    bool skip_zero = false;
+    if (!S->range_set) {
+        double mn = INFINITY, mx = -INFINITY;
+        for (size_t c = 0; c < (size_t)m->nx * m->ny; c++)
+            if (!isnan(m->z[c]) && !isnan(t->z[c]))
+                mn = fmin(mn, m->z[c]), mx = fmax(mx, m->z[c]);
+        if (!(mn <= mx) || (mn >= 0 && mx <= 1)) {
+            lo = 0, hi = 1, skip_zero = true;
+        } else {
+            lo = mn, hi = mx > mn ? mx : mn + 1;
+        }
+    }
+    if (S->vents_path) {
+        if (load_vents_csv(S))
+            return 1;
+    } else if (ends_with(S->terrain_arg, ".ini") && S->scene.n_vents > 0) {
+        S->vents = malloc((size_t)S->scene.n_vents * 2 * sizeof *S->vents);
+        if (!S->vents) {
+            snprintf(S->err, sizeof S->err, "out of memory");
+            return 1;
+        }
+        for (int k = 0; k < S->scene.n_vents; k++)
+            S->vents[2 * k] = S->scene.vents[k].x_m, S->vents[2 * k + 1] = S->scene.vents[k].y_m;
+        S->n_vents = S->scene.n_vents;
+    }
+    const char *base = strrchr(S->map_path, '/');
+    base = base ? base + 1 : S->map_path;
+    char title[201], legend[201];
+    tool_hud_text(title, sizeof title, S->title ? S->title : base);
+    tool_hud_text(legend, sizeof legend, S->legend ? S->legend : skip_zero ? "probability" : "value");
+    plan_desc d = { .terrain = t, .map = m->z, .lo = lo, .hi = hi, .skip_zero = skip_zero, .vents = S->vents,
+                    .n_vents = S->n_vents, .title = title, .legend = legend, .w = (int)S->w, .h = (int)S->h };
+    plan_layout lay;
+    int rc = plan_map_draw(&d, S->rgba, &lay, S->err, sizeof S->err);
+    if (!rc)
+        rc = write_png(S);
+    if (!rc && S->layout_path) {
+        const char *name;
+        FILE *f = open_output(S, &S->layout_out, S->layout_path, &name);
+        rc = !f;
+        if (f) {
+            plan_layout_write(&lay, f);
+            rc = lf_outdir_close(&S->layout_out, f, name, S->err, sizeof S->err) != LF_SUCCESS;
+        }
+        if (!rc)
+            lf_outdir_finish(&S->layout_out, NULL);
+    }
+    plan_layout_free(&lay);
+    if (!rc && !S->quiet)
+        fprintf(stderr, "lavaflow: drew %s over %d x %d cells of %g m into %s (%ux%u, plan, %.4g m per pixel)\n",
+                S->map_path, t->nx, t->ny, t->cell_m, S->out_path, S->w, S->h, lay.m_per_px);
+    return rc;
+}
+
 static int render_map(rm_state *S)
 {
     if (load_terrain(S) || load_map(S))
@@ -171,6 +376,8 @@ static int render_map(rm_state *S)
         snprintf(S->err, sizeof S->err, "--size %ux%u: out of memory", S->w, S->h);
         return 1;
     }
+    if (S->plan)
+        return render_plan(S);
     /* the terrain alone: no vent emits, nothing is simulated */
     S->scene.n_vents = 0;
     tool_lavapipe_threads();
@@ -205,27 +412,8 @@ static int render_map(rm_state *S)
         return lib_fail(S, r, "rendering the map");
     tool_flush_pending(&S->log);
 
-    /* FILE.png through the output directory of its folder: whole or not at all */
-    char dir[LF_PATH_MAX];
-    const char *slash = strrchr(S->out_path, '/');
-    const char *name = slash ? slash + 1 : S->out_path;
-    if (slash)
-        snprintf(dir, sizeof dir, "%.*s", (int)(slash - S->out_path) > 0 ? (int)(slash - S->out_path) : 1, S->out_path);
-    else
-        snprintf(dir, sizeof dir, ".");
-    if (lf_outdir_open(&S->out, dir, S->err, sizeof S->err))
+    if (write_png(S))
         return 1;
-    FILE *f = lf_outdir_create(&S->out, name, false, S->err, sizeof S->err);
-    if (!f)
-        return 1;
-    if (lf_write_png_rgb(f, S->rgba, (int)S->w, (int)S->h)) {
-        /* the caller's lf_outdir_abort removes the temporary file: FILE stays as it was */
-        snprintf(S->err, sizeof S->err, "%s: PNG encoding failed", S->out_path);
-        return 1;
-    }
-    if (lf_outdir_close(&S->out, f, name, S->err, sizeof S->err))
-        return 1;
-    lf_outdir_finish(&S->out, NULL);
     if (!S->quiet)
         fprintf(stderr, "lavaflow: drew %s over %d x %d cells of %g m into %s (%ux%u) on %s\n", S->map_path, S->terrain.nx,
                 S->terrain.ny, S->terrain.cell_m, S->out_path, S->w, S->h, lf_context_device_name(S->ctx));
@@ -251,6 +439,27 @@ int lavaflow_render_map(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
             S.quiet = true;
+        } else if (!strcmp(a, "--plan")) {
+            S.plan = true;
+        } else if ((m = tool_option_value(argc, argv, &i, "--range", &v)) != 0) {
+            char *end = NULL;
+            S.lo = m < 0 ? NAN : strtod(v, &end);
+            S.hi = end && *end == ',' ? strtod(end + 1, &end) : NAN;
+            if (m < 0 || !end || *end || !isfinite(S.lo) || !isfinite(S.hi) || !(S.hi > S.lo))
+                status = usage_error("--range needs LO,HI with LO < HI, not '%s'", m < 0 ? "" : v);
+            S.range_set = true;
+        } else if ((m = tool_option_value(argc, argv, &i, "--legend", &v)) != 0) {
+            if (m < 0)
+                status = usage_error("%s needs a text", "--legend");
+            S.legend = v;
+        } else if ((m = tool_option_value(argc, argv, &i, "--vents", &v)) != 0) {
+            if (m < 0 || !v[0])
+                status = usage_error("%s needs a CSV file (an ensemble's members.csv)", "--vents");
+            S.vents_path = v;
+        } else if ((m = tool_option_value(argc, argv, &i, "--layout", &v)) != 0) {
+            if (m < 0 || !v[0] || ends_with(v, "/"))
+                status = usage_error("--layout needs a FILE, not '%s'", m < 0 ? "" : v);
+            S.layout_path = v;
         } else if ((m = tool_option_value(argc, argv, &i, "--map", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a raster file", "--map");
@@ -290,6 +499,10 @@ int lavaflow_render_map(int argc, char **argv)
         status = usage_error("%s", "render-map: missing --map MAP");
     if (!status && !S.out_path)
         status = usage_error("%s", "render-map: missing --out FILE.png");
+    if (!status && !S.plan && (S.range_set || S.legend || S.vents_path || S.layout_path))
+        status = usage_error("%s", "render-map: --range, --legend, --vents and --layout need --plan");
+    if (!status && S.plan && S.camera_set)
+        status = usage_error("%s", "render-map: --camera is the perspective view's, not --plan's");
     if (status) {
         free(S.sets);
         return status;
@@ -305,6 +518,8 @@ int lavaflow_render_map(int argc, char **argv)
     lf_heightmap_free(&S.map);
     lf_heightmap_free(&S.terrain);
     free(S.rgba);
+    free(S.vents);
+    lf_outdir_abort(&S.layout_out);
     if (status)
         fprintf(stderr, "lavaflow: %s\n", S.err[0] ? S.err : "failed");
     free(S.sets);

@@ -29,6 +29,9 @@
 #    (its scene.hash differs), with one line, giving a fresh ensemble's maps;
 #  - a DEM with a CRS (a UTM GeoTIFF) and grid_format = tif: the maps carry
 #    its CRS (the merge once freed it twice);
+#  - [ensemble] outline_levels: outlines.geojson's polygons (GDALPolygonize)
+#    at each level have the area of the cells of probability at or above it,
+#    their vertices on the cells' corners, in the DEM's CRS (read by ogrinfo);
 #  - a single `lavaflow run` with hazard outputs writes arrival_s, whose
 #    cells with a time are those of inundated = 1 and of max_thickness_m above
 #    the threshold, at sample times;
@@ -375,6 +378,10 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.exceed
 rc=$?
 check "exceed_thickness_m decreasing: refused naming the key (rc $rc)" \
     '[ $rc = 1 ] && [ "$(wc -l <"$T/l.err")" = 1 ] && grep -q "ensemble.exceed_thickness_m.*must increase" "$T/l.err" && [ ! -e "$T/C" ]'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.outline_levels=0.5, 1.5" 2>"$T/l.err"
+rc=$?
+check "outline_levels above 1: refused naming the key (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/l.err")" = 1 ] && grep -q "\[ensemble\] outline_levels: must be in (0, 1\]" "$T/l.err" && [ ! -e "$T/C" ]'
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.arrival_within_s=-5" 2>"$T/l.err"
 rc=$?
 check "arrival_within_s negative: refused naming the key (rc $rc)" \
@@ -405,11 +412,59 @@ check "a vent raster with grid candidates: refused (rc $rc)" \
 # [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
 # GDAL), or the scene refused in one line (a build without)
 G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30 --set ensemble.exceed_thickness_m=0.1"
+# check_outlines DIR: DIR/outlines.geojson against DIR/probability.tif (as
+# ASCII through gdal_translate): at each level p of 0.25, 0.5, 1, the area of
+# its polygons (outer rings less holes, by the shoelace formula) and their
+# area_m2 equal the cells with P >= p times the cell's area (the polygons
+# follow the cells' edges: no tolerance beyond rounding), and every vertex
+# lies on the cells' corners.
+check_outlines() {
+    gdal_translate -q -of AAIGrid "$1/probability.tif" "$T/outline_check.asc" &&
+    python3 - "$1/outlines.geojson" "$T/outline_check.asc" <<'EOF'
+import json, sys
+gj = json.load(open(sys.argv[1]))
+lines = open(sys.argv[2]).read().splitlines()
+hdr = {}
+while lines and lines[0].split()[0][0].isalpha():
+    k, v = lines.pop(0).split()[:2]
+    hdr[k.lower()] = float(v)
+cell, xll, yll = hdr['cellsize'], hdr['xllcorner'], hdr['yllcorner']
+nodata = hdr.get('nodata_value')
+vals = [float(v) for l in lines for v in l.split()]
+def shoelace(r):
+    return abs(sum(r[k][0] * r[k + 1][1] - r[k + 1][0] * r[k][1] for k in range(len(r) - 1))) / 2
+bad = []
+for level in (0.25, 0.5, 1.0):
+    want = cell * cell * sum(1 for v in vals if v != nodata and v >= level)
+    feats = [f for f in gj['features'] if f['properties']['level'] == level]
+    got = prop = 0.0
+    for f in feats:
+        g = f['geometry']
+        polys = g['coordinates'] if g['type'] == 'MultiPolygon' else [g['coordinates']]
+        for poly in polys:
+            got += shoelace(poly[0]) - sum(shoelace(h) for h in poly[1:])
+            for ring in poly:
+                for x, y in ring:
+                    u, w = (x - xll) / cell, (y - yll) / cell
+                    if abs(u - round(u)) > 1e-6 or abs(w - round(w)) > 1e-6:
+                        bad.append('vertex %g %g off the cell corners' % (x, y))
+        prop += f['properties']['area_m2']
+    print('level %g: %d polygons, %g m2 (area_m2 %g); cells with P >= %g: %g m2' % (level, len(feats), got, prop, level, want))
+    if abs(got - want) > 1e-6 * max(1, want) or abs(prop - want) > 1e-6 * max(1, want) or (want > 0) != (len(feats) > 0):
+        bad.append('level %g: outline area %g, cells %g' % (level, got, want))
+if bad:
+    print('outlines:', bad[:5])
+sys.exit(1 if bad or not gj['features'] else 0)
+EOF
+}
 if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
+    G="$G --set ensemble.outline_levels=0.25,0.5,1"
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" $G 2>"$T/G.err"
     rc=$?
     check "grid_format = tif: exit 0, maps and member rasters as .tif (rc $rc)" \
         '[ $rc = 0 ] && [ "$(head -c 2 "$T/G/probability.tif")" = II ] && [ -f "$T/G/arrival_p50.tif" ] && [ -f "$T/G/members/0003/inundated.tif" ] && [ ! -e "$T/G/probability.asc" ]'
+    check "outline_levels: outlines.geojson's polygons at P >= 0.25, 0.5, 1 cover the cells at or above each level (ogrinfo reads it)" \
+        'check_outlines "$T/G" && ogrinfo -ro -so -al "$T/G/outlines.geojson" | grep -q "Geometry: Polygon"'
     check "grid_format = tif: the maps carry the terrain's geotransform (gdalinfo, from tools/setup.sh's gdal-bin)" \
         'gdalinfo "$T/G/probability.tif" | grep -q "Origin = (0.0*,100.0*)" && gdalinfo "$T/G/probability.tif" | grep -q "Pixel Size = (2.0*,-2.0*)"'
     cp "$T/G/probability.tif" "$T/G.tif"
@@ -433,6 +488,8 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     rc=$?
     check "a DEM with a CRS and grid_format = tif: exit 0, nothing on stderr (rc $rc)" \
         '[ $rc = 0 ] && [ ! -s "$T/U.err" ] && [ -f "$T/U/probability.tif" ]'
+    check "a DEM with a CRS: outlines.geojson in its CRS (EPSG:32610, read back by ogrinfo) and its coordinates" \
+        'check_outlines "$T/U" && grep -q "EPSG::32610" "$T/U/outlines.geojson" && ogrinfo -ro -so -al "$T/U/outlines.geojson" | grep -q "UTM zone 10N"'
     check "a DEM with a CRS: the maps carry its CRS and corner (gdalinfo)" \
         'gdalinfo "$T/U/probability.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/arrival_p50.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/probability.tif" | grep -q "Origin = (560000.0*,5120100.0*)"'
     timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/U" --quiet 2>"$T/U2.err"
@@ -443,6 +500,10 @@ else
     rc=$?
     check "grid_format = tif without GDAL: refused in one line (rc $rc)" \
         '[ $rc = 1 ] && grep -q "grid_format: tif needs a build with GDAL" "$T/G.err" && [ ! -e "$T/G" ]'
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" --set ensemble.outline_levels=0.5 2>"$T/G.err"
+    rc=$?
+    check "outline_levels without GDAL: refused in one line (rc $rc)" \
+        '[ $rc = 1 ] && grep -q "outline_levels: the outlines need a build with GDAL" "$T/G.err" && [ ! -e "$T/G" ]'
 fi
 
 # [ensemble] coordinates = crs: candidates in the DEM's CRS give the members

@@ -30,7 +30,9 @@
  * inundating / members), probability_stderr.asc (its binomial standard
  * error), arrival_p50.asc (the median arrival over the members that arrive,
  * NODATA where none does), p_thickness_gt_X.asc and p_arrival_le_T.asc for
- * the [ensemble] levels, members.csv and maps.txt (members merged of
+ * the [ensemble] levels, outlines.geojson for its outline_levels (the
+ * polygons of probability >= each level, through GDAL: tools/geotiff_write.c),
+ * members.csv and maps.txt (members merged of
  * requested, seed, scene hash; a GeoTIFF map holds them as metadata). The
  * undocumented --merge-reference merges in memory instead, every member's
  * rasters at once (the merge before it streamed): the test's reference for
@@ -73,7 +75,8 @@ static const char ensemble_usage[] =
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
     "in DIR/members/NNNN/), skipping members a previous run over DIR completed, then merges\n"
     "them into DIR/probability.asc, probability_stderr.asc, arrival_p50.asc, the [ensemble]\n"
-    "exceed_thickness_m and arrival_within_s maps, members.csv and maps.txt. --merge rebuilds\n"
+    "exceed_thickness_m and arrival_within_s maps, the outline_levels outlines (outlines.geojson),\n"
+    "members.csv and maps.txt. --merge rebuilds\n"
     "the maps from the complete members among the ensemble's members 0 to N-1 (N: the last\n"
     "run's --members, kept in DIR/ensemble.txt, or --members N); a partial merge says so.\n"
     "\n"
@@ -414,6 +417,7 @@ typedef struct merge_info {
     uint32_t seed;
     char hash[20];     /* the ensemble's scene hash, 16 hex digits */
     lf_level_list thick, arrival; /* [ensemble] exceed_thickness_m, arrival_within_s */
+    lf_level_list outline;        /* [ensemble] outline_levels */
 } merge_info;
 
 /* The ensemble's scene hash (16 hex digits, into buf): FNV-1a over the line
@@ -829,6 +833,11 @@ static int merge(ens *E, const merge_info *info, bool reference, uint32_t *n_mer
             out[c] = isnan(geo.z[c]) ? NAN : m == 2 ? acc.p50[c] : m == 1 ? (float)sqrt(p * (1.0 - p) / n) : (float)p;
         }
         rc = write_map(E, name, ext, out, &geo, info, n);
+        if (!rc && m == 0 && info->outline.n) { /* the outlines of the probability map, as written */
+            lf_georef g = lf_heightmap_georef(&geo);
+            rc = lf_outlines_write(&E->out, "outlines.geojson", out, geo.nx, geo.ny, &g, &info->outline, E->err,
+                                   sizeof E->err) != LF_SUCCESS;
+        }
     }
     if (!rc) {
         FILE *f = lf_outdir_create(&E->out, "members.csv", true, E->err, sizeof E->err);
@@ -999,7 +1008,8 @@ static void levels_text(const lf_level_list *l, char *buf, size_t len)
 
 /* DIR/ensemble.txt: "members N", the member count --merge DIR merges, then
  * what the merge needs and the maps record: "seed S", "scene_hash H" and,
- * where given, "exceed_thickness_m x, ..." and "arrival_within_s T, ...". */
+ * where given, "exceed_thickness_m x, ...", "arrival_within_s T, ..." and
+ * "outline_levels p, ...". */
 static int write_count(ens *E, const merge_info *info)
 {
     FILE *f = lf_outdir_create(&E->out, COUNT_FILE, true, E->err, sizeof E->err);
@@ -1014,6 +1024,10 @@ static int write_count(ens *E, const merge_info *info)
     if (info->arrival.n) {
         levels_text(&info->arrival, buf, sizeof buf);
         fprintf(f, "arrival_within_s %s\n", buf);
+    }
+    if (info->outline.n) {
+        levels_text(&info->outline, buf, sizeof buf);
+        fprintf(f, "outline_levels %s\n", buf);
     }
     return lf_outdir_close(&E->out, f, COUNT_FILE, E->err, sizeof E->err) ? 1 : 0;
 }
@@ -1084,6 +1098,8 @@ static int read_count(ens *E, merge_info *info, bool want_count)
             rc = !parse_levels_line(sp, &info->thick);
         } else if (!strcmp(line, "arrival_within_s")) {
             rc = !parse_levels_line(sp, &info->arrival);
+        } else if (!strcmp(line, "outline_levels")) {
+            rc = !parse_levels_line(sp, &info->outline) || !lf_have_gdal();
         } else {
             rc = 1;
         }
@@ -1091,8 +1107,8 @@ static int read_count(ens *E, merge_info *info, bool want_count)
     fclose(f);
     if (rc || ln == 0) {
         snprintf(E->err, sizeof E->err,
-                 "%s: line %d: not 'members N' then 'seed S', 'scene_hash H', 'exceed_thickness_m X, ...' or "
-                 "'arrival_within_s T, ...'",
+                 "%s: line %d: not 'members N' then 'seed S', 'scene_hash H', 'exceed_thickness_m X, ...', "
+                 "'arrival_within_s T, ...' or 'outline_levels P, ...' (with GDAL)",
                  path, ln ? ln : 1);
         return 1;
     }
@@ -1332,7 +1348,8 @@ static int run_ensemble(ens *E)
     }
     uint32_t skipped = 0;
     merge_info info = { .N = N, .known = true, .seed = E->scene.ensemble.seed,
-                        .thick = E->scene.ensemble.exceed_thickness_m, .arrival = E->scene.ensemble.arrival_within_s };
+                        .thick = E->scene.ensemble.exceed_thickness_m, .arrival = E->scene.ensemble.arrival_within_s,
+                        .outline = E->scene.ensemble.outline_levels };
     ensemble_hash(E, info.hash, sizeof info.hash);
     int st = check_complete(E, N, lo, end, done, &skipped);
     if (!st)

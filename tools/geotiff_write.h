@@ -26,4 +26,17 @@ lf_result lf_gdal_write_tif(const char *path, const char *what, const float *gri
                             const char *crs, const char *const *metadata, char *err,
                             size_t err_len);
 
+/* Writes to path a GeoJSON FeatureCollection of iso-probability outlines:
+ * for each of the n_levels levels, the polygons (GDALPolygonize, cells
+ * 4-connected, holes kept) bounding the cells where p >= level, compared as
+ * 32-bit floats (p: nx * ny, row 0 south, NAN for none), each a feature with
+ * the properties "level" and "area_m2" (OGR_G_Area), in the coordinates of
+ * the grid north-up from the corner xll, yll in cells of cell_m, with the
+ * CRS crs (WKT or "EPSG:n"; NULL or "" for none) as the layer's, GDAL's
+ * GeoJSON writer recording its EPSG code where it finds one. Writes only
+ * path; errors name `what`. */
+lf_result lf_gdal_write_outlines(const char *path, const char *what, const float *p, int nx, int ny,
+                                 double cell_m, double xll, double yll, const char *crs,
+                                 const double *levels, int n_levels, char *err, size_t err_len);
+
 #endif

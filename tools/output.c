@@ -297,6 +297,26 @@ lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx,
 #endif
 }
 
+lf_result lf_outlines_write(lf_outdir *od, const char *name, const float *p, int nx, int ny,
+                            const lf_georef *g, const lf_level_list *levels, char *err, size_t err_len)
+{
+#ifdef LF_HAVE_GDAL
+    const char *tmp = lf_outdir_reserve(od, name, false, err, err_len);
+    if (!tmp)
+        return LF_ERROR_INVALID_ARGUMENT;
+    char what[LF_PATH_MAX + 320];
+    snprintf(what, sizeof what, "%s/%s", od->dir, name);
+    lf_result r = lf_gdal_write_outlines(tmp, what, p, nx, ny, g->cell_m, g->xll, g->yll, g->crs, levels->v,
+                                         levels->n, err, err_len);
+    lf_result c = lf_outdir_commit(od, name, r == LF_SUCCESS, r ? NULL : err, r ? 0 : err_len);
+    return r ? r : c;
+#else
+    (void)p, (void)nx, (void)ny, (void)g, (void)levels;
+    return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                   "%s/%s: iso-probability outlines need a build with GDAL (meson -Dgdal=enabled)", od->dir, name);
+#endif
+}
+
 static lf_result stream_result(FILE *f)
 {
     return ferror(f) ? LF_ERROR_IO : LF_SUCCESS;

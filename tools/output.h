@@ -87,6 +87,12 @@ bool lf_grid_name_is_tif(const char *name);
 lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx, int ny,
                         const lf_georef *g, char *err, size_t err_len);
 
+/* NAME (.geojson) in od: the iso-probability outlines of the map p (nx * ny,
+ * row 0 south) at levels, with g's georeference and CRS, through GDAL
+ * (lf_gdal_write_outlines); a build without GDAL refuses. */
+lf_result lf_outlines_write(lf_outdir *od, const char *name, const float *p, int nx, int ny,
+                            const lf_georef *g, const lf_level_list *levels, char *err, size_t err_len);
+
 /* ESRI ASCII grid: ncols, nrows, xllcorner, yllcorner, cellsize, NODATA_value,
  * then ny rows north to south, values %.6g; NAN cells are written as nodata.
  * grid row 0 is the south edge, as in lf_heightmap. */

@@ -213,7 +213,8 @@ typedef struct lf_hazard_desc {
 #define LF_MAX_ENSEMBLE_VENTS 256
 #define LF_MAX_ENSEMBLE_LEVELS 16
 
-/* A list of map levels ([ensemble] exceed_thickness_m, arrival_within_s):
+/* A list of map levels ([ensemble] exceed_thickness_m, arrival_within_s,
+ * outline_levels):
  * n values, strictly increasing. */
 typedef struct lf_level_list {
     int n;
@@ -254,6 +255,7 @@ typedef struct lf_ensemble_desc {
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
     lf_level_list exceed_thickness_m;            /* P(max thickness > x) maps, one per x */
     lf_level_list arrival_within_s;              /* P(arrival <= T) maps, one per T */
+    lf_level_list outline_levels;                /* iso-probability outlines (P >= level), one per level */
 } lf_ensemble_desc;
 
 /* A terrain edit (lf_sim_record_terrain_edit, and the scene's [edit NAME]

@@ -350,6 +350,11 @@ static const keydef keys[] = {
      .doc = "times T, `T, T, ...`: for each, the map `p_arrival_le_T` of the fraction of members "
             "whose lava arrives at the cell by T.",
      .also = "at most 16, ≥ 0, increasing"},
+    {S_ENSEMBLE, "outline_levels", V_LEVELS, offsetof(lf_ensemble_desc, outline_levels),
+     .doc = "probabilities p, `p, p, ...`: the merge writes `outlines.geojson`, for each p the "
+            "polygons of the cells where `probability` ≥ p, in the DEM's CRS "
+            "([Iso-probability outlines](#iso-probability-outlines)); needs a build with GDAL.",
+     .also = "at most 16, in (0, 1], increasing"},
 
     {S_EDIT, "at_s", V_NUM, offsetof(lf_scene_edit, at_s), .def = 0, GE(0), .unit = "s",
      .doc = "simulated time of the edit: a run stops there and applies it (an edit at an "
@@ -1826,6 +1831,25 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
         }
     }
 
+    {
+        const lf_level_list *l = &e->outline_levels;
+        check(c, l->n >= 0 && l->n <= LF_MAX_ENSEMBLE_LEVELS, "ensemble", "outline_levels",
+              "at most 16 values", l->n);
+        check(c, l->n == 0 || lf_have_gdal(), "ensemble", "outline_levels",
+              "the outlines need a build with GDAL (meson -Dgdal=enabled)", l->n);
+        for (int j = 0; !c->r && j < l->n; j++) {
+            check(c, l->v[j] > 0 && l->v[j] <= 1, "ensemble", "outline_levels",
+                  "must be in (0, 1] (a probability)", l->v[j]);
+            if (!c->r && j > 0) { /* the features are labelled with %g: two values must not share one */
+                char a[32], b[32];
+                snprintf(a, sizeof a, "%g", l->v[j - 1]);
+                snprintf(b, sizeof b, "%g", l->v[j]);
+                check(c, l->v[j] > l->v[j - 1] && strcmp(a, b), "ensemble", "outline_levels",
+                      "values must increase and differ in their first 6 digits", l->v[j]);
+            }
+        }
+    }
+
     /* edits */
     check(c, s->n_edits >= 0 && s->n_edits <= LF_MAX_EDITS, "edit", "count", "too many edits",
           s->n_edits);
@@ -2183,7 +2207,10 @@ void lf_scene_write_example(FILE *f)
                 continue;
             }
             if (kd->type == V_LEVELS) {
-                fprintf(f, "; %s = %s\n", kd->key, strstr(kd->key, "thickness") ? "0.5, 2, 5" : "3600, 86400");
+                fprintf(f, "; %s = %s\n", kd->key,
+                        strstr(kd->key, "thickness") ? "0.5, 2, 5"
+                        : strstr(kd->key, "outline") ? "0.1, 0.5, 0.9"
+                                                     : "3600, 86400");
                 continue;
             }
             if (kd->fl & NO_DEF) { /* instead of x_m, y_m: a vent gives one pair */

@@ -5,13 +5,17 @@
 # own), every socket, key, pid file, state, spool and log in a temporary
 # directory. An 8-member ensemble of the V channel runs as a 4-task array, two
 # tasks at a time:
-#  - task 2 dies after the first of its two members (its lavaflow is killed
-#    with SIGKILL, as on a lost node); the other tasks complete, and the merge
-#    job that follows the array builds maps from the 7 complete members;
+#  - task 2 dies in the middle of its second member: its lavaflow is killed
+#    with SIGKILL (as on a lost node) once the first member is complete and
+#    the process has spent 0.5 s of CPU on the second, still incomplete;
+#    the other tasks complete, and the merge job that follows the array
+#    builds maps from the 7 complete members and says so: its line names a
+#    partial map of 7 of the 8 requested, member 5 incomplete, and so does
+#    maps.txt;
 #  - task 2 submitted again skips its complete member (its member.csv,
 #    wall time included, is unchanged) and runs the other;
-#  - the merge then gives probability.asc and arrival_p50.asc byte-identical
-#    to those of the same ensemble run in one process.
+#  - the merge then gives every map and maps.txt byte-identical to those of
+#    the same ensemble run in one process.
 # Every wait is bounded. The daemons are stopped through their pid files when
 # the test ends, failed or not. Not root, or slurm-wlm or munge missing: a
 # failure naming the reason, never a skip.
@@ -158,18 +162,31 @@ job_state() {
         sed -n 's/.*JobState=\([A-Z_]*\).* ExitCode=\([0-9:]*\).*/\1 \2/p' | head -n 1
 }
 
-# Array 1: task 2 dies after its first member. Its LAVAFLOW runs chunk 2's
-# first member (member 4 = chunk 4 of 8, the members being chunked evenly),
-# then kills itself with SIGKILL.
+# Array 1: task 2 (members 4 and 5: chunk 2 of 4 of 8 members) dies in the
+# middle of member 5. Its LAVAFLOW starts the chunk, waits for member 4's
+# marker, then for the process's CPU time (utime + stime of /proc/PID/stat,
+# all its threads) to grow by 0.5 s while member 5 has no marker, and kills
+# it with SIGKILL, then itself; killed.txt records what it saw.
 cat >"$T/dying.sh" <<EOF
 #!/usr/bin/env bash
-if [ "\$SLURM_ARRAY_TASK_ID" = 2 ]; then
-    args=("\$@")
-    for i in "\${!args[@]}"; do [ "\${args[\$i]}" = 2/4 ] && args[\$i]=4/8; done
-    "$LAVAFLOW" "\${args[@]}" || exit 1
-    kill -KILL \$\$
-fi
-exec "$LAVAFLOW" "\$@"
+if [ "\$SLURM_ARRAY_TASK_ID" != 2 ]; then exec "$LAVAFLOW" "\$@"; fi
+"$LAVAFLOW" "\$@" &
+pid=\$!
+cpu() { awk '{ print \$14 + \$15 }' /proc/\$pid/stat 2>/dev/null || echo -1; }
+for _ in \$(seq 1200); do [ -f "$T/ens/members/0004/member.csv" ] && break; sleep 0.1; done
+t0=\$(cpu) hz=\$(getconf CLK_TCK)
+for _ in \$(seq 1200); do
+    [ -f "$T/ens/members/0005/member.csv" ] && break
+    [ "\$(cpu)" -ge \$((t0 + hz / 2)) ] && break
+    sleep 0.02
+done
+t1=\$(cpu)
+state=incomplete
+[ -f "$T/ens/members/0005/member.csv" ] && state=complete
+kill -KILL \$pid
+echo "member4 \$([ -f "$T/ens/members/0004/member.csv" ] && echo complete) member5 \$state cpu_s \$(awk -v a=\$t0 -v b=\$t1 -v hz=\$hz 'BEGIN { printf "%.2f", (b - a) / hz }')" >"$T/killed.txt"
+wait \$pid
+kill -KILL \$\$
 EOF
 chmod +x "$T/dying.sh"
 cd "$T"
@@ -187,10 +204,12 @@ s=$(job_state "${array}_2")
 check "array 1 task 2 died: $s" '[ "${s%% *}" = FAILED ]'
 s=$(job_state "$merge")
 check "the merge after array 1 ran: $s" '[ "$s" = "COMPLETED 0:0" ]'
-check "it merged the 7 complete members (log: $(tail -n 1 ens/slurm/merge-"$merge".out))" \
-    'grep -q "merged 7 members into ens" ens/slurm/merge-"$merge".out && [ "$(tail -n +2 ens/members.csv | wc -l)" = 7 ]'
-check "task 2 left member 4 complete and member 5 not" \
-    '[ -f ens/members/0004/member.csv ] && [ ! -e ens/members/0005/member.csv ]'
+check "task 2 was killed in member 5: member 4 complete, member 5 not, after CPU on it ($(cat killed.txt 2>/dev/null))" \
+    'grep -q "^member4 complete member5 incomplete cpu_s" killed.txt && [ -f ens/members/0004/member.csv ] && [ ! -e ens/members/0005/member.csv ]'
+check "the merge says it holds 7 of the 8 members, 5 missing (log: $(tail -n 1 ens/slurm/merge-"$merge".out))" \
+    'grep -q "merged 7 members into ens: a partial map, 7 of the 8 requested (incomplete: 5)" ens/slurm/merge-"$merge".out && [ "$(tail -n +2 ens/members.csv | wc -l)" = 7 ]'
+check "maps.txt records the partial merge: members_merged 7, members_requested 8, incomplete 5" \
+    'grep -qx "members_merged 7" ens/maps.txt && grep -qx "members_requested 8" ens/maps.txt && grep -qx "incomplete 5" ens/maps.txt'
 cp ens/members/0004/member.csv m4.csv
 
 # Task 2 again, then the merge
@@ -204,15 +223,16 @@ check "task 2 again: $s" '[ "$s" = "COMPLETED 0:0" ]'
 check "task 2 again skipped member 4 and ran member 5 ($(grep "members 2/2" ens/slurm/task-"${array2}"_2.out))" \
     'grep -q "members 2/2 done (1 resumed)" ens/slurm/task-"${array2}"_2.out && cmp -s m4.csv ens/members/0004/member.csv'
 s=$(job_state "$merge2")
-check "the second merge: $s, 8 members" '[ "$s" = "COMPLETED 0:0" ] && grep -q "merged 8 members into ens" ens/slurm/merge-"$merge2".out'
+check "the second merge: $s, 8 members, no longer partial" \
+    '[ "$s" = "COMPLETED 0:0" ] && grep -qx "lavaflow: merged 8 members into ens" ens/slurm/merge-"$merge2".out && grep -qx "members_merged 8" ens/maps.txt && ! grep -q incomplete ens/maps.txt'
 check "no Vulkan validation message in any task" '! grep -l "validation message" ens/slurm/*.out'
 
 # The same ensemble in one process
 timeout -s KILL 120 "$LAVAFLOW" ensemble ens.ini --out one --quiet
 rc=$?
 check "the single-process ensemble (rc $rc)" '[ $rc = 0 ]'
-check "Slurm's merged maps byte-identical to the single-process ones" \
-    'cmp ens/probability.asc one/probability.asc && cmp ens/arrival_p50.asc one/arrival_p50.asc'
+check "Slurm's merged maps and maps.txt byte-identical to the single-process ones" \
+    '(for f in probability.asc probability_stderr.asc arrival_p50.asc maps.txt; do cmp "ens/$f" "one/$f" || exit 1; done)'
 check "members.csv equal but for the wall time" 'cmp -s <(cut -d, -f1-8 ens/members.csv) <(cut -d, -f1-8 one/members.csv)'
 check "some cells have a probability strictly between 0 and 1" \
     '[ "$(tail -n +7 one/probability.asc | tr " " "\n" | grep -cvE "^(0|1|-9999)?$")" -gt 0 ]'

@@ -842,13 +842,14 @@ static void check_imp_undo(const size_desc *s)
 }
 
 /* Vents for the emission plan: a constant rate, a rate table, a t = 0
- * release and a rate that starts later; rates scaled so the largest size
- * reaches the particle cap. */
+ * release, a rate that starts later and a fissure (a polyline of three
+ * points about the centre); rates scaled so the largest size reaches the
+ * particle cap. */
 static void random_vents(fix *F, uint32_t n, float dt)
 {
     SimParams *prm = &F->prm;
-    prm->n_vents = 4;
-    for (uint32_t v = 0; v < 4; v++) {
+    prm->n_vents = 5;
+    for (uint32_t v = 0; v < 5; v++) {
         LfVent *vt = &prm->vents[v];
         memset(vt, 0, sizeof *vt);
         vt->x = prm->width * (0.2f + 0.6f * frand()), vt->y = prm->height * (0.2f + 0.6f * frand());
@@ -867,6 +868,29 @@ static void random_vents(fix *F, uint32_t n, float dt)
     prm->vents[2].release_n = 5 + n / 10;
     prm->vents[2].rate = 0;
     prm->vents[3].start = 1e6f;
+    LfVent *f = &prm->vents[4];
+    float side = 0.15f * fminf(prm->width, prm->height);
+    float pts[3][2] = { { -side, -0.5f * side }, { 0.2f * side, 0.4f * side }, { side, 0.3f * side } };
+    f->n_line = 3;
+    f->width = 0.1f * side;
+    for (uint32_t k = 0; k < 3; k++) {
+        f->line[2 * k] = pts[k][0], f->line[2 * k + 1] = pts[k][1];
+        f->line_cum[k] = k ? f->line_cum[k - 1] + hypotf(pts[k][0] - pts[k - 1][0], pts[k][1] - pts[k - 1][1]) : 0;
+    }
+}
+
+/* Distance from (x, y) to fissure vent vt's polyline. */
+static double line_distance(const LfVent *vt, double x, double y)
+{
+    double best = INFINITY;
+    for (uint32_t k = 0; k + 1 < vt->n_line; k++) {
+        double ax = vt->x + vt->line[2 * k], ay = vt->y + vt->line[2 * k + 1];
+        double bx = vt->x + vt->line[2 * k + 2], by = vt->y + vt->line[2 * k + 3];
+        double ex = bx - ax, ey = by - ay, t = ((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey);
+        t = fmin(fmax(t, 0), 1);
+        best = fmin(best, hypot(x - ax - t * ex, y - ay - t * ey));
+    }
+    return best;
 }
 
 static void check_step_end(const size_desc *s)
@@ -993,12 +1017,18 @@ static void check_emit(const size_desc *s)
                 const LfVent *vt = &F.prm.vents[v];
                 per_vent[v]++;
                 bool clamped = g->x == 0 || g->y == 0 || g->x == F.prm.width * 0.99999f || g->y == F.prm.height * 0.99999f;
-                outside += !clamped && !(hypotf(g->x - vt->x, g->y - vt->y) <= vt->radius * (1 + 1e-5f) + 1e-5f);
+                if (vt->n_line >= 2)
+                    outside += !clamped && !(line_distance(vt, g->x, g->y) <= 0.5 * vt->width * (1 + 1e-5) + 1e-4);
+                else
+                    outside += !clamped && !(hypotf(g->x - vt->x, g->y - vt->y) <= vt->radius * (1 + 1e-5f) + 1e-5f);
             }
         }
         REQUIRE(bad == 0 && outside == 0);
         for (uint32_t v = 0; v < F.prm.n_vents; v++)
             REQUIRE(per_vent[v] == st.emit_n[v]);
+        if (c == 1)
+            printf("  emit: %u particles along the fissure (vent 4)\n", per_vent[4]);
+        REQUIRE(c == 0 || per_vent[4] > 0 || st.capped[4] > 0); /* the fissure emits (unless the cap took all) */
         if (c == 1 && s->n >= 500) { /* dense live particles moved new ones off the sequence's first candidates */
             SimState st_plain = st;
             st_plain.count = 0;
@@ -1022,7 +1052,7 @@ static void check_emit(const size_desc *s)
                     double best = -1, bx = 0, by = 0;
                     for (uint32_t cand = 0; cand < LF_EMIT_CANDIDATES; cand++) {
                         float dx, dy;
-                        lf_ref_r2_point(seq + cand * (uint32_t)LF_EMIT_STRIDE, vt->radius, &dx, &dy);
+                        lf_ref_r2_point(vt, seq + cand * (uint32_t)LF_EMIT_STRIDE, &dx, &dy);
                         /* where it lands: clamped onto the terrain */
                         double x = fmin(fmax(vt->x + dx, 0), F.prm.width * 0.99999f), y = fmin(fmax(vt->y + dy, 0), F.prm.height * 0.99999f);
                         double d2 = (double)gap * gap;

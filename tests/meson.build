@@ -115,6 +115,13 @@ thermal_exe = executable('test_thermal', 'test_thermal.c', c_args : werror_args,
 foreach c : ['slab', 'cooling', 'pit', 'divert', 'channel']
   test('thermal_' + c, thermal_exe, args : [c], suite : 'thermal', env : test_env, timeout : 900)
 endforeach
+# Vent shapes and run ends (tests/test_vents.c): a fissure vent's volume
+# ledger, its particles within width / 2 of the polyline and spread uniformly
+# along it.
+vents_exe = executable('test_vents', 'test_vents.c', c_args : werror_args, dependencies : lavaflow_dep)
+foreach c : ['fissure']
+  test('vents_' + c, vents_exe, args : [c], suite : 'gpu', env : test_env, timeout : 300)
+endforeach
 stability_exe = executable('test_stability', 'test_stability.c', c_args : werror_args, dependencies : lavaflow_ref_dep)
 foreach m : ['local', 'green', 'green_series', 'explicit', 'local_implicit']
   foreach e : ['isothermal', 'thermal', 'solidify']

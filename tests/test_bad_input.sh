@@ -214,6 +214,23 @@ expect_failure "ensemble: coordinates = crs without a georeference" "[ensemble] 
     ensemble "$F" --set "$(on ok.asc)" --set ensemble.coordinates=crs --out "$T/ens_crs"
 expect_error "ensemble: unknown coordinates" "--set ensemble.coordinates|expected local or crs, got 'utm'" "$G" --set ensemble.coordinates=utm
 
+# ------------------------------------------------------------------ fissure vents
+# shape = fissure: a polyline of 2 to 8 points inside the terrain (points_m
+# local, points_crs_m in its CRS), no centre of its own, no t = 0 volume.
+FI='[terrain]\nsource = flat\nsize_m = 40\n[vent]\nshape = fissure\nrate_m3s = 1\n'
+scene_error "fissure: one point" fis1.ini "fis1.ini|[vent] points_m|a fissure needs 2 to 8 points" "${FI}points_m = 10 10\n"
+scene_error "fissure: no polyline" fis0.ini "fis0.ini|[vent] points_m|a fissure needs 2 to 8 points" "$FI"
+scene_error "fissure: a point outside the terrain" fisout.ini "fisout.ini|[vent] points_m|point 2 must be inside the terrain" "${FI}points_m = 10 10, 50 10\n"
+scene_error "fissure: a zero-length segment" fiszero.ini "fiszero.ini|[vent] points_m|a segment of zero length" "${FI}points_m = 10 10, 10 10\n"
+scene_error "fissure: a centre of its own" fisx.ini "fisx.ini|[vent] x_m|a fissure's position is its polyline" "${FI}points_m = 10 10, 20 10\nx_m = 5\n"
+scene_error "fissure: a t = 0 volume" fisvol.ini "fisvol.ini|[vent] volume_m3|a fissure releases nothing at t = 0" "${FI}points_m = 10 10, 20 10\nvolume_m3 = 5\n"
+scene_error "fissure: points in the CRS of a flat terrain" fiscrs.ini "fiscrs.ini|[vent] points_crs_m|no georeference" "${FI}points_crs_m = 10 10, 20 10\n"
+scene_error "a disc with a polyline" fisdisc.ini "fisdisc.ini|[vent] points_m|only a fissure (shape = fissure)" '[terrain]\nsource = flat\nsize_m = 40\n[vent]\npoints_m = 10 10, 20 10\n'
+scene_error "fissure: 9 points" fis9.ini "fis9.ini:7|[vent] points_m|more than 8 points" "${FI}points_m = 1 1, 2 2, 3 3, 4 4, 5 5, 6 6, 7 7, 8 8, 9 9\n"
+printf '[terrain]\nsource = geo.asc\n[vent]\nshape = fissure\nrate_m3s = 1\npoints_crs_m = 1010 2010, 1040 2010\n' >"$T/geofis.ini"
+expect_error "fissure: points_crs_m outside the terrain" "geofis.ini|[vent] points_crs_m|point 2 must be inside the terrain, easting [1000, 1030]" "$T/geofis.ini"
+expect_error "fissure: an unknown shape" "--set vent.shape|expected disc or fissure, got 'line'" "$F" --set vent.shape=line
+
 # ------------------------------------------------------------------ physical parameters
 for kv in lava.viscosity_pas=-1 lava.viscosity_pas=0 lava.viscosity_pas=1e300 \
           lava.density_kgm3=0 lava.density_kgm3=-2700 lava.yield_strength_pa=-1 \

@@ -36,6 +36,9 @@
 #    that --merge reads back (a build without GDAL refuses the scene);
 #  - with a vent-probability raster every member's vent lies in a cell of
 #    non-zero weight; a raster of another size is refused;
+#  - a fissure turned and scaled per member (fissure_azimuth_deg,
+#    fissure_length_m): each member's lava spans its own sampled length;
+#    the keys with a disc vent are refused;
 #  - [ensemble] coordinates = crs: the grid, or its points listed, in the
 #    DEM's CRS (the channel moved to 1000 E, 5000 N) give the local form's
 #    members: resumed over them, none is run or recomputed.
@@ -289,7 +292,7 @@ check "resumed: exit 0, the complete members skipped" \
 check "resumed: maps byte-identical to the uninterrupted ensemble's (same seed)" \
     'cmp -s "$T/A/probability.asc" "$T/B/probability.asc" && cmp -s "$T/A/arrival_p50.asc" "$T/B/arrival_p50.asc"'
 check "resumed: members.csv equal but for the wall time" \
-    'cmp -s <(cut -d, -f1-8 "$T/A/members.csv") <(cut -d, -f1-8 "$T/B/members.csv")'
+    'cmp -s <(cut -d, -f1-10 "$T/A/members.csv") <(cut -d, -f1-10 "$T/B/members.csv")'
 
 # --jobs 2: the members in two worker processes give the same maps
 timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/J" --jobs 2 2>"$T/J.err"
@@ -312,7 +315,7 @@ for k in 0000 0001 0002 0003 0004 0005 0006; do
     done
 done
 check "--concurrent 3: the 7 members' rasters byte-identical to one member at a time ($same of 21 files)" \
-    '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-8) <(cut -d, -f1-8 "$T/K/members.csv")'
+    '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-10) <(cut -d, -f1-10 "$T/K/members.csv")'
 
 # Resumed with another end_s: every member of K was computed with another
 # scene (scene.hash), so all 7 are recomputed, with one line saying so, and
@@ -402,6 +405,42 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.vent_r
 rc=$?
 check "a vent raster with grid candidates: refused (rc $rc)" \
     '[ $rc = 1 ] && grep -q "\[ensemble\] vent_raster: replaces vents and grid_n" "$T/g.err" && [ ! -e "$T/C" ]'
+# a fissure (tests/data/channel_ensemble.ini's vent as a 4 m north-south line
+# at the channel's top), turned east-west and of a sampled length per member,
+# at 1e6 Pa s so the lava stays where it emerged: each member's inundated
+# cells span its own length east-west (within a cell of 2 m and a kernel
+# radius each end), centred on the vent, in the rows of y = 88..92 m
+sed -e '/^x_m\|^y_m\|^radius_m/d' -e 's/^\[vent\]$/[vent]\nshape = fissure\npoints_m = 20 88, 20 92\nwidth_m = 2/' "$S" >"$T/fissure.ini"
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$T/fissure.ini" --out "$T/FI" --members 4 --quiet --set ensemble.grid_n=0 \
+    --set ensemble.fissure_azimuth_deg=90 --set "ensemble.fissure_length_m=uniform 6 16" --set ensemble.viscosity_pas=1e6 \
+    --set run.end_s=10 --set run.output_times_s=10 2>"$T/fi.err"
+rc=$?
+check "a fissure, turned and scaled per member: exit 0 (rc $rc)" '[ $rc = 0 ]'
+python3 - "$T/FI" <<'EOF' || fail=1
+import sys
+d = sys.argv[1]
+rows = [l.strip().split(',') for l in open(d + '/members.csv')][1:]
+bad = []
+for r in rows:
+    k, az, length = int(r[0]), float(r[6]), float(r[7])
+    g = [l.split() for l in open('%s/members/%04d/inundated.asc' % (d, k)).read().splitlines()[6:]]
+    xs = [i for row in g for i, v in enumerate(row) if v == '1']
+    ys = [100 - 2 * (j + 0.5) for j, row in enumerate(g) for v in row if v == '1']
+    x0, x1 = 2 * min(xs), 2 * (max(xs) + 1)
+    ok = az == 90 and 6 <= length <= 16 and abs((x1 - x0) - length) <= 2 + 4 and abs(0.5 * (x0 + x1) - 20) <= 2 \
+        and min(ys) >= 86 and max(ys) <= 94
+    print('  member %d: length %.2f m, inundated x %g..%g m, y %g..%g m' % (k, length, x0, x1, min(ys), max(ys)))
+    if not ok:
+        bad.append(k)
+lengths = sorted(float(r[7]) for r in rows)
+print('%s: each member\'s lava spans its fissure\'s sampled length east-west, centred on the vent (bad: %s)'
+      % ('ok' if not bad and len(rows) == 4 and lengths[-1] - lengths[0] > 3 else 'FAILED', bad))
+sys.exit(1 if bad or len(rows) != 4 else 0)
+EOF
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.fissure_length_m=uniform 6 16" 2>"$T/fd.err"
+rc=$?
+check "fissure_length_m with a disc vent: refused naming the key (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/fd.err")" = 1 ] && grep -q "\[ensemble\] fissure_length_m: the first vent is not a fissure" "$T/fd.err" && [ ! -e "$T/C" ]'
 # [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
 # GDAL), or the scene refused in one line (a build without)
 G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30 --set ensemble.exceed_thickness_m=0.1"

@@ -771,6 +771,56 @@ static void test_georeference(void)
                 "x.ini: [vent] easting_m: a flat, plane or volcano terrain has no georeference: give x_m and y_m");
 }
 
+/* A fissure's polyline: its centre from points_m (or points_crs_m, made
+ * local), and lf_fissure_place's turn and scale about it, against closed
+ * forms. */
+static void test_fissure(void)
+{
+    static lf_scene sc, crs; /* large: off the stack */
+    const char *ov[] = {"terrain.source=dem.asc", "vent.shape=fissure", "vent.points_m=10 10, 30 10, 30 40",
+                        "vent.rate_m3s=1"};
+    REQUIRE(load_text(&sc, NULL, ov, 4) == LF_SUCCESS);
+    lf_vent_desc *v = &sc.vents[0];
+    /* segments of 20 and 30 m, midpoints (20, 10) and (30, 25) */
+    REQUIRE(v->shape == LF_VENT_FISSURE && v->n_points == 3 && !v->crs_points);
+    REQUIRE_FEQ(lf_fissure_length(v), 50, 1e-12);
+    REQUIRE_FEQ(v->x_m, (20 * 20 + 30 * 30) / 50.0, 1e-12);
+    REQUIRE_FEQ(v->y_m, (20 * 10 + 30 * 25) / 50.0, 1e-12);
+    REQUIRE_FEQ(lf_fissure_azimuth_deg(v), atan2(20, 30) * 180 / M_PI, 1e-9);
+    const char *ov_crs[] = {"terrain.source=dem.asc", "vent.shape=fissure", "vent.points_crs_m=1010 2010, 1030 2010, 1030 2040",
+                            "vent.rate_m3s=1"};
+    REQUIRE(load_text(&crs, NULL, ov_crs, 4) == LF_SUCCESS);
+    REQUIRE(crs.vents[0].crs_points);
+    lf_heightmap hm = {.nx = 40, .ny = 30, .cell_m = 2, .xll = 1000, .yll = 2000};
+    REQUIRE(lf_scene_validate_terrain(&crs, &hm, "x.ini", err, sizeof err) == LF_SUCCESS);
+    REQUIRE(lf_scene_georeference(&crs, &hm, "x.ini", err, sizeof err) == LF_SUCCESS);
+    REQUIRE(!crs.vents[0].crs_points && crs.vents[0].points_m[2][1] == 40 && crs.vents[0].x_m == v->x_m &&
+            crs.vents[0].y_m == v->y_m);
+    lf_scene_resolve(&sc);
+    lf_scene_resolve(&crs);
+    REQUIRE(lf_scene_hash(&crs, LF_SCENE_HASH_ALL) == lf_scene_hash(&sc, LF_SCENE_HASH_ALL));
+    /* a straight 2-point fissure north-south, turned to 90 degrees (east), 10 m long, centred on (50, 60) */
+    lf_vent_desc line = {.shape = LF_VENT_FISSURE, .n_points = 2, .points_m = {{20, 10}, {20, 30}}};
+    REQUIRE_FEQ(lf_fissure_azimuth_deg(&line), 0, 1e-12);
+    lf_fissure_place(&line, 50, 60, 90, 10);
+    REQUIRE_FEQ(line.points_m[0][0], 45, 1e-9);
+    REQUIRE_FEQ(line.points_m[0][1], 60, 1e-9);
+    REQUIRE_FEQ(line.points_m[1][0], 55, 1e-9);
+    REQUIRE_FEQ(line.points_m[1][1], 60, 1e-9);
+    REQUIRE_FEQ(line.x_m, 50, 1e-9);
+    REQUIRE_FEQ(line.y_m, 60, 1e-9);
+    /* the bent one: moved only, then turned by 45 degrees, keeps its length and shape */
+    lf_vent_desc bent = *v;
+    double az = lf_fissure_azimuth_deg(v);
+    lf_fissure_place(&bent, 60, 30, NAN, NAN);
+    REQUIRE_FEQ(bent.points_m[1][0] - bent.points_m[0][0], 20, 1e-9);
+    REQUIRE_FEQ(bent.x_m, 60, 1e-9);
+    lf_fissure_place(&bent, 60, 30, az + 45, NAN);
+    REQUIRE_FEQ(lf_fissure_azimuth_deg(&bent), az + 45, 1e-9);
+    REQUIRE_FEQ(lf_fissure_length(&bent), 50, 1e-9);
+    REQUIRE_FEQ(hypot(bent.points_m[2][0] - bent.points_m[1][0], bent.points_m[2][1] - bent.points_m[1][1]), 30, 1e-9);
+}
+
 /* ---------------------------------------------------------------- terrain tests */
 
 static float zat(const lf_heightmap *hm, int i, int j)
@@ -1211,6 +1261,7 @@ int main(void)
     test_validate();
     test_validate_terrain_and_resolve();
     test_georeference();
+    test_fissure();
     test_procedural();
     test_volcano();
     test_png();

@@ -63,7 +63,9 @@
 #define HASH_FILE "scene.hash" /* the hash of the member's resolved scene, written before the marker */
 #define COUNT_FILE "ensemble.txt" /* DIR's member count, for --merge */
 #define MAX_CONCURRENT 16 /* --concurrent's largest K */
-#define CSV_HEADER "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,volume_m3,inundated_m2,wall_s\n"
+#define CSV_HEADER                                                                                                   \
+    "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,fissure_azimuth_deg,fissure_length_m,volume_m3,"      \
+    "inundated_m2,wall_s\n"
 
 static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
@@ -124,6 +126,7 @@ static double draw(const lf_distribution *d, double base, uint64_t *s)
 
 typedef struct member_params {
     double x, y, rate, duration, viscosity;
+    double azimuth, length; /* the first vent a fissure: its azimuth and length; else 0 */
 } member_params;
 
 static uint32_t n_candidates(const lf_ensemble_desc *e)
@@ -167,8 +170,8 @@ static size_t cdf_cell(const vent_cdf *v, double u)
 }
 
 /* Member k's parameters: the draws of its own stream, in a fixed order
- * (vent, rate, duration, viscosity, and with a vent raster the vent's place
- * in its cell). */
+ * (vent, rate, duration, viscosity, with a vent raster the vent's place in
+ * its cell, then a fissure's azimuth and length). */
 static member_params sample_member(const lf_scene *base, const vent_cdf *raster, uint32_t k)
 {
     const lf_ensemble_desc *e = &base->ensemble;
@@ -191,6 +194,10 @@ static member_params sample_member(const lf_scene *base, const vent_cdf *raster,
         m.x = ((double)(c % (size_t)raster->nx) + jx) * raster->cell;
         m.y = ((double)(c / (size_t)raster->nx) + jy) * raster->cell;
     }
+    if (v->shape == LF_VENT_FISSURE) {
+        m.azimuth = draw(&e->fissure_azimuth_deg, lf_fissure_azimuth_deg(v), &s);
+        m.length = draw(&e->fissure_length_m, lf_fissure_length(v), &s);
+    }
     return m;
 }
 
@@ -198,7 +205,11 @@ static void member_scene(const lf_scene *base, const member_params *m, lf_scene 
 {
     *out = *base;
     lf_vent_desc *v = &out->vents[0];
-    v->x_m = m->x, v->y_m = m->y;
+    if (v->shape == LF_VENT_FISSURE) /* the polyline moved to the centre drawn, turned and scaled */
+        lf_fissure_place(v, m->x, m->y, base->ensemble.fissure_azimuth_deg.kind != LF_DIST_FIXED ? m->azimuth : NAN,
+                         base->ensemble.fissure_length_m.kind != LF_DIST_FIXED ? m->length : NAN);
+    else
+        v->x_m = m->x, v->y_m = m->y;
     if (base->ensemble.rate_m3s.kind != LF_DIST_FIXED) {
         v->rate_m3s = m->rate;
         v->n_rate_points = 0;
@@ -216,7 +227,8 @@ static void member_scene(const lf_scene *base, const member_params *m, lf_scene 
 /* The parameter part of a member.csv row: what a resumed ensemble compares. */
 static void params_text(uint32_t k, const member_params *m, char *buf, size_t len)
 {
-    snprintf(buf, len, "%u,%.9g,%.9g,%.9g,%.9g,%.9g", k, m->x, m->y, m->rate, m->duration, m->viscosity);
+    snprintf(buf, len, "%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", k, m->x, m->y, m->rate, m->duration, m->viscosity,
+             m->azimuth, m->length);
 }
 
 /* A member's scene.hash line (no newline): FNV-1a over this lavaflow's

@@ -65,6 +65,7 @@ typedef void (*lf_log_fn)(void *user, lf_log_level level, const char *msg);
 
 #define LF_MAX_VENTS 16
 #define LF_MAX_RATE_POINTS 32
+#define LF_MAX_FISSURE_POINTS 8 /* a fissure vent's polyline: at most this many vertices */
 #define LF_MAX_OUTPUT_TIMES 256
 #define LF_PATH_MAX 1024
 
@@ -97,9 +98,27 @@ typedef struct lf_terrain_desc {
     lf_reproject reproject;      /* a DEM in a geographic (degree) CRS: refused, or warped to UTM */
 } lf_terrain_desc;
 
+/* A vent's shape (docs/FORMATS.md, [vent] shape). */
+typedef enum lf_vent_shape {
+    LF_VENT_SHAPE_DEFAULT = 0, /* = disc */
+    LF_VENT_DISC,              /* a disc of radius_m about (x_m, y_m) */
+    LF_VENT_FISSURE,           /* a band of width_m along the polyline points_m: the rate spread by length */
+} lf_vent_shape;
+
 typedef struct lf_vent_desc {
     char name[64]; /* "" for a plain [vent] section, else the section's second word */
-    double x_m, y_m, radius_m; /* x_m, y_m: terrain-local centre */
+    double x_m, y_m, radius_m; /* x_m, y_m: terrain-local centre (a fissure: its polyline's centroid) */
+    /* A fissure: n_points >= 2 vertices, terrain-local (with crs_points,
+     * easting northing in the terrain's CRS until lf_scene_georeference makes
+     * them local). Its x_m, y_m are the polyline's length-weighted centroid
+     * (lf_scene_load and lf_scene_georeference set them); the simulation
+     * emits along points_m - centroid + (x_m, y_m), so moving the centre
+     * moves the whole fissure. */
+    lf_vent_shape shape;
+    int n_points;
+    double points_m[LF_MAX_FISSURE_POINTS][2];
+    bool crs_points;
+    double width_m; /* fissure: full width of the band */
     /* With crs_position, the centre is (easting_m, northing_m) in the terrain's CRS
      * and x_m, y_m are not yet known: lf_scene_georeference sets them (x_m =
      * easting_m - xll, y_m = northing_m - yll) and clears crs_position and these
@@ -251,6 +270,7 @@ typedef struct lf_ensemble_desc {
     double grid_n[2];                            /* ... with this many points per axis (0: no grid) */
     lf_coordinates coordinates;                  /* of vents_m, grid_min_m and grid_max_m */
     lf_distribution rate_m3s, duration_s, viscosity_pas;
+    lf_distribution fissure_azimuth_deg, fissure_length_m; /* the first vent a fissure: turned and scaled about its centre */
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
     lf_level_list exceed_thickness_m;            /* P(max thickness > x) maps, one per x */
     lf_level_list arrival_within_s;              /* P(arrival <= T) maps, one per T */

@@ -32,6 +32,7 @@
 #define LF_TILE_WAS_ACTIVE 2u /* tile_flag: listed by the last refresh */
 #define LF_MAX_GPU_VENTS 16
 #define LF_MAX_GPU_RATE_POINTS 32
+#define LF_MAX_GPU_LINE_POINTS 8 /* a fissure's polyline (= LF_MAX_FISSURE_POINTS) */
 
 #define LF_BOX_NONE 0xffffffffu /* min of an empty box (texels, tiles, and bbox's float bits: positions are >= 0) */
 
@@ -136,9 +137,12 @@ LF_STRUCT(LfVent) {
     lf_float rate;        /* constant rate when n_points == 0 */
     lf_uint n_points;     /* piecewise-linear table length */
     lf_uint release_n;    /* particles released at t = 0 (volume vents; rate = 0 then) */
-    lf_uint pad0, pad1;
+    lf_uint n_line;       /* >= 2: a fissure, emitting along line[] instead of in the disc */
+    lf_float width;       /* fissure: full width of the band about the polyline */
     lf_float table_t[LF_MAX_GPU_RATE_POINTS];
     lf_float table_q[LF_MAX_GPU_RATE_POINTS];
+    lf_float line[2 * LF_MAX_GPU_LINE_POINTS]; /* fissure: vertices x, y relative to (x, y), the vent's centre */
+    lf_float line_cum[LF_MAX_GPU_LINE_POINTS]; /* fissure: length along the polyline to vertex k (line_cum[0] = 0) */
 } LF_END(LfVent)
 
 LF_STRUCT(SimParams) {
@@ -306,7 +310,7 @@ LF_STRUCT(Particle) {
 
 #ifndef VULKAN
 _Static_assert(sizeof(Particle) == 52, "Particle layout");
-_Static_assert(sizeof(LfVent) == 48 + 8 * LF_MAX_GPU_RATE_POINTS, "LfVent layout");
+_Static_assert(sizeof(LfVent) == 48 + 8 * LF_MAX_GPU_RATE_POINTS + 12 * LF_MAX_GPU_LINE_POINTS, "LfVent layout");
 _Static_assert(sizeof(SimState) % 4 == 0, "SimState layout");
 _Static_assert(sizeof(LfEdit) == 64 + 8 * LF_EDIT_GPU_POINTS, "LfEdit layout");
 _Static_assert(sizeof(SimState) <= 4 * LF_QUERY_STATE_FLOATS, "the query ring's state copy holds a SimState");

@@ -2,8 +2,11 @@
 #extension GL_GOOGLE_include_directive : require
 // Spawn this step's particles after the live ones, at deterministic positions:
 // a Vogel spiral for t = 0 releases (a uniform cylinder), the R2
-// low-discrepancy sequence in the vent disc for effusion. Fixed-point
-// arithmetic keeps the sequence exact for any particle count.
+// low-discrepancy sequence in the vent disc for effusion, or for a fissure
+// along its polyline (the first coordinate the length along it, so the rate
+// spreads in proportion to length; the second the offset across, within
+// width / 2). Fixed-point arithmetic keeps the sequence exact for any
+// particle count.
 // An effusion particle takes the first of LF_EMIT_CANDIDATES points of the
 // sequence that lies at least LF_EMIT_GAP l_ref from every particle, else the
 // candidate farthest from them: the live particles where this step moved
@@ -25,12 +28,22 @@ shared float live_d[LF_EMIT_SEEN * LF_EMIT_CANDIDATES]; // candidate (k, c)'s di
 shared float cand_d[LF_EMIT_CANDIDATES];
 shared vec2 new_x[LF_EMIT_SEEN];
 
-vec2 r2_point(uint seq, float radius)
+// Point seq of the vent's R2 sequence, as an offset from its centre.
+vec2 r2_point(LfVent vt, uint seq)
 {
     // R2: alpha = (1/g, 1/g^2), g the plastic number, in 0.32 fixed point
     float u1 = float(seq * 3242174889u + 2147483648u) * (1.0 / 4294967296.0);
     float u2 = float(seq * 2447445413u + 2147483648u) * (1.0 / 4294967296.0);
-    return radius * sqrt(u1) * vec2(cos(6.28318530718 * u2), sin(6.28318530718 * u2));
+    if (vt.n_line < 2u)
+        return vt.radius * sqrt(u1) * vec2(cos(6.28318530718 * u2), sin(6.28318530718 * u2));
+    float s = u1 * vt.line_cum[vt.n_line - 1u];
+    uint k = 0u;
+    while (k + 2u < vt.n_line && s >= vt.line_cum[k + 1u])
+        ++k;
+    vec2 a = vec2(vt.line[2u * k], vt.line[2u * k + 1u]), b = vec2(vt.line[2u * k + 2u], vt.line[2u * k + 3u]);
+    float len = vt.line_cum[k + 1u] - vt.line_cum[k];
+    vec2 d = (b - a) / len;
+    return a + d * (s - vt.line_cum[k]) + vec2(-d.y, d.x) * ((u2 - 0.5) * vt.width);
 }
 
 // A position on the terrain, as the particle will have it.
@@ -45,7 +58,7 @@ vec2 on_terrain(vec2 x)
 // particle, would all win and pile up on the edge).
 vec2 candidate(LfVent vt, uint seq, uint c)
 {
-    return on_terrain(vec2(vt.x, vt.y) + r2_point(seq + c * uint(LF_EMIT_STRIDE), vt.radius));
+    return on_terrain(vec2(vt.x, vt.y) + r2_point(vt, seq + c * uint(LF_EMIT_STRIDE)));
 }
 
 // Squared distance from x to the nearest live particle where this step left

@@ -50,6 +50,8 @@ enum vtype {
     V_EPOINTS,    /* edit.points_m: x y, x y, ... */
     V_LEVELS,     /* lf_level_list: x, x, ... (ensemble map levels) */
     V_COORD,      /* lf_coordinates */
+    V_VSHAPE,     /* lf_vent_shape */
+    V_VPOINTS,    /* vent.points_m / points_crs_m: x y, x y, ... (a fissure's polyline) */
 };
 
 /* The names of the enum values, indexed by value; [0] is the DEFAULT alias. */
@@ -63,6 +65,7 @@ static const char *const eshape_names[] = {NULL, "disc", "box", "line"};
 static const char *const eop_names[] = {NULL, "raise", "lower", "set", "carve", "build"};
 static const char *const reproj_names[] = {NULL, "none", "utm"};
 static const char *const coord_names[] = {NULL, "local", "crs"};
+static const char *const vshape_names[] = {NULL, "disc", "fissure"};
 
 /* Which terrains a key's range check applies to. */
 enum when { W_ALWAYS, W_PROCEDURAL, W_PLANE, W_FILE };
@@ -155,8 +158,24 @@ static const keydef keys[] = {
     KV(northing_m, V_NUM, .def = 0, ANY, .fl = NO_DEF, .unit = "m",
        .doc = "vent centre, northing in the terrain's CRS, instead of `y_m`: `y_m = northing_m − yll`.",
        .also = "with `easting_m`, not with `x_m` or `y_m`; a georeferenced terrain; inside it"),
-    KV(radius_m, V_NUM, .def = 5, GT(0), .unit = "m", .doc = "vent radius.",
+    KV(radius_m, V_NUM, .def = 5, GT(0), .unit = "m", .doc = "vent radius (a disc).",
        .also = "not larger than the terrain"),
+    KV(shape, V_VSHAPE, .def = LF_VENT_DISC,
+       .doc = "`disc`: particles emerge in the disc of `radius_m` about the centre; `fissure`: along the "
+              "polyline `points_m`, in a band `width_m` wide, the rate spread along it in proportion to "
+              "length ([Fissure vents](#fissure-vents)).",
+       .also = "`fissure`: `points_m` or `points_crs_m`, no `x_m` / `y_m` / `easting_m` / `northing_m`, no "
+               "`volume_m3`"),
+    {S_VENT, "points_m", V_VPOINTS, 0, .unit = "m",
+     .doc = "a fissure's polyline, `x y, x y, ...` terrain-local; its length-weighted centroid becomes the "
+            "vent's centre.",
+     .also = "2 to 8 points, inside the terrain, no zero-length segment; only with `shape = fissure`"},
+    {S_VENT, "points_crs_m", V_VPOINTS, 0, .unit = "m",
+     .doc = "instead of `points_m`: the polyline as `easting northing, ...` in the terrain's CRS, made "
+            "terrain-local as `easting_m` is.",
+     .also = "as `points_m`; a georeferenced terrain"},
+    KV(width_m, V_NUM, .def = 10, GT(0), .unit = "m",
+       .doc = "a fissure's full width: particles emerge within `width_m / 2` of its polyline."),
     KV(volume_m3, V_NUM, .def = 0, GE(0), .unit = "m³",
        .doc = "if > 0: this volume is released at t = 0 as a uniform cylinder of radius "
               "`radius_m`."),
@@ -340,6 +359,14 @@ static const keydef keys[] = {
      .doc = "`[lava] viscosity_pas` (`viscosity_max_pas` is raised to it where lower). Same "
             "forms.",
      .also = "values > 0"},
+    {S_ENSEMBLE, "fissure_azimuth_deg", V_DIST, offsetof(lf_ensemble_desc, fissure_azimuth_deg), .unit = "°",
+     .doc = "the first vent a fissure: its azimuth (first to last point, clockwise from north), the polyline "
+            "turned about its centre. Same forms. Not given: the scene's "
+            "([Fissures in ensembles](#fissures-in-ensembles)).",
+     .also = "the first vent has `shape = fissure`"},
+    {S_ENSEMBLE, "fissure_length_m", V_DIST, offsetof(lf_ensemble_desc, fissure_length_m), .unit = "m",
+     .doc = "the first vent a fissure: its length along the polyline, scaled about its centre. Same forms.",
+     .also = "values > 0; the first vent has `shape = fissure`; the fissure inside the terrain"},
     {S_ENSEMBLE, "exceed_thickness_m", V_LEVELS, offsetof(lf_ensemble_desc, exceed_thickness_m),
      .unit = "m",
      .doc = "thicknesses x, `x, x, ...`: for each, the map `p_thickness_gt_X` of the fraction of "
@@ -404,6 +431,7 @@ static const char *const *enum_names(enum vtype t, int *n)
     case V_EOP: *n = (int)LF_ARRAY_LEN(eop_names); return eop_names;
     case V_REPROJ: *n = (int)LF_ARRAY_LEN(reproj_names); return reproj_names;
     case V_COORD: *n = (int)LF_ARRAY_LEN(coord_names); return coord_names;
+    case V_VSHAPE: *n = (int)LF_ARRAY_LEN(vshape_names); return vshape_names;
     default: *n = 0; return NULL;
     }
 }
@@ -425,6 +453,8 @@ static void set_default(const keydef *kd, void *base)
     case V_GRIDFMT: *(lf_grid_format *)field = (lf_grid_format)kd->def; break;
     case V_REPROJ: *(lf_reproject *)field = (lf_reproject)kd->def; break;
     case V_COORD: *(lf_coordinates *)field = (lf_coordinates)kd->def; break;
+    case V_VSHAPE: *(lf_vent_shape *)field = (lf_vent_shape)kd->def; break;
+    case V_VPOINTS: ((lf_vent_desc *)base)->n_points = 0, ((lf_vent_desc *)base)->crs_points = false; break;
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
     case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
     case V_DIST: *(lf_distribution *)field = (lf_distribution){LF_DIST_FIXED, 0, 0}; break;
@@ -759,16 +789,18 @@ static lf_result parse_levels(parser *p, const char *where, char *v, lf_level_li
     return LF_SUCCESS;
 }
 
-/* edit.points_m: "x y, x y, ..." (at most LF_MAX_EDIT_POINTS pairs). */
-static lf_result parse_edit_points(parser *p, const char *where, char *v, lf_scene_edit *e)
+/* "x y, x y, ..." (edit.points_m, vent.points_m): at most max pairs, into
+ * out[0..*n_out) (untouched on an error). */
+#define MAX_XY_PAIRS (LF_MAX_EDIT_POINTS > LF_MAX_FISSURE_POINTS ? LF_MAX_EDIT_POINTS : LF_MAX_FISSURE_POINTS)
+static lf_result parse_xy_pairs(parser *p, const char *where, char *v, int max, double (*out)[2], int *n_out)
 {
-    char *items[LF_MAX_EDIT_POINTS];
-    int n = split_commas(v, items, LF_MAX_EDIT_POINTS);
+    char *items[MAX_XY_PAIRS];
+    int n = split_commas(v, items, max);
     if (n == -1)
-        return FAIL(p, "%s: more than %d points", where, LF_MAX_EDIT_POINTS);
+        return FAIL(p, "%s: more than %d points", where, max);
     if (n < 0)
         return FAIL(p, "%s: empty entry in the list", where);
-    double pts[LF_MAX_EDIT_POINTS][2];
+    double pts[MAX_XY_PAIRS][2];
     for (int i = 0; i < n; i++) {
         char *a = items[i], *b = a;
         while (*b && !isspace((unsigned char)*b))
@@ -785,8 +817,8 @@ static lf_result parse_edit_points(parser *p, const char *where, char *v, lf_sce
         if (r)
             return r;
     }
-    memcpy(e->edit.points_m, pts, (size_t)n * sizeof pts[0]);
-    e->edit.n_points = n;
+    memcpy(out, pts, (size_t)n * sizeof pts[0]);
+    *n_out = n;
     return LF_SUCCESS;
 }
 
@@ -943,6 +975,7 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
     case V_ESHAPE:
     case V_EOP:
     case V_REPROJ:
+    case V_VSHAPE:
     case V_COORD: {
         int n;
         const char *const *names = enum_names(kd->type, &n);
@@ -962,6 +995,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
                     *(lf_reproject *)field = (lf_reproject)i;
                 else if (kd->type == V_COORD)
                     *(lf_coordinates *)field = (lf_coordinates)i;
+                else if (kd->type == V_VSHAPE)
+                    *(lf_vent_shape *)field = (lf_vent_shape)i;
                 else
                     *(lf_velocity_model *)field = (lf_velocity_model)i;
                 return LF_SUCCESS;
@@ -981,8 +1016,17 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
         return parse_dist(p, where, v, (lf_distribution *)field);
     case V_LEVELS:
         return parse_levels(p, where, v, (lf_level_list *)field);
-    case V_EPOINTS:
-        return parse_edit_points(p, where, v, (lf_scene_edit *)base);
+    case V_EPOINTS: {
+        lf_scene_edit *e = base;
+        return parse_xy_pairs(p, where, v, LF_MAX_EDIT_POINTS, e->edit.points_m, &e->edit.n_points);
+    }
+    case V_VPOINTS: {
+        lf_vent_desc *vd = base;
+        lf_result r = parse_xy_pairs(p, where, v, LF_MAX_FISSURE_POINTS, vd->points_m, &vd->n_points);
+        if (!r)
+            vd->crs_points = !strcmp(kd->key, "points_crs_m");
+        return r;
+    }
     case V_PATH: {
         size_t n = strlen(v);
         if (n >= 2 && v[0] == '"' && v[n - 1] == '"') {
@@ -1077,7 +1121,7 @@ static uint64_t hash_key(uint64_t h, const keydef *kd, const void *base)
     case V_BOOL: { unsigned char b = *(const bool *)field; return lf_fnv1a(h, &b, 1); }
     case V_COUNT: return lf_fnv1a(h, field, sizeof(uint32_t));
     case V_SIZE2: return lf_fnv1a(h, field, 2 * sizeof(double));
-    case V_SOURCE: case V_VISC: case V_VEL: case V_INTEG: case V_GRIDFMT: case V_ESHAPE: case V_EOP: case V_REPROJ: case V_COORD: {
+    case V_SOURCE: case V_VISC: case V_VEL: case V_INTEG: case V_GRIDFMT: case V_ESHAPE: case V_EOP: case V_REPROJ: case V_COORD: case V_VSHAPE: {
         int32_t e = (int32_t)*(const int *)field; /* every enum of the table is an int-sized C enum */
         return lf_fnv1a(h, &e, sizeof e);
     }
@@ -1114,6 +1158,14 @@ static uint64_t hash_key(uint64_t h, const keydef *kd, const void *base)
         const lf_scene_edit *e = base;
         h = lf_fnv1a(h, &e->edit.n_points, sizeof e->edit.n_points);
         return lf_fnv1a(h, e->edit.points_m, (size_t)e->edit.n_points * 2 * sizeof(double));
+    }
+    case V_VPOINTS: {
+        const lf_vent_desc *v = base;
+        int n = v->n_points < 0 ? 0 : v->n_points > LF_MAX_FISSURE_POINTS ? LF_MAX_FISSURE_POINTS : v->n_points;
+        unsigned char crs = v->crs_points;
+        h = lf_fnv1a(h, &n, sizeof n);
+        h = lf_fnv1a(h, &crs, 1);
+        return lf_fnv1a(h, v->points_m, (size_t)n * 2 * sizeof(double));
     }
     }
     return h;
@@ -1359,6 +1411,59 @@ static lf_result apply_override(parser *p, const char *ov)
     return apply_value(p, where, k, value, section_base(p->scene, sec, vent), false);
 }
 
+/* ---------------------------------------------------------------- fissures */
+
+double lf_fissure_length(const lf_vent_desc *v)
+{
+    double len = 0;
+    for (int k = 0; k + 1 < v->n_points && k + 1 < LF_MAX_FISSURE_POINTS; k++)
+        len += hypot(v->points_m[k + 1][0] - v->points_m[k][0], v->points_m[k + 1][1] - v->points_m[k][1]);
+    return len;
+}
+
+void lf_fissure_centroid(const lf_vent_desc *v, double c[2])
+{
+    double len = 0, sx = 0, sy = 0;
+    for (int k = 0; k + 1 < v->n_points && k + 1 < LF_MAX_FISSURE_POINTS; k++) {
+        const double *a = v->points_m[k], *b = v->points_m[k + 1];
+        double l = hypot(b[0] - a[0], b[1] - a[1]);
+        len += l;
+        sx += l * 0.5 * (a[0] + b[0]);
+        sy += l * 0.5 * (a[1] + b[1]);
+    }
+    c[0] = len > 0 ? sx / len : v->n_points > 0 ? v->points_m[0][0] : 0;
+    c[1] = len > 0 ? sy / len : v->n_points > 0 ? v->points_m[0][1] : 0;
+}
+
+double lf_fissure_azimuth_deg(const lf_vent_desc *v)
+{
+    int n = v->n_points > LF_MAX_FISSURE_POINTS ? LF_MAX_FISSURE_POINTS : v->n_points;
+    if (n < 2)
+        return 0;
+    double dx = v->points_m[n - 1][0] - v->points_m[0][0], dy = v->points_m[n - 1][1] - v->points_m[0][1];
+    double a = atan2(dx, dy) * 180.0 / M_PI; /* clockwise from north */
+    return a < 0 ? a + 360.0 : a;
+}
+
+void lf_fissure_place(lf_vent_desc *v, double x, double y, double azimuth_deg, double length_m)
+{
+    double c[2];
+    lf_fissure_centroid(v, c);
+    double len = lf_fissure_length(v);
+    double turn = isnan(azimuth_deg) ? 0 : (azimuth_deg - lf_fissure_azimuth_deg(v)) * M_PI / 180.0;
+    double scale = isnan(length_m) || !(len > 0) ? 1 : length_m / len;
+    double ct = cos(turn), st = sin(turn);
+    for (int k = 0; k < v->n_points && k < LF_MAX_FISSURE_POINTS; k++) {
+        double dx = (v->points_m[k][0] - c[0]) * scale, dy = (v->points_m[k][1] - c[1]) * scale;
+        /* clockwise by turn: north turns towards east */
+        v->points_m[k][0] = x + dx * ct + dy * st;
+        v->points_m[k][1] = y - dx * st + dy * ct;
+    }
+    lf_fissure_centroid(v, c); /* (x, y) up to rounding: the vent's centre is the polyline's */
+    v->x_m = c[0];
+    v->y_m = c[1];
+}
+
 /* ---------------------------------------------------------------- load */
 
 static void vent_label(const lf_scene *s, int i, char *buf, size_t len);
@@ -1387,6 +1492,22 @@ lf_result lf_scene_load(lf_scene *scene, const char *path, const char *const *ov
         r = overrides[i] ? apply_override(p, overrides[i])
                          : FAIL(p, "--set: NULL override");
 
+    /* a fissure's centre is its polyline's centroid: no position keys of its own */
+    for (int i = 0; !r && i < scene->n_vents; i++) {
+        lf_vent_desc *v = &scene->vents[i];
+        if (v->shape != LF_VENT_FISSURE)
+            continue;
+        if (p->vent_pos[i]) {
+            char sec[96];
+            vent_label(scene, i, sec, sizeof sec);
+            r = FAIL(p, "%s: [%s] %s: a fissure's position is its polyline (points_m or points_crs_m), not a centre",
+                     path ? path : "--set", sec, pos_key(p->vent_pos[i]));
+        } else if (!v->crs_points && v->n_points >= 2) {
+            double c[2];
+            lf_fissure_centroid(v, c);
+            v->x_m = c[0], v->y_m = c[1];
+        }
+    }
     /* easting_m and northing_m go together (x_m and y_m each have a default) */
     for (int i = 0; !r && i < scene->n_vents; i++) {
         unsigned crs = p->vent_pos[i] & POS_CRS;
@@ -1546,6 +1667,7 @@ static void check_section(checker *c, enum section sec, const void *base, const 
         case V_ESHAPE:
         case V_EOP:
         case V_REPROJ:
+        case V_VSHAPE:
         case V_COORD: {
             int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
                      : kd->type == V_ESHAPE ? 1 + (int)*(const lf_edit_shape *)field
@@ -1555,6 +1677,7 @@ static void check_section(checker *c, enum section sec, const void *base, const 
                      : kd->type == V_GRIDFMT ? (int)*(const lf_grid_format *)field
                      : kd->type == V_REPROJ ? (int)*(const lf_reproject *)field
                      : kd->type == V_COORD ? (int)*(const lf_coordinates *)field
+                     : kd->type == V_VSHAPE ? (int)*(const lf_vent_shape *)field
                                           : (int)*(const lf_velocity_model *)field;
             enum_names(kd->type, &n);
             if (kd->type == V_SOURCE)
@@ -1600,7 +1723,7 @@ static int vent_count(const lf_scene *s)
 static bool has_crs_positions(const lf_scene *s)
 {
     for (int i = 0; i < vent_count(s); i++)
-        if (s->vents[i].crs_position)
+        if (s->vents[i].crs_position || (s->vents[i].shape == LF_VENT_FISSURE && s->vents[i].crs_points))
             return true;
     return s->ensemble.coordinates == LF_COORDINATES_CRS;
 }
@@ -1671,7 +1794,29 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
         /* flat / plane / volcano have no georeference; a file terrain's is known with hm */
         check(c, !v->crs_position || !procedural, sec, "easting_m",
               "a flat, plane or volcano terrain has no georeference: give x_m and y_m", v->easting_m);
-        if (have_extent && !v->crs_position) {
+        bool fissure = v->shape == LF_VENT_FISSURE;
+        check(c, fissure || v->n_points == 0, sec, "points_m", "only a fissure (shape = fissure) has a polyline",
+              v->n_points);
+        if (fissure) {
+            check(c, v->n_points >= 2 && v->n_points <= LF_MAX_FISSURE_POINTS, sec, "points_m",
+                  "a fissure needs 2 to 8 points", v->n_points);
+            check(c, !(v->volume_m3 > 0), sec, "volume_m3",
+                  "a fissure releases nothing at t = 0: give it rate_m3s or rate_table", v->volume_m3);
+            check(c, !v->crs_points || !procedural, sec, "points_crs_m",
+                  "a flat, plane or volcano terrain has no georeference: give points_m", 0);
+            for (int k = 0; !c->r && k + 1 < v->n_points && k + 1 < LF_MAX_FISSURE_POINTS; k++)
+                check(c, hypot(v->points_m[k + 1][0] - v->points_m[k][0], v->points_m[k + 1][1] - v->points_m[k][1]) > 0,
+                      sec, "points_m", "a segment of zero length at point", k + 2);
+            for (int k = 0; !c->r && have_extent && !v->crs_points && k < v->n_points && k < LF_MAX_FISSURE_POINTS; k++) {
+                char what[128];
+                snprintf(what, sizeof what, "point %d must be inside the terrain [0, %g] x [0, %g] m", k + 1, ext[0], ext[1]);
+                check(c, v->points_m[k][0] >= 0 && v->points_m[k][0] <= ext[0] && v->points_m[k][1] >= 0 &&
+                             v->points_m[k][1] <= ext[1], sec, "points_m", what, v->points_m[k][v->points_m[k][0] >= 0 && v->points_m[k][0] <= ext[0]]);
+            }
+            check(c, v->width_m <= fmax(ext[0], ext[1]) || !have_extent, sec, "width_m",
+                  "must not exceed the terrain size", v->width_m);
+        }
+        if (have_extent && !v->crs_position && !(fissure && v->crs_points)) {
             const char *whose = hm ? "of the heightmap" : "of [terrain] size_m";
             char what[128];
             snprintf(what, sizeof what, "must be inside the terrain [0, %g] m %s", ext[0], whose);
@@ -1790,12 +1935,17 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
             }
     }
     {
-        static const char *const names[3] = {"rate_m3s", "duration_s", "viscosity_pas"};
-        const lf_distribution *d[3] = {&e->rate_m3s, &e->duration_s, &e->viscosity_pas};
-        for (int i = 0; i < 3; i++) {
-            bool positive = i == 2;
+        static const char *const names[5] = {"rate_m3s", "duration_s", "viscosity_pas", "fissure_azimuth_deg",
+                                             "fissure_length_m"};
+        const lf_distribution *d[5] = {&e->rate_m3s, &e->duration_s, &e->viscosity_pas, &e->fissure_azimuth_deg,
+                                       &e->fissure_length_m};
+        for (int i = 0; i < 5; i++) {
+            bool positive = i == 2 || i == 4, signed_ = i == 3;
+            if (i >= 3 && d[i]->kind != LF_DIST_FIXED)
+                check(c, s->n_vents > 0 && s->vents[0].shape == LF_VENT_FISSURE, "ensemble", names[i],
+                      "the first vent is not a fissure (shape = fissure)", 0);
             if (d[i]->kind == LF_DIST_UNIFORM) {
-                check(c, positive ? d[i]->a > 0 : d[i]->a >= 0, "ensemble", names[i],
+                check(c, signed_ || (positive ? d[i]->a > 0 : d[i]->a >= 0), "ensemble", names[i],
                       positive ? "values must be > 0" : "values must be >= 0", d[i]->a);
                 check(c, d[i]->b >= d[i]->a, "ensemble", names[i], "uniform A B needs B >= A",
                       d[i]->b);
@@ -1898,6 +2048,27 @@ lf_result lf_scene_georeference(lf_scene *s, const lf_heightmap *hm, const char 
     static const char *const axis[2] = { "easting", "northing" };
     for (int i = 0; i < vent_count(s); i++) {
         lf_vent_desc *v = &s->vents[i];
+        if (v->shape == LF_VENT_FISSURE && v->crs_points) {
+            char sec[96];
+            vent_label(s, i, sec, sizeof sec);
+            if (!georef)
+                return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: [%s] points_crs_m: %s: give points_m, "
+                               "metres from its south-west corner", name, sec, none);
+            int np = v->n_points > LF_MAX_FISSURE_POINTS ? LF_MAX_FISSURE_POINTS : v->n_points;
+            for (int k = 0; k < np; k++)
+                for (int a = 0; a < 2; a++) {
+                    if (!crs_inside(v->points_m[k][a], lo[a], ext[a]))
+                        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
+                                       "%s: [%s] points_crs_m: point %d must be inside the terrain, %s [%.10g, %.10g] m "
+                                       "in its CRS (got %.10g)", name, sec, k + 1, axis[a], lo[a], lo[a] + ext[a],
+                                       v->points_m[k][a]);
+                    v->points_m[k][a] -= lo[a];
+                }
+            v->crs_points = false;
+            double c[2];
+            lf_fissure_centroid(v, c);
+            v->x_m = c[0], v->y_m = c[1];
+        }
         if (!v->crs_position)
             continue;
         char sec[96];
@@ -1979,6 +2150,9 @@ void lf_scene_resolve(lf_scene *s)
                                                         : LF_INTEGRATOR_EXPLICIT;
     if (s->terrain.reproject == LF_REPROJECT_DEFAULT)
         s->terrain.reproject = (lf_reproject)keys[key_index(S_TERRAIN, "reproject")].def;
+    for (int i = 0; i < vent_count(s); i++)
+        if (s->vents[i].shape == LF_VENT_SHAPE_DEFAULT)
+            s->vents[i].shape = LF_VENT_DISC;
     if (s->ensemble.coordinates == LF_COORDINATES_DEFAULT)
         s->ensemble.coordinates = (lf_coordinates)keys[key_index(S_ENSEMBLE, "coordinates")].def;
     if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
@@ -2006,6 +2180,7 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_PATH: snprintf(buf, len, "path"); break;
     case V_DIST: snprintf(buf, len, "distribution"); break;
     case V_EPOINTS: snprintf(buf, len, "list"); break;
+    case V_VPOINTS: snprintf(buf, len, "list"); break;
     case V_LEVELS: snprintf(buf, len, "list"); break;
     case V_ESHAPE:
     case V_EOP:
@@ -2015,6 +2190,7 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_INTEG:
     case V_GRIDFMT:
     case V_REPROJ:
+    case V_VSHAPE:
     case V_COORD: {
         size_t used = 0;
         for (int i = 1; i < n && used < len; i++) {
@@ -2052,8 +2228,10 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_ESHAPE:
     case V_EOP:
     case V_REPROJ:
+    case V_VSHAPE:
     case V_COORD: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
     case V_EPOINTS:
+    case V_VPOINTS:
     case V_RATE_TABLE:
     case V_POINTS:
     case V_PATH:
@@ -2172,6 +2350,10 @@ void lf_scene_write_example(FILE *f)
             }
             if (kd->type == V_POINTS) {
                 fprintf(f, "; %s = 150:200, 250:200\n", kd->key);
+                continue;
+            }
+            if (kd->type == V_VPOINTS) { /* shape = fissure only */
+                fprintf(f, "; %s = %s\n", kd->key, strstr(kd->key, "crs") ? "500150 4100200, 500250 4100220" : "150 200, 250 220");
                 continue;
             }
             if (kd->type == V_PATH) {

@@ -29,6 +29,17 @@ uint64_t lf_fnv1a(uint64_t h, const void *data, size_t n);
 /* FNV-1a 64 over a heightmap's grid size, cell size and heights, bit for bit. */
 uint64_t lf_heightmap_hash(const lf_heightmap *hm);
 
+/* A fissure vent's polyline (lf_vent_desc.points_m, terrain-local): its
+ * length, its length-weighted centroid (the vent's x_m, y_m) and its
+ * azimuth (first to last point, degrees clockwise from north, [0, 360)). */
+double lf_fissure_length(const lf_vent_desc *v);
+void lf_fissure_centroid(const lf_vent_desc *v, double c[2]);
+double lf_fissure_azimuth_deg(const lf_vent_desc *v);
+/* Moves the polyline's centroid to (x, y), turning it about the centroid to
+ * azimuth_deg and scaling it to length_m (either NAN: kept), and sets the
+ * vent's x_m, y_m to the new centroid. */
+void lf_fissure_place(lf_vent_desc *v, double x, double y, double azimuth_deg, double length_m);
+
 /* Writes the Markdown key tables of docs/FORMATS.md, one per section. */
 void lf_scene_write_key_tables(FILE *f);
 /* Writes docs/FORMATS.md's example scene: every key at its default, one vent. */

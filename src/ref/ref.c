@@ -763,13 +763,25 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     }
 }
 
-void lf_ref_r2_point(uint32_t seq, float radius, float *dx, float *dy)
-{ /* R2 sequence in 0.32 fixed point, mapped to the disc */
+void lf_ref_r2_point(const LfVent *vt, uint32_t seq, float *dx, float *dy)
+{ /* R2 sequence in 0.32 fixed point, mapped to the disc, or along a fissure (u1 along, u2 across) */
     float u1 = (float)(uint32_t)(seq * 3242174889u + 2147483648u) * (1.0f / 4294967296.0f);
     float u2 = (float)(uint32_t)(seq * 2447445413u + 2147483648u) * (1.0f / 4294967296.0f);
-    float r = radius * sqrtf(u1);
-    *dx = r * cosf(6.28318530718f * u2);
-    *dy = r * sinf(6.28318530718f * u2);
+    if (vt->n_line < 2) {
+        float r = vt->radius * sqrtf(u1);
+        *dx = r * cosf(6.28318530718f * u2);
+        *dy = r * sinf(6.28318530718f * u2);
+        return;
+    }
+    float s = u1 * vt->line_cum[vt->n_line - 1];
+    uint32_t k = 0;
+    while (k + 2 < vt->n_line && s >= vt->line_cum[k + 1])
+        k++;
+    float ax = vt->line[2 * k], ay = vt->line[2 * k + 1], bx = vt->line[2 * k + 2], by = vt->line[2 * k + 3];
+    float len = vt->line_cum[k + 1] - vt->line_cum[k];
+    float ex = (bx - ax) / len, ey = (by - ay) / len, along = s - vt->line_cum[k], across = (u2 - 0.5f) * vt->width;
+    *dx = ax + ex * along + -ey * across;
+    *dy = ay + ey * along + ex * across;
 }
 
 /* Squared distance from (x, y) to the nearest live particle where this step
@@ -806,7 +818,7 @@ void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *
                 float best = -1;
                 for (uint32_t c = 0; c < LF_EMIT_CANDIDATES; c++) {
                     float cx, cy;
-                    lf_ref_r2_point(seq + c * (uint32_t)LF_EMIT_STRIDE, vt->radius, &cx, &cy);
+                    lf_ref_r2_point(vt, seq + c * (uint32_t)LF_EMIT_STRIDE, &cx, &cy);
                     float x = clampf(vt->x + cx, 0, prm->width * 0.99999f), y = clampf(vt->y + cy, 0, prm->height * 0.99999f);
                     float d2 = live_nearest2(st->count > 0 ? grid : NULL, p, x, y, gap);
                     for (uint32_t m = 0; k < LF_EMIT_SEEN && m < k; m++) {

@@ -81,9 +81,11 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
  * (LF_MODE_RELEASE: the t = 0 release) against the particle cap, and the
  * clock. */
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp);
-/* Point seq of the R2 low-discrepancy sequence in the disc of the radius,
- * as an offset from its centre (emit's effusion candidates). */
-void lf_ref_r2_point(uint32_t seq, float radius, float *dx, float *dy);
+/* Point seq of the R2 low-discrepancy sequence in the vent's disc, or along
+ * its fissure (n_line >= 2: within width / 2 of the polyline, uniform in
+ * length along it), as an offset from its centre (emit's effusion
+ * candidates). */
+void lf_ref_r2_point(const LfVent *vt, uint32_t seq, float *dx, float *dy);
 /* emit: the planned particles into p[st->count ..), growing st->bbox;
  * effusion keeps clear of the live particles (grid's cells, their positions
  * in p: where this step moved them; grid NULL: none live) and a vent's first

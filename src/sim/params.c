@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "io/scene.h"
 #include "sim/sim_internal.h"
 
 
@@ -73,6 +74,27 @@ static void gpu_vent_schedule(LfVent *g, const lf_vent_desc *v)
     for (uint32_t k = 0; k < g->n_points; k++) {
         g->table_t[k] = (float)v->rate_t_s[k];
         g->table_q[k] = (float)v->rate_q_m3s[k];
+    }
+}
+
+/* A fissure's polyline about its centroid (which the vent's x, y place),
+ * with the length along it to each vertex. */
+static void gpu_vent_line(LfVent *g, const lf_vent_desc *v)
+{
+    _Static_assert(LF_MAX_GPU_LINE_POINTS == LF_MAX_FISSURE_POINTS, "a fissure's vertices fit a GPU vent");
+    if (v->shape != LF_VENT_FISSURE || v->n_points < 2)
+        return;
+    double c[2];
+    lf_fissure_centroid(v, c);
+    g->n_line = (uint32_t)v->n_points;
+    g->width = (float)v->width_m;
+    double cum = 0;
+    for (uint32_t k = 0; k < g->n_line; k++) {
+        g->line[2 * k] = (float)(v->points_m[k][0] - c[0]);
+        g->line[2 * k + 1] = (float)(v->points_m[k][1] - c[1]);
+        if (k > 0)
+            cum += hypot((double)g->line[2 * k] - g->line[2 * k - 2], (double)g->line[2 * k + 1] - g->line[2 * k - 1]);
+        g->line_cum[k] = (float)cum;
     }
 }
 
@@ -159,6 +181,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
             g->x = (float)v->x_m;
             g->y = (float)v->y_m;
             g->radius = (float)v->radius_m;
+            gpu_vent_line(g, v);
             g->temperature = (float)v->temperature_k;
             g->start = (float)v->start_s;
             g->stop = isinf(v->stop_s) ? 3.0e38f : (float)v->stop_s;
@@ -306,6 +329,8 @@ lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_sta
         g = (int)ng;
     }
     lf_vent_desc *v = &sim->scene.vents[vent];
+    if (v->shape == LF_VENT_FISSURE) /* the polyline moves with its centre */
+        lf_fissure_place(v, state->x_m, state->y_m, NAN, NAN);
     v->x_m = state->x_m;
     v->y_m = state->y_m;
     v->radius_m = state->radius_m;

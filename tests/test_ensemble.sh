@@ -39,6 +39,9 @@
 #  - a fissure turned and scaled per member (fissure_azimuth_deg,
 #    fissure_length_m): each member's lava spans its own sampled length;
 #    the keys with a disc vent are refused;
+#  - a rate_table scaled per member (its peak the rate drawn, its times
+#    stretched to the duration drawn): each member's emitted volume is the
+#    scaled curve's integral; a table of zeros is refused;
 #  - [ensemble] coordinates = crs: the grid, or its points listed, in the
 #    DEM's CRS (the channel moved to 1000 E, 5000 N) give the local form's
 #    members: resumed over them, none is run or recomputed.
@@ -441,6 +444,34 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.fissur
 rc=$?
 check "fissure_length_m with a disc vent: refused naming the key (rc $rc)" \
     '[ $rc = 1 ] && [ "$(wc -l <"$T/fd.err")" = 1 ] && grep -q "\[ensemble\] fissure_length_m: the first vent is not a fissure" "$T/fd.err" && [ ! -e "$T/C" ]'
+# a rate curve in an ensemble: the first vent's rate_table (0 to 2 m3/s over
+# 20 s, back to 0 at 60 s) scaled per member to the peak (rate_m3s) and
+# stretched to the duration drawn: each member's emitted volume is the scaled
+# curve's integral, recomputed here from the table, within one particle
+# (2 m spacing x 1 m: 4 m3)
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/RC" --members 4 --quiet --set ensemble.grid_n=0 \
+    --set "vent.rate_table=0:0, 20:2, 60:0" --set "ensemble.duration_s=uniform 30 80" 2>"$T/rc.err"
+rc=$?
+check "a rate curve scaled per member: exit 0 (rc $rc)" '[ $rc = 0 ]'
+python3 - "$T/RC/members.csv" <<'EOF' || fail=1
+import sys
+rows = [l.strip().split(',') for l in open(sys.argv[1])][1:]
+table = [(0, 0), (20, 2), (60, 0)]
+bad = []
+for r in rows:
+    peak, dur, vol = float(r[3]), float(r[4]), float(r[8])
+    pts = [(t * dur / 60, q * peak / 2) for t, q in table]  # stretched about start_s = 0, scaled to the peak
+    want = sum(0.5 * (q0 + q1) * (t1 - t0) for (t0, q0), (t1, q1) in zip(pts, pts[1:]))
+    print('  member %s: peak %.3f m3/s, duration %.2f s: emitted %g m3, the curve\'s integral %.3f m3' % (r[0], peak, dur, vol, want))
+    if not (1 <= peak <= 3 and 30 <= dur <= 80 and want - 4 <= vol <= want + 1e-6):
+        bad.append(r[0])
+print('%s: each member emits its scaled rate curve\'s integral (bad: %s)' % ('ok' if not bad and len(rows) == 4 else 'FAILED', bad))
+sys.exit(1 if bad or len(rows) != 4 else 0)
+EOF
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "vent.rate_table=0:0, 20:0" 2>"$T/rz.err"
+rc=$?
+check "a rate curve of zeros with rate_m3s sampled: refused naming the key (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/rz.err")" = 1 ] && grep -q "\[ensemble\] rate_m3s: scales the first vent.s rate_table" "$T/rz.err" && [ ! -e "$T/C" ]'
 # [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
 # GDAL), or the scene refused in one line (a build without)
 G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30 --set ensemble.exceed_thickness_m=0.1"

@@ -178,7 +178,15 @@ static member_params sample_member(const lf_scene *base, const vent_cdf *raster,
     const lf_vent_desc *v = &base->vents[0];
     uint64_t s = ((uint64_t)e->seed << 32) | k;
     s = splitmix64(&s); /* decorrelates the streams of neighbouring members */
-    member_params m = { v->x_m, v->y_m, v->rate_m3s, v->stop_s - v->start_s, base->lava.viscosity_pas };
+    double rate = v->rate_m3s, duration = v->stop_s - v->start_s; /* a rate_table: its peak, its last point */
+    if (v->n_rate_points > 0) {
+        rate = 0;
+        for (int i = 0; i < v->n_rate_points; i++)
+            rate = fmax(rate, v->rate_q_m3s[i]);
+        if (e->duration_s.kind != LF_DIST_FIXED)
+            duration = v->rate_t_s[v->n_rate_points - 1] - v->start_s;
+    }
+    member_params m = { v->x_m, v->y_m, rate, duration, base->lava.viscosity_pas, 0, 0 };
     double u = uniform01(&s);
     uint32_t nc = n_candidates(e);
     if (nc) {
@@ -210,12 +218,29 @@ static void member_scene(const lf_scene *base, const member_params *m, lf_scene 
                          base->ensemble.fissure_length_m.kind != LF_DIST_FIXED ? m->length : NAN);
     else
         v->x_m = m->x, v->y_m = m->y;
+    /* A rate_table keeps its shape: the rate drawn is its peak, the duration
+     * drawn stretches its times about start_s so that its last point lands
+     * at start_s + duration (lf_scene_validate: a peak > 0, a last point
+     * after start_s). */
+    double peak = 0;
+    for (int i = 0; i < v->n_rate_points; i++)
+        peak = fmax(peak, v->rate_q_m3s[i]);
     if (base->ensemble.rate_m3s.kind != LF_DIST_FIXED) {
-        v->rate_m3s = m->rate;
-        v->n_rate_points = 0;
+        if (v->n_rate_points > 0) {
+            for (int i = 0; i < v->n_rate_points; i++)
+                v->rate_q_m3s[i] *= m->rate / peak;
+        } else {
+            v->rate_m3s = m->rate;
+        }
     }
-    if (base->ensemble.duration_s.kind != LF_DIST_FIXED)
+    if (base->ensemble.duration_s.kind != LF_DIST_FIXED) {
+        if (v->n_rate_points > 0) {
+            double span = v->rate_t_s[v->n_rate_points - 1] - v->start_s;
+            for (int i = 0; i < v->n_rate_points; i++)
+                v->rate_t_s[i] = v->start_s + (v->rate_t_s[i] - v->start_s) * (m->duration / span);
+        }
         v->stop_s = v->start_s + m->duration;
+    }
     if (base->ensemble.viscosity_pas.kind != LF_DIST_FIXED) {
         out->lava.viscosity_pas = m->viscosity;
         if (out->lava.viscosity_max_pas < m->viscosity)

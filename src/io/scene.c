@@ -348,12 +348,16 @@ static const keydef keys[] = {
               "axis sits at its minimum.",
        .also = "whole numbers; the grid inside the terrain"),
     {S_ENSEMBLE, "rate_m3s", V_DIST, offsetof(lf_ensemble_desc, rate_m3s), .unit = "m³/s",
-     .doc = "the first vent's effusion rate (replaces its `rate_table`): a number, `uniform A B` "
-            "or `lognormal MEDIAN SIGMA` (σ of the natural log). Not given: the vent's own.",
-     .also = "values ≥ 0; lognormal median > 0"},
+     .doc = "the first vent's effusion rate: a number, `uniform A B` "
+            "or `lognormal MEDIAN SIGMA` (σ of the natural log). A vent with a `rate_table` keeps its "
+            "curve, scaled so that its peak is the rate drawn ([Rate curves in "
+            "ensembles](#rate-curves-in-ensembles)). Not given: the vent's own.",
+     .also = "values ≥ 0; lognormal median > 0; a `rate_table` with a rate > 0"},
     {S_ENSEMBLE, "duration_s", V_DIST, offsetof(lf_ensemble_desc, duration_s), .unit = "s",
-     .doc = "the first vent's effusion duration: `stop_s = start_s + duration`. Same forms.",
-     .also = "values ≥ 0"},
+     .doc = "the first vent's effusion duration: `stop_s = start_s + duration`; a `rate_table`'s times "
+            "are stretched about `start_s` so that its last point falls at `start_s + duration`. "
+            "Same forms.",
+     .also = "values ≥ 0; a `rate_table` whose last time is after `start_s`"},
     {S_ENSEMBLE, "viscosity_pas", V_DIST, offsetof(lf_ensemble_desc, viscosity_pas),
      .unit = "Pa s",
      .doc = "`[lava] viscosity_pas` (`viscosity_max_pas` is raised to it where lower). Same "
@@ -1944,6 +1948,21 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
             if (i >= 3 && d[i]->kind != LF_DIST_FIXED)
                 check(c, s->n_vents > 0 && s->vents[0].shape == LF_VENT_FISSURE, "ensemble", names[i],
                       "the first vent is not a fissure (shape = fissure)", 0);
+            /* a rate_table is scaled: to its peak, and stretched about start_s to its last point */
+            const lf_vent_desc *v0 = s->n_vents > 0 ? &s->vents[0] : NULL;
+            if (i < 2 && d[i]->kind != LF_DIST_FIXED && v0 && v0->n_rate_points > 0 &&
+                v0->n_rate_points <= LF_MAX_RATE_POINTS) {
+                double peak = 0;
+                for (int j = 0; j < v0->n_rate_points; j++)
+                    peak = fmax(peak, v0->rate_q_m3s[j]);
+                if (i == 0)
+                    check(c, peak > 0, "ensemble", names[i],
+                          "scales the first vent's rate_table to the peak drawn, but its rates are all 0", peak);
+                else
+                    check(c, v0->rate_t_s[v0->n_rate_points - 1] > v0->start_s, "ensemble", names[i],
+                          "stretches the first vent's rate_table about start_s, but its last time is not after start_s",
+                          v0->rate_t_s[v0->n_rate_points - 1]);
+            }
             if (d[i]->kind == LF_DIST_UNIFORM) {
                 check(c, signed_ || (positive ? d[i]->a > 0 : d[i]->a >= 0), "ensemble", names[i],
                       positive ? "values must be > 0" : "values must be >= 0", d[i]->a);

@@ -65,7 +65,9 @@
 #define HASH_FILE "scene.hash" /* the hash of the member's resolved scene, written before the marker */
 #define COUNT_FILE "ensemble.txt" /* DIR's member count, for --merge */
 #define MAX_CONCURRENT 16 /* --concurrent's largest K */
-#define CSV_HEADER "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,volume_m3,inundated_m2,wall_s\n"
+#define CSV_HEADER                                                                                                   \
+    "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,fissure_azimuth_deg,fissure_length_m,volume_m3,"      \
+    "inundated_m2,wall_s\n"
 
 static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
@@ -127,6 +129,7 @@ static double draw(const lf_distribution *d, double base, uint64_t *s)
 
 typedef struct member_params {
     double x, y, rate, duration, viscosity;
+    double azimuth, length; /* the first vent a fissure: its azimuth and length; else 0 */
 } member_params;
 
 static uint32_t n_candidates(const lf_ensemble_desc *e)
@@ -170,15 +173,23 @@ static size_t cdf_cell(const vent_cdf *v, double u)
 }
 
 /* Member k's parameters: the draws of its own stream, in a fixed order
- * (vent, rate, duration, viscosity, and with a vent raster the vent's place
- * in its cell). */
+ * (vent, rate, duration, viscosity, with a vent raster the vent's place in
+ * its cell, then a fissure's azimuth and length). */
 static member_params sample_member(const lf_scene *base, const vent_cdf *raster, uint32_t k)
 {
     const lf_ensemble_desc *e = &base->ensemble;
     const lf_vent_desc *v = &base->vents[0];
     uint64_t s = ((uint64_t)e->seed << 32) | k;
     s = splitmix64(&s); /* decorrelates the streams of neighbouring members */
-    member_params m = { v->x_m, v->y_m, v->rate_m3s, v->stop_s - v->start_s, base->lava.viscosity_pas };
+    double rate = v->rate_m3s, duration = v->stop_s - v->start_s; /* a rate_table: its peak, its last point */
+    if (v->n_rate_points > 0) {
+        rate = 0;
+        for (int i = 0; i < v->n_rate_points; i++)
+            rate = fmax(rate, v->rate_q_m3s[i]);
+        if (e->duration_s.kind != LF_DIST_FIXED)
+            duration = v->rate_t_s[v->n_rate_points - 1] - v->start_s;
+    }
+    member_params m = { v->x_m, v->y_m, rate, duration, base->lava.viscosity_pas, 0, 0 };
     double u = uniform01(&s);
     uint32_t nc = n_candidates(e);
     if (nc) {
@@ -194,6 +205,10 @@ static member_params sample_member(const lf_scene *base, const vent_cdf *raster,
         m.x = ((double)(c % (size_t)raster->nx) + jx) * raster->cell;
         m.y = ((double)(c / (size_t)raster->nx) + jy) * raster->cell;
     }
+    if (v->shape == LF_VENT_FISSURE) {
+        m.azimuth = draw(&e->fissure_azimuth_deg, lf_fissure_azimuth_deg(v), &s);
+        m.length = draw(&e->fissure_length_m, lf_fissure_length(v), &s);
+    }
     return m;
 }
 
@@ -201,13 +216,34 @@ static void member_scene(const lf_scene *base, const member_params *m, lf_scene 
 {
     *out = *base;
     lf_vent_desc *v = &out->vents[0];
-    v->x_m = m->x, v->y_m = m->y;
+    if (v->shape == LF_VENT_FISSURE) /* the polyline moved to the centre drawn, turned and scaled */
+        lf_fissure_place(v, m->x, m->y, base->ensemble.fissure_azimuth_deg.kind != LF_DIST_FIXED ? m->azimuth : NAN,
+                         base->ensemble.fissure_length_m.kind != LF_DIST_FIXED ? m->length : NAN);
+    else
+        v->x_m = m->x, v->y_m = m->y;
+    /* A rate_table keeps its shape: the rate drawn is its peak, the duration
+     * drawn stretches its times about start_s so that its last point lands
+     * at start_s + duration (lf_scene_validate: a peak > 0, a last point
+     * after start_s). */
+    double peak = 0;
+    for (int i = 0; i < v->n_rate_points; i++)
+        peak = fmax(peak, v->rate_q_m3s[i]);
     if (base->ensemble.rate_m3s.kind != LF_DIST_FIXED) {
-        v->rate_m3s = m->rate;
-        v->n_rate_points = 0;
+        if (v->n_rate_points > 0) {
+            for (int i = 0; i < v->n_rate_points; i++)
+                v->rate_q_m3s[i] *= m->rate / peak;
+        } else {
+            v->rate_m3s = m->rate;
+        }
     }
-    if (base->ensemble.duration_s.kind != LF_DIST_FIXED)
+    if (base->ensemble.duration_s.kind != LF_DIST_FIXED) {
+        if (v->n_rate_points > 0) {
+            double span = v->rate_t_s[v->n_rate_points - 1] - v->start_s;
+            for (int i = 0; i < v->n_rate_points; i++)
+                v->rate_t_s[i] = v->start_s + (v->rate_t_s[i] - v->start_s) * (m->duration / span);
+        }
         v->stop_s = v->start_s + m->duration;
+    }
     if (base->ensemble.viscosity_pas.kind != LF_DIST_FIXED) {
         out->lava.viscosity_pas = m->viscosity;
         if (out->lava.viscosity_max_pas < m->viscosity)
@@ -219,7 +255,8 @@ static void member_scene(const lf_scene *base, const member_params *m, lf_scene 
 /* The parameter part of a member.csv row: what a resumed ensemble compares. */
 static void params_text(uint32_t k, const member_params *m, char *buf, size_t len)
 {
-    snprintf(buf, len, "%u,%.9g,%.9g,%.9g,%.9g,%.9g", k, m->x, m->y, m->rate, m->duration, m->viscosity);
+    snprintf(buf, len, "%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", k, m->x, m->y, m->rate, m->duration, m->viscosity,
+             m->azimuth, m->length);
 }
 
 /* A member's scene.hash line (no newline): FNV-1a over this lavaflow's

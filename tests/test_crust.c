@@ -18,20 +18,51 @@
 #include <stdlib.h>
 #include <string.h>
 #include "testutil.h"
-#include "lf_crust.h"
+#include "lf_light.h"
 
 #define CELL_M 1.0f     /* the terrain cell the renderer would have */
 #define STEP_M 0.25f    /* sample spacing */
 #define N 256           /* samples per side: a 64 m square */
 #define MAX_SHIFT 20    /* searched shifts, samples each way (5 m) */
 
-static float plate_m(void) { return fmaxf((float)LF_CRUST_PLATE_CELLS * CELL_M, (float)LF_CRUST_PLATE_MIN_M); }
+static float plate_m(void) { return (float)LF_CRUST_PLATE_M; }
 
 static void pattern(float ux, float uy, float t, double *out)
 {
+    float cool, gx, gy;
     for (int j = 0; j < N; j++)
         for (int i = 0; i < N; i++)
-            out[j * N + i] = lf_crust_plates(100.0f + i * STEP_M, 50.0f + j * STEP_M, ux, uy, t, plate_m(), 0.8f, 0.03f);
+            out[j * N + i] = lf_crust_plates(100.0f + i * STEP_M, 50.0f + j * STEP_M, ux, uy, t, plate_m(), 0.8f, 0.03f, &cool, &gx, &gy);
+}
+
+/* The mean plate cover over the 64 m square at crust fraction crust,
+ * footprint aa (noise units); *cool_lo, *cool_hi get the range of the rim
+ * value and *bad the share of samples where its gradient differs from
+ * central differences over 1 mm by more than 5 % of the gradient's largest
+ * magnitude there (the rim is smooth but for the plates' Voronoi edges). */
+static double mean_cover(float crust, float aa, double *cool_lo, double *cool_hi, double *bad)
+{
+    double s = 0;
+    int nbad = 0;
+    *cool_lo = 1e9, *cool_hi = -1e9;
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < N; i++) {
+            float x = 100.0f + i * STEP_M, y = 50.0f + j * STEP_M, cool, gx, gy, c1, c2, c3, c4, dummy;
+            float c = lf_crust_plates(x, y, 0, 0, 1.0f, plate_m(), crust, aa, &cool, &gx, &gy);
+            s += c;
+            *cool_lo = fmin(*cool_lo, cool);
+            *cool_hi = fmax(*cool_hi, cool);
+            const float h = 1e-3f;
+            lf_crust_plates(x + h, y, 0, 0, 1.0f, plate_m(), crust, aa, &c1, &dummy, &dummy);
+            lf_crust_plates(x - h, y, 0, 0, 1.0f, plate_m(), crust, aa, &c2, &dummy, &dummy);
+            lf_crust_plates(x, y + h, 0, 0, 1.0f, plate_m(), crust, aa, &c3, &dummy, &dummy);
+            lf_crust_plates(x, y - h, 0, 0, 1.0f, plate_m(), crust, aa, &c4, &dummy, &dummy);
+            double fx = (c1 - c2) / (2 * h), fy = (c3 - c4) / (2 * h);
+            double scale = fmax(fmax(hypot(fx, fy), hypot(gx, gy)), 0.05);
+            nbad += hypot(fx - gx, fy - gy) > 0.05 * scale;
+        }
+    *bad = (double)nbad / (N * N);
+    return s / (N * N);
 }
 
 int main(void)
@@ -106,6 +137,36 @@ int main(void)
         printf("across the wrap at t = %.1f s: largest change %.3g over %.0f ms\n", tw, dmax, 2e3 * eps);
         REQUIRE(dmax <= dref + 0.01);
     }
+
+    /* 5. the plates' octaves fade to their mean cover as the pixel's
+     * footprint outgrows their cracks: the mean cover (the cracks' share of
+     * light) seen from afar stays within 0.1 of the resolved pattern's; the
+     * rim value lies in [0, 1], and its gradient (the normal map's) is the
+     * derivative of the value at all but a few samples */
+    for (int k = 0; k < 2; k++) {
+        float crust = k ? 0.95f : 0.6f;
+        double lo, hi, lo2, hi2, bad, bad2;
+        double near = mean_cover(crust, 0.002f, &lo, &hi, &bad), far = mean_cover(crust, 2.0f, &lo2, &hi2, &bad2);
+        printf("crust %.2f: mean plate cover %.3f resolved, %.3f from afar; rim value in [%.3f, %.3f], gradient off the "
+               "differences at %.2f %% of the samples"
+               "\n", crust, near, far, lo, hi, 100 * bad);
+        REQUIRE(fabs(near - far) < 0.1);
+        REQUIRE(near > 0.2 && near < 0.99);
+        REQUIRE(lo >= 0.0 && hi <= 1.0 + 1e-6 && hi > 0.9);
+        REQUIRE(bad < 0.02);
+    }
+
+    /* 6. the basalt's albedo (lf_light.h): within its documented range over
+     * a 200 m square at 5 cm, and not constant */
+    double alo = 1, ahi = 0;
+    for (int j = 0; j < 4000; j++)
+        for (int i = 0; i < 4000; i += 7) {
+            double al = lf_basalt_albedo(-50.0f + i * 0.05f, 20.0f + j * 0.05f);
+            alo = fmin(alo, al), ahi = fmax(ahi, al);
+        }
+    printf("basalt albedo: %.4f to %.4f (range %.2f to %.2f)\n", alo, ahi, LF_BASALT_ALBEDO_MIN, LF_BASALT_ALBEDO_MAX);
+    REQUIRE(alo >= LF_BASALT_ALBEDO_MIN && ahi <= LF_BASALT_ALBEDO_MAX);
+    REQUIRE(ahi - alo > 0.02);
     free(a);
     free(b);
     return TEST_SUMMARY();

@@ -18,7 +18,7 @@
 #include <string.h>
 #include "sim/sim_internal.h"
 #include "testsim.h"
-#include "lf_crust.h"
+#include "lf_light.h"
 
 #define W 256
 #define H 256
@@ -26,15 +26,18 @@
 #define MAX_SHIFT 16  /* searched shifts, pixels each way */
 #define SOLIDUS_K 1300.0
 
-static void project(const float m[16], double x, double y, double *px, double *py)
+static void project_z(const float m[16], double x, double y, double z, double *px, double *py)
 {
-    double cx = m[0] * x + m[4] * y + m[12], cy = m[1] * x + m[5] * y + m[13], cw = m[3] * x + m[7] * y + m[15];
+    double cx = m[0] * x + m[4] * y + m[8] * z + m[12], cy = m[1] * x + m[5] * y + m[9] * z + m[13];
+    double cw = m[3] * x + m[7] * y + m[11] * z + m[15];
     *px = (cx / cw + 1) * 0.5 * W;
     *py = (cy / cw + 1) * 0.5 * H;
 }
 
+static void project(const float m[16], double x, double y, double *px, double *py) { project_z(m, x, y, 0, px, py); }
+
 /* The surface pass over every tile, from a uniform sheet moving at (ux, uy). */
-static void write_sheet(lf_sim *sim, float ux, float uy)
+static void write_sheet(lf_sim *sim, float ux, float uy, float T)
 {
     size_t nt = (size_t)N * N;
     float *field = malloc(nt * 8), *flow = malloc(nt * 8);
@@ -43,7 +46,7 @@ static void write_sheet(lf_sim *sim, float ux, float uy)
     if (!field || !flow || !list)
         return;
     for (size_t k = 0; k < nt; k++) {
-        field[2 * k] = 1.0f, field[2 * k + 1] = (float)(SOLIDUS_K + 60.0);
+        field[2 * k] = 1.0f, field[2 * k + 1] = T;
         flow[2 * k] = ux, flow[2 * k + 1] = uy;
     }
     for (uint32_t k = 0; k < ntile; k++)
@@ -69,6 +72,31 @@ static void snapshot_at(lf_sim *sim, lf_renderer *r, const lf_camera *cam, float
     lf_sim_upload(sim, LF_B_STATE, offsetof(SimState, t), sizeof t, &t);
     REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = *cam, .view = LF_VIEW_TEMPERATURE, .no_glow = true }, W, H,
                                  rgba) == LF_SUCCESS);
+}
+
+/* Display (8-bit sRGB) back to the scene-linear value the tone map took:
+ * the curve's inverse per channel, then the inset's (it keeps the luminance
+ * Y, so x = (y - s Y) / (1 - s)). */
+static void untonemap(const uint8_t *p, double x[3])
+{
+    double y[3];
+    for (int c = 0; c < 3; c++)
+        y[c] = lf_tonemap_curve_inverse(lf_srgb_decode(p[c] / 255.0f));
+    double Y = 0.2126 * y[0] + 0.7152 * y[1] + 0.0722 * y[2];
+    for (int c = 0; c < 3; c++)
+        x[c] = (y[c] - LF_TONEMAP_INSET * Y) / (1 - LF_TONEMAP_INSET);
+}
+
+/* The GGX specular factor of lf_lit (shaders/render/light_common.glsl) for a
+ * horizontal surface, roughness rough, eye direction v and sun direction l
+ * (unit vectors). */
+static double ggx(const double v[3], const double l[3], double rough)
+{
+    double h[3] = { v[0] + l[0], v[1] + l[1], v[2] + l[2] }, hl = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    double nl = fmax(l[2], 0), nv = fmax(v[2], 1e-3), nh = h[2] / hl, vh = (v[0] * h[0] + v[1] * h[1] + v[2] * h[2]) / hl;
+    double a = rough * rough, a2 = a * a, dn = nh * nh * (a2 - 1) + 1, d = a2 / (M_PI * dn * dn), k = 0.5 * a;
+    double vis = 0.25 / ((nl * (1 - k) + k) * (nv * (1 - k) + k)), f = 0.04 + 0.96 * pow(1 - vh, 5);
+    return M_PI * d * vis * f * nl;
 }
 
 static void luminance(const uint8_t *p, double *l)
@@ -104,7 +132,7 @@ int main(void)
     const float t1 = (float)(0.2 * T), t2 = (float)(0.3 * T), ux = 1.5f, uy = 1.0f;
 
     /* a uniform flow */
-    write_sheet(R.sim, ux, uy);
+    write_sheet(R.sim, ux, uy, (float)(SOLIDUS_K + 60.0));
     snapshot_at(R.sim, r, &cam, t1, a);
     snapshot_at(R.sim, r, &cam, t2, b);
     luminance(a, la);
@@ -131,7 +159,7 @@ int main(void)
     REQUIRE(c > 0.7);
 
     /* no flow: the frame does not change with time */
-    write_sheet(R.sim, 0, 0);
+    write_sheet(R.sim, 0, 0, (float)(SOLIDUS_K + 60.0));
     snapshot_at(R.sim, r, &cam, t1, a);
     snapshot_at(R.sim, r, &cam, t2, b);
     size_t diff = 0;
@@ -139,6 +167,77 @@ int main(void)
         diff += a[k] != b[k];
     printf("no flow: %zu of %d bytes differ between t = %.1f s and %.1f s\n", diff, W * H * 4, t1, t2);
     REQUIRE(diff == 0);
+
+    /* cold crust: the basalt's albedo seen through the renderer. A sheet
+     * 300 K below the solidus (crust fraction 1, its cracks' melt too cool
+     * to show) under the day light of lf_light.h; at the pixels the shared
+     * lf_crust_plates puts well inside a plate (cover and rim value 1), the
+     * albedo recovered from the pixel (the tone map undone, the specular
+     * and the sky's reflection of lf_lit taken off, divided by the sun's and
+     * the sky's light, over the plate cover) lies in [LF_BASALT_ALBEDO_MIN,
+     * LF_BASALT_ALBEDO_MAX] and within 0.01 of lf_crust_albedo there */
+    write_sheet(R.sim, 0, 0, (float)(SOLIDUS_K - 300.0));
+    snapshot_at(R.sim, r, &cam, t1, a);
+    const double deg = M_PI / 180;
+    const double l[3] = { cos(LF_DAY_SUN_ELEV_DEG * deg) * cos(LF_DAY_SUN_AZ_DEG * deg),
+                          cos(LF_DAY_SUN_ELEV_DEG * deg) * sin(LF_DAY_SUN_AZ_DEG * deg), sin(LF_DAY_SUN_ELEV_DEG * deg) };
+    const double sun[3] = { LF_DAY_SUN_R, LF_DAY_SUN_G, LF_DAY_SUN_B }, sky[3] = { LF_DAY_SKY_R, LF_DAY_SKY_G, LF_DAY_SKY_B };
+    const double haze[3] = { LF_DAY_HAZE_R, LF_DAY_HAZE_G, LF_DAY_HAZE_B };
+    double eye[3] = { N / 2.0, N / 2.0, 70.0 }; /* pitch 89.9: straight above the target, to 0.1 m */
+    double px_m = 1.0 / texel_px, aa = px_m * sqrt(2.0) / LF_CRUST_PLATE_M;
+    /* and back: the terrain point at a pixel's centre (the sheet's plane parallels the image's: an affine map) */
+    double ox, oy, exx, exy, eyx, eyy;
+    project_z(m, 0, 0, 1.0, &ox, &oy); /* the sheet's surface: 1 m over the flat terrain */
+    project_z(m, 1, 0, 1.0, &exx, &exy);
+    project_z(m, 0, 1, 1.0, &eyx, &eyy);
+    double det = (exx - ox) * (eyy - oy) - (eyx - ox) * (exy - oy);
+    int n_in = 0, n_out = 0, n_off = 0;
+    double alo = 1, ahi = 0, worst = 0;
+    for (int y = 4; y < H - 4; y++)
+        for (int x = 4; x < W - 4; x++) {
+            double qx = x + 0.5 - ox, qy = y + 0.5 - oy;
+            double wx = (qx * (eyy - oy) - qy * (eyx - ox)) / det, wy = ((exx - ox) * qy - (exy - oy) * qx) / det;
+            /* well inside a plate: there and a pixel away each way (the cover of
+             * an octave below the pixel is its mean share, under 1) */
+            float cool, gx, gy, cover = 1.0f, low = 1.0f;
+            for (int k = 0; k < 5; k++) {
+                double dx = k == 1 ? px_m : k == 2 ? -px_m : 0, dy = k == 3 ? px_m : k == 4 ? -px_m : 0;
+                float c = lf_crust_plates((float)(wx + dx), (float)(wy + dy), 0, 0, t1, (float)LF_CRUST_PLATE_M, 1.0f, (float)aa,
+                                          &cool, &gx, &gy);
+                if (k == 0)
+                    cover = c;
+                low = fminf(low, c);
+                if (cool < 0.999f)
+                    low = 0;
+            }
+            if (low < 0.95f)
+                continue;
+            double v[3] = { eye[0] - wx, eye[1] - wy, eye[2] - 1.0 }, vl = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            for (int c = 0; c < 3; c++)
+                v[c] /= vl;
+            double xs[3], fog = exp(-LF_DAY_EXTINCTION * vl), spec = ggx(v, l, 0.8);
+            double fv = 0.04 + 0.96 * pow(1 - v[2], 5);
+            untonemap(a + 4 * (y * W + x), xs);
+            double al = 0;
+            for (int c = 0; c < 3; c++) {
+                double rad = (xs[c] - haze[c] * (1 - fog)) / fog; /* exposure 1 */
+                al += (rad - spec * sun[c] - fv * 0.2 * sky[c]) / (sun[c] * l[2] + sky[c]) / 3;
+            }
+            al /= cover; /* the rest is the cracks: black (their sheen is spec * 0.3, left in) */
+            double want = lf_crust_albedo((float)wx, (float)wy, 0, 0, t1);
+            n_in++;
+            alo = fmin(alo, al), ahi = fmax(ahi, al);
+            n_out += al < LF_BASALT_ALBEDO_MIN - 0.005 || al > LF_BASALT_ALBEDO_MAX + 0.005;
+            n_off += fabs(al - want) > 0.01;
+            worst = fmax(worst, fabs(al - want));
+        }
+    printf("cold crust: %d pixels inside plates, albedo from the pixels %.4f to %.4f (range %.2f to %.2f; %d outside by more "
+           "than 0.005), worst %.4f from lf_crust_albedo (%d beyond 0.01)\n",
+           n_in, alo, ahi, LF_BASALT_ALBEDO_MIN, LF_BASALT_ALBEDO_MAX, n_out, worst, n_off);
+    REQUIRE(n_in > 500);
+    REQUIRE(n_out == 0);
+    REQUIRE(n_off == 0);
+    REQUIRE(ahi - alo > 0.02);
 
     free(a);
     free(b);

@@ -5,7 +5,8 @@
  *
  * - lf_plate_border(px, py): cellular (Worley) noise F2 - F1 over unit
  *   cells, one feature point per cell from an integer hash (the same bits
- *   in C and GLSL); 0 on the borders between plates.
+ *   in C and GLSL); 0 on the borders between plates. lf_plate_border_grad
+ *   also gives its gradient (for the plates' normals).
  * - The flow map (Vlachos, "Water Flow in Portal 2", SIGGRAPH 2010): the
  *   pattern is sampled at x - u d for two layers, d = phase T with the
  *   phases half a period T apart, and cross-faded with triangle weights
@@ -13,7 +14,9 @@
  *   at exactly the lava's velocity u, so the plates drift with the flow
  *   and never further than u T from where they started.
  * - lf_crust_plates(...): the plate cover, 1 on a plate and 0 in a crack,
- *   with cracks that narrow as the crust fraction rises.
+ *   with cracks that narrow as the crust fraction rises, over
+ *   LF_CRUST_OCTAVES octaves of plates sized in metres; and the rim value
+ *   (0 at a crack's edge, 1 inside the plate) with its gradient.
  */
 #ifndef LF_CRUST_H
 #define LF_CRUST_H
@@ -34,8 +37,20 @@
 #endif
 
 #define LF_CRUST_FLOW_PERIOD_S 8.0 /* s: the flow map's cycle T */
-#define LF_CRUST_PLATE_CELLS 6.0   /* plates about this many terrain cells across */
-#define LF_CRUST_PLATE_MIN_M 3.0   /* and at least this many metres */
+#define LF_CRUST_PLATE_M 6.0       /* m: the largest plates' size */
+#define LF_CRUST_OCTAVES 3         /* plates broken into smaller ones this many times over */
+#define LF_CRUST_LACUNARITY 2.6    /* each octave's plates this many times smaller */
+#define LF_CRUST_RIM 0.12          /* the hot rim along a crack, in noise units of its octave */
+
+#ifdef VULKAN
+#define LFK_OUT(T) out T
+#define LFK_SET(p, v) (p) = (v)
+#define LFC_MAXF max
+#else
+#define LFK_OUT(T) T *
+#define LFK_SET(p, v) (*(p) = (v))
+#define LFC_MAXF fmaxf
+#endif
 
 LFC_FN float lf_smooth(float a, float b, float x)
 {
@@ -56,26 +71,45 @@ LFC_FN LFK_U32 lf_cell_hash(int i, int j)
     return h;
 }
 
-LFC_FN float lf_plate_border(float px, float py)
+/* F2 - F1 at (px, py), and its gradient in (*gx, *gy): the unit vector
+ * from the nearest feature point minus that from the second nearest. */
+LFC_FN float lf_plate_border_grad(float px, float py, LFK_OUT(float) gx, LFK_OUT(float) gy)
 {
     float fx = LFC_FLOOR(px), fy = LFC_FLOOR(py);
     int i0 = LFC_INT(fx), j0 = LFC_INT(fy);
-    float f1 = 8.0f, f2 = 8.0f;
+    float f1 = 8.0f, f2 = 8.0f, x1 = 0.0f, y1 = 0.0f, x2 = 0.0f, y2 = 0.0f;
     for (int j = -1; j <= 1; j++)
         for (int i = -1; i <= 1; i++) {
             LFK_U32 h = lf_cell_hash(i0 + i, j0 + j);
-            float dx = fx + LFC_F(i) + LFC_F(h & 0xffffu) * (1.0f / 65536.0f) - px;
-            float dy = fy + LFC_F(j) + LFC_F(h >> 16) * (1.0f / 65536.0f) - py;
+            float dx = px - (fx + LFC_F(i) + LFC_F(h & 0xffffu) * (1.0f / 65536.0f));
+            float dy = py - (fy + LFC_F(j) + LFC_F(h >> 16) * (1.0f / 65536.0f));
             float d = LFK_SQRT(dx * dx + dy * dy);
             if (d < f1) {
-                f2 = f1;
-                f1 = d;
+                f2 = f1, x2 = x1, y2 = y1;
+                f1 = d, x1 = dx, y1 = dy;
             } else if (d < f2) {
-                f2 = d;
+                f2 = d, x2 = dx, y2 = dy;
             }
         }
+    LFK_SET(gx, x2 / LFC_MAXF(f2, 1e-6f) - x1 / LFC_MAXF(f1, 1e-6f));
+    LFK_SET(gy, y2 / LFC_MAXF(f2, 1e-6f) - y1 / LFC_MAXF(f1, 1e-6f));
     return f2 - f1;
 }
+
+LFC_FN float lf_plate_border(float px, float py)
+{
+    float gx, gy;
+#ifdef VULKAN
+    return lf_plate_border_grad(px, py, gx, gy);
+#else
+    return lf_plate_border_grad(px, py, &gx, &gy);
+#endif
+}
+
+/* The mean plate cover of cracks of half-width w (noise units): the share
+ * of the plane where F2 - F1 >= w, fitted to a sampling of it (within 0.01
+ * for w up to 0.25). */
+LFC_FN float lf_crack_mean(float w) { return LFC_CLAMP(1.0f - w * (2.56f - 1.4f * w), 0.0, 1.0); }
 
 /* The phase of flow-map layer k (0 or 1) at simulated time t, in [0, 1):
  * layer 1 wraps half a period after layer 0. */
@@ -90,19 +124,68 @@ LFC_FN float lf_flow_phase(float t, int k)
 LFC_FN float lf_flow_weight(float phase) { return 1.0f - LFK_ABS(2.0f * phase - 1.0f); }
 
 /* The crust's plate cover at terrain point (x, y) (m) under lava moving at
- * (ux, uy) (m/s) at simulated time t: plates plate_m across, cracks whose
- * half-width in noise units goes from 0.6 (crust 0) to 0.04 (crust 1),
- * antialiased over aa noise units; 0 without crust. */
-LFC_FN float lf_crust_plates(float x, float y, float ux, float uy, float t, float plate_m, float crust, float aa)
+ * (ux, uy) (m/s) at simulated time t: 1 on a plate, 0 in a crack; 0
+ * without crust. LF_CRUST_OCTAVES octaves of cellular noise, the largest
+ * plates plate_m across, each octave LF_CRUST_LACUNARITY times smaller with
+ * cracks a quarter as wide (a crack at any octave is a crack). The cracks'
+ * half-width in noise units of the largest octave goes from 0.6 (crust 0)
+ * to 0.04 (crust 1); aa is the pixel's footprint in those units: an octave
+ * whose plates the pixels cannot resolve fades to its mean cover, so the
+ * mean light of the cracks does not change with distance. *cool gets how
+ * far the point lies inside its largest plate: 0 at a crack's edge, rising
+ * to 1 over LF_CRUST_RIM noise units (the plate's incandescent rim: its
+ * surface is hottest where it meets the melt), smooth at the pixel's
+ * scale, and (*cool_gx, *cool_gy) its gradient per metre (the rim's
+ * relief, for the normal). The flow map moves every octave. */
+LFC_FN float lf_crust_plates(float x, float y, float ux, float uy, float t, float plate_m, float crust, float aa,
+                             LFK_OUT(float) cool, LFK_OUT(float) cool_gx, LFK_OUT(float) cool_gy)
 {
-    float crack_w = 0.6f + (0.04f - 0.6f) * crust;
-    float s = 0.0f;
+    float crack0 = 0.6f + (0.04f - 0.6f) * crust;
+    float s = 0.0f, c = 0.0f, cgx = 0.0f, cgy = 0.0f;
     for (int k = 0; k < 2; k++) {
         float ph = lf_flow_phase(t, k);
         float d = ph * LFC_F(LF_CRUST_FLOW_PERIOD_S);
-        float e = lf_plate_border((x - ux * d) / plate_m, (y - uy * d) / plate_m);
-        s += lf_flow_weight(ph) * lf_smooth(crack_w - aa, crack_w + aa, e);
+        float px = (x - ux * d) / plate_m, py = (y - uy * d) / plate_m;
+        float cover = 1.0f, inner = 1.0f, igx = 0.0f, igy = 0.0f, scale = 1.0f, crack_w = crack0, a = aa;
+        for (int o = 0; o < LF_CRUST_OCTAVES; o++) {
+            /* the octave's share: 1 while its plates span four pixels or more, 0 from two
+             * (smaller ones would alias); a thin crack the pixel does resolve
+             * is antialiased by the smoothstep over the footprint */
+            float keep = 1.0f - lf_smooth(0.25f, 0.5f, a);
+            if (keep > 0.0f) {
+                float ex, ey;
+#ifdef VULKAN
+                float e = lf_plate_border_grad(px * scale + LFC_F(31 * o), py * scale - LFC_F(17 * o), ex, ey);
+#else
+                float e = lf_plate_border_grad(px * scale + LFC_F(31 * o), py * scale - LFC_F(17 * o), &ex, &ey);
+#endif
+                float on = lf_smooth(crack_w - a, crack_w + a, e);
+                float mean = lf_crack_mean(crack_w);
+                cover *= mean + (on - mean) * keep;
+                if (o == 0) {
+                    float r0 = crack_w, r1 = crack_w + LFC_F(LF_CRUST_RIM) + a;
+                    float u = LFC_CLAMP((e - r0) / (r1 - r0), 0.0, 1.0);
+                    inner = 1.0f - keep + keep * u * u * (3.0f - 2.0f * u);
+                    float de = keep * 6.0f * u * (1.0f - u) / (r1 - r0); /* d inner / d e */
+                    igx = de * ex / plate_m;
+                    igy = de * ey / plate_m;
+                }
+            } else {
+                cover *= lf_crack_mean(crack_w);
+            }
+            scale *= LFC_F(LF_CRUST_LACUNARITY);
+            a *= LFC_F(LF_CRUST_LACUNARITY);
+            crack_w *= 0.25f;
+        }
+        float w = lf_flow_weight(ph);
+        s += w * cover;
+        c += w * inner;
+        cgx += w * igx;
+        cgy += w * igy;
     }
+    LFK_SET(cool, c);
+    LFK_SET(cool_gx, cgx);
+    LFK_SET(cool_gy, cgy);
     return s * lf_smooth(0.0f, 0.15f, crust);
 }
 

@@ -1,18 +1,21 @@
 /* The lava surface, blended over the terrain. Per pixel, from the surface
  * image interpolated bilinearly: the edge is the 0.5 contour of the lava
  * coverage (render_common.glsl), antialiased over about a pixel, and thin
- * lava is translucent; `temperature`: black-body radiance (lf_colour.h),
- * exposed (pc.grid.z) and tone mapped (lf_tonemap), where the lava is molten, a crust of dark plates with glowing cracks as it cools
- * towards the solidus, the plates carried by the flow (a flow map over the
- * flow image's velocity and the simulated time: lf_crust.h);
- * `thickness`: an orange to deep red ramp, hill-shaded.
- * With LAVA_EMIT, a second output carries the exposed emitted radiance in
- * linear sRGB, unclamped, before the tone map (the HDR input of the glow
- * pass: shaders/render/bloom.comp, tonemap.frag). */
+ * lava is translucent; `temperature`: black-body radiance (lf_colour.h)
+ * where the lava is molten, a crust of dark basalt plates (lf_crust.h:
+ * three octaves, the largest LF_CRUST_PLATE_M across) with glowing cracks
+ * and incandescent rims as it cools towards the solidus, the plates carried
+ * by the flow (a flow map over the flow image's velocity and the simulated
+ * time); plus the light the basalt (rough, normal-mapped at the rims) and
+ * the melt (a faint glassy sheen) reflect (light_common.glsl), exposed and
+ * tone mapped (lf_display); `thickness`: an orange to deep red ramp,
+ * hill-shaded. With LAVA_EMIT, a second output carries the exposed emitted
+ * radiance in linear sRGB, unclamped, before the tone map (the HDR input of
+ * the glow pass: shaders/render/bloom.comp, tonemap.frag). */
 #include "render_common.glsl"
-#define LF_BB_UBO_BINDING 3 /* the black-body table (src/render/render.c) */
-#include "lf_colour.h"
-#include "lf_crust.h"
+#include "light_common.glsl"
+
+#define LF_CRUST_RIM_M 0.25 /* m: how far a plate stands above the melt at its crack */
 
 /* the simulation's flow image: R, G the lava's velocity (m/s) */
 layout(set = 0, binding = 4, rgba32f) uniform readonly image2D flow_img;
@@ -56,24 +59,35 @@ void main()
     if (view == LF_RV_TEMPERATURE) {
         float T = l.y / max(h, 1e-6);
         float crust = lf_crust_fraction(T, pc.temps.x);
-        /* plates about 6 cells across (at least 3 m), carried by the flow;
-         * the cracks close as the crust fraction grows: none where it is 0,
-         * thin where it is 1; antialiased over the pixel's footprint in
-         * noise units (F2 - F1 changes by about 1 per unit) */
-        float plate_m = max(LF_CRUST_PLATE_CELLS * pc.grid.x, LF_CRUST_PLATE_MIN_M);
+        /* plates in world metres, carried by the flow; the cracks close as
+         * the crust fraction grows: none where it is 0, thin where it is 1;
+         * antialiased over the pixel's footprint in noise units (F2 - F1
+         * changes by about 1 per unit) */
+        float plate_m = LF_CRUST_PLATE_M;
         float aa = max(length(fwidth(v_xy)) / plate_m, 1e-4);
-        float plate = 0.0;
+        float plate = 0.0, cool = 0.0, cgx = 0.0, cgy = 0.0;
+        vec2 u = vec2(0.0);
         if (crust > 0.0) {
-            vec2 u = flow_bilinear(v_xy);
-            plate = lf_crust_plates(v_xy.x, v_xy.y, u.x, u.y, sim_state.t, plate_m, crust, aa);
+            u = flow_bilinear(v_xy);
+            plate = lf_crust_plates(v_xy.x, v_xy.y, u.x, u.y, sim_state.t, plate_m, crust, aa, cool, cgx, cgy);
         }
-        /* the emitted radiance, exposed: the melt's, and the plates' (their
-         * surface a few hundred kelvin cooler than the melt), unclamped */
-        float exposure = pc.grid.z;
-        emit = exposure * mix(lf_blackbody(T), lf_blackbody(T - 250.0), plate);
-        /* tone mapped to the display, plus the light the plates' dark basalt reflects */
-        vec3 lin = lf_tonemap(emit) + plate * vec3(0.035, 0.030, 0.028) * shade * 1.6;
-        c = vec3(lf_srgb_encode(lin.r), lf_srgb_encode(lin.g), lf_srgb_encode(lin.b));
+        /* the emitted radiance: the melt's, and the plates' surface, as hot
+         * as the melt at a crack's edge and up to 150 + 250 crust K cooler
+         * inside (dark), unclamped */
+        float Ts = T - (150.0 + 250.0 * crust) * cool;
+        vec3 radiance = mix(lf_blackbody(T), lf_blackbody(Ts), plate);
+        emit = pc.grid.z * radiance;
+        /* the reflected light: the plates rough dark basalt whose grain
+         * moves with them, normal-mapped (a plate's rim rises by
+         * LF_CRUST_RIM_M from the crack's edge: the rim value's gradient,
+         * analytic, as screen-space derivatives come in 2 x 2 blocks), the
+         * melt a faint glassy sheen */
+        float alb = lf_crust_albedo(v_xy.x, v_xy.y, u.x, u.y, sim_state.t);
+        vec3 pos = vec3(v_xy, v_surf.r + v_surf.g);
+        vec3 n = normalize(normalize(v_normal) - LF_CRUST_RIM_M * vec3(cgx, cgy, 0.0));
+        vec3 v = normalize(lt.eye.xyz - pos);
+        vec3 refl = mix(0.3 * lf_lit(vec3(0.0), n, v, 1.0, 1.0, 0.45), lf_lit(vec3(alb), n, v, 1.0, 1.0, 0.8), plate);
+        c = lf_display(lf_aerial(radiance + refl, pos));
     } else {
         float t = clamp(h / LF_THICKNESS_RAMP_M, 0.0, 1.0);
         vec3 ramp = mix(vec3(1.00, 0.62, 0.12), vec3(0.72, 0.06, 0.03), sqrt(t));

@@ -19,6 +19,7 @@
 #include "render/camera.h"
 #include "sim/sim_view.h"
 #include "lf_colour.h"
+#include "lf_light.h"
 
 #include "render_terrain_vert.spv.h"
 #include "render_terrain_frag.spv.h"
@@ -52,6 +53,18 @@ typedef struct PushConsts {
     float hud[4];    /* target width, height, HUD cols, rows */
 } PushConsts;
 _Static_assert(sizeof(PushConsts) == 128, "push constants: at most the guaranteed 128 bytes");
+
+/* Matches the Light block of shaders/render/render_common.glsl (std140: vec4s). */
+typedef struct LightBlock {
+    float eye[4];    /* camera, haze extinction */
+    float sun[4];    /* unit vector towards the sun, tan of its elevation */
+    float sun_rgb[4]; /* w: tan of the sun's angular radius */
+    float sky_rgb[4]; /* w: the lava light's gain */
+    float haze_rgb[4];
+    float zenith_rgb[4];
+    float ray_x[4], ray_y[4], ray_z[4];
+} LightBlock;
+_Static_assert(sizeof(LightBlock) == 144, "std140: nine vec4");
 
 /* Matches the push-constant block of shaders/render/post_common.glsl. */
 typedef struct PostConsts {
@@ -98,6 +111,7 @@ struct lf_renderer {
     uint32_t gx, gy, n_index;
     lf_buffer hud;          /* HUD_ROWS * HUD_COLS character codes */
     lf_buffer bb;           /* lf_bb_table as LF_BB_N vec4 (the lava shader's uniform buffer) */
+    lf_buffer light;        /* LightBlock, written each frame with vkCmdUpdateBuffer */
     uint32_t hud_text[HUD_ROWS * HUD_COLS];
     lf_image depth;
     lf_image snap;          /* snapshot target, RGBA8 */
@@ -307,7 +321,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    VkDescriptorSetLayoutBinding b[7] = {
+    VkDescriptorSetLayoutBinding b[8] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, vf, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
@@ -317,9 +331,11 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { 5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
         /* the map overlay (lf_renderer_set_overlay) */
         { 6, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+        /* the frame's light (LightBlock) */
+        { 7, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf, NULL },
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                            .bindingCount = 7, .pBindings = b };
+                                            .bindingCount = 8, .pBindings = b };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, ctx->alloc, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -344,7 +360,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     };
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->bloom));
     VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 10 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 },
-                                   { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 } };
+                                   { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 4 } };
     VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
                                        .poolSizeCount = 3, .pPoolSizes = ps };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &pci, ctx->alloc, &r->dpool));
@@ -365,6 +381,9 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     if ((res = lf_buffer_create(ctx, sizeof lf_bb_table, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true, &r->bb)))
         goto fail;
     memcpy(r->bb.map, lf_bb_table, sizeof lf_bb_table);
+    if ((res = lf_buffer_create(ctx, sizeof(LightBlock), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                false, &r->light)))
+        goto fail;
     if ((res = overlay_image(ctx, 0, 0, &r->overlay)))
         goto fail;
 
@@ -376,7 +395,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         VkDescriptorImageInfo fi = { VK_NULL_HANDLE, r->sv.flow, VK_IMAGE_LAYOUT_GENERAL };
         VkDescriptorBufferInfo sb = { r->sv.state, 0, VK_WHOLE_SIZE };
         VkDescriptorImageInfo oi = { VK_NULL_HANDLE, r->overlay.view, VK_IMAGE_LAYOUT_GENERAL };
-        VkWriteDescriptorSet w[7] = {
+        VkDescriptorBufferInfo lb = { r->light.buf, 0, VK_WHOLE_SIZE };
+        VkWriteDescriptorSet w[8] = {
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 1, .descriptorCount = 1,
@@ -391,8 +411,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &sb },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 6, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &oi },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 7, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, .pBufferInfo = &lb },
         };
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 7, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 8, w, 0, NULL);
     }
     if (desc->profile && ctx->timestamps) {
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
@@ -442,6 +464,7 @@ void lf_renderer_destroy(lf_renderer **pr)
     lf_buffer_destroy(r->ctx, &r->index);
     lf_buffer_destroy(r->ctx, &r->hud);
     lf_buffer_destroy(r->ctx, &r->bb);
+    lf_buffer_destroy(r->ctx, &r->light);
     lf_buffer_destroy(r->ctx, &r->readback);
     lf_image_destroy(r->ctx, &r->depth);
     lf_image_destroy(r->ctx, &r->snap);
@@ -553,6 +576,35 @@ static void record_bloom(lf_renderer *r, VkCommandBuffer cmd)
     }
 }
 
+/* The frame's LightBlock: the camera of desc for a w x h target and the day preset of lf_light.h. */
+static void light_block(const lf_render_desc *desc, uint32_t w, uint32_t h, LightBlock *lb)
+{
+    memset(lb, 0, sizeof *lb);
+    lf_cam_frame f;
+    lf_camera_frame(&desc->camera, &f);
+    double aspect = (double)w / h, deg = M_PI / 180.0;
+    double az = LF_DAY_SUN_AZ_DEG * deg, el = LF_DAY_SUN_ELEV_DEG * deg;
+    const float sun[3] = { LF_DAY_SUN_R, LF_DAY_SUN_G, LF_DAY_SUN_B }, sky[3] = { LF_DAY_SKY_R, LF_DAY_SKY_G, LF_DAY_SKY_B };
+    const float haze[3] = { LF_DAY_HAZE_R, LF_DAY_HAZE_G, LF_DAY_HAZE_B };
+    const float zenith[3] = { LF_DAY_ZENITH_R, LF_DAY_ZENITH_G, LF_DAY_ZENITH_B };
+    for (int k = 0; k < 3; k++) {
+        lb->eye[k] = (float)f.eye[k];
+        lb->sun_rgb[k] = sun[k];
+        lb->sky_rgb[k] = sky[k];
+        lb->haze_rgb[k] = haze[k];
+        lb->zenith_rgb[k] = zenith[k];
+        lb->ray_x[k] = (float)(f.tan_half_fov * aspect * f.right[k]);
+        lb->ray_y[k] = (float)(-f.tan_half_fov * f.up[k]);
+        lb->ray_z[k] = (float)f.fwd[k];
+    }
+    lb->eye[3] = (float)LF_DAY_EXTINCTION;
+    lb->sun[0] = (float)(cos(el) * cos(az));
+    lb->sun[1] = (float)(cos(el) * sin(az));
+    lb->sun[2] = (float)sin(el);
+    lb->sun[3] = (float)tan(el);
+    lb->sun_rgb[3] = (float)tan(LF_SUN_DISC_DEG * deg);
+}
+
 /* Timestamp k, when profiling a snapshot (stamp: the caller's flag). */
 static void stamp(lf_renderer *r, VkCommandBuffer cmd, bool on, uint32_t k)
 {
@@ -600,6 +652,22 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         hb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
         hb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
         r->ctx->vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, NULL, 1, &hb, 0, NULL);
+    }
+
+    {
+        /* the frame's light: the previous frame's uniform reads come before this write (same queue) */
+        LightBlock lb;
+        light_block(desc, t->width, t->height, &lb);
+        VkBufferMemoryBarrier bb = { .sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER,
+                                     .srcAccessMask = VK_ACCESS_UNIFORM_READ_BIT, .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+                                     .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+                                     .buffer = r->light.buf, .size = VK_WHOLE_SIZE };
+        VkPipelineStageFlags shaders = VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+        r->ctx->vk.vkCmdPipelineBarrier(cmd, shaders, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, NULL, 1, &bb, 0, NULL);
+        r->ctx->vk.vkCmdUpdateBuffer(cmd, r->light.buf, 0, sizeof lb, &lb);
+        bb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        bb.dstAccessMask = VK_ACCESS_UNIFORM_READ_BIT;
+        r->ctx->vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, shaders, 0, 0, NULL, 1, &bb, 0, NULL);
     }
 
     VkImage target = (VkImage)(uintptr_t)t->image;

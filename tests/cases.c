@@ -103,6 +103,19 @@ double case_slab_k(double rho, double cp, double emissivity, double h)
 
 double case_slab_temperature(double T0, double k, double t) { return T0 * pow(1 + 3 * k * T0 * T0 * T0 * t, -1.0 / 3); }
 
+double case_bingham_scale(double tau_y, double rho) { return tau_y / (rho * 9.81); }
+
+double case_bingham_pile_radius(double H, double V) { return pow(15 * V / (8 * M_PI * sqrt(2 * H)), 0.4); }
+
+double case_bingham_pile_centre(double H, double R) { return sqrt(2 * H * R); }
+
+double case_bingham_pile_rms(double R) { return sqrt(8.0 / 21) * R; }
+
+double case_bingham_dam_length(double H, double H0, double L0)
+{
+    return H0 * H0 <= 3 * H * L0 ? L0 + H0 * H0 / (6 * H) : pow(3 * H0 * L0 / (2 * sqrt(2 * H)), 2.0 / 3);
+}
+
 void case_flux_scene(lf_scene *sc)
 {
     sc->vents[0].rate_m3s = 1.0;

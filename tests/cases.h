@@ -44,6 +44,20 @@ double case_sheet_speed(double rho, double mu, double h, double sin_theta);
 double case_slab_k(double rho, double cp, double emissivity, double h);
 double case_slab_temperature(double T0, double k, double t);
 
+/* Bingham rest shapes on a flat bed (the shallow yield-stress balance
+ * rho g h |grad h| = tau_y, H = tau_y / (rho g), g = 9.81 m/s^2):
+ * the axisymmetric pile h^2 = 2 H (R - r), of volume
+ * V = (8 pi / 15) sqrt(2 H) R^(5/2), centre thickness sqrt(2 H R) and rms
+ * radius sqrt(8/21) R; the planar dam break of a block H0 high and L0 long
+ * (half-length, from its centre line) comes to rest at
+ * L = L0 + H0^2 / (6 H) if H0^2 <= 3 H L0 (a plateau stays), else at
+ * (3 H0 L0 / (2 sqrt(2 H)))^(2/3). */
+double case_bingham_scale(double tau_y, double rho);
+double case_bingham_pile_radius(double H, double V);
+double case_bingham_pile_centre(double H, double R);
+double case_bingham_pile_rms(double R);
+double case_bingham_dam_length(double H, double H0, double L0);
+
 /* The case scenes, applied to a scene whose terrain and vents[0] the caller
  * has set up (its size, its vent's position); the caller adds its own
  * numerics. */

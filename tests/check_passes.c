@@ -670,14 +670,26 @@ static lf_ref_solve imp_cfg(const SimParams *prm)
 /* imp_iter, after imp_setup formed the coefficients and the
  * preconditioner: phase 0 at beta = 0 is p = r, v = M^-1 A r, with the
  * workgroups' partial sums of r^ . v; phase 1 at alpha = 0 is s = r,
- * t = M^-1 A r; for imp_model (its row runs it for local and green). */
-static void check_imp_iter(const size_desc *s)
+ * t = M^-1 A r; for imp_model (its row runs it for local and green),
+ * without and with a yield strength. */
+static void check_imp_iter_one(const size_desc *s, bool yield)
 {
     fix F;
     if (!fix_open_implicit(&F, s))
         return;
     float dt = implicit_input(&F, s->n);
     uint32_t n = F.ref.count, nwg = (n + LF_WG - 1) / LF_WG;
+    /* with a yield strength at the median basal stress, the operator's
+     * coefficients carry the Bingham tangent factor: 0 on the held half */
+    if (yield && n >= 4) {
+        float *tb = alloc(n * sizeof(float));
+        for (uint32_t i = 0; i < n; i++)
+            tb[i] = F.prm.rho * F.prm.g * F.ref.p[i].h * hypotf(F.ref.grad[4 * i], F.ref.grad[4 * i + 1]);
+        qsort(tb, n, sizeof(float), cmp_float);
+        F.prm.yield = 0.5f * (tb[n / 2] + tb[n / 2 + 1]);
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        printf("  yield %.1f Pa\n", F.prm.yield);
+    }
     float *ur = alloc(n * 16), *rq = alloc(n * 16), *x = alloc(n * 8), *y = alloc(n * 8), *pv = alloc(n * 16), *part = alloc(nwg * 16 + 16);
     {
         SimState st = F.st;
@@ -727,6 +739,12 @@ static void check_imp_iter(const size_desc *s)
     }
     lf_ref_imp_destroy(imp);
     fix_close(&F);
+}
+
+static void check_imp_iter(const size_desc *s)
+{
+    check_imp_iter_one(s, false);
+    check_imp_iter_one(s, true);
 }
 
 /* The whole solve (imp_begin, imp_setup, imp_norm, the iterations of

@@ -62,6 +62,11 @@ endforeach
 foreach m : ['local', 'green']
   test('validation_bowl_' + m + '_implicit', validation_exe, args : ['bowl', m, 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 endforeach
+# A Bingham pile slumped to rest on a flat bed against the plastic shape
+# h^2 = 2 H (R - r): rms radius within 2 %, centre thickness within 3 %.
+foreach m : ['local', 'green']
+  test('validation_pile_' + m + '_implicit', validation_exe, args : ['pile', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
+endforeach
 add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # The thickness rasters hold the lava (tests/test_raster.c): the thickness

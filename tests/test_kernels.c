@@ -165,6 +165,20 @@ int main(void)
         float xi = 0.25f;
         REQUIRE(lf_yield_factor(xi * tb, rho, g, h, slope) == 1 - 1.5f * ((xi * tb) / tb) +
                                                                    0.5f * ((xi * tb) / tb) * ((xi * tb) / tb) * ((xi * tb) / tb));
+        /* the tangent factor against the slope derivative of the flux s f(s)
+         * at a fixed yield strength, by central differences in double */
+        for (unsigned a = 0; a < sizeof xis / sizeof xis[0]; a++) {
+            double y = xis[a] * tb, ds = 1e-4 * slope;
+            double fp = 1 - 1.5 * y / (rho * g * h * (slope + ds)) + 0.5 * pow(y / (rho * g * h * (slope + ds)), 3);
+            double fm = 1 - 1.5 * y / (rho * g * h * (slope - ds)) + 0.5 * pow(y / (rho * g * h * (slope - ds)), 3);
+            double d = ((slope + ds) * fp - (slope - ds) * fm) / (2 * ds);
+            REQUIRE_FEQ(lf_yield_tangent((float)y, rho, g, h, slope), d, 1e-4);
+            REQUIRE(lf_yield_tangent((float)y, rho, g, h, slope) >= lf_yield_factor((float)y, rho, g, h, slope));
+        }
+        REQUIRE(lf_yield_tangent(0, rho, g, h, slope) == 1.0f);      /* Newtonian */
+        REQUIRE(lf_yield_tangent(tb, rho, g, h, slope) == 0.0f);     /* at the yield */
+        REQUIRE(lf_yield_tangent(2 * tb, rho, g, h, slope) == 0.0f); /* held */
+        REQUIRE(lf_yield_tangent(1, rho, g, h, 0) == 0.0f);          /* flat */
     }
     return TEST_SUMMARY();
 }

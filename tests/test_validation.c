@@ -8,7 +8,9 @@
  * `column`: a thick column's collapse at 100x the diffusive bound (implicit).
  * `slope`: a point source on an inclined plane against the finite-volume
  *   lubrication reference of tests/ref_film.c.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl] [local|green] [explicit|implicit]   */
+ * `pile`: a Bingham pile slumped to rest against the plastic shape
+ *   h^2 = 2 H (R - r) (particle spacing: LAVAFLOW_VALIDATION_SPACING, else 0.5 m).
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile] [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -467,6 +469,84 @@ static void case_bowl(lf_context *ctx, lf_velocity_model m)
     run_end(&R);
 }
 
+/* The particle spacing of the Bingham cases: LAVAFLOW_VALIDATION_SPACING
+ * where set (the bench's sweep), else def. */
+static double case_spacing(double def)
+{
+    const char *e = getenv("LAVAFLOW_VALIDATION_SPACING");
+    double s = e && *e ? atof(e) : def;
+    return s > 0 ? s : def;
+}
+
+/* A Bingham pile: a column 4 m in radius, tall enough that it yields
+ * throughout, slumps on a flat bed to the plastic rest shape
+ * h^2 = 2 H (R - r), H = tau_y / (rho g) (tests/cases.h). The volume is
+ * that of the rest shape with R = 10 m, H = 0.25 m. Measured from the
+ * particles: the rms radius of the volume, sum V r^2 / sum V, which no edge
+ * or threshold definition moves; the centre thickness from the gridded
+ * thickness, the mean over the texels within 0.5 m of the centre, against
+ * the closed form's mean over the same texels. With `implicit` (local and
+ * green) it runs in seconds; explicit takes some 10^5 steps. */
+static void case_pile(lf_context *ctx, lf_velocity_model m)
+{
+    const double Hy = 0.25, Rw = 10, r0 = 4, cell = 0.25;
+    run R;
+    flat(&R, (int)(40 / cell), (int)(40 / cell), cell);
+    double xc = 20, yc = 20;
+    double V = 8 * M_PI / 15 * sqrt(2 * Hy) * pow(Rw, 2.5);
+    R.sc.vents[0] = (lf_vent_desc){ .x_m = xc, .y_m = yc, .radius_m = r0, .volume_m3 = V, .stop_s = INFINITY, .temperature_k = 1420 };
+    R.sc.lava.viscosity_pas = 1000;
+    R.sc.lava.yield_strength_pa = Hy * R.sc.lava.density_kgm3 * 9.81;
+    R.sc.numerics.particle_spacing_m = case_spacing(0.5);
+    R.sc.numerics.integrator = integrator;
+    REQUIRE(run_start(&R, ctx, m));
+    double H = case_bingham_scale(R.sc.lava.yield_strength_pa, R.sc.lava.density_kgm3);
+    double Rr = case_bingham_pile_radius(H, V), want_rms = case_bingham_pile_rms(Rr), want_c = NAN;
+    printf("pile: %.1f m3, H %.3f m, spacing %g m: rest radius %.3f m, rms radius %.3f m, apex %.3f m\n", V, H,
+           R.sc.numerics.particle_spacing_m, Rr, want_rms, case_bingham_pile_centre(H, Rr));
+    static const double t[] = { 20, 50, 100, 200, 400, 800 };
+    double e_rms = NAN, e_c = NAN;
+    for (int k = 0; k < 6; k++) {
+        REQUIRE(lf_sim_advance_to(R.sim, t[k]) == LF_SUCCESS);
+        lf_stats s;
+        uint32_t np = 0;
+        REQUIRE(lf_sim_read(R.sim, &s, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+        REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+        double sv = 0, sr2 = 0, hp = 0;
+        for (uint32_t i = 0; i < np; i++) {
+            double dx = R.p[i].x_m - xc, dy = R.p[i].y_m - yc;
+            sv += R.p[i].volume_m3, sr2 += R.p[i].volume_m3 * (dx * dx + dy * dy);
+            hp = fmax(hp, R.p[i].thickness_m);
+        }
+        double hc = 0, want_c = 0;
+        int nc = 0;
+        for (int j = 0; j < R.hm.ny; j++)
+            for (int i = 0; i < R.hm.nx; i++) {
+                double r = hypot((i + 0.5) * cell - xc, (j + 0.5) * cell - yc);
+                if (r < 0.5)
+                    hc += R.field[j * R.hm.nx + i], want_c += case_bingham_pile_centre(H, Rr - r), nc++;
+            }
+        hc /= nc, want_c /= nc;
+        double rms = sqrt(sr2 / sv);
+        e_rms = rms / want_rms - 1, e_c = hc / want_c - 1;
+        printf("  t = %5.0f s  rms radius %.3f m (%+.2f %%)  centre %.3f m (closed form %.3f m, %+.2f %%)  max particle h %.3f m  front %.3f m  max speed %.3g m/s"
+               "  (%u particles, %llu steps)\n",
+               t[k], rms, 100 * e_rms, hc, want_c, 100 * e_c, hp, front(&R, xc, yc, 0), s.max_speed_ms, np, (unsigned long long)s.steps);
+        REQUIRE_REL(s.lava_m3, V, 1e-4);
+    }
+    csv_case = "pile_rms";
+    csv_row(t[5], (1 + e_rms) * want_rms, want_rms, 0, 0);
+    csv_case = "pile_centre";
+    csv_row(t[5], (1 + e_c) * want_c, want_c, 0, 0);
+    csv_case = "pile";
+    printf("pile: rms radius error %+.2f %%, centre thickness error %+.2f %%\n", 100 * e_rms, 100 * e_c);
+    /* the centre within 3 %; the rms radius within 2 % (docs/METHOD.md §4:
+     * what is left is the SPH thickness's bias and the step) */
+    REQUIRE(fabs(e_rms) < 0.02);
+    REQUIRE(fabs(e_c) < 0.03);
+    run_end(&R);
+}
+
 int main(int argc, char **argv)
 {
     const char *which = argc > 1 ? argv[1] : "flux";
@@ -503,6 +583,8 @@ int main(int argc, char **argv)
         case_slope(ctx, m);
     else if (strcmp(which, "bowl") == 0)
         case_bowl(ctx, m);
+    else if (strcmp(which, "pile") == 0)
+        case_pile(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

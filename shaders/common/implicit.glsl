@@ -5,7 +5,8 @@
 // where h is uniform that is the corrected gradient's whole motion), gives
 //   A u' = u_explicit,  (A u)_i = u_i + dt c_i (K u)_i
 //   (K u)_i = sum_j V_j W''(r_ij, l_ij) (r^ r^) . (u_i - u_j)   (spiky kernel)
-//   c_i = f_i m_i, f_i the Bingham factor and m_i the mobility:
+//   c_i = f_i m_i, f_i the Bingham flux's tangent factor 1 - xi^3 and m_i
+//   the mobility:
 //     local  rho g h_i^2 / (3 mu_i)
 //     green  sum_j w_ij beta h_j^3 rho g / (3 mu_j) / (beta h_i sum_j w_ij),
 //            velocity.comp's Shepard-normalised K0 weights w_ij (self
@@ -59,10 +60,14 @@ void imp_stop(uint why)
     dispatch_args[LF_DISPATCH_IMP_ITER * 3u + 0u] = 0u;
 }
 
-// Bingham plug-flow factor, as velocity.comp (lf_kernels.h).
+// The Bingham factor of the operator's coefficient: the flux's tangent
+// 1 - xi^3 at the step's start (lf_kernels.h), not velocity.comp's plug-flow
+// factor f, which u_explicit already carries. The operator stands for how the
+// velocity answers the gradient's change over the step; with f a long step
+// carried a slumping pile on past its yield slope (docs/METHOD.md §4).
 float imp_yield_factor(float h, vec2 gs)
 {
-    return lf_yield_factor(prm.yield, prm.rho, prm.g, h, length(gs));
+    return lf_yield_tangent(prm.yield, prm.rho, prm.g, h, length(gs));
 }
 
 // The lubrication mobility rho g h^2 / (3 mu) (lf_kernels.h).

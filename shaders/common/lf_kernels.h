@@ -240,6 +240,22 @@ LF_FN float lf_yield_factor(float yield, float rho, float g, float h, float gnor
     return xi >= LF_F(1.0) ? LF_F(0.0) : LF_F(1.0) - LF_F(1.5) * xi + LF_F(0.5) * xi * xi * xi;
 }
 
+/* The Bingham flux's tangent factor d(s f(s)) / ds = 1 - xi^3 along the
+ * slope s = |grad S| (f the plug-flow factor above, xi = tau_y / tau_b): the
+ * factor of the mobility that a step linearised in the gradient's change
+ * takes. It is 0 where the column is held (xi >= 1) and 1 without a yield
+ * strength, and it exceeds f (3 (1 - xi) against 3/2 (1 - xi)^2 near the
+ * yield): the secant f would let a long step carry the flow on past the
+ * yield slope (docs/METHOD.md §4). */
+LF_FN float lf_yield_tangent(float yield, float rho, float g, float h, float gnorm)
+{
+    if (yield <= LF_F(0.0))
+        return LF_F(1.0);
+    float tb = rho * g * h * gnorm;
+    float xi = tb > LF_F(0.0) ? yield / tb : LF_F(1.0);
+    return xi >= LF_F(1.0) ? LF_F(0.0) : LF_F(1.0) - xi * xi * xi;
+}
+
 /* The temperature change over one step of the lumped heat balance of a lava
  * column of thickness h (docs/METHOD.md §5):
  *   rho c_p h dT/dt = -eps sigma (T^4 - Ta^4) - lam (T - Ta) - kg (T - Tg) / h + q

@@ -318,6 +318,11 @@ float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2])
     return lf_yield_factor(prm->yield, prm->rho, prm->g, h, hypotf(gs[0], gs[1]));
 }
 
+float lf_ref_yield_tangent(const SimParams *prm, float h, const float gs[2])
+{
+    return lf_yield_tangent(prm->yield, prm->rho, prm->g, h, hypotf(gs[0], gs[1]));
+}
+
 float lf_ref_velocity(lf_ref *r)
 {
     const SimParams *prm = r->prm;

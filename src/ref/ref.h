@@ -46,6 +46,9 @@ uint32_t lf_ref_terrain_edit(const SimParams *prm, const lf_terrain_edit *e, flo
 double lf_ref_edit_weight(double d, double falloff);
 float lf_ref_viscosity(const SimParams *prm, float T);
 float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2]);
+/* The Bingham flux's tangent factor 1 - xi^3 (lf_kernels.h lf_yield_tangent),
+ * the implicit operator's, as implicit.glsl's imp_yield_factor. */
+float lf_ref_yield_tangent(const SimParams *prm, float h, const float gs[2]);
 /* The terrain gradient at (x, y), bilinear from r->tgrad's cell corners. */
 void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2]);
 /* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes

@@ -7,7 +7,8 @@
  * POSITIONS (the default; unknown u', 2 per particle): A u = b with
  *   b = u(x), the explicit velocity (gradient and velocity passes), and
  *   1. (K u)_i = sum_j hs_ij (u_i - u_j),  hs_ij = V_j W''(r_ij, l_ij) r^ r^
- *   2. (A u)_i = u_i + dt f_i c_i (K u)_i,  c_i = w_ii + sum_j w_ij
+ *   2. (A u)_i = u_i + dt f_i c_i (K u)_i,  c_i = w_ii + sum_j w_ij,
+ *      f_i the Bingham flux's tangent factor 1 - xi^3
  *      (green: the kernel's average of the neighbours' mobility)
  *   then h'_i = h_i + dt sum_j d_ij . (u'_i - u'_j).
  * The h' forms (unknown h'):
@@ -40,7 +41,7 @@ struct lf_ref_imp {
     float *w;        /* pair: Green's weight (green only) */
     float *h;        /* particle: frozen thickness */
     float *gb;       /* particle: 2, terrain gradient */
-    float *f;        /* particle: yield factor */
+    float *f;        /* particle: yield factor (POSITIONS: the tangent factor) */
     float *z;        /* particle: 2, self weight of the gradient */
     float *hs;       /* pair: 3 (xx, xy, yy), V_j times the radial Hessian of W (POSITIONS only) */
     bool positions;
@@ -247,7 +248,9 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
         }
     }
 
-    /* the yield factor from the start of the step's gradient */
+    /* the yield factor from the start of the step's gradient: the
+     * plug-flow factor f of the h' forms' velocity, or POSITIONS' operator's
+     * tangent factor 1 - xi^3 (its b = u(x) carries f) */
     double *h0 = calloc(n1, sizeof(double)), *gs = calloc(n1 * 2, sizeof(double));
     if (!h0 || !gs) {
         free(h0), free(gs);
@@ -258,7 +261,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
     grad_s(s, h0, true, gs);
     for (uint32_t i = 0; i < n; i++) {
         float g[2] = { (float)gs[2 * i], (float)gs[2 * i + 1] };
-        s->f[i] = lf_ref_yield_factor(prm, s->h[i], g);
+        s->f[i] = s->positions ? lf_ref_yield_tangent(prm, s->h[i], g) : lf_ref_yield_factor(prm, s->h[i], g);
     }
     free(h0), free(gs);
 

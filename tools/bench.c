@@ -92,7 +92,10 @@ static bool full_barriers(void)
  * equivalent-area radius sqrt(A / pi) of the region thicker than h_c, against
  * the same radius of the closed form's profile. h_c is 10 % of the
  * similarity thickness scale H(t) (flux, volume, thick) or 1 cm (imex, as
- * the IMEX_SfloW2D figures were measured). */
+ * the IMEX_SfloW2D figures were measured).
+ * The terrain's cells (and so the gridded thickness every measure but the
+ * sheet's and the slab's reads) are min(1 m, spacing): the grid refines with
+ * the particles, so the measured error is the solver's, not a texel's. */
 typedef enum { CASE_FLUX, CASE_VOLUME, CASE_IMEX, CASE_SHEET, CASE_THICK, CASE_POND, CASE_THERMAL, CASE_COUNT } case_id;
 static const char *const case_name[] = { "flux", "volume", "imex", "sheet", "thick", "pond", "thermal" };
 
@@ -132,21 +135,29 @@ typedef struct setup {
 #define POND_MU 1e4
 #define POND_TIMES { 100, 150, 250, 400, 600 }
 
-/* Defaults, one vent and a flat side x side terrain of 1 m cells (hm->z to free). */
-static void flat_scene(int side, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
+/* Defaults, one vent and a flat side x side m terrain of cells of `cell` m
+ * (hm->z to free). */
+static void flat_scene_cell(int side, double cell, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
 {
     lf_scene_defaults(sc);
-    *hm = (lf_heightmap){ .nx = side, .ny = side, .cell_m = 1.0 };
-    hm->z = calloc((size_t)side * side, sizeof(float));
+    int n = (int)lround(side / cell);
+    *hm = (lf_heightmap){ .nx = n, .ny = n, .cell_m = cell };
+    hm->z = calloc((size_t)n * n, sizeof(float));
     sc->terrain.size_m[0] = sc->terrain.size_m[1] = side;
     sc->numerics.max_particles = max_particles;
     sc->n_vents = 1;
     sc->vents[0] = vent;
 }
 
+/* the same on 1 m cells */
+static void flat_scene(int side, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
+{
+    flat_scene_cell(side, 1.0, max_particles, vent, sc, hm);
+}
+
 static void base_scene(setup *S, int side, const point *pt)
 {
-    flat_scene(side, 400000,
+    flat_scene_cell(side, fmin(1.0, pt->spacing), 400000,
                (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = 3, .stop_s = INFINITY, .temperature_k = 1420 },
                &S->sc, &S->hm);
     S->sc.numerics.velocity_model = pt->model;
@@ -315,7 +326,7 @@ static void scene_sheet(setup *S)
 {
     for (int j = 0; j < S->hm.ny; j++)
         for (int i = 0; i < S->hm.nx; i++)
-            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(tan(6 * M_PI / 180) * (100 - (i + 0.5)));
+            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(tan(6 * M_PI / 180) * (100 - (i + 0.5) * S->hm.cell_m));
     S->sc.vents[0] = (lf_vent_desc){ .x_m = 35, .y_m = 50, .radius_m = 22, .volume_m3 = M_PI * 484 * 2.0, .stop_s = INFINITY, .temperature_k = 1420 };
     S->sc.lava.viscosity_pas = 1e4;
 }
@@ -334,7 +345,7 @@ static void scene_pond(setup *S)
 {
     for (int j = 0; j < S->hm.ny; j++)
         for (int i = 0; i < S->hm.nx; i++) {
-            double r = hypot(i + 0.5 - 40, j + 0.5 - 40);
+            double r = hypot((i + 0.5) * S->hm.cell_m - 40, (j + 0.5) * S->hm.cell_m - 40);
             S->hm.z[(size_t)j * S->hm.nx + i] = (float)(r < POND_R ? POND_D * (r / POND_R) * (r / POND_R) - POND_D : 0);
         }
     S->sc.vents[0].rate_m3s = POND_V / POND_POUR;
@@ -386,7 +397,7 @@ static double measure_pond(const sample *m, double *d2, int *nd)
     int cells = 0;
     for (int j = 0; j < hm->ny; j++)
         for (int i = 0; i < hm->nx; i++) {
-            if (hypot(i + 0.5 - m->x0, j + 0.5 - m->y0) > 0.7 * rp)
+            if (hypot((i + 0.5) * hm->cell_m - m->x0, (j + 0.5) * hm->cell_m - m->y0) > 0.7 * rp)
                 continue;
             double z = hm->z[(size_t)j * hm->nx + i] + m->field[(size_t)j * hm->nx + i];
             lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
@@ -417,8 +428,8 @@ static double measure_thermal(const sample *m, double *d2, int *nd)
     return err;
 }
 
-/* A case of the sweep: base_scene's flat side x side terrain of 1 m cells
- * and its vent, changed by `scene`; sampled at `times`; `measure` gives the
+/* A case of the sweep: base_scene's flat side x side m terrain and its
+ * vent, changed by `scene`; sampled at `times`; `measure` gives the
  * front (or the case's own) error at a sample and adds the thickness
  * error's squares to *d2, counted in *nd. */
 typedef struct case_desc {

@@ -70,6 +70,28 @@ LF_FN float lf_wendland(float r, float l)
     return LF_F(7.0 / LF_PI) / (l * l) * a2 * a2 * (1.0 + 4.0 * q);
 }
 
+#ifndef VULKAN
+/* The self-term correction of the thickness sum (docs/METHOD.md §2, after
+ * Dehnen & Aly 2012): on a hexagonal lattice of unit area per particle the
+ * Wendland sum at support eta is 1 + eps W(0, eta) (eps = 0.0716 at eta = 2:
+ * the plain sum is 4.0 % high), so h_i = sum_j V_j W_ij - eps V_i W(0, l_i)
+ * is exact there at any spacing. Host-side only: params.c sets
+ * SimParams.self_eps from it. */
+static inline double lf_wendland_self_eps(double eta)
+{
+    const double a = sqrt(2 / sqrt(3.0)); /* the lattice's spacing */
+    int n = (int)ceil(eta / a) + 1;
+    double sum = 0, w0 = 7 / (LF_PI * eta * eta);
+    for (int v = -n; v <= n; v++)
+        for (int u = -n - 1 - n / 2; u <= n + 1 + n / 2; u++) {
+            double x = a * (u + 0.5 * v), y = a * v * sqrt(3.0) / 2, q = sqrt(x * x + y * y) / eta;
+            if (q < 1)
+                sum += w0 * (1 - q) * (1 - q) * (1 - q) * (1 - q) * (1 + 4 * q);
+        }
+    return (sum - 1) / w0;
+}
+#endif
+
 /* dW/dr / r of the Wendland C2 kernel: finite at r = 0, used by the SPH
  * Laplacian (Brookshaw form). */
 LF_FN float lf_wendland_dr_over_r(float r, float l)

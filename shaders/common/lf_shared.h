@@ -153,6 +153,7 @@ LF_STRUCT(SimParams) {
     lf_float l_cap;           /* largest kernel radius */
     lf_float l_min;           /* smallest kernel radius */
     lf_float eta;             /* kernel_radius_factor */
+    lf_float self_eps;        /* the thickness's self-term correction: h_i -= self_eps V_i W(0, l_i) (lf_wendland_self_eps) */
     /* physics */
     lf_float rho, g, beta;
     lf_uint velocity_model;

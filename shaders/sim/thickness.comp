@@ -1,7 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Thickness h_i = sum_j V_j W(r_ij, l_ij) with the Wendland C2 kernel and the
-// variable smoothing length l_i = eta sqrt(V_i / h_i), solved by two
+// Thickness h_i = sum_j V_j W(r_ij, l_ij) - eps V_i W(0, l_i) with the
+// Wendland C2 kernel, the self-term correction eps = prm.self_eps (0 with
+// numerics.thickness_correction = off) and the variable smoothing length
+// l_i = eta sqrt(V_i / h_i), solved by two
 // fixed-point passes from last step's l (docs/METHOD.md §2):
 //   arg 0: reads nbr.w (l), writes aux = (h, l); implicit steps keep the
 //          particle's (l, l_want) in imp_undo, for an attempt that runs out
@@ -27,6 +29,7 @@ void main()
         if (r2 < lij * lij) // outside the support: skip the sqrt and the divide
             h += q.z * lf_wendland(sqrt(r2), lij);
     } END_NEIGHBOURS
+    h -= prm.self_eps * p_out[i].V * lf_wendland(0.0, li); // the lattice bias of the own term
     // l grows at most to its level's cell this step; l_want lets the next
     // step's sort put the particle on the level it wants.
     float want = clamp(prm.eta * sqrt(p_out[i].V / h), prm.l_min, prm.l_cap);

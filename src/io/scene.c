@@ -229,6 +229,11 @@ static const keydef keys[] = {
     KN(kernel_growth_max, V_NUM, .def = 8, GE_CAP(1, 100),
        .doc = "cap: `l_i ≤ kernel_growth_max × η × spacing`; 1 keeps every kernel at "
               "`η × spacing` or below."),
+    KN(thickness_correction, V_BOOL, .def = 1,
+       .doc = "`on`: the thickness sum takes ε(η) V_i W(0, l_i) off its own term, ε the excess of "
+              "the Wendland sum on a hexagonal lattice (0.0716 at η = 2), so a uniform layer's "
+              "thickness is exact and the errors fall with the spacing ([METHOD.md](METHOD.md) §2). "
+              "`off`: the plain sum, 4.0 % thick on a lattice at η = 2."),
     KN(velocity_model, V_VEL, .def = LF_VELOCITY_GREEN,
        .doc = "`local` (lubrication, u = −ρ g h² ∇S / 3μ), `green` (Shepard-normalised K0 "
               "Green's kernel), `green_series` (the two-term K0 series), `explicit` (inertial "

@@ -232,6 +232,7 @@ void lf_ref_thickness(lf_ref *r, uint32_t arg)
             float lj = arg == 0 ? r->p[j].l : r->aux[2 * j + 1];
             h += r->p[j].V * lf_wendland(hypotf(pi->x - r->p[j].x, pi->y - r->p[j].y), 0.5f * (li + lj));
         }
+        h -= prm->self_eps * pi->V * lf_wendland(0, li);
         float want = clampf(prm->eta * sqrtf(pi->V / (float)h), prm->l_min, prm->l_cap);
         hl[2 * i] = (float)h;
         hl[2 * i + 1] = fminf(want, r->st.lv_cell[particle_level(pi)]);

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "sim/sim_internal.h"
+#include "lf_kernels.h"
 
 
 /* NODATA holes are filled by repeated averaging of valid neighbours, so the
@@ -89,6 +90,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->width = (float)(sim->terrain.nx * sim->terrain.cell_m);
     p->height = (float)(sim->terrain.ny * sim->terrain.cell_m);
     p->eta = (float)eta;
+    p->self_eps = sc->numerics.thickness_correction ? (float)lf_wendland_self_eps(eta) : 0.0f;
     p->l_ref = (float)(eta * s);
     p->l_cap = (float)(sc->numerics.kernel_growth_max * eta * s);
     p->l_min = (float)(0.1 * eta * s);

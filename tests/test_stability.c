@@ -22,6 +22,7 @@
 #include <string.h>
 #include <time.h>
 #include "ref/ref.h"
+#include "lf_kernels.h"
 #include "testsim.h"
 
 #define MIN_DT_FLOOR 1e-6 /* s; the solver's own floor is 1e-9 s (velocity.comp) */
@@ -365,8 +366,9 @@ static void c_temps(spec *S)
 /* A lone particle's kernel grows to the cap (the idle steps that end a batch
  * keep the kernel-radius reduction; a reset there would clamp every read-back
  * and the first step after each lf_sim_advance_to to l_ref): each thickness
- * pass with no neighbour gives h = V W(0, l) = 7 h / (4 pi) for
- * l = eta sqrt(V / h), so l grows by sqrt(4 pi / 7) = 1.34 a pass, and the
+ * pass with no neighbour gives h = (1 - eps) V W(0, l) = 7 (1 - eps) h / (4 pi)
+ * for l = eta sqrt(V / h) (eps = 0.0716 at eta = 2, 0 without
+ * thickness_correction), so l grows by at least sqrt(4 pi / 7) = 1.34 a pass, and the
  * neighbour grid's top level is the largest radius wanted (ARCHITECTURE.md,
  * "The neighbour grid's levels"), until l_cap. With solidify the particle
  * freezes (before 2 t_end / 3) and there is no kernel left to check: then
@@ -460,6 +462,7 @@ static const scase cases[] = {
 
 typedef struct bounds {
     double l_min, l_cap; /* kernel radius clamps (params.c lf_sim_setup_params) */
+    double own;          /* the share of V W(0, l) a particle's own term keeps: 1 - eps with thickness_correction */
     double T_lo, T_hi;   /* temperature range */
     double mu_min;       /* smallest viscosity any particle can have */
     double slope_max;    /* steepest |grad B| on the corner-staggered grid (terrain_bounds) */
@@ -509,6 +512,7 @@ static bounds make_bounds(const lf_scene *sc)
     double eta = sc->numerics.kernel_radius_factor, s = sc->numerics.particle_spacing_m;
     b.l_min = 0.1 * eta * s;
     b.l_cap = sc->numerics.kernel_growth_max * eta * s;
+    b.own = sc->numerics.thickness_correction ? 1 - lf_wendland_self_eps(eta) : 1;
     /* Without heat a particle keeps its vent's temperature; with it, heat.comp
      * clamps each update to the range of its neighbours, the air and the
      * ground, so the range of the sources is never left. */
@@ -628,10 +632,10 @@ static int check_now(spec *S, bounds *b, double t, summary *sum)
         }
         bad_pos += !(p->x_m >= 0 && p->x_m < w && p->y_m >= 0 && p->y_m < hgt);
         bad_T += !in_T(b, p->temperature_k);
-        /* h includes the particle's own V W(0, l) >= 7 V / (pi l_cap^2): a thin
-         * film's h never reaches 0 (l = eta sqrt(V / h) stays finite) */
+        /* h includes the particle's own (1 - eps) V W(0, l) >= (1 - eps) 7 V / (pi l_cap^2):
+         * a thin film's h never reaches 0 (l = eta sqrt(V / h) stays finite) */
         bad_l += !(p->kernel_m >= b->l_min * (1 - 1e-6) && p->kernel_m <= b->l_cap * (1 + 1e-6) && p->volume_m3 > 0 &&
-                   p->thickness_m >= 7 * p->volume_m3 / (M_PI * b->l_cap * b->l_cap) * (1 - 1e-5));
+                   p->thickness_m >= b->own * 7 * p->volume_m3 / (M_PI * b->l_cap * b->l_cap) * (1 - 1e-5));
         bad_vent += !(p->vent < (uint32_t)sc->n_vents);
         h_max = fmax(h_max, p->thickness_m);
         u_max = fmax(u_max, hypot(p->u_ms, p->v_ms));

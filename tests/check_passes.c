@@ -593,8 +593,12 @@ static void check_velocity(const size_desc *s)
     for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_EXPLICIT; model++) {
         prm->velocity_model = model;
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof *prm, prm);
-        uint32_t big = 0x7f7fffffu;
+        prm->still_time = 1, prm->still_speed = 1; /* [run] stop_when_still: the speeds are reduced too */
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof *prm, prm);
+        uint32_t big = 0x7f7fffffu, zero = 0;
         lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, dt_bits), 4, &big);
+        lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, umax_bits), 4, &zero);
+        ref->st.umax_bits = 0;
         run1(&F, LF_PASS_VELOCITY, 0, LF_MODE_STEP);
         float dt_ref = lf_ref_velocity(ref);
         lf_sim_download(F.sim, LF_B_VEL, 0, n * 16, vel_gpu);
@@ -609,6 +613,14 @@ static void check_velocity(const size_desc *s)
         fix_state(&F, &st);
         /* the pass reduces the particles' bounds; step_begin starts it at max_dt */
         REQUIRE_REL(fminf(bitsf(st.dt_bits), prm->max_dt), dt_ref, 1e-3);
+        /* and the largest speed: the velocity model's, the explicit model's particle velocity */
+        double umax = 0;
+        for (uint32_t i = 0; i < n; i++)
+            umax = fmax(umax, model == LF_VM_EXPLICIT ? hypot(ref->p[i].ux, ref->p[i].uy) : hypot(ref->vel[4 * i], ref->vel[4 * i + 1]));
+        REQUIRE(umax > 0 || model == LF_VM_EXPLICIT);
+        REQUIRE_REL(bitsf(st.umax_bits), bitsf(ref->st.umax_bits), 2e-3);
+        REQUIRE_REL(bitsf(ref->st.umax_bits), umax, 1e-6);
+        prm->still_time = prm->still_speed = 0;
     }
     fix_close(&F);
 }
@@ -948,6 +960,45 @@ static void check_step_end(const size_desc *s)
         REQUIRE(same_words("step_end state", (const uint32_t *)&gpu, (const uint32_t *)&ref, sizeof ref / 4));
         REQUIRE(same_words("step_end dispatch", disp_gpu, disp_ref, LF_NUM_DISPATCH * 3));
     }
+    /* [run] stop_when_still: the stillness timer and the stop, against the
+     * closed values: (a) the vents done, the speed below the threshold: the
+     * timer grows by dt and reaches still_time; (b) a speed above it resets
+     * the timer; (c) a vent still emitting holds it at 0; then step_begin
+     * idles a stopped run */
+    F.prm.fixed_dt = 0;
+    F.prm.still_speed = 0.01f, F.prm.still_time = 2.0f;
+    for (int c = 0; c < 3; c++) {
+        for (uint32_t v = 0; v < F.prm.n_vents; v++) /* every vent past its stop, or (c) all but vent 0 */
+            F.prm.vents[v].stop = c == 2 && v == 0 ? 3e38f : 1.0f;
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        SimState st;
+        empty_state(&st);
+        st.count = s->n, st.next_id = 1000, st.t = 5, st.t_target = 50, st.min_dt = 1;
+        st.dt_bits = fbits(bound);
+        st.umax_bits = fbits(c == 1 ? 0.02f : 0.005f);
+        st.still_t = 1.8f;
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 }, disp_ref[LF_NUM_DISPATCH * 3] = { 0 };
+        for (int k = 0; k < 3; k++) /* one workgroup, as step_begin sizes it */
+            disp[3 * LF_DISPATCH_ONE + k] = disp_ref[3 * LF_DISPATCH_ONE + k] = 1;
+        lf_sim_upload(F.sim, LF_B_DISPATCH, 0, sizeof disp, disp);
+        run1(&F, LF_PASS_STEP_END, 0, LF_MODE_STEP);
+        SimState ref = st, gpu;
+        lf_ref_step_end(&F.prm, &ref, LF_MODE_STEP, disp_ref);
+        fix_state(&F, &gpu);
+        printf("  step_end, stop_when_still case %d: still for %g s, stopped %u\n", c, (double)gpu.still_t, gpu.stopped);
+        REQUIRE_FEQ(gpu.still_t, (c == 0 ? 1.8f + bound : 0.0f), 1e-6);
+        REQUIRE(gpu.stopped == (c == 0 ? 1u : 0u));
+        for (uint32_t v = 0; v < F.prm.n_vents; v++)
+            gpu.emit_frac[v] = ref.emit_frac[v];
+        REQUIRE(same_words("step_end state (stop_when_still)", (const uint32_t *)&gpu, (const uint32_t *)&ref, sizeof ref / 4));
+        if (c == 0) { /* stopped: the next step is idle, its clock where it stopped */
+            run1(&F, LF_PASS_STEP_BEGIN, 0, LF_MODE_STEP);
+            fix_state(&F, &gpu);
+            REQUIRE(gpu.is_active == 0 && gpu.t == ref.t);
+        }
+    }
+    F.prm.still_speed = F.prm.still_time = 0;
     /* the reference's rate integral of a piecewise-linear table against the trapezoid rule */
     LfVent v = { .start = 0, .stop = 3e38f, .n_points = 3, .table_t = { 0, 10, 30 }, .table_q = { 2, 4, 0 } };
     REQUIRE_FEQ(lf_ref_rate_integral(&v, 0, 30), 0.5 * (2 + 4) * 10 + 0.5 * 4 * 20, 1e-4);

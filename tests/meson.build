@@ -117,9 +117,9 @@ foreach c : ['slab', 'cooling', 'pit', 'divert', 'channel']
 endforeach
 # Vent shapes and run ends (tests/test_vents.c): a fissure vent's volume
 # ledger, its particles within width / 2 of the polyline and spread uniformly
-# along it.
+# along it; [run] stop_when_still against a run without it sampled on the CPU.
 vents_exe = executable('test_vents', 'test_vents.c', c_args : werror_args, dependencies : lavaflow_dep)
-foreach c : ['fissure']
+foreach c : ['fissure', 'still']
   test('vents_' + c, vents_exe, args : [c], suite : 'gpu', env : test_env, timeout : 300)
 endforeach
 stability_exe = executable('test_stability', 'test_stability.c', c_args : werror_args, dependencies : lavaflow_ref_dep)

@@ -295,7 +295,7 @@ check "resumed: exit 0, the complete members skipped" \
 check "resumed: maps byte-identical to the uninterrupted ensemble's (same seed)" \
     'cmp -s "$T/A/probability.asc" "$T/B/probability.asc" && cmp -s "$T/A/arrival_p50.asc" "$T/B/arrival_p50.asc"'
 check "resumed: members.csv equal but for the wall time" \
-    'cmp -s <(cut -d, -f1-10 "$T/A/members.csv") <(cut -d, -f1-10 "$T/B/members.csv")'
+    'cmp -s <(cut -d, -f1-11 "$T/A/members.csv") <(cut -d, -f1-11 "$T/B/members.csv")'
 
 # --jobs 2: the members in two worker processes give the same maps
 timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/J" --jobs 2 2>"$T/J.err"
@@ -318,7 +318,7 @@ for k in 0000 0001 0002 0003 0004 0005 0006; do
     done
 done
 check "--concurrent 3: the 7 members' rasters byte-identical to one member at a time ($same of 21 files)" \
-    '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-10) <(cut -d, -f1-10 "$T/K/members.csv")'
+    '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-11) <(cut -d, -f1-11 "$T/K/members.csv")'
 
 # Resumed with another end_s: every member of K was computed with another
 # scene (scene.hash), so all 7 are recomputed, with one line saying so, and

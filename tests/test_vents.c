@@ -6,7 +6,14 @@
  *            of the polyline, the particles spread along its length
  *            uniformly (chi-squared over equal-length bins, and each
  *            segment's share its share of the length)
- *   usage: test_vents fissure */
+ *   still    [run] stop_when_still on a cooling flow (30 m3 on flat ground,
+ *            exponential viscosity, heat on): the run stops before end_s,
+ *            not before the vent stops plus the duration, and where a run
+ *            without the option, sampled every 10 s on the CPU from its
+ *            particles, has had its largest speed below the threshold for the
+ *            duration (within the sampling and a step); the lava it leaves
+ *            covers what that run's covers 800 s later (it had stopped)
+ *   usage: test_vents fissure|still */
 #include <string.h>
 #include "testsim.h"
 
@@ -78,6 +85,73 @@ static void case_fissure(lf_context *ctx)
     run_end(&R);
 }
 
+/* Cells with lava thicker than 5 cm. */
+static int covered(run *R)
+{
+    REQUIRE(lf_sim_read_field(R->sim, LF_FIELD_THICKNESS, R->field) == LF_SUCCESS);
+    int n = 0;
+    for (int c = 0; c < R->hm.nx * R->hm.ny; c++)
+        n += R->field[c] > 0.05f;
+    return n;
+}
+
+static void case_still(lf_context *ctx)
+{
+    static const char *const keys[] = {
+        "terrain.source=flat", "terrain.size_m=60 60", "vent.x_m=30", "vent.y_m=30", "vent.radius_m=3", "vent.rate_m3s=1",
+        "vent.stop_s=30", "vent.temperature_k=1400", "lava.viscosity_model=exponential", "lava.viscosity_pas=1000",
+        "effects.thermal=on", "numerics.particle_spacing_m=1", "numerics.particle_height_m=0.5",
+        "numerics.velocity_model=local", "numerics.integrator=explicit", "run.end_s=3600",
+    };
+    const double speed = 1e-3, still = 60, vent_stop = 30, end_s = 3600;
+    run A, B;
+    char err[256];
+    flat(&A, 60, 60, 1.0);
+    flat(&B, 60, 60, 1.0);
+    REQUIRE(lf_scene_load(&B.sc, NULL, keys, (int)(sizeof keys / sizeof keys[0]), err, sizeof err) == LF_SUCCESS);
+    A.sc = B.sc;
+    A.sc.run.stop_when_still[0] = speed, A.sc.run.stop_when_still[1] = still;
+    REQUIRE(run_start(&A, ctx, LF_VELOCITY_LOCAL) && run_start(&B, ctx, LF_VELOCITY_LOCAL));
+    /* Both advanced to the same times, every 10 s, so they take the same
+     * steps until A stops; B's largest speed read back there (lf_stats, from
+     * its particles on the CPU) is a sample of the speeds A's GPU reduces
+     * each step. */
+    lf_stats sa = { 0 }, sb;
+    double last_fast = 0, quiet_end = -1;
+    for (double t = 10; t <= end_s && (!sa.stopped || t <= sa.t_s + still); t += 10) {
+        if (!sa.stopped) {
+            REQUIRE(lf_sim_advance_to(A.sim, t) == LF_SUCCESS);
+            REQUIRE(lf_sim_read(A.sim, &sa, NULL, 0, NULL) == LF_SUCCESS);
+        }
+        REQUIRE(lf_sim_advance_to(B.sim, t) == LF_SUCCESS);
+        REQUIRE(lf_sim_read(B.sim, &sb, NULL, 0, NULL) == LF_SUCCESS);
+        REQUIRE(!sb.stopped);
+        if (sb.max_speed_ms >= speed || t <= vent_stop)
+            last_fast = t, quiet_end = -1;
+        else if (quiet_end < 0 && t - last_fast >= still)
+            quiet_end = t;
+    }
+    REQUIRE(lf_sim_advance_to(A.sim, end_s) == LF_SUCCESS); /* stopped: returns at once */
+    uint32_t np = 0;
+    REQUIRE(lf_sim_read(A.sim, &sa, A.p, A.sc.numerics.max_particles, &np) == LF_SUCCESS);
+    printf("  stop_when_still %g m/s %g s: stopped at t = %.1f s (end_s %g), largest speed then %.3g m/s, %u particles\n", speed,
+           still, sa.t_s, end_s, sa.max_speed_ms, np);
+    printf("  without it, sampled every 10 s: last speed above %g m/s at %.0f s, still for %g s by %.0f s\n", speed,
+           last_fast, still, quiet_end);
+    REQUIRE(sa.stopped && sa.t_s < end_s && sa.t_s >= vent_stop + still && np > 0);
+    REQUIRE(sa.max_speed_ms < speed);
+    REQUIRE_REL(sa.emitted_m3, sa.lava_m3 + sa.solidified_m3 + sa.outflow_m3, 1e-5);
+    /* not before the last fast sample + the duration; by the first still window the samples show, within a step */
+    REQUIRE(quiet_end > 0 && sa.t_s >= last_fast + still && sa.t_s <= quiet_end + 10);
+    int cover_a = covered(&A);
+    REQUIRE(lf_sim_advance_to(B.sim, sa.t_s + 800) == LF_SUCCESS);
+    int cover_b = covered(&B);
+    printf("  cells under more than 5 cm: %d where it stopped, %d in the run without the option 800 s later\n", cover_a, cover_b);
+    REQUIRE(cover_a > 100 && abs(cover_a - cover_b) <= 0.05 * cover_b);
+    run_end(&A);
+    run_end(&B);
+}
+
 int main(int argc, char **argv)
 {
     const char *which = argc > 1 ? argv[1] : "fissure";
@@ -88,6 +162,8 @@ int main(int argc, char **argv)
     printf("vents case %s\n", which);
     if (!strcmp(which, "fissure"))
         case_fissure(ctx);
+    else if (!strcmp(which, "still"))
+        case_still(ctx);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -65,7 +65,7 @@
 #define MAX_CONCURRENT 16 /* --concurrent's largest K */
 #define CSV_HEADER                                                                                                   \
     "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,fissure_azimuth_deg,fissure_length_m,volume_m3,"      \
-    "inundated_m2,wall_s\n"
+    "inundated_m2,end_s,wall_s\n"
 
 static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
@@ -392,7 +392,7 @@ static int write_member(ens *E, uint32_t k, const member_params *m, lf_sim **sim
     f = lf_outdir_create(&E->member, MARKER, false, E->err, sizeof E->err);
     if (!f)
         return 1;
-    fprintf(f, CSV_HEADER "%s,%.9g,%.9g,%.3f\n", params, st.emitted_m3, area, tool_now_s() - wall0);
+    fprintf(f, CSV_HEADER "%s,%.9g,%.9g,%.9g,%.3f\n", params, st.emitted_m3, area, st.t_s, tool_now_s() - wall0);
     if (lf_outdir_close(&E->member, f, MARKER, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[1] = NULL;

@@ -217,6 +217,10 @@ typedef struct lf_run_desc {
     double output_times_s[LF_MAX_OUTPUT_TIMES];
     double output_every_s; /* > 0: replaces the list */
     lf_grid_format grid_format;
+    /* SPEED_M_S DURATION_S: once no vent emits any more, the run stops when the
+     * largest speed has stayed below SPEED_M_S for DURATION_S, end_s the cap
+     * (lf_stats.stopped); 0 0: off */
+    double stop_when_still[2];
 } lf_run_desc;
 
 /* Per-run hazard fields (docs/FORMATS.md, "Hazard outputs"): sampled at
@@ -494,6 +498,7 @@ typedef struct lf_stats {
     uint64_t implicit_iterations;
     uint32_t implicit_last_iterations;
     uint32_t implicit_retries;
+    bool stopped; /* [run] stop_when_still ended the run: the lava stopped at t_s */
 } lf_stats;
 
 LF_API lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out);

@@ -184,6 +184,9 @@ LF_STRUCT(SimParams) {
     lf_uint crust;         /* heat leaves through a conductive crust (lf_crust_step, docs/METHOD.md §5) */
     lf_uint hazard;           /* per-run hazard fields (hazard.outputs): the hazard pass and buffer */
     lf_float hazard_threshold; /* lava thicker than this counts as arrived (hazard.threshold_m) */
+    /* [run] stop_when_still: once no vent emits any more, the run stops when the
+     * largest speed has stayed below still_speed for still_time (0: never) */
+    lf_float still_speed, still_time;
     LfVent vents[LF_MAX_GPU_VENTS];
 } LF_END(SimParams)
 
@@ -247,6 +250,10 @@ LF_STRUCT(SimState) {
     lf_uint imp_short;    /* a solve ran out of recorded iterations: the batch idles until the host records more */
     lf_uint lmax_prev;    /* lmax_bits and lhist as the last step left them (step_begin), */
     lf_uint lhist_prev[LF_LHIST_BINS]; /* restored after an attempt that ran out (step_end) */
+    /* [run] stop_when_still (SimParams.still_*): */
+    lf_uint umax_bits;    /* atomicMax of the particles' speeds this step (float bits; velocity) */
+    lf_float still_t;     /* time the speed has stayed below still_speed since the vents stopped (step_end) */
+    lf_uint stopped;      /* 1: the lava has stopped; every later step idles (step_begin) */
 } LF_END(SimState)
 
 /* The thickness gradient's kernel correction L_i^-1 (docs/METHOD.md §2)

@@ -22,7 +22,8 @@ void main()
     // a solve that ran out of recorded iterations idles the rest of the batch
     // fixed_steps: only a whole step that ends by the target
     bool room = prm.fixed_steps != 0u ? rem >= (1.0 - LF_FIXED_SLACK) * prm.fixed_dt : rem > 1e-6 * max(st.t_target, 1.0);
-    bool on = refresh || (room && st.imp_short == 0u);
+    // a run the lava's stillness ended ([run] stop_when_still) steps no more
+    bool on = refresh || (room && st.imp_short == 0u && st.stopped == 0u);
     st.is_active = on ? 1u : 0u;
 
     // The neighbour grid's levels (sim_common.glsl), each laid over the box of the live particles (grown by
@@ -74,6 +75,7 @@ void main()
     // recorded iterations puts them back (step_end).
     if (!refresh && on) {
         st.dt_bits = floatBitsToUint(prm.max_dt);
+        st.umax_bits = 0u;
         st.lmax_prev = st.lmax_bits;
         st.lmax_bits = 0u;
         for (uint b = 0u; b < LF_LHIST_BINS; ++b) {

@@ -45,6 +45,19 @@ float rate_integral(uint v, float a, float b)
     return sum;
 }
 
+// Whether vent v emits nothing from time t on: a release (out at t = 0), past
+// its stop, a constant rate of 0, or past the last point of a table that
+// ends at 0 (the rate is held at the last point's).
+bool vent_done(uint v, float t)
+{
+    LfVent vt = prm.vents[v];
+    if (vt.release_n > 0u || t >= vt.stop)
+        return true;
+    if (vt.n_points == 0u)
+        return vt.rate <= 0.0;
+    return t >= vt.table_t[vt.n_points - 1u] && vt.table_q[vt.n_points - 1u] <= 0.0;
+}
+
 void main()
 {
     bool release = pc.mode == LF_MODE_RELEASE;
@@ -119,6 +132,18 @@ void main()
     st.count_all = st.count + total; // new particles follow the live ones
     st.next_id += total;
     dispatch_args[LF_DISPATCH_EMIT * 3u + 0u] = total > 0u ? prm.n_vents + (total + LF_WG - 1u) / LF_WG : 0u;
+
+    // [run] stop_when_still: once lava has been emitted and no vent emits any
+    // more, the time the largest speed has stayed below still_speed; at
+    // still_time the run has stopped (step_begin idles every later step)
+    if (!release && !refused && prm.still_time > 0.0 && dt > 0.0) {
+        bool over = st.next_id > 0u;
+        for (uint v = 0u; v < prm.n_vents; ++v)
+            over = over && vent_done(v, st.t + dt);
+        st.still_t = over && uintBitsToFloat(st.umax_bits) < prm.still_speed ? st.still_t + dt : 0.0;
+        if (st.still_t >= prm.still_time)
+            st.stopped = 1u;
+    }
 
     if (!release && !refused) {
         // Kahan: t stays exact to float over long runs (precise: no reassociation)

@@ -107,4 +107,8 @@ void main()
     dt = max(prm.cfl * dt, 1e-9);
     vel[i] = vec4(u, dt, pi.T); // w: the temperature advect applies (heat.comp overwrites it)
     atomicMin(st.dt_bits, floatBitsToUint(dt));
+    // the largest speed, for [run] stop_when_still (explicit: the particle's
+    // own velocity, which advect integrates; else the velocity model's)
+    if (prm.still_time > 0.0)
+        atomicMax(st.umax_bits, floatBitsToUint(model == LF_VM_EXPLICIT ? length(vec2(pi.ux, pi.uy)) : length(u)));
 }

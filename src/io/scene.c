@@ -300,6 +300,12 @@ static const keydef keys[] = {
        .doc = "if > 0, replaces the list: outputs at every multiple of it below `end_s`, and "
               "at `end_s`. 0: off.",
        .also = "at most 100000 outputs"),
+    KR(stop_when_still, V_SIZE2, .def = 0, GE(0), .unit = "m/s, s",
+       .doc = "`SPEED DURATION`: once every vent has stopped emitting, the run ends when the lava's "
+              "largest speed has stayed below `SPEED` for `DURATION` (the maps then show where the "
+              "flow froze; `end_s` stays the cap). The speed is reduced on the GPU each step "
+              "([Runs ended by the lava](#runs-ended-by-the-lava)). `0 0`: off.",
+       .also = "both > 0, or both 0"),
     KR(grid_format, V_GRIDFMT, .def = LF_GRID_FORMAT_ASC,
        .doc = "file format of every grid output: `asc` (ESRI ASCII, `NAME.asc`) or `tif` "
               "(Float32 GeoTIFF, `NAME.tif`, with the terrain's CRS and geotransform; see "
@@ -1903,6 +1909,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
 
     /* hazard */
     check_section(c, S_HAZARD, &s->hazard, "hazard", t->source);
+    check(c, (run->stop_when_still[0] > 0) == (run->stop_when_still[1] > 0), "run", "stop_when_still",
+          "needs a speed and a duration, both > 0 (or 0 0: off)",
+          run->stop_when_still[0] > 0 ? run->stop_when_still[1] : run->stop_when_still[0]);
     if (s->hazard.outputs)
         check(c, run->end_s / s->hazard.interval_s <= 1e6, "hazard", "interval_s",
               "gives more than 1000000 samples up to end_s", s->hazard.interval_s);

@@ -318,6 +318,20 @@ float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2])
     return lf_yield_factor(prm->yield, prm->rho, prm->g, h, hypotf(gs[0], gs[1]));
 }
 
+static float bits_float(uint32_t u)
+{
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static uint32_t float_bits(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
 float lf_ref_velocity(lf_ref *r)
 {
     const SimParams *prm = r->prm;
@@ -386,6 +400,10 @@ float lf_ref_velocity(lf_ref *r)
                 dt = fminf(dt, pi->l / sp);
         }
         dt = fmaxf(prm->cfl * dt, 1e-9f);
+        if (prm->still_time > 0) {
+            float sp = prm->velocity_model == LF_VM_EXPLICIT ? hypotf(pi->ux, pi->uy) : hypotf(u[0], u[1]);
+            r->st.umax_bits = float_bits(sp) > r->st.umax_bits ? float_bits(sp) : r->st.umax_bits;
+        }
         float *v = &r->vel[4 * i];
         v[0] = u[0];
         v[1] = u[1];
@@ -620,19 +638,6 @@ float lf_ref_rate_integral(const LfVent *vt, float a, float b)
     return (float)sum;
 }
 
-static float bits_float(uint32_t u)
-{
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return f;
-}
-
-static uint32_t float_bits(float f)
-{
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    return u;
-}
 
 static void set_slot(uint32_t *disp, int slot, uint32_t x, uint32_t y)
 {
@@ -656,7 +661,7 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
 {
     bool refresh = mode == LF_MODE_REFRESH;
     float rem = st->t_target - st->t;
-    bool on = refresh || rem > 1e-6f * fmaxf(st->t_target, 1.0f);
+    bool on = refresh || (rem > 1e-6f * fmaxf(st->t_target, 1.0f) && st->stopped == 0);
     st->is_active = on ? 1 : 0;
     bool has_box = st->bbox[0] <= st->bbox[2] && st->bbox[1] <= st->bbox[3];
     float box[4];
@@ -667,6 +672,7 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
     lf_ref_grid_size(prm, has_box ? box : NULL, st); /* resets the reductions */
     if (!refresh && on) {
         st->dt_bits = float_bits(prm->max_dt);
+        st->umax_bits = 0;
         st->bbox[0] = st->bbox[1] = LF_BOX_NONE;
         st->bbox[2] = st->bbox[3] = 0;
         memcpy(st->lhist_prev, lhist, sizeof lhist); /* the last step's, for an attempt that runs out */
@@ -718,6 +724,15 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
     set_slot(disp, LF_DISPATCH_IMP_ITER, 0, 1);
 }
 
+bool lf_ref_vent_done(const LfVent *vt, float t)
+{
+    if (vt->release_n > 0 || t >= vt->stop)
+        return true;
+    if (vt->n_points == 0)
+        return vt->rate <= 0;
+    return t >= vt->table_t[vt->n_points - 1] && vt->table_q[vt->n_points - 1] <= 0;
+}
+
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp)
 {
     bool release = mode == LF_MODE_RELEASE;
@@ -752,6 +767,14 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     st->count_all = st->count + total;
     st->next_id += total;
     disp[3 * LF_DISPATCH_EMIT] = total > 0 ? prm->n_vents + (total + LF_WG - 1) / LF_WG : 0;
+    if (!release && prm->still_time > 0 && dt > 0) { /* [run] stop_when_still */
+        bool over = st->next_id > 0;
+        for (uint32_t v = 0; v < prm->n_vents; v++)
+            over = over && lf_ref_vent_done(&prm->vents[v], st->t + dt);
+        st->still_t = over && bits_float(st->umax_bits) < prm->still_speed ? st->still_t + dt : 0.0f;
+        if (st->still_t >= prm->still_time)
+            st->stopped = 1;
+    }
     if (!release) { /* Kahan summation of t; volatile keeps each rounding */
         volatile float y = dt - st->t_comp;
         volatile float tt = st->t + y;

@@ -81,6 +81,9 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
  * (LF_MODE_RELEASE: the t = 0 release) against the particle cap, and the
  * clock. */
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp);
+/* Whether the vent emits nothing from time t on (step_end's [run]
+ * stop_when_still waits for every vent to be done). */
+bool lf_ref_vent_done(const LfVent *vt, float t);
 /* Point seq of the R2 low-discrepancy sequence in the vent's disc, or along
  * its fissure (n_line >= 2: within width / 2 of the polyline, uniform in
  * length along it), as an offset from its centre (emit's effusion

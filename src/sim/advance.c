@@ -252,6 +252,12 @@ static lf_result after_batch(advance_run *a)
         sim->state = *st;
         return r;
     }
+    if (st->stopped) { /* [run] stop_when_still: the lava has stopped, nothing more to run */
+        sim->state = *st;
+        a->running = false;
+        a->done = true;
+        return LF_SUCCESS;
+    }
     if (st->is_active == 0 || st->t >= st->t_target) {
         sim->state = *st;
         return end_segment(a);

@@ -161,6 +161,8 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->vents_added = sim->max_vents > (uint32_t)sc->n_vents;
     p->hazard = sc->hazard.outputs;
     p->hazard_threshold = (float)sc->hazard.threshold_m;
+    p->still_speed = (float)sc->run.stop_when_still[0];
+    p->still_time = (float)sc->run.stop_when_still[1];
 
     /* A scene vent becomes up to two GPU vents: a t = 0 release and an
      * effusion, each with a single particle volume, so the ledger can count

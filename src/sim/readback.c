@@ -58,6 +58,7 @@ static void fill_ledger(const lf_sim *sim, const SimState *st, lf_stats *stats)
     stats->implicit_iterations = st->imp_iters;
     stats->implicit_last_iterations = st->imp_last;
     stats->implicit_retries = st->imp_retries;
+    stats->stopped = st->stopped != 0;
 }
 
 lf_result lf_sim_read(lf_sim *sim, lf_stats *stats, lf_particle *particles, uint32_t max_particles, uint32_t *n_particles)

@@ -42,6 +42,8 @@
 #  - a rate_table scaled per member (its peak the rate drawn, its times
 #    stretched to the duration drawn): each member's emitted volume is the
 #    scaled curve's integral; a table of zeros is refused;
+#  - terrain_sigma_m: the same maps from the same seed, the unperturbed
+#    members' parameters but other maps, recomputed under another sigma;
 #  - [ensemble] coordinates = crs: the grid, or its points listed, in the
 #    DEM's CRS (the channel moved to 1000 E, 5000 N) give the local form's
 #    members: resumed over them, none is run or recomputed.
@@ -472,6 +474,26 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "vent.rate_table
 rc=$?
 check "a rate curve of zeros with rate_m3s sampled: refused naming the key (rc $rc)" \
     '[ $rc = 1 ] && [ "$(wc -l <"$T/rz.err")" = 1 ] && grep -q "\[ensemble\] rate_m3s: scales the first vent.s rate_table" "$T/rz.err" && [ ! -e "$T/C" ]'
+# DEM uncertainty: terrain_sigma_m perturbs each member's terrain by its own
+# correlated field (its statistics: test_io's perturb): the same seed gives
+# byte-identical maps in a fresh DIR, the members' parameters are those of
+# the unperturbed ensemble but their maps are not, and resumed with another
+# sigma every member is recomputed (its scene.hash holds the perturbation)
+DU="--members 3 --quiet --set run.end_s=30 --set run.output_times_s=30"
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D1" $DU --set ensemble.terrain_sigma_m=0.5 --set ensemble.terrain_correlation_m=10 2>"$T/d1.err"
+rc1=$?
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D2" $DU --set ensemble.terrain_sigma_m=0.5 --set ensemble.terrain_correlation_m=10 2>"$T/d2.err"
+rc2=$?
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D0" $DU 2>"$T/d0.err"
+rc0=$?
+check "terrain_sigma_m: exit 0, the same maps from the same seed (rc $rc1, $rc2, $rc0)" \
+    '[ $rc1 = 0 ] && [ $rc2 = 0 ] && [ $rc0 = 0 ] && cmp -s "$T/D1/probability.asc" "$T/D2/probability.asc" && cmp -s "$T/D1/members/0002/max_thickness_m.asc" "$T/D2/members/0002/max_thickness_m.asc"'
+check "terrain_sigma_m: the unperturbed members' parameters, other maps" \
+    'cmp -s <(cut -d, -f1-8 "$T/D1/members.csv") <(cut -d, -f1-8 "$T/D0/members.csv") && ! cmp -s "$T/D1/members/0000/max_thickness_m.asc" "$T/D0/members/0000/max_thickness_m.asc"'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D1" $DU --set ensemble.terrain_sigma_m=0.6 --set ensemble.terrain_correlation_m=10 2>"$T/d3.err"
+rc=$?
+check "terrain_sigma_m: resumed with another sigma, the 3 members recomputed (rc $rc)" \
+    '[ $rc = 0 ] && grep -q "^lavaflow: 3 members in .*: recomputing$" "$T/d3.err"'
 # [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
 # GDAL), or the scene refused in one line (a build without)
 G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30 --set ensemble.exceed_thickness_m=0.1"

@@ -823,6 +823,62 @@ static void test_fissure(void)
 
 /* ---------------------------------------------------------------- terrain tests */
 
+/* lf_heightmap_perturb against what it promises: on a 512 x 512 grid of
+ * 10 m cells, sigma 2 m and correlation length 100 m, the sample mean near 0,
+ * the sample sigma within 10 % of 2 m, and the correlation length fitted
+ * from the sample autocorrelation at lags of 5, 10 and 15 cells (along x
+ * and y) within 10 % of 100 m (about 800 correlation areas: a few per cent
+ * of sampling error); the same seed gives the same field, another seed
+ * another, NODATA stays NODATA. */
+static void test_perturb(void)
+{
+    const int n = 512;
+    const double cell = 10, sigma = 2, L = 100;
+    lf_heightmap a = {.nx = n, .ny = n, .cell_m = cell}, b = a, c = a;
+    a.z = calloc((size_t)n * n, sizeof(float));
+    b.z = calloc((size_t)n * n, sizeof(float));
+    c.z = calloc((size_t)n * n, sizeof(float));
+    REQUIRE(a.z && b.z && c.z);
+    a.z[7] = b.z[7] = c.z[7] = NAN;
+    REQUIRE(lf_heightmap_perturb(&a, sigma, L, 42) == LF_SUCCESS);
+    REQUIRE(lf_heightmap_perturb(&b, sigma, L, 42) == LF_SUCCESS);
+    REQUIRE(lf_heightmap_perturb(&c, sigma, L, 43) == LF_SUCCESS);
+    REQUIRE(isnan(a.z[7]));
+    a.z[7] = b.z[7] = c.z[7] = 0;
+    REQUIRE(memcmp(a.z, b.z, (size_t)n * n * sizeof(float)) == 0);
+    REQUIRE(memcmp(a.z, c.z, (size_t)n * n * sizeof(float)) != 0);
+    double sum = 0, sum2 = 0;
+    for (int k = 0; k < n * n; k++)
+        sum += a.z[k], sum2 += (double)a.z[k] * a.z[k];
+    double mean = sum / (n * n), var = sum2 / (n * n) - mean * mean;
+    printf("  perturb: sample mean %.3f m, sigma %.3f m (requested %g)\n", mean, sqrt(var), sigma);
+    REQUIRE(fabs(mean) < 0.2 * sigma);
+    REQUIRE_REL(sqrt(var), sigma, 0.1);
+    static const int lags[3] = {5, 10, 15};
+    for (int l = 0; l < 3; l++) {
+        int d = lags[l];
+        double cx = 0, cy = 0;
+        long m = 0;
+        for (int j = 0; j + d < n; j++)
+            for (int i = 0; i + d < n; i++, m++) {
+                double z0 = a.z[(size_t)j * n + i] - mean;
+                cx += z0 * (a.z[(size_t)j * n + i + d] - mean);
+                cy += z0 * (a.z[(size_t)(j + d) * n + i] - mean);
+            }
+        double rho = 0.5 * (cx + cy) / m / var, r = d * cell, fit = r / sqrt(-log(rho));
+        printf("  perturb: lag %g m: correlation %.3f (exp(-(r/L)^2) = %.3f), correlation length fitted %.1f m (requested %g)\n",
+               r, rho, exp(-(r / L) * (r / L)), fit, L);
+        REQUIRE_REL(fit, L, 0.1);
+    }
+    REQUIRE(lf_heightmap_perturb(&a, -1, L, 1) == LF_ERROR_INVALID_ARGUMENT);
+    REQUIRE(lf_heightmap_perturb(&a, 1, 0, 1) == LF_ERROR_INVALID_ARGUMENT);
+    memcpy(b.z, a.z, (size_t)n * n * sizeof(float));
+    REQUIRE(lf_heightmap_perturb(&a, 0, L, 1) == LF_SUCCESS && memcmp(a.z, b.z, (size_t)n * n * sizeof(float)) == 0);
+    free(a.z);
+    free(b.z);
+    free(c.z);
+}
+
 static float zat(const lf_heightmap *hm, int i, int j)
 {
     return hm->z[(size_t)j * hm->nx + i];
@@ -1262,6 +1318,7 @@ int main(void)
     test_validate_terrain_and_resolve();
     test_georeference();
     test_fissure();
+    test_perturb();
     test_procedural();
     test_volcano();
     test_png();

@@ -125,6 +125,7 @@ static double draw(const lf_distribution *d, double base, uint64_t *s)
 }
 
 typedef struct member_params {
+    uint32_t k; /* the member */
     double x, y, rate, duration, viscosity;
     double azimuth, length; /* the first vent a fissure: its azimuth and length; else 0 */
 } member_params;
@@ -186,7 +187,7 @@ static member_params sample_member(const lf_scene *base, const vent_cdf *raster,
         if (e->duration_s.kind != LF_DIST_FIXED)
             duration = v->rate_t_s[v->n_rate_points - 1] - v->start_s;
     }
-    member_params m = { v->x_m, v->y_m, rate, duration, base->lava.viscosity_pas, 0, 0 };
+    member_params m = { k, v->x_m, v->y_m, rate, duration, base->lava.viscosity_pas, 0, 0 };
     double u = uniform01(&s);
     uint32_t nc = n_candidates(e);
     if (nc) {
@@ -261,6 +262,15 @@ static void params_text(uint32_t k, const member_params *m, char *buf, size_t le
  * [ensemble] section left out: it only chose the member's vent and
  * parameters, which the scene holds) and the terrain's hash, then the
  * version. */
+/* Member k's seed of its terrain perturbation ([ensemble] terrain_sigma_m):
+ * a stream apart from its parameters', so adding the perturbation changes no
+ * parameter drawn. */
+static uint64_t terrain_seed(const lf_ensemble_desc *e, uint32_t k)
+{
+    uint64_t s = (((uint64_t)e->seed << 32) | k) ^ 0x7465727261696e00ull; /* "terrain" */
+    return splitmix64(&s);
+}
+
 static void member_hash(const lf_scene *base, const member_params *m, uint64_t terrain, char *buf, size_t len)
 {
     static lf_scene sc; /* large: off the stack */
@@ -272,6 +282,13 @@ static void member_hash(const lf_scene *base, const member_params *m, uint64_t t
     uint64_t h = lf_fnv1a(LF_FNV_OFFSET, version, (size_t)n);
     h = lf_fnv1a(h, &scene, sizeof scene);
     h = lf_fnv1a(h, &terrain, sizeof terrain);
+    const lf_ensemble_desc *e = &base->ensemble;
+    if (e->terrain_sigma_m > 0) { /* the member's own terrain: the perturbation's arguments */
+        uint64_t ts = terrain_seed(e, m->k);
+        h = lf_fnv1a(h, &e->terrain_sigma_m, sizeof e->terrain_sigma_m);
+        h = lf_fnv1a(h, &e->terrain_correlation_m, sizeof e->terrain_correlation_m);
+        h = lf_fnv1a(h, &ts, sizeof ts);
+    }
     snprintf(buf, len, "%016llx lavaflow %d.%d.%d", (unsigned long long)h, LF_VERSION_MAJOR, LF_VERSION_MINOR,
              LF_VERSION_PATCH);
 }
@@ -413,7 +430,25 @@ static int run_group(ens *E, const uint32_t *ks, const member_params *ms, uint32
         snprintf(name, sizeof name, "%s: member %u", E->scene_path, ks[i]);
         if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
             return 1;
-        lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &E->terrain }, &E->sims[i]);
+        const lf_heightmap *terrain = &E->terrain;
+        lf_heightmap own = E->terrain; /* [ensemble] terrain_sigma_m: the member's perturbed copy */
+        const lf_ensemble_desc *e = &E->scene.ensemble;
+        if (e->terrain_sigma_m > 0) {
+            own.z = malloc(E->cells * sizeof *own.z);
+            if (own.z)
+                memcpy(own.z, E->terrain.z, E->cells * sizeof *own.z);
+            lf_result r = own.z ? lf_heightmap_perturb(&own, e->terrain_sigma_m, e->terrain_correlation_m,
+                                                      terrain_seed(e, ks[i]))
+                                : LF_ERROR_OUT_OF_MEMORY;
+            if (r) {
+                free(own.z);
+                return lib_fail(E, r, "perturbing a member's terrain");
+            }
+            terrain = &own;
+        }
+        lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = terrain }, &E->sims[i]);
+        if (terrain == &own)
+            free(own.z);
         if (r)
             return lib_fail(E, r, "creating a member's simulation");
     }

@@ -275,6 +275,7 @@ typedef struct lf_ensemble_desc {
     lf_coordinates coordinates;                  /* of vents_m, grid_min_m and grid_max_m */
     lf_distribution rate_m3s, duration_s, viscosity_pas;
     lf_distribution fissure_azimuth_deg, fissure_length_m; /* the first vent a fissure: turned and scaled about its centre */
+    double terrain_sigma_m, terrain_correlation_m; /* > 0: each member's terrain perturbed (lf_heightmap_perturb) */
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
     lf_level_list exceed_thickness_m;            /* P(max thickness > x) maps, one per x */
     lf_level_list arrival_within_s;              /* P(arrival <= T) maps, one per T */
@@ -379,6 +380,18 @@ typedef struct lf_heightmap {
 LF_API lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out,
                                   char *err, size_t err_len);
 LF_API void lf_heightmap_free(lf_heightmap *hm);
+
+/* DEM uncertainty ([ensemble] terrain_sigma_m, docs/FORMATS.md "Terrain
+ * uncertainty in ensembles"): adds to every height of hm a stationary
+ * Gaussian random field of mean 0, standard deviation sigma_m and
+ * correlation exp(-(r / correlation_m)^2) (so 1/e at the correlation
+ * length), white noise from splitmix64(seed) smoothed by a separable
+ * Gaussian kernel (standard deviation correlation_m / 2) over a margin of
+ * three kernel widths beyond the edges. The same arguments give the same
+ * field, bit for bit, on one machine. NODATA stays NODATA. sigma_m 0 leaves
+ * hm as it is. LF_ERROR_INVALID_ARGUMENT for a negative or non-finite sigma_m
+ * or correlation_m <= 0; LF_ERROR_OUT_OF_MEMORY. */
+LF_API lf_result lf_heightmap_perturb(lf_heightmap *hm, double sigma_m, double correlation_m, uint64_t seed);
 
 /* Whether this build reads and writes rasters through GDAL (GeoTIFF and the
  * other formats GDAL reads as terrain; GeoTIFF grid outputs). */

@@ -377,6 +377,13 @@ static const keydef keys[] = {
     {S_ENSEMBLE, "fissure_length_m", V_DIST, offsetof(lf_ensemble_desc, fissure_length_m), .unit = "m",
      .doc = "the first vent a fissure: its length along the polyline, scaled about its centre. Same forms.",
      .also = "values > 0; the first vent has `shape = fissure`; the fissure inside the terrain"},
+    KS(terrain_sigma_m, V_NUM, .def = 0, GE_CAP(0, 1000), .unit = "m",
+       .doc = "DEM uncertainty: each member's terrain plus a spatially correlated Gaussian field of this "
+              "standard deviation, seeded by the member ([Terrain uncertainty in "
+              "ensembles](#terrain-uncertainty-in-ensembles)). 0: the scene's terrain."),
+    KS(terrain_correlation_m, V_NUM, .def = 100, GT_CAP(0, 1e6), .unit = "m",
+       .doc = "the field's correlation length: its correlation exp(−(r / L)²) falls to 1/e at r = L.",
+       .also = "at most 2730 terrain cells (with `terrain_sigma_m` > 0)"),
     {S_ENSEMBLE, "exceed_thickness_m", V_LEVELS, offsetof(lf_ensemble_desc, exceed_thickness_m),
      .unit = "m",
      .doc = "thicknesses x, `x, x, ...`: for each, the map `p_thickness_gt_X` of the fraction of "
@@ -1930,6 +1937,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     }
     check(c, (e->grid_n[0] > 0) == (e->grid_n[1] > 0), "ensemble", "grid_n",
           "needs points on both axes (or 0 0)", e->grid_n[0] > 0 ? e->grid_n[1] : e->grid_n[0]);
+    if (hm && e->terrain_sigma_m > 0) /* lf_heightmap_perturb's kernel reaches 1.5 L: at most 4096 cells */
+        check(c, e->terrain_correlation_m <= 2730 * hm->cell_m, "ensemble", "terrain_correlation_m",
+              "must be at most 2730 terrain cells", e->terrain_correlation_m);
     check(c, !e->vent_raster[0] || (e->n_vents == 0 && e->grid_n[0] == 0), "ensemble", "vent_raster",
           "replaces vents and grid_n: give one or the other", e->n_vents);
     check(c, e->coordinates != LF_COORDINATES_CRS || !procedural, "ensemble", "coordinates",

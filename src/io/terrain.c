@@ -51,6 +51,71 @@ void lf_heightmap_free(lf_heightmap *hm)
     memset(hm, 0, sizeof *hm);
 }
 
+static uint64_t perturb_next(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+lf_result lf_heightmap_perturb(lf_heightmap *hm, double sigma_m, double correlation_m, uint64_t seed)
+{
+    if (!hm || !hm->z || hm->nx < 1 || hm->ny < 1 || !(hm->cell_m > 0) || !(sigma_m >= 0) || !isfinite(sigma_m) ||
+        !(correlation_m > 0) || !isfinite(correlation_m))
+        return LF_ERROR_INVALID_ARGUMENT;
+    if (sigma_m == 0)
+        return LF_SUCCESS;
+    /* Gaussian kernel g(d) = exp(-d^2 / (2 s^2)), s = L / 2: white noise
+     * convolved with it has the correlation exp(-r^2 / (4 s^2)) = exp(-(r/L)^2)
+     * and the variance sum g^2 = (sum over one axis of g^2)^2 (separable) */
+    double s = 0.5 * correlation_m / hm->cell_m; /* in cells */
+    int R = (int)ceil(3 * s);
+    if (R > 4096)
+        return LF_ERROR_INVALID_ARGUMENT;
+    double *g = malloc((size_t)(2 * R + 1) * sizeof *g), g2 = 0;
+    size_t W = (size_t)hm->nx + 2 * (size_t)R, H = (size_t)hm->ny + 2 * (size_t)R;
+    float *noise = g ? malloc(W * H * sizeof *noise) : NULL, *rows = noise ? malloc((size_t)hm->nx * H * sizeof *rows) : NULL;
+    if (!rows) {
+        free(g);
+        free(noise);
+        return LF_ERROR_OUT_OF_MEMORY;
+    }
+    for (int k = -R; k <= R; k++) {
+        g[k + R] = s > 0 ? exp(-0.5 * k * k / (s * s)) : (k == 0);
+        g2 += g[k + R] * g[k + R];
+    }
+    uint64_t st = seed;
+    for (size_t c = 0; c < W * H; c += 2) { /* Box-Muller: two normals per pair of uniforms */
+        double u1 = ((double)(perturb_next(&st) >> 11) + 0.5) * 0x1.0p-53, u2 = (double)(perturb_next(&st) >> 11) * 0x1.0p-53;
+        double r = sqrt(-2.0 * log(u1));
+        noise[c] = (float)(r * cos(2 * M_PI * u2));
+        if (c + 1 < W * H)
+            noise[c + 1] = (float)(r * sin(2 * M_PI * u2));
+    }
+    for (size_t j = 0; j < H; j++) /* along x: the terrain's columns, every padded row */
+        for (int i = 0; i < hm->nx; i++) {
+            double acc = 0;
+            for (int k = 0; k <= 2 * R; k++)
+                acc += g[k] * noise[j * W + (size_t)i + (size_t)k];
+            rows[j * (size_t)hm->nx + (size_t)i] = (float)acc;
+        }
+    double scale = sigma_m / g2;
+    for (int j = 0; j < hm->ny; j++) /* along y */
+        for (int i = 0; i < hm->nx; i++) {
+            double acc = 0;
+            for (int k = 0; k <= 2 * R; k++)
+                acc += g[k] * rows[((size_t)j + (size_t)k) * (size_t)hm->nx + (size_t)i];
+            float *z = &hm->z[(size_t)j * hm->nx + i];
+            if (!isnan(*z))
+                *z = (float)(*z + scale * acc);
+        }
+    free(g);
+    free(noise);
+    free(rows);
+    return LF_SUCCESS;
+}
+
 bool lf_have_gdal(void)
 {
 #ifdef LF_HAVE_GDAL

@@ -35,7 +35,9 @@
 #  - with [run] grid_format = tif the member rasters and maps are GeoTIFFs
 #    that --merge reads back (a build without GDAL refuses the scene);
 #  - with a vent-probability raster every member's vent lies in a cell of
-#    non-zero weight; a raster of another size is refused;
+#    non-zero weight; a raster of another size is resampled (GDAL) or
+#    refused; a vent map on a grid of its own (GDAL): 4000 vents of a dry run
+#    against its weights by a chi-squared test;
 #  - a fissure turned and scaled per member (fissure_azimuth_deg,
 #    fissure_length_m): each member's lava spans its own sampled length;
 #    the keys with a disc vent are refused;
@@ -401,11 +403,21 @@ rc=$?
 check "vent raster: exit 0 (rc $rc)" '[ $rc = 0 ]'
 check "vent raster: every vent in a cell of non-zero weight" \
     '[ "$(awk -F, "NR > 1 && \$2 >= 18 && \$2 <= 22 && \$3 >= 88 && \$3 <= 90" "$T/R/members.csv" | wc -l)" = 6 ]'
+# a vent raster of another size: refused without GDAL; with GDAL resampled
+# onto the terrain's grid (19 x 50 cells at corner 0 0: the weights at
+# columns 8 and 9, x 16..20 m), a dry run's vents all in those cells
 sed -e 's/ncols 20/ncols 19/' -e 's/^0 //' "$T/vents.asc" >"$T/small.asc"
-timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" 2>"$T/s.err"
-rc=$?
-check "a vent raster of another size: refused naming it (rc $rc)" \
-    '[ $rc = 1 ] && grep -q "small.asc: \[ensemble\] vent_raster: 19 x 50 cells" "$T/s.err" && [ ! -e "$T/C" ]'
+if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --dry-run --members 50 --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" >"$T/s.csv" 2>"$T/s.err"
+    rc=$?
+    check "a vent raster of another size, resampled: every vent in a cell of non-zero weight (rc $rc)" \
+        '[ $rc = 0 ] && [ "$(awk -F, "NR > 1 && \$2 >= 16 && \$2 <= 20 && \$3 >= 88 && \$3 <= 90" "$T/s.csv" | wc -l)" = 50 ]'
+else
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" 2>"$T/s.err"
+    rc=$?
+    check "a vent raster of another size without GDAL: refused naming it (rc $rc)" \
+        '[ $rc = 1 ] && grep -q "small.asc: \[ensemble\] vent_raster: 19 x 50 cells" "$T/s.err" && [ ! -e "$T/C" ]'
+fi
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.vent_raster=$T/vents.asc" 2>"$T/g.err"
 rc=$?
 check "a vent raster with grid candidates: refused (rc $rc)" \
@@ -521,6 +533,47 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     # the channel as a GeoTIFF in WGS 84 / UTM 10N (GDAL's own writer): the maps
     # carry its CRS and corner (the merge once freed the CRS twice and aborted)
     gdal_translate -q -a_srs EPSG:32610 -a_ullr 560000 5120100 560040 5120000 "$T/channel.asc" "$T/channel_utm.tif"
+    # a vent-opening probability map on a grid and corner of its own (4 m
+    # cells, 5 x 10 of them from 560008 E, 5120040 N, in the terrain's CRS),
+    # resampled through GDAL onto the 2 m terrain: 4000 members drawn by a dry
+    # run, counted per map cell from their eastings and northings, against the
+    # map's weights by a chi-squared test (p = 0.001), none in a cell of weight 0
+    python3 - "$T/vmap.asc" <<'EOF'
+import sys
+w = [[(i * 7 + j * 3) % 6 for i in range(5)] for j in range(10)]  # row 0 north; 0 to 5
+open(sys.argv[1], 'w').write('ncols 5\nnrows 10\nxllcorner 0\nyllcorner 0\ncellsize 4\nNODATA_value -9999\n'
+                             + '\n'.join(' '.join(str(v) for v in r) for r in w) + '\n')
+EOF
+    gdal_translate -q -a_srs EPSG:32610 -a_ullr 560008 5120080 560028 5120040 "$T/vmap.asc" "$T/vmap.tif"
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --dry-run --members 4000 --set "terrain.source=$T/channel_utm.tif" \
+        --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/vmap.tif" >"$T/vmap.csv" 2>"$T/vmap.err"
+    rc=$?
+    check "a vent map on its own grid: the dry run exits 0 (rc $rc)" '[ $rc = 0 ] && [ "$(wc -l <"$T/vmap.csv")" = 4001 ]'
+    python3 - "$T/vmap.asc" "$T/vmap.csv" <<'EOF' || fail=1
+import math, sys
+w = [[float(v) for v in l.split()] for l in open(sys.argv[1]).read().splitlines()[6:]]
+rows = [l.strip().split(',') for l in open(sys.argv[2])][1:]
+count = [[0] * 5 for _ in range(10)]
+outside = 0
+for r in rows:
+    e, n = 560000 + float(r[1]), 5120000 + float(r[2])  # the terrain's corner: 560000 E, 5120000 N
+    i, j = math.floor((e - 560008) / 4), math.floor((5120080 - n) / 4)
+    if 0 <= i < 5 and 0 <= j < 10:
+        count[j][i] += 1
+    else:
+        outside += 1
+total, N = sum(map(sum, w)), len(rows)
+chi2 = sum((count[j][i] - N * w[j][i] / total) ** 2 / (N * w[j][i] / total) for j in range(10) for i in range(5) if w[j][i] > 0)
+k = sum(v > 0 for r in w for v in r)
+in_zero = sum(count[j][i] for j in range(10) for i in range(5) if w[j][i] == 0)
+# chi-squared critical value at p = 0.001 (Wilson-Hilferty)
+dof = k - 1
+crit = dof * (1 - 2 / (9 * dof) + 3.0902 * math.sqrt(2 / (9 * dof))) ** 3
+ok = outside == 0 and in_zero == 0 and chi2 < crit
+print('%s: vent map: %d vents, %d outside the map, %d in cells of weight 0; chi2 %.1f over %d cells (critical %.1f at p = 0.001)'
+      % ('ok' if ok else 'FAILED', N, outside, in_zero, chi2, k, crit))
+sys.exit(0 if ok else 1)
+EOF
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/U" $G --members 2 --set "terrain.source=$T/channel_utm.tif" 2>"$T/U.err"
     rc=$?
     check "a DEM with a CRS and grid_format = tif: exit 0, nothing on stderr (rc $rc)" \

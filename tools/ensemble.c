@@ -4,8 +4,10 @@
  *
  *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]
  *                     [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]
+ *   lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]
  *   lavaflow ensemble --merge DIR [--members N] [--quiet]
  *
+ * --dry-run prints the members' drawn parameters and runs nothing.
  * --jobs J runs the members in J worker processes; --concurrent K runs them
  * K at a time on each process's context, in lockstep (lf_sim_advance_many);
  * neither changes a result. --chunk K/C runs only chunk K of C (the members
@@ -70,6 +72,7 @@
 static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
     "                         [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]\n"
+    "       lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]\n"
     "       lavaflow ensemble --merge DIR [--members N] [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
@@ -87,6 +90,8 @@ static const char ensemble_usage[] =
     "  --chunk K/C            run only chunk K (0 to C-1) of C equal chunks of the members\n"
     "                         and merge nothing (one task of a batch array; then --merge DIR)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
+    "  --dry-run              print the members' drawn parameters (members.csv's first columns)\n"
+    "                         to stdout, after every check; run and write nothing\n"
     "  --quiet                no progress lines\n"
     "\n"
     "Scene keys and file formats: docs/FORMATS.md\n";
@@ -318,6 +323,7 @@ typedef struct ens {
     size_t cells;
     uint64_t terrain_hash; /* lf_heightmap_hash(&terrain) */
     bool merge_reference;  /* --merge-reference: the in-memory merge (the test's reference) */
+    bool dry_run;          /* --dry-run: the members' parameters to stdout, nothing run or written */
 } ens;
 
 static int lib_fail(ens *E, lf_result r, const char *what)
@@ -936,8 +942,11 @@ static void merged_line(const ens *E, uint32_t merged, uint32_t N, const char *m
 
 /* ---------------------------------------------------------------- the ensemble */
 
-/* [ensemble] vent_raster: a grid of the terrain's size and cell, weights >= 0
- * (NODATA counts as 0), not all 0. */
+/* [ensemble] vent_raster: weights >= 0 (NODATA counts as 0), not all 0, on
+ * the terrain's grid, or (a build with GDAL) on a grid and CRS of its own,
+ * resampled onto the terrain's (lf_raster_resample: area-weighted where its
+ * cells are larger, so each terrain cell's weight is the raster's density
+ * there). */
 static int load_vent_raster(ens *E)
 {
     const char *path = E->scene.ensemble.vent_raster;
@@ -950,10 +959,19 @@ static int load_vent_raster(ens *E)
     }
     const lf_heightmap *t = &E->terrain;
     int rc = 0;
-    if (hm.nx != t->nx || hm.ny != t->ny || fabs(hm.cell_m - t->cell_m) > 1e-9 * t->cell_m) {
+    bool georef = (hm.xll != 0 || hm.yll != 0 || hm.crs) && (t->xll != 0 || t->yll != 0 || t->crs);
+    bool same = hm.nx == t->nx && hm.ny == t->ny && fabs(hm.cell_m - t->cell_m) <= 1e-9 * t->cell_m &&
+                (!georef || (fabs(hm.xll - t->xll) <= 1e-6 * t->cell_m && fabs(hm.yll - t->yll) <= 1e-6 * t->cell_m));
+    if (!same && lf_have_gdal()) {
+        lf_heightmap_free(&hm);
+        if (lf_raster_resample(path, t, &hm, E->err, sizeof E->err)) {
+            lf_heightmap_free(&hm);
+            return 1;
+        }
+    } else if (!same) {
         snprintf(E->err, sizeof E->err,
-                 "%s: [ensemble] vent_raster: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m", path,
-                 hm.nx, hm.ny, hm.cell_m, t->nx, t->ny, t->cell_m);
+                 "%s: [ensemble] vent_raster: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m (a build "
+                 "with GDAL resamples it)", path, hm.nx, hm.ny, hm.cell_m, t->nx, t->ny, t->cell_m);
         rc = 1;
     }
     size_t n = (size_t)t->nx * t->ny;
@@ -974,7 +992,7 @@ static int load_vent_raster(ens *E)
         E->raster.cum[c] = sum;
     }
     if (!rc && !(sum > 0)) {
-        snprintf(E->err, sizeof E->err, "%s: [ensemble] vent_raster: every weight is 0", path);
+        snprintf(E->err, sizeof E->err, "%s: [ensemble] vent_raster: every weight on the terrain is 0", path);
         rc = 1;
     }
     lf_heightmap_free(&hm);
@@ -1381,6 +1399,21 @@ static int run_ensemble(ens *E)
         if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
             return 1;
     }
+    if (E->dry_run) { /* the members' parameter columns of members.csv, nothing run or written */
+        static const char head[] = CSV_HEADER;
+        int cols = 0;
+        size_t n = 0;
+        while (head[n] && cols < 8)
+            cols += head[n++] == ',';
+        printf("%.*s\n", (int)n - 1, head);
+        for (uint32_t k = lo; k < end; k++) {
+            member_params m = sample_member(&E->scene, &E->raster, k);
+            char params[512];
+            params_text(k, &m, params, sizeof params);
+            printf("%s\n", params);
+        }
+        return fflush(stdout) ? 1 : 0;
+    }
     E->cells = (size_t)E->terrain.nx * E->terrain.ny;
     E->terrain_hash = lf_heightmap_hash(&E->terrain);
     E->grid = malloc(E->cells * sizeof *E->grid);
@@ -1510,6 +1543,8 @@ int lavaflow_ensemble(int argc, char **argv)
             E.quiet = true;
         } else if (!strcmp(a, "--merge-reference")) { /* undocumented: the in-memory merge, the test's reference */
             E.merge_reference = true;
+        } else if (!strcmp(a, "--dry-run")) {
+            E.dry_run = true;
         } else if ((m = tool_option_value(argc, argv, &i, "--out", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--out");
@@ -1563,8 +1598,10 @@ int lavaflow_ensemble(int argc, char **argv)
         status = usage_error("%s", "--merge DIR takes no scene, --out, --seed, --set, --jobs, --concurrent or --chunk");
     if (!status && !merge_dir && !E.scene_path)
         status = usage_error("%s", "ensemble: missing SCENE.ini");
-    if (!status && !merge_dir && !E.dir)
+    if (!status && !merge_dir && !E.dir && !E.dry_run)
         status = usage_error("%s", "ensemble: missing --out DIR");
+    if (!status && merge_dir && E.dry_run)
+        status = usage_error("%s", "--dry-run does not go with --merge");
     if (status) {
         free(E.sets);
         return status;

@@ -381,6 +381,16 @@ LF_API lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out
                                   char *err, size_t err_len);
 LF_API void lf_heightmap_free(lf_heightmap *hm);
 
+/* A single-band raster of any grid and CRS GDAL reads, resampled onto
+ * onto's grid (its corner, cell and size; from the raster's CRS to onto's
+ * where both are known): area-weighted averages where its cells are larger
+ * than onto's, the covering cell's value where smaller. Cells it does not
+ * cover, and its NODATA, are NAN. out (free with lf_heightmap_free) has
+ * onto's grid. A build without GDAL returns LF_ERROR_FORMAT, saying so
+ * in err. ([ensemble] vent_raster on its own grid.) */
+LF_API lf_result lf_raster_resample(const char *path, const lf_heightmap *onto, lf_heightmap *out, char *err,
+                                    size_t err_len);
+
 /* DEM uncertainty ([ensemble] terrain_sigma_m, docs/FORMATS.md "Terrain
  * uncertainty in ensembles"): adds to every height of hm a stationary
  * Gaussian random field of mean 0, standard deviation sigma_m and

@@ -17,6 +17,7 @@
 #include <cpl_error.h>
 #include <cpl_string.h>
 #include <gdal.h>
+#include <gdal_alg.h>
 #include <gdal_utils.h>
 #include <ogr_srs_api.h>
 
@@ -166,6 +167,103 @@ static GDALDatasetH warp_utm(GDALDatasetH ds, OGRSpatialReferenceH srs, int zone
     if (utm)
         OSRDestroySpatialReference(utm);
     return out;
+}
+
+lf_result lf_gdal_resample(const char *path, const lf_heightmap *onto, lf_heightmap *out, char *err, size_t err_len)
+{
+    memset(out, 0, sizeof *out);
+    FILE *probe = fopen(path, "rb");
+    if (!probe)
+        return lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    fclose(probe);
+    lf_gdal_errors e;
+    lf_gdal_begin(&e);
+    lf_result r = LF_SUCCESS;
+    GDALDatasetH warped = NULL;
+    GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_RASTER | GDAL_OF_READONLY, NULL, NULL, NULL);
+    float *row = NULL;
+    if (!ds) {
+        r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a raster GDAL can read: %s", path,
+                    lf_gdal_reason(&e, "format not recognised"));
+        goto done;
+    }
+    char *src_crs = crs_wkt(ds);
+    const char *dst_crs = onto->crs && onto->crs[0] ? onto->crs : src_crs;
+    char te[4][40], ts[2][16];
+    snprintf(te[0], sizeof te[0], "%.17g", onto->xll);
+    snprintf(te[1], sizeof te[1], "%.17g", onto->yll);
+    snprintf(te[2], sizeof te[2], "%.17g", onto->xll + onto->nx * onto->cell_m);
+    snprintf(te[3], sizeof te[3], "%.17g", onto->yll + onto->ny * onto->cell_m);
+    snprintf(ts[0], sizeof ts[0], "%d", onto->nx);
+    snprintf(ts[1], sizeof ts[1], "%d", onto->ny);
+    /* The raster's cell in the terrain's CRS (GDALSuggestedWarpOutput):
+     * no smaller than the terrain's, each terrain cell takes the value of the
+     * raster cell under its centre (`near`: GDAL's `average` bleeds an edge
+     * cell into the next terrain cells when it enlarges); smaller, the
+     * area-weighted average of those it covers. */
+    const char *method = "average";
+    char *dst_opt = dst_crs ? malloc(strlen(dst_crs) + 9) : NULL;
+    if (dst_opt)
+        sprintf(dst_opt, "DST_SRS=%s", dst_crs);
+    char *tr_opts[] = { dst_opt, NULL };
+    void *tr = GDALCreateGenImgProjTransformer2(ds, NULL, tr_opts);
+    free(dst_opt);
+    double sgt[6];
+    int spx = 0, sln = 0;
+    if (tr && GDALSuggestedWarpOutput(ds, GDALGenImgProjTransform, tr, sgt, &spx, &sln) == CE_None &&
+        sgt[1] >= onto->cell_m * (1 - 1e-9))
+        method = "near";
+    if (tr)
+        GDALDestroyGenImgProjTransformer(tr);
+    e.failed = false;
+    char *argv[24] = {"-of", "MEM", "-r", (char *)method, "-te", te[0], te[1], te[2], te[3], "-ts", ts[0], ts[1],
+                      "-dstnodata", "-9999", "-ot", "Float32"};
+    int argc = 16;
+    if (dst_crs) { /* one CRS known: the other is taken to be it */
+        argv[argc++] = "-s_srs", argv[argc++] = (char *)(src_crs ? src_crs : dst_crs);
+        argv[argc++] = "-t_srs", argv[argc++] = (char *)dst_crs;
+    }
+    argv[argc] = NULL;
+    GDALWarpAppOptions *o = GDALWarpAppOptionsNew(argv, NULL);
+    int usage_error = 0;
+    if (o)
+        warped = GDALWarp("", NULL, 1, &ds, o, &usage_error);
+    GDALWarpAppOptionsFree(o);
+    free(src_crs);
+    if (!warped) {
+        r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: cannot resample onto the terrain's grid: %s", path,
+                    lf_gdal_reason(&e, "GDALWarp failed"));
+        goto done;
+    }
+    int nx = onto->nx, ny = onto->ny;
+    GDALRasterBandH band = GDALGetRasterBand(warped, 1);
+    out->z = malloc((size_t)nx * (size_t)ny * sizeof *out->z);
+    row = malloc((size_t)nx * sizeof *row);
+    if (!out->z || !row) {
+        r = lf_fail(err, err_len, LF_ERROR_OUT_OF_MEMORY, "%s: out of memory", path);
+        goto done;
+    }
+    for (int j = 0; j < ny; j++) { /* row 0 is north */
+        if (GDALRasterIO(band, GF_Read, 0, j, nx, 1, row, nx, 1, GDT_Float32, 0, 0) != CE_None) {
+            r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: cannot read the resampled row %d: %s", path, j,
+                        lf_gdal_reason(&e, "read error"));
+            goto done;
+        }
+        float *dst = out->z + (size_t)(ny - 1 - j) * (size_t)nx;
+        for (int i = 0; i < nx; i++)
+            dst[i] = row[i] == -9999.0f ? NAN : row[i];
+    }
+    out->nx = nx, out->ny = ny, out->cell_m = onto->cell_m, out->xll = onto->xll, out->yll = onto->yll;
+done:
+    free(row);
+    if (warped)
+        GDALClose(warped);
+    if (ds)
+        GDALClose(ds);
+    lf_gdal_end();
+    if (r)
+        lf_heightmap_free(out);
+    return r;
 }
 
 int lf_gdal_crs_is_geographic(const char *crs)

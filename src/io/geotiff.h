@@ -38,6 +38,13 @@ char *lf_gdal_to_malloc(char *s);
 lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int grid_max,
                            lf_reproject reproject, lf_heightmap *hm, char *err, size_t err_len);
 
+/* Band 1 of path warped (GDALWarp, `average`: area-weighted where cells
+ * shrink, the covering cell's value where they grow) onto onto's grid: its
+ * corner, cell and size, and with both CRSs known, from the raster's CRS to
+ * onto's (one known: taken as the other). Cells the raster does not cover,
+ * and its NODATA, are NAN. out gets onto's grid and georeference. */
+lf_result lf_gdal_resample(const char *path, const lf_heightmap *onto, lf_heightmap *out, char *err, size_t err_len);
+
 /* Whether crs (WKT, "EPSG:n", anything OSRSetFromUserInput takes) is
  * geographic: 1, 0 (projected, or NULL / ""), -1 if GDAL cannot parse it. */
 int lf_gdal_crs_is_geographic(const char *crs);

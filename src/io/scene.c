@@ -334,11 +334,13 @@ static const keydef keys[] = {
             "vent stays where the scene puts it.",
      .also = "at most 256, inside the terrain"},
     {S_ENSEMBLE, "vent_raster", V_PATH, offsetof(lf_ensemble_desc, vent_raster),
-     .doc = "a vent-probability raster instead of the candidates: a grid of the terrain's size "
-            "and cell (`.asc`, `.png`, or what GDAL reads) of weights ≥ 0 (NODATA: 0); each "
-            "member's vent lies in a cell drawn with probability proportional to its weight, "
-            "uniformly within it. A relative path is relative to the scene file.",
-     .also = "not with `vents` or `grid_n`; the terrain's size; weights ≥ 0, not all 0"},
+     .doc = "a vent-opening probability map instead of the candidates: weights ≥ 0 (NODATA: 0) on "
+            "the terrain's grid (`.asc`, `.png`, or what GDAL reads), or with GDAL on a grid and CRS "
+            "of its own, resampled onto the terrain's ([Vent-opening probability "
+            "maps](#vent-opening-probability-maps)); each member's vent lies in a terrain cell drawn "
+            "with probability proportional to its weight, uniformly within it. A relative path is "
+            "relative to the scene file.",
+     .also = "not with `vents` or `grid_n`; without GDAL the terrain's grid; weights ≥ 0, not all 0 on the terrain"},
     KS(coordinates, V_COORD, .def = LF_COORDINATES_LOCAL,
        .doc = "how `vents`, `grid_min_m` and `grid_max_m` are read: `local`, terrain-local x y (metres "
               "from the terrain's south-west corner); `crs`, easting northing in the terrain's CRS, "

@@ -51,6 +51,20 @@ void lf_heightmap_free(lf_heightmap *hm)
     memset(hm, 0, sizeof *hm);
 }
 
+lf_result lf_raster_resample(const char *path, const lf_heightmap *onto, lf_heightmap *out, char *err,
+                             size_t err_len)
+{
+    if (!path || !onto || !out || onto->nx < 1 || onto->ny < 1 || !(onto->cell_m > 0))
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "lf_raster_resample: bad arguments");
+#ifdef LF_HAVE_GDAL
+    return lf_gdal_resample(path, onto, out, err, err_len);
+#else
+    memset(out, 0, sizeof *out);
+    return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: resampling a raster onto the terrain's grid needs a build "
+                   "with GDAL (meson -Dgdal=enabled)", path);
+#endif
+}
+
 static uint64_t perturb_next(uint64_t *s)
 {
     uint64_t z = (*s += 0x9e3779b97f4a7c15ull);

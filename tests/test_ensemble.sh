@@ -38,13 +38,17 @@
 #  - with [run] grid_format = tif the member rasters and maps are GeoTIFFs
 #    that --merge reads back (a build without GDAL refuses the scene);
 #  - with a vent-probability raster every member's vent lies in a cell of
-#    non-zero weight; a raster of another size is refused;
+#    non-zero weight; a raster of another size is resampled (GDAL) or
+#    refused; a vent map on a grid of its own (GDAL): 4000 vents of a dry run
+#    against its weights by a chi-squared test;
 #  - a fissure turned and scaled per member (fissure_azimuth_deg,
 #    fissure_length_m): each member's lava spans its own sampled length;
 #    the keys with a disc vent are refused;
 #  - a rate_table scaled per member (its peak the rate drawn, its times
 #    stretched to the duration drawn): each member's emitted volume is the
 #    scaled curve's integral; a table of zeros is refused;
+#  - terrain_sigma_m: the same maps from the same seed, the unperturbed
+#    members' parameters but other maps, recomputed under another sigma;
 #  - [ensemble] coordinates = crs: the grid, or its points listed, in the
 #    DEM's CRS (the channel moved to 1000 E, 5000 N) give the local form's
 #    members: resumed over them, none is run or recomputed.
@@ -298,7 +302,7 @@ check "resumed: exit 0, the complete members skipped" \
 check "resumed: maps byte-identical to the uninterrupted ensemble's (same seed)" \
     'cmp -s "$T/A/probability.asc" "$T/B/probability.asc" && cmp -s "$T/A/arrival_p50.asc" "$T/B/arrival_p50.asc"'
 check "resumed: members.csv equal but for the wall time" \
-    'cmp -s <(cut -d, -f1-10 "$T/A/members.csv") <(cut -d, -f1-10 "$T/B/members.csv")'
+    'cmp -s <(cut -d, -f1-11 "$T/A/members.csv") <(cut -d, -f1-11 "$T/B/members.csv")'
 
 # --jobs 2: the members in two worker processes give the same maps
 timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/J" --jobs 2 2>"$T/J.err"
@@ -321,7 +325,7 @@ for k in 0000 0001 0002 0003 0004 0005 0006; do
     done
 done
 check "--concurrent 3: the 7 members' rasters byte-identical to one member at a time ($same of 21 files)" \
-    '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-10) <(cut -d, -f1-10 "$T/K/members.csv")'
+    '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-11) <(cut -d, -f1-11 "$T/K/members.csv")'
 
 # Resumed with another end_s: every member of K was computed with another
 # scene (scene.hash), so all 7 are recomputed, with one line saying so, and
@@ -406,11 +410,21 @@ rc=$?
 check "vent raster: exit 0 (rc $rc)" '[ $rc = 0 ]'
 check "vent raster: every vent in a cell of non-zero weight" \
     '[ "$(awk -F, "NR > 1 && \$2 >= 18 && \$2 <= 22 && \$3 >= 88 && \$3 <= 90" "$T/R/members.csv" | wc -l)" = 6 ]'
+# a vent raster of another size: refused without GDAL; with GDAL resampled
+# onto the terrain's grid (19 x 50 cells at corner 0 0: the weights at
+# columns 8 and 9, x 16..20 m), a dry run's vents all in those cells
 sed -e 's/ncols 20/ncols 19/' -e 's/^0 //' "$T/vents.asc" >"$T/small.asc"
-timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" 2>"$T/s.err"
-rc=$?
-check "a vent raster of another size: refused naming it (rc $rc)" \
-    '[ $rc = 1 ] && grep -q "small.asc: \[ensemble\] vent_raster: 19 x 50 cells" "$T/s.err" && [ ! -e "$T/C" ]'
+if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --dry-run --members 50 --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" >"$T/s.csv" 2>"$T/s.err"
+    rc=$?
+    check "a vent raster of another size, resampled: every vent in a cell of non-zero weight (rc $rc)" \
+        '[ $rc = 0 ] && [ "$(awk -F, "NR > 1 && \$2 >= 16 && \$2 <= 20 && \$3 >= 88 && \$3 <= 90" "$T/s.csv" | wc -l)" = 50 ]'
+else
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" 2>"$T/s.err"
+    rc=$?
+    check "a vent raster of another size without GDAL: refused naming it (rc $rc)" \
+        '[ $rc = 1 ] && grep -q "small.asc: \[ensemble\] vent_raster: 19 x 50 cells" "$T/s.err" && [ ! -e "$T/C" ]'
+fi
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.vent_raster=$T/vents.asc" 2>"$T/g.err"
 rc=$?
 check "a vent raster with grid candidates: refused (rc $rc)" \
@@ -479,6 +493,26 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "vent.rate_table
 rc=$?
 check "a rate curve of zeros with rate_m3s sampled: refused naming the key (rc $rc)" \
     '[ $rc = 1 ] && [ "$(wc -l <"$T/rz.err")" = 1 ] && grep -q "\[ensemble\] rate_m3s: scales the first vent.s rate_table" "$T/rz.err" && [ ! -e "$T/C" ]'
+# DEM uncertainty: terrain_sigma_m perturbs each member's terrain by its own
+# correlated field (its statistics: test_io's perturb): the same seed gives
+# byte-identical maps in a fresh DIR, the members' parameters are those of
+# the unperturbed ensemble but their maps are not, and resumed with another
+# sigma every member is recomputed (its scene.hash holds the perturbation)
+DU="--members 3 --quiet --set run.end_s=30 --set run.output_times_s=30"
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D1" $DU --set ensemble.terrain_sigma_m=0.5 --set ensemble.terrain_correlation_m=10 2>"$T/d1.err"
+rc1=$?
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D2" $DU --set ensemble.terrain_sigma_m=0.5 --set ensemble.terrain_correlation_m=10 2>"$T/d2.err"
+rc2=$?
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D0" $DU 2>"$T/d0.err"
+rc0=$?
+check "terrain_sigma_m: exit 0, the same maps from the same seed (rc $rc1, $rc2, $rc0)" \
+    '[ $rc1 = 0 ] && [ $rc2 = 0 ] && [ $rc0 = 0 ] && cmp -s "$T/D1/probability.asc" "$T/D2/probability.asc" && cmp -s "$T/D1/members/0002/max_thickness_m.asc" "$T/D2/members/0002/max_thickness_m.asc"'
+check "terrain_sigma_m: the unperturbed members' parameters, other maps" \
+    'cmp -s <(cut -d, -f1-8 "$T/D1/members.csv") <(cut -d, -f1-8 "$T/D0/members.csv") && ! cmp -s "$T/D1/members/0000/max_thickness_m.asc" "$T/D0/members/0000/max_thickness_m.asc"'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D1" $DU --set ensemble.terrain_sigma_m=0.6 --set ensemble.terrain_correlation_m=10 2>"$T/d3.err"
+rc=$?
+check "terrain_sigma_m: resumed with another sigma, the 3 members recomputed (rc $rc)" \
+    '[ $rc = 0 ] && grep -q "^lavaflow: 3 members in .*: recomputing$" "$T/d3.err"'
 # [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
 # GDAL), or the scene refused in one line (a build without)
 G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30 --set ensemble.exceed_thickness_m=0.1"
@@ -554,6 +588,47 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     # the channel as a GeoTIFF in WGS 84 / UTM 10N (GDAL's own writer): the maps
     # carry its CRS and corner (the merge once freed the CRS twice and aborted)
     gdal_translate -q -a_srs EPSG:32610 -a_ullr 560000 5120100 560040 5120000 "$T/channel.asc" "$T/channel_utm.tif"
+    # a vent-opening probability map on a grid and corner of its own (4 m
+    # cells, 5 x 10 of them from 560008 E, 5120040 N, in the terrain's CRS),
+    # resampled through GDAL onto the 2 m terrain: 4000 members drawn by a dry
+    # run, counted per map cell from their eastings and northings, against the
+    # map's weights by a chi-squared test (p = 0.001), none in a cell of weight 0
+    python3 - "$T/vmap.asc" <<'EOF'
+import sys
+w = [[(i * 7 + j * 3) % 6 for i in range(5)] for j in range(10)]  # row 0 north; 0 to 5
+open(sys.argv[1], 'w').write('ncols 5\nnrows 10\nxllcorner 0\nyllcorner 0\ncellsize 4\nNODATA_value -9999\n'
+                             + '\n'.join(' '.join(str(v) for v in r) for r in w) + '\n')
+EOF
+    gdal_translate -q -a_srs EPSG:32610 -a_ullr 560008 5120080 560028 5120040 "$T/vmap.asc" "$T/vmap.tif"
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --dry-run --members 4000 --set "terrain.source=$T/channel_utm.tif" \
+        --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/vmap.tif" >"$T/vmap.csv" 2>"$T/vmap.err"
+    rc=$?
+    check "a vent map on its own grid: the dry run exits 0 (rc $rc)" '[ $rc = 0 ] && [ "$(wc -l <"$T/vmap.csv")" = 4001 ]'
+    python3 - "$T/vmap.asc" "$T/vmap.csv" <<'EOF' || fail=1
+import math, sys
+w = [[float(v) for v in l.split()] for l in open(sys.argv[1]).read().splitlines()[6:]]
+rows = [l.strip().split(',') for l in open(sys.argv[2])][1:]
+count = [[0] * 5 for _ in range(10)]
+outside = 0
+for r in rows:
+    e, n = 560000 + float(r[1]), 5120000 + float(r[2])  # the terrain's corner: 560000 E, 5120000 N
+    i, j = math.floor((e - 560008) / 4), math.floor((5120080 - n) / 4)
+    if 0 <= i < 5 and 0 <= j < 10:
+        count[j][i] += 1
+    else:
+        outside += 1
+total, N = sum(map(sum, w)), len(rows)
+chi2 = sum((count[j][i] - N * w[j][i] / total) ** 2 / (N * w[j][i] / total) for j in range(10) for i in range(5) if w[j][i] > 0)
+k = sum(v > 0 for r in w for v in r)
+in_zero = sum(count[j][i] for j in range(10) for i in range(5) if w[j][i] == 0)
+# chi-squared critical value at p = 0.001 (Wilson-Hilferty)
+dof = k - 1
+crit = dof * (1 - 2 / (9 * dof) + 3.0902 * math.sqrt(2 / (9 * dof))) ** 3
+ok = outside == 0 and in_zero == 0 and chi2 < crit
+print('%s: vent map: %d vents, %d outside the map, %d in cells of weight 0; chi2 %.1f over %d cells (critical %.1f at p = 0.001)'
+      % ('ok' if ok else 'FAILED', N, outside, in_zero, chi2, k, crit))
+sys.exit(0 if ok else 1)
+EOF
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/U" $G --members 2 --set "terrain.source=$T/channel_utm.tif" 2>"$T/U.err"
     rc=$?
     check "a DEM with a CRS and grid_format = tif: exit 0, nothing on stderr (rc $rc)" \

@@ -4,8 +4,10 @@
  *
  *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]
  *                     [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]
+ *   lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]
  *   lavaflow ensemble --merge DIR [--members N] [--quiet]
  *
+ * --dry-run prints the members' drawn parameters and runs nothing.
  * --jobs J runs the members in J worker processes; --concurrent K runs them
  * K at a time on each process's context, in lockstep (lf_sim_advance_many);
  * neither changes a result. --chunk K/C runs only chunk K of C (the members
@@ -67,11 +69,12 @@
 #define MAX_CONCURRENT 16 /* --concurrent's largest K */
 #define CSV_HEADER                                                                                                   \
     "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,fissure_azimuth_deg,fissure_length_m,volume_m3,"      \
-    "inundated_m2,wall_s\n"
+    "inundated_m2,end_s,wall_s\n"
 
 static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
     "                         [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]\n"
+    "       lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]\n"
     "       lavaflow ensemble --merge DIR [--members N] [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
@@ -90,6 +93,8 @@ static const char ensemble_usage[] =
     "  --chunk K/C            run only chunk K (0 to C-1) of C equal chunks of the members\n"
     "                         and merge nothing (one task of a batch array; then --merge DIR)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
+    "  --dry-run              print the members' drawn parameters (members.csv's first columns)\n"
+    "                         to stdout, after every check; run and write nothing\n"
     "  --quiet                no progress lines\n"
     "\n"
     "Scene keys and file formats: docs/FORMATS.md\n";
@@ -128,6 +133,7 @@ static double draw(const lf_distribution *d, double base, uint64_t *s)
 }
 
 typedef struct member_params {
+    uint32_t k; /* the member */
     double x, y, rate, duration, viscosity;
     double azimuth, length; /* the first vent a fissure: its azimuth and length; else 0 */
 } member_params;
@@ -189,7 +195,7 @@ static member_params sample_member(const lf_scene *base, const vent_cdf *raster,
         if (e->duration_s.kind != LF_DIST_FIXED)
             duration = v->rate_t_s[v->n_rate_points - 1] - v->start_s;
     }
-    member_params m = { v->x_m, v->y_m, rate, duration, base->lava.viscosity_pas, 0, 0 };
+    member_params m = { k, v->x_m, v->y_m, rate, duration, base->lava.viscosity_pas, 0, 0 };
     double u = uniform01(&s);
     uint32_t nc = n_candidates(e);
     if (nc) {
@@ -264,6 +270,15 @@ static void params_text(uint32_t k, const member_params *m, char *buf, size_t le
  * [ensemble] section left out: it only chose the member's vent and
  * parameters, which the scene holds) and the terrain's hash, then the
  * version. */
+/* Member k's seed of its terrain perturbation ([ensemble] terrain_sigma_m):
+ * a stream apart from its parameters', so adding the perturbation changes no
+ * parameter drawn. */
+static uint64_t terrain_seed(const lf_ensemble_desc *e, uint32_t k)
+{
+    uint64_t s = (((uint64_t)e->seed << 32) | k) ^ 0x7465727261696e00ull; /* "terrain" */
+    return splitmix64(&s);
+}
+
 static void member_hash(const lf_scene *base, const member_params *m, uint64_t terrain, char *buf, size_t len)
 {
     static lf_scene sc; /* large: off the stack */
@@ -275,6 +290,13 @@ static void member_hash(const lf_scene *base, const member_params *m, uint64_t t
     uint64_t h = lf_fnv1a(LF_FNV_OFFSET, version, (size_t)n);
     h = lf_fnv1a(h, &scene, sizeof scene);
     h = lf_fnv1a(h, &terrain, sizeof terrain);
+    const lf_ensemble_desc *e = &base->ensemble;
+    if (e->terrain_sigma_m > 0) { /* the member's own terrain: the perturbation's arguments */
+        uint64_t ts = terrain_seed(e, m->k);
+        h = lf_fnv1a(h, &e->terrain_sigma_m, sizeof e->terrain_sigma_m);
+        h = lf_fnv1a(h, &e->terrain_correlation_m, sizeof e->terrain_correlation_m);
+        h = lf_fnv1a(h, &ts, sizeof ts);
+    }
     snprintf(buf, len, "%016llx lavaflow %d.%d.%d", (unsigned long long)h, LF_VERSION_MAJOR, LF_VERSION_MINOR,
              LF_VERSION_PATCH);
 }
@@ -304,6 +326,7 @@ typedef struct ens {
     size_t cells;
     uint64_t terrain_hash; /* lf_heightmap_hash(&terrain) */
     bool merge_reference;  /* --merge-reference: the in-memory merge (the test's reference) */
+    bool dry_run;          /* --dry-run: the members' parameters to stdout, nothing run or written */
 } ens;
 
 static int lib_fail(ens *E, lf_result r, const char *what)
@@ -395,7 +418,7 @@ static int write_member(ens *E, uint32_t k, const member_params *m, lf_sim **sim
     f = lf_outdir_create(&E->member, MARKER, false, E->err, sizeof E->err);
     if (!f)
         return 1;
-    fprintf(f, CSV_HEADER "%s,%.9g,%.9g,%.3f\n", params, st.emitted_m3, area, tool_now_s() - wall0);
+    fprintf(f, CSV_HEADER "%s,%.9g,%.9g,%.9g,%.3f\n", params, st.emitted_m3, area, st.t_s, tool_now_s() - wall0);
     if (lf_outdir_close(&E->member, f, MARKER, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[1] = NULL;
@@ -416,7 +439,25 @@ static int run_group(ens *E, const uint32_t *ks, const member_params *ms, uint32
         snprintf(name, sizeof name, "%s: member %u", E->scene_path, ks[i]);
         if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
             return 1;
-        lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &E->terrain }, &E->sims[i]);
+        const lf_heightmap *terrain = &E->terrain;
+        lf_heightmap own = E->terrain; /* [ensemble] terrain_sigma_m: the member's perturbed copy */
+        const lf_ensemble_desc *e = &E->scene.ensemble;
+        if (e->terrain_sigma_m > 0) {
+            own.z = malloc(E->cells * sizeof *own.z);
+            if (own.z)
+                memcpy(own.z, E->terrain.z, E->cells * sizeof *own.z);
+            lf_result r = own.z ? lf_heightmap_perturb(&own, e->terrain_sigma_m, e->terrain_correlation_m,
+                                                      terrain_seed(e, ks[i]))
+                                : LF_ERROR_OUT_OF_MEMORY;
+            if (r) {
+                free(own.z);
+                return lib_fail(E, r, "perturbing a member's terrain");
+            }
+            terrain = &own;
+        }
+        lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = terrain }, &E->sims[i]);
+        if (terrain == &own)
+            free(own.z);
         if (r)
             return lib_fail(E, r, "creating a member's simulation");
     }
@@ -910,8 +951,11 @@ static void merged_line(const ens *E, uint32_t merged, uint32_t N, const char *m
 
 /* ---------------------------------------------------------------- the ensemble */
 
-/* [ensemble] vent_raster: a grid of the terrain's size and cell, weights >= 0
- * (NODATA counts as 0), not all 0. */
+/* [ensemble] vent_raster: weights >= 0 (NODATA counts as 0), not all 0, on
+ * the terrain's grid, or (a build with GDAL) on a grid and CRS of its own,
+ * resampled onto the terrain's (lf_raster_resample: area-weighted where its
+ * cells are larger, so each terrain cell's weight is the raster's density
+ * there). */
 static int load_vent_raster(ens *E)
 {
     const char *path = E->scene.ensemble.vent_raster;
@@ -924,10 +968,19 @@ static int load_vent_raster(ens *E)
     }
     const lf_heightmap *t = &E->terrain;
     int rc = 0;
-    if (hm.nx != t->nx || hm.ny != t->ny || fabs(hm.cell_m - t->cell_m) > 1e-9 * t->cell_m) {
+    bool georef = (hm.xll != 0 || hm.yll != 0 || hm.crs) && (t->xll != 0 || t->yll != 0 || t->crs);
+    bool same = hm.nx == t->nx && hm.ny == t->ny && fabs(hm.cell_m - t->cell_m) <= 1e-9 * t->cell_m &&
+                (!georef || (fabs(hm.xll - t->xll) <= 1e-6 * t->cell_m && fabs(hm.yll - t->yll) <= 1e-6 * t->cell_m));
+    if (!same && lf_have_gdal()) {
+        lf_heightmap_free(&hm);
+        if (lf_raster_resample(path, t, &hm, E->err, sizeof E->err)) {
+            lf_heightmap_free(&hm);
+            return 1;
+        }
+    } else if (!same) {
         snprintf(E->err, sizeof E->err,
-                 "%s: [ensemble] vent_raster: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m", path,
-                 hm.nx, hm.ny, hm.cell_m, t->nx, t->ny, t->cell_m);
+                 "%s: [ensemble] vent_raster: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m (a build "
+                 "with GDAL resamples it)", path, hm.nx, hm.ny, hm.cell_m, t->nx, t->ny, t->cell_m);
         rc = 1;
     }
     size_t n = (size_t)t->nx * t->ny;
@@ -948,7 +1001,7 @@ static int load_vent_raster(ens *E)
         E->raster.cum[c] = sum;
     }
     if (!rc && !(sum > 0)) {
-        snprintf(E->err, sizeof E->err, "%s: [ensemble] vent_raster: every weight is 0", path);
+        snprintf(E->err, sizeof E->err, "%s: [ensemble] vent_raster: every weight on the terrain is 0", path);
         rc = 1;
     }
     lf_heightmap_free(&hm);
@@ -1362,6 +1415,21 @@ static int run_ensemble(ens *E)
         if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
             return 1;
     }
+    if (E->dry_run) { /* the members' parameter columns of members.csv, nothing run or written */
+        static const char head[] = CSV_HEADER;
+        int cols = 0;
+        size_t n = 0;
+        while (head[n] && cols < 8)
+            cols += head[n++] == ',';
+        printf("%.*s\n", (int)n - 1, head);
+        for (uint32_t k = lo; k < end; k++) {
+            member_params m = sample_member(&E->scene, &E->raster, k);
+            char params[512];
+            params_text(k, &m, params, sizeof params);
+            printf("%s\n", params);
+        }
+        return fflush(stdout) ? 1 : 0;
+    }
     E->cells = (size_t)E->terrain.nx * E->terrain.ny;
     E->terrain_hash = lf_heightmap_hash(&E->terrain);
     E->grid = malloc(E->cells * sizeof *E->grid);
@@ -1492,6 +1560,8 @@ int lavaflow_ensemble(int argc, char **argv)
             E.quiet = true;
         } else if (!strcmp(a, "--merge-reference")) { /* undocumented: the in-memory merge, the test's reference */
             E.merge_reference = true;
+        } else if (!strcmp(a, "--dry-run")) {
+            E.dry_run = true;
         } else if ((m = tool_option_value(argc, argv, &i, "--out", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--out");
@@ -1545,8 +1615,10 @@ int lavaflow_ensemble(int argc, char **argv)
         status = usage_error("%s", "--merge DIR takes no scene, --out, --seed, --set, --jobs, --concurrent or --chunk");
     if (!status && !merge_dir && !E.scene_path)
         status = usage_error("%s", "ensemble: missing SCENE.ini");
-    if (!status && !merge_dir && !E.dir)
+    if (!status && !merge_dir && !E.dir && !E.dry_run)
         status = usage_error("%s", "ensemble: missing --out DIR");
+    if (!status && merge_dir && E.dry_run)
+        status = usage_error("%s", "--dry-run does not go with --merge");
     if (status) {
         free(E.sets);
         return status;

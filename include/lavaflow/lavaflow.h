@@ -220,6 +220,10 @@ typedef struct lf_run_desc {
     double output_times_s[LF_MAX_OUTPUT_TIMES];
     double output_every_s; /* > 0: replaces the list */
     lf_grid_format grid_format;
+    /* SPEED_M_S DURATION_S: once no vent emits any more, the run stops when the
+     * largest speed has stayed below SPEED_M_S for DURATION_S, end_s the cap
+     * (lf_stats.stopped); 0 0: off */
+    double stop_when_still[2];
 } lf_run_desc;
 
 /* Per-run hazard fields (docs/FORMATS.md, "Hazard outputs"): sampled at
@@ -275,6 +279,7 @@ typedef struct lf_ensemble_desc {
     lf_coordinates coordinates;                  /* of vents_m, grid_min_m and grid_max_m */
     lf_distribution rate_m3s, duration_s, viscosity_pas;
     lf_distribution fissure_azimuth_deg, fissure_length_m; /* the first vent a fissure: turned and scaled about its centre */
+    double terrain_sigma_m, terrain_correlation_m; /* > 0: each member's terrain perturbed (lf_heightmap_perturb) */
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
     lf_level_list exceed_thickness_m;            /* P(max thickness > x) maps, one per x */
     lf_level_list arrival_within_s;              /* P(arrival <= T) maps, one per T */
@@ -380,6 +385,28 @@ typedef struct lf_heightmap {
 LF_API lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out,
                                   char *err, size_t err_len);
 LF_API void lf_heightmap_free(lf_heightmap *hm);
+
+/* A single-band raster of any grid and CRS GDAL reads, resampled onto
+ * onto's grid (its corner, cell and size; from the raster's CRS to onto's
+ * where both are known): area-weighted averages where its cells are larger
+ * than onto's, the covering cell's value where smaller. Cells it does not
+ * cover, and its NODATA, are NAN. out (free with lf_heightmap_free) has
+ * onto's grid. A build without GDAL returns LF_ERROR_FORMAT, saying so
+ * in err. ([ensemble] vent_raster on its own grid.) */
+LF_API lf_result lf_raster_resample(const char *path, const lf_heightmap *onto, lf_heightmap *out, char *err,
+                                    size_t err_len);
+
+/* DEM uncertainty ([ensemble] terrain_sigma_m, docs/FORMATS.md "Terrain
+ * uncertainty in ensembles"): adds to every height of hm a stationary
+ * Gaussian random field of mean 0, standard deviation sigma_m and
+ * correlation exp(-(r / correlation_m)^2) (so 1/e at the correlation
+ * length), white noise from splitmix64(seed) smoothed by a separable
+ * Gaussian kernel (standard deviation correlation_m / 2) over a margin of
+ * three kernel widths beyond the edges. The same arguments give the same
+ * field, bit for bit, on one machine. NODATA stays NODATA. sigma_m 0 leaves
+ * hm as it is. LF_ERROR_INVALID_ARGUMENT for a negative or non-finite sigma_m
+ * or correlation_m <= 0; LF_ERROR_OUT_OF_MEMORY. */
+LF_API lf_result lf_heightmap_perturb(lf_heightmap *hm, double sigma_m, double correlation_m, uint64_t seed);
 
 /* Whether this build reads and writes rasters through GDAL (GeoTIFF and the
  * other formats GDAL reads as terrain; GeoTIFF grid outputs). */
@@ -502,6 +529,7 @@ typedef struct lf_stats {
     /* the steps taken implicitly (implicit: all; auto: those it chose
      * implicit; steps - implicit_steps went explicitly) */
     uint64_t implicit_steps;
+    bool stopped; /* [run] stop_when_still ended the run: the lava stopped at t_s */
 } lf_stats;
 
 LF_API lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out);

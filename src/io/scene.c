@@ -312,6 +312,12 @@ static const keydef keys[] = {
        .doc = "if > 0, replaces the list: outputs at every multiple of it below `end_s`, and "
               "at `end_s`. 0: off.",
        .also = "at most 100000 outputs"),
+    KR(stop_when_still, V_SIZE2, .def = 0, GE(0), .unit = "m/s, s",
+       .doc = "`SPEED DURATION`: once every vent has stopped emitting, the run ends when the lava's "
+              "largest speed has stayed below `SPEED` for `DURATION` (the maps then show where the "
+              "flow froze; `end_s` stays the cap). The speed is reduced on the GPU each step "
+              "([Runs ended by the lava](#runs-ended-by-the-lava)). `0 0`: off.",
+       .also = "both > 0, or both 0"),
     KR(grid_format, V_GRIDFMT, .def = LF_GRID_FORMAT_ASC,
        .doc = "file format of every grid output: `asc` (ESRI ASCII, `NAME.asc`) or `tif` "
               "(Float32 GeoTIFF, `NAME.tif`, with the terrain's CRS and geotransform; see "
@@ -340,11 +346,13 @@ static const keydef keys[] = {
             "vent stays where the scene puts it.",
      .also = "at most 256, inside the terrain"},
     {S_ENSEMBLE, "vent_raster", V_PATH, offsetof(lf_ensemble_desc, vent_raster),
-     .doc = "a vent-probability raster instead of the candidates: a grid of the terrain's size "
-            "and cell (`.asc`, `.png`, or what GDAL reads) of weights ≥ 0 (NODATA: 0); each "
-            "member's vent lies in a cell drawn with probability proportional to its weight, "
-            "uniformly within it. A relative path is relative to the scene file.",
-     .also = "not with `vents` or `grid_n`; the terrain's size; weights ≥ 0, not all 0"},
+     .doc = "a vent-opening probability map instead of the candidates: weights ≥ 0 (NODATA: 0) on "
+            "the terrain's grid (`.asc`, `.png`, or what GDAL reads), or with GDAL on a grid and CRS "
+            "of its own, resampled onto the terrain's ([Vent-opening probability "
+            "maps](#vent-opening-probability-maps)); each member's vent lies in a terrain cell drawn "
+            "with probability proportional to its weight, uniformly within it. A relative path is "
+            "relative to the scene file.",
+     .also = "not with `vents` or `grid_n`; without GDAL the terrain's grid; weights ≥ 0, not all 0 on the terrain"},
     KS(coordinates, V_COORD, .def = LF_COORDINATES_LOCAL,
        .doc = "how `vents`, `grid_min_m` and `grid_max_m` are read: `local`, terrain-local x y (metres "
               "from the terrain's south-west corner); `crs`, easting northing in the terrain's CRS, "
@@ -383,6 +391,13 @@ static const keydef keys[] = {
     {S_ENSEMBLE, "fissure_length_m", V_DIST, offsetof(lf_ensemble_desc, fissure_length_m), .unit = "m",
      .doc = "the first vent a fissure: its length along the polyline, scaled about its centre. Same forms.",
      .also = "values > 0; the first vent has `shape = fissure`; the fissure inside the terrain"},
+    KS(terrain_sigma_m, V_NUM, .def = 0, GE_CAP(0, 1000), .unit = "m",
+       .doc = "DEM uncertainty: each member's terrain plus a spatially correlated Gaussian field of this "
+              "standard deviation, seeded by the member ([Terrain uncertainty in "
+              "ensembles](#terrain-uncertainty-in-ensembles)). 0: the scene's terrain."),
+    KS(terrain_correlation_m, V_NUM, .def = 100, GT_CAP(0, 1e6), .unit = "m",
+       .doc = "the field's correlation length: its correlation exp(−(r / L)²) falls to 1/e at r = L.",
+       .also = "at most 2730 terrain cells (with `terrain_sigma_m` > 0)"),
     {S_ENSEMBLE, "exceed_thickness_m", V_LEVELS, offsetof(lf_ensemble_desc, exceed_thickness_m),
      .unit = "m",
      .doc = "thicknesses x, `x, x, ...`: for each, the map `p_thickness_gt_X` of the fraction of "
@@ -1920,6 +1935,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
 
     /* hazard */
     check_section(c, S_HAZARD, &s->hazard, "hazard", t->source);
+    check(c, (run->stop_when_still[0] > 0) == (run->stop_when_still[1] > 0), "run", "stop_when_still",
+          "needs a speed and a duration, both > 0 (or 0 0: off)",
+          run->stop_when_still[0] > 0 ? run->stop_when_still[1] : run->stop_when_still[0]);
     if (s->hazard.outputs)
         check(c, run->end_s / s->hazard.interval_s <= 1e6, "hazard", "interval_s",
               "gives more than 1000000 samples up to end_s", s->hazard.interval_s);
@@ -1938,6 +1956,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     }
     check(c, (e->grid_n[0] > 0) == (e->grid_n[1] > 0), "ensemble", "grid_n",
           "needs points on both axes (or 0 0)", e->grid_n[0] > 0 ? e->grid_n[1] : e->grid_n[0]);
+    if (hm && e->terrain_sigma_m > 0) /* lf_heightmap_perturb's kernel reaches 1.5 L: at most 4096 cells */
+        check(c, e->terrain_correlation_m <= 2730 * hm->cell_m, "ensemble", "terrain_correlation_m",
+              "must be at most 2730 terrain cells", e->terrain_correlation_m);
     check(c, !e->vent_raster[0] || (e->n_vents == 0 && e->grid_n[0] == 0), "ensemble", "vent_raster",
           "replaces vents and grid_n: give one or the other", e->n_vents);
     check(c, e->coordinates != LF_COORDINATES_CRS || !procedural, "ensemble", "coordinates",

@@ -22,7 +22,9 @@
  *  - the scene's vent: a white mark in a black outline where its
  *    terrain-local position falls.
  * Then a DEM without a georeference gives terrain-local ticks from 0 and no
- * vent, and --range sets the legend's labelled range. No device is used.
+ * vent, and --range sets the legend's labelled range; a map beyond [0, 1]
+ * without --range gets its values' range widened to the legend's ticks (13
+ * to 87: 10 to 90 by 10). No device is used.
  *
  *   test_plan_map LAVAFLOW
  */
@@ -158,6 +160,13 @@ static double map_value(int i, int j)
     if (i >= 18 && i < 28 && j >= 22 && j < 32)
         return 0.5;
     return 0;
+}
+
+/* An arrival-like map: 13 to 87, no value where map_value is 0. */
+static double map_seconds(int i, int j)
+{
+    double v = map_value(i, j);
+    return v > 0 ? 13 + 74 * (v - 0.5) / 0.5 : -9999;
 }
 
 static void write_asc(const char *path, double xll, double yll, double (*f)(int, int))
@@ -406,6 +415,18 @@ int main(int argc, char **argv)
         REQUIRE(is_rgb(px(&im, x, y), 0x44, 0x01, 0x54, 0));
         stbi_image_free(im.p);
     }
+    /* values beyond [0, 1], no --range: the legend spans them, widened to its ticks (13..87 -> 10..90) */
+    snprintf(path, sizeof path, "%s/seconds.asc", dir);
+    write_asc(path, 0, 0, map_seconds);
+    snprintf(cmd, sizeof cmd,
+             "'%s' render-map '%s/local.asc' --map '%s/seconds.asc' --out '%s/s.png' --plan --layout '%s/s.txt' "
+             "--size 800x600 --quiet",
+             argv[1], dir, dir, dir, dir);
+    REQUIRE(run(cmd) == 0);
+    snprintf(path, sizeof path, "%s/s.txt", dir);
+    REQUIRE(read_layout(path, &l) == 0);
+    REQUIRE(l.n_lt == 9 && l.lt_v[0] == 10 && l.lt_v[l.n_lt - 1] == 90);
+    REQUIRE(l.lt_y[0] == l.legend[3] && l.lt_y[l.n_lt - 1] == l.legend[1]); /* both ends labelled */
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     REQUIRE(run(cmd) == 0);
     return TEST_SUMMARY();

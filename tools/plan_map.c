@@ -80,8 +80,7 @@ static void triangle(img *im, int cx, int tip, int base, int hw, const uint8_t c
     }
 }
 
-/* A step of 1, 2 or 5 times a power of ten near span / n. */
-static double nice_step(double span, int n)
+double plan_nice_step(double span, int n)
 {
     double raw = span / n, p = pow(10, floor(log10(raw))), m = raw / p;
     return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
@@ -207,7 +206,7 @@ int plan_map_draw(const plan_desc *d, uint8_t *rgba, plan_layout *L, char *err, 
     L->origin[0] = ox, L->origin[1] = oy;
 
     /* the ticks' values, from the extent alone, so the margins can hold their labels */
-    double se = nice_step(ex, 5), sn = nice_step(ey, 5), sl = nice_step(d->hi - d->lo, 5);
+    double se = plan_nice_step(ex, 5), sn = plan_nice_step(ey, 5), sl = d->legend_step > 0 ? d->legend_step : plan_nice_step(d->hi - d->lo, 5);
     char buf[128];
     int left_chars = 0, legend_chars = 0;
     L->n_ticks_n = tick_values(oy, oy + ey, sn, L->tick_n_v);

@@ -18,6 +18,7 @@ typedef struct plan_desc {
     const lf_heightmap *terrain; /* heights, grid, georeference and CRS */
     const float *map;            /* terrain->nx * ny values, row 0 south; NAN: no value */
     double lo, hi;               /* the legend's range: lo is the ramp's first colour, hi its last */
+    double legend_step;          /* between the legend's ticks, or 0 for plan_nice_step(hi - lo, 5) */
     bool skip_zero;              /* cells at or below 0 show the terrain (a probability map) */
     const double *vents;         /* n_vents (x, y) pairs, terrain-local metres */
     int n_vents;
@@ -46,6 +47,10 @@ typedef struct plan_layout {
     int n_vents;         /* the vents drawn (those on the terrain) */
     int (*vent)[2];      /* their marks' centres: n_vents (x, y), owned (plan_layout_free) */
 } plan_layout;
+
+/* A step of 1, 2 or 5 times a power of ten near span / n: the ticks' (the
+ * legend's with n = 5). */
+double plan_nice_step(double span, int n);
 
 /* Draws the map into rgba (w * h * 4 bytes, opaque). 0, or 1 with err
  * filled (an image too small for the frame, out of memory). */

@@ -52,7 +52,8 @@ static const char render_map_usage[] =
     "terrain-local metres) on the frame, a north arrow, a scale bar, a legend with ticks and\n"
     "the vents. MAP may then hold any values (e.g. arrival_p50's seconds).\n"
     "  --range LO,HI          the legend's range (default 0,1 for a map within [0, 1], whose\n"
-    "                         cells at 0 show the terrain; else MAP's smallest to largest)\n"
+    "                         cells at 0 show the terrain; else MAP's smallest to largest value,\n"
+    "                         widened to the legend's ticks)\n"
     "  --legend TEXT          the legend's caption (default 'probability', or 'value')\n"
     "  --vents FILE.csv       mark the vents of an ensemble's members.csv (vent_x_m, vent_y_m)\n"
     "                         instead of SCENE.ini's\n"
@@ -312,7 +313,7 @@ static int load_vents_csv(rm_state *S)
 static int render_plan(rm_state *S)
 {
     const lf_heightmap *t = &S->terrain, *m = &S->map;
-    double lo = S->lo, hi = S->hi;
+    double lo = S->lo, hi = S->hi, step = 0;
     bool skip_zero = false;
     if (!S->range_set) {
         double mn = INFINITY, mx = -INFINITY;
@@ -321,8 +322,10 @@ static int render_plan(rm_state *S)
                 mn = fmin(mn, m->z[c]), mx = fmax(mx, m->z[c]);
         if (!(mn <= mx) || (mn >= 0 && mx <= 1)) {
             lo = 0, hi = 1, skip_zero = true;
-        } else {
-            lo = mn, hi = mx > mn ? mx : mn + 1;
+        } else { /* the values' range, widened to the legend's ticks so that both ends are labelled */
+            step = plan_nice_step(mx > mn ? mx - mn : 1, 5);
+            lo = floor(mn / step) * step, hi = ceil(mx / step) * step;
+            hi = hi > lo ? hi : lo + step;
         }
     }
     if (S->vents_path) {
@@ -343,7 +346,7 @@ static int render_plan(rm_state *S)
     char title[201], legend[201];
     tool_hud_text(title, sizeof title, S->title ? S->title : base);
     tool_hud_text(legend, sizeof legend, S->legend ? S->legend : skip_zero ? "probability" : "value");
-    plan_desc d = { .terrain = t, .map = m->z, .lo = lo, .hi = hi, .skip_zero = skip_zero, .vents = S->vents,
+    plan_desc d = { .terrain = t, .map = m->z, .lo = lo, .hi = hi, .legend_step = step, .skip_zero = skip_zero, .vents = S->vents,
                     .n_vents = S->n_vents, .title = title, .legend = legend, .w = (int)S->w, .h = (int)S->h };
     plan_layout lay;
     int rc = plan_map_draw(&d, S->rgba, &lay, S->err, sizeof S->err);

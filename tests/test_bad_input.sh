@@ -276,6 +276,10 @@ printf 'member,vent_x,vent_y\n0,1,2\n' >"$T/novents.csv"
 case_no=$((case_no + 1))
 expect_failure "render-map --plan: --vents without its columns" "novents.csv:1: no vent_x_m and vent_y_m columns" \
     "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --vents "$T/novents.csv"
+map_asc negweight.asc 40 40 -1 0.5
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: a negative vent-map weight" "negweight.asc: weight -1 in column 0 of row 0 (north row 0) is not >= 0" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --vent-map "$T/negweight.asc"
 case_no=$((case_no + 1))
 expect_failure "render-map --plan: an image too small" "--size 120x90: too small for the plan map" \
     "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --size 120x90

@@ -20,7 +20,8 @@
  *  - the coordinate ticks: at multiples of one step, each where its easting
  *    (northing) falls on the frame given the DEM's corner;
  *  - the scene's vent: a white mark in a black outline where its
- *    terrain-local position falls.
+ *    terrain-local position falls; a vent map's cells above 0 within a
+ *    dashed black-and-white line, the terrain inside and outside it.
  * Then a DEM without a georeference gives terrain-local ticks from 0 and no
  * vent, and --range sets the legend's labelled range; a map beyond [0, 1]
  * without --range gets its values' range widened to the legend's ticks (13
@@ -49,7 +50,7 @@ typedef struct layout {
     int w, h, frame[4], legend[4], scale[3], north[4];
     double mpp, origin[2], scale_m;
     char origin_kind[16];
-    int n_lt, n_te, n_tn, n_vents;
+    int n_lt, n_te, n_tn, n_vents, vent_map_px;
     int lt_y[32], te_x[32], tn_y[32], vent[8][2];
     double lt_v[32], te_v[32], tn_v[32];
 } layout;
@@ -120,6 +121,8 @@ static int read_layout(const char *path, layout *l)
             l->tn_y[l->n_tn] = a, l->tn_v[l->n_tn++] = v;
             continue;
         }
+        if (sscanf(line, "vent_map_px %d", &l->vent_map_px) == 1)
+            continue;
         if (sscanf(line, "vent %d %d", &a, &b) == 2 && l->n_vents < 8) {
             l->vent[l->n_vents][0] = a, l->vent[l->n_vents][1] = b;
             l->n_vents++;
@@ -160,6 +163,12 @@ static double map_value(int i, int j)
     if (i >= 18 && i < 28 && j >= 22 && j < 32)
         return 0.5;
     return 0;
+}
+
+/* A vent-opening map: weight 2 on a block of level ground, 0 elsewhere. */
+static double vent_weight(int i, int j)
+{
+    return i >= 32 && i < 38 && j >= 4 && j < 10 ? 2 : 0;
 }
 
 /* An arrival-like map: 13 to 87, no value where map_value is 0. */
@@ -357,11 +366,14 @@ int main(int argc, char **argv)
                "[numerics]\nparticle_spacing_m = 2\n");
     fclose(f);
 
-    /* the scene's map, georeferenced */
+    snprintf(path, sizeof path, "%s/vents.asc", dir);
+    write_asc(path, XLL, YLL, vent_weight);
+
+    /* the scene's map, georeferenced, with a vent map */
     snprintf(cmd, sizeof cmd,
              "'%s' render-map '%s/scene.ini' --map '%s/map.asc' --out '%s/plan.png' --plan --layout '%s/plan.txt' "
-             "--size 800x600 --title 'test P' --quiet",
-             argv[1], dir, dir, dir, dir);
+             "--vent-map '%s/vents.asc' --size 800x600 --title 'test P' --quiet",
+             argv[1], dir, dir, dir, dir, dir);
     REQUIRE(run(cmd) == 0);
     layout l;
     png im = { 0 };
@@ -384,6 +396,16 @@ int main(int argc, char **argv)
         REQUIRE(abs(l.vent[0][0] - x) <= 1 && abs(l.vent[0][1] - y) <= 1);
         REQUIRE(is_white(px(&im, l.vent[0][0], l.vent[0][1])));
         REQUIRE(is_black(px(&im, l.vent[0][0], l.vent[0][1] + 3))); /* the outline's base */
+        /* the vent map's block (x 160..190 m, y 20..50 m): dashed black and white along its
+         * edge, inside; grey terrain just outside and at its centre */
+        int xe = l.frame[0] + (int)ceil(32 * CELL / mpp - 0.5), ye = l.frame[1] + (int)floor((NY * CELL - 35) / mpp);
+        const unsigned char *e = px(&im, xe, ye), *o = px(&im, xe - 1, ye);
+        ground_px(&l, mpp, 35 * CELL, 7 * CELL, &x, &y);
+        const unsigned char *mid = px(&im, x, y);
+        REQUIRE(l.vent_map_px > 0);
+        REQUIRE(is_black(e) || is_white(e));
+        REQUIRE(o[0] == o[1] && o[1] == o[2] && o[0] > 100 && o[0] < 255);
+        REQUIRE(mid[0] == mid[1] && mid[1] == mid[2] && mid[0] > 100 && mid[0] < 255);
         stbi_image_free(im.p);
         im.p = NULL;
     }

@@ -7,7 +7,8 @@
  * DEM's own coordinates where it has a georeference, else terrain-local
  * metres; on the right a north arrow, the legend (the ramp's bar, high
  * values at the top, with ticks and labels), the vent symbol's key and a
- * scale bar; the vents as white triangles outlined in black. Text is the
+ * scale bar; the vents as white triangles outlined in black, a vent map's
+ * cells of weight above 0 within a dashed black-and-white line. Text is the
  * HUD's 5x8 font (shaders/common/lf_font5x8.h), doubled from 1000 pixels of
  * height as the HUD is.
  */
@@ -186,6 +187,57 @@ static const uint8_t *ramp(double u)
     return lf_viridis[k > 255 ? 255 : k < 0 ? 0 : k];
 }
 
+/* The cell under pixel (px, py) of the frame, or -1 beyond the terrain. */
+static long pixel_cell(const lf_heightmap *hm, const int frame[4], double mpp, int px, int py)
+{
+    if (px < frame[0] || px > frame[2] || py < frame[1] || py > frame[3])
+        return -1;
+    double x = (px - frame[0] + 0.5) * mpp, y = hm->ny * hm->cell_m - (py - frame[1] + 0.5) * mpp;
+    if (x >= hm->nx * hm->cell_m || y < 0)
+        return -1;
+    int i = (int)(x / hm->cell_m), j = (int)(y / hm->cell_m);
+    i = i >= hm->nx ? hm->nx - 1 : i, j = j >= hm->ny ? hm->ny - 1 : j;
+    return (long)j * hm->nx + i;
+}
+
+static bool vent_cell(const float *vm, long c)
+{
+    return c >= 0 && vm[c] > 0;
+}
+
+/* The outline of the vent map's cells above 0: the pixels inside within t
+ * of a pixel outside, dashed black and white along x + y. Their count. */
+static int vent_map_outline(img *im, const plan_desc *d, const int frame[4], double mpp, int t)
+{
+    int n = 0;
+    for (int py = frame[1]; py <= frame[3]; py++)
+        for (int px = frame[0]; px <= frame[2]; px++) {
+            if (!vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px, py)))
+                continue;
+            bool edge = false;
+            for (int k = 1; k <= t && !edge; k++)
+                edge = !vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px - k, py)) ||
+                       !vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px + k, py)) ||
+                       !vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px, py - k)) ||
+                       !vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px, py + k));
+            if (edge) {
+                put(im, px, py, (px + py) / (3 * t) % 2 ? WHITE : BLACK);
+                n++;
+            }
+        }
+    return n;
+}
+
+/* The vent map's key: a square in the outline's dashes, its top-left (x, y). */
+static void vent_map_key(img *im, int x, int y, int t)
+{
+    int s = 10 * t;
+    for (int py = y; py < y + s; py++)
+        for (int px = x; px < x + s; px++)
+            if (px < x + t || px >= x + s - t || py < y + t || py >= y + s - t)
+                put(im, px, py, (px + py) / (3 * t) % 2 ? WHITE : BLACK);
+}
+
 /* The vent's mark: a triangle, white in a black outline, around (x, y). */
 static void vent_mark(img *im, int x, int y, int t)
 {
@@ -252,14 +304,10 @@ int plan_map_draw(const plan_desc *d, uint8_t *rgba, plan_layout *L, char *err, 
     double flat = sin(SUN_ALTITUDE_DEG * M_PI / 180); /* the shade of level ground */
     for (int py = fy0; py <= fy1; py++)
         for (int px = fx0; px <= fx1; px++) {
+            long c = pixel_cell(hm, L->frame, mpp, px, py);
+            if (c < 0 || isnan(hm->z[c]))
+                continue;
             double x = (px - fx0 + 0.5) * mpp, y = ey - (py - fy0 + 0.5) * mpp;
-            if (x >= ex || y < 0)
-                continue;
-            int i = (int)(x / hm->cell_m), j = (int)(y / hm->cell_m);
-            i = i >= hm->nx ? hm->nx - 1 : i, j = j >= hm->ny ? hm->ny - 1 : j;
-            size_t c = (size_t)j * hm->nx + i;
-            if (isnan(hm->z[c]))
-                continue;
             double rel = shade_at(shade, hm, x, y) / flat; /* 1 on level ground */
             float m = d->map[c];
             uint8_t col[3];
@@ -312,7 +360,10 @@ int plan_map_draw(const plan_desc *d, uint8_t *rgba, plan_layout *L, char *err, 
     text(&im, pad, fy0 - t - lh - 4 * t, L->georeferenced ? "N (m)" : "y (m)", t, BLACK);
     text(&im, pad, pad, d->title, t, BLACK);
 
-    /* the vents */
+    /* the vent map, then the vents over it */
+    if (d->vent_map)
+        L->vent_map_px = vent_map_outline(&im, d, L->frame, mpp, t);
+
     int (*vents)[2] = d->n_vents ? malloc((size_t)d->n_vents * sizeof *vents) : NULL;
     if (d->n_vents && !vents) {
         snprintf(err, err_len, "out of memory");
@@ -340,7 +391,7 @@ int plan_map_draw(const plan_desc *d, uint8_t *rgba, plan_layout *L, char *err, 
     int ylt = base + 2 * lh;
     text(&im, qx, ylt, d->legend, t, BLACK);
     int by0 = ylt + lh + 8 * t, bx0 = qx + t, bx1 = bx0 + 16 * t - 1;
-    int scale_h = 4 * t + 2 * t + lh, key_h = d->n_vents ? 12 * t : 0;
+    int scale_h = 4 * t + 2 * t + lh, key_h = (d->n_vents ? 12 * t : 0) + (d->vent_map ? 14 * t : 0);
     int avail = fy1 - scale_h - 3 * lh - key_h - by0;
     int hb = fh / 2 < avail ? fh / 2 : avail;
     if (hb < 16) {
@@ -363,10 +414,15 @@ int plan_map_draw(const plan_desc *d, uint8_t *rgba, plan_layout *L, char *err, 
         number(buf, sizeof buf, v, sl);
         text(&im, bx1 + 6 * t, y - lh / 2, buf, t, BLACK);
     }
+    int yk = by1 + 2 * lh + 6 * t;
     if (d->n_vents) {
-        int yk = by1 + 2 * lh + 6 * t;
         vent_mark(&im, qx + 5 * t, yk, t);
         text(&im, qx + 12 * t, yk - lh / 2, d->n_vents > 1 ? "vents" : "vent", t, BLACK);
+        yk += 14 * t;
+    }
+    if (d->vent_map) {
+        vent_map_key(&im, qx, yk - 5 * t, t);
+        text(&im, qx + 12 * t, yk - lh / 2, "vent map", t, BLACK);
     }
     double len_m = nice_floor((panel - 3 * pad) * mpp);
     int len = (int)floor(len_m / mpp + 0.5);
@@ -399,6 +455,7 @@ void plan_layout_write(const plan_layout *l, FILE *f)
         fprintf(f, "tick_n %d %.9g\n", l->tick_n_y[k], l->tick_n_v[k]);
     for (int k = 0; k < l->n_vents; k++)
         fprintf(f, "vent %d %d\n", l->vent[k][0], l->vent[k][1]);
+    fprintf(f, "vent_map_px %d\n", l->vent_map_px);
 }
 
 void plan_layout_free(plan_layout *l)

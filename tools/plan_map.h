@@ -1,7 +1,7 @@
 /* The plan map of `lavaflow render-map --plan` (tools/plan_map.c): a
  * north-up map of a raster over the hill-shaded terrain, drawn on the CPU,
  * with coordinates on the frame, a scale bar, a north arrow, a legend and
- * the vents; and the layout of what it drew, in pixels, for the sidecar
+ * the vents or the vent map; and the layout of what it drew, in pixels, for the sidecar
  * that --layout writes (docs/FORMATS.md, "render-map"). */
 #ifndef LAVAFLOW_PLAN_MAP_H
 #define LAVAFLOW_PLAN_MAP_H
@@ -20,6 +20,8 @@ typedef struct plan_desc {
     double lo, hi;               /* the legend's range: lo is the ramp's first colour, hi its last */
     double legend_step;          /* between the legend's ticks, or 0 for plan_nice_step(hi - lo, 5) */
     bool skip_zero;              /* cells at or below 0 show the terrain (a probability map) */
+    const float *vent_map;       /* NULL, or nx * ny vent-opening weights (NAN: none): the cells
+                                    above 0 are outlined */
     const double *vents;         /* n_vents (x, y) pairs, terrain-local metres */
     int n_vents;
     const char *title, *legend;  /* above the map; above the legend's bar */
@@ -44,6 +46,7 @@ typedef struct plan_layout {
     int n_ticks_e, n_ticks_n;
     int tick_e_x[PLAN_MAX_TICKS], tick_n_y[PLAN_MAX_TICKS];
     double tick_e_v[PLAN_MAX_TICKS], tick_n_v[PLAN_MAX_TICKS];
+    int vent_map_px;     /* pixels of the vent map's outline */
     int n_vents;         /* the vents drawn (those on the terrain) */
     int (*vent)[2];      /* their marks' centres: n_vents (x, y), owned (plan_layout_free) */
 } plan_layout;

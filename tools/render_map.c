@@ -28,8 +28,8 @@ static const char render_map_usage[] =
     "usage: lavaflow render-map SCENE.ini|DEM --map MAP --out FILE.png [--set SECTION.KEY=VALUE]...\n"
     "                           [--size WxH] [--camera YAW,PITCH[,ZOOM]] [--title TEXT] [--quiet]\n"
     "       lavaflow render-map SCENE.ini|DEM --map MAP --out FILE.png --plan [--range LO,HI]\n"
-    "                           [--legend TEXT] [--vents FILE.csv] [--layout FILE.txt] [--set ...]\n"
-    "                           [--size WxH] [--title TEXT] [--quiet]\n"
+    "                           [--legend TEXT] [--vents FILE.csv] [--vent-map RASTER] [--layout FILE.txt]\n"
+    "                           [--set ...] [--size WxH] [--title TEXT] [--quiet]\n"
     "\n"
     "Draws MAP (a raster on the terrain's grid, values in [0, 1] or NODATA, e.g. an\n"
     "ensemble's probability.asc or .tif) over the scene's terrain (or the DEM file's),\n"
@@ -56,7 +56,8 @@ static const char render_map_usage[] =
     "                         widened to the legend's ticks)\n"
     "  --legend TEXT          the legend's caption (default 'probability', or 'value')\n"
     "  --vents FILE.csv       mark the vents of an ensemble's members.csv (vent_x_m, vent_y_m)\n"
-    "                         instead of SCENE.ini's\n"
+    "                         instead of SCENE.ini's\n"    "  --vent-map RASTER      outline the cells of weight above 0 of a vent-opening map on the\n"
+    "                         terrain's grid (e.g. the scene's [ensemble] vent_raster)\n"
     "  --layout FILE.txt      also write where the frame, legend, scale bar, north arrow,\n"
     "                         ticks and vents were drawn, in pixels\n";
 
@@ -64,7 +65,7 @@ typedef struct rm_state {
     const char *terrain_arg, *map_path, *out_path, *title;
     bool plan, range_set;
     double lo, hi;
-    const char *legend, *vents_path, *layout_path;
+    const char *legend, *vents_path, *vent_map_path, *layout_path;
     double *vents; /* the plan's vents: n_vents (x, y) pairs */
     int n_vents;
     const char **sets;
@@ -76,7 +77,7 @@ typedef struct rm_state {
     char err[2048];
     tool_log log;
     lf_scene scene;
-    lf_heightmap terrain, map;
+    lf_heightmap terrain, map, vent_map;
     lf_outdir out, layout_out;
     lf_context *ctx;
     lf_sim *sim;
@@ -132,39 +133,77 @@ static int load_terrain(rm_state *S)
     return r ? 1 : 0;
 }
 
-/* The map on the terrain's grid, every value in [0, 1] or NODATA (a plan
- * map: any finite value or NODATA). */
-static int load_map(rm_state *S)
+/* A raster on the terrain's grid: --map, --vent-map. */
+static int load_grid(rm_state *S, const char *path, const char *option, lf_heightmap *out)
 {
     lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
-    if (strlen(S->map_path) >= sizeof d.path) {
-        snprintf(S->err, sizeof S->err, "--map: path too long");
+    if (strlen(path) >= sizeof d.path) {
+        snprintf(S->err, sizeof S->err, "%s: path too long", option);
         return 1;
     }
-    snprintf(d.path, sizeof d.path, "%s", S->map_path);
-    if (lf_terrain_build(&d, &S->map, S->err, sizeof S->err))
+    snprintf(d.path, sizeof d.path, "%s", path);
+    if (lf_terrain_build(&d, out, S->err, sizeof S->err))
         return 1;
-    const lf_heightmap *t = &S->terrain, *m = &S->map;
+    const lf_heightmap *t = &S->terrain, *m = out;
     if (m->nx != t->nx || m->ny != t->ny || fabs(m->cell_m - t->cell_m) > 1e-9 * t->cell_m) {
-        snprintf(S->err, sizeof S->err, "%s: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m", S->map_path,
-                 m->nx, m->ny, m->cell_m, t->nx, t->ny, t->cell_m);
+        snprintf(S->err, sizeof S->err, "%s: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m", path, m->nx,
+                 m->ny, m->cell_m, t->nx, t->ny, t->cell_m);
         return 1;
     }
-    /* in the file's order (north row first), so the first bad value named is the file's */
-    for (int row = 0; row < m->ny; row++)
-        for (int col = 0; col < m->nx; col++) {
-            float v = m->z[(size_t)(m->ny - 1 - row) * m->nx + col];
-            if (S->plan && !isnan(v) && !isfinite(v)) {
-                snprintf(S->err, sizeof S->err, "%s: value %g in column %d of row %d (north row 0) is not finite",
-                         S->map_path, (double)v, col, row);
-                return 1;
-            }
-            if (!S->plan && !isnan(v) && !(v >= 0.0f && v <= 1.0f)) {
-                snprintf(S->err, sizeof S->err, "%s: value %g in column %d of row %d (north row 0) is outside [0, 1]",
-                         S->map_path, (double)v, col, row);
-                return 1;
-            }
+    return 0;
+}
+
+/* The first value of hm (in the file's order, north row first, so the
+ * first named is the file's) that is not NODATA and fails ok, as its
+ * column and row; false when none does. */
+static bool first_bad(const lf_heightmap *hm, bool (*ok)(float), int *col, int *row, float *v)
+{
+    for (*row = 0; *row < hm->ny; ++*row)
+        for (*col = 0; *col < hm->nx; ++*col) {
+            *v = hm->z[(size_t)(hm->ny - 1 - *row) * hm->nx + *col];
+            if (!isnan(*v) && !ok(*v))
+                return true;
         }
+    return false;
+}
+
+static bool is_unit(float v)
+{
+    return v >= 0.0f && v <= 1.0f;
+}
+
+static bool is_finite(float v)
+{
+    return isfinite(v);
+}
+
+static bool is_weight(float v)
+{
+    return v >= 0.0f && isfinite(v);
+}
+
+/* The map on the terrain's grid, every value in [0, 1] or NODATA (a plan
+ * map: any finite value or NODATA); the vent map's weights >= 0 or NODATA. */
+static int load_map(rm_state *S)
+{
+    int col, row;
+    float v;
+    if (load_grid(S, S->map_path, "--map", &S->map))
+        return 1;
+    if (first_bad(&S->map, S->plan ? is_finite : is_unit, &col, &row, &v)) {
+        snprintf(S->err, sizeof S->err, "%s: value %g in column %d of row %d (north row 0) is %s", S->map_path,
+                 (double)v, col, row, S->plan ? "not finite" : "outside [0, 1]");
+        return 1;
+    }
+    if (!S->vent_map_path)
+        return 0;
+    if (load_grid(S, S->vent_map_path, "--vent-map", &S->vent_map))
+        return 1;
+    if (first_bad(&S->vent_map, is_weight, &col, &row, &v)) {
+        snprintf(S->err, sizeof S->err, "%s: weight %g in column %d of row %d (north row 0) is not >= 0",
+                 S->vent_map_path, (double)v, col, row);
+        return 1;
+    }
     return 0;
 }
 
@@ -346,7 +385,8 @@ static int render_plan(rm_state *S)
     char title[201], legend[201];
     tool_hud_text(title, sizeof title, S->title ? S->title : base);
     tool_hud_text(legend, sizeof legend, S->legend ? S->legend : skip_zero ? "probability" : "value");
-    plan_desc d = { .terrain = t, .map = m->z, .lo = lo, .hi = hi, .legend_step = step, .skip_zero = skip_zero, .vents = S->vents,
+    plan_desc d = { .terrain = t, .map = m->z, .lo = lo, .hi = hi, .legend_step = step, .skip_zero = skip_zero,
+                    .vent_map = S->vent_map_path ? S->vent_map.z : NULL, .vents = S->vents,
                     .n_vents = S->n_vents, .title = title, .legend = legend, .w = (int)S->w, .h = (int)S->h };
     plan_layout lay;
     int rc = plan_map_draw(&d, S->rgba, &lay, S->err, sizeof S->err);
@@ -459,6 +499,10 @@ int lavaflow_render_map(int argc, char **argv)
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a CSV file (an ensemble's members.csv)", "--vents");
             S.vents_path = v;
+        } else if ((m = tool_option_value(argc, argv, &i, "--vent-map", &v)) != 0) {
+            if (m < 0 || !v[0])
+                status = usage_error("%s needs a raster of vent-opening weights", "--vent-map");
+            S.vent_map_path = v;
         } else if ((m = tool_option_value(argc, argv, &i, "--layout", &v)) != 0) {
             if (m < 0 || !v[0] || ends_with(v, "/"))
                 status = usage_error("--layout needs a FILE, not '%s'", m < 0 ? "" : v);
@@ -502,8 +546,8 @@ int lavaflow_render_map(int argc, char **argv)
         status = usage_error("%s", "render-map: missing --map MAP");
     if (!status && !S.out_path)
         status = usage_error("%s", "render-map: missing --out FILE.png");
-    if (!status && !S.plan && (S.range_set || S.legend || S.vents_path || S.layout_path))
-        status = usage_error("%s", "render-map: --range, --legend, --vents and --layout need --plan");
+    if (!status && !S.plan && (S.range_set || S.legend || S.vents_path || S.vent_map_path || S.layout_path))
+        status = usage_error("%s", "render-map: --range, --legend, --vents, --vent-map and --layout need --plan");
     if (!status && S.plan && S.camera_set)
         status = usage_error("%s", "render-map: --camera is the perspective view's, not --plan's");
     if (status) {
@@ -519,6 +563,7 @@ int lavaflow_render_map(int argc, char **argv)
     lf_sim_destroy(&S.sim);
     lf_context_destroy(&S.ctx);
     lf_heightmap_free(&S.map);
+    lf_heightmap_free(&S.vent_map);
     lf_heightmap_free(&S.terrain);
     free(S.rgba);
     free(S.vents);

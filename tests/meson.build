@@ -135,10 +135,14 @@ test('example_host_no_glow', example_host_exe, args : ['--frames', '40', '--look
 if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif
-test('render', executable('test_render', 'test_render.c', c_args : werror_args, dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('render', executable('test_render', 'test_render.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The lava's edge against the bilinear coverage contour, cooled rock against the
 # terrain before the flow.
 test('look', executable('test_look', 'test_look.c', c_args : werror_args, dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+# The terrain's shadows against a CPU ray-march (a wall, and one raised by an
+# edit), and frames byte-identical run to run.
+test('shadow', executable('test_shadow', 'test_shadow.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu',
+     env : test_env, timeout : 300)
 # The crust moves with the flow in a rendered frame: a uniform sheet's two frames,
 # 0.8 s apart, correlate best at u dt; without flow they are identical.
 test('crust_render', executable('test_crust_render', 'test_crust_render.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu',

@@ -18,7 +18,7 @@
 #include <string.h>
 #include "sim/sim_internal.h"
 #include "testsim.h"
-#include "lf_light.h"
+#include "render_light.h"
 
 #define W 256
 #define H 256
@@ -72,31 +72,6 @@ static void snapshot_at(lf_sim *sim, lf_renderer *r, const lf_camera *cam, float
     lf_sim_upload(sim, LF_B_STATE, offsetof(SimState, t), sizeof t, &t);
     REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = *cam, .view = LF_VIEW_TEMPERATURE, .no_glow = true }, W, H,
                                  rgba) == LF_SUCCESS);
-}
-
-/* Display (8-bit sRGB) back to the scene-linear value the tone map took:
- * the curve's inverse per channel, then the inset's (it keeps the luminance
- * Y, so x = (y - s Y) / (1 - s)). */
-static void untonemap(const uint8_t *p, double x[3])
-{
-    double y[3];
-    for (int c = 0; c < 3; c++)
-        y[c] = lf_tonemap_curve_inverse(lf_srgb_decode(p[c] / 255.0f));
-    double Y = 0.2126 * y[0] + 0.7152 * y[1] + 0.0722 * y[2];
-    for (int c = 0; c < 3; c++)
-        x[c] = (y[c] - LF_TONEMAP_INSET * Y) / (1 - LF_TONEMAP_INSET);
-}
-
-/* The GGX specular factor of lf_lit (shaders/render/light_common.glsl) for a
- * horizontal surface, roughness rough, eye direction v and sun direction l
- * (unit vectors). */
-static double ggx(const double v[3], const double l[3], double rough)
-{
-    double h[3] = { v[0] + l[0], v[1] + l[1], v[2] + l[2] }, hl = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-    double nl = fmax(l[2], 0), nv = fmax(v[2], 1e-3), nh = h[2] / hl, vh = (v[0] * h[0] + v[1] * h[1] + v[2] * h[2]) / hl;
-    double a = rough * rough, a2 = a * a, dn = nh * nh * (a2 - 1) + 1, d = a2 / (M_PI * dn * dn), k = 0.5 * a;
-    double vis = 0.25 / ((nl * (1 - k) + k) * (nv * (1 - k) + k)), f = 0.04 + 0.96 * pow(1 - vh, 5);
-    return M_PI * d * vis * f * nl;
 }
 
 static void luminance(const uint8_t *p, double *l)
@@ -178,10 +153,6 @@ int main(void)
      * LF_BASALT_ALBEDO_MAX] and within 0.01 of lf_crust_albedo there */
     write_sheet(R.sim, 0, 0, (float)(SOLIDUS_K - 300.0));
     snapshot_at(R.sim, r, &cam, t1, a);
-    const double deg = M_PI / 180;
-    const double l[3] = { cos(LF_DAY_SUN_ELEV_DEG * deg) * cos(LF_DAY_SUN_AZ_DEG * deg),
-                          cos(LF_DAY_SUN_ELEV_DEG * deg) * sin(LF_DAY_SUN_AZ_DEG * deg), sin(LF_DAY_SUN_ELEV_DEG * deg) };
-    const double sun[3] = { LF_DAY_SUN_R, LF_DAY_SUN_G, LF_DAY_SUN_B }, sky[3] = { LF_DAY_SKY_R, LF_DAY_SKY_G, LF_DAY_SKY_B };
     const double haze[3] = { LF_DAY_HAZE_R, LF_DAY_HAZE_G, LF_DAY_HAZE_B };
     double eye[3] = { N / 2.0, N / 2.0, 70.0 }; /* pitch 89.9: straight above the target, to 0.1 m */
     double px_m = 1.0 / texel_px, aa = px_m * sqrt(2.0) / LF_CRUST_PLATE_M;
@@ -212,17 +183,16 @@ int main(void)
             }
             if (low < 0.95f)
                 continue;
-            double v[3] = { eye[0] - wx, eye[1] - wy, eye[2] - 1.0 }, vl = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-            for (int c = 0; c < 3; c++)
-                v[c] /= vl;
-            double xs[3], fog = exp(-LF_DAY_EXTINCTION * vl), spec = ggx(v, l, 0.8);
-            double fv = 0.04 + 0.96 * pow(1 - v[2], 5);
+            /* the pixel's radiance against that of albedo 0 and 1 (lf_lit is affine in the albedo) */
+            double xs[3], r0[3], r1[3], dist;
+            const double p[3] = { wx, wy, 1.0 }, zero[3] = { 0, 0, 0 }, one[3] = { 1, 1, 1 };
+            day_flat_radiance(zero, p, eye, 1, 1, 0.8, r0, &dist);
+            day_flat_radiance(one, p, eye, 1, 1, 0.8, r1, &dist);
+            double fog = exp(-LF_DAY_EXTINCTION * dist);
             untonemap(a + 4 * (y * W + x), xs);
             double al = 0;
-            for (int c = 0; c < 3; c++) {
-                double rad = (xs[c] - haze[c] * (1 - fog)) / fog; /* exposure 1 */
-                al += (rad - spec * sun[c] - fv * 0.2 * sky[c]) / (sun[c] * l[2] + sky[c]) / 3;
-            }
+            for (int c = 0; c < 3; c++)
+                al += ((xs[c] - haze[c] * (1 - fog)) / fog - r0[c]) / (r1[c] - r0[c]) / 3; /* exposure 1 */
             al /= cover; /* the rest is the cracks: black (their sheen is spec * 0.3, left in) */
             double want = lf_crust_albedo((float)wx, (float)wy, 0, 0, t1);
             n_in++;

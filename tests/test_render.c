@@ -15,6 +15,7 @@
 #include <stdint.h>
 #include <string.h>
 #include "render_test.h"
+#include "render_light.h"
 
 /* Particle discs are saturated blue (the sky is paler, b = 204). */
 static bool is_particle(const uint8_t *p) { return p[2] >= 230 && p[0] < 160; }
@@ -91,11 +92,9 @@ static void check_lava(lf_renderer *r, const lf_camera *cam, lf_view view, const
     write_ppm(name, img);
 }
 
-/* The documented overlay (docs/FORMATS.md, "render-map"): ramp ends, opacity;
- * the flat terrain's colour (the lowest palette entry) and its hill shading
- * (the sun 60 degrees up: 0.35 + 0.65 sin 60). */
+/* The documented overlay (docs/FORMATS.md, "render-map"): ramp ends, opacity. */
 static const double RAMP0[3] = { 1.00, 0.95, 0.60 }, RAMP1[3] = { 0.50, 0.00, 0.15 };
-static const double OPACITY = 0.85, FLAT[3] = { 0.30, 0.42, 0.24 };
+static const double OPACITY = 0.85;
 
 static bool near_rgb(const uint8_t *p, const double want[3], double shade)
 {
@@ -103,6 +102,22 @@ static bool near_rgb(const uint8_t *p, const double want[3], double shade)
         if (fabs(p[k] - want[k] * shade * 255.0) > 2.0)
             return false;
     return true;
+}
+
+/* The display colour the renderer's documented light gives flat ground at
+ * (x, y, 0) seen from eye at a pixel footprint of foot m: the material of
+ * flat low ground (lf_terrain_albedo at slope 0, curvature 0, elevation 0)
+ * with its detail noise, under the map's ramp colour (as an albedo) at
+ * opacity `over`, lit by the day's sun (no shadow on flat ground) and sky
+ * (no occlusion), through the haze and the tone map (render_light.h). */
+static void flat_ground(double x, double y, const double eye[3], double foot, const double ramp[3], double over, double out[3])
+{
+    float detail = lf_terrain_detail((float)x, (float)y, (float)foot);
+    double alb[3], rad[3], dist, p[3] = { x, y, 0 };
+    for (int c = 0; c < 3; c++)
+        alb[c] = (1 - over) * lf_terrain_albedo(0, 0, 0, detail, c) + over * lf_srgb_decode((float)ramp[c]);
+    day_flat_radiance(alb, p, eye, 1, 1, LF_TERRAIN_ROUGHNESS, rad, &dist);
+    day_display(rad, dist, out);
 }
 
 static void check_overlay(lf_context *ctx)
@@ -136,10 +151,8 @@ static void check_overlay(lf_context *ctx)
     float m[16];
     lf_camera_matrix(&cam, (double)W / H, m);
     static uint8_t img[W * H * 4];
-    const double shade = 0.35 + 0.65 * sin(60.0 * M_PI / 180.0);
-    double lit[3];
-    for (int k = 0; k < 3; k++)
-        lit[k] = (1 - OPACITY) * FLAT[k] + OPACITY * RAMP1[k];
+    /* straight above the target (pitch 89.9: to 0.07 m); a pixel's footprint */
+    const double eye[3] = { 20, 15, 40 }, foot = sqrt(2.0) * 2 * 40 * tan(22.5 * M_PI / 180) / H;
     for (int pass = 0; pass < 2; pass++) {
         REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_THICKNESS }, W, H, img) ==
                 LF_SUCCESS);
@@ -148,15 +161,20 @@ static void check_overlay(lf_context *ctx)
             for (int i = 1; i + 1 < nx; i++) {
                 if (abs(2 * i + 1 - nx) < 4 || (i < nx / 2 && abs(3 * j - 2 * ny) < 4) || (j >= 2 * ny / 3 && abs(4 * i + 2 - nx) < 5))
                     continue; /* within a cell of an edge of the map or of the block without values */
-                double px, py;
+                double px, py, wx, wy;
                 if (!project(m, i + 0.5, j + 0.5, 0, &px, &py) || !pixel(img, px, py))
                     continue;
+                /* the terrain point at the pixel's centre */
+                REQUIRE(lf_renderer_pick(r, &cam, W, H, floor(px) + 0.5, floor(py) + 0.5, &wx, &wy));
                 float v = map[j * nx + i];
                 bool drawn = pass == 0 && v > 0;
+                double want[3];
+                flat_ground(wx, wy, eye, foot, RAMP1, drawn ? OPACITY : 0, want);
                 const uint8_t *q = pixel(img, px, py);
-                if (!near_rgb(q, drawn ? lit : FLAT, shade)) {
+                if (!near_rgb(q, want, 1.0 / 255)) {
                     if (bad++ < 5)
-                        fprintf(stderr, "overlay pass %d: cell %d,%d value %g: pixel %d %d %d\n", pass, i, j, v, q[0], q[1], q[2]);
+                        fprintf(stderr, "overlay pass %d: cell %d,%d value %g: pixel %d %d %d, expected %.1f %.1f %.1f\n", pass, i,
+                                j, v, q[0], q[1], q[2], want[0], want[1], want[2]);
                 }
                 drawn ? n_map++ : n_bare++;
             }

@@ -456,11 +456,13 @@ static void print_profile(run_state *rs)
     printf("render: %llu frames of %ux%u (%llu with the glow)\n", (unsigned long long)rp.frames, rs->frame_w, rs->frame_h,
            (unsigned long long)rp.glow_frames);
     printf("%-18s %12s %10s\n", "render pass", "gpu_ms", "ms/frame");
-    const char *names[4] = { "surface", "scene", "bloom", rp.glow_frames ? "tonemap+hud" : "hud" };
-    double v[4] = { rp.surface_ms, rp.scene_ms, rp.bloom_ms, rp.final_ms };
-    for (int k = 0; k < 4; k++)
+    const char *names[5] = { "surface", "terrain light", "scene", "bloom", rp.glow_frames ? "tonemap+hud" : "hud" };
+    double v[5] = { rp.surface_ms, rp.light_ms, rp.scene_ms, rp.bloom_ms, rp.final_ms }, sum = 0;
+    for (int k = 0; k < 5; k++) {
         printf("%-18s %12.3f %10.3f\n", names[k], v[k], v[k] / nf);
-    printf("%-18s %12.3f %10.3f\n", "total", v[0] + v[1] + v[2] + v[3], (v[0] + v[1] + v[2] + v[3]) / nf);
+        sum += v[k];
+    }
+    printf("%-18s %12.3f %10.3f\n", "total", sum, sum / nf);
 }
 
 /* --save-at: the whole state as DIR/state_T.lfstate (docs/FORMATS.md, "Saved states"). */

@@ -745,8 +745,9 @@ typedef struct lf_render_desc {
     lf_view view;
     const char *hud; /* NULL, or ASCII text drawn top-left ('\n' between lines) */
     bool no_glow;    /* true: no glow around hot lava (the temperature view's bloom pass) */
-    /* A scale on the lava's emitted radiance before the filmic tone map
-     * (the temperature view; docs/METHOD.md, "Colour pipeline"): in units
+    /* A scale on the scene's radiance before the filmic tone map (the
+     * lava's emission and the light the lava, terrain and sky reflect or
+     * scatter to the eye; docs/METHOD.md, "Colour pipeline"): in units
      * where the brightest channel of a 1400 K black body is 1, times this,
      * gives the value the tone map takes. 0: LF_EXPOSURE_DEFAULT (1, set in
      * shaders/common/lf_colour.h: 1420 K melt bright orange, from about
@@ -770,13 +771,15 @@ LF_API lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc
                                       uint32_t height, uint8_t *rgba);
 /* GPU time of the render passes, summed over the snapshots taken with
  * lf_renderer_desc.profile (all 0 without it, or without timestamp support):
- * the surface rebuild, the scene (terrain, lava or particles: into the
+ * the surface rebuild, the terrain's light (its shadows and occlusion: all
+ * of it on the first frame, then only where the terrain moved), the scene
+ * (sky, terrain, lava or particles: into the
  * target, or the glow path's float images), the glow's bloom, and the
  * tone-map pass with the HUD (or the HUD alone without the glow). */
 typedef struct lf_render_profile {
     uint64_t frames;      /* snapshots timed */
     uint64_t glow_frames; /* of which with the glow */
-    double surface_ms, scene_ms, bloom_ms, final_ms;
+    double surface_ms, light_ms, scene_ms, bloom_ms, final_ms;
 } lf_render_profile;
 LF_API void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out);
 /* A map drawn over the terrain: values[j * nx + i] for terrain cell (i, j),

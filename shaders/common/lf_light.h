@@ -26,16 +26,16 @@
 #define LF_DAY_SUN_R 1.60
 #define LF_DAY_SUN_G 1.50
 #define LF_DAY_SUN_B 1.34
-#define LF_DAY_SKY_R 0.20
-#define LF_DAY_SKY_G 0.26
-#define LF_DAY_SKY_B 0.36
-#define LF_DAY_HAZE_R 0.50        /* the haze's radiance at the horizon */
-#define LF_DAY_HAZE_G 0.58
-#define LF_DAY_HAZE_B 0.70
+#define LF_DAY_SKY_R 0.26
+#define LF_DAY_SKY_G 0.32
+#define LF_DAY_SKY_B 0.44
+#define LF_DAY_HAZE_R 0.36        /* the haze's radiance at the horizon */
+#define LF_DAY_HAZE_G 0.44
+#define LF_DAY_HAZE_B 0.58
 #define LF_DAY_ZENITH_R 0.16      /* the sky's radiance straight up */
 #define LF_DAY_ZENITH_G 0.28
 #define LF_DAY_ZENITH_B 0.60
-#define LF_DAY_EXTINCTION 1.0e-4  /* 1/m: the haze hides half of what lies 7 km away */
+#define LF_DAY_EXTINCTION 1.0e-5  /* 1/m: the haze hides half of what lies 69 km away */
 
 /* night: a low moon from the south-west, faint and cold; the lava lights the scene */
 #define LF_NIGHT_SUN_AZ_DEG 225.0
@@ -52,15 +52,36 @@
 #define LF_NIGHT_ZENITH_R 0.001
 #define LF_NIGHT_ZENITH_G 0.0015
 #define LF_NIGHT_ZENITH_B 0.004
-#define LF_NIGHT_EXTINCTION 0.6e-4
+#define LF_NIGHT_EXTINCTION 1.0e-5
 
 #define LF_SUN_DISC_DEG 0.27      /* the sun's angular radius: the shadows' penumbra */
+#define LF_SUN_STEPS 112          /* the march towards the sun: steps of half a cell, growing 6 % a step beyond 8 cells */
 
 /* Basalt: the crust's and the cooled rock's albedo, from
  * LF_BASALT_ALBEDO_MIN to LF_BASALT_ALBEDO_MAX (lf_basalt_albedo). */
 #define LF_BASALT_ALBEDO_MIN 0.05
 #define LF_BASALT_ALBEDO_MAX 0.10
 #define LF_BASALT_GRAIN_M 0.7     /* the albedo's variation: noise of this scale */
+
+/* The terrain's materials, linear albedo: bare rock on steep slopes and
+ * ridges, pale ash, and dark vegetation on the gentle lower ground and in
+ * hollows (lf_terrain_albedo). */
+#define LF_ROCK_R 0.130
+#define LF_ROCK_G 0.120
+#define LF_ROCK_B 0.105
+#define LF_ASH_R 0.190
+#define LF_ASH_G 0.180
+#define LF_ASH_B 0.165
+#define LF_VEG_R 0.055
+#define LF_VEG_G 0.085
+#define LF_VEG_B 0.040
+#define LF_TERRAIN_ROUGHNESS 0.9
+
+#ifdef VULKAN
+#define LFL_MIN min
+#else
+#define LFL_MIN fminf
+#endif
 
 LFC_FN float lf_value_noise(float x, float y)
 {
@@ -74,6 +95,87 @@ LFC_FN float lf_value_noise(float x, float y)
     float c = LFC_F(lf_cell_hash(i, j + 1) >> 8) * (1.0f / 16777216.0f);
     float d = LFC_F(lf_cell_hash(i + 1, j + 1) >> 8) * (1.0f / 16777216.0f);
     return (a + (b - a) * u) + ((c + (d - c) * u) - (a + (b - a) * u)) * v;
+}
+
+/* Schlick's Fresnel for a dielectric with F0 0.04, at cosine c. */
+LFC_FN float lf_fresnel(float c)
+{
+    float m = 1.0f - c;
+    return 0.04f + 0.96f * m * m * m * m * m;
+}
+
+/* Channel of lf_lit's radiance for albedo alb, the sun's and the sky's
+ * channel sun and sky, the sun's visibility sun_vis, the ambient occlusion
+ * ao, the normal's z (nz), n.l, n.v, the specular factor spec (lf_ggx) and
+ * the roughness: Lambert under the sun and the sky's (1 + nz) / 2, plus
+ * the sun's specular and the sky's reflection (Fresnel at n.v, dimmed as
+ * the surface roughens). */
+LFC_FN float lf_lit_channel(float alb, float sun, float sky, float sun_vis, float ao, float nz, float nl, float nv, float spec,
+                            float rough)
+{
+    float skyl = sky * ao * (0.5f + 0.5f * nz);
+    return alb * (sun * nl * sun_vis + skyl) + spec * sun_vis * sun + lf_fresnel(nv) * (1.0f - rough) * skyl;
+}
+
+/* Channel c seen through the haze from distance dist (m): extinction ext
+ * (1/m), the haze's channel haze. */
+LFC_FN float lf_aerial_channel(float c, float haze, float dist, float ext)
+{
+    float f = LFC_EXP2(-1.44269504f * ext * dist);
+    return c * f + haze * (1.0f - f);
+}
+
+/* The terrain's detail noise at (x, y) (m), in [0, 1] with mean 0.5:
+ * value noise over 96, 24, 6 and 1.5 m, each octave fading to its mean as
+ * the pixel's footprint (m) grows past a quarter of its size. */
+LFC_FN float lf_terrain_detail(float x, float y, float footprint_m)
+{
+    float s = 0.0f, w = 0.0f, scale = 96.0f, amp = 1.0f;
+    for (int o = 0; o < 4; o++) {
+        float keep = 1.0f - lf_smooth(0.25f, 0.5f, footprint_m / scale);
+        float n = lf_value_noise(x / scale + 7.3f * LFC_F(o), y / scale - 3.1f * LFC_F(o));
+        s += amp * (0.5f + (n - 0.5f) * keep);
+        w += amp;
+        scale *= 0.25f;
+        amp *= 0.6f;
+    }
+    return s / w;
+}
+
+/* Channel c (0 red, 1 green, 2 blue) of the terrain's albedo where the
+ * ground's slope is tan_slope, its curvature curv (the mean tangent of its
+ * horizons: negative on ridges, positive in hollows), its elevation elev
+ * (0 the terrain's lowest, 1 its highest) and the detail noise detail:
+ * rock from about 30 degrees and on sharp ridges, vegetation on gentle
+ * slopes in the lower half and in hollows, ash elsewhere, the boundaries
+ * broken up and the albedo varied +-30 % by the detail. Red never exceeds
+ * green by more than 0.01, so no terrain reads as lava. */
+LFC_FN float lf_terrain_albedo(float tan_slope, float curv, float elev, float detail, int c)
+{
+    float rock_c = c == 0 ? LFC_F(LF_ROCK_R) : c == 1 ? LFC_F(LF_ROCK_G) : LFC_F(LF_ROCK_B);
+    float ash_c = c == 0 ? LFC_F(LF_ASH_R) : c == 1 ? LFC_F(LF_ASH_G) : LFC_F(LF_ASH_B);
+    float veg_c = c == 0 ? LFC_F(LF_VEG_R) : c == 1 ? LFC_F(LF_VEG_G) : LFC_F(LF_VEG_B);
+    float d = detail - 0.5f;
+    float rock = lf_smooth(0.5f, 0.9f, tan_slope + 0.5f * d - 1.5f * LFL_MIN(curv, 0.0f));
+    float veg = (1.0f - lf_smooth(0.3f, 0.55f, tan_slope)) * (1.0f - lf_smooth(0.35f, 0.6f, elev + 0.3f * d)) *
+                lf_smooth(-0.08f, 0.04f, curv + 0.2f * d) * (1.0f - rock);
+    float a = rock * rock_c + veg * veg_c + (1.0f - rock - veg) * ash_c;
+    return a * (0.7f + 0.6f * detail);
+}
+
+/* The specular of lf_lit (shaders/render/light_common.glsl): GGX (Walter
+ * et al. 2007) of roughness rough with Smith-Schlick visibility and
+ * Schlick's Fresnel from F0 0.04, times pi n.l: the radiance reflected
+ * towards the eye per unit of the sun's (white Lambertian) radiance, from
+ * the cosines n.l, n.v, n.h and v.h (h the half vector). */
+LFC_FN float lf_ggx(float nl, float nv, float nh, float vh, float rough)
+{
+    float a = rough * rough, a2 = a * a;
+    float dn = nh * nh * (a2 - 1.0f) + 1.0f;
+    float d = a2 / (3.14159265f * dn * dn);
+    float k = 0.5f * a;
+    float vis = 0.25f / ((nl * (1.0f - k) + k) * (nv * (1.0f - k) + k));
+    return 3.14159265f * d * vis * lf_fresnel(vh) * nl;
 }
 
 /* The basalt's albedo at terrain point (x, y) (m): within

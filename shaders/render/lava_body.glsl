@@ -86,7 +86,9 @@ void main()
         vec3 pos = vec3(v_xy, v_surf.r + v_surf.g);
         vec3 n = normalize(normalize(v_normal) - LF_CRUST_RIM_M * vec3(cgx, cgy, 0.0));
         vec3 v = normalize(lt.eye.xyz - pos);
-        vec3 refl = mix(0.3 * lf_lit(vec3(0.0), n, v, 1.0, 1.0, 0.45), lf_lit(vec3(alb), n, v, 1.0, 1.0, 0.8), plate);
+        vec4 lg = light_bilinear(v_xy); /* the terrain's shadow and occlusion, the lava lying on it */
+        float sun_vis = lf_sun_visibility(v_xy);
+        vec3 refl = mix(0.3 * lf_lit(vec3(0.0), n, v, sun_vis, lg.g, 0.45), lf_lit(vec3(alb), n, v, sun_vis, lg.g, 0.8), plate);
         c = lf_display(lf_aerial(radiance + refl, pos));
     } else {
         float t = clamp(h / LF_THICKNESS_RAMP_M, 0.0, 1.0);

@@ -20,37 +20,77 @@ layout(std140, set = 0, binding = 7) uniform Light {
 
 #define LF_PI 3.14159265
 
+/* the terrain's light (shaders/render/terrain_light.comp): R the horizon's
+ * tangent toward the sun, G the ambient occlusion, B the curvature */
+layout(set = 0, binding = 8, rgba32f) uniform readonly image2D light_img;
+
+/* The light image at xy (terrain-local metres), bilinear between the texel centres. */
+vec4 light_bilinear(vec2 xy)
+{
+    ivec2 t, hi = ivec2(pc.dims.xy) - 1;
+    vec2 w;
+    grid_cell(xy, t, w);
+    vec4 a = imageLoad(light_img, clamp(t, ivec2(0), hi)), b = imageLoad(light_img, clamp(t + ivec2(1, 0), ivec2(0), hi));
+    vec4 c = imageLoad(light_img, clamp(t + ivec2(0, 1), ivec2(0), hi)), d = imageLoad(light_img, clamp(t + ivec2(1, 1), ivec2(0), hi));
+    return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+}
+
+/* The sun's visibility at xy (terrain-local metres): 0 to 1 over the
+ * disc's angular diameter (the penumbra: a tangent band of +-tan(radius)
+ * (1 + tan^2 elevation)) as the horizon's tangent toward the sun falls
+ * below the sun's. The horizon is the light image's where its four texels
+ * around xy agree (all above or all below the band); between them, where
+ * a shadow's edge passes, it is marched again from xy itself over the
+ * bilinear terrain, as terrain_light.comp marches from texel centres, so
+ * the edge lies where the terrain puts it, not half-way between texels. */
+float lf_sun_visibility(vec2 xy)
+{
+    float w = lt.sun_rgb.w * (1.0 + lt.sun.w * lt.sun.w), tn = lt.sun.w;
+    ivec2 t, hi = ivec2(pc.dims.xy) - 1;
+    vec2 f;
+    grid_cell(xy, t, f);
+    float a = imageLoad(light_img, clamp(t, ivec2(0), hi)).r, b = imageLoad(light_img, clamp(t + ivec2(1, 0), ivec2(0), hi)).r;
+    float c = imageLoad(light_img, clamp(t + ivec2(0, 1), ivec2(0), hi)).r, d = imageLoad(light_img, clamp(t + ivec2(1, 1), ivec2(0), hi)).r;
+    float lo = min(min(a, b), min(c, d)), up = max(max(a, b), max(c, d));
+    if (lo > tn + w)
+        return 0.0;
+    if (up < tn - w)
+        return 1.0;
+    float cell = pc.grid.x, h0 = surf_bilinear(xy).r, best = -1e9, s = 0.5;
+    vec2 dir = normalize(lt.sun.xy), lo_m = vec2(0.0), hi_m = vec2(pc.dims.xy) * cell;
+    for (int k = 0; k < LF_SUN_STEPS; k++) {
+        vec2 q = xy + s * cell * dir;
+        if (any(lessThan(q, lo_m)) || any(greaterThan(q, hi_m)))
+            break;
+        best = max(best, (surf_bilinear(q).r - h0) / (s * cell));
+        s += max(0.5, 0.06 * s);
+    }
+    return smoothstep(-w, w, tn - best);
+}
+
 /* The radiance a surface of albedo `albedo` and normal n (unit) reflects
- * towards v (unit, to the eye): Lambert under the sun (sun_vis: its
- * visibility, 1 lit, 0 in shadow) and the sky (ao: the open share of it,
- * (1 + n.z) / 2 of it for a tilted surface), plus the specular of a
- * dielectric (F0 0.04, Schlick's Fresnel) of GGX roughness `rough` (Walter
- * et al. 2007, Smith-Schlick visibility) under the sun, and the sky's
- * reflection by the Fresnel term, dimmed as the surface roughens. */
+ * towards v (unit, to the eye) under the frame's sun (sun_vis: its
+ * visibility, 1 lit, 0 in shadow) and sky (ao: the open share of it):
+ * lf_lit_channel per channel with lf_ggx's specular (lf_light.h). */
 vec3 lf_lit(vec3 albedo, vec3 n, vec3 v, float sun_vis, float ao, float rough)
 {
     vec3 l = lt.sun.xyz;
     float nl = max(dot(n, l), 0.0), nv = max(dot(n, v), 1e-3);
     vec3 hv = normalize(v + l);
-    float nh = max(dot(n, hv), 0.0), vh = max(dot(v, hv), 0.0);
-    float a = rough * rough, a2 = a * a;
-    float dn = nh * nh * (a2 - 1.0) + 1.0;
-    float d = a2 / (LF_PI * dn * dn);
-    float k = 0.5 * a;
-    float vis = 0.25 / ((nl * (1.0 - k) + k) * (nv * (1.0 - k) + k));
-    float f = 0.04 + 0.96 * pow(1.0 - vh, 5.0);
-    float fv = 0.04 + 0.96 * pow(1.0 - nv, 5.0);
-    vec3 sky = lt.sky_rgb.rgb * ao * (0.5 + 0.5 * n.z);
-    return albedo * (lt.sun_rgb.rgb * nl * sun_vis + sky) + LF_PI * d * vis * f * nl * sun_vis * lt.sun_rgb.rgb +
-           fv * (1.0 - rough) * sky;
+    float spec = lf_ggx(nl, nv, max(dot(n, hv), 0.0), max(dot(v, hv), 0.0), rough);
+    vec3 r;
+    for (int c = 0; c < 3; c++)
+        r[c] = lf_lit_channel(albedo[c], lt.sun_rgb[c], lt.sky_rgb[c], sun_vis, ao, n.z, nl, nv, spec, rough);
+    return r;
 }
 
-/* Aerial perspective: radiance c seen from the eye at terrain point p,
- * dimmed by the haze's extinction and filled in with its colour. */
+/* Aerial perspective: radiance c seen from the eye at terrain point p
+ * (lf_aerial_channel per channel). */
 vec3 lf_aerial(vec3 c, vec3 p)
 {
-    float f = exp(-lt.eye.w * length(p - lt.eye.xyz));
-    return c * f + lt.haze_rgb.rgb * (1.0 - f);
+    float d = length(p - lt.eye.xyz);
+    return vec3(lf_aerial_channel(c.r, lt.haze_rgb.r, d, lt.eye.w), lf_aerial_channel(c.g, lt.haze_rgb.g, d, lt.eye.w),
+                lf_aerial_channel(c.b, lt.haze_rgb.b, d, lt.eye.w));
 }
 
 /* Radiance to the display: exposed (pc.grid.z), tone mapped (lf_tonemap),

@@ -79,18 +79,6 @@ float hill_shade(vec3 n)
     return 0.35 + 0.65 * max(dot(normalize(n), sun), 0.0);
 }
 
-/* Elevation palette: green lowlands, olive, grey rock, pale summits. Red never
- * exceeds green, so no terrain pixel reads as lava (tests/test_render.c relies on it). */
-vec3 terrain_colour(float z, float deposit)
-{
-    float t = clamp((z - pc.temps.z) / max(pc.temps.w - pc.temps.z, 1e-3), 0.0, 1.0);
-    vec3 c = mix(vec3(0.30, 0.42, 0.24), vec3(0.42, 0.43, 0.32), smoothstep(0.0, 0.45, t));
-    c = mix(c, vec3(0.50, 0.50, 0.48), smoothstep(0.4, 0.8, t));
-    c = mix(c, vec3(0.74, 0.74, 0.73), smoothstep(0.85, 1.0, t));
-    /* solidified lava: dark basalt, a little more of it as the deposit thickens */
-    return mix(c, vec3(0.13, 0.125, 0.13), 0.92 * smoothstep(0.002, 0.03, deposit));
-}
-
 /* The map overlay's colour ramp over [0, 1], linear between four stops:
  * pale yellow, orange, red, dark crimson (docs/FORMATS.md, "render-map";
  * tests/test_render.c checks the end colours). */

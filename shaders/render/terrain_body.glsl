@@ -1,7 +1,12 @@
-/* The terrain, hill-shaded and coloured by elevation and deposit, under
- * the map overlay where one is set; with
- * TERRAIN_EMIT (the glow path) also a second output, no emitted light. */
+/* The terrain: its material by slope, curvature and elevation with
+ * detail noise (lf_terrain_albedo, shaders/common/lf_light.h), basalt
+ * where lava solidified, under the map overlay where one is set; lit by the
+ * sun (with the heightfield's shadow: the light image's horizon toward it)
+ * and the sky (with the light image's ambient occlusion), seen through the
+ * haze (aerial perspective), exposed and tone mapped; with TERRAIN_EMIT
+ * (the glow path) also a second output, no emitted light. */
 #include "render_common.glsl"
+#include "light_common.glsl"
 
 layout(location = 0) in vec3 v_normal;
 layout(location = 1) in vec4 v_surf;
@@ -15,12 +20,25 @@ void main()
 {
     /* the deposit per pixel (bilinear), so cooled rock keeps the flow's outline on a decimated mesh */
     float deposit = pc.temps.x > 0.0 ? surf_bilinear(v_xy).a : v_surf.a;
-    vec3 c = terrain_colour(v_surf.r, deposit);
-    /* the map over the terrain colour, edge antialiased over a pixel, hill-shaded with it */
+    vec3 n = normalize(v_normal);
+    vec3 pos = vec3(v_xy, v_surf.r);
+    vec4 lg = light_bilinear(v_xy);
+    float tan_slope = length(n.xy) / max(n.z, 1e-3);
+    float elev = clamp((v_surf.r - pc.temps.z) / max(pc.temps.w - pc.temps.z, 1e-3), 0.0, 1.0);
+    float detail = lf_terrain_detail(v_xy.x, v_xy.y, length(fwidth(v_xy)));
+    vec3 alb = vec3(lf_terrain_albedo(tan_slope, lg.b, elev, detail, 0), lf_terrain_albedo(tan_slope, lg.b, elev, detail, 1),
+                    lf_terrain_albedo(tan_slope, lg.b, elev, detail, 2));
+    /* solidified lava: basalt, from 2 mm to 3 cm of deposit */
+    alb = mix(alb, vec3(lf_basalt_albedo(v_xy.x, v_xy.y)), smoothstep(0.002, 0.03, deposit));
+    /* the map over the ground, its ramp's colour as an albedo, edge antialiased over a pixel */
     vec2 ov = overlay_bilinear(v_xy);
     float edge = clamp((ov.y - 0.5) / max(fwidth(ov.y), 1e-4) + 0.5, 0.0, 1.0);
-    c = mix(c, overlay_ramp(ov.x), OVERLAY_OPACITY * edge);
-    o_colour = vec4(c * hill_shade(v_normal), 1.0);
+    vec3 ramp = overlay_ramp(ov.x);
+    ramp = vec3(lf_srgb_decode(ramp.r), lf_srgb_decode(ramp.g), lf_srgb_decode(ramp.b));
+    alb = mix(alb, ramp, OVERLAY_OPACITY * edge);
+    vec3 v = normalize(lt.eye.xyz - pos);
+    vec3 c = lf_lit(alb, n, v, lf_sun_visibility(v_xy), lg.g, LF_TERRAIN_ROUGHNESS);
+    o_colour = vec4(lf_display(lf_aerial(c, pos)), 1.0);
 #if TERRAIN_EMIT
     o_emit = vec4(0.0);
 #endif

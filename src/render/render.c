@@ -20,6 +20,7 @@
 #include "sim/sim_view.h"
 #include "lf_colour.h"
 #include "lf_light.h"
+#include "lf_shared.h" /* LF_TILE */
 
 #include "render_terrain_vert.spv.h"
 #include "render_terrain_frag.spv.h"
@@ -33,6 +34,9 @@
 #include "render_post_vert.spv.h"
 #include "render_tonemap_frag.spv.h"
 #include "render_bloom_comp.spv.h"
+#include "render_terrain_light_comp.spv.h"
+#include "render_sky_frag.spv.h"
+#include "render_sky_hdr_frag.spv.h"
 
 #define MESH_MAX 512          /* mesh vertices per side: terrains above are decimated */
 #define HUD_COLS 120
@@ -42,7 +46,8 @@
 #define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
 #define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag: the share of the blurred radiance added as light */
-#define N_STAMPS 5           /* start, after the surface, the scene, the bloom, the last pass */
+#define N_STAMPS 6           /* start, after the surface, the terrain light, the scene, the bloom, the last pass */
+#define LIGHT_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
 
 /* Matches the push-constant block of shaders/render/render_common.glsl. */
 typedef struct PushConsts {
@@ -66,6 +71,12 @@ typedef struct LightBlock {
 } LightBlock;
 _Static_assert(sizeof(LightBlock) == 144, "std140: nine vec4");
 
+/* Matches the push-constant block of shaders/render/terrain_light.comp. */
+typedef struct LightConsts {
+    uint32_t dims[4]; /* nx, ny, tiles per row, mode (0 all, 1 the refresh's tiles that moved) */
+    float sun[4];     /* horizontal direction towards the sun, cell */
+} LightConsts;
+
 /* Matches the push-constant block of shaders/render/post_common.glsl. */
 typedef struct PostConsts {
     int32_t dims[4]; /* target width, height; bloom width, height */
@@ -73,7 +84,7 @@ typedef struct PostConsts {
 } PostConsts;
 
 enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH_HUD_F,
-       SH_TERRAIN_HDR_F, SH_LAVA_HDR_F, SH_POST_V, SH_TONEMAP_F, SH_BLOOM_C, SH_COUNT };
+       SH_TERRAIN_HDR_F, SH_LAVA_HDR_F, SH_POST_V, SH_TONEMAP_F, SH_BLOOM_C, SH_LIGHT_C, SH_SKY_F, SH_SKY_HDR_F, SH_COUNT };
 
 /* One set of pipelines per colour format (the target's, and RGBA8 for
  * snapshots), and one for the glow path's two float images (hdr: terrain
@@ -81,7 +92,7 @@ enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH
 typedef struct pipeset {
     VkFormat format;
     bool hdr;
-    VkPipeline terrain, lava, particles, hud, tonemap;
+    VkPipeline sky, terrain, lava, particles, hud, tonemap;
 } pipeset;
 
 struct lf_renderer {
@@ -103,6 +114,17 @@ struct lf_renderer {
     VkPipeline bloom;
     lf_image hdr, emit, bloom_a, bloom_b;
     uint32_t post_w, post_h;
+    /* the terrain's light (terrain_light.comp): the light image the terrain
+     * and lava shaders read (binding 8), the terrain it was computed from,
+     * and its set, layout and pipeline; light_dir: the sun's horizontal
+     * direction it holds (light_ready false: not computed yet) */
+    VkDescriptorSetLayout light_dsl;
+    VkPipelineLayout light_layout;
+    VkDescriptorSet light_set;
+    VkPipeline light_pipe;
+    lf_image light_img, light_seen;
+    bool light_ready;
+    float light_dir[2];
     /* lf_renderer_desc.profile: timestamps around each pass of a snapshot */
     VkQueryPool queries;
     lf_render_profile prof;
@@ -197,8 +219,8 @@ fail:
 
 static void pipeset_destroy(lf_renderer *r, pipeset *p)
 {
-    VkPipeline *all[5] = { &p->terrain, &p->lava, &p->particles, &p->hud, &p->tonemap };
-    for (int k = 0; k < 5; k++)
+    VkPipeline *all[6] = { &p->sky, &p->terrain, &p->lava, &p->particles, &p->hud, &p->tonemap };
+    for (int k = 0; k < 6; k++)
         if (*all[k]) {
             r->ctx->vk.vkDestroyPipeline(r->ctx->device, *all[k], r->ctx->alloc);
             *all[k] = VK_NULL_HANDLE;
@@ -225,12 +247,14 @@ static lf_result get_pipes(lf_renderer *r, VkFormat format, bool hdr, pipeset **
     lf_result res;
     VkPipelineLayout l = r->layout;
     if (hdr) {
-        if ((res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_HDR_F], 0, true, false, &p->terrain)) ||
+        if ((res = make_pipeline(r, format, true, l, r->mod[SH_POST_V], r->mod[SH_SKY_HDR_F], 0, true, false, &p->sky)) ||
+            (res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_HDR_F], 0, true, false, &p->terrain)) ||
             (res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_HDR_F], 1, true, true, &p->lava))) {
             pipeset_destroy(r, p);
             return res;
         }
-    } else if ((res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
+    } else if ((res = make_pipeline(r, format, false, l, r->mod[SH_POST_V], r->mod[SH_SKY_F], 0, true, false, &p->sky)) ||
+               (res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
                (res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, true, &p->lava)) ||
                (res = make_pipeline(r, format, false, l, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, false, &p->particles)) ||
                (res = make_pipeline(r, format, false, l, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, true, &p->hud)) ||
@@ -313,6 +337,9 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { lf_spv_render_post_vert, sizeof lf_spv_render_post_vert },
         { lf_spv_render_tonemap_frag, sizeof lf_spv_render_tonemap_frag },
         { lf_spv_render_bloom_comp, sizeof lf_spv_render_bloom_comp },
+        { lf_spv_render_terrain_light_comp, sizeof lf_spv_render_terrain_light_comp },
+        { lf_spv_render_sky_frag, sizeof lf_spv_render_sky_frag },
+        { lf_spv_render_sky_hdr_frag, sizeof lf_spv_render_sky_hdr_frag },
     };
     for (int k = 0; k < SH_COUNT; k++) {
         VkShaderModuleCreateInfo mci = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
@@ -321,7 +348,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    VkDescriptorSetLayoutBinding b[8] = {
+    VkDescriptorSetLayoutBinding b[9] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, vf, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
@@ -333,9 +360,11 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { 6, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
         /* the frame's light (LightBlock) */
         { 7, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf, NULL },
+        /* the terrain's light (terrain_light.comp) */
+        { 8, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                            .bindingCount = 8, .pBindings = b };
+                                            .bindingCount = 9, .pBindings = b };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, ctx->alloc, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -359,9 +388,25 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         .layout = r->post_layout,
     };
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->bloom));
-    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 10 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 },
+    VkDescriptorSetLayoutBinding lb4[4] = {
+        { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 2, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+    };
+    VkDescriptorSetLayoutCreateInfo ldci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+                                             .bindingCount = 4, .pBindings = lb4 };
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &ldci, ctx->alloc, &r->light_dsl));
+    VkPushConstantRange lpcr = { VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(LightConsts) };
+    VkPipelineLayoutCreateInfo llci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
+                                        .pSetLayouts = &r->light_dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &lpcr };
+    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &llci, ctx->alloc, &r->light_layout));
+    cpci.stage.module = r->mod[SH_LIGHT_C];
+    cpci.layout = r->light_layout;
+    VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->light_pipe));
+    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 16 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 },
                                    { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 4 } };
-    VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
+    VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 4,
                                        .poolSizeCount = 3, .pPoolSizes = ps };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &pci, ctx->alloc, &r->dpool));
     VkDescriptorSetLayout dsls[2] = { r->dsl, r->dsl };
@@ -371,6 +416,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     VkDescriptorSetAllocateInfo pdai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
                                          .descriptorPool = r->dpool, .descriptorSetCount = 1, .pSetLayouts = &r->post_dsl };
     VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &pdai, &r->post_set));
+    pdai.pSetLayouts = &r->light_dsl;
+    VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &pdai, &r->light_set));
 
     if ((res = lf_buffer_create(ctx, sizeof r->hud_text, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                 false, &r->hud)))
@@ -386,6 +433,24 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         goto fail;
     if ((res = overlay_image(ctx, 0, 0, &r->overlay)))
         goto fail;
+    if ((res = lf_image_create(ctx, r->sv.nx, r->sv.ny, LIGHT_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL,
+                               &r->light_img)) ||
+        (res = lf_image_create(ctx, r->sv.nx, r->sv.ny, VK_FORMAT_R32_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL,
+                               &r->light_seen)))
+        goto fail;
+    {
+        VkDescriptorImageInfo li[3] = { { VK_NULL_HANDLE, r->sv.surface, VK_IMAGE_LAYOUT_GENERAL },
+                                        { VK_NULL_HANDLE, r->light_img.view, VK_IMAGE_LAYOUT_GENERAL },
+                                        { VK_NULL_HANDLE, r->light_seen.view, VK_IMAGE_LAYOUT_GENERAL } };
+        VkDescriptorBufferInfo tl = { r->sv.tile_list, 0, VK_WHOLE_SIZE };
+        VkWriteDescriptorSet lw[4];
+        for (uint32_t k = 0; k < 4; k++)
+            lw[k] = (VkWriteDescriptorSet){ .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->light_set, .dstBinding = k,
+                                            .descriptorCount = 1,
+                                            .descriptorType = k < 3 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                            .pImageInfo = k < 3 ? &li[k] : NULL, .pBufferInfo = k < 3 ? NULL : &tl };
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 4, lw, 0, NULL);
+    }
 
     for (int s = 0; s < 2; s++) {
         VkDescriptorImageInfo ii = { VK_NULL_HANDLE, r->sv.surface, VK_IMAGE_LAYOUT_GENERAL };
@@ -396,7 +461,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         VkDescriptorBufferInfo sb = { r->sv.state, 0, VK_WHOLE_SIZE };
         VkDescriptorImageInfo oi = { VK_NULL_HANDLE, r->overlay.view, VK_IMAGE_LAYOUT_GENERAL };
         VkDescriptorBufferInfo lb = { r->light.buf, 0, VK_WHOLE_SIZE };
-        VkWriteDescriptorSet w[8] = {
+        VkDescriptorImageInfo lt = { VK_NULL_HANDLE, r->light_img.view, VK_IMAGE_LAYOUT_GENERAL };
+        VkWriteDescriptorSet w[9] = {
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 1, .descriptorCount = 1,
@@ -413,8 +479,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &oi },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 7, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, .pBufferInfo = &lb },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 8, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &lt },
         };
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 8, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 9, w, 0, NULL);
     }
     if (desc->profile && ctx->timestamps) {
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
@@ -442,6 +510,14 @@ void lf_renderer_destroy(lf_renderer **pr)
         pipeset_destroy(r, &r->pipes[k]);
     if (r->bloom)
         r->ctx->vk.vkDestroyPipeline(dev, r->bloom, r->ctx->alloc);
+    if (r->light_pipe)
+        r->ctx->vk.vkDestroyPipeline(dev, r->light_pipe, r->ctx->alloc);
+    if (r->light_layout)
+        r->ctx->vk.vkDestroyPipelineLayout(dev, r->light_layout, r->ctx->alloc);
+    if (r->light_dsl)
+        r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->light_dsl, r->ctx->alloc);
+    lf_image_destroy(r->ctx, &r->light_img);
+    lf_image_destroy(r->ctx, &r->light_seen);
     if (r->queries)
         r->ctx->vk.vkDestroyQueryPool(dev, r->queries, r->ctx->alloc);
     if (r->post_layout)
@@ -576,6 +652,38 @@ static void record_bloom(lf_renderer *r, VkCommandBuffer cmd)
     }
 }
 
+/* The terrain's light (terrain_light.comp), after the surface refresh:
+ * all of it on the first frame and when the sun moves, else only around
+ * the tiles of the refresh whose terrain moved; then visible to the
+ * fragment shaders. */
+static void record_light(lf_renderer *r, VkCommandBuffer cmd, const lf_render_desc *desc)
+{
+    const lf_context *ctx = r->ctx;
+    double az = LF_DAY_SUN_AZ_DEG * M_PI / 180.0;
+    float dir[2] = { (float)cos(az), (float)sin(az) };
+    bool all = !r->light_ready || dir[0] != r->light_dir[0] || dir[1] != r->light_dir[1];
+    uint32_t nx = r->sv.nx, ny = r->sv.ny;
+    LightConsts lc = { { nx, ny, (nx + LF_TILE - 1) / LF_TILE, all ? 0u : 1u },
+                       { dir[0], dir[1], (float)r->sv.terrain->cell_m, 0 } };
+    /* the refresh's writes (surface image, tile list, dispatch count) and the last frame's fragment reads of the light image */
+    lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT,
+                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                          VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+    ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->light_pipe);
+    ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->light_layout, 0, 1, &r->light_set, 0, NULL);
+    ctx->vk.vkCmdPushConstants(cmd, r->light_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof lc, &lc);
+    if (all)
+        ctx->vk.vkCmdDispatch(cmd, (nx + LF_TILE - 1) / LF_TILE, (ny + LF_TILE - 1) / LF_TILE, 1);
+    else
+        ctx->vk.vkCmdDispatchIndirect(cmd, r->sv.tile_dispatch, r->sv.tile_dispatch_offset);
+    lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    r->light_ready = true;
+    r->light_dir[0] = dir[0], r->light_dir[1] = dir[1];
+    (void)desc;
+}
+
 /* The frame's LightBlock: the camera of desc for a w x h target and the day preset of lf_light.h. */
 static void light_block(const lf_render_desc *desc, uint32_t w, uint32_t h, LightBlock *lb)
 {
@@ -639,6 +747,8 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     if ((res = lf_sim_view_record(r->sim, cmd, &current)))
         return res;
     stamp(r, cmd, timed, 1);
+    record_light(r, cmd, desc);
+    stamp(r, cmd, timed, 2);
 
     uint32_t cols = 0, rows = hud_layout(r, desc->hud, &cols);
     if (rows) {
@@ -744,6 +854,9 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
 
     r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, scene->terrain);
     r->ctx->vk.vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
+    /* the sky at depth 0 (infinitely far): only where the terrain left the cleared depth */
+    r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, scene->sky);
+    r->ctx->vk.vkCmdDraw(cmd, 3, 1, 0, 0);
     if (view == LF_VIEW_PARTICLES) {
         r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->particles);
         r->ctx->vk.vkCmdDrawIndirect(cmd, sv->draw, sv->draw_offset, 1, sizeof(VkDrawIndirectCommand));
@@ -753,9 +866,9 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     }
     if (glow) {
         r->end_rendering(cmd);
-        stamp(r, cmd, timed, 2);
-        record_bloom(r, cmd);
         stamp(r, cmd, timed, 3);
+        record_bloom(r, cmd);
+        stamp(r, cmd, timed, 4);
         /* the target, with the depth image attached (the HUD pipeline's rendering format), untested */
         ca[0].imageView = (VkImageView)(uintptr_t)t->view;
         ca[0].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
@@ -784,12 +897,12 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     if (timed && !glow) {
         /* the scene and the HUD share one rendering: the whole of it is the scene's, the bloom and HUD none */
         r->end_rendering(cmd);
-        stamp(r, cmd, timed, 2);
         stamp(r, cmd, timed, 3);
         stamp(r, cmd, timed, 4);
+        stamp(r, cmd, timed, 5);
     } else {
         r->end_rendering(cmd);
-        stamp(r, cmd, timed, 4);
+        stamp(r, cmd, timed, 5);
     }
 
     VkImageLayout to = (VkImageLayout)t->new_layout;
@@ -880,9 +993,10 @@ lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint3
         r->prof.frames++;
         r->prof.glow_frames += r->last_glow;
         r->prof.surface_ms += (double)(ts[1] - ts[0]) * ms;
-        r->prof.scene_ms += (double)(ts[2] - ts[1]) * ms;
-        r->prof.bloom_ms += (double)(ts[3] - ts[2]) * ms;
-        r->prof.final_ms += (double)(ts[4] - ts[3]) * ms;
+        r->prof.light_ms += (double)(ts[2] - ts[1]) * ms;
+        r->prof.scene_ms += (double)(ts[3] - ts[2]) * ms;
+        r->prof.bloom_ms += (double)(ts[4] - ts[3]) * ms;
+        r->prof.final_ms += (double)(ts[5] - ts[4]) * ms;
     }
     return LF_SUCCESS;
 }

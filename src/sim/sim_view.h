@@ -17,6 +17,12 @@ typedef struct lf_sim_view {
     VkBuffer draw;               /* a VkDrawIndirectCommand, one vertex per particle */
     VkDeviceSize draw_offset;
     VkBuffer state;              /* the simulation's SimState (its clock t), a storage buffer */
+    /* the tiles (LF_TILE x LF_TILE texels, index ty * ceil(nx / LF_TILE) + tx)
+     * the last surface refresh rewrote: the only ones whose texels can have
+     * changed since the one before */
+    VkBuffer tile_list;          /* uint per listed tile */
+    VkBuffer tile_dispatch;      /* a VkDispatchIndirectCommand: (listed tiles, 1, 1) */
+    VkDeviceSize tile_dispatch_offset;
     bool thermal;                /* the thermal effect is on */
     float solidus_k, ambient_k;
 } lf_sim_view;

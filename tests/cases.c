@@ -116,6 +116,11 @@ double case_bingham_dam_length(double H, double H0, double L0)
     return H0 * H0 <= 3 * H * L0 ? L0 + H0 * H0 / (6 * H) : pow(3 * H0 * L0 / (2 * sqrt(2 * H)), 2.0 / 3);
 }
 
+double case_bingham_dam_profile(double H, double H0, double L, double x)
+{
+    return x >= L ? 0 : fmin(H0, sqrt(2 * H * (L - x)));
+}
+
 void case_flux_scene(lf_scene *sc)
 {
     sc->vents[0].rate_m3s = 1.0;

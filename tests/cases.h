@@ -57,6 +57,9 @@ double case_bingham_pile_radius(double H, double V);
 double case_bingham_pile_centre(double H, double R);
 double case_bingham_pile_rms(double R);
 double case_bingham_dam_length(double H, double H0, double L0);
+/* The dam break's rest thickness at distance x from the centre line, rest
+ * length L: min(H0, sqrt(2 H (L - x))), 0 beyond L. */
+double case_bingham_dam_profile(double H, double H0, double L, double x);
 
 /* The case scenes, applied to a scene whose terrain and vents[0] the caller
  * has set up (its size, its vent's position); the caller adds its own

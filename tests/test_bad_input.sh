@@ -191,6 +191,18 @@ expect_error "bad grid_format" "grid_format|expected asc or tif, got 'png'" "$F"
 : >"$T/empty.asc"
 expect_error "empty ASC" "empty.asc|missing header key ncols" "$F" --set "$(on empty.asc)"
 expect_error "missing ASC" "nosuch.asc: cannot open" "$F" --set "$(on nosuch.asc)"
+# [initial] thickness on the 30 x 20 m ok.asc terrain: values >= 0 or NODATA,
+# lava only on the terrain, some lava, a file that reads.
+printf "${H}NODATA_value -9999\n1 -0.5 -9999\n0 2 0\n" >"$T/ineg.asc"
+expect_error "initial thickness below 0" "ineg.asc: [initial] thickness: -0.5 m at column 2, row 1|is not >= 0" "$F" \
+    --set "$(on ok.asc)" --set "initial.thickness=$T/ineg.asc"
+printf 'ncols 3\nnrows 2\nxllcorner 10\nyllcorner 0\ncellsize 10\n0 0 1\n0 0 0\n' >"$T/ioff.asc"
+expect_error "initial thickness off the terrain" "ioff.asc: [initial] thickness: 1 m at column 3, row 1|lies outside the terrain" "$F" \
+    --set "$(on ok.asc)" --set "initial.thickness=$T/ioff.asc"
+printf "${H}NODATA_value -9999\n0 -9999 0\n0 0 0\n" >"$T/izero.asc"
+expect_error "initial thickness without lava" "izero.asc: [initial] thickness: no cell holds lava" "$F" \
+    --set "$(on ok.asc)" --set "initial.thickness=$T/izero.asc"
+expect_error "initial thickness missing" "[initial] thickness: |nosuch.asc: cannot open" "$F" --set "initial.thickness=$T/nosuch.asc"
 
 # ------------------------------------------------------------------ vents in the terrain's CRS
 # easting_m / northing_m and [ensemble] coordinates = crs: one pair or the

@@ -547,6 +547,97 @@ static void case_pile(lf_context *ctx, lf_velocity_model m)
     run_end(&R);
 }
 
+/* The planar Bingham dam break: a block H0 = 2 m high, 2 L0 long in x and
+ * 24 m wide in y, seeded from an initial thickness grid
+ * (lf_sim_desc.initial_thickness), slumps on a flat bed to rest at
+ * L = L0 + H0^2 / (6 H) (a plateau stays, L0 = 8 m) or
+ * (3 H0 L0 / (2 sqrt(2 H)))^(2/3) (none, L0 = 3 m), H = 0.25 m
+ * (tests/cases.h). Measured over the middle 12 m in y, away from the
+ * block's ends: the rms distance from the centre line of the volume,
+ * sqrt(sum V x^2 / sum V), against the rest profile's, and the front, the
+ * farthest texel with lava there (printed). The volume seeded is the grid's. */
+static void case_dam(lf_context *ctx, lf_velocity_model m)
+{
+    const double Hy = 0.25, H0 = 2, Wy = 24, cell = case_spacing(0.5), L0s[2] = { 8, 3 };
+    double worst = 0;
+    for (int b = 0; b < 2; b++) {
+        double L0 = L0s[b];
+        run R;
+        flat(&R, (int)(48 / cell), (int)(40 / cell), cell);
+        double xc = 24, yc = 20;
+        R.sc.n_vents = 0;
+        R.sc.lava.viscosity_pas = 1000;
+        R.sc.lava.yield_strength_pa = Hy * R.sc.lava.density_kgm3 * 9.81;
+        R.sc.numerics.particle_spacing_m = cell;
+        R.sc.numerics.integrator = integrator;
+        R.sc.numerics.velocity_model = m;
+        lf_heightmap h0 = { .nx = R.hm.nx, .ny = R.hm.ny, .cell_m = cell };
+        h0.z = calloc((size_t)h0.nx * h0.ny, sizeof(float));
+        double V = 0;
+        for (int j = 0; j < h0.ny; j++)
+            for (int i = 0; i < h0.nx; i++) {
+                double x = (i + 0.5) * cell - xc, y = (j + 0.5) * cell - yc;
+                bool in = fabs(x) < L0 && fabs(y) < Wy / 2;
+                h0.z[(size_t)j * h0.nx + i] = in ? (float)H0 : (j % 3 ? 0.0f : NAN); /* NODATA: no lava */
+                V += in ? H0 * cell * cell : 0;
+            }
+        R.ctx = ctx;
+        R.field = malloc(sizeof(float) * R.hm.nx * R.hm.ny);
+        R.p = malloc(sizeof(lf_particle) * R.sc.numerics.max_particles);
+        REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &R.sc, .terrain = &R.hm, .initial_thickness = &h0 }, &R.sim) ==
+                LF_SUCCESS);
+        free(h0.z);
+        if (!R.sim) {
+            run_end(&R);
+            return;
+        }
+        double H = case_bingham_scale(R.sc.lava.yield_strength_pa, R.sc.lava.density_kgm3);
+        double L = case_bingham_dam_length(H, H0, L0), m0 = 0, m2 = 0;
+        for (int k = 0; k < 200000; k++) {
+            double x = (k + 0.5) * L / 200000, hh = case_bingham_dam_profile(H, H0, L, x);
+            m0 += hh, m2 += hh * x * x;
+        }
+        double want = sqrt(m2 / m0);
+        printf("dam break: block %g m high, %g m long: rest length %.3f m (%s), rms distance %.3f m\n", H0, 2 * L0, L,
+               H0 * H0 <= 3 * H * L0 ? "a plateau stays" : "no plateau", want);
+        lf_stats s;
+        uint32_t np = 0;
+        REQUIRE(lf_sim_read(R.sim, &s, NULL, 0, NULL) == LF_SUCCESS);
+        REQUIRE_REL(s.lava_m3, V, 1e-6); /* the grid's integral, seeded */
+        static const double t[] = { 50, 200, 800 };
+        double err = NAN;
+        for (int k = 0; k < 3; k++) {
+            REQUIRE(lf_sim_advance_to(R.sim, t[k]) == LF_SUCCESS);
+            REQUIRE(lf_sim_read(R.sim, &s, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+            REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+            double sv = 0, sx2 = 0, fr = 0;
+            for (uint32_t i = 0; i < np; i++)
+                if (fabs(R.p[i].y_m - yc) < Wy / 4) {
+                    double x = R.p[i].x_m - xc;
+                    sv += R.p[i].volume_m3, sx2 += R.p[i].volume_m3 * x * x;
+                    REQUIRE(R.p[i].vent == LF_VENT_INITIAL);
+                }
+            for (int j = 0; j < R.hm.ny; j++)
+                for (int i = 0; i < R.hm.nx; i++)
+                    if (fabs((j + 0.5) * cell - yc) < Wy / 4 && R.field[j * R.hm.nx + i] > 0)
+                        fr = fmax(fr, fabs((i + 0.5) * cell - xc) + 0.5 * cell);
+            double rms = sqrt(sx2 / sv);
+            err = rms / want - 1;
+            printf("  t = %5.0f s  rms distance %.3f m (%+.2f %%)  front %.3f m (rest length %+.2f %%)  max speed %.3g m/s  (%u "
+                   "particles, %llu steps)\n",
+                   t[k], rms, 100 * err, fr, 100 * (fr / L - 1), s.max_speed_ms, np, (unsigned long long)s.steps);
+            REQUIRE_REL(s.lava_m3, V, 1e-6);
+        }
+        csv_case = b ? "dam_tall" : "dam_plateau";
+        csv_row(t[2], (1 + err) * want, want, np, (unsigned long long)s.steps);
+        worst = worse(worst, err);
+        run_end(&R);
+    }
+    csv_case = "dam";
+    printf("dam break: worst rms distance error %.2f %%\n", 100 * worst);
+    REQUIRE(worst < 0.02); /* false for NaN too */
+}
+
 int main(int argc, char **argv)
 {
     const char *which = argc > 1 ? argv[1] : "flux";
@@ -585,6 +676,8 @@ int main(int argc, char **argv)
         case_bowl(ctx, m);
     else if (strcmp(which, "pile") == 0)
         case_pile(ctx, m);
+    else if (strcmp(which, "dam") == 0)
+        case_dam(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

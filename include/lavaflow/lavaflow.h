@@ -298,6 +298,14 @@ typedef struct lf_scene_vent_change {
     double x_m, y_m, radius_m, rate_m3s, temperature_k;
 } lf_scene_vent_change;
 
+/* Lava present at t = 0 (docs/FORMATS.md, "Initial lava"): a thickness grid,
+ * seeded as particles that hold its integral (lf_sim_desc.initial_thickness,
+ * or this file, which lf_sim_create reads). */
+typedef struct lf_initial_desc {
+    char thickness[LF_PATH_MAX]; /* "" or a thickness raster, m (.asc, or what GDAL reads) */
+    double temperature_k;        /* 0: the first vent's temperature_k (no vent: that key's default) */
+} lf_initial_desc;
+
 typedef struct lf_scene {
     lf_terrain_desc terrain;
     int n_vents;
@@ -313,6 +321,7 @@ typedef struct lf_scene {
     lf_scene_edit edits[LF_MAX_EDITS];
     int n_vent_changes;
     lf_scene_vent_change vent_changes[LF_MAX_VENT_CHANGES];
+    lf_initial_desc initial;
 } lf_scene;
 
 /* Fills *scene with the defaults of the scene key table (docs/FORMATS.md; no
@@ -449,11 +458,27 @@ typedef struct lf_sim_desc {
     uint32_t frames_in_flight; /* slots of the query and poll ring (lf_sim_record_query), 1..8 (0: 2) */
     uint32_t max_vents; /* vents the simulation may have, the scene's and those lf_sim_record_add_vent adds
                          * (at most LF_MAX_VENTS; 0: the scene's, none added) */
+    /* Lava at t = 0: a thickness grid (m; NAN: none) placed on the terrain by
+     * its xll, yll against the terrain's, any nx, ny and cell_m; copied. NULL:
+     * the scene's [initial] thickness file, read with lf_initial_thickness_read
+     * (none: no initial lava). */
+    const lf_heightmap *initial_thickness;
 } lf_sim_desc;
+
+/* lf_particle.vent of the lava seeded from the initial thickness. */
+#define LF_VENT_INITIAL UINT32_MAX
+
+/* Reads the scene's [initial] thickness file into *out (the terrain readers:
+ * .asc, or with GDAL a GeoTIFF or what GDAL reads; NAN marks NODATA), with
+ * its georeference. "" in the scene: *out is left empty (z NULL) and
+ * LF_SUCCESS. On failure one line naming the file into err.
+ * lf_scene_validate_terrain and lf_sim_create check the grid against the
+ * terrain: values >= 0 or NODATA, lava only on the terrain, not all 0. */
+LF_API lf_result lf_initial_thickness_read(const lf_scene *scene, lf_heightmap *out, char *err, size_t err_len);
 
 typedef struct lf_particle {
     float x_m, y_m, volume_m3, thickness_m, temperature_k, u_ms, v_ms, kernel_m;
-    uint32_t id, vent;
+    uint32_t id, vent; /* vent: the scene vent that emitted it, or LF_VENT_INITIAL */
 } lf_particle;
 
 typedef struct lf_stats {

@@ -136,7 +136,8 @@ LF_STRUCT(LfVent) {
     lf_float rate;        /* constant rate when n_points == 0 */
     lf_uint n_points;     /* piecewise-linear table length */
     lf_uint release_n;    /* particles released at t = 0 (volume vents; rate = 0 then) */
-    lf_uint pad0, pad1;
+    lf_uint placed;       /* 1: the initial lava, its particles placed by the host at creation (no emission) */
+    lf_uint pad1;
     lf_float table_t[LF_MAX_GPU_RATE_POINTS];
     lf_float table_q[LF_MAX_GPU_RATE_POINTS];
 } LF_END(LfVent)

@@ -23,9 +23,9 @@
  * two keys or the terrain stay in lf_scene_validate; `also` states them for
  * the docs. */
 
-enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_EDIT, S_VCHANGE, S_COUNT };
+enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_EDIT, S_VCHANGE, S_INITIAL, S_COUNT };
 static const char *const section_names[S_COUNT] = {
-    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble", "edit", "vent_change",
+    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble", "edit", "vent_change", "initial",
 };
 
 enum vtype {
@@ -105,6 +105,7 @@ typedef struct keydef {
 #define KS(f, t, ...) {S_ENSEMBLE, #f, t, offsetof(lf_ensemble_desc, f), __VA_ARGS__}
 #define KD(f, t, ...) {S_EDIT, #f, t, offsetof(lf_scene_edit, edit.f), __VA_ARGS__}
 #define KC(f, t, ...) {S_VCHANGE, #f, t, offsetof(lf_scene_vent_change, f), __VA_ARGS__}
+#define KI(f, t, ...) {S_INITIAL, #f, t, offsetof(lf_initial_desc, f), __VA_ARGS__}
 
 static const double default_output_times[] = {600.0, 1800.0, 3600.0};
 
@@ -328,6 +329,15 @@ static const keydef keys[] = {
        .doc = "points per axis of the grid (x y, whole numbers); 0: no grid. One point on an "
               "axis sits at its minimum.",
        .also = "whole numbers; the grid inside the terrain"),
+    KI(thickness, V_PATH,
+       .doc = "lava present at t = 0: a thickness grid (`.asc`, or what GDAL reads), in metres, placed on the "
+              "terrain by its georeference (its south-west corner against the terrain's) and seeded as "
+              "particles that hold its integral exactly ([Initial lava](#initial-lava)). NODATA and 0: no "
+              "lava. A relative path is relative to the scene file; \"\": none.",
+       .also = "values ≥ 0, not all 0; lava only on the terrain"),
+    KI(temperature_k, V_NUM, .def = 0, GE_CAP(0, 5000), .unit = "K",
+       .doc = "the initial lava's temperature; 0: the first vent's `temperature_k` (no vent: that key's "
+              "default)."),
     {S_ENSEMBLE, "rate_m3s", V_DIST, offsetof(lf_ensemble_desc, rate_m3s), .unit = "m³/s",
      .doc = "the first vent's effusion rate (replaces its `rate_table`): a number, `uniform A B` "
             "or `lognormal MEDIAN SIGMA` (σ of the natural log). Not given: the vent's own.",
@@ -508,6 +518,7 @@ void lf_scene_defaults(lf_scene *s)
     section_defaults(S_RUN, &s->run);
     section_defaults(S_HAZARD, &s->hazard);
     section_defaults(S_ENSEMBLE, &s->ensemble);
+    section_defaults(S_INITIAL, &s->initial);
 }
 
 static int find_section(const char *name)
@@ -1013,6 +1024,7 @@ static void *section_base(lf_scene *s, int sec, int vent)
     case S_ENSEMBLE: return &s->ensemble;
     case S_EDIT: return &s->edits[vent];
     case S_VCHANGE: return &s->vent_changes[vent];
+    case S_INITIAL: return &s->initial;
     }
     return NULL;
 }
@@ -1126,6 +1138,8 @@ uint64_t lf_scene_hash(const lf_scene *s, unsigned flags)
     for (int sec = 0; sec < S_COUNT; sec++) {
         if (((flags & LF_SCENE_HASH_NO_RUN) && sec == S_RUN) || ((flags & LF_SCENE_HASH_NO_ENSEMBLE) && sec == S_ENSEMBLE))
             continue;
+        if (sec == S_INITIAL && !s->initial.thickness[0])
+            continue; /* no initial lava: the hash of a scene without the section */
         named nm = { 0 };
         bool is_named = named_of(m, sec, &nm);
         int copies = sec == S_VENT ? s->n_vents : is_named ? *nm.count : 1;
@@ -1165,7 +1179,7 @@ static lf_result parse_section_header(parser *p, char *line)
     int sec = find_section(inner);
     if (sec < 0)
         return FAIL(p, "%s:%d: [%s]: unknown section (expected terrain, vent, lava, thermal, "
-                       "numerics, effects, run, hazard, ensemble or edit)", p->file, p->line, inner);
+                       "numerics, effects, run, hazard, ensemble, edit, vent_change or initial)", p->file, p->line, inner);
     if (sec == S_VENT) {
         if (name[0] && !valid_vent_name(name))
             return FAIL(p, "%s:%d: [vent %s]: bad vent name (letters, digits, '_' and '-', "
@@ -1761,6 +1775,7 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     /* ensemble */
     const lf_ensemble_desc *e = &s->ensemble;
     check_section(c, S_ENSEMBLE, e, "ensemble", t->source);
+    check_section(c, S_INITIAL, &s->initial, "initial", t->source);
     check(c, e->n_vents >= 0 && e->n_vents <= LF_MAX_ENSEMBLE_VENTS, "ensemble", "vents",
           "too many vents", e->n_vents);
     for (int a = 0; a < 2; a++) {
@@ -1959,7 +1974,15 @@ lf_result lf_scene_validate_terrain(const lf_scene *s, const lf_heightmap *hm,
     if (!hm || hm->nx < 1 || hm->ny < 1 || !(hm->cell_m > 0))
         return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
                        "lf_scene_validate_terrain: bad heightmap");
-    return validate(s, hm, scene_name, err, err_len);
+    lf_result r = validate(s, hm, scene_name, err, err_len);
+    if (r || !s->initial.thickness[0])
+        return r;
+    /* the initial thickness file: read, and checked against the terrain */
+    lf_heightmap g = { 0 };
+    if (!(r = lf_initial_thickness_read(s, &g, err, err_len)))
+        r = lf_initial_check(&g, hm, s->initial.thickness, NULL, NULL, err, err_len);
+    lf_heightmap_free(&g);
+    return r;
 }
 
 /* ---------------------------------------------------------------- resolve */
@@ -1983,6 +2006,8 @@ void lf_scene_resolve(lf_scene *s)
         s->ensemble.coordinates = (lf_coordinates)keys[key_index(S_ENSEMBLE, "coordinates")].def;
     if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
         s->run.grid_format = (lf_grid_format)keys[key_index(S_RUN, "grid_format")].def;
+    if (s->initial.temperature_k == 0)
+        s->initial.temperature_k = s->n_vents > 0 ? s->vents[0].temperature_k : keys[key_index(S_VENT, "temperature_k")].def;
     if (l->viscosity_ref_k == 0)
         l->viscosity_ref_k = s->n_vents > 0 ? s->vents[0].temperature_k
                                             : keys[key_index(S_VENT, "temperature_k")].def;
@@ -2090,6 +2115,7 @@ static const char *const section_headings[S_COUNT] = {
     [S_ENSEMBLE] = "`[ensemble]`",
     [S_EDIT] = "`[edit]`, `[edit NAME]`",
     [S_VCHANGE] = "`[vent_change]`, `[vent_change NAME]`",
+    [S_INITIAL] = "`[initial]`",
 };
 
 static const char *const section_notes[S_COUNT] = {

@@ -11,6 +11,13 @@
  * temperature_k), so that the simulation reads every value as is. */
 void lf_scene_resolve(lf_scene *scene);
 
+/* The initial thickness grid g against the terrain t (name: the file, for
+ * messages): every value >= 0 or NODATA, lava only on the terrain (g placed
+ * by its xll, yll against t's), some lava; *volume and *area (may be NULL)
+ * get its integral sum h c^2 and the area of its cells with lava. */
+lf_result lf_initial_check(const lf_heightmap *g, const lf_heightmap *t, const char *name, double *volume, double *area,
+                           char *err, size_t err_len);
+
 /* A 64-bit FNV-1a hash of the scene's values, read through the key table
  * (so struct padding never counts): every key of every section, each vent
  * and edit with its name. Flags leave sections out: [run] says how long

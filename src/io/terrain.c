@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "io/geotiff.h"
+#include "io/scene.h"
 #include "util.h"
 
 #define STBI_ONLY_PNG
@@ -685,4 +686,58 @@ lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out, char 
     }
     return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "terrain: unknown source %d",
                    (int)desc->source);
+}
+
+lf_result lf_initial_thickness_read(const lf_scene *scene, lf_heightmap *out, char *err, size_t err_len)
+{
+    if (!scene || !out)
+        return LF_ERROR_INVALID_ARGUMENT;
+    memset(out, 0, sizeof *out);
+    const char *path = scene->initial.thickness;
+    if (!path[0])
+        return LF_SUCCESS;
+    lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
+    snprintf(d.path, sizeof d.path, "%s", path);
+    char why[512] = "";
+    lf_result r = lf_terrain_build(&d, out, why, sizeof why);
+    if (r) {
+        lf_heightmap_free(out);
+        return lf_fail(err, err_len, r, "[initial] thickness: %s", why);
+    }
+    return LF_SUCCESS;
+}
+
+lf_result lf_initial_check(const lf_heightmap *g, const lf_heightmap *t, const char *name, double *volume, double *area,
+                           char *err, size_t err_len)
+{
+    double c = g->cell_m, ox = g->xll - t->xll, oy = g->yll - t->yll, W = t->nx * t->cell_m, H = t->ny * t->cell_m;
+    double V = 0, A = 0, tol = 1e-9 * fmax(W, H);
+    if (!g->z || g->nx < 1 || g->ny < 1 || !(c > 0 && isfinite(c)))
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: [initial] thickness: an empty grid or a cell size not > 0",
+                       name);
+    for (int j = 0; j < g->ny; j++)
+        for (int i = 0; i < g->nx; i++) {
+            float h = g->z[(size_t)j * g->nx + i];
+            if (isnan(h) || h == 0)
+                continue;
+            double x0 = ox + i * c, y0 = oy + j * c;
+            const char *bad = !(h > 0 && isfinite(h)) ? "is not >= 0"
+                              : x0 < -tol || y0 < -tol || x0 + c > W + tol || y0 + c > H + tol ? "lies outside the terrain"
+                                                                                                : NULL;
+            if (bad) /* row 0 is the south edge; files count rows from the north */
+                return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                               "%s: [initial] thickness: %g m at column %d, row %d (from the north; x %g..%g m, y %g..%g m "
+                               "on the terrain, which is %g x %g m) %s",
+                               name, (double)h, i + 1, g->ny - j, x0, x0 + c, y0, y0 + c, W, H, bad);
+            V += h * c * c;
+            A += c * c;
+        }
+    if (!(V > 0))
+        return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: [initial] thickness: no cell holds lava (every value is 0 or NODATA)",
+                       name);
+    if (volume)
+        *volume = V;
+    if (area)
+        *area = A;
+    return LF_SUCCESS;
 }

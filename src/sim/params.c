@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "sim/sim_internal.h"
+#include "io/scene.h"
 
 
 /* NODATA holes are filled by repeated averaging of valid neighbours, so the
@@ -178,9 +179,130 @@ lf_result lf_sim_setup_params(lf_sim *sim)
             nv++;
         }
     }
+    /* the initial lava: a GPU vent that emits nothing, whose particles
+     * creation uploads (one volume each, so the ledger counts them too) */
+    if (sim->init_n) {
+        if (nv >= LF_MAX_GPU_VENTS) {
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "[initial] thickness: too many vents: at most %d releases and effusions with it",
+                   LF_MAX_GPU_VENTS - 1);
+            return LF_ERROR_LIMIT;
+        }
+        p->vents[nv] = (LfVent){ .temperature = (float)sc->initial.temperature_k, .v0 = (float)sim->init_v0, .placed = 1 };
+        sim->gpu_vent_scene[nv] = -1;
+        for (uint32_t k = 0; k < sim->init_n; k++) {
+            Particle *q = &sim->init_p[k];
+            q->meta = nv, q->T = p->vents[nv].temperature, q->l = q->l_want = p->l_ref;
+        }
+        nv++;
+    }
     p->n_vents = nv;
     sim->n_gpu_vents = nv;
     return LF_SUCCESS;
+}
+
+/* The initial thickness as particles of one volume V0 = V / N, V the
+ * grid's integral sum h c^2 (exact: N V0 = V) and N about the lava's area
+ * over spacing^2 (one particle per spacing^2 where the thickness is the
+ * mean). The grid is taken in blocks about a spacing wide (single cells
+ * where the cells are wider): each block's share sum h c^2 / V0, rounded with
+ * the remainder carried on to the next block (error diffusion in row order),
+ * so thin lava holds fewer particles and the SPH thickness follows the grid.
+ * k particles in a block sit on an m x m lattice where k = m^2 (one in each
+ * cell of a grid on the particle spacing), else on the R2 sequence over it;
+ * in a block on the lava's edge, at its lava cells in turn. */
+lf_result lf_sim_initial_particles(lf_sim *sim, const lf_heightmap *given)
+{
+    lf_heightmap read = { 0 };
+    const lf_heightmap *g = given;
+    lf_result r = LF_SUCCESS;
+    char err[LF_PATH_MAX + 256];
+    if (!g) {
+        if ((r = lf_initial_thickness_read(&sim->scene, &read, err, sizeof err))) {
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "%s", err);
+            return r;
+        }
+        if (!read.z)
+            return LF_SUCCESS;
+        g = &read;
+    }
+    const char *name = given ? "lf_sim_desc.initial_thickness" : sim->scene.initial.thickness;
+    const lf_heightmap *t = &sim->terrain;
+    double c = g->cell_m, ox = g->xll - t->xll, oy = g->yll - t->yll, W = t->nx * t->cell_m, H = t->ny * t->cell_m;
+    double V = 0, A = 0;
+    if ((r = lf_initial_check(g, t, name, &V, &A, err, sizeof err))) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "%s", err);
+        if (given && r == LF_ERROR_FORMAT)
+            r = LF_ERROR_INVALID_ARGUMENT;
+        goto done;
+    }
+    double s = sim->scene.numerics.particle_spacing_m;
+    double n_want = fmax(1, round(A / (s * s)));
+    if (n_want + 1 > sim->scene.numerics.max_particles) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR,
+               "%s: [initial] thickness: %.0f m2 of lava at a spacing of %g m is about %.0f particles, more than [numerics] "
+               "max_particles (%u)", name, A, s, n_want, sim->scene.numerics.max_particles);
+        r = LF_ERROR_LIMIT;
+        goto done;
+    }
+    double v0 = V / n_want, carry = 0;
+    uint32_t cap = (uint32_t)n_want + 1, n = 0;
+    Particle *pp = calloc(cap, sizeof *pp);
+    if (!pp) {
+        r = LF_ERROR_OUT_OF_MEMORY;
+        goto done;
+    }
+    double box[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
+    int bs = c < s ? (int)fmax(1, floor(s / c + 0.5)) : 1; /* cells per block side: a block about a spacing wide */
+    for (int J = 0; J < g->ny; J += bs)
+        for (int I = 0; I < g->nx; I += bs) {
+            int i1 = I + bs < g->nx ? I + bs : g->nx, j1 = J + bs < g->ny ? J + bs : g->ny, lava = 0;
+            double Vb = 0;
+            for (int j = J; j < j1; j++)
+                for (int i = I; i < i1; i++) {
+                    float h = g->z[(size_t)j * g->nx + i];
+                    if (h > 0)
+                        Vb += h * c * c, lava++;
+                }
+            if (!lava)
+                continue;
+            double want = carry + Vb / v0, kk = floor(want + 0.5);
+            uint32_t k = kk > cap - n ? cap - n : (uint32_t)kk;
+            carry = want - k;
+            bool full = lava == (i1 - I) * (j1 - J);
+            int m = (int)lround(sqrt((double)k));
+            for (uint32_t q = 0; q < k; q++) {
+                double u, v, x, y;
+                if ((uint32_t)(m * m) == k) {
+                    u = ((q % (uint32_t)m) + 0.5) / m, v = ((q / (uint32_t)m) + 0.5) / m;
+                } else { /* R2: the plastic number's (1/g, 1/g^2) */
+                    u = fmod(0.5 + (q + 1) * 0.7548776662466927, 1.0), v = fmod(0.5 + (q + 1) * 0.5698402909980532, 1.0);
+                }
+                if (full) { /* over the block */
+                    x = ox + (I + u * (i1 - I)) * c, y = oy + (J + v * (j1 - J)) * c;
+                } else { /* a block on the lava's edge: in its lava cells, in turn */
+                    int want_cell = (int)((uint64_t)q * (uint32_t)lava / k), seen = 0;
+                    x = y = 0;
+                    for (int j = J; j < j1; j++)
+                        for (int i = I; i < i1; i++)
+                            if (g->z[(size_t)j * g->nx + i] > 0 && seen++ == want_cell)
+                                x = ox + (i + (bs > 1 ? 0.5 : u)) * c, y = oy + (j + (bs > 1 ? 0.5 : v)) * c;
+                }
+                x = fmin(fmax(x, 0), W * 0.99999), y = fmin(fmax(y, 0), H * 0.99999);
+                pp[n] = (Particle){ .x = (float)x, .y = (float)y, .id = n }; /* T, l, meta: lf_sim_setup_params */
+                box[0] = fmin(box[0], x), box[1] = fmin(box[1], y), box[2] = fmax(box[2], x), box[3] = fmax(box[3], y);
+                n++;
+            }
+        }
+    /* n >= 1: the shares add up to n_want >= 1 and the carry stays in [-1/2, 1/2) */
+    sim->init_v0 = V / n; /* N V0 = V, whatever the rounding left */
+    for (uint32_t k = 0; k < n; k++)
+        pp[k].V = (float)sim->init_v0;
+    sim->init_p = pp;
+    sim->init_n = n;
+    memcpy(sim->init_box, box, sizeof box);
+done:
+    lf_heightmap_free(&read);
+    return r;
 }
 
 lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m)

@@ -29,7 +29,7 @@ bool lf_pass_enabled(lf_pass_id id, const SimParams *p, bool drawn)
         if (p->vents_added)
             return true;
         for (uint32_t v = 0; v < p->n_vents; v++)
-            if (p->vents[v].release_n == 0)
+            if (p->vents[v].release_n == 0 && !p->vents[v].placed)
                 return true;
         return false;
     case LF_ON_DRAWN:

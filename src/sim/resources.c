@@ -235,6 +235,20 @@ static lf_result init_device_state(lf_sim *sim)
     st.imp_budget = sim->params.imp_max_iter;
     st.bbox[0] = st.bbox[1] = LF_BOX_NONE; /* empty: the release grows it */
     st.tile_region[0] = st.tile_region[1] = st.dirty[0] = st.dirty[1] = LF_BOX_NONE;
+    /* the initial lava: live before the release, which emits after it */
+    if (sim->init_n) {
+        uint32_t g = sim->params.n_vents - 1; /* its GPU vent, the last (lf_sim_setup_params) */
+        st.count = st.count_all = st.next_id = st.emitted[g] = sim->init_n;
+        for (int k = 0; k < 4; k++) {
+            float b = (float)sim->init_box[k];
+            memcpy(&st.bbox[k], &b, 4); /* positions >= 0 order as their bits */
+        }
+        /* the P_OUT the release writes, the first step's P_IN */
+        if ((r = lf_sim_upload(sim, LF_B_P_IN, 0, (VkDeviceSize)sim->init_n * sizeof(Particle), sim->init_p)))
+            return r;
+        free(sim->init_p);
+        sim->init_p = NULL;
+    }
     uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 };
     for (int k = 0; k < LF_NUM_DISPATCH; k++) /* step_end writes only x of the emit slot */
         disp[3 * k + 1] = disp[3 * k + 2] = 1;
@@ -280,7 +294,15 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
         return LF_ERROR_INVALID_ARGUMENT;
     /* The library never trusts a scene it did not check (vent count, spacing...). */
     char err[512];
-    lf_result vr = lf_scene_validate_terrain(desc->scene, desc->terrain, "scene", err, sizeof err);
+    /* a grid given replaces the scene's file: validation does not read it */
+    lf_scene *chk = malloc(sizeof *chk);
+    if (!chk)
+        return LF_ERROR_OUT_OF_MEMORY;
+    *chk = *desc->scene;
+    if (desc->initial_thickness)
+        chk->initial.thickness[0] = '\0';
+    lf_result vr = lf_scene_validate_terrain(chk, desc->terrain, "scene", err, sizeof err);
+    free(chk);
     if (vr) {
         lf_log(&ctx->log, LF_LOG_ERROR, "%s", err);
         return vr;
@@ -321,7 +343,7 @@ lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out)
         sim->vent_on[v] = true;
         sim->vent_rate[v] = -1;
     }
-    if ((r = lf_sim_setup_params(sim)))
+    if ((r = lf_sim_initial_particles(sim, desc->initial_thickness)) || (r = lf_sim_setup_params(sim)))
         goto fail;
     sim->scene_hash = lf_scene_hash(&sim->scene, LF_SCENE_HASH_SIMULATION);
     sim->terrain_hash = lf_heightmap_hash(&sim->terrain);
@@ -368,6 +390,7 @@ void lf_sim_destroy(lf_sim **psim)
         lf_buffer_destroy(ctx, &sim->staging);
     }
     free(sim->terrain.z);
+    free(sim->init_p);
     free(sim->actions);
     free(sim->host_p);
     free(sim->host_hl);

@@ -61,7 +61,11 @@ struct lf_sim {
     uint32_t max_vents;       /* lf_sim_desc.max_vents, resolved: scene vents and added ones */
     bool vent_on[LF_MAX_VENTS]; /* lf_vent_state.on, per vent */
     double vent_rate[LF_MAX_VENTS]; /* lf_vent_state.rate_m3s, per vent (< 0: its schedule) */
-    int gpu_vent_scene[LF_MAX_GPU_VENTS]; /* GPU vent -> scene vent */
+    int gpu_vent_scene[LF_MAX_GPU_VENTS]; /* GPU vent -> scene vent (-1: the initial lava) */
+    Particle *init_p;         /* the initial lava's particles until creation uploads them (NULL: none) */
+    uint32_t init_n;          /* their count */
+    double init_v0;           /* their volume each */
+    double init_box[4];       /* their box: x0, y0, x1, y1 */
 
     lf_buffer buf[LF_NUM_BINDINGS]; /* buf[LF_B_P_IN] and buf[LF_B_P_OUT] are particle buffers A and B */
     lf_buffer staging;
@@ -145,6 +149,9 @@ lf_result lf_sim_download(lf_sim *sim, int binding, VkDeviceSize offset, VkDevic
 lf_result lf_sim_read_state(lf_sim *sim);
 /* params.c: fills sim->params and the GPU vents from sim->scene and sim->terrain. */
 lf_result lf_sim_setup_params(lf_sim *sim);
+/* The initial lava's particles (sim->init_p) from the thickness grid given,
+ * or (NULL) the scene's [initial] thickness file. */
+lf_result lf_sim_initial_particles(lf_sim *sim, const lf_heightmap *given);
 /* params.c: fills NODATA holes by repeated averaging of valid neighbours
  * (LF_ERROR_FORMAT when every cell is NODATA). */
 lf_result lf_sim_fill_nodata(lf_heightmap *hm);

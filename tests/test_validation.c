@@ -563,8 +563,8 @@ static void case_dam(lf_context *ctx, lf_velocity_model m)
     for (int b = 0; b < 2; b++) {
         double L0 = L0s[b];
         run R;
-        flat(&R, (int)(48 / cell), (int)(40 / cell), cell);
-        double xc = 24, yc = 20;
+        flat(&R, (int)(48 / cell), (int)((Wy + 16) / cell), cell);
+        double xc = 24, yc = (Wy + 16) / 2;
         R.sc.n_vents = 0;
         R.sc.lava.viscosity_pas = 1000;
         R.sc.lava.yield_strength_pa = Hy * R.sc.lava.density_kgm3 * 9.81;

@@ -67,9 +67,12 @@ endforeach
 foreach m : ['local', 'green']
   test('validation_pile_' + m + '_implicit', validation_exe, args : ['pile', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
 endforeach
-# The planar Bingham dam break, seeded from an initial thickness grid, against
-# its rest length (rms distance within 2 %): pending (docs/METHOD.md §4).
-test('validation_dam_local_implicit', validation_exe, args : ['dam', 'local', 'implicit'], suite : 'pending', env : test_env, timeout : 300)
+# The planar Bingham dam break, seeded from an initial thickness grid, with
+# and without a plateau left: the rms distance of the volume from the centre
+# line within 2 % of the rest profile's, the volume the grid's.
+foreach m : ['local', 'green']
+  test('validation_dam_' + m + '_implicit', validation_exe, args : ['dam', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
+endforeach
 add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # The thickness rasters hold the lava (tests/test_raster.c): the thickness

@@ -208,8 +208,12 @@ lf_result lf_sim_setup_params(lf_sim *sim)
  * the remainder carried on to the next block (error diffusion in row order),
  * so thin lava holds fewer particles and the SPH thickness follows the grid.
  * k particles in a block sit on an m x m lattice where k = m^2 (one in each
- * cell of a grid on the particle spacing), else on the R2 sequence over it;
- * in a block on the lava's edge, at its lava cells in turn. */
+ * cell of a grid on the particle spacing), its alternate rows shifted by half
+ * its spacing, else on the R2 sequence over it; in a block on the lava's
+ * edge, at its lava cells in turn. The stagger: a square lattice rearranges
+ * as soon as it moves, and that transient yields a Bingham block throughout
+ * and drains it (test_validation `dam`: rms distance +11.5 % and +6.8 % from a
+ * square lattice, +0.5 % and +0.8 % staggered). */
 lf_result lf_sim_initial_particles(lf_sim *sim, const lf_heightmap *given)
 {
     lf_heightmap read = { 0 };
@@ -273,7 +277,8 @@ lf_result lf_sim_initial_particles(lf_sim *sim, const lf_heightmap *given)
             for (uint32_t q = 0; q < k; q++) {
                 double u, v, x, y;
                 if ((uint32_t)(m * m) == k) {
-                    u = ((q % (uint32_t)m) + 0.5) / m, v = ((q / (uint32_t)m) + 0.5) / m;
+                    uint32_t row = (uint32_t)(J / bs) * (uint32_t)m + q / (uint32_t)m; /* the lattice's row */
+                    u = ((q % (uint32_t)m) + (row % 2 ? 0.75 : 0.25)) / m, v = ((q / (uint32_t)m) + 0.5) / m;
                 } else { /* R2: the plastic number's (1/g, 1/g^2) */
                     u = fmod(0.5 + (q + 1) * 0.7548776662466927, 1.0), v = fmod(0.5 + (q + 1) * 0.5698402909980532, 1.0);
                 }

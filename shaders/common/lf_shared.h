@@ -141,6 +141,8 @@ LF_STRUCT(LfVent) {
     lf_uint release_n;    /* particles released at t = 0 (volume vents; rate = 0 then) */
     lf_uint n_line;       /* >= 2: a fissure, emitting along line[] instead of in the disc */
     lf_float width;       /* fissure: full width of the band about the polyline */
+    lf_uint placed;       /* 1: the initial lava, its particles placed by the host at creation (no emission) */
+    lf_uint pad1, pad2, pad3;
     lf_float table_t[LF_MAX_GPU_RATE_POINTS];
     lf_float table_q[LF_MAX_GPU_RATE_POINTS];
     lf_float line[2 * LF_MAX_GPU_LINE_POINTS]; /* fissure: vertices x, y relative to (x, y), the vent's centre */

@@ -89,6 +89,62 @@ double case_flux_F(double xi)
     return flux_F_tab[lo] + a * (flux_F_tab[hi] - flux_F_tab[lo]);
 }
 
+double case_volume_radius_above(double betap, double V, double t, double h)
+{
+    double rN = case_huppert_volume_front(betap, V, t), H = case_huppert_volume_scale(rN, betap, t), x = h / H;
+    return x >= 1 ? 0 : rN * sqrt(1 - x * x * x);
+}
+
+double case_flux_radius_above(double eta, double betap, double Q, double t, double h)
+{
+    double rN = case_huppert_flux_front(eta, betap, Q, t), H = case_huppert_flux_scale(rN, betap, t), lo = 0, hi = 1;
+    for (int k = 0; k < 60; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (H * case_flux_F(mid) > h)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi) * rN;
+}
+
+/* Bilinear value of the texel-centred field f at (x, y) m. */
+static double field_at(const lf_heightmap *hm, const float *f, double x, double y)
+{
+    double gx = x / hm->cell_m - 0.5, gy = y / hm->cell_m - 0.5;
+    int i = (int)floor(gx), j = (int)floor(gy);
+    double a = gx - i, b = gy - j, v = 0;
+    for (int dj = 0; dj < 2; dj++)
+        for (int di = 0; di < 2; di++) {
+            int ii = i + di, jj = j + dj;
+            if (ii >= 0 && jj >= 0 && ii < hm->nx && jj < hm->ny)
+                v += (di ? a : 1 - a) * (dj ? b : 1 - b) * f[(size_t)jj * hm->nx + ii];
+        }
+    return v;
+}
+
+double case_equivalent_radius(const lf_heightmap *hm, const float *f, double h)
+{
+    const int sub = 4;
+    double d = hm->cell_m / sub;
+    long n = 0;
+    for (int j = 0; j < hm->ny * sub; j++)
+        for (int i = 0; i < hm->nx * sub; i++)
+            if (field_at(hm, f, (i + 0.5) * d, (j + 0.5) * d) > h)
+                n++;
+    return sqrt(n * d * d / M_PI);
+}
+
+double case_observed_order(int n, const double *spacing, const double *err)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int k = 0; k < n; k++) {
+        double x = log(spacing[k]), y = log(err[k]);
+        sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
 double case_planar_front(double betap, double A, double t) { return 1.411 * pow(betap * A * A * A * t, 0.2); }
 
 double case_sheet_speed(double rho, double mu, double h, double sin_theta)

@@ -31,6 +31,21 @@ double case_huppert_volume_profile(double xi);
 double case_flux_eta(void);
 double case_flux_F(double xi);
 
+/* The closed forms' radius of the region thicker than h (the profiles fall
+ * monotonically): constant volume r_N (1 - (h / H)^3)^(1/2), constant flux
+ * xi_c r_N with F(xi_c) = h / H (bisection). 0 where h >= the centre's. */
+double case_volume_radius_above(double betap, double V, double t, double h);
+double case_flux_radius_above(double eta, double betap, double Q, double t, double h);
+
+/* The equivalent-area radius sqrt(A / pi) of the region where the
+ * texel-centred field f on hm exceeds h, the field sampled bilinearly 4 x 4
+ * times per texel so that the texel size does not quantise the area. */
+double case_equivalent_radius(const lf_heightmap *hm, const float *f, double h);
+
+/* The least-squares slope of log(err) against log(spacing) over n points:
+ * the observed order of convergence. */
+double case_observed_order(int n, const double *spacing, const double *err);
+
 /* A constant-volume current of area A per unit width in a straight channel,
  * its half-current's front 1.411 (beta' A^3 t)^(1/5) (Huppert 1982). */
 double case_planar_front(double betap, double A, double t);

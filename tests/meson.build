@@ -55,6 +55,17 @@ foreach m : ['local', 'green']
     test('validation_slope_' + m + '_' + i, validation_exe, args : ['slope', m, i], suite : 'validation', env : test_env, timeout : 900)
   endforeach
 endforeach
+# Convergence with spacing (the grid refined with the particles): the
+# constant-volume front at 2, 1, 0.5 m and the constant-flux front at 2, 1.4,
+# 1 m, each error at most half the coarsest, under a bound, at an asserted
+# observed order (tests/test_validation.c, converge_case).
+foreach c : ['converge_volume', 'converge_flux']
+  foreach m : ['local', 'green']
+    foreach i : ['explicit', 'implicit']
+      test('validation_' + c + '_' + m + '_' + i, validation_exe, args : [c, m, i], suite : 'validation', env : test_env, timeout : 900)
+    endforeach
+  endforeach
+endforeach
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
 # mu = 1000 Pa s with the implicit integrator: its level within 5 % of the
 # volume-implied depth, flat (rms 2 %, no dome beyond 5 %), volume to 1e-4,

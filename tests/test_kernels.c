@@ -2,7 +2,8 @@
  * quadrature of their integral representations, kernel normalisation by
  * 2D quadrature, the disc mean of K0 by quadrature, viscosity reference
  * reference values, the lubrication mobility and the Bingham factor against
- * the film's own velocity profile (docs/METHOD.md §3-§5). */
+ * the film's own velocity profile, the thickness's self-term correction on
+ * two lattices (docs/METHOD.md §2-§5). */
 #include <math.h>
 #include <stdio.h>
 #include "lf_shared.h"
@@ -56,6 +57,28 @@ int main(void)
         REQUIRE_REL(lf_spiky_dr(r, 1.5f), (spiky(r + 1e-3f, 1.5f) - spiky(r - 1e-3f, 1.5f)) / 2e-3, 2e-3);
     for (float r = 0.1f; r < 1.9f; r += 0.3f)
         REQUIRE_REL(lf_wendland_dr_over_r(r, 2.0f) * r, (lf_wendland(r + 1e-3f, 2.0f) - lf_wendland(r - 1e-3f, 2.0f)) / 2e-3, 3e-3);
+
+    /* the thickness's self-term correction (docs/METHOD.md §2): with it the
+     * Wendland sum of a uniform layer of unit area per particle is 1 on the
+     * hexagonal lattice it is taken from (summed here row by row, in float,
+     * as the passes do) and within 0.3 % on a square lattice, which the
+     * plain sum misses by 0.5-4 % */
+    const float etas[] = { 2.0f, 2.5f, 3.0f };
+    for (unsigned e = 0; e < sizeof etas / sizeof etas[0]; e++) {
+        float eta = etas[e];
+        double own = lf_wendland_self_eps(eta) * lf_wendland(0, eta), hex = 0, sq = 0, a = sqrt(2 / sqrt(3.0));
+        for (int k = -8; k <= 8; k++)
+            for (int j = -12; j <= 12; j++) {
+                hex += lf_wendland((float)hypot(a * (j + 0.5 * k), a * k * sqrt(3.0) / 2), eta);
+                sq += lf_wendland((float)hypot(j, k), eta);
+            }
+        printf("eta %.1f: eps %.4f; hexagonal sum %.4f -> %.5f, square %.4f -> %.5f\n", eta, lf_wendland_self_eps(eta), hex, hex - own, sq,
+               sq - own);
+        REQUIRE_FEQ(hex - own, 1.0, 1e-5);
+        REQUIRE_FEQ(sq - own, 1.0, 3e-3);
+        REQUIRE(fabs(sq - own - 1) < fabs(sq - 1) / 4);
+        REQUIRE(sq - 1 > 4e-3); /* the plain sum's bias, which the correction removes */
+    }
 
     /* disc mean of K0 over radius a (X = k a), by quadrature of K0 itself */
     const double Xs[] = { 0.01, 0.1, 0.3, 0.49, 0.51, 1.0, 2.0, 5.0 };

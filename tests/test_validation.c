@@ -8,7 +8,12 @@
  * `column`: a thick column's collapse at 100x the diffusive bound (implicit).
  * `slope`: a point source on an inclined plane against the finite-volume
  *   lubrication reference of tests/ref_film.c.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl] [local|green] [explicit|implicit]   */
+ * `converge_volume`, `converge_flux`: the constant-volume and constant-flux
+ *   fronts at three spacings (the grid refined with them), as lavaflow-bench
+ *   measures them; the error must fall with the spacing at an asserted
+ *   observed order.
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|converge_volume|converge_flux]
+ *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -113,6 +118,86 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 50, 100, 200, 500 };
     front_case(&R, "constant volume", t, 4, volume_closed, 0, 0.05);
+}
+
+/* Convergence with spacing: the case at spacings s[0] > s[1] > s[2] on a
+ * flat side x side m terrain of cells min(1 m, s), so that the gridded
+ * thickness refines with the particles. At each time the front is the
+ * equivalent-area radius of the gridded thickness above h_c = 10 % of the
+ * similarity scale H(t), against the closed form's radius above h_c (the
+ * bench's measure, tools/bench.c); a spacing's error is the RMS over the
+ * times. The finest error must be under max_fine, at most half the
+ * coarsest, and the least-squares order (slope of log error against log
+ * spacing) at least min_order. */
+static void converge_case(lf_context *ctx, lf_velocity_model m, bool flux, const double s[3], int side, const double *times, int nt,
+                          double max_fine, double min_order)
+{
+    double err[3];
+    for (int k = 0; k < 3; k++) {
+        run R;
+        double cell = fmin(1.0, s[k]);
+        flat(&R, (int)lround(side / cell), (int)lround(side / cell), cell);
+        if (flux) {
+            case_flux_scene(&R.sc);
+            R.sc.vents[0].radius_m = 1.0;
+        } else {
+            case_volume_scene(&R.sc);
+        }
+        R.sc.numerics.particle_spacing_m = s[k];
+        R.sc.numerics.integrator = integrator;
+        R.sc.numerics.max_particles = 40000;
+        REQUIRE(run_start(&R, ctx, m));
+        if (!R.sim)
+            return;
+        const lf_vent_desc *v = &R.sc.vents[0];
+        double e2 = 0;
+        for (int q = 0; q < nt; q++) {
+            double t = times[q], bp = betap(&R);
+            REQUIRE(lf_sim_advance_to(R.sim, t) == LF_SUCCESS);
+            lf_stats st;
+            uint32_t np = 0;
+            REQUIRE(lf_sim_read(R.sim, &st, NULL, 0, &np) == LF_SUCCESS);
+            REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+            double rN = flux ? case_huppert_flux_front(case_flux_eta(), bp, v->rate_m3s, t) : case_huppert_volume_front(bp, v->volume_m3, t);
+            double H = flux ? case_huppert_flux_scale(rN, bp, t) : case_huppert_volume_scale(rN, bp, t), hc = 0.1 * H;
+            double want = flux ? case_flux_radius_above(case_flux_eta(), bp, v->rate_m3s, t, hc) : case_volume_radius_above(bp, v->volume_m3, t, hc);
+            double got = case_equivalent_radius(&R.hm, R.field, hc), e = got / want - 1;
+            printf("  spacing %.2g m  t = %5.0f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n", s[k], t,
+                   got, want, 100 * e, np, (unsigned long long)st.steps);
+            csv_row(t, got, want, np, (unsigned long long)st.steps);
+            REQUIRE_REL(st.emitted_m3, st.lava_m3 + st.outflow_m3, 1e-4);
+            e2 += e * e;
+        }
+        err[k] = sqrt(e2 / nt);
+        run_end(&R);
+    }
+    double order = case_observed_order(3, s, err);
+    printf("%s: RMS front error %.2f %%, %.2f %%, %.2f %% at %g, %g, %g m; %.1fx coarsest to finest; observed order %.2f\n",
+           flux ? "constant flux" : "constant volume", 100 * err[0], 100 * err[1], 100 * err[2], s[0], s[1], s[2], err[0] / err[2], order);
+    REQUIRE(err[2] < max_fine); /* false for NaN too */
+    REQUIRE(err[2] <= 0.5 * err[0]);
+    REQUIRE(order >= min_order);
+}
+
+/* The bench's constant-volume case (tools/bench.c: 64 m, times 50-500 s)
+ * at 2, 1 and 0.5 m: measured (BENCHMARKS.md, "Convergence with spacing")
+ * 0.9 % falling to 0.2 % at an order of about 1 explicit, 1.7 % to 0.4 %
+ * by 1 m implicit. */
+static void converge_volume(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1, 0.5 }, t[] = { 50, 100, 200, 350, 500 };
+    converge_case(ctx, m, false, s, 64, t, 5, 0.005, 0.7);
+}
+
+/* The bench's constant-flux case (48 m, a 1 m vent, times 40-400 s) at 2,
+ * 1.4 and 1 m: measured 3.5-3.9 % falling to 0.6-0.7 % explicit (order
+ * above 2). Implicit, backward Euler's first-order error at the advective
+ * step, which shrinks with the kernel, adds to it. */
+static void converge_flux(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1.4, 1 }, t[] = { 40, 80, 160, 280, 400 };
+    bool imp = integrator == LF_INTEGRATOR_IMPLICIT;
+    converge_case(ctx, m, true, s, 48, t, 5, imp ? 0.05 : 0.01, imp ? 0.7 : 1.5);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -503,6 +588,10 @@ int main(int argc, char **argv)
         case_slope(ctx, m);
     else if (strcmp(which, "bowl") == 0)
         case_bowl(ctx, m);
+    else if (strcmp(which, "converge_volume") == 0)
+        converge_volume(ctx, m);
+    else if (strcmp(which, "converge_flux") == 0)
+        converge_flux(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -202,49 +202,12 @@ static double case_threshold(const point *pt, const lf_scene *sc, double t)
     return pt->c == CASE_IMEX ? 0.01 : 0.1 * case_scale(pt, sc, t);
 }
 
-/* The closed form's radius of the region thicker than h: xi_c r_N with
- * F(xi_c) = h / H (bisection; the profiles fall monotonically). */
+/* The closed form's radius of the region thicker than h. */
 static double case_front_at(const point *pt, const lf_scene *sc, double t, double h)
 {
-    double lo = 0, hi = 1;
-    for (int k = 0; k < 60; k++) {
-        double mid = 0.5 * (lo + hi);
-        if (case_profile(pt, sc, t, mid * case_front(pt, sc, t)) > h)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    return 0.5 * (lo + hi) * case_front(pt, sc, t);
-}
-
-/* Bilinear value of the texel-centred field f at (x, y) m. */
-static double field_at(const lf_heightmap *hm, const float *f, double x, double y)
-{
-    double gx = x / hm->cell_m - 0.5, gy = y / hm->cell_m - 0.5;
-    int i = (int)floor(gx), j = (int)floor(gy);
-    double a = gx - i, b = gy - j, v = 0;
-    for (int dj = 0; dj < 2; dj++)
-        for (int di = 0; di < 2; di++) {
-            int ii = i + di, jj = j + dj;
-            if (ii >= 0 && jj >= 0 && ii < hm->nx && jj < hm->ny)
-                v += (di ? a : 1 - a) * (dj ? b : 1 - b) * f[(size_t)jj * hm->nx + ii];
-        }
-    return v;
-}
-
-/* The equivalent-area radius sqrt(A / pi) of the region where the gridded
- * thickness exceeds h, the field sampled bilinearly 4 x 4 times per texel so
- * that the texel size does not quantise the area. */
-static double equivalent_radius(const lf_heightmap *hm, const float *f, double h)
-{
-    const int sub = 4;
-    double d = hm->cell_m / sub;
-    long n = 0;
-    for (int j = 0; j < hm->ny * sub; j++)
-        for (int i = 0; i < hm->nx * sub; i++)
-            if (field_at(hm, f, (i + 0.5) * d, (j + 0.5) * d) > h)
-                n++;
-    return sqrt(n * d * d / M_PI);
+    if (pt->c == CASE_FLUX)
+        return case_flux_radius_above(case_flux_eta(), betap(sc), sc->vents[0].rate_m3s, t, h);
+    return case_volume_radius_above(betap(sc), sc->vents[0].volume_m3, t, h);
 }
 
 /* Interior thickness profile: ring means of the field and of the closed form
@@ -365,7 +328,7 @@ static void scene_thermal(setup *S)
 static double measure_front(const sample *m, double *d2, int *nd)
 {
     double hc = case_threshold(m->pt, &m->S->sc, m->t);
-    double err = equivalent_radius(&m->S->hm, m->field, hc) / case_front_at(m->pt, &m->S->sc, m->t, hc) - 1;
+    double err = case_equivalent_radius(&m->S->hm, m->field, hc) / case_front_at(m->pt, &m->S->sc, m->t, hc) - 1;
     profile_error(m->pt, &m->S->sc, &m->S->hm, m->field, m->x0, m->y0, m->t, d2, nd);
     return err;
 }
@@ -1157,15 +1120,14 @@ static void print_orders(const point *pts, int n)
     for (int c = CASE_FLUX; c <= CASE_IMEX; c++)
         for (int m = LOC; m <= EXM; m++)
             for (int g = EXP; g <= IMP; g++) {
-                double sx = 0, sy = 0, sxx = 0, sxy = 0, e0 = NAN, e1 = NAN, s0 = 0, s1 = INFINITY;
+                double e0 = NAN, e1 = NAN, s0 = 0, s1 = INFINITY, sp[16], er[16];
                 int k = 0;
                 for (int i = 0; i < n; i++) {
                     const point *p = &pts[i];
                     if (p->c != (case_id)c || p->model != (lf_velocity_model)m || p->integ != (lf_integrator)g || p->kernel != 2 ||
-                        p->cfl != 0.25 || p->fixed_dt > 0 || !p->ok || !(p->front_err > 0))
+                        p->cfl != 0.25 || p->fixed_dt > 0 || !p->ok || !(p->front_err > 0) || k == 16)
                         continue;
-                    double x = log(p->spacing), y = log(p->front_err);
-                    sx += x, sy += y, sxx += x * x, sxy += x * y, k++;
+                    sp[k] = p->spacing, er[k] = p->front_err, k++;
                     if (p->spacing > s0)
                         s0 = p->spacing, e0 = p->front_err;
                     if (p->spacing < s1)
@@ -1173,7 +1135,7 @@ static void print_orders(const point *pts, int n)
                 }
                 if (k < 2)
                     continue;
-                double order = (k * sxy - sx * sy) / (k * sxx - sx * sx);
+                double order = case_observed_order(k, sp, er);
                 printf("| %s | %s | %s | %d | %.2f %% -> %.2f %% | %.2f |\n", case_name[c], model_name[m], integ_name[g], k, 100 * e0,
                        100 * e1, order);
             }

@@ -988,7 +988,8 @@ static int interact(bench *B)
 #define ADD(CS, M, G, S, K, CFL, DT) (pts[n++] = (point){ .c = (CS), .model = (M), .integ = (G), .spacing = (S), .kernel = (K), .cfl = (CFL), .fixed_dt = (DT) })
 
 /* --quick: every model and both integrators; the spacing halved twice or
- * more on the convergence cases where that is cheap, the floors' checks
+ * more on the convergence cases where that is cheap (the flux case's
+ * implicit runs and green once), the floors' checks
  * (kernel factor, CFL) once, the peer case at three spacings, the thick
  * column at one, the pond and the thermal slab at two. */
 static int quick_sweep(point *pts)
@@ -1001,9 +1002,10 @@ static int quick_sweep(point *pts)
         ADD(CASE_FLUX, GRN, EXP, sp[k], 2, 0.25, 0);
     ADD(CASE_FLUX, SER, EXP, 1.4, 2, 0.25, 0);
     ADD(CASE_FLUX, EXM, EXP, 1.4, 2, 0.25, 0);
-    for (int k = 0; k < 2; k++)
+    for (int k = 0; k < 3; k++)
         ADD(CASE_FLUX, LOC, IMP, sp[k], 2, 0.25, 0);
-    ADD(CASE_FLUX, GRN, IMP, 2.0, 2, 0.25, 0);
+    for (int k = 0; k < 3; k += 2)
+        ADD(CASE_FLUX, GRN, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_FLUX, LOC, EXP, 1.0, 2.5, 0.25, 0);
     ADD(CASE_FLUX, LOC, EXP, 1.0, 2, 0.1, 0);
     for (int k = 0; k < 5; k++)
@@ -1012,7 +1014,7 @@ static int quick_sweep(point *pts)
         ADD(CASE_VOLUME, GRN, EXP, sp[k], 2, 0.25, 0);
     for (int k = 0; k < 5; k += 2)
         ADD(CASE_VOLUME, LOC, IMP, sp[k], 2, 0.25, 0);
-    for (int k = 0; k < 3; k += 2)
+    for (int k = 0; k < 5; k += 2)
         ADD(CASE_VOLUME, GRN, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_VOLUME, SER, EXP, 1.0, 2, 0.25, 0);
     ADD(CASE_VOLUME, EXM, EXP, 1.0, 2, 0.25, 0);

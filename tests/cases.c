@@ -159,6 +159,40 @@ double case_slab_k(double rho, double cp, double emissivity, double h)
 
 double case_slab_temperature(double T0, double k, double t) { return T0 * pow(1 + 3 * k * T0 * T0 * T0 * t, -1.0 / 3); }
 
+void case_pond_terrain(lf_heightmap *hm)
+{
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            double r = hypot((i + 0.5) * hm->cell_m - 40, (j + 0.5) * hm->cell_m - 40);
+            hm->z[(size_t)j * hm->nx + i] = (float)(r < CASE_POND_R ? CASE_POND_D * (r / CASE_POND_R) * (r / CASE_POND_R) - CASE_POND_D : 0);
+        }
+}
+
+void case_pond_scene(lf_scene *sc)
+{
+    sc->vents[0].radius_m = 3;
+    sc->vents[0].rate_m3s = CASE_POND_V / CASE_POND_POUR;
+    sc->vents[0].stop_s = CASE_POND_POUR;
+    sc->lava.viscosity_pas = 1e4;
+}
+
+double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread)
+{
+    double H = sqrt(2 * V * CASE_POND_D / (M_PI * CASE_POND_R * CASE_POND_R)), rp = CASE_POND_R * sqrt(H / CASE_POND_D);
+    double lo = INFINITY, hi = -INFINITY, sum = 0;
+    int cells = 0;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            if (hypot((i + 0.5) * hm->cell_m - x0, (j + 0.5) * hm->cell_m - y0) > 0.7 * rp)
+                continue;
+            double z = hm->z[(size_t)j * hm->nx + i] + field[(size_t)j * hm->nx + i];
+            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
+        }
+    if (spread)
+        *spread = cells ? (hi - lo) / H : 1;
+    return cells ? (sum / cells - (H - CASE_POND_D)) / H : 1;
+}
+
 void case_flux_scene(lf_scene *sc)
 {
     sc->vents[0].rate_m3s = 1.0;

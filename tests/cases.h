@@ -59,6 +59,24 @@ double case_sheet_speed(double rho, double mu, double h, double sin_theta);
 double case_slab_k(double rho, double cp, double emissivity, double h);
 double case_slab_temperature(double T0, double k, double t);
 
+/* The pond (lavaflow-bench case `pond`): a closed paraboloid bowl
+ * b = D (r / R)^2 - D, R = 30 m, D = 10 m, centred at (40, 40) m on an 80 m
+ * square, CASE_POND_V m^3 poured at mu = 1e4 Pa s through a 3 m vent at its
+ * bottom over CASE_POND_POUR s: a pool about 2 m deep and 14 m in radius.
+ * case_pond_terrain fills hm's heights (its cells and size the caller's);
+ * case_pond_scene sets vents[0]'s rate, stop and radius and the viscosity. */
+#define CASE_POND_R 30.0
+#define CASE_POND_D 10.0
+#define CASE_POND_V 600.0
+#define CASE_POND_POUR 60.0
+void case_pond_terrain(lf_heightmap *hm);
+void case_pond_scene(lf_scene *sc);
+/* The level V = pi R^2 H^2 / (2 D) implies for the volume V in the bowl,
+ * against the mean of b + h over the texels within 0.7 of the pool's radius
+ * of (x0, y0): (mean - (H - D)) / H; *spread (if not NULL) gets the
+ * surface's (max - min) / H there. */
+double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread);
+
 /* The case scenes, applied to a scene whose terrain and vents[0] the caller
  * has set up (its size, its vent's position); the caller adds its own
  * numerics. */

@@ -58,7 +58,7 @@ endforeach
 # Convergence with spacing (the grid refined with the particles): the
 # constant-volume front at 2, 1, 0.5 m and the constant-flux front at 2, 1.4,
 # 1 m, each error at most half the coarsest, under a bound, at an asserted
-# observed order (tests/test_validation.c, converge_case).
+# observed order (tests/test_validation.c, converge_case),
 foreach c : ['converge_volume', 'converge_flux']
   foreach m : ['local', 'green']
     foreach i : ['explicit', 'implicit']
@@ -66,6 +66,8 @@ foreach c : ['converge_volume', 'converge_flux']
     endforeach
   endforeach
 endforeach
+# and the bench's pond, its level at 2, 1, 0.7 m (local, implicit: about 45 s on lavapipe)
+test('validation_converge_pond_local_implicit', validation_exe, args : ['converge_pond', 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
 # mu = 1000 Pa s with the implicit integrator: its level within 5 % of the
 # volume-implied depth, flat (rms 2 %, no dome beyond 5 %), volume to 1e-4,

@@ -11,8 +11,8 @@
  * `converge_volume`, `converge_flux`: the constant-volume and constant-flux
  *   fronts at three spacings (the grid refined with them), as lavaflow-bench
  *   measures them; the error must fall with the spacing at an asserted
- *   observed order.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|converge_volume|converge_flux]
+ *   observed order; `converge_pond` the same for the bench's pond's level.
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|converge_volume|converge_flux|converge_pond]
  *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
@@ -121,17 +121,20 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
 }
 
 /* Convergence with spacing: the case at spacings s[0] > s[1] > s[2] on a
- * flat side x side m terrain of cells min(1 m, s), so that the gridded
- * thickness refines with the particles. At each time the front is the
- * equivalent-area radius of the gridded thickness above h_c = 10 % of the
- * similarity scale H(t), against the closed form's radius above h_c (the
- * bench's measure, tools/bench.c); a spacing's error is the RMS over the
- * times. The finest error must be under max_fine, at most half the
- * coarsest, and the least-squares order (slope of log error against log
- * spacing) at least min_order. */
-static void converge_case(lf_context *ctx, lf_velocity_model m, bool flux, const double s[3], int side, const double *times, int nt,
+ * side x side m terrain of cells min(1 m, s), so that the gridded thickness
+ * refines with the particles. At each time the front is the equivalent-area
+ * radius of the gridded thickness above h_c = 10 % of the similarity scale
+ * H(t), against the closed form's radius above h_c; the pond's error is its
+ * level's against the volume's (the bench's measures, tools/bench.c); a
+ * spacing's error is the RMS over the times. The finest error must be
+ * under max_fine, at most half the coarsest, and the least-squares order
+ * (slope of log error against log spacing) at least min_order. */
+typedef enum { CONV_VOLUME, CONV_FLUX, CONV_POND } conv_case;
+static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, const double s[3], int side, const double *times, int nt,
                           double max_fine, double min_order)
 {
+    static const char *const name[] = { "constant volume", "constant flux", "pond level" };
+    bool flux = c == CONV_FLUX;
     double err[3];
     for (int k = 0; k < 3; k++) {
         run R;
@@ -140,8 +143,11 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, bool flux, const
         if (flux) {
             case_flux_scene(&R.sc);
             R.sc.vents[0].radius_m = 1.0;
-        } else {
+        } else if (c == CONV_VOLUME) {
             case_volume_scene(&R.sc);
+        } else {
+            case_pond_terrain(&R.hm);
+            case_pond_scene(&R.sc);
         }
         R.sc.numerics.particle_spacing_m = s[k];
         R.sc.numerics.integrator = integrator;
@@ -158,6 +164,15 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, bool flux, const
             uint32_t np = 0;
             REQUIRE(lf_sim_read(R.sim, &st, NULL, 0, &np) == LF_SUCCESS);
             REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+            REQUIRE_REL(st.emitted_m3, st.lava_m3 + st.outflow_m3, 1e-4);
+            if (c == CONV_POND) {
+                double e = case_pond_level_error(&R.hm, R.field, v->x_m, v->y_m, st.emitted_m3, NULL);
+                printf("  spacing %.2g m  t = %5.0f s  level error %+6.2f %% of the depth  (%u particles, %llu steps)\n", s[k], t, 100 * e, np,
+                       (unsigned long long)st.steps);
+                csv_row(t, 1 + e, 1, np, (unsigned long long)st.steps);
+                e2 += e * e;
+                continue;
+            }
             double rN = flux ? case_huppert_flux_front(case_flux_eta(), bp, v->rate_m3s, t) : case_huppert_volume_front(bp, v->volume_m3, t);
             double H = flux ? case_huppert_flux_scale(rN, bp, t) : case_huppert_volume_scale(rN, bp, t), hc = 0.1 * H;
             double want = flux ? case_flux_radius_above(case_flux_eta(), bp, v->rate_m3s, t, hc) : case_volume_radius_above(bp, v->volume_m3, t, hc);
@@ -165,15 +180,13 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, bool flux, const
             printf("  spacing %.2g m  t = %5.0f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n", s[k], t,
                    got, want, 100 * e, np, (unsigned long long)st.steps);
             csv_row(t, got, want, np, (unsigned long long)st.steps);
-            REQUIRE_REL(st.emitted_m3, st.lava_m3 + st.outflow_m3, 1e-4);
             e2 += e * e;
         }
         err[k] = sqrt(e2 / nt);
         run_end(&R);
     }
     double order = case_observed_order(3, s, err);
-    printf("%s: RMS front error %.2f %%, %.2f %%, %.2f %% at %g, %g, %g m; %.1fx coarsest to finest; observed order %.2f\n",
-           flux ? "constant flux" : "constant volume", 100 * err[0], 100 * err[1], 100 * err[2], s[0], s[1], s[2], err[0] / err[2], order);
+    printf("%s: RMS error %.2f %%, %.2f %%, %.2f %% at %g, %g, %g m; %.1fx coarsest to finest; observed order %.2f\n", name[c], 100 * err[0], 100 * err[1], 100 * err[2], s[0], s[1], s[2], err[0] / err[2], order);
     REQUIRE(err[2] < max_fine); /* false for NaN too */
     REQUIRE(err[2] <= 0.5 * err[0]);
     REQUIRE(order >= min_order);
@@ -186,7 +199,7 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, bool flux, const
 static void converge_volume(lf_context *ctx, lf_velocity_model m)
 {
     static const double s[3] = { 2, 1, 0.5 }, t[] = { 50, 100, 200, 350, 500 };
-    converge_case(ctx, m, false, s, 64, t, 5, 0.005, 0.7);
+    converge_case(ctx, m, CONV_VOLUME, s, 64, t, 5, 0.005, 0.7);
 }
 
 /* The bench's constant-flux case (48 m, a 1 m vent, times 40-400 s) at 2,
@@ -197,7 +210,16 @@ static void converge_flux(lf_context *ctx, lf_velocity_model m)
 {
     static const double s[3] = { 2, 1.4, 1 }, t[] = { 40, 80, 160, 280, 400 };
     bool imp = integrator == LF_INTEGRATOR_IMPLICIT;
-    converge_case(ctx, m, true, s, 48, t, 5, imp ? 0.05 : 0.01, imp ? 0.7 : 1.5);
+    converge_case(ctx, m, CONV_FLUX, s, 48, t, 5, imp ? 0.05 : 0.01, imp ? 0.7 : 1.5);
+}
+
+/* The bench's pond (tests/cases.h: 600 m3 into a paraboloid bowl, mu = 1e4
+ * Pa s, times 100-600 s) at 2, 1 and 0.7 m, its level against the volume's:
+ * measured 3.3 %, 2.1 %, 1.5 % (local, implicit), order 0.74. */
+static void converge_pond(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1, 0.7 }, t[] = { 100, 150, 250, 400, 600 };
+    converge_case(ctx, m, CONV_POND, s, 80, t, 5, 0.02, 0.6);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -592,6 +614,8 @@ int main(int argc, char **argv)
         converge_volume(ctx, m);
     else if (strcmp(which, "converge_flux") == 0)
         converge_flux(ctx, m);
+    else if (strcmp(which, "converge_pond") == 0)
+        converge_pond(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

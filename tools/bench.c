@@ -125,14 +125,7 @@ typedef struct setup {
     int n_times;
 } setup;
 
-/* The pond: a closed paraboloid bowl b = D (r / R)^2 - D of radius
- * POND_R and depth POND_D (tests/test_validation.c case bowl), POND_V m3
- * poured through a 3 m vent at its bottom over POND_POUR s. */
-#define POND_R 30.0
-#define POND_D 10.0
-#define POND_V 600.0
-#define POND_POUR 60.0
-#define POND_MU 1e4
+/* The pond (tests/cases.h, case_pond_scene): sampled once the pour has stopped */
 #define POND_TIMES { 100, 150, 250, 400, 600 }
 
 /* Defaults, one vent and a flat side x side m terrain of cells of `cell` m
@@ -302,18 +295,12 @@ static void scene_thick(setup *S)
     S->sc.lava.viscosity_pas = 1000;
 }
 
-/* POND_V m3 poured at the bowl's bottom over POND_POUR s: a pool about 2 m
- * deep and 14 m in radius; sampled once the pour has stopped */
+/* CASE_POND_V m3 poured at the bowl's bottom over CASE_POND_POUR s: a pool
+ * about 2 m deep and 14 m in radius */
 static void scene_pond(setup *S)
 {
-    for (int j = 0; j < S->hm.ny; j++)
-        for (int i = 0; i < S->hm.nx; i++) {
-            double r = hypot((i + 0.5) * S->hm.cell_m - 40, (j + 0.5) * S->hm.cell_m - 40);
-            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(r < POND_R ? POND_D * (r / POND_R) * (r / POND_R) - POND_D : 0);
-        }
-    S->sc.vents[0].rate_m3s = POND_V / POND_POUR;
-    S->sc.vents[0].stop_s = POND_POUR;
-    S->sc.lava.viscosity_pas = POND_MU;
+    case_pond_terrain(&S->hm);
+    case_pond_scene(&S->sc);
 }
 
 /* a 1 m slab 30 m in radius that cannot spread (1e9 Pa s), cooling by
@@ -354,19 +341,8 @@ static double measure_sheet(const sample *m, double *d2, int *nd)
  * of b + h there is the profile error */
 static double measure_pond(const sample *m, double *d2, int *nd)
 {
-    const lf_heightmap *hm = &m->S->hm;
-    double V = m->st->emitted_m3, H = sqrt(2 * V * POND_D / (M_PI * POND_R * POND_R)), rp = POND_R * sqrt(H / POND_D);
-    double lo = INFINITY, hi = -INFINITY, sum = 0;
-    int cells = 0;
-    for (int j = 0; j < hm->ny; j++)
-        for (int i = 0; i < hm->nx; i++) {
-            if (hypot((i + 0.5) * hm->cell_m - m->x0, (j + 0.5) * hm->cell_m - m->y0) > 0.7 * rp)
-                continue;
-            double z = hm->z[(size_t)j * hm->nx + i] + m->field[(size_t)j * hm->nx + i];
-            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
-        }
-    double err = cells ? (sum / cells - (H - POND_D)) / H : 1;
-    double spread = cells ? (hi - lo) / H : 1;
+    double spread;
+    double err = case_pond_level_error(&m->S->hm, m->field, m->x0, m->y0, m->st->emitted_m3, &spread);
     *d2 += spread * spread, (*nd)++;
     return err;
 }
@@ -991,7 +967,8 @@ static int interact(bench *B)
  * more on the convergence cases where that is cheap (the flux case's
  * implicit runs and green once), the floors' checks
  * (kernel factor, CFL) once, the peer case at three spacings, the thick
- * column at one, the pond and the thermal slab at two. */
+ * column at one, the pond at three (implicit: 2, 1, 0.7 m) and the thermal
+ * slab at two. */
 static int quick_sweep(point *pts)
 {
     int n = 0;
@@ -1032,7 +1009,7 @@ static int quick_sweep(point *pts)
     ADD(CASE_THICK, GRN, IMP, 1.0, 2, 0.25, 0);
     /* the pond: explicit at 2 m only (5000 steps there; the explicit step
      * falls as h^-3 in the 2 m pool) */
-    for (int k = 0; k < 3; k += 2)
+    for (int k = 0; k < 4; k += k ? 1 : 2)
         ADD(CASE_POND, LOC, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_POND, LOC, EXP, 2.0, 2, 0.25, 0);
     for (int k = 0; k < 3; k += 2)

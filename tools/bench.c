@@ -125,14 +125,7 @@ typedef struct setup {
     int n_times;
 } setup;
 
-/* The pond: a closed paraboloid bowl b = D (r / R)^2 - D of radius
- * POND_R and depth POND_D (tests/test_validation.c case bowl), POND_V m3
- * poured through a 3 m vent at its bottom over POND_POUR s. */
-#define POND_R 30.0
-#define POND_D 10.0
-#define POND_V 600.0
-#define POND_POUR 60.0
-#define POND_MU 1e4
+/* The pond (tests/cases.h, case_pond_scene): sampled once the pour has stopped */
 #define POND_TIMES { 100, 150, 250, 400, 600 }
 
 /* Defaults, one vent and a flat side x side m terrain of cells of `cell` m
@@ -202,49 +195,12 @@ static double case_threshold(const point *pt, const lf_scene *sc, double t)
     return pt->c == CASE_IMEX ? 0.01 : 0.1 * case_scale(pt, sc, t);
 }
 
-/* The closed form's radius of the region thicker than h: xi_c r_N with
- * F(xi_c) = h / H (bisection; the profiles fall monotonically). */
+/* The closed form's radius of the region thicker than h. */
 static double case_front_at(const point *pt, const lf_scene *sc, double t, double h)
 {
-    double lo = 0, hi = 1;
-    for (int k = 0; k < 60; k++) {
-        double mid = 0.5 * (lo + hi);
-        if (case_profile(pt, sc, t, mid * case_front(pt, sc, t)) > h)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    return 0.5 * (lo + hi) * case_front(pt, sc, t);
-}
-
-/* Bilinear value of the texel-centred field f at (x, y) m. */
-static double field_at(const lf_heightmap *hm, const float *f, double x, double y)
-{
-    double gx = x / hm->cell_m - 0.5, gy = y / hm->cell_m - 0.5;
-    int i = (int)floor(gx), j = (int)floor(gy);
-    double a = gx - i, b = gy - j, v = 0;
-    for (int dj = 0; dj < 2; dj++)
-        for (int di = 0; di < 2; di++) {
-            int ii = i + di, jj = j + dj;
-            if (ii >= 0 && jj >= 0 && ii < hm->nx && jj < hm->ny)
-                v += (di ? a : 1 - a) * (dj ? b : 1 - b) * f[(size_t)jj * hm->nx + ii];
-        }
-    return v;
-}
-
-/* The equivalent-area radius sqrt(A / pi) of the region where the gridded
- * thickness exceeds h, the field sampled bilinearly 4 x 4 times per texel so
- * that the texel size does not quantise the area. */
-static double equivalent_radius(const lf_heightmap *hm, const float *f, double h)
-{
-    const int sub = 4;
-    double d = hm->cell_m / sub;
-    long n = 0;
-    for (int j = 0; j < hm->ny * sub; j++)
-        for (int i = 0; i < hm->nx * sub; i++)
-            if (field_at(hm, f, (i + 0.5) * d, (j + 0.5) * d) > h)
-                n++;
-    return sqrt(n * d * d / M_PI);
+    if (pt->c == CASE_FLUX)
+        return case_flux_radius_above(case_flux_eta(), betap(sc), sc->vents[0].rate_m3s, t, h);
+    return case_volume_radius_above(betap(sc), sc->vents[0].volume_m3, t, h);
 }
 
 /* Interior thickness profile: ring means of the field and of the closed form
@@ -339,18 +295,12 @@ static void scene_thick(setup *S)
     S->sc.lava.viscosity_pas = 1000;
 }
 
-/* POND_V m3 poured at the bowl's bottom over POND_POUR s: a pool about 2 m
- * deep and 14 m in radius; sampled once the pour has stopped */
+/* CASE_POND_V m3 poured at the bowl's bottom over CASE_POND_POUR s: a pool
+ * about 2 m deep and 14 m in radius */
 static void scene_pond(setup *S)
 {
-    for (int j = 0; j < S->hm.ny; j++)
-        for (int i = 0; i < S->hm.nx; i++) {
-            double r = hypot((i + 0.5) * S->hm.cell_m - 40, (j + 0.5) * S->hm.cell_m - 40);
-            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(r < POND_R ? POND_D * (r / POND_R) * (r / POND_R) - POND_D : 0);
-        }
-    S->sc.vents[0].rate_m3s = POND_V / POND_POUR;
-    S->sc.vents[0].stop_s = POND_POUR;
-    S->sc.lava.viscosity_pas = POND_MU;
+    case_pond_terrain(&S->hm);
+    case_pond_scene(&S->sc);
 }
 
 /* a 1 m slab 30 m in radius that cannot spread (1e9 Pa s), cooling by
@@ -365,7 +315,7 @@ static void scene_thermal(setup *S)
 static double measure_front(const sample *m, double *d2, int *nd)
 {
     double hc = case_threshold(m->pt, &m->S->sc, m->t);
-    double err = equivalent_radius(&m->S->hm, m->field, hc) / case_front_at(m->pt, &m->S->sc, m->t, hc) - 1;
+    double err = case_equivalent_radius(&m->S->hm, m->field, hc) / case_front_at(m->pt, &m->S->sc, m->t, hc) - 1;
     profile_error(m->pt, &m->S->sc, &m->S->hm, m->field, m->x0, m->y0, m->t, d2, nd);
     return err;
 }
@@ -391,19 +341,8 @@ static double measure_sheet(const sample *m, double *d2, int *nd)
  * of b + h there is the profile error */
 static double measure_pond(const sample *m, double *d2, int *nd)
 {
-    const lf_heightmap *hm = &m->S->hm;
-    double V = m->st->emitted_m3, H = sqrt(2 * V * POND_D / (M_PI * POND_R * POND_R)), rp = POND_R * sqrt(H / POND_D);
-    double lo = INFINITY, hi = -INFINITY, sum = 0;
-    int cells = 0;
-    for (int j = 0; j < hm->ny; j++)
-        for (int i = 0; i < hm->nx; i++) {
-            if (hypot((i + 0.5) * hm->cell_m - m->x0, (j + 0.5) * hm->cell_m - m->y0) > 0.7 * rp)
-                continue;
-            double z = hm->z[(size_t)j * hm->nx + i] + m->field[(size_t)j * hm->nx + i];
-            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
-        }
-    double err = cells ? (sum / cells - (H - POND_D)) / H : 1;
-    double spread = cells ? (hi - lo) / H : 1;
+    double spread;
+    double err = case_pond_level_error(&m->S->hm, m->field, m->x0, m->y0, m->st->emitted_m3, &spread);
     *d2 += spread * spread, (*nd)++;
     return err;
 }
@@ -1025,9 +964,11 @@ static int interact(bench *B)
 #define ADD(CS, M, G, S, K, CFL, DT) (pts[n++] = (point){ .c = (CS), .model = (M), .integ = (G), .spacing = (S), .kernel = (K), .cfl = (CFL), .fixed_dt = (DT) })
 
 /* --quick: every model and both integrators; the spacing halved twice or
- * more on the convergence cases where that is cheap, the floors' checks
+ * more on the convergence cases where that is cheap (the flux case's
+ * implicit runs and green once), the floors' checks
  * (kernel factor, CFL) once, the peer case at three spacings, the thick
- * column at one, the pond and the thermal slab at two. */
+ * column at one, the pond at three (implicit: 2, 1, 0.7 m) and the thermal
+ * slab at two. */
 static int quick_sweep(point *pts)
 {
     int n = 0;
@@ -1038,9 +979,10 @@ static int quick_sweep(point *pts)
         ADD(CASE_FLUX, GRN, EXP, sp[k], 2, 0.25, 0);
     ADD(CASE_FLUX, SER, EXP, 1.4, 2, 0.25, 0);
     ADD(CASE_FLUX, EXM, EXP, 1.4, 2, 0.25, 0);
-    for (int k = 0; k < 2; k++)
+    for (int k = 0; k < 3; k++)
         ADD(CASE_FLUX, LOC, IMP, sp[k], 2, 0.25, 0);
-    ADD(CASE_FLUX, GRN, IMP, 2.0, 2, 0.25, 0);
+    for (int k = 0; k < 3; k += 2)
+        ADD(CASE_FLUX, GRN, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_FLUX, LOC, EXP, 1.0, 2.5, 0.25, 0);
     ADD(CASE_FLUX, LOC, EXP, 1.0, 2, 0.1, 0);
     for (int k = 0; k < 5; k++)
@@ -1049,7 +991,7 @@ static int quick_sweep(point *pts)
         ADD(CASE_VOLUME, GRN, EXP, sp[k], 2, 0.25, 0);
     for (int k = 0; k < 5; k += 2)
         ADD(CASE_VOLUME, LOC, IMP, sp[k], 2, 0.25, 0);
-    for (int k = 0; k < 3; k += 2)
+    for (int k = 0; k < 5; k += 2)
         ADD(CASE_VOLUME, GRN, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_VOLUME, SER, EXP, 1.0, 2, 0.25, 0);
     ADD(CASE_VOLUME, EXM, EXP, 1.0, 2, 0.25, 0);
@@ -1067,7 +1009,7 @@ static int quick_sweep(point *pts)
     ADD(CASE_THICK, GRN, IMP, 1.0, 2, 0.25, 0);
     /* the pond: explicit at 2 m only (5000 steps there; the explicit step
      * falls as h^-3 in the 2 m pool) */
-    for (int k = 0; k < 3; k += 2)
+    for (int k = 0; k < 4; k += k ? 1 : 2)
         ADD(CASE_POND, LOC, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_POND, LOC, EXP, 2.0, 2, 0.25, 0);
     for (int k = 0; k < 3; k += 2)
@@ -1157,15 +1099,14 @@ static void print_orders(const point *pts, int n)
     for (int c = CASE_FLUX; c <= CASE_IMEX; c++)
         for (int m = LOC; m <= EXM; m++)
             for (int g = EXP; g <= IMP; g++) {
-                double sx = 0, sy = 0, sxx = 0, sxy = 0, e0 = NAN, e1 = NAN, s0 = 0, s1 = INFINITY;
+                double e0 = NAN, e1 = NAN, s0 = 0, s1 = INFINITY, sp[16], er[16];
                 int k = 0;
                 for (int i = 0; i < n; i++) {
                     const point *p = &pts[i];
                     if (p->c != (case_id)c || p->model != (lf_velocity_model)m || p->integ != (lf_integrator)g || p->kernel != 2 ||
-                        p->cfl != 0.25 || p->fixed_dt > 0 || !p->ok || !(p->front_err > 0))
+                        p->cfl != 0.25 || p->fixed_dt > 0 || !p->ok || !(p->front_err > 0) || k == 16)
                         continue;
-                    double x = log(p->spacing), y = log(p->front_err);
-                    sx += x, sy += y, sxx += x * x, sxy += x * y, k++;
+                    sp[k] = p->spacing, er[k] = p->front_err, k++;
                     if (p->spacing > s0)
                         s0 = p->spacing, e0 = p->front_err;
                     if (p->spacing < s1)
@@ -1173,7 +1114,7 @@ static void print_orders(const point *pts, int n)
                 }
                 if (k < 2)
                     continue;
-                double order = (k * sxy - sx * sy) / (k * sxx - sx * sx);
+                double order = case_observed_order(k, sp, er);
                 printf("| %s | %s | %s | %d | %.2f %% -> %.2f %% | %.2f |\n", case_name[c], model_name[m], integ_name[g], k, 100 * e0,
                        100 * e1, order);
             }

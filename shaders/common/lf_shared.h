@@ -329,7 +329,7 @@ LF_STRUCT(Particle) {
 
 #ifndef VULKAN
 _Static_assert(sizeof(Particle) == 52, "Particle layout");
-_Static_assert(sizeof(LfVent) == 48 + 8 * LF_MAX_GPU_RATE_POINTS + 12 * LF_MAX_GPU_LINE_POINTS, "LfVent layout");
+_Static_assert(sizeof(LfVent) == 64 + 8 * LF_MAX_GPU_RATE_POINTS + 12 * LF_MAX_GPU_LINE_POINTS, "LfVent layout");
 _Static_assert(sizeof(SimState) % 4 == 0, "SimState layout");
 _Static_assert(sizeof(LfEdit) == 64 + 8 * LF_EDIT_GPU_POINTS, "LfEdit layout");
 _Static_assert(sizeof(SimState) <= 4 * LF_QUERY_STATE_FLOATS, "the query ring's state copy holds a SimState");

@@ -1075,6 +1075,7 @@ static void check_step_end(const size_desc *s)
      * the timer; (c) a vent still emitting holds it at 0; then step_begin
      * idles a stopped run */
     F.prm.fixed_dt = 0;
+    F.prm.integrator = LF_INT_EXPLICIT; /* the step takes the bound (an implicit one would need a solve) */
     F.prm.still_speed = 0.01f, F.prm.still_time = 2.0f;
     for (int c = 0; c < 3; c++) {
         for (uint32_t v = 0; v < F.prm.n_vents; v++) /* every vent past its stop, or (c) all but vent 0 */

@@ -175,7 +175,7 @@ static const keydef keys[] = {
      .doc = "instead of `points_m`: the polyline as `easting northing, ...` in the terrain's CRS, made "
             "terrain-local as `easting_m` is.",
      .also = "as `points_m`; a georeferenced terrain"},
-    KV(width_m, V_NUM, .def = 10, GT(0), .unit = "m",
+    KV(width_m, V_NUM, .def = 10, GE(0), .unit = "m",
        .doc = "a fissure's full width: particles emerge within `width_m / 2` of its polyline."),
     KV(volume_m3, V_NUM, .def = 0, GE(0), .unit = "m³",
        .doc = "if > 0: this volume is released at t = 0 as a uniform cylinder of radius "
@@ -1863,6 +1863,7 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
                 check(c, v->points_m[k][0] >= 0 && v->points_m[k][0] <= ext[0] && v->points_m[k][1] >= 0 &&
                              v->points_m[k][1] <= ext[1], sec, "points_m", what, v->points_m[k][v->points_m[k][0] >= 0 && v->points_m[k][0] <= ext[0]]);
             }
+            check(c, v->width_m > 0, sec, "width_m", "a fissure needs a width > 0", v->width_m);
             check(c, v->width_m <= fmax(ext[0], ext[1]) || !have_extent, sec, "width_m",
                   "must not exceed the terrain size", v->width_m);
         }

@@ -46,6 +46,8 @@
 #    scaled curve's integral; a table of zeros is refused;
 #  - terrain_sigma_m: the same maps from the same seed, the unperturbed
 #    members' parameters but other maps, recomputed under another sigma;
+#  - [run] stop_when_still: cooling members end before end_s (members.csv
+#    end_s);
 #  - [ensemble] coordinates = crs: the grid, or its points listed, in the
 #    DEM's CRS (the channel moved to 1000 E, 5000 N) give the local form's
 #    members: resumed over them, none is run or recomputed.
@@ -506,6 +508,16 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D1" $DU --set ensemble.te
 rc=$?
 check "terrain_sigma_m: resumed with another sigma, the 3 members recomputed (rc $rc)" \
     '[ $rc = 0 ] && grep -q "^lavaflow: 3 members in .*: recomputing$" "$T/d3.err"'
+# [run] stop_when_still in an ensemble: cooling members (heat on, the vent
+# stopped at 20 s) end before end_s = 600, once still for 20 s after the vent
+# stopped; members.csv says when (its runs against a run without the option:
+# test_vents still)
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/ST" --members 3 --quiet --set ensemble.grid_n=0 --set vent.stop_s=20 \
+    --set effects.thermal=on --set lava.viscosity_model=exponential --set "run.stop_when_still=0.01 20" \
+    --set run.end_s=600 --set run.output_times_s=600 2>"$T/st.err"
+rc=$?
+check "stop_when_still: members end when their lava stops, after the vent and the 20 s, before end_s (rc $rc)" \
+    '[ $rc = 0 ] && [ -f "$T/ST/probability.asc" ] && [ "$(awk -F, "NR > 1 && \$11 >= 40 && \$11 < 600" "$T/ST/members.csv" | wc -l)" = 3 ]'
 # [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
 # GDAL), or the scene refused in one line (a build without)
 G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30 --set ensemble.exceed_thickness_m=0.1"

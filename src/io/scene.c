@@ -1825,12 +1825,12 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
                   "a flat, plane or volcano terrain has no georeference: give points_m", 0);
             for (int k = 0; !c->r && k + 1 < v->n_points && k + 1 < LF_MAX_FISSURE_POINTS; k++)
                 check(c, hypot(v->points_m[k + 1][0] - v->points_m[k][0], v->points_m[k + 1][1] - v->points_m[k][1]) > 0,
-                      sec, "points_m", "a segment of zero length at point", k + 2);
+                      sec, "points_m", "a segment of zero length, ending at point", k + 2);
             for (int k = 0; !c->r && have_extent && !v->crs_points && k < v->n_points && k < LF_MAX_FISSURE_POINTS; k++) {
                 char what[128];
                 snprintf(what, sizeof what, "point %d must be inside the terrain [0, %g] x [0, %g] m", k + 1, ext[0], ext[1]);
-                check(c, v->points_m[k][0] >= 0 && v->points_m[k][0] <= ext[0] && v->points_m[k][1] >= 0 &&
-                             v->points_m[k][1] <= ext[1], sec, "points_m", what, v->points_m[k][v->points_m[k][0] >= 0 && v->points_m[k][0] <= ext[0]]);
+                for (int a = 0; a < 2; a++) /* "got" is the coordinate off the terrain */
+                    check(c, v->points_m[k][a] >= 0 && v->points_m[k][a] <= ext[a], sec, "points_m", what, v->points_m[k][a]);
             }
             check(c, v->width_m <= fmax(ext[0], ext[1]) || !have_extent, sec, "width_m",
                   "must not exceed the terrain size", v->width_m);

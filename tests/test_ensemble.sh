@@ -378,6 +378,12 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.exceed
 rc=$?
 check "exceed_thickness_m decreasing: refused naming the key (rc $rc)" \
     '[ $rc = 1 ] && [ "$(wc -l <"$T/l.err")" = 1 ] && grep -q "ensemble.exceed_thickness_m.*must increase" "$T/l.err" && [ ! -e "$T/C" ]'
+for o in "0.5,1.5" "0.5,0.5" "0" "0.5,"; do
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" --outline-levels "$o" 2>"$T/l.err"
+    rc=$?
+    check "--merge --outline-levels $o: a usage error, nothing merged (rc $rc)" \
+        '[ $rc = 2 ] && [ "$(wc -l <"$T/l.err")" = 1 ] && grep -q "outline-levels needs P,P" "$T/l.err" && [ ! -e "$T/A/outlines.geojson" ]'
+done
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.outline_levels=0.5, 1.5" 2>"$T/l.err"
 rc=$?
 check "outline_levels above 1: refused naming the key (rc $rc)" \
@@ -412,17 +418,18 @@ check "a vent raster with grid candidates: refused (rc $rc)" \
 # [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
 # GDAL), or the scene refused in one line (a build without)
 G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30 --set ensemble.exceed_thickness_m=0.1"
-# check_outlines DIR: DIR/outlines.geojson against DIR/probability.tif (as
-# ASCII through gdal_translate): at each level p of 0.25, 0.5, 1, the area of
+# check_outlines DIR P...: DIR/outlines.geojson against DIR/probability.tif (as
+# ASCII through gdal_translate): it holds levels P... only, and at each the area of
 # its polygons (outer rings less holes, by the shoelace formula) and their
 # area_m2 equal the cells with P >= p times the cell's area (the polygons
 # follow the cells' edges: no tolerance beyond rounding), and every vertex
 # lies on the cells' corners.
 check_outlines() {
     gdal_translate -q -of AAIGrid "$1/probability.tif" "$T/outline_check.asc" &&
-    python3 - "$1/outlines.geojson" "$T/outline_check.asc" <<'EOF'
+    python3 - "$1/outlines.geojson" "$T/outline_check.asc" "${@:2}" <<'EOF'
 import json, sys
 gj = json.load(open(sys.argv[1]))
+levels = [float(a) for a in sys.argv[3:]]
 lines = open(sys.argv[2]).read().splitlines()
 hdr = {}
 while lines and lines[0].split()[0][0].isalpha():
@@ -434,7 +441,9 @@ vals = [float(v) for l in lines for v in l.split()]
 def shoelace(r):
     return abs(sum(r[k][0] * r[k + 1][1] - r[k + 1][0] * r[k][1] for k in range(len(r) - 1))) / 2
 bad = []
-for level in (0.25, 0.5, 1.0):
+if sorted(set(f['properties']['level'] for f in gj['features'])) != levels:
+    bad.append('levels %s, not %s' % (sorted(set(f['properties']['level'] for f in gj['features'])), levels))
+for level in levels:
     want = cell * cell * sum(1 for v in vals if v != nodata and v >= level)
     feats = [f for f in gj['features'] if f['properties']['level'] == level]
     got = prop = 0.0
@@ -464,7 +473,7 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     check "grid_format = tif: exit 0, maps and member rasters as .tif (rc $rc)" \
         '[ $rc = 0 ] && [ "$(head -c 2 "$T/G/probability.tif")" = II ] && [ -f "$T/G/arrival_p50.tif" ] && [ -f "$T/G/members/0003/inundated.tif" ] && [ ! -e "$T/G/probability.asc" ]'
     check "outline_levels: outlines.geojson's polygons at P >= 0.25, 0.5, 1 cover the cells at or above each level (ogrinfo reads it)" \
-        'check_outlines "$T/G" && ogrinfo -ro -so -al "$T/G/outlines.geojson" | grep -q "Geometry: Polygon"'
+        'check_outlines "$T/G" 0.25 0.5 1 && ogrinfo -ro -so -al "$T/G/outlines.geojson" | grep -q "Geometry: Polygon"'
     check "grid_format = tif: the maps carry the terrain's geotransform (gdalinfo, from tools/setup.sh's gdal-bin)" \
         'gdalinfo "$T/G/probability.tif" | grep -q "Origin = (0.0*,100.0*)" && gdalinfo "$T/G/probability.tif" | grep -q "Pixel Size = (2.0*,-2.0*)"'
     cp "$T/G/probability.tif" "$T/G.tif"
@@ -472,6 +481,10 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     rc=$?
     check "grid_format = tif: --merge reads the .tif members back, the same map (rc $rc)" \
         '[ $rc = 0 ] && cmp -s "$T/G.tif" "$T/G/probability.tif"'
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/G" --outline-levels 0.5,0.75 --quiet
+    rc=$?
+    check "--merge --outline-levels 0.5,0.75: the outlines at those levels instead of the run's (rc $rc)" \
+        '[ $rc = 0 ] && check_outlines "$T/G" 0.5 0.75 && grep -qx "outline_levels 0.25, 0.5, 1" "$T/G/ensemble.txt"'
     ghash=$(sed -n 's/^scene_hash //p' "$T/G/ensemble.txt")
     meta() { gdalinfo "$1" | grep -c "^  LAVAFLOW_\(MEMBERS_MERGED=$2\|MEMBERS_REQUESTED=4\|SEED=7\|SCENE_HASH=$ghash\)$"; }
     check "grid_format = tif: every map's metadata holds 4 of 4 members, the seed and the scene hash $ghash (gdalinfo)" \
@@ -489,7 +502,7 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     check "a DEM with a CRS and grid_format = tif: exit 0, nothing on stderr (rc $rc)" \
         '[ $rc = 0 ] && [ ! -s "$T/U.err" ] && [ -f "$T/U/probability.tif" ]'
     check "a DEM with a CRS: outlines.geojson in its CRS (EPSG:32610, read back by ogrinfo) and its coordinates" \
-        'check_outlines "$T/U" && grep -q "EPSG::32610" "$T/U/outlines.geojson" && ogrinfo -ro -so -al "$T/U/outlines.geojson" | grep -q "UTM zone 10N"'
+        'check_outlines "$T/U" 0.25 0.5 1 && grep -q "EPSG::32610" "$T/U/outlines.geojson" && ogrinfo -ro -so -al "$T/U/outlines.geojson" | grep -q "UTM zone 10N"'
     check "a DEM with a CRS: the maps carry its CRS and corner (gdalinfo)" \
         'gdalinfo "$T/U/probability.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/arrival_p50.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/probability.tif" | grep -q "Origin = (560000.0*,5120100.0*)"'
     timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/U" --quiet 2>"$T/U2.err"
@@ -500,6 +513,10 @@ else
     rc=$?
     check "grid_format = tif without GDAL: refused in one line (rc $rc)" \
         '[ $rc = 1 ] && grep -q "grid_format: tif needs a build with GDAL" "$T/G.err" && [ ! -e "$T/G" ]'
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" --outline-levels 0.5 2>"$T/G.err"
+    rc=$?
+    check "--merge --outline-levels without GDAL: a usage error (rc $rc)" \
+        '[ $rc = 2 ] && grep -q "outline-levels: the outlines need a build with GDAL" "$T/G.err"'
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" --set ensemble.outline_levels=0.5 2>"$T/G.err"
     rc=$?
     check "outline_levels without GDAL: refused in one line (rc $rc)" \

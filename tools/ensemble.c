@@ -4,7 +4,7 @@
  *
  *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]
  *                     [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]
- *   lavaflow ensemble --merge DIR [--members N] [--quiet]
+ *   lavaflow ensemble --merge DIR [--members N] [--outline-levels P,P,...] [--quiet]
  *
  * --jobs J runs the members in J worker processes; --concurrent K runs them
  * K at a time on each process's context, in lockstep (lf_sim_advance_many);
@@ -70,7 +70,7 @@
 static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
     "                         [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]\n"
-    "       lavaflow ensemble --merge DIR [--members N] [--quiet]\n"
+    "       lavaflow ensemble --merge DIR [--members N] [--outline-levels P,P,...] [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
     "in DIR/members/NNNN/), skipping members a previous run over DIR completed, then merges\n"
@@ -85,6 +85,8 @@ static const char ensemble_usage[] =
     "  --seed S               = --set ensemble.seed=S\n"
     "  --jobs J               run the members in J worker processes (default 1)\n"
     "  --concurrent K         run K members at once on each process's device (1 to 16, default 1)\n"
+    "  --outline-levels P,... with --merge: outlines.geojson at these levels instead of the\n"
+    "                         run's [ensemble] outline_levels\n"
     "  --chunk K/C            run only chunk K (0 to C-1) of C equal chunks of the members\n"
     "                         and merge nothing (one task of a batch array; then --merge DIR)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
@@ -267,6 +269,8 @@ typedef struct ens {
     size_t cells;
     uint64_t terrain_hash; /* lf_heightmap_hash(&terrain) */
     bool merge_reference;  /* --merge-reference: the in-memory merge (the test's reference) */
+    bool outline_set;      /* --merge --outline-levels: outline these levels instead of ensemble.txt's */
+    lf_level_list outline;
 } ens;
 
 static int lib_fail(ens *E, lf_result r, const char *what)
@@ -1391,6 +1395,33 @@ static int run_ensemble(ens *E)
 /* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless
  * given; the seed, scene hash and map levels from DIR/ensemble.txt, where
  * there is one. */
+/* --outline-levels P,P,...: probabilities in (0, 1], increasing, their %g
+ * distinct (as the scene key's). */
+static bool parse_outline_option(const char *v, lf_level_list *l)
+{
+    l->n = 0;
+    for (const char *s = v;;) {
+        char *end;
+        errno = 0;
+        double p = strtod(s, &end);
+        if (end == s || errno || !(p > 0 && p <= 1) || l->n == LF_MAX_ENSEMBLE_LEVELS)
+            return false;
+        if (l->n) {
+            char a[32], b[32];
+            snprintf(a, sizeof a, "%g", l->v[l->n - 1]);
+            snprintf(b, sizeof b, "%g", p);
+            if (!(p > l->v[l->n - 1]) || !strcmp(a, b))
+                return false;
+        }
+        l->v[l->n++] = p;
+        if (*end == '\0')
+            return true;
+        if (*end != ',')
+            return false;
+        s = end + 1;
+    }
+}
+
 static int merge_only(ens *E, const char *members)
 {
     tool_catch_signals();
@@ -1403,6 +1434,8 @@ static int merge_only(ens *E, const char *members)
         return 1;
     if (members)
         info.N = (uint32_t)atol(members);
+    if (E->outline_set)
+        info.outline = E->outline; /* this merge's levels, not the run's */
     if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[0] = &E->out;
@@ -1463,6 +1496,13 @@ int lavaflow_ensemble(int argc, char **argv)
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--merge");
             merge_dir = v;
+        } else if ((m = tool_option_value(argc, argv, &i, "--outline-levels", &v)) != 0) {
+            if (m < 0 || !parse_outline_option(v, &E.outline))
+                status = usage_error("--outline-levels needs P,P,... (at most 16 probabilities in (0, 1], increasing), "
+                                     "not '%s'", m < 0 ? "" : v);
+            else if (!lf_have_gdal())
+                status = usage_error("%s", "--outline-levels: the outlines need a build with GDAL (meson -Dgdal=enabled)");
+            E.outline_set = true;
         } else if ((m = tool_option_value(argc, argv, &i, "--set", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs SECTION.KEY=VALUE", "--set");
@@ -1504,6 +1544,8 @@ int lavaflow_ensemble(int argc, char **argv)
             status = usage_error("unexpected argument '%s'", a);
         }
     }
+    if (!status && !merge_dir && E.outline_set)
+        status = usage_error("%s", "--outline-levels goes with --merge DIR (a run takes [ensemble] outline_levels)");
     if (!status && merge_dir && (E.scene_path || E.dir || seed || E.n_sets || E.jobs || E.n_chunks || E.concurrent))
         status = usage_error("%s", "--merge DIR takes no scene, --out, --seed, --set, --jobs, --concurrent or --chunk");
     if (!status && !merge_dir && !E.scene_path)

@@ -286,7 +286,8 @@ expect_failure "render-map --plan: an image too small" "--size 120x90: too small
 for args in "--out $T/u1/m.png" "--map $T/nodata.asc" "--map $T/nodata.asc --out $T/u2/m.jpg" \
             "--map $T/nodata.asc --out $T/u3/m.png --camera 0,95" "--map $T/nodata.asc --out $T/u4/m.png --size 0x5" \
             "--map $T/nodata.asc --out $T/u1/m.png --range 0,1" "--map $T/nodata.asc --out $T/u2/m.png --plan --range 1,0" \
-            "--map $T/nodata.asc --out $T/u3/m.png --plan --camera 0,45"; do
+            "--map $T/nodata.asc --out $T/u3/m.png --plan --camera 0,45" \
+            "--map $T/nodata.asc --out $T/u4/m.png --plan --contours 0.5,0.2"; do
     # shellcheck disable=SC2086
     "$LAVAFLOW" render-map "$M" $args >"$T/stdout" 2>"$T/err"; rc=$?
     check "render-map usage error ($args): exit 2, one line, nothing written" \

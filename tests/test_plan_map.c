@@ -21,7 +21,9 @@
  *    (northing) falls on the frame given the DEM's corner;
  *  - the scene's vent: a white mark in a black outline where its
  *    terrain-local position falls; a vent map's cells above 0 within a
- *    dashed black-and-white line, the terrain inside and outside it.
+ *    dashed black-and-white line, the terrain inside and outside it;
+ *  - --contours 0.5,1: one-pixel black lines along the edges of the cells at
+ *    or above each level, as many pixels as the blocks' perimeters.
  * Then a DEM without a georeference gives terrain-local ticks from 0 and no
  * vent, and --range sets the legend's labelled range; a map beyond [0, 1]
  * without --range gets its values' range widened to the legend's ticks (13
@@ -50,7 +52,8 @@ typedef struct layout {
     int w, h, frame[4], legend[4], scale[3], north[4];
     double mpp, origin[2], scale_m;
     char origin_kind[16];
-    int n_lt, n_te, n_tn, n_vents, vent_map_px;
+    int n_lt, n_te, n_tn, n_vents, vent_map_px, n_contours, contour_px[8];
+    double contour_v[8];
     int lt_y[32], te_x[32], tn_y[32], vent[8][2];
     double lt_v[32], te_v[32], tn_v[32];
 } layout;
@@ -123,6 +126,10 @@ static int read_layout(const char *path, layout *l)
         }
         if (sscanf(line, "vent_map_px %d", &l->vent_map_px) == 1)
             continue;
+        if (sscanf(line, "contour %lf %d", &v, &a) == 2 && l->n_contours < 8) {
+            l->contour_v[l->n_contours] = v, l->contour_px[l->n_contours++] = a;
+            continue;
+        }
         if (sscanf(line, "vent %d %d", &a, &b) == 2 && l->n_vents < 8) {
             l->vent[l->n_vents][0] = a, l->vent[l->n_vents][1] = b;
             l->n_vents++;
@@ -372,7 +379,7 @@ int main(int argc, char **argv)
     /* the scene's map, georeferenced, with a vent map */
     snprintf(cmd, sizeof cmd,
              "'%s' render-map '%s/scene.ini' --map '%s/map.asc' --out '%s/plan.png' --plan --layout '%s/plan.txt' "
-             "--vent-map '%s/vents.asc' --size 800x600 --title 'test P' --quiet",
+             "--vent-map '%s/vents.asc' --contours 0.5,1 --size 800x600 --title 'test P' --quiet",
              argv[1], dir, dir, dir, dir, dir);
     REQUIRE(run(cmd) == 0);
     layout l;
@@ -406,6 +413,17 @@ int main(int argc, char **argv)
         REQUIRE(is_black(e) || is_white(e));
         REQUIRE(o[0] == o[1] && o[1] == o[2] && o[0] > 100 && o[0] < 255);
         REQUIRE(mid[0] == mid[1] && mid[1] == mid[2] && mid[0] > 100 && mid[0] < 255);
+        /* the contours: at 1 block A's edge (a 50 m square), at 0.5 blocks A and B's, each a
+         * line of one pixel around a square of 50 m / mpp pixels a side */
+        double side = 10 * CELL / mpp;
+        REQUIRE(l.n_contours == 2 && l.contour_v[0] == 0.5 && l.contour_v[1] == 1);
+        REQUIRE_FEQ(l.contour_px[1], 4 * side - 4, 8);
+        REQUIRE_FEQ(l.contour_px[0], 2 * (4 * side - 4), 16);
+        int xa = l.frame[0] + (int)ceil(4 * CELL / mpp - 0.5), xb = l.frame[0] + (int)ceil(18 * CELL / mpp - 0.5);
+        ground_px(&l, mpp, 8.5 * CELL, 8.5 * CELL, &x, &y);
+        REQUIRE(is_black(px(&im, xa, y)) && !is_black(px(&im, xa - 1, y)) && !is_black(px(&im, xa + 1, y)));
+        ground_px(&l, mpp, 22.5 * CELL, 26.5 * CELL, &x, &y);
+        REQUIRE(is_black(px(&im, xb, y)) && !is_black(px(&im, xb - 1, y)) && !is_black(px(&im, xb + 1, y)));
         stbi_image_free(im.p);
         im.p = NULL;
     }

@@ -8,7 +8,9 @@
  * metres; on the right a north arrow, the legend (the ramp's bar, high
  * values at the top, with ticks and labels), the vent symbol's key and a
  * scale bar; the vents as white triangles outlined in black, a vent map's
- * cells of weight above 0 within a dashed black-and-white line. Text is the
+ * cells of weight above 0 within a dashed black-and-white line, and the
+ * contours: black lines along the edges of the cells at or above each
+ * level (the cells outlines.geojson's polygons bound). Text is the
  * HUD's 5x8 font (shaders/common/lf_font5x8.h), doubled from 1000 pixels of
  * height as the HUD is.
  */
@@ -200,28 +202,36 @@ static long pixel_cell(const lf_heightmap *hm, const int frame[4], double mpp, i
     return (long)j * hm->nx + i;
 }
 
-static bool vent_cell(const float *vm, long c)
+/* A region of a grid: its cells at or above level, or with strict above it. */
+typedef struct region {
+    const float *grid;
+    float level;
+    bool strict;
+} region;
+
+static bool in_region(const region *r, long c)
 {
-    return c >= 0 && vm[c] > 0;
+    return c >= 0 && (r->strict ? r->grid[c] > r->level : r->grid[c] >= r->level); /* NAN: outside */
 }
 
-/* The outline of the vent map's cells above 0: the pixels inside within t
- * of a pixel outside, dashed black and white along x + y. Their count. */
-static int vent_map_outline(img *im, const plan_desc *d, const int frame[4], double mpp, int t)
+/* The outline of a region: its pixels within t of a pixel outside, black,
+ * or dashed black and white along x + y. Their count. */
+static int outline(img *im, const lf_heightmap *hm, const region *r, const int frame[4], double mpp, int t,
+                   bool dashed)
 {
     int n = 0;
     for (int py = frame[1]; py <= frame[3]; py++)
         for (int px = frame[0]; px <= frame[2]; px++) {
-            if (!vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px, py)))
+            if (!in_region(r, pixel_cell(hm, frame, mpp, px, py)))
                 continue;
             bool edge = false;
             for (int k = 1; k <= t && !edge; k++)
-                edge = !vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px - k, py)) ||
-                       !vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px + k, py)) ||
-                       !vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px, py - k)) ||
-                       !vent_cell(d->vent_map, pixel_cell(d->terrain, frame, mpp, px, py + k));
+                edge = !in_region(r, pixel_cell(hm, frame, mpp, px - k, py)) ||
+                       !in_region(r, pixel_cell(hm, frame, mpp, px + k, py)) ||
+                       !in_region(r, pixel_cell(hm, frame, mpp, px, py - k)) ||
+                       !in_region(r, pixel_cell(hm, frame, mpp, px, py + k));
             if (edge) {
-                put(im, px, py, (px + py) / (3 * t) % 2 ? WHITE : BLACK);
+                put(im, px, py, dashed && (px + py) / (3 * t) % 2 ? WHITE : BLACK);
                 n++;
             }
         }
@@ -360,9 +370,17 @@ int plan_map_draw(const plan_desc *d, uint8_t *rgba, plan_layout *L, char *err, 
     text(&im, pad, fy0 - t - lh - 4 * t, L->georeferenced ? "N (m)" : "y (m)", t, BLACK);
     text(&im, pad, pad, d->title, t, BLACK);
 
-    /* the vent map, then the vents over it */
-    if (d->vent_map)
-        L->vent_map_px = vent_map_outline(&im, d, L->frame, mpp, t);
+    /* the contours, the vent map, then the vents over them */
+    for (int k = 0; k < d->n_contours && k < PLAN_MAX_TICKS; k++) {
+        region r = { d->map, (float)d->contours[k], false };
+        L->contour_v[k] = d->contours[k];
+        L->contour_px[k] = outline(&im, hm, &r, L->frame, mpp, t, false);
+        L->n_contours++;
+    }
+    if (d->vent_map) {
+        region r = { d->vent_map, 0, true };
+        L->vent_map_px = outline(&im, hm, &r, L->frame, mpp, t, true);
+    }
 
     int (*vents)[2] = d->n_vents ? malloc((size_t)d->n_vents * sizeof *vents) : NULL;
     if (d->n_vents && !vents) {
@@ -456,6 +474,8 @@ void plan_layout_write(const plan_layout *l, FILE *f)
     for (int k = 0; k < l->n_vents; k++)
         fprintf(f, "vent %d %d\n", l->vent[k][0], l->vent[k][1]);
     fprintf(f, "vent_map_px %d\n", l->vent_map_px);
+    for (int k = 0; k < l->n_contours; k++)
+        fprintf(f, "contour %.9g %d\n", l->contour_v[k], l->contour_px[k]);
 }
 
 void plan_layout_free(plan_layout *l)

@@ -20,6 +20,8 @@ typedef struct plan_desc {
     double lo, hi;               /* the legend's range: lo is the ramp's first colour, hi its last */
     double legend_step;          /* between the legend's ticks, or 0 for plan_nice_step(hi - lo, 5) */
     bool skip_zero;              /* cells at or below 0 show the terrain (a probability map) */
+    const double *contours;      /* n_contours levels: the map's cells at or above each are outlined */
+    int n_contours;
     const float *vent_map;       /* NULL, or nx * ny vent-opening weights (NAN: none): the cells
                                     above 0 are outlined */
     const double *vents;         /* n_vents (x, y) pairs, terrain-local metres */
@@ -47,6 +49,9 @@ typedef struct plan_layout {
     int tick_e_x[PLAN_MAX_TICKS], tick_n_y[PLAN_MAX_TICKS];
     double tick_e_v[PLAN_MAX_TICKS], tick_n_v[PLAN_MAX_TICKS];
     int vent_map_px;     /* pixels of the vent map's outline */
+    int n_contours;      /* the contours drawn: their levels, and their lines' pixels */
+    double contour_v[PLAN_MAX_TICKS];
+    int contour_px[PLAN_MAX_TICKS];
     int n_vents;         /* the vents drawn (those on the terrain) */
     int (*vent)[2];      /* their marks' centres: n_vents (x, y), owned (plan_layout_free) */
 } plan_layout;

@@ -28,8 +28,8 @@ static const char render_map_usage[] =
     "usage: lavaflow render-map SCENE.ini|DEM --map MAP --out FILE.png [--set SECTION.KEY=VALUE]...\n"
     "                           [--size WxH] [--camera YAW,PITCH[,ZOOM]] [--title TEXT] [--quiet]\n"
     "       lavaflow render-map SCENE.ini|DEM --map MAP --out FILE.png --plan [--range LO,HI]\n"
-    "                           [--legend TEXT] [--vents FILE.csv] [--vent-map RASTER] [--layout FILE.txt]\n"
-    "                           [--set ...] [--size WxH] [--title TEXT] [--quiet]\n"
+    "                           [--legend TEXT] [--contours P,P,...] [--vents FILE.csv] [--vent-map RASTER]\n"
+    "                           [--layout FILE.txt] [--set ...] [--size WxH] [--title TEXT] [--quiet]\n"
     "\n"
     "Draws MAP (a raster on the terrain's grid, values in [0, 1] or NODATA, e.g. an\n"
     "ensemble's probability.asc or .tif) over the scene's terrain (or the DEM file's),\n"
@@ -55,6 +55,8 @@ static const char render_map_usage[] =
     "                         cells at 0 show the terrain; else MAP's smallest to largest value,\n"
     "                         widened to the legend's ticks)\n"
     "  --legend TEXT          the legend's caption (default 'probability', or 'value')\n"
+    "  --contours P,P,...     black lines around the cells at or above each level (as an\n"
+    "                         ensemble's outlines.geojson at those levels)\n"
     "  --vents FILE.csv       mark the vents of an ensemble's members.csv (vent_x_m, vent_y_m)\n"
     "                         instead of SCENE.ini's\n"
     "  --vent-map RASTER      outline the cells of weight above 0 of a vent-opening map on the\n"
@@ -67,6 +69,8 @@ typedef struct rm_state {
     bool plan, range_set;
     double lo, hi;
     const char *legend, *vents_path, *vent_map_path, *layout_path;
+    double contours[16];
+    int n_contours;
     double *vents; /* the plan's vents: n_vents (x, y) pairs */
     int n_vents;
     const char **sets;
@@ -387,7 +391,8 @@ static int render_plan(rm_state *S)
     tool_hud_text(title, sizeof title, S->title ? S->title : base);
     tool_hud_text(legend, sizeof legend, S->legend ? S->legend : skip_zero ? "probability" : "value");
     plan_desc d = { .terrain = t, .map = m->z, .lo = lo, .hi = hi, .legend_step = step, .skip_zero = skip_zero,
-                    .vent_map = S->vent_map_path ? S->vent_map.z : NULL, .vents = S->vents,
+                    .vent_map = S->vent_map_path ? S->vent_map.z : NULL,
+                    .contours = S->contours, .n_contours = S->n_contours, .vents = S->vents,
                     .n_vents = S->n_vents, .title = title, .legend = legend, .w = (int)S->w, .h = (int)S->h };
     plan_layout lay;
     int rc = plan_map_draw(&d, S->rgba, &lay, S->err, sizeof S->err);
@@ -500,6 +505,23 @@ int lavaflow_render_map(int argc, char **argv)
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a CSV file (an ensemble's members.csv)", "--vents");
             S.vents_path = v;
+        } else if ((m = tool_option_value(argc, argv, &i, "--contours", &v)) != 0) {
+            const char *p = m < 0 ? "" : v;
+            char *end = NULL;
+            S.n_contours = 0;
+            bool ok = m > 0;
+            while (ok) {
+                double c = strtod(p, &end);
+                ok = end != p && isfinite(c) && S.n_contours < 16 && (!S.n_contours || c > S.contours[S.n_contours - 1]);
+                if (ok)
+                    S.contours[S.n_contours++] = c;
+                if (!ok || *end != ',')
+                    break;
+                p = end + 1;
+            }
+            if (!ok || *end)
+                status = usage_error("--contours needs LEVEL,LEVEL,... (at most 16, increasing), not '%s'",
+                                     m < 0 ? "" : v);
         } else if ((m = tool_option_value(argc, argv, &i, "--vent-map", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a raster of vent-opening weights", "--vent-map");
@@ -547,8 +569,8 @@ int lavaflow_render_map(int argc, char **argv)
         status = usage_error("%s", "render-map: missing --map MAP");
     if (!status && !S.out_path)
         status = usage_error("%s", "render-map: missing --out FILE.png");
-    if (!status && !S.plan && (S.range_set || S.legend || S.vents_path || S.vent_map_path || S.layout_path))
-        status = usage_error("%s", "render-map: --range, --legend, --vents, --vent-map and --layout need --plan");
+    if (!status && !S.plan && (S.range_set || S.legend || S.vents_path || S.vent_map_path || S.layout_path || S.n_contours))
+        status = usage_error("%s", "render-map: --range, --legend, --contours, --vents, --vent-map and --layout need --plan");
     if (!status && S.plan && S.camera_set)
         status = usage_error("%s", "render-map: --camera is the perspective view's, not --plan's");
     if (status) {

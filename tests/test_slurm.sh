@@ -205,7 +205,7 @@ check "array 1 task 2 died: $s" '[ "${s%% *}" = FAILED ]'
 s=$(job_state "$merge")
 check "the merge after array 1 ran: $s" '[ "$s" = "COMPLETED 0:0" ]'
 check "task 2 was killed in member 5: member 4 complete, member 5 not, after CPU on it ($(cat killed.txt 2>/dev/null))" \
-    'grep -q "^member4 complete member5 incomplete cpu_s" killed.txt && [ -f ens/members/0004/member.csv ] && [ ! -e ens/members/0005/member.csv ]'
+    'grep -q "^member4 complete member5 incomplete cpu_s" killed.txt && awk "{ exit !(\$6 >= 0.5) }" killed.txt && [ -f ens/members/0004/member.csv ] && [ ! -e ens/members/0005/member.csv ]'
 check "the merge says it holds 7 of the 8 members, 5 missing (log: $(tail -n 1 ens/slurm/merge-"$merge".out))" \
     'grep -q "merged 7 members into ens: a partial map, 7 of the 8 requested (incomplete: 5)" ens/slurm/merge-"$merge".out && [ "$(tail -n +2 ens/members.csv | wc -l)" = 7 ]'
 check "maps.txt records the partial merge: members_merged 7, members_requested 8, incomplete 5" \

@@ -75,10 +75,10 @@ static const char ensemble_usage[] =
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
     "in DIR/members/NNNN/), skipping members a previous run over DIR completed, then merges\n"
     "them into DIR/probability.asc, probability_stderr.asc, arrival_p50.asc, the [ensemble]\n"
-    "exceed_thickness_m and arrival_within_s maps, the outline_levels outlines (outlines.geojson),\n"
-    "members.csv and maps.txt. --merge rebuilds\n"
-    "the maps from the complete members among the ensemble's members 0 to N-1 (N: the last\n"
-    "run's --members, kept in DIR/ensemble.txt, or --members N); a partial merge says so.\n"
+    "exceed_thickness_m and arrival_within_s maps and outline_levels outlines (outlines.geojson),\n"
+    "members.csv and maps.txt. --merge rebuilds the maps from the complete members among the\n"
+    "ensemble's members 0 to N-1 (N: the last run's --members, kept in DIR/ensemble.txt, or\n"
+    "--members N); a partial merge says so.\n"
     "\n"
     "  --out DIR              ensemble directory (created if needed)\n"
     "  --members N            = --set ensemble.members=N (with --merge: merge members 0 to N-1)\n"
@@ -1392,9 +1392,6 @@ static int run_ensemble(ens *E)
     return 0;
 }
 
-/* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless
- * given; the seed, scene hash and map levels from DIR/ensemble.txt, where
- * there is one. */
 /* --outline-levels P,P,...: probabilities in (0, 1], increasing, their %g
  * distinct (as the scene key's). */
 static bool parse_outline_option(const char *v, lf_level_list *l)
@@ -1422,6 +1419,9 @@ static bool parse_outline_option(const char *v, lf_level_list *l)
     }
 }
 
+/* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless
+ * given; the seed, scene hash and map levels from DIR/ensemble.txt, where
+ * there is one, the outline levels from --outline-levels where given. */
 static int merge_only(ens *E, const char *members)
 {
     tool_catch_signals();

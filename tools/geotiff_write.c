@@ -147,7 +147,7 @@ lf_result lf_gdal_write_outlines(const char *path, const char *what, const float
             goto done;
         }
         OSRSetAxisMappingStrategy(srs, OAMS_TRADITIONAL_GIS_ORDER); /* x = easting, y = northing */
-        OSRAutoIdentifyEPSG(srs); /* so the GeoJSON names the code; a CRS without one keeps its WKT only */
+        OSRAutoIdentifyEPSG(srs); /* so the GeoJSON names the code (a CRS without one goes unrecorded) */
     }
     mask = GDALCreate(raster_drv, "", nx, ny, 1, GDT_Byte, NULL);
     mem = GDALCreate(vector_drv, "", 0, 0, 0, GDT_Unknown, NULL);
@@ -192,7 +192,8 @@ lf_result lf_gdal_write_outlines(const char *path, const char *what, const float
         bool ok = !e.failed && ml && OGR_L_CreateField(ml, fd, TRUE) == OGRERR_NONE &&
                   GDALPolygonize(band, band, ml, 0, NULL, NULL, NULL) == CE_None;
         OGR_Fld_Destroy(fd);
-        OGR_L_ResetReading(ml);
+        if (ok)
+            OGR_L_ResetReading(ml);
         OGRFeatureH f;
         while (ok && (f = OGR_L_GetNextFeature(ml)) != NULL) {
             OGRGeometryH g = OGR_F_GetGeometryRef(f);

@@ -1392,31 +1392,15 @@ static int run_ensemble(ens *E)
     return 0;
 }
 
-/* --outline-levels P,P,...: probabilities in (0, 1], increasing, their %g
- * distinct (as the scene key's). */
+/* --outline-levels P,P,...: tool_parse_levels's list, each a probability in
+ * (0, 1] (as the scene key's). */
 static bool parse_outline_option(const char *v, lf_level_list *l)
 {
-    l->n = 0;
-    for (const char *s = v;;) {
-        char *end;
-        errno = 0;
-        double p = strtod(s, &end);
-        if (end == s || errno || !(p > 0 && p <= 1) || l->n == LF_MAX_ENSEMBLE_LEVELS)
+    l->n = tool_parse_levels(v, l->v, LF_MAX_ENSEMBLE_LEVELS);
+    for (int k = 0; k < l->n; k++)
+        if (!(l->v[k] > 0 && l->v[k] <= 1))
             return false;
-        if (l->n) {
-            char a[32], b[32];
-            snprintf(a, sizeof a, "%g", l->v[l->n - 1]);
-            snprintf(b, sizeof b, "%g", p);
-            if (!(p > l->v[l->n - 1]) || !strcmp(a, b))
-                return false;
-        }
-        l->v[l->n++] = p;
-        if (*end == '\0')
-            return true;
-        if (*end != ',')
-            return false;
-        s = end + 1;
-    }
+    return l->n > 0;
 }
 
 /* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless

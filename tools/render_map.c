@@ -506,20 +506,8 @@ int lavaflow_render_map(int argc, char **argv)
                 status = usage_error("%s needs a CSV file (an ensemble's members.csv)", "--vents");
             S.vents_path = v;
         } else if ((m = tool_option_value(argc, argv, &i, "--contours", &v)) != 0) {
-            const char *p = m < 0 ? "" : v;
-            char *end = NULL;
-            S.n_contours = 0;
-            bool ok = m > 0;
-            while (ok) {
-                double c = strtod(p, &end);
-                ok = end != p && isfinite(c) && S.n_contours < 16 && (!S.n_contours || c > S.contours[S.n_contours - 1]);
-                if (ok)
-                    S.contours[S.n_contours++] = c;
-                if (!ok || *end != ',')
-                    break;
-                p = end + 1;
-            }
-            if (!ok || *end)
+            S.n_contours = m < 0 ? -1 : tool_parse_levels(v, S.contours, 16);
+            if (S.n_contours < 0)
                 status = usage_error("--contours needs LEVEL,LEVEL,... (at most 16, increasing), not '%s'",
                                      m < 0 ? "" : v);
         } else if ((m = tool_option_value(argc, argv, &i, "--vent-map", &v)) != 0) {

@@ -195,6 +195,32 @@ static inline bool tool_parse_camera(const char *v, double *yaw, double *pitch, 
     return true;
 }
 
+/* "L,L,...": at most max finite levels, strictly increasing, each differing
+ * from the last in its %g (the form maps and features are labelled with),
+ * into v; their count, or -1 (the --contours and --outline-levels lists). */
+static inline int tool_parse_levels(const char *s, double *v, int max)
+{
+    for (int n = 0;;) {
+        char *end;
+        double x = strtod(s, &end);
+        if (end == s || !isfinite(x) || n == max)
+            return -1;
+        if (n) {
+            char a[32], b[32];
+            snprintf(a, sizeof a, "%g", v[n - 1]);
+            snprintf(b, sizeof b, "%g", x);
+            if (!(x > v[n - 1]) || !strcmp(a, b))
+                return -1;
+        }
+        v[n++] = x;
+        if (*end == '\0')
+            return n;
+        if (*end != ',')
+            return -1;
+        s = end + 1;
+    }
+}
+
 /* ---------------------------------------------------------------- the scene */
 
 /* Vents outside a file terrain can only be caught once its extent is known:

@@ -5,7 +5,7 @@
  *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]
  *                     [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]
  *   lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]
- *   lavaflow ensemble --merge DIR [--members N] [--quiet]
+ *   lavaflow ensemble --merge DIR [--members N] [--outline-levels P,P,...] [--quiet]
  *
  * --dry-run prints the members' drawn parameters and runs nothing.
  * --jobs J runs the members in J worker processes; --concurrent K runs them
@@ -75,21 +75,23 @@ static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
     "                         [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]\n"
     "       lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]\n"
-    "       lavaflow ensemble --merge DIR [--members N] [--quiet]\n"
+    "       lavaflow ensemble --merge DIR [--members N] [--outline-levels P,P,...] [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
     "in DIR/members/NNNN/), skipping members a previous run over DIR completed, then merges\n"
     "them into DIR/probability.asc, probability_stderr.asc, arrival_p50.asc, the [ensemble]\n"
-    "exceed_thickness_m and arrival_within_s maps, the outline_levels outlines (outlines.geojson),\n"
-    "members.csv and maps.txt. --merge rebuilds\n"
-    "the maps from the complete members among the ensemble's members 0 to N-1 (N: the last\n"
-    "run's --members, kept in DIR/ensemble.txt, or --members N); a partial merge says so.\n"
+    "exceed_thickness_m and arrival_within_s maps and outline_levels outlines (outlines.geojson),\n"
+    "members.csv and maps.txt. --merge rebuilds the maps from the complete members among the\n"
+    "ensemble's members 0 to N-1 (N: the last run's --members, kept in DIR/ensemble.txt, or\n"
+    "--members N); a partial merge says so.\n"
     "\n"
     "  --out DIR              ensemble directory (created if needed)\n"
     "  --members N            = --set ensemble.members=N (with --merge: merge members 0 to N-1)\n"
     "  --seed S               = --set ensemble.seed=S\n"
     "  --jobs J               run the members in J worker processes (default 1)\n"
     "  --concurrent K         run K members at once on each process's device (1 to 16, default 1)\n"
+    "  --outline-levels P,... with --merge: outlines.geojson at these levels instead of the\n"
+    "                         run's [ensemble] outline_levels\n"
     "  --chunk K/C            run only chunk K (0 to C-1) of C equal chunks of the members\n"
     "                         and merge nothing (one task of a batch array; then --merge DIR)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
@@ -327,6 +329,8 @@ typedef struct ens {
     uint64_t terrain_hash; /* lf_heightmap_hash(&terrain) */
     bool merge_reference;  /* --merge-reference: the in-memory merge (the test's reference) */
     bool dry_run;          /* --dry-run: the members' parameters to stdout, nothing run or written */
+    bool outline_set;      /* --merge --outline-levels: outline these levels instead of ensemble.txt's */
+    lf_level_list outline;
 } ens;
 
 static int lib_fail(ens *E, lf_result r, const char *what)
@@ -1493,9 +1497,20 @@ static int run_ensemble(ens *E)
     return 0;
 }
 
+/* --outline-levels P,P,...: tool_parse_levels's list, each a probability in
+ * (0, 1] (as the scene key's). */
+static bool parse_outline_option(const char *v, lf_level_list *l)
+{
+    l->n = tool_parse_levels(v, l->v, LF_MAX_ENSEMBLE_LEVELS);
+    for (int k = 0; k < l->n; k++)
+        if (!(l->v[k] > 0 && l->v[k] <= 1))
+            return false;
+    return l->n > 0;
+}
+
 /* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless
  * given; the seed, scene hash and map levels from DIR/ensemble.txt, where
- * there is one. */
+ * there is one, the outline levels from --outline-levels where given. */
 static int merge_only(ens *E, const char *members)
 {
     tool_catch_signals();
@@ -1508,6 +1523,8 @@ static int merge_only(ens *E, const char *members)
         return 1;
     if (members)
         info.N = (uint32_t)atol(members);
+    if (E->outline_set)
+        info.outline = E->outline; /* this merge's levels, not the run's */
     if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[0] = &E->out;
@@ -1570,6 +1587,13 @@ int lavaflow_ensemble(int argc, char **argv)
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--merge");
             merge_dir = v;
+        } else if ((m = tool_option_value(argc, argv, &i, "--outline-levels", &v)) != 0) {
+            if (m < 0 || !parse_outline_option(v, &E.outline))
+                status = usage_error("--outline-levels needs P,P,... (at most 16 probabilities in (0, 1], increasing), "
+                                     "not '%s'", m < 0 ? "" : v);
+            else if (!lf_have_gdal())
+                status = usage_error("%s", "--outline-levels: the outlines need a build with GDAL (meson -Dgdal=enabled)");
+            E.outline_set = true;
         } else if ((m = tool_option_value(argc, argv, &i, "--set", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs SECTION.KEY=VALUE", "--set");
@@ -1611,6 +1635,8 @@ int lavaflow_ensemble(int argc, char **argv)
             status = usage_error("unexpected argument '%s'", a);
         }
     }
+    if (!status && !merge_dir && E.outline_set)
+        status = usage_error("%s", "--outline-levels goes with --merge DIR (a run takes [ensemble] outline_levels)");
     if (!status && merge_dir && (E.scene_path || E.dir || seed || E.n_sets || E.jobs || E.n_chunks || E.concurrent))
         status = usage_error("%s", "--merge DIR takes no scene, --out, --seed, --set, --jobs, --concurrent or --chunk");
     if (!status && !merge_dir && !E.scene_path)

@@ -138,7 +138,7 @@ endif
 test('render', executable('test_render', 'test_render.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The lava's edge against the bilinear coverage contour, cooled rock against the
 # terrain before the flow.
-test('look', executable('test_look', 'test_look.c', c_args : werror_args, dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('look', executable('test_look', 'test_look.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The terrain's shadows against a CPU ray-march (a wall, and one raised by an
 # edit), and frames byte-identical run to run.
 test('shadow', executable('test_shadow', 'test_shadow.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu',

@@ -71,6 +71,8 @@ for p in sys.argv[1:]:
 check "--camera auto writes the frames" "[ $rc -eq 0 ] && [ \$(ls $T/fa/f | grep -c '^frame_0000[0-2].png$') -eq 3 ]"
 "$LAVAFLOW" run "$S" $OT --out "$T/fd" --frames "$T/fd" --camera automatic 2>"$T/fd.err"; rc=$?
 check "--camera automatic refused in one line naming the flag" "[ $rc -ne 0 ] && [ \$(wc -l < $T/fd.err) -eq 1 ] && grep -q -- --camera $T/fd.err && [ ! -e $T/fd ]"
+"$LAVAFLOW" run "$S" $OT --out "$T/ft" --frames "$T/ft" --time dusk 2>"$T/ft.err"; rc=$?
+check "--time dusk refused in one line naming the flag" "[ $rc -ne 0 ] && [ \$(wc -l < $T/ft.err) -eq 1 ] && grep -q -- --time $T/ft.err && [ ! -e $T/ft ]"
 check "--frames leaves the outputs as they were" "[ -s $T/fo/thickness_60.asc ] && [ -s $T/fo/stats.csv ]"
 "$LAVAFLOW" run "$S" $OT --out "$T/fb" --frames "$T/fb" --size 0x5 2>"$T/fb.err"; rc=$?
 check "--size 0x5 refused in one line naming the flag" "[ $rc -ne 0 ] && [ \$(wc -l < $T/fb.err) -eq 1 ] && grep -q -- --size $T/fb.err"

@@ -15,6 +15,10 @@
  *   no pixel is darker than with no_glow; over 60 pixels away both frames
  *   are the terrain as it was before the flow.
  *   The thickness view has no glow: no_glow changes nothing there.
+ * - Lava light: at night (LF_TIME_NIGHT), without the glow, the ground 1
+ *   to 3 cells from the lava is brighter than before the flow (by over 3
+ *   of 255 in luminance on average), and no texel beyond the lava light's reach (its
+ *   blur's radius, the block and the bilinear fetch) changes at all.
  * - Cooled rock: after the vent stops and the margins freeze, the pixels at
  *   texels with a deposit and no lava on them are darker than the same
  *   pixels rendered before the flow (mean luminance below 75% of it) and
@@ -23,9 +27,13 @@
 #include <stdint.h>
 #include <string.h>
 #include "render_test.h"
+#include "lf_light.h" /* LF_LAVA_LIGHT_RADIUS */
 
 #define THRESHOLD_M 0.01 /* the renderer's draw threshold (src/render/render.c) */
 #define FULL_M 0.03      /* the lava covers its texel fully from here (shaders/render/render_common.glsl) */
+
+static int imin(int a, int b) { return a < b ? a : b; }
+static int imax(int a, int b) { return a > b ? a : b; }
 
 static double luminance(const uint8_t *p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
 
@@ -106,6 +114,9 @@ int main(void)
     REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE }, W, H, before) ==
             LF_SUCCESS);
     write_ppm("look_before", before);
+    static uint8_t before_night[W * H * 4];
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE, .time = LF_TIME_NIGHT }, W, H,
+                                 before_night) == LF_SUCCESS);
 
     /* the edge, while the vent still feeds the flow */
     REQUIRE(lf_sim_advance_to(sim, 12.0) == LF_SUCCESS);
@@ -204,6 +215,47 @@ int main(void)
     REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_THICKNESS }, W, H, img) ==
             LF_SUCCESS);
     REQUIRE(memcmp(off, img, sizeof img) == 0);
+
+    /* the lava lights the ground at night: no glow (no bloom), the ground within 1 to 3 cells of the lava */
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE, .no_glow = true,
+                                                      .time = LF_TIME_NIGHT }, W, H, img) == LF_SUCCESS);
+    write_ppm("look_night", img);
+    /* the light's reach: the blur's radius in blocks (one texel each on this terrain), the block and the bilinear fetch */
+    const int reach = LF_LAVA_LIGHT_RADIUS + 2;
+    int near_n = 0, far_n = 0, far_changed_n = 0;
+    double near_gain = 0;
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            if (thick[j * nx + i] > 0)
+                continue;
+            int d = nx + ny; /* Chebyshev distance in cells to the nearest texel with lava */
+            for (int b = j - reach - 1; b <= j + reach + 1; b++)
+                for (int a = i - reach - 1; a <= i + reach + 1; a++)
+                    if (a >= 0 && b >= 0 && a < nx && b < ny && thick[b * nx + a] > 0.03f)
+                        d = imin(d, imax(abs(a - i), abs(b - j)));
+            double px, py;
+            if (!project(m, (i + 0.5) * cell, (j + 0.5) * cell, hm.z[j * nx + i], &px, &py))
+                continue;
+            const uint8_t *a = pixel(img, px, py), *b = pixel(before_night, px, py);
+            if (!a)
+                continue;
+            if (d >= 1 && d <= 3) {
+                near_n++;
+                near_gain += luminance(a) - luminance(b);
+            } else if (d > reach + 1) {
+                far_n++;
+                far_changed_n += abs(a[0] - b[0]) > 1 || abs(a[1] - b[1]) > 1 || abs(a[2] - b[2]) > 1;
+            }
+        }
+    if (near_n)
+        near_gain /= near_n;
+    fprintf(stderr, "night: the ground 1-3 cells from the lava (%d texels) is %.1f levels brighter than before the flow "
+                    "(no glow); %d of %d texels beyond the lava light's reach (%d cells) changed\n",
+            near_n, near_gain, far_changed_n, far_n, reach + 1);
+    REQUIRE(near_n > 30);
+    REQUIRE(near_gain > 3);
+    REQUIRE(far_n > 100);
+    REQUIRE(far_changed_n == 0);
 
     /* cooled rock: the vent has stopped, the margins have frozen */
     REQUIRE(lf_sim_advance_to(sim, 60.0) == LF_SUCCESS);

@@ -63,7 +63,9 @@ static const char usage_text[] =
     "  --size WxH             frame size in pixels (default 960x540)\n"
     "  --view V               auto | temperature | thickness | particles (default auto)\n"
     "  --no-glow              no glow around hot lava (the temperature view's bloom pass)\n"
-    "  --exposure X           scale on the lava's radiance before the tone map (default 1)\n"
+    "  --exposure X           scale on the scene's radiance before the tone map (default 1)\n"
+    "  --time day|night       the light: a sun and blue sky (default), or a faint moon\n"
+    "                         with the lava lighting the ground around it\n"
     "  --camera YAW,PITCH[,ZOOM]  orbit angles in degrees (default: from the first vent's side,\n"
     "                         35 degrees up) and ZOOM x closer, towards the first vent;\n"
     "                         --camera auto frames the lava's bounding box (it only grows)\n"
@@ -139,6 +141,7 @@ typedef struct run_state {
     bool quiet;
     bool no_glow;
     float exposure; /* lf_render_desc.exposure, 0: the default */
+    lf_time_of_day time; /* lf_render_desc.time (--time) */
     bool profile;
     const char *frames_dir; /* NULL: no frames */
     const char *video;      /* NULL: no video */
@@ -561,7 +564,7 @@ static int write_frame(run_state *rs)
         tool_camera_frame_box(&rs->scene, &rs->terrain, rs->lava_box, &cam);
     }
     r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud, .no_glow = rs->no_glow,
-                                                                 .exposure = rs->exposure },
+                                                                 .exposure = rs->exposure, .time = rs->time },
                              rs->frame_w, rs->frame_h, rs->rgba);
     if (r)
         return lib_fail(rs, r, "rendering a frame");
@@ -918,6 +921,13 @@ int main(int argc, char **argv)
             if (m < 0 || end == v || *end || !(s > 0) || !isfinite(s) || s > 1e6)
                 return usage_error("--exposure needs a positive number, not '%s'", m < 0 ? "" : v);
             rs.exposure = (float)s;
+        } else if ((m = tool_option_value(argc, argv, &i, "--time", &v)) != 0) {
+            if (m > 0 && !strcmp(v, "day"))
+                rs.time = LF_TIME_DAY;
+            else if (m > 0 && !strcmp(v, "night"))
+                rs.time = LF_TIME_NIGHT;
+            else
+                return usage_error("--time needs day or night, not '%s'", m < 0 ? "" : v);
         } else if ((m = tool_option_value(argc, argv, &i, "--size", &v)) != 0) {
             if (m < 0 || !tool_parse_size(v, 1, FRAME_MAX_SIDE, &rs.frame_w, &rs.frame_h))
                 return usage_error("--size needs WxH, each 1..16384 pixels, not '%s'", m < 0 ? "" : v);

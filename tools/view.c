@@ -2,7 +2,7 @@
  * lavaflow-view: the standalone SDL2 viewer.
  *
  *   lavaflow-view SCENE.ini [--set SECTION.KEY=VALUE]... [--validation] [--size WxH]
- *                 [--time-scale X] [--autotest N] [--script FILE]
+ *                 [--time day|night] [--time-scale X] [--autotest N] [--script FILE]
  *
  * Owns the window, the swapchain, the per-frame acquire / record / submit /
  * present loop and the input; the library owns the simulation and the
@@ -45,10 +45,11 @@
 
 static const char usage_text[] =
     "usage: lavaflow-view SCENE.ini [--set SECTION.KEY=VALUE]... [--validation] [--size WxH]\n"
-    "                     [--time-scale X] [--autotest N] [--script FILE]\n"
+    "                     [--time day|night] [--time-scale X] [--autotest N] [--script FILE]\n"
     "  --set SECTION.KEY=VAL  override one scene key, as for 'lavaflow run'\n"
     "  --validation           enable the Vulkan validation layers (also LAVAFLOW_VALIDATION=1)\n"
     "  --size WxH             initial window size in pixels (default 1280x720)\n"
+    "  --time day|night       the light, as for 'lavaflow run' (default day)\n"
     "  --time-scale X         simulated seconds per real second at start (default 1)\n"
     "  --autotest N           scripted run of N frames (resizes, minimise, click, every key), then exit\n"
     "  --script FILE          replay timed sandbox actions (docs/VIEWER.md), 1/30 s x time scale a frame\n";
@@ -151,6 +152,7 @@ typedef struct viewer {
     bool camera_moved;        /* autotest: the drags and the wheel moved the camera */
     bool frame_pending;       /* F: toggle the framing once the last frame is done */
     bool no_glow;             /* G: no glow around hot lava */
+    lf_time_of_day time_of_day; /* --time: the light (lf_render_desc.time) */
     bool framing_lava;        /* the camera frames the lava's bounding box (F), not the terrain */
     bool lava_framed;         /* autotest: F framed the lava, closer than the whole terrain */
     uint32_t clicks;          /* clicks handled */
@@ -540,7 +542,7 @@ static bool record_frame(viewer *v, uint32_t image, double advance)
         .old_layout = VK_IMAGE_LAYOUT_UNDEFINED,
         .new_layout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
     };
-    lf_render_desc rd = { .camera = v->camera, .view = v->view, .hud = v->hud, .no_glow = v->no_glow };
+    lf_render_desc rd = { .camera = v->camera, .view = v->view, .hud = v->hud, .no_glow = v->no_glow, .time = v->time_of_day };
     r = lf_renderer_record(v->renderer, cmd, &t, &rd); /* rebuilds the surface the steps left stale */
     if (r != LF_SUCCESS)
         return lib_fail(v, r, "lf_renderer_record");
@@ -1504,6 +1506,14 @@ int main(int argc, char **argv)
                 return usage_error("%s needs WxH, 64 to 16384 each, e.g. 1280x720", a);
             v->width = (int)w;
             v->height = (int)h;
+            i++;
+        } else if (!strcmp(a, "--time")) {
+            if (has_next && !strcmp(argv[i + 1], "day"))
+                v->time_of_day = LF_TIME_DAY;
+            else if (has_next && !strcmp(argv[i + 1], "night"))
+                v->time_of_day = LF_TIME_NIGHT;
+            else
+                return usage_error("%s needs day or night", a);
             i++;
         } else if (!strcmp(a, "--time-scale")) {
             char *end = NULL;

@@ -740,6 +740,13 @@ typedef struct lf_render_target {
     uint32_t new_layout; /* VkImageLayout to leave it in (e.g. PRESENT_SRC_KHR) */
 } lf_render_target;
 
+/* The light the built-in renderer shades with (shaders/common/lf_light.h). */
+typedef enum lf_time_of_day {
+    LF_TIME_DEFAULT = 0, /* LF_TIME_DAY */
+    LF_TIME_DAY,         /* a sun 40 degrees up in the north-west, a blue sky, haze */
+    LF_TIME_NIGHT,       /* a faint low moon in the south-west: the lava lights the scene */
+} lf_time_of_day;
+
 typedef struct lf_render_desc {
     lf_camera camera;
     lf_view view;
@@ -755,6 +762,10 @@ typedef struct lf_render_desc {
      * shows everything a stop brighter. Negative or not finite:
      * LF_ERROR_INVALID_ARGUMENT. */
     float exposure;
+    /* The sun, sky and haze (LF_TIME_DEFAULT: day); another value:
+     * LF_ERROR_INVALID_ARGUMENT. In the temperature view of a thermal scene
+     * the lava also lights the terrain around it, by day and by night. */
+    lf_time_of_day time;
 } lf_render_desc;
 /* Records the surface rebuild, then the terrain, lava and (LF_VIEW_PARTICLES)
  * particle passes into cmd, with the layout transitions of target. In the

@@ -40,12 +40,12 @@
 /* night: a low moon from the south-west, faint and cold; the lava lights the scene */
 #define LF_NIGHT_SUN_AZ_DEG 225.0
 #define LF_NIGHT_SUN_ELEV_DEG 30.0
-#define LF_NIGHT_SUN_R 0.010
-#define LF_NIGHT_SUN_G 0.013
-#define LF_NIGHT_SUN_B 0.020
-#define LF_NIGHT_SKY_R 0.003
-#define LF_NIGHT_SKY_G 0.004
-#define LF_NIGHT_SKY_B 0.008
+#define LF_NIGHT_SUN_R 0.030
+#define LF_NIGHT_SUN_G 0.038
+#define LF_NIGHT_SUN_B 0.055
+#define LF_NIGHT_SKY_R 0.008
+#define LF_NIGHT_SKY_G 0.011
+#define LF_NIGHT_SKY_B 0.020
 #define LF_NIGHT_HAZE_R 0.004
 #define LF_NIGHT_HAZE_G 0.005
 #define LF_NIGHT_HAZE_B 0.009
@@ -53,7 +53,12 @@
 #define LF_NIGHT_ZENITH_G 0.0015
 #define LF_NIGHT_ZENITH_B 0.004
 #define LF_NIGHT_EXTINCTION 1.0e-5
+#define LF_NIGHT_EXPOSURE 2.0     /* times lf_render_desc.exposure: a camera adapted to the dark, one stop up */
 
+#define LF_LAVA_LIGHT_GAIN 1.0    /* the lava's blurred emission to the ground's irradiance (a point inside a wide pool's blur sees a sky of lava) */
+#define LF_LAVA_LIGHT_BLOCKS 256  /* the lava's light is blurred on blocks of the terrain's texels, at most this many a side */
+#define LF_LAVA_LIGHT_SIGMA 2.5   /* blocks: the blur's Gaussian */
+#define LF_LAVA_LIGHT_RADIUS 6    /* blocks: and its reach */
 #define LF_SUN_DISC_DEG 0.27      /* the sun's angular radius: the shadows' penumbra */
 #define LF_SUN_STEPS 112          /* the march towards the sun: steps of half a cell, growing 6 % a step beyond 8 cells */
 

@@ -24,6 +24,27 @@ layout(std140, set = 0, binding = 7) uniform Light {
  * tangent toward the sun, G the ambient occlusion, B the curvature */
 layout(set = 0, binding = 8, rgba32f) uniform readonly image2D light_img;
 
+/* the lava's light on the terrain's grid (shaders/render/lava_light.comp),
+ * in blocks of lt.haze_rgb.w texels */
+layout(set = 0, binding = 9, rgba16f) uniform readonly image2D lava_light;
+
+/* The light the lava sends to the ground at xy (terrain-local metres):
+ * its blurred emission, bilinear between the blocks' centres, times the
+ * lava light's gain (lt.sky_rgb.w: the share of the sky a point beside a
+ * wide pool sees filled with lava; 0 without it). */
+vec3 lf_lava_light(vec2 xy)
+{
+    if (lt.sky_rgb.w <= 0.0)
+        return vec3(0.0);
+    ivec2 hi = imageSize(lava_light) - 1;
+    vec2 f = xy / (pc.grid.x * lt.haze_rgb.w) - 0.5;
+    vec2 i0 = floor(f), w = f - i0;
+    ivec2 t = ivec2(i0);
+    vec3 a = imageLoad(lava_light, clamp(t, ivec2(0), hi)).rgb, b = imageLoad(lava_light, clamp(t + ivec2(1, 0), ivec2(0), hi)).rgb;
+    vec3 c = imageLoad(lava_light, clamp(t + ivec2(0, 1), ivec2(0), hi)).rgb, d = imageLoad(lava_light, clamp(t + ivec2(1, 1), ivec2(0), hi)).rgb;
+    return lt.sky_rgb.w * mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+}
+
 /* The light image at xy (terrain-local metres), bilinear between the texel centres. */
 vec4 light_bilinear(vec2 xy)
 {

@@ -2,8 +2,10 @@
  * detail noise (lf_terrain_albedo, shaders/common/lf_light.h), basalt
  * where lava solidified, under the map overlay where one is set; lit by the
  * sun (with the heightfield's shadow: the light image's horizon toward it)
- * and the sky (with the light image's ambient occlusion), seen through the
- * haze (aerial perspective), exposed and tone mapped; with TERRAIN_EMIT
+ * and the sky (with the light image's ambient occlusion) and, in the
+ * temperature view of a thermal scene, by the lava nearby (its emission
+ * blurred on the terrain's grid: lava_light.comp), seen through the haze
+ * (aerial perspective), exposed and tone mapped; with TERRAIN_EMIT
  * (the glow path) also a second output, no emitted light. */
 #include "render_common.glsl"
 #include "light_common.glsl"
@@ -37,7 +39,7 @@ void main()
     ramp = vec3(lf_srgb_decode(ramp.r), lf_srgb_decode(ramp.g), lf_srgb_decode(ramp.b));
     alb = mix(alb, ramp, OVERLAY_OPACITY * edge);
     vec3 v = normalize(lt.eye.xyz - pos);
-    vec3 c = lf_lit(alb, n, v, lf_sun_visibility(v_xy), lg.g, LF_TERRAIN_ROUGHNESS);
+    vec3 c = lf_lit(alb, n, v, lf_sun_visibility(v_xy), lg.g, LF_TERRAIN_ROUGHNESS) + alb * lf_lava_light(v_xy);
     o_colour = vec4(lf_display(lf_aerial(c, pos)), 1.0);
 #if TERRAIN_EMIT
     o_emit = vec4(0.0);

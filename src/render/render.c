@@ -37,6 +37,7 @@
 #include "render_terrain_light_comp.spv.h"
 #include "render_sky_frag.spv.h"
 #include "render_sky_hdr_frag.spv.h"
+#include "render_lava_light_comp.spv.h"
 
 #define MESH_MAX 512          /* mesh vertices per side: terrains above are decimated */
 #define HUD_COLS 120
@@ -48,6 +49,7 @@
 #define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag: the share of the blurred radiance added as light */
 #define N_STAMPS 6           /* start, after the surface, the terrain light, the scene, the bloom, the last pass */
 #define LIGHT_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
+#define LAVA_LIGHT_CRUST_COVER 0.85 /* the crust's plates hide this share of the melt's light (lava_light.comp) */
 
 /* Matches the push-constant block of shaders/render/render_common.glsl. */
 typedef struct PushConsts {
@@ -71,10 +73,10 @@ typedef struct LightBlock {
 } LightBlock;
 _Static_assert(sizeof(LightBlock) == 144, "std140: nine vec4");
 
-/* Matches the push-constant block of shaders/render/terrain_light.comp. */
+/* Matches the push-constant blocks of shaders/render/terrain_light.comp and lava_light.comp. */
 typedef struct LightConsts {
-    uint32_t dims[4]; /* nx, ny, tiles per row, mode (0 all, 1 the refresh's tiles that moved) */
-    float sun[4];     /* horizontal direction towards the sun, cell */
+    uint32_t dims[4]; /* nx, ny; terrain: tiles per row, mode (0 all, 1 the refresh's tiles that moved); lava: block, pass */
+    float v[4];       /* terrain: horizontal direction towards the sun, cell; lava: solidus, draw threshold, crust cover */
 } LightConsts;
 
 /* Matches the push-constant block of shaders/render/post_common.glsl. */
@@ -84,7 +86,7 @@ typedef struct PostConsts {
 } PostConsts;
 
 enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH_HUD_F,
-       SH_TERRAIN_HDR_F, SH_LAVA_HDR_F, SH_POST_V, SH_TONEMAP_F, SH_BLOOM_C, SH_LIGHT_C, SH_SKY_F, SH_SKY_HDR_F, SH_COUNT };
+       SH_TERRAIN_HDR_F, SH_LAVA_HDR_F, SH_POST_V, SH_TONEMAP_F, SH_BLOOM_C, SH_LIGHT_C, SH_SKY_F, SH_SKY_HDR_F, SH_LAVA_LIGHT_C, SH_COUNT };
 
 /* One set of pipelines per colour format (the target's, and RGBA8 for
  * snapshots), and one for the glow path's two float images (hdr: terrain
@@ -125,6 +127,11 @@ struct lf_renderer {
     lf_image light_img, light_seen;
     bool light_ready;
     float light_dir[2];
+    /* the lava's light (lava_light.comp): its emission blurred on blocks of
+     * light_block x light_block texels, binding 9 */
+    VkPipeline lava_light_pipe;
+    lf_image lava_a, lava_b;
+    uint32_t light_block;
     /* lf_renderer_desc.profile: timestamps around each pass of a snapshot */
     VkQueryPool queries;
     lf_render_profile prof;
@@ -340,6 +347,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { lf_spv_render_terrain_light_comp, sizeof lf_spv_render_terrain_light_comp },
         { lf_spv_render_sky_frag, sizeof lf_spv_render_sky_frag },
         { lf_spv_render_sky_hdr_frag, sizeof lf_spv_render_sky_hdr_frag },
+        { lf_spv_render_lava_light_comp, sizeof lf_spv_render_lava_light_comp },
     };
     for (int k = 0; k < SH_COUNT; k++) {
         VkShaderModuleCreateInfo mci = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
@@ -348,7 +356,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    VkDescriptorSetLayoutBinding b[9] = {
+    VkDescriptorSetLayoutBinding b[10] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, vf, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
@@ -362,9 +370,11 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { 7, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf, NULL },
         /* the terrain's light (terrain_light.comp) */
         { 8, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+        /* the lava's light (lava_light.comp) */
+        { 9, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                            .bindingCount = 9, .pBindings = b };
+                                            .bindingCount = 10, .pBindings = b };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, ctx->alloc, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -388,14 +398,18 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         .layout = r->post_layout,
     };
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->bloom));
-    VkDescriptorSetLayoutBinding lb4[4] = {
+    /* surface, light image, its terrain, tile list (terrain_light.comp); lava light a, b, black body (lava_light.comp) */
+    VkDescriptorSetLayoutBinding lb4[7] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
         { 3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 4, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 5, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 6, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
     };
     VkDescriptorSetLayoutCreateInfo ldci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                             .bindingCount = 4, .pBindings = lb4 };
+                                             .bindingCount = 7, .pBindings = lb4 };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &ldci, ctx->alloc, &r->light_dsl));
     VkPushConstantRange lpcr = { VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(LightConsts) };
     VkPipelineLayoutCreateInfo llci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -404,8 +418,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     cpci.stage.module = r->mod[SH_LIGHT_C];
     cpci.layout = r->light_layout;
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->light_pipe));
-    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 16 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 },
-                                   { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 4 } };
+    cpci.stage.module = r->mod[SH_LAVA_LIGHT_C];
+    VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->lava_light_pipe));
+    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 20 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 },
+                                   { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 5 } };
     VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 4,
                                        .poolSizeCount = 3, .pPoolSizes = ps };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &pci, ctx->alloc, &r->dpool));
@@ -439,17 +455,30 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
                                &r->light_seen)))
         goto fail;
     {
+        uint32_t side = r->sv.nx > r->sv.ny ? r->sv.nx : r->sv.ny;
+        r->light_block = (side + LF_LAVA_LIGHT_BLOCKS - 1) / LF_LAVA_LIGHT_BLOCKS;
+        uint32_t bw = (r->sv.nx + r->light_block - 1) / r->light_block, bh = (r->sv.ny + r->light_block - 1) / r->light_block;
+        if ((res = lf_image_create(ctx, bw, bh, HDR_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL, &r->lava_a)) ||
+            (res = lf_image_create(ctx, bw, bh, HDR_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL, &r->lava_b)))
+            goto fail;
+    }
+    {
         VkDescriptorImageInfo li[3] = { { VK_NULL_HANDLE, r->sv.surface, VK_IMAGE_LAYOUT_GENERAL },
                                         { VK_NULL_HANDLE, r->light_img.view, VK_IMAGE_LAYOUT_GENERAL },
                                         { VK_NULL_HANDLE, r->light_seen.view, VK_IMAGE_LAYOUT_GENERAL } };
-        VkDescriptorBufferInfo tl = { r->sv.tile_list, 0, VK_WHOLE_SIZE };
-        VkWriteDescriptorSet lw[4];
-        for (uint32_t k = 0; k < 4; k++)
+        VkDescriptorImageInfo la[2] = { { VK_NULL_HANDLE, r->lava_a.view, VK_IMAGE_LAYOUT_GENERAL },
+                                        { VK_NULL_HANDLE, r->lava_b.view, VK_IMAGE_LAYOUT_GENERAL } };
+        VkDescriptorBufferInfo tl = { r->sv.tile_list, 0, VK_WHOLE_SIZE }, bbi = { r->bb.buf, 0, VK_WHOLE_SIZE };
+        VkWriteDescriptorSet lw[7];
+        for (uint32_t k = 0; k < 7; k++) {
+            VkDescriptorType ty = k == 3 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER : k == 6 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
+                                                                                       : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
             lw[k] = (VkWriteDescriptorSet){ .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->light_set, .dstBinding = k,
-                                            .descriptorCount = 1,
-                                            .descriptorType = k < 3 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                            .pImageInfo = k < 3 ? &li[k] : NULL, .pBufferInfo = k < 3 ? NULL : &tl };
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 4, lw, 0, NULL);
+                                            .descriptorCount = 1, .descriptorType = ty,
+                                            .pImageInfo = k < 3 ? &li[k] : k == 4 || k == 5 ? &la[k - 4] : NULL,
+                                            .pBufferInfo = k == 3 ? &tl : k == 6 ? &bbi : NULL };
+        }
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 7, lw, 0, NULL);
     }
 
     for (int s = 0; s < 2; s++) {
@@ -462,7 +491,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         VkDescriptorImageInfo oi = { VK_NULL_HANDLE, r->overlay.view, VK_IMAGE_LAYOUT_GENERAL };
         VkDescriptorBufferInfo lb = { r->light.buf, 0, VK_WHOLE_SIZE };
         VkDescriptorImageInfo lt = { VK_NULL_HANDLE, r->light_img.view, VK_IMAGE_LAYOUT_GENERAL };
-        VkWriteDescriptorSet w[9] = {
+        VkDescriptorImageInfo lli = { VK_NULL_HANDLE, r->lava_a.view, VK_IMAGE_LAYOUT_GENERAL };
+        VkWriteDescriptorSet w[10] = {
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 1, .descriptorCount = 1,
@@ -481,8 +511,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
               .descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, .pBufferInfo = &lb },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 8, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &lt },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 9, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &lli },
         };
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 9, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 10, w, 0, NULL);
     }
     if (desc->profile && ctx->timestamps) {
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
@@ -516,8 +548,12 @@ void lf_renderer_destroy(lf_renderer **pr)
         r->ctx->vk.vkDestroyPipelineLayout(dev, r->light_layout, r->ctx->alloc);
     if (r->light_dsl)
         r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->light_dsl, r->ctx->alloc);
+    if (r->lava_light_pipe)
+        r->ctx->vk.vkDestroyPipeline(dev, r->lava_light_pipe, r->ctx->alloc);
     lf_image_destroy(r->ctx, &r->light_img);
     lf_image_destroy(r->ctx, &r->light_seen);
+    lf_image_destroy(r->ctx, &r->lava_a);
+    lf_image_destroy(r->ctx, &r->lava_b);
     if (r->queries)
         r->ctx->vk.vkDestroyQueryPool(dev, r->queries, r->ctx->alloc);
     if (r->post_layout)
@@ -652,14 +688,32 @@ static void record_bloom(lf_renderer *r, VkCommandBuffer cmd)
     }
 }
 
+/* The preset of lf_light.h for time (LF_TIME_DEFAULT: day). */
+typedef struct light_preset {
+    double az_deg, elev_deg, extinction;
+    float sun[3], sky[3], haze[3], zenith[3];
+} light_preset;
+
+static light_preset preset_of(lf_time_of_day time)
+{
+    if (time == LF_TIME_NIGHT)
+        return (light_preset){ LF_NIGHT_SUN_AZ_DEG, LF_NIGHT_SUN_ELEV_DEG, LF_NIGHT_EXTINCTION,
+                               { LF_NIGHT_SUN_R, LF_NIGHT_SUN_G, LF_NIGHT_SUN_B }, { LF_NIGHT_SKY_R, LF_NIGHT_SKY_G, LF_NIGHT_SKY_B },
+                               { LF_NIGHT_HAZE_R, LF_NIGHT_HAZE_G, LF_NIGHT_HAZE_B },
+                               { LF_NIGHT_ZENITH_R, LF_NIGHT_ZENITH_G, LF_NIGHT_ZENITH_B } };
+    return (light_preset){ LF_DAY_SUN_AZ_DEG, LF_DAY_SUN_ELEV_DEG, LF_DAY_EXTINCTION, { LF_DAY_SUN_R, LF_DAY_SUN_G, LF_DAY_SUN_B },
+                           { LF_DAY_SKY_R, LF_DAY_SKY_G, LF_DAY_SKY_B }, { LF_DAY_HAZE_R, LF_DAY_HAZE_G, LF_DAY_HAZE_B },
+                           { LF_DAY_ZENITH_R, LF_DAY_ZENITH_G, LF_DAY_ZENITH_B } };
+}
+
 /* The terrain's light (terrain_light.comp), after the surface refresh:
  * all of it on the first frame and when the sun moves, else only around
  * the tiles of the refresh whose terrain moved; then visible to the
  * fragment shaders. */
-static void record_light(lf_renderer *r, VkCommandBuffer cmd, const lf_render_desc *desc)
+static void record_light(lf_renderer *r, VkCommandBuffer cmd, const lf_render_desc *desc, bool lava_light)
 {
     const lf_context *ctx = r->ctx;
-    double az = LF_DAY_SUN_AZ_DEG * M_PI / 180.0;
+    double az = preset_of(desc->time).az_deg * M_PI / 180.0;
     float dir[2] = { (float)cos(az), (float)sin(az) };
     bool all = !r->light_ready || dir[0] != r->light_dir[0] || dir[1] != r->light_dir[1];
     uint32_t nx = r->sv.nx, ny = r->sv.ny;
@@ -677,40 +731,55 @@ static void record_light(lf_renderer *r, VkCommandBuffer cmd, const lf_render_de
         ctx->vk.vkCmdDispatch(cmd, (nx + LF_TILE - 1) / LF_TILE, (ny + LF_TILE - 1) / LF_TILE, 1);
     else
         ctx->vk.vkCmdDispatchIndirect(cmd, r->sv.tile_dispatch, r->sv.tile_dispatch_offset);
+    if (lava_light) {
+        /* the lava's light: gathered into blocks, blurred in x, then in y */
+        uint32_t bw = r->lava_a.width, bh = r->lava_a.height;
+        ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->lava_light_pipe);
+        for (uint32_t pass = 0; pass < 3; pass++) {
+            LightConsts lv = { { nx, ny, r->light_block, pass },
+                               { r->sv.solidus_k, (float)LAVA_THRESHOLD_M, (float)LAVA_LIGHT_CRUST_COVER, 0 } };
+            ctx->vk.vkCmdPushConstants(cmd, r->light_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof lv, &lv);
+            ctx->vk.vkCmdDispatch(cmd, (bw + 7) / 8, (bh + 7) / 8, 1);
+            if (pass < 2)
+                lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+        }
+    }
     lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                           VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     r->light_ready = true;
     r->light_dir[0] = dir[0], r->light_dir[1] = dir[1];
-    (void)desc;
 }
 
-/* The frame's LightBlock: the camera of desc for a w x h target and the day preset of lf_light.h. */
-static void light_block(const lf_render_desc *desc, uint32_t w, uint32_t h, LightBlock *lb)
+/* The frame's LightBlock: the camera of desc for a w x h target, the
+ * preset of desc->time, the lava light's gain (lava_light: on) and block. */
+static void light_block(const lf_renderer *r, const lf_render_desc *desc, uint32_t w, uint32_t h, bool lava_light,
+                        LightBlock *lb)
 {
     memset(lb, 0, sizeof *lb);
     lf_cam_frame f;
     lf_camera_frame(&desc->camera, &f);
+    light_preset ps = preset_of(desc->time);
     double aspect = (double)w / h, deg = M_PI / 180.0;
-    double az = LF_DAY_SUN_AZ_DEG * deg, el = LF_DAY_SUN_ELEV_DEG * deg;
-    const float sun[3] = { LF_DAY_SUN_R, LF_DAY_SUN_G, LF_DAY_SUN_B }, sky[3] = { LF_DAY_SKY_R, LF_DAY_SKY_G, LF_DAY_SKY_B };
-    const float haze[3] = { LF_DAY_HAZE_R, LF_DAY_HAZE_G, LF_DAY_HAZE_B };
-    const float zenith[3] = { LF_DAY_ZENITH_R, LF_DAY_ZENITH_G, LF_DAY_ZENITH_B };
+    double az = ps.az_deg * deg, el = ps.elev_deg * deg;
     for (int k = 0; k < 3; k++) {
         lb->eye[k] = (float)f.eye[k];
-        lb->sun_rgb[k] = sun[k];
-        lb->sky_rgb[k] = sky[k];
-        lb->haze_rgb[k] = haze[k];
-        lb->zenith_rgb[k] = zenith[k];
+        lb->sun_rgb[k] = ps.sun[k];
+        lb->sky_rgb[k] = ps.sky[k];
+        lb->haze_rgb[k] = ps.haze[k];
+        lb->zenith_rgb[k] = ps.zenith[k];
         lb->ray_x[k] = (float)(f.tan_half_fov * aspect * f.right[k]);
         lb->ray_y[k] = (float)(-f.tan_half_fov * f.up[k]);
         lb->ray_z[k] = (float)f.fwd[k];
     }
-    lb->eye[3] = (float)LF_DAY_EXTINCTION;
+    lb->eye[3] = (float)ps.extinction;
     lb->sun[0] = (float)(cos(el) * cos(az));
     lb->sun[1] = (float)(cos(el) * sin(az));
     lb->sun[2] = (float)sin(el);
     lb->sun[3] = (float)tan(el);
     lb->sun_rgb[3] = (float)tan(LF_SUN_DISC_DEG * deg);
+    lb->sky_rgb[3] = lava_light ? (float)LF_LAVA_LIGHT_GAIN : 0.0f;
+    lb->haze_rgb[3] = (float)r->light_block;
 }
 
 /* Timestamp k, when profiling a snapshot (stamp: the caller's flag). */
@@ -747,7 +816,7 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     if ((res = lf_sim_view_record(r->sim, cmd, &current)))
         return res;
     stamp(r, cmd, timed, 1);
-    record_light(r, cmd, desc);
+    record_light(r, cmd, desc, view == LF_VIEW_TEMPERATURE && sv->thermal);
     stamp(r, cmd, timed, 2);
 
     uint32_t cols = 0, rows = hud_layout(r, desc->hud, &cols);
@@ -767,7 +836,7 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     {
         /* the frame's light: the previous frame's uniform reads come before this write (same queue) */
         LightBlock lb;
-        light_block(desc, t->width, t->height, &lb);
+        light_block(r, desc, t->width, t->height, view == LF_VIEW_TEMPERATURE && sv->thermal, &lb);
         VkBufferMemoryBarrier bb = { .sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER,
                                      .srcAccessMask = VK_ACCESS_UNIFORM_READ_BIT, .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
                                      .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
@@ -841,7 +910,9 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
 
     PushConsts pc = {
         .grid = { (float)sv->terrain->cell_m, (float)LAVA_THRESHOLD_M,
-                  desc->exposure > 0.0f ? desc->exposure : (float)LF_EXPOSURE_DEFAULT, (float)view },
+                  (desc->exposure > 0.0f ? desc->exposure : (float)LF_EXPOSURE_DEFAULT) *
+                      (desc->time == LF_TIME_NIGHT ? (float)LF_NIGHT_EXPOSURE : 1.0f),
+                  (float)view },
         .dims = { sv->nx, sv->ny, r->gx, r->gy },
         .temps = { sv->thermal ? sv->solidus_k : 0.0f, sv->ambient_k, r->zmin, r->zmax },
         .hud = { (float)t->width, (float)t->height, (float)cols, (float)rows },
@@ -928,6 +999,8 @@ static lf_result check_args(lf_renderer *r, const lf_render_desc *desc, uint32_t
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "unknown lf_view");
     if (!(desc->exposure >= 0.0f) || !isfinite(desc->exposure))
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_render_desc.exposure: negative or not finite");
+    if ((unsigned)desc->time > LF_TIME_NIGHT)
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "unknown lf_render_desc.time");
     uint32_t maxd = r->ctx->props.limits.maxImageDimension2D;
     if (w > maxd || h > maxd)
         return fail_log(r->ctx, LF_ERROR_LIMIT, "the target exceeds this device's maxImageDimension2D");

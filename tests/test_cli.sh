@@ -25,6 +25,18 @@ check "particles were simulated" "[ \$(wc -l < $T/a/particles_60.csv) -gt 100 ]"
 check "stats.csv balances" "awk -F, 'NR>1 { if ((\$5 - \$4 - \$6 - \$7) > 1e-4 * \$5 || (\$4 + \$6 + \$7 - \$5) > 1e-4 * \$5 || \$5 <= 0) bad=1 } END { exit bad }' $T/a/stats.csv"
 check "lava_m3 equals the particle volumes" "[ \"\$(awk -F, 'NR>1 {s+=\$3} END {printf \"%.0f\", s}' $T/a/particles_60.csv)\" = \"\$(awk -F, 'END {printf \"%.0f\", \$4}' $T/a/stats.csv)\" ]"
 
+# [initial] thickness: a 5 x 4 grid of 2 m cells at (10, 20) m on the plane,
+# with NODATA and 0 cells (81 m3 in all);
+# the vent starts after the run, so the emitted volume is the grid's integral
+# and every particle the initial lava's, at its temperature
+printf 'ncols 5\nnrows 4\nxllcorner 10\nyllcorner 20\ncellsize 2\nNODATA_value -9999\n0.5 1 1.5 2 -9999\n0 1 1 1 1\n2 2 2 2 2\n0.25 0.25 0.25 0.25 0.25\n' >"$T/init.asc"
+IV=$(awk 'NR>6 { for (i = 1; i <= NF; i++) if ($i > 0) v += 4 * $i } END { print v }' "$T/init.asc")
+"$LAVAFLOW" run "$S" --set run.end_s=20 --set run.output_times_s=20 --set vent.start_s=100 --set "initial.thickness=$T/init.asc" \
+    --set initial.temperature_k=1390 --out "$T/init" --quiet 2>"$T/init.err"; rc=$?
+check "initial thickness run succeeds" "[ $rc -eq 0 ]"
+check "initial lava holds the grid's integral ($IV m3)" "awk -F, -v v=$IV 'NR>1 { d = \$5 - v; if (d > 1e-6 * v || -d > 1e-6 * v || \$4 - \$5 > 1e-6 * v) bad=1 } END { exit bad || NR < 2 }' $T/init/stats.csv"
+check "initial particles are the initial lava's, at its temperature" "awk -F, 'NR>1 { n++; if (\$9 != 4294967295 || \$5 > 1390.001) bad=1 } END { exit bad || n < 10 }' $T/init/particles_20.csv"
+
 # thermal outputs: the grids exist, the deposit sums to solidified_m3, the
 # ledger closes with solidification, and terrain_final.png loads back as
 # terrain_final.asc to within half a grey level

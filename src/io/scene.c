@@ -2201,7 +2201,7 @@ void lf_scene_write_example(FILE *f)
                 continue;
             }
             if (kd->type == V_PATH) {
-                fprintf(f, "; %s = vents.asc\n", kd->key);
+                fprintf(f, "; %s = %s\n", kd->key, kd->sec == S_INITIAL ? "flow.asc" : "vents.asc");
                 continue;
             }
             if (kd->type == V_DIST) {

@@ -37,6 +37,14 @@ check "initial thickness run succeeds" "[ $rc -eq 0 ]"
 check "initial lava holds the grid's integral ($IV m3)" "awk -F, -v v=$IV 'NR>1 { d = \$5 - v; if (d > 1e-6 * v || -d > 1e-6 * v || \$4 - \$5 > 1e-6 * v) bad=1 } END { exit bad || NR < 2 }' $T/init/stats.csv"
 check "initial particles are the initial lava's, at its temperature" "awk -F, 'NR>1 { n++; if (\$9 != 4294967295 || \$5 > 1390.001) bad=1 } END { exit bad || n < 10 }' $T/init/particles_20.csv"
 
+# a restart from a mapped flow: run a's thickness at 60 s as the initial
+# thickness holds that grid's integral, and the lava volume of run a at 60 s
+"$LAVAFLOW" run "$S" --set run.end_s=1 --set run.output_times_s=1 --set vent.start_s=100 \
+    --set "initial.thickness=$T/a/thickness_60.asc" --out "$T/restart" --quiet 2>"$T/restart.err"; rc=$?
+RV=$(awk 'NR==5 { c = $2 } NR>6 { for (i = 1; i <= NF; i++) if ($i > 0) v += $i } END { printf "%.6f", v * c * c }' "$T/a/thickness_60.asc")
+check "restart from thickness_60.asc succeeds" "[ $rc -eq 0 ]"
+check "restart holds the map's integral ($RV m3) and run a's lava" "awk -F, -v v=$RV -v a=\$(awk -F, 'END {print \$4}' $T/a/stats.csv) 'NR>1 { d = \$5 - v; e = v - a; if (d > 1e-6 * v || -d > 1e-6 * v || e > 1e-4 * a || -e > 1e-4 * a) bad=1 } END { exit bad || NR < 2 }' $T/restart/stats.csv"
+
 # thermal outputs: the grids exist, the deposit sums to solidified_m3, the
 # ledger closes with solidification, and terrain_final.png loads back as
 # terrain_final.asc to within half a grey level

@@ -593,8 +593,12 @@ static void check_velocity(const size_desc *s)
     for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_EXPLICIT; model++) {
         prm->velocity_model = model;
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof *prm, prm);
-        uint32_t big = 0x7f7fffffu;
+        prm->still_time = 1, prm->still_speed = 1; /* [run] stop_when_still: the speeds are reduced too */
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof *prm, prm);
+        uint32_t big = 0x7f7fffffu, zero = 0;
         lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, dt_bits), 4, &big);
+        lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, umax_bits), 4, &zero);
+        ref->st.umax_bits = 0;
         run1(&F, LF_PASS_VELOCITY, 0, LF_MODE_STEP);
         float dt_ref = lf_ref_velocity(ref);
         lf_sim_download(F.sim, LF_B_VEL, 0, n * 16, vel_gpu);
@@ -609,6 +613,97 @@ static void check_velocity(const size_desc *s)
         fix_state(&F, &st);
         /* the pass reduces the particles' bounds; step_begin starts it at max_dt */
         REQUIRE_REL(fminf(bitsf(st.dt_bits), prm->max_dt), dt_ref, 1e-3);
+        /* and the largest speed: the velocity model's, the explicit model's particle velocity */
+        double umax = 0;
+        for (uint32_t i = 0; i < n; i++)
+            umax = fmax(umax, model == LF_VM_EXPLICIT ? hypot(ref->p[i].ux, ref->p[i].uy) : hypot(ref->vel[4 * i], ref->vel[4 * i + 1]));
+        REQUIRE(umax > 0 || model == LF_VM_EXPLICIT);
+        REQUIRE_REL(bitsf(st.umax_bits), bitsf(ref->st.umax_bits), 2e-3);
+        REQUIRE_REL(bitsf(ref->st.umax_bits), umax, 1e-6);
+        prm->still_time = prm->still_speed = 0;
+    }
+    /* with the implicit passes (implicit, auto): also the advective part
+     * alone, which the diffusive bound of the explicit one does not bound */
+    for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_GREEN; model++) {
+        prm->velocity_model = model;
+        prm->integrator = LF_INT_IMPLICIT;
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof *prm, prm);
+        uint32_t start[2] = { fbits(prm->max_dt), fbits(prm->max_dt) };
+        lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, dt_bits), 4, &start[0]);
+        lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, adv_bits), 4, &start[1]);
+        run1(&F, LF_PASS_VELOCITY, 0, LF_MODE_STEP);
+        float dt_ref = lf_ref_velocity(ref);
+        SimState st;
+        fix_state(&F, &st);
+        printf("  model %u: explicit bound %.3g s, advective %.3g s (reference %.3g, %.3g)\n", model, bitsf(st.dt_bits),
+               bitsf(st.adv_bits), dt_ref, bitsf(ref->st.adv_bits));
+        REQUIRE_REL(bitsf(st.dt_bits), dt_ref, 1e-3);
+        REQUIRE_REL(bitsf(st.adv_bits), bitsf(ref->st.adv_bits), 1e-3);
+        REQUIRE(bitsf(st.adv_bits) >= bitsf(st.dt_bits));
+        prm->integrator = LF_INT_EXPLICIT;
+    }
+    fix_close(&F);
+}
+
+/* imp_begin: the attempt's dt and auto's switch rule against
+ * lf_ref_imp_begin, state and dispatch words alike, on hand-set bounds whose
+ * outcome is known: explicit bound E (dt_bits), implicit candidate I
+ * (imp_dt, or adv_bits after an explicit step), ratio 0.25. */
+static void check_imp_begin(const size_desc *s)
+{
+    fix F;
+    if (!fix_open(&F, s->nx, s->ny)) {
+        fix_close(&F);
+        return;
+    }
+    need(&F, LF_PASS_IMP_BEGIN);
+    static const struct {
+        float ratio, fixed_dt, E, I, adv;
+        uint32_t redo, retry;
+        int expl; /* the outcome the rule gives */
+    } cases[] = {
+        { 0, 0, 0.01f, 2, 1, 0, 0, 0 },       /* implicit: always solved, dt = imp_dt */
+        { 0.25f, 0, 0.5f, 0, 0.5f, 0, 0, 1 },  /* auto's first step on a thin sheet: E = adv */
+        { 0.25f, 0, 0.1f, 0, 1, 0, 0, 0 },     /* the diffusive bound 10x below adv (a pond) */
+        { 0.25f, 0, 0.3f, 1, 5, 0, 0, 1 },     /* after an implicit step: E = 0.3 I */
+        { 0.25f, 0, 0.2f, 1, 5, 0, 0, 0 },     /* E = 0.2 I */
+        { 0.25f, 0, 0.5f, 0, 0.5f, 1, 0, 0 },  /* the redo of an attempt that ran out stays implicit */
+        { 0.25f, 0.1f, 0.2f, 0, 1, 0, 0, 1 },  /* fixed_dt within E */
+        { 0.25f, 0.3f, 0.2f, 0, 1, 0, 0, 0 },  /* fixed_dt beyond E */
+        { 0.25f, 0.3f, 0.01f, 0.05f, 1, 0, 1, 0 }, /* fixed_dt, a refused attempt: imp_dt */
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        F.prm.integrator = LF_INT_IMPLICIT;
+        F.prm.auto_ratio = cases[c].ratio;
+        F.prm.fixed_dt = cases[c].fixed_dt;
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        SimState st;
+        empty_state(&st);
+        st.count = s->n;
+        st.t = 10 * frand();
+        st.t_target = st.t + (c % 2 ? 100 : 1.5f * fmaxf(cases[c].I, cases[c].adv)); /* far, or the last two steps */
+        st.dt_bits = fbits(cases[c].E), st.adv_bits = fbits(cases[c].adv), st.imp_dt = cases[c].I;
+        st.imp_redo = cases[c].redo, st.imp_retry = cases[c].retry;
+        st.imp_done = 3, st.imp_iter = 9, st.dt = 123;
+        uint32_t disp[LF_NUM_DISPATCH * 3], disp_ref[LF_NUM_DISPATCH * 3], disp_gpu[LF_NUM_DISPATCH * 3];
+        for (int k = 0; k < LF_NUM_DISPATCH * 3; k++) /* one workgroup, as step_begin sizes it; the rest arbitrary */
+            disp[k] = disp_ref[k] = k / 3 == LF_DISPATCH_ONE ? 1 : 1000 + urand(1000);
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        lf_sim_upload(F.sim, LF_B_DISPATCH, 0, sizeof disp, disp);
+        run1(&F, LF_PASS_IMP_BEGIN, 0, LF_MODE_STEP);
+        SimState ref = st, gpu;
+        int expl = lf_ref_imp_begin(&F.prm, &ref, disp_ref);
+        fix_state(&F, &gpu);
+        lf_sim_download(F.sim, LF_B_DISPATCH, 0, sizeof disp_gpu, disp_gpu);
+        REQUIRE(same_words("imp_begin state", (const uint32_t *)&gpu, (const uint32_t *)&ref, sizeof ref / 4));
+        REQUIRE(same_words("imp_begin dispatch", disp_gpu, disp_ref, LF_NUM_DISPATCH * 3));
+        REQUIRE(expl == cases[c].expl);
+        REQUIRE((gpu.imp_done == LF_IMP_SKIPPED) == (cases[c].expl != 0) && gpu.imp_redo == 0);
+        uint32_t nwg = cases[c].expl ? 0 : (s->n + LF_WG - 1) / LF_WG;
+        REQUIRE(disp_gpu[3 * LF_DISPATCH_IMPLICIT] == nwg && disp_gpu[3 * LF_DISPATCH_IMP_ITER] == nwg &&
+                disp_gpu[3 * LF_DISPATCH_IMP_ONE] == (cases[c].expl ? 0u : 1u));
+        if (!cases[c].expl && c % 2) /* far from the target: the candidate itself */
+            REQUIRE(gpu.dt == (cases[c].fixed_dt > 0 && !cases[c].retry ? cases[c].fixed_dt : cases[c].I > 0 ? cases[c].I : cases[c].adv));
     }
     fix_close(&F);
 }
@@ -860,13 +955,14 @@ static void check_imp_undo(const size_desc *s)
 }
 
 /* Vents for the emission plan: a constant rate, a rate table, a t = 0
- * release and a rate that starts later; rates scaled so the largest size
- * reaches the particle cap. */
+ * release, a rate that starts later and a fissure (a polyline of three
+ * points about the centre); rates scaled so the largest size reaches the
+ * particle cap. */
 static void random_vents(fix *F, uint32_t n, float dt)
 {
     SimParams *prm = &F->prm;
-    prm->n_vents = 4;
-    for (uint32_t v = 0; v < 4; v++) {
+    prm->n_vents = 5;
+    for (uint32_t v = 0; v < 5; v++) {
         LfVent *vt = &prm->vents[v];
         memset(vt, 0, sizeof *vt);
         vt->x = prm->width * (0.2f + 0.6f * frand()), vt->y = prm->height * (0.2f + 0.6f * frand());
@@ -885,6 +981,29 @@ static void random_vents(fix *F, uint32_t n, float dt)
     prm->vents[2].release_n = 5 + n / 10;
     prm->vents[2].rate = 0;
     prm->vents[3].start = 1e6f;
+    LfVent *f = &prm->vents[4];
+    float side = 0.15f * fminf(prm->width, prm->height);
+    float pts[3][2] = { { -side, -0.5f * side }, { 0.2f * side, 0.4f * side }, { side, 0.3f * side } };
+    f->n_line = 3;
+    f->width = 0.1f * side;
+    for (uint32_t k = 0; k < 3; k++) {
+        f->line[2 * k] = pts[k][0], f->line[2 * k + 1] = pts[k][1];
+        f->line_cum[k] = k ? f->line_cum[k - 1] + hypotf(pts[k][0] - pts[k - 1][0], pts[k][1] - pts[k - 1][1]) : 0;
+    }
+}
+
+/* Distance from (x, y) to fissure vent vt's polyline. */
+static double line_distance(const LfVent *vt, double x, double y)
+{
+    double best = INFINITY;
+    for (uint32_t k = 0; k + 1 < vt->n_line; k++) {
+        double ax = vt->x + vt->line[2 * k], ay = vt->y + vt->line[2 * k + 1];
+        double bx = vt->x + vt->line[2 * k + 2], by = vt->y + vt->line[2 * k + 3];
+        double ex = bx - ax, ey = by - ay, t = ((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey);
+        t = fmin(fmax(t, 0), 1);
+        best = fmin(best, hypot(x - ax - t * ex, y - ay - t * ey));
+    }
+    return best;
 }
 
 static void check_step_end(const size_desc *s)
@@ -897,12 +1016,18 @@ static void check_step_end(const size_desc *s)
     float bound = 0.5f;
     random_vents(&F, s->n, bound);
     /* 0: the first step (dt is the bound); 1: the last two bounds split;
-     * 2: the last sliver; 3: the t = 0 release; 4: a fixed dt */
-    for (int c = 0; c < 5; c++) {
+     * 2: the last sliver; 3: the t = 0 release; 4: a fixed dt; 5: a step
+     * auto chose explicit (imp_begin): the explicit step, no solve read, and
+     * the next implicit attempt starts afresh */
+    for (int c = 0; c < 6; c++) {
         F.prm.fixed_dt = c == 4 ? 0.25f : 0;
+        F.prm.integrator = c == 5 ? LF_INT_IMPLICIT : LF_INT_EXPLICIT;
+        F.prm.auto_ratio = c == 5 ? 0.25f : 0;
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
         SimState st;
         empty_state(&st);
+        if (c == 5)
+            st.imp_done = LF_IMP_SKIPPED, st.imp_dt = 7 * bound, st.imp_retry = 1, st.imp_steps = 11, st.imp_iters = 40;
         st.count = s->n;
         st.next_id = 1000 + urand(1000);
         st.t = c == 0 ? 0 : 5 + 10 * frand();
@@ -941,7 +1066,49 @@ static void check_step_end(const size_desc *s)
         DIFF(dfrac, 1e-4);
         REQUIRE(same_words("step_end state", (const uint32_t *)&gpu, (const uint32_t *)&ref, sizeof ref / 4));
         REQUIRE(same_words("step_end dispatch", disp_gpu, disp_ref, LF_NUM_DISPATCH * 3));
+        if (c == 5) /* the bound taken, nothing counted as implicit */
+            REQUIRE(gpu.dt == bound && gpu.imp_dt == 0 && gpu.imp_retry == 0 && gpu.imp_steps == 11 && gpu.imp_iters == 40);
     }
+    /* [run] stop_when_still: the stillness timer and the stop, against the
+     * closed values: (a) the vents done, the speed below the threshold: the
+     * timer grows by dt and reaches still_time; (b) a speed above it resets
+     * the timer; (c) a vent still emitting holds it at 0; then step_begin
+     * idles a stopped run */
+    F.prm.fixed_dt = 0;
+    F.prm.integrator = LF_INT_EXPLICIT; /* the step takes the bound (an implicit one would need a solve) */
+    F.prm.still_speed = 0.01f, F.prm.still_time = 2.0f;
+    for (int c = 0; c < 3; c++) {
+        for (uint32_t v = 0; v < F.prm.n_vents; v++) /* every vent past its stop, or (c) all but vent 0 */
+            F.prm.vents[v].stop = c == 2 && v == 0 ? 3e38f : 1.0f;
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        SimState st;
+        empty_state(&st);
+        st.count = s->n, st.next_id = 1000, st.t = 5, st.t_target = 50, st.min_dt = 1;
+        st.dt_bits = fbits(bound);
+        st.umax_bits = fbits(c == 1 ? 0.02f : 0.005f);
+        st.still_t = 1.8f;
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 }, disp_ref[LF_NUM_DISPATCH * 3] = { 0 };
+        for (int k = 0; k < 3; k++) /* one workgroup, as step_begin sizes it */
+            disp[3 * LF_DISPATCH_ONE + k] = disp_ref[3 * LF_DISPATCH_ONE + k] = 1;
+        lf_sim_upload(F.sim, LF_B_DISPATCH, 0, sizeof disp, disp);
+        run1(&F, LF_PASS_STEP_END, 0, LF_MODE_STEP);
+        SimState ref = st, gpu;
+        lf_ref_step_end(&F.prm, &ref, LF_MODE_STEP, disp_ref);
+        fix_state(&F, &gpu);
+        printf("  step_end, stop_when_still case %d: still for %g s, stopped %u\n", c, (double)gpu.still_t, gpu.stopped);
+        REQUIRE_FEQ(gpu.still_t, (c == 0 ? 1.8f + bound : 0.0f), 1e-6);
+        REQUIRE(gpu.stopped == (c == 0 ? 1u : 0u));
+        for (uint32_t v = 0; v < F.prm.n_vents; v++)
+            gpu.emit_frac[v] = ref.emit_frac[v];
+        REQUIRE(same_words("step_end state (stop_when_still)", (const uint32_t *)&gpu, (const uint32_t *)&ref, sizeof ref / 4));
+        if (c == 0) { /* stopped: the next step is idle, its clock where it stopped */
+            run1(&F, LF_PASS_STEP_BEGIN, 0, LF_MODE_STEP);
+            fix_state(&F, &gpu);
+            REQUIRE(gpu.is_active == 0 && gpu.t == ref.t);
+        }
+    }
+    F.prm.still_speed = F.prm.still_time = 0;
     /* the reference's rate integral of a piecewise-linear table against the trapezoid rule */
     LfVent v = { .start = 0, .stop = 3e38f, .n_points = 3, .table_t = { 0, 10, 30 }, .table_q = { 2, 4, 0 } };
     REQUIRE_FEQ(lf_ref_rate_integral(&v, 0, 30), 0.5 * (2 + 4) * 10 + 0.5 * 4 * 20, 1e-4);
@@ -1011,12 +1178,18 @@ static void check_emit(const size_desc *s)
                 const LfVent *vt = &F.prm.vents[v];
                 per_vent[v]++;
                 bool clamped = g->x == 0 || g->y == 0 || g->x == F.prm.width * 0.99999f || g->y == F.prm.height * 0.99999f;
-                outside += !clamped && !(hypotf(g->x - vt->x, g->y - vt->y) <= vt->radius * (1 + 1e-5f) + 1e-5f);
+                if (vt->n_line >= 2)
+                    outside += !clamped && !(line_distance(vt, g->x, g->y) <= 0.5 * vt->width * (1 + 1e-5) + 1e-4);
+                else
+                    outside += !clamped && !(hypotf(g->x - vt->x, g->y - vt->y) <= vt->radius * (1 + 1e-5f) + 1e-5f);
             }
         }
         REQUIRE(bad == 0 && outside == 0);
         for (uint32_t v = 0; v < F.prm.n_vents; v++)
             REQUIRE(per_vent[v] == st.emit_n[v]);
+        if (c == 1)
+            printf("  emit: %u particles along the fissure (vent 4)\n", per_vent[4]);
+        REQUIRE(c == 0 || per_vent[4] > 0 || st.capped[4] > 0); /* the fissure emits (unless the cap took all) */
         if (c == 1 && s->n >= 500) { /* dense live particles moved new ones off the sequence's first candidates */
             SimState st_plain = st;
             st_plain.count = 0;
@@ -1040,7 +1213,7 @@ static void check_emit(const size_desc *s)
                     double best = -1, bx = 0, by = 0;
                     for (uint32_t cand = 0; cand < LF_EMIT_CANDIDATES; cand++) {
                         float dx, dy;
-                        lf_ref_r2_point(seq + cand * (uint32_t)LF_EMIT_STRIDE, vt->radius, &dx, &dy);
+                        lf_ref_r2_point(vt, seq + cand * (uint32_t)LF_EMIT_STRIDE, &dx, &dy);
                         /* where it lands: clamped onto the terrain */
                         double x = fmin(fmax(vt->x + dx, 0), F.prm.width * 0.99999f), y = fmin(fmax(vt->y + dy, 0), F.prm.height * 0.99999f);
                         double d2 = (double)gap * gap;
@@ -1874,6 +2047,7 @@ static const check checks[] = {
     { "hazard", check_hazard, texel_sizes, { P(HAZARD), END } },
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
     { "query", check_query, texel_sizes, { P(QUERY), END } },
+    { "imp_begin", check_imp_begin, particle_sizes, { P(IMP_BEGIN), END } },
     { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END }, .each_model = true },
     { "imp_solve", check_imp_solve, particle_sizes,
       { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END }, .each_model = true },

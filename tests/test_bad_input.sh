@@ -226,6 +226,23 @@ expect_failure "ensemble: coordinates = crs without a georeference" "[ensemble] 
     ensemble "$F" --set "$(on ok.asc)" --set ensemble.coordinates=crs --out "$T/ens_crs"
 expect_error "ensemble: unknown coordinates" "--set ensemble.coordinates|expected local or crs, got 'utm'" "$G" --set ensemble.coordinates=utm
 
+# ------------------------------------------------------------------ fissure vents
+# shape = fissure: a polyline of 2 to 8 points inside the terrain (points_m
+# local, points_crs_m in its CRS), no centre of its own, no t = 0 volume.
+FI='[terrain]\nsource = flat\nsize_m = 40\n[vent]\nshape = fissure\nrate_m3s = 1\n'
+scene_error "fissure: one point" fis1.ini "fis1.ini|[vent] points_m|a fissure needs 2 to 8 points" "${FI}points_m = 10 10\n"
+scene_error "fissure: no polyline" fis0.ini "fis0.ini|[vent] points_m|a fissure needs 2 to 8 points" "$FI"
+scene_error "fissure: a point outside the terrain" fisout.ini "fisout.ini|[vent] points_m|point 2 must be inside the terrain" "${FI}points_m = 10 10, 50 10\n"
+scene_error "fissure: a zero-length segment" fiszero.ini "fiszero.ini|[vent] points_m|a segment of zero length" "${FI}points_m = 10 10, 10 10\n"
+scene_error "fissure: a centre of its own" fisx.ini "fisx.ini|[vent] x_m|a fissure's position is its polyline" "${FI}points_m = 10 10, 20 10\nx_m = 5\n"
+scene_error "fissure: a t = 0 volume" fisvol.ini "fisvol.ini|[vent] volume_m3|a fissure releases nothing at t = 0" "${FI}points_m = 10 10, 20 10\nvolume_m3 = 5\n"
+scene_error "fissure: points in the CRS of a flat terrain" fiscrs.ini "fiscrs.ini|[vent] points_crs_m|no georeference" "${FI}points_crs_m = 10 10, 20 10\n"
+scene_error "a disc with a polyline" fisdisc.ini "fisdisc.ini|[vent] points_m|only a fissure (shape = fissure)" '[terrain]\nsource = flat\nsize_m = 40\n[vent]\npoints_m = 10 10, 20 10\n'
+scene_error "fissure: 9 points" fis9.ini "fis9.ini:7|[vent] points_m|more than 8 points" "${FI}points_m = 1 1, 2 2, 3 3, 4 4, 5 5, 6 6, 7 7, 8 8, 9 9\n"
+printf '[terrain]\nsource = geo.asc\n[vent]\nshape = fissure\nrate_m3s = 1\npoints_crs_m = 1010 2010, 1040 2010\n' >"$T/geofis.ini"
+expect_error "fissure: points_crs_m outside the terrain" "geofis.ini|[vent] points_crs_m|point 2 must be inside the terrain, easting [1000, 1030]" "$T/geofis.ini"
+expect_error "fissure: an unknown shape" "--set vent.shape|expected disc or fissure, got 'line'" "$F" --set vent.shape=line
+
 # ------------------------------------------------------------------ physical parameters
 for kv in lava.viscosity_pas=-1 lava.viscosity_pas=0 lava.viscosity_pas=1e300 \
           lava.density_kgm3=0 lava.density_kgm3=-2700 lava.yield_strength_pa=-1 \
@@ -283,8 +300,22 @@ map_asc nodata.asc 40 40 -9999 1
 "$LAVAFLOW" render-map "$M" --map "$T/nodata.asc" --out "$T/nd/m.png" >"$T/stdout" 2>"$T/err"; rc=$?
 check "render-map: NODATA cells are accepted (the run gets as far as the device)" \
     "[ $rc -eq 1 ] && [ \$(wc -l <'$T/err') -eq 1 ] && ! grep -q 'nodata.asc' '$T/err' && [ ! -e '$T/nd' ]"
+# --plan draws on the CPU: its errors come before any output, with no device needed.
+printf 'member,vent_x,vent_y\n0,1,2\n' >"$T/novents.csv"
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: --vents without its columns" "novents.csv:1: no vent_x_m and vent_y_m columns" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --vents "$T/novents.csv"
+map_asc negweight.asc 40 40 -1 0.5
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: a negative vent-map weight" "negweight.asc: weight -1 in column 0 of row 0 (north row 0) is not >= 0" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --vent-map "$T/negweight.asc"
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: an image too small" "--size 120x90: too small for the plan map" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --size 120x90
 for args in "--out $T/u1/m.png" "--map $T/nodata.asc" "--map $T/nodata.asc --out $T/u2/m.jpg" \
-            "--map $T/nodata.asc --out $T/u3/m.png --camera 0,95" "--map $T/nodata.asc --out $T/u4/m.png --size 0x5"; do
+            "--map $T/nodata.asc --out $T/u3/m.png --camera 0,95" "--map $T/nodata.asc --out $T/u4/m.png --size 0x5" \
+            "--map $T/nodata.asc --out $T/u1/m.png --range 0,1" "--map $T/nodata.asc --out $T/u2/m.png --plan --range 1,0" \
+            "--map $T/nodata.asc --out $T/u3/m.png --plan --camera 0,45"; do
     # shellcheck disable=SC2086
     "$LAVAFLOW" render-map "$M" $args >"$T/stdout" 2>"$T/err"; rc=$?
     check "render-map usage error ($args): exit 2, one line, nothing written" \

@@ -771,7 +771,113 @@ static void test_georeference(void)
                 "x.ini: [vent] easting_m: a flat, plane or volcano terrain has no georeference: give x_m and y_m");
 }
 
+/* A fissure's polyline: its centre from points_m (or points_crs_m, made
+ * local), and lf_fissure_place's turn and scale about it, against closed
+ * forms. */
+static void test_fissure(void)
+{
+    static lf_scene sc, crs; /* large: off the stack */
+    const char *ov[] = {"terrain.source=dem.asc", "vent.shape=fissure", "vent.points_m=10 10, 30 10, 30 40",
+                        "vent.rate_m3s=1"};
+    REQUIRE(load_text(&sc, NULL, ov, 4) == LF_SUCCESS);
+    lf_vent_desc *v = &sc.vents[0];
+    /* segments of 20 and 30 m, midpoints (20, 10) and (30, 25) */
+    REQUIRE(v->shape == LF_VENT_FISSURE && v->n_points == 3 && !v->crs_points);
+    REQUIRE_FEQ(lf_fissure_length(v), 50, 1e-12);
+    REQUIRE_FEQ(v->x_m, (20 * 20 + 30 * 30) / 50.0, 1e-12);
+    REQUIRE_FEQ(v->y_m, (20 * 10 + 30 * 25) / 50.0, 1e-12);
+    REQUIRE_FEQ(lf_fissure_azimuth_deg(v), atan2(20, 30) * 180 / M_PI, 1e-9);
+    const char *ov_crs[] = {"terrain.source=dem.asc", "vent.shape=fissure", "vent.points_crs_m=1010 2010, 1030 2010, 1030 2040",
+                            "vent.rate_m3s=1"};
+    REQUIRE(load_text(&crs, NULL, ov_crs, 4) == LF_SUCCESS);
+    REQUIRE(crs.vents[0].crs_points);
+    lf_heightmap hm = {.nx = 40, .ny = 30, .cell_m = 2, .xll = 1000, .yll = 2000};
+    REQUIRE(lf_scene_validate_terrain(&crs, &hm, "x.ini", err, sizeof err) == LF_SUCCESS);
+    REQUIRE(lf_scene_georeference(&crs, &hm, "x.ini", err, sizeof err) == LF_SUCCESS);
+    REQUIRE(!crs.vents[0].crs_points && crs.vents[0].points_m[2][1] == 40 && crs.vents[0].x_m == v->x_m &&
+            crs.vents[0].y_m == v->y_m);
+    lf_scene_resolve(&sc);
+    lf_scene_resolve(&crs);
+    REQUIRE(lf_scene_hash(&crs, LF_SCENE_HASH_ALL) == lf_scene_hash(&sc, LF_SCENE_HASH_ALL));
+    /* a straight 2-point fissure north-south, turned to 90 degrees (east), 10 m long, centred on (50, 60) */
+    lf_vent_desc line = {.shape = LF_VENT_FISSURE, .n_points = 2, .points_m = {{20, 10}, {20, 30}}};
+    REQUIRE_FEQ(lf_fissure_azimuth_deg(&line), 0, 1e-12);
+    lf_fissure_place(&line, 50, 60, 90, 10);
+    REQUIRE_FEQ(line.points_m[0][0], 45, 1e-9);
+    REQUIRE_FEQ(line.points_m[0][1], 60, 1e-9);
+    REQUIRE_FEQ(line.points_m[1][0], 55, 1e-9);
+    REQUIRE_FEQ(line.points_m[1][1], 60, 1e-9);
+    REQUIRE_FEQ(line.x_m, 50, 1e-9);
+    REQUIRE_FEQ(line.y_m, 60, 1e-9);
+    /* the bent one: moved only, then turned by 45 degrees, keeps its length and shape */
+    lf_vent_desc bent = *v;
+    double az = lf_fissure_azimuth_deg(v);
+    lf_fissure_place(&bent, 60, 30, NAN, NAN);
+    REQUIRE_FEQ(bent.points_m[1][0] - bent.points_m[0][0], 20, 1e-9);
+    REQUIRE_FEQ(bent.x_m, 60, 1e-9);
+    lf_fissure_place(&bent, 60, 30, az + 45, NAN);
+    REQUIRE_FEQ(lf_fissure_azimuth_deg(&bent), az + 45, 1e-9);
+    REQUIRE_FEQ(lf_fissure_length(&bent), 50, 1e-9);
+    REQUIRE_FEQ(hypot(bent.points_m[2][0] - bent.points_m[1][0], bent.points_m[2][1] - bent.points_m[1][1]), 30, 1e-9);
+}
+
 /* ---------------------------------------------------------------- terrain tests */
+
+/* lf_heightmap_perturb against what it promises: on a 512 x 512 grid of
+ * 10 m cells, sigma 2 m and correlation length 100 m, the sample mean near 0,
+ * the sample sigma within 10 % of 2 m, and the correlation length fitted
+ * from the sample autocorrelation at lags of 5, 10 and 15 cells (along x
+ * and y) within 10 % of 100 m (about 800 correlation areas: a few per cent
+ * of sampling error); the same seed gives the same field, another seed
+ * another, NODATA stays NODATA. */
+static void test_perturb(void)
+{
+    const int n = 512;
+    const double cell = 10, sigma = 2, L = 100;
+    lf_heightmap a = {.nx = n, .ny = n, .cell_m = cell}, b = a, c = a;
+    a.z = calloc((size_t)n * n, sizeof(float));
+    b.z = calloc((size_t)n * n, sizeof(float));
+    c.z = calloc((size_t)n * n, sizeof(float));
+    REQUIRE(a.z && b.z && c.z);
+    a.z[7] = b.z[7] = c.z[7] = NAN;
+    REQUIRE(lf_heightmap_perturb(&a, sigma, L, 42) == LF_SUCCESS);
+    REQUIRE(lf_heightmap_perturb(&b, sigma, L, 42) == LF_SUCCESS);
+    REQUIRE(lf_heightmap_perturb(&c, sigma, L, 43) == LF_SUCCESS);
+    REQUIRE(isnan(a.z[7]));
+    a.z[7] = b.z[7] = c.z[7] = 0;
+    REQUIRE(memcmp(a.z, b.z, (size_t)n * n * sizeof(float)) == 0);
+    REQUIRE(memcmp(a.z, c.z, (size_t)n * n * sizeof(float)) != 0);
+    double sum = 0, sum2 = 0;
+    for (int k = 0; k < n * n; k++)
+        sum += a.z[k], sum2 += (double)a.z[k] * a.z[k];
+    double mean = sum / (n * n), var = sum2 / (n * n) - mean * mean;
+    printf("  perturb: sample mean %.3f m, sigma %.3f m (requested %g)\n", mean, sqrt(var), sigma);
+    REQUIRE(fabs(mean) < 0.2 * sigma);
+    REQUIRE_REL(sqrt(var), sigma, 0.1);
+    static const int lags[3] = {5, 10, 15};
+    for (int l = 0; l < 3; l++) {
+        int d = lags[l];
+        double cx = 0, cy = 0;
+        long m = 0;
+        for (int j = 0; j + d < n; j++)
+            for (int i = 0; i + d < n; i++, m++) {
+                double z0 = a.z[(size_t)j * n + i] - mean;
+                cx += z0 * (a.z[(size_t)j * n + i + d] - mean);
+                cy += z0 * (a.z[(size_t)(j + d) * n + i] - mean);
+            }
+        double rho = 0.5 * (cx + cy) / m / var, r = d * cell, fit = r / sqrt(-log(rho));
+        printf("  perturb: lag %g m: correlation %.3f (exp(-(r/L)^2) = %.3f), correlation length fitted %.1f m (requested %g)\n",
+               r, rho, exp(-(r / L) * (r / L)), fit, L);
+        REQUIRE_REL(fit, L, 0.1);
+    }
+    REQUIRE(lf_heightmap_perturb(&a, -1, L, 1) == LF_ERROR_INVALID_ARGUMENT);
+    REQUIRE(lf_heightmap_perturb(&a, 1, 0, 1) == LF_ERROR_INVALID_ARGUMENT);
+    memcpy(b.z, a.z, (size_t)n * n * sizeof(float));
+    REQUIRE(lf_heightmap_perturb(&a, 0, L, 1) == LF_SUCCESS && memcmp(a.z, b.z, (size_t)n * n * sizeof(float)) == 0);
+    free(a.z);
+    free(b.z);
+    free(c.z);
+}
 
 static float zat(const lf_heightmap *hm, int i, int j)
 {
@@ -1170,7 +1276,7 @@ static void test_csv(void)
     REQUIRE(lf_write_particles_csv(f, p, 2) == LF_SUCCESS);
     lf_stats st = {.t_s = 600, .steps = 12345678901ull, .particles = 2, .lava_m3 = 1.25,
                    .emitted_m3 = 1.5, .min_dt_s = 0.01, .implicit_iterations = 5000000000ull,
-                   .implicit_last_iterations = 17, .implicit_retries = 3};
+                   .implicit_last_iterations = 17, .implicit_retries = 3, .implicit_steps = 4000000000ull};
     REQUIRE(lf_write_stats_header(f) == LF_SUCCESS);
     REQUIRE(lf_write_stats_row(f, &st, 3.5) == LF_SUCCESS);
     fclose(f);
@@ -1180,8 +1286,8 @@ static void test_csv(void)
                                    "1.5,2,0.25,1,1400,-0.5,0.125,7,1\n3,0,0,0,0,0,0,0,0\n", 100));
     REQUIRE(text && strstr(text, "t_s,steps,particles,lava_m3,emitted_m3,solidified_m3,outflow_m3,"
                                  "max_thickness_m,max_speed_ms,wall_s,capped_m3,min_dt_s,implicit_iterations,"
-                                 "implicit_last_iterations,implicit_retries\n"
-                                 "600,12345678901,2,1.25,1.5,0,0,0,0,3.5,0,0.01,5000000000,17,3\n"));
+                                 "implicit_last_iterations,implicit_retries,implicit_steps\n"
+                                 "600,12345678901,2,1.25,1.5,0,0,0,0,3.5,0,0.01,5000000000,17,3,4000000000\n"));
     free(text);
 }
 
@@ -1211,6 +1317,8 @@ int main(void)
     test_validate();
     test_validate_terrain_and_resolve();
     test_georeference();
+    test_fissure();
+    test_perturb();
     test_procedural();
     test_volcano();
     test_png();

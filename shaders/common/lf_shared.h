@@ -32,6 +32,7 @@
 #define LF_TILE_WAS_ACTIVE 2u /* tile_flag: listed by the last refresh */
 #define LF_MAX_GPU_VENTS 16
 #define LF_MAX_GPU_RATE_POINTS 32
+#define LF_MAX_GPU_LINE_POINTS 8 /* a fissure's polyline (= LF_MAX_FISSURE_POINTS) */
 
 #define LF_BOX_NONE 0xffffffffu /* min of an empty box (texels, tiles, and bbox's float bits: positions are >= 0) */
 
@@ -55,7 +56,8 @@
 
 /* integrators (match lf_integrator) */
 #define LF_INT_EXPLICIT 1
-#define LF_INT_IMPLICIT 2
+#define LF_INT_IMPLICIT 2 /* also numerics.integrator = auto: the implicit passes are in the step, and
+                           * SimParams.auto_ratio > 0 lets imp_begin choose explicit steps */
 
 /* viscosity laws (match lf_viscosity_model) */
 #define LF_VISC_CONSTANT 1
@@ -127,7 +129,8 @@ enum lf_binding {
 #define LF_DISPATCH_IMPLICIT 10 /* over the sorted particles, for the implicit solve (imp_begin) */
 #define LF_DISPATCH_IMP_ITER 11 /* as IMPLICIT while the solve iterates; zero once it has stopped (imp_scalar) */
 #define LF_DISPATCH_EDIT 12     /* over the texels of a terrain edit's box (edit_plan) */
-#define LF_NUM_DISPATCH 13
+#define LF_DISPATCH_IMP_ONE 13  /* one workgroup while the solve iterates (imp_scalar); zero once it has stopped or was skipped */
+#define LF_NUM_DISPATCH 14
 
 LF_STRUCT(LfVent) {
     lf_float x, y, radius, temperature;
@@ -136,10 +139,14 @@ LF_STRUCT(LfVent) {
     lf_float rate;        /* constant rate when n_points == 0 */
     lf_uint n_points;     /* piecewise-linear table length */
     lf_uint release_n;    /* particles released at t = 0 (volume vents; rate = 0 then) */
+    lf_uint n_line;       /* >= 2: a fissure, emitting along line[] instead of in the disc */
+    lf_float width;       /* fissure: full width of the band about the polyline */
     lf_uint placed;       /* 1: the initial lava, its particles placed by the host at creation (no emission) */
-    lf_uint pad1;
+    lf_uint pad1, pad2, pad3;
     lf_float table_t[LF_MAX_GPU_RATE_POINTS];
     lf_float table_q[LF_MAX_GPU_RATE_POINTS];
+    lf_float line[2 * LF_MAX_GPU_LINE_POINTS]; /* fissure: vertices x, y relative to (x, y), the vent's centre */
+    lf_float line_cum[LF_MAX_GPU_LINE_POINTS]; /* fissure: length along the polyline to vertex k (line_cum[0] = 0) */
 } LF_END(LfVent)
 
 LF_STRUCT(SimParams) {
@@ -154,6 +161,7 @@ LF_STRUCT(SimParams) {
     lf_float l_cap;           /* largest kernel radius */
     lf_float l_min;           /* smallest kernel radius */
     lf_float eta;             /* kernel_radius_factor */
+    lf_float self_eps;        /* the thickness's self-term correction: h_i -= self_eps V_i W(0, l_i) (lf_wendland_self_eps) */
     /* physics */
     lf_float rho, g, beta;
     lf_uint velocity_model;
@@ -176,11 +184,16 @@ LF_STRUCT(SimParams) {
     lf_uint integrator;    /* LF_INT_* */
     lf_float imp_tol;      /* implicit: relative residual of the velocity solve */
     lf_uint imp_max_iter;  /* implicit: iterations recorded per step */
+    lf_float auto_ratio;   /* auto (numerics.auto_switch_ratio; 0: implicit, every step): a step is explicit when
+                            * the explicit bound is at least this fraction of the implicit candidate dt (imp_begin) */
     lf_uint query_slots;   /* slots of LF_B_QUERY (lf_sim_desc.frames_in_flight) */
     lf_uint vents_added;   /* vents may be added at run time (lf_sim_desc.max_vents): the emit pass stays in the step */
     lf_uint crust;         /* heat leaves through a conductive crust (lf_crust_step, docs/METHOD.md §5) */
     lf_uint hazard;           /* per-run hazard fields (hazard.outputs): the hazard pass and buffer */
     lf_float hazard_threshold; /* lava thicker than this counts as arrived (hazard.threshold_m) */
+    /* [run] stop_when_still: once no vent emits any more, the run stops when the
+     * largest speed has stayed below still_speed for still_time (0: never) */
+    lf_float still_speed, still_time;
     LfVent vents[LF_MAX_GPU_VENTS];
 } LF_END(SimParams)
 
@@ -244,6 +257,14 @@ LF_STRUCT(SimState) {
     lf_uint imp_short;    /* a solve ran out of recorded iterations: the batch idles until the host records more */
     lf_uint lmax_prev;    /* lmax_bits and lhist as the last step left them (step_begin), */
     lf_uint lhist_prev[LF_LHIST_BINS]; /* restored after an attempt that ran out (step_end) */
+    lf_uint adv_bits;     /* atomicMin of the explicit velocity's cfl min(l / |u|, the conduction bound): the
+                           * bound an implicit step starts from (velocity.comp; dt_bits adds the diffusive bound) */
+    lf_uint imp_steps;    /* steps taken implicitly (auto: the rest went explicitly) */
+    lf_uint imp_redo;     /* the last attempt ran out of recorded iterations: the redo is implicit again (auto) */
+    /* [run] stop_when_still (SimParams.still_*): */
+    lf_uint umax_bits;    /* atomicMax of the particles' speeds this step (float bits; velocity) */
+    lf_float still_t;     /* time the speed has stayed below still_speed since the vents stopped (step_end) */
+    lf_uint stopped;      /* 1: the lava has stopped; every later step idles (step_begin) */
 } LF_END(SimState)
 
 /* The thickness gradient's kernel correction L_i^-1 (docs/METHOD.md §2)
@@ -265,6 +286,7 @@ LF_STRUCT(SimState) {
 #define LF_IMP_CONVERGED 1u
 #define LF_IMP_HALF 2u
 #define LF_IMP_BREAKDOWN 3u
+#define LF_IMP_SKIPPED 4u /* auto: imp_begin chose an explicit step; no solve runs */
 
 /* A terrain edit as the GPU applies it (edit_plan, terrain_edit; the host
  * fills it from lf_terrain_edit, src/sim/edit.c). Shapes and ops match
@@ -307,7 +329,7 @@ LF_STRUCT(Particle) {
 
 #ifndef VULKAN
 _Static_assert(sizeof(Particle) == 52, "Particle layout");
-_Static_assert(sizeof(LfVent) == 48 + 8 * LF_MAX_GPU_RATE_POINTS, "LfVent layout");
+_Static_assert(sizeof(LfVent) == 64 + 8 * LF_MAX_GPU_RATE_POINTS + 12 * LF_MAX_GPU_LINE_POINTS, "LfVent layout");
 _Static_assert(sizeof(SimState) % 4 == 0, "SimState layout");
 _Static_assert(sizeof(LfEdit) == 64 + 8 * LF_EDIT_GPU_POINTS, "LfEdit layout");
 _Static_assert(sizeof(SimState) <= 4 * LF_QUERY_STATE_FLOATS, "the query ring's state copy holds a SimState");

@@ -8,6 +8,20 @@
 
 static float clampf(float v, float a, float b) { return v < a ? a : v > b ? b : v; }
 
+static float bits_float(uint32_t u)
+{
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static uint32_t float_bits(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
 void lf_ref_box(const Particle *p, uint32_t n, float box[4])
 {
     box[0] = box[1] = 3.4028235e38f;
@@ -232,6 +246,7 @@ void lf_ref_thickness(lf_ref *r, uint32_t arg)
             float lj = arg == 0 ? r->p[j].l : r->aux[2 * j + 1];
             h += r->p[j].V * lf_wendland(hypotf(pi->x - r->p[j].x, pi->y - r->p[j].y), 0.5f * (li + lj));
         }
+        h -= prm->self_eps * pi->V * lf_wendland(0, li);
         float want = clampf(prm->eta * sqrtf(pi->V / (float)h), prm->l_min, prm->l_cap);
         hl[2 * i] = (float)h;
         hl[2 * i + 1] = fminf(want, r->st.lv_cell[particle_level(pi)]);
@@ -326,7 +341,7 @@ float lf_ref_yield_tangent(const SimParams *prm, float h, const float gs[2])
 float lf_ref_velocity(lf_ref *r)
 {
     const SimParams *prm = r->prm;
-    float dt_min = prm->max_dt;
+    float dt_min = prm->max_dt, adv_min = prm->max_dt;
     for (uint32_t i = 0; i < r->count; i++) {
         const Particle *pi = &r->p[i];
         const float *gs = &r->grad[4 * i];
@@ -384,13 +399,20 @@ float lf_ref_velocity(lf_ref *r)
         }
         if (prm->thermal && prm->k_lava > 0)
             dt_diff = fminf(dt_diff, 0.1f * pi->l * pi->l * prm->rho_cp / prm->k_lava);
-        float dt = dt_diff;
+        float dt = dt_diff, dt_adv = prm->thermal && prm->k_lava > 0 ? 0.1f * pi->l * pi->l * prm->rho_cp / prm->k_lava : 3.0e38f;
         if (prm->velocity_model != LF_VM_EXPLICIT) {
             float sp = hypotf(u[0], u[1]);
-            if (sp > 0)
+            if (sp > 0) {
                 dt = fminf(dt, pi->l / sp);
+                dt_adv = fminf(dt_adv, pi->l / sp);
+            }
         }
         dt = fmaxf(prm->cfl * dt, 1e-9f);
+        adv_min = fminf(adv_min, fmaxf(prm->cfl * dt_adv, 1e-9f));
+        if (prm->still_time > 0) {
+            float sp = prm->velocity_model == LF_VM_EXPLICIT ? hypotf(pi->ux, pi->uy) : hypotf(u[0], u[1]);
+            r->st.umax_bits = float_bits(sp) > r->st.umax_bits ? float_bits(sp) : r->st.umax_bits;
+        }
         float *v = &r->vel[4 * i];
         v[0] = u[0];
         v[1] = u[1];
@@ -398,6 +420,8 @@ float lf_ref_velocity(lf_ref *r)
         v[3] = pi->T;
         dt_min = fminf(dt_min, dt);
     }
+    if (prm->integrator == LF_INT_IMPLICIT)
+        r->st.adv_bits = float_bits(adv_min);
     return dt_min;
 }
 
@@ -625,19 +649,6 @@ float lf_ref_rate_integral(const LfVent *vt, float a, float b)
     return (float)sum;
 }
 
-static float bits_float(uint32_t u)
-{
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return f;
-}
-
-static uint32_t float_bits(float f)
-{
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    return u;
-}
 
 static void set_slot(uint32_t *disp, int slot, uint32_t x, uint32_t y)
 {
@@ -661,7 +672,7 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
 {
     bool refresh = mode == LF_MODE_REFRESH;
     float rem = st->t_target - st->t;
-    bool on = refresh || rem > 1e-6f * fmaxf(st->t_target, 1.0f);
+    bool on = refresh || (rem > 1e-6f * fmaxf(st->t_target, 1.0f) && st->stopped == 0);
     st->is_active = on ? 1 : 0;
     bool has_box = st->bbox[0] <= st->bbox[2] && st->bbox[1] <= st->bbox[3];
     float box[4];
@@ -672,6 +683,8 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
     lf_ref_grid_size(prm, has_box ? box : NULL, st); /* resets the reductions */
     if (!refresh && on) {
         st->dt_bits = float_bits(prm->max_dt);
+        st->adv_bits = st->dt_bits;
+        st->umax_bits = 0;
         st->bbox[0] = st->bbox[1] = LF_BOX_NONE;
         st->bbox[2] = st->bbox[3] = 0;
         memcpy(st->lhist_prev, lhist, sizeof lhist); /* the last step's, for an attempt that runs out */
@@ -721,6 +734,47 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
     set_slot(disp, LF_DISPATCH_CORNERS, 0, 0);
     set_slot(disp, LF_DISPATCH_IMPLICIT, 0, 1);
     set_slot(disp, LF_DISPATCH_IMP_ITER, 0, 1);
+    set_slot(disp, LF_DISPATCH_IMP_ONE, 0, 1);
+}
+
+int lf_ref_imp_begin(const SimParams *prm, SimState *st, uint32_t *disp)
+{
+    float bound = prm->fixed_dt > 0 && st->imp_retry == 0 ? prm->fixed_dt
+                  : st->imp_dt > 0                        ? st->imp_dt
+                                                          : bits_float(st->adv_bits);
+    float expl = bits_float(st->dt_bits);
+    int explicit_step = prm->auto_ratio > 0 && st->imp_redo == 0 &&
+                        (prm->fixed_dt > 0 ? prm->fixed_dt <= expl : expl >= prm->auto_ratio * bound);
+    st->imp_redo = 0;
+    uint32_t nwg = (st->count + LF_WG - 1) / LF_WG;
+    st->imp_nwg = nwg;
+    st->imp_iter = 0;
+    st->imp_adv_bits = float_bits(prm->max_dt);
+    st->imp_move_bits = 0x7f800000u;
+    if (explicit_step) {
+        st->imp_done = LF_IMP_SKIPPED;
+        nwg = 0;
+    } else {
+        float rem = st->t_target - st->t;
+        st->dt = prm->fixed_steps ? bound
+                 : rem <= bound * (1 + (float)LF_LAND_SLACK) ? rem
+                 : rem < 2 * bound                          ? 0.5f * rem
+                                                            : bound;
+        st->imp_done = 0;
+    }
+    set_slot(disp, LF_DISPATCH_IMPLICIT, nwg, 1);
+    set_slot(disp, LF_DISPATCH_IMP_ITER, nwg, 1);
+    set_slot(disp, LF_DISPATCH_IMP_ONE, explicit_step ? 0 : 1, 1);
+    return explicit_step;
+}
+
+bool lf_ref_vent_done(const LfVent *vt, float t)
+{
+    if (vt->release_n > 0 || t >= vt->stop)
+        return true;
+    if (vt->n_points == 0)
+        return vt->rate <= 0;
+    return t >= vt->table_t[vt->n_points - 1] && vt->table_q[vt->n_points - 1] <= 0;
 }
 
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp)
@@ -730,8 +784,12 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     if (!release) {
         float bound = prm->fixed_dt > 0 ? prm->fixed_dt : bits_float(st->dt_bits);
         float rem = st->t_target - st->t;
-        dt = rem <= bound * (1 + (float)LF_LAND_SLACK) ? rem : (rem < 2 * bound ? 0.5f * rem : bound);
+        dt = prm->fixed_steps ? bound : rem <= bound * (1 + (float)LF_LAND_SLACK) ? rem : (rem < 2 * bound ? 0.5f * rem : bound);
         st->dt = dt;
+        if (prm->integrator == LF_INT_IMPLICIT) { /* auto's explicit step: the next implicit attempt starts afresh */
+            st->imp_dt = 0;
+            st->imp_retry = 0;
+        }
     }
     uint32_t total = 0;
     for (uint32_t v = 0; v < prm->n_vents; v++) {
@@ -757,6 +815,14 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     st->count_all = st->count + total;
     st->next_id += total;
     disp[3 * LF_DISPATCH_EMIT] = total > 0 ? prm->n_vents + (total + LF_WG - 1) / LF_WG : 0;
+    if (!release && prm->still_time > 0 && dt > 0) { /* [run] stop_when_still */
+        bool over = st->next_id > 0;
+        for (uint32_t v = 0; v < prm->n_vents; v++)
+            over = over && lf_ref_vent_done(&prm->vents[v], st->t + dt);
+        st->still_t = over && bits_float(st->umax_bits) < prm->still_speed ? st->still_t + dt : 0.0f;
+        if (st->still_t >= prm->still_time)
+            st->stopped = 1;
+    }
     if (!release) { /* Kahan summation of t; volatile keeps each rounding */
         volatile float y = dt - st->t_comp;
         volatile float tt = st->t + y;
@@ -768,13 +834,25 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     }
 }
 
-void lf_ref_r2_point(uint32_t seq, float radius, float *dx, float *dy)
-{ /* R2 sequence in 0.32 fixed point, mapped to the disc */
+void lf_ref_r2_point(const LfVent *vt, uint32_t seq, float *dx, float *dy)
+{ /* R2 sequence in 0.32 fixed point, mapped to the disc, or along a fissure (u1 along, u2 across) */
     float u1 = (float)(uint32_t)(seq * 3242174889u + 2147483648u) * (1.0f / 4294967296.0f);
     float u2 = (float)(uint32_t)(seq * 2447445413u + 2147483648u) * (1.0f / 4294967296.0f);
-    float r = radius * sqrtf(u1);
-    *dx = r * cosf(6.28318530718f * u2);
-    *dy = r * sinf(6.28318530718f * u2);
+    if (vt->n_line < 2) {
+        float r = vt->radius * sqrtf(u1);
+        *dx = r * cosf(6.28318530718f * u2);
+        *dy = r * sinf(6.28318530718f * u2);
+        return;
+    }
+    float s = u1 * vt->line_cum[vt->n_line - 1];
+    uint32_t k = 0;
+    while (k + 2 < vt->n_line && s >= vt->line_cum[k + 1])
+        k++;
+    float ax = vt->line[2 * k], ay = vt->line[2 * k + 1], bx = vt->line[2 * k + 2], by = vt->line[2 * k + 3];
+    float len = vt->line_cum[k + 1] - vt->line_cum[k];
+    float ex = (bx - ax) / len, ey = (by - ay) / len, along = s - vt->line_cum[k], across = (u2 - 0.5f) * vt->width;
+    *dx = ax + ex * along + -ey * across;
+    *dy = ay + ey * along + ex * across;
 }
 
 /* Squared distance from (x, y) to the nearest live particle where this step
@@ -811,7 +889,7 @@ void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *
                 float best = -1;
                 for (uint32_t c = 0; c < LF_EMIT_CANDIDATES; c++) {
                     float cx, cy;
-                    lf_ref_r2_point(seq + c * (uint32_t)LF_EMIT_STRIDE, vt->radius, &cx, &cy);
+                    lf_ref_r2_point(vt, seq + c * (uint32_t)LF_EMIT_STRIDE, &cx, &cy);
                     float x = clampf(vt->x + cx, 0, prm->width * 0.99999f), y = clampf(vt->y + cy, 0, prm->height * 0.99999f);
                     float d2 = live_nearest2(st->count > 0 ? grid : NULL, p, x, y, gap);
                     for (uint32_t m = 0; k < LF_EMIT_SEEN && m < k; m++) {

@@ -5,8 +5,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include "sim/sim_internal.h"
 #include "io/scene.h"
+#include "sim/sim_internal.h"
+#include "lf_kernels.h"
 
 
 /* NODATA holes are filled by repeated averaging of valid neighbours, so the
@@ -77,6 +78,27 @@ static void gpu_vent_schedule(LfVent *g, const lf_vent_desc *v)
     }
 }
 
+/* A fissure's polyline about its centroid (which the vent's x, y place),
+ * with the length along it to each vertex. */
+static void gpu_vent_line(LfVent *g, const lf_vent_desc *v)
+{
+    _Static_assert(LF_MAX_GPU_LINE_POINTS == LF_MAX_FISSURE_POINTS, "a fissure's vertices fit a GPU vent");
+    if (v->shape != LF_VENT_FISSURE || v->n_points < 2)
+        return;
+    double c[2];
+    lf_fissure_centroid(v, c);
+    g->n_line = (uint32_t)v->n_points;
+    g->width = (float)v->width_m;
+    double cum = 0;
+    for (uint32_t k = 0; k < g->n_line; k++) {
+        g->line[2 * k] = (float)(v->points_m[k][0] - c[0]);
+        g->line[2 * k + 1] = (float)(v->points_m[k][1] - c[1]);
+        if (k > 0)
+            cum += hypot((double)g->line[2 * k] - g->line[2 * k - 2], (double)g->line[2 * k + 1] - g->line[2 * k - 1]);
+        g->line_cum[k] = (float)cum;
+    }
+}
+
 lf_result lf_sim_setup_params(lf_sim *sim)
 {
     const lf_scene *sc = &sim->scene;
@@ -90,6 +112,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->width = (float)(sim->terrain.nx * sim->terrain.cell_m);
     p->height = (float)(sim->terrain.ny * sim->terrain.cell_m);
     p->eta = (float)eta;
+    p->self_eps = sc->numerics.thickness_correction ? (float)lf_wendland_self_eps(eta) : 0.0f;
     p->l_ref = (float)(eta * s);
     p->l_cap = (float)(sc->numerics.kernel_growth_max * eta * s);
     p->l_min = (float)(0.1 * eta * s);
@@ -133,13 +156,18 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->fixed_dt = (float)sc->numerics.fixed_dt_s;
     p->fixed_steps = sc->numerics.fixed_steps && sc->numerics.fixed_dt_s > 0;
     p->max_particles = sc->numerics.max_particles;
-    p->integrator = (uint32_t)sc->numerics.integrator; /* LF_INT_*: the same values */
+    /* auto runs the implicit integrator's passes, and imp_begin chooses each step (lf_shared.h) */
+    bool auto_int = sc->numerics.integrator == LF_INTEGRATOR_AUTO;
+    p->integrator = auto_int ? LF_INT_IMPLICIT : (uint32_t)sc->numerics.integrator; /* LF_INT_*: the same values */
+    p->auto_ratio = auto_int ? (float)sc->numerics.auto_switch_ratio : 0.0f;
     p->imp_tol = (float)sc->numerics.implicit_tolerance;
     p->imp_max_iter = sc->numerics.implicit_max_iterations;
     p->query_slots = sim->query_slots;
     p->vents_added = sim->max_vents > (uint32_t)sc->n_vents;
     p->hazard = sc->hazard.outputs;
     p->hazard_threshold = (float)sc->hazard.threshold_m;
+    p->still_speed = (float)sc->run.stop_when_still[0];
+    p->still_time = (float)sc->run.stop_when_still[1];
 
     /* A scene vent becomes up to two GPU vents: a t = 0 release and an
      * effusion, each with a single particle volume, so the ledger can count
@@ -160,6 +188,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
             g->x = (float)v->x_m;
             g->y = (float)v->y_m;
             g->radius = (float)v->radius_m;
+            gpu_vent_line(g, v);
             g->temperature = (float)v->temperature_k;
             g->start = (float)v->start_s;
             g->stop = isinf(v->stop_s) ? 3.0e38f : (float)v->stop_s;
@@ -433,6 +462,8 @@ lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_sta
         g = (int)ng;
     }
     lf_vent_desc *v = &sim->scene.vents[vent];
+    if (v->shape == LF_VENT_FISSURE) /* the polyline moves with its centre */
+        lf_fissure_place(v, state->x_m, state->y_m, NAN, NAN);
     v->x_m = state->x_m;
     v->y_m = state->y_m;
     v->radius_m = state->radius_m;

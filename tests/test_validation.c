@@ -128,7 +128,8 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
  * level's against the volume's (the bench's measures, tools/bench.c); a
  * spacing's error is the RMS over the times. The finest error must be
  * under max_fine, at most half the coarsest, and the least-squares order
- * (slope of log error against log spacing) at least min_order. */
+ * (slope of log error against log spacing) at least min_order. Its rows
+ * stay out of LAVAFLOW_VALIDATION_CSV, whose table is one spacing a case. */
 typedef enum { CONV_VOLUME, CONV_FLUX, CONV_POND } conv_case;
 static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, const double s[3], int side, const double *times, int nt,
                           double max_fine, double min_order)
@@ -169,7 +170,6 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
                 double e = case_pond_level_error(&R.hm, R.field, v->x_m, v->y_m, st.emitted_m3, NULL);
                 printf("  spacing %.2g m  t = %5.0f s  level error %+6.2f %% of the depth  (%u particles, %llu steps)\n", s[k], t, 100 * e, np,
                        (unsigned long long)st.steps);
-                csv_row(t, 1 + e, 1, np, (unsigned long long)st.steps);
                 e2 += e * e;
                 continue;
             }
@@ -179,7 +179,6 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
             double got = case_equivalent_radius(&R.hm, R.field, hc), e = got / want - 1;
             printf("  spacing %.2g m  t = %5.0f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n", s[k], t,
                    got, want, 100 * e, np, (unsigned long long)st.steps);
-            csv_row(t, got, want, np, (unsigned long long)st.steps);
             e2 += e * e;
         }
         err[k] = sqrt(e2 / nt);

@@ -76,13 +76,15 @@ foreach m : ['local', 'green']
   test('validation_bowl_' + m + '_implicit', validation_exe, args : ['bowl', m, 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 endforeach
 # A Bingham pile slumped to rest on a flat bed against the plastic shape
-# h^2 = 2 H (R - r): rms radius within 2 %, centre thickness within 3 %.
+# h^2 = 2 H (R - r): rms radius within 1 %, centre thickness within 3 %; and
+# both errors falling at least 2x from 1 m to 0.25 m spacing.
 foreach m : ['local', 'green']
   test('validation_pile_' + m + '_implicit', validation_exe, args : ['pile', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
+  test('validation_pile_converge_' + m + '_implicit', validation_exe, args : ['pile_converge', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
 endforeach
 # The planar Bingham dam break, seeded from an initial thickness grid, with
 # and without a plateau left: the rms distance of the volume from the centre
-# line within 2 % of the rest profile's, the volume the grid's.
+# line within 2 % of the rest profile's at 0.25 m, the volume the grid's.
 foreach m : ['local', 'green']
   test('validation_dam_' + m + '_implicit', validation_exe, args : ['dam', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
 endforeach

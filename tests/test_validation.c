@@ -9,12 +9,14 @@
  * `slope`: a point source on an inclined plane against the finite-volume
  *   lubrication reference of tests/ref_film.c.
  * `pile`: a Bingham pile slumped to rest against the plastic shape
- *   h^2 = 2 H (R - r) (particle spacing: LAVAFLOW_VALIDATION_SPACING, else 0.5 m).
+ *   h^2 = 2 H (R - r) (particle spacing: LAVAFLOW_VALIDATION_SPACING, else
+ *   0.5 m); `pile_converge` at 1, 0.5 and 0.25 m; `dam`: the planar dam
+ *   break's rest length (spacing: as pile, else 0.25 m).
  * `converge_volume`, `converge_flux`: the constant-volume and constant-flux
  *   fronts at three spacings (the grid refined with them), as lavaflow-bench
  *   measures them; the error must fall with the spacing at an asserted
  *   observed order; `converge_pond` the same for the bench's pond's level.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|dam|converge_volume|converge_flux|converge_pond]
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond]
  *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
@@ -594,7 +596,7 @@ static double case_spacing(double def)
  * thickness, the mean over the texels within 0.5 m of the centre, against
  * the closed form's mean over the same texels. With `implicit` (local and
  * green) it runs in seconds; explicit takes some 10^5 steps. */
-static void case_pile(lf_context *ctx, lf_velocity_model m)
+static void pile_run(lf_context *ctx, lf_velocity_model m, double spacing, double *rms_err, double *centre_err)
 {
     const double Hy = 0.25, Rw = 10, r0 = 4, cell = 0.25;
     run R;
@@ -604,7 +606,7 @@ static void case_pile(lf_context *ctx, lf_velocity_model m)
     R.sc.vents[0] = (lf_vent_desc){ .x_m = xc, .y_m = yc, .radius_m = r0, .volume_m3 = V, .stop_s = INFINITY, .temperature_k = 1420 };
     R.sc.lava.viscosity_pas = 1000;
     R.sc.lava.yield_strength_pa = Hy * R.sc.lava.density_kgm3 * 9.81;
-    R.sc.numerics.particle_spacing_m = case_spacing(0.5);
+    R.sc.numerics.particle_spacing_m = spacing;
     R.sc.numerics.integrator = integrator;
     REQUIRE(run_start(&R, ctx, m));
     double H = case_bingham_scale(R.sc.lava.yield_strength_pa, R.sc.lava.density_kgm3);
@@ -647,11 +649,32 @@ static void case_pile(lf_context *ctx, lf_velocity_model m)
     csv_row(t[5], (1 + e_c) * want_c, want_c, 0, 0);
     csv_case = "pile";
     printf("pile: rms radius error %+.2f %%, centre thickness error %+.2f %%\n", 100 * e_rms, 100 * e_c);
-    /* the centre within 3 %; the rms radius within 2 % (docs/METHOD.md §4:
-     * what is left is the SPH thickness's bias and the step) */
-    REQUIRE(fabs(e_rms) < 0.02);
-    REQUIRE(fabs(e_c) < 0.03);
+    *rms_err = e_rms, *centre_err = e_c;
     run_end(&R);
+}
+
+/* The pile at 0.5 m (or LAVAFLOW_VALIDATION_SPACING): rms radius within 1 %,
+ * centre thickness within 3 %. */
+static void case_pile(lf_context *ctx, lf_velocity_model m)
+{
+    double e_rms, e_c;
+    pile_run(ctx, m, case_spacing(0.5), &e_rms, &e_c);
+    REQUIRE(fabs(e_rms) < 0.01); /* false for NaN too */
+    REQUIRE(fabs(e_c) < 0.03);
+}
+
+/* The pile at 1, 0.5 and 0.25 m: both errors smaller at 0.25 m than at
+ * 1 m by at least 2x, and within 1 % and 3 % there. */
+static void case_pile_converge(lf_context *ctx, lf_velocity_model m)
+{
+    static const double sp[3] = { 1, 0.5, 0.25 };
+    double e_rms[3], e_c[3];
+    for (int k = 0; k < 3; k++)
+        pile_run(ctx, m, sp[k], &e_rms[k], &e_c[k]);
+    printf("pile convergence: rms radius %+.2f, %+.2f, %+.2f %%; centre %+.2f, %+.2f, %+.2f %% at 1, 0.5, 0.25 m\n",
+           100 * e_rms[0], 100 * e_rms[1], 100 * e_rms[2], 100 * e_c[0], 100 * e_c[1], 100 * e_c[2]);
+    REQUIRE(fabs(e_rms[2]) <= 0.5 * fabs(e_rms[0]) && fabs(e_rms[2]) < 0.01);
+    REQUIRE(fabs(e_c[2]) <= 0.5 * fabs(e_c[0]) && fabs(e_c[2]) < 0.03);
 }
 
 /* The planar Bingham dam break: a block H0 = 2 m high, 2 L0 long in x and
@@ -665,7 +688,7 @@ static void case_pile(lf_context *ctx, lf_velocity_model m)
  * farthest texel with lava there (printed). The volume seeded is the grid's. */
 static void case_dam(lf_context *ctx, lf_velocity_model m)
 {
-    const double Hy = 0.25, H0 = 2, Wy = 24, cell = case_spacing(0.5), L0s[2] = { 8, 3 };
+    const double Hy = 0.25, H0 = 2, Wy = 24, cell = case_spacing(0.25), L0s[2] = { 8, 3 };
     double worst = 0;
     for (int b = 0; b < 2; b++) {
         double L0 = L0s[b];
@@ -783,6 +806,8 @@ int main(int argc, char **argv)
         case_bowl(ctx, m);
     else if (strcmp(which, "pile") == 0)
         case_pile(ctx, m);
+    else if (strcmp(which, "pile_converge") == 0)
+        case_pile_converge(ctx, m);
     else if (strcmp(which, "dam") == 0)
         case_dam(ctx, m);
     else if (strcmp(which, "converge_volume") == 0)

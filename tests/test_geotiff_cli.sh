@@ -7,7 +7,9 @@
 # The .asc grids have a .prj (ESRI WKT) GDAL reads as the DEM's CRS, and an
 # .asc DEM's .prj is read. A geographic DEM is refused naming its CRS, or
 # with reproject = utm warped onto the grid gdalwarp gives. A vent given by
-# easting and northing in the DEM's CRS gives the run its x_m, y_m give.
+# easting and northing in the DEM's CRS gives the run its x_m, y_m give. A
+# GeoTIFF thickness map, or a window GDAL cuts from it, restarts the run's lava
+# as [initial] thickness, placed by its georeference.
 #   test_geotiff_cli.sh LAVAFLOW TEST_GEOTIFF
 set -u
 LAVAFLOW="$1"
@@ -57,6 +59,20 @@ done
 check "thickness_20.tif holds thickness_20.asc's values" "'$GT' --same-values $T/tif/thickness_20.tif $T/asc/thickness_20.asc 1e-5"
 check "terrain_final.tif holds terrain_final.asc's values" "'$GT' --same-values $T/tif/terrain_final.tif $T/asc/terrain_final.asc 1e-4"
 check "temperature_20.tif holds temperature_20.asc's values" "'$GT' --same-values $T/tif/temperature_20.tif $T/asc/temperature_20.asc 0.01"
+
+# A restart from a GeoTIFF thickness map ([initial] thickness): the run's
+# thickness_20.tif holds its lava (stats.csv lava_m3 at 20 s, to 1e-4), and a
+# window cut from it by GDAL (its own corner, 4 m east and 14 m north of the
+# DEM's) is placed by its georeference: the same particles, byte for byte
+R1="--set effects.thermal=off --set effects.solidify=off --set vent.start_s=100 --set run.end_s=1 --set run.output_times_s=1"
+"$LAVAFLOW" run "$T/s.ini" $R1 --set "initial.thickness=$T/tif/thickness_20.tif" --out "$T/re" --quiet 2>"$T/re.err"; rc=$?
+check "restart from thickness_20.tif succeeds (rc $rc)" "[ $rc -eq 0 ]"
+check "restart from thickness_20.tif holds the run's lava at 20 s" \
+    "awk -F, -v a=\$(awk -F, 'END {print \$4}' $T/tif/stats.csv) 'NR>1 { d = \$5 - a; if (d > 1e-4 * a || -d > 1e-4 * a) bad=1 } END { exit bad || NR < 2 }' $T/re/stats.csv"
+gdal_translate -q -srcwin 2 3 20 20 "$T/tif/thickness_20.tif" "$T/win.tif"
+"$LAVAFLOW" run "$T/s.ini" $R1 --set "initial.thickness=$T/win.tif" --out "$T/rewin" --quiet 2>"$T/rewin.err"; rc=$?
+check "restart from a window of it placed by its georeference: the same particles (rc $rc)" \
+    "[ $rc -eq 0 ] && cmp -s $T/re/particles_1.csv $T/rewin/particles_1.csv"
 
 # A vent given in the DEM's CRS (easting_m / northing_m; the DEM's south-west
 # corner is at 500000 E, 4100000 N) lands where x_m = easting - xll, y_m =

@@ -12,7 +12,9 @@
  *    pattern fixed in the terrain's frame would peak);
  * 3. with u = 0 the pattern does not change at all;
  * 4. across a layer's wrap the pattern changes no more than the flow
- *    moves it anyway (the wrapping layer has weight 0 there): no jump.
+ *    moves it anyway (the wrapping layer has weight 0 there): no jump;
+ * 5-7. the octaves' mean cover and rim gradient, the basalt's albedo range,
+ *    and a deposit's cooling (lf_light.h).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -167,6 +169,23 @@ int main(void)
     printf("basalt albedo: %.4f to %.4f (range %.2f to %.2f)\n", alo, ahi, LF_BASALT_ALBEDO_MIN, LF_BASALT_ALBEDO_MAX);
     REQUIRE(alo >= LF_BASALT_ALBEDO_MIN && ahi <= LF_BASALT_ALBEDO_MAX);
     REQUIRE(ahi - alo > 0.02);
+
+    /* 7. a deposit's surface cools (lf_light.h): from the solidus at age 0,
+     * never rising with age, within 2 % of the excess over the ambient
+     * after four e-folding times */
+    const float sol = 1300, amb = 300;
+    double prev = 1e9, worst_rise = 0;
+    for (double age = 0; age <= 8 * LF_DEPOSIT_COOL_S; age += 0.5) {
+        double T = lf_deposit_temperature((float)age, sol, amb);
+        worst_rise = fmax(worst_rise, T - prev);
+        prev = T;
+    }
+    double t4 = lf_deposit_temperature((float)(4 * LF_DEPOSIT_COOL_S), sol, amb);
+    printf("deposit cooling: %.1f K at age 0, %.1f K after 4 e-folding times (%.0f s), largest rise %.2g K\n",
+           lf_deposit_temperature(0, sol, amb), t4, 4 * LF_DEPOSIT_COOL_S, worst_rise);
+    REQUIRE_FEQ(lf_deposit_temperature(0, sol, amb), sol, 1e-3);
+    REQUIRE(worst_rise <= 0);
+    REQUIRE(t4 - amb < 0.02 * (sol - amb) && t4 > amb);
     free(a);
     free(b);
     return TEST_SUMMARY();

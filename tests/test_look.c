@@ -19,15 +19,18 @@
  *   to 3 cells from the lava is brighter than before the flow (by over 3
  *   of 255 in luminance on average), and no texel beyond the lava light's reach (its
  *   blur's radius, the block and the bilinear fetch) changes at all.
- * - Cooled rock: after the vent stops and the margins freeze, the pixels at
- *   texels with a deposit and no lava on them are darker than the same
- *   pixels rendered before the flow (mean luminance below 75% of it) and
- *   not lava-coloured.
+ * - Deposits fade with age: after the vent stops and the margins freeze,
+ *   the pixels at texels with a fresh deposit and no lava glow (most of them
+ *   lava-coloured, red over green by 40 levels); four e-folding times of
+ *   lf_deposit_temperature later the same pixels are cold rock: not
+ *   lava-coloured, darker than before the flow (mean luminance below 75 %
+ *   of it).
  */
 #include <stdint.h>
 #include <string.h>
+#include "sim/sim_internal.h"
 #include "render_test.h"
-#include "lf_light.h" /* LF_LAVA_LIGHT_RADIUS */
+#include "lf_light.h" /* LF_LAVA_LIGHT_RADIUS, LF_DEPOSIT_COOL_S */
 
 #define THRESHOLD_M 0.01 /* the renderer's draw threshold (src/render/render.c) */
 #define FULL_M 0.03      /* the lava covers its texel fully from here (shaders/render/render_common.glsl) */
@@ -257,17 +260,27 @@ int main(void)
     REQUIRE(far_n > 100);
     REQUIRE(far_changed_n == 0);
 
-    /* cooled rock: the vent has stopped, the margins have frozen */
+    /* fresh rock: the vent has stopped, the margins have frozen; the renderer
+     * dates the deposits it sees grow (this frame), so they are fresh here */
     REQUIRE(lf_sim_advance_to(sim, 60.0) == LF_SUCCESS);
     REQUIRE(lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick) == LF_SUCCESS);
     REQUIRE(lf_sim_read_field(sim, LF_FIELD_DEPOSIT, dep) == LF_SUCCESS);
     REQUIRE(lf_sim_read_field(sim, LF_FIELD_TERRAIN, terr) == LF_SUCCESS);
-    /* the colour of the rock itself, without the glow of the lava still around it */
+    static uint8_t fresh[W * H * 4];
+    REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE, .no_glow = true }, W, H,
+                                 fresh) == LF_SUCCESS);
+    write_ppm("look_deposit_fresh", fresh);
+    /* cooled rock: the same surface 4 e-folding times of lf_deposit_temperature
+     * later (the simulation's clock moved on, its fields kept: the renderer's
+     * fade alone), the colour of the rock itself */
+    const float t_old = (float)(60.0 + 4 * LF_DEPOSIT_COOL_S);
+    lf_sim_upload(sim, LF_B_STATE, offsetof(SimState, t), sizeof t_old, &t_old);
+    sim->surface_fresh = true; /* the renderer draws the surface as it is, with no rebuild */
     REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_TEMPERATURE, .no_glow = true }, W, H,
                                  img) == LF_SUCCESS);
     write_ppm("look_deposit", img);
-    int n = 0, red = 0;
-    double lum_before = 0, lum_after = 0, rgb_b[3] = { 0 }, rgb_a[3] = { 0 };
+    int n = 0, red = 0, red_fresh = 0;
+    double lum_before = 0, lum_after = 0, rgb_b[3] = { 0 }, rgb_a[3] = { 0 }, rgb_f[3] = { 0 };
     for (int j = 1; j + 1 < ny; j++)
         for (int i = 1; i + 1 < nx; i++) {
             /* a deposit of at least 2 cm here and around, and no lava within a cell */
@@ -280,11 +293,14 @@ int main(void)
             double px, py;
             if (!ok || !project(m, (i + 0.5) * cell, (j + 0.5) * cell, terr[j * nx + i], &px, &py))
                 continue;
-            const uint8_t *a = pixel(img, px, py), *b = pixel(before, px, py);
+            const uint8_t *a = pixel(img, px, py), *b = pixel(before, px, py), *f = pixel(fresh, px, py);
             if (!a)
                 continue;
             n++;
             red += is_lava(a);
+            red_fresh += is_lava(f);
+            for (int c = 0; c < 3; c++)
+                rgb_f[c] += f[c];
             lum_after += luminance(a);
             lum_before += luminance(b);
             for (int c = 0; c < 3; c++)
@@ -293,12 +309,18 @@ int main(void)
     if (n) {
         lum_after /= n, lum_before /= n;
         for (int c = 0; c < 3; c++)
-            rgb_a[c] /= n, rgb_b[c] /= n;
+            rgb_a[c] /= n, rgb_b[c] /= n, rgb_f[c] /= n;
     }
-    fprintf(stderr, "deposit: %d texels with cooled rock and no lava: mean colour before the flow %.0f %.0f %.0f "
-                    "(luminance %.1f), after %.0f %.0f %.0f (luminance %.1f); %d lava-coloured\n",
-            n, rgb_b[0], rgb_b[1], rgb_b[2], lum_before, rgb_a[0], rgb_a[1], rgb_a[2], lum_after, red);
+    fprintf(stderr, "deposit: %d texels with rock and no lava: mean colour before the flow %.0f %.0f %.0f "
+                    "(luminance %.1f); fresh (t = 60 s) %.0f %.0f %.0f, %d lava-coloured; at %.0f s %.0f %.0f %.0f "
+                    "(luminance %.1f), %d lava-coloured\n",
+            n, rgb_b[0], rgb_b[1], rgb_b[2], lum_before, rgb_f[0], rgb_f[1], rgb_f[2], red_fresh, t_old, rgb_a[0], rgb_a[1],
+            rgb_a[2], lum_after, red);
     REQUIRE(n >= 20);
+    /* fresh rock glows: red above green by 40 levels and more than the old rock's */
+    REQUIRE(rgb_f[0] - rgb_f[1] > 40);
+    REQUIRE(rgb_f[0] - rgb_f[1] > rgb_a[0] - rgb_a[1] + 30);
+    REQUIRE(2 * red_fresh > n);
     REQUIRE(lum_after < 0.75 * lum_before);
     REQUIRE(red == 0);
 

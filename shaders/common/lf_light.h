@@ -88,6 +88,20 @@
 #define LFL_MIN fminf
 #endif
 
+#define LF_DEPOSIT_COOL_S 120.0   /* s: the e-folding time of a fresh deposit's surface temperature */
+#define LF_DEPOSIT_GROWTH_M 0.001 /* a deposit this much thicker than when last seen is fresh again */
+
+/* The surface temperature (K) of rock that solidified age seconds ago at
+ * the solidus, towards the ambient: ambient + (solidus - ambient)
+ * exp(-age / LF_DEPOSIT_COOL_S), never rising with age. At a 1300 K
+ * solidus it glows dull red for about a minute and is dark from about
+ * three. */
+LFC_FN float lf_deposit_temperature(float age_s, float solidus_k, float ambient_k)
+{
+    float a = LFC_CLAMP(age_s, 0.0, 1e9);
+    return ambient_k + (solidus_k - ambient_k) * LFC_EXP2(-1.44269504f * a / LFC_F(LF_DEPOSIT_COOL_S));
+}
+
 LFC_FN float lf_value_noise(float x, float y)
 {
     float fx = LFC_FLOOR(x), fy = LFC_FLOOR(y);

@@ -10,14 +10,21 @@
  * compare the sun's tangent with R, interpolated bilinearly, so a shadow's
  * edge follows the terrain below the texel's size.
  *
- * Mode 0 (a dispatch over the whole terrain, the renderer's first frame
- * and a change of the sun): every texel, and the terrain it saw into the
- * copy image. Mode 1 (indirect, one workgroup per tile the simulation's
+ * Mode 0 (a dispatch over the whole terrain, the renderer's first frame;
+ * mode 2 the same when the sun moves): every texel, and the terrain it saw
+ * into the copy image. Mode 1 (indirect, one workgroup per tile the simulation's
  * last surface refresh rewrote, src/sim's tile list): a tile whose terrain
  * moved by more than LIGHT_EPS_M from the copy since its light was last
  * computed takes the new terrain into the copy and recomputes the light of
  * the tiles within LIGHT_REACH_TILES of it (the occlusion's reach); the
- * rest of the terrain is not touched. */
+ * rest of the terrain is not touched.
+ *
+ * The copy image also dates the deposits (R terrain, G deposit, B time):
+ * in mode 1 a texel whose deposit (surface A) has grown by
+ * LF_DEPOSIT_GROWTH_M since it was dated takes the simulation's clock as
+ * its time (the terrain shader cools it from the solidus from then on:
+ * lf_deposit_temperature), mode 2 likewise over the whole terrain; mode 0
+ * dates every deposit there is as long cold (-1e30). */
 #include "lf_shared.h" /* LF_TILE */
 #include "lf_colour.h"
 #include "lf_light.h" /* LF_SUN_STEPS */
@@ -26,8 +33,10 @@ layout(local_size_x = LF_TILE, local_size_y = LF_TILE) in;
 
 layout(set = 0, binding = 0, rgba32f) uniform readonly image2D surf;
 layout(set = 0, binding = 1, rgba32f) uniform writeonly image2D light_img;
-layout(set = 0, binding = 2, r32f) uniform image2D seen;
+layout(set = 0, binding = 2, rgba32f) uniform image2D seen;
 layout(std430, set = 0, binding = 3) readonly buffer TileList { uint tile_list[]; };
+/* the simulation's state: its clock t, the time of the refreshed surface */
+layout(std430, set = 0, binding = 7) readonly buffer SimStateBuf { SimState sim_state; };
 
 layout(push_constant) uniform LightPC {
     uvec4 dims; /* texels nx, ny; tiles per row; mode */
@@ -90,13 +99,26 @@ void light_texel(ivec2 p)
 
 shared uint moved;
 
+/* The copy's deposit and date after this refresh (G, B of old): fresh
+ * where the deposit grew by LF_DEPOSIT_GROWTH_M, the deposit alone where
+ * it shrank (an edit: the rest keeps its date). */
+vec2 dated(float dep, vec4 old)
+{
+    if (dep > old.g + LF_DEPOSIT_GROWTH_M)
+        return vec2(dep, sim_state.t);
+    return vec2(min(dep, old.g), old.b);
+}
+
 void main()
 {
-    if (lp.dims.w == 0u) {
+    if (lp.dims.w != 1u) {
         ivec2 p = ivec2(gl_GlobalInvocationID.xy);
         if (p.x < int(lp.dims.x) && p.y < int(lp.dims.y)) {
             light_texel(p);
-            imageStore(seen, p, vec4(imageLoad(surf, p).r));
+            vec4 s = imageLoad(surf, p);
+            /* mode 0 dates the deposits there are as cold; mode 2 (the sun moved) keeps their dates */
+            vec2 d = lp.dims.w == 0u ? vec2(s.a, -1e30) : dated(s.a, imageLoad(seen, p));
+            imageStore(seen, p, vec4(s.r, d, 0.0));
         }
         return;
     }
@@ -107,14 +129,20 @@ void main()
         moved = 0u;
     barrier();
     bool in_t = p.x < int(lp.dims.x) && p.y < int(lp.dims.y);
-    float h = in_t ? imageLoad(surf, p).r : 0.0;
-    if (in_t && abs(h - imageLoad(seen, p).r) > LIGHT_EPS_M)
+    vec4 sf = in_t ? imageLoad(surf, p) : vec4(0.0);
+    vec4 old = in_t ? imageLoad(seen, p) : vec4(0.0), now = old;
+    if (in_t)
+        now.gb = dated(sf.a, old);
+    bool moved_here = in_t && abs(sf.r - old.r) > LIGHT_EPS_M;
+    if (moved_here)
         atomicOr(moved, 1u);
     barrier();
+    if (moved != 0u)
+        now.r = sf.r;
+    if (in_t && now != old)
+        imageStore(seen, p, now);
     if (moved == 0u)
         return;
-    if (in_t)
-        imageStore(seen, p, vec4(h));
     for (int j = -LIGHT_REACH_TILES; j <= LIGHT_REACH_TILES; j++)
         for (int i = -LIGHT_REACH_TILES; i <= LIGHT_REACH_TILES; i++)
             light_texel(p + ivec2(i, j) * LF_TILE);

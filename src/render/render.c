@@ -75,7 +75,8 @@ _Static_assert(sizeof(LightBlock) == 144, "std140: nine vec4");
 
 /* Matches the push-constant blocks of shaders/render/terrain_light.comp and lava_light.comp. */
 typedef struct LightConsts {
-    uint32_t dims[4]; /* nx, ny; terrain: tiles per row, mode (0 all, 1 the refresh's tiles that moved); lava: block, pass */
+    uint32_t dims[4]; /* nx, ny; terrain: tiles per row, mode (0 all, 1 the refresh's tiles that moved, 2 all but the
+                       * deposits' dates); lava: block, pass */
     float v[4];       /* terrain: horizontal direction towards the sun, cell; lava: solidus, draw threshold, crust cover */
 } LightConsts;
 
@@ -356,7 +357,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    VkDescriptorSetLayoutBinding b[10] = {
+    VkDescriptorSetLayoutBinding b[11] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, vf, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
@@ -372,9 +373,11 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { 8, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
         /* the lava's light (lava_light.comp) */
         { 9, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+        /* the deposits' dates (terrain_light.comp's copy image, B) */
+        { 10, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                            .bindingCount = 10, .pBindings = b };
+                                            .bindingCount = 11, .pBindings = b };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, ctx->alloc, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -398,8 +401,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         .layout = r->post_layout,
     };
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->bloom));
-    /* surface, light image, its terrain, tile list (terrain_light.comp); lava light a, b, black body (lava_light.comp) */
-    VkDescriptorSetLayoutBinding lb4[7] = {
+    /* surface, light image, its terrain, tile list (terrain_light.comp); lava light a, b, black body (lava_light.comp); the state */
+    VkDescriptorSetLayoutBinding lb4[8] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
@@ -407,9 +410,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { 4, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
         { 5, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
         { 6, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL }, /* SimState: the deposits' dates */
     };
     VkDescriptorSetLayoutCreateInfo ldci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                             .bindingCount = 7, .pBindings = lb4 };
+                                             .bindingCount = 8, .pBindings = lb4 };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &ldci, ctx->alloc, &r->light_dsl));
     VkPushConstantRange lpcr = { VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(LightConsts) };
     VkPipelineLayoutCreateInfo llci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -420,7 +424,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->light_pipe));
     cpci.stage.module = r->mod[SH_LAVA_LIGHT_C];
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->lava_light_pipe));
-    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 20 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 },
+    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 24 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 8 },
                                    { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 5 } };
     VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 4,
                                        .poolSizeCount = 3, .pPoolSizes = ps };
@@ -451,8 +455,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         goto fail;
     if ((res = lf_image_create(ctx, r->sv.nx, r->sv.ny, LIGHT_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL,
                                &r->light_img)) ||
-        (res = lf_image_create(ctx, r->sv.nx, r->sv.ny, VK_FORMAT_R32_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL,
-                               &r->light_seen)))
+        (res = lf_image_create(ctx, r->sv.nx, r->sv.ny, VK_FORMAT_R32G32B32A32_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT,
+                               VK_IMAGE_LAYOUT_GENERAL, &r->light_seen)))
         goto fail;
     {
         uint32_t side = r->sv.nx > r->sv.ny ? r->sv.nx : r->sv.ny;
@@ -469,16 +473,18 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         VkDescriptorImageInfo la[2] = { { VK_NULL_HANDLE, r->lava_a.view, VK_IMAGE_LAYOUT_GENERAL },
                                         { VK_NULL_HANDLE, r->lava_b.view, VK_IMAGE_LAYOUT_GENERAL } };
         VkDescriptorBufferInfo tl = { r->sv.tile_list, 0, VK_WHOLE_SIZE }, bbi = { r->bb.buf, 0, VK_WHOLE_SIZE };
-        VkWriteDescriptorSet lw[7];
-        for (uint32_t k = 0; k < 7; k++) {
-            VkDescriptorType ty = k == 3 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER : k == 6 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
-                                                                                       : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+        VkDescriptorBufferInfo sti = { r->sv.state, 0, VK_WHOLE_SIZE };
+        VkWriteDescriptorSet lw[8];
+        for (uint32_t k = 0; k < 8; k++) {
+            VkDescriptorType ty = k == 3 || k == 7 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                  : k == 6         ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
+                                                   : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
             lw[k] = (VkWriteDescriptorSet){ .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->light_set, .dstBinding = k,
                                             .descriptorCount = 1, .descriptorType = ty,
                                             .pImageInfo = k < 3 ? &li[k] : k == 4 || k == 5 ? &la[k - 4] : NULL,
-                                            .pBufferInfo = k == 3 ? &tl : k == 6 ? &bbi : NULL };
+                                            .pBufferInfo = k == 3 ? &tl : k == 6 ? &bbi : k == 7 ? &sti : NULL };
         }
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 7, lw, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 8, lw, 0, NULL);
     }
 
     for (int s = 0; s < 2; s++) {
@@ -492,7 +498,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         VkDescriptorBufferInfo lb = { r->light.buf, 0, VK_WHOLE_SIZE };
         VkDescriptorImageInfo lt = { VK_NULL_HANDLE, r->light_img.view, VK_IMAGE_LAYOUT_GENERAL };
         VkDescriptorImageInfo lli = { VK_NULL_HANDLE, r->lava_a.view, VK_IMAGE_LAYOUT_GENERAL };
-        VkWriteDescriptorSet w[10] = {
+        VkDescriptorImageInfo dsi = { VK_NULL_HANDLE, r->light_seen.view, VK_IMAGE_LAYOUT_GENERAL };
+        VkWriteDescriptorSet w[11] = {
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 1, .descriptorCount = 1,
@@ -513,8 +520,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &lt },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 9, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &lli },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 10, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &dsi },
         };
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 10, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 11, w, 0, NULL);
     }
     if (desc->profile && ctx->timestamps) {
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
@@ -717,7 +726,7 @@ static void record_light(lf_renderer *r, VkCommandBuffer cmd, const lf_render_de
     float dir[2] = { (float)cos(az), (float)sin(az) };
     bool all = !r->light_ready || dir[0] != r->light_dir[0] || dir[1] != r->light_dir[1];
     uint32_t nx = r->sv.nx, ny = r->sv.ny;
-    LightConsts lc = { { nx, ny, (nx + LF_TILE - 1) / LF_TILE, all ? 0u : 1u },
+    LightConsts lc = { { nx, ny, (nx + LF_TILE - 1) / LF_TILE, !r->light_ready ? 0u : all ? 2u : 1u },
                        { dir[0], dir[1], (float)r->sv.terrain->cell_m, 0 } };
     /* the refresh's writes (surface image, tile list, dispatch count) and the last frame's fragment reads of the light image */
     lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,

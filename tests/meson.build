@@ -26,6 +26,9 @@ test('crust', executable('test_crust', 'test_crust.c', c_args : werror_args, dep
 # --list names them; --test-args='--filter NAME' runs one).
 test('gpu_passes', executable('check_passes', 'check_passes.c', c_args : werror_args, dependencies : lavaflow_ref_dep),
   suite : 'gpu', env : test_env, timeout : 300)
+# --camera auto's framing (tools/tool_common.h): a long flow is seen across its length and fills the frame.
+test('camera_auto', executable('test_camera_auto', 'test_camera_auto.c', c_args : werror_args, dependencies : lavaflow_tools_dep),
+     suite : 'unit')
 test('io', executable('test_io', 'test_io.c', c_args : werror_args, dependencies : lavaflow_tools_dep), suite : 'unit')
 # No tracked file refers to a path outside the repository (needs git and .git).
 test('self_contained', find_program('test_self_contained.sh'), args : [meson.project_source_root()], suite : 'unit', timeout : 120)

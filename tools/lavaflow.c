@@ -561,7 +561,7 @@ static int write_frame(run_state *rs)
     if (rs->camera_auto) {
         if ((r = tool_lava_box(rs->sim, &rs->terrain, rs->thick, rs->lava_box)))
             return lib_fail(rs, r, "reading the lava thickness for --camera auto");
-        tool_camera_frame_box(&rs->scene, &rs->terrain, rs->lava_box, &cam);
+        tool_camera_frame_lava(&rs->scene, &rs->terrain, rs->thick, rs->lava_box, (double)rs->frame_w / rs->frame_h, &cam);
     }
     r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud, .no_glow = rs->no_glow,
                                                                  .exposure = rs->exposure, .time = rs->time },

@@ -290,4 +290,83 @@ static inline void tool_camera_frame_box(const lf_scene *scene, const lf_heightm
     cam->distance_m = 0.5 * sqrt(dx * dx + dy * dy + dz * dz) / sin(0.5 * fov * 3.14159265358979323846 / 180);
 }
 
+#define TOOL_AUTO_FILL 0.6 /* --camera auto: the lava's extent over the frame's */
+
+/* Aims cam (keeping its pitch and field of view) at the lava of thick
+ * (nx * ny floats, > 0 where there is lava) and the box of the lava seen
+ * so far (tool_lava_box; x0 > x1: none), for a view of aspect width /
+ * height: across the lava's long axis (the principal axis of its texels,
+ * weighted by thickness; of the two sides, the one nearer cam's yaw), a
+ * lava within 1.5 : 1 of round from cam's own yaw; the target at the
+ * middle of the lava's extent, the eye as near as lets the extent along
+ * the axis fill TOOL_AUTO_FILL of the width and its depth, foreshortened
+ * by the pitch, with its height range, that of the height. Without lava:
+ * tool_camera_frame_box. */
+static inline void tool_camera_frame_lava(const lf_scene *scene, const lf_heightmap *hm, const float *thick, const double box[4],
+                                          double aspect, lf_camera *cam)
+{
+    double c = hm->cell_m, w = 0, mx = 0, my = 0;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            float h = thick[(size_t)j * hm->nx + i];
+            if (h > 0)
+                w += h, mx += h * (i + 0.5) * c, my += h * (j + 0.5) * c;
+        }
+    if (!(w > 0)) {
+        tool_camera_frame_box(scene, hm, box, cam);
+        return;
+    }
+    mx /= w, my /= w;
+    double sxx = 0, syy = 0, sxy = 0;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            float h = thick[(size_t)j * hm->nx + i];
+            if (h > 0) {
+                double dx = (i + 0.5) * c - mx, dy = (j + 0.5) * c - my;
+                sxx += h * dx * dx, syy += h * dy * dy, sxy += h * dx * dy;
+            }
+        }
+    const double pi = 3.14159265358979323846, deg = pi / 180;
+    double tr = sxx + syy, det = sxx * syy - sxy * sxy, disc = sqrt(fmax(0.25 * tr * tr - det, 0));
+    double l1 = 0.5 * tr + disc, l2 = fmax(0.5 * tr - disc, 1e-12);
+    double yaw = cam->yaw_deg;
+    if (l1 > 1.5 * 1.5 * l2) {
+        /* look across the axis, from the side nearer the current yaw */
+        double axis = 0.5 * atan2(2 * sxy, sxx - syy) / deg;
+        double a = axis + 90, b = axis - 90;
+        double da = fabs(remainder(a - yaw, 360)), db = fabs(remainder(b - yaw, 360));
+        yaw = da <= db ? a : b;
+    }
+    /* the extent along the screen's horizontal (u) and into it (v), with the box seen so far */
+    double ux = -sin(yaw * deg), uy = cos(yaw * deg), vx = -uy, vy = ux;
+    double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+    float z0 = INFINITY, z1 = -INFINITY;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            size_t k = (size_t)j * hm->nx + i;
+            if (!(thick[k] > 0))
+                continue;
+            for (int q = 0; q < 4; q++) {
+                double x = (i + (q & 1)) * c, y = (j + (q >> 1)) * c, u = x * ux + y * uy, v = x * vx + y * vy;
+                u0 = fmin(u0, u), u1 = fmax(u1, u), v0 = fmin(v0, v), v1 = fmax(v1, v);
+            }
+            float zt = isfinite(hm->z[k]) ? hm->z[k] : 0;
+            z0 = fminf(z0, zt), z1 = fmaxf(z1, zt + thick[k]);
+        }
+    for (int q = 0; box[0] <= box[2] && q < 4; q++) {
+        double x = box[(q & 1) ? 2 : 0], y = box[(q >> 1) ? 3 : 1], u = x * ux + y * uy, v = x * vx + y * vy;
+        u0 = fmin(u0, u), u1 = fmax(u1, u), v0 = fmin(v0, v), v1 = fmax(v1, v);
+    }
+    double um = 0.5 * (u0 + u1), vm = 0.5 * (v0 + v1);
+    double fov = cam->fov_y_deg > 0 ? cam->fov_y_deg : 45, t = tan(0.5 * fov * deg);
+    double pitch = cam->pitch_deg * deg;
+    double half_w = 0.5 * (u1 - u0) / TOOL_AUTO_FILL, half_h = 0.5 * ((v1 - v0) * sin(pitch) + (z1 - z0) * cos(pitch)) / TOOL_AUTO_FILL;
+    double d = fmax(half_w / (t * aspect), half_h / t);
+    cam->yaw_deg = remainder(yaw, 360);
+    cam->target_m[0] = um * ux + vm * vx;
+    cam->target_m[1] = um * uy + vm * vy;
+    cam->target_m[2] = 0.5 * (z0 + z1);
+    cam->distance_m = fmax(d, 3 * c);
+}
+
 #endif

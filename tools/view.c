@@ -858,10 +858,10 @@ static void toggle_framing(viewer *v)
         fprintf(stderr, "lavaflow-view: %s\n", msg);
         return;
     }
-    free(thick);
     tool_flush_pending(&v->log);
     lf_camera c = v->home;
-    tool_camera_frame_box(&v->scene, hm, box, &c);
+    tool_camera_frame_lava(&v->scene, hm, thick, box, (double)v->width / (v->height > 0 ? v->height : 1), &c);
+    free(thick);
     v->camera = c;
     v->framing_lava = true;
 }

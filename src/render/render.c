@@ -1,7 +1,12 @@
 /*
- * The built-in renderer: terrain, lava and debug-particle raster passes and a
- * bitmap-font HUD, all with dynamic rendering into the caller's image (or an
- * offscreen one for snapshots). With the glow (the temperature view, unless
+ * The built-in renderer: terrain, sky, lava and debug-particle raster passes
+ * and a bitmap-font HUD, all with dynamic rendering into the caller's image
+ * (or an offscreen one for snapshots), after a compute pass that keeps the
+ * terrain's light (shadows, occlusion, curvature, the deposits' dates:
+ * terrain_light.comp, all of it once, then around the tiles whose terrain
+ * moved) and blurs the lava's light on the terrain's grid (lava_light.comp);
+ * a per-frame uniform block carries the camera and the sun, sky and haze of
+ * lf_render_desc.time (shaders/common/lf_light.h). With the glow (the temperature view, unless
  * the host turns it off), the terrain and lava render instead into two float
  * images, the colour and the lava's emitted light; a compute pass blurs the
  * emission at a quarter of the size (bloom.comp) and a full-screen pass adds

@@ -58,12 +58,36 @@ foreach m : ['local', 'green']
     test('validation_slope_' + m + '_' + i, validation_exe, args : ['slope', m, i], suite : 'validation', env : test_env, timeout : 900)
   endforeach
 endforeach
+# Convergence with spacing (the grid refined with the particles): the
+# constant-volume front at 2, 1, 0.5 m and the constant-flux front at 2, 1.4,
+# 1 m, each error at most half the coarsest, under a bound, at an asserted
+# observed order (tests/test_validation.c, converge_case),
+foreach c : ['converge_volume', 'converge_flux']
+  foreach m : ['local', 'green']
+    foreach i : ['explicit', 'implicit']
+      test('validation_' + c + '_' + m + '_' + i, validation_exe, args : [c, m, i], suite : 'validation', env : test_env, timeout : 900)
+    endforeach
+  endforeach
+endforeach
+# and the bench's pond, its level at 2, 1, 0.7 m (local, implicit: about 45 s on lavapipe)
+test('validation_converge_pond_local_implicit', validation_exe, args : ['converge_pond', 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
 # mu = 1000 Pa s with the implicit integrator: its level within 5 % of the
 # volume-implied depth, flat (rms 2 %, no dome beyond 5 %), volume to 1e-4,
 # and a bounded number of steps.
 foreach m : ['local', 'green']
   test('validation_bowl_' + m + '_implicit', validation_exe, args : ['bowl', m, 'implicit'], suite : 'validation', env : test_env, timeout : 900)
+endforeach
+# A Bingham pile slumped to rest on a flat bed against the plastic shape
+# h^2 = 2 H (R - r): rms radius within 2 %, centre thickness within 3 %.
+foreach m : ['local', 'green']
+  test('validation_pile_' + m + '_implicit', validation_exe, args : ['pile', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
+endforeach
+# The planar Bingham dam break, seeded from an initial thickness grid, with
+# and without a plateau left: the rms distance of the volume from the centre
+# line within 2 % of the rest profile's, the volume the grid's.
+foreach m : ['local', 'green']
+  test('validation_dam_' + m + '_implicit', validation_exe, args : ['dam', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
 endforeach
 add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
@@ -99,6 +123,11 @@ endif
 test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # lavaflow compare against hand-computed overlaps (no device needed).
 test('compare', find_program('test_compare.sh'), args : [lavaflow_exe], suite : 'unit', timeout : 60)
+# render-map --plan read back with stb_image at its layout's places: frame,
+# scale bar, legend ramp against the published viridis, north arrow, ticks,
+# vents (drawn on the CPU: no device needed).
+test('plan_map', executable('test_plan_map', 'test_plan_map.c', c_args : werror_args, dependencies : lavaflow_internal_dep),
+  args : [lavaflow_exe], suite : 'unit', timeout : 60)
 # Saved states: save at t1, resume, byte-identical after t1; bad states refused in one line.
 test('state', find_program('test_state.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # suite 'san' also: tools/test.sh runs it in build-san (ASan + UBSan), as the
@@ -118,11 +147,22 @@ thermal_exe = executable('test_thermal', 'test_thermal.c', c_args : werror_args,
 foreach c : ['slab', 'cooling', 'pit', 'divert', 'channel']
   test('thermal_' + c, thermal_exe, args : [c], suite : 'thermal', env : test_env, timeout : 900)
 endforeach
+# Vent shapes and run ends (tests/test_vents.c): a fissure vent's volume
+# ledger, its particles within width / 2 of the polyline and spread uniformly
+# along it; [run] stop_when_still against a run without it sampled on the CPU.
+vents_exe = executable('test_vents', 'test_vents.c', c_args : werror_args, dependencies : lavaflow_dep)
+foreach c : ['fissure', 'still']
+  test('vents_' + c, vents_exe, args : [c], suite : 'gpu', env : test_env, timeout : 300)
+endforeach
 stability_exe = executable('test_stability', 'test_stability.c', c_args : werror_args, dependencies : lavaflow_ref_dep)
 foreach m : ['local', 'green', 'green_series', 'explicit', 'local_implicit']
   foreach e : ['isothermal', 'thermal', 'solidify']
     test('stability_' + m + '_' + e, stability_exe, args : [m, e], suite : 'stability', env : test_env, timeout : 600)
   endforeach
+endforeach
+auto_exe = executable('test_auto', 'test_auto.c', c_args : werror_args, dependencies : lavaflow_dep)
+foreach c : ['sheet', 'pond', 'fill']
+  test('auto_' + c, auto_exe, args : [c], suite : 'gpu', env : test_env, timeout : 300)
 endforeach
 test('effects', executable('test_effects', 'test_effects.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The drop-in path as a game uses it: its own device and render loop, two frames

@@ -29,13 +29,28 @@
 #    (its scene.hash differs), with one line, giving a fresh ensemble's maps;
 #  - a DEM with a CRS (a UTM GeoTIFF) and grid_format = tif: the maps carry
 #    its CRS (the merge once freed it twice);
+#  - [ensemble] outline_levels: outlines.geojson's polygons (GDALPolygonize)
+#    at each level have the area of the cells of probability at or above it,
+#    their vertices on the cells' corners, in the DEM's CRS (read by ogrinfo);
 #  - a single `lavaflow run` with hazard outputs writes arrival_s, whose
 #    cells with a time are those of inundated = 1 and of max_thickness_m above
 #    the threshold, at sample times;
 #  - with [run] grid_format = tif the member rasters and maps are GeoTIFFs
 #    that --merge reads back (a build without GDAL refuses the scene);
 #  - with a vent-probability raster every member's vent lies in a cell of
-#    non-zero weight; a raster of another size is refused;
+#    non-zero weight; a raster of another size is resampled (GDAL) or
+#    refused; a vent map on a grid of its own (GDAL): 4000 vents of a dry run
+#    against its weights by a chi-squared test;
+#  - a fissure turned and scaled per member (fissure_azimuth_deg,
+#    fissure_length_m): each member's lava spans its own sampled length;
+#    the keys with a disc vent are refused;
+#  - a rate_table scaled per member (its peak the rate drawn, its times
+#    stretched to the duration drawn): each member's emitted volume is the
+#    scaled curve's integral; a table of zeros is refused;
+#  - terrain_sigma_m: the same maps from the same seed, the unperturbed
+#    members' parameters but other maps, recomputed under another sigma;
+#  - [run] stop_when_still: cooling members end before end_s (members.csv
+#    end_s);
 #  - [ensemble] coordinates = crs: the grid, or its points listed, in the
 #    DEM's CRS (the channel moved to 1000 E, 5000 N) give the local form's
 #    members: resumed over them, none is run or recomputed.
@@ -289,7 +304,7 @@ check "resumed: exit 0, the complete members skipped" \
 check "resumed: maps byte-identical to the uninterrupted ensemble's (same seed)" \
     'cmp -s "$T/A/probability.asc" "$T/B/probability.asc" && cmp -s "$T/A/arrival_p50.asc" "$T/B/arrival_p50.asc"'
 check "resumed: members.csv equal but for the wall time" \
-    'cmp -s <(cut -d, -f1-8 "$T/A/members.csv") <(cut -d, -f1-8 "$T/B/members.csv")'
+    'cmp -s <(cut -d, -f1-11 "$T/A/members.csv") <(cut -d, -f1-11 "$T/B/members.csv")'
 
 # --jobs 2: the members in two worker processes give the same maps
 timeout -s KILL 120 "$LAVAFLOW" ensemble "$S" --out "$T/J" --jobs 2 2>"$T/J.err"
@@ -312,7 +327,7 @@ for k in 0000 0001 0002 0003 0004 0005 0006; do
     done
 done
 check "--concurrent 3: the 7 members' rasters byte-identical to one member at a time ($same of 21 files)" \
-    '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-8) <(cut -d, -f1-8 "$T/K/members.csv")'
+    '[ $same = 21 ] && cmp -s <(head -n 8 "$T/A/members.csv" | cut -d, -f1-11) <(cut -d, -f1-11 "$T/K/members.csv")'
 
 # Resumed with another end_s: every member of K was computed with another
 # scene (scene.hash), so all 7 are recomputed, with one line saying so, and
@@ -375,6 +390,16 @@ timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.exceed
 rc=$?
 check "exceed_thickness_m decreasing: refused naming the key (rc $rc)" \
     '[ $rc = 1 ] && [ "$(wc -l <"$T/l.err")" = 1 ] && grep -q "ensemble.exceed_thickness_m.*must increase" "$T/l.err" && [ ! -e "$T/C" ]'
+for o in "0.5,1.5" "0.5,0.5" "0" "0.5,"; do
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" --outline-levels "$o" 2>"$T/l.err"
+    rc=$?
+    check "--merge --outline-levels $o: a usage error, nothing merged (rc $rc)" \
+        '[ $rc = 2 ] && [ "$(wc -l <"$T/l.err")" = 1 ] && grep -q "outline-levels needs P,P" "$T/l.err" && [ ! -e "$T/A/outlines.geojson" ]'
+done
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.outline_levels=0.5, 1.5" 2>"$T/l.err"
+rc=$?
+check "outline_levels above 1: refused naming the key (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/l.err")" = 1 ] && grep -q "\[ensemble\] outline_levels: must be in (0, 1\]" "$T/l.err" && [ ! -e "$T/C" ]'
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.arrival_within_s=-5" 2>"$T/l.err"
 rc=$?
 check "arrival_within_s negative: refused naming the key (rc $rc)" \
@@ -393,23 +418,178 @@ rc=$?
 check "vent raster: exit 0 (rc $rc)" '[ $rc = 0 ]'
 check "vent raster: every vent in a cell of non-zero weight" \
     '[ "$(awk -F, "NR > 1 && \$2 >= 18 && \$2 <= 22 && \$3 >= 88 && \$3 <= 90" "$T/R/members.csv" | wc -l)" = 6 ]'
+# a vent raster of another size: refused without GDAL; with GDAL resampled
+# onto the terrain's grid (19 x 50 cells at corner 0 0: the weights at
+# columns 8 and 9, x 16..20 m), a dry run's vents all in those cells
 sed -e 's/ncols 20/ncols 19/' -e 's/^0 //' "$T/vents.asc" >"$T/small.asc"
-timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" 2>"$T/s.err"
-rc=$?
-check "a vent raster of another size: refused naming it (rc $rc)" \
-    '[ $rc = 1 ] && grep -q "small.asc: \[ensemble\] vent_raster: 19 x 50 cells" "$T/s.err" && [ ! -e "$T/C" ]'
+if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --dry-run --members 50 --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" >"$T/s.csv" 2>"$T/s.err"
+    rc=$?
+    check "a vent raster of another size, resampled: every vent in a cell of non-zero weight (rc $rc)" \
+        '[ $rc = 0 ] && [ "$(awk -F, "NR > 1 && \$2 >= 16 && \$2 <= 20 && \$3 >= 88 && \$3 <= 90" "$T/s.csv" | wc -l)" = 50 ]'
+else
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/small.asc" 2>"$T/s.err"
+    rc=$?
+    check "a vent raster of another size without GDAL: refused naming it (rc $rc)" \
+        '[ $rc = 1 ] && grep -q "small.asc: \[ensemble\] vent_raster: 19 x 50 cells" "$T/s.err" && [ ! -e "$T/C" ]'
+fi
 timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.vent_raster=$T/vents.asc" 2>"$T/g.err"
 rc=$?
 check "a vent raster with grid candidates: refused (rc $rc)" \
     '[ $rc = 1 ] && grep -q "\[ensemble\] vent_raster: replaces vents and grid_n" "$T/g.err" && [ ! -e "$T/C" ]'
+# a fissure (tests/data/channel_ensemble.ini's vent as a 4 m north-south line
+# at the channel's top), turned east-west and of a sampled length per member,
+# at 1e6 Pa s so the lava stays where it emerged: each member's inundated
+# cells span its own length east-west (within a cell of 2 m and a kernel
+# radius each end), centred on the vent, in the rows of y = 88..92 m
+sed -e '/^x_m\|^y_m\|^radius_m/d' -e 's/^\[vent\]$/[vent]\nshape = fissure\npoints_m = 20 88, 20 92\nwidth_m = 2/' "$S" >"$T/fissure.ini"
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$T/fissure.ini" --out "$T/FI" --members 4 --quiet --set ensemble.grid_n=0 \
+    --set ensemble.fissure_azimuth_deg=90 --set "ensemble.fissure_length_m=uniform 6 16" --set ensemble.viscosity_pas=1e6 \
+    --set run.end_s=10 --set run.output_times_s=10 2>"$T/fi.err"
+rc=$?
+check "a fissure, turned and scaled per member: exit 0 (rc $rc)" '[ $rc = 0 ]'
+python3 - "$T/FI" <<'EOF' || fail=1
+import sys
+d = sys.argv[1]
+rows = [l.strip().split(',') for l in open(d + '/members.csv')][1:]
+bad = []
+for r in rows:
+    k, az, length = int(r[0]), float(r[6]), float(r[7])
+    g = [l.split() for l in open('%s/members/%04d/inundated.asc' % (d, k)).read().splitlines()[6:]]
+    xs = [i for row in g for i, v in enumerate(row) if v == '1']
+    ys = [100 - 2 * (j + 0.5) for j, row in enumerate(g) for v in row if v == '1']
+    x0, x1 = 2 * min(xs), 2 * (max(xs) + 1)
+    ok = az == 90 and 6 <= length <= 16 and abs((x1 - x0) - length) <= 2 + 4 and abs(0.5 * (x0 + x1) - 20) <= 2 \
+        and min(ys) >= 86 and max(ys) <= 94
+    print('  member %d: length %.2f m, inundated x %g..%g m, y %g..%g m' % (k, length, x0, x1, min(ys), max(ys)))
+    if not ok:
+        bad.append(k)
+lengths = sorted(float(r[7]) for r in rows)
+print('%s: each member\'s lava spans its fissure\'s sampled length east-west, centred on the vent (bad: %s)'
+      % ('ok' if not bad and len(rows) == 4 and lengths[-1] - lengths[0] > 3 else 'FAILED', bad))
+sys.exit(1 if bad or len(rows) != 4 else 0)
+EOF
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "ensemble.fissure_length_m=uniform 6 16" 2>"$T/fd.err"
+rc=$?
+check "fissure_length_m with a disc vent: refused naming the key (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/fd.err")" = 1 ] && grep -q "\[ensemble\] fissure_length_m: the first vent is not a fissure" "$T/fd.err" && [ ! -e "$T/C" ]'
+# a rate curve in an ensemble: the first vent's rate_table (0 to 2 m3/s over
+# 20 s, back to 0 at 60 s) scaled per member to the peak (rate_m3s) and
+# stretched to the duration drawn: each member's emitted volume is the scaled
+# curve's integral, recomputed here from the table, within one particle
+# (2 m spacing x 1 m: 4 m3)
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/RC" --members 4 --quiet --set ensemble.grid_n=0 \
+    --set "vent.rate_table=0:0, 20:2, 60:0" --set "ensemble.duration_s=uniform 30 80" 2>"$T/rc.err"
+rc=$?
+check "a rate curve scaled per member: exit 0 (rc $rc)" '[ $rc = 0 ]'
+python3 - "$T/RC/members.csv" <<'EOF' || fail=1
+import sys
+rows = [l.strip().split(',') for l in open(sys.argv[1])][1:]
+table = [(0, 0), (20, 2), (60, 0)]
+bad = []
+for r in rows:
+    peak, dur, vol = float(r[3]), float(r[4]), float(r[8])
+    pts = [(t * dur / 60, q * peak / 2) for t, q in table]  # stretched about start_s = 0, scaled to the peak
+    want = sum(0.5 * (q0 + q1) * (t1 - t0) for (t0, q0), (t1, q1) in zip(pts, pts[1:]))
+    print('  member %s: peak %.3f m3/s, duration %.2f s: emitted %g m3, the curve\'s integral %.3f m3' % (r[0], peak, dur, vol, want))
+    if not (1 <= peak <= 3 and 30 <= dur <= 80 and want - 4 <= vol <= want + 1e-6):
+        bad.append(r[0])
+print('%s: each member emits its scaled rate curve\'s integral (bad: %s)' % ('ok' if not bad and len(rows) == 4 else 'FAILED', bad))
+sys.exit(1 if bad or len(rows) != 4 else 0)
+EOF
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/C" --set "vent.rate_table=0:0, 20:0" 2>"$T/rz.err"
+rc=$?
+check "a rate curve of zeros with rate_m3s sampled: refused naming the key (rc $rc)" \
+    '[ $rc = 1 ] && [ "$(wc -l <"$T/rz.err")" = 1 ] && grep -q "\[ensemble\] rate_m3s: scales the first vent.s rate_table" "$T/rz.err" && [ ! -e "$T/C" ]'
+# DEM uncertainty: terrain_sigma_m perturbs each member's terrain by its own
+# correlated field (its statistics: test_io's perturb): the same seed gives
+# byte-identical maps in a fresh DIR, the members' parameters are those of
+# the unperturbed ensemble but their maps are not, and resumed with another
+# sigma every member is recomputed (its scene.hash holds the perturbation)
+DU="--members 3 --quiet --set run.end_s=30 --set run.output_times_s=30"
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D1" $DU --set ensemble.terrain_sigma_m=0.5 --set ensemble.terrain_correlation_m=10 2>"$T/d1.err"
+rc1=$?
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D2" $DU --set ensemble.terrain_sigma_m=0.5 --set ensemble.terrain_correlation_m=10 2>"$T/d2.err"
+rc2=$?
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D0" $DU 2>"$T/d0.err"
+rc0=$?
+check "terrain_sigma_m: exit 0, the same maps from the same seed (rc $rc1, $rc2, $rc0)" \
+    '[ $rc1 = 0 ] && [ $rc2 = 0 ] && [ $rc0 = 0 ] && cmp -s "$T/D1/probability.asc" "$T/D2/probability.asc" && cmp -s "$T/D1/members/0002/max_thickness_m.asc" "$T/D2/members/0002/max_thickness_m.asc"'
+check "terrain_sigma_m: the unperturbed members' parameters, other maps" \
+    'cmp -s <(cut -d, -f1-8 "$T/D1/members.csv") <(cut -d, -f1-8 "$T/D0/members.csv") && ! cmp -s "$T/D1/members/0000/max_thickness_m.asc" "$T/D0/members/0000/max_thickness_m.asc"'
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/D1" $DU --set ensemble.terrain_sigma_m=0.6 --set ensemble.terrain_correlation_m=10 2>"$T/d3.err"
+rc=$?
+check "terrain_sigma_m: resumed with another sigma, the 3 members recomputed (rc $rc)" \
+    '[ $rc = 0 ] && grep -q "^lavaflow: 3 members in .*: recomputing$" "$T/d3.err"'
+# [run] stop_when_still in an ensemble: cooling members (heat on, the vent
+# stopped at 20 s) end before end_s = 600, once still for 20 s after the vent
+# stopped; members.csv says when (its runs against a run without the option:
+# test_vents still)
+timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/ST" --members 3 --quiet --set ensemble.grid_n=0 --set vent.stop_s=20 \
+    --set effects.thermal=on --set lava.viscosity_model=exponential --set "run.stop_when_still=0.01 20" \
+    --set run.end_s=600 --set run.output_times_s=600 2>"$T/st.err"
+rc=$?
+check "stop_when_still: members end when their lava stops, after the vent and the 20 s, before end_s (rc $rc)" \
+    '[ $rc = 0 ] && [ -f "$T/ST/probability.asc" ] && [ "$(awk -F, "NR > 1 && \$11 >= 40 && \$11 < 600" "$T/ST/members.csv" | wc -l)" = 3 ]'
 # [run] grid_format = tif: member rasters and maps as GeoTIFFs (a build with
 # GDAL), or the scene refused in one line (a build without)
 G="--members 4 --quiet --set run.grid_format=tif --set run.end_s=30 --set run.output_times_s=30 --set ensemble.exceed_thickness_m=0.1"
+# check_outlines DIR P...: DIR/outlines.geojson against DIR/probability.tif (as
+# ASCII through gdal_translate): it holds levels P... only, and at each the area of
+# its polygons (outer rings less holes, by the shoelace formula) and their
+# area_m2 equal the cells with P >= p times the cell's area (the polygons
+# follow the cells' edges: no tolerance beyond rounding), and every vertex
+# lies on the cells' corners.
+check_outlines() {
+    gdal_translate -q -of AAIGrid "$1/probability.tif" "$T/outline_check.asc" &&
+    python3 - "$1/outlines.geojson" "$T/outline_check.asc" "${@:2}" <<'EOF'
+import json, sys
+gj = json.load(open(sys.argv[1]))
+levels = [float(a) for a in sys.argv[3:]]
+lines = open(sys.argv[2]).read().splitlines()
+hdr = {}
+while lines and lines[0].split()[0][0].isalpha():
+    k, v = lines.pop(0).split()[:2]
+    hdr[k.lower()] = float(v)
+cell, xll, yll = hdr['cellsize'], hdr['xllcorner'], hdr['yllcorner']
+nodata = hdr.get('nodata_value')
+vals = [float(v) for l in lines for v in l.split()]
+def shoelace(r):
+    return abs(sum(r[k][0] * r[k + 1][1] - r[k + 1][0] * r[k][1] for k in range(len(r) - 1))) / 2
+bad = []
+if sorted(set(f['properties']['level'] for f in gj['features'])) != levels:
+    bad.append('levels %s, not %s' % (sorted(set(f['properties']['level'] for f in gj['features'])), levels))
+for level in levels:
+    want = cell * cell * sum(1 for v in vals if v != nodata and v >= level)
+    feats = [f for f in gj['features'] if f['properties']['level'] == level]
+    got = prop = 0.0
+    for f in feats:
+        g = f['geometry']
+        polys = g['coordinates'] if g['type'] == 'MultiPolygon' else [g['coordinates']]
+        for poly in polys:
+            got += shoelace(poly[0]) - sum(shoelace(h) for h in poly[1:])
+            for ring in poly:
+                for x, y in ring:
+                    u, w = (x - xll) / cell, (y - yll) / cell
+                    if abs(u - round(u)) > 1e-6 or abs(w - round(w)) > 1e-6:
+                        bad.append('vertex %g %g off the cell corners' % (x, y))
+        prop += f['properties']['area_m2']
+    print('level %g: %d polygons, %g m2 (area_m2 %g); cells with P >= %g: %g m2' % (level, len(feats), got, prop, level, want))
+    if abs(got - want) > 1e-6 * max(1, want) or abs(prop - want) > 1e-6 * max(1, want) or (want > 0) != (len(feats) > 0):
+        bad.append('level %g: outline area %g, cells %g' % (level, got, want))
+if bad:
+    print('outlines:', bad[:5])
+sys.exit(1 if bad or not gj['features'] else 0)
+EOF
+}
 if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
+    G="$G --set ensemble.outline_levels=0.25,0.5,1"
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" $G 2>"$T/G.err"
     rc=$?
     check "grid_format = tif: exit 0, maps and member rasters as .tif (rc $rc)" \
         '[ $rc = 0 ] && [ "$(head -c 2 "$T/G/probability.tif")" = II ] && [ -f "$T/G/arrival_p50.tif" ] && [ -f "$T/G/members/0003/inundated.tif" ] && [ ! -e "$T/G/probability.asc" ]'
+    check "outline_levels: outlines.geojson's polygons at P >= 0.25, 0.5, 1 cover the cells at or above each level (ogrinfo reads it)" \
+        'check_outlines "$T/G" 0.25 0.5 1 && ogrinfo -ro -so -al "$T/G/outlines.geojson" | grep -q "Geometry: Polygon"'
     check "grid_format = tif: the maps carry the terrain's geotransform (gdalinfo, from tools/setup.sh's gdal-bin)" \
         'gdalinfo "$T/G/probability.tif" | grep -q "Origin = (0.0*,100.0*)" && gdalinfo "$T/G/probability.tif" | grep -q "Pixel Size = (2.0*,-2.0*)"'
     cp "$T/G/probability.tif" "$T/G.tif"
@@ -417,6 +597,10 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     rc=$?
     check "grid_format = tif: --merge reads the .tif members back, the same map (rc $rc)" \
         '[ $rc = 0 ] && cmp -s "$T/G.tif" "$T/G/probability.tif"'
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/G" --outline-levels 0.5,0.75 --quiet
+    rc=$?
+    check "--merge --outline-levels 0.5,0.75: the outlines at those levels instead of the run's (rc $rc)" \
+        '[ $rc = 0 ] && check_outlines "$T/G" 0.5 0.75 && grep -qx "outline_levels 0.25, 0.5, 1" "$T/G/ensemble.txt"'
     ghash=$(sed -n 's/^scene_hash //p' "$T/G/ensemble.txt")
     meta() { gdalinfo "$1" | grep -c "^  LAVAFLOW_\(MEMBERS_MERGED=$2\|MEMBERS_REQUESTED=4\|SEED=7\|SCENE_HASH=$ghash\)$"; }
     check "grid_format = tif: every map's metadata holds 4 of 4 members, the seed and the scene hash $ghash (gdalinfo)" \
@@ -429,10 +613,53 @@ if "$LAVAFLOW" --version | grep -q "gdal: yes"; then
     # the channel as a GeoTIFF in WGS 84 / UTM 10N (GDAL's own writer): the maps
     # carry its CRS and corner (the merge once freed the CRS twice and aborted)
     gdal_translate -q -a_srs EPSG:32610 -a_ullr 560000 5120100 560040 5120000 "$T/channel.asc" "$T/channel_utm.tif"
+    # a vent-opening probability map on a grid and corner of its own (4 m
+    # cells, 5 x 10 of them from 560008 E, 5120040 N, in the terrain's CRS),
+    # resampled through GDAL onto the 2 m terrain: 4000 members drawn by a dry
+    # run, counted per map cell from their eastings and northings, against the
+    # map's weights by a chi-squared test (p = 0.001), none in a cell of weight 0
+    python3 - "$T/vmap.asc" <<'EOF'
+import sys
+w = [[(i * 7 + j * 3) % 6 for i in range(5)] for j in range(10)]  # row 0 north; 0 to 5
+open(sys.argv[1], 'w').write('ncols 5\nnrows 10\nxllcorner 0\nyllcorner 0\ncellsize 4\nNODATA_value -9999\n'
+                             + '\n'.join(' '.join(str(v) for v in r) for r in w) + '\n')
+EOF
+    gdal_translate -q -a_srs EPSG:32610 -a_ullr 560008 5120080 560028 5120040 "$T/vmap.asc" "$T/vmap.tif"
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --dry-run --members 4000 --set "terrain.source=$T/channel_utm.tif" \
+        --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/vmap.tif" >"$T/vmap.csv" 2>"$T/vmap.err"
+    rc=$?
+    check "a vent map on its own grid: the dry run exits 0 (rc $rc)" '[ $rc = 0 ] && [ "$(wc -l <"$T/vmap.csv")" = 4001 ]'
+    python3 - "$T/vmap.asc" "$T/vmap.csv" <<'EOF' || fail=1
+import math, sys
+w = [[float(v) for v in l.split()] for l in open(sys.argv[1]).read().splitlines()[6:]]
+rows = [l.strip().split(',') for l in open(sys.argv[2])][1:]
+count = [[0] * 5 for _ in range(10)]
+outside = 0
+for r in rows:
+    e, n = 560000 + float(r[1]), 5120000 + float(r[2])  # the terrain's corner: 560000 E, 5120000 N
+    i, j = math.floor((e - 560008) / 4), math.floor((5120080 - n) / 4)
+    if 0 <= i < 5 and 0 <= j < 10:
+        count[j][i] += 1
+    else:
+        outside += 1
+total, N = sum(map(sum, w)), len(rows)
+chi2 = sum((count[j][i] - N * w[j][i] / total) ** 2 / (N * w[j][i] / total) for j in range(10) for i in range(5) if w[j][i] > 0)
+k = sum(v > 0 for r in w for v in r)
+in_zero = sum(count[j][i] for j in range(10) for i in range(5) if w[j][i] == 0)
+# chi-squared critical value at p = 0.001 (Wilson-Hilferty)
+dof = k - 1
+crit = dof * (1 - 2 / (9 * dof) + 3.0902 * math.sqrt(2 / (9 * dof))) ** 3
+ok = outside == 0 and in_zero == 0 and chi2 < crit
+print('%s: vent map: %d vents, %d outside the map, %d in cells of weight 0; chi2 %.1f over %d cells (critical %.1f at p = 0.001)'
+      % ('ok' if ok else 'FAILED', N, outside, in_zero, chi2, k, crit))
+sys.exit(0 if ok else 1)
+EOF
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/U" $G --members 2 --set "terrain.source=$T/channel_utm.tif" 2>"$T/U.err"
     rc=$?
     check "a DEM with a CRS and grid_format = tif: exit 0, nothing on stderr (rc $rc)" \
         '[ $rc = 0 ] && [ ! -s "$T/U.err" ] && [ -f "$T/U/probability.tif" ]'
+    check "a DEM with a CRS: outlines.geojson in its CRS (EPSG:32610, read back by ogrinfo) and its coordinates" \
+        'check_outlines "$T/U" 0.25 0.5 1 && grep -q "EPSG::32610" "$T/U/outlines.geojson" && ogrinfo -ro -so -al "$T/U/outlines.geojson" | grep -q "UTM zone 10N"'
     check "a DEM with a CRS: the maps carry its CRS and corner (gdalinfo)" \
         'gdalinfo "$T/U/probability.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/arrival_p50.tif" | grep -q "UTM zone 10N" && gdalinfo "$T/U/probability.tif" | grep -q "Origin = (560000.0*,5120100.0*)"'
     timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/U" --quiet 2>"$T/U2.err"
@@ -443,6 +670,14 @@ else
     rc=$?
     check "grid_format = tif without GDAL: refused in one line (rc $rc)" \
         '[ $rc = 1 ] && grep -q "grid_format: tif needs a build with GDAL" "$T/G.err" && [ ! -e "$T/G" ]'
+    timeout -s KILL 60 "$LAVAFLOW" ensemble --merge "$T/A" --outline-levels 0.5 2>"$T/G.err"
+    rc=$?
+    check "--merge --outline-levels without GDAL: a usage error (rc $rc)" \
+        '[ $rc = 2 ] && grep -q "outline-levels: the outlines need a build with GDAL" "$T/G.err"'
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/G" --set ensemble.outline_levels=0.5 2>"$T/G.err"
+    rc=$?
+    check "outline_levels without GDAL: refused in one line (rc $rc)" \
+        '[ $rc = 1 ] && grep -q "outline_levels: the outlines need a build with GDAL" "$T/G.err" && [ ! -e "$T/G" ]'
 fi
 
 # [ensemble] coordinates = crs: candidates in the DEM's CRS give the members

@@ -297,6 +297,26 @@ lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx,
 #endif
 }
 
+lf_result lf_outlines_write(lf_outdir *od, const char *name, const float *p, int nx, int ny,
+                            const lf_georef *g, const lf_level_list *levels, char *err, size_t err_len)
+{
+#ifdef LF_HAVE_GDAL
+    const char *tmp = lf_outdir_reserve(od, name, false, err, err_len);
+    if (!tmp)
+        return LF_ERROR_INVALID_ARGUMENT;
+    char what[LF_PATH_MAX + 320];
+    snprintf(what, sizeof what, "%s/%s", od->dir, name);
+    lf_result r = lf_gdal_write_outlines(tmp, what, p, nx, ny, g->cell_m, g->xll, g->yll, g->crs, levels->v,
+                                         levels->n, err, err_len);
+    lf_result c = lf_outdir_commit(od, name, r == LF_SUCCESS, r ? NULL : err, r ? 0 : err_len);
+    return r ? r : c;
+#else
+    (void)p, (void)nx, (void)ny, (void)g, (void)levels;
+    return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                   "%s/%s: iso-probability outlines need a build with GDAL (meson -Dgdal=enabled)", od->dir, name);
+#endif
+}
+
 static lf_result stream_result(FILE *f)
 {
     return ferror(f) ? LF_ERROR_IO : LF_SUCCESS;
@@ -400,16 +420,18 @@ lf_result lf_write_stats_header(FILE *f)
 {
     fputs("t_s,steps,particles,lava_m3,emitted_m3,solidified_m3,outflow_m3,max_thickness_m,"
           "max_speed_ms,wall_s,capped_m3,min_dt_s,implicit_iterations,implicit_last_iterations,"
-          "implicit_retries\n", f);
+          "implicit_retries,implicit_steps\n", f);
     return stream_result(f);
 }
 
 lf_result lf_write_stats_row(FILE *f, const lf_stats *s, double wall_s)
 {
-    fprintf(f, "%.9g,%" PRIu64 ",%" PRIu32 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%" PRIu64 ",%" PRIu32 ",%" PRIu32 "\n",
+    fprintf(f, "%.9g,%" PRIu64 ",%" PRIu32 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%" PRIu64 ",%" PRIu32 ",%" PRIu32
+               ",%" PRIu64 "\n",
             s->t_s, s->steps, s->particles, s->lava_m3, s->emitted_m3, s->solidified_m3,
             s->outflow_m3, s->max_thickness_m, s->max_speed_ms, wall_s, s->capped_m3,
-            s->min_dt_s, s->implicit_iterations, s->implicit_last_iterations, s->implicit_retries);
+            s->min_dt_s, s->implicit_iterations, s->implicit_last_iterations, s->implicit_retries,
+            s->implicit_steps);
     return stream_result(f);
 }
 

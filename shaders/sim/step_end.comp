@@ -13,6 +13,9 @@
 // (or less: the advective bound of the refused u'); but a solve that only ran
 // out of the iterations the host recorded (imp_budget) is redone at the same
 // dt once the host has recorded more, from the kernel radii it started from.
+// auto: a step imp_begin chose explicit (LF_IMP_SKIPPED) is the explicit
+// integrator's, and the next implicit attempt starts afresh from the
+// explicit velocity's advective bound.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = 1) in;
@@ -45,12 +48,26 @@ float rate_integral(uint v, float a, float b)
     return sum;
 }
 
+// Whether vent v emits nothing from time t on: a release (out at t = 0), past
+// its stop, a constant rate of 0, or past the last point of a table that
+// ends at 0 (the rate is held at the last point's).
+bool vent_done(uint v, float t)
+{
+    LfVent vt = prm.vents[v];
+    if (vt.release_n > 0u || t >= vt.stop)
+        return true;
+    if (vt.n_points == 0u)
+        return vt.rate <= 0.0;
+    return t >= vt.table_t[vt.n_points - 1u] && vt.table_q[vt.n_points - 1u] <= 0.0;
+}
+
 void main()
 {
     bool release = pc.mode == LF_MODE_RELEASE;
     float dt = 0.0;
     bool refused = false;
-    if (!release && prm.integrator == LF_INT_IMPLICIT) {
+    bool solved = prm.integrator == LF_INT_IMPLICIT && st.imp_done != LF_IMP_SKIPPED;
+    if (!release && solved) {
         float rel = sqrt(imp_sum_partials().x) / st.imp_bnorm;
         st.imp_rel = rel;
         float tried = st.dt, adv = uintBitsToFloat(st.imp_adv_bits);
@@ -69,6 +86,7 @@ void main()
             // back) and their reductions as the last step left them, so the
             // redone attempt is the one a batch with more iterations takes
             st.imp_short = 1u;
+            st.imp_redo = 1u;
             st.imp_dt = tried;
             st.dt = 0.0;
             st.lmax_bits = st.lmax_prev;
@@ -86,6 +104,7 @@ void main()
             st.imp_retry = 0u;
             // a step shortened to land on the target grows from the bound it was cut from
             st.imp_dt = min(prm.max_dt, min(adv, 2.0 * max(tried, st.imp_dt)));
+            st.imp_steps += 1u;
             dt = tried;
         }
     } else if (!release) {
@@ -94,6 +113,10 @@ void main()
         // Avoid a sliver of a last step: split the last two bounds evenly.
         dt = prm.fixed_steps != 0u ? bound : rem <= bound * (1.0 + LF_LAND_SLACK) ? rem : (rem < 2.0 * bound ? 0.5 * rem : bound);
         st.dt = dt;
+        if (prm.integrator == LF_INT_IMPLICIT) { // auto's explicit step
+            st.imp_dt = 0.0;
+            st.imp_retry = 0u;
+        }
     }
 
     uint total = 0u;
@@ -119,6 +142,18 @@ void main()
     st.count_all = st.count + total; // new particles follow the live ones
     st.next_id += total;
     dispatch_args[LF_DISPATCH_EMIT * 3u + 0u] = total > 0u ? prm.n_vents + (total + LF_WG - 1u) / LF_WG : 0u;
+
+    // [run] stop_when_still: once lava has been emitted and no vent emits any
+    // more, the time the largest speed has stayed below still_speed; at
+    // still_time the run has stopped (step_begin idles every later step)
+    if (!release && !refused && prm.still_time > 0.0 && dt > 0.0) {
+        bool over = st.next_id > 0u;
+        for (uint v = 0u; v < prm.n_vents; ++v)
+            over = over && vent_done(v, st.t + dt);
+        st.still_t = over && uintBitsToFloat(st.umax_bits) < prm.still_speed ? st.still_t + dt : 0.0;
+        if (st.still_t >= prm.still_time)
+            st.stopped = 1u;
+    }
 
     if (!release && !refused) {
         // Kahan: t stays exact to float over long runs (precise: no reassociation)

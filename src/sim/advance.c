@@ -13,7 +13,9 @@
  * the last batch's mean and more, so that an easy solve does not pay for
  * imp_max_iter recorded (and idle) dispatches. A solve that runs out of them
  * idles the rest of its batch (step_end), the next batch records half as
- * many again, and the attempt is redone at the same dt. */
+ * many again, and the attempt is redone at the same dt. With auto, a batch
+ * that solved nothing is followed by one with a single iteration recorded
+ * (adapt_imp_budget). */
 #define IMP_BUDGET_MIN 8
 
 static uint32_t imp_budget_for(double mean, uint32_t peak, uint32_t budget, uint32_t cap)
@@ -76,6 +78,11 @@ static lf_result adapt_imp_budget(lf_sim *sim, SimState *st, uint32_t solves, ui
     double mean = solves ? (double)iters / solves : 0.0;
     uint32_t want = imp_budget_for(mean, st->imp_short ? sim->imp_budget : st->imp_peak, sim->imp_budget,
                                    sim->params.imp_max_iter);
+    /* auto, a batch of explicit steps only: one iteration recorded, so the
+     * skipped solve costs few (empty) dispatches; a step that then goes
+     * implicit runs out, and is redone with the budget above */
+    if (sim->params.auto_ratio > 0 && solves == 0)
+        want = 1;
     st->imp_peak = 0;
     st->imp_short = 0;
     if (want > sim->imp_budget || 2 * want <= sim->imp_budget) {
@@ -191,7 +198,8 @@ typedef struct advance_run {
     bool done;
     bool pending;          /* submitted, and the wait for it has not returned VK_SUCCESS */
     uint32_t steps_before; /* before the last batch: the step count, */
-    uint32_t iters_before, retries_before; /* the implicit iterations and retries */
+    uint32_t iters_before, retries_before; /* the implicit iterations and retries, */
+    uint32_t imp_steps_before;             /* and the steps taken implicitly */
     VkFence fence;
 } advance_run;
 
@@ -243,14 +251,21 @@ static lf_result after_batch(advance_run *a)
     if (sim->profile)
         accumulate_profile(sim, st->steps - a->steps_before);
     st->imp_budget = sim->params.imp_max_iter; /* what lf_sim_record_step records */
-    /* solves: the steps taken, the attempts refused and one that ran out of
-     * the recorded iterations (the batch then idled: it goes on) */
+    /* solves: the steps taken implicitly (auto's explicit ones solve
+     * nothing), the attempts refused and one that ran out of the recorded
+     * iterations (the batch then idled: it goes on) */
     bool ran_out = st->imp_short != 0;
-    lf_result r = adapt_imp_budget(sim, st, st->steps - a->steps_before + st->imp_retries - a->retries_before + ran_out,
+    lf_result r = adapt_imp_budget(sim, st, st->imp_steps - a->imp_steps_before + st->imp_retries - a->retries_before + ran_out,
                                    st->imp_iters - a->iters_before);
     if (r || ran_out) {
         sim->state = *st;
         return r;
+    }
+    if (st->stopped) { /* [run] stop_when_still: the lava has stopped, nothing more to run */
+        sim->state = *st;
+        a->running = false;
+        a->done = true;
+        return LF_SUCCESS;
     }
     if (st->is_active == 0 || st->t >= st->t_target) {
         sim->state = *st;
@@ -308,6 +323,7 @@ static lf_result advance_runs(advance_run *a, uint32_t n)
             lf_sim *sim = r->sim;
             SimState *st = sim->buf[LF_B_STATE].map;
             r->steps_before = st->steps, r->iters_before = st->imp_iters, r->retries_before = st->imp_retries;
+            r->imp_steps_before = st->imp_steps;
             st->imp_budget = sim->imp_budget;
             VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1,
                                 .pCommandBuffers = &sim->batch[sim->parity] };

@@ -5,7 +5,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "io/scene.h"
 #include "sim/sim_internal.h"
+#include "lf_kernels.h"
 
 
 /* NODATA holes are filled by repeated averaging of valid neighbours, so the
@@ -76,6 +78,27 @@ static void gpu_vent_schedule(LfVent *g, const lf_vent_desc *v)
     }
 }
 
+/* A fissure's polyline about its centroid (which the vent's x, y place),
+ * with the length along it to each vertex. */
+static void gpu_vent_line(LfVent *g, const lf_vent_desc *v)
+{
+    _Static_assert(LF_MAX_GPU_LINE_POINTS == LF_MAX_FISSURE_POINTS, "a fissure's vertices fit a GPU vent");
+    if (v->shape != LF_VENT_FISSURE || v->n_points < 2)
+        return;
+    double c[2];
+    lf_fissure_centroid(v, c);
+    g->n_line = (uint32_t)v->n_points;
+    g->width = (float)v->width_m;
+    double cum = 0;
+    for (uint32_t k = 0; k < g->n_line; k++) {
+        g->line[2 * k] = (float)(v->points_m[k][0] - c[0]);
+        g->line[2 * k + 1] = (float)(v->points_m[k][1] - c[1]);
+        if (k > 0)
+            cum += hypot((double)g->line[2 * k] - g->line[2 * k - 2], (double)g->line[2 * k + 1] - g->line[2 * k - 1]);
+        g->line_cum[k] = (float)cum;
+    }
+}
+
 lf_result lf_sim_setup_params(lf_sim *sim)
 {
     const lf_scene *sc = &sim->scene;
@@ -89,6 +112,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->width = (float)(sim->terrain.nx * sim->terrain.cell_m);
     p->height = (float)(sim->terrain.ny * sim->terrain.cell_m);
     p->eta = (float)eta;
+    p->self_eps = sc->numerics.thickness_correction ? (float)lf_wendland_self_eps(eta) : 0.0f;
     p->l_ref = (float)(eta * s);
     p->l_cap = (float)(sc->numerics.kernel_growth_max * eta * s);
     p->l_min = (float)(0.1 * eta * s);
@@ -132,13 +156,18 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->fixed_dt = (float)sc->numerics.fixed_dt_s;
     p->fixed_steps = sc->numerics.fixed_steps && sc->numerics.fixed_dt_s > 0;
     p->max_particles = sc->numerics.max_particles;
-    p->integrator = (uint32_t)sc->numerics.integrator; /* LF_INT_*: the same values */
+    /* auto runs the implicit integrator's passes, and imp_begin chooses each step (lf_shared.h) */
+    bool auto_int = sc->numerics.integrator == LF_INTEGRATOR_AUTO;
+    p->integrator = auto_int ? LF_INT_IMPLICIT : (uint32_t)sc->numerics.integrator; /* LF_INT_*: the same values */
+    p->auto_ratio = auto_int ? (float)sc->numerics.auto_switch_ratio : 0.0f;
     p->imp_tol = (float)sc->numerics.implicit_tolerance;
     p->imp_max_iter = sc->numerics.implicit_max_iterations;
     p->query_slots = sim->query_slots;
     p->vents_added = sim->max_vents > (uint32_t)sc->n_vents;
     p->hazard = sc->hazard.outputs;
     p->hazard_threshold = (float)sc->hazard.threshold_m;
+    p->still_speed = (float)sc->run.stop_when_still[0];
+    p->still_time = (float)sc->run.stop_when_still[1];
 
     /* A scene vent becomes up to two GPU vents: a t = 0 release and an
      * effusion, each with a single particle volume, so the ledger can count
@@ -159,6 +188,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
             g->x = (float)v->x_m;
             g->y = (float)v->y_m;
             g->radius = (float)v->radius_m;
+            gpu_vent_line(g, v);
             g->temperature = (float)v->temperature_k;
             g->start = (float)v->start_s;
             g->stop = isinf(v->stop_s) ? 3.0e38f : (float)v->stop_s;
@@ -178,9 +208,135 @@ lf_result lf_sim_setup_params(lf_sim *sim)
             nv++;
         }
     }
+    /* the initial lava: a GPU vent that emits nothing, whose particles
+     * creation uploads (one volume each, so the ledger counts them too) */
+    if (sim->init_n) {
+        if (nv >= LF_MAX_GPU_VENTS) {
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "[initial] thickness: too many vents: at most %d releases and effusions with it",
+                   LF_MAX_GPU_VENTS - 1);
+            return LF_ERROR_LIMIT;
+        }
+        p->vents[nv] = (LfVent){ .temperature = (float)sc->initial.temperature_k, .v0 = (float)sim->init_v0, .placed = 1 };
+        sim->gpu_vent_scene[nv] = -1;
+        for (uint32_t k = 0; k < sim->init_n; k++) {
+            Particle *q = &sim->init_p[k];
+            q->meta = nv, q->T = p->vents[nv].temperature, q->l = q->l_want = p->l_ref;
+        }
+        nv++;
+    }
     p->n_vents = nv;
     sim->n_gpu_vents = nv;
     return LF_SUCCESS;
+}
+
+/* The initial thickness as particles of one volume V0 = V / N, V the
+ * grid's integral sum h c^2 (exact: N V0 = V) and N about the lava's area
+ * over spacing^2 (one particle per spacing^2 where the thickness is the
+ * mean). The grid is taken in blocks about a spacing wide (single cells
+ * where the cells are wider): each block's share sum h c^2 / V0, rounded with
+ * the remainder carried on to the next block (error diffusion in row order),
+ * so thin lava holds fewer particles and the SPH thickness follows the grid.
+ * k particles in a block sit on an m x m lattice where k = m^2 (one in each
+ * cell of a grid on the particle spacing), its alternate rows shifted by half
+ * its spacing, else on the R2 sequence over it; in a block on the lava's
+ * edge, at its lava cells in turn. The stagger: a square lattice rearranges
+ * as soon as it moves, and that transient yields a Bingham block throughout
+ * and drains it (test_validation `dam`: rms distance +11.5 % and +6.8 % from a
+ * square lattice, +0.5 % and +0.8 % staggered). */
+lf_result lf_sim_initial_particles(lf_sim *sim, const lf_heightmap *given)
+{
+    lf_heightmap read = { 0 };
+    const lf_heightmap *g = given;
+    lf_result r = LF_SUCCESS;
+    char err[LF_PATH_MAX + 256];
+    if (!g) {
+        if ((r = lf_initial_thickness_read(&sim->scene, &read, err, sizeof err))) {
+            lf_log(&sim->ctx->log, LF_LOG_ERROR, "%s", err);
+            return r;
+        }
+        if (!read.z)
+            return LF_SUCCESS;
+        g = &read;
+    }
+    const char *name = given ? "lf_sim_desc.initial_thickness" : sim->scene.initial.thickness;
+    const lf_heightmap *t = &sim->terrain;
+    double c = g->cell_m, ox = g->xll - t->xll, oy = g->yll - t->yll, W = t->nx * t->cell_m, H = t->ny * t->cell_m;
+    double V = 0, A = 0;
+    if ((r = lf_initial_check(g, t, name, &V, &A, err, sizeof err))) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR, "%s", err);
+        if (given && r == LF_ERROR_FORMAT)
+            r = LF_ERROR_INVALID_ARGUMENT;
+        goto done;
+    }
+    double s = sim->scene.numerics.particle_spacing_m;
+    double n_want = fmax(1, round(A / (s * s)));
+    if (n_want + 1 > sim->scene.numerics.max_particles) {
+        lf_log(&sim->ctx->log, LF_LOG_ERROR,
+               "%s: [initial] thickness: %.0f m2 of lava at a spacing of %g m is about %.0f particles, more than [numerics] "
+               "max_particles (%u)", name, A, s, n_want, sim->scene.numerics.max_particles);
+        r = LF_ERROR_LIMIT;
+        goto done;
+    }
+    double v0 = V / n_want, carry = 0;
+    uint32_t cap = (uint32_t)n_want + 1, n = 0;
+    Particle *pp = calloc(cap, sizeof *pp);
+    if (!pp) {
+        r = LF_ERROR_OUT_OF_MEMORY;
+        goto done;
+    }
+    double box[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
+    int bs = c < s ? (int)fmax(1, floor(s / c + 0.5)) : 1; /* cells per block side: a block about a spacing wide */
+    for (int J = 0; J < g->ny; J += bs)
+        for (int I = 0; I < g->nx; I += bs) {
+            int i1 = I + bs < g->nx ? I + bs : g->nx, j1 = J + bs < g->ny ? J + bs : g->ny, lava = 0;
+            double Vb = 0;
+            for (int j = J; j < j1; j++)
+                for (int i = I; i < i1; i++) {
+                    float h = g->z[(size_t)j * g->nx + i];
+                    if (h > 0)
+                        Vb += h * c * c, lava++;
+                }
+            if (!lava)
+                continue;
+            double want = carry + Vb / v0, kk = floor(want + 0.5);
+            uint32_t k = kk > cap - n ? cap - n : (uint32_t)kk;
+            carry = want - k;
+            bool full = lava == (i1 - I) * (j1 - J);
+            int m = (int)lround(sqrt((double)k));
+            for (uint32_t q = 0; q < k; q++) {
+                double u, v, x, y;
+                if ((uint32_t)(m * m) == k) {
+                    uint32_t row = (uint32_t)(J / bs) * (uint32_t)m + q / (uint32_t)m; /* the lattice's row */
+                    u = ((q % (uint32_t)m) + (row % 2 ? 0.75 : 0.25)) / m, v = ((q / (uint32_t)m) + 0.5) / m;
+                } else { /* R2: the plastic number's (1/g, 1/g^2) */
+                    u = fmod(0.5 + (q + 1) * 0.7548776662466927, 1.0), v = fmod(0.5 + (q + 1) * 0.5698402909980532, 1.0);
+                }
+                if (full) { /* over the block */
+                    x = ox + (I + u * (i1 - I)) * c, y = oy + (J + v * (j1 - J)) * c;
+                } else { /* a block on the lava's edge: in its lava cells, in turn */
+                    int want_cell = (int)((uint64_t)q * (uint32_t)lava / k), seen = 0;
+                    x = y = 0;
+                    for (int j = J; j < j1; j++)
+                        for (int i = I; i < i1; i++)
+                            if (g->z[(size_t)j * g->nx + i] > 0 && seen++ == want_cell)
+                                x = ox + (i + (bs > 1 ? 0.5 : u)) * c, y = oy + (j + (bs > 1 ? 0.5 : v)) * c;
+                }
+                x = fmin(fmax(x, 0), W * 0.99999), y = fmin(fmax(y, 0), H * 0.99999);
+                pp[n] = (Particle){ .x = (float)x, .y = (float)y, .id = n }; /* T, l, meta: lf_sim_setup_params */
+                box[0] = fmin(box[0], x), box[1] = fmin(box[1], y), box[2] = fmax(box[2], x), box[3] = fmax(box[3], y);
+                n++;
+            }
+        }
+    /* n >= 1: the shares add up to n_want >= 1 and the carry stays in [-1/2, 1/2) */
+    sim->init_v0 = V / n; /* N V0 = V, whatever the rounding left */
+    for (uint32_t k = 0; k < n; k++)
+        pp[k].V = (float)sim->init_v0;
+    sim->init_p = pp;
+    sim->init_n = n;
+    memcpy(sim->init_box, box, sizeof box);
+done:
+    lf_heightmap_free(&read);
+    return r;
 }
 
 lf_result lf_sim_set_vent_position(lf_sim *sim, int vent, double x_m, double y_m)
@@ -306,6 +462,8 @@ lf_result lf_sim_record_vent(lf_sim *sim, void *cmd, int vent, const lf_vent_sta
         g = (int)ng;
     }
     lf_vent_desc *v = &sim->scene.vents[vent];
+    if (v->shape == LF_VENT_FISSURE) /* the polyline moves with its centre */
+        lf_fissure_place(v, state->x_m, state->y_m, NAN, NAN);
     v->x_m = state->x_m;
     v->y_m = state->y_m;
     v->radius_m = state->radius_m;

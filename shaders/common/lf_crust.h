@@ -127,7 +127,8 @@ LFC_FN float lf_flow_weight(float phase) { return 1.0f - LFK_ABS(2.0f * phase - 
  * (ux, uy) (m/s) at simulated time t: 1 on a plate, 0 in a crack; 0
  * without crust. LF_CRUST_OCTAVES octaves of cellular noise, the largest
  * plates plate_m across, each octave LF_CRUST_LACUNARITY times smaller with
- * cracks a quarter as wide (a crack at any octave is a crack). The cracks'
+ * cracks a quarter as wide (a crack at any octave is a crack), the finer
+ * octaves opening only as the crust fraction rises from 0.4 to 0.9. The cracks'
  * half-width in noise units of the largest octave goes from 0.6 (crust 0)
  * to 0.04 (crust 1); aa is the pixel's footprint in those units: an octave
  * whose plates the pixels cannot resolve fades to its mean cover, so the
@@ -141,6 +142,7 @@ LFC_FN float lf_crust_plates(float x, float y, float ux, float uy, float t, floa
                              LFK_OUT(float) cool, LFK_OUT(float) cool_gx, LFK_OUT(float) cool_gy)
 {
     float crack0 = 0.6f + (0.04f - 0.6f) * crust;
+    float older = lf_smooth(0.4f, 0.9f, crust); /* the finer octaves' cracks open as the crust thickens */
     float s = 0.0f, c = 0.0f, cgx = 0.0f, cgy = 0.0f;
     for (int k = 0; k < 2; k++) {
         float ph = lf_flow_phase(t, k);
@@ -152,7 +154,8 @@ LFC_FN float lf_crust_plates(float x, float y, float ux, float uy, float t, floa
              * (smaller ones would alias); a thin crack the pixel does resolve
              * is antialiased by the smoothstep over the footprint */
             float keep = 1.0f - lf_smooth(0.25f, 0.5f, a);
-            if (keep > 0.0f) {
+            float f = lf_crack_mean(crack_w); /* the octave's factor on the cover */
+            if (keep > 0.0f && (o == 0 || older > 0.0f)) {
                 float ex, ey;
 #ifdef VULKAN
                 float e = lf_plate_border_grad(px * scale + LFC_F(31 * o), py * scale - LFC_F(17 * o), ex, ey);
@@ -160,8 +163,7 @@ LFC_FN float lf_crust_plates(float x, float y, float ux, float uy, float t, floa
                 float e = lf_plate_border_grad(px * scale + LFC_F(31 * o), py * scale - LFC_F(17 * o), &ex, &ey);
 #endif
                 float on = lf_smooth(crack_w - a, crack_w + a, e);
-                float mean = lf_crack_mean(crack_w);
-                cover *= mean + (on - mean) * keep;
+                f += (on - f) * keep;
                 if (o == 0) {
                     float r0 = crack_w, r1 = crack_w + LFC_F(LF_CRUST_RIM) + a;
                     float u = LFC_CLAMP((e - r0) / (r1 - r0), 0.0, 1.0);
@@ -170,9 +172,8 @@ LFC_FN float lf_crust_plates(float x, float y, float ux, float uy, float t, floa
                     igx = de * ex / plate_m;
                     igy = de * ey / plate_m;
                 }
-            } else {
-                cover *= lf_crack_mean(crack_w);
             }
+            cover *= o > 0 ? 1.0f - older + older * f : f;
             scale *= LFC_F(LF_CRUST_LACUNARITY);
             a *= LFC_F(LF_CRUST_LACUNARITY);
             crack_w *= 0.25f;

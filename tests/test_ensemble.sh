@@ -586,6 +586,15 @@ print('%s: vent map: %d vents, %d outside the map, %d in cells of weight 0; chi2
       % ('ok' if ok else 'FAILED', N, outside, in_zero, chi2, k, crit))
 sys.exit(0 if ok else 1)
 EOF
+    # the same map warped to WGS 84 (degrees: lavaflow refuses it as a DEM): as a
+    # vent map it is warped back onto the terrain's grid; its vents lie on the
+    # map's footprint, but for the cells GDAL's two nearest-neighbour warps move
+    gdalwarp -q -t_srs EPSG:4326 -r near "$T/vmap.tif" "$T/vmap_ll.tif"
+    timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --dry-run --members 1000 --set "terrain.source=$T/channel_utm.tif" \
+        --set ensemble.grid_n=0 --set "ensemble.vent_raster=$T/vmap_ll.tif" >"$T/vll.csv" 2>"$T/vll.err"
+    rc=$?
+    check "a vent map in a geographic CRS: warped onto the UTM terrain, 90 % of the vents on the map's footprint (rc $rc)" \
+        '[ $rc = 0 ] && [ "$(awk -F, "NR > 1 && \$2 >= 8 && \$2 <= 28 && \$3 >= 40 && \$3 <= 80" "$T/vll.csv" | wc -l)" -ge 900 ]'
     timeout -s KILL 60 "$LAVAFLOW" ensemble "$S" --out "$T/U" $G --members 2 --set "terrain.source=$T/channel_utm.tif" 2>"$T/U.err"
     rc=$?
     check "a DEM with a CRS and grid_format = tif: exit 0, nothing on stderr (rc $rc)" \

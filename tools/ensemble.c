@@ -953,11 +953,16 @@ static int load_vent_raster(ens *E)
     lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
     snprintf(d.path, sizeof d.path, "%s", path);
     lf_heightmap hm = { 0 };
-    if (lf_terrain_build(&d, &hm, E->err, sizeof E->err)) {
-        lf_heightmap_free(&hm);
-        return 1;
-    }
     const lf_heightmap *t = &E->terrain;
+    if (lf_terrain_build(&d, &hm, E->err, sizeof E->err)) {
+        /* not a terrain as it is (e.g. in a geographic CRS): GDAL may still warp it onto the terrain's grid */
+        char err2[sizeof E->err];
+        lf_heightmap_free(&hm);
+        if (!lf_have_gdal() || lf_raster_resample(path, t, &hm, err2, sizeof err2)) {
+            lf_heightmap_free(&hm);
+            return 1;
+        }
+    }
     int rc = 0;
     bool georef = (hm.xll != 0 || hm.yll != 0 || hm.crs) && (t->xll != 0 || t->yll != 0 || t->crs);
     bool same = hm.nx == t->nx && hm.ny == t->ny && fabs(hm.cell_m - t->cell_m) <= 1e-9 * t->cell_m &&

@@ -55,12 +55,38 @@ foreach m : ['local', 'green']
     test('validation_slope_' + m + '_' + i, validation_exe, args : ['slope', m, i], suite : 'validation', env : test_env, timeout : 900)
   endforeach
 endforeach
+# Convergence with spacing (the grid refined with the particles): the
+# constant-volume front at 2, 1, 0.5 m and the constant-flux front at 2, 1.4,
+# 1 m, each error at most half the coarsest, under a bound, at an asserted
+# observed order (tests/test_validation.c, converge_case),
+foreach c : ['converge_volume', 'converge_flux']
+  foreach m : ['local', 'green']
+    foreach i : ['explicit', 'implicit']
+      test('validation_' + c + '_' + m + '_' + i, validation_exe, args : [c, m, i], suite : 'validation', env : test_env, timeout : 900)
+    endforeach
+  endforeach
+endforeach
+# and the bench's pond, its level at 2, 1, 0.7 m (local, implicit: about 45 s on lavapipe)
+test('validation_converge_pond_local_implicit', validation_exe, args : ['converge_pond', 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
 # mu = 1000 Pa s with the implicit integrator: its level within 5 % of the
 # volume-implied depth, flat (rms 2 %, no dome beyond 5 %), volume to 1e-4,
 # and a bounded number of steps.
 foreach m : ['local', 'green']
   test('validation_bowl_' + m + '_implicit', validation_exe, args : ['bowl', m, 'implicit'], suite : 'validation', env : test_env, timeout : 900)
+endforeach
+# A Bingham pile slumped to rest on a flat bed against the plastic shape
+# h^2 = 2 H (R - r): rms radius within 1 %, centre thickness within 3 %; and
+# both errors falling at least 2x from 1 m to 0.25 m spacing.
+foreach m : ['local', 'green']
+  test('validation_pile_' + m + '_implicit', validation_exe, args : ['pile', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
+  test('validation_pile_converge_' + m + '_implicit', validation_exe, args : ['pile_converge', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
+endforeach
+# The planar Bingham dam break, seeded from an initial thickness grid, with
+# and without a plateau left: the rms distance of the volume from the centre
+# line within 2 % of the rest profile's at 0.25 m, the volume the grid's.
+foreach m : ['local', 'green']
+  test('validation_dam_' + m + '_implicit', validation_exe, args : ['dam', m, 'implicit'], suite : 'validation', env : test_env, timeout : 300)
 endforeach
 add_test_setup('default', is_default : true, exclude_suites : ['pending'])
 test('cli', find_program('test_cli.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
@@ -96,6 +122,11 @@ endif
 test('interrupt', find_program('test_interrupt.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # lavaflow compare against hand-computed overlaps (no device needed).
 test('compare', find_program('test_compare.sh'), args : [lavaflow_exe], suite : 'unit', timeout : 60)
+# render-map --plan read back with stb_image at its layout's places: frame,
+# scale bar, legend ramp against the published viridis, north arrow, ticks,
+# vents (drawn on the CPU: no device needed).
+test('plan_map', executable('test_plan_map', 'test_plan_map.c', c_args : werror_args, dependencies : lavaflow_internal_dep),
+  args : [lavaflow_exe], suite : 'unit', timeout : 60)
 # Saved states: save at t1, resume, byte-identical after t1; bad states refused in one line.
 test('state', find_program('test_state.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # suite 'san' also: tools/test.sh runs it in build-san (ASan + UBSan), as the
@@ -128,6 +159,10 @@ foreach m : ['local', 'green', 'green_series', 'explicit', 'local_implicit']
     test('stability_' + m + '_' + e, stability_exe, args : [m, e], suite : 'stability', env : test_env, timeout : 600)
   endforeach
 endforeach
+auto_exe = executable('test_auto', 'test_auto.c', c_args : werror_args, dependencies : lavaflow_dep)
+foreach c : ['sheet', 'pond', 'fill']
+  test('auto_' + c, auto_exe, args : [c], suite : 'gpu', env : test_env, timeout : 300)
+endforeach
 test('effects', executable('test_effects', 'test_effects.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The drop-in path as a game uses it: its own device and render loop, two frames
 # in flight; checks its frame against the thickness grid, its recorded edits,
@@ -142,10 +177,14 @@ test('example_host_no_glow', example_host_exe, args : ['--frames', '40', '--look
 if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif
-test('render', executable('test_render', 'test_render.c', c_args : werror_args, dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('render', executable('test_render', 'test_render.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
 # The lava's edge against the bilinear coverage contour, cooled rock against the
 # terrain before the flow.
-test('look', executable('test_look', 'test_look.c', c_args : werror_args, dependencies : lavaflow_dep), suite : 'gpu', env : test_env, timeout : 300)
+test('look', executable('test_look', 'test_look.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
+# The terrain's shadows against a CPU ray-march (a wall, and one raised by an
+# edit), and frames byte-identical run to run.
+test('shadow', executable('test_shadow', 'test_shadow.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu',
+     env : test_env, timeout : 300)
 # The crust moves with the flow in a rendered frame: a uniform sheet's two frames,
 # 0.8 s apart, correlate best at u dt; without flow they are identical.
 test('crust_render', executable('test_crust_render', 'test_crust_render.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu',

@@ -191,6 +191,18 @@ expect_error "bad grid_format" "grid_format|expected asc or tif, got 'png'" "$F"
 : >"$T/empty.asc"
 expect_error "empty ASC" "empty.asc|missing header key ncols" "$F" --set "$(on empty.asc)"
 expect_error "missing ASC" "nosuch.asc: cannot open" "$F" --set "$(on nosuch.asc)"
+# [initial] thickness on the 30 x 20 m ok.asc terrain: values >= 0 or NODATA,
+# lava only on the terrain, some lava, a file that reads.
+printf "${H}NODATA_value -9999\n1 -0.5 -9999\n0 2 0\n" >"$T/ineg.asc"
+expect_error "initial thickness below 0" "ineg.asc: [initial] thickness: -0.5 m at column 2, row 1|is not >= 0" "$F" \
+    --set "$(on ok.asc)" --set "initial.thickness=$T/ineg.asc"
+printf 'ncols 3\nnrows 2\nxllcorner 10\nyllcorner 0\ncellsize 10\n0 0 1\n0 0 0\n' >"$T/ioff.asc"
+expect_error "initial thickness off the terrain" "ioff.asc: [initial] thickness: 1 m at column 3, row 1|lies outside the terrain" "$F" \
+    --set "$(on ok.asc)" --set "initial.thickness=$T/ioff.asc"
+printf "${H}NODATA_value -9999\n0 -9999 0\n0 0 0\n" >"$T/izero.asc"
+expect_error "initial thickness without lava" "izero.asc: [initial] thickness: no cell holds lava" "$F" \
+    --set "$(on ok.asc)" --set "initial.thickness=$T/izero.asc"
+expect_error "initial thickness missing" "[initial] thickness: |nosuch.asc: cannot open" "$F" --set "initial.thickness=$T/nosuch.asc"
 
 # ------------------------------------------------------------------ vents in the terrain's CRS
 # easting_m / northing_m and [ensemble] coordinates = crs: one pair or the
@@ -288,8 +300,23 @@ map_asc nodata.asc 40 40 -9999 1
 "$LAVAFLOW" render-map "$M" --map "$T/nodata.asc" --out "$T/nd/m.png" >"$T/stdout" 2>"$T/err"; rc=$?
 check "render-map: NODATA cells are accepted (the run gets as far as the device)" \
     "[ $rc -eq 1 ] && [ \$(wc -l <'$T/err') -eq 1 ] && ! grep -q 'nodata.asc' '$T/err' && [ ! -e '$T/nd' ]"
+# --plan draws on the CPU: its errors come before any output, with no device needed.
+printf 'member,vent_x,vent_y\n0,1,2\n' >"$T/novents.csv"
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: --vents without its columns" "novents.csv:1: no vent_x_m and vent_y_m columns" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --vents "$T/novents.csv"
+map_asc negweight.asc 40 40 -1 0.5
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: a negative vent-map weight" "negweight.asc: weight -1 in column 0 of row 0 (north row 0) is not >= 0" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --vent-map "$T/negweight.asc"
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: an image too small" "--size 120x90: too small for the plan map" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --size 120x90
 for args in "--out $T/u1/m.png" "--map $T/nodata.asc" "--map $T/nodata.asc --out $T/u2/m.jpg" \
-            "--map $T/nodata.asc --out $T/u3/m.png --camera 0,95" "--map $T/nodata.asc --out $T/u4/m.png --size 0x5"; do
+            "--map $T/nodata.asc --out $T/u3/m.png --camera 0,95" "--map $T/nodata.asc --out $T/u4/m.png --size 0x5" \
+            "--map $T/nodata.asc --out $T/u1/m.png --range 0,1" "--map $T/nodata.asc --out $T/u2/m.png --plan --range 1,0" \
+            "--map $T/nodata.asc --out $T/u3/m.png --plan --camera 0,45" \
+            "--map $T/nodata.asc --out $T/u4/m.png --plan --contours 0.5,0.2"; do
     # shellcheck disable=SC2086
     "$LAVAFLOW" render-map "$M" $args >"$T/stdout" 2>"$T/err"; rc=$?
     check "render-map usage error ($args): exit 2, one line, nothing written" \

@@ -1,7 +1,7 @@
 /*
  * lavaflow-bench: what accuracy costs in time.
  *
- *   lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--only CASE]
+ *   lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--no-profile] [--only CASE]
  *                  [--point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]]...
  *
  * Sweeps reference cases that have closed forms (docs/METHOD.md §9) over the
@@ -40,12 +40,21 @@
 #include "cases.h"
 
 static const char *const model_name[] = { "", "local", "green", "green_series", "explicit" };
-static const char *const integ_name[] = { "", "explicit", "implicit" };
+static const char *const integ_name[] = { "", "explicit", "implicit", "auto" };
 
 static double now_s(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The process's CPU time, every thread's (lavapipe's included): on a shared
+ * machine it moves less with the other users' load than the wall clock. */
+static double cpu_now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -92,7 +101,10 @@ static bool full_barriers(void)
  * equivalent-area radius sqrt(A / pi) of the region thicker than h_c, against
  * the same radius of the closed form's profile. h_c is 10 % of the
  * similarity thickness scale H(t) (flux, volume, thick) or 1 cm (imex, as
- * the IMEX_SfloW2D figures were measured). */
+ * the IMEX_SfloW2D figures were measured).
+ * The terrain's cells (and so the gridded thickness every measure but the
+ * sheet's and the slab's reads) are min(1 m, spacing): the grid refines with
+ * the particles, so the measured error is the solver's, not a texel's. */
 typedef enum { CASE_FLUX, CASE_VOLUME, CASE_IMEX, CASE_SHEET, CASE_THICK, CASE_POND, CASE_THERMAL, CASE_COUNT } case_id;
 static const char *const case_name[] = { "flux", "volume", "imex", "sheet", "thick", "pond", "thermal" };
 
@@ -103,8 +115,8 @@ typedef struct point {
     double spacing, kernel, cfl, fixed_dt;
     /* results */
     uint32_t particles;
-    uint64_t steps, iters, retries;
-    double sim_s, gpu_ms, wall_s, front_err, front_first, front_last, thick_err, volume_err;
+    uint64_t steps, iters, retries, imp_steps;
+    double sim_s, gpu_ms, wall_s, cpu_s, front_err, front_first, front_last, thick_err, volume_err;
     bool ok;
 } point;
 
@@ -112,6 +124,7 @@ typedef struct bench {
     lf_context *ctx;
     FILE *passes;
     FILE *perf_csv; /* --perf / --scaling with --out: DIR/scaling.csv, a row per size */
+    bool no_profile; /* --no-profile: points without timestamp queries (no GPU ms), for wall and CPU times */
     int n_points;
 } bench;
 
@@ -122,31 +135,32 @@ typedef struct setup {
     int n_times;
 } setup;
 
-/* The pond: a closed paraboloid bowl b = D (r / R)^2 - D of radius
- * POND_R and depth POND_D (tests/test_validation.c case bowl), POND_V m3
- * poured through a 3 m vent at its bottom over POND_POUR s. */
-#define POND_R 30.0
-#define POND_D 10.0
-#define POND_V 600.0
-#define POND_POUR 60.0
-#define POND_MU 1e4
+/* The pond (tests/cases.h, case_pond_scene): sampled once the pour has stopped */
 #define POND_TIMES { 100, 150, 250, 400, 600 }
 
-/* Defaults, one vent and a flat side x side terrain of 1 m cells (hm->z to free). */
-static void flat_scene(int side, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
+/* Defaults, one vent and a flat side x side m terrain of cells of `cell` m
+ * (hm->z to free). */
+static void flat_scene_cell(int side, double cell, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
 {
     lf_scene_defaults(sc);
-    *hm = (lf_heightmap){ .nx = side, .ny = side, .cell_m = 1.0 };
-    hm->z = calloc((size_t)side * side, sizeof(float));
+    int n = (int)lround(side / cell);
+    *hm = (lf_heightmap){ .nx = n, .ny = n, .cell_m = cell };
+    hm->z = calloc((size_t)n * n, sizeof(float));
     sc->terrain.size_m[0] = sc->terrain.size_m[1] = side;
     sc->numerics.max_particles = max_particles;
     sc->n_vents = 1;
     sc->vents[0] = vent;
 }
 
+/* the same on 1 m cells */
+static void flat_scene(int side, uint32_t max_particles, lf_vent_desc vent, lf_scene *sc, lf_heightmap *hm)
+{
+    flat_scene_cell(side, 1.0, max_particles, vent, sc, hm);
+}
+
 static void base_scene(setup *S, int side, const point *pt)
 {
-    flat_scene(side, 400000,
+    flat_scene_cell(side, fmin(1.0, pt->spacing), 400000,
                (lf_vent_desc){ .x_m = side / 2.0, .y_m = side / 2.0, .radius_m = 3, .stop_s = INFINITY, .temperature_k = 1420 },
                &S->sc, &S->hm);
     S->sc.numerics.velocity_model = pt->model;
@@ -155,6 +169,9 @@ static void base_scene(setup *S, int side, const point *pt)
     S->sc.numerics.kernel_radius_factor = pt->kernel;
     S->sc.numerics.cfl = pt->cfl;
     S->sc.numerics.fixed_dt_s = pt->fixed_dt;
+    const char *ratio = getenv("LAVAFLOW_BENCH_AUTO_RATIO"); /* auto's switch point, for measuring it */
+    if (ratio && *ratio)
+        S->sc.numerics.auto_switch_ratio = atof(ratio);
 }
 
 static double betap(const lf_scene *sc) { return case_betap(sc->lava.density_kgm3, sc->lava.viscosity_pas); }
@@ -191,49 +208,12 @@ static double case_threshold(const point *pt, const lf_scene *sc, double t)
     return pt->c == CASE_IMEX ? 0.01 : 0.1 * case_scale(pt, sc, t);
 }
 
-/* The closed form's radius of the region thicker than h: xi_c r_N with
- * F(xi_c) = h / H (bisection; the profiles fall monotonically). */
+/* The closed form's radius of the region thicker than h. */
 static double case_front_at(const point *pt, const lf_scene *sc, double t, double h)
 {
-    double lo = 0, hi = 1;
-    for (int k = 0; k < 60; k++) {
-        double mid = 0.5 * (lo + hi);
-        if (case_profile(pt, sc, t, mid * case_front(pt, sc, t)) > h)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    return 0.5 * (lo + hi) * case_front(pt, sc, t);
-}
-
-/* Bilinear value of the texel-centred field f at (x, y) m. */
-static double field_at(const lf_heightmap *hm, const float *f, double x, double y)
-{
-    double gx = x / hm->cell_m - 0.5, gy = y / hm->cell_m - 0.5;
-    int i = (int)floor(gx), j = (int)floor(gy);
-    double a = gx - i, b = gy - j, v = 0;
-    for (int dj = 0; dj < 2; dj++)
-        for (int di = 0; di < 2; di++) {
-            int ii = i + di, jj = j + dj;
-            if (ii >= 0 && jj >= 0 && ii < hm->nx && jj < hm->ny)
-                v += (di ? a : 1 - a) * (dj ? b : 1 - b) * f[(size_t)jj * hm->nx + ii];
-        }
-    return v;
-}
-
-/* The equivalent-area radius sqrt(A / pi) of the region where the gridded
- * thickness exceeds h, the field sampled bilinearly 4 x 4 times per texel so
- * that the texel size does not quantise the area. */
-static double equivalent_radius(const lf_heightmap *hm, const float *f, double h)
-{
-    const int sub = 4;
-    double d = hm->cell_m / sub;
-    long n = 0;
-    for (int j = 0; j < hm->ny * sub; j++)
-        for (int i = 0; i < hm->nx * sub; i++)
-            if (field_at(hm, f, (i + 0.5) * d, (j + 0.5) * d) > h)
-                n++;
-    return sqrt(n * d * d / M_PI);
+    if (pt->c == CASE_FLUX)
+        return case_flux_radius_above(case_flux_eta(), betap(sc), sc->vents[0].rate_m3s, t, h);
+    return case_volume_radius_above(betap(sc), sc->vents[0].volume_m3, t, h);
 }
 
 /* Interior thickness profile: ring means of the field and of the closed form
@@ -315,7 +295,7 @@ static void scene_sheet(setup *S)
 {
     for (int j = 0; j < S->hm.ny; j++)
         for (int i = 0; i < S->hm.nx; i++)
-            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(tan(6 * M_PI / 180) * (100 - (i + 0.5)));
+            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(tan(6 * M_PI / 180) * (100 - (i + 0.5) * S->hm.cell_m));
     S->sc.vents[0] = (lf_vent_desc){ .x_m = 35, .y_m = 50, .radius_m = 22, .volume_m3 = M_PI * 484 * 2.0, .stop_s = INFINITY, .temperature_k = 1420 };
     S->sc.lava.viscosity_pas = 1e4;
 }
@@ -328,18 +308,12 @@ static void scene_thick(setup *S)
     S->sc.lava.viscosity_pas = 1000;
 }
 
-/* POND_V m3 poured at the bowl's bottom over POND_POUR s: a pool about 2 m
- * deep and 14 m in radius; sampled once the pour has stopped */
+/* CASE_POND_V m3 poured at the bowl's bottom over CASE_POND_POUR s: a pool
+ * about 2 m deep and 14 m in radius */
 static void scene_pond(setup *S)
 {
-    for (int j = 0; j < S->hm.ny; j++)
-        for (int i = 0; i < S->hm.nx; i++) {
-            double r = hypot(i + 0.5 - 40, j + 0.5 - 40);
-            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(r < POND_R ? POND_D * (r / POND_R) * (r / POND_R) - POND_D : 0);
-        }
-    S->sc.vents[0].rate_m3s = POND_V / POND_POUR;
-    S->sc.vents[0].stop_s = POND_POUR;
-    S->sc.lava.viscosity_pas = POND_MU;
+    case_pond_terrain(&S->hm);
+    case_pond_scene(&S->sc);
 }
 
 /* a 1 m slab 30 m in radius that cannot spread (1e9 Pa s), cooling by
@@ -354,7 +328,7 @@ static void scene_thermal(setup *S)
 static double measure_front(const sample *m, double *d2, int *nd)
 {
     double hc = case_threshold(m->pt, &m->S->sc, m->t);
-    double err = equivalent_radius(&m->S->hm, m->field, hc) / case_front_at(m->pt, &m->S->sc, m->t, hc) - 1;
+    double err = case_equivalent_radius(&m->S->hm, m->field, hc) / case_front_at(m->pt, &m->S->sc, m->t, hc) - 1;
     profile_error(m->pt, &m->S->sc, &m->S->hm, m->field, m->x0, m->y0, m->t, d2, nd);
     return err;
 }
@@ -380,19 +354,8 @@ static double measure_sheet(const sample *m, double *d2, int *nd)
  * of b + h there is the profile error */
 static double measure_pond(const sample *m, double *d2, int *nd)
 {
-    const lf_heightmap *hm = &m->S->hm;
-    double V = m->st->emitted_m3, H = sqrt(2 * V * POND_D / (M_PI * POND_R * POND_R)), rp = POND_R * sqrt(H / POND_D);
-    double lo = INFINITY, hi = -INFINITY, sum = 0;
-    int cells = 0;
-    for (int j = 0; j < hm->ny; j++)
-        for (int i = 0; i < hm->nx; i++) {
-            if (hypot(i + 0.5 - m->x0, j + 0.5 - m->y0) > 0.7 * rp)
-                continue;
-            double z = hm->z[(size_t)j * hm->nx + i] + m->field[(size_t)j * hm->nx + i];
-            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
-        }
-    double err = cells ? (sum / cells - (H - POND_D)) / H : 1;
-    double spread = cells ? (hi - lo) / H : 1;
+    double spread;
+    double err = case_pond_level_error(&m->S->hm, m->field, m->x0, m->y0, m->st->emitted_m3, &spread);
     *d2 += spread * spread, (*nd)++;
     return err;
 }
@@ -417,8 +380,8 @@ static double measure_thermal(const sample *m, double *d2, int *nd)
     return err;
 }
 
-/* A case of the sweep: base_scene's flat side x side terrain of 1 m cells
- * and its vent, changed by `scene`; sampled at `times`; `measure` gives the
+/* A case of the sweep: base_scene's flat side x side m terrain and its
+ * vent, changed by `scene`; sampled at `times`; `measure` gives the
  * front (or the case's own) error at a sample and adds the thickness
  * error's squares to *d2, counted in *nd. */
 typedef struct case_desc {
@@ -455,8 +418,9 @@ static void run_point(bench *B, point *pt)
     lf_particle *pp = malloc(sizeof(lf_particle) * S.sc.numerics.max_particles);
     lf_sim *sim = NULL;
     pt->ok = field && pp &&
-             lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &S.sc, .terrain = &S.hm, .profile = true, .full_barriers = full_barriers() }, &sim) == LF_SUCCESS;
-    double t0 = now_s(), e2 = 0, d2 = 0;
+             lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &S.sc, .terrain = &S.hm, .profile = !B->no_profile, .full_barriers = full_barriers() },
+                           &sim) == LF_SUCCESS;
+    double t0 = now_s(), c0 = cpu_now_s(), e2 = 0, d2 = 0;
     int ne = 0, nd = 0;
     for (int k = 0; pt->ok && k < S.n_times; k++) {
         double t = S.times[k];
@@ -470,6 +434,7 @@ static void run_point(bench *B, point *pt)
         pt->steps = st.steps;
         pt->iters = st.implicit_iterations;
         pt->retries = st.implicit_retries;
+        pt->imp_steps = st.implicit_steps;
         sample m = { .pt = pt, .S = &S, .field = field, .pp = pp, .np = np, .st = &st, .x0 = x0, .y0 = y0, .t = t };
         double err = cd->measure(&m, &d2, &nd);
         if (cd->field_volume) {
@@ -488,12 +453,13 @@ static void run_point(bench *B, point *pt)
         ne++;
     }
     pt->wall_s = now_s() - t0;
+    pt->cpu_s = cpu_now_s() - c0;
     pt->sim_s = S.times[S.n_times - 1];
     pt->front_err = pt->ok && ne ? sqrt(e2 / ne) : NAN;
     pt->thick_err = pt->ok && nd ? sqrt(d2 / nd) : NAN;
     if (!pt->ok || !cd->field_volume)
         pt->volume_err = NAN;
-    pt->gpu_ms = pt->ok ? record_passes(B, pt, sim) : 0;
+    pt->gpu_ms = pt->ok && !B->no_profile ? record_passes(B, pt, sim) : NAN;
     B->n_points++;
     lf_sim_destroy(&sim);
     free(S.hm.z);
@@ -1014,9 +980,11 @@ static int interact(bench *B)
 #define ADD(CS, M, G, S, K, CFL, DT) (pts[n++] = (point){ .c = (CS), .model = (M), .integ = (G), .spacing = (S), .kernel = (K), .cfl = (CFL), .fixed_dt = (DT) })
 
 /* --quick: every model and both integrators; the spacing halved twice or
- * more on the convergence cases where that is cheap, the floors' checks
+ * more on the convergence cases where that is cheap (the flux case's
+ * implicit runs and green once), the floors' checks
  * (kernel factor, CFL) once, the peer case at three spacings, the thick
- * column at one, the pond and the thermal slab at two. */
+ * column at one, the pond at three (implicit: 2, 1, 0.7 m) and the thermal
+ * slab at two. */
 static int quick_sweep(point *pts)
 {
     int n = 0;
@@ -1027,9 +995,10 @@ static int quick_sweep(point *pts)
         ADD(CASE_FLUX, GRN, EXP, sp[k], 2, 0.25, 0);
     ADD(CASE_FLUX, SER, EXP, 1.4, 2, 0.25, 0);
     ADD(CASE_FLUX, EXM, EXP, 1.4, 2, 0.25, 0);
-    for (int k = 0; k < 2; k++)
+    for (int k = 0; k < 3; k++)
         ADD(CASE_FLUX, LOC, IMP, sp[k], 2, 0.25, 0);
-    ADD(CASE_FLUX, GRN, IMP, 2.0, 2, 0.25, 0);
+    for (int k = 0; k < 3; k += 2)
+        ADD(CASE_FLUX, GRN, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_FLUX, LOC, EXP, 1.0, 2.5, 0.25, 0);
     ADD(CASE_FLUX, LOC, EXP, 1.0, 2, 0.1, 0);
     for (int k = 0; k < 5; k++)
@@ -1038,7 +1007,7 @@ static int quick_sweep(point *pts)
         ADD(CASE_VOLUME, GRN, EXP, sp[k], 2, 0.25, 0);
     for (int k = 0; k < 5; k += 2)
         ADD(CASE_VOLUME, LOC, IMP, sp[k], 2, 0.25, 0);
-    for (int k = 0; k < 3; k += 2)
+    for (int k = 0; k < 5; k += 2)
         ADD(CASE_VOLUME, GRN, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_VOLUME, SER, EXP, 1.0, 2, 0.25, 0);
     ADD(CASE_VOLUME, EXM, EXP, 1.0, 2, 0.25, 0);
@@ -1056,7 +1025,7 @@ static int quick_sweep(point *pts)
     ADD(CASE_THICK, GRN, IMP, 1.0, 2, 0.25, 0);
     /* the pond: explicit at 2 m only (5000 steps there; the explicit step
      * falls as h^-3 in the 2 m pool) */
-    for (int k = 0; k < 3; k += 2)
+    for (int k = 0; k < 4; k += k ? 1 : 2)
         ADD(CASE_POND, LOC, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_POND, LOC, EXP, 2.0, 2, 0.25, 0);
     for (int k = 0; k < 3; k += 2)
@@ -1146,15 +1115,14 @@ static void print_orders(const point *pts, int n)
     for (int c = CASE_FLUX; c <= CASE_IMEX; c++)
         for (int m = LOC; m <= EXM; m++)
             for (int g = EXP; g <= IMP; g++) {
-                double sx = 0, sy = 0, sxx = 0, sxy = 0, e0 = NAN, e1 = NAN, s0 = 0, s1 = INFINITY;
+                double e0 = NAN, e1 = NAN, s0 = 0, s1 = INFINITY, sp[16], er[16];
                 int k = 0;
                 for (int i = 0; i < n; i++) {
                     const point *p = &pts[i];
                     if (p->c != (case_id)c || p->model != (lf_velocity_model)m || p->integ != (lf_integrator)g || p->kernel != 2 ||
-                        p->cfl != 0.25 || p->fixed_dt > 0 || !p->ok || !(p->front_err > 0))
+                        p->cfl != 0.25 || p->fixed_dt > 0 || !p->ok || !(p->front_err > 0) || k == 16)
                         continue;
-                    double x = log(p->spacing), y = log(p->front_err);
-                    sx += x, sy += y, sxx += x * x, sxy += x * y, k++;
+                    sp[k] = p->spacing, er[k] = p->front_err, k++;
                     if (p->spacing > s0)
                         s0 = p->spacing, e0 = p->front_err;
                     if (p->spacing < s1)
@@ -1162,7 +1130,7 @@ static void print_orders(const point *pts, int n)
                 }
                 if (k < 2)
                     continue;
-                double order = (k * sxy - sx * sy) / (k * sxx - sx * sx);
+                double order = case_observed_order(k, sp, er);
                 printf("| %s | %s | %s | %d | %.2f %% -> %.2f %% | %.2f |\n", case_name[c], model_name[m], integ_name[g], k, 100 * e0,
                        100 * e1, order);
             }
@@ -1198,7 +1166,7 @@ static bool parse_point(const char *arg, point *p)
                 if (!strcmp(tok, model_name[m]))
                     p->model = (lf_velocity_model)m, found = true;
         if (k == 2)
-            for (int g = EXP; g <= IMP; g++)
+            for (int g = EXP; g <= LF_INTEGRATOR_AUTO; g++)
                 if (!strcmp(tok, integ_name[g]))
                     p->integ = (lf_integrator)g, found = true;
         if (k >= 3 && k <= 6) {
@@ -1231,7 +1199,7 @@ static void make_dirs(const char *dir)
 int main(int argc, char **argv)
 {
     tool_lavapipe_threads(); /* before any lf_context_create */
-    bool quick = false, stability = true, sweep = true;
+    bool quick = false, stability = true, sweep = true, no_profile = false;
     const char *only = NULL;
     static point given[16];
     int n_given = 0;
@@ -1246,6 +1214,8 @@ int main(int argc, char **argv)
             stability = false;
         else if (!strcmp(argv[i], "--no-sweep"))
             sweep = false;
+        else if (!strcmp(argv[i], "--no-profile"))
+            no_profile = true;
         else if (!strcmp(argv[i], "--point") && i + 1 < argc) {
             if (n_given == 16 || !parse_point(argv[++i], &given[n_given])) {
                 fprintf(stderr, "lavaflow-bench: --point: expected CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]] "
@@ -1281,7 +1251,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--interact"))
             interact_only = true;
         else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--only CASE]\n"
+            puts("usage: lavaflow-bench [--quick] [--out DIR] [--no-stability] [--no-sweep] [--no-profile] [--only CASE]\n"
                  "                      [--point CASE,MODEL,INTEGRATOR,SPACING[,KERNEL[,CFL[,DT]]]]...\n"
                  "       lavaflow-bench --perf N | --scaling | --effects | --edits | --interact\n"
                  "--perf N: particle-steps per second and ms per pass for N particles, and the\n"
@@ -1353,7 +1323,7 @@ int main(int argc, char **argv)
         return 0;
     }
     make_dirs(out);
-    bench B = { 0 };
+    bench B = { .no_profile = no_profile };
     if (bench_context(&B.ctx) != LF_SUCCESS) {
         fprintf(stderr, "lavaflow-bench: no Vulkan device\n");
         return 1;
@@ -1369,7 +1339,7 @@ int main(int argc, char **argv)
     }
     fprintf(B.passes, "point,case,model,integrator,spacing_m,kernel_factor,cfl,dt_s,pass,dispatches,gpu_ms,gpu_ms_per_sim_s\n");
     fprintf(csv, "case,model,integrator,spacing_m,kernel_factor,cfl,dt_s,particles,steps,sim_s,gpu_ms_per_sim_s,wall_s,front_err_rel,"
-                 "front_err_first,front_err_last,thickness_err_rel,field_volume_err_rel,solver_iters,retries\n");
+                 "front_err_first,front_err_last,thickness_err_rel,field_volume_err_rel,solver_iters,retries,implicit_steps,cpu_s\n");
 
     static point pts[MAX_POINTS];
     int n = !sweep ? 0 : n_given ? n_given : quick ? quick_sweep(pts) : full_sweep(pts);
@@ -1384,18 +1354,18 @@ int main(int argc, char **argv)
     }
     double t_all = now_s();
     printf("lavaflow-bench on %s, %d points%s\n\n", lf_context_device_name(B.ctx), n, quick ? " (--quick)" : "");
-    printf("| case | model | integrator | spacing m | kernel | dt control | particles | steps | iters/step | GPU ms / sim s | wall s | "
-           "front err | thickness err |\n");
-    printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    printf("| case | model | integrator | spacing m | kernel | dt control | particles | steps | implicit steps | iters/step | GPU ms / sim s | "
+           "wall s | CPU s | front err | thickness err |\n");
+    printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int i = 0; i < n; i++) {
         point *p = &pts[i];
         run_point(&B, p);
         double iters = p->steps ? (double)p->iters / (double)p->steps : 0;
-        fprintf(csv, "%s,%s,%s,%g,%g,%g,%g,%u,%llu,%g,%.6g,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%llu\n", case_name[p->c],
+        fprintf(csv, "%s,%s,%s,%g,%g,%g,%g,%u,%llu,%g,%.6g,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%llu,%llu,%.4f\n", case_name[p->c],
                 model_name[p->model], integ_name[p->integ], p->spacing, p->kernel, p->cfl, p->fixed_dt, p->particles,
                 (unsigned long long)p->steps, p->sim_s, p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s, p->front_err, p->front_first,
                 p->front_last, p->thick_err, p->volume_err, iters,
-                (unsigned long long)p->retries);
+                (unsigned long long)p->retries, (unsigned long long)p->imp_steps, p->cpu_s);
         fflush(csv);
         char thick[32] = "n/a", ctl[32]; /* the sheet has no thickness profile to compare */
         if (p->c != CASE_SHEET)
@@ -1404,9 +1374,9 @@ int main(int argc, char **argv)
             snprintf(ctl, sizeof ctl, "dt = %g s", p->fixed_dt);
         else
             snprintf(ctl, sizeof ctl, "cfl %g", p->cfl);
-        printf("| %s | %s | %s | %g | %g | %s | %u | %llu | %.1f | %.1f | %.2f | %.2f %% | %s |\n", case_name[p->c], model_name[p->model],
-               integ_name[p->integ], p->spacing, p->kernel, ctl, p->particles, (unsigned long long)p->steps, iters,
-               p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s, 100 * p->front_err, thick);
+        printf("| %s | %s | %s | %g | %g | %s | %u | %llu | %llu | %.1f | %.1f | %.2f | %.2f | %.2f %% | %s |\n", case_name[p->c],
+               model_name[p->model], integ_name[p->integ], p->spacing, p->kernel, ctl, p->particles, (unsigned long long)p->steps,
+               (unsigned long long)p->imp_steps, iters, p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s, p->cpu_s, 100 * p->front_err, thick);
         fflush(stdout);
     }
     fclose(csv);

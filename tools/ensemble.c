@@ -5,7 +5,7 @@
  *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]
  *                     [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]
  *   lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]
- *   lavaflow ensemble --merge DIR [--members N] [--quiet]
+ *   lavaflow ensemble --merge DIR [--members N] [--outline-levels P,P,...] [--quiet]
  *
  * --dry-run prints the members' drawn parameters and runs nothing.
  * --jobs J runs the members in J worker processes; --concurrent K runs them
@@ -32,7 +32,9 @@
  * inundating / members), probability_stderr.asc (its binomial standard
  * error), arrival_p50.asc (the median arrival over the members that arrive,
  * NODATA where none does), p_thickness_gt_X.asc and p_arrival_le_T.asc for
- * the [ensemble] levels, members.csv and maps.txt (members merged of
+ * the [ensemble] levels, outlines.geojson for its outline_levels (the
+ * polygons of probability >= each level, through GDAL: tools/geotiff_write.c),
+ * members.csv and maps.txt (members merged of
  * requested, seed, scene hash; a GeoTIFF map holds them as metadata). The
  * undocumented --merge-reference merges in memory instead, every member's
  * rasters at once (the merge before it streamed): the test's reference for
@@ -73,20 +75,23 @@ static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
     "                         [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]\n"
     "       lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]\n"
-    "       lavaflow ensemble --merge DIR [--members N] [--quiet]\n"
+    "       lavaflow ensemble --merge DIR [--members N] [--outline-levels P,P,...] [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
     "in DIR/members/NNNN/), skipping members a previous run over DIR completed, then merges\n"
     "them into DIR/probability.asc, probability_stderr.asc, arrival_p50.asc, the [ensemble]\n"
-    "exceed_thickness_m and arrival_within_s maps, members.csv and maps.txt. --merge rebuilds\n"
-    "the maps from the complete members among the ensemble's members 0 to N-1 (N: the last\n"
-    "run's --members, kept in DIR/ensemble.txt, or --members N); a partial merge says so.\n"
+    "exceed_thickness_m and arrival_within_s maps and outline_levels outlines (outlines.geojson),\n"
+    "members.csv and maps.txt. --merge rebuilds the maps from the complete members among the\n"
+    "ensemble's members 0 to N-1 (N: the last run's --members, kept in DIR/ensemble.txt, or\n"
+    "--members N); a partial merge says so.\n"
     "\n"
     "  --out DIR              ensemble directory (created if needed)\n"
     "  --members N            = --set ensemble.members=N (with --merge: merge members 0 to N-1)\n"
     "  --seed S               = --set ensemble.seed=S\n"
     "  --jobs J               run the members in J worker processes (default 1)\n"
     "  --concurrent K         run K members at once on each process's device (1 to 16, default 1)\n"
+    "  --outline-levels P,... with --merge: outlines.geojson at these levels instead of the\n"
+    "                         run's [ensemble] outline_levels\n"
     "  --chunk K/C            run only chunk K (0 to C-1) of C equal chunks of the members\n"
     "                         and merge nothing (one task of a batch array; then --merge DIR)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
@@ -324,6 +329,8 @@ typedef struct ens {
     uint64_t terrain_hash; /* lf_heightmap_hash(&terrain) */
     bool merge_reference;  /* --merge-reference: the in-memory merge (the test's reference) */
     bool dry_run;          /* --dry-run: the members' parameters to stdout, nothing run or written */
+    bool outline_set;      /* --merge --outline-levels: outline these levels instead of ensemble.txt's */
+    lf_level_list outline;
 } ens;
 
 static int lib_fail(ens *E, lf_result r, const char *what)
@@ -492,6 +499,7 @@ typedef struct merge_info {
     uint32_t seed;
     char hash[20];     /* the ensemble's scene hash, 16 hex digits */
     lf_level_list thick, arrival; /* [ensemble] exceed_thickness_m, arrival_within_s */
+    lf_level_list outline;        /* [ensemble] outline_levels */
 } merge_info;
 
 /* The ensemble's scene hash (16 hex digits, into buf): FNV-1a over the line
@@ -907,6 +915,11 @@ static int merge(ens *E, const merge_info *info, bool reference, uint32_t *n_mer
             out[c] = isnan(geo.z[c]) ? NAN : m == 2 ? acc.p50[c] : m == 1 ? (float)sqrt(p * (1.0 - p) / n) : (float)p;
         }
         rc = write_map(E, name, ext, out, &geo, info, n);
+        if (!rc && m == 0 && info->outline.n) { /* the outlines of the probability map, as written */
+            lf_georef g = lf_heightmap_georef(&geo);
+            rc = lf_outlines_write(&E->out, "outlines.geojson", out, geo.nx, geo.ny, &g, &info->outline, E->err,
+                                   sizeof E->err) != LF_SUCCESS;
+        }
     }
     if (!rc) {
         FILE *f = lf_outdir_create(&E->out, "members.csv", true, E->err, sizeof E->err);
@@ -1094,7 +1107,8 @@ static void levels_text(const lf_level_list *l, char *buf, size_t len)
 
 /* DIR/ensemble.txt: "members N", the member count --merge DIR merges, then
  * what the merge needs and the maps record: "seed S", "scene_hash H" and,
- * where given, "exceed_thickness_m x, ..." and "arrival_within_s T, ...". */
+ * where given, "exceed_thickness_m x, ...", "arrival_within_s T, ..." and
+ * "outline_levels p, ...". */
 static int write_count(ens *E, const merge_info *info)
 {
     FILE *f = lf_outdir_create(&E->out, COUNT_FILE, true, E->err, sizeof E->err);
@@ -1109,6 +1123,10 @@ static int write_count(ens *E, const merge_info *info)
     if (info->arrival.n) {
         levels_text(&info->arrival, buf, sizeof buf);
         fprintf(f, "arrival_within_s %s\n", buf);
+    }
+    if (info->outline.n) {
+        levels_text(&info->outline, buf, sizeof buf);
+        fprintf(f, "outline_levels %s\n", buf);
     }
     return lf_outdir_close(&E->out, f, COUNT_FILE, E->err, sizeof E->err) ? 1 : 0;
 }
@@ -1179,6 +1197,8 @@ static int read_count(ens *E, merge_info *info, bool want_count)
             rc = !parse_levels_line(sp, &info->thick);
         } else if (!strcmp(line, "arrival_within_s")) {
             rc = !parse_levels_line(sp, &info->arrival);
+        } else if (!strcmp(line, "outline_levels")) {
+            rc = !parse_levels_line(sp, &info->outline) || !lf_have_gdal();
         } else {
             rc = 1;
         }
@@ -1186,8 +1206,8 @@ static int read_count(ens *E, merge_info *info, bool want_count)
     fclose(f);
     if (rc || ln == 0) {
         snprintf(E->err, sizeof E->err,
-                 "%s: line %d: not 'members N' then 'seed S', 'scene_hash H', 'exceed_thickness_m X, ...' or "
-                 "'arrival_within_s T, ...'",
+                 "%s: line %d: not 'members N' then 'seed S', 'scene_hash H', 'exceed_thickness_m X, ...', "
+                 "'arrival_within_s T, ...' or 'outline_levels P, ...' (with GDAL)",
                  path, ln ? ln : 1);
         return 1;
     }
@@ -1442,7 +1462,8 @@ static int run_ensemble(ens *E)
     }
     uint32_t skipped = 0;
     merge_info info = { .N = N, .known = true, .seed = E->scene.ensemble.seed,
-                        .thick = E->scene.ensemble.exceed_thickness_m, .arrival = E->scene.ensemble.arrival_within_s };
+                        .thick = E->scene.ensemble.exceed_thickness_m, .arrival = E->scene.ensemble.arrival_within_s,
+                        .outline = E->scene.ensemble.outline_levels };
     ensemble_hash(E, info.hash, sizeof info.hash);
     int st = check_complete(E, N, lo, end, done, &skipped);
     if (!st)
@@ -1481,9 +1502,20 @@ static int run_ensemble(ens *E)
     return 0;
 }
 
+/* --outline-levels P,P,...: tool_parse_levels's list, each a probability in
+ * (0, 1] (as the scene key's). */
+static bool parse_outline_option(const char *v, lf_level_list *l)
+{
+    l->n = tool_parse_levels(v, l->v, LF_MAX_ENSEMBLE_LEVELS);
+    for (int k = 0; k < l->n; k++)
+        if (!(l->v[k] > 0 && l->v[k] <= 1))
+            return false;
+    return l->n > 0;
+}
+
 /* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless
  * given; the seed, scene hash and map levels from DIR/ensemble.txt, where
- * there is one. */
+ * there is one, the outline levels from --outline-levels where given. */
 static int merge_only(ens *E, const char *members)
 {
     tool_catch_signals();
@@ -1496,6 +1528,8 @@ static int merge_only(ens *E, const char *members)
         return 1;
     if (members)
         info.N = (uint32_t)atol(members);
+    if (E->outline_set)
+        info.outline = E->outline; /* this merge's levels, not the run's */
     if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[0] = &E->out;
@@ -1558,6 +1592,13 @@ int lavaflow_ensemble(int argc, char **argv)
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--merge");
             merge_dir = v;
+        } else if ((m = tool_option_value(argc, argv, &i, "--outline-levels", &v)) != 0) {
+            if (m < 0 || !parse_outline_option(v, &E.outline))
+                status = usage_error("--outline-levels needs P,P,... (at most 16 probabilities in (0, 1], increasing), "
+                                     "not '%s'", m < 0 ? "" : v);
+            else if (!lf_have_gdal())
+                status = usage_error("%s", "--outline-levels: the outlines need a build with GDAL (meson -Dgdal=enabled)");
+            E.outline_set = true;
         } else if ((m = tool_option_value(argc, argv, &i, "--set", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs SECTION.KEY=VALUE", "--set");
@@ -1599,6 +1640,8 @@ int lavaflow_ensemble(int argc, char **argv)
             status = usage_error("unexpected argument '%s'", a);
         }
     }
+    if (!status && !merge_dir && E.outline_set)
+        status = usage_error("%s", "--outline-levels goes with --merge DIR (a run takes [ensemble] outline_levels)");
     if (!status && merge_dir && (E.scene_path || E.dir || seed || E.n_sets || E.jobs || E.n_chunks || E.concurrent))
         status = usage_error("%s", "--merge DIR takes no scene, --out, --seed, --set, --jobs, --concurrent or --chunk");
     if (!status && !merge_dir && !E.scene_path)

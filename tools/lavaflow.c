@@ -63,7 +63,9 @@ static const char usage_text[] =
     "  --size WxH             frame size in pixels (default 960x540)\n"
     "  --view V               auto | temperature | thickness | particles (default auto)\n"
     "  --no-glow              no glow around hot lava (the temperature view's bloom pass)\n"
-    "  --exposure X           scale on the lava's radiance before the tone map (default 1)\n"
+    "  --exposure X           scale on the scene's radiance before the tone map (default 1)\n"
+    "  --time day|night       the light: a sun and blue sky (default), or a faint moon\n"
+    "                         with the lava lighting the ground around it\n"
     "  --camera YAW,PITCH[,ZOOM]  orbit angles in degrees (default: from the first vent's side,\n"
     "                         35 degrees up) and ZOOM x closer, towards the first vent;\n"
     "                         --camera auto frames the lava's bounding box (it only grows)\n"
@@ -139,6 +141,7 @@ typedef struct run_state {
     bool quiet;
     bool no_glow;
     float exposure; /* lf_render_desc.exposure, 0: the default */
+    lf_time_of_day time; /* lf_render_desc.time (--time) */
     bool profile;
     const char *frames_dir; /* NULL: no frames */
     const char *video;      /* NULL: no video */
@@ -194,9 +197,9 @@ static void progress(run_state *rs, const lf_stats *st)
 {
     if (rs->quiet)
         return;
-    fprintf(stderr, "lavaflow: t=%g/%g s  steps=%llu  particles=%u  lava=%.3g m3  wall=%.1f s\n",
-            st->t_s, rs->scene.run.end_s, (unsigned long long)st->steps, st->particles,
-            st->lava_m3, tool_now_s() - rs->wall0);
+    fprintf(stderr, "lavaflow: t=%g/%g s  steps=%llu (implicit %llu)  particles=%u  lava=%.3g m3  wall=%.1f s\n",
+            st->t_s, rs->scene.run.end_s, (unsigned long long)st->steps, (unsigned long long)st->implicit_steps,
+            st->particles, st->lava_m3, tool_now_s() - rs->wall0);
 }
 
 /* Reads a field into rs->grid; where the terrain has no data, neither does
@@ -456,11 +459,13 @@ static void print_profile(run_state *rs)
     printf("render: %llu frames of %ux%u (%llu with the glow)\n", (unsigned long long)rp.frames, rs->frame_w, rs->frame_h,
            (unsigned long long)rp.glow_frames);
     printf("%-18s %12s %10s\n", "render pass", "gpu_ms", "ms/frame");
-    const char *names[4] = { "surface", "scene", "bloom", rp.glow_frames ? "tonemap+hud" : "hud" };
-    double v[4] = { rp.surface_ms, rp.scene_ms, rp.bloom_ms, rp.final_ms };
-    for (int k = 0; k < 4; k++)
+    const char *names[5] = { "surface", "terrain light", "scene", "bloom", rp.glow_frames ? "tonemap+hud" : "hud" };
+    double v[5] = { rp.surface_ms, rp.light_ms, rp.scene_ms, rp.bloom_ms, rp.final_ms }, sum = 0;
+    for (int k = 0; k < 5; k++) {
         printf("%-18s %12.3f %10.3f\n", names[k], v[k], v[k] / nf);
-    printf("%-18s %12.3f %10.3f\n", "total", v[0] + v[1] + v[2] + v[3], (v[0] + v[1] + v[2] + v[3]) / nf);
+        sum += v[k];
+    }
+    printf("%-18s %12.3f %10.3f\n", "total", sum, sum / nf);
 }
 
 /* --save-at: the whole state as DIR/state_T.lfstate (docs/FORMATS.md, "Saved states"). */
@@ -559,7 +564,7 @@ static int write_frame(run_state *rs)
         tool_camera_frame_box(&rs->scene, &rs->terrain, rs->lava_box, &cam);
     }
     r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud, .no_glow = rs->no_glow,
-                                                                 .exposure = rs->exposure },
+                                                                 .exposure = rs->exposure, .time = rs->time },
                              rs->frame_w, rs->frame_h, rs->rgba);
     if (r)
         return lib_fail(rs, r, "rendering a frame");
@@ -916,6 +921,13 @@ int main(int argc, char **argv)
             if (m < 0 || end == v || *end || !(s > 0) || !isfinite(s) || s > 1e6)
                 return usage_error("--exposure needs a positive number, not '%s'", m < 0 ? "" : v);
             rs.exposure = (float)s;
+        } else if ((m = tool_option_value(argc, argv, &i, "--time", &v)) != 0) {
+            if (m > 0 && !strcmp(v, "day"))
+                rs.time = LF_TIME_DAY;
+            else if (m > 0 && !strcmp(v, "night"))
+                rs.time = LF_TIME_NIGHT;
+            else
+                return usage_error("--time needs day or night, not '%s'", m < 0 ? "" : v);
         } else if ((m = tool_option_value(argc, argv, &i, "--size", &v)) != 0) {
             if (m < 0 || !tool_parse_size(v, 1, FRAME_MAX_SIDE, &rs.frame_w, &rs.frame_h))
                 return usage_error("--size needs WxH, each 1..16384 pixels, not '%s'", m < 0 ? "" : v);

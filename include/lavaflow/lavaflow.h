@@ -176,9 +176,10 @@ typedef enum lf_velocity_model {
 
 /* How a step advances the thickness (docs/METHOD.md). */
 typedef enum lf_integrator {
-    LF_INTEGRATOR_DEFAULT = 0, /* = implicit with the local and green velocity models, else explicit */
+    LF_INTEGRATOR_DEFAULT = 0, /* = auto with the local and green velocity models, else explicit */
     LF_INTEGRATOR_EXPLICIT,     /* explicit Euler: dt bounded by the diffusive limit l^2 / D */
     LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (BiCGStab on the GPU): dt bounded by the advective CFL only; local and green */
+    LF_INTEGRATOR_AUTO,         /* each step explicit or implicit, whichever its bounds make cheaper (chosen on the GPU); local and green */
 } lf_integrator;
 
 typedef struct lf_numerics_desc {
@@ -186,6 +187,7 @@ typedef struct lf_numerics_desc {
     double particle_height_m;    /* effusion: particle volume = spacing^2 * this */
     double kernel_radius_factor; /* eta: l_i = eta * sqrt(V_i / h_i) */
     double kernel_growth_max;    /* cap: l_i <= this * eta * spacing */
+    bool thickness_correction;   /* the thickness sum's own term corrected for its lattice bias (docs/METHOD.md §2) */
     lf_velocity_model velocity_model;
     double shape_factor; /* beta */
     double cfl;          /* fraction of the advective and diffusive step bounds */
@@ -197,6 +199,7 @@ typedef struct lf_numerics_desc {
     lf_integrator integrator;
     double implicit_tolerance;         /* implicit: relative residual of the velocity solve */
     uint32_t implicit_max_iterations;  /* implicit: BiCGStab iterations recorded per step */
+    double auto_switch_ratio;          /* auto: a step is explicit when its bound is at least this fraction of the implicit step's */
 } lf_numerics_desc;
 
 typedef struct lf_effects_desc {
@@ -236,7 +239,8 @@ typedef struct lf_hazard_desc {
 #define LF_MAX_ENSEMBLE_VENTS 256
 #define LF_MAX_ENSEMBLE_LEVELS 16
 
-/* A list of map levels ([ensemble] exceed_thickness_m, arrival_within_s):
+/* A list of map levels ([ensemble] exceed_thickness_m, arrival_within_s,
+ * outline_levels):
  * n values, strictly increasing. */
 typedef struct lf_level_list {
     int n;
@@ -279,6 +283,7 @@ typedef struct lf_ensemble_desc {
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
     lf_level_list exceed_thickness_m;            /* P(max thickness > x) maps, one per x */
     lf_level_list arrival_within_s;              /* P(arrival <= T) maps, one per T */
+    lf_level_list outline_levels;                /* iso-probability outlines (P >= level), one per level */
 } lf_ensemble_desc;
 
 /* A terrain edit (lf_sim_record_terrain_edit, and the scene's [edit NAME]
@@ -323,6 +328,14 @@ typedef struct lf_scene_vent_change {
     double x_m, y_m, radius_m, rate_m3s, temperature_k;
 } lf_scene_vent_change;
 
+/* Lava present at t = 0 (docs/FORMATS.md, "Initial lava"): a thickness grid,
+ * seeded as particles that hold its integral (lf_sim_desc.initial_thickness,
+ * or this file, which lf_sim_create reads). */
+typedef struct lf_initial_desc {
+    char thickness[LF_PATH_MAX]; /* "" or a thickness raster, m (.asc, or what GDAL reads) */
+    double temperature_k;        /* 0: the first vent's temperature_k (no vent: that key's default) */
+} lf_initial_desc;
+
 typedef struct lf_scene {
     lf_terrain_desc terrain;
     int n_vents;
@@ -338,6 +351,7 @@ typedef struct lf_scene {
     lf_scene_edit edits[LF_MAX_EDITS];
     int n_vent_changes;
     lf_scene_vent_change vent_changes[LF_MAX_VENT_CHANGES];
+    lf_initial_desc initial;
 } lf_scene;
 
 /* Fills *scene with the defaults of the scene key table (docs/FORMATS.md; no
@@ -496,11 +510,27 @@ typedef struct lf_sim_desc {
     uint32_t frames_in_flight; /* slots of the query and poll ring (lf_sim_record_query), 1..8 (0: 2) */
     uint32_t max_vents; /* vents the simulation may have, the scene's and those lf_sim_record_add_vent adds
                          * (at most LF_MAX_VENTS; 0: the scene's, none added) */
+    /* Lava at t = 0: a thickness grid (m; NAN: none) placed on the terrain by
+     * its xll, yll against the terrain's, any nx, ny and cell_m; copied. NULL:
+     * the scene's [initial] thickness file, read with lf_initial_thickness_read
+     * (none: no initial lava). */
+    const lf_heightmap *initial_thickness;
 } lf_sim_desc;
+
+/* lf_particle.vent of the lava seeded from the initial thickness. */
+#define LF_VENT_INITIAL UINT32_MAX
+
+/* Reads the scene's [initial] thickness file into *out (the terrain readers:
+ * .asc, or with GDAL a GeoTIFF or what GDAL reads; NAN marks NODATA), with
+ * its georeference. "" in the scene: *out is left empty (z NULL) and
+ * LF_SUCCESS. On failure one line naming the file into err.
+ * lf_scene_validate_terrain and lf_sim_create check the grid against the
+ * terrain: values >= 0 or NODATA, lava only on the terrain, not all 0. */
+LF_API lf_result lf_initial_thickness_read(const lf_scene *scene, lf_heightmap *out, char *err, size_t err_len);
 
 typedef struct lf_particle {
     float x_m, y_m, volume_m3, thickness_m, temperature_k, u_ms, v_ms, kernel_m;
-    uint32_t id, vent;
+    uint32_t id, vent; /* vent: the scene vent that emitted it, or LF_VENT_INITIAL */
 } lf_particle;
 
 typedef struct lf_stats {
@@ -521,6 +551,9 @@ typedef struct lf_stats {
     uint64_t implicit_iterations;
     uint32_t implicit_last_iterations;
     uint32_t implicit_retries;
+    /* the steps taken implicitly (implicit: all; auto: those it chose
+     * implicit; steps - implicit_steps went explicitly) */
+    uint64_t implicit_steps;
     bool stopped; /* [run] stop_when_still ended the run: the lava stopped at t_s */
 } lf_stats;
 
@@ -788,13 +821,21 @@ typedef struct lf_render_target {
     uint32_t new_layout; /* VkImageLayout to leave it in (e.g. PRESENT_SRC_KHR) */
 } lf_render_target;
 
+/* The light the built-in renderer shades with (shaders/common/lf_light.h). */
+typedef enum lf_time_of_day {
+    LF_TIME_DEFAULT = 0, /* LF_TIME_DAY */
+    LF_TIME_DAY,         /* a sun 40 degrees up in the north-west, a blue sky, haze */
+    LF_TIME_NIGHT,       /* a faint low moon in the south-west: the lava lights the scene */
+} lf_time_of_day;
+
 typedef struct lf_render_desc {
     lf_camera camera;
     lf_view view;
     const char *hud; /* NULL, or ASCII text drawn top-left ('\n' between lines) */
     bool no_glow;    /* true: no glow around hot lava (the temperature view's bloom pass) */
-    /* A scale on the lava's emitted radiance before the filmic tone map
-     * (the temperature view; docs/METHOD.md, "Colour pipeline"): in units
+    /* A scale on the scene's radiance before the filmic tone map (the
+     * lava's emission and the light the lava, terrain and sky reflect or
+     * scatter to the eye; docs/METHOD.md, "Colour pipeline"): in units
      * where the brightest channel of a 1400 K black body is 1, times this,
      * gives the value the tone map takes. 0: LF_EXPOSURE_DEFAULT (1, set in
      * shaders/common/lf_colour.h: 1420 K melt bright orange, from about
@@ -802,6 +843,10 @@ typedef struct lf_render_desc {
      * shows everything a stop brighter. Negative or not finite:
      * LF_ERROR_INVALID_ARGUMENT. */
     float exposure;
+    /* The sun, sky and haze (LF_TIME_DEFAULT: day); another value:
+     * LF_ERROR_INVALID_ARGUMENT. In the temperature view of a thermal scene
+     * the lava also lights the terrain around it, by day and by night. */
+    lf_time_of_day time;
 } lf_render_desc;
 /* Records the surface rebuild, then the terrain, lava and (LF_VIEW_PARTICLES)
  * particle passes into cmd, with the layout transitions of target. In the
@@ -818,13 +863,15 @@ LF_API lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc
                                       uint32_t height, uint8_t *rgba);
 /* GPU time of the render passes, summed over the snapshots taken with
  * lf_renderer_desc.profile (all 0 without it, or without timestamp support):
- * the surface rebuild, the scene (terrain, lava or particles: into the
+ * the surface rebuild, the terrain's light (its shadows and occlusion: all
+ * of it on the first frame, then only where the terrain moved), the scene
+ * (sky, terrain, lava or particles: into the
  * target, or the glow path's float images), the glow's bloom, and the
  * tone-map pass with the HUD (or the HUD alone without the glow). */
 typedef struct lf_render_profile {
     uint64_t frames;      /* snapshots timed */
     uint64_t glow_frames; /* of which with the glow */
-    double surface_ms, scene_ms, bloom_ms, final_ms;
+    double surface_ms, light_ms, scene_ms, bloom_ms, final_ms;
 } lf_render_profile;
 LF_API void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out);
 /* A map drawn over the terrain: values[j * nx + i] for terrain cell (i, j),

@@ -70,6 +70,28 @@ LF_FN float lf_wendland(float r, float l)
     return LF_F(7.0 / LF_PI) / (l * l) * a2 * a2 * (1.0 + 4.0 * q);
 }
 
+#ifndef VULKAN
+/* The self-term correction of the thickness sum (docs/METHOD.md §2, after
+ * Dehnen & Aly 2012): on a hexagonal lattice of unit area per particle the
+ * Wendland sum at support eta is 1 + eps W(0, eta) (eps = 0.0716 at eta = 2:
+ * the plain sum is 4.0 % high), so h_i = sum_j V_j W_ij - eps V_i W(0, l_i)
+ * is exact there at any spacing. Host-side only: params.c sets
+ * SimParams.self_eps from it. */
+static inline double lf_wendland_self_eps(double eta)
+{
+    const double a = sqrt(2 / sqrt(3.0)); /* the lattice's spacing */
+    int n = (int)ceil(eta / a) + 1;
+    double sum = 0, w0 = 7 / (LF_PI * eta * eta);
+    for (int v = -n; v <= n; v++)
+        for (int u = -n - 1 - n / 2; u <= n + 1 + n / 2; u++) {
+            double x = a * (u + 0.5 * v), y = a * v * sqrt(3.0) / 2, q = sqrt(x * x + y * y) / eta;
+            if (q < 1)
+                sum += w0 * (1 - q) * (1 - q) * (1 - q) * (1 - q) * (1 + 4 * q);
+        }
+    return (sum - 1) / w0;
+}
+#endif
+
 /* dW/dr / r of the Wendland C2 kernel: finite at r = 0, used by the SPH
  * Laplacian (Brookshaw form). */
 LF_FN float lf_wendland_dr_over_r(float r, float l)
@@ -238,6 +260,22 @@ LF_FN float lf_yield_factor(float yield, float rho, float g, float h, float gnor
     float tb = rho * g * h * gnorm;
     float xi = tb > LF_F(0.0) ? yield / tb : LF_F(1.0);
     return xi >= LF_F(1.0) ? LF_F(0.0) : LF_F(1.0) - LF_F(1.5) * xi + LF_F(0.5) * xi * xi * xi;
+}
+
+/* The Bingham flux's tangent factor d(s f(s)) / ds = 1 - xi^3 along the
+ * slope s = |grad S| (f the plug-flow factor above, xi = tau_y / tau_b): the
+ * factor of the mobility that a step linearised in the gradient's change
+ * takes. It is 0 where the column is held (xi >= 1) and 1 without a yield
+ * strength, and it exceeds f (3 (1 - xi) against 3/2 (1 - xi)^2 near the
+ * yield): the secant f would let a long step carry the flow on past the
+ * yield slope (docs/METHOD.md §4). */
+LF_FN float lf_yield_tangent(float yield, float rho, float g, float h, float gnorm)
+{
+    if (yield <= LF_F(0.0))
+        return LF_F(1.0);
+    float tb = rho * g * h * gnorm;
+    float xi = tb > LF_F(0.0) ? yield / tb : LF_F(1.0);
+    return xi >= LF_F(1.0) ? LF_F(0.0) : LF_F(1.0) - xi * xi * xi;
 }
 
 /* The temperature change over one step of the lumped heat balance of a lava

@@ -75,6 +75,7 @@ void main()
     // recorded iterations puts them back (step_end).
     if (!refresh && on) {
         st.dt_bits = floatBitsToUint(prm.max_dt);
+        st.adv_bits = st.dt_bits;
         st.umax_bits = 0u;
         st.lmax_prev = st.lmax_bits;
         st.lmax_bits = 0u;
@@ -124,4 +125,5 @@ void main()
     set_dispatch(LF_DISPATCH_CORNERS, 0u, 0u);
     set_dispatch(LF_DISPATCH_IMPLICIT, 0u, 1u); // imp_begin sizes them in an active step
     set_dispatch(LF_DISPATCH_IMP_ITER, 0u, 1u);
+    set_dispatch(LF_DISPATCH_IMP_ONE, 0u, 1u);
 }

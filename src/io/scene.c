@@ -23,9 +23,9 @@
  * two keys or the terrain stay in lf_scene_validate; `also` states them for
  * the docs. */
 
-enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_EDIT, S_VCHANGE, S_COUNT };
+enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_EDIT, S_VCHANGE, S_INITIAL, S_COUNT };
 static const char *const section_names[S_COUNT] = {
-    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble", "edit", "vent_change",
+    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble", "edit", "vent_change", "initial",
 };
 
 enum vtype {
@@ -58,7 +58,7 @@ enum vtype {
 static const char *const source_names[] = {NULL, "flat", "plane", "volcano"};
 static const char *const visc_names[] = {NULL, "constant", "exponential", "vft"};
 static const char *const vel_names[] = {NULL, "local", "green", "green_series", "explicit"};
-static const char *const integ_names[] = {NULL, "explicit", "implicit"};
+static const char *const integ_names[] = {NULL, "explicit", "implicit", "auto"};
 static const char *const gridfmt_names[] = {NULL, "asc", "tif"};
 /* the edit enums start at 0: name i is value i - 1 */
 static const char *const eshape_names[] = {NULL, "disc", "box", "line"};
@@ -108,6 +108,7 @@ typedef struct keydef {
 #define KS(f, t, ...) {S_ENSEMBLE, #f, t, offsetof(lf_ensemble_desc, f), __VA_ARGS__}
 #define KD(f, t, ...) {S_EDIT, #f, t, offsetof(lf_scene_edit, edit.f), __VA_ARGS__}
 #define KC(f, t, ...) {S_VCHANGE, #f, t, offsetof(lf_scene_vent_change, f), __VA_ARGS__}
+#define KI(f, t, ...) {S_INITIAL, #f, t, offsetof(lf_initial_desc, f), __VA_ARGS__}
 
 static const double default_output_times[] = {600.0, 1800.0, 3600.0};
 
@@ -174,7 +175,7 @@ static const keydef keys[] = {
      .doc = "instead of `points_m`: the polyline as `easting northing, ...` in the terrain's CRS, made "
             "terrain-local as `easting_m` is.",
      .also = "as `points_m`; a georeferenced terrain"},
-    KV(width_m, V_NUM, .def = 10, GT(0), .unit = "m",
+    KV(width_m, V_NUM, .def = 10, GE(0), .unit = "m",
        .doc = "a fissure's full width: particles emerge within `width_m / 2` of its polyline."),
     KV(volume_m3, V_NUM, .def = 0, GE(0), .unit = "m³",
        .doc = "if > 0: this volume is released at t = 0 as a uniform cylinder of radius "
@@ -248,6 +249,11 @@ static const keydef keys[] = {
     KN(kernel_growth_max, V_NUM, .def = 8, GE_CAP(1, 100),
        .doc = "cap: `l_i ≤ kernel_growth_max × η × spacing`; 1 keeps every kernel at "
               "`η × spacing` or below."),
+    KN(thickness_correction, V_BOOL, .def = 1,
+       .doc = "`on`: the thickness sum takes ε(η) V_i W(0, l_i) off its own term, ε the excess of "
+              "the Wendland sum on a hexagonal lattice (0.0716 at η = 2), so a uniform layer's "
+              "thickness is exact and the errors fall with the spacing ([METHOD.md](METHOD.md) §2). "
+              "`off`: the plain sum, 4.0 % thick on a lattice at η = 2."),
     KN(velocity_model, V_VEL, .def = LF_VELOCITY_GREEN,
        .doc = "`local` (lubrication, u = −ρ g h² ∇S / 3μ), `green` (Shepard-normalised K0 "
               "Green's kernel), `green_series` (the two-term K0 series), `explicit` (inertial "
@@ -269,11 +275,13 @@ static const keydef keys[] = {
        .also = "needs `fixed_dt_s` > 0"),
     KN(max_particles, V_COUNT, .def = 1000000, GE(1),
        .doc = "particle cap; volume that cannot be emitted is counted in `capped_m3`."),
-    KN(integrator, V_INTEG, .def = LF_INTEGRATOR_IMPLICIT,
-       .doc = "`implicit` (the velocity solved implicitly by BiCGStab, the step bounded by "
+    KN(integrator, V_INTEG, .def = LF_INTEGRATOR_AUTO,
+       .doc = "`auto` (each step explicit while the explicit bound is at least `auto_switch_ratio` "
+              "of the implicit step's, else implicit; chosen on the GPU from the step's bounds), "
+              "`implicit` (the velocity solved implicitly by BiCGStab, the step bounded by "
               "`cfl` × l / \\|u\\| and `max_dt_s` only; a solve that does not converge is redone "
               "at half the step) or `explicit` (every step within the diffusive bound l² / D). "
-              "Unset with `velocity_model = green_series` or `explicit`: `explicit`.",
+              "With `velocity_model = green_series` or `explicit`, unset or `auto`: `explicit`.",
        .also = "`implicit` needs `velocity_model = local` or `green`"),
     KN(implicit_tolerance, V_NUM, .def = 1e-3, IN_OC(0, 1),
        .doc = "implicit: relative preconditioned residual \\|M⁻¹(A u − u_explicit)\\| / \\|M⁻¹u_explicit\\| "
@@ -282,6 +290,11 @@ static const keydef keys[] = {
     KN(implicit_max_iterations, V_COUNT, .def = 40, IN(1, LF_MAX_IMPLICIT_ITERATIONS),
        .doc = "implicit: BiCGStab iterations recorded per step (those after convergence "
               "dispatch nothing); a solve not converged by then is redone at half the step."),
+    KN(auto_switch_ratio, V_NUM, .def = 0.25, IN_OC(0, 1),
+       .doc = "auto: a step is explicit when the explicit bound (advective and diffusive) is at "
+              "least this fraction of the dt the implicit step would take (the last implicit "
+              "step's bound, or the advective bound after an explicit one); an implicit step costs "
+              "about 1 / this many explicit ones ([BENCHMARKS.md](BENCHMARKS.md#explicit-against-implicit))."),
 
     KE(thermal, V_BOOL, .def = 0,
        .doc = "cooling by radiation, convection, conduction to the ground and between "
@@ -355,6 +368,15 @@ static const keydef keys[] = {
        .doc = "points per axis of the grid (x y, whole numbers); 0: no grid. One point on an "
               "axis sits at its minimum.",
        .also = "whole numbers; the grid inside the terrain"),
+    KI(thickness, V_PATH,
+       .doc = "lava present at t = 0: a thickness grid (`.asc`, or what GDAL reads), in metres, placed on the "
+              "terrain by its georeference (its south-west corner against the terrain's) and seeded as "
+              "particles that hold its integral exactly ([Initial lava](#initial-lava)). NODATA and 0: no "
+              "lava. A relative path is relative to the scene file; \"\": none.",
+       .also = "values ≥ 0, not all 0; lava only on the terrain"),
+    KI(temperature_k, V_NUM, .def = 0, GE_CAP(0, 5000), .unit = "K",
+       .doc = "the initial lava's temperature; 0: the first vent's `temperature_k` (no vent: that key's "
+              "default)."),
     {S_ENSEMBLE, "rate_m3s", V_DIST, offsetof(lf_ensemble_desc, rate_m3s), .unit = "m³/s",
      .doc = "the first vent's effusion rate: a number, `uniform A B` "
             "or `lognormal MEDIAN SIGMA` (σ of the natural log). A vent with a `rate_table` keeps its "
@@ -396,6 +418,11 @@ static const keydef keys[] = {
      .doc = "times T, `T, T, ...`: for each, the map `p_arrival_le_T` of the fraction of members "
             "whose lava arrives at the cell by T.",
      .also = "at most 16, ≥ 0, increasing"},
+    {S_ENSEMBLE, "outline_levels", V_LEVELS, offsetof(lf_ensemble_desc, outline_levels),
+     .doc = "probabilities p, `p, p, ...`: the merge writes `outlines.geojson`, for each p the "
+            "polygons of the cells where `probability` ≥ p, in the DEM's CRS "
+            "([Iso-probability outlines](#iso-probability-outlines)); needs a build with GDAL.",
+     .also = "at most 16, in (0, 1], increasing"},
 
     {S_EDIT, "at_s", V_NUM, offsetof(lf_scene_edit, at_s), .def = 0, GE(0), .unit = "s",
      .doc = "simulated time of the edit: a run stops there and applies it (an edit at an "
@@ -557,6 +584,7 @@ void lf_scene_defaults(lf_scene *s)
     section_defaults(S_RUN, &s->run);
     section_defaults(S_HAZARD, &s->hazard);
     section_defaults(S_ENSEMBLE, &s->ensemble);
+    section_defaults(S_INITIAL, &s->initial);
 }
 
 static int find_section(const char *name)
@@ -1076,6 +1104,7 @@ static void *section_base(lf_scene *s, int sec, int vent)
     case S_ENSEMBLE: return &s->ensemble;
     case S_EDIT: return &s->edits[vent];
     case S_VCHANGE: return &s->vent_changes[vent];
+    case S_INITIAL: return &s->initial;
     }
     return NULL;
 }
@@ -1197,6 +1226,8 @@ uint64_t lf_scene_hash(const lf_scene *s, unsigned flags)
     for (int sec = 0; sec < S_COUNT; sec++) {
         if (((flags & LF_SCENE_HASH_NO_RUN) && sec == S_RUN) || ((flags & LF_SCENE_HASH_NO_ENSEMBLE) && sec == S_ENSEMBLE))
             continue;
+        if (sec == S_INITIAL && !s->initial.thickness[0])
+            continue; /* no initial lava: the hash of a scene without the section */
         named nm = { 0 };
         bool is_named = named_of(m, sec, &nm);
         int copies = sec == S_VENT ? s->n_vents : is_named ? *nm.count : 1;
@@ -1236,7 +1267,7 @@ static lf_result parse_section_header(parser *p, char *line)
     int sec = find_section(inner);
     if (sec < 0)
         return FAIL(p, "%s:%d: [%s]: unknown section (expected terrain, vent, lava, thermal, "
-                       "numerics, effects, run, hazard, ensemble or edit)", p->file, p->line, inner);
+                       "numerics, effects, run, hazard, ensemble, edit, vent_change or initial)", p->file, p->line, inner);
     if (sec == S_VENT) {
         if (name[0] && !valid_vent_name(name))
             return FAIL(p, "%s:%d: [vent %s]: bad vent name (letters, digits, '_' and '-', "
@@ -1832,6 +1863,7 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
                 for (int a = 0; a < 2; a++) /* "got" is the coordinate off the terrain */
                     check(c, v->points_m[k][a] >= 0 && v->points_m[k][a] <= ext[a], sec, "points_m", what, v->points_m[k][a]);
             }
+            check(c, v->width_m > 0, sec, "width_m", "a fissure needs a width > 0", v->width_m);
             check(c, v->width_m <= fmax(ext[0], ext[1]) || !have_extent, sec, "width_m",
                   "must not exceed the terrain size", v->width_m);
         }
@@ -1928,6 +1960,7 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     /* ensemble */
     const lf_ensemble_desc *e = &s->ensemble;
     check_section(c, S_ENSEMBLE, e, "ensemble", t->source);
+    check_section(c, S_INITIAL, &s->initial, "initial", t->source);
     check(c, e->n_vents >= 0 && e->n_vents <= LF_MAX_ENSEMBLE_VENTS, "ensemble", "vents",
           "too many vents", e->n_vents);
     for (int a = 0; a < 2; a++) {
@@ -2012,6 +2045,25 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
                           "values must increase and differ in their first 6 digits (the maps' names)",
                           l[i]->v[j]);
                 }
+            }
+        }
+    }
+
+    {
+        const lf_level_list *l = &e->outline_levels;
+        check(c, l->n >= 0 && l->n <= LF_MAX_ENSEMBLE_LEVELS, "ensemble", "outline_levels",
+              "at most 16 values", l->n);
+        check(c, l->n == 0 || lf_have_gdal(), "ensemble", "outline_levels",
+              "the outlines need a build with GDAL (meson -Dgdal=enabled)", l->n);
+        for (int j = 0; !c->r && j < l->n; j++) {
+            check(c, l->v[j] > 0 && l->v[j] <= 1, "ensemble", "outline_levels",
+                  "must be in (0, 1] (a probability)", l->v[j]);
+            if (!c->r && j > 0) { /* the features are labelled with %g: two values must not share one */
+                char a[32], b[32];
+                snprintf(a, sizeof a, "%g", l->v[j - 1]);
+                snprintf(b, sizeof b, "%g", l->v[j]);
+                check(c, l->v[j] > l->v[j - 1] && strcmp(a, b), "ensemble", "outline_levels",
+                      "values must increase and differ in their first 6 digits", l->v[j]);
             }
         }
     }
@@ -2170,7 +2222,15 @@ lf_result lf_scene_validate_terrain(const lf_scene *s, const lf_heightmap *hm,
     if (!hm || hm->nx < 1 || hm->ny < 1 || !(hm->cell_m > 0))
         return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
                        "lf_scene_validate_terrain: bad heightmap");
-    return validate(s, hm, scene_name, err, err_len);
+    lf_result r = validate(s, hm, scene_name, err, err_len);
+    if (r || !s->initial.thickness[0])
+        return r;
+    /* the initial thickness file: read, and checked against the terrain */
+    lf_heightmap g = { 0 };
+    if (!(r = lf_initial_thickness_read(s, &g, err, err_len)))
+        r = lf_initial_check(&g, hm, s->initial.thickness, NULL, NULL, err, err_len);
+    lf_heightmap_free(&g);
+    return r;
 }
 
 /* ---------------------------------------------------------------- resolve */
@@ -2185,7 +2245,7 @@ void lf_scene_resolve(lf_scene *s)
         l->viscosity_model = (lf_viscosity_model)keys[key_index(S_LAVA, "viscosity_model")].def;
     if (n->velocity_model == LF_VELOCITY_DEFAULT)
         n->velocity_model = (lf_velocity_model)keys[key_index(S_NUMERICS, "velocity_model")].def;
-    if (n->integrator == LF_INTEGRATOR_DEFAULT)
+    if (n->integrator == LF_INTEGRATOR_DEFAULT || (n->integrator == LF_INTEGRATOR_AUTO && !has_implicit(n->velocity_model)))
         n->integrator = has_implicit(n->velocity_model) ? (lf_integrator)keys[key_index(S_NUMERICS, "integrator")].def
                                                         : LF_INTEGRATOR_EXPLICIT;
     if (s->terrain.reproject == LF_REPROJECT_DEFAULT)
@@ -2197,6 +2257,8 @@ void lf_scene_resolve(lf_scene *s)
         s->ensemble.coordinates = (lf_coordinates)keys[key_index(S_ENSEMBLE, "coordinates")].def;
     if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
         s->run.grid_format = (lf_grid_format)keys[key_index(S_RUN, "grid_format")].def;
+    if (s->initial.temperature_k == 0)
+        s->initial.temperature_k = s->n_vents > 0 ? s->vents[0].temperature_k : keys[key_index(S_VENT, "temperature_k")].def;
     if (l->viscosity_ref_k == 0)
         l->viscosity_ref_k = s->n_vents > 0 ? s->vents[0].temperature_k
                                             : keys[key_index(S_VENT, "temperature_k")].def;
@@ -2308,6 +2370,7 @@ static const char *const section_headings[S_COUNT] = {
     [S_ENSEMBLE] = "`[ensemble]`",
     [S_EDIT] = "`[edit]`, `[edit NAME]`",
     [S_VCHANGE] = "`[vent_change]`, `[vent_change NAME]`",
+    [S_INITIAL] = "`[initial]`",
 };
 
 static const char *const section_notes[S_COUNT] = {
@@ -2397,7 +2460,7 @@ void lf_scene_write_example(FILE *f)
                 continue;
             }
             if (kd->type == V_PATH) {
-                fprintf(f, "; %s = vents.asc\n", kd->key);
+                fprintf(f, "; %s = %s\n", kd->key, kd->sec == S_INITIAL ? "flow.asc" : "vents.asc");
                 continue;
             }
             if (kd->type == V_DIST) {
@@ -2405,7 +2468,10 @@ void lf_scene_write_example(FILE *f)
                 continue;
             }
             if (kd->type == V_LEVELS) {
-                fprintf(f, "; %s = %s\n", kd->key, strstr(kd->key, "thickness") ? "0.5, 2, 5" : "3600, 86400");
+                fprintf(f, "; %s = %s\n", kd->key,
+                        strstr(kd->key, "thickness") ? "0.5, 2, 5"
+                        : strstr(kd->key, "outline") ? "0.1, 0.5, 0.9"
+                                                     : "3600, 86400");
                 continue;
             }
             if (kd->fl & NO_DEF) { /* instead of x_m, y_m: a vent gives one pair */

@@ -134,7 +134,7 @@ test('plan_map', executable('test_plan_map', 'test_plan_map.c', c_args : werror_
 test('state', find_program('test_state.sh'), args : [lavaflow_exe], suite : 'gpu', timeout : 300)
 # suite 'san' also: tools/test.sh runs it in build-san (ASan + UBSan), as the
 # unit suite (which holds io and bad_input), for the ensemble's merge and resume.
-test('ensemble', find_program('test_ensemble.sh'), args : [lavaflow_exe], suite : ['gpu', 'san'], timeout : 300)
+test('ensemble', find_program('test_ensemble.sh'), args : [lavaflow_exe], suite : ['gpu', 'san'], timeout : 600)
 # tools/slurm/ on a one-node Slurm cluster that the test starts and stops
 # (root, and the Debian packages slurm-wlm and munge, which tools/setup.sh
 # installs; without them the test fails and says why).

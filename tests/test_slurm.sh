@@ -233,7 +233,7 @@ rc=$?
 check "the single-process ensemble (rc $rc)" '[ $rc = 0 ]'
 check "Slurm's merged maps and maps.txt byte-identical to the single-process ones" \
     '(for f in probability.asc probability_stderr.asc arrival_p50.asc maps.txt; do cmp "ens/$f" "one/$f" || exit 1; done)'
-check "members.csv equal but for the wall time" 'cmp -s <(cut -d, -f1-8 ens/members.csv) <(cut -d, -f1-8 one/members.csv)'
+check "members.csv equal but for the wall time" 'cmp -s <(cut -d, -f1-11 ens/members.csv) <(cut -d, -f1-11 one/members.csv)'
 check "some cells have a probability strictly between 0 and 1" \
     '[ "$(tail -n +7 one/probability.asc | tr " " "\n" | grep -cvE "^(0|1|-9999)?$")" -gt 0 ]'
 cd /

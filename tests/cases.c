@@ -89,6 +89,62 @@ double case_flux_F(double xi)
     return flux_F_tab[lo] + a * (flux_F_tab[hi] - flux_F_tab[lo]);
 }
 
+double case_volume_radius_above(double betap, double V, double t, double h)
+{
+    double rN = case_huppert_volume_front(betap, V, t), H = case_huppert_volume_scale(rN, betap, t), x = h / H;
+    return x >= 1 ? 0 : rN * sqrt(1 - x * x * x);
+}
+
+double case_flux_radius_above(double eta, double betap, double Q, double t, double h)
+{
+    double rN = case_huppert_flux_front(eta, betap, Q, t), H = case_huppert_flux_scale(rN, betap, t), lo = 0, hi = 1;
+    for (int k = 0; k < 60; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (H * case_flux_F(mid) > h)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi) * rN;
+}
+
+/* Bilinear value of the texel-centred field f at (x, y) m. */
+static double field_at(const lf_heightmap *hm, const float *f, double x, double y)
+{
+    double gx = x / hm->cell_m - 0.5, gy = y / hm->cell_m - 0.5;
+    int i = (int)floor(gx), j = (int)floor(gy);
+    double a = gx - i, b = gy - j, v = 0;
+    for (int dj = 0; dj < 2; dj++)
+        for (int di = 0; di < 2; di++) {
+            int ii = i + di, jj = j + dj;
+            if (ii >= 0 && jj >= 0 && ii < hm->nx && jj < hm->ny)
+                v += (di ? a : 1 - a) * (dj ? b : 1 - b) * f[(size_t)jj * hm->nx + ii];
+        }
+    return v;
+}
+
+double case_equivalent_radius(const lf_heightmap *hm, const float *f, double h)
+{
+    const int sub = 4;
+    double d = hm->cell_m / sub;
+    long n = 0;
+    for (int j = 0; j < hm->ny * sub; j++)
+        for (int i = 0; i < hm->nx * sub; i++)
+            if (field_at(hm, f, (i + 0.5) * d, (j + 0.5) * d) > h)
+                n++;
+    return sqrt(n * d * d / M_PI);
+}
+
+double case_observed_order(int n, const double *spacing, const double *err)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int k = 0; k < n; k++) {
+        double x = log(spacing[k]), y = log(err[k]);
+        sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
 double case_planar_front(double betap, double A, double t) { return 1.411 * pow(betap * A * A * A * t, 0.2); }
 
 double case_sheet_speed(double rho, double mu, double h, double sin_theta)
@@ -102,6 +158,58 @@ double case_slab_k(double rho, double cp, double emissivity, double h)
 }
 
 double case_slab_temperature(double T0, double k, double t) { return T0 * pow(1 + 3 * k * T0 * T0 * T0 * t, -1.0 / 3); }
+
+double case_bingham_scale(double tau_y, double rho) { return tau_y / (rho * 9.81); }
+
+double case_bingham_pile_radius(double H, double V) { return pow(15 * V / (8 * M_PI * sqrt(2 * H)), 0.4); }
+
+double case_bingham_pile_centre(double H, double R) { return sqrt(2 * H * R); }
+
+double case_bingham_pile_rms(double R) { return sqrt(8.0 / 21) * R; }
+
+double case_bingham_dam_length(double H, double H0, double L0)
+{
+    return H0 * H0 <= 3 * H * L0 ? L0 + H0 * H0 / (6 * H) : pow(3 * H0 * L0 / (2 * sqrt(2 * H)), 2.0 / 3);
+}
+
+double case_bingham_dam_profile(double H, double H0, double L, double x)
+{
+    return x >= L ? 0 : fmin(H0, sqrt(2 * H * (L - x)));
+}
+
+void case_pond_terrain(lf_heightmap *hm)
+{
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            double r = hypot((i + 0.5) * hm->cell_m - 40, (j + 0.5) * hm->cell_m - 40);
+            hm->z[(size_t)j * hm->nx + i] = (float)(r < CASE_POND_R ? CASE_POND_D * (r / CASE_POND_R) * (r / CASE_POND_R) - CASE_POND_D : 0);
+        }
+}
+
+void case_pond_scene(lf_scene *sc)
+{
+    sc->vents[0].radius_m = 3;
+    sc->vents[0].rate_m3s = CASE_POND_V / CASE_POND_POUR;
+    sc->vents[0].stop_s = CASE_POND_POUR;
+    sc->lava.viscosity_pas = 1e4;
+}
+
+double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread)
+{
+    double H = sqrt(2 * V * CASE_POND_D / (M_PI * CASE_POND_R * CASE_POND_R)), rp = CASE_POND_R * sqrt(H / CASE_POND_D);
+    double lo = INFINITY, hi = -INFINITY, sum = 0;
+    int cells = 0;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            if (hypot((i + 0.5) * hm->cell_m - x0, (j + 0.5) * hm->cell_m - y0) > 0.7 * rp)
+                continue;
+            double z = hm->z[(size_t)j * hm->nx + i] + field[(size_t)j * hm->nx + i];
+            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
+        }
+    if (spread)
+        *spread = cells ? (hi - lo) / H : 1;
+    return cells ? (sum / cells - (H - CASE_POND_D)) / H : 1;
+}
 
 void case_flux_scene(lf_scene *sc)
 {

@@ -31,6 +31,21 @@ double case_huppert_volume_profile(double xi);
 double case_flux_eta(void);
 double case_flux_F(double xi);
 
+/* The closed forms' radius of the region thicker than h (the profiles fall
+ * monotonically): constant volume r_N (1 - (h / H)^3)^(1/2), constant flux
+ * xi_c r_N with F(xi_c) = h / H (bisection). 0 where h >= the centre's. */
+double case_volume_radius_above(double betap, double V, double t, double h);
+double case_flux_radius_above(double eta, double betap, double Q, double t, double h);
+
+/* The equivalent-area radius sqrt(A / pi) of the region where the
+ * texel-centred field f on hm exceeds h, the field sampled bilinearly 4 x 4
+ * times per texel so that the texel size does not quantise the area. */
+double case_equivalent_radius(const lf_heightmap *hm, const float *f, double h);
+
+/* The least-squares slope of log(err) against log(spacing) over n points:
+ * the observed order of convergence. */
+double case_observed_order(int n, const double *spacing, const double *err);
+
 /* A constant-volume current of area A per unit width in a straight channel,
  * its half-current's front 1.411 (beta' A^3 t)^(1/5) (Huppert 1982). */
 double case_planar_front(double betap, double A, double t);
@@ -43,6 +58,40 @@ double case_sheet_speed(double rho, double mu, double h, double sin_theta);
  * k = eps sigma / (rho c_p h). */
 double case_slab_k(double rho, double cp, double emissivity, double h);
 double case_slab_temperature(double T0, double k, double t);
+
+/* Bingham rest shapes on a flat bed (the shallow yield-stress balance
+ * rho g h |grad h| = tau_y, H = tau_y / (rho g), g = 9.81 m/s^2):
+ * the axisymmetric pile h^2 = 2 H (R - r), of volume
+ * V = (8 pi / 15) sqrt(2 H) R^(5/2), centre thickness sqrt(2 H R) and rms
+ * radius sqrt(8/21) R; the planar dam break of a block H0 high and L0 long
+ * (half-length, from its centre line) comes to rest at
+ * L = L0 + H0^2 / (6 H) if H0^2 <= 3 H L0 (a plateau stays), else at
+ * (3 H0 L0 / (2 sqrt(2 H)))^(2/3). */
+double case_bingham_scale(double tau_y, double rho);
+double case_bingham_pile_radius(double H, double V);
+double case_bingham_pile_centre(double H, double R);
+double case_bingham_pile_rms(double R);
+double case_bingham_dam_length(double H, double H0, double L0);
+/* The dam break's rest thickness at distance x from the centre line, rest
+ * length L: min(H0, sqrt(2 H (L - x))), 0 beyond L. */
+double case_bingham_dam_profile(double H, double H0, double L, double x);
+/* The pond (lavaflow-bench case `pond`): a closed paraboloid bowl
+ * b = D (r / R)^2 - D, R = 30 m, D = 10 m, centred at (40, 40) m on an 80 m
+ * square, CASE_POND_V m^3 poured at mu = 1e4 Pa s through a 3 m vent at its
+ * bottom over CASE_POND_POUR s: a pool about 2 m deep and 14 m in radius.
+ * case_pond_terrain fills hm's heights (its cells and size the caller's);
+ * case_pond_scene sets vents[0]'s rate, stop and radius and the viscosity. */
+#define CASE_POND_R 30.0
+#define CASE_POND_D 10.0
+#define CASE_POND_V 600.0
+#define CASE_POND_POUR 60.0
+void case_pond_terrain(lf_heightmap *hm);
+void case_pond_scene(lf_scene *sc);
+/* The level V = pi R^2 H^2 / (2 D) implies for the volume V in the bowl,
+ * against the mean of b + h over the texels within 0.7 of the pool's radius
+ * of (x0, y0): (mean - (H - D)) / H; *spread (if not NULL) gets the
+ * surface's (max - min) / H there. */
+double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread);
 
 /* The case scenes, applied to a scene whose terrain and vents[0] the caller
  * has set up (its size, its vent's position); the caller adds its own

@@ -593,8 +593,12 @@ static void check_velocity(const size_desc *s)
     for (uint32_t model = LF_VM_LOCAL; model <= LF_VM_EXPLICIT; model++) {
         prm->velocity_model = model;
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof *prm, prm);
-        uint32_t big = 0x7f7fffffu;
+        prm->still_time = 1, prm->still_speed = 1; /* [run] stop_when_still: the speeds are reduced too */
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof *prm, prm);
+        uint32_t big = 0x7f7fffffu, zero = 0;
         lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, dt_bits), 4, &big);
+        lf_sim_upload(F.sim, LF_B_STATE, offsetof(SimState, umax_bits), 4, &zero);
+        ref->st.umax_bits = 0;
         run1(&F, LF_PASS_VELOCITY, 0, LF_MODE_STEP);
         float dt_ref = lf_ref_velocity(ref);
         lf_sim_download(F.sim, LF_B_VEL, 0, n * 16, vel_gpu);
@@ -609,6 +613,14 @@ static void check_velocity(const size_desc *s)
         fix_state(&F, &st);
         /* the pass reduces the particles' bounds; step_begin starts it at max_dt */
         REQUIRE_REL(fminf(bitsf(st.dt_bits), prm->max_dt), dt_ref, 1e-3);
+        /* and the largest speed: the velocity model's, the explicit model's particle velocity */
+        double umax = 0;
+        for (uint32_t i = 0; i < n; i++)
+            umax = fmax(umax, model == LF_VM_EXPLICIT ? hypot(ref->p[i].ux, ref->p[i].uy) : hypot(ref->vel[4 * i], ref->vel[4 * i + 1]));
+        REQUIRE(umax > 0 || model == LF_VM_EXPLICIT);
+        REQUIRE_REL(bitsf(st.umax_bits), bitsf(ref->st.umax_bits), 2e-3);
+        REQUIRE_REL(bitsf(ref->st.umax_bits), umax, 1e-6);
+        prm->still_time = prm->still_speed = 0;
     }
     /* with the implicit passes (implicit, auto): also the advective part
      * alone, which the diffusive bound of the explicit one does not bound */
@@ -757,14 +769,26 @@ static lf_ref_solve imp_cfg(const SimParams *prm)
 /* imp_iter, after imp_setup formed the coefficients and the
  * preconditioner: phase 0 at beta = 0 is p = r, v = M^-1 A r, with the
  * workgroups' partial sums of r^ . v; phase 1 at alpha = 0 is s = r,
- * t = M^-1 A r; for imp_model (its row runs it for local and green). */
-static void check_imp_iter(const size_desc *s)
+ * t = M^-1 A r; for imp_model (its row runs it for local and green),
+ * without and with a yield strength. */
+static void check_imp_iter_one(const size_desc *s, bool yield)
 {
     fix F;
     if (!fix_open_implicit(&F, s))
         return;
     float dt = implicit_input(&F, s->n);
     uint32_t n = F.ref.count, nwg = (n + LF_WG - 1) / LF_WG;
+    /* with a yield strength at the median basal stress, the operator's
+     * coefficients carry the Bingham tangent factor: 0 on the held half */
+    if (yield && n >= 4) {
+        float *tb = alloc(n * sizeof(float));
+        for (uint32_t i = 0; i < n; i++)
+            tb[i] = F.prm.rho * F.prm.g * F.ref.p[i].h * hypotf(F.ref.grad[4 * i], F.ref.grad[4 * i + 1]);
+        qsort(tb, n, sizeof(float), cmp_float);
+        F.prm.yield = 0.5f * (tb[n / 2] + tb[n / 2 + 1]);
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        printf("  yield %.1f Pa\n", F.prm.yield);
+    }
     float *ur = alloc(n * 16), *rq = alloc(n * 16), *x = alloc(n * 8), *y = alloc(n * 8), *pv = alloc(n * 16), *part = alloc(nwg * 16 + 16);
     {
         SimState st = F.st;
@@ -814,6 +838,12 @@ static void check_imp_iter(const size_desc *s)
     }
     lf_ref_imp_destroy(imp);
     fix_close(&F);
+}
+
+static void check_imp_iter(const size_desc *s)
+{
+    check_imp_iter_one(s, false);
+    check_imp_iter_one(s, true);
 }
 
 /* The whole solve (imp_begin, imp_setup, imp_norm, the iterations of
@@ -929,13 +959,14 @@ static void check_imp_undo(const size_desc *s)
 }
 
 /* Vents for the emission plan: a constant rate, a rate table, a t = 0
- * release and a rate that starts later; rates scaled so the largest size
- * reaches the particle cap. */
+ * release, a rate that starts later and a fissure (a polyline of three
+ * points about the centre); rates scaled so the largest size reaches the
+ * particle cap. */
 static void random_vents(fix *F, uint32_t n, float dt)
 {
     SimParams *prm = &F->prm;
-    prm->n_vents = 4;
-    for (uint32_t v = 0; v < 4; v++) {
+    prm->n_vents = 5;
+    for (uint32_t v = 0; v < 5; v++) {
         LfVent *vt = &prm->vents[v];
         memset(vt, 0, sizeof *vt);
         vt->x = prm->width * (0.2f + 0.6f * frand()), vt->y = prm->height * (0.2f + 0.6f * frand());
@@ -954,6 +985,29 @@ static void random_vents(fix *F, uint32_t n, float dt)
     prm->vents[2].release_n = 5 + n / 10;
     prm->vents[2].rate = 0;
     prm->vents[3].start = 1e6f;
+    LfVent *f = &prm->vents[4];
+    float side = 0.15f * fminf(prm->width, prm->height);
+    float pts[3][2] = { { -side, -0.5f * side }, { 0.2f * side, 0.4f * side }, { side, 0.3f * side } };
+    f->n_line = 3;
+    f->width = 0.1f * side;
+    for (uint32_t k = 0; k < 3; k++) {
+        f->line[2 * k] = pts[k][0], f->line[2 * k + 1] = pts[k][1];
+        f->line_cum[k] = k ? f->line_cum[k - 1] + hypotf(pts[k][0] - pts[k - 1][0], pts[k][1] - pts[k - 1][1]) : 0;
+    }
+}
+
+/* Distance from (x, y) to fissure vent vt's polyline. */
+static double line_distance(const LfVent *vt, double x, double y)
+{
+    double best = INFINITY;
+    for (uint32_t k = 0; k + 1 < vt->n_line; k++) {
+        double ax = vt->x + vt->line[2 * k], ay = vt->y + vt->line[2 * k + 1];
+        double bx = vt->x + vt->line[2 * k + 2], by = vt->y + vt->line[2 * k + 3];
+        double ex = bx - ax, ey = by - ay, t = ((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey);
+        t = fmin(fmax(t, 0), 1);
+        best = fmin(best, hypot(x - ax - t * ex, y - ay - t * ey));
+    }
+    return best;
 }
 
 static void check_step_end(const size_desc *s)
@@ -1019,6 +1073,46 @@ static void check_step_end(const size_desc *s)
         if (c == 5) /* the bound taken, nothing counted as implicit */
             REQUIRE(gpu.dt == bound && gpu.imp_dt == 0 && gpu.imp_retry == 0 && gpu.imp_steps == 11 && gpu.imp_iters == 40);
     }
+    /* [run] stop_when_still: the stillness timer and the stop, against the
+     * closed values: (a) the vents done, the speed below the threshold: the
+     * timer grows by dt and reaches still_time; (b) a speed above it resets
+     * the timer; (c) a vent still emitting holds it at 0; then step_begin
+     * idles a stopped run */
+    F.prm.fixed_dt = 0;
+    F.prm.integrator = LF_INT_EXPLICIT; /* the step takes the bound (an implicit one would need a solve) */
+    F.prm.still_speed = 0.01f, F.prm.still_time = 2.0f;
+    for (int c = 0; c < 3; c++) {
+        for (uint32_t v = 0; v < F.prm.n_vents; v++) /* every vent past its stop, or (c) all but vent 0 */
+            F.prm.vents[v].stop = c == 2 && v == 0 ? 3e38f : 1.0f;
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        SimState st;
+        empty_state(&st);
+        st.count = s->n, st.next_id = 1000, st.t = 5, st.t_target = 50, st.min_dt = 1;
+        st.dt_bits = fbits(bound);
+        st.umax_bits = fbits(c == 1 ? 0.02f : 0.005f);
+        st.still_t = 1.8f;
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        uint32_t disp[LF_NUM_DISPATCH * 3] = { 0 }, disp_ref[LF_NUM_DISPATCH * 3] = { 0 };
+        for (int k = 0; k < 3; k++) /* one workgroup, as step_begin sizes it */
+            disp[3 * LF_DISPATCH_ONE + k] = disp_ref[3 * LF_DISPATCH_ONE + k] = 1;
+        lf_sim_upload(F.sim, LF_B_DISPATCH, 0, sizeof disp, disp);
+        run1(&F, LF_PASS_STEP_END, 0, LF_MODE_STEP);
+        SimState ref = st, gpu;
+        lf_ref_step_end(&F.prm, &ref, LF_MODE_STEP, disp_ref);
+        fix_state(&F, &gpu);
+        printf("  step_end, stop_when_still case %d: still for %g s, stopped %u\n", c, (double)gpu.still_t, gpu.stopped);
+        REQUIRE_FEQ(gpu.still_t, (c == 0 ? 1.8f + bound : 0.0f), 1e-6);
+        REQUIRE(gpu.stopped == (c == 0 ? 1u : 0u));
+        for (uint32_t v = 0; v < F.prm.n_vents; v++)
+            gpu.emit_frac[v] = ref.emit_frac[v];
+        REQUIRE(same_words("step_end state (stop_when_still)", (const uint32_t *)&gpu, (const uint32_t *)&ref, sizeof ref / 4));
+        if (c == 0) { /* stopped: the next step is idle, its clock where it stopped */
+            run1(&F, LF_PASS_STEP_BEGIN, 0, LF_MODE_STEP);
+            fix_state(&F, &gpu);
+            REQUIRE(gpu.is_active == 0 && gpu.t == ref.t);
+        }
+    }
+    F.prm.still_speed = F.prm.still_time = 0;
     /* the reference's rate integral of a piecewise-linear table against the trapezoid rule */
     LfVent v = { .start = 0, .stop = 3e38f, .n_points = 3, .table_t = { 0, 10, 30 }, .table_q = { 2, 4, 0 } };
     REQUIRE_FEQ(lf_ref_rate_integral(&v, 0, 30), 0.5 * (2 + 4) * 10 + 0.5 * 4 * 20, 1e-4);
@@ -1088,12 +1182,18 @@ static void check_emit(const size_desc *s)
                 const LfVent *vt = &F.prm.vents[v];
                 per_vent[v]++;
                 bool clamped = g->x == 0 || g->y == 0 || g->x == F.prm.width * 0.99999f || g->y == F.prm.height * 0.99999f;
-                outside += !clamped && !(hypotf(g->x - vt->x, g->y - vt->y) <= vt->radius * (1 + 1e-5f) + 1e-5f);
+                if (vt->n_line >= 2)
+                    outside += !clamped && !(line_distance(vt, g->x, g->y) <= 0.5 * vt->width * (1 + 1e-5) + 1e-4);
+                else
+                    outside += !clamped && !(hypotf(g->x - vt->x, g->y - vt->y) <= vt->radius * (1 + 1e-5f) + 1e-5f);
             }
         }
         REQUIRE(bad == 0 && outside == 0);
         for (uint32_t v = 0; v < F.prm.n_vents; v++)
             REQUIRE(per_vent[v] == st.emit_n[v]);
+        if (c == 1)
+            printf("  emit: %u particles along the fissure (vent 4)\n", per_vent[4]);
+        REQUIRE(c == 0 || per_vent[4] > 0 || st.capped[4] > 0); /* the fissure emits (unless the cap took all) */
         if (c == 1 && s->n >= 500) { /* dense live particles moved new ones off the sequence's first candidates */
             SimState st_plain = st;
             st_plain.count = 0;
@@ -1117,7 +1217,7 @@ static void check_emit(const size_desc *s)
                     double best = -1, bx = 0, by = 0;
                     for (uint32_t cand = 0; cand < LF_EMIT_CANDIDATES; cand++) {
                         float dx, dy;
-                        lf_ref_r2_point(seq + cand * (uint32_t)LF_EMIT_STRIDE, vt->radius, &dx, &dy);
+                        lf_ref_r2_point(vt, seq + cand * (uint32_t)LF_EMIT_STRIDE, &dx, &dy);
                         /* where it lands: clamped onto the terrain */
                         double x = fmin(fmax(vt->x + dx, 0), F.prm.width * 0.99999f), y = fmin(fmax(vt->y + dy, 0), F.prm.height * 0.99999f);
                         double d2 = (double)gap * gap;

@@ -8,7 +8,16 @@
  * `column`: a thick column's collapse at 100x the diffusive bound (implicit).
  * `slope`: a point source on an inclined plane against the finite-volume
  *   lubrication reference of tests/ref_film.c.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl] [local|green] [explicit|implicit]   */
+ * `pile`: a Bingham pile slumped to rest against the plastic shape
+ *   h^2 = 2 H (R - r) (particle spacing: LAVAFLOW_VALIDATION_SPACING, else
+ *   0.5 m); `pile_converge` at 1, 0.5 and 0.25 m; `dam`: the planar dam
+ *   break's rest length (spacing: as pile, else 0.25 m).
+ * `converge_volume`, `converge_flux`: the constant-volume and constant-flux
+ *   fronts at three spacings (the grid refined with them), as lavaflow-bench
+ *   measures them; the error must fall with the spacing at an asserted
+ *   observed order; `converge_pond` the same for the bench's pond's level.
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond]
+ *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -113,6 +122,107 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
     REQUIRE(run_start(&R, ctx, m));
     static const double t[] = { 50, 100, 200, 500 };
     front_case(&R, "constant volume", t, 4, volume_closed, 0, 0.05);
+}
+
+/* Convergence with spacing: the case at spacings s[0] > s[1] > s[2] on a
+ * side x side m terrain of cells min(1 m, s), so that the gridded thickness
+ * refines with the particles. At each time the front is the equivalent-area
+ * radius of the gridded thickness above h_c = 10 % of the similarity scale
+ * H(t), against the closed form's radius above h_c; the pond's error is its
+ * level's against the volume's (the bench's measures, tools/bench.c); a
+ * spacing's error is the RMS over the times. The finest error must be
+ * under max_fine, at most half the coarsest, and the least-squares order
+ * (slope of log error against log spacing) at least min_order. Its rows
+ * stay out of LAVAFLOW_VALIDATION_CSV, whose table is one spacing a case. */
+typedef enum { CONV_VOLUME, CONV_FLUX, CONV_POND } conv_case;
+static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, const double s[3], int side, const double *times, int nt,
+                          double max_fine, double min_order)
+{
+    static const char *const name[] = { "constant volume", "constant flux", "pond level" };
+    bool flux = c == CONV_FLUX;
+    double err[3];
+    for (int k = 0; k < 3; k++) {
+        run R;
+        double cell = fmin(1.0, s[k]);
+        flat(&R, (int)lround(side / cell), (int)lround(side / cell), cell);
+        if (flux) {
+            case_flux_scene(&R.sc);
+            R.sc.vents[0].radius_m = 1.0;
+        } else if (c == CONV_VOLUME) {
+            case_volume_scene(&R.sc);
+        } else {
+            case_pond_terrain(&R.hm);
+            case_pond_scene(&R.sc);
+        }
+        R.sc.numerics.particle_spacing_m = s[k];
+        R.sc.numerics.integrator = integrator;
+        R.sc.numerics.max_particles = 40000;
+        REQUIRE(run_start(&R, ctx, m));
+        if (!R.sim)
+            return;
+        const lf_vent_desc *v = &R.sc.vents[0];
+        double e2 = 0;
+        for (int q = 0; q < nt; q++) {
+            double t = times[q], bp = betap(&R);
+            REQUIRE(lf_sim_advance_to(R.sim, t) == LF_SUCCESS);
+            lf_stats st;
+            uint32_t np = 0;
+            REQUIRE(lf_sim_read(R.sim, &st, NULL, 0, &np) == LF_SUCCESS);
+            REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+            REQUIRE_REL(st.emitted_m3, st.lava_m3 + st.outflow_m3, 1e-4);
+            if (c == CONV_POND) {
+                double e = case_pond_level_error(&R.hm, R.field, v->x_m, v->y_m, st.emitted_m3, NULL);
+                printf("  spacing %.2g m  t = %5.0f s  level error %+6.2f %% of the depth  (%u particles, %llu steps)\n", s[k], t, 100 * e, np,
+                       (unsigned long long)st.steps);
+                e2 += e * e;
+                continue;
+            }
+            double rN = flux ? case_huppert_flux_front(case_flux_eta(), bp, v->rate_m3s, t) : case_huppert_volume_front(bp, v->volume_m3, t);
+            double H = flux ? case_huppert_flux_scale(rN, bp, t) : case_huppert_volume_scale(rN, bp, t), hc = 0.1 * H;
+            double want = flux ? case_flux_radius_above(case_flux_eta(), bp, v->rate_m3s, t, hc) : case_volume_radius_above(bp, v->volume_m3, t, hc);
+            double got = case_equivalent_radius(&R.hm, R.field, hc), e = got / want - 1;
+            printf("  spacing %.2g m  t = %5.0f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n", s[k], t,
+                   got, want, 100 * e, np, (unsigned long long)st.steps);
+            e2 += e * e;
+        }
+        err[k] = sqrt(e2 / nt);
+        run_end(&R);
+    }
+    double order = case_observed_order(3, s, err);
+    printf("%s: RMS error %.2f %%, %.2f %%, %.2f %% at %g, %g, %g m; %.1fx coarsest to finest; observed order %.2f\n", name[c], 100 * err[0], 100 * err[1], 100 * err[2], s[0], s[1], s[2], err[0] / err[2], order);
+    REQUIRE(err[2] < max_fine); /* false for NaN too */
+    REQUIRE(err[2] <= 0.5 * err[0]);
+    REQUIRE(order >= min_order);
+}
+
+/* The bench's constant-volume case (tools/bench.c: 64 m, times 50-500 s)
+ * at 2, 1 and 0.5 m: measured (BENCHMARKS.md, "Convergence with spacing")
+ * 0.9 % falling to 0.2 % at an order of about 1 explicit, 1.7 % to 0.4 %
+ * by 1 m implicit. */
+static void converge_volume(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1, 0.5 }, t[] = { 50, 100, 200, 350, 500 };
+    converge_case(ctx, m, CONV_VOLUME, s, 64, t, 5, 0.005, 0.7);
+}
+
+/* The bench's constant-flux case (48 m, a 1 m vent, times 40-400 s) at 2,
+ * 1.4 and 1 m: measured 3.5-3.9 % falling to 0.6-0.7 % explicit (order
+ * above 2). Implicit, backward Euler's first-order error at the advective
+ * step, which shrinks with the kernel, adds to it. */
+static void converge_flux(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1.4, 1 }, t[] = { 40, 80, 160, 280, 400 };
+    bool imp = integrator == LF_INTEGRATOR_IMPLICIT;
+    converge_case(ctx, m, CONV_FLUX, s, 48, t, 5, imp ? 0.05 : 0.01, imp ? 0.7 : 1.5);
+}
+
+/* The bench's pond (tests/cases.h: 600 m3 into a paraboloid bowl, mu = 1e4
+ * Pa s, times 100-600 s) at 2, 1 and 0.7 m, its level against the volume's:
+ * measured 3.3 %, 2.1 %, 1.5 % (local, implicit), order 0.74. */
+static void converge_pond(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1, 0.7 }, t[] = { 100, 150, 250, 400, 600 };
+    converge_case(ctx, m, CONV_POND, s, 80, t, 5, 0.02, 0.6);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -467,6 +577,196 @@ static void case_bowl(lf_context *ctx, lf_velocity_model m)
     run_end(&R);
 }
 
+/* The particle spacing of the Bingham cases: LAVAFLOW_VALIDATION_SPACING
+ * where set (the bench's sweep), else def. */
+static double case_spacing(double def)
+{
+    const char *e = getenv("LAVAFLOW_VALIDATION_SPACING");
+    double s = e && *e ? atof(e) : def;
+    return s > 0 ? s : def;
+}
+
+/* A Bingham pile: a column 4 m in radius, tall enough that it yields
+ * throughout, slumps on a flat bed to the plastic rest shape
+ * h^2 = 2 H (R - r), H = tau_y / (rho g) (tests/cases.h). The volume is
+ * that of the rest shape with R = 10 m, H = 0.25 m. Measured from the
+ * particles: the rms radius of the volume, sum V r^2 / sum V, which no edge
+ * or threshold definition moves; the centre thickness from the gridded
+ * thickness, the mean over the texels within 0.5 m of the centre, against
+ * the closed form's mean over the same texels. With `implicit` (local and
+ * green) it runs in seconds; explicit takes some 10^5 steps. */
+static void pile_run(lf_context *ctx, lf_velocity_model m, double spacing, double *rms_err, double *centre_err)
+{
+    const double Hy = 0.25, Rw = 10, r0 = 4, cell = 0.25;
+    run R;
+    flat(&R, (int)(40 / cell), (int)(40 / cell), cell);
+    double xc = 20, yc = 20;
+    double V = 8 * M_PI / 15 * sqrt(2 * Hy) * pow(Rw, 2.5);
+    R.sc.vents[0] = (lf_vent_desc){ .x_m = xc, .y_m = yc, .radius_m = r0, .volume_m3 = V, .stop_s = INFINITY, .temperature_k = 1420 };
+    R.sc.lava.viscosity_pas = 1000;
+    R.sc.lava.yield_strength_pa = Hy * R.sc.lava.density_kgm3 * 9.81;
+    R.sc.numerics.particle_spacing_m = spacing;
+    R.sc.numerics.integrator = integrator;
+    REQUIRE(run_start(&R, ctx, m));
+    double H = case_bingham_scale(R.sc.lava.yield_strength_pa, R.sc.lava.density_kgm3);
+    double Rr = case_bingham_pile_radius(H, V), want_rms = case_bingham_pile_rms(Rr), want_c = NAN;
+    printf("pile: %.1f m3, H %.3f m, spacing %g m: rest radius %.3f m, rms radius %.3f m, apex %.3f m\n", V, H,
+           R.sc.numerics.particle_spacing_m, Rr, want_rms, case_bingham_pile_centre(H, Rr));
+    static const double t[] = { 20, 50, 100, 200, 400, 800 };
+    double e_rms = NAN, e_c = NAN;
+    for (int k = 0; k < 6; k++) {
+        REQUIRE(lf_sim_advance_to(R.sim, t[k]) == LF_SUCCESS);
+        lf_stats s;
+        uint32_t np = 0;
+        REQUIRE(lf_sim_read(R.sim, &s, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+        REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+        double sv = 0, sr2 = 0, hp = 0;
+        for (uint32_t i = 0; i < np; i++) {
+            double dx = R.p[i].x_m - xc, dy = R.p[i].y_m - yc;
+            sv += R.p[i].volume_m3, sr2 += R.p[i].volume_m3 * (dx * dx + dy * dy);
+            hp = fmax(hp, R.p[i].thickness_m);
+        }
+        double hc = 0, want_c = 0;
+        int nc = 0;
+        for (int j = 0; j < R.hm.ny; j++)
+            for (int i = 0; i < R.hm.nx; i++) {
+                double r = hypot((i + 0.5) * cell - xc, (j + 0.5) * cell - yc);
+                if (r < 0.5)
+                    hc += R.field[j * R.hm.nx + i], want_c += case_bingham_pile_centre(H, Rr - r), nc++;
+            }
+        hc /= nc, want_c /= nc;
+        double rms = sqrt(sr2 / sv);
+        e_rms = rms / want_rms - 1, e_c = hc / want_c - 1;
+        printf("  t = %5.0f s  rms radius %.3f m (%+.2f %%)  centre %.3f m (closed form %.3f m, %+.2f %%)  max particle h %.3f m  front %.3f m  max speed %.3g m/s"
+               "  (%u particles, %llu steps)\n",
+               t[k], rms, 100 * e_rms, hc, want_c, 100 * e_c, hp, front(&R, xc, yc, 0), s.max_speed_ms, np, (unsigned long long)s.steps);
+        REQUIRE_REL(s.lava_m3, V, 1e-4);
+    }
+    csv_case = "pile_rms";
+    csv_row(t[5], (1 + e_rms) * want_rms, want_rms, 0, 0);
+    csv_case = "pile_centre";
+    csv_row(t[5], (1 + e_c) * want_c, want_c, 0, 0);
+    csv_case = "pile";
+    printf("pile: rms radius error %+.2f %%, centre thickness error %+.2f %%\n", 100 * e_rms, 100 * e_c);
+    *rms_err = e_rms, *centre_err = e_c;
+    run_end(&R);
+}
+
+/* The pile at 0.5 m (or LAVAFLOW_VALIDATION_SPACING): rms radius within 1 %,
+ * centre thickness within 3 %. */
+static void case_pile(lf_context *ctx, lf_velocity_model m)
+{
+    double e_rms, e_c;
+    pile_run(ctx, m, case_spacing(0.5), &e_rms, &e_c);
+    REQUIRE(fabs(e_rms) < 0.01); /* false for NaN too */
+    REQUIRE(fabs(e_c) < 0.03);
+}
+
+/* The pile at 1, 0.5 and 0.25 m: both errors smaller at 0.25 m than at
+ * 1 m by at least 2x, and within 1 % and 3 % there. */
+static void case_pile_converge(lf_context *ctx, lf_velocity_model m)
+{
+    static const double sp[3] = { 1, 0.5, 0.25 };
+    double e_rms[3], e_c[3];
+    for (int k = 0; k < 3; k++)
+        pile_run(ctx, m, sp[k], &e_rms[k], &e_c[k]);
+    printf("pile convergence: rms radius %+.2f, %+.2f, %+.2f %%; centre %+.2f, %+.2f, %+.2f %% at 1, 0.5, 0.25 m\n",
+           100 * e_rms[0], 100 * e_rms[1], 100 * e_rms[2], 100 * e_c[0], 100 * e_c[1], 100 * e_c[2]);
+    REQUIRE(fabs(e_rms[2]) <= 0.5 * fabs(e_rms[0]) && fabs(e_rms[2]) < 0.01);
+    REQUIRE(fabs(e_c[2]) <= 0.5 * fabs(e_c[0]) && fabs(e_c[2]) < 0.03);
+}
+
+/* The planar Bingham dam break: a block H0 = 2 m high, 2 L0 long in x and
+ * 24 m wide in y, seeded from an initial thickness grid
+ * (lf_sim_desc.initial_thickness), slumps on a flat bed to rest at
+ * L = L0 + H0^2 / (6 H) (a plateau stays, L0 = 8 m) or
+ * (3 H0 L0 / (2 sqrt(2 H)))^(2/3) (none, L0 = 3 m), H = 0.25 m
+ * (tests/cases.h). Measured over the middle 12 m in y, away from the
+ * block's ends: the rms distance from the centre line of the volume,
+ * sqrt(sum V x^2 / sum V), against the rest profile's, and the front, the
+ * farthest texel with lava there (printed). The volume seeded is the grid's. */
+static void case_dam(lf_context *ctx, lf_velocity_model m)
+{
+    const double Hy = 0.25, H0 = 2, Wy = 24, cell = case_spacing(0.25), L0s[2] = { 8, 3 };
+    double worst = 0;
+    for (int b = 0; b < 2; b++) {
+        double L0 = L0s[b];
+        run R;
+        flat(&R, (int)(48 / cell), (int)((Wy + 16) / cell), cell);
+        double xc = 24, yc = (Wy + 16) / 2;
+        R.sc.n_vents = 0;
+        R.sc.lava.viscosity_pas = 1000;
+        R.sc.lava.yield_strength_pa = Hy * R.sc.lava.density_kgm3 * 9.81;
+        R.sc.numerics.particle_spacing_m = cell;
+        R.sc.numerics.integrator = integrator;
+        R.sc.numerics.velocity_model = m;
+        lf_heightmap h0 = { .nx = R.hm.nx, .ny = R.hm.ny, .cell_m = cell };
+        h0.z = calloc((size_t)h0.nx * h0.ny, sizeof(float));
+        double V = 0;
+        for (int j = 0; j < h0.ny; j++)
+            for (int i = 0; i < h0.nx; i++) {
+                double x = (i + 0.5) * cell - xc, y = (j + 0.5) * cell - yc;
+                bool in = fabs(x) < L0 && fabs(y) < Wy / 2;
+                h0.z[(size_t)j * h0.nx + i] = in ? (float)H0 : (j % 3 ? 0.0f : NAN); /* NODATA: no lava */
+                V += in ? H0 * cell * cell : 0;
+            }
+        R.ctx = ctx;
+        R.field = malloc(sizeof(float) * R.hm.nx * R.hm.ny);
+        R.p = malloc(sizeof(lf_particle) * R.sc.numerics.max_particles);
+        REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &R.sc, .terrain = &R.hm, .initial_thickness = &h0 }, &R.sim) ==
+                LF_SUCCESS);
+        free(h0.z);
+        if (!R.sim) {
+            run_end(&R);
+            return;
+        }
+        double H = case_bingham_scale(R.sc.lava.yield_strength_pa, R.sc.lava.density_kgm3);
+        double L = case_bingham_dam_length(H, H0, L0), m0 = 0, m2 = 0;
+        for (int k = 0; k < 200000; k++) {
+            double x = (k + 0.5) * L / 200000, hh = case_bingham_dam_profile(H, H0, L, x);
+            m0 += hh, m2 += hh * x * x;
+        }
+        double want = sqrt(m2 / m0);
+        printf("dam break: block %g m high, %g m long: rest length %.3f m (%s), rms distance %.3f m\n", H0, 2 * L0, L,
+               H0 * H0 <= 3 * H * L0 ? "a plateau stays" : "no plateau", want);
+        lf_stats s;
+        uint32_t np = 0;
+        REQUIRE(lf_sim_read(R.sim, &s, NULL, 0, NULL) == LF_SUCCESS);
+        REQUIRE_REL(s.lava_m3, V, 1e-6); /* the grid's integral, seeded */
+        static const double t[] = { 50, 200, 800 };
+        double err = NAN;
+        for (int k = 0; k < 3; k++) {
+            REQUIRE(lf_sim_advance_to(R.sim, t[k]) == LF_SUCCESS);
+            REQUIRE(lf_sim_read(R.sim, &s, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+            REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+            double sv = 0, sx2 = 0, fr = 0;
+            for (uint32_t i = 0; i < np; i++)
+                if (fabs(R.p[i].y_m - yc) < Wy / 4) {
+                    double x = R.p[i].x_m - xc;
+                    sv += R.p[i].volume_m3, sx2 += R.p[i].volume_m3 * x * x;
+                    REQUIRE(R.p[i].vent == LF_VENT_INITIAL);
+                }
+            for (int j = 0; j < R.hm.ny; j++)
+                for (int i = 0; i < R.hm.nx; i++)
+                    if (fabs((j + 0.5) * cell - yc) < Wy / 4 && R.field[j * R.hm.nx + i] > 0)
+                        fr = fmax(fr, fabs((i + 0.5) * cell - xc) + 0.5 * cell);
+            double rms = sqrt(sx2 / sv);
+            err = rms / want - 1;
+            printf("  t = %5.0f s  rms distance %.3f m (%+.2f %%)  front %.3f m (rest length %+.2f %%)  max speed %.3g m/s  (%u "
+                   "particles, %llu steps)\n",
+                   t[k], rms, 100 * err, fr, 100 * (fr / L - 1), s.max_speed_ms, np, (unsigned long long)s.steps);
+            REQUIRE_REL(s.lava_m3, V, 1e-6);
+        }
+        csv_case = b ? "dam_tall" : "dam_plateau";
+        csv_row(t[2], (1 + err) * want, want, np, (unsigned long long)s.steps);
+        worst = worse(worst, err);
+        run_end(&R);
+    }
+    csv_case = "dam";
+    printf("dam break: worst rms distance error %.2f %%\n", 100 * worst);
+    REQUIRE(worst < 0.02); /* false for NaN too */
+}
+
 int main(int argc, char **argv)
 {
     const char *which = argc > 1 ? argv[1] : "flux";
@@ -503,6 +803,18 @@ int main(int argc, char **argv)
         case_slope(ctx, m);
     else if (strcmp(which, "bowl") == 0)
         case_bowl(ctx, m);
+    else if (strcmp(which, "pile") == 0)
+        case_pile(ctx, m);
+    else if (strcmp(which, "pile_converge") == 0)
+        case_pile_converge(ctx, m);
+    else if (strcmp(which, "dam") == 0)
+        case_dam(ctx, m);
+    else if (strcmp(which, "converge_volume") == 0)
+        converge_volume(ctx, m);
+    else if (strcmp(which, "converge_flux") == 0)
+        converge_flux(ctx, m);
+    else if (strcmp(which, "converge_pond") == 0)
+        converge_pond(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -4,8 +4,10 @@
  *
  *   lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]
  *                     [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]
- *   lavaflow ensemble --merge DIR [--members N] [--quiet]
+ *   lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]
+ *   lavaflow ensemble --merge DIR [--members N] [--outline-levels P,P,...] [--quiet]
  *
+ * --dry-run prints the members' drawn parameters and runs nothing.
  * --jobs J runs the members in J worker processes; --concurrent K runs them
  * K at a time on each process's context, in lockstep (lf_sim_advance_many);
  * neither changes a result. --chunk K/C runs only chunk K of C (the members
@@ -30,7 +32,9 @@
  * inundating / members), probability_stderr.asc (its binomial standard
  * error), arrival_p50.asc (the median arrival over the members that arrive,
  * NODATA where none does), p_thickness_gt_X.asc and p_arrival_le_T.asc for
- * the [ensemble] levels, members.csv and maps.txt (members merged of
+ * the [ensemble] levels, outlines.geojson for its outline_levels (the
+ * polygons of probability >= each level, through GDAL: tools/geotiff_write.c),
+ * members.csv and maps.txt (members merged of
  * requested, seed, scene hash; a GeoTIFF map holds them as metadata). The
  * undocumented --merge-reference merges in memory instead, every member's
  * rasters at once (the merge before it streamed): the test's reference for
@@ -63,28 +67,36 @@
 #define HASH_FILE "scene.hash" /* the hash of the member's resolved scene, written before the marker */
 #define COUNT_FILE "ensemble.txt" /* DIR's member count, for --merge */
 #define MAX_CONCURRENT 16 /* --concurrent's largest K */
-#define CSV_HEADER "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,volume_m3,inundated_m2,wall_s\n"
+#define CSV_HEADER                                                                                                   \
+    "member,vent_x_m,vent_y_m,rate_m3s,duration_s,viscosity_pas,fissure_azimuth_deg,fissure_length_m,volume_m3,"      \
+    "inundated_m2,end_s,wall_s\n"
 
 static const char ensemble_usage[] =
     "usage: lavaflow ensemble SCENE.ini --out DIR [--members N] [--seed S] [--jobs J] [--concurrent K]\n"
     "                         [--chunk K/C] [--set SECTION.KEY=VALUE]... [--quiet]\n"
-    "       lavaflow ensemble --merge DIR [--members N] [--quiet]\n"
+    "       lavaflow ensemble SCENE.ini --dry-run [--members N] [--seed S] [--chunk K/C] [--set ...]\n"
+    "       lavaflow ensemble --merge DIR [--members N] [--outline-levels P,P,...] [--quiet]\n"
     "\n"
     "Runs the members of the scene's [ensemble] section (one run each, its hazard rasters\n"
     "in DIR/members/NNNN/), skipping members a previous run over DIR completed, then merges\n"
     "them into DIR/probability.asc, probability_stderr.asc, arrival_p50.asc, the [ensemble]\n"
-    "exceed_thickness_m and arrival_within_s maps, members.csv and maps.txt. --merge rebuilds\n"
-    "the maps from the complete members among the ensemble's members 0 to N-1 (N: the last\n"
-    "run's --members, kept in DIR/ensemble.txt, or --members N); a partial merge says so.\n"
+    "exceed_thickness_m and arrival_within_s maps and outline_levels outlines (outlines.geojson),\n"
+    "members.csv and maps.txt. --merge rebuilds the maps from the complete members among the\n"
+    "ensemble's members 0 to N-1 (N: the last run's --members, kept in DIR/ensemble.txt, or\n"
+    "--members N); a partial merge says so.\n"
     "\n"
     "  --out DIR              ensemble directory (created if needed)\n"
     "  --members N            = --set ensemble.members=N (with --merge: merge members 0 to N-1)\n"
     "  --seed S               = --set ensemble.seed=S\n"
     "  --jobs J               run the members in J worker processes (default 1)\n"
     "  --concurrent K         run K members at once on each process's device (1 to 16, default 1)\n"
+    "  --outline-levels P,... with --merge: outlines.geojson at these levels instead of the\n"
+    "                         run's [ensemble] outline_levels\n"
     "  --chunk K/C            run only chunk K (0 to C-1) of C equal chunks of the members\n"
     "                         and merge nothing (one task of a batch array; then --merge DIR)\n"
     "  --set SECTION.KEY=VAL  override one scene key\n"
+    "  --dry-run              print the members' drawn parameters (members.csv's first columns)\n"
+    "                         to stdout, after every check; run and write nothing\n"
     "  --quiet                no progress lines\n"
     "\n"
     "Scene keys and file formats: docs/FORMATS.md\n";
@@ -123,7 +135,9 @@ static double draw(const lf_distribution *d, double base, uint64_t *s)
 }
 
 typedef struct member_params {
+    uint32_t k; /* the member */
     double x, y, rate, duration, viscosity;
+    double azimuth, length; /* the first vent a fissure: its azimuth and length; else 0 */
 } member_params;
 
 static uint32_t n_candidates(const lf_ensemble_desc *e)
@@ -167,15 +181,23 @@ static size_t cdf_cell(const vent_cdf *v, double u)
 }
 
 /* Member k's parameters: the draws of its own stream, in a fixed order
- * (vent, rate, duration, viscosity, and with a vent raster the vent's place
- * in its cell). */
+ * (vent, rate, duration, viscosity, with a vent raster the vent's place in
+ * its cell, then a fissure's azimuth and length). */
 static member_params sample_member(const lf_scene *base, const vent_cdf *raster, uint32_t k)
 {
     const lf_ensemble_desc *e = &base->ensemble;
     const lf_vent_desc *v = &base->vents[0];
     uint64_t s = ((uint64_t)e->seed << 32) | k;
     s = splitmix64(&s); /* decorrelates the streams of neighbouring members */
-    member_params m = { v->x_m, v->y_m, v->rate_m3s, v->stop_s - v->start_s, base->lava.viscosity_pas };
+    double rate = v->rate_m3s, duration = v->stop_s - v->start_s; /* a rate_table: its peak, its last point */
+    if (v->n_rate_points > 0) {
+        rate = 0;
+        for (int i = 0; i < v->n_rate_points; i++)
+            rate = fmax(rate, v->rate_q_m3s[i]);
+        if (e->duration_s.kind != LF_DIST_FIXED)
+            duration = v->rate_t_s[v->n_rate_points - 1] - v->start_s;
+    }
+    member_params m = { k, v->x_m, v->y_m, rate, duration, base->lava.viscosity_pas, 0, 0 };
     double u = uniform01(&s);
     uint32_t nc = n_candidates(e);
     if (nc) {
@@ -191,6 +213,10 @@ static member_params sample_member(const lf_scene *base, const vent_cdf *raster,
         m.x = ((double)(c % (size_t)raster->nx) + jx) * raster->cell;
         m.y = ((double)(c / (size_t)raster->nx) + jy) * raster->cell;
     }
+    if (v->shape == LF_VENT_FISSURE) {
+        m.azimuth = draw(&e->fissure_azimuth_deg, lf_fissure_azimuth_deg(v), &s);
+        m.length = draw(&e->fissure_length_m, lf_fissure_length(v), &s);
+    }
     return m;
 }
 
@@ -198,13 +224,34 @@ static void member_scene(const lf_scene *base, const member_params *m, lf_scene 
 {
     *out = *base;
     lf_vent_desc *v = &out->vents[0];
-    v->x_m = m->x, v->y_m = m->y;
+    if (v->shape == LF_VENT_FISSURE) /* the polyline moved to the centre drawn, turned and scaled */
+        lf_fissure_place(v, m->x, m->y, base->ensemble.fissure_azimuth_deg.kind != LF_DIST_FIXED ? m->azimuth : NAN,
+                         base->ensemble.fissure_length_m.kind != LF_DIST_FIXED ? m->length : NAN);
+    else
+        v->x_m = m->x, v->y_m = m->y;
+    /* A rate_table keeps its shape: the rate drawn is its peak, the duration
+     * drawn stretches its times about start_s so that its last point lands
+     * at start_s + duration (lf_scene_validate: a peak > 0, a last point
+     * after start_s). */
+    double peak = 0;
+    for (int i = 0; i < v->n_rate_points; i++)
+        peak = fmax(peak, v->rate_q_m3s[i]);
     if (base->ensemble.rate_m3s.kind != LF_DIST_FIXED) {
-        v->rate_m3s = m->rate;
-        v->n_rate_points = 0;
+        if (v->n_rate_points > 0) {
+            for (int i = 0; i < v->n_rate_points; i++)
+                v->rate_q_m3s[i] *= m->rate / peak;
+        } else {
+            v->rate_m3s = m->rate;
+        }
     }
-    if (base->ensemble.duration_s.kind != LF_DIST_FIXED)
+    if (base->ensemble.duration_s.kind != LF_DIST_FIXED) {
+        if (v->n_rate_points > 0) {
+            double span = v->rate_t_s[v->n_rate_points - 1] - v->start_s;
+            for (int i = 0; i < v->n_rate_points; i++)
+                v->rate_t_s[i] = v->start_s + (v->rate_t_s[i] - v->start_s) * (m->duration / span);
+        }
         v->stop_s = v->start_s + m->duration;
+    }
     if (base->ensemble.viscosity_pas.kind != LF_DIST_FIXED) {
         out->lava.viscosity_pas = m->viscosity;
         if (out->lava.viscosity_max_pas < m->viscosity)
@@ -216,7 +263,8 @@ static void member_scene(const lf_scene *base, const member_params *m, lf_scene 
 /* The parameter part of a member.csv row: what a resumed ensemble compares. */
 static void params_text(uint32_t k, const member_params *m, char *buf, size_t len)
 {
-    snprintf(buf, len, "%u,%.9g,%.9g,%.9g,%.9g,%.9g", k, m->x, m->y, m->rate, m->duration, m->viscosity);
+    snprintf(buf, len, "%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", k, m->x, m->y, m->rate, m->duration, m->viscosity,
+             m->azimuth, m->length);
 }
 
 /* A member's scene.hash line (no newline): FNV-1a over this lavaflow's
@@ -224,6 +272,15 @@ static void params_text(uint32_t k, const member_params *m, char *buf, size_t le
  * [ensemble] section left out: it only chose the member's vent and
  * parameters, which the scene holds) and the terrain's hash, then the
  * version. */
+/* Member k's seed of its terrain perturbation ([ensemble] terrain_sigma_m):
+ * a stream apart from its parameters', so adding the perturbation changes no
+ * parameter drawn. */
+static uint64_t terrain_seed(const lf_ensemble_desc *e, uint32_t k)
+{
+    uint64_t s = (((uint64_t)e->seed << 32) | k) ^ 0x7465727261696e00ull; /* "terrain" */
+    return splitmix64(&s);
+}
+
 static void member_hash(const lf_scene *base, const member_params *m, uint64_t terrain, char *buf, size_t len)
 {
     static lf_scene sc; /* large: off the stack */
@@ -235,6 +292,13 @@ static void member_hash(const lf_scene *base, const member_params *m, uint64_t t
     uint64_t h = lf_fnv1a(LF_FNV_OFFSET, version, (size_t)n);
     h = lf_fnv1a(h, &scene, sizeof scene);
     h = lf_fnv1a(h, &terrain, sizeof terrain);
+    const lf_ensemble_desc *e = &base->ensemble;
+    if (e->terrain_sigma_m > 0) { /* the member's own terrain: the perturbation's arguments */
+        uint64_t ts = terrain_seed(e, m->k);
+        h = lf_fnv1a(h, &e->terrain_sigma_m, sizeof e->terrain_sigma_m);
+        h = lf_fnv1a(h, &e->terrain_correlation_m, sizeof e->terrain_correlation_m);
+        h = lf_fnv1a(h, &ts, sizeof ts);
+    }
     snprintf(buf, len, "%016llx lavaflow %d.%d.%d", (unsigned long long)h, LF_VERSION_MAJOR, LF_VERSION_MINOR,
              LF_VERSION_PATCH);
 }
@@ -264,6 +328,9 @@ typedef struct ens {
     size_t cells;
     uint64_t terrain_hash; /* lf_heightmap_hash(&terrain) */
     bool merge_reference;  /* --merge-reference: the in-memory merge (the test's reference) */
+    bool dry_run;          /* --dry-run: the members' parameters to stdout, nothing run or written */
+    bool outline_set;      /* --merge --outline-levels: outline these levels instead of ensemble.txt's */
+    lf_level_list outline;
 } ens;
 
 static int lib_fail(ens *E, lf_result r, const char *what)
@@ -355,7 +422,7 @@ static int write_member(ens *E, uint32_t k, const member_params *m, lf_sim **sim
     f = lf_outdir_create(&E->member, MARKER, false, E->err, sizeof E->err);
     if (!f)
         return 1;
-    fprintf(f, CSV_HEADER "%s,%.9g,%.9g,%.3f\n", params, st.emitted_m3, area, tool_now_s() - wall0);
+    fprintf(f, CSV_HEADER "%s,%.9g,%.9g,%.9g,%.3f\n", params, st.emitted_m3, area, st.t_s, tool_now_s() - wall0);
     if (lf_outdir_close(&E->member, f, MARKER, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[1] = NULL;
@@ -376,7 +443,25 @@ static int run_group(ens *E, const uint32_t *ks, const member_params *ms, uint32
         snprintf(name, sizeof name, "%s: member %u", E->scene_path, ks[i]);
         if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
             return 1;
-        lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = &E->terrain }, &E->sims[i]);
+        const lf_heightmap *terrain = &E->terrain;
+        lf_heightmap own = E->terrain; /* [ensemble] terrain_sigma_m: the member's perturbed copy */
+        const lf_ensemble_desc *e = &E->scene.ensemble;
+        if (e->terrain_sigma_m > 0) {
+            own.z = malloc(E->cells * sizeof *own.z);
+            if (own.z)
+                memcpy(own.z, E->terrain.z, E->cells * sizeof *own.z);
+            lf_result r = own.z ? lf_heightmap_perturb(&own, e->terrain_sigma_m, e->terrain_correlation_m,
+                                                      terrain_seed(e, ks[i]))
+                                : LF_ERROR_OUT_OF_MEMORY;
+            if (r) {
+                free(own.z);
+                return lib_fail(E, r, "perturbing a member's terrain");
+            }
+            terrain = &own;
+        }
+        lf_result r = lf_sim_create(E->ctx, &(lf_sim_desc){ .scene = &sc, .terrain = terrain }, &E->sims[i]);
+        if (terrain == &own)
+            free(own.z);
         if (r)
             return lib_fail(E, r, "creating a member's simulation");
     }
@@ -414,6 +499,7 @@ typedef struct merge_info {
     uint32_t seed;
     char hash[20];     /* the ensemble's scene hash, 16 hex digits */
     lf_level_list thick, arrival; /* [ensemble] exceed_thickness_m, arrival_within_s */
+    lf_level_list outline;        /* [ensemble] outline_levels */
 } merge_info;
 
 /* The ensemble's scene hash (16 hex digits, into buf): FNV-1a over the line
@@ -829,6 +915,11 @@ static int merge(ens *E, const merge_info *info, bool reference, uint32_t *n_mer
             out[c] = isnan(geo.z[c]) ? NAN : m == 2 ? acc.p50[c] : m == 1 ? (float)sqrt(p * (1.0 - p) / n) : (float)p;
         }
         rc = write_map(E, name, ext, out, &geo, info, n);
+        if (!rc && m == 0 && info->outline.n) { /* the outlines of the probability map, as written */
+            lf_georef g = lf_heightmap_georef(&geo);
+            rc = lf_outlines_write(&E->out, "outlines.geojson", out, geo.nx, geo.ny, &g, &info->outline, E->err,
+                                   sizeof E->err) != LF_SUCCESS;
+        }
     }
     if (!rc) {
         FILE *f = lf_outdir_create(&E->out, "members.csv", true, E->err, sizeof E->err);
@@ -864,24 +955,41 @@ static void merged_line(const ens *E, uint32_t merged, uint32_t N, const char *m
 
 /* ---------------------------------------------------------------- the ensemble */
 
-/* [ensemble] vent_raster: a grid of the terrain's size and cell, weights >= 0
- * (NODATA counts as 0), not all 0. */
+/* [ensemble] vent_raster: weights >= 0 (NODATA counts as 0), not all 0, on
+ * the terrain's grid, or (a build with GDAL) on a grid and CRS of its own,
+ * resampled onto the terrain's (lf_raster_resample: area-weighted where its
+ * cells are larger, so each terrain cell's weight is the raster's density
+ * there). */
 static int load_vent_raster(ens *E)
 {
     const char *path = E->scene.ensemble.vent_raster;
     lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
     snprintf(d.path, sizeof d.path, "%s", path);
     lf_heightmap hm = { 0 };
-    if (lf_terrain_build(&d, &hm, E->err, sizeof E->err)) {
-        lf_heightmap_free(&hm);
-        return 1;
-    }
     const lf_heightmap *t = &E->terrain;
+    if (lf_terrain_build(&d, &hm, E->err, sizeof E->err)) {
+        /* not a terrain as it is (e.g. in a geographic CRS): GDAL may still warp it onto the terrain's grid */
+        char err2[sizeof E->err];
+        lf_heightmap_free(&hm);
+        if (!lf_have_gdal() || lf_raster_resample(path, t, &hm, err2, sizeof err2)) {
+            lf_heightmap_free(&hm);
+            return 1;
+        }
+    }
     int rc = 0;
-    if (hm.nx != t->nx || hm.ny != t->ny || fabs(hm.cell_m - t->cell_m) > 1e-9 * t->cell_m) {
+    bool georef = (hm.xll != 0 || hm.yll != 0 || hm.crs) && (t->xll != 0 || t->yll != 0 || t->crs);
+    bool same = hm.nx == t->nx && hm.ny == t->ny && fabs(hm.cell_m - t->cell_m) <= 1e-9 * t->cell_m &&
+                (!georef || (fabs(hm.xll - t->xll) <= 1e-6 * t->cell_m && fabs(hm.yll - t->yll) <= 1e-6 * t->cell_m));
+    if (!same && lf_have_gdal()) {
+        lf_heightmap_free(&hm);
+        if (lf_raster_resample(path, t, &hm, E->err, sizeof E->err)) {
+            lf_heightmap_free(&hm);
+            return 1;
+        }
+    } else if (!same) {
         snprintf(E->err, sizeof E->err,
-                 "%s: [ensemble] vent_raster: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m", path,
-                 hm.nx, hm.ny, hm.cell_m, t->nx, t->ny, t->cell_m);
+                 "%s: [ensemble] vent_raster: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m (a build "
+                 "with GDAL resamples it)", path, hm.nx, hm.ny, hm.cell_m, t->nx, t->ny, t->cell_m);
         rc = 1;
     }
     size_t n = (size_t)t->nx * t->ny;
@@ -902,7 +1010,7 @@ static int load_vent_raster(ens *E)
         E->raster.cum[c] = sum;
     }
     if (!rc && !(sum > 0)) {
-        snprintf(E->err, sizeof E->err, "%s: [ensemble] vent_raster: every weight is 0", path);
+        snprintf(E->err, sizeof E->err, "%s: [ensemble] vent_raster: every weight on the terrain is 0", path);
         rc = 1;
     }
     lf_heightmap_free(&hm);
@@ -999,7 +1107,8 @@ static void levels_text(const lf_level_list *l, char *buf, size_t len)
 
 /* DIR/ensemble.txt: "members N", the member count --merge DIR merges, then
  * what the merge needs and the maps record: "seed S", "scene_hash H" and,
- * where given, "exceed_thickness_m x, ..." and "arrival_within_s T, ...". */
+ * where given, "exceed_thickness_m x, ...", "arrival_within_s T, ..." and
+ * "outline_levels p, ...". */
 static int write_count(ens *E, const merge_info *info)
 {
     FILE *f = lf_outdir_create(&E->out, COUNT_FILE, true, E->err, sizeof E->err);
@@ -1014,6 +1123,10 @@ static int write_count(ens *E, const merge_info *info)
     if (info->arrival.n) {
         levels_text(&info->arrival, buf, sizeof buf);
         fprintf(f, "arrival_within_s %s\n", buf);
+    }
+    if (info->outline.n) {
+        levels_text(&info->outline, buf, sizeof buf);
+        fprintf(f, "outline_levels %s\n", buf);
     }
     return lf_outdir_close(&E->out, f, COUNT_FILE, E->err, sizeof E->err) ? 1 : 0;
 }
@@ -1084,6 +1197,8 @@ static int read_count(ens *E, merge_info *info, bool want_count)
             rc = !parse_levels_line(sp, &info->thick);
         } else if (!strcmp(line, "arrival_within_s")) {
             rc = !parse_levels_line(sp, &info->arrival);
+        } else if (!strcmp(line, "outline_levels")) {
+            rc = !parse_levels_line(sp, &info->outline) || !lf_have_gdal();
         } else {
             rc = 1;
         }
@@ -1091,8 +1206,8 @@ static int read_count(ens *E, merge_info *info, bool want_count)
     fclose(f);
     if (rc || ln == 0) {
         snprintf(E->err, sizeof E->err,
-                 "%s: line %d: not 'members N' then 'seed S', 'scene_hash H', 'exceed_thickness_m X, ...' or "
-                 "'arrival_within_s T, ...'",
+                 "%s: line %d: not 'members N' then 'seed S', 'scene_hash H', 'exceed_thickness_m X, ...', "
+                 "'arrival_within_s T, ...' or 'outline_levels P, ...' (with GDAL)",
                  path, ln ? ln : 1);
         return 1;
     }
@@ -1309,6 +1424,21 @@ static int run_ensemble(ens *E)
         if (lf_scene_validate_terrain(&sc, &E->terrain, name, E->err, sizeof E->err))
             return 1;
     }
+    if (E->dry_run) { /* the members' parameter columns of members.csv, nothing run or written */
+        static const char head[] = CSV_HEADER;
+        int cols = 0;
+        size_t n = 0;
+        while (head[n] && cols < 8)
+            cols += head[n++] == ',';
+        printf("%.*s\n", (int)n - 1, head);
+        for (uint32_t k = lo; k < end; k++) {
+            member_params m = sample_member(&E->scene, &E->raster, k);
+            char params[512];
+            params_text(k, &m, params, sizeof params);
+            printf("%s\n", params);
+        }
+        return fflush(stdout) ? 1 : 0;
+    }
     E->cells = (size_t)E->terrain.nx * E->terrain.ny;
     E->terrain_hash = lf_heightmap_hash(&E->terrain);
     E->grid = malloc(E->cells * sizeof *E->grid);
@@ -1332,7 +1462,8 @@ static int run_ensemble(ens *E)
     }
     uint32_t skipped = 0;
     merge_info info = { .N = N, .known = true, .seed = E->scene.ensemble.seed,
-                        .thick = E->scene.ensemble.exceed_thickness_m, .arrival = E->scene.ensemble.arrival_within_s };
+                        .thick = E->scene.ensemble.exceed_thickness_m, .arrival = E->scene.ensemble.arrival_within_s,
+                        .outline = E->scene.ensemble.outline_levels };
     ensemble_hash(E, info.hash, sizeof info.hash);
     int st = check_complete(E, N, lo, end, done, &skipped);
     if (!st)
@@ -1371,9 +1502,20 @@ static int run_ensemble(ens *E)
     return 0;
 }
 
+/* --outline-levels P,P,...: tool_parse_levels's list, each a probability in
+ * (0, 1] (as the scene key's). */
+static bool parse_outline_option(const char *v, lf_level_list *l)
+{
+    l->n = tool_parse_levels(v, l->v, LF_MAX_ENSEMBLE_LEVELS);
+    for (int k = 0; k < l->n; k++)
+        if (!(l->v[k] > 0 && l->v[k] <= 1))
+            return false;
+    return l->n > 0;
+}
+
 /* --merge DIR [--members N]: members 0..N-1, N from DIR/ensemble.txt unless
  * given; the seed, scene hash and map levels from DIR/ensemble.txt, where
- * there is one. */
+ * there is one, the outline levels from --outline-levels where given. */
 static int merge_only(ens *E, const char *members)
 {
     tool_catch_signals();
@@ -1386,6 +1528,8 @@ static int merge_only(ens *E, const char *members)
         return 1;
     if (members)
         info.N = (uint32_t)atol(members);
+    if (E->outline_set)
+        info.outline = E->outline; /* this merge's levels, not the run's */
     if (lf_outdir_open(&E->out, E->dir, E->err, sizeof E->err))
         return 1;
     tool_signal_dirs[0] = &E->out;
@@ -1438,6 +1582,8 @@ int lavaflow_ensemble(int argc, char **argv)
             E.quiet = true;
         } else if (!strcmp(a, "--merge-reference")) { /* undocumented: the in-memory merge, the test's reference */
             E.merge_reference = true;
+        } else if (!strcmp(a, "--dry-run")) {
+            E.dry_run = true;
         } else if ((m = tool_option_value(argc, argv, &i, "--out", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--out");
@@ -1446,6 +1592,13 @@ int lavaflow_ensemble(int argc, char **argv)
             if (m < 0 || !v[0])
                 status = usage_error("%s needs a directory", "--merge");
             merge_dir = v;
+        } else if ((m = tool_option_value(argc, argv, &i, "--outline-levels", &v)) != 0) {
+            if (m < 0 || !parse_outline_option(v, &E.outline))
+                status = usage_error("--outline-levels needs P,P,... (at most 16 probabilities in (0, 1], increasing), "
+                                     "not '%s'", m < 0 ? "" : v);
+            else if (!lf_have_gdal())
+                status = usage_error("%s", "--outline-levels: the outlines need a build with GDAL (meson -Dgdal=enabled)");
+            E.outline_set = true;
         } else if ((m = tool_option_value(argc, argv, &i, "--set", &v)) != 0) {
             if (m < 0 || !v[0])
                 status = usage_error("%s needs SECTION.KEY=VALUE", "--set");
@@ -1487,12 +1640,16 @@ int lavaflow_ensemble(int argc, char **argv)
             status = usage_error("unexpected argument '%s'", a);
         }
     }
+    if (!status && !merge_dir && E.outline_set)
+        status = usage_error("%s", "--outline-levels goes with --merge DIR (a run takes [ensemble] outline_levels)");
     if (!status && merge_dir && (E.scene_path || E.dir || seed || E.n_sets || E.jobs || E.n_chunks || E.concurrent))
         status = usage_error("%s", "--merge DIR takes no scene, --out, --seed, --set, --jobs, --concurrent or --chunk");
     if (!status && !merge_dir && !E.scene_path)
         status = usage_error("%s", "ensemble: missing SCENE.ini");
-    if (!status && !merge_dir && !E.dir)
+    if (!status && !merge_dir && !E.dir && !E.dry_run)
         status = usage_error("%s", "ensemble: missing --out DIR");
+    if (!status && merge_dir && E.dry_run)
+        status = usage_error("%s", "--dry-run does not go with --merge");
     if (status) {
         free(E.sets);
         return status;

@@ -65,6 +65,7 @@ typedef void (*lf_log_fn)(void *user, lf_log_level level, const char *msg);
 
 #define LF_MAX_VENTS 16
 #define LF_MAX_RATE_POINTS 32
+#define LF_MAX_FISSURE_POINTS 8 /* a fissure vent's polyline: at most this many vertices */
 #define LF_MAX_OUTPUT_TIMES 256
 #define LF_PATH_MAX 1024
 
@@ -97,9 +98,27 @@ typedef struct lf_terrain_desc {
     lf_reproject reproject;      /* a DEM in a geographic (degree) CRS: refused, or warped to UTM */
 } lf_terrain_desc;
 
+/* A vent's shape (docs/FORMATS.md, [vent] shape). */
+typedef enum lf_vent_shape {
+    LF_VENT_SHAPE_DEFAULT = 0, /* = disc */
+    LF_VENT_DISC,              /* a disc of radius_m about (x_m, y_m) */
+    LF_VENT_FISSURE,           /* a band of width_m along the polyline points_m: the rate spread by length */
+} lf_vent_shape;
+
 typedef struct lf_vent_desc {
     char name[64]; /* "" for a plain [vent] section, else the section's second word */
-    double x_m, y_m, radius_m; /* x_m, y_m: terrain-local centre */
+    double x_m, y_m, radius_m; /* x_m, y_m: terrain-local centre (a fissure: its polyline's centroid) */
+    /* A fissure: n_points >= 2 vertices, terrain-local (with crs_points,
+     * easting northing in the terrain's CRS until lf_scene_georeference makes
+     * them local). Its x_m, y_m are the polyline's length-weighted centroid
+     * (lf_scene_load and lf_scene_georeference set them); the simulation
+     * emits along points_m - centroid + (x_m, y_m), so moving the centre
+     * moves the whole fissure. */
+    lf_vent_shape shape;
+    int n_points;
+    double points_m[LF_MAX_FISSURE_POINTS][2];
+    bool crs_points;
+    double width_m; /* fissure: full width of the band */
     /* With crs_position, the centre is (easting_m, northing_m) in the terrain's CRS
      * and x_m, y_m are not yet known: lf_scene_georeference sets them (x_m =
      * easting_m - xll, y_m = northing_m - yll) and clears crs_position and these
@@ -168,6 +187,7 @@ typedef struct lf_numerics_desc {
     double particle_height_m;    /* effusion: particle volume = spacing^2 * this */
     double kernel_radius_factor; /* eta: l_i = eta * sqrt(V_i / h_i) */
     double kernel_growth_max;    /* cap: l_i <= this * eta * spacing */
+    bool thickness_correction;   /* the thickness sum's own term corrected for its lattice bias (docs/METHOD.md §2) */
     lf_velocity_model velocity_model;
     double shape_factor; /* beta */
     double cfl;          /* fraction of the advective and diffusive step bounds */
@@ -200,6 +220,10 @@ typedef struct lf_run_desc {
     double output_times_s[LF_MAX_OUTPUT_TIMES];
     double output_every_s; /* > 0: replaces the list */
     lf_grid_format grid_format;
+    /* SPEED_M_S DURATION_S: once no vent emits any more, the run stops when the
+     * largest speed has stayed below SPEED_M_S for DURATION_S, end_s the cap
+     * (lf_stats.stopped); 0 0: off */
+    double stop_when_still[2];
 } lf_run_desc;
 
 /* Per-run hazard fields (docs/FORMATS.md, "Hazard outputs"): sampled at
@@ -215,7 +239,8 @@ typedef struct lf_hazard_desc {
 #define LF_MAX_ENSEMBLE_VENTS 256
 #define LF_MAX_ENSEMBLE_LEVELS 16
 
-/* A list of map levels ([ensemble] exceed_thickness_m, arrival_within_s):
+/* A list of map levels ([ensemble] exceed_thickness_m, arrival_within_s,
+ * outline_levels):
  * n values, strictly increasing. */
 typedef struct lf_level_list {
     int n;
@@ -253,9 +278,12 @@ typedef struct lf_ensemble_desc {
     double grid_n[2];                            /* ... with this many points per axis (0: no grid) */
     lf_coordinates coordinates;                  /* of vents_m, grid_min_m and grid_max_m */
     lf_distribution rate_m3s, duration_s, viscosity_pas;
+    lf_distribution fissure_azimuth_deg, fissure_length_m; /* the first vent a fissure: turned and scaled about its centre */
+    double terrain_sigma_m, terrain_correlation_m; /* > 0: each member's terrain perturbed (lf_heightmap_perturb) */
     char vent_raster[LF_PATH_MAX];               /* "" or a vent-probability raster (replaces the candidates) */
     lf_level_list exceed_thickness_m;            /* P(max thickness > x) maps, one per x */
     lf_level_list arrival_within_s;              /* P(arrival <= T) maps, one per T */
+    lf_level_list outline_levels;                /* iso-probability outlines (P >= level), one per level */
 } lf_ensemble_desc;
 
 /* A terrain edit (lf_sim_record_terrain_edit, and the scene's [edit NAME]
@@ -300,6 +328,14 @@ typedef struct lf_scene_vent_change {
     double x_m, y_m, radius_m, rate_m3s, temperature_k;
 } lf_scene_vent_change;
 
+/* Lava present at t = 0 (docs/FORMATS.md, "Initial lava"): a thickness grid,
+ * seeded as particles that hold its integral (lf_sim_desc.initial_thickness,
+ * or this file, which lf_sim_create reads). */
+typedef struct lf_initial_desc {
+    char thickness[LF_PATH_MAX]; /* "" or a thickness raster, m (.asc, or what GDAL reads) */
+    double temperature_k;        /* 0: the first vent's temperature_k (no vent: that key's default) */
+} lf_initial_desc;
+
 typedef struct lf_scene {
     lf_terrain_desc terrain;
     int n_vents;
@@ -315,6 +351,7 @@ typedef struct lf_scene {
     lf_scene_edit edits[LF_MAX_EDITS];
     int n_vent_changes;
     lf_scene_vent_change vent_changes[LF_MAX_VENT_CHANGES];
+    lf_initial_desc initial;
 } lf_scene;
 
 /* Fills *scene with the defaults of the scene key table (docs/FORMATS.md; no
@@ -357,6 +394,28 @@ typedef struct lf_heightmap {
 LF_API lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out,
                                   char *err, size_t err_len);
 LF_API void lf_heightmap_free(lf_heightmap *hm);
+
+/* A single-band raster of any grid and CRS GDAL reads, resampled onto
+ * onto's grid (its corner, cell and size; from the raster's CRS to onto's
+ * where both are known): area-weighted averages where its cells are larger
+ * than onto's, the covering cell's value where smaller. Cells it does not
+ * cover, and its NODATA, are NAN. out (free with lf_heightmap_free) has
+ * onto's grid. A build without GDAL returns LF_ERROR_FORMAT, saying so
+ * in err. ([ensemble] vent_raster on its own grid.) */
+LF_API lf_result lf_raster_resample(const char *path, const lf_heightmap *onto, lf_heightmap *out, char *err,
+                                    size_t err_len);
+
+/* DEM uncertainty ([ensemble] terrain_sigma_m, docs/FORMATS.md "Terrain
+ * uncertainty in ensembles"): adds to every height of hm a stationary
+ * Gaussian random field of mean 0, standard deviation sigma_m and
+ * correlation exp(-(r / correlation_m)^2) (so 1/e at the correlation
+ * length), white noise from splitmix64(seed) smoothed by a separable
+ * Gaussian kernel (standard deviation correlation_m / 2) over a margin of
+ * three kernel widths beyond the edges. The same arguments give the same
+ * field, bit for bit, on one machine. NODATA stays NODATA. sigma_m 0 leaves
+ * hm as it is. LF_ERROR_INVALID_ARGUMENT for a negative or non-finite sigma_m
+ * or correlation_m <= 0; LF_ERROR_OUT_OF_MEMORY. */
+LF_API lf_result lf_heightmap_perturb(lf_heightmap *hm, double sigma_m, double correlation_m, uint64_t seed);
 
 /* Whether this build reads and writes rasters through GDAL (GeoTIFF and the
  * other formats GDAL reads as terrain; GeoTIFF grid outputs). */
@@ -451,11 +510,27 @@ typedef struct lf_sim_desc {
     uint32_t frames_in_flight; /* slots of the query and poll ring (lf_sim_record_query), 1..8 (0: 2) */
     uint32_t max_vents; /* vents the simulation may have, the scene's and those lf_sim_record_add_vent adds
                          * (at most LF_MAX_VENTS; 0: the scene's, none added) */
+    /* Lava at t = 0: a thickness grid (m; NAN: none) placed on the terrain by
+     * its xll, yll against the terrain's, any nx, ny and cell_m; copied. NULL:
+     * the scene's [initial] thickness file, read with lf_initial_thickness_read
+     * (none: no initial lava). */
+    const lf_heightmap *initial_thickness;
 } lf_sim_desc;
+
+/* lf_particle.vent of the lava seeded from the initial thickness. */
+#define LF_VENT_INITIAL UINT32_MAX
+
+/* Reads the scene's [initial] thickness file into *out (the terrain readers:
+ * .asc, or with GDAL a GeoTIFF or what GDAL reads; NAN marks NODATA), with
+ * its georeference. "" in the scene: *out is left empty (z NULL) and
+ * LF_SUCCESS. On failure one line naming the file into err.
+ * lf_scene_validate_terrain and lf_sim_create check the grid against the
+ * terrain: values >= 0 or NODATA, lava only on the terrain, not all 0. */
+LF_API lf_result lf_initial_thickness_read(const lf_scene *scene, lf_heightmap *out, char *err, size_t err_len);
 
 typedef struct lf_particle {
     float x_m, y_m, volume_m3, thickness_m, temperature_k, u_ms, v_ms, kernel_m;
-    uint32_t id, vent;
+    uint32_t id, vent; /* vent: the scene vent that emitted it, or LF_VENT_INITIAL */
 } lf_particle;
 
 typedef struct lf_stats {
@@ -479,6 +554,7 @@ typedef struct lf_stats {
     /* the steps taken implicitly (implicit: all; auto: those it chose
      * implicit; steps - implicit_steps went explicitly) */
     uint64_t implicit_steps;
+    bool stopped; /* [run] stop_when_still ended the run: the lava stopped at t_s */
 } lf_stats;
 
 LF_API lf_result lf_sim_create(lf_context *ctx, const lf_sim_desc *desc, lf_sim **out);
@@ -745,13 +821,21 @@ typedef struct lf_render_target {
     uint32_t new_layout; /* VkImageLayout to leave it in (e.g. PRESENT_SRC_KHR) */
 } lf_render_target;
 
+/* The light the built-in renderer shades with (shaders/common/lf_light.h). */
+typedef enum lf_time_of_day {
+    LF_TIME_DEFAULT = 0, /* LF_TIME_DAY */
+    LF_TIME_DAY,         /* a sun 40 degrees up in the north-west, a blue sky, haze */
+    LF_TIME_NIGHT,       /* a faint low moon in the south-west: the lava lights the scene */
+} lf_time_of_day;
+
 typedef struct lf_render_desc {
     lf_camera camera;
     lf_view view;
     const char *hud; /* NULL, or ASCII text drawn top-left ('\n' between lines) */
     bool no_glow;    /* true: no glow around hot lava (the temperature view's bloom pass) */
-    /* A scale on the lava's emitted radiance before the filmic tone map
-     * (the temperature view; docs/METHOD.md, "Colour pipeline"): in units
+    /* A scale on the scene's radiance before the filmic tone map (the
+     * lava's emission and the light the lava, terrain and sky reflect or
+     * scatter to the eye; docs/METHOD.md, "Colour pipeline"): in units
      * where the brightest channel of a 1400 K black body is 1, times this,
      * gives the value the tone map takes. 0: LF_EXPOSURE_DEFAULT (1, set in
      * shaders/common/lf_colour.h: 1420 K melt bright orange, from about
@@ -759,6 +843,10 @@ typedef struct lf_render_desc {
      * shows everything a stop brighter. Negative or not finite:
      * LF_ERROR_INVALID_ARGUMENT. */
     float exposure;
+    /* The sun, sky and haze (LF_TIME_DEFAULT: day); another value:
+     * LF_ERROR_INVALID_ARGUMENT. In the temperature view of a thermal scene
+     * the lava also lights the terrain around it, by day and by night. */
+    lf_time_of_day time;
 } lf_render_desc;
 /* Records the surface rebuild, then the terrain, lava and (LF_VIEW_PARTICLES)
  * particle passes into cmd, with the layout transitions of target. In the
@@ -775,13 +863,15 @@ LF_API lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc
                                       uint32_t height, uint8_t *rgba);
 /* GPU time of the render passes, summed over the snapshots taken with
  * lf_renderer_desc.profile (all 0 without it, or without timestamp support):
- * the surface rebuild, the scene (terrain, lava or particles: into the
+ * the surface rebuild, the terrain's light (its shadows and occlusion: all
+ * of it on the first frame, then only where the terrain moved), the scene
+ * (sky, terrain, lava or particles: into the
  * target, or the glow path's float images), the glow's bloom, and the
  * tone-map pass with the HUD (or the HUD alone without the glow). */
 typedef struct lf_render_profile {
     uint64_t frames;      /* snapshots timed */
     uint64_t glow_frames; /* of which with the glow */
-    double surface_ms, scene_ms, bloom_ms, final_ms;
+    double surface_ms, light_ms, scene_ms, bloom_ms, final_ms;
 } lf_render_profile;
 LF_API void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out);
 /* A map drawn over the terrain: values[j * nx + i] for terrain cell (i, j),

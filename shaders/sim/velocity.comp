@@ -112,4 +112,8 @@ void main()
     // auto's comparison, take the advective (and conduction) bound alone.
     if (prm.integrator == LF_INT_IMPLICIT)
         atomicMin(st.adv_bits, floatBitsToUint(max(prm.cfl * dt_cond, 1e-9)));
+    // the largest speed, for [run] stop_when_still (explicit: the particle's
+    // own velocity, which advect integrates; else the velocity model's)
+    if (prm.still_time > 0.0)
+        atomicMax(st.umax_bits, floatBitsToUint(model == LF_VM_EXPLICIT ? length(vec2(pi.ux, pi.uy)) : length(u)));
 }

@@ -23,9 +23,9 @@
  * two keys or the terrain stay in lf_scene_validate; `also` states them for
  * the docs. */
 
-enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_EDIT, S_VCHANGE, S_COUNT };
+enum section { S_TERRAIN, S_VENT, S_LAVA, S_THERMAL, S_NUMERICS, S_EFFECTS, S_RUN, S_HAZARD, S_ENSEMBLE, S_EDIT, S_VCHANGE, S_INITIAL, S_COUNT };
 static const char *const section_names[S_COUNT] = {
-    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble", "edit", "vent_change",
+    "terrain", "vent", "lava", "thermal", "numerics", "effects", "run", "hazard", "ensemble", "edit", "vent_change", "initial",
 };
 
 enum vtype {
@@ -50,6 +50,8 @@ enum vtype {
     V_EPOINTS,    /* edit.points_m: x y, x y, ... */
     V_LEVELS,     /* lf_level_list: x, x, ... (ensemble map levels) */
     V_COORD,      /* lf_coordinates */
+    V_VSHAPE,     /* lf_vent_shape */
+    V_VPOINTS,    /* vent.points_m / points_crs_m: x y, x y, ... (a fissure's polyline) */
 };
 
 /* The names of the enum values, indexed by value; [0] is the DEFAULT alias. */
@@ -63,6 +65,7 @@ static const char *const eshape_names[] = {NULL, "disc", "box", "line"};
 static const char *const eop_names[] = {NULL, "raise", "lower", "set", "carve", "build"};
 static const char *const reproj_names[] = {NULL, "none", "utm"};
 static const char *const coord_names[] = {NULL, "local", "crs"};
+static const char *const vshape_names[] = {NULL, "disc", "fissure"};
 
 /* Which terrains a key's range check applies to. */
 enum when { W_ALWAYS, W_PROCEDURAL, W_PLANE, W_FILE };
@@ -105,6 +108,7 @@ typedef struct keydef {
 #define KS(f, t, ...) {S_ENSEMBLE, #f, t, offsetof(lf_ensemble_desc, f), __VA_ARGS__}
 #define KD(f, t, ...) {S_EDIT, #f, t, offsetof(lf_scene_edit, edit.f), __VA_ARGS__}
 #define KC(f, t, ...) {S_VCHANGE, #f, t, offsetof(lf_scene_vent_change, f), __VA_ARGS__}
+#define KI(f, t, ...) {S_INITIAL, #f, t, offsetof(lf_initial_desc, f), __VA_ARGS__}
 
 static const double default_output_times[] = {600.0, 1800.0, 3600.0};
 
@@ -155,8 +159,24 @@ static const keydef keys[] = {
     KV(northing_m, V_NUM, .def = 0, ANY, .fl = NO_DEF, .unit = "m",
        .doc = "vent centre, northing in the terrain's CRS, instead of `y_m`: `y_m = northing_m − yll`.",
        .also = "with `easting_m`, not with `x_m` or `y_m`; a georeferenced terrain; inside it"),
-    KV(radius_m, V_NUM, .def = 5, GT(0), .unit = "m", .doc = "vent radius.",
+    KV(radius_m, V_NUM, .def = 5, GT(0), .unit = "m", .doc = "vent radius (a disc).",
        .also = "not larger than the terrain"),
+    KV(shape, V_VSHAPE, .def = LF_VENT_DISC,
+       .doc = "`disc`: particles emerge in the disc of `radius_m` about the centre; `fissure`: along the "
+              "polyline `points_m`, in a band `width_m` wide, the rate spread along it in proportion to "
+              "length ([Fissure vents](#fissure-vents)).",
+       .also = "`fissure`: `points_m` or `points_crs_m`, no `x_m` / `y_m` / `easting_m` / `northing_m`, no "
+               "`volume_m3`"),
+    {S_VENT, "points_m", V_VPOINTS, 0, .unit = "m",
+     .doc = "a fissure's polyline, `x y, x y, ...` terrain-local; its length-weighted centroid becomes the "
+            "vent's centre.",
+     .also = "2 to 8 points, inside the terrain, no zero-length segment; only with `shape = fissure`"},
+    {S_VENT, "points_crs_m", V_VPOINTS, 0, .unit = "m",
+     .doc = "instead of `points_m`: the polyline as `easting northing, ...` in the terrain's CRS, made "
+            "terrain-local as `easting_m` is.",
+     .also = "as `points_m`; a georeferenced terrain"},
+    KV(width_m, V_NUM, .def = 10, GE(0), .unit = "m",
+       .doc = "a fissure's full width: particles emerge within `width_m / 2` of its polyline."),
     KV(volume_m3, V_NUM, .def = 0, GE(0), .unit = "m³",
        .doc = "if > 0: this volume is released at t = 0 as a uniform cylinder of radius "
               "`radius_m`."),
@@ -229,6 +249,11 @@ static const keydef keys[] = {
     KN(kernel_growth_max, V_NUM, .def = 8, GE_CAP(1, 100),
        .doc = "cap: `l_i ≤ kernel_growth_max × η × spacing`; 1 keeps every kernel at "
               "`η × spacing` or below."),
+    KN(thickness_correction, V_BOOL, .def = 1,
+       .doc = "`on`: the thickness sum takes ε(η) V_i W(0, l_i) off its own term, ε the excess of "
+              "the Wendland sum on a hexagonal lattice (0.0716 at η = 2), so a uniform layer's "
+              "thickness is exact and the errors fall with the spacing ([METHOD.md](METHOD.md) §2). "
+              "`off`: the plain sum, 4.0 % thick on a lattice at η = 2."),
     KN(velocity_model, V_VEL, .def = LF_VELOCITY_GREEN,
        .doc = "`local` (lubrication, u = −ρ g h² ∇S / 3μ), `green` (Shepard-normalised K0 "
               "Green's kernel), `green_series` (the two-term K0 series), `explicit` (inertial "
@@ -292,6 +317,12 @@ static const keydef keys[] = {
        .doc = "if > 0, replaces the list: outputs at every multiple of it below `end_s`, and "
               "at `end_s`. 0: off.",
        .also = "at most 100000 outputs"),
+    KR(stop_when_still, V_SIZE2, .def = 0, GE(0), .unit = "m/s, s",
+       .doc = "`SPEED DURATION`: once every vent has stopped emitting, the run ends when the lava's "
+              "largest speed has stayed below `SPEED` for `DURATION` (the maps then show where the "
+              "flow froze; `end_s` stays the cap). The speed is reduced on the GPU each step "
+              "([Runs ended by the lava](#runs-ended-by-the-lava)). `0 0`: off.",
+       .also = "both > 0, or both 0"),
     KR(grid_format, V_GRIDFMT, .def = LF_GRID_FORMAT_ASC,
        .doc = "file format of every grid output: `asc` (ESRI ASCII, `NAME.asc`) or `tif` "
               "(Float32 GeoTIFF, `NAME.tif`, with the terrain's CRS and geotransform; see "
@@ -320,11 +351,13 @@ static const keydef keys[] = {
             "vent stays where the scene puts it.",
      .also = "at most 256, inside the terrain"},
     {S_ENSEMBLE, "vent_raster", V_PATH, offsetof(lf_ensemble_desc, vent_raster),
-     .doc = "a vent-probability raster instead of the candidates: a grid of the terrain's size "
-            "and cell (`.asc`, `.png`, or what GDAL reads) of weights ≥ 0 (NODATA: 0); each "
-            "member's vent lies in a cell drawn with probability proportional to its weight, "
-            "uniformly within it. A relative path is relative to the scene file.",
-     .also = "not with `vents` or `grid_n`; the terrain's size; weights ≥ 0, not all 0"},
+     .doc = "a vent-opening probability map instead of the candidates: weights ≥ 0 (NODATA: 0) on "
+            "the terrain's grid (`.asc`, `.png`, or what GDAL reads), or with GDAL on a grid and CRS "
+            "of its own, resampled onto the terrain's ([Vent-opening probability "
+            "maps](#vent-opening-probability-maps)); each member's vent lies in a terrain cell drawn "
+            "with probability proportional to its weight, uniformly within it. A relative path is "
+            "relative to the scene file.",
+     .also = "not with `vents` or `grid_n`; without GDAL the terrain's grid; weights ≥ 0, not all 0 on the terrain"},
     KS(coordinates, V_COORD, .def = LF_COORDINATES_LOCAL,
        .doc = "how `vents`, `grid_min_m` and `grid_max_m` are read: `local`, terrain-local x y (metres "
               "from the terrain's south-west corner); `crs`, easting northing in the terrain's CRS, "
@@ -339,18 +372,46 @@ static const keydef keys[] = {
        .doc = "points per axis of the grid (x y, whole numbers); 0: no grid. One point on an "
               "axis sits at its minimum.",
        .also = "whole numbers; the grid inside the terrain"),
+    KI(thickness, V_PATH,
+       .doc = "lava present at t = 0: a thickness grid (`.asc`, or what GDAL reads), in metres, placed on the "
+              "terrain by its georeference (its south-west corner against the terrain's) and seeded as "
+              "particles that hold its integral exactly ([Initial lava](#initial-lava)). NODATA and 0: no "
+              "lava. A relative path is relative to the scene file; \"\": none.",
+       .also = "values ≥ 0, not all 0; lava only on the terrain"),
+    KI(temperature_k, V_NUM, .def = 0, GE_CAP(0, 5000), .unit = "K",
+       .doc = "the initial lava's temperature; 0: the first vent's `temperature_k` (no vent: that key's "
+              "default)."),
     {S_ENSEMBLE, "rate_m3s", V_DIST, offsetof(lf_ensemble_desc, rate_m3s), .unit = "m³/s",
-     .doc = "the first vent's effusion rate (replaces its `rate_table`): a number, `uniform A B` "
-            "or `lognormal MEDIAN SIGMA` (σ of the natural log). Not given: the vent's own.",
-     .also = "values ≥ 0; lognormal median > 0"},
+     .doc = "the first vent's effusion rate: a number, `uniform A B` "
+            "or `lognormal MEDIAN SIGMA` (σ of the natural log). A vent with a `rate_table` keeps its "
+            "curve, scaled so that its peak is the rate drawn ([Rate curves in "
+            "ensembles](#rate-curves-in-ensembles)). Not given: the vent's own.",
+     .also = "values ≥ 0; lognormal median > 0; a `rate_table` with a rate > 0"},
     {S_ENSEMBLE, "duration_s", V_DIST, offsetof(lf_ensemble_desc, duration_s), .unit = "s",
-     .doc = "the first vent's effusion duration: `stop_s = start_s + duration`. Same forms.",
-     .also = "values ≥ 0"},
+     .doc = "the first vent's effusion duration: `stop_s = start_s + duration`; a `rate_table`'s times "
+            "are stretched about `start_s` so that its last point falls at `start_s + duration`. "
+            "Same forms.",
+     .also = "values ≥ 0; a `rate_table` whose last time is after `start_s`"},
     {S_ENSEMBLE, "viscosity_pas", V_DIST, offsetof(lf_ensemble_desc, viscosity_pas),
      .unit = "Pa s",
      .doc = "`[lava] viscosity_pas` (`viscosity_max_pas` is raised to it where lower). Same "
             "forms.",
      .also = "values > 0"},
+    {S_ENSEMBLE, "fissure_azimuth_deg", V_DIST, offsetof(lf_ensemble_desc, fissure_azimuth_deg), .unit = "°",
+     .doc = "the first vent a fissure: its azimuth (first to last point, clockwise from north), the polyline "
+            "turned about its centre. Same forms. Not given: the scene's "
+            "([Fissures in ensembles](#fissures-in-ensembles)).",
+     .also = "the first vent has `shape = fissure`"},
+    {S_ENSEMBLE, "fissure_length_m", V_DIST, offsetof(lf_ensemble_desc, fissure_length_m), .unit = "m",
+     .doc = "the first vent a fissure: its length along the polyline, scaled about its centre. Same forms.",
+     .also = "values > 0; the first vent has `shape = fissure`; the fissure inside the terrain"},
+    KS(terrain_sigma_m, V_NUM, .def = 0, GE_CAP(0, 1000), .unit = "m",
+       .doc = "DEM uncertainty: each member's terrain plus a spatially correlated Gaussian field of this "
+              "standard deviation, seeded by the member ([Terrain uncertainty in "
+              "ensembles](#terrain-uncertainty-in-ensembles)). 0: the scene's terrain."),
+    KS(terrain_correlation_m, V_NUM, .def = 100, GT_CAP(0, 1e6), .unit = "m",
+       .doc = "the field's correlation length: its correlation exp(−(r / L)²) falls to 1/e at r = L.",
+       .also = "at most 2730 terrain cells (with `terrain_sigma_m` > 0)"),
     {S_ENSEMBLE, "exceed_thickness_m", V_LEVELS, offsetof(lf_ensemble_desc, exceed_thickness_m),
      .unit = "m",
      .doc = "thicknesses x, `x, x, ...`: for each, the map `p_thickness_gt_X` of the fraction of "
@@ -361,6 +422,11 @@ static const keydef keys[] = {
      .doc = "times T, `T, T, ...`: for each, the map `p_arrival_le_T` of the fraction of members "
             "whose lava arrives at the cell by T.",
      .also = "at most 16, ≥ 0, increasing"},
+    {S_ENSEMBLE, "outline_levels", V_LEVELS, offsetof(lf_ensemble_desc, outline_levels),
+     .doc = "probabilities p, `p, p, ...`: the merge writes `outlines.geojson`, for each p the "
+            "polygons of the cells where `probability` ≥ p, in the DEM's CRS "
+            "([Iso-probability outlines](#iso-probability-outlines)); needs a build with GDAL.",
+     .also = "at most 16, in (0, 1], increasing"},
 
     {S_EDIT, "at_s", V_NUM, offsetof(lf_scene_edit, at_s), .def = 0, GE(0), .unit = "s",
      .doc = "simulated time of the edit: a run stops there and applies it (an edit at an "
@@ -415,6 +481,7 @@ static const char *const *enum_names(enum vtype t, int *n)
     case V_EOP: *n = (int)LF_ARRAY_LEN(eop_names); return eop_names;
     case V_REPROJ: *n = (int)LF_ARRAY_LEN(reproj_names); return reproj_names;
     case V_COORD: *n = (int)LF_ARRAY_LEN(coord_names); return coord_names;
+    case V_VSHAPE: *n = (int)LF_ARRAY_LEN(vshape_names); return vshape_names;
     default: *n = 0; return NULL;
     }
 }
@@ -436,6 +503,8 @@ static void set_default(const keydef *kd, void *base)
     case V_GRIDFMT: *(lf_grid_format *)field = (lf_grid_format)kd->def; break;
     case V_REPROJ: *(lf_reproject *)field = (lf_reproject)kd->def; break;
     case V_COORD: *(lf_coordinates *)field = (lf_coordinates)kd->def; break;
+    case V_VSHAPE: *(lf_vent_shape *)field = (lf_vent_shape)kd->def; break;
+    case V_VPOINTS: ((lf_vent_desc *)base)->n_points = 0, ((lf_vent_desc *)base)->crs_points = false; break;
     case V_RATE_TABLE: ((lf_vent_desc *)base)->n_rate_points = 0; break;
     case V_POINTS: ((lf_ensemble_desc *)base)->n_vents = 0; break;
     case V_DIST: *(lf_distribution *)field = (lf_distribution){LF_DIST_FIXED, 0, 0}; break;
@@ -519,6 +588,7 @@ void lf_scene_defaults(lf_scene *s)
     section_defaults(S_RUN, &s->run);
     section_defaults(S_HAZARD, &s->hazard);
     section_defaults(S_ENSEMBLE, &s->ensemble);
+    section_defaults(S_INITIAL, &s->initial);
 }
 
 static int find_section(const char *name)
@@ -770,16 +840,18 @@ static lf_result parse_levels(parser *p, const char *where, char *v, lf_level_li
     return LF_SUCCESS;
 }
 
-/* edit.points_m: "x y, x y, ..." (at most LF_MAX_EDIT_POINTS pairs). */
-static lf_result parse_edit_points(parser *p, const char *where, char *v, lf_scene_edit *e)
+/* "x y, x y, ..." (edit.points_m, vent.points_m): at most max pairs, into
+ * out[0..*n_out) (untouched on an error). */
+#define MAX_XY_PAIRS (LF_MAX_EDIT_POINTS > LF_MAX_FISSURE_POINTS ? LF_MAX_EDIT_POINTS : LF_MAX_FISSURE_POINTS)
+static lf_result parse_xy_pairs(parser *p, const char *where, char *v, int max, double (*out)[2], int *n_out)
 {
-    char *items[LF_MAX_EDIT_POINTS];
-    int n = split_commas(v, items, LF_MAX_EDIT_POINTS);
+    char *items[MAX_XY_PAIRS];
+    int n = split_commas(v, items, max);
     if (n == -1)
-        return FAIL(p, "%s: more than %d points", where, LF_MAX_EDIT_POINTS);
+        return FAIL(p, "%s: more than %d points", where, max);
     if (n < 0)
         return FAIL(p, "%s: empty entry in the list", where);
-    double pts[LF_MAX_EDIT_POINTS][2];
+    double pts[MAX_XY_PAIRS][2];
     for (int i = 0; i < n; i++) {
         char *a = items[i], *b = a;
         while (*b && !isspace((unsigned char)*b))
@@ -796,8 +868,8 @@ static lf_result parse_edit_points(parser *p, const char *where, char *v, lf_sce
         if (r)
             return r;
     }
-    memcpy(e->edit.points_m, pts, (size_t)n * sizeof pts[0]);
-    e->edit.n_points = n;
+    memcpy(out, pts, (size_t)n * sizeof pts[0]);
+    *n_out = n;
     return LF_SUCCESS;
 }
 
@@ -954,6 +1026,7 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
     case V_ESHAPE:
     case V_EOP:
     case V_REPROJ:
+    case V_VSHAPE:
     case V_COORD: {
         int n;
         const char *const *names = enum_names(kd->type, &n);
@@ -973,6 +1046,8 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
                     *(lf_reproject *)field = (lf_reproject)i;
                 else if (kd->type == V_COORD)
                     *(lf_coordinates *)field = (lf_coordinates)i;
+                else if (kd->type == V_VSHAPE)
+                    *(lf_vent_shape *)field = (lf_vent_shape)i;
                 else
                     *(lf_velocity_model *)field = (lf_velocity_model)i;
                 return LF_SUCCESS;
@@ -992,8 +1067,17 @@ static lf_result apply_value(parser *p, const char *where, int k, char *v, void 
         return parse_dist(p, where, v, (lf_distribution *)field);
     case V_LEVELS:
         return parse_levels(p, where, v, (lf_level_list *)field);
-    case V_EPOINTS:
-        return parse_edit_points(p, where, v, (lf_scene_edit *)base);
+    case V_EPOINTS: {
+        lf_scene_edit *e = base;
+        return parse_xy_pairs(p, where, v, LF_MAX_EDIT_POINTS, e->edit.points_m, &e->edit.n_points);
+    }
+    case V_VPOINTS: {
+        lf_vent_desc *vd = base;
+        lf_result r = parse_xy_pairs(p, where, v, LF_MAX_FISSURE_POINTS, vd->points_m, &vd->n_points);
+        if (!r)
+            vd->crs_points = !strcmp(kd->key, "points_crs_m");
+        return r;
+    }
     case V_PATH: {
         size_t n = strlen(v);
         if (n >= 2 && v[0] == '"' && v[n - 1] == '"') {
@@ -1024,6 +1108,7 @@ static void *section_base(lf_scene *s, int sec, int vent)
     case S_ENSEMBLE: return &s->ensemble;
     case S_EDIT: return &s->edits[vent];
     case S_VCHANGE: return &s->vent_changes[vent];
+    case S_INITIAL: return &s->initial;
     }
     return NULL;
 }
@@ -1088,7 +1173,7 @@ static uint64_t hash_key(uint64_t h, const keydef *kd, const void *base)
     case V_BOOL: { unsigned char b = *(const bool *)field; return lf_fnv1a(h, &b, 1); }
     case V_COUNT: return lf_fnv1a(h, field, sizeof(uint32_t));
     case V_SIZE2: return lf_fnv1a(h, field, 2 * sizeof(double));
-    case V_SOURCE: case V_VISC: case V_VEL: case V_INTEG: case V_GRIDFMT: case V_ESHAPE: case V_EOP: case V_REPROJ: case V_COORD: {
+    case V_SOURCE: case V_VISC: case V_VEL: case V_INTEG: case V_GRIDFMT: case V_ESHAPE: case V_EOP: case V_REPROJ: case V_COORD: case V_VSHAPE: {
         int32_t e = (int32_t)*(const int *)field; /* every enum of the table is an int-sized C enum */
         return lf_fnv1a(h, &e, sizeof e);
     }
@@ -1126,6 +1211,14 @@ static uint64_t hash_key(uint64_t h, const keydef *kd, const void *base)
         h = lf_fnv1a(h, &e->edit.n_points, sizeof e->edit.n_points);
         return lf_fnv1a(h, e->edit.points_m, (size_t)e->edit.n_points * 2 * sizeof(double));
     }
+    case V_VPOINTS: {
+        const lf_vent_desc *v = base;
+        int n = v->n_points < 0 ? 0 : v->n_points > LF_MAX_FISSURE_POINTS ? LF_MAX_FISSURE_POINTS : v->n_points;
+        unsigned char crs = v->crs_points;
+        h = lf_fnv1a(h, &n, sizeof n);
+        h = lf_fnv1a(h, &crs, 1);
+        return lf_fnv1a(h, v->points_m, (size_t)n * 2 * sizeof(double));
+    }
     }
     return h;
 }
@@ -1137,6 +1230,8 @@ uint64_t lf_scene_hash(const lf_scene *s, unsigned flags)
     for (int sec = 0; sec < S_COUNT; sec++) {
         if (((flags & LF_SCENE_HASH_NO_RUN) && sec == S_RUN) || ((flags & LF_SCENE_HASH_NO_ENSEMBLE) && sec == S_ENSEMBLE))
             continue;
+        if (sec == S_INITIAL && !s->initial.thickness[0])
+            continue; /* no initial lava: the hash of a scene without the section */
         named nm = { 0 };
         bool is_named = named_of(m, sec, &nm);
         int copies = sec == S_VENT ? s->n_vents : is_named ? *nm.count : 1;
@@ -1176,7 +1271,7 @@ static lf_result parse_section_header(parser *p, char *line)
     int sec = find_section(inner);
     if (sec < 0)
         return FAIL(p, "%s:%d: [%s]: unknown section (expected terrain, vent, lava, thermal, "
-                       "numerics, effects, run, hazard, ensemble or edit)", p->file, p->line, inner);
+                       "numerics, effects, run, hazard, ensemble, edit, vent_change or initial)", p->file, p->line, inner);
     if (sec == S_VENT) {
         if (name[0] && !valid_vent_name(name))
             return FAIL(p, "%s:%d: [vent %s]: bad vent name (letters, digits, '_' and '-', "
@@ -1370,6 +1465,59 @@ static lf_result apply_override(parser *p, const char *ov)
     return apply_value(p, where, k, value, section_base(p->scene, sec, vent), false);
 }
 
+/* ---------------------------------------------------------------- fissures */
+
+double lf_fissure_length(const lf_vent_desc *v)
+{
+    double len = 0;
+    for (int k = 0; k + 1 < v->n_points && k + 1 < LF_MAX_FISSURE_POINTS; k++)
+        len += hypot(v->points_m[k + 1][0] - v->points_m[k][0], v->points_m[k + 1][1] - v->points_m[k][1]);
+    return len;
+}
+
+void lf_fissure_centroid(const lf_vent_desc *v, double c[2])
+{
+    double len = 0, sx = 0, sy = 0;
+    for (int k = 0; k + 1 < v->n_points && k + 1 < LF_MAX_FISSURE_POINTS; k++) {
+        const double *a = v->points_m[k], *b = v->points_m[k + 1];
+        double l = hypot(b[0] - a[0], b[1] - a[1]);
+        len += l;
+        sx += l * 0.5 * (a[0] + b[0]);
+        sy += l * 0.5 * (a[1] + b[1]);
+    }
+    c[0] = len > 0 ? sx / len : v->n_points > 0 ? v->points_m[0][0] : 0;
+    c[1] = len > 0 ? sy / len : v->n_points > 0 ? v->points_m[0][1] : 0;
+}
+
+double lf_fissure_azimuth_deg(const lf_vent_desc *v)
+{
+    int n = v->n_points > LF_MAX_FISSURE_POINTS ? LF_MAX_FISSURE_POINTS : v->n_points;
+    if (n < 2)
+        return 0;
+    double dx = v->points_m[n - 1][0] - v->points_m[0][0], dy = v->points_m[n - 1][1] - v->points_m[0][1];
+    double a = atan2(dx, dy) * 180.0 / M_PI; /* clockwise from north */
+    return a < 0 ? a + 360.0 : a;
+}
+
+void lf_fissure_place(lf_vent_desc *v, double x, double y, double azimuth_deg, double length_m)
+{
+    double c[2];
+    lf_fissure_centroid(v, c);
+    double len = lf_fissure_length(v);
+    double turn = isnan(azimuth_deg) ? 0 : (azimuth_deg - lf_fissure_azimuth_deg(v)) * M_PI / 180.0;
+    double scale = isnan(length_m) || !(len > 0) ? 1 : length_m / len;
+    double ct = cos(turn), st = sin(turn);
+    for (int k = 0; k < v->n_points && k < LF_MAX_FISSURE_POINTS; k++) {
+        double dx = (v->points_m[k][0] - c[0]) * scale, dy = (v->points_m[k][1] - c[1]) * scale;
+        /* clockwise by turn: north turns towards east */
+        v->points_m[k][0] = x + dx * ct + dy * st;
+        v->points_m[k][1] = y - dx * st + dy * ct;
+    }
+    lf_fissure_centroid(v, c); /* (x, y) up to rounding: the vent's centre is the polyline's */
+    v->x_m = c[0];
+    v->y_m = c[1];
+}
+
 /* ---------------------------------------------------------------- load */
 
 static void vent_label(const lf_scene *s, int i, char *buf, size_t len);
@@ -1398,6 +1546,22 @@ lf_result lf_scene_load(lf_scene *scene, const char *path, const char *const *ov
         r = overrides[i] ? apply_override(p, overrides[i])
                          : FAIL(p, "--set: NULL override");
 
+    /* a fissure's centre is its polyline's centroid: no position keys of its own */
+    for (int i = 0; !r && i < scene->n_vents; i++) {
+        lf_vent_desc *v = &scene->vents[i];
+        if (v->shape != LF_VENT_FISSURE)
+            continue;
+        if (p->vent_pos[i]) {
+            char sec[96];
+            vent_label(scene, i, sec, sizeof sec);
+            r = FAIL(p, "%s: [%s] %s: a fissure's position is its polyline (points_m or points_crs_m), not a centre",
+                     path ? path : "--set", sec, pos_key(p->vent_pos[i]));
+        } else if (!v->crs_points && v->n_points >= 2) {
+            double c[2];
+            lf_fissure_centroid(v, c);
+            v->x_m = c[0], v->y_m = c[1];
+        }
+    }
     /* easting_m and northing_m go together (x_m and y_m each have a default) */
     for (int i = 0; !r && i < scene->n_vents; i++) {
         unsigned crs = p->vent_pos[i] & POS_CRS;
@@ -1557,6 +1721,7 @@ static void check_section(checker *c, enum section sec, const void *base, const 
         case V_ESHAPE:
         case V_EOP:
         case V_REPROJ:
+        case V_VSHAPE:
         case V_COORD: {
             int n, e = kd->type == V_SOURCE ? (int)*(const lf_terrain_source *)field
                      : kd->type == V_ESHAPE ? 1 + (int)*(const lf_edit_shape *)field
@@ -1566,6 +1731,7 @@ static void check_section(checker *c, enum section sec, const void *base, const 
                      : kd->type == V_GRIDFMT ? (int)*(const lf_grid_format *)field
                      : kd->type == V_REPROJ ? (int)*(const lf_reproject *)field
                      : kd->type == V_COORD ? (int)*(const lf_coordinates *)field
+                     : kd->type == V_VSHAPE ? (int)*(const lf_vent_shape *)field
                                           : (int)*(const lf_velocity_model *)field;
             enum_names(kd->type, &n);
             if (kd->type == V_SOURCE)
@@ -1611,7 +1777,7 @@ static int vent_count(const lf_scene *s)
 static bool has_crs_positions(const lf_scene *s)
 {
     for (int i = 0; i < vent_count(s); i++)
-        if (s->vents[i].crs_position)
+        if (s->vents[i].crs_position || (s->vents[i].shape == LF_VENT_FISSURE && s->vents[i].crs_points))
             return true;
     return s->ensemble.coordinates == LF_COORDINATES_CRS;
 }
@@ -1682,7 +1848,30 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
         /* flat / plane / volcano have no georeference; a file terrain's is known with hm */
         check(c, !v->crs_position || !procedural, sec, "easting_m",
               "a flat, plane or volcano terrain has no georeference: give x_m and y_m", v->easting_m);
-        if (have_extent && !v->crs_position) {
+        bool fissure = v->shape == LF_VENT_FISSURE;
+        check(c, fissure || v->n_points == 0, sec, "points_m", "only a fissure (shape = fissure) has a polyline",
+              v->n_points);
+        if (fissure) {
+            check(c, v->n_points >= 2 && v->n_points <= LF_MAX_FISSURE_POINTS, sec, "points_m",
+                  "a fissure needs 2 to 8 points", v->n_points);
+            check(c, !(v->volume_m3 > 0), sec, "volume_m3",
+                  "a fissure releases nothing at t = 0: give it rate_m3s or rate_table", v->volume_m3);
+            check(c, !v->crs_points || !procedural, sec, "points_crs_m",
+                  "a flat, plane or volcano terrain has no georeference: give points_m", 0);
+            for (int k = 0; !c->r && k + 1 < v->n_points && k + 1 < LF_MAX_FISSURE_POINTS; k++)
+                check(c, hypot(v->points_m[k + 1][0] - v->points_m[k][0], v->points_m[k + 1][1] - v->points_m[k][1]) > 0,
+                      sec, "points_m", "a segment of zero length, ending at point", k + 2);
+            for (int k = 0; !c->r && have_extent && !v->crs_points && k < v->n_points && k < LF_MAX_FISSURE_POINTS; k++) {
+                char what[128];
+                snprintf(what, sizeof what, "point %d must be inside the terrain [0, %g] x [0, %g] m", k + 1, ext[0], ext[1]);
+                for (int a = 0; a < 2; a++) /* "got" is the coordinate off the terrain */
+                    check(c, v->points_m[k][a] >= 0 && v->points_m[k][a] <= ext[a], sec, "points_m", what, v->points_m[k][a]);
+            }
+            check(c, v->width_m > 0, sec, "width_m", "a fissure needs a width > 0", v->width_m);
+            check(c, v->width_m <= fmax(ext[0], ext[1]) || !have_extent, sec, "width_m",
+                  "must not exceed the terrain size", v->width_m);
+        }
+        if (have_extent && !v->crs_position && !(fissure && v->crs_points)) {
             const char *whose = hm ? "of the heightmap" : "of [terrain] size_m";
             char what[128];
             snprintf(what, sizeof what, "must be inside the terrain [0, %g] m %s", ext[0], whose);
@@ -1765,6 +1954,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
 
     /* hazard */
     check_section(c, S_HAZARD, &s->hazard, "hazard", t->source);
+    check(c, (run->stop_when_still[0] > 0) == (run->stop_when_still[1] > 0), "run", "stop_when_still",
+          "needs a speed and a duration, both > 0 (or 0 0: off)",
+          run->stop_when_still[0] > 0 ? run->stop_when_still[1] : run->stop_when_still[0]);
     if (s->hazard.outputs)
         check(c, run->end_s / s->hazard.interval_s <= 1e6, "hazard", "interval_s",
               "gives more than 1000000 samples up to end_s", s->hazard.interval_s);
@@ -1772,6 +1964,7 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     /* ensemble */
     const lf_ensemble_desc *e = &s->ensemble;
     check_section(c, S_ENSEMBLE, e, "ensemble", t->source);
+    check_section(c, S_INITIAL, &s->initial, "initial", t->source);
     check(c, e->n_vents >= 0 && e->n_vents <= LF_MAX_ENSEMBLE_VENTS, "ensemble", "vents",
           "too many vents", e->n_vents);
     for (int a = 0; a < 2; a++) {
@@ -1783,6 +1976,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
     }
     check(c, (e->grid_n[0] > 0) == (e->grid_n[1] > 0), "ensemble", "grid_n",
           "needs points on both axes (or 0 0)", e->grid_n[0] > 0 ? e->grid_n[1] : e->grid_n[0]);
+    if (hm && e->terrain_sigma_m > 0) /* lf_heightmap_perturb's kernel reaches 1.5 L: at most 4096 cells */
+        check(c, e->terrain_correlation_m <= 2730 * hm->cell_m, "ensemble", "terrain_correlation_m",
+              "must be at most 2730 terrain cells", e->terrain_correlation_m);
     check(c, !e->vent_raster[0] || (e->n_vents == 0 && e->grid_n[0] == 0), "ensemble", "vent_raster",
           "replaces vents and grid_n: give one or the other", e->n_vents);
     check(c, e->coordinates != LF_COORDINATES_CRS || !procedural, "ensemble", "coordinates",
@@ -1801,12 +1997,32 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
             }
     }
     {
-        static const char *const names[3] = {"rate_m3s", "duration_s", "viscosity_pas"};
-        const lf_distribution *d[3] = {&e->rate_m3s, &e->duration_s, &e->viscosity_pas};
-        for (int i = 0; i < 3; i++) {
-            bool positive = i == 2;
+        static const char *const names[5] = {"rate_m3s", "duration_s", "viscosity_pas", "fissure_azimuth_deg",
+                                             "fissure_length_m"};
+        const lf_distribution *d[5] = {&e->rate_m3s, &e->duration_s, &e->viscosity_pas, &e->fissure_azimuth_deg,
+                                       &e->fissure_length_m};
+        for (int i = 0; i < 5; i++) {
+            bool positive = i == 2 || i == 4, signed_ = i == 3;
+            if (i >= 3 && d[i]->kind != LF_DIST_FIXED)
+                check(c, s->n_vents > 0 && s->vents[0].shape == LF_VENT_FISSURE, "ensemble", names[i],
+                      "the first vent is not a fissure (shape = fissure)", 0);
+            /* a rate_table is scaled: to its peak, and stretched about start_s to its last point */
+            const lf_vent_desc *v0 = s->n_vents > 0 ? &s->vents[0] : NULL;
+            if (i < 2 && d[i]->kind != LF_DIST_FIXED && v0 && v0->n_rate_points > 0 &&
+                v0->n_rate_points <= LF_MAX_RATE_POINTS) {
+                double peak = 0;
+                for (int j = 0; j < v0->n_rate_points; j++)
+                    peak = fmax(peak, v0->rate_q_m3s[j]);
+                if (i == 0)
+                    check(c, peak > 0, "ensemble", names[i],
+                          "scales the first vent's rate_table to the peak drawn, but its rates are all 0", peak);
+                else
+                    check(c, v0->rate_t_s[v0->n_rate_points - 1] > v0->start_s, "ensemble", names[i],
+                          "stretches the first vent's rate_table about start_s, but its last time is not after start_s",
+                          v0->rate_t_s[v0->n_rate_points - 1]);
+            }
             if (d[i]->kind == LF_DIST_UNIFORM) {
-                check(c, positive ? d[i]->a > 0 : d[i]->a >= 0, "ensemble", names[i],
+                check(c, signed_ || (positive ? d[i]->a > 0 : d[i]->a >= 0), "ensemble", names[i],
                       positive ? "values must be > 0" : "values must be >= 0", d[i]->a);
                 check(c, d[i]->b >= d[i]->a, "ensemble", names[i], "uniform A B needs B >= A",
                       d[i]->b);
@@ -1833,6 +2049,25 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
                           "values must increase and differ in their first 6 digits (the maps' names)",
                           l[i]->v[j]);
                 }
+            }
+        }
+    }
+
+    {
+        const lf_level_list *l = &e->outline_levels;
+        check(c, l->n >= 0 && l->n <= LF_MAX_ENSEMBLE_LEVELS, "ensemble", "outline_levels",
+              "at most 16 values", l->n);
+        check(c, l->n == 0 || lf_have_gdal(), "ensemble", "outline_levels",
+              "the outlines need a build with GDAL (meson -Dgdal=enabled)", l->n);
+        for (int j = 0; !c->r && j < l->n; j++) {
+            check(c, l->v[j] > 0 && l->v[j] <= 1, "ensemble", "outline_levels",
+                  "must be in (0, 1] (a probability)", l->v[j]);
+            if (!c->r && j > 0) { /* the features are labelled with %g: two values must not share one */
+                char a[32], b[32];
+                snprintf(a, sizeof a, "%g", l->v[j - 1]);
+                snprintf(b, sizeof b, "%g", l->v[j]);
+                check(c, l->v[j] > l->v[j - 1] && strcmp(a, b), "ensemble", "outline_levels",
+                      "values must increase and differ in their first 6 digits", l->v[j]);
             }
         }
     }
@@ -1909,6 +2144,27 @@ lf_result lf_scene_georeference(lf_scene *s, const lf_heightmap *hm, const char 
     static const char *const axis[2] = { "easting", "northing" };
     for (int i = 0; i < vent_count(s); i++) {
         lf_vent_desc *v = &s->vents[i];
+        if (v->shape == LF_VENT_FISSURE && v->crs_points) {
+            char sec[96];
+            vent_label(s, i, sec, sizeof sec);
+            if (!georef)
+                return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: [%s] points_crs_m: %s: give points_m, "
+                               "metres from its south-west corner", name, sec, none);
+            int np = v->n_points > LF_MAX_FISSURE_POINTS ? LF_MAX_FISSURE_POINTS : v->n_points;
+            for (int k = 0; k < np; k++)
+                for (int a = 0; a < 2; a++) {
+                    if (!crs_inside(v->points_m[k][a], lo[a], ext[a]))
+                        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
+                                       "%s: [%s] points_crs_m: point %d must be inside the terrain, %s [%.10g, %.10g] m "
+                                       "in its CRS (got %.10g)", name, sec, k + 1, axis[a], lo[a], lo[a] + ext[a],
+                                       v->points_m[k][a]);
+                    v->points_m[k][a] -= lo[a];
+                }
+            v->crs_points = false;
+            double c[2];
+            lf_fissure_centroid(v, c);
+            v->x_m = c[0], v->y_m = c[1];
+        }
         if (!v->crs_position)
             continue;
         char sec[96];
@@ -1970,7 +2226,15 @@ lf_result lf_scene_validate_terrain(const lf_scene *s, const lf_heightmap *hm,
     if (!hm || hm->nx < 1 || hm->ny < 1 || !(hm->cell_m > 0))
         return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT,
                        "lf_scene_validate_terrain: bad heightmap");
-    return validate(s, hm, scene_name, err, err_len);
+    lf_result r = validate(s, hm, scene_name, err, err_len);
+    if (r || !s->initial.thickness[0])
+        return r;
+    /* the initial thickness file: read, and checked against the terrain */
+    lf_heightmap g = { 0 };
+    if (!(r = lf_initial_thickness_read(s, &g, err, err_len)))
+        r = lf_initial_check(&g, hm, s->initial.thickness, NULL, NULL, err, err_len);
+    lf_heightmap_free(&g);
+    return r;
 }
 
 /* ---------------------------------------------------------------- resolve */
@@ -1990,10 +2254,15 @@ void lf_scene_resolve(lf_scene *s)
                                                         : LF_INTEGRATOR_EXPLICIT;
     if (s->terrain.reproject == LF_REPROJECT_DEFAULT)
         s->terrain.reproject = (lf_reproject)keys[key_index(S_TERRAIN, "reproject")].def;
+    for (int i = 0; i < vent_count(s); i++)
+        if (s->vents[i].shape == LF_VENT_SHAPE_DEFAULT)
+            s->vents[i].shape = LF_VENT_DISC;
     if (s->ensemble.coordinates == LF_COORDINATES_DEFAULT)
         s->ensemble.coordinates = (lf_coordinates)keys[key_index(S_ENSEMBLE, "coordinates")].def;
     if (s->run.grid_format == LF_GRID_FORMAT_DEFAULT)
         s->run.grid_format = (lf_grid_format)keys[key_index(S_RUN, "grid_format")].def;
+    if (s->initial.temperature_k == 0)
+        s->initial.temperature_k = s->n_vents > 0 ? s->vents[0].temperature_k : keys[key_index(S_VENT, "temperature_k")].def;
     if (l->viscosity_ref_k == 0)
         l->viscosity_ref_k = s->n_vents > 0 ? s->vents[0].temperature_k
                                             : keys[key_index(S_VENT, "temperature_k")].def;
@@ -2017,6 +2286,7 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_PATH: snprintf(buf, len, "path"); break;
     case V_DIST: snprintf(buf, len, "distribution"); break;
     case V_EPOINTS: snprintf(buf, len, "list"); break;
+    case V_VPOINTS: snprintf(buf, len, "list"); break;
     case V_LEVELS: snprintf(buf, len, "list"); break;
     case V_ESHAPE:
     case V_EOP:
@@ -2026,6 +2296,7 @@ static void type_text(const keydef *kd, char *buf, size_t len)
     case V_INTEG:
     case V_GRIDFMT:
     case V_REPROJ:
+    case V_VSHAPE:
     case V_COORD: {
         size_t used = 0;
         for (int i = 1; i < n && used < len; i++) {
@@ -2063,8 +2334,10 @@ static void default_text(const keydef *kd, char *buf, size_t len)
     case V_ESHAPE:
     case V_EOP:
     case V_REPROJ:
+    case V_VSHAPE:
     case V_COORD: snprintf(buf, len, "`%s`", names[(int)kd->def]); break;
     case V_EPOINTS:
+    case V_VPOINTS:
     case V_RATE_TABLE:
     case V_POINTS:
     case V_PATH:
@@ -2101,6 +2374,7 @@ static const char *const section_headings[S_COUNT] = {
     [S_ENSEMBLE] = "`[ensemble]`",
     [S_EDIT] = "`[edit]`, `[edit NAME]`",
     [S_VCHANGE] = "`[vent_change]`, `[vent_change NAME]`",
+    [S_INITIAL] = "`[initial]`",
 };
 
 static const char *const section_notes[S_COUNT] = {
@@ -2185,8 +2459,12 @@ void lf_scene_write_example(FILE *f)
                 fprintf(f, "; %s = 150:200, 250:200\n", kd->key);
                 continue;
             }
+            if (kd->type == V_VPOINTS) { /* shape = fissure only */
+                fprintf(f, "; %s = %s\n", kd->key, strstr(kd->key, "crs") ? "500150 4100200, 500250 4100220" : "150 200, 250 220");
+                continue;
+            }
             if (kd->type == V_PATH) {
-                fprintf(f, "; %s = vents.asc\n", kd->key);
+                fprintf(f, "; %s = %s\n", kd->key, kd->sec == S_INITIAL ? "flow.asc" : "vents.asc");
                 continue;
             }
             if (kd->type == V_DIST) {
@@ -2194,7 +2472,10 @@ void lf_scene_write_example(FILE *f)
                 continue;
             }
             if (kd->type == V_LEVELS) {
-                fprintf(f, "; %s = %s\n", kd->key, strstr(kd->key, "thickness") ? "0.5, 2, 5" : "3600, 86400");
+                fprintf(f, "; %s = %s\n", kd->key,
+                        strstr(kd->key, "thickness") ? "0.5, 2, 5"
+                        : strstr(kd->key, "outline") ? "0.1, 0.5, 0.9"
+                                                     : "3600, 86400");
                 continue;
             }
             if (kd->fl & NO_DEF) { /* instead of x_m, y_m: a vent gives one pair */

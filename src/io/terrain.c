@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "io/geotiff.h"
+#include "io/scene.h"
 #include "util.h"
 
 #define STBI_ONLY_PNG
@@ -49,6 +50,85 @@ void lf_heightmap_free(lf_heightmap *hm)
     free(hm->z);
     free(hm->crs);
     memset(hm, 0, sizeof *hm);
+}
+
+lf_result lf_raster_resample(const char *path, const lf_heightmap *onto, lf_heightmap *out, char *err,
+                             size_t err_len)
+{
+    if (!path || !onto || !out || onto->nx < 1 || onto->ny < 1 || !(onto->cell_m > 0))
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "lf_raster_resample: bad arguments");
+#ifdef LF_HAVE_GDAL
+    return lf_gdal_resample(path, onto, out, err, err_len);
+#else
+    memset(out, 0, sizeof *out);
+    return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: resampling a raster onto the terrain's grid needs a build "
+                   "with GDAL (meson -Dgdal=enabled)", path);
+#endif
+}
+
+static uint64_t perturb_next(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+lf_result lf_heightmap_perturb(lf_heightmap *hm, double sigma_m, double correlation_m, uint64_t seed)
+{
+    if (!hm || !hm->z || hm->nx < 1 || hm->ny < 1 || !(hm->cell_m > 0) || !(sigma_m >= 0) || !isfinite(sigma_m) ||
+        !(correlation_m > 0) || !isfinite(correlation_m))
+        return LF_ERROR_INVALID_ARGUMENT;
+    if (sigma_m == 0)
+        return LF_SUCCESS;
+    /* Gaussian kernel g(d) = exp(-d^2 / (2 s^2)), s = L / 2: white noise
+     * convolved with it has the correlation exp(-r^2 / (4 s^2)) = exp(-(r/L)^2)
+     * and the variance sum g^2 = (sum over one axis of g^2)^2 (separable) */
+    double s = 0.5 * correlation_m / hm->cell_m; /* in cells */
+    int R = (int)ceil(3 * s);
+    if (R > 4096)
+        return LF_ERROR_INVALID_ARGUMENT;
+    double *g = malloc((size_t)(2 * R + 1) * sizeof *g), g2 = 0;
+    size_t W = (size_t)hm->nx + 2 * (size_t)R, H = (size_t)hm->ny + 2 * (size_t)R;
+    float *noise = g ? malloc(W * H * sizeof *noise) : NULL, *rows = noise ? malloc((size_t)hm->nx * H * sizeof *rows) : NULL;
+    if (!rows) {
+        free(g);
+        free(noise);
+        return LF_ERROR_OUT_OF_MEMORY;
+    }
+    for (int k = -R; k <= R; k++) {
+        g[k + R] = s > 0 ? exp(-0.5 * k * k / (s * s)) : (k == 0);
+        g2 += g[k + R] * g[k + R];
+    }
+    uint64_t st = seed;
+    for (size_t c = 0; c < W * H; c += 2) { /* Box-Muller: two normals per pair of uniforms */
+        double u1 = ((double)(perturb_next(&st) >> 11) + 0.5) * 0x1.0p-53, u2 = (double)(perturb_next(&st) >> 11) * 0x1.0p-53;
+        double r = sqrt(-2.0 * log(u1));
+        noise[c] = (float)(r * cos(2 * M_PI * u2));
+        if (c + 1 < W * H)
+            noise[c + 1] = (float)(r * sin(2 * M_PI * u2));
+    }
+    for (size_t j = 0; j < H; j++) /* along x: the terrain's columns, every padded row */
+        for (int i = 0; i < hm->nx; i++) {
+            double acc = 0;
+            for (int k = 0; k <= 2 * R; k++)
+                acc += g[k] * noise[j * W + (size_t)i + (size_t)k];
+            rows[j * (size_t)hm->nx + (size_t)i] = (float)acc;
+        }
+    double scale = sigma_m / g2;
+    for (int j = 0; j < hm->ny; j++) /* along y */
+        for (int i = 0; i < hm->nx; i++) {
+            double acc = 0;
+            for (int k = 0; k <= 2 * R; k++)
+                acc += g[k] * rows[((size_t)j + (size_t)k) * (size_t)hm->nx + (size_t)i];
+            float *z = &hm->z[(size_t)j * hm->nx + i];
+            if (!isnan(*z))
+                *z = (float)(*z + scale * acc);
+        }
+    free(g);
+    free(noise);
+    free(rows);
+    return LF_SUCCESS;
 }
 
 bool lf_have_gdal(void)
@@ -685,4 +765,58 @@ lf_result lf_terrain_build(const lf_terrain_desc *desc, lf_heightmap *out, char 
     }
     return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "terrain: unknown source %d",
                    (int)desc->source);
+}
+
+lf_result lf_initial_thickness_read(const lf_scene *scene, lf_heightmap *out, char *err, size_t err_len)
+{
+    if (!scene || !out)
+        return LF_ERROR_INVALID_ARGUMENT;
+    memset(out, 0, sizeof *out);
+    const char *path = scene->initial.thickness;
+    if (!path[0])
+        return LF_SUCCESS;
+    lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
+    snprintf(d.path, sizeof d.path, "%s", path);
+    char why[512] = "";
+    lf_result r = lf_terrain_build(&d, out, why, sizeof why);
+    if (r) {
+        lf_heightmap_free(out);
+        return lf_fail(err, err_len, r, "[initial] thickness: %s", why);
+    }
+    return LF_SUCCESS;
+}
+
+lf_result lf_initial_check(const lf_heightmap *g, const lf_heightmap *t, const char *name, double *volume, double *area,
+                           char *err, size_t err_len)
+{
+    double c = g->cell_m, ox = g->xll - t->xll, oy = g->yll - t->yll, W = t->nx * t->cell_m, H = t->ny * t->cell_m;
+    double V = 0, A = 0, tol = 1e-9 * fmax(W, H);
+    if (!g->z || g->nx < 1 || g->ny < 1 || !(c > 0 && isfinite(c)))
+        return lf_fail(err, err_len, LF_ERROR_INVALID_ARGUMENT, "%s: [initial] thickness: an empty grid or a cell size not > 0",
+                       name);
+    for (int j = 0; j < g->ny; j++)
+        for (int i = 0; i < g->nx; i++) {
+            float h = g->z[(size_t)j * g->nx + i];
+            if (isnan(h) || h == 0)
+                continue;
+            double x0 = ox + i * c, y0 = oy + j * c;
+            const char *bad = !(h > 0 && isfinite(h)) ? "is not >= 0"
+                              : x0 < -tol || y0 < -tol || x0 + c > W + tol || y0 + c > H + tol ? "lies outside the terrain"
+                                                                                                : NULL;
+            if (bad) /* row 0 is the south edge; files count rows from the north */
+                return lf_fail(err, err_len, LF_ERROR_FORMAT,
+                               "%s: [initial] thickness: %g m at column %d, row %d (from the north; x %g..%g m, y %g..%g m "
+                               "on the terrain, which is %g x %g m) %s",
+                               name, (double)h, i + 1, g->ny - j, x0, x0 + c, y0, y0 + c, W, H, bad);
+            V += h * c * c;
+            A += c * c;
+        }
+    if (!(V > 0))
+        return lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: [initial] thickness: no cell holds lava (every value is 0 or NODATA)",
+                       name);
+    if (volume)
+        *volume = V;
+    if (area)
+        *area = A;
+    return LF_SUCCESS;
 }

@@ -246,6 +246,7 @@ void lf_ref_thickness(lf_ref *r, uint32_t arg)
             float lj = arg == 0 ? r->p[j].l : r->aux[2 * j + 1];
             h += r->p[j].V * lf_wendland(hypotf(pi->x - r->p[j].x, pi->y - r->p[j].y), 0.5f * (li + lj));
         }
+        h -= prm->self_eps * pi->V * lf_wendland(0, li);
         float want = clampf(prm->eta * sqrtf(pi->V / (float)h), prm->l_min, prm->l_cap);
         hl[2 * i] = (float)h;
         hl[2 * i + 1] = fminf(want, r->st.lv_cell[particle_level(pi)]);
@@ -332,6 +333,11 @@ float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2])
     return lf_yield_factor(prm->yield, prm->rho, prm->g, h, hypotf(gs[0], gs[1]));
 }
 
+float lf_ref_yield_tangent(const SimParams *prm, float h, const float gs[2])
+{
+    return lf_yield_tangent(prm->yield, prm->rho, prm->g, h, hypotf(gs[0], gs[1]));
+}
+
 float lf_ref_velocity(lf_ref *r)
 {
     const SimParams *prm = r->prm;
@@ -403,6 +409,10 @@ float lf_ref_velocity(lf_ref *r)
         }
         dt = fmaxf(prm->cfl * dt, 1e-9f);
         adv_min = fminf(adv_min, fmaxf(prm->cfl * dt_adv, 1e-9f));
+        if (prm->still_time > 0) {
+            float sp = prm->velocity_model == LF_VM_EXPLICIT ? hypotf(pi->ux, pi->uy) : hypotf(u[0], u[1]);
+            r->st.umax_bits = float_bits(sp) > r->st.umax_bits ? float_bits(sp) : r->st.umax_bits;
+        }
         float *v = &r->vel[4 * i];
         v[0] = u[0];
         v[1] = u[1];
@@ -639,6 +649,7 @@ float lf_ref_rate_integral(const LfVent *vt, float a, float b)
     return (float)sum;
 }
 
+
 static void set_slot(uint32_t *disp, int slot, uint32_t x, uint32_t y)
 {
     disp[3 * slot] = x;
@@ -661,7 +672,7 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
 {
     bool refresh = mode == LF_MODE_REFRESH;
     float rem = st->t_target - st->t;
-    bool on = refresh || rem > 1e-6f * fmaxf(st->t_target, 1.0f);
+    bool on = refresh || (rem > 1e-6f * fmaxf(st->t_target, 1.0f) && st->stopped == 0);
     st->is_active = on ? 1 : 0;
     bool has_box = st->bbox[0] <= st->bbox[2] && st->bbox[1] <= st->bbox[3];
     float box[4];
@@ -673,6 +684,7 @@ void lf_ref_step_begin(const SimParams *prm, SimState *st, uint32_t mode, uint32
     if (!refresh && on) {
         st->dt_bits = float_bits(prm->max_dt);
         st->adv_bits = st->dt_bits;
+        st->umax_bits = 0;
         st->bbox[0] = st->bbox[1] = LF_BOX_NONE;
         st->bbox[2] = st->bbox[3] = 0;
         memcpy(st->lhist_prev, lhist, sizeof lhist); /* the last step's, for an attempt that runs out */
@@ -756,6 +768,15 @@ int lf_ref_imp_begin(const SimParams *prm, SimState *st, uint32_t *disp)
     return explicit_step;
 }
 
+bool lf_ref_vent_done(const LfVent *vt, float t)
+{
+    if (vt->release_n > 0 || t >= vt->stop)
+        return true;
+    if (vt->n_points == 0)
+        return vt->rate <= 0;
+    return t >= vt->table_t[vt->n_points - 1] && vt->table_q[vt->n_points - 1] <= 0;
+}
+
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp)
 {
     bool release = mode == LF_MODE_RELEASE;
@@ -794,6 +815,14 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     st->count_all = st->count + total;
     st->next_id += total;
     disp[3 * LF_DISPATCH_EMIT] = total > 0 ? prm->n_vents + (total + LF_WG - 1) / LF_WG : 0;
+    if (!release && prm->still_time > 0 && dt > 0) { /* [run] stop_when_still */
+        bool over = st->next_id > 0;
+        for (uint32_t v = 0; v < prm->n_vents; v++)
+            over = over && lf_ref_vent_done(&prm->vents[v], st->t + dt);
+        st->still_t = over && bits_float(st->umax_bits) < prm->still_speed ? st->still_t + dt : 0.0f;
+        if (st->still_t >= prm->still_time)
+            st->stopped = 1;
+    }
     if (!release) { /* Kahan summation of t; volatile keeps each rounding */
         volatile float y = dt - st->t_comp;
         volatile float tt = st->t + y;
@@ -805,13 +834,25 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
     }
 }
 
-void lf_ref_r2_point(uint32_t seq, float radius, float *dx, float *dy)
-{ /* R2 sequence in 0.32 fixed point, mapped to the disc */
+void lf_ref_r2_point(const LfVent *vt, uint32_t seq, float *dx, float *dy)
+{ /* R2 sequence in 0.32 fixed point, mapped to the disc, or along a fissure (u1 along, u2 across) */
     float u1 = (float)(uint32_t)(seq * 3242174889u + 2147483648u) * (1.0f / 4294967296.0f);
     float u2 = (float)(uint32_t)(seq * 2447445413u + 2147483648u) * (1.0f / 4294967296.0f);
-    float r = radius * sqrtf(u1);
-    *dx = r * cosf(6.28318530718f * u2);
-    *dy = r * sinf(6.28318530718f * u2);
+    if (vt->n_line < 2) {
+        float r = vt->radius * sqrtf(u1);
+        *dx = r * cosf(6.28318530718f * u2);
+        *dy = r * sinf(6.28318530718f * u2);
+        return;
+    }
+    float s = u1 * vt->line_cum[vt->n_line - 1];
+    uint32_t k = 0;
+    while (k + 2 < vt->n_line && s >= vt->line_cum[k + 1])
+        k++;
+    float ax = vt->line[2 * k], ay = vt->line[2 * k + 1], bx = vt->line[2 * k + 2], by = vt->line[2 * k + 3];
+    float len = vt->line_cum[k + 1] - vt->line_cum[k];
+    float ex = (bx - ax) / len, ey = (by - ay) / len, along = s - vt->line_cum[k], across = (u2 - 0.5f) * vt->width;
+    *dx = ax + ex * along + -ey * across;
+    *dy = ay + ey * along + ex * across;
 }
 
 /* Squared distance from (x, y) to the nearest live particle where this step
@@ -848,7 +889,7 @@ void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *
                 float best = -1;
                 for (uint32_t c = 0; c < LF_EMIT_CANDIDATES; c++) {
                     float cx, cy;
-                    lf_ref_r2_point(seq + c * (uint32_t)LF_EMIT_STRIDE, vt->radius, &cx, &cy);
+                    lf_ref_r2_point(vt, seq + c * (uint32_t)LF_EMIT_STRIDE, &cx, &cy);
                     float x = clampf(vt->x + cx, 0, prm->width * 0.99999f), y = clampf(vt->y + cy, 0, prm->height * 0.99999f);
                     float d2 = live_nearest2(st->count > 0 ? grid : NULL, p, x, y, gap);
                     for (uint32_t m = 0; k < LF_EMIT_SEEN && m < k; m++) {

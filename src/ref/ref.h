@@ -46,6 +46,9 @@ uint32_t lf_ref_terrain_edit(const SimParams *prm, const lf_terrain_edit *e, flo
 double lf_ref_edit_weight(double d, double falloff);
 float lf_ref_viscosity(const SimParams *prm, float T);
 float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2]);
+/* The Bingham flux's tangent factor 1 - xi^3 (lf_kernels.h lf_yield_tangent),
+ * the implicit operator's, as implicit.glsl's imp_yield_factor. */
+float lf_ref_yield_tangent(const SimParams *prm, float h, const float gs[2]);
 /* The terrain gradient at (x, y), bilinear from r->tgrad's cell corners. */
 void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2]);
 /* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes
@@ -94,9 +97,14 @@ int lf_ref_imp_begin(const SimParams *prm, SimState *st, uint32_t *disp);
  * st->dt_bits (or fixed_dt), the emission plan per vent (LF_MODE_RELEASE:
  * the t = 0 release) against the particle cap, and the clock. */
 void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t *disp);
-/* Point seq of the R2 low-discrepancy sequence in the disc of the radius,
- * as an offset from its centre (emit's effusion candidates). */
-void lf_ref_r2_point(uint32_t seq, float radius, float *dx, float *dy);
+/* Whether the vent emits nothing from time t on (step_end's [run]
+ * stop_when_still waits for every vent to be done). */
+bool lf_ref_vent_done(const LfVent *vt, float t);
+/* Point seq of the R2 low-discrepancy sequence in the vent's disc, or along
+ * its fissure (n_line >= 2: within width / 2 of the polyline, uniform in
+ * length along it), as an offset from its centre (emit's effusion
+ * candidates). */
+void lf_ref_r2_point(const LfVent *vt, uint32_t seq, float *dx, float *dy);
 /* emit: the planned particles into p[st->count ..), growing st->bbox;
  * effusion keeps clear of the live particles (grid's cells, their positions
  * in p: where this step moved them; grid NULL: none live) and a vent's first

@@ -1,7 +1,12 @@
 /*
- * The built-in renderer: terrain, lava and debug-particle raster passes and a
- * bitmap-font HUD, all with dynamic rendering into the caller's image (or an
- * offscreen one for snapshots). With the glow (the temperature view, unless
+ * The built-in renderer: terrain, sky, lava and debug-particle raster passes
+ * and a bitmap-font HUD, all with dynamic rendering into the caller's image
+ * (or an offscreen one for snapshots), after a compute pass that keeps the
+ * terrain's light (shadows, occlusion, curvature, the deposits' dates:
+ * terrain_light.comp, all of it once, then around the tiles whose terrain
+ * moved) and blurs the lava's light on the terrain's grid (lava_light.comp);
+ * a per-frame uniform block carries the camera and the sun, sky and haze of
+ * lf_render_desc.time (shaders/common/lf_light.h). With the glow (the temperature view, unless
  * the host turns it off), the terrain and lava render instead into two float
  * images, the colour and the lava's emitted light; a compute pass blurs the
  * emission at a quarter of the size (bloom.comp) and a full-screen pass adds
@@ -19,6 +24,8 @@
 #include "render/camera.h"
 #include "sim/sim_view.h"
 #include "lf_colour.h"
+#include "lf_light.h"
+#include "lf_shared.h" /* LF_TILE */
 
 #include "render_terrain_vert.spv.h"
 #include "render_terrain_frag.spv.h"
@@ -32,6 +39,10 @@
 #include "render_post_vert.spv.h"
 #include "render_tonemap_frag.spv.h"
 #include "render_bloom_comp.spv.h"
+#include "render_terrain_light_comp.spv.h"
+#include "render_sky_frag.spv.h"
+#include "render_sky_hdr_frag.spv.h"
+#include "render_lava_light_comp.spv.h"
 
 #define MESH_MAX 512          /* mesh vertices per side: terrains above are decimated */
 #define HUD_COLS 120
@@ -41,7 +52,9 @@
 #define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
 #define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag: the share of the blurred radiance added as light */
-#define N_STAMPS 5           /* start, after the surface, the scene, the bloom, the last pass */
+#define N_STAMPS 6           /* start, after the surface, the terrain light, the scene, the bloom, the last pass */
+#define LIGHT_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
+#define LAVA_LIGHT_CRUST_COVER 0.85 /* the crust's plates hide this share of the melt's light (lava_light.comp) */
 
 /* Matches the push-constant block of shaders/render/render_common.glsl. */
 typedef struct PushConsts {
@@ -53,6 +66,25 @@ typedef struct PushConsts {
 } PushConsts;
 _Static_assert(sizeof(PushConsts) == 128, "push constants: at most the guaranteed 128 bytes");
 
+/* Matches the Light block of shaders/render/render_common.glsl (std140: vec4s). */
+typedef struct LightBlock {
+    float eye[4];    /* camera, haze extinction */
+    float sun[4];    /* unit vector towards the sun, tan of its elevation */
+    float sun_rgb[4]; /* w: tan of the sun's angular radius */
+    float sky_rgb[4]; /* w: the lava light's gain */
+    float haze_rgb[4];
+    float zenith_rgb[4];
+    float ray_x[4], ray_y[4], ray_z[4];
+} LightBlock;
+_Static_assert(sizeof(LightBlock) == 144, "std140: nine vec4");
+
+/* Matches the push-constant blocks of shaders/render/terrain_light.comp and lava_light.comp. */
+typedef struct LightConsts {
+    uint32_t dims[4]; /* nx, ny; terrain: tiles per row, mode (0 all, 1 the refresh's tiles that moved, 2 all but the
+                       * deposits' dates); lava: block, pass */
+    float v[4];       /* terrain: horizontal direction towards the sun, cell; lava: solidus, draw threshold, crust cover */
+} LightConsts;
+
 /* Matches the push-constant block of shaders/render/post_common.glsl. */
 typedef struct PostConsts {
     int32_t dims[4]; /* target width, height; bloom width, height */
@@ -60,7 +92,7 @@ typedef struct PostConsts {
 } PostConsts;
 
 enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH_HUD_F,
-       SH_TERRAIN_HDR_F, SH_LAVA_HDR_F, SH_POST_V, SH_TONEMAP_F, SH_BLOOM_C, SH_COUNT };
+       SH_TERRAIN_HDR_F, SH_LAVA_HDR_F, SH_POST_V, SH_TONEMAP_F, SH_BLOOM_C, SH_LIGHT_C, SH_SKY_F, SH_SKY_HDR_F, SH_LAVA_LIGHT_C, SH_COUNT };
 
 /* One set of pipelines per colour format (the target's, and RGBA8 for
  * snapshots), and one for the glow path's two float images (hdr: terrain
@@ -68,7 +100,7 @@ enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH
 typedef struct pipeset {
     VkFormat format;
     bool hdr;
-    VkPipeline terrain, lava, particles, hud, tonemap;
+    VkPipeline sky, terrain, lava, particles, hud, tonemap;
 } pipeset;
 
 struct lf_renderer {
@@ -90,6 +122,22 @@ struct lf_renderer {
     VkPipeline bloom;
     lf_image hdr, emit, bloom_a, bloom_b;
     uint32_t post_w, post_h;
+    /* the terrain's light (terrain_light.comp): the light image the terrain
+     * and lava shaders read (binding 8), the terrain it was computed from,
+     * and its set, layout and pipeline; light_dir: the sun's horizontal
+     * direction it holds (light_ready false: not computed yet) */
+    VkDescriptorSetLayout light_dsl;
+    VkPipelineLayout light_layout;
+    VkDescriptorSet light_set;
+    VkPipeline light_pipe;
+    lf_image light_img, light_seen;
+    bool light_ready;
+    float light_dir[2];
+    /* the lava's light (lava_light.comp): its emission blurred on blocks of
+     * light_block x light_block texels, binding 9 */
+    VkPipeline lava_light_pipe;
+    lf_image lava_a, lava_b;
+    uint32_t light_block;
     /* lf_renderer_desc.profile: timestamps around each pass of a snapshot */
     VkQueryPool queries;
     lf_render_profile prof;
@@ -98,6 +146,7 @@ struct lf_renderer {
     uint32_t gx, gy, n_index;
     lf_buffer hud;          /* HUD_ROWS * HUD_COLS character codes */
     lf_buffer bb;           /* lf_bb_table as LF_BB_N vec4 (the lava shader's uniform buffer) */
+    lf_buffer light;        /* LightBlock, written each frame with vkCmdUpdateBuffer */
     uint32_t hud_text[HUD_ROWS * HUD_COLS];
     lf_image depth;
     lf_image snap;          /* snapshot target, RGBA8 */
@@ -183,8 +232,8 @@ fail:
 
 static void pipeset_destroy(lf_renderer *r, pipeset *p)
 {
-    VkPipeline *all[5] = { &p->terrain, &p->lava, &p->particles, &p->hud, &p->tonemap };
-    for (int k = 0; k < 5; k++)
+    VkPipeline *all[6] = { &p->sky, &p->terrain, &p->lava, &p->particles, &p->hud, &p->tonemap };
+    for (int k = 0; k < 6; k++)
         if (*all[k]) {
             r->ctx->vk.vkDestroyPipeline(r->ctx->device, *all[k], r->ctx->alloc);
             *all[k] = VK_NULL_HANDLE;
@@ -211,12 +260,14 @@ static lf_result get_pipes(lf_renderer *r, VkFormat format, bool hdr, pipeset **
     lf_result res;
     VkPipelineLayout l = r->layout;
     if (hdr) {
-        if ((res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_HDR_F], 0, true, false, &p->terrain)) ||
+        if ((res = make_pipeline(r, format, true, l, r->mod[SH_POST_V], r->mod[SH_SKY_HDR_F], 0, true, false, &p->sky)) ||
+            (res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_HDR_F], 0, true, false, &p->terrain)) ||
             (res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_HDR_F], 1, true, true, &p->lava))) {
             pipeset_destroy(r, p);
             return res;
         }
-    } else if ((res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
+    } else if ((res = make_pipeline(r, format, false, l, r->mod[SH_POST_V], r->mod[SH_SKY_F], 0, true, false, &p->sky)) ||
+               (res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
                (res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, true, &p->lava)) ||
                (res = make_pipeline(r, format, false, l, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, false, &p->particles)) ||
                (res = make_pipeline(r, format, false, l, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, true, &p->hud)) ||
@@ -299,6 +350,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { lf_spv_render_post_vert, sizeof lf_spv_render_post_vert },
         { lf_spv_render_tonemap_frag, sizeof lf_spv_render_tonemap_frag },
         { lf_spv_render_bloom_comp, sizeof lf_spv_render_bloom_comp },
+        { lf_spv_render_terrain_light_comp, sizeof lf_spv_render_terrain_light_comp },
+        { lf_spv_render_sky_frag, sizeof lf_spv_render_sky_frag },
+        { lf_spv_render_sky_hdr_frag, sizeof lf_spv_render_sky_hdr_frag },
+        { lf_spv_render_lava_light_comp, sizeof lf_spv_render_lava_light_comp },
     };
     for (int k = 0; k < SH_COUNT; k++) {
         VkShaderModuleCreateInfo mci = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
@@ -307,7 +362,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    VkDescriptorSetLayoutBinding b[7] = {
+    VkDescriptorSetLayoutBinding b[11] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, vf, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
@@ -317,9 +372,17 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { 5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
         /* the map overlay (lf_renderer_set_overlay) */
         { 6, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+        /* the frame's light (LightBlock) */
+        { 7, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf, NULL },
+        /* the terrain's light (terrain_light.comp) */
+        { 8, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+        /* the lava's light (lava_light.comp) */
+        { 9, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+        /* the deposits' dates (terrain_light.comp's copy image, B) */
+        { 10, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                            .bindingCount = 7, .pBindings = b };
+                                            .bindingCount = 11, .pBindings = b };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, ctx->alloc, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -343,9 +406,32 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         .layout = r->post_layout,
     };
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->bloom));
-    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 10 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 },
-                                   { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 } };
-    VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 3,
+    /* surface, light image, its terrain, tile list (terrain_light.comp); lava light a, b, black body (lava_light.comp); the state */
+    VkDescriptorSetLayoutBinding lb4[8] = {
+        { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 2, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 4, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 5, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 6, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL },
+        { 7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL }, /* SimState: the deposits' dates */
+    };
+    VkDescriptorSetLayoutCreateInfo ldci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+                                             .bindingCount = 8, .pBindings = lb4 };
+    VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &ldci, ctx->alloc, &r->light_dsl));
+    VkPushConstantRange lpcr = { VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(LightConsts) };
+    VkPipelineLayoutCreateInfo llci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
+                                        .pSetLayouts = &r->light_dsl, .pushConstantRangeCount = 1, .pPushConstantRanges = &lpcr };
+    VK_CHECK(ctx, ctx->vk.vkCreatePipelineLayout(ctx->device, &llci, ctx->alloc, &r->light_layout));
+    cpci.stage.module = r->mod[SH_LIGHT_C];
+    cpci.layout = r->light_layout;
+    VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->light_pipe));
+    cpci.stage.module = r->mod[SH_LAVA_LIGHT_C];
+    VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->lava_light_pipe));
+    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 24 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 8 },
+                                   { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 5 } };
+    VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 4,
                                        .poolSizeCount = 3, .pPoolSizes = ps };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorPool(ctx->device, &pci, ctx->alloc, &r->dpool));
     VkDescriptorSetLayout dsls[2] = { r->dsl, r->dsl };
@@ -355,6 +441,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     VkDescriptorSetAllocateInfo pdai = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
                                          .descriptorPool = r->dpool, .descriptorSetCount = 1, .pSetLayouts = &r->post_dsl };
     VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &pdai, &r->post_set));
+    pdai.pSetLayouts = &r->light_dsl;
+    VK_CHECK(ctx, ctx->vk.vkAllocateDescriptorSets(ctx->device, &pdai, &r->light_set));
 
     if ((res = lf_buffer_create(ctx, sizeof r->hud_text, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                 false, &r->hud)))
@@ -365,8 +453,44 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     if ((res = lf_buffer_create(ctx, sizeof lf_bb_table, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true, &r->bb)))
         goto fail;
     memcpy(r->bb.map, lf_bb_table, sizeof lf_bb_table);
+    if ((res = lf_buffer_create(ctx, sizeof(LightBlock), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                false, &r->light)))
+        goto fail;
     if ((res = overlay_image(ctx, 0, 0, &r->overlay)))
         goto fail;
+    if ((res = lf_image_create(ctx, r->sv.nx, r->sv.ny, LIGHT_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL,
+                               &r->light_img)) ||
+        (res = lf_image_create(ctx, r->sv.nx, r->sv.ny, VK_FORMAT_R32G32B32A32_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT,
+                               VK_IMAGE_LAYOUT_GENERAL, &r->light_seen)))
+        goto fail;
+    {
+        uint32_t side = r->sv.nx > r->sv.ny ? r->sv.nx : r->sv.ny;
+        r->light_block = (side + LF_LAVA_LIGHT_BLOCKS - 1) / LF_LAVA_LIGHT_BLOCKS;
+        uint32_t bw = (r->sv.nx + r->light_block - 1) / r->light_block, bh = (r->sv.ny + r->light_block - 1) / r->light_block;
+        if ((res = lf_image_create(ctx, bw, bh, HDR_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL, &r->lava_a)) ||
+            (res = lf_image_create(ctx, bw, bh, HDR_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL, &r->lava_b)))
+            goto fail;
+    }
+    {
+        VkDescriptorImageInfo li[3] = { { VK_NULL_HANDLE, r->sv.surface, VK_IMAGE_LAYOUT_GENERAL },
+                                        { VK_NULL_HANDLE, r->light_img.view, VK_IMAGE_LAYOUT_GENERAL },
+                                        { VK_NULL_HANDLE, r->light_seen.view, VK_IMAGE_LAYOUT_GENERAL } };
+        VkDescriptorImageInfo la[2] = { { VK_NULL_HANDLE, r->lava_a.view, VK_IMAGE_LAYOUT_GENERAL },
+                                        { VK_NULL_HANDLE, r->lava_b.view, VK_IMAGE_LAYOUT_GENERAL } };
+        VkDescriptorBufferInfo tl = { r->sv.tile_list, 0, VK_WHOLE_SIZE }, bbi = { r->bb.buf, 0, VK_WHOLE_SIZE };
+        VkDescriptorBufferInfo sti = { r->sv.state, 0, VK_WHOLE_SIZE };
+        VkWriteDescriptorSet lw[8];
+        for (uint32_t k = 0; k < 8; k++) {
+            VkDescriptorType ty = k == 3 || k == 7 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                  : k == 6         ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
+                                                   : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+            lw[k] = (VkWriteDescriptorSet){ .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->light_set, .dstBinding = k,
+                                            .descriptorCount = 1, .descriptorType = ty,
+                                            .pImageInfo = k < 3 ? &li[k] : k == 4 || k == 5 ? &la[k - 4] : NULL,
+                                            .pBufferInfo = k == 3 ? &tl : k == 6 ? &bbi : k == 7 ? &sti : NULL };
+        }
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 8, lw, 0, NULL);
+    }
 
     for (int s = 0; s < 2; s++) {
         VkDescriptorImageInfo ii = { VK_NULL_HANDLE, r->sv.surface, VK_IMAGE_LAYOUT_GENERAL };
@@ -376,7 +500,11 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         VkDescriptorImageInfo fi = { VK_NULL_HANDLE, r->sv.flow, VK_IMAGE_LAYOUT_GENERAL };
         VkDescriptorBufferInfo sb = { r->sv.state, 0, VK_WHOLE_SIZE };
         VkDescriptorImageInfo oi = { VK_NULL_HANDLE, r->overlay.view, VK_IMAGE_LAYOUT_GENERAL };
-        VkWriteDescriptorSet w[7] = {
+        VkDescriptorBufferInfo lb = { r->light.buf, 0, VK_WHOLE_SIZE };
+        VkDescriptorImageInfo lt = { VK_NULL_HANDLE, r->light_img.view, VK_IMAGE_LAYOUT_GENERAL };
+        VkDescriptorImageInfo lli = { VK_NULL_HANDLE, r->lava_a.view, VK_IMAGE_LAYOUT_GENERAL };
+        VkDescriptorImageInfo dsi = { VK_NULL_HANDLE, r->light_seen.view, VK_IMAGE_LAYOUT_GENERAL };
+        VkWriteDescriptorSet w[11] = {
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 1, .descriptorCount = 1,
@@ -391,8 +519,16 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &sb },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 6, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &oi },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 7, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, .pBufferInfo = &lb },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 8, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &lt },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 9, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &lli },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 10, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &dsi },
         };
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 7, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 11, w, 0, NULL);
     }
     if (desc->profile && ctx->timestamps) {
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
@@ -420,6 +556,18 @@ void lf_renderer_destroy(lf_renderer **pr)
         pipeset_destroy(r, &r->pipes[k]);
     if (r->bloom)
         r->ctx->vk.vkDestroyPipeline(dev, r->bloom, r->ctx->alloc);
+    if (r->light_pipe)
+        r->ctx->vk.vkDestroyPipeline(dev, r->light_pipe, r->ctx->alloc);
+    if (r->light_layout)
+        r->ctx->vk.vkDestroyPipelineLayout(dev, r->light_layout, r->ctx->alloc);
+    if (r->light_dsl)
+        r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->light_dsl, r->ctx->alloc);
+    if (r->lava_light_pipe)
+        r->ctx->vk.vkDestroyPipeline(dev, r->lava_light_pipe, r->ctx->alloc);
+    lf_image_destroy(r->ctx, &r->light_img);
+    lf_image_destroy(r->ctx, &r->light_seen);
+    lf_image_destroy(r->ctx, &r->lava_a);
+    lf_image_destroy(r->ctx, &r->lava_b);
     if (r->queries)
         r->ctx->vk.vkDestroyQueryPool(dev, r->queries, r->ctx->alloc);
     if (r->post_layout)
@@ -442,6 +590,7 @@ void lf_renderer_destroy(lf_renderer **pr)
     lf_buffer_destroy(r->ctx, &r->index);
     lf_buffer_destroy(r->ctx, &r->hud);
     lf_buffer_destroy(r->ctx, &r->bb);
+    lf_buffer_destroy(r->ctx, &r->light);
     lf_buffer_destroy(r->ctx, &r->readback);
     lf_image_destroy(r->ctx, &r->depth);
     lf_image_destroy(r->ctx, &r->snap);
@@ -553,6 +702,100 @@ static void record_bloom(lf_renderer *r, VkCommandBuffer cmd)
     }
 }
 
+/* The preset of lf_light.h for time (LF_TIME_DEFAULT: day). */
+typedef struct light_preset {
+    double az_deg, elev_deg, extinction;
+    float sun[3], sky[3], haze[3], zenith[3];
+} light_preset;
+
+static light_preset preset_of(lf_time_of_day time)
+{
+    if (time == LF_TIME_NIGHT)
+        return (light_preset){ LF_NIGHT_SUN_AZ_DEG, LF_NIGHT_SUN_ELEV_DEG, LF_NIGHT_EXTINCTION,
+                               { LF_NIGHT_SUN_R, LF_NIGHT_SUN_G, LF_NIGHT_SUN_B }, { LF_NIGHT_SKY_R, LF_NIGHT_SKY_G, LF_NIGHT_SKY_B },
+                               { LF_NIGHT_HAZE_R, LF_NIGHT_HAZE_G, LF_NIGHT_HAZE_B },
+                               { LF_NIGHT_ZENITH_R, LF_NIGHT_ZENITH_G, LF_NIGHT_ZENITH_B } };
+    return (light_preset){ LF_DAY_SUN_AZ_DEG, LF_DAY_SUN_ELEV_DEG, LF_DAY_EXTINCTION, { LF_DAY_SUN_R, LF_DAY_SUN_G, LF_DAY_SUN_B },
+                           { LF_DAY_SKY_R, LF_DAY_SKY_G, LF_DAY_SKY_B }, { LF_DAY_HAZE_R, LF_DAY_HAZE_G, LF_DAY_HAZE_B },
+                           { LF_DAY_ZENITH_R, LF_DAY_ZENITH_G, LF_DAY_ZENITH_B } };
+}
+
+/* The terrain's light (terrain_light.comp), after the surface refresh:
+ * all of it on the first frame and when the sun moves, else only around
+ * the tiles of the refresh whose terrain moved; then visible to the
+ * fragment shaders. */
+static void record_light(lf_renderer *r, VkCommandBuffer cmd, const lf_render_desc *desc, bool lava_light)
+{
+    const lf_context *ctx = r->ctx;
+    double az = preset_of(desc->time).az_deg * M_PI / 180.0;
+    float dir[2] = { (float)cos(az), (float)sin(az) };
+    bool all = !r->light_ready || dir[0] != r->light_dir[0] || dir[1] != r->light_dir[1];
+    uint32_t nx = r->sv.nx, ny = r->sv.ny;
+    LightConsts lc = { { nx, ny, (nx + LF_TILE - 1) / LF_TILE, !r->light_ready ? 0u : all ? 2u : 1u },
+                       { dir[0], dir[1], (float)r->sv.terrain->cell_m, 0 } };
+    /* the refresh's writes (surface image, tile list, dispatch count) and the last frame's fragment reads of the light image */
+    lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT,
+                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                          VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+    ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->light_pipe);
+    ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->light_layout, 0, 1, &r->light_set, 0, NULL);
+    ctx->vk.vkCmdPushConstants(cmd, r->light_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof lc, &lc);
+    if (all)
+        ctx->vk.vkCmdDispatch(cmd, (nx + LF_TILE - 1) / LF_TILE, (ny + LF_TILE - 1) / LF_TILE, 1);
+    else
+        ctx->vk.vkCmdDispatchIndirect(cmd, r->sv.tile_dispatch, r->sv.tile_dispatch_offset);
+    if (lava_light) {
+        /* the lava's light: gathered into blocks, blurred in x, then in y */
+        uint32_t bw = r->lava_a.width, bh = r->lava_a.height;
+        ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->lava_light_pipe);
+        for (uint32_t pass = 0; pass < 3; pass++) {
+            LightConsts lv = { { nx, ny, r->light_block, pass },
+                               { r->sv.solidus_k, (float)LAVA_THRESHOLD_M, (float)LAVA_LIGHT_CRUST_COVER, 0 } };
+            ctx->vk.vkCmdPushConstants(cmd, r->light_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof lv, &lv);
+            ctx->vk.vkCmdDispatch(cmd, (bw + 7) / 8, (bh + 7) / 8, 1);
+            if (pass < 2)
+                lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+        }
+    }
+    lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    r->light_ready = true;
+    r->light_dir[0] = dir[0], r->light_dir[1] = dir[1];
+}
+
+/* The frame's LightBlock: the camera of desc for a w x h target, the
+ * preset of desc->time, the lava light's gain (lava_light: on) and block. */
+static void light_block(const lf_renderer *r, const lf_render_desc *desc, uint32_t w, uint32_t h, bool lava_light,
+                        LightBlock *lb)
+{
+    memset(lb, 0, sizeof *lb);
+    lf_cam_frame f;
+    lf_camera_frame(&desc->camera, &f);
+    light_preset ps = preset_of(desc->time);
+    double aspect = (double)w / h, deg = M_PI / 180.0;
+    double az = ps.az_deg * deg, el = ps.elev_deg * deg;
+    for (int k = 0; k < 3; k++) {
+        lb->eye[k] = (float)f.eye[k];
+        lb->sun_rgb[k] = ps.sun[k];
+        lb->sky_rgb[k] = ps.sky[k];
+        lb->haze_rgb[k] = ps.haze[k];
+        lb->zenith_rgb[k] = ps.zenith[k];
+        lb->ray_x[k] = (float)(f.tan_half_fov * aspect * f.right[k]);
+        lb->ray_y[k] = (float)(-f.tan_half_fov * f.up[k]);
+        lb->ray_z[k] = (float)f.fwd[k];
+    }
+    lb->eye[3] = (float)ps.extinction;
+    lb->sun[0] = (float)(cos(el) * cos(az));
+    lb->sun[1] = (float)(cos(el) * sin(az));
+    lb->sun[2] = (float)sin(el);
+    lb->sun[3] = (float)tan(el);
+    lb->sun_rgb[3] = (float)tan(LF_SUN_DISC_DEG * deg);
+    lb->sky_rgb[3] = lava_light ? (float)LF_LAVA_LIGHT_GAIN : 0.0f;
+    lb->haze_rgb[3] = (float)r->light_block;
+}
+
 /* Timestamp k, when profiling a snapshot (stamp: the caller's flag). */
 static void stamp(lf_renderer *r, VkCommandBuffer cmd, bool on, uint32_t k)
 {
@@ -587,6 +830,8 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     if ((res = lf_sim_view_record(r->sim, cmd, &current)))
         return res;
     stamp(r, cmd, timed, 1);
+    record_light(r, cmd, desc, view == LF_VIEW_TEMPERATURE && sv->thermal);
+    stamp(r, cmd, timed, 2);
 
     uint32_t cols = 0, rows = hud_layout(r, desc->hud, &cols);
     if (rows) {
@@ -600,6 +845,22 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         hb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
         hb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
         r->ctx->vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, NULL, 1, &hb, 0, NULL);
+    }
+
+    {
+        /* the frame's light: the previous frame's uniform reads come before this write (same queue) */
+        LightBlock lb;
+        light_block(r, desc, t->width, t->height, view == LF_VIEW_TEMPERATURE && sv->thermal, &lb);
+        VkBufferMemoryBarrier bb = { .sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER,
+                                     .srcAccessMask = VK_ACCESS_UNIFORM_READ_BIT, .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+                                     .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+                                     .buffer = r->light.buf, .size = VK_WHOLE_SIZE };
+        VkPipelineStageFlags shaders = VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+        r->ctx->vk.vkCmdPipelineBarrier(cmd, shaders, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, NULL, 1, &bb, 0, NULL);
+        r->ctx->vk.vkCmdUpdateBuffer(cmd, r->light.buf, 0, sizeof lb, &lb);
+        bb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        bb.dstAccessMask = VK_ACCESS_UNIFORM_READ_BIT;
+        r->ctx->vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, shaders, 0, 0, NULL, 1, &bb, 0, NULL);
     }
 
     VkImage target = (VkImage)(uintptr_t)t->image;
@@ -663,7 +924,9 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
 
     PushConsts pc = {
         .grid = { (float)sv->terrain->cell_m, (float)LAVA_THRESHOLD_M,
-                  desc->exposure > 0.0f ? desc->exposure : (float)LF_EXPOSURE_DEFAULT, (float)view },
+                  (desc->exposure > 0.0f ? desc->exposure : (float)LF_EXPOSURE_DEFAULT) *
+                      (desc->time == LF_TIME_NIGHT ? (float)LF_NIGHT_EXPOSURE : 1.0f),
+                  (float)view },
         .dims = { sv->nx, sv->ny, r->gx, r->gy },
         .temps = { sv->thermal ? sv->solidus_k : 0.0f, sv->ambient_k, r->zmin, r->zmax },
         .hud = { (float)t->width, (float)t->height, (float)cols, (float)rows },
@@ -676,6 +939,9 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
 
     r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, scene->terrain);
     r->ctx->vk.vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
+    /* the sky at depth 0 (infinitely far): only where the terrain left the cleared depth */
+    r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, scene->sky);
+    r->ctx->vk.vkCmdDraw(cmd, 3, 1, 0, 0);
     if (view == LF_VIEW_PARTICLES) {
         r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->particles);
         r->ctx->vk.vkCmdDrawIndirect(cmd, sv->draw, sv->draw_offset, 1, sizeof(VkDrawIndirectCommand));
@@ -685,9 +951,9 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     }
     if (glow) {
         r->end_rendering(cmd);
-        stamp(r, cmd, timed, 2);
-        record_bloom(r, cmd);
         stamp(r, cmd, timed, 3);
+        record_bloom(r, cmd);
+        stamp(r, cmd, timed, 4);
         /* the target, with the depth image attached (the HUD pipeline's rendering format), untested */
         ca[0].imageView = (VkImageView)(uintptr_t)t->view;
         ca[0].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
@@ -716,12 +982,12 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     if (timed && !glow) {
         /* the scene and the HUD share one rendering: the whole of it is the scene's, the bloom and HUD none */
         r->end_rendering(cmd);
-        stamp(r, cmd, timed, 2);
         stamp(r, cmd, timed, 3);
         stamp(r, cmd, timed, 4);
+        stamp(r, cmd, timed, 5);
     } else {
         r->end_rendering(cmd);
-        stamp(r, cmd, timed, 4);
+        stamp(r, cmd, timed, 5);
     }
 
     VkImageLayout to = (VkImageLayout)t->new_layout;
@@ -747,6 +1013,8 @@ static lf_result check_args(lf_renderer *r, const lf_render_desc *desc, uint32_t
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "unknown lf_view");
     if (!(desc->exposure >= 0.0f) || !isfinite(desc->exposure))
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_render_desc.exposure: negative or not finite");
+    if ((unsigned)desc->time > LF_TIME_NIGHT)
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "unknown lf_render_desc.time");
     uint32_t maxd = r->ctx->props.limits.maxImageDimension2D;
     if (w > maxd || h > maxd)
         return fail_log(r->ctx, LF_ERROR_LIMIT, "the target exceeds this device's maxImageDimension2D");
@@ -812,9 +1080,10 @@ lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint3
         r->prof.frames++;
         r->prof.glow_frames += r->last_glow;
         r->prof.surface_ms += (double)(ts[1] - ts[0]) * ms;
-        r->prof.scene_ms += (double)(ts[2] - ts[1]) * ms;
-        r->prof.bloom_ms += (double)(ts[3] - ts[2]) * ms;
-        r->prof.final_ms += (double)(ts[4] - ts[3]) * ms;
+        r->prof.light_ms += (double)(ts[2] - ts[1]) * ms;
+        r->prof.scene_ms += (double)(ts[3] - ts[2]) * ms;
+        r->prof.bloom_ms += (double)(ts[4] - ts[3]) * ms;
+        r->prof.final_ms += (double)(ts[5] - ts[4]) * ms;
     }
     return LF_SUCCESS;
 }

@@ -147,7 +147,7 @@ static int example_reads_back(void)
         return 1;
     }
     lf_scene_load(&want, NULL, one_vent, 1, err, sizeof err);
-    /* the example writes each default as resolved (integrator = implicit for the default green) */
+    /* the example writes each default as resolved (integrator = auto for the default green) */
     lf_scene_resolve(&from_file);
     lf_scene_resolve(&want);
     if (memcmp(&from_file, &want, sizeof want)) {

@@ -239,9 +239,10 @@ lf_result lf_sim_setup_params(lf_sim *sim)
  * k particles in a block sit on an m x m lattice where k = m^2 (one in each
  * cell of a grid on the particle spacing), its alternate rows shifted by half
  * its spacing, else on the R2 sequence over it; in a block on the lava's
- * edge, at its lava cells in turn. The stagger: a square lattice rearranges
- * as soon as it moves, and that transient yields a Bingham block throughout
- * and drains it (test_validation `dam`: rms distance +11.5 % and +6.8 % from a
+ * edge, at its lava cells in turn, each at its R2 point inside its cell (so
+ * two particles of one cell never coincide). The stagger: a square lattice
+ * rearranges as soon as it moves, and that transient yields a Bingham block
+ * throughout and drains it (test_validation `dam`: rms distance +11.5 % and +6.8 % from a
  * square lattice, +0.5 % and +0.8 % staggered). */
 lf_result lf_sim_initial_particles(lf_sim *sim, const lf_heightmap *given)
 {
@@ -305,7 +306,7 @@ lf_result lf_sim_initial_particles(lf_sim *sim, const lf_heightmap *given)
             int m = (int)lround(sqrt((double)k));
             for (uint32_t q = 0; q < k; q++) {
                 double u, v, x, y;
-                if ((uint32_t)(m * m) == k) {
+                if (full && (uint32_t)(m * m) == k) {
                     uint32_t row = (uint32_t)(J / bs) * (uint32_t)m + q / (uint32_t)m; /* the lattice's row */
                     u = ((q % (uint32_t)m) + (row % 2 ? 0.75 : 0.25)) / m, v = ((q / (uint32_t)m) + 0.5) / m;
                 } else { /* R2: the plastic number's (1/g, 1/g^2) */
@@ -319,7 +320,7 @@ lf_result lf_sim_initial_particles(lf_sim *sim, const lf_heightmap *given)
                     for (int j = J; j < j1; j++)
                         for (int i = I; i < i1; i++)
                             if (g->z[(size_t)j * g->nx + i] > 0 && seen++ == want_cell)
-                                x = ox + (i + (bs > 1 ? 0.5 : u)) * c, y = oy + (j + (bs > 1 ? 0.5 : v)) * c;
+                                x = ox + (i + u) * c, y = oy + (j + v) * c; /* R2: apart within the cell */
                 }
                 x = fmin(fmax(x, 0), W * 0.99999), y = fmin(fmax(y, 0), H * 0.99999);
                 pp[n] = (Particle){ .x = (float)x, .y = (float)y, .id = n }; /* T, l, meta: lf_sim_setup_params */

@@ -73,9 +73,9 @@ refused "a truncated state" "$T/trunc.lfstate" "checksum mismatch"
 cp "$A" "$T/flip.lfstate"
 printf '\x55' | dd of="$T/flip.lfstate" bs=1 seek=5000 conv=notrunc 2>/dev/null
 refused "a corrupted byte" "$T/flip.lfstate" "checksum mismatch"
-cp "$A" "$T/v2.lfstate"
-printf '\x02' | dd of="$T/v2.lfstate" bs=1 seek=8 conv=notrunc 2>/dev/null
-refused "another format version" "$T/v2.lfstate" "format version 2"
+cp "$A" "$T/v1.lfstate"
+printf '\x01' | dd of="$T/v1.lfstate" bs=1 seek=8 conv=notrunc 2>/dev/null
+refused "an old format version" "$T/v1.lfstate" "state format version 1; this build reads version 2"
 refused "not a state" "$P" "not a lavaflow state"
 refused "a missing file" "$T/none.lfstate" "cannot open"
 "$LAVAFLOW" run "$S" --save-at 61 --out "$T/late" --quiet 2>"$T/late.err"

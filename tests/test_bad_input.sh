@@ -312,6 +312,11 @@ expect_failure "render-map --plan: a negative vent-map weight" "negweight.asc: w
 case_no=$((case_no + 1))
 expect_failure "render-map --plan: an image too small" "--size 120x90: too small for the plan map" \
     "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --size 120x90
+# A --layout that cannot be written (its folder is a file) leaves no PNG.
+echo file >"$T/layout_dir"
+case_no=$((case_no + 1))
+expect_failure "render-map --plan: a bad --layout writes no PNG" "layout_dir" \
+    "$T/map$case_no" render-map "$M" --map "$T/nodata.asc" --out "$T/map$case_no/m.png" --plan --layout "$T/layout_dir/l.txt"
 for args in "--out $T/u1/m.png" "--map $T/nodata.asc" "--map $T/nodata.asc --out $T/u2/m.jpg" \
             "--map $T/nodata.asc --out $T/u3/m.png --camera 0,95" "--map $T/nodata.asc --out $T/u4/m.png --size 0x5" \
             "--map $T/nodata.asc --out $T/u1/m.png --range 0,1" "--map $T/nodata.asc --out $T/u2/m.png --plan --range 1,0" \

@@ -396,16 +396,22 @@ static int render_plan(rm_state *S)
                     .n_vents = S->n_vents, .title = title, .legend = legend, .w = (int)S->w, .h = (int)S->h };
     plan_layout lay;
     int rc = plan_map_draw(&d, S->rgba, &lay, S->err, sizeof S->err);
+    /* --layout is opened (as a temporary file) and written before the PNG is
+     * committed, so a layout that cannot be written leaves no PNG; it is
+     * renamed into place after the PNG (a failure leaves main's
+     * lf_outdir_abort to remove it). */
+    const char *layout_name = NULL;
+    FILE *layout = NULL;
+    if (!rc && S->layout_path) {
+        layout = open_output(S, &S->layout_out, S->layout_path, &layout_name);
+        rc = !layout;
+        if (layout)
+            plan_layout_write(&lay, layout);
+    }
     if (!rc)
         rc = write_png(S);
-    if (!rc && S->layout_path) {
-        const char *name;
-        FILE *f = open_output(S, &S->layout_out, S->layout_path, &name);
-        rc = !f;
-        if (f) {
-            plan_layout_write(&lay, f);
-            rc = lf_outdir_close(&S->layout_out, f, name, S->err, sizeof S->err) != LF_SUCCESS;
-        }
+    if (!rc && layout) {
+        rc = lf_outdir_close(&S->layout_out, layout, layout_name, S->err, sizeof S->err) != LF_SUCCESS;
         if (!rc)
             lf_outdir_finish(&S->layout_out, NULL);
     }

@@ -366,7 +366,7 @@ int main(int argc, char **argv)
     snprintf(path, sizeof path, "%s/terrain.asc", dir);
     write_asc(path, XLL, YLL, height);
     snprintf(path, sizeof path, "%s/map.asc", dir);
-    write_asc(path, 0, 0, map_value);
+    write_asc(path, XLL, YLL, map_value); /* on the terrain's georeferenced grid, as an ensemble writes it */
     snprintf(path, sizeof path, "%s/scene.ini", dir);
     FILE *f = fopen(path, "w");
     fprintf(f, "[terrain]\nsource = terrain.asc\n[vent]\nx_m = 50\ny_m = 150\nradius_m = 3\nrate_m3s = 1\n"
@@ -427,6 +427,17 @@ int main(int argc, char **argv)
         stbi_image_free(im.p);
         im.p = NULL;
     }
+
+    /* a map georeferenced elsewhere (its corner a cell off the terrain's): refused in one
+     * line naming it, no PNG */
+    snprintf(path, sizeof path, "%s/shifted.asc", dir);
+    write_asc(path, XLL + CELL, YLL, map_value);
+    snprintf(cmd, sizeof cmd,
+             "'%s' render-map '%s/scene.ini' --map '%s/shifted.asc' --out '%s/shifted.png' --plan --quiet 2>'%s/shifted.err'"
+             " && exit 1; [ $(wc -l < '%s/shifted.err') -eq 1 ] && grep -q 'shifted.asc: south-west corner' '%s/shifted.err'"
+             " && [ ! -e '%s/shifted.png' ]",
+             argv[1], dir, dir, dir, dir, dir, dir, dir);
+    REQUIRE(run(cmd) == 0);
 
     /* the DEM alone, without its georeference: terrain-local ticks, no vent; --range */
     snprintf(path, sizeof path, "%s/local.asc", dir);

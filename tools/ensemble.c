@@ -267,11 +267,6 @@ static void params_text(uint32_t k, const member_params *m, char *buf, size_t le
              m->azimuth, m->length);
 }
 
-/* A member's scene.hash line (no newline): FNV-1a over this lavaflow's
- * version line, the hash of the member's resolved scene (lf_scene_hash, the
- * [ensemble] section left out: it only chose the member's vent and
- * parameters, which the scene holds) and the terrain's hash, then the
- * version. */
 /* Member k's seed of its terrain perturbation ([ensemble] terrain_sigma_m):
  * a stream apart from its parameters', so adding the perturbation changes no
  * parameter drawn. */
@@ -281,6 +276,11 @@ static uint64_t terrain_seed(const lf_ensemble_desc *e, uint32_t k)
     return splitmix64(&s);
 }
 
+/* A member's scene.hash line (no newline): FNV-1a over this lavaflow's
+ * version line, the hash of the member's resolved scene (lf_scene_hash, the
+ * [ensemble] section left out: it only chose the member's vent and
+ * parameters, which the scene holds) and the terrain's hash, then the
+ * version. */
 static void member_hash(const lf_scene *base, const member_params *m, uint64_t terrain, char *buf, size_t len)
 {
     static lf_scene sc; /* large: off the stack */

@@ -1,9 +1,10 @@
 /*
  * lavaflow render-map: a raster on the terrain's grid (an ensemble's
- * probability, exceedance or arrival map) over the hill-shaded terrain, with
- * a legend, into one PNG. By default a perspective view by the built-in
- * renderer: the [0, 1] raster goes to the GPU as the renderer's overlay image
- * (lf_renderer_set_overlay) and is coloured by the terrain shader. With
+ * probability, exceedance or arrival map) over the terrain, with a legend,
+ * into one PNG. By default a perspective view by the built-in renderer, the
+ * terrain sun-lit with its shadows: the [0, 1] raster goes to the GPU as the
+ * renderer's overlay image (lf_renderer_set_overlay) and is coloured by the
+ * terrain shader. With
  * --plan a north-up plan map drawn on the CPU (tools/plan_map.c), with
  * coordinates, scale bar, north arrow, legend and vents; no Vulkan device is
  * used. Documented in docs/FORMATS.md, "render-map"; bad input is one line
@@ -33,9 +34,9 @@ static const char render_map_usage[] =
     "\n"
     "Draws MAP (a raster on the terrain's grid, values in [0, 1] or NODATA, e.g. an\n"
     "ensemble's probability.asc or .tif) over the scene's terrain (or the DEM file's),\n"
-    "hill-shaded, with a legend, and writes FILE.png (8-bit RGB). Cells above 0 are\n"
-    "coloured from pale yellow (just above 0) through orange and red to dark crimson (1);\n"
-    "cells at 0 or NODATA show the bare terrain.\n"
+    "sun-lit with its shadows, with a legend, and writes FILE.png (8-bit RGB). Cells\n"
+    "above 0 are coloured from pale yellow (just above 0) through orange and red to dark\n"
+    "crimson (1); cells at 0 or NODATA show the bare terrain.\n"
     "\n"
     "  --map MAP              the raster (.asc, or what the terrain loader reads)\n"
     "  --out FILE.png         the image, written atomically (its folder is created)\n"

@@ -153,7 +153,7 @@ typedef struct viewer {
     bool frame_pending;       /* F: toggle the framing once the last frame is done */
     bool no_glow;             /* G: no glow around hot lava */
     lf_time_of_day time_of_day; /* --time: the light (lf_render_desc.time) */
-    bool framing_lava;        /* the camera frames the lava's bounding box (F), not the terrain */
+    bool framing_lava;        /* the camera frames the lava (F, tool_camera_frame_lava), not the terrain */
     bool lava_framed;         /* autotest: F framed the lava, closer than the whole terrain */
     uint32_t clicks;          /* clicks handled */
     bool used_hide;           /* autotest: hid the window because nothing minimised it */
@@ -838,8 +838,9 @@ static void drag_edit(viewer *v, int x0, int y0, int x1, int y1)
     }
 }
 
-/* F: from the whole terrain to the lava's bounding box (from the home
- * camera's angles), and back. */
+/* F: from the whole terrain to the lava (tool_camera_frame_lava from the
+ * home camera: across its long axis, filling about 60 % of the frame), and
+ * back. */
 static void toggle_framing(viewer *v)
 {
     if (v->framing_lava) {

@@ -1,8 +1,11 @@
 /*
- * What the command-line runner (lavaflow.c) and the viewer (view.c) share:
- * the clock, the library log callback with its held-back error line, the
- * --size parser, the scene chain (load, validate, terrain, vent check),
- * framing the lava's bounding box and lavapipe's thread count. The bench uses the last.
+ * What the tools share (the runner lavaflow.c and its subcommands, the
+ * viewer view.c, the bench): the clock, the library log callback with its
+ * held-back error line, the option parsers (tool_option_value, --size,
+ * --camera, tool_parse_levels for --contours and --outline-levels, HUD
+ * text), the scene chain (load, validate, terrain, vent check), the camera
+ * framing a box or the lava itself (tool_lava_box, tool_camera_frame_box,
+ * tool_camera_frame_lava) and lavapipe's thread count.
  * Header-only (static inline), so each executable gets its own copy and no
  * build rule changes.
  */
@@ -122,7 +125,6 @@ static inline void tool_lib_error(tool_log *ls, lf_result r, const char *what, c
 
 /* ---------------------------------------------------------------- options */
 
-/* "WxH" (or "WXH"), decimal digits only, each in [lo, hi]. */
 /* Matches "--name VALUE" and "--name=VALUE" at argv[*i]: 1 with *value set
  * (*i advanced past a separate VALUE), 0 for another option, -1 when VALUE
  * is missing. */
@@ -144,6 +146,7 @@ static inline int tool_option_value(int argc, char **argv, int *i, const char *n
     return 1;
 }
 
+/* "WxH" (or "WXH"), decimal digits only, each in [lo, hi]. */
 static inline bool tool_parse_size(const char *v, unsigned long lo, unsigned long hi, uint32_t *w, uint32_t *h)
 {
     char *end = NULL;

@@ -957,9 +957,9 @@ static void merged_line(const ens *E, uint32_t merged, uint32_t N, const char *m
 
 /* [ensemble] vent_raster: weights >= 0 (NODATA counts as 0), not all 0, on
  * the terrain's grid, or (a build with GDAL) on a grid and CRS of its own,
- * resampled onto the terrain's (lf_raster_resample: area-weighted where its
- * cells are larger, so each terrain cell's weight is the raster's density
- * there). */
+ * resampled onto the terrain's (lf_raster_resample: `average`, area-weighted,
+ * where the cells shrink, the covering cell's value, `near`, where they grow
+ * or stay, so each terrain cell's weight is the raster's density there). */
 static int load_vent_raster(ens *E)
 {
     const char *path = E->scene.ensemble.vent_raster;

@@ -397,8 +397,9 @@ LF_API void lf_heightmap_free(lf_heightmap *hm);
 
 /* A single-band raster of any grid and CRS GDAL reads, resampled onto
  * onto's grid (its corner, cell and size; from the raster's CRS to onto's
- * where both are known): area-weighted averages where its cells are larger
- * than onto's, the covering cell's value where smaller. Cells it does not
+ * where both are known): area-weighted averages where the cells shrink (its
+ * cells smaller than onto's), the covering cell's value where they grow or
+ * stay (its cells at least as large). Cells it does not
  * cover, and its NODATA, are NAN. out (free with lf_heightmap_free) has
  * onto's grid. A build without GDAL returns LF_ERROR_FORMAT, saying so
  * in err. ([ensemble] vent_raster on its own grid.) */

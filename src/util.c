@@ -1,5 +1,6 @@
-/* Error strings and the log callback plumbing. */
+/* Error strings, the log callback plumbing and the small numeric helpers. */
 #include <ctype.h>
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include "util.h"
@@ -66,4 +67,20 @@ bool lf_ends_with_ci(const char *s, const char *suffix)
         if (tolower((unsigned char)s[n - m + i]) != suffix[i])
             return false;
     return true;
+}
+
+uint64_t lf_splitmix64(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+double lf_box_muller(double u, double v, double *sin_out)
+{
+    double r = sqrt(-2.0 * log(u)), a = 2.0 * 3.14159265358979323846 * v;
+    if (sin_out)
+        *sin_out = r * sin(a);
+    return r * cos(a);
 }

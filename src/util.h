@@ -28,6 +28,16 @@ void lf_log(const lf_logger *log, lf_log_level level, const char *fmt, ...)
  * 0xffffffff, feed the bytes, and complete the value with ^ 0xffffffff. */
 uint32_t lf_crc32_update(uint32_t crc, const void *data, size_t n);
 
+/* splitmix64 (Steele, Lea and Flood 2014): advances the state *s and
+ * returns the stream's next 64 bits. The ensemble's parameter draws and the
+ * DEM perturbation's noise (lf_heightmap_perturb). */
+uint64_t lf_splitmix64(uint64_t *s);
+
+/* Box-Muller: from a uniform u in (0, 1] and v in [0, 1), the standard
+ * normal sqrt(-2 ln u) cos(2 pi v), and where sin_out is not NULL its
+ * independent partner sqrt(-2 ln u) sin(2 pi v) there. */
+double lf_box_muller(double u, double v, double *sin_out);
+
 /* Whether s ends in suffix (lower case), ignoring the case of s: file
  * extensions. */
 bool lf_ends_with_ci(const char *s, const char *suffix);

@@ -61,6 +61,7 @@
 #include "ensemble.h"
 #include "tool_common.h"
 #include "tool_signals.h"
+#include "util.h"
 
 #define PIECES 20 /* a member advances in end_s / PIECES pieces: the signal check points */
 #define MARKER "member.csv"
@@ -103,18 +104,10 @@ static const char ensemble_usage[] =
 
 /* ---------------------------------------------------------------- sampling */
 
-static uint64_t splitmix64(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
 /* Uniform in [0, 1), 53 bits. */
 static double uniform01(uint64_t *s)
 {
-    return (double)(splitmix64(s) >> 11) * 0x1.0p-53;
+    return (double)(lf_splitmix64(s) >> 11) * 0x1.0p-53;
 }
 
 /* One draw of d from two uniforms (always both, so that every parameter
@@ -127,7 +120,7 @@ static double draw(const lf_distribution *d, double base, uint64_t *s)
     case LF_DIST_FIXED: return base;
     case LF_DIST_UNIFORM: return d->a + (d->b - d->a) * u1;
     case LF_DIST_LOGNORMAL: {
-        double n = sqrt(-2.0 * log(1.0 - u1)) * cos(2.0 * 3.14159265358979323846 * u2); /* Box-Muller */
+        double n = lf_box_muller(1.0 - u1, u2, NULL);
         return d->a * exp(d->b * n);
     }
     }
@@ -188,7 +181,7 @@ static member_params sample_member(const lf_scene *base, const vent_cdf *raster,
     const lf_ensemble_desc *e = &base->ensemble;
     const lf_vent_desc *v = &base->vents[0];
     uint64_t s = ((uint64_t)e->seed << 32) | k;
-    s = splitmix64(&s); /* decorrelates the streams of neighbouring members */
+    s = lf_splitmix64(&s); /* decorrelates the streams of neighbouring members */
     double rate = v->rate_m3s, duration = v->stop_s - v->start_s; /* a rate_table: its peak, its last point */
     if (v->n_rate_points > 0) {
         rate = 0;
@@ -273,7 +266,7 @@ static void params_text(uint32_t k, const member_params *m, char *buf, size_t le
 static uint64_t terrain_seed(const lf_ensemble_desc *e, uint32_t k)
 {
     uint64_t s = (((uint64_t)e->seed << 32) | k) ^ 0x7465727261696e00ull; /* "terrain" */
-    return splitmix64(&s);
+    return lf_splitmix64(&s);
 }
 
 /* A member's scene.hash line (no newline): FNV-1a over this lavaflow's

@@ -66,14 +66,6 @@ lf_result lf_raster_resample(const char *path, const lf_heightmap *onto, lf_heig
 #endif
 }
 
-static uint64_t perturb_next(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
 lf_result lf_heightmap_perturb(lf_heightmap *hm, double sigma_m, double correlation_m, uint64_t seed)
 {
     if (!hm || !hm->z || hm->nx < 1 || hm->ny < 1 || !(hm->cell_m > 0) || !(sigma_m >= 0) || !isfinite(sigma_m) ||
@@ -102,11 +94,12 @@ lf_result lf_heightmap_perturb(lf_heightmap *hm, double sigma_m, double correlat
     }
     uint64_t st = seed;
     for (size_t c = 0; c < W * H; c += 2) { /* Box-Muller: two normals per pair of uniforms */
-        double u1 = ((double)(perturb_next(&st) >> 11) + 0.5) * 0x1.0p-53, u2 = (double)(perturb_next(&st) >> 11) * 0x1.0p-53;
-        double r = sqrt(-2.0 * log(u1));
-        noise[c] = (float)(r * cos(2 * M_PI * u2));
+        double u1 = ((double)(lf_splitmix64(&st) >> 11) + 0.5) * 0x1.0p-53;
+        double u2 = (double)(lf_splitmix64(&st) >> 11) * 0x1.0p-53;
+        double n1, n0 = lf_box_muller(u1, u2, &n1);
+        noise[c] = (float)n0;
         if (c + 1 < W * H)
-            noise[c + 1] = (float)(r * sin(2 * M_PI * u2));
+            noise[c + 1] = (float)n1;
     }
     for (size_t j = 0; j < H; j++) /* along x: the terrain's columns, every padded row */
         for (int i = 0; i < hm->nx; i++) {

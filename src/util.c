@@ -84,3 +84,11 @@ double lf_box_muller(double u, double v, double *sin_out)
         *sin_out = r * sin(a);
     return r * cos(a);
 }
+
+bool lf_level_follows(double prev, double next)
+{
+    char a[32], b[32];
+    snprintf(a, sizeof a, "%g", prev);
+    snprintf(b, sizeof b, "%g", next);
+    return next > prev && strcmp(a, b) != 0;
+}

@@ -38,6 +38,13 @@ uint64_t lf_splitmix64(uint64_t *s);
  * independent partner sqrt(-2 ln u) sin(2 pi v) there. */
 double lf_box_muller(double u, double v, double *sin_out);
 
+/* Whether next may follow prev in a list of map levels ([ensemble]
+ * exceed_thickness_m, arrival_within_s, outline_levels; the tools'
+ * --contours and --outline-levels, tool_parse_levels): greater, and
+ * differing from it in its %g, the form the maps and features are named and
+ * labelled with. */
+bool lf_level_follows(double prev, double next);
+
 /* Whether s ends in suffix (lower case), ignoring the case of s: file
  * extensions. */
 bool lf_ends_with_ci(const char *s, const char *suffix);

@@ -198,9 +198,28 @@ static inline bool tool_parse_camera(const char *v, double *yaw, double *pitch, 
     return true;
 }
 
-/* "L,L,...": at most max finite levels, strictly increasing, each differing
- * from the last in its %g (the form maps and features are labelled with),
- * into v; their count, or -1 (the --contours and --outline-levels lists). */
+/* src/util.h's, declared here since the viewer, which includes this header,
+ * sees only the public include path: whether next may follow prev in a list
+ * of levels, the scene's [ensemble] lists' rule. */
+bool lf_level_follows(double prev, double next);
+
+/* "day" or "night" (NULL: neither): the --time value of the tools that
+ * render, into *t; false for anything else. */
+static inline bool tool_parse_time(const char *v, lf_time_of_day *t)
+{
+    if (v && !strcmp(v, "day"))
+        *t = LF_TIME_DAY;
+    else if (v && !strcmp(v, "night"))
+        *t = LF_TIME_NIGHT;
+    else
+        return false;
+    return true;
+}
+
+/* "L,L,...": at most max finite levels, each following the last as
+ * lf_level_follows says (greater, and differing in its %g, the form maps and
+ * features are labelled with), into v; their count, or -1 (the --contours
+ * and --outline-levels lists). */
 static inline int tool_parse_levels(const char *s, double *v, int max)
 {
     for (int n = 0;;) {
@@ -208,13 +227,8 @@ static inline int tool_parse_levels(const char *s, double *v, int max)
         double x = strtod(s, &end);
         if (end == s || !isfinite(x) || n == max)
             return -1;
-        if (n) {
-            char a[32], b[32];
-            snprintf(a, sizeof a, "%g", v[n - 1]);
-            snprintf(b, sizeof b, "%g", x);
-            if (!(x > v[n - 1]) || !strcmp(a, b))
-                return -1;
-        }
+        if (n && !lf_level_follows(v[n - 1], x))
+            return -1;
         v[n++] = x;
         if (*end == '\0')
             return n;

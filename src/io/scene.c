@@ -2041,14 +2041,10 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
                   "at most 16 values", l[i]->n);
             for (int j = 0; !c->r && j < l[i]->n; j++) {
                 NONNEG(c, "ensemble", names[i], l[i]->v[j]);
-                if (j > 0) { /* the maps are named with %g: two values must not share a name */
-                    char a[32], b[32];
-                    snprintf(a, sizeof a, "%g", l[i]->v[j - 1]);
-                    snprintf(b, sizeof b, "%g", l[i]->v[j]);
-                    check(c, l[i]->v[j] > l[i]->v[j - 1] && strcmp(a, b), "ensemble", names[i],
+                if (j > 0) /* the maps are named with %g: two values must not share a name */
+                    check(c, lf_level_follows(l[i]->v[j - 1], l[i]->v[j]), "ensemble", names[i],
                           "values must increase and differ in their first 6 digits (the maps' names)",
                           l[i]->v[j]);
-                }
             }
         }
     }
@@ -2062,13 +2058,9 @@ static lf_result validate(const lf_scene *s, const lf_heightmap *hm, const char 
         for (int j = 0; !c->r && j < l->n; j++) {
             check(c, l->v[j] > 0 && l->v[j] <= 1, "ensemble", "outline_levels",
                   "must be in (0, 1] (a probability)", l->v[j]);
-            if (!c->r && j > 0) { /* the features are labelled with %g: two values must not share one */
-                char a[32], b[32];
-                snprintf(a, sizeof a, "%g", l->v[j - 1]);
-                snprintf(b, sizeof b, "%g", l->v[j]);
-                check(c, l->v[j] > l->v[j - 1] && strcmp(a, b), "ensemble", "outline_levels",
+            if (!c->r && j > 0) /* the features are labelled with %g: two values must not share one */
+                check(c, lf_level_follows(l->v[j - 1], l->v[j]), "ensemble", "outline_levels",
                       "values must increase and differ in their first 6 digits", l->v[j]);
-            }
         }
     }
 

@@ -923,11 +923,7 @@ int main(int argc, char **argv)
                 return usage_error("--exposure needs a positive number, not '%s'", m < 0 ? "" : v);
             rs.exposure = (float)s;
         } else if ((m = tool_option_value(argc, argv, &i, "--time", &v)) != 0) {
-            if (m > 0 && !strcmp(v, "day"))
-                rs.time = LF_TIME_DAY;
-            else if (m > 0 && !strcmp(v, "night"))
-                rs.time = LF_TIME_NIGHT;
-            else
+            if (!tool_parse_time(m > 0 ? v : NULL, &rs.time))
                 return usage_error("--time needs day or night, not '%s'", m < 0 ? "" : v);
         } else if ((m = tool_option_value(argc, argv, &i, "--size", &v)) != 0) {
             if (m < 0 || !tool_parse_size(v, 1, FRAME_MAX_SIDE, &rs.frame_w, &rs.frame_h))

@@ -2,10 +2,11 @@
  * What the tools share (the runner lavaflow.c and its subcommands, the
  * viewer view.c, the bench): the clock, the library log callback with its
  * held-back error line, the option parsers (tool_option_value, --size,
- * --camera, tool_parse_levels for --contours and --outline-levels, HUD
- * text), the scene chain (load, validate, terrain, vent check), the camera
- * framing a box or the lava itself (tool_lava_box, tool_camera_frame_box,
- * tool_camera_frame_lava) and lavapipe's thread count.
+ * --camera, --time (tool_parse_time), tool_parse_levels for --contours and
+ * --outline-levels, HUD text), the scene chain (load, validate, terrain,
+ * vent check), the camera framing a box or the lava itself (tool_lava_box,
+ * tool_camera_frame_box, tool_camera_frame_lava) and lavapipe's thread
+ * count.
  * Header-only (static inline), so each executable gets its own copy and no
  * build rule changes.
  */

@@ -1509,11 +1509,7 @@ int main(int argc, char **argv)
             v->height = (int)h;
             i++;
         } else if (!strcmp(a, "--time")) {
-            if (has_next && !strcmp(argv[i + 1], "day"))
-                v->time_of_day = LF_TIME_DAY;
-            else if (has_next && !strcmp(argv[i + 1], "night"))
-                v->time_of_day = LF_TIME_NIGHT;
-            else
+            if (!tool_parse_time(has_next ? argv[i + 1] : NULL, &v->time_of_day))
                 return usage_error("%s needs day or night", a);
             i++;
         } else if (!strcmp(a, "--time-scale")) {

@@ -359,9 +359,12 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: test_plan_map LAVAFLOW\n");
         return 2;
     }
-    char dir[] = "/tmp/lf-plan.XXXXXX";
-    if (!mkdtemp(dir))
+    const char *tmp = getenv("TMPDIR");
+    char dir[256];
+    if (snprintf(dir, sizeof dir, "%s/lf-plan.XXXXXX", tmp && *tmp ? tmp : "/tmp") >= (int)sizeof dir || !mkdtemp(dir)) {
+        fprintf(stderr, "test_plan_map: cannot make a folder in %s\n", tmp && *tmp ? tmp : "/tmp");
         return 1;
+    }
     char path[512], cmd[2048];
     snprintf(path, sizeof path, "%s/terrain.asc", dir);
     write_asc(path, XLL, YLL, height);

@@ -25,12 +25,25 @@
  * exposure 1250 K is deep red, 1420 K orange, 1600 K yellow-white and
  * 1100 K near black.
  *
+ * The lighting functions the shaders and the render tests' expected pixels
+ * share (shaders/common/lf_light.h, tests/render_light.h) against closed
+ * forms, so an error in them cannot hide behind both sides computing it:
+ * lf_lit_channel with the sky and the specular off is Lambert's
+ * albedo * sun * cos(theta), and 0 in shadow; under the sky alone, flat and
+ * fully rough, albedo * sky; lf_ggx at normal incidence is
+ * pi D vis F = 0.04 / (4 rough^4) (D = 1 / (pi a^2), a = rough^2, vis = 1/4,
+ * F = F0), and 0 at grazing light; lf_fresnel is F0 = 0.04 head-on and 1
+ * at grazing; the tone curve's fixed points are 0 at 0 and 1 from its white
+ * point, with 2.54 / 3.16 at 1, and lf_tonemap keeps black black and takes
+ * any grey at or above the white point to white.
+ *
  * `test_colour --table` prints the header's table from this integrator.
  */
 #include <stdio.h>
 #include <string.h>
 #include "testutil.h"
 #include "lf_colour.h"
+#include "lf_light.h"
 
 static double lobe(double l, double mu, double s1, double s2)
 {
@@ -367,5 +380,47 @@ int main(int argc, char **argv)
     REQUIRE(c1250[0] >= 80 && c1250[0] >= 4 * c1250[1] && c1250[1] >= c1250[2]); /* deep red */
     REQUIRE(c1420[0] > 200 && c1420[0] >= c1420[1] + 60 && c1420[1] >= c1420[2] + 40); /* orange */
     REQUIRE(c1600[0] > 245 && c1600[1] >= 0.9 * c1600[0] && c1600[2] >= 0.7 * c1600[0]); /* yellow-white */
+
+    /* 9. the lighting functions against closed forms */
+    const double albs[3] = { 0.05, 0.3, 0.9 }, suns[2] = { LF_DAY_SUN_R, LF_NIGHT_SUN_B };
+    double lam_err = 0;
+    int lam_shadow = 1;
+    for (int a = 0; a < 3; a++)
+        for (int q = 0; q < 2; q++)
+            for (int d = 0; d <= 90; d += 5) {
+                double nl = cos(d * 3.14159265358979323846 / 180.0);
+                float got = lf_lit_channel((float)albs[a], (float)suns[q], 0.0f, 1.0f, 0.7f, 0.8f, (float)nl, 0.6f, 0.0f, 0.5f);
+                lam_err = fmax(lam_err, fabs(got - albs[a] * suns[q] * nl) / (albs[a] * suns[q]));
+                lam_shadow &= lf_lit_channel((float)albs[a], (float)suns[q], 0.0f, 0.0f, 0.7f, 0.8f, (float)nl, 0.6f,
+                                             0.3f, 0.5f) == 0.0f;
+            }
+    fprintf(stderr, "Lambert: albedo x sun x cos(theta), worst relative error %.2e\n", lam_err);
+    REQUIRE(lam_err < 1e-6);
+    REQUIRE(lam_shadow); /* no sun, no sky: nothing, specular included */
+    /* the open sky alone over flat ground (nz = 1), fully rough: albedo x sky */
+    REQUIRE_FEQ(lf_lit_channel(0.3f, 0.0f, (float)LF_DAY_SKY_B, 1.0f, 1.0f, 1.0f, 0.7f, 0.9f, 0.0f, 1.0f),
+                0.3 * LF_DAY_SKY_B, 1e-7);
+    /* a vertical wall (nz = 0) sees half the sky */
+    REQUIRE_FEQ(lf_lit_channel(0.3f, 0.0f, (float)LF_DAY_SKY_B, 1.0f, 1.0f, 0.0f, 0.7f, 0.9f, 0.0f, 1.0f),
+                0.5 * 0.3 * LF_DAY_SKY_B, 1e-7);
+    REQUIRE_FEQ(lf_fresnel(1.0f), 0.04, 1e-7);
+    REQUIRE_FEQ(lf_fresnel(0.0f), 1.0, 1e-7);
+    double ggx_err = 0;
+    for (double r = 0.3; r <= 1.0001; r += 0.05) {
+        double want = 0.04 / (4.0 * pow(r, 4));
+        ggx_err = fmax(ggx_err, fabs(lf_ggx(1.0f, 1.0f, 1.0f, 1.0f, (float)r) - want) / want);
+    }
+    fprintf(stderr, "GGX at normal incidence: 0.01 / rough^4, worst relative error %.2e\n", ggx_err);
+    REQUIRE(ggx_err < 1e-4); /* float: D's 1 + (a^2 - 1) rounds away bits of a small a^2 */
+    REQUIRE(lf_ggx(0.0f, 0.8f, 0.7f, 0.7f, 0.5f) == 0.0f); /* light along the surface reflects nothing */
+    /* the tone curve: 2.54 / 3.16 at 1, 1 at and past the white point */
+    REQUIRE_FEQ(lf_tonemap_curve(1.0f), 2.54 / 3.16, 1e-6);
+    REQUIRE(lf_tonemap_curve((float)LF_TONEMAP_WHITE) == 1.0f && lf_tonemap_curve(100.0f) == 1.0f);
+    float black[3] = { 0, 0, 0 }, white_in[3] = { (float)LF_TONEMAP_WHITE, (float)LF_TONEMAP_WHITE,
+                                                     (float)LF_TONEMAP_WHITE }, tb[3], tw[3];
+    lf_tonemap(black, tb);
+    lf_tonemap(white_in, tw);
+    REQUIRE(tb[0] == 0.0f && tb[1] == 0.0f && tb[2] == 0.0f);
+    REQUIRE(tw[0] == 1.0f && tw[1] == 1.0f && tw[2] == 1.0f);
     return TEST_SUMMARY();
 }

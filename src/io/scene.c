@@ -410,7 +410,8 @@ static const keydef keys[] = {
               "standard deviation, seeded by the member ([Terrain uncertainty in "
               "ensembles](#terrain-uncertainty-in-ensembles)). 0: the scene's terrain."),
     KS(terrain_correlation_m, V_NUM, .def = 100, GT_CAP(0, 1e6), .unit = "m",
-       .doc = "the field's correlation length: its correlation exp(−(r / L)²) falls to 1/e at r = L.",
+       .doc = "the field's correlation length: its correlation exp(−(r / L)²) falls to 1/e at r = L. "
+              "Making a member's field takes (nx + 3 L / cell) × (ny + 3 L / cell) floats of noise.",
        .also = "at most 2730 terrain cells (with `terrain_sigma_m` > 0)"),
     {S_ENSEMBLE, "exceed_thickness_m", V_LEVELS, offsetof(lf_ensemble_desc, exceed_thickness_m),
      .unit = "m",

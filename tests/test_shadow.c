@@ -164,6 +164,56 @@ int main(void)
     REQUIRE(lf_renderer_snapshot(r, &rd, W, H, img) == LF_SUCCESS);
     check_shadows(r, &cam, z, img, "shadow_edit");
 
+    /* MSAA (lf_render_desc.samples): the terrain's far border against the sky,
+     * a straight slanted edge, from low down. In green (about 200 in the
+     * sky, 120 or less on the ground), the single-sampled frame has in each
+     * column only sky-like or ground-like pixels at the edge; the 4x frame
+     * (the default) has edge pixels strictly between the two sides. */
+    {
+        lf_camera oc = { .target_m = { NX / 2.0, NY / 2.0, 0 }, .yaw_deg = -70, .pitch_deg = 40, .distance_m = 30, .fov_y_deg = 45 };
+        static uint8_t one[W * H * 4], four[W * H * 4];
+        lf_render_desc od = { .camera = oc, .view = LF_VIEW_THICKNESS, .samples = 1 };
+        REQUIRE(lf_renderer_snapshot(r, &od, W, H, one) == LF_SUCCESS);
+        od.samples = 0;
+        REQUIRE(lf_renderer_snapshot(r, &od, W, H, four) == LF_SUCCESS);
+        write_ppm("shadow_msaa_1x", one);
+        write_ppm("shadow_msaa_4x", four);
+        int columns = 0, mid1 = 0, mid4 = 0;
+        for (int x = 2; x < W - 2; x++) {
+            /* the edge in the 1x frame: the first pixel from the top nearer the ground's value than the sky's */
+#define BR(img, y) ((int)(img)[4 * ((y) * W + x) + 1])
+            int sky = BR(one, 0), y0 = -1;
+            for (int y = 1; y < H && y0 < 0; y++)
+                if (sky - BR(one, y) > 40)
+                    y0 = y;
+            if (y0 < 3 || y0 > H - 4)
+                continue;
+            columns++;
+            /* the two sides, two pixels off the edge, and the pixels at it */
+            int lo1 = BR(one, y0 + 2), hi1 = BR(one, y0 - 2), lo4 = BR(four, y0 + 2), hi4 = BR(four, y0 - 2);
+            int m1 = (hi1 - lo1) / 6, m4 = (hi4 - lo4) / 6;
+            bool in1 = false, in4 = false;
+            for (int y = y0 - 1; y <= y0; y++) {
+                in1 = in1 || (BR(one, y) > lo1 + m1 && BR(one, y) < hi1 - m1);
+                in4 = in4 || (BR(four, y) > lo4 + m4 && BR(four, y) < hi4 - m4);
+            }
+#undef BR
+            mid1 += in1;
+            mid4 += in4;
+        }
+        size_t differ = 0;
+        for (size_t k = 0; k < sizeof one; k++)
+            differ += one[k] != four[k];
+        fprintf(stderr, "msaa: %d columns cross the terrain's far edge; edge pixels between sky and ground in %d of them "
+                        "at 1x, %d at 4x; %zu bytes differ\n", columns, mid1, mid4, differ);
+        REQUIRE(columns > W / 2);
+        REQUIRE(mid1 <= columns / 10);
+        REQUIRE(mid4 >= columns / 2);
+        /* and 4x is byte-stable too */
+        REQUIRE(lf_renderer_snapshot(r, &od, W, H, one) == LF_SUCCESS);
+        REQUIRE(memcmp(one, four, sizeof one) == 0);
+    }
+
     free(z);
     lf_renderer_destroy(&r);
     run_end(&R);

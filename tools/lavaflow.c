@@ -63,6 +63,7 @@ static const char usage_text[] =
     "  --size WxH             frame size in pixels (default 960x540)\n"
     "  --view V               auto | temperature | thickness | particles (default auto)\n"
     "  --no-glow              no glow around hot lava (the temperature view's bloom pass)\n"
+    "  --samples 1|4          samples per pixel of the frames' scene pass (default 4: 4x MSAA where the device has it)\n"
     "  --exposure X           scale on the scene's radiance before the tone map (default 1)\n"
     "  --time day|night       the light: a sun and blue sky (default), or a faint moon\n"
     "                         with the lava lighting the ground around it\n"
@@ -141,6 +142,7 @@ typedef struct run_state {
     int n_sets;
     bool quiet;
     bool no_glow;
+    uint32_t samples; /* lf_render_desc.samples (--samples), 0: the default */
     float exposure; /* lf_render_desc.exposure, 0: the default */
     lf_time_of_day time; /* lf_render_desc.time (--time) */
     bool profile;
@@ -565,7 +567,7 @@ static int write_frame(run_state *rs)
         tool_camera_frame_lava(&rs->scene, &rs->terrain, rs->thick, rs->lava_box, (double)rs->frame_w / rs->frame_h, &cam);
     }
     r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud, .no_glow = rs->no_glow,
-                                                                 .exposure = rs->exposure, .time = rs->time },
+                                                                 .exposure = rs->exposure, .time = rs->time, .samples = rs->samples },
                              rs->frame_w, rs->frame_h, rs->rgba);
     if (r)
         return lib_fail(rs, r, "rendering a frame");
@@ -922,6 +924,10 @@ int main(int argc, char **argv)
             if (m < 0 || end == v || *end || !(s > 0) || !isfinite(s) || s > 1e6)
                 return usage_error("--exposure needs a positive number, not '%s'", m < 0 ? "" : v);
             rs.exposure = (float)s;
+        } else if ((m = tool_option_value(argc, argv, &i, "--samples", &v)) != 0) {
+            if (m < 0 || (strcmp(v, "1") && strcmp(v, "4")))
+                return usage_error("--samples needs 1 or 4, not '%s'", m < 0 ? "" : v);
+            rs.samples = (uint32_t)atoi(v);
         } else if ((m = tool_option_value(argc, argv, &i, "--time", &v)) != 0) {
             if (!tool_parse_time(m > 0 ? v : NULL, &rs.time))
                 return usage_error("--time needs day or night, not '%s'", m < 0 ? "" : v);

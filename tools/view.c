@@ -49,6 +49,7 @@ static const char usage_text[] =
     "  --set SECTION.KEY=VAL  override one scene key, as for 'lavaflow run'\n"
     "  --validation           enable the Vulkan validation layers (also LAVAFLOW_VALIDATION=1)\n"
     "  --size WxH             initial window size in pixels (default 1280x720)\n"
+    "  --samples 1|4          samples per pixel of the scene, as for 'lavaflow run' (default 4: 4x MSAA)\n"
     "  --time day|night       the light, as for 'lavaflow run' (default day)\n"
     "  --time-scale X         simulated seconds per real second at start (default 1)\n"
     "  --autotest N           scripted run of N frames (resizes, minimise, click, every key), then exit\n"
@@ -153,6 +154,7 @@ typedef struct viewer {
     bool frame_pending;       /* F: toggle the framing once the last frame is done */
     bool no_glow;             /* G: no glow around hot lava */
     lf_time_of_day time_of_day; /* --time: the light (lf_render_desc.time) */
+    uint32_t samples;           /* --samples: lf_render_desc.samples, 0: the default (4x MSAA) */
     bool framing_lava;        /* the camera frames the lava (F, tool_camera_frame_lava), not the terrain */
     bool lava_framed;         /* autotest: F framed the lava, closer than the whole terrain */
     uint32_t clicks;          /* clicks handled */
@@ -542,7 +544,8 @@ static bool record_frame(viewer *v, uint32_t image, double advance)
         .old_layout = VK_IMAGE_LAYOUT_UNDEFINED,
         .new_layout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
     };
-    lf_render_desc rd = { .camera = v->camera, .view = v->view, .hud = v->hud, .no_glow = v->no_glow, .time = v->time_of_day };
+    lf_render_desc rd = { .camera = v->camera, .view = v->view, .hud = v->hud, .no_glow = v->no_glow, .time = v->time_of_day,
+                         .samples = v->samples };
     r = lf_renderer_record(v->renderer, cmd, &t, &rd); /* rebuilds the surface the steps left stale */
     if (r != LF_SUCCESS)
         return lib_fail(v, r, "lf_renderer_record");
@@ -1507,6 +1510,11 @@ int main(int argc, char **argv)
                 return usage_error("%s needs WxH, 64 to 16384 each, e.g. 1280x720", a);
             v->width = (int)w;
             v->height = (int)h;
+            i++;
+        } else if (!strcmp(a, "--samples")) {
+            if (!has_next || (strcmp(argv[i + 1], "1") && strcmp(argv[i + 1], "4")))
+                return usage_error("%s needs 1 or 4", a);
+            v->samples = (uint32_t)atoi(argv[i + 1]);
             i++;
         } else if (!strcmp(a, "--time")) {
             if (!tool_parse_time(has_next ? argv[i + 1] : NULL, &v->time_of_day))

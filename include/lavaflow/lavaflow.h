@@ -848,6 +848,13 @@ typedef struct lf_render_desc {
      * LF_ERROR_INVALID_ARGUMENT. In the temperature view of a thermal scene
      * the lava also lights the terrain around it, by day and by night. */
     lf_time_of_day time;
+    /* Samples per pixel of the scene pass (sky, terrain, lava, particles),
+     * averaged into the target (or the glow path's float images) before the
+     * bloom and tone map: 0 (the default) or 4: 4x MSAA, where the device's
+     * framebufferColorSampleCounts and framebufferDepthSampleCounts both
+     * hold 4, else 1; 1: single-sampled. Another value:
+     * LF_ERROR_INVALID_ARGUMENT. The HUD is always single-sampled. */
+    uint32_t samples;
 } lf_render_desc;
 /* Records the surface rebuild, then the terrain, lava and (LF_VIEW_PARTICLES)
  * particle passes into cmd, with the layout transitions of target. In the

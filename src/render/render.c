@@ -100,6 +100,7 @@ enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH
 typedef struct pipeset {
     VkFormat format;
     bool hdr;
+    VkSampleCountFlagBits samples; /* the scene's (sky, terrain, lava, particles); the HUD and tone map: 1 */
     VkPipeline sky, terrain, lava, particles, hud, tonemap;
 } pipeset;
 
@@ -148,7 +149,12 @@ struct lf_renderer {
     lf_buffer bb;           /* lf_bb_table as LF_BB_N vec4 (the lava shader's uniform buffer) */
     lf_buffer light;        /* LightBlock, written each frame with vkCmdUpdateBuffer */
     uint32_t hud_text[HUD_ROWS * HUD_COLS];
-    lf_image depth;
+    /* the scene's attachments at the frame's samples per pixel: the depth, and
+     * (more than 1) the colour resolved into the target (msc) or the glow
+     * path's two float images (msh, mse) at the end of the scene pass */
+    lf_image depth, msc, msh, mse;
+    VkFormat depth_fmt, msc_fmt, msh_fmt, mse_fmt;
+    VkSampleCountFlagBits depth_s, msc_s, msh_s, mse_s;
     lf_image snap;          /* snapshot target, RGBA8 */
     lf_image overlay;       /* R32F, the terrain's size with a map, else 1 x 1 (none) */
     lf_buffer readback;
@@ -163,13 +169,24 @@ static lf_result fail_log(lf_context *ctx, lf_result r, const char *msg)
     return r;
 }
 
+/* lf_render_desc.samples (0: 4) as the scene pass's sample count: 4 where
+ * the device's framebuffers take 4 colour and depth samples, else 1. */
+static VkSampleCountFlagBits pick_samples(const lf_renderer *r, uint32_t want)
+{
+    const VkPhysicalDeviceLimits *l = &r->ctx->props.limits;
+    VkSampleCountFlags ok = l->framebufferColorSampleCounts & l->framebufferDepthSampleCounts;
+    if (want == 1 || !(ok & VK_SAMPLE_COUNT_4_BIT))
+        return VK_SAMPLE_COUNT_1_BIT;
+    return VK_SAMPLE_COUNT_4_BIT;
+}
+
 /* ---------------------------------------------------------------- pipelines */
 
 /* hdr: the two float attachments of the glow path (colour, and the
  * emission: 0 from the terrain); layout: r->layout, or r->post_layout
  * for the tone-map pass. */
-static lf_result make_pipeline(lf_renderer *r, VkFormat format, bool hdr, VkPipelineLayout layout, VkShaderModule vs,
-                               VkShaderModule fs, int lava, bool depth_test, bool blend, VkPipeline *out)
+static lf_result make_pipeline(lf_renderer *r, VkFormat format, bool hdr, VkSampleCountFlagBits samples, VkPipelineLayout layout,
+                               VkShaderModule vs, VkShaderModule fs, int lava, bool depth_test, bool blend, VkPipeline *out)
 {
     lf_result res = LF_SUCCESS;
     lf_context *ctx = r->ctx;
@@ -191,7 +208,7 @@ static lf_result make_pipeline(lf_renderer *r, VkFormat format, bool hdr, VkPipe
                                                   .polygonMode = VK_POLYGON_MODE_FILL, .cullMode = VK_CULL_MODE_NONE,
                                                   .frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE, .lineWidth = 1.0f };
     VkPipelineMultisampleStateCreateInfo ms = { .sType = VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO,
-                                                .rasterizationSamples = VK_SAMPLE_COUNT_1_BIT };
+                                                .rasterizationSamples = samples };
     /* reverse Z: nearer is larger; the lava lies on or above the terrain it covers */
     VkPipelineDepthStencilStateCreateInfo ds = { .sType = VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO,
                                                  .depthTestEnable = depth_test, .depthWriteEnable = depth_test,
@@ -215,7 +232,8 @@ static lf_result make_pipeline(lf_renderer *r, VkFormat format, bool hdr, VkPipe
                                             .dynamicStateCount = 2, .pDynamicStates = dyn };
     VkPipelineRenderingCreateInfo rci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO,
                                           .colorAttachmentCount = hdr ? 2 : 1, .pColorAttachmentFormats = formats,
-                                          .depthAttachmentFormat = DEPTH_FORMAT };
+                                          /* the untested passes (HUD, tone map) render without the depth image */
+                                          .depthAttachmentFormat = depth_test ? DEPTH_FORMAT : VK_FORMAT_UNDEFINED };
     VkGraphicsPipelineCreateInfo pci = {
         .sType = VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO,
         .pNext = &rci,
@@ -243,10 +261,11 @@ static void pipeset_destroy(lf_renderer *r, pipeset *p)
 
 /* The pipelines for format (hdr: the glow path's), built on first use (at
  * most two target formats and the glow path's). */
-static lf_result get_pipes(lf_renderer *r, VkFormat format, bool hdr, pipeset **out)
+static lf_result get_pipes(lf_renderer *r, VkFormat format, bool hdr, VkSampleCountFlagBits ns, pipeset **out)
 {
     for (int k = 0; k < 3; k++)
-        if (r->pipes[k].terrain && r->pipes[k].hdr == hdr && (hdr || r->pipes[k].format == format)) {
+        if (r->pipes[k].terrain && r->pipes[k].hdr == hdr && r->pipes[k].samples == ns &&
+            (hdr || r->pipes[k].format == format)) {
             *out = &r->pipes[k];
             return LF_SUCCESS;
         }
@@ -259,25 +278,27 @@ static lf_result get_pipes(lf_renderer *r, VkFormat format, bool hdr, pipeset **
     pipeset_destroy(r, p);
     lf_result res;
     VkPipelineLayout l = r->layout;
+    VkSampleCountFlagBits one = VK_SAMPLE_COUNT_1_BIT;
     if (hdr) {
-        if ((res = make_pipeline(r, format, true, l, r->mod[SH_POST_V], r->mod[SH_SKY_HDR_F], 0, true, false, &p->sky)) ||
-            (res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_HDR_F], 0, true, false, &p->terrain)) ||
-            (res = make_pipeline(r, format, true, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_HDR_F], 1, true, true, &p->lava))) {
+        if ((res = make_pipeline(r, format, true, ns, l, r->mod[SH_POST_V], r->mod[SH_SKY_HDR_F], 0, true, false, &p->sky)) ||
+            (res = make_pipeline(r, format, true, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_HDR_F], 0, true, false, &p->terrain)) ||
+            (res = make_pipeline(r, format, true, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_HDR_F], 1, true, true, &p->lava))) {
             pipeset_destroy(r, p);
             return res;
         }
-    } else if ((res = make_pipeline(r, format, false, l, r->mod[SH_POST_V], r->mod[SH_SKY_F], 0, true, false, &p->sky)) ||
-               (res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
-               (res = make_pipeline(r, format, false, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, true, &p->lava)) ||
-               (res = make_pipeline(r, format, false, l, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, false, &p->particles)) ||
-               (res = make_pipeline(r, format, false, l, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, true, &p->hud)) ||
-               (res = make_pipeline(r, format, false, r->post_layout, r->mod[SH_POST_V], r->mod[SH_TONEMAP_F], 0, false, false,
+    } else if ((res = make_pipeline(r, format, false, ns, l, r->mod[SH_POST_V], r->mod[SH_SKY_F], 0, true, false, &p->sky)) ||
+               (res = make_pipeline(r, format, false, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
+               (res = make_pipeline(r, format, false, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, true, &p->lava)) ||
+               (res = make_pipeline(r, format, false, ns, l, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, false, &p->particles)) ||
+               (res = make_pipeline(r, format, false, one, l, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, true, &p->hud)) ||
+               (res = make_pipeline(r, format, false, one, r->post_layout, r->mod[SH_POST_V], r->mod[SH_TONEMAP_F], 0, false, false,
                                     &p->tonemap))) {
         pipeset_destroy(r, p);
         return res;
     }
     p->format = format;
     p->hdr = hdr;
+    p->samples = ns;
     *out = p;
     return LF_SUCCESS;
 }
@@ -536,7 +557,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         VK_CHECK(ctx, ctx->vk.vkCreateQueryPool(ctx->device, &qi, ctx->alloc, &r->queries));
     }
     pipeset *p;
-    if ((res = get_pipes(r, r->color_format, false, &p)))
+    if ((res = get_pipes(r, r->color_format, false, pick_samples(r, 0), &p)))
         goto fail;
     *out = r;
     return LF_SUCCESS;
@@ -593,6 +614,9 @@ void lf_renderer_destroy(lf_renderer **pr)
     lf_buffer_destroy(r->ctx, &r->light);
     lf_buffer_destroy(r->ctx, &r->readback);
     lf_image_destroy(r->ctx, &r->depth);
+    lf_image_destroy(r->ctx, &r->msc);
+    lf_image_destroy(r->ctx, &r->msh);
+    lf_image_destroy(r->ctx, &r->mse);
     lf_image_destroy(r->ctx, &r->snap);
     lf_image_destroy(r->ctx, &r->overlay);
     free(r);
@@ -635,16 +659,20 @@ static uint32_t hud_layout(lf_renderer *r, const char *text, uint32_t *cols)
     return rows;
 }
 
-static lf_result ensure_depth(lf_renderer *r, uint32_t w, uint32_t h)
+/* An attachment of the scene pass at w x h, format fmt, ns samples per pixel (made again when any differs). */
+static lf_result ensure_attachment(lf_renderer *r, lf_image *img, VkFormat *have_fmt, VkSampleCountFlagBits *have_s, uint32_t w,
+                                   uint32_t h, VkFormat fmt, VkImageUsageFlags usage, VkSampleCountFlagBits ns)
 {
-    if (r->depth.image && r->depth.width == w && r->depth.height == h)
+    if (img->image && img->width == w && img->height == h && *have_fmt == fmt && *have_s == ns)
         return LF_SUCCESS;
-    if (r->depth.image) {
+    if (img->image) {
         r->ctx->vk.vkDeviceWaitIdle(r->ctx->device); /* frames in flight may still use it */
-        lf_image_destroy(r->ctx, &r->depth);
+        lf_image_destroy(r->ctx, img);
     }
-    return lf_image_create(r->ctx, w, h, DEPTH_FORMAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                           VK_IMAGE_LAYOUT_UNDEFINED, &r->depth);
+    lf_result res = lf_image_create_ms(r->ctx, w, h, fmt, usage, VK_IMAGE_LAYOUT_UNDEFINED, ns, img);
+    if (res == LF_SUCCESS)
+        *have_fmt = fmt, *have_s = ns;
+    return res;
 }
 
 /* The glow path's images at w x h (the bloom's at 1 / BLOOM_DOWN), and the set that names them. */
@@ -815,11 +843,25 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         view = sv->thermal ? LF_VIEW_TEMPERATURE : LF_VIEW_THICKNESS;
     /* only hot lava glows: the other views, and a scene without thermal effects, draw straight into the target */
     bool glow = !desc->no_glow && view == LF_VIEW_TEMPERATURE && sv->thermal;
-    if ((res = get_pipes(r, format, false, &p)) || (res = ensure_depth(r, t->width, t->height)))
+    VkSampleCountFlagBits ns = pick_samples(r, desc->samples);
+    bool ms = ns != VK_SAMPLE_COUNT_1_BIT;
+    if ((res = get_pipes(r, format, false, ns, &p)) ||
+        (res = ensure_attachment(r, &r->depth, &r->depth_fmt, &r->depth_s, t->width, t->height, DEPTH_FORMAT,
+                                 VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, ns)))
         return res;
     scene = p;
     r->last_glow = glow;
-    if (glow && ((res = get_pipes(r, format, true, &scene)) || (res = ensure_post(r, t->width, t->height))))
+    if (glow && ((res = get_pipes(r, format, true, ns, &scene)) || (res = ensure_post(r, t->width, t->height))))
+        return res;
+    if (ms && !glow &&
+        (res = ensure_attachment(r, &r->msc, &r->msc_fmt, &r->msc_s, t->width, t->height, format,
+                                 VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, ns)))
+        return res;
+    if (ms && glow &&
+        ((res = ensure_attachment(r, &r->msh, &r->msh_fmt, &r->msh_s, t->width, t->height, HDR_FORMAT,
+                                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, ns)) ||
+         (res = ensure_attachment(r, &r->mse, &r->mse_fmt, &r->mse_s, t->width, t->height, HDR_FORMAT,
+                                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, ns))))
         return res;
     if (timed) {
         r->ctx->vk.vkCmdResetQueryPool(cmd, r->queries, 0, N_STAMPS);
@@ -902,6 +944,24 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         ca[1].imageView = r->emit.view;
         ca[1].clearValue.color = (VkClearColorValue){ { 0, 0, 0, 0 } };
     }
+    if (ms) {
+        /* the multisampled colour, discarded each frame, resolved (averaged) into
+         * the target or the float images at the end of the scene pass */
+        VkImage msi[2] = { glow ? r->msh.image : r->msc.image, r->mse.image };
+        VkImageView msv[2] = { glow ? r->msh.view : r->msc.view, r->mse.view };
+        for (uint32_t k = 0; k < (glow ? 2u : 1u); k++) {
+            lf_cmd_image_barrier(r->ctx, cmd, msi[k], VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                                 VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                 VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                 VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+            ca[k].resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;
+            ca[k].resolveImageView = ca[k].imageView;
+            ca[k].resolveImageLayout = ca[k].imageLayout;
+            ca[k].imageView = msv[k];
+            ca[k].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+            ca[k].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+        }
+    }
     VkRenderingAttachmentInfo da = {
         .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
         .imageView = r->depth.view,
@@ -949,46 +1009,54 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, scene->lava);
         r->ctx->vk.vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
     }
-    if (glow) {
-        r->end_rendering(cmd);
-        stamp(r, cmd, timed, 3);
+    r->end_rendering(cmd);
+    stamp(r, cmd, timed, 3);
+    if (glow)
         record_bloom(r, cmd);
-        stamp(r, cmd, timed, 4);
-        /* the target, with the depth image attached (the HUD pipeline's rendering format), untested */
-        ca[0].imageView = (VkImageView)(uintptr_t)t->view;
-        ca[0].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-        ca[0].loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-        da.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-        ri.colorAttachmentCount = 1;
-        r->begin_rendering(cmd, &ri);
+    stamp(r, cmd, timed, 4);
+    if (glow || rows) {
+        /* the last pass, into the target, single-sampled and without depth:
+         * the tone map (the glow path), then the HUD over what is there */
+        if (!glow)
+            lf_cmd_memory_barrier(r->ctx, cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                                  VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                  VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+        VkRenderingAttachmentInfo la = {
+            .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
+            .imageView = (VkImageView)(uintptr_t)t->view,
+            .imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+            .loadOp = glow ? VK_ATTACHMENT_LOAD_OP_DONT_CARE : VK_ATTACHMENT_LOAD_OP_LOAD,
+            .storeOp = VK_ATTACHMENT_STORE_OP_STORE,
+        };
+        VkRenderingInfo li = {
+            .sType = VK_STRUCTURE_TYPE_RENDERING_INFO,
+            .renderArea = { { 0, 0 }, { t->width, t->height } },
+            .layerCount = 1,
+            .colorAttachmentCount = 1, .pColorAttachments = &la,
+        };
+        r->begin_rendering(cmd, &li);
         r->ctx->vk.vkCmdSetViewport(cmd, 0, 1, &vp);
         r->ctx->vk.vkCmdSetScissor(cmd, 0, 1, &sc);
-        PostConsts pp = { { (int32_t)r->post_w, (int32_t)r->post_h, (int32_t)r->bloom_a.width, (int32_t)r->bloom_a.height },
-                          { 0, GLOW_STRENGTH } };
-        r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->tonemap);
-        r->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->post_layout, 0, 1, &r->post_set, 0, NULL);
-        r->ctx->vk.vkCmdPushConstants(cmd, r->post_layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                                      sizeof pp, &pp);
-        r->ctx->vk.vkCmdDraw(cmd, 3, 1, 0, 0);
-        if (rows) {
-            r->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->layout, 0, 1, &r->set[current], 0, NULL);
-            r->ctx->vk.vkCmdPushConstants(cmd, r->layout, vf, 0, sizeof pc, &pc);
+        if (glow) {
+            PostConsts pp = { { (int32_t)r->post_w, (int32_t)r->post_h, (int32_t)r->bloom_a.width, (int32_t)r->bloom_a.height },
+                              { 0, GLOW_STRENGTH } };
+            r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->tonemap);
+            r->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->post_layout, 0, 1, &r->post_set, 0, NULL);
+            r->ctx->vk.vkCmdPushConstants(cmd, r->post_layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                                          sizeof pp, &pp);
+            r->ctx->vk.vkCmdDraw(cmd, 3, 1, 0, 0);
+            if (rows) {
+                r->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->layout, 0, 1, &r->set[current], 0, NULL);
+                r->ctx->vk.vkCmdPushConstants(cmd, r->layout, vf, 0, sizeof pc, &pc);
+            }
         }
-    }
-    if (rows) {
-        r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->hud);
-        r->ctx->vk.vkCmdDraw(cmd, 6, 1, 0, 0);
-    }
-    if (timed && !glow) {
-        /* the scene and the HUD share one rendering: the whole of it is the scene's, the bloom and HUD none */
+        if (rows) {
+            r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->hud);
+            r->ctx->vk.vkCmdDraw(cmd, 6, 1, 0, 0);
+        }
         r->end_rendering(cmd);
-        stamp(r, cmd, timed, 3);
-        stamp(r, cmd, timed, 4);
-        stamp(r, cmd, timed, 5);
-    } else {
-        r->end_rendering(cmd);
-        stamp(r, cmd, timed, 5);
     }
+    stamp(r, cmd, timed, 5);
 
     VkImageLayout to = (VkImageLayout)t->new_layout;
     if (to == VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)
@@ -1015,6 +1083,8 @@ static lf_result check_args(lf_renderer *r, const lf_render_desc *desc, uint32_t
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_render_desc.exposure: negative or not finite");
     if ((unsigned)desc->time > LF_TIME_NIGHT)
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "unknown lf_render_desc.time");
+    if (desc->samples != 0 && desc->samples != 1 && desc->samples != 4)
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_render_desc.samples: 0 (4), 1 or 4");
     uint32_t maxd = r->ctx->props.limits.maxImageDimension2D;
     if (w > maxd || h > maxd)
         return fail_log(r->ctx, LF_ERROR_LIMIT, "the target exceeds this device's maxImageDimension2D");

@@ -139,6 +139,12 @@ void lf_cmd_barrier(const lf_context *ctx, VkCommandBuffer cmd)
 lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
                           VkImageLayout layout, lf_image *out)
 {
+    return lf_image_create_ms(ctx, width, height, format, usage, layout, VK_SAMPLE_COUNT_1_BIT, out);
+}
+
+lf_result lf_image_create_ms(lf_context *ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                             VkImageLayout layout, VkSampleCountFlagBits samples, lf_image *out)
+{
     lf_result res = LF_SUCCESS;
     memset(out, 0, sizeof *out);
     bool depth = format == VK_FORMAT_D32_SFLOAT || format == VK_FORMAT_D16_UNORM || format == VK_FORMAT_D24_UNORM_S8_UINT ||
@@ -157,7 +163,7 @@ lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFo
         .extent = { width, height, 1 },
         .mipLevels = 1,
         .arrayLayers = 1,
-        .samples = VK_SAMPLE_COUNT_1_BIT,
+        .samples = samples,
         .tiling = VK_IMAGE_TILING_OPTIMAL,
         .usage = usage,
         .sharingMode = VK_SHARING_MODE_EXCLUSIVE,

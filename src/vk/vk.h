@@ -117,6 +117,9 @@ typedef struct lf_image {
 } lf_image;
 lf_result lf_image_create(lf_context *ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
                           VkImageLayout layout, lf_image *out);
+/* The same with `samples` per pixel (a multisampled attachment). */
+lf_result lf_image_create_ms(lf_context *ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                             VkImageLayout layout, VkSampleCountFlagBits samples, lf_image *out);
 void lf_image_destroy(lf_context *ctx, lf_image *img);
 
 /* One-shot command buffers for set-up and read-back. */

@@ -247,6 +247,27 @@ bool lf_grid_name_is_tif(const char *name)
     return lf_ends_with_ci(name, ".tif") || lf_ends_with_ci(name, ".tiff");
 }
 
+#ifdef LF_HAVE_GDAL
+/* A file GDAL writes: its temporary name in the folder (NULL: refused), and
+ * in what the name its messages give, DIR/NAME. */
+static const char *reserve_for_gdal(lf_outdir *od, const char *name, char *what, size_t what_len, char *err,
+                                    size_t err_len)
+{
+    const char *tmp = lf_outdir_reserve(od, name, false, err, err_len);
+    if (tmp)
+        snprintf(what, what_len, "%s/%s", od->dir, name);
+    return tmp;
+}
+
+/* Renames the reserved file into place after the writer's result r, or
+ * removes it; the writer's own error stays in err. */
+static lf_result commit_gdal(lf_outdir *od, const char *name, lf_result r, char *err, size_t err_len)
+{
+    lf_result c = lf_outdir_commit(od, name, r == LF_SUCCESS, r ? NULL : err, r ? 0 : err_len);
+    return r ? r : c;
+}
+#endif
+
 lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx, int ny,
                         const lf_georef *g, char *err, size_t err_len)
 {
@@ -281,15 +302,13 @@ lf_result lf_grid_write(lf_outdir *od, const char *name, const float *z, int nx,
         return lf_outdir_close(od, f, name, err, err_len);
     }
 #ifdef LF_HAVE_GDAL
-    const char *tmp = lf_outdir_reserve(od, name, false, err, err_len);
+    char what[LF_PATH_MAX + 320];
+    const char *tmp = reserve_for_gdal(od, name, what, sizeof what, err, err_len);
     if (!tmp)
         return LF_ERROR_INVALID_ARGUMENT;
-    char what[LF_PATH_MAX + 320];
-    snprintf(what, sizeof what, "%s/%s", od->dir, name);
-    lf_result r = lf_gdal_write_tif(tmp, what, z, nx, ny, g->cell_m, g->xll, g->yll,
-                                    LF_NODATA_VALUE, g->crs, g->metadata, err, err_len);
-    lf_result c = lf_outdir_commit(od, name, r == LF_SUCCESS, r ? NULL : err, r ? 0 : err_len);
-    return r ? r : c;
+    return commit_gdal(od, name, lf_gdal_write_tif(tmp, what, z, nx, ny, g->cell_m, g->xll, g->yll, LF_NODATA_VALUE,
+                                                   g->crs, g->metadata, err, err_len),
+                       err, err_len);
 #else
     (void)z, (void)nx, (void)ny, (void)g;
     return lf_fail(err, err_len, LF_ERROR_FORMAT,
@@ -301,15 +320,13 @@ lf_result lf_outlines_write(lf_outdir *od, const char *name, const float *p, int
                             const lf_georef *g, const lf_level_list *levels, char *err, size_t err_len)
 {
 #ifdef LF_HAVE_GDAL
-    const char *tmp = lf_outdir_reserve(od, name, false, err, err_len);
+    char what[LF_PATH_MAX + 320];
+    const char *tmp = reserve_for_gdal(od, name, what, sizeof what, err, err_len);
     if (!tmp)
         return LF_ERROR_INVALID_ARGUMENT;
-    char what[LF_PATH_MAX + 320];
-    snprintf(what, sizeof what, "%s/%s", od->dir, name);
-    lf_result r = lf_gdal_write_outlines(tmp, what, p, nx, ny, g->cell_m, g->xll, g->yll, g->crs, levels->v,
-                                         levels->n, err, err_len);
-    lf_result c = lf_outdir_commit(od, name, r == LF_SUCCESS, r ? NULL : err, r ? 0 : err_len);
-    return r ? r : c;
+    return commit_gdal(od, name, lf_gdal_write_outlines(tmp, what, p, nx, ny, g->cell_m, g->xll, g->yll, g->crs,
+                                                        levels->v, levels->n, err, err_len),
+                       err, err_len);
 #else
     (void)p, (void)nx, (void)ny, (void)g, (void)levels;
     return lf_fail(err, err_len, LF_ERROR_FORMAT,

@@ -169,24 +169,35 @@ static GDALDatasetH warp_utm(GDALDatasetH ds, OGRSpatialReferenceH srs, int zone
     return out;
 }
 
+/* Opens path as a raster, between lf_gdal_begin(e) and lf_gdal_end: NULL,
+ * with *r and err set, when the file cannot be opened or GDAL reads no
+ * raster in it. */
+static GDALDatasetH open_raster(const char *path, lf_gdal_errors *e, lf_result *r, char *err, size_t err_len)
+{
+    FILE *probe = fopen(path, "rb");
+    if (!probe) {
+        *r = lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    fclose(probe);
+    GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_RASTER | GDAL_OF_READONLY, NULL, NULL, NULL);
+    if (!ds)
+        *r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a raster GDAL can read: %s", path,
+                     lf_gdal_reason(e, "format not recognised"));
+    return ds;
+}
+
 lf_result lf_gdal_resample(const char *path, const lf_heightmap *onto, lf_heightmap *out, char *err, size_t err_len)
 {
     memset(out, 0, sizeof *out);
-    FILE *probe = fopen(path, "rb");
-    if (!probe)
-        return lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
-    fclose(probe);
     lf_gdal_errors e;
     lf_gdal_begin(&e);
     lf_result r = LF_SUCCESS;
     GDALDatasetH warped = NULL;
-    GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_RASTER | GDAL_OF_READONLY, NULL, NULL, NULL);
+    GDALDatasetH ds = open_raster(path, &e, &r, err, err_len);
     float *row = NULL;
-    if (!ds) {
-        r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a raster GDAL can read: %s", path,
-                    lf_gdal_reason(&e, "format not recognised"));
+    if (!ds)
         goto done;
-    }
     char *src_crs = crs_wkt(ds);
     const char *dst_crs = onto->crs && onto->crs[0] ? onto->crs : src_crs;
     char te[4][40], ts[2][16];
@@ -314,21 +325,13 @@ lf_result lf_gdal_read_dem(const char *path, double cell_m, int grid_min, int gr
                            lf_reproject reproject, lf_heightmap *hm, char *err, size_t err_len)
 {
     memset(hm, 0, sizeof *hm);
-    FILE *probe = fopen(path, "rb");
-    if (!probe)
-        return lf_fail(err, err_len, LF_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
-    fclose(probe);
-
     lf_gdal_errors e;
     lf_gdal_begin(&e);
     lf_result r = LF_SUCCESS;
     double *row = NULL;
-    GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_RASTER | GDAL_OF_READONLY, NULL, NULL, NULL);
-    if (!ds) {
-        r = lf_fail(err, err_len, LF_ERROR_FORMAT, "%s: not a raster GDAL can read: %s", path,
-                    lf_gdal_reason(&e, "format not recognised"));
+    GDALDatasetH ds = open_raster(path, &e, &r, err, err_len);
+    if (!ds)
         goto done;
-    }
     OGRSpatialReferenceH srs = GDALGetSpatialRef(ds);
     if (srs && OSRIsGeographic(srs)) {
         int zone;

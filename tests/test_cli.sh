@@ -6,8 +6,7 @@ set -u
 LAVAFLOW="$1"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+. "$(dirname "$0")/checks.sh"
 
 # the shared test scene (80 m x 60 m plane, one vent, end_s = 60) with outputs at 20 and 60 s
 S="$(cd "$(dirname "$0")" && pwd)/data/plane.ini"
@@ -107,4 +106,4 @@ probe=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=
 check "--video: ffprobe reads 4 H.264 frames of 64x48 (got '$probe')" "[ \"$probe\" = h264,64,48,4 ]"
 PATH=/nonexistent "$LAVAFLOW" run "$S" $OT --out "$T/fw" --frames "$T/fw" --video "$T/fw.mp4" 2>"$T/fw.err"; rc=$?
 check "--video without ffmpeg: one line, exit 1, nothing written" "[ $rc -eq 1 ] && [ \$(wc -l < $T/fw.err) -eq 1 ] && grep -q ffmpeg $T/fw.err && [ ! -e $T/fw ]"
-exit $fail
+checks_done

@@ -10,9 +10,7 @@ set -u
 LAVAFLOW="$1"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-fail=0
-ran=0
-check() { ran=$((ran + 1)); if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+. "$(dirname "$0")/checks.sh"
 grid() { # file ncols nrows xll cell rows...
     local f="$1" nc="$2" nr="$3" x="$4" c="$5"
     shift 5
@@ -47,5 +45,4 @@ run "$T/a.asc" "$T/missing.asc"
 check "a missing raster: one line naming it" "[ $? -eq 1 ] && one_line && grep -q missing.asc $T/err"
 run "$T/a.asc" "$T/b.asc" --threshold x
 check "a bad threshold: usage error" "[ $? -eq 2 ] && one_line"
-[ "$ran" -gt 0 ] || { echo "FAILED: no check ran"; exit 1; }
-exit $fail
+checks_done

@@ -60,8 +60,7 @@ LAVAFLOW="$1"
 T=$(mktemp -d)
 pid=
 trap '[ -n "$pid" ] && kill -KILL "$pid" 2>/dev/null; rm -rf "$T"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+. "$(dirname "$0")/checks.sh"
 export LAVAFLOW_VALIDATION=1
 
 # The channel (tests/data/channel_ensemble.ini): z = 0.15 y + 0.3 |x - 20|, 2 m cells, its axis at x = 20 m
@@ -714,4 +713,4 @@ rc=$?
 check "coordinates = crs, the grid 4 m east: other members, refused over A (rc $rc)" \
     '[ $rc = 1 ] && grep -q "made with other parameters" "$T/crso.err"'
 mv "$T/channel0.asc" "$T/channel.asc"
-exit $fail
+checks_done

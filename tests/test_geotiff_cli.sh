@@ -16,8 +16,7 @@ LAVAFLOW="$1"
 GT="$2"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+. "$(dirname "$0")/checks.sh"
 export LAVAFLOW_VALIDATION=1
 
 "$GT" --make-dem "$T/dem.tif" && "$GT" --make-dem "$T/rect.tif" nonsquare ||
@@ -139,4 +138,4 @@ expect_error() {
 head -c 2000 "$T/dem.tif" >"$T/trunc.tif"
 expect_error "truncated GeoTIFF" "trunc.tif" "$T/s.ini" --set terrain.source="$T/trunc.tif"
 expect_error "non-square cells" "rect.tif: cells of 2 x 2.5" "$T/s.ini" --set terrain.source="$T/rect.tif"
-exit $fail
+checks_done

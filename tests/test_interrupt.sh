@@ -11,8 +11,7 @@ LAVAFLOW="$1"
 T=$(mktemp -d)
 pid=
 trap '[ -n "$pid" ] && kill -KILL "$pid" 2>/dev/null; rm -rf "$T"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+. "$(dirname "$0")/checks.sh"
 export LAVAFLOW_VALIDATION=1
 
 # The shared 80 m x 60 m plane (2 m3/s): the first output at 10 s, the second
@@ -115,4 +114,4 @@ for p in sys.argv[1:]:
     while i < len(d):
         n, t = struct.unpack(\">I4s\", d[i:i + 8]); z += d[i + 8:i + 8 + n] if t == b\"IDAT\" else b\"\"; end = t == b\"IEND\"; i += 12 + n
     assert end and len(zlib.decompress(z)) == 24 * (1 + 32 * 3)' $T/cf/*.png"
-exit $fail
+checks_done

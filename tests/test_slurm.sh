@@ -23,8 +23,7 @@
 set -u
 LAVAFLOW=$(realpath "$1")
 SLURM_TOOLS=$(realpath "$2")
-fail=0
-check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+. "$(dirname "$0")/checks.sh"
 die() { echo "FAILED: $*"; exit 1; }
 
 [ "$(id -u)" = 0 ] || die "test_slurm starts munged, slurmctld and slurmd and needs root (uid $(id -u))"
@@ -237,4 +236,4 @@ check "members.csv equal but for the wall time" 'cmp -s <(cut -d, -f1-11 ens/mem
 check "some cells have a probability strictly between 0 and 1" \
     '[ "$(tail -n +7 one/probability.asc | tr " " "\n" | grep -cvE "^(0|1|-9999)?$")" -gt 0 ]'
 cd /
-exit $fail
+checks_done

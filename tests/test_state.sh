@@ -12,9 +12,7 @@ set -u
 LAVAFLOW="$1"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-fail=0
-ran=0
-check() { ran=$((ran + 1)); if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+. "$(dirname "$0")/checks.sh"
 export LAVAFLOW_VALIDATION=1
 
 P="$(cd "$(dirname "$0")" && pwd)/data/plane.ini"
@@ -83,5 +81,4 @@ check "--save-at after end_s is refused in one line" "[ $? -eq 1 ] && [ \$(wc -l
 "$LAVAFLOW" run "$S" --save-at x --out "$T/bad" --quiet 2>"$T/bad.err"
 check "--save-at x is a usage error" "[ $? -eq 2 ] && [ \$(wc -l < $T/bad.err) -eq 1 ]"
 
-[ "$ran" -gt 0 ] || { echo "FAILED: no check ran"; exit 1; }
-exit $fail
+checks_done

@@ -11,8 +11,7 @@ set -u
 VIEW="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")" # absolute: the script runs cd into the temporary folder
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok: $1"; else echo "FAILED: $1"; fail=1; fi; }
+. "$(dirname "$0")/checks.sh"
 show() { sed "s/^/    $1: /" "$2" | head -n 20; }
 
 # the shared test scene, an 80 m x 60 m plane: the summary's vent must land inside it
@@ -125,4 +124,4 @@ check "script: a bad state is refused with one line naming the script line, exit
 [ $r -eq 1 ] || show stderr "$T/e5"
 expect_error "no display" "cannot open a window" env -u DISPLAY "$VIEW" "$S"
 expect_error "no display, no driver chosen" "no display" env -u DISPLAY -u SDL_VIDEODRIVER "$VIEW" "$S"
-exit $fail
+checks_done

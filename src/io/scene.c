@@ -767,6 +767,17 @@ static lf_result parse_source(parser *p, const char *where, char *v, bool from_f
     return LF_SUCCESS;
 }
 
+/* One "a:b" item of a list (what: its form for the error, "t_s:rate_m3s"). */
+static lf_result parse_pair(parser *p, const char *where, char *item, const char *what, double *a, double *b)
+{
+    char *colon = strchr(item, ':');
+    if (!colon)
+        return FAIL(p, "%s: expected %s, got '%s'", where, what, item);
+    *colon = '\0';
+    lf_result r = number_or_fail(p, where, trim(item), false, a);
+    return r ? r : number_or_fail(p, where, trim(colon + 1), false, b);
+}
+
 static lf_result parse_rate_table(parser *p, const char *where, char *v, lf_vent_desc *vent)
 {
     char *items[LF_MAX_RATE_POINTS];
@@ -776,14 +787,8 @@ static lf_result parse_rate_table(parser *p, const char *where, char *v, lf_vent
     if (n < 0)
         return FAIL(p, "%s: empty entry (expected t_s:rate_m3s, ...)", where);
     for (int i = 0; i < n; i++) {
-        char *colon = strchr(items[i], ':');
-        if (!colon)
-            return FAIL(p, "%s: expected t_s:rate_m3s, got '%s'", where, items[i]);
-        *colon = '\0';
         double t, q;
-        lf_result r = number_or_fail(p, where, trim(items[i]), false, &t);
-        if (!r)
-            r = number_or_fail(p, where, trim(colon + 1), false, &q);
+        lf_result r = parse_pair(p, where, items[i], "t_s:rate_m3s", &t, &q);
         if (r)
             return r;
         if (i > 0 && !(t > vent->rate_t_s[i - 1]))
@@ -805,13 +810,7 @@ static lf_result parse_points(parser *p, const char *where, char *v, lf_ensemble
     if (n < 0)
         return FAIL(p, "%s: empty entry (expected x_m:y_m, ...)", where);
     for (int i = 0; i < n; i++) {
-        char *colon = strchr(items[i], ':');
-        if (!colon)
-            return FAIL(p, "%s: expected x_m:y_m, got '%s'", where, items[i]);
-        *colon = '\0';
-        lf_result r = number_or_fail(p, where, trim(items[i]), false, &e->vents_m[i][0]);
-        if (!r)
-            r = number_or_fail(p, where, trim(colon + 1), false, &e->vents_m[i][1]);
+        lf_result r = parse_pair(p, where, items[i], "x_m:y_m", &e->vents_m[i][0], &e->vents_m[i][1]);
         if (r)
             return r;
     }

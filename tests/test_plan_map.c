@@ -39,6 +39,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "lavaflow/lavaflow.h"
 #include "stb_image.h"
 #include "testutil.h"
 
@@ -178,6 +179,13 @@ static double vent_weight(int i, int j)
     return i >= 32 && i < 38 && j >= 4 && j < 10 ? 2 : 0;
 }
 
+/* The same vent map on a grid of its own, cells twice as large with the same corner:
+ * its block falls on whole cells of it. */
+static double vent_weight_coarse(int i, int j)
+{
+    return vent_weight(2 * i, 2 * j);
+}
+
 /* An arrival-like map: 13 to 87, no value where map_value is 0. */
 static double map_seconds(int i, int j)
 {
@@ -185,17 +193,40 @@ static double map_seconds(int i, int j)
     return v > 0 ? 13 + 74 * (v - 0.5) / 0.5 : -9999;
 }
 
-static void write_asc(const char *path, double xll, double yll, double (*f)(int, int))
+static void write_asc_grid(const char *path, int nx, int ny, double cell, double xll, double yll,
+                           double (*f)(int, int))
 {
     FILE *o = fopen(path, "w");
-    fprintf(o, "ncols %d\nnrows %d\nxllcorner %.1f\nyllcorner %.1f\ncellsize %g\nNODATA_value -9999\n", NX, NY, xll, yll,
-            CELL);
-    for (int r = 0; r < NY; r++) {
-        for (int i = 0; i < NX; i++)
-            fprintf(o, "%s%.4f", i ? " " : "", f(i, NY - 1 - r));
+    fprintf(o, "ncols %d\nnrows %d\nxllcorner %.1f\nyllcorner %.1f\ncellsize %g\nNODATA_value -9999\n", nx, ny, xll, yll,
+            cell);
+    for (int r = 0; r < ny; r++) {
+        for (int i = 0; i < nx; i++)
+            fprintf(o, "%s%.4f", i ? " " : "", f(i, ny - 1 - r));
         fputc('\n', o);
     }
     fclose(o);
+}
+
+static void write_asc(const char *path, double xll, double yll, double (*f)(int, int))
+{
+    write_asc_grid(path, NX, NY, CELL, xll, yll, f);
+}
+
+/* Whether two files hold the same bytes. */
+static bool same_bytes(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    bool same = fa && fb;
+    for (int ca = 0, cb = 0; same && ca != EOF; ) {
+        ca = fgetc(fa);
+        cb = fgetc(fb);
+        same = ca == cb;
+    }
+    if (fa)
+        fclose(fa);
+    if (fb)
+        fclose(fb);
+    return same;
 }
 
 /* A 1, 2 or 5 times a power of ten. */
@@ -429,6 +460,22 @@ int main(int argc, char **argv)
         REQUIRE(is_black(px(&im, xb, y)) && !is_black(px(&im, xb - 1, y)) && !is_black(px(&im, xb + 1, y)));
         stbi_image_free(im.p);
         im.p = NULL;
+    }
+
+    /* the vent map on a grid of its own (a build with GDAL): resampled onto the terrain's,
+     * each terrain cell the weight of the coarse cell under it, so the same plan, byte for byte */
+    if (lf_have_gdal()) {
+        snprintf(path, sizeof path, "%s/vents_coarse.asc", dir);
+        write_asc_grid(path, NX / 2, NY / 2, 2 * CELL, XLL, YLL, vent_weight_coarse);
+        snprintf(cmd, sizeof cmd,
+                 "'%s' render-map '%s/scene.ini' --map '%s/map.asc' --out '%s/plan_coarse.png' --plan "
+                 "--vent-map '%s/vents_coarse.asc' --contours 0.5,1 --size 800x600 --title 'test P' --quiet",
+                 argv[1], dir, dir, dir, dir);
+        REQUIRE(run(cmd) == 0);
+        char a[512], b[512];
+        snprintf(a, sizeof a, "%s/plan.png", dir);
+        snprintf(b, sizeof b, "%s/plan_coarse.png", dir);
+        REQUIRE(same_bytes(a, b));
     }
 
     /* a map georeferenced elsewhere (its corner a cell off the terrain's): refused in one

@@ -956,35 +956,9 @@ static void merged_line(const ens *E, uint32_t merged, uint32_t N, const char *m
 static int load_vent_raster(ens *E)
 {
     const char *path = E->scene.ensemble.vent_raster;
-    lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
-    snprintf(d.path, sizeof d.path, "%s", path);
-    lf_heightmap hm = { 0 };
+    lf_heightmap hm;
     const lf_heightmap *t = &E->terrain;
-    if (lf_terrain_build(&d, &hm, E->err, sizeof E->err)) {
-        /* not a terrain as it is (e.g. in a geographic CRS): GDAL may still warp it onto the terrain's grid */
-        char err2[sizeof E->err];
-        lf_heightmap_free(&hm);
-        if (!lf_have_gdal() || lf_raster_resample(path, t, &hm, err2, sizeof err2)) {
-            lf_heightmap_free(&hm);
-            return 1;
-        }
-    }
-    int rc = 0;
-    bool georef = (hm.xll != 0 || hm.yll != 0 || hm.crs) && (t->xll != 0 || t->yll != 0 || t->crs);
-    bool same = hm.nx == t->nx && hm.ny == t->ny && fabs(hm.cell_m - t->cell_m) <= 1e-9 * t->cell_m &&
-                (!georef || (fabs(hm.xll - t->xll) <= 1e-6 * t->cell_m && fabs(hm.yll - t->yll) <= 1e-6 * t->cell_m));
-    if (!same && lf_have_gdal()) {
-        lf_heightmap_free(&hm);
-        if (lf_raster_resample(path, t, &hm, E->err, sizeof E->err)) {
-            lf_heightmap_free(&hm);
-            return 1;
-        }
-    } else if (!same) {
-        snprintf(E->err, sizeof E->err,
-                 "%s: [ensemble] vent_raster: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m (a build "
-                 "with GDAL resamples it)", path, hm.nx, hm.ny, hm.cell_m, t->nx, t->ny, t->cell_m);
-        rc = 1;
-    }
+    int rc = tool_raster_onto_terrain(path, t, "[ensemble] vent_raster", &hm, E->err, sizeof E->err);
     size_t n = (size_t)t->nx * t->ny;
     E->raster = (vent_cdf){ t->nx, t->ny, t->cell_m, rc ? NULL : malloc(n * sizeof(double)) };
     if (!rc && !E->raster.cum) {

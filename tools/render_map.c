@@ -60,8 +60,8 @@ static const char render_map_usage[] =
     "                         ensemble's outlines.geojson at those levels)\n"
     "  --vents FILE.csv       mark the vents of an ensemble's members.csv (vent_x_m, vent_y_m)\n"
     "                         instead of SCENE.ini's\n"
-    "  --vent-map RASTER      outline the cells of weight above 0 of a vent-opening map on the\n"
-    "                         terrain's grid (e.g. the scene's [ensemble] vent_raster)\n"
+    "  --vent-map RASTER      outline the cells of weight above 0 of a vent-opening map (e.g. the\n"
+    "                         scene's [ensemble] vent_raster), resampled as the ensemble does\n"
     "  --layout FILE.txt      also write where the frame, legend, scale bar, north arrow,\n"
     "                         ticks and vents were drawn, in pixels\n";
 
@@ -139,7 +139,7 @@ static int load_terrain(rm_state *S)
     return r ? 1 : 0;
 }
 
-/* A raster on the terrain's grid: --map, --vent-map. Its size and cell must
+/* A raster on the terrain's grid: --map. Its size and cell must
  * be the terrain's, and so must its south-west corner where both are
  * georeferenced (a corner other than 0 0, or a CRS: lf_scene_georeference's
  * test); a raster without a georeference is taken as on the terrain's grid. */
@@ -213,7 +213,7 @@ static int load_map(rm_state *S)
     }
     if (!S->vent_map_path)
         return 0;
-    if (load_grid(S, S->vent_map_path, "--vent-map", &S->vent_map))
+    if (tool_raster_onto_terrain(S->vent_map_path, &S->terrain, "--vent-map", &S->vent_map, S->err, sizeof S->err))
         return 1;
     if (first_bad(&S->vent_map, is_weight, &col, &row, &v)) {
         snprintf(S->err, sizeof S->err, "%s: weight %g in column %d of row %d (north row 0) is not >= 0",

@@ -243,6 +243,45 @@ static inline int tool_parse_levels(const char *s, double *v, int max)
 
 /* Vents outside a file terrain can only be caught once its extent is known:
  * the library's check against the grid built (lf_sim_create runs it too). */
+/* A raster of weights for the terrain hm (a vent-opening map: [ensemble]
+ * vent_raster, render-map --vent-map) onto hm's grid: read as it is when it
+ * is on that grid (the same size and cell and, where both are
+ * georeferenced, the same south-west corner), else (a build with GDAL)
+ * resampled onto it by lf_raster_resample, which also takes what
+ * lf_terrain_build refuses (a geographic CRS). what names the key or option
+ * in the errors. 0 on success; out is freed with lf_heightmap_free either way. */
+static inline int tool_raster_onto_terrain(const char *path, const lf_heightmap *hm, const char *what, lf_heightmap *out,
+                                           char *err, size_t err_len)
+{
+    lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
+    if (strlen(path) >= sizeof d.path) {
+        snprintf(err, err_len, "%s: path too long", what);
+        return 1;
+    }
+    snprintf(d.path, sizeof d.path, "%s", path);
+    *out = (lf_heightmap){ 0 };
+    if (lf_terrain_build(&d, out, err, err_len)) {
+        lf_heightmap_free(out);
+        if (!lf_have_gdal())
+            return 1;
+        char err2[512];
+        return lf_raster_resample(path, hm, out, err2, sizeof err2) ? 1 : 0;
+    }
+    bool georef = (out->xll != 0 || out->yll != 0 || out->crs) && (hm->xll != 0 || hm->yll != 0 || hm->crs);
+    bool same = out->nx == hm->nx && out->ny == hm->ny && fabs(out->cell_m - hm->cell_m) <= 1e-9 * hm->cell_m &&
+                (!georef || (fabs(out->xll - hm->xll) <= 1e-6 * hm->cell_m && fabs(out->yll - hm->yll) <= 1e-6 * hm->cell_m));
+    if (same)
+        return 0;
+    if (!lf_have_gdal()) {
+        snprintf(err, err_len, "%s: %s: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m (a build with GDAL "
+                 "resamples it)", path, what, out->nx, out->ny, out->cell_m, hm->nx, hm->ny, hm->cell_m);
+        lf_heightmap_free(out);
+        return 1;
+    }
+    lf_heightmap_free(out);
+    return lf_raster_resample(path, hm, out, err, err_len) ? 1 : 0;
+}
+
 static inline int tool_check_vents(const lf_scene *scene, const lf_heightmap *hm, const char *scene_path, char *err,
                                    size_t err_len)
 {

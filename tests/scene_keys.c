@@ -124,7 +124,9 @@ static int example_reads_back(void)
 {
     size_t n;
     char *gen = generate(&blocks[0], &n);
-    char path[] = "/tmp/lavaflow-scene-keys-XXXXXX";
+    const char *t = getenv("TMPDIR");
+    char path[512];
+    snprintf(path, sizeof path, "%s/lavaflow-scene-keys-XXXXXX", t && *t ? t : "/tmp");
     int fd = gen ? mkstemp(path) : -1;
     FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
     if (!f) {

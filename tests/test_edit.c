@@ -284,8 +284,8 @@ static int by_time(const void *a, const void *b)
 
 static void case_cli(const char *lavaflow)
 {
-    char dir[] = "/tmp/lf_test_edit_XXXXXX";
-    REQUIRE(mkdtemp(dir) != NULL);
+    char dir[128];
+    REQUIRE(test_mkdtemp(dir, sizeof dir, "lf_test_edit"));
     char path[512], cmd[2048];
     snprintf(path, sizeof path, "%s/edits.ini", dir);
     FILE *f = fopen(path, "w");

@@ -483,10 +483,10 @@ int main(int argc, char **argv)
         return 2;
     }
     REQUIRE(lf_have_gdal());
-    char dir[] = "/tmp/lf_geotiff_XXXXXX";
-    if (!mkdtemp(dir))
+    char dir[256];
+    if (!test_mkdtemp(dir, sizeof dir, "lf_geotiff"))
         return 1;
-    char w[64], r[64];
+    char w[320], r[320];
     snprintf(w, sizeof w, "%s/write", dir);
     snprintf(r, sizeof r, "%s/read", dir);
     test_write(w);
@@ -496,11 +496,11 @@ int main(int argc, char **argv)
         lf_outdir_finish(&od, NULL);
     test_read(r);
     if (argc == 2) {
-        char sh[64];
+        char sh[320];
         snprintf(sh, sizeof sh, "%s/sidecar", dir);
         test_sidecar_crs(argv[1], sh);
     }
-    char cmd[128];
+    char cmd[320];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0)
         fprintf(stderr, "could not remove %s\n", dir);

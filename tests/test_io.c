@@ -1302,8 +1302,7 @@ static void test_vk_result_names(void)
 
 int main(void)
 {
-    snprintf(tmp, sizeof tmp, "/tmp/lavaflow-test-io-XXXXXX");
-    if (!mkdtemp(tmp)) {
+    if (!test_mkdtemp(tmp, sizeof tmp, "lavaflow-test-io")) {
         fprintf(stderr, "mkdtemp: %s\n", strerror(errno));
         return 1;
     }

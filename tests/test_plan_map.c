@@ -390,10 +390,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: test_plan_map LAVAFLOW\n");
         return 2;
     }
-    const char *tmp = getenv("TMPDIR");
     char dir[256];
-    if (snprintf(dir, sizeof dir, "%s/lf-plan.XXXXXX", tmp && *tmp ? tmp : "/tmp") >= (int)sizeof dir || !mkdtemp(dir)) {
-        fprintf(stderr, "test_plan_map: cannot make a folder in %s\n", tmp && *tmp ? tmp : "/tmp");
+    if (!test_mkdtemp(dir, sizeof dir, "lf-plan")) {
+        fprintf(stderr, "test_plan_map: cannot make a temporary folder\n");
         return 1;
     }
     char path[512], cmd[2048];

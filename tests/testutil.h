@@ -9,7 +9,10 @@
 #define LF_TESTUTIL_H
 
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <unistd.h>
 
 #define TEST_SKIP 77
 
@@ -17,8 +20,6 @@
  * environment alone): the tests take every online core, at most 32, as the
  * tools do (tools/tool_common.h), before main creates a context. */
 #if defined(__GNUC__)
-#include <stdlib.h>
-#include <unistd.h>
 __attribute__((constructor)) static void lf_test_lavapipe_threads(void)
 {
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
@@ -29,6 +30,15 @@ __attribute__((constructor)) static void lf_test_lavapipe_threads(void)
     }
 }
 #endif
+
+/* A new folder $TMPDIR/NAME.XXXXXX (TMPDIR unset or empty: /tmp) into buf,
+ * made by mkdtemp; false when the name does not fit or mkdtemp fails. */
+static inline bool test_mkdtemp(char *buf, size_t len, const char *name)
+{
+    const char *t = getenv("TMPDIR");
+    int n = snprintf(buf, len, "%s/%s.XXXXXX", t && *t ? t : "/tmp", name);
+    return n > 0 && (size_t)n < len && mkdtemp(buf) != NULL;
+}
 
 static int lf_test_failures;
 static int lf_test_checks;

@@ -112,25 +112,70 @@ vec2 imp_precond(uint i, vec2 v)
     return vec2(m.x * v.x + m.y * v.y, m.y * v.x + m.z * v.y);
 }
 
+// The pairs (i, j) of the operator, j != i, 0 < r_ij < l_ij, in the order
+// the neighbour walk meets them: imp_setup lists them once per step (the
+// positions and radii are frozen for the solve), so imp_iter's two operator
+// applications per iteration and imp_final visit only those instead of
+// every candidate of the (2R + 1)^2 cells around i. The list of particle i
+// is LF_IMP_PAIRS uints after the partial sums' slots in imp_part (one per
+// workgroup of max_particles): its count, then the neighbours; a count of LF_IMP_PAIRS or more means "too
+// many, walk the grid" (the same pairs, in the same order).
+uint imp_pairs_at(uint i)
+{
+    return prm.max_particles / uint(LF_WG) + 1u + i * uint(LF_IMP_PAIRS / 4);
+}
+
+// IMP_PAIRS(I_, BODY_, ARG_): BODY_(j, q, d, rr, lij, ARG_) for every pair
+// (I_, j), q = nbr[j], d = x_i - x_j, rr = |d|, lij = (l_i + l_j) / 2.
+#define IMP_PAIR_(K_, J_, BODY_, ARG_)                                                       \
+    if ((K_) <= cnt_) {                                                                      \
+        uint j_ = (J_);                                                                      \
+        vec4 q_ = nbr[j_];                                                                   \
+        vec2 d_ = qi_.xy - q_.xy;                                                            \
+        BODY_(j_, q_, d_, sqrt(dot(d_, d_)), 0.5 * (qi_.w + q_.w), ARG_)                     \
+    }
+#define IMP_PAIRS(I_, BODY_, ARG_)                                                           \
+    {                                                                                        \
+        vec4 qi_ = nbr[I_];                                                                  \
+        uint b_ = imp_pairs_at(I_);                                                          \
+        uvec4 c_ = floatBitsToUint(imp_part[b_]);                                            \
+        uint cnt_ = c_.x;                                                                    \
+        if (cnt_ < uint(LF_IMP_PAIRS)) {                                                     \
+            IMP_PAIR_(1u, c_.y, BODY_, ARG_)                                                 \
+            IMP_PAIR_(2u, c_.z, BODY_, ARG_)                                                 \
+            IMP_PAIR_(3u, c_.w, BODY_, ARG_)                                                 \
+            for (uint k_ = 4u; k_ <= cnt_; k_ += 4u) {                                       \
+                c_ = floatBitsToUint(imp_part[b_ + k_ / 4u]);                                \
+                IMP_PAIR_(k_, c_.x, BODY_, ARG_)                                             \
+                IMP_PAIR_(k_ + 1u, c_.y, BODY_, ARG_)                                        \
+                IMP_PAIR_(k_ + 2u, c_.z, BODY_, ARG_)                                        \
+                IMP_PAIR_(k_ + 3u, c_.w, BODY_, ARG_)                                        \
+            }                                                                                \
+        } else {                                                                             \
+            FOR_NEIGHBOURS(qi_.xy, 0.5 * (qi_.w + st.lv_cell[lv_]), j_) {                    \
+                vec4 q_ = nbr[j_];                                                           \
+                vec2 d_ = qi_.xy - q_.xy;                                                    \
+                float lij_ = 0.5 * (qi_.w + q_.w), r2_ = dot(d_, d_);                        \
+                if (j_ == (I_) || r2_ <= 0.0 || r2_ >= lij_ * lij_)                          \
+                    continue;                                                                \
+                BODY_(j_, q_, d_, sqrt(r2_), lij_, ARG_)                                     \
+            } END_NEIGHBOURS                                                                 \
+        }                                                                                    \
+    }
+
 // OUT_ = (K x)_i for particle I_, with x_i = XI_ and x_j the expression X_ of
 // the neighbour index j_.
+#define IMP_K_PAIR_(J_, Q_, D_, RR_, LIJ_, X_)                                               \
+    {                                                                                        \
+        float rr_ = (RR_);                                                                   \
+        vec2 n_ = (D_) / rr_;                                                                \
+        k_out_ += imp_w2((Q_).z, rr_, (LIJ_)) * dot(n_, xi_ - (X_)) * n_;                    \
+    }
 #define IMP_K(I_, XI_, X_, OUT_)                                                             \
     {                                                                                        \
-        Particle pk_ = p_out[I_];                                                            \
-        vec2 xk_ = vec2(pk_.x, pk_.y);                                                       \
-        OUT_ = vec2(0.0);                                                                    \
-        FOR_NEIGHBOURS(xk_, 0.5 * (pk_.l + st.lv_cell[lv_]), j_) {                           \
-            vec4 q_ = nbr[j_];                                                               \
-            vec2 d_ = xk_ - q_.xy;                                                           \
-            float lij_ = 0.5 * (pk_.l + q_.w);                                               \
-            float r2_ = dot(d_, d_);                                                         \
-            if (j_ == I_ || r2_ <= 0.0 || r2_ >= lij_ * lij_)                                \
-                continue;                                                                    \
-            float rr_ = sqrt(r2_);                                                           \
-            float w2_ = imp_w2(q_.z, rr_, lij_);                                             \
-            vec2 n_ = d_ / rr_;                                                              \
-            OUT_ += w2_ * dot(n_, (XI_) - (X_)) * n_;                                        \
-        } END_NEIGHBOURS                                                                     \
+        vec2 xi_ = (XI_), k_out_ = vec2(0.0);                                                \
+        IMP_PAIRS(I_, IMP_K_PAIR_, X_)                                                       \
+        OUT_ = k_out_;                                                                       \
     }
 
 // Green's model: m_j = beta h_j^3 rho g / (3 mu_j), the source factor of

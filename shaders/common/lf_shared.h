@@ -283,6 +283,10 @@ LF_STRUCT(SimState) {
  * relative residual would ask ever more of a float solve; the floor keeps
  * the error at implicit_tolerance x LF_IMP_U_FLOOR kernel radii per step. */
 #define LF_IMP_U_FLOOR 0.1
+/* implicit: the pair list's slots per particle (a multiple of 4): its
+ * neighbour count, then up to LF_IMP_PAIRS - 1 neighbours (imp_setup);
+ * a particle with more walks the grid instead */
+#define LF_IMP_PAIRS 32
 #define LF_IMP_CONVERGED 1u
 #define LF_IMP_HALF 2u
 #define LF_IMP_BREAKDOWN 3u

@@ -8,6 +8,15 @@
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;
 
+// a pair's terms of A u' (K, spiky) and of h' (the divergence, Wendland)
+#define FINAL_PAIR(J_, Q_, D_, RR_, LIJ_, U_)                                                \
+    {                                                                                        \
+        float rr = (RR_);                                                                    \
+        vec2 du = (U_) - imp_ur[J_].xy, n = (D_) / rr;                                       \
+        k += imp_w2((Q_).z, rr, (LIJ_)) * dot(n, du) * n;                                    \
+        div += (Q_).z * lf_wendland_dr_over_r(rr, (LIJ_)) * dot((D_), du);                   \
+    }
+
 void main()
 {
     uint i = gl_GlobalInvocationID.x;
@@ -16,18 +25,7 @@ void main()
         Particle pi = p_out[i];
         vec2 xi = vec2(pi.x, pi.y), u = imp_ur[i].xy, k = vec2(0.0);
         float div = 0.0;
-        FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
-            vec4 q = nbr[j];
-            vec2 d = xi - q.xy;
-            float lij = 0.5 * (pi.l + q.w);
-            float r2 = dot(d, d);
-            if (j == i || r2 <= 0.0 || r2 >= lij * lij)
-                continue;
-            float rr = sqrt(r2);
-            vec2 du = u - imp_ur[j].xy, n = d / rr;
-            k += imp_w2(q.z, rr, lij) * dot(n, du) * n;
-            div += q.z * lf_wendland_dr_over_r(rr, lij) * dot(d, du);
-        } END_NEIGHBOURS
+        IMP_PAIRS(i, FINAL_PAIR, u)
         vec4 b = vel[i];
         vec2 au = u + st.dt * imp_coef(i) * k;
         vec2 res = imp_precond(i, au - b.xy);

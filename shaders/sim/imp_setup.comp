@@ -4,7 +4,7 @@
 // (u0 = (ux, uy), advect): the coefficient c_i and the preconditioner
 // M_i^-1 (implicit.glsl) into imp_m, r = r^ = M^-1 (b - A u0) with
 // b = u_explicit (the velocity pass), q = 0; the partial sums of
-// |M^-1 b|^2 and |r|^2.
+// |M^-1 b|^2 and |r|^2; the step's pair lists.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;
@@ -21,6 +21,8 @@ void main()
         bool green = prm.velocity_model == LF_VM_GREEN;
         float k = sqrt(prm.beta) / pi.h, ws = green ? imp_green_self(pi, k) : 1.0, den = ws;
         float num = green ? ws * imp_green_m(i) : 0.0;
+        uint np = 0u, lb = imp_pairs_at(i); // the pair list (implicit.glsl), four slots at a time
+        uvec4 slots = uvec4(0u);
         FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
             vec4 q = nbr[j];
             vec2 d = xi - q.xy;
@@ -35,11 +37,19 @@ void main()
             }
             if (r2 <= 0.0)
                 continue;
+            if (++np < uint(LF_IMP_PAIRS)) {
+                slots = mix(slots, uvec4(j), equal(uvec4(np % 4u), uvec4(0u, 1u, 2u, 3u)));
+                if (np % 4u == 3u)
+                    imp_part[lb + np / 4u] = uintBitsToFloat(slots);
+            }
             vec2 n = d / rr;
             float w2 = imp_w2(q.z, rr, lij);
             a += w2 * vec3(n.x * n.x, n.x * n.y, n.y * n.y);
             ku += w2 * dot(n, u0 - vec2(p_out[j].ux, p_out[j].uy)) * n;
         } END_NEIGHBOURS
+        if (np < uint(LF_IMP_PAIRS) && np % 4u != 3u)
+            slots.w = 0u, imp_part[lb + np / 4u] = uintBitsToFloat(slots);
+        imp_part[lb].x = uintBitsToFloat(min(np, uint(LF_IMP_PAIRS)));
         float ci = imp_yield_factor(pi.h, grad[i].xy) * (green ? num / (prm.beta * pi.h * den) : imp_mobility(pi));
         float c = st.dt * ci;
         float m00 = 1.0 + c * a.x, m01 = c * a.y, m11 = 1.0 + c * a.z, det = m00 * m11 - m01 * m01;

@@ -766,20 +766,75 @@ static lf_ref_solve imp_cfg(const SimParams *prm)
                            .gradient = LF_REF_GRAD_POSITIONS, .max_move = (float)LF_IMP_MAX_MOVE };
 }
 
+/* imp_setup's pair lists (implicit.glsl) against the reference's pairs:
+ * each particle's list holds its neighbours j != i, 0 < r_ij < l_ij, in the
+ * walk's order, or says "more than LF_IMP_PAIRS - 1: walk the grid". A pair
+ * within 1e-5 of the support's edge may fall either side (r^2 < l^2 on the
+ * GPU, hypotf(r) < l here) and is left out of the comparison. */
+static bool pair_on_edge(const fix *F, uint32_t i, uint32_t j)
+{
+    const Particle *a = &F->ref.p[i], *b = &F->ref.p[j];
+    float l = 0.5f * (a->l + b->l), r = hypotf(a->x - b->x, a->y - b->y);
+    return fabsf(r - l) <= 1e-5f * l;
+}
+
+static void check_pair_lists(fix *F, const lf_ref_imp *imp)
+{
+    uint32_t n = F->ref.count, K = LF_IMP_PAIRS, listed = 0, walked = 0, bad = 0;
+    uint32_t *lists = alloc((size_t)n * K * 4);
+    lf_sim_download(F->sim, LF_B_IMP_PART, (VkDeviceSize)(F->prm.max_particles / LF_WG + 1) * 16, (VkDeviceSize)n * K * 4, lists);
+    for (uint32_t i = 0; i < n; i++) {
+        const uint32_t *nb, *g = lists + (size_t)i * K;
+        uint32_t m = lf_ref_imp_pairs(imp, i, &nb), want = 0, edge = 0;
+        for (uint32_t k = 0; k < m; k++) {
+            const Particle *a = &F->ref.p[i], *b = &F->ref.p[nb[k]];
+            edge += pair_on_edge(F, i, nb[k]);
+            want += a->x != b->x || a->y != b->y; /* r = 0: no pair of the operator */
+        }
+        if (g[0] >= K) {
+            walked++;
+            bad += want + edge < K;
+            continue;
+        }
+        listed++;
+        /* the two sequences agree once coincident and edge pairs are left out */
+        uint32_t k = 0, q = 1;
+        for (;;) {
+            while (k < m && ((F->ref.p[i].x == F->ref.p[nb[k]].x && F->ref.p[i].y == F->ref.p[nb[k]].y) || pair_on_edge(F, i, nb[k])))
+                k++;
+            while (q <= g[0] && g[q] < n && pair_on_edge(F, i, g[q]))
+                q++;
+            if (k >= m || q > g[0])
+                break;
+            if (g[q] != nb[k])
+                break;
+            k++, q++;
+        }
+        bad += k < m || q <= g[0];
+    }
+    printf("  pair lists: %u particles listed, %u walk the grid, %u differ from the reference\n", listed, walked, bad);
+    REQUIRE(bad == 0 && listed + walked == n);
+}
+
 /* imp_iter, after imp_setup formed the coefficients and the
  * preconditioner: phase 0 at beta = 0 is p = r, v = M^-1 A r, with the
  * workgroups' partial sums of r^ . v; phase 1 at alpha = 0 is s = r,
  * t = M^-1 A r; for imp_model (its row runs it for local and green),
- * without and with a yield strength. */
-static void check_imp_iter_one(const size_desc *s, bool yield)
+ * without and with a yield strength, and with kernel radii three times as
+ * wide, where particles have too many pairs to list. */
+static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
 {
     fix F;
     if (!fix_open_implicit(&F, s))
         return;
+    if (wide) /* kernel radii up to their levels' cells: lists too long, the grid walked */
+        F.prm.eta *= 3;
     float dt = implicit_input(&F, s->n);
     uint32_t n = F.ref.count, nwg = (n + LF_WG - 1) / LF_WG;
     /* with a yield strength at the median basal stress, the operator's
      * coefficients carry the Bingham tangent factor: 0 on the held half */
+    if (wide)
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
     if (yield && n >= 4) {
         float *tb = alloc(n * sizeof(float));
         for (uint32_t i = 0; i < n; i++)
@@ -812,6 +867,7 @@ static void check_imp_iter_one(const size_desc *s, bool yield)
     lf_ref_solve cfg = imp_cfg(&F.prm);
     lf_ref_imp *imp = lf_ref_imp_create(&F.ref, dt, &cfg);
     REQUIRE(imp != NULL);
+    check_pair_lists(&F, imp);
     lf_ref_imp_apply(imp, x, y);
     lf_ref_imp_precondition(imp, y);
     for (uint32_t phase = 0; phase < 2; phase++) {
@@ -842,8 +898,9 @@ static void check_imp_iter_one(const size_desc *s, bool yield)
 
 static void check_imp_iter(const size_desc *s)
 {
-    check_imp_iter_one(s, false);
-    check_imp_iter_one(s, true);
+    check_imp_iter_one(s, false, false);
+    check_imp_iter_one(s, true, false);
+    check_imp_iter_one(s, false, true);
 }
 
 /* The whole solve (imp_begin, imp_setup, imp_norm, the iterations of

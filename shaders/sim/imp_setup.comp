@@ -48,7 +48,7 @@ void main()
             ku += w2 * dot(n, u0 - vec2(p_out[j].ux, p_out[j].uy)) * n;
         } END_NEIGHBOURS
         if (np < uint(LF_IMP_PAIRS) && np % 4u != 3u)
-            slots.w = 0u, imp_part[lb + np / 4u] = uintBitsToFloat(slots);
+            imp_part[lb + np / 4u] = uintBitsToFloat(slots);
         imp_part[lb].x = uintBitsToFloat(min(np, uint(LF_IMP_PAIRS)));
         float ci = imp_yield_factor(pi.h, grad[i].xy) * (green ? num / (prm.beta * pi.h * den) : imp_mobility(pi));
         float c = st.dt * ci;

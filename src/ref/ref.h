@@ -202,6 +202,9 @@ void lf_ref_imp_destroy(lf_ref_imp *s);
 uint32_t lf_ref_imp_count(const lf_ref_imp *s);
 /* The particles whose L_i fell back to the plain sum. */
 uint32_t lf_ref_imp_uncorrected(const lf_ref_imp *s);
+/* Particle i's pairs (j != i, r_ij < l_ij) in the order the neighbour walk
+ * meets them: their count, and the neighbours' indices in *nb. */
+uint32_t lf_ref_imp_pairs(const lf_ref_imp *s, uint32_t i, const uint32_t **nb);
 /* The h' operator (for POSITIONS: SUMMATION's, so u'(h) is the explicit
  * velocity). grad S'_i = grad b_i + grad h'_i into gs (2 per particle). */
 void lf_ref_imp_grad(const lf_ref_imp *s, const float *hp, float *gs);

@@ -102,6 +102,12 @@ void lf_ref_imp_destroy(lf_ref_imp *s)
 uint32_t lf_ref_imp_count(const lf_ref_imp *s) { return s->n; }
 uint32_t lf_ref_imp_uncorrected(const lf_ref_imp *s) { return s->uncorrected; }
 
+uint32_t lf_ref_imp_pairs(const lf_ref_imp *s, uint32_t i, const uint32_t **nb)
+{
+    *nb = s->nb + s->start[i];
+    return s->start[i + 1] - s->start[i];
+}
+
 /* sweep 1 */
 static void grad_s(const lf_ref_imp *s, const double *x, bool affine, double *gs)
 {

@@ -286,7 +286,7 @@ LF_STRUCT(SimState) {
 /* implicit: the pair list's slots per particle (a multiple of 4): its
  * neighbour count, then up to LF_IMP_PAIRS - 1 neighbours (imp_setup);
  * a particle with more walks the grid instead */
-#define LF_IMP_PAIRS 32
+#define LF_IMP_PAIRS 16
 #define LF_IMP_CONVERGED 1u
 #define LF_IMP_HALF 2u
 #define LF_IMP_BREAKDOWN 3u

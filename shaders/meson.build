@@ -12,7 +12,8 @@ foreach line : fs.read('../src/sim/passes.def').split('\n')
 endforeach
 # The renderer's stages (shaders/render/*.vert, *.frag): lf_spv_render_<name>_<stage>.
 render_shaders = ['terrain.vert', 'terrain.frag', 'terrain_hdr.frag', 'lava.frag', 'lava_hdr.frag', 'particles.vert', 'particles.frag',
-                  'hud.vert', 'hud.frag', 'post.vert', 'tonemap.frag', 'bloom.comp', 'terrain_light.comp', 'sky.frag', 'sky_hdr.frag', 'lava_light.comp']
+                  'hud.vert', 'hud.frag', 'post.vert', 'tonemap.frag', 'bloom.comp', 'terrain_light.comp', 'sky.frag', 'sky_hdr.frag', 'lava_light.comp',
+                  'lava_splat.vert', 'lava_splat.frag']
 
 # [input file, header name] for every stage
 stages = []

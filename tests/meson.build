@@ -181,9 +181,14 @@ if sdl2_dep.found()
   test('view', find_program('test_view.sh'), args : [view_exe], suite : 'gpu', timeout : 180)
 endif
 test('render', executable('test_render', 'test_render.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
-# The lava's edge against the bilinear coverage contour, cooled rock against the
+# The lava's edge against the particles' coverage contour, cooled rock against the
 # terrain before the flow.
 test('look', executable('test_look', 'test_look.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu', env : test_env, timeout : 300)
+# A straight sheet edge at 20 degrees to a coarse grid drawn straight to under a
+# quarter of a cell (the surface image alone steps by the cell), and frames
+# byte-identical run to run.
+test('edge', executable('test_edge', 'test_edge.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu',
+     env : test_env, timeout : 300)
 # The terrain's shadows against a CPU ray-march (a wall, and one raised by an
 # edit), and frames byte-identical run to run.
 test('shadow', executable('test_shadow', 'test_shadow.c', c_args : werror_args, dependencies : lavaflow_internal_dep), suite : 'gpu',

@@ -7,6 +7,7 @@
 
 #include <stdint.h>
 #include "testsim.h"
+#include "lf_kernels.h" /* lf_wendland */
 
 #define W 320
 #define H 240
@@ -50,6 +51,34 @@ static inline void write_ppm(const char *name, const uint8_t *img)
     for (int k = 0; k < W * H; k++)
         fwrite(img + 4 * k, 1, 3, f);
     fclose(f);
+}
+
+#define THRESHOLD_M 0.01 /* the renderer's draw threshold (src/render/render.c) */
+#define FULL_M 0.03      /* the lava covers its texel fully from here (shaders/render/render_common.glsl) */
+#define EDGE_FACTOR 4    /* the edge image's texels per terrain texel on small terrains (src/render/render.c) */
+
+/* A texel's lava coverage: 0 up to the draw threshold, 1 from FULL_M. */
+static inline double cover(double h) { return h <= THRESHOLD_M ? 0 : h >= FULL_M ? 1 : (h - THRESHOLD_M) / (FULL_M - THRESHOLD_M); }
+
+/* The lava's coverage at (x, y) from the particles p[0..n), as the renderer
+ * defines it (lava_at in shaders/render/render_common.glsl, without its
+ * sampling on the edge image): c = sum A W and h = sum V W / c, A = V / h_j,
+ * W the Wendland kernel of radius max(l_j, 1.5 edge texels); the coverage
+ * clamp(2 c - 0.5, 0, 1) cover(h), whose 0.5 contour is the edge. */
+static inline double particle_cover(const lf_particle *p, uint32_t n, double edge_cell, double x, double y)
+{
+    double c = 0, v = 0, rmin = 1.5 * edge_cell;
+    for (uint32_t k = 0; k < n; k++) {
+        double r = fmax(p[k].kernel_m, rmin), dx = x - p[k].x_m, dy = y - p[k].y_m;
+        if (fabs(dx) >= r || fabs(dy) >= r || !(p[k].thickness_m > 0))
+            continue;
+        double w = lf_wendland((float)hypot(dx, dy), (float)r);
+        c += p[k].volume_m3 / p[k].thickness_m * w;
+        v += p[k].volume_m3 * w;
+    }
+    if (c <= 1e-6)
+        return 0;
+    return fmin(fmax(2 * c - 0.5, 0), 1) * cover(v / c);
 }
 
 /* A context with the validation layers on, or NULL after a failed check

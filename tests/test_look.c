@@ -4,11 +4,11 @@
  * whose downhill direction is the diagonal (azimuth 45 degrees):
  *
  * - Edge: seen from straight above, every lava-coloured pixel next to a
- *   non-lava one lies within half a cell of the 0.5 contour of the lava
- *   coverage (per texel: 0 up to the 1 cm draw threshold, 1 from 3 cm, linear
- *   between, from the thickness lf_sim_read_field reads back), interpolated
- *   bilinearly between the texel centres: the edge passes half-way between
- *   covered and bare texels, no stair of one cell.
+ *   non-lava one lies within a quarter of a cell of the 0.5 contour of the
+ *   lava's coverage computed on the CPU from the particles lf_sim_read reads
+ *   back (render_test.h's particle_cover: their kernels' sum, 0 up to the
+ *   1 cm draw threshold of thickness): the edge follows the particles below
+ *   the cell (tests/test_edge.c checks a straight one on a coarse grid).
  * - Glow: the lava's pixels are those the no_glow frame changed from the
  *   frame rendered before the flow. With the glow on (the default), the
  *   terrain 4 to 12 pixels from them is brighter than before the flow, and
@@ -32,40 +32,30 @@
 #include "render_test.h"
 #include "lf_light.h" /* LF_LAVA_LIGHT_RADIUS, LF_DEPOSIT_COOL_S */
 
-#define THRESHOLD_M 0.01 /* the renderer's draw threshold (src/render/render.c) */
-#define FULL_M 0.03      /* the lava covers its texel fully from here (shaders/render/render_common.glsl) */
-
 static int imin(int a, int b) { return a < b ? a : b; }
 static int imax(int a, int b) { return a > b ? a : b; }
 
 static double luminance(const uint8_t *p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
 
-/* A texel's lava coverage: 0 up to the draw threshold, 1 from FULL_M. */
-static double cover(float h) { return h <= THRESHOLD_M ? 0 : h >= FULL_M ? 1 : (h - THRESHOLD_M) / (FULL_M - THRESHOLD_M); }
-
-/* The coverage between the texel centres, bilinear, clamped at the borders. */
-static double cover_at(const float *t, int nx, int ny, double cell, double x, double y)
-{
-    double fx = x / cell - 0.5, fy = y / cell - 0.5;
-    int i = (int)floor(fx), j = (int)floor(fy);
-    double u = fx - i, v = fy - j;
-#define T_(a, b) cover(t[((b) < 0 ? 0 : (b) >= ny ? ny - 1 : (b)) * nx + ((a) < 0 ? 0 : (a) >= nx ? nx - 1 : (a))])
-    double r = (1 - v) * ((1 - u) * T_(i, j) + u * T_(i + 1, j)) + v * ((1 - u) * T_(i, j + 1) + u * T_(i + 1, j + 1));
-#undef T_
-    return r;
-}
-
-/* Distance from (x, y) to the coverage's 0.5 contour, searched on a
- * grid of cell / 32 within 1.5 cells (crossings located linearly along the
- * grid lines); 1.5 cells when none is that close. */
-static double contour_distance(const float *t, int nx, int ny, double cell, double x, double y)
+/* Distance from (x, y) to the 0.5 contour of the particles' coverage
+ * (particle_cover, edge texels of cell / EDGE_FACTOR), searched on a grid
+ * of cell / 32 within 1.5 cells (crossings located linearly along the grid
+ * lines); 1.5 cells when none is that close. */
+static double contour_distance(const lf_particle *p, uint32_t np, double cell, double x, double y)
 {
     const int n = 96;
     const double s = 3.0 * cell / n;
     static double g[97][97];
+    static lf_particle near[4096];
+    uint32_t nn = 0; /* the particles whose kernels may reach the search box */
+    for (uint32_t k = 0; k < np && nn < 4096; k++) {
+        double r = fmax(p[k].kernel_m, 1.5 * cell / EDGE_FACTOR) + 1.5 * cell;
+        if (fabs(p[k].x_m - x) < r && fabs(p[k].y_m - y) < r)
+            near[nn++] = p[k];
+    }
     for (int b = 0; b <= n; b++)
         for (int a = 0; a <= n; a++)
-            g[b][a] = cover_at(t, nx, ny, cell, x - 1.5 * cell + a * s, y - 1.5 * cell + b * s) - 0.5;
+            g[b][a] = particle_cover(near, nn, cell / EDGE_FACTOR, x - 1.5 * cell + a * s, y - 1.5 * cell + b * s) - 0.5;
     double best = 1.5 * cell;
     for (int b = 0; b <= n; b++)
         for (int a = 0; a <= n; a++) {
@@ -124,6 +114,9 @@ int main(void)
     /* the edge, while the vent still feeds the flow */
     REQUIRE(lf_sim_advance_to(sim, 12.0) == LF_SUCCESS);
     REQUIRE(lf_sim_read_field(sim, LF_FIELD_THICKNESS, thick) == LF_SUCCESS);
+    uint32_t np = 0;
+    lf_particle *parts = malloc(sizeof(lf_particle) * sc.numerics.max_particles);
+    REQUIRE(lf_sim_read(sim, NULL, parts, sc.numerics.max_particles, &np) == LF_SUCCESS);
     REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_THICKNESS }, W, H, img) ==
             LF_SUCCESS);
     write_ppm("look_edge", img);
@@ -140,16 +133,17 @@ int main(void)
             double wx, wy;
             if (!lf_renderer_pick(r, &cam, W, H, x + 0.5, y + 0.5, &wx, &wy))
                 continue;
-            double d = contour_distance(thick, nx, ny, cell, wx, wy) / cell;
+            double d = contour_distance(parts, np, cell, wx, wy) / cell;
             edge++;
             sum += d;
             worst = fmax(worst, d);
-            far_edge += d >= 0.5;
+            far_edge += d >= 0.25;
         }
-    fprintf(stderr, "edge: %d edge pixels, distance to the coverage's 0.5 contour: mean %.3f, worst %.3f cells; %d at half "
-                    "a cell or more\n", edge, edge ? sum / edge : 0.0, worst, far_edge);
+    fprintf(stderr, "edge: %d edge pixels, distance to the particles' coverage's 0.5 contour: mean %.3f, worst %.3f cells; "
+                    "%d at a quarter of a cell or more\n", edge, edge ? sum / edge : 0.0, worst, far_edge);
     REQUIRE(edge > 100);
     REQUIRE(far_edge == 0);
+    free(parts);
 
     /* the glow, on the same frame */
     static uint8_t off[W * H * 4];

@@ -462,9 +462,9 @@ static void print_profile(run_state *rs)
     printf("render: %llu frames of %ux%u (%llu with the glow)\n", (unsigned long long)rp.frames, rs->frame_w, rs->frame_h,
            (unsigned long long)rp.glow_frames);
     printf("%-18s %12s %10s\n", "render pass", "gpu_ms", "ms/frame");
-    const char *names[5] = { "surface", "terrain light", "scene", "bloom", rp.glow_frames ? "tonemap+hud" : "hud" };
-    double v[5] = { rp.surface_ms, rp.light_ms, rp.scene_ms, rp.bloom_ms, rp.final_ms }, sum = 0;
-    for (int k = 0; k < 5; k++) {
+    const char *names[6] = { "surface", "terrain light", "lava edges", "scene", "bloom", rp.glow_frames ? "tonemap+hud" : "hud" };
+    double v[6] = { rp.surface_ms, rp.light_ms, rp.edge_ms, rp.scene_ms, rp.bloom_ms, rp.final_ms }, sum = 0;
+    for (int k = 0; k < 6; k++) {
         printf("%-18s %12.3f %10.3f\n", names[k], v[k], v[k] / nf);
         sum += v[k];
     }

@@ -872,7 +872,9 @@ LF_API lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc
 /* GPU time of the render passes, summed over the snapshots taken with
  * lf_renderer_desc.profile (all 0 without it, or without timestamp support):
  * the surface rebuild, the terrain's light (its shadows and occlusion: all
- * of it on the first frame, then only where the terrain moved), the scene
+ * of it on the first frame, then only where the terrain moved), the lava's
+ * edges (the particles splatted below the terrain's cell; 0 in the particle
+ * view), the scene
  * (sky, terrain, lava or particles: into the
  * target, or the glow path's float images), the glow's bloom, and the
  * tone-map pass with the HUD (or the HUD alone without the glow). */
@@ -880,6 +882,7 @@ typedef struct lf_render_profile {
     uint64_t frames;      /* snapshots timed */
     uint64_t glow_frames; /* of which with the glow */
     double surface_ms, light_ms, scene_ms, bloom_ms, final_ms;
+    double edge_ms;
 } lf_render_profile;
 LF_API void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out);
 /* A map drawn over the terrain: values[j * nx + i] for terrain cell (i, j),

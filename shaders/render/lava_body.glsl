@@ -1,6 +1,7 @@
-/* The lava surface, blended over the terrain. Per pixel, from the surface
- * image interpolated bilinearly: the edge is the 0.5 contour of the lava
- * coverage (render_common.glsl), antialiased over about a pixel, and thin
+/* The lava surface, blended over the terrain. Per pixel, from the
+ * particles' sums on the edge image (lava_at, render_common.glsl: below the
+ * terrain's cell) interpolated bilinearly: the edge is the 0.5 contour of
+ * the lava coverage, antialiased over about a pixel, and thin
  * lava is translucent; `temperature`: black-body radiance (lf_colour.h)
  * where the lava is molten, a crust of dark basalt plates (lf_crust.h:
  * three octaves, the largest LF_CRUST_PLATE_M across) with glowing cracks
@@ -44,7 +45,7 @@ layout(location = 1) out vec4 o_emit;
 
 void main()
 {
-    vec3 l = lava_bilinear(v_xy);
+    vec3 l = lava_at(v_xy);
     float h = l.x;
     /* the edge: the coverage's 0.5 contour, antialiased over about a pixel */
     float w = max(fwidth(l.z), 1e-4);

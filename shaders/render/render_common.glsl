@@ -6,6 +6,10 @@ layout(set = 0, binding = 0, rgba32f) uniform readonly image2D surf;
 /* the map overlay (lf_renderer_set_overlay): one value in [0, 1] per terrain
  * texel, -1 where there is none; a 1 x 1 placeholder when no map is set */
 layout(set = 0, binding = 6, r32f) uniform readonly image2D overlay;
+/* the lava's edge image (lava_splat.vert, .frag): F x F texels per terrain
+ * texel, R sum V W, G the coverage sum A W, B sum A T W; a 1 x 1 placeholder
+ * where the renderer keeps none (the lava then comes from the surface image) */
+layout(set = 0, binding = 11, rgba32f) uniform readonly image2D lava_edge;
 
 layout(push_constant) uniform PC {
     mat4 mvp;    /* terrain-local metres -> Vulkan clip space */
@@ -70,6 +74,37 @@ vec3 lava_bilinear(vec2 xy)
     vec3 la = vec3(a.g, a.g * a.b, lava_cover(a.g)), lb = vec3(b.g, b.g * b.b, lava_cover(b.g));
     vec3 lc = vec3(c.g, c.g * c.b, lava_cover(c.g)), ld = vec3(d.g, d.g * d.b, lava_cover(d.g));
     return mix(mix(la, lb, w.x), mix(lc, ld, w.x), w.y);
+}
+
+/* The lava at xy from the particles, below the terrain's cell: the edge
+ * image interpolated bilinearly between its texel centres (F per terrain
+ * texel), as lava_bilinear: x the thickness and y the thickness-weighted
+ * temperature, both Shepard-normalised by the coverage c (so they hold the
+ * particles' values out to the edge instead of fading with c), z a coverage
+ * that is 0.5 where c = 0.5, the particles' edge (the simulation's covered
+ * texels have c >= 0.5), and 1 from c = 0.75, times lava_cover of the
+ * thickness. Without an edge image, and where no particle reaches xy but
+ * the surface image has lava all round (a surface image written without
+ * particles): lava_bilinear. */
+vec3 lava_at(vec2 xy)
+{
+    ivec2 n = imageSize(lava_edge);
+    if (n.x <= 1)
+        return lava_bilinear(xy);
+    float fc = pc.grid.x * float(pc.dims.x) / float(n.x);
+    vec2 f = xy / fc - 0.5;
+    vec2 i0 = floor(f), w = f - i0;
+    ivec2 t = ivec2(i0), hi = n - 1;
+    vec4 a = imageLoad(lava_edge, clamp(t, ivec2(0), hi)), b = imageLoad(lava_edge, clamp(t + ivec2(1, 0), ivec2(0), hi));
+    vec4 c = imageLoad(lava_edge, clamp(t + ivec2(0, 1), ivec2(0), hi)), d = imageLoad(lava_edge, clamp(t + ivec2(1, 1), ivec2(0), hi));
+    vec4 s = mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+    float cov = s.g;
+    if (cov <= 1e-6) {
+        vec3 g = lava_bilinear(xy);
+        return g.z >= 1.0 ? g : vec3(0.0);
+    }
+    float h = s.r / cov;
+    return vec3(h, h * s.b / cov, clamp(2.0 * cov - 0.5, 0.0, 1.0) * lava_cover(h));
 }
 
 /* Hill shading: the cartographic sun from the north-west, but high. */

@@ -43,6 +43,8 @@
 #include "render_sky_frag.spv.h"
 #include "render_sky_hdr_frag.spv.h"
 #include "render_lava_light_comp.spv.h"
+#include "render_lava_splat_vert.spv.h"
+#include "render_lava_splat_frag.spv.h"
 
 #define MESH_MAX 512          /* mesh vertices per side: terrains above are decimated */
 #define HUD_COLS 120
@@ -52,9 +54,12 @@
 #define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
 #define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag: the share of the blurred radiance added as light */
-#define N_STAMPS 6           /* start, after the surface, the terrain light, the scene, the bloom, the last pass */
+#define N_STAMPS 7           /* start, after the surface, the terrain light, the edges, the scene, the bloom, the last pass */
 #define LIGHT_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
 #define LAVA_LIGHT_CRUST_COVER 0.85 /* the crust's plates hide this share of the melt's light (lava_light.comp) */
+#define EDGE_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT /* the lava's edge image: summed by blending, so float 32 */
+#define EDGE_FACTOR 4        /* the edge image's texels per terrain texel, per side (fewer above EDGE_MAX_TEXELS) */
+#define EDGE_MAX_TEXELS (2048u * 2048u)
 
 /* Matches the push-constant block of shaders/render/render_common.glsl. */
 typedef struct PushConsts {
@@ -92,7 +97,10 @@ typedef struct PostConsts {
 } PostConsts;
 
 enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH_HUD_F,
-       SH_TERRAIN_HDR_F, SH_LAVA_HDR_F, SH_POST_V, SH_TONEMAP_F, SH_BLOOM_C, SH_LIGHT_C, SH_SKY_F, SH_SKY_HDR_F, SH_LAVA_LIGHT_C, SH_COUNT };
+       SH_TERRAIN_HDR_F, SH_LAVA_HDR_F, SH_POST_V, SH_TONEMAP_F, SH_BLOOM_C, SH_LIGHT_C, SH_SKY_F, SH_SKY_HDR_F, SH_LAVA_LIGHT_C,
+       SH_SPLAT_V, SH_SPLAT_F, SH_COUNT };
+
+enum { BLEND_NONE, BLEND_ALPHA, BLEND_ADD }; /* make_pipeline's colour blending: none, over, sum */
 
 /* One set of pipelines per colour format (the target's, and RGBA8 for
  * snapshots), and one for the glow path's two float images (hdr: terrain
@@ -139,6 +147,13 @@ struct lf_renderer {
     VkPipeline lava_light_pipe;
     lf_image lava_a, lava_b;
     uint32_t light_block;
+    /* the lava's edges below the terrain's cell (lava_splat.vert, .frag):
+     * the particles' sums on edge_f x edge_f texels per terrain texel,
+     * binding 11; edge_f 0: a 1 x 1 placeholder, the lava from the surface
+     * image alone (no blendable 32-bit float target, or a terrain too large) */
+    VkPipeline splat;
+    lf_image edge;
+    uint32_t edge_f;
     /* lf_renderer_desc.profile: timestamps around each pass of a snapshot */
     VkQueryPool queries;
     lf_render_profile prof;
@@ -186,7 +201,7 @@ static VkSampleCountFlagBits pick_samples(const lf_renderer *r, uint32_t want)
  * emission: 0 from the terrain); layout: r->layout, or r->post_layout
  * for the tone-map pass. */
 static lf_result make_pipeline(lf_renderer *r, VkFormat format, bool hdr, VkSampleCountFlagBits samples, VkPipelineLayout layout,
-                               VkShaderModule vs, VkShaderModule fs, int lava, bool depth_test, bool blend, VkPipeline *out)
+                               VkShaderModule vs, VkShaderModule fs, int lava, bool depth_test, int blend, VkPipeline *out)
 {
     lf_result res = LF_SUCCESS;
     lf_context *ctx = r->ctx;
@@ -214,13 +229,15 @@ static lf_result make_pipeline(lf_renderer *r, VkFormat format, bool hdr, VkSamp
                                                  .depthTestEnable = depth_test, .depthWriteEnable = depth_test,
                                                  .depthCompareOp = VK_COMPARE_OP_GREATER_OR_EQUAL };
     VkPipelineColorBlendAttachmentState ba = {
-        .blendEnable = blend,
+        .blendEnable = blend != BLEND_NONE,
         .srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA, .dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
         .colorBlendOp = VK_BLEND_OP_ADD,
         .srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO, .dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE,
         .alphaBlendOp = VK_BLEND_OP_ADD,
         .colorWriteMask = 0xf,
     };
+    if (blend == BLEND_ADD)
+        ba.srcColorBlendFactor = ba.dstColorBlendFactor = ba.srcAlphaBlendFactor = ba.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
     VkPipelineColorBlendAttachmentState bas[2] = { ba, ba }; /* identical: no independentBlend needed */
     VkFormat formats[2] = { format, format };
     if (hdr)
@@ -280,18 +297,18 @@ static lf_result get_pipes(lf_renderer *r, VkFormat format, bool hdr, VkSampleCo
     VkPipelineLayout l = r->layout;
     VkSampleCountFlagBits one = VK_SAMPLE_COUNT_1_BIT;
     if (hdr) {
-        if ((res = make_pipeline(r, format, true, ns, l, r->mod[SH_POST_V], r->mod[SH_SKY_HDR_F], 0, true, false, &p->sky)) ||
-            (res = make_pipeline(r, format, true, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_HDR_F], 0, true, false, &p->terrain)) ||
-            (res = make_pipeline(r, format, true, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_HDR_F], 1, true, true, &p->lava))) {
+        if ((res = make_pipeline(r, format, true, ns, l, r->mod[SH_POST_V], r->mod[SH_SKY_HDR_F], 0, true, BLEND_NONE, &p->sky)) ||
+            (res = make_pipeline(r, format, true, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_HDR_F], 0, true, BLEND_NONE, &p->terrain)) ||
+            (res = make_pipeline(r, format, true, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_HDR_F], 1, true, BLEND_ALPHA, &p->lava))) {
             pipeset_destroy(r, p);
             return res;
         }
-    } else if ((res = make_pipeline(r, format, false, ns, l, r->mod[SH_POST_V], r->mod[SH_SKY_F], 0, true, false, &p->sky)) ||
-               (res = make_pipeline(r, format, false, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, false, &p->terrain)) ||
-               (res = make_pipeline(r, format, false, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, true, &p->lava)) ||
-               (res = make_pipeline(r, format, false, ns, l, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, false, &p->particles)) ||
-               (res = make_pipeline(r, format, false, one, l, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, true, &p->hud)) ||
-               (res = make_pipeline(r, format, false, one, r->post_layout, r->mod[SH_POST_V], r->mod[SH_TONEMAP_F], 0, false, false,
+    } else if ((res = make_pipeline(r, format, false, ns, l, r->mod[SH_POST_V], r->mod[SH_SKY_F], 0, true, BLEND_NONE, &p->sky)) ||
+               (res = make_pipeline(r, format, false, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_TERRAIN_F], 0, true, BLEND_NONE, &p->terrain)) ||
+               (res = make_pipeline(r, format, false, ns, l, r->mod[SH_TERRAIN_V], r->mod[SH_LAVA_F], 1, true, BLEND_ALPHA, &p->lava)) ||
+               (res = make_pipeline(r, format, false, ns, l, r->mod[SH_PART_V], r->mod[SH_PART_F], 0, true, BLEND_NONE, &p->particles)) ||
+               (res = make_pipeline(r, format, false, one, l, r->mod[SH_HUD_V], r->mod[SH_HUD_F], 0, false, BLEND_ALPHA, &p->hud)) ||
+               (res = make_pipeline(r, format, false, one, r->post_layout, r->mod[SH_POST_V], r->mod[SH_TONEMAP_F], 0, false, BLEND_NONE,
                                     &p->tonemap))) {
         pipeset_destroy(r, p);
         return res;
@@ -329,6 +346,33 @@ static lf_result make_mesh(lf_renderer *r)
 }
 
 static lf_result overlay_image(lf_context *ctx, uint32_t nx, uint32_t ny, lf_image *img);
+
+/* The lava's edge image and its splat pipeline: EDGE_FACTOR texels per
+ * terrain texel per side, fewer where that would pass EDGE_MAX_TEXELS or
+ * the device's limits; a 1 x 1 placeholder (edge_f 0) where 2 per side do
+ * not fit or the device cannot blend into EDGE_FORMAT. */
+static lf_result make_edges(lf_renderer *r)
+{
+    lf_context *ctx = r->ctx;
+    const VkPhysicalDeviceLimits *lim = &ctx->props.limits;
+    VkFormatProperties fp;
+    ctx->vk.vkGetPhysicalDeviceFormatProperties(ctx->phys, EDGE_FORMAT, &fp);
+    VkFormatFeatureFlags need = VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT | VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
+    uint64_t nx = r->sv.nx, ny = r->sv.ny;
+    uint32_t f = EDGE_FACTOR;
+    while (f >= 2 && (nx * f * ny * f > EDGE_MAX_TEXELS || nx * f > lim->maxFramebufferWidth || ny * f > lim->maxFramebufferHeight ||
+                      nx * f > lim->maxImageDimension2D || ny * f > lim->maxImageDimension2D))
+        f--;
+    r->edge_f = (fp.optimalTilingFeatures & need) == need && f >= 2 ? f : 0;
+    if (!r->edge_f)
+        return lf_image_create(ctx, 1, 1, EDGE_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL, &r->edge);
+    lf_result res = lf_image_create(ctx, (uint32_t)nx * f, (uint32_t)ny * f, EDGE_FORMAT,
+                                    VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL, &r->edge);
+    if (res)
+        return res;
+    return make_pipeline(r, EDGE_FORMAT, false, VK_SAMPLE_COUNT_1_BIT, r->layout, r->mod[SH_SPLAT_V], r->mod[SH_SPLAT_F], 0, false,
+                         BLEND_ADD, &r->splat);
+}
 
 lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
 {
@@ -375,6 +419,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { lf_spv_render_sky_frag, sizeof lf_spv_render_sky_frag },
         { lf_spv_render_sky_hdr_frag, sizeof lf_spv_render_sky_hdr_frag },
         { lf_spv_render_lava_light_comp, sizeof lf_spv_render_lava_light_comp },
+        { lf_spv_render_lava_splat_vert, sizeof lf_spv_render_lava_splat_vert },
+        { lf_spv_render_lava_splat_frag, sizeof lf_spv_render_lava_splat_frag },
     };
     for (int k = 0; k < SH_COUNT; k++) {
         VkShaderModuleCreateInfo mci = { .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
@@ -383,7 +429,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     }
 
     VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    VkDescriptorSetLayoutBinding b[11] = {
+    VkDescriptorSetLayoutBinding b[12] = {
         { 0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, vf, NULL },
         { 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, NULL },
         { 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
@@ -401,9 +447,11 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         { 9, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
         /* the deposits' dates (terrain_light.comp's copy image, B) */
         { 10, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
+        /* the lava's edge image (lava_splat.vert, .frag) */
+        { 11, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_FRAGMENT_BIT, NULL },
     };
     VkDescriptorSetLayoutCreateInfo dci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                            .bindingCount = 11, .pBindings = b };
+                                            .bindingCount = 12, .pBindings = b };
     VK_CHECK(ctx, ctx->vk.vkCreateDescriptorSetLayout(ctx->device, &dci, ctx->alloc, &r->dsl));
     VkPushConstantRange pcr = { vf, 0, sizeof(PushConsts) };
     VkPipelineLayoutCreateInfo lci = { .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1,
@@ -450,7 +498,7 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->light_pipe));
     cpci.stage.module = r->mod[SH_LAVA_LIGHT_C];
     VK_CHECK(ctx, ctx->vk.vkCreateComputePipelines(ctx->device, ctx->pipeline_cache, 1, &cpci, ctx->alloc, &r->lava_light_pipe));
-    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 24 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 8 },
+    VkDescriptorPoolSize ps[3] = { { VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 26 }, { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 8 },
                                    { VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 5 } };
     VkDescriptorPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 4,
                                        .poolSizeCount = 3, .pPoolSizes = ps };
@@ -492,6 +540,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
             (res = lf_image_create(ctx, bw, bh, HDR_FORMAT, VK_IMAGE_USAGE_STORAGE_BIT, VK_IMAGE_LAYOUT_GENERAL, &r->lava_b)))
             goto fail;
     }
+    if ((res = make_edges(r)))
+        goto fail;
     {
         VkDescriptorImageInfo li[3] = { { VK_NULL_HANDLE, r->sv.surface, VK_IMAGE_LAYOUT_GENERAL },
                                         { VK_NULL_HANDLE, r->light_img.view, VK_IMAGE_LAYOUT_GENERAL },
@@ -525,7 +575,8 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
         VkDescriptorImageInfo lt = { VK_NULL_HANDLE, r->light_img.view, VK_IMAGE_LAYOUT_GENERAL };
         VkDescriptorImageInfo lli = { VK_NULL_HANDLE, r->lava_a.view, VK_IMAGE_LAYOUT_GENERAL };
         VkDescriptorImageInfo dsi = { VK_NULL_HANDLE, r->light_seen.view, VK_IMAGE_LAYOUT_GENERAL };
-        VkWriteDescriptorSet w[11] = {
+        VkDescriptorImageInfo edi = { VK_NULL_HANDLE, r->edge.view, VK_IMAGE_LAYOUT_GENERAL };
+        VkWriteDescriptorSet w[12] = {
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 0, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &ii },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 1, .descriptorCount = 1,
@@ -548,8 +599,10 @@ lf_result lf_renderer_create(const lf_renderer_desc *desc, lf_renderer **out)
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &lli },
             { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 10, .descriptorCount = 1,
               .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &dsi },
+            { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = r->set[s], .dstBinding = 11, .descriptorCount = 1,
+              .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, .pImageInfo = &edi },
         };
-        ctx->vk.vkUpdateDescriptorSets(ctx->device, 11, w, 0, NULL);
+        ctx->vk.vkUpdateDescriptorSets(ctx->device, 12, w, 0, NULL);
     }
     if (desc->profile && ctx->timestamps) {
         VkQueryPoolCreateInfo qi = { .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP,
@@ -585,6 +638,9 @@ void lf_renderer_destroy(lf_renderer **pr)
         r->ctx->vk.vkDestroyDescriptorSetLayout(dev, r->light_dsl, r->ctx->alloc);
     if (r->lava_light_pipe)
         r->ctx->vk.vkDestroyPipeline(dev, r->lava_light_pipe, r->ctx->alloc);
+    if (r->splat)
+        r->ctx->vk.vkDestroyPipeline(dev, r->splat, r->ctx->alloc);
+    lf_image_destroy(r->ctx, &r->edge);
     lf_image_destroy(r->ctx, &r->light_img);
     lf_image_destroy(r->ctx, &r->light_seen);
     lf_image_destroy(r->ctx, &r->lava_a);
@@ -824,6 +880,49 @@ static void light_block(const lf_renderer *r, const lf_render_desc *desc, uint32
     lb->haze_rgb[3] = (float)r->light_block;
 }
 
+/* The lava's edge image: cleared, then every particle of the sorted buffer
+ * particles[current] splatted onto it (lava_splat.vert, .frag: additive
+ * blending, in the particles' order, so the same sums every frame), between
+ * the last frame's fragment reads and this frame's. */
+static void record_edges(lf_renderer *r, VkCommandBuffer cmd, uint32_t current)
+{
+    const lf_context *ctx = r->ctx;
+    uint32_t w = r->edge.width, h = r->edge.height;
+    lf_cmd_image_barrier(ctx, cmd, r->edge.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL,
+                         VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                         VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+    VkRenderingAttachmentInfo ca = {
+        .sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO,
+        .imageView = r->edge.view,
+        .imageLayout = VK_IMAGE_LAYOUT_GENERAL,
+        .loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR, .storeOp = VK_ATTACHMENT_STORE_OP_STORE,
+    };
+    VkRenderingInfo ri = {
+        .sType = VK_STRUCTURE_TYPE_RENDERING_INFO,
+        .renderArea = { { 0, 0 }, { w, h } },
+        .layerCount = 1,
+        .colorAttachmentCount = 1, .pColorAttachments = &ca,
+    };
+    r->begin_rendering(cmd, &ri);
+    VkViewport vp = { 0, 0, (float)w, (float)h, 0, 1 };
+    VkRect2D sc = { { 0, 0 }, { w, h } };
+    ctx->vk.vkCmdSetViewport(cmd, 0, 1, &vp);
+    ctx->vk.vkCmdSetScissor(cmd, 0, 1, &sc);
+    /* terrain-local metres onto the image: x over [0, nx cell] to clip [-1, 1],
+     * y likewise (clip -1 is row 0, the south row, as in the surface image) */
+    double cell = r->sv.terrain->cell_m, sx = 2.0 / (r->sv.nx * cell), sy = 2.0 / (r->sv.ny * cell);
+    PushConsts pc = { .mvp = { (float)sx, 0, 0, 0, 0, (float)sy, 0, 0, 0, 0, 1, 0, -1, -1, 0, 1 },
+                      .grid = { (float)(cell / r->edge_f), 0, 0, 0 } };
+    VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+    ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->splat);
+    ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->layout, 0, 1, &r->set[current], 0, NULL);
+    ctx->vk.vkCmdPushConstants(cmd, r->layout, vf, 0, sizeof pc, &pc);
+    ctx->vk.vkCmdDrawIndirect(cmd, r->sv.draw, r->sv.draw_offset, 1, sizeof(VkDrawIndirectCommand));
+    r->end_rendering(cmd);
+    lf_cmd_memory_barrier(ctx, cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                          VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+}
+
 /* Timestamp k, when profiling a snapshot (stamp: the caller's flag). */
 static void stamp(lf_renderer *r, VkCommandBuffer cmd, bool on, uint32_t k)
 {
@@ -874,6 +973,9 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     stamp(r, cmd, timed, 1);
     record_light(r, cmd, desc, view == LF_VIEW_TEMPERATURE && sv->thermal);
     stamp(r, cmd, timed, 2);
+    if (view != LF_VIEW_PARTICLES && r->edge_f)
+        record_edges(r, cmd, current);
+    stamp(r, cmd, timed, 3);
 
     uint32_t cols = 0, rows = hud_layout(r, desc->hud, &cols);
     if (rows) {
@@ -1010,10 +1112,10 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         r->ctx->vk.vkCmdDrawIndexed(cmd, r->n_index, 1, 0, 0, 0);
     }
     r->end_rendering(cmd);
-    stamp(r, cmd, timed, 3);
+    stamp(r, cmd, timed, 4);
     if (glow)
         record_bloom(r, cmd);
-    stamp(r, cmd, timed, 4);
+    stamp(r, cmd, timed, 5);
     if (glow || rows) {
         /* the last pass, into the target, single-sampled and without depth:
          * the tone map (the glow path), then the HUD over what is there */
@@ -1056,7 +1158,7 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         }
         r->end_rendering(cmd);
     }
-    stamp(r, cmd, timed, 5);
+    stamp(r, cmd, timed, 6);
 
     VkImageLayout to = (VkImageLayout)t->new_layout;
     if (to == VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)
@@ -1151,9 +1253,10 @@ lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc, uint3
         r->prof.glow_frames += r->last_glow;
         r->prof.surface_ms += (double)(ts[1] - ts[0]) * ms;
         r->prof.light_ms += (double)(ts[2] - ts[1]) * ms;
-        r->prof.scene_ms += (double)(ts[3] - ts[2]) * ms;
-        r->prof.bloom_ms += (double)(ts[4] - ts[3]) * ms;
-        r->prof.final_ms += (double)(ts[5] - ts[4]) * ms;
+        r->prof.edge_ms += (double)(ts[3] - ts[2]) * ms;
+        r->prof.scene_ms += (double)(ts[4] - ts[3]) * ms;
+        r->prof.bloom_ms += (double)(ts[5] - ts[4]) * ms;
+        r->prof.final_ms += (double)(ts[6] - ts[5]) * ms;
     }
     return LF_SUCCESS;
 }

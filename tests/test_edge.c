@@ -7,7 +7,8 @@
  * thickness view.
  *
  * - In each pixel column that crosses the edge away from the sheet's ends,
- *   the edge is where lava-coloured pixels give way to the ground (picked
+ *   the edge is where the column's longest run of lava-coloured pixels (the
+ *   sheet, not the blob of a lone particle beside it) gives way to the ground (picked
  *   back to terrain-local metres, lf_renderer_pick). Those points lie on a
  *   straight line: the largest distance from their least-squares line is
  *   under a quarter of a cell (the particles' own steps, 2 m at most, are
@@ -106,11 +107,20 @@ int main(void)
     /* the drawn edge per pixel column, and the surface image's at the same x */
     static double ex[W], ey[W], gx[W], gy[W];
     int n = 0, ng = 0;
-    for (int x = 0; x < W; x++)
-        for (int y = 1; y < H; y++) {
-            bool a = is_lava(img + 4 * ((y - 1) * W + x)), b = is_lava(img + 4 * (y * W + x));
-            if (a == b)
-                continue;
+    for (int x = 0; x < W; x++) {
+        /* the column's longest run of lava pixels (the sheet, not a lone particle's blob beside it) */
+        int best = 0, top = -1, run0 = -1;
+        for (int y = 0; y <= H; y++) {
+            bool in = y < H && is_lava(img + 4 * (y * W + x));
+            if (in && run0 < 0)
+                run0 = y;
+            if (!in && run0 >= 0) {
+                if (y - run0 > best)
+                    best = y - run0, top = run0;
+                run0 = -1;
+            }
+        }
+        for (int y = top; y == top && top > 0; y++) {
             double wx, wy;
             if (!lf_renderer_pick(r, &cam, W, H, x + 0.5, y, &wx, &wy))
                 continue;
@@ -127,6 +137,7 @@ int main(void)
                 gx[ng] = wx, gy[ng] = lo, ng++;
             }
         }
+    }
     double slope = 0, gslope = 0;
     double worst = n > 10 ? fit_line(ex, ey, n, &slope) : INFINITY, gworst = ng > 10 ? fit_line(gx, gy, ng, &gslope) : 0;
     double angle = atan(slope) * 180 / M_PI;

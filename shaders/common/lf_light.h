@@ -20,15 +20,19 @@
 
 #include "lf_crust.h"
 
-/* day: the sun from the north-west, 40 degrees up, warm white */
+/* day: the sun from the north-west, 35 degrees up, warm white, and a sky
+ * that lights a horizontal surface about a sixth as much as the sun does
+ * (the contrast between slopes facing the sun and away, and the shadows,
+ * is what makes relief read: under a 40-degree sun and a sky a quarter of
+ * it St Helens was a washed-out grey, docs/GALLERY.md) */
 #define LF_DAY_SUN_AZ_DEG 135.0   /* direction towards the sun: 0 east, 90 north */
-#define LF_DAY_SUN_ELEV_DEG 40.0
-#define LF_DAY_SUN_R 1.60
-#define LF_DAY_SUN_G 1.50
-#define LF_DAY_SUN_B 1.34
-#define LF_DAY_SKY_R 0.26
-#define LF_DAY_SKY_G 0.32
-#define LF_DAY_SKY_B 0.44
+#define LF_DAY_SUN_ELEV_DEG 35.0
+#define LF_DAY_SUN_R 1.28
+#define LF_DAY_SUN_G 1.20
+#define LF_DAY_SUN_B 1.07
+#define LF_DAY_SKY_R 0.13
+#define LF_DAY_SKY_G 0.16
+#define LF_DAY_SKY_B 0.22
 #define LF_DAY_HAZE_R 0.36        /* the haze's radiance at the horizon */
 #define LF_DAY_HAZE_G 0.44
 #define LF_DAY_HAZE_B 0.58
@@ -71,12 +75,12 @@
 /* The terrain's materials, linear albedo: bare rock on steep slopes and
  * ridges, pale ash, and dark vegetation on the gentle lower ground and in
  * hollows (lf_terrain_albedo). */
-#define LF_ROCK_R 0.130
-#define LF_ROCK_G 0.120
-#define LF_ROCK_B 0.105
-#define LF_ASH_R 0.190
-#define LF_ASH_G 0.180
-#define LF_ASH_B 0.165
+#define LF_ROCK_R 0.095
+#define LF_ROCK_G 0.088
+#define LF_ROCK_B 0.078
+#define LF_ASH_R 0.195
+#define LF_ASH_G 0.185
+#define LF_ASH_B 0.150
 #define LF_VEG_R 0.055
 #define LF_VEG_G 0.085
 #define LF_VEG_B 0.040
@@ -145,18 +149,19 @@ LFC_FN float lf_aerial_channel(float c, float haze, float dist, float ext)
 }
 
 /* The terrain's detail noise at (x, y) (m), in [0, 1] with mean 0.5:
- * value noise over 96, 24, 6 and 1.5 m, each octave fading to its mean as
+ * value noise over 96, 24, 6 and 1.5 m (weights 0.5, 1, 0.8, 0.64: the
+ * ground's grain rather than 96 m blotches, which read as cloud), each octave fading to its mean as
  * the pixel's footprint (m) grows past a quarter of its size. */
 LFC_FN float lf_terrain_detail(float x, float y, float footprint_m)
 {
-    float s = 0.0f, w = 0.0f, scale = 96.0f, amp = 1.0f;
+    float s = 0.0f, w = 0.0f, scale = 96.0f, amp = 0.5f;
     for (int o = 0; o < 4; o++) {
         float keep = 1.0f - lf_smooth(0.25f, 0.5f, footprint_m / scale);
         float n = lf_value_noise(x / scale + 7.3f * LFC_F(o), y / scale - 3.1f * LFC_F(o));
         s += amp * (0.5f + (n - 0.5f) * keep);
         w += amp;
         scale *= 0.25f;
-        amp *= 0.6f;
+        amp = o == 0 ? 1.0f : amp * 0.8f;
     }
     return s / w;
 }
@@ -167,8 +172,8 @@ LFC_FN float lf_terrain_detail(float x, float y, float footprint_m)
  * (0 the terrain's lowest, 1 its highest) and the detail noise detail:
  * rock from about 30 degrees and on sharp ridges, vegetation on gentle
  * slopes in the lower half and in hollows, ash elsewhere, the boundaries
- * broken up and the albedo varied +-30 % by the detail. Red never exceeds
- * green by more than 0.01, so no terrain reads as lava. */
+ * broken up and the albedo varied +-55 % by the detail. Red never exceeds
+ * green by more than 0.016, so no terrain reads as lava. */
 LFC_FN float lf_terrain_albedo(float tan_slope, float curv, float elev, float detail, int c)
 {
     float rock_c = c == 0 ? LFC_F(LF_ROCK_R) : c == 1 ? LFC_F(LF_ROCK_G) : LFC_F(LF_ROCK_B);
@@ -179,7 +184,7 @@ LFC_FN float lf_terrain_albedo(float tan_slope, float curv, float elev, float de
     float veg = (1.0f - lf_smooth(0.3f, 0.55f, tan_slope)) * (1.0f - lf_smooth(0.35f, 0.6f, elev + 0.3f * d)) *
                 lf_smooth(-0.08f, 0.04f, curv + 0.2f * d) * (1.0f - rock);
     float a = rock * rock_c + veg * veg_c + (1.0f - rock - veg) * ash_c;
-    return a * (0.7f + 0.6f * detail);
+    return a * (0.45f + 1.1f * detail);
 }
 
 /* The specular of lf_lit (shaders/render/light_common.glsl): GGX (Walter

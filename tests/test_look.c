@@ -18,6 +18,9 @@
  *   no pixel is darker than with no_glow; over 60 pixels away both frames
  *   are the terrain as it was before the flow.
  *   The thickness view has no glow: no_glow changes nothing there.
+ * - Heat haze (lf_render_desc.heat_haze = 4 px): the glow frame changes
+ *   within 30 pixels of the lava and nowhere over 60 pixels away, the
+ *   same twice; -1 and 17 pixels are refused.
  * - Lava light: at night (LF_TIME_NIGHT), without the glow, the ground 1
  *   to 3 cells from the lava is brighter than before the flow (by over 3
  *   of 255 in luminance on average), and no texel beyond the lava light's reach (its
@@ -210,6 +213,30 @@ int main(void)
     REQUIRE(darker == 0);
     REQUIRE(far > 1000);
     REQUIRE(far_changed == 0);
+
+    /* the heat haze: the glow frame displaced near the lava only, the same twice; out of range refused */
+    {
+        static uint8_t hz[W * H * 4], hz2[W * H * 4];
+        lf_render_desc hd = { .camera = cam, .view = LF_VIEW_TEMPERATURE, .heat_haze = 4 };
+        REQUIRE(lf_renderer_snapshot(r, &hd, W, H, hz) == LF_SUCCESS);
+        REQUIRE(lf_renderer_snapshot(r, &hd, W, H, hz2) == LF_SUCCESS);
+        write_ppm("look_haze", hz);
+        int near_moved = 0, far_moved = 0;
+        for (int k = 0; k < W * H; k++) {
+            bool moved = memcmp(hz + 4 * k, img + 4 * k, 3) != 0;
+            near_moved += moved && dist[k] <= 30;
+            far_moved += moved && dist[k] > 60;
+        }
+        fprintf(stderr, "heat haze 4 px: %d pixels within 30 px of the lava differ from the glow frame, %d over 60 px away\n",
+                near_moved, far_moved);
+        REQUIRE(near_moved > 200);
+        REQUIRE(far_moved == 0);
+        REQUIRE(memcmp(hz, hz2, sizeof hz) == 0);
+        hd.heat_haze = -1;
+        REQUIRE(lf_renderer_snapshot(r, &hd, W, H, hz) == LF_ERROR_INVALID_ARGUMENT);
+        hd.heat_haze = 17;
+        REQUIRE(lf_renderer_snapshot(r, &hd, W, H, hz) == LF_ERROR_INVALID_ARGUMENT);
+    }
     REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_THICKNESS, .no_glow = true }, W, H,
                                  off) == LF_SUCCESS);
     REQUIRE(lf_renderer_snapshot(r, &(lf_render_desc){ .camera = cam, .view = LF_VIEW_THICKNESS }, W, H, img) ==

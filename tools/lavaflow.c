@@ -65,6 +65,7 @@ static const char usage_text[] =
     "  --no-glow              no glow around hot lava (the temperature view's bloom pass)\n"
     "  --samples 1|4          samples per pixel of the frames' scene pass (default 4: 4x MSAA where the device has it)\n"
     "  --exposure X           scale on the scene's radiance before the tone map (default 1)\n"
+    "  --heat-haze PX         heat haze over hot lava, up to PX pixels (0 to 16; default 0: none; with the glow)\n"
     "  --time day|night       the light: a sun and blue sky (default), or a faint moon\n"
     "                         with the lava lighting the ground around it\n"
     "  --camera YAW,PITCH[,ZOOM]  orbit angles in degrees (default: from the first vent's side,\n"
@@ -144,6 +145,7 @@ typedef struct run_state {
     bool no_glow;
     uint32_t samples; /* lf_render_desc.samples (--samples), 0: the default */
     float exposure; /* lf_render_desc.exposure, 0: the default */
+    float heat_haze; /* lf_render_desc.heat_haze (--heat-haze), 0: none */
     lf_time_of_day time; /* lf_render_desc.time (--time) */
     bool profile;
     const char *frames_dir; /* NULL: no frames */
@@ -567,7 +569,8 @@ static int write_frame(run_state *rs)
         tool_camera_frame_lava(&rs->scene, &rs->terrain, rs->thick, rs->lava_box, (double)rs->frame_w / rs->frame_h, &cam);
     }
     r = lf_renderer_snapshot(rs->renderer, &(lf_render_desc){ .camera = cam, .view = rs->view, .hud = hud, .no_glow = rs->no_glow,
-                                                                 .exposure = rs->exposure, .time = rs->time, .samples = rs->samples },
+                                                                 .exposure = rs->exposure, .time = rs->time, .samples = rs->samples,
+                                                                 .heat_haze = rs->heat_haze },
                              rs->frame_w, rs->frame_h, rs->rgba);
     if (r)
         return lib_fail(rs, r, "rendering a frame");
@@ -924,6 +927,12 @@ int main(int argc, char **argv)
             if (m < 0 || end == v || *end || !(s > 0) || !isfinite(s) || s > 1e6)
                 return usage_error("--exposure needs a positive number, not '%s'", m < 0 ? "" : v);
             rs.exposure = (float)s;
+        } else if ((m = tool_option_value(argc, argv, &i, "--heat-haze", &v)) != 0) {
+            char *end = NULL;
+            double s = m < 0 ? -1 : strtod(v, &end);
+            if (m < 0 || end == v || *end || !(s >= 0 && s <= 16))
+                return usage_error("--heat-haze needs a number of pixels from 0 to 16, not '%s'", m < 0 ? "" : v);
+            rs.heat_haze = (float)s;
         } else if ((m = tool_option_value(argc, argv, &i, "--samples", &v)) != 0) {
             if (m < 0 || (strcmp(v, "1") && strcmp(v, "4")))
                 return usage_error("--samples needs 1 or 4, not '%s'", m < 0 ? "" : v);

@@ -855,6 +855,12 @@ typedef struct lf_render_desc {
      * hold 4, else 1; 1: single-sampled. Another value:
      * LF_ERROR_INVALID_ARGUMENT. The HUD is always single-sampled. */
     uint32_t samples;
+    /* Heat haze over hot lava, in the glow's pass (the temperature view of
+     * a thermal scene, glow on): the frame shimmers, moving with the
+     * simulated time, by up to this many pixels where the glow is
+     * brightest, fading with it. 0 (the default): none. Negative, not
+     * finite or above 16: LF_ERROR_INVALID_ARGUMENT. */
+    float heat_haze;
 } lf_render_desc;
 /* Records the surface rebuild, then the terrain, lava and (LF_VIEW_PARTICLES)
  * particle passes into cmd, with the layout transitions of target. In the

@@ -54,6 +54,7 @@
 #define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
 #define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag: the share of the blurred radiance added as light */
+#define HAZE_WRAP_S 3600.0   /* the heat haze's clock wraps here (its pattern's period divides it) */
 #define N_STAMPS 7           /* start, after the surface, the terrain light, the edges, the scene, the bloom, the last pass */
 #define LIGHT_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
 #define LAVA_LIGHT_CRUST_COVER 0.85 /* the crust's plates hide this share of the melt's light (lava_light.comp) */
@@ -93,7 +94,7 @@ typedef struct LightConsts {
 /* Matches the push-constant block of shaders/render/post_common.glsl. */
 typedef struct PostConsts {
     int32_t dims[4]; /* target width, height; bloom width, height */
-    float params[4]; /* bloom pass, glow strength */
+    float params[4]; /* bloom pass, glow strength; tone map: the heat haze (px), the simulated time (s) */
 } PostConsts;
 
 enum { SH_TERRAIN_V, SH_TERRAIN_F, SH_LAVA_F, SH_PART_V, SH_PART_F, SH_HUD_V, SH_HUD_F,
@@ -1140,8 +1141,10 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
         r->ctx->vk.vkCmdSetViewport(cmd, 0, 1, &vp);
         r->ctx->vk.vkCmdSetScissor(cmd, 0, 1, &sc);
         if (glow) {
+            /* the haze's clock: the simulated time, wrapped so a float keeps its fraction */
+            double t = fmod(lf_sim_time(r->sim), HAZE_WRAP_S);
             PostConsts pp = { { (int32_t)r->post_w, (int32_t)r->post_h, (int32_t)r->bloom_a.width, (int32_t)r->bloom_a.height },
-                              { 0, GLOW_STRENGTH } };
+                              { 0, GLOW_STRENGTH, desc->heat_haze, (float)t } };
             r->ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->tonemap);
             r->ctx->vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r->post_layout, 0, 1, &r->post_set, 0, NULL);
             r->ctx->vk.vkCmdPushConstants(cmd, r->post_layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
@@ -1185,6 +1188,8 @@ static lf_result check_args(lf_renderer *r, const lf_render_desc *desc, uint32_t
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_render_desc.exposure: negative or not finite");
     if ((unsigned)desc->time > LF_TIME_NIGHT)
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "unknown lf_render_desc.time");
+    if (!(desc->heat_haze >= 0.0f && desc->heat_haze <= 16.0f))
+        return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_render_desc.heat_haze: 0 to 16 pixels");
     if (desc->samples != 0 && desc->samples != 1 && desc->samples != 4)
         return fail_log(r->ctx, LF_ERROR_INVALID_ARGUMENT, "lf_render_desc.samples: 0 (4), 1 or 4");
     uint32_t maxd = r->ctx->props.limits.maxImageDimension2D;

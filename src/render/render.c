@@ -4,7 +4,9 @@
  * (or an offscreen one for snapshots), after a compute pass that keeps the
  * terrain's light (shadows, occlusion, curvature, the deposits' dates:
  * terrain_light.comp, all of it once, then around the tiles whose terrain
- * moved) and blurs the lava's light on the terrain's grid (lava_light.comp);
+ * moved) and blurs the lava's light on the terrain's grid (lava_light.comp),
+ * then splats the particles onto the lava's edge image, finer than the
+ * terrain's grid (lava_splat.vert, .frag: the lava's edge below the cell);
  * a per-frame uniform block carries the camera and the sun, sky and haze of
  * lf_render_desc.time (shaders/common/lf_light.h). With the glow (the temperature view, unless
  * the host turns it off), the terrain and lava render instead into two float

@@ -45,7 +45,7 @@ layout(location = 1) out vec4 o_emit;
 
 void main()
 {
-    vec3 l = lava_at(v_xy);
+    vec3 l = lava_at(v_xy, sim_state.count > 0u);
     float h = l.x;
     /* the edge: the coverage's 0.5 contour, antialiased over about a pixel */
     float w = max(fwidth(l.z), 1e-4);

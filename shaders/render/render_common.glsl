@@ -83,13 +83,12 @@ vec3 lava_bilinear(vec2 xy)
  * particles' values out to the edge instead of fading with c), z a coverage
  * that is 0.5 where c = 0.5, the particles' edge (the simulation's covered
  * texels have c >= 0.5), and 1 from c = 0.75, times lava_cover of the
- * thickness. Without an edge image, and where no particle reaches xy but
- * the surface image has lava all round (a surface image written without
- * particles): lava_bilinear. */
-vec3 lava_at(vec2 xy)
+ * thickness. Without an edge image, or without particles (particles false:
+ * a surface image written without them): lava_bilinear. */
+vec3 lava_at(vec2 xy, bool particles)
 {
     ivec2 n = imageSize(lava_edge);
-    if (n.x <= 1)
+    if (n.x <= 1 || !particles)
         return lava_bilinear(xy);
     float fc = pc.grid.x * float(pc.dims.x) / float(n.x);
     vec2 f = xy / fc - 0.5;
@@ -99,10 +98,8 @@ vec3 lava_at(vec2 xy)
     vec4 c = imageLoad(lava_edge, clamp(t + ivec2(0, 1), ivec2(0), hi)), d = imageLoad(lava_edge, clamp(t + ivec2(1, 1), ivec2(0), hi));
     vec4 s = mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
     float cov = s.g;
-    if (cov <= 1e-6) {
-        vec3 g = lava_bilinear(xy);
-        return g.z >= 1.0 ? g : vec3(0.0);
-    }
+    if (cov <= 1e-6)
+        return vec3(0.0);
     float h = s.r / cov;
     return vec3(h, h * s.b / cov, clamp(2.0 * cov - 0.5, 0.0, 1.0) * lava_cover(h));
 }

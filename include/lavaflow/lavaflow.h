@@ -856,6 +856,12 @@ typedef struct lf_render_desc {
      * hold 4, else 1; 1: single-sampled. Another value:
      * LF_ERROR_INVALID_ARGUMENT. The HUD is always single-sampled. */
     uint32_t samples;
+    /* Heat haze over hot lava, in the glow's pass (the temperature view of
+     * a thermal scene, glow on): the frame shimmers, moving with the
+     * simulated time, by up to this many pixels where the glow is
+     * brightest, fading with it. 0 (the default): none. Negative, not
+     * finite or above 16: LF_ERROR_INVALID_ARGUMENT. */
+    float heat_haze;
 } lf_render_desc;
 /* Records the surface rebuild, then the terrain, lava and (LF_VIEW_PARTICLES)
  * particle passes into cmd, with the layout transitions of target. In the
@@ -873,7 +879,9 @@ LF_API lf_result lf_renderer_snapshot(lf_renderer *r, const lf_render_desc *desc
 /* GPU time of the render passes, summed over the snapshots taken with
  * lf_renderer_desc.profile (all 0 without it, or without timestamp support):
  * the surface rebuild, the terrain's light (its shadows and occlusion: all
- * of it on the first frame, then only where the terrain moved), the scene
+ * of it on the first frame, then only where the terrain moved), the lava's
+ * edges (the particles splatted below the terrain's cell; 0 in the particle
+ * view), the scene
  * (sky, terrain, lava or particles: into the
  * target, or the glow path's float images), the glow's bloom, and the
  * tone-map pass with the HUD (or the HUD alone without the glow). */
@@ -881,6 +889,7 @@ typedef struct lf_render_profile {
     uint64_t frames;      /* snapshots timed */
     uint64_t glow_frames; /* of which with the glow */
     double surface_ms, light_ms, scene_ms, bloom_ms, final_ms;
+    double edge_ms;
 } lf_render_profile;
 LF_API void lf_renderer_profile(const lf_renderer *r, lf_render_profile *out);
 /* A map drawn over the terrain: values[j * nx + i] for terrain cell (i, j),

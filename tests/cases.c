@@ -194,24 +194,21 @@ void case_pond_scene(lf_scene *sc)
     sc->lava.viscosity_pas = 1e4;
 }
 
-double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread, double *rms)
+double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread)
 {
     double H = sqrt(2 * V * CASE_POND_D / (M_PI * CASE_POND_R * CASE_POND_R)), rp = CASE_POND_R * sqrt(H / CASE_POND_D);
-    double lo = INFINITY, hi = -INFINITY, sum = 0, sum2 = 0;
+    double lo = INFINITY, hi = -INFINITY, sum = 0;
     int cells = 0;
     for (int j = 0; j < hm->ny; j++)
         for (int i = 0; i < hm->nx; i++) {
             if (hypot((i + 0.5) * hm->cell_m - x0, (j + 0.5) * hm->cell_m - y0) > 0.7 * rp)
                 continue;
             double z = hm->z[(size_t)j * hm->nx + i] + field[(size_t)j * hm->nx + i];
-            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, sum2 += z * z, cells++;
+            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
         }
-    double mean = cells ? sum / cells : 0;
     if (spread)
         *spread = cells ? (hi - lo) / H : 1;
-    if (rms)
-        *rms = cells ? sqrt(fmax(sum2 / cells - mean * mean, 0)) / H : 1;
-    return cells ? (mean - (H - CASE_POND_D)) / H : 1;
+    return cells ? (sum / cells - (H - CASE_POND_D)) / H : 1;
 }
 
 void case_flux_scene(lf_scene *sc)

@@ -89,10 +89,9 @@ void case_pond_terrain(lf_heightmap *hm);
 void case_pond_scene(lf_scene *sc);
 /* The level V = pi R^2 H^2 / (2 D) implies for the volume V in the bowl,
  * against the mean of b + h over the texels within 0.7 of the pool's radius
- * of (x0, y0): (mean - (H - D)) / H; *spread and *rms (each if not NULL)
- * get the surface's (max - min) / H and its rms about the mean over H
- * there. */
-double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread, double *rms);
+ * of (x0, y0): (mean - (H - D)) / H; *spread (if not NULL) gets the
+ * surface's (max - min) / H there. */
+double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread);
 
 /* The case scenes, applied to a scene whose terrain and vents[0] the caller
  * has set up (its size, its vent's position); the caller adds its own

@@ -15,9 +15,8 @@
  * `converge_volume`, `converge_flux`: the constant-volume and constant-flux
  *   fronts at three spacings (the grid refined with them), as lavaflow-bench
  *   measures them; the error must fall with the spacing at an asserted
- *   observed order; `pond` the bench's pond, level and flat within 1 % of
- *   its depth at 2, 1 and 0.7 m.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|pond]
+ *   observed order; `converge_pond` the same for the bench's pond's level.
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond]
  *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
@@ -129,16 +128,17 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
  * side x side m terrain of cells min(1 m, s), so that the gridded thickness
  * refines with the particles. At each time the front is the equivalent-area
  * radius of the gridded thickness above h_c = 10 % of the similarity scale
- * H(t), against the closed form's radius above h_c (the bench's measure,
- * tools/bench.c); a spacing's error is the RMS over the times. The finest error must be
+ * H(t), against the closed form's radius above h_c; the pond's error is its
+ * level's against the volume's (the bench's measures, tools/bench.c); a
+ * spacing's error is the RMS over the times. The finest error must be
  * under max_fine, at most half the coarsest, and the least-squares order
  * (slope of log error against log spacing) at least min_order. Its rows
  * stay out of LAVAFLOW_VALIDATION_CSV, whose table is one spacing a case. */
-typedef enum { CONV_VOLUME, CONV_FLUX } conv_case;
+typedef enum { CONV_VOLUME, CONV_FLUX, CONV_POND } conv_case;
 static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, const double s[3], int side, const double *times, int nt,
                           double max_fine, double min_order)
 {
-    static const char *const name[] = { "constant volume", "constant flux" };
+    static const char *const name[] = { "constant volume", "constant flux", "pond level" };
     bool flux = c == CONV_FLUX;
     double err[3];
     for (int k = 0; k < 3; k++) {
@@ -148,8 +148,11 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
         if (flux) {
             case_flux_scene(&R.sc);
             R.sc.vents[0].radius_m = 1.0;
-        } else {
+        } else if (c == CONV_VOLUME) {
             case_volume_scene(&R.sc);
+        } else {
+            case_pond_terrain(&R.hm);
+            case_pond_scene(&R.sc);
         }
         R.sc.numerics.particle_spacing_m = s[k];
         R.sc.numerics.integrator = integrator;
@@ -167,6 +170,13 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
             REQUIRE(lf_sim_read(R.sim, &st, NULL, 0, &np) == LF_SUCCESS);
             REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
             REQUIRE_REL(st.emitted_m3, st.lava_m3 + st.outflow_m3, 1e-4);
+            if (c == CONV_POND) {
+                double e = case_pond_level_error(&R.hm, R.field, v->x_m, v->y_m, st.emitted_m3, NULL);
+                printf("  spacing %.2g m  t = %5.0f s  level error %+6.2f %% of the depth  (%u particles, %llu steps)\n", s[k], t, 100 * e, np,
+                       (unsigned long long)st.steps);
+                e2 += e * e;
+                continue;
+            }
             double rN = flux ? case_huppert_flux_front(case_flux_eta(), bp, v->rate_m3s, t) : case_huppert_volume_front(bp, v->volume_m3, t);
             double H = flux ? case_huppert_flux_scale(rN, bp, t) : case_huppert_volume_scale(rN, bp, t), hc = 0.1 * H;
             double want = flux ? case_flux_radius_above(case_flux_eta(), bp, v->rate_m3s, t, hc) : case_volume_radius_above(bp, v->volume_m3, t, hc);
@@ -206,54 +216,13 @@ static void converge_flux(lf_context *ctx, lf_velocity_model m)
     converge_case(ctx, m, CONV_FLUX, s, 48, t, 5, imp ? 0.05 : 0.01, imp ? 0.7 : 1.5);
 }
 
-/* The bench's pond (tests/cases.h: 600 m3 poured into a paraboloid bowl
- * over 60 s, mu = 1e4 Pa s; its 80 m square on cells of min(1 m, spacing))
- * at 2, 1 and 0.7 m. Once the shore has filled (250-600 s) the gridded
- * surface b + h over the inner 70 % of the pool must stand within 1 % of
- * the depth of the level the volume implies at every spacing, and at
- * 600 s, at rest, be flat: its rms about its mean within 1 % of the depth
- * at 1 and 0.7 m (measured 0.9 %; it falls as the pool settles, 1.0 % at
- * 250 s; at 2 m, 150 particles on 1 m cells, the particles' scatter is
- * 2.4 %). The volume is conserved. At 100 s, 40 s after the pour, the shore
- * is still filling and the pool stands higher; that sample is printed, not
- * bounded. */
-static void pond(lf_context *ctx, lf_velocity_model m)
+/* The bench's pond (tests/cases.h: 600 m3 into a paraboloid bowl, mu = 1e4
+ * Pa s, times 100-600 s) at 2, 1 and 0.7 m, its level against the volume's:
+ * measured 3.3 %, 2.1 %, 1.5 % (local, implicit), order 0.74. */
+static void converge_pond(lf_context *ctx, lf_velocity_model m)
 {
     static const double s[3] = { 2, 1, 0.7 }, t[] = { 100, 150, 250, 400, 600 };
-    double worst_level = 0, worst_rms = 0;
-    for (int k = 0; k < 3; k++) {
-        run R;
-        double cell = fmin(1.0, s[k]);
-        flat(&R, (int)lround(80 / cell), (int)lround(80 / cell), cell);
-        case_pond_terrain(&R.hm);
-        case_pond_scene(&R.sc);
-        R.sc.numerics.particle_spacing_m = s[k];
-        R.sc.numerics.integrator = integrator;
-        R.sc.numerics.max_particles = 40000;
-        REQUIRE(run_start(&R, ctx, m));
-        if (!R.sim)
-            return;
-        const lf_vent_desc *v = &R.sc.vents[0];
-        for (int q = 0; q < 5; q++) {
-            REQUIRE(lf_sim_advance_to(R.sim, t[q]) == LF_SUCCESS);
-            lf_stats st;
-            uint32_t np = 0;
-            REQUIRE(lf_sim_read(R.sim, &st, NULL, 0, &np) == LF_SUCCESS);
-            REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
-            REQUIRE_REL(st.emitted_m3, st.lava_m3 + st.outflow_m3, 1e-4);
-            double spread, rms, e = case_pond_level_error(&R.hm, R.field, v->x_m, v->y_m, st.emitted_m3, &spread, &rms);
-            printf("  spacing %.2g m  t = %5.0f s  level %+6.2f %%, rms %.2f %%, range %.2f %% of the depth  (%u particles, %llu steps, largest speed %.2g m/s)\n",
-                   s[k], t[q], 100 * e, 100 * rms, 100 * spread, np, (unsigned long long)st.steps, st.max_speed_ms);
-            if (t[q] >= 250)
-                worst_level = fmax(worst_level, fabs(e));
-            if (q == 4 && s[k] <= 1)
-                worst_rms = fmax(worst_rms, rms);
-        }
-        run_end(&R);
-    }
-    printf("pond: worst level %.2f %% of the depth (2, 1, 0.7 m, 250-600 s), worst rms %.2f %% (1, 0.7 m, 600 s)\n", 100 * worst_level, 100 * worst_rms);
-    REQUIRE(worst_level <= 0.01); /* false for NaN too */
-    REQUIRE(worst_rms <= 0.01);
+    converge_case(ctx, m, CONV_POND, s, 80, t, 5, 0.02, 0.6);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -844,8 +813,8 @@ int main(int argc, char **argv)
         converge_volume(ctx, m);
     else if (strcmp(which, "converge_flux") == 0)
         converge_flux(ctx, m);
-    else if (strcmp(which, "pond") == 0)
-        pond(ctx, m);
+    else if (strcmp(which, "converge_pond") == 0)
+        converge_pond(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -350,14 +350,13 @@ static double measure_sheet(const sample *m, double *d2, int *nd)
 }
 
 /* the level the volume in implies, V = pi R^2 H^2 / (2 D), against the mean
- * of b + h over the inner 70 % of the pool's radius; the rms of b + h about
- * that mean is the profile error (its max - min is the extreme of the
- * particles' texel-to-texel scatter, which grows with the texels counted) */
+ * of b + h over the inner 70 % of the pool's radius; the spread (max - min)
+ * of b + h there is the profile error */
 static double measure_pond(const sample *m, double *d2, int *nd)
 {
-    double rms;
-    double err = case_pond_level_error(&m->S->hm, m->field, m->x0, m->y0, m->st->emitted_m3, NULL, &rms);
-    *d2 += rms * rms, (*nd)++;
+    double spread;
+    double err = case_pond_level_error(&m->S->hm, m->field, m->x0, m->y0, m->st->emitted_m3, &spread);
+    *d2 += spread * spread, (*nd)++;
     return err;
 }
 

@@ -162,7 +162,6 @@ LF_STRUCT(SimParams) {
     lf_float l_min;           /* smallest kernel radius */
     lf_float eta;             /* kernel_radius_factor */
     lf_float self_eps;        /* the thickness's self-term correction: h_i -= self_eps V_i W(0, l_i) (lf_wendland_self_eps) */
-    lf_uint well_balanced;    /* numerics.well_balanced: the bed's gradient as the difference of B between neighbours (gradient.comp) */
     /* physics */
     lf_float rho, g, beta;
     lf_uint velocity_model;

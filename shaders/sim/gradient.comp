@@ -11,13 +11,7 @@
 //   the particles are not a lattice, and the flow thickens to make up for it.
 //   Without the self term particles pair on continuous effusion. Where
 //   det L_i < LF_GRAD_DET_MIN the plain sum sum_j V_j grad W_ij stands.
-//   grad B: corner-staggered terrain gradient, bilinear to the particle;
-//   where the plain sum stands and prm.well_balanced is set, multiplied by
-//   the same uncorrected normalisation, (t L_i + (1 - t) I) grad B with
-//   t = det L_i / LF_GRAD_DET_MIN: L_i grad B is the plain difference sum
-//   of a linear bed, so the shore particle's one-sided thickness sum is not
-//   set against the full slope (a level pool then reaches its shore), and a
-//   lone particle (L_i = 0) still slides on the full slope.
+//   grad B: corner-staggered terrain gradient, bilinear to the particle.
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
 
@@ -44,13 +38,9 @@ void main()
         gA += Aj * gw;
         L -= Aj * outerProduct(d, gw);
     } END_NEIGHBOURS
-    float det = determinant(L);
-    vec2 gb = terrain_gradient(xi);
-    if (det >= LF_GRAD_DET_MIN)
+    if (determinant(L) >= LF_GRAD_DET_MIN)
         gh = inverse(L) * (gh - pi.h * gA) + pi.h * gA;
-    else if (prm.well_balanced != 0u)
-        gb = mix(gb, L * gb, max(det, 0.0) / LF_GRAD_DET_MIN);
-    vec2 gs = gb + gh;
+    vec2 gs = terrain_gradient(xi) + gh;
     float mu = viscosity_at(pi.T);
     vec2 b = lf_green_source_num(prm.beta, pi.h, prm.rho, prm.g) * gs / (3.0 * mu);
     grad[i] = vec4(gs, b);

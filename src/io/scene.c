@@ -254,13 +254,6 @@ static const keydef keys[] = {
               "the Wendland sum on a hexagonal lattice (0.0716 at η = 2), so a uniform layer's "
               "thickness is exact and the errors fall with the spacing ([METHOD.md](METHOD.md) §2). "
               "`off`: the plain sum, 4.0 % thick on a lattice at η = 2."),
-    KN(well_balanced, V_BOOL, .def = 1,
-       .doc = "`on`: the bed's gradient at a particle is the same kernel difference of the bed "
-              "heights between neighbours as the thickness's, so the surface gradient is the "
-              "difference of b + h and a level pool feels no force up to its shore "
-              "([METHOD.md](METHOD.md) §2). `off`: the terrain grid's gradient at the particle "
-              "(a pond then stops about 1.6 m short of its shore at 1 m spacing and stands 1.9 % "
-              "of its depth high)."),
     KN(velocity_model, V_VEL, .def = LF_VELOCITY_GREEN,
        .doc = "`local` (lubrication, u = −ρ g h² ∇S / 3μ), `green` (Shepard-normalised K0 "
               "Green's kernel), `green_series` (the two-term K0 series), `explicit` (inertial "

@@ -285,18 +285,6 @@ void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2])
     }
 }
 
-void lf_ref_bed_gradient(const lf_ref *r, float x, float y, double det, const double L[3], float g[2])
-{
-    lf_ref_terrain_grad_at(r, x, y, g);
-    if (det >= LF_GRAD_DET_MIN || !r->prm->well_balanced)
-        return;
-    /* the plain sum's normalisation: (t L + (1 - t) I) grad B, t = det / LF_GRAD_DET_MIN */
-    float t = (float)(fmax(det, 0) / LF_GRAD_DET_MIN);
-    float lx = (float)(L[0] * g[0] + L[1] * g[1]), ly = (float)(L[1] * g[0] + L[2] * g[1]);
-    g[0] += (lx - g[0]) * t;
-    g[1] += (ly - g[1]) * t;
-}
-
 float lf_ref_viscosity(const SimParams *prm, float T)
 {
     return lf_viscosity(prm->visc_model, prm->mu0, prm->visc_b, prm->visc_t0, prm->vft_a, prm->vft_b, prm->vft_c, prm->mu_max, T);
@@ -329,7 +317,7 @@ void lf_ref_gradient(lf_ref *r)
             gh[1] = (L[0] * d[1] - L[1] * d[0]) / det + pi->h * ga[1];
         }
         float gb[2];
-        lf_ref_bed_gradient(r, pi->x, pi->y, det, L, gb);
+        lf_ref_terrain_grad_at(r, pi->x, pi->y, gb);
         float gs[2] = { gb[0] + (float)gh[0], gb[1] + (float)gh[1] };
         float c = lf_green_source(prm->beta, pi->h, prm->rho, prm->g, lf_ref_viscosity(prm, pi->T));
         float *g = &r->grad[4 * i];

@@ -51,11 +51,6 @@ float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2]);
 float lf_ref_yield_tangent(const SimParams *prm, float h, const float gs[2]);
 /* The terrain gradient at (x, y), bilinear from r->tgrad's cell corners. */
 void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2]);
-/* The bed's part of a particle's surface gradient at (x, y), as
- * gradient.comp forms it from its kernel correction L (xx, xy, yy) and
- * det L: the terrain gradient, and where det < LF_GRAD_DET_MIN with
- * prm->well_balanced, (t L + (1 - t) I) times it, t = det / LF_GRAD_DET_MIN. */
-void lf_ref_bed_gradient(const lf_ref *r, float x, float y, double det, const double L[3], float g[2]);
 /* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes
  * p.h, p.l and p.l_want and fills st.lhist / st.lmax_bits for the next grid. */
 void lf_ref_thickness(lf_ref *r, uint32_t arg);

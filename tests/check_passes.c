@@ -778,7 +778,8 @@ static bool pair_on_edge(const fix *F, uint32_t i, uint32_t j)
     return fabsf(r - l) <= 1e-5f * l;
 }
 
-static void check_pair_lists(fix *F, const lf_ref_imp *imp)
+/* wide: kernel radii so wide that some particles must walk the grid. */
+static void check_pair_lists(fix *F, const lf_ref_imp *imp, bool wide)
 {
     uint32_t n = F->ref.count, K = LF_IMP_PAIRS, listed = 0, walked = 0, bad = 0;
     uint32_t *lists = alloc((size_t)n * K * 4);
@@ -793,7 +794,7 @@ static void check_pair_lists(fix *F, const lf_ref_imp *imp)
         }
         if (g[0] >= K) {
             walked++;
-            bad += want + edge < K;
+            bad += want < K; /* a list overflows only with K pairs or more, edge pairs included */
             continue;
         }
         listed++;
@@ -814,6 +815,8 @@ static void check_pair_lists(fix *F, const lf_ref_imp *imp)
     }
     printf("  pair lists: %u particles listed, %u walk the grid, %u differ from the reference\n", listed, walked, bad);
     REQUIRE(bad == 0 && listed + walked == n);
+    /* the path each case is there for ran: wide kernels walk the grid once there are particles enough */
+    REQUIRE(wide ? n < 4 * K || walked > 0 : listed > 0);
 }
 
 /* imp_iter, after imp_setup formed the coefficients and the
@@ -867,7 +870,7 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
     lf_ref_solve cfg = imp_cfg(&F.prm);
     lf_ref_imp *imp = lf_ref_imp_create(&F.ref, dt, &cfg);
     REQUIRE(imp != NULL);
-    check_pair_lists(&F, imp);
+    check_pair_lists(&F, imp, wide);
     lf_ref_imp_apply(imp, x, y);
     lf_ref_imp_precondition(imp, y);
     for (uint32_t phase = 0; phase < 2; phase++) {

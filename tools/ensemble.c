@@ -956,7 +956,7 @@ static void merged_line(const ens *E, uint32_t merged, uint32_t N, const char *m
 static int load_vent_raster(ens *E)
 {
     const char *path = E->scene.ensemble.vent_raster;
-    lf_heightmap hm;
+    lf_heightmap hm = { 0 };
     const lf_heightmap *t = &E->terrain;
     int rc = tool_raster_onto_terrain(path, t, "[ensemble] vent_raster", &hm, E->err, sizeof E->err);
     size_t n = (size_t)t->nx * t->ny;

@@ -241,12 +241,11 @@ static inline int tool_parse_levels(const char *s, double *v, int max)
 
 /* ---------------------------------------------------------------- the scene */
 
-/* Vents outside a file terrain can only be caught once its extent is known:
- * the library's check against the grid built (lf_sim_create runs it too). */
 /* A raster of weights for the terrain hm (a vent-opening map: [ensemble]
  * vent_raster, render-map --vent-map) onto hm's grid: read as it is when it
  * is on that grid (the same size and cell and, where both are
- * georeferenced, the same south-west corner), else (a build with GDAL)
+ * georeferenced, the same south-west corner to a hundredth of a cell, as
+ * render-map's --map: corners written as %.10g text), else (a build with GDAL)
  * resampled onto it by lf_raster_resample, which also takes what
  * lf_terrain_build refuses (a geographic CRS). what names the key or option
  * in the errors. 0 on success; out is freed with lf_heightmap_free either way. */
@@ -254,12 +253,12 @@ static inline int tool_raster_onto_terrain(const char *path, const lf_heightmap 
                                            char *err, size_t err_len)
 {
     lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
+    *out = (lf_heightmap){ 0 };
     if (strlen(path) >= sizeof d.path) {
         snprintf(err, err_len, "%s: path too long", what);
         return 1;
     }
     snprintf(d.path, sizeof d.path, "%s", path);
-    *out = (lf_heightmap){ 0 };
     if (lf_terrain_build(&d, out, err, err_len)) {
         lf_heightmap_free(out);
         if (!lf_have_gdal())
@@ -269,7 +268,7 @@ static inline int tool_raster_onto_terrain(const char *path, const lf_heightmap 
     }
     bool georef = (out->xll != 0 || out->yll != 0 || out->crs) && (hm->xll != 0 || hm->yll != 0 || hm->crs);
     bool same = out->nx == hm->nx && out->ny == hm->ny && fabs(out->cell_m - hm->cell_m) <= 1e-9 * hm->cell_m &&
-                (!georef || (fabs(out->xll - hm->xll) <= 1e-6 * hm->cell_m && fabs(out->yll - hm->yll) <= 1e-6 * hm->cell_m));
+                (!georef || (fabs(out->xll - hm->xll) <= 0.01 * hm->cell_m && fabs(out->yll - hm->yll) <= 0.01 * hm->cell_m));
     if (same)
         return 0;
     if (!lf_have_gdal()) {
@@ -282,6 +281,8 @@ static inline int tool_raster_onto_terrain(const char *path, const lf_heightmap 
     return lf_raster_resample(path, hm, out, err, err_len) ? 1 : 0;
 }
 
+/* Vents outside a file terrain can only be caught once its extent is known:
+ * the library's check against the grid built (lf_sim_create runs it too). */
 static inline int tool_check_vents(const lf_scene *scene, const lf_heightmap *hm, const char *scene_path, char *err,
                                    size_t err_len)
 {

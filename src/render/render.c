@@ -56,7 +56,7 @@
 #define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
 #define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag: the share of the blurred radiance added as light */
-#define HAZE_WRAP_S 3600.0   /* the heat haze's clock wraps here (its pattern's period divides it) */
+#define HAZE_WRAP_S 3600.0   /* the heat haze's clock wraps here, so a float keeps its fraction: the shimmer jumps once an hour of simulated time */
 #define N_STAMPS 7           /* start, after the surface, the terrain light, the edges, the scene, the bloom, the last pass */
 #define LIGHT_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
 #define LAVA_LIGHT_CRUST_COVER 0.85 /* the crust's plates hide this share of the melt's light (lava_light.comp) */

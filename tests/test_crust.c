@@ -14,7 +14,8 @@
  * 4. across a layer's wrap the pattern changes no more than the flow
  *    moves it anyway (the wrapping layer has weight 0 there): no jump;
  * 5-7. the octaves' mean cover and rim gradient, the basalt's albedo range,
- *    and a deposit's cooling (lf_light.h).
+ *    and a deposit's cooling (lf_light.h);
+ * 8. a plate's surface temperature: the melt's at a crack, dark inside.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -186,6 +187,27 @@ int main(void)
     REQUIRE_FEQ(lf_deposit_temperature(0, sol, amb), sol, 1e-3);
     REQUIRE(worst_rise <= 0);
     REQUIRE(t4 - amb < 0.02 * (sol - amb) && t4 > amb);
+
+    /* 8. a plate's surface (lf_crust.h): as hot as the melt at a crack's
+     * edge, never warmer further in, and inside the rim so cool for melt
+     * up to 1420 K that its glow (lf_blackbody's red) is under 1/500: the
+     * basalt reads dark, not tinted red */
+    double worst_glow = 0, plate_rise = 0;
+    for (float T = 1100; T <= 1420; T += 10)
+        for (float crust = 0; crust <= 1.0f; crust += 0.125f) {
+            REQUIRE_FEQ(lf_crust_surface_temperature(T, crust, 0), T, 1e-3);
+            double last = T;
+            for (float cool = 0.05f; cool <= 1.0f; cool += 0.05f) {
+                double Ts = lf_crust_surface_temperature(T, crust, cool);
+                plate_rise = fmax(plate_rise, Ts - last);
+                last = Ts;
+            }
+            worst_glow = fmax(worst_glow, lf_blackbody_channel(lf_crust_surface_temperature(T, crust, 1), 0));
+        }
+    printf("plate surface: inside the rim at most %.2g (red) for melt to 1420 K; largest rise inwards %.2g K\n", worst_glow,
+           plate_rise);
+    REQUIRE(plate_rise <= 0);
+    REQUIRE(worst_glow < 1.0 / 500);
     free(a);
     free(b);
     return TEST_SUMMARY();

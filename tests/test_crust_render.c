@@ -186,14 +186,14 @@ int main(void)
             /* the pixel's radiance against that of albedo 0 and 1 (lf_lit is affine in the albedo) */
             double xs[3], r0[3], r1[3], dist;
             const double p[3] = { wx, wy, 1.0 }, zero[3] = { 0, 0, 0 }, one[3] = { 1, 1, 1 };
-            day_flat_radiance(zero, p, eye, 1, 1, 0.8, r0, &dist);
-            day_flat_radiance(one, p, eye, 1, 1, 0.8, r1, &dist);
+            day_flat_radiance(zero, p, eye, 1, 1, LF_CRUST_ROUGHNESS, r0, &dist);
+            day_flat_radiance(one, p, eye, 1, 1, LF_CRUST_ROUGHNESS, r1, &dist);
             double fog = exp(-LF_DAY_EXTINCTION * dist);
             untonemap(a + 4 * (y * W + x), xs);
             double al = 0;
             for (int c = 0; c < 3; c++)
                 al += ((xs[c] - haze[c] * (1 - fog)) / fog - r0[c]) / (r1[c] - r0[c]) / 3; /* exposure 1 */
-            al /= cover; /* the rest is the cracks: black (their sheen is spec * 0.3, left in) */
+            al /= cover; /* the rest is the cracks: black (their sheen is LF_MELT_SHEEN of it, left in) */
             double want = lf_crust_albedo((float)wx, (float)wy, 0, 0, t1);
             n_in++;
             alo = fmin(alo, al), ahi = fmax(ahi, al);

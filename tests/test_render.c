@@ -106,7 +106,7 @@ static bool near_rgb(const uint8_t *p, const double want[3], double shade)
 
 /* The display colour the renderer's documented light gives flat ground at
  * (x, y, 0) seen from eye at a pixel footprint of foot m: the material of
- * flat low ground (lf_terrain_albedo at slope 0, curvature 0, elevation 0)
+ * flat low ground (lf_terrain_albedo at slope 0, curvature 0, elevation 0, unscorched)
  * with its detail noise, under the map's ramp colour (as an albedo) at
  * opacity `over`, lit by the day's sun (no shadow on flat ground) and sky
  * (no occlusion), through the haze and the tone map (render_light.h). */
@@ -115,7 +115,7 @@ static void flat_ground(double x, double y, const double eye[3], double foot, co
     float detail = lf_terrain_detail((float)x, (float)y, (float)foot);
     double alb[3], rad[3], dist, p[3] = { x, y, 0 };
     for (int c = 0; c < 3; c++)
-        alb[c] = (1 - over) * lf_terrain_albedo(0, 0, 0, detail, c) + over * lf_srgb_decode((float)ramp[c]);
+        alb[c] = (1 - over) * lf_terrain_albedo(0, 0, 0, detail, 0, c) + over * lf_srgb_decode((float)ramp[c]);
     day_flat_radiance(alb, p, eye, 1, 1, LF_TERRAIN_ROUGHNESS, rad, &dist);
     day_display(rad, dist, out);
 }

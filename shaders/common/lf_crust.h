@@ -41,6 +41,8 @@
 #define LF_CRUST_OCTAVES 3         /* plates broken into smaller ones this many times over */
 #define LF_CRUST_LACUNARITY 2.6    /* each octave's plates this many times smaller */
 #define LF_CRUST_RIM 0.12          /* the hot rim along a crack, in noise units of its octave */
+#define LF_CRUST_COOL_K 420.0      /* K: a plate's surface inside its rim, this much below the melt... */
+#define LF_CRUST_COOL_CRUST_K 180.0 /* ...and this much more times the crust fraction */
 
 #ifdef VULKAN
 #define LFK_OUT(T) out T
@@ -110,6 +112,18 @@ LFC_FN float lf_plate_border(float px, float py)
  * of the plane where F2 - F1 >= w, fitted to a sampling of it (within 0.01
  * for w up to 0.25). */
 LFC_FN float lf_crack_mean(float w) { return LFC_CLAMP(1.0f - w * (2.56f - 1.4f * w), 0.0, 1.0); }
+
+/* The surface temperature (K) of a plate over melt at T with crust
+ * fraction crust, at rim value cool (lf_crust_plates: 0 at a crack's edge,
+ * 1 inside): as hot as the melt at the edge, and inside LF_CRUST_COOL_K +
+ * LF_CRUST_COOL_CRUST_K crust K cooler, below about 1000 K for melt up to
+ * 1420 K, where lf_blackbody is under 1/500: the plates' basalt reads dark
+ * in daylight, not tinted by its own glow, and only the rims and cracks
+ * glow. */
+LFC_FN float lf_crust_surface_temperature(float T, float crust, float cool)
+{
+    return T - (LFC_F(LF_CRUST_COOL_K) + LFC_F(LF_CRUST_COOL_CRUST_K) * crust) * cool;
+}
 
 /* The phase of flow-map layer k (0 or 1) at simulated time t, in [0, 1):
  * layer 1 wraps half a period after layer 0. */

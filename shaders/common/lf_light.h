@@ -71,6 +71,13 @@
 #define LF_BASALT_ALBEDO_MIN 0.05
 #define LF_BASALT_ALBEDO_MAX 0.10
 #define LF_BASALT_GRAIN_M 0.7     /* the albedo's variation: noise of this scale */
+#define LF_CRUST_ROUGHNESS 0.9    /* the crust's basalt, GGX */
+/* The melt's sheen: GGX of this roughness, its reflection times
+ * LF_MELT_SHEEN. Faint: white light added to the melt's orange is what
+ * desaturates it (at 0.3 and roughness 0.45 a sun glint of up to 0.3 turned
+ * 1400 K melt pale peach). */
+#define LF_MELT_ROUGHNESS 0.6
+#define LF_MELT_SHEEN 0.1
 
 /* The terrain's materials, linear albedo: bare rock on steep slopes and
  * ridges, pale ash, and dark vegetation on the gentle lower ground and in
@@ -166,15 +173,29 @@ LFC_FN float lf_terrain_detail(float x, float y, float footprint_m)
     return s / w;
 }
 
+/* How scorched the ground is by lava nearby, 0 to 1, from the luminance
+ * of the lava's light on it (lf_lava_light, shaders/render/light_common.glsl):
+ * none below LF_SCORCH_LO, full from LF_SCORCH_HI (a tenth of the light a
+ * point beside a wide 1400 K pool gets). Nothing grows there: a crater
+ * floor is a hollow in the terrain's lowest ground, where vegetation would
+ * otherwise ring the lava. */
+#define LF_SCORCH_LO 0.002
+#define LF_SCORCH_HI 0.03
+LFC_FN float lf_scorch(float lava_light_lum)
+{
+    return lf_smooth(LFC_F(LF_SCORCH_LO), LFC_F(LF_SCORCH_HI), lava_light_lum);
+}
+
 /* Channel c (0 red, 1 green, 2 blue) of the terrain's albedo where the
  * ground's slope is tan_slope, its curvature curv (the mean tangent of its
  * horizons: negative on ridges, positive in hollows), its elevation elev
- * (0 the terrain's lowest, 1 its highest) and the detail noise detail:
- * rock from about 30 degrees and on sharp ridges, vegetation on gentle
- * slopes in the lower half and in hollows, ash elsewhere, the boundaries
+ * (0 the terrain's lowest, 1 its highest), the detail noise detail and
+ * the scorch (lf_scorch: ground beside hot lava): rock from about 30
+ * degrees and on sharp ridges, vegetation on gentle slopes in the lower
+ * half and in hollows unless scorched, ash elsewhere, the boundaries
  * broken up and the albedo varied +-55 % by the detail. Red never exceeds
  * green by more than 0.016, so no terrain reads as lava. */
-LFC_FN float lf_terrain_albedo(float tan_slope, float curv, float elev, float detail, int c)
+LFC_FN float lf_terrain_albedo(float tan_slope, float curv, float elev, float detail, float scorch, int c)
 {
     float rock_c = c == 0 ? LFC_F(LF_ROCK_R) : c == 1 ? LFC_F(LF_ROCK_G) : LFC_F(LF_ROCK_B);
     float ash_c = c == 0 ? LFC_F(LF_ASH_R) : c == 1 ? LFC_F(LF_ASH_G) : LFC_F(LF_ASH_B);
@@ -182,7 +203,7 @@ LFC_FN float lf_terrain_albedo(float tan_slope, float curv, float elev, float de
     float d = detail - 0.5f;
     float rock = lf_smooth(0.5f, 0.9f, tan_slope + 0.5f * d - 1.5f * LFL_MIN(curv, 0.0f));
     float veg = (1.0f - lf_smooth(0.3f, 0.55f, tan_slope)) * (1.0f - lf_smooth(0.35f, 0.6f, elev + 0.3f * d)) *
-                lf_smooth(-0.08f, 0.04f, curv + 0.2f * d) * (1.0f - rock);
+                lf_smooth(-0.08f, 0.04f, curv + 0.2f * d) * (1.0f - rock) * (1.0f - scorch);
     float a = rock * rock_c + veg * veg_c + (1.0f - rock - veg) * ash_c;
     return a * (0.45f + 1.1f * detail);
 }

@@ -72,10 +72,10 @@ void main()
             u = flow_bilinear(v_xy);
             plate = lf_crust_plates(v_xy.x, v_xy.y, u.x, u.y, sim_state.t, plate_m, crust, aa, cool, cgx, cgy);
         }
-        /* the emitted radiance: the melt's, and the plates' surface, as hot
-         * as the melt at a crack's edge and up to 150 + 250 crust K cooler
-         * inside (dark), unclamped */
-        float Ts = T - (150.0 + 250.0 * crust) * cool;
+        /* the emitted radiance: the melt's, and the plates' surface
+         * (lf_crust_surface_temperature: as hot as the melt at a crack's
+         * edge, dark inside), unclamped */
+        float Ts = lf_crust_surface_temperature(T, crust, cool);
         vec3 radiance = mix(lf_blackbody(T), lf_blackbody(Ts), plate);
         emit = pc.grid.z * radiance;
         /* the reflected light: the plates rough dark basalt whose grain
@@ -89,7 +89,8 @@ void main()
         vec3 v = normalize(lt.eye.xyz - pos);
         vec4 lg = light_bilinear(v_xy); /* the terrain's shadow and occlusion, the lava lying on it */
         float sun_vis = lf_sun_visibility(v_xy);
-        vec3 refl = mix(0.3 * lf_lit(vec3(0.0), n, v, sun_vis, lg.g, 0.45), lf_lit(vec3(alb), n, v, sun_vis, lg.g, 0.8), plate);
+        vec3 refl = mix(LF_MELT_SHEEN * lf_lit(vec3(0.0), n, v, sun_vis, lg.g, LF_MELT_ROUGHNESS),
+                        lf_lit(vec3(alb), n, v, sun_vis, lg.g, LF_CRUST_ROUGHNESS), plate);
         c = lf_display(lf_aerial(radiance + refl, pos));
     } else {
         float t = clamp(h / LF_THICKNESS_RAMP_M, 0.0, 1.0);

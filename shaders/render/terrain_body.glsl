@@ -1,5 +1,6 @@
 /* The terrain: its material by slope, curvature and elevation with
- * detail noise (lf_terrain_albedo, shaders/common/lf_light.h), basalt
+ * detail noise (lf_terrain_albedo, shaders/common/lf_light.h; no
+ * vegetation where the lava's light scorches the ground: lf_scorch), basalt
  * where lava solidified (glowing while fresh: lf_deposit_temperature of
  * its age, from the dates terrain_light.comp keeps), under the map overlay where one is set; lit by the
  * sun (with the heightfield's shadow: the light image's horizon toward it)
@@ -47,8 +48,11 @@ void main()
     float tan_slope = length(n.xy) / max(n.z, 1e-3);
     float elev = clamp((v_surf.r - pc.temps.z) / max(pc.temps.w - pc.temps.z, 1e-3), 0.0, 1.0);
     float detail = lf_terrain_detail(v_xy.x, v_xy.y, length(fwidth(v_xy)));
-    vec3 alb = vec3(lf_terrain_albedo(tan_slope, lg.b, elev, detail, 0), lf_terrain_albedo(tan_slope, lg.b, elev, detail, 1),
-                    lf_terrain_albedo(tan_slope, lg.b, elev, detail, 2));
+    vec3 lava_l = lf_lava_light(v_xy);
+    float scorch = lf_scorch(lf_luminance(lava_l)); /* nothing grows beside the lava */
+    vec3 alb = vec3(lf_terrain_albedo(tan_slope, lg.b, elev, detail, scorch, 0),
+                    lf_terrain_albedo(tan_slope, lg.b, elev, detail, scorch, 1),
+                    lf_terrain_albedo(tan_slope, lg.b, elev, detail, scorch, 2));
     /* solidified lava: basalt, from 2 mm to 3 cm of deposit */
     alb = mix(alb, vec3(lf_basalt_albedo(v_xy.x, v_xy.y)), smoothstep(0.002, 0.03, deposit));
     /* the map over the ground, its ramp's colour as an albedo, edge antialiased over a pixel */
@@ -58,7 +62,7 @@ void main()
     ramp = vec3(lf_srgb_decode(ramp.r), lf_srgb_decode(ramp.g), lf_srgb_decode(ramp.b));
     alb = mix(alb, ramp, OVERLAY_OPACITY * edge);
     vec3 v = normalize(lt.eye.xyz - pos);
-    vec3 c = lf_lit(alb, n, v, lf_sun_visibility(v_xy), lg.g, LF_TERRAIN_ROUGHNESS) + alb * lf_lava_light(v_xy);
+    vec3 c = lf_lit(alb, n, v, lf_sun_visibility(v_xy), lg.g, LF_TERRAIN_ROUGHNESS) + alb * lava_l;
     /* fresh rock glows: its surface cools from the solidus with its age (lf_deposit_temperature) */
     vec3 glow = vec3(0.0);
     if (pc.temps.x > 0.0 && deposit > 0.002) {

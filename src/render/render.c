@@ -55,7 +55,9 @@
 #define DEPTH_FORMAT VK_FORMAT_D32_SFLOAT
 #define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
 #define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
-#define GLOW_STRENGTH 0.7f   /* the bloom's weight in tonemap.frag: the share of the blurred radiance added as light */
+/* the bloom's weight in tonemap.frag: the share of the blurred radiance added
+ * as light (at 0.7 its glare over a bright pool tinted the dark crust plates pink) */
+#define GLOW_STRENGTH 0.45f
 #define HAZE_WRAP_S 3600.0   /* the heat haze's clock wraps here (its pattern's period divides it) */
 #define N_STAMPS 7           /* start, after the surface, the terrain light, the edges, the scene, the bloom, the last pass */
 #define LIGHT_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT

@@ -786,10 +786,9 @@ static void check_pair_lists(fix *F, const lf_ref_imp *imp, bool wide)
     lf_sim_download(F->sim, LF_B_IMP_PART, (VkDeviceSize)(F->prm.max_particles / LF_WG + 1) * 16, (VkDeviceSize)n * K * 4, lists);
     for (uint32_t i = 0; i < n; i++) {
         const uint32_t *nb, *g = lists + (size_t)i * K;
-        uint32_t m = lf_ref_imp_pairs(imp, i, &nb), want = 0, edge = 0;
+        uint32_t m = lf_ref_imp_pairs(imp, i, &nb), want = 0;
         for (uint32_t k = 0; k < m; k++) {
             const Particle *a = &F->ref.p[i], *b = &F->ref.p[nb[k]];
-            edge += pair_on_edge(F, i, nb[k]);
             want += a->x != b->x || a->y != b->y; /* r = 0: no pair of the operator */
         }
         if (g[0] >= K) {

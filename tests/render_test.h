@@ -1,5 +1,5 @@
 /* Helpers shared by the built-in renderer's frame tests (test_render.c,
- * test_look.c): the frame they render, the lava colour, projection through
+ * test_look.c, test_edge.c, test_shadow.c): the frame they render, the lava colour, projection through
  * lf_camera_matrix, pixel look-up, frame dumps, and the context and scene
  * set-up and teardown with the validation layers on. */
 #ifndef LF_RENDER_TEST_H
@@ -106,6 +106,28 @@ static inline lf_sim *render_test_sim(lf_context *ctx, lf_scene *sc, lf_heightma
     lf_sim *sim = NULL;
     REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = sc, .terrain = hm }, &sim) == LF_SUCCESS);
     return sim;
+}
+
+/* The frame img (W x H, rd's view of sim) rendered again by r and by a new
+ * renderer of sim: both byte for byte the same. */
+static inline void render_test_stable(lf_renderer *r, lf_sim *sim, const lf_render_desc *rd, const uint8_t *img)
+{
+    static uint8_t again[W * H * 4];
+    lf_renderer *r2 = NULL;
+    size_t diff = 0, diff2 = 0;
+    REQUIRE(lf_renderer_snapshot(r, rd, W, H, again) == LF_SUCCESS);
+    for (size_t k = 0; k < sizeof again; k++)
+        diff += img[k] != again[k];
+    REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = sim }, &r2) == LF_SUCCESS);
+    if (r2) {
+        REQUIRE(lf_renderer_snapshot(r2, rd, W, H, again) == LF_SUCCESS);
+        for (size_t k = 0; k < sizeof again; k++)
+            diff2 += img[k] != again[k];
+    }
+    fprintf(stderr, "stability: %zu bytes differ on the same renderer, %zu on a new one, of %zu\n", diff, diff2, sizeof again);
+    REQUIRE(diff == 0);
+    REQUIRE(diff2 == 0);
+    lf_renderer_destroy(&r2);
 }
 
 /* The test's last check: no validation message over its whole run. Destroys *ctx. */

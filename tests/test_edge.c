@@ -84,7 +84,7 @@ int main(void)
     REQUIRE(lf_sim_create(ctx, &(lf_sim_desc){ .scene = &R.sc, .terrain = &R.hm, .initial_thickness = &h0 }, &R.sim) ==
             LF_SUCCESS);
     free(h0.z);
-    lf_renderer *r = NULL, *r2 = NULL;
+    lf_renderer *r = NULL;
     if (R.sim) {
         REQUIRE(lf_sim_advance_to(R.sim, 1.0) == LF_SUCCESS);
         REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = R.sim }, &r) == LF_SUCCESS);
@@ -100,7 +100,7 @@ int main(void)
     /* straight down over the sheet's edge, about 1.7 pixels a metre */
     lf_camera cam = { .target_m = { 96, 80, 0 }, .yaw_deg = -90, .pitch_deg = 89.9, .distance_m = 140, .fov_y_deg = 45 };
     lf_render_desc rd = { .camera = cam, .view = LF_VIEW_THICKNESS };
-    static uint8_t img[W * H * 4], again[W * H * 4];
+    static uint8_t img[W * H * 4];
     REQUIRE(lf_renderer_snapshot(r, &rd, W, H, img) == LF_SUCCESS);
     write_ppm("edge_sheet", img);
 
@@ -150,20 +150,7 @@ int main(void)
     REQUIRE(gworst > CELL / 3);
 
     /* byte for byte, the same frame again, and from a new renderer */
-    REQUIRE(lf_renderer_snapshot(r, &rd, W, H, again) == LF_SUCCESS);
-    size_t diff = 0, diff2 = 0;
-    for (size_t k = 0; k < sizeof img; k++)
-        diff += img[k] != again[k];
-    REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = R.sim }, &r2) == LF_SUCCESS);
-    if (r2) {
-        REQUIRE(lf_renderer_snapshot(r2, &rd, W, H, again) == LF_SUCCESS);
-        for (size_t k = 0; k < sizeof img; k++)
-            diff2 += img[k] != again[k];
-    }
-    fprintf(stderr, "stability: %zu bytes differ on the same renderer, %zu on a new one, of %zu\n", diff, diff2, sizeof img);
-    REQUIRE(diff == 0);
-    REQUIRE(diff2 == 0);
-    lf_renderer_destroy(&r2);
+    render_test_stable(r, R.sim, &rd, img);
     lf_renderer_destroy(&r);
     run_end(&R);
     render_test_end(&ctx);

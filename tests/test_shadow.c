@@ -120,7 +120,7 @@ int main(void)
         for (int i = 20; i < 22; i++)
             R.hm.z[j * NX + i] = 5.0f; /* a wall 2 m thick, 32 m long, along y */
     REQUIRE(run_start(&R, ctx, LF_VELOCITY_GREEN));
-    lf_renderer *r = NULL, *r2 = NULL;
+    lf_renderer *r = NULL;
     REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = R.sim }, &r) == LF_SUCCESS);
     if (!r) {
         run_end(&R);
@@ -129,28 +129,14 @@ int main(void)
     }
     lf_camera cam = { .target_m = { NX / 2.0, NY / 2.0, 0 }, .yaw_deg = -90, .pitch_deg = 89.9, .distance_m = 70, .fov_y_deg = 45 };
     lf_render_desc rd = { .camera = cam, .view = LF_VIEW_THICKNESS };
-    static uint8_t img[W * H * 4], again[W * H * 4];
+    static uint8_t img[W * H * 4];
     float *z = malloc(sizeof(float) * NX * NY);
     REQUIRE(lf_sim_read_field(R.sim, LF_FIELD_TERRAIN, z) == LF_SUCCESS);
     REQUIRE(lf_renderer_snapshot(r, &rd, W, H, img) == LF_SUCCESS);
     check_shadows(r, &cam, z, img, "shadow_wall");
 
     /* byte for byte, the same frame again, and from a new renderer */
-    REQUIRE(lf_renderer_snapshot(r, &rd, W, H, again) == LF_SUCCESS);
-    size_t diff = 0;
-    for (size_t k = 0; k < sizeof img; k++)
-        diff += img[k] != again[k];
-    REQUIRE(lf_renderer_create(&(lf_renderer_desc){ .sim = R.sim }, &r2) == LF_SUCCESS);
-    size_t diff2 = 0;
-    if (r2) {
-        REQUIRE(lf_renderer_snapshot(r2, &rd, W, H, again) == LF_SUCCESS);
-        for (size_t k = 0; k < sizeof img; k++)
-            diff2 += img[k] != again[k];
-    }
-    fprintf(stderr, "stability: %zu bytes differ on the same renderer, %zu on a new one, of %zu\n", diff, diff2, sizeof img);
-    REQUIRE(diff == 0);
-    REQUIRE(diff2 == 0);
-    lf_renderer_destroy(&r2);
+    render_test_stable(r, R.sim, &rd, img);
 
     /* a second wall from an edit: its shadow appears with the next frame */
     lf_terrain_edit e = { .shape = LF_EDIT_LINE, .op = LF_EDIT_RAISE, .n_points = 2,

@@ -29,9 +29,7 @@ vec2 flow_bilinear(vec2 xy)
     ivec2 t, hi = ivec2(pc.dims.xy) - 1;
     vec2 w;
     grid_cell(xy, t, w);
-    vec2 a = imageLoad(flow_img, clamp(t, ivec2(0), hi)).xy, b = imageLoad(flow_img, clamp(t + ivec2(1, 0), ivec2(0), hi)).xy;
-    vec2 c = imageLoad(flow_img, clamp(t + ivec2(0, 1), ivec2(0), hi)).xy, d = imageLoad(flow_img, clamp(t + ivec2(1, 1), ivec2(0), hi)).xy;
-    return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+    return LF_IMAGE_BILINEAR(flow_img, t, w, hi, xy);
 }
 
 layout(location = 0) in vec3 v_normal;

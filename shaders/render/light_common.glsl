@@ -40,9 +40,7 @@ vec3 lf_lava_light(vec2 xy)
     vec2 f = xy / (pc.grid.x * lt.haze_rgb.w) - 0.5;
     vec2 i0 = floor(f), w = f - i0;
     ivec2 t = ivec2(i0);
-    vec3 a = imageLoad(lava_light, clamp(t, ivec2(0), hi)).rgb, b = imageLoad(lava_light, clamp(t + ivec2(1, 0), ivec2(0), hi)).rgb;
-    vec3 c = imageLoad(lava_light, clamp(t + ivec2(0, 1), ivec2(0), hi)).rgb, d = imageLoad(lava_light, clamp(t + ivec2(1, 1), ivec2(0), hi)).rgb;
-    return lt.sky_rgb.w * mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+    return lt.sky_rgb.w * LF_IMAGE_BILINEAR(lava_light, t, w, hi, rgb);
 }
 
 /* The light image at xy (terrain-local metres), bilinear between the texel centres. */
@@ -51,9 +49,7 @@ vec4 light_bilinear(vec2 xy)
     ivec2 t, hi = ivec2(pc.dims.xy) - 1;
     vec2 w;
     grid_cell(xy, t, w);
-    vec4 a = imageLoad(light_img, clamp(t, ivec2(0), hi)), b = imageLoad(light_img, clamp(t + ivec2(1, 0), ivec2(0), hi));
-    vec4 c = imageLoad(light_img, clamp(t + ivec2(0, 1), ivec2(0), hi)), d = imageLoad(light_img, clamp(t + ivec2(1, 1), ivec2(0), hi));
-    return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+    return LF_IMAGE_BILINEAR(light_img, t, w, hi, rgba);
 }
 
 /* The sun's visibility at xy (terrain-local metres): 0 to 1 over the

@@ -20,6 +20,7 @@ layout(push_constant) uniform PC {
 } pc;
 
 #include "lf_shared.h" /* LF_RV_*: the view, numbered as lf_view */
+#include "image_common.glsl"
 
 #define LF_THICKNESS_RAMP_M 4.0 /* the thickness view's ramp saturates here */
 
@@ -94,9 +95,7 @@ vec3 lava_at(vec2 xy, bool particles)
     vec2 f = xy / fc - 0.5;
     vec2 i0 = floor(f), w = f - i0;
     ivec2 t = ivec2(i0), hi = n - 1;
-    vec4 a = imageLoad(lava_edge, clamp(t, ivec2(0), hi)), b = imageLoad(lava_edge, clamp(t + ivec2(1, 0), ivec2(0), hi));
-    vec4 c = imageLoad(lava_edge, clamp(t + ivec2(0, 1), ivec2(0), hi)), d = imageLoad(lava_edge, clamp(t + ivec2(1, 1), ivec2(0), hi));
-    vec4 s = mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+    vec4 s = LF_IMAGE_BILINEAR(lava_edge, t, w, hi, rgba);
     float cov = s.g;
     if (cov <= 1e-6)
         return vec3(0.0);

@@ -17,6 +17,7 @@
  * simulated time, as hot air above the lava bends the light. */
 #define POST_ACCESS readonly
 #include "post_common.glsl"
+#include "image_common.glsl"
 #include "lf_colour.h"
 #include "lf_light.h" /* lf_value_noise */
 
@@ -31,11 +32,7 @@ vec3 bloom_at(vec2 px)
     vec2 f = px / float(LF_BLOOM_DOWN) - 0.5;
     vec2 i0 = floor(f), w = f - i0;
     ivec2 t = ivec2(i0), hi = pp.dims.zw - 1;
-    vec3 a = imageLoad(bloom_a, clamp(t, ivec2(0), hi)).rgb;
-    vec3 b = imageLoad(bloom_a, clamp(t + ivec2(1, 0), ivec2(0), hi)).rgb;
-    vec3 c = imageLoad(bloom_a, clamp(t + ivec2(0, 1), ivec2(0), hi)).rgb;
-    vec3 d = imageLoad(bloom_a, clamp(t + ivec2(1, 1), ivec2(0), hi)).rgb;
-    return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+    return LF_IMAGE_BILINEAR(bloom_a, t, w, hi, rgb);
 }
 
 /* The scene's colour at px (pixels), bilinear between the pixel centres, clamped to the frame. */
@@ -44,9 +41,7 @@ vec3 colour_at(vec2 px)
     vec2 f = px - 0.5;
     vec2 i0 = floor(f), w = f - i0;
     ivec2 t = ivec2(i0), hi = pp.dims.xy - 1;
-    vec3 a = imageLoad(hdr_colour, clamp(t, ivec2(0), hi)).rgb, b = imageLoad(hdr_colour, clamp(t + ivec2(1, 0), ivec2(0), hi)).rgb;
-    vec3 c = imageLoad(hdr_colour, clamp(t + ivec2(0, 1), ivec2(0), hi)).rgb, d = imageLoad(hdr_colour, clamp(t + ivec2(1, 1), ivec2(0), hi)).rgb;
-    return mix(mix(a, b, w.x), mix(c, d, w.x), w.y);
+    return LF_IMAGE_BILINEAR(hdr_colour, t, w, hi, rgb);
 }
 
 void main()

@@ -139,10 +139,7 @@ static int load_terrain(rm_state *S)
     return r ? 1 : 0;
 }
 
-/* A raster on the terrain's grid: --map. Its size and cell must
- * be the terrain's, and so must its south-west corner where both are
- * georeferenced (a corner other than 0 0, or a CRS: lf_scene_georeference's
- * test); a raster without a georeference is taken as on the terrain's grid. */
+/* A raster on the terrain's grid (tool_grid_mismatch): --map. */
 static int load_grid(rm_state *S, const char *path, const char *option, lf_heightmap *out)
 {
     lf_terrain_desc d = { .source = LF_TERRAIN_FILE };
@@ -154,14 +151,13 @@ static int load_grid(rm_state *S, const char *path, const char *option, lf_heigh
     if (lf_terrain_build(&d, out, S->err, sizeof S->err))
         return 1;
     const lf_heightmap *t = &S->terrain, *m = out;
-    if (m->nx != t->nx || m->ny != t->ny || fabs(m->cell_m - t->cell_m) > 1e-9 * t->cell_m) {
+    int mismatch = tool_grid_mismatch(m, t);
+    if (mismatch == 1) {
         snprintf(S->err, sizeof S->err, "%s: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m", path, m->nx,
                  m->ny, m->cell_m, t->nx, t->ny, t->cell_m);
         return 1;
     }
-    bool m_geo = m->xll != 0 || m->yll != 0 || m->crs, t_geo = t->xll != 0 || t->yll != 0 || t->crs;
-    double tol = 0.01 * t->cell_m; /* a hundredth of a cell: the corners as %.10g text */
-    if (m_geo && t_geo && (fabs(m->xll - t->xll) > tol || fabs(m->yll - t->yll) > tol)) {
+    if (mismatch == 2) {
         snprintf(S->err, sizeof S->err, "%s: south-west corner %.10g %.10g, not the terrain's %.10g %.10g", path, m->xll,
                  m->yll, t->xll, t->yll);
         return 1;

@@ -241,11 +241,23 @@ static inline int tool_parse_levels(const char *s, double *v, int max)
 
 /* ---------------------------------------------------------------- the scene */
 
+/* Whether raster m lies on terrain t's grid: 0 when it does, 1 when its
+ * size or cell differ, 2 when its south-west corner does (by more than a
+ * hundredth of a cell: corners written as %.10g text), where both are
+ * georeferenced (a corner other than 0 0, or a CRS); a raster without a
+ * georeference is taken as on the terrain's grid. */
+static inline int tool_grid_mismatch(const lf_heightmap *m, const lf_heightmap *t)
+{
+    if (m->nx != t->nx || m->ny != t->ny || fabs(m->cell_m - t->cell_m) > 1e-9 * t->cell_m)
+        return 1;
+    bool m_geo = m->xll != 0 || m->yll != 0 || m->crs, t_geo = t->xll != 0 || t->yll != 0 || t->crs;
+    double tol = 0.01 * t->cell_m;
+    return m_geo && t_geo && (fabs(m->xll - t->xll) > tol || fabs(m->yll - t->yll) > tol) ? 2 : 0;
+}
+
 /* A raster of weights for the terrain hm (a vent-opening map: [ensemble]
  * vent_raster, render-map --vent-map) onto hm's grid: read as it is when it
- * is on that grid (the same size and cell and, where both are
- * georeferenced, the same south-west corner to a hundredth of a cell, as
- * render-map's --map: corners written as %.10g text), else (a build with GDAL)
+ * is on that grid (tool_grid_mismatch), else (a build with GDAL)
  * resampled onto it by lf_raster_resample, which also takes what
  * lf_terrain_build refuses (a geographic CRS). what names the key or option
  * in the errors. 0 on success; out is freed with lf_heightmap_free either way. */
@@ -266,10 +278,7 @@ static inline int tool_raster_onto_terrain(const char *path, const lf_heightmap 
         char err2[512];
         return lf_raster_resample(path, hm, out, err2, sizeof err2) ? 1 : 0;
     }
-    bool georef = (out->xll != 0 || out->yll != 0 || out->crs) && (hm->xll != 0 || hm->yll != 0 || hm->crs);
-    bool same = out->nx == hm->nx && out->ny == hm->ny && fabs(out->cell_m - hm->cell_m) <= 1e-9 * hm->cell_m &&
-                (!georef || (fabs(out->xll - hm->xll) <= 0.01 * hm->cell_m && fabs(out->yll - hm->yll) <= 0.01 * hm->cell_m));
-    if (same)
+    if (!tool_grid_mismatch(out, hm))
         return 0;
     if (!lf_have_gdal()) {
         snprintf(err, err_len, "%s: %s: %d x %d cells of %g m, not the terrain's %d x %d cells of %g m (a build with GDAL "

@@ -211,6 +211,43 @@ double case_pond_level_error(const lf_heightmap *hm, const float *field, double 
     return cells ? (sum / cells - (H - CASE_POND_D)) / H : 1;
 }
 
+/* the depth H and the pool's radius the volume V implies */
+static void pond_pool(double V, double *H, double *rp)
+{
+    *H = sqrt(2 * V * CASE_POND_D / (M_PI * CASE_POND_R * CASE_POND_R));
+    *rp = CASE_POND_R * sqrt(*H / CASE_POND_D);
+}
+
+double case_pond_grid_rms(const lf_heightmap *hm, const float *field, double x0, double y0, double V)
+{
+    double H, rp, sum = 0, sum2 = 0;
+    pond_pool(V, &H, &rp);
+    int cells = 0;
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++) {
+            if (hypot((i + 0.5) * hm->cell_m - x0, (j + 0.5) * hm->cell_m - y0) > 0.7 * rp)
+                continue;
+            double z = hm->z[(size_t)j * hm->nx + i] + field[(size_t)j * hm->nx + i];
+            sum += z, sum2 += z * z, cells++;
+        }
+    return cells ? sqrt(fmax(sum2 / cells - (sum / cells) * (sum / cells), 0)) / H : 1;
+}
+
+double case_pond_particle_rms(const lf_particle *p, uint32_t n, double x0, double y0, double V)
+{
+    double H, rp, sum = 0, sum2 = 0;
+    pond_pool(V, &H, &rp);
+    uint32_t k = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        double r = hypot(p[i].x_m - x0, p[i].y_m - y0);
+        if (r > 0.7 * rp)
+            continue;
+        double z = CASE_POND_D * (r / CASE_POND_R) * (r / CASE_POND_R) - CASE_POND_D + p[i].thickness_m;
+        sum += z, sum2 += z * z, k++;
+    }
+    return k ? sqrt(fmax(sum2 / k - (sum / k) * (sum / k), 0)) / H : 1;
+}
+
 void case_flux_scene(lf_scene *sc)
 {
     sc->vents[0].rate_m3s = 1.0;

@@ -92,6 +92,13 @@ void case_pond_scene(lf_scene *sc);
  * of (x0, y0): (mean - (H - D)) / H; *spread (if not NULL) gets the
  * surface's (max - min) / H there. */
 double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread);
+/* The pond's flatness, two measures of the same inner pool (within 0.7 of
+ * the pool's radius of (x0, y0)) as fractions of the depth H: on the grid,
+ * the rms of b + h about its mean over the texels; on the particles, the rms
+ * about their mean of b(x_i) + h_i, b the exact bowl at the particle and h_i
+ * its own thickness (n particles of p). */
+double case_pond_grid_rms(const lf_heightmap *hm, const float *field, double x0, double y0, double V);
+double case_pond_particle_rms(const lf_particle *p, uint32_t n, double x0, double y0, double V);
 
 /* The case scenes, applied to a scene whose terrain and vents[0] the caller
  * has set up (its size, its vent's position); the caller adds its own

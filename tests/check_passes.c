@@ -544,6 +544,21 @@ static void check_gradient(const size_desc *s)
     lf_sim_download(F.sim, LF_B_GRAD, 0, n * 16, grad_gpu);
     for (int c = 0; c < 4; c++)
         DIFF(max_rel_diff(grad_gpu, F.ref.grad, n, 4, c), 1e-3);
+    /* numerics.well_balanced (the default) acts: on this sloping terrain some
+     * edge particles of the sparser discs (the 3000-particle one has none
+     * below det L = 0.4) are shores, whose bed slope it changes */
+    REQUIRE(F.prm.well_balanced);
+    float *grad_on = alloc(n * 16);
+    memcpy(grad_on, F.ref.grad, n * 16);
+    F.prm.well_balanced = 0;
+    lf_ref_gradient(&F.ref);
+    uint32_t shores = 0;
+    for (uint32_t i = 0; i < n; i++)
+        shores += grad_on[4 * i] != F.ref.grad[4 * i] || grad_on[4 * i + 1] != F.ref.grad[4 * i + 1];
+    printf("  gradient size %u: %u shore particles\n", n, shores);
+    REQUIRE(shores < n / 4 + 1);
+    if (n >= 30 && n <= 500)
+        REQUIRE(shores > 0);
     fix_close(&F);
 }
 

@@ -69,8 +69,10 @@ foreach c : ['converge_volume', 'converge_flux']
     endforeach
   endforeach
 endforeach
-# and the bench's pond, its level at 2, 1, 0.7 m (local, implicit: about 45 s on lavapipe)
-test('validation_converge_pond_local_implicit', validation_exe, args : ['converge_pond', 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
+# The bench's pond at 2, 1, 0.7 m once settled (250-600 s): level within 1 % of
+# the depth at every spacing, the gridded and the particles' surface flat
+# (local, implicit: a few seconds on lavapipe).
+test('validation_pond_local_implicit', validation_exe, args : ['pond', 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
 # mu = 1000 Pa s with the implicit integrator: its level within 5 % of the
 # volume-implied depth, flat (rms 2 %, no dome beyond 5 %), volume to 1e-4,

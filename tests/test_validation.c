@@ -15,8 +15,10 @@
  * `converge_volume`, `converge_flux`: the constant-volume and constant-flux
  *   fronts at three spacings (the grid refined with them), as lavaflow-bench
  *   measures them; the error must fall with the spacing at an asserted
- *   observed order; `converge_pond` the same for the bench's pond's level.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond]
+ *   observed order.
+ * `pond`: the bench's pond at 2, 1, 0.7 m, its level within 1 % of the
+ *   depth and its surface flat once settled.
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|pond]
  *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
@@ -128,17 +130,16 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
  * side x side m terrain of cells min(1 m, s), so that the gridded thickness
  * refines with the particles. At each time the front is the equivalent-area
  * radius of the gridded thickness above h_c = 10 % of the similarity scale
- * H(t), against the closed form's radius above h_c; the pond's error is its
- * level's against the volume's (the bench's measures, tools/bench.c); a
- * spacing's error is the RMS over the times. The finest error must be
+ * H(t), against the closed form's radius above h_c (the bench's measure,
+ * tools/bench.c); a spacing's error is the RMS over the times. The finest error must be
  * under max_fine, at most half the coarsest, and the least-squares order
  * (slope of log error against log spacing) at least min_order. Its rows
  * stay out of LAVAFLOW_VALIDATION_CSV, whose table is one spacing a case. */
-typedef enum { CONV_VOLUME, CONV_FLUX, CONV_POND } conv_case;
+typedef enum { CONV_VOLUME, CONV_FLUX } conv_case;
 static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, const double s[3], int side, const double *times, int nt,
                           double max_fine, double min_order)
 {
-    static const char *const name[] = { "constant volume", "constant flux", "pond level" };
+    static const char *const name[] = { "constant volume", "constant flux" };
     bool flux = c == CONV_FLUX;
     double err[3];
     for (int k = 0; k < 3; k++) {
@@ -148,11 +149,8 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
         if (flux) {
             case_flux_scene(&R.sc);
             R.sc.vents[0].radius_m = 1.0;
-        } else if (c == CONV_VOLUME) {
-            case_volume_scene(&R.sc);
         } else {
-            case_pond_terrain(&R.hm);
-            case_pond_scene(&R.sc);
+            case_volume_scene(&R.sc);
         }
         R.sc.numerics.particle_spacing_m = s[k];
         R.sc.numerics.integrator = integrator;
@@ -170,13 +168,6 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
             REQUIRE(lf_sim_read(R.sim, &st, NULL, 0, &np) == LF_SUCCESS);
             REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
             REQUIRE_REL(st.emitted_m3, st.lava_m3 + st.outflow_m3, 1e-4);
-            if (c == CONV_POND) {
-                double e = case_pond_level_error(&R.hm, R.field, v->x_m, v->y_m, st.emitted_m3, NULL);
-                printf("  spacing %.2g m  t = %5.0f s  level error %+6.2f %% of the depth  (%u particles, %llu steps)\n", s[k], t, 100 * e, np,
-                       (unsigned long long)st.steps);
-                e2 += e * e;
-                continue;
-            }
             double rN = flux ? case_huppert_flux_front(case_flux_eta(), bp, v->rate_m3s, t) : case_huppert_volume_front(bp, v->volume_m3, t);
             double H = flux ? case_huppert_flux_scale(rN, bp, t) : case_huppert_volume_scale(rN, bp, t), hc = 0.1 * H;
             double want = flux ? case_flux_radius_above(case_flux_eta(), bp, v->rate_m3s, t, hc) : case_volume_radius_above(bp, v->volume_m3, t, hc);
@@ -216,13 +207,54 @@ static void converge_flux(lf_context *ctx, lf_velocity_model m)
     converge_case(ctx, m, CONV_FLUX, s, 48, t, 5, imp ? 0.05 : 0.01, imp ? 0.7 : 1.5);
 }
 
-/* The bench's pond (tests/cases.h: 600 m3 into a paraboloid bowl, mu = 1e4
- * Pa s, times 100-600 s) at 2, 1 and 0.7 m, its level against the volume's:
- * measured 3.3 %, 2.1 %, 1.5 % (local, implicit), order 0.74. */
-static void converge_pond(lf_context *ctx, lf_velocity_model m)
+/* The bench's pond (tests/cases.h: 600 m3 poured into a paraboloid bowl
+ * over 60 s, mu = 1e4 Pa s) at 2, 1 and 0.7 m, once it has settled (250,
+ * 400, 600 s): the level (the gridded b + h's mean over the inner 70 % of
+ * the pool) within 1 % of the depth of the volume's at every time, and flat
+ * there: the gridded surface's rms about its mean and the particles' own
+ * (b(x_i) + h_i) within POND_RMS_MAX of the depth (docs/METHOD.md §2, "a
+ * shore"). Nothing leaves the bowl. */
+#define POND_RMS_MAX 0.025
+static void case_pond(lf_context *ctx, lf_velocity_model m)
 {
-    static const double s[3] = { 2, 1, 0.7 }, t[] = { 100, 150, 250, 400, 600 };
-    converge_case(ctx, m, CONV_POND, s, 80, t, 5, 0.02, 0.6);
+    static const double s[3] = { 2, 1, 0.7 }, t[] = { 250, 400, 600 };
+    double worst = 0, worst_grid = 0, worst_part = 0;
+    for (int k = 0; k < 3; k++) {
+        run R;
+        double cell = fmin(1.0, s[k]);
+        flat(&R, (int)lround(80 / cell), (int)lround(80 / cell), cell);
+        case_pond_terrain(&R.hm);
+        case_pond_scene(&R.sc);
+        R.sc.numerics.particle_spacing_m = s[k];
+        R.sc.numerics.integrator = integrator;
+        R.sc.numerics.max_particles = 40000;
+        REQUIRE(run_start(&R, ctx, m));
+        if (!R.sim)
+            return;
+        const lf_vent_desc *v = &R.sc.vents[0];
+        for (int q = 0; q < 3; q++) {
+            REQUIRE(lf_sim_advance_to(R.sim, t[q]) == LF_SUCCESS);
+            lf_stats st;
+            uint32_t np = 0;
+            REQUIRE(lf_sim_read(R.sim, &st, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+            REQUIRE(lf_sim_read_thickness(R.sim, R.field) == LF_SUCCESS);
+            REQUIRE_REL(st.emitted_m3, st.lava_m3, 1e-4);
+            REQUIRE(st.outflow_m3 == 0);
+            double spread, e = case_pond_level_error(&R.hm, R.field, v->x_m, v->y_m, st.emitted_m3, &spread);
+            double rg = case_pond_grid_rms(&R.hm, R.field, v->x_m, v->y_m, st.emitted_m3);
+            double rq = case_pond_particle_rms(R.p, np, v->x_m, v->y_m, st.emitted_m3);
+            printf("  spacing %.2g m  t = %5.0f s  level error %+6.2f %%  rms %.2f %% (grid), %.2f %% (particles)  range %.1f %% of the depth"
+                   "  largest speed %.2e m/s  (%u particles, %llu steps)\n",
+                   s[k], t[q], 100 * e, 100 * rg, 100 * rq, 100 * spread, st.max_speed_ms, np, (unsigned long long)st.steps);
+            worst = worse(worst, e), worst_grid = worse(worst_grid, rg), worst_part = worse(worst_part, rq);
+        }
+        run_end(&R);
+    }
+    printf("pond: worst level error %.2f %%, worst rms %.2f %% (grid), %.2f %% (particles) of the depth\n", 100 * worst, 100 * worst_grid,
+           100 * worst_part);
+    REQUIRE(worst <= 0.01); /* false for NaN too */
+    REQUIRE(worst_grid <= POND_RMS_MAX);
+    REQUIRE(worst_part <= POND_RMS_MAX);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -813,8 +845,8 @@ int main(int argc, char **argv)
         converge_volume(ctx, m);
     else if (strcmp(which, "converge_flux") == 0)
         converge_flux(ctx, m);
-    else if (strcmp(which, "converge_pond") == 0)
-        converge_pond(ctx, m);
+    else if (strcmp(which, "pond") == 0)
+        case_pond(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -188,6 +188,7 @@ typedef struct lf_numerics_desc {
     double kernel_radius_factor; /* eta: l_i = eta * sqrt(V_i / h_i) */
     double kernel_growth_max;    /* cap: l_i <= this * eta * spacing */
     bool thickness_correction;   /* the thickness sum's own term corrected for its lattice bias (docs/METHOD.md §2) */
+    bool well_balanced;          /* a shore's bed slope with the thickness's edge normalisation (docs/METHOD.md §2) */
     lf_velocity_model velocity_model;
     double shape_factor; /* beta */
     double cfl;          /* fraction of the advective and diffusive step bounds */

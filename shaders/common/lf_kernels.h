@@ -253,6 +253,22 @@ LF_FN float lf_green_source(float beta, float h, float rho, float g, float mu)
  * with the basal stress tau_b = rho g h |grad S|: 0 (at rest) for xi >= 1,
  * 1 without a yield strength (docs/METHOD.md §3). The caller gives the norm
  * (GLSL's length, C's hypotf round differently). */
+/* numerics.well_balanced (gradient.comp, docs/METHOD.md §2): at a particle
+ * where the thickness gradient's plain sum stands (det L_i < LF_GRAD_DET_MIN),
+ * the share s of the bed's gradient that takes the same normalisation L_i,
+ * grad B <- (s L_i + (1 - s) I) grad B. rise: the bed's rise over one kernel
+ * radius l_i towards the kernel's empty side; h: the particle's thickness.
+ * s = t w: t = det L_i / LF_GRAD_DET_MIN (a lone particle, L_i = 0, slides on
+ * the full slope), w = 2 rise / h - 1 clamped to [0, 1], whole where the bed
+ * a kernel radius out stands above the lava's surface (a shore: a bank the
+ * lava rests against), none where it rises less than half the thickness (a
+ * flowing edge: a front, a flank, lava running down or across the slope). */
+LF_FN float lf_shore_share(float det, float rise, float h)
+{
+    float w = LF_MIN(LF_MAX(LF_F(2.0) * rise / h - LF_F(1.0), LF_F(0.0)), LF_F(1.0));
+    return w * LF_MAX(det, LF_F(0.0)) / LF_F(LF_GRAD_DET_MIN);
+}
+
 LF_FN float lf_yield_factor(float yield, float rho, float g, float h, float gnorm)
 {
     if (yield <= LF_F(0.0))

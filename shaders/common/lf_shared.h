@@ -194,6 +194,7 @@ LF_STRUCT(SimParams) {
     /* [run] stop_when_still: once no vent emits any more, the run stops when the
      * largest speed has stayed below still_speed for still_time (0: never) */
     lf_float still_speed, still_time;
+    lf_uint well_balanced; /* numerics.well_balanced: a shore's bed slope normalised as its plain thickness sum (gradient.comp) */
     LfVent vents[LF_MAX_GPU_VENTS];
 } LF_END(SimParams)
 

@@ -11,7 +11,12 @@
 //   the particles are not a lattice, and the flow thickens to make up for it.
 //   Without the self term particles pair on continuous effusion. Where
 //   det L_i < LF_GRAD_DET_MIN the plain sum sum_j V_j grad W_ij stands.
-//   grad B: corner-staggered terrain gradient, bilinear to the particle.
+//   grad B: corner-staggered terrain gradient, bilinear to the particle;
+//   with prm.well_balanced, where the plain sum stands and the bed rises
+//   towards the kernel's empty side (-sum_j A_j grad W_ij) as a bank above
+//   the lava's surface, (s L_i + (1 - s) I) grad B, s = lf_shore_share: the
+//   plain difference sum of a linear bed, the thickness sum's own edge
+//   normalisation, so a pool at rest is level up to its shore.
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
 
@@ -38,9 +43,16 @@ void main()
         gA += Aj * gw;
         L -= Aj * outerProduct(d, gw);
     } END_NEIGHBOURS
-    if (determinant(L) >= LF_GRAD_DET_MIN)
+    float det = determinant(L);
+    if (det >= LF_GRAD_DET_MIN)
         gh = inverse(L) * (gh - pi.h * gA) + pi.h * gA;
     vec2 gs = terrain_gradient(xi) + gh;
+    if (det < LF_GRAD_DET_MIN && prm.well_balanced != 0u) {
+        vec2 gb = terrain_gradient(xi);
+        float ga = length(gA); // -gA / |gA|: towards the kernel's empty side
+        float rise = ga > 0.0 ? -dot(gb, gA) / ga * pi.l : 0.0;
+        gs = mix(gb, L * gb, lf_shore_share(det, rise, pi.h)) + gh;
+    }
     float mu = viscosity_at(pi.T);
     vec2 b = lf_green_source_num(prm.beta, pi.h, prm.rho, prm.g) * gs / (3.0 * mu);
     grad[i] = vec4(gs, b);

@@ -254,6 +254,13 @@ static const keydef keys[] = {
               "the Wendland sum on a hexagonal lattice (0.0716 at η = 2), so a uniform layer's "
               "thickness is exact and the errors fall with the spacing ([METHOD.md](METHOD.md) §2). "
               "`off`: the plain sum, 4.0 % thick on a lattice at η = 2."),
+    KN(well_balanced, V_BOOL, .def = 1,
+       .doc = "`on`: at a shore (a flow's edge where the bed a kernel radius out rises above the "
+              "lava's surface) the bed's slope takes the same edge normalisation as the thickness "
+              "gradient's plain sum, so a pool at rest is level up to its shore; fronts and flanks "
+              "that run down or across a slope keep the full slope ([METHOD.md](METHOD.md) §2). "
+              "`off`: the terrain's slope everywhere (a pond then stops short of its shore and "
+              "stands 1.9 % of its depth high at 1 m spacing)."),
     KN(velocity_model, V_VEL, .def = LF_VELOCITY_GREEN,
        .doc = "`local` (lubrication, u = −ρ g h² ∇S / 3μ), `green` (Shepard-normalised K0 "
               "Green's kernel), `green_series` (the two-term K0 series), `explicit` (inertial "

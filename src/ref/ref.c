@@ -290,6 +290,20 @@ float lf_ref_viscosity(const SimParams *prm, float T)
     return lf_viscosity(prm->visc_model, prm->mu0, prm->visc_b, prm->visc_t0, prm->vft_a, prm->vft_b, prm->vft_c, prm->mu_max, T);
 }
 
+void lf_ref_bed_gradient(const lf_ref *r, const Particle *pi, double det, const double L[3], const double ga[2], float g[2])
+{
+    lf_ref_terrain_grad_at(r, pi->x, pi->y, g);
+    if (det >= LF_GRAD_DET_MIN || !r->prm->well_balanced)
+        return;
+    /* the bed's share s of the plain sum's normalisation L_i, -ga / |ga| the kernel's empty side */
+    double ga_n = hypot(ga[0], ga[1]);
+    float rise = ga_n > 0 ? (float)(-(g[0] * ga[0] + g[1] * ga[1]) / ga_n * pi->l) : 0.0f;
+    float s = lf_shore_share((float)det, rise, pi->h);
+    float lx = (float)(L[0] * g[0] + L[1] * g[1]), ly = (float)(L[1] * g[0] + L[2] * g[1]);
+    g[0] += (lx - g[0]) * s;
+    g[1] += (ly - g[1]) * s;
+}
+
 void lf_ref_gradient(lf_ref *r)
 {
     const SimParams *prm = r->prm;
@@ -317,7 +331,7 @@ void lf_ref_gradient(lf_ref *r)
             gh[1] = (L[0] * d[1] - L[1] * d[0]) / det + pi->h * ga[1];
         }
         float gb[2];
-        lf_ref_terrain_grad_at(r, pi->x, pi->y, gb);
+        lf_ref_bed_gradient(r, pi, det, L, ga, gb);
         float gs[2] = { gb[0] + (float)gh[0], gb[1] + (float)gh[1] };
         float c = lf_green_source(prm->beta, pi->h, prm->rho, prm->g, lf_ref_viscosity(prm, pi->T));
         float *g = &r->grad[4 * i];

@@ -51,6 +51,11 @@ float lf_ref_yield_factor(const SimParams *prm, float h, const float gs[2]);
 float lf_ref_yield_tangent(const SimParams *prm, float h, const float gs[2]);
 /* The terrain gradient at (x, y), bilinear from r->tgrad's cell corners. */
 void lf_ref_terrain_grad_at(const lf_ref *r, float x, float y, float g[2]);
+/* The bed's part of particle pi's surface gradient as gradient.comp forms
+ * it from its kernel correction L (xx, xy, yy), det L and ga = sum_j A_j
+ * grad W_ij: the terrain gradient, and with prm->well_balanced where
+ * det < LF_GRAD_DET_MIN, (s L + (1 - s) I) times it, s = lf_shore_share. */
+void lf_ref_bed_gradient(const lf_ref *r, const Particle *pi, double det, const double L[3], const double ga[2], float g[2]);
 /* One thickness fixed-point pass (arg as in thickness.comp); with arg 1 writes
  * p.h, p.l and p.l_want and fills st.lhist / st.lmax_bits for the next grid. */
 void lf_ref_thickness(lf_ref *r, uint32_t arg);

@@ -202,7 +202,6 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
     for (uint32_t i = 0; i < n; i++) {
         const Particle *pi = &r->p[i];
         s->h[i] = pi->h;
-        lf_ref_terrain_grad_at(r, pi->x, pi->y, &s->gb[2 * i]);
         /* L_i = sum_j A_j gradW_ij (x) (x_j - x_i), symmetric for a radial kernel */
         double L[4] = { 0, 0, 0, 0 };
         for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++) {
@@ -240,7 +239,10 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
                 zz[0] += s->e[2 * p], zz[1] += s->e[2 * p + 1];
             s->z[2 * i] = (float)zz[0], s->z[2 * i + 1] = (float)zz[1];
         }
-        double det = L[0] * L[3] - L[1] * L[2];
+        double det = L[0] * L[3] - L[1] * L[2], ga[2] = { 0, 0 }; /* sum_j A_j gradW_ij */
+        for (uint32_t p = s->start[i]; p < s->start[i + 1]; p++)
+            ga[0] += s->e[2 * p], ga[1] += s->e[2 * p + 1];
+        lf_ref_bed_gradient(r, pi, det, (const double[3]){ L[0], L[1], L[3] }, ga, &s->gb[2 * i]);
         bool plain = cfg->gradient == LF_REF_GRAD_SUMMATION; /* POSITIONS: the corrected summation of gradient.comp */
         if (!plain && det >= (cfg->det_min > 0 ? cfg->det_min : (float)LF_GRAD_DET_MIN)) {
             double M[4] = { L[3] / det, -L[1] / det, -L[2] / det, L[0] / det };

@@ -113,6 +113,7 @@ lf_result lf_sim_setup_params(lf_sim *sim)
     p->height = (float)(sim->terrain.ny * sim->terrain.cell_m);
     p->eta = (float)eta;
     p->self_eps = sc->numerics.thickness_correction ? (float)lf_wendland_self_eps(eta) : 0.0f;
+    p->well_balanced = sc->numerics.well_balanced;
     p->l_ref = (float)(eta * s);
     p->l_cap = (float)(sc->numerics.kernel_growth_max * eta * s);
     p->l_min = (float)(0.1 * eta * s);

@@ -207,19 +207,32 @@ static void converge_flux(lf_context *ctx, lf_velocity_model m)
     converge_case(ctx, m, CONV_FLUX, s, 48, t, 5, imp ? 0.05 : 0.01, imp ? 0.7 : 1.5);
 }
 
+/* The particle spacing of the Bingham cases and the pond: LAVAFLOW_VALIDATION_SPACING
+ * where set (the bench's sweep), else def. */
+static double case_spacing(double def)
+{
+    const char *e = getenv("LAVAFLOW_VALIDATION_SPACING");
+    double s = e && *e ? atof(e) : def;
+    return s > 0 ? s : def;
+}
+
 /* The bench's pond (tests/cases.h: 600 m3 poured into a paraboloid bowl
  * over 60 s, mu = 1e4 Pa s) at 2, 1 and 0.7 m, once it has settled (250,
  * 400, 600 s): the level (the gridded b + h's mean over the inner 70 % of
  * the pool) within 1 % of the depth of the volume's at every time, and flat
  * there: the gridded surface's rms about its mean and the particles' own
  * (b(x_i) + h_i) within POND_RMS_MAX of the depth (docs/METHOD.md §2, "a
- * shore"). Nothing leaves the bowl. */
+ * shore"). Nothing leaves the bowl. LAVAFLOW_VALIDATION_SPACING: that one
+ * spacing instead (a measurement; the bounds as at 0.7 m). */
 #define POND_RMS_MAX 0.025
 static void case_pond(lf_context *ctx, lf_velocity_model m)
 {
-    static const double s[3] = { 2, 1, 0.7 }, t[] = { 250, 400, 600 };
-    double worst = 0, worst_grid = 0, worst_part = 0;
-    for (int k = 0; k < 3; k++) {
+    static const double t[] = { 250, 400, 600 };
+    double s[3] = { 2, 1, 0.7 }, worst = 0, worst_grid = 0, worst_part = 0;
+    int ns = 3;
+    if (case_spacing(0) > 0)
+        s[0] = case_spacing(0), ns = 1;
+    for (int k = 0; k < ns; k++) {
         run R;
         double cell = fmin(1.0, s[k]);
         flat(&R, (int)lround(80 / cell), (int)lround(80 / cell), cell);
@@ -607,15 +620,6 @@ static void case_bowl(lf_context *ctx, lf_velocity_model m)
     double v0 = R.sc.numerics.particle_spacing_m * R.sc.numerics.particle_spacing_m * R.sc.numerics.particle_height_m;
     REQUIRE(fabs(s.emitted_m3 - (V0 + Q * t_pour)) <= v0 * (1 + 1e-4)); /* all poured, to one particle */
     run_end(&R);
-}
-
-/* The particle spacing of the Bingham cases: LAVAFLOW_VALIDATION_SPACING
- * where set (the bench's sweep), else def. */
-static double case_spacing(double def)
-{
-    const char *e = getenv("LAVAFLOW_VALIDATION_SPACING");
-    double s = e && *e ? atof(e) : def;
-    return s > 0 ? s : def;
 }
 
 /* A Bingham pile: a column 4 m in radius, tall enough that it yields

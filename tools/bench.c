@@ -93,7 +93,7 @@ static bool full_barriers(void)
  *           where green departs from the local law and from Huppert
  *   pond    a vent filling a closed paraboloid bowl (radius 30 m, depth
  *           10 m): the mean surface b + h over the inner pool against the
- *           level the volume implies, and its spread
+ *           level the volume implies, and its rms about that mean
  *   thermal a stationary 1 m slab cooling by radiation alone into 0 K,
  *           against theta0 (1 + 3 k theta0^3 t)^(-1/3), k = eps sigma / (rho c_p h0)
  *           at the slab's own thickness h0
@@ -135,8 +135,9 @@ typedef struct setup {
     int n_times;
 } setup;
 
-/* The pond (tests/cases.h, case_pond_scene): sampled once the pour has stopped */
-#define POND_TIMES { 100, 150, 250, 400, 600 }
+/* The pond (tests/cases.h, case_pond_scene): sampled once the pool is at
+ * rest, its level the same from 250 s on (docs/METHOD.md §2, "a shore") */
+#define POND_TIMES { 250, 400, 600 }
 
 /* Defaults, one vent and a flat side x side m terrain of cells of `cell` m
  * (hm->z to free). */
@@ -350,14 +351,14 @@ static double measure_sheet(const sample *m, double *d2, int *nd)
 }
 
 /* the level the volume in implies, V = pi R^2 H^2 / (2 D), against the mean
- * of b + h over the inner 70 % of the pool's radius; the spread (max - min)
- * of b + h there is the profile error */
+ * of b + h over the inner 70 % of the pool's radius; the rms of b + h about
+ * that mean is the profile error (its flatness; the range, max - min, is
+ * the extreme of the texels' scatter) */
 static double measure_pond(const sample *m, double *d2, int *nd)
 {
-    double spread;
-    double err = case_pond_level_error(&m->S->hm, m->field, m->x0, m->y0, m->st->emitted_m3, &spread);
-    *d2 += spread * spread, (*nd)++;
-    return err;
+    double rms = case_pond_grid_rms(&m->S->hm, m->field, m->x0, m->y0, m->st->emitted_m3);
+    *d2 += rms * rms, (*nd)++;
+    return case_pond_level_error(&m->S->hm, m->field, m->x0, m->y0, m->st->emitted_m3, NULL);
 }
 
 /* the interior (r < 15 m) mean temperature against the closed form at the
@@ -983,7 +984,7 @@ static int interact(bench *B)
  * more on the convergence cases where that is cheap (the flux case's
  * implicit runs and green once), the floors' checks
  * (kernel factor, CFL) once, the peer case at three spacings, the thick
- * column at one, the pond at three (implicit: 2, 1, 0.7 m) and the thermal
+ * column at one, the pond at four (implicit: 2, 1, 0.7, 0.5 m) and the thermal
  * slab at two. */
 static int quick_sweep(point *pts)
 {
@@ -1025,7 +1026,7 @@ static int quick_sweep(point *pts)
     ADD(CASE_THICK, GRN, IMP, 1.0, 2, 0.25, 0);
     /* the pond: explicit at 2 m only (5000 steps there; the explicit step
      * falls as h^-3 in the 2 m pool) */
-    for (int k = 0; k < 4; k += k ? 1 : 2)
+    for (int k = 0; k < 5; k += k ? 1 : 2)
         ADD(CASE_POND, LOC, IMP, sp[k], 2, 0.25, 0);
     ADD(CASE_POND, LOC, EXP, 2.0, 2, 0.25, 0);
     for (int k = 0; k < 3; k += 2)
@@ -1088,10 +1089,11 @@ static int full_sweep(point *pts)
             ADD(CASE_THICK, m, IMP, sp[k], 2, 0.25, 0);
         }
     }
-    /* the pond: implicit over four spacings, explicit at the two coarsest
-     * (its step falls as h^-3 in the pool: 5000 steps at 2 m) */
+    /* the pond: implicit over six spacings (its level's error falls to
+     * about 0.1 % at 0.35 m), explicit at the two coarsest (its step falls
+     * as h^-3 in the pool: 5000 steps at 2 m) */
     for (int m = LOC; m <= GRN; m++) {
-        for (int k = 0; k < 4; k++)
+        for (int k = 0; k < 6; k++)
             ADD(CASE_POND, m, IMP, sp[k], 2, 0.25, 0);
         for (int k = 0; k < 2; k++)
             ADD(CASE_POND, m, EXP, sp[k], 2, 0.25, 0);

@@ -248,11 +248,6 @@ LF_FN float lf_green_source(float beta, float h, float rho, float g, float mu)
     return lf_green_source_num(beta, h, rho, g) / (LF_F(3.0) * mu);
 }
 
-/* The Bingham plug-flow factor 1 - 3/2 xi + 1/2 xi^3 of a column of
- * thickness h under the surface slope |grad S| = gnorm, xi = tau_y / tau_b
- * with the basal stress tau_b = rho g h |grad S|: 0 (at rest) for xi >= 1,
- * 1 without a yield strength (docs/METHOD.md §3). The caller gives the norm
- * (GLSL's length, C's hypotf round differently). */
 /* numerics.well_balanced (gradient.comp, docs/METHOD.md §2): at a particle
  * where the thickness gradient's plain sum stands (det L_i < LF_GRAD_DET_MIN),
  * the share s of the bed's gradient that takes the same normalisation L_i,
@@ -269,6 +264,11 @@ LF_FN float lf_shore_share(float det, float rise, float h)
     return w * LF_MAX(det, LF_F(0.0)) / LF_F(LF_GRAD_DET_MIN);
 }
 
+/* The Bingham plug-flow factor 1 - 3/2 xi + 1/2 xi^3 of a column of
+ * thickness h under the surface slope |grad S| = gnorm, xi = tau_y / tau_b
+ * with the basal stress tau_b = rho g h |grad S|: 0 (at rest) for xi >= 1,
+ * 1 without a yield strength (docs/METHOD.md §3). The caller gives the norm
+ * (GLSL's length, C's hypotf round differently). */
 LF_FN float lf_yield_factor(float yield, float rho, float g, float h, float gnorm)
 {
     if (yield <= LF_F(0.0))

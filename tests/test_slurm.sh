@@ -33,7 +33,7 @@ for p in munged mungekey slurmctld slurmd slurmstepd sbatch squeue scontrol sinf
 done
 export PATH=$PATH:/usr/sbin
 
-T=$(mktemp -d /tmp/lf-slurm.XXXXXX)
+T=$(mktemp -d "${TMPDIR:-/tmp}/lf-slurm.XXXXXX")
 chmod 700 "$T"
 stop_daemons() {
     # jobs first (a daemon stopped under a running job would leave its step)

@@ -16,8 +16,8 @@
 #include <unistd.h>
 
 static int fuzz_fd = -1;
-static char fuzz_dir[64];
-static char fuzz_path[128];
+static char fuzz_dir[512];
+static char fuzz_path[640];
 
 static void fuzz_input_cleanup(void)
 {
@@ -32,9 +32,10 @@ static const char *fuzz_input_path(const char *name)
 {
     if (fuzz_fd >= 0)
         return fuzz_path;
-    snprintf(fuzz_dir, sizeof fuzz_dir, "/tmp/lavaflow-fuzz-XXXXXX");
+    const char *t = getenv("TMPDIR");
+    int n = snprintf(fuzz_dir, sizeof fuzz_dir, "%s/lavaflow-fuzz-XXXXXX", t && *t ? t : "/tmp");
     fuzz_fd = memfd_create("lavaflow-fuzz", 0);
-    if (fuzz_fd < 0 || !mkdtemp(fuzz_dir)) {
+    if (n <= 0 || (size_t)n >= sizeof fuzz_dir || fuzz_fd < 0 || !mkdtemp(fuzz_dir)) {
         fprintf(stderr, "fuzz: cannot make the input file: %s\n", strerror(errno));
         abort();
     }

@@ -22,6 +22,7 @@
 #   (the full sweep) docs/bench/error_vs_cost_full.svg, drawn by tools/bench_svg.sh
 #                   from CSV_DIR/bench_full.csv (lavaflow-bench --out DIR, its bench.csv)
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
+#   integrators     docs/BENCHMARKS.md  CSV_DIR/integrators.csv (tools/bench_integrators.sh)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
 #                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability)
 #
@@ -259,6 +260,25 @@ fi
 # refused solves were redone at half the step, < 1e-4 where no dt in the
 # bisection range was stable, ≥ 1e4 where its largest was, — where the CSV
 # has no such cell.
+# Explicit against implicit: each case's three integrators, in one sitting.
+if has_rows "$csv_dir/integrators.csv"; then
+    awk -F, '
+        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        NR == 2 {
+            print "| case | integrator | steps | implicit steps | iterations / implicit step | wall s | CPU s |"
+            print "|---|---|---|---|---|---|---|"
+        }
+        {
+            name = $c["case"] == "default" ? "`assets/default.ini`" : $c["case"]
+            cell = $c["case"] == last ? "" : sprintf("%s (%s particles, %g s)", name, $c["particles"], $c["sim_s"])
+            last = $c["case"]
+            its = $c["implicit_steps"] > 0 ? sprintf("%.1f", $c["iterations"] / $c["implicit_steps"]) : "–"
+            printf "| %s | %s | %s | %s | %s | %.2f | %.2f |\n", cell, $c["integrator"], $c["steps"], $c["implicit_steps"], its,
+                   $c["wall_s"], $c["cpu_s"]
+        }' "$csv_dir/integrators.csv" > "$tmp"
+    splice docs/BENCHMARKS.md integrators
+fi
+
 if has_rows "$csv_dir/stability.csv"; then
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }

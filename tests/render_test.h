@@ -8,6 +8,7 @@
 #include <stdint.h>
 #include "testsim.h"
 #include "lf_kernels.h" /* lf_wendland */
+#include "lf_shared.h" /* LF_LAVA_THRESHOLD_M, LF_LAVA_FULL_M, LF_EDGE_FACTOR */
 
 #define W 320
 #define H 240
@@ -53,12 +54,8 @@ static inline void write_ppm(const char *name, const uint8_t *img)
     fclose(f);
 }
 
-#define THRESHOLD_M 0.01 /* the renderer's draw threshold (src/render/render.c) */
-#define FULL_M 0.03      /* the lava covers its texel fully from here (shaders/render/render_common.glsl) */
-#define EDGE_FACTOR 4    /* the edge image's texels per terrain texel on small terrains (src/render/render.c) */
-
-/* A texel's lava coverage: 0 up to the draw threshold, 1 from FULL_M. */
-static inline double cover(double h) { return h <= THRESHOLD_M ? 0 : h >= FULL_M ? 1 : (h - THRESHOLD_M) / (FULL_M - THRESHOLD_M); }
+/* A texel's lava coverage: 0 up to the draw threshold, 1 from LF_LAVA_FULL_M. */
+static inline double cover(double h) { return h <= LF_LAVA_THRESHOLD_M ? 0 : h >= LF_LAVA_FULL_M ? 1 : (h - LF_LAVA_THRESHOLD_M) / (LF_LAVA_FULL_M - LF_LAVA_THRESHOLD_M); }
 
 /* The lava's coverage at (x, y) from the particles p[0..n), as the renderer
  * defines it (lava_at in shaders/render/render_common.glsl, without its

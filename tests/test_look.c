@@ -44,7 +44,7 @@ static int imax(int a, int b) { return a > b ? a : b; }
 static double luminance(const uint8_t *p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
 
 /* Distance from (x, y) to the 0.5 contour of the particles' coverage
- * (particle_cover, edge texels of cell / EDGE_FACTOR), searched on a grid
+ * (particle_cover, edge texels of cell / LF_EDGE_FACTOR), searched on a grid
  * of cell / 32 within 1.5 cells (crossings located linearly along the grid
  * lines); 1.5 cells when none is that close. */
 static double contour_distance(const lf_particle *p, uint32_t np, double cell, double x, double y)
@@ -55,13 +55,13 @@ static double contour_distance(const lf_particle *p, uint32_t np, double cell, d
     static lf_particle near[4096];
     uint32_t nn = 0; /* the particles whose kernels may reach the search box */
     for (uint32_t k = 0; k < np && nn < 4096; k++) {
-        double r = fmax(p[k].kernel_m, 1.5 * cell / EDGE_FACTOR) + 1.5 * cell;
+        double r = fmax(p[k].kernel_m, 1.5 * cell / LF_EDGE_FACTOR) + 1.5 * cell;
         if (fabs(p[k].x_m - x) < r && fabs(p[k].y_m - y) < r)
             near[nn++] = p[k];
     }
     for (int b = 0; b <= n; b++)
         for (int a = 0; a <= n; a++)
-            g[b][a] = particle_cover(near, nn, cell / EDGE_FACTOR, x - 1.5 * cell + a * s, y - 1.5 * cell + b * s) - 0.5;
+            g[b][a] = particle_cover(near, nn, cell / LF_EDGE_FACTOR, x - 1.5 * cell + a * s, y - 1.5 * cell + b * s) - 0.5;
     double best = 1.5 * cell;
     for (int b = 0; b <= n; b++)
         for (int a = 0; a <= n; a++) {

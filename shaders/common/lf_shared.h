@@ -69,6 +69,13 @@
 #define LF_RV_THICKNESS 2
 #define LF_RV_PARTICLES 3
 
+/* The renderer's lava cover (src/render/render.c, render_common.glsl,
+ * lava_light.comp, tests/render_test.h) and its image sizes. */
+#define LF_LAVA_THRESHOLD_M 0.01 /* thinner lava is not drawn */
+#define LF_LAVA_FULL_M 0.03      /* the lava covers its texel fully from here */
+#define LF_EDGE_FACTOR 4         /* the edge image's texels per terrain texel, per side (fewer on large terrains) */
+#define LF_BLOOM_DOWN 4          /* the bloom's images at 1 / LF_BLOOM_DOWN of the target, per side */
+
 /* The simulation passes' push-constant mode (Push.mode in sim_common.glsl). */
 #define LF_MODE_STEP 0u    /* a simulation step */
 #define LF_MODE_REFRESH 1u /* an output refresh: step_begin runs even when idle, thickness writes only scratch */

@@ -27,7 +27,6 @@ layout(push_constant) uniform LightPC {
 
 #define BLUR_RADIUS LF_LAVA_LIGHT_RADIUS
 #define BLUR_SIGMA LF_LAVA_LIGHT_SIGMA
-#define LAVA_FULL_M 0.03 /* render_common.glsl's: the lava covers its texel fully from here */
 
 void main()
 {
@@ -46,7 +45,7 @@ void main()
                 if (q.x >= int(lp.dims.x) || q.y >= int(lp.dims.y))
                     continue;
                 vec4 t = imageLoad(surf, q);
-                float cover = clamp((t.g - lp.temps.y) / (LAVA_FULL_M - lp.temps.y), 0.0, 1.0);
+                float cover = clamp((t.g - lp.temps.y) / (LF_LAVA_FULL_M - lp.temps.y), 0.0, 1.0);
                 if (cover > 0.0)
                     s += cover * (1.0 - lp.temps.z * lf_crust_fraction(t.b, lp.temps.x)) * lf_blackbody(t.b);
                 n++;

@@ -16,4 +16,4 @@ layout(push_constant) uniform PostPC {
     vec4 params; /* pass (bloom.comp: 0 down, 1 blur x, 2 blur y), glow strength, -, - */
 } pp;
 
-#define LF_BLOOM_DOWN 4
+#include "lf_shared.h" /* LF_BLOOM_DOWN */

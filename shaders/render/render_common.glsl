@@ -54,13 +54,12 @@ vec4 surf_bilinear(vec2 xy)
 }
 
 /* Lava coverage of a texel: 0 below the draw threshold, rising to 1 at
- * LAVA_FULL_M. Interpolated bilinearly, its 0.5 contour is the lava's edge:
+ * LF_LAVA_FULL_M. Interpolated bilinearly, its 0.5 contour is the lava's edge:
  * half-way between covered and bare texel centres, so a staircase of texels
  * gives a straight edge. */
-#define LAVA_FULL_M 0.03
 float lava_cover(float h)
 {
-    return clamp((h - pc.grid.y) / (LAVA_FULL_M - pc.grid.y), 0.0, 1.0);
+    return clamp((h - pc.grid.y) / (LF_LAVA_FULL_M - pc.grid.y), 0.0, 1.0);
 }
 
 /* The lava at xy, bilinear: x thickness, y thickness-weighted temperature

@@ -51,10 +51,8 @@
 #define MESH_MAX 512          /* mesh vertices per side: terrains above are decimated */
 #define HUD_COLS 120
 #define HUD_ROWS 24
-#define LAVA_THRESHOLD_M 0.01 /* thinner lava is not drawn */
 #define DEPTH_FORMAT VK_FORMAT_D32_SFLOAT
 #define HDR_FORMAT VK_FORMAT_R16G16B16A16_SFLOAT
-#define BLOOM_DOWN 4         /* LF_BLOOM_DOWN of shaders/render/post_common.glsl */
 /* the bloom's weight in tonemap.frag: the share of the blurred radiance added
  * as light (at 0.7 its glare over a bright pool tinted the dark crust plates pink) */
 #define GLOW_STRENGTH 0.45f
@@ -63,7 +61,6 @@
 #define LIGHT_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
 #define LAVA_LIGHT_CRUST_COVER 0.85 /* the crust's plates hide this share of the melt's light (lava_light.comp) */
 #define EDGE_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT /* the lava's edge image: summed by blending, so float 32 */
-#define EDGE_FACTOR 4        /* the edge image's texels per terrain texel, per side (fewer above EDGE_MAX_TEXELS) */
 #define EDGE_MAX_TEXELS (2048u * 2048u)
 
 /* Matches the push-constant block of shaders/render/render_common.glsl. */
@@ -352,7 +349,7 @@ static lf_result make_mesh(lf_renderer *r)
 
 static lf_result overlay_image(lf_context *ctx, uint32_t nx, uint32_t ny, lf_image *img);
 
-/* The lava's edge image and its splat pipeline: EDGE_FACTOR texels per
+/* The lava's edge image and its splat pipeline: LF_EDGE_FACTOR texels per
  * terrain texel per side, fewer where that would pass EDGE_MAX_TEXELS or
  * the device's limits; a 1 x 1 placeholder (edge_f 0) where 2 per side do
  * not fit or the device cannot blend into EDGE_FORMAT. */
@@ -364,7 +361,7 @@ static lf_result make_edges(lf_renderer *r)
     ctx->vk.vkGetPhysicalDeviceFormatProperties(ctx->phys, EDGE_FORMAT, &fp);
     VkFormatFeatureFlags need = VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT | VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
     uint64_t nx = r->sv.nx, ny = r->sv.ny;
-    uint32_t f = EDGE_FACTOR;
+    uint32_t f = LF_EDGE_FACTOR;
     while (f >= 2 && (nx * f * ny * f > EDGE_MAX_TEXELS || nx * f > lim->maxFramebufferWidth || ny * f > lim->maxFramebufferHeight ||
                       nx * f > lim->maxImageDimension2D || ny * f > lim->maxImageDimension2D))
         f--;
@@ -736,7 +733,7 @@ static lf_result ensure_attachment(lf_renderer *r, lf_image *img, VkFormat *have
     return res;
 }
 
-/* The glow path's images at w x h (the bloom's at 1 / BLOOM_DOWN), and the set that names them. */
+/* The glow path's images at w x h (the bloom's at 1 / LF_BLOOM_DOWN), and the set that names them. */
 static lf_result ensure_post(lf_renderer *r, uint32_t w, uint32_t h)
 {
     if (r->hdr.image && r->post_w == w && r->post_h == h)
@@ -748,7 +745,7 @@ static lf_result ensure_post(lf_renderer *r, uint32_t w, uint32_t h)
     for (int k = 0; k < 4; k++)
         lf_image_destroy(ctx, all[k]);
     r->post_w = r->post_h = 0;
-    uint32_t bw = (w + BLOOM_DOWN - 1) / BLOOM_DOWN, bh = (h + BLOOM_DOWN - 1) / BLOOM_DOWN;
+    uint32_t bw = (w + LF_BLOOM_DOWN - 1) / LF_BLOOM_DOWN, bh = (h + LF_BLOOM_DOWN - 1) / LF_BLOOM_DOWN;
     VkImageUsageFlags att = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT;
     lf_result res;
     if ((res = lf_image_create(ctx, w, h, HDR_FORMAT, att, VK_IMAGE_LAYOUT_UNDEFINED, &r->hdr)) ||
@@ -840,7 +837,7 @@ static void record_light(lf_renderer *r, VkCommandBuffer cmd, const lf_render_de
         ctx->vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->lava_light_pipe);
         for (uint32_t pass = 0; pass < 3; pass++) {
             LightConsts lv = { { nx, ny, r->light_block, pass },
-                               { r->sv.solidus_k, (float)LAVA_THRESHOLD_M, (float)LAVA_LIGHT_CRUST_COVER, 0 } };
+                               { r->sv.solidus_k, (float)LF_LAVA_THRESHOLD_M, (float)LAVA_LIGHT_CRUST_COVER, 0 } };
             ctx->vk.vkCmdPushConstants(cmd, r->light_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof lv, &lv);
             ctx->vk.vkCmdDispatch(cmd, (bw + 7) / 8, (bh + 7) / 8, 1);
             if (pass < 2)
@@ -1090,7 +1087,7 @@ static lf_result record(lf_renderer *r, VkCommandBuffer cmd, const lf_render_tar
     r->ctx->vk.vkCmdSetScissor(cmd, 0, 1, &sc);
 
     PushConsts pc = {
-        .grid = { (float)sv->terrain->cell_m, (float)LAVA_THRESHOLD_M,
+        .grid = { (float)sv->terrain->cell_m, (float)LF_LAVA_THRESHOLD_M,
                   (desc->exposure > 0.0f ? desc->exposure : (float)LF_EXPOSURE_DEFAULT) *
                       (desc->time == LF_TIME_NIGHT ? (float)LF_NIGHT_EXPOSURE : 1.0f),
                   (float)view },

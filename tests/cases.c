@@ -1,5 +1,7 @@
 /* The closed forms and case scenes of tests/cases.h. */
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 #include "cases.h"
 
 double case_betap(double rho, double mu) { return rho * 9.81 / (3 * mu); }
@@ -133,6 +135,131 @@ double case_equivalent_radius(const lf_heightmap *hm, const float *f, double h)
             if (field_at(hm, f, (i + 0.5) * d, (j + 0.5) * d) > h)
                 n++;
     return sqrt(n * d * d / M_PI);
+}
+
+/* ---------------------------------------------------------------- the release's 1D reference */
+
+int case_release_init(case_release *R, double betap, double V, double r0, double rmax, double dr, double rel_dt)
+{
+    memset(R, 0, sizeof *R);
+    R->n = (int)ceil(rmax / dr);
+    if (R->n < 4 || r0 >= 0.9 * rmax)
+        return -1;
+    R->h = calloc((size_t)R->n, sizeof(double));
+    R->work = calloc((size_t)R->n * 6, sizeof(double));
+    if (!R->h || !R->work) {
+        case_release_free(R);
+        return -1;
+    }
+    R->betap = betap, R->dr = dr, R->rel_dt = rel_dt, R->h0 = V / (M_PI * r0 * r0);
+    /* each cell the column's share of its annulus */
+    for (int i = 0; i < R->n; i++) {
+        double a = i * dr, b = (i + 1) * dr, c = fmin(b, r0);
+        R->h[i] = c > a ? R->h0 * (c * c - a * a) / (b * b - a * a) : 0;
+        if (R->h[i] > 0)
+            R->active = i + 1;
+    }
+    return 0;
+}
+
+void case_release_free(case_release *R)
+{
+    free(R->h);
+    free(R->work);
+    R->h = R->work = NULL;
+}
+
+/* One backward Euler step of dt over cells [0, m): Newton on
+ * res_i = (h_i - hn_i) r_i dr - dt (F_{i+1/2} - F_{i-1/2}),
+ * F_{i+1/2} = beta' r_{i+1/2} M (h_{i+1} - h_i) / dr, M = (h_i^3 + h_{i+1}^3) / 2,
+ * no flux through the axis or past cell m - 1 (h = 0 beyond it). */
+static int release_step(case_release *R, double dt, int m)
+{
+    double *hn = R->work, *lo = hn + R->n, *di = lo + R->n, *up = di + R->n, *rhs = up + R->n, *cp = rhs + R->n;
+    double *h = R->h, dr = R->dr;
+    memcpy(hn, h, sizeof(double) * (size_t)m);
+    for (int it = 0; it < 50; it++) {
+        for (int i = 0; i < m; i++) {
+            double ri = (i + 0.5) * dr;
+            rhs[i] = -(h[i] - hn[i]) * ri * dr;
+            di[i] = ri * dr, lo[i] = up[i] = 0;
+        }
+        for (int i = 0; i + 1 < m; i++) { /* face i + 1/2 */
+            double c = R->betap * (i + 1) * dr / dr, a = h[i], b = h[i + 1], M = 0.5 * (a * a * a + b * b * b), g = b - a;
+            double F = c * M * g, dFa = c * (1.5 * a * a * g - M), dFb = c * (1.5 * b * b * g + M);
+            rhs[i] += dt * F, rhs[i + 1] -= dt * F;
+            di[i] -= dt * dFa, up[i] -= dt * dFb;
+            lo[i + 1] += dt * dFa, di[i + 1] += dt * dFb;
+        }
+        /* Thomas: J delta = rhs */
+        double big = 0;
+        cp[0] = up[0] / di[0], rhs[0] /= di[0];
+        for (int i = 1; i < m; i++) {
+            double d = di[i] - lo[i] * cp[i - 1];
+            cp[i] = up[i] / d;
+            rhs[i] = (rhs[i] - lo[i] * rhs[i - 1]) / d;
+        }
+        for (int i = m - 2; i >= 0; i--)
+            rhs[i] -= cp[i] * rhs[i + 1];
+        for (int i = 0; i < m; i++) {
+            h[i] = fmax(h[i] + rhs[i], 0.0);
+            big = fmax(big, fabs(rhs[i]));
+        }
+        if (!(big == big))
+            return -1;
+        if (big < 1e-13 * R->h0)
+            return 0;
+    }
+    return -1;
+}
+
+int case_release_advance(case_release *R, double t)
+{
+    const int margin = 16;
+    double tmin = R->dr * R->dr / (R->betap * R->h0 * R->h0 * R->h0);
+    while (R->t < t) {
+        double dt = fmin(R->rel_dt * fmax(R->t, tmin), t - R->t);
+        int m = R->active + margin < R->n ? R->active + margin : R->n;
+        if (release_step(R, dt, m))
+            return -1;
+        R->t = dt >= t - R->t ? t : R->t + dt;
+        R->steps++;
+        while (R->active < m && R->h[R->active] > 0)
+            R->active++;
+        if (R->active >= R->n - 1)
+            return -1;
+    }
+    return 0;
+}
+
+double case_release_radius_above(const case_release *R, double h)
+{
+    for (int i = R->active - 1; i >= 0; i--)
+        if (R->h[i] > h) {
+            double a = R->h[i], b = i + 1 < R->n ? R->h[i + 1] : 0;
+            return (i + 0.5 + (a - h) / (a - b)) * R->dr;
+        }
+    return 0;
+}
+
+double case_release_h(const case_release *R, double r)
+{
+    double g = r / R->dr - 0.5;
+    if (g <= 0)
+        return R->h[0];
+    int i = (int)floor(g);
+    if (i + 1 >= R->n)
+        return 0;
+    double a = g - i;
+    return (1 - a) * R->h[i] + a * R->h[i + 1];
+}
+
+double case_release_volume(const case_release *R)
+{
+    double v = 0;
+    for (int i = 0; i < R->n; i++)
+        v += R->h[i] * (i + 0.5);
+    return 2 * M_PI * v * R->dr * R->dr;
 }
 
 double case_observed_order(int n, const double *spacing, const double *err)

@@ -42,6 +42,35 @@ double case_flux_radius_above(double eta, double betap, double Q, double t, doub
  * times per texel so that the texel size does not quantise the area. */
 double case_equivalent_radius(const lf_heightmap *hm, const float *f, double h);
 
+/* The axisymmetric lubrication equation h_t = (1/r) d/dr (r beta' h^3 dh/dr)
+ * from the column a release vent lays down (volume_m3 over radius_m: equal
+ * particles spread uniformly over the disc, so a flat column V / (pi r0^2)
+ * deep), solved by finite volumes on cells of dr out to rmax (a closed wall
+ * there): face mobility (h_L^3 + h_R^3) / 2, backward Euler with Newton's
+ * method on the tridiagonal system, steps of rel_dt times the time reached
+ * (and at least rel_dt dr^2 / (beta' h0^3)), so that it converges to the
+ * PDE itself, which Huppert's similarity solution (case_huppert_volume_*)
+ * only approaches as r_N / r0 grows (docs/METHOD.md §9). Volume is
+ * conserved to rounding; h >= 0. */
+typedef struct case_release {
+    double betap, dr, rel_dt, t, h0;
+    int n, active; /* cells; the solve covers [0, active) (beyond it h = 0) */
+    double *h, *work;
+    long steps;
+} case_release;
+/* 0, or -1 if out of memory (or rmax does not hold the column) */
+int case_release_init(case_release *R, double betap, double V, double r0, double rmax, double dr, double rel_dt);
+/* to time t (>= R->t); -1 if the flow reaches the wall or Newton fails */
+int case_release_advance(case_release *R, double t);
+/* the radius of the region thicker than h (the outermost crossing, linear
+ * between cell centres); 0 if none */
+double case_release_radius_above(const case_release *R, double h);
+/* h at radius r, linear between cell centres */
+double case_release_h(const case_release *R, double r);
+/* 2 pi sum h_i r_i dr */
+double case_release_volume(const case_release *R);
+void case_release_free(case_release *R);
+
 /* The least-squares slope of log(err) against log(spacing) over n points:
  * the observed order of convergence. */
 double case_observed_order(int n, const double *spacing, const double *err);

@@ -36,6 +36,9 @@ test('doc_tables', find_program('test_doc_tables.sh'), args : [meson.project_sou
 # The finite-volume lubrication reference of the validation suite's slope case
 # against Huppert's flat-ground law, its ledger and its own grid convergence.
 test('ref_film', executable('test_ref_film', 'test_ref_film.c', 'ref_film.c', c_args : werror_args, dependencies : cases_dep), suite : 'unit', timeout : 120)
+# The 1D lubrication reference of a release (the bench's peer case) against its own
+# grid and step, its volume and, late, Huppert's similarity solution.
+test('ref_release', executable('test_ref_release', 'test_ref_release.c', c_args : werror_args, dependencies : cases_dep), suite : 'unit', timeout : 120)
 test('implicit_ref', executable('test_implicit_ref', 'test_implicit_ref.c', c_args : werror_args, dependencies : [lavaflow_ref_dep, cases_dep]), suite : 'unit', timeout : 120)
 validation_exe = executable('test_validation', 'test_validation.c', 'ref_film.c', c_args : werror_args, dependencies : [lavaflow_dep, cases_dep])
 foreach c : ['sheet', 'flux', 'volume', 'planar']

@@ -92,9 +92,10 @@ lf_ref = static_library('lf_ref', 'src/ref/ref.c', 'src/ref/ref_implicit.c', sha
   include_directories : [inc], c_args : werror_args)
 lavaflow_ref_dep = declare_dependency(link_with : lf_ref, dependencies : lavaflow_internal_dep)
 
-# The closed forms and case scenes (tests/cases.h) that the validation tests
-# and lavaflow-bench share: one copy for both.
-lf_cases = static_library('lf_cases', 'tests/cases.c', include_directories : public_inc, c_args : werror_args,
+# The closed forms, case scenes and finite-volume references (tests/cases.h,
+# tests/ref_film.h) that the validation tests and lavaflow-bench share: one
+# copy for both.
+lf_cases = static_library('lf_cases', 'tests/cases.c', 'tests/ref_film.c', include_directories : public_inc, c_args : werror_args,
   dependencies : m_dep)
 cases_dep = declare_dependency(link_with : lf_cases, include_directories : [public_inc, include_directories('tests')],
   dependencies : m_dep)

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cases.h"
+#include "ref_film.h"
 
 double case_betap(double rho, double mu) { return rho * 9.81 / (3 * mu); }
 
@@ -279,6 +280,44 @@ double case_sheet_speed(double rho, double mu, double h, double sin_theta)
     return rho * 9.81 * h * h * sin_theta / (3 * mu);
 }
 
+int case_sheet_reference(double rho, double mu, double theta, double h0, double r0, double r_in, double dx, int nt, const double *t,
+                         double *ratio)
+{
+    /* the disc in the middle of a square with a sheet's width of margin
+     * each side and twice its radius downslope */
+    double side = 6 * r0, xs = 2 * r0, ys = 3 * r0, bp = case_betap(rho, mu), tn = tan(theta), sn = sin(theta);
+    ref_film f;
+    ref_film_desc d = { .nx = (int)ceil(side / dx), .ny = (int)ceil(side / dx), .dx = dx, .tan_slope = tn, .beta = bp, .xs = xs, .ys = ys, .rs = r0, .cfl = 0.5 };
+    if (ref_film_init(&f, &d))
+        return -1;
+    for (int j = 0; j < d.ny; j++)
+        for (int i = 0; i < d.nx; i++)
+            f.h[(size_t)j * d.nx + i] = hypot((i + 0.5) * dx - xs, (j + 0.5) * dx - ys) < r0 ? h0 : 0;
+    int rc = 0;
+    for (int k = 0; k < nt && !rc; k++) {
+        rc = ref_film_advance(&f, t[k]);
+        double V = 0, cx = 0, cy = 0, got = 0, want = 0;
+        for (int j = 0; j < d.ny; j++)
+            for (int i = 0; i < d.nx; i++) {
+                double h = f.h[(size_t)j * d.nx + i];
+                V += h, cx += h * (i + 0.5) * dx, cy += h * (j + 0.5) * dx;
+            }
+        cx /= V, cy /= V;
+        for (int j = 1; j + 1 < d.ny; j++)
+            for (int i = 1; i + 1 < d.nx; i++) {
+                size_t c = (size_t)j * d.nx + i;
+                double h = f.h[c];
+                if (h <= 0 || hypot((i + 0.5) * dx - cx, (j + 0.5) * dx - cy) >= r_in)
+                    continue;
+                got += h * bp * h * h * (tn - (f.h[c + 1] - f.h[c - 1]) / (2 * dx)); /* u = -beta' h^2 d(b + h)/dx */
+                want += h * case_sheet_speed(rho, mu, h, sn);
+            }
+        ratio[k] = want > 0 ? got / want : NAN;
+    }
+    ref_film_free(&f);
+    return rc;
+}
+
 double case_slab_k(double rho, double cp, double emissivity, double h)
 {
     return emissivity * 5.670374419e-8 / (rho * cp * h);
@@ -349,6 +388,14 @@ void case_volume_scene(lf_scene *sc)
     sc->vents[0].volume_m3 = 400;
     sc->vents[0].radius_m = 7;
     sc->lava.viscosity_pas = 1000;
+}
+
+void case_imex_scene(lf_scene *sc)
+{
+    sc->vents[0].radius_m = 20;
+    sc->vents[0].volume_m3 = 1e4;
+    sc->lava.viscosity_pas = 1e4;
+    sc->lava.density_kgm3 = 2700;
 }
 
 void case_slab_scene(lf_scene *sc)

@@ -81,6 +81,16 @@ double case_planar_front(double betap, double A, double t);
 
 /* A wide sheet on a plane inclined at theta: rho g h^2 sin(theta) / (3 mu). */
 double case_sheet_speed(double rho, double mu, double h, double sin_theta);
+/* The same law's departure on a finite sheet, from the lubrication PDE the
+ * solver steps (tests/ref_film.h: q = -beta' h^3 grad(b + h) on the plane
+ * b = -x tan(theta), no source): a disc r0 in radius and h0 deep released at
+ * t = 0, on cells of dx; at each of the nt times, the h-weighted mean of
+ * its velocity over the cells within r_in of its volume's centroid, over the
+ * same mean of case_sheet_speed(rho, mu, h, sin theta) (so the heightmap's
+ * tan(theta) and the slump of the sheet's edges are in it), into ratio[].
+ * 0, or -1 (no memory, or the flow reached the domain's side). */
+int case_sheet_reference(double rho, double mu, double theta, double h0, double r0, double r_in, double dx, int nt, const double *t,
+                         double *ratio);
 
 /* A slab of thickness h cooling by radiation alone into 0 K
  * (docs/METHOD.md §5): T = T0 (1 + 3 k T0^3 t)^(-1/3),
@@ -129,6 +139,9 @@ double case_pond_level_error(const lf_heightmap *hm, const float *field, double 
 void case_flux_scene(lf_scene *sc);
 /* Constant volume: 400 m^3 released from a column 7 m in radius, mu = 1000 Pa s. */
 void case_volume_scene(lf_scene *sc);
+/* The peer case (IMEX_SfloW2D's): 1e4 m^3 released from a column 20 m in
+ * radius (8 m deep), mu = 1e4 Pa s, rho = 2700 kg/m^3. */
+void case_imex_scene(lf_scene *sc);
 /* The slab: 1 m thick, 30 m in radius, at 1400 K, that cannot spread (1e9 Pa s),
  * radiating (emissivity 0.95, c_p 1150 J/kg/K) into 0 K air and ground. */
 void case_slab_scene(lf_scene *sc);

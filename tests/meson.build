@@ -35,12 +35,12 @@ test('self_contained', find_program('test_self_contained.sh'), args : [meson.pro
 test('doc_tables', find_program('test_doc_tables.sh'), args : [meson.project_source_root()], suite : 'unit')
 # The finite-volume lubrication reference of the validation suite's slope case
 # against Huppert's flat-ground law, its ledger and its own grid convergence.
-test('ref_film', executable('test_ref_film', 'test_ref_film.c', 'ref_film.c', c_args : werror_args, dependencies : cases_dep), suite : 'unit', timeout : 120)
+test('ref_film', executable('test_ref_film', 'test_ref_film.c', c_args : werror_args, dependencies : cases_dep), suite : 'unit', timeout : 120)
 # The 1D lubrication reference of a release (the bench's peer case) against its own
 # grid and step, its volume and, late, Huppert's similarity solution.
 test('ref_release', executable('test_ref_release', 'test_ref_release.c', c_args : werror_args, dependencies : cases_dep), suite : 'unit', timeout : 120)
 test('implicit_ref', executable('test_implicit_ref', 'test_implicit_ref.c', c_args : werror_args, dependencies : [lavaflow_ref_dep, cases_dep]), suite : 'unit', timeout : 120)
-validation_exe = executable('test_validation', 'test_validation.c', 'ref_film.c', c_args : werror_args, dependencies : [lavaflow_dep, cases_dep])
+validation_exe = executable('test_validation', 'test_validation.c', c_args : werror_args, dependencies : [lavaflow_dep, cases_dep])
 foreach c : ['sheet', 'flux', 'volume', 'planar']
   foreach m : ['local', 'green']
     test('validation_' + c + '_' + m, validation_exe, args : [c, m], suite : 'validation', env : test_env, timeout : 900)
@@ -73,6 +73,11 @@ foreach c : ['converge_volume', 'converge_flux']
   endforeach
 endforeach
 # and the bench's pond, its level at 2, 1, 0.7 m (local, implicit: about 45 s on lavapipe)
+# and the bench's peer case, its front against the 1D lubrication release at 2, 1.4, 1 m
+# (local, both integrators: 10-20 s each on lavapipe)
+foreach i : ['explicit', 'implicit']
+  test('validation_converge_imex_local_' + i, validation_exe, args : ['converge_imex', 'local', i], suite : 'validation', env : test_env, timeout : 900)
+endforeach
 test('validation_converge_pond_local_implicit', validation_exe, args : ['converge_pond', 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
 # mu = 1000 Pa s with the implicit integrator: its level within 5 % of the

@@ -15,8 +15,10 @@
  * `converge_volume`, `converge_flux`: the constant-volume and constant-flux
  *   fronts at three spacings (the grid refined with them), as lavaflow-bench
  *   measures them; the error must fall with the spacing at an asserted
- *   observed order; `converge_pond` the same for the bench's pond's level.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond]
+ *   observed order; `converge_pond` the same for the bench's pond's level,
+ *   `converge_imex` for the peer case's front against the 1D lubrication
+ *   release of tests/cases.h.
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond|converge_imex]
  *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
@@ -129,16 +131,43 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
  * refines with the particles. At each time the front is the equivalent-area
  * radius of the gridded thickness above h_c = 10 % of the similarity scale
  * H(t), against the closed form's radius above h_c; the pond's error is its
- * level's against the volume's (the bench's measures, tools/bench.c); a
+ * level's against the volume's, the peer release's front against the 1D
+ * lubrication release (the bench's measures, tools/bench.c); a
  * spacing's error is the RMS over the times. The finest error must be
  * under max_fine, at most half the coarsest, and the least-squares order
  * (slope of log error against log spacing) at least min_order. Its rows
  * stay out of LAVAFLOW_VALIDATION_CSV, whose table is one spacing a case. */
-typedef enum { CONV_VOLUME, CONV_FLUX, CONV_POND } conv_case;
+typedef enum { CONV_VOLUME, CONV_FLUX, CONV_POND, CONV_IMEX } conv_case;
+
+/* The peer case's reference: the 1D lubrication release (tests/cases.h,
+ * case_release) from the same column, on cells of 0.025 m at steps of 1e-3
+ * of the time (within 0.01 % of its converged front above h_c, as
+ * tests/test_ref_release.c measures), its radius above h_c(t) at each time,
+ * solved once. */
+static double imex_ref_radius(const run *R, const double *times, int nt, int q)
+{
+    static double r[8];
+    static bool done;
+    const lf_vent_desc *v = &R->sc.vents[0];
+    if (!done) {
+        case_release ref;
+        double bp = betap(R);
+        REQUIRE(nt <= 8 && case_release_init(&ref, bp, v->volume_m3, v->radius_m, 0.5 * R->sc.terrain.size_m[0], 0.025, 1e-3) == 0);
+        for (int k = 0; k < nt && k < 8; k++) {
+            REQUIRE(case_release_advance(&ref, times[k]) == 0);
+            double rN = case_huppert_volume_front(bp, v->volume_m3, times[k]);
+            r[k] = case_release_radius_above(&ref, 0.1 * case_huppert_volume_scale(rN, bp, times[k]));
+        }
+        case_release_free(&ref);
+        done = true;
+    }
+    return r[q];
+}
+
 static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, const double s[3], int side, const double *times, int nt,
                           double max_fine, double min_order)
 {
-    static const char *const name[] = { "constant volume", "constant flux", "pond level" };
+    static const char *const name[] = { "constant volume", "constant flux", "pond level", "peer release" };
     bool flux = c == CONV_FLUX;
     double err[3];
     for (int k = 0; k < 3; k++) {
@@ -150,6 +179,8 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
             R.sc.vents[0].radius_m = 1.0;
         } else if (c == CONV_VOLUME) {
             case_volume_scene(&R.sc);
+        } else if (c == CONV_IMEX) {
+            case_imex_scene(&R.sc);
         } else {
             case_pond_terrain(&R.hm);
             case_pond_scene(&R.sc);
@@ -179,7 +210,9 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
             }
             double rN = flux ? case_huppert_flux_front(case_flux_eta(), bp, v->rate_m3s, t) : case_huppert_volume_front(bp, v->volume_m3, t);
             double H = flux ? case_huppert_flux_scale(rN, bp, t) : case_huppert_volume_scale(rN, bp, t), hc = 0.1 * H;
-            double want = flux ? case_flux_radius_above(case_flux_eta(), bp, v->rate_m3s, t, hc) : case_volume_radius_above(bp, v->volume_m3, t, hc);
+            double want = flux ? case_flux_radius_above(case_flux_eta(), bp, v->rate_m3s, t, hc)
+                          : c == CONV_IMEX ? imex_ref_radius(&R, times, nt, q)
+                                           : case_volume_radius_above(bp, v->volume_m3, t, hc);
             double got = case_equivalent_radius(&R.hm, R.field, hc), e = got / want - 1;
             printf("  spacing %.2g m  t = %5.0f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n", s[k], t,
                    got, want, 100 * e, np, (unsigned long long)st.steps);
@@ -223,6 +256,18 @@ static void converge_pond(lf_context *ctx, lf_velocity_model m)
 {
     static const double s[3] = { 2, 1, 0.7 }, t[] = { 100, 150, 250, 400, 600 };
     converge_case(ctx, m, CONV_POND, s, 80, t, 5, 0.02, 0.6);
+}
+
+/* The bench's peer case (tests/cases.h: 1e4 m3 from a column 20 m in radius,
+ * mu = 1e4 Pa s; 160 m, times 60-1000 s) at 2, 1.4 and 1 m, its front above
+ * 10 % of H(t) against the 1D lubrication release from the same column:
+ * measured 0.65 %, 0.40 %, 0.17 % explicit (order 2.0), 0.65 %, 0.37 %,
+ * 0.24 % implicit (order 1.5; BENCHMARKS.md, "Convergence with spacing"). */
+static void converge_imex(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1.4, 1 }, t[] = { 60, 120, 250, 500, 1000 };
+    bool imp = integrator == LF_INTEGRATOR_IMPLICIT;
+    converge_case(ctx, m, CONV_IMEX, s, 160, t, 5, 0.004, imp ? 0.9 : 1.2);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -815,6 +860,8 @@ int main(int argc, char **argv)
         converge_flux(ctx, m);
     else if (strcmp(which, "converge_pond") == 0)
         converge_pond(ctx, m);
+    else if (strcmp(which, "converge_imex") == 0)
+        converge_imex(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -117,6 +117,7 @@ typedef struct point {
     uint32_t particles;
     uint64_t steps, iters, retries, imp_steps;
     double sim_s, gpu_ms, wall_s, cpu_s, front_err, front_first, front_last, thick_err, volume_err;
+    double peer_err; /* imex: the RMS front error at PEER_HC (NaN elsewhere) */
     bool ok;
 } point;
 
@@ -202,10 +203,12 @@ static double case_profile(const point *pt, const lf_scene *sc, double t, double
     return case_scale(pt, sc, t) * (pt->c == CASE_FLUX ? case_flux_F(xi) : case_huppert_volume_profile(xi));
 }
 
-/* The front threshold h_c. */
+/* The front threshold h_c: 10 % of the similarity scale H(t). (The peer
+ * case's figures also read 1 cm: PEER_HC.) */
+#define PEER_HC 0.01
 static double case_threshold(const point *pt, const lf_scene *sc, double t)
 {
-    return pt->c == CASE_IMEX ? 0.01 : 0.1 * case_scale(pt, sc, t);
+    return 0.1 * case_scale(pt, sc, t);
 }
 
 /* The closed form's radius of the region thicker than h. */
@@ -217,10 +220,10 @@ static double case_front_at(const point *pt, const lf_scene *sc, double t, doubl
 }
 
 /* Interior thickness profile: ring means of the field and of the closed form
- * over the same texels, rings of width 0.1 r_N centred on xi = 0.3 ... 0.8;
+ * (or of ref, where not NULL) over the same texels, rings of width 0.1 r_N centred on xi = 0.3 ... 0.8;
  * adds the squared relative errors to *d2 and counts them. */
 static void profile_error(const point *pt, const lf_scene *sc, const lf_heightmap *hm, const float *f, double x0, double y0, double t,
-                          double *d2, int *n)
+                          const case_release *ref, double *d2, int *n)
 {
     double rN = case_front(pt, sc, t);
     for (int k = 0; k < 6; k++) {
@@ -230,7 +233,7 @@ static void profile_error(const point *pt, const lf_scene *sc, const lf_heightma
                 double r = hypot((i + 0.5) * hm->cell_m - x0, (j + 0.5) * hm->cell_m - y0);
                 if (r >= (xi - 0.05) * rN && r < (xi + 0.05) * rN) {
                     got += f[(size_t)j * hm->nx + i];
-                    want += case_profile(pt, sc, t, r);
+                    want += ref ? case_release_h(ref, r) : case_profile(pt, sc, t, r);
                 }
             }
         if (want > 0) {
@@ -266,6 +269,8 @@ typedef struct sample {
     uint32_t np;
     const lf_stats *st;
     double x0, y0, t;       /* the vent's centre, the time */
+    int k;                  /* the sample's index in the case's times */
+    double *peer;           /* imex: gets the front error at PEER_HC */
 } sample;
 
 /* r_N = 0.89 t^(1/2) m: 5.6 m (5.6 vent radii) at 40 s, 17.8 m at 400 s */
@@ -284,10 +289,7 @@ static void scene_volume(setup *S)
 /* r_N = 46 m at 60 s, 66 m at 1000 s */
 static void scene_imex(setup *S)
 {
-    S->sc.vents[0].radius_m = 20;
-    S->sc.vents[0].volume_m3 = 1e4;
-    S->sc.lava.viscosity_pas = 1e4;
-    S->sc.lava.density_kgm3 = 2700;
+    case_imex_scene(&S->sc);
 }
 
 /* a 2 m sheet 22 m in radius on a 6 degree slope falling towards +x */
@@ -323,17 +325,91 @@ static void scene_thermal(setup *S)
     case_slab_scene(&S->sc);
 }
 
+/* The peer case's reference: the axisymmetric lubrication equation from the
+ * release's column, solved in 1D (tests/cases.h, case_release) on cells of
+ * RELEASE_DR at steps of RELEASE_REL_DT times the time reached, once per
+ * process (a case's scene does not depend on the point): at each of the
+ * case's times the radius above h_c and above PEER_HC, and the profile.
+ * The similarity solution, which the release only approaches, agrees with
+ * it to 0.02 % above h_c but not at 1 cm, within 1e-6 r_N of the front
+ * (docs/METHOD.md §9). */
+static bool cases_release(case_id c) { return c == CASE_IMEX; }
+#define RELEASE_DR 0.0125
+#define RELEASE_REL_DT 1e-3
+typedef struct release_ref {
+    bool done, ok;
+    case_release at[8]; /* the state at each time (h, dr, n) */
+    double radius[8], radius_peer[8]; /* above h_c, above PEER_HC */
+} release_ref;
+static release_ref release_refs[CASE_COUNT];
+
+static const release_ref *release_reference(const point *pt, const setup *S)
+{
+    release_ref *q = &release_refs[pt->c];
+    if (q->done)
+        return q->ok ? q : NULL;
+    q->done = true;
+    const lf_vent_desc *v = &S->sc.vents[0];
+    case_release R;
+    q->ok = case_release_init(&R, betap(&S->sc), v->volume_m3, v->radius_m, 0.5 * S->sc.terrain.size_m[0], RELEASE_DR, RELEASE_REL_DT) == 0;
+    for (int k = 0; q->ok && k < S->n_times; k++) {
+        q->ok = case_release_advance(&R, S->times[k]) == 0;
+        q->radius[k] = case_release_radius_above(&R, case_threshold(pt, &S->sc, S->times[k]));
+        q->radius_peer[k] = case_release_radius_above(&R, PEER_HC);
+        q->at[k] = R;
+        q->at[k].work = NULL;
+        q->at[k].h = malloc(sizeof(double) * (size_t)R.n);
+        q->ok = q->ok && q->at[k].h;
+        if (q->ok)
+            memcpy(q->at[k].h, R.h, sizeof(double) * (size_t)R.n);
+    }
+    case_release_free(&R);
+    if (!q->ok)
+        fprintf(stderr, "lavaflow-bench: %s: the 1D release reference failed\n", case_name[pt->c]);
+    return q->ok ? q : NULL;
+}
+
 /* The axisymmetric cases: the equivalent-area radius of the region thicker
- * than h_c against the closed form's; the ring profile as the thickness error. */
+ * than h_c against the reference's (the closed form's, or the peer case's
+ * 1D release); the ring profile as the thickness error. */
 static double measure_front(const sample *m, double *d2, int *nd)
 {
     double hc = case_threshold(m->pt, &m->S->sc, m->t);
-    double err = case_equivalent_radius(&m->S->hm, m->field, hc) / case_front_at(m->pt, &m->S->sc, m->t, hc) - 1;
-    profile_error(m->pt, &m->S->sc, &m->S->hm, m->field, m->x0, m->y0, m->t, d2, nd);
+    const release_ref *q = cases_release(m->pt->c) ? release_reference(m->pt, m->S) : NULL;
+    if (cases_release(m->pt->c) && !q)
+        return NAN;
+    double want = q ? q->radius[m->k] : case_front_at(m->pt, &m->S->sc, m->t, hc);
+    double err = case_equivalent_radius(&m->S->hm, m->field, hc) / want - 1;
+    if (q && m->peer)
+        *m->peer = case_equivalent_radius(&m->S->hm, m->field, PEER_HC) / q->radius_peer[m->k] - 1;
+    profile_error(m->pt, &m->S->sc, &m->S->hm, m->field, m->x0, m->y0, m->t, q ? &q->at[m->k] : NULL, d2, nd);
     return err;
 }
 
-/* interior mean u against rho g h^2 sin(theta) / (3 mu) at each particle's h */
+/* The sheet's reference: the ratio case_sheet_reference gives at the
+ * case's times (the lubrication PDE from the same disc, on cells of
+ * SHEET_REF_DX), solved once per process. */
+#define SHEET_REF_DX 0.25
+static double sheet_reference(const setup *S, int k)
+{
+    static double ratio[8];
+    static int state; /* 0 not yet, 1 done, -1 failed */
+    if (!state) {
+        const lf_vent_desc *v = &S->sc.vents[0];
+        state = case_sheet_reference(S->sc.lava.density_kgm3, S->sc.lava.viscosity_pas, 6 * M_PI / 180, v->volume_m3 / (M_PI * v->radius_m * v->radius_m),
+                                     v->radius_m, 8, SHEET_REF_DX, S->n_times, S->times, ratio)
+                    ? -1
+                    : 1;
+        if (state < 0)
+            fprintf(stderr, "lavaflow-bench: sheet: the finite-volume reference failed\n");
+    }
+    return state > 0 ? ratio[k] : NAN;
+}
+
+/* interior mean u against rho g h^2 sin(theta) / (3 mu) at each particle's
+ * h, over the same ratio of the lubrication PDE's solution (sheet_reference:
+ * the heightmap's slope is tan(theta), and the sheet's edges slump into the
+ * interior by 5 s) */
 static double measure_sheet(const sample *m, double *d2, int *nd)
 {
     const lf_particle *pp = m->pp;
@@ -346,7 +422,7 @@ static double measure_sheet(const sample *m, double *d2, int *nd)
             got += pp[i].u_ms;
             want += case_sheet_speed(m->S->sc.lava.density_kgm3, m->S->sc.lava.viscosity_pas, pp[i].thickness_m, s);
         }
-    return want > 0 ? got / want - 1 : 1;
+    return want > 0 ? got / want / sheet_reference(m->S, m->k) - 1 : 1;
 }
 
 /* the level the volume in implies, V = pi R^2 H^2 / (2 D), against the mean
@@ -420,7 +496,11 @@ static void run_point(bench *B, point *pt)
     pt->ok = field && pp &&
              lf_sim_create(B->ctx, &(lf_sim_desc){ .scene = &S.sc, .terrain = &S.hm, .profile = !B->no_profile, .full_barriers = full_barriers() },
                            &sim) == LF_SUCCESS;
-    double t0 = now_s(), c0 = cpu_now_s(), e2 = 0, d2 = 0;
+    if (cases_release(pt->c)) /* once per case, before the clocks start */
+        release_reference(pt, &S);
+    if (pt->c == CASE_SHEET)
+        sheet_reference(&S, 0);
+    double t0 = now_s(), c0 = cpu_now_s(), e2 = 0, d2 = 0, p2 = 0;
     int ne = 0, nd = 0;
     for (int k = 0; pt->ok && k < S.n_times; k++) {
         double t = S.times[k];
@@ -435,8 +515,10 @@ static void run_point(bench *B, point *pt)
         pt->iters = st.implicit_iterations;
         pt->retries = st.implicit_retries;
         pt->imp_steps = st.implicit_steps;
-        sample m = { .pt = pt, .S = &S, .field = field, .pp = pp, .np = np, .st = &st, .x0 = x0, .y0 = y0, .t = t };
+        double peer = NAN;
+        sample m = { .pt = pt, .S = &S, .field = field, .pp = pp, .np = np, .st = &st, .x0 = x0, .y0 = y0, .t = t, .k = k, .peer = &peer };
         double err = cd->measure(&m, &d2, &nd);
+        p2 += peer * peer;
         if (cd->field_volume) {
             double fv = 0;
             for (size_t q = 0; q < nt; q++)
@@ -444,8 +526,8 @@ static void run_point(bench *B, point *pt)
             pt->volume_err = st.lava_m3 > 0 ? fv / st.lava_m3 - 1 : NAN;
         }
         if (getenv("LAVAFLOW_BENCH_DEBUG"))
-            fprintf(stderr, "  %s %s %s s=%g t=%g steps %llu front err %+.4f\n", case_name[pt->c], model_name[pt->model],
-                    integ_name[pt->integ], pt->spacing, t, (unsigned long long)st.steps, err);
+            fprintf(stderr, "  %s %s %s s=%g t=%g steps %llu front err %+.4f (at 1 cm %+.4f)\n", case_name[pt->c], model_name[pt->model],
+                    integ_name[pt->integ], pt->spacing, t, (unsigned long long)st.steps, err, peer);
         if (k == 0)
             pt->front_first = err;
         pt->front_last = err;
@@ -456,6 +538,7 @@ static void run_point(bench *B, point *pt)
     pt->cpu_s = cpu_now_s() - c0;
     pt->sim_s = S.times[S.n_times - 1];
     pt->front_err = pt->ok && ne ? sqrt(e2 / ne) : NAN;
+    pt->peer_err = pt->ok && ne ? sqrt(p2 / ne) : NAN;
     pt->thick_err = pt->ok && nd ? sqrt(d2 / nd) : NAN;
     if (!pt->ok || !cd->field_volume)
         pt->volume_err = NAN;
@@ -1339,7 +1422,7 @@ int main(int argc, char **argv)
     }
     fprintf(B.passes, "point,case,model,integrator,spacing_m,kernel_factor,cfl,dt_s,pass,dispatches,gpu_ms,gpu_ms_per_sim_s\n");
     fprintf(csv, "case,model,integrator,spacing_m,kernel_factor,cfl,dt_s,particles,steps,sim_s,gpu_ms_per_sim_s,wall_s,front_err_rel,"
-                 "front_err_first,front_err_last,thickness_err_rel,field_volume_err_rel,solver_iters,retries,implicit_steps,cpu_s\n");
+                 "front_err_first,front_err_last,thickness_err_rel,field_volume_err_rel,solver_iters,retries,implicit_steps,cpu_s,front_err_peer_rel\n");
 
     static point pts[MAX_POINTS];
     int n = !sweep ? 0 : n_given ? n_given : quick ? quick_sweep(pts) : full_sweep(pts);
@@ -1361,11 +1444,11 @@ int main(int argc, char **argv)
         point *p = &pts[i];
         run_point(&B, p);
         double iters = p->steps ? (double)p->iters / (double)p->steps : 0;
-        fprintf(csv, "%s,%s,%s,%g,%g,%g,%g,%u,%llu,%g,%.6g,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%llu,%llu,%.4f\n", case_name[p->c],
+        fprintf(csv, "%s,%s,%s,%g,%g,%g,%g,%u,%llu,%g,%.6g,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%llu,%llu,%.4f,%.6g\n", case_name[p->c],
                 model_name[p->model], integ_name[p->integ], p->spacing, p->kernel, p->cfl, p->fixed_dt, p->particles,
                 (unsigned long long)p->steps, p->sim_s, p->ok ? p->gpu_ms / p->sim_s : NAN, p->wall_s, p->front_err, p->front_first,
                 p->front_last, p->thick_err, p->volume_err, iters,
-                (unsigned long long)p->retries, (unsigned long long)p->imp_steps, p->cpu_s);
+                (unsigned long long)p->retries, (unsigned long long)p->imp_steps, p->cpu_s, p->peer_err);
         fflush(csv);
         char thick[32] = "n/a", ctl[32]; /* the sheet has no thickness profile to compare */
         if (p->c != CASE_SHEET)

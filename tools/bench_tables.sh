@@ -182,14 +182,15 @@ fi
 bench_section() {
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
-        $c["kernel_factor"] == 2 && $c["cfl"] == 0.25 && $c["dt_s"] + 0 == 0 && $c["front_err_rel"] + 0 > 0 && $c["case"] != "sheet" {
+        $c["kernel_factor"] == 2 && $c["cfl"] == 0.25 && $c["dt_s"] + 0 == 0 && $c["front_err_rel"] + 0 > 0 {
             k = $c["case"] SUBSEP $c["model"] SUBSEP $c["integrator"]
             if (!(k in cnt)) { keys[++nk] = k; kc[nk] = $c["case"]; km[nk] = $c["model"]; ki[nk] = $c["integrator"] }
             x = log($c["spacing_m"]); y = log($c["front_err_rel"]); s = $c["spacing_m"] + 0
             cnt[k]++; sx[k] += x; sy[k] += y; sxx[k] += x * x; sxy[k] += x * y
             if (!(k in s0) || s > s0[k]) { s0[k] = s; e0[k] = $c["front_err_rel"] }
             if (!(k in s1) || s < s1[k]) { s1[k] = s; e1[k] = $c["front_err_rel"] }
-            th[k] = th[k] (th[k] == "" ? "" : ", ") sprintf("%.1f", 100 * $c["thickness_err_rel"])
+            tv = $c["thickness_err_rel"] ~ /^[-+0-9.eE]+$/ ? sprintf("%.1f", 100 * $c["thickness_err_rel"]) : "—"
+            th[k] = th[k] (th[k] == "" ? "" : ", ") tv
             sps[k] = sps[k] (sps[k] == "" ? "" : ", ") $c["spacing_m"]
             fes[k] = fes[k] (fes[k] == "" ? "" : ", ") sprintf("%.2f", 100 * $c["front_err_rel"])
         }
@@ -209,6 +210,8 @@ bench_section() {
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
         $c["front_err_rel"] ~ /^[-+0-9.eE]+$/ && $c["gpu_ms_per_sim_s"] ~ /^[-+0-9.eE]+$/ {
             n++; cs[n] = $c["case"]; fe[n] = $c["front_err_rel"] + 0; gpu[n] = $c["gpu_ms_per_sim_s"] + 0; wall[n] = $c["wall_s"] + 0
+            # the peer case is compared with IMEX_SfloW2D at its own 1 cm threshold
+            if (cs[n] == "imex" && ("front_err_peer_rel" in c) && $c["front_err_peer_rel"] ~ /^[-+0-9.eE]+$/) fe[n] = $c["front_err_peer_rel"] + 0
             ctl = $c["dt_s"] + 0 > 0 ? "dt " $c["dt_s"] " s" : "cfl " $c["cfl"]
             set[n] = sprintf("%s %s, %s m, kernel %s, %s", $c["model"], $c["integrator"], $c["spacing_m"], $c["kernel_factor"], ctl)
             sim[n] = $c["sim_s"]

@@ -1076,8 +1076,10 @@ static int quick_sweep(point *pts)
         ADD(CASE_FLUX, LOC, EXP, sp[k], 2, 0.25, 0);
     for (int k = 0; k < 3; k++)
         ADD(CASE_FLUX, GRN, EXP, sp[k], 2, 0.25, 0);
-    ADD(CASE_FLUX, SER, EXP, 1.4, 2, 0.25, 0);
-    ADD(CASE_FLUX, EXM, EXP, 1.4, 2, 0.25, 0);
+    for (int k = 0; k < 3; k++) {
+        ADD(CASE_FLUX, SER, EXP, sp[k], 2, 0.25, 0);
+        ADD(CASE_FLUX, EXM, EXP, sp[k], 2, 0.25, 0);
+    }
     for (int k = 0; k < 3; k++)
         ADD(CASE_FLUX, LOC, IMP, sp[k], 2, 0.25, 0);
     for (int k = 0; k < 3; k += 2)
@@ -1092,20 +1094,25 @@ static int quick_sweep(point *pts)
         ADD(CASE_VOLUME, LOC, IMP, sp[k], 2, 0.25, 0);
     for (int k = 0; k < 5; k += 2)
         ADD(CASE_VOLUME, GRN, IMP, sp[k], 2, 0.25, 0);
-    ADD(CASE_VOLUME, SER, EXP, 1.0, 2, 0.25, 0);
-    ADD(CASE_VOLUME, EXM, EXP, 1.0, 2, 0.25, 0);
+    for (int k = 0; k < 5; k += 2) {
+        ADD(CASE_VOLUME, SER, EXP, sp[k], 2, 0.25, 0);
+        ADD(CASE_VOLUME, EXM, EXP, sp[k], 2, 0.25, 0);
+    }
     ADD(CASE_VOLUME, LOC, EXP, 0.7, 2.5, 0.25, 0);
     ADD(CASE_VOLUME, LOC, IMP, 1.0, 2, 0.1, 0);
     ADD(CASE_VOLUME, LOC, IMP, 1.0, 2, 0.25, 4.0);
     for (int k = 0; k < 3; k++)
         ADD(CASE_IMEX, LOC, EXP, sp[k], 2, 0.25, 0);
-    for (int k = 0; k < 2; k++)
+    for (int k = 0; k < 3; k++) {
         ADD(CASE_IMEX, LOC, IMP, sp[k], 2, 0.25, 0);
-    ADD(CASE_IMEX, GRN, EXP, 2.0, 2, 0.25, 0);
-    ADD(CASE_SHEET, LOC, EXP, 1.0, 2, 0.25, 0);
-    ADD(CASE_SHEET, LOC, IMP, 1.0, 2, 0.25, 0);
-    ADD(CASE_THICK, LOC, EXP, 1.0, 2, 0.25, 0);
-    ADD(CASE_THICK, GRN, IMP, 1.0, 2, 0.25, 0);
+        ADD(CASE_IMEX, GRN, EXP, sp[k], 2, 0.25, 0);
+    }
+    for (int k = 0; k < 4; k++) {
+        ADD(CASE_SHEET, LOC, EXP, sp[k], 2, 0.25, 0);
+        ADD(CASE_SHEET, LOC, IMP, sp[k], 2, 0.25, 0);
+        ADD(CASE_THICK, LOC, EXP, sp[k], 2, 0.25, 0);
+        ADD(CASE_THICK, GRN, IMP, sp[k], 2, 0.25, 0);
+    }
     /* the pond: explicit at 2 m only (5000 steps there; the explicit step
      * falls as h^-3 in the 2 m pool) */
     for (int k = 0; k < 4; k += k ? 1 : 2)

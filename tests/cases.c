@@ -390,6 +390,13 @@ void case_volume_scene(lf_scene *sc)
     sc->lava.viscosity_pas = 1000;
 }
 
+void case_thick_scene(lf_scene *sc)
+{
+    sc->vents[0].radius_m = 8;
+    sc->vents[0].volume_m3 = M_PI * 64 * 8;
+    sc->lava.viscosity_pas = 1000;
+}
+
 void case_imex_scene(lf_scene *sc)
 {
     sc->vents[0].radius_m = 20;

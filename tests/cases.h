@@ -139,6 +139,9 @@ double case_pond_level_error(const lf_heightmap *hm, const float *field, double 
 void case_flux_scene(lf_scene *sc);
 /* Constant volume: 400 m^3 released from a column 7 m in radius, mu = 1000 Pa s. */
 void case_volume_scene(lf_scene *sc);
+/* The thick column: 8 m deep and 8 m in radius (k l about 0.4 on a 2 m
+ * kernel), mu = 1000 Pa s. */
+void case_thick_scene(lf_scene *sc);
 /* The peer case (IMEX_SfloW2D's): 1e4 m^3 released from a column 20 m in
  * radius (8 m deep), mu = 1e4 Pa s, rho = 2700 kg/m^3. */
 void case_imex_scene(lf_scene *sc);

@@ -78,6 +78,9 @@ endforeach
 foreach i : ['explicit', 'implicit']
   test('validation_converge_imex_local_' + i, validation_exe, args : ['converge_imex', 'local', i], suite : 'validation', env : test_env, timeout : 900)
 endforeach
+# and the bench's thick column at 2, 1, 0.5 m (local explicit, green implicit)
+test('validation_converge_thick_local_explicit', validation_exe, args : ['converge_thick', 'local', 'explicit'], suite : 'validation', env : test_env, timeout : 900)
+test('validation_converge_thick_green_implicit', validation_exe, args : ['converge_thick', 'green', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 test('validation_converge_pond_local_implicit', validation_exe, args : ['converge_pond', 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
 # mu = 1000 Pa s with the implicit integrator: its level within 5 % of the

@@ -17,8 +17,8 @@
  *   measures them; the error must fall with the spacing at an asserted
  *   observed order; `converge_pond` the same for the bench's pond's level,
  *   `converge_imex` for the peer case's front against the 1D lubrication
- *   release of tests/cases.h.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond|converge_imex]
+ *   release of tests/cases.h, `converge_thick` for the thick column's.
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond|converge_imex|converge_thick]
  *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
@@ -137,7 +137,7 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
  * under max_fine, at most half the coarsest, and the least-squares order
  * (slope of log error against log spacing) at least min_order. Its rows
  * stay out of LAVAFLOW_VALIDATION_CSV, whose table is one spacing a case. */
-typedef enum { CONV_VOLUME, CONV_FLUX, CONV_POND, CONV_IMEX } conv_case;
+typedef enum { CONV_VOLUME, CONV_FLUX, CONV_POND, CONV_IMEX, CONV_THICK } conv_case;
 
 /* The peer case's reference: the 1D lubrication release (tests/cases.h,
  * case_release) from the same column, on cells of 0.025 m at steps of 1e-3
@@ -167,7 +167,7 @@ static double imex_ref_radius(const run *R, const double *times, int nt, int q)
 static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, const double s[3], int side, const double *times, int nt,
                           double max_fine, double min_order)
 {
-    static const char *const name[] = { "constant volume", "constant flux", "pond level", "peer release" };
+    static const char *const name[] = { "constant volume", "constant flux", "pond level", "peer release", "thick column" };
     bool flux = c == CONV_FLUX;
     double err[3];
     for (int k = 0; k < 3; k++) {
@@ -181,6 +181,8 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
             case_volume_scene(&R.sc);
         } else if (c == CONV_IMEX) {
             case_imex_scene(&R.sc);
+        } else if (c == CONV_THICK) {
+            case_thick_scene(&R.sc);
         } else {
             case_pond_terrain(&R.hm);
             case_pond_scene(&R.sc);
@@ -268,6 +270,18 @@ static void converge_imex(lf_context *ctx, lf_velocity_model m)
     static const double s[3] = { 2, 1.4, 1 }, t[] = { 60, 120, 250, 500, 1000 };
     bool imp = integrator == LF_INTEGRATOR_IMPLICIT;
     converge_case(ctx, m, CONV_IMEX, s, 160, t, 5, 0.004, imp ? 0.9 : 1.2);
+}
+
+/* The bench's thick column (tests/cases.h: 8 m deep, 8 m in radius, mu =
+ * 1000 Pa s; 96 m, times 20-200 s) at 2, 1 and 0.5 m against Huppert's
+ * constant-volume front (within 0.011 % of the 1D release there): measured
+ * 1.16 %, 0.18 %, 0.20 % local explicit (order 1.3; at 0.7 m 0.40 %: below
+ * 1 m it stays at 0.2-0.5 %), 2.12 %, 0.47 %, 0.14 % green implicit (order
+ * 2.0). */
+static void converge_thick(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1, 0.5 }, t[] = { 20, 40, 80, 140, 200 };
+    converge_case(ctx, m, CONV_THICK, s, 96, t, 5, 0.004, 1.0);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -862,6 +876,8 @@ int main(int argc, char **argv)
         converge_pond(ctx, m);
     else if (strcmp(which, "converge_imex") == 0)
         converge_imex(ctx, m);
+    else if (strcmp(which, "converge_thick") == 0)
+        converge_thick(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

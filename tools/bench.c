@@ -305,9 +305,7 @@ static void scene_sheet(setup *S)
 /* a column 8 m deep on a 2 m kernel */
 static void scene_thick(setup *S)
 {
-    S->sc.vents[0].radius_m = 8;
-    S->sc.vents[0].volume_m3 = M_PI * 64 * 8;
-    S->sc.lava.viscosity_pas = 1000;
+    case_thick_scene(&S->sc);
 }
 
 /* CASE_POND_V m3 poured at the bowl's bottom over CASE_POND_POUR s: a pool
@@ -1111,6 +1109,8 @@ static int quick_sweep(point *pts)
     for (int k = 0; k < 4; k++) {
         ADD(CASE_SHEET, LOC, EXP, sp[k], 2, 0.25, 0);
         ADD(CASE_SHEET, LOC, IMP, sp[k], 2, 0.25, 0);
+    }
+    for (int k = 0; k < 5; k++) {
         ADD(CASE_THICK, LOC, EXP, sp[k], 2, 0.25, 0);
         ADD(CASE_THICK, GRN, IMP, sp[k], 2, 0.25, 0);
     }

@@ -19,7 +19,7 @@ trap 'rm -rf "$work"' EXIT INT TERM
          --point thermal,local,explicit,2 --no-stability --out "$work/out" > "$work/log"
 csv=$work/out/bench.csv
 for col in case model integrator spacing_m kernel_factor cfl dt_s particles steps sim_s gpu_ms_per_sim_s wall_s \
-           front_err_rel thickness_err_rel solver_iters; do
+           front_err_rel thickness_err_rel solver_iters front_err_peer_rel; do
     head -1 "$csv" | tr ',' '\n' | grep -qx "$col" || { echo "test_bench: bench.csv has no column $col"; exit 1; }
 done
 awk -F, '

@@ -223,6 +223,12 @@ int case_release_advance(case_release *R, double t)
         int m = R->active + margin < R->n ? R->active + margin : R->n;
         if (release_step(R, dt, m))
             return -1;
+        while (m < R->n && R->h[m - 1] > 0) { /* the front ran to the window's edge: redo on a wider one */
+            memcpy(R->h, R->work, sizeof(double) * (size_t)m); /* release_step's copy of the step's start */
+            m = m + 4 * margin < R->n ? m + 4 * margin : R->n;
+            if (release_step(R, dt, m))
+                return -1;
+        }
         R->t = dt >= t - R->t ? t : R->t + dt;
         R->steps++;
         while (R->active < m && R->h[R->active] > 0)

@@ -1101,11 +1101,14 @@ static int quick_sweep(point *pts)
     ADD(CASE_VOLUME, LOC, IMP, 1.0, 2, 0.25, 4.0);
     for (int k = 0; k < 3; k++)
         ADD(CASE_IMEX, LOC, EXP, sp[k], 2, 0.25, 0);
-    for (int k = 0; k < 3; k++)
+    /* green over the spacings implicit: explicit it falls 2x only by 0.7 m
+     * (0.72, 0.46, 0.40, 0.24 % at 2, 1.4, 1, 0.7 m), whose point costs more
+     * than the rest of the case */
+    for (int k = 0; k < 3; k++) {
         ADD(CASE_IMEX, LOC, IMP, sp[k], 2, 0.25, 0);
-    /* green: 0.72, 0.46, 0.40 % at 2, 1.4, 1 m, 0.24 % at 0.7 m */
-    for (int k = 0; k < 4; k += k == 1 ? 2 : 1)
-        ADD(CASE_IMEX, GRN, EXP, sp[k], 2, 0.25, 0);
+        ADD(CASE_IMEX, GRN, IMP, sp[k], 2, 0.25, 0);
+    }
+    ADD(CASE_IMEX, GRN, EXP, 2.0, 2, 0.25, 0);
     for (int k = 0; k < 4; k++) {
         ADD(CASE_SHEET, LOC, EXP, sp[k], 2, 0.25, 0);
         ADD(CASE_SHEET, LOC, IMP, sp[k], 2, 0.25, 0);

@@ -388,6 +388,12 @@ static double measure_front(const sample *m, double *d2, int *nd)
  * case's times (the lubrication PDE from the same disc, on cells of
  * SHEET_REF_DX), solved once per process. */
 #define SHEET_REF_DX 0.25
+/* The region measured: within SHEET_R_IN of the centroid, the sheet's 22 m
+ * less two kernel supports at the coarsest spacing (2 x 4 m), where the
+ * rim's smoothing starts. The infinite sheet's law held only in the
+ * uniform interior (8 m); against the PDE's own solution the slumping ring
+ * is measured too, over 3 times the particles. */
+#define SHEET_R_IN 14.0
 static double sheet_reference(const setup *S, int k)
 {
     static double ratio[8];
@@ -395,7 +401,7 @@ static double sheet_reference(const setup *S, int k)
     if (!state) {
         const lf_vent_desc *v = &S->sc.vents[0];
         state = case_sheet_reference(S->sc.lava.density_kgm3, S->sc.lava.viscosity_pas, 6 * M_PI / 180, v->volume_m3 / (M_PI * v->radius_m * v->radius_m),
-                                     v->radius_m, 8, SHEET_REF_DX, S->n_times, S->times, ratio)
+                                     v->radius_m, SHEET_R_IN, SHEET_REF_DX, S->n_times, S->times, ratio)
                     ? -1
                     : 1;
         if (state < 0)
@@ -404,10 +410,10 @@ static double sheet_reference(const setup *S, int k)
     return state > 0 ? ratio[k] : NAN;
 }
 
-/* interior mean u against rho g h^2 sin(theta) / (3 mu) at each particle's
- * h, over the same ratio of the lubrication PDE's solution (sheet_reference:
- * the heightmap's slope is tan(theta), and the sheet's edges slump into the
- * interior by 5 s) */
+/* mean u within SHEET_R_IN of the centroid against rho g h^2 sin(theta) /
+ * (3 mu) at each particle's h, over the same ratio of the lubrication PDE's
+ * solution (sheet_reference: the heightmap's slope is tan(theta), and the
+ * sheet's edges slump inwards) */
 static double measure_sheet(const sample *m, double *d2, int *nd)
 {
     const lf_particle *pp = m->pp;
@@ -416,7 +422,7 @@ static double measure_sheet(const sample *m, double *d2, int *nd)
     for (uint32_t i = 0; i < np; i++)
         cx += pp[i].x_m / np, cy += pp[i].y_m / np;
     for (uint32_t i = 0; i < np; i++)
-        if (hypot(pp[i].x_m - cx, pp[i].y_m - cy) < 8) {
+        if (hypot(pp[i].x_m - cx, pp[i].y_m - cy) < SHEET_R_IN) {
             got += pp[i].u_ms;
             want += case_sheet_speed(m->S->sc.lava.density_kgm3, m->S->sc.lava.viscosity_pas, pp[i].thickness_m, s);
         }

@@ -396,6 +396,33 @@ void case_volume_scene(lf_scene *sc)
     sc->lava.viscosity_pas = 1000;
 }
 
+void case_sheet_terrain(lf_heightmap *hm)
+{
+    for (int j = 0; j < hm->ny; j++)
+        for (int i = 0; i < hm->nx; i++)
+            hm->z[(size_t)j * hm->nx + i] = (float)(tan(CASE_SHEET_THETA) * (100 - (i + 0.5) * hm->cell_m));
+}
+
+void case_sheet_scene(lf_scene *sc)
+{
+    sc->vents[0] = (lf_vent_desc){ .x_m = 35, .y_m = 50, .radius_m = CASE_SHEET_R0, .volume_m3 = M_PI * CASE_SHEET_R0 * CASE_SHEET_R0 * CASE_SHEET_H0,
+                                   .stop_s = INFINITY, .temperature_k = 1420 };
+    sc->lava.viscosity_pas = 1e4;
+}
+
+double case_sheet_ratio(const lf_particle *pp, uint32_t np, double rho, double mu)
+{
+    double cx = 0, cy = 0, got = 0, want = 0, s = sin(CASE_SHEET_THETA);
+    for (uint32_t i = 0; i < np; i++)
+        cx += pp[i].x_m / np, cy += pp[i].y_m / np;
+    for (uint32_t i = 0; i < np; i++)
+        if (hypot(pp[i].x_m - cx, pp[i].y_m - cy) < CASE_SHEET_R_IN) {
+            got += pp[i].u_ms;
+            want += case_sheet_speed(rho, mu, pp[i].thickness_m, s);
+        }
+    return want > 0 ? got / want : 1;
+}
+
 void case_thick_scene(lf_scene *sc)
 {
     sc->vents[0].radius_m = 8;

@@ -139,6 +139,23 @@ double case_pond_level_error(const lf_heightmap *hm, const float *field, double 
 void case_flux_scene(lf_scene *sc);
 /* Constant volume: 400 m^3 released from a column 7 m in radius, mu = 1000 Pa s. */
 void case_volume_scene(lf_scene *sc);
+/* The finite sheet (lavaflow-bench case `sheet`): a disc CASE_SHEET_R0 m
+ * in radius and CASE_SHEET_H0 m deep at (35, 50) m, mu = 1e4 Pa s, on a
+ * plane falling at CASE_SHEET_THETA towards +x (b = tan(theta) (100 - x)),
+ * measured within CASE_SHEET_R_IN of its centroid (its radius less two
+ * kernel supports at 2 m spacing, where the rim's smoothing starts).
+ * case_sheet_terrain fills hm's heights (its cells and size the
+ * caller's); case_sheet_scene sets vents[0] and the viscosity;
+ * case_sheet_ratio is the particles' mean u within CASE_SHEET_R_IN of their
+ * centroid over the mean of case_sheet_speed at their h, the quantity
+ * case_sheet_reference gives for the PDE (1 if none are there). */
+#define CASE_SHEET_THETA (6 * M_PI / 180)
+#define CASE_SHEET_H0 2.0
+#define CASE_SHEET_R0 22.0
+#define CASE_SHEET_R_IN 14.0
+void case_sheet_terrain(lf_heightmap *hm);
+void case_sheet_scene(lf_scene *sc);
+double case_sheet_ratio(const lf_particle *pp, uint32_t np, double rho, double mu);
 /* The thick column: 8 m deep and 8 m in radius (k l about 0.4 on a 2 m
  * kernel), mu = 1000 Pa s. */
 void case_thick_scene(lf_scene *sc);

@@ -81,6 +81,8 @@ endforeach
 # and the bench's thick column at 2, 1, 0.5 m (local explicit, green implicit)
 test('validation_converge_thick_local_explicit', validation_exe, args : ['converge_thick', 'local', 'explicit'], suite : 'validation', env : test_env, timeout : 900)
 test('validation_converge_thick_green_implicit', validation_exe, args : ['converge_thick', 'green', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
+# and the bench's finite sheet's velocity against the lubrication PDE at 2, 1.4, 1 m (explicit)
+test('validation_converge_sheet_local_explicit', validation_exe, args : ['converge_sheet', 'local', 'explicit'], suite : 'validation', env : test_env, timeout : 900)
 test('validation_converge_pond_local_implicit', validation_exe, args : ['converge_pond', 'local', 'implicit'], suite : 'validation', env : test_env, timeout : 900)
 # A pool filled in a paraboloid bowl (a release, then effusion into it) at
 # mu = 1000 Pa s with the implicit integrator: its level within 5 % of the

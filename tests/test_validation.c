@@ -17,8 +17,10 @@
  *   measures them; the error must fall with the spacing at an asserted
  *   observed order; `converge_pond` the same for the bench's pond's level,
  *   `converge_imex` for the peer case's front against the 1D lubrication
- *   release of tests/cases.h, `converge_thick` for the thick column's.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond|converge_imex|converge_thick]
+ *   release of tests/cases.h, `converge_thick` for the thick column's;
+ *   `converge_sheet` the finite sheet's velocity against the lubrication
+ *   PDE's (tests/ref_film.c).
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_pond|converge_imex|converge_thick|converge_sheet]
  *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
@@ -152,7 +154,7 @@ static double imex_ref_radius(const run *R, const double *times, int nt, int q)
     if (!done) {
         case_release ref;
         double bp = betap(R);
-        REQUIRE(nt <= 8 && case_release_init(&ref, bp, v->volume_m3, v->radius_m, 0.5 * R->sc.terrain.size_m[0], 0.025, 1e-3) == 0);
+        REQUIRE(nt <= 8 && case_release_init(&ref, bp, v->volume_m3, v->radius_m, 0.5 * R->hm.nx * R->hm.cell_m, 0.025, 1e-3) == 0);
         for (int k = 0; k < nt && k < 8; k++) {
             REQUIRE(case_release_advance(&ref, times[k]) == 0);
             double rN = case_huppert_volume_front(bp, v->volume_m3, times[k]);
@@ -282,6 +284,53 @@ static void converge_thick(lf_context *ctx, lf_velocity_model m)
 {
     static const double s[3] = { 2, 1, 0.5 }, t[] = { 20, 40, 80, 140, 200 };
     converge_case(ctx, m, CONV_THICK, s, 96, t, 5, 0.004, 1.0);
+}
+
+/* The bench's finite sheet (tests/cases.h: a disc 22 m in radius, 2 m deep,
+ * on a 6 degree plane, mu = 1e4 Pa s; times 1, 2, 5 s) at 2, 1.4 and 1 m:
+ * the particles' mean velocity within 14 m of their centroid over the
+ * law's at their h, against the same ratio of the lubrication PDE from the
+ * same disc (case_sheet_reference, on 0.5 m cells: within 0.03 % of 0.25 m
+ * ones). Measured 1.01 %, 0.35 %, 0.28 % explicit (order 1.85); implicit
+ * does not converge (1.6-2.8 %), so this runs explicit. */
+static void converge_sheet(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1.4, 1 }, t[3] = { 1, 2, 5 };
+    double ratio[3], err[3];
+    REQUIRE(case_sheet_reference(2700, 1e4, CASE_SHEET_THETA, CASE_SHEET_H0, CASE_SHEET_R0, CASE_SHEET_R_IN, 0.5, 3, t, ratio) == 0);
+    for (int k = 0; k < 3; k++) {
+        run R;
+        double cell = fmin(1.0, s[k]);
+        flat(&R, (int)lround(100 / cell), (int)lround(100 / cell), cell);
+        case_sheet_terrain(&R.hm);
+        case_sheet_scene(&R.sc);
+        R.sc.numerics.particle_spacing_m = s[k];
+        R.sc.numerics.integrator = integrator;
+        R.sc.numerics.max_particles = 40000;
+        REQUIRE(R.sc.lava.density_kgm3 == 2700); /* the reference's */
+        REQUIRE(run_start(&R, ctx, m));
+        if (!R.sim)
+            return;
+        double e2 = 0;
+        for (int q = 0; q < 3; q++) {
+            lf_stats st;
+            uint32_t np = 0;
+            REQUIRE(lf_sim_advance_to(R.sim, t[q]) == LF_SUCCESS);
+            REQUIRE(lf_sim_read(R.sim, &st, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+            double got = case_sheet_ratio(R.p, np, R.sc.lava.density_kgm3, R.sc.lava.viscosity_pas), e = got / ratio[q] - 1;
+            printf("  spacing %.2g m  t = %g s  velocity over the law %.4f  reference %.4f  error %+6.2f %%  (%u particles, %llu steps)\n", s[k],
+                   t[q], got, ratio[q], 100 * e, np, (unsigned long long)st.steps);
+            e2 += e * e;
+        }
+        err[k] = sqrt(e2 / 3);
+        run_end(&R);
+    }
+    double order = case_observed_order(3, s, err);
+    printf("sheet: RMS error %.2f %%, %.2f %%, %.2f %% at 2, 1.4, 1 m; %.1fx coarsest to finest; observed order %.2f\n", 100 * err[0],
+           100 * err[1], 100 * err[2], err[0] / err[2], order);
+    REQUIRE(err[2] < 0.005); /* false for NaN too */
+    REQUIRE(err[2] <= 0.5 * err[0]);
+    REQUIRE(order >= 1.5);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -878,6 +927,8 @@ int main(int argc, char **argv)
         converge_imex(ctx, m);
     else if (strcmp(which, "converge_thick") == 0)
         converge_thick(ctx, m);
+    else if (strcmp(which, "converge_sheet") == 0)
+        converge_sheet(ctx, m);
     else
         REQUIRE(!"unknown case");
     REQUIRE(lf_context_validation_messages(ctx) == 0);

@@ -295,11 +295,8 @@ static void scene_imex(setup *S)
 /* a 2 m sheet 22 m in radius on a 6 degree slope falling towards +x */
 static void scene_sheet(setup *S)
 {
-    for (int j = 0; j < S->hm.ny; j++)
-        for (int i = 0; i < S->hm.nx; i++)
-            S->hm.z[(size_t)j * S->hm.nx + i] = (float)(tan(6 * M_PI / 180) * (100 - (i + 0.5) * S->hm.cell_m));
-    S->sc.vents[0] = (lf_vent_desc){ .x_m = 35, .y_m = 50, .radius_m = 22, .volume_m3 = M_PI * 484 * 2.0, .stop_s = INFINITY, .temperature_k = 1420 };
-    S->sc.lava.viscosity_pas = 1e4;
+    case_sheet_terrain(&S->hm);
+    case_sheet_scene(&S->sc);
 }
 
 /* a column 8 m deep on a 2 m kernel */
@@ -388,20 +385,15 @@ static double measure_front(const sample *m, double *d2, int *nd)
  * case's times (the lubrication PDE from the same disc, on cells of
  * SHEET_REF_DX), solved once per process. */
 #define SHEET_REF_DX 0.25
-/* The region measured: within SHEET_R_IN of the centroid, the sheet's 22 m
- * less two kernel supports at the coarsest spacing (2 x 4 m), where the
- * rim's smoothing starts. The infinite sheet's law held only in the
- * uniform interior (8 m); against the PDE's own solution the slumping ring
- * is measured too, over 3 times the particles. */
-#define SHEET_R_IN 14.0
+
 static double sheet_reference(const setup *S, int k)
 {
     static double ratio[8];
     static int state; /* 0 not yet, 1 done, -1 failed */
     if (!state) {
         const lf_vent_desc *v = &S->sc.vents[0];
-        state = case_sheet_reference(S->sc.lava.density_kgm3, S->sc.lava.viscosity_pas, 6 * M_PI / 180, v->volume_m3 / (M_PI * v->radius_m * v->radius_m),
-                                     v->radius_m, SHEET_R_IN, SHEET_REF_DX, S->n_times, S->times, ratio)
+        state = case_sheet_reference(S->sc.lava.density_kgm3, S->sc.lava.viscosity_pas, CASE_SHEET_THETA, v->volume_m3 / (M_PI * v->radius_m * v->radius_m),
+                                     v->radius_m, CASE_SHEET_R_IN, SHEET_REF_DX, S->n_times, S->times, ratio)
                     ? -1
                     : 1;
         if (state < 0)
@@ -410,23 +402,14 @@ static double sheet_reference(const setup *S, int k)
     return state > 0 ? ratio[k] : NAN;
 }
 
-/* mean u within SHEET_R_IN of the centroid against rho g h^2 sin(theta) /
+/* mean u within CASE_SHEET_R_IN of the centroid against rho g h^2 sin(theta) /
  * (3 mu) at each particle's h, over the same ratio of the lubrication PDE's
  * solution (sheet_reference: the heightmap's slope is tan(theta), and the
  * sheet's edges slump inwards) */
 static double measure_sheet(const sample *m, double *d2, int *nd)
 {
-    const lf_particle *pp = m->pp;
-    uint32_t np = m->np;
-    double cx = 0, cy = 0, got = 0, want = 0, s = sin(6 * M_PI / 180);
-    for (uint32_t i = 0; i < np; i++)
-        cx += pp[i].x_m / np, cy += pp[i].y_m / np;
-    for (uint32_t i = 0; i < np; i++)
-        if (hypot(pp[i].x_m - cx, pp[i].y_m - cy) < SHEET_R_IN) {
-            got += pp[i].u_ms;
-            want += case_sheet_speed(m->S->sc.lava.density_kgm3, m->S->sc.lava.viscosity_pas, pp[i].thickness_m, s);
-        }
-    return want > 0 ? got / want / sheet_reference(m->S, m->k) - 1 : 1;
+    (void)d2, (void)nd;
+    return case_sheet_ratio(m->pp, m->np, m->S->sc.lava.density_kgm3, m->S->sc.lava.viscosity_pas) / sheet_reference(m->S, m->k) - 1;
 }
 
 /* the level the volume in implies, V = pi R^2 H^2 / (2 D), against the mean

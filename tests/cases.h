@@ -42,6 +42,35 @@ double case_flux_radius_above(double eta, double betap, double Q, double t, doub
  * times per texel so that the texel size does not quantise the area. */
 double case_equivalent_radius(const lf_heightmap *hm, const float *f, double h);
 
+/* The axisymmetric lubrication equation h_t = (1/r) d/dr (r beta' h^3 dh/dr)
+ * from the column a release vent lays down (volume_m3 over radius_m: equal
+ * particles spread uniformly over the disc, so a flat column V / (pi r0^2)
+ * deep), solved by finite volumes on cells of dr out to rmax (a closed wall
+ * there): face mobility (h_L^3 + h_R^3) / 2, backward Euler with Newton's
+ * method on the tridiagonal system, steps of rel_dt times the time reached
+ * (and at least rel_dt dr^2 / (beta' h0^3)), so that it converges to the
+ * PDE itself, which Huppert's similarity solution (case_huppert_volume_*)
+ * only approaches as r_N / r0 grows (docs/METHOD.md §9). Volume is
+ * conserved to rounding; h >= 0. */
+typedef struct case_release {
+    double betap, dr, rel_dt, t, h0;
+    int n, active; /* cells; the solve covers [0, active) (beyond it h = 0) */
+    double *h, *work;
+    long steps;
+} case_release;
+/* 0, or -1 if out of memory (or rmax does not hold the column) */
+int case_release_init(case_release *R, double betap, double V, double r0, double rmax, double dr, double rel_dt);
+/* to time t (>= R->t); -1 if the flow reaches the wall or Newton fails */
+int case_release_advance(case_release *R, double t);
+/* the radius of the region thicker than h (the outermost crossing, linear
+ * between cell centres); 0 if none */
+double case_release_radius_above(const case_release *R, double h);
+/* h at radius r, linear between cell centres */
+double case_release_h(const case_release *R, double r);
+/* 2 pi sum h_i r_i dr */
+double case_release_volume(const case_release *R);
+void case_release_free(case_release *R);
+
 /* The least-squares slope of log(err) against log(spacing) over n points:
  * the observed order of convergence. */
 double case_observed_order(int n, const double *spacing, const double *err);
@@ -52,6 +81,16 @@ double case_planar_front(double betap, double A, double t);
 
 /* A wide sheet on a plane inclined at theta: rho g h^2 sin(theta) / (3 mu). */
 double case_sheet_speed(double rho, double mu, double h, double sin_theta);
+/* The same law's departure on a finite sheet, from the lubrication PDE the
+ * solver steps (tests/ref_film.h: q = -beta' h^3 grad(b + h) on the plane
+ * b = -x tan(theta), no source): a disc r0 in radius and h0 deep released at
+ * t = 0, on cells of dx; at each of the nt times, the h-weighted mean of
+ * its velocity over the cells within r_in of its volume's centroid, over the
+ * same mean of case_sheet_speed(rho, mu, h, sin theta) (so the heightmap's
+ * tan(theta) and the slump of the sheet's edges are in it), into ratio[].
+ * 0, or -1 (no memory, or the flow reached the domain's side). */
+int case_sheet_reference(double rho, double mu, double theta, double h0, double r0, double r_in, double dx, int nt, const double *t,
+                         double *ratio);
 
 /* A slab of thickness h cooling by radiation alone into 0 K
  * (docs/METHOD.md §5): T = T0 (1 + 3 k T0^3 t)^(-1/3),
@@ -107,6 +146,29 @@ double case_pond_particle_rms(const lf_particle *p, uint32_t n, double x0, doubl
 void case_flux_scene(lf_scene *sc);
 /* Constant volume: 400 m^3 released from a column 7 m in radius, mu = 1000 Pa s. */
 void case_volume_scene(lf_scene *sc);
+/* The finite sheet (lavaflow-bench case `sheet`): a disc CASE_SHEET_R0 m
+ * in radius and CASE_SHEET_H0 m deep at (35, 50) m, mu = 1e4 Pa s, on a
+ * plane falling at CASE_SHEET_THETA towards +x (b = tan(theta) (100 - x)),
+ * measured within CASE_SHEET_R_IN of its centroid (its radius less two
+ * kernel supports at 2 m spacing, where the rim's smoothing starts).
+ * case_sheet_terrain fills hm's heights (its cells and size the
+ * caller's); case_sheet_scene sets vents[0] and the viscosity;
+ * case_sheet_ratio is the particles' mean u within CASE_SHEET_R_IN of their
+ * centroid over the mean of case_sheet_speed at their h, the quantity
+ * case_sheet_reference gives for the PDE (1 if none are there). */
+#define CASE_SHEET_THETA (6 * M_PI / 180)
+#define CASE_SHEET_H0 2.0
+#define CASE_SHEET_R0 22.0
+#define CASE_SHEET_R_IN 14.0
+void case_sheet_terrain(lf_heightmap *hm);
+void case_sheet_scene(lf_scene *sc);
+double case_sheet_ratio(const lf_particle *pp, uint32_t np, double rho, double mu);
+/* The thick column: 8 m deep and 8 m in radius (k l about 0.4 on a 2 m
+ * kernel), mu = 1000 Pa s. */
+void case_thick_scene(lf_scene *sc);
+/* The peer case (IMEX_SfloW2D's): 1e4 m^3 released from a column 20 m in
+ * radius (8 m deep), mu = 1e4 Pa s, rho = 2700 kg/m^3. */
+void case_imex_scene(lf_scene *sc);
 /* The slab: 1 m thick, 30 m in radius, at 1400 K, that cannot spread (1e9 Pa s),
  * radiating (emissivity 0.95, c_p 1150 J/kg/K) into 0 K air and ground. */
 void case_slab_scene(lf_scene *sc);

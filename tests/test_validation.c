@@ -15,10 +15,13 @@
  * `converge_volume`, `converge_flux`: the constant-volume and constant-flux
  *   fronts at three spacings (the grid refined with them), as lavaflow-bench
  *   measures them; the error must fall with the spacing at an asserted
- *   observed order.
+ *   observed order; `converge_imex` the same for the peer case's front
+ *   against the 1D lubrication release of tests/cases.h, `converge_thick`
+ *   for the thick column's; `converge_sheet` the finite sheet's velocity
+ *   against the lubrication PDE's (tests/ref_film.c).
  * `pond`: the bench's pond at 2, 1, 0.7 m, its level within 1 % of the
  *   depth and its surface flat once settled.
- *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|pond]
+ *   usage: test_validation [sheet|flux|volume|planar|column|slope|bowl|pile|pile_converge|dam|converge_volume|converge_flux|converge_imex|converge_thick|converge_sheet|pond]
  *          [local|green] [explicit|implicit]   */
 #include <math.h>
 #include <stdio.h>
@@ -130,16 +133,44 @@ static void case_volume(lf_context *ctx, lf_velocity_model m)
  * side x side m terrain of cells min(1 m, s), so that the gridded thickness
  * refines with the particles. At each time the front is the equivalent-area
  * radius of the gridded thickness above h_c = 10 % of the similarity scale
- * H(t), against the closed form's radius above h_c (the bench's measure,
- * tools/bench.c); a spacing's error is the RMS over the times. The finest error must be
- * under max_fine, at most half the coarsest, and the least-squares order
- * (slope of log error against log spacing) at least min_order. Its rows
- * stay out of LAVAFLOW_VALIDATION_CSV, whose table is one spacing a case. */
-typedef enum { CONV_VOLUME, CONV_FLUX } conv_case;
+ * H(t), against the closed form's radius above h_c, the peer release's
+ * front against the 1D lubrication release (the bench's measures,
+ * tools/bench.c); a spacing's error is the RMS over the times. The finest
+ * error must be under max_fine, at most half the coarsest, and the
+ * least-squares order (slope of log error against log spacing) at least
+ * min_order. Its rows stay out of LAVAFLOW_VALIDATION_CSV, whose table is
+ * one spacing a case. */
+typedef enum { CONV_VOLUME, CONV_FLUX, CONV_IMEX, CONV_THICK } conv_case;
+
+/* The peer case's reference: the 1D lubrication release (tests/cases.h,
+ * case_release) from the same column, on cells of 0.025 m at steps of 1e-3
+ * of the time (within 0.01 % of its converged front above h_c, as
+ * tests/test_ref_release.c measures), its radius above h_c(t) at each time,
+ * solved once. */
+static double imex_ref_radius(const run *R, const double *times, int nt, int q)
+{
+    static double r[8];
+    static bool done;
+    const lf_vent_desc *v = &R->sc.vents[0];
+    if (!done) {
+        case_release ref;
+        double bp = betap(R);
+        REQUIRE(nt <= 8 && case_release_init(&ref, bp, v->volume_m3, v->radius_m, 0.5 * R->hm.nx * R->hm.cell_m, 0.025, 1e-3) == 0);
+        for (int k = 0; k < nt && k < 8; k++) {
+            REQUIRE(case_release_advance(&ref, times[k]) == 0);
+            double rN = case_huppert_volume_front(bp, v->volume_m3, times[k]);
+            r[k] = case_release_radius_above(&ref, 0.1 * case_huppert_volume_scale(rN, bp, times[k]));
+        }
+        case_release_free(&ref);
+        done = true;
+    }
+    return r[q];
+}
+
 static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, const double s[3], int side, const double *times, int nt,
                           double max_fine, double min_order)
 {
-    static const char *const name[] = { "constant volume", "constant flux" };
+    static const char *const name[] = { "constant volume", "constant flux", "peer release", "thick column" };
     bool flux = c == CONV_FLUX;
     double err[3];
     for (int k = 0; k < 3; k++) {
@@ -149,6 +180,10 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
         if (flux) {
             case_flux_scene(&R.sc);
             R.sc.vents[0].radius_m = 1.0;
+        } else if (c == CONV_IMEX) {
+            case_imex_scene(&R.sc);
+        } else if (c == CONV_THICK) {
+            case_thick_scene(&R.sc);
         } else {
             case_volume_scene(&R.sc);
         }
@@ -170,7 +205,9 @@ static void converge_case(lf_context *ctx, lf_velocity_model m, conv_case c, con
             REQUIRE_REL(st.emitted_m3, st.lava_m3 + st.outflow_m3, 1e-4);
             double rN = flux ? case_huppert_flux_front(case_flux_eta(), bp, v->rate_m3s, t) : case_huppert_volume_front(bp, v->volume_m3, t);
             double H = flux ? case_huppert_flux_scale(rN, bp, t) : case_huppert_volume_scale(rN, bp, t), hc = 0.1 * H;
-            double want = flux ? case_flux_radius_above(case_flux_eta(), bp, v->rate_m3s, t, hc) : case_volume_radius_above(bp, v->volume_m3, t, hc);
+            double want = flux ? case_flux_radius_above(case_flux_eta(), bp, v->rate_m3s, t, hc)
+                          : c == CONV_IMEX ? imex_ref_radius(&R, times, nt, q)
+                                           : case_volume_radius_above(bp, v->volume_m3, t, hc);
             double got = case_equivalent_radius(&R.hm, R.field, hc), e = got / want - 1;
             printf("  spacing %.2g m  t = %5.0f s  front %7.3f m  closed form %7.3f m  error %+6.2f %%  (%u particles, %llu steps)\n", s[k], t,
                    got, want, 100 * e, np, (unsigned long long)st.steps);
@@ -268,6 +305,77 @@ static void case_pond(lf_context *ctx, lf_velocity_model m)
     REQUIRE(worst <= 0.01); /* false for NaN too */
     REQUIRE(worst_grid <= POND_RMS_MAX);
     REQUIRE(worst_part <= POND_RMS_MAX);
+}
+
+/* The bench's peer case (tests/cases.h: 1e4 m3 from a column 20 m in radius,
+ * mu = 1e4 Pa s; 160 m, times 60-1000 s) at 2, 1.4 and 1 m, its front above
+ * 10 % of H(t) against the 1D lubrication release from the same column:
+ * measured 0.65 %, 0.40 %, 0.17 % explicit (order 2.0), 0.65 %, 0.37 %,
+ * 0.24 % implicit (order 1.5; BENCHMARKS.md, "Convergence with spacing"). */
+static void converge_imex(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1.4, 1 }, t[] = { 60, 120, 250, 500, 1000 };
+    bool imp = integrator == LF_INTEGRATOR_IMPLICIT;
+    converge_case(ctx, m, CONV_IMEX, s, 160, t, 5, 0.004, imp ? 0.9 : 1.2);
+}
+
+/* The bench's thick column (tests/cases.h: 8 m deep, 8 m in radius, mu =
+ * 1000 Pa s; 96 m, times 20-200 s) at 2, 1 and 0.5 m against Huppert's
+ * constant-volume front (within 0.011 % of the 1D release there): measured
+ * 1.16 %, 0.18 %, 0.20 % local explicit (order 1.3; at 0.7 m 0.40 %: below
+ * 1 m it stays at 0.2-0.5 %), 2.12 %, 0.47 %, 0.14 % green implicit (order
+ * 2.0). */
+static void converge_thick(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1, 0.5 }, t[] = { 20, 40, 80, 140, 200 };
+    converge_case(ctx, m, CONV_THICK, s, 96, t, 5, 0.004, 1.0);
+}
+
+/* The bench's finite sheet (tests/cases.h: a disc 22 m in radius, 2 m deep,
+ * on a 6 degree plane, mu = 1e4 Pa s; times 1, 2, 5 s) at 2, 1.4 and 1 m:
+ * the particles' mean velocity within 14 m of their centroid over the
+ * law's at their h, against the same ratio of the lubrication PDE from the
+ * same disc (case_sheet_reference, on 0.5 m cells: within 0.03 % of 0.25 m
+ * ones). Measured 1.01 %, 0.35 %, 0.28 % explicit (order 1.85); implicit
+ * does not converge (1.6-2.8 %), so this runs explicit. */
+static void converge_sheet(lf_context *ctx, lf_velocity_model m)
+{
+    static const double s[3] = { 2, 1.4, 1 }, t[3] = { 1, 2, 5 };
+    double ratio[3], err[3];
+    REQUIRE(case_sheet_reference(2700, 1e4, CASE_SHEET_THETA, CASE_SHEET_H0, CASE_SHEET_R0, CASE_SHEET_R_IN, 0.5, 3, t, ratio) == 0);
+    for (int k = 0; k < 3; k++) {
+        run R;
+        double cell = fmin(1.0, s[k]);
+        flat(&R, (int)lround(100 / cell), (int)lround(100 / cell), cell);
+        case_sheet_terrain(&R.hm);
+        case_sheet_scene(&R.sc);
+        R.sc.numerics.particle_spacing_m = s[k];
+        R.sc.numerics.integrator = integrator;
+        R.sc.numerics.max_particles = 40000;
+        REQUIRE(R.sc.lava.density_kgm3 == 2700); /* the reference's */
+        REQUIRE(run_start(&R, ctx, m));
+        if (!R.sim)
+            return;
+        double e2 = 0;
+        for (int q = 0; q < 3; q++) {
+            lf_stats st;
+            uint32_t np = 0;
+            REQUIRE(lf_sim_advance_to(R.sim, t[q]) == LF_SUCCESS);
+            REQUIRE(lf_sim_read(R.sim, &st, R.p, R.sc.numerics.max_particles, &np) == LF_SUCCESS);
+            double got = case_sheet_ratio(R.p, np, R.sc.lava.density_kgm3, R.sc.lava.viscosity_pas), e = got / ratio[q] - 1;
+            printf("  spacing %.2g m  t = %g s  velocity over the law %.4f  reference %.4f  error %+6.2f %%  (%u particles, %llu steps)\n", s[k],
+                   t[q], got, ratio[q], 100 * e, np, (unsigned long long)st.steps);
+            e2 += e * e;
+        }
+        err[k] = sqrt(e2 / 3);
+        run_end(&R);
+    }
+    double order = case_observed_order(3, s, err);
+    printf("sheet: RMS error %.2f %%, %.2f %%, %.2f %% at 2, 1.4, 1 m; %.1fx coarsest to finest; observed order %.2f\n", 100 * err[0],
+           100 * err[1], 100 * err[2], err[0] / err[2], order);
+    REQUIRE(err[2] < 0.005); /* false for NaN too */
+    REQUIRE(err[2] <= 0.5 * err[0]);
+    REQUIRE(order >= 1.5);
 }
 
 /* A straight channel along x, 10 m wide, with walls rising 3 m per metre. */
@@ -849,6 +957,12 @@ int main(int argc, char **argv)
         converge_volume(ctx, m);
     else if (strcmp(which, "converge_flux") == 0)
         converge_flux(ctx, m);
+    else if (strcmp(which, "converge_imex") == 0)
+        converge_imex(ctx, m);
+    else if (strcmp(which, "converge_thick") == 0)
+        converge_thick(ctx, m);
+    else if (strcmp(which, "converge_sheet") == 0)
+        converge_sheet(ctx, m);
     else if (strcmp(which, "pond") == 0)
         case_pond(ctx, m);
     else

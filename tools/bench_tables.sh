@@ -22,6 +22,7 @@
 #   (the full sweep) docs/bench/error_vs_cost_full.svg, drawn by tools/bench_svg.sh
 #                   from CSV_DIR/bench_full.csv (lavaflow-bench --out DIR, its bench.csv)
 #   stability-map   docs/BENCHMARKS.md  CSV_DIR/stability.csv  (lavaflow-bench --out DIR)
+#   integrators     docs/BENCHMARKS.md  CSV_DIR/integrators.csv (tools/bench_integrators.sh)
 #   stability-suite docs/STABILITY.md   CSV_DIR/stability_suite.csv
 #                   (LAVAFLOW_STABILITY_CSV=FILE meson test --suite stability)
 #
@@ -182,14 +183,15 @@ fi
 bench_section() {
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
-        $c["kernel_factor"] == 2 && $c["cfl"] == 0.25 && $c["dt_s"] + 0 == 0 && $c["front_err_rel"] + 0 > 0 && $c["case"] != "sheet" {
+        $c["kernel_factor"] == 2 && $c["cfl"] == 0.25 && $c["dt_s"] + 0 == 0 && $c["front_err_rel"] + 0 > 0 {
             k = $c["case"] SUBSEP $c["model"] SUBSEP $c["integrator"]
             if (!(k in cnt)) { keys[++nk] = k; kc[nk] = $c["case"]; km[nk] = $c["model"]; ki[nk] = $c["integrator"] }
             x = log($c["spacing_m"]); y = log($c["front_err_rel"]); s = $c["spacing_m"] + 0
             cnt[k]++; sx[k] += x; sy[k] += y; sxx[k] += x * x; sxy[k] += x * y
             if (!(k in s0) || s > s0[k]) { s0[k] = s; e0[k] = $c["front_err_rel"] }
             if (!(k in s1) || s < s1[k]) { s1[k] = s; e1[k] = $c["front_err_rel"] }
-            th[k] = th[k] (th[k] == "" ? "" : ", ") sprintf("%.1f", 100 * $c["thickness_err_rel"])
+            tv = $c["thickness_err_rel"] ~ /^[-+0-9.eE]+$/ ? sprintf("%.1f", 100 * $c["thickness_err_rel"]) : "—"
+            th[k] = th[k] (th[k] == "" ? "" : ", ") tv
             sps[k] = sps[k] (sps[k] == "" ? "" : ", ") $c["spacing_m"]
             fes[k] = fes[k] (fes[k] == "" ? "" : ", ") sprintf("%.2f", 100 * $c["front_err_rel"])
         }
@@ -209,6 +211,8 @@ bench_section() {
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
         $c["front_err_rel"] ~ /^[-+0-9.eE]+$/ && $c["gpu_ms_per_sim_s"] ~ /^[-+0-9.eE]+$/ {
             n++; cs[n] = $c["case"]; fe[n] = $c["front_err_rel"] + 0; gpu[n] = $c["gpu_ms_per_sim_s"] + 0; wall[n] = $c["wall_s"] + 0
+            # the peer case is compared with IMEX_SfloW2D at its own 1 cm threshold
+            if (cs[n] == "imex" && ("front_err_peer_rel" in c) && $c["front_err_peer_rel"] ~ /^[-+0-9.eE]+$/) fe[n] = $c["front_err_peer_rel"] + 0
             ctl = $c["dt_s"] + 0 > 0 ? "dt " $c["dt_s"] " s" : "cfl " $c["cfl"]
             set[n] = sprintf("%s %s, %s m, kernel %s, %s", $c["model"], $c["integrator"], $c["spacing_m"], $c["kernel_factor"], ctl)
             sim[n] = $c["sim_s"]
@@ -259,6 +263,25 @@ fi
 # refused solves were redone at half the step, < 1e-4 where no dt in the
 # bisection range was stable, ≥ 1e4 where its largest was, — where the CSV
 # has no such cell.
+# Explicit against implicit: each case's three integrators, in one sitting.
+if has_rows "$csv_dir/integrators.csv"; then
+    awk -F, '
+        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        NR == 2 {
+            print "| case | integrator | steps | implicit steps | iterations / implicit step | wall s | CPU s |"
+            print "|---|---|---|---|---|---|---|"
+        }
+        {
+            name = $c["case"] == "default" ? "`assets/default.ini`" : $c["case"]
+            cell = $c["case"] == last ? "" : sprintf("%s (%s particles, %g s)", name, $c["particles"], $c["sim_s"])
+            last = $c["case"]
+            its = $c["implicit_steps"] > 0 ? sprintf("%.1f", $c["iterations"] / $c["implicit_steps"]) : "–"
+            printf "| %s | %s | %s | %s | %s | %.2f | %.2f |\n", cell, $c["integrator"], $c["steps"], $c["implicit_steps"], its,
+                   $c["wall_s"], $c["cpu_s"]
+        }' "$csv_dir/integrators.csv" > "$tmp"
+    splice docs/BENCHMARKS.md integrators
+fi
+
 if has_rows "$csv_dir/stability.csv"; then
     awk -F, '
         NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }

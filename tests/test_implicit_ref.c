@@ -323,12 +323,15 @@ static void compare_solvers(world *w, float dt, const char *name)
         { "Jacobi w=1.0", { .solver = LF_REF_SOLVE_JACOBI, .max_iter = 2000, .tol = 1e-6f, .omega = 1.0f } },
         { "BiCGStab", { .solver = LF_REF_SOLVE_BICGSTAB, .max_iter = 1000, .tol = 1e-6f } },
         { "BiCGStab+diag", { .solver = LF_REF_SOLVE_BICGSTAB, .max_iter = 1000, .tol = 1e-6f, .precondition = 1 } },
+        { "CG", { .solver = LF_REF_SOLVE_CG, .max_iter = 2000, .tol = 1e-6f } },
     };
     printf("%s, dt = %g s, %u particles:", name, dt, n);
     bool have = false;
     for (size_t k = 0; k < sizeof solvers / sizeof solvers[0]; k++) {
         if (solvers[k].c.precondition && krylov.gradient == LF_REF_GRAD_POSITIONS)
             continue; /* preconditioning is for the h' forms */
+        if (solvers[k].c.solver == LF_REF_SOLVE_CG && krylov.gradient != LF_REF_GRAD_POSITIONS)
+            continue; /* CG needs the positions form's symmetric operator */
         for (uint32_t i = 0; i < n; i++)
             hp[i] = w->r.p[i].h;
         lf_ref_solve_info info;

@@ -170,12 +170,12 @@ void lf_ref_query(const SimParams *prm, const float *field, const float *flow, c
  * The h' forms solve R_i(h') = h'_i - h_i - dt D_i(u'(h')) = 0, linear in h'. */
 typedef struct lf_ref_imp lf_ref_imp;
 
-enum { LF_REF_SOLVE_JACOBI = 0, LF_REF_SOLVE_BICGSTAB = 1 };
+enum { LF_REF_SOLVE_JACOBI = 0, LF_REF_SOLVE_BICGSTAB = 1, LF_REF_SOLVE_CG = 2 /* POSITIONS only */ };
 enum { LF_REF_GRAD_POSITIONS = 0, LF_REF_GRAD_DIFFERENCE = 1, LF_REF_GRAD_SUMMATION = 2, LF_REF_GRAD_CORRECTED_SUM = 3 };
 
 typedef struct lf_ref_solve {
     uint32_t solver;   /* LF_REF_SOLVE_* */
-    uint32_t max_iter; /* iterations (Jacobi: one operator each; BiCGStab: two) */
+    uint32_t max_iter; /* iterations (Jacobi, CG: one operator each; BiCGStab: two) */
     float tol;         /* relative residual: h' forms ||R(h')|| / ||R(0)||; POSITIONS (BiCGStab) ||M^-1 (A u' - u(x))|| / ||M^-1 u(x)||, (Jacobi) ||A u' - u(x)|| / ||u(x)|| */
     float omega;       /* Jacobi relaxation */
     int precondition;  /* BiCGStab of the h' forms: right-preconditioned by the diagonal */

@@ -47,7 +47,8 @@ struct lf_ref_imp {
     bool positions;
     float *wself;    /* particle: w_ii */
     float *cpos;     /* particle: c_i = w_ii + sum_j w_ij, POSITIONS' coefficient */
-    float *pc;       /* particle: 3 (xx, xy, yy), M_i^-1 of BiCGStab's preconditioner (POSITIONS only) */
+    float *pc;       /* particle: 3 (xx, xy, yy), M_i^-1 of the preconditioner (POSITIONS only) */
+    float *dw;       /* particle: V_i / (f_i c_i), 0 where f_i c_i = 0: the weight under which A is symmetric (POSITIONS only) */
 };
 
 static float clampf(float v, float a, float b) { return v < a ? a : v > b ? b : v; }
@@ -95,7 +96,7 @@ void lf_ref_imp_destroy(lf_ref_imp *s)
     if (!s)
         return;
     free(s->start), free(s->nb), free(s->rev), free(s->e), free(s->d), free(s->w);
-    free(s->h), free(s->gb), free(s->f), free(s->wself), free(s->cpos), free(s->z), free(s->hs), free(s->pc);
+    free(s->h), free(s->gb), free(s->f), free(s->wself), free(s->cpos), free(s->z), free(s->hs), free(s->pc), free(s->dw);
     free(s);
 }
 
@@ -302,7 +303,8 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
      * before the scale) and BiCGStab's preconditioner, A's block diagonal
      * M_i = I + dt f_i c_i sum_j hs_ij */
     if (s->positions) {
-        if (!(s->pc = malloc(n1 * 3 * sizeof(float))) || !(s->cpos = malloc(n1 * sizeof(float))))
+        if (!(s->pc = malloc(n1 * 3 * sizeof(float))) || !(s->cpos = malloc(n1 * sizeof(float))) ||
+            !(s->dw = malloc(n1 * sizeof(float))))
             goto fail;
         for (uint32_t i = 0; i < n; i++) {
             double c = s->wself[i];
@@ -315,6 +317,8 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
             float cc = dt * s->f[i] * s->cpos[i];
             float m00 = 1 + cc * a[0], m01 = cc * a[1], m11 = 1 + cc * a[2], det = m00 * m11 - m01 * m01;
             s->pc[3 * i] = m11 / det, s->pc[3 * i + 1] = -m01 / det, s->pc[3 * i + 2] = m00 / det;
+            float fc = s->f[i] * s->cpos[i];
+            s->dw[i] = fc > 0 ? r->p[i].V / fc : 0;
         }
     }
     return s;
@@ -486,7 +490,72 @@ void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y)
     free(x), free(yy);
 }
 
-/* POSITIONS: BiCGStab on A u' = u(h) (the explicit velocity); then
+/* POSITIONS, CG: A = I + dt F C K is self-adjoint and positive definite
+ * under the weight D_i = V_i / (f_i c_i) (V K is a Laplacian with the
+ * symmetric weights V_i V_j W''(r_ij, l_ij) r^ r^), and so is the block
+ * diagonal M; a row with f_i c_i = 0 is u_i = b_i, taken exactly at the start
+ * so that it stays out of the iteration (its residual and direction stay 0).
+ * Preconditioned CG in the D inner product, in the Chronopoulos-Gear order
+ * of imp_iter: one operator application and one set of sums per iteration,
+ *   k: z = M^-1 r, p = z + beta p, s = w + beta s, u += alpha p,
+ *      r -= alpha s, z = M^-1 r, w = A z;
+ *      gamma = (r, z)_D, delta = (w, z)_D, |z|^2
+ *   then |z| / |M^-1 b| <= tol: converged; beta = gamma / gamma_last
+ *   (k = 0: alpha = beta = 0 before, beta 0 after), alpha = gamma /
+ *   (delta - beta gamma / alpha_last).
+ * b the raw right-hand side u(h); r: scratch. Returns the relative residual
+ * |z| / bnorm. */
+static double solve_cg(const lf_ref_imp *s, const lf_ref_solve *cfg, const double *b, double bnorm, double *u, double *r,
+                       lf_ref_solve_info *out)
+{
+    uint32_t n = 2 * s->n;
+    size_t n1 = n ? n : 1;
+    double *buf = calloc(n1 * 4, sizeof(double));
+    if (!buf)
+        return INFINITY;
+    double *z = buf, *p = buf + n1, *sv = buf + 2 * n1, *w = buf + 3 * n1;
+    for (uint32_t i = 0; i < s->n; i++)
+        if (!(s->dw[i] > 0))
+            u[2 * i] = b[2 * i], u[2 * i + 1] = b[2 * i + 1];
+    apply_positions(s, u, r);
+    for (uint32_t i = 0; i < n; i++)
+        r[i] = b[i] - r[i];
+    memcpy(z, r, n * sizeof *z);
+    precondition(s, z);
+    double rel = sqrt(dot(z, z, n)) / bnorm, alpha = 0, beta = 0, gamma_last = 0;
+    for (uint32_t k = 0; rel > cfg->tol && k < cfg->max_iter; k++) {
+        for (uint32_t i = 0; i < n; i++) {
+            p[i] = z[i] + beta * p[i];
+            sv[i] = w[i] + beta * sv[i];
+            u[i] += alpha * p[i];
+            r[i] -= alpha * sv[i];
+        }
+        memcpy(z, r, n * sizeof *z);
+        precondition(s, z);
+        apply_positions(s, z, w);
+        out->applies++;
+        out->iterations++;
+        double gamma = 0, delta = 0;
+        for (uint32_t i = 0; i < s->n; i++) {
+            gamma += s->dw[i] * (r[2 * i] * z[2 * i] + r[2 * i + 1] * z[2 * i + 1]);
+            delta += s->dw[i] * (w[2 * i] * z[2 * i] + w[2 * i + 1] * z[2 * i + 1]);
+        }
+        rel = sqrt(dot(z, z, n)) / bnorm;
+        if (rel <= cfg->tol)
+            break;
+        beta = k == 0 ? 0 : gamma / gamma_last;
+        double den = k == 0 ? delta : delta - beta * gamma / alpha;
+        if (!(gamma > 0) || !(den > 0))
+            break;
+        alpha = gamma / den;
+        gamma_last = gamma;
+    }
+    /* the last update's u is the one rel measured */
+    free(buf);
+    return rel;
+}
+
+/* POSITIONS: BiCGStab (or CG) on A u' = u(h) (the explicit velocity); then
  * h' = h + dt D(u'). u (2 per particle) in: a start; out: u'. */
 static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double *u, double *hp, lf_ref_solve_info *out)
 {
@@ -503,6 +572,8 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
     velocity(s, sc, b);
     /* BiCGStab solves M^-1 A u' = M^-1 b (imp_setup), Jacobi A u' = b */
     bool pc = cfg->solver != LF_REF_SOLVE_JACOBI;
+    double *braw = buf + 9 * n1;
+    memcpy(braw, b, n * sizeof *b);
     if (pc)
         precondition(s, b);
     double bnorm = fmax(sqrt(dot(b, b, n)), lf_imp_bnorm_floor(s->n, s->l_ref, s->dt)); /* imp_norm */
@@ -530,7 +601,9 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
             rel = sqrt(dot(r, r, n)) / bnorm;
         }
     }
-    while (cfg->solver != LF_REF_SOLVE_JACOBI && rel > cfg->tol && out->iterations < cfg->max_iter) {
+    if (cfg->solver == LF_REF_SOLVE_CG)
+        rel = solve_cg(s, cfg, braw, bnorm, u, r, out);
+    while (cfg->solver == LF_REF_SOLVE_BICGSTAB && rel > cfg->tol && out->iterations < cfg->max_iter) {
         double rho1 = dot(rh, r, n);
         if (rho1 == 0 || om == 0)
             break;

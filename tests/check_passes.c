@@ -725,7 +725,7 @@ static int solve_calls(lf_pass_call *calls, int nc, uint32_t iters)
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_BEGIN, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SETUP, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_NORM, 0 };
-    for (uint32_t k = 0; k < 3 * iters; k++) {
+    for (uint32_t k = 0; k < iters; k++) {
         calls[nc++] = (lf_pass_call){ LF_PASS_IMP_ITER, k };
         calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SCALAR, k };
     }
@@ -762,7 +762,7 @@ static float implicit_input(fix *F, uint32_t N)
 
 static lf_ref_solve imp_cfg(const SimParams *prm)
 {
-    return (lf_ref_solve){ .solver = LF_REF_SOLVE_BICGSTAB, .max_iter = prm->imp_max_iter, .tol = prm->imp_tol,
+    return (lf_ref_solve){ .solver = LF_REF_SOLVE_CG, .max_iter = prm->imp_max_iter, .tol = prm->imp_tol,
                            .gradient = LF_REF_GRAD_POSITIONS, .max_move = (float)LF_IMP_MAX_MOVE };
 }
 
@@ -819,11 +819,15 @@ static void check_pair_lists(fix *F, const lf_ref_imp *imp, bool wide)
 }
 
 /* imp_iter, after imp_setup formed the coefficients and the
- * preconditioner: phase 0 at beta = 0 is p = r, v = M^-1 A r, with the
- * workgroups' partial sums of r^ . v; phase 1 at alpha = 0 is s = r,
- * t = M^-1 A r; for imp_model (its row runs it for local and green),
- * without and with a yield strength, and with kernel radii three times as
- * wide, where particles have too many pairs to list. */
+ * preconditioner: two CG iterations (arg 0 reads the first set of r, w, s
+ * and writes the second, arg 1 back) from random vectors and scalars,
+ * against the recurrence on the reference's operator, preconditioner and
+ * weights (src/ref/ref_implicit.c, solve_cg):
+ *   z = M^-1 r, p = z + beta p, s = w + beta s, u += alpha p, r -= alpha s,
+ *   z = M^-1 r, w = A z; partial sums (r, z)_D, (w, z)_D, |z|^2;
+ * for imp_model (its row runs it for local and green), without and with a
+ * yield strength, and with kernel radii three times as wide, where particles
+ * have too many pairs to list. */
 static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
 {
     fix F;
@@ -846,53 +850,86 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
         printf("  yield %.1f Pa\n", F.prm.yield);
     }
-    float *ur = alloc(n * 16), *rq = alloc(n * 16), *x = alloc(n * 8), *y = alloc(n * 8), *pv = alloc(n * 16), *part = alloc(nwg * 16 + 16);
     {
         SimState st = F.st;
         st.dt = dt;
         lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
         upload_slot(&F, LF_DISPATCH_IMPLICIT, nwg, 1);
-        run1(&F, LF_PASS_IMP_SETUP, 0, LF_MODE_STEP); /* its M^-1 */
+        run1(&F, LF_PASS_IMP_SETUP, 0, LF_MODE_STEP); /* its M^-1 and c */
     }
+    /* the CPU's vectors, 2 per particle: u, p, and the set r, w, s */
+    float *u = alloc(n * 8), *p = alloc(n * 8), *r = alloc(n * 8), *w = alloc(n * 8), *sv = alloc(n * 8), *z = alloc(n * 8);
+    float *dw = alloc(n * 4 + 4), *ur = alloc(n * 16), *set = alloc(n * 16), *pv = alloc(n * 16), *g = alloc(n * 8),
+          *part = alloc(nwg * 16 + 16);
+    for (uint32_t i = 0; i < 2 * n; i++)
+        u[i] = frand() - 0.5f, p[i] = frand() - 0.5f, r[i] = frand() - 0.5f, w[i] = frand() - 0.5f, sv[i] = frand() - 0.5f;
     for (uint32_t i = 0; i < n; i++) {
-        x[2 * i] = frand() - 0.5f, x[2 * i + 1] = frand() - 0.5f;
-        ur[4 * i] = ur[4 * i + 1] = 0, ur[4 * i + 2] = x[2 * i], ur[4 * i + 3] = x[2 * i + 1];
-        rq[4 * i] = frand() - 0.5f, rq[4 * i + 1] = frand() - 0.5f, rq[4 * i + 2] = rq[4 * i + 3] = 0;
+        for (int c = 0; c < 2; c++) {
+            ur[4 * i + c] = u[2 * i + c], ur[4 * i + 2 + c] = p[2 * i + c];
+            set[4 * i + c] = r[2 * i + c], set[4 * i + 2 + c] = w[2 * i + c];
+            pv[4 * i + c] = sv[2 * i + c], pv[4 * i + 2 + c] = 0;
+        }
     }
     lf_sim_upload(F.sim, LF_B_IMP_UR, 0, n * 16, ur);
-    lf_sim_upload(F.sim, LF_B_IMP_RQ, 0, n * 16, rq);
-    lf_sim_upload(F.sim, LF_B_IMP_PV, 0, n * 16, pv); /* v = 0: phase 1's s = r - 0 v */
-    SimState st = F.st;
-    st.dt = dt, st.imp_beta = 0, st.imp_alpha = 0, st.imp_nwg = nwg;
-    lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
-    upload_slot(&F, LF_DISPATCH_IMP_ITER, nwg, 1);
+    lf_sim_upload(F.sim, LF_B_IMP_RQ, 0, n * 16, set);
+    lf_sim_upload(F.sim, LF_B_IMP_PV, 0, n * 16, pv);
     lf_ref_solve cfg = imp_cfg(&F.prm);
     lf_ref_imp *imp = lf_ref_imp_create(&F.ref, dt, &cfg);
     REQUIRE(imp != NULL);
     check_pair_lists(&F, imp, wide);
-    lf_ref_imp_apply(imp, x, y);
-    lf_ref_imp_precondition(imp, y);
-    for (uint32_t phase = 0; phase < 2; phase++) {
-        run1(&F, LF_PASS_IMP_ITER, phase, LF_MODE_STEP);
-        lf_sim_download(F.sim, phase ? LF_B_IMP_ST : LF_B_IMP_PV, 0, n * 16, pv);
-        lf_sim_download(F.sim, LF_B_IMP_PART, 0, nwg * 16, part);
-        float *gx = alloc(n * 8), *gy = alloc(n * 8);
-        double dot = 0, gdot = 0, tt = 0, gtt = 0;
-        for (uint32_t i = 0; i < n; i++) {
-            gx[2 * i] = pv[4 * i], gx[2 * i + 1] = pv[4 * i + 1];
-            gy[2 * i] = pv[4 * i + 2], gy[2 * i + 1] = pv[4 * i + 3];
-            dot += (double)rq[4 * i] * y[2 * i] + (double)rq[4 * i + 1] * y[2 * i + 1];
-            tt += (double)y[2 * i] * y[2 * i] + (double)y[2 * i + 1] * y[2 * i + 1];
+    lf_ref_imp_weights(imp, dw);
+    uint32_t held = 0;
+    for (uint32_t i = 0; i < n; i++)
+        held += !(dw[i] > 0);
+    printf("  %u of %u particles held (D = 0)\n", held, n);
+    REQUIRE(yield && n >= 4 ? held > 0 : held == 0);
+    static const float scal[2][2] = { { 0.7f, 0.3f }, { 0.4f, 1.1f } }; /* (alpha, beta) of the two iterations */
+    for (uint32_t k = 0; k < 2; k++) {
+        float alpha = scal[k][0], beta = scal[k][1];
+        SimState st = F.st;
+        st.dt = dt, st.imp_alpha = alpha, st.imp_beta = beta, st.imp_nwg = nwg;
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        upload_slot(&F, LF_DISPATCH_IMP_ITER, nwg, 1);
+        run1(&F, LF_PASS_IMP_ITER, k, LF_MODE_STEP);
+        memcpy(z, r, n * 8);
+        lf_ref_imp_precondition(imp, z);
+        for (uint32_t i = 0; i < 2 * n; i++) {
+            p[i] = z[i] + beta * p[i];
+            sv[i] = w[i] + beta * sv[i];
+            u[i] += alpha * p[i];
+            r[i] -= alpha * sv[i];
         }
-        for (uint32_t k = 0; k < nwg; k++)
-            gdot += part[4 * k], gtt += part[4 * k + 1];
-        DIFF(max_rel_diff(gx, x, n, 1, 0), 1e-7);
-        for (int c = 0; c < 2; c++)
-            DIFF(max_rel_diff(gy, y, n, 2, c), 1e-5);
-        if (phase == 0)
-            DIFF(fabs(gdot - dot) / fmax(fabs(dot), 1e-30) * (fabs(dot) > 1e-3 * tt), 1e-4); /* r^ . v, where not cancelled */
-        else
-            DIFF(fabs(gtt - tt) / fmax(tt, 1e-30), 1e-5); /* t . t */
+        memcpy(z, r, n * 8);
+        lf_ref_imp_precondition(imp, z);
+        lf_ref_imp_apply(imp, z, w);
+        double sums[3] = { 0, 0, 0 }, gs[3] = { 0, 0, 0 };
+        for (uint32_t i = 0; i < n; i++) {
+            sums[0] += dw[i] * ((double)r[2 * i] * z[2 * i] + (double)r[2 * i + 1] * z[2 * i + 1]);
+            sums[1] += dw[i] * ((double)w[2 * i] * z[2 * i] + (double)w[2 * i + 1] * z[2 * i + 1]);
+            sums[2] += (double)z[2 * i] * z[2 * i] + (double)z[2 * i + 1] * z[2 * i + 1];
+        }
+        lf_sim_download(F.sim, LF_B_IMP_UR, 0, n * 16, ur);
+        lf_sim_download(F.sim, k ? LF_B_IMP_RQ : LF_B_IMP_ST, 0, n * 16, set);
+        lf_sim_download(F.sim, LF_B_IMP_PV, 0, n * 16, pv);
+        lf_sim_download(F.sim, LF_B_IMP_PART, 0, nwg * 16, part);
+        /* (gpu vector, its float offset in a vec4 row, the reference, tolerance: float recurrences two deep) */
+        const struct {
+            const float *gpu;
+            int off;
+            const float *ref;
+            double tol;
+        } cmp[] = { { ur, 0, u, 1e-5 }, { ur, 2, p, 1e-5 }, { set, 0, r, 1e-5 }, { set, 2, w, 1e-5 }, { pv, k ? 0 : 2, sv, 1e-5 } };
+        for (size_t c = 0; c < LF_ARRAY_LEN(cmp); c++) {
+            for (uint32_t i = 0; i < n; i++)
+                g[2 * i] = cmp[c].gpu[4 * i + cmp[c].off], g[2 * i + 1] = cmp[c].gpu[4 * i + cmp[c].off + 1];
+            for (int q = 0; q < 2; q++)
+                DIFF(max_rel_diff(g, cmp[c].ref, n, 2, q), cmp[c].tol);
+        }
+        for (uint32_t q = 0; q < nwg; q++)
+            for (int c = 0; c < 3; c++)
+                gs[c] += part[4 * q + c];
+        for (int c = 0; c < 3; c++)
+            DIFF(fabs(gs[c] - sums[c]) / fmax(fabs(sums[c]), 1e-30), 1e-4);
     }
     lf_ref_imp_destroy(imp);
     fix_close(&F);

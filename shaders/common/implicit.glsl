@@ -15,11 +15,17 @@
 //            neighbours' K u, the exact linearisation, kept missing the
 //            tolerance where the viscosity varies, a hot pool beside its
 //            cold crust, and dt fell to 0.007 s; docs/METHOD.md §8.)
-// imp_setup stores c_i in imp_m.w. Solved by BiCGStab, left-preconditioned
-// by A's block diagonal, M_i = I + dt c_i sum_j V_j W'' r^ r^ (imp_setup):
-// it solves M^-1 A u' = M^-1 u_explicit and measures the preconditioned
-// residual, whose stiff (short-wavelength) components are the error they
-// cause rather than that error times dt D / l^2; then
+// imp_setup stores c_i in imp_m.w. V K is a graph Laplacian with the
+// symmetric weights V_i V_j W'' r^ r^, so A is self-adjoint and positive
+// definite in the inner product (x, y)_D = sum_i D_i x_i . y_i,
+// D_i = V_i / c_i (imp_weight), and so is its block diagonal
+// M_i = I + dt c_i sum_j V_j W'' r^ r^ (imp_setup). A row with c_i = 0 (held
+// by its yield strength) is u_i = b_i: the start takes it exactly
+// (imp_start), its residual and direction stay 0, and D_i = 0. Solved by CG
+// in that inner product, preconditioned by M (imp_iter), to a
+// preconditioned residual |M^-1 (A u' - u_explicit)| / |M^-1 u_explicit|
+// within the tolerance: the stiff (short-wavelength) components count as
+// the error they cause rather than that error times dt D / l^2; then
 // h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j) (Wendland), the
 // thickness the particles have after moving by dt u'.
 // Vector passes reduce their dot products per workgroup into imp_part with a
@@ -105,6 +111,47 @@ float imp_w2(float V, float r, float l)
     return V * 60.0 / float(LF_PI) * (l - r) / (l2 * l2 * l);
 }
 
+// CG's weight D_i = V_i / c_i (0 where c_i = 0).
+float imp_weight(uint i)
+{
+    float c = imp_m[i].w;
+    return c > 0.0 ? nbr[i].z / c : 0.0;
+}
+
+// The warm start of particle j: the velocity it last moved by, or
+// u_explicit where its yield strength holds it (c_j = 0: its row is
+// u_j = b_j).
+vec2 imp_start(uint j)
+{
+    if (prm.yield > 0.0 && imp_yield_factor(p_out[j].h, grad[j].xy) == 0.0)
+        return vel[j].xy;
+    return vec2(p_out[j].ux, p_out[j].uy);
+}
+
+// CG's two sets of (r, w) and s (imp_iter): set 0 in imp_rq and imp_pv.xy,
+// set 1 in imp_st and imp_pv.zw; iteration k reads set k % 2 and writes the
+// other.
+vec4 imp_cg_rw(uint j, uint set)
+{
+    return set == 0u ? imp_rq[j] : imp_st[j];
+}
+
+vec2 imp_cg_s(uint j, uint set)
+{
+    return set == 0u ? imp_pv[j].xy : imp_pv[j].zw;
+}
+
+void imp_cg_store(uint i, uint set, vec4 rw, vec2 s)
+{
+    if (set == 0u) {
+        imp_rq[i] = rw;
+        imp_pv[i].xy = s;
+    } else {
+        imp_st[i] = rw;
+        imp_pv[i].zw = s;
+    }
+}
+
 // M_i^-1 (imp_setup) times v.
 vec2 imp_precond(uint i, vec2 v)
 {
@@ -163,6 +210,14 @@ uint imp_pairs_at(uint i)
         }                                                                                    \
     }
 
+// The z = M_j^-1 (r - alpha (w + beta s)) iteration k's particle j forms from
+// the set it reads (imp_iter, the same expression as its own).
+vec2 imp_cg_z(uint j, uint set, float alpha, float beta)
+{
+    vec4 rw = imp_cg_rw(j, set);
+    return imp_precond(j, rw.xy - alpha * (rw.zw + beta * imp_cg_s(j, set)));
+}
+
 // OUT_ = (K x)_i for particle I_, with x_i = XI_ and x_j the expression X_ of
 // the neighbour index j_.
 #define IMP_K_PAIR_(J_, Q_, D_, RR_, LIJ_, X_)                                               \
@@ -182,6 +237,5 @@ uint imp_pairs_at(uint i)
 // velocity.comp's b_j.
 float imp_green_m(uint j)
 {
-    Particle p = p_out[j];
-    return lf_green_source(prm.beta, p.h, prm.rho, prm.g, viscosity_at(p.T));
+    return lf_green_source(prm.beta, p_out[j].h, prm.rho, prm.g, viscosity_at(p_out[j].T));
 }

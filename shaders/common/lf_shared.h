@@ -242,11 +242,11 @@ LF_STRUCT(SimState) {
     lf_float imp_dt;      /* the next attempt's dt (0: none yet; the explicit velocity's advective bound) */
     lf_uint imp_retry;    /* the last attempt was refused: the next one takes imp_dt, even under fixed_dt */
     lf_uint imp_nwg;      /* workgroups of the solve's passes: partial sums in IMP_PART */
-    lf_uint imp_done;     /* 0: iterating; LF_IMP_CONVERGED, LF_IMP_HALF (converged at the half step), LF_IMP_BREAKDOWN */
+    lf_uint imp_done;     /* 0: iterating; LF_IMP_CONVERGED, LF_IMP_BREAKDOWN, LF_IMP_SKIPPED */
     lf_uint imp_iter;     /* iterations of this solve */
     lf_float imp_bnorm;   /* |u_explicit| */
     lf_float imp_rel;     /* relative residual: the recurrence's while iterating, then the true one (step_end) */
-    lf_float imp_rho, imp_alpha, imp_omega, imp_beta;
+    lf_float imp_rho, imp_alpha, imp_unused, imp_beta; /* CG's gamma = (r, z)_D of the last iteration, alpha, beta (imp_scalar) */
     lf_uint imp_adv_bits; /* atomicMin of cfl min(l / |u'|, the conduction bound) (float bits) */
     lf_uint imp_move_bits; /* atomicMin of l / |u'| (float bits) */
     lf_uint imp_iters;    /* iterations of every solve */
@@ -288,7 +288,6 @@ LF_STRUCT(SimState) {
  * a particle with more walks the grid instead */
 #define LF_IMP_PAIRS 16
 #define LF_IMP_CONVERGED 1u
-#define LF_IMP_HALF 2u
 #define LF_IMP_BREAKDOWN 3u
 #define LF_IMP_SKIPPED 4u /* auto: imp_begin chose an explicit step; no solve runs */
 

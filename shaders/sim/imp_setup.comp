@@ -1,10 +1,11 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// BiCGStab's start, warm from the velocity the particles last moved by
-// (u0 = (ux, uy), advect): the coefficient c_i and the preconditioner
-// M_i^-1 (implicit.glsl) into imp_m, r = r^ = M^-1 (b - A u0) with
-// b = u_explicit (the velocity pass), q = 0; the partial sums of
-// |M^-1 b|^2 and |r|^2; the step's pair lists.
+// The CG's start, warm from the velocity the particles last moved by
+// (u0 = (ux, uy), advect; imp_start): the coefficient c_i and the
+// preconditioner M_i^-1 (implicit.glsl) into imp_m, the residual
+// r = b - A u0 with b = u_explicit (the velocity pass) and w = s = 0 into the
+// first set, p = 0; the partial sums of |M^-1 b|^2 and |M^-1 r|^2; the
+// step's pair lists.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;
@@ -17,7 +18,7 @@ void main()
         Particle pi = p_out[i];
         vec2 xi = vec2(pi.x, pi.y);
         vec3 a = vec3(0.0); // sum_j V_j W'' r^ r^: xx, xy, yy
-        vec2 u0 = vec2(pi.ux, pi.uy), ku = vec2(0.0); // (K u0)_i
+        vec2 u0 = imp_start(i), ku = vec2(0.0); // (K u0)_i
         bool green = prm.velocity_model == LF_VM_GREEN;
         float k = sqrt(prm.beta) / pi.h, ws = green ? imp_green_self(pi, k) : 1.0, den = ws;
         float num = green ? ws * imp_green_m(i) : 0.0;
@@ -45,7 +46,7 @@ void main()
             vec2 n = d / rr;
             float w2 = imp_w2(q.z, rr, lij);
             a += w2 * vec3(n.x * n.x, n.x * n.y, n.y * n.y);
-            ku += w2 * dot(n, u0 - vec2(p_out[j].ux, p_out[j].uy)) * n;
+            ku += w2 * dot(n, u0 - imp_start(j)) * n;
         } END_NEIGHBOURS
         if (np < uint(LF_IMP_PAIRS) && np % 4u != 3u)
             imp_part[lb + np / 4u] = uintBitsToFloat(slots);
@@ -54,10 +55,11 @@ void main()
         float c = st.dt * ci;
         float m00 = 1.0 + c * a.x, m01 = c * a.y, m11 = 1.0 + c * a.z, det = m00 * m11 - m01 * m01;
         imp_m[i] = vec4(m11 / det, -m01 / det, m00 / det, ci);
-        vec2 b = imp_precond(i, vel[i].xy), r = b - imp_precond(i, u0 + c * ku);
-        imp_ur[i] = vec4(u0, r);
+        vec2 b = vel[i].xy, r = b - (u0 + c * ku), bp = imp_precond(i, b), z = imp_precond(i, r);
+        imp_ur[i] = vec4(u0, 0.0, 0.0);
         imp_rq[i] = vec4(r, 0.0, 0.0);
-        part.xy = vec2(dot(b, b), dot(r, r));
+        imp_pv[i] = vec4(0.0);
+        part.xy = vec2(dot(bp, bp), dot(z, z));
     }
     imp_reduce(part);
 }

@@ -214,12 +214,14 @@ void lf_ref_imp_velocity(const lf_ref_imp *s, const float *hp, float *u);
 void lf_ref_imp_residual(const lf_ref_imp *s, const float *hp, float *res);
 /* dR_i / dh'_i, exactly. */
 void lf_ref_imp_diagonal(const lf_ref_imp *s, float *diag);
-/* POSITIONS: y = A u (2 per particle), the operator BiCGStab solves. */
+/* POSITIONS: y = A u (2 per particle), the operator the solvers solve. */
 void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y);
-/* POSITIONS: v_i = M_i^-1 v_i, BiCGStab's block-Jacobi preconditioner as
- * imp_setup forms it: local M_i = I + dt f_i (rho g h_i^2 / 3 mu_i) sum_j hs_ij,
- * green M_i = I. */
+/* POSITIONS: v_i = M_i^-1 v_i, the block-Jacobi preconditioner as imp_setup
+ * forms it: M_i = I + dt f_i c_i sum_j hs_ij, A's block diagonal. */
 void lf_ref_imp_precondition(const lf_ref_imp *s, float *v);
+/* POSITIONS: CG's weights D_i = V_i / (f_i c_i), 0 where f_i c_i = 0
+ * (1 per particle). */
+void lf_ref_imp_weights(const lf_ref_imp *s, float *dw);
 /* Solves R(h') = 0 from the h' given (e.g. the frozen h); POSITIONS: solves
  * for u' (from 0) and returns h' = h + dt D(u'). Returns converged. */
 int lf_ref_imp_solve(const lf_ref_imp *s, const lf_ref_solve *cfg, float *hp, lf_ref_solve_info *info);

@@ -475,6 +475,12 @@ void lf_ref_imp_precondition(const lf_ref_imp *s, float *v)
     free(x);
 }
 
+void lf_ref_imp_weights(const lf_ref_imp *s, float *dw)
+{
+    for (uint32_t i = 0; s->dw && i < s->n; i++)
+        dw[i] = s->dw[i];
+}
+
 void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y)
 {
     size_t n2 = 2 * (size_t)(s->n ? s->n : 1);

@@ -734,9 +734,29 @@ static int solve_calls(lf_pass_call *calls, int nc, uint32_t iters)
     return nc;
 }
 
+/* What the velocity pass leaves for imp_setup in IMP_ST (velocity.comp): the
+ * warm start (ux, uy, or b where the yield strength holds the particle), the
+ * Green's source factor m (green) and h. */
+static void upload_imp_start(fix *F)
+{
+    const lf_ref *ref = &F->ref;
+    const SimParams *prm = &F->prm;
+    uint32_t n = ref->count;
+    float *st = alloc(n * 16 + 16);
+    for (uint32_t i = 0; i < n; i++) {
+        const Particle *p = &ref->p[i];
+        const float *g = &ref->grad[4 * i];
+        bool held = lf_yield_tangent(prm->yield, prm->rho, prm->g, p->h, hypotf(g[0], g[1])) == 0;
+        st[4 * i] = held ? ref->vel[4 * i] : p->ux, st[4 * i + 1] = held ? ref->vel[4 * i + 1] : p->uy;
+        st[4 * i + 2] = prm->velocity_model == LF_VM_LOCAL ? 0 : lf_green_source(prm->beta, p->h, prm->rho, prm->g, lf_ref_viscosity(prm, p->T));
+        st[4 * i + 3] = p->h;
+    }
+    lf_sim_upload(F->sim, LF_B_IMP_ST, 0, n * 16, st);
+}
+
 /* The implicit solve's input: the standard state, its gradient and explicit
- * local velocity b (uploaded), and dt = 100x the smallest explicit
- * diffusive bound cfl l^2 / D. */
+ * local velocity b (uploaded), what the velocity pass leaves for imp_setup,
+ * and dt = 100x the smallest explicit diffusive bound cfl l^2 / D. */
 static float implicit_input(fix *F, uint32_t N)
 {
     fix_standard(F, N, true);
@@ -751,6 +771,7 @@ static float implicit_input(fix *F, uint32_t N)
     uint32_t n = ref->count;
     lf_sim_upload(F->sim, LF_B_GRAD, 0, n * 16, ref->grad);
     lf_sim_upload(F->sim, LF_B_VEL, 0, n * 16, ref->vel);
+    upload_imp_start(F);
     double bound = F->prm.max_dt;
     for (uint32_t i = 0; i < n; i++) {
         const Particle *p = &ref->p[i];
@@ -848,6 +869,7 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
         qsort(tb, n, sizeof(float), cmp_float);
         F.prm.yield = 0.5f * (tb[n / 2] + tb[n / 2 + 1]);
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        upload_imp_start(&F);
         printf("  yield %.1f Pa\n", F.prm.yield);
     }
     {

@@ -98,9 +98,9 @@ float imp_green_self(Particle p, float k)
     return A * lf_k0_disc_mean(k * sqrt(A / float(LF_PI))) * lf_wendland(0.0, p.l);
 }
 
-float imp_green_pair(uint j, float Vj, float k, float r, float lij)
+float imp_green_pair(float Vj, float hj, float k, float r, float lij)
 {
-    return (Vj / p_out[j].h) * lf_k0(max(k * r, 1e-6)) * lf_wendland(r, lij);
+    return (Vj / hj) * lf_k0(max(k * r, 1e-6)) * lf_wendland(r, lij);
 }
 
 // V W''(r, l) of the spiky kernel, W'' = 60 (l - r) / (pi l^5): a pair's
@@ -118,14 +118,14 @@ float imp_weight(uint i)
     return c > 0.0 ? nbr[i].z / c : 0.0;
 }
 
-// The warm start of particle j: the velocity it last moved by, or
-// u_explicit where its yield strength holds it (c_j = 0: its row is
-// u_j = b_j).
-vec2 imp_start(uint j)
+// The start of particle j, as the velocity pass left it in imp_st: the warm
+// start u0 (the velocity it last moved by, or u_explicit where its yield
+// strength holds it: c_j = 0, its row is u_j = b_j), the Green's source
+// factor m_j = beta h_j^3 rho g / (3 mu_j) (velocity.comp's b_j over its
+// grad S), and h_j.
+vec4 imp_start(uint j)
 {
-    if (prm.yield > 0.0 && imp_yield_factor(p_out[j].h, grad[j].xy) == 0.0)
-        return vel[j].xy;
-    return vec2(p_out[j].ux, p_out[j].uy);
+    return imp_st[j];
 }
 
 // CG's two sets of (r, w) and s (imp_iter): set 0 in imp_rq and imp_pv.xy,
@@ -232,10 +232,3 @@ vec2 imp_cg_z(uint j, uint set, float alpha, float beta)
         IMP_PAIRS(I_, IMP_K_PAIR_, X_)                                                       \
         OUT_ = k_out_;                                                                       \
     }
-
-// Green's model: m_j = beta h_j^3 rho g / (3 mu_j), the source factor of
-// velocity.comp's b_j.
-float imp_green_m(uint j)
-{
-    return lf_green_source(prm.beta, p_out[j].h, prm.rho, prm.g, viscosity_at(p_out[j].T));
-}

@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // The CG's start, warm from the velocity the particles last moved by
-// (u0 = (ux, uy), advect; imp_start): the coefficient c_i and the
+// (imp_start, from the velocity pass): the coefficient c_i and the
 // preconditioner M_i^-1 (implicit.glsl) into imp_m, the residual
 // r = b - A u0 with b = u_explicit (the velocity pass) and w = s = 0 into the
 // first set, p = 0; the partial sums of |M^-1 b|^2 and |M^-1 r|^2; the
@@ -18,10 +18,10 @@ void main()
         Particle pi = p_out[i];
         vec2 xi = vec2(pi.x, pi.y);
         vec3 a = vec3(0.0); // sum_j V_j W'' r^ r^: xx, xy, yy
-        vec2 u0 = imp_start(i), ku = vec2(0.0); // (K u0)_i
+        vec2 u0 = imp_start(i).xy, ku = vec2(0.0); // (K u0)_i
         bool green = prm.velocity_model == LF_VM_GREEN;
         float k = sqrt(prm.beta) / pi.h, ws = green ? imp_green_self(pi, k) : 1.0, den = ws;
-        float num = green ? ws * imp_green_m(i) : 0.0;
+        float num = green ? ws * imp_start(i).z : 0.0;
         uint np = 0u, lb = imp_pairs_at(i); // the pair list (implicit.glsl), four slots at a time
         uvec4 slots = uvec4(0u);
         FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
@@ -31,9 +31,10 @@ void main()
             if (j == i || r2 >= lij * lij)
                 continue;
             float rr = sqrt(r2);
+            vec4 sj = imp_start(j);
             if (green) { // velocity.comp's weights, on the neighbours' mobility
-                float w = imp_green_pair(j, q.z, k, rr, lij);
-                num += w * imp_green_m(j);
+                float w = imp_green_pair(q.z, sj.w, k, rr, lij);
+                num += w * sj.z;
                 den += w;
             }
             if (r2 <= 0.0)
@@ -46,7 +47,7 @@ void main()
             vec2 n = d / rr;
             float w2 = imp_w2(q.z, rr, lij);
             a += w2 * vec3(n.x * n.x, n.x * n.y, n.y * n.y);
-            ku += w2 * dot(n, u0 - imp_start(j)) * n;
+            ku += w2 * dot(n, u0 - sj.xy) * n;
         } END_NEIGHBOURS
         if (np < uint(LF_IMP_PAIRS) && np % 4u != 3u)
             imp_part[lb + np / 4u] = uintBitsToFloat(slots);

@@ -112,6 +112,15 @@ void main()
     // auto's comparison, take the advective (and conduction) bound alone.
     if (prm.integrator == LF_INT_IMPLICIT)
         atomicMin(st.adv_bits, floatBitsToUint(max(prm.cfl * dt_cond, 1e-9)));
+    // The implicit solve's start (imp_setup), in one vec4 its neighbours
+    // gather instead of the particles' fields: the warm start (the velocity
+    // the particle last moved by, or u where its yield strength holds it,
+    // implicit.glsl), the Green's source factor m and h.
+    if (prm.integrator == LF_INT_IMPLICIT) {
+        bool held = lf_yield_tangent(prm.yield, prm.rho, prm.g, h, length(gs)) == 0.0;
+        float m = model == LF_VM_LOCAL ? 0.0 : lf_green_source(prm.beta, h, prm.rho, prm.g, mu);
+        imp_st[i] = vec4(held ? u : vec2(pi.ux, pi.uy), m, h);
+    }
     // the largest speed, for [run] stop_when_still (explicit: the particle's
     // own velocity, which advect integrates; else the velocity model's)
     if (prm.still_time > 0.0)

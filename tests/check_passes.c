@@ -840,12 +840,13 @@ static void check_pair_lists(fix *F, const lf_ref_imp *imp, bool wide)
 }
 
 /* imp_iter, after imp_setup formed the coefficients and the
- * preconditioner: two CG iterations (arg 0 reads the first set of r, w, s
+ * preconditioner: two CG iterations (arg 0 reads the first set of z, w^, s^
  * and writes the second, arg 1 back) from random vectors and scalars,
  * against the recurrence on the reference's operator, preconditioner and
- * weights (src/ref/ref_implicit.c, solve_cg):
- *   z = M^-1 r, p = z + beta p, s = w + beta s, u += alpha p, r -= alpha s,
- *   z = M^-1 r, w = A z; partial sums (r, z)_D, (w, z)_D, |z|^2;
+ * weights (src/ref/ref_implicit.c, solve_cg, on z = M^-1 r, w^ = M^-1 w,
+ * s^ = M^-1 s):
+ *   p = z + beta p, s^ = w^ + beta s^, u += alpha p, z -= alpha s^,
+ *   w = A z, w^ = M^-1 w; partial sums (M z, z)_D, (w, z)_D, |z|^2;
  * for imp_model (its row runs it for local and green), without and with a
  * yield strength, and with kernel radii three times as wide, where particles
  * have too many pairs to list. */
@@ -879,10 +880,10 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
         upload_slot(&F, LF_DISPATCH_IMPLICIT, nwg, 1);
         run1(&F, LF_PASS_IMP_SETUP, 0, LF_MODE_STEP); /* its M^-1 and c */
     }
-    /* the CPU's vectors, 2 per particle: u, p, and the set r, w, s */
+    /* the CPU's vectors, 2 per particle: u, p, and the set z, w^, s^ */
     float *u = alloc(n * 8), *p = alloc(n * 8), *r = alloc(n * 8), *w = alloc(n * 8), *sv = alloc(n * 8), *z = alloc(n * 8);
     float *dw = alloc(n * 4 + 4), *ur = alloc(n * 16), *set = alloc(n * 16), *pv = alloc(n * 16), *g = alloc(n * 8),
-          *part = alloc(nwg * 16 + 16);
+          *part = alloc(nwg * 16 + 16), *mi = alloc(n * 16 + 16);
     for (uint32_t i = 0; i < 2 * n; i++)
         u[i] = frand() - 0.5f, p[i] = frand() - 0.5f, r[i] = frand() - 0.5f, w[i] = frand() - 0.5f, sv[i] = frand() - 0.5f;
     for (uint32_t i = 0; i < n; i++) {
@@ -900,6 +901,14 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
     REQUIRE(imp != NULL);
     check_pair_lists(&F, imp, wide);
     lf_ref_imp_weights(imp, dw);
+    /* M_i^-1 per particle, its columns from the unit vectors */
+    for (int c = 0; c < 2; c++) {
+        for (uint32_t i = 0; i < n; i++)
+            g[2 * i] = c == 0, g[2 * i + 1] = c == 1;
+        lf_ref_imp_precondition(imp, g);
+        for (uint32_t i = 0; i < n; i++)
+            mi[4 * i + 2 * c] = g[2 * i], mi[4 * i + 2 * c + 1] = g[2 * i + 1];
+    }
     uint32_t held = 0;
     for (uint32_t i = 0; i < n; i++)
         held += !(dw[i] > 0);
@@ -913,23 +922,25 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
         lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
         upload_slot(&F, LF_DISPATCH_IMP_ITER, nwg, 1);
         run1(&F, LF_PASS_IMP_ITER, k, LF_MODE_STEP);
-        memcpy(z, r, n * 8);
-        lf_ref_imp_precondition(imp, z);
+        /* r: z, w: w^, sv: s^ */
         for (uint32_t i = 0; i < 2 * n; i++) {
-            p[i] = z[i] + beta * p[i];
+            p[i] = r[i] + beta * p[i];
             sv[i] = w[i] + beta * sv[i];
             u[i] += alpha * p[i];
             r[i] -= alpha * sv[i];
         }
-        memcpy(z, r, n * 8);
-        lf_ref_imp_precondition(imp, z);
-        lf_ref_imp_apply(imp, z, w);
+        lf_ref_imp_apply(imp, r, z); /* w = A z */
         double sums[3] = { 0, 0, 0 }, gs[3] = { 0, 0, 0 };
         for (uint32_t i = 0; i < n; i++) {
-            sums[0] += dw[i] * ((double)r[2 * i] * z[2 * i] + (double)r[2 * i + 1] * z[2 * i + 1]);
-            sums[1] += dw[i] * ((double)w[2 * i] * z[2 * i] + (double)w[2 * i + 1] * z[2 * i + 1]);
-            sums[2] += (double)z[2 * i] * z[2 * i] + (double)z[2 * i + 1] * z[2 * i + 1];
+            const float *m = &mi[4 * i];
+            double det = (double)m[0] * m[3] - (double)m[1] * m[2], zx = r[2 * i], zy = r[2 * i + 1];
+            double mx = (m[3] * zx - m[2] * zy) / det, my = (m[0] * zy - m[1] * zx) / det; /* M z */
+            sums[0] += dw[i] * (mx * zx + my * zy);
+            sums[1] += dw[i] * ((double)z[2 * i] * zx + (double)z[2 * i + 1] * zy);
+            sums[2] += zx * zx + zy * zy;
         }
+        memcpy(w, z, n * 8);
+        lf_ref_imp_precondition(imp, w);
         lf_sim_download(F.sim, LF_B_IMP_UR, 0, n * 16, ur);
         lf_sim_download(F.sim, k ? LF_B_IMP_RQ : LF_B_IMP_ST, 0, n * 16, set);
         lf_sim_download(F.sim, LF_B_IMP_PV, 0, n * 16, pv);
@@ -940,7 +951,7 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
             int off;
             const float *ref;
             double tol;
-        } cmp[] = { { ur, 0, u, 1e-5 }, { ur, 2, p, 1e-5 }, { set, 0, r, 1e-5 }, { set, 2, w, 1e-5 }, { pv, k ? 0 : 2, sv, 1e-5 } };
+        } cmp[] = { { ur, 0, u, 1e-5 }, { ur, 2, p, 1e-5 }, { set, 0, r, 1e-5 }, { set, 2, w, 1e-5 }, { pv, k ? 0 : 2, sv, 1e-5 } }; /* z, w^, s^ */
         for (size_t c = 0; c < LF_ARRAY_LEN(cmp); c++) {
             for (uint32_t i = 0; i < n; i++)
                 g[2 * i] = cmp[c].gpu[4 * i + cmp[c].off], g[2 * i + 1] = cmp[c].gpu[4 * i + cmp[c].off + 1];

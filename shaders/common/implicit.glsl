@@ -111,6 +111,14 @@ float imp_w2(float V, float r, float l)
     return V * 60.0 / float(LF_PI) * (l - r) / (l2 * l2 * l);
 }
 
+// M_i (the inverse of imp_m's M_i^-1) times v.
+vec2 imp_unprecond(uint i, vec2 v)
+{
+    vec4 m = imp_m[i];
+    float det = m.x * m.z - m.y * m.y;
+    return vec2(m.z * v.x - m.y * v.y, m.x * v.y - m.y * v.x) / det;
+}
+
 // CG's weight D_i = V_i / c_i (0 where c_i = 0).
 float imp_weight(uint i)
 {
@@ -128,9 +136,9 @@ vec4 imp_start(uint j)
     return imp_st[j];
 }
 
-// CG's two sets of (r, w) and s (imp_iter): set 0 in imp_rq and imp_pv.xy,
-// set 1 in imp_st and imp_pv.zw; iteration k reads set k % 2 and writes the
-// other.
+// CG's two sets of (z, w^) and s^ (imp_iter): set 0 in imp_rq and
+// imp_pv.xy, set 1 in imp_st and imp_pv.zw; iteration k reads set k % 2 and
+// writes the other.
 vec4 imp_cg_rw(uint j, uint set)
 {
     return set == 0u ? imp_rq[j] : imp_st[j];
@@ -210,12 +218,12 @@ uint imp_pairs_at(uint i)
         }                                                                                    \
     }
 
-// The z = M_j^-1 (r - alpha (w + beta s)) iteration k's particle j forms from
-// the set it reads (imp_iter, the same expression as its own).
+// The z - alpha (w^ + beta s^) iteration k's particle j forms from the set
+// it reads (imp_iter, the same expression as its own).
 vec2 imp_cg_z(uint j, uint set, float alpha, float beta)
 {
-    vec4 rw = imp_cg_rw(j, set);
-    return imp_precond(j, rw.xy - alpha * (rw.zw + beta * imp_cg_s(j, set)));
+    vec4 zw = imp_cg_rw(j, set);
+    return zw.xy - alpha * (zw.zw + beta * imp_cg_s(j, set));
 }
 
 // OUT_ = (K x)_i for particle I_, with x_i = XI_ and x_j the expression X_ of

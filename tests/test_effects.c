@@ -83,7 +83,7 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
 
 /* The implicit integrator (local, green: the same passes): the core step
  * with the solve between velocity and step_end, its iteration passes
- * recorded implicit_max_iterations times (3 dispatches each), and its
+ * recorded implicit_max_iterations times (one dispatch each), and its
  * buffers. */
 static void check_implicit(lf_context *ctx, lf_velocity_model model)
 {
@@ -117,7 +117,7 @@ static void check_implicit(lf_context *ctx, lf_velocity_model model)
     for (int i = 0; i < n && i < (int)got; i++) {
         REQUIRE(!strcmp(p[i].name, want[i]));
         uint32_t per = !strcmp(want[i], "thickness")                                                            ? 2
-                       : !strcmp(want[i], "imp_iter") || !strcmp(want[i], "imp_scalar") ? 21
+                       : !strcmp(want[i], "imp_iter") || !strcmp(want[i], "imp_scalar") ? 7
                                                                                          : 1;
         REQUIRE(p[i].per_step == per);
     }

@@ -172,13 +172,13 @@ typedef enum lf_velocity_model {
     LF_VELOCITY_EXPLICIT,     /* inertial shallow water with explicit viscosity */
 } lf_velocity_model;
 
-#define LF_MAX_IMPLICIT_ITERATIONS 100 /* numerics.implicit_max_iterations at most */
+#define LF_MAX_IMPLICIT_ITERATIONS 200 /* numerics.implicit_max_iterations at most */
 
 /* How a step advances the thickness (docs/METHOD.md). */
 typedef enum lf_integrator {
     LF_INTEGRATOR_DEFAULT = 0, /* = auto with the local and green velocity models, else explicit */
     LF_INTEGRATOR_EXPLICIT,     /* explicit Euler: dt bounded by the diffusive limit l^2 / D */
-    LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (BiCGStab on the GPU): dt bounded by the advective CFL only; local and green */
+    LF_INTEGRATOR_IMPLICIT,     /* the velocity solved implicitly (preconditioned CG on the GPU): dt bounded by the advective CFL only; local and green */
     LF_INTEGRATOR_AUTO,         /* each step explicit or implicit, whichever its bounds make cheaper (chosen on the GPU); local and green */
 } lf_integrator;
 
@@ -198,7 +198,7 @@ typedef struct lf_numerics_desc {
     uint32_t max_particles;
     lf_integrator integrator;
     double implicit_tolerance;         /* implicit: relative residual of the velocity solve */
-    uint32_t implicit_max_iterations;  /* implicit: BiCGStab iterations recorded per step */
+    uint32_t implicit_max_iterations;  /* implicit: CG iterations recorded per step */
     double auto_switch_ratio;          /* auto: a step is explicit when its bound is at least this fraction of the implicit step's */
 } lf_numerics_desc;
 
@@ -546,7 +546,7 @@ typedef struct lf_stats {
     double max_thickness_m;
     double max_speed_ms;
     double min_dt_s, last_dt_s;
-    /* implicit integrator (0 with explicit): BiCGStab iterations over all
+    /* implicit integrator (0 with explicit): CG iterations over all
      * solves, those of the last solve, and the steps redone at half dt
      * because a solve did not converge or moved a particle too far */
     uint64_t implicit_iterations;

@@ -282,7 +282,7 @@ static const keydef keys[] = {
     KN(integrator, V_INTEG, .def = LF_INTEGRATOR_AUTO,
        .doc = "`auto` (each step explicit while the explicit bound is at least `auto_switch_ratio` "
               "of the implicit step's, else implicit; chosen on the GPU from the step's bounds), "
-              "`implicit` (the velocity solved implicitly by BiCGStab, the step bounded by "
+              "`implicit` (the velocity solved implicitly by preconditioned CG, the step bounded by "
               "`cfl` × l / \\|u\\| and `max_dt_s` only; a solve that does not converge is redone "
               "at half the step) or `explicit` (every step within the diffusive bound l² / D). "
               "With `velocity_model = green_series` or `explicit`, unset or `auto`: `explicit`.",
@@ -291,9 +291,9 @@ static const keydef keys[] = {
        .doc = "implicit: relative preconditioned residual \\|M⁻¹(A u − u_explicit)\\| / \\|M⁻¹u_explicit\\| "
               "at which the velocity solve stops, the denominator at least √N × 0.1 l / dt "
               "(docs/METHOD.md §8)."),
-    KN(implicit_max_iterations, V_COUNT, .def = 40, IN(1, LF_MAX_IMPLICIT_ITERATIONS),
-       .doc = "implicit: BiCGStab iterations recorded per step (those after convergence "
-              "dispatch nothing); a solve not converged by then is redone at half the step."),
+    KN(implicit_max_iterations, V_COUNT, .def = 80, IN(1, LF_MAX_IMPLICIT_ITERATIONS),
+       .doc = "implicit: CG iterations (one operator application each) recorded per step (those "
+              "after convergence dispatch nothing); a solve not converged by then is redone at half the step."),
     KN(auto_switch_ratio, V_NUM, .def = 0.25, IN_OC(0, 1),
        .doc = "auto: a step is explicit when the explicit bound (advective and diffusive) is at "
               "least this fraction of the dt the implicit step would take (the last implicit "

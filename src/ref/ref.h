@@ -176,7 +176,7 @@ enum { LF_REF_GRAD_POSITIONS = 0, LF_REF_GRAD_DIFFERENCE = 1, LF_REF_GRAD_SUMMAT
 typedef struct lf_ref_solve {
     uint32_t solver;   /* LF_REF_SOLVE_* */
     uint32_t max_iter; /* iterations (Jacobi, CG: one operator each; BiCGStab: two) */
-    float tol;         /* relative residual: h' forms ||R(h')|| / ||R(0)||; POSITIONS (BiCGStab) ||M^-1 (A u' - u(x))|| / ||M^-1 u(x)||, (Jacobi) ||A u' - u(x)|| / ||u(x)|| */
+    float tol;         /* relative residual: h' forms ||R(h')|| / ||R(0)||; POSITIONS (BiCGStab, CG) ||M^-1 (A u' - u(x))|| / ||M^-1 u(x)||, (Jacobi) ||A u' - u(x)|| / ||u(x)|| */
     float omega;       /* Jacobi relaxation */
     int precondition;  /* BiCGStab of the h' forms: right-preconditioned by the diagonal */
     float max_move;    /* lf_ref_implicit_step: a step that moves a particle more than max_move l is refused (0: any) */
@@ -227,7 +227,7 @@ void lf_ref_imp_weights(const lf_ref_imp *s, float *dw);
 int lf_ref_imp_solve(const lf_ref_imp *s, const lf_ref_solve *cfg, float *hp, lf_ref_solve_info *info);
 
 /* One implicit step of dt on r (sorted, thickness passes done): solves for
- * h' (into h_new if not NULL; POSITIONS: BiCGStab from the particles' own
+ * h' (into h_new if not NULL; POSITIONS: cfg's solver from the particles' own
  * velocity (ux, uy), the one they last moved by, as imp_setup starts it), writes u' into vel (x, y; z: the advective
  * bound cfl l / |u'|; w: the temperature, as velocity.comp), and moves the
  * particles by dt u' with lf_ref_advect. A solve that does not converge, or

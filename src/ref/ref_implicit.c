@@ -1,5 +1,5 @@
 /* Plain-C reference of the implicit thickness step (see ref.h): the
- * operators, the h' forms' diagonal, relaxed (block) Jacobi and BiCGStab,
+ * operators, the h' forms' diagonal, relaxed (block) Jacobi, BiCGStab and CG,
  * and one whole step.
  *
  * The step's frozen quantities become per-pair weights once, in setup; each
@@ -300,7 +300,7 @@ lf_ref_imp *lf_ref_imp_create(const lf_ref *r, float dt, const lf_ref_solve *cfg
         }
     }
     /* POSITIONS' coefficient c_i (as imp_setup: the float sum of the weights
-     * before the scale) and BiCGStab's preconditioner, A's block diagonal
+     * before the scale) and the preconditioner, A's block diagonal
      * M_i = I + dt f_i c_i sum_j hs_ij */
     if (s->positions) {
         if (!(s->pc = malloc(n1 * 3 * sizeof(float))) || !(s->cpos = malloc(n1 * sizeof(float))) ||
@@ -576,7 +576,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
         hh[i] = s->h[i];
     grad_s(s, hh, true, sc);
     velocity(s, sc, b);
-    /* BiCGStab solves M^-1 A u' = M^-1 b (imp_setup), Jacobi A u' = b */
+    /* BiCGStab and CG solve M^-1 A u' = M^-1 b (imp_setup), Jacobi A u' = b */
     bool pc = cfg->solver != LF_REF_SOLVE_JACOBI;
     double *braw = buf + 9 * n1;
     memcpy(braw, b, n * sizeof *b);
@@ -593,7 +593,7 @@ static int solve_positions(const lf_ref_imp *s, const lf_ref_solve *cfg, double 
     }
     double rel = sqrt(dot(r, r, n)) / bnorm, rho = 1, alpha = 1, om = 1;
     if (cfg->solver == LF_REF_SOLVE_JACOBI) {
-        /* relaxed block Jacobi: u += omega M^-1 r, M the 2x2 diagonal block of A (BiCGStab's preconditioner) */
+        /* relaxed block Jacobi: u += omega M^-1 r, M the 2x2 diagonal block of A (the Krylov solvers' preconditioner) */
         while (rel > cfg->tol && out->iterations < cfg->max_iter) {
             memcpy(v, r, n * sizeof *v);
             precondition(s, v);

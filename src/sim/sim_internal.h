@@ -18,8 +18,8 @@
 #include "sim/passes.h"
 
 /* dispatches in one step, every effect on, the implicit solve's iterations
- * included (imp_iter and imp_scalar, 3 each per iteration) */
-#define LF_MAX_STEP_CALLS (32 + 6 * LF_MAX_IMPLICIT_ITERATIONS)
+ * included (imp_iter and imp_scalar, one each per iteration) */
+#define LF_MAX_STEP_CALLS (32 + 2 * LF_MAX_IMPLICIT_ITERATIONS)
 
 /* Bytes of one slot of the query ring (lf_shared.h, LF_B_QUERY). */
 #define LF_QUERY_SLOT_BYTES ((VkDeviceSize)LF_QUERY_SLOT_FLOATS * 4)

@@ -734,23 +734,32 @@ static int solve_calls(lf_pass_call *calls, int nc, uint32_t iters)
     return nc;
 }
 
-/* What the velocity pass leaves for imp_setup in IMP_ST (velocity.comp): the
- * warm start (ux, uy, or b where the yield strength holds the particle), the
- * Green's source factor m (green) and h. */
-static void upload_imp_start(fix *F)
+/* What the velocity pass leaves for imp_setup in IMP_ST (velocity.comp), 4
+ * per particle: the warm start (ux, uy, or the velocity vel where the yield
+ * strength holds the particle), the Green's source factor m (green) and h;
+ * into st, and the particles held counted. */
+static uint32_t imp_start_ref(const fix *F, const float *vel, float *st)
 {
     const lf_ref *ref = &F->ref;
     const SimParams *prm = &F->prm;
-    uint32_t n = ref->count;
-    float *st = alloc(n * 16 + 16);
-    for (uint32_t i = 0; i < n; i++) {
+    uint32_t held_n = 0;
+    for (uint32_t i = 0; i < ref->count; i++) {
         const Particle *p = &ref->p[i];
         const float *g = &ref->grad[4 * i];
         bool held = lf_yield_tangent(prm->yield, prm->rho, prm->g, p->h, hypotf(g[0], g[1])) == 0;
-        st[4 * i] = held ? ref->vel[4 * i] : p->ux, st[4 * i + 1] = held ? ref->vel[4 * i + 1] : p->uy;
+        held_n += held;
+        st[4 * i] = held ? vel[4 * i] : p->ux, st[4 * i + 1] = held ? vel[4 * i + 1] : p->uy;
         st[4 * i + 2] = prm->velocity_model == LF_VM_LOCAL ? 0 : lf_green_source(prm->beta, p->h, prm->rho, prm->g, lf_ref_viscosity(prm, p->T));
         st[4 * i + 3] = p->h;
     }
+    return held_n;
+}
+
+static void upload_imp_start(fix *F)
+{
+    uint32_t n = F->ref.count;
+    float *st = alloc(n * 16 + 16);
+    imp_start_ref(F, F->ref.vel, st);
     lf_sim_upload(F->sim, LF_B_IMP_ST, 0, n * 16, st);
 }
 
@@ -973,6 +982,36 @@ static void check_imp_iter(const size_desc *s)
     check_imp_iter_one(s, false, false);
     check_imp_iter_one(s, true, false);
     check_imp_iter_one(s, false, true);
+}
+
+/* The velocity pass's start of the implicit solve (IMP_ST, imp_start_ref)
+ * with the implicit integrator, for imp_model, without and with a yield
+ * strength at the median basal stress (the held particles start from their
+ * velocity, which the pass itself computes). */
+static void check_imp_start(const size_desc *s)
+{
+    fix F;
+    if (!fix_open_implicit(&F, s))
+        return;
+    implicit_input(&F, s->n);
+    uint32_t n = F.ref.count;
+    float *tb = alloc(n * sizeof(float) + 4), *vel = alloc(n * 16 + 16), *st = alloc(n * 16 + 16), *want = alloc(n * 16 + 16);
+    for (uint32_t i = 0; i < n; i++)
+        tb[i] = F.prm.rho * F.prm.g * F.ref.p[i].h * hypotf(F.ref.grad[4 * i], F.ref.grad[4 * i + 1]);
+    qsort(tb, n, sizeof(float), cmp_float);
+    for (int y = 0; y < 2; y++) {
+        F.prm.yield = y && n >= 4 ? 0.5f * (tb[n / 2] + tb[n / 2 + 1]) : 0;
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        run1(&F, LF_PASS_VELOCITY, 0, LF_MODE_STEP);
+        lf_sim_download(F.sim, LF_B_VEL, 0, n * 16, vel);
+        lf_sim_download(F.sim, LF_B_IMP_ST, 0, n * 16, st);
+        uint32_t held = imp_start_ref(&F, vel, want);
+        printf("  yield %.1f Pa: %u of %u held\n", F.prm.yield, held, n);
+        REQUIRE(y && n >= 4 ? held > 0 && held < n : held == 0);
+        for (int c = 0; c < 4; c++)
+            DIFF(max_rel_diff(st, want, n, 4, (size_t)c), c == 2 ? 1e-6 : 1e-9); /* all but m exactly */
+    }
+    fix_close(&F);
 }
 
 /* The whole solve (imp_begin, imp_setup, imp_norm, the iterations of
@@ -2181,6 +2220,7 @@ static const check checks[] = {
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
     { "query", check_query, texel_sizes, { P(QUERY), END } },
     { "imp_begin", check_imp_begin, particle_sizes, { P(IMP_BEGIN), END } },
+    { "imp_start", check_imp_start, particle_sizes, { P(VELOCITY), END }, .each_model = true },
     { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END }, .each_model = true },
     { "imp_solve", check_imp_solve, particle_sizes,
       { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END }, .each_model = true },

@@ -153,7 +153,7 @@ static bool fix_open(fix *F, int nx, int ny)
         sc.numerics.integrator = LF_INTEGRATOR_IMPLICIT;
         sc.numerics.velocity_model = LF_VELOCITY_LOCAL; /* the checks set imp_model in the parameters */
         sc.numerics.implicit_max_iterations = 80;
-        sc.numerics.implicit_tolerance = 2e-6;
+        sc.numerics.implicit_tolerance = 1e-4; /* above the pipelined CG's float floor (its true residual stalls near 3e-5) */
     } else {
         sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the explicit step's passes */
     }
@@ -734,7 +734,7 @@ static int solve_calls(lf_pass_call *calls, int nc, uint32_t iters)
     return nc;
 }
 
-/* What the velocity pass leaves for imp_setup in IMP_ST (velocity.comp), 4
+/* What the velocity pass leaves for imp_setup in IMP_PV (velocity.comp), 4
  * per particle: the warm start (ux, uy, or the velocity vel where the yield
  * strength holds the particle), the Green's source factor m (green) and h;
  * into st, and the particles held counted. */
@@ -760,7 +760,7 @@ static void upload_imp_start(fix *F)
     uint32_t n = F->ref.count;
     float *st = alloc(n * 16 + 16);
     imp_start_ref(F, F->ref.vel, st);
-    lf_sim_upload(F->sim, LF_B_IMP_ST, 0, n * 16, st);
+    lf_sim_upload(F->sim, LF_B_IMP_PV, 0, n * 16, st);
 }
 
 /* The implicit solve's input: the standard state, its gradient and explicit
@@ -849,13 +849,14 @@ static void check_pair_lists(fix *F, const lf_ref_imp *imp, bool wide)
 }
 
 /* imp_iter, after imp_setup formed the coefficients and the
- * preconditioner: two CG iterations (arg 0 reads the first set of z, w^, s^
- * and writes the second, arg 1 back) from random vectors and scalars,
- * against the recurrence on the reference's operator, preconditioner and
- * weights (src/ref/ref_implicit.c, solve_cg, on z = M^-1 r, w^ = M^-1 w,
- * s^ = M^-1 s):
- *   p = z + beta p, s^ = w^ + beta s^, u += alpha p, z -= alpha s^,
- *   w = A z, w^ = M^-1 w; partial sums (M z, z)_D, (w, z)_D, |z|^2;
+ * preconditioner: three pipelined CG iterations (arg 0 forms w = A m only;
+ * arg 1 reads the second set of m and writes the first, arg 2 back) from
+ * random vectors and scalars, against the recurrence on the reference's
+ * operator, preconditioner and weights (src/ref/ref_implicit.c, solve_cg,
+ * whose iterates it reproduces in exact arithmetic):
+ *   n = A m, z = n + beta z, q = m + beta q, p = u + beta p,
+ *   x += alpha p, u -= alpha q, w -= alpha z, m = M^-1 w;
+ *   partial sums (M u, u)_D, (w, u)_D, |u|^2;
  * for imp_model (its row runs it for local and green), without and with a
  * yield strength, and with kernel radii three times as wide, where particles
  * have too many pairs to list. */
@@ -889,22 +890,26 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
         upload_slot(&F, LF_DISPATCH_IMPLICIT, nwg, 1);
         run1(&F, LF_PASS_IMP_SETUP, 0, LF_MODE_STEP); /* its M^-1 and c */
     }
-    /* the CPU's vectors, 2 per particle: u, p, and the set z, w^, s^ */
-    float *u = alloc(n * 8), *p = alloc(n * 8), *r = alloc(n * 8), *w = alloc(n * 8), *sv = alloc(n * 8), *z = alloc(n * 8);
-    float *dw = alloc(n * 4 + 4), *ur = alloc(n * 16), *set = alloc(n * 16), *pv = alloc(n * 16), *g = alloc(n * 8),
-          *part = alloc(nwg * 16 + 16), *mi = alloc(n * 16 + 16);
-    for (uint32_t i = 0; i < 2 * n; i++)
-        u[i] = frand() - 0.5f, p[i] = frand() - 0.5f, r[i] = frand() - 0.5f, w[i] = frand() - 0.5f, sv[i] = frand() - 0.5f;
-    for (uint32_t i = 0; i < n; i++) {
-        for (int c = 0; c < 2; c++) {
-            ur[4 * i + c] = u[2 * i + c], ur[4 * i + 2 + c] = p[2 * i + c];
-            set[4 * i + c] = r[2 * i + c], set[4 * i + 2 + c] = w[2 * i + c];
-            pv[4 * i + c] = sv[2 * i + c], pv[4 * i + 2 + c] = 0;
-        }
+    /* the CPU's vectors, 2 per particle */
+    enum { X, P, U, Q, Z, W, M, NV };
+    float *v[NV], *n2 = alloc(n * 8), *g = alloc(n * 8), *dw = alloc(n * 4 + 4), *mi = alloc(n * 16 + 16);
+    float *buf[4], *part = alloc(nwg * 16 + 16);
+    for (int c = 0; c < NV; c++) {
+        v[c] = alloc(n * 8);
+        for (uint32_t i = 0; i < 2 * n; i++)
+            v[c][i] = frand() - 0.5f;
     }
-    lf_sim_upload(F.sim, LF_B_IMP_UR, 0, n * 16, ur);
-    lf_sim_upload(F.sim, LF_B_IMP_RQ, 0, n * 16, set);
-    lf_sim_upload(F.sim, LF_B_IMP_PV, 0, n * 16, pv);
+    for (int b = 0; b < 4; b++)
+        buf[b] = alloc(n * 16);
+    /* imp_ur (x, p), imp_rq (u, q), imp_pv (z, w), imp_st (m of set 0, of set 1) */
+    static const int ids[4] = { LF_B_IMP_UR, LF_B_IMP_RQ, LF_B_IMP_PV, LF_B_IMP_ST };
+    static const int at[4][2] = { { X, P }, { U, Q }, { Z, W }, { M, M } };
+    for (uint32_t i = 0; i < n; i++)
+        for (int b = 0; b < 4; b++)
+            for (int c = 0; c < 4; c++)
+                buf[b][4 * i + c] = v[at[b][c / 2]][2 * i + c % 2];
+    for (int b = 0; b < 4; b++)
+        lf_sim_upload(F.sim, ids[b], 0, n * 16, buf[b]);
     lf_ref_solve cfg = imp_cfg(&F.prm);
     lf_ref_imp *imp = lf_ref_imp_create(&F.ref, dt, &cfg);
     REQUIRE(imp != NULL);
@@ -923,50 +928,52 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
         held += !(dw[i] > 0);
     printf("  %u of %u particles held (D = 0)\n", held, n);
     REQUIRE(yield && n >= 4 ? held > 0 : held == 0);
-    static const float scal[2][2] = { { 0.7f, 0.3f }, { 0.4f, 1.1f } }; /* (alpha, beta) of the two iterations */
-    for (uint32_t k = 0; k < 2; k++) {
+    static const float scal[3][2] = { { 0, 0 }, { 0.7f, 0.3f }, { 0.4f, 1.1f } }; /* (alpha, beta) of the iterations */
+    for (uint32_t k = 0; k < 3; k++) {
         float alpha = scal[k][0], beta = scal[k][1];
         SimState st = F.st;
         st.dt = dt, st.imp_alpha = alpha, st.imp_beta = beta, st.imp_nwg = nwg;
         lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
         upload_slot(&F, LF_DISPATCH_IMP_ITER, nwg, 1);
         run1(&F, LF_PASS_IMP_ITER, k, LF_MODE_STEP);
-        /* r: z, w: w^, sv: s^ */
-        for (uint32_t i = 0; i < 2 * n; i++) {
-            p[i] = r[i] + beta * p[i];
-            sv[i] = w[i] + beta * sv[i];
-            u[i] += alpha * p[i];
-            r[i] -= alpha * sv[i];
+        lf_ref_imp_apply(imp, v[M], n2); /* n = A m */
+        if (k == 0) {
+            for (uint32_t i = 0; i < 2 * n; i++)
+                v[Z][i] = 0, v[W][i] = n2[i];
+        } else {
+            for (uint32_t i = 0; i < 2 * n; i++) {
+                v[Z][i] = n2[i] + beta * v[Z][i];
+                v[Q][i] = v[M][i] + beta * v[Q][i];
+                v[P][i] = v[U][i] + beta * v[P][i];
+                v[X][i] += alpha * v[P][i];
+                v[U][i] -= alpha * v[Q][i];
+                v[W][i] -= alpha * v[Z][i];
+            }
         }
-        lf_ref_imp_apply(imp, r, z); /* w = A z */
+        memcpy(v[M], v[W], n * 8);
+        lf_ref_imp_precondition(imp, v[M]);
         double sums[3] = { 0, 0, 0 }, gs[3] = { 0, 0, 0 };
         for (uint32_t i = 0; i < n; i++) {
             const float *m = &mi[4 * i];
-            double det = (double)m[0] * m[3] - (double)m[1] * m[2], zx = r[2 * i], zy = r[2 * i + 1];
-            double mx = (m[3] * zx - m[2] * zy) / det, my = (m[0] * zy - m[1] * zx) / det; /* M z */
-            sums[0] += dw[i] * (mx * zx + my * zy);
-            sums[1] += dw[i] * ((double)z[2 * i] * zx + (double)z[2 * i + 1] * zy);
-            sums[2] += zx * zx + zy * zy;
+            double det = (double)m[0] * m[3] - (double)m[1] * m[2], ux = v[U][2 * i], uy = v[U][2 * i + 1];
+            double mx = (m[3] * ux - m[2] * uy) / det, my = (m[0] * uy - m[1] * ux) / det; /* M u */
+            sums[0] += dw[i] * (mx * ux + my * uy);
+            sums[1] += dw[i] * ((double)v[W][2 * i] * ux + (double)v[W][2 * i + 1] * uy);
+            sums[2] += ux * ux + uy * uy;
         }
-        memcpy(w, z, n * 8);
-        lf_ref_imp_precondition(imp, w);
-        lf_sim_download(F.sim, LF_B_IMP_UR, 0, n * 16, ur);
-        lf_sim_download(F.sim, k ? LF_B_IMP_RQ : LF_B_IMP_ST, 0, n * 16, set);
-        lf_sim_download(F.sim, LF_B_IMP_PV, 0, n * 16, pv);
+        for (int b = 0; b < 4; b++)
+            lf_sim_download(F.sim, ids[b], 0, n * 16, buf[b]);
         lf_sim_download(F.sim, LF_B_IMP_PART, 0, nwg * 16, part);
-        /* (gpu vector, its float offset in a vec4 row, the reference, tolerance: float recurrences two deep) */
-        const struct {
-            const float *gpu;
-            int off;
-            const float *ref;
-            double tol;
-        } cmp[] = { { ur, 0, u, 1e-5 }, { ur, 2, p, 1e-5 }, { set, 0, r, 1e-5 }, { set, 2, w, 1e-5 }, { pv, k ? 0 : 2, sv, 1e-5 } }; /* z, w^, s^ */
-        for (size_t c = 0; c < LF_ARRAY_LEN(cmp); c++) {
-            for (uint32_t i = 0; i < n; i++)
-                g[2 * i] = cmp[c].gpu[4 * i + cmp[c].off], g[2 * i + 1] = cmp[c].gpu[4 * i + cmp[c].off + 1];
-            for (int q = 0; q < 2; q++)
-                DIFF(max_rel_diff(g, cmp[c].ref, n, 2, q), cmp[c].tol);
-        }
+        /* every vector, m in the set this iteration wrote (set 1 - k % 2); float recurrences three deep */
+        for (int b = 0; b < 4; b++)
+            for (int h = 0; h < 2; h++) {
+                if (b == 3 && h != (int)(1 - k % 2))
+                    continue;
+                for (uint32_t i = 0; i < n; i++)
+                    g[2 * i] = buf[b][4 * i + 2 * h], g[2 * i + 1] = buf[b][4 * i + 2 * h + 1];
+                for (int q = 0; q < 2; q++)
+                    DIFF(max_rel_diff(g, v[at[b][h]], n, 2, q), 1e-5);
+            }
         for (uint32_t q = 0; q < nwg; q++)
             for (int c = 0; c < 3; c++)
                 gs[c] += part[4 * q + c];
@@ -984,7 +991,7 @@ static void check_imp_iter(const size_desc *s)
     check_imp_iter_one(s, false, true);
 }
 
-/* The velocity pass's start of the implicit solve (IMP_ST, imp_start_ref)
+/* The velocity pass's start of the implicit solve (IMP_PV, imp_start_ref)
  * with the implicit integrator, for imp_model, without and with a yield
  * strength at the median basal stress (the held particles start from their
  * velocity, which the pass itself computes). */
@@ -1004,7 +1011,7 @@ static void check_imp_start(const size_desc *s)
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
         run1(&F, LF_PASS_VELOCITY, 0, LF_MODE_STEP);
         lf_sim_download(F.sim, LF_B_VEL, 0, n * 16, vel);
-        lf_sim_download(F.sim, LF_B_IMP_ST, 0, n * 16, st);
+        lf_sim_download(F.sim, LF_B_IMP_PV, 0, n * 16, st);
         uint32_t held = imp_start_ref(&F, vel, want);
         printf("  yield %.1f Pa: %u of %u held\n", F.prm.yield, held, n);
         REQUIRE(y && n >= 4 ? held > 0 && held < n : held == 0);
@@ -1050,11 +1057,12 @@ static void check_imp_solve(const size_desc *s)
            info.iterations, gpu.imp_rel, info.residual, gpu.dt > 0 ? "taken" : "refused");
     /* taken or refused alike (converged, and the motion limit) */
     REQUIRE(conv == (gpu.dt == dt) && gpu.imp_retries == (uint32_t)!conv && info.converged);
-    /* float iterates against double ones */
+    /* float iterates against double ones, each stopped somewhere within the
+     * tolerance: u' to 10x it, h' (dt times u''s divergence) to it */
     REQUIRE(abs((int)gpu.imp_last - (int)info.iterations) <= 2 + (int)info.iterations / 4);
     for (int c = 0; c < 2; c++)
-        DIFF(max_rel_diff(vel, F.ref.vel, n, 4, c), 1e-4);
-    DIFF(max_rel_diff(h_gpu, h_ref, n, 1, 0), 1e-5);
+        DIFF(max_rel_diff(vel, F.ref.vel, n, 4, c), 10 * F.prm.imp_tol);
+    DIFF(max_rel_diff(h_gpu, h_ref, n, 1, 0), F.prm.imp_tol);
     /* the next attempt's dt: min(max_dt, cfl l / |u'|, 2 dt), or after a refusal min(dt / 2, cfl l / |u'|) */
     REQUIRE_REL(gpu.imp_dt, conv ? fminf(F.prm.max_dt, fminf(info.dt_adv, 2 * dt)) : fminf(0.5f * dt, info.dt_adv), 1e-3);
     fix_close(&F);

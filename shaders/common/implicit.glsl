@@ -21,8 +21,8 @@
 // D_i = V_i / c_i (imp_weight), and so is its block diagonal
 // M_i = I + dt c_i sum_j V_j W'' r^ r^ (imp_setup). A row with c_i = 0 (held
 // by its yield strength) is u_i = b_i: the start takes it exactly
-// (imp_start), its residual and direction stay 0, and D_i = 0. Solved by CG
-// in that inner product, preconditioned by M (imp_iter), to a
+// (imp_start), its residual and direction stay 0, and D_i = 0. Solved by
+// pipelined CG in that inner product, preconditioned by M (imp_iter), to a
 // preconditioned residual |M^-1 (A u' - u_explicit)| / |M^-1 u_explicit|
 // within the tolerance: the stiff (short-wavelength) components count as
 // the error they cause rather than that error times dt D / l^2; then
@@ -126,38 +126,30 @@ float imp_weight(uint i)
     return c > 0.0 ? nbr[i].z / c : 0.0;
 }
 
-// The start of particle j, as the velocity pass left it in imp_st: the warm
+// The start of particle j, as the velocity pass left it in imp_pv: the warm
 // start u0 (the velocity it last moved by, or u_explicit where its yield
 // strength holds it: c_j = 0, its row is u_j = b_j), the Green's source
 // factor m_j = beta h_j^3 rho g / (3 mu_j) (velocity.comp's b_j over its
 // grad S), and h_j.
 vec4 imp_start(uint j)
 {
-    return imp_st[j];
+    return imp_pv[j];
 }
 
-// CG's two sets of (z, w^) and s^ (imp_iter): set 0 in imp_rq and
-// imp_pv.xy, set 1 in imp_st and imp_pv.zw; iteration k reads set k % 2 and
-// writes the other.
-vec4 imp_cg_rw(uint j, uint set)
+// The pipelined CG's m = M^-1 w, the one vector a neighbour reads
+// (imp_iter): set 0 in imp_st.xy, set 1 in imp_st.zw; iteration k reads set
+// k % 2 and writes the other.
+vec2 imp_cg_m(uint j, uint set)
 {
-    return set == 0u ? imp_rq[j] : imp_st[j];
+    return set == 0u ? imp_st[j].xy : imp_st[j].zw;
 }
 
-vec2 imp_cg_s(uint j, uint set)
+void imp_cg_store_m(uint i, uint set, vec2 m)
 {
-    return set == 0u ? imp_pv[j].xy : imp_pv[j].zw;
-}
-
-void imp_cg_store(uint i, uint set, vec4 rw, vec2 s)
-{
-    if (set == 0u) {
-        imp_rq[i] = rw;
-        imp_pv[i].xy = s;
-    } else {
-        imp_st[i] = rw;
-        imp_pv[i].zw = s;
-    }
+    if (set == 0u)
+        imp_st[i].xy = m;
+    else
+        imp_st[i].zw = m;
 }
 
 // M_i^-1 (imp_setup) times v.
@@ -217,14 +209,6 @@ uint imp_pairs_at(uint i)
             } END_NEIGHBOURS                                                                 \
         }                                                                                    \
     }
-
-// The z - alpha (w^ + beta s^) iteration k's particle j forms from the set
-// it reads (imp_iter, the same expression as its own).
-vec2 imp_cg_z(uint j, uint set, float alpha, float beta)
-{
-    vec4 zw = imp_cg_rw(j, set);
-    return zw.xy - alpha * (zw.zw + beta * imp_cg_s(j, set));
-}
 
 // OUT_ = (K x)_i for particle I_, with x_i = XI_ and x_j the expression X_ of
 // the neighbour index j_.

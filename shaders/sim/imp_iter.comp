@@ -1,17 +1,17 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // One iteration k = arg of the preconditioned CG on A u' = u_explicit
-// (implicit.glsl), in the Chronopoulos-Gear order: one operator application
-// and one set of sums, with the scalars alpha, beta imp_scalar left in the
-// state (alpha = beta = 0 at k = 0, imp_norm). On the preconditioned
-// vectors z = M^-1 r, w^ = M^-1 w, s^ = M^-1 s (s = A p):
-//   p = z + beta p, s^ = w^ + beta s^, u += alpha p, z -= alpha s^,
-//   w = A z, w^ = M^-1 w;
-//   partial (r, z)_D (r = M z), (w, z)_D, |z|^2 (the D inner product,
-//   implicit.glsl).
-// z, w^ and s^ are read from the set of iteration parity k % 2 and written
-// to the other (imp_cg_rw), so a neighbour's new z is formed from what the
-// pass does not write; u and p (imp_ur) are the particle's own.
+// (implicit.glsl), pipelined (Ghysels and Vanroose 2014): one operator
+// application, on m = M^-1 w of the last iteration, and one set of sums,
+// with the scalars alpha, beta imp_scalar left in the state. With
+// u = M^-1 r, q = M^-1 s, z = A q (s = A p):
+//   n = A m, z = n + beta z, q = m + beta q, p = u + beta p,
+//   x += alpha p, u -= alpha q, w -= alpha z, m = M^-1 w;
+//   partial (r, u)_D (r = M u), (w, u)_D, |u|^2 (the D inner product).
+// k = 0 only forms w = A u0 (m = u0, imp_setup). x, p (imp_ur), u, q
+// (imp_rq) and z, w (imp_pv) are the particle's own; m alternates between
+// two sets by the parity of k (imp_cg_m), so the pass reads its neighbours'
+// m from the set it does not write.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;
@@ -22,15 +22,25 @@ void main()
     vec4 part = vec4(0.0);
     if (i < st.count) {
         float alpha = st.imp_alpha, beta = st.imp_beta;
-        vec4 zw = imp_cg_rw(i, par), up = imp_ur[i];
-        vec2 p = zw.xy + beta * up.zw, sh = zw.zw + beta * imp_cg_s(i, par);
-        vec2 u = up.xy + alpha * p, z = zw.xy - alpha * sh, k;
-        IMP_K(i, z, imp_cg_z(j_, par, alpha, beta), k);
-        vec2 w = z + st.dt * imp_coef(i) * k;
-        imp_ur[i] = vec4(u, p);
-        imp_cg_store(i, 1u - par, vec4(z, imp_precond(i, w)), sh);
+        vec2 m = imp_cg_m(i, par), n;
+        IMP_K(i, m, imp_cg_m(j_, par), n);
+        n = m + st.dt * imp_coef(i) * n;
+        vec4 xp = imp_ur[i], uq = imp_rq[i], zw = imp_pv[i];
+        if (pc.arg == 0u) { // w = A u0; nothing moves
+            zw = vec4(0.0, 0.0, n);
+        } else {
+            vec2 z = n + beta * zw.xy, q = m + beta * uq.zw, p = uq.xy + beta * xp.zw;
+            xp = vec4(xp.xy + alpha * p, p);
+            uq = vec4(uq.xy - alpha * q, q);
+            zw = vec4(z, zw.zw - alpha * z);
+        }
+        imp_ur[i] = xp;
+        imp_rq[i] = uq;
+        imp_pv[i] = zw;
+        vec2 u = uq.xy, w = zw.zw;
+        imp_cg_store_m(i, 1u - par, imp_precond(i, w));
         float d = imp_weight(i);
-        part.xyz = vec3(d * dot(imp_unprecond(i, z), z), d * dot(w, z), dot(z, z));
+        part.xyz = vec3(d * dot(imp_unprecond(i, u), u), d * dot(w, u), dot(u, u));
     }
     imp_reduce(part);
 }

@@ -3,8 +3,8 @@
 // The CG's start, warm from the velocity the particles last moved by
 // (imp_start, from the velocity pass): the coefficient c_i and the
 // preconditioner M_i^-1 (implicit.glsl) into imp_m, the preconditioned
-// residual z = M^-1 (b - A u0) with b = u_explicit (the velocity pass) and
-// w^ = s^ = 0 into the first set (imp_iter), p = 0; the partial sums of |M^-1 b|^2 and |M^-1 r|^2; the
+// residual z = M^-1 (b - A u0) with b = u_explicit (the velocity pass) as
+// imp_iter's u and first m, x = u0, p = q = 0; the partial sums of |M^-1 b|^2 and |M^-1 r|^2; the
 // step's pair lists.
 #include "sim_common.glsl"
 #include "implicit.glsl"
@@ -59,7 +59,7 @@ void main()
         vec2 b = vel[i].xy, r = b - (u0 + c * ku), bp = imp_precond(i, b), z = imp_precond(i, r);
         imp_ur[i] = vec4(u0, 0.0, 0.0);
         imp_rq[i] = vec4(z, 0.0, 0.0);
-        imp_pv[i] = vec4(0.0);
+        imp_st[i] = vec4(z, 0.0, 0.0);
         part.xy = vec2(dot(bp, bp), dot(z, z));
     }
     imp_reduce(part);

@@ -119,7 +119,7 @@ void main()
     if (prm.integrator == LF_INT_IMPLICIT) {
         bool held = lf_yield_tangent(prm.yield, prm.rho, prm.g, h, length(gs)) == 0.0;
         float m = model == LF_VM_LOCAL ? 0.0 : lf_green_source(prm.beta, h, prm.rho, prm.g, mu);
-        imp_st[i] = vec4(held ? u : vec2(pi.ux, pi.uy), m, h);
+        imp_pv[i] = vec4(held ? u : vec2(pi.ux, pi.uy), m, h);
     }
     // the largest speed, for [run] stop_when_still (explicit: the particle's
     // own velocity, which advect integrates; else the velocity model's)

@@ -502,7 +502,8 @@ void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y)
  * diagonal M; a row with f_i c_i = 0 is u_i = b_i, taken exactly at the start
  * so that it stays out of the iteration (its residual and direction stay 0).
  * Preconditioned CG in the D inner product, in the Chronopoulos-Gear order
- * of imp_iter: one operator application and one set of sums per iteration,
+ * (imp_iter runs the pipelined form, the same iterates in exact arithmetic):
+ * one operator application and one set of sums per iteration,
  *   k: z = M^-1 r, p = z + beta p, s = w + beta s, u += alpha p,
  *      r -= alpha s, z = M^-1 r, w = A z;
  *      gamma = (r, z)_D, delta = (w, z)_D, |z|^2

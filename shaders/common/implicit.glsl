@@ -15,7 +15,8 @@
 //            neighbours' K u, the exact linearisation, kept missing the
 //            tolerance where the viscosity varies, a hot pool beside its
 //            cold crust, and dt fell to 0.007 s; docs/METHOD.md §8.)
-// imp_setup stores c_i in imp_m.w. V K is a graph Laplacian with the
+// The velocity pass sums m_i (imp_start); imp_setup stores c_i in imp_m.w.
+// V K is a graph Laplacian with the
 // symmetric weights V_i V_j W'' r^ r^, so A is self-adjoint and positive
 // definite in the inner product (x, y)_D = sum_i D_i x_i . y_i,
 // D_i = V_i / c_i (imp_weight), and so is its block diagonal
@@ -78,29 +79,10 @@ float imp_yield_factor(float h, vec2 gs)
     return lf_yield_tangent(prm.yield, prm.rho, prm.g, h, length(gs));
 }
 
-// The lubrication mobility rho g h^2 / (3 mu) (lf_kernels.h).
-float imp_mobility(Particle p)
-{
-    return lf_mobility(prm.rho, prm.g, p.h, viscosity_at(p.T));
-}
-
 // c_i, as imp_setup left it.
 float imp_coef(uint i)
 {
     return imp_m[i].w;
-}
-
-// velocity.comp's Green's weights, k = sqrt(beta) / h_i: particle i's own
-// (the mean of K0 over its disc) and neighbour j's at distance r.
-float imp_green_self(Particle p, float k)
-{
-    float A = p.V / p.h;
-    return A * lf_k0_disc_mean(k * sqrt(A / float(LF_PI))) * lf_wendland(0.0, p.l);
-}
-
-float imp_green_pair(float Vj, float hj, float k, float r, float lij)
-{
-    return (Vj / hj) * lf_k0(max(k * r, 1e-6)) * lf_wendland(r, lij);
 }
 
 // V W''(r, l) of the spiky kernel, W'' = 60 (l - r) / (pi l^5): a pair's
@@ -127,10 +109,9 @@ float imp_weight(uint i)
 }
 
 // The start of particle j, as the velocity pass left it in imp_pv: the warm
-// start u0 (the velocity it last moved by, or u_explicit where its yield
-// strength holds it: c_j = 0, its row is u_j = b_j), the Green's source
-// factor m_j = beta h_j^3 rho g / (3 mu_j) (velocity.comp's b_j over its
-// grad S), and h_j.
+// start u0 (.xy: the velocity it last moved by, or u_explicit where its
+// yield strength holds it: c_j = 0, its row is u_j = b_j) and m_j (.z), the
+// coefficient before the yield factor.
 vec4 imp_start(uint j)
 {
     return imp_pv[j];

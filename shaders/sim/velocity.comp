@@ -32,6 +32,10 @@ void main()
     vec2 u;
     float dt_diff;
     uint model = prm.velocity_model;
+    float c_imp = lf_mobility(prm.rho, prm.g, h, mu); // the implicit solve's c_i (local: the mobility)
+    // held in the implicit operator: its tangent factor 1 - xi^3 is 0 (f, which
+    // cancels near xi = 1, can round to 0 a little before it)
+    bool imp_held = lf_yield_tangent(prm.yield, prm.rho, prm.g, h, length(gs)) == 0.0;
 
     if (model == LF_VM_LOCAL) {
         u = -lf_mobility(prm.rho, prm.g, h, mu) * gs * f;
@@ -69,9 +73,14 @@ void main()
         float w_self = Ai * (series ? lf_k0_series_disc_mean(X) : lf_k0_disc_mean(X)) * lf_wendland(0.0, pi.l);
         vec2 num = w_self * grad[i].zw;
         float den = w_self;
+        // the implicit solve's coefficient (implicit.glsl): the same weights' average of
+        // the neighbours' source factor beta h^3 rho g / (3 mu)
+        bool imp_green = prm.integrator == LF_INT_IMPLICIT && model == LF_VM_GREEN;
+        float num_m = imp_green ? w_self * lf_green_source(prm.beta, h, prm.rho, prm.g, mu) : 0.0;
         // A particle held by its yield strength (f = 0) is at rest whatever
-        // its neighbours do: it skips the neighbour sum.
-        if (f > 0.0) {
+        // its neighbours do: it skips the neighbour sum, unless the implicit
+        // operator still moves it.
+        if (f > 0.0 || (imp_green && !imp_held)) {
             FOR_NEIGHBOURS(xi, 0.5 * (pi.l + st.lv_cell[lv_]), j) {
                 if (j == i)
                     continue;
@@ -86,9 +95,13 @@ void main()
                 float w = (q.z / p_out[j].h) * (series ? lf_k0_series(kr) : lf_k0(kr)) * lf_wendland(rr, lij);
                 num += w * grad[j].zw;
                 den += w;
+                if (imp_green)
+                    num_m += w * lf_green_source(prm.beta, p_out[j].h, prm.rho, prm.g, viscosity_at(p_out[j].T));
             } END_NEIGHBOURS
         }
         u = -(num / den) / (prm.beta * h) * f;
+        if (imp_green)
+            c_imp = num_m / (prm.beta * h * den);
         // Thick flows (k l < 1) relax at D k^2; thin ones inherit l^2 / D.
         dt_diff = max(pi.l * pi.l, h * h / prm.beta) / D;
     }
@@ -112,15 +125,14 @@ void main()
     // auto's comparison, take the advective (and conduction) bound alone.
     if (prm.integrator == LF_INT_IMPLICIT)
         atomicMin(st.adv_bits, floatBitsToUint(max(prm.cfl * dt_cond, 1e-9)));
-    // The implicit solve's start (imp_setup), in one vec4 its neighbours
-    // gather instead of the particles' fields: the warm start (the velocity
-    // the particle last moved by, or u where its yield strength holds it,
-    // implicit.glsl), the Green's source factor m and h.
-    if (prm.integrator == LF_INT_IMPLICIT) {
-        bool held = lf_yield_tangent(prm.yield, prm.rho, prm.g, h, length(gs)) == 0.0;
-        float m = model == LF_VM_LOCAL ? 0.0 : lf_green_source(prm.beta, h, prm.rho, prm.g, mu);
-        imp_pv[i] = vec4(held ? u : vec2(pi.ux, pi.uy), m, h);
-    }
+    // The implicit solve's start (imp_setup): the warm start, in a vec4 its
+    // neighbours gather instead of the particles' fields (the velocity the
+    // particle last moved by, or u where its yield strength holds it,
+    // implicit.glsl), and the coefficient c_i before the yield factor (local:
+    // the mobility; green: the mobility the Green's weights average, summed
+    // here beside u; unused where the yield strength holds the particle).
+    if (prm.integrator == LF_INT_IMPLICIT)
+        imp_pv[i] = vec4(imp_held ? u : vec2(pi.ux, pi.uy), c_imp, 0.0);
     // the largest speed, for [run] stop_when_still (explicit: the particle's
     // own velocity, which advect integrates; else the velocity model's)
     if (prm.still_time > 0.0)

@@ -222,6 +222,8 @@ void lf_ref_imp_precondition(const lf_ref_imp *s, float *v);
 /* POSITIONS: CG's weights D_i = V_i / (f_i c_i), 0 where f_i c_i = 0
  * (1 per particle). */
 void lf_ref_imp_weights(const lf_ref_imp *s, float *dw);
+/* POSITIONS: the coefficients c_i, before the yield factor f_i (1 per particle). */
+void lf_ref_imp_coefs(const lf_ref_imp *s, float *c);
 /* Solves R(h') = 0 from the h' given (e.g. the frozen h); POSITIONS: solves
  * for u' (from 0) and returns h' = h + dt D(u'). Returns converged. */
 int lf_ref_imp_solve(const lf_ref_imp *s, const lf_ref_solve *cfg, float *hp, lf_ref_solve_info *info);

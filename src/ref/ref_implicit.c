@@ -481,6 +481,12 @@ void lf_ref_imp_weights(const lf_ref_imp *s, float *dw)
         dw[i] = s->dw[i];
 }
 
+void lf_ref_imp_coefs(const lf_ref_imp *s, float *c)
+{
+    for (uint32_t i = 0; s->cpos && i < s->n; i++)
+        c[i] = s->cpos[i];
+}
+
 void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y)
 {
     size_t n2 = 2 * (size_t)(s->n ? s->n : 1);

@@ -125,7 +125,7 @@ static void check_implicit(lf_context *ctx, lf_velocity_model model)
     uint32_t nb = lf_sim_buffers(R.sim, b, 32), imp = 0;
     for (uint32_t i = 0; i < nb && i < 32; i++)
         imp += !strncmp(b[i].name, "implicit", 8);
-    REQUIRE(imp == 7); /* u_r, rhat_q, p_v, s_t, precond, partials, undo */
+    REQUIRE(imp == 7); /* x_p, u_q, z_w, m, precond, partials, undo */
     printf("implicit %s: %d passes, %llu steps, %llu iterations, %u retries\n", green ? "green" : "local", n, (unsigned long long)s.steps,
            (unsigned long long)s.implicit_iterations, s.implicit_retries);
     run_end(&R);

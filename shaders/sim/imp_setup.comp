@@ -1,12 +1,11 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // The CG's start, warm from the velocity the particles last moved by
-// (imp_start, from the velocity pass, which also sums c_i before its yield
-// factor): the coefficient c_i and the
-// preconditioner M_i^-1 (implicit.glsl) into imp_m, the preconditioned
-// residual z = M^-1 (b - A u0) with b = u_explicit (the velocity pass) as
-// imp_iter's u and first m, x = u0, p = q = 0; the partial sums of |M^-1 b|^2 and |M^-1 r|^2; the
-// step's pair lists.
+// (imp_start, which the velocity pass leaves with c_i before its yield
+// factor): c_i and the preconditioner M_i^-1 (implicit.glsl) into imp_m; the
+// preconditioned residual z = M^-1 (b - A u0), b = u_explicit (the velocity
+// pass), as imp_iter's u and first m; x = u0, p = q = 0; the partial sums of
+// |M^-1 b|^2 and |z|^2; the step's pair lists.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;

@@ -83,7 +83,7 @@ static void check_effects(lf_context *ctx, bool thermal, bool solidify)
 
 /* The implicit integrator (local, green: the same passes): the core step
  * with the solve between velocity and step_end, its iteration passes
- * recorded implicit_max_iterations times (3 dispatches each), and its
+ * recorded implicit_max_iterations times (one dispatch each), and its
  * buffers. */
 static void check_implicit(lf_context *ctx, lf_velocity_model model)
 {
@@ -117,7 +117,7 @@ static void check_implicit(lf_context *ctx, lf_velocity_model model)
     for (int i = 0; i < n && i < (int)got; i++) {
         REQUIRE(!strcmp(p[i].name, want[i]));
         uint32_t per = !strcmp(want[i], "thickness")                                                            ? 2
-                       : !strcmp(want[i], "imp_iter") || !strcmp(want[i], "imp_scalar") ? 21
+                       : !strcmp(want[i], "imp_iter") || !strcmp(want[i], "imp_scalar") ? 7
                                                                                          : 1;
         REQUIRE(p[i].per_step == per);
     }
@@ -125,7 +125,7 @@ static void check_implicit(lf_context *ctx, lf_velocity_model model)
     uint32_t nb = lf_sim_buffers(R.sim, b, 32), imp = 0;
     for (uint32_t i = 0; i < nb && i < 32; i++)
         imp += !strncmp(b[i].name, "implicit", 8);
-    REQUIRE(imp == 7); /* u_r, rhat_q, p_v, s_t, precond, partials, undo */
+    REQUIRE(imp == 7); /* x_p, u_q, z_w, m, precond, partials, undo */
     printf("implicit %s: %d passes, %llu steps, %llu iterations, %u retries\n", green ? "green" : "local", n, (unsigned long long)s.steps,
            (unsigned long long)s.implicit_iterations, s.implicit_retries);
     run_end(&R);

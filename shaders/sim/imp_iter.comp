@@ -1,47 +1,46 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// One third of a BiCGStab iteration (arg % 3) on M^-1 A (implicit.glsl),
-// with the scalars imp_scalar left in the state:
-//   0: p = r + beta q, v = M^-1 A p     partial r^ . v
-//   1: s = r - alpha v, t = M^-1 A s    partial s . s, t . t, t . s
-//   2: u += alpha p + omega s, r = s - omega t, q = p - omega v
-//                                       partial r . r, r^ . r
-// A neighbour's p (phase 0) or s (phase 1) is formed from what the pass does
-// not write, so no pass reads a value another invocation writes.
+// One iteration k = arg of the preconditioned CG on A u' = u_explicit
+// (implicit.glsl), pipelined (Ghysels and Vanroose 2014): one operator
+// application, on m = M^-1 w of the last iteration, and one set of sums,
+// with the scalars alpha, beta imp_scalar left in the state. With
+// u = M^-1 r, q = M^-1 s, z = A q (s = A p):
+//   n = A m, z = n + beta z, q = m + beta q, p = u + beta p,
+//   x += alpha p, u -= alpha q, w -= alpha z, m = M^-1 w;
+//   partial (r, u)_D (r = M u), (w, u)_D, |u|^2 (the D inner product).
+// k = 0 only forms w = A u0 (m = u0, imp_setup). x, p (imp_ur), u, q
+// (imp_rq) and z, w (imp_pv) are the particle's own; m alternates between
+// two sets by the parity of k (imp_cg_m), so the pass reads its neighbours'
+// m from the set it does not write.
 #include "sim_common.glsl"
 #include "implicit.glsl"
 layout(local_size_x = LF_WG) in;
 
 void main()
 {
-    uint i = gl_GlobalInvocationID.x, phase = pc.arg % 3u;
+    uint i = gl_GlobalInvocationID.x, par = pc.arg & 1u;
     vec4 part = vec4(0.0);
     if (i < st.count) {
-        float dtc = st.dt * imp_coef(i);
-        if (phase == 0u) {
-            float beta = st.imp_beta;
-            vec2 p = imp_ur[i].zw + beta * imp_rq[i].zw, k;
-            IMP_K(i, p, imp_ur[j_].zw + beta * imp_rq[j_].zw, k);
-            vec2 v = imp_precond(i, p + dtc * k);
-            imp_pv[i] = vec4(p, v);
-            part.x = dot(imp_rq[i].xy, v);
-        } else if (phase == 1u) {
-            float alpha = st.imp_alpha;
-            vec2 s = imp_ur[i].zw - alpha * imp_pv[i].zw, k;
-            IMP_K(i, s, imp_ur[j_].zw - alpha * imp_pv[j_].zw, k);
-            vec2 t = imp_precond(i, s + dtc * k);
-            imp_st[i] = vec4(s, t);
-            part.xyz = vec3(dot(s, s), dot(t, t), dot(t, s));
+        float alpha = st.imp_alpha, beta = st.imp_beta;
+        vec2 m = imp_cg_m(i, par), n;
+        IMP_K(i, m, imp_cg_m(j_, par), n);
+        n = m + st.dt * imp_coef(i) * n;
+        vec4 xp = imp_ur[i], uq = imp_rq[i], zw = imp_pv[i];
+        if (pc.arg == 0u) { // w = A u0; nothing moves
+            zw = vec4(0.0, 0.0, n);
         } else {
-            float alpha = st.imp_alpha, om = st.imp_omega;
-            vec4 ur = imp_ur[i], pv = imp_pv[i], sv = imp_st[i];
-            vec2 rh = imp_rq[i].xy;
-            vec2 u = ur.xy + alpha * pv.xy + om * sv.xy;
-            vec2 r = sv.xy - om * sv.zw;
-            imp_ur[i] = vec4(u, r);
-            imp_rq[i] = vec4(rh, pv.xy - om * pv.zw);
-            part.xy = vec2(dot(r, r), dot(rh, r));
+            vec2 z = n + beta * zw.xy, q = m + beta * uq.zw, p = uq.xy + beta * xp.zw;
+            xp = vec4(xp.xy + alpha * p, p);
+            uq = vec4(uq.xy - alpha * q, q);
+            zw = vec4(z, zw.zw - alpha * z);
         }
+        imp_ur[i] = xp;
+        imp_rq[i] = uq;
+        imp_pv[i] = zw;
+        vec2 u = uq.xy, w = zw.zw;
+        imp_cg_store_m(i, 1u - par, imp_precond(i, w));
+        float d = imp_weight(i);
+        part.xyz = vec3(d * dot(imp_unprecond(i, u), u), d * dot(w, u), dot(u, u));
     }
     imp_reduce(part);
 }

@@ -153,7 +153,7 @@ static bool fix_open(fix *F, int nx, int ny)
         sc.numerics.integrator = LF_INTEGRATOR_IMPLICIT;
         sc.numerics.velocity_model = LF_VELOCITY_LOCAL; /* the checks set imp_model in the parameters */
         sc.numerics.implicit_max_iterations = 80;
-        sc.numerics.implicit_tolerance = 2e-6;
+        sc.numerics.implicit_tolerance = 1e-4; /* above the pipelined CG's float floor (its true residual stalls near 3e-5) */
     } else {
         sc.numerics.integrator = LF_INTEGRATOR_EXPLICIT; /* the explicit step's passes */
     }
@@ -740,7 +740,7 @@ static int solve_calls(lf_pass_call *calls, int nc, uint32_t iters)
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_BEGIN, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SETUP, 0 };
     calls[nc++] = (lf_pass_call){ LF_PASS_IMP_NORM, 0 };
-    for (uint32_t k = 0; k < 3 * iters; k++) {
+    for (uint32_t k = 0; k < iters; k++) {
         calls[nc++] = (lf_pass_call){ LF_PASS_IMP_ITER, k };
         calls[nc++] = (lf_pass_call){ LF_PASS_IMP_SCALAR, k };
     }
@@ -749,9 +749,44 @@ static int solve_calls(lf_pass_call *calls, int nc, uint32_t iters)
     return nc;
 }
 
+/* What the velocity pass leaves for imp_setup in IMP_PV (velocity.comp), 4
+ * per particle: the warm start (ux, uy, or the velocity vel where the yield
+ * strength holds the particle), the coefficient c_i before the yield factor
+ * (imp's, lf_ref_imp_coefs; NULL: local's mobility) and 0; into st, and the
+ * particles held counted. */
+static uint32_t imp_start_ref(const fix *F, const float *vel, const float *c, float *st)
+{
+    const lf_ref *ref = &F->ref;
+    const SimParams *prm = &F->prm;
+    uint32_t held_n = 0;
+    for (uint32_t i = 0; i < ref->count; i++) {
+        const Particle *p = &ref->p[i];
+        const float *g = &ref->grad[4 * i];
+        bool held = lf_yield_tangent(prm->yield, prm->rho, prm->g, p->h, hypotf(g[0], g[1])) == 0;
+        held_n += held;
+        st[4 * i] = held ? vel[4 * i] : p->ux, st[4 * i + 1] = held ? vel[4 * i + 1] : p->uy;
+        st[4 * i + 2] = c ? c[i] : lf_mobility(prm->rho, prm->g, p->h, lf_ref_viscosity(prm, p->T));
+        st[4 * i + 3] = 0;
+    }
+    return held_n;
+}
+
+static void upload_imp_start(fix *F)
+{
+    uint32_t n = F->ref.count;
+    float *st = alloc(n * 16 + 16), *c = alloc(n * 4 + 4);
+    lf_ref_solve cfg = { .solver = LF_REF_SOLVE_CG, .gradient = LF_REF_GRAD_POSITIONS };
+    lf_ref_imp *imp = lf_ref_imp_create(&F->ref, 1, &cfg);
+    REQUIRE(imp != NULL);
+    lf_ref_imp_coefs(imp, c);
+    lf_ref_imp_destroy(imp);
+    imp_start_ref(F, F->ref.vel, c, st);
+    lf_sim_upload(F->sim, LF_B_IMP_PV, 0, n * 16, st);
+}
+
 /* The implicit solve's input: the standard state, its gradient and explicit
- * local velocity b (uploaded), and dt = 100x the smallest explicit
- * diffusive bound cfl l^2 / D. */
+ * local velocity b (uploaded), what the velocity pass leaves for imp_setup,
+ * and dt = 100x the smallest explicit diffusive bound cfl l^2 / D. */
 static float implicit_input(fix *F, uint32_t N)
 {
     fix_standard(F, N, true);
@@ -766,6 +801,7 @@ static float implicit_input(fix *F, uint32_t N)
     uint32_t n = ref->count;
     lf_sim_upload(F->sim, LF_B_GRAD, 0, n * 16, ref->grad);
     lf_sim_upload(F->sim, LF_B_VEL, 0, n * 16, ref->vel);
+    upload_imp_start(F);
     double bound = F->prm.max_dt;
     for (uint32_t i = 0; i < n; i++) {
         const Particle *p = &ref->p[i];
@@ -777,7 +813,7 @@ static float implicit_input(fix *F, uint32_t N)
 
 static lf_ref_solve imp_cfg(const SimParams *prm)
 {
-    return (lf_ref_solve){ .solver = LF_REF_SOLVE_BICGSTAB, .max_iter = prm->imp_max_iter, .tol = prm->imp_tol,
+    return (lf_ref_solve){ .solver = LF_REF_SOLVE_CG, .max_iter = prm->imp_max_iter, .tol = prm->imp_tol,
                            .gradient = LF_REF_GRAD_POSITIONS, .max_move = (float)LF_IMP_MAX_MOVE };
 }
 
@@ -834,11 +870,17 @@ static void check_pair_lists(fix *F, const lf_ref_imp *imp, bool wide)
 }
 
 /* imp_iter, after imp_setup formed the coefficients and the
- * preconditioner: phase 0 at beta = 0 is p = r, v = M^-1 A r, with the
- * workgroups' partial sums of r^ . v; phase 1 at alpha = 0 is s = r,
- * t = M^-1 A r; for imp_model (its row runs it for local and green),
- * without and with a yield strength, and with kernel radii three times as
- * wide, where particles have too many pairs to list. */
+ * preconditioner: three pipelined CG iterations (arg 0 forms w = A m only;
+ * arg 1 reads the second set of m and writes the first, arg 2 back) from
+ * random vectors and scalars, against the recurrence on the reference's
+ * operator, preconditioner and weights (src/ref/ref_implicit.c, solve_cg,
+ * whose iterates it reproduces in exact arithmetic):
+ *   n = A m, z = n + beta z, q = m + beta q, p = u + beta p,
+ *   x += alpha p, u -= alpha q, w -= alpha z, m = M^-1 w;
+ *   partial sums (M u, u)_D, (w, u)_D, |u|^2;
+ * for imp_model (its row runs it for local and green), without and with a
+ * yield strength, and with kernel radii three times as wide, where particles
+ * have too many pairs to list. */
 static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
 {
     fix F;
@@ -859,55 +901,105 @@ static void check_imp_iter_one(const size_desc *s, bool yield, bool wide)
         qsort(tb, n, sizeof(float), cmp_float);
         F.prm.yield = 0.5f * (tb[n / 2] + tb[n / 2 + 1]);
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        upload_imp_start(&F);
         printf("  yield %.1f Pa\n", F.prm.yield);
     }
-    float *ur = alloc(n * 16), *rq = alloc(n * 16), *x = alloc(n * 8), *y = alloc(n * 8), *pv = alloc(n * 16), *part = alloc(nwg * 16 + 16);
     {
         SimState st = F.st;
         st.dt = dt;
         lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
         upload_slot(&F, LF_DISPATCH_IMPLICIT, nwg, 1);
-        run1(&F, LF_PASS_IMP_SETUP, 0, LF_MODE_STEP); /* its M^-1 */
+        run1(&F, LF_PASS_IMP_SETUP, 0, LF_MODE_STEP); /* its M^-1 and c */
     }
-    for (uint32_t i = 0; i < n; i++) {
-        x[2 * i] = frand() - 0.5f, x[2 * i + 1] = frand() - 0.5f;
-        ur[4 * i] = ur[4 * i + 1] = 0, ur[4 * i + 2] = x[2 * i], ur[4 * i + 3] = x[2 * i + 1];
-        rq[4 * i] = frand() - 0.5f, rq[4 * i + 1] = frand() - 0.5f, rq[4 * i + 2] = rq[4 * i + 3] = 0;
+    /* the CPU's vectors, 2 per particle */
+    enum { X, P, U, Q, Z, W, M, NV };
+    float *v[NV], *n2 = alloc(n * 8), *g = alloc(n * 8), *dw = alloc(n * 4 + 4), *mi = alloc(n * 16 + 16);
+    float *buf[4], *part = alloc(nwg * 16 + 16);
+    for (int c = 0; c < NV; c++) {
+        v[c] = alloc(n * 8);
+        for (uint32_t i = 0; i < 2 * n; i++)
+            v[c][i] = frand() - 0.5f;
     }
-    lf_sim_upload(F.sim, LF_B_IMP_UR, 0, n * 16, ur);
-    lf_sim_upload(F.sim, LF_B_IMP_RQ, 0, n * 16, rq);
-    lf_sim_upload(F.sim, LF_B_IMP_PV, 0, n * 16, pv); /* v = 0: phase 1's s = r - 0 v */
-    SimState st = F.st;
-    st.dt = dt, st.imp_beta = 0, st.imp_alpha = 0, st.imp_nwg = nwg;
-    lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
-    upload_slot(&F, LF_DISPATCH_IMP_ITER, nwg, 1);
+    for (int b = 0; b < 4; b++)
+        buf[b] = alloc(n * 16);
+    /* imp_ur (x, p), imp_rq (u, q), imp_pv (z, w), imp_st (m of set 0, of set 1) */
+    static const int ids[4] = { LF_B_IMP_UR, LF_B_IMP_RQ, LF_B_IMP_PV, LF_B_IMP_ST };
+    static const int at[4][2] = { { X, P }, { U, Q }, { Z, W }, { M, M } };
+    for (uint32_t i = 0; i < n; i++)
+        for (int b = 0; b < 4; b++)
+            for (int c = 0; c < 4; c++)
+                buf[b][4 * i + c] = v[at[b][c / 2]][2 * i + c % 2];
+    for (int b = 0; b < 4; b++)
+        lf_sim_upload(F.sim, ids[b], 0, n * 16, buf[b]);
     lf_ref_solve cfg = imp_cfg(&F.prm);
     lf_ref_imp *imp = lf_ref_imp_create(&F.ref, dt, &cfg);
     REQUIRE(imp != NULL);
     check_pair_lists(&F, imp, wide);
-    lf_ref_imp_apply(imp, x, y);
-    lf_ref_imp_precondition(imp, y);
-    for (uint32_t phase = 0; phase < 2; phase++) {
-        run1(&F, LF_PASS_IMP_ITER, phase, LF_MODE_STEP);
-        lf_sim_download(F.sim, phase ? LF_B_IMP_ST : LF_B_IMP_PV, 0, n * 16, pv);
-        lf_sim_download(F.sim, LF_B_IMP_PART, 0, nwg * 16, part);
-        float *gx = alloc(n * 8), *gy = alloc(n * 8);
-        double dot = 0, gdot = 0, tt = 0, gtt = 0;
-        for (uint32_t i = 0; i < n; i++) {
-            gx[2 * i] = pv[4 * i], gx[2 * i + 1] = pv[4 * i + 1];
-            gy[2 * i] = pv[4 * i + 2], gy[2 * i + 1] = pv[4 * i + 3];
-            dot += (double)rq[4 * i] * y[2 * i] + (double)rq[4 * i + 1] * y[2 * i + 1];
-            tt += (double)y[2 * i] * y[2 * i] + (double)y[2 * i + 1] * y[2 * i + 1];
+    lf_ref_imp_weights(imp, dw);
+    /* M_i^-1 per particle, its columns from the unit vectors */
+    for (int c = 0; c < 2; c++) {
+        for (uint32_t i = 0; i < n; i++)
+            g[2 * i] = c == 0, g[2 * i + 1] = c == 1;
+        lf_ref_imp_precondition(imp, g);
+        for (uint32_t i = 0; i < n; i++)
+            mi[4 * i + 2 * c] = g[2 * i], mi[4 * i + 2 * c + 1] = g[2 * i + 1];
+    }
+    uint32_t held = 0;
+    for (uint32_t i = 0; i < n; i++)
+        held += !(dw[i] > 0);
+    printf("  %u of %u particles held (D = 0)\n", held, n);
+    REQUIRE(yield && n >= 4 ? held > 0 : held == 0);
+    static const float scal[3][2] = { { 0, 0 }, { 0.7f, 0.3f }, { 0.4f, 1.1f } }; /* (alpha, beta) of the iterations */
+    for (uint32_t k = 0; k < 3; k++) {
+        float alpha = scal[k][0], beta = scal[k][1];
+        SimState st = F.st;
+        st.dt = dt, st.imp_alpha = alpha, st.imp_beta = beta, st.imp_nwg = nwg;
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        upload_slot(&F, LF_DISPATCH_IMP_ITER, nwg, 1);
+        run1(&F, LF_PASS_IMP_ITER, k, LF_MODE_STEP);
+        lf_ref_imp_apply(imp, v[M], n2); /* n = A m */
+        if (k == 0) {
+            for (uint32_t i = 0; i < 2 * n; i++)
+                v[Z][i] = 0, v[W][i] = n2[i];
+        } else {
+            for (uint32_t i = 0; i < 2 * n; i++) {
+                v[Z][i] = n2[i] + beta * v[Z][i];
+                v[Q][i] = v[M][i] + beta * v[Q][i];
+                v[P][i] = v[U][i] + beta * v[P][i];
+                v[X][i] += alpha * v[P][i];
+                v[U][i] -= alpha * v[Q][i];
+                v[W][i] -= alpha * v[Z][i];
+            }
         }
-        for (uint32_t k = 0; k < nwg; k++)
-            gdot += part[4 * k], gtt += part[4 * k + 1];
-        DIFF(max_rel_diff(gx, x, n, 1, 0), 1e-7);
-        for (int c = 0; c < 2; c++)
-            DIFF(max_rel_diff(gy, y, n, 2, c), 1e-5);
-        if (phase == 0)
-            DIFF(fabs(gdot - dot) / fmax(fabs(dot), 1e-30) * (fabs(dot) > 1e-3 * tt), 1e-4); /* r^ . v, where not cancelled */
-        else
-            DIFF(fabs(gtt - tt) / fmax(tt, 1e-30), 1e-5); /* t . t */
+        memcpy(v[M], v[W], n * 8);
+        lf_ref_imp_precondition(imp, v[M]);
+        double sums[3] = { 0, 0, 0 }, gs[3] = { 0, 0, 0 };
+        for (uint32_t i = 0; i < n; i++) {
+            const float *m = &mi[4 * i];
+            double det = (double)m[0] * m[3] - (double)m[1] * m[2], ux = v[U][2 * i], uy = v[U][2 * i + 1];
+            double mx = (m[3] * ux - m[2] * uy) / det, my = (m[0] * uy - m[1] * ux) / det; /* M u */
+            sums[0] += dw[i] * (mx * ux + my * uy);
+            sums[1] += dw[i] * ((double)v[W][2 * i] * ux + (double)v[W][2 * i + 1] * uy);
+            sums[2] += ux * ux + uy * uy;
+        }
+        for (int b = 0; b < 4; b++)
+            lf_sim_download(F.sim, ids[b], 0, n * 16, buf[b]);
+        lf_sim_download(F.sim, LF_B_IMP_PART, 0, nwg * 16, part);
+        /* every vector, m in the set this iteration wrote (set 1 - k % 2); float recurrences three deep */
+        for (int b = 0; b < 4; b++)
+            for (int h = 0; h < 2; h++) {
+                if (b == 3 && h != (int)(1 - k % 2))
+                    continue;
+                for (uint32_t i = 0; i < n; i++)
+                    g[2 * i] = buf[b][4 * i + 2 * h], g[2 * i + 1] = buf[b][4 * i + 2 * h + 1];
+                for (int q = 0; q < 2; q++)
+                    DIFF(max_rel_diff(g, v[at[b][h]], n, 2, q), 1e-5);
+            }
+        for (uint32_t q = 0; q < nwg; q++)
+            for (int c = 0; c < 3; c++)
+                gs[c] += part[4 * q + c];
+        for (int c = 0; c < 3; c++)
+            DIFF(fabs(gs[c] - sums[c]) / fmax(fabs(sums[c]), 1e-30), 1e-4);
     }
     lf_ref_imp_destroy(imp);
     fix_close(&F);
@@ -918,6 +1010,46 @@ static void check_imp_iter(const size_desc *s)
     check_imp_iter_one(s, false, false);
     check_imp_iter_one(s, true, false);
     check_imp_iter_one(s, false, true);
+}
+
+/* The velocity pass's start of the implicit solve (IMP_PV, imp_start_ref)
+ * with the implicit integrator, for imp_model, without and with a yield
+ * strength at the median basal stress (the held particles start from their
+ * velocity, which the pass itself computes). */
+static void check_imp_start(const size_desc *s)
+{
+    fix F;
+    if (!fix_open_implicit(&F, s))
+        return;
+    implicit_input(&F, s->n);
+    uint32_t n = F.ref.count;
+    float *tb = alloc(n * sizeof(float) + 4), *vel = alloc(n * 16 + 16), *st = alloc(n * 16 + 16), *want = alloc(n * 16 + 16),
+          *cs = alloc(n * 4 + 4);
+    for (uint32_t i = 0; i < n; i++)
+        tb[i] = F.prm.rho * F.prm.g * F.ref.p[i].h * hypotf(F.ref.grad[4 * i], F.ref.grad[4 * i + 1]);
+    qsort(tb, n, sizeof(float), cmp_float);
+    for (int y = 0; y < 2; y++) {
+        F.prm.yield = y && n >= 4 ? 0.5f * (tb[n / 2] + tb[n / 2 + 1]) : 0;
+        lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
+        run1(&F, LF_PASS_VELOCITY, 0, LF_MODE_STEP);
+        lf_sim_download(F.sim, LF_B_VEL, 0, n * 16, vel);
+        lf_sim_download(F.sim, LF_B_IMP_PV, 0, n * 16, st);
+        lf_ref_solve cfg = imp_cfg(&F.prm);
+        lf_ref_imp *imp = lf_ref_imp_create(&F.ref, 1, &cfg);
+        REQUIRE(imp != NULL);
+        lf_ref_imp_coefs(imp, cs);
+        lf_ref_imp_destroy(imp);
+        uint32_t held = imp_start_ref(&F, vel, cs, want);
+        printf("  yield %.1f Pa: %u of %u held\n", F.prm.yield, held, n);
+        REQUIRE(y && n >= 4 ? held > 0 && held < n : held == 0);
+        /* the coefficient where the particle is not held (the held skip the Green's sum: c_i = 0 there) */
+        for (uint32_t i = 0; i < n; i++)
+            if (want[4 * i] == vel[4 * i] && want[4 * i + 1] == vel[4 * i + 1] && F.prm.yield > 0)
+                want[4 * i + 2] = st[4 * i + 2];
+        for (int c = 0; c < 4; c++)
+            DIFF(max_rel_diff(st, want, n, 4, (size_t)c), c == 2 ? 1e-5 : 1e-9); /* the warm start exactly */
+    }
+    fix_close(&F);
 }
 
 /* The whole solve (imp_begin, imp_setup, imp_norm, the iterations of
@@ -956,11 +1088,12 @@ static void check_imp_solve(const size_desc *s)
            info.iterations, gpu.imp_rel, info.residual, gpu.dt > 0 ? "taken" : "refused");
     /* taken or refused alike (converged, and the motion limit) */
     REQUIRE(conv == (gpu.dt == dt) && gpu.imp_retries == (uint32_t)!conv && info.converged);
-    /* float iterates against double ones */
+    /* float iterates against double ones, each stopped somewhere within the
+     * tolerance: u' to 10x it, h' (dt times u''s divergence) to it */
     REQUIRE(abs((int)gpu.imp_last - (int)info.iterations) <= 2 + (int)info.iterations / 4);
     for (int c = 0; c < 2; c++)
-        DIFF(max_rel_diff(vel, F.ref.vel, n, 4, c), 1e-4);
-    DIFF(max_rel_diff(h_gpu, h_ref, n, 1, 0), 1e-5);
+        DIFF(max_rel_diff(vel, F.ref.vel, n, 4, c), 10 * F.prm.imp_tol);
+    DIFF(max_rel_diff(h_gpu, h_ref, n, 1, 0), F.prm.imp_tol);
     /* the next attempt's dt: min(max_dt, cfl l / |u'|, 2 dt), or after a refusal min(dt / 2, cfl l / |u'|) */
     REQUIRE_REL(gpu.imp_dt, conv ? fminf(F.prm.max_dt, fminf(info.dt_adv, 2 * dt)) : fminf(0.5f * dt, info.dt_adv), 1e-3);
     fix_close(&F);
@@ -2126,6 +2259,7 @@ static const check checks[] = {
     { "frame_begin", check_frame_begin, one_size, { P(FRAME_BEGIN), END } },
     { "query", check_query, texel_sizes, { P(QUERY), END } },
     { "imp_begin", check_imp_begin, particle_sizes, { P(IMP_BEGIN), END } },
+    { "imp_start", check_imp_start, particle_sizes, { P(VELOCITY), END }, .each_model = true },
     { "imp_iter", check_imp_iter, particle_sizes, { P(IMP_ITER), END }, .each_model = true },
     { "imp_solve", check_imp_solve, particle_sizes,
       { P(IMP_BEGIN), P(IMP_SETUP), P(IMP_NORM), P(IMP_SCALAR), P(IMP_FINAL), END }, .each_model = true },

@@ -15,11 +15,18 @@
 //            neighbours' K u, the exact linearisation, kept missing the
 //            tolerance where the viscosity varies, a hot pool beside its
 //            cold crust, and dt fell to 0.007 s; docs/METHOD.md §8.)
-// imp_setup stores c_i in imp_m.w. Solved by BiCGStab, left-preconditioned
-// by A's block diagonal, M_i = I + dt c_i sum_j V_j W'' r^ r^ (imp_setup):
-// it solves M^-1 A u' = M^-1 u_explicit and measures the preconditioned
-// residual, whose stiff (short-wavelength) components are the error they
-// cause rather than that error times dt D / l^2; then
+// The velocity pass sums m_i (imp_start); imp_setup stores c_i in imp_m.w.
+// V K is a graph Laplacian with the
+// symmetric weights V_i V_j W'' r^ r^, so A is self-adjoint and positive
+// definite in the inner product (x, y)_D = sum_i D_i x_i . y_i,
+// D_i = V_i / c_i (imp_weight), and so is its block diagonal
+// M_i = I + dt c_i sum_j V_j W'' r^ r^ (imp_setup). A row with c_i = 0 (held
+// by its yield strength) is u_i = b_i: the start takes it exactly
+// (imp_start), its residual and direction stay 0, and D_i = 0. Solved by
+// pipelined CG in that inner product, preconditioned by M (imp_iter), to a
+// preconditioned residual |M^-1 (A u' - u_explicit)| / |M^-1 u_explicit|
+// within the tolerance: the stiff (short-wavelength) components count as
+// the error they cause rather than that error times dt D / l^2; then
 // h'_i = h_i + dt sum_j V_j gradW_ij . (u'_i - u'_j) (Wendland), the
 // thickness the particles have after moving by dt u'.
 // Vector passes reduce their dot products per workgroup into imp_part with a
@@ -72,29 +79,10 @@ float imp_yield_factor(float h, vec2 gs)
     return lf_yield_tangent(prm.yield, prm.rho, prm.g, h, length(gs));
 }
 
-// The lubrication mobility rho g h^2 / (3 mu) (lf_kernels.h).
-float imp_mobility(Particle p)
-{
-    return lf_mobility(prm.rho, prm.g, p.h, viscosity_at(p.T));
-}
-
 // c_i, as imp_setup left it.
 float imp_coef(uint i)
 {
     return imp_m[i].w;
-}
-
-// velocity.comp's Green's weights, k = sqrt(beta) / h_i: particle i's own
-// (the mean of K0 over its disc) and neighbour j's at distance r.
-float imp_green_self(Particle p, float k)
-{
-    float A = p.V / p.h;
-    return A * lf_k0_disc_mean(k * sqrt(A / float(LF_PI))) * lf_wendland(0.0, p.l);
-}
-
-float imp_green_pair(uint j, float Vj, float k, float r, float lij)
-{
-    return (Vj / p_out[j].h) * lf_k0(max(k * r, 1e-6)) * lf_wendland(r, lij);
 }
 
 // V W''(r, l) of the spiky kernel, W'' = 60 (l - r) / (pi l^5): a pair's
@@ -103,6 +91,46 @@ float imp_w2(float V, float r, float l)
 {
     float l2 = l * l;
     return V * 60.0 / float(LF_PI) * (l - r) / (l2 * l2 * l);
+}
+
+// M_i (the inverse of imp_m's M_i^-1) times v.
+vec2 imp_unprecond(uint i, vec2 v)
+{
+    vec4 m = imp_m[i];
+    float det = m.x * m.z - m.y * m.y;
+    return vec2(m.z * v.x - m.y * v.y, m.x * v.y - m.y * v.x) / det;
+}
+
+// CG's weight D_i = V_i / c_i (0 where c_i = 0).
+float imp_weight(uint i)
+{
+    float c = imp_m[i].w;
+    return c > 0.0 ? nbr[i].z / c : 0.0;
+}
+
+// The start of particle j, as the velocity pass left it in imp_pv: the warm
+// start u0 (.xy: the velocity it last moved by, or u_explicit where its
+// yield strength holds it: c_j = 0, its row is u_j = b_j) and m_j (.z), the
+// coefficient before the yield factor.
+vec4 imp_start(uint j)
+{
+    return imp_pv[j];
+}
+
+// The pipelined CG's m = M^-1 w, the one vector a neighbour reads
+// (imp_iter): set 0 in imp_st.xy, set 1 in imp_st.zw; iteration k reads set
+// k % 2 and writes the other.
+vec2 imp_cg_m(uint j, uint set)
+{
+    return set == 0u ? imp_st[j].xy : imp_st[j].zw;
+}
+
+void imp_cg_store_m(uint i, uint set, vec2 m)
+{
+    if (set == 0u)
+        imp_st[i].xy = m;
+    else
+        imp_st[i].zw = m;
 }
 
 // M_i^-1 (imp_setup) times v.
@@ -177,11 +205,3 @@ uint imp_pairs_at(uint i)
         IMP_PAIRS(I_, IMP_K_PAIR_, X_)                                                       \
         OUT_ = k_out_;                                                                       \
     }
-
-// Green's model: m_j = beta h_j^3 rho g / (3 mu_j), the source factor of
-// velocity.comp's b_j.
-float imp_green_m(uint j)
-{
-    Particle p = p_out[j];
-    return lf_green_source(prm.beta, p.h, prm.rho, prm.g, viscosity_at(p.T));
-}

@@ -175,13 +175,13 @@ void lf_ref_query(const SimParams *prm, const float *field, const float *flow, c
  * The h' forms solve R_i(h') = h'_i - h_i - dt D_i(u'(h')) = 0, linear in h'. */
 typedef struct lf_ref_imp lf_ref_imp;
 
-enum { LF_REF_SOLVE_JACOBI = 0, LF_REF_SOLVE_BICGSTAB = 1 };
+enum { LF_REF_SOLVE_JACOBI = 0, LF_REF_SOLVE_BICGSTAB = 1, LF_REF_SOLVE_CG = 2 /* POSITIONS only */ };
 enum { LF_REF_GRAD_POSITIONS = 0, LF_REF_GRAD_DIFFERENCE = 1, LF_REF_GRAD_SUMMATION = 2, LF_REF_GRAD_CORRECTED_SUM = 3 };
 
 typedef struct lf_ref_solve {
     uint32_t solver;   /* LF_REF_SOLVE_* */
-    uint32_t max_iter; /* iterations (Jacobi: one operator each; BiCGStab: two) */
-    float tol;         /* relative residual: h' forms ||R(h')|| / ||R(0)||; POSITIONS (BiCGStab) ||M^-1 (A u' - u(x))|| / ||M^-1 u(x)||, (Jacobi) ||A u' - u(x)|| / ||u(x)|| */
+    uint32_t max_iter; /* iterations (Jacobi, CG: one operator each; BiCGStab: two) */
+    float tol;         /* relative residual: h' forms ||R(h')|| / ||R(0)||; POSITIONS (BiCGStab, CG) ||M^-1 (A u' - u(x))|| / ||M^-1 u(x)||, (Jacobi) ||A u' - u(x)|| / ||u(x)|| */
     float omega;       /* Jacobi relaxation */
     int precondition;  /* BiCGStab of the h' forms: right-preconditioned by the diagonal */
     float max_move;    /* lf_ref_implicit_step: a step that moves a particle more than max_move l is refused (0: any) */
@@ -219,18 +219,22 @@ void lf_ref_imp_velocity(const lf_ref_imp *s, const float *hp, float *u);
 void lf_ref_imp_residual(const lf_ref_imp *s, const float *hp, float *res);
 /* dR_i / dh'_i, exactly. */
 void lf_ref_imp_diagonal(const lf_ref_imp *s, float *diag);
-/* POSITIONS: y = A u (2 per particle), the operator BiCGStab solves. */
+/* POSITIONS: y = A u (2 per particle), the operator the solvers solve. */
 void lf_ref_imp_apply(const lf_ref_imp *s, const float *u, float *y);
-/* POSITIONS: v_i = M_i^-1 v_i, BiCGStab's block-Jacobi preconditioner as
- * imp_setup forms it: local M_i = I + dt f_i (rho g h_i^2 / 3 mu_i) sum_j hs_ij,
- * green M_i = I. */
+/* POSITIONS: v_i = M_i^-1 v_i, the block-Jacobi preconditioner as imp_setup
+ * forms it: M_i = I + dt f_i c_i sum_j hs_ij, A's block diagonal. */
 void lf_ref_imp_precondition(const lf_ref_imp *s, float *v);
+/* POSITIONS: CG's weights D_i = V_i / (f_i c_i), 0 where f_i c_i = 0
+ * (1 per particle). */
+void lf_ref_imp_weights(const lf_ref_imp *s, float *dw);
+/* POSITIONS: the coefficients c_i, before the yield factor f_i (1 per particle). */
+void lf_ref_imp_coefs(const lf_ref_imp *s, float *c);
 /* Solves R(h') = 0 from the h' given (e.g. the frozen h); POSITIONS: solves
  * for u' (from 0) and returns h' = h + dt D(u'). Returns converged. */
 int lf_ref_imp_solve(const lf_ref_imp *s, const lf_ref_solve *cfg, float *hp, lf_ref_solve_info *info);
 
 /* One implicit step of dt on r (sorted, thickness passes done): solves for
- * h' (into h_new if not NULL; POSITIONS: BiCGStab from the particles' own
+ * h' (into h_new if not NULL; POSITIONS: cfg's solver from the particles' own
  * velocity (ux, uy), the one they last moved by, as imp_setup starts it), writes u' into vel (x, y; z: the advective
  * bound cfl l / |u'|; w: the temperature, as velocity.comp), and moves the
  * particles by dt u' with lf_ref_advect. A solve that does not converge, or

@@ -301,10 +301,10 @@ static const keydef keys[] = {
     KN(implicit_max_iterations, V_COUNT, .def = 80, IN(1, LF_MAX_IMPLICIT_ITERATIONS),
        .doc = "implicit: CG iterations (one operator application each) recorded per step (those "
               "after convergence dispatch nothing); a solve not converged by then is redone at half the step."),
-    KN(auto_switch_ratio, V_NUM, .def = 0.25, IN_OC(0, 1),
+    KN(auto_switch_ratio, V_NUM, .def = 0.5, IN_OC(0, 1),
        .doc = "auto: a step is explicit when the explicit bound (advective and diffusive) is at "
               "least this fraction of the dt the implicit step would take (the last implicit "
-              "step's bound, or the explicit velocity's advective bound after an explicit one); 0.25 "
+              "step's bound, or the explicit velocity's advective bound after an explicit one); 0.5 "
               "measured on lavapipe ([BENCHMARKS.md](BENCHMARKS.md#explicit-against-implicit))."),
 
     KE(thermal, V_BOOL, .def = 0,

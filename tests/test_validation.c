@@ -770,8 +770,9 @@ static void pile_run(lf_context *ctx, lf_velocity_model m, double spacing, doubl
             sv += R.p[i].volume_m3, sr2 += R.p[i].volume_m3 * (dx * dx + dy * dy);
             hp = fmax(hp, R.p[i].thickness_m);
         }
-        double hc = 0, want_c = 0;
+        double hc = 0;
         int nc = 0;
+        want_c = 0;
         for (int j = 0; j < R.hm.ny; j++)
             for (int i = 0; i < R.hm.nx; i++) {
                 double r = hypot((i + 0.5) * cell - xc, (j + 0.5) * cell - yc);

@@ -1424,7 +1424,7 @@ static void check_emit(const size_desc *s)
                     double best = -1, bx = 0, by = 0;
                     for (uint32_t cand = 0; cand < LF_EMIT_CANDIDATES; cand++) {
                         float dx, dy;
-                        lf_ref_r2_point(vt, seq + cand * (uint32_t)LF_EMIT_STRIDE, &dx, &dy);
+                        lf_ref_emit_candidate(vt, seq, cand, F.prm.l_ref, &dx, &dy);
                         /* where it lands: clamped onto the terrain */
                         double x = fmin(fmax(vt->x + dx, 0), F.prm.width * 0.99999f), y = fmin(fmax(vt->y + dy, 0), F.prm.height * 0.99999f);
                         double d2 = (double)gap * gap;

@@ -7,7 +7,8 @@
  * within the same bounds, and prints its iterations.
  * `column`: a thick column's collapse at 100x the diffusive bound (implicit).
  * `slope`: a point source on an inclined plane against the finite-volume
- *   lubrication reference of tests/ref_film.c.
+ *   lubrication reference of tests/ref_film.c (particle spacing:
+ *   LAVAFLOW_VALIDATION_SPACING, else 0.5 m).
  * `pile`: a Bingham pile slumped to rest against the plastic shape
  *   h^2 = 2 H (R - r) (particle spacing: LAVAFLOW_VALIDATION_SPACING, else
  *   0.5 m); `pile_converge` at 1, 0.5 and 0.25 m; `dam`: the planar dam
@@ -244,7 +245,7 @@ static void converge_flux(lf_context *ctx, lf_velocity_model m)
     converge_case(ctx, m, CONV_FLUX, s, 48, t, 5, imp ? 0.05 : 0.01, imp ? 0.7 : 1.5);
 }
 
-/* The particle spacing of the Bingham cases and the pond: LAVAFLOW_VALIDATION_SPACING
+/* The particle spacing of the Bingham cases, the slope and the pond: LAVAFLOW_VALIDATION_SPACING
  * where set (the bench's sweep), else def. */
 static double case_spacing(double def)
 {
@@ -565,7 +566,7 @@ static void case_slope(lf_context *ctx, lf_velocity_model m)
             R.hm.z[j * R.hm.nx + i] = (float)(tn * (W - (i + 0.5) * cell));
     R.sc.vents[0] = (lf_vent_desc){ .x_m = xv, .y_m = yv, .radius_m = rv, .rate_m3s = Q, .stop_s = INFINITY, .temperature_k = 1420 };
     R.sc.lava.viscosity_pas = mu;
-    R.sc.numerics.particle_spacing_m = 0.5;
+    R.sc.numerics.particle_spacing_m = case_spacing(0.5);
     R.sc.numerics.integrator = integrator;
     REQUIRE(run_start(&R, ctx, m));
     ref_film f;

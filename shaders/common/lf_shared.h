@@ -127,11 +127,14 @@ enum lf_binding {
 #define LF_FIXED_SLACK 0.01
 /* Effusion's placement (emit.comp): candidates per new particle, their
  * stride in the vent's R2 sequence, the gap to other particles (in l_ref)
- * that accepts one, and how many of a vent's new particles a step are placed
- * one after another, each clear of the earlier ones. */
+ * that accepts one, the radius (in l_ref) around a disc vent's sequence
+ * point within which its candidates after the first lie, and how many of a
+ * vent's new particles a step are placed one after another, each clear of
+ * the earlier ones. */
 #define LF_EMIT_CANDIDATES 8
 #define LF_EMIT_STRIDE 1048576
 #define LF_EMIT_GAP 0.35
+#define LF_EMIT_JITTER 0.5
 #define LF_EMIT_SEEN 64
 #define LF_DISPATCH_IMPLICIT 10 /* over the sorted particles, for the implicit solve (imp_begin) */
 #define LF_DISPATCH_IMP_ITER 11 /* as IMPLICIT while the solve iterates; zero once it has stopped (imp_scalar) */

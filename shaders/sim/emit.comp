@@ -28,14 +28,22 @@ shared float live_d[LF_EMIT_SEEN * LF_EMIT_CANDIDATES]; // candidate (k, c)'s di
 shared float cand_d[LF_EMIT_CANDIDATES];
 shared vec2 new_x[LF_EMIT_SEEN];
 
-// Point seq of the vent's R2 sequence, as an offset from its centre.
-vec2 r2_point(LfVent vt, uint seq)
+// Point seq of the R2 sequence in a disc of the given radius about 0.
+vec2 r2_disc(float radius, uint seq)
 {
     // R2: alpha = (1/g, 1/g^2), g the plastic number, in 0.32 fixed point
     float u1 = float(seq * 3242174889u + 2147483648u) * (1.0 / 4294967296.0);
     float u2 = float(seq * 2447445413u + 2147483648u) * (1.0 / 4294967296.0);
+    return radius * sqrt(u1) * vec2(cos(6.28318530718 * u2), sin(6.28318530718 * u2));
+}
+
+// Point seq of the vent's R2 sequence, as an offset from its centre.
+vec2 r2_point(LfVent vt, uint seq)
+{
     if (vt.n_line < 2u)
-        return vt.radius * sqrt(u1) * vec2(cos(6.28318530718 * u2), sin(6.28318530718 * u2));
+        return r2_disc(vt.radius, seq);
+    float u1 = float(seq * 3242174889u + 2147483648u) * (1.0 / 4294967296.0);
+    float u2 = float(seq * 2447445413u + 2147483648u) * (1.0 / 4294967296.0);
     float s = u1 * vt.line_cum[vt.n_line - 1u];
     uint k = 0u;
     while (k + 2u < vt.n_line && s >= vt.line_cum[k + 1u])
@@ -56,9 +64,28 @@ vec2 on_terrain(vec2 x)
 // off the terrain is clamped onto its edge, and compared with the other
 // particles there (else candidates beyond an edge vent, far from every live
 // particle, would all win and pile up on the edge).
+// Candidate c of sequence point seq: a disc vent's first is the point itself,
+// the others lie within min(LF_EMIT_JITTER l_ref, radius) of it (the R2
+// sequence at seq + c * stride in that disc), mirrored back into the vent
+// across its rim, so that the gap they look for is local and the births stay
+// uniform over the vent (a choice among points spread over the whole disc
+// drifts them to where the lava is thin: upslope of a vent on a slope); a
+// fissure's are independent points of its sequence.
 vec2 candidate(LfVent vt, uint seq, uint c)
 {
-    return on_terrain(vec2(vt.x, vt.y) + r2_point(vt, seq + c * uint(LF_EMIT_STRIDE)));
+    vec2 d;
+    if (vt.n_line >= 2u) {
+        d = r2_point(vt, seq + c * uint(LF_EMIT_STRIDE));
+    } else {
+        d = r2_disc(vt.radius, seq);
+        if (c > 0u) {
+            d += r2_disc(min(float(LF_EMIT_JITTER) * prm.l_ref, vt.radius), seq + c * uint(LF_EMIT_STRIDE));
+            float r = length(d);
+            if (r > vt.radius)
+                d *= (2.0 * vt.radius - r) / r;
+        }
+    }
+    return on_terrain(vec2(vt.x, vt.y) + d);
 }
 
 // Squared distance from x to the nearest live particle where this step left

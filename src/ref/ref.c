@@ -869,6 +869,29 @@ void lf_ref_r2_point(const LfVent *vt, uint32_t seq, float *dx, float *dy)
     *dy = ay + ey * along + ex * across;
 }
 
+void lf_ref_emit_candidate(const LfVent *vt, uint32_t seq, uint32_t c, float l_ref, float *dx, float *dy)
+{
+    if (vt->n_line >= 2) {
+        lf_ref_r2_point(vt, seq + c * (uint32_t)LF_EMIT_STRIDE, dx, dy);
+        return;
+    }
+    lf_ref_r2_point(vt, seq, dx, dy);
+    if (c > 0) {
+        LfVent j = *vt;
+        j.radius = fminf((float)LF_EMIT_JITTER * l_ref, vt->radius);
+        float jx, jy;
+        lf_ref_r2_point(&j, seq + c * (uint32_t)LF_EMIT_STRIDE, &jx, &jy);
+        *dx += jx;
+        *dy += jy;
+        float r = sqrtf(*dx * *dx + *dy * *dy);
+        if (r > vt->radius) { /* mirrored back across the rim */
+            float f = (2.0f * vt->radius - r) / r;
+            *dx *= f;
+            *dy *= f;
+        }
+    }
+}
+
 /* Squared distance from (x, y) to the nearest live particle where this step
  * left it (p, in the grid's sorted order; it moved at most its level's cell;
  * grid NULL: none), capped at gap^2. */
@@ -903,7 +926,7 @@ void lf_ref_emit(const SimParams *prm, SimState *st, Particle *p, const lf_ref *
                 float best = -1;
                 for (uint32_t c = 0; c < LF_EMIT_CANDIDATES; c++) {
                     float cx, cy;
-                    lf_ref_r2_point(vt, seq + c * (uint32_t)LF_EMIT_STRIDE, &cx, &cy);
+                    lf_ref_emit_candidate(vt, seq, c, prm->l_ref, &cx, &cy);
                     float x = clampf(vt->x + cx, 0, prm->width * 0.99999f), y = clampf(vt->y + cy, 0, prm->height * 0.99999f);
                     float d2 = live_nearest2(st->count > 0 ? grid : NULL, p, x, y, gap);
                     for (uint32_t m = 0; k < LF_EMIT_SEEN && m < k; m++) {

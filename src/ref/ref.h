@@ -110,6 +110,12 @@ bool lf_ref_vent_done(const LfVent *vt, float t);
  * length along it), as an offset from its centre (emit's effusion
  * candidates). */
 void lf_ref_r2_point(const LfVent *vt, uint32_t seq, float *dx, float *dy);
+/* Effusion candidate c of sequence point seq, as an offset from the vent's
+ * centre: a disc vent's first is point seq, the others that point plus one
+ * within min(LF_EMIT_JITTER l_ref, radius) of it (point seq + c *
+ * LF_EMIT_STRIDE of the sequence in that disc), mirrored back into the vent
+ * across its rim; a fissure's, point seq + c * LF_EMIT_STRIDE. */
+void lf_ref_emit_candidate(const LfVent *vt, uint32_t seq, uint32_t c, float l_ref, float *dx, float *dy);
 /* emit: the planned particles into p[st->count ..), growing st->bbox;
  * effusion keeps clear of the live particles (grid's cells, their positions
  * in p: where this step moved them; grid NULL: none live) and a vent's first

@@ -7,10 +7,11 @@
 // spreads in proportion to length; the second the offset across, within
 // width / 2). Fixed-point arithmetic keeps the sequence exact for any
 // particle count.
-// An effusion particle takes the first of LF_EMIT_CANDIDATES points of the
-// sequence that lies at least LF_EMIT_GAP l_ref from every particle, else the
-// candidate farthest from them: the live particles where this step moved
-// them, and the vent's earlier new ones of this step. A new particle dropped
+// An effusion particle takes the first of its LF_EMIT_CANDIDATES candidates
+// (candidate(): about its own point of the sequence) that lies at least
+// LF_EMIT_GAP l_ref from every particle, else the candidate farthest from
+// them: the live particles where this step moved them, and the vent's
+// earlier new ones of this step. A new particle dropped
 // onto another separates only as fast as the thickness gradient between them
 // pushes; at an implicit step's dt several new particles otherwise crowd into
 // one gap, and the motion that pulls them apart, not the flow, then sets the

@@ -535,8 +535,9 @@ static void slope_gradients(const lf_particle *p, uint32_t n, const ref_film *f,
 /* Printed by the slope case: the rms downslope and cross-slope distance from
  * the vent of the volume, sum V (x - xv)^2 / sum V over the particles and
  * the integral of h (x - xv)^2 over the reference's cells, which no edge or
- * threshold definition moves; and the particles' own extents. */
-static void slope_moments(const lf_particle *p, uint32_t n, const ref_film *f, double xv, double yv)
+ * threshold definition moves; and the particles' own extents. Returns the
+ * downslope one's relative error. */
+static double slope_moments(const lf_particle *p, uint32_t n, const ref_film *f, double xv, double yv)
 {
     double pm[3] = { 0 }, rm[3] = { 0 }, dx = f->d.dx, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
     for (uint32_t i = 0; i < n; i++) {
@@ -553,6 +554,7 @@ static void slope_moments(const lf_particle *p, uint32_t n, const ref_film *f, d
     printf("             rms distance of the volume: downslope %.3f m, reference %.3f m (%+.2f %%); cross-slope %.3f m, "
            "reference %.3f m (%+.2f %%); particles' extent: length %.3f m, width %.3f m\n",
            a, b, 100 * (a / b - 1), c, d, 100 * (c / d - 1), x1, y1 - y0);
+    return a / b - 1;
 }
 
 static void case_slope(lf_context *ctx, lf_velocity_model m)
@@ -573,7 +575,7 @@ static void case_slope(lf_context *ctx, lf_velocity_model m)
     REQUIRE(ref_film_init(&f, &(ref_film_desc){ .nx = (int)(W / dx_ref), .ny = (int)(H / dx_ref), .dx = dx_ref, .tan_slope = tn,
                                                  .beta = betap(&R), .q = Q, .xs = xv, .ys = yv, .rs = rv, .cfl = 0.9 }) == 0);
     static const double t[] = { 150, 300 };
-    double worst = 0;
+    double worst = 0, worst_rms = 0;
     for (int k = 0; k < 2; k++) {
         REQUIRE(ref_film_advance(&f, t[k]) == 0); /* the reference stays inside its domain */
         double xl, xh, yl, yh;
@@ -604,7 +606,7 @@ static void case_slope(lf_context *ctx, lf_velocity_model m)
             printf(", %.1f iterations per step, %u retries", s.steps ? (double)s.implicit_iterations / s.steps : 0.0, s.implicit_retries);
         printf("; reference %llu steps)\n", (unsigned long long)f.steps);
         printf("             any lava: length %7.3f m, width %7.3f m\n", x1[1] + cell / 2 - xv, y1[1] - y0[1] + cell);
-        slope_moments(R.p, np, &f, xv, yv);
+        worst_rms = worse(worst_rms, slope_moments(R.p, np, &f, xv, yv));
         slope_gradients(R.p, np, &f, xv, yv);
         csv_case = "slope_length";
         csv_row(t[k], L, Lr, np, (unsigned long long)s.steps);
@@ -615,8 +617,14 @@ static void case_slope(lf_context *ctx, lf_velocity_model m)
         REQUIRE(s.outflow_m3 == 0);
         worst = worse(worse(worst, eL), eW);
     }
-    printf("slope point source: worst length or width error %.2f %%\n", 100 * worst);
+    printf("slope point source: worst length or width error %.2f %%, worst rms downslope distance error %.2f %%\n", 100 * worst,
+           100 * worst_rms);
     REQUIRE(worst < 0.03); /* false for NaN too */
+    /* The volume's rms downslope distance, which no texel or threshold
+     * quantises: explicit within 1 % (a vent whose births drifted 0.4 m
+     * upslope lagged -2.3 %, docs/BENCHMARKS.md "Validation"); implicit
+     * within 2.5 %, its own time error at its steps being about +1-1.7 %. */
+    REQUIRE(worst_rms < (integrator == LF_INTEGRATOR_IMPLICIT ? 0.025 : 0.01));
     ref_film_free(&f);
     run_end(&R);
 }

@@ -431,6 +431,74 @@ static void check_sort(const size_desc *s)
     fix_close(&F);
 }
 
+/* The implicit warm start's history (docs/METHOD.md §8): the sort gathers
+ * into IMP_UNDO.zw the velocity each particle moved by the step before last,
+ * which advect left in IMP_RQ tagged with the particle's id (a particle
+ * whose tag does not match, emitted since, gets its own velocity); advect
+ * then leaves the velocity each moved by, or where the step was not taken
+ * (dt 0) the history as it was. */
+static bool fix_open_implicit(fix *F, const size_desc *s);
+static void check_imp_history(const size_desc *s)
+{
+    fix F;
+    if (!fix_open_implicit(&F, s))
+        return;
+    fix_particles(&F, s->n);
+    uint32_t N = F.N;
+    float *rq = alloc(N * 16 + 16);
+    for (uint32_t i = 0; i < N; i++) {
+        rq[4 * i] = frand() - 0.5f, rq[4 * i + 1] = frand() - 0.5f, rq[4 * i + 3] = 0;
+        uint32_t tag = i % 5 == 3 ? i + 1 : i; /* one in five: no history */
+        memcpy(&rq[4 * i + 2], &tag, 4);
+    }
+    lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof F.st0, &F.st0);
+    lf_sim_upload(F.sim, LF_B_P_IN, 0, N * sizeof(Particle), F.in);
+    lf_sim_upload(F.sim, LF_B_IMP_RQ, 0, N * 16, rq);
+    lf_pass_call sort[LF_MAX_STEP_CALLS];
+    int ns = lf_sim_build_sort(&F.prm, sort);
+    for (int k = 0; k < ns; k++)
+        need(&F, sort[k].id);
+    REQUIRE(lf_sim_run(F.sim, sort, ns, LF_MODE_STEP) == LF_SUCCESS);
+    fix_sort(&F);
+    lf_ref *ref = &F.ref;
+    uint32_t n = ref->count, bad = 0, own = 0;
+    float *undo = alloc(n * 16 + 16), *hist = alloc(n * 8 + 8), *got = alloc(n * 16 + 16), *vel = alloc(n * 16 + 16);
+    lf_sim_download(F.sim, LF_B_IMP_UNDO, 0, n * 16, undo);
+    for (uint32_t k = 0; k < n; k++) {
+        uint32_t src = F.idx[k];
+        bool has = src % 5 != 3;
+        own += !has;
+        hist[2 * k] = has ? rq[4 * src] : F.in[src].ux, hist[2 * k + 1] = has ? rq[4 * src + 1] : F.in[src].uy;
+        bad += undo[4 * k + 2] != hist[2 * k] || undo[4 * k + 3] != hist[2 * k + 1];
+    }
+    printf("  history: %u of %u particles without one, %u wrong\n", own, n, bad);
+    REQUIRE(bad == 0 && (n < 10 || (own > 0 && own < n)));
+    for (uint32_t k = 0; k < n; k++)
+        vel[4 * k] = frand() - 0.5f, vel[4 * k + 1] = frand() - 0.5f, vel[4 * k + 2] = 1, vel[4 * k + 3] = ref->p[k].T;
+    lf_sim_upload(F.sim, LF_B_VEL, 0, n * 16, vel);
+    upload_slot(&F, LF_DISPATCH_PARTICLES, (n + LF_WG - 1) / LF_WG, 1);
+    for (int taken = 1; taken >= 0; taken--) {
+        SimState st;
+        fix_state(&F, &st);
+        st.dt = taken ? 0.25f : 0;
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof st, &st);
+        Particle *before = alloc(n * sizeof(Particle));
+        lf_sim_download(F.sim, LF_B_P_OUT, 0, n * sizeof(Particle), before);
+        run1(&F, LF_PASS_ADVECT, 0, LF_MODE_STEP);
+        lf_sim_download(F.sim, LF_B_IMP_RQ, 0, n * 16, got);
+        bad = 0;
+        for (uint32_t k = 0; k < n; k++) {
+            uint32_t tag;
+            memcpy(&tag, &got[4 * k + 2], 4);
+            float wx = taken ? before[k].ux : hist[2 * k], wy = taken ? before[k].uy : hist[2 * k + 1];
+            bad += got[4 * k] != wx || got[4 * k + 1] != wy || tag != before[k].id;
+        }
+        printf("  advect, step %s: %u of %u histories wrong\n", taken ? "taken" : "not taken", bad, n);
+        REQUIRE(bad == 0);
+    }
+    fix_close(&F);
+}
+
 static void check_scan(const size_desc *s)
 {
     fix F;
@@ -750,11 +818,12 @@ static int solve_calls(lf_pass_call *calls, int nc, uint32_t iters)
 }
 
 /* What the velocity pass leaves for imp_setup in IMP_PV (velocity.comp), 4
- * per particle: the warm start (ux, uy, or the velocity vel where the yield
- * strength holds the particle), the coefficient c_i before the yield factor
- * (imp's, lf_ref_imp_coefs; NULL: local's mobility) and 0; into st, and the
- * particles held counted. */
-static uint32_t imp_start_ref(const fix *F, const float *vel, const float *c, float *st)
+ * per particle: the warm start (u = (ux, uy) extrapolated from the history
+ * hist, the IMP_UNDO.zw the sort left, by u + w (u - hist); NULL: u; or the
+ * velocity vel where the yield strength holds the particle), the coefficient
+ * c_i before the yield factor (imp's, lf_ref_imp_coefs; NULL: local's
+ * mobility) and 0; into st, and the particles held counted. */
+static uint32_t imp_start_ref(const fix *F, const float *vel, const float *c, const float *hist, float w, float *st)
 {
     const lf_ref *ref = &F->ref;
     const SimParams *prm = &F->prm;
@@ -764,7 +833,8 @@ static uint32_t imp_start_ref(const fix *F, const float *vel, const float *c, fl
         const float *g = &ref->grad[4 * i];
         bool held = lf_yield_tangent(prm->yield, prm->rho, prm->g, p->h, hypotf(g[0], g[1])) == 0;
         held_n += held;
-        st[4 * i] = held ? vel[4 * i] : p->ux, st[4 * i + 1] = held ? vel[4 * i + 1] : p->uy;
+        float ux = hist ? p->ux + w * (p->ux - hist[4 * i + 2]) : p->ux, uy = hist ? p->uy + w * (p->uy - hist[4 * i + 3]) : p->uy;
+        st[4 * i] = held ? vel[4 * i] : ux, st[4 * i + 1] = held ? vel[4 * i + 1] : uy;
         st[4 * i + 2] = c ? c[i] : lf_mobility(prm->rho, prm->g, p->h, lf_ref_viscosity(prm, p->T));
         st[4 * i + 3] = 0;
     }
@@ -780,7 +850,7 @@ static void upload_imp_start(fix *F)
     REQUIRE(imp != NULL);
     lf_ref_imp_coefs(imp, c);
     lf_ref_imp_destroy(imp);
-    imp_start_ref(F, F->ref.vel, c, st);
+    imp_start_ref(F, F->ref.vel, c, NULL, 0, st);
     lf_sim_upload(F->sim, LF_B_IMP_PV, 0, n * 16, st);
 }
 
@@ -1015,7 +1085,8 @@ static void check_imp_iter(const size_desc *s)
 /* The velocity pass's start of the implicit solve (IMP_PV, imp_start_ref)
  * with the implicit integrator, for imp_model, without and with a yield
  * strength at the median basal stress (the held particles start from their
- * velocity, which the pass itself computes). */
+ * velocity, which the pass itself computes), with no last step (no
+ * extrapolation) and with dt / dt_last 1.5 and 3 (held to 2). */
 static void check_imp_start(const size_desc *s)
 {
     fix F;
@@ -1028,7 +1099,18 @@ static void check_imp_start(const size_desc *s)
     for (uint32_t i = 0; i < n; i++)
         tb[i] = F.prm.rho * F.prm.g * F.ref.p[i].h * hypotf(F.ref.grad[4 * i], F.ref.grad[4 * i + 1]);
     qsort(tb, n, sizeof(float), cmp_float);
-    for (int y = 0; y < 2; y++) {
+    float *hist = alloc(n * 16 + 16);
+    for (uint32_t i = 0; i < n; i++)
+        hist[4 * i + 2] = F.ref.p[i].ux * (0.8f + 0.4f * frand()), hist[4 * i + 3] = F.ref.p[i].uy + 0.1f * (frand() - 0.5f);
+    lf_sim_upload(F.sim, LF_B_IMP_UNDO, 0, n * 16, hist);
+    for (int e = 0; e < 6; e++) {
+        int y = e % 2, x = e / 2;
+        const float last[3] = { 0, 0.2f, 0.1f }; /* dt 0.3 */
+        SimState sv;
+        fix_state(&F, &sv);
+        sv.imp_dt = x ? 0.3f : 0, sv.imp_dt_last = last[x];
+        lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof sv, &sv);
+        float w = x ? LF_IMP_EXTRAP * fminf(sv.imp_dt / sv.imp_dt_last, 2.0f) : 0;
         F.prm.yield = y && n >= 4 ? 0.5f * (tb[n / 2] + tb[n / 2 + 1]) : 0;
         lf_sim_upload(F.sim, LF_B_PARAMS, 0, sizeof F.prm, &F.prm);
         run1(&F, LF_PASS_VELOCITY, 0, LF_MODE_STEP);
@@ -1039,15 +1121,15 @@ static void check_imp_start(const size_desc *s)
         REQUIRE(imp != NULL);
         lf_ref_imp_coefs(imp, cs);
         lf_ref_imp_destroy(imp);
-        uint32_t held = imp_start_ref(&F, vel, cs, want);
-        printf("  yield %.1f Pa: %u of %u held\n", F.prm.yield, held, n);
+        uint32_t held = imp_start_ref(&F, vel, cs, x ? hist : NULL, w, want);
+        printf("  yield %.1f Pa, extrapolation %.2f: %u of %u held\n", F.prm.yield, w, held, n);
         REQUIRE(y && n >= 4 ? held > 0 && held < n : held == 0);
         /* the coefficient where the particle is not held (the held skip the Green's sum: c_i = 0 there) */
         for (uint32_t i = 0; i < n; i++)
             if (want[4 * i] == vel[4 * i] && want[4 * i + 1] == vel[4 * i + 1] && F.prm.yield > 0)
                 want[4 * i + 2] = st[4 * i + 2];
         for (int c = 0; c < 4; c++)
-            DIFF(max_rel_diff(st, want, n, 4, (size_t)c), c == 2 ? 1e-5 : 1e-9); /* the warm start exactly */
+            DIFF(max_rel_diff(st, want, n, 4, (size_t)c), c == 2 ? 1e-5 : x ? 1e-6 : 1e-9); /* the warm start exactly without extrapolation */
     }
     fix_close(&F);
 }
@@ -2239,6 +2321,7 @@ static const check checks[] = {
     { "step_begin", check_step_begin, particle_sizes, { P(STEP_BEGIN), END } },
     { "sort", check_sort, particle_sizes,
       { P(GRID_KEY), P(SCAN_REDUCE), P(SCAN_TOP), P(SCAN_DOWN), P(GRID_SCATTER), P(GRID_CELL_SORT), P(GRID_REORDER), END } },
+    { "imp_history", check_imp_history, particle_sizes, { P(GRID_REORDER), P(ADVECT), END } },
     { "scan", check_scan, scan_sizes, { P(SCAN_REDUCE), P(SCAN_TOP), P(SCAN_DOWN), END } },
     { "thickness", check_thickness, particle_sizes, { P(THICKNESS), END } },
     { "gradient", check_gradient, particle_sizes, { P(GRADIENT), END } },

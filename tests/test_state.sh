@@ -73,7 +73,7 @@ printf '\x55' | dd of="$T/flip.lfstate" bs=1 seek=5000 conv=notrunc 2>/dev/null
 refused "a corrupted byte" "$T/flip.lfstate" "checksum mismatch"
 cp "$A" "$T/v1.lfstate"
 printf '\x01' | dd of="$T/v1.lfstate" bs=1 seek=8 conv=notrunc 2>/dev/null
-refused "an old format version" "$T/v1.lfstate" "state format version 1; this build reads version 3"
+refused "an old format version" "$T/v1.lfstate" "state format version 1; this build reads version 4"
 refused "not a state" "$P" "not a lavaflow state"
 refused "a missing file" "$T/none.lfstate" "cannot open"
 "$LAVAFLOW" run "$S" --save-at 61 --out "$T/late" --quiet 2>"$T/late.err"

@@ -254,7 +254,7 @@ LF_STRUCT(SimState) {
     lf_uint imp_iter;     /* iterations of this solve */
     lf_float imp_bnorm;   /* |u_explicit| */
     lf_float imp_rel;     /* relative residual: the recurrence's while iterating, then the true one (step_end) */
-    lf_float imp_rho, imp_alpha, imp_unused, imp_beta; /* CG's gamma = (r, z)_D of the last iteration, alpha, beta (imp_scalar) */
+    lf_float imp_rho, imp_alpha, imp_dt_last, imp_beta; /* CG's gamma = (r, z)_D of the last iteration, alpha, beta (imp_scalar); the last step's dt (step_end; 0: none yet) */
     lf_uint imp_adv_bits; /* atomicMin of cfl min(l / |u'|, the conduction bound) (float bits) */
     lf_uint imp_move_bits; /* atomicMin of l / |u'| (float bits) */
     lf_uint imp_iters;    /* iterations of every solve */
@@ -284,6 +284,11 @@ LF_STRUCT(SimState) {
 /* implicit: a step that would move a particle further than this many
  * kernel radii is refused and redone at a smaller dt */
 #define LF_IMP_MAX_MOVE 1.0
+/* implicit: the warm start extrapolates the velocity each particle moved by,
+ * u0 = u^n + LF_IMP_EXTRAP min(dt / dt_last, 2) (u^n - u^{n-1}) (velocity.comp;
+ * docs/METHOD.md §8): half the linear extrapolation took fewer iterations
+ * than the full one or none (docs/BENCHMARKS.md) */
+#define LF_IMP_EXTRAP 0.5
 /* implicit: the residual is measured against max(|M^-1 u_explicit|, this
  * floor) = sqrt(particles) LF_IMP_U_FLOOR l_ref / dt, a velocity that moves
  * a particle LF_IMP_U_FLOOR kernel radii per step. In a pool near rest the

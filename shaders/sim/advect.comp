@@ -31,6 +31,8 @@ void main()
             x = vec2(p.x, p.y) + dt * u;
             p.x = x.x;
             p.y = x.y;
+            if (prm.integrator == LF_INT_IMPLICIT) // the warm start's history (grid_reorder): kept unless the step is taken
+                imp_rq[i] = vec4(dt > 0.0 ? vec2(p.ux, p.uy) : imp_undo[i].zw, uintBitsToFloat(p.id), 0.0);
             if (!(prm.integrator == LF_INT_IMPLICIT && st.imp_short != 0u)) { // the redo warm-starts as the first try did
                 p.ux = u.x;
                 p.uy = u.y;

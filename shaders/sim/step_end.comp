@@ -118,6 +118,8 @@ void main()
             st.imp_retry = 0u;
         }
     }
+    if (!release && dt > 0.0)
+        st.imp_dt_last = dt; // the warm start's extrapolation (velocity.comp)
 
     uint total = 0u;
     for (uint v = 0u; v < prm.n_vents; ++v) {

@@ -6,7 +6,9 @@
 // l_i = eta sqrt(V_i / h_i), solved by two
 // fixed-point passes from last step's l (docs/METHOD.md §2):
 //   arg 0: reads nbr.w (l), writes aux = (h, l); implicit steps keep the
-//          particle's (l, l_want) in imp_undo, for an attempt that runs out
+//          particle's (l, l_want) in imp_undo, for an attempt that runs out;
+//          an implicit output refresh puts the warm start's history back
+//          into imp_rq in the order its sort left
 //   arg 1: reads aux.y,   writes p_out.h/l (step) or grad.xy (output refresh)
 #include "sim_common.glsl"
 layout(local_size_x = LF_WG) in;
@@ -37,7 +39,12 @@ void main()
     if (pc.arg == 0u) {
         aux[i] = vec2(h, lnew);
         if (pc.mode != LF_MODE_REFRESH && prm.integrator == LF_INT_IMPLICIT)
-            imp_undo[i] = vec2(p_out[i].l, p_out[i].l_want);
+            imp_undo[i].xy = vec2(p_out[i].l, p_out[i].l_want);
+        // an output's sort reorders the particles without a step: the warm
+        // start's history it gathered goes back to IMP_RQ in that order, where
+        // the next step's sort looks for it (advect leaves it there after a step)
+        if (pc.mode == LF_MODE_REFRESH && prm.integrator == LF_INT_IMPLICIT)
+            imp_rq[i] = vec4(imp_undo[i].zw, uintBitsToFloat(p_out[i].id), 0.0);
     } else if (pc.mode == LF_MODE_REFRESH) {
         grad[i] = vec4(h, lnew, 0.0, 0.0);
     } else {

@@ -131,8 +131,12 @@ void main()
     // implicit.glsl), and the coefficient c_i before the yield factor (local:
     // the mobility; green: the mobility the Green's weights average, summed
     // here beside u; unused where the yield strength holds the particle).
-    if (prm.integrator == LF_INT_IMPLICIT)
-        imp_pv[i] = vec4(imp_held ? u : vec2(pi.ux, pi.uy), c_imp, 0.0);
+    if (prm.integrator == LF_INT_IMPLICIT) {
+        vec2 un = vec2(pi.ux, pi.uy), u0 = un;
+        if (st.imp_dt > 0.0 && st.imp_dt_last > 0.0)
+            u0 += float(LF_IMP_EXTRAP) * min(st.imp_dt / st.imp_dt_last, 2.0) * (un - imp_undo[i].zw);
+        imp_pv[i] = vec4(imp_held ? u : u0, c_imp, 0.0);
+    }
     // the largest speed, for [run] stop_when_still (explicit: the particle's
     // own velocity, which advect integrates; else the velocity model's)
     if (prm.still_time > 0.0)

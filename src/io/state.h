@@ -23,7 +23,7 @@
 #include <stdint.h>
 #include "lavaflow/lavaflow.h"
 
-#define LF_STATE_VERSION 3u
+#define LF_STATE_VERSION 4u
 #define LF_STATE_HEADER_BYTES 48u
 #define LF_STATE_MAX_SECTIONS 64
 #define LF_STATE_SECTION_HOST 1u      /* the host's part of the state (src/sim/state.c) */

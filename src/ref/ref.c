@@ -805,6 +805,8 @@ void lf_ref_step_end(const SimParams *prm, SimState *st, uint32_t mode, uint32_t
             st->imp_retry = 0;
         }
     }
+    if (!release && dt > 0)
+        st->imp_dt_last = dt; /* the implicit warm start's extrapolation (velocity.comp) */
     uint32_t total = 0;
     for (uint32_t v = 0; v < prm->n_vents; v++) {
         const LfVent *vt = &prm->vents[v];

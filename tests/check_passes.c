@@ -434,8 +434,9 @@ static void check_sort(const size_desc *s)
 /* The implicit warm start's history (docs/METHOD.md §8): the sort gathers
  * into IMP_UNDO.zw the velocity each particle moved by the step before last,
  * which advect left in IMP_RQ tagged with the particle's id (a particle
- * whose tag does not match, emitted since, gets its own velocity); advect
- * then leaves the velocity each moved by, or where the step was not taken
+ * whose tag does not match, emitted since, gets its own velocity); an
+ * output refresh's thickness pass puts it back into IMP_RQ in that order;
+ * advect leaves the velocity each moved by, or where the step was not taken
  * (dt 0) the history as it was. */
 static bool fix_open_implicit(fix *F, const size_desc *s);
 static void check_imp_history(const size_desc *s)
@@ -473,6 +474,19 @@ static void check_imp_history(const size_desc *s)
     }
     printf("  history: %u of %u particles without one, %u wrong\n", own, n, bad);
     REQUIRE(bad == 0 && (n < 10 || (own > 0 && own < n)));
+    /* an output refresh (no step follows its sort): thickness puts the
+     * history back into IMP_RQ in the sorted order, tagged */
+    upload_slot(&F, LF_DISPATCH_PARTICLES, (n + LF_WG - 1) / LF_WG, 1);
+    run1(&F, LF_PASS_THICKNESS, 0, LF_MODE_REFRESH);
+    lf_sim_download(F.sim, LF_B_IMP_RQ, 0, n * 16, got);
+    bad = 0;
+    for (uint32_t k = 0; k < n; k++) {
+        uint32_t tag;
+        memcpy(&tag, &got[4 * k + 2], 4);
+        bad += got[4 * k] != hist[2 * k] || got[4 * k + 1] != hist[2 * k + 1] || tag != ref->p[k].id;
+    }
+    printf("  refresh: %u of %u histories wrong\n", bad, n);
+    REQUIRE(bad == 0);
     for (uint32_t k = 0; k < n; k++)
         vel[4 * k] = frand() - 0.5f, vel[4 * k + 1] = frand() - 0.5f, vel[4 * k + 2] = 1, vel[4 * k + 3] = ref->p[k].T;
     lf_sim_upload(F.sim, LF_B_VEL, 0, n * 16, vel);
@@ -2321,7 +2335,7 @@ static const check checks[] = {
     { "step_begin", check_step_begin, particle_sizes, { P(STEP_BEGIN), END } },
     { "sort", check_sort, particle_sizes,
       { P(GRID_KEY), P(SCAN_REDUCE), P(SCAN_TOP), P(SCAN_DOWN), P(GRID_SCATTER), P(GRID_CELL_SORT), P(GRID_REORDER), END } },
-    { "imp_history", check_imp_history, particle_sizes, { P(GRID_REORDER), P(ADVECT), END } },
+    { "imp_history", check_imp_history, particle_sizes, { P(GRID_REORDER), P(THICKNESS), P(ADVECT), END } },
     { "scan", check_scan, scan_sizes, { P(SCAN_REDUCE), P(SCAN_TOP), P(SCAN_DOWN), END } },
     { "thickness", check_thickness, particle_sizes, { P(THICKNESS), END } },
     { "gradient", check_gradient, particle_sizes, { P(GRADIENT), END } },

@@ -366,23 +366,6 @@ void case_pond_scene(lf_scene *sc)
     sc->lava.viscosity_pas = 1e4;
 }
 
-double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread)
-{
-    double H = sqrt(2 * V * CASE_POND_D / (M_PI * CASE_POND_R * CASE_POND_R)), rp = CASE_POND_R * sqrt(H / CASE_POND_D);
-    double lo = INFINITY, hi = -INFINITY, sum = 0;
-    int cells = 0;
-    for (int j = 0; j < hm->ny; j++)
-        for (int i = 0; i < hm->nx; i++) {
-            if (hypot((i + 0.5) * hm->cell_m - x0, (j + 0.5) * hm->cell_m - y0) > 0.7 * rp)
-                continue;
-            double z = hm->z[(size_t)j * hm->nx + i] + field[(size_t)j * hm->nx + i];
-            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, cells++;
-        }
-    if (spread)
-        *spread = cells ? (hi - lo) / H : 1;
-    return cells ? (sum / cells - (H - CASE_POND_D)) / H : 1;
-}
-
 /* the depth H and the pool's radius the volume V implies */
 static void pond_pool(double V, double *H, double *rp)
 {
@@ -390,19 +373,43 @@ static void pond_pool(double V, double *H, double *rp)
     *rp = CASE_POND_R * sqrt(*H / CASE_POND_D);
 }
 
-double case_pond_grid_rms(const lf_heightmap *hm, const float *field, double x0, double y0, double V)
+/* b + h over the texels within 0.7 of the pool's radius: its mean, its rms
+ * about the mean and its range (max - min); false where no texel is there */
+static bool pond_surface(const lf_heightmap *hm, const float *field, double x0, double y0, double rp, double *mean, double *rms,
+                         double *range)
 {
-    double H, rp, sum = 0, sum2 = 0;
-    pond_pool(V, &H, &rp);
+    double lo = INFINITY, hi = -INFINITY, sum = 0, sum2 = 0;
     int cells = 0;
     for (int j = 0; j < hm->ny; j++)
         for (int i = 0; i < hm->nx; i++) {
             if (hypot((i + 0.5) * hm->cell_m - x0, (j + 0.5) * hm->cell_m - y0) > 0.7 * rp)
                 continue;
             double z = hm->z[(size_t)j * hm->nx + i] + field[(size_t)j * hm->nx + i];
-            sum += z, sum2 += z * z, cells++;
+            lo = fmin(lo, z), hi = fmax(hi, z), sum += z, sum2 += z * z, cells++;
         }
-    return cells ? sqrt(fmax(sum2 / cells - (sum / cells) * (sum / cells), 0)) / H : 1;
+    if (!cells)
+        return false;
+    *mean = sum / cells;
+    *rms = sqrt(fmax(sum2 / cells - *mean * *mean, 0));
+    *range = hi - lo;
+    return true;
+}
+
+double case_pond_level_error(const lf_heightmap *hm, const float *field, double x0, double y0, double V, double *spread)
+{
+    double H, rp, mean, rms, range;
+    pond_pool(V, &H, &rp);
+    bool ok = pond_surface(hm, field, x0, y0, rp, &mean, &rms, &range);
+    if (spread)
+        *spread = ok ? range / H : 1;
+    return ok ? (mean - (H - CASE_POND_D)) / H : 1;
+}
+
+double case_pond_grid_rms(const lf_heightmap *hm, const float *field, double x0, double y0, double V)
+{
+    double H, rp, mean, rms, range;
+    pond_pool(V, &H, &rp);
+    return pond_surface(hm, field, x0, y0, rp, &mean, &rms, &range) ? rms / H : 1;
 }
 
 double case_pond_particle_rms(const lf_particle *p, uint32_t n, double x0, double y0, double V)

@@ -294,6 +294,21 @@ static void fix_upload_sorted(fix *F)
 
 static void fix_state(fix *F, SimState *st) { lf_sim_download(F->sim, LF_B_STATE, 0, sizeof *st, st); }
 
+/* The sort on the GPU from the unsorted particles F->in (and F->st0), then
+ * the same on the CPU (fix_sort), for the checks of the sort's own passes. */
+static bool fix_gpu_sort(fix *F)
+{
+    lf_sim_upload(F->sim, LF_B_STATE, 0, sizeof F->st0, &F->st0);
+    lf_sim_upload(F->sim, LF_B_P_IN, 0, F->N * sizeof(Particle), F->in);
+    lf_pass_call sort[LF_MAX_STEP_CALLS];
+    int ns = lf_sim_build_sort(&F->prm, sort);
+    for (int k = 0; k < ns; k++)
+        need(F, sort[k].id);
+    bool ok = lf_sim_run(F->sim, sort, ns, LF_MODE_STEP) == LF_SUCCESS;
+    fix_sort(F);
+    return ok;
+}
+
 /* Reference thickness (both passes): h, l, l_want of the step. */
 static void ref_thickness(fix *F)
 {
@@ -382,14 +397,7 @@ static void check_sort(const size_desc *s)
     }
     fix_particles(&F, s->n);
     uint32_t N = F.N;
-    lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof F.st0, &F.st0);
-    lf_sim_upload(F.sim, LF_B_P_IN, 0, N * sizeof(Particle), F.in);
-    lf_pass_call sort[LF_MAX_STEP_CALLS];
-    int ns = lf_sim_build_sort(&F.prm, sort);
-    for (int k = 0; k < ns; k++)
-        need(&F, sort[k].id);
-    REQUIRE(lf_sim_run(F.sim, sort, ns, LF_MODE_STEP) == LF_SUCCESS);
-    fix_sort(&F);
+    REQUIRE(fix_gpu_sort(&F));
     lf_ref *ref = &F.ref;
     SimState st;
     fix_state(&F, &st);
@@ -452,15 +460,8 @@ static void check_imp_history(const size_desc *s)
         uint32_t tag = i % 5 == 3 ? i + 1 : i; /* one in five: no history */
         memcpy(&rq[4 * i + 2], &tag, 4);
     }
-    lf_sim_upload(F.sim, LF_B_STATE, 0, sizeof F.st0, &F.st0);
-    lf_sim_upload(F.sim, LF_B_P_IN, 0, N * sizeof(Particle), F.in);
     lf_sim_upload(F.sim, LF_B_IMP_RQ, 0, N * 16, rq);
-    lf_pass_call sort[LF_MAX_STEP_CALLS];
-    int ns = lf_sim_build_sort(&F.prm, sort);
-    for (int k = 0; k < ns; k++)
-        need(&F, sort[k].id);
-    REQUIRE(lf_sim_run(F.sim, sort, ns, LF_MODE_STEP) == LF_SUCCESS);
-    fix_sort(&F);
+    REQUIRE(fix_gpu_sort(&F));
     lf_ref *ref = &F.ref;
     uint32_t n = ref->count, bad = 0, own = 0;
     float *undo = alloc(n * 16 + 16), *hist = alloc(n * 8 + 8), *got = alloc(n * 16 + 16), *vel = alloc(n * 16 + 16);
